@@ -1,0 +1,142 @@
+# lindy — top-level build. GNU make; all outputs go to build/.
+#
+#   make deps    install the missing Debian packages (idempotent)
+#   make build   libraries, tools and test programs
+#   make test    core-rule checks + every test, plain and under ASan/UBSan,
+#                with both linear-algebra backends
+#   make bench   benchmarks -> build/bench/bench.json
+#   make run     the main demo
+#   make clean
+#
+# LA=ref|eigen selects the linear-algebra backend that build/bin/ tools link.
+
+LA ?= ref
+ifneq ($(filter-out ref eigen,$(LA)),)
+$(error LA must be 'ref' or 'eigen', not '$(LA)')
+endif
+
+B := build
+CC  ?= gcc
+CXX ?= g++
+
+# Debian packages this tree needs. `make deps` installs only the missing ones.
+DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config
+
+WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+CWARN     := $(WARN)
+CXXWARN   := -Wall -Wextra -Werror -Wshadow
+# -ffp-contract=off keeps host and target results bit-comparable (no FMA contraction).
+FPFLAGS   := -ffp-contract=off
+CORE_INC  := -Icore
+OPT_rel   := -O2 -g
+OPT_asan  := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+OPT_float := -O2 -g -DLINDY_REAL_FLOAT
+LDX_asan  := -fsanitize=address,undefined
+EIGEN_FLAGS := -isystem /usr/include/eigen3 -DEIGEN_NO_MALLOC -DEIGEN_NO_IO -DEIGEN_DONT_VECTORIZE \
+               -DEIGEN_MPL2_ONLY -include core/la/la_eigen_config.h
+CXXCORE   := -std=c++17 -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit
+
+VARIANTS := rel asan float
+BACKENDS := ref eigen
+
+CORE_SRCS := $(sort $(wildcard core/*.c core/*/*.c))
+CORE_SRCS := $(filter-out core/la/la_ref.c,$(CORE_SRCS))
+LAREF_SRC := core/la/la_ref.c
+LAEIG_SRC := core/la/la_eigen.cpp
+HARNESS_SRCS := $(sort $(wildcard tests/harness/*.c))
+TEST_SRCS := $(sort $(wildcard tests/core/test_*.c))
+TESTS     := $(patsubst tests/core/%.c,%,$(TEST_SRCS))
+TOOL_SRCS := $(sort $(wildcard tools/*.c))
+TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
+
+obj = $(patsubst %.c,$(B)/obj/$(1)/%.o,$(filter %.c,$(2))) $(patsubst %.cpp,$(B)/obj/$(1)/%.o,$(filter %.cpp,$(2)))
+core_objs  = $(call obj,$(1),$(CORE_SRCS))
+laref_objs = $(call obj,$(1),$(LAREF_SRC))
+laeig_objs = $(call obj,$(1),$(LAEIG_SRC))
+la_objs    = $(if $(filter eigen,$(2)),$(call laeig_objs,$(1)),$(call laref_objs,$(1)))
+
+.PHONY: all deps build test bench run clean check-core test-vm
+.DEFAULT_GOAL := build
+all: build
+
+#---------------------------------------------------------------- deps
+deps:
+	@missing=""; for p in $(DEB_PKGS); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed$$' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "deps: installing:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing \
+	  || { echo "deps: apt-get failed for:$$missing" >&2; exit 1; }; \
+	else echo "deps: all $(words $(DEB_PKGS)) Debian packages present"; fi
+
+#---------------------------------------------------------------- compile rules
+define variant_rules
+$(B)/obj/$(1)/%.o: %.c | deps
+	@mkdir -p $$(@D)
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) -MMD -MP -c $$< -o $$@
+$(B)/obj/$(1)/%.o: %.cpp | deps
+	@mkdir -p $$(@D)
+	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+endef
+$(foreach v,$(VARIANTS),$(eval $(call variant_rules,$(v))))
+
+# Test programs: one per (variant, backend, test).
+define test_rules
+$(B)/test/$(1)/$(2)/$(3): $(call obj,$(1),tests/core/$(3).c $(HARNESS_SRCS)) $(call core_objs,$(1)) $(call la_objs,$(1),$(2))
+	@mkdir -p $$(@D)
+	$(CXX) $(LDX_$(1)) -o $$@ $$^ -lcmocka -lm
+TEST_BINS += $(B)/test/$(1)/$(2)/$(3)
+endef
+$(foreach v,$(VARIANTS),$(foreach be,$(BACKENDS),$(foreach t,$(TESTS),$(eval $(call test_rules,$(v),$(be),$(t))))))
+
+#---------------------------------------------------------------- libraries
+LIB_CORE := $(B)/lib/liblindy_core.a
+LIB_EIG  := $(B)/lib/liblindy_la_eigen.a
+$(LIB_CORE): $(call core_objs,rel) $(call laref_objs,rel)
+	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
+$(LIB_EIG): $(call laeig_objs,rel)
+	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
+
+# Tools link the core archive; with LA=eigen the Eigen archive is linked whole
+# first, so its lindy_la_* definitions win over the reference ones.
+TOOL_LA_LINK := $(if $(filter eigen,$(LA)),-Wl,--whole-archive $(LIB_EIG) -Wl,--no-whole-archive)
+define tool_rules
+$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_CORE) $(LIB_EIG)
+	@mkdir -p $$(@D)
+	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(TOOL_LA_LINK) $(LIB_CORE) -lm
+TOOL_BINS += $(B)/bin/$(subst _,-,$(1))
+endef
+$(foreach t,$(TOOLS),$(eval $(call tool_rules,$(t))))
+
+# The benchmark links each backend explicitly, so one run compares both.
+BENCH_SRCS := $(sort $(wildcard tests/bench/*.c))
+define bench_rules
+$(B)/bench/bench-core-$(1): $(call obj,rel,$(BENCH_SRCS)) $(call core_objs,rel) $(call la_objs,rel,$(1))
+	@mkdir -p $$(@D)
+	$(CXX) -o $$@ $$^ -lm
+BENCH_BINS += $(B)/bench/bench-core-$(1)
+endef
+$(foreach be,$(BACKENDS),$(eval $(call bench_rules,$(be))))
+
+build: deps $(LIB_CORE) $(LIB_EIG) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
+
+#---------------------------------------------------------------- checks and runs
+check-core: $(LIB_CORE) $(LIB_EIG)
+	@bash tests/check_core_rules.sh $(LIB_CORE) $(LIB_EIG)
+
+test: build
+	@bash tests/check_core_rules.sh $(LIB_CORE) $(LIB_EIG)
+	@bash tests/run_tests.sh $(TEST_BINS)
+
+bench: build
+	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
+
+run: build
+	$(B)/bin/lindy-model-demo --robot quattro --traj square
+
+clean:
+	rm -rf $(B)
+
+-include $(shell find $(B)/obj -name '*.d' 2>/dev/null)

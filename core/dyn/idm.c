@@ -1,0 +1,158 @@
+/* Linear inverse dynamic model (thesis 2.14-2.16, 2.18.5-2.18.7, A.2.6-A.2.7). */
+#include "idm.h"
+
+#include "../lindy_vec.h"
+
+lindy_real_t lindy_coulomb_sign(lindy_real_t s, lindy_real_t band)
+{
+    /* sign() of (2.55)-(2.57) made smooth: the IDM is evaluated on estimated
+     * velocities, and a hard switch at rest would chatter the torque */
+    return s / LINDY_SQRT(s * s + band * band);
+}
+
+/* Friction torque of a joint with relative rotational velocity dw: the
+ * vector form of (2.161)-(2.163), -(f_v dw + f_c dw / sqrt(|dw|^2 + band^2)). */
+static void joint_friction(real_t r[3], const real_t dw[3], const lindy_friction_params_t *f, real_t band)
+{
+    real_t n = LINDY_SQRT(lindy_v3_dot(dw, dw) + band * band);
+    lindy_v3_scl(r, dw, -(f->viscous + f->coulomb / n));
+}
+
+/* Central inertia dyadic in the base frame: sum of I_k e_k e_k^T over the element frame. */
+static void world_inertia(real_t iw[9], const lindy_ke_desc_t *kd, const lindy_ke_state_t *e)
+{
+    const real_t *ax[3] = { e->x, e->y, e->z };
+    lindy_zero(iw, 9);
+    for (int k = 0; k < 3; k++)
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) iw[r * 3 + c] += kd->inertia[k] * ax[k][r] * ax[k][c];
+}
+
+/* Body efforts of every element: gravity (2.50) and Newton-Euler inertia (2.54). */
+static void body_efforts(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+{
+    for (int i = 0; i < m->nke; i++) {
+        const lindy_ke_desc_t *kd = &m->ke[i];
+        const lindy_ke_state_t *e = &k->ke[i];
+        real_t iw[9], iwv[3];
+        for (int r = 0; r < 3; r++) o->force[i][r] = kd->mass * (m->p.gravity[r] - e->sdd[r]);
+        world_inertia(iw, kd, e);
+        lindy_m3_mulv(o->torque[i], iw, e->wd);
+        lindy_m3_mulv(iwv, iw, e->w);
+        lindy_v3_addcross(o->torque[i], e->w, iwv);
+        lindy_v3_scl(o->torque[i], o->torque[i], -1);
+    }
+}
+
+/* Passive-joint friction (2.162)-(2.163). Each joint torque acts on both
+ * bodies it links, with opposite signs; the reaction on the parent is what
+ * makes the dissipated power depend on the relative velocity only. The body
+ * at B_i (lateral bar, platform) and the lateral bars carrying the central
+ * bars only translate, so the reactions there do no work. */
+static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+{
+    real_t band = m->p.coulomb_band_radps, t[3], dw[3];
+    for (int i = 0; i < m->nleg; i++) {
+        if (m->p.leg[i].type != LINDY_LEG_RSS) continue;
+        int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
+        lindy_v3_sub(dw, k->ke[ea].w, k->ke[ep].w);
+        joint_friction(t, dw, &m->p.leg[i].elbow, band);
+        lindy_v3_add(o->torque[ea], o->torque[ea], t);
+        lindy_v3_sub(o->torque[ep], o->torque[ep], t);
+        joint_friction(t, k->ke[ea].w, &m->p.leg[i].wrist, band);
+        lindy_v3_add(o->torque[ea], o->torque[ea], t);
+    }
+    for (int i = 0; i < m->nke; i++) {
+        const lindy_ke_desc_t *kd = &m->ke[i];
+        if (kd->role != LINDY_ROLE_NACELLE || kd->dir_sign == 0) continue;
+        joint_friction(t, k->ke[i].w, &kd->joint, band);
+        lindy_v3_add(o->torque[i], o->torque[i], t);
+    }
+}
+
+/* Axis along which actuator i applies its torque to its element: z_pi for
+ * the motorised arms (2.155), x_4 for the screw leg (A.81). */
+static const real_t *actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int i)
+{
+    return m->p.leg[i].type == LINDY_LEG_RSS ? m->p.leg[i].axis : k->ke[m->act_ke[i]].x;
+}
+
+/* Rotor inertia (2.157), (2.52) and actuator friction (2.161), (2.56). */
+static void actuator_efforts(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+{
+    for (int i = 0; i < m->nleg; i++) {
+        const lindy_friction_params_t *f = &m->p.leg[i].act.friction;
+        o->tau_act_inertia[i] = m->act_inertia[i] * k->qdd[i];
+        o->tau_act_friction[i] = f->viscous * k->qd[i] + f->coulomb * lindy_coulomb_sign(k->qd[i], m->p.coulomb_band_radps);
+        lindy_v3_addscl(o->torque[m->act_ke[i]], actuator_axis(m, k, i), -(o->tau_act_inertia[i] + o->tau_act_friction[i]));
+    }
+}
+
+/* r (dim) += blk^T v for a 3 x dim block */
+static void add_block_t(real_t *r, const real_t *blk, const real_t v[3], int dim)
+{
+    for (int c = 0; c < dim; c++) r[c] += blk[0 * dim + c] * v[0] + blk[1 * dim + c] * v[1] + blk[2 * dim + c] * v[2];
+}
+
+/* Dynamic coordinates (2.105), (2.165): the local efforts projected on the
+ * kinematic coordinates of every element, summed per basis component. */
+static void dynamic_coordinates(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+{
+    for (int c = 0; c < m->ncomp; c++) lindy_zero(o->dyn[c], 3);
+    for (int i = 0; i < m->nke; i++) {
+        const lindy_ke_state_t *e = &k->ke[i];
+        for (int b = 0; b < e->nkc; b++) {
+            int c = e->kc_comp[b], dim = m->comp[c].dim;
+            add_block_t(o->dyn[c], e->kv[b], o->force[i], dim);
+            add_block_t(o->dyn[c], e->kw[b], o->torque[i], dim);
+        }
+        /* The friction of an intrinsic prismatic joint (2.57) does virtual
+         * work on the joint's own sliding rate d-dot, so it enters the
+         * d-coordinate directly. */
+        const lindy_ke_desc_t *kd = &m->ke[i];
+        if (kd->comp_d >= 0 && kd->leg >= 0) {
+            const lindy_friction_params_t *f = &m->p.leg[kd->leg].slide;
+            o->dyn[kd->comp_d][0] -= f->viscous * e->dd + f->coulomb * lindy_coulomb_sign(e->dd, m->p.coulomb_band_radps);
+        }
+    }
+}
+
+/* A = sum_c M_c^T dF_c/dGamma, b = sum_c M_c^T F_c (2.167), (2.171)-(2.174),
+ * with M taken in the minimal pose, M 6T4 (3.78). */
+static void constraint_system(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+{
+    int nq = m->nleg;
+    lindy_zero(o->b, LINDY_NPOSE);
+    lindy_zero(o->a, LINDY_NPOSE * LINDY_NQ_MAX);
+    for (int c = 0; c < m->ncomp; c++) lindy_mat_addtmulv(o->b, k->comp[c].m4, o->dyn[c], m->comp[c].dim, LINDY_NPOSE);
+    for (int i = 0; i < nq; i++) {
+        const lindy_ke_state_t *e = &k->ke[m->act_ke[i]];
+        const real_t *u = actuator_axis(m, k, i);
+        real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
+        for (int b = 0; b < e->nkc; b++) {
+            int c = e->kc_comp[b], dim = m->comp[c].dim;
+            real_t g[3] = { 0, 0, 0 };
+            add_block_t(g, e->kw[b], u, dim); /* e.g. [x_p]x^T z_p = y_p (2.169) */
+            lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
+        }
+        for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * nq + i] = col[r];
+    }
+}
+
+int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, lindy_la_work_t *w)
+{
+    if (m == NULL || k == NULL || out == NULL || w == NULL || k->order < 2) return LINDY_ERR_ARG;
+    body_efforts(m, k, out);
+    passive_friction(m, k, out);
+    actuator_efforts(m, k, out);
+    dynamic_coordinates(m, k, out);
+    constraint_system(m, k, out);
+    real_t rhs[LINDY_NPOSE];
+    for (int r = 0; r < LINDY_NPOSE; r++) rhs[r] = -out->b[r];
+    /* Gamma = -A^+ b by QR, never by the normal equations (2.114), (2.175) */
+    int rc = lindy_la_lstsq(out->tau, out->a, rhs, LINDY_NPOSE, m->nleg, LINDY_IDM_RCOND, w, &out->info);
+    if (rc == LINDY_OK && !lindy_allfinite(out->tau, m->nleg)) rc = LINDY_ERR_NONFINITE;
+    if (rc == LINDY_ERR_RANK) rc = LINDY_ERR_SINGULAR;
+    if (rc != LINDY_OK) lindy_zero(out->tau, LINDY_NQ_MAX);
+    return rc;
+}

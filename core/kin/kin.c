@@ -1,0 +1,179 @@
+/* The three kinematic stages of a robot state: IKM, first- and
+ * second-order models (thesis 2.18.2-2.18.3, A.2.3-A.2.4, (3.112)-(3.116)). */
+#include "kin.h"
+
+#include "../lindy_vec.h"
+#include "kin_internal.h"
+
+void lindy_kin_reset(lindy_kin_t *k)
+{
+    if (k) k->order = -1;
+}
+
+/* L_Bi = [I, r_x I + r_y [z_e]x] (2.141) for B_i = E + r_x x_e + r_y y_e + c_i */
+static void leg_end_jacobian(const lindy_model_t *m, int leg, lindy_kin_t *k)
+{
+    const real_t *r = m->p.leg[leg].attach_rot_m;
+    real_t zs[9];
+    lindy_m3_skew(zs, k->ze);
+    real_t *lb = k->lb6[leg];
+    for (int row = 0; row < 3; row++)
+        for (int c = 0; c < 3; c++) {
+            lb[row * 6 + c] = row == c ? 1 : 0;
+            lb[row * 6 + 3 + c] = (row == c ? r[0] : 0) + r[1] * zs[row * 3 + c];
+        }
+    /* z_e is fixed, so L_B is constant in the redundant pose */
+    lindy_zero(k->lb6d[leg], 18);
+}
+
+int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], lindy_kin_t *k)
+{
+    if (m == NULL || pose == NULL || k == NULL) return LINDY_ERR_ARG;
+    k->order = -1;
+    if (!lindy_allfinite(pose, LINDY_NPOSE)) return LINDY_ERR_NONFINITE;
+    lindy_copy(k->pose, pose, LINDY_NPOSE);
+    lindy_pose_6_from_4(m, pose, k->pose6);
+    lindy_copy(k->xe, k->pose6 + 3, 3);
+    lindy_copy(k->ze, m->p.ze, 3);
+    lindy_v3_cross(k->ye, k->ze, k->xe);
+    lindy_pose_t64(k->t64, k->ye);
+    for (int i = 0; i < m->nleg; i++) {
+        const lindy_leg_params_t *l = &m->p.leg[i];
+        lindy_v3_add(k->b[i], pose, l->attach_fix_m);
+        lindy_v3_addscl(k->b[i], k->xe, l->attach_rot_m[0]);
+        lindy_v3_addscl(k->b[i], k->ye, l->attach_rot_m[1]);
+        int rc = l->type == LINDY_LEG_RSS ? lindy_leg_rss_ikm(m, i, k) : lindy_leg_screw_ikm(m, i, k);
+        if (rc != LINDY_OK) return rc;
+        leg_end_jacobian(m, i, k);
+    }
+    lindy_ke_positions(m, k);
+    lindy_ke_coordinates(m, k);
+    k->order = 0;
+    return LINDY_OK;
+}
+
+int lindy_kin_ikm6(const lindy_model_t *m, const lindy_real_t pose6[LINDY_NPOSE6], lindy_kin_t *k)
+{
+    if (m == NULL || pose6 == NULL || k == NULL) return LINDY_ERR_ARG;
+    real_t pose[LINDY_NPOSE];
+    int rc = lindy_pose_4_from_6(m, pose6, pose);
+    if (rc != LINDY_OK) {
+        k->order = -1;
+        return rc;
+    }
+    return lindy_kin_ikm(m, pose, k);
+}
+
+/* u = M6 X6-dot and M4 = M6 6T4 for every component (2.108), (3.78) */
+static void comps_first_order(const lindy_model_t *m, lindy_kin_t *k)
+{
+    for (int c = 0; c < m->ncomp; c++) {
+        lindy_comp_state_t *cs = &k->comp[c];
+        int dim = m->comp[c].dim;
+        lindy_mat_mul(cs->m4, cs->m6, k->t64, dim, 6, 4);
+        lindy_mat_mulv(cs->u, cs->m6, k->pose6_d, dim, 6);
+    }
+}
+
+/* Constant motion constraints: nacelle (2.150) and tool (2.152) components. */
+static void fixed_constraints(const lindy_model_t *m, lindy_kin_t *k)
+{
+    for (int i = 0; i < m->nke; i++) {
+        const lindy_ke_desc_t *kd = &m->ke[i];
+        if (kd->role == LINDY_ROLE_NACELLE && kd->comp_x >= 0) {
+            real_t *mm = k->comp[kd->comp_x].m6;
+            lindy_zero(mm, 18);
+            for (int r = 0; r < 3; r++) mm[r * 6 + 3 + r] = (real_t)kd->dir_sign;
+            lindy_zero(k->comp[kd->comp_x].m6d, 18);
+        }
+    }
+    real_t *mp = k->comp[m->comp_pos].m6, *mx = k->comp[m->comp_xe].m6;
+    lindy_zero(mp, 18);
+    lindy_zero(mx, 18);
+    for (int r = 0; r < 3; r++) {
+        mp[r * 6 + r] = 1;
+        mx[r * 6 + 3 + r] = 1;
+    }
+    lindy_zero(k->comp[m->comp_pos].m6d, 18);
+    lindy_zero(k->comp[m->comp_xe].m6d, 18);
+}
+
+int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE], lindy_kin_t *k)
+{
+    if (m == NULL || pose_d == NULL || k == NULL) return LINDY_ERR_ARG;
+    if (k->order < 0) return LINDY_ERR_ARG;
+    if (!lindy_allfinite(pose_d, LINDY_NPOSE)) return LINDY_ERR_NONFINITE;
+    k->order = 0;
+    lindy_copy(k->pose_d, pose_d, LINDY_NPOSE);
+    lindy_mat_mulv(k->pose6_d, k->t64, pose_d, 6, 4);
+    for (int i = 0; i < m->nleg; i++) {
+        if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm1(m, i, k);
+        else lindy_leg_screw_dkm1(m, i, k);
+        lindy_mat_mulv(k->bd[i], k->lb6[i], k->pose6_d, 3, 6);
+    }
+    fixed_constraints(m, k);
+    comps_first_order(m, k);
+    lindy_mat_mul(k->mq, k->mq6, k->t64, m->nleg, 6, 4);
+    lindy_mat_mulv(k->qd, k->mq6, k->pose6_d, m->nleg, 6); /* (3.115) */
+    lindy_ke_velocities(m, k);
+    k->order = 1;
+    return LINDY_OK;
+}
+
+int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOSE], lindy_kin_t *k)
+{
+    if (m == NULL || pose_dd == NULL || k == NULL) return LINDY_ERR_ARG;
+    if (k->order < 1) return LINDY_ERR_ARG;
+    if (!lindy_allfinite(pose_dd, LINDY_NPOSE)) return LINDY_ERR_NONFINITE;
+    k->order = 1;
+    lindy_copy(k->pose_dd, pose_dd, LINDY_NPOSE);
+    /* 6T4-dot: y_e-dot = z_e x x_e-dot = -theta-dot x_e */
+    real_t yed[3];
+    lindy_v3_cross(yed, k->ze, k->pose6_d + 3);
+    lindy_pose_t64(k->t64d, yed);
+    for (int r = 0; r < 3; r++) k->t64d[r * 4 + r] = 0;
+    /* X6-ddot = 6T4-dot X4-dot + 6T4 X4-ddot */
+    real_t tmp[6];
+    lindy_mat_mulv(k->pose6_dd, k->t64, pose_dd, 6, 4);
+    lindy_mat_mulv(tmp, k->t64d, k->pose_d, 6, 4);
+    for (int j = 0; j < 6; j++) k->pose6_dd[j] += tmp[j];
+    for (int i = 0; i < m->nleg; i++) {
+        if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm2(m, i, k);
+        else lindy_leg_screw_dkm2(m, i, k);
+        real_t a[3], b[3];
+        lindy_mat_mulv(a, k->lb6[i], k->pose6_dd, 3, 6);
+        lindy_mat_mulv(b, k->lb6d[i], k->pose6_d, 3, 6);
+        lindy_v3_add(k->bdd[i], a, b);
+    }
+    /* x-ddot = M-dot X-dot + M X-ddot (3.114), in both pose forms */
+    for (int c = 0; c < m->ncomp; c++) {
+        lindy_comp_state_t *cs = &k->comp[c];
+        int dim = m->comp[c].dim;
+        real_t v1[3], v2[3];
+        lindy_mat_mul(cs->m4d, cs->m6d, k->t64, dim, 6, 4);
+        lindy_mat_addmul(cs->m4d, cs->m6, k->t64d, dim, 6, 4);
+        lindy_mat_mulv(v1, cs->m6d, k->pose6_d, dim, 6);
+        lindy_mat_mulv(v2, cs->m6, k->pose6_dd, dim, 6);
+        for (int r = 0; r < dim; r++) cs->ud[r] = v1[r] + v2[r];
+    }
+    /* q-ddot = Mq-dot X-dot + Mq X-ddot (3.116) */
+    lindy_mat_mul(k->mqd, k->mq6d, k->t64, m->nleg, 6, 4);
+    lindy_mat_addmul(k->mqd, k->mq6, k->t64d, m->nleg, 6, 4);
+    real_t a4[LINDY_NQ_MAX], b4[LINDY_NQ_MAX];
+    lindy_mat_mulv(a4, k->mq6d, k->pose6_d, m->nleg, 6);
+    lindy_mat_mulv(b4, k->mq6, k->pose6_dd, m->nleg, 6);
+    for (int i = 0; i < m->nleg; i++) k->qdd[i] = a4[i] + b4[i];
+    lindy_ke_accelerations(m, k);
+    k->order = 2;
+    return LINDY_OK;
+}
+
+int lindy_kin_state(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], const lindy_real_t pose_d[LINDY_NPOSE],
+                    const lindy_real_t pose_dd[LINDY_NPOSE], lindy_kin_t *k)
+{
+    int rc = lindy_kin_ikm(m, pose, k);
+    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, pose_d, k);
+    if (rc == LINDY_OK) rc = lindy_kin_dkm2(m, pose_dd, k);
+    if (rc != LINDY_OK && k != NULL) k->order = -1;
+    return rc;
+}

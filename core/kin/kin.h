@@ -1,0 +1,106 @@
+/* Kinematics of a parallel robot written in its kinematic elements
+ * (thesis 2.10-2.13, 2.18.2-2.18.4, A.2.3-A.2.5, 3.3.4.1).
+ *
+ * lindy_kin_t is the mutable data of one robot state; it is filled in
+ * three stages that mirror the thesis' zeroth-, first- and second-order
+ * models:
+ *   lindy_kin_ikm   pose X        -> q, element directions, points (IKM)
+ *   lindy_kin_dkm1  pose velocity -> M matrices (2.141)-(2.152), velocities
+ *   lindy_kin_dkm2  pose accel.   -> M-dot (3.114)-(3.116), accelerations
+ * Each stage requires the previous one on the same data. Matrices that map
+ * the pose velocity come in both pose forms: 6 columns for X6 = [E, x_e]
+ * and 4 columns for X4 = [E, theta], related by 6T4 of (3.79).
+ */
+#ifndef LINDY_KIN_H
+#define LINDY_KIN_H
+
+#include "../robot/model.h"
+
+/** State of one kinematic element (2.24). */
+typedef struct {
+    lindy_real_t x[3], xd[3], xdd[3]; /**< unit direction and its derivatives */
+    lindy_real_t y[3], z[3];          /**< element frame completing x (2.25): z from a fixed axis when set */
+    lindy_real_t d, dd, ddd;          /**< length and derivatives, m */
+    lindy_real_t th, thd, thdd;       /**< self-rotation and derivatives, rad */
+    lindy_real_t a[3];                /**< input point A */
+    lindy_real_t s[3], sd[3], sdd[3]; /**< mass centre and derivatives (2.27), (2.30), (2.33) */
+    lindy_real_t w[3], wd[3];         /**< rotational velocity (2.37) and acceleration (2.48) */
+    int nkc;                          /**< kinematic-coordinate blocks (Table 2.3) */
+    int kc_comp[LINDY_MAX_KC];        /**< component of each block */
+    lindy_real_t kv[LINDY_MAX_KC][9]; /**< d S-dot / d u, 3 x dim row-major */
+    lindy_real_t kw[LINDY_MAX_KC][9]; /**< d omega / d u, 3 x dim row-major */
+} lindy_ke_state_t;
+
+/** Motion constraint of one motion-basis component: u = M X-dot (2.108). */
+typedef struct {
+    lindy_real_t m6[18], m6d[18]; /**< dim x 6 and its time derivative */
+    lindy_real_t m4[12], m4d[12]; /**< dim x 4 (M 6T4) and its time derivative */
+    lindy_real_t u[3], ud[3];     /**< the component's velocity and acceleration */
+} lindy_comp_state_t;
+
+typedef struct {
+    int order;                              /**< -1 empty, 0 after ikm, 1 after dkm1, 2 after dkm2 */
+    lindy_real_t pose[LINDY_NPOSE], pose_d[LINDY_NPOSE], pose_dd[LINDY_NPOSE];
+    lindy_real_t pose6[LINDY_NPOSE6], pose6_d[LINDY_NPOSE6], pose6_dd[LINDY_NPOSE6];
+    lindy_real_t xe[3], ye[3], ze[3];       /**< nacelle frame (3.104)-(3.105) */
+    lindy_real_t t64[LINDY_NPOSE6 * LINDY_NPOSE];  /**< 6T4 (3.79) */
+    lindy_real_t t64d[LINDY_NPOSE6 * LINDY_NPOSE]; /**< its time derivative */
+    lindy_real_t q[LINDY_NQ_MAX], qd[LINDY_NQ_MAX], qdd[LINDY_NQ_MAX]; /**< active joints */
+    lindy_real_t mq6[LINDY_NQ_MAX * 6], mq6d[LINDY_NQ_MAX * 6]; /**< q-dot = Mq X6-dot (2.91), (A.74) */
+    lindy_real_t mq[LINDY_NQ_MAX * 4], mqd[LINDY_NQ_MAX * 4];   /**< the same for X4-dot (3.115)-(3.116) */
+    lindy_real_t b[LINDY_MAX_LEGS][3];      /**< leg end points B_i */
+    lindy_real_t bd[LINDY_MAX_LEGS][3], bdd[LINDY_MAX_LEGS][3];
+    lindy_real_t lb6[LINDY_MAX_LEGS][18];   /**< B_i-dot = L_Bi X6-dot (2.141) */
+    lindy_real_t lb6d[LINDY_MAX_LEGS][18];
+    lindy_real_t joint_cond[LINDY_MAX_LEGS];/**< |x_a^T y_p| of (2.146): 0 at a serial singularity */
+    lindy_ke_state_t ke[LINDY_MAX_KE];
+    lindy_comp_state_t comp[LINDY_MAX_COMP];
+} lindy_kin_t;
+
+/** Smallest |x_a^T y_p| accepted before a leg counts as singular. */
+#ifndef LINDY_KIN_SING_TOL
+#define LINDY_KIN_SING_TOL LINDY_R(1e-6)
+#endif
+
+/** Marks the data empty. */
+void lindy_kin_reset(lindy_kin_t *k);
+
+/**
+ * Inverse kinematic model from the minimal pose X4 = [E, theta].
+ * @retval LINDY_OK
+ * @retval LINDY_ERR_NONFINITE  pose not finite
+ * @retval LINDY_ERR_UNREACHABLE a leg cannot close (|K| > rho in the arm plane)
+ * @retval LINDY_ERR_SINGULAR    a leg is at a serial singularity (x_a normal to y_p)
+ * On error k->order is -1 and no output may be used.
+ */
+int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], lindy_kin_t *k);
+
+/**
+ * The same from the redundant pose X6 = [E, x_e]; x_e must be a unit vector
+ * normal to z_e (LINDY_ERR_ARG otherwise).
+ */
+int lindy_kin_ikm6(const lindy_model_t *m, const lindy_real_t pose6[LINDY_NPOSE6], lindy_kin_t *k);
+
+/** First-order models and velocities from X4-dot. Requires order >= 0. */
+int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE], lindy_kin_t *k);
+
+/** Second-order models and accelerations from X4-ddot. Requires order >= 1. */
+int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOSE], lindy_kin_t *k);
+
+/** All three stages at once. */
+int lindy_kin_state(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], const lindy_real_t pose_d[LINDY_NPOSE],
+                    const lindy_real_t pose_dd[LINDY_NPOSE], lindy_kin_t *k);
+
+/** 6T4 of (3.79) for a given x_e: X6-dot = 6T4 X4-dot, 6 x 4 row-major. */
+void lindy_pose_t64(lindy_real_t t64[LINDY_NPOSE6 * LINDY_NPOSE], const lindy_real_t ye[3]);
+
+/** X6 = [E, x_e] from X4 = [E, theta]. */
+void lindy_pose_6_from_4(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], lindy_real_t pose6[LINDY_NPOSE6]);
+
+/**
+ * X4 from X6: theta = atan2(x_e . y_e0, x_e . x_e0).
+ * @retval LINDY_ERR_ARG x_e not unit or not normal to z_e (tolerance 1e-6)
+ */
+int lindy_pose_4_from_6(const lindy_model_t *m, const lindy_real_t pose6[LINDY_NPOSE6], lindy_real_t pose[LINDY_NPOSE]);
+
+#endif /* LINDY_KIN_H */

@@ -1,0 +1,224 @@
+/* Model construction: parameter validation and the kinematic-element
+ * decomposition (thesis 2.17 steps 1-2: decompose, then type the elements). */
+#include "model.h"
+
+#include <string.h>
+
+#include "../lindy_vec.h"
+
+#define UNIT_TOL LINDY_R(1e-9)
+#ifdef LINDY_REAL_FLOAT
+#undef UNIT_TOL
+#define UNIT_TOL LINDY_R(1e-5)
+#endif
+
+static int fail(lindy_model_err_t *err, int code, int leg, int nac, const char *what)
+{
+    if (err) {
+        err->leg = leg;
+        err->nacelle = nac;
+        err->what = what;
+    }
+    return code;
+}
+
+static int body_ok(const lindy_body_params_t *b)
+{
+    if (!lindy_isfinite(b->mass_kg) || !lindy_isfinite(b->com_frac) || !lindy_allfinite(b->inertia_kgm2, 3)) return 0;
+    if (b->mass_kg < 0 || b->inertia_kgm2[0] < 0 || b->inertia_kgm2[1] < 0 || b->inertia_kgm2[2] < 0) return 0;
+    return 1;
+}
+
+static int is_unit(const real_t v[3]) { return LINDY_FABS(lindy_v3_norm(v) - 1) < UNIT_TOL; }
+
+static int friction_ok(const lindy_friction_params_t *f)
+{
+    return lindy_isfinite(f->viscous) && lindy_isfinite(f->coulomb) && f->viscous >= 0 && f->coulomb >= 0;
+}
+
+static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
+{
+    if (!lindy_allfinite(l->base_m, 3) || !lindy_allfinite(l->attach_fix_m, 3) || !lindy_allfinite(l->attach_rot_m, 2))
+        return fail(err, LINDY_ERR_NONFINITE, i, -1, "leg geometry not finite");
+    if (!body_ok(&l->upper) || !body_ok(&l->lower)) return fail(err, LINDY_ERR_ARG, i, -1, "leg body mass/inertia");
+    if (!friction_ok(&l->elbow) || !friction_ok(&l->wrist) || !friction_ok(&l->slide) || !friction_ok(&l->act.friction))
+        return fail(err, LINDY_ERR_ARG, i, -1, "friction must be finite and >= 0");
+    if (!(l->act.gear_ratio > 0) || !(l->act.rotor_inertia_kgm2 >= 0) || !(l->act.rated_torque_nm > 0) ||
+        !(l->act.peak_torque_nm >= l->act.rated_torque_nm) || !(l->act.encoder_counts > 0))
+        return fail(err, LINDY_ERR_ARG, i, -1, "actuator parameters");
+    if (!(l->q_min_rad < l->q_max_rad)) return fail(err, LINDY_ERR_ARG, i, -1, "joint range");
+    if (l->type == LINDY_LEG_RSS) {
+        if (!is_unit(l->axis) || !is_unit(l->zero_dir)) return fail(err, LINDY_ERR_ARG, i, -1, "axis/zero_dir not unit");
+        if (LINDY_FABS(lindy_v3_dot(l->axis, l->zero_dir)) > UNIT_TOL)
+            return fail(err, LINDY_ERR_ARG, i, -1, "zero_dir not normal to axis");
+        if (!(l->upper_len_m > 0) || !(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
+        if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
+            return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
+    } else if (l->type == LINDY_LEG_SCREW) {
+        if (l->upper.inertia_kgm2[1] != l->upper.inertia_kgm2[2])
+            return fail(err, LINDY_ERR_ARG, i, -1, "screw element must be axisymmetric (Iy = Iz)");
+    } else {
+        return fail(err, LINDY_ERR_ARG, i, -1, "unknown leg type");
+    }
+    return LINDY_OK;
+}
+
+static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
+{
+    if (p->nleg < 1 || p->nleg > LINDY_MAX_LEGS) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "leg count");
+    if (p->nleg != LINDY_NPOSE) return fail(err, LINDY_ERR_ARG, -1, -1, "one actuator per pose dof required");
+    if (p->nnacelle < 0 || p->nnacelle > LINDY_MAX_NACELLE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "nacelle count");
+    for (int i = 0; i < p->nleg; i++) {
+        int rc = check_leg(&p->leg[i], i, err);
+        if (rc != LINDY_OK) return rc;
+    }
+    for (int k = 0; k < p->nnacelle; k++) {
+        const lindy_nacelle_params_t *n = &p->nacelle[k];
+        if (n->leg < 0 || n->leg >= p->nleg || p->leg[n->leg].type != LINDY_LEG_RSS)
+            return fail(err, LINDY_ERR_ARG, -1, k, "nacelle element must sit on an RSS leg");
+        if (n->dir_sign < -1 || n->dir_sign > 1) return fail(err, LINDY_ERR_ARG, -1, k, "dir_sign not in {-1,0,1}");
+        if (!lindy_allfinite(n->start_m, 3) || !lindy_isfinite(n->length_m) || !body_ok(&n->body) ||
+            !friction_ok(&n->joint))
+            return fail(err, LINDY_ERR_ARG, -1, k, "nacelle element parameters");
+    }
+    if (!is_unit(p->xe0) || !is_unit(p->ze) || LINDY_FABS(lindy_v3_dot(p->xe0, p->ze)) > UNIT_TOL)
+        return fail(err, LINDY_ERR_ARG, -1, -1, "xe0 and ze must be orthonormal");
+    if (!lindy_isfinite(p->amplification) || !body_ok(&p->tool) || !lindy_allfinite(p->tool_com_m, 3))
+        return fail(err, LINDY_ERR_ARG, -1, -1, "tool parameters");
+    if (p->tool.inertia_kgm2[0] != p->tool.inertia_kgm2[1])
+        return fail(err, LINDY_ERR_ARG, -1, -1, "tool must be axisymmetric about z_e (Ix = Iy)");
+    if (!lindy_allfinite(p->gravity, 3) || !(p->coulomb_band_radps > 0))
+        return fail(err, LINDY_ERR_ARG, -1, -1, "gravity / coulomb band");
+    if (!lindy_allfinite(p->home, LINDY_NPOSE) || !lindy_allfinite(p->work_min, LINDY_NPOSE) ||
+        !lindy_allfinite(p->work_max, LINDY_NPOSE))
+        return fail(err, LINDY_ERR_NONFINITE, -1, -1, "home / workspace");
+    return LINDY_OK;
+}
+
+static int add_comp(lindy_model_t *m, lindy_comp_kind_t kind, int elem)
+{
+    int c = m->ncomp++;
+    m->comp[c].kind = kind;
+    m->comp[c].dim = (kind == LINDY_COMP_DIR || kind == LINDY_COMP_POS) ? 3 : 1;
+    m->comp[c].elem = elem;
+    return c;
+}
+
+static lindy_ke_desc_t *add_ke(lindy_model_t *m, lindy_ke_type_t type, lindy_role_t role, int leg, int pos,
+                               const lindy_body_params_t *b)
+{
+    int e = m->nke++;
+    lindy_ke_desc_t *k = &m->ke[e];
+    memset(k, 0, sizeof *k);
+    k->type = type;
+    k->role = role;
+    k->leg = leg;
+    k->chain_pos = pos;
+    k->comp_x = k->comp_d = k->comp_th = -1;
+    k->com_frac = b->mass_kg > 0 ? b->com_frac : LINDY_R(0.5);
+    k->mass = b->mass_kg;
+    lindy_copy(k->inertia, b->inertia_kgm2, 3);
+    return k;
+}
+
+/* Upper arm: bar (2.20) turned by the motor; lower leg: bar of a parallelogram (2.18.1). */
+static void build_rss_leg(lindy_model_t *m, int i)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    lindy_ke_desc_t *up = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_UPPER, i, 0, &l->upper);
+    int e_up = m->nke - 1;
+    up->length = l->upper_len_m;
+    up->ref_axis = 1;
+    lindy_copy(up->ref, l->axis, 3);
+    up->comp_x = add_comp(m, LINDY_COMP_DIR, e_up);
+    lindy_ke_desc_t *lo = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_LOWER, i, 1, &l->lower);
+    int e_lo = m->nke - 1;
+    lo->length = l->lower_len_m;
+    lo->comp_x = add_comp(m, LINDY_COMP_DIR, e_lo);
+    m->leg_ke[i][0] = e_up;
+    m->leg_ke[i][1] = e_lo;
+    m->leg_nchain[i] = 2;
+    m->act_ke[i] = e_up;
+}
+
+/* The fourth Delta leg: a screw element, x, d and theta all vary (2.23, A.2.2). */
+static void build_screw_leg(lindy_model_t *m, int i)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    lindy_ke_desc_t *k = add_ke(m, LINDY_KE_SCREW, LINDY_ROLE_SCREW, i, 0, &l->upper);
+    int e = m->nke - 1;
+    k->comp_x = add_comp(m, LINDY_COMP_DIR, e);
+    k->comp_d = add_comp(m, LINDY_COMP_LEN, e);
+    k->comp_th = add_comp(m, LINDY_COMP_ROT, e);
+    m->leg_ke[i][0] = e;
+    m->leg_ke[i][1] = -1;
+    m->leg_nchain[i] = 1;
+    m->act_ke[i] = e;
+}
+
+static void build_nacelle(lindy_model_t *m, int k)
+{
+    const lindy_nacelle_params_t *n = &m->p.nacelle[k];
+    lindy_ke_desc_t *d = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_NACELLE, n->leg, LINDY_MAX_CHAIN, &n->body);
+    int e = m->nke - 1;
+    d->dir_sign = n->dir_sign;
+    d->length = n->length_m;
+    lindy_copy(d->start, n->start_m, 3);
+    d->joint = n->joint;
+    d->ref_axis = 1;
+    lindy_copy(d->ref, m->p.ze, 3);
+    if (n->dir_sign != 0) d->comp_x = add_comp(m, LINDY_COMP_DIR, e);
+}
+
+static void build_tool(lindy_model_t *m)
+{
+    lindy_ke_desc_t *t = add_ke(m, LINDY_KE_SPINDLE, LINDY_ROLE_TOOL, -1, 0, &m->p.tool);
+    m->tool_ke = m->nke - 1;
+    lindy_copy(t->start, m->p.tool_com_m, 3);
+    t->ref_axis = 1;
+    lindy_copy(t->ref, m->p.ze, 3);
+    m->comp_pos = add_comp(m, LINDY_COMP_POS, m->tool_ke);
+    m->comp_xe = add_comp(m, LINDY_COMP_DIR, m->tool_ke);
+}
+
+int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_model_err_t *err)
+{
+    if (m == NULL || p == NULL) return fail(err, LINDY_ERR_ARG, -1, -1, "NULL argument");
+    int rc = check_params(p, err);
+    if (rc != LINDY_OK) return rc;
+    memset(m, 0, sizeof *m);
+    m->p = *p;
+    m->nleg = p->nleg;
+    for (int i = 0; i < p->nleg; i++) {
+        m->leg_ke[i][0] = m->leg_ke[i][1] = -1;
+        const lindy_actuator_params_t *a = &p->leg[i].act;
+        m->act_inertia[i] = a->rotor_inertia_kgm2 * a->gear_ratio * a->gear_ratio;
+        if (p->leg[i].type == LINDY_LEG_RSS) build_rss_leg(m, i);
+        else build_screw_leg(m, i);
+    }
+    for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);
+    build_tool(m);
+    m->tool0 = p->tool;
+    lindy_copy(m->tool_com0, p->tool_com_m, 3);
+    if (err) { err->leg = -1; err->nacelle = -1; err->what = "ok"; }
+    return LINDY_OK;
+}
+
+int lindy_model_set_payload(lindy_model_t *m, lindy_real_t mass_kg, lindy_real_t izz_kgm2, lindy_real_t com_z_m)
+{
+    if (m == NULL) return LINDY_ERR_ARG;
+    if (!lindy_isfinite(mass_kg) || !lindy_isfinite(izz_kgm2) || !lindy_isfinite(com_z_m)) return LINDY_ERR_NONFINITE;
+    if (mass_kg < 0 || izz_kgm2 < 0) return LINDY_ERR_ARG;
+    lindy_ke_desc_t *t = &m->ke[m->tool_ke];
+    real_t m0 = m->tool0.mass_kg, mt = m0 + mass_kg;
+    /* The payload sits on the tool axis, so the combined mass centre moves
+     * along z_e only and the moment about z_e simply adds. */
+    real_t com[3];
+    lindy_copy(com, m->tool_com0, 3);
+    if (mt > 0) lindy_v3_addscl(com, m->p.ze, mass_kg * com_z_m / mt);
+    lindy_copy(t->start, com, 3);
+    t->mass = mt;
+    t->inertia[2] = m->tool0.inertia_kgm2[2] + izz_kgm2;
+    m->payload_kg = mass_kg;
+    return LINDY_OK;
+}

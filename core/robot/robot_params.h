@@ -1,0 +1,130 @@
+/* Robot parameter sets: one const struct per robot, shared by the core and
+ * the plant (sim/). Frames and conventions, fixed once for every robot:
+ *
+ *   base frame F_o   origin O at the centre of the motor plane, z_o up,
+ *                    gravity along -z_o; every vector is in F_o.
+ *   pose X4          [E; theta] (thesis (3.50)): E the tool-centre point,
+ *                    theta the rotation of x_e about the fixed axis z_e,
+ *                    x_e = R_z(theta) x_e0.
+ *   pose X6          [E; x_e] (thesis (3.51)), y_e = z_e x x_e (3.105).
+ *   RSS leg i        motor at P_i with unit axis z_pi; upper arm direction
+ *                    x_pi = cos(q) u_i + sin(q) (z_pi x u_i) with u_i the
+ *                    zero direction; y_pi = z_pi x x_pi (3.103). With u_i
+ *                    radial outward and z_pi tangential (counter-clockwise),
+ *                    z_pi x u_i = -z_o, so q is the arm angle below the
+ *                    horizontal.
+ *   leg end B_i      B_i = E + r_x x_e + r_y y_e + c_i: the part r that
+ *                    turns with the nacelle and the constant part c, the
+ *                    general form of the closure (2.135) and (A.53).
+ */
+#ifndef LINDY_ROBOT_PARAMS_H
+#define LINDY_ROBOT_PARAMS_H
+
+#include "../lindy_types.h"
+
+#ifndef LINDY_MAX_LEGS
+#define LINDY_MAX_LEGS 4
+#endif
+#ifndef LINDY_MAX_NACELLE
+#define LINDY_MAX_NACELLE 4
+#endif
+#define LINDY_NPOSE 4  /**< minimal pose [E, theta] */
+#define LINDY_NPOSE6 6 /**< redundant pose [E, x_e] */
+#define LINDY_NAME_LEN 16
+
+/** Kinematic element types of thesis 2.5.2: which of {x, d, theta} vary. */
+typedef enum {
+    LINDY_KE_BAR = 0,        /**< x varies; d, theta constant (2.20) */
+    LINDY_KE_SPINDLE = 1,    /**< x, theta vary (2.21) */
+    LINDY_KE_TELESCOPIC = 2, /**< x, d vary (2.22) */
+    LINDY_KE_SCREW = 3       /**< x, d, theta vary (2.23) */
+} lindy_ke_type_t;
+
+/** Leg architectures the kinematic models know. */
+typedef enum {
+    LINDY_LEG_RSS = 0,  /**< motorised revolute bar + parallelogram bar, R-(S-S)2 (2.18, A.2) */
+    LINDY_LEG_SCREW = 1 /**< one screw element from P_i to B_i, driven in theta (A.2, 4th leg) */
+} lindy_leg_type_t;
+
+/** Mass properties of one element (thesis (2.24), (2.27)). */
+typedef struct {
+    lindy_real_t mass_kg;
+    lindy_real_t com_frac;        /**< mass centre at A + com_frac d x (2.27); 1/2 if homogeneous (2.28) */
+    lindy_real_t inertia_kgm2[3]; /**< central principal moments about the element axes x, y, z */
+} lindy_body_params_t;
+
+/** Viscous + Coulomb friction of one joint, (2.55)-(2.57). Units Nm s/rad and Nm
+ *  (N s/m and N for a prismatic joint). */
+typedef struct {
+    lindy_real_t viscous;
+    lindy_real_t coulomb;
+} lindy_friction_params_t;
+
+/** Motor and gearbox of one actuated joint. */
+typedef struct {
+    lindy_real_t gear_ratio;          /**< motor turns per joint turn */
+    lindy_real_t rotor_inertia_kgm2;  /**< rotor + gearbox input, motor side */
+    lindy_real_t rated_torque_nm;     /**< motor side; CiA 402 object 0x6076 */
+    lindy_real_t peak_torque_nm;      /**< motor side; limit of the drive */
+    lindy_real_t encoder_counts;      /**< increments per motor revolution */
+    lindy_friction_params_t friction; /**< joint side, acting on q-dot */
+} lindy_actuator_params_t;
+
+/** One kinematic leg. */
+typedef struct {
+    lindy_leg_type_t type;
+    lindy_real_t base_m[3];        /**< P_i */
+    lindy_real_t axis[3];          /**< z_pi, motor axis (RSS) */
+    lindy_real_t zero_dir[3];      /**< u_i = x_pi at q = 0, unit and normal to axis (RSS) */
+    lindy_real_t upper_len_m;      /**< l_pi (RSS) */
+    lindy_real_t lower_len_m;      /**< l_ai (RSS) */
+    lindy_real_t rod_spacing_m;    /**< distance of the two parallelogram rods, along z_pi (RSS) */
+    lindy_real_t rod_radius_m;     /**< radius of the lower-leg rods (RSS) */
+    lindy_body_params_t upper;     /**< upper arm (RSS) or the screw element (SCREW) */
+    lindy_body_params_t lower;     /**< both rods of the parallelogram together (RSS) */
+    lindy_friction_params_t elbow; /**< ball joints at A_i, on omega_a - omega_p (RSS) */
+    lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS) */
+    lindy_friction_params_t slide; /**< prismatic joint, on d-dot (SCREW) */
+    lindy_real_t attach_rot_m[2];  /**< r: part of B_i - E along x_e and y_e */
+    lindy_real_t attach_fix_m[3];  /**< c: constant part of B_i - E */
+    lindy_actuator_params_t act;
+    lindy_real_t q_min_rad;        /**< mechanical joint range */
+    lindy_real_t q_max_rad;
+} lindy_leg_params_t;
+
+/** One nacelle (or virtual platform) element carried by the end of a leg (2.9, 2.127). */
+typedef struct {
+    int leg;                         /**< leg whose end B carries it */
+    int dir_sign;                    /**< delta of (2.150): x_b = delta x_e; 0 = translating element */
+    lindy_real_t start_m[3];         /**< input point (translating: mass centre) minus B, constant */
+    lindy_real_t length_m;           /**< element length (h for a central bar) */
+    lindy_body_params_t body;
+    lindy_friction_params_t joint;   /**< its revolute joints, on omega_b (rotating elements only) */
+} lindy_nacelle_params_t;
+
+/** A whole robot. */
+typedef struct {
+    char name[LINDY_NAME_LEN];
+    int nleg;
+    lindy_leg_params_t leg[LINDY_MAX_LEGS];
+    int nnacelle;
+    lindy_nacelle_params_t nacelle[LINDY_MAX_NACELLE];
+    lindy_real_t xe0[3];             /**< x_e at theta = 0 */
+    lindy_real_t ze[3];              /**< fixed rotation axis of the nacelle and tool */
+    lindy_real_t amplification;      /**< kappa: tool angle beta = kappa theta */
+    lindy_body_params_t tool;        /**< tool flange and amplifier output, spins at kappa theta-dot */
+    lindy_real_t tool_com_m[3];      /**< its mass centre minus E, constant */
+    lindy_real_t gravity[3];         /**< g, m/s^2 */
+    lindy_real_t coulomb_band_radps; /**< Coulomb sign smoothing: s / sqrt(s^2 + band^2) */
+    lindy_real_t home[LINDY_NPOSE];  /**< documented home pose */
+    lindy_real_t work_min[LINDY_NPOSE]; /**< workspace box (pose coordinates) */
+    lindy_real_t work_max[LINDY_NPOSE];
+} lindy_robot_params_t;
+
+extern const lindy_robot_params_t lindy_params_quattro;
+extern const lindy_robot_params_t lindy_params_delta;
+
+/** Parameter set by name ("quattro", "delta"); NULL when unknown. */
+const lindy_robot_params_t *lindy_params_find(const char *name);
+
+#endif /* LINDY_ROBOT_PARAMS_H */
