@@ -46,6 +46,12 @@ LAEIG_SRC := core/la/la_eigen.cpp
 HARNESS_SRCS := $(sort $(wildcard tests/harness/*.c))
 TEST_SRCS := $(sort $(wildcard tests/core/test_*.c))
 TESTS     := $(patsubst tests/core/%.c,%,$(TEST_SRCS))
+# The float build (the scalar type of the M4F target) runs the tests written
+# for either scalar type; the others assume double precision.
+FLOAT_TESTS := test_model test_kin test_idm test_traj
+TESTS_rel   := $(TESTS)
+TESTS_asan  := $(TESTS)
+TESTS_float := $(filter $(FLOAT_TESTS),$(TESTS))
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
 
@@ -89,7 +95,7 @@ $(B)/test/$(1)/$(2)/$(3): $(call obj,$(1),tests/core/$(3).c $(HARNESS_SRCS)) $(c
 	$(CXX) $(LDX_$(1)) -o $$@ $$^ -lcmocka -lm
 TEST_BINS += $(B)/test/$(1)/$(2)/$(3)
 endef
-$(foreach v,$(VARIANTS),$(foreach be,$(BACKENDS),$(foreach t,$(TESTS),$(eval $(call test_rules,$(v),$(be),$(t))))))
+$(foreach v,$(VARIANTS),$(foreach be,$(BACKENDS),$(foreach t,$(TESTS_$(v)),$(eval $(call test_rules,$(v),$(be),$(t))))))
 
 #---------------------------------------------------------------- libraries
 LIB_CORE := $(B)/lib/liblindy_core.a

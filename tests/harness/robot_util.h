@@ -1,0 +1,37 @@
+/* Helpers for tests that exercise the robot models: the robots under test,
+ * seeded random poses in their workspace, and tolerances per scalar type. */
+#ifndef LINDY_TEST_ROBOT_UTIL_H
+#define LINDY_TEST_ROBOT_UTIL_H
+
+#include "../../core/robot/model.h"
+#include "test_util.h"
+
+#ifdef LINDY_REAL_FLOAT
+#define TOL(dbl, flt) (flt)
+#else
+#define TOL(dbl, flt) (dbl)
+#endif
+
+static const lindy_robot_params_t *const test_robots[] = { &lindy_params_quattro, &lindy_params_delta };
+#define TEST_NROBOTS 2
+
+/** Uniform random pose inside the workspace box, shrunk by `margin` of its size on each side. */
+static inline void test_random_pose(test_rng_t *r, const lindy_model_t *m, double margin, lindy_real_t pose[4])
+{
+    for (int j = 0; j < 4; j++) {
+        double lo = m->p.work_min[j], hi = m->p.work_max[j], w = hi - lo;
+        pose[j] = (lindy_real_t)test_rng_uniform(r, lo + margin * w, hi - margin * w);
+    }
+}
+
+/** Random pose velocity (m/s, rad/s) and acceleration (m/s^2, rad/s^2) of the given sizes. */
+static inline void test_random_rates(test_rng_t *r, double vmax, double amax, lindy_real_t v[4], lindy_real_t a[4])
+{
+    for (int j = 0; j < 4; j++) {
+        double sv = j == 3 ? 3.0 : 1.0; /* rotation rates in rad/s are larger than speeds in m/s */
+        v[j] = (lindy_real_t)test_rng_uniform(r, -vmax * sv, vmax * sv);
+        a[j] = (lindy_real_t)test_rng_uniform(r, -amax * sv, amax * sv);
+    }
+}
+
+#endif
