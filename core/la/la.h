@@ -51,8 +51,9 @@ lindy_real_t lindy_la_default_rcond(int n);
  * @param rcond relative pivot threshold, <= 0 for the default
  * @param info  [out] may be NULL
  * @retval LINDY_OK, LINDY_ERR_RANK (basic solution written), LINDY_ERR_ARG
- *         (NULL, m < n, n < 1 or sizes above capacity), LINDY_ERR_NONFINITE
- *         (A or b not finite; x untouched)
+ *         (NULL, m < n, n < 1, sizes above capacity, rcond not finite),
+ *         LINDY_ERR_NONFINITE (A or b not finite, or the solution overflows;
+ *         x untouched, info not written)
  */
 int lindy_la_lstsq(lindy_real_t *x, const lindy_real_t *A, const lindy_real_t *b, int m, int n,
                    lindy_real_t rcond, lindy_la_work_t *w, lindy_la_info_t *info);

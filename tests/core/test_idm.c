@@ -16,7 +16,7 @@
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
 
-static lindy_model_t g_model, g_mutant;
+static lindy_model_t g_model;
 static lindy_kin_t g_k, g_kp, g_km;
 static lindy_idm_t g_idm;
 static lindy_la_work_t g_work;
@@ -112,6 +112,7 @@ static void test_statics(void **state)
 }
 
 #ifndef LINDY_REAL_FLOAT /* energy differences need double precision */
+static lindy_model_t g_mutant;
 /* Smooth multi-sine trajectory around home, as in a test drive. */
 typedef struct {
     double amp[4], freq[4], phase[4];
@@ -338,7 +339,9 @@ static void test_coulomb_sign(void **state)
     assert_true(lindy_coulomb_sign(0, band) == 0);
     assert_true(fabs(lindy_coulomb_sign(band, band) - 1 / sqrt(2.0)) < TOL(1e-15, 1e-6));
     assert_true(fabs(lindy_coulomb_sign(-band, band) + 1 / sqrt(2.0)) < TOL(1e-15, 1e-6));
-    assert_true(lindy_coulomb_sign(10, band) > 0.999998 && lindy_coulomb_sign(10, band) < 1);
+    lindy_real_t big = lindy_coulomb_sign(10, band);
+    assert_true(big > TOL(0.999998, 0.99999) && big <= 1);
+    assert_true(fabs(lindy_coulomb_sign(-10, band) + big) < TOL(1e-15, 1e-6));
 }
 
 int main(void)

@@ -302,6 +302,7 @@ static void test_pose_forms(void **state)
     }
 }
 
+#ifndef LINDY_REAL_FLOAT
 /* A pose straight below the base where every leg is stretched to within
  * `gap` metres of l_p + l_a: a serial singularity (x_a normal to y_p). */
 static void stretched_pose(const lindy_model_t *m, double gap, lindy_real_t pose[4])
@@ -315,6 +316,7 @@ static void stretched_pose(const lindy_model_t *m, double gap, lindy_real_t pose
     pose[0] = pose[1] = pose[3] = 0;
     pose[2] = (lindy_real_t)(l->base_m[2] - sqrt(len * len - dx * dx - dy * dy));
 }
+#endif
 
 static void test_error_codes(void **state)
 {

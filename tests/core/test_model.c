@@ -129,13 +129,14 @@ static void test_payload(void **state)
     int rc;
     LINDY_ASSERT_NO_ALLOC(rc = lindy_model_set_payload(&g_model, 1.0, 0.01, -0.1));
     assert_int_equal(rc, LINDY_OK);
-    assert_true(fabs(t->mass - (m0 + 1.0)) < 1e-12);
-    assert_true(fabs(t->inertia[2] - (i0 + 0.01)) < 1e-12);
+    assert_true(fabs(t->mass - (m0 + 1.0)) < TOL(1e-12, 1e-6));
+    assert_true(fabs(t->inertia[2] - (i0 + 0.01)) < TOL(1e-12, 1e-8));
     assert_true(fabs(t->start[2] - (z0 + 1.0 * -0.1 / (m0 + 1.0))) < TOL(1e-12, 1e-6));
     /* a new payload replaces the old one */
     LINDY_ASSERT_NO_ALLOC(rc = lindy_model_set_payload(&g_model, 0, 0, 0));
     assert_int_equal(rc, LINDY_OK);
-    assert_true(fabs(t->mass - m0) < 1e-12 && fabs(t->inertia[2] - i0) < 1e-12 && fabs(t->start[2] - z0) < 1e-12);
+    assert_true(fabs(t->mass - m0) < TOL(1e-12, 1e-6) && fabs(t->inertia[2] - i0) < TOL(1e-12, 1e-8) &&
+                fabs(t->start[2] - z0) < TOL(1e-12, 1e-7));
     assert_int_equal(lindy_model_set_payload(&g_model, -1, 0, 0), LINDY_ERR_ARG);
     assert_int_equal(lindy_model_set_payload(&g_model, (lindy_real_t)NAN, 0, 0), LINDY_ERR_NONFINITE);
     assert_int_equal(lindy_model_set_payload(NULL, 1, 0, 0), LINDY_ERR_ARG);
