@@ -10,7 +10,8 @@
 #
 # LA=ref|eigen selects the linear-algebra backend that build/bin/ tools link.
 
-LA ?= ref
+LA := $(or $(LA),ref)
+comma := ,
 ifneq ($(filter-out ref eigen,$(LA)),)
 $(error LA must be 'ref' or 'eigen', not '$(LA)')
 endif
@@ -107,9 +108,13 @@ $(LIB_EIG): $(call laeig_objs,rel)
 
 # Tools link the core archive; with LA=eigen the Eigen archive is linked whole
 # first, so its lindy_la_* definitions win over the reference ones.
-TOOL_LA_LINK := $(if $(filter eigen,$(LA)),-Wl,--whole-archive $(LIB_EIG) -Wl,--no-whole-archive)
+TOOL_LA_LINK := $(if $(filter eigen,$(LA)),-Wl$(comma)--whole-archive $(LIB_EIG) -Wl$(comma)--no-whole-archive)
+# Switching LA relinks the tools: the stamp's name carries the choice.
+LA_STAMP := $(B)/.la-$(LA)
+$(LA_STAMP):
+	@mkdir -p $(B); rm -f $(B)/.la-*; touch $@
 define tool_rules
-$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_CORE) $(LIB_EIG)
+$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
 	@mkdir -p $$(@D)
 	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(TOOL_LA_LINK) $(LIB_CORE) -lm
 TOOL_BINS += $(B)/bin/$(subst _,-,$(1))
