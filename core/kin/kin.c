@@ -64,13 +64,37 @@ int lindy_kin_ikm6(const lindy_model_t *m, const lindy_real_t pose6[LINDY_NPOSE6
     return lindy_kin_ikm(m, pose, k);
 }
 
+/* r = M6 6T4 for a dim x 6 block: 6T4 only copies E-dot and maps
+ * theta-dot onto y_e (3.79), so the product is a copy plus one column. */
+static void times_t64(real_t *r, const real_t *m6, const real_t ye[3], int dim)
+{
+    for (int i = 0; i < dim; i++) {
+        const real_t *row = m6 + 6 * i;
+        r[4 * i + 0] = row[0];
+        r[4 * i + 1] = row[1];
+        r[4 * i + 2] = row[2];
+        r[4 * i + 3] = row[3] * ye[0] + row[4] * ye[1] + row[5] * ye[2];
+    }
+}
+
+/* r = M6-dot 6T4 + M6 6T4-dot, the time derivative of M6 6T4 */
+static void times_t64_dot(real_t *r, const real_t *m6, const real_t *m6d, const real_t ye[3], const real_t yed[3],
+                          int dim)
+{
+    times_t64(r, m6d, ye, dim);
+    for (int i = 0; i < dim; i++) {
+        const real_t *row = m6 + 6 * i;
+        r[4 * i + 3] += row[3] * yed[0] + row[4] * yed[1] + row[5] * yed[2];
+    }
+}
+
 /* u = M6 X6-dot and M4 = M6 6T4 for every component (2.108), (3.78) */
 static void comps_first_order(const lindy_model_t *m, lindy_kin_t *k)
 {
     for (int c = 0; c < m->ncomp; c++) {
         lindy_comp_state_t *cs = &k->comp[c];
         int dim = m->comp[c].dim;
-        lindy_mat_mul(cs->m4, cs->m6, k->t64, dim, 6, 4);
+        times_t64(cs->m4, cs->m6, k->ye, dim);
         lindy_mat_mulv(cs->u, cs->m6, k->pose6_d, dim, 6);
     }
 }
@@ -113,7 +137,7 @@ int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE
     }
     fixed_constraints(m, k);
     comps_first_order(m, k);
-    lindy_mat_mul(k->mq, k->mq6, k->t64, m->nleg, 6, 4);
+    times_t64(k->mq, k->mq6, k->ye, m->nleg);
     lindy_mat_mulv(k->qd, k->mq6, k->pose6_d, m->nleg, 6); /* (3.115) */
     lindy_ke_velocities(m, k);
     k->order = 1;
@@ -150,15 +174,13 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
         lindy_comp_state_t *cs = &k->comp[c];
         int dim = m->comp[c].dim;
         real_t v1[3], v2[3];
-        lindy_mat_mul(cs->m4d, cs->m6d, k->t64, dim, 6, 4);
-        lindy_mat_addmul(cs->m4d, cs->m6, k->t64d, dim, 6, 4);
+        times_t64_dot(cs->m4d, cs->m6, cs->m6d, k->ye, yed, dim);
         lindy_mat_mulv(v1, cs->m6d, k->pose6_d, dim, 6);
         lindy_mat_mulv(v2, cs->m6, k->pose6_dd, dim, 6);
         for (int r = 0; r < dim; r++) cs->ud[r] = v1[r] + v2[r];
     }
     /* q-ddot = Mq-dot X-dot + Mq X-ddot (3.116) */
-    lindy_mat_mul(k->mqd, k->mq6d, k->t64, m->nleg, 6, 4);
-    lindy_mat_addmul(k->mqd, k->mq6, k->t64d, m->nleg, 6, 4);
+    times_t64_dot(k->mqd, k->mq6, k->mq6d, k->ye, yed, m->nleg);
     real_t a4[LINDY_NQ_MAX], b4[LINDY_NQ_MAX];
     lindy_mat_mulv(a4, k->mq6d, k->pose6_d, m->nleg, 6);
     lindy_mat_mulv(b4, k->mq6, k->pose6_dd, m->nleg, 6);
