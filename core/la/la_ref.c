@@ -17,7 +17,7 @@
  */
 #include "la.h"
 
-#include <math.h>
+#include "../lindy_vec.h"
 
 #ifdef LINDY_REAL_FLOAT
 #define LA_SCALE_STEP 65536.0f /* 2^16: 288 squares of 2^16 stay far below FLT_MAX */
@@ -46,37 +46,11 @@ typedef struct {
 
 //---------------------------------- scalar helpers -----------------------------
 
-static inline lindy_real_t la_sqrt(lindy_real_t v)
-{
-#ifdef LINDY_REAL_FLOAT
-    return sqrtf(v);
-#else
-    return sqrt(v);
-#endif
-}
-
-static inline lindy_real_t la_abs(lindy_real_t v)
-{
-#ifdef LINDY_REAL_FLOAT
-    return fabsf(v);
-#else
-    return fabs(v);
-#endif
-}
-
-static int la_all_finite(const lindy_real_t *v, int count)
-{
-    for (int i = 0; i < count; i++) {
-        if (!isfinite(v[i])) return 0;
-    }
-    return 1;
-}
-
 static lindy_real_t la_max_abs(const lindy_real_t *v, int count)
 {
     lindy_real_t s = LINDY_R(0.0);
     for (int i = 0; i < count; i++) {
-        lindy_real_t a = la_abs(v[i]);
+        lindy_real_t a = LINDY_FABS(v[i]);
         if (a > s) s = a;
     }
     return s;
@@ -148,7 +122,7 @@ static lindy_real_t la_householder(lindy_real_t *v, int len)
     lindy_real_t tail = LINDY_R(0.0);
     for (int i = 1; i < len; i++) tail += v[i] * v[i];
     if (tail == LINDY_R(0.0)) return LINDY_R(0.0);
-    lindy_real_t beta = la_sqrt(alpha * alpha + tail);
+    lindy_real_t beta = LINDY_SQRT(alpha * alpha + tail);
     if (alpha >= LINDY_R(0.0)) beta = -beta;
     const lindy_real_t d = alpha - beta;
     for (int i = 1; i < len; i++) v[i] = v[i] / d;
@@ -183,7 +157,7 @@ static void la_factor(lindy_la_work_t *w, int rows, int n)
 
 static lindy_real_t la_rdiag(const lindy_la_work_t *w, int rows, int k)
 {
-    return la_abs(w->qr[k * rows + k]);
+    return LINDY_FABS(w->qr[k * rows + k]);
 }
 
 /**
@@ -225,7 +199,7 @@ static int la_unscale(lindy_la_work_t *w, const la_prob_t *p)
     const lindy_real_t *xs = w->aux + LA_AUX_XS;
     lindy_real_t *x = w->aux + LA_AUX_X;
     for (int j = 0; j < p->n; j++) x[j] = xs[j] * p->pa / p->pb;
-    return la_all_finite(x, p->n);
+    return lindy_allfinite(x, p->n);
 }
 
 /** ||[A; mu I] x - [b; 0]||, evaluated on the scaled system so it cannot overflow. */
@@ -245,7 +219,7 @@ static lindy_real_t la_resid(const lindy_la_work_t *w, const la_prob_t *p)
             ss += r * r;
         }
     }
-    return la_sqrt(ss) / p->pb;
+    return LINDY_SQRT(ss) / p->pb;
 }
 
 static void la_fill_info(const lindy_la_work_t *w, const la_prob_t *p, int rank, lindy_la_info_t *info)
@@ -297,7 +271,7 @@ static int la_check_ptrs(const lindy_real_t *x, const lindy_real_t *A, const lin
 
 static int la_check_inputs(const la_prob_t *p)
 {
-    if (!la_all_finite(p->A, p->m * p->n) || !la_all_finite(p->b, p->m)) return LINDY_ERR_NONFINITE;
+    if (!lindy_allfinite(p->A, p->m * p->n) || !lindy_allfinite(p->b, p->m)) return LINDY_ERR_NONFINITE;
     return LINDY_OK;
 }
 
