@@ -3,7 +3,7 @@
 # verdict and a closing "N passed, N failed" line counting cmocka test cases.
 # Exit status is non-zero when any test case or program failed.
 set -u
-pass=0; fail=0; bad_progs=()
+pass=0; fail=0; skipped=0; bad_progs=()
 logdir=build/test-logs; mkdir -p "$logdir"
 for t in "$@"; do
   name=${t#build/test/}; log="$logdir/${name//\//_}.log"
@@ -12,6 +12,8 @@ for t in "$@"; do
   secs=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}')
   p=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END{print s+0}')
   f=$(sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END{print s+0}')
+  k=$(sed -n 's/^\[  SKIPPED \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END{print s+0}')
+  skipped=$((skipped + k))
   if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi   # crash or sanitizer abort
   if [ "$p" -eq 0 ] && [ "$f" -eq 0 ]; then f=1; fi    # ran no test case: that is a failure
   pass=$((pass + p)); fail=$((fail + f))
@@ -23,5 +25,5 @@ for t in "$@"; do
     bad_progs+=("$name")
   fi
 done
-echo "tests: $pass passed, $fail failed"
+echo "tests: $pass passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ] && [ "${#bad_progs[@]}" -eq 0 ]

@@ -1,6 +1,7 @@
 /* Tests of core/robot: parameter validation, the kinematic-element
  * decomposition of each robot, payloads and the parameter lookup. */
 #include <math.h>
+#include <stdlib.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -154,12 +155,25 @@ static void test_lookup_and_names(void **state)
     assert_string_equal(lindy_status_name(-999), "unknown");
 }
 
+/* The counting allocator behind LINDY_ASSERT_NO_ALLOC must see a real allocation. */
+static void test_alloc_counter_counts(void **state)
+{
+    (void)state;
+    if (!alloc_count_enabled()) skip(); /* compiled out under the sanitizers; the plain build checks it */
+    void *(*volatile alloc)(size_t) = malloc;
+    long before = alloc_count_get();
+    void *p = alloc(64);
+    assert_non_null(p);
+    assert_int_equal(alloc_count_get() - before, 1);
+    free(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_quattro_decomposition),  cmocka_unit_test(test_delta_decomposition),
         cmocka_unit_test(test_rejects_bad_parameters), cmocka_unit_test(test_payload),
-        cmocka_unit_test(test_lookup_and_names),
+        cmocka_unit_test(test_lookup_and_names),      cmocka_unit_test(test_alloc_counter_counts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
