@@ -21,7 +21,7 @@ CC  ?= gcc
 CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
-DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config
+DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -140,6 +140,7 @@ check-core: $(LIB_CORE) $(LIB_EIG)
 test: build
 	@bash tests/check_core_rules.sh $(LIB_CORE) $(LIB_EIG)
 	@bash tests/run_tests.sh $(TEST_BINS)
+	@bash tests/compare_backends.sh
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)

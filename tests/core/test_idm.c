@@ -331,6 +331,29 @@ static void test_idm_errors(void **state)
     }
 }
 
+/* Torques at fixed states, printed as hex floats for the cross-backend
+ * comparison of make test (tests/compare_backends.sh). */
+static void test_reference_states(void **state)
+{
+    (void)state;
+    static const lindy_real_t xd[4] = { 1.2, -0.8, 0.5, 3.0 }, xdd[4] = { 20, -15, 10, 40 };
+    for (int r = 0; r < TEST_NROBOTS; r++) {
+        load(&g_model, test_robots[r]);
+        for (int s = 0; s < 3; s++) {
+            lindy_real_t x[4];
+            for (int j = 0; j < 4; j++) x[j] = g_model.p.home[j] + (lindy_real_t)(0.03 * (s - 1) * (j + 1) / 4.0);
+            assert_int_equal(idm_at(&g_model, x, xd, xdd), LINDY_OK);
+            assert_int_equal(g_idm.info.rank, g_model.nleg);
+            printf("IDM_RESULT %s_%d", g_model.p.name, s);
+            for (int i = 0; i < g_model.nleg; i++) {
+                assert_true(isfinite(g_idm.tau[i]));
+                printf(" %a", (double)g_idm.tau[i]);
+            }
+            printf("\n");
+        }
+    }
+}
+
 /* The Coulomb sign is odd, bounded by 1 and reaches 1/sqrt(2) at the band. */
 static void test_coulomb_sign(void **state)
 {
@@ -354,6 +377,7 @@ int main(void)
 #endif
         cmocka_unit_test(test_idm_errors),
         cmocka_unit_test(test_coulomb_sign),
+        cmocka_unit_test(test_reference_states),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     if (alloc_count_enabled()) print_message("allocation windows checked: %ld\n", alloc_count_windows());
