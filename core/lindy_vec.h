@@ -94,6 +94,11 @@ static inline void lindy_m3_tmulv(real_t r[3], const real_t m[9], const real_t v
     r[2] = m[2] * v[0] + m[5] * v[1] + m[8] * v[2];
 }
 
+/** r (nc) = v^T M for a 3 x nc matrix M */
+static inline void lindy_v3_tmulm(real_t *r, const real_t v[3], const real_t *mat, int nc)
+{
+    for (int j = 0; j < nc; j++) r[j] = v[0] * mat[j] + v[1] * mat[nc + j] + v[2] * mat[2 * nc + j];
+}
 /** res (nr) = mat (nr x nc) vec (nc) */
 static inline void lindy_mat_mulv(real_t *res, const real_t *mat, const real_t *vec, int nr, int nc)
 {

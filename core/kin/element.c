@@ -2,7 +2,7 @@
  * mass centres, rotational velocities and the kinematic coordinates
  * (Kane's partial velocities) of every element with respect to the
  * motion-basis components, Tables 2.3 and A.3-A.4. */
-#include "kin_internal.h"
+#include "element.h"
 
 #include "../lindy_vec.h"
 

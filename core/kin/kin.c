@@ -3,7 +3,9 @@
 #include "kin.h"
 
 #include "../lindy_vec.h"
-#include "kin_internal.h"
+#include "element.h"
+#include "leg_rss.h"
+#include "leg_screw.h"
 
 void lindy_kin_reset(lindy_kin_t *k)
 {

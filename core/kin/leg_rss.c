@@ -1,6 +1,6 @@
 /* The R-(S-S)2 leg of the Quattro and of the Delta: a motorised revolute
  * upper arm and a parallelogram lower leg closing on B_i. */
-#include "kin_internal.h"
+#include "leg_rss.h"
 
 #include "../lindy_vec.h"
 
@@ -55,7 +55,7 @@ void lindy_leg_rss_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k)
     real_t lp = l->upper_len_m, la = l->lower_len_m;
     real_t s = lindy_v3_dot(lo->x, up->y);
     real_t xtl[6];
-    lindy_v3t_m36(xtl, lo->x, lb);
+    lindy_v3_tmulm(xtl, lo->x, lb, 6);
     /* M_p = y_p x_a^T L_B / (l_p x_a^T y_p), thesis (2.146) with the unit x_a
      * (the projection uses x_a^T x_a-dot = 0, (2.143)) */
     for (int r = 0; r < 3; r++)
@@ -80,9 +80,9 @@ void lindy_leg_rss_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k)
     real_t s = lindy_v3_dot(lo->x, up->y);
     real_t sd = lindy_v3_dot(lo->xd, up->y) + lindy_v3_dot(lo->x, yd);
     real_t xtl[6], xdtl[6], xtld[6], g[6], gd[6];
-    lindy_v3t_m36(xtl, lo->x, lb);
-    lindy_v3t_m36(xdtl, lo->xd, lb);
-    lindy_v3t_m36(xtld, lo->x, lbd);
+    lindy_v3_tmulm(xtl, lo->x, lb, 6);
+    lindy_v3_tmulm(xdtl, lo->xd, lb, 6);
+    lindy_v3_tmulm(xtld, lo->x, lbd, 6);
     /* Differentiating (2.146) analytically: M_p = y_p g^T with
      * g = L_B^T x_a / (l_p s), so M_p-dot = y_p-dot g^T + y_p g-dot^T, which
      * is what (3.114) needs for the upper legs. */

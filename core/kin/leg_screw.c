@@ -1,7 +1,7 @@
 /* The screw-type fourth leg of the Delta, [P4 E] (thesis A.2.2, A.2.4):
  * its length d4 follows E, its direction x4 points from P4 to E and its
  * self-rotation theta4 is the tool rotation, driven by the fourth motor. */
-#include "kin_internal.h"
+#include "leg_screw.h"
 
 #include "../lindy_vec.h"
 
@@ -40,7 +40,7 @@ void lindy_leg_screw_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k)
     lindy_mat_mul(k->comp[kd->comp_x].m6, p, lb, 3, 3, 6);
     for (int i = 0; i < 18; i++) k->comp[kd->comp_x].m6[i] /= e->d;
     /* M_d4 = x4^T L_B (A.66)-(A.67) */
-    lindy_v3t_m36(k->comp[kd->comp_d].m6, e->x, lb);
+    lindy_v3_tmulm(k->comp[kd->comp_d].m6, e->x, lb, 6);
     /* theta4-dot = theta-dot = y_e^T x_e-dot: (A.71) in the redundant pose */
     real_t *mt = k->comp[kd->comp_th].m6;
     lindy_zero(mt, 6);
@@ -64,8 +64,8 @@ void lindy_leg_screw_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k)
     real_t *md = k->comp[kd->comp_x].m6d;
     for (int i = 0; i < 18; i++) md[i] = t1[i] + t2[i] / e->d;
     real_t a[6], b[6];
-    lindy_v3t_m36(a, e->xd, lb);
-    lindy_v3t_m36(b, e->x, lbd);
+    lindy_v3_tmulm(a, e->xd, lb, 6);
+    lindy_v3_tmulm(b, e->x, lbd, 6);
     for (int j = 0; j < 6; j++) k->comp[kd->comp_d].m6d[j] = a[j] + b[j];
     real_t *mtd = k->comp[kd->comp_th].m6d;
     real_t yed[3];

@@ -1,6 +1,6 @@
 /* The two pose forms of the Quattro-type end effector and the map between
  * them (thesis (3.50)-(3.51), (3.79), (3.104)-(3.105)). */
-#include "kin.h"
+#include "pose.h"
 
 #include "../lindy_vec.h"
 
