@@ -21,7 +21,8 @@ CC  ?= gcc
 CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
-DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3
+DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
+            libmujoco-dev liblcm-dev liblcm-bin
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -53,6 +54,17 @@ FLOAT_TESTS := test_model test_kin test_idm test_traj
 TESTS_rel   := $(TESTS)
 TESTS_asan  := $(TESTS)
 TESTS_float := $(filter $(FLOAT_TESTS),$(TESTS))
+# hal/ and sim/ (OS-facing code and the plant) and the LCM types they share
+LCM_TYPES   := $(sort $(wildcard hal/lcmtypes/*.lcm))
+LCM_GEN_DIR := $(B)/gen/lcmtypes
+LCM_GEN_C   := $(patsubst hal/lcmtypes/%.lcm,$(LCM_GEN_DIR)/lindy_%.c,$(LCM_TYPES))
+LCM_GEN_H   := $(LCM_GEN_C:.c=.h)
+HAL_SRCS  := $(sort $(wildcard hal/*.c))
+SIM_MAIN  := sim/lindy_plant.c
+SIM_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c)))
+HALSIM_TEST_SRCS := $(sort $(wildcard tests/hal/test_*.c tests/sim/test_*.c))
+HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
+SYS_LIBS  := -lmujoco -llcm -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
 
@@ -80,9 +92,12 @@ deps:
 
 #---------------------------------------------------------------- compile rules
 define variant_rules
-$(B)/obj/$(1)/%.o: %.c | deps
+$(B)/obj/$(1)/%.o: %.c | deps $(LCM_GEN_H)
 	@mkdir -p $$(@D)
-	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) -MMD -MP -c $$< -o $$@
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) -I$(LCM_GEN_DIR) -MMD -MP -c $$< -o $$@
+$(B)/obj/$(1)/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
+	@mkdir -p $$(@D)
+	$(CC) -std=c11 $(CWARN) -Wno-missing-prototypes $(OPT_$(1)) -I$(LCM_GEN_DIR) -c $$< -o $$@
 $(B)/obj/$(1)/%.o: %.cpp | deps
 	@mkdir -p $$(@D)
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
@@ -98,12 +113,27 @@ TEST_BINS += $(B)/test/$(1)/$(2)/$(3)
 endef
 $(foreach v,$(VARIANTS),$(foreach be,$(BACKENDS),$(foreach t,$(TESTS_$(v)),$(eval $(call test_rules,$(v),$(be),$(t))))))
 
+#---------------------------------------------------------------- LCM types
+# --c-no-pubsub: the generated _publish mallocs an encode buffer per call, so
+# hal/ publishes by encoding into static buffers instead.
+$(LCM_GEN_DIR)/lindy_%.c $(LCM_GEN_DIR)/lindy_%.h: hal/lcmtypes/%.lcm | deps
+	@mkdir -p $(LCM_GEN_DIR)
+	lcm-gen -c --c-no-pubsub --c-cpath $(LCM_GEN_DIR) --c-hpath $(LCM_GEN_DIR) $<
+
 #---------------------------------------------------------------- libraries
 LIB_CORE := $(B)/lib/liblindy_core.a
 LIB_EIG  := $(B)/lib/liblindy_la_eigen.a
 $(LIB_CORE): $(call core_objs,rel) $(call laref_objs,rel)
 	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
 $(LIB_EIG): $(call laeig_objs,rel)
+	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
+hal_objs = $(call obj,$(1),$(HAL_SRCS)) $(patsubst $(LCM_GEN_DIR)/%.c,$(B)/obj/$(1)/gen/%.o,$(LCM_GEN_C))
+sim_objs = $(call obj,$(1),$(SIM_SRCS))
+LIB_HAL := $(B)/lib/liblindy_hal.a
+LIB_SIM := $(B)/lib/liblindy_sim.a
+$(LIB_HAL): $(call hal_objs,rel)
+	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
+$(LIB_SIM): $(call sim_objs,rel)
 	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
 
 # Tools link the core archive; with LA=eigen the Eigen archive is linked whole
@@ -114,12 +144,29 @@ LA_STAMP := $(B)/.la-$(LA)
 $(LA_STAMP):
 	@mkdir -p $(B); rm -f $(B)/.la-*; touch $@
 define tool_rules
-$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
+$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
 	@mkdir -p $$(@D)
-	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(TOOL_LA_LINK) $(LIB_CORE) -lm
+	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(LIB_SIM) $(LIB_HAL) $(TOOL_LA_LINK) $(LIB_CORE) $(SYS_LIBS)
 TOOL_BINS += $(B)/bin/$(subst _,-,$(1))
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rules,$(t))))
+
+# The plant process.
+ifneq ($(wildcard $(SIM_MAIN)),)
+$(B)/bin/lindy-plant: $(B)/obj/rel/$(SIM_MAIN:.c=.o) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $< $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
+TOOL_BINS += $(B)/bin/lindy-plant
+endif
+
+# hal/ and sim/ tests: plain and sanitized builds with the reference backend.
+define halsim_test_rules
+$(B)/test/$(1)/$(2): $(call obj,$(1),tests/$(2).c $(HARNESS_SRCS)) $(call sim_objs,$(1)) $(call hal_objs,$(1)) $(call core_objs,$(1)) $(call laref_objs,$(1))
+	@mkdir -p $$(@D)
+	$(CXX) $(LDX_$(1)) -o $$@ $$^ -lcmocka $(SYS_LIBS)
+TEST_BINS += $(B)/test/$(1)/$(2)
+endef
+$(foreach v,rel asan,$(foreach t,$(HALSIM_TESTS),$(eval $(call halsim_test_rules,$(v),$(t)))))
 
 # The benchmark links each backend explicitly, so one run compares both.
 BENCH_SRCS := $(sort $(wildcard tests/bench/*.c))
@@ -131,7 +178,7 @@ BENCH_BINS += $(B)/bench/bench-core-$(1)
 endef
 $(foreach be,$(BACKENDS),$(eval $(call bench_rules,$(be))))
 
-build: deps $(LIB_CORE) $(LIB_EIG) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
+build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 
 #---------------------------------------------------------------- checks and runs
 check-core: $(LIB_CORE) $(LIB_EIG)
