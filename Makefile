@@ -97,7 +97,7 @@ $(B)/obj/$(1)/%.o: %.c | deps $(LCM_GEN_H)
 	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) -I$(LCM_GEN_DIR) -MMD -MP -c $$< -o $$@
 $(B)/obj/$(1)/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
 	@mkdir -p $$(@D)
-	$(CC) -std=c11 $(CWARN) -Wno-missing-prototypes $(OPT_$(1)) -I$(LCM_GEN_DIR) -c $$< -o $$@
+	$(CC) -std=c11 $(CWARN) -Wno-missing-prototypes -Wno-unused-parameter $(OPT_$(1)) -I$(LCM_GEN_DIR) -c $$< -o $$@
 $(B)/obj/$(1)/%.o: %.cpp | deps
 	@mkdir -p $$(@D)
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
@@ -119,6 +119,8 @@ $(foreach v,$(VARIANTS),$(foreach be,$(BACKENDS),$(foreach t,$(TESTS_$(v)),$(eva
 $(LCM_GEN_DIR)/lindy_%.c $(LCM_GEN_DIR)/lindy_%.h: hal/lcmtypes/%.lcm | deps
 	@mkdir -p $(LCM_GEN_DIR)
 	lcm-gen -c --c-no-pubsub --c-cpath $(LCM_GEN_DIR) --c-hpath $(LCM_GEN_DIR) $<
+
+.SECONDARY: $(LCM_GEN_C) $(LCM_GEN_H)
 
 #---------------------------------------------------------------- libraries
 LIB_CORE := $(B)/lib/liblindy_core.a

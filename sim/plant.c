@@ -1,0 +1,380 @@
+/* The MuJoCo 2.2 plant: model construction, stepping, ground truth and the
+ * exact reference torques (see plant.h). */
+#include "plant.h"
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <mujoco/mujoco.h>
+
+#include "dense_lsq.h"
+
+#define NLEG LINDY_MAX_LEGS
+
+struct lindy_plant {
+    mjModel *m;
+    mjData *d;
+    char *mjcf;
+    lindy_plant_geom_t g;
+    int qadr[NLEG], vadr[NLEG];
+    int rod_body[NLEG][LINDY_PLANT_RODS], lat_body[NLEG], arm_body[NLEG], cen23, tcp;
+    double xp_home[NLEG][3], rod_dir_home[NLEG][LINDY_PLANT_RODS][3];
+    double theta_home;
+    double tau[NLEG];
+    /* reference least squares, sized at creation */
+    double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
+    int *lsq_perm;
+    int lsq_cap_cols;
+};
+
+/* MuJoCo reports fatal errors through a process-wide hook; the plant turns
+ * them into a return code instead of letting MuJoCo exit the process. */
+static jmp_buf g_mj_jump;
+static int g_mj_jump_armed;
+static char g_mj_msg[256];
+
+static void mj_error_hook(const char *msg)
+{
+    snprintf(g_mj_msg, sizeof g_mj_msg, "%s", msg);
+    if (g_mj_jump_armed) longjmp(g_mj_jump, 1);
+}
+
+static void mj_warning_hook(const char *msg) { snprintf(g_mj_msg, sizeof g_mj_msg, "%s", msg); }
+
+static void install_hooks(void)
+{
+    mju_user_error = mj_error_hook;
+    mju_user_warning = mj_warning_hook;
+}
+
+lindy_plant_mjcf_opts_t lindy_plant_default_opts(void)
+{
+    lindy_plant_mjcf_opts_t o = { 0.00025, 0.0005, 0.99, 0.999 };
+    return o;
+}
+
+static int set_err(char *err, int errsz, const char *fmt, const char *arg)
+{
+    if (err && errsz > 0) snprintf(err, (size_t)errsz, fmt, arg);
+    return -1;
+}
+
+static mjModel *load_text(const char *text, char *err, int errsz)
+{
+    mjVFS *vfs = malloc(sizeof *vfs);
+    if (!vfs) return NULL;
+    mj_defaultVFS(vfs);
+    int n = (int)strlen(text);
+    mjModel *m = NULL;
+    if (mj_makeEmptyFileVFS(vfs, "lindy_plant.xml", n) == 0) {
+        memcpy(vfs->filedata[vfs->nfile - 1], text, (size_t)n);
+        char msg[512] = "";
+        m = mj_loadXML("lindy_plant.xml", vfs, msg, sizeof msg);
+        if (!m) set_err(err, errsz, "MJCF rejected: %s", msg);
+    } else {
+        set_err(err, errsz, "%s", "MuJoCo VFS full");
+    }
+    mj_deleteVFS(vfs);
+    free(vfs);
+    return m;
+}
+
+static int find(const mjModel *m, int type, const char *name, char *err, int errsz)
+{
+    int id = mj_name2id(m, type, name);
+    if (id < 0) set_err(err, errsz, "plant model lacks '%s'", name);
+    return id;
+}
+
+static int index_model(lindy_plant_t *pl, char *err, int errsz)
+{
+    const mjModel *m = pl->m;
+    char name[32];
+    for (int i = 0; i < pl->g.nleg; i++) {
+        snprintf(name, sizeof name, "q%d", i);
+        int j = find(m, mjOBJ_JOINT, name, err, errsz);
+        if (j < 0) return -1;
+        pl->qadr[i] = m->jnt_qposadr[j];
+        pl->vadr[i] = m->jnt_dofadr[j];
+        snprintf(name, sizeof name, "arm%d", i);
+        if ((pl->arm_body[i] = find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
+        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+            snprintf(name, sizeof name, "rod%d_%d", i, r);
+            if ((pl->rod_body[i][r] = find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
+            const lindy_plant_rod_t *rod = &pl->g.rod[i][r];
+            for (int k = 0; k < 3; k++) pl->rod_dir_home[i][r][k] = (rod->lower[k] - rod->upper[k]) / rod->length;
+        }
+        if ((pl->lat_body[i] = find(m, mjOBJ_BODY, i < 2 ? "lat1" : "lat2", err, errsz)) < 0) return -1;
+        double v[3], n = 0;
+        for (int k = 0; k < 3; k++) {
+            v[k] = 0.5 * (pl->g.rod[i][0].upper[k] + pl->g.rod[i][1].upper[k]) - pl->g.base[i][k];
+            n += v[k] * v[k];
+        }
+        for (int k = 0; k < 3; k++) pl->xp_home[i][k] = v[k] / sqrt(n);
+    }
+    if ((pl->cen23 = find(m, mjOBJ_BODY, "cen23", err, errsz)) < 0) return -1;
+    if ((pl->tcp = find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
+    return 0;
+}
+
+static void rotate(double r[3], const mjtNum *xmat, const double v[3])
+{
+    for (int i = 0; i < 3; i++) r[i] = xmat[3 * i] * v[0] + xmat[3 * i + 1] * v[1] + xmat[3 * i + 2] * v[2];
+}
+
+static double loop_violation(const lindy_plant_t *pl)
+{
+    const mjModel *m = pl->m;
+    const mjData *d = pl->d;
+    double worst = 0;
+    for (int e = 0; e < m->neq; e++) {
+        if (m->eq_type[e] != mjEQ_CONNECT) continue;
+        int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
+        double a1[3], a2[3], p1[3], p2[3], s = 0;
+        for (int k = 0; k < 3; k++) p1[k] = m->eq_data[e * mjNEQDATA + k], p2[k] = m->eq_data[e * mjNEQDATA + 3 + k];
+        rotate(a1, d->xmat + 9 * b1, p1);
+        rotate(a2, d->xmat + 9 * b2, p2);
+        for (int k = 0; k < 3; k++) {
+            double dk = (d->xpos[3 * b1 + k] + a1[k]) - (d->xpos[3 * b2 + k] + a2[k]);
+            s += dk * dk;
+        }
+        if (sqrt(s) > worst) worst = sqrt(s);
+    }
+    return worst;
+}
+
+/* Wrist friction: the rods' lower ball joints are loop closures, so their
+ * friction is applied as a torque pair on the rod and its lateral bar, the
+ * vector law of the core (viscous + smoothed Coulomb on the relative omega). */
+static void wrist_friction(lindy_plant_t *pl)
+{
+    const mjModel *m = pl->m;
+    mjData *d = pl->d;
+    mju_zero(d->qfrc_applied, m->nv);
+    const double zero[3] = { 0, 0, 0 }, band = pl->g.coulomb_band;
+    for (int i = 0; i < pl->g.nleg; i++)
+        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+            mjtNum vr[6], vl[6], t[3], mt[3];
+            int br = pl->rod_body[i][r], bl = pl->lat_body[i];
+            mj_objectVelocity(m, d, mjOBJ_BODY, br, vr, 0);
+            mj_objectVelocity(m, d, mjOBJ_BODY, bl, vl, 0);
+            double dw[3] = { vr[0] - vl[0], vr[1] - vl[1], vr[2] - vl[2] };
+            double n = sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2] + band * band);
+            double c = -(pl->g.wrist_fv[i] + pl->g.wrist_fc[i] / n);
+            for (int k = 0; k < 3; k++) t[k] = c * dw[k], mt[k] = -t[k];
+            mj_applyFT(m, d, zero, t, d->xipos + 3 * br, br, d->qfrc_applied);
+            mj_applyFT(m, d, zero, mt, d->xipos + 3 * bl, bl, d->qfrc_applied);
+        }
+}
+
+/* The forward pass of mj_step split open so that the wrist friction can be
+ * computed from this state's velocities before the accelerations. */
+static void evaluate(lindy_plant_t *pl)
+{
+    mjModel *m = pl->m;
+    mjData *d = pl->d;
+    for (int i = 0; i < pl->g.nleg; i++) d->ctrl[i] = pl->tau[i];
+    mj_checkPos(m, d);
+    mj_checkVel(m, d);
+    mj_fwdPosition(m, d);
+    mj_fwdVelocity(m, d);
+    wrist_friction(pl);
+    mj_fwdActuation(m, d);
+    mj_fwdAcceleration(m, d);
+    mj_fwdConstraint(m, d);
+    mj_checkAcc(m, d);
+}
+
+static int guarded_evaluate(lindy_plant_t *pl, int integrate, char *err, int errsz)
+{
+    int before = pl->d->warning[mjWARN_BADQACC].number + pl->d->warning[mjWARN_BADQPOS].number +
+                 pl->d->warning[mjWARN_BADQVEL].number;
+    g_mj_jump_armed = 1;
+    if (setjmp(g_mj_jump)) {
+        g_mj_jump_armed = 0;
+        return set_err(err, errsz, "MuJoCo error: %s", g_mj_msg);
+    }
+    evaluate(pl);
+    if (integrate) mj_Euler(pl->m, pl->d);
+    g_mj_jump_armed = 0;
+    int after = pl->d->warning[mjWARN_BADQACC].number + pl->d->warning[mjWARN_BADQPOS].number +
+                pl->d->warning[mjWARN_BADQVEL].number;
+    if (after != before) return set_err(err, errsz, "simulation unstable: %s", g_mj_msg);
+    return 0;
+}
+
+static int alloc_lsq(lindy_plant_t *pl)
+{
+    int nv = pl->m->nv, cols = pl->m->nu + pl->m->njmax;
+    pl->lsq_cap_cols = cols;
+    pl->lsq_a = malloc(sizeof(double) * (size_t)nv * (size_t)cols);
+    pl->lsq_b = malloc(sizeof(double) * (size_t)nv);
+    pl->rhs = malloc(sizeof(double) * (size_t)nv);
+    pl->lsq_x = malloc(sizeof(double) * (size_t)cols);
+    pl->lsq_w = malloc(sizeof(double) * (size_t)cols);
+    pl->lsq_perm = malloc(sizeof(int) * (size_t)cols);
+    return pl->lsq_a && pl->lsq_b && pl->rhs && pl->lsq_x && pl->lsq_w && pl->lsq_perm ? 0 : -1;
+}
+
+lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
+                                  const lindy_plant_mjcf_opts_t *opts, char *err, int errsz)
+{
+    lindy_plant_mjcf_opts_t o = opts ? *opts : lindy_plant_default_opts();
+    if (!(o.dt_s > 0 && o.dt_s <= 0.01 && o.loop_tc_s >= 2 * o.dt_s && o.loop_dmin > 0 && o.loop_dmin <= o.loop_dmax &&
+          o.loop_dmax < 1)) {
+        set_err(err, errsz, "%s", "plant options: need 0 < dt <= 10 ms, loop time constant >= 2 dt, 0 < dmin <= dmax < 1");
+        return NULL;
+    }
+    lindy_plant_t *pl = calloc(1, sizeof *pl);
+    if (!pl) return NULL;
+    install_hooks();
+    if (lindy_plant_geom_build(&pl->g, p, noise, err, errsz) != 0) goto fail;
+    pl->theta_home = p->home[3];
+    pl->mjcf = lindy_plant_mjcf(&pl->g, &o);
+    if (!pl->mjcf) {
+        set_err(err, errsz, "%s", "out of memory writing the MJCF");
+        goto fail;
+    }
+    pl->m = load_text(pl->mjcf, err, errsz);
+    if (!pl->m) goto fail;
+    pl->d = mj_makeData(pl->m);
+    if (!pl->d || index_model(pl, err, errsz) != 0 || alloc_lsq(pl) != 0) goto fail;
+    if (guarded_evaluate(pl, 0, err, errsz) != 0) goto fail;
+    double v = loop_violation(pl);
+    if (v > 1e-9) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "%.3g m", v);
+        set_err(err, errsz, "loops not closed at qpos0: %s", msg);
+        goto fail;
+    }
+    return pl;
+fail:
+    lindy_plant_destroy(pl);
+    return NULL;
+}
+
+void lindy_plant_destroy(lindy_plant_t *pl)
+{
+    if (!pl) return;
+    if (pl->d) mj_deleteData(pl->d);
+    if (pl->m) mj_deleteModel(pl->m);
+    free(pl->mjcf);
+    free(pl->lsq_a);
+    free(pl->lsq_b);
+    free(pl->rhs);
+    free(pl->lsq_x);
+    free(pl->lsq_w);
+    free(pl->lsq_perm);
+    free(pl);
+}
+
+const char *lindy_plant_mjcf_text(const lindy_plant_t *pl) { return pl ? pl->mjcf : NULL; }
+
+int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *err, int errsz)
+{
+    for (int i = 0; i < pl->g.nleg; i++) {
+        if (!isfinite(tau[i])) return set_err(err, errsz, "%s", "non-finite torque command");
+        pl->tau[i] = tau[i];
+    }
+    return guarded_evaluate(pl, 1, err, errsz);
+}
+
+static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
+{
+    const mjModel *m = pl->m;
+    mjData *d = pl->d;
+    mjtNum v[6], a[6];
+    const mjtNum *R = d->xmat + 9 * pl->cen23;
+    for (int k = 0; k < 3; k++) s->pose[k] = d->site_xpos[3 * pl->tcp + k];
+    s->pose[3] = pl->theta_home + atan2(R[3], R[0]); /* rotation of the central bar about z_e */
+    rotate(s->xe, R, pl->g.xe);
+    mj_objectVelocity(m, d, mjOBJ_SITE, pl->tcp, v, 0);
+    mj_rnePostConstraint(m, d);
+    mj_objectAcceleration(m, d, mjOBJ_SITE, pl->tcp, a, 0);
+    for (int k = 0; k < 3; k++) {
+        s->pose_d[k] = v[3 + k];
+        /* MuJoCo's body accelerations carry -g from the world's cacc */
+        s->pose_dd[k] = a[3 + k] + m->opt.gravity[k];
+    }
+    s->pose_d[3] = v[2];
+    s->pose_dd[3] = a[2];
+}
+
+int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *s)
+{
+    for (int i = 0; i < pl->g.nleg; i++) {
+        if (!isfinite(tau[i])) return -1;
+        pl->tau[i] = tau[i];
+    }
+    if (guarded_evaluate(pl, 0, NULL, 0) != 0) return -1;
+    const mjData *d = pl->d;
+    memset(s, 0, sizeof *s);
+    s->t_s = d->time;
+    read_pose(pl, s);
+    for (int i = 0; i < pl->g.nleg; i++) {
+        s->q[i] = d->qpos[pl->qadr[i]];
+        s->qd[i] = d->qvel[pl->vadr[i]];
+        s->qdd[i] = d->qacc[pl->vadr[i]];
+        s->tau_applied[i] = d->actuator_force[i];
+        rotate(s->xp[i], d->xmat + 9 * pl->arm_body[i], pl->xp_home[i]);
+        double n = 0;
+        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+            double u[3];
+            rotate(u, d->xmat + 9 * pl->rod_body[i][r], pl->rod_dir_home[i][r]);
+            for (int k = 0; k < 3; k++) s->xa[i][k] += u[k] / LINDY_PLANT_RODS;
+        }
+        for (int k = 0; k < 3; k++) n += s->xa[i][k] * s->xa[i][k];
+        for (int k = 0; k < 3; k++) s->xa[i][k] /= sqrt(n);
+    }
+    s->loop_violation_m = loop_violation(pl);
+    return 0;
+}
+
+int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], double *resid)
+{
+    const mjModel *m = pl->m;
+    mjData *d = pl->d;
+    int nv = m->nv, nu = m->nu, ne = d->ne, cols = nu + ne;
+    if (cols > pl->lsq_cap_cols) return -1;
+    /* tree forces the actuators and the loop closures must supply:
+     * M qacc + bias - passive - applied - dof friction */
+    mj_rne(m, d, 1, pl->rhs);
+    for (int j = 0; j < nv; j++) pl->rhs[j] -= d->qfrc_passive[j] + d->qfrc_applied[j];
+    for (int r = ne; r < d->nefc; r++)
+        if (d->efc_type[r] == mjCNSTR_FRICTION_DOF)
+            for (int j = 0; j < nv; j++) pl->rhs[j] -= d->efc_J[r * nv + j] * d->efc_force[r];
+    for (int c = 0; c < nu; c++)
+        for (int j = 0; j < nv; j++) pl->lsq_a[c * nv + j] = d->actuator_moment[c * nv + j];
+    for (int r = 0; r < ne; r++)
+        for (int j = 0; j < nv; j++) pl->lsq_a[(nu + r) * nv + j] = d->efc_J[r * nv + j];
+    memcpy(pl->lsq_b, pl->rhs, sizeof(double) * (size_t)nv);
+    int rank = lindy_dense_lsq(pl->lsq_x, pl->lsq_a, pl->lsq_b, nv, cols, 1e-10, pl->lsq_w, pl->lsq_perm);
+    if (rank < nu) return -1;
+    for (int i = 0; i < nu && i < LINDY_MAX_LEGS; i++) tau[i] = pl->lsq_x[i];
+    if (resid) {
+        /* residual of the fit relative to the size of the tree forces */
+        double rr = 0, bb = 0;
+        for (int j = 0; j < nv; j++) {
+            double s = -pl->rhs[j];
+            for (int c = 0; c < nu; c++) s += d->actuator_moment[c * nv + j] * pl->lsq_x[c];
+            for (int r = 0; r < ne; r++) s += d->efc_J[r * nv + j] * pl->lsq_x[nu + r];
+            rr += s * s;
+            bb += pl->rhs[j] * pl->rhs[j];
+        }
+        *resid = bb > 0 ? sqrt(rr / bb) : 0;
+    }
+    return 0;
+}
+
+double lindy_plant_time(const lindy_plant_t *pl) { return pl->d->time; }
+double lindy_plant_dt(const lindy_plant_t *pl) { return pl->m->opt.timestep; }
+
+void lindy_plant_sizes(const lindy_plant_t *pl, int *nq, int *nv, int *neq_rows)
+{
+    if (nq) *nq = pl->m->nq;
+    if (nv) *nv = pl->m->nv;
+    if (neq_rows) *neq_rows = pl->d->ne;
+}

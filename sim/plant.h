@@ -1,0 +1,64 @@
+/* lindy plant: the MuJoCo 2.2 simulation of the real mechanism.
+ *
+ * One lindy_plant_t owns an mjModel/mjData pair built from a parameter set
+ * and seeded perturbations (plant_geom.h). Time advances only through
+ * lindy_plant_step(), with the joint torques held over the step, so the same
+ * seed and the same torque sequence give bit-identical states.
+ */
+#ifndef LINDY_SIM_PLANT_H
+#define LINDY_SIM_PLANT_H
+
+#include "plant_geom.h"
+#include "plant_mjcf.h"
+
+typedef struct lindy_plant lindy_plant_t;
+
+/** Defaults: dt 0.25 ms, loop time constant 0.5 ms, impedance 0.99 - 0.999. */
+lindy_plant_mjcf_opts_t lindy_plant_default_opts(void);
+
+/** Ground truth of the current state (base frame, SI units). */
+typedef struct {
+    double t_s;
+    double pose[4], pose_d[4], pose_dd[4]; /**< [E, theta] and derivatives, theta = nacelle angle */
+    double q[LINDY_MAX_LEGS], qd[LINDY_MAX_LEGS], qdd[LINDY_MAX_LEGS];
+    double xp[LINDY_MAX_LEGS][3];          /**< upper-arm directions */
+    double xa[LINDY_MAX_LEGS][3];          /**< lower-leg directions (mean of the two rods) */
+    double xe[3];                          /**< nacelle direction x_e */
+    double tau_applied[LINDY_MAX_LEGS];    /**< motor torques acting now, Nm */
+    double loop_violation_m;               /**< largest loop-closure error */
+} lindy_plant_state_t;
+
+/**
+ * Builds the plant. Returns NULL with a message in err on any failure
+ * (bad noise, unsupported robot, MJCF rejected, loops not closed at qpos0).
+ */
+lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
+                                  const lindy_plant_mjcf_opts_t *opts, char *err, int errsz);
+void lindy_plant_destroy(lindy_plant_t *pl);
+
+/** The MJCF the plant was built from (owned by the plant). */
+const char *lindy_plant_mjcf_text(const lindy_plant_t *pl);
+
+/** Physics step with joint torques tau (Nm). Returns 0, or -1 when MuJoCo
+ *  reports an error or the state turns unstable (message in err). */
+int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *err, int errsz);
+
+/** Evaluates the current state with tau as the acting torques and reads the ground truth. */
+int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *out);
+
+/**
+ * Exact reference torques for the state of the last lindy_plant_sample():
+ * M qacc + bias - passive - joint friction = B tau + J_eq^T lambda, solved in
+ * least squares over tau and lambda (the rigid IDM of the simulated
+ * mechanism). *resid gets the relative residual of that fit.
+ */
+int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], double *resid);
+
+/** Simulated time, s. */
+double lindy_plant_time(const lindy_plant_t *pl);
+/** Physics step, s. */
+double lindy_plant_dt(const lindy_plant_t *pl);
+/** Sizes of the simulated multibody, for reports. */
+void lindy_plant_sizes(const lindy_plant_t *pl, int *nq, int *nv, int *neq_rows);
+
+#endif

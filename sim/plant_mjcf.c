@@ -1,0 +1,189 @@
+/* MJCF writer for the simulated Quattro mechanism.
+ *
+ * Tree: each motor hinge carries its upper arm, each arm the two rods of its
+ * parallelogram on ball joints. The first lateral bar is a free body (its
+ * orientation is held only by the legs, as on the robot); the central bar
+ * [C2 C3] turns on it about z_e and carries E, the tool and, at C3, the second
+ * lateral bar; the central bar [C4 C1] turns on the first lateral bar at C1.
+ * Equalities close the loops: each rod's lower end on its lateral bar
+ * (connect), C4 on the second lateral bar (connect), and the amplification
+ * beta = kappa theta as a joint coupling of the tool to the nacelle angle.
+ */
+#include "plant_mjcf.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    char *buf;
+    size_t len, cap;
+    int oom;
+} sb_t;
+
+static void sb_printf(sb_t *s, const char *fmt, ...)
+{
+    if (s->oom) return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int n = vsnprintf(s->buf + s->len, s->cap - s->len, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            s->oom = 1;
+            return;
+        }
+        if ((size_t)n < s->cap - s->len) {
+            s->len += (size_t)n;
+            return;
+        }
+        size_t ncap = s->cap * 2 + (size_t)n + 1;
+        char *nb = realloc(s->buf, ncap);
+        if (!nb) {
+            s->oom = 1;
+            return;
+        }
+        s->buf = nb;
+        s->cap = ncap;
+    }
+}
+
+#define V3 "%.17g %.17g %.17g"
+#define A3(v) (v)[0], (v)[1], (v)[2]
+
+static void rel(double r[3], const double a[3], const double b[3]) { for (int i = 0; i < 3; i++) r[i] = a[i] - b[i]; }
+
+/* <inertial> of a body whose frame origin is at `origin` (world, home). */
+static void inertial(sb_t *s, const lindy_plant_body_t *b, const double origin[3])
+{
+    double p[3];
+    rel(p, b->com, origin);
+    sb_printf(s, "<inertial pos=\"" V3 "\" mass=\"%.17g\" fullinertia=\"%.17g %.17g %.17g %.17g %.17g %.17g\"/>\n",
+              A3(p), b->mass, b->inertia[0], b->inertia[1], b->inertia[2], b->inertia[3], b->inertia[4],
+              b->inertia[5]);
+}
+
+static void capsule(sb_t *s, const double a[3], const double b[3], const double origin[3], double radius)
+{
+    double pa[3], pb[3];
+    rel(pa, a, origin);
+    rel(pb, b, origin);
+    sb_printf(s, "<geom type=\"capsule\" fromto=\"" V3 " " V3 "\" size=\"%.17g\"/>\n", A3(pa), A3(pb), radius);
+}
+
+static void leg(sb_t *s, const lindy_plant_geom_t *g, int i)
+{
+    const double *p = g->base[i];
+    double elbow[3], arm_tip[3];
+    for (int k = 0; k < 3; k++) elbow[k] = 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
+    memcpy(arm_tip, elbow, sizeof arm_tip);
+    sb_printf(s, "<body name=\"arm%d\" pos=\"" V3 "\">\n", i, A3(p));
+    sb_printf(s,
+              "<joint name=\"q%d\" type=\"hinge\" axis=\"" V3 "\" ref=\"%.17g\" armature=\"%.17g\" "
+              "damping=\"%.17g\" frictionloss=\"%.17g\"/>\n",
+              i, A3(g->axis[i]), g->q_home[i], g->armature[i], g->motor_fv[i], g->motor_fc[i]);
+    inertial(s, &g->arm[i], p);
+    capsule(s, p, arm_tip, p, 0.02);
+    for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+        const lindy_plant_rod_t *rod = &g->rod[i][r];
+        double o[3];
+        rel(o, rod->upper, p);
+        sb_printf(s, "<body name=\"rod%d_%d\" pos=\"" V3 "\">\n", i, r, A3(o));
+        sb_printf(s, "<joint name=\"elbow%d_%d\" type=\"ball\" damping=\"%.17g\" frictionloss=\"%.17g\"/>\n", i, r,
+                  g->elbow_fv[i], g->elbow_fc[i]);
+        inertial(s, &rod->body, rod->upper);
+        capsule(s, rod->upper, rod->lower, rod->upper, rod->radius);
+        sb_printf(s, "</body>\n");
+    }
+    sb_printf(s, "</body>\n");
+}
+
+static void hinge_z(sb_t *s, const char *name, double fv, double fc)
+{
+    sb_printf(s, "<joint name=\"%s\" type=\"hinge\" axis=\"0 0 1\" damping=\"%.17g\" frictionloss=\"%.17g\"/>\n", name,
+              fv, fc);
+}
+
+static void nacelle(sb_t *s, const lindy_plant_geom_t *g)
+{
+    const double *o1 = g->lat1.com;
+    double r[3];
+    sb_printf(s, "<body name=\"lat1\" pos=\"" V3 "\">\n<freejoint name=\"nacelle\"/>\n", A3(o1));
+    inertial(s, &g->lat1, o1);
+    capsule(s, g->c[0], g->c[1], o1, 0.01);
+    rel(r, g->c[1], o1);
+    sb_printf(s, "<body name=\"cen23\" pos=\"" V3 "\">\n", A3(r));
+    hinge_z(s, "theta", g->pivot_fv, g->pivot_fc);
+    inertial(s, &g->cen23, g->c[1]);
+    capsule(s, g->c[1], g->c[2], g->c[1], 0.01);
+    rel(r, g->e, g->c[1]);
+    sb_printf(s, "<site name=\"tcp\" pos=\"" V3 "\" size=\"0.005\"/>\n", A3(r));
+    sb_printf(s, "<body name=\"tool\" pos=\"" V3 "\">\n", A3(r));
+    sb_printf(s, "<joint name=\"beta\" type=\"hinge\" axis=\"0 0 1\"/>\n");
+    inertial(s, &g->tool, g->e);
+    sb_printf(s, "<geom type=\"cylinder\" pos=\"0 0 -0.02\" size=\"0.02 0.02\"/>\n</body>\n");
+    rel(r, g->c[2], g->c[1]);
+    sb_printf(s, "<body name=\"lat2\" pos=\"" V3 "\">\n", A3(r));
+    hinge_z(s, "c3", g->pivot_fv, g->pivot_fc);
+    inertial(s, &g->lat2, g->c[2]);
+    capsule(s, g->c[2], g->c[3], g->c[2], 0.01);
+    sb_printf(s, "</body>\n</body>\n");
+    rel(r, g->c[0], o1);
+    sb_printf(s, "<body name=\"cen41\" pos=\"" V3 "\">\n", A3(r));
+    /* [C4 C1] has one hinge in the tree, so it carries both of its pivots' friction */
+    hinge_z(s, "c1", 2 * g->pivot_fv, 2 * g->pivot_fc);
+    inertial(s, &g->cen41, g->c[0]);
+    capsule(s, g->c[0], g->c[3], g->c[0], 0.01);
+    sb_printf(s, "</body>\n</body>\n");
+}
+
+static void equalities(sb_t *s, const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o)
+{
+    char soft[160];
+    snprintf(soft, sizeof soft, "solref=\"%.17g 1\" solimp=\"%.17g %.17g 0.001\"", o->loop_tc_s, o->loop_dmin,
+             o->loop_dmax);
+    sb_printf(s, "<equality>\n");
+    for (int i = 0; i < g->nleg; i++)
+        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+            const lindy_plant_rod_t *rod = &g->rod[i][r];
+            double a[3];
+            rel(a, rod->lower, rod->upper);
+            /* legs 1, 2 end on the first lateral bar, legs 3, 4 on the second */
+            sb_printf(s, "<connect name=\"wrist%d_%d\" body1=\"rod%d_%d\" body2=\"%s\" anchor=\"" V3 "\" %s/>\n", i, r, i,
+                      r, i < 2 ? "lat1" : "lat2", A3(a), soft);
+        }
+    double a[3];
+    rel(a, g->c[3], g->c[0]);
+    sb_printf(s, "<connect name=\"c4\" body1=\"cen41\" body2=\"lat2\" anchor=\"" V3 "\" %s/>\n", A3(a), soft);
+    /* beta = kappa theta: the tool turns by (kappa - 1) theta on the bar that turns by theta */
+    sb_printf(s, "<joint name=\"amplifier\" joint1=\"beta\" joint2=\"theta\" polycoef=\"0 %.17g 0 0 0\" %s/>\n",
+              g->kappa - 1, soft);
+    sb_printf(s, "</equality>\n");
+}
+
+char *lindy_plant_mjcf(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o)
+{
+    sb_t s = { malloc(65536), 0, 65536, 0 };
+    if (!s.buf) return NULL;
+    sb_printf(&s, "<mujoco model=\"lindy-quattro\">\n<compiler angle=\"radian\" autolimits=\"true\"/>\n");
+    sb_printf(&s,
+              "<option timestep=\"%.17g\" integrator=\"Euler\" solver=\"Newton\" jacobian=\"dense\" iterations=\"50\" "
+              "tolerance=\"1e-12\" gravity=\"" V3 "\">\n<flag contact=\"disable\"/>\n</option>\n",
+              o->dt_s, A3(g->gravity));
+    sb_printf(&s, "<size njmax=\"256\" nconmax=\"16\"/>\n");
+    sb_printf(&s, "<default><geom contype=\"0\" conaffinity=\"0\" rgba=\"0.2 0.2 0.2 1\"/></default>\n");
+    sb_printf(&s, "<worldbody>\n");
+    for (int i = 0; i < g->nleg; i++) leg(&s, g, i);
+    nacelle(&s, g);
+    sb_printf(&s, "</worldbody>\n");
+    equalities(&s, g, o);
+    sb_printf(&s, "<actuator>\n");
+    for (int i = 0; i < g->nleg; i++) sb_printf(&s, "<motor name=\"m%d\" joint=\"q%d\" gear=\"1\"/>\n", i, i);
+    sb_printf(&s, "</actuator>\n</mujoco>\n");
+    if (s.oom) {
+        free(s.buf);
+        return NULL;
+    }
+    return s.buf;
+}
