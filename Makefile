@@ -30,6 +30,8 @@ CXXWARN   := -Wall -Wextra -Werror -Wshadow
 # -ffp-contract=off keeps host and target results bit-comparable (no FMA contraction).
 FPFLAGS   := -ffp-contract=off
 CORE_INC  := -Icore
+# The core sees only itself; everything around it may include hal/, sim/ and the LCM types.
+outer_inc = $(if $(filter core/%,$(1)),,-Ihal -Isim -I$(LCM_GEN_DIR))
 OPT_rel   := -O2 -g
 OPT_asan  := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 OPT_float := -O2 -g -DLINDY_REAL_FLOAT
@@ -50,7 +52,7 @@ TEST_SRCS := $(sort $(wildcard tests/core/test_*.c))
 TESTS     := $(patsubst tests/core/%.c,%,$(TEST_SRCS))
 # The float build (the scalar type of the M4F target) runs the tests written
 # for either scalar type; the others assume double precision.
-FLOAT_TESTS := test_model test_kin test_idm test_traj
+FLOAT_TESTS := test_model test_kin test_idm test_traj test_traj_circle
 TESTS_rel   := $(TESTS)
 TESTS_asan  := $(TESTS)
 TESTS_float := $(filter $(FLOAT_TESTS),$(TESTS))
@@ -94,7 +96,7 @@ deps:
 define variant_rules
 $(B)/obj/$(1)/%.o: %.c | deps $(LCM_GEN_H)
 	@mkdir -p $$(@D)
-	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) -I$(LCM_GEN_DIR) -MMD -MP -c $$< -o $$@
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $$(call outer_inc,$$<) -MMD -MP -c $$< -o $$@
 $(B)/obj/$(1)/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
 	@mkdir -p $$(@D)
 	$(CC) -std=c11 $(CWARN) -Wno-missing-prototypes -Wno-unused-parameter $(OPT_$(1)) -I$(LCM_GEN_DIR) -c $$< -o $$@

@@ -26,6 +26,7 @@ struct lindy_plant {
     double tau[NLEG];
     /* reference least squares, sized at creation */
     double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
+    double *wrist_viscous; /* generalized force of the viscous part of the wrist friction */
     int *lsq_perm;
     int lsq_cap_cols;
 };
@@ -154,6 +155,7 @@ static void wrist_friction(lindy_plant_t *pl)
     const mjModel *m = pl->m;
     mjData *d = pl->d;
     mju_zero(d->qfrc_applied, m->nv);
+    mju_zero(pl->wrist_viscous, m->nv);
     const double zero[3] = { 0, 0, 0 }, band = pl->g.coulomb_band;
     for (int i = 0; i < pl->g.nleg; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++) {
@@ -163,11 +165,14 @@ static void wrist_friction(lindy_plant_t *pl)
             mj_objectVelocity(m, d, mjOBJ_BODY, bl, vl, 0);
             double dw[3] = { vr[0] - vl[0], vr[1] - vl[1], vr[2] - vl[2] };
             double n = sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2] + band * band);
-            double c = -(pl->g.wrist_fv[i] + pl->g.wrist_fc[i] / n);
-            for (int k = 0; k < 3; k++) t[k] = c * dw[k], mt[k] = -t[k];
+            for (int k = 0; k < 3; k++) t[k] = -pl->g.wrist_fv[i] * dw[k], mt[k] = -t[k];
+            mj_applyFT(m, d, zero, t, d->xipos + 3 * br, br, pl->wrist_viscous);
+            mj_applyFT(m, d, zero, mt, d->xipos + 3 * bl, bl, pl->wrist_viscous);
+            for (int k = 0; k < 3; k++) t[k] = -pl->g.wrist_fc[i] / n * dw[k], mt[k] = -t[k];
             mj_applyFT(m, d, zero, t, d->xipos + 3 * br, br, d->qfrc_applied);
             mj_applyFT(m, d, zero, mt, d->xipos + 3 * bl, bl, d->qfrc_applied);
         }
+    for (int j = 0; j < m->nv; j++) d->qfrc_applied[j] += pl->wrist_viscous[j];
 }
 
 /* The forward pass of mj_step split open so that the wrist friction can be
@@ -216,7 +221,8 @@ static int alloc_lsq(lindy_plant_t *pl)
     pl->lsq_x = malloc(sizeof(double) * (size_t)cols);
     pl->lsq_w = malloc(sizeof(double) * (size_t)cols);
     pl->lsq_perm = malloc(sizeof(int) * (size_t)cols);
-    return pl->lsq_a && pl->lsq_b && pl->rhs && pl->lsq_x && pl->lsq_w && pl->lsq_perm ? 0 : -1;
+    pl->wrist_viscous = calloc((size_t)nv, sizeof(double));
+    return pl->lsq_a && pl->lsq_b && pl->rhs && pl->lsq_x && pl->lsq_w && pl->lsq_perm && pl->wrist_viscous ? 0 : -1;
 }
 
 lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
@@ -268,6 +274,7 @@ void lindy_plant_destroy(lindy_plant_t *pl)
     free(pl->lsq_x);
     free(pl->lsq_w);
     free(pl->lsq_perm);
+    free(pl->wrist_viscous);
     free(pl);
 }
 
@@ -339,13 +346,13 @@ int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], 
     mjData *d = pl->d;
     int nv = m->nv, nu = m->nu, ne = d->ne, cols = nu + ne;
     if (cols > pl->lsq_cap_cols) return -1;
-    /* tree forces the actuators and the loop closures must supply:
-     * M qacc + bias - passive - applied - dof friction */
+    /* M qacc + bias - passive: the recursive Newton-Euler pass sees the bodies
+     * only, so the rotor inertia (armature) on the joints is added; passive
+     * forces are the joint damping and the viscous wrist friction. Dry
+     * friction (friction loss, the Coulomb part at the wrists) is left out:
+     * in stiction it is set by the other forces, not by the motion. */
     mj_rne(m, d, 1, pl->rhs);
-    for (int j = 0; j < nv; j++) pl->rhs[j] -= d->qfrc_passive[j] + d->qfrc_applied[j];
-    for (int r = ne; r < d->nefc; r++)
-        if (d->efc_type[r] == mjCNSTR_FRICTION_DOF)
-            for (int j = 0; j < nv; j++) pl->rhs[j] -= d->efc_J[r * nv + j] * d->efc_force[r];
+    for (int j = 0; j < nv; j++) pl->rhs[j] += m->dof_armature[j] * d->qacc[j] - d->qfrc_passive[j] - pl->wrist_viscous[j];
     for (int c = 0; c < nu; c++)
         for (int j = 0; j < nv; j++) pl->lsq_a[c * nv + j] = d->actuator_moment[c * nv + j];
     for (int r = 0; r < ne; r++)
@@ -367,6 +374,16 @@ int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], 
         *resid = bb > 0 ? sqrt(rr / bb) : 0;
     }
     return 0;
+}
+
+void lindy_plant_motor_friction(const lindy_plant_t *pl, double fric[LINDY_MAX_LEGS])
+{
+    const mjData *d = pl->d;
+    for (int i = 0; i < pl->g.nleg; i++) {
+        fric[i] = -pl->g.motor_fv[i] * d->qvel[pl->vadr[i]];
+        for (int r = d->ne; r < d->nefc; r++)
+            if (d->efc_type[r] == mjCNSTR_FRICTION_DOF && d->efc_id[r] == pl->vadr[i]) fric[i] += d->efc_force[r];
+    }
 }
 
 double lindy_plant_time(const lindy_plant_t *pl) { return pl->d->time; }

@@ -48,11 +48,16 @@ int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lind
 
 /**
  * Exact reference torques for the state of the last lindy_plant_sample():
- * M qacc + bias - passive - joint friction = B tau + J_eq^T lambda, solved in
- * least squares over tau and lambda (the rigid IDM of the simulated
- * mechanism). *resid gets the relative residual of that fit.
+ * M qacc + bias - passive = B tau + J_eq^T lambda, solved in least squares
+ * over tau and lambda: the torques an ideal IDM of the simulated mechanism
+ * gives, with viscous but without dry friction (friction loss and the
+ * Coulomb part of the wrist friction), which in stiction depends on the
+ * other forces rather than on the motion. *resid gets the relative residual.
  */
 int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], double *resid);
+
+/** Friction torques at the motor joints for the last sample (damping + friction loss), Nm. */
+void lindy_plant_motor_friction(const lindy_plant_t *pl, double fric[LINDY_MAX_LEGS]);
 
 /** Simulated time, s. */
 double lindy_plant_time(const lindy_plant_t *pl);

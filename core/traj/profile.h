@@ -56,7 +56,39 @@ int lindy_traj_profile_eval(lindy_real_t sva[3], const lindy_traj_profile_t *p, 
 /** Total duration in s (0 for NULL). */
 lindy_real_t lindy_traj_profile_duration(const lindy_traj_profile_t *p);
 
+//---------------------------------- half-cosine law ------------------------------
+
+/** Half-cosine rest-to-rest law: the speed rises as V (1 - cos(pi t / T)) / 2 over
+ *  a ramp of T, cruises at V, and falls back the same way, so the acceleration
+ *  is continuous (peak pi V / (2 T)). */
+typedef struct {
+    lindy_real_t dist_m;   /**< distance travelled */
+    lindy_real_t v_mps;    /**< cruise speed V */
+    lindy_real_t t_ramp_s; /**< T, duration of each ramp */
+    lindy_real_t t_flat_s; /**< duration at V */
+    lindy_real_t t_end_s;  /**< 2 T + t_flat */
+} lindy_traj_cosramp_t;
+
+/** Sets the law from its cruise speed and ramp duration (no validation). */
+void lindy_traj_cosramp_set(lindy_traj_cosramp_t *p, lindy_real_t dist, lindy_real_t v, lindy_real_t t_ramp);
+
+/**
+ * Fastest half-cosine law over dist with speed <= vmax and |acceleration| <= amax.
+ * @retval LINDY_OK, LINDY_ERR_ARG (p NULL, dist < 0, vmax or amax <= 0),
+ *         LINDY_ERR_NONFINITE; on error *p is untouched
+ */
+int lindy_traj_cosramp_init(lindy_traj_cosramp_t *p, lindy_real_t dist, lindy_real_t vmax, lindy_real_t amax);
+
+/** s, s-dot, s-ddot at t (rests at 0 before and at dist after the motion). */
+void lindy_traj_cosramp_eval(lindy_real_t sva[3], const lindy_traj_cosramp_t *p, lindy_real_t t);
+
 //---------------------------------- polyline path -------------------------------
+
+/** Speed law of the segments of a path. */
+typedef enum {
+    LINDY_TRAJ_TRAPEZOID = 0, /**< lindy_traj_profile_t: fastest, acceleration jumps at the switches */
+    LINDY_TRAJ_COSINE = 1     /**< lindy_traj_cosramp_t: continuous acceleration */
+} lindy_traj_shape_t;
 
 /** Polyline stopping at each corner, set by lindy_traj_path_init(). */
 typedef struct {
@@ -64,7 +96,9 @@ typedef struct {
     lindy_real_t point[3 * LINDY_TRAJ_MAX_CORNERS];    /**< corner i at point + 3 i, m */
     lindy_real_t dir[3 * LINDY_TRAJ_MAX_CORNERS];      /**< unit direction of segment i (0 if empty) */
     lindy_real_t t_start_s[LINDY_TRAJ_MAX_CORNERS];    /**< start time of segment i */
-    lindy_traj_profile_t seg[LINDY_TRAJ_MAX_CORNERS];  /**< profile of segment i, i < npoint - 1 */
+    int shape;                                         /**< lindy_traj_shape_t */
+    lindy_traj_profile_t seg[LINDY_TRAJ_MAX_CORNERS];  /**< trapezoid law of segment i, i < npoint - 1 */
+    lindy_traj_cosramp_t cseg[LINDY_TRAJ_MAX_CORNERS]; /**< half-cosine law of segment i */
     lindy_real_t t_end_s;                              /**< total duration */
 } lindy_traj_path_t;
 
@@ -80,6 +114,10 @@ typedef struct {
  */
 int lindy_traj_path_init(lindy_traj_path_t *path, const lindy_real_t *points, int npoint, lindy_real_t vmax,
                          lindy_real_t amax);
+
+/** The same with the given speed law (LINDY_ERR_ARG for an unknown shape). */
+int lindy_traj_path_init_shaped(lindy_traj_path_t *path, const lindy_real_t *points, int npoint, lindy_real_t vmax,
+                                lindy_real_t amax, lindy_traj_shape_t shape);
 
 /**
  * Position, velocity and acceleration at time t. vel and acc may be NULL.
@@ -110,5 +148,9 @@ lindy_real_t lindy_traj_path_duration(const lindy_traj_path_t *path);
  */
 int lindy_traj_square(lindy_traj_path_t *path, lindy_real_t side, lindy_real_t vmax, lindy_real_t amax,
                       lindy_real_t rot_x_deg, const lindy_real_t centre[3]);
+
+/** The same with the given speed law on its sides. */
+int lindy_traj_square_shaped(lindy_traj_path_t *path, lindy_real_t side, lindy_real_t vmax, lindy_real_t amax,
+                             lindy_real_t rot_x_deg, const lindy_real_t centre[3], lindy_traj_shape_t shape);
 
 #endif /* LINDY_TRAJ_PROFILE_H */

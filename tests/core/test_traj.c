@@ -280,6 +280,42 @@ static void test_path_polyline(void **state)
     assert_int_equal(rc, LINDY_OK);
 }
 
+/* The half-cosine square: same corners and bounds, and the acceleration is
+ * continuous (no jump at any switch), which the trapezoid square lacks. */
+static void test_square_cosine(void **state)
+{
+    (void)state;
+    const real centre[3] = { 0, 0, 0 };
+    int rc;
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_traj_square_shaped(&g_path, (real)0.08, (real)0.25, (real)1.0, (real)60.0, centre,
+                                                        LINDY_TRAJ_COSINE));
+    assert_int_equal(rc, LINDY_OK);
+    double T = lindy_traj_path_duration(&g_path), p[3], v[3], a[3], q[3], w[3], b[3], vmax = 0, amax = 0, ajump = 0;
+    /* each side: ramps of T = pi V / (2 amax) covering V T; a 0.08 m side is too short
+     * for 0.25 m/s, so V = sqrt(2 amax d / pi) and there is no cruise */
+    double pi = 3.14159265358979323846, vs = fmin(0.25, sqrt(2 * 0.08 / pi)), tr = pi * vs / 2;
+    double side = 2 * tr + fmax(0, 0.08 / vs - tr);
+    assert_close(T, 4 * side, TOL(1e-12, 1e-5));
+    int n = 40000;
+    double h = T / n;
+    for (int i = 0; i < n; i++) {
+        path_at(&g_path, h * i, p, v, a);
+        path_at(&g_path, h * (i + 1), q, w, b);
+        if (test_norm(v, 3) > vmax) vmax = test_norm(v, 3);
+        if (test_norm(a, 3) > amax) amax = test_norm(a, 3);
+        double da[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+        if (test_norm(da, 3) > ajump) ajump = test_norm(da, 3);
+    }
+    assert_true(vmax <= 0.25 * (1 + TOL(1e-12, 1e-6)));
+    assert_true(amax <= 1.0 * (1 + TOL(1e-12, 1e-6)));
+    assert_true(amax > 0.99);
+    assert_true(vmax > vs * (1 - 1e-6));
+    /* continuous acceleration: per step at most the jerk bound pi amax / T_ramp times h */
+    assert_true(ajump <= pi / tr * h * 1.01 + TOL(1e-12, 1e-5));
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_traj_path_init_shaped(&g_path, (real[]){ 0, 0, 0, 1, 0, 0 }, 2, 1, 1, (lindy_traj_shape_t)7));
+    assert_int_equal(rc, LINDY_ERR_ARG);
+}
+
 static void make_thesis_square(const real centre[3])
 {
     int rc;
@@ -459,7 +495,7 @@ int main(void)
         cmocka_unit_test(test_profile_continuity),
         cmocka_unit_test(test_profile_finite_differences),
         cmocka_unit_test(test_path_polyline),
-        cmocka_unit_test(test_square_geometry),
+        cmocka_unit_test(test_square_geometry), cmocka_unit_test(test_square_cosine),
         cmocka_unit_test(test_square_limits),
         cmocka_unit_test(test_profile_bad_inputs),
         cmocka_unit_test(test_path_bad_inputs),
