@@ -22,7 +22,7 @@ CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
-            libmujoco-dev liblcm-dev liblcm-bin
+            libmujoco-dev liblcm-dev liblcm-bin libinih-dev
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -66,7 +66,7 @@ SIM_MAIN  := sim/lindy_plant.c
 SIM_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c)))
 HALSIM_TEST_SRCS := $(sort $(wildcard tests/hal/test_*.c tests/sim/test_*.c))
 HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
-SYS_LIBS  := -lmujoco -llcm -lm -lpthread
+SYS_LIBS  := -lmujoco -llcm -linih -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
 
