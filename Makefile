@@ -182,6 +182,13 @@ BENCH_BINS += $(B)/bench/bench-core-$(1)
 endef
 $(foreach be,$(BACKENDS),$(eval $(call bench_rules,$(be))))
 
+# The plant benchmark (physics step, lockstep real-time factor).
+PLANT_BENCH_SRCS := $(sort $(wildcard tests/bench/plant/*.c))
+$(B)/bench/bench-plant: $(call obj,rel,$(PLANT_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $(call obj,rel,$(PLANT_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
+BENCH_BINS += $(B)/bench/bench-plant
+
 build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 
 #---------------------------------------------------------------- checks and runs

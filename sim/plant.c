@@ -27,6 +27,8 @@ struct lindy_plant {
     /* reference least squares, sized at creation */
     double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
     double *wrist_viscous; /* generalized force of the viscous part of the wrist friction */
+    double *jac_rod, *jac_bar[2]; /* rotational Jacobians, 3 x nv */
+    double *dof_coulomb;          /* smooth Coulomb coefficient of each passive hinge dof */
     int *lsq_perm;
     int lsq_cap_cols;
 };
@@ -126,6 +128,32 @@ static void rotate(double r[3], const mjtNum *xmat, const double v[3])
     for (int i = 0; i < 3; i++) r[i] = xmat[3 * i] * v[0] + xmat[3 * i + 1] * v[1] + xmat[3 * i + 2] * v[2];
 }
 
+static int set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc, char *err, int errsz)
+{
+    int j = find(pl->m, mjOBJ_JOINT, joint, err, errsz);
+    if (j < 0) return -1;
+    pl->dof_coulomb[pl->m->jnt_dofadr[j]] = fc;
+    return 0;
+}
+
+/* Coulomb coefficients of the passive hinges: both axes of every rod's
+ * universal joint, and the nacelle pivots ([C4 C1] carries both of its
+ * pivots on one hinge). */
+static int passive_coulomb(lindy_plant_t *pl, char *err, int errsz)
+{
+    char name[32];
+    for (int i = 0; i < pl->g.nleg; i++)
+        for (int r = 0; r < LINDY_PLANT_RODS; r++)
+            for (int h = 0; h < 2; h++) {
+                snprintf(name, sizeof name, "elbow%d_%d_%c", i, r, h ? 'b' : 'a');
+                if (set_dof_coulomb(pl, name, pl->g.elbow_fc[i], err, errsz)) return -1;
+            }
+    if (set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) || set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
+        set_dof_coulomb(pl, "c1", 2 * pl->g.pivot_fc, err, errsz))
+        return -1;
+    return 0;
+}
+
 static double loop_violation(const lindy_plant_t *pl)
 {
     const mjModel *m = pl->m;
@@ -147,32 +175,42 @@ static double loop_violation(const lindy_plant_t *pl)
     return worst;
 }
 
-/* Wrist friction: the rods' lower ball joints are loop closures, so their
+/* Passive-joint friction the constraint solver does not see: the smooth
+ * Coulomb law of the core on the passive hinges, and at the wrists.
+ * Wrist friction: the rods' lower ball joints are loop closures, so their
  * friction is applied as a torque pair on the rod and its lateral bar, the
- * vector law of the core (viscous + smoothed Coulomb on the relative omega). */
+ * vector law of the core (viscous + smoothed Coulomb on the relative omega).
+ * With J = J_rot(rod) - J_rot(bar), omega_rel = J qvel and the pair's
+ * generalized force is J^T t. */
 static void wrist_friction(lindy_plant_t *pl)
 {
     const mjModel *m = pl->m;
     mjData *d = pl->d;
-    mju_zero(d->qfrc_applied, m->nv);
-    mju_zero(pl->wrist_viscous, m->nv);
-    const double zero[3] = { 0, 0, 0 }, band = pl->g.coulomb_band;
+    int nv = m->nv;
+    mju_zero(d->qfrc_applied, nv);
+    mju_zero(pl->wrist_viscous, nv);
+    const double band = pl->g.coulomb_band;
+    mj_jacBody(m, d, NULL, pl->jac_bar[0], pl->lat_body[0]);
+    mj_jacBody(m, d, NULL, pl->jac_bar[1], pl->lat_body[2]);
     for (int i = 0; i < pl->g.nleg; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++) {
-            mjtNum vr[6], vl[6], t[3], mt[3];
-            int br = pl->rod_body[i][r], bl = pl->lat_body[i];
-            mj_objectVelocity(m, d, mjOBJ_BODY, br, vr, 0);
-            mj_objectVelocity(m, d, mjOBJ_BODY, bl, vl, 0);
-            double dw[3] = { vr[0] - vl[0], vr[1] - vl[1], vr[2] - vl[2] };
+            double *jr = pl->jac_rod, *jb = pl->jac_bar[i < 2 ? 0 : 1], dw[3];
+            mj_jacBody(m, d, NULL, jr, pl->rod_body[i][r]);
+            for (int k = 0; k < 3 * nv; k++) jr[k] -= jb[k];
+            mju_mulMatVec(dw, jr, d->qvel, 3, nv);
             double n = sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2] + band * band);
-            for (int k = 0; k < 3; k++) t[k] = -pl->g.wrist_fv[i] * dw[k], mt[k] = -t[k];
-            mj_applyFT(m, d, zero, t, d->xipos + 3 * br, br, pl->wrist_viscous);
-            mj_applyFT(m, d, zero, mt, d->xipos + 3 * bl, bl, pl->wrist_viscous);
-            for (int k = 0; k < 3; k++) t[k] = -pl->g.wrist_fc[i] / n * dw[k], mt[k] = -t[k];
-            mj_applyFT(m, d, zero, t, d->xipos + 3 * br, br, d->qfrc_applied);
-            mj_applyFT(m, d, zero, mt, d->xipos + 3 * bl, bl, d->qfrc_applied);
+            double tv[3], tc[3];
+            for (int k = 0; k < 3; k++) tv[k] = -pl->g.wrist_fv[i] * dw[k], tc[k] = -pl->g.wrist_fc[i] / n * dw[k];
+            for (int k = 0; k < 3; k++)
+                for (int j = 0; j < nv; j++) {
+                    pl->wrist_viscous[j] += jr[k * nv + j] * tv[k];
+                    d->qfrc_applied[j] += jr[k * nv + j] * tc[k];
+                }
         }
-    for (int j = 0; j < m->nv; j++) d->qfrc_applied[j] += pl->wrist_viscous[j];
+    for (int j = 0; j < nv; j++) {
+        double v = d->qvel[j];
+        d->qfrc_applied[j] += pl->wrist_viscous[j] - pl->dof_coulomb[j] * v / sqrt(v * v + band * band);
+    }
 }
 
 /* The forward pass of mj_step split open so that the wrist friction can be
@@ -222,7 +260,14 @@ static int alloc_lsq(lindy_plant_t *pl)
     pl->lsq_w = malloc(sizeof(double) * (size_t)cols);
     pl->lsq_perm = malloc(sizeof(int) * (size_t)cols);
     pl->wrist_viscous = calloc((size_t)nv, sizeof(double));
-    return pl->lsq_a && pl->lsq_b && pl->rhs && pl->lsq_x && pl->lsq_w && pl->lsq_perm && pl->wrist_viscous ? 0 : -1;
+    pl->jac_rod = calloc((size_t)(3 * nv), sizeof(double));
+    pl->jac_bar[0] = calloc((size_t)(3 * nv), sizeof(double));
+    pl->jac_bar[1] = calloc((size_t)(3 * nv), sizeof(double));
+    pl->dof_coulomb = calloc((size_t)nv, sizeof(double));
+    return pl->lsq_a && pl->lsq_b && pl->rhs && pl->lsq_x && pl->lsq_w && pl->lsq_perm && pl->wrist_viscous &&
+                   pl->jac_rod && pl->jac_bar[0] && pl->jac_bar[1] && pl->dof_coulomb
+               ? 0
+               : -1;
 }
 
 lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
@@ -247,7 +292,8 @@ lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_pla
     pl->m = load_text(pl->mjcf, err, errsz);
     if (!pl->m) goto fail;
     pl->d = mj_makeData(pl->m);
-    if (!pl->d || index_model(pl, err, errsz) != 0 || alloc_lsq(pl) != 0) goto fail;
+    if (!pl->d || index_model(pl, err, errsz) != 0 || alloc_lsq(pl) != 0 || passive_coulomb(pl, err, errsz) != 0)
+        goto fail;
     if (guarded_evaluate(pl, 0, err, errsz) != 0) goto fail;
     double v = loop_violation(pl);
     if (v > 1e-9) {
@@ -275,6 +321,10 @@ void lindy_plant_destroy(lindy_plant_t *pl)
     free(pl->lsq_w);
     free(pl->lsq_perm);
     free(pl->wrist_viscous);
+    free(pl->jac_rod);
+    free(pl->jac_bar[0]);
+    free(pl->jac_bar[1]);
+    free(pl->dof_coulomb);
     free(pl);
 }
 

@@ -1,16 +1,20 @@
 /* MJCF writer for the simulated Quattro mechanism.
  *
  * Tree: each motor hinge carries its upper arm, each arm the two rods of its
- * parallelogram on ball joints. The first lateral bar is a free body (its
+ * parallelogram on universal joints. The first lateral bar is a free body (its
  * orientation is held only by the legs, as on the robot); the central bar
  * [C2 C3] turns on it about z_e and carries E, the tool and, at C3, the second
  * lateral bar; the central bar [C4 C1] turns on the first lateral bar at C1.
  * Equalities close the loops: each rod's lower end on its lateral bar
  * (connect), C4 on the second lateral bar (connect), and the amplification
  * beta = kappa theta as a joint coupling of the tool to the nacelle angle.
+ * Dry friction: friction loss on the motor hinges (with stiction); on the
+ * passive joints the plant adds a smooth Coulomb law itself (plant.c), which
+ * keeps the constraint problem small.
  */
 #include "plant_mjcf.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -90,8 +94,20 @@ static void leg(sb_t *s, const lindy_plant_geom_t *g, int i)
         double o[3];
         rel(o, rod->upper, p);
         sb_printf(s, "<body name=\"rod%d_%d\" pos=\"" V3 "\">\n", i, r, A3(o));
-        sb_printf(s, "<joint name=\"elbow%d_%d\" type=\"ball\" damping=\"%.17g\" frictionloss=\"%.17g\"/>\n", i, r,
-                  g->elbow_fv[i], g->elbow_fc[i]);
+        /* A universal joint: the rod's spin about its own axis is a null
+         * motion of the parallelogram (internal mobility, thesis 2.5.2), so it
+         * is left out rather than simulated as a free, nearly massless DOF. */
+        double u[3], a1[3], a2[3], d = 0, n = 0;
+        for (int k = 0; k < 3; k++) u[k] = (rod->lower[k] - rod->upper[k]) / rod->length;
+        for (int k = 0; k < 3; k++) d += g->axis[i][k] * u[k];
+        for (int k = 0; k < 3; k++) a1[k] = g->axis[i][k] - d * u[k], n += a1[k] * a1[k];
+        for (int k = 0; k < 3; k++) a1[k] /= sqrt(n);
+        a2[0] = u[1] * a1[2] - u[2] * a1[1];
+        a2[1] = u[2] * a1[0] - u[0] * a1[2];
+        a2[2] = u[0] * a1[1] - u[1] * a1[0];
+        for (int h = 0; h < 2; h++)
+            sb_printf(s, "<joint name=\"elbow%d_%d_%c\" type=\"hinge\" axis=\"" V3 "\" damping=\"%.17g\"/>\n", i, r,
+                      h ? 'b' : 'a', A3(h ? a2 : a1), g->elbow_fv[i]);
         inertial(s, &rod->body, rod->upper);
         capsule(s, rod->upper, rod->lower, rod->upper, rod->radius);
         sb_printf(s, "</body>\n");
@@ -99,10 +115,9 @@ static void leg(sb_t *s, const lindy_plant_geom_t *g, int i)
     sb_printf(s, "</body>\n");
 }
 
-static void hinge_z(sb_t *s, const char *name, double fv, double fc)
+static void hinge_z(sb_t *s, const char *name, double fv)
 {
-    sb_printf(s, "<joint name=\"%s\" type=\"hinge\" axis=\"0 0 1\" damping=\"%.17g\" frictionloss=\"%.17g\"/>\n", name,
-              fv, fc);
+    sb_printf(s, "<joint name=\"%s\" type=\"hinge\" axis=\"0 0 1\" damping=\"%.17g\"/>\n", name, fv);
 }
 
 static void nacelle(sb_t *s, const lindy_plant_geom_t *g)
@@ -114,7 +129,7 @@ static void nacelle(sb_t *s, const lindy_plant_geom_t *g)
     capsule(s, g->c[0], g->c[1], o1, 0.01);
     rel(r, g->c[1], o1);
     sb_printf(s, "<body name=\"cen23\" pos=\"" V3 "\">\n", A3(r));
-    hinge_z(s, "theta", g->pivot_fv, g->pivot_fc);
+    hinge_z(s, "theta", g->pivot_fv);
     inertial(s, &g->cen23, g->c[1]);
     capsule(s, g->c[1], g->c[2], g->c[1], 0.01);
     rel(r, g->e, g->c[1]);
@@ -125,14 +140,14 @@ static void nacelle(sb_t *s, const lindy_plant_geom_t *g)
     sb_printf(s, "<geom type=\"cylinder\" pos=\"0 0 -0.02\" size=\"0.02 0.02\"/>\n</body>\n");
     rel(r, g->c[2], g->c[1]);
     sb_printf(s, "<body name=\"lat2\" pos=\"" V3 "\">\n", A3(r));
-    hinge_z(s, "c3", g->pivot_fv, g->pivot_fc);
+    hinge_z(s, "c3", g->pivot_fv);
     inertial(s, &g->lat2, g->c[2]);
     capsule(s, g->c[2], g->c[3], g->c[2], 0.01);
     sb_printf(s, "</body>\n</body>\n");
     rel(r, g->c[0], o1);
     sb_printf(s, "<body name=\"cen41\" pos=\"" V3 "\">\n", A3(r));
     /* [C4 C1] has one hinge in the tree, so it carries both of its pivots' friction */
-    hinge_z(s, "c1", 2 * g->pivot_fv, 2 * g->pivot_fc);
+    hinge_z(s, "c1", 2 * g->pivot_fv);
     inertial(s, &g->cen41, g->c[0]);
     capsule(s, g->c[0], g->c[3], g->c[0], 0.01);
     sb_printf(s, "</body>\n</body>\n");
@@ -169,7 +184,7 @@ char *lindy_plant_mjcf(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_
     sb_printf(&s, "<mujoco model=\"lindy-quattro\">\n<compiler angle=\"radian\" autolimits=\"true\"/>\n");
     sb_printf(&s,
               "<option timestep=\"%.17g\" integrator=\"Euler\" solver=\"Newton\" jacobian=\"dense\" iterations=\"50\" "
-              "tolerance=\"1e-12\" gravity=\"" V3 "\">\n<flag contact=\"disable\"/>\n</option>\n",
+              "tolerance=\"1e-6\" gravity=\"" V3 "\">\n<flag contact=\"disable\"/>\n</option>\n",
               o->dt_s, A3(g->gravity));
     sb_printf(&s, "<size njmax=\"256\" nconmax=\"16\"/>\n");
     sb_printf(&s, "<default><geom contype=\"0\" conaffinity=\"0\" rgba=\"0.2 0.2 0.2 1\"/></default>\n");

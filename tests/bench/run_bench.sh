@@ -55,8 +55,10 @@ for k in range(1, n + 1):
             r = json.loads(l)
         except json.JSONDecodeError as e:
             sys.exit(f"run_bench: {name}: not JSON ({e}): {l.strip()}")
-        if not isinstance(r, dict) or not {"name", "backend", "ns_p50", "ns_p99", "calls"} <= r.keys():
-            sys.exit(f"run_bench: {name}: result without name/backend/ns_p50/ns_p99/calls: {l.strip()}")
+        timed = isinstance(r, dict) and {"name", "backend", "ns_p50", "ns_p99", "calls"} <= r.keys()
+        valued = isinstance(r, dict) and {"name", "backend", "value"} <= r.keys()
+        if not (timed or valued):
+            sys.exit(f"run_bench: {name}: result needs name/backend and ns_p50/ns_p99/calls or value: {l.strip()}")
         results.append(r)
 
 with open(out + ".tmp", "w") as f:
@@ -72,7 +74,9 @@ for r in results:
     if r["backend"] not in backends:
         backends.append(r["backend"])
 rows, by = [], {}
-for r in results:
+values = [r for r in results if "value" in r]
+results_t = [r for r in results if "value" not in r]
+for r in results_t:
     if r["name"] not in rows:
         rows.append(r["name"])
     by[(r["name"], r["backend"])] = r
@@ -102,5 +106,7 @@ for name in rows:
     line += f" {sum(its) / len(its):6.2f}" if its else f" {'':>6}"
     errs = sum(by[(name, b)].get("errors") or 0 for b in backends if (name, b) in by)
     print(line + (f"  {errs} call(s) returned an error" if errs else ""))
+for r in values:
+    print(f"{r['name']:<22} {r['value']:>14} {r.get('unit', '')}")
 print(f"{len(results)} results -> {out}")
 PY

@@ -45,13 +45,14 @@ static void test_mechanism_loads(void **state)
     lindy_plant_t *pl = make_plant(NULL);
     int nq, nv, ne;
     lindy_plant_sizes(pl, &nq, &nv, &ne);
-    /* 4 motors + 8 ball joints + free nacelle bar + 3 nacelle pivots + tool */
-    assert_int_equal(nv, 4 + 8 * 3 + 6 + 3 + 1);
+    /* 4 motors + 8 rod universal joints + free nacelle bar + 3 nacelle pivots + tool */
+    assert_int_equal(nv, 4 + 8 * 2 + 6 + 3 + 1);
     /* 8 rod closures and C4 (3 rows each) + the amplification coupling */
     assert_int_equal(ne, 9 * 3 + 1);
     const char *x = lindy_plant_mjcf_text(pl);
     assert_int_equal(count(x, "<connect "), 9);
-    assert_int_equal(count(x, "type=\"ball\""), 8);
+    assert_int_equal(count(x, "name=\"elbow"), 16);
+    assert_int_equal(count(x, "frictionloss="), 4); /* dry friction with stiction on the motors */
     assert_int_equal(count(x, "polycoef=\"0 3 0 0 0\""), 1); /* beta = kappa theta, kappa = 4 */
     lindy_plant_state_t s;
     double tau[4] = { 0, 0, 0, 0 };

@@ -1,0 +1,451 @@
+/* Configuration of the plant process (see plant_config.h). */
+#define _GNU_SOURCE
+#include "plant_config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+#include "lcm_link.h"
+#include "traj_source.h"
+
+//---------------------------------------------------------------- key table
+
+typedef enum {
+    K_NUM,      /* double in [lo, hi] (lo excluded when lo_open) */
+    K_SEED,     /* unsigned 64-bit integer */
+    K_STR,      /* string up to LINDY_PLANT_CFG_STR */
+    K_ROBOT,    /* parameter-set name */
+    K_TRAJ,     /* DESIGN §5 trajectory type */
+    K_MODE,     /* lockstep | realtime */
+    K_SOURCE,   /* lcm | playback | stub */
+    K_FREE,     /* free text the plant does not use */
+    K_FREE_NUM, /* finite number the plant does not use */
+} kind_t;
+
+typedef struct {
+    const char *section, *key;
+    kind_t kind;
+    double lo, hi;
+    int lo_open;
+    size_t off; /* offset of the field in lindy_plant_config_t (K_NUM, K_STR) */
+} key_def_t;
+
+#define CFG(f) offsetof(lindy_plant_config_t, f)
+
+static const key_def_t g_keys[] = {
+    { "scenario", "name", K_FREE, 0, 0, 0, 0 },
+    { "scenario", "robot", K_ROBOT, 0, 0, 0, 0 },
+    { "scenario", "duration_s", K_NUM, 0, 86400, 1, CFG(duration_s) },
+    { "scenario", "seed", K_SEED, 0, 0, 0, 0 },
+    { "trajectory", "type", K_TRAJ, 0, 0, 0, 0 },
+    { "trajectory", "size_m", K_FREE_NUM, 0, 0, 0, 0 },
+    { "trajectory", "planes", K_FREE, 0, 0, 0, 0 },
+    { "trajectory", "rotate_x_deg", K_FREE_NUM, 0, 0, 0, 0 },
+    { "trajectory", "offset_m", K_FREE, 0, 0, 0, 0 },
+    { "trajectory", "peak_speed_mps", K_FREE_NUM, 0, 0, 0, 0 },
+    { "trajectory", "peak_accel_mps2", K_FREE_NUM, 0, 0, 0, 0 },
+    { "trajectory", "theta_amp_rad", K_FREE_NUM, 0, 0, 0, 0 },
+    { "trajectory", "freq_ratio", K_FREE, 0, 0, 0, 0 },
+    { "trajectory", "waypoints", K_FREE, 0, 0, 0, 0 },
+    { "trajectory", "repeat", K_FREE_NUM, 0, 0, 0, 0 },
+    { "noise", "geometry_m", K_NUM, 0, 0.01, 0, CFG(noise.geometry_m) },
+    { "noise", "mass_frac", K_NUM, 0, 0.99, 0, CFG(noise.mass_frac) },
+    { "noise", "friction_frac", K_NUM, 0, 0.99, 0, CFG(noise.friction_frac) },
+    { "noise", "rod_radius_m", K_NUM, 0, 0.005, 0, CFG(noise.rod_radius_m) },
+    { "noise", "payload_kg", K_NUM, 0, 20, 0, CFG(noise.payload_kg) },
+    { "noise", "payload_izz_kgm2", K_NUM, 0, 1, 0, CFG(noise.payload_izz) },
+    { "noise", "payload_com_z_m", K_NUM, -0.5, 0.5, 0, CFG(noise.payload_com_z) },
+    { "noise", "image_px", K_NUM, 0, 1e6, 0, 0 },
+    { "noise", "calib_rot_deg", K_NUM, 0, 180, 0, 0 },
+    { "noise", "calib_pos_m", K_NUM, 0, 10, 0, 0 },
+    { "plant", "dt_s", K_NUM, 0, LINDY_PLANT_PERIOD_S, 1, CFG(dt_s) },
+    { "plant", "mode", K_MODE, 0, 0, 0, 0 },
+    { "plant", "source", K_SOURCE, 0, 0, 0, 0 },
+    { "plant", "lcm_url", K_STR, 1, 0, 0, CFG(lcm_url) },
+    { "plant", "log", K_STR, 0, 0, 0, CFG(log_path) },
+    { "plant", "ack_timeout_s", K_NUM, 0.001, 3600, 0, CFG(ack_timeout_s) },
+};
+#define NKEYS (sizeof g_keys / sizeof g_keys[0])
+
+/* Sections whose keys belong to other processes. */
+static const char *const g_foreign[] = { "controller", "observer" };
+
+static const char *const g_traj_types[] = { "circle", "halfcircle", "square", "lissajous", "waypoints", "hold" };
+
+//---------------------------------------------------------------- helpers
+
+static int fail(char *err, size_t errsz, const char *fmt, ...)
+{
+    if (err && errsz) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errsz, fmt, ap);
+        va_end(ap);
+    }
+    return -1;
+}
+
+static int is_fault_section(const char *s)
+{
+    if (strncmp(s, "fault.", 6) != 0 || !isdigit((unsigned char)s[6]) || s[6] == '0') return 0;
+    for (const char *p = s + 6; *p; p++)
+        if (!isdigit((unsigned char)*p)) return 0;
+    return 1;
+}
+
+static int is_foreign(const char *section)
+{
+    for (size_t i = 0; i < sizeof g_foreign / sizeof g_foreign[0]; i++)
+        if (!strcmp(section, g_foreign[i])) return 1;
+    return is_fault_section(section);
+}
+
+int lindy_plant_config_section_known(const char *section)
+{
+    if (!section) return 0;
+    if (is_foreign(section)) return 1;
+    for (size_t i = 0; i < NKEYS; i++)
+        if (!strcmp(section, g_keys[i].section)) return 1;
+    return 0;
+}
+
+static int parse_num(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v)) return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_seed(const char *s, uint64_t *out)
+{
+    if (!isdigit((unsigned char)s[0])) return -1;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end) return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
+/* Index of s in the list, or -1. */
+static int choice(const char *s, const char *const *list, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!strcmp(s, list[i])) return i;
+    return -1;
+}
+
+static void known_keys(const char *section, char *out, size_t n)
+{
+    size_t len = 0;
+    out[0] = 0;
+    for (size_t i = 0; i < NKEYS && len < n; i++)
+        if (!strcmp(g_keys[i].section, section))
+            len += (size_t)snprintf(out + len, n - len, "%s%s", len ? ", " : "", g_keys[i].key);
+}
+
+static const key_def_t *find_key(const char *section, const char *key)
+{
+    for (size_t i = 0; i < NKEYS; i++)
+        if (!strcmp(g_keys[i].section, section) && !strcmp(g_keys[i].key, key)) return &g_keys[i];
+    return NULL;
+}
+
+//---------------------------------------------------------------- one key
+
+static int set_num(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
+{
+    double x;
+    int ok = parse_num(v, &x) == 0 && (k->lo_open ? x > k->lo : x >= k->lo) && x <= k->hi;
+    if (!ok)
+        return fail(err, errsz, "[%s] %s = '%s': expected a number in %c%g, %g]", k->section, k->key, v,
+                    k->lo_open ? '(' : '[', k->lo, k->hi);
+    if (k->off) *(double *)((char *)c + k->off) = x;
+    return 0;
+}
+
+static int set_str(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
+{
+    size_t n = strlen(v);
+    if (n >= LINDY_PLANT_CFG_STR || (k->lo > 0 && n == 0))
+        return fail(err, errsz, "[%s] %s: expected %s text of at most %d characters", k->section, k->key,
+                    k->lo > 0 ? "non-empty" : "a", LINDY_PLANT_CFG_STR - 1);
+    memcpy((char *)c + k->off, v, n + 1);
+    return 0;
+}
+
+static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
+{
+    static const char *const modes[] = { "lockstep", "realtime" }, *const srcs[] = { "lcm", "playback", "stub" };
+    const char *const *list = k->kind == K_MODE ? modes : k->kind == K_SOURCE ? srcs : g_traj_types;
+    int n = k->kind == K_MODE ? 2 : k->kind == K_SOURCE ? 3 : 6;
+    int i = choice(v, list, n);
+    if (i < 0 || (k->kind == K_TRAJ && strlen(v) >= sizeof c->traj)) {
+        char all[128];
+        size_t len = 0;
+        for (int j = 0; j < n; j++) len += (size_t)snprintf(all + len, sizeof all - len, "%s%s", j ? " | " : "", list[j]);
+        return fail(err, errsz, "[%s] %s = '%s': expected one of %s", k->section, k->key, v, all);
+    }
+    if (k->kind == K_MODE) c->mode = (lindy_plant_mode_t)i;
+    else if (k->kind == K_SOURCE) c->source = (lindy_plant_src_t)i;
+    else snprintf(c->traj, sizeof c->traj, "%s", v);
+    return 0;
+}
+
+static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
+{
+    double x;
+    switch (k->kind) {
+    case K_NUM: return set_num(c, k, v, err, errsz);
+    case K_STR: return set_str(c, k, v, err, errsz);
+    case K_MODE:
+    case K_SOURCE:
+    case K_TRAJ: return set_enum(c, k, v, err, errsz);
+    case K_SEED:
+        if (parse_seed(v, &c->noise.seed) != 0)
+            return fail(err, errsz, "[%s] %s = '%s': expected an integer in [0, 18446744073709551615]", k->section,
+                        k->key, v);
+        return 0;
+    case K_ROBOT:
+        if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
+            return fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
+        snprintf(c->robot, sizeof c->robot, "%s", v);
+        return 0;
+    case K_FREE_NUM:
+        if (parse_num(v, &x) != 0) return fail(err, errsz, "[%s] %s = '%s': expected a number", k->section, k->key, v);
+        return 0;
+    case K_FREE: return 0;
+    }
+    return fail(err, errsz, "[%s] %s: internal error", k->section, k->key);
+}
+
+int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const char *key, const char *value, char *err,
+                           size_t errsz)
+{
+    if (!c || !section || !key || !value) return fail(err, errsz, "NULL argument");
+    if (is_foreign(section)) return 1;
+    if (!lindy_plant_config_section_known(section))
+        return fail(err, errsz,
+                    "[%s]: unknown section (known: scenario, trajectory, noise, plant, controller, observer, fault.N)",
+                    section);
+    const key_def_t *k = find_key(section, key);
+    if (!k) {
+        char known[512];
+        known_keys(section, known, sizeof known);
+        return fail(err, errsz, "[%s] %s: unknown key (known: %s)", section, key, known);
+    }
+    return set_value(c, k, value, err, errsz);
+}
+
+//---------------------------------------------------------------- defaults and checks
+
+void lindy_plant_config_defaults(lindy_plant_config_t *c)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->robot, sizeof c->robot, "quattro");
+    c->duration_s = 3.0;
+    c->noise.seed = 1;
+    snprintf(c->traj, sizeof c->traj, "hold");
+    c->dt_s = 0.00025;
+    c->mode = LINDY_PLANT_LOCKSTEP;
+    c->source = LINDY_PLANT_SRC_LCM;
+    snprintf(c->lcm_url, sizeof c->lcm_url, "%s", LINDY_LCM_URL_DEFAULT);
+    c->ack_timeout_s = 5.0;
+}
+
+int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
+{
+    if (strcmp(c->robot, "quattro") != 0)
+        return fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
+    if (c->source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_kind(c->traj) < 0)
+        return fail(err, errsz,
+                    "[trajectory] type = '%s': the plant's playback source plays only square | circle | halfcircle | hold",
+                    c->traj);
+    double n = round(LINDY_PLANT_PERIOD_S / c->dt_s);
+    if (n < 1 || fabs(n * c->dt_s - LINDY_PLANT_PERIOD_S) > 1e-12)
+        return fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
+    return 0;
+}
+
+//---------------------------------------------------------------- INI text
+
+typedef struct {
+    lindy_plant_config_t *c;
+    char msg[512];
+    int failed;
+} ini_ctx_t;
+
+static int on_ini_key(void *user, const char *section, const char *key, const char *value)
+{
+    ini_ctx_t *x = user;
+    if (x->failed) return 0;
+    if (lindy_plant_config_set(x->c, section, key, value, x->msg, sizeof x->msg) < 0) {
+        x->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+/* inih calls the handler for keys only, so an empty unknown section would
+ * pass unseen: the headers are checked here first. Returns the line of the
+ * first unknown section, or 0. */
+static int scan_sections(const char *text, char *name, size_t n)
+{
+    int line = 1;
+    for (const char *p = text; *p; line++) {
+        const char *eol = strchr(p, '\n');
+        size_t len = eol ? (size_t)(eol - p) : strlen(p);
+        const char *s = p;
+        while (s < p + len && isspace((unsigned char)*s)) s++;
+        const char *close = *s == '[' ? memchr(s, ']', len - (size_t)(s - p)) : NULL;
+        if (close) {
+            const char *a = s + 1, *b = close;
+            while (a < b && isspace((unsigned char)*a)) a++;
+            while (b > a && isspace((unsigned char)b[-1])) b--;
+            snprintf(name, n, "%.*s", (int)(b - a), a);
+            if (!lindy_plant_config_section_known(name)) return line;
+        }
+        if (!eol) break;
+        p = eol + 1;
+    }
+    return 0;
+}
+
+int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz)
+{
+    char sec[128];
+    int line = scan_sections(text, sec, sizeof sec);
+    if (line)
+        return fail(err, errsz,
+                    "%s:%d: [%s]: unknown section (known: scenario, trajectory, noise, plant, controller, observer, "
+                    "fault.N)",
+                    name, line, sec);
+    ini_ctx_t x = { c, "", 0 };
+    line = ini_parse_string(text, on_ini_key, &x);
+    if (line == 0) return 0;
+    if (x.failed) return fail(err, errsz, "%s:%d: %s", name, line, x.msg);
+    return fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
+}
+
+int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
+    char *buf = malloc(LINDY_PLANT_CFG_FILE_MAX + 1);
+    if (!buf) {
+        fclose(f);
+        return fail(err, errsz, "%s: out of memory", path);
+    }
+    size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX + 1, f);
+    int rd_err = ferror(f);
+    fclose(f);
+    int rc;
+    if (rd_err) rc = fail(err, errsz, "%s: read error", path);
+    else if (n > LINDY_PLANT_CFG_FILE_MAX) rc = fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
+    else if (memchr(buf, 0, n)) rc = fail(err, errsz, "%s: not a text file (NUL byte)", path);
+    else {
+        buf[n] = 0;
+        rc = lindy_plant_config_load_string(c, buf, path, err, errsz);
+    }
+    free(buf);
+    return rc;
+}
+
+//---------------------------------------------------------------- command line
+
+/* Long options that override a key; the index in this table is getopt's. */
+static const struct {
+    const char *opt, *section, *key;
+} g_overrides[] = {
+    { "robot", "scenario", "robot" },      { "duration", "scenario", "duration_s" }, { "seed", "scenario", "seed" },
+    { "traj", "trajectory", "type" },      { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
+    { "mode", "plant", "mode" },           { "source", "plant", "source" },         { "lcm-url", "plant", "lcm_url" },
+    { "log", "plant", "log" },             { "ack-timeout", "plant", "ack_timeout_s" },
+};
+#define NOVR (int)(sizeof g_overrides / sizeof g_overrides[0])
+
+static void build_longopts(struct option *lo)
+{
+    for (int i = 0; i < NOVR; i++) lo[i] = (struct option){ g_overrides[i].opt, required_argument, 0, 0 };
+    lo[NOVR + 0] = (struct option){ "config", required_argument, 0, 'c' };
+    lo[NOVR + 1] = (struct option){ "quiet", no_argument, 0, 'q' };
+    lo[NOVR + 2] = (struct option){ "help", no_argument, 0, 'h' };
+    lo[NOVR + 3] = (struct option){ 0, 0, 0, 0 };
+}
+
+/* One getopt pass; pass 0 loads --config, pass 1 applies the overrides. */
+static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, char *err, size_t errsz)
+{
+    struct option lo[NOVR + 4];
+    build_longopts(lo);
+    optind = 0; /* GNU: full re-initialisation */
+    opterr = 0;
+    int ch, idx;
+    while ((ch = getopt_long(argc, argv, ":c:qh", lo, &idx)) != -1) {
+        if (ch == '?') return fail(err, errsz, "unknown option '%s'", argv[optind - 1]);
+        if (ch == ':') return fail(err, errsz, "option '%s' needs a value", argv[optind - 1]);
+        if (ch == 'h') return 1;
+        if (pass == 0 && ch == 'c') {
+            if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
+        } else if (pass == 1 && ch == 'q') {
+            c->quiet = 1;
+        } else if (pass == 1 && ch == 0) {
+            char msg[448];
+            if (lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg) != 0)
+                return fail(err, errsz, "--%s: %s", g_overrides[idx].opt, msg);
+        }
+    }
+    if (optind < argc) return fail(err, errsz, "unexpected argument '%s'", argv[optind]);
+    return 0;
+}
+
+int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv, char *err, size_t errsz)
+{
+    for (int pass = 0; pass < 2; pass++) {
+        int rc = args_pass(c, pass, argc, argv, err, errsz);
+        if (rc != 0) return rc;
+    }
+    return lindy_plant_config_check(c, err, errsz);
+}
+
+void lindy_plant_config_usage(const char *prg)
+{
+    fprintf(stderr,
+            "Usage: %s [options]\n"
+            "The MuJoCo plant of the Quattro: steps the mechanism per 2 ms control period and publishes\n"
+            "the ground truth on LCM.\n\n"
+            "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
+            "      --robot NAME         quattro\n"
+            "      --mode MODE          lockstep (as fast as possible) | realtime (paced to the wall clock)\n"
+            "      --source SRC         lcm (tick/ack handshake) | playback (follows --traj) | stub (holds home)\n"
+            "      --traj NAME          square | circle | halfcircle | hold (playback source)\n"
+            "      --duration S         simulated seconds, > 0 (default 3)\n"
+            "      --seed N             seed of the plant perturbations (default 1)\n"
+            "      --mass-frac F        masses and inertias off by up to F, [0, 0.99]\n"
+            "      --geometry-m G       rod joint centres off by up to G metres, [0, 0.01]\n"
+            "      --lcm-url URL        default " LINDY_LCM_URL_DEFAULT "\n"
+            "      --log FILE           append each encoded ground-truth message (u32 LE length + bytes)\n"
+            "      --ack-timeout S      lockstep wait for an ack, wall seconds (default 5)\n"
+            "  -q, --quiet              no start-up line\n"
+            "  -h, --help\n"
+            "Exit status: 0 run completed, 1 bad usage or config, 2 runtime failure.\n",
+            prg);
+}
+
+const char *lindy_plant_mode_name(lindy_plant_mode_t m) { return m == LINDY_PLANT_REALTIME ? "realtime" : "lockstep"; }
+
+const char *lindy_plant_src_name(lindy_plant_src_t s)
+{
+    return s == LINDY_PLANT_SRC_PLAYBACK ? "playback" : s == LINDY_PLANT_SRC_STUB ? "stub" : "lcm";
+}

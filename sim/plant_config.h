@@ -1,0 +1,101 @@
+/* Configuration of the plant process (lindy-plant): defaults, the scenario
+ * INI file (DESIGN §5) and the command-line overrides.
+ *
+ * Keys the plant reads, with their defaults (a missing key keeps it):
+ *   [scenario] name (free text, not used), robot = quattro, duration_s = 3.0, seed = 1
+ *   [trajectory] type = hold: circle | halfcircle | square | lissajous | waypoints | hold.
+ *              The playback source plays the thesis motion of that type
+ *              (traj_source.h), so with source = playback only circle,
+ *              halfcircle, square and hold are accepted. The other documented
+ *              [trajectory] keys shape the controller's trajectory: accepted,
+ *              not used by the plant.
+ *   [noise]    geometry_m = 0 [0, 0.01], mass_frac = 0 [0, 0.99], and the
+ *              plant's own keys (plant_geom.h):
+ *                friction_frac = 0 [0, 0.99]     joint friction scale error
+ *                rod_radius_m = 0 [0, 0.005]     rod radius error
+ *                payload_kg = 0 [0, 20]          payload on the tool axis
+ *                payload_izz_kgm2 = 0 [0, 1]     its inertia about z_e
+ *                payload_com_z_m = 0 [-0.5, 0.5] its mass centre along z_e from the tool's
+ *              image_px, calib_rot_deg, calib_pos_m belong to the camera:
+ *              checked as numbers >= 0, not used.
+ *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
+ *              mode = lockstep | realtime
+ *              source = lcm | playback | stub
+ *              lcm_url = udpm://239.255.76.67:7667?ttl=0
+ *              log = (none) file that receives every encoded ground-truth message
+ *              ack_timeout_s = 5 [0.001, 3600] wall-clock wait for a lockstep ack
+ *   [controller], [observer], [fault.N] (N = 1, 2, ...) belong to the other
+ *   processes: accepted, their keys skipped.
+ * Any other section or key, a value that does not parse, or one outside its
+ * range is an error naming file:line, section, key and the accepted values.
+ */
+#ifndef LINDY_SIM_PLANT_CONFIG_H
+#define LINDY_SIM_PLANT_CONFIG_H
+
+#include <stddef.h>
+
+#include "plant_geom.h"
+
+#define LINDY_PLANT_PERIOD_S 0.002       /**< control period: torques are held over it */
+#define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
+#define LINDY_PLANT_CFG_FILE_MAX 65536   /**< largest scenario file read (bytes) */
+
+typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;
+typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB } lindy_plant_src_t;
+
+typedef struct {
+    char robot[32];
+    double duration_s;                   /**< simulated seconds */
+    lindy_plant_noise_t noise;           /**< [noise] plus [scenario] seed */
+    char traj[16];                       /**< [trajectory] type */
+    double dt_s;                         /**< physics step */
+    lindy_plant_mode_t mode;
+    lindy_plant_src_t source;
+    char lcm_url[LINDY_PLANT_CFG_STR];
+    char log_path[LINDY_PLANT_CFG_STR];  /**< empty: no log */
+    double ack_timeout_s;
+    int quiet;                           /**< CLI only: no start-up banner */
+} lindy_plant_config_t;
+
+/** The documented defaults. */
+void lindy_plant_config_defaults(lindy_plant_config_t *c);
+
+/**
+ * Sets one key from its text value. Returns 0, 1 when the key belongs to
+ * another process and was skipped, or -1 with a message naming the section,
+ * key and accepted values in err (unknown section or key, bad value).
+ */
+int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const char *key, const char *value, char *err,
+                           size_t errsz);
+
+/** Whether a section name is part of the scenario contract. */
+int lindy_plant_config_section_known(const char *section);
+
+/**
+ * Applies an INI text; name labels messages ("name:line: ..."). Stops at the
+ * first error. Returns 0 or -1 with the message in err.
+ */
+int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz);
+
+/** Reads and applies a scenario file. Returns 0 or -1 with the message in err. */
+int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz);
+
+/** Checks the combination of keys (robot known, playback trajectory supported,
+ *  dt dividing the period). Returns 0 or -1 with the message in err. */
+int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz);
+
+/**
+ * The command line: --config FILE is applied first, then every other option
+ * overrides its key, then lindy_plant_config_check(). Returns 0, 1 when
+ * --help was given, or -1 with the message in err. Resets getopt's state, so
+ * it may be called more than once in one process.
+ */
+int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv, char *err, size_t errsz);
+
+/** Usage text for the command line. */
+void lindy_plant_config_usage(const char *prg);
+
+const char *lindy_plant_mode_name(lindy_plant_mode_t m);
+const char *lindy_plant_src_name(lindy_plant_src_t s);
+
+#endif
