@@ -199,6 +199,7 @@ test: build
 	@bash tests/check_core_rules.sh $(LIB_CORE) $(LIB_EIG)
 	@bash tests/run_tests.sh $(TEST_BINS)
 	@bash tests/compare_backends.sh
+	@bash tests/sim/plant_process_test.sh
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)

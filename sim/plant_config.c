@@ -35,7 +35,8 @@ typedef struct {
     kind_t kind;
     double lo, hi;
     int lo_open;
-    size_t off; /* offset of the field in lindy_plant_config_t (K_NUM, K_STR) */
+    size_t off; /* offset of the field in lindy_plant_config_t (K_NUM, K_STR); 0 for a
+                 * number that is only checked (offset 0 is robot, a string) */
 } key_def_t;
 
 #define CFG(f) offsetof(lindy_plant_config_t, f)

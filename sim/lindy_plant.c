@@ -1,0 +1,411 @@
+/* lindy-plant: the plant process. Steps the MuJoCo mechanism one 2 ms
+ * control period at a time (torques held over the period) and publishes the
+ * ground truth of every period on LCM.
+ *
+ * Per period k (t_k = k * 2 ms):
+ *   1. the source gives the torques of the period: over LCM the plant
+ *      publishes sim_tick_t k and takes the torques of the sim_ack_t k
+ *      (lockstep), or of the latest ack (realtime); playback computes them
+ *      in-process from the state at t_k, the stub from ground truth k-1;
+ *   2. ground truth k: the state at t_k with those torques acting, published
+ *      on LCM and, with --log, appended to the log (u32 LE length + the
+ *      encoded bytes, so that two runs compare with cmp);
+ *   3. period / dt physics steps.
+ * Options and the scenario file: sim/plant_config.h, `lindy-plant --help`.
+ * Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage
+ * or config, 2 runtime failure (plant error, ack timeout, LCM failure).
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "lcm_link.h"
+#include "plant.h"
+#include "plant_config.h"
+#include "playback.h"
+#include "stub_ctl.h"
+#include "traj_source.h"
+
+#define NLEG LINDY_MAX_LEGS
+/* A lost tick would otherwise cost the whole ack timeout: while waiting the
+ * plant sends the same tick again at this wall-clock interval. */
+#define TICK_RESEND_MS 250
+
+typedef struct {
+    long periods, steps;
+    double sim_s, wall_s, viol_max_m;
+    uint64_t rej_stale;      /* acks whose seq is not the one awaited (stale, duplicate) */
+    uint64_t rej_nonfinite;  /* acks with a non-finite torque: the last valid one is held */
+    uint64_t ack_no_tau;     /* acks with tau_valid = 0: zero torque */
+    uint64_t ack_timeouts;   /* lockstep waits that ran out */
+    uint64_t ack_missed;     /* realtime periods without the previous tick's ack */
+    uint64_t tick_resends;
+    uint64_t rt_overruns;    /* realtime periods that ended after their deadline */
+    double rt_late_max_s;
+} run_stats_t;
+
+typedef struct {
+    lindy_plant_config_t cfg;
+    lindy_plant_t *pl;
+    lindy_lcm_link_t link;
+    lindy_lcm_sub_t ack_sub;
+    lindy_sim_ack_t ack;            /* last decoded ack */
+    int64_t ack_expect;             /* seq the plant waits for */
+    int ack_got;
+    double tau[NLEG];               /* torques of the current period, Nm */
+    int nleg, sub_steps;
+    FILE *log;
+    lindy_playback_t pb;            /* playback source */
+    lindy_stub_ctl_t stub;          /* in-process stub controller */
+    lindy_traj_source_t src;
+    lindy_plant_state_t last;       /* ground truth of the last period */
+    run_stats_t st;
+    char err[512];
+} plant_run_t;
+
+static plant_run_t g_run;
+static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
+static char g_log_stdio[1 << 16];
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static void install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal; /* no SA_RESTART: waits return early and see g_stop */
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int failf(plant_run_t *r, const char *what, const char *detail)
+{
+    snprintf(r->err, sizeof r->err, "%s: %s", what, detail);
+    return -1;
+}
+
+//---------------------------------------------------------------- sources
+
+/* Ack handler: the torques of the awaited seq are the test hook that drives
+ * the plant until the emulated CAN drives exist (sim_ack_t.lcm). */
+static void on_ack(const lindy_lcm_sub_t *sub, void *user)
+{
+    plant_run_t *r = user;
+    const lindy_sim_ack_t *a = sub->dst;
+    if (r->ack_got || a->seq != r->ack_expect) {
+        r->st.rej_stale++;
+        return;
+    }
+    r->ack_got = 1;
+    if (!a->tau_valid) {
+        memset(r->tau, 0, sizeof r->tau);
+        r->st.ack_no_tau++;
+        return;
+    }
+    for (int i = 0; i < r->nleg; i++)
+        if (!isfinite(a->tau_cmd[i])) {
+            r->st.rej_nonfinite++;
+            return;
+        }
+    for (int i = 0; i < r->nleg; i++) r->tau[i] = a->tau_cmd[i];
+}
+
+static int publish_tick(plant_run_t *r, long k)
+{
+    lindy_sim_tick_t t = { .timestamp_us = (int64_t)k * 2000, .seq = k, .period_us = 2000 };
+    int rc = lindy_lcm_publish_sim_tick(&r->link, NULL, &t);
+    return rc ? failf(r, "publish tick", lindy_lcm_strerror(rc)) : 0;
+}
+
+/* Lockstep: tick k out, then wait (bounded, wall clock) for ack k. */
+static int lcm_lockstep(plant_run_t *r, long k)
+{
+    r->ack_expect = k;
+    r->ack_got = 0;
+    if (publish_tick(r, k)) return -1;
+    double start = mono_s(), resend = start + 1e-3 * TICK_RESEND_MS;
+    while (!r->ack_got && !g_stop) {
+        double now = mono_s();
+        if (now - start >= r->cfg.ack_timeout_s) {
+            r->st.ack_timeouts++;
+            snprintf(r->err, sizeof r->err, "no ack for tick %ld within %g s (is the controller running on %s?)", k,
+                     r->cfg.ack_timeout_s, r->cfg.lcm_url);
+            return -1;
+        }
+        if (now >= resend) {
+            if (publish_tick(r, k)) return -1;
+            r->st.tick_resends++;
+            resend = now + 1e-3 * TICK_RESEND_MS;
+        }
+        double wait = fmin(resend, start + r->cfg.ack_timeout_s) - now;
+        int rc = lindy_lcm_handle(&r->link, (int)ceil(wait * 1e3));
+        if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
+    }
+    return 0;
+}
+
+/* Realtime: the plant does not wait; the ack of tick k-1, if it came during
+ * the last period, sets the torques of period k. */
+static int lcm_realtime(plant_run_t *r, long k)
+{
+    r->ack_expect = k - 1;
+    r->ack_got = 0;
+    int rc = lindy_lcm_handle(&r->link, 0);
+    if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
+    if (k > 0 && !r->ack_got) r->st.ack_missed++;
+    return publish_tick(r, k);
+}
+
+static int sample_now(plant_run_t *r, lindy_plant_state_t *s)
+{
+    return lindy_plant_sample(r->pl, r->tau, s) ? failf(r, "plant", "evaluation failed") : 0;
+}
+
+static int playback_torque(plant_run_t *r, double t)
+{
+    lindy_plant_state_t s;
+    double x[4], xd[4], xdd[4];
+    if (sample_now(r, &s)) return -1;
+    lindy_traj_source_eval(&r->src, t, x, xd, xdd);
+    int rc = lindy_playback_torque(&r->pb, x, xd, xdd, s.q, s.qd, r->tau);
+    return rc == LINDY_OK ? 0 : failf(r, "playback", lindy_status_name(rc));
+}
+
+/* Stub controller: core IDM gravity compensation at the measured pose plus
+ * joint PD toward the home angles. It measures what lindy-stub-ctl measures,
+ * the ground truth of the previous period (home at rest before the first),
+ * so that both give the same torques and the same log: the in-process stub
+ * is the LCM run without the LCM round trips. */
+static int stub_torque(plant_run_t *r, long k)
+{
+    static const double rest[NLEG] = { 0, 0, 0, 0 };
+    const double *pose = k > 0 ? r->last.pose : r->stub.home, *q = k > 0 ? r->last.q : r->stub.q_home;
+    const double *qd = k > 0 ? r->last.qd : rest;
+    int rc = lindy_stub_ctl_torque(&r->stub, pose, q, qd, r->tau);
+    return rc == LINDY_OK ? 0 : failf(r, "stub controller", lindy_status_name(rc));
+}
+
+static int source_torque(plant_run_t *r, long k)
+{
+    switch (r->cfg.source) {
+    case LINDY_PLANT_SRC_PLAYBACK: return playback_torque(r, (double)k * LINDY_PLANT_PERIOD_S);
+    case LINDY_PLANT_SRC_STUB: return stub_torque(r, k);
+    case LINDY_PLANT_SRC_LCM: break;
+    }
+    return r->cfg.mode == LINDY_PLANT_LOCKSTEP ? lcm_lockstep(r, k) : lcm_realtime(r, k);
+}
+
+//---------------------------------------------------------------- ground truth
+
+static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->timestamp_us = (int64_t)k * 2000;
+    m->seq = k;
+    m->n_legs = r->nleg;
+    for (int j = 0; j < 4; j++) {
+        m->pose[j] = s->pose[j];
+        m->pose_vel[j] = s->pose_d[j];
+        m->pose_acc[j] = s->pose_dd[j];
+    }
+    for (int i = 0; i < r->nleg; i++) {
+        m->q[i] = s->q[i];
+        m->qd[i] = s->qd[i];
+        m->tau_applied[i] = s->tau_applied[i];
+        memcpy(&m->x_p[3 * i], s->xp[i], sizeof s->xp[i]);
+        memcpy(&m->x_a[3 * i], s->xa[i], sizeof s->xa[i]);
+    }
+    memcpy(m->x_e, s->xe, sizeof m->x_e);
+    m->loop_violation_m = s->loop_violation_m;
+    m->rejected_inputs = (int64_t)(r->st.rej_stale + r->st.rej_nonfinite);
+}
+
+static int log_truth(plant_run_t *r, const lindy_ground_truth_t *m)
+{
+    int n = lindy_ground_truth_t_encode(g_log_buf + 4, 0, LINDY_LCM_SIZE_GROUND_TRUTH, m);
+    if (n <= 0) return failf(r, "log", "encode failed");
+    for (int b = 0; b < 4; b++) g_log_buf[b] = (uint8_t)((uint32_t)n >> (8 * b));
+    if (fwrite(g_log_buf, 1, (size_t)n + 4, r->log) != (size_t)n + 4) return failf(r, "log", strerror(errno));
+    return 0;
+}
+
+static int publish_truth(plant_run_t *r, long k)
+{
+    lindy_plant_state_t s;
+    lindy_ground_truth_t m;
+    if (sample_now(r, &s)) return -1;
+    r->last = s;
+    if (s.loop_violation_m > r->st.viol_max_m) r->st.viol_max_m = s.loop_violation_m;
+    fill_truth(r, &s, k, &m);
+    int rc = lindy_lcm_publish_ground_truth(&r->link, NULL, &m);
+    if (rc) return failf(r, "publish ground truth", lindy_lcm_strerror(rc));
+    return r->log ? log_truth(r, &m) : 0;
+}
+
+//---------------------------------------------------------------- loop
+
+static int run_period(plant_run_t *r, long k)
+{
+    if (source_torque(r, k)) return -1;
+    if (g_stop) return 0;
+    if (publish_truth(r, k)) return -1;
+    for (int j = 0; j < r->sub_steps; j++) {
+        if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
+        r->st.steps++;
+    }
+    r->st.periods++;
+    r->st.sim_s = lindy_plant_time(r->pl);
+    return 0;
+}
+
+/* Realtime pacing on absolute deadlines, so that lateness does not accumulate. */
+static void pace(plant_run_t *r, const struct timespec *t0, long k)
+{
+    long long ns = (long long)t0->tv_nsec + (long long)(k + 1) * (long long)llround(LINDY_PLANT_PERIOD_S * 1e9);
+    struct timespec dl = { t0->tv_sec + (time_t)(ns / 1000000000LL), (long)(ns % 1000000000LL) };
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    double late = (double)(now.tv_sec - dl.tv_sec) + 1e-9 * (double)(now.tv_nsec - dl.tv_nsec);
+    if (late > 0) {
+        r->st.rt_overruns++;
+        if (late > r->st.rt_late_max_s) r->st.rt_late_max_s = late;
+        return;
+    }
+    while (!g_stop && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &dl, NULL) == EINTR) {
+    }
+}
+
+static int run_loop(plant_run_t *r)
+{
+    long periods = (long)ceil(r->cfg.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    struct timespec t0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double w0 = mono_s();
+    int rc = 0;
+    for (long k = 0; k < periods && !g_stop && rc == 0; k++) {
+        rc = run_period(r, k);
+        if (rc == 0 && r->cfg.mode == LINDY_PLANT_REALTIME) pace(r, &t0, k);
+    }
+    r->st.wall_s = mono_s() - w0;
+    return rc;
+}
+
+//---------------------------------------------------------------- set-up
+
+static int setup_sources(plant_run_t *r, const lindy_robot_params_t *p)
+{
+    double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] };
+    if (lindy_playback_init(&r->pb, p, 0, 0) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
+    if (lindy_stub_ctl_init(&r->stub, p) != LINDY_OK) return failf(r, "core IKM", "home pose unreachable");
+    lindy_src_kind_t kind = (lindy_src_kind_t)lindy_traj_source_kind(r->cfg.traj);
+    if (r->cfg.source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_init(&r->src, kind, home, 0) != LINDY_OK)
+        return failf(r, "trajectory", "planning failed");
+    return 0;
+}
+
+static int setup(plant_run_t *r)
+{
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    lindy_plant_mjcf_opts_t o = lindy_plant_default_opts();
+    o.dt_s = r->cfg.dt_s;
+    if (o.loop_tc_s < 2 * o.dt_s) o.loop_tc_s = 2 * o.dt_s;
+    r->nleg = p->nleg;
+    r->pl = lindy_plant_create(p, &r->cfg.noise, &o, r->err, (int)sizeof r->err);
+    if (!r->pl) return -1;
+    r->sub_steps = (int)lround(LINDY_PLANT_PERIOD_S / lindy_plant_dt(r->pl));
+    if (setup_sources(r, p)) return -1;
+    char msg[256];
+    int rc = lindy_lcm_open(&r->link, r->cfg.lcm_url, msg, sizeof msg);
+    if (rc) return failf(r, "LCM", msg);
+    if (r->cfg.source == LINDY_PLANT_SRC_LCM) {
+        rc = lindy_lcm_subscribe_sim_ack(&r->link, &r->ack_sub, NULL, &r->ack, on_ack, r);
+        if (rc) return failf(r, "LCM subscribe", lindy_lcm_strerror(rc));
+    }
+    if (r->cfg.log_path[0]) {
+        r->log = fopen(r->cfg.log_path, "wb");
+        if (!r->log) return failf(r, r->cfg.log_path, strerror(errno));
+        setvbuf(r->log, g_log_stdio, _IOFBF, sizeof g_log_stdio);
+    }
+    return 0;
+}
+
+static void summary(const plant_run_t *r, const char *outcome)
+{
+    const run_stats_t *s = &r->st;
+    const lindy_lcm_rx_stats_t *a = &r->ack_sub.stats;
+    fprintf(stderr,
+            "lindy-plant summary (%s)\n"
+            "  mode %s, source %s, seed %llu, dt %g s, period %g s\n"
+            "  steps %ld, periods %ld, sim time %.4f s, wall time %.4f s, real-time factor %.2f\n"
+            "  max loop violation %.3g m\n"
+            "  rejected inputs %llu (stale/duplicate seq %llu, non-finite torque %llu), acks without torque %llu\n"
+            "  ack timeouts %llu, tick resends %llu, realtime missed acks %llu\n"
+            "  realtime overruns %llu, worst lateness %.3f ms\n"
+            "  LCM ack rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, decode errors %llu\n",
+            outcome, lindy_plant_mode_name(r->cfg.mode), lindy_plant_src_name(r->cfg.source),
+            (unsigned long long)r->cfg.noise.seed, r->cfg.dt_s, LINDY_PLANT_PERIOD_S, s->steps, s->periods, s->sim_s,
+            s->wall_s, s->wall_s > 0 ? s->sim_s / s->wall_s : 0.0, s->viol_max_m,
+            (unsigned long long)(s->rej_stale + s->rej_nonfinite), (unsigned long long)s->rej_stale,
+            (unsigned long long)s->rej_nonfinite, (unsigned long long)s->ack_no_tau,
+            (unsigned long long)s->ack_timeouts, (unsigned long long)s->tick_resends,
+            (unsigned long long)s->ack_missed, (unsigned long long)s->rt_overruns, 1e3 * s->rt_late_max_s,
+            (unsigned long long)a->received, (unsigned long long)a->gaps, (unsigned long long)a->lost,
+            (unsigned long long)a->duplicates, (unsigned long long)a->out_of_order,
+            (unsigned long long)a->decode_errors);
+}
+
+static int close_log(plant_run_t *r)
+{
+    if (!r->log) return 0;
+    int bad = fclose(r->log) != 0;
+    r->log = NULL;
+    return bad ? failf(r, r->cfg.log_path, "write failed") : 0;
+}
+
+int main(int argc, char **argv)
+{
+    plant_run_t *r = &g_run;
+    lindy_plant_config_defaults(&r->cfg);
+    int rc = lindy_plant_config_from_args(&r->cfg, argc, argv, r->err, sizeof r->err);
+    if (rc == 1) {
+        lindy_plant_config_usage(argv[0]);
+        return 0;
+    }
+    if (rc != 0) {
+        fprintf(stderr, "lindy-plant: error: %s\n(try --help)\n", r->err);
+        return 1;
+    }
+    install_signals();
+    rc = setup(r);
+    if (rc == 0) {
+        if (!r->cfg.quiet)
+            fprintf(stderr, "lindy-plant: %s, source %s, %g s, LCM %s\n", lindy_plant_mode_name(r->cfg.mode),
+                    lindy_plant_src_name(r->cfg.source), r->cfg.duration_s, r->link.url);
+        rc = run_loop(r);
+        if (close_log(r)) rc = -1;
+        summary(r, rc ? "failed" : g_stop ? "stopped by signal" : "completed");
+    }
+    if (rc) fprintf(stderr, "lindy-plant: error: %s\n", r->err);
+    if (r->log) fclose(r->log);
+    lindy_lcm_close(&r->link);
+    lindy_plant_destroy(r->pl);
+    return rc ? 2 : 0;
+}

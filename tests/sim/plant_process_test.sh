@@ -1,0 +1,144 @@
+#!/usr/bin/env bash
+# Process-level tests of lindy-plant and lindy-stub-ctl:
+#   (a) lockstep determinism with the playback source (same seed: identical
+#       logs; another seed and mass error: different logs);
+#   (b) the LCM tick/ack handshake against lindy-stub-ctl in a separate
+#       process, twice, with identical logs, equal to the in-process stub's;
+#   (c) bad command line and config rejected with exit 1 and a message;
+#   (d) realtime mode with the stub source reports its overruns.
+# Every process runs under `timeout`; background processes die with the script.
+# Usage: bash tests/sim/plant_process_test.sh   (from the repository root, after make build)
+set -u
+PLANT=build/bin/lindy-plant
+CTL=build/bin/lindy-stub-ctl
+TMO="timeout 60"
+# A private multicast port per run, so parallel runs and other LCM users do not cross-talk.
+PORT=$((20000 + $$ % 30000))
+URL="udpm://239.255.76.67:${PORT}?ttl=0"
+DIR=$(mktemp -d /tmp/lindy_plant_test.XXXXXX)
+pass=0
+fail=0
+bg_pids=()
+
+cleanup() {
+    for p in "${bg_pids[@]}"; do kill "$p" 2>/dev/null; done
+    wait 2>/dev/null
+    rm -rf "$DIR"
+}
+trap cleanup EXIT INT TERM
+
+ok() { pass=$((pass + 1)); echo "ok    $1"; }
+ko() {
+    fail=$((fail + 1))
+    echo "FAIL  $1"
+    [ -n "${2:-}" ] && [ -f "$2" ] && sed 's/^/      /' "$2" | tail -15
+}
+
+for b in "$PLANT" "$CTL"; do
+    [ -x "$b" ] || { echo "plant-process: $b missing (run make build)"; echo "plant-process: 0 passed, 1 failed"; exit 1; }
+done
+
+#---------------------------------------------------------------- (a) playback determinism
+playback() { # seed, log, extra args...
+    local seed=$1 log=$2
+    shift 2
+    $TMO "$PLANT" --source playback --traj circle --duration 0.5 --seed "$seed" --lcm-url "$URL" --log "$log" "$@" \
+        >"$log.out" 2>&1
+}
+if playback 7 "$DIR/A" && playback 7 "$DIR/B" && cmp -s "$DIR/A" "$DIR/B" && [ -s "$DIR/A" ]; then
+    ok "playback: same seed, identical logs ($(stat -c %s "$DIR/A") bytes)"
+else
+    ko "playback: same seed, identical logs" "$DIR/A.out"
+fi
+if playback 8 "$DIR/C" --mass-frac 0.05 && ! cmp -s "$DIR/A" "$DIR/C"; then
+    ok "playback: seed 8 with mass error gives a different log"
+else
+    ko "playback: seed 8 with mass error gives a different log" "$DIR/C.out"
+fi
+if [ "$(stat -c %s "$DIR/A" 2>/dev/null)" = $((250 * (4 + 456))) ]; then
+    ok "playback: 250 framed ground-truth messages in the log"
+else
+    ko "playback: 250 framed ground-truth messages in the log"
+fi
+
+#---------------------------------------------------------------- (b) LCM handshake
+# Starts the controller and waits until it has subscribed: a tick sent
+# before that would be lost and cost a resend.
+start_ctl() { # count, stderr file
+    $TMO "$CTL" --count "$1" --lcm-url "$URL" 2>"$2" &
+    ctl_pid=$!
+    bg_pids+=("$ctl_pid")
+    for _ in $(seq 100); do
+        grep -q "ready" "$2" 2>/dev/null && return 0
+        sleep 0.05
+    done
+    return 1
+}
+handshake() { # log
+    local log=$1
+    start_ctl 100 "$log.ctl" || { echo "controller not ready" >"$log.out"; return 1; }
+    $TMO "$PLANT" --source lcm --duration 0.2 --lcm-url "$URL" --log "$log" >"$log.out" 2>&1
+    local rc=$?
+    [ "$rc" -eq 0 ] || kill "$ctl_pid" 2>/dev/null
+    wait "$ctl_pid" || rc=3
+    [ "$rc" -eq 0 ] && grep -q "periods 100," "$log.out" && grep -q "ack timeouts 0," "$log.out" &&
+        grep -q "rejected inputs 0 " "$log.out" && grep -q "acks sent 100," "$log.ctl"
+}
+if handshake "$DIR/L1"; then
+    ok "lcm: 100 periods, 0 ack timeouts, controller sent 100 acks"
+else
+    ko "lcm: 100 periods, 0 ack timeouts, controller sent 100 acks" "$DIR/L1.out"
+fi
+if handshake "$DIR/L2" && cmp -s "$DIR/L1" "$DIR/L2"; then
+    ok "lcm: two lockstep runs give identical logs"
+else
+    ko "lcm: two lockstep runs give identical logs" "$DIR/L2.out"
+fi
+# The in-process stub applies the same law to the same measurements.
+$TMO "$PLANT" --source stub --duration 0.2 --lcm-url "$URL" --log "$DIR/S" >"$DIR/S.out" 2>&1
+if cmp -s "$DIR/L1" "$DIR/S"; then
+    ok "lcm: log identical to the in-process stub's"
+else
+    ko "lcm: log identical to the in-process stub's" "$DIR/S.out"
+fi
+# Without a controller the bounded wait ends the run with exit 2 and the summary.
+$TMO "$PLANT" --source lcm --duration 0.2 --lcm-url "$URL" --ack-timeout 0.3 >"$DIR/T.out" 2>&1
+rc=$?
+if [ "$rc" -eq 2 ] && grep -q "ack timeouts 1," "$DIR/T.out" && grep -q "no ack for tick 0" "$DIR/T.out"; then
+    ok "lcm: no controller -> ack timeout, exit 2, summary printed"
+else
+    ko "lcm: no controller -> ack timeout, exit 2 (got $rc)" "$DIR/T.out"
+fi
+
+#---------------------------------------------------------------- (c) bad input
+printf '[scenario]\nseed = 3\n[noise]\nmass_fra = 0.1\n' >"$DIR/bad.ini"
+reject() { # expected message, args...
+    local want=$1
+    shift
+    $TMO "$PLANT" --lcm-url "$URL" "$@" >"$DIR/bad.out" 2>&1
+    local rc=$?
+    if [ "$rc" -eq 1 ] && grep -qF -- "$want" "$DIR/bad.out"; then
+        ok "rejects $* (exit 1)"
+    else
+        ko "rejects $* (exit $rc, want 1 and '$want')" "$DIR/bad.out"
+    fi
+}
+reject "unknown option '--bogus'" --bogus
+reject "expected one of lockstep | realtime" --mode bogus
+reject "expected a number in (0, 86400]" --duration -1
+reject "bad.ini:4: [noise] mass_fra: unknown key" --config "$DIR/bad.ini"
+reject "playback source plays only" --source playback --traj lissajous
+
+#---------------------------------------------------------------- (d) realtime
+$TMO "$PLANT" --source stub --mode realtime --duration 0.2 --lcm-url "$URL" >"$DIR/R.out" 2>&1
+rc=$?
+over=$(sed -n 's/.*realtime overruns \([0-9]*\),.*/\1/p' "$DIR/R.out")
+rtf=$(sed -n 's/.*real-time factor \([0-9.]*\).*/\1/p' "$DIR/R.out")
+if [ "$rc" -eq 0 ] && [ -n "$over" ] && grep -q "periods 100," "$DIR/R.out"; then
+    ok "realtime: 100 periods, $over overruns, real-time factor $rtf"
+else
+    ko "realtime: stub source for 0.2 s (exit $rc)" "$DIR/R.out"
+fi
+
+echo "plant-process: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

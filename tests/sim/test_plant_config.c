@@ -1,0 +1,292 @@
+/* Tests of the plant's configuration (sim/plant_config.c): defaults, a good
+ * scenario file, every kind of bad input with a message that names where it
+ * is, the command-line overrides, and the sections of other processes. */
+#define _GNU_SOURCE
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "lcm_link.h"
+#include "plant_config.h"
+
+static const char *const g_good =
+    "[scenario]\n"
+    "name = circle-2mps          ; free text\n"
+    "robot = quattro\n"
+    "duration_s = 1.5\n"
+    "seed = 42\n"
+    "\n"
+    "[trajectory]                ; offsets from home\n"
+    "type = circle\n"
+    "size_m = 0.2\n"
+    "planes = xy xz yz\n"
+    "peak_speed_mps = 2.0\n"
+    "\n"
+    "[controller]\n"
+    "space = lcs\n"
+    "omega_radps = 60\n"
+    "any_future_key = whatever\n"
+    "\n"
+    "[observer]\n"
+    "window = 4\n"
+    "\n"
+    "[noise]\n"
+    "image_px = 0.5\n"
+    "geometry_m = 1e-4\n"
+    "mass_frac = 0.1\n"
+    "friction_frac = 0.2\n"
+    "payload_kg = 0.5\n"
+    "payload_izz_kgm2 = 0.001\n"
+    "payload_com_z_m = -0.02\n"
+    "\n"
+    "[fault.1]\n"
+    "kind = drive_fault\n"
+    "at_s = 1.0\n"
+    "\n"
+    "[plant]\n"
+    "dt_s = 0.0005\n"
+    "mode = realtime\n"
+    "source = playback\n"
+    "lcm_url = udpm://239.255.76.67:7700?ttl=0\n"
+    "log = /tmp/gt.log\n"
+    "ack_timeout_s = 2\n";
+
+/* Loads text and expects an error whose message contains every given word. */
+static void expect_load_error(const char *text, const char *w1, const char *w2, const char *w3)
+{
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    assert_int_equal(lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err), -1);
+    const char *words[3] = { w1, w2, w3 };
+    for (int i = 0; i < 3; i++)
+        if (words[i] && !strstr(err, words[i])) fail_msg("message '%s' lacks '%s'", err, words[i]);
+}
+
+static void test_defaults(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[256];
+    lindy_plant_config_defaults(&c);
+    assert_string_equal(c.robot, "quattro");
+    assert_true(c.duration_s == 3.0);
+    assert_int_equal(c.noise.seed, 1);
+    assert_true(c.noise.mass_frac == 0 && c.noise.geometry_m == 0 && c.noise.payload_kg == 0);
+    assert_string_equal(c.traj, "hold");
+    assert_true(c.dt_s == 0.00025);
+    assert_int_equal(c.mode, LINDY_PLANT_LOCKSTEP);
+    assert_int_equal(c.source, LINDY_PLANT_SRC_LCM);
+    assert_string_equal(c.lcm_url, LINDY_LCM_URL_DEFAULT);
+    assert_string_equal(c.log_path, "");
+    assert_true(c.ack_timeout_s == 5.0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+}
+
+static void test_good_file(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "", path[] = "/tmp/lindy_cfg_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    assert_int_equal(write(fd, g_good, strlen(g_good)), (ssize_t)strlen(g_good));
+    close(fd);
+    lindy_plant_config_defaults(&c);
+    int rc = lindy_plant_config_load_file(&c, path, err, sizeof err);
+    unlink(path);
+    if (rc) fail_msg("%s", err);
+    assert_true(c.duration_s == 1.5);
+    assert_int_equal(c.noise.seed, 42);
+    assert_string_equal(c.traj, "circle");
+    assert_true(c.noise.geometry_m == 1e-4 && c.noise.mass_frac == 0.1 && c.noise.friction_frac == 0.2);
+    assert_true(c.noise.payload_kg == 0.5 && c.noise.payload_izz == 0.001 && c.noise.payload_com_z == -0.02);
+    assert_true(c.dt_s == 0.0005);
+    assert_int_equal(c.mode, LINDY_PLANT_REALTIME);
+    assert_int_equal(c.source, LINDY_PLANT_SRC_PLAYBACK);
+    assert_string_equal(c.lcm_url, "udpm://239.255.76.67:7700?ttl=0");
+    assert_string_equal(c.log_path, "/tmp/gt.log");
+    assert_true(c.ack_timeout_s == 2.0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+}
+
+static void test_missing_keys_keep_defaults(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[256];
+    lindy_plant_config_defaults(&c);
+    assert_int_equal(lindy_plant_config_load_string(&c, "[noise]\nmass_frac = 0.05\n", "t.ini", err, sizeof err), 0);
+    assert_true(c.noise.mass_frac == 0.05);
+    assert_true(c.duration_s == 3.0 && c.dt_s == 0.00025 && c.noise.seed == 1);
+}
+
+static void test_foreign_sections_skipped(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c, d;
+    char err[256];
+    lindy_plant_config_defaults(&c);
+    d = c;
+    assert_int_equal(lindy_plant_config_set(&c, "controller", "omega_radps", "not a number", err, sizeof err), 1);
+    assert_int_equal(lindy_plant_config_set(&c, "fault.12", "kind", "can_drop", err, sizeof err), 1);
+    assert_int_equal(memcmp(&c, &d, sizeof c), 0);
+    const char *text = "[controller]\nspace = lcs\n[observer]\nfusion = encoders\n[fault.3]\nrate = 0.05\n";
+    assert_int_equal(lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err), 0);
+    assert_int_equal(memcmp(&c, &d, sizeof c), 0);
+}
+
+static void test_unknown_section(void **state)
+{
+    (void)state;
+    expect_load_error("[scenario]\nseed = 2\n[bogus]\nx = 1\n", "t.ini:3", "[bogus]", "unknown section");
+    expect_load_error("[scenario]\n[empty_unknown]\n", "t.ini:2", "[empty_unknown]", "unknown section");
+    expect_load_error("[fault.x]\nkind = can_drop\n", "[fault.x]", "unknown section", NULL);
+    expect_load_error("[fault.0]\nkind = can_drop\n", "[fault.0]", "unknown section", NULL);
+}
+
+static void test_unknown_key(void **state)
+{
+    (void)state;
+    expect_load_error("[noise]\n\nmass_fra = 0.1\n", "t.ini:3", "[noise] mass_fra", "unknown key");
+    expect_load_error("[plant]\nperiod_s = 0.001\n", "t.ini:2", "[plant] period_s", "known: dt_s");
+}
+
+static void test_bad_number(void **state)
+{
+    (void)state;
+    expect_load_error("[scenario]\nduration_s = 1.5s\n", "t.ini:2", "[scenario] duration_s", "expected a number");
+    expect_load_error("[noise]\ngeometry_m = nan\n", "[noise] geometry_m", "expected a number", NULL);
+    expect_load_error("[scenario]\nseed = -3\n", "[scenario] seed", "integer", NULL);
+    expect_load_error("[scenario]\nseed = 1.5\n", "[scenario] seed", "integer", NULL);
+    expect_load_error("[trajectory]\nsize_m = big\n", "[trajectory] size_m", "expected a number", NULL);
+    expect_load_error("[noise]\nimage_px = x\n", "[noise] image_px", "expected a number", NULL);
+}
+
+static void test_out_of_range(void **state)
+{
+    (void)state;
+    expect_load_error("[noise]\nmass_frac = 1.0\n", "t.ini:2", "[noise] mass_frac", "[0, 0.99]");
+    expect_load_error("[scenario]\nduration_s = 0\n", "[scenario] duration_s", "(0, 86400]", NULL);
+    expect_load_error("[plant]\ndt_s = 0.01\n", "[plant] dt_s", "(0, 0.002]", NULL);
+    expect_load_error("[plant]\nack_timeout_s = 0\n", "[plant] ack_timeout_s", "[0.001, 3600]", NULL);
+    expect_load_error("[noise]\npayload_com_z_m = 0.6\n", "[noise] payload_com_z_m", "[-0.5, 0.5]", NULL);
+}
+
+static void test_bad_enum(void **state)
+{
+    (void)state;
+    expect_load_error("[plant]\nmode = fast\n", "[plant] mode", "lockstep | realtime", NULL);
+    expect_load_error("[plant]\nsource = can\n", "[plant] source", "lcm | playback | stub", NULL);
+    expect_load_error("[trajectory]\ntype = spiral\n", "[trajectory] type", "lissajous", NULL);
+    expect_load_error("[scenario]\nrobot = hexa\n", "[scenario] robot", "quattro", NULL);
+    expect_load_error("[plant]\nlcm_url =\n", "[plant] lcm_url", "non-empty", NULL);
+}
+
+static void test_syntax_error(void **state)
+{
+    (void)state;
+    expect_load_error("[scenario]\nseed 3\n", "t.ini:2", "syntax", NULL);
+}
+
+static void test_check(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[256] = "";
+    lindy_plant_config_defaults(&c);
+    snprintf(c.traj, sizeof c.traj, "lissajous");
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0); /* the controller's trajectory */
+    c.source = LINDY_PLANT_SRC_PLAYBACK;
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    assert_non_null(strstr(err, "[trajectory] type"));
+    lindy_plant_config_defaults(&c);
+    c.dt_s = 0.0003;
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    assert_non_null(strstr(err, "[plant] dt_s"));
+    lindy_plant_config_defaults(&c);
+    snprintf(c.robot, sizeof c.robot, "delta");
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    assert_non_null(strstr(err, "quattro"));
+}
+
+static int from_args(lindy_plant_config_t *c, char *err, size_t n, int argc, const char **argv)
+{
+    lindy_plant_config_defaults(c);
+    return lindy_plant_config_from_args(c, argc, (char **)argv, err, n);
+}
+
+static void test_cli_overrides(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "", path[] = "/tmp/lindy_cfg_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    const char *file = "[scenario]\nseed = 5\nduration_s = 2\n[noise]\nmass_frac = 0.2\n[plant]\nsource = stub\n";
+    assert_int_equal(write(fd, file, strlen(file)), (ssize_t)strlen(file));
+    close(fd);
+    /* the file applies first wherever --config stands; the options win */
+    const char *argv[] = { "lindy-plant", "--seed", "8", "--mass-frac", "0.05", "--config", path, "--mode", "realtime",
+                           "--source", "playback", "--traj", "square", "--duration", "0.5", "--geometry-m", "2e-5",
+                           "--lcm-url", "udpm://239.255.76.67:7701?ttl=0", "--log", "/tmp/x.log", "--quiet" };
+    int rc = from_args(&c, err, sizeof err, (int)(sizeof argv / sizeof argv[0]), argv);
+    unlink(path);
+    if (rc) fail_msg("%s", err);
+    assert_int_equal(c.noise.seed, 8);
+    assert_true(c.noise.mass_frac == 0.05 && c.noise.geometry_m == 2e-5);
+    assert_true(c.duration_s == 0.5);
+    assert_int_equal(c.mode, LINDY_PLANT_REALTIME);
+    assert_int_equal(c.source, LINDY_PLANT_SRC_PLAYBACK);
+    assert_string_equal(c.traj, "square");
+    assert_string_equal(c.lcm_url, "udpm://239.255.76.67:7701?ttl=0");
+    assert_string_equal(c.log_path, "/tmp/x.log");
+    assert_int_equal(c.quiet, 1);
+}
+
+static void expect_args_error(const char *word, int argc, const char **argv)
+{
+    lindy_plant_config_t c;
+    char err[512] = "";
+    assert_int_equal(from_args(&c, err, sizeof err, argc, argv), -1);
+    if (!strstr(err, word)) fail_msg("message '%s' lacks '%s'", err, word);
+}
+
+static void test_cli_errors(void **state)
+{
+    (void)state;
+    const char *a1[] = { "p", "--bogus" }, *a2[] = { "p", "--mode", "bogus" }, *a3[] = { "p", "--duration", "-1" };
+    const char *a4[] = { "p", "--mode" }, *a5[] = { "p", "stray" }, *a6[] = { "p", "--config", "/nonexistent.ini" };
+    const char *a7[] = { "p", "--source", "playback", "--traj", "waypoints" }, *a8[] = { "p", "--seed", "x" };
+    expect_args_error("unknown option '--bogus'", 2, a1);
+    expect_args_error("--mode: [plant] mode = 'bogus'", 3, a2);
+    expect_args_error("--duration: [scenario] duration_s = '-1'", 3, a3);
+    expect_args_error("needs a value", 2, a4);
+    expect_args_error("unexpected argument 'stray'", 2, a5);
+    expect_args_error("/nonexistent.ini: cannot open", 3, a6);
+    expect_args_error("playback source", 5, a7);
+    expect_args_error("--seed", 3, a8);
+    lindy_plant_config_t c;
+    char err[64];
+    const char *h[] = { "p", "--help" };
+    assert_int_equal(from_args(&c, err, sizeof err, 2, h), 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_defaults),         cmocka_unit_test(test_good_file),
+        cmocka_unit_test(test_missing_keys_keep_defaults), cmocka_unit_test(test_foreign_sections_skipped),
+        cmocka_unit_test(test_unknown_section),  cmocka_unit_test(test_unknown_key),
+        cmocka_unit_test(test_bad_number),       cmocka_unit_test(test_out_of_range),
+        cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_syntax_error),
+        cmocka_unit_test(test_check),            cmocka_unit_test(test_cli_overrides),
+        cmocka_unit_test(test_cli_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
