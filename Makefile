@@ -22,7 +22,7 @@ CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
-            libmujoco-dev liblcm-dev liblcm-bin libinih-dev
+            libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -61,12 +61,12 @@ LCM_TYPES   := $(sort $(wildcard hal/lcmtypes/*.lcm))
 LCM_GEN_DIR := $(B)/gen/lcmtypes
 LCM_GEN_C   := $(patsubst hal/lcmtypes/%.lcm,$(LCM_GEN_DIR)/lindy_%.c,$(LCM_TYPES))
 LCM_GEN_H   := $(LCM_GEN_C:.c=.h)
-HAL_SRCS  := $(sort $(wildcard hal/*.c))
+HAL_SRCS  := $(sort $(wildcard hal/*.c hal/*/*.c))
 SIM_MAIN  := sim/lindy_plant.c
-SIM_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c)))
+SIM_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c sim/*.cpp sim/*/*.cpp)))
 HALSIM_TEST_SRCS := $(sort $(wildcard tests/hal/test_*.c tests/sim/test_*.c))
 HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
-SYS_LIBS  := -lmujoco -llcm -linih -lm -lpthread
+SYS_LIBS  := -lmujoco -llcm -linih -lopencv_imgproc -lopencv_core -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
 
@@ -100,9 +100,12 @@ $(B)/obj/$(1)/%.o: %.c | deps $(LCM_GEN_H)
 $(B)/obj/$(1)/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
 	@mkdir -p $$(@D)
 	$(CC) -std=c11 $(CWARN) -Wno-missing-prototypes -Wno-unused-parameter $(OPT_$(1)) -I$(LCM_GEN_DIR) -c $$< -o $$@
-$(B)/obj/$(1)/%.o: %.cpp | deps
+$(B)/obj/$(1)/core/%.o: core/%.cpp | deps
 	@mkdir -p $$(@D)
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+$(B)/obj/$(1)/sim/%.o: sim/%.cpp | deps $(LCM_GEN_H)
+	@mkdir -p $$(@D)
+	$(CXX) -std=c++17 $(CXXWARN) $(OPT_$(1)) $(CORE_INC) -Ihal -Isim -I$(LCM_GEN_DIR) -isystem /usr/include/opencv4 -MMD -MP -c $$< -o $$@
 endef
 $(foreach v,$(VARIANTS),$(eval $(call variant_rules,$(v))))
 
