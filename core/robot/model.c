@@ -63,6 +63,22 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
     return LINDY_OK;
 }
 
+static int check_camera(const lindy_camera_params_t *c, lindy_model_err_t *err)
+{
+    if (!lindy_isfinite(c->fx) || !lindy_isfinite(c->fy) || !lindy_isfinite(c->cx) || !lindy_isfinite(c->cy) ||
+        !lindy_isfinite(c->k1) || !lindy_isfinite(c->k2) || !lindy_allfinite(c->pos_m, 3) || !lindy_allfinite(c->rot, 9))
+        return fail(err, LINDY_ERR_NONFINITE, -1, -1, "camera parameters not finite");
+    if (c->width_px < 1 || c->height_px < 1 || !(c->fx > 0) || !(c->fy > 0))
+        return fail(err, LINDY_ERR_ARG, -1, -1, "camera sensor size and focal lengths must be > 0");
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            real_t d = 0;
+            for (int k = 0; k < 3; k++) d += c->rot[k * 3 + i] * c->rot[k * 3 + j];
+            if (LINDY_FABS(d - (i == j ? 1 : 0)) > UNIT_TOL) return fail(err, LINDY_ERR_ARG, -1, -1, "camera rotation not orthonormal");
+        }
+    return LINDY_OK;
+}
+
 static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     if (p->nleg < 1 || p->nleg > LINDY_MAX_LEGS) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "leg count");
@@ -92,7 +108,7 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
     if (!lindy_allfinite(p->home, LINDY_NPOSE) || !lindy_allfinite(p->work_min, LINDY_NPOSE) ||
         !lindy_allfinite(p->work_max, LINDY_NPOSE))
         return fail(err, LINDY_ERR_NONFINITE, -1, -1, "home / workspace");
-    return LINDY_OK;
+    return check_camera(&p->camera, err);
 }
 
 static int add_comp(lindy_model_t *m, lindy_comp_kind_t kind, int elem)

@@ -93,4 +93,11 @@ const lindy_robot_params_t lindy_params_quattro = {
     .home = { 0.0, 0.0, -0.8903, 0.0 },
     .work_min = { -0.15, -0.15, -1.02, -0.5 },
     .work_max = { 0.15, 0.15, -0.76, 0.5 },
+    /* Base-mounted camera looking down (thesis 4.1.1) [chosen]: 1024 x 1024
+     * sensor, f = 512 px (a +-45 deg field: the lower legs from about 40 % of
+     * their length down to the nacelle), mild barrel distortion of a short
+     * lens; optical axis -z_o, image x along x_o, image y along -y_o. A rod
+     * of radius 7.8 mm at 0.4 m is about 20 px wide. */
+    .camera = { 1024, 1024, 512.0, 512.0, 511.5, 511.5, -0.05, 0.01, { 0.0, 0.0, -0.02 },
+                { 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0 } },
 };

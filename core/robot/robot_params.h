@@ -102,6 +102,20 @@ typedef struct {
     lindy_friction_params_t joint;   /**< its revolute joints, on omega_b (rotating elements only) */
 } lindy_nacelle_params_t;
 
+/** The base-mounted ROI camera (thesis 4.1.1): pinhole with radial distortion.
+ *  A base point p maps to camera coordinates c = R^T (p - pos); normalized
+ *  coordinates (x, y) = (c_x / c_z, c_y / c_z) are distorted as
+ *  (x, y) (1 + k1 r^2 + k2 r^4), r^2 = x^2 + y^2, then u = fx x_d + cx,
+ *  v = fy y_d + cy (pixel centres at integer coordinates). */
+typedef struct {
+    int width_px, height_px;  /**< full sensor */
+    lindy_real_t fx, fy;      /**< focal lengths, px */
+    lindy_real_t cx, cy;      /**< principal point, px */
+    lindy_real_t k1, k2;      /**< radial distortion */
+    lindy_real_t pos_m[3];    /**< optical centre in the base frame */
+    lindy_real_t rot[9];      /**< R, camera-to-base rotation, row-major: its columns are the camera axes in F_o */
+} lindy_camera_params_t;
+
 /** A whole robot. */
 typedef struct {
     char name[LINDY_NAME_LEN];
@@ -119,6 +133,7 @@ typedef struct {
     lindy_real_t home[LINDY_NPOSE];  /**< documented home pose */
     lindy_real_t work_min[LINDY_NPOSE]; /**< workspace box (pose coordinates) */
     lindy_real_t work_max[LINDY_NPOSE];
+    lindy_camera_params_t camera;       /**< the camera watching the legs */
 } lindy_robot_params_t;
 
 extern const lindy_robot_params_t lindy_params_quattro;

@@ -119,6 +119,12 @@ static void test_rejects_bad_parameters(void **state)
     g_p = lindy_params_delta;
     g_p.leg[0].lower.inertia_kgm2[1] *= 2; /* the parallelogram must be axisymmetric */
     expect_reject(LINDY_ERR_ARG, 0, -1);
+    g_p = lindy_params_quattro;
+    g_p.camera.rot[0] = 2; /* not a rotation */
+    expect_reject(LINDY_ERR_ARG, -1, -1);
+    g_p = lindy_params_quattro;
+    g_p.camera.fx = 0;
+    expect_reject(LINDY_ERR_ARG, -1, -1);
 }
 
 static void test_payload(void **state)
