@@ -1,0 +1,466 @@
+/* Tests of hal/can: the frame notation, the wrapper's checks, and the
+ * loopback bus with several nodes in this one process.
+ *
+ * Every run uses its own port (20000 + pid % 30000) so parallel runs do not
+ * hear each other. Every wait is bounded: a host whose loopback multicast does
+ * not deliver fails with a message saying so instead of hanging.
+ *
+ * The SocketCAN path itself needs a kernel with CAN and is exercised in the
+ * microVM; here only its failure on this kernel is checked.
+ */
+#define _GNU_SOURCE
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "../../hal/can.h"
+#include "../harness/alloc_count.h"
+
+#define NODES 5
+#define ROUNDS 40      /* frames each node sends in the ordering test */
+#define BURST 500      /* frames sent back to back without reading */
+#define WAIT_MS 1000   /* longest wait for a frame that was sent locally */
+#define CAN_AF 29      /* AF_CAN, without pulling in linux/can.h */
+
+static unsigned g_port;
+static char g_spec[64];
+
+static int64_t now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static lindy_can_t *open_node(void)
+{
+    char info[256];
+    lindy_can_t *bus = NULL;
+    int rc = lindy_can_open(&bus, g_spec, info, sizeof info);
+    if (rc != 0) fail_msg("lindy_can_open(%s) = %d: %s", g_spec, rc, info);
+    return bus;
+}
+
+/* Next frame within WAIT_MS, or a failure that names the likely cause. */
+static void recv_wait(lindy_can_t *bus, lindy_can_frame_t *f, const char *what)
+{
+    int64_t deadline = now_us() + WAIT_MS * 1000;
+    for (;;) {
+        int rc = lindy_can_recv(bus, f);
+        if (rc == 0) return;
+        if (rc != LINDY_CAN_EAGAIN) fail_msg("%s: lindy_can_recv = %d (%s)", what, rc, lindy_can_strerror(rc));
+        int64_t left = deadline - now_us();
+        if (left <= 0)
+            fail_msg("%s: no frame within %d ms on %s: UDP multicast on lo does not deliver here", what, WAIT_MS,
+                     g_spec);
+        struct pollfd pfd = {.fd = lindy_can_fd(bus), .events = POLLIN};
+        poll(&pfd, 1, (int)(left / 1000) + 1);
+    }
+}
+
+static void send_ok(lindy_can_t *bus, const lindy_can_frame_t *f, int rc, const char *what)
+{
+    if (rc == 0) return;
+    lindy_can_stats_t st;
+    lindy_can_stats(bus, &st);
+    fail_msg("%s: lindy_can_send(id 0x%x) = %d (%s, errno %d: %s) on %s", what, f->id, rc, lindy_can_strerror(rc),
+             st.last_errno, strerror(st.last_errno), g_spec);
+}
+
+/* After every expected frame: nothing else pending, checked after a short
+ * settle so that late duplicates would show. */
+static void expect_empty(lindy_can_t *bus, const char *what)
+{
+    struct pollfd pfd = {.fd = lindy_can_fd(bus), .events = POLLIN};
+    poll(&pfd, 1, 20);
+    lindy_can_frame_t f;
+    int rc = lindy_can_recv(bus, &f);
+    if (rc != LINDY_CAN_EAGAIN) fail_msg("%s: unexpected frame or error (rc %d, id 0x%x)", what, rc, f.id);
+}
+
+static lindy_can_frame_t mk(uint32_t id, uint8_t dlc, uint32_t payload)
+{
+    lindy_can_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.dlc = dlc;
+    for (int i = 0; i < 8; i++) f.data[i] = (uint8_t)(payload >> (8 * (i % 4)));
+    return f;
+}
+
+//---------------------------------------------------------------- notation
+
+static void test_format_parse_roundtrip(void **state)
+{
+    (void)state;
+    static const struct {
+        lindy_can_frame_t f;
+        const char *text;
+    } cases[] = {
+        {{0x123, 4, {0xDE, 0xAD, 0xBE, 0xEF}, 0}, "123#DEADBEEF"},
+        {{0x000, 0, {0}, 0}, "000#"},
+        {{0x7FF, 8, {1, 2, 3, 4, 5, 6, 7, 8}, 0}, "7FF#0102030405060708"},
+        {{0x12345678 | LINDY_CAN_EFF_FLAG, 2, {0x11, 0x22}, 0}, "12345678#1122"},
+        {{0x1 | LINDY_CAN_EFF_FLAG, 0, {0}, 0}, "00000001#"},
+        {{0x123 | LINDY_CAN_RTR_FLAG, 0, {0}, 0}, "123#R"},
+        {{0x123 | LINDY_CAN_RTR_FLAG, 3, {0}, 0}, "123#R3"},
+        {{0x1ABCDEF0 | LINDY_CAN_EFF_FLAG | LINDY_CAN_RTR_FLAG, 8, {0}, 0}, "1ABCDEF0#R8"},
+        {{0x4 | LINDY_CAN_ERR_FLAG, 8, {0, 0x10, 0, 0, 0, 0, 0, 0}, 0}, "20000004#0010000000000000"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char buf[LINDY_CAN_FRAME_STR_MAX];
+        int n = lindy_can_frame_format(buf, sizeof buf, &cases[i].f);
+        assert_int_equal(n, (int)strlen(cases[i].text));
+        assert_string_equal(buf, cases[i].text);
+        lindy_can_frame_t g;
+        memset(&g, 0xA5, sizeof g);
+        assert_int_equal(lindy_can_frame_parse(&g, cases[i].text), 0);
+        assert_int_equal(g.id, cases[i].f.id);
+        assert_int_equal(g.dlc, cases[i].f.dlc);
+        assert_int_equal(g.t_us, 0);
+        if (!(g.id & LINDY_CAN_RTR_FLAG)) assert_memory_equal(g.data, cases[i].f.data, g.dlc);
+    }
+    /* cansend's optional '.' separators and lower case */
+    lindy_can_frame_t g;
+    assert_int_equal(lindy_can_frame_parse(&g, "5aa#11.2233.44556677.88"), 0);
+    assert_int_equal(g.id, 0x5AA);
+    assert_int_equal(g.dlc, 8);
+    assert_int_equal(g.data[7], 0x88);
+}
+
+static void test_parse_rejects(void **state)
+{
+    (void)state;
+    static const char *const syntax[] = {
+        "", "#", "12#00", "1234#00", "123", "123#1", "123#GG", "G23#00", "123#112233445566778899",
+        "123##11", "123#R9", "123#RR", "123#R1x", "123#11_2", "123#1122 ", " 123#11", "123456789#",
+    };
+    lindy_can_frame_t f = mk(0x42, 1, 0x42);
+    for (size_t i = 0; i < sizeof syntax / sizeof syntax[0]; i++) {
+        int rc = lindy_can_frame_parse(&f, syntax[i]);
+        if (rc != LINDY_CAN_EPARSE) fail_msg("parse(\"%s\") = %d, want LINDY_CAN_EPARSE", syntax[i], rc);
+    }
+    assert_int_equal(f.id, 0x42); /* untouched by failed parses */
+    assert_int_equal(lindy_can_frame_parse(&f, "800#"), LINDY_CAN_EFRAME);        /* > 11 bits */
+    assert_int_equal(lindy_can_frame_parse(&f, "FFFFFFFF#"), LINDY_CAN_EFRAME);   /* ERR with EFF/RTR */
+    assert_int_equal(lindy_can_frame_parse(NULL, "123#"), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_frame_parse(&f, NULL), LINDY_CAN_EARG);
+}
+
+static void test_format_rejects(void **state)
+{
+    (void)state;
+    char buf[LINDY_CAN_FRAME_STR_MAX];
+    lindy_can_frame_t f = mk(0x123, 4, 0xEFBEADDE);
+    assert_int_equal(lindy_can_frame_format(buf, 13, &f), 12); /* exactly fits */
+    assert_int_equal(lindy_can_frame_format(buf, 12, &f), LINDY_CAN_ESPACE);
+    assert_string_equal(buf, "");
+    assert_int_equal(lindy_can_frame_format(NULL, 32, &f), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_frame_format(buf, 0, &f), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_frame_format(buf, sizeof buf, NULL), LINDY_CAN_EARG);
+    f.dlc = 9;
+    assert_int_equal(lindy_can_frame_format(buf, sizeof buf, &f), LINDY_CAN_EFRAME);
+    f = mk(0x800, 0, 0);
+    assert_int_equal(lindy_can_frame_format(buf, sizeof buf, &f), LINDY_CAN_EFRAME);
+    f = mk(0x20000000 | LINDY_CAN_EFF_FLAG, 0, 0);
+    assert_int_equal(lindy_can_frame_format(buf, sizeof buf, &f), LINDY_CAN_EFRAME);
+    assert_string_equal(lindy_can_strerror(LINDY_CAN_EFRAME), "invalid CAN frame");
+}
+
+//---------------------------------------------------------------- wrapper checks
+
+static void test_spec_and_argument_errors(void **state)
+{
+    (void)state;
+    char info[256];
+    lindy_can_t *bus = (lindy_can_t *)&info; /* must be reset to NULL on failure */
+    static const char *const bad[] = {
+        "", "can0", "loopbackX", "loopback:", "loopback:7670", "loopback:10.0.0.1:7670", "loopback:239.1.1.1:0",
+        "loopback:239.1.1.1:70000", "loopback:239.1.1.1:12x", "loopback:nonsense:7670", "socketcan:",
+        "socketcan:an_interface_name_far_too_long",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        info[0] = '\0';
+        int rc = lindy_can_open(&bus, bad[i], info, sizeof info);
+        if (rc != LINDY_CAN_ESPEC) fail_msg("open(\"%s\") = %d (%s), want LINDY_CAN_ESPEC", bad[i], rc, info);
+        assert_null(bus);
+        assert_true(strlen(info) > 0);
+    }
+    assert_int_equal(lindy_can_open(NULL, "loopback", info, sizeof info), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_open(&bus, NULL, NULL, 0), LINDY_CAN_EARG);
+
+    bus = open_node();
+    lindy_can_frame_t f = mk(0x123, 9, 0);
+    assert_int_equal(lindy_can_send(bus, &f), LINDY_CAN_EFRAME);
+    f = mk(0x800, 1, 0);
+    assert_int_equal(lindy_can_send(bus, &f), LINDY_CAN_EFRAME);
+    f = mk(0x20000000 | LINDY_CAN_EFF_FLAG, 1, 0);
+    assert_int_equal(lindy_can_send(bus, &f), LINDY_CAN_EFRAME);
+    assert_int_equal(lindy_can_send(bus, NULL), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_send(NULL, &f), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_recv(bus, NULL), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_recv(NULL, &f), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_fd(NULL), LINDY_CAN_EARG);
+    lindy_can_stats_t st;
+    assert_int_equal(lindy_can_stats(NULL, &st), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_stats(bus, NULL), LINDY_CAN_EARG);
+    assert_int_equal(lindy_can_stats(bus, &st), 0);
+    assert_int_equal(st.tx, 0); /* refused frames never reach the backend */
+    assert_int_equal(st.tx_errors, 0);
+    lindy_can_close(bus);
+    lindy_can_close(NULL);
+}
+
+//---------------------------------------------------------------- loopback bus
+
+static void test_empty_bus_does_not_block(void **state)
+{
+    (void)state;
+    lindy_can_t *bus = open_node();
+    assert_string_equal(lindy_can_name(bus), g_spec);
+    assert_string_equal(lindy_can_ifname(bus), "loopback");
+    assert_true(lindy_can_fd(bus) >= 0);
+    lindy_can_frame_t f;
+    int64_t t0 = now_us();
+    for (int i = 0; i < 100; i++) assert_int_equal(lindy_can_recv(bus, &f), LINDY_CAN_EAGAIN);
+    int64_t dt = now_us() - t0;
+    if (dt > 50000) fail_msg("100 empty receives took %lld us: recv blocks", (long long)dt);
+    lindy_can_stats_t st;
+    lindy_can_stats(bus, &st);
+    assert_int_equal(st.rx, 0);
+    assert_int_equal(st.rx_errors, 0);
+    lindy_can_close(bus);
+}
+
+/* Round-robin sends from NODES nodes: each node must see exactly the others'
+ * frames, in the global send order, and none of its own. */
+static void test_many_nodes_order_no_self(void **state)
+{
+    (void)state;
+    lindy_can_t *node[NODES];
+    for (int i = 0; i < NODES; i++) node[i] = open_node();
+    for (int r = 0; r < ROUNDS; r++)
+        for (int i = 0; i < NODES; i++) {
+            lindy_can_frame_t f = mk(0x180 + (uint32_t)i, (uint8_t)(r % 9), (uint32_t)r);
+            send_ok(node[i], &f, lindy_can_send(node[i], &f), "round-robin");
+        }
+    for (int me = 0; me < NODES; me++) {
+        for (int r = 0; r < ROUNDS; r++)
+            for (int i = 0; i < NODES; i++) {
+                if (i == me) continue;
+                lindy_can_frame_t f;
+                char what[64];
+                snprintf(what, sizeof what, "node %d, round %d, from node %d", me, r, i);
+                recv_wait(node[me], &f, what);
+                lindy_can_frame_t want = mk(0x180 + (uint32_t)i, (uint8_t)(r % 9), (uint32_t)r);
+                if (f.id != want.id || f.dlc != want.dlc || memcmp(f.data, want.data, f.dlc) != 0)
+                    fail_msg("%s: got id 0x%x dlc %u, want id 0x%x dlc %u (order broken or own frame)", what, f.id,
+                             f.dlc, want.id, want.dlc);
+                assert_true(f.t_us > 0 && f.t_us <= now_us());
+            }
+        expect_empty(node[me], "after all frames");
+        lindy_can_stats_t st;
+        lindy_can_stats(node[me], &st);
+        assert_int_equal(st.tx, ROUNDS);
+        assert_int_equal(st.rx, ROUNDS * (NODES - 1));
+        assert_int_equal(st.rx_own, ROUNDS);
+        assert_int_equal(st.rx_malformed, 0);
+        assert_int_equal(st.rx_overflow, 0);
+    }
+    for (int i = 0; i < NODES; i++) lindy_can_close(node[i]);
+}
+
+/* BURST frames sent back to back, read only afterwards: all arrive, in order.
+ * The plain build also proves that send and receive do not allocate. */
+static void test_burst_in_order(void **state)
+{
+    (void)state;
+    lindy_can_t *tx = open_node();
+    lindy_can_t *rx = open_node();
+    lindy_can_stats_t st;
+    lindy_can_stats(rx, &st);
+    /* about 830 bytes of socket buffer per queued datagram */
+    if (st.rcvbuf_bytes < (uint64_t)BURST * 832)
+        print_message("note: receive buffer %llu bytes may be too small for %d queued frames\n",
+                      (unsigned long long)st.rcvbuf_bytes, BURST);
+    int64_t t0 = now_us();
+    for (uint32_t k = 0; k < BURST; k++) {
+        lindy_can_frame_t f = mk((k & 1) ? (k | LINDY_CAN_EFF_FLAG) : (k & 0x7FF), 8, k);
+        int rc;
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_can_send(tx, &f));
+        send_ok(tx, &f, rc, "burst");
+    }
+    int64_t t1 = now_us();
+    for (uint32_t k = 0; k < BURST; k++) {
+        lindy_can_frame_t f;
+        int rc;
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_can_recv(rx, &f));
+        if (rc == LINDY_CAN_EAGAIN) recv_wait(rx, &f, "burst");
+        else assert_int_equal(rc, 0);
+        uint32_t want = (k & 1) ? (k | LINDY_CAN_EFF_FLAG) : (k & 0x7FF);
+        if (f.id != want) fail_msg("burst frame %u: got id 0x%x, want 0x%x (lost or reordered)", k, f.id, want);
+        lindy_can_frame_t w = mk(want, 8, k);
+        assert_memory_equal(f.data, w.data, 8);
+    }
+    int64_t t2 = now_us();
+    expect_empty(rx, "after burst");
+    lindy_can_stats(rx, &st);
+    assert_int_equal(st.rx, BURST);
+    assert_int_equal(st.rx_overflow, 0);
+    print_message("burst: %d frames, send %.1f us/frame, receive %.1f us/frame, rcvbuf %llu bytes, 0 lost\n", BURST,
+                  (double)(t1 - t0) / BURST, (double)(t2 - t1) / BURST, (unsigned long long)st.rcvbuf_bytes);
+    lindy_can_stats(tx, &st);
+    assert_int_equal(st.tx, BURST);
+    assert_int_equal(st.tx_full + st.tx_nobufs + st.tx_errors, 0);
+    lindy_can_close(tx);
+    lindy_can_close(rx);
+}
+
+//---------------------------------------------------------------- malformed datagrams
+
+static void put_dgram(uint8_t d[LINDY_CAN_LOOPBACK_DGRAM], uint32_t id, uint8_t dlc)
+{
+    memset(d, 0, LINDY_CAN_LOOPBACK_DGRAM);
+    memcpy(d, "LCF\x01", 4);
+    memcpy(d + 4, "injector", 8);
+    for (int i = 0; i < 4; i++) d[12 + i] = (uint8_t)(id >> (8 * i));
+    d[16] = dlc;
+    for (int i = 0; i < 8; i++) d[20 + i] = (uint8_t)(0xA0 + i);
+}
+
+static void test_malformed_datagrams(void **state)
+{
+    (void)state;
+    lindy_can_t *bus = open_node();
+    int s = socket(AF_INET, SOCK_DGRAM, 0);
+    assert_true(s >= 0);
+    struct ip_mreqn mr;
+    memset(&mr, 0, sizeof mr);
+    mr.imr_address.s_addr = htonl(INADDR_LOOPBACK);
+    mr.imr_ifindex = (int)if_nametoindex("lo");
+    assert_int_equal(setsockopt(s, IPPROTO_IP, IP_MULTICAST_IF, &mr, sizeof mr), 0);
+    int ttl = 0;
+    assert_int_equal(setsockopt(s, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl), 0);
+    struct sockaddr_in to;
+    memset(&to, 0, sizeof to);
+    to.sin_family = AF_INET;
+    to.sin_port = htons((uint16_t)g_port);
+    inet_pton(AF_INET, LINDY_CAN_LOOPBACK_GROUP, &to.sin_addr);
+
+    uint8_t d[64];
+    int bad = 0;
+#define INJECT(len)                                                                                \
+    if (sendto(s, d, (len), 0, (struct sockaddr *)&to, sizeof to) != (ssize_t)(len))               \
+        fail_msg("injecting a %d-byte datagram: %s", (int)(len), strerror(errno))
+    put_dgram(d, 0x123, 8);
+    INJECT(0); bad++;                                   /* empty */
+    INJECT(27); bad++;                                  /* short */
+    INJECT(29); bad++;                                  /* long */
+    INJECT(64); bad++;                                  /* much longer */
+    d[0] = 'X'; INJECT(28); bad++;                      /* magic */
+    put_dgram(d, 0x123, 8); d[3] = 2; INJECT(28); bad++; /* version */
+    put_dgram(d, 0x123, 9); INJECT(28); bad++;           /* dlc > 8 */
+    put_dgram(d, 0x123, 255); INJECT(28); bad++;
+    put_dgram(d, 0x800, 1); INJECT(28); bad++;           /* 11-bit id out of range */
+    put_dgram(d, 0xFFFFFFFF, 1); INJECT(28); bad++;      /* every flag */
+    put_dgram(d, 0x181, 3); d[17] = 0x55; INJECT(28);    /* valid: reserved bytes are ignored */
+    put_dgram(d, LINDY_CAN_ERR_FLAG | 0x4, 8); INJECT(28); /* valid error frame */
+#undef INJECT
+    close(s);
+
+    lindy_can_frame_t f;
+    recv_wait(bus, &f, "valid datagram after malformed ones");
+    assert_int_equal(f.id, 0x181);
+    assert_int_equal(f.dlc, 3);
+    assert_int_equal(f.data[0], 0xA0);
+    assert_int_equal(f.data[2], 0xA2);
+    recv_wait(bus, &f, "error frame");
+    assert_int_equal(f.id, LINDY_CAN_ERR_FLAG | 0x4);
+    expect_empty(bus, "after injection");
+    lindy_can_stats_t st;
+    lindy_can_stats(bus, &st);
+    assert_int_equal(st.rx_malformed, bad);
+    assert_int_equal(st.rx, 2);
+    assert_int_equal(st.rx_err_frames, 1);
+    assert_int_equal(st.rx_errors, 0);
+    lindy_can_close(bus);
+}
+
+//---------------------------------------------------------------- socketcan and auto
+
+static int host_has_vcan0(void)
+{
+    int s = socket(CAN_AF, SOCK_RAW, 1);
+    if (s < 0) return 0;
+    close(s);
+    return if_nametoindex("vcan0") != 0;
+}
+
+static void test_socketcan_unavailable(void **state)
+{
+    (void)state;
+    if (host_has_vcan0()) skip(); /* a real vcan0: the microVM test covers this path */
+    char info[256] = "";
+    lindy_can_t *bus = NULL;
+    int rc = lindy_can_open(&bus, "socketcan:vcan0", info, sizeof info);
+    print_message("socketcan:vcan0 -> %d: %s\n", rc, info);
+    assert_null(bus);
+    if (rc == LINDY_CAN_ENOCAN) {
+        assert_non_null(strstr(info, "no CAN support"));
+        assert_non_null(strstr(info, "loopback"));
+    } else if (rc == LINDY_CAN_ENODEV) {
+        assert_non_null(strstr(info, "no such interface"));
+    } else {
+        fail_msg("socketcan:vcan0 = %d (%s), want LINDY_CAN_ENOCAN or LINDY_CAN_ENODEV", rc, info);
+    }
+}
+
+static void test_auto_selects(void **state)
+{
+    (void)state;
+    char info[256] = "";
+    lindy_can_t *bus = NULL;
+    int rc = lindy_can_open(&bus, "auto", info, sizeof info);
+    print_message("auto -> %s\n", info);
+    assert_int_equal(rc, 0);
+    if (host_has_vcan0()) {
+        assert_string_equal(lindy_can_name(bus), "socketcan:vcan0");
+    } else {
+        assert_string_equal(lindy_can_name(bus), "loopback:" LINDY_CAN_LOOPBACK_GROUP ":7670");
+        assert_non_null(strstr(info, "auto: loopback"));
+        assert_true(strstr(info, "no CAN support") != NULL || strstr(info, "no vcan0") != NULL);
+    }
+    lindy_can_close(bus);
+}
+
+int main(void)
+{
+    g_port = 20000 + (unsigned)getpid() % 30000;
+    snprintf(g_spec, sizeof g_spec, "loopback:%s:%u", LINDY_CAN_LOOPBACK_GROUP, g_port);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_format_parse_roundtrip),
+        cmocka_unit_test(test_parse_rejects),
+        cmocka_unit_test(test_format_rejects),
+        cmocka_unit_test(test_spec_and_argument_errors),
+        cmocka_unit_test(test_empty_bus_does_not_block),
+        cmocka_unit_test(test_many_nodes_order_no_self),
+        cmocka_unit_test(test_burst_in_order),
+        cmocka_unit_test(test_malformed_datagrams),
+        cmocka_unit_test(test_socketcan_unavailable),
+        cmocka_unit_test(test_auto_selects),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
