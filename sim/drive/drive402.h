@@ -1,0 +1,251 @@
+/* One emulated CiA 402 servo drive (CANopen slave) per motor, in cyclic
+ * synchronous torque mode, as the plant presents it on the CAN bus.
+ *
+ * Protocol logic only: frames come in through lindy_drive402_rx() and go out
+ * from lindy_drive402_process(); time is passed in; nothing allocates.
+ *
+ * Behaviour, as chosen for the emulator (CiA 301 / CiA 402 clause names in
+ * brackets):
+ *
+ * NMT slave [301 "NMT state machine"]
+ *   - After init, and after NMT reset node / reset communication, the first
+ *     process() call sends the boot-up message (0x700 + id, one byte 0x00)
+ *     and enters pre-operational.
+ *   - NMT commands on COB-ID 0 (dlc 2, node byte 0 = all or this node id):
+ *     start, stop, enter pre-operational, reset node (every object back to
+ *     its default, 402 state switch on disabled), reset communication (the
+ *     0x1000..0x1FFF objects back to their defaults).
+ *   - SDO in pre-operational and operational; PDOs only in operational;
+ *     EMCY in pre-operational and operational (dropped and counted when
+ *     stopped); heartbeat in every state after boot-up.
+ *   - Leaving operational while the power stage is on (switched on,
+ *     operation enabled, quick stop active) is treated as a loss of the
+ *     connection [402 "abort connection option code" 0x6007 = 1]: fault
+ *     reaction with error code 0x8100.
+ *
+ * Heartbeat [301 "Heartbeat"]: 0x700 + id, one byte NMT state, every
+ * 0x1017 ms (0 = off) starting one period after boot-up. Writing 0x1017
+ * restarts the period. A late process() call sends one heartbeat and
+ * re-phases rather than bursting the missed ones.
+ *
+ * PDOs [301 "PDO communication", "synchronous transmission"]
+ *   - RPDO1 0x200 + id, dlc exactly 4: controlword 0x6040 (u16) + target
+ *     torque 0x6071 (i16). Transmission type 1 (synchronous): the data of the
+ *     last RPDO received before a SYNC takes effect at that SYNC. Because the
+ *     master sends its RPDOs after its SYNC, a command acts one SYNC after it
+ *     was sent: the "one SYNC of transport delay". Any other dlc is ignored
+ *     and counted (no EMCY: a lost command is caught by the timeout below).
+ *   - TPDO1 0x180 + id, 6 bytes: statusword 0x6041 + position actual 0x6064,
+ *     transmission type 1 (every SYNC).
+ *   - TPDO2 0x280 + id, 6 bytes: velocity actual 0x606C + torque actual
+ *     0x6077, transmission type 4 (every 4th SYNC) by default, with SYNC start
+ *     value 0x1801:06 = node id so that the four drives send their TPDO2 on
+ *     different SYNCs: each cycle then carries one TPDO2, which keeps the peak
+ *     bus load per 2 ms cycle at about 51 % of 1 Mbit/s in the worst case
+ *     (68 % if all four fell on the same SYNC; see bus_timing.h). The SYNC
+ *     counter, when the SYNC frame carries one (dlc 1), decides the phase;
+ *     otherwise the drive counts SYNCs from entering operational (first = 1).
+ *     TPDO2 goes out when (counter - start) mod n == 0.
+ *   - The TPDOs sample the state at the process() call that handles the SYNC:
+ *     the plant should call process() right after delivering a SYNC.
+ *   - If several SYNCs arrive between two process() calls only the last is
+ *     handled; the others are counted (sync_overrun).
+ *
+ * DS402 state machine [402 "state machine", "command coding", "state coding"]
+ *   - Standard transitions 2..16 from the controlword, evaluated whenever a
+ *     controlword arrives (RPDO at SYNC, or an SDO write to 0x6040, which acts
+ *     at once). "Switch on + enable operation" (0x0F) from ready to switch on
+ *     goes through switched on to operation enabled (3 + 4). Fault reset acts
+ *     on the 0 -> 1 edge of bit 7 in Fault only.
+ *   - Statusword: the state bits of the state coding table; bit 4 voltage
+ *     enabled in ready to switch on and above (not in fault); bit 5 quick stop
+ *     set in ready / switched on / operation enabled; bit 7 warning while an
+ *     expected RPDO was missing at the last SYNC; bit 9 remote always; bit 11
+ *     internal limit active while the target torque is clipped; bit 12 (cst:
+ *     drive follows the command value) in operation enabled in mode 10.
+ *     Bit 10 (target reached) is not defined for cst and stays 0.
+ *   - Quick stop [402 "quick stop option code" 0x605A]: in cst the drive has
+ *     no position or velocity loop of its own, so stopping means removing
+ *     the torque demand: the torque decays through the torque lag to zero
+ *     (|torque| <= 1 per mille of rated). Option 2 (default) then goes to
+ *     switch on disabled, option 6 stays in quick stop active until enable
+ *     operation (transition 16) or disable voltage, option 0 disables at once.
+ *   - Fault reaction: the same zero-torque stop, then Fault (power off).
+ *
+ * Faults and EMCY [301 "EMCY", 402 "error code" 0x603F]
+ *   - RPDO timeout: no RPDO1 at rpdo_timeout_syncs consecutive SYNCs (default
+ *     3), or none for longer than the RPDO event timer 0x1400:05 (ms, default
+ *     0 = off). Monitoring starts with the first RPDO1 received in
+ *     operational. The timeout raises EMCY 0x8250 and a fault from every
+ *     state except fault / fault reaction (abort connection option 1).
+ *   - On a fault: 0x603F = error code, error register 0x1001 = generic |
+ *     communication, EMCY [code, 0x1001, 0 x 5]. Fault reset clears both and
+ *     sends EMCY 0x0000 (error reset).
+ *
+ * Drive behaviour
+ *   - Target torque 0x6071 and torque actual 0x6077 are in per mille of the
+ *     rated torque 0x6076 (mNm, motor side, default the actuator's rated
+ *     torque). The target is clipped to +-0x6072 per mille (default
+ *     peak / rated) and to the actuator's peak torque, whatever 0x6072 says.
+ *   - The motor torque follows the clipped target through a first-order lag
+ *     (time constant cfg.torque_tau_s, default 0.2 ms), restarted at each
+ *     SYNC; torque_nm() evaluates it exactly at any time and returns it on the
+ *     joint side (x gear ratio). It is 0 outside operation enabled, quick
+ *     stop active and fault reaction active, and 0 in operation enabled in
+ *     any mode other than cst (10). Only modes 0 and 10 are accepted.
+ *   - Position actual 0x6064 = floor(q * gear * counts / 2 pi) increments,
+ *     wrapping as int32; velocity actual 0x606C = the plant's velocity in
+ *     increments per second, rounded (a real drive differentiates; the plant's
+ *     value is the noise-free limit of that).
+ *
+ * Robustness: every frame is validated; wrong dlc, an out-of-range COB-ID
+ * or an unknown NMT command are ignored and counted in .stat, frames for
+ * other nodes are counted as ignored. Frames that do not fit in the caller's
+ * output array are dropped and counted.
+ */
+#ifndef LINDY_DRIVE402_H
+#define LINDY_DRIVE402_H
+
+#include <stdint.h>
+
+#include "canopen/co_defs.h"
+#include "robot/robot_params.h"
+
+#define LINDY_DRIVE402_MAX_TX 8 /**< frames one process() call can produce */
+#define LINDY_DRIVE402_EMCY_QUEUE 4
+
+//---------------------------------- configuration ------------------------------
+
+/** Emulator configuration; lindy_drive402_cfg_default() fills the defaults. */
+typedef struct {
+    uint16_t heartbeat_ms;       /**< 0x1017 default; 0 = off; default 100 */
+    uint16_t rpdo_event_timer_ms;/**< 0x1400:05 default, RPDO reception timeout; 0 = off (default) */
+    uint8_t rpdo_timeout_syncs;  /**< consecutive SYNCs without RPDO1 that fault; 0 = off; default 3 */
+    uint8_t tpdo2_every;         /**< 0x1801:02 transmission type, every n-th SYNC, 1..240; default 4 */
+    uint8_t tpdo2_stagger;       /**< 1 (default): 0x1801:06 SYNC start value = node id; 0: start value 0 */
+    int8_t mode_default;         /**< 0x6060 after reset: 10 (cst, default) or 0 */
+    int16_t quick_stop_option;   /**< 0x605A default: 0, 2 (default) or 6 */
+    double torque_tau_s;         /**< torque lag time constant, s; default 0.2e-3; 0 = no lag */
+} lindy_drive402_cfg_t;
+
+//---------------------------------- state --------------------------------------
+
+/** Diagnostic counters. */
+typedef struct {
+    uint32_t rx_frames;        /**< every frame handed to rx() */
+    uint32_t rx_malformed;     /**< wrong dlc, COB-ID > 0x7FF, dlc > 8, unknown NMT command */
+    uint32_t rx_ignored;       /**< valid frames not for this node */
+    uint32_t rx_overwritten;   /**< RPDO / SDO / NMT mailbox overwritten before it was used */
+    uint32_t sync_overrun;     /**< SYNCs lost because two arrived between process() calls */
+    uint32_t rx_not_allowed;   /**< PDO or SDO received in an NMT state that ignores it */
+    uint32_t tx_dropped;       /**< frames that did not fit the output array, or EMCY while stopped */
+    uint32_t rpdo_timeouts;
+    uint32_t sdo_aborts;
+    uint32_t syncs;            /**< SYNCs handled in operational */
+} lindy_drive402_stat_t;
+
+/** Receive mailboxes: rx() copies into them and sets the flags, process() consumes. */
+typedef struct {
+    uint8_t nmt_ready, nmt_cmd;
+    uint8_t rpdo_ready;
+    uint8_t rpdo[4];
+    uint32_t rpdo_count;        /**< RPDO1 frames received in total */
+    int64_t rpdo_last_us;       /**< time of the last RPDO1 */
+    uint8_t sync_ready;
+    uint8_t sync_has_counter, sync_counter;
+    uint8_t sync_has_rpdo;      /**< an RPDO1 arrived before this SYNC: its data is in sync_rpdo */
+    uint8_t sync_rpdo[4];
+    int64_t sync_us;            /**< arrival time of the SYNC */
+    uint8_t sdo_ready;
+    lindy_co_frame_t sdo;
+} lindy_drive402_rx_t;
+
+/** One emulated drive. Caller-owned; lindy_drive402_init() sets every field. */
+typedef struct {
+    // constant after init
+    uint8_t node_id;
+    double gear_ratio;           /**< motor turns per joint turn */
+    double peak_nm;              /**< motor side */
+    double counts_per_rev;       /**< increments per motor revolution */
+    double rated_default_mnm;    /**< 0x6076 default */
+    lindy_drive402_cfg_t cfg;
+
+    lindy_drive402_rx_t rx;
+
+    // NMT and communication objects
+    uint8_t nmt;                 /**< lindy_co_nmt_state_t */
+    uint8_t boot_pending;
+    uint16_t od_1017_heartbeat_ms;
+    uint16_t od_1400_event_timer_ms;
+    int64_t hb_next_us;
+    uint8_t od_1001_error_register;
+    uint32_t sync_count;         /**< SYNCs since entering operational */
+    uint8_t rpdo_monitoring;
+    uint8_t rpdo_timeout_latched;
+    uint8_t rpdo_missed;         /**< consecutive SYNCs without RPDO1 */
+    uint32_t rpdo_seen_count;
+
+    // CiA 402 objects
+    lindy_co_402_state_t state;
+    uint16_t od_603F_error_code;
+    uint16_t od_6040_controlword;
+    int16_t od_605A_quick_stop_option;
+    int8_t od_6060_mode;
+    int8_t od_6061_mode_display;
+    int32_t od_6064_position;
+    int32_t od_606C_velocity;
+    int16_t od_6071_target_torque;
+    uint16_t od_6072_max_torque;
+    uint32_t od_6076_rated_torque_mnm;
+    int16_t od_6077_torque_actual;
+    uint8_t limit_active;
+
+    // torque lag: tau(t) = target + (tau0 - target) exp(-(t - t0) / T), motor side
+    int64_t seg_t0_us;
+    double seg_tau0_nm;
+    double seg_target_nm;
+
+    // per-process context
+    int64_t now_us;
+    double q_rad, qd_radps;      /**< joint side, as last passed to process() */
+    lindy_co_frame_t emcy_q[LINDY_DRIVE402_EMCY_QUEUE];
+    int emcy_n;
+
+    lindy_drive402_stat_t stat;
+} lindy_drive402_t;
+
+//---------------------------------- API ----------------------------------------
+
+/** Fills the defaults documented at lindy_drive402_cfg_t. */
+void lindy_drive402_cfg_default(lindy_drive402_cfg_t *cfg);
+
+/** Sets up a drive for node_id 1..127 with the actuator's parameters; cfg may
+ *  be NULL for the defaults. The drive is in NMT initialising; the first
+ *  process() sends the boot-up message.
+ *  @retval 0 ok   @retval -1 NULL pointer, bad node id or actuator parameters
+ *  @retval -2 a configuration value out of range */
+int lindy_drive402_init(lindy_drive402_t *d, uint8_t node_id, const lindy_actuator_params_t *act,
+                        const lindy_drive402_cfg_t *cfg);
+
+/** Receives one frame at time now_us: validates, copies into a mailbox and
+ *  flags it. Returns 1 when taken, 0 when not for this node, -1 malformed. */
+int lindy_drive402_rx(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us);
+
+/** Handles everything received since the last call and runs the timers.
+ *  q_joint_rad, qd_joint_radps: the joint's position and velocity now.
+ *  Writes up to out_cap frames to out (transmit order) and their count to *n_out.
+ *  Returns 0, or -1 on a NULL argument. */
+int lindy_drive402_process(lindy_drive402_t *d, int64_t now_us, double q_joint_rad, double qd_joint_radps,
+                           lindy_co_frame_t *out, int out_cap, int *n_out);
+
+/** Joint-side torque the plant applies at now_us (lagged, limited; 0 when the
+ *  drive produces none), Nm. Pure: does not change the drive. */
+double lindy_drive402_torque_nm(const lindy_drive402_t *d, int64_t now_us);
+
+/** The statusword 0x6041 as it reads now. */
+uint16_t lindy_drive402_statusword(const lindy_drive402_t *d);
+
+/** Short name of a CiA 402 state ("operation enabled", ...). */
+const char *lindy_drive402_state_name(lindy_co_402_state_t s);
+
+#endif /* LINDY_DRIVE402_H */
