@@ -192,6 +192,13 @@ $(B)/bench/bench-plant: $(call obj,rel,$(PLANT_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL
 	$(CXX) -o $@ $(call obj,rel,$(PLANT_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 BENCH_BINS += $(B)/bench/bench-plant
 
+# The camera benchmark (one 48 x 48 ROI with 4 sub-exposures, blur and noise).
+CAMERA_BENCH_SRCS := $(sort $(wildcard tests/bench/camera/*.c))
+$(B)/bench/bench-camera: $(call obj,rel,$(CAMERA_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $(call obj,rel,$(CAMERA_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
+BENCH_BINS += $(B)/bench/bench-camera
+
 build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 
 #---------------------------------------------------------------- checks and runs
