@@ -9,13 +9,19 @@
 static int gt_decode(const void *buf, int len, void *msg) { return lindy_ground_truth_t_decode(buf, 0, len, msg); }
 static int tick_decode(const void *buf, int len, void *msg) { return lindy_sim_tick_t_decode(buf, 0, len, msg); }
 static int ack_decode(const void *buf, int len, void *msg) { return lindy_sim_ack_t_decode(buf, 0, len, msg); }
+static int req_decode(const void *buf, int len, void *msg) { return lindy_roi_request_t_decode(buf, 0, len, msg); }
+static int frame_decode(const void *buf, int len, void *msg) { return lindy_roi_frame_t_decode(buf, 0, len, msg); }
 static int64_t gt_seq(const void *msg) { return ((const lindy_ground_truth_t *)msg)->seq; }
 static int64_t tick_seq(const void *msg) { return ((const lindy_sim_tick_t *)msg)->seq; }
 static int64_t ack_seq(const void *msg) { return ((const lindy_sim_ack_t *)msg)->seq; }
+static int64_t req_seq(const void *msg) { return ((const lindy_roi_request_t *)msg)->seq; }
+static int64_t frame_seq(const void *msg) { return ((const lindy_roi_frame_t *)msg)->seq; }
 
 static const lindy_lcm_type_ops_t k_gt_ops = {"ground_truth_t", sizeof(lindy_ground_truth_t), gt_decode, gt_seq};
 static const lindy_lcm_type_ops_t k_tick_ops = {"sim_tick_t", sizeof(lindy_sim_tick_t), tick_decode, tick_seq};
 static const lindy_lcm_type_ops_t k_ack_ops = {"sim_ack_t", sizeof(lindy_sim_ack_t), ack_decode, ack_seq};
+static const lindy_lcm_type_ops_t k_req_ops = {"roi_request_t", sizeof(lindy_roi_request_t), req_decode, req_seq};
+static const lindy_lcm_type_ops_t k_frame_ops = {"roi_frame_t", sizeof(lindy_roi_frame_t), frame_decode, frame_seq};
 
 /* Decoding goes to a zeroed scratch copy first, so that a payload rejected
  * halfway leaves the caller's last good message intact and the struct
@@ -25,6 +31,8 @@ typedef union lindy_lcm_scratch {
     lindy_ground_truth_t gt;
     lindy_sim_tick_t tick;
     lindy_sim_ack_t ack;
+    lindy_roi_request_t req;
+    lindy_roi_frame_t frame;
 } lindy_lcm_scratch_t;
 
 //---------------------------------------------------------------- open / close
@@ -59,12 +67,17 @@ static int lindy_lcm_check_sizes(void)
     lindy_ground_truth_t gt;
     lindy_sim_tick_t tick;
     lindy_sim_ack_t ack;
+    lindy_roi_request_t req;
+    static lindy_roi_frame_t frame; /* 16 KB: kept off the caller's stack */
     memset(&gt, 0, sizeof gt);
     memset(&tick, 0, sizeof tick);
     memset(&ack, 0, sizeof ack);
+    memset(&req, 0, sizeof req);
     return lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
            lindy_sim_tick_t_encoded_size(&tick) == LINDY_LCM_SIZE_SIM_TICK &&
-           lindy_sim_ack_t_encoded_size(&ack) == LINDY_LCM_SIZE_SIM_ACK;
+           lindy_sim_ack_t_encoded_size(&ack) == LINDY_LCM_SIZE_SIM_ACK &&
+           lindy_roi_request_t_encoded_size(&req) == LINDY_LCM_SIZE_ROI_REQUEST &&
+           lindy_roi_frame_t_encoded_size(&frame) == LINDY_LCM_SIZE_ROI_FRAME;
 }
 
 int lindy_lcm_open(lindy_lcm_link_t *link, const char *url, char *err, size_t err_len)
@@ -156,6 +169,22 @@ int lindy_lcm_publish_sim_ack(lindy_lcm_link_t *link, const char *channel, const
     return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_SIM_ACK, n);
 }
 
+int lindy_lcm_publish_roi_request(lindy_lcm_link_t *link, const char *channel, const lindy_roi_request_t *msg)
+{
+    int rc = lindy_lcm_tx_check(link, msg);
+    if (rc != LINDY_LCM_OK) return rc;
+    int n = lindy_roi_request_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
+    return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_ROI_REQUEST, n);
+}
+
+int lindy_lcm_publish_roi_frame(lindy_lcm_link_t *link, const char *channel, const lindy_roi_frame_t *msg)
+{
+    int rc = lindy_lcm_tx_check(link, msg);
+    if (rc != LINDY_LCM_OK) return rc;
+    int n = lindy_roi_frame_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
+    return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_ROI_FRAME, n);
+}
+
 //---------------------------------------------------------------- receive counters
 
 void lindy_lcm_rx_reset(lindy_lcm_rx_stats_t *stats)
@@ -192,7 +221,7 @@ static void lindy_lcm_on_raw(const lcm_recv_buf_t *rbuf, const char *channel, vo
     lindy_lcm_sub_t *sub = user;
     lindy_lcm_scratch_t tmp;
     (void)channel;
-    memset(&tmp, 0, sizeof tmp);
+    memset(&tmp, 0, sub->ops->msg_size); /* the frame member is 16 KB; small types clear only their own */
     /* Trailing bytes mean a sender with a different idea of the type even if
      * the fingerprint matched, so they count as an error too. */
     int n = sub->ops->decode(rbuf->data, (int)rbuf->data_size, &tmp);
@@ -244,6 +273,20 @@ int lindy_lcm_subscribe_sim_ack(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, co
 {
     return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_SIM_ACK, &k_ack_ops, dst, on_msg,
                                user);
+}
+
+int lindy_lcm_subscribe_roi_request(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                    lindy_roi_request_t *dst, lindy_lcm_on_msg_fn on_msg, void *user)
+{
+    return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_ROI_REQUEST, &k_req_ops, dst,
+                               on_msg, user);
+}
+
+int lindy_lcm_subscribe_roi_frame(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                  lindy_roi_frame_t *dst, lindy_lcm_on_msg_fn on_msg, void *user)
+{
+    return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_ROI_FRAME, &k_frame_ops, dst,
+                               on_msg, user);
 }
 
 int lindy_lcm_unsubscribe(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub)

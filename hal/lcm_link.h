@@ -22,6 +22,8 @@
 #include <lcm/lcm.h>
 
 #include "lindy_ground_truth_t.h"
+#include "lindy_roi_frame_t.h"
+#include "lindy_roi_request_t.h"
 #include "lindy_sim_ack_t.h"
 #include "lindy_sim_tick_t.h"
 
@@ -39,6 +41,8 @@
 #define LINDY_LCM_CH_GROUND_TRUTH "LINDY_GROUND_TRUTH"
 #define LINDY_LCM_CH_SIM_TICK     "LINDY_SIM_TICK"
 #define LINDY_LCM_CH_SIM_ACK      "LINDY_SIM_ACK"
+#define LINDY_LCM_CH_ROI_REQUEST  "LINDY_ROI_REQUEST"
+#define LINDY_LCM_CH_ROI_FRAME    "LINDY_ROI_FRAME"
 
 /** Encoded sizes on the wire, 8-byte fingerprint included (bytes). The types
  *  have fixed-size arrays only, so these hold for every message;
@@ -46,8 +50,11 @@
 #define LINDY_LCM_SIZE_GROUND_TRUTH 456
 #define LINDY_LCM_SIZE_SIM_TICK     28
 #define LINDY_LCM_SIZE_SIM_ACK      57
+#define LINDY_LCM_SIZE_ROI_REQUEST  44
+/** One datagram on udpm (below its 65499-byte limit), so never fragmented. */
+#define LINDY_LCM_SIZE_ROI_FRAME    16440
 /** Encode buffer of a link: the largest type above. */
-#define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_GROUND_TRUTH
+#define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME
 
 /** Messages a subscription may queue before liblcm drops: 2 s at 500 Hz, and
  *  below udpm's pool of 2000 preallocated receive buffers, so a backlog
@@ -140,6 +147,8 @@ const char *lindy_lcm_strerror(int code);
 int lindy_lcm_publish_ground_truth(lindy_lcm_link_t *link, const char *channel, const lindy_ground_truth_t *msg);
 int lindy_lcm_publish_sim_tick(lindy_lcm_link_t *link, const char *channel, const lindy_sim_tick_t *msg);
 int lindy_lcm_publish_sim_ack(lindy_lcm_link_t *link, const char *channel, const lindy_sim_ack_t *msg);
+int lindy_lcm_publish_roi_request(lindy_lcm_link_t *link, const char *channel, const lindy_roi_request_t *msg);
+int lindy_lcm_publish_roi_frame(lindy_lcm_link_t *link, const char *channel, const lindy_roi_frame_t *msg);
 
 //---------------------------------------------------------------- subscribe
 
@@ -152,6 +161,10 @@ int lindy_lcm_subscribe_sim_tick(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, c
                                  lindy_sim_tick_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 int lindy_lcm_subscribe_sim_ack(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
                                 lindy_sim_ack_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
+int lindy_lcm_subscribe_roi_request(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                    lindy_roi_request_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
+int lindy_lcm_subscribe_roi_frame(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                  lindy_roi_frame_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 
 /** Removes a subscription made on this link. Returns 0 or a negative code. */
 int lindy_lcm_unsubscribe(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub);

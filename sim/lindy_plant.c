@@ -11,6 +11,12 @@
  *      on LCM and, with --log, appended to the log (u32 LE length + the
  *      encoded bytes, so that two runs compare with cmp);
  *   3. period / dt physics steps.
+ * With the camera on (--camera on), ROI requests are taken whenever LCM is
+ * handled: during the tick/ack wait (lcm source) or once at the start of the
+ * period (other sources), so a request arrives at plant time t_k. The camera
+ * is ticked at the period start and after every physics step, and publishes
+ * each frame on LINDY_ROI_FRAME at the first step at or after its exposure
+ * end plus transfer time (sim/camera_link.h), all in sim time.
  * Options and the scenario file: sim/plant_config.h, `lindy-plant --help`.
  * Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage
  * or config, 2 runtime failure (plant error, ack timeout, LCM failure).
@@ -24,6 +30,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "camera_link.h"
 #include "lcm_link.h"
 #include "plant.h"
 #include "plant_config.h"
@@ -64,6 +71,10 @@ typedef struct {
     lindy_stub_ctl_t stub;          /* in-process stub controller */
     lindy_traj_source_t src;
     lindy_plant_state_t last;       /* ground truth of the last period */
+    lindy_camlink_t *cam;           /* NULL when the camera is off */
+    lindy_lcm_sub_t roi_sub;
+    lindy_roi_request_t roi_req;    /* last decoded request */
+    int cam_rc;                     /* first failed frame publish, 0 while none */
     run_stats_t st;
     char err[512];
 } plant_run_t;
@@ -213,6 +224,56 @@ static int source_torque(plant_run_t *r, long k)
     return r->cfg.mode == LINDY_PLANT_LOCKSTEP ? lcm_lockstep(r, k) : lcm_realtime(r, k);
 }
 
+//---------------------------------------------------------------- camera
+
+static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
+{
+    plant_run_t *r = user;
+    int rc = lindy_lcm_publish_roi_frame(&r->link, NULL, f);
+    if (rc && !r->cam_rc) {
+        r->cam_rc = rc;
+        failf(r, "publish ROI frame", lindy_lcm_strerror(rc));
+    }
+    return rc ? -1 : 0;
+}
+
+/* Runs inside lindy_lcm_handle(): an error frame is published from here. */
+static void on_roi_request(const lindy_lcm_sub_t *sub, void *user)
+{
+    plant_run_t *r = user;
+    lindy_camlink_submit(r->cam, sub->dst, NULL);
+}
+
+static int cam_tick(plant_run_t *r)
+{
+    if (!r->cam) return 0;
+    lindy_camlink_tick(r->cam);
+    return r->cam_rc ? -1 : 0;
+}
+
+/* Requests for sources that do not handle LCM themselves. */
+static int cam_receive(plant_run_t *r)
+{
+    if (!r->cam || r->cfg.source == LINDY_PLANT_SRC_LCM) return 0;
+    int rc = lindy_lcm_handle(&r->link, 0);
+    if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
+    return 0;
+}
+
+static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
+{
+    if (!r->cfg.camera) return 0;
+    lindy_camlink_opts_t o;
+    lindy_camlink_defaults(&o);
+    o.transfer_us = (int64_t)llround(r->cfg.camera_transfer_us);
+    o.render.seed = r->cfg.noise.seed;
+    o.render.image_px = r->cfg.camera_image_px;
+    r->cam = lindy_camlink_create(r->pl, &p->camera, &o, on_cam_frame, r, r->err, (int)sizeof r->err);
+    if (!r->cam) return -1;
+    int rc = lindy_lcm_subscribe_roi_request(&r->link, &r->roi_sub, NULL, &r->roi_req, on_roi_request, r);
+    return rc ? failf(r, "LCM subscribe", lindy_lcm_strerror(rc)) : 0;
+}
+
 //---------------------------------------------------------------- ground truth
 
 static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
@@ -264,12 +325,13 @@ static int publish_truth(plant_run_t *r, long k)
 
 static int run_period(plant_run_t *r, long k)
 {
-    if (source_torque(r, k)) return -1;
+    if (source_torque(r, k) || cam_receive(r)) return -1;
     if (g_stop) return 0;
-    if (publish_truth(r, k)) return -1;
+    if (r->cam_rc || publish_truth(r, k) || cam_tick(r)) return -1;
     for (int j = 0; j < r->sub_steps; j++) {
         if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
         r->st.steps++;
+        if (cam_tick(r)) return -1;
     }
     r->st.periods++;
     r->st.sim_s = lindy_plant_time(r->pl);
@@ -339,6 +401,7 @@ static int setup(plant_run_t *r)
         rc = lindy_lcm_subscribe_sim_ack(&r->link, &r->ack_sub, NULL, &r->ack, on_ack, r);
         if (rc) return failf(r, "LCM subscribe", lindy_lcm_strerror(rc));
     }
+    if (setup_camera(r, p)) return -1;
     if (r->cfg.log_path[0]) {
         r->log = fopen(r->cfg.log_path, "wb");
         if (!r->log) return failf(r, r->cfg.log_path, strerror(errno));
@@ -370,6 +433,21 @@ static void summary(const plant_run_t *r, const char *outcome)
             (unsigned long long)a->received, (unsigned long long)a->gaps, (unsigned long long)a->lost,
             (unsigned long long)a->duplicates, (unsigned long long)a->out_of_order,
             (unsigned long long)a->decode_errors);
+    if (!r->cam) return;
+    const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
+    const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;
+    fprintf(stderr,
+            "  camera: requests %llu, frames %llu, rejected %llu (off-sensor %llu, oversize %llu, malformed %llu, "
+            "late %llu, busy %llu, render %llu), pending %d\n"
+            "  LCM request rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, "
+            "decode errors %llu\n",
+            (unsigned long long)c->requests, (unsigned long long)c->frames, (unsigned long long)c->rejected,
+            (unsigned long long)c->by_status[1], (unsigned long long)c->by_status[2],
+            (unsigned long long)c->by_status[3], (unsigned long long)c->by_status[4],
+            (unsigned long long)c->by_status[5], (unsigned long long)c->by_status[6], lindy_camlink_pending(r->cam),
+            (unsigned long long)q->received, (unsigned long long)q->gaps, (unsigned long long)q->lost,
+            (unsigned long long)q->duplicates, (unsigned long long)q->out_of_order,
+            (unsigned long long)q->decode_errors);
 }
 
 static int close_log(plant_run_t *r)
@@ -397,8 +475,8 @@ int main(int argc, char **argv)
     rc = setup(r);
     if (rc == 0) {
         if (!r->cfg.quiet)
-            fprintf(stderr, "lindy-plant: %s, source %s, %g s, LCM %s\n", lindy_plant_mode_name(r->cfg.mode),
-                    lindy_plant_src_name(r->cfg.source), r->cfg.duration_s, r->link.url);
+            fprintf(stderr, "lindy-plant: %s, source %s, %g s, camera %s, LCM %s\n", lindy_plant_mode_name(r->cfg.mode),
+                    lindy_plant_src_name(r->cfg.source), r->cfg.duration_s, r->cam ? "on" : "off", r->link.url);
         rc = run_loop(r);
         if (close_log(r)) rc = -1;
         summary(r, rc ? "failed" : g_stop ? "stopped by signal" : "completed");
@@ -406,6 +484,7 @@ int main(int argc, char **argv)
     if (rc) fprintf(stderr, "lindy-plant: error: %s\n", r->err);
     if (r->log) fclose(r->log);
     lindy_lcm_close(&r->link);
+    lindy_camlink_destroy(r->cam);
     lindy_plant_destroy(r->pl);
     return rc ? 2 : 0;
 }

@@ -31,6 +31,10 @@ struct lindy_plant {
     double *dof_coulomb;          /* smooth Coulomb coefficient of each passive hinge dof */
     int *lsq_perm;
     int lsq_cap_cols;
+    /* capsules in their body's frame at qpos0, and the kinematics scratch */
+    mjData *dk;
+    int ncap, cap_body[LINDY_PLANT_MAX_CAPSULES];
+    double cap_local[LINDY_PLANT_MAX_CAPSULES][2][3], cap_radius[LINDY_PLANT_MAX_CAPSULES];
 };
 
 /* MuJoCo reports fatal errors through a process-wide hook; the plant turns
@@ -249,6 +253,63 @@ static int guarded_evaluate(lindy_plant_t *pl, int integrate, char *err, int err
     return 0;
 }
 
+static void add_capsule(lindy_plant_t *pl, int body, const double a[3], const double b[3], double radius)
+{
+    const mjData *d = pl->d;
+    const mjtNum *x = d->xpos + 3 * body, *R = d->xmat + 9 * body;
+    int n = pl->ncap++;
+    for (int e = 0; e < 2; e++) {
+        const double *p = e ? b : a;
+        double v[3] = { p[0] - x[0], p[1] - x[1], p[2] - x[2] };
+        for (int i = 0; i < 3; i++) pl->cap_local[n][e][i] = R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2];
+    }
+    pl->cap_body[n] = body;
+    pl->cap_radius[n] = radius;
+}
+
+/* The geometry is known in world coordinates at qpos0 (plant_geom.h), where
+ * the kinematics of the creation-time evaluation hold: each capsule is
+ * stored in its body's frame once, so exporting is a rigid transform. */
+static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
+{
+    const lindy_plant_geom_t *g = &pl->g;
+    int lat2 = mj_name2id(pl->m, mjOBJ_BODY, "lat2"), cen41 = mj_name2id(pl->m, mjOBJ_BODY, "cen41");
+    if (lat2 < 0 || cen41 < 0) return set_err(err, errsz, "%s", "plant model lacks the nacelle bars");
+    pl->ncap = 0;
+    for (int i = 0; i < g->nleg; i++)
+        for (int r = 0; r < LINDY_PLANT_RODS; r++)
+            add_capsule(pl, pl->rod_body[i][r], g->rod[i][r].upper, g->rod[i][r].lower, g->rod[i][r].radius);
+    for (int i = 0; i < g->nleg; i++) {
+        double elbow[3];
+        for (int k = 0; k < 3; k++) elbow[k] = 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
+        add_capsule(pl, pl->arm_body[i], g->base[i], elbow, 0.02);
+    }
+    add_capsule(pl, pl->lat_body[0], g->c[0], g->c[1], 0.01);
+    add_capsule(pl, pl->cen23, g->c[1], g->c[2], 0.01);
+    add_capsule(pl, lat2, g->c[2], g->c[3], 0.01);
+    add_capsule(pl, cen41, g->c[0], g->c[3], 0.01);
+    pl->dk = mj_makeData(pl->m);
+    return pl->dk ? 0 : set_err(err, errsz, "%s", "out of memory");
+}
+
+int lindy_plant_capsules(lindy_plant_t *pl, lindy_plant_capsule_t *out, int cap)
+{
+    if (!pl || !out || cap < pl->ncap) return -1;
+    mjData *k = pl->dk;
+    mju_copy(k->qpos, pl->d->qpos, pl->m->nq);
+    mj_kinematics(pl->m, k);
+    for (int n = 0; n < pl->ncap; n++) {
+        const mjtNum *x = k->xpos + 3 * pl->cap_body[n], *R = k->xmat + 9 * pl->cap_body[n];
+        double *dst[2] = { out[n].p0, out[n].p1 };
+        for (int e = 0; e < 2; e++) {
+            rotate(dst[e], R, pl->cap_local[n][e]);
+            for (int i = 0; i < 3; i++) dst[e][i] += x[i];
+        }
+        out[n].radius = pl->cap_radius[n];
+    }
+    return pl->ncap;
+}
+
 static int alloc_lsq(lindy_plant_t *pl)
 {
     int nv = pl->m->nv, cols = pl->m->nu + pl->m->njmax;
@@ -294,7 +355,7 @@ lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_pla
     pl->d = mj_makeData(pl->m);
     if (!pl->d || index_model(pl, err, errsz) != 0 || alloc_lsq(pl) != 0 || passive_coulomb(pl, err, errsz) != 0)
         goto fail;
-    if (guarded_evaluate(pl, 0, err, errsz) != 0) goto fail;
+    if (guarded_evaluate(pl, 0, err, errsz) != 0 || index_capsules(pl, err, errsz) != 0) goto fail;
     double v = loop_violation(pl);
     if (v > 1e-9) {
         char msg[64];
@@ -312,6 +373,7 @@ void lindy_plant_destroy(lindy_plant_t *pl)
 {
     if (!pl) return;
     if (pl->d) mj_deleteData(pl->d);
+    if (pl->dk) mj_deleteData(pl->dk);
     if (pl->m) mj_deleteModel(pl->m);
     free(pl->mjcf);
     free(pl->lsq_a);

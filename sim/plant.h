@@ -59,6 +59,26 @@ int lindy_plant_reference_torque(lindy_plant_t *pl, double tau[LINDY_MAX_LEGS], 
 /** Friction torques at the motor joints for the last sample (damping + friction loss), Nm. */
 void lindy_plant_motor_friction(const lindy_plant_t *pl, double fric[LINDY_MAX_LEGS]);
 
+/** A body as a capsule: the points within radius of the segment p0-p1 (base frame, m). */
+typedef struct {
+    double p0[3], p1[3];
+    double radius;
+} lindy_plant_capsule_t;
+
+/** Capsules lindy_plant_capsules() gives: 8 rods, 4 arms, 4 nacelle bars. */
+#define LINDY_PLANT_MAX_CAPSULES (LINDY_MAX_LEGS * (LINDY_PLANT_RODS + 1) + 4)
+
+/**
+ * The bodies the camera sees at the current simulated time, as capsules:
+ * rod i_r (joint centre to joint centre, its own radius) for i = 0..3,
+ * r = 0..1, then arm i (P_i to the elbow, radius 0.02), then the nacelle bars
+ * L1, [C2 C3], L2, [C4 C1] (radius 0.01), the same bodies and radii as the
+ * MJCF. Positions come from qpos through a private copy of the kinematics, so
+ * the state, the last sample and the reference torques are untouched.
+ * Allocation-free. Returns the number written, or -1 when cap is too small.
+ */
+int lindy_plant_capsules(lindy_plant_t *pl, lindy_plant_capsule_t *out, int cap);
+
 /** Simulated time, s. */
 double lindy_plant_time(const lindy_plant_t *pl);
 /** Physics step, s. */

@@ -26,6 +26,7 @@ typedef enum {
     K_TRAJ,     /* DESIGN §5 trajectory type */
     K_MODE,     /* lockstep | realtime */
     K_SOURCE,   /* lcm | playback | stub */
+    K_ONOFF,    /* off | on */
     K_FREE,     /* free text the plant does not use */
     K_FREE_NUM, /* finite number the plant does not use */
 } kind_t;
@@ -64,7 +65,7 @@ static const key_def_t g_keys[] = {
     { "noise", "payload_kg", K_NUM, 0, 20, 0, CFG(noise.payload_kg) },
     { "noise", "payload_izz_kgm2", K_NUM, 0, 1, 0, CFG(noise.payload_izz) },
     { "noise", "payload_com_z_m", K_NUM, -0.5, 0.5, 0, CFG(noise.payload_com_z) },
-    { "noise", "image_px", K_NUM, 0, 1e6, 0, 0 },
+    { "noise", "image_px", K_NUM, 0, 1e6, 0, CFG(camera_image_px) },
     { "noise", "calib_rot_deg", K_NUM, 0, 180, 0, 0 },
     { "noise", "calib_pos_m", K_NUM, 0, 10, 0, 0 },
     { "plant", "dt_s", K_NUM, 0, LINDY_PLANT_PERIOD_S, 1, CFG(dt_s) },
@@ -73,6 +74,8 @@ static const key_def_t g_keys[] = {
     { "plant", "lcm_url", K_STR, 1, 0, 0, CFG(lcm_url) },
     { "plant", "log", K_STR, 0, 0, 0, CFG(log_path) },
     { "plant", "ack_timeout_s", K_NUM, 0.001, 3600, 0, CFG(ack_timeout_s) },
+    { "camera", "enabled", K_ONOFF, 0, 0, 0, 0 },
+    { "camera", "transfer_us", K_NUM, 0, 100000, 0, CFG(camera_transfer_us) },
 };
 #define NKEYS (sizeof g_keys / sizeof g_keys[0])
 
@@ -210,6 +213,11 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
     switch (k->kind) {
     case K_NUM: return set_num(c, k, v, err, errsz);
     case K_STR: return set_str(c, k, v, err, errsz);
+    case K_ONOFF:
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return fail(err, errsz, "[%s] %s = '%s': expected one of off | on", k->section, k->key, v);
+        c->camera = !strcmp(v, "on");
+        return 0;
     case K_MODE:
     case K_SOURCE:
     case K_TRAJ: return set_enum(c, k, v, err, errsz);
@@ -238,7 +246,7 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
     if (is_foreign(section)) return 1;
     if (!lindy_plant_config_section_known(section))
         return fail(err, errsz,
-                    "[%s]: unknown section (known: scenario, trajectory, noise, plant, controller, observer, fault.N)",
+                    "[%s]: unknown section (known: scenario, trajectory, noise, plant, camera, controller, observer, fault.N)",
                     section);
     const key_def_t *k = find_key(section, key);
     if (!k) {
@@ -263,6 +271,7 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->source = LINDY_PLANT_SRC_LCM;
     snprintf(c->lcm_url, sizeof c->lcm_url, "%s", LINDY_LCM_URL_DEFAULT);
     c->ack_timeout_s = 5.0;
+    c->camera_transfer_us = 100;
 }
 
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
@@ -329,7 +338,7 @@ int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, co
     int line = scan_sections(text, sec, sizeof sec);
     if (line)
         return fail(err, errsz,
-                    "%s:%d: [%s]: unknown section (known: scenario, trajectory, noise, plant, controller, observer, "
+                    "%s:%d: [%s]: unknown section (known: scenario, trajectory, noise, plant, camera, controller, observer, "
                     "fault.N)",
                     name, line, sec);
     ini_ctx_t x = { c, "", 0 };
@@ -373,6 +382,7 @@ static const struct {
     { "traj", "trajectory", "type" },      { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
     { "mode", "plant", "mode" },           { "source", "plant", "source" },         { "lcm-url", "plant", "lcm_url" },
     { "log", "plant", "log" },             { "ack-timeout", "plant", "ack_timeout_s" },
+    { "camera", "camera", "enabled" },
 };
 #define NOVR (int)(sizeof g_overrides / sizeof g_overrides[0])
 
@@ -438,6 +448,7 @@ void lindy_plant_config_usage(const char *prg)
             "      --lcm-url URL        default " LINDY_LCM_URL_DEFAULT "\n"
             "      --log FILE           append each encoded ground-truth message (u32 LE length + bytes)\n"
             "      --ack-timeout S      lockstep wait for an ack, wall seconds (default 5)\n"
+            "      --camera on|off      the emulated ROI camera on LINDY_ROI_REQUEST / LINDY_ROI_FRAME (default off)\n"
             "  -q, --quiet              no start-up line\n"
             "  -h, --help\n"
             "Exit status: 0 run completed, 1 bad usage or config, 2 runtime failure.\n",

@@ -16,14 +16,19 @@
  *                payload_kg = 0 [0, 20]          payload on the tool axis
  *                payload_izz_kgm2 = 0 [0, 1]     its inertia about z_e
  *                payload_com_z_m = 0 [-0.5, 0.5] its mass centre along z_e from the tool's
- *              image_px, calib_rot_deg, calib_pos_m belong to the camera:
- *              checked as numbers >= 0, not used.
+ *              image_px = 0 [0, 1e6] the camera's edge jitter (render.h), used
+ *              when the camera is on; calib_rot_deg, calib_pos_m perturb the pose
+ *              the firmware believes: checked as numbers >= 0, not used.
  *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
  *              mode = lockstep | realtime
  *              source = lcm | playback | stub
  *              lcm_url = udpm://239.255.76.67:7667?ttl=0
  *              log = (none) file that receives every encoded ground-truth message
  *              ack_timeout_s = 5 [0.001, 3600] wall-clock wait for a lockstep ack
+ *   [camera]   enabled = off | on: the emulated ROI camera (sim/camera_link.h)
+ *              serving roi_request_t on LINDY_ROI_REQUEST with roi_frame_t on
+ *              LINDY_ROI_FRAME; off keeps the plant free of its 17 MB ray table
+ *              transfer_us = 100 [0, 100000] exposure end to frame publish
  *   [controller], [observer], [fault.N] (N = 1, 2, ...) belong to the other
  *   processes: accepted, their keys skipped.
  * Any other section or key, a value that does not parse, or one outside its
@@ -55,6 +60,9 @@ typedef struct {
     char log_path[LINDY_PLANT_CFG_STR];  /**< empty: no log */
     double ack_timeout_s;
     int quiet;                           /**< CLI only: no start-up banner */
+    int camera;                          /**< [camera] enabled */
+    double camera_transfer_us;           /**< [camera] transfer_us */
+    double camera_image_px;              /**< [noise] image_px */
 } lindy_plant_config_t;
 
 /** The documented defaults. */

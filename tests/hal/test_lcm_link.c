@@ -180,6 +180,97 @@ static void test_roundtrip_sim_ack(void **state)
 }
 
 /* The fixed layout is what lets the link size its buffer at compile time. */
+static void fill_req(lindy_roi_request_t *m, test_rng_t *r)
+{
+    memset(m, 0, sizeof *m);
+    fill_bits(&m->timestamp_us, sizeof m->timestamp_us, r);
+    fill_bits(&m->seq, sizeof m->seq, r);
+    fill_bits(&m->start_us, sizeof m->start_us, r);
+    fill_bits(&m->x, sizeof m->x, r);
+    fill_bits(&m->y, sizeof m->y, r);
+    fill_bits(&m->w, sizeof m->w, r);
+    fill_bits(&m->h, sizeof m->h, r);
+    fill_bits(&m->exposure_us, sizeof m->exposure_us, r);
+}
+
+static void fill_frame(lindy_roi_frame_t *m, test_rng_t *r)
+{
+    memset(m, 0, sizeof *m);
+    fill_bits(&m->timestamp_us, sizeof m->timestamp_us, r);
+    fill_bits(&m->seq, sizeof m->seq, r);
+    fill_bits(&m->exposure_start_us, sizeof m->exposure_start_us, r);
+    fill_bits(&m->exposure_end_us, sizeof m->exposure_end_us, r);
+    fill_bits(&m->x, sizeof m->x, r);
+    fill_bits(&m->y, sizeof m->y, r);
+    fill_bits(&m->w, sizeof m->w, r);
+    fill_bits(&m->h, sizeof m->h, r);
+    fill_bits(&m->status, sizeof m->status, r);
+    fill_bits(&m->error_count, sizeof m->error_count, r);
+    fill_bits(m->pixels, sizeof m->pixels, r);
+}
+
+static lindy_roi_frame_t g_frame_a, g_frame_b, g_frame_rx;
+static uint8_t g_frame_buf[LINDY_LCM_SIZE_ROI_FRAME];
+
+static void test_roundtrip_roi(void **state)
+{
+    (void)state;
+    test_rng_t r;
+    test_rng_seed(&r, 4);
+    uint8_t buf[LINDY_LCM_SIZE_ROI_REQUEST];
+    for (int k = 0; k < 20; k++) {
+        lindy_roi_request_t a, b;
+        fill_req(&a, &r);
+        memset(&b, 0, sizeof b);
+        assert_int_equal(lindy_roi_request_t_encoded_size(&a), LINDY_LCM_SIZE_ROI_REQUEST);
+        assert_int_equal(lindy_roi_request_t_encode(buf, 0, sizeof buf, &a), LINDY_LCM_SIZE_ROI_REQUEST);
+        assert_int_equal(lindy_roi_request_t_decode(buf, 0, sizeof buf, &b), LINDY_LCM_SIZE_ROI_REQUEST);
+        assert_memory_equal(&a, &b, sizeof a);
+        fill_frame(&g_frame_a, &r);
+        memset(&g_frame_b, 0, sizeof g_frame_b);
+        assert_int_equal(lindy_roi_frame_t_encoded_size(&g_frame_a), LINDY_LCM_SIZE_ROI_FRAME);
+        assert_int_equal(lindy_roi_frame_t_encode(g_frame_buf, 0, sizeof g_frame_buf, &g_frame_a),
+                         LINDY_LCM_SIZE_ROI_FRAME);
+        assert_int_equal(lindy_roi_frame_t_decode(g_frame_buf, 0, sizeof g_frame_buf, &g_frame_b),
+                         LINDY_LCM_SIZE_ROI_FRAME);
+        assert_memory_equal(&g_frame_a, &g_frame_b, sizeof g_frame_a);
+    }
+    assert_true(LINDY_LCM_TX_MAX >= LINDY_LCM_SIZE_ROI_FRAME && LINDY_LCM_TX_MAX >= LINDY_LCM_SIZE_GROUND_TRUTH);
+}
+
+/* Request and frame through the link helpers on udpm: a 16 KB frame is one
+ * datagram and arrives whole. */
+static void test_roi_over_link(void **state)
+{
+    (void)state;
+    lindy_lcm_link_t l;
+    open_or_fail(&l, NULL);
+    char ch_req[64], ch_frame[64];
+    channel(ch_req, sizeof ch_req, "ROI_REQUEST");
+    channel(ch_frame, sizeof ch_frame, "ROI_FRAME");
+    lindy_lcm_sub_t sreq, sframe;
+    lindy_roi_request_t rx_req;
+    assert_int_equal(lindy_lcm_subscribe_roi_request(&l, &sreq, ch_req, &rx_req, NULL, NULL), 0);
+    assert_int_equal(lindy_lcm_subscribe_roi_frame(&l, &sframe, ch_frame, &g_frame_rx, NULL, NULL), 0);
+    test_rng_t r;
+    test_rng_seed(&r, 5);
+    for (int k = 0; k < 5; k++) {
+        lindy_roi_request_t q;
+        fill_req(&q, &r);
+        q.seq = k;
+        fill_frame(&g_frame_a, &r);
+        g_frame_a.seq = k;
+        assert_int_equal(lindy_lcm_publish_roi_request(&l, ch_req, &q), 0);
+        assert_int_equal(lindy_lcm_publish_roi_frame(&l, ch_frame, &g_frame_a), 0);
+        assert_true(pump_until(&l, &sreq.stats.received, (uint64_t)k + 1, WAIT_MS));
+        assert_true(pump_until(&l, &sframe.stats.received, (uint64_t)k + 1, WAIT_MS));
+        assert_memory_equal(&q, &rx_req, sizeof q);
+        assert_memory_equal(&g_frame_a, &g_frame_rx, sizeof g_frame_a);
+    }
+    assert_int_equal(sframe.stats.decode_errors + sframe.stats.gaps, 0);
+    lindy_lcm_close(&l);
+}
+
 static void test_encoded_sizes_constant(void **state)
 {
     (void)state;
@@ -478,6 +569,8 @@ int main(void)
         cmocka_unit_test(test_roundtrip_sim_tick),
         cmocka_unit_test(test_roundtrip_sim_ack),
         cmocka_unit_test(test_encoded_sizes_constant),
+        cmocka_unit_test(test_roundtrip_roi),
+        cmocka_unit_test(test_roi_over_link),
         cmocka_unit_test(test_url_build),
         cmocka_unit_test(test_invalid_url),
         cmocka_unit_test(test_udpm_roundtrip),

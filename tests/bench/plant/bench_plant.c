@@ -1,6 +1,9 @@
 /* Plant benchmarks: ns per physics step along the thesis circle, and the
  * lockstep real-time factor with an instant stub controller (the playback
- * source computing joint PD + core IDM feedforward every 2 ms). One JSON
+ * source computing joint PD + core IDM feedforward every 2 ms), without and
+ * with the camera serving one 48 x 48 ROI per period (requested in-process,
+ * on the middle of a rod, each frame encoded as for LCM): the camera's cost
+ * per period (capsule snapshots, render, encode) is reported too. One JSON
  * object per line, as bench_core.c. */
 #define _GNU_SOURCE
 #include <math.h>
@@ -9,6 +12,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "camera/camera_model.h"
+#include "camera_link.h"
+#include "lcm_link.h"
 #include "la/la.h"
 #include "plant.h"
 #include "playback.h"
@@ -18,6 +24,14 @@
 
 static lindy_playback_t g_pb;
 static lindy_traj_source_t g_src;
+
+static uint8_t g_frame_buf[LINDY_LCM_SIZE_ROI_FRAME];
+
+static int encode_frame(const lindy_roi_frame_t *f, void *user)
+{
+    (void)user;
+    return lindy_roi_frame_t_encode(g_frame_buf, 0, (int)sizeof g_frame_buf, f) > 0 ? 0 : -1;
+}
 
 static double now_ns(void)
 {
@@ -30,6 +44,72 @@ static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+/* A 48 x 48 window on the middle of rod 0_0 where it is now. */
+static lindy_roi_request_t rod_request(lindy_plant_t *pl, int64_t seq)
+{
+    lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
+    lindy_roi_request_t q;
+    double mid[3], uv[2] = { 512, 512 };
+    memset(&q, 0, sizeof q);
+    if (lindy_plant_capsules(pl, caps, LINDY_PLANT_MAX_CAPSULES) > 0) {
+        for (int k = 0; k < 3; k++) mid[k] = 0.5 * (caps[0].p0[k] + caps[0].p1[k]);
+        lindy_cam_project(&lindy_params_quattro.camera, mid, uv);
+    }
+    q.seq = seq;
+    q.x = (int16_t)fmin(fmax(lround(uv[0]) - 24, 0), 1024 - 48);
+    q.y = (int16_t)fmin(fmax(lround(uv[1]) - 24, 0), 1024 - 48);
+    q.w = q.h = 48;
+    q.exposure_us = 500;
+    return q;
+}
+
+/* The lockstep loop again, with the camera; returns the real-time factor. */
+static double rtf_with_camera(long periods, double *cam_ns_p50, double *cam_ns_p99, uint64_t *frames)
+{
+    char err[256] = "";
+    lindy_plant_t *pl = lindy_plant_create(&lindy_params_quattro, NULL, NULL, err, sizeof err);
+    lindy_camlink_t *cl = pl ? lindy_camlink_create(pl, &lindy_params_quattro.camera, NULL, encode_frame, NULL, err,
+                                                    sizeof err)
+                             : NULL;
+    double *cam_ns = malloc(sizeof(double) * (size_t)periods), tau[4] = { 0, 0, 0, 0 };
+    if (!pl || !cl || !cam_ns) {
+        fprintf(stderr, "bench_plant: camera: %s\n", err);
+        exit(1);
+    }
+    int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
+    lindy_plant_state_t s;
+    double t0 = now_ns();
+    for (long p = 0; p < periods; p++) {
+        double x[4], xd[4], xdd[4], t = fmod(p * CTL_PERIOD_S, g_src.duration_s);
+        if (lindy_plant_sample(pl, tau, &s) != 0) exit(1);
+        lindy_traj_source_eval(&g_src, t, x, xd, xdd);
+        if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK) exit(1);
+        double a = now_ns(), c = 0;
+        lindy_roi_request_t q = rod_request(pl, p);
+        if (lindy_camlink_submit(cl, &q, NULL) != 0 || lindy_camlink_tick(cl) < 0) exit(1);
+        c += now_ns() - a;
+        for (int j = 0; j < sub; j++) {
+            if (lindy_plant_step(pl, tau, err, sizeof err) != 0) {
+                fprintf(stderr, "bench_plant: %s\n", err);
+                exit(1);
+            }
+            a = now_ns();
+            if (lindy_camlink_tick(cl) < 0) exit(1);
+            c += now_ns() - a;
+        }
+        cam_ns[p] = c;
+    }
+    double wall_s = (now_ns() - t0) * 1e-9;
+    qsort(cam_ns, (size_t)periods, sizeof *cam_ns, cmp);
+    *cam_ns_p50 = cam_ns[periods / 2];
+    *cam_ns_p99 = cam_ns[(long)(0.99 * (double)(periods - 1))];
+    *frames = lindy_camlink_stats(cl)->frames;
+    free(cam_ns);
+    lindy_camlink_destroy(cl);
+    lindy_plant_destroy(pl);
+    return periods * CTL_PERIOD_S / wall_s;
 }
 
 int main(void)
@@ -76,6 +156,15 @@ int main(void)
     printf("{\"name\": \"plant.rtf_lockstep\", \"backend\": \"%s\", \"value\": %.2f, \"unit\": \"sim s per wall s\", "
            "\"calls\": %ld}\n",
            lindy_la_backend(), sim_s / wall_s, periods);
+    double c50, c99;
+    uint64_t frames;
+    double rtf_cam = rtf_with_camera(periods, &c50, &c99, &frames);
+    printf("{\"name\": \"plant.rtf_lockstep_camera\", \"backend\": \"%s\", \"value\": %.2f, "
+           "\"unit\": \"sim s per wall s\", \"calls\": %ld}\n",
+           lindy_la_backend(), rtf_cam, periods);
+    printf("{\"name\": \"plant.camera_period\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, "
+           "\"calls\": %llu}\n",
+           lindy_la_backend(), c50, c99, (unsigned long long)frames);
     free(step_ns);
     lindy_plant_destroy(pl);
     return 0;

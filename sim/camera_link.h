@@ -1,0 +1,112 @@
+/* The plant side of the emulated ROI camera: accepts roi_request_t, exposes
+ * in simulated time, renders from the plant's true geometry and hands out
+ * roi_frame_t (DESIGN §3, hal/lcmtypes/roi_*.lcm). No LCM and no wall clock
+ * in here: the caller feeds requests and calls lindy_camlink_tick() at every
+ * plant time, frames come back through a callback, and so a lockstep run
+ * gives the same frames every time.
+ *
+ * Timeline of a request that arrives at plant time t_a (all integer sim us):
+ *   start     start_us, or with start_us = 0 the next sensor slot: the first
+ *             multiple of slot_us (100 us) at or after t_a. A start_us in
+ *             the past by at most late_tol_us is served from the next slot
+ *             (the frame says when the exposure really began); further in
+ *             the past it is refused as late.
+ *   exposure  [t0, t1 = t0 + exposure_us]
+ *   snapshots the bodies (lindy_plant_capsules()) at the physics steps from
+ *             the last one at or before t0 to the first one at or after t1,
+ *             every k-th step so that at most LINDY_CAM_MAX_SNAPS are taken;
+ *             the renderer interpolates between them for its sub-exposures
+ *   publish   at the first tick at or after t1 + transfer_us (100 us), where
+ *             the frame is rendered and handed out, timestamp_us = that
+ *             tick's time. With ticks at every physics step (dt 0.25 ms) a
+ *             frame goes out up to one step after t1 + transfer_us.
+ * Refused requests give an error frame at once (timestamp_us = t_a), with the
+ * status codes of roi_frame_t.lcm, and are counted. Exposures of several
+ * pending requests may overlap; each is rendered on its own.
+ *
+ * Memory: lindy_camlink_create() allocates everything (the renderer's ray
+ * table, LINDY_CAMLINK_PENDING exposures of snapshots, one frame); submit and
+ * tick allocate nothing.
+ */
+#ifndef LINDY_SIM_CAMERA_LINK_H
+#define LINDY_SIM_CAMERA_LINK_H
+
+#include <stdint.h>
+
+#include "camera/render.h"
+#include "lindy_roi_frame_t.h"
+#include "lindy_roi_request_t.h"
+#include "plant.h"
+
+#define LINDY_CAMLINK_PENDING 8            /**< requests exposing or waiting at once */
+#define LINDY_CAMLINK_EXPOSURE_MAX_US 20000
+#define LINDY_CAMLINK_LEAD_MAX_US 1000000  /**< latest start accepted, after arrival */
+
+/** Frame status (roi_frame_t.status). */
+enum {
+    LINDY_CAMLINK_OK = 0,
+    LINDY_CAMLINK_OFF_SENSOR = -1, /**< window not inside the sensor */
+    LINDY_CAMLINK_OVERSIZE = -2,   /**< w or h above LINDY_CAM_ROI_MAX */
+    LINDY_CAMLINK_MALFORMED = -3,  /**< w or h < 1, exposure outside 1..20000 us, start too far ahead */
+    LINDY_CAMLINK_LATE = -4,       /**< start in the past beyond late_tol_us */
+    LINDY_CAMLINK_BUSY = -5,       /**< LINDY_CAMLINK_PENDING requests already pending */
+    LINDY_CAMLINK_RENDER = -6,     /**< the renderer failed (non-finite plant state) */
+};
+#define LINDY_CAMLINK_NSTATUS 7
+
+typedef struct {
+    int64_t slot_us;      /**< sensor slot grid, > 0 (100) */
+    int64_t transfer_us;  /**< exposure end to publish, >= 0 (100) */
+    int64_t late_tol_us;  /**< how far in the past start_us may lie, >= 0 (1000) */
+    lindy_cam_render_opts_t render; /**< lindy_cam_render_defaults() */
+} lindy_camlink_opts_t;
+
+typedef struct {
+    uint64_t requests;                     /**< submitted, good and bad */
+    uint64_t frames;                       /**< image frames handed out */
+    uint64_t rejected;                     /**< error frames handed out */
+    uint64_t by_status[LINDY_CAMLINK_NSTATUS]; /**< index -status */
+} lindy_camlink_stats_t;
+
+/** Receives every frame (image or error); the frame is valid during the
+ *  call only. A negative return is passed back by submit / tick. */
+typedef int (*lindy_camlink_emit_fn)(const lindy_roi_frame_t *frame, void *user);
+
+typedef struct lindy_camlink lindy_camlink_t;
+
+/** The documented defaults. */
+void lindy_camlink_defaults(lindy_camlink_opts_t *o);
+
+/**
+ * A camera watching the plant pl with the true camera cam (the plant's
+ * physics step must be a whole number of microseconds). Returns NULL with a
+ * message in err on bad options or no memory.
+ */
+lindy_camlink_t *lindy_camlink_create(lindy_plant_t *pl, const lindy_camera_params_t *cam,
+                                      const lindy_camlink_opts_t *o, lindy_camlink_emit_fn emit, void *user,
+                                      char *err, int errsz);
+void lindy_camlink_destroy(lindy_camlink_t *cl);
+
+/** Takes one request at the plant's current time; *status (may be NULL) gets
+ *  0 when accepted, or the code of the error frame already emitted. Returns
+ *  0, or the emit callback's negative return. */
+int lindy_camlink_submit(lindy_camlink_t *cl, const lindy_roi_request_t *req, int *status);
+
+/**
+ * Advances the camera to the plant's current time: takes the snapshots due
+ * and renders and emits the frames due. Call it once at every plant time
+ * (after each physics step, and at the start); calling again at the same time
+ * (e.g. after a submit) takes only what became due. Returns the number of frames emitted, or the emit callback's
+ * negative return.
+ */
+int lindy_camlink_tick(lindy_camlink_t *cl);
+
+/** Requests exposing or waiting for their publish time. */
+int lindy_camlink_pending(const lindy_camlink_t *cl);
+
+const lindy_camlink_stats_t *lindy_camlink_stats(const lindy_camlink_t *cl);
+
+/** The sim time in integer microseconds the camera uses for the plant now. */
+int64_t lindy_camlink_now_us(const lindy_camlink_t *cl);
+
+#endif
