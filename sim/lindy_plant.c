@@ -6,7 +6,13 @@
  *   1. the source gives the torques of the period: over LCM the plant
  *      publishes sim_tick_t k and takes the torques of the sim_ack_t k
  *      (lockstep), or of the latest ack (realtime); playback computes them
- *      in-process from the state at t_k, the stub from ground truth k-1;
+ *      in-process from the state at t_k, the stub from ground truth k-1.
+ *      With source can the emulated drives (sim/drive_bus.h) give them: in
+ *      lockstep the plant serves the bus (SDO, NMT) without advancing until
+ *      the master's SYNC k, whose TPDOs carry the state at t_k; in realtime
+ *      it takes what the bus has at t_k. The drive torques are then
+ *      evaluated at every physics step, since the drives' torque lag
+ *      (0.2 ms) is shorter than the period;
  *   2. ground truth k: the state at t_k with those torques acting, published
  *      on LCM and, with --log, appended to the log (u32 LE length + the
  *      encoded bytes, so that two runs compare with cmp);
@@ -19,11 +25,13 @@
  * end plus transfer time (sim/camera_link.h), all in sim time.
  * Options and the scenario file: sim/plant_config.h, `lindy-plant --help`.
  * Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage
- * or config, 2 runtime failure (plant error, ack timeout, LCM failure).
+ * or config, 2 runtime failure (plant error, ack or SYNC timeout, LCM or CAN
+ * failure).
  */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,6 +39,7 @@
 #include <time.h>
 
 #include "camera_link.h"
+#include "drive_bus.h"
 #include "lcm_link.h"
 #include "plant.h"
 #include "plant_config.h"
@@ -54,6 +63,8 @@ typedef struct {
     uint64_t tick_resends;
     uint64_t rt_overruns;    /* realtime periods that ended after their deadline */
     double rt_late_max_s;
+    uint64_t sync_timeouts;  /* lockstep waits for a SYNC that ran out */
+    uint64_t sync_missed;    /* realtime periods without a SYNC */
 } run_stats_t;
 
 typedef struct {
@@ -71,6 +82,7 @@ typedef struct {
     lindy_stub_ctl_t stub;          /* in-process stub controller */
     lindy_traj_source_t src;
     lindy_plant_state_t last;       /* ground truth of the last period */
+    lindy_drive_bus_t *bus;         /* source can; NULL otherwise */
     lindy_camlink_t *cam;           /* NULL when the camera is off */
     lindy_lcm_sub_t roi_sub;
     lindy_roi_request_t roi_req;    /* last decoded request */
@@ -80,6 +92,7 @@ typedef struct {
 } plant_run_t;
 
 static plant_run_t g_run;
+static lindy_drive_bus_t g_bus;
 static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
 static char g_log_stdio[1 << 16];
 static volatile sig_atomic_t g_stop;
@@ -214,11 +227,50 @@ static int stub_torque(plant_run_t *r, long k)
     return rc == LINDY_OK ? 0 : failf(r, "stub controller", lindy_status_name(rc));
 }
 
+static int64_t period_start_us(long k) { return (int64_t)k * 2000; }
+
+static void can_torque(plant_run_t *r, int64_t t_us)
+{
+    for (int i = 0; i < r->nleg; i++) r->tau[i] = lindy_drive_bus_torque(r->bus, i, t_us);
+}
+
+/* The SYNC is the lockstep tick: the plant answers SDO and NMT while it
+ * waits, so the master's set-up happens at a standing plant. */
+static int can_source(plant_run_t *r, long k)
+{
+    lindy_plant_state_t s;
+    if (sample_now(r, &s)) return -1;
+    int64_t now = period_start_us(k);
+    if (lindy_drive_bus_tick(r->bus, now, s.q, s.qd)) return failf(r, "drive bus", "tick failed");
+    double start = mono_s();
+    for (;;) {
+        int rc = lindy_drive_bus_poll(r->bus, now, s.q, s.qd);
+        if (rc < 0) return failf(r, "drive bus", "poll failed");
+        if (rc == 1 || g_stop) break;
+        if (r->cfg.mode == LINDY_PLANT_REALTIME) {
+            if (k > 0) r->st.sync_missed++;
+            break;
+        }
+        double left = r->cfg.ack_timeout_s - (mono_s() - start);
+        if (left <= 0) {
+            r->st.sync_timeouts++;
+            snprintf(r->err, sizeof r->err, "no SYNC for period %ld within %g s (is a CiA 402 master on %s?)", k,
+                     r->cfg.ack_timeout_s, lindy_can_name(r->bus->can));
+            return -1;
+        }
+        struct pollfd pfd = { .fd = lindy_drive_bus_fd(r->bus), .events = POLLIN };
+        if (poll(&pfd, 1, (int)ceil(left * 1e3)) < 0 && errno != EINTR) return failf(r, "CAN poll", strerror(errno));
+    }
+    can_torque(r, now);
+    return 0;
+}
+
 static int source_torque(plant_run_t *r, long k)
 {
     switch (r->cfg.source) {
     case LINDY_PLANT_SRC_PLAYBACK: return playback_torque(r, (double)k * LINDY_PLANT_PERIOD_S);
     case LINDY_PLANT_SRC_STUB: return stub_torque(r, k);
+    case LINDY_PLANT_SRC_CAN: return can_source(r, k);
     case LINDY_PLANT_SRC_LCM: break;
     }
     return r->cfg.mode == LINDY_PLANT_LOCKSTEP ? lcm_lockstep(r, k) : lcm_realtime(r, k);
@@ -297,6 +349,7 @@ static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long 
     memcpy(m->x_e, s->xe, sizeof m->x_e);
     m->loop_violation_m = s->loop_violation_m;
     m->rejected_inputs = (int64_t)(r->st.rej_stale + r->st.rej_nonfinite);
+    m->bus_load = r->bus ? (float)lindy_drive_bus_load(r->bus) : 0.0f;
 }
 
 static int log_truth(plant_run_t *r, const lindy_ground_truth_t *m)
@@ -328,7 +381,10 @@ static int run_period(plant_run_t *r, long k)
     if (source_torque(r, k) || cam_receive(r)) return -1;
     if (g_stop) return 0;
     if (r->cam_rc || publish_truth(r, k) || cam_tick(r)) return -1;
+    int64_t dt_us = (int64_t)llround(lindy_plant_dt(r->pl) * 1e6);
     for (int j = 0; j < r->sub_steps; j++) {
+        /* mid-step: the torque lag is about one step long, so the start value would lag it by half a step */
+        if (r->bus) can_torque(r, period_start_us(k) + dt_us * j + dt_us / 2);
         if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
         r->st.steps++;
         if (cam_tick(r)) return -1;
@@ -401,6 +457,10 @@ static int setup(plant_run_t *r)
         rc = lindy_lcm_subscribe_sim_ack(&r->link, &r->ack_sub, NULL, &r->ack, on_ack, r);
         if (rc) return failf(r, "LCM subscribe", lindy_lcm_strerror(rc));
     }
+    if (r->cfg.source == LINDY_PLANT_SRC_CAN) {
+        if (lindy_drive_bus_init(&g_bus, p, r->cfg.can_bus, NULL, 2000, r->err, sizeof r->err)) return -1;
+        r->bus = &g_bus;
+    }
     if (setup_camera(r, p)) return -1;
     if (r->cfg.log_path[0]) {
         r->log = fopen(r->cfg.log_path, "wb");
@@ -433,6 +493,22 @@ static void summary(const plant_run_t *r, const char *outcome)
             (unsigned long long)a->received, (unsigned long long)a->gaps, (unsigned long long)a->lost,
             (unsigned long long)a->duplicates, (unsigned long long)a->out_of_order,
             (unsigned long long)a->decode_errors);
+    if (r->bus) {
+        const lindy_drive_bus_t *b = r->bus;
+        fprintf(stderr,
+                "  CAN %s: rx %llu, tx %llu (failed %llu), dropped %llu, rx errors %llu, SYNCs %llu\n"
+                "  SYNC timeouts %llu, realtime periods without SYNC %llu, bus load last %.1f %%, max %.1f %%\n",
+                lindy_can_name(b->can), (unsigned long long)b->st.rx, (unsigned long long)b->st.tx,
+                (unsigned long long)b->st.tx_failed, (unsigned long long)b->st.rx_dropped,
+                (unsigned long long)b->st.rx_errors, (unsigned long long)b->st.syncs,
+                (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed, 100.0 * b->load_last,
+                100.0 * b->load_max);
+        for (int i = 0; i < b->n; i++)
+            fprintf(stderr, "  drive %d: %s, statusword 0x%04x, SYNCs %u, RPDO timeouts %u, malformed %u\n",
+                    b->drv[i].node_id, lindy_drive402_state_name(b->drv[i].state),
+                    lindy_drive402_statusword(&b->drv[i]), b->drv[i].stat.syncs, b->drv[i].stat.rpdo_timeouts,
+                    b->drv[i].stat.rx_malformed);
+    }
     if (!r->cam) return;
     const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
     const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;
@@ -485,6 +561,7 @@ int main(int argc, char **argv)
     if (r->log) fclose(r->log);
     lindy_lcm_close(&r->link);
     lindy_camlink_destroy(r->cam);
+    lindy_drive_bus_close(r->bus);
     lindy_plant_destroy(r->pl);
     return rc ? 2 : 0;
 }

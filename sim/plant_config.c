@@ -74,6 +74,7 @@ static const key_def_t g_keys[] = {
     { "plant", "lcm_url", K_STR, 1, 0, 0, CFG(lcm_url) },
     { "plant", "log", K_STR, 0, 0, 0, CFG(log_path) },
     { "plant", "ack_timeout_s", K_NUM, 0.001, 3600, 0, CFG(ack_timeout_s) },
+    { "plant", "can_bus", K_STR, 1, 0, 0, CFG(can_bus) },
     { "camera", "enabled", K_ONOFF, 0, 0, 0, 0 },
     { "camera", "transfer_us", K_NUM, 0, 100000, 0, CFG(camera_transfer_us) },
 };
@@ -191,9 +192,9 @@ static int set_str(lindy_plant_config_t *c, const key_def_t *k, const char *v, c
 
 static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
 {
-    static const char *const modes[] = { "lockstep", "realtime" }, *const srcs[] = { "lcm", "playback", "stub" };
+    static const char *const modes[] = { "lockstep", "realtime" }, *const srcs[] = { "lcm", "playback", "stub", "can" };
     const char *const *list = k->kind == K_MODE ? modes : k->kind == K_SOURCE ? srcs : g_traj_types;
-    int n = k->kind == K_MODE ? 2 : k->kind == K_SOURCE ? 3 : 6;
+    int n = k->kind == K_MODE ? 2 : k->kind == K_SOURCE ? 4 : 6;
     int i = choice(v, list, n);
     if (i < 0 || (k->kind == K_TRAJ && strlen(v) >= sizeof c->traj)) {
         char all[128];
@@ -271,6 +272,7 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->source = LINDY_PLANT_SRC_LCM;
     snprintf(c->lcm_url, sizeof c->lcm_url, "%s", LINDY_LCM_URL_DEFAULT);
     c->ack_timeout_s = 5.0;
+    snprintf(c->can_bus, sizeof c->can_bus, "auto");
     c->camera_transfer_us = 100;
 }
 
@@ -382,7 +384,7 @@ static const struct {
     { "traj", "trajectory", "type" },      { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
     { "mode", "plant", "mode" },           { "source", "plant", "source" },         { "lcm-url", "plant", "lcm_url" },
     { "log", "plant", "log" },             { "ack-timeout", "plant", "ack_timeout_s" },
-    { "camera", "camera", "enabled" },
+    { "camera", "camera", "enabled" },     { "can-bus", "plant", "can_bus" },
 };
 #define NOVR (int)(sizeof g_overrides / sizeof g_overrides[0])
 
@@ -440,6 +442,7 @@ void lindy_plant_config_usage(const char *prg)
             "      --robot NAME         quattro\n"
             "      --mode MODE          lockstep (as fast as possible) | realtime (paced to the wall clock)\n"
             "      --source SRC         lcm (tick/ack handshake) | playback (follows --traj) | stub (holds home)\n"
+            "                           | can (CiA 402 drives; in lockstep each SYNC starts a period)\n"
             "      --traj NAME          square | circle | halfcircle | hold (playback source)\n"
             "      --duration S         simulated seconds, > 0 (default 3)\n"
             "      --seed N             seed of the plant perturbations (default 1)\n"
@@ -447,7 +450,8 @@ void lindy_plant_config_usage(const char *prg)
             "      --geometry-m G       rod joint centres off by up to G metres, [0, 0.01]\n"
             "      --lcm-url URL        default " LINDY_LCM_URL_DEFAULT "\n"
             "      --log FILE           append each encoded ground-truth message (u32 LE length + bytes)\n"
-            "      --ack-timeout S      lockstep wait for an ack, wall seconds (default 5)\n"
+            "      --ack-timeout S      lockstep wait for an ack (or a SYNC), wall seconds (default 5)\n"
+            "      --can-bus SPEC       loopback[:GROUP:PORT] | socketcan:IF | auto (default; source can)\n"
             "      --camera on|off      the emulated ROI camera on LINDY_ROI_REQUEST / LINDY_ROI_FRAME (default off)\n"
             "  -q, --quiet              no start-up line\n"
             "  -h, --help\n"
@@ -459,5 +463,8 @@ const char *lindy_plant_mode_name(lindy_plant_mode_t m) { return m == LINDY_PLAN
 
 const char *lindy_plant_src_name(lindy_plant_src_t s)
 {
-    return s == LINDY_PLANT_SRC_PLAYBACK ? "playback" : s == LINDY_PLANT_SRC_STUB ? "stub" : "lcm";
+    return s == LINDY_PLANT_SRC_PLAYBACK ? "playback"
+           : s == LINDY_PLANT_SRC_STUB   ? "stub"
+           : s == LINDY_PLANT_SRC_CAN    ? "can"
+                                         : "lcm";
 }

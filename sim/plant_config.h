@@ -21,10 +21,12 @@
  *              the firmware believes: checked as numbers >= 0, not used.
  *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
  *              mode = lockstep | realtime
- *              source = lcm | playback | stub
+ *              source = lcm | playback | stub | can (the emulated CiA 402 drives,
+                       sim/drive_bus.h; in lockstep the master's SYNC starts each period)
+              can_bus = auto | loopback[:GROUP:PORT] | socketcan:IF (hal/can.h), source can
  *              lcm_url = udpm://239.255.76.67:7667?ttl=0
  *              log = (none) file that receives every encoded ground-truth message
- *              ack_timeout_s = 5 [0.001, 3600] wall-clock wait for a lockstep ack
+ *              ack_timeout_s = 5 [0.001, 3600] wall-clock wait for a lockstep ack (or SYNC)
  *   [camera]   enabled = off | on: the emulated ROI camera (sim/camera_link.h)
  *              serving roi_request_t on LINDY_ROI_REQUEST with roi_frame_t on
  *              LINDY_ROI_FRAME; off keeps the plant free of its 17 MB ray table
@@ -46,7 +48,7 @@
 #define LINDY_PLANT_CFG_FILE_MAX 65536   /**< largest scenario file read (bytes) */
 
 typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;
-typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB } lindy_plant_src_t;
+typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB, LINDY_PLANT_SRC_CAN } lindy_plant_src_t;
 
 typedef struct {
     char robot[32];
@@ -59,6 +61,7 @@ typedef struct {
     char lcm_url[LINDY_PLANT_CFG_STR];
     char log_path[LINDY_PLANT_CFG_STR];  /**< empty: no log */
     double ack_timeout_s;
+    char can_bus[LINDY_PLANT_CFG_STR];   /**< CAN bus spec, source can */
     int quiet;                           /**< CLI only: no start-up banner */
     int camera;                          /**< [camera] enabled */
     double camera_transfer_us;           /**< [camera] transfer_us */

@@ -5,16 +5,20 @@
 #   (b) the LCM tick/ack handshake against lindy-stub-ctl in a separate
 #       process, twice, with identical logs, equal to the in-process stub's;
 #   (c) bad command line and config rejected with exit 1 and a message;
-#   (d) realtime mode with the stub source reports its overruns.
+#   (d) realtime mode with the stub source reports its overruns;
+#   (e) the CAN source against lindy-cia402-master on a loopback CAN bus,
+#       twice, with identical logs (the SYNC as the lockstep tick).
 # Every process runs under `timeout`; background processes die with the script.
 # Usage: bash tests/sim/plant_process_test.sh   (from the repository root, after make build)
 set -u
 PLANT=build/bin/lindy-plant
 CTL=build/bin/lindy-stub-ctl
+MASTER=build/bin/lindy-cia402-master
 TMO="timeout 60"
 # A private multicast port per run, so parallel runs and other LCM users do not cross-talk.
 PORT=$((20000 + $$ % 30000))
 URL="udpm://239.255.76.67:${PORT}?ttl=0"
+CANBUS="loopback:239.255.76.69:${PORT}"
 DIR=$(mktemp -d /tmp/lindy_plant_test.XXXXXX)
 pass=0
 fail=0
@@ -34,7 +38,7 @@ ko() {
     [ -n "${2:-}" ] && [ -f "$2" ] && sed 's/^/      /' "$2" | tail -15
 }
 
-for b in "$PLANT" "$CTL"; do
+for b in "$PLANT" "$CTL" "$MASTER"; do
     [ -x "$b" ] || { echo "plant-process: $b missing (run make build)"; echo "plant-process: 0 passed, 1 failed"; exit 1; }
 done
 
@@ -138,6 +142,36 @@ if [ "$rc" -eq 0 ] && [ -n "$over" ] && grep -q "periods 100," "$DIR/R.out"; the
     ok "realtime: 100 periods, $over overruns, real-time factor $rtf"
 else
     ko "realtime: stub source for 0.2 s (exit $rc)" "$DIR/R.out"
+fi
+
+#---------------------------------------------------------------- (e) CAN drives
+# 100 periods = 99 torque cycles + the master's disabling SYNC. Either may
+# start first: the master repeats its NMT reset until every drive has booted.
+can_run() { # log
+    local log=$1
+    $TMO "$MASTER" --can-bus "$CANBUS" --cycles 99 >"$log.master" 2>&1 &
+    local mpid=$!
+    bg_pids+=("$mpid")
+    $TMO "$PLANT" --source can --can-bus "$CANBUS" --duration 0.2 --lcm-url "$URL" --log "$log" >"$log.out" 2>&1
+    local rc=$?
+    [ "$rc" -eq 0 ] || kill "$mpid" 2>/dev/null
+    wait "$mpid" || rc=3
+    cat "$log.master" >>"$log.out"
+    viol=$(sed -n 's/.*max loop violation \([0-9.e+-]*\) m.*/\1/p' "$log.out")
+    load=$(sed -n 's/.*bus load last [0-9.]* %, max \([0-9.]*\) %.*/\1/p' "$log.out")
+    [ "$rc" -eq 0 ] && grep -q "periods 100," "$log.out" && grep -q "SYNC timeouts 0," "$log.out" &&
+        grep -q "SYNCs 100, cycles with every drive enabled 96, timeouts 0, faults seen 0" "$log.out" &&
+        awk -v v="$viol" -v l="$load" 'BEGIN { exit !(v != "" && v < 1e-5 && l != "" && l <= 60) }'
+}
+if can_run "$DIR/C1"; then
+    ok "can: 100 periods over CAN, master and plant exit 0, loop violation $viol m, peak bus load $load %"
+else
+    ko "can: 100 periods over CAN, master and plant exit 0" "$DIR/C1.out"
+fi
+if can_run "$DIR/C2" && cmp -s "$DIR/C1" "$DIR/C2"; then
+    ok "can: two lockstep runs over CAN give identical logs"
+else
+    ko "can: two lockstep runs over CAN give identical logs" "$DIR/C2.out"
 fi
 
 echo "plant-process: $pass passed, $fail failed"

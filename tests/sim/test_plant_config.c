@@ -182,7 +182,7 @@ static void test_bad_enum(void **state)
 {
     (void)state;
     expect_load_error("[plant]\nmode = fast\n", "[plant] mode", "lockstep | realtime", NULL);
-    expect_load_error("[plant]\nsource = can\n", "[plant] source", "lcm | playback | stub", NULL);
+    expect_load_error("[plant]\nsource = drives\n", "[plant] source", "lcm | playback | stub | can", NULL);
     expect_load_error("[trajectory]\ntype = spiral\n", "[trajectory] type", "lissajous", NULL);
     expect_load_error("[scenario]\nrobot = hexa\n", "[scenario] robot", "quattro", NULL);
     expect_load_error("[plant]\nlcm_url =\n", "[plant] lcm_url", "non-empty", NULL);
