@@ -153,13 +153,16 @@ int main(void)
     qsort(step_ns, (size_t)k, sizeof *step_ns, cmp);
     printf("{\"name\": \"plant.step\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"calls\": %ld}\n",
            lindy_la_backend(), step_ns[k / 2], step_ns[(long)(0.99 * (double)(k - 1))], k);
-    printf("{\"name\": \"plant.rtf_lockstep\", \"backend\": \"%s\", \"value\": %.2f, \"unit\": \"sim s per wall s\", "
+    /* plant.rtf_lockstep is the figure with the camera serving one ROI per
+     * period (devices issue); the same loop without the camera is kept as
+     * plant.rtf_lockstep_nocamera to show the mechanism's own cost */
+    printf("{\"name\": \"plant.rtf_lockstep_nocamera\", \"backend\": \"%s\", \"value\": %.2f, \"unit\": \"sim s per wall s\", "
            "\"calls\": %ld}\n",
            lindy_la_backend(), sim_s / wall_s, periods);
     double c50, c99;
     uint64_t frames;
     double rtf_cam = rtf_with_camera(periods, &c50, &c99, &frames);
-    printf("{\"name\": \"plant.rtf_lockstep_camera\", \"backend\": \"%s\", \"value\": %.2f, "
+    printf("{\"name\": \"plant.rtf_lockstep\", \"backend\": \"%s\", \"value\": %.2f, "
            "\"unit\": \"sim s per wall s\", \"calls\": %ld}\n",
            lindy_la_backend(), rtf_cam, periods);
     printf("{\"name\": \"plant.camera_period\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, "
