@@ -6,9 +6,16 @@
 
 #include "drive/bus_timing.h"
 
-static void count_bits(lindy_drive_bus_t *db, const lindy_co_frame_t *f)
+/* Counts the frame into the cycle and occupies the bus for its
+ * transmission time from the moment the bus is free (or from t, if later):
+ * returns when the frame has fully arrived, the time its receivers act. */
+static int64_t count_bits(lindy_drive_bus_t *db, const lindy_co_frame_t *f, int64_t t_us)
 {
-    db->cycle_bits += lindy_bus_frame_bits(f) + LINDY_BUS_INTERMISSION_BITS;
+    int bits = lindy_bus_frame_bits(f) + LINDY_BUS_INTERMISSION_BITS;
+    db->cycle_bits += bits;
+    int64_t start = t_us > db->bus_free_us ? t_us : db->bus_free_us;
+    db->bus_free_us = start + (lindy_bus_bits_ns(bits, db->bitrate_bps) + 999) / 1000;
+    return db->bus_free_us;
 }
 
 /* A SYNC closes the cycle that the previous SYNC opened; the first SYNC only
@@ -24,14 +31,14 @@ static void close_cycle(lindy_drive_bus_t *db, int seen_sync_before)
     db->cycle_bits = 0;
 }
 
-static void send_all(lindy_drive_bus_t *db, const lindy_co_frame_t *out, int n)
+static void send_all(lindy_drive_bus_t *db, const lindy_co_frame_t *out, int n, int64_t now_us)
 {
     for (int j = 0; j < n; j++) {
         lindy_can_frame_t cf = { .id = out[j].cob_id, .dlc = out[j].dlc };
         memcpy(cf.data, out[j].data, sizeof cf.data);
         if (lindy_can_send(db->can, &cf) == 0) {
             db->st.tx++;
-            count_bits(db, &out[j]);
+            (void)count_bits(db, &out[j], now_us);
         } else {
             db->st.tx_failed++;
         }
@@ -44,7 +51,7 @@ static void process_all(lindy_drive_bus_t *db, int64_t now_us, const double *q, 
     for (int i = 0; i < db->n; i++) {
         int n = 0;
         lindy_drive402_process(&db->drv[i], now_us, q[i], qd[i], out, LINDY_DRIVE402_MAX_TX, &n);
-        send_all(db, out, n);
+        send_all(db, out, n, now_us);
     }
 }
 
@@ -117,9 +124,12 @@ int lindy_drive_bus_poll(lindy_drive_bus_t *db, int64_t now_us, const double *q,
             close_cycle(db, db->st.syncs > 0);
             db->st.syncs++;
         }
-        count_bits(db, &f);
-        for (int i = 0; i < db->n; i++) lindy_drive402_rx(&db->drv[i], &f, now_us);
-        process_all(db, now_us, q, qd);
+        /* the drives act when the frame has crossed the wire (item 6 of the
+         * devices issue): its transmission time after the bus was free */
+        int64_t at = count_bits(db, &f, now_us);
+        if (is_sync) db->last_sync_us = at;
+        for (int i = 0; i < db->n; i++) lindy_drive402_rx(&db->drv[i], &f, at);
+        process_all(db, at, q, qd);
         if (is_sync) return 1;
     }
     return 0;
@@ -132,5 +142,7 @@ double lindy_drive_bus_torque(const lindy_drive_bus_t *db, int i, int64_t now_us
 }
 
 double lindy_drive_bus_load(const lindy_drive_bus_t *db) { return db ? db->load_last : 0.0; }
+
+int64_t lindy_drive_bus_sync_us(const lindy_drive_bus_t *db) { return db ? db->last_sync_us : 0; }
 
 int lindy_drive_bus_fd(const lindy_drive_bus_t *db) { return db && db->can ? lindy_can_fd(db->can) : -1; }

@@ -18,7 +18,9 @@
  * intermission) from one SYNC up to the next make one cycle; its duration
  * at the bit rate over the nominal period is the cycle's load. Counting in
  * plant time rather than wall-clock arrival keeps the figure deterministic
- * in lockstep. Arbitration delays inside a cycle are not modelled here.
+ * in lockstep. Frame timing: every frame occupies the bus for its
+ * transmission time from when the bus is free, in the order the plant sees
+ * them, and the drives act on a received frame when it has fully arrived.
  *
  * Allocation happens in lindy_drive_bus_init() only (the bus handle).
  */
@@ -53,6 +55,8 @@ typedef struct {
     int32_t bitrate_bps;
     int64_t period_us;
     int64_t cycle_bits;     /**< bits since the last SYNC */
+    int64_t bus_free_us;    /**< plant time at which the bus is idle again */
+    int64_t last_sync_us;   /**< when the last SYNC had fully arrived */
     int cycles;             /**< complete cycles seen */
     double load_last, load_max;
     lindy_drive_bus_stats_t st;
@@ -78,6 +82,10 @@ int lindy_drive_bus_poll(lindy_drive_bus_t *db, int64_t now_us, const double *q,
 
 /** Joint torque drive i applies at now_us, Nm (0 for a bad index). */
 double lindy_drive_bus_torque(const lindy_drive_bus_t *db, int i, int64_t now_us);
+
+/** Plant time at which the last SYNC had crossed the wire: frames reach the
+ *  drives after their transmission time, counted from when the bus is free. */
+int64_t lindy_drive_bus_sync_us(const lindy_drive_bus_t *db);
 
 /** Load of the last complete cycle, 0..1 (0 before the second SYNC). */
 double lindy_drive_bus_load(const lindy_drive_bus_t *db);

@@ -227,9 +227,12 @@ static void test_torque_after_one_sync(void **state)
     /* sent, but not latched before the next SYNC */
     assert_true(fabs(lindy_drive_bus_torque(&g_f.db, 0, g_f.now_us + 1500)) < 1e-9);
     sync_cycle();
-    int64_t t = g_f.now_us;
+    /* the SYNC acts once it has crossed the wire, after the frames before it */
+    int64_t t = lindy_drive_bus_sync_us(&g_f.db);
+    assert_true(t - g_f.now_us >= 50 && t - g_f.now_us < 1000);
     for (int i = 0; i < NDRV; i++) {
         double want = 1e-3 * pm * act(i)->rated_torque_nm * act(i)->gear_ratio;
+        assert_true(fabs(lindy_drive_bus_torque(&g_f.db, i, g_f.now_us)) < 1e-9);
         assert_true(fabs(lindy_drive_bus_torque(&g_f.db, i, t)) < 1e-9);
         assert_float_equal(lindy_drive_bus_torque(&g_f.db, i, t + 200), want * (1.0 - exp(-1.0)), 1e-6 * want);
         assert_float_equal(lindy_drive_bus_torque(&g_f.db, i, t + PERIOD_US - 1), want, 1e-3 * want);
