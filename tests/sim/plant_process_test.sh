@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Process-level tests of lindy-plant and lindy-stub-ctl:
+# Process-level tests of lindy-plant, lindy-stub-ctl, lindy-cia402-master and lindy-camera-shot:
 #   (a) lockstep determinism with the playback source (same seed: identical
 #       logs; another seed and mass error: different logs);
 #   (b) the LCM tick/ack handshake against lindy-stub-ctl in a separate
@@ -14,6 +14,7 @@ set -u
 PLANT=build/bin/lindy-plant
 CTL=build/bin/lindy-stub-ctl
 MASTER=build/bin/lindy-cia402-master
+SHOT=build/bin/lindy-camera-shot
 TMO="timeout 60"
 # A private multicast port per run, so parallel runs and other LCM users do not cross-talk.
 PORT=$((20000 + $$ % 30000))
@@ -172,6 +173,24 @@ if can_run "$DIR/C2" && cmp -s "$DIR/C1" "$DIR/C2"; then
     ok "can: two lockstep runs over CAN give identical logs"
 else
     ko "can: two lockstep runs over CAN give identical logs" "$DIR/C2.out"
+fi
+
+# (f) full-frame picture: a 1024 x 1024 PGM with back light and the legs' silhouettes
+if $TMO "$SHOT" --traj circle --at 0.3 --out "$DIR/shot.pgm" 2>"$DIR/shot.err" &&
+   python3 - "$DIR/shot.pgm" <<'PY'
+import sys
+d = open(sys.argv[1], "rb").read()
+head = b"P5\n1024 1024\n255\n"
+assert d.startswith(head) and len(d) == len(head) + 1024 * 1024, "not a 1024x1024 PGM"
+px = d[len(head):]
+dark = sum(1 for b in px[::7] if b < 60) / len(px[::7])
+bright = sum(1 for b in px[::7] if b > 200) / len(px[::7])
+assert 0.01 < dark < 0.3 and bright > 0.6, f"dark {dark:.3f} bright {bright:.3f}"
+PY
+then
+    ok "camera: full-frame picture with silhouettes on back light"
+else
+    ko "camera: full-frame picture" "$DIR/shot.err"
 fi
 
 echo "plant-process: $pass passed, $fail failed"
