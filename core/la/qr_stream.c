@@ -101,8 +101,21 @@ lindy_real_t lindy_qrs_null(const lindy_qrs_t *q, lindy_real_t *x)
         const lindy_real_t di = q->r[i][i];
         d[i] = ((lindy_real_t)fabs(di) < floor_d) ? (di < LINDY_R(0.0) ? -floor_d : floor_d) : di;
     }
-    for (int i = 0; i < n; i++) x[i] = (i == n - 1) ? LINDY_R(1.0) : LINDY_R(0.0);
-    back_subst(q, d, x);
+    /* Start from the R^{-1} e_k of largest norm: the e_k with the largest
+     * component along the smallest singular direction. A fixed start such as
+     * e_n can be an exact singular vector of another value (a column of ones
+     * orthogonal to centred data) and would never move. */
+    lindy_real_t best = LINDY_R(-1.0);
+    for (int k = 0; k < n; k++) {
+        lindy_real_t t[LINDY_QRS_MAX_COLS], s2 = LINDY_R(0.0);
+        for (int i = 0; i < n; i++) t[i] = (i == k) ? LINDY_R(1.0) : LINDY_R(0.0);
+        back_subst(q, d, t);
+        for (int i = 0; i < n; i++) s2 += t[i] * t[i];
+        if (s2 > best) {
+            best = s2;
+            for (int i = 0; i < n; i++) x[i] = t[i];
+        }
+    }
     normalize(x, n);
     for (int it = 0; it < 2; it++) {
         fwd_subst(q, d, x);

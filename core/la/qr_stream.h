@@ -35,7 +35,7 @@ lindy_real_t lindy_qrs_residual(const lindy_qrs_t *q);
 /**
  * Unit vector x minimising ||A x|| (the right-hand sides are ignored): the
  * null space of a homogeneous system such as thesis 1.89, by two steps of
- * inverse iteration on R^T R from R^{-1} e_n; a zero diagonal entry of R is
+ * inverse iteration on R^T R from the largest of the R^{-1} e_k; a zero diagonal entry of R is
  * lifted to eps times the largest so that an exactly rank-deficient system
  * gives its null vector. Returns ||A x|| (the smallest singular value when
  * the iteration has converged), or -1 with x untouched when no row was added.
