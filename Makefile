@@ -103,6 +103,9 @@ $(B)/obj/$(1)/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
 $(B)/obj/$(1)/core/%.o: core/%.cpp | deps
 	@mkdir -p $$(@D)
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(OPT_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+$(B)/obj/$(1)/tests/%.o: tests/%.cpp | deps $(LCM_GEN_H)
+	@mkdir -p $$(@D)
+	$(CXX) -std=c++17 $(CXXWARN) $(OPT_$(1)) $(CORE_INC) -Isim -isystem /usr/include/opencv4 -MMD -MP -c $$< -o $$@
 $(B)/obj/$(1)/sim/%.o: sim/%.cpp | deps $(LCM_GEN_H)
 	@mkdir -p $$(@D)
 	$(CXX) -std=c++17 $(CXXWARN) $(OPT_$(1)) $(CORE_INC) -Ihal -Isim -I$(LCM_GEN_DIR) -isystem /usr/include/opencv4 -MMD -MP -c $$< -o $$@
@@ -198,6 +201,14 @@ $(B)/bench/bench-camera: $(call obj,rel,$(CAMERA_BENCH_SRCS)) $(LIB_SIM) $(LIB_H
 	@mkdir -p $(@D)
 	$(CXX) -o $@ $(call obj,rel,$(CAMERA_BENCH_SRCS)) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 BENCH_BINS += $(B)/bench/bench-camera
+
+# The observer benchmark (edge fit per 48 x 48 ROI, beside OpenCV Canny + fitLine).
+OBS_BENCH_SRCS := $(sort $(wildcard tests/bench/observer/*.c tests/bench/observer/*.cpp))
+OBS_BENCH_OBJS := $(call obj,rel,$(OBS_BENCH_SRCS))
+$(B)/bench/bench-observer: $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
+BENCH_BINS += $(B)/bench/bench-observer
 
 build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 

@@ -21,7 +21,9 @@ void lindy_qrs_add(lindy_qrs_t *q, const lindy_real_t *a, lindy_real_t b, lindy_
     for (int i = 0; i < n; i++) {
         const lindy_real_t x = q->r[i][i], y = row[i];
         if (y == LINDY_R(0.0)) continue;
-        const lindy_real_t h = (lindy_real_t)hypot(x, y);
+        /* sqrt rather than hypot: several times faster, and the rows of the
+         * vision fits are scaled to order one, far from overflow. */
+        const lindy_real_t h = (lindy_real_t)sqrt(x * x + y * y);
         const lindy_real_t c = x / h, s = y / h;
         for (int j = i; j <= n; j++) {
             const lindy_real_t rj = q->r[i][j], yj = row[j];
@@ -30,8 +32,36 @@ void lindy_qrs_add(lindy_qrs_t *q, const lindy_real_t *a, lindy_real_t b, lindy_
         }
     }
     /* What is left of the rhs is the residual of this row against the fit. */
-    q->r[n][n] = (lindy_real_t)hypot(q->r[n][n], row[n]);
+    q->r[n][n] = (lindy_real_t)sqrt(q->r[n][n] * q->r[n][n] + row[n] * row[n]);
     q->rows++;
+}
+
+int lindy_qrs_from_rows(lindy_qrs_t *q, lindy_real_t *A, int m, int n)
+{
+    if (lindy_qrs_reset(q, n) != LINDY_OK || A == NULL || m < 1) return LINDY_ERR_ARG;
+    const int kmax = m < n ? m : n;
+    for (int k = 0; k < kmax; k++) {
+        lindy_real_t norm2 = LINDY_R(0.0);
+        for (int i = k; i < m; i++) norm2 += A[i * n + k] * A[i * n + k];
+        const lindy_real_t norm = (lindy_real_t)sqrt(norm2);
+        if (!(norm > LINDY_R(0.0))) continue;
+        /* v = x + sign(x_k) ||x|| e_k, stored over column k; H = I - 2 v v^T / (v^T v). */
+        const lindy_real_t xk = A[k * n + k];
+        const lindy_real_t alpha = xk >= LINDY_R(0.0) ? -norm : norm;
+        A[k * n + k] = xk - alpha;
+        const lindy_real_t vtv = norm2 - xk * xk + A[k * n + k] * A[k * n + k];
+        for (int j = k + 1; j < n; j++) {
+            lindy_real_t d = LINDY_R(0.0);
+            for (int i = k; i < m; i++) d += A[i * n + k] * A[i * n + j];
+            const lindy_real_t f = LINDY_R(2.0) * d / vtv;
+            for (int i = k; i < m; i++) A[i * n + j] -= f * A[i * n + k];
+        }
+        A[k * n + k] = alpha;
+    }
+    for (int i = 0; i < kmax; i++)
+        for (int j = i; j < n; j++) q->r[i][j] = A[i * n + j];
+    q->rows = m;
+    return LINDY_OK;
 }
 
 static lindy_real_t max_diag(const lindy_qrs_t *q)

@@ -24,6 +24,14 @@ int lindy_qrs_reset(lindy_qrs_t *q, int n);
 void lindy_qrs_add(lindy_qrs_t *q, const lindy_real_t *a, lindy_real_t b, lindy_real_t w);
 
 /**
+ * Replaces q by the R of the m x n row-major matrix A (destroyed), by
+ * Householder reflections: for a batch of rows already in memory this costs
+ * n square roots instead of one per row and column. The right-hand side is
+ * zero (for lindy_qrs_null). LINDY_ERR_ARG for n out of range or m < 1.
+ */
+int lindy_qrs_from_rows(lindy_qrs_t *q, lindy_real_t *A, int m, int n);
+
+/**
  * Solves R x = Q^T b. LINDY_ERR_SINGULAR (x untouched) when a diagonal of R is
  * below rcond times the largest one, or fewer rows than unknowns were added.
  */

@@ -32,103 +32,84 @@ int lindy_edge_check_opts(const lindy_edge_opts_t *o)
     return LINDY_OK;
 }
 
-/* Bilinear level at window coordinates (u, v); -1 outside the pixel centres. */
-static lindy_real_t sample(const lindy_roi_t *r, lindy_real_t u, lindy_real_t v)
+/* The sub-pixel position of the largest dark -> bright rise in a profile of
+ * m levels at 1 px steps, as an index into the profile; 0 when none reaches
+ * the gradient floor. Levels < 0 are outside the window. */
+static int profile_peak(const int *lev, int m, lindy_real_t min_gradient, lindy_real_t *pos)
 {
-    if (!(u >= LINDY_R(0.0) && v >= LINDY_R(0.0) && u <= (lindy_real_t)(r->w - 1) && v <= (lindy_real_t)(r->h - 1)))
-        return LINDY_R(-1.0);
-    int iu = (int)u, iv = (int)v;
-    if (iu > r->w - 2) iu = r->w - 2;
-    if (iv > r->h - 2) iv = r->h - 2;
-    if (iu < 0) iu = 0;
-    if (iv < 0) iv = 0;
-    const lindy_real_t fu = u - (lindy_real_t)iu, fv = v - (lindy_real_t)iv;
-    const uint8_t *p = r->pixels + (size_t)iv * (size_t)r->w + (size_t)iu;
-    const int du = r->w > 1 ? 1 : 0, dv = r->h > 1 ? r->w : 0;
-    const lindy_real_t a = p[0] + fu * (lindy_real_t)(p[du] - p[0]);
-    const lindy_real_t b = p[dv] + fu * (lindy_real_t)(p[dv + du] - p[dv]);
-    return a + fv * (b - a);
-}
-
-/* The part [t0, t1] of the line p0 + t d inside the window (Liang-Barsky). */
-static int clip(const lindy_roi_t *r, const lindy_real_t p0[2], const lindy_real_t d[2], lindy_real_t *t0,
-                lindy_real_t *t1)
-{
-    const lindy_real_t lo[2] = { LINDY_R(0.0), LINDY_R(0.0) };
-    const lindy_real_t hi[2] = { (lindy_real_t)(r->w - 1), (lindy_real_t)(r->h - 1) };
-    lindy_real_t a = LINDY_R(-1e30), b = LINDY_R(1e30);
-    for (int k = 0; k < 2; k++) {
-        if ((lindy_real_t)fabs(d[k]) < LINDY_R(1e-12)) {
-            if (p0[k] < lo[k] || p0[k] > hi[k]) return 0;
-            continue;
-        }
-        lindy_real_t ta = (lo[k] - p0[k]) / d[k], tb = (hi[k] - p0[k]) / d[k];
-        if (ta > tb) { const lindy_real_t t = ta; ta = tb; tb = t; }
-        if (ta > a) a = ta;
-        if (tb < b) b = tb;
-    }
-    *t0 = a;
-    *t1 = b;
-    return b > a;
-}
-
-/* One contour point along the outward normal n from p (window coordinates):
- * the offset of the largest dark -> bright rise, sub-pixel; 0 when none. */
-static int search_normal(const lindy_roi_t *r, const lindy_real_t p[2], const lindy_real_t n[2],
-                         const lindy_edge_opts_t *o, lindy_real_t *offset)
-{
-    lindy_real_t lev[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
-    const int m = 2 * o->range_px + 3;
-    for (int i = 0; i < m; i++) {
-        const lindy_real_t s = (lindy_real_t)(i - o->range_px - 1);
-        lev[i] = sample(r, p[0] + s * n[0], p[1] + s * n[1]);
-    }
-    /* Central differences g[i] at offset i - range - 1, for i = 1 .. m-2. */
-    lindy_real_t g[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
-    for (int i = 0; i < m; i++) g[i] = LINDY_R(-1.0);
+    int best = -1, gbest = 0;
+    /* Twice the central difference, in integers: the threshold is doubled to match. */
+    const lindy_real_t floor2 = LINDY_R(2.0) * min_gradient;
+    int g[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
+    for (int i = 0; i < m; i++) g[i] = -1;
     for (int i = 1; i < m - 1; i++)
-        if (lev[i - 1] >= LINDY_R(0.0) && lev[i + 1] >= LINDY_R(0.0)) g[i] = LINDY_R(0.5) * (lev[i + 1] - lev[i - 1]);
-    int best = -1;
-    lindy_real_t gbest = o->min_gradient;
+        if (lev[i - 1] >= 0 && lev[i + 1] >= 0) g[i] = lev[i + 1] - lev[i - 1];
     for (int i = 2; i < m - 2; i++)
-        if (g[i] >= gbest && g[i - 1] >= LINDY_R(0.0) && g[i + 1] >= LINDY_R(0.0) && g[i] >= g[i - 1] && g[i] >= g[i + 1]) {
+        if ((lindy_real_t)g[i] >= floor2 && g[i] > gbest && g[i - 1] >= 0 && g[i + 1] >= 0 && g[i] >= g[i - 1]
+            && g[i] >= g[i + 1]) {
             gbest = g[i];
             best = i;
         }
     if (best < 0) return 0;
-    const lindy_real_t gm = g[best - 1], g0 = g[best], gp = g[best + 1];
+    const lindy_real_t gm = (lindy_real_t)g[best - 1], g0 = (lindy_real_t)g[best], gp = (lindy_real_t)g[best + 1];
     const lindy_real_t den = gm - LINDY_R(2.0) * g0 + gp;
     lindy_real_t delta = (den < LINDY_R(0.0)) ? LINDY_R(0.5) * (gm - gp) / den : LINDY_R(0.0);
     if (delta > LINDY_R(0.5)) delta = LINDY_R(0.5);
     if (delta < LINDY_R(-0.5)) delta = LINDY_R(-0.5);
-    *offset = (lindy_real_t)(best - o->range_px - 1) + delta;
+    *pos = (lindy_real_t)best + delta;
     return 1;
 }
 
+/* The contours are searched along pixel rows (an edge nearer vertical) or
+ * columns (nearer horizontal) rather than along the exact normal: the profile
+ * is then the pixels themselves, with no interpolation to smooth or bias it,
+ * and a straight edge crosses every row at one sub-pixel position. */
 static void locate_points(const lindy_camera_t *cam, const lindy_roi_t *r, const lindy_real_t line[3],
                           const lindy_edge_opts_t *o, lindy_edge_side_t *s)
 {
-    /* The predicted line in window coordinates: a u' + b v' + c' = 0. */
     const lindy_real_t a = line[0], b = line[1];
-    const lindy_real_t c = line[2] + a * (lindy_real_t)r->x + b * (lindy_real_t)r->y;
-    const lindy_real_t mid[2] = { LINDY_R(0.5) * (lindy_real_t)(r->w - 1), LINDY_R(0.5) * (lindy_real_t)(r->h - 1) };
-    const lindy_real_t dist = a * mid[0] + b * mid[1] + c;
-    const lindy_real_t p0[2] = { mid[0] - dist * a, mid[1] - dist * b };
-    const lindy_real_t dir[2] = { -b, a }, nrm[2] = { a, b };
-    lindy_real_t t0, t1;
+    const lindy_real_t c = line[2] + a * (lindy_real_t)r->x + b * (lindy_real_t)r->y; /* window coordinates */
+    /* along_u: the search runs along u (rows), samples are taken over v. */
+    const int along_u = (lindy_real_t)fabs(a) >= (lindy_real_t)fabs(b);
+    const lindy_real_t na = along_u ? a : b, nb = along_u ? b : a; /* na: search axis, nb: sample axis */
+    const int nsearch = along_u ? r->w : r->h, nsample = along_u ? r->h : r->w;
+    const int step = na > LINDY_R(0.0) ? 1 : -1; /* outward along the search axis */
+    const int stride_search = along_u ? 1 : r->w, stride_sample = along_u ? r->w : 1;
+    const int m = 2 * o->range_px + 3;
+    /* Sample lines whose predicted crossing x(j) = x_0 + slope j lies inside the window. */
+    const lindy_real_t x_0 = -c / na, slope = -nb / na, xmax = (lindy_real_t)(nsearch - 1);
+    int first, last;
     s->npoints = 0;
-    if (!clip(r, p0, dir, &t0, &t1)) return;
-    const lindy_real_t len = t1 - t0;
-    int k = o->max_points;
-    if ((lindy_real_t)k > len) k = (int)len;
+    if ((lindy_real_t)fabs(slope) < LINDY_R(1e-9)) {
+        if (!(x_0 >= LINDY_R(0.0) && x_0 <= xmax)) return;
+        first = 0;
+        last = nsample - 1;
+    } else {
+        lindy_real_t ja = (LINDY_R(0.0) - x_0) / slope, jb = (xmax - x_0) / slope;
+        if (ja > jb) { const lindy_real_t t = ja; ja = jb; jb = t; }
+        if (!(jb >= LINDY_R(0.0) && ja <= (lindy_real_t)(nsample - 1))) return;
+        first = ja <= LINDY_R(0.0) ? 0 : (int)ceil(ja);
+        last = jb >= (lindy_real_t)(nsample - 1) ? nsample - 1 : (int)floor(jb);
+        if (last < first) return;
+    }
+    const int span = last - first + 1;
+    const int k = span < o->max_points ? span : o->max_points;
     for (int i = 0; i < k; i++) {
-        const lindy_real_t t = t0 + len * ((lindy_real_t)i + LINDY_R(0.5)) / (lindy_real_t)k;
-        const lindy_real_t p[2] = { p0[0] + t * dir[0], p0[1] + t * dir[1] };
-        lindy_real_t off;
-        if (!search_normal(r, p, nrm, o, &off)) continue;
+        const int j = first + (int)(((long)(2 * i + 1) * span) / (2L * k));
+        const lindy_real_t x = x_0 + slope * (lindy_real_t)j;
+        const int x0 = (int)lround(x) - step * (o->range_px + 1);
+        int lev[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
+        const uint8_t *row = r->pixels + (size_t)j * (size_t)stride_sample;
+        for (int t = 0; t < m; t++) {
+            const int xi = x0 + step * t;
+            lev[t] = (xi >= 0 && xi < nsearch) ? (int)row[(size_t)xi * (size_t)stride_search] : -1;
+        }
+        lindy_real_t pos;
+        if (!profile_peak(lev, m, o->min_gradient, &pos)) continue;
+        const lindy_real_t xe = (lindy_real_t)x0 + (lindy_real_t)step * pos;
         lindy_real_t *uv = s->uv[s->npoints];
-        uv[0] = p[0] + off * nrm[0] + (lindy_real_t)r->x;
-        uv[1] = p[1] + off * nrm[1] + (lindy_real_t)r->y;
+        uv[0] = (along_u ? xe : (lindy_real_t)j) + (lindy_real_t)r->x;
+        uv[1] = (along_u ? (lindy_real_t)j : xe) + (lindy_real_t)r->y;
         lindy_camera_pixel_to_norm(cam, uv[0], uv[1], s->xy[s->npoints]);
         s->weight[s->npoints] = LINDY_R(1.0);
         s->npoints++;
@@ -154,13 +135,18 @@ static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_
     spread /= sw;
     if (!(spread > LINDY_R(0.0))) return 0;
     /* Centring and scaling make the homogeneous system well conditioned. */
-    lindy_qrs_t q;
-    (void)lindy_qrs_reset(&q, 3);
+    lindy_real_t rows[LINDY_EDGE_MAX_POINTS][3];
+    int m = 0;
     for (int i = 0; i < s->npoints; i++) {
         if (!(s->weight[i] > LINDY_R(0.0))) continue;
-        const lindy_real_t row[3] = { (s->xy[i][0] - mx) / spread, (s->xy[i][1] - my) / spread, LINDY_R(1.0) };
-        lindy_qrs_add(&q, row, LINDY_R(0.0), (lindy_real_t)sqrt(s->weight[i]));
+        const lindy_real_t sw_i = (lindy_real_t)sqrt(s->weight[i]);
+        rows[m][0] = sw_i * (s->xy[i][0] - mx) / spread;
+        rows[m][1] = sw_i * (s->xy[i][1] - my) / spread;
+        rows[m][2] = sw_i;
+        m++;
     }
+    lindy_qrs_t q;
+    if (lindy_qrs_from_rows(&q, &rows[0][0], m, 3) != LINDY_OK) return 0;
     lindy_real_t h[3];
     if (lindy_qrs_null(&q, h) < LINDY_R(0.0)) return 0;
     /* Back to unscaled normalized coordinates: n . (x, y, 1) = 0. */

@@ -146,6 +146,31 @@ static void test_qr_stream_null_vector_of_collinear_points(void **state)
     }
 }
 
+static void test_qr_stream_householder_matches_givens(void **state)
+{
+    (void)state;
+    test_rng_t rng;
+    test_rng_seed(&rng, 21);
+    real A[30][3];
+    lindy_qrs_t g, h;
+    assert_int_equal(lindy_qrs_reset(&g, 3), LINDY_OK);
+    for (int i = 0; i < 30; i++) {
+        for (int k = 0; k < 3; k++) A[i][k] = (real)test_rng_uniform(&rng, -1, 1);
+        lindy_qrs_add(&g, A[i], 0, 1);
+    }
+    assert_int_equal(lindy_qrs_from_rows(&h, &A[0][0], 30, 3), LINDY_OK);
+    /* R is unique up to the sign of each row. */
+    for (int i = 0; i < 3; i++) {
+        const double sg = ((g.r[i][i] > 0) == (h.r[i][i] > 0)) ? 1.0 : -1.0;
+        for (int j = i; j < 3; j++) assert_true(fabs((double)g.r[i][j] - sg * (double)h.r[i][j]) < 1e-5);
+    }
+    real xg[3], xh[3];
+    const double sg_ = (double)lindy_qrs_null(&g, xg), sh = (double)lindy_qrs_null(&h, xh);
+    assert_true(fabs(sg_ - sh) < 1e-5);
+    assert_true(fabs(fabs((double)(xg[0] * xh[0] + xg[1] * xh[1] + xg[2] * xh[2])) - 1.0) < 1e-5);
+    assert_int_equal(lindy_qrs_from_rows(&h, &A[0][0], 0, 3), LINDY_ERR_ARG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -154,6 +179,7 @@ int main(void)
         cmocka_unit_test(test_bad_cameras_refused),
         cmocka_unit_test(test_qr_stream_least_squares),
         cmocka_unit_test(test_qr_stream_null_vector_of_collinear_points),
+        cmocka_unit_test(test_qr_stream_householder_matches_givens),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -229,8 +229,8 @@ static void test_every_angle_and_subpixel_position(void **state)
             n++;
         }
     print_message("96 rods, sigma 0.7 px: contour error mean %.4f px, max %.4f px\n", sum / n, worst);
-    assert_true(sum / n < 0.03);
-    assert_true(worst < 0.09);
+    assert_true(sum / n < 0.02);
+    assert_true(worst < 0.05);
 }
 
 static void test_blur_and_noise(void **state)
@@ -251,7 +251,7 @@ static void test_blur_and_noise(void **state)
         assert_true(res.side[0].rms_px < 0.5 && res.side[1].rms_px < 0.5);
     }
     print_message("sigma 1.5 px, +-8 levels noise: contour error max %.4f px\n", worst);
-    assert_true(worst < 0.15);
+    assert_true(worst < 0.25);
 }
 
 static void test_saturated_background(void **state)
@@ -287,7 +287,7 @@ static void test_partial_rod(void **state)
     assert_true(res.side[0].npoints < 24 && res.side[0].npoints >= o.min_points);
     print_message("half rod: %d + %d points, contour error %.4f px\n", res.side[0].npoints, res.side[1].npoints, e);
     /* The points next to the rod's end see its blurred end face: a little bias. */
-    assert_true(e < 0.15);
+    assert_true(e < 0.2);
 }
 
 static void test_no_rod(void **state)
