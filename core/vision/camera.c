@@ -68,6 +68,8 @@ int lindy_camera_init(lindy_camera_t *cam, const lindy_camera_params_t *p)
     if (p->width_px < 1 || p->height_px < 1 || !(p->fx > LINDY_R(0.0)) || !(p->fy > LINDY_R(0.0))) return LINDY_ERR_ARG;
     memset(cam, 0, sizeof *cam);
     cam->p = *p;
+    cam->inv_fx = LINDY_R(1.0) / p->fx;
+    cam->inv_fy = LINDY_R(1.0) / p->fy;
     cam->rd_max = corner_radius(p);
     const lindy_real_t ru_max = undistorted_radius(p, cam->rd_max);
     if (!(ru_max > LINDY_R(0.0))) return LINDY_ERR_SINGULAR;
@@ -125,7 +127,7 @@ void lindy_camera_norm_to_pixel(const lindy_camera_t *cam, lindy_real_t x, lindy
 
 void lindy_camera_pixel_to_norm(const lindy_camera_t *cam, lindy_real_t u, lindy_real_t v, lindy_real_t xy[2])
 {
-    const lindy_real_t xd = (u - cam->p.cx) / cam->p.fx, yd = (v - cam->p.cy) / cam->p.fy;
+    const lindy_real_t xd = (u - cam->p.cx) * cam->inv_fx, yd = (v - cam->p.cy) * cam->inv_fy;
     const lindy_real_t s = undist_factor(cam, xd * xd + yd * yd);
     xy[0] = xd * s;
     xy[1] = yd * s;

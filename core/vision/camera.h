@@ -26,6 +26,7 @@
 typedef struct {
     lindy_camera_params_t p;                  /**< copy of the parameter set's camera */
     lindy_real_t undist[LINDY_CAMERA_UNDIST_TERMS];
+    lindy_real_t inv_fx, inv_fy;              /**< 1 / fx, 1 / fy: the per-point path multiplies */
     lindy_real_t rd_max;                      /**< distorted radius of the sensor corner farthest from (cx, cy) */
     lindy_real_t undist_err_px;               /**< worst fit error over [0, rd_max], px */
 } lindy_camera_t;

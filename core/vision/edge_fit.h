@@ -5,19 +5,22 @@
  * a u + b v + c = 0 with (a, b) the unit normal pointing away from the rod.
  *
  * Per side, moving-edge style:
- *   samples   up to LINDY_EDGE_MAX_POINTS positions evenly spread along the
- *             part of the predicted line inside the window, at least 1 px
- *             apart;
- *   search    along the outward normal, offsets -range .. +range px, the
- *             profile bilinearly interpolated at 1 px steps; the contour is
- *             the largest rise dark -> bright (the polarity excludes the
- *             opposite contour and the other bodies' far edges) above
- *             min_gradient levels/px;
+ *   samples   up to LINDY_EDGE_MAX_POINTS pixel rows (for a contour nearer
+ *             vertical) or columns (nearer horizontal) spread evenly over
+ *             those the predicted line crosses inside the window;
+ *   search    along that row or column, outward, over -range .. +range px
+ *             about the predicted crossing: the profile is the pixels
+ *             themselves, with no interpolation to smooth or bias it; the
+ *             contour is the largest rise dark -> bright (the polarity
+ *             excludes the opposite contour and the other bodies' far edges)
+ *             of at least min_gradient levels/px (central difference); the
+ *             range is along the row or column, so a contour at 45 degrees is
+ *             searched over range / sqrt 2 along its normal;
  *   sub-pixel parabola through the three gradient values around the peak;
  *   normalize every point to undistorted normalized coordinates by the
  *             camera's direct undistortion (camera.h);
  *   line      the null space of the stacked homogeneous points (1.89), by
- *             streaming QR on centred and scaled points; in normalized
+ *             Householder QR of the centred and scaled points; in normalized
  *             coordinates this is directly the interpretation-plane normal
  *             ^c n of (1.92) (K is already undone), oriented so that n . c < 0
  *             on the rod side as in (1.99);
@@ -47,7 +50,7 @@ typedef enum { LINDY_EDGE_ROBUST_NONE = 0, LINDY_EDGE_ROBUST_TUKEY = 1 } lindy_e
 
 typedef struct {
     int max_points;           /**< 1 .. LINDY_EDGE_MAX_POINTS (32) */
-    int range_px;             /**< search half-range, 1 .. LINDY_EDGE_MAX_RANGE_PX (5) */
+    int range_px;             /**< search half-range along the row or column, 1 .. LINDY_EDGE_MAX_RANGE_PX (5) */
     lindy_real_t min_gradient;/**< levels per px for a contour point (20) */
     int min_points;           /**< fewer inliers than this: the side is not found (4) */
     lindy_edge_robust_t robust; /**< (TUKEY) */

@@ -1,6 +1,7 @@
 /* Observer benchmark, edge fit: ns per 48 x 48 ROI for the core contour fit
  * (observer.edgefit48) and for an OpenCV Canny + fitLine reference on the
- * same ROIs in the same run (observer.opencv_ref48), with the mean contour
+ * same ROIs in the same run (observer.opencv_ref48, single-threaded like the
+ * core), with the mean contour
  * error of each against the analytic edges.
  *
  * ROIs: a lower-leg rod of each of the Quattro's legs at home, at five places
@@ -222,6 +223,7 @@ int main(void)
         return 1;
     }
     build_scene();
+    lindy_bench_opencv_single_thread();
     lindy_cam_render_opts_t ro;
     lindy_cam_render_defaults(&ro);
     lindy_cam_renderer_t *r = lindy_cam_renderer_create(&lindy_params_quattro.camera, &ro);

@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+extern "C" void lindy_bench_opencv_single_thread(void) { cv::setNumThreads(0); }
+
 extern "C" int lindy_bench_opencv_fit(const uint8_t *pixels, int w, int h, const double pred[2][3], double range_px,
                                       double lines[2][4])
 {

@@ -10,6 +10,9 @@
 extern "C" {
 #endif
 
+/** Runs OpenCV's functions on the calling thread, as the core fit runs. */
+void lindy_bench_opencv_single_thread(void);
+
 /**
  * pred[s] = (a, b, c), a u + b v + c = 0 in window pixels. lines[s] =
  * (vx, vy, x0, y0) as cv::fitLine gives it. Returns the number of sides
