@@ -141,3 +141,37 @@ int lindy_camera_project(const lindy_camera_t *cam, const lindy_real_t p[3], lin
     lindy_camera_norm_to_pixel(cam, c[0] / c[2], c[1] / c[2], uv);
     return LINDY_OK;
 }
+
+int lindy_camera_plane_to_pixel_line(const lindy_camera_t *cam, const lindy_real_t n[3], lindy_real_t u0,
+                                     lindy_real_t v0, lindy_real_t chord_px, lindy_real_t line[3])
+{
+    const lindy_real_t ab = (lindy_real_t)sqrt(n[0] * n[0] + n[1] * n[1]);
+    if (!(ab > LINDY_REAL_EPS)) return LINDY_ERR_SINGULAR;
+    const lindy_real_t na = n[0] / ab, nb = n[1] / ab, nc = n[2] / ab;
+    lindy_real_t xy[2];
+    lindy_camera_pixel_to_norm(cam, u0, v0, xy);
+    const lindy_real_t d = na * xy[0] + nb * xy[1] + nc;
+    const lindy_real_t f[2] = { xy[0] - d * na, xy[1] - d * nb };
+    const lindy_real_t t = chord_px * cam->inv_fx;
+    lindy_real_t p0[2], p1[2], pf[2], q[2];
+    lindy_camera_norm_to_pixel(cam, f[0] + t * nb, f[1] - t * na, p0);
+    lindy_camera_norm_to_pixel(cam, f[0] - t * nb, f[1] + t * na, p1);
+    lindy_real_t a = -(p1[1] - p0[1]), b = p1[0] - p0[0];
+    const lindy_real_t len = (lindy_real_t)sqrt(a * a + b * b);
+    if (!(len > LINDY_REAL_EPS)) return LINDY_ERR_SINGULAR;
+    a /= len;
+    b /= len;
+    /* The positive side of the plane, one pixel's worth off the line. */
+    lindy_camera_norm_to_pixel(cam, f[0] + cam->inv_fx * na, f[1] + cam->inv_fx * nb, q);
+    /* Through the image of f itself, along the chord: the tangent there. */
+    lindy_camera_norm_to_pixel(cam, f[0], f[1], pf);
+    const lindy_real_t mu = pf[0], mv = pf[1];
+    if (a * (q[0] - mu) + b * (q[1] - mv) < LINDY_R(0.0)) {
+        a = -a;
+        b = -b;
+    }
+    line[0] = a;
+    line[1] = b;
+    line[2] = -(a * mu + b * mv);
+    return LINDY_OK;
+}

@@ -55,4 +55,17 @@ void lindy_camera_pixel_to_norm(const lindy_camera_t *cam, lindy_real_t u, lindy
 /** Base-frame point to pixels; LINDY_ERR_SINGULAR when the point is not in front (c_z <= 0). */
 int lindy_camera_project(const lindy_camera_t *cam, const lindy_real_t p[3], lindy_real_t uv[2]);
 
+/**
+ * The image of an interpretation plane n . c = 0 (camera frame, thesis 1.91)
+ * as a straight pixel line a u + b v + c = 0 near the pixel (u0, v0). The
+ * distorted image of the plane is curved, so the line is its tangent: through
+ * the image of the plane's normalized-line point nearest (u0, v0), along the
+ * chord between the images of the points +-chord_px away. (a, b) is unit and
+ * points to the side where n . c > 0 (outside a rod for the normals of
+ * edge_kin.h). LINDY_ERR_SINGULAR when n_x = n_y = 0 (the plane has no image
+ * line) or the chord collapses.
+ */
+int lindy_camera_plane_to_pixel_line(const lindy_camera_t *cam, const lindy_real_t n[3], lindy_real_t u0,
+                                     lindy_real_t v0, lindy_real_t chord_px, lindy_real_t line[3]);
+
 #endif /* LINDY_CAMERA_H */

@@ -69,6 +69,42 @@ static void test_projection_matches_the_parameter_model(void **state)
     assert_int_equal(lindy_camera_project(&cam, behind, uv), LINDY_ERR_SINGULAR);
 }
 
+static void test_plane_image_line(void **state)
+{
+    (void)state;
+    lindy_camera_t cam;
+    assert_int_equal(lindy_camera_init(&cam, &lindy_params_quattro.camera), LINDY_OK);
+    /* The plane through the optical centre and the 3-D line c(t) = P + t d, in the distorted corner region. */
+    const double P[3] = { 0.25, 0.2, 0.4 }, dir[3] = { 0.6, -0.8, 0.0 };
+    const double nn[3] = { P[1] * dir[2] - P[2] * dir[1], P[2] * dir[0] - P[0] * dir[2], P[0] * dir[1] - P[1] * dir[0] };
+    const double len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+    const real n[3] = { (real)(nn[0] / len), (real)(nn[1] / len), (real)(nn[2] / len) };
+    real uv0[2];
+    lindy_camera_norm_to_pixel(&cam, (real)(P[0] / P[2]), (real)(P[1] / P[2]), uv0);
+    real line[3];
+    assert_int_equal(lindy_camera_plane_to_pixel_line(&cam, n, uv0[0] + 3, uv0[1] - 2, 20, line), LINDY_OK);
+    assert_true(fabs(hypot((double)line[0], (double)line[1]) - 1.0) < 1e-6);
+    /* The curved image stays within a small sagitta of the tangent over a 48 px window. */
+    double worst = 0;
+    for (int i = -10; i <= 10; i++) {
+        const double t = 0.002 * i;
+        const double c[3] = { P[0] + t * dir[0], P[1] + t * dir[1], P[2] + t * dir[2] };
+        real uv[2];
+        lindy_camera_norm_to_pixel(&cam, (real)(c[0] / c[2]), (real)(c[1] / c[2]), uv);
+        if (hypot((double)(uv[0] - uv0[0]), (double)(uv[1] - uv0[1])) > 24) continue;
+        worst = fmax(worst, fabs((double)(line[0] * uv[0] + line[1] * uv[1] + line[2])));
+    }
+    print_message("tangent image line: worst distance %.4f px over +-24 px\n", worst);
+    assert_true(worst < 0.06);
+    /* Orientation: a point on the positive side of the plane is on the positive side of the line. */
+    const double q[3] = { P[0] + 0.01 * n[0], P[1] + 0.01 * n[1], P[2] + 0.01 * n[2] };
+    real uq[2];
+    lindy_camera_norm_to_pixel(&cam, (real)(q[0] / q[2]), (real)(q[1] / q[2]), uq);
+    assert_true((double)(line[0] * uq[0] + line[1] * uq[1] + line[2]) > 0.0);
+    const real flat[3] = { 0, 0, 1 };
+    assert_int_equal(lindy_camera_plane_to_pixel_line(&cam, flat, 500, 500, 20, line), LINDY_ERR_SINGULAR);
+}
+
 static void test_bad_cameras_refused(void **state)
 {
     (void)state;
@@ -176,6 +212,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_undistort_round_trip_over_sensor),
         cmocka_unit_test(test_projection_matches_the_parameter_model),
+        cmocka_unit_test(test_plane_image_line),
         cmocka_unit_test(test_bad_cameras_refused),
         cmocka_unit_test(test_qr_stream_least_squares),
         cmocka_unit_test(test_qr_stream_null_vector_of_collinear_points),
