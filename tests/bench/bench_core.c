@@ -33,6 +33,7 @@
 #include "la/la.h"
 #include "robot/model.h"
 #include "robot/robot_params.h"
+#include "bench_util.h"
 
 #define NSTATE 64     /* random states per robot, cycled */
 #define NPROB 16      /* random LA problems, cycled */
@@ -66,19 +67,6 @@ static double uniform(double lo, double hi)
     return lo + (hi - lo) * (double)((g_rng * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
 }
 
-static double now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 typedef struct {
     void (*prep)(int i); /* untimed, may be NULL */
     int (*call)(int i);  /* timed */
@@ -97,14 +85,14 @@ static void run_bench(const char *name, const bench_t *b, int n_in_set, int with
     for (int i = 0; i < CALLS; i++) {
         int j = i % n_in_set;
         if (b->prep) b->prep(j);
-        double t0 = now_ns();
+        double t0 = bench_now_ns();
         int rc = b->call(j);
-        double t1 = now_ns();
+        double t1 = bench_now_ns();
         g_ns[i] = t1 - t0;
         sum += g_ns[i];
         if (rc != LINDY_OK) errors++;
     }
-    qsort(g_ns, CALLS, sizeof g_ns[0], cmp_double);
+    qsort(g_ns, CALLS, sizeof g_ns[0], bench_cmp_double);
     char iters[32] = "null";
     if (with_iters) snprintf(iters, sizeof iters, "%.3f", (double)g_iters / CALLS);
     printf("{\"name\": \"%s\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"ns_mean\": %.1f, "

@@ -13,6 +13,7 @@
 #include "camera/camera_model.h"
 #include "camera/render.h"
 #include "plant_geom.h"
+#include "../bench_util.h"
 
 #define CALLS 5000
 #define ROI 48
@@ -20,19 +21,6 @@
 static lindy_plant_geom_t g_geom;
 static lindy_cam_snapshot_t g_snap[3];
 static double g_ns[CALLS];
-
-static double now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static void add_body(lindy_cam_snapshot_t *s, const double a[3], const double b[3], double r)
 {
@@ -88,15 +76,15 @@ int main(void)
     static uint8_t img[ROI * ROI];
     unsigned sum = 0;
     for (int k = 0; k < CALLS; k++) {
-        const double a = now_ns();
+        const double a = bench_now_ns();
         if (lindy_cam_render_roi(r, &w, 0.0, 5e-4, g_snap, 3, (uint64_t)k, img) != LINDY_CAM_OK) {
             fprintf(stderr, "bench_camera: render failed\n");
             return 1;
         }
-        g_ns[k] = now_ns() - a;
+        g_ns[k] = bench_now_ns() - a;
         sum += img[k % (ROI * ROI)];
     }
-    qsort(g_ns, CALLS, sizeof *g_ns, cmp);
+    qsort(g_ns, CALLS, sizeof *g_ns, bench_cmp_double);
     printf("{\"name\": \"camera.roi48\", \"backend\": \"ref\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"calls\": %d}\n",
            g_ns[CALLS / 2], g_ns[(int)(0.99 * (CALLS - 1))], CALLS);
     lindy_cam_renderer_destroy(r);

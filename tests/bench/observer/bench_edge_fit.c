@@ -22,6 +22,7 @@
 #include "plant_geom.h"
 #include "vision/edge_fit.h"
 #include "opencv_ref.h"
+#include "../bench_util.h"
 
 #define ROI 48
 #define NROI 20
@@ -38,19 +39,6 @@ static lindy_plant_geom_t g_geom;
 static lindy_cam_snapshot_t g_snap[3];
 static bench_roi_t g_rois[NROI];
 static double g_ns[CALLS];
-
-static double now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static void build_scene(void)
 {
@@ -140,7 +128,7 @@ static double err_of_line(const double truth[3], const double p0[2], const doubl
 
 static void emit(const char *name, double err_px, int fitted)
 {
-    qsort(g_ns, CALLS, sizeof *g_ns, cmp);
+    qsort(g_ns, CALLS, sizeof *g_ns, bench_cmp_double);
     printf("{\"name\": \"%s\", \"backend\": \"ref\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"calls\": %d, "
            "\"err_px_mean\": %.4f, \"sides_fitted\": %d}\n",
            name, g_ns[CALLS / 2], g_ns[(int)(0.99 * (CALLS - 1))], CALLS, err_px, fitted);
@@ -158,9 +146,9 @@ static int bench_core(const lindy_camera_t *cam)
         lindy_real_t pred[2][3];
         for (int s = 0; s < 2; s++)
             for (int j = 0; j < 3; j++) pred[s][j] = (lindy_real_t)b->pred[s][j];
-        const double t0 = now_ns();
+        const double t0 = bench_now_ns();
         const int rc = lindy_edge_fit(cam, &b->roi, (const lindy_real_t(*)[3])pred, &o, &res);
-        g_ns[k] = now_ns() - t0;
+        g_ns[k] = bench_now_ns() - t0;
         if (rc != LINDY_OK) return -1;
         if (k >= NROI) continue;
         for (int s = 0; s < 2; s++) {
@@ -199,9 +187,9 @@ static int bench_opencv(void)
             pred[s][1] = b->pred[s][1];
             pred[s][2] = b->pred[s][2] + b->pred[s][0] * b->roi.x + b->pred[s][1] * b->roi.y;
         }
-        const double t0 = now_ns();
+        const double t0 = bench_now_ns();
         const int n = lindy_bench_opencv_fit(b->pix, ROI, ROI, (const double(*)[3])pred, 5.0, lines);
-        g_ns[k] = now_ns() - t0;
+        g_ns[k] = bench_now_ns() - t0;
         if (n < 0) return -1;
         if (k >= NROI) continue;
         for (int s = 0; s < 2 && n == 2; s++) {

@@ -19,6 +19,7 @@
 #include "plant.h"
 #include "playback.h"
 #include "traj_source.h"
+#include "../bench_util.h"
 
 #define CTL_PERIOD_S 0.002
 
@@ -31,19 +32,6 @@ static int encode_frame(const lindy_roi_frame_t *f, void *user)
 {
     (void)user;
     return lindy_roi_frame_t_encode(g_frame_buf, 0, (int)sizeof g_frame_buf, f) > 0 ? 0 : -1;
-}
-
-static double now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 /* A 48 x 48 window on the middle of rod 0_0 where it is now. */
@@ -80,29 +68,29 @@ static double rtf_with_camera(long periods, double *cam_ns_p50, double *cam_ns_p
     }
     int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
     lindy_plant_state_t s;
-    double t0 = now_ns();
+    double t0 = bench_now_ns();
     for (long p = 0; p < periods; p++) {
         double x[4], xd[4], xdd[4], t = fmod(p * CTL_PERIOD_S, g_src.duration_s);
         if (lindy_plant_sample(pl, tau, &s) != 0) exit(1);
         lindy_traj_source_eval(&g_src, t, x, xd, xdd);
         if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK) exit(1);
-        double a = now_ns(), c = 0;
+        double a = bench_now_ns(), c = 0;
         lindy_roi_request_t q = rod_request(pl, p);
         if (lindy_camlink_submit(cl, &q, NULL) != 0 || lindy_camlink_tick(cl) < 0) exit(1);
-        c += now_ns() - a;
+        c += bench_now_ns() - a;
         for (int j = 0; j < sub; j++) {
             if (lindy_plant_step(pl, tau, err, sizeof err) != 0) {
                 fprintf(stderr, "bench_plant: %s\n", err);
                 exit(1);
             }
-            a = now_ns();
+            a = bench_now_ns();
             if (lindy_camlink_tick(cl) < 0) exit(1);
-            c += now_ns() - a;
+            c += bench_now_ns() - a;
         }
         cam_ns[p] = c;
     }
-    double wall_s = (now_ns() - t0) * 1e-9;
-    qsort(cam_ns, (size_t)periods, sizeof *cam_ns, cmp);
+    double wall_s = (bench_now_ns() - t0) * 1e-9;
+    qsort(cam_ns, (size_t)periods, sizeof *cam_ns, bench_cmp_double);
     *cam_ns_p50 = cam_ns[periods / 2];
     *cam_ns_p99 = cam_ns[(long)(0.99 * (double)(periods - 1))];
     *frames = lindy_camlink_stats(cl)->frames;
@@ -134,23 +122,23 @@ int main(void)
     double *step_ns = malloc(sizeof(double) * (size_t)nstep), tau[4] = { 0, 0, 0, 0 };
     if (!step_ns) return 1;
     lindy_plant_state_t s;
-    double t0 = now_ns();
+    double t0 = bench_now_ns();
     for (long p = 0; p < periods; p++) {
         double x[4], xd[4], xdd[4], t = fmod(p * CTL_PERIOD_S, g_src.duration_s);
         if (lindy_plant_sample(pl, tau, &s) != 0) return 1;
         lindy_traj_source_eval(&g_src, t, x, xd, xdd);
         if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK) return 1;
         for (int j = 0; j < sub; j++) {
-            double a = now_ns();
+            double a = bench_now_ns();
             if (lindy_plant_step(pl, tau, err, sizeof err) != 0) {
                 fprintf(stderr, "bench_plant: %s\n", err);
                 return 1;
             }
-            step_ns[k++] = now_ns() - a;
+            step_ns[k++] = bench_now_ns() - a;
         }
     }
-    double wall_s = (now_ns() - t0) * 1e-9, sim_s = periods * CTL_PERIOD_S;
-    qsort(step_ns, (size_t)k, sizeof *step_ns, cmp);
+    double wall_s = (bench_now_ns() - t0) * 1e-9, sim_s = periods * CTL_PERIOD_S;
+    qsort(step_ns, (size_t)k, sizeof *step_ns, bench_cmp_double);
     printf("{\"name\": \"plant.step\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"calls\": %ld}\n",
            lindy_la_backend(), step_ns[k / 2], step_ns[(long)(0.99 * (double)(k - 1))], k);
     /* plant.rtf_lockstep is the figure with the camera serving one ROI per
