@@ -37,17 +37,6 @@ static int lower_element(const lindy_model_t *m, int leg)
     return -1;
 }
 
-/* L_B for X4: lb6 (3 x 6) times 6T4 (6 x 4). */
-static void lb4(const lindy_kin_t *k, int leg, real out[12])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 4; j++) {
-            real s = 0;
-            for (int l = 0; l < 6; l++) s += k->lb6[leg][i * 6 + l] * k->t64[l * 4 + j];
-            out[i * 4 + j] = s;
-        }
-}
-
 static void test_constraints_and_fd(void **state)
 {
     (void)state;
@@ -74,7 +63,7 @@ static void test_constraints_and_fd(void **state)
                 assert_true(e >= 0);
                 const int cx = g_m.ke[e].comp_x;
                 real lb[12];
-                lb4(&g_k, leg, lb);
+                test_lb4(&g_k, leg, lb);
                 lindy_edge_kin_t ek, ep, em;
                 int rc;
                 LINDY_ASSERT_NO_ALLOC(rc = lindy_edge_kin(&g_cam, g_k.ke[e].x, g_k.b[leg], r, g_k.comp[cx].m4, lb, &ek));

@@ -22,6 +22,7 @@
 #include "vision/vvs_rows.h"
 #include "../harness/alloc_count.h"
 #include "../harness/test_util.h"
+#include "../harness/robot_util.h"
 
 typedef lindy_real_t real;
 
@@ -35,16 +36,6 @@ static lindy_la_work_t g_w;
 static lindy_edge_result_t g_ref[4];
 static real g_e[MAXR], g_L[MAXR * 8], g_e2[MAXR];
 
-static void lb4(const lindy_kin_t *k, int leg, real out[12])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 4; j++) {
-            real s = 0;
-            for (int l = 0; l < 6; l++) s += k->lb6[leg][i * 6 + l] * k->t64[l * 4 + j];
-            out[i * 4 + j] = s;
-        }
-}
-
 /* Edge kinematics of the lower-leg axis of every leg at pose. */
 static void edges_at(const real pose[4], lindy_edge_kin_t ek[4])
 {
@@ -54,7 +45,7 @@ static void edges_at(const real pose[4], lindy_edge_kin_t ek[4])
     for (int leg = 0; leg < 4; leg++) {
         const int e = g_m.leg_ke[leg][1];
         real lb[12];
-        lb4(&g_k, leg, lb);
+        test_lb4(&g_k, leg, lb);
         assert_int_equal(lindy_edge_kin(&g_cam, g_k.ke[e].x, g_k.b[leg], g_m.p.leg[leg].rod_radius_m,
                                         g_k.comp[g_m.ke[e].comp_x].m4, lb, &ek[leg]),
                          LINDY_OK);

@@ -3,6 +3,7 @@
 #ifndef LINDY_TEST_ROBOT_UTIL_H
 #define LINDY_TEST_ROBOT_UTIL_H
 
+#include "../../core/kin/kin.h"
 #include "../../core/robot/model.h"
 #include "test_util.h"
 
@@ -32,6 +33,17 @@ static inline void test_random_rates(test_rng_t *r, double vmax, double amax, li
         v[j] = (lindy_real_t)test_rng_uniform(r, -vmax * sv, vmax * sv);
         a[j] = (lindy_real_t)test_rng_uniform(r, -amax * sv, amax * sv);
     }
+}
+
+/** L_B of a leg for the minimal pose: lb6 (3 x 6, 2.141) times 6T4 (6 x 4, 3.79). */
+static inline void test_lb4(const lindy_kin_t *k, int leg, lindy_real_t out[12])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++) {
+            lindy_real_t s = 0;
+            for (int l = 0; l < 6; l++) s += k->lb6[leg][i * 6 + l] * k->t64[l * 4 + j];
+            out[i * 4 + j] = s;
+        }
 }
 
 #endif
