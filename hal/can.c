@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/uio.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -227,6 +229,45 @@ int64_t lindy_can_rx_time_us(int64_t tv_sec, int64_t tv_usec)
     int64_t age = ((int64_t)real.tv_sec * 1000000 + real.tv_nsec / 1000) - (tv_sec * 1000000 + tv_usec);
     if (age < 0) age = 0;
     return now_mono - age;
+}
+
+int lindy_can_recv_dgram(int fd, void *buf, size_t len, lindy_can_stats_t *st, size_t *n, int *truncated,
+                         int64_t *t_us)
+{
+    struct iovec iov = {.iov_base = buf, .iov_len = len};
+    /* room for SO_TIMESTAMP and SO_RXQ_OVFL; aligned for cmsghdr */
+    union {
+        char buf[CMSG_SPACE(sizeof(struct timeval)) + CMSG_SPACE(sizeof(uint32_t))];
+        struct cmsghdr align;
+    } ctl;
+    struct msghdr mh;
+    memset(&mh, 0, sizeof mh);
+    mh.msg_iov = &iov;
+    mh.msg_iovlen = 1;
+    mh.msg_control = ctl.buf;
+    mh.msg_controllen = sizeof ctl.buf;
+    ssize_t got = recvmsg(fd, &mh, MSG_DONTWAIT);
+    if (got < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK) return LINDY_CAN_EAGAIN;
+        if (errno == EINTR) return 1;
+        st->last_errno = errno;
+        return LINDY_CAN_EIO;
+    }
+    struct timeval tv = {0, 0};
+    for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) {
+        if (c->cmsg_level != SOL_SOCKET) continue;
+        if (c->cmsg_type == SO_TIMESTAMP && c->cmsg_len >= CMSG_LEN(sizeof tv)) {
+            memcpy(&tv, CMSG_DATA(c), sizeof tv);
+        } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
+            uint32_t drops;
+            memcpy(&drops, CMSG_DATA(c), sizeof drops);
+            st->rx_overflow = drops;
+        }
+    }
+    *n = (size_t)got;
+    *truncated = (mh.msg_flags & MSG_TRUNC) != 0;
+    *t_us = lindy_can_rx_time_us(tv.tv_sec, tv.tv_usec);
+    return 0;
 }
 
 //---------------------------------------------------------------- text notation

@@ -222,4 +222,14 @@ extern const lindy_can_ops_t lindy_can_loopback_ops;
  *  (tv_sec == 0 && tv_usec == 0). Shared by the backends. */
 int64_t lindy_can_rx_time_us(int64_t tv_sec, int64_t tv_usec);
 
+/** One non-blocking recvmsg of at most len bytes on a backend's socket, with
+ *  the SO_TIMESTAMP and SO_RXQ_OVFL control messages read: *n the byte
+ *  count, *truncated from MSG_TRUNC, *t_us as lindy_can_rx_time_us(), and
+ *  st->rx_overflow the kernel's drop counter when it sent one. Returns 0,
+ *  1 when interrupted by a signal (call again), LINDY_CAN_EAGAIN when
+ *  nothing is queued, or LINDY_CAN_EIO with st->last_errno set. Shared by
+ *  the backends. */
+int lindy_can_recv_dgram(int fd, void *buf, size_t len, lindy_can_stats_t *st, size_t *n, int *truncated,
+                         int64_t *t_us);
+
 #endif

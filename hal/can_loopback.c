@@ -233,36 +233,13 @@ static int lb_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
     for (int skipped = 0; skipped < LINDY_CAN_RECV_SKIP_MAX; skipped++) {
         /* one byte more than a datagram, so oversize ones show as such */
         uint8_t d[LINDY_CAN_LOOPBACK_DGRAM + 1];
-        struct iovec iov = {.iov_base = d, .iov_len = sizeof d};
-        union {
-            char buf[CMSG_SPACE(sizeof(struct timeval)) + CMSG_SPACE(sizeof(uint32_t))];
-            struct cmsghdr align;
-        } ctl;
-        struct msghdr mh;
-        memset(&mh, 0, sizeof mh);
-        mh.msg_iov = &iov;
-        mh.msg_iovlen = 1;
-        mh.msg_control = ctl.buf;
-        mh.msg_controllen = sizeof ctl.buf;
-        ssize_t n = recvmsg(p->fd, &mh, MSG_DONTWAIT);
-        if (n < 0) {
-            if (errno == EAGAIN || errno == EWOULDBLOCK) return LINDY_CAN_EAGAIN;
-            if (errno == EINTR) continue;
-            p->st->last_errno = errno;
-            return LINDY_CAN_EIO;
-        }
-        struct timeval tv = {0, 0};
-        for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) {
-            if (c->cmsg_level != SOL_SOCKET) continue;
-            if (c->cmsg_type == SO_TIMESTAMP && c->cmsg_len >= CMSG_LEN(sizeof tv)) {
-                memcpy(&tv, CMSG_DATA(c), sizeof tv);
-            } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
-                uint32_t drops;
-                memcpy(&drops, CMSG_DATA(c), sizeof drops);
-                p->st->rx_overflow = drops;
-            }
-        }
-        int r = lb_decode(p, d, n, (mh.msg_flags & MSG_TRUNC) != 0, f);
+        size_t n;
+        int trunc;
+        int64_t t_us;
+        const int rr = lindy_can_recv_dgram(p->fd, d, sizeof d, p->st, &n, &trunc, &t_us);
+        if (rr == 1) continue;
+        if (rr < 0) return rr;
+        int r = lb_decode(p, d, (ssize_t)n, trunc, f);
         if (r == 1) {
             p->st->rx_own++;
             continue;
@@ -271,7 +248,7 @@ static int lb_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
             p->st->rx_malformed++;
             continue;
         }
-        f->t_us = lindy_can_rx_time_us(tv.tv_sec, tv.tv_usec);
+        f->t_us = t_us;
         return 0;
     }
     return LINDY_CAN_EAGAIN;

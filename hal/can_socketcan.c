@@ -126,46 +126,22 @@ static int sc_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
 {
     for (int skipped = 0; skipped < LINDY_CAN_RECV_SKIP_MAX; skipped++) {
         struct can_frame cf;
-        struct iovec iov = {.iov_base = &cf, .iov_len = sizeof cf};
-        /* room for SO_TIMESTAMP and SO_RXQ_OVFL; aligned for cmsghdr */
-        union {
-            char buf[CMSG_SPACE(sizeof(struct timeval)) + CMSG_SPACE(sizeof(uint32_t))];
-            struct cmsghdr align;
-        } ctl;
-        struct msghdr mh;
-        memset(&mh, 0, sizeof mh);
-        mh.msg_iov = &iov;
-        mh.msg_iovlen = 1;
-        mh.msg_control = ctl.buf;
-        mh.msg_controllen = sizeof ctl.buf;
-        ssize_t n = recvmsg(p->fd, &mh, MSG_DONTWAIT);
-        if (n < 0) {
-            if (errno == EAGAIN || errno == EWOULDBLOCK) return LINDY_CAN_EAGAIN;
-            if (errno == EINTR) continue;
-            p->st->last_errno = errno;
-            return LINDY_CAN_EIO;
-        }
-        struct timeval tv = {0, 0};
-        for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) {
-            if (c->cmsg_level != SOL_SOCKET) continue;
-            if (c->cmsg_type == SO_TIMESTAMP && c->cmsg_len >= CMSG_LEN(sizeof tv)) {
-                memcpy(&tv, CMSG_DATA(c), sizeof tv);
-            } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
-                uint32_t drops;
-                memcpy(&drops, CMSG_DATA(c), sizeof drops);
-                p->st->rx_overflow = drops;
-            }
-        }
+        size_t n;
+        int trunc;
+        int64_t t_us;
+        const int r = lindy_can_recv_dgram(p->fd, &cf, sizeof cf, p->st, &n, &trunc, &t_us);
+        if (r == 1) continue;
+        if (r < 0) return r;
         /* CAN FD frames are not enabled on this socket; anything but a
          * classic frame is a kernel surprise, counted and skipped. */
-        if (n != (ssize_t)sizeof cf || (mh.msg_flags & MSG_TRUNC) || cf.can_dlc > CAN_MAX_DLEN) {
+        if (n != sizeof cf || trunc || cf.can_dlc > CAN_MAX_DLEN) {
             p->st->rx_malformed++;
             continue;
         }
         f->id = cf.can_id;
         f->dlc = cf.can_dlc;
         memcpy(f->data, cf.data, sizeof f->data);
-        f->t_us = lindy_can_rx_time_us(tv.tv_sec, tv.tv_usec);
+        f->t_us = t_us;
         return 0;
     }
     return LINDY_CAN_EAGAIN;

@@ -153,20 +153,16 @@ static int bench_core(const lindy_camera_t *cam)
         if (k >= NROI) continue;
         for (int s = 0; s < 2; s++) {
             if (!res.side[s].found) continue;
-            /* The fitted normalized line mapped back to a pixel chord at the points' mean. */
+            /* The fitted plane as a pixel line at the points' mean. */
             const lindy_edge_side_t *sd = &res.side[s];
-            double mean[2] = { 0, 0 };
-            for (int i = 0; i < sd->npoints; i++) { mean[0] += sd->uv[i][0] / sd->npoints; mean[1] += sd->uv[i][1] / sd->npoints; }
-            double xy[2], q0[2], q1[2];
-            lindy_cam_pixel_to_norm(&cam->p, mean[0], mean[1], xy);
-            const double nx = sd->n[0], ny = sd->n[1], nz = sd->n[2], ab = hypot(nx, ny);
-            const double dd = (nx * xy[0] + ny * xy[1] + nz) / ab;
-            const double f0[2] = { xy[0] - dd * nx / ab, xy[1] - dd * ny / ab };
-            lindy_cam_norm_to_pixel(&cam->p, f0[0] - 0.01 * ny / ab, f0[1] + 0.01 * nx / ab, q0);
-            lindy_cam_norm_to_pixel(&cam->p, f0[0] + 0.01 * ny / ab, f0[1] - 0.01 * nx / ab, q1);
-            const double l = hypot(q1[0] - q0[0], q1[1] - q0[1]);
-            const double dir[2] = { (q1[0] - q0[0]) / l, (q1[1] - q0[1]) / l };
-            const double p0[2] = { 0.5 * (q0[0] + q1[0]), 0.5 * (q0[1] + q1[1]) };
+            lindy_real_t mean[2] = { 0, 0 }, fl[3];
+            for (int i = 0; i < sd->npoints; i++) {
+                mean[0] += sd->uv[i][0] / (lindy_real_t)sd->npoints;
+                mean[1] += sd->uv[i][1] / (lindy_real_t)sd->npoints;
+            }
+            if (lindy_camera_plane_to_pixel_line(cam, sd->n, mean[0], mean[1], 20, fl) != LINDY_OK) return -1;
+            const double d = fl[0] * mean[0] + fl[1] * mean[1] + fl[2];
+            const double p0[2] = { mean[0] - d * fl[0], mean[1] - d * fl[1] }, dir[2] = { -fl[1], fl[0] };
             err += err_of_line(b->truth[s], p0, dir);
             fitted++;
         }
