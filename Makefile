@@ -22,7 +22,8 @@ CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
-            libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev
+            libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
+            python3-numpy python3-matplotlib
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -69,6 +70,8 @@ HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
 SYS_LIBS  := -lmujoco -llcm -linih -lopencv_imgproc -lopencv_core -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
+# Modules the tools share (scenario keys, metrics), one folder per concern.
+TOOLLIB_SRCS := $(sort $(wildcard tools/*/*.c))
 
 obj = $(patsubst %.c,$(B)/obj/$(1)/%.o,$(filter %.c,$(2))) $(patsubst %.cpp,$(B)/obj/$(1)/%.o,$(filter %.cpp,$(2)))
 core_objs  = $(call obj,$(1),$(CORE_SRCS))
@@ -145,6 +148,9 @@ $(LIB_HAL): $(call hal_objs,rel)
 	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
 $(LIB_SIM): $(call sim_objs,rel)
 	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
+LIB_TOOLS := $(B)/lib/liblindy_tools.a
+$(LIB_TOOLS): $(call obj,rel,$(TOOLLIB_SRCS))
+	@mkdir -p $(@D); rm -f $@; ar rcs $@ $^
 
 # Tools link the core archive; with LA=eigen the Eigen archive is linked whole
 # first, so its lindy_la_* definitions win over the reference ones.
@@ -154,9 +160,9 @@ LA_STAMP := $(B)/.la-$(LA)
 $(LA_STAMP):
 	@mkdir -p $(B); rm -f $(B)/.la-*; touch $@
 define tool_rules
-$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
+$(B)/bin/$(subst _,-,$(1)): $(B)/obj/rel/tools/$(1).o $(LIB_TOOLS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
 	@mkdir -p $$(@D)
-	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(LIB_SIM) $(LIB_HAL) $(TOOL_LA_LINK) $(LIB_CORE) $(SYS_LIBS)
+	$(CXX) -o $$@ $(B)/obj/rel/tools/$(1).o $(LIB_TOOLS) $(LIB_SIM) $(LIB_HAL) $(TOOL_LA_LINK) $(LIB_CORE) $(SYS_LIBS)
 TOOL_BINS += $(B)/bin/$(subst _,-,$(1))
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rules,$(t))))

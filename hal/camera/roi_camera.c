@@ -73,7 +73,7 @@ static int malformed(const lindy_roi_frame_t *f)
     if (f->w < 1 || f->h < 1 || f->w > LINDY_ROICAM_MAX_SIDE || f->h > LINDY_ROICAM_MAX_SIDE) return 1;
     if (f->status > 0 || f->status < -6) return 1;
     if (f->exposure_end_us < f->exposure_start_us) return 1;
-    if (f->status == 0 && (f->exposure_start_us <= 0 || f->exposure_end_us <= f->exposure_start_us)) return 1;
+    if (f->status == 0 && (f->exposure_start_us < 0 || f->exposure_end_us <= f->exposure_start_us)) return 1;
     return 0;
 }
 

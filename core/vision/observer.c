@@ -1,0 +1,411 @@
+/* Sequential VVS observer (thesis 3.2.2.5-3.2.2.8, 3.2.3); see observer.h. */
+#include "observer.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "kin/fkm.h"
+#include "la/qr_stream.h"
+#include "lindy_vec.h"
+#include "vision/edge_kin.h"
+
+#define NP LINDY_NPOSE
+
+void lindy_obs_defaults(lindy_obs_opts_t *o)
+{
+    o->window = 4;
+    o->evolution = LINDY_OBS_CONST_ACCEL;
+    o->velocity = LINDY_OBS_VEL_FILTER;
+    o->damping = LINDY_R(1e-3);
+    o->period_s = LINDY_R(0.002);
+    o->exposure_time = 1;
+    o->accel_prior = 1;
+    o->fusion = 0;
+    o->accel_gain = LINDY_R(0.3);
+    o->image_sigma_px = LINDY_R(0.3);
+    o->prior_pos_m = LINDY_R(0.002);
+    o->prior_rot_rad = LINDY_R(0.01);
+    o->prior_vel_mps = LINDY_R(0.05);
+    o->prior_angvel_radps = LINDY_R(0.3);
+    o->encoder_sigma_rad = LINDY_R(2.5e-5);
+    o->model_sigma_rad = LINDY_R(2e-4);
+    o->div_resid_px = 3;
+    o->div_count = 10;
+}
+
+static int finite_pos(lindy_real_t v) { return isfinite(v) && v > 0; }
+
+int lindy_obs_check_opts(const lindy_obs_opts_t *o)
+{
+    if (!o || o->window < 1 || o->window > LINDY_OBS_MAX_WINDOW) return LINDY_ERR_ARG;
+    if (o->evolution != LINDY_OBS_CONST_VEL && o->evolution != LINDY_OBS_CONST_ACCEL) return LINDY_ERR_ARG;
+    if (o->velocity != LINDY_OBS_VEL_FILTER && o->velocity != LINDY_OBS_VEL_THESIS) return LINDY_ERR_ARG;
+    if (!isfinite(o->damping) || o->damping < 0 || !finite_pos(o->period_s)) return LINDY_ERR_ARG;
+    if (!isfinite(o->accel_gain) || o->accel_gain < 0 || o->accel_gain > 1) return LINDY_ERR_ARG;
+    if (!finite_pos(o->image_sigma_px) || !finite_pos(o->encoder_sigma_rad)) return LINDY_ERR_ARG;
+    if (!finite_pos(o->prior_pos_m) || !finite_pos(o->prior_rot_rad) || !finite_pos(o->prior_vel_mps) ||
+        !finite_pos(o->prior_angvel_radps))
+        return LINDY_ERR_ARG;
+    if (!isfinite(o->model_sigma_rad) || o->model_sigma_rad < 0) return LINDY_ERR_ARG;
+    if (!finite_pos(o->div_resid_px) || o->div_count < 1) return LINDY_ERR_ARG;
+    if ((o->exposure_time | o->accel_prior | o->fusion) & ~1) return LINDY_ERR_ARG;
+    return LINDY_OK;
+}
+
+int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o)
+{
+    if (!ob || !m || !cam || lindy_obs_check_opts(o) != LINDY_OK || m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
+    memset(ob, 0, sizeof *ob);
+    ob->model = m;
+    ob->cam = cam;
+    ob->o = *o;
+    lindy_kin_reset(&ob->kin);
+    return LINDY_OK;
+}
+
+void lindy_obs_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t p[3])
+{
+    /* The parallelogram's two rods lie either side of the A-B line, along z_pi. */
+    const lindy_real_t s = (rod ? LINDY_R(0.5) : LINDY_R(-0.5)) * m->p.leg[leg].rod_spacing_m;
+    for (int c = 0; c < 3; c++) p[c] = k->b[leg][c] + s * m->p.leg[leg].axis[c];
+}
+
+int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ_MAX], const lindy_real_t *qd,
+                    const lindy_real_t *guess)
+{
+    if (!ob || !ob->model || !q) return LINDY_ERR_ARG;
+    const lindy_model_t *m = ob->model;
+    lindy_real_t x[NP], xd[NP] = { 0 };
+    lindy_fkm_info_t info;
+    int rc = lindy_fkm(m, q, guess ? guess : m->p.home, NULL, &ob->kin, &ob->work, x, &info);
+    if (rc != LINDY_OK) return rc;
+    if (qd) {
+        const lindy_real_t zero[NP] = { 0 };
+        rc = lindy_kin_dkm1(m, zero, &ob->kin);
+        if (rc != LINDY_OK) return rc;
+        rc = lindy_la_solve(xd, ob->kin.mq, qd, NP, 0, &ob->work, NULL); /* q-dot = M_q X-dot (3.115) */
+        if (rc != LINDY_OK) return rc;
+    }
+    memcpy(ob->x, x, sizeof x);
+    memcpy(ob->xd, xd, sizeof xd);
+    memset(ob->xdd, 0, sizeof ob->xdd);
+    ob->t_us = t_us;
+    ob->grid_t0_us = t_us;
+    ob->hist_next = ob->hist_count = 0;
+    memset(&ob->stats, 0, sizeof ob->stats);
+    ob->diverged = 0;
+    ob->started = 1;
+    return LINDY_OK;
+}
+
+/* U of sqrt(w) P*^T (3.15-3.16): the side's rows folded into 3 x 3. */
+static int compress_side(const lindy_edge_side_t *sd, lindy_real_t u[3][3])
+{
+    lindy_real_t rows[LINDY_EDGE_MAX_POINTS * 3];
+    int m = 0;
+    for (int i = 0; i < sd->npoints && i < LINDY_EDGE_MAX_POINTS; i++) {
+        const lindy_real_t w = sd->weight[i];
+        if (!(w > 0)) continue;
+        const lindy_real_t sw = LINDY_SQRT(w);
+        rows[m * 3 + 0] = sw * sd->xy[i][0];
+        rows[m * 3 + 1] = sw * sd->xy[i][1];
+        rows[m * 3 + 2] = sw;
+        if (!isfinite(rows[m * 3]) || !isfinite(rows[m * 3 + 1])) return LINDY_ERR_NONFINITE;
+        m++;
+    }
+    if (m < 3) return 0;
+    lindy_qrs_t q;
+    if (lindy_qrs_from_rows(&q, rows, m, 3) != LINDY_OK) return 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) u[i][j] = j >= i ? q.r[i][j] : 0;
+    return m;
+}
+
+int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_edge_result_t *fit)
+{
+    if (!ob || !ob->model || !fit || leg < 0 || leg >= ob->model->nleg || (rod != 0 && rod != 1)) return LINDY_ERR_ARG;
+    lindy_obs_roi_t r;
+    memset(&r, 0, sizeof r);
+    r.leg = leg;
+    r.rod = rod;
+    r.t_us = t_us;
+    if (!ob->o.exposure_time) {
+        /* The thesis's uniform acquisition grid t_c - i T_c (3.17). */
+        const int64_t T = (int64_t)llround((double)ob->o.period_s * 1e6);
+        const int64_t k = (t_us - ob->grid_t0_us + T / 2) / T;
+        r.t_us = ob->grid_t0_us + k * T;
+    }
+    for (int s = 0; s < 2; s++) {
+        if (!fit->side[s].found) continue;
+        const int m = compress_side(&fit->side[s], r.u[s]);
+        if (m < 0) return m;
+        if (m == 0) continue;
+        r.found[s] = 1;
+        r.npoints[s] = m;
+        r.nsides++;
+    }
+    ob->hist[ob->hist_next] = r;
+    ob->hist_next = (ob->hist_next + 1) % LINDY_OBS_MAX_WINDOW;
+    if (ob->hist_count < LINDY_OBS_MAX_WINDOW) ob->hist_count++;
+    ob->stats.rois++;
+    if (r.nsides == 0) {
+        ob->stats.rois_no_edges++;
+        if (++ob->stats.empty_in_row >= ob->o.div_count) ob->diverged = 1;
+    } else {
+        ob->stats.empty_in_row = 0;
+    }
+    return LINDY_OK;
+}
+
+/* Acceleration that drives the evolution: commanded (b), own, or none. */
+static void evolution_accel(const lindy_obs_t *ob, const lindy_real_t *accel, lindy_real_t a[NP])
+{
+    const int thesis = ob->o.velocity == LINDY_OBS_VEL_THESIS;
+    for (int j = 0; j < NP; j++) {
+        if (thesis) a[j] = 0;
+        else if (ob->o.accel_prior && accel) a[j] = accel[j];
+        else a[j] = ob->o.evolution == LINDY_OBS_CONST_ACCEL ? ob->xdd[j] : 0;
+    }
+}
+
+void lindy_obs_predict(const lindy_obs_t *ob, int64_t t_us, const lindy_real_t *accel, lindy_real_t x[NP],
+                       lindy_real_t xd[NP])
+{
+    lindy_real_t a[NP];
+    evolution_accel(ob, accel, a);
+    const lindy_real_t dt = (lindy_real_t)(t_us - ob->t_us) * LINDY_R(1e-6);
+    for (int j = 0; j < NP; j++) {
+        x[j] = ob->x[j] + dt * ob->xd[j] + LINDY_R(0.5) * dt * dt * a[j]; /* thesis (3.48) */
+        xd[j] = ob->xd[j] + dt * a[j];
+    }
+}
+
+/* Edge kinematics of rod `rod` of leg `leg` at the pose held in k (after dkm1). */
+static int rod_edges(const lindy_obs_t *ob, const lindy_kin_t *k, int leg, int rod, lindy_edge_kin_t *ek)
+{
+    const lindy_model_t *m = ob->model;
+    const int e = m->leg_ke[leg][1];
+    lindy_real_t b[3], lb[3 * NP], mx[3 * NP] = { 0 };
+    lindy_obs_rod_end(m, k, leg, rod, b);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < NP; j++) {
+            lindy_real_t s = 0;
+            for (int l = 0; l < LINDY_NPOSE6; l++) s += k->lb6[leg][i * LINDY_NPOSE6 + l] * k->t64[l * NP + j];
+            lb[i * NP + j] = s; /* L_B X4 = L_B6 6T4 (2.141), (3.79) */
+        }
+    if (m->ke[e].comp_x >= 0) memcpy(mx, k->comp[m->ke[e].comp_x].m4, sizeof mx);
+    return lindy_edge_kin(ob->cam, k->ke[e].x, b, m->p.leg[leg].rod_radius_m, mx, lb, ek);
+}
+
+typedef struct {
+    int ncol;
+    lindy_real_t tw;  /* window length scaling the second block */
+    lindy_real_t wi;  /* whitening of image rows */
+    int rows;
+    lindy_real_t resid2;
+    long npts;
+} system_t;
+
+/* Appends the 3 rows of one side: U M_s (alpha u1 + beta u2) = -U n (3.13, 3.27). */
+static void side_rows(lindy_obs_t *ob, system_t *sy, const lindy_real_t u[3][3], const lindy_real_t *ms,
+                      const lindy_real_t n[3], lindy_real_t alpha, lindy_real_t beta)
+{
+    for (int r = 0; r < 3; r++) {
+        lindy_real_t un = 0, ug[NP] = { 0 };
+        for (int c = r; c < 3; c++) {
+            un += u[r][c] * n[c];
+            for (int j = 0; j < NP; j++) ug[j] += u[r][c] * ms[c * NP + j];
+        }
+        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
+        for (int j = 0; j < NP; j++) {
+            row[j] = sy->wi * alpha * ug[j];
+            if (sy->ncol > NP) row[NP + j] = sy->wi * beta * ug[j];
+        }
+        ob->b[sy->rows] = -sy->wi * un;
+        sy->resid2 += un * un;
+        sy->rows++;
+    }
+}
+
+/* Coefficients of the two unknown blocks for an instant t (see observer.h). */
+static void coefficients(const lindy_obs_t *ob, const system_t *sy, int64_t t_us, int64_t t_new, lindy_real_t *alpha,
+                         lindy_real_t *beta)
+{
+    if (ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL) {
+        const lindy_real_t d = (lindy_real_t)(t_us - ob->t_us) * LINDY_R(1e-6) / sy->tw;
+        *alpha = d;                    /* thesis (3.21), (3.24) */
+        *beta = LINDY_R(0.5) * d * d;
+    } else {
+        *alpha = 1;
+        *beta = (lindy_real_t)(t_us - t_new) * LINDY_R(1e-6) / sy->tw;
+    }
+}
+
+/* The image rows of the held ROIs, edges evolved back from the pose in ob->kin. */
+static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_real_t xdm[NP], const lindy_real_t a[NP])
+{
+    const int thesis_accel = ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
+    const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
+    for (int i = 0; i < k; i++) {
+        const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
+        if (!h->nsides) continue;
+        lindy_edge_kin_t ek;
+        const int rc = rod_edges(ob, &ob->kin, h->leg, h->rod, &ek);
+        if (rc != LINDY_OK) return rc;
+        const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
+        lindy_real_t dx[NP];
+        for (int j = 0; j < NP; j++)
+            dx[j] = thesis_accel ? 0 : tau * xdm[j] + LINDY_R(0.5) * tau * tau * a[j]; /* thesis (3.18), (3.21) */
+        lindy_real_t alpha, beta;
+        coefficients(ob, sy, h->t_us, t_new, &alpha, &beta);
+        for (int s = 0; s < 2; s++) {
+            if (!h->found[s]) continue;
+            lindy_real_t n[3];
+            for (int c = 0; c < 3; c++) {
+                n[c] = ek.n[s][c];
+                for (int j = 0; j < NP; j++) n[c] += ek.mn[s][c * NP + j] * dx[j]; /* thesis (3.19)-(3.20) */
+            }
+            side_rows(ob, sy, h->u[s], ek.mn[s], n, alpha, beta);
+            sy->npts += h->npoints[s];
+        }
+    }
+    return LINDY_OK;
+}
+
+/* Encoder rows q_meas - IKM(X) ~ M_q (alpha u1 + beta u2) (thesis 5.2.2). */
+static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t *in, int64_t t_new,
+                         const lindy_real_t xdm[NP])
+{
+    const int thesis_accel = ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
+    const lindy_real_t sq = LINDY_SQRT(ob->o.encoder_sigma_rad * ob->o.encoder_sigma_rad +
+                                 ob->o.model_sigma_rad * ob->o.model_sigma_rad);
+    const lindy_real_t wq = LINDY_R(1.0) / sq;
+    const lindy_real_t tau = (lindy_real_t)(in->q_t_us - t_new) * LINDY_R(1e-6);
+    lindy_real_t alpha, beta;
+    coefficients(ob, sy, in->q_t_us, t_new, &alpha, &beta);
+    for (int l = 0; l < ob->model->nleg; l++) {
+        const lindy_real_t *mq = &ob->kin.mq[l * NP];
+        lindy_real_t qp = ob->kin.q[l];
+        if (!thesis_accel)
+            for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
+        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
+        for (int j = 0; j < NP; j++) {
+            row[j] = wq * alpha * mq[j];
+            if (sy->ncol > NP) row[NP + j] = wq * beta * mq[j];
+        }
+        ob->b[sy->rows] = wq * (in->q[l] - qp);
+        sy->rows++;
+    }
+}
+
+/* The filter's prior on the corrections: dX / sigma_x = 0, dXdot / sigma_v = 0. */
+static void prior_rows(lindy_obs_t *ob, system_t *sy)
+{
+    for (int j = 0; j < 2 * NP; j++) {
+        const int vel = j >= NP, rot = (j % NP) == 3;
+        const lindy_real_t sig = vel ? (rot ? ob->o.prior_angvel_radps : ob->o.prior_vel_mps) * sy->tw
+                                     : (rot ? ob->o.prior_rot_rad : ob->o.prior_pos_m);
+        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
+        for (int c = 0; c < sy->ncol; c++) row[c] = 0;
+        row[j] = LINDY_R(1.0) / sig;
+        ob->b[sy->rows] = 0;
+        sy->rows++;
+    }
+}
+
+static lindy_real_t max_col_norm(const lindy_real_t *a, int rows, int ncol)
+{
+    lindy_real_t best = 0;
+    for (int j = 0; j < ncol; j++) {
+        lindy_real_t s = 0;
+        for (int i = 0; i < rows; i++) s += a[i * ncol + j] * a[i * ncol + j];
+        if (s > best) best = s;
+    }
+    return LINDY_SQRT(best);
+}
+
+/* New state from the solution u (scaled unknowns). */
+static void apply_update(lindy_obs_t *ob, const system_t *sy, const lindy_real_t u[2 * NP], int64_t t_new,
+                         const lindy_real_t xm[NP], const lindy_real_t xdm[NP], const lindy_real_t a[NP])
+{
+    const lindy_real_t dt = (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6);
+    const lindy_real_t T = dt > 0 ? dt : ob->o.period_s;
+    for (int j = 0; j < NP; j++) {
+        if (ob->o.velocity == LINDY_OBS_VEL_FILTER) {
+            const lindy_real_t dv = u[NP + j] / sy->tw;
+            ob->x[j] = xm[j] + u[j];
+            ob->xd[j] = xdm[j] + dv;
+            ob->xdd[j] = ob->o.evolution == LINDY_OBS_CONST_ACCEL ? a[j] + ob->o.accel_gain * dv / ob->o.period_s : 0;
+        } else if (ob->o.evolution == LINDY_OBS_CONST_VEL) {
+            ob->x[j] += u[j];      /* thesis (3.53) with T Xdot_u = u */
+            ob->xd[j] = u[j] / T;  /* thesis 3.2.3.3: velocity from the pose law */
+            ob->xdd[j] = 0;
+        } else {
+            const lindy_real_t v = u[j] / sy->tw, acc = u[NP + j] / (sy->tw * sy->tw);
+            ob->x[j] += T * v;     /* thesis (3.53) */
+            ob->xd[j] = v;         /* thesis 3.2.3.3 */
+            ob->xdd[j] = acc;
+        }
+    }
+    ob->t_us = t_new;
+}
+
+static void monitor(lindy_obs_t *ob, const system_t *sy)
+{
+    ob->stats.rows = sy->rows;
+    if (sy->npts <= 0) return;
+    ob->stats.resid_px = LINDY_SQRT(sy->resid2 / (lindy_real_t)sy->npts) * ob->cam->p.fx;
+    if (ob->stats.resid_px > ob->o.div_resid_px) {
+        if (++ob->stats.bad_in_row >= ob->o.div_count) ob->diverged = 1;
+    } else {
+        ob->stats.bad_in_row = 0;
+    }
+}
+
+int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
+{
+    if (!ob || !ob->started || ob->hist_count == 0) return LINDY_ERR_ARG;
+    const lindy_obs_roi_t *newest = &ob->hist[(ob->hist_next - 1 + LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
+    const int64_t t_new = newest->t_us;
+    if (t_new < ob->t_us) return LINDY_ERR_ARG;
+    const lindy_model_t *m = ob->model;
+    const int thesis = ob->o.velocity == LINDY_OBS_VEL_THESIS;
+    lindy_real_t a[NP], xm[NP], xdm[NP];
+    evolution_accel(ob, in ? in->accel : NULL, a);
+    if (thesis) {
+        memcpy(xm, ob->x, sizeof xm);
+        memcpy(xdm, ob->xd, sizeof xdm);
+    } else {
+        lindy_obs_predict(ob, t_new, in ? in->accel : NULL, xm, xdm);
+    }
+    int rc = lindy_kin_ikm(m, xm, &ob->kin);
+    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, xdm, &ob->kin);
+    if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }
+
+    system_t sy = { 0 };
+    sy.ncol = thesis && ob->o.evolution == LINDY_OBS_CONST_VEL ? NP : 2 * NP;
+    const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
+    sy.tw = (lindy_real_t)k * ob->o.period_s;
+    sy.wi = ob->cam->p.fx / ob->o.image_sigma_px;
+    rc = image_rows(ob, &sy, t_new, xdm, a);
+    if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }
+    const int image = sy.rows;
+    if (ob->o.fusion && in && in->q) encoder_rows(ob, &sy, in, t_new, xdm);
+    monitor(ob, &sy);
+    if (!thesis) prior_rows(ob, &sy);
+    lindy_real_t u[2 * NP] = { 0 };
+    if (sy.rows > 0) {
+        const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy.rows, sy.ncol);
+        rc = lindy_la_dls(u, ob->a, ob->b, sy.rows, sy.ncol, mu, &ob->work, NULL); /* thesis (3.31)-(3.32) */
+        if (rc != LINDY_OK && rc != LINDY_ERR_RANK) { ob->stats.solve_errors++; return rc; }
+        for (int j = 0; j < sy.ncol; j++)
+            if (!isfinite(u[j])) { ob->stats.solve_errors++; return LINDY_ERR_NONFINITE; }
+    }
+    if (image == 0 && thesis) {
+        ob->t_us = t_new; /* nothing seen: the thesis variant holds its pose */
+    } else {
+        apply_update(ob, &sy, u, t_new, xm, xdm, a);
+    }
+    ob->stats.updates++;
+    return LINDY_OK;
+}

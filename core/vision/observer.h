@@ -1,0 +1,174 @@
+/* Sequential dynamic-state observer of the Quattro from leg edges: one ROI
+ * per cycle, one damped least-squares step per ROI (thesis 3.2.2.5-3.2.2.8,
+ * 3.2.3; the single-iteration virtual visual servoing).
+ *
+ * Each ROI's contour points are compressed when they arrive: the weighted
+ * point matrix sqrt(w) P*^T of a side (m x 3, 3.15-3.16) is reduced by QR to
+ * its 3 x 3 triangle U, and ||sqrt(w) P*^T n||^2 = ||U n||^2 for every n. A
+ * side then adds 3 rows to the stacked system (3.17) instead of m, with the
+ * same solution, and the history of the last K ROIs costs a few hundred bytes.
+ *
+ * One update at the newest ROI's instant t:
+ *   thesis   (velocity = thesis): the virtual robot is not moved ahead; with
+ *            evolution = const_vel the past edges are evolved back with the
+ *            last velocity (3.18), the unknown is the pose step T Xdot_u
+ *            (3.28-3.32) applied to every ROI, and X += T Xdot_u (3.53),
+ *            Xdot = Xdot_u (3.2.3.3); with const_accel the unknowns are
+ *            [Xdot_u, Xddot_u] with the ROI at dt after the last estimate
+ *            moved by dt Xdot_u + dt^2/2 Xddot_u (3.21-3.24), X += T Xdot_u
+ *            (3.53) and Xdot = Xdot_u.
+ *   filter   (velocity = filter, the default): the state is first predicted
+ *            to t (constant velocity, or constant acceleration from the own
+ *            estimate or from the commanded acceleration); the past edges
+ *            are evolved back from the prediction (3.18, 3.21); the unknowns
+ *            are the corrections [dX, dXdot] at t, a ROI at tau = t_i - t
+ *            seeing dX + tau dXdot; X = X^- + dX, Xdot = Xdot^- + dXdot.
+ *            The velocity is thus integrated from the residuals instead of
+ *            differentiated from pose steps.
+ * Both solve [A; mu s I] u = [b; 0] by QR (3.31-3.32), with the rows
+ * whitened by the image noise (and the encoder noise, below), the velocity
+ * unknowns scaled by the window length so the columns compare, and the
+ * damping mu relative to the largest column norm s. The filter adds the
+ * prediction as a prior, rows dX / sigma_x = 0 and dXdot / sigma_v = 0: a
+ * damping per unknown with a physical scale, which is what keeps the badly
+ * conditioned velocity part (3.2.3.3) from following the image noise.
+ *
+ * Encoder fusion (fusion = encoders, thesis 5.2.2): the joint residuals
+ * q_meas - IKM(X) ~ M_q (dX + tau_q dXdot), whitened by
+ * sqrt(sigma_enc^2 + sigma_model^2), are stacked into the same system.
+ *
+ * Divergence monitor: the whitened rms of the pre-update residuals in px, and
+ * the ROIs with no contour. More than div_count updates in a row above
+ * div_resid_px, or div_count ROIs in a row without edges, raise `diverged`.
+ *
+ * Times are integer microseconds, so the float build keeps its precision over
+ * long runs. Nothing here allocates; the caller owns every struct.
+ */
+#ifndef LINDY_OBSERVER_H
+#define LINDY_OBSERVER_H
+
+#include <stdint.h>
+
+#include "kin/kin.h"
+#include "la/la.h"
+#include "lindy_types.h"
+#include "vision/camera.h"
+#include "vision/edge_fit.h"
+
+#ifndef LINDY_OBS_MAX_WINDOW
+#define LINDY_OBS_MAX_WINDOW 8 /**< largest K of the stacked error (3.17) */
+#endif
+#define LINDY_OBS_MAX_ROWS (LINDY_OBS_MAX_WINDOW * 6 + LINDY_MAX_LEGS + 2 * LINDY_NPOSE)
+
+typedef enum { LINDY_OBS_CONST_VEL = 0, LINDY_OBS_CONST_ACCEL = 1 } lindy_obs_evolution_t;
+typedef enum { LINDY_OBS_VEL_FILTER = 0, LINDY_OBS_VEL_THESIS = 1 } lindy_obs_velocity_t;
+
+typedef struct {
+    int window;                       /**< K, 1 .. LINDY_OBS_MAX_WINDOW (4) */
+    lindy_obs_evolution_t evolution;  /**< (CONST_ACCEL) */
+    lindy_obs_velocity_t velocity;    /**< (FILTER) */
+    lindy_real_t damping;             /**< mu of (3.32), relative to the largest column norm, >= 0 (1e-3) */
+    lindy_real_t period_s;            /**< nominal ROI period T_c, > 0 (0.002) */
+    int exposure_time;                /**< (a) 1: ROI instants are the exposure mid-times given; 0: the nominal grid (1) */
+    int accel_prior;                  /**< (b) 1: the commanded acceleration drives the prediction when given (1) */
+    int fusion;                       /**< (c) 1: encoder rows (0) */
+    lindy_real_t accel_gain;          /**< filter, const_accel: share of dXdot / T taken into Xddot, [0, 1] (0.3) */
+    lindy_real_t image_sigma_px;      /**< contour point noise used to whiten the image rows, > 0 (0.3) */
+    lindy_real_t prior_pos_m;         /**< filter: std of the predicted position, > 0 (0.002) */
+    lindy_real_t prior_rot_rad;       /**< filter: std of the predicted theta, > 0 (0.01) */
+    lindy_real_t prior_vel_mps;       /**< filter: std of the predicted velocity, > 0 (0.05) */
+    lindy_real_t prior_angvel_radps;  /**< filter: std of the predicted theta rate, > 0 (0.3) */
+    lindy_real_t encoder_sigma_rad;   /**< encoder quantisation noise, > 0 (2.5e-5) */
+    lindy_real_t model_sigma_rad;     /**< IKM model uncertainty in joint space, >= 0 (2e-4) */
+    lindy_real_t div_resid_px;        /**< divergence: residual rms above this (3) */
+    int div_count;                    /**< ... for this many updates in a row, >= 1 (10) */
+} lindy_obs_opts_t;
+
+/** One ROI's contribution, compressed (see above). */
+typedef struct {
+    int leg, rod;                 /**< observed element: lower-leg rod rod (0, 1) of leg */
+    int64_t t_us;                 /**< its instant */
+    int nsides;                   /**< sides with a contour */
+    int found[2];
+    int npoints[2];
+    lindy_real_t u[2][3][3];      /**< U of each side (upper triangular) */
+} lindy_obs_roi_t;
+
+/** Optional inputs of one update. */
+typedef struct {
+    const lindy_real_t *q;        /**< measured joints (fusion), or NULL */
+    int64_t q_t_us;               /**< their sampling instant */
+    const lindy_real_t *accel;    /**< commanded pose acceleration X4-ddot, or NULL */
+} lindy_obs_input_t;
+
+typedef struct {
+    long updates;            /**< successful updates */
+    long rois;               /**< ROIs pushed */
+    long rois_no_edges;      /**< ROIs with neither contour */
+    long solve_errors;       /**< updates refused by the solver or the kinematics */
+    int bad_in_row;          /**< current run of updates above div_resid_px */
+    int empty_in_row;        /**< current run of ROIs without edges */
+    lindy_real_t resid_px;   /**< rms of the last update's pre-update residuals, px */
+    int rows;                /**< rows of the last system */
+} lindy_obs_stats_t;
+
+typedef struct {
+    const lindy_model_t *model;
+    const lindy_camera_t *cam;
+    lindy_obs_opts_t o;
+    int started;
+    int diverged;                             /**< latched until lindy_obs_start() */
+    int64_t t_us;                             /**< instant of the state */
+    lindy_real_t x[LINDY_NPOSE], xd[LINDY_NPOSE], xdd[LINDY_NPOSE];
+    lindy_obs_roi_t hist[LINDY_OBS_MAX_WINDOW]; /**< ring, newest at hist_next - 1 */
+    int hist_next, hist_count;
+    int64_t grid_t0_us;                       /**< nominal grid origin (exposure_time = 0) */
+    long grid_k;                              /**< ROIs since the grid origin */
+    lindy_obs_stats_t stats;
+    /* scratch */
+    lindy_kin_t kin;
+    lindy_la_work_t work;
+    lindy_real_t a[(LINDY_OBS_MAX_ROWS + 2 * LINDY_NPOSE) * 2 * LINDY_NPOSE];
+    lindy_real_t b[LINDY_OBS_MAX_ROWS + 2 * LINDY_NPOSE];
+} lindy_obs_t;
+
+/** The documented defaults. */
+void lindy_obs_defaults(lindy_obs_opts_t *o);
+
+/** LINDY_OK or LINDY_ERR_ARG naming nothing: options out of range. */
+int lindy_obs_check_opts(const lindy_obs_opts_t *o);
+
+/** Binds model and camera (kept by pointer) and options; not started. */
+int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o);
+
+/**
+ * Starts (or restarts) from the encoders: X by the FKM from guess (the home
+ * pose when NULL), Xdot = M_q^-1 qd (zero when qd is NULL), Xddot = 0, the
+ * history and the divergence flag cleared. FKM error codes pass through.
+ */
+int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ_MAX], const lindy_real_t *qd,
+                    const lindy_real_t *guess);
+
+/**
+ * Adds the contour of one ROI of rod `rod` of leg `leg`, exposed around
+ * t_us (the mid-time; with exposure_time = 0 the observer replaces it with
+ * the next nominal instant). LINDY_ERR_ARG for a bad leg or rod,
+ * LINDY_ERR_NONFINITE for non-finite points.
+ */
+int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_edge_result_t *fit);
+
+/**
+ * One single-iteration VVS step at the newest ROI's instant. in may be NULL.
+ * LINDY_ERR_ARG when not started or no ROI is held; kinematics and solver
+ * codes pass through with the state unchanged (counted in solve_errors).
+ */
+int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in);
+
+/** State predicted to t_us with the observer's evolution model (3.48). */
+void lindy_obs_predict(const lindy_obs_t *ob, int64_t t_us, const lindy_real_t *accel, lindy_real_t x[LINDY_NPOSE],
+                       lindy_real_t xd[LINDY_NPOSE]);
+
+/** Base-frame point on the axis of rod `rod` of leg `leg` at its leg end B (kin after IKM). */
+void lindy_obs_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t p[3]);
+
+#endif /* LINDY_OBSERVER_H */

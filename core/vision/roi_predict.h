@@ -1,0 +1,59 @@
+/* Where to grab the next ROI of a leg (thesis 3.2.2.9, 3.48-3.49, 3.2.3.1).
+ *
+ * The window is centred on the image of the rod axis point B_j - d_j x_j of
+ * the predicted pose (3.49). The sliding distance d_j and the rod of the
+ * parallelogram are chosen so that, per the virtual robot:
+ *   - the window lies inside the sensor, margin_px from its border;
+ *   - the part of the rod the window covers stays end_margin_m from both of
+ *     the rod's ends (the ball joints and their blurred end faces);
+ *   - no other body comes within clear_px of the window: the other rods,
+ *     the upper arms (radius arm_radius_m) and the nacelle, drawn as the
+ *     capsules B_i B_i+1 of radius nacelle_radius_m.
+ * This foresees occlusion before the ROI is grabbed, which answers the
+ * thesis's question (ii) in 3.2.3.1. Candidates are tried from the preferred
+ * rod and the middle of its free span outward, nslide per rod; the first
+ * that passes is taken.
+ */
+#ifndef LINDY_ROI_PREDICT_H
+#define LINDY_ROI_PREDICT_H
+
+#include "kin/kin.h"
+#include "lindy_types.h"
+#include "vision/camera.h"
+
+#define LINDY_ROIPRED_MAX_SLIDE 32
+
+typedef struct {
+    int roi_w, roi_h;            /**< window, 8 .. 128 px (48) */
+    int margin_px;               /**< from the sensor border, >= 0 (2) */
+    lindy_real_t end_margin_m;   /**< from the rod's ends, >= 0 (0.02) */
+    lindy_real_t clear_px;       /**< clearance of other bodies, >= 0 (3) */
+    lindy_real_t arm_radius_m;   /**< upper-arm capsule (0.02) */
+    lindy_real_t nacelle_radius_m; /**< nacelle capsules (0.02) */
+    int nslide;                  /**< candidate d_j per rod, 1 .. LINDY_ROIPRED_MAX_SLIDE (9) */
+} lindy_roipred_opts_t;
+
+typedef struct {
+    int leg, rod;
+    lindy_real_t d_m;            /**< d_j of (3.49) */
+    int x, y, w, h;              /**< window: columns x .. x+w-1, rows y .. y+h-1 */
+    lindy_real_t center_uv[2];   /**< image of B_j - d_j x_j, px */
+    lindy_real_t pred[2][3];     /**< predicted contour lines, left and right, for lindy_edge_fit() */
+    lindy_real_t n[2][3];        /**< their interpretation-plane normals (1.97-1.98) */
+    int tried;                   /**< candidates tested */
+} lindy_roipred_t;
+
+void lindy_roipred_defaults(lindy_roipred_opts_t *o);
+int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t *cam);
+
+/**
+ * The window for leg `leg` at the predicted pose (3.48 is the caller's: see
+ * lindy_obs_predict()). k is scratch for the IKM. Returns LINDY_OK,
+ * LINDY_ERR_ARG, an IKM code, or LINDY_ERR_UNREACHABLE when no candidate is
+ * inside the sensor and free (out->tried says how many were tried).
+ */
+int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
+                      const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_kin_t *k,
+                      lindy_roipred_t *out);
+
+#endif /* LINDY_ROI_PREDICT_H */

@@ -1,0 +1,215 @@
+/* lindy-observe configuration; see observe_config.h. */
+#include "observe_config.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int fail(char *err, size_t errsz, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errsz, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+void lindy_observe_config_defaults(lindy_observe_config_t *c)
+{
+    memset(c, 0, sizeof *c);
+    lindy_plant_config_defaults(&c->plant);
+    c->plant.source = LINDY_PLANT_SRC_PLAYBACK;
+    c->plant.camera = 1;
+    lindy_obs_defaults(&c->obs);
+    lindy_edge_defaults(&c->edge);
+    lindy_roipred_defaults(&c->roi);
+    c->exposure_us = 500;
+}
+
+static int parse_num(const char *v, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    const double d = strtod(v, &end);
+    while (*end == ' ' || *end == '\t') end++;
+    if (end == v || *end || errno || !isfinite(d) || d < lo || d > hi) return -1;
+    *out = d;
+    return 0;
+}
+
+static int parse_choice(const char *v, const char *a, const char *b, int *out)
+{
+    if (!strcmp(v, a)) *out = 0;
+    else if (!strcmp(v, b)) *out = 1;
+    else return -1;
+    return 0;
+}
+
+typedef struct {
+    const char *key;
+    double lo, hi;
+    int integer;
+} num_key_t;
+
+static const num_key_t g_num[] = {
+    { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },          { "accel_gain", 0, 1, 0 },
+    { "image_sigma_px", 1e-6, 100, 0 },       { "encoder_sigma_rad", 1e-12, 0.1, 0 }, { "model_sigma_rad", 0, 0.1, 0 },
+    { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, 20000, 1 },     { "div_resid_px", 1e-6, 1000, 0 },
+    { "div_count", 1, 100000, 1 },            { "prior_pos_m", 1e-9, 1, 0 },      { "prior_rot_rad", 1e-9, 1, 0 },
+    { "prior_vel_mps", 1e-9, 100, 0 },        { "prior_angvel_radps", 1e-9, 1000, 0 },
+};
+#define NNUM (int)(sizeof g_num / sizeof g_num[0])
+
+static void set_num(lindy_observe_config_t *c, const char *key, double d)
+{
+    if (!strcmp(key, "window")) c->obs.window = (int)d;
+    else if (!strcmp(key, "damping")) c->obs.damping = (lindy_real_t)d;
+    else if (!strcmp(key, "accel_gain")) c->obs.accel_gain = (lindy_real_t)d;
+    else if (!strcmp(key, "image_sigma_px")) c->obs.image_sigma_px = (lindy_real_t)d;
+    else if (!strcmp(key, "encoder_sigma_rad")) { c->obs.encoder_sigma_rad = (lindy_real_t)d; c->encoder_sigma_set = 1; }
+    else if (!strcmp(key, "model_sigma_rad")) c->obs.model_sigma_rad = (lindy_real_t)d;
+    else if (!strcmp(key, "roi_px")) c->roi.roi_w = c->roi.roi_h = (int)d;
+    else if (!strcmp(key, "exposure_us")) c->exposure_us = (int)d;
+    else if (!strcmp(key, "div_resid_px")) c->obs.div_resid_px = (lindy_real_t)d;
+    else if (!strcmp(key, "div_count")) c->obs.div_count = (int)d;
+    else if (!strcmp(key, "prior_pos_m")) c->obs.prior_pos_m = (lindy_real_t)d;
+    else if (!strcmp(key, "prior_rot_rad")) c->obs.prior_rot_rad = (lindy_real_t)d;
+    else if (!strcmp(key, "prior_vel_mps")) c->obs.prior_vel_mps = (lindy_real_t)d;
+    else if (!strcmp(key, "prior_angvel_radps")) c->obs.prior_angvel_radps = (lindy_real_t)d;
+}
+
+/* One key of the observer side; 1 when the key is not the observer's. */
+static int set_observer_key(lindy_observe_config_t *c, const char *sec, const char *key, const char *v, char *err,
+                            size_t errsz)
+{
+    if (!strcmp(sec, "noise")) {
+        double d;
+        if (!strcmp(key, "calib_rot_deg") || !strcmp(key, "calib_pos_m")) {
+            if (parse_num(v, 0, strcmp(key, "calib_rot_deg") ? 10 : 180, &d))
+                return fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %s]", key, v,
+                            strcmp(key, "calib_rot_deg") ? "10" : "180");
+            if (!strcmp(key, "calib_rot_deg")) c->calib_rot_deg = d;
+            else c->calib_pos_m = d;
+            return 0;
+        }
+        return 1;
+    }
+    if (!strcmp(sec, "scenario") && !strcmp(key, "name")) {
+        snprintf(c->name, sizeof c->name, "%s", v);
+        return 1;
+    }
+    if (strcmp(sec, "observer")) return 1;
+    int ch;
+    if (!strcmp(key, "evolution")) {
+        if (parse_choice(v, "const_vel", "const_accel", &ch))
+            return fail(err, errsz, "[observer] evolution = '%s': expected const_vel or const_accel", v);
+        c->obs.evolution = ch ? LINDY_OBS_CONST_ACCEL : LINDY_OBS_CONST_VEL;
+        return 0;
+    }
+    if (!strcmp(key, "fusion")) {
+        if (parse_choice(v, "none", "encoders", &ch))
+            return fail(err, errsz, "[observer] fusion = '%s': expected none or encoders", v);
+        c->obs.fusion = ch;
+        return 0;
+    }
+    if (!strcmp(key, "velocity")) {
+        if (parse_choice(v, "filter", "thesis", &ch))
+            return fail(err, errsz, "[observer] velocity = '%s': expected filter or thesis", v);
+        c->obs.velocity = ch ? LINDY_OBS_VEL_THESIS : LINDY_OBS_VEL_FILTER;
+        return 0;
+    }
+    if (!strcmp(key, "timestamps")) {
+        if (parse_choice(v, "nominal", "exposure", &ch))
+            return fail(err, errsz, "[observer] timestamps = '%s': expected exposure or nominal", v);
+        c->obs.exposure_time = ch;
+        return 0;
+    }
+    if (!strcmp(key, "accel_prior") || !strcmp(key, "robust")) {
+        if (parse_choice(v, "off", "on", &ch)) return fail(err, errsz, "[observer] %s = '%s': expected on or off", key, v);
+        if (!strcmp(key, "accel_prior")) c->obs.accel_prior = ch;
+        else c->edge.robust = ch ? LINDY_EDGE_ROBUST_TUKEY : LINDY_EDGE_ROBUST_NONE;
+        return 0;
+    }
+    for (int i = 0; i < NNUM; i++) {
+        if (strcmp(key, g_num[i].key)) continue;
+        double d;
+        if (parse_num(v, g_num[i].lo, g_num[i].hi, &d) || (g_num[i].integer && d != floor(d)))
+            return fail(err, errsz, "[observer] %s = '%s': expected %s in [%g, %g]", key, v,
+                        g_num[i].integer ? "an integer" : "a number", g_num[i].lo, g_num[i].hi);
+        set_num(c, key, d);
+        return 0;
+    }
+    return fail(err, errsz,
+                "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
+                "accel_prior, robust, accel_gain, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
+                "exposure_us, div_resid_px, div_count, prior_pos_m, prior_rot_rad, prior_vel_mps, prior_angvel_radps)",
+                key);
+}
+
+typedef struct {
+    lindy_observe_config_t *c;
+    char msg[512];
+    int failed;
+} ini_ctx_t;
+
+static int on_key(void *user, const char *sec, const char *key, const char *v)
+{
+    ini_ctx_t *x = user;
+    if (set_observer_key(x->c, sec, key, v, x->msg, sizeof x->msg) < 0) {
+        x->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char *err, size_t errsz)
+{
+    if (lindy_plant_config_load_file(&c->plant, path, err, errsz)) return -1;
+    FILE *f = fopen(path, "rb");
+    if (!f) return fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
+    static char buf[LINDY_PLANT_CFG_FILE_MAX + 1];
+    const size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX, f);
+    fclose(f);
+    buf[n] = 0;
+    ini_ctx_t x = { c, "", 0 };
+    const int line = ini_parse_string(buf, on_key, &x);
+    if (line == 0) return 0;
+    if (x.failed) return fail(err, errsz, "%s:%d: %s", path, line, x.msg);
+    return fail(err, errsz, "%s:%d: syntax error", path, line);
+}
+
+int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, char *err, size_t errsz)
+{
+    char sec[64], key[64];
+    const char *dot = strchr(assignment, '.'), *eq = strchr(assignment, '=');
+    if (!dot || !eq || dot > eq || dot - assignment >= (long)sizeof sec || eq - dot - 1 >= (long)sizeof key ||
+        dot == assignment || eq == dot + 1)
+        return fail(err, errsz, "--set '%s': expected section.key=value", assignment);
+    memcpy(sec, assignment, (size_t)(dot - assignment));
+    sec[dot - assignment] = 0;
+    memcpy(key, dot + 1, (size_t)(eq - dot - 1));
+    key[eq - dot - 1] = 0;
+    const char *v = eq + 1;
+    const int rc = set_observer_key(c, sec, key, v, err, errsz);
+    if (rc <= 0) return rc;
+    return lindy_plant_config_set(&c->plant, sec, key, v, err, errsz) < 0 ? -1 : 0;
+}
+
+int lindy_observe_config_check(const lindy_observe_config_t *c, char *err, size_t errsz)
+{
+    if (c->plant.source != LINDY_PLANT_SRC_PLAYBACK)
+        return fail(err, errsz, "[plant] source = %s: lindy-observe moves the plant itself (playback only)",
+                    lindy_plant_src_name(c->plant.source));
+    if (c->plant.mode != LINDY_PLANT_LOCKSTEP)
+        return fail(err, errsz, "[plant] mode = realtime: lindy-observe runs in lockstep only");
+    if (lindy_plant_config_check(&c->plant, err, errsz)) return -1;
+    if (lindy_obs_check_opts(&c->obs) != LINDY_OK) return fail(err, errsz, "[observer]: options out of range");
+    if (lindy_edge_check_opts(&c->edge) != LINDY_OK) return fail(err, errsz, "[observer]: edge-fit options out of range");
+    if (c->exposure_us >= 2000) return fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle",
+                                            c->exposure_us);
+    return 0;
+}

@@ -1,0 +1,70 @@
+/* Accuracy figures; see observe_metrics.h. */
+#include "observe_metrics.h"
+
+#include <math.h>
+
+static double dist3(const double a[3], const double b[3])
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* h(A, B) of (3.57) over the positions, and the theta error at the matches. */
+static void directed(const lindy_observe_sample_t *s, int i0, int n, int est_to_true, double *h, double *hth)
+{
+    for (int i = i0; i < n; i++) {
+        const double *a = est_to_true ? s[i].est : s[i].tru;
+        double best = INFINITY;
+        int bj = i;
+        for (int j = i0; j < n; j++) {
+            const double d = dist3(a, est_to_true ? s[j].tru : s[j].est);
+            if (d < best) { best = d; bj = j; }
+        }
+        if (best > *h) *h = best;
+        const double dth = fabs((est_to_true ? s[i].est[3] : s[i].tru[3]) - (est_to_true ? s[bj].tru[3] : s[bj].est[3]));
+        if (dth > *hth) *hth = dth;
+    }
+}
+
+void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s, lindy_observe_metrics_t *m)
+{
+    *m = (lindy_observe_metrics_t){ 0 };
+    int i0 = 0;
+    while (i0 < n && s[i0].t_s < from_s) i0++;
+    double sp = 0, sr = 0, sv = 0, sw = 0;
+    for (int i = i0; i < n; i++) {
+        const double e = dist3(s[i].est, s[i].tru);
+        const double v = dist3(s[i].est_d, s[i].tru_d);
+        sp += e * e;
+        sr += (s[i].est[3] - s[i].tru[3]) * (s[i].est[3] - s[i].tru[3]);
+        sv += v * v;
+        sw += (s[i].est_d[3] - s[i].tru_d[3]) * (s[i].est_d[3] - s[i].tru_d[3]);
+        if (e > m->pos_err_max_m) m->pos_err_max_m = e;
+    }
+    m->n = n - i0;
+    if (m->n <= 0) return;
+    m->pos_rmse_m = sqrt(sp / m->n); /* thesis (3.55) */
+    m->rot_rmse_rad = sqrt(sr / m->n);
+    m->vel_rmse_mps = sqrt(sv / m->n);
+    m->angvel_rmse_radps = sqrt(sw / m->n);
+    double h1 = 0, h2 = 0, t1 = 0, t2 = 0;
+    directed(s, i0, n, 1, &h1, &t1);
+    directed(s, i0, n, 0, &h2, &t2);
+    m->pos_hausdorff_m = h1 > h2 ? h1 : h2; /* thesis (3.56) */
+    m->rot_hausdorff_rad = t1 > t2 ? t1 : t2;
+}
+
+int lindy_observe_write_csv(FILE *f, const lindy_observe_sample_t *s, int n)
+{
+    if (fprintf(f, "t_s,leg,rod,x,y,z,th,vx,vy,vz,w,tx,ty,tz,tth,tvx,tvy,tvz,tw,pred_err_px,sides,resid_px,d_m\n") < 0)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        const lindy_observe_sample_t *p = &s[i];
+        if (fprintf(f, "%.6f,%d,%d", p->t_s, p->leg, p->rod) < 0) return -1;
+        for (int j = 0; j < 4; j++) fprintf(f, ",%.9g", p->est[j]);
+        for (int j = 0; j < 4; j++) fprintf(f, ",%.9g", p->est_d[j]);
+        for (int j = 0; j < 4; j++) fprintf(f, ",%.9g", p->tru[j]);
+        for (int j = 0; j < 4; j++) fprintf(f, ",%.9g", p->tru_d[j]);
+        if (fprintf(f, ",%.4f,%d,%.4f,%.5f\n", p->pred_err_px, p->sides, p->resid_px, p->d_m) < 0) return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,38 @@
+/* Accuracy figures of a state estimate against the plant's ground truth
+ * (thesis 3.55-3.57), and the per-ROI record lindy-observe writes. */
+#ifndef LINDY_TOOLS_OBSERVE_METRICS_H
+#define LINDY_TOOLS_OBSERVE_METRICS_H
+
+#include <stdio.h>
+
+typedef struct {
+    double t_s;                  /**< the estimate's instant (the ROI's) */
+    int leg, rod;
+    double est[4], est_d[4];     /**< [E, theta] and its rate, estimated */
+    double tru[4], tru_d[4];     /**< the same, plant truth at t_s */
+    double pred_err_px;          /**< ROI prediction error, -1 when no contour to compare */
+    int sides;                   /**< contours found (0, 1, 2) */
+    double resid_px;             /**< observer residual rms */
+    double d_m;                  /**< sliding distance d_j (3.49) */
+} lindy_observe_sample_t;
+
+typedef struct {
+    int n;
+    double pos_rmse_m, pos_hausdorff_m, pos_err_max_m;
+    double rot_rmse_rad, rot_hausdorff_rad;
+    double vel_rmse_mps, angvel_rmse_radps;
+} lindy_observe_metrics_t;
+
+/**
+ * RMSE (3.55) of the position |E - E_true|, of theta, of the velocity and of
+ * the rotation rate over the samples at t_s >= from_s; the Hausdorff distance
+ * (3.56-3.57) between the estimated and the true 3-D paths; and for theta the
+ * same matching: the theta error at the spatially nearest sample of the other
+ * path, maximised both ways, which, like the path distance, ignores latency.
+ */
+void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s, lindy_observe_metrics_t *m);
+
+/** One CSV row per sample, with a header line. Returns 0 or -1. */
+int lindy_observe_write_csv(FILE *f, const lindy_observe_sample_t *s, int n);
+
+#endif
