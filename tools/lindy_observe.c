@@ -44,6 +44,7 @@
 #define NLEG 4
 #define TRUTH_RING 32
 #define PENDING 8
+#define SETTLE_CYCLES 250 /* 0.5 s at the start pose when the trajectory does not begin at home */
 
 typedef struct {
     int64_t seq;
@@ -70,6 +71,8 @@ typedef struct {
     lindy_real_t q_enc[NLEG];
     int64_t q_t_us;
     int pref_rod[NLEG];
+    long settle_k;                   /* cycles holding the trajectory's start before the observer starts */
+    int64_t t0_us;                   /* the observer's (and the trajectory's) start */
     lindy_observe_sample_t *samples;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
@@ -159,10 +162,13 @@ static double prediction_error(const run_t *r, const lindy_roipred_t *pr, const 
     return worst;
 }
 
+/* The trajectory's own time: it starts after the settling hold. */
+static double traj_time(const run_t *r, double t) { return t - 1e-6 * (double)r->t0_us; }
+
 static double cmd_accel(const run_t *r, double t, lindy_real_t a[4])
 {
     double x[4], xd[4], xdd[4];
-    lindy_traj_source_eval(&r->src, t, x, xd, xdd);
+    lindy_traj_source_eval(&r->src, traj_time(r, t), x, xd, xdd);
     for (int j = 0; j < 4; j++) a[j] = (lindy_real_t)xdd[j];
     return 0;
 }
@@ -252,7 +258,9 @@ static int request_roi(run_t *r, long k, int64_t now_us)
     int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.roi, x, leg, r->pref_rod[leg], &r->kin_pred, &pr);
     if (rc != LINDY_OK) {
         r->unplaced++;
-        if (getenv("LINDY_OBS_DEBUG")) fprintf(stderr, "k %ld leg %d: no window: %s (tried %d) x %g %g %g %g\n", k, leg, lindy_status_name(rc), pr.tried, (double)x[0], (double)x[1], (double)x[2], (double)x[3]);
+        if (!r->quiet && r->unplaced <= 10)
+            fprintf(stderr, "lindy-observe: cycle %ld, leg %d: no window inside the sensor and free of other bodies (%s, %d tried)%s\n",
+                    k, leg + 1, lindy_status_name(rc), pr.tried, r->unplaced == 10 ? "; further ones counted only" : "");
         return 0;
     }
     pending_t *slot = find_pending(r, 0);
@@ -273,15 +281,25 @@ static int run_cycle(run_t *r, long k, int sub_steps)
     if (sample_truth(r)) return -1;
     const lindy_plant_state_t *s = &r->ring[(r->ring_next - 1 + TRUTH_RING) % TRUTH_RING];
     read_encoders(r, s, now_us);
-    if (k == 0) {
+    if (k < r->settle_k) {
+        /* The plant starts at home: it is brought to the trajectory's start and left to settle first. */
+        double x0[4], xd0[4], xdd0[4];
+        lindy_traj_source_eval(&r->src, 0.0, x0, xd0, xdd0);
+        int rc = lindy_playback_torque(&r->pb, x0, xd0, xdd0, s->q, s->qd, r->tau);
+        if (rc != LINDY_OK) return failf(r, "playback", lindy_status_name(rc));
+        for (int j = 0; j < sub_steps; j++) {
+            if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
+            if (sample_truth(r)) return -1;
+            if (lindy_camlink_tick(r->cl) < 0) return -1;
+        }
+        return 0;
+    }
+    if (k == r->settle_k) {
         int rc = lindy_obs_start(&r->obs, now_us, r->q_enc, NULL, NULL);
         if (rc != LINDY_OK) return failf(r, "observer start (FKM from the encoders)", lindy_status_name(rc));
-        if (getenv("LINDY_OBS_DEBUG"))
-            fprintf(stderr, "start: FKM - truth = %g %g %g %g\n", (double)r->obs.x[0] - s->pose[0],
-                    (double)r->obs.x[1] - s->pose[1], (double)r->obs.x[2] - s->pose[2], (double)r->obs.x[3] - s->pose[3]);
     }
     double x[4], xd[4], xdd[4];
-    lindy_traj_source_eval(&r->src, 1e-6 * (double)now_us, x, xd, xdd);
+    lindy_traj_source_eval(&r->src, traj_time(r, 1e-6 * (double)now_us), x, xd, xdd);
     int rc = lindy_playback_torque(&r->pb, x, xd, xdd, s->q, s->qd, r->tau);
     if (rc != LINDY_OK) return failf(r, "playback", lindy_status_name(rc));
     if (request_roi(r, k, now_us)) return -1;
@@ -320,6 +338,11 @@ static int setup(run_t *r)
     if (lindy_traj_source_init(&r->src, (lindy_src_kind_t)lindy_traj_source_kind(c->plant.traj), home, 0) != LINDY_OK)
         return failf(r, "trajectory", "planning failed");
     if (lindy_model_init(&r->model, r->p, NULL) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
+    double x0[4], xd0[4], xdd0[4], away = 0;
+    lindy_traj_source_eval(&r->src, 0.0, x0, xd0, xdd0);
+    for (int j = 0; j < 4; j++) away = fmax(away, fabs(x0[j] - home[j]));
+    r->settle_k = away > 1e-9 ? SETTLE_CYCLES : 0;
+    r->t0_us = (int64_t)r->settle_k * 2000;
     /* The observer sees through the camera it believes in: the true one with the calibration error. */
     lindy_camera_params_t believed;
     lindy_cam_believed(&r->p->camera, c->calib_rot_deg, c->calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
@@ -533,7 +556,7 @@ int main(int argc, char **argv)
     int status = 2;
     if (setup(r)) goto run_failed;
     const int sub_steps = (int)lround(LINDY_PLANT_PERIOD_S / lindy_plant_dt(r->pl));
-    const long periods = (long)ceil(r->cfg.plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    const long periods = r->settle_k + (long)ceil(r->cfg.plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
     const double w0 = mono_us();
     long k = 0;
     for (; k < periods; k++) {

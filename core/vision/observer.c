@@ -6,6 +6,7 @@
 
 #include "kin/fkm.h"
 #include "la/qr_stream.h"
+#include "la/spd.h"
 #include "lindy_vec.h"
 #include "vision/edge_kin.h"
 
@@ -21,12 +22,11 @@ void lindy_obs_defaults(lindy_obs_opts_t *o)
     o->exposure_time = 1;
     o->accel_prior = 1;
     o->fusion = 0;
-    o->accel_gain = LINDY_R(0.3);
     o->image_sigma_px = LINDY_R(0.3);
-    o->prior_pos_m = LINDY_R(0.002);
-    o->prior_rot_rad = LINDY_R(0.01);
-    o->prior_vel_mps = LINDY_R(0.05);
-    o->prior_angvel_radps = LINDY_R(0.3);
+    o->accel_noise[0] = 5;
+    o->accel_noise[1] = 50;
+    o->jerk_noise[0] = 4000;
+    o->jerk_noise[1] = 40000;
     o->encoder_sigma_rad = LINDY_R(2.5e-5);
     o->model_sigma_rad = LINDY_R(2e-4);
     o->div_resid_px = 3;
@@ -41,11 +41,9 @@ int lindy_obs_check_opts(const lindy_obs_opts_t *o)
     if (o->evolution != LINDY_OBS_CONST_VEL && o->evolution != LINDY_OBS_CONST_ACCEL) return LINDY_ERR_ARG;
     if (o->velocity != LINDY_OBS_VEL_FILTER && o->velocity != LINDY_OBS_VEL_THESIS) return LINDY_ERR_ARG;
     if (!isfinite(o->damping) || o->damping < 0 || !finite_pos(o->period_s)) return LINDY_ERR_ARG;
-    if (!isfinite(o->accel_gain) || o->accel_gain < 0 || o->accel_gain > 1) return LINDY_ERR_ARG;
     if (!finite_pos(o->image_sigma_px) || !finite_pos(o->encoder_sigma_rad)) return LINDY_ERR_ARG;
-    if (!finite_pos(o->prior_pos_m) || !finite_pos(o->prior_rot_rad) || !finite_pos(o->prior_vel_mps) ||
-        !finite_pos(o->prior_angvel_radps))
-        return LINDY_ERR_ARG;
+    for (int i = 0; i < 2; i++)
+        if (!finite_pos(o->accel_noise[i]) || !finite_pos(o->jerk_noise[i])) return LINDY_ERR_ARG;
     if (!isfinite(o->model_sigma_rad) || o->model_sigma_rad < 0) return LINDY_ERR_ARG;
     if (!finite_pos(o->div_resid_px) || o->div_count < 1) return LINDY_ERR_ARG;
     if ((o->exposure_time | o->accel_prior | o->fusion) & ~1) return LINDY_ERR_ARG;
@@ -59,6 +57,7 @@ int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t
     ob->model = m;
     ob->cam = cam;
     ob->o = *o;
+    ob->nstates = o->evolution == LINDY_OBS_CONST_ACCEL && !o->accel_prior ? 3 * NP : 2 * NP;
     lindy_kin_reset(&ob->kin);
     return LINDY_OK;
 }
@@ -89,6 +88,15 @@ int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ
     memcpy(ob->x, x, sizeof x);
     memcpy(ob->xd, xd, sizeof xd);
     memset(ob->xdd, 0, sizeof ob->xdd);
+    /* Started at rest from the encoders: the pose to the model's accuracy, small rates. */
+    static const lindy_real_t sd0[3][2] = { { LINDY_R(1e-3), LINDY_R(1e-2) }, { LINDY_R(1e-2), LINDY_R(0.1) },
+                                            { 1, 10 } };
+    const int n = ob->nstates;
+    memset(ob->cov, 0, sizeof ob->cov);
+    for (int i = 0; i < n; i++) {
+        const lindy_real_t sd = sd0[i / NP][(i % NP) == 3];
+        ob->cov[i * n + i] = sd * sd;
+    }
     ob->t_us = t_us;
     ob->grid_t0_us = t_us;
     ob->hist_next = ob->hist_count = 0;
@@ -157,14 +165,15 @@ int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_
     return LINDY_OK;
 }
 
-/* Acceleration that drives the evolution: commanded (b), own, or none. */
+/* Acceleration that drives the evolution: commanded (b), the filter's own, or none. */
 static void evolution_accel(const lindy_obs_t *ob, const lindy_real_t *accel, lindy_real_t a[NP])
 {
     const int thesis = ob->o.velocity == LINDY_OBS_VEL_THESIS;
     for (int j = 0; j < NP; j++) {
         if (thesis) a[j] = 0;
+        else if (ob->nstates > 2 * NP) a[j] = ob->xdd[j];
         else if (ob->o.accel_prior && accel) a[j] = accel[j];
-        else a[j] = ob->o.evolution == LINDY_OBS_CONST_ACCEL ? ob->xdd[j] : 0;
+        else a[j] = 0;
     }
 }
 
@@ -198,54 +207,66 @@ static int rod_edges(const lindy_obs_t *ob, const lindy_kin_t *k, int leg, int r
 }
 
 typedef struct {
-    int ncol;
-    lindy_real_t tw;  /* window length scaling the second block */
+    int ncol;         /* unknowns: 4, 8 or 12, in blocks of NP */
+    lindy_real_t tw;  /* window length scaling the later blocks */
     lindy_real_t wi;  /* whitening of image rows */
     int rows;
     lindy_real_t resid2;
     long npts;
 } system_t;
 
-/* Appends the 3 rows of one side: U M_s (alpha u1 + beta u2) = -U n (3.13, 3.27). */
+/* Appends one block row set: coefficient c[k] on the k-th block of unknowns. */
+static void add_rows(lindy_obs_t *ob, system_t *sy, const lindy_real_t g[NP], lindy_real_t rhs, const lindy_real_t c[3])
+{
+    lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
+    for (int blk = 0; blk * NP < sy->ncol; blk++)
+        for (int j = 0; j < NP; j++) row[blk * NP + j] = c[blk] * g[j];
+    ob->b[sy->rows] = rhs;
+    sy->rows++;
+}
+
+/* The 3 rows of one side: U M_s (sum c_k u_k) = -U n (3.13, 3.27), scaled by w. */
 static void side_rows(lindy_obs_t *ob, system_t *sy, const lindy_real_t u[3][3], const lindy_real_t *ms,
-                      const lindy_real_t n[3], lindy_real_t alpha, lindy_real_t beta)
+                      const lindy_real_t n[3], const lindy_real_t c[3], lindy_real_t w)
 {
     for (int r = 0; r < 3; r++) {
         lindy_real_t un = 0, ug[NP] = { 0 };
-        for (int c = r; c < 3; c++) {
-            un += u[r][c] * n[c];
-            for (int j = 0; j < NP; j++) ug[j] += u[r][c] * ms[c * NP + j];
+        for (int k = r; k < 3; k++) {
+            un += u[r][k] * n[k];
+            for (int j = 0; j < NP; j++) ug[j] += u[r][k] * ms[k * NP + j];
         }
-        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
-        for (int j = 0; j < NP; j++) {
-            row[j] = sy->wi * alpha * ug[j];
-            if (sy->ncol > NP) row[NP + j] = sy->wi * beta * ug[j];
-        }
-        ob->b[sy->rows] = -sy->wi * un;
+        for (int j = 0; j < NP; j++) ug[j] *= w * sy->wi;
+        add_rows(ob, sy, ug, -w * sy->wi * un, c);
         sy->resid2 += un * un;
-        sy->rows++;
     }
 }
 
-/* Coefficients of the two unknown blocks for an instant t (see observer.h). */
-static void coefficients(const lindy_obs_t *ob, const system_t *sy, int64_t t_us, int64_t t_new, lindy_real_t *alpha,
-                         lindy_real_t *beta)
+/* Coefficients of the unknown blocks for an instant t (see observer.h). */
+static void coefficients(const lindy_obs_t *ob, const system_t *sy, int64_t t_us, int64_t t_new, lindy_real_t c[3])
 {
     if (ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL) {
         const lindy_real_t d = (lindy_real_t)(t_us - ob->t_us) * LINDY_R(1e-6) / sy->tw;
-        *alpha = d;                    /* thesis (3.21), (3.24) */
-        *beta = LINDY_R(0.5) * d * d;
+        c[0] = d;                    /* thesis (3.21), (3.24) */
+        c[1] = LINDY_R(0.5) * d * d;
     } else {
-        *alpha = 1;
-        *beta = (lindy_real_t)(t_us - t_new) * LINDY_R(1e-6) / sy->tw;
+        const lindy_real_t d = (lindy_real_t)(t_us - t_new) * LINDY_R(1e-6) / sy->tw;
+        c[0] = 1;
+        c[1] = d;
+        c[2] = LINDY_R(0.5) * d * d;
     }
+}
+
+static int thesis_accel(const lindy_obs_t *ob)
+{
+    return ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
 }
 
 /* The image rows of the held ROIs, edges evolved back from the pose in ob->kin. */
 static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_real_t xdm[NP], const lindy_real_t a[NP])
 {
-    const int thesis_accel = ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
+    /* In the filter every ROI serves in K updates: weight 1/K keeps its information counted once. */
+    const lindy_real_t w = ob->o.velocity == LINDY_OBS_VEL_FILTER ? LINDY_SQRT(LINDY_R(1.0) / (lindy_real_t)k) : 1;
     for (int i = 0; i < k; i++) {
         const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
         if (!h->nsides) continue;
@@ -255,61 +276,40 @@ static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_
         const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
         lindy_real_t dx[NP];
         for (int j = 0; j < NP; j++)
-            dx[j] = thesis_accel ? 0 : tau * xdm[j] + LINDY_R(0.5) * tau * tau * a[j]; /* thesis (3.18), (3.21) */
-        lindy_real_t alpha, beta;
-        coefficients(ob, sy, h->t_us, t_new, &alpha, &beta);
+            dx[j] = thesis_accel(ob) ? 0 : tau * xdm[j] + LINDY_R(0.5) * tau * tau * a[j]; /* thesis (3.18), (3.21) */
+        lindy_real_t c[3] = { 0, 0, 0 };
+        coefficients(ob, sy, h->t_us, t_new, c);
         for (int s = 0; s < 2; s++) {
             if (!h->found[s]) continue;
             lindy_real_t n[3];
-            for (int c = 0; c < 3; c++) {
-                n[c] = ek.n[s][c];
-                for (int j = 0; j < NP; j++) n[c] += ek.mn[s][c * NP + j] * dx[j]; /* thesis (3.19)-(3.20) */
+            for (int r = 0; r < 3; r++) {
+                n[r] = ek.n[s][r];
+                for (int j = 0; j < NP; j++) n[r] += ek.mn[s][r * NP + j] * dx[j]; /* thesis (3.19)-(3.20) */
             }
-            side_rows(ob, sy, h->u[s], ek.mn[s], n, alpha, beta);
+            side_rows(ob, sy, h->u[s], ek.mn[s], n, c, w);
             sy->npts += h->npoints[s];
         }
     }
     return LINDY_OK;
 }
 
-/* Encoder rows q_meas - IKM(X) ~ M_q (alpha u1 + beta u2) (thesis 5.2.2). */
+/* Encoder rows q_meas - IKM(X) ~ M_q (sum c_k u_k) (thesis 5.2.2). */
 static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t *in, int64_t t_new,
                          const lindy_real_t xdm[NP])
 {
-    const int thesis_accel = ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
     const lindy_real_t sq = LINDY_SQRT(ob->o.encoder_sigma_rad * ob->o.encoder_sigma_rad +
-                                 ob->o.model_sigma_rad * ob->o.model_sigma_rad);
+                                       ob->o.model_sigma_rad * ob->o.model_sigma_rad);
     const lindy_real_t wq = LINDY_R(1.0) / sq;
     const lindy_real_t tau = (lindy_real_t)(in->q_t_us - t_new) * LINDY_R(1e-6);
-    lindy_real_t alpha, beta;
-    coefficients(ob, sy, in->q_t_us, t_new, &alpha, &beta);
+    lindy_real_t c[3] = { 0, 0, 0 };
+    coefficients(ob, sy, in->q_t_us, t_new, c);
     for (int l = 0; l < ob->model->nleg; l++) {
         const lindy_real_t *mq = &ob->kin.mq[l * NP];
-        lindy_real_t qp = ob->kin.q[l];
-        if (!thesis_accel)
+        lindy_real_t qp = ob->kin.q[l], g[NP];
+        if (!thesis_accel(ob))
             for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
-        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
-        for (int j = 0; j < NP; j++) {
-            row[j] = wq * alpha * mq[j];
-            if (sy->ncol > NP) row[NP + j] = wq * beta * mq[j];
-        }
-        ob->b[sy->rows] = wq * (in->q[l] - qp);
-        sy->rows++;
-    }
-}
-
-/* The filter's prior on the corrections: dX / sigma_x = 0, dXdot / sigma_v = 0. */
-static void prior_rows(lindy_obs_t *ob, system_t *sy)
-{
-    for (int j = 0; j < 2 * NP; j++) {
-        const int vel = j >= NP, rot = (j % NP) == 3;
-        const lindy_real_t sig = vel ? (rot ? ob->o.prior_angvel_radps : ob->o.prior_vel_mps) * sy->tw
-                                     : (rot ? ob->o.prior_rot_rad : ob->o.prior_pos_m);
-        lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
-        for (int c = 0; c < sy->ncol; c++) row[c] = 0;
-        row[j] = LINDY_R(1.0) / sig;
-        ob->b[sy->rows] = 0;
-        sy->rows++;
+        for (int j = 0; j < NP; j++) g[j] = wq * mq[j];
+        add_rows(ob, sy, g, wq * (in->q[l] - qp), c);
     }
 }
 
@@ -324,18 +324,93 @@ static lindy_real_t max_col_norm(const lindy_real_t *a, int rows, int ncol)
     return LINDY_SQRT(best);
 }
 
+/* The solver's unknowns are u = D ds with D = diag(1, T_w, T_w^2) by block, so cov(u) = D P D. */
+static lindy_real_t state_scale(const system_t *sy, int i)
+{
+    return i < NP ? 1 : (i < 2 * NP ? sy->tw : sy->tw * sy->tw);
+}
+
+/* Covariance prediction P = F P F^T + Q over dt, per pose axis (white
+ * acceleration for 8 states, white jerk for 12). */
+static void predict_cov(lindy_obs_t *ob, lindy_real_t dt)
+{
+    const int n = ob->nstates, nb = n / NP;
+    lindy_real_t f[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES] = { 0 };
+    for (int i = 0; i < n; i++) {
+        f[i * n + i] = 1;
+        if (i + NP < n) f[i * n + i + NP] = dt;
+        if (i + 2 * NP < n) f[i * n + i + 2 * NP] = LINDY_R(0.5) * dt * dt;
+    }
+    lindy_real_t fp[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            lindy_real_t s = 0;
+            for (int k = 0; k < n; k++) s += f[i * n + k] * ob->cov[k * n + j];
+            fp[i * n + j] = s;
+        }
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            lindy_real_t s = 0;
+            for (int k = 0; k < n; k++) s += fp[i * n + k] * f[j * n + k];
+            ob->cov[i * n + j] = s;
+        }
+    const lindy_real_t d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
+    for (int j = 0; j < NP; j++) {
+        const int rot = j == 3;
+        if (nb == 2) {
+            const lindy_real_t q = ob->o.accel_noise[rot] * ob->o.accel_noise[rot];
+            const lindy_real_t qm[2][2] = { { d4 / 4, d3 / 2 }, { d3 / 2, d2 } };
+            for (int a = 0; a < 2; a++)
+                for (int b = 0; b < 2; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+        } else {
+            const lindy_real_t q = ob->o.jerk_noise[rot] * ob->o.jerk_noise[rot];
+            const lindy_real_t qm[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 }, { d3 / 6, d2 / 2, dt } };
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < 3; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+        }
+    }
+}
+
+/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. */
+static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
+{
+    const int n = sy->ncol;
+    lindy_real_t pu[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            pu[i * n + j] = ob->cov[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
+    int rc = lindy_spd_chol(pu, n);
+    if (rc != LINDY_OK) return rc;
+    lindy_spd_inverse(pu, n, ob->h); /* prior information */
+    lindy_real_t g[LINDY_OBS_MAX_STATES] = { 0 };
+    for (int r = 0; r < sy->rows; r++) {
+        const lindy_real_t *row = &ob->a[r * n];
+        for (int i = 0; i < n; i++) {
+            if (row[i] == 0) continue;
+            g[i] += row[i] * ob->b[r];
+            for (int j = 0; j < n; j++) ob->h[i * n + j] += row[i] * row[j];
+        }
+    }
+    rc = lindy_spd_chol(ob->h, n);
+    if (rc != LINDY_OK) return rc;
+    lindy_spd_solve(ob->h, n, g, u);
+    lindy_spd_inverse(ob->h, n, pu);
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) ob->cov[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
+    return LINDY_OK;
+}
+
 /* New state from the solution u (scaled unknowns). */
-static void apply_update(lindy_obs_t *ob, const system_t *sy, const lindy_real_t u[2 * NP], int64_t t_new,
-                         const lindy_real_t xm[NP], const lindy_real_t xdm[NP], const lindy_real_t a[NP])
+static void apply_update(lindy_obs_t *ob, const system_t *sy, const lindy_real_t u[LINDY_OBS_MAX_STATES],
+                         int64_t t_new, const lindy_real_t xm[NP], const lindy_real_t xdm[NP], const lindy_real_t a[NP])
 {
     const lindy_real_t dt = (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6);
     const lindy_real_t T = dt > 0 ? dt : ob->o.period_s;
     for (int j = 0; j < NP; j++) {
         if (ob->o.velocity == LINDY_OBS_VEL_FILTER) {
-            const lindy_real_t dv = u[NP + j] / sy->tw;
             ob->x[j] = xm[j] + u[j];
-            ob->xd[j] = xdm[j] + dv;
-            ob->xdd[j] = ob->o.evolution == LINDY_OBS_CONST_ACCEL ? a[j] + ob->o.accel_gain * dv / ob->o.period_s : 0;
+            ob->xd[j] = xdm[j] + u[NP + j] / sy->tw;
+            ob->xdd[j] = sy->ncol > 2 * NP ? a[j] + u[2 * NP + j] / (sy->tw * sy->tw) : a[j];
         } else if (ob->o.evolution == LINDY_OBS_CONST_VEL) {
             ob->x[j] += u[j];      /* thesis (3.53) with T Xdot_u = u */
             ob->xd[j] = u[j] / T;  /* thesis 3.2.3.3: velocity from the pose law */
@@ -362,6 +437,23 @@ static void monitor(lindy_obs_t *ob, const system_t *sy)
     }
 }
 
+static int solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
+{
+    int rc;
+    if (ob->o.velocity == LINDY_OBS_VEL_FILTER) {
+        rc = filter_solve(ob, sy, u);
+    } else {
+        if (sy->rows == 0) return LINDY_OK;
+        const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy->rows, sy->ncol);
+        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->work, NULL); /* thesis (3.31)-(3.32) */
+        if (rc == LINDY_ERR_RANK) rc = LINDY_OK;
+    }
+    if (rc != LINDY_OK) return rc;
+    for (int j = 0; j < sy->ncol; j++)
+        if (!isfinite(u[j])) return LINDY_ERR_NONFINITE;
+    return LINDY_OK;
+}
+
 int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
 {
     if (!ob || !ob->started || ob->hist_count == 0) return LINDY_ERR_ARG;
@@ -383,7 +475,7 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }
 
     system_t sy = { 0 };
-    sy.ncol = thesis && ob->o.evolution == LINDY_OBS_CONST_VEL ? NP : 2 * NP;
+    sy.ncol = thesis ? (ob->o.evolution == LINDY_OBS_CONST_VEL ? NP : 2 * NP) : ob->nstates;
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
     sy.tw = (lindy_real_t)k * ob->o.period_s;
     sy.wi = ob->cam->p.fx / ob->o.image_sigma_px;
@@ -392,14 +484,17 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     const int image = sy.rows;
     if (ob->o.fusion && in && in->q) encoder_rows(ob, &sy, in, t_new, xdm);
     monitor(ob, &sy);
-    if (!thesis) prior_rows(ob, &sy);
-    lindy_real_t u[2 * NP] = { 0 };
-    if (sy.rows > 0) {
-        const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy.rows, sy.ncol);
-        rc = lindy_la_dls(u, ob->a, ob->b, sy.rows, sy.ncol, mu, &ob->work, NULL); /* thesis (3.31)-(3.32) */
-        if (rc != LINDY_OK && rc != LINDY_ERR_RANK) { ob->stats.solve_errors++; return rc; }
-        for (int j = 0; j < sy.ncol; j++)
-            if (!isfinite(u[j])) { ob->stats.solve_errors++; return LINDY_ERR_NONFINITE; }
+    lindy_real_t saved[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
+    if (!thesis) {
+        memcpy(saved, ob->cov, sizeof saved);
+        predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6));
+    }
+    lindy_real_t u[LINDY_OBS_MAX_STATES] = { 0 };
+    rc = solve(ob, &sy, u);
+    if (rc != LINDY_OK) {
+        if (!thesis) memcpy(ob->cov, saved, sizeof saved);
+        ob->stats.solve_errors++;
+        return rc;
     }
     if (image == 0 && thesis) {
         ob->t_us = t_new; /* nothing seen: the thesis variant holds its pose */

@@ -17,21 +17,23 @@
  *            [Xdot_u, Xddot_u] with the ROI at dt after the last estimate
  *            moved by dt Xdot_u + dt^2/2 Xddot_u (3.21-3.24), X += T Xdot_u
  *            (3.53) and Xdot = Xdot_u.
- *   filter   (velocity = filter, the default): the state is first predicted
- *            to t (constant velocity, or constant acceleration from the own
- *            estimate or from the commanded acceleration); the past edges
- *            are evolved back from the prediction (3.18, 3.21); the unknowns
- *            are the corrections [dX, dXdot] at t, a ROI at tau = t_i - t
- *            seeing dX + tau dXdot; X = X^- + dX, Xdot = Xdot^- + dXdot.
- *            The velocity is thus integrated from the residuals instead of
- *            differentiated from pose steps.
- * Both solve [A; mu s I] u = [b; 0] by QR (3.31-3.32), with the rows
- * whitened by the image noise (and the encoder noise, below), the velocity
- * unknowns scaled by the window length so the columns compare, and the
- * damping mu relative to the largest column norm s. The filter adds the
- * prediction as a prior, rows dX / sigma_x = 0 and dXdot / sigma_v = 0: a
- * damping per unknown with a physical scale, which is what keeps the badly
- * conditioned velocity part (3.2.3.3) from following the image noise.
+ *   filter   (velocity = filter, the default): a Kalman filter in
+ *            information form on s = [X, Xdot] (8 states; the commanded
+ *            acceleration, improvement b, drives it when accel_prior is on)
+ *            or s = [X, Xdot, Xddot] (12 states, evolution = const_accel
+ *            without the prior; const_vel: 8 states, no acceleration). The
+ *            state and its covariance are predicted to t (white acceleration
+ *            or white jerk noise); the past edges are evolved back from the
+ *            prediction (3.18, 3.21); a ROI at tau = t_i - t sees
+ *            dX + tau dXdot (+ tau^2/2 dXddot); and the correction solves
+ *            (A^T A + P^-1) ds = A^T b by Cholesky. Each ROI serves in K
+ *            updates, so its rows carry weight 1/K. The velocity is thus
+ *            integrated from the residuals instead of differentiated from
+ *            pose steps.
+ * The thesis variant solves [A; mu s I] u = [b; 0] by QR (3.31-3.32), with
+ * the rows whitened by the image noise (and the encoder noise, below), the
+ * second block of unknowns scaled by the window length so the columns
+ * compare, and the damping mu relative to the largest column norm s.
  *
  * Encoder fusion (fusion = encoders, thesis 5.2.2): the joint residuals
  * q_meas - IKM(X) ~ M_q (dX + tau_q dXdot), whitened by
@@ -58,7 +60,8 @@
 #ifndef LINDY_OBS_MAX_WINDOW
 #define LINDY_OBS_MAX_WINDOW 8 /**< largest K of the stacked error (3.17) */
 #endif
-#define LINDY_OBS_MAX_ROWS (LINDY_OBS_MAX_WINDOW * 6 + LINDY_MAX_LEGS + 2 * LINDY_NPOSE)
+#define LINDY_OBS_MAX_ROWS (LINDY_OBS_MAX_WINDOW * 6 + LINDY_MAX_LEGS)
+#define LINDY_OBS_MAX_STATES (3 * LINDY_NPOSE)
 
 typedef enum { LINDY_OBS_CONST_VEL = 0, LINDY_OBS_CONST_ACCEL = 1 } lindy_obs_evolution_t;
 typedef enum { LINDY_OBS_VEL_FILTER = 0, LINDY_OBS_VEL_THESIS = 1 } lindy_obs_velocity_t;
@@ -72,12 +75,9 @@ typedef struct {
     int exposure_time;                /**< (a) 1: ROI instants are the exposure mid-times given; 0: the nominal grid (1) */
     int accel_prior;                  /**< (b) 1: the commanded acceleration drives the prediction when given (1) */
     int fusion;                       /**< (c) 1: encoder rows (0) */
-    lindy_real_t accel_gain;          /**< filter, const_accel: share of dXdot / T taken into Xddot, [0, 1] (0.3) */
     lindy_real_t image_sigma_px;      /**< contour point noise used to whiten the image rows, > 0 (0.3) */
-    lindy_real_t prior_pos_m;         /**< filter: std of the predicted position, > 0 (0.002) */
-    lindy_real_t prior_rot_rad;       /**< filter: std of the predicted theta, > 0 (0.01) */
-    lindy_real_t prior_vel_mps;       /**< filter: std of the predicted velocity, > 0 (0.05) */
-    lindy_real_t prior_angvel_radps;  /**< filter: std of the predicted theta rate, > 0 (0.3) */
+    lindy_real_t accel_noise[2];      /**< filter, 8 states: white acceleration, m/s^2 and rad/s^2, > 0 (5, 50) */
+    lindy_real_t jerk_noise[2];       /**< filter, 12 states: white jerk, m/s^3 and rad/s^3, > 0 (4000, 40000) */
     lindy_real_t encoder_sigma_rad;   /**< encoder quantisation noise, > 0 (2.5e-5) */
     lindy_real_t model_sigma_rad;     /**< IKM model uncertainty in joint space, >= 0 (2e-4) */
     lindy_real_t div_resid_px;        /**< divergence: residual rms above this (3) */
@@ -120,6 +120,8 @@ typedef struct {
     int diverged;                             /**< latched until lindy_obs_start() */
     int64_t t_us;                             /**< instant of the state */
     lindy_real_t x[LINDY_NPOSE], xd[LINDY_NPOSE], xdd[LINDY_NPOSE];
+    int nstates;                              /**< filter: 8 or 12 */
+    lindy_real_t cov[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES]; /**< filter: covariance of [X, Xdot(, Xddot)], SI */
     lindy_obs_roi_t hist[LINDY_OBS_MAX_WINDOW]; /**< ring, newest at hist_next - 1 */
     int hist_next, hist_count;
     int64_t grid_t0_us;                       /**< nominal grid origin (exposure_time = 0) */
@@ -128,8 +130,9 @@ typedef struct {
     /* scratch */
     lindy_kin_t kin;
     lindy_la_work_t work;
-    lindy_real_t a[(LINDY_OBS_MAX_ROWS + 2 * LINDY_NPOSE) * 2 * LINDY_NPOSE];
-    lindy_real_t b[LINDY_OBS_MAX_ROWS + 2 * LINDY_NPOSE];
+    lindy_real_t a[LINDY_OBS_MAX_ROWS * LINDY_OBS_MAX_STATES];
+    lindy_real_t b[LINDY_OBS_MAX_ROWS];
+    lindy_real_t h[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
 } lindy_obs_t;
 
 /** The documented defaults. */

@@ -56,11 +56,11 @@ typedef struct {
 } num_key_t;
 
 static const num_key_t g_num[] = {
-    { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },          { "accel_gain", 0, 1, 0 },
+    { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },          
     { "image_sigma_px", 1e-6, 100, 0 },       { "encoder_sigma_rad", 1e-12, 0.1, 0 }, { "model_sigma_rad", 0, 0.1, 0 },
     { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, 20000, 1 },     { "div_resid_px", 1e-6, 1000, 0 },
-    { "div_count", 1, 100000, 1 },            { "prior_pos_m", 1e-9, 1, 0 },      { "prior_rot_rad", 1e-9, 1, 0 },
-    { "prior_vel_mps", 1e-9, 100, 0 },        { "prior_angvel_radps", 1e-9, 1000, 0 },
+    { "div_count", 1, 100000, 1 },            { "accel_noise_mps2", 1e-6, 1e4, 0 },  { "accel_noise_radps2", 1e-6, 1e5, 0 },
+    { "jerk_noise_mps3", 1e-6, 1e7, 0 },       { "jerk_noise_radps3", 1e-6, 1e8, 0 },
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
 
@@ -68,7 +68,6 @@ static void set_num(lindy_observe_config_t *c, const char *key, double d)
 {
     if (!strcmp(key, "window")) c->obs.window = (int)d;
     else if (!strcmp(key, "damping")) c->obs.damping = (lindy_real_t)d;
-    else if (!strcmp(key, "accel_gain")) c->obs.accel_gain = (lindy_real_t)d;
     else if (!strcmp(key, "image_sigma_px")) c->obs.image_sigma_px = (lindy_real_t)d;
     else if (!strcmp(key, "encoder_sigma_rad")) { c->obs.encoder_sigma_rad = (lindy_real_t)d; c->encoder_sigma_set = 1; }
     else if (!strcmp(key, "model_sigma_rad")) c->obs.model_sigma_rad = (lindy_real_t)d;
@@ -76,10 +75,10 @@ static void set_num(lindy_observe_config_t *c, const char *key, double d)
     else if (!strcmp(key, "exposure_us")) c->exposure_us = (int)d;
     else if (!strcmp(key, "div_resid_px")) c->obs.div_resid_px = (lindy_real_t)d;
     else if (!strcmp(key, "div_count")) c->obs.div_count = (int)d;
-    else if (!strcmp(key, "prior_pos_m")) c->obs.prior_pos_m = (lindy_real_t)d;
-    else if (!strcmp(key, "prior_rot_rad")) c->obs.prior_rot_rad = (lindy_real_t)d;
-    else if (!strcmp(key, "prior_vel_mps")) c->obs.prior_vel_mps = (lindy_real_t)d;
-    else if (!strcmp(key, "prior_angvel_radps")) c->obs.prior_angvel_radps = (lindy_real_t)d;
+    else if (!strcmp(key, "accel_noise_mps2")) c->obs.accel_noise[0] = (lindy_real_t)d;
+    else if (!strcmp(key, "accel_noise_radps2")) c->obs.accel_noise[1] = (lindy_real_t)d;
+    else if (!strcmp(key, "jerk_noise_mps3")) c->obs.jerk_noise[0] = (lindy_real_t)d;
+    else if (!strcmp(key, "jerk_noise_radps3")) c->obs.jerk_noise[1] = (lindy_real_t)d;
 }
 
 /* One key of the observer side; 1 when the key is not the observer's. */
@@ -145,8 +144,8 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
     }
     return fail(err, errsz,
                 "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
-                "accel_prior, robust, accel_gain, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
-                "exposure_us, div_resid_px, div_count, prior_pos_m, prior_rot_rad, prior_vel_mps, prior_angvel_radps)",
+                "accel_prior, robust, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
+                "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
                 key);
 }
 

@@ -10,7 +10,6 @@
  *   timestamps = exposure exposure | nominal (improvement a)
  *   accel_prior = on      on | off: the commanded acceleration as the evolution prior (b)
  *   robust = on           on | off: Tukey weights on contour points (d)
- *   accel_gain = 0.3      [0, 1]
  *   image_sigma_px = 0.3  (0, 100]
  *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
  *   model_sigma_rad = 2e-4 [0, 0.1]
@@ -18,8 +17,8 @@
  *   exposure_us = 500     1..20000
  *   div_resid_px = 3      (0, 1000]
  *   div_count = 10        1..100000
- *   prior_pos_m = 0.002, prior_rot_rad = 0.01, prior_vel_mps = 0.05,
- *   prior_angvel_radps = 0.3   the filter's prior on its prediction (observer.h)
+ *   accel_noise_mps2 = 5, accel_noise_radps2 = 50       filter process noise, 8 states
+ *   jerk_noise_mps3 = 4000, jerk_noise_radps3 = 40000   filter process noise, 12 states
  * [noise] calib_rot_deg, calib_pos_m: the error of the camera extrinsics the
  * observer believes (sim/camera/camera_model.h lindy_cam_believed()).
  * Any other [observer] key, or a bad value, is an error naming file:line.
