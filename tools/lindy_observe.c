@@ -473,7 +473,9 @@ static int run_plots(run_t *r, const char *dir)
     exe[n] = 0;
     char *slash = strrchr(exe, '/');
     if (slash) *slash = 0;
-    snprintf(cmd, sizeof cmd, "python3 '%s/../../tools/plot_observe.py' '%s'", exe, dir);
+    /* Debian's interpreter, which has python3-matplotlib from make deps, before any other on PATH. */
+    const char *py = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+    snprintf(cmd, sizeof cmd, "%s '%s/../../tools/plot_observe.py' '%s'", py, exe, dir);
     const int rc = system(cmd);
     if (rc != 0) return failf(r, "plots", "tools/plot_observe.py failed (python3-matplotlib installed? make deps)");
     return 0;

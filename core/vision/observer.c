@@ -462,6 +462,8 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     if (t_new < ob->t_us) return LINDY_ERR_ARG;
     const lindy_model_t *m = ob->model;
     const int thesis = ob->o.velocity == LINDY_OBS_VEL_THESIS;
+    /* The thesis's first estimate uses the first K sub-images together (3.2.3.3). */
+    if (thesis && ob->hist_count < ob->o.window) return LINDY_OK;
     lindy_real_t a[NP], xm[NP], xdm[NP];
     evolution_accel(ob, in ? in->accel : NULL, a);
     if (thesis) {

@@ -162,6 +162,7 @@ int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_
 
 /**
  * One single-iteration VVS step at the newest ROI's instant. in may be NULL.
+ * The thesis variant waits (LINDY_OK, state held) until K ROIs are held.
  * LINDY_ERR_ARG when not started or no ROI is held; kinematics and solver
  * codes pass through with the state unchanged (counted in solve_errors).
  */

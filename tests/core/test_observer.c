@@ -1,0 +1,324 @@
+/* Tests of core/vision/observer: the sequential VVS observer on synthetic
+ * contours of the Quattro's lower-leg rods.
+ *
+ * The truth moves along X(t) = X0 + t V + t^2/2 A. At every 2 ms one leg's
+ * rod is "seen": contour points exactly on its true edges at that instant
+ * (normalized coordinates), pushed with their instant. The observer starts
+ * from encoder readings of a perturbed pose, so it must pull itself onto the
+ * truth from the images alone.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "kin/kin.h"
+#include "vision/observer.h"
+#include "vision/vvs_rows.h"
+#include "../harness/alloc_count.h"
+#include "../harness/test_util.h"
+#include "../harness/robot_util.h"
+
+typedef lindy_real_t real;
+
+#define PTS 16
+
+static lindy_model_t g_m;
+static lindy_kin_t g_k;
+static lindy_camera_t g_cam;
+static lindy_obs_t g_ob;
+
+static const real k_x0[4] = { (real)0.02, (real)-0.01, (real)-0.88, (real)0.1 };
+
+static void truth_at(double t, const real v[4], const real a[4], real x[4], real xd[4])
+{
+    for (int j = 0; j < 4; j++) {
+        x[j] = k_x0[j] + (real)t * v[j] + (real)(0.5 * t * t) * a[j];
+        xd[j] = v[j] + (real)t * a[j];
+    }
+}
+
+/* Edge kinematics of rod `rod` of leg `leg` at pose x. */
+static void rod_edges(const real x[4], int leg, int rod, lindy_edge_kin_t *ek)
+{
+    const real zero[4] = { 0, 0, 0, 0 };
+    assert_int_equal(lindy_kin_ikm(&g_m, x, &g_k), LINDY_OK);
+    assert_int_equal(lindy_kin_dkm1(&g_m, zero, &g_k), LINDY_OK);
+    const int e = g_m.leg_ke[leg][1];
+    real b[3], lb[12];
+    lindy_obs_rod_end(&g_m, &g_k, leg, rod, b);
+    test_lb4(&g_k, leg, lb);
+    assert_int_equal(lindy_edge_kin(&g_cam, g_k.ke[e].x, b, g_m.p.leg[leg].rod_radius_m, g_k.comp[g_m.ke[e].comp_x].m4,
+                                    lb, ek),
+                     LINDY_OK);
+}
+
+/* Contour points on both true edges of the rod, around the image of its middle. */
+static void contour(const real x[4], int leg, int rod, lindy_edge_result_t *fit)
+{
+    lindy_edge_kin_t ek;
+    rod_edges(x, leg, rod, &ek);
+    memset(fit, 0, sizeof *fit);
+    real mid[3], c[3];
+    const int e = g_m.leg_ke[leg][1];
+    for (int i = 0; i < 3; i++) mid[i] = (real)0.5 * (g_k.ke[e].a[i] + g_k.b[leg][i]);
+    lindy_camera_to_camera(&g_cam, mid, c);
+    const double x0 = (double)(c[0] / c[2]), y0 = (double)(c[1] / c[2]);
+    for (int s = 0; s < 2; s++) {
+        const real *n = ek.n[s];
+        const double ab = hypot((double)n[0], (double)n[1]);
+        const double d = ((double)n[0] * x0 + (double)n[1] * y0 + (double)n[2]) / ab;
+        const double fx = x0 - d * (double)n[0] / ab, fy = y0 - d * (double)n[1] / ab;
+        lindy_edge_side_t *sd = &fit->side[s];
+        sd->found = 1;
+        sd->npoints = sd->ninliers = PTS;
+        for (int i = 0; i < PTS; i++) {
+            const double t = 0.003 * (i - 0.5 * (PTS - 1));
+            sd->xy[i][0] = (real)(fx - t * (double)n[1] / ab);
+            sd->xy[i][1] = (real)(fy + t * (double)n[0] / ab);
+            sd->weight[i] = 1;
+        }
+    }
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
+    return lindy_camera_init(&g_cam, &lindy_params_quattro.camera) == LINDY_OK ? 0 : -1;
+}
+
+/* Encoder readings of pose x. */
+static void encoders(const real x[4], real q[4])
+{
+    assert_int_equal(lindy_kin_ikm(&g_m, x, &g_k), LINDY_OK);
+    for (int i = 0; i < 4; i++) q[i] = g_k.q[i];
+}
+
+/* Runs n ROIs along the motion; returns the final position and theta errors. */
+static void run(const lindy_obs_opts_t *o, const real v[4], const real a[4], const real start_off[4], int n,
+                int with_accel, double *pos_err, double *th_err, double *vel_err)
+{
+    real x[4], xd[4], q[4], xs[4];
+    truth_at(0, v, a, x, xd);
+    for (int j = 0; j < 4; j++) xs[j] = x[j] + start_off[j];
+    encoders(xs, q);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
+    for (int j = 0; j < 4; j++) g_ob.xd[j] = v[j];
+    for (int k = 1; k <= n; k++) {
+        const int64_t t_us = (int64_t)k * 2000;
+        truth_at(1e-6 * (double)t_us, v, a, x, xd);
+        lindy_edge_result_t fit;
+        contour(x, k % 4, k % 2, &fit);
+        const lindy_obs_input_t in = { NULL, 0, with_accel ? a : NULL };
+        int rc;
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_obs_push(&g_ob, k % 4, k % 2, t_us, &fit));
+        assert_int_equal(rc, LINDY_OK);
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_obs_update(&g_ob, &in));
+        if (getenv("OBS_TRACE") && k < 8)
+            print_message("k %d rc %d x-truth %.2e %.2e %.2e %.2e xd %.3f %.3f %.3f %.3f\n", k, rc, (double)(g_ob.x[0] - x[0]),
+                          (double)(g_ob.x[1] - x[1]), (double)(g_ob.x[2] - x[2]), (double)(g_ob.x[3] - x[3]),
+                          (double)g_ob.xd[0], (double)g_ob.xd[1], (double)g_ob.xd[2], (double)g_ob.xd[3]);
+        assert_int_equal(rc, LINDY_OK);
+    }
+    *pos_err = 0;
+    for (int j = 0; j < 3; j++) *pos_err += (double)((g_ob.x[j] - x[j]) * (g_ob.x[j] - x[j]));
+    *pos_err = sqrt(*pos_err);
+    *th_err = fabs((double)(g_ob.x[3] - x[3]));
+    *vel_err = 0;
+    for (int j = 0; j < 3; j++) *vel_err += (double)((g_ob.xd[j] - xd[j]) * (g_ob.xd[j] - xd[j]));
+    *vel_err = sqrt(*vel_err);
+}
+
+static void test_filter_converges_from_perturbed_start(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    const real v[4] = { (real)0.8, (real)-0.5, (real)0.3, (real)0.5 }, a[4] = { (real)-5, (real)3, (real)2, (real)-4 };
+    const real off[4] = { (real)0.003, (real)-0.002, (real)0.002, (real)0.01 };
+    double pe, te, ve;
+    run(&o, v, a, off, 120, 1, &pe, &te, &ve);
+    print_message("filter from 4 mm / 0.01 rad off: after 120 ROIs %.2e m, %.2e rad, velocity %.2e m/s\n", pe, te, ve);
+    assert_true(pe < 5e-5);
+    assert_true(te < 5e-4);
+    assert_true(ve < 5e-3);
+    assert_false(g_ob.diverged);
+    /* The 12-state filter estimates the acceleration itself. */
+    o.accel_prior = 0;
+    run(&o, v, a, off, 200, 0, &pe, &te, &ve);
+    print_message("12-state filter: %.2e m, %.2e rad, velocity %.2e m/s\n", pe, te, ve);
+    assert_int_equal(g_ob.nstates, 12);
+    assert_true(pe < 5e-4);
+    assert_true(ve < 0.1);
+}
+
+/* The thesis variant on a robot at rest, started on the truth, with exact
+ * contours: its first estimate waits for K ROIs, and it stays put. (It takes
+ * the velocity from the pose steps, 3.2.3.3; lindy-observe measures how that
+ * behaves in motion.) */
+static void test_thesis_variant_holds_a_static_robot(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.velocity = LINDY_OBS_VEL_THESIS;
+    const real z[4] = { 0, 0, 0, 0 };
+    double pe, te, ve;
+    for (int ev = 0; ev < 2; ev++) {
+        o.evolution = ev ? LINDY_OBS_CONST_ACCEL : LINDY_OBS_CONST_VEL;
+        run(&o, z, z, z, 40, 0, &pe, &te, &ve);
+        print_message("thesis %s, static: %.2e m, %.2e rad, %.2e m/s\n", ev ? "const_accel" : "const_vel", pe, te, ve);
+        assert_int_equal(g_ob.stats.updates, 40 - (o.window - 1));
+        assert_true(pe < 1e-9);
+        assert_true(te < 1e-8);
+        assert_true(ve < 1e-6);
+    }
+}
+
+/* The compressed rows reproduce the per-point error: the residual the
+ * monitor reports equals the rms of the (3.12) errors over all points. */
+static void test_compressed_residual_equals_point_residual(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.velocity = LINDY_OBS_VEL_THESIS;
+    o.evolution = LINDY_OBS_CONST_ACCEL; /* no evolution of the edges */
+    o.window = 1;
+    real q[4], xv[4];
+    const real off[4] = { (real)0.001, 0, (real)0.001, (real)0.003 };
+    for (int j = 0; j < 4; j++) xv[j] = k_x0[j] + off[j];
+    encoders(xv, q);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xv), LINDY_OK);
+    lindy_edge_result_t fit;
+    contour(k_x0, 2, 1, &fit);
+    fit.side[0].weight[3] = (real)0.25;
+    assert_int_equal(lindy_obs_push(&g_ob, 2, 1, 0, &fit), LINDY_OK);
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_OK);
+    lindy_edge_kin_t ek;
+    rod_edges(xv, 2, 1, &ek);
+    real e[2 * PTS], L[2 * PTS * 4];
+    int nrows = 0;
+    assert_int_equal(lindy_vvs_rows(&fit, (const real(*)[3])ek.n, &ek, 0, 4, e, L, 2 * PTS, &nrows), LINDY_OK);
+    double s = 0;
+    for (int i = 0; i < nrows; i++) s += (double)e[i] * (double)e[i];
+    const double expect = sqrt(s / nrows) * (double)g_cam.p.fx;
+    print_message("residual %.6f px, from the points %.6f px\n", (double)g_ob.stats.resid_px, expect);
+    assert_true(expect > 0.1);
+    assert_true(fabs((double)g_ob.stats.resid_px - expect) < 1e-6 * expect);
+}
+
+static void test_encoder_fusion_without_edges(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.fusion = 1;
+    real q[4], xs[4], qt[4];
+    for (int j = 0; j < 4; j++) xs[j] = k_x0[j] + (real)(j == 3 ? 0.01 : 0.002);
+    encoders(xs, q);
+    encoders(k_x0, qt);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
+    lindy_edge_result_t empty;
+    memset(&empty, 0, sizeof empty);
+    for (int k = 1; k <= 30; k++) {
+        assert_int_equal(lindy_obs_push(&g_ob, k % 4, 0, (int64_t)k * 2000, &empty), LINDY_OK);
+        const lindy_obs_input_t in = { qt, (int64_t)k * 2000, NULL };
+        int rc;
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_obs_update(&g_ob, &in));
+        assert_int_equal(rc, LINDY_OK);
+    }
+    double err = 0;
+    for (int j = 0; j < 4; j++) err = fmax(err, fabs((double)(g_ob.x[j] - k_x0[j])));
+    print_message("encoders only, 30 updates: %.2e\n", err);
+    assert_true(err < 1e-5);
+    /* 30 ROIs without edges in a row raise the flag. */
+    assert_true(g_ob.diverged);
+    assert_int_equal(g_ob.stats.rois_no_edges, 30);
+}
+
+static void test_divergence_flag_on_large_residuals(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.div_count = 2;
+    o.div_resid_px = 1;
+    real q[4];
+    encoders(k_x0, q);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, k_x0), LINDY_OK);
+    /* A good ROI, then two pushed under the wrong leg (no pose explains them). */
+    const int wrong[3] = { 0, 1, 1 };
+    const int flag[3] = { 0, 0, 1 };
+    for (int k = 0; k < 3; k++) {
+        lindy_edge_result_t fit;
+        const int leg = k % 4;
+        contour(k_x0, wrong[k] ? (leg + 2) % 4 : leg, 0, &fit);
+        assert_int_equal(lindy_obs_push(&g_ob, leg, 0, (int64_t)(k + 1) * 2000, &fit), LINDY_OK);
+        g_ob.o.window = 1; /* each update sees only its own ROI */
+        (void)lindy_obs_update(&g_ob, NULL);
+        if (wrong[k]) assert_true(g_ob.stats.resid_px > 1);
+        assert_int_equal(g_ob.diverged, flag[k]);
+    }
+}
+
+static void test_bad_arguments(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    assert_int_equal(lindy_obs_check_opts(&o), LINDY_OK);
+    lindy_obs_opts_t b = o;
+    b.window = 0;
+    assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    b = o;
+    b.window = LINDY_OBS_MAX_WINDOW + 1;
+    assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    b = o;
+    b.image_sigma_px = 0;
+    assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    b = o;
+    b.damping = (real)NAN;
+    assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* not started */
+    real q[4];
+    encoders(k_x0, q);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, NULL), LINDY_OK);
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* no ROI */
+    lindy_edge_result_t fit;
+    contour(k_x0, 0, 0, &fit);
+    assert_int_equal(lindy_obs_push(&g_ob, 4, 0, 2000, &fit), LINDY_ERR_ARG);
+    assert_int_equal(lindy_obs_push(&g_ob, 0, 2, 2000, &fit), LINDY_ERR_ARG);
+    fit.side[0].xy[0][0] = (real)NAN;
+    assert_int_equal(lindy_obs_push(&g_ob, 0, 0, 2000, &fit), LINDY_ERR_NONFINITE);
+    /* A ROI older than the state is refused by the update. */
+    contour(k_x0, 0, 0, &fit);
+    assert_int_equal(lindy_obs_push(&g_ob, 0, 0, 4000, &fit), LINDY_OK);
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_OK);
+    assert_int_equal(lindy_obs_push(&g_ob, 1, 0, 2000, &fit), LINDY_OK);
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_filter_converges_from_perturbed_start),
+        cmocka_unit_test(test_thesis_variant_holds_a_static_robot),
+        cmocka_unit_test(test_compressed_residual_equals_point_residual),
+        cmocka_unit_test(test_encoder_fusion_without_edges),
+        cmocka_unit_test(test_divergence_flag_on_large_residuals),
+        cmocka_unit_test(test_bad_arguments),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
