@@ -227,6 +227,7 @@ test: build
 	@bash tests/run_tests.sh $(TEST_BINS)
 	@bash tests/compare_backends.sh
 	@bash tests/sim/plant_process_test.sh
+	@bash tests/tools/observe_test.sh
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)

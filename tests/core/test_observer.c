@@ -14,7 +14,6 @@
 #include <cmocka.h>
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "kin/kin.h"
@@ -121,10 +120,6 @@ static void run(const lindy_obs_opts_t *o, const real v[4], const real a[4], con
         LINDY_ASSERT_NO_ALLOC(rc = lindy_obs_push(&g_ob, k % 4, k % 2, t_us, &fit));
         assert_int_equal(rc, LINDY_OK);
         LINDY_ASSERT_NO_ALLOC(rc = lindy_obs_update(&g_ob, &in));
-        if (getenv("OBS_TRACE") && k < 8)
-            print_message("k %d rc %d x-truth %.2e %.2e %.2e %.2e xd %.3f %.3f %.3f %.3f\n", k, rc, (double)(g_ob.x[0] - x[0]),
-                          (double)(g_ob.x[1] - x[1]), (double)(g_ob.x[2] - x[2]), (double)(g_ob.x[3] - x[3]),
-                          (double)g_ob.xd[0], (double)g_ob.xd[1], (double)g_ob.xd[2], (double)g_ob.xd[3]);
         assert_int_equal(rc, LINDY_OK);
     }
     *pos_err = 0;
