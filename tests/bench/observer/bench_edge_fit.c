@@ -21,6 +21,7 @@
 #include "camera/render.h"
 #include "plant_geom.h"
 #include "vision/edge_fit.h"
+#include "bench_vvs.h"
 #include "opencv_ref.h"
 #include "../bench_util.h"
 
@@ -218,7 +219,7 @@ int main(void)
         return 1;
     }
     lindy_cam_renderer_destroy(r);
-    if (bench_core(&cam) != 0 || bench_opencv() != 0) {
+    if (bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0) {
         fprintf(stderr, "bench_edge_fit: a fit failed\n");
         return 1;
     }
