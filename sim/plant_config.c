@@ -350,26 +350,26 @@ int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, co
     return fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
 }
 
-int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
+int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t errsz)
 {
     FILE *f = fopen(path, "rb");
     if (!f) return fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
-    char *buf = malloc(LINDY_PLANT_CFG_FILE_MAX + 1);
-    if (!buf) {
-        fclose(f);
-        return fail(err, errsz, "%s: out of memory", path);
-    }
     size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX + 1, f);
     int rd_err = ferror(f);
     fclose(f);
-    int rc;
-    if (rd_err) rc = fail(err, errsz, "%s: read error", path);
-    else if (n > LINDY_PLANT_CFG_FILE_MAX) rc = fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
-    else if (memchr(buf, 0, n)) rc = fail(err, errsz, "%s: not a text file (NUL byte)", path);
-    else {
-        buf[n] = 0;
-        rc = lindy_plant_config_load_string(c, buf, path, err, errsz);
-    }
+    if (rd_err) return fail(err, errsz, "%s: read error", path);
+    if (n > LINDY_PLANT_CFG_FILE_MAX) return fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
+    if (memchr(buf, 0, n)) return fail(err, errsz, "%s: not a text file (NUL byte)", path);
+    buf[n] = 0;
+    return 0;
+}
+
+int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
+{
+    char *buf = malloc(LINDY_PLANT_CFG_FILE_MAX + 2);
+    if (!buf) return fail(err, errsz, "%s: out of memory", path);
+    int rc = lindy_plant_config_read_file(path, buf, err, errsz);
+    if (rc == 0) rc = lindy_plant_config_load_string(c, buf, path, err, errsz);
     free(buf);
     return rc;
 }

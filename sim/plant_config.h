@@ -88,6 +88,13 @@ int lindy_plant_config_section_known(const char *section);
  */
 int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz);
 
+/**
+ * Reads a scenario file into buf (LINDY_PLANT_CFG_FILE_MAX + 2 bytes), NUL
+ * terminated: refused when unreadable, larger than LINDY_PLANT_CFG_FILE_MAX
+ * or holding a NUL byte. Returns 0 or -1 with the message in err.
+ */
+int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t errsz);
+
 /** Reads and applies a scenario file. Returns 0 or -1 with the message in err. */
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz);
 

@@ -165,12 +165,11 @@ static double prediction_error(const run_t *r, const lindy_roipred_t *pr, const 
 /* The trajectory's own time: it starts after the settling hold. */
 static double traj_time(const run_t *r, double t) { return t - 1e-6 * (double)r->t0_us; }
 
-static double cmd_accel(const run_t *r, double t, lindy_real_t a[4])
+static void cmd_accel(const run_t *r, double t, lindy_real_t a[4])
 {
     double x[4], xd[4], xdd[4];
     lindy_traj_source_eval(&r->src, traj_time(r, t), x, xd, xdd);
     for (int j = 0; j < 4; j++) a[j] = (lindy_real_t)xdd[j];
-    return 0;
 }
 
 static int process_frame(run_t *r, const lindy_roicam_frame_t *f)

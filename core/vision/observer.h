@@ -70,7 +70,7 @@ typedef struct {
     int window;                       /**< K, 1 .. LINDY_OBS_MAX_WINDOW (4) */
     lindy_obs_evolution_t evolution;  /**< (CONST_ACCEL) */
     lindy_obs_velocity_t velocity;    /**< (FILTER) */
-    lindy_real_t damping;             /**< mu of (3.32), relative to the largest column norm, >= 0 (1e-3) */
+    lindy_real_t damping;             /**< thesis variant: mu of (3.32), relative to the largest column norm, >= 0 (1e-3) */
     lindy_real_t period_s;            /**< nominal ROI period T_c, > 0 (0.002) */
     int exposure_time;                /**< (a) 1: ROI instants are the exposure mid-times given; 0: the nominal grid (1) */
     int accel_prior;                  /**< (b) 1: the commanded acceleration drives the prediction when given (1) */
@@ -125,7 +125,6 @@ typedef struct {
     lindy_obs_roi_t hist[LINDY_OBS_MAX_WINDOW]; /**< ring, newest at hist_next - 1 */
     int hist_next, hist_count;
     int64_t grid_t0_us;                       /**< nominal grid origin (exposure_time = 0) */
-    long grid_k;                              /**< ROIs since the grid origin */
     lindy_obs_stats_t stats;
     /* scratch */
     lindy_kin_t kin;
@@ -138,7 +137,7 @@ typedef struct {
 /** The documented defaults. */
 void lindy_obs_defaults(lindy_obs_opts_t *o);
 
-/** LINDY_OK or LINDY_ERR_ARG naming nothing: options out of range. */
+/** LINDY_OK, or LINDY_ERR_ARG when an option is out of its documented range. */
 int lindy_obs_check_opts(const lindy_obs_opts_t *o);
 
 /** Binds model and camera (kept by pointer) and options; not started. */

@@ -20,6 +20,7 @@
 #include "vision/observer.h"
 #include "vision/vvs_rows.h"
 #include "../harness/alloc_count.h"
+#include "../harness/edge_points.h"
 #include "../harness/test_util.h"
 #include "../harness/robot_util.h"
 
@@ -62,27 +63,12 @@ static void contour(const real x[4], int leg, int rod, lindy_edge_result_t *fit)
 {
     lindy_edge_kin_t ek;
     rod_edges(x, leg, rod, &ek);
-    memset(fit, 0, sizeof *fit);
     real mid[3], c[3];
     const int e = g_m.leg_ke[leg][1];
     for (int i = 0; i < 3; i++) mid[i] = (real)0.5 * (g_k.ke[e].a[i] + g_k.b[leg][i]);
     lindy_camera_to_camera(&g_cam, mid, c);
     const double x0 = (double)(c[0] / c[2]), y0 = (double)(c[1] / c[2]);
-    for (int s = 0; s < 2; s++) {
-        const real *n = ek.n[s];
-        const double ab = hypot((double)n[0], (double)n[1]);
-        const double d = ((double)n[0] * x0 + (double)n[1] * y0 + (double)n[2]) / ab;
-        const double fx = x0 - d * (double)n[0] / ab, fy = y0 - d * (double)n[1] / ab;
-        lindy_edge_side_t *sd = &fit->side[s];
-        sd->found = 1;
-        sd->npoints = sd->ninliers = PTS;
-        for (int i = 0; i < PTS; i++) {
-            const double t = 0.003 * (i - 0.5 * (PTS - 1));
-            sd->xy[i][0] = (real)(fx - t * (double)n[1] / ab);
-            sd->xy[i][1] = (real)(fy + t * (double)n[0] / ab);
-            sd->weight[i] = 1;
-        }
-    }
+    for (int s = 0; s < 2; s++) test_points_on_edge(ek.n[s], x0, y0, PTS, 0.003, &fit->side[s]);
 }
 
 static int setup(void **state)

@@ -21,6 +21,7 @@
 #include "lindy_vec.h"
 #include "vision/vvs_rows.h"
 #include "../harness/alloc_count.h"
+#include "../harness/edge_points.h"
 #include "../harness/test_util.h"
 #include "../harness/robot_util.h"
 
@@ -58,28 +59,12 @@ static void reference_points(const real pose[4])
     lindy_edge_kin_t ek[4];
     edges_at(pose, ek);
     for (int leg = 0; leg < 4; leg++) {
-        memset(&g_ref[leg], 0, sizeof g_ref[leg]);
         const int e = g_m.leg_ke[leg][1];
         real mid[3], c[3];
         for (int i = 0; i < 3; i++) mid[i] = (real)0.5 * (g_k.ke[e].a[i] + g_k.b[leg][i]);
         lindy_camera_to_camera(&g_cam, mid, c);
         const double x0 = (double)(c[0] / c[2]), y0 = (double)(c[1] / c[2]);
-        for (int s = 0; s < 2; s++) {
-            const real *n = ek[leg].n[s];
-            const double ab = hypot((double)n[0], (double)n[1]);
-            const double d = ((double)n[0] * x0 + (double)n[1] * y0 + (double)n[2]) / ab;
-            const double fx = x0 - d * (double)n[0] / ab, fy = y0 - d * (double)n[1] / ab;
-            lindy_edge_side_t *sd = &g_ref[leg].side[s];
-            sd->found = 1;
-            sd->npoints = PTS;
-            sd->ninliers = PTS;
-            for (int i = 0; i < PTS; i++) {
-                const double t = 0.004 * (i - 0.5 * (PTS - 1));
-                sd->xy[i][0] = (real)(fx - t * (double)n[1] / ab);
-                sd->xy[i][1] = (real)(fy + t * (double)n[0] / ab);
-                sd->weight[i] = 1;
-            }
-        }
+        for (int s = 0; s < 2; s++) test_points_on_edge(ek[leg].n[s], x0, y0, PTS, 0.004, &g_ref[leg].side[s]);
     }
 }
 

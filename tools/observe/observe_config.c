@@ -167,13 +167,9 @@ static int on_key(void *user, const char *sec, const char *key, const char *v)
 
 int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char *err, size_t errsz)
 {
-    if (lindy_plant_config_load_file(&c->plant, path, err, errsz)) return -1;
-    FILE *f = fopen(path, "rb");
-    if (!f) return fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
-    static char buf[LINDY_PLANT_CFG_FILE_MAX + 1];
-    const size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX, f);
-    fclose(f);
-    buf[n] = 0;
+    static char buf[LINDY_PLANT_CFG_FILE_MAX + 2];
+    if (lindy_plant_config_read_file(path, buf, err, errsz)) return -1;
+    if (lindy_plant_config_load_string(&c->plant, buf, path, err, errsz)) return -1;
     ini_ctx_t x = { c, "", 0 };
     const int line = ini_parse_string(buf, on_key, &x);
     if (line == 0) return 0;

@@ -12,6 +12,7 @@
 #include "vision/edge_kin.h"
 #include "vision/observer.h"
 #include "../bench_util.h"
+#include "../../harness/edge_points.h"
 
 #define PTS 32
 
@@ -35,21 +36,7 @@ static int contours(const lindy_camera_t *cam, const lindy_real_t x[4])
         for (int i = 0; i < 3; i++) mid[i] = (lindy_real_t)0.5 * (g_k.ke[e].a[i] + b[i]);
         lindy_camera_to_camera(cam, mid, c);
         const double x0 = (double)(c[0] / c[2]), y0 = (double)(c[1] / c[2]);
-        memset(&g_fit[leg], 0, sizeof g_fit[leg]);
-        for (int s = 0; s < 2; s++) {
-            const double ab = hypot((double)n[s][0], (double)n[s][1]);
-            const double d = ((double)n[s][0] * x0 + (double)n[s][1] * y0 + (double)n[s][2]) / ab;
-            const double fx = x0 - d * (double)n[s][0] / ab, fy = y0 - d * (double)n[s][1] / ab;
-            lindy_edge_side_t *sd = &g_fit[leg].side[s];
-            sd->found = 1;
-            sd->npoints = sd->ninliers = PTS;
-            for (int i = 0; i < PTS; i++) {
-                const double t = 0.0015 * (i - 0.5 * (PTS - 1));
-                sd->xy[i][0] = (lindy_real_t)(fx - t * (double)n[s][1] / ab);
-                sd->xy[i][1] = (lindy_real_t)(fy + t * (double)n[s][0] / ab);
-                sd->weight[i] = 1;
-            }
-        }
+        for (int s = 0; s < 2; s++) test_points_on_edge(n[s], x0, y0, PTS, 0.0015, &g_fit[leg].side[s]);
     }
     return 0;
 }
