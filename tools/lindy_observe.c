@@ -70,7 +70,8 @@ typedef struct {
     double q_res[NLEG];
     lindy_real_t q_enc[NLEG];
     int64_t q_t_us;
-    int pref_rod[NLEG];
+    int last_rod[NLEG];
+    long visits[NLEG];
     long settle_k;                   /* cycles holding the trajectory's start before the observer starts */
     int64_t t0_us;                   /* the observer's (and the trajectory's) start */
     lindy_observe_sample_t *samples;
@@ -209,7 +210,8 @@ static int process_frame(run_t *r, const lindy_roicam_frame_t *f)
         r->pred_err_sum += pe;
         if (pe > r->pred_err_max) r->pred_err_max = pe;
     }
-    r->pref_rod[pr.leg] = pr.rod;
+    r->last_rod[pr.leg] = pr.rod;
+    r->visits[pr.leg]++;
     if (r->nsamples >= r->cap) return 0;
     lindy_observe_sample_t *s = &r->samples[r->nsamples];
     s->t_s = 1e-6 * (double)r->obs.t_us;
@@ -254,7 +256,10 @@ static int request_roi(run_t *r, long k, int64_t now_us)
     cmd_accel(r, 1e-6 * (double)t_mid, acc);
     lindy_obs_predict(&r->obs, t_mid, acc, x, xd); /* thesis (3.48) */
     lindy_roipred_t pr;
-    int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.roi, x, leg, r->pref_rod[leg], &r->kin_pred, &pr);
+    int rod;
+    lindy_real_t frac;
+    lindy_roipred_schedule(&r->cfg.roi, r->visits[leg], r->last_rod[leg], &rod, &frac);
+    int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.roi, x, leg, rod, frac, &r->kin_pred, &pr);
     if (rc != LINDY_OK) {
         r->unplaced++;
         if (!r->quiet && r->unplaced <= 10)
@@ -349,6 +354,7 @@ static int setup(run_t *r)
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
     if (lindy_roipred_check_opts(&c->roi, &r->cam) != LINDY_OK) return failf(r, "[observer] roi_px", "does not fit the sensor");
     lindy_obs_opts_t oo = c->obs;
+    for (int i = 0; i < NLEG; i++) r->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
     for (int i = 0; i < NLEG; i++) {
         const double counts = (double)r->p->leg[i].act.encoder_counts * (double)r->p->leg[i].act.gear_ratio;
         r->q_res[i] = 2 * M_PI / counts;
@@ -414,12 +420,12 @@ static int write_metrics(run_t *r, const char *dir, const char *name, long cycle
             "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
             "               \"pos_err_max_m\": %.6g, \"estimates\": %d, \"update_errors\": %ld, \"diverged\": %s,\n"
             "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
-            "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s},\n",
+            "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
             m.pos_rmse_m, m.pos_hausdorff_m, m.rot_rmse_rad, m.rot_hausdorff_rad, m.vel_rmse_mps, m.angvel_rmse_radps,
             m.pos_err_max_m, m.n, r->update_errors, r->obs.diverged ? "true" : "false", variant_name(o),
             o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window,
             o->fusion ? "encoders" : "none", o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false",
-            r->cfg.edge.robust ? "true" : "false");
+            r->cfg.edge.robust ? "true" : "false", r->cfg.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
     fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"roi_pred_err_px_mean\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n",
             r->pred_err_max, r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0, r->losses, r->rois);
     fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"plant_loop_violation_max_m\": %.3g,\n", r->partial,

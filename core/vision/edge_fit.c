@@ -6,6 +6,8 @@
 
 #include "la/qr_stream.h"
 
+#define IRLS_SETTLED LINDY_R(1e-3) /* largest weight change that ends the reweighting */
+
 void lindy_edge_defaults(lindy_edge_opts_t *o)
 {
     o->max_points = LINDY_EDGE_MAX_POINTS;
@@ -35,18 +37,16 @@ int lindy_edge_check_opts(const lindy_edge_opts_t *o)
 /* The sub-pixel position of the largest dark -> bright rise in a profile of
  * m levels at 1 px steps, as an index into the profile; 0 when none reaches
  * the gradient floor. Levels < 0 are outside the window. */
-static int profile_peak(const int *lev, int m, lindy_real_t min_gradient, lindy_real_t *pos)
+static int profile_peak(const int *lev, int m, int min_rise2, lindy_real_t *pos)
 {
     int best = -1, gbest = 0;
-    /* Twice the central difference, in integers: the threshold is doubled to match. */
-    const lindy_real_t floor2 = LINDY_R(2.0) * min_gradient;
     int g[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
     for (int i = 0; i < m; i++) g[i] = -1;
     for (int i = 1; i < m - 1; i++)
         if (lev[i - 1] >= 0 && lev[i + 1] >= 0) g[i] = lev[i + 1] - lev[i - 1];
     for (int i = 2; i < m - 2; i++)
-        if ((lindy_real_t)g[i] >= floor2 && g[i] > gbest && g[i - 1] >= 0 && g[i + 1] >= 0 && g[i] >= g[i - 1]
-            && g[i] >= g[i + 1]) {
+        if (g[i] >= min_rise2 && g[i] > gbest && g[i - 1] >= 0 && g[i + 1] >= 0 && g[i] >= g[i - 1] &&
+            g[i] >= g[i + 1]) {
             gbest = g[i];
             best = i;
         }
@@ -76,6 +76,8 @@ static void locate_points(const lindy_camera_t *cam, const lindy_roi_t *r, const
     const int step = na > LINDY_R(0.0) ? 1 : -1; /* outward along the search axis */
     const int stride_search = along_u ? 1 : r->w, stride_sample = along_u ? r->w : 1;
     const int m = 2 * o->range_px + 3;
+    /* Twice the central difference, in integers: the floor is doubled to match. */
+    const int min_rise2 = (int)ceil(LINDY_R(2.0) * o->min_gradient);
     /* Sample lines whose predicted crossing x(j) = x_0 + slope j lies inside the window. */
     const lindy_real_t x_0 = -c / na, slope = -nb / na, xmax = (lindy_real_t)(nsearch - 1);
     int first, last;
@@ -97,15 +99,18 @@ static void locate_points(const lindy_camera_t *cam, const lindy_roi_t *r, const
     for (int i = 0; i < k; i++) {
         const int j = first + (int)(((long)(2 * i + 1) * span) / (2L * k));
         const lindy_real_t x = x_0 + slope * (lindy_real_t)j;
-        const int x0 = (int)lround(x) - step * (o->range_px + 1);
+        /* x lies in [0, xmax], so truncation rounds it */
+        const int x0 = (int)(x + LINDY_R(0.5)) - step * (o->range_px + 1);
         int lev[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
         const uint8_t *row = r->pixels + (size_t)j * (size_t)stride_sample;
-        for (int t = 0; t < m; t++) {
-            const int xi = x0 + step * t;
-            lev[t] = (xi >= 0 && xi < nsearch) ? (int)row[(size_t)xi * (size_t)stride_search] : -1;
-        }
+        /* t in [t0, t1) stays inside the window: x0 + step t in [0, nsearch) */
+        int t0 = step > 0 ? -x0 : x0 - nsearch + 1, t1 = step > 0 ? nsearch - x0 : x0 + 1;
+        if (t0 < 0) t0 = 0;
+        if (t1 > m) t1 = m;
+        for (int t = 0; t < m; t++) lev[t] = -1;
+        for (int t = t0; t < t1; t++) lev[t] = (int)row[(size_t)(x0 + step * t) * (size_t)stride_search];
         lindy_real_t pos;
-        if (!profile_peak(lev, m, o->min_gradient, &pos)) continue;
+        if (!profile_peak(lev, m, min_rise2, &pos)) continue;
         const lindy_real_t xe = (lindy_real_t)x0 + (lindy_real_t)step * pos;
         lindy_real_t *uv = s->uv[s->npoints];
         uv[0] = (along_u ? xe : (lindy_real_t)j) + (lindy_real_t)r->x;
@@ -161,20 +166,89 @@ static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_
     return 1;
 }
 
-/* Median of v[0..n-1] (n <= LINDY_EDGE_MAX_POINTS), by insertion sort of a copy. */
+/* The same weighted line as fit_line(), in closed form: once the points are
+ * centred on their weighted mean, the null vector of (1.89) is the normal of
+ * the smallest eigenvalue of their 2 x 2 scatter. Used inside the
+ * reweighting passes, where only the distances are needed; the published
+ * line is fit_line()'s QR. */
+static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *s, lindy_real_t *dist_px)
+{
+    lindy_real_t mx = LINDY_R(0.0), my = LINDY_R(0.0), sw = LINDY_R(0.0);
+    for (int i = 0; i < s->npoints; i++) {
+        mx += s->weight[i] * s->xy[i][0];
+        my += s->weight[i] * s->xy[i][1];
+        sw += s->weight[i];
+    }
+    if (!(sw > LINDY_R(0.0))) return 0;
+    mx /= sw;
+    my /= sw;
+    lindy_real_t sxx = LINDY_R(0.0), sxy = LINDY_R(0.0), syy = LINDY_R(0.0);
+    for (int i = 0; i < s->npoints; i++) {
+        const lindy_real_t dx = s->xy[i][0] - mx, dy = s->xy[i][1] - my;
+        sxx += s->weight[i] * dx * dx;
+        sxy += s->weight[i] * dx * dy;
+        syy += s->weight[i] * dy * dy;
+    }
+    const lindy_real_t h = LINDY_R(0.5) * (sxx - syy);
+    const lindy_real_t lmin = LINDY_R(0.5) * (sxx + syy) - (lindy_real_t)sqrt(h * h + sxy * sxy);
+    /* (S - lmin I) n = 0: either row gives n; take the better conditioned one. */
+    lindy_real_t a = sxy, b = lmin - sxx;
+    const lindy_real_t a2 = lmin - syy, b2 = sxy;
+    if (a2 * a2 + b2 * b2 > a * a + b * b) { a = a2; b = b2; }
+    const lindy_real_t ab = (lindy_real_t)sqrt(a * a + b * b);
+    if (!(ab > LINDY_R(0.0))) return 0;
+    a /= ab;
+    b /= ab;
+    const lindy_real_t c = -(a * mx + b * my);
+    const lindy_real_t f = LINDY_R(0.5) * (cam->p.fx + cam->p.fy);
+    for (int i = 0; i < s->npoints; i++) dist_px[i] = (a * s->xy[i][0] + b * s->xy[i][1] + c) * f;
+    return 1;
+}
+
+/* The k-th smallest of t[0..n-1] (0-based), by Hoare selection in place:
+ * every pass shrinks [lo, hi] by at least one, so at most n passes. */
+static lindy_real_t select_kth(lindy_real_t *t, int n, int k)
+{
+    int lo = 0, hi = n - 1;
+    for (int pass = 0; pass < n && lo < hi; pass++) {
+        const lindy_real_t pivot = t[lo + (hi - lo) / 2];
+        int i = lo, j = hi;
+        while (i <= j) {
+            while (t[i] < pivot) i++;
+            while (t[j] > pivot) j--;
+            if (i <= j) {
+                const lindy_real_t x = t[i];
+                t[i] = t[j];
+                t[j] = x;
+                i++;
+                j--;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break;
+    }
+    return t[k];
+}
+
+/* Median of v[0..n-1] (1 <= n <= LINDY_EDGE_MAX_POINTS), on a copy. */
 static lindy_real_t median(const lindy_real_t *v, int n)
 {
     lindy_real_t t[LINDY_EDGE_MAX_POINTS];
-    for (int i = 0; i < n; i++) {
-        int j = i;
-        while (j > 0 && t[j - 1] > v[i]) { t[j] = t[j - 1]; j--; }
-        t[j] = v[i];
-    }
-    return (n % 2) ? t[n / 2] : LINDY_R(0.5) * (t[n / 2 - 1] + t[n / 2]);
+    memcpy(t, v, (size_t)n * sizeof *t);
+    const lindy_real_t hi = select_kth(t, n, n / 2);
+    if (n % 2) return hi;
+    /* After selecting n/2, t[0 .. n/2-1] hold the lower half. */
+    lindy_real_t lo = t[0];
+    for (int i = 1; i < n / 2; i++)
+        if (t[i] > lo) lo = t[i];
+    return LINDY_R(0.5) * (lo + hi);
 }
 
-static void tukey_weights(const lindy_edge_opts_t *o, const lindy_real_t *d, lindy_edge_side_t *s)
+/* Tukey biweights from the distances d; returns the largest weight change. */
+static lindy_real_t tukey_weights(const lindy_edge_opts_t *o, const lindy_real_t *d, lindy_edge_side_t *s)
 {
+    lindy_real_t change = LINDY_R(0.0);
     lindy_real_t ad[LINDY_EDGE_MAX_POINTS];
     for (int i = 0; i < s->npoints; i++) ad[i] = (lindy_real_t)fabs(d[i]);
     lindy_real_t scale = LINDY_R(1.4826) * median(ad, s->npoints);
@@ -183,8 +257,11 @@ static void tukey_weights(const lindy_edge_opts_t *o, const lindy_real_t *d, lin
     for (int i = 0; i < s->npoints; i++) {
         const lindy_real_t u = ad[i] / c;
         const lindy_real_t w = (u < LINDY_R(1.0)) ? (LINDY_R(1.0) - u * u) : LINDY_R(0.0);
+        const lindy_real_t dw = (lindy_real_t)fabs(w * w - s->weight[i]);
+        if (dw > change) change = dw;
         s->weight[i] = w * w;
     }
+    return change;
 }
 
 /* n . c < 0 on the rod side (1.99): test a point 1 px inward of the fit. */
@@ -211,9 +288,11 @@ static void fit_side(const lindy_camera_t *cam, const lindy_roi_t *r, const lind
     lindy_real_t d[LINDY_EDGE_MAX_POINTS];
     if (!fit_line(cam, s, d)) return;
     const int passes = (o->robust == LINDY_EDGE_ROBUST_TUKEY) ? o->irls_passes : 0;
+    /* Weights that no longer move (by less than IRLS_SETTLED) end the passes early. */
     for (int it = 0; it < passes; it++) {
-        tukey_weights(o, d, s);
-        if (!fit_line(cam, s, d)) return;
+        const int last = tukey_weights(o, d, s) < IRLS_SETTLED || it + 1 == passes;
+        if (!(last ? fit_line(cam, s, d) : fit_line_scatter(cam, s, d))) return;
+        if (last) break;
     }
     lindy_real_t e2 = LINDY_R(0.0), sw = LINDY_R(0.0);
     s->ninliers = 0;

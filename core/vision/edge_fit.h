@@ -25,8 +25,10 @@
  *             ^c n of (1.92) (K is already undone), oriented so that n . c < 0
  *             on the rod side as in (1.99);
  *   robust    optionally Tukey biweights on the point-to-line distances,
- *             scale 1.4826 MAD (at least min_scale_px), a fixed number of
- *             reweighting passes; points of weight 0 are outliers.
+ *             scale 1.4826 MAD (at least min_scale_px), at most irls_passes
+ *             reweighting passes (fewer once no weight moves by 1e-3; the
+ *             passes between use the closed-form 2 x 2 scatter fit, the
+ *             last one the QR); points of weight 0 are outliers.
  *
  * Nothing is allocated; the result holds every point with its weight.
  */

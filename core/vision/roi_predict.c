@@ -19,6 +19,20 @@ void lindy_roipred_defaults(lindy_roipred_opts_t *o)
     o->arm_radius_m = LINDY_R(0.02);
     o->nacelle_radius_m = LINDY_R(0.02);
     o->nslide = 9;
+    o->schedule = LINDY_ROIPRED_ALTERNATE;
+}
+
+void lindy_roipred_schedule(const lindy_roipred_opts_t *o, long visit, int last_rod, int *rod,
+                            lindy_real_t *frac)
+{
+    const int last = last_rod == 1;
+    if (o->schedule == LINDY_ROIPRED_FIXED) {
+        *rod = last;
+        *frac = LINDY_R(0.5);
+        return;
+    }
+    *rod = 1 - last;
+    *frac = (visit / 2) % 2 ? LINDY_R(0.0) : LINDY_R(1.0);
 }
 
 int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t *cam)
@@ -33,6 +47,7 @@ int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t
         !isfinite(o->nacelle_radius_m))
         return LINDY_ERR_ARG;
     if (o->nslide < 1 || o->nslide > LINDY_ROIPRED_MAX_SLIDE) return LINDY_ERR_ARG;
+    if (o->schedule != LINDY_ROIPRED_FIXED && o->schedule != LINDY_ROIPRED_ALTERNATE) return LINDY_ERR_ARG;
     return LINDY_OK;
 }
 
@@ -179,10 +194,11 @@ static int slide_span(const lindy_camera_t *cam, const lindy_roipred_opts_t *o, 
 }
 
 int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
-                      const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_kin_t *k,
-                      lindy_roipred_t *out)
+                      const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_real_t pref_frac,
+                      lindy_kin_t *k, lindy_roipred_t *out)
 {
-    if (!m || !cam || !o || !pose || !k || !out || leg < 0 || leg >= m->nleg || (pref_rod != 0 && pref_rod != 1))
+    if (!m || !cam || !o || !pose || !k || !out || leg < 0 || leg >= m->nleg || (pref_rod != 0 && pref_rod != 1) ||
+        !(pref_frac >= 0 && pref_frac <= 1))
         return LINDY_ERR_ARG;
     memset(out, 0, sizeof *out);
     int rc = lindy_kin_ikm(m, pose, k);
@@ -197,12 +213,12 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
         for (int i = 0; i < 3; i++) x[i] /= len;
         lindy_real_t lo, hi;
         if (slide_span(cam, o, a, b, x, len, &lo, &hi) != LINDY_OK) continue;
-        const lindy_real_t mid = LINDY_R(0.5) * (lo + hi);
+        const lindy_real_t pref = lo + pref_frac * (hi - lo);
         const lindy_real_t step = o->nslide > 1 ? (hi - lo) / (lindy_real_t)(o->nslide - 1) : 0;
-        for (int i = 0; i < o->nslide; i++) {
-            /* mid, mid + step, mid - step, ... */
+        for (int i = 0; i < 2 * o->nslide - 1; i++) {
+            /* pref, pref + step, pref - step, ...: the nslide grid points nearest first */
             const int j = (i + 1) / 2;
-            const lindy_real_t d = mid + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
+            const lindy_real_t d = pref + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
             if (d < lo - LINDY_R(1e-9) || d > hi + LINDY_R(1e-9)) continue;
             out->tried++;
             rc = try_candidate(m, cam, o, k, leg, rod, b, x, d, out);

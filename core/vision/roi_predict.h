@@ -11,8 +11,18 @@
  *     capsules B_i B_i+1 of radius nacelle_radius_m.
  * This foresees occlusion before the ROI is grabbed, which answers the
  * thesis's question (ii) in 3.2.3.1. Candidates are tried from the preferred
- * rod and the middle of its free span outward, nslide per rod; the first
- * that passes is taken.
+ * rod and the preferred point of its free span outward, nslide per rod; the
+ * first that passes is taken.
+ *
+ * Which rod and which point are preferred is the visit schedule
+ * (lindy_roipred_schedule). A window 48 px wide holds one rod, and its 48 px
+ * of contour fix the contour's offset well but its direction poorly; the
+ * depth of a leg, and so z and theta of the nacelle, then rests on the rod's
+ * apparent width alone. The ALTERNATE schedule visits the two rods of a leg in
+ * turn (their 80 mm spacing gives the depth by parallax) and each rod near
+ * both ends of its visible span (the long lever fixes its direction), so that
+ * four visits of a leg see both rods at both ends. FIXED keeps the thesis's
+ * one rod at the middle of its span (3.2.3.1).
  */
 #ifndef LINDY_ROI_PREDICT_H
 #define LINDY_ROI_PREDICT_H
@@ -23,8 +33,11 @@
 
 #define LINDY_ROIPRED_MAX_SLIDE 32
 
+typedef enum { LINDY_ROIPRED_FIXED = 0, LINDY_ROIPRED_ALTERNATE = 1 } lindy_roipred_schedule_t;
+
 typedef struct {
     int roi_w, roi_h;            /**< window, 8 .. 128 px (48) */
+    lindy_roipred_schedule_t schedule; /**< which rod and point a visit prefers (ALTERNATE) */
     int margin_px;               /**< from the sensor border, >= 0 (2) */
     lindy_real_t end_margin_m;   /**< from the rod's ends, >= 0 (0.02) */
     lindy_real_t clear_px;       /**< clearance of other bodies, >= 0 (3) */
@@ -44,16 +57,30 @@ typedef struct {
 } lindy_roipred_t;
 
 void lindy_roipred_defaults(lindy_roipred_opts_t *o);
+
+/**
+ * The preferred rod and slide point of a leg's visit number `visit` (0, 1, ...
+ * counted per leg), given the rod of its previous visit (`last_rod`, 0 or 1).
+ * *frac is the place along the free span of d_j: 0 next to the rod's lower
+ * end B_j, 1 next to its upper end. FIXED: last_rod at 0.5 (a rod that had to
+ * be swapped for occlusion stays swapped). ALTERNATE: the other rod than last
+ * time, the upper end on visits 0 and 1 mod 4 and the lower end on visits 2
+ * and 3.
+ */
+void lindy_roipred_schedule(const lindy_roipred_opts_t *o, long visit, int last_rod, int *rod,
+                            lindy_real_t *frac);
 int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t *cam);
 
 /**
  * The window for leg `leg` at the predicted pose (3.48 is the caller's: see
- * lindy_obs_predict()). k is scratch for the IKM. Returns LINDY_OK,
+ * lindy_obs_predict()), trying rod pref_rod first and, on each rod, the
+ * point pref_frac of its free span first (see lindy_roipred_schedule). k is
+ * scratch for the IKM. Returns LINDY_OK,
  * LINDY_ERR_ARG, an IKM code, or LINDY_ERR_UNREACHABLE when no candidate is
  * inside the sensor and free (out->tried says how many were tried).
  */
 int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
-                      const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_kin_t *k,
-                      lindy_roipred_t *out);
+                      const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_real_t pref_frac,
+                      lindy_kin_t *k, lindy_roipred_t *out);
 
 #endif /* LINDY_ROI_PREDICT_H */

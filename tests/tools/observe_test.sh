@@ -32,7 +32,21 @@ PYEOF
 
 # Vision only, no noise (thesis Table 3.3 case); the goals are 2 mm, 0.01 rad, 0.04 m/s, 2 px.
 check halfcircle scenarios/observe-halfcircle.ini \
-  'o["pos_rmse_m"] < 2.5e-3 and o["rot_rmse_rad"] < 0.012 and o["vel_rmse_mps"] < 0.05 and m["roi_pred_err_px_max"] < 2 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"]'
+  'o["pos_rmse_m"] < 0.5e-3 and o["pos_hausdorff_m"] < 1.2e-3 and o["rot_rmse_rad"] < 0.012 and o["vel_rmse_mps"] < 0.05 and m["roi_pred_err_px_max"] < 2 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"] and o["roi_schedule"] == "alternate"'
+# The thesis's schedule (one rod, mid-span) on the same run: the alternating
+# schedule must beat it clearly on position (0.20 mm against 0.93 mm measured).
+check halfcircle-fixed scenarios/observe-halfcircle.ini \
+  'o["roi_schedule"] == "fixed" and m["tracking_losses"] == 0' --no-plots --set observer.roi_schedule=fixed
+if "$PY" - "$OUT/halfcircle/metrics.json" "$OUT/halfcircle-fixed/metrics.json" <<'PYEOF'
+import json, sys
+a, f = (json.load(open(p))["observer"]["pos_rmse_m"] for p in sys.argv[1:3])
+print("    alternate %.3f mm, fixed %.3f mm" % (1e3 * a, 1e3 * f))
+sys.exit(0 if a < 0.5 * f else 1)
+PYEOF
+then echo "ok   observe schedule"; pass=$((pass + 1)); else echo "FAIL observe schedule: alternate not < 0.5 x fixed"; fail=$((fail + 1)); fi
+# Vision only, +-1 px image noise (the observer issue's goal case): 2 mm, 0.01 rad, 0.04 m/s, 2 px.
+check halfcircle-px scenarios/observe-halfcircle-px.ini \
+  'o["pos_rmse_m"] < 2.5e-3 and o["rot_rmse_rad"] < 0.012 and o["vel_rmse_mps"] < 0.05 and m["roi_pred_err_px_max"] < 2 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots
 # Encoders fused, 100 um plant geometry error, +-1 px: the goal is 0.3 mm.
 check fused scenarios/observe-halfcircle-fused.ini \
   'o["pos_rmse_m"] < 0.35e-3 and m["tracking_losses"] == 0 and o["fusion"] == "encoders"'
@@ -52,7 +66,8 @@ done
 printf '[observer]\nwindow = 4\nbogus = 1\n' >"$OUT/bad1.ini"
 printf '[observer]\nevolution = sideways\n' >"$OUT/bad2.ini"
 printf '[observer]\nwindow = 99\n' >"$OUT/bad3.ini"
-for b in bad1:3:bogus bad2:2:evolution bad3:2:window; do
+printf '[observer]\nwindow = 4\nroi_schedule = both\n' >"$OUT/bad4.ini"
+for b in bad1:3:bogus bad2:2:evolution bad3:2:window bad4:3:roi_schedule; do
     f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
     msg=$("$BIN" "$OUT/$f.ini" --out "$OUT/$f" 2>&1); rc=$?
     if [ $rc -eq 1 ] && grep -q "$f.ini:$line:" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))

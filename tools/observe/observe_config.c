@@ -127,6 +127,12 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
         c->obs.exposure_time = ch;
         return 0;
     }
+    if (!strcmp(key, "roi_schedule")) {
+        if (parse_choice(v, "fixed", "alternate", &ch))
+            return fail(err, errsz, "[observer] roi_schedule = '%s': expected alternate or fixed", v);
+        c->roi.schedule = ch ? LINDY_ROIPRED_ALTERNATE : LINDY_ROIPRED_FIXED;
+        return 0;
+    }
     if (!strcmp(key, "accel_prior") || !strcmp(key, "robust")) {
         if (parse_choice(v, "off", "on", &ch)) return fail(err, errsz, "[observer] %s = '%s': expected on or off", key, v);
         if (!strcmp(key, "accel_prior")) c->obs.accel_prior = ch;
@@ -144,7 +150,7 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
     }
     return fail(err, errsz,
                 "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
-                "accel_prior, robust, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
+                "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
                 "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
                 key);
 }

@@ -10,6 +10,8 @@
  *   timestamps = exposure exposure | nominal (improvement a)
  *   accel_prior = on      on | off: the commanded acceleration as the evolution prior (b)
  *   robust = on           on | off: Tukey weights on contour points (d)
+ *   roi_schedule = alternate  alternate | fixed: both rods of a leg at both ends of their
+ *                         span in turn, or the thesis's one rod at mid-span (roi_predict.h)
  *   image_sigma_px = 0.3  (0, 100]
  *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
  *   model_sigma_rad = 2e-4 [0, 0.1]
