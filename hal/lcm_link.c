@@ -11,17 +11,20 @@ static int tick_decode(const void *buf, int len, void *msg) { return lindy_sim_t
 static int ack_decode(const void *buf, int len, void *msg) { return lindy_sim_ack_t_decode(buf, 0, len, msg); }
 static int req_decode(const void *buf, int len, void *msg) { return lindy_roi_request_t_decode(buf, 0, len, msg); }
 static int frame_decode(const void *buf, int len, void *msg) { return lindy_roi_frame_t_decode(buf, 0, len, msg); }
+static int tel_decode(const void *buf, int len, void *msg) { return lindy_ctl_telemetry_t_decode(buf, 0, len, msg); }
 static int64_t gt_seq(const void *msg) { return ((const lindy_ground_truth_t *)msg)->seq; }
 static int64_t tick_seq(const void *msg) { return ((const lindy_sim_tick_t *)msg)->seq; }
 static int64_t ack_seq(const void *msg) { return ((const lindy_sim_ack_t *)msg)->seq; }
 static int64_t req_seq(const void *msg) { return ((const lindy_roi_request_t *)msg)->seq; }
 static int64_t frame_seq(const void *msg) { return ((const lindy_roi_frame_t *)msg)->seq; }
+static int64_t tel_seq(const void *msg) { return ((const lindy_ctl_telemetry_t *)msg)->seq; }
 
 static const lindy_lcm_type_ops_t k_gt_ops = {"ground_truth_t", sizeof(lindy_ground_truth_t), gt_decode, gt_seq};
 static const lindy_lcm_type_ops_t k_tick_ops = {"sim_tick_t", sizeof(lindy_sim_tick_t), tick_decode, tick_seq};
 static const lindy_lcm_type_ops_t k_ack_ops = {"sim_ack_t", sizeof(lindy_sim_ack_t), ack_decode, ack_seq};
 static const lindy_lcm_type_ops_t k_req_ops = {"roi_request_t", sizeof(lindy_roi_request_t), req_decode, req_seq};
 static const lindy_lcm_type_ops_t k_frame_ops = {"roi_frame_t", sizeof(lindy_roi_frame_t), frame_decode, frame_seq};
+static const lindy_lcm_type_ops_t k_tel_ops = {"ctl_telemetry_t", sizeof(lindy_ctl_telemetry_t), tel_decode, tel_seq};
 
 /* Decoding goes to a zeroed scratch copy first, so that a payload rejected
  * halfway leaves the caller's last good message intact and the struct
@@ -33,6 +36,7 @@ typedef union lindy_lcm_scratch {
     lindy_sim_ack_t ack;
     lindy_roi_request_t req;
     lindy_roi_frame_t frame;
+    lindy_ctl_telemetry_t tel;
 } lindy_lcm_scratch_t;
 
 //---------------------------------------------------------------- open / close
@@ -68,12 +72,14 @@ static int lindy_lcm_check_sizes(void)
     lindy_sim_tick_t tick;
     lindy_sim_ack_t ack;
     lindy_roi_request_t req;
+    lindy_ctl_telemetry_t tel;
     static lindy_roi_frame_t frame; /* 16 KB: kept off the caller's stack */
     memset(&gt, 0, sizeof gt);
     memset(&tick, 0, sizeof tick);
     memset(&ack, 0, sizeof ack);
     memset(&req, 0, sizeof req);
-    return lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
+    memset(&tel, 0, sizeof tel);
+    return lindy_ctl_telemetry_t_encoded_size(&tel) == LINDY_LCM_SIZE_CTL_TELEMETRY && lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
            lindy_sim_tick_t_encoded_size(&tick) == LINDY_LCM_SIZE_SIM_TICK &&
            lindy_sim_ack_t_encoded_size(&ack) == LINDY_LCM_SIZE_SIM_ACK &&
            lindy_roi_request_t_encoded_size(&req) == LINDY_LCM_SIZE_ROI_REQUEST &&
@@ -185,6 +191,14 @@ int lindy_lcm_publish_roi_frame(lindy_lcm_link_t *link, const char *channel, con
     return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_ROI_FRAME, n);
 }
 
+int lindy_lcm_publish_ctl_telemetry(lindy_lcm_link_t *link, const char *channel, const lindy_ctl_telemetry_t *msg)
+{
+    int rc = lindy_lcm_tx_check(link, msg);
+    if (rc != LINDY_LCM_OK) return rc;
+    int n = lindy_ctl_telemetry_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
+    return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_CTL_TELEMETRY, n);
+}
+
 //---------------------------------------------------------------- receive counters
 
 void lindy_lcm_rx_reset(lindy_lcm_rx_stats_t *stats)
@@ -286,6 +300,13 @@ int lindy_lcm_subscribe_roi_frame(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, 
                                   lindy_roi_frame_t *dst, lindy_lcm_on_msg_fn on_msg, void *user)
 {
     return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_ROI_FRAME, &k_frame_ops, dst,
+                               on_msg, user);
+}
+
+int lindy_lcm_subscribe_ctl_telemetry(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                      lindy_ctl_telemetry_t *dst, lindy_lcm_on_msg_fn on_msg, void *user)
+{
+    return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_CTL_TELEMETRY, &k_tel_ops, dst,
                                on_msg, user);
 }
 

@@ -22,6 +22,7 @@
 #include <lcm/lcm.h>
 
 #include "lindy_ground_truth_t.h"
+#include "lindy_ctl_telemetry_t.h"
 #include "lindy_roi_frame_t.h"
 #include "lindy_roi_request_t.h"
 #include "lindy_sim_ack_t.h"
@@ -43,6 +44,7 @@
 #define LINDY_LCM_CH_SIM_ACK      "LINDY_SIM_ACK"
 #define LINDY_LCM_CH_ROI_REQUEST  "LINDY_ROI_REQUEST"
 #define LINDY_LCM_CH_ROI_FRAME    "LINDY_ROI_FRAME"
+#define LINDY_LCM_CH_CTL_TELEMETRY "LINDY_CTL_TELEMETRY"
 
 /** Encoded sizes on the wire, 8-byte fingerprint included (bytes). The types
  *  have fixed-size arrays only, so these hold for every message;
@@ -53,6 +55,7 @@
 #define LINDY_LCM_SIZE_ROI_REQUEST  44
 /** One datagram on udpm (below its 65499-byte limit), so never fragmented. */
 #define LINDY_LCM_SIZE_ROI_FRAME    16440
+#define LINDY_LCM_SIZE_CTL_TELEMETRY 302
 /** Encode buffer of a link: the largest type above. */
 #define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME
 
@@ -149,6 +152,7 @@ int lindy_lcm_publish_sim_tick(lindy_lcm_link_t *link, const char *channel, cons
 int lindy_lcm_publish_sim_ack(lindy_lcm_link_t *link, const char *channel, const lindy_sim_ack_t *msg);
 int lindy_lcm_publish_roi_request(lindy_lcm_link_t *link, const char *channel, const lindy_roi_request_t *msg);
 int lindy_lcm_publish_roi_frame(lindy_lcm_link_t *link, const char *channel, const lindy_roi_frame_t *msg);
+int lindy_lcm_publish_ctl_telemetry(lindy_lcm_link_t *link, const char *channel, const lindy_ctl_telemetry_t *msg);
 
 //---------------------------------------------------------------- subscribe
 
@@ -165,6 +169,8 @@ int lindy_lcm_subscribe_roi_request(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub
                                     lindy_roi_request_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 int lindy_lcm_subscribe_roi_frame(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
                                   lindy_roi_frame_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
+int lindy_lcm_subscribe_ctl_telemetry(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
+                                      lindy_ctl_telemetry_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 
 /** Removes a subscription made on this link. Returns 0 or a negative code. */
 int lindy_lcm_unsubscribe(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub);
