@@ -1,0 +1,129 @@
+/* lindy-ctl configuration; see ctl_config.h. */
+#include "ctl_config.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int fail(char *err, size_t errsz, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errsz, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
+
+const char *lindy_space_name(lindy_space_t s)
+{
+    return (unsigned)s < sizeof k_space / sizeof k_space[0] ? k_space[s] : "?";
+}
+
+void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
+{
+    memset(c, 0, sizeof *c);
+    lindy_observe_config_defaults(&c->base);
+    /* The controller runs against the drives: every trajectory type is open to it. */
+    c->base.plant.source = LINDY_PLANT_SRC_CAN;
+    c->space = LINDY_SPACE_LCS;
+    c->omega_radps = 60;
+    c->zeta = 1.0;
+    c->torque_frac = 1.0;
+    c->settle_s = 0.2;
+    c->hold_s = 0.2;
+    c->track_err_max_m = 0.02;
+    c->track_err_max_rad = 0.2;
+    c->ee_noise_m = 1e-4;
+    c->ee_noise_deg = 0.01;
+}
+
+typedef struct {
+    const char *key;
+    double lo, hi;
+    int lo_open;
+    size_t off;
+} num_key_t;
+
+#define NUM(k, lo, hi, open) { #k, lo, hi, open, offsetof(lindy_ctl_config_t, k) }
+static const num_key_t g_num[] = {
+    NUM(omega_radps, 0, 1000, 1),     NUM(zeta, 0, 10, 1),      NUM(torque_frac, 0, 1, 1),
+    NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(track_err_max_m, 0, 1, 1),
+    NUM(track_err_max_rad, 0, 10, 1), NUM(ee_noise_m, 0, 0.01, 0), NUM(ee_noise_deg, 0, 10, 0),
+};
+#define NNUM (int)(sizeof g_num / sizeof g_num[0])
+
+static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v, char *err, size_t errsz)
+{
+    if (!strcmp(key, "space")) {
+        for (int i = 0; i < (int)(sizeof k_space / sizeof k_space[0]); i++)
+            if (!strcmp(v, k_space[i])) {
+                c->space = (lindy_space_t)i;
+                return 0;
+            }
+        return fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
+    }
+    for (int i = 0; i < NNUM; i++) {
+        if (strcmp(key, g_num[i].key)) continue;
+        char *end;
+        errno = 0;
+        const double d = strtod(v, &end);
+        while (*end == ' ' || *end == '\t') end++;
+        const int below = g_num[i].lo_open ? !(d > g_num[i].lo) : !(d >= g_num[i].lo);
+        if (end == v || *end || errno || !isfinite(d) || below || d > g_num[i].hi)
+            return fail(err, errsz, "[controller] %s = '%s': expected a number in %s%g, %g]", key, v,
+                        g_num[i].lo_open ? "(" : "[", g_num[i].lo, g_num[i].hi);
+        *(double *)((char *)c + g_num[i].off) = d;
+        return 0;
+    }
+    return fail(err, errsz,
+                "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, "
+                "track_err_max_m, track_err_max_rad, ee_noise_m, ee_noise_deg)",
+                key);
+}
+
+typedef struct {
+    lindy_ctl_config_t *c;
+    char msg[512];
+    int failed;
+} ini_ctx_t;
+
+static int on_key(void *user, const char *sec, const char *key, const char *v)
+{
+    ini_ctx_t *x = user;
+    if (strcmp(sec, "controller")) return 1;
+    if (controller_key(x->c, key, v, x->msg, sizeof x->msg) < 0) {
+        x->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz)
+{
+    static char buf[LINDY_PLANT_CFG_FILE_MAX + 2];
+    snprintf(c->path, sizeof c->path, "%s", path);
+    if (lindy_observe_config_load(&c->base, path, err, errsz)) return -1;
+    if (lindy_plant_config_read_file(path, buf, err, errsz)) return -1;
+    ini_ctx_t x = { c, "", 0 };
+    const int line = ini_parse_string(buf, on_key, &x);
+    if (line == 0) return 0;
+    if (x.failed) return fail(err, errsz, "%s:%d: %s", path, line, x.msg);
+    return fail(err, errsz, "%s:%d: syntax error", path, line);
+}
+
+int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
+{
+    if (lindy_plant_config_check(&c->base.plant, err, errsz)) return -1;
+    if (lindy_obs_check_opts(&c->base.obs) != LINDY_OK) return fail(err, errsz, "[observer]: options out of range");
+    if (lindy_edge_check_opts(&c->base.edge) != LINDY_OK)
+        return fail(err, errsz, "[observer]: edge-fit options out of range");
+    if (c->base.exposure_us >= 2000)
+        return fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", c->base.exposure_us);
+    return 0;
+}

@@ -1,0 +1,51 @@
+/* Configuration of lindy-ctl: the scenario file of DESIGN §5 as the
+ * controller reads it.
+ *
+ * The plant's sections ([scenario], [trajectory] type, [noise], [plant],
+ * [camera]) are validated by the plant's own loader (sim/plant_config.h) and
+ * the [observer] keys by lindy-observe's (tools/observe/observe_config.h), so
+ * that both processes accept and refuse exactly the same files. The keys
+ * only the controller reads:
+ *   [controller] (defaults in parentheses)
+ *     space = lcs            lcs | bs | es | ee | joint (thesis 3.3)
+ *     omega_radps = 60       (0, 1000]: Kp = omega^2, Kd = 2 zeta omega
+ *     zeta = 1.0             (0, 10]
+ *     torque_frac = 1.0      (0, 1]: torque limit as a fraction of the drives' peak
+ *     settle_s = 0.2         [0, 10]: holding at the start pose before the trajectory
+ *     hold_s = 0.2           [0, 10]: holding after it, before the run ends
+ *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
+ *     track_err_max_rad = 0.2 (0, 10]
+ *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
+ *     ee_noise_deg = 0.01    [0, 10]
+ * Any other [controller] key, or a bad value, is an error naming file:line.
+ * The [trajectory] section is the whole of DESIGN §5 (core/traj/traj.h).
+ */
+#ifndef LINDY_TOOLS_CTL_CONFIG_H
+#define LINDY_TOOLS_CTL_CONFIG_H
+
+#include <stddef.h>
+
+#include "../observe/observe_config.h"
+
+typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
+
+typedef struct {
+    lindy_observe_config_t base;   /**< plant sections, [observer], edge fit, ROI prediction */
+    lindy_space_t space;
+    double omega_radps, zeta, torque_frac, settle_s, hold_s;
+    double track_err_max_m, track_err_max_rad;
+    double ee_noise_m, ee_noise_deg;
+    char path[512];
+} lindy_ctl_config_t;
+
+void lindy_ctl_config_defaults(lindy_ctl_config_t *c);
+
+/** Reads the scenario file. Returns 0, or -1 with "file:line: ..." in err. */
+int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz);
+
+/** Cross-checks the configuration. 0 or -1 with err. */
+int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz);
+
+const char *lindy_space_name(lindy_space_t s);
+
+#endif

@@ -1,0 +1,139 @@
+/* The controller's vision front end; see ctl_vision.h. */
+#define _GNU_SOURCE
+#include "ctl_vision.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static double mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
+}
+
+/* Largest distance at the window centre between a predicted and a fitted contour, px. */
+static double prediction_error(const lindy_camera_t *cam, const lindy_roipred_t *pr, const lindy_edge_result_t *res)
+{
+    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
+    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
+    double worst = -1;
+    for (int s = 0; s < 2; s++) {
+        if (!res->side[s].found) continue;
+        lindy_real_t lf[3];
+        if (lindy_camera_plane_to_pixel_line(cam, res->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK) continue;
+        const double d = (double)(lf[0] * cu + lf[1] * cv + lf[2]);
+        const double fu = (double)cu - d * (double)lf[0], fv = (double)cv - d * (double)lf[1];
+        const double e = fabs((double)pr->pred[s][0] * fu + (double)pr->pred[s][1] * fv + (double)pr->pred[s][2]);
+        if (e > worst) worst = e;
+    }
+    return worst;
+}
+
+static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
+{
+    int i;
+    for (i = 0; i < LINDY_ROICAM_MAX_PENDING && v->pend[i].seq != f->seq; i++) {
+    }
+    if (i == LINDY_ROICAM_MAX_PENDING) return;
+    lindy_ctl_frame_t *o = &v->last;
+    o->pred = v->pend[i].pred;
+    v->pend[i].seq = 0;
+    const lindy_roi_t roi = { f->pixels, f->x, f->y, f->w, f->h };
+    const double t0 = mono_us();
+    const int rc = lindy_edge_fit(v->cam, &roi, (const lindy_real_t(*)[3])o->pred.pred, v->edge, &o->fit);
+    o->fit_us = mono_us() - t0;
+    if (rc != LINDY_OK) {
+        v->fit_errors++;
+        return;
+    }
+    o->t_mid_us = (f->exposure_start_us + f->exposure_end_us) / 2;
+    o->sides = o->fit.side[0].found + o->fit.side[1].found;
+    o->pred_err_px = prediction_error(v->cam, &o->pred, &o->fit);
+    o->valid = 1;
+    v->frames++;
+    if (o->sides == 0) v->losses++;
+    v->last_rod[o->pred.leg] = o->pred.rod;
+    v->visits[o->pred.leg]++;
+}
+
+static void on_frame(const lindy_lcm_sub_t *sub, void *user)
+{
+    lindy_ctl_vision_t *v = user;
+    const lindy_roicam_frame_t *out = NULL;
+    if (lindy_roicam_accept(&v->drv, v->now_us, sub->dst, &out) == LINDY_ROICAM_ACCEPTED && out) fit_frame(v, out);
+}
+
+int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, const lindy_model_t *model,
+                          const lindy_camera_t *cam, const lindy_edge_opts_t *edge, const lindy_roipred_opts_t *roi,
+                          int exposure_us, int64_t timeout_us)
+{
+    memset(v, 0, sizeof *v);
+    v->link = link;
+    v->model = model;
+    v->cam = cam;
+    v->edge = edge;
+    v->roi = roi;
+    v->exposure_us = exposure_us;
+    for (int i = 0; i < LINDY_CTL_VISION_LEGS; i++) v->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
+    if (lindy_roicam_init(&v->drv, cam->p.width_px, cam->p.height_px, timeout_us)) {
+        snprintf(v->err, sizeof v->err, "camera driver: bad sensor size");
+        return -1;
+    }
+    if (lindy_lcm_subscribe_roi_frame(link, &v->sub, NULL, &v->msg, on_frame, v)) {
+        snprintf(v->err, sizeof v->err, "LCM: cannot subscribe to the ROI frames");
+        return -1;
+    }
+    return 0;
+}
+
+int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int64_t start_us, const lindy_real_t pose[4])
+{
+    int rod;
+    lindy_real_t frac;
+    lindy_roipred_schedule(v->roi, v->visits[leg], v->last_rod[leg], &rod, &frac);
+    lindy_roipred_t pr;
+    int rc = lindy_roi_predict(v->model, v->cam, v->roi, pose, leg, rod, frac, &v->kin, &pr); /* thesis (3.49) */
+    if (rc != LINDY_OK) {
+        v->unplaced++;
+        return 0;
+    }
+    lindy_roicam_expire(&v->drv, now_us);
+    lindy_roi_request_t msg;
+    const int64_t seq = lindy_roicam_request(&v->drv, now_us, pr.x, pr.y, pr.w, pr.h, start_us, v->exposure_us, &msg);
+    if (seq <= 0) {
+        snprintf(v->err, sizeof v->err, "camera driver: %s", lindy_roicam_status_name((int)seq));
+        return -1;
+    }
+    int i;
+    for (i = 0; i < LINDY_ROICAM_MAX_PENDING && v->pend[i].seq != 0; i++) {
+    }
+    if (i == LINDY_ROICAM_MAX_PENDING) i = (int)(seq % LINDY_ROICAM_MAX_PENDING);
+    v->pend[i].seq = seq;
+    v->pend[i].pred = pr;
+    rc = lindy_lcm_publish_roi_request(v->link, NULL, &msg);
+    if (rc) {
+        snprintf(v->err, sizeof v->err, "LCM: ROI request: %s", lindy_lcm_strerror(rc));
+        return -1;
+    }
+    v->requests++;
+    return 1;
+}
+
+int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms)
+{
+    v->now_us = now_us;
+    const double end = mono_us() + 1e3 * timeout_ms;
+    while (!v->last.valid) {
+        const double left_ms = (end - mono_us()) * 1e-3;
+        if (left_ms <= 0) break;
+        const int rc = lindy_lcm_handle(v->link, (int)ceil(left_ms));
+        if (rc < 0) {
+            snprintf(v->err, sizeof v->err, "LCM receive: %s", lindy_lcm_strerror(rc));
+            return -1;
+        }
+    }
+    return v->last.valid;
+}
