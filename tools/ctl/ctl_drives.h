@@ -1,0 +1,43 @@
+/* The controller's drives: the CAN transport (hal/can.h) under the CiA 402
+ * master (hal/canopen/co_master.h). This file only moves frames between the
+ * two and waits on the bus; the protocol is the master's.
+ *
+ * Time. The master is given the controller's cycle time. In lockstep that is
+ * the plant's simulated time after NMT start (2 ms per SYNC, the period the
+ * SYNC starts), and wall time before it, when the plant stands still and
+ * only the set-up timeouts need a clock; the heartbeats the drives produce
+ * in simulated time then meet a consumer that counts in the same time.
+ */
+#ifndef LINDY_TOOLS_CTL_DRIVES_H
+#define LINDY_TOOLS_CTL_DRIVES_H
+
+#include <stddef.h>
+
+#include "can.h"
+#include "canopen/co_master.h"
+#include "robot/robot_params.h"
+
+typedef struct {
+    lindy_can_t *can;
+    lindy_co_master_t m;
+    long tx_failed, rx_failed;
+    char info[256];
+} lindy_ctl_drives_t;
+
+/** Opens the bus and sets up the master for the robot's motors (node ids 1..n). 0 or -1 with err. */
+int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_robot_params_t *p, char *err,
+                          size_t errsz);
+
+/** Sends every frame the master has queued. Returns the number sent. */
+int lindy_ctl_drives_flush(lindy_ctl_drives_t *d);
+
+/**
+ * Receives frames into the master at master time now_us until the open
+ * cycle has every frame of `what` (LINDY_CO_RX_*; 0: until the timeout only)
+ * or timeout_ms of wall time passed. Returns 1 complete, 0 timed out.
+ */
+int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned what, int timeout_ms);
+
+void lindy_ctl_drives_close(lindy_ctl_drives_t *d);
+
+#endif
