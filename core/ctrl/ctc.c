@@ -1,0 +1,297 @@
+/* Versatile computed-torque control (thesis 3.3); see ctc.h. */
+#include "ctc.h"
+
+#include <string.h>
+
+#include "../lindy_vec.h"
+
+#define NP LINDY_NPOSE
+#define OMEGA_MAX LINDY_R(1000.0) /* rad/s: far beyond what a 500 Hz loop can follow */
+#define ZETA_MAX LINDY_R(10.0)
+#define RCOND LINDY_R(1e-9)
+
+void lindy_ctc_defaults(lindy_ctc_opts_t *o)
+{
+    if (o == NULL) return;
+    memset(o, 0, sizeof *o);
+    o->space = LINDY_CTC_LCS;
+    o->omega_radps = 60; /* DESIGN §5 [controller] */
+    o->zeta = 1;
+    o->torque_scale = 1;
+    o->min_joint_cond = LINDY_R(0.1); /* the Quattro's workspace box stays above 0.84 */
+}
+
+static int in_range(lindy_real_t v, lindy_real_t lo, lindy_real_t hi) { return lindy_isfinite(v) && v > lo && v <= hi; }
+
+int lindy_ctc_check_opts(const lindy_ctc_opts_t *o)
+{
+    if (o == NULL) return LINDY_ERR_ARG;
+    if ((int)o->space < 0 || (int)o->space >= LINDY_CTC_NSPACES) return LINDY_ERR_ARG;
+    if (!in_range(o->omega_radps, 0, OMEGA_MAX) || !in_range(o->zeta, 0, ZETA_MAX)) return LINDY_ERR_ARG;
+    if (!in_range(o->torque_scale, 0, 1)) return LINDY_ERR_ARG;
+    for (int i = 0; i < LINDY_NQ_MAX; i++)
+        if (!lindy_isfinite(o->torque_limit_nm[i]) || o->torque_limit_nm[i] < 0) return LINDY_ERR_ARG;
+    if (!lindy_isfinite(o->min_joint_cond) || o->min_joint_cond < 0 || o->min_joint_cond >= 1) return LINDY_ERR_ARG;
+    return LINDY_OK;
+}
+
+int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o)
+{
+    lindy_ctc_opts_t opts;
+    if (o) opts = *o;
+    else lindy_ctc_defaults(&opts);
+    if (c == NULL || m == NULL || lindy_ctc_check_opts(&opts) != LINDY_OK) return LINDY_ERR_ARG;
+    if (m->nleg < 1 || m->nleg > LINDY_NQ_MAX) return LINDY_ERR_ARG;
+    const int dirs = opts.space == LINDY_CTC_BS || opts.space == LINDY_CTC_ES;
+    if (dirs && !lindy_ctc_dirs_supported(m)) return LINDY_ERR_ARG;
+    if (opts.space == LINDY_CTC_ES && cam == NULL) return LINDY_ERR_ARG;
+    lindy_real_t lim[LINDY_NQ_MAX] = { 0 };
+    for (int i = 0; i < m->nleg; i++) {
+        const lindy_actuator_params_t *a = &m->p.leg[i].act;
+        const lindy_real_t peak = a->peak_torque_nm * a->gear_ratio; /* joint side */
+        if (opts.torque_limit_nm[i] > peak) return LINDY_ERR_ARG;
+        lim[i] = opts.torque_limit_nm[i] > 0 ? opts.torque_limit_nm[i] : opts.torque_scale * peak;
+    }
+    memset(c, 0, sizeof *c);
+    c->model = m;
+    c->cam = cam;
+    c->o = opts;
+    c->kp = opts.omega_radps * opts.omega_radps; /* (3.66) critically damped for zeta = 1 */
+    c->kd = 2 * opts.zeta * opts.omega_radps;
+    lindy_copy(c->tau_max, lim, LINDY_NQ_MAX);
+    lindy_kin_reset(&c->kin);
+    lindy_kin_reset(&c->kin_ref);
+    return LINDY_OK;
+}
+
+const char *lindy_ctc_space_name(int space)
+{
+    /* a switch, not a table of pointers: that would need a relocated, writable-at-load section */
+    switch (space) {
+    case LINDY_CTC_LCS: return "lcs";
+    case LINDY_CTC_BS: return "bs";
+    case LINDY_CTC_ES: return "es";
+    case LINDY_CTC_EE: return "ee";
+    case LINDY_CTC_JOINT: return "joint";
+    default: return "unknown";
+    }
+}
+
+int lindy_ctc_space_parse(const char *name, lindy_ctc_space_t *space)
+{
+    if (name == NULL || space == NULL) return LINDY_ERR_ARG;
+    for (int s = 0; s < LINDY_CTC_NSPACES; s++)
+        if (strcmp(name, lindy_ctc_space_name(s)) == 0) {
+            *space = (lindy_ctc_space_t)s;
+            return LINDY_OK;
+        }
+    return LINDY_ERR_ARG;
+}
+
+//---------------------------------- inputs ---------------------------------------
+
+static int check_inputs(const lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas)
+{
+    const lindy_model_t *m = c->model;
+    if (!lindy_allfinite(ref->x, NP) || !lindy_allfinite(ref->xd, NP) || !lindy_allfinite(ref->xdd, NP))
+        return LINDY_ERR_NONFINITE;
+    if (!lindy_allfinite(meas->x, NP) || !lindy_allfinite(meas->xd, NP)) return LINDY_ERR_NONFINITE;
+    if (c->o.space == LINDY_CTC_JOINT) {
+        if (!lindy_allfinite(meas->q, m->nleg) || !lindy_allfinite(meas->qd, m->nleg)) return LINDY_ERR_NONFINITE;
+        for (int i = 0; i < m->nleg; i++)
+            if (meas->q[i] < m->p.leg[i].q_min_rad || meas->q[i] > m->p.leg[i].q_max_rad) return LINDY_ERR_ARG;
+    }
+    if (c->o.space == LINDY_CTC_ES) {
+        if (meas->have_edges != 0 && meas->have_edges != 1) return LINDY_ERR_ARG;
+        const int nn = 6 * m->nleg;
+        if (meas->have_edges && (!lindy_allfinite(meas->edges, nn) || !lindy_allfinite(meas->edges_d, nn)))
+            return LINDY_ERR_NONFINITE;
+    }
+    return LINDY_OK;
+}
+
+/* Kinematic state with the singularity margin of ctc.h. */
+static int state_at(const lindy_ctc_t *c, const lindy_real_t *x, const lindy_real_t *xd, const lindy_real_t *xdd,
+                    lindy_kin_t *k)
+{
+    int rc = xd ? lindy_kin_state(c->model, x, xd, xdd, k) : lindy_kin_ikm(c->model, x, k);
+    if (rc != LINDY_OK) return rc;
+    for (int i = 0; i < c->model->nleg; i++)
+        if (c->model->p.leg[i].type == LINDY_LEG_RSS && k->joint_cond[i] < c->o.min_joint_cond) return LINDY_ERR_SINGULAR;
+    return LINDY_OK;
+}
+
+//---------------------------------- control laws ---------------------------------
+
+/* LCS and EE: (3.75)-(3.79). */
+static int law_lcs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    real_t w[NP], e2 = 0;
+    for (int j = 0; j < NP; j++) {
+        const real_t e = ref->x[j] - meas->x[j], ed = ref->xd[j] - meas->xd[j]; /* (3.75) */
+        w[j] = ref->xdd[j] + c->kp * e + c->kd * ed;                         /* (3.76) */
+        e2 += e * e;
+    }
+    /* the reference is only checked: reachable and away from singularities */
+    int rc = state_at(c, ref->x, NULL, NULL, &c->kin_ref);
+    /* u = M-dot X-dot + M omega (3.77)-(3.78) is the second-order kinematics with X4-ddot = omega */
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, w, &c->kin);
+    out->ncv = NP;
+    lindy_copy(out->omega, w, NP);
+    lindy_copy(out->pose_acc, w, NP);
+    out->err_norm = LINDY_SQRT(e2);
+    return rc;
+}
+
+/* JOINT: computed torque on q-ddot, mapped through (3.115)-(3.116). */
+static int law_joint(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    static const real_t zero[NP] = { 0, 0, 0, 0 };
+    const lindy_model_t *m = c->model;
+    int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->kin); /* qdd = M_q-dot X-dot */
+    if (rc != LINDY_OK) return rc;
+    real_t rhs[LINDY_NQ_MAX], e2 = 0;
+    for (int i = 0; i < m->nleg; i++) {
+        const real_t e = c->kin_ref.q[i] - meas->q[i], ed = c->kin_ref.qd[i] - meas->qd[i];
+        out->omega[i] = c->kin_ref.qdd[i] + c->kp * e + c->kd * ed;
+        rhs[i] = out->omega[i] - c->kin.qdd[i];
+        e2 += e * e;
+    }
+    out->ncv = m->nleg;
+    out->err_norm = LINDY_SQRT(e2);
+    rc = lindy_la_solve(out->pose_acc, c->kin.mq, rhs, NP, RCOND, &c->work, NULL);
+    if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
+    return lindy_kin_dkm2(m, out->pose_acc, &c->kin);
+}
+
+/* Diagnostic pose acceleration of direction accelerations u: min |M_X a - (u - M_X-dot X-dot)|. */
+static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
+{
+    const lindy_model_t *m = c->model;
+    const int nd = lindy_ctc_ndirs(m);
+    real_t rhs[LINDY_CTC_NDIR_MAX];
+    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(c->mx + 3 * j * NP, c->kin.comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
+    for (int r = 0; r < nd; r++) rhs[r] = c->u[r] - c->dcur[2][r];
+    int rc = lindy_la_lstsq(out->pose_acc, c->mx, rhs, nd, NP, RCOND, &c->work, NULL);
+    return rc == LINDY_OK || rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
+}
+
+/* Both states for BS and ES: the reference at its acceleration, the current one at zero
+ * pose acceleration, so that its direction accelerations are M_X-dot X-dot (3.114). */
+static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas)
+{
+    static const real_t zero[NP] = { 0, 0, 0, 0 };
+    int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->kin);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->kin_ref, c->dref[0], c->dref[1], c->dref[2]);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->kin, c->dcur[0], c->dcur[1], c->dcur[2]);
+    return rc;
+}
+
+/* BS: (3.72)-(3.73), u = omega. */
+static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    int rc = dirs_states(c, ref, meas);
+    if (rc != LINDY_OK) return rc;
+    const int nd = lindy_ctc_ndirs(c->model);
+    real_t e2 = 0;
+    for (int r = 0; r < nd; r++) {
+        const real_t e = c->dref[0][r] - c->dcur[0][r], ed = c->dref[1][r] - c->dcur[1][r]; /* (3.72) */
+        c->u[r] = c->dref[2][r] + c->kp * e + c->kd * ed;                                 /* (3.73) */
+        e2 += e * e;
+    }
+    out->ncv = nd;
+    lindy_copy(out->omega, c->u, nd);
+    out->err_norm = LINDY_SQRT(e2);
+    rc = dirs_fit(c, out);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->kin, c->u);
+    return rc;
+}
+
+/* ES: (3.80)-(3.91). */
+static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    const lindy_model_t *m = c->model;
+    int rc = dirs_states(c, ref, meas);
+    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin_ref, &c->edges_ref, &c->work);
+    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin, &c->edges, &c->work);
+    if (rc != LINDY_OK) return rc;
+    const real_t *nm = NULL, *ndm = NULL;
+    if (meas->have_edges) {
+        rc = lindy_ctc_edges_normalize(c->cam, &c->edges, meas->edges, meas->edges_d, c->nmeas[0], c->nmeas[1]);
+        if (rc != LINDY_OK) return rc;
+        nm = c->nmeas[0];
+        ndm = c->nmeas[1];
+    }
+    rc = lindy_ctc_edge_law(c->cam, &c->edges_ref, &c->edges, nm, ndm, c->dcur[2], c->kp, c->kd, out->omega, c->u);
+    if (rc != LINDY_OK) return rc;
+    const int nn = 6 * m->nleg;
+    real_t e2 = 0;
+    for (int j = 0; j < nn; j++) {
+        const real_t e = c->edges_ref.n[j] - (nm ? nm[j] : c->edges.n[j]);
+        e2 += e * e;
+    }
+    out->ncv = nn;
+    out->err_norm = LINDY_SQRT(e2);
+    rc = dirs_fit(c, out);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->kin, c->u);
+    return rc;
+}
+
+//---------------------------------- the step --------------------------------------
+
+/* Independent clamping of every motor to its limit (see ctc.h). */
+static void saturate(const lindy_ctc_t *c, lindy_ctc_out_t *out)
+{
+    for (int i = 0; i < c->model->nleg; i++) {
+        const real_t t = out->tau_idm[i], lim = c->tau_max[i];
+        out->tau[i] = t > lim ? lim : (t < -lim ? -lim : t);
+        out->saturated[i] = out->tau[i] != t;
+        out->nsaturated += out->saturated[i];
+    }
+}
+
+static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    if (c == NULL || c->model == NULL || ref == NULL || meas == NULL) return LINDY_ERR_ARG;
+    int rc = check_inputs(c, ref, meas);
+    if (rc != LINDY_OK) return rc;
+    real_t de[3];
+    lindy_v3_sub(de, ref->x, meas->x);
+    out->pos_err_m = lindy_v3_norm(de);
+    out->theta_err_rad = LINDY_FABS(ref->x[3] - meas->x[3]);
+    switch (c->o.space) {
+    case LINDY_CTC_LCS:
+    case LINDY_CTC_EE: rc = law_lcs(c, ref, meas, out); break;
+    case LINDY_CTC_BS: rc = law_bs(c, ref, meas, out); break;
+    case LINDY_CTC_ES: rc = law_es(c, ref, meas, out); break;
+    case LINDY_CTC_JOINT: rc = law_joint(c, ref, meas, out); break;
+    default: rc = LINDY_ERR_ARG; break;
+    }
+    if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->kin, &c->idm, &c->work); /* (3.71) */
+    if (rc != LINDY_OK) return rc;
+    lindy_copy(out->tau_idm, c->idm.tau, c->model->nleg);
+    saturate(c, out);
+    return LINDY_OK;
+}
+
+int lindy_ctc_step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    if (out == NULL) return LINDY_ERR_ARG;
+    memset(out, 0, sizeof *out);
+    out->space = c ? c->o.space : LINDY_CTC_LCS;
+    int rc = step(c, ref, meas, out);
+    out->status = rc;
+    if (rc != LINDY_OK) {
+        lindy_zero(out->tau, LINDY_NQ_MAX);
+        lindy_zero(out->tau_idm, LINDY_NQ_MAX);
+        memset(out->saturated, 0, sizeof out->saturated);
+        out->nsaturated = 0;
+        if (c) c->errors++;
+        return rc;
+    }
+    c->steps++;
+    if (out->nsaturated) c->saturated_steps++;
+    return LINDY_OK;
+}
