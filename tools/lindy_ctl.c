@@ -40,13 +40,14 @@
 #include "ctrl/safety.h"
 #include "kin/kin.h"
 #include "lcm_link.h"
-#include "traj_source.h"
+#include "traj/traj.h"
 #include "vision/observer.h"
 
 #define NQ 4
 #define PERIOD_US 2000
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
+#define REQ_RING 4            /* cycles of ROI requests remembered */
 
 typedef struct {
     const char *scenario, *bus, *lcm_url, *out;
@@ -68,7 +69,7 @@ typedef struct {
     lindy_obs_t obs;
     lindy_ctc_t ctc;
     lindy_sm_t sm;
-    lindy_traj_source_t traj;
+    lindy_traj_t traj;
     lindy_kin_t kin;
     lindy_ctl_drives_t drv;
     lindy_lcm_link_t link;
@@ -87,6 +88,7 @@ typedef struct {
     lindy_real_t pose_acc[4];         /* last commanded pose acceleration: the observer's prior */
     lindy_real_t start_pose[4], end_pose[4];
     lindy_ctl_telemetry_t tel;
+    int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;
@@ -238,17 +240,12 @@ static int setup(app_t *a)
     so.track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so.track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
     if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return failf(a, "safety", "options rejected"), 2;
-    const int kind = lindy_traj_source_kind(pc->traj);
-    if (kind < 0) return fprintf(stderr, "lindy-ctl: [trajectory] type = %s is not supported by the controller yet\n", pc->traj), 1;
-    double home[4];
-    for (int i = 0; i < 4; i++) home[i] = a->p->home[i];
-    if (lindy_traj_source_init(&a->traj, (lindy_src_kind_t)kind, home, 0.0))
-        return failf(a, "trajectory", "planning failed"), 2;
-    double v[4], acc[4], x[4];
-    lindy_traj_source_eval(&a->traj, 0.0, x, v, acc);
-    for (int i = 0; i < 4; i++) a->start_pose[i] = (lindy_real_t)x[i];
-    lindy_traj_source_eval(&a->traj, 1e9, x, v, acc);
-    for (int i = 0; i < 4; i++) a->end_pose[i] = (lindy_real_t)x[i];
+    const char *why = NULL;
+    if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
+        return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
+    lindy_real_t v[4], acc[4];
+    lindy_traj_eval(&a->traj, 0, a->start_pose, v, acc);
+    lindy_traj_eval(&a->traj, lindy_traj_duration(&a->traj) + 1, a->end_pose, v, acc);
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return failf(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return failf(a, "LCM", err), 2;
     if (lindy_ctl_vision_init(&a->vis, &a->link, &a->model, &a->cam, &a->cfg.base.edge, &a->cfg.base.roi,
@@ -315,13 +312,7 @@ static void reference(app_t *a, lindy_sm_action_t act, int64_t t_us, lindy_ctc_r
         return;
     }
     if (act == LINDY_ACT_TRACK) {
-        double x[4], xd[4], xdd[4];
-        lindy_traj_source_eval(&a->traj, 1e-6 * (double)(t_us - a->t_run_us), x, xd, xdd);
-        for (int i = 0; i < 4; i++) {
-            ref->x[i] = (lindy_real_t)x[i];
-            ref->xd[i] = (lindy_real_t)xd[i];
-            ref->xdd[i] = (lindy_real_t)xdd[i];
-        }
+        lindy_traj_eval(&a->traj, (lindy_real_t)(1e-6 * (double)(t_us - a->t_run_us)), ref->x, ref->xd, ref->xdd);
         return;
     }
     memcpy(ref->x, a->finished ? a->end_pose : a->start_pose, sizeof ref->x);
@@ -402,10 +393,19 @@ static void fill_meas(app_t *a, const drive_read_t *d, int64_t t_apply, lindy_ct
     memcpy(m->qd, d->qd, sizeof m->qd[0] * NQ);
 }
 
-static void publish(app_t *a, int64_t t_us, lindy_sm_action_t act, const lindy_ctc_ref_t *ref,
-                    const lindy_ctc_meas_t *meas, const lindy_ctc_out_t *out, const drive_read_t *d,
-                    const float stage[4], float wake_us, int missed)
+static void reference(app_t *a, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref);
+
+/* Telemetry holds the reference and the estimate at the cycle instant t_us, the instant of
+ * the plant's ground truth of the same period (the control law uses both 1.5 periods later). */
+static void publish(app_t *a, int64_t t_us, lindy_sm_action_t act, const lindy_ctc_meas_t *meas_apply,
+                    const lindy_ctc_out_t *out, const drive_read_t *d, const float stage[4], float wake_us, int missed)
 {
+    lindy_ctc_ref_t ref_now;
+    reference(a, act, t_us, &ref_now);
+    const lindy_ctc_ref_t *ref = &ref_now;
+    lindy_ctc_meas_t now = *meas_apply;
+    if (a->started && a->cfg.space != LINDY_SPACE_EE) lindy_obs_predict(&a->obs, t_us, a->pose_acc, now.x, now.xd);
+    const lindy_ctc_meas_t *meas = &now;
     lindy_ctl_telemetry_t *t = &a->tel;
     memset(t, 0, sizeof *t);
     t->timestamp_us = t_us;
@@ -459,7 +459,7 @@ static void plan(app_t *a, int64_t t_sim)
         if (lindy_sm_start(&a->sm, t_sim) == LINDY_OK) a->t_run_us = t_sim;
     }
     if (a->sm.state == LINDY_SM_RUN) {
-        const int64_t traj_end = a->t_run_us + (int64_t)llround(a->traj.duration_s * 1e6);
+        const int64_t traj_end = a->t_run_us + (int64_t)llround((double)lindy_traj_duration(&a->traj) * 1e6);
         if (t_sim >= traj_end || t_sim >= a->t_end_us - (int64_t)llround(a->cfg.hold_s * 1e6)) {
             lindy_sm_finish(&a->sm, t_sim);
             a->finished = 1;
@@ -488,7 +488,7 @@ static int cycle(app_t *a)
     if (d.stale_mask) a->stale_cycles++;
     /* the frame requested last cycle */
     float stage[4] = { 0, 0, 0, 0 };
-    if (a->vis.requests > 0) {
+    if (a->req_start[k % REQ_RING] >= 0) {
         const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? 1 : LOCKSTEP_WAIT_MS);
         if (got < 0) return failf(a, "camera", a->vis.err);
         if (got) { stage[0] = (float)a->vis.last.fit_us; stage[3] = 1; }
@@ -550,19 +550,23 @@ static int cycle(app_t *a)
     for (int i = 0; i < NQ; i++) lindy_co_master_set_torque(m, i, act == LINDY_ACT_TORQUE_OFF ? 0.0 : (double)out.tau[i]);
     lindy_co_master_cycle_send(m, t_m);
     lindy_ctl_drives_flush(&a->drv);
-    /* the next leg's window, exposed from the next period's start (thesis 3.48-3.49) */
+    /* The window of the leg two cycles ahead, exposed from that period's start (thesis
+     * 3.48-3.49). Two, not one: the plant takes LCM requests when its period starts, and the
+     * request of this cycle has no ordering against the SYNC that starts the next period, so
+     * a lead of one period would make the exposure depend on which came first. */
+    a->req_start[(k + 2) % REQ_RING] = -1;
     if (a->started) {
         lindy_real_t xp[4], xdp[4];
-        const int64_t t_next = t_sim + PERIOD_US;
-        lindy_obs_predict(&a->obs, t_next + a->cfg.base.exposure_us / 2, a->pose_acc, xp, xdp);
-        const int64_t start = a->o.realtime ? 0 : t_next;
-        if (lindy_ctl_vision_request(&a->vis, (int)((k + 1) % NQ), t_sim, start, xp) < 0)
-            return failf(a, "camera", a->vis.err);
+        const int64_t t_exp = t_sim + 2 * PERIOD_US;
+        lindy_obs_predict(&a->obs, t_exp + a->cfg.base.exposure_us / 2, a->pose_acc, xp, xdp);
+        const int sent = lindy_ctl_vision_request(&a->vis, (int)((k + 2) % NQ), t_sim, a->o.realtime ? 0 : t_exp, xp);
+        if (sent < 0) return failf(a, "camera", a->vis.err);
+        if (sent) a->req_start[(k + 2) % REQ_RING] = t_exp;
     }
     plan(a, t_sim);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
-    publish(a, t_sim, act, &ref, &meas, &out, &d, stage, wake_us, missed);
+    publish(a, t_sim, act, &meas, &out, &d, stage, wake_us, missed);
     a->k++;
     return 0;
 }
@@ -603,6 +607,7 @@ static int run(app_t *a)
 {
     if (boot(a)) return -1;
     a->t_ready_us = a->t_run_us = -1;
+    for (int i = 0; i < REQ_RING; i++) a->req_start[i] = -1;
     if (a->o.realtime) {
         lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
         a->vis.realtime = 1;

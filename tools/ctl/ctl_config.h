@@ -18,7 +18,14 @@
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
  * Any other [controller] key, or a bad value, is an error naming file:line.
- * The [trajectory] section is the whole of DESIGN §5 (core/traj/traj.h).
+ * [trajectory]: every key of DESIGN §5 (type, size_m, planes, rotate_x_deg,
+ *   offset_m = "x y z", peak_speed_mps, peak_accel_mps2, theta_amp_rad,
+ *   freq_ratio = "a b", waypoints = "x y z th; x y z th; ...", repeat) and the
+ *   bounds of the jerk-limited waypoint profiles: jerk_mps3,
+ *   theta_speed_radps, theta_accel_radps2, theta_jerk_radps3; hold_s for
+ *   type = hold. Defaults: lindy_traj_spec_defaults() (core/traj/traj.h);
+ *   the spec is planned once here, so a path the limits cannot realise is
+ *   refused before the drives are touched.
  */
 #ifndef LINDY_TOOLS_CTL_CONFIG_H
 #define LINDY_TOOLS_CTL_CONFIG_H
@@ -26,11 +33,13 @@
 #include <stddef.h>
 
 #include "../observe/observe_config.h"
+#include "traj/traj.h"
 
 typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
 
 typedef struct {
     lindy_observe_config_t base;   /**< plant sections, [observer], edge fit, ROI prediction */
+    lindy_traj_spec_t traj;
     lindy_space_t space;
     double omega_radps, zeta, torque_frac, settle_s, hold_s;
     double track_err_max_m, track_err_max_rad;
