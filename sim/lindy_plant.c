@@ -87,6 +87,8 @@ typedef struct {
     lindy_lcm_sub_t roi_sub;
     lindy_roi_request_t roi_req;    /* last decoded request */
     int cam_rc;                     /* first failed frame publish, 0 while none */
+    int64_t roi_last_sent_us;       /* timestamp_us of the newest request received, -1 before the first */
+    uint64_t roi_waits, roi_wait_timeouts;
     run_stats_t st;
     char err[512];
 } plant_run_t;
@@ -293,6 +295,8 @@ static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 static void on_roi_request(const lindy_lcm_sub_t *sub, void *user)
 {
     plant_run_t *r = user;
+    const lindy_roi_request_t *q = sub->dst;
+    if (q->timestamp_us > r->roi_last_sent_us) r->roi_last_sent_us = q->timestamp_us;
     lindy_camlink_submit(r->cam, sub->dst, NULL);
 }
 
@@ -303,12 +307,31 @@ static int cam_tick(plant_run_t *r)
     return r->cam_rc ? -1 : 0;
 }
 
-/* Requests for sources that do not handle LCM themselves. */
-static int cam_receive(plant_run_t *r)
+/* Requests for sources that do not handle LCM themselves. A controller that asks for a
+ * window every cycle (its requests stamped with its cycle time) sent the one of cycle
+ * k - 1 before the SYNC that starts period k; LCM gives no ordering against the CAN bus,
+ * so in lockstep the plant waits for that request (bounded by ROI_WAIT_S) before
+ * stepping, and the exposures never depend on which transport was faster. */
+#define ROI_WAIT_S 1.0
+static int cam_receive(plant_run_t *r, long k)
 {
     if (!r->cam || r->cfg.source == LINDY_PLANT_SRC_LCM) return 0;
     int rc = lindy_lcm_handle(&r->link, 0);
     if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
+    if (r->cfg.mode != LINDY_PLANT_LOCKSTEP || r->roi_last_sent_us < 0 || k < 1) return 0;
+    const int64_t want = period_start_us(k - 1);
+    if (r->roi_last_sent_us >= want) return 0;
+    r->roi_waits++;
+    const double end = mono_s() + ROI_WAIT_S;
+    while (r->roi_last_sent_us < want && !g_stop) {
+        const double left = end - mono_s();
+        if (left <= 0) {
+            r->roi_wait_timeouts++;
+            break;
+        }
+        rc = lindy_lcm_handle(&r->link, (int)ceil(left * 1e3));
+        if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
+    }
     return 0;
 }
 
@@ -322,6 +345,7 @@ static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
     o.render.image_px = r->cfg.camera_image_px;
     r->cam = lindy_camlink_create(r->pl, &p->camera, &o, on_cam_frame, r, r->err, (int)sizeof r->err);
     if (!r->cam) return -1;
+    r->roi_last_sent_us = -1;
     int rc = lindy_lcm_subscribe_roi_request(&r->link, &r->roi_sub, NULL, &r->roi_req, on_roi_request, r);
     return rc ? failf(r, "LCM subscribe", lindy_lcm_strerror(rc)) : 0;
 }
@@ -378,7 +402,7 @@ static int publish_truth(plant_run_t *r, long k)
 
 static int run_period(plant_run_t *r, long k)
 {
-    if (source_torque(r, k) || cam_receive(r)) return -1;
+    if (source_torque(r, k) || cam_receive(r, k)) return -1;
     if (g_stop) return 0;
     if (r->cam_rc || publish_truth(r, k) || cam_tick(r)) return -1;
     int64_t dt_us = (int64_t)llround(lindy_plant_dt(r->pl) * 1e6);
@@ -516,14 +540,15 @@ static void summary(const plant_run_t *r, const char *outcome)
             "  camera: requests %llu, frames %llu, rejected %llu (off-sensor %llu, oversize %llu, malformed %llu, "
             "late %llu, busy %llu, render %llu), pending %d\n"
             "  LCM request rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, "
-            "decode errors %llu\n",
+            "decode errors %llu; lockstep waits for a request %llu (timed out %llu)\n",
             (unsigned long long)c->requests, (unsigned long long)c->frames, (unsigned long long)c->rejected,
             (unsigned long long)c->by_status[1], (unsigned long long)c->by_status[2],
             (unsigned long long)c->by_status[3], (unsigned long long)c->by_status[4],
             (unsigned long long)c->by_status[5], (unsigned long long)c->by_status[6], lindy_camlink_pending(r->cam),
             (unsigned long long)q->received, (unsigned long long)q->gaps, (unsigned long long)q->lost,
             (unsigned long long)q->duplicates, (unsigned long long)q->out_of_order,
-            (unsigned long long)q->decode_errors);
+            (unsigned long long)q->decode_errors, (unsigned long long)r->roi_waits,
+            (unsigned long long)r->roi_wait_timeouts);
 }
 
 static int close_log(plant_run_t *r)

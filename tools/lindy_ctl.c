@@ -561,7 +561,7 @@ static int cycle(app_t *a)
         lindy_obs_predict(&a->obs, t_exp + a->cfg.base.exposure_us / 2, a->pose_acc, xp, xdp);
         const int sent = lindy_ctl_vision_request(&a->vis, (int)((k + 2) % NQ), t_sim, a->o.realtime ? 0 : t_exp, xp);
         if (sent < 0) return failf(a, "camera", a->vis.err);
-        if (sent) a->req_start[(k + 2) % REQ_RING] = t_exp;
+        a->req_start[(k + 2) % REQ_RING] = t_exp;
     }
     plan(a, t_sim);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;

@@ -9,9 +9,11 @@
  * not hear each other. It records the plant's ground truth and the
  * controller's telemetry, shows a progress line, and at the end writes:
  *   DIR/metrics.json   the DESIGN §5 blocks, plus telemetry_hash (FNV-1a 64 of
- *                      the encoded telemetry in seq order: equal seeds in
- *                      lockstep give equal hashes), lost messages and the
- *                      controller's fault records (DIR/ctl.json)
+ *                      the encoded telemetry in seq order, with the measured
+ *                      compute and wake-up times zeroed: equal seeds in
+ *                      lockstep give equal hashes, and metrics.json files
+ *                      that differ only in their "timing" block), lost
+ *                      messages and the controller's fault records (DIR/ctl.json)
  *   DIR/run.lcmlog     every recorded message in LCM log format (lcm-logplayer,
  *                      lcm-spy), ordered by (time, channel) so that it is
  *                      reproducible
@@ -199,8 +201,13 @@ static int write_log(runner_t *r, const char *path, uint64_t *tel_hash)
             e.timestamp = r->gt[i++].timestamp_us;
             e.channel = (char *)LINDY_LCM_CH_GROUND_TRUTH;
         } else {
-            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[j]);
+            /* The hash leaves out the measured compute and wake times: they are the machine's, not the run's. */
+            lindy_ctl_telemetry_t h = r->tel[j];
+            h.wake_late_us = h.core_us = h.edgefit_us = h.vvs_us = h.ctc_us = 0;
+            h.deadline_missed = 0;
+            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &h);
             if (n > 0) *tel_hash = fnv1a(*tel_hash, buf, (size_t)n);
+            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[j]);
             e.timestamp = r->tel[j++].timestamp_us;
             e.channel = (char *)LINDY_LCM_CH_CTL_TELEMETRY;
         }

@@ -41,6 +41,7 @@ static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
     lindy_ctl_frame_t *o = &v->last;
     o->pred = v->pend[i].pred;
     v->pend[i].seq = 0;
+    if (o->pred.leg < 0) return; /* a placeholder: nothing to fit */
     const lindy_roi_t roi = { f->pixels, f->x, f->y, f->w, f->h };
     const double t0 = mono_us();
     const int rc = lindy_edge_fit(v->cam, &roi, (const lindy_real_t(*)[3])o->pred.pred, v->edge, &o->fit);
@@ -104,9 +105,17 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
     lindy_roipred_schedule(v->roi, v->visits[leg], v->last_rod[leg], &rod, &frac);
     lindy_roipred_t pr;
     int rc = lindy_roi_predict(v->model, v->cam, v->roi, pose, leg, rod, frac, &v->kin, &pr); /* thesis (3.49) */
-    if (rc != LINDY_OK) {
+    const int placed = rc == LINDY_OK;
+    if (!placed) {
+        /* No window is inside the sensor and free: the request still goes out (a window at the
+         * sensor's centre, not fitted), so that the plant sees one request per cycle. */
         v->unplaced++;
-        return 0;
+        memset(&pr, 0, sizeof pr);
+        pr.leg = -1;
+        pr.w = v->roi->roi_w;
+        pr.h = v->roi->roi_h;
+        pr.x = (v->cam->p.width_px - pr.w) / 2;
+        pr.y = (v->cam->p.height_px - pr.h) / 2;
     }
     lindy_roicam_expire(&v->drv, now_us);
     lindy_roi_request_t msg;
@@ -127,7 +136,7 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
         return -1;
     }
     v->requests++;
-    return 1;
+    return placed;
 }
 
 int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms)

@@ -65,8 +65,10 @@ int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, const l
 
 /**
  * Predicts the window of leg `leg` at pose (3.49) and publishes its request,
- * exposure from start_us. Returns 1 sent, 0 no window could be placed
- * (counted), -1 on a driver or LCM failure (v->err).
+ * exposure from start_us. Returns 1 sent; 0 when no window could be placed
+ * (counted): a placeholder window at the sensor's centre is requested
+ * instead and its frame is not fitted, so that every cycle sends exactly
+ * one request; -1 on a driver or LCM failure (v->err).
  */
 int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int64_t start_us,
                              const lindy_real_t pose[4]);
