@@ -81,6 +81,7 @@ typedef struct {
     lindy_clock_t clk;
     char rt_msg[256];
     int64_t t_nmt_us;                 /* master time base (lockstep) */
+    int64_t lead_us;                  /* [controller] lead_s */
     long k;                           /* cycle, = SYNC number = plant period */
     int started;                      /* observer started */
     int64_t t_ready_us, t_run_us, t_end_us;
@@ -88,6 +89,8 @@ typedef struct {
     lindy_real_t pose_acc[4];         /* last commanded pose acceleration: the observer's prior */
     lindy_real_t start_pose[4], end_pose[4];
     lindy_ctl_telemetry_t tel;
+    lindy_real_t q_prev[NQ];          /* last cycle's encoders, for the joint rates */
+    int have_q_prev;
     int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
@@ -230,6 +233,7 @@ static int setup(app_t *a)
     co.zeta = (lindy_real_t)a->cfg.zeta;
     co.torque_scale = (lindy_real_t)a->cfg.torque_frac;
     if (lindy_ctc_init(&a->ctc, &a->model, &a->cam, &co) != LINDY_OK) return failf(a, "CTC", "options rejected"), 2;
+    a->lead_us = (int64_t)llround(a->cfg.lead_s * 1e6);
     lindy_sm_opts_t so;
     lindy_sm_defaults(&so);
     for (int i = 0; i < NQ; i++) so.torque_limit_nm[i] = a->ctc.tau_max[i];
@@ -379,18 +383,34 @@ static void observe(app_t *a, const drive_read_t *d, int64_t t_sim, int degraded
     }
 }
 
-static void fill_meas(app_t *a, const drive_read_t *d, int64_t t_apply, lindy_ctc_meas_t *m)
+/* The measured state at t_apply: the observer's prediction; for EE the end-effector sensor's
+ * sample carried forward with its own rate and the commanded acceleration; the encoders
+ * (JOINT) carried forward with their rate. */
+static void fill_meas(app_t *a, const drive_read_t *d, int64_t t_sim, int64_t t_apply, lindy_ctc_meas_t *m)
 {
     memset(m, 0, sizeof *m);
     lindy_obs_predict(&a->obs, t_apply, a->pose_acc, m->x, m->xd);
     if (a->cfg.space == LINDY_SPACE_EE && a->have_gt) {
         /* thesis 3.3.4.4: an end-effector sensor of 100 um / 0.01 deg, uniform noise */
-        for (int i = 0; i < 3; i++) m->x[i] = (lindy_real_t)(a->gt.pose[i] + a->cfg.ee_noise_m * uniform_pm1(&a->ee_rng));
-        m->x[3] = (lindy_real_t)(a->gt.pose[3] + a->cfg.ee_noise_deg * M_PI / 180.0 * uniform_pm1(&a->ee_rng));
-        for (int i = 0; i < 4; i++) m->xd[i] = (lindy_real_t)a->gt.pose_vel[i];
+        const double dt = 1e-6 * (double)(t_apply - a->gt.timestamp_us);
+        for (int i = 0; i < 4; i++) {
+            const double noise = i < 3 ? a->cfg.ee_noise_m : a->cfg.ee_noise_deg * M_PI / 180.0;
+            m->x[i] = (lindy_real_t)(a->gt.pose[i] + noise * uniform_pm1(&a->ee_rng) + dt * a->gt.pose_vel[i] +
+                                     0.5 * dt * dt * (double)a->pose_acc[i]);
+            m->xd[i] = (lindy_real_t)(a->gt.pose_vel[i] + dt * (double)a->pose_acc[i]);
+        }
     }
-    memcpy(m->q, d->q, sizeof m->q[0] * NQ);
-    memcpy(m->qd, d->qd, sizeof m->qd[0] * NQ);
+    /* Joint rates by the backward difference of the encoders (TPDO1, every SYNC): the drives'
+     * velocity actual comes with TPDO2, only every 4th SYNC. The difference is centred half a
+     * period back, hence the extra half period of extrapolation. */
+    const lindy_real_t dtq = (lindy_real_t)(1e-6 * (double)(t_apply - t_sim) + 0.5 * 1e-6 * PERIOD_US);
+    for (int i = 0; i < NQ; i++) {
+        const lindy_real_t qd = a->have_q_prev ? (d->q[i] - a->q_prev[i]) / (lindy_real_t)(1e-6 * PERIOD_US) : d->qd[i];
+        m->q[i] = d->q[i] + dtq * qd;
+        m->qd[i] = qd;
+    }
+    memcpy(a->q_prev, d->q, sizeof a->q_prev);
+    a->have_q_prev = 1;
 }
 
 static void reference(app_t *a, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref);
@@ -404,7 +424,7 @@ static void publish(app_t *a, int64_t t_us, lindy_sm_action_t act, const lindy_c
     reference(a, act, t_us, &ref_now);
     const lindy_ctc_ref_t *ref = &ref_now;
     lindy_ctc_meas_t now = *meas_apply;
-    if (a->started && a->cfg.space != LINDY_SPACE_EE) lindy_obs_predict(&a->obs, t_us, a->pose_acc, now.x, now.xd);
+    if (a->started) lindy_obs_predict(&a->obs, t_us, a->pose_acc, now.x, now.xd);
     const lindy_ctc_meas_t *meas = &now;
     lindy_ctl_telemetry_t *t = &a->tel;
     memset(t, 0, sizeof *t);
@@ -497,10 +517,11 @@ static int cycle(app_t *a)
     double vvs_us;
     observe(a, &d, t_sim, a->sm.degraded, &vvs_us);
     stage[1] = (float)vvs_us;
-    /* the torque of this cycle acts over the next period: state and reference at its middle */
-    const int64_t t_apply = t_sim + PERIOD_US + PERIOD_US / 2;
+    /* The torque of this cycle acts over the next period, after the drive's lag: the law
+     * takes the state and the reference at t_sim + lead_s ([controller] lead_s). */
+    const int64_t t_apply = t_sim + a->lead_us;
     lindy_ctc_meas_t meas;
-    fill_meas(a, &d, t_apply, &meas);
+    fill_meas(a, &d, t_sim, t_apply, &meas);
     lindy_sm_input_t in;
     memset(&in, 0, sizeof in);
     in.t_us = t_sim;

@@ -38,6 +38,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->torque_frac = 1.0;
     c->settle_s = 0.2;
     c->hold_s = 0.2;
+    c->lead_s = 0.0045;
     c->track_err_max_m = 0.02;
     c->track_err_max_rad = 0.2;
     c->ee_noise_m = 1e-4;
@@ -54,7 +55,7 @@ typedef struct {
 #define NUM(k, lo, hi, open) { #k, lo, hi, open, offsetof(lindy_ctl_config_t, k) }
 static const num_key_t g_num[] = {
     NUM(omega_radps, 0, 1000, 1),     NUM(zeta, 0, 10, 1),      NUM(torque_frac, 0, 1, 1),
-    NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(track_err_max_m, 0, 1, 1),
+    NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(lead_s, 0, 0.01, 0),    NUM(track_err_max_m, 0, 1, 1),
     NUM(track_err_max_rad, 0, 10, 1), NUM(ee_noise_m, 0, 0.01, 0), NUM(ee_noise_deg, 0, 10, 0),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
@@ -83,7 +84,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         return 0;
     }
     return fail(err, errsz,
-                "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, "
+                "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
                 "track_err_max_m, track_err_max_rad, ee_noise_m, ee_noise_deg)",
                 key);
 }

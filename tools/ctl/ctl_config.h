@@ -13,6 +13,11 @@
  *     torque_frac = 1.0      (0, 1]: torque limit as a fraction of the drives' peak
  *     settle_s = 0.2         [0, 10]: holding at the start pose before the trajectory
  *     hold_s = 0.2           [0, 10]: holding after it, before the run ends
+ *     lead_s = 0.0045        [0, 0.01]: the instant after the cycle start at which the
+ *                            law takes the state and the reference. The torque of cycle k
+ *                            acts over period k + 1 (RPDOs latch at the next SYNC) after
+ *                            the drive's 0.2 ms lag; 4.5 ms is the optimum measured on the
+ *                            thesis circle (mean error 415, 206, 151, 190 um at 3, 4, 4.5, 5 ms)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
  *     track_err_max_rad = 0.2 (0, 10]
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
@@ -41,7 +46,7 @@ typedef struct {
     lindy_observe_config_t base;   /**< plant sections, [observer], edge fit, ROI prediction */
     lindy_traj_spec_t traj;
     lindy_space_t space;
-    double omega_radps, zeta, torque_frac, settle_s, hold_s;
+    double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
     char path[512];
