@@ -15,7 +15,7 @@
 
 #define PI_R LINDY_R(3.14159265358979323846)
 #define PHASE_GRID 512  /* phases per turn of the faster axis for G1, G2 */
-#define RAMP_GRID 2048  /* instants checked on a ramp */
+#define RAMP_GRID 1024  /* instants checked on a ramp per turn of the faster axis */
 #define W_STEPS 64      /* rates tried, w_max (64 - j) / 64 */
 #define MAX_QUARTERS 8  /* k of the longest ramp tried */
 #define STR_(x) #x
@@ -56,22 +56,25 @@ static real_t deriv_bound(const lindy_traj_lissajous_t *l, int n)
     return l->amp_m * LINDY_SQRT(pa * pa + pb * pb);
 }
 
-static real_t norm2(const real_t v[2]) { return LINDY_SQRT(v[0] * v[0] + v[1] * v[1]); }
-
-/** G1 >= max |E'| and G2 >= max |E''| over a turn: grid maxima plus the growth
- *  the next derivative allows within half a grid step (lissajous.h). */
-static void phase_peaks(const lindy_traj_lissajous_t *l, const real_t bnd[4], real_t *g1, real_t *g2)
+/**
+ * G1 >= max |E'| and G2 >= max |E''| over a turn. The squared norms
+ * g1 = |E'|^2 and g2 = |E''|^2 are smooth with |g1''| <= 2 (B2^2 + B1 B3) and
+ * |g2''| <= 2 (B3^2 + B2 B4); between grid points h apart such a function
+ * rises at most h^2 / 8 times that bound above the larger end value.
+ */
+static void phase_peaks(const lindy_traj_lissajous_t *l, const real_t bnd[5], real_t *g1, real_t *g2)
 {
     int n = PHASE_GRID * (l->a > l->b ? l->a : l->b);
     real_t h = 2 * PI_R / (real_t)n, m1 = 0, m2 = 0;
     for (int i = 0; i < n; i++) {
         real_t p[2], d1[2], d2[2];
         curve(p, d1, d2, l, h * (real_t)i);
-        if (norm2(d1) > m1) m1 = norm2(d1);
-        if (norm2(d2) > m2) m2 = norm2(d2);
+        real_t s1 = d1[0] * d1[0] + d1[1] * d1[1], s2 = d2[0] * d2[0] + d2[1] * d2[1];
+        if (s1 > m1) m1 = s1;
+        if (s2 > m2) m2 = s2;
     }
-    m1 += bnd[2] * h / 2;
-    m2 += bnd[3] * h / 2;
+    m1 = LINDY_SQRT(m1 + h * h / 4 * (bnd[2] * bnd[2] + bnd[1] * bnd[3]));
+    m2 = LINDY_SQRT(m2 + h * h / 4 * (bnd[3] * bnd[3] + bnd[2] * bnd[4]));
     *g1 = m1 < bnd[1] ? m1 : bnd[1];
     *g2 = m2 < bnd[2] ? m2 : bnd[2];
 }
@@ -108,17 +111,18 @@ static void ramp_phase(real_t ph[3], real_t w, real_t T, real_t t)
 }
 
 /** 1 when the ramp of k quarter turns to rate w keeps both acceleration limits. */
-static int ramp_fits(const lindy_traj_lissajous_t *l, const lindy_traj_lissajous_cfg_t *cfg, const real_t bnd[4],
+static int ramp_fits(const lindy_traj_lissajous_t *l, const lindy_traj_lissajous_cfg_t *cfg, const real_t bnd[5],
                      real_t w, int k)
 {
-    real_t T = (real_t)k * PI_R / w, dt = T / RAMP_GRID;
+    int n = RAMP_GRID * (l->a > l->b ? l->a : l->b);
+    real_t T = (real_t)k * PI_R / w, dt = T / (real_t)n;
     real_t rd = w * PI_R / (2 * T), rdd = w * PI_R * PI_R / (2 * T * T); /* bounds on phi-ddot, phi-dddot */
     real_t jerk = bnd[3] * w * w * w + 3 * bnd[2] * w * rd + bnd[1] * rdd;
     real_t tjerk = LINDY_FABS(l->theta_amp_rad) * (w * w * w + 3 * w * rd + rdd);
     real_t alim = cfg->peak_accel_mps2 * (1 - margin()) - jerk * dt / 2;
     real_t tlim = cfg->theta_accel_radps2 * (1 - margin()) - tjerk * dt / 2;
     if (!(alim > 0) || !(tlim > 0)) return 0;
-    for (int i = 0; i <= RAMP_GRID; i++) {
+    for (int i = 0; i <= n; i++) {
         real_t ph[3], x[4], v[4], a[4];
         ramp_phase(ph, w, T, dt * (real_t)i);
         pose_at(x, v, a, l, ph);
@@ -195,7 +199,7 @@ int lindy_traj_lissajous_init(lindy_traj_lissajous_t *l, const lindy_traj_lissaj
     l->cos_rot = LINDY_COS(rot);
     l->sin_rot = LINDY_SIN(rot);
 
-    const real_t bnd[4] = { 0, deriv_bound(l, 1), deriv_bound(l, 2), deriv_bound(l, 3) };
+    const real_t bnd[5] = { 0, deriv_bound(l, 1), deriv_bound(l, 2), deriv_bound(l, 3), deriv_bound(l, 4) };
     real_t g1, g2;
     phase_peaks(l, bnd, &g1, &g2);
     real_t w_max = steady_rate(l, cfg, g1, g2), w = 0;

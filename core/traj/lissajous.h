@@ -17,10 +17,11 @@
  * rate for which the steady motion keeps them: the smallest of
  * peak_speed / G1, sqrt(peak_accel / G2), theta_speed / |theta_amp| and
  * sqrt(theta_accel / |theta_amp|), 1e-5 below, where G1 = max |dE/dphi| and
- * G2 = max |d2E/dphi2| over one turn. G1 and G2 are computed numerically: on
- * 512 max(a, b) phases over a turn, plus the most the next derivative lets the
- * value grow between two of them (its analytic bound sqrt((A a^n)^2 +
- * (A b^n)^2) times half the spacing), so that they are upper bounds.
+ * G2 = max |d2E/dphi2| over one turn. G1 and G2 are computed numerically, as
+ * upper bounds: the largest |dE/dphi|^2 and |d2E/dphi2|^2 on 512 max(a, b)
+ * phases over a turn, plus the most these smooth functions can rise between
+ * two grid points (h^2 / 8 times an analytic bound on their second
+ * derivative, built from B_n = A sqrt(a^(2n) + b^(2n)) >= |d^n E / dphi^n|).
  *
  * Ramps. The phase rate rises as w (1 - cos(pi t / T)) / 2 over T, the
  * half-cosine law of profile.h, so the acceleration is continuous; the ramp
@@ -30,15 +31,15 @@
  * (E(phi) - c) with M = diag(+-1, +-1, 1), so both have the same speed and
  * acceleration magnitudes. On a ramp the speed |dE/dphi| phi-dot stays below
  * G1 w; the acceleration d2E/dphi2 phi-dot^2 + dE/dphi phi-ddot (and the same
- * for theta) is checked numerically on 2048 instants of the ramp-up, each
+ * for theta) is checked numerically on 1024 max(a, b) instants of the ramp-up, each
  * with the most the jerk can add before the next instant (the analytic bound
  * of |E-dddot| times half the spacing). k is the smallest that passes at the
  * largest w that has one.
  * Defaults (0.2 m, 1:2, 2 m/s, 39.24 m/s^2): w = w_max = 8.944 rad/s, set by
  * the speed at the centre (G1 = A sqrt(a^2 + b^2)); peak acceleration
  * 32.5 m/s^2, k = 1, ramps of 0.351 s, 1.405 s in all for one period. With
- * the acceleration binding (same, 100 m/s) w = w_max = 9.798 rad/s and the
- * sampled peak is 39.0 m/s^2 (39.2392 between the ramps at some ratios).
+ * the acceleration binding (same, 100 m/s) w = w_max = 9.828 rad/s, sampled
+ * peak 39.238 m/s^2.
  */
 #ifndef LINDY_TRAJ_LISSAJOUS_H
 #define LINDY_TRAJ_LISSAJOUS_H
