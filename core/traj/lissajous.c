@@ -140,7 +140,8 @@ static const char *check_cfg(const lindy_traj_lissajous_cfg_t *cfg)
     if (!lindy_isfinite(cfg->rotate_x_deg)) return "rotate_x_deg: not finite";
     if (!lindy_allfinite(cfg->offset_m, 3)) return "offset_m: not finite";
     if (!lindy_isfinite(cfg->theta_amp_rad)) return "theta_amp_rad: not finite";
-    if (!lindy_isfinite(cfg->peak_speed_mps) || !(cfg->peak_speed_mps > 0)) return "peak_speed_mps: must be finite and > 0";
+    if (!lindy_isfinite(cfg->peak_speed_mps) || !(cfg->peak_speed_mps > 0))
+        return "peak_speed_mps: must be finite and > 0";
     if (!lindy_isfinite(cfg->peak_accel_mps2) || !(cfg->peak_accel_mps2 > 0))
         return "peak_accel_mps2: must be finite and > 0";
     if (!lindy_isfinite(cfg->theta_speed_radps) || !(cfg->theta_speed_radps > 0))

@@ -152,7 +152,8 @@ static int plan_circle(lindy_traj_t *tr, const lindy_traj_spec_t *s, const char 
         return fail(why, "circle: cannot be planned within the limits");
     /* the tool rotation bounds of circle.h against the theta limits */
     real_t amp = LINDY_FABS(s->theta_amp_rad), r = s->size_m / 2, v = tr->u.circle.pass[0].prof.v_mps;
-    if (amp * v / r > s->theta_speed_radps) return fail(why, "theta_amp_rad: the circle turns faster than theta_speed_radps");
+    if (amp * v / r > s->theta_speed_radps)
+        return fail(why, "theta_amp_rad: the circle turns faster than theta_speed_radps");
     if (amp * s->peak_accel_mps2 / r > s->theta_accel_radps2)
         return fail(why, "theta_amp_rad: the circle turns faster than theta_accel_radps2 allows");
     tr->t_end_s = lindy_traj_circle_duration(&tr->u.circle);

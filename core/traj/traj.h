@@ -133,8 +133,10 @@ const char *lindy_traj_plane_name(int plane);
  * *why at a short static reason naming the key ("waypoints: fewer than 2",
  * "planes: unknown plane code"); on success *why is "ok". On error (traj not
  * NULL) the trajectory is marked unusable, which lindy_traj_eval() rejects.
- * Not for the cycle: planning a lissajous samples its ramps (at most a few
- * million sine evaluations, usually a few thousand).
+ * Not for the cycle: planning a lissajous samples its ramps, a search bounded
+ * by 64 x 8 checks of 1024 max(a, b) instants that usually stops after one
+ * or two (0.2 ms for 1:2, 1.7 ms for 1:16 on an x86-64 development host;
+ * circle 0.015 ms). lindy_traj_eval() takes 50 to 70 ns there.
  */
 int lindy_traj_init(lindy_traj_t *traj, const lindy_traj_spec_t *spec, const lindy_real_t home[4], const char **why);
 

@@ -103,9 +103,8 @@ static double steady_rate(const lindy_traj_lissajous_cfg_t *c, int a, int b, int
     double A = (double)c->size_m / 2, g1 = 0, g2 = 0;
     for (int i = 0; i < n; i++) {
         double p = 2 * TEST_PI * i / n;
-        double d1 = hypot(A * a * cos(a * p), A * b * cos(b * p)), d2 = hypot(A * a * a * sin(a * p), A * b * b * sin(b * p));
-        g1 = fmax(g1, d1);
-        g2 = fmax(g2, d2);
+        g1 = fmax(g1, hypot(A * a * cos(a * p), A * b * cos(b * p)));
+        g2 = fmax(g2, hypot(A * a * a * sin(a * p), A * b * b * sin(b * p)));
     }
     double w = fmin((double)c->peak_speed_mps / g1, sqrt((double)c->peak_accel_mps2 / g2));
     double amp = fabs((double)c->theta_amp_rad);
@@ -191,7 +190,8 @@ static void check_sampled(const lindy_traj_lissajous_t *l, const lindy_traj_liss
         double mag[4] = { test_norm(v, 3), test_norm(a, 3), fabs(v[3]), fabs(a[3]) };
         for (int k = 0; k < 4; k++) {
             pk[k] = fmax(pk[k], mag[k]);
-            if (!(mag[k] <= lim[k] * (1 + LIM_TOL))) fail_msg("t=%g: limit %d exceeded: %.15g > %g", t, k, mag[k], lim[k]);
+            if (!(mag[k] <= lim[k] * (1 + LIM_TOL)))
+                fail_msg("t=%g: limit %d exceeded: %.15g > %g", t, k, mag[k], lim[k]);
         }
         double dv[4];
         for (int k = 0; k < 4; k++) dv[k] = vp[k] - v[k];
@@ -232,8 +232,9 @@ static void test_limits_and_rate(void **state)
         double w_true = steady_rate(&c, cases[i].a, cases[i].b, 512 * 100 * fast), pk[4], fd[2];
         check_sampled(&g_l, &c, pk, fd);
         print_message("lissajous %d:%d: w %.6f (steady max %.6f, k %d), peaks |v| %.9g |a| %.9g theta %.6g %.6g, "
-                      "fd rel %.2g %.2g\n", cases[i].a, cases[i].b, (double)g_l.w_radps, w_true, g_l.ramp_quarters, pk[0],
-                      pk[1], pk[2], pk[3], fd[0], fd[1]);
+                      "fd rel %.2g %.2g\n",
+                      cases[i].a, cases[i].b, (double)g_l.w_radps, w_true, g_l.ramp_quarters, pk[0], pk[1], pk[2],
+                      pk[3], fd[0], fd[1]);
         /* never above the steady maximum, and here at the top of the rate grid */
         assert_true(g_l.w_radps <= w_true * (1 + 1e-9));
         assert_true(g_l.w_radps == g_l.w_max_radps);

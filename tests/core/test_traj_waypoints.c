@@ -175,7 +175,8 @@ static void test_scurve_random(void **state)
         int v_on = fabs(p.v_peak - v) <= 1e-12 * v && p.t_flat_s >= 0;
         int a_on = fabs(p.a_peak - a) <= 1e-12 * a && p.t_flat_s == 0;
         int j_only = p.t_flat_s == 0 && fabs(p.t_acc_s - 2 * p.t_jerk_s) <= 1e-12 * p.t_acc_s;
-        if (!v_on && !a_on && !j_only) fail_msg("case %d: no limit is active (v %g/%g a %g/%g)", c, p.v_peak, v, p.a_peak, a);
+        if (!v_on && !a_on && !j_only)
+            fail_msg("case %d: no limit is active (v %g/%g a %g/%g)", c, p.v_peak, v, p.a_peak, a);
         make_law(&q, d * k, v * k, a * k, j * k);
         assert_close(q.t_end_s, p.t_end_s, 1e-12 * p.t_end_s);
     }
@@ -394,7 +395,8 @@ static void test_path_sampled(void **state)
         for (int k = 0; k < 4; k++) s += rel[k] * dd[k] / (dn * dn);
         if (t > T) s = 1;
         for (int k = 0; k < 4; k++)
-            if (fabs(rel[k] - s * dd[k]) > 1e-12) fail_msg("t=%g off the line of segment %d by %g", t, seg, rel[k] - s * dd[k]);
+            if (fabs(rel[k] - s * dd[k]) > 1e-12)
+                fail_msg("t=%g off the line of segment %d by %g", t, seg, rel[k] - s * dd[k]);
         if (s < -1e-12 || s > 1 + 1e-12) fail_msg("t=%g beyond segment %d: s=%g", t, seg, s);
         if (t <= 0 || t >= T || near_any(ts, ns, t, 1.01 * H)) continue;
         for (int k = 0; k < 4; k++) {
@@ -405,7 +407,7 @@ static void test_path_sampled(void **state)
         }
         checked++;
     }
-    print_message("waypoints: peaks |v| %.12g |a| %.12g |j| %.9g, theta %.9g %.9g %.9g; fd rel %.2g %.2g (%d samples)\n",
+    print_message("waypoints: peaks |v| %.12g |a| %.12g |j| %.9g, theta %.9g %.9g %.9g; fd rel %.2g %.2g (%d)\n",
                   peak[0], peak[1], peak[2], peak[3], peak[4], peak[5], fd_err[0], fd_err[1], checked);
     assert_true(fd_err[0] <= FD_TOL && fd_err[1] <= FD_TOL);
     assert_true(checked > n / 2);
@@ -479,7 +481,8 @@ static void test_path_bad(void **state)
     BAD(c.theta_jerk_radps3 = 0, "theta_jerk_radps3");
     BAD(c.repeat = 0, "repeat");
     BAD(c.repeat = LINDY_TRAJ_WAYPOINTS_MAX_REPEAT + 1, "repeat");
-    BAD(for (int i = 1; i < 6; i++) memcpy(c.point[i], c.point[0], sizeof c.point[0]), "waypoints: all points coincide");
+    BAD(for (int i = 1; i < 6; i++) memcpy(c.point[i], c.point[0], sizeof c.point[0]),
+        "waypoints: all points coincide");
 #undef BAD
     /* the full capacity is accepted: a zig-zag of 32 points */
     c = ok;
