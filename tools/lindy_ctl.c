@@ -266,29 +266,36 @@ static int setup(app_t *a)
     return 0;
 }
 
-/* NMT reset to NMT start, as fast as the drives answer (the plant stands still meanwhile). */
+/* NMT reset to NMT start, as fast as the drives answer (the plant stands still meanwhile).
+ * In lockstep the master's clock runs 1 ms per boot step rather than with the wall: the
+ * drives' heartbeat timers run in the plant's time, which stands still until the first
+ * SYNC, so a boot slowed down by a loaded machine must not age the heartbeats it has seen. */
+#define BOOT_STEP_US 1000
+#define BOOT_WALL_S 30.0
 static int boot(app_t *a)
 {
     const double t0 = now_us_wall();
     lindy_co_master_t *m = &a->drv.m;
     if (lindy_co_master_start(m, 0) != 0) return failf(a, "drives", "master start refused");
+    int64_t t = 0;
     while (m->phase == LINDY_CO_PHASE_RESET || m->phase == LINDY_CO_PHASE_CONFIG || m->phase == LINDY_CO_PHASE_IDLE) {
         if (g_stop) return failf(a, "boot", "interrupted");
-        const int64_t t = (int64_t)(now_us_wall() - t0);
+        if (now_us_wall() - t0 > BOOT_WALL_S * 1e6) return failf(a, "boot", "no progress within 30 s of wall time");
+        t = a->o.realtime ? (int64_t)(now_us_wall() - t0) : t + BOOT_STEP_US;
         lindy_co_master_process(m, t);
         lindy_ctl_drives_flush(&a->drv);
         lindy_ctl_drives_receive(&a->drv, t, 0, 5);
-        lindy_co_master_process(m, (int64_t)(now_us_wall() - t0));
+        lindy_co_master_process(m, t);
         lindy_ctl_drives_flush(&a->drv);
     }
     int node = 0;
-    if (m->phase == LINDY_CO_PHASE_FAILED || drive_events(a, (int64_t)(now_us_wall() - t0), &node)) {
+    if (m->phase == LINDY_CO_PHASE_FAILED || drive_events(a, t, &node)) {
         lindy_sm_raise(&a->sm, LINDY_CAUSE_BOOT, node, 0);
         return failf(a, "boot", a->nfaults ? a->faults[0].cause : lindy_co_phase_name(m->phase));
     }
-    a->t_nmt_us = (int64_t)(now_us_wall() - t0);
+    a->t_nmt_us = t;
     lindy_sm_booted(&a->sm, 0);
-    if (!a->o.quiet) fprintf(stderr, "lindy-ctl: drives configured in %.0f ms, enabling\n", 1e-3 * (double)a->t_nmt_us);
+    if (!a->o.quiet) fprintf(stderr, "lindy-ctl: drives configured in %.0f ms of wall time, enabling\n", 1e-3 * (now_us_wall() - t0));
     return 0;
 }
 
@@ -487,6 +494,19 @@ static void plan(app_t *a, int64_t t_sim)
     }
 }
 
+/* [fault.N] kind = nan_torque: the control law's output of the target motor(s) becomes NaN. */
+static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
+{
+    for (int f = 0; f < a->cfg.n_nan_fault; f++) {
+        const lindy_ctl_nan_fault_t *n = &a->cfg.nan_fault[f];
+        const int64_t t0 = (int64_t)llround(n->at_s * 1e6);
+        const int64_t t1 = t0 + (n->duration_s > 0 ? (int64_t)llround(n->duration_s * 1e6) : PERIOD_US);
+        if (t_sim < t0 || t_sim >= t1) continue;
+        for (int i = 0; i < NQ; i++)
+            if (n->target == 0 || n->target == i + 1) out->tau[i] = (lindy_real_t)NAN;
+    }
+}
+
 static int cycle(app_t *a)
 {
     const long k = a->k;
@@ -563,6 +583,13 @@ static int cycle(app_t *a)
         memcpy(a->pose_acc, out.pose_acc, sizeof a->pose_acc);
     } else {
         memset(a->pose_acc, 0, sizeof a->pose_acc);
+    }
+    inject_nan(a, t_sim, &out);
+    if (nonfinite4(out.tau) && act != LINDY_ACT_TORQUE_OFF) {
+        /* A NaN must never reach the drives: zero torque this cycle, and the supervisor stops. */
+        for (int i = 0; i < NQ; i++) out.tau[i] = 0;
+        if (a->sm.fault.cause == LINDY_CAUSE_NONE) record_fault(a, "nonfinite", "NaN in the control law's torque", t_sim);
+        lindy_sm_raise(&a->sm, LINDY_CAUSE_NONFINITE, 0, t_sim);
     }
     if (act == LINDY_ACT_TORQUE_OFF && !a->shutdown_sent) {
         lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_DISABLE);

@@ -177,12 +177,42 @@ typedef struct {
     lindy_ctl_config_t *c;
     char msg[512];
     int failed;
+    char fault_sec[32];      /* the [fault.N] section being read */
+    int fault_is_nan;
+    lindy_ctl_nan_fault_t fault;
 } ini_ctx_t;
+
+/* A [fault.N] section ends when another starts or the file ends. */
+static void fault_flush(ini_ctx_t *x)
+{
+    if (x->fault_sec[0] && x->fault_is_nan && x->c->n_nan_fault < LINDY_CTL_MAX_NAN)
+        x->c->nan_fault[x->c->n_nan_fault++] = x->fault;
+    x->fault_sec[0] = 0;
+    x->fault_is_nan = 0;
+    memset(&x->fault, 0, sizeof x->fault);
+}
+
+static void fault_key(ini_ctx_t *x, const char *sec, const char *key, const char *v)
+{
+    if (strcmp(sec, x->fault_sec)) {
+        fault_flush(x);
+        snprintf(x->fault_sec, sizeof x->fault_sec, "%s", sec);
+    }
+    /* the plant's parser has checked every value already */
+    if (!strcmp(key, "kind")) x->fault_is_nan = !strcmp(v, "nan_torque");
+    else if (!strcmp(key, "at_s")) x->fault.at_s = strtod(v, NULL);
+    else if (!strcmp(key, "duration_s")) x->fault.duration_s = strtod(v, NULL);
+    else if (!strcmp(key, "target")) x->fault.target = (int)strtol(v, NULL, 10);
+}
 
 static int on_key(void *user, const char *sec, const char *key, const char *v)
 {
     ini_ctx_t *x = user;
     int rc = 0;
+    if (!strncmp(sec, "fault.", 6)) {
+        fault_key(x, sec, key, v);
+        return 1;
+    }
     if (!strcmp(sec, "controller")) rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
     else if (!strcmp(sec, "trajectory")) rc = traj_key(&x->c->traj, key, v, x->msg, sizeof x->msg);
     if (rc < 0) {
@@ -198,8 +228,11 @@ int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, si
     snprintf(c->path, sizeof c->path, "%s", path);
     if (lindy_observe_config_load(&c->base, path, err, errsz)) return -1;
     if (lindy_plant_config_read_file(path, buf, err, errsz)) return -1;
-    ini_ctx_t x = { c, "", 0 };
+    static ini_ctx_t x;
+    memset(&x, 0, sizeof x);
+    x.c = c;
     const int line = ini_parse_string(buf, on_key, &x);
+    fault_flush(&x);
     if (line == 0) return 0;
     if (x.failed) return fail(err, errsz, "%s:%d: %s", path, line, x.msg);
     return fail(err, errsz, "%s:%d: syntax error", path, line);

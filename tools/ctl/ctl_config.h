@@ -23,6 +23,9 @@
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
  * Any other [controller] key, or a bad value, is an error naming file:line.
+ * [fault.N] sections are the plant's (it validates them); the controller reads
+ * those of kind = nan_torque, which it injects into its own torque output:
+ * at_s, duration_s, target (motor 1..4, 0 = all).
  * [trajectory]: every key of DESIGN §5 (type, size_m, planes, rotate_x_deg,
  *   offset_m = "x y z", peak_speed_mps, peak_accel_mps2, theta_amp_rad,
  *   freq_ratio = "a b", waypoints = "x y z th; x y z th; ...", repeat) and the
@@ -40,6 +43,14 @@
 #include "../observe/observe_config.h"
 #include "traj/traj.h"
 
+#define LINDY_CTL_MAX_NAN 16
+
+/** A nan_torque fault of [fault.N]: the controller's own (the others live in the plant). */
+typedef struct {
+    double at_s, duration_s;  /**< plant time; duration 0: one cycle */
+    int target;               /**< motor 1..4, 0 = all */
+} lindy_ctl_nan_fault_t;
+
 typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
 
 typedef struct {
@@ -49,6 +60,8 @@ typedef struct {
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
+    lindy_ctl_nan_fault_t nan_fault[LINDY_CTL_MAX_NAN];
+    int n_nan_fault;
     char path[512];
 } lindy_ctl_config_t;
 
