@@ -228,12 +228,14 @@ test: build
 	@bash tests/compare_backends.sh
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
+	@bash tests/tools/ctl_test.sh
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
 
+# The HIL demo: plant and controller processes, real time, about 10 s of the thesis circle.
 run: build
-	$(B)/bin/lindy-model-demo --robot quattro --traj square
+	$(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --out out/demo
 
 clean:
 	rm -rf $(B)

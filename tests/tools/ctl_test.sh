@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# lindy-ctl and lindy-run in lockstep: the closed-loop thesis circle against
+# the controller goals (a little looser), determinism, the NaN fault reaction,
+# zero allocations in the controller's cycle, and refused configurations.
+set -u
+RUN=build/bin/lindy-run
+CTL=build/bin/lindy-ctl
+OUT=$(mktemp -d /tmp/lindy-ctl-test.XXXXXX)
+trap 'rm -rf "$OUT"' EXIT
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+fail=0; pass=0
+ok() { echo "ok   ctl $1"; pass=$((pass + 1)); }
+ko() { echo "FAIL ctl $1"; fail=$((fail + 1)); }
+
+# run NAME SCENARIO PYTHON-CONDITION [lindy-run args]: the run must exit 0 and meet the condition
+run() {
+    local name=$1 scen=$2 cond=$3; shift 3
+    if ! "$RUN" "$scen" --bus loopback --out "$OUT/$name" --quiet "$@" >"$OUT/$name.log" 2>&1; then
+        ko "$name: lindy-run exited non-zero"; sed 's/^/    /' "$OUT/$name.log"; tail -5 "$OUT/$name/ctl.log" 2>/dev/null | sed 's/^/    ctl: /'
+        return
+    fi
+    if "$PY" - "$OUT/$name/metrics.json" "$cond" <<'PYEOF'
+import json, sys
+m = json.load(open(sys.argv[1]))
+t, o = m["tracking"], m["observer"]
+ok = eval(sys.argv[2], {}, {"m": m, "t": t, "o": o, "f": m["controller"]["faults"]})
+print("    %-22s %-6s track %.1f um (max %.1f) %.4f deg  observer %.3f mm  core p50 %.1f us  faults %s" % (
+    m["scenario"], m["final_state"], 1e6 * t["pos_err_mean_m"], 1e6 * t["pos_err_max_m"], t["rot_err_mean_deg"],
+    1e3 * o["pos_rmse_m"], m["timing"]["core_us_p50"], [x["kind"] for x in m["controller"]["faults"]]))
+sys.exit(0 if ok else 1)
+PYEOF
+    then ok "$name"; else ko "$name: $cond"; fi
+}
+
+# The goal case: +-2 px, 100 um geometry, fused observer; goal 200 um / 0.1 deg.
+run noise scenarios/circle-2mps-noise.ini \
+  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 250e-6 and t["rot_err_mean_deg"] < 0.1 and m["deadline_misses"] == 0 and m["tracking_losses"] == 0 and m["roi_pred_err_px_max"] < 2 and m["lost_messages"]["telemetry"] == 0 and m["run_cycles"] > 700 and not f'
+# The same seed twice: identical telemetry hash, and metrics identical but for the measured times.
+run noise2 scenarios/circle-2mps-noise.ini 'm["final_state"] == "READY"' --no-plots
+if "$PY" - "$OUT/noise/metrics.json" "$OUT/noise2/metrics.json" <<'PYEOF'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for m in (a, b):
+    for k in ("timing", "bus"):
+        m.pop(k, None)
+    m["controller"].pop("clock", None)
+print("    hashes %s %s" % (a["telemetry_hash"], b["telemetry_hash"]))
+sys.exit(0 if a == b else 1)
+PYEOF
+then ok "determinism"; else ko "determinism: two runs of one seed differ"; fi
+# Plots of the first run.
+for p in path3d errors torques jitter roi_pred; do
+    if head -c 8 "$OUT/noise/$p.png" 2>/dev/null | grep -q PNG; then pass=$((pass + 1)); else ko "plot $p.png missing"; fi
+done
+# A NaN in the law: never sent; SAFE within 10 ms of detection, torques within the drives' limits.
+run nan scenarios/fault-nan_torque.ini \
+  'm["final_state"] == "SAFE" and f and f[0]["kind"] == "nonfinite" and 0 <= f[0]["reaction_ms"] <= 10 and max(m["torque"]["max_abs_nm"]) <= 78' --no-plots
+# Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
+if [ -f build/lib/liballoc_count.so ]; then
+    rm -f "$OUT/allocs.txt"
+    if LINDY_ALLOC_COUNT_FILE="$OUT/allocs.txt" LINDY_ALLOC_PRELOAD=build/lib/liballoc_count.so \
+        "$RUN" scenarios/circle-2mps.ini --bus loopback --out "$OUT/alloc" --quiet --no-plots >"$OUT/alloc.log" 2>&1 &&
+        [ -s "$OUT/allocs.txt" ] && read -r n cycles <"$OUT/allocs.txt" && [ "$n" -eq 0 ] && [ "$cycles" -gt 500 ]; then
+        ok "no allocation in $cycles cycles"
+    else ko "allocations in the cycle: $(cat "$OUT/allocs.txt" 2>/dev/null || echo 'no count written')"; fi
+else ko "build/lib/liballoc_count.so missing"; fi
+# Refused configurations: exit 1 and the place named.
+printf '[controller]\nspace = lcs\nbogus = 1\n' >"$OUT/bad1.ini"
+printf '[controller]\nspace = sideways\n' >"$OUT/bad2.ini"
+printf '[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0\n' >"$OUT/bad3.ini"
+printf '[controller]\nomega_radps = -3\n' >"$OUT/bad4.ini"
+for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps; do
+    f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
+    msg=$("$CTL" "$OUT/$f.ini" --bus loopback --quiet 2>&1); rc=$?
+    if [ $rc -eq 1 ] && grep -q "$f.ini:$line" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))
+    else ko "$f: rc $rc, message: $msg"; fi
+done
+if "$RUN" "$OUT/bad1.ini" --bus loopback --out "$OUT/x" --quiet >/dev/null 2>&1; then ko "lindy-run accepted a bad scenario"
+else pass=$((pass + 1)); fi
+if "$RUN" scenarios/circle-2mps.ini --bus sideways --out "$OUT/x" >/dev/null 2>&1; then ko "lindy-run accepted --bus sideways"
+else pass=$((pass + 1)); fi
+echo "ctl: $pass passed, $fail failed"
+[ $fail -eq 0 ]
