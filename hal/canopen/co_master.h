@@ -30,7 +30,8 @@
  *      (a reset sent before a drive listens is lost) until a boot-up of
  *      every node has come after the same reset; boot_timeout_us after
  *      start() the missing nodes get a boot_timeout event each.
- *   2. Per node, all nodes in parallel, one expedited SDO at a time:
+ *   2. Node after node, one expedited SDO at a time on the whole bus (so
+ *      that the frame order never depends on answer timing):
  *      0x6060 = 10 (cst); read 0x6076 rated torque (mNm, kept per node; 0
  *      is refused as sdo_abort with code 0x06090032, since every set-point
  *      would be infinite); read 0x1801:02, the TPDO2 transmission type

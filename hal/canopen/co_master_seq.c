@@ -221,17 +221,19 @@ static void enter_cyclic(lindy_co_master_t *m)
     }
 }
 
+/* One transfer at a time on the whole bus, node after node: the order of
+ * the frames then never depends on when the answers come (a lockstep
+ * plant's bus timing, and so its log, stays bit-identical from run to run),
+ * and the set-up of one node does not crowd another's. */
 static void config_step(lindy_co_master_t *m)
 {
-    int done = 1;
     for (int i = 0; i < m->n; i++) {
         if (config_node(m, i)) {
             boot_fail(m);
             return;
         }
-        done &= m->node[i].configured;
+        if (!m->node[i].configured) return;
     }
-    if (!done) return;
     (void)lindy_co_master_push_nmt(m, LINDY_CO_NMT_CMD_START);
     enter_cyclic(m);
 }
