@@ -62,7 +62,7 @@
  * is stale: the last values stay, tpdo1_stale is set and counted, and
  * stale_limit consecutive stale cycles latch a stale_tpdo fault (code 1).
  * TPDO2 (velocity + torque actual) comes every tpdo2_every-th SYNC: it is
- * stale when more than that many cycles have passed since the last one,
+ * stale once that many cycles have passed without one,
  * and stale_limit missed ones in a row latch stale_tpdo (code 2). A frame
  * that arrives after cycle_end and before the next cycle_begin answered the
  * SYNC just handled: its values are taken and counted as late, but the
@@ -84,7 +84,8 @@
  *     recorded and counted only). code = error code.
  *   - drive_fault: in RUN or SHUTDOWN, a statusword reporting fault or
  *     fault reaction, or a drive that left operation enabled in RUN on its
- *     own. code = statusword.
+ *     own; while enabling, a drive past its fault resets. code = statusword.
+ *   - shutdown_timeout: latched the same way (see Shutdown).
  *
  * Shutdown (lindy_co_master_shutdown()): zero torque and, mode disable,
  * the shutdown command (operation enabled -> ready to switch on), or, mode
@@ -97,13 +98,14 @@
  * Before NMT start every mode sends NMT stop at once.
  *
  * Frames: every received frame is validated. Malformed (counted
- * rx_malformed, returns LINDY_CO_MASTER_ERR_FRAME): COB-ID > 0x7FF, dlc > 8, or a
- * known COB-ID of a configured node with the wrong dlc (TPDO1/2 6, EMCY 8,
- * SDO 8, heartbeat 1) or contents (heartbeat state not 0/4/5/0x7F, SDO
- * command not defined). Rejected (rx_rejected, returns 0): any other
- * COB-ID, a node not configured, PDOs before NMT start, SDO responses
- * without a transfer pending or for another object, and frames only a
- * master sends (NMT, SYNC, RPDO, SDO requests: a second master).
+ * rx_malformed, returns LINDY_CO_MASTER_ERR_FRAME): COB-ID > 0x7FF,
+ * dlc > 8, or a known COB-ID of a configured node with the wrong dlc
+ * (TPDO1/2 6, EMCY 8, SDO 8, heartbeat 1) or contents (heartbeat state not
+ * 0/4/5/0x7F, SDO command undefined or not an expedited answer). Rejected
+ * (rx_rejected, returns 0): any other COB-ID, a node not configured, PDOs
+ * outside the cyclic phases, SDO responses without a transfer pending or
+ * for another object, and frames only a master sends (NMT, SYNC, RPDO,
+ * SDO requests: a second master).
  */
 #ifndef LINDY_CO_MASTER_H
 #define LINDY_CO_MASTER_H

@@ -248,8 +248,9 @@ static void heartbeat_check(lindy_co_master_t *m)
     int64_t timeout_us = (int64_t)(m->opts.hb_timeout_factor * (double)m->opts.heartbeat_ms * 1000.0);
     for (int i = 0; i < m->n; i++) {
         const lindy_co_node_t *nd = &m->node[i];
+        if (!nd->hb_monitored) continue;
         int64_t age = m->now_us - nd->hb_last_us;
-        if (nd->hb_monitored && age > timeout_us)
+        if (age > timeout_us)
             lindy_co_master_raise(m, i, LINDY_CO_FAULT_HEARTBEAT_LOST, (uint32_t)(age / 1000), 0, 0,
                                   LINDY_CO_STEP_NONE);
     }

@@ -47,6 +47,9 @@ typedef struct {
     int drop_tpdo2[NMAX];           /* drop every TPDO2 of drive i */
     int mute[NMAX];                 /* drop every frame of drive i */
     int deaf_rpdo[NMAX];            /* drive i gets no RPDO1 */
+    int hold_tpdo2[NMAX];           /* deliver drive i's TPDO2 after cycle_end (late) */
+    lindy_co_frame_t held;
+    int nheld;
     int64_t last_hb_us[NMAX];       /* last heartbeat of drive i the master got */
     uint16_t cw[NMAX][CW_LOG];      /* controlwords drive i received, repeats folded */
     int ncw[NMAX];
@@ -55,6 +58,7 @@ typedef struct {
 } fix_t;
 
 static fix_t g_x;
+static const lindy_drive402_cfg_t *g_drive_cfg; /* NULL: the drives' defaults */
 
 //---------------------------------------------------------------- fixture
 
@@ -91,7 +95,13 @@ static int dropped(fix_t *x, int j, const lindy_co_frame_t *f)
         x->drop_tpdo1[j]--;
         return 1;
     }
-    return f->cob_id == LINDY_CO_COB_TPDO2 + j + 1 && x->drop_tpdo2[j];
+    int tpdo2 = f->cob_id == LINDY_CO_COB_TPDO2 + j + 1;
+    if (tpdo2 && x->hold_tpdo2[j]) {
+        x->held = *f;
+        x->nheld = 1;
+        return 1;
+    }
+    return tpdo2 && x->drop_tpdo2[j];
 }
 
 static void drives_run(fix_t *x, int64_t t)
@@ -131,6 +141,8 @@ static void cycle(fix_t *x, const double *tau)
     LINDY_ASSERT_NO_ALLOC(rc = lindy_co_master_process(&x->m, t + 800));
     assert_int_equal(rc, 0);
     xfer(x, t + 800);
+    if (x->nheld) LINDY_ASSERT_NO_ALLOC(assert_int_equal(lindy_co_master_rx(&x->m, &x->held, t + 900), 1));
+    x->nheld = 0;
     x->now += PERIOD_US;
 }
 
@@ -154,7 +166,7 @@ static void setup(int ndrv, const lindy_co_master_opts_t *o)
         g_x.act[j] = lindy_params_quattro.leg[0].act;
         g_x.act[j].rated_torque_nm = k_rated_nm[j];
         g_x.act[j].peak_torque_nm = 3.0 * k_rated_nm[j];
-        assert_int_equal(lindy_drive402_init(&g_x.d[j], (uint8_t)(j + 1), &g_x.act[j], NULL), 0);
+        assert_int_equal(lindy_drive402_init(&g_x.d[j], (uint8_t)(j + 1), &g_x.act[j], g_drive_cfg), 0);
     }
     assert_int_equal(lindy_co_master_init(&g_x.m, o), 0);
     assert_int_equal(lindy_co_master_start(&g_x.m, g_x.now), 0);
@@ -187,6 +199,15 @@ static int events_total(const lindy_co_master_t *m)
     return n;
 }
 
+/* The controlwords drive j received, repeats folded. */
+static void expect_cws(int j, const uint16_t *want, int n)
+{
+    assert_int_equal(g_x.ncw[j], n);
+    for (int k = 0; k < n; k++) assert_int_equal(g_x.cw[j][k], want[k]);
+}
+
+static const uint16_t k_enable_seq[3] = { 0x0006, 0x0007, 0x000F }; /* shutdown, switch on, enable operation */
+
 static lindy_co_event_t pop_one(void)
 {
     lindy_co_event_t ev;
@@ -214,18 +235,14 @@ static void test_boot_four_drives(void **state)
         assert_int_equal(g_x.d[i].od_6060_mode, 10);
         assert_int_equal(g_x.d[i].nmt, LINDY_CO_NMT_OPERATIONAL);
         assert_int_equal(g_x.d[i].state, LINDY_CO_402_OPERATION_ENABLED);
-        /* the DS402 enable sequence, nothing else */
-        assert_int_equal(g_x.ncw[i], 3);
-        assert_int_equal(g_x.cw[i][0], 0x0006);
-        assert_int_equal(g_x.cw[i][1], 0x0007);
-        assert_int_equal(g_x.cw[i][2], 0x000F);
+        expect_cws(i, k_enable_seq, 3); /* the DS402 enable sequence, nothing else */
         assert_int_equal(nd->fault_resets, 0);
         assert_int_equal(nd->faults, 0);
     }
     assert_true(lindy_co_master_all_enabled(&g_x.m));
     assert_int_equal(events_total(&g_x.m), 0);
     assert_int_equal(g_x.m.stat.rx_malformed, 0);
-    /* one SYNC per cycle once started; three SYNCs of enabling before RUN */
+    /* SYNCs from NMT start on: three DS402 steps, the fourth reports operation enabled */
     assert_int_equal(g_x.m.stat.syncs, 4);
     for (int k = 0; k < 20; k++) cycle(&g_x, NULL);
     assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_RUN);
@@ -254,11 +271,8 @@ static void test_boot_resets_faulted_drives(void **state)
     for (int j = 0; j < 4; j++) {
         const lindy_co_node_t *nd = &g_x.m.node[j];
         assert_int_equal(nd->fault_resets, 1);
-        assert_int_equal(g_x.ncw[j], 4);
-        assert_int_equal(g_x.cw[j][0], 0x0080);
-        assert_int_equal(g_x.cw[j][1], 0x0006);
-        assert_int_equal(g_x.cw[j][2], 0x0007);
-        assert_int_equal(g_x.cw[j][3], 0x000F);
+        const uint16_t want[4] = { 0x0080, 0x0006, 0x0007, 0x000F }; /* fault reset first */
+        expect_cws(j, want, 4);
         assert_int_equal(g_x.d[j].state, LINDY_CO_402_OPERATION_ENABLED);
         assert_int_equal(nd->emcy_count, 2); /* the fault, then the error reset of the fault reset */
         assert_int_equal(nd->emcy.code, 0x0000);
@@ -289,7 +303,7 @@ static void test_boot_timeout_missing_node(void **state)
     assert_int_equal(ev.node_id, 4);
     assert_int_equal(ev.node, 3);
     assert_true(ev.t_us >= T0_US + 100000 && ev.t_us <= T0_US + 100000 + PERIOD_US);
-    assert_true(g_x.m.stat.resets_sent >= 3); /* 0, 30, 60 ms; none later than 70 ms */
+    assert_int_equal(g_x.m.stat.resets_sent, 3); /* 0, 30, 60 ms: a later one would leave < 30 ms to answer */
     assert_true(lindy_co_master_shutdown_done(&g_x.m));
     for (int i = 0; i < 3; i++) assert_int_equal(g_x.m.node[i].faults, 0);
     assert_int_equal(g_x.m.node[3].faults, 1u << LINDY_CO_FAULT_BOOT_TIMEOUT);
@@ -440,6 +454,37 @@ static void test_lost_tpdos_stale_then_fault(void **state)
     assert_int_equal(g_x.m.node[3].tpdo2_stale_count, 3);
 }
 
+/* A TPDO2 after cycle_end answered the SYNC just closed: its cycle stays
+ * stale, its values are taken, and the next period counts from it. */
+static void test_late_tpdo2(void **state)
+{
+    (void)state;
+    boot4();
+    for (int k = 0; k < 8; k++) cycle(&g_x, NULL);
+    g_x.hold_tpdo2[0] = 1;
+    int k = 0;
+    while (g_x.m.node[0].rx_late == 0 && k++ < 8) {
+        g_x.qd[0] = 0.1 * k; /* every TPDO2 carries another velocity */
+        cycle(&g_x, NULL);
+    }
+    g_x.hold_tpdo2[0] = 0;
+    const lindy_co_node_t *nd = &g_x.m.node[0];
+    assert_int_equal(nd->rx_late, 1);
+    assert_int_equal(g_x.m.stat.rx_late, 1);
+    assert_int_equal(nd->tpdo2_stale_count, 1);
+    assert_true(nd->tpdo2_stale); /* the verdict of the closed cycle stands */
+    const uint8_t *b = g_x.held.data; /* its values are taken all the same */
+    assert_int_equal(nd->vel_inc_s, (int32_t)((uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
+                                              (uint32_t)b[3] << 24));
+    assert_true(nd->vel_inc_s > 0);
+    for (k = 0; k < 6; k++) {
+        cycle(&g_x, NULL);
+        assert_false(nd->tpdo2_stale);
+    }
+    assert_int_equal(nd->tpdo2_stale_count, 1);
+    assert_int_equal(events_total(&g_x.m), 0);
+}
+
 static void test_heartbeat_loss(void **state)
 {
     (void)state;
@@ -548,6 +593,35 @@ static void test_shutdown_quick_stop(void **state)
 {
     (void)state;
     shutdown_case(LINDY_CO_SHUTDOWN_QUICK_STOP, LINDY_CO_402_SWITCH_ON_DISABLED, 0x0002);
+}
+
+/* Drives that stay in quick stop active (0x605A = 6): held for
+ * quick_stop_hold_us, then disable voltage. */
+static void test_shutdown_quick_stop_held(void **state)
+{
+    (void)state;
+    lindy_drive402_cfg_t cfg;
+    lindy_drive402_cfg_default(&cfg);
+    cfg.quick_stop_option = 6;
+    g_drive_cfg = &cfg;
+    boot4();
+    g_drive_cfg = NULL;
+    int64_t t = g_x.now - PERIOD_US + 900;
+    assert_int_equal(lindy_co_master_shutdown(&g_x.m, t, LINDY_CO_SHUTDOWN_QUICK_STOP), 0);
+    for (int k = 0; k < 10; k++) cycle(&g_x, NULL);
+    assert_int_equal(g_x.d[0].state, LINDY_CO_402_QUICK_STOP_ACTIVE);
+    int k = 0;
+    while (!lindy_co_master_shutdown_done(&g_x.m) && k++ < 60) cycle(&g_x, NULL);
+    assert_true(lindy_co_master_shutdown_done(&g_x.m));
+    /* quick stop active seen one cycle after the command, held 50 ms = 25 cycles */
+    assert_true(g_x.now - t >= 50000 && g_x.now - t <= 50000 + 4 * PERIOD_US);
+    for (int j = 0; j < 4; j++) {
+        const uint16_t want[5] = { 0x0006, 0x0007, 0x000F, 0x0002, 0x0000 };
+        expect_cws(j, want, 5);
+        assert_int_equal(g_x.d[j].state, LINDY_CO_402_SWITCH_ON_DISABLED);
+        assert_int_equal(g_x.d[j].nmt, LINDY_CO_NMT_STOPPED);
+    }
+    assert_int_equal(events_total(&g_x.m), 0);
 }
 
 static void test_shutdown_nmt_stop_at_once(void **state)
@@ -717,6 +791,24 @@ static void test_sdo_abort_and_timeout(void **state)
 
 //---------------------------------------------------------------- tests: small parts
 
+/* Default options with field k broken; want[k] names it. */
+static void opts_broken(lindy_co_master_opts_t *o, int k)
+{
+    lindy_co_master_opts_default(o);
+    switch (k) {
+    case 0: o->n_nodes = 0; break;
+    case 1: o->n_nodes = 9; break;
+    case 2: o->node[2].id = 1; break;
+    case 3: o->node[0].id = 128; break;
+    case 4: o->node[1].gear_ratio = 0; break;
+    case 5: o->node[3].counts_per_rev = -1; break;
+    case 6: o->hb_timeout_factor = 0.5; break;
+    case 7: o->sdo_timeout_us = 0; break;
+    case 8: o->enable_timeout_us = -5; break;
+    default: o->stale_limit = 0; break;
+    }
+}
+
 static void test_opts_and_names(void **state)
 {
     (void)state;
@@ -725,35 +817,14 @@ static void test_opts_and_names(void **state)
     lindy_co_master_opts_default(&o);
     assert_int_equal(lindy_co_master_opts_check(&o, &what), 0);
     assert_null(what);
-    o.n_nodes = 0;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "n_nodes");
-    o.n_nodes = 9;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    lindy_co_master_opts_default(&o);
-    o.node[2].id = 1;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "node.id (duplicate)");
-    lindy_co_master_opts_default(&o);
-    o.node[0].id = 128;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "node.id");
-    lindy_co_master_opts_default(&o);
-    o.node[1].gear_ratio = 0;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "node.gear_ratio");
-    lindy_co_master_opts_default(&o);
-    o.hb_timeout_factor = 0.5;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "hb_timeout_factor");
-    lindy_co_master_opts_default(&o);
-    o.sdo_timeout_us = 0;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "sdo_timeout_us");
-    lindy_co_master_opts_default(&o);
-    o.stale_limit = 0;
-    assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
-    assert_string_equal(what, "stale_limit");
+    const char *want[] = { "n_nodes", "n_nodes", "node.id (duplicate)", "node.id", "node.gear_ratio",
+                           "node.counts_per_rev", "hb_timeout_factor", "sdo_timeout_us", "enable_timeout_us",
+                           "stale_limit" };
+    for (int k = 0; k < (int)(sizeof want / sizeof want[0]); k++) {
+        opts_broken(&o, k);
+        assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
+        assert_string_equal(what, want[k]);
+    }
     lindy_co_master_t m;
     assert_int_equal(lindy_co_master_init(&m, &o), LINDY_CO_MASTER_ERR_OPTS);
     assert_int_equal(lindy_co_master_init(NULL, &o), LINDY_CO_MASTER_ERR_ARG);
@@ -795,10 +866,12 @@ int main(void)
         cmocka_unit_test(test_torque_setpoints_both_ways),
         cmocka_unit_test(test_positions_in_radians),
         cmocka_unit_test(test_lost_tpdos_stale_then_fault),
+        cmocka_unit_test(test_late_tpdo2),
         cmocka_unit_test(test_heartbeat_loss),
         cmocka_unit_test(test_emcy_from_drive_and_by_hand),
         cmocka_unit_test(test_shutdown_disable),
         cmocka_unit_test(test_shutdown_quick_stop),
+        cmocka_unit_test(test_shutdown_quick_stop_held),
         cmocka_unit_test(test_shutdown_nmt_stop_at_once),
         cmocka_unit_test(test_malformed_and_rejected_frames),
         cmocka_unit_test(test_sdo_setup_scripted),
