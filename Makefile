@@ -233,6 +233,12 @@ test: build
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
 
+# The whole-program allocation counter preloaded into lindy-ctl by tests/tools/ctl_test.sh.
+$(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
+	@mkdir -p $(@D)
+	$(CC) -std=c11 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $<
+build: $(B)/lib/liballoc_count.so
+
 # The HIL demo: plant and controller processes, real time, about 10 s of the thesis circle.
 run: build
 	$(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --out out/demo

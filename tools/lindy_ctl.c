@@ -98,6 +98,10 @@ typedef struct {
     char err[512];
 } app_t;
 
+/* Defined by the test's preloaded allocation counter (tests/harness/preload/alloc_preload.c), absent otherwise. */
+void lindy_alloc_mark(int on, long cycles) __attribute__((weak));
+#define ALLOC_MARK_CYCLE 100 /* the LCM subscriptions' first messages are behind us */
+
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig) { (void)sig; g_stop = 1; }
 
@@ -665,6 +669,7 @@ static int run(app_t *a)
     long safe_cycles = 0, shutdown_cycles = 0;
     const long max_cycles = (long)((a->cfg.base.plant.duration_s + 10.0) / 0.002);
     while (!g_stop && a->k < max_cycles) {
+        if (a->k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
         if (cycle(a)) return -1;
         const lindy_sm_state_t s = a->sm.state;
         if (s == LINDY_SM_SAFE || s == LINDY_SM_FAULT) safe_cycles++;
@@ -679,6 +684,7 @@ static int run(app_t *a)
             record_fault(a, "boot", "drives not enabled, or no state estimate, within 5 s", sim_us(a->k));
         }
     }
+    if (a->k > ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(0, a->k - ALLOC_MARK_CYCLE);
     lindy_ctl_drives_flush(&a->drv);
     return 0;
 }

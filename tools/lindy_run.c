@@ -224,13 +224,14 @@ static int write_log(runner_t *r, const char *path, uint64_t *tel_hash)
 
 //---------------------------------------------------------------- processes
 
-static pid_t spawn(const char *path, char *const argv[], const char *log_path)
+static pid_t spawn(const char *path, char *const argv[], const char *log_path, const char *preload)
 {
     pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
         FILE *f = fopen(log_path, "w");
         if (f) { dup2(fileno(f), 2); fclose(f); }
+        if (preload) setenv("LD_PRELOAD", preload, 1);
         execv(path, argv);
         fprintf(stderr, "exec %s: %s\n", path, strerror(errno));
         _exit(127);
@@ -277,13 +278,14 @@ static int start_processes(runner_t *r, const char *dir)
     char *pargv[] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
                       r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
                       "--quiet", NULL };
-    r->plant = spawn(plant_bin, pargv, plog);
+    r->plant = spawn(plant_bin, pargv, plog, NULL);
     if (r->plant < 0) return -1;
     char outarg[1200];
     snprintf(outarg, sizeof outarg, "%s", dir);
     char *cargv[] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
                       r->o.realtime ? "--realtime" : "--lockstep", "--seed", seed, "--out", outarg, "--quiet", NULL };
-    r->ctl = spawn(ctl_bin, cargv, clog);
+    /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only */
+    r->ctl = spawn(ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"));
     return r->ctl < 0 ? -1 : 0;
 }
 

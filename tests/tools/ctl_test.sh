@@ -57,6 +57,17 @@ done
 run nan scenarios/fault-nan_torque.ini \
   'm["final_state"] == "SAFE" and f and f[0]["kind"] == "nonfinite" and 0 <= f[0]["reaction_ms"] <= 10 and max(m["torque"]["max_abs_nm"]) <= 78' --no-plots
 # Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
+# First the counter itself: a Python program that allocates between the marks must be counted.
+if [ -f build/lib/liballoc_count.so ]; then
+    LINDY_ALLOC_COUNT_FILE="$OUT/self.txt" LD_PRELOAD=build/lib/liballoc_count.so "$PY" -c '
+import ctypes
+lib = ctypes.CDLL(None)
+lib.lindy_alloc_mark(1, 0)
+x = [bytearray(1000) for _ in range(100)]
+lib.lindy_alloc_mark(0, 1)' 2>/dev/null
+    if [ -s "$OUT/self.txt" ] && read -r n _ <"$OUT/self.txt" && [ "$n" -ge 100 ]; then ok "allocation counter counts ($n)"
+    else ko "the allocation counter did not count"; fi
+fi
 if [ -f build/lib/liballoc_count.so ]; then
     rm -f "$OUT/allocs.txt"
     if LINDY_ALLOC_COUNT_FILE="$OUT/allocs.txt" LINDY_ALLOC_PRELOAD=build/lib/liballoc_count.so \
