@@ -47,6 +47,7 @@
 #define PERIOD_US 2000
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
+#define LOCKSTEP_FIRST_TPDO2_MS 50
 #define REQ_RING 4            /* cycles of ROI requests remembered */
 
 typedef struct {
@@ -511,6 +512,13 @@ static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
     }
 }
 
+static int all_tpdo2_seen(const lindy_co_master_t *m)
+{
+    for (int i = 0; i < m->n; i++)
+        if (m->node[i].tpdo2_every > 0 && !m->node[i].tpdo2_seen) return 0;
+    return 1;
+}
+
 static int cycle(app_t *a)
 {
     const long k = a->k;
@@ -526,6 +534,12 @@ static int cycle(app_t *a)
     lindy_ctl_drives_flush(&a->drv);
     const int wait_ms = a->o.realtime ? 1 : LOCKSTEP_WAIT_MS;
     lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, wait_ms);
+    if (!a->o.realtime && m->phase >= LINDY_CO_PHASE_ENABLE && !all_tpdo2_seen(m)) {
+        /* Until a drive's first TPDO2 the master cannot know on which SYNC it comes, so it
+         * does not wait for it; in lockstep a short window keeps that first frame in the
+         * cycle it answers, whatever the machine's load. */
+        lindy_ctl_drives_receive(&a->drv, t_m, 0, LOCKSTEP_FIRST_TPDO2_MS);
+    }
     lindy_co_master_cycle_end(m, t_m);
     drive_read_t d;
     read_drives(a, t_m, &d);

@@ -6,7 +6,7 @@ set -u
 RUN=build/bin/lindy-run
 CTL=build/bin/lindy-ctl
 OUT=$(mktemp -d /tmp/lindy-ctl-test.XXXXXX)
-trap 'rm -rf "$OUT"' EXIT
+trap '[ $fail -eq 0 ] && rm -rf "$OUT"' EXIT
 PY=/usr/bin/python3
 [ -x "$PY" ] || PY=python3
 fail=0; pass=0
