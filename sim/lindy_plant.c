@@ -87,6 +87,8 @@ typedef struct {
     lindy_lcm_sub_t roi_sub;
     lindy_roi_request_t roi_req;    /* last decoded request */
     int cam_rc;                     /* first failed frame publish, 0 while none */
+    int brake_on[NLEG];             /* holding brakes (source can) */
+    double brake_q[NLEG];
     int64_t roi_last_sent_us;       /* timestamp_us of the newest request received, -1 before the first */
     uint64_t roi_waits, roi_wait_timeouts;
     run_stats_t st;
@@ -231,9 +233,36 @@ static int stub_torque(plant_run_t *r, long k)
 
 static int64_t period_start_us(long k) { return (int64_t)k * 2000; }
 
+/* Each motor's holding brake (a servo axis of a robot that must not fall when its drive
+ * is off): engaged while the drive is not in operation enabled, quick stop active or fault
+ * reaction active, where it produces no torque, released when it produces torque again.
+ * It holds the joint where it engaged, as a stiff damped spring that cannot exceed the
+ * brake's torque. */
+#define BRAKE_K 2.0e4   /* Nm/rad */
+#define BRAKE_D 400.0   /* Nm s/rad */
+#define BRAKE_MAX 200.0 /* Nm, joint side */
 static void can_torque(plant_run_t *r, int64_t t_us)
 {
-    for (int i = 0; i < r->nleg; i++) r->tau[i] = lindy_drive_bus_torque(r->bus, i, t_us);
+    double q[NLEG], qd[NLEG];
+    lindy_plant_joints(r->pl, q, qd);
+    for (int i = 0; i < r->nleg; i++) {
+        const lindy_co_402_state_t st = r->bus->drv[i].state;
+        const int powered = st == LINDY_CO_402_OPERATION_ENABLED || st == LINDY_CO_402_QUICK_STOP_ACTIVE ||
+                            st == LINDY_CO_402_FAULT_REACTION_ACTIVE;
+        if (powered) {
+            r->brake_on[i] = 0;
+            r->tau[i] = lindy_drive_bus_torque(r->bus, i, t_us);
+            continue;
+        }
+        if (!r->brake_on[i]) {
+            r->brake_on[i] = 1;
+            r->brake_q[i] = q[i];
+        }
+        double tb = -BRAKE_K * (q[i] - r->brake_q[i]) - BRAKE_D * qd[i];
+        if (tb > BRAKE_MAX) tb = BRAKE_MAX;
+        if (tb < -BRAKE_MAX) tb = -BRAKE_MAX;
+        r->tau[i] = tb;
+    }
 }
 
 /* The SYNC is the lockstep tick: the plant answers SDO and NMT while it

@@ -422,6 +422,14 @@ static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
     s->pose_dd[3] = a[2];
 }
 
+void lindy_plant_joints(const lindy_plant_t *pl, double q[LINDY_MAX_LEGS], double qd[LINDY_MAX_LEGS])
+{
+    for (int i = 0; i < pl->g.nleg; i++) {
+        q[i] = pl->d->qpos[pl->qadr[i]];
+        qd[i] = pl->d->qvel[pl->vadr[i]];
+    }
+}
+
 int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *s)
 {
     for (int i = 0; i < pl->g.nleg; i++) {

@@ -46,6 +46,9 @@ int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *
 /** Evaluates the current state with tau as the acting torques and reads the ground truth. */
 int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *out);
 
+/** The actuated joints' angles and rates after the last step, without evaluating anything. */
+void lindy_plant_joints(const lindy_plant_t *pl, double q[LINDY_MAX_LEGS], double qd[LINDY_MAX_LEGS]);
+
 /**
  * Exact reference torques for the state of the last lindy_plant_sample():
  * M qacc + bias - passive = B tau + J_eq^T lambda, solved in least squares

@@ -48,6 +48,10 @@
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
 #define LOCKSTEP_FIRST_TPDO2_MS 50
+#define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until deadline + this */
+#define REALTIME_FRAME_BY_US 1600 /* and the frame until deadline + this; the law needs < 0.1 ms */
+#define APPROACH_MIN_S 0.05
+#define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 #define REQ_RING 4            /* cycles of ROI requests remembered */
 
 typedef struct {
@@ -88,7 +92,8 @@ typedef struct {
     int64_t t_ready_us, t_run_us, t_end_us;
     int finished, shutdown_sent;
     lindy_real_t pose_acc[4];         /* last commanded pose acceleration: the observer's prior */
-    lindy_real_t start_pose[4], end_pose[4];
+    lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
+    double approach_s;                /* READY: blend from ready_pose to start_pose */
     lindy_ctl_telemetry_t tel;
     lindy_real_t q_prev[NQ];          /* last cycle's encoders, for the joint rates */
     int have_q_prev;
@@ -96,6 +101,7 @@ typedef struct {
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;
+    int last_missed;
     char err[512];
 } app_t;
 
@@ -248,6 +254,7 @@ static int setup(app_t *a)
     }
     so.track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so.track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
+    so.deadline_miss_max = a->cfg.deadline_miss_max;
     if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return failf(a, "safety", "options rejected"), 2;
     const char *why = NULL;
     if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
@@ -272,9 +279,9 @@ static int setup(app_t *a)
 }
 
 /* NMT reset to NMT start, as fast as the drives answer (the plant stands still meanwhile).
- * In lockstep the master's clock runs 1 ms per boot step rather than with the wall: the
- * drives' heartbeat timers run in the plant's time, which stands still until the first
- * SYNC, so a boot slowed down by a loaded machine must not age the heartbeats it has seen. */
+ * The master's clock runs 1 ms per boot step rather than with the wall: the drives'
+ * heartbeat timers run in the plant's time, which stands still until the first SYNC, so a
+ * boot slowed down by a loaded machine must not age the heartbeats it has seen. */
 #define BOOT_STEP_US 1000
 #define BOOT_WALL_S 30.0
 static int boot(app_t *a)
@@ -286,7 +293,7 @@ static int boot(app_t *a)
     while (m->phase == LINDY_CO_PHASE_RESET || m->phase == LINDY_CO_PHASE_CONFIG || m->phase == LINDY_CO_PHASE_IDLE) {
         if (g_stop) return failf(a, "boot", "interrupted");
         if (now_us_wall() - t0 > BOOT_WALL_S * 1e6) return failf(a, "boot", "no progress within 30 s of wall time");
-        t = a->o.realtime ? (int64_t)(now_us_wall() - t0) : t + BOOT_STEP_US;
+        t += BOOT_STEP_US;
         lindy_co_master_process(m, t);
         lindy_ctl_drives_flush(&a->drv);
         lindy_ctl_drives_receive(&a->drv, t, 0, 5);
@@ -331,7 +338,23 @@ static void reference(app_t *a, lindy_sm_action_t act, int64_t t_us, lindy_ctc_r
         lindy_traj_eval(&a->traj, (lindy_real_t)(1e-6 * (double)(t_us - a->t_run_us)), ref->x, ref->xd, ref->xdd);
         return;
     }
-    memcpy(ref->x, a->finished ? a->end_pose : a->start_pose, sizeof ref->x);
+    if (a->finished || a->t_ready_us < 0) {
+        memcpy(ref->x, a->finished ? a->end_pose : a->start_pose, sizeof ref->x);
+        return;
+    }
+    /* READY before the run: from where the robot was enabled to the trajectory's start,
+     * a cosine blend over approach_s (3.48's reference must start where the robot is) */
+    const double tau = 1e-6 * (double)(t_us - a->t_ready_us) / a->approach_s;
+    const double c = tau >= 1 ? 1.0 : tau <= 0 ? 0.0 : 0.5 * (1.0 - cos(M_PI * tau));
+    const double w = M_PI / a->approach_s;
+    const double cd = tau > 0 && tau < 1 ? 0.5 * w * sin(M_PI * tau) : 0.0;
+    const double cdd = tau > 0 && tau < 1 ? 0.5 * w * w * cos(M_PI * tau) : 0.0;
+    for (int i = 0; i < 4; i++) {
+        const double dp = (double)(a->start_pose[i] - a->ready_pose[i]);
+        ref->x[i] = (lindy_real_t)((double)a->ready_pose[i] + c * dp);
+        ref->xd[i] = (lindy_real_t)(cd * dp);
+        ref->xdd[i] = (lindy_real_t)(cdd * dp);
+    }
 }
 
 static int nonfinite4(const lindy_real_t *v)
@@ -485,9 +508,14 @@ static void plan(app_t *a, int64_t t_sim)
     if (a->sm.state == LINDY_SM_READY && a->t_ready_us < 0) {
         a->t_ready_us = t_sim;
         a->t_end_us = t_sim + (int64_t)llround(a->cfg.base.plant.duration_s * 1e6);
+        memcpy(a->ready_pose, a->sm.frozen_pose, sizeof a->ready_pose);
+        double d2 = 0;
+        for (int i = 0; i < 3; i++) d2 += (double)((a->start_pose[i] - a->ready_pose[i]) * (a->start_pose[i] - a->ready_pose[i]));
+        /* a cosine blend of length d over T peaks at pi^2 d / (2 T^2): keep it under APPROACH_ACCEL */
+        a->approach_s = fmax(APPROACH_MIN_S, sqrt(M_PI * M_PI * sqrt(d2) / (2.0 * APPROACH_ACCEL)));
     }
     if (a->sm.state == LINDY_SM_READY && !a->finished && a->t_run_us < 0 &&
-        t_sim >= a->t_ready_us + (int64_t)llround(a->cfg.settle_s * 1e6)) {
+        t_sim >= a->t_ready_us + (int64_t)llround((a->approach_s + a->cfg.settle_s) * 1e6)) {
         if (lindy_sm_start(&a->sm, t_sim) == LINDY_OK) a->t_run_us = t_sim;
     }
     if (a->sm.state == LINDY_SM_RUN) {
@@ -512,6 +540,13 @@ static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
     }
 }
 
+/* Milliseconds left until cycle k's deadline + by_us (at least 0). */
+static int budget_ms(const app_t *a, long k, int64_t by_us)
+{
+    const int64_t left = lindy_clock_deadline_ns(&a->clk, k) + by_us * 1000 - lindy_clock_mono_ns();
+    return left > 0 ? (int)((left + 999999) / 1000000) : 0;
+}
+
 static int all_tpdo2_seen(const lindy_co_master_t *m)
 {
     for (int i = 0; i < m->n; i++)
@@ -524,15 +559,15 @@ static int cycle(app_t *a)
     const long k = a->k;
     float wake_us = 0;
     int64_t t_sim = sim_us(k), t_m = a->t_nmt_us + sim_us(k);
-    if (a->o.realtime) {
-        wake_us = (float)(1e-3 * (double)lindy_clock_wait_cycle(&a->clk, k));
-        t_m = (int64_t)(1e-3 * (double)(lindy_clock_deadline_ns(&a->clk, k) - a->clk.t0_ns)) + a->t_nmt_us;
-        t_sim = a->vis.clock_offset_valid ? t_m + a->vis.clock_offset_us : t_m;
-    }
+    /* The plant computes a period per SYNC in both modes, so plant time is the SYNC count;
+     * in real time the absolute timer paces the SYNCs. */
+    if (a->o.realtime) wake_us = (float)(1e-3 * (double)lindy_clock_wait_cycle(&a->clk, k));
     lindy_co_master_t *m = &a->drv.m;
     if (lindy_co_master_cycle_begin(m, t_m) < 0) return failf(a, "drives", "cycle refused");
     lindy_ctl_drives_flush(&a->drv);
-    const int wait_ms = a->o.realtime ? 1 : LOCKSTEP_WAIT_MS;
+    /* Real time: the answers are due within the cycle; the plant computes its period when the
+     * SYNC arrives, like a drive that answers it, so they come well before the deadline. */
+    const int wait_ms = a->o.realtime ? budget_ms(a, k, REALTIME_TPDO_BY_US) : LOCKSTEP_WAIT_MS;
     lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, wait_ms);
     if (!a->o.realtime && m->phase >= LINDY_CO_PHASE_ENABLE && !all_tpdo2_seen(m)) {
         /* Until a drive's first TPDO2 the master cannot know on which SYNC it comes, so it
@@ -547,7 +582,7 @@ static int cycle(app_t *a)
     /* the frame requested last cycle */
     float stage[4] = { 0, 0, 0, 0 };
     if (a->req_start[k % REQ_RING] >= 0) {
-        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? 1 : LOCKSTEP_WAIT_MS);
+        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, k, REALTIME_FRAME_BY_US) : LOCKSTEP_WAIT_MS);
         if (got < 0) return failf(a, "camera", a->vis.err);
         if (got) { stage[0] = (float)a->vis.last.fit_us; stage[3] = 1; }
     }
@@ -569,7 +604,8 @@ static int cycle(app_t *a)
     in.drives_off = d.off;
     in.camera_ok = camera_ok;
     in.observer_diverged = a->obs.diverged;
-    in.deadline_missed = a->o.realtime && wake_us > 0.5f * PERIOD_US;
+    /* an overrun: the previous cycle ended after this cycle's deadline */
+    in.deadline_missed = a->last_missed;
     in.nonfinite = nonfinite4(meas.x) || nonfinite4(meas.xd) || nonfinite4(d.q);
     for (int i = 0; i < NQ; i++) in.tau_meas_nm[i] = d.tau[i];
     memcpy(in.pose, meas.x, sizeof in.pose);
@@ -598,7 +634,10 @@ static int cycle(app_t *a)
         const int rc = lindy_ctc_step(&a->ctc, &ref, &meas, &out);
         stage[2] = (float)(now_us_wall() - t0);
         if (rc != LINDY_OK) a->ctc_errors++;
-        memcpy(a->pose_acc, out.pose_acc, sizeof a->pose_acc);
+        /* the observer's prior is the commanded acceleration, unless a motor saturates and the
+         * command will not be realised */
+        if (out.nsaturated == 0) memcpy(a->pose_acc, out.pose_acc, sizeof a->pose_acc);
+        else memset(a->pose_acc, 0, sizeof a->pose_acc);
     } else {
         memset(a->pose_acc, 0, sizeof a->pose_acc);
     }
@@ -625,13 +664,14 @@ static int cycle(app_t *a)
         lindy_real_t xp[4], xdp[4];
         const int64_t t_exp = t_sim + 2 * PERIOD_US;
         lindy_obs_predict(&a->obs, t_exp + a->cfg.base.exposure_us / 2, a->pose_acc, xp, xdp);
-        const int sent = lindy_ctl_vision_request(&a->vis, (int)((k + 2) % NQ), t_sim, a->o.realtime ? 0 : t_exp, xp);
+        const int sent = lindy_ctl_vision_request(&a->vis, (int)((k + 2) % NQ), t_sim, t_exp, xp);
         if (sent < 0) return failf(a, "camera", a->vis.err);
         a->req_start[(k + 2) % REQ_RING] = t_exp;
     }
     plan(a, t_sim);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
+    a->last_missed = missed;
     publish(a, t_sim, act, &meas, &out, &d, stage, wake_us, missed);
     a->k++;
     return 0;
@@ -674,12 +714,7 @@ static int run(app_t *a)
     if (boot(a)) return -1;
     a->t_ready_us = a->t_run_us = -1;
     for (int i = 0; i < REQ_RING; i++) a->req_start[i] = -1;
-    if (a->o.realtime) {
-        lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
-        a->vis.realtime = 1;
-        a->vis.ctl_base_ns = a->clk.t0_ns - a->t_nmt_us * 1000;
-        a->vis.transfer_us = 100;
-    }
+    if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
     const long max_cycles = (long)((a->cfg.base.plant.duration_s + 10.0) / 0.002);
     while (!g_stop && a->k < max_cycles) {

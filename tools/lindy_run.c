@@ -274,7 +274,9 @@ static int start_processes(runner_t *r, const char *dir)
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->cfg.noise.seed);
     /* The controller boots, enables and settles before its duration_s starts: give the plant room. */
     snprintf(dur, sizeof dur, "%.3f", r->cfg.duration_s + 2.0);
-    const char *mode = r->o.realtime ? "realtime" : "lockstep";
+    /* The plant computes each period when the controller's SYNC starts it, as the drives answer
+     * the SYNC: in real time the controller's absolute 2 ms timer paces both processes. */
+    const char *mode = "lockstep";
     char *pargv[] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
                       r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
                       "--quiet", NULL };

@@ -43,6 +43,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->track_err_max_rad = 0.2;
     c->ee_noise_m = 1e-4;
     c->ee_noise_deg = 0.01;
+    c->deadline_miss_max = 3;
 }
 
 typedef struct {
@@ -70,6 +71,15 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
             }
         return fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
     }
+    if (!strcmp(key, "deadline_miss_max")) {
+        char *end;
+        errno = 0;
+        const long n = strtol(v, &end, 10);
+        if (end == v || *end || errno || n < 1 || n > 1000)
+            return fail(err, errsz, "[controller] deadline_miss_max = '%s': expected an integer in [1, 1000]", v);
+        c->deadline_miss_max = (int)n;
+        return 0;
+    }
     for (int i = 0; i < NNUM; i++) {
         if (strcmp(key, g_num[i].key)) continue;
         char *end;
@@ -85,7 +95,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     }
     return fail(err, errsz,
                 "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                "track_err_max_m, track_err_max_rad, ee_noise_m, ee_noise_deg)",
+                "track_err_max_m, track_err_max_rad, deadline_miss_max, ee_noise_m, ee_noise_deg)",
                 key);
 }
 

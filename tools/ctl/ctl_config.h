@@ -11,7 +11,9 @@
  *     omega_radps = 60       (0, 1000]: Kp = omega^2, Kd = 2 zeta omega
  *     zeta = 1.0             (0, 10]
  *     torque_frac = 1.0      (0, 1]: torque limit as a fraction of the drives' peak
- *     settle_s = 0.2         [0, 10]: holding at the start pose before the trajectory
+ *     settle_s = 0.2         [0, 10]: holding at the start pose before the trajectory, after
+ *                            the approach from where the robot was enabled (a cosine blend of
+ *                            at least 50 ms, peak acceleration at most 5 m/s^2)
  *     hold_s = 0.2           [0, 10]: holding after it, before the run ends
  *     lead_s = 0.0045        [0, 0.01]: the instant after the cycle start at which the
  *                            law takes the state and the reference. The torque of cycle k
@@ -19,6 +21,8 @@
  *                            the drive's 0.2 ms lag; 4.5 ms is the optimum measured on the
  *                            thesis circle (mean error 415, 206, 151, 190 um at 3, 4, 4.5, 5 ms)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
+ *     deadline_miss_max = 3  [1, 1000]: cycles in a row that end after the next SYNC's
+ *                            deadline before the supervisor stops (real time)
  *     track_err_max_rad = 0.2 (0, 10]
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
@@ -60,6 +64,7 @@ typedef struct {
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
+    int deadline_miss_max;
     lindy_ctl_nan_fault_t nan_fault[LINDY_CTL_MAX_NAN];
     int n_nan_fault;
     char path[512];

@@ -51,14 +51,6 @@ static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
         return;
     }
     o->t_mid_us = (f->exposure_start_us + f->exposure_end_us) / 2;
-    if (v->realtime) {
-        struct timespec ts;
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        const int64_t arrival = ((int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec - v->ctl_base_ns) / 1000;
-        const int64_t bound = f->exposure_end_us + v->transfer_us - arrival;
-        if (!v->clock_offset_valid || bound > v->clock_offset_us) v->clock_offset_us = bound;
-        v->clock_offset_valid = 1;
-    }
     o->sides = o->fit.side[0].found + o->fit.side[1].found;
     o->pred_err_px = prediction_error(v->cam, &o->pred, &o->fit);
     o->valid = 1;

@@ -46,14 +46,6 @@ typedef struct {
     int exposure_us;
     int64_t now_us;            /**< cycle time handed to the driver while handling */
     lindy_ctl_frame_t last;
-    /* Real time: the camera stamps in its own clock. clock_offset_us (camera minus controller)
-     * is the largest lower bound seen, exposure end + transfer - arrival: a frame is never
-     * received before it is sent, so the bound is tight for the least delayed frame. */
-    int realtime;
-    int64_t ctl_base_ns;       /**< CLOCK_MONOTONIC ns of controller time 0 */
-    int64_t transfer_us;
-    int clock_offset_valid;
-    int64_t clock_offset_us;
     long requests, unplaced, frames, losses, fit_errors;
     char err[256];
 } lindy_ctl_vision_t;
