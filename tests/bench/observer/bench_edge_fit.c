@@ -21,6 +21,7 @@
 #include "camera/render.h"
 #include "plant_geom.h"
 #include "vision/edge_fit.h"
+#include "bench_cycle.h"
 #include "bench_vvs.h"
 #include "opencv_ref.h"
 #include "../bench_util.h"
@@ -34,6 +35,7 @@ typedef struct {
     lindy_roi_t roi;
     double pred[2][3];  /* sensor pixels, outward */
     double truth[2][3]; /* sensor pixels, outward */
+    int leg;
 } bench_roi_t;
 
 static lindy_plant_geom_t g_geom;
@@ -98,6 +100,7 @@ static int build_rois(lindy_cam_renderer_t *r, const lindy_camera_params_t *cam)
         const lindy_cam_window_t w = { (int)lround(uv[0]) - ROI / 2, (int)lround(uv[1]) - ROI / 2, ROI, ROI };
         if (lindy_cam_render_roi(r, &w, 0.0, 5e-4, g_snap, 3, (uint64_t)n, b->pix) != LINDY_CAM_OK) return -1;
         b->roi = (lindy_roi_t){ b->pix, w.x, w.y, ROI, ROI };
+        b->leg = n % g_geom.nleg;
         /* Truth at mid-exposure: the rod moved 1 mm along x_o. */
         double a[3], e[3];
         memcpy(a, rod->upper, sizeof a);
@@ -219,7 +222,15 @@ int main(void)
         return 1;
     }
     lindy_cam_renderer_destroy(r);
-    if (bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0) {
+    static lindy_bench_cycle_roi_t cyc[NROI];
+    for (int n = 0; n < NROI; n++) {
+        cyc[n].roi = &g_rois[n].roi;
+        cyc[n].leg = g_rois[n].leg;
+        for (int s = 0; s < 2; s++)
+            for (int j = 0; j < 3; j++) cyc[n].pred[s][j] = (lindy_real_t)g_rois[n].pred[s][j];
+    }
+    if (bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0 ||
+        lindy_bench_cycle(&cam, cyc, NROI, g_ns, CALLS) != 0) {
         fprintf(stderr, "bench_edge_fit: a fit failed\n");
         return 1;
     }
