@@ -23,7 +23,7 @@ CXX ?= g++
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
             libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
-            python3-numpy python3-matplotlib
+            python3-numpy python3-matplotlib rt-tests
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -79,7 +79,7 @@ laref_objs = $(call obj,$(1),$(LAREF_SRC))
 laeig_objs = $(call obj,$(1),$(LAEIG_SRC))
 la_objs    = $(if $(filter eigen,$(2)),$(call laeig_objs,$(1)),$(call laref_objs,$(1)))
 
-.PHONY: all deps build test bench run clean check-core test-vm
+.PHONY: all deps build test bench run clean check-core test-vm jitter
 .DEFAULT_GOAL := build
 all: build
 
@@ -238,6 +238,10 @@ $(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $<
 build: $(B)/lib/liballoc_count.so
+
+# Wake-up jitter of the real-time demo beside cyclictest at the same period (tools/lindy_jitter.py).
+jitter: build
+	/usr/bin/python3 tools/lindy_jitter.py --out out/jitter
 
 # The HIL demo: plant and controller processes, real time, about 10 s of the thesis circle.
 run: build
