@@ -686,8 +686,8 @@ static int write_report(const app_t *a)
     snprintf(path, sizeof path, "%s/ctl.json", a->o.out);
     FILE *f = fopen(path, "w");
     if (!f) return fprintf(stderr, "lindy-ctl: cannot write %s: %s\n", path, strerror(errno)), -1;
-    fprintf(f, "{\"final_state\": \"%s\", \"space\": \"%s\", \"cycles\": %ld, \"faults\": [", lindy_sm_state_name(a->sm.state),
-            lindy_space_name(a->cfg.space), a->k);
+    fprintf(f, "{\"final_state\": \"%s\", \"space\": \"%s\", \"bus\": \"%s\", \"cycles\": %ld, \"faults\": [",
+            lindy_sm_state_name(a->sm.state), lindy_space_name(a->cfg.space), lindy_can_name(a->drv.can), a->k);
     for (int i = 0; i < a->nfaults; i++) {
         const fault_rec_t *r = &a->faults[i];
         double react = r->reaction_ms;

@@ -38,6 +38,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "can.h"
 #include "ctrl/safety.h"
 #include "lcm_link.h"
 #include "plant_config.h"
@@ -334,6 +335,32 @@ static char *read_small(const char *path)
     return buf;
 }
 
+/* The JSON array or string value of "key" in text (the controller's own report), copied into out. */
+static const char *json_value(const char *text, const char *key, char *out, size_t outsz, const char *dflt)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\": ", key);
+    const char *p = text ? strstr(text, pat) : NULL;
+    if (!p) return dflt;
+    p += strlen(pat);
+    const char *e = p;
+    if (*p == '[') {
+        int depth = 0;
+        for (; *e; e++) {
+            if (*e == '[') depth++;
+            if (*e == ']' && --depth == 0) { e++; break; }
+        }
+    } else if (*p == '"') {
+        e = strchr(p + 1, '"');
+        if (!e) return dflt;
+        p++;
+    } else return dflt;
+    const size_t n = (size_t)(e - p) < outsz - 1 ? (size_t)(e - p) : outsz - 1;
+    memcpy(out, p, n);
+    out[n] = 0;
+    return out;
+}
+
 static int write_metrics(const runner_t *r, const char *dir, const lindy_run_metrics_t *m, uint64_t hash,
                          long lost_gt, long lost_tel)
 {
@@ -343,8 +370,11 @@ static int write_metrics(const runner_t *r, const char *dir, const lindy_run_met
     if (!f) { fprintf(stderr, "lindy-run: cannot write %s: %s\n", path, strerror(errno)); return -1; }
     snprintf(path, sizeof path, "%s/ctl.json", dir);
     const char *ctl = read_small(path);
+    static char faults[16384], bus[256];
     fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"%s\", \"bus\": \"%s\", \"seed\": %llu,\n", r->name,
-            r->o.realtime ? "realtime" : "lockstep", r->can_bus, (unsigned long long)r->cfg.noise.seed);
+            r->o.realtime ? "realtime" : "lockstep", json_value(ctl, "bus", bus, sizeof bus, r->can_bus),
+            (unsigned long long)r->cfg.noise.seed);
+    fprintf(f, "  \"faults\": %s,\n", json_value(ctl, "faults", faults, sizeof faults, "[]"));
     fprintf(f, "  \"cycles\": %ld, \"run_cycles\": %ld, \"deadline_misses\": %ld, \"final_state\": \"%s\",\n", m->cycles,
             m->run_cycles, m->deadline_misses, lindy_sm_state_name((lindy_sm_state_t)m->final_state));
     fprintf(f, "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
@@ -437,11 +467,21 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     const unsigned u = (unsigned)getpid();
     snprintf(r->lcm_url, sizeof r->lcm_url, "udpm://239.255.%u.%u:%u?ttl=0", 80 + (u >> 8) % 100, u % 250 + 1,
              20000 + u % 20000);
-    if (!strcmp(r->o.bus, "loopback") || !strcmp(r->o.bus, "auto"))
+    /* auto: vcan0 where the kernel has it (as hal/can.h's auto), else a loopback group of this run's own */
+    int loop = !strcmp(r->o.bus, "loopback");
+    if (!strcmp(r->o.bus, "auto")) {
+        lindy_can_t *probe = NULL;
+        char info[256];
+        if (lindy_can_open(&probe, "socketcan:vcan0", info, sizeof info) == 0) {
+            lindy_can_close(probe);
+            snprintf(r->can_bus, sizeof r->can_bus, "socketcan:vcan0");
+        } else {
+            loop = 1;
+        }
+    } else if (!loop) {
         snprintf(r->can_bus, sizeof r->can_bus, "%s", r->o.bus);
-    else
-        snprintf(r->can_bus, sizeof r->can_bus, "%s", r->o.bus);
-    if (!strcmp(r->o.bus, "loopback"))
+    }
+    if (loop)
         snprintf(r->can_bus, sizeof r->can_bus, "loopback:239.254.%u.%u:%u", (u >> 8) % 250 + 1, u % 250 + 1,
                  40000 + u % 20000);
     const ssize_t n = readlink("/proc/self/exe", r->bin_dir, sizeof r->bin_dir - 1);
