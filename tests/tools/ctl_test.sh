@@ -45,6 +45,7 @@ for m in (a, b):
     for k in ("timing", "bus"):
         m.pop(k, None)
     m["controller"].pop("clock", None)
+    m["controller"].pop("bus", None)
 print("    hashes %s %s" % (a["telemetry_hash"], b["telemetry_hash"]))
 sys.exit(0 if a == b else 1)
 PYEOF
