@@ -381,11 +381,14 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
         if (n->tpdo1_stale) r->stale_mask |= 1 << i;
         r->all_seen &= n->tpdo1_seen != 0;
         r->enabled &= n->state == LINDY_CO_402_OPERATION_ENABLED;
-        /* Torque is off in every state but the three with the power stage on; a node whose
-         * heartbeat is lost has, by its RPDO timeout, stopped itself. */
+        /* Torque is off in every state but the three with the power stage on. A node that has
+         * not been heard for longer than the RPDO event timer the master wrote into it
+         * (0x1400:05) has, by that timer, stopped itself: a cut bus still ends torque-free. */
         const int powered = n->state == LINDY_CO_402_OPERATION_ENABLED || n->state == LINDY_CO_402_SWITCHED_ON ||
                             n->state == LINDY_CO_402_QUICK_STOP_ACTIVE;
-        const int silent = (n->faults & (1u << LINDY_CO_FAULT_HEARTBEAT_LOST)) != 0;
+        const int64_t unheard_us = (int64_t)n->tpdo1_missed * PERIOD_US;
+        const int silent = (n->faults & (1u << LINDY_CO_FAULT_HEARTBEAT_LOST)) != 0 ||
+                           (n->rpdo_timer_set && unheard_us >= (int64_t)a->drv.m.opts.rpdo_timeout_ms * 1000 + 2 * PERIOD_US);
         r->off &= !powered || silent;
     }
     r->fault = drive_events(a, t_us, &r->node);
