@@ -144,24 +144,6 @@ static pending_t *find_pending(run_t *r, int64_t seq)
     return NULL;
 }
 
-/* Largest distance at the window centre between a predicted and a fitted contour, px. */
-static double prediction_error(const run_t *r, const lindy_roipred_t *pr, const lindy_edge_result_t *res)
-{
-    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
-    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
-    double worst = -1;
-    for (int s = 0; s < 2; s++) {
-        if (!res->side[s].found) continue;
-        lindy_real_t lf[3];
-        if (lindy_camera_plane_to_pixel_line(&r->cam, res->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK)
-            continue;
-        const double d = (double)(lf[0] * cu + lf[1] * cv + lf[2]);
-        const double fu = (double)cu - d * (double)lf[0], fv = (double)cv - d * (double)lf[1];
-        const double e = fabs((double)pr->pred[s][0] * fu + (double)pr->pred[s][1] * fv + (double)pr->pred[s][2]);
-        if (e > worst) worst = e;
-    }
-    return worst;
-}
 
 /* The trajectory's own time: it starts after the settling hold. */
 static double traj_time(const run_t *r, double t) { return t - 1e-6 * (double)r->t0_us; }
@@ -204,7 +186,7 @@ static int process_frame(run_t *r, const lindy_roicam_frame_t *f)
     r->rois++;
     if (sides == 0) r->losses++;
     else if (sides == 1) r->partial++;
-    const double pe = prediction_error(r, &pr, &res);
+    const double pe = (double)lindy_roipred_error_px(&r->cam, &pr, &res);
     if (pe >= 0) {
         r->pred_compared++;
         r->pred_err_sum += pe;

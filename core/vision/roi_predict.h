@@ -30,6 +30,7 @@
 #include "kin/kin.h"
 #include "lindy_types.h"
 #include "vision/camera.h"
+#include "vision/edge_fit.h"
 
 #define LINDY_ROIPRED_MAX_SLIDE 32
 
@@ -82,5 +83,13 @@ int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t
 int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
                       const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_real_t pref_frac,
                       lindy_kin_t *k, lindy_roipred_t *out);
+
+/**
+ * The prediction error of a fitted window (thesis Fig. 4.15): the largest
+ * distance, at the window's centre, between a predicted contour line and the
+ * fitted one of the same side, in pixels; -1 when no side was fitted.
+ */
+lindy_real_t lindy_roipred_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
+                                    const lindy_edge_result_t *fit);
 
 #endif /* LINDY_ROI_PREDICT_H */

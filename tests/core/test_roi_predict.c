@@ -131,12 +131,40 @@ static void test_no_window_off_the_sensor_and_bad_arguments(void **state)
     assert_true(w.tried > 0);
 }
 
+/* The prediction error: zero for a fit on the predicted contours, the rod's
+ * apparent width for a fit of the left side on the right contour. */
+static void test_prediction_error(void **state)
+{
+    (void)state;
+    lindy_roipred_opts_t o;
+    lindy_roipred_defaults(&o);
+    const real home[4] = { 0, 0, (real)-0.8903, 0 };
+    lindy_roipred_t w;
+    assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &o, home, 1, 0, (real)0.5, &g_k, &w), LINDY_OK);
+    static lindy_edge_result_t fit;
+    memset(&fit, 0, sizeof fit);
+    assert_true(lindy_roipred_error_px(&g_cam, &w, &fit) < 0);
+    for (int s = 0; s < 2; s++) {
+        fit.side[s].found = 1;
+        memcpy(fit.side[s].n, w.n[s], sizeof fit.side[s].n);
+    }
+    real e;
+    LINDY_ASSERT_NO_ALLOC(e = lindy_roipred_error_px(&g_cam, &w, &fit));
+    assert_true(e >= 0 && e < 0.02);
+    memcpy(fit.side[0].n, w.n[1], sizeof fit.side[0].n);
+    fit.side[1].found = 0;
+    e = lindy_roipred_error_px(&g_cam, &w, &fit);
+    /* the two contours are about a rod diameter apart: 2 r f / depth, 10 .. 40 px here */
+    assert_true(e > 5 && e < 60);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_alternate_schedule_covers_both_rods_at_both_ends),
         cmocka_unit_test(test_window_on_the_rod_and_inside_the_sensor),
         cmocka_unit_test(test_no_window_off_the_sensor_and_bad_arguments),
+        cmocka_unit_test(test_prediction_error),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

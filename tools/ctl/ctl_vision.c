@@ -14,23 +14,6 @@ static double mono_us(void)
     return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
 }
 
-/* Largest distance at the window centre between a predicted and a fitted contour, px. */
-static double prediction_error(const lindy_camera_t *cam, const lindy_roipred_t *pr, const lindy_edge_result_t *res)
-{
-    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
-    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
-    double worst = -1;
-    for (int s = 0; s < 2; s++) {
-        if (!res->side[s].found) continue;
-        lindy_real_t lf[3];
-        if (lindy_camera_plane_to_pixel_line(cam, res->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK) continue;
-        const double d = (double)(lf[0] * cu + lf[1] * cv + lf[2]);
-        const double fu = (double)cu - d * (double)lf[0], fv = (double)cv - d * (double)lf[1];
-        const double e = fabs((double)pr->pred[s][0] * fu + (double)pr->pred[s][1] * fv + (double)pr->pred[s][2]);
-        if (e > worst) worst = e;
-    }
-    return worst;
-}
 
 static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
 {
@@ -52,7 +35,7 @@ static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
     }
     o->t_mid_us = (f->exposure_start_us + f->exposure_end_us) / 2;
     o->sides = o->fit.side[0].found + o->fit.side[1].found;
-    o->pred_err_px = prediction_error(v->cam, &o->pred, &o->fit);
+    o->pred_err_px = (double)lindy_roipred_error_px(v->cam, &o->pred, &o->fit);
     o->valid = 1;
     v->frames++;
     if (o->sides == 0) v->losses++;
