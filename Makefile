@@ -23,7 +23,8 @@ CXX ?= g++
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
             libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
-            python3-numpy python3-matplotlib rt-tests
+            python3-numpy python3-matplotlib rt-tests \
+            gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -229,6 +230,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/ctl_test.sh
+	@$(MAKE) --no-print-directory test-port
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
@@ -251,3 +253,117 @@ clean:
 	rm -rf $(B)
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(B)/port -name '*.d' 2>/dev/null)
+
+#---------------------------------------------------------------- embedded port (tests/port/, README "Porting")
+# make port        cross-builds the core for Cortex-M7 (double) and Cortex-M4F (float), each with the
+#                  reference LA backend and the Eigen shim, runs the golden-vector images under QEMU
+#                  and writes build/port/port.json (footprint, stack, instructions per cycle)
+# make test-port   the same runs, as part of make test
+PB := $(B)/port
+ARM_CC  := arm-none-eabi-gcc
+ARM_CXX := arm-none-eabi-g++
+PORT_TARGETS  := m7 m4
+PORT_VARIANTS := ref eigen
+PORT_CPU_m7   := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb
+PORT_CPU_m4   := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb
+PORT_REAL_m7  :=
+PORT_REAL_m4  := -DLINDY_REAL_FLOAT
+PORT_PREC_m7  := d
+PORT_PREC_m4  := f
+PORT_NAME_m7  := cortex-m7
+PORT_NAME_m4  := cortex-m4
+# -fno-short-enums: arm-none-eabi defaults to 1-byte enums, under which the
+# core's range checks on enum options are always false (-Werror=type-limits);
+# 4-byte enums keep the host's struct layout. The core passes no enum to newlib,
+# so the mixed enum size at the link is harmless (--no-enum-size-warning).
+PORT_OPT      := -O2 -g -fno-short-enums -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su
+PORT_INC      := -Icore -Itests/port -I$(PB)/gen
+# No heap on the target: any surviving reference to an allocator becomes an
+# undefined __wrap_ symbol, so the link fails.
+PORT_NOHEAP   := $(foreach s,malloc free calloc realloc _malloc_r _free_r _calloc_r _realloc_r \
+                   _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZnwjRKSt9nothrow_t,-Wl,--wrap=$(s))
+PORT_LINK     := -nostartfiles --specs=nosys.specs -T tests/port/mps2.ld -Wl,--gc-sections,--no-enum-size-warning $(PORT_NOHEAP)
+PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
+PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
+PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
+PORT_HOST_PREC_d :=
+PORT_HOST_PREC_f := -DLINDY_REAL_FLOAT
+
+# Host reference objects: scalar code (no vectorisation), no FMA contraction.
+define port_host_rules
+$(PB)/host/$(1)/%.o: %.c | deps
+	@mkdir -p $$(@D)
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_INC) -MMD -MP -c $$< -o $$@
+$(PB)/host/$(1)/%.o: %.cpp | deps
+	@mkdir -p $$(@D)
+	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+$(PB)/host/$(1)/gen/%.o: $(PB)/gen/%.c
+	@mkdir -p $$(@D)
+	$(CC) -std=c11 $(CWARN) $(PORT_HOST_OPT) $(PORT_INC) -c $$< -o $$@
+endef
+$(foreach p,d f,$(eval $(call port_host_rules,$(p))))
+port_host_objs = $(patsubst %.c,$(PB)/host/$(1)/%.o,$(CORE_SRCS)) \
+                 $(if $(filter eigen,$(2)),$(PB)/host/$(1)/core/la/la_eigen.o,$(PB)/host/$(1)/core/la/la_ref.o)
+
+# Inputs: rendered by the plant's camera along a lockstep run (tests/port/gen_inputs.c).
+$(PB)/host/gen_inputs.o: tests/port/gen_inputs.c | deps
+	@mkdir -p $(@D)
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) -O2 -Icore -Isim -Ihal -Itests/port -c $< -o $@
+$(PB)/host/gen-inputs: $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref)
+	$(CXX) -o $@ $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref) $(SYS_LIBS)
+$(PB)/gen/port_inputs.c: $(PB)/host/gen-inputs
+	@mkdir -p $(@D)
+	$< $@
+
+# Expected values: the same cases on the host core of the same scalar type and backend.
+define port_expected_rules
+$(PB)/host/gen-expected-$(1)-$(2): $(addprefix $(PB)/host/$(1)/,$(patsubst %.c,%.o,tests/port/gen_expected.c tests/port/port_fw.c tests/port/port_cases.c)) $(PB)/host/$(1)/gen/port_inputs.o $(call port_host_objs,$(1),$(2))
+	$(CXX) -o $$@ $$^ -lm
+$(PB)/gen/port_expected_$(1)_$(2).c: $(PB)/host/gen-expected-$(1)-$(2)
+	$$< $$@
+endef
+$(foreach p,d f,$(foreach v,$(PORT_VARIANTS),$(eval $(call port_expected_rules,$(p),$(v)))))
+
+# Target objects and images.
+define port_target_rules
+$(PB)/$(1)/obj/%.o: %.c | deps
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_INC) \
+	  -DPORT_TARGET_NAME='"$(PORT_NAME_$(1))"' -MMD -MP -c $$< -o $$@
+$(PB)/$(1)/obj/%.o: %.cpp | deps
+	@mkdir -p $$(@D)
+	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(CORE_INC) \
+	  $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+$(PB)/$(1)/obj/gen/%.o: $(PB)/gen/%.c | deps
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_INC) -c $$< -o $$@
+endef
+$(foreach t,$(PORT_TARGETS),$(eval $(call port_target_rules,$(t))))
+port_tobj = $(patsubst %.c,$(PB)/$(1)/obj/%.o,$(2))
+port_core_tobjs = $(call port_tobj,$(1),$(CORE_SRCS)) \
+                  $(if $(filter eigen,$(2)),$(PB)/$(1)/obj/core/la/la_eigen.o,$(PB)/$(1)/obj/core/la/la_ref.o)
+
+define port_image_rules
+$(PB)/$(1)/$(2)/test.elf: $(call port_tobj,$(1),$(PORT_SRCS) $(PORT_TEST_SRCS)) $(PB)/$(1)/obj/gen/port_inputs.o \
+    $(PB)/$(1)/obj/gen/port_expected_$(PORT_PREC_$(1))_$(2).o $(call port_core_tobjs,$(1),$(2))
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(PORT_CPU_$(1)) $(PORT_LINK) -Wl,-Map=$$(@:.elf=.map) $$^ -lm -o $$@
+$(PB)/$(1)/$(2)/fw.elf: $(call port_tobj,$(1),$(PORT_SRCS) tests/port/fw_main.c) $(call port_core_tobjs,$(1),$(2))
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(PORT_CPU_$(1)) $(PORT_LINK) -Wl,-Map=$$(@:.elf=.map) $$^ -lm -o $$@
+PORT_ELFS += $(PB)/$(1)/$(2)/test.elf $(PB)/$(1)/$(2)/fw.elf
+endef
+$(foreach t,$(PORT_TARGETS),$(foreach v,$(PORT_VARIANTS),$(eval $(call port_image_rules,$(t),$(v)))))
+
+# Instruction counting: a TCG plugin for Debian's QEMU, which ships none.
+$(PB)/libicount.so: tests/port/plugin/icount.c tests/port/plugin/qemu_plugin_min.h
+	@mkdir -p $(@D)
+	$(CC) -std=c11 $(CWARN) -O2 -shared -fPIC -Itests/port/plugin -o $@ $<
+
+.PHONY: port port-images test-port
+port-images: deps $(PORT_ELFS) $(PB)/libicount.so
+port: port-images
+	@bash tests/port/run_port.sh $(PB) --report
+test-port: port-images
+	@bash tests/port/run_port.sh $(PB)
