@@ -287,6 +287,10 @@ PORT_LINK     := -nostartfiles --specs=nosys.specs -T tests/port/mps2.ld -Wl,--g
 PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
+# The Eigen shim puts its QR temporaries (up to 288 x 16 reals) on the stack
+# (la_eigen_config.h), so its images get 128 KiB; the reference backend's 16 KiB.
+PORT_STACK_ref   := 0x4000
+PORT_STACK_eigen := 0x20000
 PORT_HOST_PREC_d :=
 PORT_HOST_PREC_f := -DLINDY_REAL_FLOAT
 
@@ -348,7 +352,7 @@ define port_image_rules
 $(PB)/$(1)/$(2)/test.elf: $(call port_tobj,$(1),$(PORT_SRCS) $(PORT_TEST_SRCS)) $(PB)/$(1)/obj/gen/port_inputs.o \
     $(PB)/$(1)/obj/gen/port_expected_$(PORT_PREC_$(1))_$(2).o $(call port_core_tobjs,$(1),$(2))
 	@mkdir -p $$(@D)
-	$(ARM_CC) $(PORT_CPU_$(1)) $(PORT_LINK) -Wl,-Map=$$(@:.elf=.map) $$^ -lm -o $$@
+	$(ARM_CC) $(PORT_CPU_$(1)) $(PORT_LINK) -Wl,--defsym=__stack_size=$(PORT_STACK_$(2)) -Wl,-Map=$$(@:.elf=.map) $$^ -lm -o $$@
 $(PB)/$(1)/$(2)/fw.elf: $(call port_tobj,$(1),$(PORT_SRCS) tests/port/fw_main.c) $(call port_core_tobjs,$(1),$(2))
 	@mkdir -p $$(@D)
 	$(ARM_CC) $(PORT_CPU_$(1)) $(PORT_LINK) -Wl,-Map=$$(@:.elf=.map) $$^ -lm -o $$@

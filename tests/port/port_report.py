@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Footprint, stack and instruction report of the port images -> PB/port.json.
+
+text, rodata, data, bss: sections of fw.elf, the image holding the core cycle
+and the firmware's state only. stack_max: painted high-water mark of the full
+cycle in test.elf (from the SP at the call); stack_static: worst path below
+port_fw_cycle from the -fcallgraph-info=su files (newlib and libgcc frames
+are not in them: their callees are listed). instr_per_cycle: the TCG plugin's
+largest window over the 40 recorded cycles, less the empty window."""
+import glob, json, os, re, subprocess, sys
+
+PB = sys.argv[1]
+CLOCK_HZ = {"cortex-m7": 400e6, "cortex-m4": 168e6}
+CPU = {"m7": "cortex-m7", "m4": "cortex-m4"}
+
+
+def sections(elf):
+    out = subprocess.run(["arm-none-eabi-size", "-A", elf], capture_output=True, text=True, check=True).stdout
+    s = {}
+    for line in out.splitlines():
+        f = line.split()
+        if len(f) >= 2 and f[0].startswith(".") and f[1].isdigit():
+            s[f[0]] = int(f[1])
+    return s
+
+
+def static_stack(objdir, root, other_backend):
+    frames, edges = {}, {}
+    for ci in glob.glob(os.path.join(objdir, "**", "*.ci"), recursive=True):
+        if os.path.basename(ci).startswith(other_backend):
+            continue
+        txt = open(ci).read()
+        for m in re.finditer(r'node: \{ title: "([^"]+)" label: "[^"]*?(\d+) bytes', txt):
+            frames[m.group(1)] = max(frames.get(m.group(1), 0), int(m.group(2)))
+        for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', txt):
+            edges.setdefault(m.group(1), set()).add(m.group(2))
+    memo, missing = {}, set()
+
+    def worst(fn, seen):
+        if fn in memo:
+            return memo[fn]
+        if fn in seen:
+            return 0
+        if fn not in frames:
+            missing.add(fn)
+            return 0
+        best = max([worst(c, seen | {fn}) for c in edges.get(fn, ())] or [0])
+        memo[fn] = frames[fn] + best
+        return memo[fn]
+
+    return worst(root, set()), sorted(missing)
+
+
+def state_sizes(elf):
+    out = subprocess.run(["arm-none-eabi-nm", "-S", elf], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        f = line.split()
+        if len(f) == 4 and f[3] == "g_fw":
+            return int(f[1], 16)
+    return 0
+
+
+targets, rows = [], []
+for t in ("m7", "m4"):
+    for v in ("ref", "eigen"):
+        d = os.path.join(PB, t, v)
+        s = sections(os.path.join(d, "fw.elf"))
+        text = s.get(".text", 0) + s.get(".ARM.exidx", 0)
+        entry = {"cpu": CPU[t], "variant": v, "scalar": "double" if t == "m7" else "float",
+                 "text": text, "rodata": s.get(".rodata", 0), "data": s.get(".data", 0), "bss": s.get(".bss", 0),
+                 "state_bytes": state_sizes(os.path.join(d, "fw.elf"))}
+        log = open(os.path.join(d, "test.log")).read() if os.path.exists(os.path.join(d, "test.log")) else ""
+        m = re.search(r"port-stack: cycle (\d+) B over (\d+) cycles, program (\d+) B", log)
+        entry["stack_max"] = int(m.group(1)) if m else None
+        entry["stack_program"] = int(m.group(3)) if m else None
+        st, missing = static_stack(os.path.join(PB, t, "obj"), "port_fw_cycle", "la_eigen" if v == "ref" else "la_ref")
+        entry["stack_static"] = st
+        entry["stack_static_unknown_callees"] = missing
+        windows = []
+        ic = os.path.join(d, "icount.txt")
+        if os.path.exists(ic):
+            windows = [int(l.split()[2]) for l in open(ic) if l.startswith("window")]
+        if len(windows) > 1:
+            empty = windows[0]
+            cyc = [w - empty for w in windows[1:]]
+            entry["instr_per_cycle"] = max(cyc)
+            entry["instr_per_cycle_mean"] = round(sum(cyc) / len(cyc))
+            entry["cycles_counted"] = len(cyc)
+            clk = CLOCK_HZ[CPU[t]]
+            entry["est_us_per_cycle"] = round(entry["instr_per_cycle"] / clk * 1e6, 1)
+            entry["est_clock_hz"] = clk
+        else:
+            entry["instr_per_cycle"] = None
+        entry["golden"] = "passed" if re.search(r"^port: \d+ passed, 0 failed", log, re.M) else "failed"
+        targets.append(entry)
+
+doc = {"targets": targets,
+       "goals": {"flash_bytes": 96 * 1024, "ram_bytes": 32 * 1024, "stack_bytes": 4096, "instr_per_cycle_m7": 200000},
+       "notes": "text includes .ARM.exidx; RAM = data + bss, and bss holds the state structs (state_bytes); "
+                "est_us_per_cycle is an ESTIMATE: executed instructions / clock, i.e. 1 instruction per cycle, "
+                "with no cache, flash wait-state or FPU latency model (QEMU has no cycle model)."}
+json.dump(doc, open(os.path.join(PB, "port.json"), "w"), indent=1)
+
+print("\n%-10s %-6s %8s %7s %6s %8s %8s %9s %9s %10s %9s  %s" % (
+    "cpu", "LA", "text", "rodata", "data", "bss", "state", "stack", "stack.su", "instr/cyc", "est us", "golden"))
+for e in targets:
+    print("%-10s %-6s %8d %7d %6d %8d %8d %9s %9d %10s %9s  %s" % (
+        e["cpu"], e["variant"], e["text"], e["rodata"], e["data"], e["bss"], e["state_bytes"],
+        e["stack_max"], e["stack_static"], e["instr_per_cycle"], e.get("est_us_per_cycle"), e["golden"]))
+print("goals: flash (text+rodata) <= 98304, RAM (data+bss) <= 32768, stack <= 4096, instr/cycle <= 200000 (M7)")
+print("est us: ESTIMATE at 400 MHz (M7) / 168 MHz (M4), 1 instruction per clock")
+print("wrote %s" % os.path.join(PB, "port.json"))
