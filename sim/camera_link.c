@@ -27,6 +27,10 @@ struct lindy_camlink {
     lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
     lindy_roi_frame_t frame;
     lindy_camlink_stats_t st;
+    lindy_camlink_occlude_fn occlude;
+    void *occlude_user;
+    lindy_cam_snapshot_t probe[LINDY_CAM_MAX_SNAPS]; /* the occluder's bodies alone */
+    uint8_t probe_px[LINDY_CAM_ROI_MAX * LINDY_CAM_ROI_MAX];
 };
 
 void lindy_camlink_defaults(lindy_camlink_opts_t *o)
@@ -188,12 +192,61 @@ static void snapshot(lindy_camlink_t *cl, exposure_t *e, int64_t now, int ncap)
     if (now < e->last_snap_us && e->next_snap_us > e->last_snap_us) e->next_snap_us = e->last_snap_us;
 }
 
+void lindy_camlink_set_occluder(lindy_camlink_t *cl, lindy_camlink_occlude_fn fn, void *user)
+{
+    if (!cl) return;
+    cl->occlude = fn;
+    cl->occlude_user = user;
+}
+
+int lindy_camlink_view_shows(const lindy_camlink_view_t *v, uint32_t bodies)
+{
+    if (!v || !v->cl || v->slot < 0 || v->slot >= LINDY_CAMLINK_PENDING) return -1;
+    lindy_camlink_t *cl = v->cl;
+    const exposure_t *e = &cl->ex[v->slot];
+    int nb = 0;
+    for (int k = 0; k < e->nsnap; k++) {
+        lindy_cam_snapshot_t *p = &cl->probe[k];
+        p->t_s = e->snap[k].t_s;
+        p->nbody = 0;
+        for (int b = 0; b < e->snap[k].nbody && b < 32; b++)
+            if (bodies & (1u << b)) p->body[p->nbody++] = e->snap[k].body[b];
+        nb = p->nbody;
+    }
+    if (nb == 0 || e->nsnap == 0) return 0;
+    const lindy_roi_request_t *q = &e->req;
+    lindy_cam_window_t w = { q->x, q->y, q->w, q->h };
+    if (lindy_cam_render_roi(cl->r, &w, 1e-6 * (double)e->t0_us, 1e-6 * (double)e->t1_us, cl->probe, e->nsnap,
+                             (uint64_t)q->seq, cl->probe_px) != LINDY_CAM_OK)
+        return -1;
+    const lindy_cam_render_opts_t *o = lindy_cam_renderer_opts(cl->r);
+    const double half = 0.5 * (o->level_bright + o->level_dark);
+    for (int i = 0; i < q->w * q->h; i++)
+        if ((double)cl->probe_px[i] < half) return 1;
+    return 0;
+}
+
+/* The occluder's verdict on the frame of slot e: 1 covered. */
+static int occluded(lindy_camlink_t *cl, exposure_t *e)
+{
+    if (!cl->occlude) return 0;
+    lindy_camlink_view_t v = { &e->req, e->t0_us, e->t1_us, cl, (int)(e - cl->ex) };
+    return cl->occlude(cl->occlude_user, &v) == 1;
+}
+
 static int render_and_emit(lindy_camlink_t *cl, exposure_t *e, int64_t now)
 {
     const lindy_roi_request_t *q = &e->req;
     lindy_cam_window_t w = { q->x, q->y, q->w, q->h };
-    int rc = lindy_cam_render_roi(cl->r, &w, 1e-6 * (double)e->t0_us, 1e-6 * (double)e->t1_us, e->snap, e->nsnap,
+    int rc = LINDY_CAM_OK;
+    if (e->nsnap > 0 && occluded(cl, e)) {
+        const double dark = lindy_cam_renderer_opts(cl->r)->level_dark;
+        memset(cl->frame.pixels, (int)fmin(255.0, fmax(0.0, round(dark))), (size_t)q->w * (size_t)q->h);
+        cl->st.occluded++;
+    } else {
+        rc = lindy_cam_render_roi(cl->r, &w, 1e-6 * (double)e->t0_us, 1e-6 * (double)e->t1_us, e->snap, e->nsnap,
                                   (uint64_t)q->seq, cl->frame.pixels);
+    }
     e->used = 0;
     if (rc != LINDY_CAM_OK || e->nsnap == 0) return emit_frame(cl, q, now, LINDY_CAMLINK_RENDER);
     frame_head(cl, q, now, LINDY_CAMLINK_OK);

@@ -24,9 +24,17 @@
  * status codes of roi_frame_t.lcm, and are counted. Exposures of several
  * pending requests may overlap; each is rendered on its own.
  *
+ * Occluder (fault injection, sim/faults.h): an optional hook asked, for
+ * every image frame about to be rendered, whether an opaque body covers the
+ * window during its exposure. A covered frame is rendered as every pixel at
+ * the silhouette level (render.h level_dark), so no contour can be found in
+ * it; it is otherwise a normal image frame (status 0, exposure times set)
+ * and is counted in stats.occluded. The hook may ask
+ * lindy_camlink_view_shows() whether the window shows given bodies.
+ *
  * Memory: lindy_camlink_create() allocates everything (the renderer's ray
- * table, LINDY_CAMLINK_PENDING exposures of snapshots, one frame); submit and
- * tick allocate nothing.
+ * table, LINDY_CAMLINK_PENDING exposures of snapshots, one frame, the
+ * occluder's scratch); submit and tick allocate nothing.
  */
 #ifndef LINDY_SIM_CAMERA_LINK_H
 #define LINDY_SIM_CAMERA_LINK_H
@@ -66,6 +74,7 @@ typedef struct {
     uint64_t frames;                       /**< image frames handed out */
     uint64_t rejected;                     /**< error frames handed out */
     uint64_t by_status[LINDY_CAMLINK_NSTATUS]; /**< index -status */
+    uint64_t occluded;                     /**< image frames the occluder covered */
 } lindy_camlink_stats_t;
 
 /** Receives every frame (image or error); the frame is valid during the
@@ -73,6 +82,17 @@ typedef struct {
 typedef int (*lindy_camlink_emit_fn)(const lindy_roi_frame_t *frame, void *user);
 
 typedef struct lindy_camlink lindy_camlink_t;
+
+/** The frame the occluder is asked about. */
+typedef struct {
+    const lindy_roi_request_t *req;  /**< its request (window, seq) */
+    int64_t t0_us, t1_us;            /**< its exposure, sim us */
+    lindy_camlink_t *cl;             /**< the camera's own, for lindy_camlink_view_shows() */
+    int slot;
+} lindy_camlink_view_t;
+
+/** Returns 1 when the frame of v is covered, 0 when it is rendered as usual. */
+typedef int (*lindy_camlink_occlude_fn)(void *user, const lindy_camlink_view_t *v);
 
 /** The documented defaults. */
 void lindy_camlink_defaults(lindy_camlink_opts_t *o);
@@ -100,6 +120,19 @@ int lindy_camlink_submit(lindy_camlink_t *cl, const lindy_roi_request_t *req, in
  * negative return.
  */
 int lindy_camlink_tick(lindy_camlink_t *cl);
+
+/** Installs the occluder (NULL removes it). */
+void lindy_camlink_set_occluder(lindy_camlink_t *cl, lindy_camlink_occlude_fn fn, void *user);
+
+/**
+ * Whether the window of v shows any of the bodies in the mask (bit b: body b
+ * of lindy_plant_capsules(); the rods of leg i are bodies 2i and 2i + 1)
+ * during its exposure: the window is rendered with those bodies alone, and
+ * "shows" means at least one pixel darker than halfway between the
+ * background and the silhouette level. Returns 1, 0, or -1 when the render
+ * fails. Allocation-free.
+ */
+int lindy_camlink_view_shows(const lindy_camlink_view_t *v, uint32_t bodies);
 
 /** Requests exposing or waiting for their publish time. */
 int lindy_camlink_pending(const lindy_camlink_t *cl);

@@ -34,6 +34,10 @@ static void close_cycle(lindy_drive_bus_t *db, int seen_sync_before)
 static void send_all(lindy_drive_bus_t *db, const lindy_co_frame_t *out, int n, int64_t now_us)
 {
     for (int j = 0; j < n; j++) {
+        if (db->filter && !db->filter(db->filter_user, LINDY_DRIVE_BUS_TX, &out[j], now_us)) {
+            db->st.tx_filtered++;
+            continue;
+        }
         lindy_can_frame_t cf = { .id = out[j].cob_id, .dlc = out[j].dlc };
         memcpy(cf.data, out[j].data, sizeof cf.data);
         if (lindy_can_send(db->can, &cf) == 0) {
@@ -87,6 +91,13 @@ int lindy_drive_bus_init(lindy_drive_bus_t *db, const lindy_robot_params_t *p, c
     return 0;
 }
 
+void lindy_drive_bus_set_filter(lindy_drive_bus_t *db, lindy_drive_bus_filter_fn fn, void *user)
+{
+    if (!db) return;
+    db->filter = fn;
+    db->filter_user = user;
+}
+
 void lindy_drive_bus_close(lindy_drive_bus_t *db)
 {
     if (!db) return;
@@ -118,8 +129,13 @@ int lindy_drive_bus_poll(lindy_drive_bus_t *db, int64_t now_us, const double *q,
         }
         lindy_co_frame_t f = { .cob_id = (uint16_t)(cf.id & LINDY_CAN_SFF_MASK), .dlc = cf.dlc };
         memcpy(f.data, cf.data, sizeof f.data);
-        db->st.rx++;
         int is_sync = f.cob_id == LINDY_CO_COB_SYNC;
+        if (db->filter && !db->filter(db->filter_user, LINDY_DRIVE_BUS_RX, &f, now_us)) {
+            db->st.rx_filtered++;
+            if (is_sync) return 1;
+            continue;
+        }
+        db->st.rx++;
         if (is_sync) {
             close_cycle(db, db->st.syncs > 0);
             db->st.syncs++;

@@ -22,6 +22,15 @@
  * transmission time from when the bus is free, in the order the plant sees
  * them, and the drives act on a received frame when it has fully arrived.
  *
+ * Filter (fault injection, sim/faults.h): an optional hook sees every frame
+ * the plant is about to hand to its drives (after reception) and every frame
+ * its drives are about to send, and may drop it, as a fault on the plant's
+ * side of the wire would. A dropped frame reaches no drive (or no other node),
+ * is counted in rx_filtered / tx_filtered and not in the bus load. A dropped
+ * SYNC still ends poll() with 1: in lockstep the SYNC is also the
+ * simulation's clock, and the plant's time goes on while its drives hear
+ * nothing, as it does on a cut cable.
+ *
  * Allocation happens in lindy_drive_bus_init() only (the bus handle).
  */
 #ifndef LINDY_SIM_DRIVE_BUS_H
@@ -46,7 +55,17 @@ typedef struct {
     uint64_t tx;            /**< frames sent */
     uint64_t tx_failed;     /**< sends the driver refused */
     uint64_t syncs;         /**< SYNC frames handled */
+    uint64_t rx_filtered;   /**< received frames the filter dropped */
+    uint64_t tx_filtered;   /**< frames to send the filter dropped */
 } lindy_drive_bus_stats_t;
+
+/** Direction of a frame given to the filter. */
+typedef enum { LINDY_DRIVE_BUS_RX = 0, LINDY_DRIVE_BUS_TX = 1 } lindy_drive_bus_dir_t;
+
+/** Decides whether frame f, received (RX) or to be sent (TX) at plant time
+ *  now_us, crosses the plant's side of the bus: 1 pass, 0 drop. */
+typedef int (*lindy_drive_bus_filter_fn)(void *user, lindy_drive_bus_dir_t dir, const lindy_co_frame_t *f,
+                                         int64_t now_us);
 
 typedef struct {
     lindy_can_t *can;
@@ -59,6 +78,8 @@ typedef struct {
     int64_t last_sync_us;   /**< when the last SYNC had fully arrived */
     int cycles;             /**< complete cycles seen */
     double load_last, load_max;
+    lindy_drive_bus_filter_fn filter; /**< NULL: every frame passes */
+    void *filter_user;
     lindy_drive_bus_stats_t st;
 } lindy_drive_bus_t;
 
@@ -68,6 +89,9 @@ typedef struct {
 int lindy_drive_bus_init(lindy_drive_bus_t *db, const lindy_robot_params_t *p, const char *spec,
                          const lindy_drive402_cfg_t *cfg, int64_t period_us, char *err, size_t errsz);
 
+/** Installs the frame filter (NULL removes it). */
+void lindy_drive_bus_set_filter(lindy_drive_bus_t *db, lindy_drive_bus_filter_fn fn, void *user);
+
 /** Closes the bus; safe on a zeroed or closed struct. */
 void lindy_drive_bus_close(lindy_drive_bus_t *db);
 
@@ -76,8 +100,8 @@ void lindy_drive_bus_close(lindy_drive_bus_t *db);
 int lindy_drive_bus_tick(lindy_drive_bus_t *db, int64_t now_us, const double *q, const double *qd);
 
 /** Takes the pending frames without blocking, up to and including the first
- *  SYNC. Returns 1 when a SYNC was handled, 0 when the bus ran dry, -1 on a
- *  NULL argument. */
+ *  SYNC. Returns 1 when a SYNC was handled (or dropped by the filter), 0
+ *  when the bus ran dry, -1 on a NULL argument. */
 int lindy_drive_bus_poll(lindy_drive_bus_t *db, int64_t now_us, const double *q, const double *qd);
 
 /** Joint torque drive i applies at now_us, Nm (0 for a bad index). */

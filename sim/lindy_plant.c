@@ -23,6 +23,8 @@
  * is ticked at the period start and after every physics step, and publishes
  * each frame on LINDY_ROI_FRAME at the first step at or after its exposure
  * end plus transfer time (sim/camera_link.h), all in sim time.
+ * The scenario's [fault.N] are injected by sim/faults.h on the drives (at the
+ * period start), the bus and the camera link; their counters end the summary.
  * Options and the scenario file: sim/plant_config.h, `lindy-plant --help`.
  * Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage
  * or config, 2 runtime failure (plant error, ack or SYNC timeout, LCM or CAN
@@ -40,6 +42,7 @@
 
 #include "camera_link.h"
 #include "drive_bus.h"
+#include "faults.h"
 #include "lcm_link.h"
 #include "plant.h"
 #include "plant_config.h"
@@ -84,6 +87,7 @@ typedef struct {
     lindy_plant_state_t last;       /* ground truth of the last period */
     lindy_drive_bus_t *bus;         /* source can; NULL otherwise */
     lindy_camlink_t *cam;           /* NULL when the camera is off */
+    lindy_faults_t *faults;         /* the scenario's [fault.N] */
     lindy_lcm_sub_t roi_sub;
     lindy_roi_request_t roi_req;    /* last decoded request */
     int cam_rc;                     /* first failed frame publish, 0 while none */
@@ -95,6 +99,7 @@ typedef struct {
 
 static plant_run_t g_run;
 static lindy_drive_bus_t g_bus;
+static lindy_faults_t g_faults;
 static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
 static char g_log_stdio[1 << 16];
 static volatile sig_atomic_t g_stop;
@@ -243,6 +248,7 @@ static int can_source(plant_run_t *r, long k)
     lindy_plant_state_t s;
     if (sample_now(r, &s)) return -1;
     int64_t now = period_start_us(k);
+    lindy_faults_drives(r->faults, r->bus->drv, r->bus->n, now);
     if (lindy_drive_bus_tick(r->bus, now, s.q, s.qd)) return failf(r, "drive bus", "tick failed");
     double start = mono_s();
     for (;;) {
@@ -283,6 +289,7 @@ static int source_torque(plant_run_t *r, long k)
 static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 {
     plant_run_t *r = user;
+    if (!(f = lindy_faults_camera_out(r->faults, f))) return 0;
     int rc = lindy_lcm_publish_roi_frame(&r->link, NULL, f);
     if (rc && !r->cam_rc) {
         r->cam_rc = rc;
@@ -486,6 +493,10 @@ static int setup(plant_run_t *r)
         r->bus = &g_bus;
     }
     if (setup_camera(r, p)) return -1;
+    if (lindy_faults_init(&g_faults, r->cfg.faults, r->cfg.nfaults, r->cfg.noise.seed, 2000))
+        return failf(r, "faults", "bad [fault.N] table");
+    r->faults = &g_faults;
+    lindy_faults_attach(r->faults, r->bus, r->cam);
     if (r->cfg.log_path[0]) {
         r->log = fopen(r->cfg.log_path, "wb");
         if (!r->log) return failf(r, r->cfg.log_path, strerror(errno));
@@ -520,11 +531,13 @@ static void summary(const plant_run_t *r, const char *outcome)
     if (r->bus) {
         const lindy_drive_bus_t *b = r->bus;
         fprintf(stderr,
-                "  CAN %s: rx %llu, tx %llu (failed %llu), dropped %llu, rx errors %llu, SYNCs %llu\n"
+                "  CAN %s: rx %llu, tx %llu (failed %llu), dropped %llu, rx errors %llu, SYNCs %llu, "
+                "fault-dropped rx %llu, tx %llu\n"
                 "  SYNC timeouts %llu, realtime periods without SYNC %llu, bus load last %.1f %%, max %.1f %%\n",
                 lindy_can_name(b->can), (unsigned long long)b->st.rx, (unsigned long long)b->st.tx,
                 (unsigned long long)b->st.tx_failed, (unsigned long long)b->st.rx_dropped,
                 (unsigned long long)b->st.rx_errors, (unsigned long long)b->st.syncs,
+                (unsigned long long)b->st.rx_filtered, (unsigned long long)b->st.tx_filtered,
                 (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed, 100.0 * b->load_last,
                 100.0 * b->load_max);
         for (int i = 0; i < b->n; i++)
@@ -533,6 +546,7 @@ static void summary(const plant_run_t *r, const char *outcome)
                     lindy_drive402_statusword(&b->drv[i]), b->drv[i].stat.syncs, b->drv[i].stat.rpdo_timeouts,
                     b->drv[i].stat.rx_malformed);
     }
+    lindy_faults_print(r->faults, stderr);
     if (!r->cam) return;
     const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
     const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;

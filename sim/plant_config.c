@@ -88,6 +88,8 @@ static const key_def_t g_keys[] = {
 /* Sections whose keys belong to other processes. */
 static const char *const g_foreign[] = { "controller", "observer" };
 
+#define KNOWN_SECTIONS "known: scenario, trajectory, noise, plant, camera, controller, observer, fault.N"
+
 static const char *const g_traj_types[] = { "circle", "halfcircle", "square", "lissajous", "waypoints", "hold" };
 
 //---------------------------------------------------------------- helpers
@@ -103,25 +105,17 @@ static int fail(char *err, size_t errsz, const char *fmt, ...)
     return -1;
 }
 
-static int is_fault_section(const char *s)
-{
-    if (strncmp(s, "fault.", 6) != 0 || !isdigit((unsigned char)s[6]) || s[6] == '0') return 0;
-    for (const char *p = s + 6; *p; p++)
-        if (!isdigit((unsigned char)*p)) return 0;
-    return 1;
-}
-
 static int is_foreign(const char *section)
 {
     for (size_t i = 0; i < sizeof g_foreign / sizeof g_foreign[0]; i++)
         if (!strcmp(section, g_foreign[i])) return 1;
-    return is_fault_section(section);
+    return 0;
 }
 
 int lindy_plant_config_section_known(const char *section)
 {
     if (!section) return 0;
-    if (is_foreign(section)) return 1;
+    if (is_foreign(section) || lindy_fault_section_number(section) > 0) return 1;
     for (size_t i = 0; i < NKEYS; i++)
         if (!strcmp(section, g_keys[i].section)) return 1;
     return 0;
@@ -245,15 +239,21 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
     return fail(err, errsz, "[%s] %s: internal error", k->section, k->key);
 }
 
+const lindy_fault_spec_t *lindy_plant_config_fault(const lindy_plant_config_t *c, int number)
+{
+    return c ? lindy_fault_find(c->faults, c->nfaults, number) : NULL;
+}
+
 int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const char *key, const char *value, char *err,
                            size_t errsz)
 {
     if (!c || !section || !key || !value) return fail(err, errsz, "NULL argument");
     if (is_foreign(section)) return 1;
+    int fn = lindy_fault_section_number(section);
+    if (fn < 0) return fail(err, errsz, "[%s]: %s", section, LINDY_FAULT_SECTION_HELP);
+    if (fn > 0) return lindy_fault_set(c->faults, &c->nfaults, fn, key, value, err, errsz);
     if (!lindy_plant_config_section_known(section))
-        return fail(err, errsz,
-                    "[%s]: unknown section (known: scenario, trajectory, noise, plant, camera, controller, observer, fault.N)",
-                    section);
+        return fail(err, errsz, "[%s]: unknown section (" KNOWN_SECTIONS ")", section);
     const key_def_t *k = find_key(section, key);
     if (!k) {
         char known[512];
@@ -292,6 +292,11 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
     double n = round(LINDY_PLANT_PERIOD_S / c->dt_s);
     if (n < 1 || fabs(n * c->dt_s - LINDY_PLANT_PERIOD_S) > 1e-12)
         return fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
+    if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return fail(err, errsz, "[fault.N]: bad fault count");
+    for (int i = 0; i < c->nfaults; i++) {
+        int key;
+        if (lindy_fault_check(&c->faults[i], &key, err, errsz) != 0) return -1;
+    }
     return 0;
 }
 
@@ -314,12 +319,63 @@ static int on_ini_key(void *user, const char *section, const char *key, const ch
     return 1;
 }
 
-/* inih calls the handler for keys only, so an empty unknown section would
- * pass unseen: the headers are checked here first. Returns the line of the
- * first unknown section, or 0. */
-static int scan_sections(const char *text, char *name, size_t n)
+/* Where each [fault.N] section and its keys are in the text: inih gives the
+ * line of a failing key only, and the whole-section rules are checked after
+ * the last key of a section has been read. */
+typedef struct {
+    int number, header;             /* N and the line of its header */
+    int key[LINDY_FAULT_NKEYS];     /* line of each key's first occurrence, 0 when absent */
+} fault_lines_t;
+
+typedef struct {
+    fault_lines_t f[LINDY_FAULT_MAX];
+    int n;
+    fault_lines_t *cur;             /* the fault section being read; NULL outside one */
+} scan_t;
+
+/* A section header. inih calls the handler for keys only, so an empty unknown
+ * section or a repeated empty [fault.N] would pass unseen: the headers are
+ * checked here. Returns 0 or -1 with "name:line: ..." in err. */
+static int scan_header(scan_t *sc, const char *sec, const char *name, int line, char *err, size_t errsz)
+{
+    sc->cur = NULL;
+    int fn = lindy_fault_section_number(sec);
+    if (fn < 0) return fail(err, errsz, "%s:%d: [%s]: %s", name, line, sec, LINDY_FAULT_SECTION_HELP);
+    if (fn == 0) {
+        if (lindy_plant_config_section_known(sec)) return 0;
+        return fail(err, errsz, "%s:%d: [%s]: unknown section (" KNOWN_SECTIONS ")", name, line, sec);
+    }
+    for (int i = 0; i < sc->n; i++)
+        if (sc->f[i].number == fn)
+            return fail(err, errsz, "%s:%d: [%s]: section given twice (first at line %d)", name, line, sec,
+                        sc->f[i].header);
+    if (sc->n >= LINDY_FAULT_MAX)
+        return fail(err, errsz, "%s:%d: [%s]: more than %d fault sections", name, line, sec, LINDY_FAULT_MAX);
+    sc->cur = &sc->f[sc->n++];
+    memset(sc->cur, 0, sizeof *sc->cur);
+    sc->cur->number = fn;
+    sc->cur->header = line;
+    return 0;
+}
+
+/* A line of a fault section that may hold a key (s: first non-blank, len to the end of the line). */
+static void scan_key(scan_t *sc, const char *s, size_t len, int line)
+{
+    if (!sc->cur || len == 0 || *s == ';' || *s == '#') return;
+    const char *end = s;
+    while (end < s + len && *end != '=' && *end != ':') end++;
+    while (end > s && isspace((unsigned char)end[-1])) end--;
+    char key[32];
+    if (end == s || (size_t)(end - s) >= sizeof key) return;
+    snprintf(key, sizeof key, "%.*s", (int)(end - s), s);
+    int k = lindy_fault_key_index(key);
+    if (k >= 0 && !sc->cur->key[k]) sc->cur->key[k] = line;
+}
+
+static int scan_sections(const char *text, const char *name, scan_t *sc, char *err, size_t errsz)
 {
     int line = 1;
+    memset(sc, 0, sizeof *sc);
     for (const char *p = text; *p; line++) {
         const char *eol = strchr(p, '\n');
         size_t len = eol ? (size_t)(eol - p) : strlen(p);
@@ -330,8 +386,11 @@ static int scan_sections(const char *text, char *name, size_t n)
             const char *a = s + 1, *b = close;
             while (a < b && isspace((unsigned char)*a)) a++;
             while (b > a && isspace((unsigned char)b[-1])) b--;
-            snprintf(name, n, "%.*s", (int)(b - a), a);
-            if (!lindy_plant_config_section_known(name)) return line;
+            char sec[128];
+            snprintf(sec, sizeof sec, "%.*s", (int)(b - a), a);
+            if (scan_header(sc, sec, name, line, err, errsz) != 0) return -1;
+        } else {
+            scan_key(sc, s, len - (size_t)(s - p), line);
         }
         if (!eol) break;
         p = eol + 1;
@@ -339,18 +398,31 @@ static int scan_sections(const char *text, char *name, size_t n)
     return 0;
 }
 
+/* The whole-section rules of every [fault.N] of the text, at the line of the key at fault. */
+static int check_fault_sections(const lindy_plant_config_t *c, const scan_t *sc, const char *name, char *err,
+                                size_t errsz)
+{
+    for (int i = 0; i < sc->n; i++) {
+        const fault_lines_t *l = &sc->f[i];
+        const lindy_fault_spec_t *f = lindy_plant_config_fault(c, l->number);
+        lindy_fault_spec_t empty;
+        lindy_fault_spec_init(&empty, l->number);
+        char msg[448];
+        int key;
+        if (lindy_fault_check(f ? f : &empty, &key, msg, sizeof msg) == 0) continue;
+        int line = key >= 0 && l->key[key] ? l->key[key] : l->header;
+        return fail(err, errsz, "%s:%d: %s", name, line, msg);
+    }
+    return 0;
+}
+
 int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz)
 {
-    char sec[128];
-    int line = scan_sections(text, sec, sizeof sec);
-    if (line)
-        return fail(err, errsz,
-                    "%s:%d: [%s]: unknown section (known: scenario, trajectory, noise, plant, camera, controller, observer, "
-                    "fault.N)",
-                    name, line, sec);
+    scan_t sc;
+    if (scan_sections(text, name, &sc, err, errsz) != 0) return -1;
     ini_ctx_t x = { c, "", 0 };
-    line = ini_parse_string(text, on_ini_key, &x);
-    if (line == 0) return 0;
+    int line = ini_parse_string(text, on_ini_key, &x);
+    if (line == 0) return check_fault_sections(c, &sc, name, err, errsz);
     if (x.failed) return fail(err, errsz, "%s:%d: %s", name, line, x.msg);
     return fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
 }

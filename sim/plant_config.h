@@ -31,8 +31,13 @@
  *              serving roi_request_t on LINDY_ROI_REQUEST with roi_frame_t on
  *              LINDY_ROI_FRAME; off keeps the plant free of its 17 MB ray table
  *              transfer_us = 100 [0, 100000] exposure end to frame publish
- *   [controller], [observer], [fault.N] (N = 1, 2, ...) belong to the other
- *   processes: accepted, their keys skipped.
+ *   [fault.N]  N = 1, 2, ...: kind, at_s, duration_s, target, rate, with the
+ *              rules of sim/fault_spec.h (at most LINDY_FAULT_MAX sections,
+ *              each at most once per file). Injected by the plant
+ *              (sim/faults.h), except nan_torque, which is validated here and
+ *              applied by the controller.
+ *   [controller], [observer] belong to the other processes: accepted, their
+ *   keys skipped.
  * Any other section or key, a value that does not parse, or one outside its
  * range is an error naming file:line, section, key and the accepted values.
  */
@@ -41,6 +46,7 @@
 
 #include <stddef.h>
 
+#include "fault_spec.h"
 #include "plant_geom.h"
 
 #define LINDY_PLANT_PERIOD_S 0.002       /**< control period: torques are held over it */
@@ -66,6 +72,8 @@ typedef struct {
     int camera;                          /**< [camera] enabled */
     double camera_transfer_us;           /**< [camera] transfer_us */
     double camera_image_px;              /**< [noise] image_px */
+    int nfaults;                         /**< [fault.N] sections, in order of appearance */
+    lindy_fault_spec_t faults[LINDY_FAULT_MAX];
 } lindy_plant_config_t;
 
 /** The documented defaults. */
@@ -74,7 +82,11 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c);
 /**
  * Sets one key from its text value. Returns 0, 1 when the key belongs to
  * another process and was skipped, or -1 with a message naming the section,
- * key and accepted values in err (unknown section or key, bad value).
+ * key and accepted values in err (unknown section or key, bad value, a
+ * [fault.N] key set twice or a 17th fault section). The checks that need a
+ * whole [fault.N] section (kind given, keys that apply to it) are made by
+ * lindy_plant_config_load_string() at the end of the text and by
+ * lindy_plant_config_check().
  */
 int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const char *key, const char *value, char *err,
                            size_t errsz);
@@ -99,7 +111,8 @@ int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t 
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz);
 
 /** Checks the combination of keys (robot known, playback trajectory supported,
- *  dt dividing the period). Returns 0 or -1 with the message in err. */
+ *  dt dividing the period, every [fault.N] complete and consistent). Returns 0
+ *  or -1 with the message in err. */
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz);
 
 /**
@@ -112,6 +125,9 @@ int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv,
 
 /** Usage text for the command line. */
 void lindy_plant_config_usage(const char *prg);
+
+/** The fault of section number N, or NULL. */
+const lindy_fault_spec_t *lindy_plant_config_fault(const lindy_plant_config_t *c, int number);
 
 const char *lindy_plant_mode_name(lindy_plant_mode_t m);
 const char *lindy_plant_src_name(lindy_plant_src_t s);

@@ -888,6 +888,17 @@ int lindy_drive402_process(lindy_drive402_t *d, int64_t now_us, double q_joint_r
     return 0;
 }
 
+int lindy_drive402_inject_fault(lindy_drive402_t *d, uint16_t code, int64_t now_us)
+{
+    if (!d || code == LINDY_CO_EMCY_NO_ERROR) return -1;
+    if (d->state == LINDY_CO_402_FAULT || d->state == LINDY_CO_402_FAULT_REACTION_ACTIVE) return 1;
+    static const uint8_t class_bits[16] = { [2] = LINDY_CO_ERR_REG_CURRENT, [3] = LINDY_CO_ERR_REG_VOLTAGE,
+                                            [4] = LINDY_CO_ERR_REG_TEMPERATURE, [8] = LINDY_CO_ERR_REG_COMM };
+    fault_raise(d, code, class_bits[code >> 12], now_us);
+    d->stat.faults_injected++;
+    return 0;
+}
+
 double lindy_drive402_torque_nm(const lindy_drive402_t *d, int64_t now_us)
 {
     if (!d) return 0.0;

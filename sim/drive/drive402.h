@@ -81,6 +81,12 @@
  *   - On a fault: 0x603F = error code, error register 0x1001 = generic |
  *     communication, EMCY [code, 0x1001, 0 x 5]. Fault reset clears both and
  *     sends EMCY 0x0000 (error reset).
+ *   - Injected faults (lindy_drive402_inject_fault(), the scenario's
+ *     drive_fault): an internal fault as the drive's own monitoring would
+ *     detect it, e.g. LINDY_DRIVE402_ERR_OVERCURRENT. Error register =
+ *     generic | the class of the code's first digit (0x2xxx current, 0x3xxx
+ *     voltage, 0x4xxx temperature, 0x8xxx communication), then the same
+ *     EMCY, fault reaction and Fault, until the master's fault reset.
  *
  * Drive behaviour
  *   - Target torque 0x6071 and torque actual 0x6077 are in per mille of the
@@ -112,6 +118,9 @@
 #include "robot/robot_params.h"
 
 #define LINDY_DRIVE402_MAX_TX 8 /**< frames one process() call can produce */
+/** CiA 402 error code 0x2310, continuous over current (device output side):
+ *  the code lindy-plant injects for the scenario's drive_fault. */
+#define LINDY_DRIVE402_ERR_OVERCURRENT 0x2310u
 #define LINDY_DRIVE402_EMCY_QUEUE 4
 
 //---------------------------------- configuration ------------------------------
@@ -142,6 +151,7 @@ typedef struct {
     uint32_t rpdo_timeouts;
     uint32_t sdo_aborts;
     uint32_t syncs;            /**< SYNCs handled in operational */
+    uint32_t faults_injected;  /**< lindy_drive402_inject_fault() calls that raised a fault */
 } lindy_drive402_stat_t;
 
 /** Receive mailboxes: rx() copies into them and sets the flags, process() consumes. */
@@ -241,6 +251,13 @@ int lindy_drive402_process(lindy_drive402_t *d, int64_t now_us, double q_joint_r
 /** Joint-side torque the plant applies at now_us (lagged, limited; 0 when the
  *  drive produces none), Nm. Pure: does not change the drive. */
 double lindy_drive402_torque_nm(const lindy_drive402_t *d, int64_t now_us);
+
+/** Raises an internal fault with CiA 402 error code `code` at now_us (see
+ *  "Injected faults" above); the EMCY goes out with the next process().
+ *  @retval 0 raised  @retval 1 already in fault reaction or Fault: nothing
+ *  changes (a drive reports its first fault)  @retval -1 NULL drive, or
+ *  code 0 (0x0000 means "no error") */
+int lindy_drive402_inject_fault(lindy_drive402_t *d, uint16_t code, int64_t now_us);
 
 /** The statusword 0x6041 as it reads now. */
 uint16_t lindy_drive402_statusword(const lindy_drive402_t *d);

@@ -134,9 +134,9 @@ static void test_foreign_sections_skipped(void **state)
     lindy_plant_config_defaults(&c);
     d = c;
     assert_int_equal(lindy_plant_config_set(&c, "controller", "omega_radps", "not a number", err, sizeof err), 1);
-    assert_int_equal(lindy_plant_config_set(&c, "fault.12", "kind", "can_drop", err, sizeof err), 1);
+    assert_int_equal(lindy_plant_config_set(&c, "observer", "window", "x", err, sizeof err), 1);
     assert_int_equal(memcmp(&c, &d, sizeof c), 0);
-    const char *text = "[controller]\nspace = lcs\n[observer]\nfusion = encoders\n[fault.3]\nrate = 0.05\n";
+    const char *text = "[controller]\nspace = lcs\n[observer]\nfusion = encoders\n";
     assert_int_equal(lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err), 0);
     assert_int_equal(memcmp(&c, &d, sizeof c), 0);
 }
@@ -146,8 +146,9 @@ static void test_unknown_section(void **state)
     (void)state;
     expect_load_error("[scenario]\nseed = 2\n[bogus]\nx = 1\n", "t.ini:3", "[bogus]", "unknown section");
     expect_load_error("[scenario]\n[empty_unknown]\n", "t.ini:2", "[empty_unknown]", "unknown section");
-    expect_load_error("[fault.x]\nkind = can_drop\n", "[fault.x]", "unknown section", NULL);
-    expect_load_error("[fault.0]\nkind = can_drop\n", "[fault.0]", "unknown section", NULL);
+    expect_load_error("[fault.x]\nkind = can_drop\n", "t.ini:1", "[fault.x]", "positive integer");
+    expect_load_error("[fault.0]\nkind = can_drop\n", "t.ini:1", "[fault.0]", "positive integer");
+    expect_load_error("[faults]\nkind = can_drop\n", "t.ini:1", "[faults]", "unknown section");
 }
 
 static void test_unknown_key(void **state)
