@@ -837,17 +837,20 @@ static void stage_sync(lindy_drive402_t *d, tx_t *tx)
         tpdo_send(d, tx, LINDY_CO_COB_TPDO2, (uint32_t)d->od_606C_velocity, 4, (uint16_t)d->od_6077_torque_actual, 2);
 }
 
-static void stage_timers(lindy_drive402_t *d, tx_t *tx)
+/* nmt_changed: the NMT state changed in this call without a boot-up message,
+ * which is itself the announcement of its state. */
+static void stage_timers(lindy_drive402_t *d, tx_t *tx, int nmt_changed)
 {
     rpdo_watch(d);
     if (d->nmt == LINDY_CO_NMT_OPERATIONAL && d->rpdo_monitoring && d->od_1400_event_timer_ms &&
         d->now_us - d->rx.rpdo_last_us > (int64_t)d->od_1400_event_timer_ms * 1000)
         rpdo_timeout(d, d->now_us);
     state_auto(d, d->now_us);
-    if (d->od_1017_heartbeat_ms == 0 || d->now_us < d->hb_next_us) return;
+    if (d->od_1017_heartbeat_ms == 0 || (d->now_us < d->hb_next_us && !nmt_changed)) return;
     int64_t period = (int64_t)d->od_1017_heartbeat_ms * 1000;
     d->hb_next_us += period;
-    if (d->hb_next_us <= d->now_us) d->hb_next_us = d->now_us + period; /* late: re-phase, no burst */
+    /* late: re-phase, no burst; after a state change the period starts again */
+    if (d->hb_next_us <= d->now_us || nmt_changed) d->hb_next_us = d->now_us + period;
     lindy_co_frame_t *f = tx_next(tx);
     if (!f) return;
     f->cob_id = (uint16_t)(LINDY_CO_COB_HEARTBEAT + d->node_id);
@@ -878,11 +881,13 @@ int lindy_drive402_process(lindy_drive402_t *d, int64_t now_us, double q_joint_r
     d->now_us = now_us;
     d->q_rad = isfinite(q_joint_rad) ? q_joint_rad : d->q_rad;
     d->qd_radps = isfinite(qd_joint_radps) ? qd_joint_radps : d->qd_radps;
+    const uint8_t nmt_before = d->nmt;
     stage_nmt(d);
+    const int booting = d->boot_pending;
     stage_boot(d, &tx);
     stage_sdo(d, &tx);
     stage_sync(d, &tx);
-    stage_timers(d, &tx);
+    stage_timers(d, &tx, !booting && d->nmt != nmt_before);
     stage_emcy(d, &tx);
     *n_out = tx.n;
     return 0;

@@ -26,7 +26,11 @@
  * Heartbeat [301 "Heartbeat"]: 0x700 + id, one byte NMT state, every
  * 0x1017 ms (0 = off) starting one period after boot-up. Writing 0x1017
  * restarts the period. A late process() call sends one heartbeat and
- * re-phases rather than bursting the missed ones.
+ * re-phases rather than bursting the missed ones. An NMT state change
+ * (start, stop, pre-operational) sends one at once and restarts the period,
+ * as CANopenNode's producer does: the consumer learns the new state without
+ * waiting a period, and a master whose clock ran on while the plant's stood
+ * still (lockstep boot) sees the period start from the NMT start.
  *
  * PDOs [301 "PDO communication", "synchronous transmission"]
  *   - RPDO1 0x200 + id, dlc exactly 4: controlword 0x6040 (u16) + target

@@ -292,6 +292,37 @@ static void test_heartbeat_timing(void **state)
     assert_int_equal(hb, 1);
 }
 
+/* An NMT state change is announced at once and restarts the period. */
+static void test_heartbeat_on_nmt_change(void **state)
+{
+    (void)state;
+    master_setup(NULL);
+    run(); /* boot-up at t0 */
+    g_m.now_us += 30000;
+    run();
+    assert_null(find(LINDY_CO_COB_HEARTBEAT + NODE));
+    nmt(LINDY_CO_NMT_CMD_START, NODE);
+    const lindy_co_frame_t *h = find(LINDY_CO_COB_HEARTBEAT + NODE);
+    assert_non_null(h);
+    assert_int_equal(h->data[0], LINDY_CO_NMT_OPERATIONAL);
+    int64_t t0 = g_m.now_us, first;
+    uint8_t s = 0xFF;
+    int n = count_heartbeats(t0 + 300000, 1000, &first, &s);
+    assert_int_equal(first - t0, 100000); /* from the change, not from the boot-up 30 ms before it */
+    assert_int_equal(n, 3);
+    nmt(LINDY_CO_NMT_CMD_STOP, NODE);
+    h = find(LINDY_CO_COB_HEARTBEAT + NODE);
+    assert_non_null(h);
+    assert_int_equal(h->data[0], LINDY_CO_NMT_STOPPED);
+    nmt(LINDY_CO_NMT_CMD_STOP, NODE); /* no change, nothing to announce */
+    assert_null(find(LINDY_CO_COB_HEARTBEAT + NODE));
+    nmt(LINDY_CO_NMT_CMD_RESET_COMM, NODE); /* the boot-up message alone says it */
+    int hb = 0;
+    for (int i = 0; i < g_m.nout; i++) hb += g_m.out[i].cob_id == LINDY_CO_COB_HEARTBEAT + NODE;
+    assert_int_equal(hb, 1);
+    assert_int_equal(find(LINDY_CO_COB_HEARTBEAT + NODE)->data[0], LINDY_CO_NMT_INITIALISING);
+}
+
 //---------------------------------------------------------------- DS402 transitions
 
 static void test_enable_sequence(void **state)
@@ -1264,6 +1295,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_boot_and_nmt),
         cmocka_unit_test(test_heartbeat_timing),
+        cmocka_unit_test(test_heartbeat_on_nmt_change),
         cmocka_unit_test(test_enable_sequence),
         cmocka_unit_test(test_torque_lag_limit_scaling),
         cmocka_unit_test(test_no_lag_config),

@@ -1,8 +1,9 @@
 /* Tests of the plant's CAN side (sim/drive_bus): the drives of the quattro
  * on a loopback bus, with a test master on a second node of the same bus in
  * this process. The master plays the firmware's order (SYNC, the drives'
- * TPDOs, then its RPDOs); the plant side polls as lindy-plant does. Every
- * wait is bounded; the bus is on a per-run port.
+ * TPDOs, then its RPDOs); the plant side polls as lindy-plant does, with
+ * and without a frame filter (fault injection). Every wait is bounded; the
+ * bus is on a per-run port.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
@@ -167,6 +168,16 @@ static void boot_and_start(void)
     msend(LINDY_CO_COB_NMT, 2, start);
     assert_int_equal(plant_poll(), 0);
     for (int i = 0; i < NDRV; i++) assert_int_equal(g_f.db.drv[i].nmt, LINDY_CO_NMT_OPERATIONAL);
+    /* each drive announces its new NMT state at once (drive402.h, heartbeat) */
+    seen = 0;
+    while (seen != (1 << NDRV) - 1) {
+        lindy_can_frame_t f = mrecv("heartbeat after NMT start");
+        int id = (int)f.id - (int)LINDY_CO_COB_HEARTBEAT;
+        assert_true(id >= 1 && id <= NDRV);
+        assert_int_equal(f.dlc, 1);
+        assert_int_equal(f.data[0], LINDY_CO_NMT_OPERATIONAL);
+        seen |= 1 << (id - 1);
+    }
 }
 
 static void enable_all(void)
@@ -278,6 +289,78 @@ static void test_non_canopen_frames_dropped(void **state)
     for (int i = 0; i < NDRV; i++) assert_int_equal(g_f.db.drv[i].nmt, LINDY_CO_NMT_OPERATIONAL);
 }
 
+/* The filter's record and rule: drop everything, or one COB-ID. */
+typedef struct {
+    int all;
+    uint16_t cob;
+    int seen[2];
+} drop_rule_t;
+
+static int drop_filter(void *user, lindy_drive_bus_dir_t dir, const lindy_co_frame_t *f, int64_t now_us)
+{
+    drop_rule_t *r = user;
+    (void)now_us;
+    r->seen[dir]++;
+    return !(r->all || f->cob_id == r->cob);
+}
+
+/* What the master receives within ms: a bitmap of the TPDO1 nodes and the frame count. */
+static int drain_master(int ms, int *tpdo1_nodes)
+{
+    int n = 0;
+    *tpdo1_nodes = 0;
+    const int64_t deadline = wall_us() + ms * 1000;
+    while (wall_us() < deadline) {
+        lindy_can_frame_t f;
+        int rc = lindy_can_recv(g_f.m, &f);
+        if (rc == LINDY_CAN_EAGAIN) {
+            wait_readable(lindy_can_fd(g_f.m), deadline);
+            continue;
+        }
+        assert_int_equal(rc, 0);
+        n++;
+        int id = (int)f.id - (int)LINDY_CO_COB_TPDO1;
+        if (id >= 1 && id <= NDRV) *tpdo1_nodes |= 1 << (id - 1);
+    }
+    return n;
+}
+
+static void test_filter_drops_frames(void **state)
+{
+    (void)state;
+    boot_and_start();
+    enable_all();
+    drop_rule_t rule = { 0, (uint16_t)(LINDY_CO_COB_TPDO1 + 3), { 0, 0 } };
+    lindy_drive_bus_set_filter(&g_f.db, drop_filter, &rule);
+    /* one frame dropped on its way out: node 3's TPDO1 */
+    rpdo_all(LINDY_CO_CW_CMD_ENABLE_OPERATION, 100);
+    g_f.now_us += PERIOD_US;
+    msend(LINDY_CO_COB_SYNC, 0, NULL);
+    plant_until_sync();
+    int nodes = 0;
+    drain_master(100, &nodes);
+    assert_int_equal(nodes, 0xF & ~(1 << 2));
+    assert_int_equal(g_f.db.st.tx_filtered, 1);
+    assert_int_equal(g_f.db.st.rx_filtered, 0);
+    assert_true(rule.seen[LINDY_DRIVE_BUS_RX] >= 1 + NDRV && rule.seen[LINDY_DRIVE_BUS_TX] >= NDRV);
+    /* silence: the SYNC reaches no drive, yet it still ends the lockstep wait */
+    rule.all = 1;
+    const uint64_t syncs = g_f.db.st.syncs, rx = g_f.db.st.rx;
+    const uint32_t drive_syncs = g_f.db.drv[0].stat.syncs;
+    g_f.now_us += PERIOD_US;
+    msend(LINDY_CO_COB_SYNC, 0, NULL);
+    plant_until_sync();
+    assert_int_equal(g_f.db.st.syncs, syncs);
+    assert_int_equal(g_f.db.st.rx, rx);
+    assert_int_equal(g_f.db.drv[0].stat.syncs, drive_syncs);
+    assert_int_equal(g_f.db.st.rx_filtered, 1);
+    assert_int_equal(drain_master(100, &nodes), 0);
+    /* the filter removed, the drives answer again */
+    lindy_drive_bus_set_filter(&g_f.db, NULL, NULL);
+    sync_cycle();
+    assert_int_equal(g_f.db.drv[0].stat.syncs, drive_syncs + 1);
+}
+
 static void test_init_args(void **state)
 {
     (void)state;
@@ -300,6 +383,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_torque_after_one_sync, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bus_load_default_layout, setup, teardown),
         cmocka_unit_test_setup_teardown(test_non_canopen_frames_dropped, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_filter_drops_frames, setup, teardown),
         cmocka_unit_test(test_init_args),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
