@@ -1,6 +1,8 @@
 /* Tests of the plant's configuration (sim/plant_config.c): defaults, a good
  * scenario file, every kind of bad input with a message that names where it
- * is, the command-line overrides, and the sections of other processes. */
+ * is, the command-line overrides, the sections of other processes, and the
+ * [fault.N] sections (sim/fault_spec.c): a table of every kind, bad values,
+ * bad or repeated sections, and the rules over a whole section. */
 #define _GNU_SOURCE
 #include <setjmp.h>
 #include <stdarg.h>
@@ -216,6 +218,171 @@ static void test_check(void **state)
     assert_non_null(strstr(err, "quattro"));
 }
 
+//---------------------------------------------------------------- [fault.N]
+
+static const char *const g_faults =
+    "[scenario]\n"                /* 1 */
+    "seed = 3\n"
+    "[fault.1]\n"                 /* 3 */
+    "kind = drive_fault\n"
+    "at_s = 0.8\n"
+    "target = 2\n"
+    "[fault.7]            ; numbers need not follow each other\n" /* 7 */
+    "kind = can_drop\n"
+    "at_s = 1\n"
+    "duration_s = 0.5\n"
+    "rate = 0.03\n"
+    "[fault.2]\n"                 /* 12 */
+    "at_s = 0.25              ; kind may come after the other keys\n"
+    "duration_s = 0.1\n"
+    "kind = bus_silence\n"
+    "[fault.3]\n"
+    "kind = camera_blackout\n"
+    "at_s = 0.5\n"
+    "[fault.4]\n"
+    "kind = occlusion\n"
+    "target = 0\n"
+    "duration_s = 0.02\n"
+    "[fault.5]\n"
+    "kind = frame_corrupt\n"
+    "[fault.6]\n"
+    "kind = nan_torque\n"
+    "target = 4\n"
+    "at_s = 86400\n";
+
+static void test_fault_sections(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    assert_int_equal(c.nfaults, 0);
+    if (lindy_plant_config_load_string(&c, g_faults, "t.ini", err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    assert_int_equal(c.nfaults, 7);
+    static const int number[7] = { 1, 7, 2, 3, 4, 5, 6 };
+    static const int kind[7] = { LINDY_FAULT_DRIVE_FAULT, LINDY_FAULT_CAN_DROP,     LINDY_FAULT_BUS_SILENCE,
+                                 LINDY_FAULT_CAMERA_BLACKOUT, LINDY_FAULT_OCCLUSION, LINDY_FAULT_FRAME_CORRUPT,
+                                 LINDY_FAULT_NAN_TORQUE };
+    static const double at[7] = { 0.8, 1, 0.25, 0.5, 0, 0, 86400 }, dur[7] = { 0, 0.5, 0.1, 0, 0.02, 0, 0 };
+    static const int target[7] = { 2, 0, 0, 0, 0, 0, 4 };
+    static const double rate[7] = { 1, 0.03, 1, 1, 1, 1, 1 }; /* 1 when not given */
+    for (int i = 0; i < 7; i++) {
+        const lindy_fault_spec_t *f = &c.faults[i];
+        assert_int_equal(f->number, number[i]);
+        assert_int_equal(f->kind, kind[i]);
+        assert_true(f->at_s == at[i] && f->duration_s == dur[i] && f->rate == rate[i]);
+        assert_int_equal(f->target, target[i]);
+        assert_ptr_equal(lindy_plant_config_fault(&c, number[i]), f);
+    }
+    assert_null(lindy_plant_config_fault(&c, 8));
+    assert_string_equal(lindy_fault_kind_name(LINDY_FAULT_FRAME_CORRUPT), "frame_corrupt");
+    assert_string_equal(lindy_fault_kind_name(99), "?");
+    /* the largest table */
+    char text[2048];
+    size_t n = 0;
+    for (int i = 1; i <= LINDY_FAULT_MAX; i++) n += (size_t)snprintf(text + n, sizeof text - n, "[fault.%d]\nkind = occlusion\n", i);
+    lindy_plant_config_defaults(&c);
+    if (lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(c.nfaults, LINDY_FAULT_MAX);
+}
+
+static void test_fault_bad_values(void **state)
+{
+    (void)state;
+    expect_load_error("[fault.1]\nkind = drive\n", "t.ini:2", "[fault.1] kind = 'drive'", "drive_fault | can_drop");
+    expect_load_error("[fault.1]\nkind = can_drop\nat_s = -1\n", "t.ini:3", "[fault.1] at_s = '-1'", "[0, 86400]");
+    expect_load_error("[fault.1]\nkind = can_drop\nat_s = soon\n", "t.ini:3", "[fault.1] at_s", "seconds");
+    expect_load_error("[fault.1]\nkind = can_drop\nat_s = inf\n", "t.ini:3", "[fault.1] at_s", NULL);
+    expect_load_error("[fault.2]\nkind = can_drop\nduration_s = -0.1\n", "t.ini:3", "[fault.2] duration_s", "[0, 86400]");
+    expect_load_error("[fault.2]\nkind = can_drop\nduration_s = 1e6\n", "t.ini:3", "[fault.2] duration_s", NULL);
+    expect_load_error("[fault.1]\nkind = can_drop\ntarget = 5\n", "t.ini:3", "[fault.1] target = '5'", "[0, 4]");
+    expect_load_error("[fault.1]\nkind = can_drop\ntarget = 1.5\n", "t.ini:3", "[fault.1] target", "integer");
+    expect_load_error("[fault.1]\nkind = can_drop\ntarget = -1\n", "t.ini:3", "[fault.1] target", NULL);
+    expect_load_error("[fault.1]\nkind = can_drop\ntarget = 02\n", "t.ini:3", "[fault.1] target", NULL);
+    expect_load_error("[fault.1]\nkind = can_drop\nrate = 1.01\n", "t.ini:3", "[fault.1] rate", "[0, 1]");
+    expect_load_error("[fault.1]\nkind = can_drop\nrate = nan\n", "t.ini:3", "[fault.1] rate", "probability");
+}
+
+static void test_fault_bad_structure(void **state)
+{
+    (void)state;
+    /* unknown key, key twice */
+    expect_load_error("[fault.2]\nkind = can_drop\nwhen = 1\n", "t.ini:3", "[fault.2] when", "unknown key (known: kind");
+    expect_load_error("[fault.1]\nkind = can_drop\nrate = 0.1\nrate = 0.2\n", "t.ini:4", "[fault.1] rate", "given twice");
+    /* section numbers */
+    expect_load_error("[scenario]\n[fault.-1]\n", "t.ini:2", "[fault.-1]", "positive integer");
+    expect_load_error("[fault.01]\nkind = can_drop\n", "t.ini:1", "[fault.01]", "positive integer");
+    expect_load_error("[fault.]\nkind = can_drop\n", "t.ini:1", "[fault.]", "positive integer");
+    expect_load_error("[fault.1.5]\nkind = can_drop\n", "t.ini:1", "[fault.1.5]", "positive integer");
+    expect_load_error("[fault.1000000]\nkind = can_drop\n", "t.ini:1", "[fault.1000000]", "positive integer");
+    expect_load_error("\n[fault]\nkind = can_drop\n", "t.ini:2", "[fault]", "positive integer");
+    /* duplicate sections, with keys or empty */
+    expect_load_error("[fault.1]\nkind = can_drop\n[scenario]\nseed = 1\n[fault.1]\nat_s = 2\n", "t.ini:5", "[fault.1]",
+                      "given twice (first at line 1)");
+    expect_load_error("[fault.3]\n[fault.3]\nkind = occlusion\n", "t.ini:2", "[fault.3]", "given twice");
+    /* seventeen sections */
+    char text[2048];
+    size_t n = 0;
+    for (int i = 1; i <= LINDY_FAULT_MAX + 1; i++)
+        n += (size_t)snprintf(text + n, sizeof text - n, "[fault.%d]\nkind = occlusion\n", i);
+    expect_load_error(text, "t.ini:33", "[fault.17]", "more than 16");
+}
+
+static void test_fault_whole_section_rules(void **state)
+{
+    (void)state;
+    /* kind missing: at the section's header */
+    expect_load_error("[scenario]\nseed = 1\n[fault.4]\nat_s = 1\n[noise]\nmass_frac = 0\n", "t.ini:3",
+                      "[fault.4]: kind missing", "drive_fault |");
+    expect_load_error("[fault.4]\n", "t.ini:1", "[fault.4]: kind missing", NULL);
+    /* keys that do not apply: at their own line, whatever the order */
+    expect_load_error("[fault.1]\nat_s = 1\ntarget = 2\nkind = bus_silence\n", "t.ini:3",
+                      "[fault.1] target: does not apply to bus_silence", "whole bus");
+    expect_load_error("[fault.1]\nkind = camera_blackout\ntarget = 0\n", "t.ini:3", "target: does not apply", NULL);
+    expect_load_error("[fault.1]\nkind = frame_corrupt\nrate = 0.1\ntarget = 1\n", "t.ini:4", "does not apply to frame_corrupt",
+                      NULL);
+    expect_load_error("[fault.1]\nkind = drive_fault\nrate = 0.5\n", "t.ini:3", "[fault.1] rate", "not to drive_fault");
+    expect_load_error("[fault.1]\nkind = occlusion\nrate = 0.5\n", "t.ini:3", "not to occlusion", NULL);
+    expect_load_error("[fault.1]\nkind = nan_torque\nrate = 0.5\n", "t.ini:3", "not to nan_torque", NULL);
+    expect_load_error("[fault.2]\nkind = drive_fault\nat_s = 1\nduration_s = 0.1\n", "t.ini:4",
+                      "[fault.2] duration_s = 0.1", "latches");
+    /* the first section at fault is named */
+    expect_load_error("[fault.1]\nkind = can_drop\n[fault.2]\nkind = occlusion\nrate = 0.1\n", "t.ini:5", "[fault.2]", NULL);
+    /* what is accepted: drive_fault with duration 0, target 0 where it applies */
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    const char *ok = "[fault.1]\nkind = drive_fault\nduration_s = 0\ntarget = 0\n[fault.2]\nkind = can_drop\ntarget = 0\n";
+    if (lindy_plant_config_load_string(&c, ok, "t.ini", err, sizeof err)) fail_msg("%s", err);
+}
+
+static void test_fault_set_and_check(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    assert_int_equal(lindy_plant_config_set(&c, "fault.12", "kind", "can_drop", err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_set(&c, "fault.12", "rate", "0.2", err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    assert_int_equal(c.nfaults, 1);
+    assert_true(c.faults[0].rate == 0.2 && c.faults[0].number == 12);
+    assert_int_equal(lindy_plant_config_set(&c, "fault.12", "rate", "0.3", err, sizeof err), -1);
+    assert_non_null(strstr(err, "given twice"));
+    assert_int_equal(lindy_plant_config_set(&c, "fault.0", "kind", "can_drop", err, sizeof err), -1);
+    assert_non_null(strstr(err, "positive integer"));
+    /* a section set key by key is checked whole by lindy_plant_config_check() */
+    assert_int_equal(lindy_plant_config_set(&c, "fault.3", "at_s", "1", err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    assert_non_null(strstr(err, "[fault.3]: kind missing"));
+    assert_int_equal(lindy_plant_config_set(&c, "fault.3", "kind", "bus_silence", err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_set(&c, "fault.3", "target", "1", err, sizeof err), 0);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    assert_non_null(strstr(err, "[fault.3] target: does not apply to bus_silence"));
+}
+
 static int from_args(lindy_plant_config_t *c, char *err, size_t n, int argc, const char **argv)
 {
     lindy_plant_config_defaults(c);
@@ -287,7 +454,9 @@ int main(void)
         cmocka_unit_test(test_bad_number),       cmocka_unit_test(test_out_of_range),
         cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_syntax_error),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_cli_overrides),
-        cmocka_unit_test(test_cli_errors),
+        cmocka_unit_test(test_cli_errors),       cmocka_unit_test(test_fault_sections),
+        cmocka_unit_test(test_fault_bad_values), cmocka_unit_test(test_fault_bad_structure),
+        cmocka_unit_test(test_fault_whole_section_rules), cmocka_unit_test(test_fault_set_and_check),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
