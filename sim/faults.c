@@ -46,13 +46,6 @@ int lindy_faults_active(const lindy_faults_t *f, int i, int64_t t_us)
     return t_us >= f->at_us[i] && t_us < f->end_us[i];
 }
 
-int lindy_faults_any(const lindy_faults_t *f)
-{
-    for (int i = 0; f && i < f->n; i++)
-        if (f->spec[i].kind != LINDY_FAULT_NAN_TORQUE) return 1;
-    return 0;
-}
-
 static int has_kind(const lindy_faults_t *f, int kind)
 {
     for (int i = 0; i < f->n; i++)
@@ -214,17 +207,20 @@ void lindy_faults_print(const lindy_faults_t *f, FILE *out)
     for (int i = 0; i < f->n; i++) {
         const lindy_fault_spec_t *s = &f->spec[i];
         const lindy_fault_counters_t *c = &f->cnt[i];
+        char target[8];
+        snprintf(target, sizeof target, "%s", s->target ? "" : "all");
+        if (s->target) snprintf(target, sizeof target, "%d", s->target);
         print_window(f, i, out);
         switch (s->kind) {
         case LINDY_FAULT_DRIVE_FAULT:
             if (f->fired_us[i] < 0) fprintf(out, ": not reached\n");
             else
-                fprintf(out, ": node %d, EMCY 0x%04x at %.4f s, drives faulted %llu, already in Fault %llu\n", s->target,
+                fprintf(out, ": node %s, EMCY 0x%04x at %.4f s, drives faulted %llu, already in Fault %llu\n", target,
                         LINDY_DRIVE402_ERR_OVERCURRENT, 1e-6 * (double)f->fired_us[i], (unsigned long long)c->fired,
                         (unsigned long long)c->refused);
             break;
         case LINDY_FAULT_CAN_DROP:
-            fprintf(out, ": node %d, rate %g, PDOs seen %llu, dropped received %llu, dropped sent %llu\n", s->target,
+            fprintf(out, ": node %s, rate %g, PDOs seen %llu, dropped received %llu, dropped sent %llu\n", target,
                     s->rate, (unsigned long long)c->seen, (unsigned long long)c->rx_dropped,
                     (unsigned long long)c->tx_dropped);
             break;
@@ -236,7 +232,7 @@ void lindy_faults_print(const lindy_faults_t *f, FILE *out)
             fprintf(out, ": frames withheld %llu\n", (unsigned long long)c->withheld);
             break;
         case LINDY_FAULT_OCCLUSION:
-            fprintf(out, ": leg %d, frames covered %llu\n", s->target, (unsigned long long)c->occluded);
+            fprintf(out, ": leg %s, frames covered %llu\n", target, (unsigned long long)c->occluded);
             break;
         case LINDY_FAULT_FRAME_CORRUPT:
             fprintf(out, ": rate %g, frames seen %llu, corrupted %llu (width %llu, exposure %llu, height %llu)\n",

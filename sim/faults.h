@@ -114,9 +114,6 @@ int lindy_faults_init(lindy_faults_t *f, const lindy_fault_spec_t *spec, int n, 
 /** Whether fault i's window holds t_us (drive_fault: t_us >= at). */
 int lindy_faults_active(const lindy_faults_t *f, int i, int64_t t_us);
 
-/** Whether any fault of the plant's kinds is configured (nan_torque is not one). */
-int lindy_faults_any(const lindy_faults_t *f);
-
 /** splitmix64 over (seed, fault, period, index): the one draw of the module. */
 uint64_t lindy_faults_hash(uint64_t seed, uint64_t fault, uint64_t period, uint64_t index);
 

@@ -87,7 +87,6 @@ typedef struct {
     lindy_plant_state_t last;       /* ground truth of the last period */
     lindy_drive_bus_t *bus;         /* source can; NULL otherwise */
     lindy_camlink_t *cam;           /* NULL when the camera is off */
-    lindy_faults_t *faults;         /* the scenario's [fault.N] */
     lindy_lcm_sub_t roi_sub;
     lindy_roi_request_t roi_req;    /* last decoded request */
     int cam_rc;                     /* first failed frame publish, 0 while none */
@@ -99,7 +98,7 @@ typedef struct {
 
 static plant_run_t g_run;
 static lindy_drive_bus_t g_bus;
-static lindy_faults_t g_faults;
+static lindy_faults_t g_faults;          /* the scenario's [fault.N]; none until setup() */
 static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
 static char g_log_stdio[1 << 16];
 static volatile sig_atomic_t g_stop;
@@ -248,7 +247,7 @@ static int can_source(plant_run_t *r, long k)
     lindy_plant_state_t s;
     if (sample_now(r, &s)) return -1;
     int64_t now = period_start_us(k);
-    lindy_faults_drives(r->faults, r->bus->drv, r->bus->n, now);
+    lindy_faults_drives(&g_faults, r->bus->drv, r->bus->n, now);
     if (lindy_drive_bus_tick(r->bus, now, s.q, s.qd)) return failf(r, "drive bus", "tick failed");
     double start = mono_s();
     for (;;) {
@@ -289,7 +288,7 @@ static int source_torque(plant_run_t *r, long k)
 static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 {
     plant_run_t *r = user;
-    if (!(f = lindy_faults_camera_out(r->faults, f))) return 0;
+    if (!(f = lindy_faults_camera_out(&g_faults, f))) return 0;
     int rc = lindy_lcm_publish_roi_frame(&r->link, NULL, f);
     if (rc && !r->cam_rc) {
         r->cam_rc = rc;
@@ -495,8 +494,7 @@ static int setup(plant_run_t *r)
     if (setup_camera(r, p)) return -1;
     if (lindy_faults_init(&g_faults, r->cfg.faults, r->cfg.nfaults, r->cfg.noise.seed, 2000))
         return failf(r, "faults", "bad [fault.N] table");
-    r->faults = &g_faults;
-    lindy_faults_attach(r->faults, r->bus, r->cam);
+    lindy_faults_attach(&g_faults, r->bus, r->cam);
     if (r->cfg.log_path[0]) {
         r->log = fopen(r->cfg.log_path, "wb");
         if (!r->log) return failf(r, r->cfg.log_path, strerror(errno));
@@ -546,7 +544,7 @@ static void summary(const plant_run_t *r, const char *outcome)
                     lindy_drive402_statusword(&b->drv[i]), b->drv[i].stat.syncs, b->drv[i].stat.rpdo_timeouts,
                     b->drv[i].stat.rx_malformed);
     }
-    lindy_faults_print(r->faults, stderr);
+    lindy_faults_print(&g_faults, stderr);
     if (!r->cam) return;
     const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
     const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;

@@ -1,0 +1,42 @@
+/* Helpers of the fault-injection tests (test_faults.c, test_faults_camera.c);
+ * included after cmocka.h, whose assertions they use. */
+#ifndef LINDY_TEST_FAULT_UTIL_H
+#define LINDY_TEST_FAULT_UTIL_H
+
+#include <math.h>
+
+#include "faults.h"
+
+#define PERIOD_US 2000
+
+/* A fault spec, as a parsed section would give it. */
+static inline lindy_fault_spec_t spec(int number, int kind, double at_s, double duration_s, int target, double rate)
+{
+    lindy_fault_spec_t f;
+    lindy_fault_spec_init(&f, number);
+    f.kind = kind;
+    f.at_s = at_s;
+    f.duration_s = duration_s;
+    f.target = target;
+    f.rate = rate;
+    f.given = 1u << LINDY_FAULT_KEY_KIND;
+    if (target) f.given |= 1u << LINDY_FAULT_KEY_TARGET;
+    if (kind == LINDY_FAULT_CAN_DROP || kind == LINDY_FAULT_FRAME_CORRUPT) f.given |= 1u << LINDY_FAULT_KEY_RATE;
+    return f;
+}
+
+static inline void faults_one(lindy_faults_t *f, lindy_fault_spec_t s, uint64_t seed)
+{
+    assert_int_equal(lindy_faults_init(f, &s, 1, seed, PERIOD_US), 0);
+}
+
+/* |k - n p| within z standard deviations of the binomial(n, p). */
+static inline void assert_binomial(uint64_t k, uint64_t n, double p, double z)
+{
+    const double mean = (double)n * p, sd = sqrt((double)n * p * (1 - p));
+    if (fabs((double)k - mean) > z * sd)
+        fail_msg("%llu of %llu: expected %.1f +- %.1f (%.0f sd)", (unsigned long long)k, (unsigned long long)n, mean,
+                 z * sd, z);
+}
+
+#endif
