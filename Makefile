@@ -23,7 +23,8 @@ CXX ?= g++
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
             libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
-            python3-numpy python3-matplotlib rt-tests
+            python3-numpy python3-matplotlib rt-tests \
+            qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -79,7 +80,7 @@ laref_objs = $(call obj,$(1),$(LAREF_SRC))
 laeig_objs = $(call obj,$(1),$(LAEIG_SRC))
 la_objs    = $(if $(filter eigen,$(2)),$(call laeig_objs,$(1)),$(call laref_objs,$(1)))
 
-.PHONY: all deps build test bench run clean check-core test-vm jitter
+.PHONY: all deps build test bench run clean check-core test-vm jitter vm
 .DEFAULT_GOAL := build
 all: build
 
@@ -229,6 +230,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/ctl_test.sh
+	@bash tests/vm/vm_test.sh
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
@@ -244,8 +246,25 @@ jitter: build
 	/usr/bin/python3 tools/lindy_jitter.py --out out/jitter
 
 # The HIL demo: plant and controller processes, real time, about 10 s of the thesis circle.
+# BUS=vm runs it over vcan0 inside the SocketCAN VM (for hosts without CAN).
 run: build
+ifeq ($(BUS),vm)
+	@$(MAKE) --no-print-directory vm
+	bash tools/vm/run_vm.sh -o out -t 900 $(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --bus socketcan:vcan0 --out out/demo-vm
+else
 	$(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --out out/demo
+endif
+
+# The SocketCAN VM (README "SocketCAN in a VM"): the Debian kernel, a busybox
+# initramfs with can/vcan/9p, and the PyPI packages of the VM tests in a venv.
+vm: deps
+	@bash tools/vm/vm_setup.sh $(B)/vm
+	@bash tools/vm/venv_setup.sh $(B)/venv
+
+# The VM part of `make test` alone: SocketCAN transport tests, HIL over vcan0,
+# the candump decoding and python-canopen against the emulated drive.
+test-vm: build
+	@bash tests/vm/vm_test.sh
 
 clean:
 	rm -rf $(B)
