@@ -399,6 +399,8 @@ static uint32_t od_find(uint16_t index, uint8_t sub, const od_entry_t **e)
     return index_seen ? LINDY_CO_SDO_ABORT_NO_SUB : LINDY_CO_SDO_ABORT_NO_OBJECT;
 }
 
+#define PDO_COB_NO_RTR 0x40000000u /* CiA 301 PDO COB-ID bit 30 */
+
 static uint8_t tpdo2_sync_start(const lindy_drive402_t *d) { return d->cfg.tpdo2_stagger ? d->node_id : 0; }
 
 static uint32_t pdo_comm_value(const lindy_drive402_t *d, uint16_t index, uint8_t sub)
@@ -407,7 +409,9 @@ static uint32_t pdo_comm_value(const lindy_drive402_t *d, uint16_t index, uint8_
                   : index == LINDY_CO_OD_1800_TPDO1_COMM ? LINDY_CO_COB_TPDO1 : LINDY_CO_COB_TPDO2;
     switch (sub) {
     case 0: return index == LINDY_CO_OD_1400_RPDO1_COMM ? 5u : 6u;
-    case LINDY_CO_PDO_COMM_SUB_COB_ID: return (uint32_t)base + d->node_id;
+    case LINDY_CO_PDO_COMM_SUB_COB_ID:
+        /* bit 30 on a TPDO: no RTR allowed, since remote frames get no answer */
+        return (uint32_t)base + d->node_id + (index == LINDY_CO_OD_1400_RPDO1_COMM ? 0u : PDO_COB_NO_RTR);
     case LINDY_CO_PDO_COMM_SUB_TRANS_TYPE: return index == LINDY_CO_OD_1801_TPDO2_COMM ? d->cfg.tpdo2_every : 1u;
     case LINDY_CO_PDO_COMM_SUB_EVENT_TIMER: return index == LINDY_CO_OD_1400_RPDO1_COMM ? d->od_1400_event_timer_ms : 0u;
     case LINDY_CO_PDO_COMM_SUB_SYNC_START: return index == LINDY_CO_OD_1801_TPDO2_COMM ? tpdo2_sync_start(d) : 0u;
@@ -546,6 +550,7 @@ static void reset_comm(lindy_drive402_t *d)
     d->rpdo_missed = 0;
     d->rpdo_timeout_latched = 0;
     d->rpdo_seen_count = d->rx.rpdo_count;
+    d->sdo_seg.active = 0;
 }
 
 /* CiA 301 "reset application": the device profile area back to defaults. */
@@ -745,6 +750,113 @@ static void stage_boot(lindy_drive402_t *d, tx_t *tx)
     f->data[0] = LINDY_CO_NMT_INITIALISING;
 }
 
+//---------------------------------- segmented SDO download ---------------------
+
+#define SDO_SEG_LAST 0x01u   /* c: last segment */
+#define SDO_SEG_TOGGLE 0x10u /* t */
+#define SDO_SCS_DOWNLOAD_SEG 0x20u /* scs 1: download segment response */
+
+static void sdo_frame(lindy_drive402_t *d, lindy_co_frame_t *f, uint8_t cmd, uint16_t index, uint8_t sub)
+{
+    memset(f, 0, sizeof *f);
+    f->cob_id = (uint16_t)(LINDY_CO_COB_SDO_TX + d->node_id);
+    f->dlc = 8;
+    f->data[0] = cmd;
+    put_u16(&f->data[1], index);
+    f->data[3] = sub;
+}
+
+static void sdo_seg_abort(lindy_drive402_t *d, lindy_co_frame_t *f, uint32_t code)
+{
+    lindy_drive402_sdo_seg_t *sg = &d->sdo_seg;
+    sdo_frame(d, f, LINDY_CO_SDO_CS_ABORT, sg->index, sg->sub);
+    for (int i = 0; i < 4; i++) f->data[4 + i] = (uint8_t)(code >> (8 * i));
+    d->stat.sdo_aborts++;
+    sg->active = 0;
+}
+
+/* Initiate download without the e bit: checks the object now, so that a
+ * missing or read-only object is refused before any segment is sent. */
+static void sdo_seg_start(lindy_drive402_t *d, const lindy_co_frame_t *req, lindy_co_frame_t *f)
+{
+    lindy_drive402_sdo_seg_t *sg = &d->sdo_seg;
+    memset(sg, 0, sizeof *sg);
+    sg->index = get_u16(&req->data[1]);
+    sg->sub = req->data[3];
+    sg->size_known = (req->data[0] & LINDY_CO_SDO_BIT_SIZE) != 0;
+    sg->size = (uint32_t)req->data[4] | (uint32_t)req->data[5] << 8 | (uint32_t)req->data[6] << 16 |
+               (uint32_t)req->data[7] << 24;
+    const od_entry_t *e = NULL;
+    uint32_t code = od_find(sg->index, sg->sub, &e);
+    if (!code && e->access != OD_RW) code = LINDY_CO_SDO_ABORT_READ_ONLY;
+    if (!code && sg->size_known && sg->size != e->size)
+        code = sg->size > e->size ? LINDY_CO_SDO_ABORT_TYPE_LEN_HIGH : LINDY_CO_SDO_ABORT_TYPE_LEN_LOW;
+    if (code) {
+        sdo_seg_abort(d, f, code);
+        return;
+    }
+    sg->active = 1;
+    sdo_frame(d, f, LINDY_CO_SDO_SCS_DOWNLOAD_INIT, sg->index, sg->sub);
+}
+
+static void sdo_seg_data(lindy_drive402_t *d, const lindy_co_frame_t *req, lindy_co_frame_t *f)
+{
+    lindy_drive402_sdo_seg_t *sg = &d->sdo_seg;
+    uint8_t cmd = req->data[0];
+    uint8_t t = cmd & SDO_SEG_TOGGLE;
+    if (t != sg->toggle) {
+        sdo_seg_abort(d, f, LINDY_CO_SDO_ABORT_TOGGLE);
+        return;
+    }
+    unsigned n = 7u - ((cmd >> 1) & 7u);
+    if (sg->len + n > sizeof sg->buf) {
+        sdo_seg_abort(d, f, LINDY_CO_SDO_ABORT_TYPE_LEN_HIGH);
+        return;
+    }
+    memcpy(&sg->buf[sg->len], &req->data[1], n);
+    sg->len = (uint8_t)(sg->len + n);
+    sg->toggle ^= SDO_SEG_TOGGLE;
+    if (!(cmd & SDO_SEG_LAST)) {
+        sdo_frame(d, f, (uint8_t)(SDO_SCS_DOWNLOAD_SEG | t), 0, 0);
+        f->data[1] = f->data[2] = f->data[3] = 0; /* segment responses carry no multiplexer */
+        return;
+    }
+    if (sg->size_known && sg->len != sg->size) {
+        sdo_seg_abort(d, f, sg->len > sg->size ? LINDY_CO_SDO_ABORT_TYPE_LEN_HIGH : LINDY_CO_SDO_ABORT_TYPE_LEN_LOW);
+        return;
+    }
+    uint32_t v = 0;
+    for (unsigned i = 0; i < sg->len; i++) v |= (uint32_t)sg->buf[i] << (8 * i);
+    uint32_t code = od_write(d, sg->index, sg->sub, v, sg->len);
+    if (code) {
+        sdo_seg_abort(d, f, code);
+        return;
+    }
+    sg->active = 0;
+    sdo_frame(d, f, (uint8_t)(SDO_SCS_DOWNLOAD_SEG | t), 0, 0);
+    f->data[1] = f->data[2] = f->data[3] = 0;
+}
+
+/* Handles the segmented-download requests; returns 0 for any other request,
+ * which the expedited server then answers (and which ends a transfer). */
+static int sdo_seg_handle(lindy_drive402_t *d, const lindy_co_frame_t *req, tx_t *tx)
+{
+    uint8_t cs = req->data[0] & LINDY_CO_SDO_CS_MASK;
+    int initiate_seg = cs == LINDY_CO_SDO_CCS_DOWNLOAD_INIT && !(req->data[0] & LINDY_CO_SDO_BIT_EXPEDITED);
+    int segment = cs == LINDY_CO_SDO_CCS_DOWNLOAD_SEG && d->sdo_seg.active;
+    if (cs == LINDY_CO_SDO_CS_ABORT) d->sdo_seg.active = 0;
+    if (!initiate_seg && !segment) {
+        d->sdo_seg.active = 0;
+        return 0;
+    }
+    lindy_co_frame_t *f = tx_next(tx);
+    lindy_co_frame_t scratch;
+    if (!f) f = &scratch; /* the transfer state still advances; the master times out */
+    if (initiate_seg) sdo_seg_start(d, req, f);
+    else sdo_seg_data(d, req, f);
+    return 1;
+}
+
 static void stage_sdo(lindy_drive402_t *d, tx_t *tx)
 {
     if (!d->rx.sdo_ready) return;
@@ -754,6 +866,7 @@ static void stage_sdo(lindy_drive402_t *d, tx_t *tx)
         return;
     }
     actuals_update(d, d->now_us);
+    if (sdo_seg_handle(d, &d->rx.sdo, tx)) return;
     const lindy_co_sdo_od_t od = { od_read, od_write, d };
     lindy_co_frame_t resp;
     uint32_t abort_code = 0;

@@ -98,6 +98,19 @@
  *     increments per second, rounded (a real drive differentiates; the plant's
  *     value is the noise-free limit of that).
  *
+ * SDO server [301 "SDO"]: expedited upload and download, and the segmented
+ * download a master may use for any object (python-canopen does with
+ * force_segment; CiA 301 leaves the choice to the client): initiate with or
+ * without the size, segments with the toggle bit checked, the value written
+ * when the last segment arrives; more than 4 bytes are refused with
+ * 0x06070012, a toggle error with 0x05030000, a client abort ends the
+ * transfer silently, and any other request ends it too. Uploads are always
+ * answered expedited (every object is at most 4 bytes).
+ *
+ * RTR: the drive answers no remote frames, so its TPDO COB-IDs (0x1800:01,
+ * 0x1801:01) carry bit 30 "no RTR allowed", as CiA 301 asks; a master that
+ * reads them (python-canopen's PDO read) then does not wait for an answer.
+ *
  * Robustness: every frame is validated; wrong dlc, an out-of-range COB-ID
  * or an unknown NMT command are ignored and counted in .stat, frames for
  * other nodes are counted as ignored. Frames that do not fit in the caller's
@@ -160,6 +173,18 @@ typedef struct {
     lindy_co_frame_t sdo;
 } lindy_drive402_rx_t;
 
+/** A segmented SDO download in progress. */
+typedef struct {
+    uint8_t active;
+    uint8_t toggle;             /**< toggle bit the next segment must carry */
+    uint16_t index;
+    uint8_t sub;
+    uint8_t size_known;         /**< the initiate request gave the size */
+    uint32_t size;              /**< bytes announced */
+    uint8_t len;                /**< bytes received so far */
+    uint8_t buf[4];
+} lindy_drive402_sdo_seg_t;
+
 /** One emulated drive. Caller-owned; lindy_drive402_init() sets every field. */
 typedef struct {
     // constant after init
@@ -171,6 +196,7 @@ typedef struct {
     lindy_drive402_cfg_t cfg;
 
     lindy_drive402_rx_t rx;
+    lindy_drive402_sdo_seg_t sdo_seg;
 
     // NMT and communication objects
     uint8_t nmt;                 /**< lindy_co_nmt_state_t */

@@ -631,8 +631,8 @@ static void test_sdo_read_every_object(void **state)
     const obj_t objs[] = {
         { 0x1000, 0, 4, 0x00020192, 0 }, { 0x1001, 0, 1, 0, 0 },       { 0x1017, 0, 2, 100, 1 },
         { 0x1018, 0, 1, 4, 0 },          { 0x1018, 4, 4, NODE, 0 },    { 0x1400, 1, 4, 0x200 + NODE, 0 },
-        { 0x1400, 2, 1, 1, 0 },          { 0x1400, 5, 2, 0, 1 },       { 0x1800, 1, 4, 0x180 + NODE, 0 },
-        { 0x1800, 2, 1, 1, 0 },          { 0x1801, 1, 4, 0x280 + NODE, 0 }, { 0x1801, 2, 1, 4, 0 },
+        { 0x1400, 2, 1, 1, 0 },          { 0x1400, 5, 2, 0, 1 },       { 0x1800, 1, 4, 0x40000180 + NODE, 0 },
+        { 0x1800, 2, 1, 1, 0 },          { 0x1801, 1, 4, 0x40000280 + NODE, 0 }, { 0x1801, 2, 1, 4, 0 },
         { 0x1801, 6, 1, NODE, 0 },       { 0x603F, 0, 2, 0, 0 },       { 0x6040, 0, 2, 0, 1 },
         { 0x6041, 0, 2, 0x0240, 0 },     { 0x605A, 0, 2, 2, 1 },       { 0x6060, 0, 1, 10, 1 },
         { 0x6061, 0, 1, 10, 0 },         { 0x6064, 0, 4, 0, 0 },       { 0x606C, 0, 4, 0, 0 },
@@ -698,11 +698,6 @@ static void test_sdo_writes_and_aborts(void **state)
     req.data[6] = 0xAA; /* unspecified bytes beyond the object are ignored */
     assert_int_equal(sdo_xfer(&req, &r), LINDY_CO_SDO_DOWNLOAD);
     assert_int_equal(sdo_read_v(0x6071, 0), 77);
-    /* segmented download: not supported */
-    lindy_co_sdo_download_req(&req, NODE, 0x6071, 0, 0, 2);
-    req.data[0] = LINDY_CO_SDO_CCS_DOWNLOAD_INIT | LINDY_CO_SDO_BIT_SIZE;
-    assert_int_equal(sdo_xfer(&req, &r), LINDY_CO_SDO_ABORT);
-    assert_int_equal(r.abort_code, LINDY_CO_SDO_ABORT_UNSUPPORTED);
     /* a segment without a transfer, and an undefined specifier */
     req.data[0] = LINDY_CO_SDO_CCS_UPLOAD_SEG;
     assert_int_equal(sdo_xfer(&req, &r), LINDY_CO_SDO_ABORT);
@@ -764,13 +759,127 @@ static void test_sdo_codec(void **state)
     assert_int_equal(lindy_co_sdo_parse_response(NULL, 5, &m), LINDY_CO_SDO_INVALID);
 }
 
+//---------------------------------------------------------------- segmented SDO download
+
+/* One raw SDO request frame to the drive; returns the response frame (or a
+ * zeroed frame with dlc 0 when the drive sent none). */
+static lindy_co_frame_t sdo_raw(uint8_t cmd, const uint8_t b[7])
+{
+    lindy_co_frame_t req = { (uint16_t)(LINDY_CO_COB_SDO_RX + NODE), 8, { cmd } };
+    memcpy(&req.data[1], b, 7);
+    send(&req);
+    run();
+    const lindy_co_frame_t *f = find(LINDY_CO_COB_SDO_TX + NODE);
+    lindy_co_frame_t none = { 0, 0, { 0 } };
+    return f ? *f : none;
+}
+
+static uint32_t abort_code_of(const lindy_co_frame_t *f)
+{
+    assert_int_equal(f->data[0], LINDY_CO_SDO_CS_ABORT);
+    return (uint32_t)f->data[4] | (uint32_t)f->data[5] << 8 | (uint32_t)f->data[6] << 16 | (uint32_t)f->data[7] << 24;
+}
+
+/* Initiate (not expedited) for index:sub, size given when size > 0. */
+static lindy_co_frame_t seg_init(uint16_t index, uint8_t sub, uint32_t size)
+{
+    const uint8_t b[7] = { (uint8_t)index, (uint8_t)(index >> 8), sub, (uint8_t)size, (uint8_t)(size >> 8), 0, 0 };
+    return sdo_raw((uint8_t)(LINDY_CO_SDO_CCS_DOWNLOAD_INIT | (size ? LINDY_CO_SDO_BIT_SIZE : 0)), b);
+}
+
+/* A download segment with n data bytes, toggle t, last or not. */
+static lindy_co_frame_t seg_data(const uint8_t *data, unsigned n, int t, int last)
+{
+    uint8_t b[7] = { 0 };
+    memcpy(b, data, n);
+    return sdo_raw((uint8_t)((t ? 0x10 : 0) | ((7 - n) << 1) | (last ? 1 : 0)), b);
+}
+
+/* The transfer python-canopen makes with force_segment (and other masters
+ * may choose for any object): initiate with the size, then segments. */
+static void test_sdo_segmented_download(void **state)
+{
+    (void)state;
+    master_start(NULL, 0);
+    lindy_co_frame_t f = seg_init(0x6071, 0, 2);
+    assert_int_equal(f.data[0], LINDY_CO_SDO_SCS_DOWNLOAD_INIT);
+    assert_int_equal(f.data[1] | f.data[2] << 8, 0x6071);
+    assert_int_equal(f.data[3], 0);
+    const uint8_t v[2] = { 0x2E, 0xFB }; /* -1234 */
+    f = seg_data(v, 2, 0, 1);
+    assert_int_equal(f.data[0], 0x20); /* download segment response, toggle 0 */
+    assert_int_equal((int16_t)sdo_read_v(0x6071, 0), -1234);
+
+    /* two segments, toggles 0 and 1, size not given: 0x6076 (4 bytes) */
+    f = seg_init(0x6076, 0, 0);
+    assert_int_equal(f.data[0], LINDY_CO_SDO_SCS_DOWNLOAD_INIT);
+    const uint8_t r1[3] = { 0xDC, 0x05, 0x00 }, r2[1] = { 0x00 }; /* 1500 */
+    f = seg_data(r1, 3, 0, 0);
+    assert_int_equal(f.data[0], 0x20);
+    f = seg_data(r2, 1, 1, 1);
+    assert_int_equal(f.data[0], 0x30);
+    assert_int_equal(sdo_read_v(0x6076, 0), 1500);
+
+    /* a controlword by segmented download acts at once, as by expedited */
+    f = seg_init(0x6040, 0, 2);
+    const uint8_t cw[2] = { LINDY_CO_CW_CMD_SHUTDOWN, 0 };
+    f = seg_data(cw, 2, 0, 1);
+    assert_int_equal(f.data[0], 0x20);
+    assert_int_equal(g_m.d.state, LINDY_CO_402_READY_TO_SWITCH_ON);
+
+    /* refused at the initiate: missing, read-only, wrong size */
+    f = seg_init(0x2000, 0, 2);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_NO_OBJECT);
+    f = seg_init(0x6041, 0, 2);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_READ_ONLY);
+    f = seg_init(0x6071, 0, 8);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_TYPE_LEN_HIGH);
+    f = seg_init(0x6076, 0, 2);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_TYPE_LEN_LOW);
+
+    /* toggle error, too many bytes, fewer bytes than announced */
+    seg_init(0x6071, 0, 2);
+    f = seg_data(v, 2, 1, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_TOGGLE);
+    seg_init(0x6071, 0, 0);
+    const uint8_t many[7] = { 1, 2, 3, 4, 5, 6, 7 };
+    f = seg_data(many, 7, 0, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_TYPE_LEN_HIGH);
+    seg_init(0x6076, 0, 4);
+    f = seg_data(v, 2, 0, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_TYPE_LEN_LOW);
+    assert_int_equal(sdo_read_v(0x6076, 0), 1500); /* nothing written by a failed transfer */
+
+    /* a client abort ends the transfer without an answer; a segment after it
+     * is a command error; so is a segment after an expedited request */
+    seg_init(0x6071, 0, 2);
+    const uint8_t ab[7] = { 0x71, 0x60, 0, 0, 0, 0x04, 0x05 };
+    f = sdo_raw(LINDY_CO_SDO_CS_ABORT, ab);
+    assert_int_equal(f.dlc, 0);
+    f = seg_data(v, 2, 0, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_CMD);
+    seg_init(0x6071, 0, 2);
+    assert_int_equal(sdo_read_v(0x6071, 0), (uint16_t)-1234);
+    f = seg_data(v, 2, 0, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_CMD);
+
+    /* NMT reset communication drops a transfer in progress */
+    seg_init(0x6071, 0, 2);
+    nmt(LINDY_CO_NMT_CMD_RESET_COMM, NODE);
+    run();
+    f = seg_data(v, 2, 0, 1);
+    assert_int_equal(abort_code_of(&f), LINDY_CO_SDO_ABORT_CMD);
+}
+
 //---------------------------------------------------------------- PDOs
 
 /* Reads a mapping object and checks the PDO frame's bytes against SDO reads
  * of the mapped objects. */
 static void check_tpdo_against_mapping(uint16_t comm, uint16_t map, const lindy_co_frame_t *pdo)
 {
-    assert_int_equal(sdo_read_v(comm, 1), pdo->cob_id);
+    uint32_t cob = sdo_read_v(comm, 1);
+    assert_int_equal(cob & 0x7FF, pdo->cob_id);
+    assert_int_equal(cob & 0xC0000000u, 0x40000000u); /* valid, no RTR allowed */
     uint32_t n = sdo_read_v(map, 0);
     assert_true(n >= 1 && n <= 8);
     int off = 0;
@@ -1272,6 +1381,7 @@ int main(void)
         cmocka_unit_test(test_rpdo_event_timer_and_nmt_loss),
         cmocka_unit_test(test_sdo_read_every_object),
         cmocka_unit_test(test_sdo_writes_and_aborts),
+        cmocka_unit_test(test_sdo_segmented_download),
         cmocka_unit_test(test_sdo_codec),
         cmocka_unit_test(test_pdo_mapping),
         cmocka_unit_test(test_tpdo2_every_4th_sync),

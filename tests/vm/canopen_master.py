@@ -11,7 +11,10 @@ shipped EDS:
     DS402 state;
   - setup_402_state_machine(): the PDO configuration read back by SDO must be
     the EDS's (COB-IDs, transmission types, mappings);
-  - NMT start, python-canopen's SYNC producer, RPDO1 sent periodically;
+  - a segmented SDO download (force_segment), read back;
+  - NMT start, RPDO1 sent periodically; a TPDO that allows RTR (COB-ID bit
+    30 clear) must answer a remote request; then python-canopen's SYNC
+    producer;
   - op_mode = CYCLIC SYNCHRONOUS TORQUE and the DS402 enable through the p402
     profile (state = 'OPERATION ENABLED');
   - CST torque set-points over RPDO1 (0x6071): TPDO1 and TPDO2 keep coming and
@@ -129,6 +132,11 @@ def body(network, node, od, emcys, ck):
     rated = node.sdo[0x6076].raw
     ck.check(rated == od[0x6076].default, "SDO 0x6076 rated torque %d mNm (EDS default %d)" % (rated, od[0x6076].default))
     ck.check(node.sdo[0x1000].raw == od[0x1000].default, "SDO 0x1000 device type 0x%08X" % od[0x1000].default)
+    # A segmented download, python-canopen's choice with force_segment.
+    node.sdo.download(0x6071, 0, (-321).to_bytes(2, "little", signed=True), force_segment=True)
+    v = node.sdo[0x6071].raw
+    node.sdo[0x6071].raw = 0
+    ck.check(v == -321, "segmented SDO download of 0x6071 reads back %d" % v)
 
     # PDO configuration read back by SDO, as p402 does it.
     node.setup_402_state_machine()
@@ -146,10 +154,17 @@ def body(network, node, od, emcys, ck):
     node.rpdo[1]["Controlword"].raw = 0
     node.rpdo[1]["Target torque"].raw = 0
     node.rpdo[1].start(SYNC_S)
-    network.sync.start(SYNC_S)
     node.nmt.state = "OPERATIONAL"
     ck.check(wait_for(lambda: node.nmt.wait_for_heartbeat(HEARTBEAT_WAIT_S) == "OPERATIONAL", 2 * HEARTBEAT_WAIT_S),
              "NMT start: heartbeat says OPERATIONAL")
+    # Before any SYNC: a TPDO that allows RTR must answer a remote request.
+    for pdo in (t1, t2):
+        if pdo.rtr_allowed:
+            pdo.remote_request()
+            ck.check(pdo.wait_for_reception(5) is not None, "%s allows RTR and answers a remote request" % pdo.name)
+        else:
+            ck.check(True, "%s declares no RTR allowed (COB-ID bit 30)" % pdo.name)
+    network.sync.start(SYNC_S)
     got = t1.wait_for_reception(5) is not None and t2.wait_for_reception(5) is not None
     ck.check(got, "TPDO1 and TPDO2 received on SYNC")
 
