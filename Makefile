@@ -246,11 +246,12 @@ jitter: build
 	/usr/bin/python3 tools/lindy_jitter.py --out out/jitter
 
 # The HIL demo: plant and controller processes, real time, about 10 s of the thesis circle.
-# BUS=vm runs it over vcan0 inside the SocketCAN VM (for hosts without CAN).
+# BUS=vm runs it over vcan0 inside the SocketCAN VM (for hosts without CAN),
+# in lockstep: under TCG the VM runs at about 1/40 of real time.
 run: build
 ifeq ($(BUS),vm)
 	@$(MAKE) --no-print-directory vm
-	bash tools/vm/run_vm.sh -o out -t 900 $(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --bus socketcan:vcan0 --out out/demo-vm
+	bash tools/vm/run_vm.sh -o out -t 1200 $(B)/bin/lindy-run scenarios/demo-circle.ini --lockstep --bus socketcan:vcan0 --out out/demo-vm
 else
 	$(B)/bin/lindy-run scenarios/demo-circle.ini --realtime --out out/demo
 endif
