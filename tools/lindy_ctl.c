@@ -53,6 +53,14 @@
 #define APPROACH_MIN_S 0.05
 #define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 #define REQ_RING 4            /* cycles of ROI requests remembered */
+/* A frame is due two periods after its request plus the exposure and transfer: a request
+ * older than four periods has been lost (counted as a driver timeout). */
+#define FRAME_TIMEOUT_US (4 * PERIOD_US)
+/* Lockstep: once an answer has been missing for two cycles in a row (a silent bus or camera,
+ * injected or real), the next waits are short; the first miss still waits the long way, so
+ * that a merely slow plant never turns into a lost frame. */
+#define LOCKSTEP_SHORT_WAIT_MS 20
+#define LOCKSTEP_FRAME_WAIT_MS 1000 /* a frame takes the plant about 1 ms to render */
 
 typedef struct {
     const char *scenario, *bus, *lcm_url, *out;
@@ -82,6 +90,7 @@ typedef struct {
     lindy_lcm_sub_t gt_sub;
     lindy_ground_truth_t gt;          /* space = ee: the emulated end-effector sensor's source */
     int have_gt;
+    int64_t gt_seq;                   /* newest ground-truth period seen */
     uint64_t ee_rng;
     lindy_clock_t clk;
     char rt_msg[256];
@@ -97,11 +106,13 @@ typedef struct {
     lindy_ctl_telemetry_t tel;
     lindy_real_t q_prev[NQ];          /* last cycle's encoders, for the joint rates */
     int have_q_prev;
+    int64_t req_seq[REQ_RING];        /* its request's seq */
     int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;
     int last_missed;
+    int frame_misses;                 /* cycles in a row without the awaited frame */
     char err[512];
 } app_t;
 
@@ -208,8 +219,10 @@ static int drive_events(app_t *a, int64_t t_us, int *node)
 
 static void on_gt(const lindy_lcm_sub_t *sub, void *user)
 {
-    (void)sub;
-    ((app_t *)user)->have_gt = 1;
+    app_t *a = user;
+    const lindy_ground_truth_t *g = sub->dst;
+    a->have_gt = 1;
+    if (g->seq > a->gt_seq) a->gt_seq = g->seq;
 }
 
 static int setup(app_t *a)
@@ -265,11 +278,15 @@ static int setup(app_t *a)
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return failf(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return failf(a, "LCM", err), 2;
     if (lindy_ctl_vision_init(&a->vis, &a->link, &a->model, &a->cam, &a->cfg.base.edge, &a->cfg.base.roi,
-                              a->cfg.base.exposure_us, 20000))
+                              a->cfg.base.exposure_us, FRAME_TIMEOUT_US))
         return failf(a, "camera", a->vis.err), 2;
-    if (a->cfg.space == LINDY_SPACE_EE &&
+    /* The ground truth is the emulated end-effector sensor (space = ee) and, in lockstep, the
+     * plant's mark that it has answered a SYNC: it publishes period k's truth after the TPDOs
+     * of SYNC k. No other use is made of it. */
+    a->gt_seq = -1;
+    if ((a->cfg.space == LINDY_SPACE_EE || !a->o.realtime) &&
         lindy_lcm_subscribe_ground_truth(&a->link, &a->gt_sub, NULL, &a->gt, on_gt, a) != LINDY_LCM_OK)
-        return failf(a, "LCM", "cannot subscribe to the end-effector sensor (ground truth)"), 2;
+        return failf(a, "LCM", "cannot subscribe to the ground truth"), 2;
     a->ee_rng = pc->noise.seed * 0x9E3779B97F4A7C15ULL + 1;
     if (a->o.realtime) lindy_clock_rt_setup(&a->clk, 80, a->o.cpu, a->rt_msg, sizeof a->rt_msg);
     else snprintf(a->rt_msg, sizeof a->rt_msg, "lockstep: the plant's time, 2 ms per SYNC");
@@ -557,6 +574,24 @@ static int all_tpdo2_seen(const lindy_co_master_t *m)
     return 1;
 }
 
+/* Lockstep: the TPDOs of SYNC k, until all have come or the plant has published period k's
+ * truth (sent after them: whatever has not come then was dropped), bounded by the long wait. */
+static int lockstep_receive(app_t *a, int64_t t_m, long k)
+{
+    const unsigned what = LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2;
+    const double end = now_us_wall() + 1e3 * LOCKSTEP_WAIT_MS;
+    a->vis.now_us = sim_us(k);
+    for (;;) {
+        if (lindy_ctl_drives_receive(&a->drv, t_m, what, 1)) return 0;
+        if (lindy_lcm_handle(&a->link, 0) < 0) return -1;
+        if (a->gt_seq >= k) {
+            lindy_ctl_drives_receive(&a->drv, t_m, what, 0);
+            return 0;
+        }
+        if (now_us_wall() > end) return 0;
+    }
+}
+
 static int cycle(app_t *a)
 {
     const long k = a->k;
@@ -570,8 +605,11 @@ static int cycle(app_t *a)
     lindy_ctl_drives_flush(&a->drv);
     /* Real time: the answers are due within the cycle; the plant computes its period when the
      * SYNC arrives, like a drive that answers it, so they come well before the deadline. */
-    const int wait_ms = a->o.realtime ? budget_ms(a, k, REALTIME_TPDO_BY_US) : LOCKSTEP_WAIT_MS;
-    lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, wait_ms);
+    if (a->o.realtime) {
+        lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, budget_ms(a, k, REALTIME_TPDO_BY_US));
+    } else if (lockstep_receive(a, t_m, k) < 0) {
+        return failf(a, "LCM receive", "failed");
+    }
     if (!a->o.realtime && m->phase >= LINDY_CO_PHASE_ENABLE && !all_tpdo2_seen(m)) {
         /* Until a drive's first TPDO2 the master cannot know on which SYNC it comes, so it
          * does not wait for it; in lockstep a short window keeps that first frame in the
@@ -585,7 +623,10 @@ static int cycle(app_t *a)
     /* the frame requested last cycle */
     float stage[4] = { 0, 0, 0, 0 };
     if (a->req_start[k % REQ_RING] >= 0) {
-        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, k, REALTIME_FRAME_BY_US) : LOCKSTEP_WAIT_MS);
+        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, k, REALTIME_FRAME_BY_US)
+                                                        : a->frame_misses >= 2 ? LOCKSTEP_SHORT_WAIT_MS : LOCKSTEP_FRAME_WAIT_MS,
+                                              a->req_seq[k % REQ_RING]);
+        a->frame_misses = got ? 0 : a->frame_misses + 1;
         if (got < 0) return failf(a, "camera", a->vis.err);
         if (got) { stage[0] = (float)a->vis.last.fit_us; stage[3] = 1; }
     }
@@ -670,6 +711,7 @@ static int cycle(app_t *a)
         const int sent = lindy_ctl_vision_request(&a->vis, (int)((k + 2) % NQ), t_sim, t_exp, xp);
         if (sent < 0) return failf(a, "camera", a->vis.err);
         a->req_start[(k + 2) % REQ_RING] = t_exp;
+        a->req_seq[(k + 2) % REQ_RING] = lindy_ctl_vision_last_seq(&a->vis);
     }
     plan(a, t_sim);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
@@ -704,8 +746,8 @@ static int write_report(const app_t *a)
             a->drv.tx_failed, s->events);
     const lindy_roicam_stats_t *c = &a->vis.drv.stats;
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
-               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld},\n", a->vis.requests, a->vis.frames, a->vis.unplaced,
-            a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate);
+               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->vis.frames,
+            a->vis.unplaced, a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
     fclose(f);

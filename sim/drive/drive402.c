@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "canopen/co_402.h"
 #include "canopen/co_sdo.h"
 
 #define TWO_PI 6.283185307179586
@@ -304,20 +305,7 @@ uint16_t lindy_drive402_statusword(const lindy_drive402_t *d)
     return sw;
 }
 
-const char *lindy_drive402_state_name(lindy_co_402_state_t s)
-{
-    switch (s) {
-    case LINDY_CO_402_NOT_READY: return "not ready to switch on";
-    case LINDY_CO_402_SWITCH_ON_DISABLED: return "switch on disabled";
-    case LINDY_CO_402_READY_TO_SWITCH_ON: return "ready to switch on";
-    case LINDY_CO_402_SWITCHED_ON: return "switched on";
-    case LINDY_CO_402_OPERATION_ENABLED: return "operation enabled";
-    case LINDY_CO_402_QUICK_STOP_ACTIVE: return "quick stop active";
-    case LINDY_CO_402_FAULT_REACTION_ACTIVE: return "fault reaction active";
-    case LINDY_CO_402_FAULT: return "fault";
-    default: return "?";
-    }
-}
+const char *lindy_drive402_state_name(lindy_co_402_state_t s) { return lindy_co_402_state_name(s); }
 
 //---------------------------------- object dictionary --------------------------
 

@@ -57,6 +57,16 @@ done
 # A NaN in the law: never sent; SAFE within 10 ms of detection, torques within the drives' limits.
 run nan scenarios/fault-nan_torque.ini \
   'm["final_state"] == "SAFE" and f and f[0]["kind"] == "nonfinite" and 0 <= f[0]["reaction_ms"] <= 10 and max(m["torque"]["max_abs_nm"]) <= 78' --no-plots
+# The injected faults of DESIGN 5, on the plant side where they live: the stops end SAFE within
+# 10 ms of detection with the torques within the drives' limits; isolated losses are ridden through.
+safe='m["final_state"] == "SAFE" and f and 0 <= f[0]["reaction_ms"] <= 10 and max(m["torque"]["max_abs_nm"]) <= 78'
+run drive_fault scenarios/fault-drive_fault.ini "$safe and f[0]['kind'] == 'drive' and 'emcy' in f[0]['cause']" --no-plots
+run bus_silence scenarios/fault-bus_silence.ini "$safe and f[0]['kind'] == 'drive' and 'stale_tpdo' in f[0]['cause']" --no-plots
+run camera_blackout scenarios/fault-camera_blackout.ini "$safe and f[0]['kind'] == 'camera'" --no-plots
+ride='m["final_state"] == "READY" and not f and t["pos_err_mean_m"] < 400e-6'
+run can_drop scenarios/fault-can_drop.ini "$ride and m['controller']['drives']['stale_cycles'] > 0" --no-plots
+run occlusion scenarios/fault-occlusion.ini "$ride and m['tracking_losses'] > 0" --no-plots
+run frame_corrupt scenarios/fault-frame_corrupt.ini "$ride and m['controller']['camera']['malformed'] > 0" --no-plots
 # Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
 # First the counter itself: a Python program that allocates between the marks must be counted.
 if [ -f build/lib/liballoc_count.so ]; then

@@ -46,6 +46,8 @@ static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
 static void on_frame(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_ctl_vision_t *v = user;
+    const lindy_roi_frame_t *msg = sub->dst;
+    if (msg->seq > v->last_msg_seq) v->last_msg_seq = msg->seq;
     const lindy_roicam_frame_t *out = NULL;
     if (lindy_roicam_accept(&v->drv, v->now_us, sub->dst, &out) == LINDY_ROICAM_ACCEPTED && out) fit_frame(v, out);
 }
@@ -95,6 +97,12 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
     lindy_roicam_expire(&v->drv, now_us);
     lindy_roi_request_t msg;
     const int64_t seq = lindy_roicam_request(&v->drv, now_us, pr.x, pr.y, pr.w, pr.h, start_us, v->exposure_us, &msg);
+    if (seq == LINDY_ROICAM_ERR_BUSY) {
+        /* every slot waits for a frame the camera has not sent: counted by the driver (busy);
+         * the camera watchdog decides what a silent camera means */
+        v->busy++;
+        return 0;
+    }
     if (seq <= 0) {
         snprintf(v->err, sizeof v->err, "camera driver: %s", lindy_roicam_status_name((int)seq));
         return -1;
@@ -114,11 +122,13 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
     return placed;
 }
 
-int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms)
+int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v) { return v->drv.last_seq; }
+
+int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms, int64_t answer_seq)
 {
     v->now_us = now_us;
     const double end = mono_us() + 1e3 * timeout_ms;
-    while (!v->last.valid) {
+    while (!v->last.valid && !(answer_seq > 0 && v->last_msg_seq >= answer_seq)) {
         const double left_ms = (end - mono_us()) * 1e-3;
         if (left_ms <= 0) break;
         const int rc = lindy_lcm_handle(v->link, (int)ceil(left_ms));

@@ -46,7 +46,8 @@ typedef struct {
     int exposure_us;
     int64_t now_us;            /**< cycle time handed to the driver while handling */
     lindy_ctl_frame_t last;
-    long requests, unplaced, frames, losses, fit_errors;
+    int64_t last_msg_seq;      /**< seq of the newest frame message received, accepted or not */
+    long requests, unplaced, frames, losses, fit_errors, busy;
     char err[256];
 } lindy_ctl_vision_t;
 
@@ -65,7 +66,14 @@ int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, const l
 int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int64_t start_us,
                              const lindy_real_t pose[4]);
 
-/** Handles LCM for up to timeout_ms of wall time, or until a frame is fitted. 1 fitted, 0 none, -1 error. */
-int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms);
+/** The seq of the newest request sent, 0 before the first. */
+int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v);
+
+/**
+ * Handles LCM for up to timeout_ms of wall time, or until a frame is fitted, or until a
+ * frame message with seq >= answer_seq has come (a refused frame also answers its request;
+ * 0: only a fitted frame ends the wait). 1 fitted, 0 none, -1 error.
+ */
+int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms, int64_t answer_seq);
 
 #endif
