@@ -47,7 +47,8 @@
 #define PERIOD_US 2000
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
-#define LOCKSTEP_FIRST_TPDO2_MS 50
+#define LOCKSTEP_FIRST_TPDO2_MS 300 /* generous: a VM under TCG runs 25 times slower */
+#define LOCKSTEP_GRACE_MS 50
 #define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until deadline + this */
 #define REALTIME_FRAME_BY_US 1600 /* and the frame until deadline + this; the law needs < 0.1 ms */
 #define APPROACH_MIN_S 0.05
@@ -575,7 +576,10 @@ static int all_tpdo2_seen(const lindy_co_master_t *m)
 }
 
 /* Lockstep: the TPDOs of SYNC k, until all have come or the plant has published period k's
- * truth (sent after them: whatever has not come then was dropped), bounded by the long wait. */
+ * truth (sent after them), bounded by the long wait. Two transports do not keep their order
+ * (SocketCAN's vcan delivers from a softirq, as the loopback UDP does), so after the truth
+ * the missing frames get a grace of LOCKSTEP_GRACE_MS: only what is still missing then was
+ * dropped. */
 static int lockstep_receive(app_t *a, int64_t t_m, long k)
 {
     const unsigned what = LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2;
@@ -585,7 +589,7 @@ static int lockstep_receive(app_t *a, int64_t t_m, long k)
         if (lindy_ctl_drives_receive(&a->drv, t_m, what, 1)) return 0;
         if (lindy_lcm_handle(&a->link, 0) < 0) return -1;
         if (a->gt_seq >= k) {
-            lindy_ctl_drives_receive(&a->drv, t_m, what, 0);
+            lindy_ctl_drives_receive(&a->drv, t_m, what, LOCKSTEP_GRACE_MS);
             return 0;
         }
         if (now_us_wall() > end) return 0;
