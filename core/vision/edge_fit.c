@@ -121,19 +121,28 @@ static void locate_points(const lindy_camera_t *cam, const lindy_roi_t *r, const
     }
 }
 
+/* The weighted mean of the normalized points and the weight sum; 0 when no weight is left. */
+static int weighted_mean(const lindy_edge_side_t *s, lindy_real_t *mx, lindy_real_t *my, lindy_real_t *sw)
+{
+    lindy_real_t x = LINDY_R(0.0), y = LINDY_R(0.0), w = LINDY_R(0.0);
+    for (int i = 0; i < s->npoints; i++) {
+        x += s->weight[i] * s->xy[i][0];
+        y += s->weight[i] * s->xy[i][1];
+        w += s->weight[i];
+    }
+    if (!(w > LINDY_R(0.0))) return 0;
+    *mx = x / w;
+    *my = y / w;
+    *sw = w;
+    return 1;
+}
+
 /* Weighted line fit through the normalized points (1.89): n, and the point
  * distances in px (normalized distance times the focal length). */
 static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_t *dist_px)
 {
-    lindy_real_t mx = LINDY_R(0.0), my = LINDY_R(0.0), sw = LINDY_R(0.0);
-    for (int i = 0; i < s->npoints; i++) {
-        mx += s->weight[i] * s->xy[i][0];
-        my += s->weight[i] * s->xy[i][1];
-        sw += s->weight[i];
-    }
-    if (!(sw > LINDY_R(0.0))) return 0;
-    mx /= sw;
-    my /= sw;
+    lindy_real_t mx, my, sw;
+    if (!weighted_mean(s, &mx, &my, &sw)) return 0;
     lindy_real_t spread = LINDY_R(0.0);
     for (int i = 0; i < s->npoints; i++)
         spread += s->weight[i] * ((lindy_real_t)fabs(s->xy[i][0] - mx) + (lindy_real_t)fabs(s->xy[i][1] - my));
@@ -173,15 +182,8 @@ static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_
  * line is fit_line()'s QR. */
 static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *s, lindy_real_t *dist_px)
 {
-    lindy_real_t mx = LINDY_R(0.0), my = LINDY_R(0.0), sw = LINDY_R(0.0);
-    for (int i = 0; i < s->npoints; i++) {
-        mx += s->weight[i] * s->xy[i][0];
-        my += s->weight[i] * s->xy[i][1];
-        sw += s->weight[i];
-    }
-    if (!(sw > LINDY_R(0.0))) return 0;
-    mx /= sw;
-    my /= sw;
+    lindy_real_t mx, my, sw;
+    if (!weighted_mean(s, &mx, &my, &sw)) return 0;
     lindy_real_t sxx = LINDY_R(0.0), sxy = LINDY_R(0.0), syy = LINDY_R(0.0);
     for (int i = 0; i < s->npoints; i++) {
         const lindy_real_t dx = s->xy[i][0] - mx, dy = s->xy[i][1] - my;
