@@ -1,0 +1,107 @@
+/* lindy-ctl's application state and the parts of the app shared between
+ * tools/lindy_ctl.c (options, set-up, boot, the run, the report) and
+ * tools/ctl/ctl_cycle.c (one 2 ms cycle, fault records). */
+#ifndef LINDY_TOOLS_CTL_APP_H
+#define LINDY_TOOLS_CTL_APP_H
+
+#include <stdint.h>
+
+#include "ctl_clock.h"
+#include "ctl_config.h"
+#include "ctl_drives.h"
+#include "ctl_vision.h"
+#include "ctrl/ctc.h"
+#include "ctrl/safety.h"
+#include "kin/kin.h"
+#include "lcm_link.h"
+#include "traj/traj.h"
+#include "vision/observer.h"
+
+#define NQ 4
+#define PERIOD_US 2000
+#define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
+#define MAX_FAULTS 16
+#define LOCKSTEP_FIRST_TPDO2_MS 300 /* generous: a VM under TCG runs 25 times slower */
+#define LOCKSTEP_GRACE_MS 50
+#define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until deadline + this */
+#define REALTIME_FRAME_BY_US 1600 /* and the frame until deadline + this; the law needs < 0.1 ms */
+#define APPROACH_MIN_S 0.05
+#define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
+#define REQ_RING 4            /* cycles of ROI requests remembered */
+/* A frame is due two periods after its request plus the exposure and transfer: a request
+ * older than four periods has been lost (counted as a driver timeout). */
+#define FRAME_TIMEOUT_US (4 * PERIOD_US)
+/* Lockstep: once an answer has been missing for two cycles in a row (a silent bus or camera,
+ * injected or real), the next waits are short; the first miss still waits the long way, so
+ * that a merely slow plant never turns into a lost frame. */
+#define LOCKSTEP_SHORT_WAIT_MS 20
+#define LOCKSTEP_FRAME_WAIT_MS 1000 /* a frame takes the plant about 1 ms to render */
+
+typedef struct {
+    const char *scenario, *bus, *lcm_url, *out;
+    int realtime, quiet, cpu;
+    long long seed;
+} options_t;
+
+typedef struct {
+    char kind[32], cause[96];
+    double t_s, reaction_ms;
+} fault_rec_t;
+
+typedef struct {
+    options_t o;
+    lindy_ctl_config_t cfg;
+    const lindy_robot_params_t *p;
+    lindy_model_t model;
+    lindy_camera_t cam;
+    lindy_obs_t obs;
+    lindy_ctc_t ctc;
+    lindy_sm_t sm;
+    lindy_traj_t traj;
+    lindy_kin_t kin;
+    lindy_ctl_drives_t drv;
+    lindy_lcm_link_t link;
+    lindy_ctl_vision_t vis;
+    lindy_lcm_sub_t gt_sub;
+    lindy_ground_truth_t gt;          /* space = ee: the emulated end-effector sensor's source */
+    int have_gt;
+    int64_t gt_seq;                   /* newest ground-truth period seen */
+    uint64_t ee_rng;
+    lindy_clock_t clk;
+    char rt_msg[256];
+    int64_t t_nmt_us;                 /* master time base (lockstep) */
+    int64_t lead_us;                  /* [controller] lead_s */
+    long k;                           /* cycle, = SYNC number = plant period */
+    int started;                      /* observer started */
+    int64_t t_ready_us, t_run_us, t_end_us;
+    int finished, shutdown_sent;
+    lindy_real_t pose_acc[4];         /* last commanded pose acceleration: the observer's prior */
+    lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
+    double approach_s;                /* READY: blend from ready_pose to start_pose */
+    lindy_ctl_telemetry_t tel;
+    lindy_real_t q_prev[NQ];          /* last cycle's encoders, for the joint rates */
+    int have_q_prev;
+    int64_t req_seq[REQ_RING];        /* its request's seq */
+    int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
+    fault_rec_t faults[MAX_FAULTS];
+    int nfaults;
+    long stale_cycles, deadline_misses, ctc_errors, obs_errors;
+    int last_missed;
+    int frame_misses;                 /* cycles in a row without the awaited frame */
+    char err[512];
+} app_t;
+
+/** a->err = "what: why"; returns -1. */
+int lindy_ctl_fail(app_t *a, const char *what, const char *why);
+/** CLOCK_MONOTONIC, us. */
+double lindy_ctl_now_us(void);
+/** Plant (sensor) time of cycle k: the SYNC k starts plant period k. */
+int64_t lindy_ctl_sim_us(long k);
+/** Keeps a fault for ctl.json and says it on stderr (unless quiet). */
+void lindy_ctl_record_fault(app_t *a, const char *kind, const char *cause, int64_t t_us);
+/** Records the master's fault events; 1 (and *node) when there was one. */
+int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node);
+/** One 2 ms cycle (DESIGN 1). 0 or -1 with a->err. */
+int lindy_ctl_cycle(app_t *a);
+
+#endif
