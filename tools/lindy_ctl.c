@@ -140,7 +140,7 @@ static int setup(app_t *a)
     co.zeta = (lindy_real_t)a->cfg.zeta;
     co.torque_scale = (lindy_real_t)a->cfg.torque_frac;
     if (lindy_ctc_init(&a->ctc, &a->model, &a->cam, &co) != LINDY_OK) return lindy_ctl_fail(a, "CTC", "options rejected"), 2;
-    a->lead_us = (int64_t)llround(a->cfg.lead_s * 1e6);
+    a->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
     lindy_sm_opts_t so;
     lindy_sm_defaults(&so);
     for (int i = 0; i < NQ; i++) so.torque_limit_nm[i] = a->ctc.tau_max[i];

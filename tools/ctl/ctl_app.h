@@ -79,8 +79,8 @@ typedef struct {
     lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
     double approach_s;                /* READY: blend from ready_pose to start_pose */
     lindy_ctl_telemetry_t tel;
-    lindy_real_t q_prev[NQ];          /* last cycle's encoders, for the joint rates */
-    int have_q_prev;
+    lindy_real_t q_prev[NQ], q_prev2[NQ]; /* the last two cycles' encoders, for the joint rates */
+    int have_q_prev;                  /* how many of them are set (0..2) */
     int64_t req_seq[REQ_RING];        /* its request's seq */
     int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];

@@ -20,6 +20,12 @@ static int fail(char *err, size_t errsz, const char *fmt, ...)
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
+double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
+{
+    if (c->lead_s >= 0) return c->lead_s;
+    return c->space == LINDY_SPACE_JOINT ? 0.0025 : c->space == LINDY_SPACE_EE ? 0.0035 : 0.0045;
+}
+
 const char *lindy_space_name(lindy_space_t s)
 {
     return (unsigned)s < sizeof k_space / sizeof k_space[0] ? k_space[s] : "?";
@@ -38,7 +44,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->torque_frac = 1.0;
     c->settle_s = 0.2;
     c->hold_s = 0.2;
-    c->lead_s = 0.0045;
+    c->lead_s = -1; /* by space: lindy_ctl_config_check() */
     c->track_err_max_m = 0.02;
     c->track_err_max_rad = 0.2;
     c->ee_noise_m = 1e-4;

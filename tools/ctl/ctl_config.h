@@ -15,11 +15,14 @@
  *                            the approach from where the robot was enabled (a cosine blend of
  *                            at least 50 ms, peak acceleration at most 5 m/s^2)
  *     hold_s = 0.2           [0, 10]: holding after it, before the run ends
- *     lead_s = 0.0045        [0, 0.01]: the instant after the cycle start at which the
+ *     lead_s = by space      [0, 0.01]: the instant after the cycle start at which the
  *                            law takes the state and the reference. The torque of cycle k
- *                            acts over period k + 1 (RPDOs latch at the next SYNC) after
- *                            the drive's 0.2 ms lag; 4.5 ms is the optimum measured on the
- *                            thesis circle (mean error 415, 206, 151, 190 um at 3, 4, 4.5, 5 ms)
+ *                            acts over period k + 1 (RPDOs latch at the next SYNC) after the
+ *                            drive's 0.2 ms lag, and the state's own lag adds to that; the
+ *                            defaults are the optima measured on the thesis circle (mean error):
+ *                            lcs, bs, es 4.5 ms (observer; 415, 206, 151, 190 um at 3, 4, 4.5,
+ *                            5 ms), ee 3.5 ms (sensor; 148, 109, 180 um at 3, 3.5, 4 ms), joint
+ *                            2.5 ms (encoders; 125, 72, 213 um at 2, 2.5, 3 ms)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
  *     deadline_miss_max = 3  [1, 1000]: cycles in a row that end after the next SYNC's
  *                            deadline before the supervisor stops (real time)
@@ -79,5 +82,8 @@ int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, si
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz);
 
 const char *lindy_space_name(lindy_space_t s);
+
+/** [controller] lead_s, or the space's measured default when the file does not set it. */
+double lindy_ctl_lead_s(const lindy_ctl_config_t *c);
 
 #endif

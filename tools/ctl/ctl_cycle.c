@@ -169,17 +169,25 @@ static void fill_meas(app_t *a, const drive_read_t *d, int64_t t_sim, int64_t t_
             m->xd[i] = (lindy_real_t)(a->gt.pose_vel[i] + dt * (double)a->pose_acc[i]);
         }
     }
-    /* Joint rates by the backward difference of the encoders (TPDO1, every SYNC): the drives'
-     * velocity actual comes with TPDO2, only every 4th SYNC. The difference is centred half a
-     * period back, hence the extra half period of extrapolation. */
-    const lindy_real_t dtq = (lindy_real_t)(1e-6 * (double)(t_apply - t_sim) + 0.5 * 1e-6 * PERIOD_US);
+    /* Joint rates and accelerations from the encoders (TPDO1, every SYNC): the drives'
+     * velocity actual comes with TPDO2, only every 4th SYNC. The backward difference is the
+     * rate half a period back and the second difference the acceleration; at 4 G the
+     * quadratic term of the extrapolation to t_apply is worth millimetres. */
+    const lindy_real_t T = (lindy_real_t)(1e-6 * PERIOD_US);
+    const lindy_real_t dt = (lindy_real_t)(1e-6 * (double)(t_apply - t_sim));
     for (int i = 0; i < NQ; i++) {
-        const lindy_real_t qd = a->have_q_prev ? (d->q[i] - a->q_prev[i]) / (lindy_real_t)(1e-6 * PERIOD_US) : d->qd[i];
-        m->q[i] = d->q[i] + dtq * qd;
-        m->qd[i] = qd;
+        lindy_real_t qd = d->qd[i], qdd = 0;
+        if (a->have_q_prev >= 1) qd = (d->q[i] - a->q_prev[i]) / T;
+        if (a->have_q_prev >= 2) {
+            qdd = (d->q[i] - 2 * a->q_prev[i] + a->q_prev2[i]) / (T * T);
+            qd += LINDY_R(0.5) * T * qdd;
+        }
+        m->q[i] = d->q[i] + dt * qd + LINDY_R(0.5) * dt * dt * qdd;
+        m->qd[i] = qd + dt * qdd;
     }
+    memcpy(a->q_prev2, a->q_prev, sizeof a->q_prev2);
     memcpy(a->q_prev, d->q, sizeof a->q_prev);
-    a->have_q_prev = 1;
+    if (a->have_q_prev < 2) a->have_q_prev++;
 }
 
 /* Telemetry holds the reference and the estimate at the cycle instant t_us, the instant of
