@@ -18,6 +18,16 @@
  * the heap branch folds away and temporaries always go on the stack. */
 #define EIGEN_STACK_ALLOCATION_LIMIT __SIZE_MAX__
 
+/* The stack branch above exists only where EIGEN_ALLOCA is defined, and Eigen
+ * defines it only on Linux and macOS or when alloca is a macro (<alloca.h>).
+ * On arm-none-eabi (newlib) it is neither, so every runtime-sized temporary
+ * went to the heap path, i.e. to the EIGEN_NO_MALLOC assertion, and the
+ * Cortex-M images trapped. GCC merges all the trap sites of a function into
+ * one instruction, so the debug info named whichever assertion it kept
+ * (CwiseNullaryOp in applyHouseholderOnTheLeft). The compiler builtin is what
+ * glibc's alloca expands to, so host code is unchanged. */
+#define EIGEN_ALLOCA __builtin_alloca
+
 #define eigen_assert(x)              \
     do {                             \
         if (!(x)) __builtin_trap();  \
