@@ -279,7 +279,7 @@ clean:
 # make port        cross-builds the core for Cortex-M7 (double) and Cortex-M4F (float), each with the
 #                  reference LA backend and the Eigen shim, runs the golden-vector images under QEMU
 #                  and writes build/port/port.json (footprint, stack, instructions per cycle)
-# make test-port   the same runs, as part of make test
+# make test-port   the same runs (all four images), as part of make test
 PB := $(B)/port
 ARM_CC  := arm-none-eabi-gcc
 ARM_CXX := arm-none-eabi-g++
@@ -307,10 +307,12 @@ PORT_LINK     := -nostartfiles --specs=nosys.specs -T tests/port/mps2.ld -Wl,--g
 PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
-# The Eigen shim puts its QR temporaries (up to 288 x 16 reals) on the stack
-# (la_eigen_config.h), so its images get 128 KiB; the reference backend's 16 KiB.
+# 16 KiB for both backends. The Eigen shim's runtime-sized temporaries go on
+# the stack (la_eigen_config.h); the largest is one reflector column of at most
+# 303 reals (tau * v in the rank-1 update), and the painted high-water mark of
+# the whole program is the same for both (6224 B on the M7, 3480 B on the M4F).
 PORT_STACK_ref   := 0x4000
-PORT_STACK_eigen := 0x20000
+PORT_STACK_eigen := 0x4000
 PORT_HOST_PREC_d :=
 PORT_HOST_PREC_f := -DLINDY_REAL_FLOAT
 

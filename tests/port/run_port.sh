@@ -7,10 +7,7 @@
 set -u
 PB=$1
 REPORT=${2:-}
-# The Eigen images trap on an Eigen assertion on the 32-bit targets (see
-# README, Porting); make port reports them, make test runs the reference ones.
-VARIANTS="ref"
-[ "$REPORT" = "--report" ] && VARIANTS="ref eigen"
+VARIANTS="ref eigen"
 passed=0
 failed=0
 for tb in "m7 mps2-an500" "m4 mps2-an386"; do
