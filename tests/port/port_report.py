@@ -5,7 +5,8 @@ text, rodata, data, bss: sections of fw.elf, the image holding the core cycle
 and the firmware's state only. stack_max: painted high-water mark of the full
 cycle in test.elf (from the SP at the call); stack_static: worst path below
 port_fw_cycle from the -fcallgraph-info=su files (newlib and libgcc frames
-are not in them: their callees are listed). instr_per_cycle: the TCG plugin's
+are not in them: their callees are listed; nor are alloca'd bytes: the
+functions with such a frame below the root are listed). instr_per_cycle: the TCG plugin's
 largest window over the 40 recorded cycles, less the empty window."""
 import glob, json, os, re, subprocess, sys
 
@@ -25,13 +26,15 @@ def sections(elf):
 
 
 def static_stack(objdir, root, other_backend):
-    frames, edges = {}, {}
+    frames, edges, dynamic = {}, {}, set()
     for ci in glob.glob(os.path.join(objdir, "**", "*.ci"), recursive=True):
         if os.path.basename(ci).startswith(other_backend):
             continue
         txt = open(ci).read()
         for m in re.finditer(r'node: \{ title: "([^"]+)" label: "[^"]*?(\d+) bytes', txt):
             frames[m.group(1)] = max(frames.get(m.group(1), 0), int(m.group(2)))
+        for m in re.finditer(r'node: \{ title: "([^"]+)" label: "[^"]*?\d+ bytes \(dynamic', txt):
+            dynamic.add(m.group(1))
         for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', txt):
             edges.setdefault(m.group(1), set()).add(m.group(2))
     memo, missing = {}, set()
@@ -48,7 +51,8 @@ def static_stack(objdir, root, other_backend):
         memo[fn] = frames[fn] + best
         return memo[fn]
 
-    return worst(root, set()), sorted(missing)
+    worst(root, set())
+    return memo[root] if root in memo else 0, sorted(missing), sorted(f for f in memo if f in dynamic)
 
 
 def state_sizes(elf):
@@ -73,9 +77,10 @@ for t in ("m7", "m4"):
         m = re.search(r"port-stack: cycle (\d+) B over (\d+) cycles, program (\d+) B", log)
         entry["stack_max"] = int(m.group(1)) if m else None
         entry["stack_program"] = int(m.group(3)) if m else None
-        st, missing = static_stack(os.path.join(PB, t, "obj"), "port_fw_cycle", "la_eigen" if v == "ref" else "la_ref")
+        st, missing, dyn = static_stack(os.path.join(PB, t, "obj"), "port_fw_cycle", "la_eigen" if v == "ref" else "la_ref")
         entry["stack_static"] = st
         entry["stack_static_unknown_callees"] = missing
+        entry["stack_static_dynamic_frames"] = dyn
         windows = []
         ic = os.path.join(d, "icount.txt")
         if os.path.exists(ic):
