@@ -41,11 +41,15 @@ const char *lindy_status_name(int status);
 
 //---------------------------------- capacities ---------------------------------
 
+/* Sized by the largest core caller, each of which checks its own bound with a
+ * _Static_assert: rows by the VVS observer's stacked system (LINDY_OBS_MAX_ROWS:
+ * 6 rows per ROI for K = 8 plus 4 encoder rows; the CTC's direction fit has 27),
+ * columns by the observer filter's 12 states (spd.h; QR problems have at most 8). */
 #ifndef LINDY_LA_MAX_ROWS
-#define LINDY_LA_MAX_ROWS 288 /**< rows of any dense matrix handed to core/la */
+#define LINDY_LA_MAX_ROWS 52 /**< rows of any dense matrix handed to core/la */
 #endif
 #ifndef LINDY_LA_MAX_COLS
-#define LINDY_LA_MAX_COLS 16  /**< columns of any dense matrix handed to core/la */
+#define LINDY_LA_MAX_COLS 12 /**< columns of any dense matrix handed to core/la */
 #endif
 
 #endif /* LINDY_TYPES_H */

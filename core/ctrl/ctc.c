@@ -10,6 +10,9 @@
 #define ZETA_MAX LINDY_R(10.0)
 #define RCOND LINDY_R(1e-9)
 
+/* The direction fit is LINDY_CTC_NDIR_MAX x 4 (BS, ES); the joint law solves 4 x 4. */
+_Static_assert(LINDY_CTC_NDIR_MAX <= LINDY_LA_MAX_ROWS && NP <= LINDY_LA_MAX_COLS, "CTC fit exceeds the LA capacity");
+
 void lindy_ctc_defaults(lindy_ctc_opts_t *o)
 {
     if (o == NULL) return;

@@ -7,6 +7,9 @@
 
 #define NP LINDY_NPOSE
 
+/* L_n's columns come from 4 x 4 solves. */
+_Static_assert(NP <= LINDY_LA_MAX_COLS, "edge map exceeds the LA capacity");
+
 /* r = K^-T v for the pinhole K of the camera: the pixel line of normal v (3.82) */
 static void kinv_t(const lindy_camera_t *cam, const real_t v[3], real_t r[3])
 {

@@ -3,6 +3,9 @@
 
 #include "../lindy_vec.h"
 
+/* A is 4 x nq (2.174). */
+_Static_assert(LINDY_NPOSE <= LINDY_LA_MAX_ROWS && LINDY_NQ_MAX <= LINDY_LA_MAX_COLS, "IDM exceeds the LA capacity");
+
 lindy_real_t lindy_coulomb_sign(lindy_real_t s, lindy_real_t band)
 {
     /* sign() of (2.55)-(2.57) made smooth: the IDM is evaluated on estimated

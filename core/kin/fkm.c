@@ -5,6 +5,9 @@
 
 #define FKM_MAX_BACKTRACK 12
 
+/* Each Newton step solves M_q (nq x 4, square) for the pose step. */
+_Static_assert(LINDY_NQ_MAX <= LINDY_LA_MAX_COLS && LINDY_NPOSE <= LINDY_LA_MAX_COLS, "FKM exceeds the LA capacity");
+
 lindy_fkm_opts_t lindy_fkm_defaults(void)
 {
     lindy_fkm_opts_t o;

@@ -197,6 +197,29 @@ static void build_tool(lindy_model_t *m)
     m->comp_xe = add_comp(m, LINDY_COMP_DIR, m->tool_ke);
 }
 
+/* Kinematic-coordinate blocks element i gets from lindy_ke_coordinates(): x and d of every
+ * element before it in its leg chain (all of them for a nacelle element), then its own x, d and
+ * theta; the tool has E and x_e. The leg builders above give at most 3, the size of
+ * LINDY_MAX_KC; init checks it so that a new element kind cannot overrun the kin state. */
+static int ke_blocks(const lindy_model_t *m, int i)
+{
+    const lindy_ke_desc_t *kd = &m->ke[i];
+    if (kd->role == LINDY_ROLE_TOOL) return 2;
+    int n = (kd->comp_x >= 0) + (kd->comp_d >= 0) + (kd->comp_th >= 0);
+    const int upto = kd->role == LINDY_ROLE_NACELLE ? m->leg_nchain[kd->leg] : kd->chain_pos;
+    for (int c = 0; c < upto; c++) {
+        const lindy_ke_desc_t *jd = &m->ke[m->leg_ke[kd->leg][c]];
+        n += (jd->comp_x >= 0) + (jd->comp_d >= 0);
+    }
+    return n;
+}
+
+int lindy_model_ke_blocks(const lindy_model_t *m, int i)
+{
+    if (m == NULL || i < 0 || i >= m->nke) return LINDY_ERR_ARG;
+    return ke_blocks(m, i);
+}
+
 int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     if (m == NULL || p == NULL) return fail(err, LINDY_ERR_ARG, -1, -1, "NULL argument");
@@ -214,6 +237,8 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
     }
     for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);
     build_tool(m);
+    for (int i = 0; i < m->nke; i++)
+        if (ke_blocks(m, i) > LINDY_MAX_KC) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "coordinate blocks");
     m->tool0 = p->tool;
     lindy_copy(m->tool_com0, p->tool_com_m, 3);
     if (err) { err->leg = -1; err->nacelle = -1; err->what = "ok"; }

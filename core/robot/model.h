@@ -16,7 +16,7 @@
 #define LINDY_MAX_CHAIN 2 /**< elements per leg chain */
 #define LINDY_MAX_KE (LINDY_MAX_CHAIN * LINDY_MAX_LEGS + LINDY_MAX_NACELLE + 1)
 #define LINDY_MAX_COMP (3 * LINDY_MAX_LEGS + LINDY_MAX_NACELLE + 2)
-#define LINDY_MAX_KC 6 /**< kinematic-coordinate blocks of one element */
+#define LINDY_MAX_KC 3 /**< kinematic-coordinate blocks of one element: 3 for every leg type (checked by init) */
 #define LINDY_NQ_MAX LINDY_MAX_LEGS
 
 /** Role of an element in the robot. */
@@ -93,9 +93,13 @@ typedef struct {
  * @retval LINDY_OK
  * @retval LINDY_ERR_ARG  a parameter is out of range or inconsistent; err names it
  * @retval LINDY_ERR_NONFINITE  a parameter is NaN or Inf
- * @retval LINDY_ERR_CAPACITY   more legs or nacelle elements than compiled in
+ * @retval LINDY_ERR_CAPACITY   more legs or nacelle elements than compiled in, or an element
+ *                              with more than LINDY_MAX_KC coordinate blocks
  */
 int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_model_err_t *err);
+
+/** Coordinate blocks (Table 2.3) the kinematics give element i, as init checked them; LINDY_ERR_ARG for a bad i. */
+int lindy_model_ke_blocks(const lindy_model_t *m, int i);
 
 /**
  * Sets a payload on the tool: mass at tool_com + com_z along z_e, and its

@@ -12,6 +12,10 @@
 
 #define NP LINDY_NPOSE
 
+/* The stacked system goes to core/la whole: dls for the thesis variant, Cholesky for the filter. */
+_Static_assert(LINDY_OBS_MAX_ROWS <= LINDY_LA_MAX_ROWS, "observer rows exceed LINDY_LA_MAX_ROWS");
+_Static_assert(LINDY_OBS_MAX_STATES <= LINDY_LA_MAX_COLS, "observer states exceed LINDY_LA_MAX_COLS");
+
 void lindy_obs_defaults(lindy_obs_opts_t *o)
 {
     o->window = 4;

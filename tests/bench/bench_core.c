@@ -39,7 +39,7 @@
 #define NPROB 16      /* random LA problems, cycled */
 #define CALLS 20000   /* timed calls per benchmark */
 #define WARMUP 2000
-#define DLS_M 264
+#define DLS_M 52 /* the observer's largest stacked system, LINDY_OBS_MAX_ROWS (K = 8 with the encoders) */
 #define DLS_N 8
 
 typedef lindy_real_t real;
@@ -202,6 +202,6 @@ int main(void)
     if (bench_robot("quattro") || bench_robot("delta")) return 1;
     make_la_problems();
     run_bench("la.lstsq_4x4", &lstsq, NPROB, 0);
-    run_bench("la.dls_264x8", &dls, NPROB, 0);
+    run_bench("la.dls_52x8", &dls, NPROB, 0);
     return 0;
 }

@@ -208,7 +208,8 @@ static void print_result(const char *kind, int m, int n, const double *x)
 
 TEST_CASE(test_lstsq_well_conditioned)
 {
-    const int sizes[][2] = {{4, 4}, {6, 4}, {12, 6}, {40, 8}, {264, 8}, {288, 16}};
+    /* Up to the capacity: the observer's largest stacked system is MAXR x 8. */
+    const int sizes[][2] = {{4, 4}, {6, 4}, {12, 6}, {40, 8}, {MAXR, 8}, {MAXR, MAXC}};
     test_rng_t r;
     test_rng_seed(&r, 0x1A5EED);
     for (int s = 0; s < 6; s++) {
@@ -289,7 +290,7 @@ static void check_dls(int m, int n, double mu, const double *A, const double *b)
 
 TEST_CASE(test_dls_matches_normal_equations)
 {
-    const int sizes[][2] = {{6, 4}, {40, 8}, {288, 16}, {3, 8}, {1, 16}};
+    const int sizes[][2] = {{6, 4}, {40, 8}, {MAXR, MAXC}, {3, 8}, {1, MAXC}};
     const double mus[] = {1e-3, 0.05, 1.0};
     test_rng_t r;
     test_rng_seed(&r, 0xD15EED);

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "../../core/kin/kin.h"
 #include "../../core/robot/model.h"
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
@@ -161,6 +162,31 @@ static void test_lookup_and_names(void **state)
     assert_string_equal(lindy_status_name(-999), "unknown");
 }
 
+/* LINDY_MAX_KC is sized to the worst element of any leg type (a nacelle bar after a
+ * screw or an RSS leg: 3 blocks); the count init checks is the one the kinematics build. */
+static void test_coordinate_blocks_within_capacity(void **state)
+{
+    (void)state;
+    static lindy_kin_t k;
+    const lindy_robot_params_t *ps[] = { &lindy_params_quattro, &lindy_params_delta };
+    int worst = 0;
+    for (int r = 0; r < 2; r++) {
+        assert_int_equal(init(ps[r], NULL), LINDY_OK);
+        lindy_kin_reset(&k);
+        assert_int_equal(lindy_kin_ikm(&g_model, g_model.p.home, &k), LINDY_OK);
+        for (int i = 0; i < g_model.nke; i++) {
+            const int n = lindy_model_ke_blocks(&g_model, i);
+            assert_true(n >= 1 && n <= LINDY_MAX_KC);
+            assert_int_equal(k.ke[i].nkc, n);
+            if (n > worst) worst = n;
+        }
+    }
+    assert_int_equal(worst, LINDY_MAX_KC);
+    assert_int_equal(lindy_model_ke_blocks(&g_model, -1), LINDY_ERR_ARG);
+    assert_int_equal(lindy_model_ke_blocks(&g_model, g_model.nke), LINDY_ERR_ARG);
+    assert_int_equal(lindy_model_ke_blocks(NULL, 0), LINDY_ERR_ARG);
+}
+
 /* The counting allocator behind LINDY_ASSERT_NO_ALLOC must see a real allocation. */
 static void test_alloc_counter_counts(void **state)
 {
@@ -180,6 +206,7 @@ int main(void)
         cmocka_unit_test(test_quattro_decomposition),  cmocka_unit_test(test_delta_decomposition),
         cmocka_unit_test(test_rejects_bad_parameters), cmocka_unit_test(test_payload),
         cmocka_unit_test(test_lookup_and_names),      cmocka_unit_test(test_alloc_counter_counts),
+        cmocka_unit_test(test_coordinate_blocks_within_capacity),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

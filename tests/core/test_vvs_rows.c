@@ -27,8 +27,11 @@
 
 typedef lindy_real_t real;
 
-#define PTS 12
+/* Raw rows of four legs go to one dls, so they must fit the LA capacity (the observer
+ * itself compresses each side to 3 rows). */
+#define PTS 6
 #define MAXR (4 * 2 * PTS)
+_Static_assert(MAXR <= LINDY_LA_MAX_ROWS, "test rows exceed LINDY_LA_MAX_ROWS");
 
 static lindy_model_t g_m;
 static lindy_kin_t g_k;
