@@ -82,6 +82,7 @@ typedef struct {
     lindy_camera_t cam;
     lindy_obs_t obs;
     lindy_ctc_t ctc;
+    lindy_scratch_t scratch; /* shared by obs and ctc, which run one after the other */
     lindy_sm_t sm;
     lindy_traj_t traj;
     lindy_kin_t kin;
@@ -250,14 +251,16 @@ static int setup(app_t *a)
         const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
         oo.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
     }
-    if (lindy_obs_init(&a->obs, &a->model, &a->cam, &oo) != LINDY_OK) return failf(a, "observer", "options rejected"), 2;
+    if (lindy_obs_init(&a->obs, &a->model, &a->cam, &oo, &a->scratch) != LINDY_OK)
+        return failf(a, "observer", "options rejected"), 2;
     lindy_ctc_opts_t co;
     lindy_ctc_defaults(&co);
     co.space = (lindy_ctc_space_t)a->cfg.space;
     co.omega_radps = (lindy_real_t)a->cfg.omega_radps;
     co.zeta = (lindy_real_t)a->cfg.zeta;
     co.torque_scale = (lindy_real_t)a->cfg.torque_frac;
-    if (lindy_ctc_init(&a->ctc, &a->model, &a->cam, &co) != LINDY_OK) return failf(a, "CTC", "options rejected"), 2;
+    if (lindy_ctc_init(&a->ctc, &a->model, &a->cam, &co, &a->scratch) != LINDY_OK)
+        return failf(a, "CTC", "options rejected"), 2;
     a->lead_us = (int64_t)llround(a->cfg.lead_s * 1e6);
     lindy_sm_opts_t so;
     lindy_sm_defaults(&so);

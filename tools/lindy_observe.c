@@ -61,6 +61,7 @@ typedef struct {
     lindy_model_t model;
     lindy_camera_t cam;
     lindy_obs_t obs;
+    lindy_scratch_t scratch;
     lindy_kin_t kin_pred;
     lindy_roicam_t drv;
     pending_t pend[PENDING];
@@ -342,7 +343,7 @@ static int setup(run_t *r)
         r->q_res[i] = 2 * M_PI / counts;
     }
     if (!c->encoder_sigma_set) oo.encoder_sigma_rad = (lindy_real_t)(r->q_res[0] / sqrt(12.0));
-    rc = lindy_obs_init(&r->obs, &r->model, &r->cam, &oo);
+    rc = lindy_obs_init(&r->obs, &r->model, &r->cam, &oo, &r->scratch);
     if (rc != LINDY_OK) return failf(r, "observer", "options rejected");
     if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, 5000))
         return failf(r, "camera driver", "bad sensor size");

@@ -38,12 +38,13 @@ int lindy_ctc_check_opts(const lindy_ctc_opts_t *o)
     return LINDY_OK;
 }
 
-int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o)
+int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o,
+                   lindy_scratch_t *scratch)
 {
     lindy_ctc_opts_t opts;
     if (o) opts = *o;
     else lindy_ctc_defaults(&opts);
-    if (c == NULL || m == NULL || lindy_ctc_check_opts(&opts) != LINDY_OK) return LINDY_ERR_ARG;
+    if (c == NULL || m == NULL || scratch == NULL || lindy_ctc_check_opts(&opts) != LINDY_OK) return LINDY_ERR_ARG;
     if (m->nleg < 1 || m->nleg > LINDY_NQ_MAX) return LINDY_ERR_ARG;
     const int dirs = opts.space == LINDY_CTC_BS || opts.space == LINDY_CTC_ES;
     if (dirs && !lindy_ctc_dirs_supported(m)) return LINDY_ERR_ARG;
@@ -58,11 +59,11 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     memset(c, 0, sizeof *c);
     c->model = m;
     c->cam = cam;
+    c->scratch = scratch;
     c->o = opts;
     c->kp = opts.omega_radps * opts.omega_radps; /* (3.66) critically damped for zeta = 1 */
     c->kd = 2 * opts.zeta * opts.omega_radps;
     lindy_copy(c->tau_max, lim, LINDY_NQ_MAX);
-    lindy_kin_reset(&c->kin);
     lindy_kin_reset(&c->kin_ref);
     return LINDY_OK;
 }
@@ -138,7 +139,7 @@ static int law_lcs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_m
     /* the reference is only checked: reachable and away from singularities */
     int rc = state_at(c, ref->x, NULL, NULL, &c->kin_ref);
     /* u = M-dot X-dot + M omega (3.77)-(3.78) is the second-order kinematics with X4-ddot = omega */
-    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, w, &c->kin);
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, w, &c->scratch->kin);
     out->ncv = NP;
     lindy_copy(out->omega, w, NP);
     lindy_copy(out->pose_acc, w, NP);
@@ -152,20 +153,20 @@ static int law_joint(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc
     static const real_t zero[NP] = { 0, 0, 0, 0 };
     const lindy_model_t *m = c->model;
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
-    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->kin); /* qdd = M_q-dot X-dot */
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->scratch->kin); /* qdd = M_q-dot X-dot */
     if (rc != LINDY_OK) return rc;
     real_t rhs[LINDY_NQ_MAX], e2 = 0;
     for (int i = 0; i < m->nleg; i++) {
         const real_t e = c->kin_ref.q[i] - meas->q[i], ed = c->kin_ref.qd[i] - meas->qd[i];
         out->omega[i] = c->kin_ref.qdd[i] + c->kp * e + c->kd * ed;
-        rhs[i] = out->omega[i] - c->kin.qdd[i];
+        rhs[i] = out->omega[i] - c->scratch->kin.qdd[i];
         e2 += e * e;
     }
     out->ncv = m->nleg;
     out->err_norm = LINDY_SQRT(e2);
-    rc = lindy_la_solve(out->pose_acc, c->kin.mq, rhs, NP, RCOND, &c->work, NULL);
+    rc = lindy_la_solve(out->pose_acc, c->scratch->kin.mq, rhs, NP, RCOND, &c->scratch->work, NULL);
     if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
-    return lindy_kin_dkm2(m, out->pose_acc, &c->kin);
+    return lindy_kin_dkm2(m, out->pose_acc, &c->scratch->kin);
 }
 
 /* Diagnostic pose acceleration of direction accelerations u: min |M_X a - (u - M_X-dot X-dot)|. */
@@ -174,9 +175,10 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
     const lindy_model_t *m = c->model;
     const int nd = lindy_ctc_ndirs(m);
     real_t rhs[LINDY_CTC_NDIR_MAX];
-    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(c->mx + 3 * j * NP, c->kin.comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
+    const lindy_kin_t *k = &c->scratch->kin;
+    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(c->mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
     for (int r = 0; r < nd; r++) rhs[r] = c->u[r] - c->dcur[2][r];
-    int rc = lindy_la_lstsq(out->pose_acc, c->mx, rhs, nd, NP, RCOND, &c->work, NULL);
+    int rc = lindy_la_lstsq(out->pose_acc, c->mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
     return rc == LINDY_OK || rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
 }
 
@@ -186,9 +188,9 @@ static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_c
 {
     static const real_t zero[NP] = { 0, 0, 0, 0 };
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
-    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->kin);
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->scratch->kin);
     if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->kin_ref, c->dref[0], c->dref[1], c->dref[2]);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->kin, c->dcur[0], c->dcur[1], c->dcur[2]);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->scratch->kin, c->dcur[0], c->dcur[1], c->dcur[2]);
     return rc;
 }
 
@@ -208,7 +210,7 @@ static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     lindy_copy(out->omega, c->u, nd);
     out->err_norm = LINDY_SQRT(e2);
     rc = dirs_fit(c, out);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->kin, c->u);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->scratch->kin, c->u);
     return rc;
 }
 
@@ -217,8 +219,8 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
 {
     const lindy_model_t *m = c->model;
     int rc = dirs_states(c, ref, meas);
-    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin_ref, &c->edges_ref, &c->work);
-    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin, &c->edges, &c->work);
+    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin_ref, &c->edges_ref, &c->scratch->work);
+    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->scratch->kin, &c->edges, &c->scratch->work);
     if (rc != LINDY_OK) return rc;
     const real_t *nm = NULL, *ndm = NULL;
     if (meas->have_edges) {
@@ -238,7 +240,7 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     out->ncv = nn;
     out->err_norm = LINDY_SQRT(e2);
     rc = dirs_fit(c, out);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->kin, c->u);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->scratch->kin, c->u);
     return rc;
 }
 
@@ -272,7 +274,7 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     case LINDY_CTC_JOINT: rc = law_joint(c, ref, meas, out); break;
     default: rc = LINDY_ERR_ARG; break;
     }
-    if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->kin, &c->idm, &c->work); /* (3.71) */
+    if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, &c->idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
     lindy_copy(out->tau_idm, c->idm.tau, c->model->nleg);
     saturate(c, out);

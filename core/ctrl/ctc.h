@@ -59,6 +59,7 @@
 
 #include "../dyn/idm.h"
 #include "../la/la.h"
+#include "../lindy_scratch.h"
 #include "../vision/camera.h"
 #include "ctc_dirs.h"
 #include "ctc_edge.h"
@@ -131,9 +132,9 @@ typedef struct {
     long errors;                        /**< refused steps */
     long saturated_steps;               /**< steps with at least one motor clamped */
     /* scratch */
-    lindy_kin_t kin_ref, kin;
+    lindy_scratch_t *scratch;           /**< current state (kin) and LA work, shared, set by lindy_ctc_init() */
+    lindy_kin_t kin_ref;                /**< reference state, alive only beside scratch->kin within a step */
     lindy_idm_t idm;
-    lindy_la_work_t work;
     lindy_ctc_edges_t edges_ref, edges;
     lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
     lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
@@ -155,7 +156,8 @@ int lindy_ctc_check_opts(const lindy_ctc_opts_t *o);
  * the parameter set's peak, BS or ES on a robot without the direction
  * vector (ctc_dirs.h), or ES without a camera.
  */
-int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o);
+int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o,
+                   lindy_scratch_t *scratch);
 
 /**
  * One control cycle. out is always written when not NULL: on error with

@@ -54,15 +54,17 @@ int lindy_obs_check_opts(const lindy_obs_opts_t *o)
     return LINDY_OK;
 }
 
-int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o)
+int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o,
+                   lindy_scratch_t *scratch)
 {
-    if (!ob || !m || !cam || lindy_obs_check_opts(o) != LINDY_OK || m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
+    if (!ob || !m || !cam || !scratch || lindy_obs_check_opts(o) != LINDY_OK) return LINDY_ERR_ARG;
+    if (m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
     memset(ob, 0, sizeof *ob);
     ob->model = m;
     ob->cam = cam;
+    ob->scratch = scratch;
     ob->o = *o;
     ob->nstates = o->evolution == LINDY_OBS_CONST_ACCEL && !o->accel_prior ? 3 * NP : 2 * NP;
-    lindy_kin_reset(&ob->kin);
     return LINDY_OK;
 }
 
@@ -80,13 +82,14 @@ int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ
     const lindy_model_t *m = ob->model;
     lindy_real_t x[NP], xd[NP] = { 0 };
     lindy_fkm_info_t info;
-    int rc = lindy_fkm(m, q, guess ? guess : m->p.home, NULL, &ob->kin, &ob->work, x, &info);
+    int rc = lindy_fkm(m, q, guess ? guess : m->p.home, NULL, &ob->scratch->kin, &ob->scratch->work, x, &info);
     if (rc != LINDY_OK) return rc;
     if (qd) {
         const lindy_real_t zero[NP] = { 0 };
-        rc = lindy_kin_dkm1(m, zero, &ob->kin);
+        rc = lindy_kin_dkm1(m, zero, &ob->scratch->kin);
         if (rc != LINDY_OK) return rc;
-        rc = lindy_la_solve(xd, ob->kin.mq, qd, NP, 0, &ob->work, NULL); /* q-dot = M_q X-dot (3.115) */
+        /* q-dot = M_q X-dot (3.115) */
+        rc = lindy_la_solve(xd, ob->scratch->kin.mq, qd, NP, 0, &ob->scratch->work, NULL);
         if (rc != LINDY_OK) return rc;
     }
     memcpy(ob->x, x, sizeof x);
@@ -265,7 +268,7 @@ static int thesis_accel(const lindy_obs_t *ob)
     return ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
 }
 
-/* The image rows of the held ROIs, edges evolved back from the pose in ob->kin. */
+/* The image rows of the held ROIs, edges evolved back from the pose in the scratch kin. */
 static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_real_t xdm[NP], const lindy_real_t a[NP])
 {
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
@@ -275,7 +278,7 @@ static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_
         const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
         if (!h->nsides) continue;
         lindy_edge_kin_t ek;
-        const int rc = rod_edges(ob, &ob->kin, h->leg, h->rod, &ek);
+        const int rc = rod_edges(ob, &ob->scratch->kin, h->leg, h->rod, &ek);
         if (rc != LINDY_OK) return rc;
         const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
         lindy_real_t dx[NP];
@@ -308,8 +311,8 @@ static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t 
     lindy_real_t c[3] = { 0, 0, 0 };
     coefficients(ob, sy, in->q_t_us, t_new, c);
     for (int l = 0; l < ob->model->nleg; l++) {
-        const lindy_real_t *mq = &ob->kin.mq[l * NP];
-        lindy_real_t qp = ob->kin.q[l], g[NP];
+        const lindy_real_t *mq = &ob->scratch->kin.mq[l * NP];
+        lindy_real_t qp = ob->scratch->kin.q[l], g[NP];
         if (!thesis_accel(ob))
             for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
         for (int j = 0; j < NP; j++) g[j] = wq * mq[j];
@@ -449,7 +452,7 @@ static int solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
     } else {
         if (sy->rows == 0) return LINDY_OK;
         const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy->rows, sy->ncol);
-        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->work, NULL); /* thesis (3.31)-(3.32) */
+        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->scratch->work, NULL); /* thesis (3.31)-(3.32) */
         if (rc == LINDY_ERR_RANK) rc = LINDY_OK;
     }
     if (rc != LINDY_OK) return rc;
@@ -476,8 +479,8 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     } else {
         lindy_obs_predict(ob, t_new, in ? in->accel : NULL, xm, xdm);
     }
-    int rc = lindy_kin_ikm(m, xm, &ob->kin);
-    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, xdm, &ob->kin);
+    int rc = lindy_kin_ikm(m, xm, &ob->scratch->kin);
+    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, xdm, &ob->scratch->kin);
     if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }
 
     system_t sy = { 0 };

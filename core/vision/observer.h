@@ -53,6 +53,7 @@
 
 #include "kin/kin.h"
 #include "la/la.h"
+#include "lindy_scratch.h"
 #include "lindy_types.h"
 #include "vision/camera.h"
 #include "vision/edge_fit.h"
@@ -127,8 +128,7 @@ typedef struct {
     int64_t grid_t0_us;                       /**< nominal grid origin (exposure_time = 0) */
     lindy_obs_stats_t stats;
     /* scratch */
-    lindy_kin_t kin;
-    lindy_la_work_t work;
+    lindy_scratch_t *scratch;                 /**< kin and LA work, shared with other stages, set by lindy_obs_init() */
     lindy_real_t a[LINDY_OBS_MAX_ROWS * LINDY_OBS_MAX_STATES];
     lindy_real_t b[LINDY_OBS_MAX_ROWS];
     lindy_real_t h[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
@@ -140,8 +140,13 @@ void lindy_obs_defaults(lindy_obs_opts_t *o);
 /** LINDY_OK, or LINDY_ERR_ARG when an option is out of its documented range. */
 int lindy_obs_check_opts(const lindy_obs_opts_t *o);
 
-/** Binds model and camera (kept by pointer) and options; not started. */
-int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o);
+/**
+ * Binds model, camera and scratch (kept by pointer, must outlive the observer)
+ * and options; not started. The scratch holds nothing between calls, so the
+ * CTC may use the same one (lindy_scratch.h). LINDY_ERR_ARG for NULL or bad options.
+ */
+int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o,
+                   lindy_scratch_t *scratch);
 
 /**
  * Starts (or restarts) from the encoders: X by the FKM from guess (the home

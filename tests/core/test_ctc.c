@@ -33,6 +33,7 @@ typedef lindy_real_t real;
 static lindy_model_t g_m, g_delta;
 static lindy_camera_t g_cam;
 static lindy_ctc_t g_c;
+static lindy_scratch_t g_scratch;
 static lindy_kin_t g_k, g_kp, g_km, g_pk;
 static lindy_idm_t g_idm;
 static lindy_la_work_t g_w;
@@ -65,7 +66,7 @@ static void init_space(const lindy_model_t *m, lindy_ctc_space_t s, double omega
     o.space = s;
     o.omega_radps = (real)omega;
     o.zeta = (real)zeta;
-    CALL_OK(lindy_ctc_init(&g_c, m, &g_cam, &o));
+    CALL_OK(lindy_ctc_init(&g_c, m, &g_cam, &o, &g_scratch));
 }
 
 static int step(const lindy_ctc_ref_t *r, const lindy_ctc_meas_t *ms, lindy_ctc_out_t *out)
@@ -501,7 +502,7 @@ static void test_saturation(void **state)
     LINDY_ASSERT_NO_ALLOC(lindy_ctc_defaults(&o));
     o.torque_scale = (real)0.5;
     o.torque_limit_nm[2] = 10;
-    CALL_OK(lindy_ctc_init(&g_c, &g_m, &g_cam, &o));
+    CALL_OK(lindy_ctc_init(&g_c, &g_m, &g_cam, &o, &g_scratch));
     const lindy_actuator_params_t *act = &g_m.p.leg[0].act;
     const double half = 0.5 * (double)act->peak_torque_nm * act->gear_ratio, lim[4] = { half, half, 10, half };
     for (int i = 0; i < 4; i++) assert_true(fabs(g_c.tau_max[i] - lim[i]) < 1e-12);
@@ -582,21 +583,22 @@ static void test_bad_options(void **state)
     o[n++].space = (lindy_ctc_space_t)7;
     for (int i = 0; i < n; i++) {
         CALL(lindy_ctc_check_opts(&o[i]), LINDY_ERR_ARG);
-        CALL(lindy_ctc_init(&g_c, &g_m, &g_cam, &o[i]), LINDY_ERR_ARG);
+        CALL(lindy_ctc_init(&g_c, &g_m, &g_cam, &o[i], &g_scratch), LINDY_ERR_ARG);
     }
     /* init: NULLs, a limit above the drive's peak, ES without a camera, BS/ES on the Delta's screw leg */
-    CALL(lindy_ctc_init(NULL, &g_m, &g_cam, &d), LINDY_ERR_ARG);
-    CALL(lindy_ctc_init(&g_c, NULL, &g_cam, &d), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(NULL, &g_m, &g_cam, &d, &g_scratch), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(&g_c, NULL, &g_cam, &d, &g_scratch), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(&g_c, &g_m, &g_cam, &d, NULL), LINDY_ERR_ARG);
     o[0] = d;
     o[0].torque_limit_nm[0] = 100;
-    CALL(lindy_ctc_init(&g_c, &g_m, &g_cam, &o[0]), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(&g_c, &g_m, &g_cam, &o[0], &g_scratch), LINDY_ERR_ARG);
     o[0] = d;
     o[0].space = LINDY_CTC_ES;
-    CALL(lindy_ctc_init(&g_c, &g_m, NULL, &o[0]), LINDY_ERR_ARG);
-    CALL(lindy_ctc_init(&g_c, &g_delta, &g_cam, &o[0]), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(&g_c, &g_m, NULL, &o[0], &g_scratch), LINDY_ERR_ARG);
+    CALL(lindy_ctc_init(&g_c, &g_delta, &g_cam, &o[0], &g_scratch), LINDY_ERR_ARG);
     o[0].space = LINDY_CTC_BS;
-    CALL(lindy_ctc_init(&g_c, &g_delta, &g_cam, &o[0]), LINDY_ERR_ARG);
-    CALL_OK(lindy_ctc_init(&g_c, &g_m, NULL, NULL)); /* defaults, no camera needed */
+    CALL(lindy_ctc_init(&g_c, &g_delta, &g_cam, &o[0], &g_scratch), LINDY_ERR_ARG);
+    CALL_OK(lindy_ctc_init(&g_c, &g_m, NULL, NULL, &g_scratch)); /* defaults, no camera needed */
     assert_int_equal(g_c.o.space, LINDY_CTC_LCS);
     /* space names of the [controller] key */
     lindy_ctc_space_t p;
@@ -689,7 +691,7 @@ static void test_bad_input(void **state)
     lindy_ctc_opts_t o;
     LINDY_ASSERT_NO_ALLOC(lindy_ctc_defaults(&o));
     o.space = LINDY_CTC_ES;
-    CALL_OK(lindy_ctc_init(&g_c, &g_m, &cam_on_rod, &o));
+    CALL_OK(lindy_ctc_init(&g_c, &g_m, &cam_on_rod, &o, &g_scratch));
     assert_refused(&r, &ms, LINDY_ERR_SINGULAR);
     assert_true(g_c.errors == 1 && g_c.steps == 0);
 }

@@ -16,6 +16,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "ctrl/ctc.h"
 #include "kin/kin.h"
 #include "vision/observer.h"
 #include "vision/vvs_rows.h"
@@ -32,6 +33,7 @@ static lindy_model_t g_m;
 static lindy_kin_t g_k;
 static lindy_camera_t g_cam;
 static lindy_obs_t g_ob;
+static lindy_scratch_t g_scratch;
 
 static const real k_x0[4] = { (real)0.02, (real)-0.01, (real)-0.88, (real)0.1 };
 
@@ -93,7 +95,7 @@ static void run(const lindy_obs_opts_t *o, const real v[4], const real a[4], con
     truth_at(0, v, a, x, xd);
     for (int j = 0; j < 4; j++) xs[j] = x[j] + start_off[j];
     encoders(xs, q);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
     for (int j = 0; j < 4; j++) g_ob.xd[j] = v[j];
     for (int k = 1; k <= n; k++) {
@@ -177,7 +179,7 @@ static void test_compressed_residual_equals_point_residual(void **state)
     const real off[4] = { (real)0.001, 0, (real)0.001, (real)0.003 };
     for (int j = 0; j < 4; j++) xv[j] = k_x0[j] + off[j];
     encoders(xv, q);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xv), LINDY_OK);
     lindy_edge_result_t fit;
     contour(k_x0, 2, 1, &fit);
@@ -207,7 +209,7 @@ static void test_encoder_fusion_without_edges(void **state)
     for (int j = 0; j < 4; j++) xs[j] = k_x0[j] + (real)(j == 3 ? 0.01 : 0.002);
     encoders(xs, q);
     encoders(k_x0, qt);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
     lindy_edge_result_t empty;
     memset(&empty, 0, sizeof empty);
@@ -236,7 +238,7 @@ static void test_divergence_flag_on_large_residuals(void **state)
     o.div_resid_px = 1;
     real q[4];
     encoders(k_x0, q);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, k_x0), LINDY_OK);
     /* A good ROI, then two pushed under the wrong leg (no pose explains them). */
     const int wrong[3] = { 0, 1, 1 };
@@ -271,7 +273,7 @@ static void test_bad_arguments(void **state)
     b = o;
     b.damping = (real)NAN;
     assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* not started */
     real q[4];
     encoders(k_x0, q);
@@ -291,6 +293,59 @@ static void test_bad_arguments(void **state)
     assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG);
 }
 
+/* One scratch for the observer and the CTC, as lindy-ctl and the target run them, must give
+ * exactly the results of a scratch each: neither keeps anything in it between calls. The
+ * shared one is also overwritten with garbage before every call. */
+static void test_shared_scratch_with_ctc(void **state)
+{
+    (void)state;
+    static lindy_obs_t ob[2];
+    static lindy_ctc_t ctc[2];
+    static lindy_scratch_t sh, own_ob, own_ctc;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.fusion = 1;
+    const real v[4] = { (real)0.05, (real)-0.03, (real)0.02, (real)0.2 }, a[4] = { 0, 0, 0, 0 };
+    real q[4];
+    encoders(k_x0, q);
+    assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, NULL), LINDY_ERR_ARG);
+    assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, &sh), LINDY_OK);
+    assert_int_equal(lindy_obs_init(&ob[1], &g_m, &g_cam, &o, &own_ob), LINDY_OK);
+    assert_int_equal(lindy_ctc_init(&ctc[0], &g_m, &g_cam, NULL, &sh), LINDY_OK);
+    assert_int_equal(lindy_ctc_init(&ctc[1], &g_m, &g_cam, NULL, &own_ctc), LINDY_OK);
+    for (int i = 0; i < 2; i++) {
+        if (i == 0) memset(&sh, 0xA5, sizeof sh);
+        assert_int_equal(lindy_obs_start(&ob[i], 0, q, NULL, NULL), LINDY_OK);
+    }
+    for (int k = 1; k <= 40; k++) {
+        const int64_t t_us = 2000 * (int64_t)k;
+        real x[4], xd[4], qm[4];
+        truth_at((double)t_us * 1e-6, v, a, x, xd);
+        lindy_edge_result_t fit;
+        contour(x, k % 4, k / 4 % 2, &fit);
+        encoders(x, qm);
+        const lindy_obs_input_t in = { qm, t_us, NULL };
+        const lindy_ctc_ref_t ref = { { x[0], x[1], x[2], x[3] }, { xd[0], xd[1], xd[2], xd[3] }, { 0, 0, 0, 0 } };
+        lindy_ctc_out_t out[2];
+        for (int i = 0; i < 2; i++) {
+            assert_int_equal(lindy_obs_push(&ob[i], k % 4, k / 4 % 2, t_us, &fit), LINDY_OK);
+            if (i == 0) memset(&sh, 0xA5, sizeof sh);
+            assert_int_equal(lindy_obs_update(&ob[i], &in), LINDY_OK);
+            lindy_ctc_meas_t meas;
+            memset(&meas, 0, sizeof meas);
+            lindy_obs_predict(&ob[i], t_us + 4500, NULL, meas.x, meas.xd);
+            if (i == 0) memset(&sh, 0x5A, sizeof sh);
+            assert_int_equal(lindy_ctc_step(&ctc[i], &ref, &meas, &out[i]), LINDY_OK);
+        }
+        assert_memory_equal(ob[0].x, ob[1].x, sizeof ob[0].x);
+        assert_memory_equal(ob[0].xd, ob[1].xd, sizeof ob[0].xd);
+        assert_memory_equal(ob[0].cov, ob[1].cov, sizeof ob[0].cov);
+        assert_memory_equal(out[0].tau, out[1].tau, sizeof out[0].tau);
+        assert_memory_equal(out[0].pose_acc, out[1].pose_acc, sizeof out[0].pose_acc);
+    }
+    assert_int_equal(ob[0].stats.updates, 40);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -300,6 +355,7 @@ int main(void)
         cmocka_unit_test(test_encoder_fusion_without_edges),
         cmocka_unit_test(test_divergence_flag_on_large_residuals),
         cmocka_unit_test(test_bad_arguments),
+        cmocka_unit_test(test_shared_scratch_with_ctc),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -43,8 +43,8 @@ static void cycle_in(int n, port_cycle_in_t *in)
 static void case_kin(port_fw_t *fw)
 {
     const lindy_model_t *m = &fw->model;
-    lindy_kin_t *k = &fw->obs.kin;
-    lindy_la_work_t *w = &fw->obs.work;
+    lindy_kin_t *k = &fw->scratch.kin;
+    lindy_la_work_t *w = &fw->scratch.work;
     for (int n = 0; n < PORT_NPOSE; n++) {
         const port_in_pose_t *p = &port_in_poses[n];
         lindy_real_t x[4], xd[4], xdd[4], q[4], pose[4];

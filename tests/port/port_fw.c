@@ -14,9 +14,9 @@ int port_fw_init(port_fw_t *fw, const lindy_real_t q0[LINDY_NQ_MAX], int fusion)
     lindy_ctc_opts_t co;
     lindy_ctc_defaults(&co);
     lindy_edge_defaults(&fw->eo);
-    if (rc == LINDY_OK) rc = lindy_obs_init(&fw->obs, &fw->model, &fw->cam, &oo);
+    if (rc == LINDY_OK) rc = lindy_obs_init(&fw->obs, &fw->model, &fw->cam, &oo, &fw->scratch);
     if (rc == LINDY_OK) rc = lindy_obs_start(&fw->obs, 0, q0, NULL, fw->model.p.home);
-    if (rc == LINDY_OK) rc = lindy_ctc_init(&fw->ctc, &fw->model, &fw->cam, &co);
+    if (rc == LINDY_OK) rc = lindy_ctc_init(&fw->ctc, &fw->model, &fw->cam, &co, &fw->scratch);
     return rc;
 }
 

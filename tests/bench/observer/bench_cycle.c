@@ -17,6 +17,7 @@ static lindy_model_t g_m;
 static lindy_kin_t g_k;
 static lindy_obs_t g_ob;
 static lindy_ctc_t g_ctc;
+static lindy_scratch_t g_scratch; /* one scratch for the observer and the CTC, as on the target */
 
 int lindy_bench_cycle(const lindy_camera_t *cam, const lindy_bench_cycle_roi_t *rois, int nroi, double *ns, int calls)
 {
@@ -32,8 +33,8 @@ int lindy_bench_cycle(const lindy_camera_t *cam, const lindy_bench_cycle_roi_t *
     lindy_ctc_defaults(&co);
     lindy_edge_opts_t eo;
     lindy_edge_defaults(&eo);
-    if (lindy_obs_init(&g_ob, &g_m, cam, &oo) != LINDY_OK || lindy_obs_start(&g_ob, 0, q, NULL, home) != LINDY_OK ||
-        lindy_ctc_init(&g_ctc, &g_m, cam, &co) != LINDY_OK)
+    if (lindy_obs_init(&g_ob, &g_m, cam, &oo, &g_scratch) != LINDY_OK || lindy_obs_start(&g_ob, 0, q, NULL, home) != LINDY_OK ||
+        lindy_ctc_init(&g_ctc, &g_m, cam, &co, &g_scratch) != LINDY_OK)
         return -1;
     static lindy_edge_result_t fit;
     lindy_ctc_ref_t ref;

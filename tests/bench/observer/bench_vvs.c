@@ -19,6 +19,7 @@
 static lindy_model_t g_m;
 static lindy_kin_t g_k;
 static lindy_obs_t g_ob;
+static lindy_scratch_t g_scratch;
 static lindy_edge_result_t g_fit[4];
 
 /* Contour points on both true edges of rod 0 of each leg. */
@@ -48,7 +49,7 @@ int lindy_bench_vvs(const lindy_camera_t *cam, double *ns, int calls)
     if (contours(cam, x)) return -1;
     lindy_obs_opts_t o;
     lindy_obs_defaults(&o);
-    if (lindy_obs_init(&g_ob, &g_m, cam, &o) != LINDY_OK) return -1;
+    if (lindy_obs_init(&g_ob, &g_m, cam, &o, &g_scratch) != LINDY_OK) return -1;
     if (lindy_kin_ikm(&g_m, x, &g_k) != LINDY_OK) return -1;
     lindy_real_t q[4];
     for (int i = 0; i < 4; i++) q[i] = g_k.q[i];
