@@ -64,7 +64,6 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     c->kp = opts.omega_radps * opts.omega_radps; /* (3.66) critically damped for zeta = 1 */
     c->kd = 2 * opts.zeta * opts.omega_radps;
     lindy_copy(c->tau_max, lim, LINDY_NQ_MAX);
-    lindy_kin_reset(&c->kin_ref);
     return LINDY_OK;
 }
 
@@ -137,7 +136,7 @@ static int law_lcs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_m
         e2 += e * e;
     }
     /* the reference is only checked: reachable and away from singularities */
-    int rc = state_at(c, ref->x, NULL, NULL, &c->kin_ref);
+    int rc = state_at(c, ref->x, NULL, NULL, &c->scratch->kin);
     /* u = M-dot X-dot + M omega (3.77)-(3.78) is the second-order kinematics with X4-ddot = omega */
     if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, w, &c->scratch->kin);
     out->ncv = NP;
@@ -152,13 +151,20 @@ static int law_joint(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc
 {
     static const real_t zero[NP] = { 0, 0, 0, 0 };
     const lindy_model_t *m = c->model;
-    int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
-    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->scratch->kin); /* qdd = M_q-dot X-dot */
+    lindy_kin_t *k = &c->scratch->kin;
+    /* The reference's joint motion is kept before the kin holds the current state. */
+    int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
+    if (rc != LINDY_OK) return rc;
+    real_t qr[LINDY_NQ_MAX], qdr[LINDY_NQ_MAX], qddr[LINDY_NQ_MAX];
+    lindy_copy(qr, k->q, m->nleg);
+    lindy_copy(qdr, k->qd, m->nleg);
+    lindy_copy(qddr, k->qdd, m->nleg);
+    rc = state_at(c, meas->x, meas->xd, zero, k); /* qdd = M_q-dot X-dot */
     if (rc != LINDY_OK) return rc;
     real_t rhs[LINDY_NQ_MAX], e2 = 0;
     for (int i = 0; i < m->nleg; i++) {
-        const real_t e = c->kin_ref.q[i] - meas->q[i], ed = c->kin_ref.qd[i] - meas->qd[i];
-        out->omega[i] = c->kin_ref.qdd[i] + c->kp * e + c->kd * ed;
+        const real_t e = qr[i] - meas->q[i], ed = qdr[i] - meas->qd[i];
+        out->omega[i] = qddr[i] + c->kp * e + c->kd * ed;
         rhs[i] = out->omega[i] - c->scratch->kin.qdd[i];
         e2 += e * e;
     }
@@ -183,21 +189,27 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
 }
 
 /* Both states for BS and ES: the reference at its acceleration, the current one at zero
- * pose acceleration, so that its direction accelerations are M_X-dot X-dot (3.114). */
-static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas)
+ * pose acceleration, so that its direction accelerations are M_X-dot X-dot (3.114). The
+ * two pass through the one scratch kin in turn: the reference's directions (and, with
+ * edges, its edges) are taken out before the current state replaces it. */
+static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, int edges)
 {
     static const real_t zero[NP] = { 0, 0, 0, 0 };
-    int rc = state_at(c, ref->x, ref->xd, ref->xdd, &c->kin_ref);
-    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, &c->scratch->kin);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->kin_ref, c->dref[0], c->dref[1], c->dref[2]);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(c->model, &c->scratch->kin, c->dcur[0], c->dcur[1], c->dcur[2]);
+    const lindy_model_t *m = c->model;
+    lindy_kin_t *k = &c->scratch->kin;
+    int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, c->dref[0], c->dref[1], c->dref[2]);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &c->edges_ref, &c->scratch->work);
+    if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, k);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, c->dcur[0], c->dcur[1], c->dcur[2]);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &c->edges, &c->scratch->work);
     return rc;
 }
 
 /* BS: (3.72)-(3.73), u = omega. */
 static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
 {
-    int rc = dirs_states(c, ref, meas);
+    int rc = dirs_states(c, ref, meas, 0);
     if (rc != LINDY_OK) return rc;
     const int nd = lindy_ctc_ndirs(c->model);
     real_t e2 = 0;
@@ -218,9 +230,7 @@ static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
 static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
 {
     const lindy_model_t *m = c->model;
-    int rc = dirs_states(c, ref, meas);
-    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->kin_ref, &c->edges_ref, &c->scratch->work);
-    if (rc == LINDY_OK) rc = lindy_ctc_edges(m, c->cam, &c->scratch->kin, &c->edges, &c->scratch->work);
+    int rc = dirs_states(c, ref, meas, 1);
     if (rc != LINDY_OK) return rc;
     const real_t *nm = NULL, *ndm = NULL;
     if (meas->have_edges) {

@@ -132,8 +132,7 @@ typedef struct {
     long errors;                        /**< refused steps */
     long saturated_steps;               /**< steps with at least one motor clamped */
     /* scratch */
-    lindy_scratch_t *scratch;           /**< current state (kin) and LA work, shared, set by lindy_ctc_init() */
-    lindy_kin_t kin_ref;                /**< reference state, alive only beside scratch->kin within a step */
+    lindy_scratch_t *scratch;           /**< kin (reference, then current state), LA work; set by lindy_ctc_init() */
     lindy_idm_t idm;
     lindy_ctc_edges_t edges_ref, edges;
     lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
@@ -150,9 +149,11 @@ void lindy_ctc_defaults(lindy_ctc_opts_t *o);
 int lindy_ctc_check_opts(const lindy_ctc_opts_t *o);
 
 /**
- * Binds the model and camera (kept by pointer, must outlive the controller)
- * and the options (NULL for the defaults). cam may be NULL unless the space
- * is ES. LINDY_ERR_ARG for NULL, bad options, an explicit torque limit above
+ * Binds the model, camera and scratch (kept by pointer, must outlive the
+ * controller) and the options (NULL for the defaults). The scratch holds
+ * nothing between steps, so the observer may use the same one
+ * (lindy_scratch.h). cam may be NULL unless the space is ES. LINDY_ERR_ARG
+ * for NULL (scratch included), bad options, an explicit torque limit above
  * the parameter set's peak, BS or ES on a robot without the direction
  * vector (ctc_dirs.h), or ES without a camera.
  */
