@@ -337,29 +337,32 @@ static lindy_real_t state_scale(const system_t *sy, int i)
     return i < NP ? 1 : (i < 2 * NP ? sy->tw : sy->tw * sy->tw);
 }
 
-/* Covariance prediction P = F P F^T + Q over dt, per pose axis (white
- * acceleration for 8 states, white jerk for 12). */
-static void predict_cov(lindy_obs_t *ob, lindy_real_t dt)
+/* Covariance prediction P- = F P F^T + Q over dt, per pose axis (white
+ * acceleration for 8 states, white jerk for 12), into p (ob->cov is kept until
+ * the update has succeeded, with no copy on the stack). F = I + dt S + dt^2/2 S^2
+ * with S the shift by one block, so each row of F has its entries at i, i + NP
+ * and i + 2 NP: the products add only those, in the order a full product would
+ * (the zero terms it adds change nothing). */
+static void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
 {
     const int n = ob->nstates, nb = n / NP;
-    lindy_real_t f[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES] = { 0 };
-    for (int i = 0; i < n; i++) {
-        f[i * n + i] = 1;
-        if (i + NP < n) f[i * n + i + NP] = dt;
-        if (i + 2 * NP < n) f[i * n + i + 2 * NP] = LINDY_R(0.5) * dt * dt;
-    }
+    const lindy_real_t f2 = LINDY_R(0.5) * dt * dt;
     lindy_real_t fp[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             lindy_real_t s = 0;
-            for (int k = 0; k < n; k++) s += f[i * n + k] * ob->cov[k * n + j];
+            s += ob->cov[i * n + j];
+            if (i + NP < n) s += dt * ob->cov[(i + NP) * n + j];
+            if (i + 2 * NP < n) s += f2 * ob->cov[(i + 2 * NP) * n + j];
             fp[i * n + j] = s;
         }
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             lindy_real_t s = 0;
-            for (int k = 0; k < n; k++) s += fp[i * n + k] * f[j * n + k];
-            ob->cov[i * n + j] = s;
+            s += fp[i * n + j];
+            if (j + NP < n) s += fp[i * n + j + NP] * dt;
+            if (j + 2 * NP < n) s += fp[i * n + j + 2 * NP] * f2;
+            p[i * n + j] = s;
         }
     const lindy_real_t d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
     for (int j = 0; j < NP; j++) {
@@ -368,24 +371,26 @@ static void predict_cov(lindy_obs_t *ob, lindy_real_t dt)
             const lindy_real_t q = ob->o.accel_noise[rot] * ob->o.accel_noise[rot];
             const lindy_real_t qm[2][2] = { { d4 / 4, d3 / 2 }, { d3 / 2, d2 } };
             for (int a = 0; a < 2; a++)
-                for (int b = 0; b < 2; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+                for (int b = 0; b < 2; b++) p[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
         } else {
             const lindy_real_t q = ob->o.jerk_noise[rot] * ob->o.jerk_noise[rot];
-            const lindy_real_t qm[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 }, { d3 / 6, d2 / 2, dt } };
+            const lindy_real_t qm[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 },
+                                            { d3 / 6, d2 / 2, dt } };
             for (int a = 0; a < 3; a++)
-                for (int b = 0; b < 3; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+                for (int b = 0; b < 3; b++) p[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
         }
     }
 }
 
-/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. */
+/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. ob->h holds the
+ * predicted covariance on entry and the corrected one on success. */
 static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
 {
     const int n = sy->ncol;
     lindy_real_t pu[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            pu[i * n + j] = ob->cov[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
+            pu[i * n + j] = ob->h[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
     int rc = lindy_spd_chol(pu, n);
     if (rc != LINDY_OK) return rc;
     lindy_spd_inverse(pu, n, ob->h); /* prior information */
@@ -403,7 +408,7 @@ static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
     lindy_spd_solve(ob->h, n, g, u);
     lindy_spd_inverse(ob->h, n, pu);
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) ob->cov[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
+        for (int j = 0; j < n; j++) ob->h[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
     return LINDY_OK;
 }
 
@@ -493,18 +498,14 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     const int image = sy.rows;
     if (ob->o.fusion && in && in->q) encoder_rows(ob, &sy, in, t_new, xdm);
     monitor(ob, &sy);
-    lindy_real_t saved[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
-    if (!thesis) {
-        memcpy(saved, ob->cov, sizeof saved);
-        predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6));
-    }
+    if (!thesis) predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6), ob->h);
     lindy_real_t u[LINDY_OBS_MAX_STATES] = { 0 };
     rc = solve(ob, &sy, u);
     if (rc != LINDY_OK) {
-        if (!thesis) memcpy(ob->cov, saved, sizeof saved);
-        ob->stats.solve_errors++;
+        ob->stats.solve_errors++; /* the covariance is untouched: only ob->h held the new one */
         return rc;
     }
+    if (!thesis) memcpy(ob->cov, ob->h, sizeof ob->cov);
     if (image == 0 && thesis) {
         ob->t_us = t_new; /* nothing seen: the thesis variant holds its pose */
     } else {
