@@ -59,6 +59,7 @@
 
 #include "../dyn/idm.h"
 #include "../la/la.h"
+#include "../lindy_scratch.h"
 #include "../vision/camera.h"
 #include "ctc_dirs.h"
 #include "ctc_edge.h"
@@ -131,9 +132,8 @@ typedef struct {
     long errors;                        /**< refused steps */
     long saturated_steps;               /**< steps with at least one motor clamped */
     /* scratch */
-    lindy_kin_t kin_ref, kin;
+    lindy_scratch_t *scratch;           /**< kin (reference, then current state), LA work; set by lindy_ctc_init() */
     lindy_idm_t idm;
-    lindy_la_work_t work;
     lindy_ctc_edges_t edges_ref, edges;
     lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
     lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
@@ -149,13 +149,16 @@ void lindy_ctc_defaults(lindy_ctc_opts_t *o);
 int lindy_ctc_check_opts(const lindy_ctc_opts_t *o);
 
 /**
- * Binds the model and camera (kept by pointer, must outlive the controller)
- * and the options (NULL for the defaults). cam may be NULL unless the space
- * is ES. LINDY_ERR_ARG for NULL, bad options, an explicit torque limit above
+ * Binds the model, camera and scratch (kept by pointer, must outlive the
+ * controller) and the options (NULL for the defaults). The scratch holds
+ * nothing between steps, so the observer may use the same one
+ * (lindy_scratch.h). cam may be NULL unless the space is ES. LINDY_ERR_ARG
+ * for NULL (scratch included), bad options, an explicit torque limit above
  * the parameter set's peak, BS or ES on a robot without the direction
  * vector (ctc_dirs.h), or ES without a camera.
  */
-int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o);
+int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o,
+                   lindy_scratch_t *scratch);
 
 /**
  * One control cycle. out is always written when not NULL: on error with

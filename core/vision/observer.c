@@ -12,6 +12,10 @@
 
 #define NP LINDY_NPOSE
 
+/* The stacked system goes to core/la whole: dls for the thesis variant, Cholesky for the filter. */
+_Static_assert(LINDY_OBS_MAX_ROWS <= LINDY_LA_MAX_ROWS, "observer rows exceed LINDY_LA_MAX_ROWS");
+_Static_assert(LINDY_OBS_MAX_STATES <= LINDY_LA_MAX_COLS, "observer states exceed LINDY_LA_MAX_COLS");
+
 void lindy_obs_defaults(lindy_obs_opts_t *o)
 {
     o->window = 4;
@@ -50,15 +54,17 @@ int lindy_obs_check_opts(const lindy_obs_opts_t *o)
     return LINDY_OK;
 }
 
-int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o)
+int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o,
+                   lindy_scratch_t *scratch)
 {
-    if (!ob || !m || !cam || lindy_obs_check_opts(o) != LINDY_OK || m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
+    if (!ob || !m || !cam || !scratch || lindy_obs_check_opts(o) != LINDY_OK) return LINDY_ERR_ARG;
+    if (m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
     memset(ob, 0, sizeof *ob);
     ob->model = m;
     ob->cam = cam;
+    ob->scratch = scratch;
     ob->o = *o;
     ob->nstates = o->evolution == LINDY_OBS_CONST_ACCEL && !o->accel_prior ? 3 * NP : 2 * NP;
-    lindy_kin_reset(&ob->kin);
     return LINDY_OK;
 }
 
@@ -76,13 +82,14 @@ int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ
     const lindy_model_t *m = ob->model;
     lindy_real_t x[NP], xd[NP] = { 0 };
     lindy_fkm_info_t info;
-    int rc = lindy_fkm(m, q, guess ? guess : m->p.home, NULL, &ob->kin, &ob->work, x, &info);
+    int rc = lindy_fkm(m, q, guess ? guess : m->p.home, NULL, &ob->scratch->kin, &ob->scratch->work, x, &info);
     if (rc != LINDY_OK) return rc;
     if (qd) {
         const lindy_real_t zero[NP] = { 0 };
-        rc = lindy_kin_dkm1(m, zero, &ob->kin);
+        rc = lindy_kin_dkm1(m, zero, &ob->scratch->kin);
         if (rc != LINDY_OK) return rc;
-        rc = lindy_la_solve(xd, ob->kin.mq, qd, NP, 0, &ob->work, NULL); /* q-dot = M_q X-dot (3.115) */
+        /* q-dot = M_q X-dot (3.115) */
+        rc = lindy_la_solve(xd, ob->scratch->kin.mq, qd, NP, 0, &ob->scratch->work, NULL);
         if (rc != LINDY_OK) return rc;
     }
     memcpy(ob->x, x, sizeof x);
@@ -261,7 +268,7 @@ static int thesis_accel(const lindy_obs_t *ob)
     return ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
 }
 
-/* The image rows of the held ROIs, edges evolved back from the pose in ob->kin. */
+/* The image rows of the held ROIs, edges evolved back from the pose in the scratch kin. */
 static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_real_t xdm[NP], const lindy_real_t a[NP])
 {
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
@@ -271,7 +278,7 @@ static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_
         const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
         if (!h->nsides) continue;
         lindy_edge_kin_t ek;
-        const int rc = rod_edges(ob, &ob->kin, h->leg, h->rod, &ek);
+        const int rc = rod_edges(ob, &ob->scratch->kin, h->leg, h->rod, &ek);
         if (rc != LINDY_OK) return rc;
         const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
         lindy_real_t dx[NP];
@@ -304,8 +311,8 @@ static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t 
     lindy_real_t c[3] = { 0, 0, 0 };
     coefficients(ob, sy, in->q_t_us, t_new, c);
     for (int l = 0; l < ob->model->nleg; l++) {
-        const lindy_real_t *mq = &ob->kin.mq[l * NP];
-        lindy_real_t qp = ob->kin.q[l], g[NP];
+        const lindy_real_t *mq = &ob->scratch->kin.mq[l * NP];
+        lindy_real_t qp = ob->scratch->kin.q[l], g[NP];
         if (!thesis_accel(ob))
             for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
         for (int j = 0; j < NP; j++) g[j] = wq * mq[j];
@@ -330,29 +337,32 @@ static lindy_real_t state_scale(const system_t *sy, int i)
     return i < NP ? 1 : (i < 2 * NP ? sy->tw : sy->tw * sy->tw);
 }
 
-/* Covariance prediction P = F P F^T + Q over dt, per pose axis (white
- * acceleration for 8 states, white jerk for 12). */
-static void predict_cov(lindy_obs_t *ob, lindy_real_t dt)
+/* Covariance prediction P- = F P F^T + Q over dt, per pose axis (white
+ * acceleration for 8 states, white jerk for 12), into p (ob->cov is kept until
+ * the update has succeeded, with no copy on the stack). F = I + dt S + dt^2/2 S^2
+ * with S the shift by one block, so each row of F has its entries at i, i + NP
+ * and i + 2 NP: the products add only those, in the order a full product would
+ * (the zero terms it adds change nothing). */
+static void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
 {
     const int n = ob->nstates, nb = n / NP;
-    lindy_real_t f[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES] = { 0 };
-    for (int i = 0; i < n; i++) {
-        f[i * n + i] = 1;
-        if (i + NP < n) f[i * n + i + NP] = dt;
-        if (i + 2 * NP < n) f[i * n + i + 2 * NP] = LINDY_R(0.5) * dt * dt;
-    }
+    const lindy_real_t f2 = LINDY_R(0.5) * dt * dt;
     lindy_real_t fp[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             lindy_real_t s = 0;
-            for (int k = 0; k < n; k++) s += f[i * n + k] * ob->cov[k * n + j];
+            s += ob->cov[i * n + j];
+            if (i + NP < n) s += dt * ob->cov[(i + NP) * n + j];
+            if (i + 2 * NP < n) s += f2 * ob->cov[(i + 2 * NP) * n + j];
             fp[i * n + j] = s;
         }
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             lindy_real_t s = 0;
-            for (int k = 0; k < n; k++) s += fp[i * n + k] * f[j * n + k];
-            ob->cov[i * n + j] = s;
+            s += fp[i * n + j];
+            if (j + NP < n) s += fp[i * n + j + NP] * dt;
+            if (j + 2 * NP < n) s += fp[i * n + j + 2 * NP] * f2;
+            p[i * n + j] = s;
         }
     const lindy_real_t d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
     for (int j = 0; j < NP; j++) {
@@ -361,24 +371,26 @@ static void predict_cov(lindy_obs_t *ob, lindy_real_t dt)
             const lindy_real_t q = ob->o.accel_noise[rot] * ob->o.accel_noise[rot];
             const lindy_real_t qm[2][2] = { { d4 / 4, d3 / 2 }, { d3 / 2, d2 } };
             for (int a = 0; a < 2; a++)
-                for (int b = 0; b < 2; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+                for (int b = 0; b < 2; b++) p[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
         } else {
             const lindy_real_t q = ob->o.jerk_noise[rot] * ob->o.jerk_noise[rot];
-            const lindy_real_t qm[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 }, { d3 / 6, d2 / 2, dt } };
+            const lindy_real_t qm[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 },
+                                            { d3 / 6, d2 / 2, dt } };
             for (int a = 0; a < 3; a++)
-                for (int b = 0; b < 3; b++) ob->cov[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
+                for (int b = 0; b < 3; b++) p[(a * NP + j) * n + b * NP + j] += q * qm[a][b];
         }
     }
 }
 
-/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. */
+/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. ob->h holds the
+ * predicted covariance on entry and the corrected one on success. */
 static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
 {
     const int n = sy->ncol;
     lindy_real_t pu[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            pu[i * n + j] = ob->cov[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
+            pu[i * n + j] = ob->h[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
     int rc = lindy_spd_chol(pu, n);
     if (rc != LINDY_OK) return rc;
     lindy_spd_inverse(pu, n, ob->h); /* prior information */
@@ -396,7 +408,7 @@ static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
     lindy_spd_solve(ob->h, n, g, u);
     lindy_spd_inverse(ob->h, n, pu);
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) ob->cov[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
+        for (int j = 0; j < n; j++) ob->h[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
     return LINDY_OK;
 }
 
@@ -445,7 +457,7 @@ static int solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
     } else {
         if (sy->rows == 0) return LINDY_OK;
         const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy->rows, sy->ncol);
-        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->work, NULL); /* thesis (3.31)-(3.32) */
+        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->scratch->work, NULL); /* thesis (3.31)-(3.32) */
         if (rc == LINDY_ERR_RANK) rc = LINDY_OK;
     }
     if (rc != LINDY_OK) return rc;
@@ -472,8 +484,8 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     } else {
         lindy_obs_predict(ob, t_new, in ? in->accel : NULL, xm, xdm);
     }
-    int rc = lindy_kin_ikm(m, xm, &ob->kin);
-    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, xdm, &ob->kin);
+    int rc = lindy_kin_ikm(m, xm, &ob->scratch->kin);
+    if (rc == LINDY_OK) rc = lindy_kin_dkm1(m, xdm, &ob->scratch->kin);
     if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }
 
     system_t sy = { 0 };
@@ -486,18 +498,14 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     const int image = sy.rows;
     if (ob->o.fusion && in && in->q) encoder_rows(ob, &sy, in, t_new, xdm);
     monitor(ob, &sy);
-    lindy_real_t saved[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
-    if (!thesis) {
-        memcpy(saved, ob->cov, sizeof saved);
-        predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6));
-    }
+    if (!thesis) predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6), ob->h);
     lindy_real_t u[LINDY_OBS_MAX_STATES] = { 0 };
     rc = solve(ob, &sy, u);
     if (rc != LINDY_OK) {
-        if (!thesis) memcpy(ob->cov, saved, sizeof saved);
-        ob->stats.solve_errors++;
+        ob->stats.solve_errors++; /* the covariance is untouched: only ob->h held the new one */
         return rc;
     }
+    if (!thesis) memcpy(ob->cov, ob->h, sizeof ob->cov);
     if (image == 0 && thesis) {
         ob->t_us = t_new; /* nothing seen: the thesis variant holds its pose */
     } else {

@@ -54,11 +54,11 @@ typedef struct {
     const lindy_robot_params_t *p;
     lindy_model_t model;
     lindy_camera_t cam;
+    lindy_scratch_t scratch; /* shared by obs and ctc, which run one after the other */
     lindy_obs_t obs;
     lindy_ctc_t ctc;
     lindy_sm_t sm;
     lindy_traj_t traj;
-    lindy_kin_t kin;
     lindy_ctl_drives_t drv;
     lindy_lcm_link_t link;
     lindy_ctl_vision_t vis;
