@@ -326,7 +326,7 @@ $(PB)/host/$(1)/%.o: %.cpp | deps
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
 $(PB)/host/$(1)/gen/%.o: $(PB)/gen/%.c
 	@mkdir -p $$(@D)
-	$(CC) -std=c11 $(CWARN) $(PORT_HOST_OPT) $(PORT_INC) -c $$< -o $$@
+	$(CC) -std=c11 $(CWARN) $(PORT_HOST_OPT) $(PORT_INC) -MMD -MP -c $$< -o $$@
 endef
 $(foreach p,d f,$(eval $(call port_host_rules,$(p))))
 port_host_objs = $(patsubst %.c,$(PB)/host/$(1)/%.o,$(CORE_SRCS)) \
@@ -335,7 +335,7 @@ port_host_objs = $(patsubst %.c,$(PB)/host/$(1)/%.o,$(CORE_SRCS)) \
 # Inputs: rendered by the plant's camera along a lockstep run (tests/port/gen_inputs.c).
 $(PB)/host/gen_inputs.o: tests/port/gen_inputs.c | deps
 	@mkdir -p $(@D)
-	$(CC) -std=c11 $(CWARN) $(FPFLAGS) -O2 -Icore -Isim -Ihal -Itests/port -c $< -o $@
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) -O2 -Icore -Isim -Ihal -Itests/port -MMD -MP -c $< -o $@
 $(PB)/host/gen-inputs: $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref)
 	$(CXX) -o $@ $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref) $(SYS_LIBS)
 $(PB)/gen/port_inputs.c: $(PB)/host/gen-inputs
