@@ -172,3 +172,26 @@ int lindy_cam_cylinder_edges(const lindy_camera_params_t *cam, const double a[3]
     plane_to_line(e->n_right, e->line_right);
     return 0;
 }
+
+void lindy_cam_pixel_line(const lindy_camera_params_t *cam, const double l[3], double cu, double cv, double shift,
+                          double out[3])
+{
+    double xy0[2], p[2][2];
+    lindy_cam_pixel_to_norm(cam, cu, cv, xy0);
+    const double d = l[0] * xy0[0] + l[1] * xy0[1] + l[2];
+    const double f[2] = { xy0[0] - d * l[0], xy0[1] - d * l[1] };
+    for (int k = 0; k < 2; k++) {
+        const double t = (k ? 1.0 : -1.0) * 0.02;
+        lindy_cam_norm_to_pixel(cam, f[0] - t * l[1], f[1] + t * l[0], p[k]);
+    }
+    double a = -(p[1][1] - p[0][1]), b = p[1][0] - p[0][0];
+    const double n = hypot(a, b);
+    a /= n;
+    b /= n;
+    double q[2];
+    lindy_cam_norm_to_pixel(cam, f[0] + 1e-3 * l[0], f[1] + 1e-3 * l[1], q);
+    if (a * (q[0] - p[0][0]) + b * (q[1] - p[0][1]) < 0) { a = -a; b = -b; }
+    out[0] = a;
+    out[1] = b;
+    out[2] = -(a * p[0][0] + b * p[0][1]) - shift;
+}

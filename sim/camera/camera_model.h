@@ -45,6 +45,17 @@ int lindy_cam_undistort(const lindy_camera_params_t *cam, double xd, double yd, 
 int lindy_cam_pixel_to_norm(const lindy_camera_params_t *cam, double u, double v, double xy[2]);
 
 /**
+ * A line of normalized coordinates, l . (x, y, 1) = 0 with (l0, l1) unit and
+ * negative on the rod, as the pixel line a u + b v + c = 0 (unit (a, b)
+ * pointing away from the rod) that the distortion bends it into near
+ * (cu, cv): the chord through the images of two points 0.02 either side of
+ * the foot of (cu, cv), moved outward by shift px. The predicted and true
+ * contours of a window, as lindy_edge_fit() takes them.
+ */
+void lindy_cam_pixel_line(const lindy_camera_params_t *cam, const double l[3], double cu, double cv, double shift,
+                          double out[3]);
+
+/**
  * The pose the firmware believes: the true parameters with the mounting
  * rotated by calib_rot_deg about a seeded uniformly random axis through the
  * optical centre (R' = dR R, dR in base axes) and the optical centre moved by

@@ -63,29 +63,6 @@ static int snapshot(const lindy_model_t *m, const double pose[4], double t_s, li
     return 0;
 }
 
-/* A normalized line (negative on the rod) as a pixel line near (cu, cv), unit
- * outward normal, moved outward by shift px. */
-static void pixel_line(const lindy_camera_params_t *cam, const double l[3], double cu, double cv, double shift,
-                       double out[3])
-{
-    double xy0[2], p[2][2], q[2];
-    lindy_cam_pixel_to_norm(cam, cu, cv, xy0);
-    const double d = l[0] * xy0[0] + l[1] * xy0[1] + l[2];
-    const double f[2] = { xy0[0] - d * l[0], xy0[1] - d * l[1] };
-    for (int k = 0; k < 2; k++) {
-        const double t = (k ? 1.0 : -1.0) * 0.02;
-        lindy_cam_norm_to_pixel(cam, f[0] - t * l[1], f[1] + t * l[0], p[k]);
-    }
-    double a = -(p[1][1] - p[0][1]), b = p[1][0] - p[0][0];
-    const double n = hypot(a, b);
-    a /= n;
-    b /= n;
-    lindy_cam_norm_to_pixel(cam, f[0] + 1e-3 * l[0], f[1] + 1e-3 * l[1], q);
-    if (a * (q[0] - p[0][0]) + b * (q[1] - p[0][1]) < 0) { a = -a; b = -b; }
-    out[0] = a;
-    out[1] = b;
-    out[2] = -(a * p[0][0] + b * p[0][1]) - shift;
-}
 
 static void put_vec(FILE *f, const char *name, const double *v, int n)
 {
@@ -126,8 +103,8 @@ static int gen_cycle(FILE *f, const lindy_model_t *m, lindy_cam_renderer_t *r, i
     const double cu = w.x + 0.5 * (PORT_ROI - 1), cv = w.y + 0.5 * (PORT_ROI - 1);
     double pred[2][3];
     /* A slightly wrong prediction, as the ROI predictor's would be. */
-    pixel_line(cam, ed.line_left, cu, cv, 1.0, pred[0]);
-    pixel_line(cam, ed.line_right, cu, cv, 1.0, pred[1]);
+    lindy_cam_pixel_line(cam, ed.line_left, cu, cv, 1.0, pred[0]);
+    lindy_cam_pixel_line(cam, ed.line_right, cu, cv, 1.0, pred[1]);
     fprintf(f, "{ .t_us = %lld, .leg = %d, .x = %d, .y = %d, ", (long long)t_us, leg, w.x, w.y);
     fprintf(f, ".pred = {{0x%016llxull,0x%016llxull,0x%016llxull},{0x%016llxull,0x%016llxull,0x%016llxull}}, ",
             (unsigned long long)bits(pred[0][0]), (unsigned long long)bits(pred[0][1]),

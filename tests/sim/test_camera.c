@@ -220,6 +220,31 @@ static void test_projection_roundtrip(void **state)
     assert_int_equal(lindy_cam_project(cam(), above, uv), -1);
 }
 
+/* The pixel line of a normalized line: both chord points of the line lie on it, it is
+ * moved by exactly the shift, and its normal points to the side l is positive on. */
+static void test_pixel_line(void **state)
+{
+    (void)state;
+    const double l[3] = { 0.6, 0.8, -0.3 }, cu = 700.0, cv = 650.0;
+    double out[3], moved[3];
+    lindy_cam_pixel_line(cam(), l, cu, cv, 0.0, out);
+    lindy_cam_pixel_line(cam(), l, cu, cv, 1.5, moved);
+    assert_true(fabs(out[0] * out[0] + out[1] * out[1] - 1.0) < 1e-12);
+    double xy0[2];
+    assert_int_equal(lindy_cam_pixel_to_norm(cam(), cu, cv, xy0), 0);
+    const double d = l[0] * xy0[0] + l[1] * xy0[1] + l[2];
+    const double f[2] = { xy0[0] - d * l[0], xy0[1] - d * l[1] };
+    for (int k = -1; k <= 1; k += 2) {
+        double uv[2];
+        lindy_cam_norm_to_pixel(cam(), f[0] - k * 0.02 * l[1], f[1] + k * 0.02 * l[0], uv);
+        assert_true(fabs(out[0] * uv[0] + out[1] * uv[1] + out[2]) < 1e-9);
+        assert_true(fabs(moved[0] * uv[0] + moved[1] * uv[1] + moved[2] + 1.5) < 1e-9);
+    }
+    double pos[2];
+    lindy_cam_norm_to_pixel(cam(), f[0] + 0.01 * l[0], f[1] + 0.01 * l[1], pos);
+    assert_true(out[0] * pos[0] + out[1] * pos[1] + out[2] > 0);
+}
+
 static void test_believed_pose(void **state)
 {
     (void)state;
@@ -480,7 +505,8 @@ static void test_rejects_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_projection_roundtrip), cmocka_unit_test(test_believed_pose),
+        cmocka_unit_test(test_projection_roundtrip), cmocka_unit_test(test_pixel_line),
+        cmocka_unit_test(test_believed_pose),
         cmocka_unit_test(test_cylinder_edges),       cmocka_unit_test(test_edges_match_contour),
         cmocka_unit_test(test_motion_blur),          cmocka_unit_test(test_image_noise_jitter),
         cmocka_unit_test(test_determinism),          cmocka_unit_test(test_rejects_bad_input),

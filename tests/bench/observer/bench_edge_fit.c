@@ -63,30 +63,6 @@ static void build_scene(void)
     }
 }
 
-/* A normalized-coordinate line (negative on the rod) as a pixel line through
- * the window centre's neighbourhood, outward unit normal, moved by shift px. */
-static void pixel_line(const lindy_camera_params_t *cam, const double l[3], double cu, double cv, double shift,
-                       double out[3])
-{
-    double xy0[2], p[2][2];
-    lindy_cam_pixel_to_norm(cam, cu, cv, xy0);
-    const double d = l[0] * xy0[0] + l[1] * xy0[1] + l[2];
-    const double f[2] = { xy0[0] - d * l[0], xy0[1] - d * l[1] };
-    for (int k = 0; k < 2; k++) {
-        const double t = (k ? 1.0 : -1.0) * 0.02;
-        lindy_cam_norm_to_pixel(cam, f[0] - t * l[1], f[1] + t * l[0], p[k]);
-    }
-    double a = -(p[1][1] - p[0][1]), b = p[1][0] - p[0][0];
-    const double n = hypot(a, b);
-    a /= n;
-    b /= n;
-    double q[2];
-    lindy_cam_norm_to_pixel(cam, f[0] + 1e-3 * l[0], f[1] + 1e-3 * l[1], q);
-    if (a * (q[0] - p[0][0]) + b * (q[1] - p[0][1]) < 0) { a = -a; b = -b; }
-    out[0] = a;
-    out[1] = b;
-    out[2] = -(a * p[0][0] + b * p[0][1]) - shift;
-}
 
 static int build_rois(lindy_cam_renderer_t *r, const lindy_camera_params_t *cam)
 {
@@ -110,10 +86,10 @@ static int build_rois(lindy_cam_renderer_t *r, const lindy_camera_params_t *cam)
         lindy_cam_edges_t ed;
         if (lindy_cam_cylinder_edges(cam, a, e, rod->radius, &ed) != 0) return -1;
         const double cu = w.x + 0.5 * (ROI - 1), cv = w.y + 0.5 * (ROI - 1);
-        pixel_line(cam, ed.line_left, cu, cv, 0.0, b->truth[0]);
-        pixel_line(cam, ed.line_right, cu, cv, 0.0, b->truth[1]);
-        pixel_line(cam, ed.line_left, cu, cv, 1.0, b->pred[0]);
-        pixel_line(cam, ed.line_right, cu, cv, 1.0, b->pred[1]);
+        lindy_cam_pixel_line(cam, ed.line_left, cu, cv, 0.0, b->truth[0]);
+        lindy_cam_pixel_line(cam, ed.line_right, cu, cv, 0.0, b->truth[1]);
+        lindy_cam_pixel_line(cam, ed.line_left, cu, cv, 1.0, b->pred[0]);
+        lindy_cam_pixel_line(cam, ed.line_right, cu, cv, 1.0, b->pred[1]);
     }
     return 0;
 }
