@@ -377,12 +377,14 @@ int lindy_ctl_cycle(app_t *a)
     for (int i = 0; i < NQ; i++) in.tau_meas_nm[i] = d.tau[i];
     memcpy(in.pose, meas.x, sizeof in.pose);
     in.have_pose = a->started;
-    if (a->sm.state == LINDY_SM_RUN) {
-        lindy_ctc_ref_t r0;
-        reference(a, LINDY_ACT_TRACK, t_apply, &r0);
-        const double dx = r0.x[0] - meas.x[0], dy = r0.x[1] - meas.x[1], dz = r0.x[2] - meas.x[2];
+    /* the trajectory at t_apply: the tracking limit's input, and the law's reference in RUN */
+    lindy_ctc_ref_t track;
+    const int tracking = a->sm.state == LINDY_SM_RUN;
+    if (tracking) {
+        reference(a, LINDY_ACT_TRACK, t_apply, &track);
+        const double dx = track.x[0] - meas.x[0], dy = track.x[1] - meas.x[1], dz = track.x[2] - meas.x[2];
         in.track_err_m = (lindy_real_t)sqrt(dx * dx + dy * dy + dz * dz);
-        in.track_err_rad = (lindy_real_t)fabs((double)(r0.x[3] - meas.x[3]));
+        in.track_err_rad = (lindy_real_t)fabs((double)(track.x[3] - meas.x[3]));
     }
     const lindy_sm_state_t before = a->sm.state;
     const lindy_sm_action_t act = lindy_sm_step(&a->sm, &in);
@@ -393,7 +395,8 @@ int lindy_ctl_cycle(app_t *a)
         if (a->sm.fault.cause != LINDY_CAUSE_DRIVE) lindy_ctl_record_fault(a, lindy_sm_cause_name(a->sm.fault.cause), cause, t_sim);
     }
     lindy_ctc_ref_t ref;
-    reference(a, act, t_apply, &ref);
+    if (act == LINDY_ACT_TRACK && tracking) ref = track;
+    else reference(a, act, t_apply, &ref);
     lindy_ctc_out_t out;
     memset(&out, 0, sizeof out);
     if (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) {
