@@ -2,6 +2,7 @@
 #include "edge_fit.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "la/qr_stream.h"
@@ -34,26 +35,45 @@ int lindy_edge_check_opts(const lindy_edge_opts_t *o)
     return LINDY_OK;
 }
 
-/* The sub-pixel position of the largest dark -> bright rise in a profile of
- * m levels at 1 px steps, as an index into the profile; 0 when none reaches
- * the gradient floor. Levels < 0 are outside the window. */
-static int profile_peak(const int *lev, int m, int min_rise2, lindy_real_t *pos)
+/* One search line: level t is row[(x0 + step t) stride], at 1 px steps
+ * outward from x0, inside the window for t in [t0, t1). */
+typedef struct {
+    const uint8_t *row;
+    int x0, step;
+    ptrdiff_t stride;
+    int t0, t1;
+} search_line_t;
+
+static inline int level(const search_line_t *l, int t)
 {
-    int best = -1, gbest = 0;
-    int g[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
-    for (int i = 0; i < m; i++) g[i] = -1;
-    for (int i = 1; i < m - 1; i++)
-        if (lev[i - 1] >= 0 && lev[i + 1] >= 0) g[i] = lev[i + 1] - lev[i - 1];
-    for (int i = 2; i < m - 2; i++)
-        if (g[i] >= min_rise2 && g[i] > gbest && g[i - 1] >= 0 && g[i + 1] >= 0 && g[i] >= g[i - 1] &&
-            g[i] >= g[i + 1]) {
-            gbest = g[i];
-            best = i;
+    return (int)l->row[(ptrdiff_t)(l->x0 + l->step * t) * l->stride];
+}
+
+/* The sub-pixel offset t of the largest dark -> bright rise on a search line
+ * of m levels: a local maximum of the central difference g(t) that reaches
+ * the (doubled) gradient floor, with g(t - 1), g(t + 1) non-negative and all
+ * three inside the window; the first of equal maxima wins. 0 when none. */
+static int profile_peak(const search_line_t *l, int m, int min_rise2, lindy_real_t *pos)
+{
+    const int lo = l->t0 + 2 > 2 ? l->t0 + 2 : 2, hi = l->t1 - 3 < m - 3 ? l->t1 - 3 : m - 3;
+    if (lo > hi) return 0;
+    int best = -1, gbest = 0, bm = 0, bp = 0;
+    int gm = level(l, lo) - level(l, lo - 2), g0 = level(l, lo + 1) - level(l, lo - 1);
+    for (int t = lo; t <= hi; t++) {
+        const int gp = level(l, t + 2) - level(l, t);
+        if (g0 >= min_rise2 && g0 > gbest && gm >= 0 && gp >= 0 && g0 >= gm && g0 >= gp) {
+            gbest = g0;
+            best = t;
+            bm = gm;
+            bp = gp;
         }
+        gm = g0;
+        g0 = gp;
+    }
     if (best < 0) return 0;
-    const lindy_real_t gm = (lindy_real_t)g[best - 1], g0 = (lindy_real_t)g[best], gp = (lindy_real_t)g[best + 1];
-    const lindy_real_t den = gm - LINDY_R(2.0) * g0 + gp;
-    lindy_real_t delta = (den < LINDY_R(0.0)) ? LINDY_R(0.5) * (gm - gp) / den : LINDY_R(0.0);
+    const lindy_real_t gm_r = (lindy_real_t)bm, g0_r = (lindy_real_t)gbest, gp_r = (lindy_real_t)bp;
+    const lindy_real_t den = gm_r - LINDY_R(2.0) * g0_r + gp_r;
+    lindy_real_t delta = (den < LINDY_R(0.0)) ? LINDY_R(0.5) * (gm_r - gp_r) / den : LINDY_R(0.0);
     if (delta > LINDY_R(0.5)) delta = LINDY_R(0.5);
     if (delta < LINDY_R(-0.5)) delta = LINDY_R(-0.5);
     *pos = (lindy_real_t)best + delta;
@@ -101,16 +121,13 @@ static void locate_points(const lindy_camera_t *cam, const lindy_roi_t *r, const
         const lindy_real_t x = x_0 + slope * (lindy_real_t)j;
         /* x lies in [0, xmax], so truncation rounds it */
         const int x0 = (int)(x + LINDY_R(0.5)) - step * (o->range_px + 1);
-        int lev[2 * LINDY_EDGE_MAX_RANGE_PX + 3];
-        const uint8_t *row = r->pixels + (size_t)j * (size_t)stride_sample;
         /* t in [t0, t1) stays inside the window: x0 + step t in [0, nsearch) */
-        int t0 = step > 0 ? -x0 : x0 - nsearch + 1, t1 = step > 0 ? nsearch - x0 : x0 + 1;
-        if (t0 < 0) t0 = 0;
-        if (t1 > m) t1 = m;
-        for (int t = 0; t < m; t++) lev[t] = -1;
-        for (int t = t0; t < t1; t++) lev[t] = (int)row[(size_t)(x0 + step * t) * (size_t)stride_search];
+        search_line_t l = { r->pixels + (size_t)j * (size_t)stride_sample, x0, step, stride_search,
+                            step > 0 ? -x0 : x0 - nsearch + 1, step > 0 ? nsearch - x0 : x0 + 1 };
+        if (l.t0 < 0) l.t0 = 0;
+        if (l.t1 > m) l.t1 = m;
         lindy_real_t pos;
-        if (!profile_peak(lev, m, min_rise2, &pos)) continue;
+        if (!profile_peak(&l, m, min_rise2, &pos)) continue;
         const lindy_real_t xe = (lindy_real_t)x0 + (lindy_real_t)step * pos;
         lindy_real_t *uv = s->uv[s->npoints];
         uv[0] = (along_u ? xe : (lindy_real_t)j) + (lindy_real_t)r->x;
