@@ -194,8 +194,8 @@ static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_
 
 /* The same weighted line as fit_line(), in closed form: once the points are
  * centred on their weighted mean, the null vector of (1.89) is the normal of
- * the smallest eigenvalue of their 2 x 2 scatter. Used inside the
- * reweighting passes, where only the distances are needed; the published
+ * the smallest eigenvalue of their 2 x 2 scatter. Used for the first fit and inside
+ * the reweighting passes, where only the distances are needed; the published
  * line is fit_line()'s QR. */
 static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *s, lindy_real_t *dist_px)
 {
@@ -305,8 +305,9 @@ static void fit_side(const lindy_camera_t *cam, const lindy_roi_t *r, const lind
     locate_points(cam, r, line, o, s);
     if (s->npoints < o->min_points) return;
     lindy_real_t d[LINDY_EDGE_MAX_POINTS];
-    if (!fit_line(cam, s, d)) return;
     const int passes = (o->robust == LINDY_EDGE_ROBUST_TUKEY) ? o->irls_passes : 0;
+    /* A first fit that only seeds the weights needs no QR. */
+    if (!(passes > 0 ? fit_line_scatter(cam, s, d) : fit_line(cam, s, d))) return;
     /* Weights that no longer move (by less than IRLS_SETTLED) end the passes early. */
     for (int it = 0; it < passes; it++) {
         const int last = tukey_weights(o, d, s) < IRLS_SETTLED || it + 1 == passes;
