@@ -166,25 +166,15 @@ static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc
         if (rc != LINDY_OK) return rc;
         for (int r = 0; r < 3; r++) lindy_copy(mna[3 * i + r], mn + 6 * r, 6);
     }
-    /* G = M_a^T M_a and H = M_a^T M_na (4 x nn): M_na is block diagonal */
+    /* G = M_a^T M_a; the 4 x 4 system of (3.88) solved through the columns of G^-1 */
     const real_t *ma = o->mx + 3 * n * NP;
-    real_t g[NP * NP], h[NP * LINDY_CTC_NN];
+    real_t g[NP * NP], ginv[NP * NP];
     for (int r = 0; r < NP; r++)
         for (int c = 0; c < NP; c++) {
             real_t s = 0;
             for (int l = 0; l < 3 * n; l++) s += ma[l * NP + r] * ma[l * NP + c];
             g[r * NP + c] = s;
         }
-    lindy_zero(h, NP * LINDY_CTC_NN);
-    for (int i = 0; i < n; i++)
-        for (int r = 0; r < NP; r++)
-            for (int c = 0; c < 6; c++) {
-                real_t s = 0;
-                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * mna[3 * i + l][c];
-                h[r * nn + 6 * i + c] = s;
-            }
-    /* P = G^-1 H = M_a^+ M_na through the four columns of G^-1 (the 4 x 4 system of (3.88)) */
-    real_t ginv[NP * NP], p[NP * LINDY_CTC_NN];
     for (int c = 0; c < NP; c++) {
         real_t ec[NP] = { 0, 0, 0, 0 }, col[NP];
         ec[c] = 1;
@@ -192,17 +182,27 @@ static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc
         if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
         for (int r = 0; r < NP; r++) ginv[r * NP + c] = col[r];
     }
-    lindy_mat_mul(p, ginv, h, NP, NP, nn);
     lindy_zero(o->ln, LINDY_CTC_NDIR_MAX * LINDY_CTC_NN);
-    for (int row = 0; row < nd; row++) {
-        real_t *lr = o->ln + row * nn;
-        if (row >= 3 * n && row < 6 * n) {
-            const int i = (row - 3 * n) / 3;
-            lindy_copy(lr + 6 * i, mna[row - 3 * n], 6);
-        } else {
-            for (int c = 0; c < nn; c++) {
+    /* M_na is block diagonal, so H = M_a^T M_na and P = G^-1 H = M_a^+ M_na
+     * are built one leg's six columns at a time. */
+    for (int i = 0; i < n; i++) {
+        real_t h[NP * 6], p[NP * 6];
+        for (int r = 0; r < NP; r++)
+            for (int c = 0; c < 6; c++) {
                 real_t s = 0;
-                for (int l = 0; l < NP; l++) s += o->mx[row * NP + l] * p[l * nn + c];
+                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * mna[3 * i + l][c];
+                h[r * 6 + c] = s;
+            }
+        lindy_mat_mul(p, ginv, h, NP, NP, 6);
+        for (int row = 0; row < nd; row++) {
+            real_t *lr = o->ln + row * nn + 6 * i;
+            if (row >= 3 * n && row < 6 * n) {
+                if ((row - 3 * n) / 3 == i) lindy_copy(lr, mna[row - 3 * n], 6);
+                continue;
+            }
+            for (int c = 0; c < 6; c++) {
+                real_t s = 0;
+                for (int l = 0; l < NP; l++) s += o->mx[row * NP + l] * p[l * 6 + c];
                 lr[c] = s;
             }
         }
