@@ -159,12 +159,13 @@ static int leg_edges(const lindy_model_t *m, const lindy_camera_t *cam, const li
 static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc_edges_t *o, lindy_la_work_t *w)
 {
     const int n = m->nleg, nn = 6 * n, nd = 3 * (2 * n + 1);
-    real_t mna[3 * LINDY_MAX_LEGS][6];
+    /* The x_a rows of L_n are M_na itself (block diagonal): written first, read back for H below. */
+    lindy_zero(o->ln, LINDY_CTC_NDIR_MAX * LINDY_CTC_NN);
     for (int i = 0; i < n; i++) {
         real_t mn[18];
         int rc = leg_mn(cam, o->nc[2 * i], o->nc[2 * i + 1], mn);
         if (rc != LINDY_OK) return rc;
-        for (int r = 0; r < 3; r++) lindy_copy(mna[3 * i + r], mn + 6 * r, 6);
+        for (int r = 0; r < 3; r++) lindy_copy(o->ln + (3 * n + 3 * i + r) * nn + 6 * i, mn + 6 * r, 6);
     }
     /* G = M_a^T M_a; the 4 x 4 system of (3.88) solved through the columns of G^-1 */
     const real_t *ma = o->mx + 3 * n * NP;
@@ -182,24 +183,21 @@ static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc
         if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
         for (int r = 0; r < NP; r++) ginv[r * NP + c] = col[r];
     }
-    lindy_zero(o->ln, LINDY_CTC_NDIR_MAX * LINDY_CTC_NN);
     /* M_na is block diagonal, so H = M_a^T M_na and P = G^-1 H = M_a^+ M_na
      * are built one leg's six columns at a time. */
     for (int i = 0; i < n; i++) {
+        const real_t *mna = o->ln + (3 * n + 3 * i) * nn + 6 * i;
         real_t h[NP * 6], p[NP * 6];
         for (int r = 0; r < NP; r++)
             for (int c = 0; c < 6; c++) {
                 real_t s = 0;
-                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * mna[3 * i + l][c];
+                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * mna[l * nn + c];
                 h[r * 6 + c] = s;
             }
         lindy_mat_mul(p, ginv, h, NP, NP, 6);
         for (int row = 0; row < nd; row++) {
             real_t *lr = o->ln + row * nn + 6 * i;
-            if (row >= 3 * n && row < 6 * n) {
-                if ((row - 3 * n) / 3 == i) lindy_copy(lr, mna[row - 3 * n], 6);
-                continue;
-            }
+            if (row >= 3 * n && row < 6 * n) continue;
             for (int c = 0; c < 6; c++) {
                 real_t s = 0;
                 for (int l = 0; l < NP; l++) s += o->mx[row * NP + l] * p[l * 6 + c];
