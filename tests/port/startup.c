@@ -53,3 +53,13 @@ __attribute__((noreturn)) void Fault_Handler(void)
     port_puts("\n");
     port_exit(127);
 }
+
+/* newlib's libm reports domain errors through errno, and its own __errno
+ * reaches errno through the 1 KB reentrancy structure of stdio. The core
+ * reads no errno, so one word of storage is all the target needs. */
+int *__errno(void);
+int *__errno(void)
+{
+    static int e;
+    return &e;
+}
