@@ -305,6 +305,11 @@ PORT_NOHEAP   := $(foreach s,malloc free calloc realloc _malloc_r _free_r _callo
                    _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZnwjRKSt9nothrow_t,-Wl,--wrap=$(s))
 PORT_LINK     := -nostartfiles --specs=nosys.specs -T tests/port/mps2.ld -Wl,--gc-sections,--no-enum-size-warning $(PORT_NOHEAP)
 PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
+# The firmware's capacities (README "Porting"): an observer window of at most
+# K = 4, the default, so that the LA work holds 28 rows (4 x 6 image rows and
+# 4 encoder rows; the CTC needs 27). The host builds keep the general ones;
+# a configuration beyond these is refused at init with LINDY_ERR_ARG.
+PORT_CAPS     := -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
 # 16 KiB for both backends. The Eigen shim's runtime-sized temporaries go on
@@ -320,10 +325,10 @@ PORT_HOST_PREC_f := -DLINDY_REAL_FLOAT
 define port_host_rules
 $(PB)/host/$(1)/%.o: %.c | deps
 	@mkdir -p $$(@D)
-	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_INC) -MMD -MP -c $$< -o $$@
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_CAPS) $(PORT_INC) -MMD -MP -c $$< -o $$@
 $(PB)/host/$(1)/%.o: %.cpp | deps
 	@mkdir -p $$(@D)
-	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
+	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_CAPS) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
 $(PB)/host/$(1)/gen/%.o: $(PB)/gen/%.c
 	@mkdir -p $$(@D)
 	$(CC) -std=c11 $(CWARN) $(PORT_HOST_OPT) $(PORT_INC) -MMD -MP -c $$< -o $$@
@@ -336,8 +341,9 @@ port_host_objs = $(patsubst %.c,$(PB)/host/$(1)/%.o,$(CORE_SRCS)) \
 $(PB)/host/gen_inputs.o: tests/port/gen_inputs.c | deps
 	@mkdir -p $(@D)
 	$(CC) -std=c11 $(CWARN) $(FPFLAGS) -O2 -Icore -Isim -Ihal -Itests/port -MMD -MP -c $< -o $@
-$(PB)/host/gen-inputs: $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref)
-	$(CXX) -o $@ $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(call port_host_objs,d,ref) $(SYS_LIBS)
+# It links the host's own core (general capacities, like the plant library it uses).
+$(PB)/host/gen-inputs: $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	$(CXX) -o $@ $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 $(PB)/gen/port_inputs.c: $(PB)/host/gen-inputs
 	@mkdir -p $(@D)
 	$< $@
@@ -355,15 +361,15 @@ $(foreach p,d f,$(foreach v,$(PORT_VARIANTS),$(eval $(call port_expected_rules,$
 define port_target_rules
 $(PB)/$(1)/obj/%.o: %.c | deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_INC) \
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) \
 	  -DPORT_TARGET_NAME='"$(PORT_NAME_$(1))"' -MMD -MP -c $$< -o $$@
 $(PB)/$(1)/obj/%.o: %.cpp | deps
 	@mkdir -p $$(@D)
-	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(CORE_INC) \
+	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(CORE_INC) \
 	  $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
 $(PB)/$(1)/obj/gen/%.o: $(PB)/gen/%.c | deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_INC) -c $$< -o $$@
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) -c $$< -o $$@
 endef
 $(foreach t,$(PORT_TARGETS),$(eval $(call port_target_rules,$(t))))
 port_tobj = $(patsubst %.c,$(PB)/$(1)/obj/%.o,$(2))
