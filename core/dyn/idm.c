@@ -1,6 +1,7 @@
 /* Linear inverse dynamic model (thesis 2.14-2.16, 2.18.5-2.18.7, A.2.6-A.2.7). */
 #include "idm.h"
 
+#include "../kin/ke_coords.h"
 #include "../lindy_vec.h"
 
 /* A is 4 x nq (2.174). */
@@ -97,49 +98,60 @@ static void add_block_t(real_t *r, const real_t *blk, const real_t v[3], int dim
     for (int c = 0; c < dim; c++) r[c] += blk[0 * dim + c] * v[0] + blk[1 * dim + c] * v[1] + blk[2 * dim + c] * v[2];
 }
 
-/* Dynamic coordinates (2.105), (2.165): the local efforts projected on the
- * kinematic coordinates of every element, summed per basis component. */
-static void dynamic_coordinates(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
+/* Column a of A (2.174): a unit effort of actuator a along its axis,
+ * projected like the other efforts through the kinematic coordinates of the
+ * element it drives. */
+static void actuator_column(const lindy_model_t *m, const lindy_kin_t *k, int a, const lindy_ke_coords_t *kc,
+                            lindy_idm_t *o)
 {
-    for (int c = 0; c < m->ncomp; c++) lindy_zero(o->dyn[c], 3);
-    for (int i = 0; i < m->nke; i++) {
-        const lindy_ke_state_t *e = &k->ke[i];
-        for (int b = 0; b < e->nkc; b++) {
-            int c = e->kc_comp[b], dim = m->comp[c].dim;
-            add_block_t(o->dyn[c], e->kv[b], o->force[i], dim);
-            add_block_t(o->dyn[c], e->kw[b], o->torque[i], dim);
-        }
-        /* The friction of an intrinsic prismatic joint (2.57) does virtual
-         * work on the joint's own sliding rate d-dot, so it enters the
-         * d-coordinate directly. */
-        const lindy_ke_desc_t *kd = &m->ke[i];
-        if (kd->comp_d >= 0 && kd->leg >= 0) {
-            const lindy_friction_params_t *f = &m->p.leg[kd->leg].slide;
-            o->dyn[kd->comp_d][0] -= f->viscous * e->dd + f->coulomb * lindy_coulomb_sign(e->dd, m->p.coulomb_band_radps);
-        }
+    const real_t *u = actuator_axis(m, k, a);
+    real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
+    for (int b = 0; b < kc->n; b++) {
+        int c = kc->comp[b], dim = m->comp[c].dim;
+        real_t g[3] = { 0, 0, 0 };
+        add_block_t(g, kc->kw[b], u, dim); /* e.g. [x_p]x^T z_p = y_p (2.169) */
+        lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
     }
+    for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * m->nleg + a] = col[r];
+}
+
+/* Everything element i contributes through its kinematic coordinates, which
+ * are built once here for both uses: its local efforts to the dynamic
+ * coordinates (2.105), (2.165), and the column of A of the actuator that
+ * drives it, if any. */
+static void project_element(const lindy_model_t *m, const lindy_kin_t *k, int i, lindy_idm_t *o)
+{
+    const lindy_ke_state_t *e = &k->ke[i];
+    lindy_ke_coords_t kc;
+    lindy_ke_coordinates(m, k, i, &kc);
+    for (int b = 0; b < kc.n; b++) {
+        int c = kc.comp[b], dim = m->comp[c].dim;
+        add_block_t(o->dyn[c], kc.kv[b], o->force[i], dim);
+        add_block_t(o->dyn[c], kc.kw[b], o->torque[i], dim);
+    }
+    /* The friction of an intrinsic prismatic joint (2.57) does virtual
+     * work on the joint's own sliding rate d-dot, so it enters the
+     * d-coordinate directly. */
+    const lindy_ke_desc_t *kd = &m->ke[i];
+    if (kd->comp_d >= 0 && kd->leg >= 0) {
+        const lindy_friction_params_t *f = &m->p.leg[kd->leg].slide;
+        o->dyn[kd->comp_d][0] -= f->viscous * e->dd + f->coulomb * lindy_coulomb_sign(e->dd, m->p.coulomb_band_radps);
+    }
+    for (int a = 0; a < m->nleg; a++)
+        if (m->act_ke[a] == i) actuator_column(m, k, a, &kc, o);
 }
 
 /* A = sum_c M_c^T dF_c/dGamma, b = sum_c M_c^T F_c (2.167), (2.171)-(2.174),
- * with M taken in the minimal pose, M 6T4 (3.78). */
+ * with M taken in the minimal pose, M 6T4 (3.78). The dynamic coordinates
+ * F_c are summed per basis component over the elements, so b follows once
+ * they are complete. */
 static void constraint_system(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
 {
-    int nq = m->nleg;
-    lindy_zero(o->b, LINDY_NPOSE);
+    for (int c = 0; c < m->ncomp; c++) lindy_zero(o->dyn[c], 3);
     lindy_zero(o->a, LINDY_NPOSE * LINDY_NQ_MAX);
+    for (int i = 0; i < m->nke; i++) project_element(m, k, i, o);
+    lindy_zero(o->b, LINDY_NPOSE);
     for (int c = 0; c < m->ncomp; c++) lindy_mat_addtmulv(o->b, k->comp[c].m4, o->dyn[c], m->comp[c].dim, LINDY_NPOSE);
-    for (int i = 0; i < nq; i++) {
-        const lindy_ke_state_t *e = &k->ke[m->act_ke[i]];
-        const real_t *u = actuator_axis(m, k, i);
-        real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
-        for (int b = 0; b < e->nkc; b++) {
-            int c = e->kc_comp[b], dim = m->comp[c].dim;
-            real_t g[3] = { 0, 0, 0 };
-            add_block_t(g, e->kw[b], u, dim); /* e.g. [x_p]x^T z_p = y_p (2.169) */
-            lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
-        }
-        for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * nq + i] = col[r];
-    }
 }
 
 int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, lindy_la_work_t *w)
@@ -148,7 +160,6 @@ int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, li
     body_efforts(m, k, out);
     passive_friction(m, k, out);
     actuator_efforts(m, k, out);
-    dynamic_coordinates(m, k, out);
     constraint_system(m, k, out);
     real_t rhs[LINDY_NPOSE];
     for (int r = 0; r < LINDY_NPOSE; r++) rhs[r] = -out->b[r];

@@ -3,6 +3,7 @@
  * (Kane's partial velocities) of every element with respect to the
  * motion-basis components, Tables 2.3 and A.3-A.4. */
 #include "element.h"
+#include "ke_coords.h"
 
 #include "../lindy_vec.h"
 
@@ -85,71 +86,69 @@ void lindy_ke_positions(const lindy_model_t *m, lindy_kin_t *k)
     }
 }
 
-static int add_block(lindy_ke_state_t *e, int comp)
+static int add_block(lindy_ke_coords_t *kc, int comp)
 {
-    int b = e->nkc++;
-    e->kc_comp[b] = comp;
-    lindy_zero(e->kv[b], 9);
-    lindy_zero(e->kw[b], 9);
+    int b = kc->n++;
+    kc->comp[b] = comp;
+    lindy_zero(kc->kv[b], 9);
+    lindy_zero(kc->kw[b], 9);
     return b;
 }
 
-/* Blocks contributed to element e by an element j that precedes it in the
+/* Blocks contributed to an element by an element j that precedes it in the
  * chain: d_j I on x_j-dot and x_j on d_j-dot (Table 2.3 rows p, a; Table A.4). */
-static void add_preceding(const lindy_ke_desc_t *jd, const lindy_ke_state_t *js, lindy_ke_state_t *e)
+static void add_preceding(const lindy_ke_desc_t *jd, const lindy_ke_state_t *js, lindy_ke_coords_t *kc)
 {
     if (jd->comp_x >= 0) {
-        int b = add_block(e, jd->comp_x);
-        lindy_m3_eye(e->kv[b], js->d);
+        int b = add_block(kc, jd->comp_x);
+        lindy_m3_eye(kc->kv[b], js->d);
     }
     if (jd->comp_d >= 0) {
-        int b = add_block(e, jd->comp_d);
-        for (int r = 0; r < 3; r++) e->kv[b][r] = js->x[r];
+        int b = add_block(kc, jd->comp_d);
+        for (int r = 0; r < 3; r++) kc->kv[b][r] = js->x[r];
     }
 }
 
 /* Blocks of an element on its own motion variables: com d I and [x]x on
  * x-dot, com x on d-dot, x on theta-dot ((2.30), (2.37)). */
-static void add_own(const lindy_ke_desc_t *kd, lindy_ke_state_t *e, real_t arm)
+static void add_own(const lindy_ke_desc_t *kd, const lindy_ke_state_t *e, real_t arm, lindy_ke_coords_t *kc)
 {
     if (kd->comp_x >= 0) {
-        int b = add_block(e, kd->comp_x);
-        lindy_m3_eye(e->kv[b], arm);
-        lindy_m3_skew(e->kw[b], e->x);
+        int b = add_block(kc, kd->comp_x);
+        lindy_m3_eye(kc->kv[b], arm);
+        lindy_m3_skew(kc->kw[b], e->x);
     }
     if (kd->comp_d >= 0) {
-        int b = add_block(e, kd->comp_d);
-        for (int r = 0; r < 3; r++) e->kv[b][r] = kd->com_frac * e->x[r];
+        int b = add_block(kc, kd->comp_d);
+        for (int r = 0; r < 3; r++) kc->kv[b][r] = kd->com_frac * e->x[r];
     }
     if (kd->comp_th >= 0) {
-        int b = add_block(e, kd->comp_th);
-        for (int r = 0; r < 3; r++) e->kw[b][r] = e->x[r];
+        int b = add_block(kc, kd->comp_th);
+        for (int r = 0; r < 3; r++) kc->kw[b][r] = e->x[r];
     }
 }
 
-void lindy_ke_coordinates(const lindy_model_t *m, lindy_kin_t *k)
+void lindy_ke_coordinates(const lindy_model_t *m, const lindy_kin_t *k, int i, lindy_ke_coords_t *kc)
 {
-    for (int i = 0; i < m->nke; i++) {
-        const lindy_ke_desc_t *kd = &m->ke[i];
-        lindy_ke_state_t *e = &k->ke[i];
-        e->nkc = 0;
-        if (kd->role == LINDY_ROLE_TOOL) {
-            /* S-dot = E-dot; omega = kappa x_e x x_e-dot = kappa theta-dot z_e */
-            int b = add_block(e, m->comp_pos);
-            lindy_m3_eye(e->kv[b], 1);
-            b = add_block(e, m->comp_xe);
-            lindy_m3_skew(e->kw[b], k->xe);
-            for (int r = 0; r < 9; r++) e->kw[b][r] *= m->p.amplification;
-            continue;
-        }
-        int leg = kd->leg;
-        int upto = kd->role == LINDY_ROLE_NACELLE ? m->leg_nchain[leg] : kd->chain_pos;
-        for (int c = 0; c < upto; c++) {
-            int j = m->leg_ke[leg][c];
-            add_preceding(&m->ke[j], &k->ke[j], e);
-        }
-        add_own(kd, e, kd->com_frac * e->d);
+    const lindy_ke_desc_t *kd = &m->ke[i];
+    const lindy_ke_state_t *e = &k->ke[i];
+    kc->n = 0;
+    if (kd->role == LINDY_ROLE_TOOL) {
+        /* S-dot = E-dot; omega = kappa x_e x x_e-dot = kappa theta-dot z_e */
+        int b = add_block(kc, m->comp_pos);
+        lindy_m3_eye(kc->kv[b], 1);
+        b = add_block(kc, m->comp_xe);
+        lindy_m3_skew(kc->kw[b], k->xe);
+        for (int r = 0; r < 9; r++) kc->kw[b][r] *= m->p.amplification;
+        return;
     }
+    int leg = kd->leg;
+    int upto = kd->role == LINDY_ROLE_NACELLE ? m->leg_nchain[leg] : kd->chain_pos;
+    for (int c = 0; c < upto; c++) {
+        int j = m->leg_ke[leg][c];
+        add_preceding(&m->ke[j], &k->ke[j], kc);
+    }
+    add_own(kd, e, kd->com_frac * e->d, kc);
 }
 
 static void set_rates(const lindy_model_t *m, lindy_kin_t *k, int order)

@@ -49,7 +49,6 @@ int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], 
         leg_end_jacobian(m, i, k);
     }
     lindy_ke_positions(m, k);
-    lindy_ke_coordinates(m, k);
     k->order = 0;
     return LINDY_OK;
 }

@@ -26,10 +26,6 @@ typedef struct {
     lindy_real_t a[3];                /**< input point A */
     lindy_real_t s[3], sd[3], sdd[3]; /**< mass centre and derivatives (2.27), (2.30), (2.33) */
     lindy_real_t w[3], wd[3];         /**< rotational velocity (2.37) and acceleration (2.48) */
-    int nkc;                          /**< kinematic-coordinate blocks (Table 2.3) */
-    int kc_comp[LINDY_MAX_KC];        /**< component of each block */
-    lindy_real_t kv[LINDY_MAX_KC][9]; /**< d S-dot / d u, 3 x dim row-major */
-    lindy_real_t kw[LINDY_MAX_KC][9]; /**< d omega / d u, 3 x dim row-major */
 } lindy_ke_state_t;
 
 /** Motion constraint of one motion-basis component: u = M X-dot (2.108). */

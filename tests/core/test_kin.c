@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include "../../core/kin/fkm.h"
+#include "../../core/kin/ke_coords.h"
 #include "../../core/kin/kin.h"
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
@@ -267,6 +268,54 @@ static void test_second_order_fd(void **state)
     }
 }
 
+/* The kinematic coordinates are the partial velocities of (2.30) and (2.37):
+ * summed against the component velocities u_c they give back the
+ * mass-centre and rotational velocities of every element, which the first
+ * order model computes separately (and which check_second_order checks
+ * against finite differences). */
+static void test_coordinates_are_partial_velocities(void **state)
+{
+    (void)state;
+    test_rng_t rng;
+    test_rng_seed(&rng, 31);
+    for (int r = 0; r < TEST_NROBOTS; r++) {
+        load(test_robots[r]);
+        double worst = 0;
+        int blocks = 0;
+        for (int s = 0; s < 20; s++) {
+            lindy_real_t x[4], v[4], a[4];
+            test_random_pose(&rng, &g_model, 0.1, x);
+            test_random_rates(&rng, 2.0, 40.0, v, a);
+            state_at(&g_model, x, v, a, 0, &g_k);
+            for (int i = 0; i < g_model.nke; i++) {
+                lindy_ke_coords_t kc;
+                LINDY_ASSERT_NO_ALLOC(lindy_ke_coordinates(&g_model, &g_k, i, &kc));
+                assert_true(kc.n >= 1 && kc.n <= LINDY_MAX_KC);
+                assert_int_equal(kc.n, lindy_model_ke_blocks(&g_model, i));
+                double sd[3] = { 0, 0, 0 }, w[3] = { 0, 0, 0 }, asd[3], aw[3];
+                for (int b = 0; b < kc.n; b++) {
+                    const int c = kc.comp[b], dim = g_model.comp[c].dim;
+                    for (int row = 0; row < 3; row++)
+                        for (int col = 0; col < dim; col++) {
+                            sd[row] += (double)kc.kv[b][row * dim + col] * g_k.comp[c].u[col];
+                            w[row] += (double)kc.kw[b][row * dim + col] * g_k.comp[c].u[col];
+                        }
+                }
+                for (int row = 0; row < 3; row++) {
+                    asd[row] = g_k.ke[i].sd[row];
+                    aw[row] = g_k.ke[i].w[row];
+                }
+                worst = upd(worst, mat_rel(sd, asd, 3, 1e-2));
+                worst = upd(worst, mat_rel(w, aw, 3, 1e-2));
+                blocks += kc.n;
+            }
+        }
+        print_message("%s: kinematic coordinates times u vs S-dot and omega, %d blocks, max rel %.2g\n",
+                      g_model.p.name, blocks, worst);
+        assert_true(worst <= TOL(1e-12, 1e-5));
+    }
+}
+
 /* The redundant and the minimal pose give the same state. */
 static void test_pose_forms(void **state)
 {
@@ -417,6 +466,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip_grid),  cmocka_unit_test(test_first_order_fd),
         cmocka_unit_test(test_second_order_fd), cmocka_unit_test(test_pose_forms),
         cmocka_unit_test(test_error_codes),     cmocka_unit_test(test_fkm_failures),
+        cmocka_unit_test(test_coordinates_are_partial_velocities),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     if (alloc_count_enabled()) print_message("allocation windows checked: %ld\n", alloc_count_windows());

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "../../core/kin/ke_coords.h"
 #include "../../core/kin/kin.h"
 #include "../../core/robot/model.h"
 #include "../harness/alloc_count.h"
@@ -177,7 +178,9 @@ static void test_coordinate_blocks_within_capacity(void **state)
         for (int i = 0; i < g_model.nke; i++) {
             const int n = lindy_model_ke_blocks(&g_model, i);
             assert_true(n >= 1 && n <= LINDY_MAX_KC);
-            assert_int_equal(k.ke[i].nkc, n);
+            lindy_ke_coords_t kc;
+            LINDY_ASSERT_NO_ALLOC(lindy_ke_coordinates(&g_model, &k, i, &kc));
+            assert_int_equal(kc.n, n);
             if (n > worst) worst = n;
         }
     }
