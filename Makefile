@@ -186,6 +186,20 @@ TEST_BINS += $(B)/test/$(1)/$(2)
 endef
 $(foreach v,rel asan,$(foreach t,$(HALSIM_TESTS),$(eval $(call halsim_test_rules,$(v),$(t)))))
 
+# lindy_model_init against capacities below the robots' needs (the defaults
+# hold the worst case, which init never exceeds): the robot module alone,
+# compiled with the test's capacities.
+CAP_FLAGS := -DLINDY_MAX_KE=12 -DLINDY_MAX_COMP=11
+CAP_SRCS  := tests/core/capacity/test_model_capacity.c $(HARNESS_SRCS) $(sort $(wildcard core/robot/*.c)) core/lindy_status.c
+CAP_HDRS  := $(wildcard core/*.h core/robot/*.h tests/harness/*.h)
+define cap_test_rules
+$(B)/test/$(1)/capacity/test_model_capacity: $(CAP_SRCS) $(CAP_HDRS) | deps
+	@mkdir -p $$(@D)
+	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(OPT_$(1)) $(CAP_FLAGS) $(CORE_INC) $(LDX_$(1)) -o $$@ $(CAP_SRCS) -lcmocka -lm
+TEST_BINS += $(B)/test/$(1)/capacity/test_model_capacity
+endef
+$(foreach v,rel asan,$(eval $(call cap_test_rules,$(v))))
+
 # The benchmark links each backend explicitly, so one run compares both.
 BENCH_SRCS := $(sort $(wildcard tests/bench/*.c))
 define bench_rules

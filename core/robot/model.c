@@ -111,6 +111,23 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
     return check_camera(&p->camera, err);
 }
 
+/* Elements and components the builders below add for p; counted from the
+ * parameters because the builders write into the model's fixed arrays, and
+ * the capacities may be compiled below the worst case. */
+static int check_capacity(const lindy_robot_params_t *p, lindy_model_err_t *err)
+{
+    int nke = 1 + p->nnacelle, ncomp = 2; /* the tool: E-dot and x_e-dot */
+    for (int i = 0; i < p->nleg; i++) {
+        const int rss = p->leg[i].type == LINDY_LEG_RSS;
+        nke += rss ? 2 : 1;
+        ncomp += rss ? 2 : 3;
+    }
+    for (int k = 0; k < p->nnacelle; k++) ncomp += p->nacelle[k].dir_sign != 0;
+    if (nke > LINDY_MAX_KE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "element count");
+    if (ncomp > LINDY_MAX_COMP) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "component count");
+    return LINDY_OK;
+}
+
 static int add_comp(lindy_model_t *m, lindy_comp_kind_t kind, int elem)
 {
     int c = m->ncomp++;
@@ -224,6 +241,7 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
 {
     if (m == NULL || p == NULL) return fail(err, LINDY_ERR_ARG, -1, -1, "NULL argument");
     int rc = check_params(p, err);
+    if (rc == LINDY_OK) rc = check_capacity(p, err);
     if (rc != LINDY_OK) return rc;
     memset(m, 0, sizeof *m);
     m->p = *p;

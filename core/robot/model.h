@@ -14,8 +14,16 @@
 #include "robot_params.h"
 
 #define LINDY_MAX_CHAIN 2 /**< elements per leg chain */
+/* Elements and motion-basis components. The defaults hold the worst case
+ * of LINDY_MAX_LEGS legs and LINDY_MAX_NACELLE nacelle elements; a build for
+ * one robot may lower them to what it needs (the Quattro: 13 elements, 12
+ * components), and lindy_model_init refuses a parameter set that needs more. */
+#ifndef LINDY_MAX_KE
 #define LINDY_MAX_KE (LINDY_MAX_CHAIN * LINDY_MAX_LEGS + LINDY_MAX_NACELLE + 1)
+#endif
+#ifndef LINDY_MAX_COMP
 #define LINDY_MAX_COMP (3 * LINDY_MAX_LEGS + LINDY_MAX_NACELLE + 2)
+#endif
 #define LINDY_MAX_KC 3 /**< kinematic-coordinate blocks of one element: 3 for every leg type (checked by init) */
 #define LINDY_NQ_MAX LINDY_MAX_LEGS
 
@@ -93,8 +101,10 @@ typedef struct {
  * @retval LINDY_OK
  * @retval LINDY_ERR_ARG  a parameter is out of range or inconsistent; err names it
  * @retval LINDY_ERR_NONFINITE  a parameter is NaN or Inf
- * @retval LINDY_ERR_CAPACITY   more legs or nacelle elements than compiled in, or an element
- *                              with more than LINDY_MAX_KC coordinate blocks
+ * @retval LINDY_ERR_CAPACITY   more legs, nacelle elements, elements or components than compiled
+ *                              in (LINDY_MAX_LEGS, LINDY_MAX_NACELLE, LINDY_MAX_KE,
+ *                              LINDY_MAX_COMP), or an element with more than LINDY_MAX_KC
+ *                              coordinate blocks
  */
 int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_model_err_t *err);
 
