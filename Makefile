@@ -319,11 +319,13 @@ PORT_NOHEAP   := $(foreach s,malloc free calloc realloc _malloc_r _free_r _callo
                    _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZnwjRKSt9nothrow_t,-Wl,--wrap=$(s))
 PORT_LINK     := -nostartfiles --specs=nosys.specs -T tests/port/mps2.ld -Wl,--gc-sections,--no-enum-size-warning $(PORT_NOHEAP)
 PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
-# The firmware's capacities (README "Porting"): an observer window of at most
-# K = 4, the default, so that the LA work holds 28 rows (4 x 6 image rows and
-# 4 encoder rows; the CTC needs 27). The host builds keep the general ones;
-# a configuration beyond these is refused at init with LINDY_ERR_ARG.
-PORT_CAPS     := -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28
+# The firmware's capacities (README "Porting"): the Quattro's 12 motion-basis
+# components, and an observer window of at most K = 4, the default, so that
+# the LA work holds 28 rows (4 x 6 image rows and 4 encoder rows; the CTC
+# needs 27). The host builds keep the general ones. A robot beyond them is
+# refused by lindy_model_init (LINDY_ERR_CAPACITY), a window beyond them by
+# lindy_obs_init (LINDY_ERR_ARG).
+PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
 # 16 KiB for both backends. The Eigen shim's runtime-sized temporaries go on
