@@ -3,6 +3,7 @@
 
 #include <string.h>
 
+#include "../dyn/idm.h"
 #include "../lindy_vec.h"
 
 #define NP LINDY_NPOSE
@@ -182,27 +183,31 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
     const int nd = lindy_ctc_ndirs(m);
     real_t rhs[LINDY_CTC_NDIR_MAX];
     const lindy_kin_t *k = &c->scratch->kin;
-    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(c->mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
-    for (int r = 0; r < nd; r++) rhs[r] = c->u[r] - c->dcur[2][r];
-    int rc = lindy_la_lstsq(out->pose_acc, c->mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
+    lindy_ctc_work_t *w = &c->scratch->stage.ctc;
+    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(w->mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
+    for (int r = 0; r < nd; r++) rhs[r] = w->u[r] - w->dcur[2][r];
+    int rc = lindy_la_lstsq(out->pose_acc, w->mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
     return rc == LINDY_OK || rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
 }
 
 /* Both states for BS and ES: the reference at its acceleration, the current one at zero
  * pose acceleration, so that its direction accelerations are M_X-dot X-dot (3.114). The
- * two pass through the one scratch kin in turn: the reference's directions (and, with
- * edges, its edges) are taken out before the current state replaces it. */
+ * two pass through the one scratch kin in turn, and with edges through the one edge
+ * space: the reference's directions (and N*, N*-dot, N*-ddot) are taken out before the
+ * current state replaces it. */
 static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, int edges)
 {
     static const real_t zero[NP] = { 0, 0, 0, 0 };
     const lindy_model_t *m = c->model;
     lindy_kin_t *k = &c->scratch->kin;
+    lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, c->dref[0], c->dref[1], c->dref[2]);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &c->edges_ref, &c->scratch->work);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dref[0], w->dref[1], w->dref[2]);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->edges, &c->scratch->work);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edge_ref_of(&w->edges, &w->edge_ref);
     if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, k);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, c->dcur[0], c->dcur[1], c->dcur[2]);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &c->edges, &c->scratch->work);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dcur[0], w->dcur[1], w->dcur[2]);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->edges, &c->scratch->work);
     return rc;
 }
 
@@ -211,18 +216,19 @@ static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
 {
     int rc = dirs_states(c, ref, meas, 0);
     if (rc != LINDY_OK) return rc;
+    lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     const int nd = lindy_ctc_ndirs(c->model);
     real_t e2 = 0;
     for (int r = 0; r < nd; r++) {
-        const real_t e = c->dref[0][r] - c->dcur[0][r], ed = c->dref[1][r] - c->dcur[1][r]; /* (3.72) */
-        c->u[r] = c->dref[2][r] + c->kp * e + c->kd * ed;                                 /* (3.73) */
+        const real_t e = w->dref[0][r] - w->dcur[0][r], ed = w->dref[1][r] - w->dcur[1][r]; /* (3.72) */
+        w->u[r] = w->dref[2][r] + c->kp * e + c->kd * ed;                                 /* (3.73) */
         e2 += e * e;
     }
     out->ncv = nd;
-    lindy_copy(out->omega, c->u, nd);
+    lindy_copy(out->omega, w->u, nd);
     out->err_norm = LINDY_SQRT(e2);
     rc = dirs_fit(c, out);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->scratch->kin, c->u);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->scratch->kin, w->u);
     return rc;
 }
 
@@ -232,25 +238,26 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     const lindy_model_t *m = c->model;
     int rc = dirs_states(c, ref, meas, 1);
     if (rc != LINDY_OK) return rc;
+    lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     const real_t *nm = NULL, *ndm = NULL;
     if (meas->have_edges) {
-        rc = lindy_ctc_edges_normalize(c->cam, &c->edges, meas->edges, meas->edges_d, c->nmeas[0], c->nmeas[1]);
+        rc = lindy_ctc_edges_normalize(c->cam, &w->edges, meas->edges, meas->edges_d, w->nmeas[0], w->nmeas[1]);
         if (rc != LINDY_OK) return rc;
-        nm = c->nmeas[0];
-        ndm = c->nmeas[1];
+        nm = w->nmeas[0];
+        ndm = w->nmeas[1];
     }
-    rc = lindy_ctc_edge_law(c->cam, &c->edges_ref, &c->edges, nm, ndm, c->dcur[2], c->kp, c->kd, out->omega, c->u);
+    rc = lindy_ctc_edge_law(c->cam, &w->edge_ref, &w->edges, nm, ndm, w->dcur[2], c->kp, c->kd, out->omega, w->u);
     if (rc != LINDY_OK) return rc;
     const int nn = 6 * m->nleg;
     real_t e2 = 0;
     for (int j = 0; j < nn; j++) {
-        const real_t e = c->edges_ref.n[j] - (nm ? nm[j] : c->edges.n[j]);
+        const real_t e = w->edge_ref.n[j] - (nm ? nm[j] : w->edges.n[j]);
         e2 += e * e;
     }
     out->ncv = nn;
     out->err_norm = LINDY_SQRT(e2);
     rc = dirs_fit(c, out);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->scratch->kin, c->u);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->scratch->kin, w->u);
     return rc;
 }
 
@@ -284,9 +291,10 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     case LINDY_CTC_JOINT: rc = law_joint(c, ref, meas, out); break;
     default: rc = LINDY_ERR_ARG; break;
     }
-    if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, &c->idm, &c->scratch->work); /* (3.71) */
+    lindy_idm_t *idm = &c->scratch->stage.ctc.idm;
+    if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
-    lindy_copy(out->tau_idm, c->idm.tau, c->model->nleg);
+    lindy_copy(out->tau_idm, idm->tau, c->model->nleg);
     saturate(c, out);
     return LINDY_OK;
 }

@@ -51,13 +51,14 @@
  * with LINDY_ERR_SINGULAR, as well as the singular cases the kinematics, the
  * edge model and the IDM detect themselves. Every error zeroes the torques.
  *
- * Nothing here allocates; lindy_ctc_t holds all scratch (two kinematic
- * states, the IDM, the linear-algebra work, two edge spaces).
+ * Nothing here allocates. lindy_ctc_t holds only what lasts from step to
+ * step; a step works in the caller's lindy_scratch_t (one kinematic state
+ * for the reference, then the current state, the LA work, and stage.ctc,
+ * ctc_work.h).
  */
 #ifndef LINDY_CTC_H
 #define LINDY_CTC_H
 
-#include "../dyn/idm.h"
 #include "../la/la.h"
 #include "../lindy_scratch.h"
 #include "../vision/camera.h"
@@ -131,15 +132,8 @@ typedef struct {
     long steps;                         /**< successful steps */
     long errors;                        /**< refused steps */
     long saturated_steps;               /**< steps with at least one motor clamped */
-    /* scratch */
-    lindy_scratch_t *scratch;           /**< kin (reference, then current state), LA work; set by lindy_ctc_init() */
-    lindy_idm_t idm;
-    lindy_ctc_edges_t edges_ref, edges;
-    lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
-    lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
-    lindy_real_t u[LINDY_CTC_NDIR_MAX];
-    lindy_real_t mx[LINDY_CTC_NDIR_MAX * LINDY_NPOSE];
-    lindy_real_t nmeas[2][LINDY_CTC_NN];
+    lindy_scratch_t *scratch;           /**< kin (reference, then current state), LA work, stage.ctc;
+                                             set by lindy_ctc_init() */
 } lindy_ctc_t;
 
 /** The documented defaults. */

@@ -254,7 +254,18 @@ int lindy_ctc_edges_normalize(const lindy_camera_t *cam, const lindy_ctc_edges_t
     return LINDY_OK;
 }
 
-int lindy_ctc_edge_law(const lindy_camera_t *cam, const lindy_ctc_edges_t *ref, const lindy_ctc_edges_t *cur,
+int lindy_ctc_edge_ref_of(const lindy_ctc_edges_t *e, lindy_ctc_edge_ref_t *ref)
+{
+    if (e == NULL || ref == NULL) return LINDY_ERR_ARG;
+    ref->nleg = e->nleg;
+    ref->order = e->order;
+    lindy_copy(ref->n, e->n, LINDY_CTC_NN);
+    lindy_copy(ref->nd, e->nd, LINDY_CTC_NN);
+    lindy_copy(ref->ndd, e->ndd, LINDY_CTC_NN);
+    return LINDY_OK;
+}
+
+int lindy_ctc_edge_law(const lindy_camera_t *cam, const lindy_ctc_edge_ref_t *ref, const lindy_ctc_edges_t *cur,
                        const lindy_real_t *n_meas, const lindy_real_t *nd_meas, const lindy_real_t *xdd0,
                        lindy_real_t kp, lindy_real_t kd, lindy_real_t *omega, lindy_real_t *u)
 {

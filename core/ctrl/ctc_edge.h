@@ -58,6 +58,17 @@ typedef struct {
     lindy_real_t ln[LINDY_CTC_NDIR_MAX * LINDY_CTC_NN]; /**< L_n (3.89): X-dot = L_n N-dot, rows in X order */
 } lindy_ctc_edges_t;
 
+/** What the law takes from the reference's edge space: N and its derivatives without the
+ * models, which are the bulk of lindy_ctc_edges_t. Keeping only this of the reference lets
+ * the reference and the current state pass through one full edge space in turn. */
+typedef struct {
+    int nleg;
+    int order;
+    lindy_real_t n[LINDY_CTC_NN];   /**< N* */
+    lindy_real_t nd[LINDY_CTC_NN];  /**< N*-dot */
+    lindy_real_t ndd[LINDY_CTC_NN]; /**< N*-ddot */
+} lindy_ctc_edge_ref_t;
+
 /**
  * The edge space of the state k (order >= 1; N-ddot also when order is 2).
  * @retval LINDY_OK
@@ -79,16 +90,20 @@ int lindy_ctc_edges(const lindy_model_t *m, const lindy_camera_t *cam, const lin
 int lindy_ctc_edges_normalize(const lindy_camera_t *cam, const lindy_ctc_edges_t *virt, const lindy_real_t *n,
                               const lindy_real_t *nd, lindy_real_t *n_out, lindy_real_t *nd_out);
 
+/** Takes the reference's part of e into ref (LINDY_ERR_ARG for NULL). */
+int lindy_ctc_edge_ref_of(const lindy_ctc_edges_t *e, lindy_ctc_edge_ref_t *ref);
+
 /**
  * ES-CTC (3.90)-(3.91): omega = kp (N* - N) + kd (N*-dot - N-dot) + N*-ddot
  * (nn values), and the direction accelerations, base frame (ndirs values),
  *   u = M_X-dot X4-dot + L_n (omega - J_N-dot X4-dot)
- * from ref (order 2) and cur, the current state at zero pose acceleration
- * (order 2), whose direction accelerations xdd0 = M_X-dot X4-dot (base frame)
- * the caller passes. n_meas and nd_meas (normalized) replace cur's N and
- * N-dot in the error when not NULL; the models stay those of cur.
+ * from ref (order 2, by lindy_ctc_edge_ref_of) and cur, the current state at
+ * zero pose acceleration (order 2), whose direction accelerations xdd0 =
+ * M_X-dot X4-dot (base frame) the caller passes. n_meas and nd_meas
+ * (normalized) replace cur's N and N-dot in the error when not NULL; the
+ * models stay those of cur.
  */
-int lindy_ctc_edge_law(const lindy_camera_t *cam, const lindy_ctc_edges_t *ref, const lindy_ctc_edges_t *cur,
+int lindy_ctc_edge_law(const lindy_camera_t *cam, const lindy_ctc_edge_ref_t *ref, const lindy_ctc_edges_t *cur,
                        const lindy_real_t *n_meas, const lindy_real_t *nd_meas, const lindy_real_t *xdd0,
                        lindy_real_t kp, lindy_real_t kd, lindy_real_t *omega, lindy_real_t *u);
 

@@ -225,10 +225,11 @@ typedef struct {
 /* Appends one block row set: coefficient c[k] on the k-th block of unknowns. */
 static void add_rows(lindy_obs_t *ob, system_t *sy, const lindy_real_t g[NP], lindy_real_t rhs, const lindy_real_t c[3])
 {
-    lindy_real_t *row = &ob->a[sy->rows * sy->ncol];
+    lindy_obs_work_t *w = &ob->scratch->stage.obs;
+    lindy_real_t *row = &w->a[sy->rows * sy->ncol];
     for (int blk = 0; blk * NP < sy->ncol; blk++)
         for (int j = 0; j < NP; j++) row[blk * NP + j] = c[blk] * g[j];
-    ob->b[sy->rows] = rhs;
+    w->b[sy->rows] = rhs;
     sy->rows++;
 }
 
@@ -382,33 +383,33 @@ static void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
     }
 }
 
-/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. ob->h holds the
+/* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. h holds the
  * predicted covariance on entry and the corrected one on success. */
-static int filter_solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
+static int filter_solve(lindy_obs_work_t *w, const system_t *sy, lindy_real_t *u)
 {
     const int n = sy->ncol;
     lindy_real_t pu[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            pu[i * n + j] = ob->h[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
+            pu[i * n + j] = w->h[i * n + j] * state_scale(sy, i) * state_scale(sy, j);
     int rc = lindy_spd_chol(pu, n);
     if (rc != LINDY_OK) return rc;
-    lindy_spd_inverse(pu, n, ob->h); /* prior information */
+    lindy_spd_inverse(pu, n, w->h); /* prior information */
     lindy_real_t g[LINDY_OBS_MAX_STATES] = { 0 };
     for (int r = 0; r < sy->rows; r++) {
-        const lindy_real_t *row = &ob->a[r * n];
+        const lindy_real_t *row = &w->a[r * n];
         for (int i = 0; i < n; i++) {
             if (row[i] == 0) continue;
-            g[i] += row[i] * ob->b[r];
-            for (int j = 0; j < n; j++) ob->h[i * n + j] += row[i] * row[j];
+            g[i] += row[i] * w->b[r];
+            for (int j = 0; j < n; j++) w->h[i * n + j] += row[i] * row[j];
         }
     }
-    rc = lindy_spd_chol(ob->h, n);
+    rc = lindy_spd_chol(w->h, n);
     if (rc != LINDY_OK) return rc;
-    lindy_spd_solve(ob->h, n, g, u);
-    lindy_spd_inverse(ob->h, n, pu);
+    lindy_spd_solve(w->h, n, g, u);
+    lindy_spd_inverse(w->h, n, pu);
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) ob->h[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
+        for (int j = 0; j < n; j++) w->h[i * n + j] = pu[i * n + j] / (state_scale(sy, i) * state_scale(sy, j));
     return LINDY_OK;
 }
 
@@ -451,13 +452,14 @@ static void monitor(lindy_obs_t *ob, const system_t *sy)
 
 static int solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
 {
+    lindy_obs_work_t *w = &ob->scratch->stage.obs;
     int rc;
     if (ob->o.velocity == LINDY_OBS_VEL_FILTER) {
-        rc = filter_solve(ob, sy, u);
+        rc = filter_solve(w, sy, u);
     } else {
         if (sy->rows == 0) return LINDY_OK;
-        const lindy_real_t mu = ob->o.damping * max_col_norm(ob->a, sy->rows, sy->ncol);
-        rc = lindy_la_dls(u, ob->a, ob->b, sy->rows, sy->ncol, mu, &ob->scratch->work, NULL); /* thesis (3.31)-(3.32) */
+        const lindy_real_t mu = ob->o.damping * max_col_norm(w->a, sy->rows, sy->ncol);
+        rc = lindy_la_dls(u, w->a, w->b, sy->rows, sy->ncol, mu, &ob->scratch->work, NULL); /* thesis (3.31)-(3.32) */
         if (rc == LINDY_ERR_RANK) rc = LINDY_OK;
     }
     if (rc != LINDY_OK) return rc;
@@ -498,14 +500,16 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     const int image = sy.rows;
     if (ob->o.fusion && in && in->q) encoder_rows(ob, &sy, in, t_new, xdm);
     monitor(ob, &sy);
-    if (!thesis) predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6), ob->h);
+    lindy_real_t *h = ob->scratch->stage.obs.h;
+    if (!thesis) predict_cov(ob, (lindy_real_t)(t_new - ob->t_us) * LINDY_R(1e-6), h);
     lindy_real_t u[LINDY_OBS_MAX_STATES] = { 0 };
     rc = solve(ob, &sy, u);
     if (rc != LINDY_OK) {
-        ob->stats.solve_errors++; /* the covariance is untouched: only ob->h held the new one */
+        ob->stats.solve_errors++; /* the covariance is untouched: only h held the new one */
         return rc;
     }
-    if (!thesis) memcpy(ob->cov, ob->h, sizeof ob->cov);
+    /* n x n only: the rest of h holds whatever last used the scratch; cov's rest stays 0 */
+    if (!thesis) memcpy(ob->cov, h, (size_t)(ob->nstates * ob->nstates) * sizeof *h);
     if (image == 0 && thesis) {
         ob->t_us = t_new; /* nothing seen: the thesis variant holds its pose */
     } else {

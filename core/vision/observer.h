@@ -57,12 +57,7 @@
 #include "lindy_types.h"
 #include "vision/camera.h"
 #include "vision/edge_fit.h"
-
-#ifndef LINDY_OBS_MAX_WINDOW
-#define LINDY_OBS_MAX_WINDOW 8 /**< largest K of the stacked error (3.17) */
-#endif
-#define LINDY_OBS_MAX_ROWS (LINDY_OBS_MAX_WINDOW * 6 + LINDY_MAX_LEGS)
-#define LINDY_OBS_MAX_STATES (3 * LINDY_NPOSE)
+#include "vision/observer_work.h"
 
 typedef enum { LINDY_OBS_CONST_VEL = 0, LINDY_OBS_CONST_ACCEL = 1 } lindy_obs_evolution_t;
 typedef enum { LINDY_OBS_VEL_FILTER = 0, LINDY_OBS_VEL_THESIS = 1 } lindy_obs_velocity_t;
@@ -127,11 +122,8 @@ typedef struct {
     int hist_next, hist_count;
     int64_t grid_t0_us;                       /**< nominal grid origin (exposure_time = 0) */
     lindy_obs_stats_t stats;
-    /* scratch */
-    lindy_scratch_t *scratch;                 /**< kin and LA work, shared with other stages, set by lindy_obs_init() */
-    lindy_real_t a[LINDY_OBS_MAX_ROWS * LINDY_OBS_MAX_STATES];
-    lindy_real_t b[LINDY_OBS_MAX_ROWS];
-    lindy_real_t h[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
+    lindy_scratch_t *scratch;                 /**< kin, LA work and stage.obs, shared with other stages;
+                                                   set by lindy_obs_init() */
 } lindy_obs_t;
 
 /** The documented defaults. */

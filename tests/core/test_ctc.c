@@ -391,6 +391,37 @@ static void test_es_edge_models_fd(void **state)
     assert_true(w_xa < 1e-12);
 }
 
+/* What the law keeps of the reference is its N, N-dot and N-ddot as they are: at the
+ * reference itself the error terms vanish and omega is N*-ddot. A reference below order 2
+ * or of another robot is refused. */
+static void test_es_reference_part(void **state)
+{
+    (void)state;
+    test_rng_t rng;
+    test_rng_seed(&rng, 9);
+    lindy_ctc_ref_t r;
+    random_state(&rng, &g_m, &r);
+    state_along(&r, 0, 0, 1, &g_k);
+    edges_of(&g_k, &g_e);
+    static lindy_ctc_edge_ref_t er;
+    CALL_OK(lindy_ctc_edge_ref_of(&g_e, &er));
+    assert_int_equal(er.nleg, g_e.nleg);
+    assert_int_equal(er.order, 2);
+    assert_memory_equal(er.n, g_e.n, sizeof er.n);
+    assert_memory_equal(er.nd, g_e.nd, sizeof er.nd);
+    assert_memory_equal(er.ndd, g_e.ndd, sizeof er.ndd);
+    CALL(lindy_ctc_edge_ref_of(NULL, &er), LINDY_ERR_ARG);
+    CALL(lindy_ctc_edge_ref_of(&g_e, NULL), LINDY_ERR_ARG);
+    real omega[24], u[27], xdd0[27] = { 0 };
+    CALL_OK(lindy_ctc_edge_law(&g_cam, &er, &g_e, NULL, NULL, xdd0, 3600, 120, omega, u));
+    assert_memory_equal(omega, g_e.ndd, sizeof omega);
+    er.order = 1;
+    CALL(lindy_ctc_edge_law(&g_cam, &er, &g_e, NULL, NULL, xdd0, 3600, 120, omega, u), LINDY_ERR_ARG);
+    er.order = 2;
+    er.nleg = 3;
+    CALL(lindy_ctc_edge_law(&g_cam, &er, &g_e, NULL, NULL, xdd0, 3600, 120, omega, u), LINDY_ERR_ARG);
+}
+
 //---------------------------------- closed loop -----------------------------------
 
 /* Forward dynamics of the IDM itself: Gamma = H X4-ddot + c is affine in the
@@ -758,6 +789,7 @@ int main(void)
         cmocka_unit_test(test_lcs_joint_bs_laws),
         cmocka_unit_test(test_bs_directions_fd),
         cmocka_unit_test(test_es_edge_models_fd),
+        cmocka_unit_test(test_es_reference_part),
         cmocka_unit_test(test_closed_loop_error_decay),
         cmocka_unit_test(test_saturation),
         cmocka_unit_test(test_bad_options),

@@ -294,14 +294,20 @@ static void test_bad_arguments(void **state)
 }
 
 /* One scratch for the observer and the CTC, as lindy-ctl and the target run them, must give
- * exactly the results of a scratch each: neither keeps anything in it between calls. The
- * shared one is also overwritten with garbage before every call. */
+ * exactly the results of a scratch each: neither keeps anything in it between calls, and
+ * their working arrays overlay each other there (lindy_scratch.h). The whole shared one is
+ * overwritten with garbage before every call. The CTC runs in LCS, BS and ES, which between
+ * them use every working array of its stage. */
+#define SHARED_NCTC 3
+static void garbage(lindy_scratch_t *s, int call) { memset(s, 0xA5 ^ (call * 0x3C), sizeof *s); }
+
 static void test_shared_scratch_with_ctc(void **state)
 {
     (void)state;
+    static const lindy_ctc_space_t spaces[SHARED_NCTC] = { LINDY_CTC_LCS, LINDY_CTC_BS, LINDY_CTC_ES };
     static lindy_obs_t ob[2];
-    static lindy_ctc_t ctc[2];
-    static lindy_scratch_t sh, own_ob, own_ctc;
+    static lindy_ctc_t ctc[2][SHARED_NCTC];
+    static lindy_scratch_t sh, own_ob, own_ctc[SHARED_NCTC];
     lindy_obs_opts_t o;
     lindy_obs_defaults(&o);
     o.fusion = 1;
@@ -311,10 +317,15 @@ static void test_shared_scratch_with_ctc(void **state)
     assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, NULL), LINDY_ERR_ARG);
     assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, &sh), LINDY_OK);
     assert_int_equal(lindy_obs_init(&ob[1], &g_m, &g_cam, &o, &own_ob), LINDY_OK);
-    assert_int_equal(lindy_ctc_init(&ctc[0], &g_m, &g_cam, NULL, &sh), LINDY_OK);
-    assert_int_equal(lindy_ctc_init(&ctc[1], &g_m, &g_cam, NULL, &own_ctc), LINDY_OK);
+    for (int c = 0; c < SHARED_NCTC; c++) {
+        lindy_ctc_opts_t co;
+        lindy_ctc_defaults(&co);
+        co.space = spaces[c];
+        assert_int_equal(lindy_ctc_init(&ctc[0][c], &g_m, &g_cam, &co, &sh), LINDY_OK);
+        assert_int_equal(lindy_ctc_init(&ctc[1][c], &g_m, &g_cam, &co, &own_ctc[c]), LINDY_OK);
+    }
     for (int i = 0; i < 2; i++) {
-        if (i == 0) memset(&sh, 0xA5, sizeof sh);
+        if (i == 0) garbage(&sh, 0);
         assert_int_equal(lindy_obs_start(&ob[i], 0, q, NULL, NULL), LINDY_OK);
     }
     for (int k = 1; k <= 40; k++) {
@@ -326,22 +337,30 @@ static void test_shared_scratch_with_ctc(void **state)
         encoders(x, qm);
         const lindy_obs_input_t in = { qm, t_us, NULL };
         const lindy_ctc_ref_t ref = { { x[0], x[1], x[2], x[3] }, { xd[0], xd[1], xd[2], xd[3] }, { 0, 0, 0, 0 } };
-        lindy_ctc_out_t out[2];
+        lindy_ctc_out_t out[2][SHARED_NCTC];
         for (int i = 0; i < 2; i++) {
             assert_int_equal(lindy_obs_push(&ob[i], k % 4, k / 4 % 2, t_us, &fit), LINDY_OK);
-            if (i == 0) memset(&sh, 0xA5, sizeof sh);
+            if (i == 0) garbage(&sh, 1);
             assert_int_equal(lindy_obs_update(&ob[i], &in), LINDY_OK);
             lindy_ctc_meas_t meas;
             memset(&meas, 0, sizeof meas);
             lindy_obs_predict(&ob[i], t_us + 4500, NULL, meas.x, meas.xd);
-            if (i == 0) memset(&sh, 0x5A, sizeof sh);
-            assert_int_equal(lindy_ctc_step(&ctc[i], &ref, &meas, &out[i]), LINDY_OK);
+            for (int c = 0; c < SHARED_NCTC; c++) {
+                if (i == 0) garbage(&sh, 2 + c);
+                assert_int_equal(lindy_ctc_step(&ctc[i][c], &ref, &meas, &out[i][c]), LINDY_OK);
+            }
         }
         assert_memory_equal(ob[0].x, ob[1].x, sizeof ob[0].x);
         assert_memory_equal(ob[0].xd, ob[1].xd, sizeof ob[0].xd);
         assert_memory_equal(ob[0].cov, ob[1].cov, sizeof ob[0].cov);
-        assert_memory_equal(out[0].tau, out[1].tau, sizeof out[0].tau);
-        assert_memory_equal(out[0].pose_acc, out[1].pose_acc, sizeof out[0].pose_acc);
+        for (int c = 0; c < SHARED_NCTC; c++) {
+            const lindy_ctc_out_t *s0 = &out[0][c], *s1 = &out[1][c];
+            assert_memory_equal(s0->tau, s1->tau, sizeof s0->tau);
+            assert_memory_equal(s0->tau_idm, s1->tau_idm, sizeof s0->tau_idm);
+            assert_memory_equal(s0->pose_acc, s1->pose_acc, sizeof s0->pose_acc);
+            assert_memory_equal(s0->omega, s1->omega, sizeof s0->omega);
+            assert_memory_equal(&s0->err_norm, &s1->err_norm, sizeof s0->err_norm);
+        }
     }
     assert_int_equal(ob[0].stats.updates, 40);
 }

@@ -43,7 +43,7 @@ typedef struct {
     lindy_camera_t cam;
     lindy_obs_t obs;
     lindy_ctc_t ctc;
-    lindy_scratch_t scratch; /**< shared by obs and ctc, which never run at the same time */
+    lindy_scratch_t scratch; /**< kin, LA work and stage arrays: shared by obs and ctc, which never run at once */
     lindy_edge_opts_t eo;
     lindy_edge_result_t fit;
 } port_fw_t;

@@ -1,0 +1,23 @@
+/* The CTC's working arrays of one step (ctc.h). They live in the caller's
+ * lindy_scratch_t, not in lindy_ctc_t: every step writes each of them from its
+ * own inputs before reading it, and nothing reads them once the step has
+ * returned (its results go to lindy_ctc_out_t). */
+#ifndef LINDY_CTC_WORK_H
+#define LINDY_CTC_WORK_H
+
+#include "../dyn/idm.h"
+#include "ctc_dirs.h"
+#include "ctc_edge.h"
+
+typedef struct {
+    lindy_idm_t idm;
+    lindy_ctc_edge_ref_t edge_ref;            /**< ES: what the law needs of the reference's edges */
+    lindy_ctc_edges_t edges;                  /**< ES: the reference's edge space, then the current one */
+    lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
+    lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
+    lindy_real_t u[LINDY_CTC_NDIR_MAX];
+    lindy_real_t mx[LINDY_CTC_NDIR_MAX * LINDY_NPOSE];
+    lindy_real_t nmeas[2][LINDY_CTC_NN];      /**< ES: the measured edges, normalized */
+} lindy_ctc_work_t;
+
+#endif /* LINDY_CTC_WORK_H */
