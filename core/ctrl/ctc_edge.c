@@ -155,17 +155,15 @@ static int leg_edges(const lindy_model_t *m, const lindy_camera_t *cam, const li
     return LINDY_OK;
 }
 
-/* L_n (3.87)-(3.89) with rows in X order: x_a rows M_na, x_p and x_e rows M_X M_a^+ M_na. */
+/* L_n (3.87)-(3.89) in factors: the block-diagonal M_na (x_a rows) and
+ * P = M_a^+ M_na, through which the x_p and x_e rows are M_X P. The full
+ * matrix would be 27 x 24, mostly zeros and products of these. */
 static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc_edges_t *o, lindy_la_work_t *w)
 {
-    const int n = m->nleg, nn = 6 * n, nd = 3 * (2 * n + 1);
-    /* The x_a rows of L_n are M_na itself (block diagonal): written first, read back for H below. */
-    lindy_zero(o->ln, LINDY_CTC_NDIR_MAX * LINDY_CTC_NN);
+    const int n = m->nleg, nn = 6 * n;
     for (int i = 0; i < n; i++) {
-        real_t mn[18];
-        int rc = leg_mn(cam, o->nc[2 * i], o->nc[2 * i + 1], mn);
+        int rc = leg_mn(cam, o->nc[2 * i], o->nc[2 * i + 1], o->mna[i]);
         if (rc != LINDY_OK) return rc;
-        for (int r = 0; r < 3; r++) lindy_copy(o->ln + (3 * n + 3 * i + r) * nn + 6 * i, mn + 6 * r, 6);
     }
     /* G = M_a^T M_a; the 4 x 4 system of (3.88) solved through the columns of G^-1 */
     const real_t *ma = o->mx + 3 * n * NP;
@@ -183,26 +181,42 @@ static int build_ln(const lindy_model_t *m, const lindy_camera_t *cam, lindy_ctc
         if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
         for (int r = 0; r < NP; r++) ginv[r * NP + c] = col[r];
     }
-    /* M_na is block diagonal, so H = M_a^T M_na and P = G^-1 H = M_a^+ M_na
-     * are built one leg's six columns at a time. */
+    /* M_na is block diagonal, so H = M_a^T M_na and P = G^-1 H go one leg's six columns at a time. */
     for (int i = 0; i < n; i++) {
-        const real_t *mna = o->ln + (3 * n + 3 * i) * nn + 6 * i;
-        real_t h[NP * 6], p[NP * 6];
+        real_t h[NP * 6];
         for (int r = 0; r < NP; r++)
             for (int c = 0; c < 6; c++) {
                 real_t s = 0;
-                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * mna[l * nn + c];
+                for (int l = 0; l < 3; l++) s += ma[(3 * i + l) * NP + r] * o->mna[i][l * 6 + c];
                 h[r * 6 + c] = s;
             }
-        lindy_mat_mul(p, ginv, h, NP, NP, 6);
-        for (int row = 0; row < nd; row++) {
-            real_t *lr = o->ln + row * nn + 6 * i;
-            if (row >= 3 * n && row < 6 * n) continue;
+        for (int r = 0; r < NP; r++)
             for (int c = 0; c < 6; c++) {
                 real_t s = 0;
-                for (int l = 0; l < NP; l++) s += o->mx[row * NP + l] * p[l * 6 + c];
-                lr[c] = s;
+                for (int l = 0; l < NP; l++) s += ginv[r * NP + l] * h[l * 6 + c];
+                o->pn[r * nn + 6 * i + c] = s;
             }
+    }
+    return LINDY_OK;
+}
+
+int lindy_ctc_edges_ln_mulv(const lindy_ctc_edges_t *e, const lindy_real_t *v, lindy_real_t *out)
+{
+    if (e == NULL || v == NULL || out == NULL || e->order < 1) return LINDY_ERR_ARG;
+    const int n = e->nleg, nn = 6 * n;
+    real_t pv[NP];
+    lindy_mat_mulv(pv, e->pn, v, NP, nn);
+    for (int row = 0; row < 3 * (2 * n + 1); row++) {
+        if (row >= 3 * n && row < 6 * n) {
+            const int i = (row - 3 * n) / 3, r = (row - 3 * n) % 3;
+            const real_t *mr = e->mna[i] + 6 * r, *vi = v + 6 * i;
+            real_t s = 0;
+            for (int c = 0; c < 6; c++) s += mr[c] * vi[c];
+            out[row] = s;
+        } else {
+            real_t s = 0;
+            for (int l = 0; l < NP; l++) s += e->mx[row * NP + l] * pv[l];
+            out[row] = s;
         }
     }
     return LINDY_OK;
@@ -223,7 +237,8 @@ int lindy_ctc_edges(const lindy_model_t *m, const lindy_camera_t *cam, const lin
     }
     int rc = build_ln(m, cam, out, w);
     if (rc != LINDY_OK) return rc;
-    if (!lindy_allfinite(out->ln, 3 * (2 * m->nleg + 1) * 6 * m->nleg) || !lindy_allfinite(out->ndd, 6 * m->nleg))
+    if (!lindy_allfinite(out->pn, NP * 6 * m->nleg) || !lindy_allfinite(&out->mna[0][0], 18 * m->nleg) ||
+        !lindy_allfinite(out->ndd, 6 * m->nleg))
         return LINDY_ERR_NONFINITE;
     out->order = k->order >= 2 ? 2 : 1;
     return LINDY_OK;
@@ -273,14 +288,14 @@ int lindy_ctc_edge_law(const lindy_camera_t *cam, const lindy_ctc_edge_ref_t *re
     if (ref->order < 2 || cur->order < 2 || ref->nleg != cur->nleg) return LINDY_ERR_ARG;
     const int n = cur->nleg, nn = 6 * n, nd = 3 * (2 * n + 1);
     const real_t *nm = n_meas ? n_meas : cur->n, *ndm = nd_meas ? nd_meas : cur->nd;
-    real_t v[LINDY_CTC_NN];
+    real_t v[LINDY_CTC_NN] = { 0 };
     for (int j = 0; j < nn; j++) {
         omega[j] = kp * (ref->n[j] - nm[j]) + kd * (ref->nd[j] - ndm[j]) + ref->ndd[j]; /* (3.80), (3.91) */
         v[j] = omega[j] - cur->ndd[j];
     }
     /* (3.90) with L_n-dot N-dot = M_X-dot X4-dot - L_n J_N-dot X4-dot: u = xdd0 + L_n (omega - N-ddot0) */
     real_t uc[LINDY_CTC_NDIR_MAX];
-    lindy_mat_mulv(uc, cur->ln, v, nd, nn);
+    lindy_ctc_edges_ln_mulv(cur, v, uc);
     for (int j = 0; j <= 2 * n; j++) {
         real_t b[3];
         const real_t *r = cam->p.rot;

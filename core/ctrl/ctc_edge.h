@@ -55,7 +55,10 @@ typedef struct {
     lindy_real_t nc[LINDY_CTC_NEDGE][3];           /**< unit camera normals c_n = K^T n */
     lindy_real_t jn[LINDY_CTC_NN * LINDY_NPOSE];   /**< J_N: N-dot = J_N X4-dot, row-major */
     lindy_real_t mx[LINDY_CTC_NDIR_MAX * LINDY_NPOSE]; /**< M_X in camera axes (3.112): X-dot = M_X X4-dot */
-    lindy_real_t ln[LINDY_CTC_NDIR_MAX * LINDY_CTC_NN]; /**< L_n (3.89): X-dot = L_n N-dot, rows in X order */
+    /* L_n (3.89), X-dot = L_n N-dot with rows in X order, in factors (lindy_ctc_edges_ln_mulv):
+     * its x_a rows are the block-diagonal M_na (3.87), its x_p and x_e rows M_X P. */
+    lindy_real_t mna[LINDY_MAX_LEGS][18];          /**< leg i's 3 x 6 block of M_na, row-major */
+    lindy_real_t pn[LINDY_NPOSE * LINDY_CTC_NN];   /**< P = M_a^+ M_na (3.88), 4 x nn row-major */
 } lindy_ctc_edges_t;
 
 /** What the law takes from the reference's edge space: N and its derivatives without the
@@ -89,6 +92,9 @@ int lindy_ctc_edges(const lindy_model_t *m, const lindy_camera_t *cam, const lin
  */
 int lindy_ctc_edges_normalize(const lindy_camera_t *cam, const lindy_ctc_edges_t *virt, const lindy_real_t *n,
                               const lindy_real_t *nd, lindy_real_t *n_out, lindy_real_t *nd_out);
+
+/** out (3 (2 nleg + 1) values) = L_n v (6 nleg values). LINDY_ERR_ARG for NULL or an empty e. */
+int lindy_ctc_edges_ln_mulv(const lindy_ctc_edges_t *e, const lindy_real_t *v, lindy_real_t *out);
 
 /** Takes the reference's part of e into ref (LINDY_ERR_ARG for NULL). */
 int lindy_ctc_edge_ref_of(const lindy_ctc_edges_t *e, lindy_ctc_edge_ref_t *ref);

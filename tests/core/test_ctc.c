@@ -309,13 +309,13 @@ static void test_bs_directions_fd(void **state)
 
 static void edges_of(const lindy_kin_t *k, lindy_ctc_edges_t *e) { CALL_OK(lindy_ctc_edges(&g_m, &g_cam, k, e, &g_w)); }
 
-/* r (27) = L_n v (24) */
+/* r (27) = L_n v (24), through the factored form */
 static void ln_times(const lindy_ctc_edges_t *e, const double *v, double *r)
 {
-    for (int i = 0; i < 27; i++) {
-        r[i] = 0;
-        for (int j = 0; j < 24; j++) r[i] += (double)e->ln[i * 24 + j] * v[j];
-    }
+    real vr[24], rr[27];
+    for (int j = 0; j < 24; j++) vr[j] = (real)v[j];
+    CALL_OK(lindy_ctc_edges_ln_mulv(e, vr, rr));
+    for (int i = 0; i < 27; i++) r[i] = rr[i];
 }
 
 static void test_es_edge_models_fd(void **state)
@@ -358,10 +358,12 @@ static void test_es_edge_models_fd(void **state)
         dirs_of(&g_pk, 2, 1, xdd0);
         to_d(ndd0, g_e0.ndd, 24);
         ln_times(&g_e0, ndd0, ld_an);
+        double lp[27], lm[27];
+        ln_times(&g_ep, nd, lp);
+        ln_times(&g_em, nd, lm);
         for (int i = 0; i < 27; i++) {
             ld_an[i] = xdd0[i] - ld_an[i];
-            ld_fd[i] = 0;
-            for (int j = 0; j < 24; j++) ld_fd[i] += ((double)g_ep.ln[i * 24 + j] - g_em.ln[i * 24 + j]) / (2 * h) * nd[j];
+            ld_fd[i] = (lp[i] - lm[i]) / (2 * h);
         }
         w_ldot = dmax(w_ldot, test_rel_err(ld_an, ld_fd, 27, 1e-2));
         /* N-ddot against the difference of N-dot along the accelerated motion */
