@@ -181,12 +181,12 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
 {
     const lindy_model_t *m = c->model;
     const int nd = lindy_ctc_ndirs(m);
-    real_t rhs[LINDY_CTC_NDIR_MAX];
+    real_t rhs[LINDY_CTC_NDIR_MAX], mx[LINDY_CTC_NDIR_MAX * NP];
     const lindy_kin_t *k = &c->scratch->kin;
-    lindy_ctc_work_t *w = &c->scratch->stage.ctc;
-    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(w->mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
+    const lindy_ctc_work_t *w = &c->scratch->stage.ctc;
+    for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
     for (int r = 0; r < nd; r++) rhs[r] = w->u[r] - w->dcur[2][r];
-    int rc = lindy_la_lstsq(out->pose_acc, w->mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
+    int rc = lindy_la_lstsq(out->pose_acc, mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
     return rc == LINDY_OK || rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
 }
 
@@ -203,11 +203,11 @@ static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_c
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
     if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dref[0], w->dref[1], w->dref[2]);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->edges, &c->scratch->work);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edge_ref_of(&w->edges, &w->edge_ref);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edge_ref_of(&w->phase.edges.cur, &w->phase.edges.ref);
     if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, k);
     if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dcur[0], w->dcur[1], w->dcur[2]);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->edges, &c->scratch->work);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
     return rc;
 }
 
@@ -240,18 +240,20 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     if (rc != LINDY_OK) return rc;
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     const real_t *nm = NULL, *ndm = NULL;
+    real_t nmeas[2][LINDY_CTC_NN];
     if (meas->have_edges) {
-        rc = lindy_ctc_edges_normalize(c->cam, &w->edges, meas->edges, meas->edges_d, w->nmeas[0], w->nmeas[1]);
+        rc = lindy_ctc_edges_normalize(c->cam, &w->phase.edges.cur, meas->edges, meas->edges_d, nmeas[0], nmeas[1]);
         if (rc != LINDY_OK) return rc;
-        nm = w->nmeas[0];
-        ndm = w->nmeas[1];
+        nm = nmeas[0];
+        ndm = nmeas[1];
     }
-    rc = lindy_ctc_edge_law(c->cam, &w->edge_ref, &w->edges, nm, ndm, w->dcur[2], c->kp, c->kd, out->omega, w->u);
+    rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->dcur[2], c->kp, c->kd,
+                            out->omega, w->u);
     if (rc != LINDY_OK) return rc;
     const int nn = 6 * m->nleg;
     real_t e2 = 0;
     for (int j = 0; j < nn; j++) {
-        const real_t e = w->edge_ref.n[j] - (nm ? nm[j] : w->edges.n[j]);
+        const real_t e = w->phase.edges.ref.n[j] - (nm ? nm[j] : w->phase.edges.cur.n[j]);
         e2 += e * e;
     }
     out->ncv = nn;
@@ -291,7 +293,7 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     case LINDY_CTC_JOINT: rc = law_joint(c, ref, meas, out); break;
     default: rc = LINDY_ERR_ARG; break;
     }
-    lindy_idm_t *idm = &c->scratch->stage.ctc.idm;
+    lindy_idm_t *idm = &c->scratch->stage.ctc.phase.idm;
     if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
     lindy_copy(out->tau_idm, idm->tau, c->model->nleg);

@@ -10,14 +10,17 @@
 #include "ctc_edge.h"
 
 typedef struct {
-    lindy_idm_t idm;
-    lindy_ctc_edge_ref_t edge_ref;            /**< ES: what the law needs of the reference's edges */
-    lindy_ctc_edges_t edges;                  /**< ES: the reference's edge space, then the current one */
     lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
     lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
-    lindy_real_t u[LINDY_CTC_NDIR_MAX];
-    lindy_real_t mx[LINDY_CTC_NDIR_MAX * LINDY_NPOSE];
-    lindy_real_t nmeas[2][LINDY_CTC_NN];      /**< ES: the measured edges, normalized */
+    lindy_real_t u[LINDY_CTC_NDIR_MAX];       /**< direction accelerations of BS and ES */
+    /* The edge spaces serve the ES law, which is done before the IDM starts: the two share memory. */
+    union {
+        struct {
+            lindy_ctc_edge_ref_t ref; /**< what the law needs of the reference's edges */
+            lindy_ctc_edges_t cur;    /**< the reference's edge space, then the current one */
+        } edges;
+        lindy_idm_t idm;
+    } phase;
 } lindy_ctc_work_t;
 
 #endif /* LINDY_CTC_WORK_H */

@@ -69,7 +69,7 @@ static void case_kin(port_fw_t *fw)
         port_emit(PORT_CASE_DKM, k->mqd, 16);
         port_emit(PORT_CASE_DKM, &k->lb6[0][0], 18 * LINDY_MAX_LEGS);
 
-        lindy_idm_t *idm = &fw->scratch.stage.ctc.idm;
+        lindy_idm_t *idm = &fw->scratch.stage.ctc.phase.idm;
         emit_int(PORT_CASE_IDM, lindy_idm(m, k, idm, w));
         port_emit(PORT_CASE_IDM, idm->tau, 4);
         port_emit(PORT_CASE_IDM, idm->a, 16);
