@@ -185,7 +185,7 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
     const lindy_kin_t *k = &c->scratch->kin;
     const lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     for (int j = 0; j <= 2 * m->nleg; j++) lindy_copy(mx + 3 * j * NP, k->comp[lindy_ctc_dir_comp(m, j)].m4, 3 * NP);
-    for (int r = 0; r < nd; r++) rhs[r] = w->u[r] - w->dcur[2][r];
+    for (int r = 0; r < nd; r++) rhs[r] = w->u[r] - w->xdd0[r];
     int rc = lindy_la_lstsq(out->pose_acc, mx, rhs, nd, NP, RCOND, &c->scratch->work, NULL);
     return rc == LINDY_OK || rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
 }
@@ -193,8 +193,8 @@ static int dirs_fit(lindy_ctc_t *c, lindy_ctc_out_t *out)
 /* Both states for BS and ES: the reference at its acceleration, the current one at zero
  * pose acceleration, so that its direction accelerations are M_X-dot X-dot (3.114). The
  * two pass through the one scratch kin in turn, and with edges through the one edge
- * space: the reference's directions (and N*, N*-dot, N*-ddot) are taken out before the
- * current state replaces it. */
+ * space: the reference's directions (BS) or N*, N*-dot, N*-ddot (ES) are taken out
+ * before the current state replaces it. */
 static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, int edges)
 {
     static const real_t zero[NP] = { 0, 0, 0, 0 };
@@ -202,11 +202,13 @@ static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_c
     lindy_kin_t *k = &c->scratch->kin;
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dref[0], w->dref[1], w->dref[2]);
     if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
     if (rc == LINDY_OK && edges) rc = lindy_ctc_edge_ref_of(&w->phase.edges.cur, &w->phase.edges.ref);
+    if (rc == LINDY_OK && !edges)
+        rc = lindy_ctc_dirs_get(m, k, w->phase.dirs.ref[0], w->phase.dirs.ref[1], w->phase.dirs.ref[2]);
     if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, k);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_get(m, k, w->dcur[0], w->dcur[1], w->dcur[2]);
+    if (rc == LINDY_OK)
+        rc = lindy_ctc_dirs_get(m, k, edges ? NULL : w->phase.dirs.cur[0], edges ? NULL : w->phase.dirs.cur[1], w->xdd0);
     if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
     return rc;
 }
@@ -217,11 +219,12 @@ static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     int rc = dirs_states(c, ref, meas, 0);
     if (rc != LINDY_OK) return rc;
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
+    const real_t(*xr)[LINDY_CTC_NDIR_MAX] = w->phase.dirs.ref, (*xc)[LINDY_CTC_NDIR_MAX] = w->phase.dirs.cur;
     const int nd = lindy_ctc_ndirs(c->model);
     real_t e2 = 0;
     for (int r = 0; r < nd; r++) {
-        const real_t e = w->dref[0][r] - w->dcur[0][r], ed = w->dref[1][r] - w->dcur[1][r]; /* (3.72) */
-        w->u[r] = w->dref[2][r] + c->kp * e + c->kd * ed;                                 /* (3.73) */
+        const real_t e = xr[0][r] - xc[0][r], ed = xr[1][r] - xc[1][r]; /* (3.72) */
+        w->u[r] = xr[2][r] + c->kp * e + c->kd * ed;                   /* (3.73) */
         e2 += e * e;
     }
     out->ncv = nd;
@@ -247,7 +250,7 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
         nm = nmeas[0];
         ndm = nmeas[1];
     }
-    rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->dcur[2], c->kp, c->kd,
+    rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->xdd0, c->kp, c->kd,
                             out->omega, w->u);
     if (rc != LINDY_OK) return rc;
     const int nn = 6 * m->nleg;

@@ -10,15 +10,18 @@
 #include "ctc_edge.h"
 
 typedef struct {
-    lindy_real_t dref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
-    lindy_real_t dcur[3][LINDY_CTC_NDIR_MAX]; /**< X, X-dot, M_X-dot X-dot */
-    lindy_real_t u[LINDY_CTC_NDIR_MAX];       /**< direction accelerations of BS and ES */
-    /* The edge spaces serve the ES law, which is done before the IDM starts: the two share memory. */
+    lindy_real_t xdd0[LINDY_CTC_NDIR_MAX]; /**< BS, ES: M_X-dot X-dot, the current directions at zero pose acceleration */
+    lindy_real_t u[LINDY_CTC_NDIR_MAX];    /**< BS, ES: the direction accelerations commanded */
+    /* Each law's own arrays, all done with before the IDM starts: they share memory. */
     union {
+        struct {
+            lindy_real_t ref[3][LINDY_CTC_NDIR_MAX]; /**< X*, X*-dot, X*-ddot */
+            lindy_real_t cur[2][LINDY_CTC_NDIR_MAX]; /**< X, X-dot */
+        } dirs;                                      /**< BS */
         struct {
             lindy_ctc_edge_ref_t ref; /**< what the law needs of the reference's edges */
             lindy_ctc_edges_t cur;    /**< the reference's edge space, then the current one */
-        } edges;
+        } edges;                      /**< ES */
         lindy_idm_t idm;
     } phase;
 } lindy_ctc_work_t;
