@@ -463,10 +463,12 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     for (char *p = tmp + 1; *p; p++)
         if (*p == '/') { *p = 0; mkdir(tmp, 0777); *p = '/'; }
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
-    /* One multicast group and port per run: parallel runs stay apart. */
+    /* One multicast group and port per run: parallel runs stay apart. The ports stay below
+     * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be
+     * given, which would make the bind of this run fail. */
     const unsigned u = (unsigned)getpid();
     snprintf(r->lcm_url, sizeof r->lcm_url, "udpm://239.255.%u.%u:%u?ttl=0", 80 + (u >> 8) % 100, u % 250 + 1,
-             20000 + u % 20000);
+             20000 + u % 6000);
     /* auto: vcan0 where the kernel has it (as hal/can.h's auto), else a loopback group of this run's own */
     int loop = !strcmp(r->o.bus, "loopback");
     if (!strcmp(r->o.bus, "auto")) {
@@ -483,7 +485,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     }
     if (loop)
         snprintf(r->can_bus, sizeof r->can_bus, "loopback:239.254.%u.%u:%u", (u >> 8) % 250 + 1, u % 250 + 1,
-                 40000 + u % 20000);
+                 26000 + u % 6000);
     const ssize_t n = readlink("/proc/self/exe", r->bin_dir, sizeof r->bin_dir - 1);
     if (n <= 0) { fprintf(stderr, "lindy-run: cannot locate itself\n"); return 2; }
     r->bin_dir[n] = 0;

@@ -135,7 +135,7 @@ static int leg_edges(const lindy_model_t *m, const lindy_camera_t *cam, const li
     }
     for (int s = 0; s < 2; s++) {
         const int ed = 2 * leg + s;
-        real_t *jn = o->jn + 3 * ed * NP;
+        real_t jn[3 * NP]; /* this edge's rows of J_N: N-dot = J_N X4-dot */
         lindy_copy(o->nc[ed], ek.n[s], 3);
         kinv_t(cam, ek.n[s], o->n + 3 * ed);
         for (int j = 0; j < NP; j++) {

@@ -53,7 +53,6 @@ typedef struct {
     lindy_real_t nd[LINDY_CTC_NN];                 /**< N-dot */
     lindy_real_t ndd[LINDY_CTC_NN];                /**< N-ddot (order 2, else 0) */
     lindy_real_t nc[LINDY_CTC_NEDGE][3];           /**< unit camera normals c_n = K^T n */
-    lindy_real_t jn[LINDY_CTC_NN * LINDY_NPOSE];   /**< J_N: N-dot = J_N X4-dot, row-major */
     lindy_real_t mx[LINDY_CTC_NDIR_MAX * LINDY_NPOSE]; /**< M_X in camera axes (3.112): X-dot = M_X X4-dot */
     /* L_n (3.89), X-dot = L_n N-dot with rows in X order, in factors (lindy_ctc_edges_ln_mulv):
      * its x_a rows are the block-diagonal M_na (3.87), its x_p and x_e rows M_X P. */

@@ -548,7 +548,8 @@ static void test_zero_alloc_per_message(void **state)
     if (!alloc_count_enabled()) skip(); /* the sanitizer owns malloc here; the plain build carries the check */
     alloc_rig_t *g = &g_rig;
     char url[96];
-    snprintf(url, sizeof url, "udpm://239.255.76.67:%d?ttl=0", 20000 + (int)(getpid() % 30000));
+    /* below the ephemeral range (32768 and up), whose ports the kernel may hand to any socket */
+    snprintf(url, sizeof url, "udpm://239.255.76.67:%d?ttl=0", 20000 + (int)(getpid() % 12000));
     int64_t seq = rig_open(g, url);
     assert_int_equal(rig_count_allocs(g, seq, ALLOC_MEASURED), 0);
     assert_int_equal(g->s_gt.stats.lost + g->s_tick.stats.lost + g->s_ack.stats.lost, 0);
