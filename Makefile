@@ -364,10 +364,13 @@ $(PB)/gen/port_inputs.c: $(PB)/host/gen-inputs
 	@mkdir -p $(@D)
 	$< $@
 
-# Expected values: the same cases on the host core of the same scalar type and backend.
+# Expected values: the same cases on the host core of the same scalar type and backend, run a
+# second time with the libm functions that are not correctly rounded moved by one ulp
+# (tests/port/ulp_wrap.c) to measure each case's tolerance.
+PORT_ULP_WRAP := $(foreach f,sin cos sincos atan2 acos cbrt,-Wl,--wrap=$(f) -Wl,--wrap=$(f)f)
 define port_expected_rules
-$(PB)/host/gen-expected-$(1)-$(2): $(addprefix $(PB)/host/$(1)/,$(patsubst %.c,%.o,tests/port/gen_expected.c tests/port/port_fw.c tests/port/port_cases.c)) $(PB)/host/$(1)/gen/port_inputs.o $(call port_host_objs,$(1),$(2))
-	$(CXX) -o $$@ $$^ -lm
+$(PB)/host/gen-expected-$(1)-$(2): $(addprefix $(PB)/host/$(1)/,$(patsubst %.c,%.o,tests/port/gen_expected.c tests/port/port_fw.c tests/port/port_cases.c tests/port/ulp_wrap.c)) $(PB)/host/$(1)/gen/port_inputs.o $(call port_host_objs,$(1),$(2))
+	$(CXX) -o $$@ $$^ $(PORT_ULP_WRAP) -lm
 $(PB)/gen/port_expected_$(1)_$(2).c: $(PB)/host/gen-expected-$(1)-$(2)
 	$$< $$@
 endef

@@ -16,5 +16,9 @@ extern const int port_nexpected;
 /** Values: the bits of a double, or of a float in the low half. */
 extern const uint64_t port_expected_bits[];
 extern const char port_expected_build[]; /**< scalar type and backend of the reference */
+/** Per case: the largest relative error one-ulp libm changes cause on the host (gen_expected.c),
+ *  and the tolerance the target is held to (cases of correctly rounded operations: exact in double). */
+extern const double port_ulp_spread[];
+extern const double port_tolerance[];
 
 #endif

@@ -97,6 +97,11 @@ for t in ("m7", "m4"):
         else:
             entry["instr_per_cycle"] = None
         entry["golden"] = "passed" if re.search(r"^port: \d+ passed, 0 failed", log, re.M) else "failed"
+        entry["golden_cases"] = {
+            m.group(2): {"passed": m.group(1) == "ok", "max_rel_err": float(m.group(3)),
+                         "host_ulp_spread": float(m.group(4)), "tolerance": float(m.group(5))}
+            for m in re.finditer(r"^\s+(ok|FAIL)\s+(\w+): .*max rel err (\S+) \(host one-ulp spread (\S+), "
+                                 r"tolerance (\S+)\)", log, re.M)}
         targets.append(entry)
 
 doc = {"targets": targets,

@@ -9,13 +9,14 @@
  *   bit-identical;
  * - double, the others (IKM and everything downstream of it calls sin, cos,
  *   atan2, acos, which newlib and glibc round differently): err <= 1e-12;
- * - float: err <= 1e-5, except the observer's state and what follows it
- *   (the VVS and whole-cycle cases): err <= 1e-3. sinf, cosf, atan2f and
- *   acosf of newlib and glibc differ by an ulp (1.2e-7 relative) for some
- *   arguments; the observer's Gauss-Newton step carries that through the
- *   stacked image Jacobian and its velocity is a difference over the 2 ms
- *   window, which together amplify it by about 1e3. Measured: 1.8e-4 (VVS),
- *   4.4e-5 (cycle); the other float cases stay below 2.1e-6.
+ * - float: err <= 1e-5, or, where one-ulp libm differences alone come near
+ *   that, a bound measured per case: gen_expected.c runs the cases a second
+ *   time on the host with every sin, cos, atan2, acos and cbrt result moved
+ *   by one ulp (newlib and glibc differ by about that) and takes 4 times the
+ *   largest relative error this causes (port_tolerance, port_ulp_spread).
+ *   The observer's least-squares step and its velocity over the 2 ms window
+ *   amplify an ulp to about 1e-4, so the VVS and whole-cycle cases get
+ *   bounds near 5e-4 and 1e-3.
  * Prints one line per case and "port: N passed, M failed"; the exit status
  * is the number of failed cases (QEMU passes it on). */
 #include <math.h>
@@ -25,13 +26,6 @@
 #include "port_expected.h"
 #include "port_target.h"
 
-#ifdef LINDY_REAL_FLOAT
-#define PORT_TOL 1e-5
-#define PORT_TOL_OBSERVER 1e-3
-#else
-#define PORT_TOL 1e-12
-#define PORT_TOL_OBSERVER 1e-12
-#endif
 
 static const char *const k_names[PORT_NCASES] = { "ikm", "fkm", "dkm", "idm", "edge_fit", "vvs", "ctc", "cycle" };
 
@@ -104,7 +98,7 @@ void port_emit(int c, const lindy_real_t *v, int n)
     }
     const double err = scale > 0 ? diff / scale : INFINITY;
     if (!(err <= s->max_err)) s->max_err = err;
-    int ok = err <= (c == PORT_CASE_VVS || c == PORT_CASE_CYCLE ? PORT_TOL_OBSERVER : PORT_TOL);
+    int ok = err <= port_tolerance[c];
 #ifndef LINDY_REAL_FLOAT
     if (PORT_CASE_EXACT(c)) ok = 0;
 #endif
@@ -153,7 +147,11 @@ int main(void)
         port_put_int(s->identical);
         port_puts(", max rel err ");
         port_put_sci(s->max_err);
-        port_puts(", over tolerance ");
+        port_puts(" (host one-ulp spread ");
+        port_put_sci(port_ulp_spread[c]);
+        port_puts(", tolerance ");
+        port_put_sci(port_tolerance[c]);
+        port_puts("), over tolerance ");
         port_put_int(s->bad);
         port_puts("\n");
         ok ? passed++ : failed++;
