@@ -45,6 +45,15 @@ const char *lindy_status_name(int status);
  * _Static_assert: rows by the VVS observer's stacked system (LINDY_OBS_MAX_ROWS:
  * 6 rows per ROI for K = 8 plus 4 encoder rows; the CTC's direction fit has 27),
  * columns by the observer filter's 12 states (spd.h; QR problems have at most 8). */
+/* Keeps a helper's locals out of its caller's frame where the two frames never
+ * need to coexist, so that the worst-case stack is not their sum (README
+ * "Porting"). Only a size matter: the results do not depend on it. */
+#if defined(__GNUC__)
+#define LINDY_NOINLINE __attribute__((noinline))
+#else
+#define LINDY_NOINLINE
+#endif
+
 #ifndef LINDY_LA_MAX_ROWS
 #define LINDY_LA_MAX_ROWS 52 /**< rows of any dense matrix handed to core/la */
 #endif

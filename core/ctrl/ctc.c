@@ -235,25 +235,24 @@ static int law_bs(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     return rc;
 }
 
-/* ES: (3.80)-(3.91). */
-static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+/* The ES law on the edge spaces dirs_states() left, with the measured edges when given;
+ * kept out of line so that the normalized edges are not on the stack while the edge
+ * spaces are built. */
+static LINDY_NOINLINE int es_law(lindy_ctc_t *c, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
 {
-    const lindy_model_t *m = c->model;
-    int rc = dirs_states(c, ref, meas, 1);
-    if (rc != LINDY_OK) return rc;
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     const real_t *nm = NULL, *ndm = NULL;
     real_t nmeas[2][LINDY_CTC_NN];
     if (meas->have_edges) {
-        rc = lindy_ctc_edges_normalize(c->cam, &w->phase.edges.cur, meas->edges, meas->edges_d, nmeas[0], nmeas[1]);
+        int rc = lindy_ctc_edges_normalize(c->cam, &w->phase.edges.cur, meas->edges, meas->edges_d, nmeas[0], nmeas[1]);
         if (rc != LINDY_OK) return rc;
         nm = nmeas[0];
         ndm = nmeas[1];
     }
-    rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->xdd0, c->kp, c->kd,
-                            out->omega, w->u);
+    int rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->xdd0, c->kp, c->kd,
+                                out->omega, w->u);
     if (rc != LINDY_OK) return rc;
-    const int nn = 6 * m->nleg;
+    const int nn = 6 * c->model->nleg;
     real_t e2 = 0;
     for (int j = 0; j < nn; j++) {
         const real_t e = w->phase.edges.ref.n[j] - (nm ? nm[j] : w->phase.edges.cur.n[j]);
@@ -261,8 +260,16 @@ static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_me
     }
     out->ncv = nn;
     out->err_norm = LINDY_SQRT(e2);
-    rc = dirs_fit(c, out);
-    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(m, &c->scratch->kin, w->u);
+    return LINDY_OK;
+}
+
+/* ES: (3.80)-(3.91). */
+static int law_es(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas_t *meas, lindy_ctc_out_t *out)
+{
+    int rc = dirs_states(c, ref, meas, 1);
+    if (rc == LINDY_OK) rc = es_law(c, meas, out);
+    if (rc == LINDY_OK) rc = dirs_fit(c, out);
+    if (rc == LINDY_OK) rc = lindy_ctc_dirs_set_accel(c->model, &c->scratch->kin, c->scratch->stage.ctc.u);
     return rc;
 }
 

@@ -71,8 +71,9 @@ static void proj(const real_t v[3], real_t p[9])
 
 /* M_n of one leg (3.84), 3 x 6, from the unit normals of its two edges:
  * x = n_L x n_R, so x-dot = -[n_R]x n_L-dot + [n_L]x n_R-dot, each unit
- * normal moving as pi(n) K^T n-dot, and x_a-dot = pi(x_a) x-dot / |x|. */
-static int leg_mn(const lindy_camera_t *cam, const real_t nl[3], const real_t nr[3], real_t mn[18])
+ * normal moving as pi(n) K^T n-dot, and x_a-dot = pi(x_a) x-dot / |x|. Out of
+ * line, so that its temporaries are not on the stack during build_ln()'s solves. */
+static LINDY_NOINLINE int leg_mn(const lindy_camera_t *cam, const real_t nl[3], const real_t nr[3], real_t mn[18])
 {
     real_t x[3], px[9], pl[9], pr[9], sl[9], sr[9], al[9], ar[9], bl[9], br[9];
     lindy_v3_cross(x, nl, nr);
