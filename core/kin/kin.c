@@ -24,8 +24,20 @@ static void leg_end_jacobian(const lindy_model_t *m, int leg, lindy_kin_t *k)
             lb[row * 6 + c] = row == c ? 1 : 0;
             lb[row * 6 + 3 + c] = (row == c ? r[0] : 0) + r[1] * zs[row * 3 + c];
         }
-    /* z_e is fixed, so L_B is constant in the redundant pose */
-    lindy_zero(k->lb6d[leg], 18);
+}
+
+/* L_Bi-dot of (2.141): z_e is fixed, so L_B is constant in the redundant pose.
+ * Only the second-order step uses it, so it lives there and is not stored. */
+static void leg_end_jacobian_dot(real_t lbd[18])
+{
+    lindy_zero(lbd, 18);
+}
+
+/* y_e-dot = z_e x x_e-dot = -theta-dot x_e (3.109), the one quantity 6T4-dot
+ * (3.79) is made of */
+static void ye_dot(const lindy_kin_t *k, real_t yed[3])
+{
+    lindy_v3_cross(yed, k->ze, k->pose6_d + 3);
 }
 
 int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], lindy_kin_t *k)
@@ -152,9 +164,8 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
     if (!lindy_allfinite(pose_dd, LINDY_NPOSE)) return LINDY_ERR_NONFINITE;
     k->order = 1;
     lindy_copy(k->pose_dd, pose_dd, LINDY_NPOSE);
-    /* 6T4-dot: y_e-dot = z_e x x_e-dot = -theta-dot x_e */
     real_t yed[3];
-    lindy_v3_cross(yed, k->ze, k->pose6_d + 3);
+    ye_dot(k, yed);
     lindy_pose_t64(k->t64d, yed);
     for (int r = 0; r < 3; r++) k->t64d[r * 4 + r] = 0;
     /* X6-ddot = 6T4-dot X4-dot + 6T4 X4-ddot */
@@ -163,19 +174,21 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
     lindy_mat_mulv(tmp, k->t64d, k->pose_d, 6, 4);
     for (int j = 0; j < 6; j++) k->pose6_dd[j] += tmp[j];
     for (int i = 0; i < m->nleg; i++) {
-        if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm2(m, i, k);
-        else lindy_leg_screw_dkm2(m, i, k);
-        real_t a[3], b[3];
+        real_t lbd[18], a[3], b[3];
+        leg_end_jacobian_dot(lbd);
+        if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm2(m, i, lbd, k);
+        else lindy_leg_screw_dkm2(m, i, lbd, k);
+        /* B_i-ddot = L_Bi X6-ddot + L_Bi-dot X6-dot, the derivative of (2.141) */
         lindy_mat_mulv(a, k->lb6[i], k->pose6_dd, 3, 6);
-        lindy_mat_mulv(b, k->lb6d[i], k->pose6_d, 3, 6);
+        lindy_mat_mulv(b, lbd, k->pose6_d, 3, 6);
         lindy_v3_add(k->bdd[i], a, b);
     }
-    /* x-ddot = M-dot X-dot + M X-ddot (3.114), in both pose forms */
+    /* x-ddot = M-dot X-dot + M X-ddot (3.114) in the X6 form; the X4 form of
+     * M-dot is lindy_kin_m4_dot */
     for (int c = 0; c < m->ncomp; c++) {
         lindy_comp_state_t *cs = &k->comp[c];
         int dim = m->comp[c].dim;
         real_t v1[3], v2[3];
-        times_t64_dot(cs->m4d, cs->m6, cs->m6d, k->ye, yed, dim);
         lindy_mat_mulv(v1, cs->m6d, k->pose6_d, dim, 6);
         lindy_mat_mulv(v2, cs->m6, k->pose6_dd, dim, 6);
         for (int r = 0; r < dim; r++) cs->ud[r] = v1[r] + v2[r];
@@ -188,6 +201,26 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
     for (int i = 0; i < m->nleg; i++) k->qdd[i] = a4[i] + b4[i];
     lindy_ke_accelerations(m, k);
     k->order = 2;
+    return LINDY_OK;
+}
+
+int lindy_kin_m4_dot(const lindy_model_t *m, const lindy_kin_t *k, int c, lindy_real_t m4d[12])
+{
+    if (m == NULL || k == NULL || m4d == NULL || k->order < 2) return LINDY_ERR_ARG;
+    if (c < 0 || c >= m->ncomp) return LINDY_ERR_ARG;
+    const lindy_comp_state_t *cs = &k->comp[c];
+    real_t yed[3];
+    ye_dot(k, yed);
+    times_t64_dot(m4d, cs->m6, cs->m6d, k->ye, yed, m->comp[c].dim);
+    return LINDY_OK;
+}
+
+int lindy_kin_mq_dot(const lindy_model_t *m, const lindy_kin_t *k, lindy_real_t mqd[LINDY_NQ_MAX * 4])
+{
+    if (m == NULL || k == NULL || mqd == NULL || k->order < 2) return LINDY_ERR_ARG;
+    real_t yed[3];
+    ye_dot(k, yed);
+    times_t64_dot(mqd, k->mq6, k->mq6d, k->ye, yed, m->nleg); /* (3.116) */
     return LINDY_OK;
 }
 

@@ -9,7 +9,9 @@
  *   lindy_kin_dkm2  pose accel.   -> M-dot (3.114)-(3.116), accelerations
  * Each stage requires the previous one on the same data. Matrices that map
  * the pose velocity come in both pose forms: 6 columns for X6 = [E, x_e]
- * and 4 columns for X4 = [E, theta], related by 6T4 of (3.79).
+ * and 4 columns for X4 = [E, theta], related by 6T4 of (3.79). The
+ * accelerations need only the X6 form of M-dot, so the X4 form of a
+ * component's M-dot is not kept: lindy_kin_m4_dot computes it on request.
  */
 #ifndef LINDY_KIN_H
 #define LINDY_KIN_H
@@ -31,7 +33,7 @@ typedef struct {
 /** Motion constraint of one motion-basis component: u = M X-dot (2.108). */
 typedef struct {
     lindy_real_t m6[18], m6d[18]; /**< dim x 6 and its time derivative */
-    lindy_real_t m4[12], m4d[12]; /**< dim x 4 (M 6T4) and its time derivative */
+    lindy_real_t m4[12];          /**< dim x 4 (M 6T4); its derivative: lindy_kin_m4_dot */
     lindy_real_t u[3], ud[3];     /**< the component's velocity and acceleration */
 } lindy_comp_state_t;
 
@@ -48,7 +50,6 @@ typedef struct {
     lindy_real_t b[LINDY_MAX_LEGS][3];      /**< leg end points B_i */
     lindy_real_t bd[LINDY_MAX_LEGS][3], bdd[LINDY_MAX_LEGS][3];
     lindy_real_t lb6[LINDY_MAX_LEGS][18];   /**< B_i-dot = L_Bi X6-dot (2.141) */
-    lindy_real_t lb6d[LINDY_MAX_LEGS][18];
     lindy_real_t joint_cond[LINDY_MAX_LEGS];/**< |x_a^T y_p| of (2.146): 0 at a serial singularity */
     lindy_ke_state_t ke[LINDY_MAX_KE];
     lindy_comp_state_t comp[LINDY_MAX_COMP];
@@ -83,6 +84,22 @@ int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE
 
 /** Second-order models and accelerations from X4-ddot. Requires order >= 1. */
 int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOSE], lindy_kin_t *k);
+
+/**
+ * M4-dot = d/dt (M6 6T4) of component c, dim x 4 row-major, the X4 form of
+ * x-ddot = M-dot X-dot + M X-ddot (3.114), from the state of lindy_kin_dkm2.
+ * @retval LINDY_OK
+ * @retval LINDY_ERR_ARG  NULL argument, c not a component of m, or k->order < 2
+ */
+int lindy_kin_m4_dot(const lindy_model_t *m, const lindy_kin_t *k, int c, lindy_real_t m4d[12]);
+
+/**
+ * Mq-dot in the X4 form, nleg x 4 row-major (3.115)-(3.116), from the state
+ * of lindy_kin_dkm2; equal to k->mqd.
+ * @retval LINDY_OK
+ * @retval LINDY_ERR_ARG  NULL argument or k->order < 2
+ */
+int lindy_kin_mq_dot(const lindy_model_t *m, const lindy_kin_t *k, lindy_real_t mqd[LINDY_NQ_MAX * 4]);
 
 /** All three stages at once. */
 int lindy_kin_state(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], const lindy_real_t pose_d[LINDY_NPOSE],

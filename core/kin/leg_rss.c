@@ -66,14 +66,14 @@ void lindy_leg_rss_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k)
     for (int j = 0; j < 6; j++) k->mq6[leg * 6 + j] = xtl[j] / (lp * s);
 }
 
-void lindy_leg_rss_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k)
+void lindy_leg_rss_dkm2(const lindy_model_t *m, int leg, const lindy_real_t lbd[18], lindy_kin_t *k)
 {
     const lindy_leg_params_t *l = &m->p.leg[leg];
     const lindy_ke_state_t *up = &k->ke[m->leg_ke[leg][0]];
     const lindy_ke_state_t *lo = &k->ke[m->leg_ke[leg][1]];
     lindy_comp_state_t *cp = &k->comp[m->ke[m->leg_ke[leg][0]].comp_x];
     lindy_comp_state_t *ca = &k->comp[m->ke[m->leg_ke[leg][1]].comp_x];
-    const real_t *lb = k->lb6[leg], *lbd = k->lb6d[leg];
+    const real_t *lb = k->lb6[leg];
     real_t lp = l->upper_len_m, la = l->lower_len_m;
     real_t yd[3];
     lindy_v3_cross(yd, l->axis, up->xd); /* y_p-dot = z_p x x_p-dot */

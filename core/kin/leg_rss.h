@@ -10,7 +10,7 @@
 int lindy_leg_rss_ikm(const lindy_model_t *m, int leg, lindy_kin_t *k);
 /** M_p, M_a and M_q of the leg from L_B. */
 void lindy_leg_rss_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k);
-/** Their time derivatives. */
-void lindy_leg_rss_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k);
+/** Their time derivatives from L_B-dot of the leg, lbd (3 x 6). */
+void lindy_leg_rss_dkm2(const lindy_model_t *m, int leg, const lindy_real_t lbd[18], lindy_kin_t *k);
 
 #endif

@@ -48,11 +48,11 @@ void lindy_leg_screw_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k)
     lindy_copy(k->mq6 + leg * 6, mt, 6);
 }
 
-void lindy_leg_screw_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k)
+void lindy_leg_screw_dkm2(const lindy_model_t *m, int leg, const lindy_real_t lbd[18], lindy_kin_t *k)
 {
     const lindy_ke_desc_t *kd = &m->ke[m->leg_ke[leg][0]];
     const lindy_ke_state_t *e = &k->ke[m->leg_ke[leg][0]];
-    const real_t *lb = k->lb6[leg], *lbd = k->lb6d[leg];
+    const real_t *lb = k->lb6[leg];
     real_t p[9], pd[9], t1[18], t2[18];
     projector(p, e->x);
     /* d/dt [(I - x x^T) / d] = -(x-dot x^T + x x-dot^T) / d - (I - x x^T) d-dot / d^2 */

@@ -9,7 +9,7 @@
 int lindy_leg_screw_ikm(const lindy_model_t *m, int leg, lindy_kin_t *k);
 /** M_4, M_d4, M_theta4 and M_q of the leg from L_B. */
 void lindy_leg_screw_dkm1(const lindy_model_t *m, int leg, lindy_kin_t *k);
-/** Their time derivatives. */
-void lindy_leg_screw_dkm2(const lindy_model_t *m, int leg, lindy_kin_t *k);
+/** Their time derivatives from L_B-dot of the leg, lbd (3 x 6). */
+void lindy_leg_screw_dkm2(const lindy_model_t *m, int leg, const lindy_real_t lbd[18], lindy_kin_t *k);
 
 #endif

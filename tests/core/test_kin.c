@@ -201,11 +201,14 @@ static void check_second_order(const lindy_model_t *m, const lindy_real_t *x0, c
     state_at(m, x0, v, a, h, &g_kp);
     state_at(m, x0, v, a, -h, &g_km);
     for (int c = 0; c < m->ncomp; c++) {
-        int n4 = m->comp[c].dim * 4, n6 = m->comp[c].dim * 6, dim = m->comp[c].dim;
+        int n4 = m->comp[c].dim * 4, n6 = m->comp[c].dim * 6, dim = m->comp[c].dim, rc;
         double fd[18], an[18];
+        lindy_real_t m4d[12];
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_m4_dot(m, &g_k, c, m4d));
+        assert_int_equal(rc, LINDY_OK);
         for (int i = 0; i < n4; i++) {
             fd[i] = (g_kp.comp[c].m4[i] - g_km.comp[c].m4[i]) / (2 * h);
-            an[i] = g_k.comp[c].m4d[i];
+            an[i] = m4d[i];
         }
         worst[0] = upd(worst[0], mat_rel(fd, an, n4, 1e-2));
         for (int i = 0; i < n6; i++) {
@@ -220,9 +223,13 @@ static void check_second_order(const lindy_model_t *m, const lindy_real_t *x0, c
         worst[2] = upd(worst[2], mat_rel(fd, an, dim, 1e-2));
     }
     double fq[16], aq[16], fqd[4], aqd[4];
+    lindy_real_t mqd[LINDY_NQ_MAX * 4];
+    int rc;
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_mq_dot(m, &g_k, mqd));
+    assert_int_equal(rc, LINDY_OK);
     for (int i = 0; i < m->nleg * 4; i++) {
         fq[i] = (g_kp.mq[i] - g_km.mq[i]) / (2 * h);
-        aq[i] = g_k.mqd[i];
+        aq[i] = mqd[i];
     }
     worst[3] = upd(worst[3], mat_rel(fq, aq, m->nleg * 4, 1e-2));
     for (int i = 0; i < m->nleg; i++) {
@@ -367,6 +374,32 @@ static void stretched_pose(const lindy_model_t *m, double gap, lindy_real_t pose
 }
 #endif
 
+/* M4-dot and Mq-dot come from the state of dkm2 only, and check their arguments. */
+static void derivatives_need_second_order(const lindy_model_t *m, const lindy_real_t pose[4])
+{
+    static const lindy_real_t zero[4] = { 0, 0, 0, 0 };
+    lindy_real_t m4d[12], mqd[LINDY_NQ_MAX * 4];
+    int rc;
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_ikm(m, pose, &g_k));
+    assert_int_equal(rc, LINDY_OK);
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_dkm1(m, zero, &g_k));
+    assert_int_equal(rc, LINDY_OK);
+    assert_int_equal(lindy_kin_m4_dot(m, &g_k, 0, m4d), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_mq_dot(m, &g_k, mqd), LINDY_ERR_ARG);
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_dkm2(m, zero, &g_k));
+    assert_int_equal(rc, LINDY_OK);
+    assert_int_equal(lindy_kin_m4_dot(m, &g_k, 0, m4d), LINDY_OK);
+    assert_int_equal(lindy_kin_m4_dot(m, &g_k, -1, m4d), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_m4_dot(m, &g_k, m->ncomp, m4d), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_m4_dot(NULL, &g_k, 0, m4d), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_m4_dot(m, NULL, 0, m4d), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_m4_dot(m, &g_k, 0, NULL), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_mq_dot(m, &g_k, mqd), LINDY_OK);
+    assert_int_equal(lindy_kin_mq_dot(NULL, &g_k, mqd), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_mq_dot(m, NULL, mqd), LINDY_ERR_ARG);
+    assert_int_equal(lindy_kin_mq_dot(m, &g_k, NULL), LINDY_ERR_ARG);
+}
+
 static void test_error_codes(void **state)
 {
     (void)state;
@@ -399,6 +432,7 @@ static void test_error_codes(void **state)
         ikm_ok(pose, &g_k);
         LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_dkm2(m, zero, &g_k));
         assert_int_equal(rc, LINDY_ERR_ARG);
+        derivatives_need_second_order(m, pose);
         lindy_real_t nan_v[4] = { (lindy_real_t)INFINITY, 0, 0, 0 };
         LINDY_ASSERT_NO_ALLOC(rc = lindy_kin_dkm1(m, nan_v, &g_k));
         assert_int_equal(rc, LINDY_ERR_NONFINITE);
