@@ -193,8 +193,8 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
         lindy_mat_mulv(v2, cs->m6, k->pose6_dd, dim, 6);
         for (int r = 0; r < dim; r++) cs->ud[r] = v1[r] + v2[r];
     }
-    /* q-ddot = Mq-dot X-dot + Mq X-ddot (3.116) */
-    times_t64_dot(k->mqd, k->mq6, k->mq6d, k->ye, yed, m->nleg);
+    /* q-ddot = Mq-dot X-dot + Mq X-ddot (3.116) in the X6 form; the X4 form of
+     * Mq-dot is lindy_kin_mq_dot */
     real_t a4[LINDY_NQ_MAX], b4[LINDY_NQ_MAX];
     lindy_mat_mulv(a4, k->mq6d, k->pose6_d, m->nleg, 6);
     lindy_mat_mulv(b4, k->mq6, k->pose6_dd, m->nleg, 6);

@@ -46,7 +46,7 @@ typedef struct {
     lindy_real_t t64d[LINDY_NPOSE6 * LINDY_NPOSE]; /**< its time derivative */
     lindy_real_t q[LINDY_NQ_MAX], qd[LINDY_NQ_MAX], qdd[LINDY_NQ_MAX]; /**< active joints */
     lindy_real_t mq6[LINDY_NQ_MAX * 6], mq6d[LINDY_NQ_MAX * 6]; /**< q-dot = Mq X6-dot (2.91), (A.74) */
-    lindy_real_t mq[LINDY_NQ_MAX * 4], mqd[LINDY_NQ_MAX * 4];   /**< the same for X4-dot (3.115)-(3.116) */
+    lindy_real_t mq[LINDY_NQ_MAX * 4];      /**< the same for X4-dot (3.115); its derivative: lindy_kin_mq_dot */
     lindy_real_t b[LINDY_MAX_LEGS][3];      /**< leg end points B_i */
     lindy_real_t bd[LINDY_MAX_LEGS][3], bdd[LINDY_MAX_LEGS][3];
     lindy_real_t lb6[LINDY_MAX_LEGS][18];   /**< B_i-dot = L_Bi X6-dot (2.141) */
@@ -95,7 +95,7 @@ int lindy_kin_m4_dot(const lindy_model_t *m, const lindy_kin_t *k, int c, lindy_
 
 /**
  * Mq-dot in the X4 form, nleg x 4 row-major (3.115)-(3.116), from the state
- * of lindy_kin_dkm2; equal to k->mqd.
+ * of lindy_kin_dkm2.
  * @retval LINDY_OK
  * @retval LINDY_ERR_ARG  NULL argument or k->order < 2
  */

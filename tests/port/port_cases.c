@@ -66,7 +66,9 @@ static void case_kin(port_fw_t *fw)
         port_emit(PORT_CASE_DKM, k->qd, 4);
         port_emit(PORT_CASE_DKM, k->qdd, 4);
         port_emit(PORT_CASE_DKM, k->mq, 16);
-        port_emit(PORT_CASE_DKM, k->mqd, 16);
+        lindy_real_t mqd[LINDY_NQ_MAX * 4] = { 0 };
+        (void)lindy_kin_mq_dot(m, k, mqd);
+        port_emit(PORT_CASE_DKM, mqd, 16);
         port_emit(PORT_CASE_DKM, &k->lb6[0][0], 18 * LINDY_MAX_LEGS);
 
         lindy_idm_t *idm = &fw->scratch.stage.ctc.phase.idm;
