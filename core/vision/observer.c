@@ -344,7 +344,7 @@ static lindy_real_t state_scale(const system_t *sy, int i)
  * with S the shift by one block, so each row of F has its entries at i, i + NP
  * and i + 2 NP: the products add only those, in the order a full product would
  * (the zero terms it adds change nothing). */
-static void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
+static LINDY_NOINLINE void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
 {
     const int n = ob->nstates, nb = n / NP;
     const lindy_real_t f2 = LINDY_R(0.5) * dt * dt;
@@ -384,8 +384,9 @@ static void predict_cov(const lindy_obs_t *ob, lindy_real_t dt, lindy_real_t *p)
 }
 
 /* Filter correction: (A^T A + P_u^-1) u = A^T b in the scaled unknowns. h holds the
- * predicted covariance on entry and the corrected one on success. */
-static int filter_solve(lindy_obs_work_t *w, const system_t *sy, lindy_real_t *u)
+ * predicted covariance on entry and the corrected one on success. Out of line, like
+ * predict_cov(), so that their matrices are not on the stack of the other solves. */
+static LINDY_NOINLINE int filter_solve(lindy_obs_work_t *w, const system_t *sy, lindy_real_t *u)
 {
     const int n = sy->ncol;
     lindy_real_t pu[LINDY_OBS_MAX_STATES * LINDY_OBS_MAX_STATES];
@@ -401,9 +402,12 @@ static int filter_solve(lindy_obs_work_t *w, const system_t *sy, lindy_real_t *u
         for (int i = 0; i < n; i++) {
             if (row[i] == 0) continue;
             g[i] += row[i] * w->b[r];
-            for (int j = 0; j < n; j++) w->h[i * n + j] += row[i] * row[j];
+            for (int j = i; j < n; j++) w->h[i * n + j] += row[i] * row[j];
         }
     }
+    /* A^T A is symmetric: its lower half is the upper one (the same products in the same order) */
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) w->h[j * n + i] = w->h[i * n + j];
     rc = lindy_spd_chol(w->h, n);
     if (rc != LINDY_OK) return rc;
     lindy_spd_solve(w->h, n, g, u);
