@@ -44,11 +44,6 @@ typedef struct {
     int t0, t1;
 } search_line_t;
 
-static inline int level(const search_line_t *l, int t)
-{
-    return (int)l->row[(ptrdiff_t)(l->x0 + l->step * t) * l->stride];
-}
-
 /* The sub-pixel offset t of the largest dark -> bright rise on a search line
  * of m levels: a local maximum of the central difference g(t) that reaches
  * the (doubled) gradient floor, with g(t - 1), g(t + 1) non-negative and all
@@ -57,10 +52,13 @@ static int profile_peak(const search_line_t *l, int m, int min_rise2, lindy_real
 {
     const int lo = l->t0 + 2 > 2 ? l->t0 + 2 : 2, hi = l->t1 - 3 < m - 3 ? l->t1 - 3 : m - 3;
     if (lo > hi) return 0;
+    /* p walks the levels from lo; every level it reads, lo - 2 .. hi + 2, is inside the window */
+    const ptrdiff_t d = (ptrdiff_t)l->step * l->stride;
+    const uint8_t *p = l->row + (ptrdiff_t)(l->x0 + l->step * lo) * l->stride;
     int best = -1, gbest = 0, bm = 0, bp = 0;
-    int gm = level(l, lo) - level(l, lo - 2), g0 = level(l, lo + 1) - level(l, lo - 1);
-    for (int t = lo; t <= hi; t++) {
-        const int gp = level(l, t + 2) - level(l, t);
+    int gm = (int)p[0] - (int)p[-2 * d], g0 = (int)p[d] - (int)p[-d];
+    for (int t = lo; t <= hi; t++, p += d) {
+        const int gp = (int)p[2 * d] - (int)p[0];
         if (g0 >= min_rise2 && g0 > gbest && gm >= 0 && gp >= 0 && g0 >= gm && g0 >= gp) {
             gbest = g0;
             best = t;
