@@ -328,10 +328,11 @@ PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
-# 16 KiB for both backends. The Eigen shim's runtime-sized temporaries go on
-# the stack (la_eigen_config.h); the largest is one reflector column of at most
-# 303 reals (tau * v in the rank-1 update), and the painted high-water mark of
-# the whole program is the same for both (6224 B on the M7, 3480 B on the M4F).
+# 16 KiB for both backends, well above what the images use. The Eigen shim's
+# runtime-sized temporaries go on the stack (la_eigen_config.h); the largest
+# is one reflector column of at most LINDY_LA_MAX_ROWS + LINDY_LA_MAX_COLS
+# reals (40 at the firmware capacities), and the painted high-water mark of
+# the whole test program is 4.3 KiB on the M7 and 3.1 KiB on the M4F.
 PORT_STACK_ref   := 0x4000
 PORT_STACK_eigen := 0x4000
 PORT_HOST_PREC_d :=

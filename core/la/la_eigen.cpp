@@ -36,16 +36,16 @@ typedef Eigen::Map<const InMat> InMap;
 typedef Eigen::Map<const WorkVec> InVecMap;
 /* The QR sees the workspace through a Ref whose row count has no
  * compile-time maximum. With a fixed maximum Eigen would size the temporaries
- * of every reflector update by the 304-row capacity (two such vectors, about
- * 5 KiB, in one frame); without it they are sized by the actual rows and put
- * on the stack (la_eigen_config.h). The column maximum stays fixed, which
+ * of every reflector update by the full row capacity (two such vectors in one
+ * frame); without it they are sized by the actual rows and put on the stack
+ * (la_eigen_config.h). The column maximum stays fixed, which
  * keeps the pivot and coefficient vectors of the QR object off the heap. */
 typedef Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, Eigen::Dynamic, kMaxCols> QrMat;
 typedef Eigen::Ref<QrMat> QrRef;
 typedef Eigen::ColPivHouseholderQR<QrRef> Qr;
 
 #ifdef LINDY_REAL_FLOAT
-const Real kScaleStep = 65536.0f; /* 2^16: 288 squares of 2^16 stay far below FLT_MAX */
+const Real kScaleStep = 65536.0f; /* 2^16: a few hundred squares of 2^16 stay far below FLT_MAX */
 const int kScaleMaxSteps = 7;     /* 2^(16*7) is the largest step power below FLT_MAX */
 #else
 const Real kScaleStep = 18446744073709551616.0; /* 2^64 */
