@@ -5,7 +5,6 @@
 #include <stddef.h>
 #include <string.h>
 
-#include "la/qr_stream.h"
 
 #define IRLS_SETTLED LINDY_R(1e-3) /* largest weight change that ends the reweighting */
 
@@ -152,50 +151,14 @@ static int weighted_mean(const lindy_edge_side_t *s, lindy_real_t *mx, lindy_rea
     return 1;
 }
 
-/* Weighted line fit through the normalized points (1.89): n, and the point
- * distances in px (normalized distance times the focal length). */
+/* Weighted line fit through the normalized points (1.89): ^c n, and the
+ * point distances in px (normalized distance times the focal length). The
+ * null vector of the stacked homogeneous points [x y 1], once they are
+ * centred on their weighted mean, has no third component (the centring
+ * makes it orthogonal to the others) and its first two are the normal of the
+ * smallest eigenvalue of the points' 2 x 2 weighted scatter: taken here in
+ * closed form, then moved back to the uncentred line n . (x, y, 1) = 0. */
 static int fit_line(const lindy_camera_t *cam, lindy_edge_side_t *s, lindy_real_t *dist_px)
-{
-    lindy_real_t mx, my, sw;
-    if (!weighted_mean(s, &mx, &my, &sw)) return 0;
-    lindy_real_t spread = LINDY_R(0.0);
-    for (int i = 0; i < s->npoints; i++)
-        spread += s->weight[i] * ((lindy_real_t)fabs(s->xy[i][0] - mx) + (lindy_real_t)fabs(s->xy[i][1] - my));
-    spread /= sw;
-    if (!(spread > LINDY_R(0.0))) return 0;
-    /* Centring and scaling make the homogeneous system well conditioned. */
-    lindy_real_t rows[LINDY_EDGE_MAX_POINTS][3];
-    int m = 0;
-    for (int i = 0; i < s->npoints; i++) {
-        if (!(s->weight[i] > LINDY_R(0.0))) continue;
-        const lindy_real_t sw_i = (lindy_real_t)sqrt(s->weight[i]);
-        rows[m][0] = sw_i * (s->xy[i][0] - mx) / spread;
-        rows[m][1] = sw_i * (s->xy[i][1] - my) / spread;
-        rows[m][2] = sw_i;
-        m++;
-    }
-    lindy_qrs_t q;
-    if (lindy_qrs_from_rows(&q, &rows[0][0], m, 3) != LINDY_OK) return 0;
-    lindy_real_t h[3];
-    if (lindy_qrs_null(&q, h) < LINDY_R(0.0)) return 0;
-    /* Back to unscaled normalized coordinates: n . (x, y, 1) = 0. */
-    lindy_real_t n[3] = { h[0] / spread, h[1] / spread, h[2] - (h[0] * mx + h[1] * my) / spread };
-    const lindy_real_t ab = (lindy_real_t)sqrt(n[0] * n[0] + n[1] * n[1]);
-    if (!(ab > LINDY_R(0.0))) return 0;
-    const lindy_real_t f = LINDY_R(0.5) * (cam->p.fx + cam->p.fy);
-    for (int i = 0; i < s->npoints; i++)
-        dist_px[i] = (n[0] * s->xy[i][0] + n[1] * s->xy[i][1] + n[2]) / ab * f;
-    const lindy_real_t nn = (lindy_real_t)sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    for (int k = 0; k < 3; k++) s->n[k] = n[k] / nn;
-    return 1;
-}
-
-/* The same weighted line as fit_line(), in closed form: once the points are
- * centred on their weighted mean, the null vector of (1.89) is the normal of
- * the smallest eigenvalue of their 2 x 2 scatter. Used for the first fit and inside
- * the reweighting passes, where only the distances are needed; the published
- * line is fit_line()'s QR. */
-static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *s, lindy_real_t *dist_px)
 {
     lindy_real_t mx, my, sw;
     if (!weighted_mean(s, &mx, &my, &sw)) return 0;
@@ -208,7 +171,7 @@ static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *
     }
     const lindy_real_t h = LINDY_R(0.5) * (sxx - syy);
     const lindy_real_t lmin = LINDY_R(0.5) * (sxx + syy) - (lindy_real_t)sqrt(h * h + sxy * sxy);
-    /* (S - lmin I) n = 0: either row gives n; take the better conditioned one. */
+    /* (S - lmin I) n = 0: either row gives n; the longer one is the one free of cancellation. */
     lindy_real_t a = sxy, b = lmin - sxx;
     const lindy_real_t a2 = lmin - syy, b2 = sxy;
     if (a2 * a2 + b2 * b2 > a * a + b * b) { a = a2; b = b2; }
@@ -219,6 +182,10 @@ static int fit_line_scatter(const lindy_camera_t *cam, const lindy_edge_side_t *
     const lindy_real_t c = -(a * mx + b * my);
     const lindy_real_t f = LINDY_R(0.5) * (cam->p.fx + cam->p.fy);
     for (int i = 0; i < s->npoints; i++) dist_px[i] = (a * s->xy[i][0] + b * s->xy[i][1] + c) * f;
+    const lindy_real_t nn = (lindy_real_t)sqrt(a * a + b * b + c * c);
+    s->n[0] = a / nn;
+    s->n[1] = b / nn;
+    s->n[2] = c / nn;
     return 1;
 }
 
@@ -304,12 +271,11 @@ static void fit_side(const lindy_camera_t *cam, const lindy_roi_t *r, const lind
     if (s->npoints < o->min_points) return;
     lindy_real_t d[LINDY_EDGE_MAX_POINTS];
     const int passes = (o->robust == LINDY_EDGE_ROBUST_TUKEY) ? o->irls_passes : 0;
-    /* A first fit that only seeds the weights needs no QR. */
-    if (!(passes > 0 ? fit_line_scatter(cam, s, d) : fit_line(cam, s, d))) return;
+    if (!fit_line(cam, s, d)) return;
     /* Weights that no longer move (by less than IRLS_SETTLED) end the passes early. */
     for (int it = 0; it < passes; it++) {
         const int last = tukey_weights(o, d, s) < IRLS_SETTLED || it + 1 == passes;
-        if (!(last ? fit_line(cam, s, d) : fit_line_scatter(cam, s, d))) return;
+        if (!fit_line(cam, s, d)) return;
         if (last) break;
     }
     lindy_real_t e2 = LINDY_R(0.0), sw = LINDY_R(0.0);
