@@ -1,0 +1,90 @@
+/* What the four files of the emulated CiA 402 drive share and nothing outside
+ * sim/drive/ may use: the transmit cursor, the byte and unit helpers, and the
+ * functions one concern calls in another (prefixed lindy_d402_, to keep them
+ * apart from the public lindy_drive402_ API). A private header rather than
+ * drive402.h, so that splitting the drive by concern added no public surface;
+ * the behaviour itself is documented in drive402.h. */
+#ifndef LINDY_DRIVE402_INTERNAL_H
+#define LINDY_DRIVE402_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "drive/drive402.h"
+
+//---------------------------------- small helpers ------------------------------
+
+typedef struct {
+    lindy_co_frame_t *buf;
+    int cap, n;
+    lindy_drive402_stat_t *stat;
+} tx_t;
+
+static inline lindy_co_frame_t *tx_next(tx_t *tx)
+{
+    if (tx->n >= tx->cap) {
+        tx->stat->tx_dropped++;
+        return NULL;
+    }
+    lindy_co_frame_t *f = &tx->buf[tx->n++];
+    memset(f, 0, sizeof *f);
+    return f;
+}
+
+static inline void put_u16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static inline uint16_t get_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
+
+static inline int16_t u16_to_i16(uint16_t u)
+{
+    return u <= 0x7FFF ? (int16_t)u : (int16_t)(-(int32_t)(0xFFFFu - u) - 1);
+}
+
+static inline double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+static inline double rated_nm(const lindy_drive402_t *d) { return (double)d->od_6076_rated_torque_mnm * 1e-3; }
+
+//---------------------------------- drive402_state.c ---------------------------
+
+/* Starts a new lag segment at t from the torque the motor has then. */
+void lindy_d402_seg_restart(lindy_drive402_t *d, int64_t t_us, double target_nm);
+/* The clipped set-point of 0x6071, motor side; sets the internal-limit flag. */
+double lindy_d402_target_nm(lindy_drive402_t *d);
+/* Raises a fault (error code, error register bits, EMCY, fault reaction)
+ * unless the drive is already in fault reaction or Fault. */
+void lindy_d402_fault_raise(lindy_drive402_t *d, uint16_t code, uint8_t err_reg_bits, int64_t t_us);
+/* A new controlword, from an RPDO at SYNC or from an SDO write. */
+void lindy_d402_controlword_apply(lindy_drive402_t *d, uint16_t cw, int64_t t_us);
+/* Automatic transitions: the end of a quick stop or of a fault reaction. */
+void lindy_d402_state_auto(lindy_drive402_t *d, int64_t t_us);
+/* Samples the actual-value objects 0x6064, 0x606C, 0x6077 at time t. */
+void lindy_d402_actuals_update(lindy_drive402_t *d, int64_t t_us);
+/* Sends the queued EMCYs where the NMT state allows, drops and counts them elsewhere. */
+void lindy_d402_stage_emcy(lindy_drive402_t *d, tx_t *tx);
+
+//---------------------------------- drive402_pdo.c -----------------------------
+
+/* Receive: SYNC latches the RPDO1 received before it; RPDO1 fills the mailbox. */
+int lindy_d402_rx_sync(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us);
+int lindy_d402_rx_rpdo(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us);
+/* 0x1801:06, the SYNC start value of TPDO2. */
+uint8_t lindy_d402_tpdo2_sync_start(const lindy_drive402_t *d);
+/* The RPDO timeout fault, once until the monitoring is re-armed. */
+void lindy_d402_rpdo_timeout(lindy_drive402_t *d, int64_t t_us);
+/* Monitoring starts with the first RPDO in operational; a new RPDO re-arms it. */
+void lindy_d402_rpdo_watch(lindy_drive402_t *d);
+/* Handles the last SYNC received: latched RPDO, automatic transitions, TPDOs. */
+void lindy_d402_stage_sync(lindy_drive402_t *d, tx_t *tx);
+
+//---------------------------------- drive402_sdo.c -----------------------------
+
+int lindy_d402_rx_sdo(lindy_drive402_t *d, const lindy_co_frame_t *f);
+/* Answers the last SDO request received (segmented download or expedited). */
+void lindy_d402_stage_sdo(lindy_drive402_t *d, tx_t *tx);
+
+#endif /* LINDY_DRIVE402_INTERNAL_H */
