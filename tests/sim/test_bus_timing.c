@@ -23,20 +23,28 @@ static const lindy_actuator_params_t *act(void) { return &lindy_params_quattro.l
 
 //---------------------------------------------------------------- bus timing
 
+/* The frame's bits from SOF to the end of the data field, one bit a byte, into
+ * b (room for 19 + 64); returns their count. */
+static int sof_to_data_bits(const lindy_co_frame_t *f, uint8_t *b)
+{
+    int n = 0;
+    b[n++] = 0;
+    for (int i = 10; i >= 0; i--) b[n++] = (f->cob_id >> i) & 1;
+    b[n++] = 0; /* RTR */
+    b[n++] = 0; /* IDE */
+    b[n++] = 0; /* r0 */
+    for (int i = 3; i >= 0; i--) b[n++] = (f->dlc >> i) & 1;
+    for (int k = 0; k < f->dlc; k++)
+        for (int i = 7; i >= 0; i--) b[n++] = (f->data[k] >> i) & 1;
+    return n;
+}
+
 /* x^15 + x^14 + x^10 + x^8 + x^7 + x^4 + x^3 + 1 divides SOF..data
  * followed by 15 zero bits; the remainder is the CRC. */
 static uint16_t crc15_long_division(const lindy_co_frame_t *f)
 {
     uint8_t b[19 + 64 + 15];
-    int n = 0;
-    b[n++] = 0;
-    for (int i = 10; i >= 0; i--) b[n++] = (f->cob_id >> i) & 1;
-    b[n++] = 0;
-    b[n++] = 0;
-    b[n++] = 0;
-    for (int i = 3; i >= 0; i--) b[n++] = (f->dlc >> i) & 1;
-    for (int k = 0; k < f->dlc; k++)
-        for (int i = 7; i >= 0; i--) b[n++] = (f->data[k] >> i) & 1;
+    int n = sof_to_data_bits(f, b);
     for (int i = 0; i < 15; i++) b[n++] = 0;
     static const uint8_t poly[16] = { 1, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1 };
     for (int i = 0; i + 15 < n; i++)
@@ -52,15 +60,7 @@ static uint16_t crc15_long_division(const lindy_co_frame_t *f)
 static int stuffed_bits_ref(const lindy_co_frame_t *f)
 {
     uint8_t raw[19 + 64 + 15], out[2 * (19 + 64 + 15)];
-    int n = 0, m = 0;
-    raw[n++] = 0;
-    for (int i = 10; i >= 0; i--) raw[n++] = (f->cob_id >> i) & 1;
-    raw[n++] = 0;
-    raw[n++] = 0;
-    raw[n++] = 0;
-    for (int i = 3; i >= 0; i--) raw[n++] = (f->dlc >> i) & 1;
-    for (int k = 0; k < f->dlc; k++)
-        for (int i = 7; i >= 0; i--) raw[n++] = (f->data[k] >> i) & 1;
+    int n = sof_to_data_bits(f, raw), m = 0;
     uint16_t crc = crc15_long_division(f);
     for (int i = 14; i >= 0; i--) raw[n++] = (crc >> i) & 1;
     int run = 0;
