@@ -2,8 +2,10 @@
 # The VM part of `make test`, run INSIDE the SocketCAN VM by tests/vm/vm_test.sh
 # (root, host / read-only with an overlay, vcan0 up, OUT read-write).
 #
-#   a) tests/hal/test_can (plain and ASan) on real AF_CAN/CAN_RAW: vcan0, plus
-#      two vcans behind slow tbf qdiscs for EAGAIN and ENOBUFS;
+#   a) the CAN transport tests (tests/hal/test_can*.c: test_can, test_can_loopback,
+#      test_can_socketcan; plain and ASan), the SocketCAN cases on real
+#      AF_CAN/CAN_RAW: vcan0, plus two vcans behind slow tbf qdiscs for EAGAIN
+#      and ENOBUFS;
 #   b) a short lockstep HIL scenario over socketcan:vcan0 and the same over
 #      loopback: same telemetry hash, same metrics;
 #   c) candump -L vcan0 of run (b), decoded with the EDS (decode_candump.py);
@@ -18,6 +20,8 @@ RES=$OUT/results.txt
 : >"$RES"
 PY=build/venv/bin/python
 EDS=hal/canopen/lindy_drive.eds
+# The binaries of test (a), under build/test/{rel,asan}/hal/ (tests/vm/vm_test.sh checks them too).
+CAN_TESTS="test_can test_can_loopback test_can_socketcan"
 # A copy of the thesis circle, cut short so that two runs under TCG fit the
 # time budget (about 38 s each here, 1.3 s natively for 2.4 s).
 SCEN_SRC=scenarios/circle-2mps.ini
@@ -46,17 +50,25 @@ tc qdisc add dev vcan2 root tbf rate 1kbit burst 64 limit 64 || { ok=0; detail="
 if [ $ok = 1 ]; then
     for v in rel asan; do
         log=$OUT/a-test_can-$v.log
-        LINDY_TEST_SOCKETCAN=vcan0 LINDY_TEST_VCAN_SLOW=vcan1 LINDY_TEST_VCAN_QFULL=vcan2 \
-            timeout 120 build/test/$v/hal/test_can >"$log" 2>&1
-        rc=$?
+        : >"$log"
+        rc=0
+        rcs=
+        for b in $CAN_TESTS; do
+            echo "== build/test/$v/hal/$b" >>"$log"
+            LINDY_TEST_SOCKETCAN=vcan0 LINDY_TEST_VCAN_SLOW=vcan1 LINDY_TEST_VCAN_QFULL=vcan2 \
+                timeout 120 build/test/$v/hal/$b >>"$log" 2>&1
+            r=$?
+            rcs="$rcs $b $r"
+            [ $r -ne 0 ] && rc=$r
+        done
         n=$(grep -c '^\[       OK \] test_sc_' "$log")
         skipped=$(grep '^\[  SKIPPED \] test_sc_' "$log" | sed 's/.*\] //' | sort -u | tr '\n' ' ')
         if [ $rc -ne 0 ] || [ -n "$skipped" ] || [ "$n" -lt 6 ]; then
             ok=0
-            detail="$detail test_can ($v): rc $rc, $n SocketCAN cases ok, skipped: ${skipped:-none};"
+            detail="$detail CAN tests ($v): exit status$rcs, $n SocketCAN cases ok, skipped: ${skipped:-none};"
             grep -E '^\[  (FAILED|ERROR)|ERROR|error:' "$log" | head -8 | sed 's/^/    /'
         else
-            detail="$detail $v: $(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$log") cases ($n on vcan);"
+            detail="$detail $v: $(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END{print s+0}') cases ($n on vcan);"
         fi
     done
     grep -h 'frames accepted' "$OUT"/a-test_can-rel.log | sed 's/^/    /'

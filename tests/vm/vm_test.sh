@@ -22,7 +22,7 @@ fail_all() {
 t0=$(date +%s.%N)
 bash tools/vm/vm_setup.sh build/vm >build/vm-setup.log 2>&1 || { cat build/vm-setup.log; fail_all "the VM could not be prepared"; }
 bash tools/vm/venv_setup.sh build/venv || fail_all "the venv with python-canopen could not be prepared"
-for f in build/bin/lindy-run build/bin/lindy-plant build/test/rel/hal/test_can build/test/asan/hal/test_can; do
+for f in build/bin/lindy-run build/bin/lindy-plant build/test/{rel,asan}/hal/{test_can,test_can_loopback,test_can_socketcan}; do
     [ -x "$f" ] || fail_all "$f missing: run make build first"
 done
 command -v candump >/dev/null || fail_all "candump not found (Debian package can-utils; make deps installs it)"
