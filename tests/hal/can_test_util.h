@@ -62,6 +62,21 @@ static inline void send_ok(lindy_can_t *bus, const lindy_can_frame_t *f, int rc,
              st.last_errno, strerror(st.last_errno), g_spec);
 }
 
+/* Next frame within WAIT_MS, or a failure; hint (may be "") follows the bus's name in it. */
+static inline void recv_wait_hint(lindy_can_t *bus, lindy_can_frame_t *f, const char *what, const char *hint)
+{
+    int64_t deadline = now_us() + WAIT_MS * 1000;
+    for (;;) {
+        int rc = lindy_can_recv(bus, f);
+        if (rc == 0) return;
+        if (rc != LINDY_CAN_EAGAIN) fail_msg("%s: lindy_can_recv = %d (%s)", what, rc, lindy_can_strerror(rc));
+        int64_t left = deadline - now_us();
+        if (left <= 0) fail_msg("%s: no frame within %d ms on %s%s", what, WAIT_MS, lindy_can_name(bus), hint);
+        struct pollfd pfd = {.fd = lindy_can_fd(bus), .events = POLLIN};
+        poll(&pfd, 1, (int)(left / 1000) + 1);
+    }
+}
+
 /* After every expected frame: nothing else pending, checked after a short
  * settle so that late duplicates would show. */
 static inline void expect_empty(lindy_can_t *bus, const char *what)

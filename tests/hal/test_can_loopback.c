@@ -11,21 +11,10 @@
 #define ROUNDS 40      /* frames each node sends in the ordering test */
 #define BURST 500      /* frames sent back to back without reading */
 
-/* Next frame within WAIT_MS, or a failure that names the likely cause. */
+/* Next frame within WAIT_MS, or a failure that names the likely cause (the bus's name is g_spec). */
 static void recv_wait(lindy_can_t *bus, lindy_can_frame_t *f, const char *what)
 {
-    int64_t deadline = now_us() + WAIT_MS * 1000;
-    for (;;) {
-        int rc = lindy_can_recv(bus, f);
-        if (rc == 0) return;
-        if (rc != LINDY_CAN_EAGAIN) fail_msg("%s: lindy_can_recv = %d (%s)", what, rc, lindy_can_strerror(rc));
-        int64_t left = deadline - now_us();
-        if (left <= 0)
-            fail_msg("%s: no frame within %d ms on %s: UDP multicast on lo does not deliver here", what, WAIT_MS,
-                     g_spec);
-        struct pollfd pfd = {.fd = lindy_can_fd(bus), .events = POLLIN};
-        poll(&pfd, 1, (int)(left / 1000) + 1);
-    }
+    recv_wait_hint(bus, f, what, ": UDP multicast on lo does not deliver here");
 }
 
 //---------------------------------------------------------------- loopback bus

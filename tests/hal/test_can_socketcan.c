@@ -109,16 +109,7 @@ static void raw_send(int s, canid_t id, uint8_t dlc, uint32_t payload)
 
 static void sc_recv_wait(lindy_can_t *bus, lindy_can_frame_t *f, const char *what)
 {
-    int64_t deadline = now_us() + WAIT_MS * 1000;
-    for (;;) {
-        int rc = lindy_can_recv(bus, f);
-        if (rc == 0) return;
-        if (rc != LINDY_CAN_EAGAIN) fail_msg("%s: lindy_can_recv = %d (%s)", what, rc, lindy_can_strerror(rc));
-        int64_t left = deadline - now_us();
-        if (left <= 0) fail_msg("%s: no frame within %d ms on %s", what, WAIT_MS, lindy_can_name(bus));
-        struct pollfd pfd = {.fd = lindy_can_fd(bus), .events = POLLIN};
-        poll(&pfd, 1, (int)(left / 1000) + 1);
-    }
+    recv_wait_hint(bus, f, what, "");
 }
 
 /* Standard, extended and RTR frames of every length reach the other node in
