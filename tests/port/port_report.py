@@ -104,8 +104,32 @@ for t in ("m7", "m4"):
                                  r"tolerance (\S+)\)", log, re.M)}
         targets.append(entry)
 
+GOALS = {"flash_bytes": 96 * 1024, "ram_bytes": 32 * 1024, "stack_bytes": 4096, "instr_per_cycle_m7": 200000,
+         "cycle_us": 2000}
+
+
+def misses(e):
+    """The issue's goals this image misses (the static stack counts only where it is complete)."""
+    out = []
+    if e["text"] + e["rodata"] > GOALS["flash_bytes"]:
+        out.append("flash")
+    if e["data"] + e["bss"] > GOALS["ram_bytes"]:
+        out.append("RAM")
+    if e["stack_max"] is None or e["stack_max"] > GOALS["stack_bytes"] or (
+            not e["stack_static_dynamic_frames"] and e["stack_static"] > GOALS["stack_bytes"]):
+        out.append("stack")
+    if e["instr_per_cycle"] is None or (e["cpu"] == "cortex-m7" and e["instr_per_cycle"] > GOALS["instr_per_cycle_m7"]):
+        out.append("instructions")
+    if e.get("est_us_per_cycle") is None or e["est_us_per_cycle"] > GOALS["cycle_us"]:
+        out.append("time (estimate)")
+    return out
+
+
+for e in targets:
+    e["goals_missed"] = misses(e)
+
 doc = {"targets": targets,
-       "goals": {"flash_bytes": 96 * 1024, "ram_bytes": 32 * 1024, "stack_bytes": 4096, "instr_per_cycle_m7": 200000},
+       "goals": GOALS,
        "notes": "text includes .ARM.exidx; RAM = data + bss, and bss holds the state structs (state_bytes); "
                 "est_us_per_cycle is an ESTIMATE: executed instructions / clock, i.e. 1 instruction per cycle, "
                 "with no cache, flash wait-state or FPU latency model (QEMU has no cycle model)."}
@@ -117,6 +141,10 @@ for e in targets:
     print("%-10s %-6s %8d %7d %6d %8d %8d %9s %9d %10s %9s  %s" % (
         e["cpu"], e["variant"], e["text"], e["rodata"], e["data"], e["bss"], e["state_bytes"],
         e["stack_max"], e["stack_static"], e["instr_per_cycle"], e.get("est_us_per_cycle"), e["golden"]))
-print("goals: flash (text+rodata) <= 98304, RAM (data+bss) <= 32768, stack <= 4096, instr/cycle <= 200000 (M7)")
+print("goals: flash (text+rodata) <= 98304, RAM (data+bss) <= 32768, stack <= 4096, instr/cycle <= 200000 (M7),"
+      " estimated cycle <= 2000 us")
+for e in targets:
+    print("  %s/%s: %s" % (e["cpu"], e["variant"],
+                           "all goals met" if not e["goals_missed"] else "misses " + ", ".join(e["goals_missed"])))
 print("est us: ESTIMATE at 400 MHz (M7) / 168 MHz (M4), 1 instruction per clock")
 print("wrote %s" % os.path.join(PB, "port.json"))
