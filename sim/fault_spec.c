@@ -4,10 +4,11 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "config_text.h"
 
 static const char *const g_kinds[LINDY_FAULT_NKINDS] = {
     "drive_fault", "can_drop", "bus_silence", "camera_blackout", "occlusion", "frame_corrupt", "nan_torque",
@@ -15,27 +16,6 @@ static const char *const g_kinds[LINDY_FAULT_NKINDS] = {
 static const char *const g_keys[LINDY_FAULT_NKEYS] = { "kind", "at_s", "duration_s", "target", "rate" };
 #define KINDS_TEXT "drive_fault | can_drop | bus_silence | camera_blackout | occlusion | frame_corrupt | nan_torque"
 #define KEYS_TEXT "kind, at_s, duration_s, target, rate"
-
-static int fail(char *err, size_t errsz, const char *fmt, ...)
-{
-    if (err && errsz) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errsz, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
-
-static int parse_num(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v)) return -1;
-    *out = v;
-    return 0;
-}
 
 /* Decimal digits only, 1..max_digits of them, no leading zero unless the value is 0. */
 static int parse_uint(const char *s, size_t max_digits, int *out)
@@ -93,23 +73,23 @@ static int set_value(lindy_fault_spec_t *f, int k, const char *v, char *err, siz
     case LINDY_FAULT_KEY_KIND:
         for (i = 0; i < LINDY_FAULT_NKINDS && strcmp(v, g_kinds[i]); i++) {
         }
-        if (i == LINDY_FAULT_NKINDS) return fail(err, errsz, "[fault.%d] kind = '%s': expected one of " KINDS_TEXT, n, v);
+        if (i == LINDY_FAULT_NKINDS) return lindy_cfg_fail(err, errsz, "[fault.%d] kind = '%s': expected one of " KINDS_TEXT, n, v);
         f->kind = i;
         return 0;
     case LINDY_FAULT_KEY_TARGET:
         if (parse_uint(v, 2, &i) != 0 || i > LINDY_FAULT_TARGET_MAX)
-            return fail(err, errsz, "[fault.%d] target = '%s': expected an integer in [0, %d] (drive node or leg, 0 = all)",
-                        n, v, LINDY_FAULT_TARGET_MAX);
+            return lindy_cfg_fail(err, errsz, "[fault.%d] target = '%s': expected an integer in [0, %d] (drive node or leg, 0 = all)",
+                                  n, v, LINDY_FAULT_TARGET_MAX);
         f->target = i;
         return 0;
     case LINDY_FAULT_KEY_RATE:
-        if (parse_num(v, &x) != 0 || x < 0 || x > 1)
-            return fail(err, errsz, "[fault.%d] rate = '%s': expected a probability in [0, 1]", n, v);
+        if (lindy_cfg_number(v, &x) != 0 || x < 0 || x > 1)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] rate = '%s': expected a probability in [0, 1]", n, v);
         f->rate = x;
         return 0;
     default:
-        if (parse_num(v, &x) != 0 || x < 0 || x > 86400)
-            return fail(err, errsz, "[fault.%d] %s = '%s': expected seconds in [0, 86400]", n, g_keys[k], v);
+        if (lindy_cfg_number(v, &x) != 0 || x < 0 || x > 86400)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] %s = '%s': expected seconds in [0, 86400]", n, g_keys[k], v);
         if (k == LINDY_FAULT_KEY_AT) f->at_s = x;
         else f->duration_s = x;
         return 0;
@@ -120,17 +100,17 @@ int lindy_fault_set(lindy_fault_spec_t *tab, int *n, int number, const char *key
                     size_t errsz)
 {
     if (!tab || !n || !key || !value || *n < 0 || *n > LINDY_FAULT_MAX || number < 1)
-        return fail(err, errsz, "[fault.%d]: bad argument", number);
+        return lindy_cfg_fail(err, errsz, "[fault.%d]: bad argument", number);
     int k = lindy_fault_key_index(key);
-    if (k < 0) return fail(err, errsz, "[fault.%d] %s: unknown key (known: " KEYS_TEXT ")", number, key);
+    if (k < 0) return lindy_cfg_fail(err, errsz, "[fault.%d] %s: unknown key (known: " KEYS_TEXT ")", number, key);
     lindy_fault_spec_t *f = lindy_fault_find(tab, *n, number);
     if (!f) {
         if (*n >= LINDY_FAULT_MAX)
-            return fail(err, errsz, "[fault.%d]: more than %d fault sections", number, LINDY_FAULT_MAX);
+            return lindy_cfg_fail(err, errsz, "[fault.%d]: more than %d fault sections", number, LINDY_FAULT_MAX);
         f = &tab[(*n)++];
         lindy_fault_spec_init(f, number);
     }
-    if (f->given & (1u << k)) return fail(err, errsz, "[fault.%d] %s: given twice", number, key);
+    if (f->given & (1u << k)) return lindy_cfg_fail(err, errsz, "[fault.%d] %s: given twice", number, key);
     if (set_value(f, k, value, err, errsz) != 0) return -1;
     f->given |= 1u << k;
     return 0;
@@ -141,28 +121,28 @@ int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t e
     int dummy;
     if (!key) key = &dummy;
     *key = -1;
-    if (!f) return fail(err, errsz, "[fault.N]: bad argument");
+    if (!f) return lindy_cfg_fail(err, errsz, "[fault.N]: bad argument");
     const int n = f->number, kind = f->kind;
     if (!(f->given & (1u << LINDY_FAULT_KEY_KIND)) || kind < 0 || kind >= LINDY_FAULT_NKINDS)
-        return fail(err, errsz, "[fault.%d]: kind missing (expected one of " KINDS_TEXT ")", n);
+        return lindy_cfg_fail(err, errsz, "[fault.%d]: kind missing (expected one of " KINDS_TEXT ")", n);
     if (kind == LINDY_FAULT_DRIVE_FAULT && f->duration_s != 0) {
         *key = LINDY_FAULT_KEY_DURATION;
-        return fail(err, errsz,
-                    "[fault.%d] duration_s = %g: drive_fault latches until the master resets the drive; only 0 is accepted",
-                    n, f->duration_s);
+        return lindy_cfg_fail(err, errsz,
+                              "[fault.%d] duration_s = %g: drive_fault latches until the master resets the drive; only 0 is accepted",
+                              n, f->duration_s);
     }
     const int whole =
         kind == LINDY_FAULT_BUS_SILENCE || kind == LINDY_FAULT_CAMERA_BLACKOUT || kind == LINDY_FAULT_FRAME_CORRUPT;
     if (whole && (f->given & (1u << LINDY_FAULT_KEY_TARGET))) {
         *key = LINDY_FAULT_KEY_TARGET;
-        return fail(err, errsz, "[fault.%d] target: does not apply to %s (it acts on the whole %s)", n, g_kinds[kind],
-                    kind == LINDY_FAULT_BUS_SILENCE ? "bus" : "camera link");
+        return lindy_cfg_fail(err, errsz, "[fault.%d] target: does not apply to %s (it acts on the whole %s)", n,
+                              g_kinds[kind], kind == LINDY_FAULT_BUS_SILENCE ? "bus" : "camera link");
     }
     const int rated = kind == LINDY_FAULT_CAN_DROP || kind == LINDY_FAULT_FRAME_CORRUPT;
     if (!rated && (f->given & (1u << LINDY_FAULT_KEY_RATE))) {
         *key = LINDY_FAULT_KEY_RATE;
-        return fail(err, errsz, "[fault.%d] rate: applies to can_drop and frame_corrupt only, not to %s", n,
-                    g_kinds[kind]);
+        return lindy_cfg_fail(err, errsz, "[fault.%d] rate: applies to can_drop and frame_corrupt only, not to %s", n,
+                              g_kinds[kind]);
     }
     return 0;
 }

@@ -6,13 +6,13 @@
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <ini.h>
 
+#include "config_text.h"
 #include "lcm_link.h"
 #include "traj_source.h"
 
@@ -94,17 +94,6 @@ static const char *const g_traj_types[] = { "circle", "halfcircle", "square", "l
 
 //---------------------------------------------------------------- helpers
 
-static int fail(char *err, size_t errsz, const char *fmt, ...)
-{
-    if (err && errsz) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errsz, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
-
 static int is_foreign(const char *section)
 {
     for (size_t i = 0; i < sizeof g_foreign / sizeof g_foreign[0]; i++)
@@ -118,16 +107,6 @@ int lindy_plant_config_section_known(const char *section)
     if (is_foreign(section) || lindy_fault_section_number(section) > 0) return 1;
     for (size_t i = 0; i < NKEYS; i++)
         if (!strcmp(section, g_keys[i].section)) return 1;
-    return 0;
-}
-
-static int parse_num(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v)) return -1;
-    *out = v;
     return 0;
 }
 
@@ -171,10 +150,10 @@ static const key_def_t *find_key(const char *section, const char *key)
 static int set_num(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
 {
     double x;
-    int ok = parse_num(v, &x) == 0 && (k->lo_open ? x > k->lo : x >= k->lo) && x <= k->hi;
+    int ok = lindy_cfg_number(v, &x) == 0 && (k->lo_open ? x > k->lo : x >= k->lo) && x <= k->hi;
     if (!ok)
-        return fail(err, errsz, "[%s] %s = '%s': expected a number in %c%g, %g]", k->section, k->key, v,
-                    k->lo_open ? '(' : '[', k->lo, k->hi);
+        return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected a number in %c%g, %g]", k->section, k->key, v,
+                              k->lo_open ? '(' : '[', k->lo, k->hi);
     if (k->off) *(double *)((char *)c + k->off) = x;
     return 0;
 }
@@ -183,8 +162,8 @@ static int set_str(lindy_plant_config_t *c, const key_def_t *k, const char *v, c
 {
     size_t n = strlen(v);
     if (n >= LINDY_PLANT_CFG_STR || (k->lo > 0 && n == 0))
-        return fail(err, errsz, "[%s] %s: expected %s text of at most %d characters", k->section, k->key,
-                    k->lo > 0 ? "non-empty" : "a", LINDY_PLANT_CFG_STR - 1);
+        return lindy_cfg_fail(err, errsz, "[%s] %s: expected %s text of at most %d characters", k->section, k->key,
+                              k->lo > 0 ? "non-empty" : "a", LINDY_PLANT_CFG_STR - 1);
     memcpy((char *)c + k->off, v, n + 1);
     return 0;
 }
@@ -199,7 +178,7 @@ static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, 
         char all[128];
         size_t len = 0;
         for (int j = 0; j < n; j++) len += (size_t)snprintf(all + len, sizeof all - len, "%s%s", j ? " | " : "", list[j]);
-        return fail(err, errsz, "[%s] %s = '%s': expected one of %s", k->section, k->key, v, all);
+        return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of %s", k->section, k->key, v, all);
     }
     if (k->kind == K_MODE) c->mode = (lindy_plant_mode_t)i;
     else if (k->kind == K_SOURCE) c->source = (lindy_plant_src_t)i;
@@ -215,7 +194,7 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
     case K_STR: return set_str(c, k, v, err, errsz);
     case K_ONOFF:
         if (strcmp(v, "on") && strcmp(v, "off"))
-            return fail(err, errsz, "[%s] %s = '%s': expected one of off | on", k->section, k->key, v);
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of off | on", k->section, k->key, v);
         c->camera = !strcmp(v, "on");
         return 0;
     case K_MODE:
@@ -223,20 +202,21 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
     case K_TRAJ: return set_enum(c, k, v, err, errsz);
     case K_SEED:
         if (parse_seed(v, &c->noise.seed) != 0)
-            return fail(err, errsz, "[%s] %s = '%s': expected an integer in [0, 18446744073709551615]", k->section,
-                        k->key, v);
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected an integer in [0, 18446744073709551615]",
+                                  k->section, k->key, v);
         return 0;
     case K_ROBOT:
         if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
-            return fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     case K_FREE_NUM:
-        if (parse_num(v, &x) != 0) return fail(err, errsz, "[%s] %s = '%s': expected a number", k->section, k->key, v);
+        if (lindy_cfg_number(v, &x) != 0)
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected a number", k->section, k->key, v);
         return 0;
     case K_FREE: return 0;
     }
-    return fail(err, errsz, "[%s] %s: internal error", k->section, k->key);
+    return lindy_cfg_fail(err, errsz, "[%s] %s: internal error", k->section, k->key);
 }
 
 const lindy_fault_spec_t *lindy_plant_config_fault(const lindy_plant_config_t *c, int number)
@@ -247,18 +227,18 @@ const lindy_fault_spec_t *lindy_plant_config_fault(const lindy_plant_config_t *c
 int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const char *key, const char *value, char *err,
                            size_t errsz)
 {
-    if (!c || !section || !key || !value) return fail(err, errsz, "NULL argument");
+    if (!c || !section || !key || !value) return lindy_cfg_fail(err, errsz, "NULL argument");
     if (is_foreign(section)) return 1;
     int fn = lindy_fault_section_number(section);
-    if (fn < 0) return fail(err, errsz, "[%s]: %s", section, LINDY_FAULT_SECTION_HELP);
+    if (fn < 0) return lindy_cfg_fail(err, errsz, "[%s]: %s", section, LINDY_FAULT_SECTION_HELP);
     if (fn > 0) return lindy_fault_set(c->faults, &c->nfaults, fn, key, value, err, errsz);
     if (!lindy_plant_config_section_known(section))
-        return fail(err, errsz, "[%s]: unknown section (" KNOWN_SECTIONS ")", section);
+        return lindy_cfg_fail(err, errsz, "[%s]: unknown section (" KNOWN_SECTIONS ")", section);
     const key_def_t *k = find_key(section, key);
     if (!k) {
         char known[512];
         known_keys(section, known, sizeof known);
-        return fail(err, errsz, "[%s] %s: unknown key (known: %s)", section, key, known);
+        return lindy_cfg_fail(err, errsz, "[%s] %s: unknown key (known: %s)", section, key, known);
     }
     return set_value(c, k, value, err, errsz);
 }
@@ -284,15 +264,15 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
 {
     if (strcmp(c->robot, "quattro") != 0)
-        return fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
+        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
     if (c->source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_kind(c->traj) < 0)
-        return fail(err, errsz,
-                    "[trajectory] type = '%s': the plant's playback source plays only square | circle | halfcircle | hold",
-                    c->traj);
+        return lindy_cfg_fail(err, errsz,
+                              "[trajectory] type = '%s': the plant's playback source plays only square | circle | halfcircle | hold",
+                              c->traj);
     double n = round(LINDY_PLANT_PERIOD_S / c->dt_s);
     if (n < 1 || fabs(n * c->dt_s - LINDY_PLANT_PERIOD_S) > 1e-12)
-        return fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
-    if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return fail(err, errsz, "[fault.N]: bad fault count");
+        return lindy_cfg_fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
+    if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return lindy_cfg_fail(err, errsz, "[fault.N]: bad fault count");
     for (int i = 0; i < c->nfaults; i++) {
         int key;
         if (lindy_fault_check(&c->faults[i], &key, err, errsz) != 0) return -1;
@@ -340,17 +320,17 @@ static int scan_header(scan_t *sc, const char *sec, const char *name, int line, 
 {
     sc->cur = NULL;
     int fn = lindy_fault_section_number(sec);
-    if (fn < 0) return fail(err, errsz, "%s:%d: [%s]: %s", name, line, sec, LINDY_FAULT_SECTION_HELP);
+    if (fn < 0) return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: %s", name, line, sec, LINDY_FAULT_SECTION_HELP);
     if (fn == 0) {
         if (lindy_plant_config_section_known(sec)) return 0;
-        return fail(err, errsz, "%s:%d: [%s]: unknown section (" KNOWN_SECTIONS ")", name, line, sec);
+        return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: unknown section (" KNOWN_SECTIONS ")", name, line, sec);
     }
     for (int i = 0; i < sc->n; i++)
         if (sc->f[i].number == fn)
-            return fail(err, errsz, "%s:%d: [%s]: section given twice (first at line %d)", name, line, sec,
-                        sc->f[i].header);
+            return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: section given twice (first at line %d)", name, line, sec,
+                                  sc->f[i].header);
     if (sc->n >= LINDY_FAULT_MAX)
-        return fail(err, errsz, "%s:%d: [%s]: more than %d fault sections", name, line, sec, LINDY_FAULT_MAX);
+        return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: more than %d fault sections", name, line, sec, LINDY_FAULT_MAX);
     sc->cur = &sc->f[sc->n++];
     memset(sc->cur, 0, sizeof *sc->cur);
     sc->cur->number = fn;
@@ -411,7 +391,7 @@ static int check_fault_sections(const lindy_plant_config_t *c, const scan_t *sc,
         int key;
         if (lindy_fault_check(f ? f : &empty, &key, msg, sizeof msg) == 0) continue;
         int line = key >= 0 && l->key[key] ? l->key[key] : l->header;
-        return fail(err, errsz, "%s:%d: %s", name, line, msg);
+        return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, msg);
     }
     return 0;
 }
@@ -423,20 +403,20 @@ int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, co
     ini_ctx_t x = { c, "", 0 };
     int line = ini_parse_string(text, on_ini_key, &x);
     if (line == 0) return check_fault_sections(c, &sc, name, err, errsz);
-    if (x.failed) return fail(err, errsz, "%s:%d: %s", name, line, x.msg);
-    return fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
+    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, x.msg);
+    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
 }
 
 int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t errsz)
 {
     FILE *f = fopen(path, "rb");
-    if (!f) return fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
+    if (!f) return lindy_cfg_fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
     size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX + 1, f);
     int rd_err = ferror(f);
     fclose(f);
-    if (rd_err) return fail(err, errsz, "%s: read error", path);
-    if (n > LINDY_PLANT_CFG_FILE_MAX) return fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
-    if (memchr(buf, 0, n)) return fail(err, errsz, "%s: not a text file (NUL byte)", path);
+    if (rd_err) return lindy_cfg_fail(err, errsz, "%s: read error", path);
+    if (n > LINDY_PLANT_CFG_FILE_MAX) return lindy_cfg_fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
+    if (memchr(buf, 0, n)) return lindy_cfg_fail(err, errsz, "%s: not a text file (NUL byte)", path);
     buf[n] = 0;
     return 0;
 }
@@ -444,7 +424,7 @@ int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t 
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
 {
     char *buf = malloc(LINDY_PLANT_CFG_FILE_MAX + 2);
-    if (!buf) return fail(err, errsz, "%s: out of memory", path);
+    if (!buf) return lindy_cfg_fail(err, errsz, "%s: out of memory", path);
     int rc = lindy_plant_config_read_file(path, buf, err, errsz);
     if (rc == 0) rc = lindy_plant_config_load_string(c, buf, path, err, errsz);
     free(buf);
@@ -483,8 +463,8 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
     opterr = 0;
     int ch, idx;
     while ((ch = getopt_long(argc, argv, ":c:qh", lo, &idx)) != -1) {
-        if (ch == '?') return fail(err, errsz, "unknown option '%s'", argv[optind - 1]);
-        if (ch == ':') return fail(err, errsz, "option '%s' needs a value", argv[optind - 1]);
+        if (ch == '?') return lindy_cfg_fail(err, errsz, "unknown option '%s'", argv[optind - 1]);
+        if (ch == ':') return lindy_cfg_fail(err, errsz, "option '%s' needs a value", argv[optind - 1]);
         if (ch == 'h') return 1;
         if (pass == 0 && ch == 'c') {
             if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
@@ -493,10 +473,10 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
         } else if (pass == 1 && ch == 0) {
             char msg[448];
             if (lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg) != 0)
-                return fail(err, errsz, "--%s: %s", g_overrides[idx].opt, msg);
+                return lindy_cfg_fail(err, errsz, "--%s: %s", g_overrides[idx].opt, msg);
         }
     }
-    if (optind < argc) return fail(err, errsz, "unexpected argument '%s'", argv[optind]);
+    if (optind < argc) return lindy_cfg_fail(err, errsz, "unexpected argument '%s'", argv[optind]);
     return 0;
 }
 

@@ -4,19 +4,11 @@
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int fail(char *err, size_t errsz, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errsz, fmt, ap);
-    va_end(ap);
-    return -1;
-}
+#include "config_text.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
@@ -75,14 +67,15 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
                 c->space = (lindy_space_t)i;
                 return 0;
             }
-        return fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
+        return lindy_cfg_fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
     }
     if (!strcmp(key, "deadline_miss_max")) {
         char *end;
         errno = 0;
         const long n = strtol(v, &end, 10);
         if (end == v || *end || errno || n < 1 || n > 1000)
-            return fail(err, errsz, "[controller] deadline_miss_max = '%s': expected an integer in [1, 1000]", v);
+            return lindy_cfg_fail(err, errsz, "[controller] deadline_miss_max = '%s': expected an integer in [1, 1000]",
+                                  v);
         c->deadline_miss_max = (int)n;
         return 0;
     }
@@ -94,15 +87,15 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         while (*end == ' ' || *end == '\t') end++;
         const int below = g_num[i].lo_open ? !(d > g_num[i].lo) : !(d >= g_num[i].lo);
         if (end == v || *end || errno || !isfinite(d) || below || d > g_num[i].hi)
-            return fail(err, errsz, "[controller] %s = '%s': expected a number in %s%g, %g]", key, v,
-                        g_num[i].lo_open ? "(" : "[", g_num[i].lo, g_num[i].hi);
+            return lindy_cfg_fail(err, errsz, "[controller] %s = '%s': expected a number in %s%g, %g]", key, v,
+                                  g_num[i].lo_open ? "(" : "[", g_num[i].lo, g_num[i].hi);
         *(double *)((char *)c + g_num[i].off) = d;
         return 0;
     }
-    return fail(err, errsz,
-                "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                "track_err_max_m, track_err_max_rad, deadline_miss_max, ee_noise_m, ee_noise_deg)",
-                key);
+    return lindy_cfg_fail(err, errsz,
+                          "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
+                          "track_err_max_m, track_err_max_rad, deadline_miss_max, ee_noise_m, ee_noise_deg)",
+                          key);
 }
 
 /* Up to n numbers separated by blanks (and ';' when semis): count read, -1 on junk. */
@@ -129,7 +122,7 @@ static int traj_key(lindy_traj_spec_t *t, const char *key, const char *v, char *
     double d[4 * LINDY_TRAJ_MAX_WAYPOINTS + 1];
     if (!strcmp(key, "type")) {
         const int ty = lindy_traj_type_from_name(v);
-        if (ty < 0) return fail(err, errsz, "[trajectory] type = '%s': expected circle, halfcircle, square, lissajous, waypoints or hold", v);
+        if (ty < 0) return lindy_cfg_fail(err, errsz, "[trajectory] type = '%s': expected circle, halfcircle, square, lissajous, waypoints or hold", v);
         t->type = ty;
         return 0;
     }
@@ -140,21 +133,21 @@ static int traj_key(lindy_traj_spec_t *t, const char *key, const char *v, char *
         for (char *tok = strtok(tmp, " \t"); tok; tok = strtok(NULL, " \t")) {
             const int pl = lindy_traj_plane_from_name(tok);
             if (pl < 0 || n == LINDY_TRAJ_MAX_PLANES)
-                return fail(err, errsz, "[trajectory] planes = '%s': expected up to %d of xy, xz, yz", v, LINDY_TRAJ_MAX_PLANES);
+                return lindy_cfg_fail(err, errsz, "[trajectory] planes = '%s': expected up to %d of xy, xz, yz", v, LINDY_TRAJ_MAX_PLANES);
             t->plane[n++] = pl;
         }
-        if (n == 0) return fail(err, errsz, "[trajectory] planes: empty");
+        if (n == 0) return lindy_cfg_fail(err, errsz, "[trajectory] planes: empty");
         t->nplane = n;
         return 0;
     }
     if (!strcmp(key, "offset_m")) {
-        if (parse_list(v, d, 3, 0) != 3) return fail(err, errsz, "[trajectory] offset_m = '%s': expected three numbers 'x y z'", v);
+        if (parse_list(v, d, 3, 0) != 3) return lindy_cfg_fail(err, errsz, "[trajectory] offset_m = '%s': expected three numbers 'x y z'", v);
         for (int i = 0; i < 3; i++) t->offset_m[i] = (lindy_real_t)d[i];
         return 0;
     }
     if (!strcmp(key, "freq_ratio")) {
         if (parse_list(v, d, 2, 0) != 2 || d[0] != floor(d[0]) || d[1] != floor(d[1]) || d[0] < 1 || d[1] < 1)
-            return fail(err, errsz, "[trajectory] freq_ratio = '%s': expected two integers 'a b' >= 1", v);
+            return lindy_cfg_fail(err, errsz, "[trajectory] freq_ratio = '%s': expected two integers 'a b' >= 1", v);
         t->freq_ratio[0] = (int)d[0];
         t->freq_ratio[1] = (int)d[1];
         return 0;
@@ -162,8 +155,8 @@ static int traj_key(lindy_traj_spec_t *t, const char *key, const char *v, char *
     if (!strcmp(key, "waypoints")) {
         const int n = parse_list(v, d, 4 * LINDY_TRAJ_MAX_WAYPOINTS, 1);
         if (n < 0 || n % 4 != 0)
-            return fail(err, errsz, "[trajectory] waypoints: expected 'x y z th; ...' with 4 numbers per point, at most %d points",
-                        LINDY_TRAJ_MAX_WAYPOINTS);
+            return lindy_cfg_fail(err, errsz, "[trajectory] waypoints: expected 'x y z th; ...' with 4 numbers per point, at most %d points",
+                                  LINDY_TRAJ_MAX_WAYPOINTS);
         t->nwaypoint = n / 4;
         for (int i = 0; i < n; i++) t->waypoint[i / 4][i % 4] = (lindy_real_t)d[i];
         return 0;
@@ -176,59 +169,30 @@ static int traj_key(lindy_traj_spec_t *t, const char *key, const char *v, char *
     };
     for (size_t i = 0; i < sizeof nums / sizeof nums[0]; i++) {
         if (strcmp(key, nums[i].k)) continue;
-        if (parse_list(v, d, 1, 0) != 1) return fail(err, errsz, "[trajectory] %s = '%s': expected a number", key, v);
+        if (parse_list(v, d, 1, 0) != 1)
+            return lindy_cfg_fail(err, errsz, "[trajectory] %s = '%s': expected a number", key, v);
         *nums[i].dst = (lindy_real_t)d[0];
         return 0;
     }
     if (!strcmp(key, "repeat")) {
         if (parse_list(v, d, 1, 0) != 1 || d[0] != floor(d[0]) || d[0] < 1 || d[0] > LINDY_TRAJ_MAX_REPEAT)
-            return fail(err, errsz, "[trajectory] repeat = '%s': expected an integer in [1, %d]", v, LINDY_TRAJ_MAX_REPEAT);
+            return lindy_cfg_fail(err, errsz, "[trajectory] repeat = '%s': expected an integer in [1, %d]", v, LINDY_TRAJ_MAX_REPEAT);
         t->repeat = (int)d[0];
         return 0;
     }
-    return fail(err, errsz, "[trajectory] %s: unknown key", key);
+    return lindy_cfg_fail(err, errsz, "[trajectory] %s: unknown key", key);
 }
 
 typedef struct {
     lindy_ctl_config_t *c;
     char msg[512];
     int failed;
-    char fault_sec[32];      /* the [fault.N] section being read */
-    int fault_is_nan;
-    lindy_ctl_nan_fault_t fault;
 } ini_ctx_t;
-
-/* A [fault.N] section ends when another starts or the file ends. */
-static void fault_flush(ini_ctx_t *x)
-{
-    if (x->fault_sec[0] && x->fault_is_nan && x->c->n_nan_fault < LINDY_CTL_MAX_NAN)
-        x->c->nan_fault[x->c->n_nan_fault++] = x->fault;
-    x->fault_sec[0] = 0;
-    x->fault_is_nan = 0;
-    memset(&x->fault, 0, sizeof x->fault);
-}
-
-static void fault_key(ini_ctx_t *x, const char *sec, const char *key, const char *v)
-{
-    if (strcmp(sec, x->fault_sec)) {
-        fault_flush(x);
-        snprintf(x->fault_sec, sizeof x->fault_sec, "%s", sec);
-    }
-    /* the plant's parser has checked every value already */
-    if (!strcmp(key, "kind")) x->fault_is_nan = !strcmp(v, "nan_torque");
-    else if (!strcmp(key, "at_s")) x->fault.at_s = strtod(v, NULL);
-    else if (!strcmp(key, "duration_s")) x->fault.duration_s = strtod(v, NULL);
-    else if (!strcmp(key, "target")) x->fault.target = (int)strtol(v, NULL, 10);
-}
 
 static int on_key(void *user, const char *sec, const char *key, const char *v)
 {
     ini_ctx_t *x = user;
     int rc = 0;
-    if (!strncmp(sec, "fault.", 6)) {
-        fault_key(x, sec, key, v);
-        return 1;
-    }
     if (!strcmp(sec, "controller")) rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
     else if (!strcmp(sec, "trajectory")) rc = traj_key(&x->c->traj, key, v, x->msg, sizeof x->msg);
     if (rc < 0) {
@@ -248,24 +212,24 @@ int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, si
     memset(&x, 0, sizeof x);
     x.c = c;
     const int line = ini_parse_string(buf, on_key, &x);
-    fault_flush(&x);
     if (line == 0) return 0;
-    if (x.failed) return fail(err, errsz, "%s:%d: %s", path, line, x.msg);
-    return fail(err, errsz, "%s:%d: syntax error", path, line);
+    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", path, line, x.msg);
+    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", path, line);
 }
 
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 {
     if (lindy_plant_config_check(&c->base.plant, err, errsz)) return -1;
-    if (lindy_obs_check_opts(&c->base.obs) != LINDY_OK) return fail(err, errsz, "[observer]: options out of range");
+    if (lindy_obs_check_opts(&c->base.obs) != LINDY_OK)
+        return lindy_cfg_fail(err, errsz, "[observer]: options out of range");
     if (lindy_edge_check_opts(&c->base.edge) != LINDY_OK)
-        return fail(err, errsz, "[observer]: edge-fit options out of range");
+        return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");
     if (c->base.exposure_us >= 2000)
-        return fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", c->base.exposure_us);
+        return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", c->base.exposure_us);
     static lindy_traj_t t;
     const lindy_real_t home[4] = { 0, 0, 0, 0 };
     const char *why = NULL;
     if (lindy_traj_init(&t, &c->traj, home, &why) != LINDY_OK)
-        return fail(err, errsz, "%s: [trajectory]: %s", c->path, why ? why : "cannot be planned");
+        return lindy_cfg_fail(err, errsz, "%s: [trajectory]: %s", c->path, why ? why : "cannot be planned");
     return 0;
 }

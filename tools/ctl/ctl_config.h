@@ -30,9 +30,10 @@
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
  * Any other [controller] key, or a bad value, is an error naming file:line.
- * [fault.N] sections are the plant's (it validates them); the controller reads
- * those of kind = nan_torque, which it injects into its own torque output:
- * at_s, duration_s, target (motor 1..4, 0 = all).
+ * [fault.N] sections are the plant's: base.plant.faults holds them as the
+ * plant's parser validated them. The controller injects those of kind =
+ * nan_torque into its own torque output: at_s, duration_s (0: one cycle),
+ * target (motor 1..4, 0 = all).
  * [trajectory]: every key of DESIGN §5 (type, size_m, planes, rotate_x_deg,
  *   offset_m = "x y z", peak_speed_mps, peak_accel_mps2, theta_amp_rad,
  *   freq_ratio = "a b", waypoints = "x y z th; x y z th; ...", repeat) and the
@@ -50,14 +51,6 @@
 #include "../observe/observe_config.h"
 #include "traj/traj.h"
 
-#define LINDY_CTL_MAX_NAN 16
-
-/** A nan_torque fault of [fault.N]: the controller's own (the others live in the plant). */
-typedef struct {
-    double at_s, duration_s;  /**< plant time; duration 0: one cycle */
-    int target;               /**< motor 1..4, 0 = all */
-} lindy_ctl_nan_fault_t;
-
 typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
 
 typedef struct {
@@ -68,8 +61,6 @@ typedef struct {
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
     int deadline_miss_max;
-    lindy_ctl_nan_fault_t nan_fault[LINDY_CTL_MAX_NAN];
-    int n_nan_fault;
     char path[512];
 } lindy_ctl_config_t;
 

@@ -267,11 +267,14 @@ static void plan(app_t *a, int64_t t_sim)
     }
 }
 
-/* [fault.N] kind = nan_torque: the control law's output of the target motor(s) becomes NaN. */
+/* [fault.N] kind = nan_torque: the control law's output of the target motor(s) becomes NaN
+ * (the plant's parser validated the sections; duration 0 here means one cycle). */
 static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
 {
-    for (int f = 0; f < a->cfg.n_nan_fault; f++) {
-        const lindy_ctl_nan_fault_t *n = &a->cfg.nan_fault[f];
+    const lindy_plant_config_t *pc = &a->cfg.base.plant;
+    for (int f = 0; f < pc->nfaults; f++) {
+        const lindy_fault_spec_t *n = &pc->faults[f];
+        if (n->kind != LINDY_FAULT_NAN_TORQUE) continue;
         const int64_t t0 = (int64_t)llround(n->at_s * 1e6);
         const int64_t t1 = t0 + (n->duration_s > 0 ? (int64_t)llround(n->duration_s * 1e6) : PERIOD_US);
         if (t_sim < t0 || t_sim >= t1) continue;

@@ -4,19 +4,11 @@
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int fail(char *err, size_t errsz, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errsz, fmt, ap);
-    va_end(ap);
-    return -1;
-}
+#include "config_text.h"
 
 void lindy_observe_config_defaults(lindy_observe_config_t *c)
 {
@@ -89,8 +81,8 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
         double d;
         if (!strcmp(key, "calib_rot_deg") || !strcmp(key, "calib_pos_m")) {
             if (parse_num(v, 0, strcmp(key, "calib_rot_deg") ? 10 : 180, &d))
-                return fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %s]", key, v,
-                            strcmp(key, "calib_rot_deg") ? "10" : "180");
+                return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %s]", key, v,
+                                      strcmp(key, "calib_rot_deg") ? "10" : "180");
             if (!strcmp(key, "calib_rot_deg")) c->calib_rot_deg = d;
             else c->calib_pos_m = d;
             return 0;
@@ -105,36 +97,36 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
     int ch;
     if (!strcmp(key, "evolution")) {
         if (parse_choice(v, "const_vel", "const_accel", &ch))
-            return fail(err, errsz, "[observer] evolution = '%s': expected const_vel or const_accel", v);
+            return lindy_cfg_fail(err, errsz, "[observer] evolution = '%s': expected const_vel or const_accel", v);
         c->obs.evolution = ch ? LINDY_OBS_CONST_ACCEL : LINDY_OBS_CONST_VEL;
         return 0;
     }
     if (!strcmp(key, "fusion")) {
         if (parse_choice(v, "none", "encoders", &ch))
-            return fail(err, errsz, "[observer] fusion = '%s': expected none or encoders", v);
+            return lindy_cfg_fail(err, errsz, "[observer] fusion = '%s': expected none or encoders", v);
         c->obs.fusion = ch;
         return 0;
     }
     if (!strcmp(key, "velocity")) {
         if (parse_choice(v, "filter", "thesis", &ch))
-            return fail(err, errsz, "[observer] velocity = '%s': expected filter or thesis", v);
+            return lindy_cfg_fail(err, errsz, "[observer] velocity = '%s': expected filter or thesis", v);
         c->obs.velocity = ch ? LINDY_OBS_VEL_THESIS : LINDY_OBS_VEL_FILTER;
         return 0;
     }
     if (!strcmp(key, "timestamps")) {
         if (parse_choice(v, "nominal", "exposure", &ch))
-            return fail(err, errsz, "[observer] timestamps = '%s': expected exposure or nominal", v);
+            return lindy_cfg_fail(err, errsz, "[observer] timestamps = '%s': expected exposure or nominal", v);
         c->obs.exposure_time = ch;
         return 0;
     }
     if (!strcmp(key, "roi_schedule")) {
         if (parse_choice(v, "fixed", "alternate", &ch))
-            return fail(err, errsz, "[observer] roi_schedule = '%s': expected alternate or fixed", v);
+            return lindy_cfg_fail(err, errsz, "[observer] roi_schedule = '%s': expected alternate or fixed", v);
         c->roi.schedule = ch ? LINDY_ROIPRED_ALTERNATE : LINDY_ROIPRED_FIXED;
         return 0;
     }
     if (!strcmp(key, "accel_prior") || !strcmp(key, "robust")) {
-        if (parse_choice(v, "off", "on", &ch)) return fail(err, errsz, "[observer] %s = '%s': expected on or off", key, v);
+        if (parse_choice(v, "off", "on", &ch)) return lindy_cfg_fail(err, errsz, "[observer] %s = '%s': expected on or off", key, v);
         if (!strcmp(key, "accel_prior")) c->obs.accel_prior = ch;
         else c->edge.robust = ch ? LINDY_EDGE_ROBUST_TUKEY : LINDY_EDGE_ROBUST_NONE;
         return 0;
@@ -143,16 +135,16 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
         if (strcmp(key, g_num[i].key)) continue;
         double d;
         if (parse_num(v, g_num[i].lo, g_num[i].hi, &d) || (g_num[i].integer && d != floor(d)))
-            return fail(err, errsz, "[observer] %s = '%s': expected %s in [%g, %g]", key, v,
-                        g_num[i].integer ? "an integer" : "a number", g_num[i].lo, g_num[i].hi);
+            return lindy_cfg_fail(err, errsz, "[observer] %s = '%s': expected %s in [%g, %g]", key, v,
+                                  g_num[i].integer ? "an integer" : "a number", g_num[i].lo, g_num[i].hi);
         set_num(c, key, d);
         return 0;
     }
-    return fail(err, errsz,
-                "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
-                "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
-                "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
-                key);
+    return lindy_cfg_fail(err, errsz,
+                          "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
+                          "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
+                          "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
+                          key);
 }
 
 typedef struct {
@@ -179,8 +171,8 @@ int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char 
     ini_ctx_t x = { c, "", 0 };
     const int line = ini_parse_string(buf, on_key, &x);
     if (line == 0) return 0;
-    if (x.failed) return fail(err, errsz, "%s:%d: %s", path, line, x.msg);
-    return fail(err, errsz, "%s:%d: syntax error", path, line);
+    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", path, line, x.msg);
+    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", path, line);
 }
 
 int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, char *err, size_t errsz)
@@ -189,7 +181,7 @@ int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, 
     const char *dot = strchr(assignment, '.'), *eq = strchr(assignment, '=');
     if (!dot || !eq || dot > eq || dot - assignment >= (long)sizeof sec || eq - dot - 1 >= (long)sizeof key ||
         dot == assignment || eq == dot + 1)
-        return fail(err, errsz, "--set '%s': expected section.key=value", assignment);
+        return lindy_cfg_fail(err, errsz, "--set '%s': expected section.key=value", assignment);
     memcpy(sec, assignment, (size_t)(dot - assignment));
     sec[dot - assignment] = 0;
     memcpy(key, dot + 1, (size_t)(eq - dot - 1));
@@ -203,14 +195,15 @@ int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, 
 int lindy_observe_config_check(const lindy_observe_config_t *c, char *err, size_t errsz)
 {
     if (c->plant.source != LINDY_PLANT_SRC_PLAYBACK)
-        return fail(err, errsz, "[plant] source = %s: lindy-observe moves the plant itself (playback only)",
-                    lindy_plant_src_name(c->plant.source));
+        return lindy_cfg_fail(err, errsz, "[plant] source = %s: lindy-observe moves the plant itself (playback only)",
+                              lindy_plant_src_name(c->plant.source));
     if (c->plant.mode != LINDY_PLANT_LOCKSTEP)
-        return fail(err, errsz, "[plant] mode = realtime: lindy-observe runs in lockstep only");
+        return lindy_cfg_fail(err, errsz, "[plant] mode = realtime: lindy-observe runs in lockstep only");
     if (lindy_plant_config_check(&c->plant, err, errsz)) return -1;
-    if (lindy_obs_check_opts(&c->obs) != LINDY_OK) return fail(err, errsz, "[observer]: options out of range");
-    if (lindy_edge_check_opts(&c->edge) != LINDY_OK) return fail(err, errsz, "[observer]: edge-fit options out of range");
-    if (c->exposure_us >= 2000) return fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle",
-                                            c->exposure_us);
+    if (lindy_obs_check_opts(&c->obs) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[observer]: options out of range");
+    if (lindy_edge_check_opts(&c->edge) != LINDY_OK)
+        return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");
+    if (c->exposure_us >= 2000) return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle",
+                                                      c->exposure_us);
     return 0;
 }
