@@ -47,6 +47,7 @@
 #include "plant.h"
 #include "plant_config.h"
 #include "playback.h"
+#include "rt_sched.h"
 #include "stub_ctl.h"
 #include "traj_source.h"
 
@@ -616,6 +617,14 @@ int main(int argc, char **argv)
     install_signals();
     rc = setup(r);
     if (rc == 0) {
+        /* after the set-up, so that the model, the camera's tables and the buffers are in memory
+         * and locked before the first period */
+        char rt_msg[256] = "";
+        if (r->cfg.rt_prio > 0 || r->cfg.cpu >= 0) {
+            lindy_rt_t rt;
+            lindy_rt_setup(&rt, r->cfg.rt_prio, r->cfg.cpu, rt_msg, sizeof rt_msg);
+            fprintf(stderr, "lindy-plant: %s\n", rt_msg);
+        }
         if (!r->cfg.quiet)
             fprintf(stderr, "lindy-plant: %s, source %s, %g s, camera %s, LCM %s\n", lindy_plant_mode_name(r->cfg.mode),
                     lindy_plant_src_name(r->cfg.source), r->cfg.duration_s, r->cam ? "on" : "off", r->link.url);

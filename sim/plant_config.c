@@ -257,6 +257,7 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->source = LINDY_PLANT_SRC_LCM;
     snprintf(c->lcm_url, sizeof c->lcm_url, "%s", LINDY_LCM_URL_DEFAULT);
     c->ack_timeout_s = 5.0;
+    c->cpu = -1;
     snprintf(c->can_bus, sizeof c->can_bus, "auto");
     c->camera_transfer_us = 100;
 }
@@ -451,13 +452,15 @@ static void build_longopts(struct option *lo)
     lo[NOVR + 0] = (struct option){ "config", required_argument, 0, 'c' };
     lo[NOVR + 1] = (struct option){ "quiet", no_argument, 0, 'q' };
     lo[NOVR + 2] = (struct option){ "help", no_argument, 0, 'h' };
-    lo[NOVR + 3] = (struct option){ 0, 0, 0, 0 };
+    lo[NOVR + 3] = (struct option){ "rt-prio", required_argument, 0, 'P' };
+    lo[NOVR + 4] = (struct option){ "cpu", required_argument, 0, 'C' };
+    lo[NOVR + 5] = (struct option){ 0, 0, 0, 0 };
 }
 
 /* One getopt pass; pass 0 loads --config, pass 1 applies the overrides. */
 static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, char *err, size_t errsz)
 {
-    struct option lo[NOVR + 4];
+    struct option lo[NOVR + 6];
     build_longopts(lo);
     optind = 0; /* GNU: full re-initialisation */
     opterr = 0;
@@ -470,6 +473,16 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
             if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
         } else if (pass == 1 && ch == 'q') {
             c->quiet = 1;
+        } else if (pass == 1 && (ch == 'P' || ch == 'C')) {
+            char *end;
+            errno = 0;
+            const long v = strtol(optarg, &end, 10);
+            const long hi = ch == 'P' ? 99 : 1023;
+            if (end == optarg || *end || errno || v < 0 || v > hi)
+                return lindy_cfg_fail(err, errsz, "--%s '%s': expected an integer in [0, %ld]", ch == 'P' ? "rt-prio" : "cpu",
+                                      optarg, hi);
+            if (ch == 'P') c->rt_prio = (int)v;
+            else c->cpu = (int)v;
         } else if (pass == 1 && ch == 0) {
             char msg[448];
             if (lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg) != 0)
@@ -510,6 +523,8 @@ void lindy_plant_config_usage(const char *prg)
             "      --ack-timeout S      lockstep wait for an ack (or a SYNC), wall seconds (default 5)\n"
             "      --can-bus SPEC       loopback[:GROUP:PORT] | socketcan:IF | auto (default; source can)\n"
             "      --camera on|off      the emulated ROI camera on LINDY_ROI_REQUEST / LINDY_ROI_FRAME (default off)\n"
+            "      --rt-prio N          SCHED_FIFO at priority N (1..99) before the run; 0 (default) none\n"
+            "      --cpu N              pin to CPU N before the run (default: not pinned)\n"
             "  -q, --quiet              no start-up line\n"
             "  -h, --help\n"
             "Exit status: 0 run completed, 1 bad usage or config, 2 runtime failure.\n",

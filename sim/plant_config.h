@@ -69,6 +69,8 @@ typedef struct {
     double ack_timeout_s;
     char can_bus[LINDY_PLANT_CFG_STR];   /**< CAN bus spec, source can */
     int quiet;                           /**< CLI only: no start-up banner */
+    int rt_prio;                         /**< CLI only: SCHED_FIFO priority, 0 none (hal/rt_sched.h) */
+    int cpu;                             /**< CLI only: CPU to pin to, -1 none */
     int camera;                          /**< [camera] enabled */
     double camera_transfer_us;           /**< [camera] transfer_us */
     double camera_image_px;              /**< [noise] image_px */

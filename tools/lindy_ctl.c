@@ -152,7 +152,11 @@ static int setup(app_t *a)
     }
     so.track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so.track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
-    so.deadline_miss_max = a->cfg.deadline_miss_max;
+    so.late_per_cycles = a->cfg.late_per_cycles;
+    so.late_burst_max = a->cfg.late_burst_max;
+    /* a set-point held as long as the drives' RPDO event timer (0x1400:05, written at boot) has
+     * stopped them */
+    so.hold_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
     if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return lindy_ctl_fail(a, "safety", "options rejected"), 2;
     const char *why = NULL;
     if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
@@ -228,8 +232,8 @@ static int write_report(const app_t *a)
         const fault_rec_t *r = &a->faults[i];
         double react = r->reaction_ms;
         if (i == 0 && a->sm.fault.reaction_us >= 0) react = 1e-3 * (double)a->sm.fault.reaction_us;
-        fprintf(f, "%s{\"kind\": \"%s\", \"t_s\": %.4f, \"cause\": \"%s\", \"reaction_ms\": %.3f}", i ? ", " : "", r->kind,
-                r->t_s, r->cause, react);
+        fprintf(f, "%s{\"kind\": \"%s\", \"t_s\": %.4f, \"cycle\": %ld, \"cause\": \"%s\", \"reaction_ms\": %.3f}",
+                i ? ", " : "", r->kind, r->t_s, r->cycle, r->cause, react);
     }
     const lindy_co_master_stats_t *s = &a->drv.m.stat;
     fprintf(f, "],\n   \"drives\": {\"stale_cycles\": %ld, \"rx_frames\": %u, \"rx_malformed\": %u, \"rx_rejected\": %u, "
@@ -239,6 +243,10 @@ static int write_report(const app_t *a)
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
                "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->vis.frames,
             a->vis.unplaced, a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
+    fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_hold_ms\": %.3f, "
+               "\"hold_max_ms\": %.3f, \"hold_limit_ms\": %.3f, \"skipped_periods\": %ld, \"answer_us_max\": %.1f},\n",
+            a->late_torque, a->late_idle, 1e3 * (double)a->sm.o.late_hold_s, 1e-3 * (double)a->sm.hold_max_seen_us,
+            1e3 * (double)a->sm.o.hold_max_s, a->clk.skipped, a->answer_us_max);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
     fclose(f);

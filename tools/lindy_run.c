@@ -29,6 +29,7 @@
 #include <lcm/eventlog.h>
 #include <math.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,6 +45,7 @@
 #include "plant_config.h"
 #include "robot/robot_params.h"
 #include "run/run_metrics.h"
+#include "run/run_preflight.h"
 
 typedef struct {
     const char *scenario, *bus, *out;
@@ -67,6 +69,8 @@ typedef struct {
     long ntel, tel_cap;
     pid_t plant, ctl;
     int plant_status, ctl_status, plant_done, ctl_done;
+    int ncpu;
+    lindy_preflight_t preflight;
 } runner_t;
 
 static volatile sig_atomic_t g_stop;
@@ -265,6 +269,30 @@ static void progress(const runner_t *r, double wall)
             (double)t->core_us, (double)t->wake_late_us, wall);
 }
 
+#define CPU_CTL "1"
+#define CPU_PLANT "0"
+#define PLANT_RT_PRIO "79" /* below the controller's 80: on a shared CPU the controller goes first */
+#define CTL_RT_PRIO 80
+#define PREFLIGHT_CYCLES 500
+
+/* About a second of the controller's wake-up pattern on its CPU, before anything starts. */
+static void preflight(runner_t *r)
+{
+    lindy_sm_opts_t so;
+    lindy_sm_defaults(&so);
+    const double period_us = 1e6 * LINDY_PLANT_PERIOD_S;
+    const double late_us = 1e6 * (double)so.late_hold_s - period_us, stall_us = 1e6 * (double)so.hold_max_s - period_us;
+    if (lindy_preflight_run(&r->preflight, PREFLIGHT_CYCLES, (int)period_us, r->ncpu >= 2 ? atoi(CPU_CTL) : -1, CTL_RT_PRIO,
+                            late_us, stall_us, so.late_per_cycles)) {
+        fprintf(stderr, "lindy-run: %s\n", r->preflight.verdict);
+        return;
+    }
+    const lindy_preflight_t *p = &r->preflight;
+    fprintf(stderr, "lindy-run: pre-flight, %d wake-ups of %.0f us (%s): p50 %.0f us, p99 %.0f us, max %.0f us\n", p->cycles,
+            period_us, p->rt, p->p50_us, p->p99_us, p->max_us);
+    fprintf(stderr, "lindy-run: %s\n", p->verdict);
+}
+
 static int start_processes(runner_t *r, const char *dir)
 {
     char plant_bin[1100], ctl_bin[1100], plog[1200], clog[1200], seed[32], dur[32];
@@ -278,15 +306,24 @@ static int start_processes(runner_t *r, const char *dir)
     /* The plant computes each period when the controller's SYNC starts it, as the drives answer
      * the SYNC: in real time the controller's absolute 2 ms timer paces both processes. */
     const char *mode = "lockstep";
-    char *pargv[] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
-                      r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
-                      "--quiet", NULL };
+    /* Real time: the plant answers every SYNC within the cycle, so it is as much a part of the
+     * loop as the controller: both at SCHED_FIFO, each on a CPU of its own where there are two
+     * (the controller on CPU_CTL, the plant on CPU_PLANT); this runner only records. */
+    const int split = r->o.realtime && r->ncpu >= 2;
+    char *pargv[24] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
+                        r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
+                        "--quiet", NULL };
+    int np = 18;
+    if (r->o.realtime) { pargv[np++] = "--rt-prio"; pargv[np++] = PLANT_RT_PRIO; }
+    if (split) { pargv[np++] = "--cpu"; pargv[np++] = CPU_PLANT; }
+    pargv[np] = NULL;
     r->plant = spawn(plant_bin, pargv, plog, NULL);
     if (r->plant < 0) return -1;
     char outarg[1200];
     snprintf(outarg, sizeof outarg, "%s", dir);
-    char *cargv[] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
-                      r->o.realtime ? "--realtime" : "--lockstep", "--seed", seed, "--out", outarg, "--quiet", NULL };
+    char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
+                        r->o.realtime ? "--realtime" : "--lockstep", "--seed", seed, "--out", outarg, NULL };
+    if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only */
     r->ctl = spawn(ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"));
     return r->ctl < 0 ? -1 : 0;
@@ -361,6 +398,36 @@ static const char *json_value(const char *text, const char *key, char *out, size
     return out;
 }
 
+/* The number after "key": in text, or NAN. */
+static double json_number(const char *text, const char *key)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\": ", key);
+    const char *p = text ? strstr(text, pat) : NULL;
+    if (!p) return NAN;
+    char *end;
+    const double v = strtod(p + strlen(pat), &end);
+    return end == p + strlen(pat) ? NAN : v;
+}
+
+/* The controller's first recorded fault as one line: cause, time, cycle and state at the time. */
+static const char *first_fault(const char *dir)
+{
+    static char line[512];
+    char path[1200], cause[160], kind[64];
+    snprintf(path, sizeof path, "%s/ctl.json", dir);
+    const char *ctl = read_small(path);
+    const char *f = ctl ? strstr(ctl, "\"faults\": [{") : NULL;
+    if (!f) {
+        snprintf(line, sizeof line, "no fault recorded (%s)", ctl ? "ctl.json has none" : "no ctl.json");
+        return line;
+    }
+    const double t = json_number(f, "t_s"), cycle = json_number(f, "cycle");
+    snprintf(line, sizeof line, "%s: %s at t %.3f s, cycle %.0f", json_value(f, "kind", kind, sizeof kind, "?"),
+             json_value(f, "cause", cause, sizeof cause, "?"), t, cycle);
+    return line;
+}
+
 static int write_metrics(const runner_t *r, const char *dir, const lindy_run_metrics_t *m, uint64_t hash,
                          long lost_gt, long lost_tel)
 {
@@ -400,6 +467,9 @@ static int write_metrics(const runner_t *r, const char *dir, const lindy_run_met
                "\"cycle_offset\": %d,\n", (unsigned long long)hash, lost_gt, lost_tel, m->offset);
     fprintf(f, "  \"processes\": {\"plant_exit\": %d, \"ctl_exit\": %d},\n", exit_code(r->plant_status),
             exit_code(r->ctl_status));
+    char pre[512];
+    lindy_preflight_json(&r->preflight, pre, sizeof pre);
+    fprintf(f, "  %s,\n", pre);
     fprintf(f, "  \"controller\": %s\n}\n", ctl && ctl[0] == '{' ? ctl : "{\"faults\": []}");
     fclose(f);
     return 0;
@@ -421,6 +491,18 @@ static void summary(const runner_t *r, const lindy_run_metrics_t *m, const char 
     printf("  observer RMSE %.3f mm, %.4f rad; IDM NRMSE max %.3f; deadline misses %ld; ROIs %ld, lost %ld\n",
            1e3 * m->obs_pos_rmse_m, m->obs_rot_rmse_rad, m->idm_nrmse_max, m->deadline_misses, m->rois,
            m->tracking_losses);
+    if (r->o.realtime) {
+        char path[1200];
+        snprintf(path, sizeof path, "%s/ctl.json", dir);
+        const char *ctl = read_small(path);
+        printf("  real time: late cycles %.0f with torque, %.0f without (set-point held > %.1f ms); longest hold %.2f ms "
+               "(limit %.1f ms); %.0f periods skipped\n",
+               json_number(ctl, "late_cycles_torque"), json_number(ctl, "late_cycles_idle"), json_number(ctl, "late_hold_ms"),
+               json_number(ctl, "hold_max_ms"), json_number(ctl, "hold_limit_ms"), json_number(ctl, "skipped_periods"));
+        if (r->preflight.ok)
+            printf("  pre-flight wake-up p50 %.0f, p99 %.0f, max %.0f us: %s\n", r->preflight.p50_us, r->preflight.p99_us,
+                   r->preflight.max_us, r->preflight.can_hold ? "holds a 2 ms cycle" : "CANNOT hold a 2 ms cycle");
+    }
     printf("  outputs: %s/metrics.json, %s/run.lcmlog, %s/run.csv", dir, dir, dir);
     if (r->o.plots) printf(", %s/path3d.png, errors.png, torques.png, jitter.png, roi_pred.png", dir);
     printf("\n");
@@ -486,6 +568,8 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     if (loop)
         snprintf(r->can_bus, sizeof r->can_bus, "loopback:239.254.%u.%u:%u", (u >> 8) % 250 + 1, u % 250 + 1,
                  26000 + u % 6000);
+    cpu_set_t cpus;
+    r->ncpu = sched_getaffinity(0, sizeof cpus, &cpus) == 0 ? CPU_COUNT(&cpus) : 1;
     const ssize_t n = readlink("/proc/self/exe", r->bin_dir, sizeof r->bin_dir - 1);
     if (n <= 0) { fprintf(stderr, "lindy-run: cannot locate itself\n"); return 2; }
     r->bin_dir[n] = 0;
@@ -523,6 +607,7 @@ int main(int argc, char **argv)
     if (!r.o.quiet)
         fprintf(stderr, "lindy-run: %s, %s, bus %s, seed %llu, out %s\n", r.name, r.o.realtime ? "realtime" : "lockstep",
                 r.can_bus, (unsigned long long)r.cfg.noise.seed, dir);
+    if (r.o.realtime) preflight(&r);
     if (start_processes(&r, dir)) { fprintf(stderr, "lindy-run: cannot start the processes: %s\n", strerror(errno)); return 2; }
     record(&r);
     lindy_lcm_close(&r.link);
@@ -558,9 +643,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "lindy-run: lindy-plant exited with %d (see %s/plant.log)\n", plant_rc, dir);
         return 2;
     }
-    if (m.final_state == LINDY_SM_FAULT) { fprintf(stderr, "lindy-run: the run ended in FAULT: torque off was not confirmed\n"); return 2; }
+    if (m.final_state == LINDY_SM_FAULT) {
+        fprintf(stderr, "lindy-run: the run ended in FAULT (torque off was not confirmed): %s (see %s/ctl.log)\n", first_fault(dir), dir);
+        return 2;
+    }
     if (m.final_state == LINDY_SM_SAFE && !r.has_faults) {
-        fprintf(stderr, "lindy-run: the controller stopped the robot (SAFE) without an injected fault: see %s/ctl.log\n", dir);
+        fprintf(stderr, "lindy-run: the controller stopped the robot (SAFE) without an injected fault: %s (see %s/ctl.log)\n",
+                first_fault(dir), dir);
         return 2;
     }
     if (m.final_state != LINDY_SM_READY && m.final_state != LINDY_SM_SAFE) {

@@ -23,7 +23,10 @@ void lindy_sm_defaults(lindy_sm_opts_t *o)
     o->track_err_max_rad = LINDY_R(0.2);
     o->camera_miss_max = 8;
     o->degraded_max_s = LINDY_R(0.2);
-    o->deadline_miss_max = 3;
+    o->hold_max_s = LINDY_R(0.008);
+    o->late_hold_s = LINDY_R(0.0025);
+    o->late_per_cycles = 20;
+    o->late_burst_max = 25;
     o->stop_s = LINDY_R(0.006);
     o->sto_timeout_s = LINDY_R(0.02);
 }
@@ -42,7 +45,11 @@ int lindy_sm_check_opts(const lindy_sm_opts_t *o)
     if (!(isfinite(o->workspace_margin_m) && o->workspace_margin_m >= 0)) return LINDY_ERR_ARG;
     if (!positive(o->track_err_max_m) || !positive(o->track_err_max_rad) || !positive(o->degraded_max_s))
         return LINDY_ERR_ARG;
-    if (o->camera_miss_max < 1 || o->deadline_miss_max < 1) return LINDY_ERR_ARG;
+    if (o->camera_miss_max < 1 || o->late_per_cycles < 2 || o->late_per_cycles > 1000 || o->late_burst_max < 1 ||
+        o->late_burst_max > 100000)
+        return LINDY_ERR_ARG;
+    if (!positive(o->late_hold_s) || !positive(o->hold_max_s) || !(o->hold_max_s > o->late_hold_s) || o->hold_max_s > LINDY_R(1.0))
+        return LINDY_ERR_ARG;
     if (!positive(o->stop_s) || o->stop_s > LINDY_R(0.1) || !positive(o->sto_timeout_s)) return LINDY_ERR_ARG;
     return LINDY_OK;
 }
@@ -139,6 +146,30 @@ static int outside_workspace(const lindy_sm_t *sm, const lindy_real_t pose[4])
     return 0;
 }
 
+/* Lateness, in every state: the count, the longest hold and the bucket. */
+static void count_lateness(lindy_sm_t *sm, const lindy_sm_input_t *in)
+{
+    if (in->hold_us > sm->hold_max_seen_us) sm->hold_max_seen_us = in->hold_us;
+    const int late = (lindy_real_t)in->hold_us > sm->o.late_hold_s * US_PER_S;
+    if (late) {
+        sm->late_cycles++;
+        sm->late_level += sm->o.late_per_cycles;
+    }
+    if (sm->late_level > 0) sm->late_level--;
+}
+
+/* More than late_burst_max late cycles in a row fill it to more than this, and so does a
+ * rate above one in late_per_cycles kept up for long. */
+static int late_bucket_full(const lindy_sm_t *sm)
+{
+    return sm->late_level > sm->o.late_burst_max * (sm->o.late_per_cycles - 1);
+}
+
+static int held_too_long(const lindy_sm_t *sm, const lindy_sm_input_t *in)
+{
+    return (lindy_real_t)in->hold_us >= sm->o.hold_max_s * US_PER_S;
+}
+
 /* The watchdogs and limits of a moving or holding robot; the first cause found, or NONE. */
 static lindy_sm_cause_t check(lindy_sm_t *sm, const lindy_sm_input_t *in, int *detail)
 {
@@ -147,8 +178,7 @@ static lindy_sm_cause_t check(lindy_sm_t *sm, const lindy_sm_input_t *in, int *d
 #define FOUND(c, d) do { if (found == LINDY_CAUSE_NONE) { found = (c); *detail = (d); } else sm->causes[c]++; } while (0)
     if (in->nonfinite) FOUND(LINDY_CAUSE_NONFINITE, 0);
     if (in->observer_diverged) FOUND(LINDY_CAUSE_OBSERVER, 0);
-    sm->deadline_misses = in->deadline_missed ? sm->deadline_misses + 1 : 0;
-    if (sm->deadline_misses >= sm->o.deadline_miss_max) FOUND(LINDY_CAUSE_DEADLINE, sm->deadline_misses);
+    if (late_bucket_full(sm)) FOUND(LINDY_CAUSE_LATENESS, (int)sm->late_cycles);
     if (in->camera_ok) {
         sm->camera_misses = 0;
         sm->degraded = 0;
@@ -187,9 +217,14 @@ lindy_sm_action_t lindy_sm_step(lindy_sm_t *sm, const lindy_sm_input_t *in)
 {
     if (!sm || !in) return LINDY_ACT_TORQUE_OFF;
     sm->cycles++;
+    count_lateness(sm, in);
     const int active = sm->state == LINDY_SM_INIT || sm->state == LINDY_SM_READY || sm->state == LINDY_SM_RUN;
     if (active && in->drive_fault) {
         latch(sm, LINDY_CAUSE_DRIVE, in->drive_node, in->t_us);
+        begin_stop(sm, in->t_us, 0);
+    } else if ((sm->state == LINDY_SM_READY || sm->state == LINDY_SM_RUN) && held_too_long(sm, in)) {
+        /* the drives' RPDO timer has stopped them: braking through them is not trusted */
+        latch(sm, LINDY_CAUSE_DEADLINE, (int)(in->hold_us / 1000), in->t_us);
         begin_stop(sm, in->t_us, 0);
     }
     switch (sm->state) {
@@ -252,6 +287,7 @@ const char *lindy_sm_cause_name(lindy_sm_cause_t c)
     case LINDY_CAUSE_TRACKING: return "tracking";
     case LINDY_CAUSE_STOP_TIMEOUT: return "stop_timeout";
     case LINDY_CAUSE_OPERATOR: return "operator";
+    case LINDY_CAUSE_LATENESS: return "lateness";
     default: return "?";
     }
 }

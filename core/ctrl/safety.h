@@ -26,7 +26,22 @@
  *               encoder rows) for at most degraded_max_s, then a controlled
  *               stop. Any good frame ends the degraded period.
  *   observer    its divergence flag: controlled stop
- *   deadline    deadline_miss_max overruns in a row: controlled stop
+ *   deadline    the set-point the drives hold (CiA 402 CST: the last RPDO,
+ *               latched at each SYNC) ages while a cycle is late; hold_us is
+ *               its age when this cycle's set-point goes out. A cycle is
+ *               late when hold_us > late_hold_s. The drives stop by
+ *               themselves when a set-point is held for their RPDO event
+ *               timer (0x1400:05), so hold_us >= hold_max_s (that timer) is
+ *               a stall the drives have already reacted to: torque off at
+ *               once, as for a drive fault (cause deadline, detail the
+ *               ms held). Below it a late cycle costs tracking, not safety,
+ *               and is only counted, unless lateness is sustained: a leaky
+ *               bucket gains late_per_cycles on a late cycle and leaks one per
+ *               cycle, so more than one late cycle in late_per_cycles for
+ *               long, or more than late_burst_max late cycles in a row, is a
+ *               host that cannot hold the cycle: controlled stop (cause
+ *               lateness, detail the late cycles counted so far). Checked in READY and RUN only: while no
+ *               drive produces torque a late cycle is counted, never a stop.
  *   non-finite  a NaN or Inf anywhere in the cycle's numbers: controlled
  *               stop on the last finite estimate
  *   limits      measured joint torque above torque_limit_nm by more than
@@ -63,13 +78,14 @@ typedef enum {
     LINDY_CAUSE_BOOT,           /**< boot or enable did not complete */
     LINDY_CAUSE_CAMERA,         /**< encoder-only for longer than degraded_max_s */
     LINDY_CAUSE_OBSERVER,       /**< the observer's divergence flag */
-    LINDY_CAUSE_DEADLINE,       /**< deadline_miss_max overruns in a row */
+    LINDY_CAUSE_DEADLINE,       /**< a set-point held for the drives' RPDO timer (a stall) */
     LINDY_CAUSE_NONFINITE,      /**< NaN or Inf in the cycle */
     LINDY_CAUSE_TORQUE,         /**< measured torque over the limit */
     LINDY_CAUSE_WORKSPACE,      /**< estimate outside the workspace */
     LINDY_CAUSE_TRACKING,       /**< tracking error over its bound */
     LINDY_CAUSE_STOP_TIMEOUT,   /**< torque off not confirmed in time */
     LINDY_CAUSE_OPERATOR,       /**< stop requested from outside */
+    LINDY_CAUSE_LATENESS,       /**< late cycles sustained beyond the bucket (see deadline) */
     LINDY_CAUSE_COUNT
 } lindy_sm_cause_t;
 
@@ -91,7 +107,10 @@ typedef struct {
     lindy_real_t track_err_max_rad;   /**< > 0 (0.2) */
     int camera_miss_max;              /**< >= 1 (8: two rounds of the four legs) */
     lindy_real_t degraded_max_s;      /**< > 0 (0.2) */
-    int deadline_miss_max;            /**< >= 1 (3) */
+    lindy_real_t hold_max_s;          /**< > late_hold_s (0.008: the drives' RPDO event timer) */
+    lindy_real_t late_hold_s;         /**< > 0 (0.0025: a period and a quarter) */
+    int late_per_cycles;              /**< >= 2 (20): sustained, at most one late cycle in this many */
+    int late_burst_max;               /**< >= 1 (25): late cycles in a row beyond this stop */
     lindy_real_t stop_s;              /**< (0, 0.1] (0.006) */
     lindy_real_t sto_timeout_s;       /**< > 0 (0.02): torque off confirmed within */
 } lindy_sm_opts_t;
@@ -105,7 +124,7 @@ typedef struct {
     int drives_off;           /**< 1: every drive reports torque off (or fault) */
     int camera_ok;            /**< 1: a frame with at least one contour */
     int observer_diverged;
-    int deadline_missed;
+    int64_t hold_us;          /**< age of the drives' set-point as this cycle's goes out; 0 unknown */
     int nonfinite;            /**< 1: a NaN or Inf was seen */
     lindy_real_t tau_meas_nm[LINDY_SM_NQ];
     lindy_real_t pose[4];     /**< estimate */
@@ -125,7 +144,10 @@ typedef struct {
     lindy_sm_state_t state;
     lindy_sm_fault_t fault;       /**< the latched first fault */
     long causes[LINDY_CAUSE_COUNT];
-    int camera_misses, deadline_misses;
+    int camera_misses;
+    int late_level;               /**< the lateness bucket (see deadline above) */
+    long late_cycles;             /**< cycles with hold_us > late_hold_s, in every state */
+    int64_t hold_max_seen_us;     /**< the longest hold_us seen, in every state */
     int degraded;                 /**< 1: encoder-only state */
     int64_t degraded_since_us;
     int64_t stop_since_us;        /**< STOPPING or torque-off request start */

@@ -24,6 +24,7 @@ static void ok_input(lindy_sm_input_t *in, int64_t t_us)
     in->camera_ok = 1;
     in->have_pose = 1;
     in->pose[2] = (lindy_real_t)-0.89;
+    in->hold_us = CYCLE_US;
 }
 
 /* BOOT -> INIT -> READY -> RUN with healthy inputs; returns the time reached. */
@@ -70,8 +71,10 @@ static int run_until_off(int64_t t, mod_fn mod, int n, int drives_off_after_requ
 
 static void nan_from_3(lindy_sm_input_t *in, int k) { in->nonfinite = k >= 3; }
 static void no_frames(lindy_sm_input_t *in, int k) { (void)k; in->camera_ok = 0; }
-static void late(lindy_sm_input_t *in, int k) { in->deadline_missed = k >= 2; }
-static void late_every_other(lindy_sm_input_t *in, int k) { in->deadline_missed = k % 2; }
+static void late(lindy_sm_input_t *in, int k) { if (k >= 2) in->hold_us = 3000; }
+static void stall_at_5(lindy_sm_input_t *in, int k) { if (k == 5) in->hold_us = 8000; }
+static void spike_every_25(lindy_sm_input_t *in, int k) { if (k % 25 == 0) in->hold_us = 7900; }
+static void late_every_10(lindy_sm_input_t *in, int k) { if (k % 10 == 0) in->hold_us = 3000; }
 static void big_torque_2(lindy_sm_input_t *in, int k) { if (k == 5) in->tau_meas_nm[1] = (lindy_real_t)200; }
 static void drive_fault_3(lindy_sm_input_t *in, int k) { if (k == 4) { in->drive_fault = 1; in->drive_node = 3; } }
 static void far_away(lindy_sm_input_t *in, int k) { if (k >= 1) in->pose[0] = (lindy_real_t)0.3; }
@@ -98,7 +101,7 @@ static void test_controlled_stops_are_bounded(void **state)
 {
     (void)state;
     const struct { mod_fn mod; lindy_sm_cause_t cause; } cases[] = {
-        { nan_from_3, LINDY_CAUSE_NONFINITE }, { late, LINDY_CAUSE_DEADLINE },
+        { nan_from_3, LINDY_CAUSE_NONFINITE }, { late, LINDY_CAUSE_LATENESS }, { late_every_10, LINDY_CAUSE_LATENESS },
         { big_torque_2, LINDY_CAUSE_TORQUE }, { far_away, LINDY_CAUSE_WORKSPACE },
         { tracking, LINDY_CAUSE_TRACKING }, { no_frames, LINDY_CAUSE_CAMERA },
     };
@@ -106,7 +109,7 @@ static void test_controlled_stops_are_bounded(void **state)
         lindy_sm_opts_t o;
         lindy_sm_defaults(&o);
         int64_t t = to_run(&o);
-        run_until_off(t, cases[i].mod, 400, 1);
+        run_until_off(t, cases[i].mod, 1000, 1);
         assert_int_equal(g_sm.state, LINDY_SM_SAFE);
         assert_int_equal(g_sm.fault.cause, cases[i].cause);
         assert_true(g_sm.fault.reaction_us >= (int64_t)(o.stop_s * 1e6));
@@ -144,9 +147,12 @@ static void test_isolated_misses_do_not_stop(void **state)
     lindy_sm_opts_t o;
     lindy_sm_defaults(&o);
     int64_t t = to_run(&o);
-    assert_int_equal(run_until_off(t, late_every_other, 300, 1), 300);
+    /* a host spike of almost the drives' RPDO timer every 50 ms, for 10 s: counted, not a stop */
+    assert_int_equal(run_until_off(t, spike_every_25, 5000, 1), 5000);
     assert_int_equal(g_sm.state, LINDY_SM_RUN);
-    t += 300 * CYCLE_US;
+    assert_int_equal(g_sm.late_cycles, 200);
+    assert_true(g_sm.hold_max_seen_us == 7900);
+    t += 5000 * CYCLE_US;
     /* 10 misses, 10 frames, repeated: degraded, never for longer than 0.2 s */
     int was_degraded = 0;
     for (int k = 0; k < 200; k++) {
@@ -159,6 +165,53 @@ static void test_isolated_misses_do_not_stop(void **state)
     assert_true(was_degraded);
     assert_int_equal(g_sm.state, LINDY_SM_RUN);
     assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_NONE);
+}
+
+/* A set-point held as long as the drives' RPDO timer: they have stopped, so torque off at once. */
+static void test_stall_cuts_torque_at_once(void **state)
+{
+    (void)state;
+    lindy_sm_opts_t o;
+    lindy_sm_defaults(&o);
+    int64_t t = to_run(&o);
+    run_until_off(t, stall_at_5, 50, 1);
+    assert_int_equal(g_sm.state, LINDY_SM_SAFE);
+    assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_DEADLINE);
+    assert_int_equal(g_sm.fault.detail, 8);
+    assert_true(g_sm.fault.reaction_us <= CYCLE_US);
+}
+
+/* late_burst_max late cycles in a row are ridden through, one more stops; none stops in INIT. */
+static void test_lateness_burst_and_idle(void **state)
+{
+    (void)state;
+    lindy_sm_opts_t o;
+    lindy_sm_defaults(&o);
+    for (int extra = 0; extra <= 1; extra++) {
+        int64_t t = to_run(&o);
+        for (int k = 0; k < 200 && g_sm.state == LINDY_SM_RUN; k++) {
+            lindy_sm_input_t in;
+            ok_input(&in, t + (int64_t)(k + 1) * CYCLE_US);
+            if (k < o.late_burst_max + extra) in.hold_us = 3000;
+            lindy_sm_step(&g_sm, &in);
+        }
+        if (extra) run_until_off(t + 200 * CYCLE_US, NULL, 50, 1);
+        assert_int_equal(g_sm.state, extra ? LINDY_SM_SAFE : LINDY_SM_RUN);
+        if (extra) assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_LATENESS);
+    }
+    /* INIT, drives not enabled: a second of late cycles and a stall are counted only */
+    assert_int_equal(lindy_sm_init(&g_sm, &o), LINDY_OK);
+    assert_int_equal(lindy_sm_booted(&g_sm, 0), LINDY_OK);
+    for (int k = 0; k < 500; k++) {
+        lindy_sm_input_t in;
+        ok_input(&in, (int64_t)(k + 1) * CYCLE_US);
+        in.drives_enabled = 0;
+        in.hold_us = k == 100 ? 50000 : 3000;
+        assert_int_equal(lindy_sm_step(&g_sm, &in), LINDY_ACT_NONE);
+    }
+    assert_int_equal(g_sm.state, LINDY_SM_INIT);
+    assert_int_equal(g_sm.late_cycles, 500);
+    assert_true(g_sm.hold_max_seen_us == 50000);
 }
 
 /* Drives that never confirm torque off end in FAULT, with the first cause kept. */
@@ -193,6 +246,12 @@ static void test_boot_fault_and_bad_options(void **state)
     lindy_sm_defaults(&o);
     o.work_min[1] = o.work_max[1];
     assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
+    lindy_sm_defaults(&o);
+    o.hold_max_s = o.late_hold_s;
+    assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
+    lindy_sm_defaults(&o);
+    o.late_per_cycles = 1;
+    assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
     assert_int_equal(lindy_sm_init(NULL, &o), LINDY_ERR_ARG);
     assert_string_equal(lindy_sm_state_name(LINDY_SM_STOPPING), "STOPPING");
     assert_string_equal(lindy_sm_cause_name(LINDY_CAUSE_CAMERA), "camera");
@@ -205,6 +264,8 @@ int main(void)
         cmocka_unit_test(test_controlled_stops_are_bounded),
         cmocka_unit_test(test_drive_fault_cuts_torque_at_once),
         cmocka_unit_test(test_isolated_misses_do_not_stop),
+        cmocka_unit_test(test_stall_cuts_torque_at_once),
+        cmocka_unit_test(test_lateness_burst_and_idle),
         cmocka_unit_test(test_unconfirmed_stop_is_fault),
         cmocka_unit_test(test_boot_fault_and_bad_options),
     };

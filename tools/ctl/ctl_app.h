@@ -23,8 +23,8 @@
 #define MAX_FAULTS 16
 #define LOCKSTEP_FIRST_TPDO2_MS 300 /* generous: a VM under TCG runs 25 times slower */
 #define LOCKSTEP_GRACE_MS 50
-#define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until deadline + this */
-#define REALTIME_FRAME_BY_US 1600 /* and the frame until deadline + this; the law needs < 0.1 ms */
+#define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until the SYNC + this */
+#define REALTIME_FRAME_BY_US 1600 /* and the frame until the SYNC + this; the law needs < 0.1 ms */
 #define APPROACH_MIN_S 0.05
 #define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 #define REQ_RING 4            /* cycles of ROI requests remembered */
@@ -46,6 +46,7 @@ typedef struct {
 typedef struct {
     char kind[32], cause[96];
     double t_s, reaction_ms;
+    long cycle;
 } fault_rec_t;
 
 typedef struct {
@@ -86,7 +87,10 @@ typedef struct {
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;
-    int last_missed;
+    int64_t t_sync_ns;                /* real time: when this cycle's SYNC went out */
+    int64_t t_rpdo_ns;                /* real time: when the last set-points went out, 0 before */
+    double answer_us_max;             /* real time: the slowest SYNC-to-TPDOs answer */
+    long late_torque, late_idle;      /* late cycles while the drives produce torque, and not */
     int frame_misses;                 /* cycles in a row without the awaited frame */
     char err[512];
 } app_t;

@@ -3,11 +3,9 @@
 #include "ctl_clock.h"
 
 #include <errno.h>
-#include <sched.h>
-#include <stdio.h>
-#include <string.h>
-#include <sys/mman.h>
 #include <time.h>
+
+#include "rt_sched.h"
 
 int64_t lindy_clock_mono_ns(void)
 {
@@ -18,28 +16,17 @@ int64_t lindy_clock_mono_ns(void)
 
 void lindy_clock_rt_setup(lindy_clock_t *c, int prio, int cpu, char *msg, size_t msgsz)
 {
-    char why[3][96] = { "", "", "" };
-    struct sched_param sp = { .sched_priority = prio };
-    c->fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-    if (!c->fifo) snprintf(why[0], sizeof why[0], "SCHED_FIFO refused (%s)", strerror(errno));
-    c->locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    if (!c->locked) snprintf(why[1], sizeof why[1], "mlockall refused (%s)", strerror(errno));
-    c->pinned = 0;
-    if (cpu >= 0) {
-        cpu_set_t set;
-        CPU_ZERO(&set);
-        CPU_SET(cpu, &set);
-        c->pinned = sched_setaffinity(0, sizeof set, &set) == 0;
-        if (!c->pinned) snprintf(why[2], sizeof why[2], "CPU %d affinity refused (%s)", cpu, strerror(errno));
-    }
-    snprintf(msg, msgsz, "real time: SCHED_FIFO %s, mlockall %s, CPU %s%s%s%s%s%s%s", c->fifo ? "on" : "off",
-             c->locked ? "on" : "off", c->pinned ? "pinned" : "free", why[0][0] ? "; " : "", why[0],
-             why[1][0] ? "; " : "", why[1], why[2][0] ? "; " : "", why[2]);
+    lindy_rt_t rt;
+    lindy_rt_setup(&rt, prio, cpu, msg, msgsz);
+    c->fifo = rt.fifo;
+    c->locked = rt.locked;
+    c->pinned = rt.pinned;
 }
 
 void lindy_clock_start(lindy_clock_t *c, int64_t period_ns)
 {
     c->period_ns = period_ns;
+    c->skipped = 0;
     c->t0_ns = lindy_clock_mono_ns() + period_ns;
 }
 
@@ -48,7 +35,7 @@ int64_t lindy_clock_deadline_ns(const lindy_clock_t *c, long k)
     return c->t0_ns + (int64_t)k * c->period_ns;
 }
 
-int64_t lindy_clock_wait_cycle(const lindy_clock_t *c, long k)
+int64_t lindy_clock_wait_cycle(lindy_clock_t *c, long k)
 {
     const int64_t dl = lindy_clock_deadline_ns(c, k);
     const struct timespec ts = { (time_t)(dl / 1000000000LL), (long)(dl % 1000000000LL) };
@@ -57,5 +44,9 @@ int64_t lindy_clock_wait_cycle(const lindy_clock_t *c, long k)
         rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
     } while (rc == EINTR);
     const int64_t late = lindy_clock_mono_ns() - dl;
+    if (late > c->period_ns) {
+        c->skipped += (long)(late / c->period_ns);
+        c->t0_ns += late;
+    }
     return late > 0 ? late : 0;
 }

@@ -41,7 +41,8 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->track_err_max_rad = 0.2;
     c->ee_noise_m = 1e-4;
     c->ee_noise_deg = 0.01;
-    c->deadline_miss_max = 3;
+    c->late_per_cycles = 20;
+    c->late_burst_max = 25;
 }
 
 typedef struct {
@@ -69,14 +70,15 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
             }
         return lindy_cfg_fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
     }
-    if (!strcmp(key, "deadline_miss_max")) {
+    if (!strcmp(key, "late_per_cycles") || !strcmp(key, "late_burst_max")) {
+        const int per = !strcmp(key, "late_per_cycles");
+        const long lo = per ? 2 : 1, hi = per ? 1000 : 100000;
         char *end;
         errno = 0;
         const long n = strtol(v, &end, 10);
-        if (end == v || *end || errno || n < 1 || n > 1000)
-            return lindy_cfg_fail(err, errsz, "[controller] deadline_miss_max = '%s': expected an integer in [1, 1000]",
-                                  v);
-        c->deadline_miss_max = (int)n;
+        if (end == v || *end || errno || n < lo || n > hi)
+            return lindy_cfg_fail(err, errsz, "[controller] %s = '%s': expected an integer in [%ld, %ld]", key, v, lo, hi);
+        *(per ? &c->late_per_cycles : &c->late_burst_max) = (int)n;
         return 0;
     }
     for (int i = 0; i < NNUM; i++) {
@@ -94,7 +96,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     }
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                          "track_err_max_m, track_err_max_rad, deadline_miss_max, ee_noise_m, ee_noise_deg)",
+                          "track_err_max_m, track_err_max_rad, late_per_cycles, late_burst_max, ee_noise_m, ee_noise_deg)",
                           key);
 }
 

@@ -24,8 +24,10 @@
  *                            5 ms), ee 3.5 ms (sensor; 148, 109, 180 um at 3, 3.5, 4 ms), joint
  *                            2.5 ms (encoders; 125, 72, 213 um at 2, 2.5, 3 ms)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
- *     deadline_miss_max = 3  [1, 1000]: cycles in a row that end after the next SYNC's
- *                            deadline before the supervisor stops (real time)
+ *     late_per_cycles = 20   [2, 1000]: real time, sustained lateness: at most one late cycle
+ *                            (the drives' set-point held over 2.5 ms) in this many
+ *     late_burst_max = 25    [1, 100000]: and at most this many late cycles in a row; beyond
+ *                            either the supervisor stops (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
@@ -60,7 +62,7 @@ typedef struct {
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
-    int deadline_miss_max;
+    int late_per_cycles, late_burst_max;
     char path[512];
 } lindy_ctl_config_t;
 

@@ -25,7 +25,9 @@ void lindy_ctl_record_fault(app_t *a, const char *kind, const char *cause, int64
     snprintf(f->cause, sizeof f->cause, "%s", cause);
     f->t_s = 1e-6 * (double)t_us;
     f->reaction_ms = -1;
-    if (!a->o.quiet) fprintf(stderr, "lindy-ctl: t %.3f s: fault %s: %s\n", f->t_s, kind, cause);
+    f->cycle = a->k;
+    fprintf(stderr, "lindy-ctl: t %.3f s, cycle %ld, state %s: fault %s: %s\n", f->t_s, f->cycle,
+            lindy_sm_state_name(a->sm.state), kind, cause);
 }
 
 /* The master's events: runtime faults go to the supervisor; all are recorded. */
@@ -85,6 +87,25 @@ static void reference(app_t *a, lindy_sm_action_t act, int64_t t_us, lindy_ctc_r
         ref->x[i] = (lindy_real_t)((double)a->ready_pose[i] + c * dp);
         ref->xd[i] = (lindy_real_t)(cd * dp);
         ref->xdd[i] = (lindy_real_t)(cdd * dp);
+    }
+}
+
+/* The supervisor's latched cause in words, with what its detail means. */
+static void describe_cause(const lindy_sm_t *sm, char *out, size_t outsz)
+{
+    const int d = sm->fault.detail;
+    switch (sm->fault.cause) {
+    case LINDY_CAUSE_DEADLINE:
+        snprintf(out, outsz, "set-point held %d ms, as long as the drives' RPDO timer (%d ms): a stalled cycle", d,
+                 LINDY_CTL_RPDO_TIMEOUT_MS);
+        break;
+    case LINDY_CAUSE_LATENESS:
+        snprintf(out, outsz, "sustained lateness: %d late cycles, more than 1 in %d or %d in a row", d, sm->o.late_per_cycles,
+                 sm->o.late_burst_max);
+        break;
+    case LINDY_CAUSE_CAMERA: snprintf(out, outsz, "no usable frame for %d cycles, encoder-only too long", d); break;
+    case LINDY_CAUSE_TORQUE: snprintf(out, outsz, "measured torque of motor %d over its limit", d); break;
+    default: snprintf(out, outsz, "%s (detail %d)", lindy_sm_cause_name(sm->fault.cause), d); break;
     }
 }
 
@@ -283,10 +304,12 @@ static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
     }
 }
 
-/* Milliseconds left until cycle k's deadline + by_us (at least 0). */
-static int budget_ms(const app_t *a, long k, int64_t by_us)
+/* Milliseconds left until by_us after this cycle's SYNC went out (at least 0). The answers are
+ * due relative to the SYNC, not to the deadline: a cycle that woke late still gives the
+ * drives and the camera their whole time. */
+static int budget_ms(const app_t *a, int64_t by_us)
 {
-    const int64_t left = lindy_clock_deadline_ns(&a->clk, k) + by_us * 1000 - lindy_clock_mono_ns();
+    const int64_t left = a->t_sync_ns + by_us * 1000 - lindy_clock_mono_ns();
     return left > 0 ? (int)((left + 999999) / 1000000) : 0;
 }
 
@@ -327,12 +350,13 @@ int lindy_ctl_cycle(app_t *a)
      * in real time the absolute timer paces the SYNCs. */
     if (a->o.realtime) wake_us = (float)(1e-3 * (double)lindy_clock_wait_cycle(&a->clk, k));
     lindy_co_master_t *m = &a->drv.m;
+    a->t_sync_ns = lindy_clock_mono_ns();
     if (lindy_co_master_cycle_begin(m, t_m) < 0) return lindy_ctl_fail(a, "drives", "cycle refused");
     lindy_ctl_drives_flush(&a->drv);
     /* Real time: the answers are due within the cycle; the plant computes its period when the
      * SYNC arrives, like a drive that answers it, so they come well before the deadline. */
     if (a->o.realtime) {
-        lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, budget_ms(a, k, REALTIME_TPDO_BY_US));
+        lindy_ctl_drives_receive(&a->drv, t_m, LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2, budget_ms(a, REALTIME_TPDO_BY_US));
     } else if (lockstep_receive(a, t_m, k) < 0) {
         return lindy_ctl_fail(a, "LCM receive", "failed");
     }
@@ -343,13 +367,17 @@ int lindy_ctl_cycle(app_t *a)
         lindy_ctl_drives_receive(&a->drv, t_m, 0, LOCKSTEP_FIRST_TPDO2_MS);
     }
     lindy_co_master_cycle_end(m, t_m);
+    if (a->o.realtime) {
+        const double answer_us = 1e-3 * (double)(lindy_clock_mono_ns() - a->t_sync_ns);
+        if (answer_us > a->answer_us_max) a->answer_us_max = answer_us;
+    }
     drive_read_t d;
     read_drives(a, t_m, &d);
     if (d.stale_mask) a->stale_cycles++;
     /* the frame requested last cycle */
     float stage[4] = { 0, 0, 0, 0 };
     if (a->req_start[k % REQ_RING] >= 0) {
-        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, k, REALTIME_FRAME_BY_US)
+        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, REALTIME_FRAME_BY_US)
                                                         : a->frame_misses >= 2 ? LOCKSTEP_SHORT_WAIT_MS : LOCKSTEP_FRAME_WAIT_MS,
                                               a->req_seq[k % REQ_RING]);
         a->frame_misses = got ? 0 : a->frame_misses + 1;
@@ -374,8 +402,11 @@ int lindy_ctl_cycle(app_t *a)
     in.drives_off = d.off;
     in.camera_ok = camera_ok;
     in.observer_diverged = a->obs.diverged;
-    /* an overrun: the previous cycle ended after this cycle's deadline */
-    in.deadline_missed = a->last_missed;
+    /* How long the drives have held the last set-point when this cycle's goes out (the law
+     * takes some 10 us more). In lockstep the plant computes one period per SYNC, so the
+     * set-point is held for one period whatever the wall clock did. */
+    if (!a->o.realtime) in.hold_us = PERIOD_US;
+    else if (a->t_rpdo_ns > 0) in.hold_us = (lindy_clock_mono_ns() - a->t_rpdo_ns) / 1000;
     in.nonfinite = nonfinite4(meas.x) || nonfinite4(meas.xd) || nonfinite4(d.q);
     for (int i = 0; i < NQ; i++) in.tau_meas_nm[i] = d.tau[i];
     memcpy(in.pose, meas.x, sizeof in.pose);
@@ -390,11 +421,19 @@ int lindy_ctl_cycle(app_t *a)
         in.track_err_rad = (lindy_real_t)fabs((double)(track.x[3] - meas.x[3]));
     }
     const lindy_sm_state_t before = a->sm.state;
+    const long late_before = a->sm.late_cycles;
     const lindy_sm_action_t act = lindy_sm_step(&a->sm, &in);
+    if (a->sm.late_cycles > late_before) {
+        /* a late cycle is reported in every state; it can stop the robot only while the drives
+         * produce torque (READY, RUN) */
+        const int torque = before == LINDY_SM_READY || before == LINDY_SM_RUN || before == LINDY_SM_STOPPING;
+        if (torque) a->late_torque++;
+        else a->late_idle++;
+    }
     if (a->sm.state != before && a->sm.fault.cause != LINDY_CAUSE_NONE && before != LINDY_SM_STOPPING &&
         (a->sm.state == LINDY_SM_STOPPING || a->sm.state == LINDY_SM_SAFE)) {
         char cause[96];
-        snprintf(cause, sizeof cause, "%s (detail %d)", lindy_sm_cause_name(a->sm.fault.cause), a->sm.fault.detail);
+        describe_cause(&a->sm, cause, sizeof cause);
         if (a->sm.fault.cause != LINDY_CAUSE_DRIVE) lindy_ctl_record_fault(a, lindy_sm_cause_name(a->sm.fault.cause), cause, t_sim);
     }
     lindy_ctc_ref_t ref;
@@ -428,6 +467,7 @@ int lindy_ctl_cycle(app_t *a)
     for (int i = 0; i < NQ; i++) lindy_co_master_set_torque(m, i, act == LINDY_ACT_TORQUE_OFF ? 0.0 : (double)out.tau[i]);
     lindy_co_master_cycle_send(m, t_m);
     lindy_ctl_drives_flush(&a->drv);
+    a->t_rpdo_ns = lindy_clock_mono_ns();
     /* The window of the leg two cycles ahead, exposed from that period's start (thesis
      * 3.48-3.49). Two, not one: the plant takes LCM requests when its period starts, and the
      * request of this cycle has no ordering against the SYNC that starts the next period, so
@@ -445,7 +485,6 @@ int lindy_ctl_cycle(app_t *a)
     plan(a, t_sim);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
-    a->last_missed = missed;
     publish(a, t_sim, act, &meas, &out, &d, stage, wake_us, missed);
     a->k++;
     return 0;

@@ -31,9 +31,7 @@ int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_ro
         o.node[i].gear_ratio = p->leg[i].act.gear_ratio;
         o.node[i].counts_per_rev = p->leg[i].act.encoder_counts;
     }
-    /* Four cycles without a command and a drive stops itself: a dead master or bus ends
-     * torque-free within about 10 ms. */
-    o.rpdo_timeout_ms = 8;
+    o.rpdo_timeout_ms = LINDY_CTL_RPDO_TIMEOUT_MS;
     const char *what = NULL;
     if (lindy_co_master_opts_check(&o, &what) != 0 || lindy_co_master_init(&d->m, &o) != 0) {
         snprintf(err, errsz, "CiA 402 master options: %s", what ? what : "rejected");

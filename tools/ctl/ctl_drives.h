@@ -17,6 +17,10 @@
 #include "canopen/co_master.h"
 #include "robot/robot_params.h"
 
+/* The RPDO event timer (0x1400:05) written into every drive: four cycles without a command and
+ * a drive stops itself, so a dead master or bus ends torque-free within about 10 ms. */
+#define LINDY_CTL_RPDO_TIMEOUT_MS 8
+
 typedef struct {
     lindy_can_t *can;
     lindy_co_master_t m;

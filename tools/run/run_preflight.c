@@ -1,0 +1,155 @@
+/* The real-time pre-flight check; see run_preflight.h. */
+#define _GNU_SOURCE
+#include "run_preflight.h"
+
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "rt_sched.h"
+
+#define PREFLIGHT_MAX 5000
+
+typedef struct {
+    int n;
+    float late_us[PREFLIGHT_MAX];
+    char rt[256];
+} sample_t;
+
+static int64_t mono_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000LL + t.tv_nsec;
+}
+
+/* In the child: the controller's own wake-up loop, absolute deadlines on a fixed grid. */
+static void measure(sample_t *s, int cycles, int period_us, int cpu, int prio)
+{
+    lindy_rt_t rt;
+    lindy_rt_setup(&rt, prio, cpu, s->rt, sizeof s->rt);
+    const int64_t period = (int64_t)period_us * 1000;
+    int64_t dl = mono_ns() + period;
+    for (s->n = 0; s->n < cycles; s->n++, dl += period) {
+        const struct timespec ts = { (time_t)(dl / 1000000000LL), (long)(dl % 1000000000LL) };
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+        }
+        const int64_t late = mono_ns() - dl;
+        s->late_us[s->n] = (float)(late > 0 ? 1e-3 * (double)late : 0.0);
+    }
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    const float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+static int write_all(int fd, const void *p, size_t n)
+{
+    const char *c = p;
+    while (n > 0) {
+        const ssize_t w = write(fd, c, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return -1;
+        c += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+static int read_all(int fd, void *p, size_t n)
+{
+    char *c = p;
+    while (n > 0) {
+        const ssize_t r = read(fd, c, n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) return -1;
+        c += r;
+        n -= (size_t)r;
+    }
+    return 0;
+}
+
+int lindy_preflight_run(lindy_preflight_t *pf, int cycles, int period_us, int cpu, int prio, double late_us,
+                        double stall_us, int late_per_cycles)
+{
+    memset(pf, 0, sizeof *pf);
+    if (cycles < 10 || cycles > PREFLIGHT_MAX || period_us <= 0 || late_per_cycles < 2) {
+        snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: bad arguments");
+        return -1;
+    }
+    static sample_t s;
+    int fd[2];
+    if (pipe(fd)) {
+        snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: pipe: %s", strerror(errno));
+        return -1;
+    }
+    fflush(NULL);
+    const pid_t pid = fork();
+    if (pid < 0) {
+        close(fd[0]);
+        close(fd[1]);
+        snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: fork: %s", strerror(errno));
+        return -1;
+    }
+    if (pid == 0) {
+        close(fd[0]);
+        measure(&s, cycles, period_us, cpu, prio);
+        _exit(write_all(fd[1], &s, sizeof s) ? 1 : 0);
+    }
+    close(fd[1]);
+    const int got = read_all(fd[0], &s, sizeof s);
+    close(fd[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (got || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || s.n != cycles) {
+        snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: the measuring process failed");
+        return -1;
+    }
+    pf->ok = 1;
+    pf->cycles = s.n;
+    snprintf(pf->rt, sizeof pf->rt, "%s", s.rt);
+    for (int i = 0; i < s.n; i++) {
+        pf->late += s.late_us[i] > late_us;
+        pf->stalls += s.late_us[i] > stall_us;
+    }
+    qsort(s.late_us, (size_t)s.n, sizeof s.late_us[0], cmp_float);
+    pf->p50_us = s.late_us[s.n / 2];
+    pf->p99_us = s.late_us[(int)((long)s.n * 99 / 100)];
+    pf->max_us = s.late_us[s.n - 1];
+    const int rate_ok = (long)pf->late * late_per_cycles <= s.n;
+    pf->can_hold = rate_ok && pf->stalls == 0;
+    if (pf->can_hold)
+        snprintf(pf->verdict, sizeof pf->verdict, "this host holds a %d us cycle: %d of %d wake-ups late (over %.0f us)",
+                 period_us, pf->late, s.n, late_us);
+    else if (!rate_ok)
+        snprintf(pf->verdict, sizeof pf->verdict,
+                 "this host CANNOT hold a %d us cycle: %d of %d wake-ups over %.0f us, more than 1 in %d: the run is "
+                 "likely to stop on sustained lateness",
+                 period_us, pf->late, s.n, late_us, late_per_cycles);
+    else
+        snprintf(pf->verdict, sizeof pf->verdict,
+                 "this host CANNOT hold a %d us cycle: %d wake-up(s) over %.0f us, a stall the drives' RPDO timer "
+                 "would not survive: such a stall stops the run",
+                 period_us, pf->stalls, stall_us);
+    return 0;
+}
+
+void lindy_preflight_json(const lindy_preflight_t *pf, char *out, size_t outsz)
+{
+    if (!pf->ok) {
+        snprintf(out, outsz, "\"preflight\": {\"measured\": false}");
+        return;
+    }
+    snprintf(out, outsz,
+             "\"preflight\": {\"measured\": true, \"cycles\": %d, \"wake_us_p50\": %.1f, \"wake_us_p99\": %.1f, "
+             "\"wake_us_max\": %.1f, \"late\": %d, \"stalls\": %d, \"can_hold\": %s}",
+             pf->cycles, pf->p50_us, pf->p99_us, pf->max_us, pf->late, pf->stalls, pf->can_hold ? "true" : "false");
+}
