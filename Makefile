@@ -245,6 +245,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/ctl_test.sh
+	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
 	@bash tests/vm/vm_test.sh
 

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# lindy-run --realtime: a stalled controller must still stop the robot, and a
+# host that passes the pre-flight check must hold the 2 ms cycle.
+#  - stall: lindy-ctl is stopped (SIGSTOP) for 60 ms in the middle of the
+#    run; when it wakes, the drives have held their set-point longer than
+#    their 8 ms RPDO timer: SAFE, cause deadline, the hold reported, and
+#    lindy-run names the cause, time and cycle on the terminal and exits 2;
+#  - hold: the thesis circle in real time ends READY with the late cycles
+#    counted and the pre-flight block in metrics.json. When the pre-flight
+#    check says the host cannot hold a 2 ms cycle, the READY assertion is
+#    reported as not applicable (the host, not lindy, is then the cause).
+set -u
+RUN=build/bin/lindy-run
+OUT=$(mktemp -d /tmp/lindy-rt-test.XXXXXX)
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+fail=0; pass=0
+trap '[ $fail -eq 0 ] && rm -rf "$OUT"' EXIT
+ok() { echo "ok   realtime $1"; pass=$((pass + 1)); }
+ko() { echo "FAIL realtime $1"; fail=$((fail + 1)); }
+
+# stall
+"$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --out "$OUT/stall" --no-plots >"$OUT/stall.log" 2>&1 &
+runner=$!
+pid=""
+for _ in $(seq 1 100); do
+    pid=$(pgrep -f "lindy-ctl .*--out $OUT/stall" | head -1)
+    [ -n "$pid" ] && break
+    sleep 0.05
+done
+sleep 1.5
+if [ -n "$pid" ]; then kill -STOP "$pid"; sleep 0.06; kill -CONT "$pid"; fi
+wait $runner; rc=$?
+if [ -z "$pid" ]; then ko "stall: lindy-ctl not found"
+elif [ $rc -ne 2 ]; then ko "stall: lindy-run exited $rc, expected 2 (SAFE without an injected fault)"; sed 's/^/    /' "$OUT/stall.log" | tr '\r' '\n' | tail -5
+elif ! grep -q "set-point held [0-9]* ms.*at t [0-9.]* s, cycle [0-9]*" "$OUT/stall.log"; then ko "stall: lindy-run did not name the cause, time and cycle"; tail -3 "$OUT/stall.log"
+elif ! grep -q "fault deadline" "$OUT/stall/ctl.log"; then ko "stall: ctl.log lacks the fault"; cat "$OUT/stall/ctl.log"
+elif "$PY" - "$OUT/stall/metrics.json" <<'PYEOF'
+import json, sys
+m = json.load(open(sys.argv[1]))
+f = m["controller"]["faults"]
+late = m["controller"]["lateness"]
+print("    stall: %s, %s; longest hold %.1f ms, late cycles %d with torque" % (m["final_state"], f[0]["cause"] if f else "-", late["hold_max_ms"], late["late_cycles_torque"]))
+sys.exit(0 if m["final_state"] == "SAFE" and f and f[0]["kind"] == "deadline" and late["hold_max_ms"] >= 50 and f[0]["reaction_ms"] <= 2 else 1)
+PYEOF
+then ok "stall stops the robot"; else ko "stall: metrics"; fi
+
+# hold
+if "$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --out "$OUT/hold" --no-plots >"$OUT/hold.log" 2>&1; then rc=0; else rc=$?; fi
+"$PY" - "$OUT/hold/metrics.json" "$rc" <<'PYEOF'
+import json, sys
+m = json.load(open(sys.argv[1]))
+p, late = m["preflight"], m["controller"]["lateness"]
+print("    hold: %s (exit %s), tracking %.1f um, late cycles %d + %d idle, longest hold %.2f ms; pre-flight p99 %.0f us max %.0f us, can_hold %s" % (
+    m["final_state"], sys.argv[2], 1e6 * m["tracking"]["pos_err_mean_m"], late["late_cycles_torque"], late["late_cycles_idle"],
+    late["hold_max_ms"], p["wake_us_p99"], p["wake_us_max"], p["can_hold"]))
+if not p["measured"]:
+    sys.exit(1)
+if not p["can_hold"]:
+    sys.exit(3)
+sys.exit(0 if m["final_state"] == "READY" and sys.argv[2] == "0" and m["tracking"]["pos_err_mean_m"] < 300e-6 else 1)
+PYEOF
+case $? in
+0) ok "hold: READY in real time" ;;
+3) echo "n/a  realtime hold: the pre-flight check says this host cannot hold a 2 ms cycle (not counted)" ;;
+*) ko "hold"; tr '\r' '\n' <"$OUT/hold.log" | grep -v '^  t ' | tail -8 | sed 's/^/    /' ;;
+esac
+echo "realtime: $pass passed, $fail failed"
+[ $fail -eq 0 ]
