@@ -244,9 +244,9 @@ static int write_report(const app_t *a)
                "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->vis.frames,
             a->vis.unplaced, a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
     fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_hold_ms\": %.3f, "
-               "\"hold_max_ms\": %.3f, \"hold_limit_ms\": %.3f, \"skipped_periods\": %ld, \"answer_us_max\": %.1f},\n",
+               "\"hold_max_ms\": %.3f, \"hold_limit_ms\": %.3f, \"skipped_periods\": %ld, \"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
             a->late_torque, a->late_idle, 1e3 * (double)a->sm.o.late_hold_s, 1e-3 * (double)a->sm.hold_max_seen_us,
-            1e3 * (double)a->sm.o.hold_max_s, a->clk.skipped, a->answer_us_max);
+            1e3 * (double)a->sm.o.hold_max_s, a->clk.skipped, a->answer_us_max, a->stale_idle);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
     fclose(f);

@@ -91,6 +91,7 @@ typedef struct {
     int64_t t_rpdo_ns;                /* real time: when the last set-points went out, 0 before */
     double answer_us_max;             /* real time: the slowest SYNC-to-TPDOs answer */
     long late_torque, late_idle;      /* late cycles while the drives produce torque, and not */
+    long stale_idle;                  /* stale-TPDO events in INIT, counted and not a stop */
     int frame_misses;                 /* cycles in a row without the awaited frame */
     char err[512];
 } app_t;

@@ -26,8 +26,7 @@ void lindy_ctl_record_fault(app_t *a, const char *kind, const char *cause, int64
     f->t_s = 1e-6 * (double)t_us;
     f->reaction_ms = -1;
     f->cycle = a->k;
-    fprintf(stderr, "lindy-ctl: t %.3f s, cycle %ld, state %s: fault %s: %s\n", f->t_s, f->cycle,
-            lindy_sm_state_name(a->sm.state), kind, cause);
+    fprintf(stderr, "lindy-ctl: t %.3f s, cycle %ld: fault %s: %s\n", f->t_s, f->cycle, kind, cause);
 }
 
 /* The master's events: runtime faults go to the supervisor; all are recorded. */
@@ -36,6 +35,15 @@ int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node)
     lindy_co_event_t ev;
     int fault = 0;
     while (lindy_co_master_event_pop(&a->drv.m, &ev) == 1) {
+        if (ev.kind == LINDY_CO_FAULT_STALE_TPDO && a->sm.state == LINDY_SM_INIT && ev.node < a->drv.m.n) {
+            /* While the power stages are being enabled no drive produces torque: late answers
+             * (a stalled host) are counted, not a stop. The node's flag is cleared so that it
+             * fires again if the silence lasts into READY; a dead bus ends INIT by the boot
+             * timeout. */
+            a->stale_idle++;
+            a->drv.m.node[ev.node].faults &= ~(1u << LINDY_CO_FAULT_STALE_TPDO);
+            continue;
+        }
         char cause[96];
         snprintf(cause, sizeof cause, "%s on node %u (code 0x%x)", lindy_co_fault_name(ev.kind), ev.node_id, ev.code);
         lindy_ctl_record_fault(a, "drive", cause, t_us);
