@@ -106,7 +106,7 @@ static int period(lindy_plant_t *pl, double t, stats_t *st, double tau[LINDY_MAX
     return 0;
 }
 
-int lindy_idm_check_run(const lindy_robot_params_t *p, lindy_src_kind_t traj, const lindy_plant_noise_t *noise,
+int lindy_idm_check_run(const lindy_robot_params_t *p, const lindy_traj_spec_t *traj, const lindy_plant_noise_t *noise,
                         lindy_idm_check_t *out, char *err, int errsz)
 {
     stats_t stv, *st = &stv;
@@ -120,7 +120,7 @@ int lindy_idm_check_run(const lindy_robot_params_t *p, lindy_src_kind_t traj, co
         snprintf(err, (size_t)errsz, "core model rejected the parameter set");
         goto out;
     }
-    if (lindy_traj_source_init(&g_src, traj, home, 0) != LINDY_OK) {
+    if (lindy_traj_source_init(&g_src, traj, home, NULL) != LINDY_OK) {
         snprintf(err, (size_t)errsz, "trajectory planning failed");
         goto out;
     }

@@ -34,7 +34,7 @@ typedef struct {
 } lindy_idm_check_t;
 
 /** Runs the check; 0, or -1 with a message in err. */
-int lindy_idm_check_run(const lindy_robot_params_t *p, lindy_src_kind_t traj, const lindy_plant_noise_t *noise,
+int lindy_idm_check_run(const lindy_robot_params_t *p, const lindy_traj_spec_t *traj, const lindy_plant_noise_t *noise,
                         lindy_idm_check_t *out, char *err, int errsz);
 
 #endif

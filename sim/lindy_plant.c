@@ -492,9 +492,9 @@ static int setup_sources(plant_run_t *r, const lindy_robot_params_t *p)
     double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] };
     if (lindy_playback_init(&r->pb, p, 0, 0) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
     if (lindy_stub_ctl_init(&r->stub, p) != LINDY_OK) return failf(r, "core IKM", "home pose unreachable");
-    lindy_src_kind_t kind = (lindy_src_kind_t)lindy_traj_source_kind(r->cfg.traj);
-    if (r->cfg.source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_init(&r->src, kind, home, 0) != LINDY_OK)
-        return failf(r, "trajectory", "planning failed");
+    const char *why = NULL;
+    if (r->cfg.source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_init(&r->src, &r->cfg.traj, home, &why) != LINDY_OK)
+        return failf(r, "[trajectory]", why ? why : "planning failed");
     return 0;
 }
 

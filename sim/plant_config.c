@@ -14,6 +14,7 @@
 
 #include "config_text.h"
 #include "lcm_link.h"
+#include "traj_config.h"
 #include "traj_source.h"
 
 //---------------------------------------------------------------- key table
@@ -23,7 +24,6 @@ typedef enum {
     K_SEED,     /* unsigned 64-bit integer */
     K_STR,      /* string up to LINDY_PLANT_CFG_STR */
     K_ROBOT,    /* parameter-set name */
-    K_TRAJ,     /* DESIGN §5 trajectory type */
     K_MODE,     /* lockstep | realtime */
     K_SOURCE,   /* lcm | playback | stub */
     K_ONOFF,    /* off | on */
@@ -47,22 +47,6 @@ static const key_def_t g_keys[] = {
     { "scenario", "robot", K_ROBOT, 0, 0, 0, 0 },
     { "scenario", "duration_s", K_NUM, 0, 86400, 1, CFG(duration_s) },
     { "scenario", "seed", K_SEED, 0, 0, 0, 0 },
-    { "trajectory", "type", K_TRAJ, 0, 0, 0, 0 },
-    { "trajectory", "size_m", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "planes", K_FREE, 0, 0, 0, 0 },
-    { "trajectory", "rotate_x_deg", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "offset_m", K_FREE, 0, 0, 0, 0 },
-    { "trajectory", "peak_speed_mps", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "peak_accel_mps2", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "theta_amp_rad", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "freq_ratio", K_FREE, 0, 0, 0, 0 },
-    { "trajectory", "waypoints", K_FREE, 0, 0, 0, 0 },
-    { "trajectory", "repeat", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "jerk_mps3", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "theta_speed_radps", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "theta_accel_radps2", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "theta_jerk_radps3", K_FREE_NUM, 0, 0, 0, 0 },
-    { "trajectory", "hold_s", K_FREE_NUM, 0, 0, 0, 0 },
     { "noise", "geometry_m", K_NUM, 0, 0.01, 0, CFG(noise.geometry_m) },
     { "noise", "mass_frac", K_NUM, 0, 0.99, 0, CFG(noise.mass_frac) },
     { "noise", "friction_frac", K_NUM, 0, 0.99, 0, CFG(noise.friction_frac) },
@@ -90,8 +74,6 @@ static const char *const g_foreign[] = { "controller", "observer" };
 
 #define KNOWN_SECTIONS "known: scenario, trajectory, noise, plant, camera, controller, observer, fault.N"
 
-static const char *const g_traj_types[] = { "circle", "halfcircle", "square", "lissajous", "waypoints", "hold" };
-
 //---------------------------------------------------------------- helpers
 
 static int is_foreign(const char *section)
@@ -104,7 +86,7 @@ static int is_foreign(const char *section)
 int lindy_plant_config_section_known(const char *section)
 {
     if (!section) return 0;
-    if (is_foreign(section) || lindy_fault_section_number(section) > 0) return 1;
+    if (is_foreign(section) || lindy_fault_section_number(section) > 0 || !strcmp(section, "trajectory")) return 1;
     for (size_t i = 0; i < NKEYS; i++)
         if (!strcmp(section, g_keys[i].section)) return 1;
     return 0;
@@ -171,18 +153,17 @@ static int set_str(lindy_plant_config_t *c, const key_def_t *k, const char *v, c
 static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
 {
     static const char *const modes[] = { "lockstep", "realtime" }, *const srcs[] = { "lcm", "playback", "stub", "can" };
-    const char *const *list = k->kind == K_MODE ? modes : k->kind == K_SOURCE ? srcs : g_traj_types;
-    int n = k->kind == K_MODE ? 2 : k->kind == K_SOURCE ? 4 : 6;
+    const char *const *list = k->kind == K_MODE ? modes : srcs;
+    int n = k->kind == K_MODE ? 2 : 4;
     int i = choice(v, list, n);
-    if (i < 0 || (k->kind == K_TRAJ && strlen(v) >= sizeof c->traj)) {
+    if (i < 0) {
         char all[128];
         size_t len = 0;
         for (int j = 0; j < n; j++) len += (size_t)snprintf(all + len, sizeof all - len, "%s%s", j ? " | " : "", list[j]);
         return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of %s", k->section, k->key, v, all);
     }
     if (k->kind == K_MODE) c->mode = (lindy_plant_mode_t)i;
-    else if (k->kind == K_SOURCE) c->source = (lindy_plant_src_t)i;
-    else snprintf(c->traj, sizeof c->traj, "%s", v);
+    else c->source = (lindy_plant_src_t)i;
     return 0;
 }
 
@@ -198,8 +179,7 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
         c->camera = !strcmp(v, "on");
         return 0;
     case K_MODE:
-    case K_SOURCE:
-    case K_TRAJ: return set_enum(c, k, v, err, errsz);
+    case K_SOURCE: return set_enum(c, k, v, err, errsz);
     case K_SEED:
         if (parse_seed(v, &c->noise.seed) != 0)
             return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected an integer in [0, 18446744073709551615]",
@@ -232,6 +212,7 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
     int fn = lindy_fault_section_number(section);
     if (fn < 0) return lindy_cfg_fail(err, errsz, "[%s]: %s", section, LINDY_FAULT_SECTION_HELP);
     if (fn > 0) return lindy_fault_set(c->faults, &c->nfaults, fn, key, value, err, errsz);
+    if (!strcmp(section, "trajectory")) return lindy_traj_config_set(&c->traj, key, value, err, errsz);
     if (!lindy_plant_config_section_known(section))
         return lindy_cfg_fail(err, errsz, "[%s]: unknown section (" KNOWN_SECTIONS ")", section);
     const key_def_t *k = find_key(section, key);
@@ -245,13 +226,25 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
 
 //---------------------------------------------------------------- defaults and checks
 
+/* Why the planner refuses the spec, or NULL when it plans. Planned here, for
+ * every source, so that the plant refuses the files the controller refuses;
+ * the result depends on the spec only (home is added after planning). */
+static const char *traj_refused(const lindy_traj_spec_t *spec)
+{
+    static lindy_traj_t t; /* large; the configuration is read before any thread starts */
+    const lindy_real_t home[4] = { 0, 0, 0, 0 };
+    const char *why = NULL;
+    if (lindy_traj_init(&t, spec, home, &why) == LINDY_OK) return NULL;
+    return why ? why : "cannot be planned";
+}
+
 void lindy_plant_config_defaults(lindy_plant_config_t *c)
 {
     memset(c, 0, sizeof *c);
     snprintf(c->robot, sizeof c->robot, "quattro");
     c->duration_s = 3.0;
     c->noise.seed = 1;
-    snprintf(c->traj, sizeof c->traj, "hold");
+    lindy_traj_spec_defaults(&c->traj);
     c->dt_s = 0.00025;
     c->mode = LINDY_PLANT_LOCKSTEP;
     c->source = LINDY_PLANT_SRC_LCM;
@@ -265,10 +258,8 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
 {
     if (strcmp(c->robot, "quattro") != 0)
         return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
-    if (c->source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_kind(c->traj) < 0)
-        return lindy_cfg_fail(err, errsz,
-                              "[trajectory] type = '%s': the plant's playback source plays only square | circle | halfcircle | hold",
-                              c->traj);
+    const char *why = traj_refused(&c->traj);
+    if (why) return lindy_cfg_fail(err, errsz, "[trajectory]: %s", why);
     double n = round(LINDY_PLANT_PERIOD_S / c->dt_s);
     if (n < 1 || fabs(n * c->dt_s - LINDY_PLANT_PERIOD_S) > 1e-12)
         return lindy_cfg_fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
@@ -307,10 +298,24 @@ typedef struct {
     int key[LINDY_FAULT_NKEYS];     /* line of each key's first occurrence, 0 when absent */
 } fault_lines_t;
 
+/* Where the [trajectory] keys are: the planner judges the keys together once
+ * the whole text is read, and its reason names the key at fault. */
+#define TRAJ_LINES 32
+typedef struct {
+    int header;                     /* line of the last [trajectory] header, 0 when none */
+    int n;
+    struct {
+        char key[32];
+        int line;                   /* of the key's last occurrence, the one that counts */
+    } key[TRAJ_LINES];
+} traj_lines_t;
+
 typedef struct {
     fault_lines_t f[LINDY_FAULT_MAX];
     int n;
     fault_lines_t *cur;             /* the fault section being read; NULL outside one */
+    traj_lines_t traj;
+    int in_traj;                    /* reading the [trajectory] section */
 } scan_t;
 
 /* A section header. inih calls the handler for keys only, so an empty unknown
@@ -319,6 +324,8 @@ typedef struct {
 static int scan_header(scan_t *sc, const char *sec, const char *name, int line, char *err, size_t errsz)
 {
     sc->cur = NULL;
+    sc->in_traj = !strcmp(sec, "trajectory");
+    if (sc->in_traj) sc->traj.header = line;
     int fn = lindy_fault_section_number(sec);
     if (fn < 0) return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: %s", name, line, sec, LINDY_FAULT_SECTION_HELP);
     if (fn == 0) {
@@ -338,18 +345,49 @@ static int scan_header(scan_t *sc, const char *sec, const char *name, int line, 
     return 0;
 }
 
-/* A line of a fault section that may hold a key (s: first non-blank, len to the end of the line). */
+static void scan_traj_key(traj_lines_t *t, const char *key, int line)
+{
+    if (!lindy_traj_config_key_known(key)) return;
+    int i = 0;
+    while (i < t->n && strcmp(t->key[i].key, key)) i++;
+    if (i == t->n) {
+        if (t->n == TRAJ_LINES) return;
+        snprintf(t->key[t->n++].key, sizeof t->key[0].key, "%s", key);
+    }
+    t->key[i].line = line;
+}
+
+/* A line of a fault or the trajectory section that may hold a key (s: first non-blank, len to the end of the line). */
 static void scan_key(scan_t *sc, const char *s, size_t len, int line)
 {
-    if (!sc->cur || len == 0 || *s == ';' || *s == '#') return;
+    if ((!sc->cur && !sc->in_traj) || len == 0 || *s == ';' || *s == '#') return;
     const char *end = s;
     while (end < s + len && *end != '=' && *end != ':') end++;
     while (end > s && isspace((unsigned char)end[-1])) end--;
     char key[32];
     if (end == s || (size_t)(end - s) >= sizeof key) return;
     snprintf(key, sizeof key, "%.*s", (int)(end - s), s);
+    if (sc->in_traj) {
+        scan_traj_key(&sc->traj, key, line);
+        return;
+    }
     int k = lindy_fault_key_index(key);
     if (k >= 0 && !sc->cur->key[k]) sc->cur->key[k] = line;
+}
+
+/* The planner's verdict on the text's [trajectory], at the line of the key its reason names
+ * ("size_m: must be > 0"), else at the section's header. */
+static int check_traj_section(const lindy_plant_config_t *c, const scan_t *sc, const char *name, char *err, size_t errsz)
+{
+    const char *why = traj_refused(&c->traj);
+    if (!why) return 0;
+    int line = sc->traj.header;
+    for (int i = 0; i < sc->traj.n; i++) {
+        size_t n = strlen(sc->traj.key[i].key);
+        if (!strncmp(why, sc->traj.key[i].key, n) && why[n] == ':') line = sc->traj.key[i].line;
+    }
+    if (line > 0) return lindy_cfg_fail(err, errsz, "%s:%d: [trajectory]: %s", name, line, why);
+    return lindy_cfg_fail(err, errsz, "%s: [trajectory] (defaults): %s", name, why);
 }
 
 static int scan_sections(const char *text, const char *name, scan_t *sc, char *err, size_t errsz)
@@ -402,7 +440,7 @@ int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, co
     if (scan_sections(text, name, &sc, err, errsz) != 0) return -1;
     ini_ctx_t x = { c, "", 0 };
     int line = ini_parse_string(text, on_ini_key, &x);
-    if (line == 0) return check_fault_sections(c, &sc, name, err, errsz);
+    if (line == 0) return check_fault_sections(c, &sc, name, err, errsz) ? -1 : check_traj_section(c, &sc, name, err, errsz);
     if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, x.msg);
     return lindy_cfg_fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
 }
@@ -433,12 +471,14 @@ int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char
 
 //---------------------------------------------------------------- command line
 
-/* Long options that override a key; the index in this table is getopt's. */
+/* Long options that override a key; the index in this table is getopt's.
+ * --traj NAME has no key: it replaces the whole [trajectory] by the thesis
+ * motion of that name (traj_source.h), as the option has always meant. */
 static const struct {
     const char *opt, *section, *key;
 } g_overrides[] = {
     { "robot", "scenario", "robot" },      { "duration", "scenario", "duration_s" }, { "seed", "scenario", "seed" },
-    { "traj", "trajectory", "type" },      { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
+    { "traj", NULL, NULL },                { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
     { "mode", "plant", "mode" },           { "source", "plant", "source" },         { "lcm-url", "plant", "lcm_url" },
     { "log", "plant", "log" },             { "ack-timeout", "plant", "ack_timeout_s" },
     { "camera", "camera", "enabled" },     { "can-bus", "plant", "can_bus" },
@@ -470,6 +510,12 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
             if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
         } else if (pass == 1 && ch == 'q') {
             c->quiet = 1;
+        } else if (pass == 1 && ch == 0 && !g_overrides[idx].section) {
+            if (lindy_traj_thesis_spec(optarg, &c->traj) != 0)
+                return lindy_cfg_fail(err, errsz,
+                                      "--traj '%s': expected one of the thesis motions square | circle | halfcircle | hold "
+                                      "(any [trajectory] type plays from a scenario file, --config)",
+                                      optarg);
         } else if (pass == 1 && ch == 0) {
             char msg[448];
             if (lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg) != 0)
@@ -498,9 +544,10 @@ void lindy_plant_config_usage(const char *prg)
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
             "      --robot NAME         quattro\n"
             "      --mode MODE          lockstep (as fast as possible) | realtime (paced to the wall clock)\n"
-            "      --source SRC         lcm (tick/ack handshake) | playback (follows --traj) | stub (holds home)\n"
+            "      --source SRC         lcm (tick/ack handshake) | playback (plays the [trajectory]) | stub (holds home)\n"
             "                           | can (CiA 402 drives; in lockstep each SYNC starts a period)\n"
-            "      --traj NAME          square | circle | halfcircle | hold (playback source)\n"
+            "      --traj NAME          the thesis motion square | circle | halfcircle | hold instead of the\n"
+            "                           scenario's [trajectory] (see sim/traj_source.h)\n"
             "      --duration S         simulated seconds, > 0 (default 3)\n"
             "      --seed N             seed of the plant perturbations (default 1)\n"
             "      --mass-frac F        masses and inertias off by up to F, [0, 0.99]\n"

@@ -3,12 +3,14 @@
  *
  * Keys the plant reads, with their defaults (a missing key keeps it):
  *   [scenario] name (free text, not used), robot = quattro, duration_s = 3.0, seed = 1
- *   [trajectory] type = hold: circle | halfcircle | square | lissajous | waypoints | hold.
- *              The playback source plays the thesis motion of that type
- *              (traj_source.h), so with source = playback only circle,
- *              halfcircle, square and hold are accepted. The other documented
- *              [trajectory] keys shape the controller's trajectory: accepted,
- *              not used by the plant.
+ *   [trajectory] every key of DESIGN §5 and the added bounds, parsed by
+ *              sim/traj_config.h into a lindy_traj_spec_t with the defaults of
+ *              lindy_traj_spec_defaults() (the thesis circle). The playback
+ *              source plays exactly that motion (traj_source.h), as lindy-ctl
+ *              and lindy-observe do; the spec is planned at load and by
+ *              lindy_plant_config_check() whatever the source, so a path the
+ *              planner refuses is an error naming the key's line. --traj NAME
+ *              replaces the whole section by a thesis motion.
  *   [noise]    geometry_m = 0 [0, 0.01], mass_frac = 0 [0, 0.99], and the
  *              plant's own keys (plant_geom.h):
  *                friction_frac = 0 [0, 0.99]     joint friction scale error
@@ -48,6 +50,7 @@
 
 #include "fault_spec.h"
 #include "plant_geom.h"
+#include "traj/traj.h"
 
 #define LINDY_PLANT_PERIOD_S 0.002       /**< control period: torques are held over it */
 #define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
@@ -60,7 +63,7 @@ typedef struct {
     char robot[32];
     double duration_s;                   /**< simulated seconds */
     lindy_plant_noise_t noise;           /**< [noise] plus [scenario] seed */
-    char traj[16];                       /**< [trajectory] type */
+    lindy_traj_spec_t traj;              /**< [trajectory] */
     double dt_s;                         /**< physics step */
     lindy_plant_mode_t mode;
     lindy_plant_src_t source;
@@ -110,7 +113,7 @@ int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t 
 /** Reads and applies a scenario file. Returns 0 or -1 with the message in err. */
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz);
 
-/** Checks the combination of keys (robot known, playback trajectory supported,
+/** Checks the combination of keys (robot known, [trajectory] plannable,
  *  dt dividing the period, every [fault.N] complete and consistent). Returns 0
  *  or -1 with the message in err. */
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz);

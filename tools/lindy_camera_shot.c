@@ -93,7 +93,8 @@ static int parse_args(int argc, char **argv, options_t *o)
     }
     if (optind < argc) return fprintf(stderr, "error: unexpected argument '%s'\n", argv[optind]), -1;
     if (!lindy_params_find(o->robot)) return fprintf(stderr, "error: unknown robot '%s'\n", o->robot), -1;
-    if (lindy_traj_source_kind(o->traj) < 0)
+    lindy_traj_spec_t spec;
+    if (lindy_traj_thesis_spec(o->traj, &spec) != 0)
         return fprintf(stderr, "error: unknown trajectory '%s' (hold, square, circle, halfcircle)\n", o->traj), -1;
     return 0;
 }
@@ -143,8 +144,9 @@ static int run(const options_t *o, char *err, int errsz)
     uint8_t *img = NULL;
     lindy_cam_renderer_t *cam = NULL;
     double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] }, tau[4] = { 0, 0, 0, 0 };
-    if (lindy_playback_init(&g_pb, p, 0, 0) != LINDY_OK ||
-        lindy_traj_source_init(&g_src, (lindy_src_kind_t)lindy_traj_source_kind(o->traj), home, 0) != LINDY_OK) {
+    lindy_traj_spec_t spec;
+    lindy_traj_thesis_spec(o->traj, &spec); /* parse_args() checked the name */
+    if (lindy_playback_init(&g_pb, p, 0, 0) != LINDY_OK || lindy_traj_source_init(&g_src, &spec, home, NULL) != LINDY_OK) {
         snprintf(err, (size_t)errsz, "trajectory planning failed");
         goto out;
     }

@@ -155,7 +155,7 @@ static int setup(app_t *a)
     so.deadline_miss_max = a->cfg.deadline_miss_max;
     if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return lindy_ctl_fail(a, "safety", "options rejected"), 2;
     const char *why = NULL;
-    if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
+    if (lindy_traj_init(&a->traj, &a->cfg.base.plant.traj, a->p->home, &why) != LINDY_OK)
         return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
     lindy_real_t v[4], acc[4];
     lindy_traj_eval(&a->traj, 0, a->start_pose, v, acc);

@@ -100,8 +100,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta)\n", o->robot);
         return -1;
     }
-    int k = lindy_traj_source_kind(o->traj);
-    if (k != LINDY_SRC_SQUARE && k != LINDY_SRC_CIRCLE && k != LINDY_SRC_HALFCIRCLE) {
+    lindy_traj_spec_t spec;
+    if (lindy_traj_thesis_spec(o->traj, &spec) != 0 || spec.type == LINDY_TRAJ_TYPE_HOLD) {
         fprintf(stderr, "error: unknown trajectory '%s' (known: square, halfcircle, circle)\n", o->traj);
         return -1;
     }
@@ -136,8 +136,9 @@ int main(int argc, char **argv)
     if (parse_args(argc, argv, &o) != 0) return 1;
     lindy_idm_check_t r;
     char err[512] = "";
-    if (lindy_idm_check_run(lindy_params_find(o.robot), (lindy_src_kind_t)lindy_traj_source_kind(o.traj), &o.noise, &r, err,
-                            sizeof err) != 0) {
+    lindy_traj_spec_t spec;
+    lindy_traj_thesis_spec(o.traj, &spec); /* a thesis motion: parse_args() checked the name */
+    if (lindy_idm_check_run(lindy_params_find(o.robot), &spec, &o.noise, &r, err, sizeof err) != 0) {
         fprintf(stderr, "error: %s\n", err);
         return 2;
     }

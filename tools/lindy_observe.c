@@ -322,8 +322,9 @@ static int setup(run_t *r)
     if (!r->cl) return -1;
     if (lindy_playback_init(&r->pb, r->p, 0, 0) != LINDY_OK) return failf(r, "playback", "parameter set rejected");
     const double home[4] = { r->p->home[0], r->p->home[1], r->p->home[2], r->p->home[3] };
-    if (lindy_traj_source_init(&r->src, (lindy_src_kind_t)lindy_traj_source_kind(c->plant.traj), home, 0) != LINDY_OK)
-        return failf(r, "trajectory", "planning failed");
+    const char *why = NULL;
+    if (lindy_traj_source_init(&r->src, &c->plant.traj, home, &why) != LINDY_OK)
+        return failf(r, "[trajectory]", why ? why : "planning failed");
     if (lindy_model_init(&r->model, r->p, NULL) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
     double x0[4], xd0[4], xdd0[4], away = 0;
     lindy_traj_source_eval(&r->src, 0.0, x0, xd0, xdd0);

@@ -66,6 +66,36 @@ else
     ko "playback: 250 framed ground-truth messages in the log"
 fi
 
+# The playback source plays the scenario's [trajectory] exactly, every type: the
+# keys of the thesis motion give --traj's log bit for bit, other keys another.
+scenario_play() { # log, ini text, extra args...
+    local log=$1
+    printf '%b' "$2" >"$log.ini"
+    shift 2
+    $TMO "$PLANT" --config "$log.ini" --source playback --duration 0.5 --seed 7 --lcm-url "$URL" --log "$log" "$@" \
+        >"$log.out" 2>&1
+}
+SQ='[trajectory]\ntype = square\nsize_m = 0.08\nplanes = xy\nrotate_x_deg = 60\npeak_speed_mps = 0.25\npeak_accel_mps2 = 1\n'
+if scenario_play "$DIR/F" '[trajectory]\ntype = circle\nsize_m = 0.2\nplanes = xy xz yz\n' && cmp -s "$DIR/A" "$DIR/F"; then
+    ok "playback: the thesis circle's keys play --traj circle"
+else
+    ko "playback: the thesis circle's keys play --traj circle" "$DIR/F.out"
+fi
+if playback 7 "$DIR/G" --traj square && scenario_play "$DIR/H" "$SQ" && cmp -s "$DIR/G" "$DIR/H" &&
+    scenario_play "$DIR/I" "${SQ}size_m = 0.04\n" && ! cmp -s "$DIR/H" "$DIR/I"; then
+    ok "playback: the thesis square's keys play --traj square, another size another motion"
+else
+    ko "playback: the thesis square's keys play --traj square, another size another motion" "$DIR/I.out"
+fi
+for t in 'lissajous\ntheta_amp_rad = 0.2\nsize_m = 0.1' 'waypoints\nwaypoints = 0 0 0 0; 0.03 0 -0.02 0.2; 0 0.02 0 0'; do
+    name=${t%%\\n*}
+    if scenario_play "$DIR/T-$name" "[trajectory]\ntype = $t\n" && [ -s "$DIR/T-$name" ]; then
+        ok "playback: plays type = $name"
+    else
+        ko "playback: plays type = $name" "$DIR/T-$name.out"
+    fi
+done
+
 #---------------------------------------------------------------- (b) LCM handshake
 # Starts the controller and waits until it has subscribed: a tick sent
 # before that would be lost and cost a resend.
@@ -132,7 +162,7 @@ reject "unknown option '--bogus'" --bogus
 reject "expected one of lockstep | realtime" --mode bogus
 reject "expected a number in (0, 86400]" --duration -1
 reject "bad.ini:4: [noise] mass_fra: unknown key" --config "$DIR/bad.ini"
-reject "playback source plays only" --source playback --traj lissajous
+reject "--traj 'lissajous': expected one of the thesis motions" --source playback --traj lissajous
 
 #---------------------------------------------------------------- (d) realtime
 $TMO "$PLANT" --source stub --mode realtime --duration 0.2 --lcm-url "$URL" >"$DIR/R.out" 2>&1

@@ -139,7 +139,9 @@ static void test_ground_truth_on_circle(void **state)
                        lindy_params_quattro.home[3] };
     assert_int_equal(lindy_playback_init(&g_pb, &lindy_params_quattro, 0, 0), LINDY_OK);
     assert_int_equal(lindy_model_init(&g_model, &lindy_params_quattro, NULL), LINDY_OK);
-    assert_int_equal(lindy_traj_source_init(&g_src, LINDY_SRC_CIRCLE, home, 0), LINDY_OK);
+    lindy_traj_spec_t spec;
+    assert_int_equal(lindy_traj_thesis_spec("circle", &spec), 0);
+    assert_int_equal(lindy_traj_source_init(&g_src, &spec, home, NULL), LINDY_OK);
     double tau[4] = { 0, 0, 0, 0 }, worst_fkm = 0, worst_viol = 0, worst_acc = 0;
     char err[128];
     double dt = lindy_plant_dt(pl);
@@ -175,13 +177,16 @@ static void test_ground_truth_on_circle(void **state)
     lindy_plant_destroy(pl);
 }
 
-static void check_trajectory(lindy_src_kind_t kind, const char *name, double bound)
+/* The IDM check on the thesis motion of that name. */
+static void check_trajectory(const char *name, double bound)
 {
+    lindy_traj_spec_t spec;
+    assert_int_equal(lindy_traj_thesis_spec(name, &spec), 0);
     lindy_idm_check_t r;
     lindy_plant_noise_t n;
     memset(&n, 0, sizeof n);
     char err[256] = "";
-    if (lindy_idm_check_run(&lindy_params_quattro, kind, &n, &r, err, sizeof err) != 0) fail_msg("%s: %s", name, err);
+    if (lindy_idm_check_run(&lindy_params_quattro, &spec, &n, &r, err, sizeof err) != 0) fail_msg("%s: %s", name, err);
     print_message("IDM check %s: NRMSE %.4f %.4f %.4f %.4f %% (max %.4f %%), vs applied max %.3f %%, loop violation %.3g "
                   "m, %ld samples\n",
                   name, 100 * r.nrmse[0], 100 * r.nrmse[1], 100 * r.nrmse[2], 100 * r.nrmse[3], 100 * r.nrmse_max,
@@ -195,7 +200,7 @@ static void check_trajectory(lindy_src_kind_t kind, const char *name, double bou
     n.mass_frac = 0.1;
     n.seed = 3;
     lindy_idm_check_t w;
-    if (lindy_idm_check_run(&lindy_params_quattro, kind, &n, &w, err, sizeof err) != 0) fail_msg("%s: %s", name, err);
+    if (lindy_idm_check_run(&lindy_params_quattro, &spec, &n, &w, err, sizeof err) != 0) fail_msg("%s: %s", name, err);
     print_message("IDM check %s with 10 %% mass error: NRMSE max %.3f %%\n", name, 100 * w.nrmse_max);
     assert_true(w.nrmse_max > 3 * r.nrmse_max);
 }
@@ -203,14 +208,14 @@ static void check_trajectory(lindy_src_kind_t kind, const char *name, double bou
 static void test_idm_check_square(void **state)
 {
     (void)state;
-    check_trajectory(LINDY_SRC_SQUARE, "square", 0.005);
+    check_trajectory("square", 0.005);
 }
 
 static void test_idm_check_circles(void **state)
 {
     (void)state;
-    check_trajectory(LINDY_SRC_CIRCLE, "circle", 0.005);
-    check_trajectory(LINDY_SRC_HALFCIRCLE, "halfcircle", 0.005);
+    check_trajectory("circle", 0.005);
+    check_trajectory("halfcircle", 0.005);
 }
 
 /* Same seed, same torques: bit-identical states; another seed: another mechanism. */

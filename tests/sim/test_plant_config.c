@@ -15,6 +15,7 @@
 
 #include "lcm_link.h"
 #include "plant_config.h"
+#include "traj_source.h"
 
 static const char *const g_good =
     "[scenario]\n"
@@ -80,7 +81,8 @@ static void test_defaults(void **state)
     assert_true(c.duration_s == 3.0);
     assert_int_equal(c.noise.seed, 1);
     assert_true(c.noise.mass_frac == 0 && c.noise.geometry_m == 0 && c.noise.payload_kg == 0);
-    assert_string_equal(c.traj, "hold");
+    assert_int_equal(c.traj.type, LINDY_TRAJ_TYPE_CIRCLE); /* DESIGN section 5, as lindy-ctl */
+    assert_true(c.traj.size_m == (lindy_real_t)0.2 && c.traj.nplane == 3);
     assert_true(c.dt_s == 0.00025);
     assert_int_equal(c.mode, LINDY_PLANT_LOCKSTEP);
     assert_int_equal(c.source, LINDY_PLANT_SRC_LCM);
@@ -105,7 +107,7 @@ static void test_good_file(void **state)
     if (rc) fail_msg("%s", err);
     assert_true(c.duration_s == 1.5);
     assert_int_equal(c.noise.seed, 42);
-    assert_string_equal(c.traj, "circle");
+    assert_int_equal(c.traj.type, LINDY_TRAJ_TYPE_CIRCLE);
     assert_true(c.noise.geometry_m == 1e-4 && c.noise.mass_frac == 0.1 && c.noise.friction_frac == 0.2);
     assert_true(c.noise.payload_kg == 0.5 && c.noise.payload_izz == 0.001 && c.noise.payload_com_z == -0.02);
     assert_true(c.dt_s == 0.0005);
@@ -179,6 +181,38 @@ static void test_out_of_range(void **state)
     expect_load_error("[plant]\ndt_s = 0.01\n", "[plant] dt_s", "(0, 0.002]", NULL);
     expect_load_error("[plant]\nack_timeout_s = 0\n", "[plant] ack_timeout_s", "[0.001, 3600]", NULL);
     expect_load_error("[noise]\npayload_com_z_m = 0.6\n", "[noise] payload_com_z_m", "[-0.5, 0.5]", NULL);
+    /* [trajectory]: the planner judges the keys together, at the line of the key it names */
+    expect_load_error("[trajectory]\ntype = square\n\nsize_m = -0.1\n", "t.ini:4", "[trajectory]: size_m", NULL);
+    expect_load_error("[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0\n", "t.ini:3", "waypoints: fewer than 2", NULL);
+    expect_load_error("[trajectory]\ntype = square\nplanes = xy xz yz xy\n", "t.ini:3", "planes: at most 3", NULL);
+    expect_load_error("[trajectory]\nrepeat = 0\n", "t.ini:2", "[trajectory] repeat", "[1, 1000]");
+    expect_load_error("[trajectory]\nfreq_ratio = 1 2.5\n", "t.ini:2", "[trajectory] freq_ratio", NULL);
+    expect_load_error("[trajectory]\nplanes = xy zz\n", "t.ini:2", "[trajectory] planes", "xy, xz, yz");
+    expect_load_error("[trajectory]\noffset_m = 0 0\n", "t.ini:2", "[trajectory] offset_m", "three numbers");
+    expect_load_error("[trajectory]\nspeed = 1\n", "t.ini:2", "[trajectory] speed: unknown key", "peak_speed_mps");
+}
+
+/* The keys of [trajectory] reach the spec the playback source plans. */
+static void test_trajectory_keys(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    const char *text = "[trajectory]\ntype = lissajous\nsize_m = 0.1\nfreq_ratio = 3 2\nrotate_x_deg = 20\n"
+                       "offset_m = 0.01 0 -0.02\ntheta_amp_rad = 0.2\nrepeat = 2\n[plant]\nsource = playback\n";
+    if (lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(c.traj.type, LINDY_TRAJ_TYPE_LISSAJOUS);
+    assert_true(c.traj.size_m == (lindy_real_t)0.1 && c.traj.rotate_x_deg == 20 && c.traj.theta_amp_rad == (lindy_real_t)0.2);
+    assert_true(c.traj.freq_ratio[0] == 3 && c.traj.freq_ratio[1] == 2 && c.traj.repeat == 2);
+    assert_true(c.traj.offset_m[0] == (lindy_real_t)0.01 && c.traj.offset_m[2] == (lindy_real_t)-0.02);
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    lindy_plant_config_defaults(&c);
+    text = "[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0; 0.05 0 0 0.1;0 0.02 -0.01 0 ; a comment\n";
+    if (lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(c.traj.nwaypoint, 3);
+    assert_true(c.traj.waypoint[1][0] == (lindy_real_t)0.05 && c.traj.waypoint[1][3] == (lindy_real_t)0.1);
+    assert_true(c.traj.waypoint[2][2] == (lindy_real_t)-0.01);
 }
 
 static void test_bad_enum(void **state)
@@ -203,11 +237,19 @@ static void test_check(void **state)
     lindy_plant_config_t c;
     char err[256] = "";
     lindy_plant_config_defaults(&c);
-    snprintf(c.traj, sizeof c.traj, "lissajous");
-    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0); /* the controller's trajectory */
+    /* every type plays from the playback source, and a spec the planner refuses is refused for any source */
     c.source = LINDY_PLANT_SRC_PLAYBACK;
+    for (int ty = LINDY_TRAJ_TYPE_CIRCLE; ty <= LINDY_TRAJ_TYPE_HOLD; ty++) {
+        c.traj.type = ty;
+        c.traj.nwaypoint = ty == LINDY_TRAJ_TYPE_WAYPOINTS ? 2 : 0;
+        c.traj.waypoint[1][0] = (lindy_real_t)0.05;
+        if (lindy_plant_config_check(&c, err, sizeof err)) fail_msg("%s: %s", lindy_traj_type_name(ty), err);
+    }
+    c.source = LINDY_PLANT_SRC_LCM;
+    c.traj.type = LINDY_TRAJ_TYPE_WAYPOINTS;
+    c.traj.nwaypoint = 1;
     assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
-    assert_non_null(strstr(err, "[trajectory] type"));
+    assert_non_null(strstr(err, "[trajectory]: waypoints: fewer than 2"));
     lindy_plant_config_defaults(&c);
     c.dt_s = 0.0003;
     assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
@@ -411,7 +453,10 @@ static void test_cli_overrides(void **state)
     assert_true(c.duration_s == 0.5);
     assert_int_equal(c.mode, LINDY_PLANT_REALTIME);
     assert_int_equal(c.source, LINDY_PLANT_SRC_PLAYBACK);
-    assert_string_equal(c.traj, "square");
+    lindy_traj_spec_t thesis;
+    assert_int_equal(lindy_traj_thesis_spec("square", &thesis), 0);
+    assert_memory_equal(&c.traj, &thesis, sizeof thesis); /* --traj: the whole thesis motion */
+    assert_true(c.traj.size_m == (lindy_real_t)0.08 && c.traj.nplane == 1 && c.traj.rotate_x_deg == 60);
     assert_string_equal(c.lcm_url, "udpm://239.255.76.67:7701?ttl=0");
     assert_string_equal(c.log_path, "/tmp/x.log");
     assert_int_equal(c.quiet, 1);
@@ -437,7 +482,7 @@ static void test_cli_errors(void **state)
     expect_args_error("needs a value", 2, a4);
     expect_args_error("unexpected argument 'stray'", 2, a5);
     expect_args_error("/nonexistent.ini: cannot open", 3, a6);
-    expect_args_error("playback source", 5, a7);
+    expect_args_error("--traj 'waypoints': expected one of the thesis motions", 5, a7);
     expect_args_error("--seed", 3, a8);
     lindy_plant_config_t c;
     char err[64];
@@ -452,6 +497,7 @@ int main(void)
         cmocka_unit_test(test_missing_keys_keep_defaults), cmocka_unit_test(test_foreign_sections_skipped),
         cmocka_unit_test(test_unknown_section),  cmocka_unit_test(test_unknown_key),
         cmocka_unit_test(test_bad_number),       cmocka_unit_test(test_out_of_range),
+        cmocka_unit_test(test_trajectory_keys),
         cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_syntax_error),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_cli_overrides),
         cmocka_unit_test(test_cli_errors),       cmocka_unit_test(test_fault_sections),

@@ -27,9 +27,8 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
 {
     memset(c, 0, sizeof *c);
     lindy_observe_config_defaults(&c->base);
-    /* The controller runs against the drives: every trajectory type is open to it. */
+    /* The controller runs against the drives. */
     c->base.plant.source = LINDY_PLANT_SRC_CAN;
-    lindy_traj_spec_defaults(&c->traj);
     c->space = LINDY_SPACE_LCS;
     c->omega_radps = 60;
     c->zeta = 1.0;
@@ -98,91 +97,6 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
                           key);
 }
 
-/* Up to n numbers separated by blanks (and ';' when semis): count read, -1 on junk. */
-static int parse_list(const char *v, double *out, int n, int semis)
-{
-    int k = 0;
-    const char *p = v;
-    for (;;) {
-        while (*p == ' ' || *p == '\t' || (semis && *p == ';')) p++;
-        if (!*p) return k;
-        if (k == n) return -1;
-        char *end;
-        errno = 0;
-        const double d = strtod(p, &end);
-        if (end == p || errno || !isfinite(d)) return -1;
-        out[k++] = d;
-        p = end;
-        if (*p && *p != ' ' && *p != '\t' && !(semis && *p == ';')) return -1;
-    }
-}
-
-static int traj_key(lindy_traj_spec_t *t, const char *key, const char *v, char *err, size_t errsz)
-{
-    double d[4 * LINDY_TRAJ_MAX_WAYPOINTS + 1];
-    if (!strcmp(key, "type")) {
-        const int ty = lindy_traj_type_from_name(v);
-        if (ty < 0) return lindy_cfg_fail(err, errsz, "[trajectory] type = '%s': expected circle, halfcircle, square, lissajous, waypoints or hold", v);
-        t->type = ty;
-        return 0;
-    }
-    if (!strcmp(key, "planes")) {
-        char tmp[128];
-        snprintf(tmp, sizeof tmp, "%s", v);
-        int n = 0;
-        for (char *tok = strtok(tmp, " \t"); tok; tok = strtok(NULL, " \t")) {
-            const int pl = lindy_traj_plane_from_name(tok);
-            if (pl < 0 || n == LINDY_TRAJ_MAX_PLANES)
-                return lindy_cfg_fail(err, errsz, "[trajectory] planes = '%s': expected up to %d of xy, xz, yz", v, LINDY_TRAJ_MAX_PLANES);
-            t->plane[n++] = pl;
-        }
-        if (n == 0) return lindy_cfg_fail(err, errsz, "[trajectory] planes: empty");
-        t->nplane = n;
-        return 0;
-    }
-    if (!strcmp(key, "offset_m")) {
-        if (parse_list(v, d, 3, 0) != 3) return lindy_cfg_fail(err, errsz, "[trajectory] offset_m = '%s': expected three numbers 'x y z'", v);
-        for (int i = 0; i < 3; i++) t->offset_m[i] = (lindy_real_t)d[i];
-        return 0;
-    }
-    if (!strcmp(key, "freq_ratio")) {
-        if (parse_list(v, d, 2, 0) != 2 || d[0] != floor(d[0]) || d[1] != floor(d[1]) || d[0] < 1 || d[1] < 1)
-            return lindy_cfg_fail(err, errsz, "[trajectory] freq_ratio = '%s': expected two integers 'a b' >= 1", v);
-        t->freq_ratio[0] = (int)d[0];
-        t->freq_ratio[1] = (int)d[1];
-        return 0;
-    }
-    if (!strcmp(key, "waypoints")) {
-        const int n = parse_list(v, d, 4 * LINDY_TRAJ_MAX_WAYPOINTS, 1);
-        if (n < 0 || n % 4 != 0)
-            return lindy_cfg_fail(err, errsz, "[trajectory] waypoints: expected 'x y z th; ...' with 4 numbers per point, at most %d points",
-                                  LINDY_TRAJ_MAX_WAYPOINTS);
-        t->nwaypoint = n / 4;
-        for (int i = 0; i < n; i++) t->waypoint[i / 4][i % 4] = (lindy_real_t)d[i];
-        return 0;
-    }
-    struct { const char *k; lindy_real_t *dst; } nums[] = {
-        { "size_m", &t->size_m }, { "rotate_x_deg", &t->rotate_x_deg }, { "peak_speed_mps", &t->peak_speed_mps },
-        { "peak_accel_mps2", &t->peak_accel_mps2 }, { "theta_amp_rad", &t->theta_amp_rad }, { "jerk_mps3", &t->jerk_mps3 },
-        { "theta_speed_radps", &t->theta_speed_radps }, { "theta_accel_radps2", &t->theta_accel_radps2 },
-        { "theta_jerk_radps3", &t->theta_jerk_radps3 }, { "hold_s", &t->hold_s },
-    };
-    for (size_t i = 0; i < sizeof nums / sizeof nums[0]; i++) {
-        if (strcmp(key, nums[i].k)) continue;
-        if (parse_list(v, d, 1, 0) != 1)
-            return lindy_cfg_fail(err, errsz, "[trajectory] %s = '%s': expected a number", key, v);
-        *nums[i].dst = (lindy_real_t)d[0];
-        return 0;
-    }
-    if (!strcmp(key, "repeat")) {
-        if (parse_list(v, d, 1, 0) != 1 || d[0] != floor(d[0]) || d[0] < 1 || d[0] > LINDY_TRAJ_MAX_REPEAT)
-            return lindy_cfg_fail(err, errsz, "[trajectory] repeat = '%s': expected an integer in [1, %d]", v, LINDY_TRAJ_MAX_REPEAT);
-        t->repeat = (int)d[0];
-        return 0;
-    }
-    return lindy_cfg_fail(err, errsz, "[trajectory] %s: unknown key", key);
-}
-
 typedef struct {
     lindy_ctl_config_t *c;
     char msg[512];
@@ -194,7 +108,6 @@ static int on_key(void *user, const char *sec, const char *key, const char *v)
     ini_ctx_t *x = user;
     int rc = 0;
     if (!strcmp(sec, "controller")) rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
-    else if (!strcmp(sec, "trajectory")) rc = traj_key(&x->c->traj, key, v, x->msg, sizeof x->msg);
     if (rc < 0) {
         x->failed = 1;
         return 0;
@@ -226,10 +139,5 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
         return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");
     if (c->base.exposure_us >= 2000)
         return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", c->base.exposure_us);
-    static lindy_traj_t t;
-    const lindy_real_t home[4] = { 0, 0, 0, 0 };
-    const char *why = NULL;
-    if (lindy_traj_init(&t, &c->traj, home, &why) != LINDY_OK)
-        return lindy_cfg_fail(err, errsz, "%s: [trajectory]: %s", c->path, why ? why : "cannot be planned");
     return 0;
 }

@@ -34,14 +34,10 @@
  * plant's parser validated them. The controller injects those of kind =
  * nan_torque into its own torque output: at_s, duration_s (0: one cycle),
  * target (motor 1..4, 0 = all).
- * [trajectory]: every key of DESIGN §5 (type, size_m, planes, rotate_x_deg,
- *   offset_m = "x y z", peak_speed_mps, peak_accel_mps2, theta_amp_rad,
- *   freq_ratio = "a b", waypoints = "x y z th; x y z th; ...", repeat) and the
- *   bounds of the jerk-limited waypoint profiles: jerk_mps3,
- *   theta_speed_radps, theta_accel_radps2, theta_jerk_radps3; hold_s for
- *   type = hold. Defaults: lindy_traj_spec_defaults() (core/traj/traj.h);
- *   the spec is planned once here, so a path the limits cannot realise is
- *   refused before the drives are touched.
+ * [trajectory]: read by the plant's loader (sim/traj_config.h) into
+ *   base.plant.traj, so that the controller plans the motion the plant's
+ *   playback source and lindy-observe play; a spec the planner refuses is
+ *   refused there, naming file:line, before the drives are touched.
  */
 #ifndef LINDY_TOOLS_CTL_CONFIG_H
 #define LINDY_TOOLS_CTL_CONFIG_H
@@ -55,7 +51,6 @@ typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_
 
 typedef struct {
     lindy_observe_config_t base;   /**< plant sections, [observer], edge fit, ROI prediction */
-    lindy_traj_spec_t traj;
     lindy_space_t space;
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;

@@ -112,8 +112,9 @@ int main(void)
     double home[4];
     for (int j = 0; j < 4; j++) home[j] = lindy_params_quattro.home[j];
     (void)h;
-    if (lindy_playback_init(&g_pb, &lindy_params_quattro, 0, 0) != LINDY_OK ||
-        lindy_traj_source_init(&g_src, LINDY_SRC_CIRCLE, home, 0) != LINDY_OK) {
+    lindy_traj_spec_t spec;
+    if (lindy_traj_thesis_spec("circle", &spec) != 0 || lindy_playback_init(&g_pb, &lindy_params_quattro, 0, 0) != LINDY_OK ||
+        lindy_traj_source_init(&g_src, &spec, home, NULL) != LINDY_OK) {
         fprintf(stderr, "bench_plant: playback setup failed\n");
         return 1;
     }
