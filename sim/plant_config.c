@@ -28,7 +28,6 @@ typedef enum {
     K_SOURCE,   /* lcm | playback | stub */
     K_ONOFF,    /* off | on */
     K_FREE,     /* free text the plant does not use */
-    K_FREE_NUM, /* finite number the plant does not use */
 } kind_t;
 
 typedef struct {
@@ -169,7 +168,6 @@ static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, 
 
 static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
 {
-    double x;
     switch (k->kind) {
     case K_NUM: return set_num(c, k, v, err, errsz);
     case K_STR: return set_str(c, k, v, err, errsz);
@@ -189,10 +187,6 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
         if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
             return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
-        return 0;
-    case K_FREE_NUM:
-        if (lindy_cfg_number(v, &x) != 0)
-            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected a number", k->section, k->key, v);
         return 0;
     case K_FREE: return 0;
     }
