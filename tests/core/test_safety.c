@@ -118,17 +118,24 @@ static void test_controlled_stops_are_bounded(void **state)
     }
 }
 
-static void test_drive_fault_cuts_torque_at_once(void **state)
+/* A drive fault, and a set-point held as long as the drives' RPDO timer (they have stopped
+ * by it): torque off at once, without braking. */
+static void test_drive_fault_and_stall_cut_torque_at_once(void **state)
 {
     (void)state;
+    const struct { mod_fn mod; lindy_sm_cause_t cause; int detail; } cases[] = {
+        { stall_at_5, LINDY_CAUSE_DEADLINE, 8 }, { drive_fault_3, LINDY_CAUSE_DRIVE, 3 },
+    };
     lindy_sm_opts_t o;
     lindy_sm_defaults(&o);
-    int64_t t = to_run(&o);
-    run_until_off(t, drive_fault_3, 50, 1);
-    assert_int_equal(g_sm.state, LINDY_SM_SAFE);
-    assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_DRIVE);
-    assert_int_equal(g_sm.fault.detail, 3);
-    assert_true(g_sm.fault.reaction_us <= CYCLE_US);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        int64_t t = to_run(&o);
+        run_until_off(t, cases[i].mod, 50, 1);
+        assert_int_equal(g_sm.state, LINDY_SM_SAFE);
+        assert_int_equal(g_sm.fault.cause, cases[i].cause);
+        assert_int_equal(g_sm.fault.detail, cases[i].detail);
+        assert_true(g_sm.fault.reaction_us <= CYCLE_US);
+    }
     /* Latched: SAFE stays SAFE and says torque off, until reset. */
     lindy_sm_input_t in;
     ok_input(&in, 1000000);
@@ -165,20 +172,6 @@ static void test_isolated_misses_do_not_stop(void **state)
     assert_true(was_degraded);
     assert_int_equal(g_sm.state, LINDY_SM_RUN);
     assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_NONE);
-}
-
-/* A set-point held as long as the drives' RPDO timer: they have stopped, so torque off at once. */
-static void test_stall_cuts_torque_at_once(void **state)
-{
-    (void)state;
-    lindy_sm_opts_t o;
-    lindy_sm_defaults(&o);
-    int64_t t = to_run(&o);
-    run_until_off(t, stall_at_5, 50, 1);
-    assert_int_equal(g_sm.state, LINDY_SM_SAFE);
-    assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_DEADLINE);
-    assert_int_equal(g_sm.fault.detail, 8);
-    assert_true(g_sm.fault.reaction_us <= CYCLE_US);
 }
 
 /* late_burst_max late cycles in a row are ridden through, one more stops; none stops in INIT. */
@@ -262,9 +255,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_normal_run_and_finish),
         cmocka_unit_test(test_controlled_stops_are_bounded),
-        cmocka_unit_test(test_drive_fault_cuts_torque_at_once),
+        cmocka_unit_test(test_drive_fault_and_stall_cut_torque_at_once),
         cmocka_unit_test(test_isolated_misses_do_not_stop),
-        cmocka_unit_test(test_stall_cuts_torque_at_once),
         cmocka_unit_test(test_lateness_burst_and_idle),
         cmocka_unit_test(test_unconfirmed_stop_is_fault),
         cmocka_unit_test(test_boot_fault_and_bad_options),
