@@ -75,7 +75,8 @@ typedef struct {
     int started;                      /* observer started */
     int64_t t_ready_us, t_run_us, t_end_us;
     int finished, shutdown_sent;
-    lindy_real_t pose_acc[4];         /* last commanded pose acceleration: the observer's prior */
+    lindy_real_t pose_acc[4];         /* last commanded pose acceleration: acts over the next period */
+    lindy_real_t pose_acc_acting[4];  /* the one before: acts over this period (the observer's prior) */
     lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
     double approach_s;                /* READY: blend from ready_pose to start_pose */
     lindy_ctl_telemetry_t tel;

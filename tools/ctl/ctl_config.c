@@ -12,10 +12,27 @@
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
+/* The instant the torque of cycle k stands for, from the known delays (README, "Latency"):
+ * its RPDOs latch at SYNC k + 1, one period T after the cycle instant t_k, the drive holds it
+ * over that period (a hold of T acts, to second order, as the value at its middle: + T / 2),
+ * and the motor torque follows the set-point through a first-order lag (sim/drive/), which
+ * delays it by its time constant. So t_k + 1.5 T + tau_drive = t_k + 3.2 ms. The state the law
+ * takes is predicted to that instant from each sensor's own sample instant (the encoders at
+ * t_k, the observer's state at its newest exposure mid-time, the end-effector sample at its
+ * stamp), so the sensors' lags need no lead of their own. */
+double lindy_ctl_model_lead_s(double period_s) { return 1.5 * period_s + LINDY_CTL_DRIVE_LAG_S; }
+
 double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
 {
     if (c->lead_s >= 0) return c->lead_s;
-    return c->space == LINDY_SPACE_JOINT ? 0.0025 : c->space == LINDY_SPACE_EE ? 0.0035 : 0.0045;
+    /* JOINT and EE extrapolate their sensors over the lead with rates of their own (the
+     * encoders' second difference is the acceleration one period back; the end-effector
+     * sample is carried with the commanded acceleration), and the extrapolation's error
+     * goes through Kd: on the thesis circle their measured optima, 2.5 and 3.5 ms, beat the
+     * model's 3.2 ms (72 against 273 um, 109 against 121 um), so they keep them. */
+    if (c->space == LINDY_SPACE_JOINT) return 0.0025;
+    if (c->space == LINDY_SPACE_EE) return 0.0035;
+    return lindy_ctl_model_lead_s(LINDY_PLANT_PERIOD_S);
 }
 
 const char *lindy_space_name(lindy_space_t s)

@@ -18,11 +18,13 @@
  *     lead_s = by space      [0, 0.01]: the instant after the cycle start at which the
  *                            law takes the state and the reference. The torque of cycle k
  *                            acts over period k + 1 (RPDOs latch at the next SYNC) after the
- *                            drive's 0.2 ms lag, and the state's own lag adds to that; the
- *                            defaults are the optima measured on the thesis circle (mean error):
- *                            lcs, bs, es 4.5 ms (observer; 415, 206, 151, 190 um at 3, 4, 4.5,
- *                            5 ms), ee 3.5 ms (sensor; 148, 109, 180 um at 3, 3.5, 4 ms), joint
- *                            2.5 ms (encoders; 125, 72, 213 um at 2, 2.5, 3 ms)
+ *                            drive's 0.2 ms lag: lcs, bs, es take the model's 1.5 T + 0.2 ms
+ *                            = 3.2 ms (lindy_ctl_model_lead_s), with the observer's prior
+ *                            aligned to the acceleration that acted (ctl_cycle.c), so no
+ *                            motion's tuning is in it; ee 3.5 ms and joint 2.5 ms are the
+ *                            optima measured on the thesis circle (ee: 148, 109, 180 um at 3,
+ *                            3.5, 4 ms; joint: 125, 72, 213 um at 2, 2.5, 3 ms), better there
+ *                            than the model's 3.2 ms (121 and 273 um)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
  *     deadline_miss_max = 3  [1, 1000]: cycles in a row that end after the next SYNC's
  *                            deadline before the supervisor stops (real time)
@@ -74,7 +76,15 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 
 const char *lindy_space_name(lindy_space_t s);
 
-/** [controller] lead_s, or the space's measured default when the file does not set it. */
+/** The drives' torque-lag time constant, their data sheet's figure (sim/drive/drive402.h). */
+#define LINDY_CTL_DRIVE_LAG_S 0.0002
+
+/** The latency model's lead: RPDO latch one period after the cycle, the held torque's middle,
+ *  the drive's lag: 1.5 period_s + LINDY_CTL_DRIVE_LAG_S (3.2 ms at 2 ms). */
+double lindy_ctl_model_lead_s(double period_s);
+
+/** [controller] lead_s, or the space's default when the file does not set it: the model's lead
+ *  for LCS, BS and ES, the measured optima for EE and JOINT (ctl_config.c says why). */
 double lindy_ctl_lead_s(const lindy_ctl_config_t *c);
 
 #endif

@@ -125,7 +125,14 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
     r->fault = lindy_ctl_drive_events(a, t_us, &r->node);
 }
 
-/* Observer: start from the encoders, then one update per frame (with the encoders when fused). */
+/* Observer: start from the encoders, then one update per frame (with the encoders when fused).
+ * The update takes the state from its last instant (the previous frame's exposure mid-time,
+ * t_k-1 + 250 us) to this frame's (t_k + 250 us). Over that interval the drives applied the
+ * torque of cycle k - 2 (latched at SYNC k - 1, lagged 0.2 ms), so its commanded acceleration,
+ * not the newest one, is the prior (improvement b). The newest command acts a period later:
+ * taken as the prior it leads the truth by 2 ms, a bias of 2 ms times the jerk that the filter
+ * turns into a lag of the estimate (on a circle the jerk is opposite to the velocity), which
+ * a lead of 4.5 ms tuned on the thesis circle used to absorb and other motions did not. */
 static void observe(app_t *a, const drive_read_t *d, int64_t t_sim, int degraded, double *vvs_us)
 {
     *vvs_us = 0;
@@ -138,7 +145,7 @@ static void observe(app_t *a, const drive_read_t *d, int64_t t_sim, int degraded
     if (f->valid) {
         f->valid = 0;
         if (lindy_obs_push(&a->obs, f->pred.leg, f->pred.rod, f->t_mid_us, &f->fit) == LINDY_OK) {
-            const lindy_obs_input_t in = { a->cfg.base.obs.fusion ? d->q : NULL, t_sim, a->pose_acc };
+            const lindy_obs_input_t in = { a->cfg.base.obs.fusion ? d->q : NULL, t_sim, a->pose_acc_acting };
             const double t0 = lindy_ctl_now_us();
             if (lindy_obs_update(&a->obs, &in) != LINDY_OK) a->obs_errors++;
             *vvs_us = lindy_ctl_now_us() - t0;
@@ -154,7 +161,9 @@ static void observe(app_t *a, const drive_read_t *d, int64_t t_sim, int degraded
 
 /* The measured state at t_apply: the observer's prediction; for EE the end-effector sensor's
  * sample carried forward with its own rate and the commanded acceleration; the encoders
- * (JOINT) carried forward with their rate. */
+ * (JOINT) carried forward with their rate. From the observer's instant (t_k + 250 us) to
+ * t_k+1 + 0.2 ms acts the last command, a->pose_acc; after it the command this cycle computes,
+ * not known yet, for which the last one stands. */
 static void fill_meas(app_t *a, const drive_read_t *d, int64_t t_sim, int64_t t_apply, lindy_ctc_meas_t *m)
 {
     memset(m, 0, sizeof *m);
@@ -361,7 +370,8 @@ int lindy_ctl_cycle(app_t *a)
     observe(a, &d, t_sim, a->sm.degraded, &vvs_us);
     stage[1] = (float)vvs_us;
     /* The torque of this cycle acts over the next period, after the drive's lag: the law
-     * takes the state and the reference at t_sim + lead_s ([controller] lead_s). */
+     * takes the state and the reference at t_sim + lead_s ([controller] lead_s; by default
+     * 1.5 periods + the drive's lag, lindy_ctl_model_lead_s()). */
     const int64_t t_apply = t_sim + a->lead_us;
     lindy_ctc_meas_t meas;
     fill_meas(a, &d, t_sim, t_apply, &meas);
@@ -409,9 +419,11 @@ int lindy_ctl_cycle(app_t *a)
         if (rc != LINDY_OK) a->ctc_errors++;
         /* the observer's prior is the commanded acceleration, unless a motor saturates and the
          * command will not be realised */
+        memcpy(a->pose_acc_acting, a->pose_acc, sizeof a->pose_acc_acting);
         if (out.nsaturated == 0) memcpy(a->pose_acc, out.pose_acc, sizeof a->pose_acc);
         else memset(a->pose_acc, 0, sizeof a->pose_acc);
     } else {
+        memcpy(a->pose_acc_acting, a->pose_acc, sizeof a->pose_acc_acting);
         memset(a->pose_acc, 0, sizeof a->pose_acc);
     }
     inject_nan(a, t_sim, &out);

@@ -17,6 +17,12 @@ void lindy_observe_config_defaults(lindy_observe_config_t *c)
     c->plant.source = LINDY_PLANT_SRC_PLAYBACK;
     c->plant.camera = 1;
     lindy_obs_defaults(&c->obs);
+    /* The best measured configuration (README, "The firmware app"): the encoders fused, and the
+     * image rows weighted for the +-2 px contour noise of the measured cases (uniform +-2 px is
+     * 1.15 px rms). A clean image's contours are better than that (the edge fit's 0.3 px); the
+     * scenarios that mean vision only on clean images say fusion = none, image_sigma_px = 0.3. */
+    c->obs.fusion = 1;
+    c->obs.image_sigma_px = LINDY_R(1.2);
     lindy_edge_defaults(&c->edge);
     lindy_roipred_defaults(&c->roi);
     c->exposure_us = 500;

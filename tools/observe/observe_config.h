@@ -4,7 +4,7 @@
  * [observer] (defaults in parentheses):
  *   window = 4            K, 1..8 (3.17)
  *   evolution = const_accel   const_vel | const_accel (3.18, 3.21)
- *   fusion = none         none | encoders (improvement c)
+ *   fusion = encoders     encoders | none (improvement c); none is vision only
  *   damping = 1e-3        mu of (3.32), relative to the largest column norm
  *   velocity = filter     filter | thesis (3.2.3.3: velocity from the pose law)
  *   timestamps = exposure exposure | nominal (improvement a)
@@ -12,7 +12,7 @@
  *   robust = on           on | off: Tukey weights on contour points (d)
  *   roi_schedule = alternate  alternate | fixed: both rods of a leg at both ends of their
  *                         span in turn, or the thesis's one rod at mid-span (roi_predict.h)
- *   image_sigma_px = 0.3  (0, 100]
+ *   image_sigma_px = 1.2  (0, 100]: the contour noise the image rows are weighted for
  *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
  *   model_sigma_rad = 2e-4 [0, 0.1]
  *   roi_px = 48           8..128
@@ -23,6 +23,9 @@
  *   jerk_noise_mps3 = 4000, jerk_noise_radps3 = 40000   filter process noise, 12 states
  * [noise] calib_rot_deg, calib_pos_m: the error of the camera extrinsics the
  * observer believes (sim/camera/camera_model.h lindy_cam_believed()).
+ * fusion and image_sigma_px differ from the core's lindy_obs_defaults() (vision
+ * only, 0.3 px): the defaults here are the best measured configuration of the
+ * controller's cases (README, "The firmware app and the scenario runner").
  * Any other [observer] key, or a bad value, is an error naming file:line.
  */
 #ifndef LINDY_TOOLS_OBSERVE_CONFIG_H
