@@ -33,9 +33,21 @@ PYEOF
     then ok "$name"; else ko "$name: $cond"; fi
 }
 
-# The goal case: +-2 px, 100 um geometry, fused observer; goal 200 um / 0.1 deg.
+# The goal case: +-2 px, 100 um geometry, fused observer; goal 200 um / 0.1 deg (measured 112 um,
+# 0.014 deg: the bound is the goal, under twice the measured value).
 run noise scenarios/circle-2mps-noise.ini \
-  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 250e-6 and t["rot_err_mean_deg"] < 0.1 and m["deadline_misses"] == 0 and m["tracking_losses"] == 0 and m["roi_pred_err_px_max"] < 2 and m["lost_messages"]["telemetry"] == 0 and m["run_cycles"] > 700 and not f'
+  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 200e-6 and t["rot_err_mean_deg"] < 0.1 and m["deadline_misses"] == 0 and m["tracking_losses"] == 0 and m["roi_pred_err_px_max"] < 2 and m["lost_messages"]["telemetry"] == 0 and m["run_cycles"] > 700 and not f'
+# Motions nobody tuned the lead on (issue 14), with the defaults (fusion = encoders, LCS, the
+# model's lead). Bounds under twice the measured seed-1 values (README, "Latency"): tilted
+# circle 112 um / 0.022 deg, waypoints 101 um / 0.050 deg; vision only on the tilted circle
+# 1.10 mm, READY.
+run unseen_tilted scenarios/unseen-circle-tilted.ini \
+  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 200e-6 and t["rot_err_mean_deg"] < 0.04 and not f' --no-plots
+run unseen_waypoints scenarios/unseen-waypoints.ini \
+  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 190e-6 and t["rot_err_mean_deg"] < 0.09 and not f' --no-plots
+printf '\n[observer]\nfusion = none\n' | cat scenarios/unseen-circle-tilted.ini - >"$OUT/unseen-tilted-vision.ini"
+run unseen_tilted_vision "$OUT/unseen-tilted-vision.ini" \
+  'm["final_state"] == "READY" and t["pos_err_mean_m"] < 2000e-6 and not f' --no-plots
 # The same seed twice: identical telemetry hash, and metrics identical but for the measured times.
 run noise2 scenarios/circle-2mps-noise.ini 'm["final_state"] == "READY"' --no-plots
 if "$PY" - "$OUT/noise/metrics.json" "$OUT/noise2/metrics.json" <<'PYEOF'
