@@ -152,11 +152,12 @@ static int setup(app_t *a)
     }
     so.track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so.track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
-    so.late_per_cycles = a->cfg.late_per_cycles;
-    so.late_burst_max = a->cfg.late_burst_max;
+    so.period_s = (lindy_real_t)(1e-6 * PERIOD_US);
+    so.lateness_allow_s = (lindy_real_t)a->cfg.lateness_allow_s;
+    so.lateness_budget_s = (lindy_real_t)a->cfg.lateness_budget_s;
     /* a set-point held as long as the drives' RPDO event timer (0x1400:05, written at boot) has
      * stopped them */
-    so.hold_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
+    so.setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
     if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return lindy_ctl_fail(a, "safety", "options rejected"), 2;
     const char *why = NULL;
     if (lindy_traj_init(&a->traj, &a->cfg.base.plant.traj, a->p->home, &why) != LINDY_OK)
@@ -243,10 +244,12 @@ static int write_report(const app_t *a)
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
                "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->vis.frames,
             a->vis.unplaced, a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
-    fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_hold_ms\": %.3f, "
-               "\"hold_max_ms\": %.3f, \"hold_limit_ms\": %.3f, \"skipped_periods\": %ld, \"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
-            a->late_torque, a->late_idle, 1e3 * (double)a->sm.o.late_hold_s, 1e-3 * (double)a->sm.hold_max_seen_us,
-            1e3 * (double)a->sm.o.hold_max_s, a->clk.skipped, a->answer_us_max, a->stale_idle);
+    fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": %.3f, "
+               "\"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": %.3f, "
+               "\"skipped_periods\": %ld, \"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
+            a->late_torque, a->late_idle, 1e3 * (double)a->sm.o.late_gap_s, 1e-3 * (double)a->sm.sync_gap_max_us,
+            1e-3 * (double)a->sm.setpoint_age_max_us, 1e3 * (double)a->sm.o.setpoint_age_max_s, a->clk.skipped,
+            a->answer_us_max, a->stale_idle);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
     fclose(f);

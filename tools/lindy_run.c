@@ -40,6 +40,7 @@
 #include <unistd.h>
 
 #include "can.h"
+#include "ctl/ctl_drives.h"
 #include "ctrl/safety.h"
 #include "lcm_link.h"
 #include "plant_config.h"
@@ -280,13 +281,12 @@ static void preflight(runner_t *r)
 {
     lindy_sm_opts_t so;
     lindy_sm_defaults(&so);
-    const double period_us = 1e6 * LINDY_PLANT_PERIOD_S;
-    const double late_us = 1e6 * (double)so.late_hold_s - period_us, stall_us = 1e6 * (double)so.hold_max_s - period_us;
-    if (lindy_preflight_run(&r->preflight, PREFLIGHT_CYCLES, (int)period_us, r->ncpu >= 2 ? atoi(CPU_CTL) : -1, CTL_RT_PRIO,
-                            late_us, stall_us, so.late_per_cycles)) {
+    so.setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
+    if (lindy_preflight_run(&r->preflight, PREFLIGHT_CYCLES, r->ncpu >= 2 ? atoi(CPU_CTL) : -1, CTL_RT_PRIO, &so)) {
         fprintf(stderr, "lindy-run: %s\n", r->preflight.verdict);
         return;
     }
+    const double period_us = 1e6 * (double)so.period_s;
     const lindy_preflight_t *p = &r->preflight;
     fprintf(stderr, "lindy-run: pre-flight, %d wake-ups of %.0f us (%s): p50 %.0f us, p99 %.0f us, max %.0f us\n", p->cycles,
             period_us, p->rt, p->p50_us, p->p99_us, p->max_us);
@@ -495,10 +495,11 @@ static void summary(const runner_t *r, const lindy_run_metrics_t *m, const char 
         char path[1200];
         snprintf(path, sizeof path, "%s/ctl.json", dir);
         const char *ctl = read_small(path);
-        printf("  real time: late cycles %.0f with torque, %.0f without (set-point held > %.1f ms); longest hold %.2f ms "
-               "(limit %.1f ms); %.0f periods skipped\n",
-               json_number(ctl, "late_cycles_torque"), json_number(ctl, "late_cycles_idle"), json_number(ctl, "late_hold_ms"),
-               json_number(ctl, "hold_max_ms"), json_number(ctl, "hold_limit_ms"), json_number(ctl, "skipped_periods"));
+        printf("  real time: late cycles %.0f with torque, %.0f without (SYNC interval > %.1f ms), longest %.2f ms; "
+               "set-point age max %.2f ms (limit %.1f ms); %.0f periods skipped\n",
+               json_number(ctl, "late_cycles_torque"), json_number(ctl, "late_cycles_idle"), json_number(ctl, "late_gap_ms"),
+               json_number(ctl, "sync_gap_max_ms"), json_number(ctl, "setpoint_age_max_ms"),
+               json_number(ctl, "setpoint_age_limit_ms"), json_number(ctl, "skipped_periods"));
         if (r->preflight.ok)
             printf("  pre-flight wake-up p50 %.0f, p99 %.0f, max %.0f us: %s\n", r->preflight.p50_us, r->preflight.p99_us,
                    r->preflight.max_us, r->preflight.can_hold ? "holds a 2 ms cycle" : "CANNOT hold a 2 ms cycle");

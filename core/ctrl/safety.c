@@ -23,10 +23,11 @@ void lindy_sm_defaults(lindy_sm_opts_t *o)
     o->track_err_max_rad = LINDY_R(0.2);
     o->camera_miss_max = 8;
     o->degraded_max_s = LINDY_R(0.2);
-    o->hold_max_s = LINDY_R(0.008);
-    o->late_hold_s = LINDY_R(0.0025);
-    o->late_per_cycles = 20;
-    o->late_burst_max = 25;
+    o->setpoint_age_max_s = LINDY_R(0.008);
+    o->late_gap_s = LINDY_R(0.0025);
+    o->period_s = LINDY_R(0.002);
+    o->lateness_allow_s = LINDY_R(0.001);
+    o->lateness_budget_s = LINDY_R(0.025);
     o->stop_s = LINDY_R(0.006);
     o->sto_timeout_s = LINDY_R(0.02);
 }
@@ -45,10 +46,11 @@ int lindy_sm_check_opts(const lindy_sm_opts_t *o)
     if (!(isfinite(o->workspace_margin_m) && o->workspace_margin_m >= 0)) return LINDY_ERR_ARG;
     if (!positive(o->track_err_max_m) || !positive(o->track_err_max_rad) || !positive(o->degraded_max_s))
         return LINDY_ERR_ARG;
-    if (o->camera_miss_max < 1 || o->late_per_cycles < 2 || o->late_per_cycles > 1000 || o->late_burst_max < 1 ||
-        o->late_burst_max > 100000)
+    if (o->camera_miss_max < 1) return LINDY_ERR_ARG;
+    if (!positive(o->period_s) || !(isfinite(o->lateness_allow_s) && o->lateness_allow_s >= 0 && o->lateness_allow_s <= o->period_s) ||
+        !positive(o->lateness_budget_s) || o->lateness_budget_s > LINDY_R(1.0))
         return LINDY_ERR_ARG;
-    if (!positive(o->late_hold_s) || !positive(o->hold_max_s) || !(o->hold_max_s > o->late_hold_s) || o->hold_max_s > LINDY_R(1.0))
+    if (!positive(o->late_gap_s) || !(o->setpoint_age_max_s > o->late_gap_s) || o->setpoint_age_max_s > LINDY_R(1.0))
         return LINDY_ERR_ARG;
     if (!positive(o->stop_s) || o->stop_s > LINDY_R(0.1) || !positive(o->sto_timeout_s)) return LINDY_ERR_ARG;
     return LINDY_OK;
@@ -146,28 +148,27 @@ static int outside_workspace(const lindy_sm_t *sm, const lindy_real_t pose[4])
     return 0;
 }
 
-/* Lateness, in every state: the count, the longest hold and the bucket. */
+/* Lateness, in every state: the count, the longest intervals and the bucket of extra delay. */
 static void count_lateness(lindy_sm_t *sm, const lindy_sm_input_t *in)
 {
-    if (in->hold_us > sm->hold_max_seen_us) sm->hold_max_seen_us = in->hold_us;
-    const int late = (lindy_real_t)in->hold_us > sm->o.late_hold_s * US_PER_S;
-    if (late) {
-        sm->late_cycles++;
-        sm->late_level += sm->o.late_per_cycles;
-    }
-    if (sm->late_level > 0) sm->late_level--;
+    if (in->sync_gap_us > sm->sync_gap_max_us) sm->sync_gap_max_us = in->sync_gap_us;
+    if (in->setpoint_age_us > sm->setpoint_age_max_us) sm->setpoint_age_max_us = in->setpoint_age_us;
+    if ((lindy_real_t)in->sync_gap_us > sm->o.late_gap_s * US_PER_S) sm->late_cycles++;
+    const int64_t period_us = (int64_t)(sm->o.period_s * US_PER_S), allow_us = (int64_t)(sm->o.lateness_allow_s * US_PER_S);
+    const int64_t extra_us = in->sync_gap_us > period_us ? in->sync_gap_us - period_us : 0;
+    sm->late_level_us += extra_us - allow_us;
+    if (sm->late_level_us < 0) sm->late_level_us = 0;
 }
 
-/* More than late_burst_max late cycles in a row fill it to more than this, and so does a
- * rate above one in late_per_cycles kept up for long. */
-static int late_bucket_full(const lindy_sm_t *sm)
+static int late_bucket_full(lindy_sm_t *sm)
 {
-    return sm->late_level > sm->o.late_burst_max * (sm->o.late_per_cycles - 1);
+    if (sm->late_level_us > sm->late_level_max_us) sm->late_level_max_us = sm->late_level_us;
+    return (lindy_real_t)sm->late_level_us > sm->o.lateness_budget_s * US_PER_S;
 }
 
 static int held_too_long(const lindy_sm_t *sm, const lindy_sm_input_t *in)
 {
-    return (lindy_real_t)in->hold_us >= sm->o.hold_max_s * US_PER_S;
+    return (lindy_real_t)in->setpoint_age_us >= sm->o.setpoint_age_max_s * US_PER_S;
 }
 
 /* The watchdogs and limits of a moving or holding robot; the first cause found, or NONE. */
@@ -224,7 +225,7 @@ lindy_sm_action_t lindy_sm_step(lindy_sm_t *sm, const lindy_sm_input_t *in)
         begin_stop(sm, in->t_us, 0);
     } else if ((sm->state == LINDY_SM_READY || sm->state == LINDY_SM_RUN) && held_too_long(sm, in)) {
         /* the drives' RPDO timer has stopped them: braking through them is not trusted */
-        latch(sm, LINDY_CAUSE_DEADLINE, (int)(in->hold_us / 1000), in->t_us);
+        latch(sm, LINDY_CAUSE_DEADLINE, (int)(in->setpoint_age_us / 1000), in->t_us);
         begin_stop(sm, in->t_us, 0);
     }
     switch (sm->state) {

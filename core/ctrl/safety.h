@@ -26,22 +26,29 @@
  *               encoder rows) for at most degraded_max_s, then a controlled
  *               stop. Any good frame ends the degraded period.
  *   observer    its divergence flag: controlled stop
- *   deadline    the set-point the drives hold (CiA 402 CST: the last RPDO,
- *               latched at each SYNC) ages while a cycle is late; hold_us is
- *               its age when this cycle's set-point goes out. A cycle is
- *               late when hold_us > late_hold_s. The drives stop by
- *               themselves when a set-point is held for their RPDO event
- *               timer (0x1400:05), so hold_us >= hold_max_s (that timer) is
- *               a stall the drives have already reacted to: torque off at
- *               once, as for a drive fault (cause deadline, detail the
- *               ms held). Below it a late cycle costs tracking, not safety,
- *               and is only counted, unless lateness is sustained: a leaky
- *               bucket gains late_per_cycles on a late cycle and leaks one per
- *               cycle, so more than one late cycle in late_per_cycles for
- *               long, or more than late_burst_max late cycles in a row, is a
- *               host that cannot hold the cycle: controlled stop (cause
- *               lateness, detail the late cycles counted so far). Checked in READY and RUN only: while no
- *               drive produces torque a late cycle is counted, never a stop.
+ *   deadline    in CiA 402 CST each drive applies the set-point latched at a
+ *               SYNC until the next SYNC, and stops by itself when no RPDO
+ *               has come for its RPDO event timer (0x1400:05). Two ages are
+ *               fed each cycle: sync_gap_us, how long the last set-point was
+ *               applied (SYNC to SYNC), and setpoint_age_us, the time since
+ *               the previous RPDOs when this cycle's go out (what the
+ *               drives' timer watches).
+ *               setpoint_age_us >= setpoint_age_max_s (that timer) is a
+ *               stall the drives have already reacted to: torque off at
+ *               once, as for a drive fault (cause deadline, detail the ms).
+ *               A cycle is late when sync_gap_us > late_gap_s: it costs
+ *               tracking, not safety, and is counted. What lateness adds is
+ *               delay the law does not compensate, sync_gap_us - period_s
+ *               per cycle; the loop (omega 60 rad/s, zeta 1) has a delay
+ *               margin of about 10 ms, so a mean extra delay of
+ *               lateness_allow_s (half a period) is tolerated for ever,
+ *               and more only for a while: a leaky bucket gains the extra
+ *               delay of every cycle and loses lateness_allow_s per cycle,
+ *               and above lateness_budget_s the host cannot hold the
+ *               cycle: controlled stop (cause lateness, detail the late
+ *               cycles counted so far). Both rules are checked in READY and
+ *               RUN only: while no drive produces torque a late cycle is
+ *               counted, never a stop.
  *   non-finite  a NaN or Inf anywhere in the cycle's numbers: controlled
  *               stop on the last finite estimate
  *   limits      measured joint torque above torque_limit_nm by more than
@@ -107,10 +114,11 @@ typedef struct {
     lindy_real_t track_err_max_rad;   /**< > 0 (0.2) */
     int camera_miss_max;              /**< >= 1 (8: two rounds of the four legs) */
     lindy_real_t degraded_max_s;      /**< > 0 (0.2) */
-    lindy_real_t hold_max_s;          /**< > late_hold_s (0.008: the drives' RPDO event timer) */
-    lindy_real_t late_hold_s;         /**< > 0 (0.0025: a period and a quarter) */
-    int late_per_cycles;              /**< >= 2 (20): sustained, at most one late cycle in this many */
-    int late_burst_max;               /**< >= 1 (25): late cycles in a row beyond this stop */
+    lindy_real_t setpoint_age_max_s;  /**< > late_gap_s, <= 1 (0.008: the drives' RPDO event timer) */
+    lindy_real_t late_gap_s;          /**< > 0 (0.0025: a period and a quarter) */
+    lindy_real_t period_s;            /**< > 0 (0.002): the nominal SYNC interval */
+    lindy_real_t lateness_allow_s;    /**< [0, period_s] (0.001): mean extra delay tolerated for ever */
+    lindy_real_t lateness_budget_s;   /**< (0, 1] (0.025): extra delay beyond it that stops */
     lindy_real_t stop_s;              /**< (0, 0.1] (0.006) */
     lindy_real_t sto_timeout_s;       /**< > 0 (0.02): torque off confirmed within */
 } lindy_sm_opts_t;
@@ -124,7 +132,8 @@ typedef struct {
     int drives_off;           /**< 1: every drive reports torque off (or fault) */
     int camera_ok;            /**< 1: a frame with at least one contour */
     int observer_diverged;
-    int64_t hold_us;          /**< age of the drives' set-point as this cycle's goes out; 0 unknown */
+    int64_t sync_gap_us;      /**< since the previous SYNC: how long the last set-point was applied; 0 unknown */
+    int64_t setpoint_age_us;  /**< since the previous RPDOs, as this cycle's go out; 0 unknown */
     int nonfinite;            /**< 1: a NaN or Inf was seen */
     lindy_real_t tau_meas_nm[LINDY_SM_NQ];
     lindy_real_t pose[4];     /**< estimate */
@@ -145,9 +154,11 @@ typedef struct {
     lindy_sm_fault_t fault;       /**< the latched first fault */
     long causes[LINDY_CAUSE_COUNT];
     int camera_misses;
-    int late_level;               /**< the lateness bucket (see deadline above) */
-    long late_cycles;             /**< cycles with hold_us > late_hold_s, in every state */
-    int64_t hold_max_seen_us;     /**< the longest hold_us seen, in every state */
+    int64_t late_level_us;        /**< the lateness bucket (see deadline above) */
+    int64_t late_level_max_us;    /**< its highest level, in READY and RUN */
+    long late_cycles;             /**< cycles with sync_gap_us > late_gap_s, in every state */
+    int64_t sync_gap_max_us;      /**< the longest sync_gap_us seen, in every state */
+    int64_t setpoint_age_max_us;  /**< the longest setpoint_age_us seen, in every state */
     int degraded;                 /**< 1: encoder-only state */
     int64_t degraded_since_us;
     int64_t stop_since_us;        /**< STOPPING or torque-off request start */

@@ -24,7 +24,7 @@ static void ok_input(lindy_sm_input_t *in, int64_t t_us)
     in->camera_ok = 1;
     in->have_pose = 1;
     in->pose[2] = (lindy_real_t)-0.89;
-    in->hold_us = CYCLE_US;
+    in->sync_gap_us = in->setpoint_age_us = CYCLE_US;
 }
 
 /* BOOT -> INIT -> READY -> RUN with healthy inputs; returns the time reached. */
@@ -71,10 +71,10 @@ static int run_until_off(int64_t t, mod_fn mod, int n, int drives_off_after_requ
 
 static void nan_from_3(lindy_sm_input_t *in, int k) { in->nonfinite = k >= 3; }
 static void no_frames(lindy_sm_input_t *in, int k) { (void)k; in->camera_ok = 0; }
-static void late(lindy_sm_input_t *in, int k) { if (k >= 2) in->hold_us = 3000; }
-static void stall_at_5(lindy_sm_input_t *in, int k) { if (k == 5) in->hold_us = 8000; }
-static void spike_every_25(lindy_sm_input_t *in, int k) { if (k % 25 == 0) in->hold_us = 7900; }
-static void late_every_10(lindy_sm_input_t *in, int k) { if (k % 10 == 0) in->hold_us = 3000; }
+static void late(lindy_sm_input_t *in, int k) { if (k >= 2) in->sync_gap_us = in->setpoint_age_us = 4000; }
+static void stall_at_5(lindy_sm_input_t *in, int k) { if (k == 5) in->sync_gap_us = in->setpoint_age_us = 8000; }
+static void spike_every_25(lindy_sm_input_t *in, int k) { if (k % 25 == 0) in->sync_gap_us = in->setpoint_age_us = 7900; }
+static void late_every_other(lindy_sm_input_t *in, int k) { if (k % 2) in->sync_gap_us = in->setpoint_age_us = 5000; }
 static void big_torque_2(lindy_sm_input_t *in, int k) { if (k == 5) in->tau_meas_nm[1] = (lindy_real_t)200; }
 static void drive_fault_3(lindy_sm_input_t *in, int k) { if (k == 4) { in->drive_fault = 1; in->drive_node = 3; } }
 static void far_away(lindy_sm_input_t *in, int k) { if (k >= 1) in->pose[0] = (lindy_real_t)0.3; }
@@ -101,7 +101,7 @@ static void test_controlled_stops_are_bounded(void **state)
 {
     (void)state;
     const struct { mod_fn mod; lindy_sm_cause_t cause; } cases[] = {
-        { nan_from_3, LINDY_CAUSE_NONFINITE }, { late, LINDY_CAUSE_LATENESS }, { late_every_10, LINDY_CAUSE_LATENESS },
+        { nan_from_3, LINDY_CAUSE_NONFINITE }, { late, LINDY_CAUSE_LATENESS }, { late_every_other, LINDY_CAUSE_LATENESS },
         { big_torque_2, LINDY_CAUSE_TORQUE }, { far_away, LINDY_CAUSE_WORKSPACE },
         { tracking, LINDY_CAUSE_TRACKING }, { no_frames, LINDY_CAUSE_CAMERA },
     };
@@ -158,7 +158,7 @@ static void test_isolated_misses_do_not_stop(void **state)
     assert_int_equal(run_until_off(t, spike_every_25, 5000, 1), 5000);
     assert_int_equal(g_sm.state, LINDY_SM_RUN);
     assert_int_equal(g_sm.late_cycles, 200);
-    assert_true(g_sm.hold_max_seen_us == 7900);
+    assert_true(g_sm.sync_gap_max_us == 7900 && g_sm.setpoint_age_max_us == 7900);
     t += 5000 * CYCLE_US;
     /* 10 misses, 10 frames, repeated: degraded, never for longer than 0.2 s */
     int was_degraded = 0;
@@ -174,7 +174,8 @@ static void test_isolated_misses_do_not_stop(void **state)
     assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_NONE);
 }
 
-/* late_burst_max late cycles in a row are ridden through, one more stops; none stops in INIT. */
+/* Cycles 1 ms later than the allowance fill the budget of 25 ms in 25 cycles: ridden through,
+ * one more stops; none stops in INIT. */
 static void test_lateness_burst_and_idle(void **state)
 {
     (void)state;
@@ -185,7 +186,7 @@ static void test_lateness_burst_and_idle(void **state)
         for (int k = 0; k < 200 && g_sm.state == LINDY_SM_RUN; k++) {
             lindy_sm_input_t in;
             ok_input(&in, t + (int64_t)(k + 1) * CYCLE_US);
-            if (k < o.late_burst_max + extra) in.hold_us = 3000;
+            if (k < 25 + extra) in.sync_gap_us = 4000;
             lindy_sm_step(&g_sm, &in);
         }
         if (extra) run_until_off(t + 200 * CYCLE_US, NULL, 50, 1);
@@ -199,12 +200,12 @@ static void test_lateness_burst_and_idle(void **state)
         lindy_sm_input_t in;
         ok_input(&in, (int64_t)(k + 1) * CYCLE_US);
         in.drives_enabled = 0;
-        in.hold_us = k == 100 ? 50000 : 3000;
+        in.sync_gap_us = in.setpoint_age_us = k == 100 ? 50000 : 3000;
         assert_int_equal(lindy_sm_step(&g_sm, &in), LINDY_ACT_NONE);
     }
     assert_int_equal(g_sm.state, LINDY_SM_INIT);
     assert_int_equal(g_sm.late_cycles, 500);
-    assert_true(g_sm.hold_max_seen_us == 50000);
+    assert_true(g_sm.setpoint_age_max_us == 50000);
 }
 
 /* Drives that never confirm torque off end in FAULT, with the first cause kept. */
@@ -240,10 +241,10 @@ static void test_boot_fault_and_bad_options(void **state)
     o.work_min[1] = o.work_max[1];
     assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
     lindy_sm_defaults(&o);
-    o.hold_max_s = o.late_hold_s;
+    o.setpoint_age_max_s = o.late_gap_s;
     assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
     lindy_sm_defaults(&o);
-    o.late_per_cycles = 1;
+    o.lateness_allow_s = (lindy_real_t)0.003;
     assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
     assert_int_equal(lindy_sm_init(NULL, &o), LINDY_ERR_ARG);
     assert_string_equal(lindy_sm_state_name(LINDY_SM_STOPPING), "STOPPING");

@@ -40,8 +40,8 @@ import json, sys
 m = json.load(open(sys.argv[1]))
 f = m["controller"]["faults"]
 late = m["controller"]["lateness"]
-print("    stall: %s, %s; longest hold %.1f ms, late cycles %d with torque" % (m["final_state"], f[0]["cause"] if f else "-", late["hold_max_ms"], late["late_cycles_torque"]))
-sys.exit(0 if m["final_state"] == "SAFE" and f and f[0]["kind"] == "deadline" and late["hold_max_ms"] >= 50 and f[0]["reaction_ms"] <= 2 else 1)
+print("    stall: %s, %s; set-point age max %.1f ms, late cycles %d with torque" % (m["final_state"], f[0]["cause"] if f else "-", late["setpoint_age_max_ms"], late["late_cycles_torque"]))
+sys.exit(0 if m["final_state"] == "SAFE" and f and f[0]["kind"] == "deadline" and late["setpoint_age_max_ms"] >= 50 and f[0]["reaction_ms"] <= 2 else 1)
 PYEOF
 then ok "stall stops the robot"; else ko "stall: metrics"; fi
 
@@ -51,9 +51,9 @@ if "$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --out "$OUT/hold" 
 import json, sys
 m = json.load(open(sys.argv[1]))
 p, late = m["preflight"], m["controller"]["lateness"]
-print("    hold: %s (exit %s), tracking %.1f um, late cycles %d + %d idle, longest hold %.2f ms; pre-flight p99 %.0f us max %.0f us, can_hold %s" % (
+print("    hold: %s (exit %s), tracking %.1f um, late cycles %d + %d idle, set-point age max %.2f ms; pre-flight p99 %.0f us max %.0f us, can_hold %s" % (
     m["final_state"], sys.argv[2], 1e6 * m["tracking"]["pos_err_mean_m"], late["late_cycles_torque"], late["late_cycles_idle"],
-    late["hold_max_ms"], p["wake_us_p99"], p["wake_us_max"], p["can_hold"]))
+    late["setpoint_age_max_ms"], p["wake_us_p99"], p["wake_us_max"], p["can_hold"]))
 if not p["measured"]:
     sys.exit(1)
 if not p["can_hold"]:

@@ -88,7 +88,7 @@ typedef struct {
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;
-    int64_t t_sync_ns;                /* real time: when this cycle's SYNC went out */
+    int64_t t_sync_ns, t_sync_prev_ns; /* real time: when this cycle's and the last SYNC went out */
     int64_t t_rpdo_ns;                /* real time: when the last set-points went out, 0 before */
     double answer_us_max;             /* real time: the slowest SYNC-to-TPDOs answer */
     long late_torque, late_idle;      /* late cycles while the drives produce torque, and not */

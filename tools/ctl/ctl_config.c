@@ -57,8 +57,8 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->track_err_max_rad = 0.2;
     c->ee_noise_m = 1e-4;
     c->ee_noise_deg = 0.01;
-    c->late_per_cycles = 20;
-    c->late_burst_max = 25;
+    c->lateness_allow_s = 0.001;
+    c->lateness_budget_s = 0.025;
 }
 
 typedef struct {
@@ -73,6 +73,7 @@ static const num_key_t g_num[] = {
     NUM(omega_radps, 0, 1000, 1),     NUM(zeta, 0, 10, 1),      NUM(torque_frac, 0, 1, 1),
     NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(lead_s, 0, 0.01, 0),    NUM(track_err_max_m, 0, 1, 1),
     NUM(track_err_max_rad, 0, 10, 1), NUM(ee_noise_m, 0, 0.01, 0), NUM(ee_noise_deg, 0, 10, 0),
+    NUM(lateness_allow_s, 0, 0.002, 0), NUM(lateness_budget_s, 0, 1, 1),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
 
@@ -85,17 +86,6 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
                 return 0;
             }
         return lindy_cfg_fail(err, errsz, "[controller] space = '%s': expected lcs, bs, es, ee or joint", v);
-    }
-    if (!strcmp(key, "late_per_cycles") || !strcmp(key, "late_burst_max")) {
-        const int per = !strcmp(key, "late_per_cycles");
-        const long lo = per ? 2 : 1, hi = per ? 1000 : 100000;
-        char *end;
-        errno = 0;
-        const long n = strtol(v, &end, 10);
-        if (end == v || *end || errno || n < lo || n > hi)
-            return lindy_cfg_fail(err, errsz, "[controller] %s = '%s': expected an integer in [%ld, %ld]", key, v, lo, hi);
-        *(per ? &c->late_per_cycles : &c->late_burst_max) = (int)n;
-        return 0;
     }
     for (int i = 0; i < NNUM; i++) {
         if (strcmp(key, g_num[i].key)) continue;
@@ -112,7 +102,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     }
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                          "track_err_max_m, track_err_max_rad, late_per_cycles, late_burst_max, ee_noise_m, ee_noise_deg)",
+                          "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s, ee_noise_m, ee_noise_deg)",
                           key);
 }
 

@@ -26,10 +26,10 @@
  *                            3.5, 4 ms; joint: 125, 72, 213 um at 2, 2.5, 3 ms), better there
  *                            than the model's 3.2 ms (121 and 273 um)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
- *     late_per_cycles = 20   [2, 1000]: real time, sustained lateness: at most one late cycle
- *                            (the drives' set-point held over 2.5 ms) in this many
- *     late_burst_max = 25    [1, 100000]: and at most this many late cycles in a row; beyond
- *                            either the supervisor stops (core/ctrl/safety.h, README "Real time")
+ *     lateness_allow_s = 0.001  [0, 0.002]: real time: the mean extra delay of late SYNCs
+ *                            tolerated for ever (half a period)
+ *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
+ *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
  *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
  *     ee_noise_deg = 0.01    [0, 10]
@@ -59,7 +59,7 @@ typedef struct {
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double ee_noise_m, ee_noise_deg;
-    int late_per_cycles, late_burst_max;
+    double lateness_allow_s, lateness_budget_s;
     char path[512];
 } lindy_ctl_config_t;
 

@@ -108,8 +108,8 @@ static void describe_cause(const lindy_sm_t *sm, char *out, size_t outsz)
                  LINDY_CTL_RPDO_TIMEOUT_MS);
         break;
     case LINDY_CAUSE_LATENESS:
-        snprintf(out, outsz, "sustained lateness: %d late cycles, more than 1 in %d or %d in a row", d, sm->o.late_per_cycles,
-                 sm->o.late_burst_max);
+        snprintf(out, outsz, "sustained lateness: %d late cycles, extra delay %.1f ms beyond %.1f ms a cycle", d,
+                 1e-3 * (double)sm->late_level_us, 1e3 * (double)sm->o.lateness_allow_s);
         break;
     case LINDY_CAUSE_CAMERA: snprintf(out, outsz, "no usable frame for %d cycles, encoder-only too long", d); break;
     case LINDY_CAUSE_TORQUE: snprintf(out, outsz, "measured torque of motor %d over its limit", d); break;
@@ -152,6 +152,11 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
         r->off &= !powered || silent;
     }
     r->fault = lindy_ctl_drive_events(a, t_us, &r->node);
+    /* A stale node's position is the previous SYNC's: carried forward one period with its last
+     * rate (at 4 G about 80 um of pose, where the held value would be millimetres), for the
+     * joint law's differences; the observer does not fuse it (observe()). */
+    for (int i = 0; i < NQ && a->have_q_prev >= 2; i++)
+        if (r->stale_mask & (1 << i)) r->q[i] = 2 * a->q_prev[i] - a->q_prev2[i];
 }
 
 /* Observer: start from the encoders, then one update per frame (with the encoders when fused).
@@ -174,7 +179,9 @@ static void observe(app_t *a, const drive_read_t *d, int64_t t_sim, int degraded
     if (f->valid) {
         f->valid = 0;
         if (lindy_obs_push(&a->obs, f->pred.leg, f->pred.rod, f->t_mid_us, &f->fit) == LINDY_OK) {
-            const lindy_obs_input_t in = { a->cfg.base.obs.fusion ? d->q : NULL, t_sim, a->pose_acc_acting };
+            /* encoder rows only from the TPDOs of this SYNC: a held position is the last period's */
+            const int fuse = a->cfg.base.obs.fusion && d->stale_mask == 0;
+            const lindy_obs_input_t in = { fuse ? d->q : NULL, t_sim, a->pose_acc_acting };
             const double t0 = lindy_ctl_now_us();
             if (lindy_obs_update(&a->obs, &in) != LINDY_OK) a->obs_errors++;
             *vvs_us = lindy_ctl_now_us() - t0;
@@ -367,6 +374,7 @@ int lindy_ctl_cycle(app_t *a)
      * in real time the absolute timer paces the SYNCs. */
     if (a->o.realtime) wake_us = (float)(1e-3 * (double)lindy_clock_wait_cycle(&a->clk, k));
     lindy_co_master_t *m = &a->drv.m;
+    a->t_sync_prev_ns = a->t_sync_ns;
     a->t_sync_ns = lindy_clock_mono_ns();
     if (lindy_co_master_cycle_begin(m, t_m) < 0) return lindy_ctl_fail(a, "drives", "cycle refused");
     lindy_ctl_drives_flush(&a->drv);
@@ -420,11 +428,15 @@ int lindy_ctl_cycle(app_t *a)
     in.drives_off = d.off;
     in.camera_ok = camera_ok;
     in.observer_diverged = a->obs.diverged;
-    /* How long the drives have held the last set-point when this cycle's goes out (the law
-     * takes some 10 us more). In lockstep the plant computes one period per SYNC, so the
-     * set-point is held for one period whatever the wall clock did. */
-    if (!a->o.realtime) in.hold_us = PERIOD_US;
-    else if (a->t_rpdo_ns > 0) in.hold_us = (lindy_clock_mono_ns() - a->t_rpdo_ns) / 1000;
+    /* How long the drives applied the last set-point (SYNC to SYNC), and how old it is when
+     * this cycle's goes out (the law takes some 10 us more). In lockstep the plant computes one
+     * period per SYNC, so both are one period whatever the wall clock did. */
+    if (!a->o.realtime) {
+        in.sync_gap_us = in.setpoint_age_us = PERIOD_US;
+    } else {
+        if (a->t_sync_prev_ns > 0) in.sync_gap_us = (a->t_sync_ns - a->t_sync_prev_ns) / 1000;
+        if (a->t_rpdo_ns > 0) in.setpoint_age_us = (lindy_clock_mono_ns() - a->t_rpdo_ns) / 1000;
+    }
     in.nonfinite = nonfinite4(meas.x) || nonfinite4(meas.xd) || nonfinite4(d.q);
     for (int i = 0; i < NQ; i++) in.tau_meas_nm[i] = d.tau[i];
     memcpy(in.pose, meas.x, sizeof in.pose);

@@ -20,6 +20,11 @@
 /* The RPDO event timer (0x1400:05) written into every drive: four cycles without a command and
  * a drive stops itself, so a dead master or bus ends torque-free within about 10 ms. */
 #define LINDY_CTL_RPDO_TIMEOUT_MS 8
+/* TPDO1 missed on this many SYNCs in a row is a dead drive or bus (the master's stale_limit):
+ * 8 ms, the silence after which the drives take the master for dead. Meanwhile the encoders
+ * are carried forward with their last rate (tools/ctl/ctl_cycle.c), about 80 um of pose per
+ * period at 4 G, and the observer runs on the images alone. */
+#define LINDY_CTL_STALE_LIMIT 4
 
 typedef struct {
     lindy_can_t *can;

@@ -3,6 +3,7 @@
 #include "run_preflight.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,7 +29,8 @@ static int64_t mono_ns(void)
     return (int64_t)t.tv_sec * 1000000000LL + t.tv_nsec;
 }
 
-/* In the child: the controller's own wake-up loop, absolute deadlines on a fixed grid. */
+/* In the child: the controller's own wake-up loop, absolute deadlines on a grid that moves
+ * after a wake-up more than a period late (tools/ctl/ctl_clock.h). */
 static void measure(sample_t *s, int cycles, int period_us, int cpu, int prio)
 {
     lindy_rt_t rt;
@@ -41,6 +43,7 @@ static void measure(sample_t *s, int cycles, int period_us, int cpu, int prio)
         }
         const int64_t late = mono_ns() - dl;
         s->late_us[s->n] = (float)(late > 0 ? 1e-3 * (double)late : 0.0);
+        if (late > period) dl += late;
     }
 }
 
@@ -76,11 +79,11 @@ static int read_all(int fd, void *p, size_t n)
     return 0;
 }
 
-int lindy_preflight_run(lindy_preflight_t *pf, int cycles, int period_us, int cpu, int prio, double late_us,
-                        double stall_us, int late_per_cycles)
+int lindy_preflight_run(lindy_preflight_t *pf, int cycles, int cpu, int prio, const lindy_sm_opts_t *so)
 {
     memset(pf, 0, sizeof *pf);
-    if (cycles < 10 || cycles > PREFLIGHT_MAX || period_us <= 0 || late_per_cycles < 2) {
+    const int period_us = (int)lround(1e6 * (double)so->period_s);
+    if (cycles < 10 || cycles > PREFLIGHT_MAX || lindy_sm_check_opts(so) != LINDY_OK) {
         snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: bad arguments");
         return -1;
     }
@@ -116,29 +119,38 @@ int lindy_preflight_run(lindy_preflight_t *pf, int cycles, int period_us, int cp
     pf->ok = 1;
     pf->cycles = s.n;
     snprintf(pf->rt, sizeof pf->rt, "%s", s.rt);
+    /* the SYNC interval of cycle k is a period plus its wake-up latency, less the previous
+     * cycle's, unless the grid moved */
+    const double late_us = 1e6 * (double)so->late_gap_s - period_us, stall_us = 1e6 * (double)so->setpoint_age_max_s - period_us;
+    const double allow_us = 1e6 * (double)so->lateness_allow_s, budget_us = 1e6 * (double)so->lateness_budget_s;
+    double prev = 0, level = 0;
     for (int i = 0; i < s.n; i++) {
-        pf->late += s.late_us[i] > late_us;
-        pf->stalls += s.late_us[i] > stall_us;
+        const double w = s.late_us[i], extra = w - prev;
+        pf->late += extra > late_us;
+        pf->stalls += w > stall_us;
+        level = fmax(0.0, level + fmax(0.0, extra) - allow_us);
+        pf->bucket_max = fmax(pf->bucket_max, level / budget_us);
+        prev = w > period_us ? 0 : w;
     }
     qsort(s.late_us, (size_t)s.n, sizeof s.late_us[0], cmp_float);
     pf->p50_us = s.late_us[s.n / 2];
     pf->p99_us = s.late_us[(int)((long)s.n * 99 / 100)];
     pf->max_us = s.late_us[s.n - 1];
-    const int rate_ok = (long)pf->late * late_per_cycles <= s.n;
-    pf->can_hold = rate_ok && pf->stalls == 0;
+    pf->can_hold = pf->bucket_max <= 1.0 && pf->stalls == 0;
     if (pf->can_hold)
-        snprintf(pf->verdict, sizeof pf->verdict, "this host holds a %d us cycle: %d of %d wake-ups late (over %.0f us)",
-                 period_us, pf->late, s.n, late_us);
-    else if (!rate_ok)
         snprintf(pf->verdict, sizeof pf->verdict,
-                 "this host CANNOT hold a %d us cycle: %d of %d wake-ups over %.0f us, more than 1 in %d: the run is "
-                 "likely to stop on sustained lateness",
-                 period_us, pf->late, s.n, late_us, late_per_cycles);
+                 "this host holds a %d us cycle: %d late of %d, lateness bucket at most %.0f %% of its budget", period_us,
+                 pf->late, s.n, 100 * pf->bucket_max);
+    else if (pf->stalls)
+        snprintf(pf->verdict, sizeof pf->verdict,
+                 "this host CANNOT hold a %d us cycle: %d wake-up(s) over %.0f us, a stall the drives' RPDO timer would "
+                 "not survive: such a stall stops the run",
+                 period_us, pf->stalls, stall_us);
     else
         snprintf(pf->verdict, sizeof pf->verdict,
-                 "this host CANNOT hold a %d us cycle: %d wake-up(s) over %.0f us, a stall the drives' RPDO timer "
-                 "would not survive: such a stall stops the run",
-                 period_us, pf->stalls, stall_us);
+                 "this host CANNOT hold a %d us cycle: %d late of %d, lateness at %.0f %% of its budget: the run would "
+                 "stop on sustained lateness",
+                 period_us, pf->late, s.n, 100 * pf->bucket_max);
     return 0;
 }
 
@@ -150,6 +162,7 @@ void lindy_preflight_json(const lindy_preflight_t *pf, char *out, size_t outsz)
     }
     snprintf(out, outsz,
              "\"preflight\": {\"measured\": true, \"cycles\": %d, \"wake_us_p50\": %.1f, \"wake_us_p99\": %.1f, "
-             "\"wake_us_max\": %.1f, \"late\": %d, \"stalls\": %d, \"can_hold\": %s}",
-             pf->cycles, pf->p50_us, pf->p99_us, pf->max_us, pf->late, pf->stalls, pf->can_hold ? "true" : "false");
+             "\"wake_us_max\": %.1f, \"late\": %d, \"stalls\": %d, \"lateness_bucket_max\": %.3f, \"can_hold\": %s}",
+             pf->cycles, pf->p50_us, pf->p99_us, pf->max_us, pf->late, pf->stalls, pf->bucket_max,
+             pf->can_hold ? "true" : "false");
 }
