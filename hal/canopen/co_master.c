@@ -111,6 +111,7 @@ int lindy_co_master_opts_check(const lindy_co_master_opts_t *o, const char **wha
     if (!time_ok(o->boot_timeout_us, 1)) return bad(what, "boot_timeout_us");
     if (!time_ok(o->reset_resend_us, 1)) return bad(what, "reset_resend_us");
     if (!time_ok(o->enable_timeout_us, 1)) return bad(what, "enable_timeout_us");
+    if (o->enable_hold_syncs < 0 || o->enable_hold_syncs > 100000) return bad(what, "enable_hold_syncs");
     if (!time_ok(o->quick_stop_hold_us, 0)) return bad(what, "quick_stop_hold_us");
     if (o->stale_limit < 1 || o->stale_limit > 1000) return bad(what, "stale_limit");
     return 0;

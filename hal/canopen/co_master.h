@@ -44,7 +44,9 @@
  *      sends an SDO abort 0x05040000 to the node and fails it (sdo_timeout).
  *   3. NMT start to all nodes; SYNCs and RPDO1s from the next cycle on.
  *   4. DS402 enabling from each TPDO1 statusword (co_402.h): shutdown,
- *      switch on, enable operation; fault reset first for a drive in fault
+ *      then, once enable_hold_syncs SYNCs have run the cyclic exchange with
+ *      every power stage off (the caller's warm-up), switch on, enable
+ *      operation; fault reset first for a drive in fault
  *      (counted in fault_resets; no event: clearing a fault left from
  *      earlier is what the sequence is for), disable voltage for one in
  *      quick stop. A drive that stays in one step for enable_timeout_us
@@ -192,6 +194,7 @@ typedef struct {
     int64_t enable_timeout_us;    /**< per DS402 step, enabling and shutdown; default 500 ms */
     int64_t quick_stop_hold_us;   /**< quick stop active kept before disable voltage; default 50 ms */
     int stale_limit;              /**< consecutive missing TPDOs that latch stale_tpdo, 1..1000; default 3 */
+    int enable_hold_syncs;        /**< SYNCs of the cyclic exchange before switch on, 0..100000; default 0 */
 } lindy_co_master_opts_t;
 
 //---------------------------------- state --------------------------------------
@@ -291,6 +294,7 @@ typedef struct {
     uint8_t cycle_open;            /**< between cycle_begin with a SYNC and cycle_end */
     uint8_t nmt_started;
     uint8_t rpdo_due;              /**< a SYNC went out that this cycle's RPDOs answer */
+    int enable_held;               /**< enable cycles held at shutdown so far (enable_hold_syncs) */
     int64_t now_us;                /**< latest time passed in */
     int64_t boot_start_us, reset_sent_us;
 

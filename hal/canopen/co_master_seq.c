@@ -205,6 +205,7 @@ static void enter_cyclic(lindy_co_master_t *m)
 {
     m->nmt_started = 1;
     m->phase = LINDY_CO_PHASE_ENABLE;
+    m->enable_held = 0;
     m->cycle_open = 0;
     m->rpdo_due = 0;
     for (int i = 0; i < m->n; i++) {
@@ -265,8 +266,26 @@ void lindy_co_master_seq_process(lindy_co_master_t *m)
 
 //---------------------------------- DS402 per cycle ----------------------------
 
+/* The warm-up: shutdown commands only (ready to switch on, power stage off), with the step
+ * timer held, until enable_hold_syncs cycles have run. */
+static int enable_hold(lindy_co_master_t *m)
+{
+    if (m->enable_held >= m->opts.enable_hold_syncs) return 0;
+    m->enable_held++;
+    for (int i = 0; i < m->n; i++) {
+        lindy_co_node_t *nd = &m->node[i];
+        uint16_t cw = 0;
+        lindy_co_402_enable_cw(nd->state, nd->controlword, &cw);
+        /* a fault reset or disable voltage is part of reaching ready to switch on; switch on is not */
+        nd->controlword = cw == LINDY_CO_CW_CMD_FAULT_RESET || cw == LINDY_CO_CW_CMD_DISABLE_VOLTAGE ? cw : LINDY_CO_CW_CMD_SHUTDOWN;
+        nd->step_since_us = m->now_us;
+    }
+    return 1;
+}
+
 static void enable_cycle(lindy_co_master_t *m)
 {
+    if (enable_hold(m)) return;
     int all = 1, failed = 0;
     for (int i = 0; i < m->n; i++) {
         lindy_co_node_t *nd = &m->node[i];

@@ -47,6 +47,35 @@ static void test_boot_four_drives(void **state)
     for (int i = 0; i < 4; i++) assert_int_equal(g_x.m.node[i].tpdo1_stale_count + g_x.m.node[i].tpdo2_stale_count, 0);
 }
 
+/* A warm-up of 300 SYNCs (0.6 s, longer than the 500 ms step timeout): every drive is held
+ * ready to switch on, power stage off, then enabled by the usual sequence without a timeout. */
+static void test_enable_hold_warms_up_powered_off(void **state)
+{
+    (void)state;
+    lindy_co_master_opts_t o;
+    opts_for(&o, 4);
+    o.enable_hold_syncs = 300;
+    setup(4, &o);
+    run_until(&g_x, LINDY_CO_PHASE_ENABLE, 50);
+    const uint32_t syncs0 = g_x.m.stat.syncs;
+    for (int k = 0; k < 300; k++) {
+        cycle(&g_x, NULL);
+        for (int i = 0; i < 4; i++) assert_true(g_x.d[i].state != LINDY_CO_402_OPERATION_ENABLED && g_x.d[i].state != LINDY_CO_402_SWITCHED_ON);
+    }
+    assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_ENABLE);
+    assert_true(g_x.m.stat.syncs - syncs0 >= 300);
+    for (int i = 0; i < 4; i++) assert_int_equal(g_x.d[i].state, LINDY_CO_402_READY_TO_SWITCH_ON);
+    run_until(&g_x, LINDY_CO_PHASE_RUN, 20);
+    for (int i = 0; i < 4; i++) {
+        expect_cws(i, k_enable_seq, 3);
+        assert_int_equal(g_x.d[i].state, LINDY_CO_402_OPERATION_ENABLED);
+    }
+    assert_int_equal(events_total(&g_x.m), 0);
+    o.enable_hold_syncs = -1;
+    const char *what = NULL;
+    assert_int_not_equal(lindy_co_master_opts_check(&o, &what), 0);
+}
+
 /* A master that restarts while its drives are enabled: the NMT reset makes
  * every enabled drive fault (abort connection, 0x8100), drive 2 is already
  * in fault (RPDO timeout); the new boot resets all four. */
@@ -354,6 +383,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_boot_four_drives),
+        cmocka_unit_test(test_enable_hold_warms_up_powered_off),
         cmocka_unit_test(test_boot_resets_faulted_drives),
         cmocka_unit_test(test_boot_timeout_missing_node),
         cmocka_unit_test(test_enable_timeout_names_node_and_step),

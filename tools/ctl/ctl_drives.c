@@ -33,6 +33,7 @@ int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_ro
     }
     o.rpdo_timeout_ms = LINDY_CTL_RPDO_TIMEOUT_MS;
     o.stale_limit = LINDY_CTL_STALE_LIMIT;
+    o.enable_hold_syncs = LINDY_CTL_WARMUP_SYNCS;
     const char *what = NULL;
     if (lindy_co_master_opts_check(&o, &what) != 0 || lindy_co_master_init(&d->m, &o) != 0) {
         snprintf(err, errsz, "CiA 402 master options: %s", what ? what : "rejected");

@@ -25,6 +25,10 @@
  * are carried forward with their last rate (tools/ctl/ctl_cycle.c), about 80 um of pose per
  * period at 4 G, and the observer runs on the images alone. */
 #define LINDY_CTL_STALE_LIMIT 4
+/* SYNCs of the whole cycle (TPDOs, frames, observer, telemetry) with every power stage off
+ * before the drives are switched on: 0.2 s in which first touches, socket buffers and the
+ * observer's convergence happen while nothing produces torque. */
+#define LINDY_CTL_WARMUP_SYNCS 100
 
 typedef struct {
     lindy_can_t *can;
