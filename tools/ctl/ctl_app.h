@@ -23,8 +23,14 @@
 #define MAX_FAULTS 16
 #define LOCKSTEP_FIRST_TPDO2_MS 300 /* generous: a VM under TCG runs 25 times slower */
 #define LOCKSTEP_GRACE_MS 50
-#define REALTIME_TPDO_BY_US 1000  /* real time: the TPDOs are waited for until the SYNC + this */
-#define REALTIME_FRAME_BY_US 1600 /* and the frame until the SYNC + this; the law needs < 0.1 ms */
+/* Real time: the TPDOs are waited for until the SYNC + REALTIME_TPDO_BY_US, and the frame until
+ * the SYNC + REALTIME_FRAME_BY_US; what is not in by then is stale for this cycle. The law,
+ * the telemetry and the sends take under 0.1 ms (p99), so the set-points still go out before
+ * the next SYNC. Shorter waits cost accuracy on a shared host: at 1.0 / 1.6 ms the emulated
+ * drives' answers (up to 1.1 ms after the SYNC there) were missed often enough to take the
+ * observer from 10 to 73 um RMS on the thesis circle. */
+#define REALTIME_TPDO_BY_US 1800
+#define REALTIME_FRAME_BY_US 1850
 #define APPROACH_MIN_S 0.05
 #define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 #define REQ_RING 4            /* cycles of ROI requests remembered */

@@ -128,7 +128,10 @@ int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms,
 {
     v->now_us = now_us;
     const double end = mono_us() + 1e3 * timeout_ms;
-    while (!v->last.valid && !(answer_seq > 0 && v->last_msg_seq >= answer_seq)) {
+    /* Until the awaited frame itself is in: a frame that missed its own cycle's wait and comes
+     * now must not end this wait, or every later cycle would take the frame of the cycle
+     * before, one period late for good. It is used only if the awaited one does not come. */
+    while (answer_seq > 0 ? v->last_msg_seq < answer_seq : !v->last.valid) {
         const double left_ms = (end - mono_us()) * 1e-3;
         if (left_ms <= 0) break;
         const int rc = lindy_lcm_handle(v->link, (int)ceil(left_ms));

@@ -70,9 +70,10 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
 int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v);
 
 /**
- * Handles LCM for up to timeout_ms of wall time, or until a frame is fitted, or until a
- * frame message with seq >= answer_seq has come (a refused frame also answers its request;
- * 0: only a fitted frame ends the wait). 1 fitted, 0 none, -1 error.
+ * Handles LCM for up to timeout_ms of wall time, or until a frame message with
+ * seq >= answer_seq has come (a refused frame also answers its request; an older frame that
+ * comes late is fitted but does not end the wait; 0: the first fitted frame ends it).
+ * 1 a fitted frame is there (the awaited one when it came), 0 none, -1 error.
  */
 int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms, int64_t answer_seq);
 
