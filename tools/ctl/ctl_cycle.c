@@ -163,7 +163,7 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
  * The update takes the state from its last instant (the previous frame's exposure mid-time,
  * t_k-1 + 250 us) to this frame's (t_k + 250 us). Over that interval the drives applied the
  * torque of cycle k - 2 (latched at SYNC k - 1, lagged 0.2 ms), so its commanded acceleration,
- * not the newest one, is the prior (improvement b). The newest command acts a period later:
+ * not the newest one, is the prior. The newest command acts a period later:
  * taken as the prior it leads the truth by 2 ms, a bias of 2 ms times the jerk that the filter
  * turns into a lag of the estimate (on a circle the jerk is opposite to the velocity), which
  * a lead of 4.5 ms tuned on the thesis circle used to absorb and other motions did not. */
@@ -331,10 +331,10 @@ static void inject_nan(const app_t *a, int64_t t_sim, lindy_ctc_out_t *out)
 /* Milliseconds left until by_us after this cycle's SYNC went out (at least 0). The answers are
  * due relative to the SYNC, not to the deadline: a cycle that woke late still gives the
  * drives and the camera their whole time. */
-static int budget_ms(const app_t *a, int64_t by_us)
+static double budget_ms(const app_t *a, int64_t by_us)
 {
     const int64_t left = a->t_sync_ns + by_us * 1000 - lindy_clock_mono_ns();
-    return left > 0 ? (int)((left + 999999) / 1000000) : 0;
+    return left > 0 ? 1e-6 * (double)left : 0.0;
 }
 
 static int all_tpdo2_seen(const lindy_co_master_t *m)

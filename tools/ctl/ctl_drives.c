@@ -60,7 +60,7 @@ int lindy_ctl_drives_flush(lindy_ctl_drives_t *d)
     return n;
 }
 
-int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned what, int timeout_ms)
+int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned what, double timeout_ms)
 {
     const double end = mono_ms() + timeout_ms;
     for (;;) {
@@ -79,7 +79,8 @@ int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned wha
         const double left = end - mono_ms();
         if (left <= 0) return 0;
         struct pollfd pfd = { .fd = lindy_can_fd(d->can), .events = POLLIN };
-        poll(&pfd, 1, (int)ceil(left));
+        const struct timespec ts = { (time_t)(left / 1e3), (long)(fmod(left, 1e3) * 1e6) };
+        ppoll(&pfd, 1, &ts, NULL);
     }
 }
 

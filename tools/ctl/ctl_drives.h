@@ -49,7 +49,7 @@ int lindy_ctl_drives_flush(lindy_ctl_drives_t *d);
  * cycle has every frame of `what` (LINDY_CO_RX_*; 0: until the timeout only)
  * or timeout_ms of wall time passed. Returns 1 complete, 0 timed out.
  */
-int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned what, int timeout_ms);
+int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned what, double timeout_ms);
 
 void lindy_ctl_drives_close(lindy_ctl_drives_t *d);
 

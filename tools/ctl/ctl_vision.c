@@ -3,6 +3,7 @@
 #include "ctl_vision.h"
 
 #include <math.h>
+#include <poll.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -124,7 +125,7 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
 
 int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v) { return v->drv.last_seq; }
 
-int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms, int64_t answer_seq)
+int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, double timeout_ms, int64_t answer_seq)
 {
     v->now_us = now_us;
     const double end = mono_us() + 1e3 * timeout_ms;
@@ -134,7 +135,12 @@ int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms,
     while (answer_seq > 0 ? v->last_msg_seq < answer_seq : !v->last.valid) {
         const double left_ms = (end - mono_us()) * 1e-3;
         if (left_ms <= 0) break;
-        const int rc = lindy_lcm_handle(v->link, (int)ceil(left_ms));
+        /* to the microsecond: the real-time cycle's frame wait ends a fraction of a ms before
+         * the next SYNC */
+        struct pollfd pfd = { .fd = lindy_lcm_fileno(v->link), .events = POLLIN };
+        const struct timespec ts = { (time_t)(left_ms / 1e3), (long)(fmod(left_ms, 1e3) * 1e6) };
+        if (pfd.fd < 0 || ppoll(&pfd, 1, &ts, NULL) <= 0) continue;
+        const int rc = lindy_lcm_handle(v->link, 0);
         if (rc < 0) {
             snprintf(v->err, sizeof v->err, "LCM receive: %s", lindy_lcm_strerror(rc));
             return -1;

@@ -75,6 +75,6 @@ int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v);
  * comes late is fitted but does not end the wait; 0: the first fitted frame ends it).
  * 1 a fitted frame is there (the awaited one when it came), 0 none, -1 error.
  */
-int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, int timeout_ms, int64_t answer_seq);
+int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, int64_t now_us, double timeout_ms, int64_t answer_seq);
 
 #endif
