@@ -7,7 +7,8 @@
 #    limit, and lindy-run names the cause, time and cycle on the terminal
 #    and exits 2 (a host stall over the limit before the SIGSTOP is the same
 #    case);
-#  - hold: the thesis circle in real time ends READY, with the late cycles
+#  - hold: the thesis circle in real time ends READY under 275 um (twice the
+#    lockstep run's 139 um would fail), with the late cycles
 #    counted and the pre-flight block in metrics.json. A stop for a timing
 #    cause (a stall, sustained lateness, a silent drive) is what the rules
 #    say of this host at that moment: it is reported with its numbers and
@@ -64,7 +65,7 @@ print("    hold: %s (exit %s), tracking %.1f um, late cycles %d + %d idle, SYNC 
 if not p["measured"]:
     sys.exit(1)
 if m["final_state"] == "READY":
-    sys.exit(0 if sys.argv[2] == "0" and m["tracking"]["pos_err_mean_m"] < 300e-6 else 1)
+    sys.exit(0 if sys.argv[2] == "0" and m["tracking"]["pos_err_mean_m"] < 275e-6 else 1)
 timing = f and (f[0]["kind"] in ("deadline", "lateness") or "stale_tpdo" in f[0]["cause"] or "heartbeat" in f[0]["cause"])
 sys.exit(3 if m["final_state"] == "SAFE" and timing else 1)
 PYEOF
