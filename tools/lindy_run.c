@@ -45,6 +45,7 @@
 #include "lcm_link.h"
 #include "plant_config.h"
 #include "robot/robot_params.h"
+#include "run/run_ctl_json.h"
 #include "run/run_metrics.h"
 #include "run/run_preflight.h"
 
@@ -359,75 +360,6 @@ static void record(runner_t *r)
 
 //---------------------------------------------------------------- report
 
-/* The controller's own record (faults with their reaction times), inserted verbatim. */
-static char *read_small(const char *path)
-{
-    FILE *f = fopen(path, "r");
-    if (!f) return NULL;
-    static char buf[65536];
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    while (n > 0 && (buf[n - 1] == '\n' || buf[n - 1] == ' ')) buf[--n] = 0;
-    return buf;
-}
-
-/* The JSON array or string value of "key" in text (the controller's own report), copied into out. */
-static const char *json_value(const char *text, const char *key, char *out, size_t outsz, const char *dflt)
-{
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\": ", key);
-    const char *p = text ? strstr(text, pat) : NULL;
-    if (!p) return dflt;
-    p += strlen(pat);
-    const char *e = p;
-    if (*p == '[') {
-        int depth = 0;
-        for (; *e; e++) {
-            if (*e == '[') depth++;
-            if (*e == ']' && --depth == 0) { e++; break; }
-        }
-    } else if (*p == '"') {
-        e = strchr(p + 1, '"');
-        if (!e) return dflt;
-        p++;
-    } else return dflt;
-    const size_t n = (size_t)(e - p) < outsz - 1 ? (size_t)(e - p) : outsz - 1;
-    memcpy(out, p, n);
-    out[n] = 0;
-    return out;
-}
-
-/* The number after "key": in text, or NAN. */
-static double json_number(const char *text, const char *key)
-{
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\": ", key);
-    const char *p = text ? strstr(text, pat) : NULL;
-    if (!p) return NAN;
-    char *end;
-    const double v = strtod(p + strlen(pat), &end);
-    return end == p + strlen(pat) ? NAN : v;
-}
-
-/* The controller's first recorded fault as one line: cause, time, cycle and state at the time. */
-static const char *first_fault(const char *dir)
-{
-    static char line[512];
-    char path[1200], cause[160], kind[64];
-    snprintf(path, sizeof path, "%s/ctl.json", dir);
-    const char *ctl = read_small(path);
-    const char *f = ctl ? strstr(ctl, "\"faults\": [{") : NULL;
-    if (!f) {
-        snprintf(line, sizeof line, "no fault recorded (%s)", ctl ? "ctl.json has none" : "no ctl.json");
-        return line;
-    }
-    const double t = json_number(f, "t_s"), cycle = json_number(f, "cycle");
-    snprintf(line, sizeof line, "%s: %s at t %.3f s, cycle %.0f", json_value(f, "kind", kind, sizeof kind, "?"),
-             json_value(f, "cause", cause, sizeof cause, "?"), t, cycle);
-    return line;
-}
-
 static int write_metrics(const runner_t *r, const char *dir, const lindy_run_metrics_t *m, uint64_t hash,
                          long lost_gt, long lost_tel)
 {
@@ -436,12 +368,12 @@ static int write_metrics(const runner_t *r, const char *dir, const lindy_run_met
     FILE *f = fopen(path, "w");
     if (!f) { fprintf(stderr, "lindy-run: cannot write %s: %s\n", path, strerror(errno)); return -1; }
     snprintf(path, sizeof path, "%s/ctl.json", dir);
-    const char *ctl = read_small(path);
+    const char *ctl = lindy_run_read_small(path);
     static char faults[16384], bus[256];
     fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"%s\", \"bus\": \"%s\", \"seed\": %llu,\n", r->name,
-            r->o.realtime ? "realtime" : "lockstep", json_value(ctl, "bus", bus, sizeof bus, r->can_bus),
+            r->o.realtime ? "realtime" : "lockstep", lindy_run_json_value(ctl, "bus", bus, sizeof bus, r->can_bus),
             (unsigned long long)r->cfg.noise.seed);
-    fprintf(f, "  \"faults\": %s,\n", json_value(ctl, "faults", faults, sizeof faults, "[]"));
+    fprintf(f, "  \"faults\": %s,\n", lindy_run_json_value(ctl, "faults", faults, sizeof faults, "[]"));
     fprintf(f, "  \"cycles\": %ld, \"run_cycles\": %ld, \"deadline_misses\": %ld, \"final_state\": \"%s\",\n", m->cycles,
             m->run_cycles, m->deadline_misses, lindy_sm_state_name((lindy_sm_state_t)m->final_state));
     fprintf(f, "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
@@ -494,16 +426,18 @@ static void summary(const runner_t *r, const lindy_run_metrics_t *m, const char 
     if (r->o.realtime) {
         char path[1200];
         snprintf(path, sizeof path, "%s/ctl.json", dir);
-        const char *ctl = read_small(path);
+        const char *ctl = lindy_run_read_small(path);
         printf("  real time: late cycles %.0f with torque, %.0f without (SYNC interval > %.1f ms), longest %.2f ms; "
                "set-point age max %.2f ms (limit %.1f ms); %.0f periods skipped\n",
-               json_number(ctl, "late_cycles_torque"), json_number(ctl, "late_cycles_idle"), json_number(ctl, "late_gap_ms"),
-               json_number(ctl, "sync_gap_max_ms"), json_number(ctl, "setpoint_age_max_ms"),
-               json_number(ctl, "setpoint_age_limit_ms"), json_number(ctl, "skipped_periods"));
+               lindy_run_json_number(ctl, "late_cycles_torque"), lindy_run_json_number(ctl, "late_cycles_idle"), lindy_run_json_number(ctl, "late_gap_ms"),
+               lindy_run_json_number(ctl, "sync_gap_max_ms"), lindy_run_json_number(ctl, "setpoint_age_max_ms"),
+               lindy_run_json_number(ctl, "setpoint_age_limit_ms"), lindy_run_json_number(ctl, "skipped_periods"));
         if (r->preflight.ok)
             printf("  pre-flight wake-up p50 %.0f, p99 %.0f, max %.0f us: %s\n", r->preflight.p50_us, r->preflight.p99_us,
                    r->preflight.max_us, r->preflight.can_hold ? "holds a 2 ms cycle" : "CANNOT hold a 2 ms cycle");
     }
+    if (m->final_state == LINDY_SM_SAFE || m->final_state == LINDY_SM_FAULT)
+        printf("  stopped (%s): %s\n", lindy_sm_state_name((lindy_sm_state_t)m->final_state), lindy_run_first_fault(dir));
     printf("  outputs: %s/metrics.json, %s/run.lcmlog, %s/run.csv", dir, dir, dir);
     if (r->o.plots) printf(", %s/path3d.png, errors.png, torques.png, jitter.png, roi_pred.png", dir);
     printf("\n");
@@ -645,12 +579,12 @@ int main(int argc, char **argv)
         return 2;
     }
     if (m.final_state == LINDY_SM_FAULT) {
-        fprintf(stderr, "lindy-run: the run ended in FAULT (torque off was not confirmed): %s (see %s/ctl.log)\n", first_fault(dir), dir);
+        fprintf(stderr, "lindy-run: the run ended in FAULT (torque off was not confirmed): %s (see %s/ctl.log)\n", lindy_run_first_fault(dir), dir);
         return 2;
     }
     if (m.final_state == LINDY_SM_SAFE && !r.has_faults) {
         fprintf(stderr, "lindy-run: the controller stopped the robot (SAFE) without an injected fault: %s (see %s/ctl.log)\n",
-                first_fault(dir), dir);
+                lindy_run_first_fault(dir), dir);
         return 2;
     }
     if (m.final_state != LINDY_SM_READY && m.final_state != LINDY_SM_SAFE) {
