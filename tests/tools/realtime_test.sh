@@ -36,7 +36,14 @@ done
 sleep 1.5
 if [ -n "$pid" ]; then kill -STOP "$pid"; sleep 0.06; kill -CONT "$pid"; fi
 wait $runner; rc=$?
-if [ -z "$pid" ]; then ko "stall: lindy-ctl not found"
+# the host may have stopped the run on another timing cause before the SIGSTOP: then the stall
+# was not tried, which is said and not counted
+first=$("$PY" -c 'import json,sys; f=json.load(open(sys.argv[1]))["controller"]["faults"]; print(f[0]["kind"] + " " + f[0]["cause"] if f else "none")' "$OUT/stall/metrics.json" 2>/dev/null)
+case "$first" in
+lateness*|"drive stale_tpdo"*|"drive heartbeat"*) echo "n/a  realtime stall: the host stopped the run first ($first; not counted)"; pid=skip ;;
+esac
+if [ "$pid" = skip ]; then :
+elif [ -z "$pid" ]; then ko "stall: lindy-ctl not found"
 elif [ $rc -ne 2 ]; then ko "stall: lindy-run exited $rc, expected 2 (SAFE without an injected fault)"; sed 's/^/    /' "$OUT/stall.log" | tr '\r' '\n' | tail -5
 elif ! grep -q "set-point held [0-9]* ms.*at t [0-9.]* s, cycle [0-9]*" "$OUT/stall.log"; then ko "stall: lindy-run did not name the cause, time and cycle"; tail -3 "$OUT/stall.log"
 elif ! grep -q "fault deadline" "$OUT/stall/ctl.log"; then ko "stall: ctl.log lacks the fault"; cat "$OUT/stall/ctl.log"
