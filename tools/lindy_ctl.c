@@ -108,6 +108,13 @@ static void on_gt(const lindy_lcm_sub_t *sub, void *user)
     if (g->seq > a->gt_seq) a->gt_seq = g->seq;
 }
 
+/* The cycle's profiling clock (lindy_cycle_model_t timer). */
+static double cycle_timer(void *user)
+{
+    (void)user;
+    return lindy_ctl_now_us();
+}
+
 static int setup(app_t *a)
 {
     char err[1024];
@@ -127,48 +134,54 @@ static int setup(app_t *a)
     lindy_cam_believed(&a->p->camera, a->cfg.base.calib_rot_deg, a->cfg.base.calib_pos_m,
                        pc->noise.seed ^ 0x5eedca1bULL, &believed);
     if (lindy_camera_init(&a->cam, &believed) != LINDY_OK) return lindy_ctl_fail(a, "camera", "model rejected"), 2;
-    lindy_obs_opts_t oo = a->cfg.base.obs;
-    if (!a->cfg.base.encoder_sigma_set) {
-        const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
-        oo.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
-    }
-    if (lindy_obs_init(&a->obs, &a->model, &a->cam, &oo, &a->scratch) != LINDY_OK)
-        return lindy_ctl_fail(a, "observer", "options rejected"), 2;
-    lindy_ctc_opts_t co;
-    lindy_ctc_defaults(&co);
-    co.space = (lindy_ctc_space_t)a->cfg.space;
-    co.omega_radps = (lindy_real_t)a->cfg.omega_radps;
-    co.zeta = (lindy_real_t)a->cfg.zeta;
-    co.torque_scale = (lindy_real_t)a->cfg.torque_frac;
-    if (lindy_ctc_init(&a->ctc, &a->model, &a->cam, &co, &a->scratch) != LINDY_OK)
-        return lindy_ctl_fail(a, "CTC", "options rejected"), 2;
-    a->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
-    lindy_sm_opts_t so;
-    lindy_sm_defaults(&so);
-    for (int i = 0; i < NQ; i++) so.torque_limit_nm[i] = a->ctc.tau_max[i];
-    for (int i = 0; i < 4; i++) {
-        so.work_min[i] = a->p->work_min[i];
-        so.work_max[i] = a->p->work_max[i];
-    }
-    so.track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
-    so.track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
-    so.period_s = (lindy_real_t)(1e-6 * PERIOD_US);
-    so.lateness_allow_s = (lindy_real_t)a->cfg.lateness_allow_s;
-    so.lateness_budget_s = (lindy_real_t)a->cfg.lateness_budget_s;
-    /* a set-point held as long as the drives' RPDO event timer (0x1400:05, written at boot) has
-     * stopped them */
-    so.setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
-    if (lindy_sm_init(&a->sm, &so) != LINDY_OK) return lindy_ctl_fail(a, "safety", "options rejected"), 2;
     const char *why = NULL;
     if (lindy_traj_init(&a->traj, &a->cfg.base.plant.traj, a->p->home, &why) != LINDY_OK)
         return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
-    lindy_real_t v[4], acc[4];
-    lindy_traj_eval(&a->traj, 0, a->start_pose, v, acc);
-    lindy_traj_eval(&a->traj, lindy_traj_duration(&a->traj) + 1, a->end_pose, v, acc);
+    lindy_cycle_model_t *cm = &a->cm;
+    cm->model = &a->model;
+    cm->cam = &a->cam;
+    cm->traj = &a->traj;
+    cm->edge = a->cfg.base.edge;
+    cm->roi = a->cfg.base.roi;
+    cm->obs = a->cfg.base.obs;
+    if (!a->cfg.base.encoder_sigma_set) {
+        const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
+        cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
+    }
+    lindy_ctc_defaults(&cm->ctc);
+    cm->ctc.space = (lindy_ctc_space_t)a->cfg.space;
+    cm->ctc.omega_radps = (lindy_real_t)a->cfg.omega_radps;
+    cm->ctc.zeta = (lindy_real_t)a->cfg.zeta;
+    cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;
+    lindy_sm_opts_t *so = &cm->sm;
+    lindy_sm_defaults(so);
+    for (int i = 0; i < NQ; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
+    for (int i = 0; i < 4; i++) {
+        so->work_min[i] = a->p->work_min[i];
+        so->work_max[i] = a->p->work_max[i];
+    }
+    so->track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
+    so->track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
+    so->period_s = (lindy_real_t)(1e-6 * PERIOD_US);
+    so->lateness_allow_s = (lindy_real_t)a->cfg.lateness_allow_s;
+    so->lateness_budget_s = (lindy_real_t)a->cfg.lateness_budget_s;
+    /* a set-point held as long as the drives' RPDO event timer (0x1400:05, written at boot) has
+     * stopped them */
+    so->setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
+    cm->period_us = PERIOD_US;
+    cm->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
+    cm->exposure_us = a->cfg.base.exposure_us;
+    cm->duration_us = (int64_t)llround(a->cfg.base.plant.duration_s * 1e6);
+    cm->settle_s = (lindy_real_t)a->cfg.settle_s;
+    cm->hold_s = (lindy_real_t)a->cfg.hold_s;
+    cm->approach_min_s = (lindy_real_t)APPROACH_MIN_S;
+    cm->approach_accel = (lindy_real_t)APPROACH_ACCEL;
+    cm->timer = cycle_timer;
+    if (lindy_cycle_init(&a->cy, cm) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return lindy_ctl_fail(a, "LCM", err), 2;
-    if (lindy_ctl_vision_init(&a->vis, &a->link, &a->model, &a->cam, &a->cfg.base.edge, &a->cfg.base.roi,
-                              a->cfg.base.exposure_us, FRAME_TIMEOUT_US))
+    if (lindy_ctl_vision_init(&a->vis, &a->link, a->cam.p.width_px, a->cam.p.height_px, a->cfg.base.exposure_us,
+                              FRAME_TIMEOUT_US))
         return lindy_ctl_fail(a, "camera", a->vis.err), 2;
     /* The ground truth is the emulated end-effector sensor (space = ee) and, in lockstep, the
      * plant's mark that it has answered a SYNC: it publishes period k's truth after the TPDOs
@@ -209,11 +222,11 @@ static int boot(app_t *a)
     }
     int node = 0;
     if (m->phase == LINDY_CO_PHASE_FAILED || lindy_ctl_drive_events(a, t, &node)) {
-        lindy_sm_raise(&a->sm, LINDY_CAUSE_BOOT, node, 0);
+        lindy_sm_raise(&a->cy.sm, LINDY_CAUSE_BOOT, node, 0);
         return lindy_ctl_fail(a, "boot", a->nfaults ? a->faults[0].cause : lindy_co_phase_name(m->phase));
     }
     a->t_nmt_us = t;
-    lindy_sm_booted(&a->sm, 0);
+    lindy_cycle_booted(&a->cy, 0);
     if (!a->o.quiet) fprintf(stderr, "lindy-ctl: drives configured in %.0f ms of wall time, enabling\n", 1e-3 * (lindy_ctl_now_us() - t0));
     return 0;
 }
@@ -228,11 +241,11 @@ static int write_report(const app_t *a)
     FILE *f = fopen(path, "w");
     if (!f) return fprintf(stderr, "lindy-ctl: cannot write %s: %s\n", path, strerror(errno)), -1;
     fprintf(f, "{\"final_state\": \"%s\", \"space\": \"%s\", \"bus\": \"%s\", \"cycles\": %ld, \"faults\": [",
-            lindy_sm_state_name(a->sm.state), lindy_space_name(a->cfg.space), lindy_can_name(a->drv.can), a->k);
+            lindy_sm_state_name(a->cy.sm.state), lindy_space_name(a->cfg.space), lindy_can_name(a->drv.can), a->cy.k);
     for (int i = 0; i < a->nfaults; i++) {
         const fault_rec_t *r = &a->faults[i];
         double react = r->reaction_ms;
-        if (i == 0 && a->sm.fault.reaction_us >= 0) react = 1e-3 * (double)a->sm.fault.reaction_us;
+        if (i == 0 && a->cy.sm.fault.reaction_us >= 0) react = 1e-3 * (double)a->cy.sm.fault.reaction_us;
         fprintf(f, "%s{\"kind\": \"%s\", \"t_s\": %.4f, \"cycle\": %ld, \"cause\": \"%s\", \"reaction_ms\": %.3f}",
                 i ? ", " : "", r->kind, r->t_s, r->cycle, r->cause, react);
     }
@@ -242,13 +255,13 @@ static int write_report(const app_t *a)
             a->drv.tx_failed, s->events);
     const lindy_roicam_stats_t *c = &a->vis.drv.stats;
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
-               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->vis.frames,
-            a->vis.unplaced, a->vis.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
+               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->cy.frames,
+            a->cy.unplaced, a->cy.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
     fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": %.3f, "
                "\"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": %.3f, "
                "\"skipped_periods\": %ld, \"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
-            a->late_torque, a->late_idle, 1e3 * (double)a->sm.o.late_gap_s, 1e-3 * (double)a->sm.sync_gap_max_us,
-            1e-3 * (double)a->sm.setpoint_age_max_us, 1e3 * (double)a->sm.o.setpoint_age_max_s, a->clk.skipped,
+            a->late_torque, a->late_idle, 1e3 * (double)a->cy.sm.o.late_gap_s, 1e-3 * (double)a->cy.sm.sync_gap_max_us,
+            1e-3 * (double)a->cy.sm.setpoint_age_max_us, 1e3 * (double)a->cy.sm.o.setpoint_age_max_s, a->clk.skipped,
             a->answer_us_max, a->stale_idle);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
@@ -259,28 +272,27 @@ static int write_report(const app_t *a)
 static int run(app_t *a)
 {
     if (boot(a)) return -1;
-    a->t_ready_us = a->t_run_us = -1;
     for (int i = 0; i < REQ_RING; i++) a->req_start[i] = -1;
     if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
     const long max_cycles = (long)((a->cfg.base.plant.duration_s + 10.0) / 0.002);
-    while (!g_stop && a->k < max_cycles) {
-        if (a->k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
+    while (!g_stop && a->cy.k < max_cycles) {
+        if (a->cy.k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
         if (lindy_ctl_cycle(a)) return -1;
-        const lindy_sm_state_t s = a->sm.state;
+        const lindy_sm_state_t s = a->cy.sm.state;
         if (s == LINDY_SM_SAFE || s == LINDY_SM_FAULT) safe_cycles++;
-        const int done = (s == LINDY_SM_READY && a->t_ready_us >= 0 && lindy_ctl_sim_us(a->k) >= a->t_end_us) || safe_cycles > 25;
+        const int done = lindy_cycle_done(&a->cy, lindy_ctl_sim_us(a->cy.k)) || safe_cycles > 25;
         if (done && !a->shutdown_sent) {
-            lindy_co_master_shutdown(&a->drv.m, a->t_nmt_us + lindy_ctl_sim_us(a->k), LINDY_CO_SHUTDOWN_DISABLE);
+            lindy_co_master_shutdown(&a->drv.m, a->t_nmt_us + lindy_ctl_sim_us(a->cy.k), LINDY_CO_SHUTDOWN_DISABLE);
             a->shutdown_sent = 1;
         }
         if (a->shutdown_sent && (lindy_co_master_shutdown_done(&a->drv.m) || ++shutdown_cycles > 500)) break;
-        if (a->sm.state == LINDY_SM_INIT && a->k > 2500) {
-            lindy_sm_raise(&a->sm, LINDY_CAUSE_BOOT, 0, lindy_ctl_sim_us(a->k));
-            lindy_ctl_record_fault(a, "boot", "drives not enabled, or no state estimate, within 5 s", lindy_ctl_sim_us(a->k));
+        if (a->cy.sm.state == LINDY_SM_INIT && a->cy.k > 2500) {
+            lindy_sm_raise(&a->cy.sm, LINDY_CAUSE_BOOT, 0, lindy_ctl_sim_us(a->cy.k));
+            lindy_ctl_record_fault(a, "boot", "drives not enabled, or no state estimate, within 5 s", lindy_ctl_sim_us(a->cy.k));
         }
     }
-    if (a->k > ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(0, a->k - ALLOC_MARK_CYCLE);
+    if (a->cy.k > ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(0, a->cy.k - ALLOC_MARK_CYCLE);
     lindy_ctl_drives_flush(&a->drv);
     return 0;
 }
@@ -301,10 +313,10 @@ int main(int argc, char **argv)
     if (failed) fprintf(stderr, "lindy-ctl: %s\n", a.err);
     write_report(&a);
     if (!a.o.quiet)
-        fprintf(stderr, "lindy-ctl: %ld cycles, final state %s%s%s\n", a.k, lindy_sm_state_name(a.sm.state),
-                a.sm.fault.cause ? ", fault " : "", a.sm.fault.cause ? lindy_sm_cause_name(a.sm.fault.cause) : "");
+        fprintf(stderr, "lindy-ctl: %ld cycles, final state %s%s%s\n", a.cy.k, lindy_sm_state_name(a.cy.sm.state),
+                a.cy.sm.fault.cause ? ", fault " : "", a.cy.sm.fault.cause ? lindy_sm_cause_name(a.cy.sm.fault.cause) : "");
     lindy_ctl_drives_close(&a.drv);
     lindy_lcm_close(&a.link);
-    if (failed || a.sm.state == LINDY_SM_FAULT) return 2;
+    if (failed || a.cy.sm.state == LINDY_SM_FAULT) return 2;
     return 0;
 }

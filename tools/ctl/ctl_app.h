@@ -10,12 +10,8 @@
 #include "ctl_config.h"
 #include "ctl_drives.h"
 #include "ctl_vision.h"
-#include "ctrl/ctc.h"
-#include "ctrl/safety.h"
-#include "kin/kin.h"
+#include "cycle/cycle.h"
 #include "lcm_link.h"
-#include "traj/traj.h"
-#include "vision/observer.h"
 
 #define NQ 4
 #define PERIOD_US 2000
@@ -61,11 +57,9 @@ typedef struct {
     const lindy_robot_params_t *p;
     lindy_model_t model;
     lindy_camera_t cam;
-    lindy_scratch_t scratch; /* shared by obs and ctc, which run one after the other */
-    lindy_obs_t obs;
-    lindy_ctc_t ctc;
-    lindy_sm_t sm;
     lindy_traj_t traj;
+    lindy_cycle_model_t cm;           /* the cycle, constant after set-up */
+    lindy_cycle_t cy;                 /* and its state: observer, law, supervisor, plan */
     lindy_ctl_drives_t drv;
     lindy_lcm_link_t link;
     lindy_ctl_vision_t vis;
@@ -77,18 +71,8 @@ typedef struct {
     lindy_clock_t clk;
     char rt_msg[256];
     int64_t t_nmt_us;                 /* master time base (lockstep) */
-    int64_t lead_us;                  /* [controller] lead_s */
-    long k;                           /* cycle, = SYNC number = plant period */
-    int started;                      /* observer started */
-    int64_t t_ready_us, t_run_us, t_end_us;
-    int finished, shutdown_sent;
-    lindy_real_t pose_acc[4];         /* last commanded pose acceleration: acts over the next period */
-    lindy_real_t pose_acc_acting[4];  /* the one before: acts over this period (the observer's prior) */
-    lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
-    double approach_s;                /* READY: blend from ready_pose to start_pose */
+    int shutdown_sent;
     lindy_ctl_telemetry_t tel;
-    lindy_real_t q_prev[NQ], q_prev2[NQ]; /* the last two cycles' encoders, for the joint rates */
-    int have_q_prev;                  /* how many of them are set (0..2) */
     int64_t req_seq[REQ_RING];        /* its request's seq */
     int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];

@@ -15,57 +15,31 @@ static double mono_us(void)
     return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
 }
 
-
-static void fit_frame(lindy_ctl_vision_t *v, const lindy_roicam_frame_t *f)
-{
-    int i;
-    for (i = 0; i < LINDY_ROICAM_MAX_PENDING && v->pend[i].seq != f->seq; i++) {
-    }
-    if (i == LINDY_ROICAM_MAX_PENDING) return;
-    lindy_ctl_frame_t *o = &v->last;
-    o->pred = v->pend[i].pred;
-    v->pend[i].seq = 0;
-    if (o->pred.leg < 0) return; /* a placeholder: nothing to fit */
-    const lindy_roi_t roi = { f->pixels, f->x, f->y, f->w, f->h };
-    const double t0 = mono_us();
-    const int rc = lindy_edge_fit(v->cam, &roi, (const lindy_real_t(*)[3])o->pred.pred, v->edge, &o->fit);
-    o->fit_us = mono_us() - t0;
-    if (rc != LINDY_OK) {
-        v->fit_errors++;
-        return;
-    }
-    o->t_mid_us = (f->exposure_start_us + f->exposure_end_us) / 2;
-    o->sides = o->fit.side[0].found + o->fit.side[1].found;
-    o->pred_err_px = (double)lindy_roipred_error_px(v->cam, &o->pred, &o->fit);
-    o->valid = 1;
-    v->frames++;
-    if (o->sides == 0) v->losses++;
-    v->last_rod[o->pred.leg] = o->pred.rod;
-    v->visits[o->pred.leg]++;
-}
-
+/* Copies and flags, nothing more: the fit is the cycle's. */
 static void on_frame(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_ctl_vision_t *v = user;
     const lindy_roi_frame_t *msg = sub->dst;
     if (msg->seq > v->last_msg_seq) v->last_msg_seq = msg->seq;
     const lindy_roicam_frame_t *out = NULL;
-    if (lindy_roicam_accept(&v->drv, v->now_us, sub->dst, &out) == LINDY_ROICAM_ACCEPTED && out) fit_frame(v, out);
+    if (lindy_roicam_accept(&v->drv, v->now_us, sub->dst, &out) != LINDY_ROICAM_ACCEPTED || !out) return;
+    int i;
+    for (i = 0; i < LINDY_ROICAM_MAX_PENDING && v->pend[i].seq != out->seq; i++) {
+    }
+    if (i == LINDY_ROICAM_MAX_PENDING) return;
+    v->last.valid = 1;
+    v->last.cycle = v->pend[i].cycle;
+    v->last.f = out;
+    v->pend[i].seq = 0;
 }
 
-int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, const lindy_model_t *model,
-                          const lindy_camera_t *cam, const lindy_edge_opts_t *edge, const lindy_roipred_opts_t *roi,
-                          int exposure_us, int64_t timeout_us)
+int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, int width_px, int height_px, int exposure_us,
+                          int64_t timeout_us)
 {
     memset(v, 0, sizeof *v);
     v->link = link;
-    v->model = model;
-    v->cam = cam;
-    v->edge = edge;
-    v->roi = roi;
     v->exposure_us = exposure_us;
-    for (int i = 0; i < LINDY_CTL_VISION_LEGS; i++) v->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
-    if (lindy_roicam_init(&v->drv, cam->p.width_px, cam->p.height_px, timeout_us)) {
+    if (lindy_roicam_init(&v->drv, width_px, height_px, timeout_us)) {
         snprintf(v->err, sizeof v->err, "camera driver: bad sensor size");
         return -1;
     }
@@ -76,28 +50,11 @@ int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *link, const l
     return 0;
 }
 
-int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int64_t start_us, const lindy_real_t pose[4])
+int lindy_ctl_vision_request(lindy_ctl_vision_t *v, long cycle, int64_t now_us, int64_t start_us, int x, int y, int w, int h)
 {
-    int rod;
-    lindy_real_t frac;
-    lindy_roipred_schedule(v->roi, v->visits[leg], v->last_rod[leg], &rod, &frac);
-    lindy_roipred_t pr;
-    int rc = lindy_roi_predict(v->model, v->cam, v->roi, pose, leg, rod, frac, &v->kin, &pr); /* thesis (3.49) */
-    const int placed = rc == LINDY_OK;
-    if (!placed) {
-        /* No window is inside the sensor and free: the request still goes out (a window at the
-         * sensor's centre, not fitted), so that the plant sees one request per cycle. */
-        v->unplaced++;
-        memset(&pr, 0, sizeof pr);
-        pr.leg = -1;
-        pr.w = v->roi->roi_w;
-        pr.h = v->roi->roi_h;
-        pr.x = (v->cam->p.width_px - pr.w) / 2;
-        pr.y = (v->cam->p.height_px - pr.h) / 2;
-    }
     lindy_roicam_expire(&v->drv, now_us);
     lindy_roi_request_t msg;
-    const int64_t seq = lindy_roicam_request(&v->drv, now_us, pr.x, pr.y, pr.w, pr.h, start_us, v->exposure_us, &msg);
+    const int64_t seq = lindy_roicam_request(&v->drv, now_us, x, y, w, h, start_us, v->exposure_us, &msg);
     if (seq == LINDY_ROICAM_ERR_BUSY) {
         /* every slot waits for a frame the camera has not sent: counted by the driver (busy);
          * the camera watchdog decides what a silent camera means */
@@ -113,14 +70,14 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, int leg, int64_t now_us, int
     }
     if (i == LINDY_ROICAM_MAX_PENDING) i = (int)(seq % LINDY_ROICAM_MAX_PENDING);
     v->pend[i].seq = seq;
-    v->pend[i].pred = pr;
-    rc = lindy_lcm_publish_roi_request(v->link, NULL, &msg);
+    v->pend[i].cycle = cycle;
+    const int rc = lindy_lcm_publish_roi_request(v->link, NULL, &msg);
     if (rc) {
         snprintf(v->err, sizeof v->err, "LCM: ROI request: %s", lindy_lcm_strerror(rc));
         return -1;
     }
     v->requests++;
-    return placed;
+    return 1;
 }
 
 int64_t lindy_ctl_vision_last_seq(const lindy_ctl_vision_t *v) { return v->drv.last_seq; }

@@ -1,0 +1,330 @@
+/* The 2 ms cycle in stages; see cycle.h. */
+#include "cycle.h"
+
+#include <math.h>
+#include <string.h>
+
+#define US_TO_S(t) ((lindy_real_t)(1e-6 * (double)(t)))
+#define PI_R LINDY_R(3.14159265358979323846)
+
+static double timer_now(const lindy_cycle_model_t *m) { return m->timer ? m->timer(m->timer_user) : 0.0; }
+
+int lindy_cycle_init(lindy_cycle_t *c, const lindy_cycle_model_t *m)
+{
+    if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
+        m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
+        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_CYCLE_NQ)
+        return LINDY_ERR_ARG;
+    memset(c, 0, sizeof *c);
+    c->m = m;
+    if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
+    if (lindy_ctc_init(&c->ctc, m->model, m->cam, &m->ctc, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
+    /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
+    lindy_sm_opts_t so = m->sm;
+    for (int i = 0; i < LINDY_SM_NQ; i++)
+        if (!(so.torque_limit_nm[i] > 0)) so.torque_limit_nm[i] = c->ctc.tau_max[i];
+    if (lindy_sm_init(&c->sm, &so) != LINDY_OK) return LINDY_ERR_ARG;
+    if (lindy_edge_check_opts(&m->edge) != LINDY_OK || lindy_roipred_check_opts(&m->roi, m->cam) != LINDY_OK)
+        return LINDY_ERR_ARG;
+    lindy_real_t v[4], acc[4];
+    if (lindy_traj_eval(m->traj, 0, c->start_pose, v, acc) != LINDY_OK ||
+        lindy_traj_eval(m->traj, lindy_traj_duration(m->traj) + 1, c->end_pose, v, acc) != LINDY_OK)
+        return LINDY_ERR_ARG;
+    for (int i = 0; i < LINDY_CYCLE_LEGS; i++) c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
+    c->t_ready_us = c->t_run_us = -1;
+    return LINDY_OK;
+}
+
+int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us) { return c ? lindy_sm_booted(&c->sm, t_us) : LINDY_ERR_ARG; }
+
+void lindy_cycle_reference(const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref)
+{
+    memset(ref, 0, sizeof *ref);
+    if (act == LINDY_ACT_BRAKE) {
+        memcpy(ref->x, c->sm.frozen_pose, sizeof ref->x);
+        return;
+    }
+    if (act == LINDY_ACT_TRACK) {
+        lindy_traj_eval(c->m->traj, US_TO_S(t_us - c->t_run_us), ref->x, ref->xd, ref->xdd);
+        return;
+    }
+    if (c->finished || c->t_ready_us < 0) {
+        memcpy(ref->x, c->finished ? c->end_pose : c->start_pose, sizeof ref->x);
+        return;
+    }
+    /* READY before the run: from where the robot was enabled to the trajectory's start, a
+     * cosine blend over approach_s (3.48's reference must start where the robot is) */
+    const double tau = 1e-6 * (double)(t_us - c->t_ready_us) / (double)c->approach_s;
+    const double cb = tau >= 1 ? 1.0 : tau <= 0 ? 0.0 : 0.5 * (1.0 - cos((double)PI_R * tau));
+    const double w = (double)PI_R / (double)c->approach_s;
+    const double cd = tau > 0 && tau < 1 ? 0.5 * w * sin((double)PI_R * tau) : 0.0;
+    const double cdd = tau > 0 && tau < 1 ? 0.5 * w * w * cos((double)PI_R * tau) : 0.0;
+    for (int i = 0; i < 4; i++) {
+        const double dp = (double)(c->start_pose[i] - c->ready_pose[i]);
+        ref->x[i] = (lindy_real_t)((double)c->ready_pose[i] + cb * dp);
+        ref->xd[i] = (lindy_real_t)(cd * dp);
+        ref->xdd[i] = (lindy_real_t)(cdd * dp);
+    }
+}
+
+int lindy_cycle_done(const lindy_cycle_t *c, int64_t t_us)
+{
+    return c->sm.state == LINDY_SM_READY && c->t_ready_us >= 0 && t_us >= c->t_end_us;
+}
+
+static int nonfinite4(const lindy_real_t *v)
+{
+    for (int i = 0; i < 4; i++)
+        if (!isfinite(v[i])) return 1;
+    return 0;
+}
+
+/* Stage 1: the frame's contours against the prediction its request was made with. */
+static void edge_fit(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out, lindy_edge_result_t *fit)
+{
+    out->frame_pred_err_px = -1;
+    if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
+    const int slot = (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING);
+    if (!c->req[slot].placed) return; /* a placeholder: nothing to fit */
+    const lindy_roipred_t *pr = &c->req[slot].pred;
+    const lindy_roi_t roi = { in->frame.pixels, in->frame.x, in->frame.y, in->frame.w, in->frame.h };
+    const double t0 = timer_now(c->m);
+    out->frame_fit_rc = lindy_edge_fit(c->m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &c->m->edge, fit); /* (1.88-1.92) */
+    out->stage_us[0] = (lindy_real_t)(timer_now(c->m) - t0);
+    if (out->frame_fit_rc != LINDY_OK) {
+        c->fit_errors++;
+        return;
+    }
+    out->frame_fitted = 1;
+    out->frame_leg = pr->leg;
+    out->frame_sides = fit->side[0].found + fit->side[1].found;
+    out->frame_pred_err_px = lindy_roipred_error_px(c->m->cam, pr, fit);
+    c->frames++;
+    if (out->frame_sides == 0) c->losses++;
+    c->last_rod[pr->leg] = pr->rod;
+    c->visits[pr->leg]++;
+}
+
+/* Stage 2: start from the encoders, then one update per frame (with the encoder rows when
+ * fused). The update takes the state from its last instant (the previous frame's exposure
+ * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
+ * back, so that command's acceleration is the prior (pose_acc_acting). */
+static void observe(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int frame_slot,
+                    const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
+{
+    if (!c->started) {
+        if (!in->all_seen) return;
+        if (lindy_obs_start(&c->obs, in->t_us, q, NULL, c->start_pose) == LINDY_OK) c->started = 1;
+        return;
+    }
+    if (out->frame_fitted) {
+        const lindy_roipred_t *pr = &c->req[frame_slot].pred;
+        const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
+        if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
+            /* encoder rows only from the TPDOs of this SYNC: a held position is the last period's */
+            const int fuse = c->m->obs.fusion && in->stale_mask == 0;
+            const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
+            const double t0 = timer_now(c->m);
+            out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
+            out->stage_us[1] = (lindy_real_t)(timer_now(c->m) - t0);
+        }
+    }
+    if (c->sm.degraded) {
+        /* encoder-only: the state is the FKM of the encoders, from the last estimate */
+        lindy_real_t guess[4];
+        memcpy(guess, c->obs.x, sizeof guess);
+        const int rc = lindy_obs_start(&c->obs, in->t_us, q, in->qd, guess);
+        if (rc != LINDY_OK) out->obs_rc = rc;
+    }
+}
+
+/* Stage 3, the state at t_apply: the observer's prediction; for EE the end-effector sensor's
+ * sample carried forward with its own rate and the last command; the encoders (JOINT) carried
+ * forward with their rate. From the observer's instant to the next SYNC plus the drive's lag
+ * acts the last command; after it the command this cycle computes, for which the last stands. */
+static void measure(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int64_t t_apply,
+                    lindy_ctc_meas_t *m)
+{
+    memset(m, 0, sizeof *m);
+    lindy_obs_predict(&c->obs, t_apply, c->pose_acc, m->x, m->xd);
+    if (c->m->ctc.space == LINDY_CTC_EE && in->ee_valid) {
+        const double dt = 1e-6 * (double)(t_apply - in->ee_t_us);
+        for (int i = 0; i < 4; i++) {
+            m->x[i] = (lindy_real_t)((double)in->ee_pose[i] + dt * (double)in->ee_vel[i] + 0.5 * dt * dt * (double)c->pose_acc[i]);
+            m->xd[i] = (lindy_real_t)((double)in->ee_vel[i] + dt * (double)c->pose_acc[i]);
+        }
+    }
+    /* Joint rates and accelerations from the encoders (TPDO1, every SYNC): the drives' velocity
+     * actual comes with TPDO2, only every 4th SYNC. The backward difference is the rate half a
+     * period back and the second difference the acceleration; at 4 G the quadratic term of the
+     * extrapolation to t_apply is worth millimetres. */
+    const lindy_real_t T = US_TO_S(c->m->period_us);
+    const lindy_real_t dt = US_TO_S(t_apply - in->t_us);
+    for (int i = 0; i < LINDY_CYCLE_NQ; i++) {
+        lindy_real_t qd = in->qd[i], qdd = 0;
+        if (c->have_q_prev >= 1) qd = (q[i] - c->q_prev[i]) / T;
+        if (c->have_q_prev >= 2) {
+            qdd = (q[i] - 2 * c->q_prev[i] + c->q_prev2[i]) / (T * T);
+            qd += LINDY_R(0.5) * T * qdd;
+        }
+        m->q[i] = q[i] + dt * qd + LINDY_R(0.5) * dt * dt * qdd;
+        m->qd[i] = qd + dt * qdd;
+    }
+    memcpy(c->q_prev2, c->q_prev, sizeof c->q_prev2);
+    memcpy(c->q_prev, q, sizeof c->q_prev);
+    if (c->have_q_prev < 2) c->have_q_prev++;
+}
+
+/* Stage 4: the supervisor's inputs and step. */
+static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ],
+                                   int camera_ok, const lindy_ctc_meas_t *meas, int tracking, const lindy_ctc_ref_t *track)
+{
+    lindy_sm_input_t si;
+    memset(&si, 0, sizeof si);
+    si.t_us = in->t_us;
+    si.drive_fault = in->drive_fault;
+    si.drive_node = in->drive_node;
+    si.drives_enabled = in->drives_enabled;
+    si.drives_off = in->drives_off;
+    si.camera_ok = camera_ok;
+    si.observer_diverged = c->obs.diverged;
+    si.sync_gap_us = in->sync_gap_us;
+    si.setpoint_age_us = in->setpoint_age_us;
+    si.nonfinite = nonfinite4(meas->x) || nonfinite4(meas->xd) || nonfinite4(q);
+    for (int i = 0; i < LINDY_CYCLE_NQ; i++) si.tau_meas_nm[i] = in->tau_nm[i];
+    memcpy(si.pose, meas->x, sizeof si.pose);
+    si.have_pose = c->started;
+    if (tracking) {
+        const double dx = track->x[0] - meas->x[0], dy = track->x[1] - meas->x[1], dz = track->x[2] - meas->x[2];
+        si.track_err_m = (lindy_real_t)sqrt(dx * dx + dy * dy + dz * dz);
+        si.track_err_rad = (lindy_real_t)fabs((double)(track->x[3] - meas->x[3]));
+    }
+    return lindy_sm_step(&c->sm, &si);
+}
+
+/* Stage 7: the window of the leg two cycles ahead, exposed from that period's start (3.48-3.49). */
+static void roi_prediction(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+{
+    const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
+    c->req[slot].placed = 0;
+    if (!c->started) return;
+    const int64_t t_exp = in->t_us + 2 * c->m->period_us;
+    lindy_real_t xp[4], xdp[4];
+    lindy_obs_predict(&c->obs, t_exp + c->m->exposure_us / 2, c->pose_acc, xp, xdp);
+    const int leg = (int)((c->k + 2) % LINDY_CYCLE_LEGS);
+    int rod;
+    lindy_real_t frac;
+    lindy_roipred_schedule(&c->m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
+    lindy_roipred_t *pr = &out->roi;
+    const int rc = lindy_roi_predict(c->m->model, c->m->cam, &c->m->roi, xp, leg, rod, frac, &c->kin, pr); /* (3.49) */
+    out->roi_request = 1;
+    out->roi_start_us = t_exp;
+    out->roi_placed = rc == LINDY_OK;
+    if (!out->roi_placed) {
+        /* No window is inside the sensor and free: the request still goes out (a window at the
+         * sensor's centre, not fitted), so that the camera sees one request per cycle. */
+        c->unplaced++;
+        memset(pr, 0, sizeof *pr);
+        pr->leg = -1;
+        pr->w = c->m->roi.roi_w;
+        pr->h = c->m->roi.roi_h;
+        pr->x = (c->m->cam->p.width_px - pr->w) / 2;
+        pr->y = (c->m->cam->p.height_px - pr->h) / 2;
+    }
+    c->req[slot].placed = out->roi_placed;
+    c->req[slot].pred = *pr;
+}
+
+/* The run plan after the supervisor's step: settle, run, hold. */
+static void plan(lindy_cycle_t *c, int64_t t)
+{
+    const lindy_cycle_model_t *m = c->m;
+    if (c->sm.state == LINDY_SM_READY && c->t_ready_us < 0) {
+        c->t_ready_us = t;
+        c->t_end_us = t + m->duration_us;
+        memcpy(c->ready_pose, c->sm.frozen_pose, sizeof c->ready_pose);
+        double d2 = 0;
+        for (int i = 0; i < 3; i++) d2 += (double)((c->start_pose[i] - c->ready_pose[i]) * (c->start_pose[i] - c->ready_pose[i]));
+        /* a cosine blend of length d over T peaks at pi^2 d / (2 T^2): keep it under approach_accel */
+        const double pi = (double)PI_R;
+        c->approach_s = (lindy_real_t)fmax((double)m->approach_min_s, sqrt(pi * pi * sqrt(d2) / (2.0 * (double)m->approach_accel)));
+    }
+    if (c->sm.state == LINDY_SM_READY && !c->finished && c->t_run_us < 0 &&
+        t >= c->t_ready_us + (int64_t)llround(((double)c->approach_s + (double)m->settle_s) * 1e6)) {
+        if (lindy_sm_start(&c->sm, t) == LINDY_OK) c->t_run_us = t;
+    }
+    if (c->sm.state == LINDY_SM_RUN) {
+        const int64_t traj_end = c->t_run_us + (int64_t)llround((double)lindy_traj_duration(m->traj) * 1e6);
+        if (t >= traj_end || t >= c->t_end_us - (int64_t)llround((double)m->hold_s * 1e6)) {
+            lindy_sm_finish(&c->sm, t);
+            c->finished = 1;
+        }
+    }
+}
+
+int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+{
+    if (!c || !in || !out) return LINDY_ERR_ARG;
+    memset(out, 0, sizeof *out);
+    const lindy_cycle_model_t *m = c->m;
+    /* A stale node's position is the previous SYNC's: carried forward one period with its last
+     * rate (at 4 G about 80 um of pose, where the held value would be millimetres); the
+     * observer does not fuse it. */
+    memcpy(out->q, in->q, sizeof out->q);
+    for (int i = 0; i < LINDY_CYCLE_NQ && c->have_q_prev >= 2; i++)
+        if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
+    /* 1. edge fit */
+    lindy_edge_result_t fit;
+    edge_fit(c, in, out, &fit);
+    const int camera_ok = out->frame_fitted && out->frame_sides > 0;
+    /* 2. observer */
+    observe(c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), &fit, out);
+    /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
+     * so the law takes the state and the reference at t + lead */
+    const int64_t t_apply = in->t_us + m->lead_us;
+    measure(c, in, out->q, t_apply, &out->meas);
+    lindy_ctc_ref_t track;
+    const int tracking = c->sm.state == LINDY_SM_RUN;
+    if (tracking) lindy_cycle_reference(c, LINDY_ACT_TRACK, t_apply, &track);
+    /* 4. supervision */
+    out->state_before = c->sm.state;
+    const lindy_sm_action_t act = supervise(c, in, out->q, camera_ok, &out->meas, tracking, &track);
+    out->state_supervised = c->sm.state;
+    /* 5. control law */
+    lindy_ctc_ref_t ref;
+    if (act == LINDY_ACT_TRACK && tracking) ref = track;
+    else lindy_cycle_reference(c, act, t_apply, &ref);
+    lindy_ctc_out_t *law = &out->law;
+    memcpy(c->pose_acc_acting, c->pose_acc, sizeof c->pose_acc_acting);
+    if (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) {
+        const double t0 = timer_now(m);
+        out->law_rc = lindy_ctc_step(&c->ctc, &ref, &out->meas, law); /* (3.58-3.116) */
+        out->stage_us[2] = (lindy_real_t)(timer_now(m) - t0);
+        /* the observer's prior is the commanded acceleration, unless a motor saturates and the
+         * command will not be realised */
+        if (law->nsaturated == 0) memcpy(c->pose_acc, law->pose_acc, sizeof c->pose_acc);
+        else memset(c->pose_acc, 0, sizeof c->pose_acc);
+    } else {
+        memset(law, 0, sizeof *law);
+        memset(c->pose_acc, 0, sizeof c->pose_acc);
+    }
+    memcpy(out->tau, law->tau, sizeof out->tau);
+    for (int i = 0; i < LINDY_CYCLE_NQ; i++)
+        if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
+    /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
+    if (nonfinite4(out->tau) && act != LINDY_ACT_TORQUE_OFF) {
+        for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
+        out->nan_guarded = 1;
+        out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;
+        lindy_sm_raise(&c->sm, LINDY_CAUSE_NONFINITE, 0, in->t_us);
+    }
+    if (act == LINDY_ACT_TORQUE_OFF)
+        for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
+    out->act = act;
+    /* 7. ROI prediction */
+    roi_prediction(c, in, out);
+    plan(c, in->t_us);
+    out->state = c->sm.state;
+    c->k++;
+    return LINDY_OK;
+}

@@ -1,0 +1,160 @@
+/* The 2 ms cycle of DESIGN §1 as one function, lindy_cycle_step(), on a
+ * constant model (lindy_cycle_model_t) and a caller-owned state
+ * (lindy_cycle_t), as mj_step() steps an mjModel and an mjData. Its stages,
+ * in order:
+ *   1. edge fit       the contours of this cycle's ROI frame, against the
+ *                     prediction kept with its request (thesis 1.88-1.92)
+ *   2. observer       start from the encoders, then one update per frame,
+ *                     with the encoder rows when fused (3.13-3.32, 5.2.2);
+ *                     encoder-only restarts while degraded
+ *   3. reference      the state and the trajectory at t + lead (the torque
+ *                     of this cycle acts over the next period)
+ *   4. supervision    the safety state machine (core/ctrl/safety.h)
+ *   5. control law    computed-torque control in the configured space (3.3)
+ *   6. NaN guard      a non-finite torque is never output: zero torque and
+ *                     a controlled stop
+ *   7. ROI prediction the window of the leg two cycles ahead (3.48-3.49)
+ * and then the run plan (settle, run, hold). No clock, no I/O, no
+ * allocation, no globals: time and every measurement come in with
+ * lindy_cycle_in_t, and what goes to the drives and the camera comes out in
+ * lindy_cycle_out_t. The caller does the transport: SYNC and PDOs, the ROI
+ * request and its frame, the telemetry.
+ */
+#ifndef LINDY_CYCLE_CYCLE_H
+#define LINDY_CYCLE_CYCLE_H
+
+#include <stdint.h>
+
+#include "ctrl/ctc.h"
+#include "ctrl/safety.h"
+#include "kin/kin.h"
+#include "lindy_scratch.h"
+#include "traj/traj.h"
+#include "vision/edge_fit.h"
+#include "vision/observer.h"
+#include "vision/roi_predict.h"
+
+#define LINDY_CYCLE_NQ 4       /**< motors (the Quattro's; LINDY_SM_NQ) */
+#define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
+#define LINDY_CYCLE_REQ_RING 4 /**< cycles of ROI predictions kept for their frames */
+
+/** Optional profiling clock, us (MuJoCo's mjcb_time): stage times in the output, 0 without. */
+typedef double (*lindy_cycle_timer_fn)(void *user);
+
+/** Constant after lindy_cycle_init(): what the cycle is, not what it has seen. */
+typedef struct {
+    const lindy_model_t *model;
+    const lindy_camera_t *cam;       /**< the camera the controller believes in */
+    const lindy_traj_t *traj;        /**< planned before the drives are touched */
+    lindy_edge_opts_t edge;
+    lindy_roipred_opts_t roi;
+    lindy_obs_opts_t obs;
+    lindy_ctc_opts_t ctc;
+    lindy_sm_opts_t sm;
+    int64_t period_us;               /**< the SYNC period, > 0 */
+    int64_t lead_us;                 /**< the law's instant after the cycle's, >= 0 */
+    int64_t exposure_us;             /**< of each ROI, > 0 */
+    int64_t duration_us;             /**< from READY to the end of the run, > 0 */
+    lindy_real_t settle_s, hold_s;   /**< before and after the trajectory, >= 0 */
+    lindy_real_t approach_min_s;     /**< the blend to the start pose lasts at least this, > 0 */
+    lindy_real_t approach_accel;     /**< ... and accelerates at most this, m/s^2, > 0 */
+    lindy_cycle_timer_fn timer;      /**< NULL: no stage times */
+    void *timer_user;
+} lindy_cycle_model_t;
+
+/** One cycle's inputs, all taken at or before t_us. */
+typedef struct {
+    int64_t t_us;                          /**< the cycle's instant: its SYNC, in sensor time */
+    lindy_real_t q[LINDY_CYCLE_NQ];        /**< encoders, joint side, rad (TPDO1 of this SYNC) */
+    lindy_real_t qd[LINDY_CYCLE_NQ];       /**< drives' velocity actual, rad/s (TPDO2, the last one) */
+    lindy_real_t tau_nm[LINDY_CYCLE_NQ];   /**< drives' torque actual, joint side, Nm */
+    int stale_mask;                        /**< bit i: motor i's TPDO1 missed this SYNC (q[i] is the old one) */
+    int all_seen;                          /**< 1: every drive's TPDO1 has come at least once */
+    int drives_enabled;                    /**< 1: every drive reports operation enabled */
+    int drives_off;                        /**< 1: every drive is torque-free */
+    int drive_fault, drive_node;           /**< the drive master raised a fault this cycle, and on which node */
+    int64_t sync_gap_us, setpoint_age_us;  /**< safety.h: real time; one period in lockstep */
+    struct {
+        int present;                       /**< 1: a frame accepted by the camera driver */
+        long cycle;                        /**< the cycle whose request it answers */
+        const uint8_t *pixels;             /**< w x h, row stride w */
+        int x, y, w, h;
+        int64_t exposure_start_us, exposure_end_us;
+    } frame;
+    int ee_valid;                          /**< space EE: an end-effector sensor sample */
+    int64_t ee_t_us;
+    lindy_real_t ee_pose[4], ee_vel[4];
+    int nan_mask;                          /**< fault injection: bit i replaces motor i's law output by NaN
+                                                before the guard (DESIGN §5 nan_torque) */
+} lindy_cycle_in_t;
+
+/** One cycle's outputs. */
+typedef struct {
+    lindy_sm_action_t act;                 /**< what the drives get */
+    lindy_sm_state_t state_before;         /**< the supervisor's state before its step */
+    lindy_sm_state_t state_supervised;     /**< ... after it (stage 4) */
+    lindy_sm_state_t state;                /**< ... at the end of the cycle (NaN guard, run plan) */
+    int nan_guarded;                       /**< 1: a non-finite torque was replaced by zero */
+    int nan_first;                         /**< 1: ... and that is the first latched cause */
+    lindy_real_t tau[LINDY_CYCLE_NQ];      /**< joint-side set-points, Nm (0 with act = TORQUE_OFF) */
+    lindy_ctc_out_t law;                   /**< the control law's own output (saturation, errors) */
+    int law_rc, obs_rc;                    /**< LINDY_OK or the stage's error (counted by the caller) */
+    lindy_ctc_meas_t meas;                 /**< the state the law took (at t + lead) */
+    lindy_real_t q[LINDY_CYCLE_NQ];        /**< the encoders used (a stale one carried forward) */
+    /* the ROI request for cycle k + 2 */
+    int roi_request;                       /**< 1: send one (placed, or a placeholder at the sensor's centre) */
+    int roi_placed;                        /**< 1: a window on a rod; 0: the placeholder (its frame is not fitted) */
+    lindy_roipred_t roi;
+    int64_t roi_start_us;                  /**< exposure start asked for */
+    /* this cycle's frame */
+    int frame_fitted;                      /**< 1: a frame was fitted this cycle */
+    int frame_fit_rc;                      /**< the fit's return code */
+    int frame_leg, frame_sides;
+    lindy_real_t frame_pred_err_px;        /**< -1 without a contour */
+    lindy_real_t stage_us[3];              /**< edge fit, observer, law (0 without a timer) */
+} lindy_cycle_out_t;
+
+/** The state: everything the cycle remembers. */
+typedef struct {
+    const lindy_cycle_model_t *m;
+    lindy_scratch_t scratch;               /**< shared by the observer and the law, which run in turn */
+    lindy_obs_t obs;
+    lindy_ctc_t ctc;
+    lindy_sm_t sm;
+    lindy_kin_t kin;                       /**< the ROI prediction's IKM */
+    long k;                                /**< cycles stepped */
+    int started;                           /**< the observer has a state */
+    lindy_real_t q_prev[LINDY_CYCLE_NQ], q_prev2[LINDY_CYCLE_NQ]; /**< the last two cycles' encoders */
+    int have_q_prev;                       /**< how many of them are set (0..2) */
+    lindy_real_t pose_acc[4];              /**< the last command's pose acceleration */
+    lindy_real_t pose_acc_acting[4];       /**< the one before: the command acting over the observer's update */
+    struct {
+        int placed;
+        lindy_roipred_t pred;
+    } req[LINDY_CYCLE_REQ_RING];           /**< the prediction of the ROI of cycle c at c % ring */
+    int last_rod[LINDY_CYCLE_LEGS];
+    long visits[LINDY_CYCLE_LEGS];
+    long frames, losses, fit_errors, unplaced;
+    /* run plan */
+    int64_t t_ready_us, t_run_us, t_end_us;
+    int finished;
+    lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
+    lindy_real_t approach_s;
+} lindy_cycle_t;
+
+/** Checks the model and binds it (kept by pointer); the state starts in BOOT. LINDY_ERR_ARG. */
+int lindy_cycle_init(lindy_cycle_t *c, const lindy_cycle_model_t *m);
+
+/** BOOT -> INIT when the drives are booted and configured (lindy_sm_booted()). */
+int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us);
+
+/** One cycle: the seven stages and the run plan. LINDY_OK, or LINDY_ERR_ARG on NULL. */
+int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
+
+/** The reference for action act at t_us (the telemetry's, at the cycle instant). */
+void lindy_cycle_reference(const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref);
+
+/** 1 when the run is over: READY after duration_us, or the plan finished and held. */
+int lindy_cycle_done(const lindy_cycle_t *c, int64_t t_us);
+
+#endif
