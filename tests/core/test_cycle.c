@@ -1,0 +1,348 @@
+/* Tests of core/cycle: lindy_cycle_step on its own, no processes. The robot
+ * stands at home and its camera is a renderer of the true rod silhouettes in
+ * each requested window; the tests drive the inputs a real cycle gets (the
+ * drives' states, missing frames, stale encoders, a NaN in the law) and check
+ * the outputs and the state machine's paths. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "cycle/cycle.h"
+#include "robot/robot_params.h"
+#include "../harness/alloc_count.h"
+
+#define PERIOD_US 2000
+#define ROI 48
+
+static lindy_model_t g_m;
+static lindy_camera_t g_cam;
+static lindy_traj_t g_traj;
+static lindy_cycle_model_t g_cm;
+static lindy_cycle_t g_cy;
+static lindy_kin_t g_kin;
+static uint8_t g_pix[ROI * ROI];
+static lindy_real_t g_q_home[4];
+
+/* The windows the cycle asked for, by the cycle they are for. */
+static struct {
+    int valid, placed;
+    lindy_roipred_t roi;
+} g_req[LINDY_CYCLE_REQ_RING];
+
+static int setup(void **state)
+{
+    (void)state;
+    if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
+    if (lindy_camera_init(&g_cam, &lindy_params_quattro.camera) != LINDY_OK) return -1;
+    lindy_traj_spec_t spec;
+    lindy_traj_spec_defaults(&spec);
+    spec.type = LINDY_TRAJ_TYPE_HOLD;
+    spec.hold_s = (lindy_real_t)0.1;
+    const char *why = NULL;
+    if (lindy_traj_init(&g_traj, &spec, lindy_params_quattro.home, &why) != LINDY_OK) return -1;
+    if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_kin) != LINDY_OK) return -1;
+    for (int i = 0; i < 4; i++) g_q_home[i] = g_kin.q[i];
+    return 0;
+}
+
+static void model_defaults(lindy_cycle_model_t *cm)
+{
+    memset(cm, 0, sizeof *cm);
+    cm->model = &g_m;
+    cm->cam = &g_cam;
+    cm->traj = &g_traj;
+    lindy_edge_defaults(&cm->edge);
+    lindy_roipred_defaults(&cm->roi);
+    lindy_obs_defaults(&cm->obs);
+    cm->obs.fusion = 1;
+    lindy_ctc_defaults(&cm->ctc);
+    lindy_sm_defaults(&cm->sm);
+    for (int i = 0; i < 4; i++) cm->sm.torque_limit_nm[i] = 0;
+    cm->period_us = PERIOD_US;
+    cm->lead_us = 3200;
+    cm->exposure_us = 500;
+    cm->duration_us = 600000;
+    cm->settle_s = (lindy_real_t)0.05;
+    cm->hold_s = (lindy_real_t)0.05;
+    cm->approach_min_s = (lindy_real_t)0.05;
+    cm->approach_accel = (lindy_real_t)5;
+}
+
+static void start(void)
+{
+    model_defaults(&g_cm);
+    assert_int_equal(lindy_cycle_init(&g_cy, &g_cm), LINDY_OK);
+    assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+    memset(g_req, 0, sizeof g_req);
+}
+
+/* The rod of the request, seen at the true pose (home): 4 x 4 samples a pixel, dark between
+ * its two contour lines. */
+static void render(const lindy_roipred_t *asked)
+{
+    lindy_roipred_t truth;
+    assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &g_cm.roi, lindy_params_quattro.home, asked->leg, asked->rod,
+                                       (lindy_real_t)0.5, &g_kin, &truth),
+                     LINDY_OK);
+    /* the true contours' interpretation planes (1.97-1.98), imaged as lines near this window */
+    const double cu = asked->x + 0.5 * ROI, cv = asked->y + 0.5 * ROI;
+    lindy_real_t line[2][3];
+    double s0[2];
+    for (int s = 0; s < 2; s++) {
+        assert_int_equal(lindy_camera_plane_to_pixel_line(&g_cam, truth.n[s], (lindy_real_t)cu, (lindy_real_t)cv, (lindy_real_t)ROI,
+                                                          line[s]),
+                         LINDY_OK);
+        s0[s] = (double)line[s][0] * cu + (double)line[s][1] * cv + (double)line[s][2];
+    }
+    for (int r = 0; r < ROI; r++)
+        for (int c = 0; c < ROI; c++) {
+            int in = 0;
+            for (int i = 0; i < 16; i++) {
+                const double u = asked->x + c + (i % 4 + 0.5) / 4, v = asked->y + r + (i / 4 + 0.5) / 4;
+                int inside = 1;
+                for (int s = 0; s < 2; s++) {
+                    const double d = (double)line[s][0] * u + (double)line[s][1] * v + (double)line[s][2];
+                    inside &= (d > 0) == (s0[s] > 0);
+                }
+                in += inside;
+            }
+            g_pix[r * ROI + c] = (uint8_t)(220 - (200 * in) / 16);
+        }
+}
+
+/* Inputs of a healthy cycle k: exact encoders, drives as told, the frame its request asked for. */
+static void inputs(long k, int enabled, int with_frame, lindy_cycle_in_t *in)
+{
+    memset(in, 0, sizeof *in);
+    in->t_us = (int64_t)k * PERIOD_US;
+    memcpy(in->q, g_q_home, sizeof in->q);
+    in->all_seen = 1;
+    in->drives_enabled = enabled;
+    in->drives_off = !enabled;
+    in->sync_gap_us = in->setpoint_age_us = PERIOD_US;
+    const int slot = (int)(k % LINDY_CYCLE_REQ_RING);
+    if (with_frame && g_req[slot].valid && g_req[slot].placed) {
+        render(&g_req[slot].roi);
+        in->frame.present = 1;
+        in->frame.cycle = k;
+        in->frame.pixels = g_pix;
+        in->frame.x = g_req[slot].roi.x;
+        in->frame.y = g_req[slot].roi.y;
+        in->frame.w = in->frame.h = ROI;
+        in->frame.exposure_start_us = in->t_us;
+        in->frame.exposure_end_us = in->t_us + 500;
+    }
+    g_req[slot].valid = 0;
+}
+
+static void finite_out(const lindy_cycle_out_t *o)
+{
+    for (int i = 0; i < 4; i++) assert_true(isfinite(o->tau[i]));
+    if (o->act == LINDY_ACT_TORQUE_OFF || o->act == LINDY_ACT_NONE)
+        for (int i = 0; i < 4; i++) assert_true(o->tau[i] == 0);
+}
+
+/* One cycle; the request it makes is kept for its frame two cycles on. */
+static void step(lindy_cycle_in_t *in, lindy_cycle_out_t *o)
+{
+    int rc;
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_cycle_step(&g_cy, in, o));
+    assert_int_equal(rc, LINDY_OK);
+    finite_out(o);
+    const long k = g_cy.k - 1;
+    if (o->roi_request) {
+        const int slot = (int)((k + 2) % LINDY_CYCLE_REQ_RING);
+        g_req[slot].valid = 1;
+        g_req[slot].placed = o->roi_placed;
+        g_req[slot].roi = o->roi;
+    }
+}
+
+/* Runs healthy cycles until the state is `want` (bounded); returns the cycles run. */
+static int run_to(lindy_sm_state_t want, int max, int enabled_from)
+{
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    for (int n = 0; n < max; n++) {
+        if (g_cy.sm.state == want) return n;
+        inputs(g_cy.k, g_cy.k >= enabled_from, 1, &in);
+        step(&in, &o);
+    }
+    fail_msg("state %s not reached in %d cycles (at %s)", lindy_sm_state_name(want), max, lindy_sm_state_name(g_cy.sm.state));
+    return -1;
+}
+
+/* INIT while the drives enable, READY on the estimate, RUN after the approach and settling,
+ * READY when the trajectory is over, done after the duration; every frame fitted. */
+static void test_boot_to_done(void **state)
+{
+    (void)state;
+    start();
+    assert_int_equal(g_cy.sm.state, LINDY_SM_INIT);
+    run_to(LINDY_SM_READY, 50, 10);
+    assert_true(g_cy.k >= 10);
+    run_to(LINDY_SM_RUN, 200, 0);
+    const long run_k = g_cy.k;
+    run_to(LINDY_SM_READY, 200, 0);
+    assert_true(g_cy.finished);
+    assert_true(g_cy.k - run_k >= 45); /* the 0.1 s hold trajectory */
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    while (!lindy_cycle_done(&g_cy, (int64_t)g_cy.k * PERIOD_US)) {
+        assert_true(g_cy.k < 1000);
+        inputs(g_cy.k, 1, 1, &in);
+        step(&in, &o);
+        assert_int_equal(o.act, LINDY_ACT_HOLD);
+    }
+    assert_int_equal(g_cy.sm.fault.cause, LINDY_CAUSE_NONE);
+    assert_true(g_cy.frames > 200);
+    assert_int_equal(g_cy.losses, 0);
+    assert_int_equal(g_cy.fit_errors, 0);
+    /* the estimate on the true pose, the ROI predictions on the rods */
+    /* The estimate near the true pose and the windows on the rods. This plant does not move
+     * under the law's torques, so the commanded acceleration the observer takes as its prior
+     * is wrong here and leaves some 0.2 mm and 1.5 mrad (measured). */
+    for (int j = 0; j < 3; j++) assert_true(fabs((double)(g_cy.obs.x[j] - lindy_params_quattro.home[j])) < 5e-4);
+    assert_true(fabs((double)(g_cy.obs.x[3] - lindy_params_quattro.home[3])) < 4e-3);
+    assert_true(o.frame_fitted && o.frame_pred_err_px < 0.15);
+}
+
+/* A NaN in the law's output is replaced by zero torque, latched as the first cause, and the
+ * controlled stop ends SAFE; no output of any cycle is non-finite (step() checks). */
+static void test_nan_never_reaches_the_output(void **state)
+{
+    (void)state;
+    start();
+    run_to(LINDY_SM_RUN, 300, 5);
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    inputs(g_cy.k, 1, 1, &in);
+    in.nan_mask = 1 << 2;
+    step(&in, &o);
+    assert_true(o.nan_guarded && o.nan_first);
+    for (int i = 0; i < 4; i++) assert_true(o.tau[i] == 0);
+    assert_int_equal(g_cy.sm.fault.cause, LINDY_CAUSE_NONFINITE);
+    assert_int_equal(o.state, LINDY_SM_STOPPING);
+    int n = 0;
+    while (g_cy.sm.state != LINDY_SM_SAFE && n++ < 20) {
+        inputs(g_cy.k, 1, 1, &in);
+        in.drives_off = g_cy.sm.off_requested_us >= 0;
+        in.nan_mask = 0xF; /* NaNs every cycle after: never out */
+        step(&in, &o);
+    }
+    assert_int_equal(g_cy.sm.state, LINDY_SM_SAFE);
+    assert_int_equal(o.act, LINDY_ACT_TORQUE_OFF);
+}
+
+/* A missing frame costs one update and no stop; eight missing degrade to encoder-only, frames
+ * coming back end it, and 0.2 s without frames stops on the camera. */
+static void test_missing_frames_degrade_and_recover(void **state)
+{
+    (void)state;
+    start();
+    run_to(LINDY_SM_READY, 50, 5);
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    const long frames0 = g_cy.frames;
+    inputs(g_cy.k, 1, 0, &in);
+    step(&in, &o);
+    assert_false(o.frame_fitted);
+    assert_int_equal(g_cy.frames, frames0);
+    assert_false(g_cy.sm.degraded);
+    for (int n = 0; n < 10; n++) {
+        inputs(g_cy.k, 1, 0, &in);
+        step(&in, &o);
+    }
+    assert_true(g_cy.sm.degraded);
+    assert_int_equal(g_cy.sm.state, LINDY_SM_READY);
+    for (int n = 0; n < 3; n++) {
+        inputs(g_cy.k, 1, 1, &in);
+        step(&in, &o);
+    }
+    assert_false(g_cy.sm.degraded);
+    assert_int_equal(g_cy.sm.fault.cause, LINDY_CAUSE_NONE);
+    for (int n = 0; n < 150 && g_cy.sm.fault.cause == LINDY_CAUSE_NONE; n++) {
+        inputs(g_cy.k, 1, 0, &in);
+        step(&in, &o);
+    }
+    assert_int_equal(g_cy.sm.fault.cause, LINDY_CAUSE_CAMERA);
+}
+
+/* A stale encoder is carried forward with its last rate, not held. */
+static void test_stale_encoder_carried_forward(void **state)
+{
+    (void)state;
+    start();
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    const lindy_real_t rate = (lindy_real_t)1e-4; /* rad per cycle on motor 1, drives still disabled */
+    for (int n = 0; n < 3; n++) {
+        inputs(g_cy.k, 0, 0, &in);
+        in.q[1] += rate * (lindy_real_t)n;
+        step(&in, &o);
+    }
+    inputs(g_cy.k, 0, 0, &in);
+    in.q[1] += rate; /* the value held from the last TPDO */
+    in.stale_mask = 1 << 1;
+    step(&in, &o);
+    assert_true(fabs((double)(o.q[1] - (g_q_home[1] + 3 * rate))) < 1e-12);
+    assert_true(fabs((double)(o.q[0] - g_q_home[0])) < 1e-15);
+    assert_int_equal(g_cy.sm.state, LINDY_SM_INIT);
+}
+
+/* A drive fault cuts torque at once; the outputs say torque off from then on. */
+static void test_drive_fault_in_run(void **state)
+{
+    (void)state;
+    start();
+    run_to(LINDY_SM_RUN, 300, 5);
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    inputs(g_cy.k, 1, 1, &in);
+    in.drive_fault = 1;
+    in.drive_node = 3;
+    step(&in, &o);
+    assert_int_equal(g_cy.sm.fault.cause, LINDY_CAUSE_DRIVE);
+    assert_int_equal(o.act, LINDY_ACT_TORQUE_OFF);
+    inputs(g_cy.k, 1, 1, &in);
+    in.drives_off = 1;
+    step(&in, &o);
+    assert_int_equal(o.state, LINDY_SM_SAFE);
+}
+
+static void test_bad_arguments(void **state)
+{
+    (void)state;
+    lindy_cycle_model_t cm;
+    model_defaults(&cm);
+    cm.period_us = 0;
+    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.traj = NULL;
+    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.obs.window = 0;
+    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_init(NULL, &cm), LINDY_ERR_ARG);
+    start();
+    lindy_cycle_out_t o;
+    assert_int_equal(lindy_cycle_step(&g_cy, NULL, &o), LINDY_ERR_ARG);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_boot_to_done),
+        cmocka_unit_test(test_nan_never_reaches_the_output),
+        cmocka_unit_test(test_missing_frames_degrade_and_recover),
+        cmocka_unit_test(test_stale_encoder_carried_forward),
+        cmocka_unit_test(test_drive_fault_in_run),
+        cmocka_unit_test(test_bad_arguments),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
