@@ -216,7 +216,7 @@ static void roi_prediction(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_c
     lindy_real_t frac;
     lindy_roipred_schedule(&c->m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
     lindy_roipred_t *pr = &out->roi;
-    const int rc = lindy_roi_predict(c->m->model, c->m->cam, &c->m->roi, xp, leg, rod, frac, &c->kin, pr); /* (3.49) */
+    const int rc = lindy_roi_predict(c->m->model, c->m->cam, &c->m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
     out->roi_request = 1;
     out->roi_start_us = t_exp;
     out->roi_placed = rc == LINDY_OK;

@@ -117,11 +117,11 @@ typedef struct {
 /** The state: everything the cycle remembers. */
 typedef struct {
     const lindy_cycle_model_t *m;
-    lindy_scratch_t scratch;               /**< shared by the observer and the law, which run in turn */
+    lindy_scratch_t scratch;               /**< shared by the observer, the law and the ROI prediction,
+                                                which run in turn and keep nothing in it */
     lindy_obs_t obs;
     lindy_ctc_t ctc;
     lindy_sm_t sm;
-    lindy_kin_t kin;                       /**< the ROI prediction's IKM */
     long k;                                /**< cycles stepped */
     int started;                           /**< the observer has a state */
     lindy_real_t q_prev[LINDY_CYCLE_NQ], q_prev2[LINDY_CYCLE_NQ]; /**< the last two cycles' encoders */
