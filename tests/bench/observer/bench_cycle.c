@@ -1,5 +1,5 @@
-/* ctl.cycle: edge fit + observer update + LCS-CTC per cycle, on ROIs the
- * plant's camera rendered (see bench_edge_fit.c), with the robot at home. */
+/* ctl.cycle: lindy_cycle_step, the whole cycle, on ROIs the plant's camera renders (see
+ * bench_edge_fit.c) in the windows the cycle asks for, with the robot holding home. */
 #define _GNU_SOURCE
 #include "bench_cycle.h"
 
@@ -8,62 +8,100 @@
 #include <string.h>
 #include <time.h>
 
-#include "ctrl/ctc.h"
-#include "kin/kin.h"
-#include "vision/observer.h"
+#include "cycle/cycle.h"
 #include "../bench_util.h"
+
+#define ROI_MAX (128 * 128)
 
 static lindy_model_t g_m;
 static lindy_kin_t g_k;
-static lindy_obs_t g_ob;
-static lindy_ctc_t g_ctc;
-static lindy_scratch_t g_scratch; /* one scratch for the observer and the CTC, as on the target */
+static lindy_traj_t g_traj;
+static lindy_cycle_model_t g_cm;
+static lindy_cycle_t g_cy;
+static uint8_t g_pix[LINDY_CYCLE_REQ_RING][ROI_MAX];
+static struct { int valid; lindy_roipred_t roi; } g_req[LINDY_CYCLE_REQ_RING];
 
-int lindy_bench_cycle(const lindy_camera_t *cam, const lindy_bench_cycle_roi_t *rois, int nroi, double *ns, int calls)
+static int setup(const lindy_camera_t *cam, int calls)
 {
     if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
-    const lindy_real_t *home = lindy_params_quattro.home;
-    if (lindy_kin_ikm(&g_m, home, &g_k) != LINDY_OK) return -1;
-    lindy_real_t q[LINDY_NQ_MAX];
-    memcpy(q, g_k.q, sizeof q);
-    lindy_obs_opts_t oo;
-    lindy_obs_defaults(&oo);
-    oo.fusion = 1;
-    lindy_ctc_opts_t co;
-    lindy_ctc_defaults(&co);
-    lindy_edge_opts_t eo;
-    lindy_edge_defaults(&eo);
-    if (lindy_obs_init(&g_ob, &g_m, cam, &oo, &g_scratch) != LINDY_OK || lindy_obs_start(&g_ob, 0, q, NULL, home) != LINDY_OK ||
-        lindy_ctc_init(&g_ctc, &g_m, cam, &co, &g_scratch) != LINDY_OK)
-        return -1;
-    static lindy_edge_result_t fit;
-    lindy_ctc_ref_t ref;
-    memset(&ref, 0, sizeof ref);
-    memcpy(ref.x, home, sizeof ref.x);
-    long fails = 0;
+    if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_k) != LINDY_OK) return -1;
+    lindy_traj_spec_t spec;
+    lindy_traj_spec_defaults(&spec);
+    spec.type = LINDY_TRAJ_TYPE_HOLD;
+    spec.hold_s = (lindy_real_t)0.1;
+    const char *why = NULL;
+    if (lindy_traj_init(&g_traj, &spec, lindy_params_quattro.home, &why) != LINDY_OK) return -1;
+    lindy_cycle_model_t *cm = &g_cm;
+    memset(cm, 0, sizeof *cm);
+    cm->model = &g_m;
+    cm->cam = cam;
+    cm->traj = &g_traj;
+    lindy_edge_defaults(&cm->edge);
+    lindy_roipred_defaults(&cm->roi);
+    lindy_obs_defaults(&cm->obs);
+    cm->obs.fusion = 1;
+    cm->obs.image_sigma_px = (lindy_real_t)1.2;
+    lindy_ctc_defaults(&cm->ctc);
+    lindy_sm_defaults(&cm->sm);
+    for (int i = 0; i < 4; i++) cm->sm.torque_limit_nm[i] = 0;
+    cm->period_us = 2000;
+    cm->lead_us = 3200;
+    cm->exposure_us = 500;
+    cm->duration_us = (int64_t)(calls + 10) * 2000;
+    cm->settle_s = cm->hold_s = (lindy_real_t)0.05;
+    cm->approach_min_s = (lindy_real_t)0.05;
+    cm->approach_accel = (lindy_real_t)5;
+    if (lindy_cycle_init(&g_cy, cm) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
+    return 0;
+}
+
+int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, void *user, double *ns, int calls)
+{
+    if (setup(cam, calls)) return -1;
+    long fails = 0, fitted = 0;
     for (int k = 0; k < calls; k++) {
-        const lindy_bench_cycle_roi_t *r = &rois[k % nroi];
-        const int64_t t_us = (int64_t)(k + 1) * 2000;
+        lindy_cycle_in_t in;
+        memset(&in, 0, sizeof in);
+        in.t_us = (int64_t)k * 2000;
+        memcpy(in.q, g_k.q, sizeof in.q);
+        in.all_seen = in.drives_enabled = 1;
+        in.sync_gap_us = in.setpoint_age_us = 2000;
+        const int slot = k % LINDY_CYCLE_REQ_RING;
+        if (g_req[slot].valid && g_req[slot].roi.leg >= 0) {
+            const lindy_roipred_t *r = &g_req[slot].roi;
+            if (r->w * r->h > ROI_MAX || render(user, r->x, r->y, r->w, r->h, (uint64_t)k, g_pix[slot])) return -1;
+            in.frame.present = 1;
+            in.frame.cycle = k;
+            in.frame.pixels = g_pix[slot];
+            in.frame.x = r->x;
+            in.frame.y = r->y;
+            in.frame.w = r->w;
+            in.frame.h = r->h;
+            in.frame.exposure_start_us = in.t_us;
+            in.frame.exposure_end_us = in.t_us + 500;
+        }
+        g_req[slot].valid = 0;
+        lindy_cycle_out_t out;
         const double t0 = bench_now_ns();
-        int rc = lindy_edge_fit(cam, r->roi, (const lindy_real_t(*)[3])r->pred, &eo, &fit);
-        if (rc == LINDY_OK) rc = lindy_obs_push(&g_ob, r->leg, 0, t_us, &fit);
-        const lindy_obs_input_t in = { q, t_us, NULL };
-        if (rc == LINDY_OK) rc = lindy_obs_update(&g_ob, &in);
-        lindy_ctc_meas_t meas;
-        memset(&meas, 0, sizeof meas);
-        lindy_obs_predict(&g_ob, t_us + 4500, NULL, meas.x, meas.xd);
-        lindy_ctc_out_t out;
-        if (rc == LINDY_OK) rc = lindy_ctc_step(&g_ctc, &ref, &meas, &out);
+        const int rc = lindy_cycle_step(&g_cy, &in, &out);
         ns[k] = bench_now_ns() - t0;
-        fails += rc != LINDY_OK;
+        fails += rc != LINDY_OK || out.law_rc != LINDY_OK || out.obs_rc != LINDY_OK;
+        fitted += out.frame_fitted;
+        if (out.roi_request) {
+            const int next = (k + 2) % LINDY_CYCLE_REQ_RING;
+            g_req[next].valid = 1;
+            g_req[next].roi = out.roi;
+        }
     }
-    if (fails) {
-        fprintf(stderr, "ctl.cycle: %ld of %d cycles failed\n", fails, calls);
+    if (fails || g_cy.sm.state != LINDY_SM_READY || fitted < calls - 10) {
+        fprintf(stderr, "ctl.cycle: %ld of %d cycles failed, %ld frames fitted, final state %s\n", fails, calls, fitted,
+                lindy_sm_state_name(g_cy.sm.state));
         return -1;
     }
     qsort(ns, (size_t)calls, sizeof *ns, bench_cmp_double);
     printf("{\"name\": \"ctl.cycle\", \"backend\": \"ref\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"ns_p999\": %.1f, "
-           "\"calls\": %d, \"stages\": \"edgefit48 + observer (filter, K 4, fused) + lcs-ctc\"}\n",
-           ns[calls / 2], ns[(int)(0.99 * (calls - 1))], ns[(int)(0.999 * (calls - 1))], calls);
+           "\"calls\": %d, \"frames_fitted\": %ld, \"stages\": \"lindy_cycle_step: edgefit48, observer (filter, K 4, fused), "
+           "reference, supervision, lcs-ctc, NaN guard, ROI prediction\"}\n",
+           ns[calls / 2], ns[(int)(0.99 * (calls - 1))], ns[(int)(0.999 * (calls - 1))], calls, fitted);
     return 0;
 }

@@ -1,21 +1,18 @@
-/* ctl.cycle entry of bench-observer: the core compute of one controller cycle. */
+/* ctl.cycle entry of bench-observer: one whole controller cycle, lindy_cycle_step. */
 #ifndef LINDY_BENCH_CYCLE_H
 #define LINDY_BENCH_CYCLE_H
-#include "vision/camera.h"
-#include "vision/edge_fit.h"
+#include <stdint.h>
 
-/** One rendered ROI of rod 0 of `leg` with its predicted contour lines. */
-typedef struct {
-    const lindy_roi_t *roi;
-    lindy_real_t pred[2][3];
-    int leg;
-} lindy_bench_cycle_roi_t;
+#include "vision/camera.h"
+
+/** Renders the sensor window (x, y, w, h) of the scene into pixels (w x h); 0 or -1. */
+typedef int (*lindy_bench_render_fn)(void *user, int x, int y, int w, int h, uint64_t seed, uint8_t *pixels);
 
 /**
- * Times `calls` cycles of the firmware's core compute, as lindy-ctl runs it:
- * the edge fit of one 48 x 48 ROI, the observer's push and update (filter,
- * K = 4, encoder fusion) and one LCS-CTC step with the IDM. ns is sorted on
+ * Times `calls` cycles of lindy_cycle_step as lindy-ctl runs it (LCS, filter observer with
+ * K = 4 and encoder fusion, the robot holding home), each on the frame of the window it
+ * asked for two cycles before, rendered by `render` outside the timing. ns is sorted on
  * return; prints the entry. 0 or -1.
  */
-int lindy_bench_cycle(const lindy_camera_t *cam, const lindy_bench_cycle_roi_t *rois, int nroi, double *ns, int calls);
+int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, void *user, double *ns, int calls);
 #endif

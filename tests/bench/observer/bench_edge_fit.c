@@ -94,6 +94,13 @@ static int build_rois(lindy_cam_renderer_t *r, const lindy_camera_params_t *cam)
     return 0;
 }
 
+/* The cycle bench's camera: the scene above in any window (lindy_bench_render_fn). */
+static int render_window(void *user, int x, int y, int w, int h, uint64_t seed, uint8_t *pixels)
+{
+    const lindy_cam_window_t win = { x, y, w, h };
+    return lindy_cam_render_roi(user, &win, 0.0, 5e-4, g_snap, 3, seed, pixels) == LINDY_CAM_OK ? 0 : -1;
+}
+
 /* Distance (px) of the true pixel line from a point, averaged over the two
  * ends of a 40 px chord of the fitted line through the window. */
 static double err_of_line(const double truth[3], const double p0[2], const double dir[2])
@@ -197,16 +204,10 @@ int main(void)
         fprintf(stderr, "bench_edge_fit: setup failed\n");
         return 1;
     }
+    const int rc = bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0 ||
+                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS) != 0;
     lindy_cam_renderer_destroy(r);
-    static lindy_bench_cycle_roi_t cyc[NROI];
-    for (int n = 0; n < NROI; n++) {
-        cyc[n].roi = &g_rois[n].roi;
-        cyc[n].leg = g_rois[n].leg;
-        for (int s = 0; s < 2; s++)
-            for (int j = 0; j < 3; j++) cyc[n].pred[s][j] = (lindy_real_t)g_rois[n].pred[s][j];
-    }
-    if (bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0 ||
-        lindy_bench_cycle(&cam, cyc, NROI, g_ns, CALLS) != 0) {
+    if (rc) {
         fprintf(stderr, "bench_edge_fit: a fit failed\n");
         return 1;
     }
