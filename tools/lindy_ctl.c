@@ -177,7 +177,7 @@ static int setup(app_t *a)
     cm->approach_min_s = (lindy_real_t)APPROACH_MIN_S;
     cm->approach_accel = (lindy_real_t)APPROACH_ACCEL;
     cm->timer = cycle_timer;
-    if (lindy_cycle_init(&a->cy, cm) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
+    if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return lindy_ctl_fail(a, "LCM", err), 2;
     if (lindy_ctl_vision_init(&a->vis, &a->link, a->cam.p.width_px, a->cam.p.height_px, a->cfg.base.exposure_us,

@@ -9,14 +9,13 @@
 
 static double timer_now(const lindy_cycle_model_t *m) { return m->timer ? m->timer(m->timer_user) : 0.0; }
 
-int lindy_cycle_init(lindy_cycle_t *c, const lindy_cycle_model_t *m)
+int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 {
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
         !(m->approach_accel > 0) || m->model->p.nleg != LINDY_CYCLE_NQ)
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
-    c->m = m;
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_ctc_init(&c->ctc, m->model, m->cam, &m->ctc, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
@@ -37,7 +36,8 @@ int lindy_cycle_init(lindy_cycle_t *c, const lindy_cycle_model_t *m)
 
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us) { return c ? lindy_sm_booted(&c->sm, t_us) : LINDY_ERR_ARG; }
 
-void lindy_cycle_reference(const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref)
+void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
+                           lindy_ctc_ref_t *ref)
 {
     memset(ref, 0, sizeof *ref);
     if (act == LINDY_ACT_BRAKE) {
@@ -45,7 +45,7 @@ void lindy_cycle_reference(const lindy_cycle_t *c, lindy_sm_action_t act, int64_
         return;
     }
     if (act == LINDY_ACT_TRACK) {
-        lindy_traj_eval(c->m->traj, US_TO_S(t_us - c->t_run_us), ref->x, ref->xd, ref->xdd);
+        lindy_traj_eval(m->traj, US_TO_S(t_us - c->t_run_us), ref->x, ref->xd, ref->xdd);
         return;
     }
     if (c->finished || c->t_ready_us < 0) {
@@ -80,7 +80,7 @@ static int nonfinite4(const lindy_real_t *v)
 }
 
 /* Stage 1: the frame's contours against the prediction its request was made with. */
-static void edge_fit(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out, lindy_edge_result_t *fit)
+static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out, lindy_edge_result_t *fit)
 {
     out->frame_pred_err_px = -1;
     if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
@@ -88,9 +88,9 @@ static void edge_fit(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
     if (!c->req[slot].placed) return; /* a placeholder: nothing to fit */
     const lindy_roipred_t *pr = &c->req[slot].pred;
     const lindy_roi_t roi = { in->frame.pixels, in->frame.x, in->frame.y, in->frame.w, in->frame.h };
-    const double t0 = timer_now(c->m);
-    out->frame_fit_rc = lindy_edge_fit(c->m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &c->m->edge, fit); /* (1.88-1.92) */
-    out->stage_us[0] = (lindy_real_t)(timer_now(c->m) - t0);
+    const double t0 = timer_now(m);
+    out->frame_fit_rc = lindy_edge_fit(m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &m->edge, fit); /* (1.88-1.92) */
+    out->stage_us[0] = (lindy_real_t)(timer_now(m) - t0);
     if (out->frame_fit_rc != LINDY_OK) {
         c->fit_errors++;
         return;
@@ -98,7 +98,7 @@ static void edge_fit(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
     out->frame_fitted = 1;
     out->frame_leg = pr->leg;
     out->frame_sides = fit->side[0].found + fit->side[1].found;
-    out->frame_pred_err_px = lindy_roipred_error_px(c->m->cam, pr, fit);
+    out->frame_pred_err_px = lindy_roipred_error_px(m->cam, pr, fit);
     c->frames++;
     if (out->frame_sides == 0) c->losses++;
     c->last_rod[pr->leg] = pr->rod;
@@ -109,7 +109,7 @@ static void edge_fit(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
  * fused). The update takes the state from its last instant (the previous frame's exposure
  * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
  * back, so that command's acceleration is the prior (pose_acc_acting). */
-static void observe(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int frame_slot,
+static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int frame_slot,
                     const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
 {
     if (!c->started) {
@@ -122,11 +122,11 @@ static void observe(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_re
         const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
         if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
             /* encoder rows only from the TPDOs of this SYNC: a held position is the last period's */
-            const int fuse = c->m->obs.fusion && in->stale_mask == 0;
+            const int fuse = m->obs.fusion && in->stale_mask == 0;
             const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
-            const double t0 = timer_now(c->m);
+            const double t0 = timer_now(m);
             out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
-            out->stage_us[1] = (lindy_real_t)(timer_now(c->m) - t0);
+            out->stage_us[1] = (lindy_real_t)(timer_now(m) - t0);
         }
     }
     if (c->sm.degraded) {
@@ -142,23 +142,23 @@ static void observe(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_re
  * sample carried forward with its own rate and the last command; the encoders (JOINT) carried
  * forward with their rate. From the observer's instant to the next SYNC plus the drive's lag
  * acts the last command; after it the command this cycle computes, for which the last stands. */
-static void measure(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int64_t t_apply,
-                    lindy_ctc_meas_t *m)
+static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                    const lindy_real_t q[LINDY_CYCLE_NQ], int64_t t_apply, lindy_ctc_meas_t *me)
 {
-    memset(m, 0, sizeof *m);
-    lindy_obs_predict(&c->obs, t_apply, c->pose_acc, m->x, m->xd);
-    if (c->m->ctc.space == LINDY_CTC_EE && in->ee_valid) {
+    memset(me, 0, sizeof *me);
+    lindy_obs_predict(&c->obs, t_apply, c->pose_acc, me->x, me->xd);
+    if (m->ctc.space == LINDY_CTC_EE && in->ee_valid) {
         const double dt = 1e-6 * (double)(t_apply - in->ee_t_us);
         for (int i = 0; i < 4; i++) {
-            m->x[i] = (lindy_real_t)((double)in->ee_pose[i] + dt * (double)in->ee_vel[i] + 0.5 * dt * dt * (double)c->pose_acc[i]);
-            m->xd[i] = (lindy_real_t)((double)in->ee_vel[i] + dt * (double)c->pose_acc[i]);
+            me->x[i] = (lindy_real_t)((double)in->ee_pose[i] + dt * (double)in->ee_vel[i] + 0.5 * dt * dt * (double)c->pose_acc[i]);
+            me->xd[i] = (lindy_real_t)((double)in->ee_vel[i] + dt * (double)c->pose_acc[i]);
         }
     }
     /* Joint rates and accelerations from the encoders (TPDO1, every SYNC): the drives' velocity
      * actual comes with TPDO2, only every 4th SYNC. The backward difference is the rate half a
      * period back and the second difference the acceleration; at 4 G the quadratic term of the
      * extrapolation to t_apply is worth millimetres. */
-    const lindy_real_t T = US_TO_S(c->m->period_us);
+    const lindy_real_t T = US_TO_S(m->period_us);
     const lindy_real_t dt = US_TO_S(t_apply - in->t_us);
     for (int i = 0; i < LINDY_CYCLE_NQ; i++) {
         lindy_real_t qd = in->qd[i], qdd = 0;
@@ -167,8 +167,8 @@ static void measure(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_re
             qdd = (q[i] - 2 * c->q_prev[i] + c->q_prev2[i]) / (T * T);
             qd += LINDY_R(0.5) * T * qdd;
         }
-        m->q[i] = q[i] + dt * qd + LINDY_R(0.5) * dt * dt * qdd;
-        m->qd[i] = qd + dt * qdd;
+        me->q[i] = q[i] + dt * qd + LINDY_R(0.5) * dt * dt * qdd;
+        me->qd[i] = qd + dt * qdd;
     }
     memcpy(c->q_prev2, c->q_prev, sizeof c->q_prev2);
     memcpy(c->q_prev, q, sizeof c->q_prev);
@@ -203,20 +203,20 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
 }
 
 /* Stage 7: the window of the leg two cycles ahead, exposed from that period's start (3.48-3.49). */
-static void roi_prediction(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+static void roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
 {
     const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
     c->req[slot].placed = 0;
     if (!c->started) return;
-    const int64_t t_exp = in->t_us + 2 * c->m->period_us;
+    const int64_t t_exp = in->t_us + 2 * m->period_us;
     lindy_real_t xp[4], xdp[4];
-    lindy_obs_predict(&c->obs, t_exp + c->m->exposure_us / 2, c->pose_acc, xp, xdp);
+    lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
     const int leg = (int)((c->k + 2) % LINDY_CYCLE_LEGS);
     int rod;
     lindy_real_t frac;
-    lindy_roipred_schedule(&c->m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
+    lindy_roipred_schedule(&m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
     lindy_roipred_t *pr = &out->roi;
-    const int rc = lindy_roi_predict(c->m->model, c->m->cam, &c->m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
+    const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
     out->roi_request = 1;
     out->roi_start_us = t_exp;
     out->roi_placed = rc == LINDY_OK;
@@ -226,19 +226,18 @@ static void roi_prediction(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_c
         c->unplaced++;
         memset(pr, 0, sizeof *pr);
         pr->leg = -1;
-        pr->w = c->m->roi.roi_w;
-        pr->h = c->m->roi.roi_h;
-        pr->x = (c->m->cam->p.width_px - pr->w) / 2;
-        pr->y = (c->m->cam->p.height_px - pr->h) / 2;
+        pr->w = m->roi.roi_w;
+        pr->h = m->roi.roi_h;
+        pr->x = (m->cam->p.width_px - pr->w) / 2;
+        pr->y = (m->cam->p.height_px - pr->h) / 2;
     }
     c->req[slot].placed = out->roi_placed;
     c->req[slot].pred = *pr;
 }
 
 /* The run plan after the supervisor's step: settle, run, hold. */
-static void plan(lindy_cycle_t *c, int64_t t)
+static void plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t)
 {
-    const lindy_cycle_model_t *m = c->m;
     if (c->sm.state == LINDY_SM_READY && c->t_ready_us < 0) {
         c->t_ready_us = t;
         c->t_end_us = t + m->duration_us;
@@ -262,11 +261,10 @@ static void plan(lindy_cycle_t *c, int64_t t)
     }
 }
 
-int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
 {
-    if (!c || !in || !out) return LINDY_ERR_ARG;
+    if (!m || !c || !in || !out) return LINDY_ERR_ARG;
     memset(out, 0, sizeof *out);
-    const lindy_cycle_model_t *m = c->m;
     /* A stale node's position is the previous SYNC's: carried forward one period with its last
      * rate (at 4 G about 80 um of pose, where the held value would be millimetres); the
      * observer does not fuse it. */
@@ -275,17 +273,17 @@ int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
     /* 1. edge fit */
     lindy_edge_result_t fit;
-    edge_fit(c, in, out, &fit);
+    edge_fit(m, c, in, out, &fit);
     const int camera_ok = out->frame_fitted && out->frame_sides > 0;
     /* 2. observer */
-    observe(c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), &fit, out);
+    observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), &fit, out);
     /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
      * so the law takes the state and the reference at t + lead */
     const int64_t t_apply = in->t_us + m->lead_us;
-    measure(c, in, out->q, t_apply, &out->meas);
+    measure(m, c, in, out->q, t_apply, &out->meas);
     lindy_ctc_ref_t track;
     const int tracking = c->sm.state == LINDY_SM_RUN;
-    if (tracking) lindy_cycle_reference(c, LINDY_ACT_TRACK, t_apply, &track);
+    if (tracking) lindy_cycle_reference(m, c, LINDY_ACT_TRACK, t_apply, &track);
     /* 4. supervision */
     out->state_before = c->sm.state;
     const lindy_sm_action_t act = supervise(c, in, out->q, camera_ok, &out->meas, tracking, &track);
@@ -293,7 +291,7 @@ int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
     /* 5. control law */
     lindy_ctc_ref_t ref;
     if (act == LINDY_ACT_TRACK && tracking) ref = track;
-    else lindy_cycle_reference(c, act, t_apply, &ref);
+    else lindy_cycle_reference(m, c, act, t_apply, &ref);
     lindy_ctc_out_t *law = &out->law;
     memcpy(c->pose_acc_acting, c->pose_acc, sizeof c->pose_acc_acting);
     if (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) {
@@ -322,8 +320,8 @@ int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_o
         for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
     out->act = act;
     /* 7. ROI prediction */
-    roi_prediction(c, in, out);
-    plan(c, in->t_us);
+    roi_prediction(m, c, in, out);
+    plan(m, c, in->t_us);
     out->state = c->sm.state;
     c->k++;
     return LINDY_OK;

@@ -1,6 +1,6 @@
 /* The 2 ms cycle of DESIGN §1 as one function, lindy_cycle_step(), on a
  * constant model (lindy_cycle_model_t) and a caller-owned state
- * (lindy_cycle_t), as mj_step() steps an mjModel and an mjData. Its stages,
+ * (lindy_cycle_t), as mj_step(m, d) steps an mjModel and an mjData. Its stages,
  * in order:
  *   1. edge fit       the contours of this cycle's ROI frame, against the
  *                     prediction kept with its request (thesis 1.88-1.92)
@@ -116,7 +116,6 @@ typedef struct {
 
 /** The state: everything the cycle remembers. */
 typedef struct {
-    const lindy_cycle_model_t *m;
     lindy_scratch_t scratch;               /**< shared by the observer, the law and the ROI prediction,
                                                 which run in turn and keep nothing in it */
     lindy_obs_t obs;
@@ -142,17 +141,20 @@ typedef struct {
     lindy_real_t approach_s;
 } lindy_cycle_t;
 
-/** Checks the model and binds it (kept by pointer); the state starts in BOOT. LINDY_ERR_ARG. */
-int lindy_cycle_init(lindy_cycle_t *c, const lindy_cycle_model_t *m);
+/** Checks the model and sets the state up for it (the observer and the law keep the model's
+ *  robot and camera by pointer); the state starts in BOOT. LINDY_ERR_ARG. Every later call
+ *  takes the same model. */
+int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c);
 
 /** BOOT -> INIT when the drives are booted and configured (lindy_sm_booted()). */
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us);
 
 /** One cycle: the seven stages and the run plan. LINDY_OK, or LINDY_ERR_ARG on NULL. */
-int lindy_cycle_step(lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
+int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
 
 /** The reference for action act at t_us (the telemetry's, at the cycle instant). */
-void lindy_cycle_reference(const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us, lindy_ctc_ref_t *ref);
+void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
+                           lindy_ctc_ref_t *ref);
 
 /** 1 when the run is over: READY after duration_us, or the plan finished and held. */
 int lindy_cycle_done(const lindy_cycle_t *c, int64_t t_us);

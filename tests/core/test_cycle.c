@@ -76,7 +76,7 @@ static void model_defaults(lindy_cycle_model_t *cm)
 static void start(void)
 {
     model_defaults(&g_cm);
-    assert_int_equal(lindy_cycle_init(&g_cy, &g_cm), LINDY_OK);
+    assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
     assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
     memset(g_req, 0, sizeof g_req);
 }
@@ -151,7 +151,7 @@ static void finite_out(const lindy_cycle_out_t *o)
 static void step(lindy_cycle_in_t *in, lindy_cycle_out_t *o)
 {
     int rc;
-    LINDY_ASSERT_NO_ALLOC(rc = lindy_cycle_step(&g_cy, in, o));
+    LINDY_ASSERT_NO_ALLOC(rc = lindy_cycle_step(&g_cm, &g_cy, in, o));
     assert_int_equal(rc, LINDY_OK);
     finite_out(o);
     const long k = g_cy.k - 1;
@@ -321,17 +321,17 @@ static void test_bad_arguments(void **state)
     lindy_cycle_model_t cm;
     model_defaults(&cm);
     cm.period_us = 0;
-    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
     cm.traj = NULL;
-    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
     cm.obs.window = 0;
-    assert_int_equal(lindy_cycle_init(&g_cy, &cm), LINDY_ERR_ARG);
-    assert_int_equal(lindy_cycle_init(NULL, &cm), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_init(&cm, NULL), LINDY_ERR_ARG);
     start();
     lindy_cycle_out_t o;
-    assert_int_equal(lindy_cycle_step(&g_cy, NULL, &o), LINDY_ERR_ARG);
+    assert_int_equal(lindy_cycle_step(&g_cm, &g_cy, NULL, &o), LINDY_ERR_ARG);
 }
 
 int main(void)

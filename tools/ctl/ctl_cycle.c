@@ -137,7 +137,7 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
 {
     const lindy_cycle_t *cy = &a->cy;
     lindy_ctc_ref_t ref;
-    lindy_cycle_reference(cy, o->act, t_us, &ref);
+    lindy_cycle_reference(&a->cm, cy, o->act, t_us, &ref);
     lindy_ctc_meas_t now = o->meas;
     if (cy->started) lindy_obs_predict(&cy->obs, t_us, cy->pose_acc, now.x, now.xd);
     lindy_ctl_telemetry_t *t = &a->tel;
@@ -316,7 +316,7 @@ int lindy_ctl_cycle(app_t *a)
     in.nan_mask = nan_mask(a, t_sim);
     const long late_before = cy->sm.late_cycles;
     lindy_cycle_out_t o;
-    lindy_cycle_step(cy, &in, &o);
+    lindy_cycle_step(&a->cm, cy, &in, &o);
     if (o.law_rc != LINDY_OK) a->ctc_errors++;
     if (o.obs_rc != LINDY_OK) a->obs_errors++;
     if (cy->sm.late_cycles > late_before) {

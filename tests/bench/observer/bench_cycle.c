@@ -51,7 +51,7 @@ static int setup(const lindy_camera_t *cam, int calls)
     cm->settle_s = cm->hold_s = (lindy_real_t)0.05;
     cm->approach_min_s = (lindy_real_t)0.05;
     cm->approach_accel = (lindy_real_t)5;
-    if (lindy_cycle_init(&g_cy, cm) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
+    if (lindy_cycle_init(cm, &g_cy) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
     return 0;
 }
 
@@ -83,7 +83,7 @@ int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, v
         g_req[slot].valid = 0;
         lindy_cycle_out_t out;
         const double t0 = bench_now_ns();
-        const int rc = lindy_cycle_step(&g_cy, &in, &out);
+        const int rc = lindy_cycle_step(&g_cm, &g_cy, &in, &out);
         ns[k] = bench_now_ns() - t0;
         fails += rc != LINDY_OK || out.law_rc != LINDY_OK || out.obs_rc != LINDY_OK;
         fitted += out.frame_fitted;
