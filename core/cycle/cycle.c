@@ -121,8 +121,11 @@ static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
         const lindy_roipred_t *pr = &c->req[frame_slot].pred;
         const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
         if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
-            /* encoder rows only from the TPDOs of this SYNC: a held position is the last period's */
-            const int fuse = m->obs.fusion && in->stale_mask == 0;
+            /* Encoder rows only from the TPDOs of this SYNC: a held position is the last
+             * period's. Nor in the cycle after a miss: a TPDO1 that missed its SYNC comes in the
+             * next cycle, so the one sample that cycle gets may be the old one, and a position
+             * 2 ms old taken as fresh pulls the estimate by millimetres at 2 m/s. */
+            const int fuse = m->obs.fusion && in->stale_mask == 0 && c->stale_prev == 0;
             const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
             const double t0 = timer_now(m);
             out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
@@ -277,6 +280,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     const int camera_ok = out->frame_fitted && out->frame_sides > 0;
     /* 2. observer */
     observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), &fit, out);
+    c->stale_prev = in->stale_mask;
     /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
      * so the law takes the state and the reference at t + lead */
     const int64_t t_apply = in->t_us + m->lead_us;

@@ -125,6 +125,7 @@ typedef struct {
     int started;                           /**< the observer has a state */
     lindy_real_t q_prev[LINDY_CYCLE_NQ], q_prev2[LINDY_CYCLE_NQ]; /**< the last two cycles' encoders */
     int have_q_prev;                       /**< how many of them are set (0..2) */
+    int stale_prev;                        /**< the last cycle's stale_mask */
     lindy_real_t pose_acc[4];              /**< the last command's pose acceleration */
     lindy_real_t pose_acc_acting[4];       /**< the one before: the command acting over the observer's update */
     struct {

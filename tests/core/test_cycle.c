@@ -295,6 +295,28 @@ static void test_stale_encoder_carried_forward(void **state)
     assert_int_equal(g_cy.sm.state, LINDY_SM_INIT);
 }
 
+/* The encoder rows are left out of the observer's update in a cycle with a stale encoder and
+ * in the one after (its single sample may be the late one), and come back after that. */
+static void test_no_fusion_on_stale_or_after(void **state)
+{
+    (void)state;
+    start();
+    run_to(LINDY_SM_READY, 50, 5);
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    int rows[4];
+    for (int n = 0; n < 4; n++) {
+        inputs(g_cy.k, 1, 1, &in);
+        if (n == 1) in.stale_mask = 1 << 3;
+        step(&in, &o);
+        assert_true(o.frame_fitted);
+        rows[n] = g_cy.obs.stats.rows;
+    }
+    assert_int_equal(rows[1], rows[0] - 4);
+    assert_int_equal(rows[2], rows[0] - 4);
+    assert_int_equal(rows[3], rows[0]);
+}
+
 /* A drive fault cuts torque at once; the outputs say torque off from then on. */
 static void test_drive_fault_in_run(void **state)
 {
@@ -341,6 +363,7 @@ int main(void)
         cmocka_unit_test(test_nan_never_reaches_the_output),
         cmocka_unit_test(test_missing_frames_degrade_and_recover),
         cmocka_unit_test(test_stale_encoder_carried_forward),
+        cmocka_unit_test(test_no_fusion_on_stale_or_after),
         cmocka_unit_test(test_drive_fault_in_run),
         cmocka_unit_test(test_bad_arguments),
     };
