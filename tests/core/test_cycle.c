@@ -15,6 +15,7 @@
 #include "cycle/cycle.h"
 #include "robot/robot_params.h"
 #include "../harness/alloc_count.h"
+#include "../harness/cycle_util.h"
 
 #define PERIOD_US 2000
 #define ROI 48
@@ -39,39 +40,13 @@ static int setup(void **state)
     (void)state;
     if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
     if (lindy_camera_init(&g_cam, &lindy_params_quattro.camera) != LINDY_OK) return -1;
-    lindy_traj_spec_t spec;
-    lindy_traj_spec_defaults(&spec);
-    spec.type = LINDY_TRAJ_TYPE_HOLD;
-    spec.hold_s = (lindy_real_t)0.1;
-    const char *why = NULL;
-    if (lindy_traj_init(&g_traj, &spec, lindy_params_quattro.home, &why) != LINDY_OK) return -1;
+    if (test_hold_traj(&g_traj) != LINDY_OK) return -1;
     if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_kin) != LINDY_OK) return -1;
     for (int i = 0; i < 4; i++) g_q_home[i] = g_kin.q[i];
     return 0;
 }
 
-static void model_defaults(lindy_cycle_model_t *cm)
-{
-    memset(cm, 0, sizeof *cm);
-    cm->model = &g_m;
-    cm->cam = &g_cam;
-    cm->traj = &g_traj;
-    lindy_edge_defaults(&cm->edge);
-    lindy_roipred_defaults(&cm->roi);
-    lindy_obs_defaults(&cm->obs);
-    cm->obs.fusion = 1;
-    lindy_ctc_defaults(&cm->ctc);
-    lindy_sm_defaults(&cm->sm);
-    for (int i = 0; i < 4; i++) cm->sm.torque_limit_nm[i] = 0;
-    cm->period_us = PERIOD_US;
-    cm->lead_us = 3200;
-    cm->exposure_us = 500;
-    cm->duration_us = 600000;
-    cm->settle_s = (lindy_real_t)0.05;
-    cm->hold_s = (lindy_real_t)0.05;
-    cm->approach_min_s = (lindy_real_t)0.05;
-    cm->approach_accel = (lindy_real_t)5;
-}
+static void model_defaults(lindy_cycle_model_t *cm) { test_cycle_model(cm, &g_m, &g_cam, &g_traj); }
 
 static void start(void)
 {
@@ -177,6 +152,13 @@ static int run_to(lindy_sm_state_t want, int max, int enabled_from)
     return -1;
 }
 
+/* A fresh cycle brought to `want` with healthy inputs, the drives enabled from cycle 5. */
+static void start_in(lindy_sm_state_t want)
+{
+    start();
+    run_to(want, 300, 5);
+}
+
 /* INIT while the drives enable, READY on the estimate, RUN after the approach and settling,
  * READY when the trajectory is over, done after the duration; every frame fitted. */
 static void test_boot_to_done(void **state)
@@ -217,8 +199,7 @@ static void test_boot_to_done(void **state)
 static void test_nan_never_reaches_the_output(void **state)
 {
     (void)state;
-    start();
-    run_to(LINDY_SM_RUN, 300, 5);
+    start_in(LINDY_SM_RUN);
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
     inputs(g_cy.k, 1, 1, &in);
@@ -244,8 +225,7 @@ static void test_nan_never_reaches_the_output(void **state)
 static void test_missing_frames_degrade_and_recover(void **state)
 {
     (void)state;
-    start();
-    run_to(LINDY_SM_READY, 50, 5);
+    start_in(LINDY_SM_READY);
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
     const long frames0 = g_cy.frames;
@@ -300,8 +280,7 @@ static void test_stale_encoder_carried_forward(void **state)
 static void test_no_fusion_on_stale_or_after(void **state)
 {
     (void)state;
-    start();
-    run_to(LINDY_SM_READY, 50, 5);
+    start_in(LINDY_SM_READY);
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
     int rows[4];
@@ -321,8 +300,7 @@ static void test_no_fusion_on_stale_or_after(void **state)
 static void test_drive_fault_in_run(void **state)
 {
     (void)state;
-    start();
-    run_to(LINDY_SM_RUN, 300, 5);
+    start_in(LINDY_SM_RUN);
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
     inputs(g_cy.k, 1, 1, &in);

@@ -10,6 +10,7 @@
 
 #include "cycle/cycle.h"
 #include "../bench_util.h"
+#include "../../harness/cycle_util.h"
 
 #define ROI_MAX (128 * 128)
 
@@ -25,32 +26,11 @@ static int setup(const lindy_camera_t *cam, int calls)
 {
     if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
     if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_k) != LINDY_OK) return -1;
-    lindy_traj_spec_t spec;
-    lindy_traj_spec_defaults(&spec);
-    spec.type = LINDY_TRAJ_TYPE_HOLD;
-    spec.hold_s = (lindy_real_t)0.1;
-    const char *why = NULL;
-    if (lindy_traj_init(&g_traj, &spec, lindy_params_quattro.home, &why) != LINDY_OK) return -1;
+    if (test_hold_traj(&g_traj) != LINDY_OK) return -1;
     lindy_cycle_model_t *cm = &g_cm;
-    memset(cm, 0, sizeof *cm);
-    cm->model = &g_m;
-    cm->cam = cam;
-    cm->traj = &g_traj;
-    lindy_edge_defaults(&cm->edge);
-    lindy_roipred_defaults(&cm->roi);
-    lindy_obs_defaults(&cm->obs);
-    cm->obs.fusion = 1;
+    test_cycle_model(cm, &g_m, cam, &g_traj);
     cm->obs.image_sigma_px = (lindy_real_t)1.2;
-    lindy_ctc_defaults(&cm->ctc);
-    lindy_sm_defaults(&cm->sm);
-    for (int i = 0; i < 4; i++) cm->sm.torque_limit_nm[i] = 0;
-    cm->period_us = 2000;
-    cm->lead_us = 3200;
-    cm->exposure_us = 500;
     cm->duration_us = (int64_t)(calls + 10) * 2000;
-    cm->settle_s = cm->hold_s = (lindy_real_t)0.05;
-    cm->approach_min_s = (lindy_real_t)0.05;
-    cm->approach_accel = (lindy_real_t)5;
     if (lindy_cycle_init(cm, &g_cy) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
     return 0;
 }
