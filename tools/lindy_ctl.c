@@ -3,14 +3,15 @@
  *   lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]
  *             [--seed N] [--out DIR] [--cpu N] [--quiet]
  *
- * Boots the CiA 402 drives (NMT, SDO set-up, DS402 enable), then runs the
- * 2 ms cycle of DESIGN §1 until the scenario is over:
- *   SYNC -> TPDOs (encoders, torque actual) -> the ROI frame requested last
- *   cycle -> edge fit -> observer update (VVS, + encoder fusion) -> reference
- *   -> CTC -> safety -> RPDOs -> the next leg's ROI request -> telemetry.
- * The state used by the control law is the observer's, predicted to the
- * middle of the period the torque will act in (the next one: RPDOs latch at
- * the next SYNC), and the reference is taken at the same instant.
+ * Boots the CiA 402 drives (NMT, SDO set-up, DS402 enable; the first 100
+ * SYNCs with every power stage off), then runs the 2 ms cycle of DESIGN §1
+ * until the scenario is over:
+ *   SYNC -> TPDOs (encoders, torque actual) -> the ROI frame of this cycle
+ *   -> lindy_cycle_step (core/cycle/cycle.h: edge fit, observer, reference,
+ *   supervision, the law, the NaN guard, the ROI prediction) -> RPDOs -> the
+ *   ROI request of the leg two cycles ahead -> telemetry.
+ * This file and tools/ctl/ do the I/O around the step: CAN, the camera,
+ * the clock, the telemetry, the fault records.
  * Run: READY holds the trajectory's start for [controller] settle_s, RUN
  * plays it, READY holds its end for hold_s; [scenario] duration_s counts
  * from READY. Then the drives are disabled and NMT stopped.
