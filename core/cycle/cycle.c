@@ -30,6 +30,7 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
         lindy_traj_eval(m->traj, lindy_traj_duration(m->traj) + 1, c->end_pose, v, acc) != LINDY_OK)
         return LINDY_ERR_ARG;
     for (int i = 0; i < LINDY_CYCLE_LEGS; i++) c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
+    for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) c->req[i].cycle = -1;
     c->t_ready_us = c->t_run_us = -1;
     return LINDY_OK;
 }
@@ -85,7 +86,8 @@ static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     out->frame_pred_err_px = -1;
     if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
     const int slot = (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING);
-    if (!c->req[slot].placed) return; /* a placeholder: nothing to fit */
+    /* a frame older than the ring, whose prediction is gone, or a placeholder: nothing to fit */
+    if (c->req[slot].cycle != in->frame.cycle || !c->req[slot].placed) return;
     const lindy_roipred_t *pr = &c->req[slot].pred;
     const lindy_roi_t roi = { in->frame.pixels, in->frame.x, in->frame.y, in->frame.w, in->frame.h };
     const double t0 = timer_now(m);
@@ -209,6 +211,7 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
 static void roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
 {
     const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
+    c->req[slot].cycle = -1;
     c->req[slot].placed = 0;
     if (!c->started) return;
     const int64_t t_exp = in->t_us + 2 * m->period_us;
@@ -234,6 +237,7 @@ static void roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const
         pr->x = (m->cam->p.width_px - pr->w) / 2;
         pr->y = (m->cam->p.height_px - pr->h) / 2;
     }
+    c->req[slot].cycle = c->k + 2;
     c->req[slot].placed = out->roi_placed;
     c->req[slot].pred = *pr;
 }

@@ -129,6 +129,7 @@ typedef struct {
     lindy_real_t pose_acc[4];              /**< the last command's pose acceleration */
     lindy_real_t pose_acc_acting[4];       /**< the one before: the command acting over the observer's update */
     struct {
+        long cycle;                        /**< the cycle the ROI is for, -1 none */
         int placed;
         lindy_roipred_t pred;
     } req[LINDY_CYCLE_REQ_RING];           /**< the prediction of the ROI of cycle c at c % ring */

@@ -234,6 +234,11 @@ static void test_missing_frames_degrade_and_recover(void **state)
     assert_false(o.frame_fitted);
     assert_int_equal(g_cy.frames, frames0);
     assert_false(g_cy.sm.degraded);
+    /* a frame of a cycle whose prediction the ring no longer holds is not fitted */
+    inputs(g_cy.k, 1, 1, &in);
+    in.frame.cycle = g_cy.k - LINDY_CYCLE_REQ_RING;
+    step(&in, &o);
+    assert_false(o.frame_fitted);
     for (int n = 0; n < 10; n++) {
         inputs(g_cy.k, 1, 0, &in);
         step(&in, &o);
