@@ -260,9 +260,11 @@ static int write_report(const app_t *a)
             a->cy.unplaced, a->cy.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
     fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": %.3f, "
                "\"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": %.3f, "
-               "\"skipped_periods\": %ld, \"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
+               "\"lateness_bucket_max_ms\": %.3f, \"lateness_budget_ms\": %.3f, \"skipped_periods\": %ld, "
+               "\"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
             a->late_torque, a->late_idle, 1e3 * (double)a->cy.sm.o.late_gap_s, 1e-3 * (double)a->cy.sm.sync_gap_max_us,
-            1e-3 * (double)a->cy.sm.setpoint_age_max_us, 1e3 * (double)a->cy.sm.o.setpoint_age_max_s, a->clk.skipped,
+            1e-3 * (double)a->cy.sm.setpoint_age_max_us, 1e3 * (double)a->cy.sm.o.setpoint_age_max_s,
+            1e-3 * (double)a->cy.sm.late_level_max_us, 1e3 * (double)a->cy.sm.o.lateness_budget_s, a->clk.skipped,
             a->answer_us_max, a->stale_idle);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);

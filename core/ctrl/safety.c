@@ -158,11 +158,11 @@ static void count_lateness(lindy_sm_t *sm, const lindy_sm_input_t *in)
     const int64_t extra_us = in->sync_gap_us > period_us ? in->sync_gap_us - period_us : 0;
     sm->late_level_us += extra_us - allow_us;
     if (sm->late_level_us < 0) sm->late_level_us = 0;
+    if (sm->late_level_us > sm->late_level_max_us) sm->late_level_max_us = sm->late_level_us;
 }
 
-static int late_bucket_full(lindy_sm_t *sm)
+static int late_bucket_full(const lindy_sm_t *sm)
 {
-    if (sm->late_level_us > sm->late_level_max_us) sm->late_level_max_us = sm->late_level_us;
     return (lindy_real_t)sm->late_level_us > sm->o.lateness_budget_s * US_PER_S;
 }
 

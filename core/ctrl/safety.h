@@ -155,7 +155,7 @@ typedef struct {
     long causes[LINDY_CAUSE_COUNT];
     int camera_misses;
     int64_t late_level_us;        /**< the lateness bucket (see deadline above) */
-    int64_t late_level_max_us;    /**< its highest level, in READY and RUN */
+    int64_t late_level_max_us;    /**< its highest level, in every state */
     long late_cycles;             /**< cycles with sync_gap_us > late_gap_s, in every state */
     int64_t sync_gap_max_us;      /**< the longest sync_gap_us seen, in every state */
     int64_t setpoint_age_max_us;  /**< the longest setpoint_age_us seen, in every state */

@@ -119,29 +119,43 @@ int lindy_preflight_run(lindy_preflight_t *pf, int cycles, int cpu, int prio, co
     pf->ok = 1;
     pf->cycles = s.n;
     snprintf(pf->rt, sizeof pf->rt, "%s", s.rt);
-    /* the SYNC interval of cycle k is a period plus its wake-up latency, less the previous
-     * cycle's, unless the grid moved */
-    const double late_us = 1e6 * (double)so->late_gap_s - period_us, stall_us = 1e6 * (double)so->setpoint_age_max_s - period_us;
-    const double allow_us = 1e6 * (double)so->lateness_allow_s, budget_us = 1e6 * (double)so->lateness_budget_s;
-    double prev = 0, level = 0;
+    /* The supervisor itself judges the wake-ups, holding a robot in READY: the SYNC interval of
+     * cycle k is a period plus its wake-up latency less the previous cycle's (unless the grid
+     * moved), and the set-point goes out about as late as the SYNC. */
+    lindy_sm_t sm;
+    if (lindy_sm_init(&sm, so) != LINDY_OK || lindy_sm_booted(&sm, 0) != LINDY_OK) {
+        snprintf(pf->verdict, sizeof pf->verdict, "pre-flight: the supervisor refused its options");
+        return -1;
+    }
+    lindy_sm_input_t in;
+    memset(&in, 0, sizeof in);
+    in.drives_enabled = in.camera_ok = in.have_pose = 1;
+    for (int i = 0; i < 4; i++) in.pose[i] = LINDY_R(0.5) * (so->work_min[i] + so->work_max[i]);
+    in.sync_gap_us = in.setpoint_age_us = period_us;
+    lindy_sm_step(&sm, &in);
+    const int64_t limit_us = (int64_t)(1e6 * (double)so->setpoint_age_max_s);
+    double prev = 0;
     for (int i = 0; i < s.n; i++) {
-        const double w = s.late_us[i], extra = w - prev;
-        pf->late += extra > late_us;
-        pf->stalls += w > stall_us;
-        level = fmax(0.0, level + fmax(0.0, extra) - allow_us);
-        pf->bucket_max = fmax(pf->bucket_max, level / budget_us);
+        const double w = s.late_us[i];
+        in.t_us = (int64_t)(i + 1) * period_us;
+        in.sync_gap_us = in.setpoint_age_us = (int64_t)llround(period_us + w - prev);
+        pf->stalls += in.setpoint_age_us >= limit_us;
+        lindy_sm_step(&sm, &in);
         prev = w > period_us ? 0 : w;
     }
+    pf->late = (int)sm.late_cycles;
+    pf->bucket_max = (double)sm.late_level_max_us / (1e6 * (double)so->lateness_budget_s);
+    const double stall_us = 1e6 * (double)so->setpoint_age_max_s - period_us;
     qsort(s.late_us, (size_t)s.n, sizeof s.late_us[0], cmp_float);
     pf->p50_us = s.late_us[s.n / 2];
     pf->p99_us = s.late_us[(int)((long)s.n * 99 / 100)];
     pf->max_us = s.late_us[s.n - 1];
-    pf->can_hold = pf->bucket_max <= 1.0 && pf->stalls == 0;
+    pf->can_hold = sm.fault.cause == LINDY_CAUSE_NONE;
     if (pf->can_hold)
         snprintf(pf->verdict, sizeof pf->verdict,
                  "this host holds a %d us cycle: %d late of %d, lateness bucket at most %.0f %% of its budget", period_us,
                  pf->late, s.n, 100 * pf->bucket_max);
-    else if (pf->stalls)
+    else if (sm.fault.cause == LINDY_CAUSE_DEADLINE)
         snprintf(pf->verdict, sizeof pf->verdict,
                  "this host CANNOT hold a %d us cycle: %d wake-up(s) over %.0f us, a stall the drives' RPDO timer would "
                  "not survive: such a stall stops the run",

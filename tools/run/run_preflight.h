@@ -1,9 +1,10 @@
 /* The real-time pre-flight check of lindy-run --realtime: about a second of
  * the controller's own wake-up pattern (SCHED_FIFO, mlockall, its CPU, 2 ms
  * absolute sleeps) in a child process, before the plant and the controller
- * start, and a verdict on whether this host can hold a 2 ms cycle by the
- * rules of core/ctrl/safety.h (README "Real time"), applied to the SYNC
- * intervals those wake-ups would give:
+ * start, and a verdict on whether this host can hold a 2 ms cycle: the
+ * SYNC intervals those wake-ups would give go through the supervisor of
+ * core/ctrl/safety.h (README "Real time") holding a robot in READY, so the
+ * verdict is its rules':
  *   - a SYNC interval over late_gap_s is a late cycle (counted);
  *   - the extra delay beyond lateness_allow_s a cycle, accumulated, must
  *     stay under lateness_budget_s, or a run would stop on lateness;
@@ -24,6 +25,7 @@ typedef struct {
     int late;                    /**< wake-ups that would make a late cycle */
     int stalls;                  /**< wake-ups that would stop the robot */
     double bucket_max;           /**< the lateness bucket's highest level, as a fraction of the budget */
+    /* can_hold: 1 when the supervisor did not stop */
     int can_hold;                /**< 1: the host holds a 2 ms cycle by the rules */
     char rt[256];                /**< what the scheduler granted */
     char verdict[256];
