@@ -33,8 +33,12 @@ CXXWARN   := -Wall -Wextra -Werror -Wshadow
 # -ffp-contract=off keeps host and target results bit-comparable (no FMA contraction).
 FPFLAGS   := -ffp-contract=off
 CORE_INC  := -Icore
-# The core sees only itself; everything around it may include hal/, sim/ and the LCM types.
-outer_inc = $(if $(filter core/%,$(1)),,-Ihal -Isim -I$(LCM_GEN_DIR))
+# The layers (README "Layers"): core <- hal <- the firmware app (tools/lindy_ctl.c, tools/ctl/);
+# the plant (sim/) and the other tools stand beside them. The core sees only itself; hal/ and
+# the firmware app see the core, hal/ and the LCM types but not sim/; the rest sees all.
+FW_APP_SRCS := tools/lindy_ctl.c $(sort $(wildcard tools/ctl/*.c))
+no_sim_file = $(filter hal/% $(FW_APP_SRCS),$(1))
+outer_inc = $(if $(filter core/%,$(1)),,-Ihal -I$(LCM_GEN_DIR) $(if $(call no_sim_file,$(1)),,-Isim))
 OPT_rel   := -O2 -g
 OPT_asan  := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 OPT_float := -O2 -g -DLINDY_REAL_FLOAT
@@ -71,7 +75,7 @@ HALSIM_TEST_SRCS := $(sort $(wildcard tests/hal/test_*.c tests/sim/test_*.c))
 HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
 SYS_LIBS  := -lmujoco -llcm -linih -lopencv_imgproc -lopencv_core -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
-TOOLS     := $(patsubst tools/%.c,%,$(TOOL_SRCS))
+TOOLS     := $(filter-out lindy_ctl,$(patsubst tools/%.c,%,$(TOOL_SRCS)))
 # Modules the tools share (scenario keys, metrics), one folder per concern.
 TOOLLIB_SRCS := $(sort $(wildcard tools/*/*.c))
 
@@ -93,7 +97,7 @@ deps:
 	if [ -n "$$missing" ]; then \
 	  echo "deps: installing:$$missing"; \
 	  SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; \
-	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing \
+	  $$SUDO apt-get -o DPkg::Lock::Timeout=900 update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get -o DPkg::Lock::Timeout=900 install -y -q --no-install-recommends $$missing \
 	  || { echo "deps: apt-get failed for:$$missing" >&2; exit 1; }; \
 	else echo "deps: all $(words $(DEB_PKGS)) Debian packages present"; fi
 
@@ -169,6 +173,16 @@ TOOL_BINS += $(B)/bin/$(subst _,-,$(1))
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rules,$(t))))
 
+# The firmware app links the core and hal/ only: no sim/ object, no MuJoCo, no OpenCV. The link
+# line is kept beside the binary for tests/check_firmware.sh.
+FW_LIBS := -llcm -linih -lm -lpthread
+FW_LINK  = $(CXX) -o $(B)/bin/lindy-ctl $(call obj,rel,$(FW_APP_SRCS)) $(LIB_HAL) $(TOOL_LA_LINK) $(LIB_CORE) $(FW_LIBS)
+$(B)/bin/lindy-ctl: $(call obj,rel,$(FW_APP_SRCS)) $(LIB_HAL) $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
+	@mkdir -p $(@D)
+	$(FW_LINK)
+	@echo '$(FW_LINK)' > $@.link
+TOOL_BINS += $(B)/bin/lindy-ctl
+
 # The plant process.
 ifneq ($(wildcard $(SIM_MAIN)),)
 $(B)/bin/lindy-plant: $(B)/obj/rel/$(SIM_MAIN:.c=.o) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
@@ -240,6 +254,7 @@ check-core: $(LIB_CORE) $(LIB_EIG)
 
 test: build
 	@bash tests/check_core_rules.sh $(LIB_CORE) $(LIB_EIG)
+	@bash tests/check_firmware.sh $(B)/bin/lindy-ctl $(LIB_SIM) $(B)/obj/rel
 	@bash tests/run_tests.sh $(TEST_BINS)
 	@bash tests/compare_backends.sh
 	@bash tests/sim/plant_process_test.sh

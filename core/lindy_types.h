@@ -22,6 +22,12 @@ typedef double lindy_real_t;
 #define LINDY_R(x) ((lindy_real_t)(x))
 #endif
 
+//---------------------------------- the cycle --------------------------------
+
+/** The control period, us (DESIGN §1): one SYNC, one cycle, one held torque. The one
+ *  definition every program (controller, plant, tools, tests) takes it from. */
+#define LINDY_PERIOD_US 2000
+
 //---------------------------------- status codes -------------------------------
 
 /** Every core function returns one of these; 0 is success, failures are < 0. */

@@ -12,6 +12,8 @@ static int ack_decode(const void *buf, int len, void *msg) { return lindy_sim_ac
 static int req_decode(const void *buf, int len, void *msg) { return lindy_roi_request_t_decode(buf, 0, len, msg); }
 static int frame_decode(const void *buf, int len, void *msg) { return lindy_roi_frame_t_decode(buf, 0, len, msg); }
 static int tel_decode(const void *buf, int len, void *msg) { return lindy_ctl_telemetry_t_decode(buf, 0, len, msg); }
+static int rig_decode(const void *buf, int len, void *msg) { return lindy_rig_io_t_decode(buf, 0, len, msg); }
+static int64_t rig_seq(const void *msg) { return ((const lindy_rig_io_t *)msg)->seq; }
 static int64_t gt_seq(const void *msg) { return ((const lindy_ground_truth_t *)msg)->seq; }
 static int64_t tick_seq(const void *msg) { return ((const lindy_sim_tick_t *)msg)->seq; }
 static int64_t ack_seq(const void *msg) { return ((const lindy_sim_ack_t *)msg)->seq; }
@@ -24,6 +26,7 @@ static const lindy_lcm_type_ops_t k_tick_ops = {"sim_tick_t", sizeof(lindy_sim_t
 static const lindy_lcm_type_ops_t k_ack_ops = {"sim_ack_t", sizeof(lindy_sim_ack_t), ack_decode, ack_seq};
 static const lindy_lcm_type_ops_t k_req_ops = {"roi_request_t", sizeof(lindy_roi_request_t), req_decode, req_seq};
 static const lindy_lcm_type_ops_t k_frame_ops = {"roi_frame_t", sizeof(lindy_roi_frame_t), frame_decode, frame_seq};
+static const lindy_lcm_type_ops_t k_rig_ops = {"rig_io_t", sizeof(lindy_rig_io_t), rig_decode, rig_seq};
 static const lindy_lcm_type_ops_t k_tel_ops = {"ctl_telemetry_t", sizeof(lindy_ctl_telemetry_t), tel_decode, tel_seq};
 
 /* Decoding goes to a zeroed scratch copy first, so that a payload rejected
@@ -37,6 +40,7 @@ typedef union lindy_lcm_scratch {
     lindy_roi_request_t req;
     lindy_roi_frame_t frame;
     lindy_ctl_telemetry_t tel;
+    lindy_rig_io_t rig;
 } lindy_lcm_scratch_t;
 
 //---------------------------------------------------------------- open / close
@@ -73,13 +77,15 @@ static int lindy_lcm_check_sizes(void)
     lindy_sim_ack_t ack;
     lindy_roi_request_t req;
     lindy_ctl_telemetry_t tel;
+    lindy_rig_io_t rig;
     static lindy_roi_frame_t frame; /* 16 KB: kept off the caller's stack */
     memset(&gt, 0, sizeof gt);
     memset(&tick, 0, sizeof tick);
     memset(&ack, 0, sizeof ack);
     memset(&req, 0, sizeof req);
     memset(&tel, 0, sizeof tel);
-    return lindy_ctl_telemetry_t_encoded_size(&tel) == LINDY_LCM_SIZE_CTL_TELEMETRY && lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
+    memset(&rig, 0, sizeof rig);
+    return lindy_rig_io_t_encoded_size(&rig) == LINDY_LCM_SIZE_RIG_IO && lindy_ctl_telemetry_t_encoded_size(&tel) == LINDY_LCM_SIZE_CTL_TELEMETRY && lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
            lindy_sim_tick_t_encoded_size(&tick) == LINDY_LCM_SIZE_SIM_TICK &&
            lindy_sim_ack_t_encoded_size(&ack) == LINDY_LCM_SIZE_SIM_ACK &&
            lindy_roi_request_t_encoded_size(&req) == LINDY_LCM_SIZE_ROI_REQUEST &&
@@ -157,6 +163,14 @@ int lindy_lcm_publish_ground_truth(lindy_lcm_link_t *link, const char *channel, 
     if (rc != LINDY_LCM_OK) return rc;
     int n = lindy_ground_truth_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
     return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_GROUND_TRUTH, n);
+}
+
+int lindy_lcm_publish_rig_io(lindy_lcm_link_t *link, const char *channel, const lindy_rig_io_t *msg)
+{
+    int rc = lindy_lcm_tx_check(link, msg);
+    if (rc != LINDY_LCM_OK) return rc;
+    int n = lindy_rig_io_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
+    return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_RIG_IO, n);
 }
 
 int lindy_lcm_publish_sim_tick(lindy_lcm_link_t *link, const char *channel, const lindy_sim_tick_t *msg)
@@ -273,6 +287,12 @@ int lindy_lcm_subscribe_ground_truth(lindy_lcm_link_t *link, lindy_lcm_sub_t *su
 {
     return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_GROUND_TRUTH, &k_gt_ops, dst,
                                on_msg, user);
+}
+
+int lindy_lcm_subscribe_rig_io(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel, lindy_rig_io_t *dst,
+                               lindy_lcm_on_msg_fn on_msg, void *user)
+{
+    return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_RIG_IO, &k_rig_ops, dst, on_msg, user);
 }
 
 int lindy_lcm_subscribe_sim_tick(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,

@@ -24,6 +24,7 @@
 #include "lindy_ground_truth_t.h"
 #include "lindy_ctl_telemetry_t.h"
 #include "lindy_roi_frame_t.h"
+#include "lindy_rig_io_t.h"
 #include "lindy_roi_request_t.h"
 #include "lindy_sim_ack_t.h"
 #include "lindy_sim_tick_t.h"
@@ -45,6 +46,7 @@
 #define LINDY_LCM_CH_ROI_REQUEST  "LINDY_ROI_REQUEST"
 #define LINDY_LCM_CH_ROI_FRAME    "LINDY_ROI_FRAME"
 #define LINDY_LCM_CH_CTL_TELEMETRY "LINDY_CTL_TELEMETRY"
+#define LINDY_LCM_CH_RIG_IO       "LINDY_RIG_IO"
 
 /** Encoded sizes on the wire, 8-byte fingerprint included (bytes). The types
  *  have fixed-size arrays only, so these hold for every message;
@@ -56,6 +58,7 @@
 /** One datagram on udpm (below its 65499-byte limit), so never fragmented. */
 #define LINDY_LCM_SIZE_ROI_FRAME    16440
 #define LINDY_LCM_SIZE_CTL_TELEMETRY 302
+#define LINDY_LCM_SIZE_RIG_IO       101
 /** Encode buffer of a link: the largest type above. */
 #define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME
 
@@ -148,6 +151,7 @@ const char *lindy_lcm_strerror(int code);
 /** Encodes msg into the link buffer and publishes it on channel (NULL = the
  *  documented default channel of the type). Returns 0 or a negative code. */
 int lindy_lcm_publish_ground_truth(lindy_lcm_link_t *link, const char *channel, const lindy_ground_truth_t *msg);
+int lindy_lcm_publish_rig_io(lindy_lcm_link_t *link, const char *channel, const lindy_rig_io_t *msg);
 int lindy_lcm_publish_sim_tick(lindy_lcm_link_t *link, const char *channel, const lindy_sim_tick_t *msg);
 int lindy_lcm_publish_sim_ack(lindy_lcm_link_t *link, const char *channel, const lindy_sim_ack_t *msg);
 int lindy_lcm_publish_roi_request(lindy_lcm_link_t *link, const char *channel, const lindy_roi_request_t *msg);
@@ -161,6 +165,8 @@ int lindy_lcm_publish_ctl_telemetry(lindy_lcm_link_t *link, const char *channel,
  *  LINDY_LCM_QUEUE_CAPACITY. on_msg may be NULL. Returns 0 or a negative code. */
 int lindy_lcm_subscribe_ground_truth(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
                                      lindy_ground_truth_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
+int lindy_lcm_subscribe_rig_io(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel, lindy_rig_io_t *dst,
+                               lindy_lcm_on_msg_fn on_msg, void *user);
 int lindy_lcm_subscribe_sim_tick(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
                                  lindy_sim_tick_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 int lindy_lcm_subscribe_sim_ack(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "config_text.h"
+#include "conf/conf_text.h"
 
 static const char *const g_kinds[LINDY_FAULT_NKINDS] = {
     "drive_fault", "can_drop", "bus_silence", "camera_blackout", "occlusion", "frame_corrupt", "nan_torque",

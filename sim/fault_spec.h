@@ -1,6 +1,6 @@
 /* The [fault.N] sections of a scenario (DESIGN §5): their keys, values and
  * rules, shared by every process that reads the scenario (the plant injects
- * them, sim/faults.h; the controller applies nan_torque).
+ * them, sim/faults.h, nan_torque through the rig's fault-injection line).
  *
  * Section name: fault.N with N a positive integer without leading zeros (at
  * most 999999); at most LINDY_FAULT_MAX sections.

@@ -46,6 +46,21 @@ int lindy_faults_active(const lindy_faults_t *f, int i, int64_t t_us)
     return t_us >= f->at_us[i] && t_us < f->end_us[i];
 }
 
+int lindy_faults_nan_mask(const lindy_faults_t *f, int64_t t_us, int nmotor)
+{
+    int mask = 0;
+    if (!f) return 0;
+    for (int i = 0; i < f->n; i++) {
+        if (f->spec[i].kind != LINDY_FAULT_NAN_TORQUE) continue;
+        /* one period when the section gives no duration: a single bad output */
+        const int64_t end = f->spec[i].duration_s > 0 ? f->end_us[i] : f->at_us[i] + f->period_us;
+        if (t_us < f->at_us[i] || t_us >= end) continue;
+        for (int m = 0; m < nmotor && m < 31; m++)
+            if (f->spec[i].target == 0 || f->spec[i].target == m + 1) mask |= 1 << m;
+    }
+    return mask;
+}
+
 static int has_kind(const lindy_faults_t *f, int kind)
 {
     for (int i = 0; i < f->n; i++)

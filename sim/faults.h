@@ -51,8 +51,10 @@
  *                      LINDY_FAULT_CORRUPT_EXPOSURE  exposure end 1 us before its start
  *                      LINDY_FAULT_CORRUPT_HEIGHT    h with bit 8 flipped (> 128)
  *                    Counted: frames seen in the window, frames corrupted.
- *   nan_torque       the controller's (it reads the section itself): nothing
- *                    here.
+ *   nan_torque       the fault-injection line to the controller (rig_io_t
+ *                    nan_mask, lindy_faults_nan_mask()): the controller's law
+ *                    output of the target motor (0: all) becomes NaN before its
+ *                    NaN guard; duration_s = 0 is one period.
  * When several faults act on one frame, the first in file order that drops
  * or withholds it is the one that counts it.
  *
@@ -113,6 +115,9 @@ int lindy_faults_init(lindy_faults_t *f, const lindy_fault_spec_t *spec, int n, 
 
 /** Whether fault i's window holds t_us (drive_fault: t_us >= at). */
 int lindy_faults_active(const lindy_faults_t *f, int i, int64_t t_us);
+
+/** The nan_torque faults of the period starting at t_us: bit i for motor i (of nmotor). */
+int lindy_faults_nan_mask(const lindy_faults_t *f, int64_t t_us, int nmotor);
 
 /** splitmix64 over (seed, fault, period, index): the one draw of the module. */
 uint64_t lindy_faults_hash(uint64_t seed, uint64_t fault, uint64_t period, uint64_t index);

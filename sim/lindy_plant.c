@@ -421,6 +421,32 @@ static int log_truth(plant_run_t *r, const lindy_ground_truth_t *m)
     return 0;
 }
 
+/* The rig's signals of period k (rig_io_t): the end-effector sensor, a sample of the pose
+ * with its uniform noise ([noise] ee_noise_m, ee_noise_deg) and the true velocity, and the
+ * fault-injection line of the nan_torque faults. Published before the period's truth, which a
+ * lockstep controller takes as the mark that the period is answered. */
+#define EE_NOISE_STREAM 0xee5e4505ULL /* the sensor's draws, apart from every fault's */
+
+static int publish_rig(plant_run_t *r, const lindy_ground_truth_t *m)
+{
+    lindy_rig_io_t io;
+    memset(&io, 0, sizeof io);
+    io.timestamp_us = m->timestamp_us;
+    io.seq = m->seq;
+    io.ee_valid = 1;
+    io.ee_t_us = m->timestamp_us;
+    for (int i = 0; i < 4; i++) {
+        const double noise = i < 3 ? r->cfg.ee_noise_m : r->cfg.ee_noise_deg * M_PI / 180.0;
+        /* counter-based (sim/faults.h): the draw depends on the seed, the period and the axis only */
+        const double u = lindy_faults_uniform(lindy_faults_hash(r->cfg.noise.seed, EE_NOISE_STREAM, (uint64_t)m->seq, (uint64_t)i));
+        io.ee_pose[i] = m->pose[i] + noise * (2.0 * u - 1.0);
+        io.ee_vel[i] = m->pose_vel[i];
+    }
+    io.nan_mask = lindy_faults_nan_mask(&g_faults, m->timestamp_us, r->nleg);
+    const int rc = lindy_lcm_publish_rig_io(&r->link, NULL, &io);
+    return rc ? failf(r, "publish rig I/O", lindy_lcm_strerror(rc)) : 0;
+}
+
 static int publish_truth(plant_run_t *r, long k)
 {
     lindy_plant_state_t s;
@@ -429,6 +455,7 @@ static int publish_truth(plant_run_t *r, long k)
     r->last = s;
     if (s.loop_violation_m > r->st.viol_max_m) r->st.viol_max_m = s.loop_violation_m;
     fill_truth(r, &s, k, &m);
+    if (publish_rig(r, &m)) return -1;
     int rc = lindy_lcm_publish_ground_truth(&r->link, NULL, &m);
     if (rc) return failf(r, "publish ground truth", lindy_lcm_strerror(rc));
     return r->log ? log_truth(r, &m) : 0;

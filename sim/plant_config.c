@@ -12,9 +12,9 @@
 
 #include <ini.h>
 
-#include "config_text.h"
+#include "conf/conf_text.h"
 #include "lcm_link.h"
-#include "traj_config.h"
+#include "conf/conf_traj.h"
 #include "traj_source.h"
 
 //---------------------------------------------------------------- key table
@@ -54,8 +54,10 @@ static const key_def_t g_keys[] = {
     { "noise", "payload_izz_kgm2", K_NUM, 0, 1, 0, CFG(noise.payload_izz) },
     { "noise", "payload_com_z_m", K_NUM, -0.5, 0.5, 0, CFG(noise.payload_com_z) },
     { "noise", "image_px", K_NUM, 0, 1e6, 0, CFG(camera_image_px) },
-    { "noise", "calib_rot_deg", K_NUM, 0, 180, 0, 0 },
-    { "noise", "calib_pos_m", K_NUM, 0, 10, 0, 0 },
+    { "noise", "calib_rot_deg", K_NUM, 0, 180, 0, CFG(calib_rot_deg) },
+    { "noise", "calib_pos_m", K_NUM, 0, 10, 0, CFG(calib_pos_m) },
+    { "noise", "ee_noise_m", K_NUM, 0, 0.01, 0, CFG(ee_noise_m) },
+    { "noise", "ee_noise_deg", K_NUM, 0, 10, 0, CFG(ee_noise_deg) },
     { "plant", "dt_s", K_NUM, 0, LINDY_PLANT_PERIOD_S, 1, CFG(dt_s) },
     { "plant", "mode", K_MODE, 0, 0, 0, 0 },
     { "plant", "source", K_SOURCE, 0, 0, 0, 0 },
@@ -68,18 +70,15 @@ static const key_def_t g_keys[] = {
 };
 #define NKEYS (sizeof g_keys / sizeof g_keys[0])
 
-/* Sections whose keys belong to other processes. */
-static const char *const g_foreign[] = { "controller", "observer" };
-
-#define KNOWN_SECTIONS "known: scenario, trajectory, noise, plant, camera, controller, observer, fault.N"
+#define KNOWN_SECTIONS "known: " LINDY_CFG_SECTIONS
 
 //---------------------------------------------------------------- helpers
 
+/* Sections whose keys belong to other processes (conf/conf_text.h): skipped unread. */
 static int is_foreign(const char *section)
 {
-    for (size_t i = 0; i < sizeof g_foreign / sizeof g_foreign[0]; i++)
-        if (!strcmp(section, g_foreign[i])) return 1;
-    return 0;
+    const unsigned owner = lindy_cfg_section_owner(section);
+    return owner != 0 && !(owner & LINDY_CFG_OWNER_PLANT);
 }
 
 int lindy_plant_config_section_known(const char *section)
@@ -247,6 +246,8 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->cpu = -1;
     snprintf(c->can_bus, sizeof c->can_bus, "auto");
     c->camera_transfer_us = 100;
+    c->ee_noise_m = 1e-4;
+    c->ee_noise_deg = 0.01;
 }
 
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
@@ -440,25 +441,11 @@ int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, co
     return lindy_cfg_fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
 }
 
-int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t errsz)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return lindy_cfg_fail(err, errsz, "%s: cannot open: %s", path, strerror(errno));
-    size_t n = fread(buf, 1, LINDY_PLANT_CFG_FILE_MAX + 1, f);
-    int rd_err = ferror(f);
-    fclose(f);
-    if (rd_err) return lindy_cfg_fail(err, errsz, "%s: read error", path);
-    if (n > LINDY_PLANT_CFG_FILE_MAX) return lindy_cfg_fail(err, errsz, "%s: larger than %d bytes", path, LINDY_PLANT_CFG_FILE_MAX);
-    if (memchr(buf, 0, n)) return lindy_cfg_fail(err, errsz, "%s: not a text file (NUL byte)", path);
-    buf[n] = 0;
-    return 0;
-}
-
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
 {
-    char *buf = malloc(LINDY_PLANT_CFG_FILE_MAX + 2);
+    char *buf = malloc(LINDY_CFG_FILE_MAX + 2);
     if (!buf) return lindy_cfg_fail(err, errsz, "%s: out of memory", path);
-    int rc = lindy_plant_config_read_file(path, buf, err, errsz);
+    int rc = lindy_cfg_read_file(path, buf, err, errsz);
     if (rc == 0) rc = lindy_plant_config_load_string(c, buf, path, err, errsz);
     free(buf);
     return rc;

@@ -4,7 +4,7 @@
  * Keys the plant reads, with their defaults (a missing key keeps it):
  *   [scenario] name (free text, not used), robot = quattro, duration_s = 3.0, seed = 1
  *   [trajectory] every key of DESIGN §5 and the added bounds, parsed by
- *              sim/traj_config.h into a lindy_traj_spec_t with the defaults of
+ *              hal/conf/conf_traj.h into a lindy_traj_spec_t with the defaults of
  *              lindy_traj_spec_defaults() (the thesis circle). The playback
  *              source plays exactly that motion (traj_source.h), as lindy-ctl
  *              and lindy-observe do; the spec is planned at load and by
@@ -19,8 +19,11 @@
  *                payload_izz_kgm2 = 0 [0, 1]     its inertia about z_e
  *                payload_com_z_m = 0 [-0.5, 0.5] its mass centre along z_e from the tool's
  *              image_px = 0 [0, 1e6] the camera's edge jitter (render.h), used
- *              when the camera is on; calib_rot_deg, calib_pos_m perturb the pose
- *              the firmware believes: checked as numbers >= 0, not used.
+ *              when the camera is on; calib_rot_deg, calib_pos_m perturb the camera
+ *              pose the controller is handed (lindy-run writes it, sim/camera/
+ *              camera_model.h lindy_cam_believed()); ee_noise_m = 1e-4 [0, 0.01] and
+ *              ee_noise_deg = 0.01 [0, 10], the end-effector sensor's uniform noise on
+ *              position and angle (the plant's sensor, published on LINDY_RIG_IO).
  *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
  *              mode = lockstep | realtime
  *              source = lcm | playback | stub | can (the emulated CiA 402 drives,
@@ -36,10 +39,10 @@
  *   [fault.N]  N = 1, 2, ...: kind, at_s, duration_s, target, rate, with the
  *              rules of sim/fault_spec.h (at most LINDY_FAULT_MAX sections,
  *              each at most once per file). Injected by the plant
- *              (sim/faults.h), except nan_torque, which is validated here and
- *              applied by the controller.
- *   [controller], [observer] belong to the other processes: accepted, their
- *   keys skipped.
+ *              (sim/faults.h); nan_torque reaches the controller through the
+ *              rig's fault-injection line (rig_io_t, published each period).
+ *   [controller], [observer] belong to the controller side (hal/conf/conf_text.h
+ *   lindy_cfg_section_owner()): skipped unread.
  * Any other section or key, a value that does not parse, or one outside its
  * range is an error naming file:line, section, key and the accepted values.
  */
@@ -54,7 +57,6 @@
 
 #define LINDY_PLANT_PERIOD_S 0.002       /**< control period: torques are held over it */
 #define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
-#define LINDY_PLANT_CFG_FILE_MAX 65536   /**< largest scenario file read (bytes) */
 
 typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;
 typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB, LINDY_PLANT_SRC_CAN } lindy_plant_src_t;
@@ -77,6 +79,8 @@ typedef struct {
     int camera;                          /**< [camera] enabled */
     double camera_transfer_us;           /**< [camera] transfer_us */
     double camera_image_px;              /**< [noise] image_px */
+    double calib_rot_deg, calib_pos_m;   /**< [noise]: the error of the camera pose the controller is given */
+    double ee_noise_m, ee_noise_deg;     /**< [noise]: the end-effector sensor's (uniform, per sample) */
     int nfaults;                         /**< [fault.N] sections, in order of appearance */
     lindy_fault_spec_t faults[LINDY_FAULT_MAX];
 } lindy_plant_config_t;
@@ -104,13 +108,6 @@ int lindy_plant_config_section_known(const char *section);
  * first error. Returns 0 or -1 with the message in err.
  */
 int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz);
-
-/**
- * Reads a scenario file into buf (LINDY_PLANT_CFG_FILE_MAX + 2 bytes), NUL
- * terminated: refused when unreadable, larger than LINDY_PLANT_CFG_FILE_MAX
- * or holding a NUL byte. Returns 0 or -1 with the message in err.
- */
-int lindy_plant_config_read_file(const char *path, char *buf, char *err, size_t errsz);
 
 /** Reads and applies a scenario file. Returns 0 or -1 with the message in err. */
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz);

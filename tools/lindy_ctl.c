@@ -1,7 +1,7 @@
 /* lindy-ctl: the firmware application (DESIGN §1-§2).
  *
  *   lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]
- *             [--seed N] [--out DIR] [--cpu N] [--quiet]
+ *             [--calibration FILE] [--out DIR] [--cpu N] [--quiet]
  *
  * Boots the CiA 402 drives (NMT, SDO set-up, DS402 enable; the first 100
  * SYNCs with every power stage off), then runs the 2 ms cycle of DESIGN §1
@@ -11,7 +11,12 @@
  *   supervision, the law, the NaN guard, the ROI prediction) -> RPDOs -> the
  *   ROI request of the leg two cycles ahead -> telemetry.
  * This file and tools/ctl/ do the I/O around the step: CAN, the camera,
- * the clock, the telemetry, the fault records.
+ * the rig's signals (the end-effector sensor, the fault-injection line:
+ * rig_io_t), the clock, the telemetry, the fault records. It links the core
+ * and hal/ only: no part of the plant (make test checks its link line,
+ * symbols and includes). The scenario's sections it reads are its own
+ * (tools/ctl/ctl_config.h); the camera it believes in is the parameter set's,
+ * or the calibration file's.
  * Run: READY holds the trajectory's start for [controller] settle_s, RUN
  * plays it, READY holds its end for hold_s; [scenario] duration_s counts
  * from READY. Then the drives are disabled and NMT stopped.
@@ -32,8 +37,6 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "camera/camera_model.h"
-
 #include "ctl/ctl_app.h"
 
 /* Defined by the test's preloaded allocation counter (tests/harness/preload/alloc_preload.c), absent otherwise. */
@@ -48,8 +51,9 @@ static void on_signal(int sig) { (void)sig; g_stop = 1; }
 static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
-               "                 [--seed N] [--out DIR] [--cpu N] [--quiet]\n"
+               "                 [--calibration FILE] [--out DIR] [--cpu N] [--quiet]\n"
                "The firmware app: boots the CiA 402 drives and runs the 2 ms vision-based CTC cycle.\n"
+               "  --calibration FILE  the camera to believe ([camera] section; default: the parameter set's)\n"
                "  --bus SPEC      auto (default) | socketcan:IF | loopback[:GROUP:PORT]\n"
                "  --lcm-url URL   default " LINDY_LCM_URL_DEFAULT "\n"
                "  --cpu N         real time: pin to CPU N\n"
@@ -60,13 +64,12 @@ static int parse_args(int argc, char **argv, options_t *o)
 {
     static const struct option lo[] = {
         { "lockstep", no_argument, 0, 'L' },    { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
-        { "lcm-url", required_argument, 0, 'u' }, { "seed", required_argument, 0, 's' }, { "out", required_argument, 0, 'o' },
+        { "lcm-url", required_argument, 0, 'u' }, { "calibration", required_argument, 0, 'C' }, { "out", required_argument, 0, 'o' },
         { "cpu", required_argument, 0, 'c' },   { "quiet", no_argument, 0, 'q' },    { "help", no_argument, 0, 'h' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
-    o->seed = -1;
     o->cpu = -1;
     int c;
     while ((c = getopt_long(argc, argv, "qh", lo, NULL)) != -1) {
@@ -78,16 +81,15 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'u': o->lcm_url = optarg; break;
         case 'o': o->out = optarg; break;
         case 'q': o->quiet = 1; break;
-        case 's':
+        case 'C': o->calibration = optarg; break;
         case 'c': {
             errno = 0;
-            const long long v = strtoll(optarg, &end, 10);
-            if (errno || *end || v < 0 || (c == 'c' && v > 1023)) {
-                fprintf(stderr, "lindy-ctl: --%s '%s': expected an integer >= 0\n", c == 's' ? "seed" : "cpu", optarg);
+            const long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || v < 0 || v > 1023) {
+                fprintf(stderr, "lindy-ctl: --cpu '%s': expected an integer in [0, 1023]\n", optarg);
                 return 1;
             }
-            if (c == 's') o->seed = v;
-            else o->cpu = (int)v;
+            o->cpu = (int)v;
             break;
         }
         case 'h': usage(stdout); exit(0);
@@ -105,7 +107,6 @@ static void on_gt(const lindy_lcm_sub_t *sub, void *user)
 {
     app_t *a = user;
     const lindy_ground_truth_t *g = sub->dst;
-    a->have_gt = 1;
     if (g->seq > a->gt_seq) a->gt_seq = g->seq;
 }
 
@@ -121,31 +122,30 @@ static int setup(app_t *a)
     char err[1024];
     lindy_ctl_config_defaults(&a->cfg);
     if (lindy_ctl_config_load(&a->cfg, a->o.scenario, err, sizeof err) ||
+        (a->o.calibration && lindy_ctl_config_load_camera(&a->cfg, a->o.calibration, err, sizeof err)) ||
         lindy_ctl_config_check(&a->cfg, err, sizeof err)) {
         fprintf(stderr, "lindy-ctl: %s\n", err);
         return 1;
     }
-    lindy_plant_config_t *pc = &a->cfg.base.plant;
-    if (a->o.seed >= 0) pc->noise.seed = (uint64_t)a->o.seed;
-    a->p = lindy_params_find(pc->robot);
-    if (!a->p || a->p->nleg != NQ) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", pc->robot); return 1; }
+    a->p = lindy_params_find(a->cfg.robot);
+    if (!a->p || a->p->nleg != NQ) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot); return 1; }
     if (lindy_model_init(&a->model, a->p, NULL) != LINDY_OK) return lindy_ctl_fail(a, "model", "parameter set rejected"), 2;
-    /* The controller sees through the camera it believes in: the true one with the calibration error. */
-    lindy_camera_params_t believed;
-    lindy_cam_believed(&a->p->camera, a->cfg.base.calib_rot_deg, a->cfg.base.calib_pos_m,
-                       pc->noise.seed ^ 0x5eedca1bULL, &believed);
-    if (lindy_camera_init(&a->cam, &believed) != LINDY_OK) return lindy_ctl_fail(a, "camera", "model rejected"), 2;
+    /* The controller sees through the camera it believes in: the calibration's, or the nominal one. */
+    if (lindy_camera_init(&a->cam, a->cfg.have_camera ? &a->cfg.camera : &a->p->camera) != LINDY_OK) {
+        fprintf(stderr, "lindy-ctl: %s: camera model rejected\n", a->cfg.have_camera ? a->o.calibration : "parameter set");
+        return 1;
+    }
     const char *why = NULL;
-    if (lindy_traj_init(&a->traj, &a->cfg.base.plant.traj, a->p->home, &why) != LINDY_OK)
+    if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
         return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
     lindy_cycle_model_t *cm = &a->cm;
     cm->model = &a->model;
     cm->cam = &a->cam;
     cm->traj = &a->traj;
-    cm->edge = a->cfg.base.edge;
-    cm->roi = a->cfg.base.roi;
-    cm->obs = a->cfg.base.obs;
-    if (!a->cfg.base.encoder_sigma_set) {
+    cm->edge = a->cfg.ob.edge;
+    cm->roi = a->cfg.ob.roi;
+    cm->obs = a->cfg.ob.obs;
+    if (!a->cfg.ob.encoder_sigma_set) {
         const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
         cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
     }
@@ -171,8 +171,8 @@ static int setup(app_t *a)
     so->setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
     cm->period_us = PERIOD_US;
     cm->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
-    cm->exposure_us = a->cfg.base.exposure_us;
-    cm->duration_us = (int64_t)llround(a->cfg.base.plant.duration_s * 1e6);
+    cm->exposure_us = a->cfg.ob.exposure_us;
+    cm->duration_us = (int64_t)llround(a->cfg.duration_s * 1e6);
     cm->settle_s = (lindy_real_t)a->cfg.settle_s;
     cm->hold_s = (lindy_real_t)a->cfg.hold_s;
     cm->approach_min_s = (lindy_real_t)APPROACH_MIN_S;
@@ -181,20 +181,21 @@ static int setup(app_t *a)
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return lindy_ctl_fail(a, "LCM", err), 2;
-    if (lindy_ctl_vision_init(&a->vis, &a->link, a->cam.p.width_px, a->cam.p.height_px, a->cfg.base.exposure_us,
+    if (lindy_ctl_vision_init(&a->vis, &a->link, a->cam.p.width_px, a->cam.p.height_px, a->cfg.ob.exposure_us,
                               FRAME_TIMEOUT_US))
         return lindy_ctl_fail(a, "camera", a->vis.err), 2;
-    /* The ground truth is the emulated end-effector sensor (space = ee) and, in lockstep, the
-     * plant's mark that it has answered a SYNC: it publishes period k's truth after the TPDOs
-     * of SYNC k. No other use is made of it. */
+    /* In lockstep the plant's ground truth is only its mark that it has answered a SYNC: it
+     * publishes period k's truth after the TPDOs of SYNC k (its content is not read). The rig's
+     * signals (the end-effector sensor, the fault-injection line) come before it. */
     a->gt_seq = -1;
-    if ((a->cfg.space == LINDY_SPACE_EE || !a->o.realtime) &&
-        lindy_lcm_subscribe_ground_truth(&a->link, &a->gt_sub, NULL, &a->gt, on_gt, a) != LINDY_LCM_OK)
+    a->rig_seq = -1;
+    if (!a->o.realtime && lindy_lcm_subscribe_ground_truth(&a->link, &a->gt_sub, NULL, &a->gt, on_gt, a) != LINDY_LCM_OK)
         return lindy_ctl_fail(a, "LCM", "cannot subscribe to the ground truth"), 2;
-    a->ee_rng = pc->noise.seed * 0x9E3779B97F4A7C15ULL + 1;
+    if (lindy_lcm_subscribe_rig_io(&a->link, &a->rig_sub, NULL, &a->rig_msg, lindy_ctl_on_rig, a) != LINDY_LCM_OK)
+        return lindy_ctl_fail(a, "LCM", "cannot subscribe to the rig's signals"), 2;
     if (a->o.realtime) lindy_clock_rt_setup(&a->clk, 80, a->o.cpu, a->rt_msg, sizeof a->rt_msg);
     else snprintf(a->rt_msg, sizeof a->rt_msg, "lockstep: the plant's time, 2 ms per SYNC");
-    if (!a->o.quiet) fprintf(stderr, "lindy-ctl: %s; bus %s; %s\n", a->cfg.base.name[0] ? a->cfg.base.name : a->o.scenario,
+    if (!a->o.quiet) fprintf(stderr, "lindy-ctl: %s; bus %s; %s\n", a->cfg.name[0] ? a->cfg.name : a->o.scenario,
                              a->drv.info, a->rt_msg);
     return 0;
 }
@@ -258,6 +259,7 @@ static int write_report(const app_t *a)
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
                "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->cy.frames,
             a->cy.unplaced, a->cy.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
+    fprintf(f, "   \"rig\": {\"received\": %ld, \"rejected\": %ld},\n", a->rig_received, a->rig_rejected);
     fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": %.3f, "
                "\"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": %.3f, "
                "\"lateness_bucket_max_ms\": %.3f, \"lateness_budget_ms\": %.3f, \"skipped_periods\": %ld, "
@@ -278,7 +280,7 @@ static int run(app_t *a)
     for (int i = 0; i < REQ_RING; i++) a->req_start[i] = -1;
     if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
-    const long max_cycles = (long)((a->cfg.base.plant.duration_s + 10.0) / 0.002);
+    const long max_cycles = (long)((a->cfg.duration_s + 10.0) / (1e-6 * LINDY_PERIOD_US));
     while (!g_stop && a->cy.k < max_cycles) {
         if (a->cy.k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
         if (lindy_ctl_cycle(a)) return -1;

@@ -165,7 +165,7 @@ static int process_frame(run_t *r, const lindy_roicam_frame_t *f)
     const lindy_roi_t roi = { f->pixels, f->x, f->y, f->w, f->h };
     lindy_edge_result_t res;
     double t0 = mono_us();
-    int rc = lindy_edge_fit(&r->cam, &roi, (const lindy_real_t(*)[3])pr.pred, &r->cfg.edge, &res);
+    int rc = lindy_edge_fit(&r->cam, &roi, (const lindy_real_t(*)[3])pr.pred, &r->cfg.ob.edge, &res);
     double t1 = mono_us();
     if (rc != LINDY_OK) return failf(r, "edge fit", lindy_status_name(rc));
     const int64_t t_mid = (f->exposure_start_us + f->exposure_end_us) / 2;
@@ -234,15 +234,15 @@ static int on_frame(const lindy_roi_frame_t *f, void *user)
 static int request_roi(run_t *r, long k, int64_t now_us)
 {
     const int leg = (int)(k % NLEG);
-    const int64_t t_mid = now_us + r->cfg.exposure_us / 2;
+    const int64_t t_mid = now_us + r->cfg.ob.exposure_us / 2;
     lindy_real_t acc[4], x[4], xd[4];
     cmd_accel(r, 1e-6 * (double)t_mid, acc);
     lindy_obs_predict(&r->obs, t_mid, acc, x, xd); /* thesis (3.48) */
     lindy_roipred_t pr;
     int rod;
     lindy_real_t frac;
-    lindy_roipred_schedule(&r->cfg.roi, r->visits[leg], r->last_rod[leg], &rod, &frac);
-    int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.roi, x, leg, rod, frac, &r->kin_pred, &pr);
+    lindy_roipred_schedule(&r->cfg.ob.roi, r->visits[leg], r->last_rod[leg], &rod, &frac);
+    int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.ob.roi, x, leg, rod, frac, &r->kin_pred, &pr);
     if (rc != LINDY_OK) {
         r->unplaced++;
         if (!r->quiet && r->unplaced <= 10)
@@ -253,7 +253,7 @@ static int request_roi(run_t *r, long k, int64_t now_us)
     pending_t *slot = find_pending(r, 0);
     if (!slot) return failf(r, "camera", "more than 8 ROIs in flight");
     lindy_roi_request_t msg;
-    const int64_t seq = lindy_roicam_request(&r->drv, now_us, pr.x, pr.y, pr.w, pr.h, now_us, r->cfg.exposure_us, &msg);
+    const int64_t seq = lindy_roicam_request(&r->drv, now_us, pr.x, pr.y, pr.w, pr.h, now_us, r->cfg.ob.exposure_us, &msg);
     if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
     slot->seq = seq;
     slot->pred = pr;
@@ -333,17 +333,17 @@ static int setup(run_t *r)
     r->t0_us = (int64_t)r->settle_k * 2000;
     /* The observer sees through the camera it believes in: the true one with the calibration error. */
     lindy_camera_params_t believed;
-    lindy_cam_believed(&r->p->camera, c->calib_rot_deg, c->calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
+    lindy_cam_believed(&r->p->camera, c->plant.calib_rot_deg, c->plant.calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
-    if (lindy_roipred_check_opts(&c->roi, &r->cam) != LINDY_OK) return failf(r, "[observer] roi_px", "does not fit the sensor");
-    lindy_obs_opts_t oo = c->obs;
+    if (lindy_roipred_check_opts(&c->ob.roi, &r->cam) != LINDY_OK) return failf(r, "[observer] roi_px", "does not fit the sensor");
+    lindy_obs_opts_t oo = c->ob.obs;
     for (int i = 0; i < NLEG; i++) r->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
     for (int i = 0; i < NLEG; i++) {
         const double counts = (double)r->p->leg[i].act.encoder_counts * (double)r->p->leg[i].act.gear_ratio;
         r->q_res[i] = 2 * M_PI / counts;
     }
-    if (!c->encoder_sigma_set) oo.encoder_sigma_rad = (lindy_real_t)(r->q_res[0] / sqrt(12.0));
+    if (!c->ob.encoder_sigma_set) oo.encoder_sigma_rad = (lindy_real_t)(r->q_res[0] / sqrt(12.0));
     rc = lindy_obs_init(&r->obs, &r->model, &r->cam, &oo, &r->scratch);
     if (rc != LINDY_OK) return failf(r, "observer", "options rejected");
     if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, 5000))
@@ -409,7 +409,7 @@ static int write_metrics(run_t *r, const char *dir, const char *name, long cycle
             m.pos_err_max_m, m.n, r->update_errors, r->obs.diverged ? "true" : "false", variant_name(o),
             o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window,
             o->fusion ? "encoders" : "none", o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false",
-            r->cfg.edge.robust ? "true" : "false", r->cfg.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
+            r->cfg.ob.edge.robust ? "true" : "false", r->cfg.ob.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
     fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"roi_pred_err_px_mean\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n",
             r->pred_err_max, r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0, r->losses, r->rois);
     fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"plant_loop_violation_max_m\": %.3g,\n", r->partial,

@@ -39,7 +39,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "camera/camera_model.h"
 #include "can.h"
+#include "conf/conf_camera.h"
+#include "conf/conf_text.h"
+#include "ctl/ctl_config.h"
 #include "ctl/ctl_drives.h"
 #include "ctrl/safety.h"
 #include "lcm_link.h"
@@ -322,8 +326,10 @@ static int start_processes(runner_t *r, const char *dir)
     if (r->plant < 0) return -1;
     char outarg[1200];
     snprintf(outarg, sizeof outarg, "%s", dir);
+    char calib[1200];
+    snprintf(calib, sizeof calib, "%s/camera.ini", dir);
     char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
-                        r->o.realtime ? "--realtime" : "--lockstep", "--seed", seed, "--out", outarg, NULL };
+                        r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", outarg, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only */
     r->ctl = spawn(ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"));
@@ -457,17 +463,44 @@ static int plots(const runner_t *r, const char *dir)
 
 //---------------------------------------------------------------- main
 
+/* DIR/camera.ini: the camera the controller is handed (lindy-ctl --calibration), the true one
+ * with the scenario's calibration error ([noise] calib_rot_deg, calib_pos_m). The controller
+ * knows no more of the plant's camera than this file says. */
+static int write_believed_camera(const runner_t *r, const char *dir)
+{
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    if (!p) { fprintf(stderr, "lindy-run: robot '%s' is not supported\n", r->cfg.robot); return -1; }
+    lindy_camera_params_t believed;
+    lindy_cam_believed(&p->camera, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, r->cfg.noise.seed ^ 0x5eedca1bULL, &believed);
+    char path[1200], note[256];
+    snprintf(path, sizeof path, "%s/camera.ini", dir);
+    snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
+             p->name, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, (unsigned long long)r->cfg.noise.seed);
+    FILE *f = fopen(path, "w");
+    const int bad = !f || lindy_conf_camera_write(f, &believed, note);
+    if (f && fclose(f)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return -1; }
+    if (bad) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return -1; }
+    return 0;
+}
+
 static int setup(runner_t *r, char *dir, size_t dirsz)
 {
     char err[1024];
-    static char buf[LINDY_PLANT_CFG_FILE_MAX + 2];
+    static char buf[LINDY_CFG_FILE_MAX + 2];
     lindy_plant_config_defaults(&r->cfg);
-    if (lindy_plant_config_read_file(r->o.scenario, buf, err, sizeof err) ||
+    if (lindy_cfg_read_file(r->o.scenario, buf, err, sizeof err) ||
         lindy_plant_config_load_string(&r->cfg, buf, r->o.scenario, err, sizeof err)) {
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
     if (r->o.seed >= 0) r->cfg.noise.seed = (uint64_t)r->o.seed;
+    /* The same text, read once, for the controller's sections: refused here, before anything starts. */
+    static lindy_ctl_config_t ctl;
+    lindy_ctl_config_defaults(&ctl);
+    if (lindy_ctl_config_load_string(&ctl, buf, r->o.scenario, err, sizeof err) || lindy_ctl_config_check(&ctl, err, sizeof err)) {
+        fprintf(stderr, "lindy-run: %s\n", err);
+        return 1;
+    }
     r->has_faults = strstr(buf, "[fault.") != NULL;
     const char *base = strrchr(r->o.scenario, '/');
     snprintf(r->name, sizeof r->name, "%s", base ? base + 1 : r->o.scenario);
@@ -480,6 +513,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     for (char *p = tmp + 1; *p; p++)
         if (*p == '/') { *p = 0; mkdir(tmp, 0777); *p = '/'; }
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
+    if (write_believed_camera(r, dir)) return 1;
     /* One multicast group and port per run: parallel runs stay apart. The ports stay below
      * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be
      * given, which would make the bind of this run fail. */

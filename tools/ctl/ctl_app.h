@@ -40,9 +40,8 @@
 #define LOCKSTEP_FRAME_WAIT_MS 1000 /* a frame takes the plant about 1 ms to render */
 
 typedef struct {
-    const char *scenario, *bus, *lcm_url, *out;
+    const char *scenario, *bus, *lcm_url, *out, *calibration;
     int realtime, quiet, cpu;
-    long long seed;
 } options_t;
 
 typedef struct {
@@ -64,10 +63,14 @@ typedef struct {
     lindy_lcm_link_t link;
     lindy_ctl_vision_t vis;
     lindy_lcm_sub_t gt_sub;
-    lindy_ground_truth_t gt;          /* space = ee: the emulated end-effector sensor's source */
-    int have_gt;
+    lindy_ground_truth_t gt;          /* lockstep: the plant's mark that a period is answered */
     int64_t gt_seq;                   /* newest ground-truth period seen */
-    uint64_t ee_rng;
+    lindy_lcm_sub_t rig_sub;
+    lindy_rig_io_t rig_msg;           /* the receive buffer */
+    lindy_rig_io_t rig;               /* the newest accepted rig message */
+    int64_t rig_seq;                  /* its period, -1 before the first */
+    int rig_fresh;                    /* 1: its nan_mask has not been handed to a cycle yet */
+    long rig_received, rig_rejected;
     lindy_clock_t clk;
     char rt_msg[256];
     int64_t t_nmt_us;                 /* master time base (lockstep) */
@@ -97,6 +100,9 @@ int64_t lindy_ctl_sim_us(long k);
 void lindy_ctl_record_fault(app_t *a, const char *kind, const char *cause, int64_t t_us);
 /** Records the master's fault events; 1 (and *node) when there was one. */
 int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node);
+/** The receive path of the rig's signals (rig_io_t): checks, copies, flags; a message that is
+ *  malformed or not newer than the last is counted and dropped. */
+void lindy_ctl_on_rig(const lindy_lcm_sub_t *sub, void *user);
 /** One 2 ms cycle (DESIGN 1). 0 or -1 with a->err. */
 int lindy_ctl_cycle(app_t *a);
 

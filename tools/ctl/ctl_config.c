@@ -8,7 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "config_text.h"
+#include "conf/conf_camera.h"
+#include "conf/conf_text.h"
+#include "conf/conf_traj.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
@@ -20,7 +22,7 @@ static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
  * takes is predicted to that instant from each sensor's own sample instant (the encoders at
  * t_k, the observer's state at its newest exposure mid-time, the end-effector sample at its
  * stamp), so the sensors' lags need no lead of their own. */
-double lindy_ctl_model_lead_s(double period_s) { return 1.5 * period_s + LINDY_CTL_DRIVE_LAG_S; }
+double lindy_ctl_model_lead_s(void) { return 1.5e-6 * LINDY_PERIOD_US + LINDY_CTL_DRIVE_LAG_S; }
 
 double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
 {
@@ -32,7 +34,7 @@ double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
      * model's 3.2 ms (72 against 273 um, 109 against 121 um), so they keep them. */
     if (c->space == LINDY_SPACE_JOINT) return 0.0025;
     if (c->space == LINDY_SPACE_EE) return 0.0035;
-    return lindy_ctl_model_lead_s(LINDY_PLANT_PERIOD_S);
+    return lindy_ctl_model_lead_s();
 }
 
 const char *lindy_space_name(lindy_space_t s)
@@ -43,9 +45,10 @@ const char *lindy_space_name(lindy_space_t s)
 void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
 {
     memset(c, 0, sizeof *c);
-    lindy_observe_config_defaults(&c->base);
-    /* The controller runs against the drives. */
-    c->base.plant.source = LINDY_PLANT_SRC_CAN;
+    snprintf(c->robot, sizeof c->robot, "quattro");
+    c->duration_s = 3.0;
+    lindy_traj_spec_defaults(&c->traj);
+    lindy_conf_observer_defaults(&c->ob);
     c->space = LINDY_SPACE_LCS;
     c->omega_radps = 60;
     c->zeta = 1.0;
@@ -55,8 +58,6 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->lead_s = -1; /* by space: lindy_ctl_config_check() */
     c->track_err_max_m = 0.02;
     c->track_err_max_rad = 0.2;
-    c->ee_noise_m = 1e-4;
-    c->ee_noise_deg = 0.01;
     c->lateness_allow_s = 0.001;
     c->lateness_budget_s = 0.025;
 }
@@ -72,7 +73,7 @@ typedef struct {
 static const num_key_t g_num[] = {
     NUM(omega_radps, 0, 1000, 1),     NUM(zeta, 0, 10, 1),      NUM(torque_frac, 0, 1, 1),
     NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(lead_s, 0, 0.01, 0),    NUM(track_err_max_m, 0, 1, 1),
-    NUM(track_err_max_rad, 0, 10, 1), NUM(ee_noise_m, 0, 0.01, 0), NUM(ee_noise_deg, 0, 10, 0),
+    NUM(track_err_max_rad, 0, 10, 1),
     NUM(lateness_allow_s, 0, 0.002, 0), NUM(lateness_budget_s, 0, 1, 1),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
@@ -100,9 +101,11 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         *(double *)((char *)c + g_num[i].off) = d;
         return 0;
     }
+    if (!strcmp(key, "ee_noise_m") || !strcmp(key, "ee_noise_deg"))
+        return lindy_cfg_fail(err, errsz, "[controller] %s: the end-effector sensor is the plant's: set [noise] %s", key, key);
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                          "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s, ee_noise_m, ee_noise_deg)",
+                          "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s)",
                           key);
 }
 
@@ -112,11 +115,40 @@ typedef struct {
     int failed;
 } ini_ctx_t;
 
+/* [scenario]: the keys the controller takes; seed is the plant's (its noise and faults). */
+static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, char *err, size_t errsz)
+{
+    if (!strcmp(key, "name")) {
+        snprintf(c->name, sizeof c->name, "%s", v);
+        return 0;
+    }
+    if (!strcmp(key, "robot")) {
+        if (!lindy_params_find(v)) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro or delta", v);
+        snprintf(c->robot, sizeof c->robot, "%s", v);
+        return 0;
+    }
+    if (!strcmp(key, "duration_s")) {
+        double d;
+        if (lindy_cfg_number(v, &d) || !(d > 0) || d > 86400)
+            return lindy_cfg_fail(err, errsz, "[scenario] duration_s = '%s': expected a number in (0, 86400]", v);
+        c->duration_s = d;
+        return 0;
+    }
+    if (!strcmp(key, "seed")) return 0;
+    return lindy_cfg_fail(err, errsz, "[scenario] %s: unknown key (known: name, robot, duration_s, seed)", key);
+}
+
 static int on_key(void *user, const char *sec, const char *key, const char *v)
 {
     ini_ctx_t *x = user;
+    const unsigned owner = lindy_cfg_section_owner(sec);
     int rc = 0;
-    if (!strcmp(sec, "controller")) rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
+    if (!owner) rc = lindy_cfg_fail(x->msg, sizeof x->msg, "[%s]: unknown section (known: " LINDY_CFG_SECTIONS ")", sec);
+    else if (!(owner & LINDY_CFG_OWNER_CTL)) rc = 0; /* the plant's: not read here */
+    else if (!strcmp(sec, "scenario")) rc = scenario_key(x->c, key, v, x->msg, sizeof x->msg);
+    else if (!strcmp(sec, "trajectory")) rc = lindy_traj_config_set(&x->c->traj, key, v, x->msg, sizeof x->msg);
+    else if (!strcmp(sec, "observer")) rc = lindy_conf_observer_set(&x->c->ob, key, v, x->msg, sizeof x->msg);
+    else rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
     if (rc < 0) {
         x->failed = 1;
         return 0;
@@ -124,29 +156,39 @@ static int on_key(void *user, const char *sec, const char *key, const char *v)
     return 1;
 }
 
-int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz)
+int lindy_ctl_config_load_string(lindy_ctl_config_t *c, const char *text, const char *name, char *err, size_t errsz)
 {
-    static char buf[LINDY_PLANT_CFG_FILE_MAX + 2];
-    snprintf(c->path, sizeof c->path, "%s", path);
-    if (lindy_observe_config_load(&c->base, path, err, errsz)) return -1;
-    if (lindy_plant_config_read_file(path, buf, err, errsz)) return -1;
-    static ini_ctx_t x;
+    snprintf(c->path, sizeof c->path, "%s", name);
+    ini_ctx_t x;
     memset(&x, 0, sizeof x);
     x.c = c;
-    const int line = ini_parse_string(buf, on_key, &x);
+    const int line = ini_parse_string(text, on_key, &x);
     if (line == 0) return 0;
-    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", path, line, x.msg);
-    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", path, line);
+    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, x.msg);
+    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", name, line);
+}
+
+int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz)
+{
+    static char buf[LINDY_CFG_FILE_MAX + 2];
+    if (lindy_cfg_read_file(path, buf, err, errsz)) return -1;
+    return lindy_ctl_config_load_string(c, buf, path, err, errsz);
+}
+
+int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz)
+{
+    if (lindy_conf_camera_load(&c->camera, path, err, errsz)) return -1;
+    c->have_camera = 1;
+    return 0;
 }
 
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 {
-    if (lindy_plant_config_check(&c->base.plant, err, errsz)) return -1;
-    if (lindy_obs_check_opts(&c->base.obs) != LINDY_OK)
-        return lindy_cfg_fail(err, errsz, "[observer]: options out of range");
-    if (lindy_edge_check_opts(&c->base.edge) != LINDY_OK)
-        return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");
-    if (c->base.exposure_us >= 2000)
-        return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", c->base.exposure_us);
-    return 0;
+    static lindy_traj_t t; /* large; the configuration is read before the cycle starts */
+    const lindy_robot_params_t *p = lindy_params_find(c->robot);
+    if (!p) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': unknown", c->robot);
+    const char *why = NULL;
+    if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK)
+        return lindy_cfg_fail(err, errsz, "%s: [trajectory]: %s", c->path, why ? why : "cannot be planned");
+    return lindy_conf_observer_check(&c->ob, err, errsz);
 }

@@ -1,11 +1,20 @@
 /* Configuration of lindy-ctl: the scenario file of DESIGN §5 as the
- * controller reads it.
- *
- * The plant's sections ([scenario], [trajectory] type, [noise], [plant],
- * [camera]) are validated by the plant's own loader (sim/plant_config.h) and
- * the [observer] keys by lindy-observe's (tools/observe/observe_config.h), so
- * that both processes accept and refuse exactly the same files. The keys
- * only the controller reads:
+ * controller reads it. The controller's loader reads only the sections it
+ * owns (hal/conf/conf_text.h) and skips the plant's ([noise], [plant],
+ * [camera], [fault.N]) unread, so the firmware links no parser of the plant:
+ *   [scenario]   name, robot (a parameter set of core/robot), duration_s
+ *                (0, 86400]; seed is the plant's
+ *   [trajectory] every key, by the one reader of them (hal/conf/conf_traj.h),
+ *                so that the controller plans the motion the plant's playback
+ *                source and lindy-observe play; a spec the planner refuses is
+ *                refused, naming the reason, before the drives are touched
+ *   [observer]   hal/conf/conf_observer.h
+ * The camera the controller believes in is the parameter set's, or the one of
+ * a calibration file (--calibration FILE, hal/conf/conf_camera.h); lindy-run
+ * writes the one the scenario makes it believe. The end-effector sensor
+ * (space = ee) and the nan_torque fault are the plant's ([noise] ee_noise_m,
+ * ee_noise_deg; [fault.N]) and reach the controller as the rig's signals
+ * (rig_io_t).
  *   [controller] (defaults in parentheses)
  *     space = lcs            lcs | bs | es | ee | joint (thesis 3.3)
  *     omega_radps = 60       (0, 1000]: Kp = omega^2, Kd = 2 zeta omega
@@ -31,54 +40,58 @@
  *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
  *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
- *     ee_noise_m = 1e-4      [0, 0.01]: end-effector sensor noise of space = ee (3.3.4.4)
- *     ee_noise_deg = 0.01    [0, 10]
- * Any other [controller] key, or a bad value, is an error naming file:line.
- * [fault.N] sections are the plant's: base.plant.faults holds them as the
- * plant's parser validated them. The controller injects those of kind =
- * nan_torque into its own torque output: at_s, duration_s (0: one cycle),
- * target (motor 1..4, 0 = all).
- * [trajectory]: read by the plant's loader (sim/traj_config.h) into
- *   base.plant.traj, so that the controller plans the motion the plant's
- *   playback source and lindy-observe play; a spec the planner refuses is
- *   refused there, naming file:line, before the drives are touched.
+ * Any other section or key, or a bad value, is an error naming file:line.
  */
 #ifndef LINDY_TOOLS_CTL_CONFIG_H
 #define LINDY_TOOLS_CTL_CONFIG_H
 
 #include <stddef.h>
 
-#include "../observe/observe_config.h"
+#include "conf/conf_observer.h"
+#include "robot/robot_params.h"
 #include "traj/traj.h"
 
 typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
 
 typedef struct {
-    lindy_observe_config_t base;   /**< plant sections, [observer], edge fit, ROI prediction */
+    char name[128];                /**< [scenario] name */
+    char robot[32];                /**< [scenario] robot */
+    double duration_s;             /**< [scenario] duration_s: from READY to the end of the run */
+    lindy_traj_spec_t traj;        /**< [trajectory] */
+    lindy_conf_observer_t ob;      /**< [observer] */
     lindy_space_t space;
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
-    double ee_noise_m, ee_noise_deg;
     double lateness_allow_s, lateness_budget_s;
+    int have_camera;               /**< 1: camera holds a calibration file's camera */
+    lindy_camera_params_t camera;
     char path[512];
 } lindy_ctl_config_t;
 
 void lindy_ctl_config_defaults(lindy_ctl_config_t *c);
 
+/** Applies a scenario text (its controller sections); name labels messages. 0, or -1 with
+ *  "name:line: ..." in err. */
+int lindy_ctl_config_load_string(lindy_ctl_config_t *c, const char *text, const char *name, char *err, size_t errsz);
+
 /** Reads the scenario file. Returns 0, or -1 with "file:line: ..." in err. */
 int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz);
 
-/** Cross-checks the configuration. 0 or -1 with err. */
+/** Reads a calibration file (--calibration): the camera believed in place of the parameter set's.
+ *  0 or -1 with err. */
+int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz);
+
+/** Cross-checks the configuration (robot known, trajectory plannable, observer options). 0 or -1 with err. */
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz);
 
 const char *lindy_space_name(lindy_space_t s);
 
-/** The drives' torque-lag time constant, their data sheet's figure (sim/drive/drive402.h). */
+/** The drives' torque-lag time constant, their data sheet's figure (the emulated drives': sim/drive/drive402.h). */
 #define LINDY_CTL_DRIVE_LAG_S 0.0002
 
 /** The latency model's lead: RPDO latch one period after the cycle, the held torque's middle,
- *  the drive's lag: 1.5 period_s + LINDY_CTL_DRIVE_LAG_S (3.2 ms at 2 ms). */
-double lindy_ctl_model_lead_s(double period_s);
+ *  the drive's lag: 1.5 period + LINDY_CTL_DRIVE_LAG_S (3.2 ms at 2 ms). */
+double lindy_ctl_model_lead_s(void);
 
 /** [controller] lead_s, or the space's default when the file does not set it: the model's lead
  *  for LCS, BS and ES, the measured optima for EE and JOINT (ctl_config.c says why). */

@@ -57,16 +57,6 @@ int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node)
 
 int64_t lindy_ctl_sim_us(long k) { return (int64_t)k * PERIOD_US; }
 
-static uint64_t splitmix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-static double uniform_pm1(uint64_t *s) { return 2.0 * ((double)(splitmix(s) >> 11) * (1.0 / 9007199254740992.0)) - 1.0; }
-
 /* The supervisor's latched cause in words, with what its detail means. */
 static void describe_cause(const lindy_sm_t *sm, char *out, size_t outsz)
 {
@@ -118,16 +108,53 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
 
 /* thesis 3.3.4.4: the emulated end-effector sensor of 100 um / 0.01 deg, uniform noise on the
  * plant's pose; its velocity passes through. */
-static void ee_sample(app_t *a, lindy_cycle_in_t *in)
+/* Bounds of an end-effector sample: a pose within 10 m and 100 rad, rates within 1000. */
+#define RIG_POSE_MAX 10.0
+#define RIG_RATE_MAX 1000.0
+
+static int rig_ok(const lindy_rig_io_t *m, int64_t last_seq)
 {
-    if (a->cfg.space != LINDY_SPACE_EE || !a->have_gt) return;
-    in->ee_valid = 1;
-    in->ee_t_us = a->gt.timestamp_us;
-    for (int i = 0; i < 4; i++) {
-        const double noise = i < 3 ? a->cfg.ee_noise_m : a->cfg.ee_noise_deg * M_PI / 180.0;
-        in->ee_pose[i] = (lindy_real_t)(a->gt.pose[i] + noise * uniform_pm1(&a->ee_rng));
-        in->ee_vel[i] = (lindy_real_t)a->gt.pose_vel[i];
+    if (m->seq < 0 || m->seq <= last_seq || m->seq > INT64_MAX / LINDY_PERIOD_US) return 0;
+    if (m->timestamp_us != m->seq * LINDY_PERIOD_US || (m->ee_valid != 0 && m->ee_valid != 1)) return 0;
+    if (m->nan_mask < 0 || m->nan_mask >= (1 << NQ)) return 0;
+    if (!m->ee_valid) return 1;
+    if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us) return 0;
+    for (int i = 0; i < 4; i++)
+        if (!isfinite(m->ee_pose[i]) || !isfinite(m->ee_vel[i]) || fabs(m->ee_pose[i]) > (i < 3 ? RIG_POSE_MAX : 100.0) ||
+            fabs(m->ee_vel[i]) > RIG_RATE_MAX)
+            return 0;
+    return 1;
+}
+
+void lindy_ctl_on_rig(const lindy_lcm_sub_t *sub, void *user)
+{
+    app_t *a = user;
+    const lindy_rig_io_t *m = sub->dst;
+    a->rig_received++;
+    if (!rig_ok(m, a->rig_seq)) {
+        a->rig_rejected++;
+        return;
     }
+    a->rig = *m;
+    a->rig_seq = m->seq;
+    a->rig_fresh = 1;
+}
+
+/* The rig's signals for this cycle: the end-effector sample (space = ee) and the fault-injection
+ * line, whose mask acts on one cycle per message (in lockstep the message of this period). */
+static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
+{
+    if (a->rig_seq < 0) return;
+    if (a->cfg.space == LINDY_SPACE_EE && a->rig.ee_valid) {
+        in->ee_valid = 1;
+        in->ee_t_us = a->rig.ee_t_us;
+        for (int i = 0; i < 4; i++) {
+            in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
+            in->ee_vel[i] = (lindy_real_t)a->rig.ee_vel[i];
+        }
+    }
+    if (a->rig_fresh) in->nan_mask = a->rig.nan_mask;
+    a->rig_fresh = 0;
 }
 
 /* Telemetry holds the reference and the estimate at the cycle instant t_us, the instant of
@@ -178,24 +205,6 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
         t->roi_pred_err_px = (float)o->frame_pred_err_px;
     }
     lindy_lcm_publish_ctl_telemetry(&a->link, NULL, t);
-}
-
-/* [fault.N] kind = nan_torque: the motors whose law output becomes NaN this cycle (the plant's
- * parser validated the sections; duration 0 here means one cycle). */
-static int nan_mask(const app_t *a, int64_t t_sim)
-{
-    const lindy_plant_config_t *pc = &a->cfg.base.plant;
-    int mask = 0;
-    for (int f = 0; f < pc->nfaults; f++) {
-        const lindy_fault_spec_t *n = &pc->faults[f];
-        if (n->kind != LINDY_FAULT_NAN_TORQUE) continue;
-        const int64_t t0 = (int64_t)llround(n->at_s * 1e6);
-        const int64_t t1 = t0 + (n->duration_s > 0 ? (int64_t)llround(n->duration_s * 1e6) : PERIOD_US);
-        if (t_sim < t0 || t_sim >= t1) continue;
-        for (int i = 0; i < NQ; i++)
-            if (n->target == 0 || n->target == i + 1) mask |= 1 << i;
-    }
-    return mask;
 }
 
 /* Milliseconds left until by_us after this cycle's SYNC went out (at least 0). The answers are
@@ -312,8 +321,7 @@ int lindy_ctl_cycle(app_t *a)
         if (a->t_sync_prev_ns > 0) in.sync_gap_us = (a->t_sync_ns - a->t_sync_prev_ns) / 1000;
         if (a->t_rpdo_ns > 0) in.setpoint_age_us = (lindy_clock_mono_ns() - a->t_rpdo_ns) / 1000;
     }
-    ee_sample(a, &in);
-    in.nan_mask = nan_mask(a, t_sim);
+    rig_inputs(a, &in);
     const long late_before = cy->sm.late_cycles;
     lindy_cycle_out_t o;
     lindy_cycle_step(&a->cm, cy, &in, &o);

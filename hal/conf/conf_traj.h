@@ -1,11 +1,12 @@
 /* The [trajectory] section of a scenario file (DESIGN.md section 5), parsed
  * into the core's lindy_traj_spec_t (core/traj/traj.h).
  *
- * The one reader of these keys: the plant (its playback source), lindy-observe
- * and lindy-ctl all take the spec from the plant's configuration
- * (sim/plant_config.h), so that a file means the same motion to every tool.
- * It lives in sim/ because the plant may not depend on the tools and the core
- * reads no text.
+ * The one reader of these keys: the plant (its playback source, through
+ * sim/plant_config.h), lindy-observe and the controller (tools/ctl/
+ * ctl_config.h) all take the spec from it, so that a file means the same
+ * motion to every tool. It lives in hal/conf/ because both the plant and the
+ * firmware read it, the firmware may not link the plant, and the core reads
+ * no text.
  *
  * Keys, with the defaults of lindy_traj_spec_defaults():
  *   type = circle         circle | halfcircle | square | lissajous | waypoints | hold
@@ -23,8 +24,8 @@
  * (limits the path cannot keep, too few waypoints) are the planner's
  * (lindy_traj_init()), which names the key in its reason.
  */
-#ifndef LINDY_SIM_TRAJ_CONFIG_H
-#define LINDY_SIM_TRAJ_CONFIG_H
+#ifndef LINDY_HAL_CONF_TRAJ_H
+#define LINDY_HAL_CONF_TRAJ_H
 
 #include <stddef.h>
 
@@ -36,4 +37,4 @@ int lindy_traj_config_set(lindy_traj_spec_t *spec, const char *key, const char *
 /** Whether key is a [trajectory] key. */
 int lindy_traj_config_key_known(const char *key);
 
-#endif /* LINDY_SIM_TRAJ_CONFIG_H */
+#endif /* LINDY_HAL_CONF_TRAJ_H */

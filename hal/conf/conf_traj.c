@@ -1,6 +1,6 @@
-/* The [trajectory] section (see traj_config.h). */
+/* The [trajectory] section (see conf_traj.h). */
 #define _POSIX_C_SOURCE 200809L /* strtok_r */
-#include "traj_config.h"
+#include "conf/conf_traj.h"
 
 #include <errno.h>
 #include <math.h>
@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "config_text.h"
+#include "conf/conf_text.h"
 
 #define KNOWN_KEYS                                                                                                  \
     "type, size_m, planes, rotate_x_deg, offset_m, peak_speed_mps, peak_accel_mps2, theta_amp_rad, freq_ratio, "   \

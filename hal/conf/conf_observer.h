@@ -1,0 +1,57 @@
+/* The [observer] section of a scenario file (DESIGN §5): the observer's, the
+ * edge fit's and the ROI prediction's options and the ROIs' exposure, read by
+ * the controller (tools/ctl/ctl_config.h) and by lindy-observe
+ * (tools/observe/observe_config.h) alike.
+ *
+ * Keys (defaults in parentheses):
+ *   window = 4            K, 1..LINDY_OBS_MAX_WINDOW (3.17)
+ *   evolution = const_accel   const_vel | const_accel (3.18, 3.21)
+ *   fusion = encoders     encoders | none (improvement c); none is vision only
+ *   damping = 1e-3        mu of (3.32), relative to the largest column norm
+ *   velocity = filter     filter | thesis (3.2.3.3: velocity from the pose law)
+ *   timestamps = exposure exposure | nominal (improvement a)
+ *   accel_prior = on      on | off: the commanded acceleration as the evolution prior (b)
+ *   robust = on           on | off: Tukey weights on contour points (d)
+ *   roi_schedule = alternate  alternate | fixed: both rods of a leg at both ends of their
+ *                         span in turn, or the thesis's one rod at mid-span (roi_predict.h)
+ *   image_sigma_px = 1.2  (0, 100]: the contour noise the image rows are weighted for
+ *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
+ *   model_sigma_rad = 2e-4 [0, 0.1]
+ *   roi_px = 48           8..128
+ *   exposure_us = 500     1..1999: shorter than the 2 ms cycle
+ *   div_resid_px = 3      (0, 1000]
+ *   div_count = 10        1..100000
+ *   accel_noise_mps2 = 5, accel_noise_radps2 = 50       filter process noise, 8 states
+ *   jerk_noise_mps3 = 4000, jerk_noise_radps3 = 40000   filter process noise, 12 states
+ * fusion and image_sigma_px differ from the core's lindy_obs_defaults() (vision
+ * only, 0.3 px): the defaults here are the best measured configuration of the
+ * controller's cases (README, "The firmware app and the scenario runner").
+ * Any other key, or a bad value, is an error.
+ */
+#ifndef LINDY_HAL_CONF_OBSERVER_H
+#define LINDY_HAL_CONF_OBSERVER_H
+
+#include <stddef.h>
+
+#include "vision/edge_fit.h"
+#include "vision/observer.h"
+#include "vision/roi_predict.h"
+
+typedef struct {
+    lindy_obs_opts_t obs;
+    lindy_edge_opts_t edge;
+    lindy_roipred_opts_t roi;
+    int exposure_us;
+    int encoder_sigma_set;   /**< encoder_sigma_rad given: else the parameter set's quantisation */
+} lindy_conf_observer_t;
+
+/** The documented defaults. */
+void lindy_conf_observer_defaults(lindy_conf_observer_t *o);
+
+/** Sets one [observer] key from its text. 0, or -1 with "[observer] key ...: ..." in err. */
+int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const char *value, char *err, size_t errsz);
+
+/** Cross-checks the options (the core's own checks, the exposure within the cycle). 0 or -1 with err. */
+int lindy_conf_observer_check(const lindy_conf_observer_t *o, char *err, size_t errsz);
+
+#endif /* LINDY_HAL_CONF_OBSERVER_H */
