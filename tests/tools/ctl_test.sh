@@ -104,7 +104,10 @@ printf '[controller]\nspace = lcs\nbogus = 1\n' >"$OUT/bad1.ini"
 printf '[controller]\nspace = sideways\n' >"$OUT/bad2.ini"
 printf '[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0\n' >"$OUT/bad3.ini"
 printf '[controller]\nomega_radps = -3\n' >"$OUT/bad4.ini"
-for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps; do
+printf '[scenario]\nname = x\n[wobble]\nk = 1\n' >"$OUT/bad5.ini"
+printf '[controller]\nee_noise_m = 0.001\n' >"$OUT/bad6.ini"
+printf '[scenario]\nrobot = quattro\nseeds = 3\n' >"$OUT/bad7.ini"
+for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:4:wobble bad6:2:'noise\] ee_noise_m' bad7:3:seeds; do
     f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
     msg=$("$CTL" "$OUT/$f.ini" --bus loopback --quiet 2>&1); rc=$?
     if [ $rc -eq 1 ] && grep -q "$f.ini:$line" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))
@@ -112,6 +115,25 @@ for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps; do
 done
 if "$RUN" "$OUT/bad1.ini" --bus loopback --out "$OUT/x" --quiet >/dev/null 2>&1; then ko "lindy-run accepted a bad scenario"
 else pass=$((pass + 1)); fi
+# The plant's sections are not the controller's: a typo there passes lindy-ctl (it does not read
+# them) and is refused by lindy-run, which reads the file for both owners.
+printf '[noise]\nmass_frak = 0.1\n' >"$OUT/plant_typo.ini"
+msg=$("$CTL" "$OUT/plant_typo.ini" --bus loopback --quiet --calibration /nonexistent 2>&1); rc=$?
+if [ $rc -eq 1 ] && grep -q "/nonexistent" <<<"$msg"; then pass=$((pass + 1))
+else ko "plant_typo: lindy-ctl read the plant's section or took a missing calibration: rc $rc, $msg"; fi
+msg=$("$RUN" "$OUT/plant_typo.ini" --bus loopback --out "$OUT/x" --quiet 2>&1); rc=$?
+if [ $rc -eq 1 ] && grep -q "plant_typo.ini:2" <<<"$msg" && grep -q mass_frak <<<"$msg"; then pass=$((pass + 1))
+else ko "plant_typo: lindy-run: rc $rc, $msg"; fi
+# Calibration files: the one lindy-run wrote is taken (a READY run above), broken ones are refused.
+cal="$OUT/noise/camera.ini"
+if [ -s "$cal" ] && grep -q '^rot_row3 = ' "$cal"; then pass=$((pass + 1)); else ko "lindy-run wrote no $cal"; fi
+for c in 'missing:s/^fx = .*//:fx\: missing' 'reflection:s/^rot_row3 = \(.*\) \(.*\) \(.*\)/rot_row3 = \1 \2 1/:not a rotation' \
+         'twice:s/^cy = \(.*\)/cy = \1\ncy = 3/:given twice' 'range:s/^fy = .*/fy = -5/:fy = '; do
+    n=${c%%:*}; rest=${c#*:}; expr=${rest%%:*}; want=${rest#*:}
+    sed "$expr" "$cal" >"$OUT/cal_$n.ini"
+    msg=$("$CTL" scenarios/circle-2mps.ini --bus loopback --quiet --calibration "$OUT/cal_$n.ini" 2>&1); rc=$?
+    if [ $rc -eq 1 ] && grep -q "$want" <<<"$msg"; then pass=$((pass + 1)); else ko "calibration $n: rc $rc, $msg"; fi
+done
 if "$RUN" scenarios/circle-2mps.ini --bus sideways --out "$OUT/x" >/dev/null 2>&1; then ko "lindy-run accepted --bus sideways"
 else pass=$((pass + 1)); fi
 echo "ctl: $pass passed, $fail failed"
