@@ -277,7 +277,6 @@ static int write_report(const app_t *a)
 static int run(app_t *a)
 {
     if (boot(a)) return -1;
-    for (int i = 0; i < REQ_RING; i++) a->req_start[i] = -1;
     if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
     const long max_cycles = (long)((a->cfg.duration_s + 10.0) / (1e-6 * LINDY_PERIOD_US));

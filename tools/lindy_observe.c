@@ -253,7 +253,7 @@ static int request_roi(run_t *r, long k, int64_t now_us)
     pending_t *slot = find_pending(r, 0);
     if (!slot) return failf(r, "camera", "more than 8 ROIs in flight");
     lindy_roi_request_t msg;
-    const int64_t seq = lindy_roicam_request(&r->drv, now_us, pr.x, pr.y, pr.w, pr.h, now_us, r->cfg.ob.exposure_us, &msg);
+    const int64_t seq = lindy_roicam_request(&r->drv, now_us, pr.x, pr.y, pr.w, pr.h, now_us, r->cfg.ob.exposure_us, 0, &msg);
     if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
     slot->seq = seq;
     slot->pred = pr;

@@ -27,7 +27,7 @@ int lindy_roicam_pending_count(const lindy_roicam_t *c)
 }
 
 int64_t lindy_roicam_request(lindy_roicam_t *c, int64_t now_us, int x, int y, int w, int h, int64_t start_us,
-                             int32_t exposure_us, lindy_roi_request_t *msg)
+                             int32_t exposure_us, long tag, lindy_roi_request_t *msg)
 {
     if (c == NULL || msg == NULL || !window_ok(c, x, y, w, h) || exposure_us < 1
         || exposure_us > LINDY_ROICAM_MAX_EXPOSURE_US || start_us < 0)
@@ -40,7 +40,7 @@ int64_t lindy_roicam_request(lindy_roicam_t *c, int64_t now_us, int x, int y, in
         return LINDY_ROICAM_ERR_BUSY;
     }
     const int64_t seq = ++c->last_seq;
-    c->pending[free_slot] = (lindy_roicam_pending_t){ seq, now_us, x, y, w, h };
+    c->pending[free_slot] = (lindy_roicam_pending_t){ seq, now_us, tag, x, y, w, h };
     memset(msg, 0, sizeof *msg);
     msg->timestamp_us = now_us;
     msg->seq = seq;
@@ -52,6 +52,14 @@ int64_t lindy_roicam_request(lindy_roicam_t *c, int64_t now_us, int x, int y, in
     msg->exposure_us = exposure_us;
     c->stats.sent++;
     return seq;
+}
+
+int64_t lindy_roicam_pending_seq(const lindy_roicam_t *c, long tag)
+{
+    if (c == NULL) return 0;
+    for (int i = 0; i < LINDY_ROICAM_MAX_PENDING; i++)
+        if (c->pending[i].seq != 0 && c->pending[i].tag == tag) return c->pending[i].seq;
+    return 0;
 }
 
 static int answered(const lindy_roicam_t *c, int64_t seq)
@@ -114,6 +122,7 @@ lindy_roicam_status_t lindy_roicam_accept(lindy_roicam_t *c, int64_t now_us, con
     lindy_roicam_frame_t *s = &c->slot[c->slot_next];
     c->slot_next = (c->slot_next + 1) % LINDY_ROICAM_FRAME_SLOTS;
     s->seq = f->seq;
+    s->tag = rq->tag;
     s->request_us = rq->sent_us;
     s->exposure_start_us = f->exposure_start_us;
     s->exposure_end_us = f->exposure_end_us;

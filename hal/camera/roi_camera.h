@@ -52,6 +52,7 @@ typedef struct {
 /** An accepted frame. */
 typedef struct {
     int64_t seq;
+    long tag;                     /**< the caller's tag of its request (the controller: the cycle it is for) */
     int64_t request_us;           /**< when it was requested */
     int64_t exposure_start_us, exposure_end_us;
     int64_t received_us;
@@ -59,9 +60,11 @@ typedef struct {
     uint8_t pixels[LINDY_ROICAM_MAX_SIDE * LINDY_ROICAM_MAX_SIDE]; /**< row stride w */
 } lindy_roicam_frame_t;
 
+/** A request in flight: the one table that ties a frame to what asked for it. */
 typedef struct {
     int64_t seq;                 /**< 0: free */
     int64_t sent_us;
+    long tag;
     int x, y, w, h;
 } lindy_roicam_pending_t;
 
@@ -82,12 +85,16 @@ int lindy_roicam_init(lindy_roicam_t *c, int sensor_w, int sensor_h, int64_t tim
 
 /**
  * Fills msg with the next request (window x, y, w, h; exposure start_us, 0
- * for the next sensor slot; exposure_us) and records it as pending. Returns
- * the seq (> 0), ERR_ARG for a window off the sensor or larger than 128 x 128
- * or an exposure outside 1..20000 µs, or ERR_BUSY (counted).
+ * for the next sensor slot; exposure_us) and records it as pending with the
+ * caller's tag, which its frame carries back. Returns the seq (> 0), ERR_ARG
+ * for a window off the sensor or larger than 128 x 128 or an exposure outside
+ * 1..20000 µs, or ERR_BUSY (counted).
  */
 int64_t lindy_roicam_request(lindy_roicam_t *c, int64_t now_us, int x, int y, int w, int h, int64_t start_us,
-                             int32_t exposure_us, lindy_roi_request_t *msg);
+                             int32_t exposure_us, long tag, lindy_roi_request_t *msg);
+
+/** The seq of the request pending with tag, 0 when none is. */
+int64_t lindy_roicam_pending_seq(const lindy_roicam_t *c, long tag);
 
 /**
  * Classifies a received frame (see above). On ACCEPTED *out points to the

@@ -42,7 +42,7 @@ static int setup(void **state)
 static void test_round_trip(void **state)
 {
     (void)state;
-    const int64_t seq = lindy_roicam_request(&g_c, 1000, 100, 200, 48, 40, 0, 500, &g_rq);
+    const int64_t seq = lindy_roicam_request(&g_c, 1000, 100, 200, 48, 40, 0, 500, 0, &g_rq);
     assert_true(seq == 1);
     assert_int_equal(g_rq.seq, 1);
     assert_int_equal(g_rq.w, 48);
@@ -69,16 +69,19 @@ static void test_out_of_order_frames_match_by_seq(void **state)
 {
     (void)state;
     lindy_roi_request_t r1, r2, r3;
-    assert_true(lindy_roicam_request(&g_c, 0, 0, 0, 16, 16, 0, 100, &r1) > 0);
-    assert_true(lindy_roicam_request(&g_c, 0, 500, 500, 32, 32, 0, 100, &r2) > 0);
-    assert_true(lindy_roicam_request(&g_c, 0, 900, 10, 8, 8, 0, 100, &r3) > 0);
+    assert_true(lindy_roicam_request(&g_c, 0, 0, 0, 16, 16, 0, 100, 11, &r1) > 0);
+    assert_true(lindy_roicam_request(&g_c, 0, 500, 500, 32, 32, 0, 100, 12, &r2) > 0);
+    assert_true(lindy_roicam_request(&g_c, 0, 900, 10, 8, 8, 0, 100, 13, &r3) > 0);
+    assert_true(lindy_roicam_pending_seq(&g_c, 12) == r2.seq);
+    assert_true(lindy_roicam_pending_seq(&g_c, 14) == 0);
     const lindy_roicam_frame_t *fr;
     answer(&r3, 10, 0);
     assert_int_equal(lindy_roicam_accept(&g_c, 300, &g_f, &fr), LINDY_ROICAM_ACCEPTED);
-    assert_true(fr->seq == r3.seq && fr->x == 900);
+    assert_true(fr->seq == r3.seq && fr->x == 900 && fr->tag == 13);
+    assert_true(lindy_roicam_pending_seq(&g_c, 13) == 0);
     answer(&r1, 10, 0);
     assert_int_equal(lindy_roicam_accept(&g_c, 300, &g_f, &fr), LINDY_ROICAM_ACCEPTED);
-    assert_true(fr->seq == r1.seq && fr->w == 16);
+    assert_true(fr->seq == r1.seq && fr->w == 16 && fr->tag == 11);
     answer(&r2, 10, -5); /* busy: an error frame answers the request */
     assert_int_equal(lindy_roicam_accept(&g_c, 300, &g_f, &fr), LINDY_ROICAM_CAMERA_ERROR);
     assert_null(fr);
@@ -89,7 +92,7 @@ static void test_out_of_order_frames_match_by_seq(void **state)
 static void test_timeout_then_stale(void **state)
 {
     (void)state;
-    assert_true(lindy_roicam_request(&g_c, 0, 10, 10, 48, 48, 0, 500, &g_rq) > 0);
+    assert_true(lindy_roicam_request(&g_c, 0, 10, 10, 48, 48, 0, 500, 0, &g_rq) > 0);
     assert_int_equal(lindy_roicam_expire(&g_c, 5000), 0); /* exactly the timeout: still pending */
     assert_int_equal(lindy_roicam_expire(&g_c, 5001), 1);
     assert_int_equal(g_c.stats.timeouts, 1);
@@ -103,7 +106,7 @@ static void test_timeout_then_stale(void **state)
 static void test_rejections(void **state)
 {
     (void)state;
-    assert_true(lindy_roicam_request(&g_c, 0, 10, 10, 48, 48, 0, 500, &g_rq) > 0);
+    assert_true(lindy_roicam_request(&g_c, 0, 10, 10, 48, 48, 0, 500, 0, &g_rq) > 0);
     const lindy_roicam_frame_t *fr;
     /* Unknown seqs. */
     answer(&g_rq, 100, 0);
@@ -144,20 +147,20 @@ static void test_rejections(void **state)
 static void test_bad_requests_and_busy(void **state)
 {
     (void)state;
-    assert_int_equal(lindy_roicam_request(&g_c, 0, -1, 0, 48, 48, 0, 500, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 1000, 0, 48, 48, 0, 500, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 129, 48, 0, 500, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 0, 0, 500, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 20001, &g_rq), LINDY_ROICAM_ERR_ARG);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, -5, 500, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, -1, 0, 48, 48, 0, 500, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 1000, 0, 48, 48, 0, 500, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 129, 48, 0, 500, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 0, 0, 500, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 0, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 20001, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, -5, 500, 0, &g_rq), LINDY_ROICAM_ERR_ARG);
     assert_int_equal(g_c.stats.sent, 0);
     for (int i = 0; i < LINDY_ROICAM_MAX_PENDING; i++)
-        assert_true(lindy_roicam_request(&g_c, 0, 976, 976, 48, 48, 0, 500, &g_rq) == i + 1);
-    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 500, &g_rq), LINDY_ROICAM_ERR_BUSY);
+        assert_true(lindy_roicam_request(&g_c, 0, 976, 976, 48, 48, 0, 500, 0, &g_rq) == i + 1);
+    assert_int_equal(lindy_roicam_request(&g_c, 0, 0, 0, 48, 48, 0, 500, 0, &g_rq), LINDY_ROICAM_ERR_BUSY);
     assert_int_equal(g_c.stats.busy, 1);
     assert_int_equal(lindy_roicam_expire(&g_c, 10000), LINDY_ROICAM_MAX_PENDING);
-    assert_true(lindy_roicam_request(&g_c, 10000, 0, 0, 48, 48, 0, 500, &g_rq) == LINDY_ROICAM_MAX_PENDING + 1);
+    assert_true(lindy_roicam_request(&g_c, 10000, 0, 0, 48, 48, 0, 500, 0, &g_rq) == LINDY_ROICAM_MAX_PENDING + 1);
     assert_int_equal(lindy_roicam_init(&g_c, 0, 10, 10), LINDY_ROICAM_ERR_ARG);
     assert_int_equal(lindy_roicam_init(&g_c, 10, 10, 0), LINDY_ROICAM_ERR_ARG);
     assert_string_equal(lindy_roicam_status_name(LINDY_ROICAM_STALE), "stale");
@@ -168,7 +171,7 @@ static void test_frame_slots_ring(void **state)
     (void)state;
     const lindy_roicam_frame_t *first = NULL, *fr = NULL;
     for (int i = 0; i < LINDY_ROICAM_FRAME_SLOTS + 1; i++) {
-        assert_true(lindy_roicam_request(&g_c, i, 0, 0, 8, 8, 0, 100, &g_rq) > 0);
+        assert_true(lindy_roicam_request(&g_c, i, 0, 0, 8, 8, 0, 100, 0, &g_rq) > 0);
         answer(&g_rq, 10 + i, 0);
         assert_int_equal(lindy_roicam_accept(&g_c, i, &g_f, &fr), LINDY_ROICAM_ACCEPTED);
         if (i == 0) first = fr;

@@ -75,7 +75,7 @@ static void test_corruption_malformed(void **state)
     assert_int_equal(lindy_roicam_init(&g_cam_drv, 1024, 1024, 20000), 0);
     for (int m = 0; m < LINDY_FAULT_CORRUPT_NMODES; m++) {
         lindy_roi_request_t q;
-        const int64_t seq = lindy_roicam_request(&g_cam_drv, 1000, 100, 200, ROI, ROI, 0, 500, &q);
+        const int64_t seq = lindy_roicam_request(&g_cam_drv, 1000, 100, 200, ROI, ROI, 0, 500, 0, &q);
         assert_true(seq > 0);
         frame_at(&g_fr, seq, 1700, 0);
         lindy_roi_frame_t good = g_fr;

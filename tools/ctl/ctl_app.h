@@ -29,7 +29,6 @@
 #define REALTIME_FRAME_BY_US 1850
 #define APPROACH_MIN_S 0.05
 #define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
-#define REQ_RING 4            /* cycles of ROI requests remembered */
 /* A frame is due two periods after its request plus the exposure and transfer: a request
  * older than four periods has been lost (counted as a driver timeout). */
 #define FRAME_TIMEOUT_US (4 * PERIOD_US)
@@ -76,8 +75,6 @@ typedef struct {
     int64_t t_nmt_us;                 /* master time base (lockstep) */
     int shutdown_sent;
     lindy_ctl_telemetry_t tel;
-    int64_t req_seq[REQ_RING];        /* its request's seq */
-    int64_t req_start[REQ_RING];      /* exposure start asked for the frame of cycle k % REQ_RING, -1 none */
     fault_rec_t faults[MAX_FAULTS];
     int nfaults;
     long stale_cycles, deadline_misses, ctc_errors, obs_errors;

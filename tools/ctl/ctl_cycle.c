@@ -232,7 +232,7 @@ static int lockstep_receive(app_t *a, int64_t t_m, long k)
 {
     const unsigned what = LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2;
     const double end = lindy_ctl_now_us() + 1e3 * LOCKSTEP_WAIT_MS;
-    a->vis.now_us = lindy_ctl_sim_us(k);
+    a->vis.link.now_us = lindy_ctl_sim_us(k);
     for (;;) {
         if (lindy_ctl_drives_receive(&a->drv, t_m, what, 1)) return 0;
         if (lindy_lcm_handle(&a->link, 0) < 0) return -1;
@@ -282,18 +282,19 @@ int lindy_ctl_cycle(app_t *a)
     /* the frame requested for this cycle */
     lindy_cycle_in_t in;
     memset(&in, 0, sizeof in);
-    if (a->req_start[k % REQ_RING] >= 0) {
-        const int got = lindy_ctl_vision_wait(&a->vis, t_sim, a->o.realtime ? budget_ms(a, REALTIME_FRAME_BY_US)
-                                                        : a->frame_misses >= 2 ? LOCKSTEP_SHORT_WAIT_MS : LOCKSTEP_FRAME_WAIT_MS,
-                                              a->req_seq[k % REQ_RING]);
-        a->frame_misses = got ? 0 : a->frame_misses + 1;
+    if (lindy_roicam_pending_seq(&a->vis.drv, k) > 0) {
+        const int got = lindy_ctl_vision_wait(&a->vis, k, t_sim,
+                                              a->o.realtime           ? budget_ms(a, REALTIME_FRAME_BY_US)
+                                              : a->frame_misses >= 2  ? LOCKSTEP_SHORT_WAIT_MS
+                                                                      : LOCKSTEP_FRAME_WAIT_MS);
         if (got < 0) return lindy_ctl_fail(a, "camera", a->vis.err);
+        a->frame_misses = got ? 0 : a->frame_misses + 1;
     }
-    if (a->vis.last.valid) {
-        const lindy_roicam_frame_t *f = a->vis.last.f;
-        a->vis.last.valid = 0;
+    const lindy_roicam_frame_t *f = lindy_ctl_vision_take(&a->vis);
+    if (f) {
+        if (f->tag == k) a->frame_misses = 0; /* it came before its wait */
         in.frame.present = 1;
-        in.frame.cycle = a->vis.last.cycle;
+        in.frame.cycle = f->tag;
         in.frame.pixels = f->pixels;
         in.frame.x = f->x;
         in.frame.y = f->y;
@@ -354,13 +355,9 @@ int lindy_ctl_cycle(app_t *a)
      * 3.48-3.49). Two, not one: the plant takes LCM requests when its period starts, and the
      * request of this cycle has no ordering against the SYNC that starts the next period, so
      * a lead of one period would make the exposure depend on which came first. */
-    a->req_start[(k + 2) % REQ_RING] = -1;
-    if (o.roi_request) {
-        const int sent = lindy_ctl_vision_request(&a->vis, k + 2, t_sim, o.roi_start_us, o.roi.x, o.roi.y, o.roi.w, o.roi.h);
-        if (sent < 0) return lindy_ctl_fail(a, "camera", a->vis.err);
-        a->req_start[(k + 2) % REQ_RING] = o.roi_start_us;
-        a->req_seq[(k + 2) % REQ_RING] = lindy_ctl_vision_last_seq(&a->vis);
-    }
+    if (o.roi_request &&
+        lindy_ctl_vision_request(&a->vis, k + 2, t_sim, o.roi_start_us, o.roi.x, o.roi.y, o.roi.w, o.roi.h) < 0)
+        return lindy_ctl_fail(a, "camera", a->vis.err);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed);
