@@ -3,6 +3,7 @@
 
 #include "../lindy_vec.h"
 #include "../vision/edge_kin.h"
+#include "../vision/rod.h"
 #include "../vision/observer.h"
 
 #define NP LINDY_NPOSE
@@ -115,16 +116,8 @@ static int leg_edges(const lindy_model_t *m, const lindy_camera_t *cam, const li
                      lindy_ctc_edges_t *o)
 {
     const int e = m->leg_ke[leg][1];
-    real_t b[3], lb[3 * NP];
-    lindy_obs_rod_end(m, k, leg, 0, b);
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < NP; j++) {
-            real_t s = 0;
-            for (int l = 0; l < LINDY_NPOSE6; l++) s += k->lb6[leg][i * LINDY_NPOSE6 + l] * k->t64[l * NP + j];
-            lb[i * NP + j] = s; /* L_B X4 = L_B6 6T4 (2.141), (3.79) */
-        }
     lindy_edge_kin_t ek;
-    int rc = lindy_edge_kin(cam, k->ke[e].x, b, m->p.leg[leg].rod_radius_m, k->comp[m->ke[e].comp_x].m4, lb, &ek);
+    int rc = lindy_rod_edges(m, cam, k, leg, 0, &ek);
     if (rc != LINDY_OK) return rc;
     real_t xd[3], xdd[3], bd[3], bdd[3];
     if (k->order >= 2) {

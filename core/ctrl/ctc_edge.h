@@ -3,7 +3,7 @@
  * their velocities to the element-direction velocities of ctc_dirs.h.
  *
  * Control variable. N = [n_L1, n_R1, ..., n_Ln, n_Rn] (3.81), (3.87): the
- * left and right edges of the first rod (rod 0 of lindy_obs_rod_end) of
+ * left and right edges of the first rod (rod 0 of vision/rod.h) of
  * every lower leg, each as a pixel line n with n^T [u, v, 1] = 0 for the
  * pixels (u, v) of the edge in the undistorted image. The line is the image
  * of the interpretation plane of unit camera normal c_n (edge_kin.h) through

@@ -9,6 +9,7 @@
 #include "la/spd.h"
 #include "lindy_vec.h"
 #include "vision/edge_kin.h"
+#include "vision/rod.h"
 
 #define NP LINDY_NPOSE
 
@@ -66,13 +67,6 @@ int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t
     ob->o = *o;
     ob->nstates = o->evolution == LINDY_OBS_CONST_ACCEL && !o->accel_prior ? 3 * NP : 2 * NP;
     return LINDY_OK;
-}
-
-void lindy_obs_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t p[3])
-{
-    /* The parallelogram's two rods lie either side of the A-B line, along z_pi. */
-    const lindy_real_t s = (rod ? LINDY_R(0.5) : LINDY_R(-0.5)) * m->p.leg[leg].rod_spacing_m;
-    for (int c = 0; c < 3; c++) p[c] = k->b[leg][c] + s * m->p.leg[leg].axis[c];
 }
 
 int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ_MAX], const lindy_real_t *qd,
@@ -196,23 +190,6 @@ void lindy_obs_predict(const lindy_obs_t *ob, int64_t t_us, const lindy_real_t *
     }
 }
 
-/* Edge kinematics of rod `rod` of leg `leg` at the pose held in k (after dkm1). */
-static int rod_edges(const lindy_obs_t *ob, const lindy_kin_t *k, int leg, int rod, lindy_edge_kin_t *ek)
-{
-    const lindy_model_t *m = ob->model;
-    const int e = m->leg_ke[leg][1];
-    lindy_real_t b[3], lb[3 * NP], mx[3 * NP] = { 0 };
-    lindy_obs_rod_end(m, k, leg, rod, b);
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < NP; j++) {
-            lindy_real_t s = 0;
-            for (int l = 0; l < LINDY_NPOSE6; l++) s += k->lb6[leg][i * LINDY_NPOSE6 + l] * k->t64[l * NP + j];
-            lb[i * NP + j] = s; /* L_B X4 = L_B6 6T4 (2.141), (3.79) */
-        }
-    if (m->ke[e].comp_x >= 0) memcpy(mx, k->comp[m->ke[e].comp_x].m4, sizeof mx);
-    return lindy_edge_kin(ob->cam, k->ke[e].x, b, m->p.leg[leg].rod_radius_m, mx, lb, ek);
-}
-
 typedef struct {
     int ncol;         /* unknowns: 4, 8 or 12, in blocks of NP */
     lindy_real_t tw;  /* window length scaling the later blocks */
@@ -279,7 +256,7 @@ static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_
         const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
         if (!h->nsides) continue;
         lindy_edge_kin_t ek;
-        const int rc = rod_edges(ob, &ob->scratch->kin, h->leg, h->rod, &ek);
+        const int rc = lindy_rod_edges(ob->model, ob->cam, &ob->scratch->kin, h->leg, h->rod, &ek);
         if (rc != LINDY_OK) return rc;
         const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
         lindy_real_t dx[NP];

@@ -168,7 +168,4 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in);
 void lindy_obs_predict(const lindy_obs_t *ob, int64_t t_us, const lindy_real_t *accel, lindy_real_t x[LINDY_NPOSE],
                        lindy_real_t xd[LINDY_NPOSE]);
 
-/** Base-frame point on the axis of rod `rod` of leg `leg` at its leg end B (kin after IKM). */
-void lindy_obs_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t p[3]);
-
 #endif /* LINDY_OBSERVER_H */

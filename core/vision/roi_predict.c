@@ -6,6 +6,7 @@
 
 #include "lindy_vec.h"
 #include "vision/edge_kin.h"
+#include "vision/rod.h"
 #include "vision/observer.h"
 
 #define NSEG 4 /* pieces a capsule is cut into before projection, for the lens's bending */
@@ -108,14 +109,6 @@ static int capsule_near(const lindy_camera_t *cam, const lindy_real_t p0[3], con
     return 0;
 }
 
-static void rod_points(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t a[3],
-                       lindy_real_t b[3])
-{
-    lindy_obs_rod_end(m, k, leg, rod, b);
-    const lindy_real_t *ka = k->ke[m->leg_ke[leg][1]].a;
-    for (int c = 0; c < 3; c++) a[c] = ka[c] + (b[c] - k->b[leg][c]);
-}
-
 /* Whether any body but rod (leg, rod) comes near the window. */
 static int occluded(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
                     const lindy_kin_t *k, int leg, int rod, const rect_t *win)
@@ -124,7 +117,7 @@ static int occluded(const lindy_model_t *m, const lindy_camera_t *cam, const lin
         for (int r = 0; r < 2; r++) {
             if (l == leg && r == rod) continue;
             lindy_real_t a[3], b[3];
-            rod_points(m, k, l, r, a, b);
+            lindy_rod_points(m, k, l, r, a, b);
             if (capsule_near(cam, a, b, m->p.leg[l].rod_radius_m, win, o->clear_px)) return 1;
         }
         const lindy_real_t *p = k->ke[m->leg_ke[l][0]].a, *e = k->ke[m->leg_ke[l][1]].a;
@@ -206,7 +199,7 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
     for (int ri = 0; ri < 2; ri++) {
         const int rod = ri ? 1 - pref_rod : pref_rod;
         lindy_real_t a[3], b[3], x[3];
-        rod_points(m, k, leg, rod, a, b);
+        lindy_rod_points(m, k, leg, rod, a, b);
         for (int i = 0; i < 3; i++) x[i] = b[i] - a[i];
         const lindy_real_t len = lindy_v3_norm(x);
         if (!(len > 0)) return LINDY_ERR_SINGULAR;

@@ -17,6 +17,7 @@
 
 #include "ctrl/ctc.h"
 #include "vision/observer.h"
+#include "vision/rod.h"
 #include "ctc_util.h"
 
 static lindy_model_t g_m, g_delta;
@@ -500,7 +501,7 @@ static void test_bad_input(void **state)
     lindy_camera_params_t cp = lindy_params_quattro.camera;
     static lindy_camera_t cam_on_rod;
     CALL_OK(lindy_kin_ikm(&g_m, r.x, &g_k));
-    LINDY_ASSERT_NO_ALLOC(lindy_obs_rod_end(&g_m, &g_k, 0, 0, cp.pos_m));
+    LINDY_ASSERT_NO_ALLOC(lindy_rod_end(&g_m, &g_k, 0, 0, cp.pos_m));
     CALL_OK(lindy_camera_init(&cam_on_rod, &cp));
     lindy_ctc_opts_t o;
     LINDY_ASSERT_NO_ALLOC(lindy_ctc_defaults(&o));

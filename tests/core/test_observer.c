@@ -19,6 +19,7 @@
 #include "ctrl/ctc.h"
 #include "kin/kin.h"
 #include "vision/observer.h"
+#include "vision/rod.h"
 #include "vision/vvs_rows.h"
 #include "../harness/alloc_count.h"
 #include "../harness/edge_points.h"
@@ -53,7 +54,7 @@ static void rod_edges(const real x[4], int leg, int rod, lindy_edge_kin_t *ek)
     assert_int_equal(lindy_kin_dkm1(&g_m, zero, &g_k), LINDY_OK);
     const int e = g_m.leg_ke[leg][1];
     real b[3], lb[12];
-    lindy_obs_rod_end(&g_m, &g_k, leg, rod, b);
+    lindy_rod_end(&g_m, &g_k, leg, rod, b);
     test_lb4(&g_k, leg, lb);
     assert_int_equal(lindy_edge_kin(&g_cam, g_k.ke[e].x, b, g_m.p.leg[leg].rod_radius_m, g_k.comp[g_m.ke[e].comp_x].m4,
                                     lb, ek),

@@ -11,6 +11,7 @@
 
 #include "kin/kin.h"
 #include "vision/observer.h"
+#include "vision/rod.h"
 #include "vision/roi_predict.h"
 #include "../harness/alloc_count.h"
 #include "../harness/test_util.h"
@@ -87,7 +88,7 @@ static void test_window_on_the_rod_and_inside_the_sensor(void **state)
                     /* The centre is the image of the rod point at d_m from its lower end. */
                     real b[3], pt[3], uv[2];
                     assert_int_equal(lindy_kin_ikm(&g_m, poses[p], &g_k), LINDY_OK);
-                    lindy_obs_rod_end(&g_m, &g_k, leg, w[i]->rod, b);
+                    lindy_rod_end(&g_m, &g_k, leg, w[i]->rod, b);
                     const real *x = g_k.ke[g_m.leg_ke[leg][1]].x;
                     for (int j = 0; j < 3; j++) pt[j] = b[j] - w[i]->d_m * x[j];
                     assert_int_equal(lindy_camera_project(&g_cam, pt, uv), LINDY_OK);

@@ -11,6 +11,7 @@
 
 #include "vision/edge_kin.h"
 #include "vision/observer.h"
+#include "vision/rod.h"
 #include "../bench_util.h"
 #include "../../harness/edge_points.h"
 
@@ -30,7 +31,7 @@ static int contours(const lindy_camera_t *cam, const lindy_real_t x[4])
     for (int leg = 0; leg < 4; leg++) {
         const int e = g_m.leg_ke[leg][1];
         lindy_real_t b[3], xc[3], bc[3], n[2][3], mid[3], c[3];
-        lindy_obs_rod_end(&g_m, &g_k, leg, 0, b);
+        lindy_rod_end(&g_m, &g_k, leg, 0, b);
         lindy_camera_dir_to_camera(cam, g_k.ke[e].x, xc);
         lindy_camera_to_camera(cam, b, bc);
         if (lindy_edge_normals(xc, bc, g_m.p.leg[leg].rod_radius_m, n) != LINDY_OK) return -1;
