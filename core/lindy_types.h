@@ -27,6 +27,8 @@ typedef double lindy_real_t;
 /** The control period, us (DESIGN §1): one SYNC, one cycle, one held torque. The one
  *  definition every program (controller, plant, tools, tests) takes it from. */
 #define LINDY_PERIOD_US 2000
+/** The same in seconds, for the code that works in SI units. */
+#define LINDY_PERIOD_S (1e-6 * LINDY_PERIOD_US)
 
 //---------------------------------- status codes -------------------------------
 

@@ -10,7 +10,6 @@
 #include "plant.h"
 #include "playback.h"
 
-#define CTL_PERIOD_S 0.002
 #define SETTLE_S 0.2
 
 typedef struct {
@@ -124,11 +123,11 @@ int lindy_idm_check_run(const lindy_robot_params_t *p, const lindy_traj_spec_t *
         snprintf(err, (size_t)errsz, "trajectory planning failed");
         goto out;
     }
-    int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
-    long periods = (long)ceil((SETTLE_S + g_src.duration_s) / CTL_PERIOD_S) + 1;
+    int sub = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(pl));
+    long periods = (long)ceil((SETTLE_S + g_src.duration_s) / LINDY_PERIOD_S) + 1;
     memset(st, 0, sizeof *st);
     for (long k = 0; k < periods; k++) {
-        if (period(pl, k * CTL_PERIOD_S, st, tau, err, errsz) != 0) goto out;
+        if (period(pl, k * LINDY_PERIOD_S, st, tau, err, errsz) != 0) goto out;
         for (int j = 0; j < sub; j++)
             if (lindy_plant_step(pl, tau, err, errsz) != 0) goto out;
     }

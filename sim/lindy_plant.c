@@ -163,7 +163,7 @@ static void on_ack(const lindy_lcm_sub_t *sub, void *user)
 
 static int publish_tick(plant_run_t *r, long k)
 {
-    lindy_sim_tick_t t = { .timestamp_us = (int64_t)k * 2000, .seq = k, .period_us = 2000 };
+    lindy_sim_tick_t t = { .timestamp_us = (int64_t)k * LINDY_PERIOD_US, .seq = k, .period_us = LINDY_PERIOD_US };
     int rc = lindy_lcm_publish_sim_tick(&r->link, NULL, &t);
     return rc ? failf(r, "publish tick", lindy_lcm_strerror(rc)) : 0;
 }
@@ -236,7 +236,7 @@ static int stub_torque(plant_run_t *r, long k)
     return rc == LINDY_OK ? 0 : failf(r, "stub controller", lindy_status_name(rc));
 }
 
-static int64_t period_start_us(long k) { return (int64_t)k * 2000; }
+static int64_t period_start_us(long k) { return (int64_t)k * LINDY_PERIOD_US; }
 
 /* Each motor's holding brake (a servo axis of a robot that must not fall when its drive
  * is off): engaged while the drive is not in operation enabled, quick stop active or fault
@@ -305,7 +305,7 @@ static int can_source(plant_run_t *r, long k)
 static int source_torque(plant_run_t *r, long k)
 {
     switch (r->cfg.source) {
-    case LINDY_PLANT_SRC_PLAYBACK: return playback_torque(r, (double)k * LINDY_PLANT_PERIOD_S);
+    case LINDY_PLANT_SRC_PLAYBACK: return playback_torque(r, (double)k * LINDY_PERIOD_S);
     case LINDY_PLANT_SRC_STUB: return stub_torque(r, k);
     case LINDY_PLANT_SRC_CAN: return can_source(r, k);
     case LINDY_PLANT_SRC_LCM: break;
@@ -391,7 +391,7 @@ static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
 static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
 {
     memset(m, 0, sizeof *m);
-    m->timestamp_us = (int64_t)k * 2000;
+    m->timestamp_us = (int64_t)k * LINDY_PERIOD_US;
     m->seq = k;
     m->n_legs = r->nleg;
     for (int j = 0; j < 4; j++) {
@@ -484,7 +484,7 @@ static int run_period(plant_run_t *r, long k)
 /* Realtime pacing on absolute deadlines, so that lateness does not accumulate. */
 static void pace(plant_run_t *r, const struct timespec *t0, long k)
 {
-    long long ns = (long long)t0->tv_nsec + (long long)(k + 1) * (long long)llround(LINDY_PLANT_PERIOD_S * 1e9);
+    long long ns = (long long)t0->tv_nsec + (long long)(k + 1) * (long long)llround(LINDY_PERIOD_S * 1e9);
     struct timespec dl = { t0->tv_sec + (time_t)(ns / 1000000000LL), (long)(ns % 1000000000LL) };
     struct timespec now;
     clock_gettime(CLOCK_MONOTONIC, &now);
@@ -500,7 +500,7 @@ static void pace(plant_run_t *r, const struct timespec *t0, long k)
 
 static int run_loop(plant_run_t *r)
 {
-    long periods = (long)ceil(r->cfg.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    long periods = (long)ceil(r->cfg.duration_s / LINDY_PERIOD_S - 1e-9);
     struct timespec t0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     double w0 = mono_s();
@@ -535,7 +535,7 @@ static int setup(plant_run_t *r)
     r->nleg = p->nleg;
     r->pl = lindy_plant_create(p, &r->cfg.noise, &o, r->err, (int)sizeof r->err);
     if (!r->pl) return -1;
-    r->sub_steps = (int)lround(LINDY_PLANT_PERIOD_S / lindy_plant_dt(r->pl));
+    r->sub_steps = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(r->pl));
     if (setup_sources(r, p)) return -1;
     char msg[256];
     int rc = lindy_lcm_open(&r->link, r->cfg.lcm_url, msg, sizeof msg);
@@ -545,11 +545,11 @@ static int setup(plant_run_t *r)
         if (rc) return failf(r, "LCM subscribe", lindy_lcm_strerror(rc));
     }
     if (r->cfg.source == LINDY_PLANT_SRC_CAN) {
-        if (lindy_drive_bus_init(&g_bus, p, r->cfg.can_bus, NULL, 2000, r->err, sizeof r->err)) return -1;
+        if (lindy_drive_bus_init(&g_bus, p, r->cfg.can_bus, NULL, LINDY_PERIOD_US, r->err, sizeof r->err)) return -1;
         r->bus = &g_bus;
     }
     if (setup_camera(r, p)) return -1;
-    if (lindy_faults_init(&g_faults, r->cfg.faults, r->cfg.nfaults, r->cfg.noise.seed, 2000))
+    if (lindy_faults_init(&g_faults, r->cfg.faults, r->cfg.nfaults, r->cfg.noise.seed, LINDY_PERIOD_US))
         return failf(r, "faults", "bad [fault.N] table");
     lindy_faults_attach(&g_faults, r->bus, r->cam);
     if (r->cfg.log_path[0]) {
@@ -574,7 +574,7 @@ static void summary(const plant_run_t *r, const char *outcome)
             "  realtime overruns %llu, worst lateness %.3f ms\n"
             "  LCM ack rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, decode errors %llu\n",
             outcome, lindy_plant_mode_name(r->cfg.mode), lindy_plant_src_name(r->cfg.source),
-            (unsigned long long)r->cfg.noise.seed, r->cfg.dt_s, LINDY_PLANT_PERIOD_S, s->steps, s->periods, s->sim_s,
+            (unsigned long long)r->cfg.noise.seed, r->cfg.dt_s, LINDY_PERIOD_S, s->steps, s->periods, s->sim_s,
             s->wall_s, s->wall_s > 0 ? s->sim_s / s->wall_s : 0.0, s->viol_max_m,
             (unsigned long long)(s->rej_stale + s->rej_nonfinite), (unsigned long long)s->rej_stale,
             (unsigned long long)s->rej_nonfinite, (unsigned long long)s->ack_no_tau,

@@ -58,7 +58,7 @@ static const key_def_t g_keys[] = {
     { "noise", "calib_pos_m", K_NUM, 0, 10, 0, CFG(calib_pos_m) },
     { "noise", "ee_noise_m", K_NUM, 0, 0.01, 0, CFG(ee_noise_m) },
     { "noise", "ee_noise_deg", K_NUM, 0, 10, 0, CFG(ee_noise_deg) },
-    { "plant", "dt_s", K_NUM, 0, LINDY_PLANT_PERIOD_S, 1, CFG(dt_s) },
+    { "plant", "dt_s", K_NUM, 0, LINDY_PERIOD_S, 1, CFG(dt_s) },
     { "plant", "mode", K_MODE, 0, 0, 0, 0 },
     { "plant", "source", K_SOURCE, 0, 0, 0, 0 },
     { "plant", "lcm_url", K_STR, 1, 0, 0, CFG(lcm_url) },
@@ -256,9 +256,9 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
         return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
     const char *why = traj_refused(&c->traj);
     if (why) return lindy_cfg_fail(err, errsz, "[trajectory]: %s", why);
-    double n = round(LINDY_PLANT_PERIOD_S / c->dt_s);
-    if (n < 1 || fabs(n * c->dt_s - LINDY_PLANT_PERIOD_S) > 1e-12)
-        return lindy_cfg_fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PLANT_PERIOD_S);
+    double n = round(LINDY_PERIOD_S / c->dt_s);
+    if (n < 1 || fabs(n * c->dt_s - LINDY_PERIOD_S) > 1e-12)
+        return lindy_cfg_fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PERIOD_S);
     if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return lindy_cfg_fail(err, errsz, "[fault.N]: bad fault count");
     for (int i = 0; i < c->nfaults; i++) {
         int key;

@@ -55,7 +55,6 @@
 #include "plant_geom.h"
 #include "traj/traj.h"
 
-#define LINDY_PLANT_PERIOD_S 0.002       /**< control period: torques are held over it */
 #define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
 
 typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;

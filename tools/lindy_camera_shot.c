@@ -22,7 +22,6 @@
 #include "playback.h"
 #include "traj_source.h"
 
-#define CTL_PERIOD_S 0.002
 #define EXPOSURE_S 0.0005
 
 typedef struct {
@@ -108,7 +107,7 @@ static int advance(lindy_plant_t *pl, double t, double tau[4], char *err, int er
     lindy_traj_source_eval(&g_src, t, x, xd, xdd);
     if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK)
         return snprintf(err, (size_t)errsz, "playback failed"), -1;
-    int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
+    int sub = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(pl));
     for (int j = 0; j < sub; j++)
         if (lindy_plant_step(pl, tau, err, errsz) != 0) return -1;
     return 0;
@@ -150,7 +149,7 @@ static int run(const options_t *o, char *err, int errsz)
         snprintf(err, (size_t)errsz, "trajectory planning failed");
         goto out;
     }
-    for (double t = 0; t + CTL_PERIOD_S <= o->at_s + 1e-12; t += CTL_PERIOD_S)
+    for (double t = 0; t + LINDY_PERIOD_S <= o->at_s + 1e-12; t += LINDY_PERIOD_S)
         if (advance(pl, t, tau, err, errsz) != 0) goto out;
     /* the exposure: a snapshot at its start and one at its end */
     snapshot(pl, &g_snap[0]);

@@ -49,7 +49,7 @@
 #include "stub_ctl.h"
 
 #define NLEG LINDY_MAX_LEGS
-#define PERIOD_NS 2000000LL
+#define PERIOD_NS (1000LL * LINDY_PERIOD_US)
 #define RESET_RESEND_US 500000   /* a reset sent before the plant listens is lost: say it again */
 #define SDO_TIMEOUT_US 1000000
 #define BOOT_POLL_US 2000        /* longest sleep between two steps of the boot */

@@ -128,7 +128,7 @@ static int setup(app_t *a)
         return 1;
     }
     a->p = lindy_params_find(a->cfg.robot);
-    if (!a->p || a->p->nleg != NQ) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot); return 1; }
+    if (!a->p || a->p->nleg != LINDY_NQ_MAX) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot); return 1; }
     if (lindy_model_init(&a->model, a->p, NULL) != LINDY_OK) return lindy_ctl_fail(a, "model", "parameter set rejected"), 2;
     /* The controller sees through the camera it believes in: the calibration's, or the nominal one. */
     if (lindy_camera_init(&a->cam, a->cfg.have_camera ? &a->cfg.camera : &a->p->camera) != LINDY_OK) {
@@ -156,20 +156,20 @@ static int setup(app_t *a)
     cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;
     lindy_sm_opts_t *so = &cm->sm;
     lindy_sm_defaults(so);
-    for (int i = 0; i < NQ; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
+    for (int i = 0; i < LINDY_NQ_MAX; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
     for (int i = 0; i < 4; i++) {
         so->work_min[i] = a->p->work_min[i];
         so->work_max[i] = a->p->work_max[i];
     }
     so->track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so->track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
-    so->period_s = (lindy_real_t)(1e-6 * PERIOD_US);
+    so->period_s = (lindy_real_t)(1e-6 * LINDY_PERIOD_US);
     so->lateness_allow_s = (lindy_real_t)a->cfg.lateness_allow_s;
     so->lateness_budget_s = (lindy_real_t)a->cfg.lateness_budget_s;
     /* a set-point held as long as the drives' RPDO event timer (0x1400:05, written at boot) has
      * stopped them */
     so->setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
-    cm->period_us = PERIOD_US;
+    cm->period_us = LINDY_PERIOD_US;
     cm->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
     cm->exposure_us = a->cfg.ob.exposure_us;
     cm->duration_us = (int64_t)llround(a->cfg.duration_s * 1e6);
@@ -277,7 +277,7 @@ static int write_report(const app_t *a)
 static int run(app_t *a)
 {
     if (boot(a)) return -1;
-    if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)PERIOD_US * 1000);
+    if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)LINDY_PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
     const long max_cycles = (long)((a->cfg.duration_s + 10.0) / (1e-6 * LINDY_PERIOD_US));
     while (!g_stop && a->cy.k < max_cycles) {

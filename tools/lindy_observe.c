@@ -348,7 +348,7 @@ static int setup(run_t *r)
     if (rc != LINDY_OK) return failf(r, "observer", "options rejected");
     if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, 5000))
         return failf(r, "camera driver", "bad sensor size");
-    const long periods = (long)ceil(c->plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    const long periods = (long)ceil(c->plant.duration_s / LINDY_PERIOD_S - 1e-9);
     r->cap = (int)(periods + 8);
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
     r->t_fit_us = calloc((size_t)r->cap, sizeof *r->t_fit_us);
@@ -546,8 +546,8 @@ int main(int argc, char **argv)
     }
     int status = 2;
     if (setup(r)) goto run_failed;
-    const int sub_steps = (int)lround(LINDY_PLANT_PERIOD_S / lindy_plant_dt(r->pl));
-    const long periods = r->settle_k + (long)ceil(r->cfg.plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    const int sub_steps = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(r->pl));
+    const long periods = r->settle_k + (long)ceil(r->cfg.plant.duration_s / LINDY_PERIOD_S - 1e-9);
     const double w0 = mono_us();
     long k = 0;
     for (; k < periods; k++) {

@@ -66,8 +66,8 @@
 #include <stdint.h>
 
 #include "lindy_types.h"
+#include "robot/model.h"
 
-#define LINDY_SM_NQ 4 /**< motors watched (the Quattro's) */
 
 typedef enum {
     LINDY_SM_BOOT = 0,
@@ -106,7 +106,7 @@ typedef enum {
 } lindy_sm_action_t;
 
 typedef struct {
-    lindy_real_t torque_limit_nm[LINDY_SM_NQ]; /**< joint side, > 0 */
+    lindy_real_t torque_limit_nm[LINDY_NQ_MAX]; /**< joint side, > 0 */
     lindy_real_t torque_margin;       /**< relative, >= 0 (0.05) */
     lindy_real_t work_min[4], work_max[4]; /**< pose box [E, theta] */
     lindy_real_t workspace_margin_m;  /**< >= 0 (0.02); theta gets margin / 0.1 m rad */
@@ -135,7 +135,7 @@ typedef struct {
     int64_t sync_gap_us;      /**< since the previous SYNC: how long the last set-point was applied; 0 unknown */
     int64_t setpoint_age_us;  /**< since the previous RPDOs, as this cycle's go out; 0 unknown */
     int nonfinite;            /**< 1: a NaN or Inf was seen */
-    lindy_real_t tau_meas_nm[LINDY_SM_NQ];
+    lindy_real_t tau_meas_nm[LINDY_NQ_MAX];
     lindy_real_t pose[4];     /**< estimate */
     lindy_real_t track_err_m, track_err_rad;
     int have_pose;            /**< 0 until the observer has an estimate */

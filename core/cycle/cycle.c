@@ -13,14 +13,14 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 {
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
-        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_CYCLE_NQ)
+        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX)
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_ctc_init(&c->ctc, m->model, m->cam, &m->ctc, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
     lindy_sm_opts_t so = m->sm;
-    for (int i = 0; i < LINDY_SM_NQ; i++)
+    for (int i = 0; i < LINDY_NQ_MAX; i++)
         if (!(so.torque_limit_nm[i] > 0)) so.torque_limit_nm[i] = c->ctc.tau_max[i];
     if (lindy_sm_init(&c->sm, &so) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_edge_check_opts(&m->edge) != LINDY_OK || lindy_roipred_check_opts(&m->roi, m->cam) != LINDY_OK)
@@ -111,7 +111,7 @@ static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
  * fused). The update takes the state from its last instant (the previous frame's exposure
  * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
  * back, so that command's acceleration is the prior (pose_acc_acting). */
-static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ], int frame_slot,
+static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX], int frame_slot,
                     const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
 {
     if (!c->started) {
@@ -148,7 +148,7 @@ static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
  * forward with their rate. From the observer's instant to the next SYNC plus the drive's lag
  * acts the last command; after it the command this cycle computes, for which the last stands. */
 static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
-                    const lindy_real_t q[LINDY_CYCLE_NQ], int64_t t_apply, lindy_ctc_meas_t *me)
+                    const lindy_real_t q[LINDY_NQ_MAX], int64_t t_apply, lindy_ctc_meas_t *me)
 {
     memset(me, 0, sizeof *me);
     lindy_obs_predict(&c->obs, t_apply, c->pose_acc, me->x, me->xd);
@@ -165,7 +165,7 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
      * extrapolation to t_apply is worth millimetres. */
     const lindy_real_t T = US_TO_S(m->period_us);
     const lindy_real_t dt = US_TO_S(t_apply - in->t_us);
-    for (int i = 0; i < LINDY_CYCLE_NQ; i++) {
+    for (int i = 0; i < LINDY_NQ_MAX; i++) {
         lindy_real_t qd = in->qd[i], qdd = 0;
         if (c->have_q_prev >= 1) qd = (q[i] - c->q_prev[i]) / T;
         if (c->have_q_prev >= 2) {
@@ -181,7 +181,7 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
 }
 
 /* Stage 4: the supervisor's inputs and step. */
-static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_CYCLE_NQ],
+static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
                                    int camera_ok, const lindy_ctc_meas_t *meas, int tracking, const lindy_ctc_ref_t *track)
 {
     lindy_sm_input_t si;
@@ -196,7 +196,7 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
     si.sync_gap_us = in->sync_gap_us;
     si.setpoint_age_us = in->setpoint_age_us;
     si.nonfinite = nonfinite4(meas->x) || nonfinite4(meas->xd) || nonfinite4(q);
-    for (int i = 0; i < LINDY_CYCLE_NQ; i++) si.tau_meas_nm[i] = in->tau_nm[i];
+    for (int i = 0; i < LINDY_NQ_MAX; i++) si.tau_meas_nm[i] = in->tau_nm[i];
     memcpy(si.pose, meas->x, sizeof si.pose);
     si.have_pose = c->started;
     if (tracking) {
@@ -276,7 +276,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
      * rate (at 4 G about 80 um of pose, where the held value would be millimetres); the
      * observer does not fuse it. */
     memcpy(out->q, in->q, sizeof out->q);
-    for (int i = 0; i < LINDY_CYCLE_NQ && c->have_q_prev >= 2; i++)
+    for (int i = 0; i < LINDY_NQ_MAX && c->have_q_prev >= 2; i++)
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
     /* 1. edge fit */
     lindy_edge_result_t fit;
@@ -315,17 +315,17 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
         memset(c->pose_acc, 0, sizeof c->pose_acc);
     }
     memcpy(out->tau, law->tau, sizeof out->tau);
-    for (int i = 0; i < LINDY_CYCLE_NQ; i++)
+    for (int i = 0; i < LINDY_NQ_MAX; i++)
         if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
     /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
     if (nonfinite4(out->tau) && act != LINDY_ACT_TORQUE_OFF) {
-        for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
+        for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
         out->nan_guarded = 1;
         out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;
         lindy_sm_raise(&c->sm, LINDY_CAUSE_NONFINITE, 0, in->t_us);
     }
     if (act == LINDY_ACT_TORQUE_OFF)
-        for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
+        for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
     out->act = act;
     /* 7. ROI prediction */
     roi_prediction(m, c, in, out);

@@ -34,7 +34,6 @@
 #include "vision/observer.h"
 #include "vision/roi_predict.h"
 
-#define LINDY_CYCLE_NQ 4       /**< motors (the Quattro's; LINDY_SM_NQ) */
 #define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
 #define LINDY_CYCLE_REQ_RING 4 /**< cycles of ROI predictions kept for their frames */
 
@@ -65,9 +64,9 @@ typedef struct {
 /** One cycle's inputs, all taken at or before t_us. */
 typedef struct {
     int64_t t_us;                          /**< the cycle's instant: its SYNC, in sensor time */
-    lindy_real_t q[LINDY_CYCLE_NQ];        /**< encoders, joint side, rad (TPDO1 of this SYNC) */
-    lindy_real_t qd[LINDY_CYCLE_NQ];       /**< drives' velocity actual, rad/s (TPDO2, the last one) */
-    lindy_real_t tau_nm[LINDY_CYCLE_NQ];   /**< drives' torque actual, joint side, Nm */
+    lindy_real_t q[LINDY_NQ_MAX];        /**< encoders, joint side, rad (TPDO1 of this SYNC) */
+    lindy_real_t qd[LINDY_NQ_MAX];       /**< drives' velocity actual, rad/s (TPDO2, the last one) */
+    lindy_real_t tau_nm[LINDY_NQ_MAX];   /**< drives' torque actual, joint side, Nm */
     int stale_mask;                        /**< bit i: motor i's TPDO1 missed this SYNC (q[i] is the old one) */
     int all_seen;                          /**< 1: every drive's TPDO1 has come at least once */
     int drives_enabled;                    /**< 1: every drive reports operation enabled */
@@ -96,11 +95,11 @@ typedef struct {
     lindy_sm_state_t state;                /**< ... at the end of the cycle (NaN guard, run plan) */
     int nan_guarded;                       /**< 1: a non-finite torque was replaced by zero */
     int nan_first;                         /**< 1: ... and that is the first latched cause */
-    lindy_real_t tau[LINDY_CYCLE_NQ];      /**< joint-side set-points, Nm (0 with act = TORQUE_OFF) */
+    lindy_real_t tau[LINDY_NQ_MAX];      /**< joint-side set-points, Nm (0 with act = TORQUE_OFF) */
     lindy_ctc_out_t law;                   /**< the control law's own output (saturation, errors) */
     int law_rc, obs_rc;                    /**< LINDY_OK or the stage's error (counted by the caller) */
     lindy_ctc_meas_t meas;                 /**< the state the law took (at t + lead) */
-    lindy_real_t q[LINDY_CYCLE_NQ];        /**< the encoders used (a stale one carried forward) */
+    lindy_real_t q[LINDY_NQ_MAX];        /**< the encoders used (a stale one carried forward) */
     /* the ROI request for cycle k + 2 */
     int roi_request;                       /**< 1: send one (placed, or a placeholder at the sensor's centre) */
     int roi_placed;                        /**< 1: a window on a rod; 0: the placeholder (its frame is not fitted) */
@@ -123,7 +122,7 @@ typedef struct {
     lindy_sm_t sm;
     long k;                                /**< cycles stepped */
     int started;                           /**< the observer has a state */
-    lindy_real_t q_prev[LINDY_CYCLE_NQ], q_prev2[LINDY_CYCLE_NQ]; /**< the last two cycles' encoders */
+    lindy_real_t q_prev[LINDY_NQ_MAX], q_prev2[LINDY_NQ_MAX]; /**< the last two cycles' encoders */
     int have_q_prev;                       /**< how many of them are set (0..2) */
     int stale_prev;                        /**< the last cycle's stale_mask */
     lindy_real_t pose_acc[4];              /**< the last command's pose acceleration */

@@ -23,7 +23,7 @@ void lindy_obs_defaults(lindy_obs_opts_t *o)
     o->evolution = LINDY_OBS_CONST_ACCEL;
     o->velocity = LINDY_OBS_VEL_FILTER;
     o->damping = LINDY_R(1e-3);
-    o->period_s = LINDY_R(0.002);
+    o->period_s = (lindy_real_t)(1e-6 * LINDY_PERIOD_US);
     o->exposure_time = 1;
     o->accel_prior = 1;
     o->fusion = 0;

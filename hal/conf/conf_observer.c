@@ -135,7 +135,7 @@ int lindy_conf_observer_check(const lindy_conf_observer_t *o, char *err, size_t 
     if (lindy_obs_check_opts(&o->obs) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[observer]: options out of range");
     if (lindy_edge_check_opts(&o->edge) != LINDY_OK)
         return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");
-    if (o->exposure_us < 1 || o->exposure_us >= 2000)
+    if (o->exposure_us < 1 || o->exposure_us >= LINDY_PERIOD_US)
         return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", o->exposure_us);
     return 0;
 }

@@ -17,7 +17,6 @@
 #include "../harness/alloc_count.h"
 #include "../harness/cycle_util.h"
 
-#define PERIOD_US 2000
 #define ROI 48
 
 static lindy_model_t g_m;
@@ -94,12 +93,12 @@ static void render(const lindy_roipred_t *asked)
 static void inputs(long k, int enabled, int with_frame, lindy_cycle_in_t *in)
 {
     memset(in, 0, sizeof *in);
-    in->t_us = (int64_t)k * PERIOD_US;
+    in->t_us = (int64_t)k * LINDY_PERIOD_US;
     memcpy(in->q, g_q_home, sizeof in->q);
     in->all_seen = 1;
     in->drives_enabled = enabled;
     in->drives_off = !enabled;
-    in->sync_gap_us = in->setpoint_age_us = PERIOD_US;
+    in->sync_gap_us = in->setpoint_age_us = LINDY_PERIOD_US;
     const int slot = (int)(k % LINDY_CYCLE_REQ_RING);
     if (with_frame && g_req[slot].valid && g_req[slot].placed) {
         render(&g_req[slot].roi);
@@ -175,7 +174,7 @@ static void test_boot_to_done(void **state)
     assert_true(g_cy.k - run_k >= 45); /* the 0.1 s hold trajectory */
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
-    while (!lindy_cycle_done(&g_cy, (int64_t)g_cy.k * PERIOD_US)) {
+    while (!lindy_cycle_done(&g_cy, (int64_t)g_cy.k * LINDY_PERIOD_US)) {
         assert_true(g_cy.k < 1000);
         inputs(g_cy.k, 1, 1, &in);
         step(&in, &o);

@@ -30,7 +30,6 @@
 #include "../harness/alloc_count.h"
 #include "../harness/test_util.h"
 
-#define PERIOD_US 2000
 #define NMAX 8
 #define T0_US 1000000
 #define TWO_PI 6.283185307179586
@@ -145,7 +144,7 @@ static inline void cycle(fix_t *x, const double *tau)
     xfer(x, t + 800);
     if (x->nheld) LINDY_ASSERT_NO_ALLOC(assert_int_equal(lindy_co_master_rx(&x->m, &x->held, t + 900), 1));
     x->nheld = 0;
-    x->now += PERIOD_US;
+    x->now += LINDY_PERIOD_US;
 }
 
 static inline void opts_for(lindy_co_master_opts_t *o, int n)

@@ -105,7 +105,7 @@ static void test_lost_tpdos_stale_then_fault(void **state)
     assert_int_equal(ev.kind, LINDY_CO_FAULT_STALE_TPDO);
     assert_int_equal(ev.node_id, 2);
     assert_int_equal(ev.code, 1);
-    assert_int_equal(ev.t_us, g_x.now - PERIOD_US + 500);
+    assert_int_equal(ev.t_us, g_x.now - LINDY_PERIOD_US + 500);
     for (int k = 0; k < 5; k++) cycle(&g_x, NULL); /* latched: raised once */
     assert_int_equal(events_total(&g_x.m), 1);
     assert_int_equal(g_x.m.node[1].faults, 1u << LINDY_CO_FAULT_STALE_TPDO);

@@ -128,7 +128,7 @@ static void test_boot_timeout_missing_node(void **state)
     assert_int_equal(ev.kind, LINDY_CO_FAULT_BOOT_TIMEOUT);
     assert_int_equal(ev.node_id, 4);
     assert_int_equal(ev.node, 3);
-    assert_true(ev.t_us >= T0_US + 100000 && ev.t_us <= T0_US + 100000 + PERIOD_US);
+    assert_true(ev.t_us >= T0_US + 100000 && ev.t_us <= T0_US + 100000 + LINDY_PERIOD_US);
     assert_int_equal(g_x.m.stat.resets_sent, 3); /* 0, 30, 60 ms: a later one would leave < 30 ms to answer */
     assert_true(lindy_co_master_shutdown_done(&g_x.m));
     for (int i = 0; i < 3; i++) assert_int_equal(g_x.m.node[i].faults, 0);
@@ -180,7 +180,7 @@ static void test_heartbeat_loss(void **state)
             found = 1;
             assert_int_equal(ev.node_id, 3);
             assert_true(ev.t_us > last + 150000);
-            assert_true(ev.t_us <= last + 150000 + PERIOD_US);
+            assert_true(ev.t_us <= last + 150000 + LINDY_PERIOD_US);
         } else {
             assert_int_equal(ev.kind, LINDY_CO_FAULT_STALE_TPDO); /* the muted node's PDOs, too */
             assert_int_equal(ev.node_id, 3);
@@ -196,7 +196,7 @@ static void shutdown_case(lindy_co_shutdown_t mode, lindy_co_402_state_t want, u
     boot4();
     const double tau[4] = { 1.0, 1.0, -1.0, 0.5 };
     for (int k = 0; k < 5; k++) cycle(&g_x, tau);
-    assert_int_equal(lindy_co_master_shutdown(&g_x.m, g_x.now - PERIOD_US + 900, mode), 0);
+    assert_int_equal(lindy_co_master_shutdown(&g_x.m, g_x.now - LINDY_PERIOD_US + 900, mode), 0);
     assert_int_equal(lindy_co_master_shutdown_done(&g_x.m), 0);
     int k = 0;
     while (!lindy_co_master_shutdown_done(&g_x.m) && k++ < 20) cycle(&g_x, tau);
@@ -242,7 +242,7 @@ static void test_shutdown_quick_stop_held(void **state)
     g_drive_cfg = &cfg;
     boot4();
     g_drive_cfg = NULL;
-    int64_t t = g_x.now - PERIOD_US + 900;
+    int64_t t = g_x.now - LINDY_PERIOD_US + 900;
     assert_int_equal(lindy_co_master_shutdown(&g_x.m, t, LINDY_CO_SHUTDOWN_QUICK_STOP), 0);
     for (int k = 0; k < 10; k++) cycle(&g_x, NULL);
     assert_int_equal(g_x.d[0].state, LINDY_CO_402_QUICK_STOP_ACTIVE);
@@ -250,7 +250,7 @@ static void test_shutdown_quick_stop_held(void **state)
     while (!lindy_co_master_shutdown_done(&g_x.m) && k++ < 60) cycle(&g_x, NULL);
     assert_true(lindy_co_master_shutdown_done(&g_x.m));
     /* quick stop active seen one cycle after the command, held 50 ms = 25 cycles */
-    assert_true(g_x.now - t >= 50000 && g_x.now - t <= 50000 + 4 * PERIOD_US);
+    assert_true(g_x.now - t >= 50000 && g_x.now - t <= 50000 + 4 * LINDY_PERIOD_US);
     for (int j = 0; j < 4; j++) {
         const uint16_t want[5] = { 0x0006, 0x0007, 0x000F, 0x0002, 0x0000 };
         expect_cws(j, want, 5);

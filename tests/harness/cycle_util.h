@@ -32,7 +32,7 @@ static inline void test_cycle_model(lindy_cycle_model_t *cm, const lindy_model_t
     cm->obs.fusion = 1;
     lindy_ctc_defaults(&cm->ctc);
     lindy_sm_defaults(&cm->sm);
-    for (int i = 0; i < LINDY_SM_NQ; i++) cm->sm.torque_limit_nm[i] = 0; /* the law's */
+    for (int i = 0; i < LINDY_NQ_MAX; i++) cm->sm.torque_limit_nm[i] = 0; /* the law's */
     cm->period_us = 2000;
     cm->lead_us = 3200;
     cm->exposure_us = 500;

@@ -17,7 +17,6 @@
 #include "robot/robot_params.h"
 #include "../harness/alloc_count.h"
 
-#define PERIOD_US 2000
 #define RPDO_DELAY_US 100 /* master's RPDOs follow its SYNC on the bus */
 #define NODE 2
 
@@ -78,7 +77,7 @@ static inline void rpdo(uint16_t cw, int16_t torque_pm)
  * answer (g_m.out keeps that answer), then send this cycle's RPDO. */
 static inline void cycle(uint16_t cw, int16_t torque_pm)
 {
-    g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
     sync_only();
     g_m.now_us += RPDO_DELAY_US;
     rpdo(cw, torque_pm);

@@ -7,7 +7,6 @@
 
 #include "faults.h"
 
-#define PERIOD_US 2000
 
 /* A fault spec, as a parsed section would give it. */
 static inline lindy_fault_spec_t spec(int number, int kind, double at_s, double duration_s, int target, double rate)
@@ -27,7 +26,7 @@ static inline lindy_fault_spec_t spec(int number, int kind, double at_s, double 
 
 static inline void faults_one(lindy_faults_t *f, lindy_fault_spec_t s, uint64_t seed)
 {
-    assert_int_equal(lindy_faults_init(f, &s, 1, seed, PERIOD_US), 0);
+    assert_int_equal(lindy_faults_init(f, &s, 1, seed, LINDY_PERIOD_US), 0);
 }
 
 /* |k - n p| within z standard deviations of the binomial(n, p). */

@@ -16,7 +16,6 @@
 #include "robot/robot_params.h"
 #include "../harness/test_util.h"
 
-#define PERIOD_US 2000
 
 /* The drives on the modelled bus carry the quattro's actuator. */
 static const lindy_actuator_params_t *act(void) { return &lindy_params_quattro.leg[0].act; }
@@ -183,7 +182,7 @@ static void test_bus_model(void **state)
 static void test_bus_load_default_layout(void **state)
 {
     (void)state;
-    const int64_t period_ns = PERIOD_US * 1000;
+    const int64_t period_ns = LINDY_PERIOD_US * 1000;
     /* worst-case stuffing, staggered TPDO2: the same load every cycle */
     for (int cyc = 1; cyc <= 4; cyc++) {
         int64_t t = lindy_bus_default_cycle_ns(4, cyc, 1, 1000000);
@@ -219,7 +218,7 @@ static void test_bus_load_default_layout(void **state)
     int tpdo2_seen = 0;
     lindy_bus_load_take(&bus, 0);
     for (int cyc = 0; cyc < 40; cyc++) {
-        int64_t t0 = (int64_t)(cyc + 1) * PERIOD_US;
+        int64_t t0 = (int64_t)(cyc + 1) * LINDY_PERIOD_US;
         lindy_co_frame_t sync = { LINDY_CO_COB_SYNC, 0, { 0 } };
         lindy_bus_submit(&bus, &sync, -1, t0);
         int64_t t = t0, busy0 = bus.busy_ns_total;
@@ -244,12 +243,12 @@ static void test_bus_load_default_layout(void **state)
                     }
             }
             int64_t next = lindy_bus_next_event_us(&bus);
-            if (next >= t0 + PERIOD_US) break;
+            if (next >= t0 + LINDY_PERIOD_US) break;
             t = next > t ? next : t + 1;
         }
         double busy_us = (double)(bus.busy_ns_total - busy0) * 1e-3;
         if (busy_us > max_busy_us) max_busy_us = busy_us;
-        double load = lindy_bus_load_take(&bus, t0 + PERIOD_US);
+        double load = lindy_bus_load_take(&bus, t0 + LINDY_PERIOD_US);
         if (cyc > 2 && load > max_load) max_load = load;
     }
     print_message("bus load, 4 drives at 2 ms, 1 Mbit/s, actual stuffing: peak %.1f %% (%.0f us per cycle); "

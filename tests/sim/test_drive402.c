@@ -195,7 +195,7 @@ static void test_malformed_frames(void **state)
     assert_int_equal(g_m.d.nmt, LINDY_CO_NMT_OPERATIONAL);
     assert_int_equal(g_m.d.state, LINDY_CO_402_OPERATION_ENABLED);
     /* a too-small output array drops and counts, never overruns */
-    g_m.now_us += PERIOD_US;
+    g_m.now_us += LINDY_PERIOD_US;
     lindy_co_frame_t s = { LINDY_CO_COB_SYNC, 0, { 0 } };
     send(&s);
     int n = -1;

@@ -35,17 +35,17 @@ static void test_rpdo_timeout_fault_and_reset(void **state)
     hold_torque(1000);
     double before = lindy_drive402_torque_nm(&g_m.d, g_m.now_us);
     /* the master goes silent: SYNCs only */
-    g_m.now_us += PERIOD_US;
+    g_m.now_us += LINDY_PERIOD_US;
     sync_only(); /* the last RPDO is applied here */
     assert_false(tpdo1_sw() & LINDY_CO_SW_WARNING);
-    g_m.now_us += PERIOD_US;
+    g_m.now_us += LINDY_PERIOD_US;
     sync_only();
     assert_true(tpdo1_sw() & LINDY_CO_SW_WARNING);
     assert_null(find(LINDY_CO_COB_EMCY + NODE));
-    g_m.now_us += PERIOD_US;
+    g_m.now_us += LINDY_PERIOD_US;
     sync_only();
     assert_null(find(LINDY_CO_COB_EMCY + NODE));
-    g_m.now_us += PERIOD_US;
+    g_m.now_us += LINDY_PERIOD_US;
     sync_only(); /* third SYNC without RPDO */
     int64_t ts = g_m.last_sync_us;
     expect_emcy(LINDY_CO_EMCY_RPDO_TIMEOUT, LINDY_CO_ERR_REG_GENERIC | LINDY_CO_ERR_REG_COMM);
@@ -56,7 +56,7 @@ static void test_rpdo_timeout_fault_and_reset(void **state)
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts) - before) < 1e-6);
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts + 400) - before * exp(-2.0)) < 1e-6);
     for (int i = 0; i < 3; i++) {
-        g_m.now_us += PERIOD_US;
+        g_m.now_us += LINDY_PERIOD_US;
         sync_only();
     }
     assert_true(sw_is(tpdo1_sw(), LINDY_CO_SW_STATE_MASK_SHORT, LINDY_CO_SW_STATE_FAULT));
@@ -71,7 +71,7 @@ static void test_rpdo_timeout_fault_and_reset(void **state)
     assert_int_equal(g_m.d.state, LINDY_CO_402_FAULT);
     /* fault reset on the rising edge of bit 7 (15) */
     cycle(LINDY_CO_CW_CMD_FAULT_RESET, 0);
-    g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
     sync_only();
     assert_int_equal(g_m.d.state, LINDY_CO_402_SWITCH_ON_DISABLED);
     expect_emcy(LINDY_CO_EMCY_NO_ERROR, 0);
@@ -162,7 +162,7 @@ static void test_pdo_mapping(void **state)
     lindy_co_frame_t tpdo1 = { 0 }, tpdo2 = { 0 };
     for (int i = 0; i < 8; i++) {
         cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 700);
-        g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+        g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
         sync_only();
         const lindy_co_frame_t *f1 = find(LINDY_CO_COB_TPDO1 + NODE), *f2 = find(LINDY_CO_COB_TPDO2 + NODE);
         assert_non_null(f1);
@@ -194,7 +194,7 @@ static void test_tpdo2_every_4th_sync(void **state)
         master_start(NULL, 0);
         int n1 = 0, n2 = 0;
         for (int k = 1; k <= 16; k++) {
-            g_m.now_us += PERIOD_US;
+            g_m.now_us += LINDY_PERIOD_US;
             lindy_co_frame_t s = { LINDY_CO_COB_SYNC, 0, { 0 } };
             if (use_counter) {
                 s.dlc = 1;

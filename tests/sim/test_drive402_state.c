@@ -105,7 +105,7 @@ static void test_torque_lag_limit_scaling(void **state)
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts + 1900) - t500 * (1.0 - exp(-9.5))) < 1e-9);
     /* processed late, after both the SYNC and the RPDO that followed it: the
      * RPDO still belongs to the next SYNC */
-    g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
     lindy_co_frame_t sy = { LINDY_CO_COB_SYNC, 0, { 0 } };
     send(&sy);
     ts = g_m.now_us;
@@ -188,7 +188,7 @@ static void test_quick_stop(void **state)
     double before = lindy_drive402_torque_nm(&g_m.d, g_m.now_us);
     assert_true(fabs(before - rated_nm() * gear()) < 1e-6);
     cycle(LINDY_CO_CW_CMD_QUICK_STOP, 1000);
-    g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
     sync_only(); /* quick stop (11) takes effect here */
     int64_t ts = g_m.last_sync_us;
     uint16_t sw = tpdo1_sw();
@@ -230,7 +230,7 @@ static void test_quick_stop(void **state)
     cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 0);
     hold_torque(800);
     cycle(LINDY_CO_CW_CMD_QUICK_STOP, 0);
-    g_m.now_us += PERIOD_US - RPDO_DELAY_US;
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
     sync_only();
     assert_int_equal(g_m.d.state, LINDY_CO_402_SWITCH_ON_DISABLED);
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, g_m.now_us)) < 1e-12);

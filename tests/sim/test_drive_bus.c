@@ -27,7 +27,6 @@
 #include "../harness/alloc_count.h"
 
 #define WAIT_MS 2000
-#define PERIOD_US 2000
 #define NDRV 4
 #define TWO_PI 6.283185307179586
 
@@ -67,7 +66,7 @@ static int setup(void **state)
     char err[256], info[256];
     int rc = lindy_can_open(&g_f.m, g_spec, info, sizeof info);
     if (rc) fail_msg("master node on %s: %s", g_spec, info);
-    if (lindy_drive_bus_init(&g_f.db, &lindy_params_quattro, g_spec, NULL, PERIOD_US, err, sizeof err))
+    if (lindy_drive_bus_init(&g_f.db, &lindy_params_quattro, g_spec, NULL, LINDY_PERIOD_US, err, sizeof err))
         fail_msg("%s", err);
     return 0;
 }
@@ -146,7 +145,7 @@ static void rpdo_all(uint16_t cw, int16_t pm)
 /* One period: SYNC at now, the plant answers, the master reads the TPDO1s. */
 static void sync_cycle(void)
 {
-    g_f.now_us += PERIOD_US;
+    g_f.now_us += LINDY_PERIOD_US;
     msend(LINDY_CO_COB_SYNC, 0, NULL);
     plant_until_sync();
     collect_tpdo1();
@@ -246,7 +245,7 @@ static void test_torque_after_one_sync(void **state)
         assert_true(fabs(lindy_drive_bus_torque(&g_f.db, i, g_f.now_us)) < 1e-9);
         assert_true(fabs(lindy_drive_bus_torque(&g_f.db, i, t)) < 1e-9);
         assert_float_equal(lindy_drive_bus_torque(&g_f.db, i, t + 200), want * (1.0 - exp(-1.0)), 1e-6 * want);
-        assert_float_equal(lindy_drive_bus_torque(&g_f.db, i, t + PERIOD_US - 1), want, 1e-3 * want);
+        assert_float_equal(lindy_drive_bus_torque(&g_f.db, i, t + LINDY_PERIOD_US - 1), want, 1e-3 * want);
     }
     assert_true(fabs(lindy_drive_bus_torque(&g_f.db, NDRV, t + 1000)) == 0.0);
 }
@@ -334,7 +333,7 @@ static void test_filter_drops_frames(void **state)
     lindy_drive_bus_set_filter(&g_f.db, drop_filter, &rule);
     /* one frame dropped on its way out: node 3's TPDO1 */
     rpdo_all(LINDY_CO_CW_CMD_ENABLE_OPERATION, 100);
-    g_f.now_us += PERIOD_US;
+    g_f.now_us += LINDY_PERIOD_US;
     msend(LINDY_CO_COB_SYNC, 0, NULL);
     plant_until_sync();
     int nodes = 0;
@@ -347,7 +346,7 @@ static void test_filter_drops_frames(void **state)
     rule.all = 1;
     const uint64_t syncs = g_f.db.st.syncs, rx = g_f.db.st.rx;
     const uint32_t drive_syncs = g_f.db.drv[0].stat.syncs;
-    g_f.now_us += PERIOD_US;
+    g_f.now_us += LINDY_PERIOD_US;
     msend(LINDY_CO_COB_SYNC, 0, NULL);
     plant_until_sync();
     assert_int_equal(g_f.db.st.syncs, syncs);
@@ -366,8 +365,8 @@ static void test_init_args(void **state)
     (void)state;
     lindy_drive_bus_t db;
     char err[128];
-    assert_int_equal(lindy_drive_bus_init(&db, NULL, g_spec, NULL, PERIOD_US, err, sizeof err), -1);
-    assert_int_equal(lindy_drive_bus_init(&db, &lindy_params_quattro, "nonsense", NULL, PERIOD_US, err, sizeof err), -1);
+    assert_int_equal(lindy_drive_bus_init(&db, NULL, g_spec, NULL, LINDY_PERIOD_US, err, sizeof err), -1);
+    assert_int_equal(lindy_drive_bus_init(&db, &lindy_params_quattro, "nonsense", NULL, LINDY_PERIOD_US, err, sizeof err), -1);
     assert_non_null(strstr(err, "nonsense"));
     assert_int_equal(lindy_drive_bus_poll(&db, 0, g_f.q, g_f.qd), -1);
     lindy_drive_bus_close(&db);

@@ -56,11 +56,11 @@ static void test_init_refuses(void **state)
     lindy_faults_t f;
     lindy_fault_spec_t s = spec(1, LINDY_FAULT_CAN_DROP, 1, 1, 0, 0.5);
     assert_int_equal(lindy_faults_init(&f, &s, 1, 1, 0), -1);
-    assert_int_equal(lindy_faults_init(&f, NULL, 1, 1, PERIOD_US), -1);
-    assert_int_equal(lindy_faults_init(&f, &s, LINDY_FAULT_MAX + 1, 1, PERIOD_US), -1);
+    assert_int_equal(lindy_faults_init(&f, NULL, 1, 1, LINDY_PERIOD_US), -1);
+    assert_int_equal(lindy_faults_init(&f, &s, LINDY_FAULT_MAX + 1, 1, LINDY_PERIOD_US), -1);
     s.kind = -1; /* a section without kind */
-    assert_int_equal(lindy_faults_init(&f, &s, 1, 1, PERIOD_US), -1);
-    assert_int_equal(lindy_faults_init(&f, NULL, 0, 1, PERIOD_US), 0);
+    assert_int_equal(lindy_faults_init(&f, &s, 1, 1, LINDY_PERIOD_US), -1);
+    assert_int_equal(lindy_faults_init(&f, NULL, 0, 1, LINDY_PERIOD_US), 0);
     /* nan_torque is the controller's: accepted, and nothing in the plant acts on it */
     s = spec(1, LINDY_FAULT_NAN_TORQUE, 0, 0, 2, 1);
     faults_one(&f, s, 1);
@@ -118,7 +118,7 @@ static const lindy_co_frame_t *mbox_find(const drv_rig_t *r, uint16_t cob)
  * master's RPDOs (they act at the next SYNC). */
 static void rig_cycle(drv_rig_t *r, uint16_t cw, int16_t pm)
 {
-    r->now_us += PERIOD_US;
+    r->now_us += LINDY_PERIOD_US;
     r->nm = r->produced = 0;
     lindy_faults_drives(&r->f, r->d, NDRV, r->now_us);
     rig_process(r);
@@ -137,7 +137,7 @@ static void rig_cycle(drv_rig_t *r, uint16_t cw, int16_t pm)
 static void rig_start(drv_rig_t *r, const lindy_fault_spec_t *specs, int n, int16_t pm)
 {
     memset(r, 0, sizeof *r);
-    assert_int_equal(lindy_faults_init(&r->f, specs, n, 3, PERIOD_US), 0);
+    assert_int_equal(lindy_faults_init(&r->f, specs, n, 3, LINDY_PERIOD_US), 0);
     lindy_drive402_cfg_t cfg;
     lindy_drive402_cfg_default(&cfg);
     cfg.rpdo_event_timer_ms = 20;
@@ -168,7 +168,7 @@ static void test_drive_fault(void **state)
     drv_rig_t *r = &g_dr;
     const lindy_fault_spec_t s = spec(1, LINDY_FAULT_DRIVE_FAULT, 0.1, 0, 2, 1);
     rig_start(r, &s, 1, 300);
-    while (r->now_us + PERIOD_US < 100000) rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 300);
+    while (r->now_us + LINDY_PERIOD_US < 100000) rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 300);
     assert_true(lindy_drive402_torque_nm(&r->d[1], r->now_us) > 0.1);
     assert_int_equal(r->f.cnt[0].fired, 0);
     rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 300); /* t = 0.100 s */
@@ -258,11 +258,11 @@ static void test_silence_removes_torque(void **state)
     drv_rig_t *r = &g_dr;
     const lindy_fault_spec_t s = spec(1, LINDY_FAULT_BUS_SILENCE, 0.1, 0.05, 0, 1);
     rig_start(r, &s, 1, 500);
-    while (r->now_us + PERIOD_US < 100000) rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 500);
+    while (r->now_us + LINDY_PERIOD_US < 100000) rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 500);
     const double held = lindy_drive402_torque_nm(&r->d[0], r->now_us);
     assert_true(held > 0.5);
     int produced = 0, cycles = 0;
-    while (r->now_us + PERIOD_US < 150000) {
+    while (r->now_us + LINDY_PERIOD_US < 150000) {
         rig_cycle(r, LINDY_CO_CW_CMD_ENABLE_OPERATION, 500);
         assert_int_equal(r->nm, 0); /* nothing leaves the plant */
         produced += r->produced;
@@ -279,7 +279,7 @@ static void test_silence_removes_torque(void **state)
         assert_int_equal(r->d[i].state, LINDY_CO_402_FAULT);
         assert_int_equal(r->d[i].od_603F_error_code, LINDY_CO_EMCY_RPDO_TIMEOUT);
         assert_int_equal(r->d[i].stat.rpdo_timeouts, 1);
-        assert_int_equal(r->d[i].stat.syncs, 4 + (100000 - 10000) / PERIOD_US); /* none during the window */
+        assert_int_equal(r->d[i].stat.syncs, 4 + (100000 - 10000) / LINDY_PERIOD_US); /* none during the window */
         assert_true(lindy_drive402_torque_nm(&r->d[i], r->now_us) == 0.0);
     }
     /* counted: every SYNC and RPDO of the 25 periods, every frame the drives made */
@@ -304,7 +304,7 @@ static void test_can_drop_rate(void **state)
     faults_one(&h, spec(2, LINDY_FAULT_CAN_DROP, 1.0, 10.0, 0, rate), 8);
     uint64_t in_rx = 0, in_tx = 0, drop_rx = 0, drop_tx = 0, out_drops = 0, differ = 0, both = 0;
     for (int64_t k = 0; k < 6000; k++) {
-        const int64_t t = k * PERIOD_US + 150;
+        const int64_t t = k * LINDY_PERIOD_US + 150;
         const int inside = t >= 1000000 && t < 11000000;
         for (int node = 1; node <= NDRV; node++) {
             const uint16_t rx = (uint16_t)(0x200 + node), tx[2] = { (uint16_t)(0x180 + node), (uint16_t)(0x280 + node) };
@@ -357,17 +357,17 @@ static void test_can_drop_target_and_extremes(void **state)
     uint64_t drops[NDRV + 1] = { 0 };
     for (int64_t k = 0; k < 4000; k++)
         for (int node = 1; node <= NDRV; node++) {
-            drops[node] += !pass(&f, LINDY_DRIVE_BUS_RX, (uint16_t)(0x200 + node), k * PERIOD_US);
-            drops[node] += !pass(&f, LINDY_DRIVE_BUS_TX, (uint16_t)(0x180 + node), k * PERIOD_US);
+            drops[node] += !pass(&f, LINDY_DRIVE_BUS_RX, (uint16_t)(0x200 + node), k * LINDY_PERIOD_US);
+            drops[node] += !pass(&f, LINDY_DRIVE_BUS_TX, (uint16_t)(0x180 + node), k * LINDY_PERIOD_US);
         }
     assert_int_equal(drops[1] + drops[2] + drops[4], 0);
     assert_binomial(drops[3], 8000, 0.3, 5);
     assert_int_equal(f.cnt[0].seen, 8000);
     faults_one(&f, spec(1, LINDY_FAULT_CAN_DROP, 0, 0, 0, 0.0), 11);
-    for (int64_t k = 0; k < 1000; k++) assert_int_equal(pass(&f, LINDY_DRIVE_BUS_TX, 0x182, k * PERIOD_US), 1);
+    for (int64_t k = 0; k < 1000; k++) assert_int_equal(pass(&f, LINDY_DRIVE_BUS_TX, 0x182, k * LINDY_PERIOD_US), 1);
     faults_one(&f, spec(1, LINDY_FAULT_CAN_DROP, 0.01, 0.01, 0, 1.0), 11);
     for (int64_t k = 0; k < 20; k++)
-        assert_int_equal(pass(&f, LINDY_DRIVE_BUS_RX, 0x201, k * PERIOD_US), !(k >= 5 && k < 10));
+        assert_int_equal(pass(&f, LINDY_DRIVE_BUS_RX, 0x201, k * LINDY_PERIOD_US), !(k >= 5 && k < 10));
 }
 
 int main(void)

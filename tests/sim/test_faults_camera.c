@@ -177,7 +177,7 @@ static void cam_open(cam_rig_t *r, const lindy_fault_spec_t *s)
     r->cl = lindy_camlink_create(r->pl, &lindy_params_quattro.camera, NULL, on_frame, r, err, sizeof err);
     if (!r->cl) fail_msg("%s", err);
     if (s) {
-        assert_int_equal(lindy_faults_init(&r->f, s, 1, 1, PERIOD_US), 0);
+        assert_int_equal(lindy_faults_init(&r->f, s, 1, 1, LINDY_PERIOD_US), 0);
         lindy_faults_attach(&r->f, NULL, r->cl);
     }
     assert_int_equal(lindy_camlink_tick(r->cl), 0);

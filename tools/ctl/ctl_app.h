@@ -13,8 +13,6 @@
 #include "cycle/cycle.h"
 #include "lcm_link.h"
 
-#define NQ 4
-#define PERIOD_US 2000
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
 #define LOCKSTEP_FIRST_TPDO2_MS 300 /* generous: a VM under TCG runs 25 times slower */
@@ -31,7 +29,7 @@
 #define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 /* A frame is due two periods after its request plus the exposure and transfer: a request
  * older than four periods has been lost (counted as a driver timeout). */
-#define FRAME_TIMEOUT_US (4 * PERIOD_US)
+#define FRAME_TIMEOUT_US (4 * LINDY_PERIOD_US)
 /* Lockstep: once an answer has been missing for two cycles in a row (a silent bus or camera,
  * injected or real), the next waits are short; the first miss still waits the long way, so
  * that a merely slow plant never turns into a lost frame. */

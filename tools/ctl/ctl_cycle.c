@@ -55,7 +55,7 @@ int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node)
 
 //---------------------------------------------------------------- one cycle
 
-int64_t lindy_ctl_sim_us(long k) { return (int64_t)k * PERIOD_US; }
+int64_t lindy_ctl_sim_us(long k) { return (int64_t)k * LINDY_PERIOD_US; }
 
 /* The supervisor's latched cause in words, with what its detail means. */
 static void describe_cause(const lindy_sm_t *sm, char *out, size_t outsz)
@@ -77,7 +77,7 @@ static void describe_cause(const lindy_sm_t *sm, char *out, size_t outsz)
 }
 
 typedef struct {
-    lindy_real_t q[NQ], qd[NQ], tau[NQ];
+    lindy_real_t q[LINDY_NQ_MAX], qd[LINDY_NQ_MAX], tau[LINDY_NQ_MAX];
     int stale_mask, all_seen, enabled, off, fault, node;
 } drive_read_t;
 
@@ -85,7 +85,7 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
 {
     memset(r, 0, sizeof *r);
     r->all_seen = r->enabled = r->off = 1;
-    for (int i = 0; i < NQ; i++) {
+    for (int i = 0; i < LINDY_NQ_MAX; i++) {
         const lindy_co_node_t *n = lindy_co_master_node(&a->drv.m, i);
         r->q[i] = (lindy_real_t)n->q_rad;
         r->qd[i] = (lindy_real_t)n->qd_radps;
@@ -98,9 +98,9 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
          * (0x1400:05) has, by that timer, stopped itself: a cut bus still ends torque-free. */
         const int powered = n->state == LINDY_CO_402_OPERATION_ENABLED || n->state == LINDY_CO_402_SWITCHED_ON ||
                             n->state == LINDY_CO_402_QUICK_STOP_ACTIVE;
-        const int64_t unheard_us = (int64_t)n->tpdo1_missed * PERIOD_US;
+        const int64_t unheard_us = (int64_t)n->tpdo1_missed * LINDY_PERIOD_US;
         const int silent = (n->faults & (1u << LINDY_CO_FAULT_HEARTBEAT_LOST)) != 0 ||
-                           (n->rpdo_timer_set && unheard_us >= (int64_t)a->drv.m.opts.rpdo_timeout_ms * 1000 + 2 * PERIOD_US);
+                           (n->rpdo_timer_set && unheard_us >= (int64_t)a->drv.m.opts.rpdo_timeout_ms * 1000 + 2 * LINDY_PERIOD_US);
         r->off &= !powered || silent;
     }
     r->fault = lindy_ctl_drive_events(a, t_us, &r->node);
@@ -116,7 +116,7 @@ static int rig_ok(const lindy_rig_io_t *m, int64_t last_seq)
 {
     if (m->seq < 0 || m->seq <= last_seq || m->seq > INT64_MAX / LINDY_PERIOD_US) return 0;
     if (m->timestamp_us != m->seq * LINDY_PERIOD_US || (m->ee_valid != 0 && m->ee_valid != 1)) return 0;
-    if (m->nan_mask < 0 || m->nan_mask >= (1 << NQ)) return 0;
+    if (m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_NQ_MAX)) return 0;
     if (!m->ee_valid) return 1;
     if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us) return 0;
     for (int i = 0; i < 4; i++)
@@ -317,7 +317,7 @@ int lindy_ctl_cycle(app_t *a)
      * this cycle's goes out (the law takes some 10 us more). In lockstep the plant computes one
      * period per SYNC, so both are one period whatever the wall clock did. */
     if (!a->o.realtime) {
-        in.sync_gap_us = in.setpoint_age_us = PERIOD_US;
+        in.sync_gap_us = in.setpoint_age_us = LINDY_PERIOD_US;
     } else {
         if (a->t_sync_prev_ns > 0) in.sync_gap_us = (a->t_sync_ns - a->t_sync_prev_ns) / 1000;
         if (a->t_rpdo_ns > 0) in.setpoint_age_us = (lindy_clock_mono_ns() - a->t_rpdo_ns) / 1000;
@@ -347,7 +347,7 @@ int lindy_ctl_cycle(app_t *a)
         lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_DISABLE);
         a->shutdown_sent = 1;
     }
-    for (int i = 0; i < NQ; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
+    for (int i = 0; i < LINDY_NQ_MAX; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
     lindy_co_master_cycle_send(m, t_m);
     lindy_ctl_drives_flush(&a->drv);
     a->t_rpdo_ns = lindy_clock_mono_ns();
@@ -358,7 +358,7 @@ int lindy_ctl_cycle(app_t *a)
     if (o.roi_request &&
         lindy_ctl_vision_request(&a->vis, k + 2, t_sim, o.roi_start_us, o.roi.x, o.roi.y, o.roi.w, o.roi.h) < 0)
         return lindy_ctl_fail(a, "camera", a->vis.err);
-    const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > PERIOD_US * 1000LL;
+    const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed);
     return 0;

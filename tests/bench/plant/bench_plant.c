@@ -21,7 +21,6 @@
 #include "traj_source.h"
 #include "../bench_util.h"
 
-#define CTL_PERIOD_S 0.002
 
 static lindy_playback_t g_pb;
 static lindy_traj_source_t g_src;
@@ -66,11 +65,11 @@ static double rtf_with_camera(long periods, double *cam_ns_p50, double *cam_ns_p
         fprintf(stderr, "bench_plant: camera: %s\n", err);
         exit(1);
     }
-    int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
+    int sub = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(pl));
     lindy_plant_state_t s;
     double t0 = bench_now_ns();
     for (long p = 0; p < periods; p++) {
-        double x[4], xd[4], xdd[4], t = fmod(p * CTL_PERIOD_S, g_src.duration_s);
+        double x[4], xd[4], xdd[4], t = fmod(p * LINDY_PERIOD_S, g_src.duration_s);
         if (lindy_plant_sample(pl, tau, &s) != 0) exit(1);
         lindy_traj_source_eval(&g_src, t, x, xd, xdd);
         if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK) exit(1);
@@ -97,7 +96,7 @@ static double rtf_with_camera(long periods, double *cam_ns_p50, double *cam_ns_p
     free(cam_ns);
     lindy_camlink_destroy(cl);
     lindy_plant_destroy(pl);
-    return periods * CTL_PERIOD_S / wall_s;
+    return periods * LINDY_PERIOD_S / wall_s;
 }
 
 int main(void)
@@ -118,14 +117,14 @@ int main(void)
         fprintf(stderr, "bench_plant: playback setup failed\n");
         return 1;
     }
-    int sub = (int)lround(CTL_PERIOD_S / lindy_plant_dt(pl));
-    long periods = (long)(3 * g_src.duration_s / CTL_PERIOD_S), nstep = periods * sub, k = 0;
+    int sub = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(pl));
+    long periods = (long)(3 * g_src.duration_s / LINDY_PERIOD_S), nstep = periods * sub, k = 0;
     double *step_ns = malloc(sizeof(double) * (size_t)nstep), tau[4] = { 0, 0, 0, 0 };
     if (!step_ns) return 1;
     lindy_plant_state_t s;
     double t0 = bench_now_ns();
     for (long p = 0; p < periods; p++) {
-        double x[4], xd[4], xdd[4], t = fmod(p * CTL_PERIOD_S, g_src.duration_s);
+        double x[4], xd[4], xdd[4], t = fmod(p * LINDY_PERIOD_S, g_src.duration_s);
         if (lindy_plant_sample(pl, tau, &s) != 0) return 1;
         lindy_traj_source_eval(&g_src, t, x, xd, xdd);
         if (lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau) != LINDY_OK) return 1;
@@ -138,7 +137,7 @@ int main(void)
             step_ns[k++] = bench_now_ns() - a;
         }
     }
-    double wall_s = (bench_now_ns() - t0) * 1e-9, sim_s = periods * CTL_PERIOD_S;
+    double wall_s = (bench_now_ns() - t0) * 1e-9, sim_s = periods * LINDY_PERIOD_S;
     qsort(step_ns, (size_t)k, sizeof *step_ns, bench_cmp_double);
     printf("{\"name\": \"plant.step\", \"backend\": \"%s\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"calls\": %ld}\n",
            lindy_la_backend(), step_ns[k / 2], step_ns[(long)(0.99 * (double)(k - 1))], k);
