@@ -1,20 +1,27 @@
-/* lindy-observe: the vision state observer in closed loop over the ROIs.
+/* lindy-observe: the vision state observer, evaluated in the controller's cycle on a known motion.
  *
  *   lindy-observe SCENARIO.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]... [--no-plots] [--quiet]
  *
- * In one process and in lockstep: the MuJoCo plant follows the scenario's
- * trajectory (playback source), the emulated ROI camera (sim/camera_link)
- * exposes the windows the ROI driver (hal/camera/roi_camera) requests, and
- * the core observer (core/vision) fits the contours, runs one VVS step per
- * ROI and predicts the next window. Each 2 ms cycle requests one leg,
- * round-robin; the window comes from the observer's own prediction, so a
- * wrong estimate loses the rod.
+ * In one process and in lockstep: the MuJoCo plant plays a motion (playback
+ * source), the emulated ROI camera (sim/camera_link) exposes the windows the
+ * ROI driver (hal/camera/roi_camera) requests, and lindy_cycle_step
+ * (core/cycle/cycle.h) runs lindy-ctl's 2 ms cycle on what a controller gets:
+ * the plant's encoders, drives that report enabled once the cycle enables
+ * them, one period from SYNC to SYNC, and the frame that answers the
+ * cycle's own ROI request of two cycles before. The cycle's model is
+ * lindy-ctl's with this file's [observer] keys (tools/observe/observe_cycle.h),
+ * and its run plan sets the motion: the plant follows the cycle's reference
+ * (approach, settle, the trajectory from RUN on, hold), while the law's
+ * torques are not applied to it. So the observer is judged on a known
+ * motion, with the law's commanded acceleration as its prior as in lindy-ctl.
  *
- * Writes DIR/metrics.json (the observer block of DESIGN §5 plus the ROI
- * figures), DIR/observe.csv (one row per ROI) and, through
+ * Writes DIR/metrics.json (the observer block of DESIGN §5 over the RUN
+ * state, as lindy-run's; the ROI and camera figures of the whole run),
+ * DIR/observe.csv (one row per ROI fitted in RUN) and, through
  * tools/plot_observe.py, DIR/path3d.png, DIR/errors.png and DIR/roi_pred.png.
- * Exit status: 0 done, 1 bad command line or scenario, 2 run failed, 3 the
- * plots could not be written.
+ * Exit status: 0 done, 1 bad command line or scenario, 2 run failed or the
+ * supervisor stopped the robot (metrics.json says why), 3 the plots could
+ * not be written.
  */
 #define _GNU_SOURCE
 #include <getopt.h>
@@ -30,26 +37,20 @@
 #include "camera/camera_model.h"
 #include "camera/roi_camera.h"
 #include "camera_link.h"
-#include "kin/kin.h"
+#include "cycle/cycle.h"
 #include "observe/observe_config.h"
+#include "observe/observe_cycle.h"
 #include "observe/observe_metrics.h"
 #include "plant.h"
 #include "playback.h"
-#include "traj_source.h"
-#include "vision/camera.h"
-#include "vision/edge_fit.h"
-#include "vision/observer.h"
-#include "vision/roi_predict.h"
 
-#define NLEG 4
-#define TRUTH_RING 32
-#define PENDING 8
-#define SETTLE_CYCLES 250 /* 0.5 s at the start pose when the trajectory does not begin at home */
-
-typedef struct {
-    int64_t seq;
-    lindy_roipred_t pred;
-} pending_t;
+#define TRUTH_RING 32 /* physics steps of ground truth kept: 8 ms at 0.25 ms */
+/* A frame is due two periods after its request plus the exposure and the transfer: a
+ * request older than four periods has been lost (the driver counts it as a timeout). */
+#define FRAME_TIMEOUT_PERIODS 4
+/* Cycles allowed beyond the scenario's duration (which counts from READY) for INIT to reach READY:
+ * one cycle here, where the drives enable at once. */
+#define EXTRA_CYCLES 500
 
 typedef struct {
     lindy_observe_config_t cfg;
@@ -57,29 +58,26 @@ typedef struct {
     lindy_plant_t *pl;
     lindy_camlink_t *cl;
     lindy_playback_t pb;
-    lindy_traj_source_t src;
     lindy_model_t model;
     lindy_camera_t cam;
-    lindy_obs_t obs;
-    lindy_scratch_t scratch;
-    lindy_kin_t kin_pred;
+    lindy_traj_t traj;
+    lindy_cycle_model_t cm;          /* the cycle, constant after set-up */
+    lindy_cycle_t cy;                /* and its state */
     lindy_roicam_t drv;
-    pending_t pend[PENDING];
+    struct { int64_t seq; long cycle; } sent[LINDY_ROICAM_MAX_PENDING]; /* the cycle each request is for */
+    const lindy_roicam_frame_t *frame; /* the newest accepted frame, not yet stepped (in drv's slots) */
+    long frame_cycle;
     lindy_plant_state_t ring[TRUTH_RING];
     int ring_n, ring_next;
-    double tau[NLEG];
-    double q_res[NLEG];
-    lindy_real_t q_enc[NLEG];
-    int64_t q_t_us;
-    int last_rod[NLEG];
-    long visits[NLEG];
-    long settle_k;                   /* cycles holding the trajectory's start before the observer starts */
-    int64_t t0_us;                   /* the observer's (and the trajectory's) start */
+    double tau[LINDY_CYCLE_NQ];        /* the playback's torques over this period */
+    double q_res[LINDY_CYCLE_NQ];
+    int torque_off;                    /* the cycle commanded torque off: the drives are off from then on */
+    lindy_cycle_out_t last;            /* the last step's outputs */
     lindy_observe_sample_t *samples;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
     int ntimes;
-    long rois, losses, partial, unplaced, update_errors, pred_compared;
+    long partial, update_errors, law_errors, pred_compared, busy;
     double pred_err_max, pred_err_sum;
     double loop_violation_max;
     int quiet;
@@ -93,13 +91,20 @@ static double mono_us(void)
     return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
 }
 
+/* The cycle's profiling clock (lindy_cycle_model_t timer). */
+static double cycle_timer(void *user)
+{
+    (void)user;
+    return mono_us();
+}
+
 static int failf(run_t *r, const char *what, const char *why)
 {
     snprintf(r->err, sizeof r->err, "%.250s: %.250s", what, why);
     return -1;
 }
 
-//---------------------------------------------------------------- truth and encoders
+//---------------------------------------------------------------- truth and motion
 
 static int sample_truth(run_t *r)
 {
@@ -110,6 +115,8 @@ static int sample_truth(run_t *r)
     if (r->ring_n < TRUTH_RING) r->ring_n++;
     return 0;
 }
+
+static const lindy_plant_state_t *newest_truth(const run_t *r) { return &r->ring[(r->ring_next - 1 + TRUTH_RING) % TRUTH_RING]; }
 
 /* Ground truth at t by linear interpolation between the physics steps around it. */
 static int truth_at(const run_t *r, double t, double x[4], double xd[4])
@@ -129,175 +136,163 @@ static int truth_at(const run_t *r, double t, double x[4], double xd[4])
     return -1;
 }
 
-/* The encoders: the plant's joint angles quantised to the increments. */
-static void read_encoders(run_t *r, const lindy_plant_state_t *s, int64_t t_us)
+/* The plant plays the cycle's reference at the period's start, the instant lindy-plant's
+ * playback source takes: a plant that follows its reference so stands where the cycle's
+ * law, which takes the reference a lead later for the torque it sends, means it to be.
+ * Before READY it holds home, where it starts (a real robot's brakes would). */
+static int playback_torque(run_t *r, int64_t t_us, const lindy_plant_state_t *s)
 {
-    for (int i = 0; i < NLEG; i++) r->q_enc[i] = (lindy_real_t)(r->q_res[i] * floor(s->q[i] / r->q_res[i] + 0.5));
-    r->q_t_us = t_us;
-}
-
-//---------------------------------------------------------------- frames
-
-static pending_t *find_pending(run_t *r, int64_t seq)
-{
-    for (int i = 0; i < PENDING; i++)
-        if (r->pend[i].seq == seq) return &r->pend[i];
-    return NULL;
-}
-
-
-/* The trajectory's own time: it starts after the settling hold. */
-static double traj_time(const run_t *r, double t) { return t - 1e-6 * (double)r->t0_us; }
-
-static void cmd_accel(const run_t *r, double t, lindy_real_t a[4])
-{
-    double x[4], xd[4], xdd[4];
-    lindy_traj_source_eval(&r->src, traj_time(r, t), x, xd, xdd);
-    for (int j = 0; j < 4; j++) a[j] = (lindy_real_t)xdd[j];
-}
-
-static int process_frame(run_t *r, const lindy_roicam_frame_t *f)
-{
-    pending_t *pd = find_pending(r, f->seq);
-    if (!pd) return failf(r, "camera", "accepted frame without its prediction");
-    const lindy_roipred_t pr = pd->pred;
-    pd->seq = 0;
-    const lindy_roi_t roi = { f->pixels, f->x, f->y, f->w, f->h };
-    lindy_edge_result_t res;
-    double t0 = mono_us();
-    int rc = lindy_edge_fit(&r->cam, &roi, (const lindy_real_t(*)[3])pr.pred, &r->cfg.edge, &res);
-    double t1 = mono_us();
-    if (rc != LINDY_OK) return failf(r, "edge fit", lindy_status_name(rc));
-    const int64_t t_mid = (f->exposure_start_us + f->exposure_end_us) / 2;
-    rc = lindy_obs_push(&r->obs, pr.leg, pr.rod, t_mid, &res);
-    if (rc != LINDY_OK) return failf(r, "observer push", lindy_status_name(rc));
-    lindy_real_t acc[4];
-    cmd_accel(r, 1e-6 * (double)t_mid, acc);
-    const lindy_obs_input_t in = { r->q_enc, r->q_t_us, acc };
-    double t2 = mono_us();
-    rc = lindy_obs_update(&r->obs, &in);
-    double t3 = mono_us();
-    if (rc != LINDY_OK) r->update_errors++;
-    if (r->ntimes < r->cap) {
-        r->t_fit_us[r->ntimes] = t1 - t0;
-        r->t_vvs_us[r->ntimes] = t3 - t2;
-        r->ntimes++;
+    const lindy_cycle_t *c = &r->cy;
+    double x[4], xd[4] = { 0 }, xdd[4] = { 0 };
+    if (c->t_ready_us < 0) {
+        for (int j = 0; j < 4; j++) x[j] = (double)r->p->home[j];
+    } else {
+        const lindy_sm_state_t st = c->sm.state;
+        const lindy_sm_action_t act = st == LINDY_SM_RUN ? LINDY_ACT_TRACK : st >= LINDY_SM_STOPPING ? LINDY_ACT_BRAKE : LINDY_ACT_HOLD;
+        lindy_ctc_ref_t ref;
+        lindy_cycle_reference(&r->cm, c, act, t_us, &ref);
+        for (int j = 0; j < 4; j++) {
+            x[j] = (double)ref.x[j];
+            xd[j] = (double)ref.xd[j];
+            xdd[j] = (double)ref.xdd[j];
+        }
     }
-    const int sides = res.side[0].found + res.side[1].found;
-    r->rois++;
-    if (sides == 0) r->losses++;
-    else if (sides == 1) r->partial++;
-    const double pe = (double)lindy_roipred_error_px(&r->cam, &pr, &res);
-    if (pe >= 0) {
-        r->pred_compared++;
-        r->pred_err_sum += pe;
-        if (pe > r->pred_err_max) r->pred_err_max = pe;
-    }
-    r->last_rod[pr.leg] = pr.rod;
-    r->visits[pr.leg]++;
-    if (r->nsamples >= r->cap) return 0;
-    lindy_observe_sample_t *s = &r->samples[r->nsamples];
-    s->t_s = 1e-6 * (double)r->obs.t_us;
-    if (truth_at(r, s->t_s, s->tru, s->tru_d)) return failf(r, "ground truth", "ROI instant outside the kept steps");
-    for (int j = 0; j < 4; j++) {
-        s->est[j] = (double)r->obs.x[j];
-        s->est_d[j] = (double)r->obs.xd[j];
-    }
-    s->leg = pr.leg;
-    s->rod = pr.rod;
-    s->pred_err_px = pe;
-    s->sides = sides;
-    s->resid_px = (double)r->obs.stats.resid_px;
-    s->d_m = (double)pr.d_m;
-    r->nsamples++;
-    return 0;
+    const int rc = lindy_playback_torque(&r->pb, x, xd, xdd, s->q, s->qd, r->tau);
+    return rc == LINDY_OK ? 0 : failf(r, "playback", lindy_status_name(rc));
 }
+
+//---------------------------------------------------------------- camera
 
 static int on_frame(const lindy_roi_frame_t *f, void *user)
 {
     run_t *r = user;
     const lindy_roicam_frame_t *out = NULL;
     const lindy_roicam_status_t st = lindy_roicam_accept(&r->drv, lindy_camlink_now_us(r->cl), f, &out);
-    if (st != LINDY_ROICAM_ACCEPTED) {
+    if (st != LINDY_ROICAM_ACCEPTED || !out) {
         if (!r->quiet)
             fprintf(stderr, "lindy-observe: frame seq %lld rejected: %s (status %d)\n", (long long)f->seq,
                     lindy_roicam_status_name(st), f->status);
-        pending_t *pd = find_pending(r, f->seq);
-        if (pd) pd->seq = 0;
         return 0;
     }
-    return process_frame(r, out) ? -1 : 0;
+    for (int i = 0; i < LINDY_ROICAM_MAX_PENDING; i++) {
+        if (r->sent[i].seq != out->seq) continue;
+        r->frame = out;
+        r->frame_cycle = r->sent[i].cycle;
+        r->sent[i].seq = 0;
+        break;
+    }
+    return 0;
+}
+
+/* The request the cycle made, for the frame of cycle `cycle`. */
+static int request_roi(run_t *r, int64_t t_us, long cycle, const lindy_cycle_out_t *o)
+{
+    if (!o->roi_request) return 0;
+    lindy_roicam_expire(&r->drv, t_us);
+    lindy_roi_request_t msg;
+    const int64_t seq = lindy_roicam_request(&r->drv, t_us, o->roi.x, o->roi.y, o->roi.w, o->roi.h, o->roi_start_us,
+                                             (int32_t)r->cm.exposure_us, &msg);
+    if (seq == LINDY_ROICAM_ERR_BUSY) {
+        /* every driver slot waits for a frame: the cycle's camera watchdog judges the silence */
+        r->busy++;
+        return 0;
+    }
+    if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
+    int i = 0;
+    while (i < LINDY_ROICAM_MAX_PENDING && r->sent[i].seq != 0) i++;
+    if (i == LINDY_ROICAM_MAX_PENDING) i = (int)(seq % LINDY_ROICAM_MAX_PENDING); /* one whose frame never came */
+    r->sent[i].seq = seq;
+    r->sent[i].cycle = cycle;
+    int status = 0;
+    return lindy_camlink_submit(r->cl, &msg, &status) < 0 ? failf(r, "camera", "frame callback failed") : 0;
 }
 
 //---------------------------------------------------------------- one cycle
 
-static int request_roi(run_t *r, long k, int64_t now_us)
+/* What lindy-observe keeps of a step: the counts of the whole run, and in RUN one sample per
+ * fitted frame, the observer's estimate at its own instant against the truth there. */
+static int record(run_t *r, const lindy_cycle_in_t *in, const lindy_cycle_out_t *o)
 {
-    const int leg = (int)(k % NLEG);
-    const int64_t t_mid = now_us + r->cfg.exposure_us / 2;
-    lindy_real_t acc[4], x[4], xd[4];
-    cmd_accel(r, 1e-6 * (double)t_mid, acc);
-    lindy_obs_predict(&r->obs, t_mid, acc, x, xd); /* thesis (3.48) */
-    lindy_roipred_t pr;
-    int rod;
-    lindy_real_t frac;
-    lindy_roipred_schedule(&r->cfg.roi, r->visits[leg], r->last_rod[leg], &rod, &frac);
-    int rc = lindy_roi_predict(&r->model, &r->cam, &r->cfg.roi, x, leg, rod, frac, &r->kin_pred, &pr);
-    if (rc != LINDY_OK) {
-        r->unplaced++;
-        if (!r->quiet && r->unplaced <= 10)
-            fprintf(stderr, "lindy-observe: cycle %ld, leg %d: no window inside the sensor and free of other bodies (%s, %d tried)%s\n",
-                    k, leg + 1, lindy_status_name(rc), pr.tried, r->unplaced == 10 ? "; further ones counted only" : "");
-        return 0;
+    const lindy_cycle_t *c = &r->cy;
+    if (o->obs_rc != LINDY_OK) r->update_errors++;
+    if (o->law_rc != LINDY_OK) r->law_errors++;
+    if (!o->frame_fitted) return 0;
+    if (o->frame_sides == 1) r->partial++;
+    if (o->frame_pred_err_px >= 0) {
+        r->pred_compared++;
+        r->pred_err_sum += (double)o->frame_pred_err_px;
+        if ((double)o->frame_pred_err_px > r->pred_err_max) r->pred_err_max = (double)o->frame_pred_err_px;
     }
-    pending_t *slot = find_pending(r, 0);
-    if (!slot) return failf(r, "camera", "more than 8 ROIs in flight");
-    lindy_roi_request_t msg;
-    const int64_t seq = lindy_roicam_request(&r->drv, now_us, pr.x, pr.y, pr.w, pr.h, now_us, r->cfg.exposure_us, &msg);
-    if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
-    slot->seq = seq;
-    slot->pred = pr;
-    int status = 0;
-    if (lindy_camlink_submit(r->cl, &msg, &status) < 0) return -1;
+    if (r->ntimes < r->cap) {
+        r->t_fit_us[r->ntimes] = (double)o->stage_us[0];
+        r->t_vvs_us[r->ntimes] = (double)o->stage_us[1];
+        r->ntimes++;
+    }
+    if (o->state != LINDY_SM_RUN || r->nsamples >= r->cap) return 0;
+    const lindy_roipred_t *pr = &c->req[in->frame.cycle % LINDY_CYCLE_REQ_RING].pred;
+    lindy_observe_sample_t *s = &r->samples[r->nsamples];
+    s->t_s = 1e-6 * (double)c->obs.t_us;
+    if (truth_at(r, s->t_s, s->tru, s->tru_d)) return failf(r, "ground truth", "ROI instant outside the kept steps");
+    for (int j = 0; j < 4; j++) {
+        s->est[j] = (double)c->obs.x[j];
+        s->est_d[j] = (double)c->obs.xd[j];
+    }
+    s->leg = o->frame_leg;
+    s->rod = pr->rod;
+    s->pred_err_px = (double)o->frame_pred_err_px;
+    s->sides = o->frame_sides;
+    s->resid_px = (double)c->obs.stats.resid_px;
+    s->d_m = (double)pr->d_m;
+    r->nsamples++;
     return 0;
 }
 
-static int run_cycle(run_t *r, long k, int sub_steps)
+/* Cycle k in lockstep, as lindy-plant and lindy-ctl run it: SYNC k samples the encoders at
+ * t_k; the plant computes period k, in which the camera exposes and sends the frame asked
+ * for cycle k; the cycle steps on both; its request for cycle k + 2 goes out. */
+static int run_cycle(run_t *r, int sub_steps)
 {
-    const int64_t now_us = (int64_t)k * 2000;
-    if (sample_truth(r)) return -1;
-    const lindy_plant_state_t *s = &r->ring[(r->ring_next - 1 + TRUTH_RING) % TRUTH_RING];
-    read_encoders(r, s, now_us);
-    if (k < r->settle_k) {
-        /* The plant starts at home: it is brought to the trajectory's start and left to settle first. */
-        double x0[4], xd0[4], xdd0[4];
-        lindy_traj_source_eval(&r->src, 0.0, x0, xd0, xdd0);
-        int rc = lindy_playback_torque(&r->pb, x0, xd0, xdd0, s->q, s->qd, r->tau);
-        if (rc != LINDY_OK) return failf(r, "playback", lindy_status_name(rc));
-        for (int j = 0; j < sub_steps; j++) {
-            if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
-            if (sample_truth(r)) return -1;
-            if (lindy_camlink_tick(r->cl) < 0) return -1;
-        }
-        return 0;
+    lindy_cycle_t *c = &r->cy;
+    const long k = c->k;
+    const int64_t t_us = (int64_t)k * r->cm.period_us;
+    const lindy_plant_state_t s = *newest_truth(r);
+    lindy_cycle_in_t in;
+    memset(&in, 0, sizeof in);
+    in.t_us = t_us;
+    for (int i = 0; i < LINDY_CYCLE_NQ; i++) {
+        in.q[i] = (lindy_real_t)(r->q_res[i] * floor(s.q[i] / r->q_res[i] + 0.5)); /* the encoders' increments */
+        in.qd[i] = (lindy_real_t)s.qd[i];
+        in.tau_nm[i] = (lindy_real_t)s.tau_applied[i];
     }
-    if (k == r->settle_k) {
-        int rc = lindy_obs_start(&r->obs, now_us, r->q_enc, NULL, NULL);
-        if (rc != LINDY_OK) return failf(r, "observer start (FKM from the encoders)", lindy_status_name(rc));
-    }
-    double x[4], xd[4], xdd[4];
-    lindy_traj_source_eval(&r->src, traj_time(r, 1e-6 * (double)now_us), x, xd, xdd);
-    int rc = lindy_playback_torque(&r->pb, x, xd, xdd, s->q, s->qd, r->tau);
-    if (rc != LINDY_OK) return failf(r, "playback", lindy_status_name(rc));
-    if (request_roi(r, k, now_us)) return -1;
-    if (lindy_camlink_tick(r->cl) < 0) return -1;
+    in.all_seen = 1;
+    /* the drives enable in the cycle's INIT and stay enabled until it commands torque off */
+    in.drives_enabled = c->sm.state != LINDY_SM_BOOT && !r->torque_off;
+    in.drives_off = !in.drives_enabled;
+    in.sync_gap_us = in.setpoint_age_us = r->cm.period_us;
+    if (playback_torque(r, t_us, &s)) return -1;
     for (int j = 0; j < sub_steps; j++) {
         if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
         if (sample_truth(r)) return -1;
-        if (lindy_camlink_tick(r->cl) < 0) return -1;
+        if (lindy_camlink_tick(r->cl) < 0) return failf(r, "camera", "frame callback failed");
     }
-    lindy_roicam_expire(&r->drv, lindy_camlink_now_us(r->cl));
-    return 0;
+    if (r->frame) {
+        const lindy_roicam_frame_t *f = r->frame;
+        r->frame = NULL;
+        in.frame.present = 1;
+        in.frame.cycle = r->frame_cycle;
+        in.frame.pixels = f->pixels;
+        in.frame.x = f->x;
+        in.frame.y = f->y;
+        in.frame.w = f->w;
+        in.frame.h = f->h;
+        in.frame.exposure_start_us = f->exposure_start_us;
+        in.frame.exposure_end_us = f->exposure_end_us;
+    }
+    lindy_cycle_out_t *o = &r->last;
+    if (lindy_cycle_step(&r->cm, c, &in, o) != LINDY_OK) return failf(r, "cycle", "step refused");
+    if (o->act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
+    if (record(r, &in, o)) return -1;
+    return request_roi(r, t_us, k + 2, o);
 }
 
 //---------------------------------------------------------------- set-up
@@ -307,7 +302,7 @@ static int setup(run_t *r)
     const lindy_observe_config_t *c = &r->cfg;
     r->p = lindy_params_find(c->plant.robot);
     if (!r->p) return failf(r, "[scenario] robot", "unknown");
-    if (r->p->nleg != NLEG) return failf(r, "[scenario] robot", "lindy-observe handles 4-leg robots");
+    if (r->p->nleg != LINDY_CYCLE_NQ) return failf(r, "[scenario] robot", "lindy-observe handles 4-leg robots");
     lindy_plant_mjcf_opts_t po = lindy_plant_default_opts();
     po.dt_s = c->plant.dt_s;
     if (po.loop_tc_s < 2 * po.dt_s) po.loop_tc_s = 2 * po.dt_s;
@@ -321,40 +316,35 @@ static int setup(run_t *r)
     r->cl = lindy_camlink_create(r->pl, &r->p->camera, &co, on_frame, r, r->err, (int)sizeof r->err);
     if (!r->cl) return -1;
     if (lindy_playback_init(&r->pb, r->p, 0, 0) != LINDY_OK) return failf(r, "playback", "parameter set rejected");
-    const double home[4] = { r->p->home[0], r->p->home[1], r->p->home[2], r->p->home[3] };
     const char *why = NULL;
-    if (lindy_traj_source_init(&r->src, &c->plant.traj, home, &why) != LINDY_OK)
+    if (lindy_traj_init(&r->traj, &c->plant.traj, r->p->home, &why) != LINDY_OK)
         return failf(r, "[trajectory]", why ? why : "planning failed");
     if (lindy_model_init(&r->model, r->p, NULL) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
-    double x0[4], xd0[4], xdd0[4], away = 0;
-    lindy_traj_source_eval(&r->src, 0.0, x0, xd0, xdd0);
-    for (int j = 0; j < 4; j++) away = fmax(away, fabs(x0[j] - home[j]));
-    r->settle_k = away > 1e-9 ? SETTLE_CYCLES : 0;
-    r->t0_us = (int64_t)r->settle_k * 2000;
     /* The observer sees through the camera it believes in: the true one with the calibration error. */
     lindy_camera_params_t believed;
     lindy_cam_believed(&r->p->camera, c->calib_rot_deg, c->calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
     if (lindy_roipred_check_opts(&c->roi, &r->cam) != LINDY_OK) return failf(r, "[observer] roi_px", "does not fit the sensor");
-    lindy_obs_opts_t oo = c->obs;
-    for (int i = 0; i < NLEG; i++) r->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
-    for (int i = 0; i < NLEG; i++) {
+    if (lindy_observe_cycle_model(c, r->p, &r->model, &r->cam, &r->traj, &r->cm) != LINDY_OK ||
+        lindy_cycle_init(&r->cm, &r->cy) != LINDY_OK)
+        return failf(r, "cycle", "options rejected");
+    r->cm.timer = cycle_timer;
+    /* no drives to boot: the cycle starts enabling them at once */
+    lindy_cycle_booted(&r->cy, 0);
+    for (int i = 0; i < LINDY_CYCLE_NQ; i++) {
         const double counts = (double)r->p->leg[i].act.encoder_counts * (double)r->p->leg[i].act.gear_ratio;
         r->q_res[i] = 2 * M_PI / counts;
     }
-    if (!c->encoder_sigma_set) oo.encoder_sigma_rad = (lindy_real_t)(r->q_res[0] / sqrt(12.0));
-    rc = lindy_obs_init(&r->obs, &r->model, &r->cam, &oo, &r->scratch);
-    if (rc != LINDY_OK) return failf(r, "observer", "options rejected");
-    if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, 5000))
+    if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, FRAME_TIMEOUT_PERIODS * r->cm.period_us))
         return failf(r, "camera driver", "bad sensor size");
-    const long periods = (long)ceil(c->plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
-    r->cap = (int)(periods + 8);
+    r->cap = (int)(r->cm.duration_us / r->cm.period_us + EXTRA_CYCLES + 8);
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
     r->t_fit_us = calloc((size_t)r->cap, sizeof *r->t_fit_us);
     r->t_vvs_us = calloc((size_t)r->cap, sizeof *r->t_vvs_us);
     if (!r->samples || !r->t_fit_us || !r->t_vvs_us) return failf(r, "memory", "out of memory");
-    return 0;
+    if (sample_truth(r)) return -1;
+    return lindy_camlink_tick(r->cl) < 0 ? failf(r, "camera", "frame callback failed") : 0;
 }
 
 static void teardown(run_t *r)
@@ -387,18 +377,23 @@ static const char *variant_name(const lindy_obs_opts_t *o)
     return o->velocity == LINDY_OBS_VEL_THESIS ? "thesis" : "filter";
 }
 
-static int write_metrics(run_t *r, const char *dir, const char *name, long cycles, double wall_s)
+static int write_metrics(run_t *r, const char *dir, const char *name, double wall_s)
 {
     char path[PATH_MAX];
     snprintf(path, sizeof path, "%s/metrics.json", dir);
     FILE *f = fopen(path, "w");
     if (!f) return failf(r, path, "cannot write");
+    const lindy_cycle_t *c = &r->cy;
     lindy_observe_metrics_t m;
-    lindy_observe_metrics(r->samples, r->nsamples, 0.0, &m);
-    const lindy_obs_opts_t *o = &r->obs.o;
+    lindy_observe_metrics(r->samples, r->nsamples, -1e300, &m);
+    const lindy_obs_opts_t *o = &c->obs.o;
     const lindy_roicam_stats_t *cs = &r->drv.stats;
+    const double pred_mean = r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0;
     fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"lockstep\", \"seed\": %llu, \"cycles\": %ld,\n", name,
-            (unsigned long long)r->cfg.plant.noise.seed, cycles);
+            (unsigned long long)r->cfg.plant.noise.seed, c->k);
+    fprintf(f, "  \"final_state\": \"%s\", \"fault\": \"%s\", \"run_start_s\": %.3f, \"lead_s\": %.4f, \"law_errors\": %ld,\n",
+            lindy_sm_state_name(c->sm.state), lindy_sm_cause_name(c->sm.fault.cause), 1e-6 * (double)c->t_run_us,
+            1e-6 * (double)r->cm.lead_us, r->law_errors);
     fprintf(f,
             "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
             "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
@@ -406,19 +401,19 @@ static int write_metrics(run_t *r, const char *dir, const char *name, long cycle
             "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
             "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
             m.pos_rmse_m, m.pos_hausdorff_m, m.rot_rmse_rad, m.rot_hausdorff_rad, m.vel_rmse_mps, m.angvel_rmse_radps,
-            m.pos_err_max_m, m.n, r->update_errors, r->obs.diverged ? "true" : "false", variant_name(o),
+            m.pos_err_max_m, m.n, r->update_errors, c->obs.diverged ? "true" : "false", variant_name(o),
             o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window,
             o->fusion ? "encoders" : "none", o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false",
-            r->cfg.edge.robust ? "true" : "false", r->cfg.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
+            r->cm.edge.robust ? "true" : "false", r->cm.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
     fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"roi_pred_err_px_mean\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n",
-            r->pred_err_max, r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0, r->losses, r->rois);
-    fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"plant_loop_violation_max_m\": %.3g,\n", r->partial,
-            r->unplaced, r->loop_violation_max);
+            r->pred_err_max, pred_mean, c->losses, c->frames);
+    fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"fit_errors\": %ld, \"plant_loop_violation_max_m\": %.3g,\n",
+            r->partial, c->unplaced, c->fit_errors, r->loop_violation_max);
     fprintf(f,
             "  \"camera\": {\"sent\": %ld, \"accepted\": %ld, \"malformed\": %ld, \"unknown\": %ld, \"duplicate\": %ld, "
-            "\"stale\": %ld, \"mismatch\": %ld, \"camera_error\": %ld, \"timeouts\": %ld},\n",
+            "\"stale\": %ld, \"mismatch\": %ld, \"camera_error\": %ld, \"timeouts\": %ld, \"busy\": %ld},\n",
             cs->sent, cs->accepted, cs->malformed, cs->unknown, cs->duplicate, cs->stale, cs->mismatch, cs->camera_error,
-            cs->timeouts);
+            cs->timeouts, r->busy);
     double *tf = r->t_fit_us, *tv = r->t_vvs_us;
     const int n = r->ntimes;
     const double fit50 = percentile(tf, n, 0.5), fit99 = percentile(tf, n, 0.99);
@@ -429,14 +424,14 @@ static int write_metrics(run_t *r, const char *dir, const char *name, long cycle
             fit50, fit99, vvs50, vvs99, wall_s);
     if (fclose(f)) return failf(r, path, "write failed");
     if (!r->quiet) {
-        printf("lindy-observe: %s: %d estimates, %ld ROIs, %ld lost, %ld one-sided, %ld not placed\n", name, m.n, r->rois,
-               r->losses, r->partial, r->unplaced);
+        printf("lindy-observe: %s: final state %s; %d estimates in RUN, %ld ROIs, %ld lost, %ld one-sided, %ld not placed\n",
+               name, lindy_sm_state_name(c->sm.state), m.n, c->frames, c->losses, r->partial, c->unplaced);
         printf("  position  RMSE %.3f mm  Hausdorff %.3f mm  max %.3f mm\n", 1e3 * m.pos_rmse_m, 1e3 * m.pos_hausdorff_m,
                1e3 * m.pos_err_max_m);
         printf("  theta     RMSE %.5f rad  Hausdorff %.5f rad\n", m.rot_rmse_rad, m.rot_hausdorff_rad);
         printf("  velocity  RMSE %.4f m/s  rate RMSE %.4f rad/s\n", m.vel_rmse_mps, m.angvel_rmse_radps);
         printf("  ROI prediction error max %.3f px, mean %.3f px; edge fit p50 %.1f us, VVS p50 %.1f us\n",
-               r->pred_err_max, r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0, fit50, vvs50);
+               r->pred_err_max, pred_mean, fit50, vvs50);
         printf("  wrote %s\n", path);
     }
     return 0;
@@ -476,8 +471,9 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: lindy-observe SCENARIO.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]... [--no-plots] [--quiet]\n"
-            "  Runs the plant along the scenario's trajectory with the emulated ROI camera and the core observer\n"
-            "  in closed loop over the ROIs; writes DIR/metrics.json, DIR/observe.csv and plots (default DIR: out).\n"
+            "  Steps lindy-ctl's cycle (core/cycle) on a plant that plays the cycle's reference, with the emulated\n"
+            "  ROI camera answering the cycle's requests; writes DIR/metrics.json, DIR/observe.csv and plots\n"
+            "  (default DIR: out). [scenario] duration_s counts from READY, as in lindy-ctl.\n"
             "  [observer] keys: tools/observe/observe_config.h\n");
 }
 
@@ -546,23 +542,35 @@ int main(int argc, char **argv)
     }
     int status = 2;
     if (setup(r)) goto run_failed;
-    const int sub_steps = (int)lround(LINDY_PLANT_PERIOD_S / lindy_plant_dt(r->pl));
-    const long periods = r->settle_k + (long)ceil(r->cfg.plant.duration_s / LINDY_PLANT_PERIOD_S - 1e-9);
+    const int sub_steps = (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl));
+    const long max_cycles = (long)(r->cm.duration_us / r->cm.period_us) + EXTRA_CYCLES;
     const double w0 = mono_us();
-    long k = 0;
-    for (; k < periods; k++) {
-        if (run_cycle(r, k, sub_steps)) goto run_failed;
-        if (!r->quiet && isatty(2) && (k % 50 == 0 || k == periods - 1))
-            fprintf(stderr, "\r  t %.3f / %.3f s  ROIs %ld  lost %ld  residual %.2f px ", 2e-3 * (double)(k + 1),
-                    r->cfg.plant.duration_s, r->rois, r->losses, (double)r->obs.stats.resid_px);
+    for (;;) {
+        const int64_t t_us = r->cy.k * r->cm.period_us;
+        if (run_cycle(r, sub_steps)) goto run_failed;
+        const lindy_sm_state_t st = r->cy.sm.state;
+        if (!r->quiet && isatty(2) && r->cy.k % 50 == 0)
+            fprintf(stderr, "\r  t %.3f s  %-8s ROIs %ld  lost %ld  residual %.2f px ", 1e-6 * (double)t_us,
+                    lindy_sm_state_name(st), r->cy.frames, r->cy.losses, (double)r->cy.obs.stats.resid_px);
+        if (lindy_cycle_done(&r->cy, t_us) || st == LINDY_SM_SAFE || st == LINDY_SM_FAULT) break;
+        if (r->cy.k >= max_cycles) {
+            failf(r, "run plan", "not over within the scenario's duration and 1 s more");
+            goto run_failed;
+        }
     }
     if (!r->quiet && isatty(2)) fprintf(stderr, "\n");
     const double wall_s = 1e-6 * (mono_us() - w0);
-    if (write_csv(r, out) || write_metrics(r, out, name, k, wall_s)) goto run_failed;
+    if (write_csv(r, out) || write_metrics(r, out, name, wall_s)) goto run_failed;
     status = 0;
+    if (r->cy.sm.state != LINDY_SM_READY) {
+        /* the supervisor stopped the robot before the plan's end: the figures cover what ran */
+        fprintf(stderr, "lindy-observe: the supervisor stopped the run: %s (state %s)\n",
+                lindy_sm_cause_name(r->cy.sm.fault.cause), lindy_sm_state_name(r->cy.sm.state));
+        status = 2;
+    }
     if (plots && run_plots(r, out)) {
         fprintf(stderr, "lindy-observe: %s\n", r->err);
-        status = 3;
+        if (status == 0) status = 3;
     }
     teardown(r);
     return status;
