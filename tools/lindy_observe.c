@@ -391,9 +391,10 @@ static int write_metrics(run_t *r, const char *dir, const char *name, double wal
     const double pred_mean = r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0;
     fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"lockstep\", \"seed\": %llu, \"cycles\": %ld,\n", name,
             (unsigned long long)r->cfg.plant.noise.seed, c->k);
-    fprintf(f, "  \"final_state\": \"%s\", \"fault\": \"%s\", \"run_start_s\": %.3f, \"lead_s\": %.4f, \"law_errors\": %ld,\n",
-            lindy_sm_state_name(c->sm.state), lindy_sm_cause_name(c->sm.fault.cause), 1e-6 * (double)c->t_run_us,
-            1e-6 * (double)r->cm.lead_us, r->law_errors);
+    fprintf(f, "  \"final_state\": \"%s\", \"fault\": \"%s\", \"fault_t_s\": %.3f, \"fault_detail\": %d, "
+               "\"run_start_s\": %.3f, \"lead_s\": %.4f, \"law_errors\": %ld,\n",
+            lindy_sm_state_name(c->sm.state), lindy_sm_cause_name(c->sm.fault.cause), 1e-6 * (double)c->sm.fault.t_us,
+            c->sm.fault.detail, 1e-6 * (double)c->t_run_us, 1e-6 * (double)r->cm.lead_us, r->law_errors);
     fprintf(f,
             "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
             "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# lindy-observe on the shipped observer scenarios, in closed loop over the ROIs.
-# Each run's metrics.json is held against thresholds set from the runs of
+# lindy-observe on the shipped observer scenarios: lindy-ctl's cycle
+# (core/cycle) on a plant that plays its reference, closed over the ROIs.
+# Each run's metrics.json (the observer block over the RUN state, the ROI
+# counts over the run) is held against thresholds set from the runs of
 # seeds 1-5 (README, "Vision state observer"): about 1.5 x the worst of the five
 # and always below 2 x the value of the scenario's own seed, so that a
 # regression that doubles an error fails; they sit below the observer goals
@@ -36,14 +38,14 @@ PYEOF
     else echo "FAIL observe $name: $cond"; fail=$((fail + 1)); fi
 }
 
-# Vision only, no noise (thesis Table 3.3 case). Seeds 1-5: pos 0.196-0.215 mm (H 0.65-0.75), th 0.39-0.44 mrad,
-# vel 17.5-17.9 mm/s, ROI 0.13-0.14 px.
+# Vision only, no noise (thesis Table 3.3 case). Seeds 1-5: pos 0.093-0.104 mm (H 0.31-0.43), th 0.27-0.31 mrad,
+# vel 7.7-7.9 mm/s, ROI 0.09-0.12 px.
 check halfcircle scenarios/observe-halfcircle.ini \
-  'o["pos_rmse_m"] < 0.32e-3 and o["pos_hausdorff_m"] < 1.1e-3 and o["rot_rmse_rad"] < 0.00065 and o["vel_rmse_mps"] < 0.027 and m["roi_pred_err_px_max"] < 0.21 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"] and o["roi_schedule"] == "alternate"'
-# The thesis's schedule (one rod, mid-span) on the same run (0.90 mm): the
+  'o["pos_rmse_m"] < 0.155e-3 and o["pos_hausdorff_m"] < 0.62e-3 and o["rot_rmse_rad"] < 0.00047 and o["vel_rmse_mps"] < 0.0115 and m["roi_pred_err_px_max"] < 0.175 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"] and o["roi_schedule"] == "alternate"'
+# The thesis's schedule (one rod, mid-span) on the same run (0.44 mm): the
 # alternating schedule must beat it clearly on position.
 check halfcircle-fixed scenarios/observe-halfcircle.ini \
-  'o["roi_schedule"] == "fixed" and o["pos_rmse_m"] < 1.35e-3 and m["tracking_losses"] == 0' --no-plots --set observer.roi_schedule=fixed
+  'o["roi_schedule"] == "fixed" and o["pos_rmse_m"] < 0.66e-3 and m["tracking_losses"] == 0' --no-plots --set observer.roi_schedule=fixed
 if "$PY" - "$OUT/halfcircle/metrics.json" "$OUT/halfcircle-fixed/metrics.json" <<'PYEOF'
 import json, sys
 a, f = (json.load(open(p))["observer"]["pos_rmse_m"] for p in sys.argv[1:3])
@@ -51,26 +53,26 @@ print("    alternate %.3f mm, fixed %.3f mm" % (1e3 * a, 1e3 * f))
 sys.exit(0 if a < 0.5 * f else 1)
 PYEOF
 then echo "ok   observe schedule"; pass=$((pass + 1)); else echo "FAIL observe schedule: alternate not < 0.5 x fixed"; fail=$((fail + 1)); fi
-# Vision only, +-1 px image noise (the observer issue's goal case). Seeds 1-5: pos 0.69-0.94 mm (H 2.2-3.0),
-# th 2.7-3.3 mrad, vel 27-30 mm/s, ROI 0.48-0.56 px.
+# Vision only, +-1 px image noise (the observer issue's goal case). Seeds 1-5: pos 0.51-0.69 mm (H 1.7-2.4),
+# th 2.6-3.0 mrad, vel 20-25 mm/s, ROI 0.49-0.57 px.
 check halfcircle-px scenarios/observe-halfcircle-px.ini \
-  'o["pos_rmse_m"] < 1.35e-3 and o["pos_hausdorff_m"] < 4.2e-3 and o["rot_rmse_rad"] < 0.005 and o["vel_rmse_mps"] < 0.045 and m["roi_pred_err_px_max"] < 0.85 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots
+  'o["pos_rmse_m"] < 1.0e-3 and o["pos_hausdorff_m"] < 3.4e-3 and o["rot_rmse_rad"] < 0.0045 and o["vel_rmse_mps"] < 0.037 and m["roi_pred_err_px_max"] < 0.84 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots
 # The same goals on a 1:2 Lissajous at 2 m/s with the tool turning +-0.3 rad (up to 2.7 rad/s). Seeds 1-5:
-# pos 0.71-0.92 mm (H 1.8-2.9), th 2.9-3.3 mrad, vel 21-24 mm/s, ROI 0.51-0.58 px.
+# pos 0.58-0.70 mm (H 1.6-2.0), th 2.7-3.0 mrad, vel 21-24 mm/s, ROI 0.51-0.53 px; 949 ROIs in the 1.9 s.
 check lissajous-px scenarios/observe-lissajous-px.ini \
-  'o["pos_rmse_m"] < 1.35e-3 and o["pos_hausdorff_m"] < 4.4e-3 and o["rot_rmse_rad"] < 0.005 and o["vel_rmse_mps"] < 0.036 and m["roi_pred_err_px_max"] < 0.86 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"]' --no-plots
+  'o["pos_rmse_m"] < 1.04e-3 and o["pos_hausdorff_m"] < 2.95e-3 and o["rot_rmse_rad"] < 0.0045 and o["vel_rmse_mps"] < 0.036 and m["roi_pred_err_px_max"] < 0.78 and m["tracking_losses"] == 0 and m["rois"] >= 940 and not o["diverged"]' --no-plots
 for s in 2 3 4 5; do
     check lissajous-px-seed$s scenarios/observe-lissajous-px.ini \
       'o["pos_rmse_m"] <= 2e-3 and o["rot_rmse_rad"] <= 0.01 and o["vel_rmse_mps"] <= 0.04 and m["roi_pred_err_px_max"] <= 2 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots --seed $s
 done
-# Encoders fused, 100 um plant geometry error, +-1 px (the goal is 0.3 mm). Seeds 1-5: pos 0.036-0.040 mm,
-# th 0.45-0.55 mrad, vel 8.1-8.6 mm/s, ROI 0.37-0.57 px.
+# Encoders fused, 100 um plant geometry error, +-1 px (the goal is 0.3 mm). Seeds 1-5: pos 0.037-0.040 mm,
+# th 0.49-0.56 mrad, vel 6.9-7.7 mm/s, ROI 0.44-0.48 px.
 check fused scenarios/observe-halfcircle-fused.ini \
-  'o["pos_rmse_m"] < 0.055e-3 and o["rot_rmse_rad"] < 0.0008 and o["vel_rmse_mps"] < 0.013 and m["roi_pred_err_px_max"] < 0.86 and m["tracking_losses"] == 0 and o["fusion"] == "encoders"'
-# The thesis square with 48 x 48 ROIs. Seeds 1-5: pos 0.055-0.067 mm, th 0.16-0.22 mrad, vel 1.8-2.1 mm/s,
-# ROI 0.026-0.030 px.
+  'o["pos_rmse_m"] < 0.06e-3 and o["rot_rmse_rad"] < 0.00083 and o["vel_rmse_mps"] < 0.0115 and m["roi_pred_err_px_max"] < 0.71 and m["tracking_losses"] == 0 and o["fusion"] == "encoders"'
+# The thesis square with 48 x 48 ROIs, the whole square. Seeds 1-5: pos 0.048-0.052 mm, th 0.17-0.18 mrad,
+# vel 1.9-2.0 mm/s, ROI 0.030-0.035 px.
 check square scenarios/observe-square.ini \
-  'o["pos_rmse_m"] < 0.095e-3 and o["rot_rmse_rad"] < 0.00033 and o["vel_rmse_mps"] < 0.0032 and m["roi_pred_err_px_max"] < 0.045 and m["tracking_losses"] == 0'
+  'o["pos_rmse_m"] < 0.078e-3 and o["rot_rmse_rad"] < 0.00026 and o["vel_rmse_mps"] < 0.003 and m["roi_pred_err_px_max"] < 0.052 and m["tracking_losses"] == 0'
 # The scenario's square is the one played: half the side, half the path (the
 # plant once played the thesis square whatever size_m said).
 check square-half scenarios/observe-square.ini 'm["tracking_losses"] == 0' --no-plots --set trajectory.size_m=0.04
@@ -84,10 +86,10 @@ print("    true x extent %.4f m and %.4f m (sides 0.08 m and 0.04 m)" % tuple(ex
 sys.exit(0 if abs(ext[0] - 0.08) < 0.004 and abs(ext[1] - 0.04) < 0.002 else 1)
 PYEOF
 then echo "ok   observe square size honoured"; pass=$((pass + 1)); else echo "FAIL observe square size: the played squares do not follow size_m"; fail=$((fail + 1)); fi
-# Waypoints play too (jerk-limited segments with tool rotation).
+# Waypoints play too (jerk-limited segments with tool rotation): the 0.37 s path gives 185 estimates in RUN.
 printf '[scenario]\nduration_s = 1.2\n[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0; 0.06 0 0 0.2; 0.06 0.05 -0.03 -0.2; 0 0 0 0\npeak_speed_mps = 1.0\npeak_accel_mps2 = 20\n[observer]\nfusion = none\n' >"$OUT/waypoints.ini"
 check waypoints "$OUT/waypoints.ini" \
-  'o["pos_rmse_m"] <= 2e-3 and o["rot_rmse_rad"] <= 0.01 and m["tracking_losses"] == 0 and o["estimates"] >= 590' --no-plots
+  'o["pos_rmse_m"] <= 2e-3 and o["rot_rmse_rad"] <= 0.01 and m["tracking_losses"] == 0 and o["estimates"] >= 180' --no-plots
 # The same run twice gives the same numbers (lockstep, seeded).
 "$BIN" scenarios/observe-square.ini --out "$OUT/square2" --quiet --no-plots >/dev/null 2>&1
 if cmp -s "$OUT/square/observe.csv" "$OUT/square2/observe.csv"; then echo "ok   observe repeatable"; pass=$((pass + 1))
