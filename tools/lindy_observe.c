@@ -358,25 +358,6 @@ static void teardown(run_t *r)
 
 //---------------------------------------------------------------- output
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double percentile(double *v, int n, double q)
-{
-    if (n <= 0) return 0;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    int i = (int)floor(q * (n - 1) + 0.5);
-    return v[i];
-}
-
-static const char *variant_name(const lindy_obs_opts_t *o)
-{
-    return o->velocity == LINDY_OBS_VEL_THESIS ? "thesis" : "filter";
-}
-
 static int write_metrics(run_t *r, const char *dir, const char *name, double wall_s)
 {
     char path[PATH_MAX];
@@ -386,26 +367,16 @@ static int write_metrics(run_t *r, const char *dir, const char *name, double wal
     const lindy_cycle_t *c = &r->cy;
     lindy_observe_metrics_t m;
     lindy_observe_metrics(r->samples, r->nsamples, -1e300, &m);
-    const lindy_obs_opts_t *o = &c->obs.o;
     const lindy_roicam_stats_t *cs = &r->drv.stats;
     const double pred_mean = r->pred_compared ? r->pred_err_sum / (double)r->pred_compared : 0.0;
     fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"lockstep\", \"seed\": %llu, \"cycles\": %ld,\n", name,
             (unsigned long long)r->cfg.plant.noise.seed, c->k);
     fprintf(f, "  \"final_state\": \"%s\", \"fault\": \"%s\", \"fault_t_s\": %.3f, \"fault_detail\": %d, "
                "\"run_start_s\": %.3f, \"lead_s\": %.4f, \"law_errors\": %ld,\n",
-            lindy_sm_state_name(c->sm.state), lindy_sm_cause_name(c->sm.fault.cause), 1e-6 * (double)c->sm.fault.t_us,
-            c->sm.fault.detail, 1e-6 * (double)c->t_run_us, 1e-6 * (double)r->cm.lead_us, r->law_errors);
-    fprintf(f,
-            "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
-            "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
-            "               \"pos_err_max_m\": %.6g, \"estimates\": %d, \"update_errors\": %ld, \"diverged\": %s,\n"
-            "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
-            "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
-            m.pos_rmse_m, m.pos_hausdorff_m, m.rot_rmse_rad, m.rot_hausdorff_rad, m.vel_rmse_mps, m.angvel_rmse_radps,
-            m.pos_err_max_m, m.n, r->update_errors, c->obs.diverged ? "true" : "false", variant_name(o),
-            o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window,
-            o->fusion ? "encoders" : "none", o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false",
-            r->cm.edge.robust ? "true" : "false", r->cm.roi.schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
+            lindy_sm_state_name(c->sm.state), lindy_sm_cause_name(c->sm.fault.cause),
+            c->sm.fault.cause == LINDY_CAUSE_NONE ? -1.0 : 1e-6 * (double)c->sm.fault.t_us, c->sm.fault.detail,
+            c->t_run_us < 0 ? -1.0 : 1e-6 * (double)c->t_run_us, 1e-6 * (double)r->cm.lead_us, r->law_errors);
+    lindy_observe_write_observer(f, &m, &c->obs, &r->cm.edge, &r->cm.roi, r->update_errors);
     fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"roi_pred_err_px_mean\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n",
             r->pred_err_max, pred_mean, c->losses, c->frames);
     fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"fit_errors\": %ld, \"plant_loop_violation_max_m\": %.3g,\n",
@@ -417,13 +388,13 @@ static int write_metrics(run_t *r, const char *dir, const char *name, double wal
             cs->timeouts, r->busy);
     double *tf = r->t_fit_us, *tv = r->t_vvs_us;
     const int n = r->ntimes;
-    const double fit50 = percentile(tf, n, 0.5), fit99 = percentile(tf, n, 0.99);
-    const double vvs50 = percentile(tv, n, 0.5), vvs99 = percentile(tv, n, 0.99);
+    const double fit50 = lindy_observe_percentile(tf, n, 0.5), fit99 = lindy_observe_percentile(tf, n, 0.99);
+    const double vvs50 = lindy_observe_percentile(tv, n, 0.5), vvs99 = lindy_observe_percentile(tv, n, 0.99);
     fprintf(f,
             "  \"timing\": {\"edgefit_us_p50\": %.2f, \"edgefit_us_p99\": %.2f, \"vvs_us_p50\": %.2f, \"vvs_us_p99\": "
             "%.2f, \"wall_s\": %.3f}\n}\n",
             fit50, fit99, vvs50, vvs99, wall_s);
-    if (fclose(f)) return failf(r, path, "write failed");
+    if (ferror(f) | fclose(f)) return failf(r, path, "write failed");
     if (!r->quiet) {
         printf("lindy-observe: %s: final state %s; %d estimates in RUN, %ld ROIs, %ld lost, %ld one-sided, %ld not placed\n",
                name, lindy_sm_state_name(c->sm.state), m.n, c->frames, c->losses, r->partial, c->unplaced);

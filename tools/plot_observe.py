@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""Plots of a lindy-observe run: DIR/observe.csv -> DIR/path3d.png (thesis
-Fig 3.11), DIR/errors.png (Fig 3.13) and DIR/roi_pred.png (Fig 4.15)."""
+"""Plots of a lindy-observe run: DIR/observe.csv (one row per ROI fitted while
+the cycle is in RUN, i.e. along the trajectory) -> DIR/path3d.png (thesis
+Fig 3.11), DIR/errors.png (Fig 3.13) and DIR/roi_pred.png (Fig 4.15); time
+counts from the first ROI of the trajectory."""
 import csv
 import os
 import sys
@@ -51,7 +53,7 @@ def main():
     axs[3].set_ylabel("theta rate error (rad/s)")
     axs[0].legend(ncol=3)
     axs[2].legend(ncol=3)
-    axs[3].set_xlabel("time (s)")
+    axs[3].set_xlabel("time along the trajectory (s)")
     for a in axs:
         a.grid(alpha=0.3)
     fig.tight_layout()
@@ -66,7 +68,7 @@ def main():
     lost = s["sides"] == 0
     if lost.any():
         ax.plot(t[lost], np.zeros(lost.sum()), "kx", label="no contour")
-    ax.set_xlabel("time (s)")
+    ax.set_xlabel("time along the trajectory (s)")
     ax.set_ylabel("ROI prediction error (px)")
     ax.legend(ncol=5, fontsize=8)
     ax.grid(alpha=0.3)

@@ -2,6 +2,7 @@
 #include "observe_metrics.h"
 
 #include <math.h>
+#include <stdlib.h>
 
 static double dist3(const double a[3], const double b[3])
 {
@@ -67,4 +68,38 @@ int lindy_observe_write_csv(FILE *f, const lindy_observe_sample_t *s, int n)
         if (fprintf(f, ",%.4f,%d,%.4f,%.5f\n", p->pred_err_px, p->sides, p->resid_px, p->d_m) < 0) return -1;
     }
     return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double lindy_observe_percentile(double *v, int n, double q)
+{
+    if (!v || n <= 0) return 0;
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    const int i = (int)floor(q * (n - 1) + 0.5);
+    return v[i < 0 ? 0 : i >= n ? n - 1 : i];
+}
+
+int lindy_observe_write_observer(FILE *f, const lindy_observe_metrics_t *m, const lindy_obs_t *obs,
+                                 const lindy_edge_opts_t *edge, const lindy_roipred_opts_t *roi, long update_errors)
+{
+    if (!f || !m || !obs || !edge || !roi) return -1;
+    const lindy_obs_opts_t *o = &obs->o;
+    const int n = fprintf(f,
+            "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
+            "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
+            "               \"pos_err_max_m\": %.6g, \"estimates\": %d, \"update_errors\": %ld, \"diverged\": %s,\n"
+            "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
+            "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
+            m->pos_rmse_m, m->pos_hausdorff_m, m->rot_rmse_rad, m->rot_hausdorff_rad, m->vel_rmse_mps, m->angvel_rmse_radps,
+            m->pos_err_max_m, m->n, update_errors, obs->diverged ? "true" : "false",
+            o->velocity == LINDY_OBS_VEL_THESIS ? "thesis" : "filter",
+            o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window, o->fusion ? "encoders" : "none",
+            o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false", edge->robust ? "true" : "false",
+            roi->schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
+    return n < 0 ? -1 : 0;
 }

@@ -1,9 +1,14 @@
 /* Accuracy figures of a state estimate against the plant's ground truth
- * (thesis 3.55-3.57), and the per-ROI record lindy-observe writes. */
+ * (thesis 3.55-3.57), the per-ROI record lindy-observe writes, and the
+ * observer block of its metrics.json (DESIGN §5). */
 #ifndef LINDY_TOOLS_OBSERVE_METRICS_H
 #define LINDY_TOOLS_OBSERVE_METRICS_H
 
 #include <stdio.h>
+
+#include "vision/edge_fit.h"
+#include "vision/observer.h"
+#include "vision/roi_predict.h"
 
 typedef struct {
     double t_s;                  /**< the estimate's instant (the ROI's) */
@@ -34,5 +39,17 @@ void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s
 
 /** One CSV row per sample, with a header line. Returns 0 or -1. */
 int lindy_observe_write_csv(FILE *f, const lindy_observe_sample_t *s, int n);
+
+/** The q-quantile (0..1, nearest rank) of v[0..n), sorted in place; 0 when n <= 0. */
+double lindy_observe_percentile(double *v, int n, double q);
+
+/**
+ * The metrics.json line `"observer": {...},`: the figures m, and the
+ * configuration they were measured with (obs's options, the edge fit's
+ * robust weights, the ROI schedule), update_errors and obs's divergence
+ * flag. Returns 0 or -1 on a write error.
+ */
+int lindy_observe_write_observer(FILE *f, const lindy_observe_metrics_t *m, const lindy_obs_t *obs,
+                                 const lindy_edge_opts_t *edge, const lindy_roipred_opts_t *roi, long update_errors);
 
 #endif
