@@ -9,7 +9,7 @@
  * the plant's encoders, drives that report enabled once the cycle enables
  * them, one period from SYNC to SYNC, and the frame that answers the
  * cycle's own ROI request of two cycles before. The cycle's model is
- * lindy-ctl's with this file's [observer] keys (tools/observe/observe_cycle.h),
+ * lindy-ctl's with the scenario's [observer] keys (tools/observe/observe_cycle.h),
  * and its run plan sets the motion: the plant follows the cycle's reference
  * (approach, settle, the trajectory from RUN on, hold), while the law's
  * torques are not applied to it. So the observer is judged on a known
@@ -44,12 +44,12 @@
 #include "plant.h"
 #include "playback.h"
 
-#define TRUTH_RING 32 /* physics steps of ground truth kept: 8 ms at 0.25 ms */
 /* A frame is due two periods after its request plus the exposure and the transfer: a
  * request older than four periods has been lost (the driver counts it as a timeout). */
 #define FRAME_TIMEOUT_PERIODS 4
-/* Cycles allowed beyond the scenario's duration (which counts from READY) for INIT to reach READY:
- * one cycle here, where the drives enable at once. */
+/* A bound on the run beyond the scenario's duration, which counts from READY: READY comes in
+ * the first cycle here, where the drives enable at once, so it is reached only by a plan that
+ * does not end. */
 #define EXTRA_CYCLES 500
 
 typedef struct {
@@ -67,12 +67,11 @@ typedef struct {
     struct { int64_t seq; long cycle; } sent[LINDY_ROICAM_MAX_PENDING]; /* the cycle each request is for */
     const lindy_roicam_frame_t *frame; /* the newest accepted frame, not yet stepped (in drv's slots) */
     long frame_cycle;
-    lindy_plant_state_t ring[TRUTH_RING];
-    int ring_n, ring_next;
+    lindy_plant_state_t *ring;         /* the physics steps of the last two periods: ground truth */
+    int ring_cap, ring_n, ring_next;
     double tau[LINDY_CYCLE_NQ];        /* the playback's torques over this period */
     double q_res[LINDY_CYCLE_NQ];
     int torque_off;                    /* the cycle commanded torque off: the drives are off from then on */
-    lindy_cycle_out_t last;            /* the last step's outputs */
     lindy_observe_sample_t *samples;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
@@ -111,19 +110,19 @@ static int sample_truth(run_t *r)
     lindy_plant_state_t *s = &r->ring[r->ring_next];
     if (lindy_plant_sample(r->pl, r->tau, s)) return failf(r, "plant", "evaluation failed");
     if (s->loop_violation_m > r->loop_violation_max) r->loop_violation_max = s->loop_violation_m;
-    r->ring_next = (r->ring_next + 1) % TRUTH_RING;
-    if (r->ring_n < TRUTH_RING) r->ring_n++;
+    r->ring_next = (r->ring_next + 1) % r->ring_cap;
+    if (r->ring_n < r->ring_cap) r->ring_n++;
     return 0;
 }
 
-static const lindy_plant_state_t *newest_truth(const run_t *r) { return &r->ring[(r->ring_next - 1 + TRUTH_RING) % TRUTH_RING]; }
+static const lindy_plant_state_t *newest_truth(const run_t *r) { return &r->ring[(r->ring_next - 1 + r->ring_cap) % r->ring_cap]; }
 
 /* Ground truth at t by linear interpolation between the physics steps around it. */
 static int truth_at(const run_t *r, double t, double x[4], double xd[4])
 {
     for (int i = 1; i < r->ring_n; i++) {
-        const lindy_plant_state_t *b = &r->ring[(r->ring_next - i + TRUTH_RING) % TRUTH_RING];
-        const lindy_plant_state_t *a = &r->ring[(r->ring_next - i - 1 + TRUTH_RING) % TRUTH_RING];
+        const lindy_plant_state_t *b = &r->ring[(r->ring_next - i + r->ring_cap) % r->ring_cap];
+        const lindy_plant_state_t *a = &r->ring[(r->ring_next - i - 1 + r->ring_cap) % r->ring_cap];
         if (a->t_s <= t + 1e-12 && t <= b->t_s + 1e-12) {
             const double w = b->t_s > a->t_s ? (t - a->t_s) / (b->t_s - a->t_s) : 0;
             for (int j = 0; j < 4; j++) {
@@ -136,10 +135,10 @@ static int truth_at(const run_t *r, double t, double x[4], double xd[4])
     return -1;
 }
 
-/* The plant plays the cycle's reference at the period's start, the instant lindy-plant's
- * playback source takes: a plant that follows its reference so stands where the cycle's
- * law, which takes the reference a lead later for the torque it sends, means it to be.
- * Before READY it holds home, where it starts (a real robot's brakes would). */
+/* The plant plays the cycle's reference at each period's start, the instant lindy-plant's
+ * playback source takes, and so stands at any instant where the reference is: where the
+ * law, which takes the reference a lead later for the torque it sends, means the robot to
+ * be. Before READY it holds home, where it starts (a real robot's brakes would). */
 static int playback_torque(run_t *r, int64_t t_us, const lindy_plant_state_t *s)
 {
     const lindy_cycle_t *c = &r->cy;
@@ -211,7 +210,7 @@ static int request_roi(run_t *r, int64_t t_us, long cycle, const lindy_cycle_out
 
 /* What lindy-observe keeps of a step: the counts of the whole run, and in RUN one sample per
  * fitted frame, the observer's estimate at its own instant against the truth there. */
-static int record(run_t *r, const lindy_cycle_in_t *in, const lindy_cycle_out_t *o)
+static int record(run_t *r, const lindy_roipred_t *pr, const lindy_cycle_out_t *o)
 {
     const lindy_cycle_t *c = &r->cy;
     if (o->obs_rc != LINDY_OK) r->update_errors++;
@@ -229,7 +228,6 @@ static int record(run_t *r, const lindy_cycle_in_t *in, const lindy_cycle_out_t 
         r->ntimes++;
     }
     if (o->state != LINDY_SM_RUN || r->nsamples >= r->cap) return 0;
-    const lindy_roipred_t *pr = &c->req[in->frame.cycle % LINDY_CYCLE_REQ_RING].pred;
     lindy_observe_sample_t *s = &r->samples[r->nsamples];
     s->t_s = 1e-6 * (double)c->obs.t_us;
     if (truth_at(r, s->t_s, s->tru, s->tru_d)) return failf(r, "ground truth", "ROI instant outside the kept steps");
@@ -288,11 +286,13 @@ static int run_cycle(run_t *r, int sub_steps)
         in.frame.exposure_start_us = f->exposure_start_us;
         in.frame.exposure_end_us = f->exposure_end_us;
     }
-    lindy_cycle_out_t *o = &r->last;
-    if (lindy_cycle_step(&r->cm, c, &in, o) != LINDY_OK) return failf(r, "cycle", "step refused");
-    if (o->act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
-    if (record(r, &in, o)) return -1;
-    return request_roi(r, t_us, k + 2, o);
+    /* the window the frame was asked with (rod, sliding distance), before the step reuses its slot */
+    const lindy_roipred_t pr = c->req[(in.frame.present ? in.frame.cycle : 0) % LINDY_CYCLE_REQ_RING].pred;
+    lindy_cycle_out_t o;
+    if (lindy_cycle_step(&r->cm, c, &in, &o) != LINDY_OK) return failf(r, "cycle", "step refused");
+    if (o.act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
+    if (record(r, &pr, &o)) return -1;
+    return request_roi(r, t_us, k + 2, &o);
 }
 
 //---------------------------------------------------------------- set-up
@@ -342,7 +342,11 @@ static int setup(run_t *r)
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
     r->t_fit_us = calloc((size_t)r->cap, sizeof *r->t_fit_us);
     r->t_vvs_us = calloc((size_t)r->cap, sizeof *r->t_vvs_us);
-    if (!r->samples || !r->t_fit_us || !r->t_vvs_us) return failf(r, "memory", "out of memory");
+    /* a sample's instant (its frame's mid-exposure in period k) lies up to a period before the
+     * newest step (the end of period k) */
+    r->ring_cap = 2 * (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl)) + 2;
+    r->ring = calloc((size_t)r->ring_cap, sizeof *r->ring);
+    if (!r->samples || !r->t_fit_us || !r->t_vvs_us || !r->ring) return failf(r, "memory", "out of memory");
     if (sample_truth(r)) return -1;
     return lindy_camlink_tick(r->cl) < 0 ? failf(r, "camera", "frame callback failed") : 0;
 }
@@ -354,6 +358,7 @@ static void teardown(run_t *r)
     free(r->samples);
     free(r->t_fit_us);
     free(r->t_vvs_us);
+    free(r->ring);
 }
 
 //---------------------------------------------------------------- output
