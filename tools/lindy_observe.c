@@ -67,11 +67,11 @@ typedef struct {
     struct { int64_t seq; long cycle; } sent[LINDY_ROICAM_MAX_PENDING]; /* the cycle each request is for */
     const lindy_roicam_frame_t *frame; /* the newest accepted frame, not yet stepped (in drv's slots) */
     long frame_cycle;
-    lindy_plant_state_t *ring;         /* the physics steps of the last two periods: ground truth */
-    int ring_cap, ring_n, ring_next;
+    lindy_observe_truth_t truth;       /* the physics steps of the last two periods */
     double tau[LINDY_CYCLE_NQ];        /* the playback's torques over this period */
     double q_res[LINDY_CYCLE_NQ];
     int torque_off;                    /* the cycle commanded torque off: the drives are off from then on */
+    int cut_told;                      /* the warning that duration_s cuts the path is out */
     lindy_observe_sample_t *samples;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
@@ -107,32 +107,11 @@ static int failf(run_t *r, const char *what, const char *why)
 
 static int sample_truth(run_t *r)
 {
-    lindy_plant_state_t *s = &r->ring[r->ring_next];
-    if (lindy_plant_sample(r->pl, r->tau, s)) return failf(r, "plant", "evaluation failed");
-    if (s->loop_violation_m > r->loop_violation_max) r->loop_violation_max = s->loop_violation_m;
-    r->ring_next = (r->ring_next + 1) % r->ring_cap;
-    if (r->ring_n < r->ring_cap) r->ring_n++;
+    lindy_plant_state_t s;
+    if (lindy_plant_sample(r->pl, r->tau, &s)) return failf(r, "plant", "evaluation failed");
+    if (s.loop_violation_m > r->loop_violation_max) r->loop_violation_max = s.loop_violation_m;
+    lindy_observe_truth_push(&r->truth, &s);
     return 0;
-}
-
-static const lindy_plant_state_t *newest_truth(const run_t *r) { return &r->ring[(r->ring_next - 1 + r->ring_cap) % r->ring_cap]; }
-
-/* Ground truth at t by linear interpolation between the physics steps around it. */
-static int truth_at(const run_t *r, double t, double x[4], double xd[4])
-{
-    for (int i = 1; i < r->ring_n; i++) {
-        const lindy_plant_state_t *b = &r->ring[(r->ring_next - i + r->ring_cap) % r->ring_cap];
-        const lindy_plant_state_t *a = &r->ring[(r->ring_next - i - 1 + r->ring_cap) % r->ring_cap];
-        if (a->t_s <= t + 1e-12 && t <= b->t_s + 1e-12) {
-            const double w = b->t_s > a->t_s ? (t - a->t_s) / (b->t_s - a->t_s) : 0;
-            for (int j = 0; j < 4; j++) {
-                x[j] = a->pose[j] + w * (b->pose[j] - a->pose[j]);
-                xd[j] = a->pose_d[j] + w * (b->pose_d[j] - a->pose_d[j]);
-            }
-            return 0;
-        }
-    }
-    return -1;
 }
 
 /* The plant plays the cycle's reference at each period's start, the instant lindy-plant's
@@ -147,7 +126,9 @@ static int playback_torque(run_t *r, int64_t t_us, const lindy_plant_state_t *s)
         for (int j = 0; j < 4; j++) x[j] = (double)r->p->home[j];
     } else {
         const lindy_sm_state_t st = c->sm.state;
-        const lindy_sm_action_t act = st == LINDY_SM_RUN ? LINDY_ACT_TRACK : st >= LINDY_SM_STOPPING ? LINDY_ACT_BRAKE : LINDY_ACT_HOLD;
+        const lindy_sm_action_t act = st == LINDY_SM_RUN        ? LINDY_ACT_TRACK
+                                      : st >= LINDY_SM_STOPPING ? LINDY_ACT_BRAKE
+                                                                : LINDY_ACT_HOLD;
         lindy_ctc_ref_t ref;
         lindy_cycle_reference(&r->cm, c, act, t_us, &ref);
         for (int j = 0; j < 4; j++) {
@@ -230,7 +211,8 @@ static int record(run_t *r, const lindy_roipred_t *pr, const lindy_cycle_out_t *
     if (o->state != LINDY_SM_RUN || r->nsamples >= r->cap) return 0;
     lindy_observe_sample_t *s = &r->samples[r->nsamples];
     s->t_s = 1e-6 * (double)c->obs.t_us;
-    if (truth_at(r, s->t_s, s->tru, s->tru_d)) return failf(r, "ground truth", "ROI instant outside the kept steps");
+    if (lindy_observe_truth_at(&r->truth, s->t_s, s->tru, s->tru_d))
+        return failf(r, "ground truth", "ROI instant outside the kept steps");
     for (int j = 0; j < 4; j++) {
         s->est[j] = (double)c->obs.x[j];
         s->est_d[j] = (double)c->obs.xd[j];
@@ -253,7 +235,7 @@ static int run_cycle(run_t *r, int sub_steps)
     lindy_cycle_t *c = &r->cy;
     const long k = c->k;
     const int64_t t_us = (int64_t)k * r->cm.period_us;
-    const lindy_plant_state_t s = *newest_truth(r);
+    const lindy_plant_state_t s = *lindy_observe_truth_newest(&r->truth);
     lindy_cycle_in_t in;
     memset(&in, 0, sizeof in);
     in.t_us = t_us;
@@ -291,6 +273,15 @@ static int run_cycle(run_t *r, int sub_steps)
     lindy_cycle_out_t o;
     if (lindy_cycle_step(&r->cm, c, &in, &o) != LINDY_OK) return failf(r, "cycle", "step refused");
     if (o.act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
+    if (c->t_run_us >= 0 && !r->cut_told) {
+        /* the plan ends RUN at the path's end or hold_s before the run's: a cut path makes the
+         * reference jump to its end, which says more about the scenario than about the observer */
+        r->cut_told = 1;
+        const double cut_s = 1e-6 * (double)(c->t_run_us - c->t_end_us) + (double)r->cm.hold_s +
+                             (double)lindy_traj_duration(r->cm.traj);
+        if (cut_s > 0)
+            fprintf(stderr, "lindy-observe: [scenario] duration_s, from READY, ends the trajectory %.3f s early\n", cut_s);
+    }
     if (record(r, &pr, &o)) return -1;
     return request_roi(r, t_us, k + 2, &o);
 }
@@ -325,7 +316,8 @@ static int setup(run_t *r)
     lindy_cam_believed(&r->p->camera, c->calib_rot_deg, c->calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
-    if (lindy_roipred_check_opts(&c->roi, &r->cam) != LINDY_OK) return failf(r, "[observer] roi_px", "does not fit the sensor");
+    if (lindy_roipred_check_opts(&c->roi, &r->cam) != LINDY_OK)
+        return failf(r, "[observer] roi_px", "does not fit the sensor");
     if (lindy_observe_cycle_model(c, r->p, &r->model, &r->cam, &r->traj, &r->cm) != LINDY_OK ||
         lindy_cycle_init(&r->cm, &r->cy) != LINDY_OK)
         return failf(r, "cycle", "options rejected");
@@ -336,7 +328,8 @@ static int setup(run_t *r)
         const double counts = (double)r->p->leg[i].act.encoder_counts * (double)r->p->leg[i].act.gear_ratio;
         r->q_res[i] = 2 * M_PI / counts;
     }
-    if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, FRAME_TIMEOUT_PERIODS * r->cm.period_us))
+    const int64_t frame_timeout_us = FRAME_TIMEOUT_PERIODS * r->cm.period_us;
+    if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, frame_timeout_us))
         return failf(r, "camera driver", "bad sensor size");
     r->cap = (int)(r->cm.duration_us / r->cm.period_us + EXTRA_CYCLES + 8);
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
@@ -344,9 +337,9 @@ static int setup(run_t *r)
     r->t_vvs_us = calloc((size_t)r->cap, sizeof *r->t_vvs_us);
     /* a sample's instant (its frame's mid-exposure in period k) lies up to a period before the
      * newest step (the end of period k) */
-    r->ring_cap = 2 * (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl)) + 2;
-    r->ring = calloc((size_t)r->ring_cap, sizeof *r->ring);
-    if (!r->samples || !r->t_fit_us || !r->t_vvs_us || !r->ring) return failf(r, "memory", "out of memory");
+    const int steps = (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl));
+    if (!r->samples || !r->t_fit_us || !r->t_vvs_us || lindy_observe_truth_init(&r->truth, 2 * steps + 2))
+        return failf(r, "memory", "out of memory");
     if (sample_truth(r)) return -1;
     return lindy_camlink_tick(r->cl) < 0 ? failf(r, "camera", "frame callback failed") : 0;
 }
@@ -358,7 +351,7 @@ static void teardown(run_t *r)
     free(r->samples);
     free(r->t_fit_us);
     free(r->t_vvs_us);
-    free(r->ring);
+    lindy_observe_truth_free(&r->truth);
 }
 
 //---------------------------------------------------------------- output

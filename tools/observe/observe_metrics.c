@@ -89,17 +89,66 @@ int lindy_observe_write_observer(FILE *f, const lindy_observe_metrics_t *m, cons
 {
     if (!f || !m || !obs || !edge || !roi) return -1;
     const lindy_obs_opts_t *o = &obs->o;
-    const int n = fprintf(f,
-            "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
-            "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
-            "               \"pos_err_max_m\": %.6g, \"estimates\": %d, \"update_errors\": %ld, \"diverged\": %s,\n"
-            "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
-            "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
-            m->pos_rmse_m, m->pos_hausdorff_m, m->rot_rmse_rad, m->rot_hausdorff_rad, m->vel_rmse_mps, m->angvel_rmse_radps,
-            m->pos_err_max_m, m->n, update_errors, obs->diverged ? "true" : "false",
-            o->velocity == LINDY_OBS_VEL_THESIS ? "thesis" : "filter",
-            o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window, o->fusion ? "encoders" : "none",
-            o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false", edge->robust ? "true" : "false",
-            roi->schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
+    const int n = fprintf(
+        f,
+        "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
+        "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g,\n"
+        "               \"pos_err_max_m\": %.6g, \"estimates\": %d, \"update_errors\": %ld, \"diverged\": %s,\n"
+        "               \"variant\": \"%s\", \"evolution\": \"%s\", \"window\": %d, \"fusion\": \"%s\", "
+        "\"timestamps\": \"%s\", \"accel_prior\": %s, \"robust\": %s, \"roi_schedule\": \"%s\"},\n",
+        m->pos_rmse_m, m->pos_hausdorff_m, m->rot_rmse_rad, m->rot_hausdorff_rad, m->vel_rmse_mps, m->angvel_rmse_radps,
+        m->pos_err_max_m, m->n, update_errors, obs->diverged ? "true" : "false",
+        o->velocity == LINDY_OBS_VEL_THESIS ? "thesis" : "filter",
+        o->evolution == LINDY_OBS_CONST_ACCEL ? "const_accel" : "const_vel", o->window, o->fusion ? "encoders" : "none",
+        o->exposure_time ? "exposure" : "nominal", o->accel_prior ? "true" : "false", edge->robust ? "true" : "false",
+        roi->schedule == LINDY_ROIPRED_FIXED ? "fixed" : "alternate");
     return n < 0 ? -1 : 0;
+}
+
+int lindy_observe_truth_init(lindy_observe_truth_t *t, int cap)
+{
+    if (!t || cap < 2) return -1;
+    t->s = calloc((size_t)cap, sizeof *t->s);
+    t->cap = t->s ? cap : 0;
+    t->n = t->next = 0;
+    return t->s ? 0 : -1;
+}
+
+void lindy_observe_truth_free(lindy_observe_truth_t *t)
+{
+    if (!t) return;
+    free(t->s);
+    t->s = NULL;
+    t->cap = t->n = t->next = 0;
+}
+
+void lindy_observe_truth_push(lindy_observe_truth_t *t, const lindy_plant_state_t *s)
+{
+    if (!t || !s || t->cap <= 0) return;
+    t->s[t->next] = *s;
+    t->next = (t->next + 1) % t->cap;
+    if (t->n < t->cap) t->n++;
+}
+
+const lindy_plant_state_t *lindy_observe_truth_newest(const lindy_observe_truth_t *t)
+{
+    return t && t->n > 0 ? &t->s[(t->next - 1 + t->cap) % t->cap] : NULL;
+}
+
+int lindy_observe_truth_at(const lindy_observe_truth_t *t, double t_s, double x[4], double xd[4])
+{
+    if (!t || !x || !xd) return -1;
+    for (int i = 1; i < t->n; i++) {
+        const lindy_plant_state_t *b = &t->s[(t->next - i + t->cap) % t->cap];
+        const lindy_plant_state_t *a = &t->s[(t->next - i - 1 + t->cap) % t->cap];
+        if (a->t_s <= t_s + 1e-12 && t_s <= b->t_s + 1e-12) {
+            const double w = b->t_s > a->t_s ? (t_s - a->t_s) / (b->t_s - a->t_s) : 0;
+            for (int j = 0; j < 4; j++) {
+                x[j] = a->pose[j] + w * (b->pose[j] - a->pose[j]);
+                xd[j] = a->pose_d[j] + w * (b->pose_d[j] - a->pose_d[j]);
+            }
+            return 0;
+        }
+    }
+    return -1;
 }

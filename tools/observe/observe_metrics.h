@@ -1,11 +1,13 @@
 /* Accuracy figures of a state estimate against the plant's ground truth
- * (thesis 3.55-3.57), the per-ROI record lindy-observe writes, and the
- * observer block of its metrics.json (DESIGN §5). */
+ * (thesis 3.55-3.57), the ring of truth they are read from, the per-ROI
+ * record lindy-observe writes, and the observer block of its metrics.json
+ * (DESIGN §5). */
 #ifndef LINDY_TOOLS_OBSERVE_METRICS_H
 #define LINDY_TOOLS_OBSERVE_METRICS_H
 
 #include <stdio.h>
 
+#include "plant.h"
 #include "vision/edge_fit.h"
 #include "vision/observer.h"
 #include "vision/roi_predict.h"
@@ -39,6 +41,23 @@ void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s
 
 /** One CSV row per sample, with a header line. Returns 0 or -1. */
 int lindy_observe_write_csv(FILE *f, const lindy_observe_sample_t *s, int n);
+
+/** The plant's ground truth at its last physics steps, to be read at an estimate's instant. */
+typedef struct {
+    lindy_plant_state_t *s;
+    int cap, n, next;
+} lindy_observe_truth_t;
+
+/** Room for cap >= 2 steps (allocated). 0, or -1 on a bad cap or no memory. */
+int lindy_observe_truth_init(lindy_observe_truth_t *t, int cap);
+void lindy_observe_truth_free(lindy_observe_truth_t *t);
+/** Keeps s, the oldest step leaving a full ring. */
+void lindy_observe_truth_push(lindy_observe_truth_t *t, const lindy_plant_state_t *s);
+/** The newest step kept; NULL before the first. */
+const lindy_plant_state_t *lindy_observe_truth_newest(const lindy_observe_truth_t *t);
+/** Pose and rate at t_s, interpolated linearly between the kept steps around it. 0, or -1 when
+ *  t_s is not within them. */
+int lindy_observe_truth_at(const lindy_observe_truth_t *t, double t_s, double x[4], double xd[4]);
 
 /** The q-quantile (0..1, nearest rank) of v[0..n), sorted in place; 0 when n <= 0. */
 double lindy_observe_percentile(double *v, int n, double q);
