@@ -175,8 +175,8 @@ static int setup(app_t *a)
     cm->duration_us = (int64_t)llround(a->cfg.duration_s * 1e6);
     cm->settle_s = (lindy_real_t)a->cfg.settle_s;
     cm->hold_s = (lindy_real_t)a->cfg.hold_s;
-    cm->approach_min_s = (lindy_real_t)APPROACH_MIN_S;
-    cm->approach_accel = (lindy_real_t)APPROACH_ACCEL;
+    cm->approach_min_s = (lindy_real_t)LINDY_CTL_APPROACH_MIN_S;
+    cm->approach_accel = (lindy_real_t)LINDY_CTL_APPROACH_ACCEL;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;

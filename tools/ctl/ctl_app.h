@@ -25,8 +25,6 @@
  * observer from 10 to 73 um RMS on the thesis circle. */
 #define REALTIME_TPDO_BY_US 1800
 #define REALTIME_FRAME_BY_US 1850
-#define APPROACH_MIN_S 0.05
-#define APPROACH_ACCEL 5.0   /* m/s^2, the approach to the trajectory's start */
 /* A frame is due two periods after its request plus the exposure and transfer: a request
  * older than four periods has been lost (counted as a driver timeout). */
 #define FRAME_TIMEOUT_US (4 * LINDY_PERIOD_US)

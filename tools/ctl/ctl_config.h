@@ -86,6 +86,12 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 
 const char *lindy_space_name(lindy_space_t s);
 
+/** The approach from where the robot was enabled to the trajectory's start: a cosine blend
+ *  lasting at least this long ... */
+#define LINDY_CTL_APPROACH_MIN_S 0.05
+/** ... and accelerating at most this much, m/s^2. */
+#define LINDY_CTL_APPROACH_ACCEL 5.0
+
 /** The drives' torque-lag time constant, their data sheet's figure (the emulated drives': sim/drive/drive402.h). */
 #define LINDY_CTL_DRIVE_LAG_S 0.0002
 
