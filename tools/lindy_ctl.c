@@ -279,7 +279,9 @@ static int run(app_t *a)
     if (boot(a)) return -1;
     if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)LINDY_PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
-    const long max_cycles = (long)((a->cfg.duration_s + 10.0) / (1e-6 * LINDY_PERIOD_US));
+    const double plan_s = lindy_ctl_plan_max_s(a->cfg.duration_s, a->cfg.settle_s, a->cfg.hold_s,
+                                                (double)lindy_traj_duration(&a->traj), a->p);
+    const long max_cycles = (long)((plan_s + 10.0) / LINDY_PERIOD_S);
     while (!g_stop && a->cy.k < max_cycles) {
         if (a->cy.k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
         if (lindy_ctl_cycle(a)) return -1;

@@ -38,6 +38,7 @@
 #include "camera/roi_camera.h"
 #include "camera_link.h"
 #include "cycle/cycle.h"
+#include "ctl/ctl_config.h"
 #include "observe/observe_config.h"
 #include "observe/observe_cycle.h"
 #include "observe/observe_metrics.h"
@@ -64,12 +65,12 @@ typedef struct {
     lindy_cycle_model_t cm;          /* the cycle, constant after set-up */
     lindy_cycle_t cy;                /* and its state */
     lindy_roicam_t drv;
+    double plan_s;                     /* the longest the run plan can take from READY (ctl_config.h) */
     const lindy_roicam_frame_t *frame; /* the newest accepted frame, not yet stepped (in drv's slots; its tag is its cycle) */
     lindy_observe_truth_t truth;       /* the physics steps of the last two periods */
     double tau[LINDY_NQ_MAX];        /* the playback's torques over this period */
     double q_res[LINDY_NQ_MAX];
     int torque_off;                    /* the cycle commanded torque off: the drives are off from then on */
-    int cut_told;                      /* the warning that duration_s cuts the path is out */
     lindy_observe_sample_t *samples;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
@@ -260,15 +261,6 @@ static int run_cycle(run_t *r, int sub_steps)
     lindy_cycle_out_t o;
     if (lindy_cycle_step(&r->cm, c, &in, &o) != LINDY_OK) return failf(r, "cycle", "step refused");
     if (o.act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
-    if (c->t_run_us >= 0 && !r->cut_told) {
-        /* the plan ends RUN at the path's end or hold_s before the run's: a cut path makes the
-         * reference jump to its end, which says more about the scenario than about the observer */
-        r->cut_told = 1;
-        const double cut_s = 1e-6 * (double)(c->t_run_us - c->t_end_us) + (double)r->cm.hold_s +
-                             (double)lindy_traj_duration(r->cm.traj);
-        if (cut_s > 0)
-            fprintf(stderr, "lindy-observe: [scenario] duration_s, from READY, ends the trajectory %.3f s early\n", cut_s);
-    }
     if (record(r, &pr, &o)) return -1;
     return request_roi(r, t_us, k + 2, &o);
 }
@@ -318,7 +310,9 @@ static int setup(run_t *r)
     const int64_t frame_timeout_us = FRAME_TIMEOUT_PERIODS * r->cm.period_us;
     if (lindy_roicam_init(&r->drv, r->p->camera.width_px, r->p->camera.height_px, frame_timeout_us))
         return failf(r, "camera driver", "bad sensor size");
-    r->cap = (int)(r->cm.duration_us / r->cm.period_us + EXTRA_CYCLES + 8);
+    r->plan_s = lindy_ctl_plan_max_s(1e-6 * (double)r->cm.duration_us, (double)r->cm.settle_s, (double)r->cm.hold_s,
+                                     (double)lindy_traj_duration(&r->traj), r->p);
+    r->cap = (int)(r->plan_s / LINDY_PERIOD_S) + EXTRA_CYCLES + 8;
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
     r->t_fit_us = calloc((size_t)r->cap, sizeof *r->t_fit_us);
     r->t_vvs_us = calloc((size_t)r->cap, sizeof *r->t_vvs_us);
@@ -500,7 +494,7 @@ int main(int argc, char **argv)
     int status = 2;
     if (setup(r)) goto run_failed;
     const int sub_steps = (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl));
-    const long max_cycles = (long)(r->cm.duration_us / r->cm.period_us) + EXTRA_CYCLES;
+    const long max_cycles = (long)(r->plan_s / LINDY_PERIOD_S) + EXTRA_CYCLES;
     const double w0 = mono_us();
     for (;;) {
         const int64_t t_us = r->cy.k * r->cm.period_us;
@@ -511,7 +505,7 @@ int main(int argc, char **argv)
                     lindy_sm_state_name(st), r->cy.frames, r->cy.losses, (double)r->cy.obs.stats.resid_px);
         if (lindy_cycle_done(&r->cy, t_us) || st == LINDY_SM_SAFE || st == LINDY_SM_FAULT) break;
         if (r->cy.k >= max_cycles) {
-            failf(r, "run plan", "not over within the scenario's duration and 1 s more");
+            failf(r, "run plan", "not over within the plan's longest and 1 s more");
             goto run_failed;
         }
     }

@@ -77,6 +77,7 @@ typedef struct {
     int plant_status, ctl_status, plant_done, ctl_done;
     int ncpu;
     lindy_preflight_t preflight;
+    double plan_s;             /* the longest the controller's run plan can take from READY */
 } runner_t;
 
 static volatile sig_atomic_t g_stop;
@@ -307,7 +308,7 @@ static int start_processes(runner_t *r, const char *dir)
     snprintf(clog, sizeof clog, "%s/ctl.log", dir);
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->cfg.noise.seed);
     /* The controller boots, enables and settles before its duration_s starts: give the plant room. */
-    snprintf(dur, sizeof dur, "%.3f", r->cfg.duration_s + 2.0);
+    snprintf(dur, sizeof dur, "%.3f", r->plan_s + 2.0);
     /* The plant computes each period when the controller's SYNC starts it, as the drives answer
      * the SYNC: in real time the controller's absolute 2 ms timer paces both processes. */
     const char *mode = "lockstep";
@@ -501,6 +502,14 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
+    /* the plant runs as long as the controller's plan can take (it never cuts the path) */
+    static lindy_traj_t traj;
+    const lindy_robot_params_t *rp = lindy_params_find(ctl.robot);
+    if (!rp || lindy_traj_init(&traj, &ctl.traj, rp->home, NULL) != LINDY_OK) {
+        fprintf(stderr, "lindy-run: %s: [trajectory] cannot be planned\n", r->o.scenario);
+        return 1;
+    }
+    r->plan_s = lindy_ctl_plan_max_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, (double)lindy_traj_duration(&traj), rp);
     r->has_faults = strstr(buf, "[fault.") != NULL;
     const char *base = strrchr(r->o.scenario, '/');
     snprintf(r->name, sizeof r->name, "%s", base ? base + 1 : r->o.scenario);

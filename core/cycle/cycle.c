@@ -254,6 +254,12 @@ static void plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t)
         /* a cosine blend of length d over T peaks at pi^2 d / (2 T^2): keep it under approach_accel */
         const double pi = (double)PI_R;
         c->approach_s = (lindy_real_t)fmax((double)m->approach_min_s, sqrt(pi * pi * sqrt(d2) / (2.0 * (double)m->approach_accel)));
+        /* The motion is never cut: a path stopped before its end would make the reference jump to
+         * the end pose (tens of mm at speed). duration_us is the least time from READY to the end;
+         * the plan takes as long as the approach, the settle, the whole path and the hold need. */
+        const double plan_s = (double)c->approach_s + (double)m->settle_s + (double)lindy_traj_duration(m->traj) + (double)m->hold_s;
+        const int64_t plan_end = t + (int64_t)ceil(plan_s * 1e6);
+        if (plan_end > c->t_end_us) c->t_end_us = plan_end;
     }
     if (c->sm.state == LINDY_SM_READY && !c->finished && c->t_run_us < 0 &&
         t >= c->t_ready_us + (int64_t)llround(((double)c->approach_s + (double)m->settle_s) * 1e6)) {
@@ -261,7 +267,7 @@ static void plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t)
     }
     if (c->sm.state == LINDY_SM_RUN) {
         const int64_t traj_end = c->t_run_us + (int64_t)llround((double)lindy_traj_duration(m->traj) * 1e6);
-        if (t >= traj_end || t >= c->t_end_us - (int64_t)llround((double)m->hold_s * 1e6)) {
+        if (t >= traj_end) {
             lindy_sm_finish(&c->sm, t);
             c->finished = 1;
         }

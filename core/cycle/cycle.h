@@ -53,7 +53,8 @@ typedef struct {
     int64_t period_us;               /**< the SYNC period, > 0 */
     int64_t lead_us;                 /**< the law's instant after the cycle's, >= 0 */
     int64_t exposure_us;             /**< of each ROI, > 0 */
-    int64_t duration_us;             /**< from READY to the end of the run, > 0 */
+    int64_t duration_us;             /**< from READY to the end of the run, > 0: the least; the plan
+                                          extends it to hold the whole trajectory, never cut */
     lindy_real_t settle_s, hold_s;   /**< before and after the trajectory, >= 0 */
     lindy_real_t approach_min_s;     /**< the blend to the start pose lasts at least this, > 0 */
     lindy_real_t approach_accel;     /**< ... and accelerates at most this, m/s^2, > 0 */
@@ -157,7 +158,8 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
 void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
                            lindy_ctc_ref_t *ref);
 
-/** 1 when the run is over: READY after duration_us, or the plan finished and held. */
+/** 1 when the run is over: READY at the plan's end (duration_us from READY, longer when the
+ *  approach, the settle, the whole trajectory and the hold need longer). */
 int lindy_cycle_done(const lindy_cycle_t *c, int64_t t_us);
 
 #endif

@@ -160,6 +160,29 @@ static void start_in(lindy_sm_state_t want)
 
 /* INIT while the drives enable, READY on the estimate, RUN after the approach and settling,
  * READY when the trajectory is over, done after the duration; every frame fitted. */
+/* A duration shorter than the plan does not cut the trajectory: RUN lasts all of it, and the run
+ * is over only after the approach, the settle, the trajectory and the hold. */
+static void test_short_duration_never_cuts(void **state)
+{
+    (void)state;
+    model_defaults(&g_cm);
+    g_cm.duration_us = 10000;
+    assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
+    assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+    memset(g_req, 0, sizeof g_req);
+    run_to(LINDY_SM_READY, 50, 10);
+    const int64_t t_ready = g_cy.t_ready_us;
+    run_to(LINDY_SM_RUN, 200, 0);
+    const long run_k = g_cy.k;
+    run_to(LINDY_SM_READY, 200, 0);
+    const double traj_s = (double)lindy_traj_duration(&g_traj);
+    assert_true((double)(g_cy.k - run_k) * LINDY_PERIOD_S >= traj_s - LINDY_PERIOD_S);
+    const double plan_s = (double)g_cy.approach_s + (double)g_cm.settle_s + traj_s + (double)g_cm.hold_s;
+    assert_true(g_cy.t_end_us - t_ready >= (int64_t)(plan_s * 1e6));
+    assert_false(lindy_cycle_done(&g_cy, g_cy.t_end_us - LINDY_PERIOD_US));
+    assert_true(lindy_cycle_done(&g_cy, g_cy.t_end_us));
+}
+
 static void test_boot_to_done(void **state)
 {
     (void)state;
@@ -341,6 +364,7 @@ static void test_bad_arguments(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_short_duration_never_cuts),
         cmocka_unit_test(test_boot_to_done),
         cmocka_unit_test(test_nan_never_reaches_the_output),
         cmocka_unit_test(test_missing_frames_degrade_and_recover),

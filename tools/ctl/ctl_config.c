@@ -1,4 +1,5 @@
 /* lindy-ctl configuration; see ctl_config.h. */
+#define _DEFAULT_SOURCE
 #include "ctl_config.h"
 
 #include <errno.h>
@@ -35,6 +36,15 @@ double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
     if (c->space == LINDY_SPACE_JOINT) return 0.0025;
     if (c->space == LINDY_SPACE_EE) return 0.0035;
     return lindy_ctl_model_lead_s();
+}
+
+double lindy_ctl_plan_max_s(double duration_s, double settle_s, double hold_s, double traj_s, const lindy_robot_params_t *p)
+{
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) d2 += ((double)p->work_max[i] - (double)p->work_min[i]) * ((double)p->work_max[i] - (double)p->work_min[i]);
+    /* the cycle's approach: a cosine blend of length d over T peaks at pi^2 d / (2 T^2) */
+    const double approach = fmax(LINDY_CTL_APPROACH_MIN_S, sqrt(M_PI * M_PI * sqrt(d2) / (2.0 * LINDY_CTL_APPROACH_ACCEL)));
+    return fmax(duration_s, approach + settle_s + traj_s + hold_s);
 }
 
 const char *lindy_space_name(lindy_space_t s)

@@ -92,6 +92,11 @@ const char *lindy_space_name(lindy_space_t s);
 /** ... and accelerating at most this much, m/s^2. */
 #define LINDY_CTL_APPROACH_ACCEL 5.0
 
+/** The longest the run plan can take from READY, s: duration_s, or what the approach (across the
+ *  robot's workspace box, the farthest it can start from), the settle, the whole trajectory of
+ *  traj_s and the hold need, since the cycle never cuts the path (core/cycle/cycle.h). */
+double lindy_ctl_plan_max_s(double duration_s, double settle_s, double hold_s, double traj_s, const lindy_robot_params_t *p);
+
 /** The drives' torque-lag time constant, their data sheet's figure (the emulated drives': sim/drive/drive402.h). */
 #define LINDY_CTL_DRIVE_LAG_S 0.0002
 
