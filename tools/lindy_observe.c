@@ -39,6 +39,7 @@
 #include "camera_link.h"
 #include "cycle/cycle.h"
 #include "ctl/ctl_config.h"
+#include "ctl/ctl_vision.h"
 #include "observe/observe_config.h"
 #include "observe/observe_cycle.h"
 #include "observe/observe_metrics.h"
@@ -246,15 +247,7 @@ static int run_cycle(run_t *r, int sub_steps)
     if (r->frame) {
         const lindy_roicam_frame_t *f = r->frame;
         r->frame = NULL;
-        in.frame.present = 1;
-        in.frame.cycle = f->tag;
-        in.frame.pixels = f->pixels;
-        in.frame.x = f->x;
-        in.frame.y = f->y;
-        in.frame.w = f->w;
-        in.frame.h = f->h;
-        in.frame.exposure_start_us = f->exposure_start_us;
-        in.frame.exposure_end_us = f->exposure_end_us;
+        lindy_ctl_vision_frame_in(f, &in);
     }
     /* the window the frame was asked with (rod, sliding distance), before the step reuses its slot */
     const lindy_roipred_t pr = c->req[(in.frame.present ? in.frame.cycle : 0) % LINDY_CYCLE_REQ_RING].pred;

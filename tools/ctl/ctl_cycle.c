@@ -293,15 +293,7 @@ int lindy_ctl_cycle(app_t *a)
     const lindy_roicam_frame_t *f = lindy_ctl_vision_take(&a->vis);
     if (f) {
         if (f->tag == k) a->frame_misses = 0; /* it came before its wait */
-        in.frame.present = 1;
-        in.frame.cycle = f->tag;
-        in.frame.pixels = f->pixels;
-        in.frame.x = f->x;
-        in.frame.y = f->y;
-        in.frame.w = f->w;
-        in.frame.h = f->h;
-        in.frame.exposure_start_us = f->exposure_start_us;
-        in.frame.exposure_end_us = f->exposure_end_us;
+        lindy_ctl_vision_frame_in(f, &in);
     }
     in.t_us = t_sim;
     memcpy(in.q, d.q, sizeof in.q);

@@ -58,3 +58,16 @@ int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, long cycle, int64_t now_us, dou
 }
 
 const lindy_roicam_frame_t *lindy_ctl_vision_take(lindy_ctl_vision_t *v) { return lindy_roilink_take(&v->link); }
+
+void lindy_ctl_vision_frame_in(const lindy_roicam_frame_t *f, lindy_cycle_in_t *in)
+{
+    in->frame.present = 1;
+    in->frame.cycle = f->tag;
+    in->frame.pixels = f->pixels;
+    in->frame.x = f->x;
+    in->frame.y = f->y;
+    in->frame.w = f->w;
+    in->frame.h = f->h;
+    in->frame.exposure_start_us = f->exposure_start_us;
+    in->frame.exposure_end_us = f->exposure_end_us;
+}

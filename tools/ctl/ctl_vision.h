@@ -16,6 +16,7 @@
 
 #include "camera/roi_camera.h"
 #include "camera/roi_link.h"
+#include "cycle/cycle.h"
 #include "lcm_link.h"
 
 typedef struct {
@@ -48,5 +49,8 @@ int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, long cycle, int64_t now_us, dou
 
 /** The newest accepted frame not taken yet (its tag is its cycle), NULL when none. */
 const lindy_roicam_frame_t *lindy_ctl_vision_take(lindy_ctl_vision_t *v);
+
+/** A driver frame as the cycle's input of this cycle (the pixels stay in the driver's slot). */
+void lindy_ctl_vision_frame_in(const lindy_roicam_frame_t *f, lindy_cycle_in_t *in);
 
 #endif
