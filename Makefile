@@ -326,7 +326,19 @@ PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 # needs 27). The host builds keep the general ones. A robot beyond them is
 # refused by lindy_model_init (LINDY_ERR_CAPACITY), a window beyond them by
 # lindy_obs_init (LINDY_ERR_ARG).
-PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28
+# The trajectory planner's capacities fit the thesis circle (three planes) and
+# smaller paths (one square, six waypoints): its union of plans is the one
+# capacity the cycle state points to that the Quattro does not fix; a spec
+# beyond them is refused by lindy_traj_init.
+PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28 \
+                 -DLINDY_TRAJ_CIRCLE_MAX_PLANES=3 -DLINDY_TRAJ_SQUARE_MAX_PLANES=1 -DLINDY_TRAJ_MAX_CORNERS=6 \
+                 -DLINDY_TRAJ_MAX_WAYPOINTS=6
+# The objects depend on the flags that size the core's structs: $(PB)/caps.txt
+# holds them and changes when they do, so that no object keeps an old layout.
+PORT_CAPS_FILE := $(PB)/caps.txt
+ifeq ($(filter clean,$(MAKECMDGOALS)),)
+$(shell mkdir -p $(PB) && echo '$(PORT_CAPS) $(PORT_OPT)' | cmp -s - $(PORT_CAPS_FILE) || echo '$(PORT_CAPS) $(PORT_OPT)' > $(PORT_CAPS_FILE))
+endif
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
 # 16 KiB for both backends, well above what the images use. The Eigen shim's
@@ -341,10 +353,10 @@ PORT_HOST_PREC_f := -DLINDY_REAL_FLOAT
 
 # Host reference objects: scalar code (no vectorisation), no FMA contraction.
 define port_host_rules
-$(PB)/host/$(1)/%.o: %.c | deps
+$(PB)/host/$(1)/%.o: %.c $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
 	$(CC) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_CAPS) $(PORT_INC) -MMD -MP -c $$< -o $$@
-$(PB)/host/$(1)/%.o: %.cpp | deps
+$(PB)/host/$(1)/%.o: %.cpp $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
 	$(CXX) $(CXXCORE) $(CXXWARN) $(FPFLAGS) $(PORT_HOST_OPT) $(PORT_HOST_PREC_$(1)) $(PORT_CAPS) $(CORE_INC) $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
 $(PB)/host/$(1)/gen/%.o: $(PB)/gen/%.c
@@ -355,13 +367,15 @@ $(foreach p,d f,$(eval $(call port_host_rules,$(p))))
 port_host_objs = $(patsubst %.c,$(PB)/host/$(1)/%.o,$(CORE_SRCS)) \
                  $(if $(filter eigen,$(2)),$(PB)/host/$(1)/core/la/la_eigen.o,$(PB)/host/$(1)/core/la/la_ref.o)
 
-# Inputs: rendered by the plant's camera along a lockstep run (tests/port/gen_inputs.c).
-$(PB)/host/gen_inputs.o: tests/port/gen_inputs.c | deps
+# Inputs: the firmware's cycle stepped on the host along a lockstep run, with
+# the windows it requests rendered by the plant's camera (tests/port/gen_inputs.c).
+$(PB)/host/inputs/%.o: tests/port/%.c | deps
 	@mkdir -p $(@D)
 	$(CC) -std=c11 $(CWARN) $(FPFLAGS) -O2 -Icore -Isim -Ihal -Itests/port -MMD -MP -c $< -o $@
 # It links the host's own core (general capacities, like the plant library it uses).
-$(PB)/host/gen-inputs: $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
-	$(CXX) -o $@ $(PB)/host/gen_inputs.o $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
+PORT_GEN_INPUTS_OBJS := $(PB)/host/inputs/gen_inputs.o $(PB)/host/inputs/port_fw.o
+$(PB)/host/gen-inputs: $(PORT_GEN_INPUTS_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
+	$(CXX) -o $@ $(PORT_GEN_INPUTS_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 $(PB)/gen/port_inputs.c: $(PB)/host/gen-inputs
 	@mkdir -p $(@D)
 	$< $@
@@ -380,15 +394,15 @@ $(foreach p,d f,$(foreach v,$(PORT_VARIANTS),$(eval $(call port_expected_rules,$
 
 # Target objects and images.
 define port_target_rules
-$(PB)/$(1)/obj/%.o: %.c | deps
+$(PB)/$(1)/obj/%.o: %.c $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) \
 	  -DPORT_TARGET_NAME='"$(PORT_NAME_$(1))"' -MMD -MP -c $$< -o $$@
-$(PB)/$(1)/obj/%.o: %.cpp | deps
+$(PB)/$(1)/obj/%.o: %.cpp $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
 	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(CORE_INC) \
 	  $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
-$(PB)/$(1)/obj/gen/%.o: $(PB)/gen/%.c | deps
+$(PB)/$(1)/obj/gen/%.o: $(PB)/gen/%.c $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) -c $$< -o $$@
 endef

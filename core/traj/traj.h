@@ -55,7 +55,9 @@
 #include "waypoints.h"
 
 #define LINDY_TRAJ_MAX_PLANES LINDY_TRAJ_CIRCLE_MAX_PLANES /**< entries of planes */
+#ifndef LINDY_TRAJ_SQUARE_MAX_PLANES
 #define LINDY_TRAJ_SQUARE_MAX_PLANES 3 /**< squares in one pass: 5 corners each + 1 fit LINDY_TRAJ_MAX_CORNERS */
+#endif
 #define LINDY_TRAJ_MAX_REPEAT 1000     /**< repeat, every type */
 
 /** Values of the key `type`. */

@@ -1,8 +1,14 @@
 /* Host generator of the golden-vector inputs (port_inputs.h): poses for the
- * kinematic and dynamic cases, and a lockstep run of the Quattro along a
- * small circle in which every 2 ms cycle's ROI is rendered by the plant's
- * camera (sim/camera/render.h, blur and noise on) at the true pose of that
- * instant, with the encoders and the reference of the same instant.
+ * kinematic and dynamic cases, and the lockstep run of port_lockstep.h.
+ *
+ * The run steps the firmware's own cycle (port_fw.c, lindy_cycle_step) on
+ * the host, and gives it what its HAL would: the encoders and velocities of
+ * the true pose, the drives' states, one period of SYNC gap, the torque set
+ * the cycle before, and in each cycle the frame it requested two cycles
+ * earlier, rendered by the plant's camera (sim/camera/render.h, blur and
+ * noise on) in that window over that exposure. The robot is a kinematic
+ * plant that follows the cycle's trajectory exactly: it rests at the
+ * trajectory's start until the cycle starts the run, then moves along it.
  * Writes C source to the file named by argv[1]. */
 #define _GNU_SOURCE
 #include <math.h>
@@ -10,30 +16,16 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "camera/camera_model.h"
 #include "camera/render.h"
 #include "kin/kin.h"
 #include "port_inputs.h"
-
-static const double k_radius_m = 0.03, k_period_s = 0.25, k_theta_amp = 0.1;
+#include "port_lockstep.h"
 
 static uint64_t bits(double v)
 {
     uint64_t u;
     memcpy(&u, &v, sizeof u);
     return u;
-}
-
-/* The lockstep trajectory: a circle about home in the horizontal plane with a
- * sinusoidal nacelle rotation, and its first two derivatives. */
-static void traj(const double home[4], double t, double x[4], double xd[4], double xdd[4])
-{
-    const double w = 2 * M_PI / k_period_s, s = sin(w * t), c = cos(w * t);
-    const double r = k_radius_m;
-    x[0] = home[0] + r * (c - 1); xd[0] = -r * w * s; xdd[0] = -r * w * w * c;
-    x[1] = home[1] + r * s;       xd[1] = r * w * c;  xdd[1] = -r * w * w * s;
-    x[2] = home[2];               xd[2] = 0;          xdd[2] = 0;
-    x[3] = home[3] + k_theta_amp * s; xd[3] = k_theta_amp * w * c; xdd[3] = -k_theta_amp * w * w * s;
 }
 
 /* Rod `rod` of leg `leg` at the pose held in k: the parallelogram bar from the
@@ -48,6 +40,7 @@ static void rod_ends(const lindy_model_t *m, const lindy_kin_t *k, int leg, int 
     }
 }
 
+/* The rods at the pose of instant t_s. */
 static int snapshot(const lindy_model_t *m, const double pose[4], double t_s, lindy_cam_snapshot_t *s)
 {
     static lindy_kin_t k;
@@ -63,7 +56,6 @@ static int snapshot(const lindy_model_t *m, const double pose[4], double t_s, li
     return 0;
 }
 
-
 static void put_vec(FILE *f, const char *name, const double *v, int n)
 {
     fprintf(f, ".%s = {", name);
@@ -71,52 +63,161 @@ static void put_vec(FILE *f, const char *name, const double *v, int n)
     fprintf(f, "}, ");
 }
 
-static int gen_cycle(FILE *f, const lindy_model_t *m, lindy_cam_renderer_t *r, int n)
+static int gen_poses(FILE *f, const lindy_model_t *m)
 {
-    const lindy_camera_params_t *cam = &m->p.camera;
-    const int64_t t_us = (int64_t)(n + 1) * 2000;
-    const double t = (double)t_us * 1e-6;
-    double x[4], xd[4], xdd[4];
-    traj(m->p.home, t, x, xd, xdd);
-    /* Exposure of 0.5 ms centred on t_us, three snapshots. */
+    /* Poses spread over the workspace around home, with velocities and
+     * accelerations of the order of the 2 m/s circle. */
+    fprintf(f, "const port_in_pose_t port_in_poses[PORT_NPOSE] = {\n");
+    static lindy_kin_t k;
+    for (int n = 0; n < PORT_NPOSE; n++) {
+        const double a = 2 * M_PI * n / PORT_NPOSE, rr = 0.04 + 0.08 * (n % 3);
+        double x[4] = { m->p.home[0] + rr * cos(a), m->p.home[1] + rr * sin(a), m->p.home[2] - 0.05 * (n % 4),
+                        m->p.home[3] + 0.3 * sin(3 * a) };
+        double xd[4] = { -2 * sin(a), 2 * cos(a), 0.5 * cos(2 * a), 3 * cos(3 * a) };
+        double xdd[4] = { -40 * cos(a), -40 * sin(a), 10 * sin(a), -30 * sin(3 * a) };
+        if (lindy_kin_ikm(m, x, &k) != LINDY_OK) {
+            fprintf(stderr, "gen_inputs: pose %d unreachable\n", n);
+            return -1;
+        }
+        fprintf(f, "{ ");
+        put_vec(f, "x", x, 4);
+        put_vec(f, "xd", xd, 4);
+        put_vec(f, "xdd", xdd, 4);
+        put_vec(f, "q", k.q, 4);
+        fprintf(f, "},\n");
+    }
+    fprintf(f, "};\n\n");
+    return 0;
+}
+
+/* The kinematic plant: at rest on the trajectory's start until the run, then on the trajectory. */
+static void truth(const port_fw_t *fw, int64_t t_us, double x[4], double xd[4], double xdd[4])
+{
+    const double ts = fw->cy.t_run_us >= 0 ? 1e-6 * (double)(t_us - fw->cy.t_run_us) : 0.0;
+    lindy_traj_eval(&fw->traj, ts, x, xd, xdd);
+    if (fw->cy.t_run_us < 0)
+        for (int i = 0; i < 4; i++) xd[i] = xdd[i] = 0;
+}
+
+/* The requests of the last cycles, by the cycle they are for. */
+typedef struct {
+    long cycle; /**< -1: none */
+    int placed;
+    int64_t start_us;
+    lindy_roipred_t roi;
+} request_t;
+
+/* The frame of request rq, exposed from its start over exposure_us: three snapshots of the truth. */
+static int render(const port_fw_t *fw, lindy_cam_renderer_t *r, const request_t *rq, long k, uint8_t *pix)
+{
+    const int64_t exp_us = fw->cm.exposure_us;
     lindy_cam_snapshot_t snaps[3];
     for (int s = 0; s < 3; s++) {
-        double xs[4], d1[4], d2[4];
-        const double ts = t - 2.5e-4 + 2.5e-4 * s;
-        traj(m->p.home, ts, xs, d1, d2);
-        if (snapshot(m, xs, ts, &snaps[s]) != 0) return -1;
+        const int64_t ts = rq->start_us + exp_us * s / 2;
+        double x[4], xd[4], xdd[4];
+        truth(fw, ts, x, xd, xdd);
+        if (snapshot(&fw->model, x, 1e-6 * (double)ts, &snaps[s]) != 0) return -1;
     }
-    static lindy_kin_t k;
-    if (lindy_kin_ikm(m, x, &k) != LINDY_OK) return -1;
-    const int leg = n % m->p.nleg;
-    double up[3], lo[3], p[3], uv[2];
-    rod_ends(m, &k, leg, 0, up, lo);
-    const double frac = 0.45 + 0.05 * (n / m->p.nleg % 3);
-    for (int c = 0; c < 3; c++) p[c] = up[c] + frac * (lo[c] - up[c]);
-    if (lindy_cam_project(cam, p, uv) != 0) return -1;
-    const lindy_cam_window_t w = { (int)lround(uv[0]) - PORT_ROI / 2, (int)lround(uv[1]) - PORT_ROI / 2, PORT_ROI,
-                                   PORT_ROI };
-    static uint8_t pix[PORT_ROI * PORT_ROI];
-    if (lindy_cam_render_roi(r, &w, t - 2.5e-4, t + 2.5e-4, snaps, 3, (uint64_t)n, pix) != LINDY_CAM_OK) return -1;
-    lindy_cam_edges_t ed;
-    if (lindy_cam_cylinder_edges(cam, up, lo, m->p.leg[leg].rod_radius_m, &ed) != 0) return -1;
-    const double cu = w.x + 0.5 * (PORT_ROI - 1), cv = w.y + 0.5 * (PORT_ROI - 1);
-    double pred[2][3];
-    /* A slightly wrong prediction, as the ROI predictor's would be. */
-    lindy_cam_pixel_line(cam, ed.line_left, cu, cv, 1.0, pred[0]);
-    lindy_cam_pixel_line(cam, ed.line_right, cu, cv, 1.0, pred[1]);
-    fprintf(f, "{ .t_us = %lld, .leg = %d, .x = %d, .y = %d, ", (long long)t_us, leg, w.x, w.y);
-    fprintf(f, ".pred = {{0x%016llxull,0x%016llxull,0x%016llxull},{0x%016llxull,0x%016llxull,0x%016llxull}}, ",
-            (unsigned long long)bits(pred[0][0]), (unsigned long long)bits(pred[0][1]),
-            (unsigned long long)bits(pred[0][2]), (unsigned long long)bits(pred[1][0]),
-            (unsigned long long)bits(pred[1][1]), (unsigned long long)bits(pred[1][2]));
-    put_vec(f, "q", k.q, 4);
-    put_vec(f, "ref_x", x, 4);
-    put_vec(f, "ref_xd", xd, 4);
-    put_vec(f, "ref_xdd", xdd, 4);
-    fprintf(f, "\n  .pix = {");
+    const lindy_cam_window_t w = { rq->roi.x, rq->roi.y, rq->roi.w, rq->roi.h };
+    if (w.w != PORT_ROI || w.h != PORT_ROI) return -1;
+    return lindy_cam_render_roi(r, &w, 1e-6 * (double)rq->start_us, 1e-6 * (double)(rq->start_us + exp_us), snaps, 3,
+                                (uint64_t)k, pix) == LINDY_CAM_OK ? 0 : -1;
+}
+
+static void put_cycle(FILE *f, const lindy_cycle_in_t *in, const double x[4], const double xd[4], const double xdd[4],
+                      const request_t *rq, const uint8_t *pix)
+{
+    fprintf(f, "{ .t_us = %lld, .enabled = %d, ", (long long)in->t_us, in->drives_enabled);
+    put_vec(f, "q", in->q, 4);
+    put_vec(f, "qd", in->qd, 4);
+    put_vec(f, "tau", in->tau_nm, 4);
+    put_vec(f, "x", x, 4);
+    put_vec(f, "xd", xd, 4);
+    put_vec(f, "xdd", xdd, 4);
+    if (!in->frame.present) {
+        fprintf(f, ".frame = 0 },\n");
+        return;
+    }
+    fprintf(f, "\n  .frame = 1, .placed = %d, .leg = %d, .rod = %d, .x0 = %d, .y0 = %d, .pred = {", rq->placed,
+            rq->roi.leg, rq->roi.rod, in->frame.x, in->frame.y);
+    for (int s = 0; s < 2; s++) {
+        fprintf(f, "{");
+        for (int i = 0; i < 3; i++) fprintf(f, "0x%016llxull,", (unsigned long long)bits(rq->roi.pred[s][i]));
+        fprintf(f, "},");
+    }
+    fprintf(f, "},\n  .pix = {");
     for (int i = 0; i < PORT_ROI * PORT_ROI; i++) fprintf(f, "%d,%s", pix[i], i % 32 == 31 ? "\n" : "");
     fprintf(f, "}},\n");
+}
+
+/* The lockstep run; prints the states it went through. */
+static int gen_cycles(FILE *f, lindy_cam_renderer_t *r)
+{
+    static port_fw_t fw;
+    port_fw_opts_t o;
+    port_lockstep_opts(&o);
+    const char *why = NULL;
+    if (port_fw_init(&fw, &o, &why) != LINDY_OK || lindy_cycle_booted(&fw.cy, 0) != LINDY_OK) {
+        fprintf(stderr, "gen_inputs: firmware set-up: %s\n", why ? why : "?");
+        return -1;
+    }
+    request_t req[LINDY_CYCLE_REQ_RING];
+    for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) req[i].cycle = -1;
+    static uint8_t pix[PORT_ROI * PORT_ROI];
+    static lindy_kin_t k;
+    double tau_prev[4] = { 0 };
+    int nstate[LINDY_SM_FAULT + 1] = { 0 }, fitted = 0;
+    fprintf(f, "const port_in_cycle_t port_in_cycles[PORT_NCYCLE] = {\n");
+    for (long n = 0; n < PORT_NCYCLE; n++) {
+        lindy_cycle_in_t in;
+        memset(&in, 0, sizeof in);
+        in.t_us = n * o.period_us;
+        double x[4], xd[4], xdd[4];
+        truth(&fw, in.t_us, x, xd, xdd);
+        if (lindy_kin_state(&fw.model, x, xd, xdd, &k) != LINDY_OK) return -1;
+        memcpy(in.q, k.q, sizeof in.q);
+        memcpy(in.qd, k.qd, sizeof in.qd);
+        memcpy(in.tau_nm, tau_prev, sizeof in.tau_nm);
+        in.all_seen = 1;
+        in.drives_enabled = n >= PORT_ENABLE_CYCLE;
+        in.drives_off = !in.drives_enabled;
+        in.sync_gap_us = in.setpoint_age_us = o.period_us;
+        const request_t *rq = &req[n % LINDY_CYCLE_REQ_RING];
+        if (rq->cycle == n) {
+            /* the request of cycle n - 2 asked for the exposure to start at this SYNC */
+            if (rq->start_us != in.t_us || render(&fw, r, rq, n, pix) != 0) return -1;
+            in.frame.present = 1;
+            in.frame.cycle = n;
+            in.frame.pixels = pix;
+            in.frame.x = rq->roi.x;
+            in.frame.y = rq->roi.y;
+            in.frame.w = rq->roi.w;
+            in.frame.h = rq->roi.h;
+            in.frame.exposure_start_us = in.t_us;
+            in.frame.exposure_end_us = in.t_us + o.exposure_us;
+        }
+        put_cycle(f, &in, x, xd, xdd, rq, pix);
+        lindy_cycle_out_t out;
+        if (lindy_cycle_step(&fw.cm, &fw.cy, &in, &out) != LINDY_OK) return -1;
+        nstate[out.state]++;
+        fitted += out.frame_fitted;
+        if (out.roi_request) {
+            request_t *nr = &req[(n + 2) % LINDY_CYCLE_REQ_RING];
+            nr->cycle = n + 2;
+            nr->placed = out.roi_placed;
+            nr->start_us = out.roi_start_us;
+            nr->roi = out.roi;
+        }
+        memcpy(tau_prev, out.tau, sizeof tau_prev);
+    }
+    fprintf(f, "};\n");
+    printf("gen_inputs: %d cycles: INIT %d, READY %d, RUN %d, other %d; %d frames fitted; cause %s\n", PORT_NCYCLE,
+           nstate[LINDY_SM_INIT], nstate[LINDY_SM_READY], nstate[LINDY_SM_RUN],
+           PORT_NCYCLE - nstate[LINDY_SM_INIT] - nstate[LINDY_SM_READY] - nstate[LINDY_SM_RUN], fitted,
+           lindy_sm_cause_name(fw.cy.sm.fault.cause));
+    /* the recorded run must be the healthy one the cases are about */
+    if (fw.cy.sm.state != LINDY_SM_RUN || fw.cy.sm.fault.cause != LINDY_CAUSE_NONE || nstate[LINDY_SM_RUN] < PORT_NCYCLE / 2)
+        return -1;
     return 0;
 }
 
@@ -137,40 +238,11 @@ int main(int argc, char **argv)
         return 1;
     }
     fprintf(f, "/* Generated by tests/port/gen_inputs.c. */\n#include \"port_inputs.h\"\n\n");
-    /* Poses spread over the workspace around home, with velocities and
-     * accelerations of the order of the 2 m/s circle. */
-    fprintf(f, "const port_in_pose_t port_in_poses[PORT_NPOSE] = {\n");
-    static lindy_kin_t k;
-    for (int n = 0; n < PORT_NPOSE; n++) {
-        const double a = 2 * M_PI * n / PORT_NPOSE, rr = 0.04 + 0.08 * (n % 3);
-        double x[4] = { m.p.home[0] + rr * cos(a), m.p.home[1] + rr * sin(a), m.p.home[2] - 0.05 * (n % 4),
-                        m.p.home[3] + 0.3 * sin(3 * a) };
-        double xd[4] = { -2 * sin(a), 2 * cos(a), 0.5 * cos(2 * a), 3 * cos(3 * a) };
-        double xdd[4] = { -40 * cos(a), -40 * sin(a), 10 * sin(a), -30 * sin(3 * a) };
-        if (lindy_kin_ikm(&m, x, &k) != LINDY_OK) {
-            fprintf(stderr, "gen_inputs: pose %d unreachable\n", n);
-            return 1;
-        }
-        fprintf(f, "{ ");
-        put_vec(f, "x", x, 4);
-        put_vec(f, "xd", xd, 4);
-        put_vec(f, "xdd", xdd, 4);
-        put_vec(f, "q", k.q, 4);
-        fprintf(f, "},\n");
+    if (gen_poses(f, &m) != 0) return 1;
+    if (gen_cycles(f, r) != 0) {
+        fprintf(stderr, "gen_inputs: the lockstep run failed\n");
+        return 1;
     }
-    fprintf(f, "};\n\nconst port_in_cycle_t port_in_cycles[PORT_NCYCLE] = {\n");
-    for (int n = 0; n < PORT_NCYCLE; n++)
-        if (gen_cycle(f, &m, r, n) != 0) {
-            fprintf(stderr, "gen_inputs: cycle %d failed\n", n);
-            return 1;
-        }
-    fprintf(f, "};\n\n");
-    double x0[4], d1[4], d2[4];
-    traj(m.p.home, 0.0, x0, d1, d2);
-    if (lindy_kin_ikm(&m, x0, &k) != LINDY_OK) return 1;
-    fprintf(f, "const uint64_t port_in_q0[4] = {");
-    for (int i = 0; i < 4; i++) fprintf(f, "0x%016llxull,", (unsigned long long)bits(k.q[i]));
-    fprintf(f, "};\n");
     lindy_cam_renderer_destroy(r);
     return fclose(f) == 0 ? 0 : 1;
 }

@@ -5,12 +5,8 @@
 #ifndef LINDY_PORT_CASES_H
 #define LINDY_PORT_CASES_H
 
-#include "ctrl/ctc.h"
-#include "kin/kin.h"
 #include "lindy_types.h"
-#include "vision/camera.h"
-#include "vision/edge_fit.h"
-#include "vision/observer.h"
+#include "port_fw.h"
 
 typedef enum {
     PORT_CASE_IKM,
@@ -29,46 +25,34 @@ typedef enum {
 
 /**
  * Reports one result vector of case c; status-like integers are passed as
- * reals. Provided by the host generator and by the target checker.
+ * reals. Provided by the host generator and by the target checker, which
+ * judge it by its relative error in the infinity norm on the scale
+ * max(max_i |r_i|, unit) of the reference r: unit is the scale of a quantity
+ * that can be near zero, where rounding differences are small against the
+ * quantity but not against its value (a velocity at rest, a prediction
+ * error of a fraction of a pixel), and 0 elsewhere.
  */
-void port_emit(int c, const lindy_real_t *v, int n);
+void port_emit_scaled(int c, const lindy_real_t *v, int n, double unit);
 
-/** Called at each full cycle's start and end (the target counts instructions and stack between them). */
+/** A vector judged on its own scale. */
+static inline void port_emit(int c, const lindy_real_t *v, int n) { port_emit_scaled(c, v, n, 0); }
+
+/** Called just before and after each lindy_cycle_step() of the cycle case (the target counts
+ *  instructions and stack between them). */
 void port_cycle_begin(void);
 void port_cycle_end(void);
 
-/** The firmware's state: model, camera, observer, controller, caller-owned as in lindy-ctl. */
-typedef struct {
-    lindy_model_t model;
-    lindy_camera_t cam;
-    lindy_obs_t obs;
-    lindy_ctc_t ctc;
-    lindy_scratch_t scratch; /**< kin, LA work and stage arrays: shared by obs and ctc, which never run at once */
-    lindy_edge_opts_t eo;
-    lindy_edge_result_t fit;
-} port_fw_t;
-
-/** One cycle's inputs as lindy-ctl gets them from the HAL. */
-typedef struct {
-    lindy_roi_t roi;
-    int leg;
-    lindy_real_t pred[2][3];
-    int64_t t_us;
-    lindy_real_t q[LINDY_NQ_MAX];
-    lindy_ctc_ref_t ref;
-} port_cycle_in_t;
-
-/** Initialises the firmware state for the Quattro (fusion on), observer started from q0 at t = 0. */
-int port_fw_init(port_fw_t *fw, const lindy_real_t q0[LINDY_NQ_MAX], int fusion);
-
 /**
- * The full core cycle, as tests/bench/observer/bench_cycle.c and lindy-ctl
- * run it: edge fit, observer push and update (with the encoders when fusion
- * is on), prediction to the torque instant, LCS-CTC step.
+ * Runs every case on fw, set up afresh per case by port_fw_init() with the
+ * options of the lockstep run (port_lockstep.h):
+ *   ikm, fkm, dkm, idm  the kinematic and dynamic models on port_in_poses
+ *   edge_fit            each recorded frame against its request's prediction
+ *   vvs                 the observer on those frames alone (no encoder rows)
+ *   ctc                 the law on the true states, off by a fixed error
+ *   cycle               lindy_cycle_step over the whole lockstep run, booted
+ *                       at t = 0: INIT, READY, then RUN (port_lockstep.h)
+ * Returns the number of cases run, or -1 when the set-up fails.
  */
-int port_fw_cycle(port_fw_t *fw, const port_cycle_in_t *in, lindy_ctc_out_t *out);
-
-/** Runs every case on fw (reinitialised per case). Returns the number of cases run. */
 int port_run_cases(port_fw_t *fw);
 
 #endif

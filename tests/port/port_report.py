@@ -77,7 +77,7 @@ for t in ("m7", "m4"):
         m = re.search(r"port-stack: cycle (\d+) B over (\d+) cycles, program (\d+) B", log)
         entry["stack_max"] = int(m.group(1)) if m else None
         entry["stack_program"] = int(m.group(3)) if m else None
-        st, missing, dyn = static_stack(os.path.join(PB, t, "obj"), "port_fw_cycle", "la_eigen" if v == "ref" else "la_ref")
+        st, missing, dyn = static_stack(os.path.join(PB, t, "obj"), "lindy_cycle_step", "la_eigen" if v == "ref" else "la_ref")
         entry["stack_static"] = st
         entry["stack_static_unknown_callees"] = missing
         entry["stack_static_dynamic_frames"] = dyn

@@ -70,7 +70,7 @@ static void report_first(int c, const port_expect_t *e, const lindy_real_t *v, i
     port_puts(" (target/host)\n");
 }
 
-void port_emit(int c, const lindy_real_t *v, int n)
+void port_emit_scaled(int c, const lindy_real_t *v, int n, double unit)
 {
     if (c < 0 || c >= PORT_NCASES) return;
     case_stat_t *s = &g_stat[c];
@@ -82,7 +82,7 @@ void port_emit(int c, const lindy_real_t *v, int n)
         return;
     }
     const port_expect_t *e = &port_expected[g_next++];
-    double scale = 0, diff = 0;
+    double scale = unit, diff = 0;
     int same = 1;
     for (int i = 0; i < n; i++) {
         const lindy_real_t r = expected_value(e->off + i);
