@@ -312,7 +312,22 @@ PORT_NAME_m4  := cortex-m4
 # core's range checks on enum options are always false (-Werror=type-limits);
 # 4-byte enums keep the host's struct layout. The core passes no enum to newlib,
 # so the mixed enum size at the link is harmless (--no-enum-size-warning).
-PORT_OPT      := -O2 -g -fno-short-enums -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su
+PORT_OPT      := -g -fno-short-enums -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su
+# Optimisation by where the cycle spends its instructions (the TCG plugin's
+# profile of a RUN cycle on the M7): -O2, but -O3 on the M7 for the stages
+# -O3 makes cheaper by 10 % or more (camera model, observer, kinematics, ROI
+# prediction, IDM: their loops over 3- and 4-vectors unrolled, 20 % of the
+# cycle's instructions in all), and -Os on both targets for what runs once or
+# little per cycle (set-up, trajectory planning, supervision, the cycle's
+# bookkeeping, FKM, the laws of the other control spaces, the test harness):
+# the M7's budget is instructions, the M4F's flash.
+PORT_HOT_SRCS  := core/vision/camera.c core/vision/observer.c core/vision/vvs_rows.c core/vision/roi_predict.c \
+                  core/vision/edge_kin.c core/kin/kin.c core/kin/element.c core/kin/pose.c core/dyn/idm.c
+PORT_COLD_SRCS := $(wildcard core/robot/*.c core/traj/*.c) core/ctrl/safety.c core/ctrl/ctc.c core/ctrl/ctc_dirs.c \
+                  core/ctrl/ctc_edge.c core/cycle/cycle.c core/kin/fkm.c core/kin/leg_screw.c $(wildcard tests/port/*.c)
+PORT_OPT_HOT_m7 := -O3
+PORT_OPT_HOT_m4 := -O2
+port_level = $(if $(filter $(2),$(PORT_HOT_SRCS)),$(PORT_OPT_HOT_$(1)),$(if $(filter $(2),$(PORT_COLD_SRCS)),-Os,-O2))
 PORT_INC      := -Icore -Itests/port -I$(PB)/gen
 # No heap on the target: any surviving reference to an allocator becomes an
 # undefined __wrap_ symbol, so the link fails.
@@ -337,7 +352,8 @@ PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROW
 # holds them and changes when they do, so that no object keeps an old layout.
 PORT_CAPS_FILE := $(PB)/caps.txt
 ifeq ($(filter clean,$(MAKECMDGOALS)),)
-$(shell mkdir -p $(PB) && echo '$(PORT_CAPS) $(PORT_OPT)' | cmp -s - $(PORT_CAPS_FILE) || echo '$(PORT_CAPS) $(PORT_OPT)' > $(PORT_CAPS_FILE))
+PORT_FLAGS_ID := $(PORT_CAPS) $(PORT_OPT) $(PORT_HOT_SRCS) $(PORT_COLD_SRCS) $(foreach t,$(PORT_TARGETS),$(PORT_OPT_HOT_$(t)))
+$(shell mkdir -p $(PB) && echo '$(PORT_FLAGS_ID)' | cmp -s - $(PORT_CAPS_FILE) || echo '$(PORT_FLAGS_ID)' > $(PORT_CAPS_FILE))
 endif
 PORT_SRCS     := tests/port/startup.c tests/port/port_target.c tests/port/port_fw.c
 PORT_TEST_SRCS := tests/port/port_cases.c tests/port/target_main.c
@@ -396,15 +412,16 @@ $(foreach p,d f,$(foreach v,$(PORT_VARIANTS),$(eval $(call port_expected_rules,$
 define port_target_rules
 $(PB)/$(1)/obj/%.o: %.c $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) \
-	  -DPORT_TARGET_NAME='"$(PORT_NAME_$(1))"' -MMD -MP -c $$< -o $$@
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(FPFLAGS) $$(call port_level,$(1),$$<) $(PORT_OPT) $(PORT_REAL_$(1)) \
+	  $(PORT_CAPS) $(PORT_INC) -DPORT_TARGET_NAME='"$(PORT_NAME_$(1))"' -MMD -MP -c $$< -o $$@
 $(PB)/$(1)/obj/%.o: %.cpp $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
-	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(CORE_INC) \
+	$(ARM_CXX) $(PORT_CPU_$(1)) $(CXXCORE) $(CXXWARN) -Wno-psabi $(FPFLAGS) $$(call port_level,$(1),$$<) $(PORT_OPT) \
+	  $(PORT_REAL_$(1)) $(PORT_CAPS) $(CORE_INC) \
 	  $(EIGEN_FLAGS) -MMD -MP -c $$< -o $$@
 $(PB)/$(1)/obj/gen/%.o: $(PB)/gen/%.c $(PORT_CAPS_FILE) | deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) -c $$< -o $$@
+	$(ARM_CC) $(PORT_CPU_$(1)) -std=c11 $(CWARN) -Os $(PORT_OPT) $(PORT_REAL_$(1)) $(PORT_CAPS) $(PORT_INC) -c $$< -o $$@
 endef
 $(foreach t,$(PORT_TARGETS),$(eval $(call port_target_rules,$(t))))
 port_tobj = $(patsubst %.c,$(PB)/$(1)/obj/%.o,$(2))
