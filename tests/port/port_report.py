@@ -1,14 +1,21 @@
 #!/usr/bin/env python3
 """Footprint, stack and instruction report of the port images -> PB/port.json.
 
-text, rodata, data, bss: sections of fw.elf, the image holding the core cycle
-and the firmware's state only. stack_max: painted high-water mark of the full
-cycle in test.elf (from the SP at the call); stack_static: worst path below
-port_fw_cycle from the -fcallgraph-info=su files (newlib and libgcc frames
-are not in them: their callees are listed; nor are alloca'd bytes: the
-functions with such a frame below the root are listed). instr_per_cycle: the TCG plugin's
-largest window over the 40 recorded cycles, less the empty window."""
-import glob, json, os, re, subprocess, sys
+The measured function is the firmware's 2 ms cycle, lindy_cycle_step
+("cycle"), stepped over the lockstep run of tests/port/port_lockstep.h.
+text, rodata, data, bss: sections of fw.elf, the image holding the cycle
+model, the cycle state and the ROI buffer only (state_bytes: the cycle model,
+the state and what they point to, port_fw_t). stack_max: painted high-water
+mark of lindy_cycle_step in test.elf (from the SP at the call), the largest
+over the run; stack_static: worst path below lindy_cycle_step from the
+-fcallgraph-info=su files (newlib and libgcc frames are not in them: their
+callees are listed; nor are alloca'd bytes: the functions with such a frame
+below the root are listed); stack_fw_static: the same from fw.elf's main
+(set-up and cycle), and ram_with_stack = data + bss + stack_fw_static, the RAM
+a part needs with that stack. instr_per_cycle (the largest) and
+instr_per_cycle_p50: the TCG plugin's windows, one per cycle, less the empty
+window."""
+import glob, json, os, re, statistics, subprocess, sys
 
 PB = sys.argv[1]
 CLOCK_HZ = {"cortex-m7": 400e6, "cortex-m4": 168e6}
@@ -25,10 +32,11 @@ def sections(elf):
     return s
 
 
-def static_stack(objdir, root, other_backend):
+def static_stack(objdir, root, skip):
+    """Worst path below root over the .ci files whose names do not start with one of skip."""
     frames, edges, dynamic = {}, {}, set()
     for ci in glob.glob(os.path.join(objdir, "**", "*.ci"), recursive=True):
-        if os.path.basename(ci).startswith(other_backend):
+        if os.path.basename(ci).startswith(skip):
             continue
         txt = open(ci).read()
         for m in re.finditer(r'node: \{ title: "([^"]+)" label: "[^"]*?(\d+) bytes', txt):
@@ -77,10 +85,14 @@ for t in ("m7", "m4"):
         m = re.search(r"port-stack: cycle (\d+) B over (\d+) cycles, program (\d+) B", log)
         entry["stack_max"] = int(m.group(1)) if m else None
         entry["stack_program"] = int(m.group(3)) if m else None
-        st, missing, dyn = static_stack(os.path.join(PB, t, "obj"), "lindy_cycle_step", "la_eigen" if v == "ref" else "la_ref")
+        other = "la_eigen" if v == "ref" else "la_ref"
+        st, missing, dyn = static_stack(os.path.join(PB, t, "obj"), "lindy_cycle_step", (other,))
+        entry["cycle"] = "lindy_cycle_step"
         entry["stack_static"] = st
         entry["stack_static_unknown_callees"] = missing
         entry["stack_static_dynamic_frames"] = dyn
+        entry["stack_fw_static"] = static_stack(os.path.join(PB, t, "obj"), "main", (other, "target_main"))[0]
+        entry["ram_with_stack"] = entry["data"] + entry["bss"] + entry["stack_fw_static"]
         windows = []
         ic = os.path.join(d, "icount.txt")
         if os.path.exists(ic):
@@ -89,13 +101,14 @@ for t in ("m7", "m4"):
             empty = windows[0]
             cyc = [w - empty for w in windows[1:]]
             entry["instr_per_cycle"] = max(cyc)
+            entry["instr_per_cycle_p50"] = round(statistics.median(cyc))
             entry["instr_per_cycle_mean"] = round(sum(cyc) / len(cyc))
             entry["cycles_counted"] = len(cyc)
             clk = CLOCK_HZ[CPU[t]]
             entry["est_us_per_cycle"] = round(entry["instr_per_cycle"] / clk * 1e6, 1)
             entry["est_clock_hz"] = clk
         else:
-            entry["instr_per_cycle"] = None
+            entry["instr_per_cycle"] = entry["instr_per_cycle_p50"] = None
         entry["golden"] = "passed" if re.search(r"^port: \d+ passed, 0 failed", log, re.M) else "failed"
         entry["golden_cases"] = {
             m.group(2): {"passed": m.group(1) == "ok", "max_rel_err": float(m.group(3)),
@@ -130,19 +143,23 @@ for e in targets:
 
 doc = {"targets": targets,
        "goals": GOALS,
-       "notes": "text includes .ARM.exidx; RAM = data + bss, and bss holds the state structs (state_bytes); "
+       "notes": "cycle: the measured function; text includes .ARM.exidx; RAM = data + bss, and bss holds the "
+                "state structs (state_bytes) and the ROI buffer; ram_with_stack adds the worst static stack path "
+                "of fw.elf's main; "
                 "est_us_per_cycle is an ESTIMATE: executed instructions / clock, i.e. 1 instruction per cycle, "
                 "with no cache, flash wait-state or FPU latency model (QEMU has no cycle model)."}
 json.dump(doc, open(os.path.join(PB, "port.json"), "w"), indent=1)
 
-print("\n%-10s %-6s %8s %7s %6s %8s %8s %9s %9s %10s %9s  %s" % (
-    "cpu", "LA", "text", "rodata", "data", "bss", "state", "stack", "stack.su", "instr/cyc", "est us", "golden"))
+print("\n%-10s %-6s %7s %7s %5s %6s %6s %9s %6s %8s %8s %8s %7s  %s" % (
+    "cpu", "LA", "text", "rodata", "data", "bss", "state", "ram+stack", "stack", "stack.su", "instr50", "instrmax",
+    "est us", "golden"))
 for e in targets:
-    print("%-10s %-6s %8d %7d %6d %8d %8d %9s %9d %10s %9s  %s" % (
-        e["cpu"], e["variant"], e["text"], e["rodata"], e["data"], e["bss"], e["state_bytes"],
-        e["stack_max"], e["stack_static"], e["instr_per_cycle"], e.get("est_us_per_cycle"), e["golden"]))
+    print("%-10s %-6s %7d %7d %5d %6d %6d %9d %6s %8d %8s %8s %7s  %s" % (
+        e["cpu"], e["variant"], e["text"], e["rodata"], e["data"], e["bss"], e["state_bytes"], e["ram_with_stack"],
+        e["stack_max"], e["stack_static"], e["instr_per_cycle_p50"], e["instr_per_cycle"], e.get("est_us_per_cycle"),
+        e["golden"]))
 print("goals: flash (text+rodata) <= 98304, RAM (data+bss) <= 32768, stack <= 4096, instr/cycle <= 200000 (M7),"
-      " estimated cycle <= 2000 us")
+      " estimated cycle <= 2000 us; measured: lindy_cycle_step")
 for e in targets:
     print("  %s/%s: %s" % (e["cpu"], e["variant"],
                            "all goals met" if not e["goals_missed"] else "misses " + ", ".join(e["goals_missed"])))
