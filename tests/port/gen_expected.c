@@ -6,9 +6,10 @@
  * It then runs the cases again with every non-correctly-rounded libm result
  * moved by one ulp (ulp_wrap.c) and measures, per case, the largest relative
  * error this causes, in the target's norm (target_main.c). That spread is
- * how far the one-ulp differences between glibc and newlib carry; the float
+ * how far the one-ulp differences between glibc and newlib carry; the
  * tolerance of a case is PORT_ULP_MARGIN times it where that exceeds the
- * issue's 1e-5, so each bound is measured rather than chosen. */
+ * issue's 1e-12 (double) or 1e-5 (float), so each bound is measured rather
+ * than chosen. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,7 +21,7 @@
 #define MAX_VEC 40000
 #define MAX_VAL 400000
 /* newlib's and glibc's results differ by an ulp or two: the margin covers two ulps, and twice
- * the sampling of one perturbation sequence (the targets came within 1.01 times the spread). */
+ * the sampling of one perturbation sequence (the targets came within 1.2 times the spread). */
 #define PORT_ULP_MARGIN 4.0
 
 extern int port_ulp_perturb;

@@ -2,21 +2,26 @@
  * compares every emitted vector with the host reference (port_expected.h).
  *
  * Tolerances, per vector v against the reference r, with
- * err = max_i |v_i - r_i| / max_i |r_i| (the vector's relative error in the
- * infinity norm, so that components near zero are judged on the scale of
- * their quantity):
+ * err = max_i |v_i - r_i| / max(max_i |r_i|, unit) (the vector's relative
+ * error in the infinity norm, so that components near zero are judged on the
+ * scale of their quantity; unit, passed with the vector by port_cases.c, is
+ * that scale where the whole vector can be near zero: 1 m/s for a velocity
+ * that is noise at rest, 1 px for an image error of a fraction of a pixel):
  * - double, cases of correctly rounded operations only (PORT_CASE_EXACT):
  *   bit-identical;
- * - double, the others (IKM and everything downstream of it calls sin, cos,
- *   atan2, acos, which newlib and glibc round differently): err <= 1e-12;
- * - float: err <= 1e-5, or, where one-ulp libm differences alone come near
+ * - the others (IKM and everything downstream of it calls sin, cos, atan2,
+ *   acos, which newlib and glibc round differently): err <= 1e-12 in double
+ *   and 1e-5 in float, or, where one-ulp libm differences alone come near
  *   that, a bound measured per case: gen_expected.c runs the cases a second
  *   time on the host with every sin, cos, atan2, acos and cbrt result moved
  *   by one ulp (newlib and glibc differ by about that) and takes 4 times the
  *   largest relative error this causes (port_tolerance, port_ulp_spread).
- *   The observer's least-squares step and its velocity over the 2 ms window
- *   amplify an ulp to about 1e-4, so the VVS and whole-cycle cases get
- *   bounds near 5e-4 and 1e-3.
+ *   In float the observer's least-squares step and its velocity over the
+ *   2 ms window amplify an ulp to about 1e-4, and the closed-loop cycle (the
+ *   law's prior feeds the observer, the observer the law and the next ROI)
+ *   to about 1e-3, so the VVS and cycle cases get bounds near 3e-4 and 4e-3;
+ *   in double the cycle's torques, the law's gains (Kp = 3600 s^-2) on an
+ *   estimate a few ulps off, reach 2e-12, so its bound is near 8e-12.
  * Prints one line per case and "port: N passed, M failed"; the exit status
  * is the number of failed cases (QEMU passes it on). */
 #include <math.h>
