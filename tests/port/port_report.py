@@ -122,14 +122,14 @@ GOALS = {"flash_bytes": 96 * 1024, "ram_bytes": 32 * 1024, "stack_bytes": 4096, 
 
 
 def misses(e):
-    """The issue's goals this image misses (the static stack counts only where it is complete)."""
+    """The issue's goals this image misses. The static stack is a lower bound where frames are alloca'd or in
+    newlib and libgcc, so it misses the goal whenever it exceeds it."""
     out = []
     if e["text"] + e["rodata"] > GOALS["flash_bytes"]:
         out.append("flash")
     if e["data"] + e["bss"] > GOALS["ram_bytes"]:
         out.append("RAM")
-    if e["stack_max"] is None or e["stack_max"] > GOALS["stack_bytes"] or (
-            not e["stack_static_dynamic_frames"] and e["stack_static"] > GOALS["stack_bytes"]):
+    if e["stack_max"] is None or e["stack_max"] > GOALS["stack_bytes"] or e["stack_static"] > GOALS["stack_bytes"]:
         out.append("stack")
     if e["instr_per_cycle"] is None or (e["cpu"] == "cortex-m7" and e["instr_per_cycle"] > GOALS["instr_per_cycle_m7"]):
         out.append("instructions")
