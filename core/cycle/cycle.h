@@ -37,7 +37,8 @@
 #define LINDY_CYCLE_NQ 4       /**< motors (the Quattro's; LINDY_SM_NQ) */
 #define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
 #ifndef LINDY_CYCLE_REQ_RING
-#define LINDY_CYCLE_REQ_RING 4 /**< cycles of ROI predictions kept for their frames, >= 2: a frame is fitted up to RING - 2 cycles late */
+/** Cycles of ROI predictions kept for their frames, >= 2: a frame is fitted up to RING - 2 cycles late. */
+#define LINDY_CYCLE_REQ_RING 4
 #endif
 
 /** Optional profiling clock, us (MuJoCo's mjcb_time): stage times in the output, 0 without. */

@@ -216,8 +216,8 @@ static int gen_cycles(FILE *f, lindy_cam_renderer_t *r)
            PORT_NCYCLE - nstate[LINDY_SM_INIT] - nstate[LINDY_SM_READY] - nstate[LINDY_SM_RUN], fitted,
            lindy_sm_cause_name(fw.cy.sm.fault.cause));
     /* the recorded run must be the healthy one the cases are about */
-    if (fw.cy.sm.state != LINDY_SM_RUN || fw.cy.sm.fault.cause != LINDY_CAUSE_NONE || nstate[LINDY_SM_RUN] < PORT_NCYCLE / 2)
-        return -1;
+    const int healthy = fw.cy.sm.state == LINDY_SM_RUN && fw.cy.sm.fault.cause == LINDY_CAUSE_NONE;
+    if (!healthy || nstate[LINDY_SM_RUN] < PORT_NCYCLE / 2) return -1;
     return 0;
 }
 
