@@ -16,6 +16,7 @@
 #include "ctrl/ctc_work.h"
 #include "kin/kin.h"
 #include "la/la.h"
+#include "vision/edge_fit.h"
 #include "vision/observer_work.h"
 
 typedef struct {
@@ -25,6 +26,7 @@ typedef struct {
      * each other because they run one after the other and every call writes its part before
      * reading it, so none of them needs what another left here. */
     union {
+        lindy_edge_result_t fit; /**< the cycle's edge fit, read by the observer's push before its update */
         lindy_obs_work_t obs;
         lindy_ctc_work_t ctc;
     } stage;

@@ -284,12 +284,13 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     memcpy(out->q, in->q, sizeof out->q);
     for (int i = 0; i < LINDY_NQ_MAX && c->have_q_prev >= 2; i++)
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
-    /* 1. edge fit */
-    lindy_edge_result_t fit;
-    edge_fit(m, c, in, out, &fit);
+    /* 1. edge fit, into the scratch: its result is dead once the observer has pushed it, before
+     * the update reuses the space (a 2.6 KB result on the stack was half the firmware's stack) */
+    lindy_edge_result_t *fit = &c->scratch.stage.fit;
+    edge_fit(m, c, in, out, fit);
     const int camera_ok = out->frame_fitted && out->frame_sides > 0;
     /* 2. observer */
-    observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), &fit, out);
+    observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), fit, out);
     c->stale_prev = in->stale_mask;
     /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
      * so the law takes the state and the reference at t + lead */

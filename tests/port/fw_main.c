@@ -11,7 +11,7 @@
 
 static port_fw_t g_fw;
 static uint8_t g_roi_pixels[48 * 48];                 /* camera driver's DMA target */
-static volatile lindy_real_t g_encoders[LINDY_CYCLE_NQ]; /* CAN driver's last TPDOs */
+static volatile lindy_real_t g_encoders[LINDY_NQ_MAX]; /* CAN driver's last TPDOs */
 static volatile int g_drive_status, g_frame_cycle;
 static volatile int64_t g_t_us;
 
@@ -35,7 +35,7 @@ int main(void)
         lindy_cycle_out_t out;
         memset(&in, 0, sizeof in);
         in.t_us = g_t_us;
-        for (int i = 0; i < LINDY_CYCLE_NQ; i++) in.q[i] = g_encoders[i];
+        for (int i = 0; i < LINDY_NQ_MAX; i++) in.q[i] = g_encoders[i];
         in.all_seen = 1;
         in.drives_enabled = g_drive_status;
         in.drives_off = !g_drive_status;

@@ -20,24 +20,13 @@
 #include "kin/kin.h"
 #include "port_inputs.h"
 #include "port_lockstep.h"
+#include "vision/rod.h"
 
 static uint64_t bits(double v)
 {
     uint64_t u;
     memcpy(&u, &v, sizeof u);
     return u;
-}
-
-/* Rod `rod` of leg `leg` at the pose held in k: the parallelogram bar from the
- * elbow to B, offset half the rod spacing along the leg axis. */
-static void rod_ends(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, double upper[3], double lower[3])
-{
-    const int e = m->leg_ke[leg][1];
-    const double s = (rod ? 0.5 : -0.5) * m->p.leg[leg].rod_spacing_m;
-    for (int c = 0; c < 3; c++) {
-        lower[c] = k->b[leg][c] + s * m->p.leg[leg].axis[c];
-        upper[c] = lower[c] - k->ke[e].d * k->ke[e].x[c];
-    }
 }
 
 /* The rods at the pose of instant t_s. */
@@ -50,7 +39,12 @@ static int snapshot(const lindy_model_t *m, const double pose[4], double t_s, li
     for (int i = 0; i < m->p.nleg; i++)
         for (int r = 0; r < 2; r++) {
             lindy_cam_body_t *b = &s->body[s->nbody++];
-            rod_ends(m, &k, i, r, b->p0, b->p1);
+            lindy_real_t upper[3], lower[3];
+            lindy_rod_points(m, &k, i, r, upper, lower); /* the rods the observer looks for */
+            for (int c = 0; c < 3; c++) {
+                b->p0[c] = (double)upper[c];
+                b->p1[c] = (double)lower[c];
+            }
             b->radius = m->p.leg[i].rod_radius_m;
         }
     return 0;

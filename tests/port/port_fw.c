@@ -15,7 +15,7 @@ void port_fw_defaults(port_fw_opts_t *o)
     o->window = 4;
     o->fusion = 1;
     o->image_sigma_px = LINDY_R(0.3);
-    o->period_us = 2000;
+    o->period_us = LINDY_PERIOD_US;
     o->lead_us = 3200;
     o->exposure_us = 500;
     o->duration_us = 2400000;
@@ -36,7 +36,7 @@ static int fail(const char **why, const char *what, int rc)
 static void sm_options(const lindy_robot_params_t *p, int64_t period_us, lindy_sm_opts_t *so)
 {
     lindy_sm_defaults(so);
-    for (int i = 0; i < LINDY_SM_NQ; i++) so->torque_limit_nm[i] = 0; /* the law's (lindy_cycle_init) */
+    for (int i = 0; i < LINDY_NQ_MAX; i++) so->torque_limit_nm[i] = 0; /* the law's (lindy_cycle_init) */
     for (int i = 0; i < 4; i++) {
         so->work_min[i] = p->work_min[i];
         so->work_max[i] = p->work_max[i];

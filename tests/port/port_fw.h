@@ -22,7 +22,7 @@ typedef struct {
     int fusion;                     /**< 1: encoder rows in the observer (1) */
     lindy_real_t image_sigma_px;    /**< contour noise the observer weights with (0.3) */
     lindy_real_t encoder_sigma_rad; /**< <= 0: the encoders' quantisation, one count / sqrt 12 (0) */
-    int64_t period_us;              /**< SYNC period (2000) */
+    int64_t period_us;              /**< SYNC period (LINDY_PERIOD_US) */
     int64_t lead_us;                /**< the law's instant after the cycle's (3200, LCS's) */
     int64_t exposure_us;            /**< of each ROI (500) */
     int64_t duration_us;            /**< from READY to the end of the run (2.4 s) */
