@@ -420,3 +420,4 @@ port: port-images
 	@bash tests/port/run_port.sh $(PB) --report
 test-port: port-images
 	@bash tests/port/run_port.sh $(PB)
+include tests/pil/pil.mk

@@ -3,7 +3,11 @@
  * port_icount_stop). Every instruction adds 1 to a counter inline; the
  * markers snapshot it. One line per window is written to out= at once, so
  * the result survives however QEMU exits.
- *   -plugin libicount.so,start=0x...,stop=0x...,out=FILE */
+ *   -plugin libicount.so,start=0x...,stop=0x...,out=FILE[,counts=FILE2]
+ * counts= (optional, and enough without out=) also records every window's
+ * count as one 8-byte little-endian integer, in window order, for a reader
+ * that wants the per-window figures of a long run (the PIL's per-cycle
+ * counts, tools/pil/pil_host.c) without parsing text. */
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,7 +20,7 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
 
 static uint64_t g_count, g_mark, g_start, g_stop;
 static long g_window;
-static FILE *g_out;
+static FILE *g_out, *g_counts;
 
 static void on_start(unsigned int vcpu, void *u)
 {
@@ -29,8 +33,18 @@ static void on_stop(unsigned int vcpu, void *u)
 {
     (void)vcpu;
     (void)u;
-    fprintf(g_out, "window %ld %" PRIu64 "\n", g_window++, g_count - g_mark);
-    fflush(g_out);
+    const uint64_t n = g_count - g_mark;
+    if (g_out) {
+        fprintf(g_out, "window %ld %" PRIu64 "\n", g_window, n);
+        fflush(g_out);
+    }
+    if (g_counts) {
+        unsigned char b[8];
+        for (int i = 0; i < 8; i++) b[i] = (unsigned char)(n >> (8 * i));
+        fwrite(b, 1, sizeof b, g_counts);
+        fflush(g_counts);
+    }
+    g_window++;
 }
 
 static void on_tb(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
@@ -50,21 +64,26 @@ static void on_exit_cb(qemu_plugin_id_t id, void *u)
 {
     (void)id;
     (void)u;
-    fprintf(g_out, "total %" PRIu64 "\n", g_count);
-    fclose(g_out);
+    if (g_out) {
+        fprintf(g_out, "total %" PRIu64 "\n", g_count);
+        fclose(g_out);
+    }
+    if (g_counts) fclose(g_counts);
 }
 
 int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc, char **argv)
 {
     (void)info;
-    const char *out = NULL;
+    const char *out = NULL, *counts = NULL;
     for (int i = 0; i < argc; i++) {
         if (strncmp(argv[i], "start=", 6) == 0) g_start = strtoull(argv[i] + 6, NULL, 0);
         else if (strncmp(argv[i], "stop=", 5) == 0) g_stop = strtoull(argv[i] + 5, NULL, 0);
         else if (strncmp(argv[i], "out=", 4) == 0) out = argv[i] + 4;
+        else if (strncmp(argv[i], "counts=", 7) == 0) counts = argv[i] + 7;
     }
-    if (!g_start || !g_stop || !out || !(g_out = fopen(out, "w"))) {
-        fprintf(stderr, "icount: need start=ADDR,stop=ADDR,out=FILE\n");
+    if (!g_start || !g_stop || (!out && !counts) || (out && !(g_out = fopen(out, "w"))) ||
+        (counts && !(g_counts = fopen(counts, "wb")))) {
+        fprintf(stderr, "icount: need start=ADDR,stop=ADDR and out=FILE or counts=FILE\n");
         return -1;
     }
     qemu_plugin_register_vcpu_tb_trans_cb(id, on_tb);
