@@ -1,7 +1,7 @@
 /* lindy-ctl: the firmware application (DESIGN §1-§2).
  *
  *   lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]
- *             [--seed N] [--out DIR] [--cpu N] [--quiet]
+ *             [--seed N] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]
  *
  * Boots the CiA 402 drives (NMT, SDO set-up, DS402 enable; the first 100
  * SYNCs with every power stage off), then runs the 2 ms cycle of DESIGN §1
@@ -17,6 +17,8 @@
  * from READY. Then the drives are disabled and NMT stopped.
  * With --out DIR it writes DIR/ctl.json: the faults (kind, time, cause,
  * reaction), the drive and camera counters, the real-time set-up.
+ * With --pil cortex-m7 the step runs on the emulated Cortex-M7 and the
+ * host's own step is its shadow (tools/pil/pil_host.h); lockstep only.
  * Exit status: 0 completed (final state READY, or SAFE after a fault: the
  * supervisor reacted as designed); 1 bad usage or configuration; 2 failure
  * (boot failed, FAULT: torque off not confirmed, LCM or CAN failure).
@@ -48,11 +50,12 @@ static void on_signal(int sig) { (void)sig; g_stop = 1; }
 static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
-               "                 [--seed N] [--out DIR] [--cpu N] [--quiet]\n"
+               "                 [--seed N] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]\n"
                "The firmware app: boots the CiA 402 drives and runs the 2 ms vision-based CTC cycle.\n"
                "  --bus SPEC      auto (default) | socketcan:IF | loopback[:GROUP:PORT]\n"
                "  --lcm-url URL   default " LINDY_LCM_URL_DEFAULT "\n"
                "  --cpu N         real time: pin to CPU N\n"
+               "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7), the host's beside it\n"
                "Exit status: 0 completed (READY, or SAFE after a fault), 1 bad usage or config, 2 failure.\n");
 }
 
@@ -62,7 +65,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "lockstep", no_argument, 0, 'L' },    { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "lcm-url", required_argument, 0, 'u' }, { "seed", required_argument, 0, 's' }, { "out", required_argument, 0, 'o' },
         { "cpu", required_argument, 0, 'c' },   { "quiet", no_argument, 0, 'q' },    { "help", no_argument, 0, 'h' },
-        { 0, 0, 0, 0 }
+        { "pil", required_argument, 0, 'p' },   { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -78,6 +81,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'u': o->lcm_url = optarg; break;
         case 'o': o->out = optarg; break;
         case 'q': o->quiet = 1; break;
+        case 'p': o->pil = optarg; break;
         case 's':
         case 'c': {
             errno = 0;
@@ -96,6 +100,10 @@ static int parse_args(int argc, char **argv, options_t *o)
     }
     if (optind != argc - 1) { usage(stderr); return 1; }
     o->scenario = argv[optind];
+    if (o->pil && o->realtime) {
+        fprintf(stderr, "lindy-ctl: --pil runs in lockstep only (the emulated target does not keep real time)\n");
+        return 1;
+    }
     return 0;
 }
 
@@ -179,6 +187,8 @@ static int setup(app_t *a)
     cm->approach_accel = (lindy_real_t)APPROACH_ACCEL;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
+    if (a->o.pil && lindy_pil_open(&a->pil, a->o.pil, a->o.out, a->p, cm, &a->cfg.base.plant.traj, err, sizeof err))
+        return lindy_ctl_fail(a, "pil", err), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;
     if (lindy_lcm_open(&a->link, a->o.lcm_url, err, sizeof err) != LINDY_LCM_OK) return lindy_ctl_fail(a, "LCM", err), 2;
     if (lindy_ctl_vision_init(&a->vis, &a->link, a->cam.p.width_px, a->cam.p.height_px, a->cfg.base.exposure_us,
@@ -266,6 +276,7 @@ static int write_report(const app_t *a)
             1e-3 * (double)a->cy.sm.setpoint_age_max_us, 1e3 * (double)a->cy.sm.o.setpoint_age_max_s,
             1e-3 * (double)a->cy.sm.late_level_max_us, 1e3 * (double)a->cy.sm.o.lateness_budget_s, a->clk.skipped,
             a->answer_us_max, a->stale_idle);
+    if (a->pil.active) fputs("   ", f), lindy_pil_json(&a->pil, f), fputs(",\n", f);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
             a->obs_errors, a->deadline_misses, a->rt_msg);
     fclose(f);
@@ -314,6 +325,7 @@ int main(int argc, char **argv)
     if (a.o.out) mkdir(a.o.out, 0777);
     const int failed = run(&a);
     if (failed) fprintf(stderr, "lindy-ctl: %s\n", a.err);
+    lindy_pil_finish(&a.pil);
     write_report(&a);
     if (!a.o.quiet)
         fprintf(stderr, "lindy-ctl: %ld cycles, final state %s%s%s\n", a.cy.k, lindy_sm_state_name(a.cy.sm.state),

@@ -1,7 +1,7 @@
 /* lindy-run: the scenario runner (DESIGN §5).
  *
  *   lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]
- *             [--out DIR] [--seed N] [--quiet] [--no-plots]
+ *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
@@ -18,6 +18,8 @@
  *                      lcm-spy), ordered by (time, channel) so that it is
  *                      reproducible
  *   DIR/run.csv        the joined record, and the PNG plots of tools/plot_run.py
+ * --pil cortex-m7 (lockstep): lindy-ctl steps the cycle on the emulated
+ * Cortex-M7 (tools/pil/pil_host.h); metrics.json gets its "pil" block.
  * Exit status: 0 the run completed (final state READY, or SAFE when the
  * scenario injects a fault); 1 bad usage or scenario; 2 a process failed, the
  * run ended in FAULT, or it stopped without an injected fault. The reason is
@@ -51,6 +53,7 @@
 
 typedef struct {
     const char *scenario, *bus, *out;
+    const char *pil;           /* --pil TARGET, NULL without */
     int realtime, quiet, plots;
     long long seed;            /* -1: the scenario's */
 } options_t;
@@ -81,9 +84,10 @@ static void on_signal(int sig) { (void)sig; g_stop = 1; }
 static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]\n"
-               "                 [--out DIR] [--seed N] [--quiet] [--no-plots]\n"
+               "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
+               "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed.\n");
 }
 
@@ -92,7 +96,8 @@ static int parse_args(int argc, char **argv, options_t *o)
     static const struct option longopts[] = {
         { "lockstep", no_argument, 0, 'L' }, { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' }, { "quiet", no_argument, 0, 'q' },
-        { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { 0, 0, 0, 0 }
+        { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
+        { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -114,6 +119,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         }
         case 'q': o->quiet = 1; break;
         case 'P': o->plots = 0; break;
+        case 'p': o->pil = optarg; break;
         case 'h': usage(stdout); exit(0);
         default: usage(stderr); return 1;
         }
@@ -122,6 +128,10 @@ static int parse_args(int argc, char **argv, options_t *o)
     o->scenario = argv[optind];
     if (strcmp(o->bus, "auto") && strcmp(o->bus, "loopback") && strncmp(o->bus, "socketcan:", 10)) {
         fprintf(stderr, "lindy-run: --bus '%s': expected auto, socketcan:IF or loopback\n", o->bus);
+        return 1;
+    }
+    if (o->pil && o->realtime) {
+        fprintf(stderr, "lindy-run: --pil runs in lockstep only (the emulated target does not keep real time)\n");
         return 1;
     }
     return 0;
@@ -325,6 +335,7 @@ static int start_processes(runner_t *r, const char *dir)
     char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
                         r->o.realtime ? "--realtime" : "--lockstep", "--seed", seed, "--out", outarg, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
+    if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
     /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only */
     r->ctl = spawn(ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"));
     return r->ctl < 0 ? -1 : 0;
@@ -402,6 +413,8 @@ static int write_metrics(const runner_t *r, const char *dir, const lindy_run_met
     char pre[512];
     lindy_preflight_json(&r->preflight, pre, sizeof pre);
     fprintf(f, "  %s,\n", pre);
+    static char pil[4096];
+    if (lindy_run_json_value(ctl, "pil", pil, sizeof pil, NULL)) fprintf(f, "  \"pil\": %s,\n", pil);
     fprintf(f, "  \"controller\": %s\n}\n", ctl && ctl[0] == '{' ? ctl : "{\"faults\": []}");
     fclose(f);
     return 0;
@@ -420,6 +433,19 @@ static void summary(const runner_t *r, const lindy_run_metrics_t *m, const char 
     printf("  %-22s %10s %10s %10s\n", "", "p50", "p99", "max");
     printf("  %-22s %10.1f %10.1f %10.1f   us\n", "core compute", m->core_us_p50, m->core_us_p99, m->core_us_max);
     printf("  %-22s %10.1f %10.1f %10.1f   us\n", "wake jitter", m->wake_us_p50, m->wake_us_p99, m->wake_us_max);
+    if (r->o.pil) {
+        char path[1200], err[400];
+        static char pil[4096];
+        snprintf(path, sizeof path, "%s/ctl.json", dir);
+        const char *b = lindy_run_json_value(lindy_run_read_small(path), "pil", pil, sizeof pil, "");
+        printf("  PIL %s: %.0f cycles on the target, instructions per cycle p50 %.0f, max %.0f; against the host: "
+               "torque %.3g Nm, pose %.3g m %.3g rad, %.0f cycles in other states%s%s\n",
+               r->o.pil, lindy_run_json_number(b, "cycles"), lindy_run_json_number(b, "instr_per_cycle_p50"),
+               lindy_run_json_number(b, "instr_per_cycle_max"), lindy_run_json_number(b, "tau_diff_max_nm"),
+               lindy_run_json_number(b, "pose_diff_max_m"), lindy_run_json_number(b, "pose_diff_max_rad"),
+               lindy_run_json_number(b, "state_diff_cycles"), strstr(b, "\"failed\": true") ? "; FAILED: " : "",
+               strstr(b, "\"failed\": true") ? lindy_run_json_value(b, "error", err, sizeof err, "?") : "");
+    }
     printf("  observer RMSE %.3f mm, %.4f rad; IDM NRMSE max %.3f; deadline misses %ld; ROIs %ld, lost %ld\n",
            1e3 * m->obs_pos_rmse_m, m->obs_rot_rmse_rad, m->idm_nrmse_max, m->deadline_misses, m->rois,
            m->tracking_losses);

@@ -150,6 +150,12 @@ static int on_model(uint32_t seq, uint32_t len)
     a.obs_max_window = LINDY_OBS_MAX_WINDOW;
     a.la_max_rows = LINDY_LA_MAX_ROWS;
     a.traj_max_waypoints = LINDY_TRAJ_MAX_WAYPOINTS;
+    if (a.status == PIL_OK) {
+        memcpy(a.undist, g_cam.undist, sizeof a.undist);
+        a.undist_err_px = g_cam.undist_err_px;
+        a.traj_end_s = lindy_traj_duration(&g_traj);
+        memcpy(a.start_pose, g_cy.start_pose, sizeof a.start_pose);
+    }
     pil_wr_t w;
     pil_wire_begin(&w, g_tx, sizeof g_tx);
     pil_io_t out = { &w, NULL };

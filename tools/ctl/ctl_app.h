@@ -12,6 +12,7 @@
 #include "ctl_vision.h"
 #include "cycle/cycle.h"
 #include "lcm_link.h"
+#include "../pil/pil_host.h"
 
 #define NQ 4
 #define PERIOD_US 2000
@@ -41,6 +42,7 @@
 
 typedef struct {
     const char *scenario, *bus, *lcm_url, *out;
+    const char *pil;                  /* --pil TARGET, NULL without */
     int realtime, quiet, cpu;
     long long seed;
 } options_t;
@@ -60,6 +62,7 @@ typedef struct {
     lindy_traj_t traj;
     lindy_cycle_model_t cm;           /* the cycle, constant after set-up */
     lindy_cycle_t cy;                 /* and its state: observer, law, supervisor, plan */
+    lindy_pil_t pil;                  /* --pil: the cycle on the target, cy its shadow */
     lindy_ctl_drives_t drv;
     lindy_lcm_link_t link;
     lindy_ctl_vision_t vis;

@@ -316,7 +316,13 @@ int lindy_ctl_cycle(app_t *a)
     in.nan_mask = nan_mask(a, t_sim);
     const long late_before = cy->sm.late_cycles;
     lindy_cycle_out_t o;
-    lindy_cycle_step(&a->cm, cy, &in, &o);
+    if (a->pil.active) {
+        /* PIL: the target's step drives the robot, cy steps beside it as its shadow */
+        if (lindy_pil_step(&a->pil, &a->cm, cy, &in, &o) == LINDY_PIL_FAILED)
+            lindy_ctl_record_fault(a, "pil", a->pil.err, t_sim);
+    } else {
+        lindy_cycle_step(&a->cm, cy, &in, &o);
+    }
     if (o.law_rc != LINDY_OK) a->ctc_errors++;
     if (o.obs_rc != LINDY_OK) a->obs_errors++;
     if (cy->sm.late_cycles > late_before) {

@@ -467,6 +467,10 @@ void pil_wire_io_ack(pil_io_t *io, pil_wire_ack_t *a)
     io_int(io, &a->obs_max_window, 0, I32_MAX);
     io_int(io, &a->la_max_rows, 0, I32_MAX);
     io_int(io, &a->traj_max_waypoints, 0, I32_MAX);
+    io_reals(io, a->undist, LINDY_CAMERA_UNDIST_TERMS);
+    io_real(io, &a->undist_err_px);
+    io_real(io, &a->traj_end_s);
+    io_reals(io, a->start_pose, 4);
 }
 
 //---------------------------------------------------------------- one cycle

@@ -100,6 +100,11 @@ typedef struct {
     uint64_t params_digest;
     int real_bytes;                   /**< sizeof(lindy_real_t) on the target */
     int max_comp, obs_max_window, la_max_rows, traj_max_waypoints; /**< its capacities */
+    /* what the target's libm made of the model, for the host to compare with its own */
+    lindy_real_t undist[LINDY_CAMERA_UNDIST_TERMS]; /**< the camera's fitted undistortion */
+    lindy_real_t undist_err_px;       /**< ... and its worst error */
+    lindy_real_t traj_end_s;          /**< the planned trajectory's duration */
+    lindy_real_t start_pose[4];       /**< and its start */
 } pil_wire_ack_t;
 
 /* Events of the app's own calls on the supervisor between two steps, replayed on the

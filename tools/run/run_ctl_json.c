@@ -19,7 +19,7 @@ char *lindy_run_read_small(const char *path)
     return buf;
 }
 
-/* The JSON array or string value of "key" in text (the controller's own report), copied into out. */
+/* The JSON array, object or string value of "key" in text (the controller's own report), copied into out. */
 const char *lindy_run_json_value(const char *text, const char *key, char *out, size_t outsz, const char *dflt)
 {
     char pat[64];
@@ -28,11 +28,12 @@ const char *lindy_run_json_value(const char *text, const char *key, char *out, s
     if (!p) return dflt;
     p += strlen(pat);
     const char *e = p;
-    if (*p == '[') {
+    if (*p == '[' || *p == '{') {
+        /* the writer puts no bracket inside its strings */
         int depth = 0;
         for (; *e; e++) {
-            if (*e == '[') depth++;
-            if (*e == ']' && --depth == 0) { e++; break; }
+            if (*e == '[' || *e == '{') depth++;
+            if ((*e == ']' || *e == '}') && --depth == 0) { e++; break; }
         }
     } else if (*p == '"') {
         e = strchr(p + 1, '"');

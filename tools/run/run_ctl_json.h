@@ -10,7 +10,7 @@
 
 /** The file's text (at most 64 KiB, trailing blanks cut) in a static buffer, or NULL. */
 char *lindy_run_read_small(const char *path);
-/** The JSON array or string value of "key" in text, copied into out; dflt when absent. */
+/** The JSON array, object or string value of "key" in text, copied into out; dflt when absent. */
 const char *lindy_run_json_value(const char *text, const char *key, char *out, size_t outsz, const char *dflt);
 /** The number after "key": in text, or NAN. */
 double lindy_run_json_number(const char *text, const char *key);
