@@ -373,13 +373,13 @@ static void remember(lindy_pil_t *p, const lindy_cycle_t *sh)
     memcpy(p->last_causes, sh->sm.causes, sizeof p->last_causes);
 }
 
-/* From the failed cycle on: the shadow's outputs with the torque off, and its supervisor
- * stopping. */
-static void torque_off(lindy_cycle_t *sh, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+/* From the failed cycle on: the shadow's outputs with zero torque. Its supervisor is stopped
+ * once, so that it disables the drives after its stop window and ends SAFE as after any
+ * stop; the torque set-points are zero from the first cycle, braking included. */
+static void torque_off(lindy_cycle_t *sh, const lindy_cycle_in_t *in, lindy_cycle_out_t *out, int first)
 {
-    out->act = LINDY_ACT_TORQUE_OFF;
+    if (first) lindy_sm_raise(&sh->sm, LINDY_CAUSE_OPERATOR, 0, in->t_us);
     for (int i = 0; i < LINDY_CYCLE_NQ; i++) out->tau[i] = 0;
-    lindy_sm_raise(&sh->sm, LINDY_CAUSE_OPERATOR, 0, in->t_us);
     out->state = sh->sm.state;
 }
 
@@ -394,7 +394,7 @@ static int fail(lindy_pil_t *p, int code, int tcode, int tdetail, long k, lindy_
     p->errors[code]++;
     p->failed = 1;
     stop_qemu(p);
-    torque_off(sh, in, out);
+    torque_off(sh, in, out, 1);
     return LINDY_PIL_FAILED;
 }
 
@@ -404,7 +404,7 @@ int lindy_pil_step(lindy_pil_t *p, const lindy_cycle_model_t *cm, lindy_cycle_t 
     const long k = shadow->k;
     if (p->failed) {
         lindy_cycle_step(cm, shadow, in, out);
-        torque_off(shadow, in, out);
+        torque_off(shadow, in, out, 0);
         return LINDY_PIL_DOWN;
     }
     pil_wire_step_t s;

@@ -15,10 +15,11 @@
  * two differ. What the app does to the shadow's supervisor between steps
  * (lindy_cycle_booted, lindy_sm_raise) is replayed on the target before its
  * next step, so both supervisors see the same history.
- * A malformed, refused or missing reply (5 s) fails the link: from that
- * cycle on the outputs are the shadow's with the torque off, and the
- * shadow's supervisor is stopped (LINDY_CAUSE_OPERATOR: the stop comes from
- * outside the cycle); the error is kept and counted.
+ * A malformed, refused or missing reply (2 s) fails the link: from that
+ * cycle on the outputs are the shadow's with zero torque, and the shadow's
+ * supervisor is stopped (LINDY_CAUSE_OPERATOR: the stop comes from outside
+ * the cycle), which disables the drives after its stop window and ends SAFE;
+ * the error is kept and counted.
  * lindy_pil_finish() ends the target (QUIT, its stack figure) and reads the
  * per-cycle instruction counts; lindy_pil_json() writes the "pil" block of
  * ctl.json.
@@ -34,7 +35,9 @@
 
 #include "pil_wire.h"
 
-#define LINDY_PIL_STEP_TIMEOUT_MS 5000 /**< a reply; the step takes under 10 ms of wall time */
+/** A reply's wall-time limit: a step takes about 1 ms under QEMU, and the plant waits 5 s for
+ *  the next SYNC ([plant] ack_timeout_s), which must not run out first. */
+#define LINDY_PIL_STEP_TIMEOUT_MS 2000
 #define LINDY_PIL_OPEN_TIMEOUT_MS 30000 /**< QEMU's start and the target's model set-up */
 
 /** lindy_pil_step()'s results. */
