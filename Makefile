@@ -247,6 +247,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
+	@$(MAKE) --no-print-directory test-pil
 	@bash tests/vm/vm_test.sh
 
 bench: build

@@ -100,6 +100,10 @@ static int parse_args(int argc, char **argv, options_t *o)
     }
     if (optind != argc - 1) { usage(stderr); return 1; }
     o->scenario = argv[optind];
+    if (o->pil && !lindy_pil_known(o->pil)) {
+        fprintf(stderr, "lindy-ctl: --pil '%s': unknown target (known: cortex-m7)\n", o->pil);
+        return 1;
+    }
     if (o->pil && o->realtime) {
         fprintf(stderr, "lindy-ctl: --pil runs in lockstep only (the emulated target does not keep real time)\n");
         return 1;

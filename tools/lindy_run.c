@@ -45,6 +45,7 @@
 #include "ctl/ctl_drives.h"
 #include "ctrl/safety.h"
 #include "lcm_link.h"
+#include "pil/pil_host.h"
 #include "plant_config.h"
 #include "robot/robot_params.h"
 #include "run/run_ctl_json.h"
@@ -128,6 +129,10 @@ static int parse_args(int argc, char **argv, options_t *o)
     o->scenario = argv[optind];
     if (strcmp(o->bus, "auto") && strcmp(o->bus, "loopback") && strncmp(o->bus, "socketcan:", 10)) {
         fprintf(stderr, "lindy-run: --bus '%s': expected auto, socketcan:IF or loopback\n", o->bus);
+        return 1;
+    }
+    if (o->pil && !lindy_pil_known(o->pil)) {
+        fprintf(stderr, "lindy-run: --pil '%s': unknown target (known: cortex-m7)\n", o->pil);
         return 1;
     }
     if (o->pil && o->realtime) {

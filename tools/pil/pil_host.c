@@ -255,10 +255,12 @@ static void model_message(pil_wire_model_t *wm, const lindy_robot_params_t *para
     wm->approach_accel = cm->approach_accel;
 }
 
+int lindy_pil_known(const char *target) { return target && strcmp(target, "cortex-m7") == 0; }
+
 static int start(lindy_pil_t *p, const char *target, char *err, size_t errsz)
 {
     char elf[1100], markers[1100], plugin[1100], win[96], append[64];
-    if (strcmp(target, "cortex-m7") != 0) return set_err(err, errsz, "--pil '%s': unknown target (known: cortex-m7)", target), -1;
+    if (!lindy_pil_known(target)) return set_err(err, errsz, "--pil '%s': unknown target (known: cortex-m7)", target), -1;
     p->target = "cortex-m7";
     p->board = "mps2-an500";
     if (find_files(target, elf, markers, plugin, sizeof elf)) return set_err(err, errsz, "cannot locate lindy-ctl"), -1;

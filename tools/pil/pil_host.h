@@ -86,6 +86,9 @@ typedef struct {
     uint8_t tx[PIL_WIRE_MAX_MSG], rx[PIL_WIRE_MAX_MSG];
 } lindy_pil_t;
 
+/** 1 when `target` names a PIL target ("cortex-m7"). */
+int lindy_pil_known(const char *target);
+
 /**
  * Starts the target for `target` ("cortex-m7") and hands it the model: the parameter set
  * (by name and digest), the believed camera cm->cam->p, the trajectory spec, the options
