@@ -27,8 +27,19 @@ $(PIL_MARKERS): $(PIL_ELF)
 
 -include $(shell find $(B)/pil -name '*.d' 2>/dev/null)
 
+# The wire protocol's unit test on the host (the target decodes with the same code), plain and
+# under ASan/UBSan, with the host objects of the rest of the build.
+PIL_WIRE_TEST_SRCS := tests/pil/test_pil_wire.c tools/pil/pil_wire.c
+define pil_wire_test_rules
+$(B)/test/$(1)/pil/test_pil_wire: $(call obj,$(1),$(PIL_WIRE_TEST_SRCS)) $(call core_objs,$(1)) $(call laref_objs,$(1))
+	@mkdir -p $$(@D)
+	$(CXX) $(LDX_$(1)) -o $$@ $$^ -lcmocka -lm
+PIL_TEST_BINS += $(B)/test/$(1)/pil/test_pil_wire
+endef
+$(foreach v,rel asan,$(eval $(call pil_wire_test_rules,$(v))))
+
 .PHONY: pil test-pil
 pil: $(PIL_ELF) $(PIL_MARKERS) $(PB)/libicount.so
 	@arm-none-eabi-size $(PIL_ELF)
-test-pil: pil $(B)/bin/lindy-run $(B)/bin/lindy-ctl $(B)/bin/lindy-plant
-	@bash tests/tools/pil_test.sh
+test-pil: pil $(PIL_TEST_BINS) $(B)/bin/lindy-run $(B)/bin/lindy-ctl $(B)/bin/lindy-plant $(B)/lib/liballoc_count.so
+	@bash tests/tools/pil_test.sh $(PIL_TEST_BINS)

@@ -4,8 +4,10 @@
 # figures and against the same run on the host; the edge-space law and the
 # NaN fault through the target; every failure of the link (a reply with a bad
 # CRC, no reply, the target gone, a request the target refuses, a parameter
-# set it does not have) as a controlled stop with its cause; refused options.
-# Needs make pil (make test-pil builds it).
+# set it does not have) as a controlled stop with its cause; refused options;
+# no allocation in lindy-ctl's cycle with the link. Arguments: the wire
+# protocol's unit-test programs, run first.
+# Needs make pil (make test-pil builds it and the unit tests).
 set -u
 RUN=build/bin/lindy-run
 OUT=$(mktemp -d /tmp/lindy-pil-test.XXXXXX)
@@ -16,6 +18,10 @@ fail=0; pass=0
 ok() { echo "ok   pil $1"; pass=$((pass + 1)); }
 ko() { echo "FAIL pil $1"; fail=$((fail + 1)); }
 t_start=$(date +%s)
+
+for t in "$@"; do
+    if "$t" >"$OUT/unit.log" 2>&1; then ok "unit $t"; else ko "unit $t"; sed 's/^/    /' "$OUT/unit.log" | tail -20; fi
+done
 
 # check NAME EXPECTED-EXIT SCENARIO PYTHON-CONDITION [lindy-run args]: the run's exit status and
 # the condition on metrics.json (m, its pil block p, the faults f, the telemetry rows rows)
@@ -90,6 +96,14 @@ LINDY_PIL_INJECT=host-digest "$RUN" scenarios/circle-2mps.ini --lockstep --bus l
 rc=$?
 if [ $rc -eq 2 ] && grep -q "the target refused the parameter set" "$OUT/digest/ctl.log"; then ok "digest: a different parameter set is refused"
 else ko "digest: exit $rc"; tail -3 "$OUT/digest/ctl.log" | sed 's/^/    /'; fi
+
+# The link adds no allocation to lindy-ctl's cycle (the counter of tests/tools/ctl_test.sh).
+if LINDY_ALLOC_COUNT_FILE="$OUT/allocs.txt" LINDY_ALLOC_PRELOAD=build/lib/liballoc_count.so \
+    "$RUN" scenarios/circle-2mps.ini --lockstep --bus loopback --out "$OUT/alloc" --quiet --no-plots --pil cortex-m7 \
+    >"$OUT/alloc.log" 2>&1 && [ -s "$OUT/allocs.txt" ] && read -r n cycles <"$OUT/allocs.txt" && [ "$n" -eq 0 ] &&
+    [ "$cycles" -gt 1000 ]; then
+    ok "no allocation in $cycles cycles with the link"
+else ko "allocations in the cycle with the link: $(cat "$OUT/allocs.txt" 2>/dev/null || echo 'no count written')"; fi
 
 # Refused options: an unknown target, real time.
 "$RUN" scenarios/circle-2mps.ini --pil cortex-m4 >"$OUT/opt1.log" 2>&1; rc1=$?

@@ -99,6 +99,7 @@ static pid_t spawn_qemu(const lindy_pil_t *p, char *const argv[], int in_r, int 
             dup2(a, 3) < 0 || dup2(b, 4) < 0)
             _exit(127);
         for (int fd = 5; fd < 1024; fd++) close(fd);
+        unsetenv("LD_PRELOAD"); /* a test's allocation counter is lindy-ctl's, not QEMU's */
         execvp(argv[0], argv);
         _exit(127);
     }
