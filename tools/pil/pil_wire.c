@@ -40,9 +40,7 @@ uint32_t pil_wire_crc32(const uint8_t *p, size_t n)
 
 static void put_bytes(pil_wr_t *w, const uint8_t *b, size_t n)
 {
-    for (size_t i = 0; i < n; i++) {
-        w->hash = (w->hash ^ b[i]) * 0x100000001B3ull;
-    }
+    for (size_t i = 0; i < n; i++) w->hash = (w->hash ^ b[i]) * 0x100000001B3ull;
     if (!w->buf) {
         w->n += n;
         return;
@@ -55,16 +53,16 @@ static void put_bytes(pil_wr_t *w, const uint8_t *b, size_t n)
     w->n += n;
 }
 
-static void put_u(pil_wr_t *w, uint64_t v, int bytes)
-{
-    uint8_t b[8];
-    for (int i = 0; i < bytes; i++) b[i] = (uint8_t)(v >> (8 * i));
-    put_bytes(w, b, (size_t)bytes);
-}
-
 static void le_store(uint8_t *p, uint64_t v, int bytes)
 {
     for (int i = 0; i < bytes; i++) p[i] = (uint8_t)(v >> (8 * i));
+}
+
+static void put_u(pil_wr_t *w, uint64_t v, int bytes)
+{
+    uint8_t b[8];
+    le_store(b, v, bytes);
+    put_bytes(w, b, (size_t)bytes);
 }
 
 static uint64_t le_load(const uint8_t *p, int bytes)
@@ -74,18 +72,25 @@ static uint64_t le_load(const uint8_t *p, int bytes)
     return v;
 }
 
-static int get_u(pil_rd_t *r, uint64_t *v, int bytes)
+/* The next n bytes of one field, or NULL (and the reader marked) when they are not there. */
+static const uint8_t *take(pil_rd_t *r, size_t n)
 {
     r->field++;
-    if (r->bad) return 0;
-    if ((size_t)bytes > r->len - r->n) {
+    if (r->bad) return NULL;
+    if (n > r->len - r->n) {
         r->bad = PIL_E_LENGTH;
         r->bad_field = r->field;
-        return 0;
+        return NULL;
     }
-    *v = le_load(r->buf + r->n, bytes);
-    r->n += (size_t)bytes;
-    return 1;
+    r->n += n;
+    return r->buf + r->n - n;
+}
+
+static int get_u(pil_rd_t *r, uint64_t *v, int bytes)
+{
+    const uint8_t *b = take(r, (size_t)bytes);
+    if (b) *v = le_load(b, bytes);
+    return b != NULL;
 }
 
 static void range_fail(pil_rd_t *r)
@@ -171,21 +176,10 @@ static void io_name(pil_io_t *io, char *s)
         put_bytes(io->w, b, sizeof b);
         return;
     }
-    pil_rd_t *r = io->r;
-    r->field++;
-    if (r->bad) return;
-    if (sizeof b > r->len - r->n) {
-        r->bad = PIL_E_LENGTH;
-        r->bad_field = r->field;
-        return;
-    }
-    memcpy(b, r->buf + r->n, sizeof b);
-    r->n += sizeof b;
-    if (b[sizeof b - 1] != 0) {
-        range_fail(r);
-        return;
-    }
-    memcpy(s, b, sizeof b);
+    const uint8_t *p = take(io->r, sizeof b);
+    if (!p) return;
+    if (p[sizeof b - 1] != 0) range_fail(io->r);
+    else memcpy(s, p, sizeof b);
 }
 
 /* An enum lvalue through an int in [lo, hi]; written back only when reading. */
@@ -505,19 +499,8 @@ void pil_wire_io_step(pil_io_t *io, pil_wire_step_t *s)
     io_i64(io, &in->frame.exposure_end_us, -T_MAX, T_MAX);
     if (in->frame.present) {
         const size_t n = (size_t)in->frame.w * (size_t)in->frame.h;
-        if (io->w) {
-            put_bytes(io->w, in->frame.pixels, n);
-        } else if (!io->r->bad) {
-            /* the pixels stay in the receive buffer: the step reads them from there */
-            io->r->field++;
-            if (n > io->r->len - io->r->n) {
-                io->r->bad = PIL_E_LENGTH;
-                io->r->bad_field = io->r->field;
-            } else {
-                in->frame.pixels = io->r->buf + io->r->n;
-                io->r->n += n;
-            }
-        }
+        if (io->w) put_bytes(io->w, in->frame.pixels, n);
+        else if (!io->r->bad) in->frame.pixels = take(io->r, n); /* the step reads them in the receive buffer */
     } else if (io->r) {
         in->frame.pixels = NULL;
     }
