@@ -101,6 +101,7 @@ static pid_t spawn_qemu(const lindy_pil_t *p, char *const argv[], int in_r, int 
         for (int fd = 5; fd < 1024; fd++) close(fd);
         unsetenv("LD_PRELOAD"); /* a test's allocation counter is lindy-ctl's, not QEMU's */
         execvp(argv[0], argv);
+        dprintf(2, "lindy-ctl: cannot run %s: %s\n", argv[0], strerror(errno));
         _exit(127);
     }
     close(logfd);
