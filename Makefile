@@ -34,9 +34,9 @@ CXXWARN   := -Wall -Wextra -Werror -Wshadow
 FPFLAGS   := -ffp-contract=off
 CORE_INC  := -Icore
 # The layers (README "Layers"): core <- hal <- the firmware app (tools/lindy_ctl.c, tools/ctl/);
-# the plant (sim/) and the other tools stand beside them. The core sees only itself; hal/ and
+# the plant (sim/) and the other tools stand beside them. tools/pil/ is the app's processor-in-the-loop link. The core sees only itself; hal/ and
 # the firmware app see the core, hal/ and the LCM types but not sim/; the rest sees all.
-FW_APP_SRCS := tools/lindy_ctl.c $(sort $(wildcard tools/ctl/*.c))
+FW_APP_SRCS := tools/lindy_ctl.c $(sort $(wildcard tools/ctl/*.c tools/pil/*.c))
 no_sim_file = $(filter hal/% $(FW_APP_SRCS),$(1))
 outer_inc = $(if $(filter core/%,$(1)),,-Ihal -I$(LCM_GEN_DIR) $(if $(call no_sim_file,$(1)),,-Isim))
 OPT_rel   := -O2 -g
@@ -262,6 +262,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
+	@$(MAKE) --no-print-directory test-pil
 	@bash tests/vm/vm_test.sh
 
 bench: build
@@ -468,3 +469,4 @@ port: port-images
 	@bash tests/port/run_port.sh $(PB) --report
 test-port: port-images
 	@bash tests/port/run_port.sh $(PB)
+include tests/pil/pil.mk

@@ -10,8 +10,8 @@
 #      (mj_*, mjv_*) or OpenCV (cv::) symbol is referenced;
 #   4. includes, from the compiler's own dependency files (-MMD, OBJ_DIR/**/*.d), so that
 #      every header is the one the compiler opened: core/ opens only core/ headers; hal/
-#      and the firmware app (tools/lindy_ctl.c, tools/ctl/) open no sim/ header; hal/ opens
-#      no tools/ header.
+#      and the firmware app (tools/lindy_ctl.c, tools/ctl/, tools/pil/) open no sim/ header;
+#      hal/ opens no tools/ header.
 # Prints one line per check and every offender; exits 1 on any violation, 2 on bad usage.
 set -uo pipefail
 
@@ -60,5 +60,6 @@ check_deps() { # LABEL SOURCE_DIR_PATTERN FORBIDDEN_HEADER_REGEX
 check_deps "core/" "$objdir/core/*" '(^|/)(hal|sim|tools|tests)/|lindy_[a-z_]*_t\.h$|/gen/'
 check_deps "hal/" "$objdir/hal/*" '(^|/)(sim|tools)/'
 check_deps "tools/ctl/" "$objdir/tools/ctl/*" '(^|/)sim/'
+check_deps "tools/pil/" "$objdir/tools/pil/*" '(^|/)sim/'
 check_deps "tools/lindy_ctl.c" "$objdir/tools/lindy_ctl.d" '(^|/)sim/'
 exit $status

@@ -12,6 +12,7 @@
 #include "ctl_vision.h"
 #include "cycle/cycle.h"
 #include "lcm_link.h"
+#include "../pil/pil_host.h"
 
 #define LOCKSTEP_WAIT_MS 3000 /* wall wait for a lockstep answer: the plant may be slow (sanitizers) */
 #define MAX_FAULTS 16
@@ -36,6 +37,7 @@
 
 typedef struct {
     const char *scenario, *bus, *lcm_url, *out, *calibration;
+    const char *pil;                  /* --pil TARGET, NULL without */
     int realtime, quiet, cpu;
 } options_t;
 
@@ -54,6 +56,7 @@ typedef struct {
     lindy_traj_t traj;
     lindy_cycle_model_t cm;           /* the cycle, constant after set-up */
     lindy_cycle_t cy;                 /* and its state: observer, law, supervisor, plan */
+    lindy_pil_t pil;                  /* --pil: the cycle on the target, cy its shadow */
     lindy_ctl_drives_t drv;
     lindy_lcm_link_t link;
     lindy_ctl_vision_t vis;
