@@ -56,7 +56,7 @@ PYEOF
 # against glibc's) at twice the measured 7.4e-12 Nm, 3.9e-16 m and 5.3e-15 rad, and none in
 # the supervisor, the ROI requests or the fits.
 check circle 0 scenarios/circle-2mps.ini \
-  'm["final_state"] == "READY" and not f and p["cycles"] == m["cycles"] == m["controller"]["cycles"] > 1200 and p["instr_windows"] == p["cycles"] and p["instr_per_cycle_p50"] <= 200000 and p["instr_per_cycle_max"] <= 221000 and 0 < p["stack_used_bytes"] < 16384 and p["tau_diff_max_nm"] < 1.5e-11 and p["pose_diff_max_m"] < 8e-16 and p["pose_diff_max_rad"] < 1.1e-14 and p["state_diff_cycles"] == 0 and p["roi_diff_cycles"] == 0 and p["fit_diff_cycles"] == 0 and p["rc_diff_cycles"] == 0 and p["model_undist_diff"] == 0 and not p["failed"] and not p["errors"] and p["target_exit"] == 0' \
+  'm["final_state"] == "READY" and not f and p["cycles"] == m["cycles"] == m["controller"]["cycles"] > 1200 and p["instr_windows"] == p["cycles"] and p["instr_per_cycle_p50"] <= 200000 and p["instr_per_cycle_max"] <= 200000 and 0 < p["stack_used_bytes"] < 16384 and p["tau_diff_max_nm"] < 1.5e-11 and p["pose_diff_max_m"] < 8e-16 and p["pose_diff_max_rad"] < 1.1e-14 and p["state_diff_cycles"] == 0 and p["roi_diff_cycles"] == 0 and p["fit_diff_cycles"] == 0 and p["rc_diff_cycles"] == 0 and p["model_undist_diff"] == 0 and not p["failed"] and not p["errors"] and p["target_exit"] == 0' \
   --pil cortex-m7
 # The same run on the host alone: the metrics agree to 6 significant digits (the telemetry,
 # 1e-12 Nm apart, does not hash the same).
