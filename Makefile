@@ -85,7 +85,7 @@ laref_objs = $(call obj,$(1),$(LAREF_SRC))
 laeig_objs = $(call obj,$(1),$(LAEIG_SRC))
 la_objs    = $(if $(filter eigen,$(2)),$(call laeig_objs,$(1)),$(call laref_objs,$(1)))
 
-.PHONY: all deps build test bench run clean check-core test-vm jitter vm
+.PHONY: all deps build test bench run clean check-core test-vm jitter vm faults
 .DEFAULT_GOAL := build
 all: build
 
@@ -267,6 +267,12 @@ test: build
 
 bench: build
 	@bash tests/bench/run_bench.sh $(B)/bench $(BENCH_BINS)
+
+# The randomised fault campaign (README "Fault campaign"): FAULT_RUNS runs drawn from the fault
+# kinds x time x duration x rate x target x motion x seed -> build/faults/campaign.json.
+FAULT_RUNS ?= 105
+faults: build
+	/usr/bin/python3 tools/faults/campaign.py --runs $(FAULT_RUNS) --out $(B)/faults
 
 # The whole-program allocation counter preloaded into lindy-ctl by tests/tools/ctl_test.sh.
 $(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
