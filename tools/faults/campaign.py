@@ -101,7 +101,44 @@ def kinds():
     def nan_torque(rng, span):
         return {"kind": "nan_torque", "at_s": at(rng, span), "target": rng.randint(0, 4)}, ("stop", ["nonfinite"])
 
+    # Faults from outside the plant, injected by this runner while the run goes (wall-timed, so
+    # their instant in plant time varies between repetitions; the outcome class does not).
+    def can_nmt_stop(rng, span):
+        node = rng.randint(0, 4)
+        return {"external": "can", "frames": ["000#02%02X" % node], "repeat": 1, "delay_s": wall_delay(rng)}, \
+            ("stop", ["drive", "deadline", "stale", "bus"])
+
+    def can_emcy(rng, span):
+        node = rng.randint(1, 4)
+        return {"external": "can", "frames": ["%03X#1032000000000000" % (0x80 + node)], "repeat": 1,
+                "delay_s": wall_delay(rng)}, ("stop", ["drive", "bus"])
+
+    def can_rpdo_foreign(rng, span):
+        node = rng.randint(1, 4)
+        torque = rng.choice([0x03E8, 0xFC18])  # +-1000 per mille of the rated torque
+        return {"external": "can", "frames": ["%03X#0F00%02X%02X" % (0x200 + node, torque & 0xFF, torque >> 8)],
+                "repeat": rng.choice([1, 10, 50]), "delay_s": wall_delay(rng)}, ("either", ["drive", "bus", "tracking"])
+
+    def can_tpdo_fake(rng, span):
+        node = rng.randint(1, 4)
+        return {"external": "can", "frames": ["%03X#3700000000100000" % (0x180 + node)], "repeat": rng.choice([1, 10, 50]),
+                "delay_s": wall_delay(rng)}, ("either", ["drive", "bus", "tracking", "stale"])
+
+    def plant_crash(rng, span):
+        return {"external": "kill_plant", "delay_s": wall_delay(rng)}, ("plant_lost", ["drive", "deadline", "stale"])
+
+    def host_stall(rng, span):
+        ms = rng.choice([20, 50, 200, 500])
+        return {"external": "stall_ctl", "stall_ms": ms, "delay_s": round(RUN_START_S + rng.uniform(0.1, 0.4), 3),
+                "realtime": 1}, ("stop", ["deadline", "drive", "lateness"])
+
     return {
+        "can_nmt_stop": can_nmt_stop,
+        "can_emcy": can_emcy,
+        "can_rpdo_foreign": can_rpdo_foreign,
+        "can_tpdo_fake": can_tpdo_fake,
+        "plant_crash": plant_crash,
+        "host_stall": host_stall,
         "drive_fault": drive_fault,
         "can_drop": can_drop,
         "bus_silence": bus_silence,
@@ -110,6 +147,12 @@ def kinds():
         "frame_corrupt": frame_corrupt,
         "nan_torque": nan_torque,
     }
+
+
+def wall_delay(rng):
+    """Wall seconds after the controller has opened the bus: inside the motion for a lockstep run
+    on this machine (boot and approach take about 0.3 s of wall time, the motion 1-3 s)."""
+    return round(rng.uniform(0.6, 1.4), 3)
 
 
 def at(rng, span):
@@ -129,11 +172,66 @@ def draw(number, base_seed):
 
 
 def scenario_text(run):
+    head = ("; fault campaign run %d (tools/faults/campaign.py): %s in %s\n"
+            "[scenario]\nname = campaign-%04d\nrobot = quattro\nduration_s = %.3f\nseed = %d\n\n%s") % (
+                run["number"], run["kind"], run["motion"], run["number"], run["span_s"] + 0.6, run["seed"], run["trajectory"])
+    if "external" in run["fault"]:
+        return head  # injected by the runner, not by the plant
     keys = "\n".join("%s = %s" % (k, v) for k, v in run["fault"].items())
-    return ("; fault campaign run %d (tools/faults/campaign.py): %s in %s\n"
-            "[scenario]\nname = campaign-%04d\nrobot = quattro\nduration_s = %.3f\nseed = %d\n\n%s\n"
-            "[fault.1]\n%s\n") % (run["number"], run["kind"], run["motion"], run["number"], run["span_s"] + 0.6,
-                                 run["seed"], run["trajectory"], keys)
+    return head + "\n[fault.1]\n%s\n" % keys
+
+
+def pids(pattern):
+    r = subprocess.run(["pgrep", "-f", pattern], stdout=subprocess.PIPE, text=True)
+    return [int(p) for p in r.stdout.split()]
+
+
+def wait_bus(run_dir, proc, limit_s=30.0):
+    """The bus lindy-ctl opened (its banner in ctl.log), or None when the run ended first."""
+    t_end = time.time() + limit_s
+    log = os.path.join(run_dir, "ctl.log")
+    while time.time() < t_end and proc.poll() is None:
+        try:
+            m = re.search(r"; bus (\S+);", open(log).read())
+            if m:
+                return m.group(1).rstrip(",")
+        except OSError:
+            pass
+        time.sleep(0.01)
+    return None
+
+
+def inject(run, run_dir, scen, proc):
+    """The external fault of the run, while lindy-run goes. Returns what was done, for the record."""
+    f = run["fault"]
+    bus = wait_bus(run_dir, proc)
+    if bus is None:
+        return "the run ended before the bus opened"
+    t0 = time.time()
+    while time.time() - t0 < f["delay_s"] and proc.poll() is None:
+        time.sleep(0.005)
+    if proc.poll() is not None:
+        return "the run ended before the fault"
+    if f["external"] == "can":
+        dump = os.path.join(ROOT, "build", "bin", "lindy-candump")
+        for _ in range(f["repeat"]):
+            for fr in f["frames"]:
+                subprocess.run([dump, "-s", fr, bus], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
+        return "sent %d frames on %s" % (f["repeat"] * len(f["frames"]), bus)
+    if f["external"] == "kill_plant":
+        p = pids("lindy-plant --config %s" % scen)
+        for q in p:
+            os.kill(q, 9)
+        return "killed the plant %s" % p
+    if f["external"] == "stall_ctl":
+        p = pids("lindy-ctl %s" % scen)
+        for q in p:
+            os.kill(q, 19)
+        time.sleep(f["stall_ms"] * 1e-3)
+        for q in p:
+            os.kill(q, 18)
+        return "stopped lindy-ctl %s for %d ms" % (p, f["stall_ms"])
+    return "unknown external fault"
 
 
 def workspace_box():
@@ -181,7 +279,20 @@ def judge(run, rc, run_dir, box, wall_s):
     res["reaction_ms"] = max([f.get("reaction_ms", 0.0) or 0.0 for f in faults] or [0.0])
     violations, res["tau_max_nm"], exc = limits(run_dir, box)
     res["excursion_mm"] = round(1e3 * max(exc, 0.0), 2)
-    crashed = rc not in (0,) or procs.get("plant_exit", 0) not in (0, 143, 15) or procs.get("ctl_exit", 0) != 0
+    cls, kinds_ok = run["expected"]["class"], run["expected"]["stop_kinds"]
+    if cls == "plant_lost":
+        # the plant was killed: lindy-run says so (exit 2), the controller stops the robot and ends on its own
+        ok = rc == 2 and procs.get("ctl_exit", 0) == 0 and res["final_state"] in ("SAFE", None) and (
+            not faults or faults[0].get("kind") in kinds_ok)
+        res["verdict"] = "ok" if ok else "unexpected"
+        if not ok:
+            res["why"] = "expected lindy-run exit 2 and a controlled stop, got exit %d, ctl %s, %s %s" % (
+                rc, procs.get("ctl_exit"), res["final_state"], res["faults"])
+        return res
+    # lindy-run exits 2 for a SAFE run whose scenario injects no fault: an external fault's stop
+    # is that, not a crash, when both processes ended on their own
+    external_stop = "external" in run["fault"] and rc == 2 and res["final_state"] == "SAFE"
+    crashed = (rc != 0 and not external_stop) or procs.get("plant_exit", 0) not in (0, 143, 15) or procs.get("ctl_exit", 0) != 0
     if crashed:
         res.update(verdict="crash", why="lindy-run %d, plant %s, ctl %s" % (rc, procs.get("plant_exit"), procs.get("ctl_exit")))
         return res
@@ -191,7 +302,6 @@ def judge(run, rc, run_dir, box, wall_s):
     if res["reaction_ms"] > REACTION_MAX_MS:
         res.update(verdict="limit", why="reaction %.1f ms beyond %.0f" % (res["reaction_ms"], REACTION_MAX_MS))
         return res
-    cls, kinds_ok = run["expected"]["class"], run["expected"]["stop_kinds"]
     rode = res["final_state"] == "READY"
     stopped = res["final_state"] == "SAFE" and bool(faults) and faults[0].get("kind") in kinds_ok
     ok = (cls == "ride" and rode) or (cls == "stop" and stopped) or (cls == "either" and (rode or stopped))
@@ -203,7 +313,7 @@ def judge(run, rc, run_dir, box, wall_s):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=105, help="runs to draw (default 105: 15 of each kind)")
+    ap.add_argument("--runs", type=int, default=130, help="runs to draw (default 130: 10 of each kind)")
     ap.add_argument("--seed", type=int, default=1, help="the campaign's seed (default 1)")
     ap.add_argument("--only", type=int, action="append", help="repeat only run N (may be given more than once)")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "faults"))
@@ -224,12 +334,19 @@ def main():
         with open(path, "w") as f:
             f.write(scenario_text(run))
         w0 = time.time()
+        mode = "--realtime" if run["fault"].get("realtime") else "--lockstep"
+        proc = subprocess.Popen([RUN, path, mode, "--bus", "loopback", "--out", d, "--quiet", "--no-plots"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        done = inject(run, d, path, proc) if "external" in run["fault"] else ""
         try:
-            rc = subprocess.run([RUN, path, "--lockstep", "--bus", "loopback", "--out", d, "--quiet", "--no-plots"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=RUN_TIMEOUT_S).returncode
+            rc = proc.wait(timeout=RUN_TIMEOUT_S)
         except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
             rc = -1
         res = judge(run, rc, d, box, time.time() - w0)
+        if done:
+            res["injected"] = done
         if rc == -1:
             res.update(verdict="crash", why="no end within %d s" % RUN_TIMEOUT_S)
         entry = {k: run[k] for k in ("number", "kind", "motion", "seed", "fault", "expected")}
