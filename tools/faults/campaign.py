@@ -16,8 +16,10 @@ outcome its fault should have:
 and against the limits that hold whatever the fault: no process crash
 (lindy-run's exit 0, the controller's and the plant's exit 0), the applied
 torques within the drives' limit, the true pose within the workspace box
-(with the braking margin), and the reaction (detection to torque off) at
-most REACTION_MAX_MS.
+(with the braking margin) while the controller commands torque, and the
+reaction (detection to torque off) at most REACTION_MAX_MS. Once the torque
+is off the robot falls under gravity: the emulated drives have no holding
+brake, so where it falls is not the controller's.
 
 Writes build/faults/campaign.json: runs, crashes, limit_violations,
 unexpected, max_reaction_ms, per kind counts, and the list of runs (number,
@@ -30,6 +32,7 @@ import math
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -39,6 +42,7 @@ RUN = os.path.join(ROOT, "build", "bin", "lindy-run")
 REACTION_MAX_MS = 10.0
 TORQUE_LIMIT_NM = 78.0 + 1e-6      # the drives' peak x gear, joint side (README "The firmware app")
 WORKSPACE_MARGIN_M = 0.010         # the braking distance allowed beyond the workspace box
+TORQUE_STATES = (2, 3, 4)          # READY, RUN, STOPPING (core/ctrl/safety.h): the states that command torque
 RUN_TIMEOUT_S = 180
 
 # The motions the faults strike in: short ones (the plant's time is what a run costs), each in
@@ -253,6 +257,8 @@ def limits(run_dir, box):
             for row in csv.DictReader(f):
                 tau = max(abs(float(row["tau%d" % i])) for i in (1, 2, 3, 4))
                 tau_max = max(tau_max, tau)
+                if int(row["state"]) not in TORQUE_STATES:
+                    continue  # torque off: the robot is the brakes' (the emulated drives have none)
                 for i, c in enumerate(("x", "y", "z")):
                     v = float(row[c])
                     excursion = max(excursion, lo[i] - v, v - hi[i])
@@ -329,7 +335,8 @@ def main():
     for i, n in enumerate(numbers):
         run = draw(n, a.seed)
         d = os.path.join(a.out, "runs", "%04d" % n)
-        os.makedirs(d, exist_ok=True)
+        shutil.rmtree(d, ignore_errors=True)  # an old ctl.log would name an old run's bus
+        os.makedirs(d)
         path = os.path.join(d, "scenario.ini")
         with open(path, "w") as f:
             f.write(scenario_text(run))
