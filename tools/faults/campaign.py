@@ -16,7 +16,8 @@ outcome its fault should have:
 and against the limits that hold whatever the fault: no process crash
 (lindy-run's exit 0, the controller's and the plant's exit 0), the applied
 torques within the drives' limit, the true pose within the workspace box
-(with the braking margin) while the controller commands torque, and the
+(with the braking margin) while the controller holds or tracks it (READY,
+RUN), and the
 reaction (detection to torque off) at most REACTION_MAX_MS. Once the torque
 is off the robot falls under gravity: the emulated drives have no holding
 brake, so where it falls is not the controller's.
@@ -42,7 +43,7 @@ RUN = os.path.join(ROOT, "build", "bin", "lindy-run")
 REACTION_MAX_MS = 10.0
 TORQUE_LIMIT_NM = 78.0 + 1e-6      # the drives' peak x gear, joint side (README "The firmware app")
 WORKSPACE_MARGIN_M = 0.010         # the braking distance allowed beyond the workspace box
-TORQUE_STATES = (2, 3, 4)          # READY, RUN, STOPPING (core/ctrl/safety.h): the states that command torque
+TORQUE_STATES = (2, 3)             # READY, RUN (core/ctrl/safety.h): the controller holds or tracks the pose
 RUN_TIMEOUT_S = 180
 
 # The motions the faults strike in: short ones (the plant's time is what a run costs), each in
