@@ -22,7 +22,7 @@ CXX ?= g++
 
 # Debian packages this tree needs. `make deps` installs only the missing ones.
 DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config python3 \
-            libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
+            libmujoco-dev liblcm-dev liblcm-bin libopencv-core-dev libopencv-imgproc-dev \
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
             qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv
@@ -73,7 +73,7 @@ SIM_MAIN  := sim/lindy_plant.c
 SIM_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c sim/*.cpp sim/*/*.cpp)))
 HALSIM_TEST_SRCS := $(sort $(wildcard tests/hal/test_*.c tests/sim/test_*.c))
 HALSIM_TESTS := $(patsubst tests/%.c,%,$(HALSIM_TEST_SRCS))
-SYS_LIBS  := -lmujoco -llcm -linih -lopencv_imgproc -lopencv_core -lm -lpthread
+SYS_LIBS  := -lmujoco -llcm -lopencv_imgproc -lopencv_core -lm -lpthread
 TOOL_SRCS := $(sort $(wildcard tools/*.c))
 TOOLS     := $(filter-out lindy_ctl,$(patsubst tools/%.c,%,$(TOOL_SRCS)))
 # Modules the tools share (scenario keys, metrics), one folder per concern.
@@ -175,7 +175,7 @@ $(foreach t,$(TOOLS),$(eval $(call tool_rules,$(t))))
 
 # The firmware app links the core and hal/ only: no sim/ object, no MuJoCo, no OpenCV. The link
 # line is kept beside the binary for tests/check_firmware.sh.
-FW_LIBS := -llcm -linih -lm -lpthread
+FW_LIBS := -llcm -lm -lpthread
 FW_LINK  = $(CXX) -o $(B)/bin/lindy-ctl $(call obj,rel,$(FW_APP_SRCS)) $(LIB_HAL) $(TOOL_LA_LINK) $(LIB_CORE) $(FW_LIBS)
 $(B)/bin/lindy-ctl: $(call obj,rel,$(FW_APP_SRCS)) $(LIB_HAL) $(LIB_CORE) $(LIB_EIG) $(LA_STAMP)
 	@mkdir -p $(@D)

@@ -146,3 +146,13 @@ int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t e
     }
     return 0;
 }
+
+int lindy_fault_check_run(const lindy_fault_spec_t *f, double run_s, char *err, size_t errsz)
+{
+    if (!f) return lindy_cfg_fail(err, errsz, "[fault.N]: bad argument");
+    if (f->at_s < run_s) return 0;
+    return lindy_cfg_fail(err, errsz,
+                          "[fault.%d] at_s = %g: not within the run, which may end %g s after the plant's start (the "
+                          "shortest run of the plan): the fault might never fire",
+                          f->number, f->at_s, run_s);
+}

@@ -63,6 +63,7 @@ typedef struct {
     int target;          /**< drive node / leg 1..4, 0 = all */
     double rate;         /**< per-frame probability */
     unsigned given;      /**< bit k: key k (lindy_fault_key_t) was set */
+    int line;            /**< of the section's header in its file; 0 when not read from one */
 } lindy_fault_spec_t;
 
 /** N of a section named "fault.N"; 0 when the name is not of the fault family
@@ -88,6 +89,12 @@ int lindy_fault_set(lindy_fault_spec_t *tab, int *n, int number, const char *key
  *  Returns 0, or -1 with the message in err and in *key the key at fault
  *  (lindy_fault_key_t), -1 when it is the section itself. */
 int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t errsz);
+
+/** Whether the fault starts within a run that lasts at least run_s plant seconds from the
+ *  plant's start: at_s < run_s. A later one might never fire, and a scenario that promises a
+ *  fault it does not inject means something other than it says. 0, or -1 with
+ *  "[fault.N] at_s = ...: ..." in err. */
+int lindy_fault_check_run(const lindy_fault_spec_t *f, double run_s, char *err, size_t errsz);
 
 /** Index of a key name (lindy_fault_key_t), or -1. */
 int lindy_fault_key_index(const char *key);

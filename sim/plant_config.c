@@ -10,11 +10,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <ini.h>
-
+#include "conf/conf_ini.h"
 #include "conf/conf_text.h"
-#include "lcm_link.h"
 #include "conf/conf_traj.h"
+#include "kin/kin.h"
+#include "lcm_link.h"
 #include "traj_source.h"
 
 //---------------------------------------------------------------- key table
@@ -27,7 +27,7 @@ typedef enum {
     K_MODE,     /* lockstep | realtime */
     K_SOURCE,   /* lcm | playback | stub */
     K_ONOFF,    /* off | on */
-    K_FREE,     /* free text the plant does not use */
+    K_NAME,     /* free text the plant does not use, at most LINDY_CFG_NAME_MAX characters */
 } kind_t;
 
 typedef struct {
@@ -42,9 +42,9 @@ typedef struct {
 #define CFG(f) offsetof(lindy_plant_config_t, f)
 
 static const key_def_t g_keys[] = {
-    { "scenario", "name", K_FREE, 0, 0, 0, 0 },
+    { "scenario", "name", K_NAME, 0, 0, 0, 0 },
     { "scenario", "robot", K_ROBOT, 0, 0, 0, 0 },
-    { "scenario", "duration_s", K_NUM, 0, 86400, 1, CFG(duration_s) },
+    { "scenario", "duration_s", K_NUM, 0, LINDY_CFG_RUN_MAX_S, 1, CFG(duration_s) },
     { "scenario", "seed", K_SEED, 0, 0, 0, 0 },
     { "noise", "geometry_m", K_NUM, 0, 0.01, 0, CFG(noise.geometry_m) },
     { "noise", "mass_frac", K_NUM, 0, 0.99, 0, CFG(noise.mass_frac) },
@@ -69,6 +69,10 @@ static const key_def_t g_keys[] = {
     { "camera", "transfer_us", K_NUM, 0, 100000, 0, CFG(camera_transfer_us) },
 };
 #define NKEYS (sizeof g_keys / sizeof g_keys[0])
+
+/* --duration: the plant's own run, which may outlast the scenario's (lindy-run lets the plant run
+ * past the controller's plan for its boot); a day, as the plant keeps nothing of it in memory. */
+static const key_def_t g_cli_duration = { "scenario", "duration_s", K_NUM, 0, LINDY_PLANT_DURATION_MAX_S, 1, CFG(duration_s) };
 
 #define KNOWN_SECTIONS "known: " LINDY_CFG_SECTIONS
 
@@ -187,7 +191,10 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
             return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
-    case K_FREE: return 0;
+    case K_NAME:
+        if (strlen(v) > LINDY_CFG_NAME_MAX)
+            return lindy_cfg_fail(err, errsz, "[%s] %s: longer than %d characters", k->section, k->key, LINDY_CFG_NAME_MAX);
+        return 0;
     }
     return lindy_cfg_fail(err, errsz, "[%s] %s: internal error", k->section, k->key);
 }
@@ -219,16 +226,22 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
 
 //---------------------------------------------------------------- defaults and checks
 
-/* Why the planner refuses the spec, or NULL when it plans. Planned here, for
- * every source, so that the plant refuses the files the controller refuses;
- * the result depends on the spec only (home is added after planning). */
-static const char *traj_refused(const lindy_traj_spec_t *spec)
+/* Why the [trajectory] is refused, or NULL: the planner's reason (naming the key), or where the
+ * planned motion leaves the robot's workspace. Planned here, for every source, so that the
+ * plant refuses the files the controller refuses (tools/ctl/ctl_config.h) and never plays a
+ * motion the robot cannot make. */
+static const char *traj_refused(const lindy_plant_config_t *c)
 {
     static lindy_traj_t t; /* large; the configuration is read before any thread starts */
-    const lindy_real_t home[4] = { 0, 0, 0, 0 };
+    static lindy_model_t m;
+    static char why_reach[448];
+    const lindy_robot_params_t *p = lindy_params_find(c->robot);
+    if (!p) return "the robot is unknown";
     const char *why = NULL;
-    if (lindy_traj_init(&t, spec, home, &why) == LINDY_OK) return NULL;
-    return why ? why : "cannot be planned";
+    if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK) return why ? why : "cannot be planned";
+    if (lindy_model_init(&m, p, NULL) != LINDY_OK) return "the robot has no model";
+    if (lindy_traj_config_check_reach(&t, &m, why_reach, sizeof why_reach)) return why_reach;
+    return NULL;
 }
 
 void lindy_plant_config_defaults(lindy_plant_config_t *c)
@@ -254,7 +267,7 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
 {
     if (strcmp(c->robot, "quattro") != 0)
         return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
-    const char *why = traj_refused(&c->traj);
+    const char *why = traj_refused(c);
     if (why) return lindy_cfg_fail(err, errsz, "[trajectory]: %s", why);
     double n = round(LINDY_PERIOD_S / c->dt_s);
     if (n < 1 || fabs(n * c->dt_s - LINDY_PERIOD_S) > 1e-12)
@@ -269,176 +282,96 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
 
 //---------------------------------------------------------------- INI text
 
-typedef struct {
-    lindy_plant_config_t *c;
-    char msg[512];
-    int failed;
-} ini_ctx_t;
-
-static int on_ini_key(void *user, const char *section, const char *key, const char *value)
-{
-    ini_ctx_t *x = user;
-    if (x->failed) return 0;
-    if (lindy_plant_config_set(x->c, section, key, value, x->msg, sizeof x->msg) < 0) {
-        x->failed = 1;
-        return 0;
-    }
-    return 1;
-}
-
-/* Where each [fault.N] section and its keys are in the text: inih gives the
- * line of a failing key only, and the whole-section rules are checked after
- * the last key of a section has been read. */
+/* Where each [fault.N] section and its keys are in the text: the whole-section
+ * rules are checked after the last key of a section has been read, at the
+ * line of the key at fault. */
 typedef struct {
     int number, header;             /* N and the line of its header */
-    int key[LINDY_FAULT_NKEYS];     /* line of each key's first occurrence, 0 when absent */
+    int key[LINDY_FAULT_NKEYS];     /* line of each key, 0 when absent */
 } fault_lines_t;
 
-/* Where the [trajectory] keys are: the planner judges the keys together once
- * the whole text is read, and its reason names the key at fault. */
-#define TRAJ_LINES 32
 typedef struct {
-    int header;                     /* line of the last [trajectory] header, 0 when none */
-    int n;
-    struct {
-        char key[32];
-        int line;                   /* of the key's last occurrence, the one that counts */
-    } key[TRAJ_LINES];
-} traj_lines_t;
-
-typedef struct {
+    lindy_plant_config_t *c;
     fault_lines_t f[LINDY_FAULT_MAX];
     int n;
     fault_lines_t *cur;             /* the fault section being read; NULL outside one */
-    traj_lines_t traj;
+    lindy_traj_lines_t traj;
     int in_traj;                    /* reading the [trajectory] section */
-} scan_t;
+} load_t;
 
-/* A section header. inih calls the handler for keys only, so an empty unknown
- * section or a repeated empty [fault.N] would pass unseen: the headers are
- * checked here. Returns 0 or -1 with "name:line: ..." in err. */
-static int scan_header(scan_t *sc, const char *sec, const char *name, int line, char *err, size_t errsz)
+/* A section header, judged here so that an empty unknown or surplus section is refused too
+ * (the reader has refused a repeated one). */
+static int on_section(void *user, const char *sec, int line, char *err, size_t errsz)
 {
-    sc->cur = NULL;
-    sc->in_traj = !strcmp(sec, "trajectory");
-    if (sc->in_traj) sc->traj.header = line;
-    int fn = lindy_fault_section_number(sec);
-    if (fn < 0) return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: %s", name, line, sec, LINDY_FAULT_SECTION_HELP);
+    load_t *x = user;
+    x->cur = NULL;
+    x->in_traj = !strcmp(sec, "trajectory");
+    if (x->in_traj) x->traj.header = line;
+    const int fn = lindy_fault_section_number(sec);
+    if (fn < 0) return lindy_cfg_fail(err, errsz, "[%s]: %s", sec, LINDY_FAULT_SECTION_HELP);
     if (fn == 0) {
         if (lindy_plant_config_section_known(sec)) return 0;
-        return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: unknown section (" KNOWN_SECTIONS ")", name, line, sec);
+        return lindy_cfg_fail(err, errsz, "[%s]: unknown section (" KNOWN_SECTIONS ")", sec);
     }
-    for (int i = 0; i < sc->n; i++)
-        if (sc->f[i].number == fn)
-            return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: section given twice (first at line %d)", name, line, sec,
-                                  sc->f[i].header);
-    if (sc->n >= LINDY_FAULT_MAX)
-        return lindy_cfg_fail(err, errsz, "%s:%d: [%s]: more than %d fault sections", name, line, sec, LINDY_FAULT_MAX);
-    sc->cur = &sc->f[sc->n++];
-    memset(sc->cur, 0, sizeof *sc->cur);
-    sc->cur->number = fn;
-    sc->cur->header = line;
+    if (x->n >= LINDY_FAULT_MAX) return lindy_cfg_fail(err, errsz, "[%s]: more than %d fault sections", sec, LINDY_FAULT_MAX);
+    x->cur = &x->f[x->n++];
+    memset(x->cur, 0, sizeof *x->cur);
+    x->cur->number = fn;
+    x->cur->header = line;
     return 0;
 }
 
-static void scan_traj_key(traj_lines_t *t, const char *key, int line)
+static int on_key(void *user, const char *sec, const char *key, const char *value, int line, char *err, size_t errsz)
 {
-    if (!lindy_traj_config_key_known(key)) return;
-    int i = 0;
-    while (i < t->n && strcmp(t->key[i].key, key)) i++;
-    if (i == t->n) {
-        if (t->n == TRAJ_LINES) return;
-        snprintf(t->key[t->n++].key, sizeof t->key[0].key, "%s", key);
+    load_t *x = user;
+    if (x->in_traj) lindy_traj_lines_note(&x->traj, key, line);
+    if (x->cur) {
+        const int k = lindy_fault_key_index(key);
+        if (k >= 0) x->cur->key[k] = line;
     }
-    t->key[i].line = line;
-}
-
-/* A line of a fault or the trajectory section that may hold a key (s: first non-blank, len to the end of the line). */
-static void scan_key(scan_t *sc, const char *s, size_t len, int line)
-{
-    if ((!sc->cur && !sc->in_traj) || len == 0 || *s == ';' || *s == '#') return;
-    const char *end = s;
-    while (end < s + len && *end != '=' && *end != ':') end++;
-    while (end > s && isspace((unsigned char)end[-1])) end--;
-    char key[32];
-    if (end == s || (size_t)(end - s) >= sizeof key) return;
-    snprintf(key, sizeof key, "%.*s", (int)(end - s), s);
-    if (sc->in_traj) {
-        scan_traj_key(&sc->traj, key, line);
-        return;
-    }
-    int k = lindy_fault_key_index(key);
-    if (k >= 0 && !sc->cur->key[k]) sc->cur->key[k] = line;
+    return lindy_plant_config_set(x->c, sec, key, value, err, errsz) < 0 ? -1 : 0;
 }
 
 /* The planner's verdict on the text's [trajectory], at the line of the key its reason names
  * ("size_m: must be > 0"), else at the section's header. */
-static int check_traj_section(const lindy_plant_config_t *c, const scan_t *sc, const char *name, char *err, size_t errsz)
+static int check_traj_section(const lindy_plant_config_t *c, const load_t *x, const char *name, char *err, size_t errsz)
 {
-    const char *why = traj_refused(&c->traj);
+    const char *why = traj_refused(c);
     if (!why) return 0;
-    int line = sc->traj.header;
-    for (int i = 0; i < sc->traj.n; i++) {
-        size_t n = strlen(sc->traj.key[i].key);
-        if (!strncmp(why, sc->traj.key[i].key, n) && why[n] == ':') line = sc->traj.key[i].line;
-    }
+    const int line = lindy_traj_lines_find(&x->traj, why);
     if (line > 0) return lindy_cfg_fail(err, errsz, "%s:%d: [trajectory]: %s", name, line, why);
     return lindy_cfg_fail(err, errsz, "%s: [trajectory] (defaults): %s", name, why);
 }
 
-static int scan_sections(const char *text, const char *name, scan_t *sc, char *err, size_t errsz)
+/* The whole-section rules of every [fault.N] of the text, at the line of the key at fault;
+ * each section's header line is kept with it for the checks that come later (lindy-run's). */
+static int check_fault_sections(lindy_plant_config_t *c, const load_t *x, const char *name, char *err, size_t errsz)
 {
-    int line = 1;
-    memset(sc, 0, sizeof *sc);
-    for (const char *p = text; *p; line++) {
-        const char *eol = strchr(p, '\n');
-        size_t len = eol ? (size_t)(eol - p) : strlen(p);
-        const char *s = p;
-        while (s < p + len && isspace((unsigned char)*s)) s++;
-        const char *close = *s == '[' ? memchr(s, ']', len - (size_t)(s - p)) : NULL;
-        if (close) {
-            const char *a = s + 1, *b = close;
-            while (a < b && isspace((unsigned char)*a)) a++;
-            while (b > a && isspace((unsigned char)b[-1])) b--;
-            char sec[128];
-            snprintf(sec, sizeof sec, "%.*s", (int)(b - a), a);
-            if (scan_header(sc, sec, name, line, err, errsz) != 0) return -1;
-        } else {
-            scan_key(sc, s, len - (size_t)(s - p), line);
-        }
-        if (!eol) break;
-        p = eol + 1;
-    }
-    return 0;
-}
-
-/* The whole-section rules of every [fault.N] of the text, at the line of the key at fault. */
-static int check_fault_sections(const lindy_plant_config_t *c, const scan_t *sc, const char *name, char *err,
-                                size_t errsz)
-{
-    for (int i = 0; i < sc->n; i++) {
-        const fault_lines_t *l = &sc->f[i];
-        const lindy_fault_spec_t *f = lindy_plant_config_fault(c, l->number);
+    for (int i = 0; i < x->n; i++) {
+        const fault_lines_t *l = &x->f[i];
+        lindy_fault_spec_t *f = lindy_fault_find(c->faults, c->nfaults, l->number);
         lindy_fault_spec_t empty;
         lindy_fault_spec_init(&empty, l->number);
         char msg[448];
         int key;
-        if (lindy_fault_check(f ? f : &empty, &key, msg, sizeof msg) == 0) continue;
-        int line = key >= 0 && l->key[key] ? l->key[key] : l->header;
-        return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, msg);
+        if (lindy_fault_check(f ? f : &empty, &key, msg, sizeof msg) != 0) {
+            const int line = key >= 0 && l->key[key] ? l->key[key] : l->header;
+            return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, msg);
+        }
+        f->line = l->header;
     }
     return 0;
 }
 
 int lindy_plant_config_load_string(lindy_plant_config_t *c, const char *text, const char *name, char *err, size_t errsz)
 {
-    scan_t sc;
-    if (scan_sections(text, name, &sc, err, errsz) != 0) return -1;
-    ini_ctx_t x = { c, "", 0 };
-    int line = ini_parse_string(text, on_ini_key, &x);
-    if (line == 0) return check_fault_sections(c, &sc, name, err, errsz) ? -1 : check_traj_section(c, &sc, name, err, errsz);
-    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, x.msg);
-    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error (expected [section], key = value or a comment)", name, line);
+    static const lindy_ini_handler_t h = { on_section, on_key };
+    load_t x;
+    memset(&x, 0, sizeof x);
+    x.c = c;
+    if (lindy_ini_parse(text, name, &h, &x, err, errsz)) return -1;
+    if (check_fault_sections(c, &x, name, err, errsz)) return -1;
+    return check_traj_section(c, &x, name, err, errsz);
 }
 
 int lindy_plant_config_load_file(lindy_plant_config_t *c, const char *path, char *err, size_t errsz)
@@ -512,8 +445,10 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
                                       optarg);
         } else if (pass == 1 && ch == 0) {
             char msg[448];
-            if (lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg) != 0)
-                return lindy_cfg_fail(err, errsz, "--%s: %s", g_overrides[idx].opt, msg);
+            const int rc = !strcmp(g_overrides[idx].opt, "duration")
+                               ? set_num(c, &g_cli_duration, optarg, msg, sizeof msg)
+                               : lindy_plant_config_set(c, g_overrides[idx].section, g_overrides[idx].key, optarg, msg, sizeof msg);
+            if (rc != 0) return lindy_cfg_fail(err, errsz, "--%s: %s", g_overrides[idx].opt, msg);
         }
     }
     if (optind < argc) return lindy_cfg_fail(err, errsz, "unexpected argument '%s'", argv[optind]);
@@ -542,7 +477,7 @@ void lindy_plant_config_usage(const char *prg)
             "                           | can (CiA 402 drives; in lockstep each SYNC starts a period)\n"
             "      --traj NAME          the thesis motion square | circle | halfcircle | hold instead of the\n"
             "                           scenario's [trajectory] (see sim/traj_source.h)\n"
-            "      --duration S         simulated seconds, > 0 (default 3)\n"
+            "      --duration S         simulated seconds, (0, 86400] (default 3; a scenario's duration_s is at most 3600)\n"
             "      --seed N             seed of the plant perturbations (default 1)\n"
             "      --mass-frac F        masses and inertias off by up to F, [0, 0.99]\n"
             "      --geometry-m G       rod joint centres off by up to G metres, [0, 0.01]\n"

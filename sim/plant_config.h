@@ -2,15 +2,20 @@
  * INI file (DESIGN §5) and the command-line overrides.
  *
  * Keys the plant reads, with their defaults (a missing key keeps it):
- *   [scenario] name (free text, not used), robot = quattro, duration_s = 3.0, seed = 1
+ *   [scenario] name (free text of at most LINDY_CFG_NAME_MAX characters, not used),
+ *              robot = quattro, duration_s = 3.0 (0, LINDY_CFG_RUN_MAX_S] (the
+ *              --duration option: (0, LINDY_PLANT_DURATION_MAX_S]), seed = 1
+ *              [0, 2^64 - 1]
  *   [trajectory] every key of DESIGN §5 and the added bounds, parsed by
  *              hal/conf/conf_traj.h into a lindy_traj_spec_t with the defaults of
  *              lindy_traj_spec_defaults() (the thesis circle). The playback
  *              source plays exactly that motion (traj_source.h), as lindy-ctl
  *              and lindy-observe do; the spec is planned at load and by
  *              lindy_plant_config_check() whatever the source, so a path the
- *              planner refuses is an error naming the key's line. --traj NAME
- *              replaces the whole section by a thesis motion.
+ *              planner refuses is an error naming the key's line, and one that
+ *              leaves the robot's workspace box or reach an error naming the
+ *              section's (hal/conf/conf_traj.h lindy_traj_config_check_reach()).
+ *              --traj NAME replaces the whole section by a thesis motion.
  *   [noise]    geometry_m = 0 [0, 0.01], mass_frac = 0 [0, 0.99], and the
  *              plant's own keys (plant_geom.h):
  *                friction_frac = 0 [0, 0.99]     joint friction scale error
@@ -43,8 +48,9 @@
  *              rig's fault-injection line (rig_io_t, published each period).
  *   [controller], [observer] belong to the controller side (hal/conf/conf_text.h
  *   lindy_cfg_section_owner()): skipped unread.
- * Any other section or key, a value that does not parse, or one outside its
- * range is an error naming file:line, section, key and the accepted values.
+ * The file's syntax is hal/conf/conf_ini.h's. Any other section or key, a
+ * value that does not parse, or one outside its range is an error naming
+ * file:line, section, key and the accepted values.
  */
 #ifndef LINDY_SIM_PLANT_CONFIG_H
 #define LINDY_SIM_PLANT_CONFIG_H
@@ -56,6 +62,7 @@
 #include "traj/traj.h"
 
 #define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
+#define LINDY_PLANT_DURATION_MAX_S 86400.0 /**< --duration: the plant alone keeps nothing of a run in memory */
 
 typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;
 typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB, LINDY_PLANT_SRC_CAN } lindy_plant_src_t;

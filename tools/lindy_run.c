@@ -540,8 +540,16 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
         fprintf(stderr, "lindy-run: %s: [trajectory] cannot be planned\n", r->o.scenario);
         return 1;
     }
-    r->plan_s = lindy_ctl_plan_max_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, (double)lindy_traj_duration(&traj), rp);
-    r->has_faults = strstr(buf, "[fault.") != NULL;
+    const double traj_s = (double)lindy_traj_duration(&traj);
+    r->plan_s = lindy_ctl_plan_max_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s, rp);
+    /* every fault starts while the run is on, however short the plan turns out (a later one might never fire) */
+    const double run_min_s = lindy_ctl_plan_min_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s);
+    for (int i = 0; i < r->cfg.nfaults; i++)
+        if (lindy_fault_check_run(&r->cfg.faults[i], run_min_s, err, sizeof err)) {
+            fprintf(stderr, "lindy-run: %s:%d: %s\n", r->o.scenario, r->cfg.faults[i].line, err);
+            return 1;
+        }
+    r->has_faults = r->cfg.nfaults > 0; /* the parsed sections: a commented-out one is none */
     const char *base = strrchr(r->o.scenario, '/');
     snprintf(r->name, sizeof r->name, "%s", base ? base + 1 : r->o.scenario);
     char *dot = strrchr(r->name, '.');

@@ -1,11 +1,11 @@
 /* Calibration files (conf_camera.h). */
 #include "conf/conf_camera.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 
 enum { K_W, K_H, K_FX, K_FY, K_CX, K_CY, K_K1, K_K2, K_POS, K_ROT1, K_ROT2, K_ROT3, NKEYS };
@@ -25,8 +25,6 @@ static const struct {
 typedef struct {
     lindy_camera_params_t *cam;
     int seen[NKEYS];
-    char msg[256];
-    int failed;
 } ctx_t;
 
 /* n numbers separated by blanks, each in [lo, hi] (lo excluded when lo_open). */
@@ -37,6 +35,7 @@ static int numbers(const char *v, int n, double lo, double hi, int lo_open, doub
         char *end;
         const double d = strtod(p, &end);
         if (end == p || !isfinite(d) || (lo_open ? !(d > lo) : !(d >= lo)) || d > hi) return -1;
+        if (i + 1 < n && *end != ' ' && *end != '\t') return -1; /* "1-2" is not two numbers */
         out[i] = d;
         p = end;
     }
@@ -44,33 +43,32 @@ static int numbers(const char *v, int n, double lo, double hi, int lo_open, doub
     return *p ? -1 : 0;
 }
 
-static int on_key(void *user, const char *sec, const char *key, const char *v)
+static int on_section(void *user, const char *sec, int line, char *err, size_t errsz)
+{
+    (void)user;
+    (void)line;
+    if (strcmp(sec, "camera")) return lindy_cfg_fail(err, errsz, "[%s]: unknown section (a calibration file has [camera] only)", sec);
+    return 0;
+}
+
+static int on_key(void *user, const char *sec, const char *key, const char *v, int line, char *err, size_t errsz)
 {
     ctx_t *x = user;
-    if (strcmp(sec, "camera")) {
-        snprintf(x->msg, sizeof x->msg, "[%s]: unknown section (a calibration file has [camera] only)", sec);
-        return x->failed = 1, 0;
-    }
+    (void)sec;
+    (void)line;
     int k = 0;
     while (k < NKEYS && strcmp(key, k_keys[k].name)) k++;
-    if (k == NKEYS) {
-        snprintf(x->msg, sizeof x->msg,
-                 "[camera] %s: unknown key (known: width_px, height_px, fx, fy, cx, cy, k1, k2, pos_m, rot_row1, rot_row2, "
-                 "rot_row3)", key);
-        return x->failed = 1, 0;
-    }
-    if (x->seen[k]) {
-        snprintf(x->msg, sizeof x->msg, "[camera] %s: given twice", key);
-        return x->failed = 1, 0;
-    }
+    if (k == NKEYS)
+        return lindy_cfg_fail(err, errsz,
+                              "[camera] %s: unknown key (known: width_px, height_px, fx, fy, cx, cy, k1, k2, pos_m, rot_row1, "
+                              "rot_row2, rot_row3)",
+                              key);
     double d[3];
     if (numbers(v, k_keys[k].n, k_keys[k].lo, k_keys[k].hi, k_keys[k].lo_open, d) ||
-        ((k == K_W || k == K_H) && d[0] != floor(d[0]))) {
-        snprintf(x->msg, sizeof x->msg, "[camera] %s = '%s': expected %d number%s in %s%g, %g]%s", key, v, k_keys[k].n,
-                 k_keys[k].n > 1 ? "s" : "", k_keys[k].lo_open ? "(" : "[", k_keys[k].lo, k_keys[k].hi,
-                 k == K_W || k == K_H ? ", an integer" : "");
-        return x->failed = 1, 0;
-    }
+        ((k == K_W || k == K_H) && d[0] != floor(d[0])))
+        return lindy_cfg_fail(err, errsz, "[camera] %s = '%s': expected %d number%s in %s%g, %g]%s", key, v, k_keys[k].n,
+                              k_keys[k].n > 1 ? "s" : "", k_keys[k].lo_open ? "(" : "[", k_keys[k].lo, k_keys[k].hi,
+                              k == K_W || k == K_H ? ", an integer" : "");
     x->seen[k] = 1;
     lindy_camera_params_t *c = x->cam;
     switch (k) {
@@ -85,7 +83,7 @@ static int on_key(void *user, const char *sec, const char *key, const char *v)
     case K_POS: for (int i = 0; i < 3; i++) c->pos_m[i] = (lindy_real_t)d[i]; break;
     default: for (int i = 0; i < 3; i++) c->rot[3 * (k - K_ROT1) + i] = (lindy_real_t)d[i]; break;
     }
-    return 1;
+    return 0;
 }
 
 /* R^T R = I within tol and det R > 0: a rotation, not a reflection or a typo. */
@@ -113,9 +111,8 @@ int lindy_conf_camera_load(lindy_camera_params_t *cam, const char *path, char *e
     ctx_t x;
     memset(&x, 0, sizeof x);
     x.cam = &c;
-    const int line = ini_parse_string(buf, on_key, &x);
-    if (line != 0)
-        return lindy_cfg_fail(err, errsz, "%s:%d: %s", path, line, x.failed ? x.msg : "syntax error");
+    static const lindy_ini_handler_t h = { on_section, on_key };
+    if (lindy_ini_parse(buf, path, &h, &x, err, errsz)) return -1;
     for (int k = 0; k < NKEYS; k++)
         if (!x.seen[k]) return lindy_cfg_fail(err, errsz, "%s: [camera] %s: missing (every key is required)", path, k_keys[k].name);
     if (!is_rotation(c.rot, 1e-6))

@@ -4,9 +4,10 @@
  * an error into the caller's buffer and one syntax for a number, so that every
  * file and command line is judged alike.
  *
- * A scenario file (DESIGN §5) is one text for several owners. Each owner's
- * loader takes its own sections into its own struct and skips the sections of
- * the others by name, without reading their keys: the plant
+ * A scenario file (DESIGN §5) is one text for several owners, read by one
+ * strict INI reader (conf_ini.h) whose rules are the syntax of every file.
+ * Each owner's loader takes its own sections into its own struct and skips
+ * the sections of the others by name, without reading their keys: the plant
  * (sim/plant_config.h) never sees the controller's options, and the firmware
  * (tools/ctl/ctl_config.h) never links the plant's parser. A section nobody
  * owns is an error in every loader.
@@ -17,6 +18,15 @@
 #include <stddef.h>
 
 #define LINDY_CFG_FILE_MAX 65536 /**< largest scenario file read (bytes) */
+
+/** The longest run a scenario may ask for, simulated seconds: [scenario] duration_s, and the
+ *  controller's whole run plan (tools/ctl/ctl_config.h), are refused beyond it. lindy-run keeps
+ *  every telemetry and ground-truth message of a run in memory, 500 of each per simulated second
+ *  (0.38 MB): an hour is 1.4 GB, the day the files once allowed (86400 s) 33 GB, more than a
+ *  host has, and the plant ran out of its own --duration range first ("no telemetry received"). */
+#define LINDY_CFG_RUN_MAX_S 3600.0
+
+#define LINDY_CFG_NAME_MAX 127 /**< characters of [scenario] name (the tools keep it in 128 bytes) */
 
 /** Owners of a section (bits). */
 #define LINDY_CFG_OWNER_PLANT 1u /**< lindy-plant: [noise], [plant], [camera], [fault.N] */

@@ -9,12 +9,17 @@
 #include <string.h>
 
 #include "conf/conf_text.h"
+#include "kin/kin.h"
 
 #define KNOWN_KEYS                                                                                                  \
     "type, size_m, planes, rotate_x_deg, offset_m, peak_speed_mps, peak_accel_mps2, theta_amp_rad, freq_ratio, "   \
     "waypoints, repeat, jerk_mps3, theta_speed_radps, theta_accel_radps2, theta_jerk_radps3, hold_s"
 
-static const char *const k_list_keys[] = { "type", "planes", "offset_m", "freq_ratio", "waypoints", "repeat" };
+static const char *const k_keys[LINDY_TRAJ_CONFIG_NKEYS] = {
+    "type",      "size_m", "planes",    "rotate_x_deg",      "offset_m",           "peak_speed_mps",    "peak_accel_mps2",
+    "theta_amp_rad", "freq_ratio", "waypoints", "repeat", "jerk_mps3", "theta_speed_radps", "theta_accel_radps2",
+    "theta_jerk_radps3", "hold_s",
+};
 
 /* The keys that take one number, and where each goes. */
 static lindy_real_t *num_field(lindy_traj_spec_t *t, const char *key)
@@ -32,13 +37,70 @@ static lindy_real_t *num_field(lindy_traj_spec_t *t, const char *key)
     return NULL;
 }
 
-int lindy_traj_config_key_known(const char *key)
+static int key_index(const char *key)
 {
-    lindy_traj_spec_t scratch;
-    if (!key) return 0;
-    if (num_field(&scratch, key)) return 1;
-    for (size_t i = 0; i < sizeof k_list_keys / sizeof k_list_keys[0]; i++)
-        if (!strcmp(key, k_list_keys[i])) return 1;
+    for (int i = 0; key && i < LINDY_TRAJ_CONFIG_NKEYS; i++)
+        if (!strcmp(key, k_keys[i])) return i;
+    return -1;
+}
+
+int lindy_traj_config_key_known(const char *key) { return key_index(key) >= 0; }
+
+void lindy_traj_lines_note(lindy_traj_lines_t *l, const char *key, int line)
+{
+    const int i = key_index(key);
+    if (l && i >= 0) l->key[i] = line;
+}
+
+int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why)
+{
+    if (!l) return 0;
+    for (int i = 0; why && i < LINDY_TRAJ_CONFIG_NKEYS; i++) {
+        const size_t n = strlen(k_keys[i]);
+        if (l->key[i] && !strncmp(why, k_keys[i], n) && why[n] == ':') return l->key[i];
+    }
+    return l->header;
+}
+
+/* Why pose x is not one the robot can take, or NULL. */
+static const char *unreachable(const lindy_model_t *m, const lindy_real_t x[4], int *axis)
+{
+    static lindy_kin_t k; /* large; read before any cycle runs */
+    *axis = -1;
+    for (int i = 0; i < 4; i++)
+        if (!(x[i] >= m->p.work_min[i] && x[i] <= m->p.work_max[i])) {
+            *axis = i;
+            return "outside the workspace box";
+        }
+    const int rc = lindy_kin_ikm(m, x, &k);
+    if (rc == LINDY_OK) return NULL;
+    return rc == LINDY_ERR_SINGULAR ? "a leg is singular there (IKM)" : "a leg cannot reach it (IKM)";
+}
+
+int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz)
+{
+    static const char axis_name[4][6] = { "x", "y", "z", "theta" };
+    if (!t || !m) return lindy_cfg_fail(err, errsz, "nothing planned");
+    const double t_end = (double)lindy_traj_duration(t);
+    if (!isfinite(t_end) || t_end < 0) return lindy_cfg_fail(err, errsz, "the motion's duration is not finite");
+    const long n = (long)ceil(t_end / LINDY_PERIOD_S);
+    for (long i = 0; i <= n; i++) {
+        const double ts = i < n ? (double)i * LINDY_PERIOD_S : t_end;
+        lindy_real_t x[4];
+        int axis;
+        if (lindy_traj_eval(t, (lindy_real_t)ts, x, NULL, NULL) != LINDY_OK)
+            return lindy_cfg_fail(err, errsz, "cannot be evaluated at t = %.3f s of the motion", ts);
+        const char *why = unreachable(m, x, &axis);
+        if (!why) continue;
+        char box[96] = "";
+        if (axis >= 0)
+            snprintf(box, sizeof box, ": %s not in [%g, %g] of %s", axis_name[axis], (double)m->p.work_min[axis],
+                     (double)m->p.work_max[axis], m->p.name);
+        return lindy_cfg_fail(err, errsz,
+                              "leaves the workspace at t = %.3f s of the motion: pose x y z theta = %.4f %.4f "
+                              "%.4f %.4f (m, rad), %s%s",
+                              ts, (double)x[0], (double)x[1], (double)x[2], (double)x[3], why, box);
+    }
     return 0;
 }
 

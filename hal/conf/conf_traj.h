@@ -22,19 +22,47 @@
  *   repeat = 1            integer in [1, LINDY_TRAJ_MAX_REPEAT]
  * A key is judged by its syntax here; the ranges that depend on other keys
  * (limits the path cannot keep, too few waypoints) are the planner's
- * (lindy_traj_init()), which names the key in its reason.
+ * (lindy_traj_init()), which names the key in its reason, and where the path
+ * goes is lindy_traj_config_check_reach()'s: a planned motion that leaves the
+ * robot's workspace is refused before anything moves.
  */
 #ifndef LINDY_HAL_CONF_TRAJ_H
 #define LINDY_HAL_CONF_TRAJ_H
 
 #include <stddef.h>
 
+#include "robot/model.h"
 #include "traj/traj.h"
+
+#define LINDY_TRAJ_CONFIG_NKEYS 16 /**< [trajectory] keys */
 
 /** Sets one [trajectory] key from its text. 0, or -1 with "[trajectory] key = 'value': ..." in err. */
 int lindy_traj_config_set(lindy_traj_spec_t *spec, const char *key, const char *value, char *err, size_t errsz);
 
 /** Whether key is a [trajectory] key. */
 int lindy_traj_config_key_known(const char *key);
+
+/** Where a file's [trajectory] section and its keys are, so that the planner's verdict is
+ *  reported at the line of the key its reason names ("size_m: must be > 0"). */
+typedef struct {
+    int header;                          /**< line of [trajectory], 0 when the file has none */
+    int key[LINDY_TRAJ_CONFIG_NKEYS];    /**< line of each key, 0 when absent */
+} lindy_traj_lines_t;
+
+/** Notes the line of a [trajectory] key (unknown keys are ignored). */
+void lindy_traj_lines_note(lindy_traj_lines_t *l, const char *key, int line);
+
+/** The line of the key a planner's reason starts with ("key: ..."), else the section's header;
+ *  0 when the file has no [trajectory]. */
+int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why);
+
+/**
+ * Whether the planned motion t stays where the robot of model m can go: its pose at every
+ * LINDY_PERIOD_S from 0 and at its end lies in the parameter set's workspace box (work_min,
+ * work_max, position and theta) and the IKM reaches it (core/kin/kin.h). 0, or -1 with the
+ * first instant and pose at fault in err ("leaves the workspace at t = 0.250 s of the motion:
+ * ..."), for the caller to put after "file:line: [trajectory]: ".
+ */
+int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz);
 
 #endif /* LINDY_HAL_CONF_TRAJ_H */

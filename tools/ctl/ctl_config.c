@@ -3,15 +3,16 @@
 #include "ctl_config.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "conf/conf_camera.h"
+#include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
+#include "kin/kin.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
@@ -45,6 +46,11 @@ double lindy_ctl_plan_max_s(double duration_s, double settle_s, double hold_s, d
     /* the cycle's approach: a cosine blend of length d over T peaks at pi^2 d / (2 T^2) */
     const double approach = fmax(LINDY_CTL_APPROACH_MIN_S, sqrt(M_PI * M_PI * sqrt(d2) / (2.0 * LINDY_CTL_APPROACH_ACCEL)));
     return fmax(duration_s, approach + settle_s + traj_s + hold_s);
+}
+
+double lindy_ctl_plan_min_s(double duration_s, double settle_s, double hold_s, double traj_s)
+{
+    return fmax(duration_s, LINDY_CTL_APPROACH_MIN_S + settle_s + traj_s + hold_s);
 }
 
 const char *lindy_space_name(lindy_space_t s)
@@ -100,12 +106,10 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     }
     for (int i = 0; i < NNUM; i++) {
         if (strcmp(key, g_num[i].key)) continue;
-        char *end;
-        errno = 0;
-        const double d = strtod(v, &end);
-        while (*end == ' ' || *end == '\t') end++;
+        double d = 0;
+        const int bad = lindy_cfg_number(v, &d) != 0;
         const int below = g_num[i].lo_open ? !(d > g_num[i].lo) : !(d >= g_num[i].lo);
-        if (end == v || *end || errno || !isfinite(d) || below || d > g_num[i].hi)
+        if (bad || below || d > g_num[i].hi)
             return lindy_cfg_fail(err, errsz, "[controller] %s = '%s': expected a number in %s%g, %g]", key, v,
                                   g_num[i].lo_open ? "(" : "[", g_num[i].lo, g_num[i].hi);
         *(double *)((char *)c + g_num[i].off) = d;
@@ -119,28 +123,26 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
                           key);
 }
 
-typedef struct {
-    lindy_ctl_config_t *c;
-    char msg[512];
-    int failed;
-} ini_ctx_t;
-
 /* [scenario]: the keys the controller takes; seed is the plant's (its noise and faults). */
 static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, char *err, size_t errsz)
 {
     if (!strcmp(key, "name")) {
+        if (strlen(v) > LINDY_CFG_NAME_MAX)
+            return lindy_cfg_fail(err, errsz, "[scenario] name: longer than %d characters", LINDY_CFG_NAME_MAX);
         snprintf(c->name, sizeof c->name, "%s", v);
         return 0;
     }
     if (!strcmp(key, "robot")) {
-        if (!lindy_params_find(v)) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro or delta", v);
+        if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
+            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro or delta", v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     }
     if (!strcmp(key, "duration_s")) {
         double d;
-        if (lindy_cfg_number(v, &d) || !(d > 0) || d > 86400)
-            return lindy_cfg_fail(err, errsz, "[scenario] duration_s = '%s': expected a number in (0, 86400]", v);
+        if (lindy_cfg_number(v, &d) || !(d > 0) || d > LINDY_CFG_RUN_MAX_S)
+            return lindy_cfg_fail(err, errsz, "[scenario] duration_s = '%s': expected a number in (0, %g] (the longest run)", v,
+                                  LINDY_CFG_RUN_MAX_S);
         c->duration_s = d;
         return 0;
     }
@@ -148,34 +150,32 @@ static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, c
     return lindy_cfg_fail(err, errsz, "[scenario] %s: unknown key (known: name, robot, duration_s, seed)", key);
 }
 
-static int on_key(void *user, const char *sec, const char *key, const char *v)
+static int on_section(void *user, const char *sec, int line, char *err, size_t errsz)
 {
-    ini_ctx_t *x = user;
-    const unsigned owner = lindy_cfg_section_owner(sec);
-    int rc = 0;
-    if (!owner) rc = lindy_cfg_fail(x->msg, sizeof x->msg, "[%s]: unknown section (known: " LINDY_CFG_SECTIONS ")", sec);
-    else if (!(owner & LINDY_CFG_OWNER_CTL)) rc = 0; /* the plant's: not read here */
-    else if (!strcmp(sec, "scenario")) rc = scenario_key(x->c, key, v, x->msg, sizeof x->msg);
-    else if (!strcmp(sec, "trajectory")) rc = lindy_traj_config_set(&x->c->traj, key, v, x->msg, sizeof x->msg);
-    else if (!strcmp(sec, "observer")) rc = lindy_conf_observer_set(&x->c->ob, key, v, x->msg, sizeof x->msg);
-    else rc = controller_key(x->c, key, v, x->msg, sizeof x->msg);
-    if (rc < 0) {
-        x->failed = 1;
-        return 0;
+    lindy_ctl_config_t *c = user;
+    if (!lindy_cfg_section_owner(sec)) return lindy_cfg_fail(err, errsz, "[%s]: unknown section (known: " LINDY_CFG_SECTIONS ")", sec);
+    if (!strcmp(sec, "trajectory")) c->traj_lines.header = line;
+    return 0;
+}
+
+static int on_key(void *user, const char *sec, const char *key, const char *v, int line, char *err, size_t errsz)
+{
+    lindy_ctl_config_t *c = user;
+    if (!(lindy_cfg_section_owner(sec) & LINDY_CFG_OWNER_CTL)) return 0; /* the plant's: not read here */
+    if (!strcmp(sec, "scenario")) return scenario_key(c, key, v, err, errsz);
+    if (!strcmp(sec, "trajectory")) {
+        lindy_traj_lines_note(&c->traj_lines, key, line);
+        return lindy_traj_config_set(&c->traj, key, v, err, errsz);
     }
-    return 1;
+    if (!strcmp(sec, "observer")) return lindy_conf_observer_set(&c->ob, key, v, err, errsz);
+    return controller_key(c, key, v, err, errsz);
 }
 
 int lindy_ctl_config_load_string(lindy_ctl_config_t *c, const char *text, const char *name, char *err, size_t errsz)
 {
+    static const lindy_ini_handler_t h = { on_section, on_key };
     snprintf(c->path, sizeof c->path, "%s", name);
-    ini_ctx_t x;
-    memset(&x, 0, sizeof x);
-    x.c = c;
-    const int line = ini_parse_string(text, on_key, &x);
-    if (line == 0) return 0;
-    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", name, line, x.msg);
-    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", name, line);
+    return lindy_ini_parse(text, name, &h, c, err, errsz);
 }
 
 int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz)
@@ -192,13 +192,34 @@ int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *
     return 0;
 }
 
+/* A [trajectory] verdict at its line: "file:line: [trajectory]: why", or "(defaults)" without the section. */
+static int traj_fail(const lindy_ctl_config_t *c, int line, const char *why, char *err, size_t errsz)
+{
+    if (line > 0) return lindy_cfg_fail(err, errsz, "%s:%d: [trajectory]: %s", c->path, line, why);
+    return lindy_cfg_fail(err, errsz, "%s: [trajectory] (defaults): %s", c->path, why);
+}
+
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 {
-    static lindy_traj_t t; /* large; the configuration is read before the cycle starts */
+    static lindy_traj_t t;     /* large; the configuration is read before the cycle starts */
+    static lindy_model_t m;
     const lindy_robot_params_t *p = lindy_params_find(c->robot);
     if (!p) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': unknown", c->robot);
     const char *why = NULL;
     if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK)
-        return lindy_cfg_fail(err, errsz, "%s: [trajectory]: %s", c->path, why ? why : "cannot be planned");
+        return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, why), why ? why : "cannot be planned", err, errsz);
+    if (lindy_model_init(&m, p, NULL) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': no model", c->robot);
+    char msg[448];
+    /* where the motion goes: refused here, before the drives are enabled, rather than by the
+     * safety monitor's workspace stop in the middle of the run */
+    if (lindy_traj_config_check_reach(&t, &m, msg, sizeof msg))
+        return traj_fail(c, c->traj_lines.header, msg, err, errsz);
+    const double traj_s = (double)lindy_traj_duration(&t);
+    const double plan_s = lindy_ctl_plan_max_s(c->duration_s, c->settle_s, c->hold_s, traj_s, p);
+    if (!(plan_s <= LINDY_CFG_RUN_MAX_S)) {
+        snprintf(msg, sizeof msg, "the run plan takes up to %.1f s (the motion %.1f s, with the approach, settle_s and hold_s), "
+                 "longer than the longest run, %g s", plan_s, traj_s, LINDY_CFG_RUN_MAX_S);
+        return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, "repeat:"), msg, err, errsz);
+    }
     return lindy_conf_observer_check(&c->ob, err, errsz);
 }

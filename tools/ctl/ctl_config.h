@@ -2,12 +2,16 @@
  * controller reads it. The controller's loader reads only the sections it
  * owns (hal/conf/conf_text.h) and skips the plant's ([noise], [plant],
  * [camera], [fault.N]) unread, so the firmware links no parser of the plant:
- *   [scenario]   name, robot (a parameter set of core/robot), duration_s
- *                (0, 86400]; seed is the plant's
+ *   [scenario]   name (at most LINDY_CFG_NAME_MAX characters), robot (a parameter set of
+ *                core/robot), duration_s (0, LINDY_CFG_RUN_MAX_S]; seed is the plant's
  *   [trajectory] every key, by the one reader of them (hal/conf/conf_traj.h),
  *                so that the controller plans the motion the plant's playback
- *                source and lindy-observe play; a spec the planner refuses is
- *                refused, naming the reason, before the drives are touched
+ *                source and lindy-observe play. Refused before the drives are
+ *                touched (lindy_ctl_config_check()), at the line of the key or
+ *                the section: a spec the planner refuses, naming its reason; a
+ *                motion that leaves the parameter set's workspace box or that
+ *                the IKM cannot reach, naming the first instant and pose; a run
+ *                plan (lindy_ctl_plan_max_s()) longer than LINDY_CFG_RUN_MAX_S
  *   [observer]   hal/conf/conf_observer.h
  * The camera the controller believes in is the parameter set's, or the one of
  * a calibration file (--calibration FILE, hal/conf/conf_camera.h); lindy-run
@@ -40,7 +44,8 @@
  *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
  *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
- * Any other section or key, or a bad value, is an error naming file:line.
+ * The file's syntax is hal/conf/conf_ini.h's. Any other section or key, or a
+ * bad value, is an error naming file:line.
  */
 #ifndef LINDY_TOOLS_CTL_CONFIG_H
 #define LINDY_TOOLS_CTL_CONFIG_H
@@ -48,16 +53,19 @@
 #include <stddef.h>
 
 #include "conf/conf_observer.h"
+#include "conf/conf_text.h"
+#include "conf/conf_traj.h"
 #include "robot/robot_params.h"
 #include "traj/traj.h"
 
 typedef enum { LINDY_SPACE_LCS = 0, LINDY_SPACE_BS, LINDY_SPACE_ES, LINDY_SPACE_EE, LINDY_SPACE_JOINT } lindy_space_t;
 
 typedef struct {
-    char name[128];                /**< [scenario] name */
+    char name[LINDY_CFG_NAME_MAX + 1]; /**< [scenario] name */
     char robot[32];                /**< [scenario] robot */
     double duration_s;             /**< [scenario] duration_s: from READY to the end of the run */
     lindy_traj_spec_t traj;        /**< [trajectory] */
+    lindy_traj_lines_t traj_lines; /**< where [trajectory] and its keys are in the file, for messages */
     lindy_conf_observer_t ob;      /**< [observer] */
     lindy_space_t space;
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
@@ -81,7 +89,9 @@ int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, si
  *  0 or -1 with err. */
 int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz);
 
-/** Cross-checks the configuration (robot known, trajectory plannable, observer options). 0 or -1 with err. */
+/** Cross-checks the configuration (robot known; trajectory plannable, inside the workspace and
+ *  reachable, its run plan at most LINDY_CFG_RUN_MAX_S; observer options). 0 or -1 with
+ *  "file:line: ..." in err. */
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz);
 
 const char *lindy_space_name(lindy_space_t s);
@@ -96,6 +106,11 @@ const char *lindy_space_name(lindy_space_t s);
  *  robot's workspace box, the farthest it can start from), the settle, the whole trajectory of
  *  traj_s and the hold need, since the cycle never cuts the path (core/cycle/cycle.h). */
 double lindy_ctl_plan_max_s(double duration_s, double settle_s, double hold_s, double traj_s, const lindy_robot_params_t *p);
+
+/** The shortest the run can take from READY, s: duration_s, or the shortest approach, the
+ *  settle, the whole trajectory and the hold. A plant-time instant before it falls within every
+ *  run of the plan, since READY comes at or after the plant's start. */
+double lindy_ctl_plan_min_s(double duration_s, double settle_s, double hold_s, double traj_s);
 
 /** The drives' torque-lag time constant, their data sheet's figure (the emulated drives': sim/drive/drive402.h). */
 #define LINDY_CTL_DRIVE_LAG_S 0.0002

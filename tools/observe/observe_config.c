@@ -1,10 +1,10 @@
 /* lindy-observe configuration; see observe_config.h. */
 #include "observe_config.h"
 
-#include <ini.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 
 void lindy_observe_config_defaults(lindy_observe_config_t *c)
@@ -28,32 +28,20 @@ static int set_observer_key(lindy_observe_config_t *c, const char *sec, const ch
     return lindy_conf_observer_set(&c->ob, key, v, err, errsz);
 }
 
-typedef struct {
-    lindy_observe_config_t *c;
-    char msg[512];
-    int failed;
-} ini_ctx_t;
-
-static int on_key(void *user, const char *sec, const char *key, const char *v)
+static int on_key(void *user, const char *sec, const char *key, const char *v, int line, char *err, size_t errsz)
 {
-    ini_ctx_t *x = user;
-    if (set_observer_key(x->c, sec, key, v, x->msg, sizeof x->msg) < 0) {
-        x->failed = 1;
-        return 0;
-    }
-    return 1;
+    (void)line;
+    return set_observer_key(user, sec, key, v, err, errsz) < 0 ? -1 : 0;
 }
 
 int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char *err, size_t errsz)
 {
     static char buf[LINDY_CFG_FILE_MAX + 2];
+    static const lindy_ini_handler_t h = { NULL, on_key };
     if (lindy_cfg_read_file(path, buf, err, errsz)) return -1;
+    /* the plant's loader judges the text's syntax and sections first; this pass takes the observer's keys */
     if (lindy_plant_config_load_string(&c->plant, buf, path, err, errsz)) return -1;
-    ini_ctx_t x = { c, "", 0 };
-    const int line = ini_parse_string(buf, on_key, &x);
-    if (line == 0) return 0;
-    if (x.failed) return lindy_cfg_fail(err, errsz, "%s:%d: %s", path, line, x.msg);
-    return lindy_cfg_fail(err, errsz, "%s:%d: syntax error", path, line);
+    return lindy_ini_parse(buf, path, &h, c, err, errsz);
 }
 
 int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, char *err, size_t errsz)

@@ -10,12 +10,13 @@
 #include <stddef.h>
 
 #include "conf/conf_observer.h"
+#include "conf/conf_text.h"
 #include "plant_config.h"
 
 typedef struct {
     lindy_plant_config_t plant;
     lindy_conf_observer_t ob; /**< [observer] */
-    char name[128];           /**< [scenario] name */
+    char name[LINDY_CFG_NAME_MAX + 1]; /**< [scenario] name (its length is the plant's loader's) */
 } lindy_observe_config_t;
 
 /** Defaults (the plant's, the observer's, camera on, source playback). */
