@@ -177,7 +177,7 @@ int lindy_ini_parse(const char *text, const char *name, const lindy_ini_handler_
         line++;
     }
     if (r.nsec == 0)
-        return lindy_cfg_fail(err, errsz, "%s:%d: no section: the file is empty or holds only comments (a scenario says what it runs)",
-                              r.name, line);
+        return lindy_cfg_fail(err, errsz, "%s:1: no section: the file is empty or holds only comments (a scenario says what it runs)",
+                              r.name);
     return 0;
 }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "conf/conf_text.h"
+#include "ctrl/safety.h"
 #include "kin/kin.h"
 
 #define KNOWN_KEYS                                                                                                  \
@@ -62,15 +63,30 @@ int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why)
     return l->header;
 }
 
-/* Why pose x is not one the robot can take, or NULL. */
-static const char *unreachable(const lindy_model_t *m, const lindy_real_t x[4], int *axis)
+/* The box the safety monitor holds the pose estimate in (core/ctrl/safety.h): the parameter
+ * set's, widened by the default workspace_margin_m, on theta by margin / 0.1 m rad. A reference
+ * outside it would have the robot stopped as soon as it followed. */
+static void supervised_box(const lindy_model_t *m, lindy_real_t lo[4], lindy_real_t hi[4])
+{
+    lindy_sm_opts_t so;
+    lindy_sm_defaults(&so);
+    for (int i = 0; i < 4; i++) {
+        const lindy_real_t margin = i == 3 ? so.workspace_margin_m / LINDY_R(0.1) : so.workspace_margin_m;
+        lo[i] = m->p.work_min[i] - margin;
+        hi[i] = m->p.work_max[i] + margin;
+    }
+}
+
+/* Why pose x is not one the robot can take, or NULL; *axis is the box's coordinate at fault, or -1. */
+static const char *unreachable(const lindy_model_t *m, const lindy_real_t lo[4], const lindy_real_t hi[4],
+                               const lindy_real_t x[4], int *axis)
 {
     static lindy_kin_t k; /* large; read before any cycle runs */
     *axis = -1;
     for (int i = 0; i < 4; i++)
-        if (!(x[i] >= m->p.work_min[i] && x[i] <= m->p.work_max[i])) {
+        if (!(x[i] >= lo[i] && x[i] <= hi[i])) {
             *axis = i;
-            return "outside the workspace box";
+            return "outside the supervised workspace box";
         }
     const int rc = lindy_kin_ikm(m, x, &k);
     if (rc == LINDY_OK) return NULL;
@@ -83,6 +99,8 @@ int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m,
     if (!t || !m) return lindy_cfg_fail(err, errsz, "nothing planned");
     const double t_end = (double)lindy_traj_duration(t);
     if (!isfinite(t_end) || t_end < 0) return lindy_cfg_fail(err, errsz, "the motion's duration is not finite");
+    lindy_real_t lo[4], hi[4];
+    supervised_box(m, lo, hi);
     const long n = (long)ceil(t_end / LINDY_PERIOD_S);
     for (long i = 0; i <= n; i++) {
         const double ts = i < n ? (double)i * LINDY_PERIOD_S : t_end;
@@ -90,12 +108,12 @@ int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m,
         int axis;
         if (lindy_traj_eval(t, (lindy_real_t)ts, x, NULL, NULL) != LINDY_OK)
             return lindy_cfg_fail(err, errsz, "cannot be evaluated at t = %.3f s of the motion", ts);
-        const char *why = unreachable(m, x, &axis);
+        const char *why = unreachable(m, lo, hi, x, &axis);
         if (!why) continue;
         char box[96] = "";
         if (axis >= 0)
-            snprintf(box, sizeof box, ": %s not in [%g, %g] of %s", axis_name[axis], (double)m->p.work_min[axis],
-                     (double)m->p.work_max[axis], m->p.name);
+            snprintf(box, sizeof box, ": %s not in [%g, %g] (%s's box and the monitor's margin)", axis_name[axis],
+                     (double)lo[axis], (double)hi[axis], m->p.name);
         return lindy_cfg_fail(err, errsz,
                               "leaves the workspace at t = %.3f s of the motion: pose x y z theta = %.4f %.4f "
                               "%.4f %.4f (m, rad), %s%s",

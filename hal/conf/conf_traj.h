@@ -59,7 +59,9 @@ int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why);
 /**
  * Whether the planned motion t stays where the robot of model m can go: its pose at every
  * LINDY_PERIOD_S from 0 and at its end lies in the parameter set's workspace box (work_min,
- * work_max, position and theta) and the IKM reaches it (core/kin/kin.h). 0, or -1 with the
+ * work_max, position and theta) widened by the safety monitor's default margin, the box it
+ * stops the robot outside of (core/ctrl/safety.h: 0.02 m, 0.2 rad), and the IKM reaches it
+ * (core/kin/kin.h). 0, or -1 with the
  * first instant and pose at fault in err ("leaves the workspace at t = 0.250 s of the motion:
  * ..."), for the caller to put after "file:line: [trajectory]: ".
  */

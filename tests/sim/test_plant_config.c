@@ -177,7 +177,8 @@ static void test_out_of_range(void **state)
 {
     (void)state;
     expect_load_error("[noise]\nmass_frac = 1.0\n", "t.ini:2", "[noise] mass_frac", "[0, 0.99]");
-    expect_load_error("[scenario]\nduration_s = 0\n", "[scenario] duration_s", "(0, 86400]", NULL);
+    expect_load_error("[scenario]\nduration_s = 0\n", "[scenario] duration_s", "(0, 3600]", NULL);
+    expect_load_error("[scenario]\nduration_s = 86400\n", "t.ini:2", "[scenario] duration_s", "(0, 3600]");
     expect_load_error("[plant]\ndt_s = 0.01\n", "[plant] dt_s", "(0, 0.002]", NULL);
     expect_load_error("[plant]\nack_timeout_s = 0\n", "[plant] ack_timeout_s", "[0.001, 3600]", NULL);
     expect_load_error("[noise]\npayload_com_z_m = 0.6\n", "[noise] payload_com_z_m", "[-0.5, 0.5]", NULL);
