@@ -97,6 +97,7 @@ static int on_key(reader_t *r, const char *p, const char *end, int line, char *e
     const char *ke = eq;
     while (ke > p && is_blank(ke[-1])) ke--;
     const size_t n = (size_t)(ke - p);
+    if (n == 0) return fail_at(r, line, err, errsz, "'= ...' without a key: a key is letters, digits, '_', '.' or '-'");
     for (size_t i = 0; i < n; i++)
         if (!is_key_char(p[i]))
             return lindy_cfg_fail(err, errsz, "%s:%d: '%.*s': a key is letters, digits, '_', '.' or '-' (no blank)", r->name,
