@@ -230,6 +230,46 @@ static void test_syntax_error(void **state)
 {
     (void)state;
     expect_load_error("[scenario]\nseed 3\n", "t.ini:2", "syntax", NULL);
+    /* the reader's rules (hal/conf/conf_ini.h) hold for the plant's sections too */
+    expect_load_error("[noise]\nmass_frac = 0.1\n  geometry_m = 0.001\n", "t.ini:3", "indented", NULL);
+    expect_load_error("[noise]\nmass_frac = 0.1\nmass_frac = 0.2\n", "t.ini:3", "[noise] mass_frac: given twice", "line 2");
+    expect_load_error("[noise]\n[plant]\n[noise]\n", "t.ini:3", "[noise]: section given twice (first at line 1)", NULL);
+    expect_load_error("; nothing\n", "t.ini:1", "no section", NULL);
+    char name[160];
+    memset(name, 'n', 128);
+    name[128] = 0;
+    char text[400];
+    snprintf(text, sizeof text, "[scenario]\nname = %s\n", name);
+    expect_load_error(text, "t.ini:2", "[scenario] name: longer than 127", NULL);
+    /* a long comment that ends like a key sets nothing */
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    memset(name, 'x', 150);
+    name[150] = 0;
+    snprintf(text, sizeof text, "[scenario]\n; %s%s duration_s = 5\n", name, name + 60);
+    assert_true(strlen(text) > 250);
+    if (lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err)) fail_msg("%s", err);
+    assert_true(c.duration_s == 3.0);
+}
+
+/* A motion the robot cannot make is refused at load and by the check, whatever the source. */
+static void test_trajectory_reach(void **state)
+{
+    (void)state;
+    expect_load_error("[scenario]\nseed = 1\n[trajectory]\ntype = circle\nsize_m = 10\n", "t.ini:3",
+                      "[trajectory]: leaves the workspace at t = ", "x not in [-0.17, 0.17]");
+    expect_load_error("[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0; 0 0 -0.2 0\n", "t.ini:1", "leaves the workspace",
+                      "z not in");
+    expect_load_error("[trajectory]\ntype = hold\noffset_m = 0 0 0.2\n", "t.ini:1", "leaves the workspace at t = 0.000 s", NULL);
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    c.traj.theta_amp_rad = (lindy_real_t)0.9;
+    c.traj.theta_speed_radps = 1000;
+    c.traj.theta_accel_radps2 = 1e6;
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+    if (!strstr(err, "[trajectory]: leaves the workspace") || !strstr(err, "theta not in [-0.7, 0.7]")) fail_msg("%s", err);
 }
 
 static void test_check(void **state)
@@ -319,6 +359,13 @@ static void test_fault_sections(void **state)
         assert_ptr_equal(lindy_plant_config_fault(&c, number[i]), f);
     }
     assert_null(lindy_plant_config_fault(&c, 8));
+    /* each section keeps its header's line, for the checks made after the load (lindy-run's) */
+    static const int header[7] = { 3, 7, 12, 16, 19, 23, 25 };
+    for (int i = 0; i < 7; i++) assert_int_equal(c.faults[i].line, header[i]);
+    /* a fault that may start after the run is refused; one that starts before its end is not */
+    assert_int_equal(lindy_fault_check_run(&c.faults[0], 0.81, err, sizeof err), 0);
+    assert_int_equal(lindy_fault_check_run(&c.faults[0], 0.8, err, sizeof err), -1);
+    if (!strstr(err, "[fault.1] at_s = 0.8: not within the run") || !strstr(err, "might never fire")) fail_msg("%s", err);
     assert_string_equal(lindy_fault_kind_name(LINDY_FAULT_FRAME_CORRUPT), "frame_corrupt");
     assert_string_equal(lindy_fault_kind_name(99), "?");
     /* the largest table */
@@ -461,6 +508,10 @@ static void test_cli_overrides(void **state)
     assert_string_equal(c.lcm_url, "udpm://239.255.76.67:7701?ttl=0");
     assert_string_equal(c.log_path, "/tmp/x.log");
     assert_int_equal(c.quiet, 1);
+    /* the plant's own run may outlast the longest scenario (lindy-run adds the controller's boot) */
+    const char *longer[] = { "lindy-plant", "--duration", "3602" };
+    if (from_args(&c, err, sizeof err, 3, longer)) fail_msg("%s", err);
+    assert_true(c.duration_s == 3602);
 }
 
 static void expect_args_error(const char *word, int argc, const char **argv)
@@ -480,6 +531,8 @@ static void test_cli_errors(void **state)
     expect_args_error("unknown option '--bogus'", 2, a1);
     expect_args_error("--mode: [plant] mode = 'bogus'", 3, a2);
     expect_args_error("--duration: [scenario] duration_s = '-1'", 3, a3);
+    const char *a9[] = { "p", "--duration", "86401" };
+    expect_args_error("(0, 86400]", 3, a9);
     expect_args_error("needs a value", 2, a4);
     expect_args_error("unexpected argument 'stray'", 2, a5);
     expect_args_error("/nonexistent.ini: cannot open", 3, a6);
@@ -498,7 +551,7 @@ int main(void)
         cmocka_unit_test(test_missing_keys_keep_defaults), cmocka_unit_test(test_foreign_sections_skipped),
         cmocka_unit_test(test_unknown_section),  cmocka_unit_test(test_unknown_key),
         cmocka_unit_test(test_bad_number),       cmocka_unit_test(test_out_of_range),
-        cmocka_unit_test(test_trajectory_keys),
+        cmocka_unit_test(test_trajectory_keys),  cmocka_unit_test(test_trajectory_reach),
         cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_syntax_error),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_cli_overrides),
         cmocka_unit_test(test_cli_errors),       cmocka_unit_test(test_fault_sections),
