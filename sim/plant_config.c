@@ -240,7 +240,7 @@ static const char *traj_refused(const lindy_plant_config_t *c)
     const char *why = NULL;
     if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK) return why ? why : "cannot be planned";
     if (lindy_model_init(&m, p, NULL) != LINDY_OK) return "the robot has no model";
-    if (lindy_traj_config_check_reach(&t, &m, why_reach, sizeof why_reach)) return why_reach;
+    if (lindy_traj_config_check_motion(&t, &m, why_reach, sizeof why_reach)) return why_reach;
     return NULL;
 }
 

@@ -14,7 +14,7 @@
  *              lindy_plant_config_check() whatever the source, so a path the
  *              planner refuses is an error naming the key's line, and one that
  *              leaves the robot's workspace box or reach an error naming the
- *              section's (hal/conf/conf_traj.h lindy_traj_config_check_reach()).
+ *              section's (hal/conf/conf_traj.h lindy_traj_config_check_motion()).
  *              --traj NAME replaces the whole section by a thesis motion.
  *   [noise]    geometry_m = 0 [0, 0.01], mass_frac = 0 [0, 0.99], and the
  *              plant's own keys (plant_geom.h):

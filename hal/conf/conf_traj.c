@@ -93,12 +93,14 @@ static const char *unreachable(const lindy_model_t *m, const lindy_real_t lo[4],
     return rc == LINDY_ERR_SINGULAR ? "a leg is singular there (IKM)" : "a leg cannot reach it (IKM)";
 }
 
-int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz)
+int lindy_traj_config_check_motion(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz)
 {
     static const char axis_name[4][6] = { "x", "y", "z", "theta" };
     if (!t || !m) return lindy_cfg_fail(err, errsz, "nothing planned");
     const double t_end = (double)lindy_traj_duration(t);
     if (!isfinite(t_end) || t_end < 0) return lindy_cfg_fail(err, errsz, "the motion's duration is not finite");
+    if (t_end > LINDY_CFG_RUN_MAX_S)
+        return lindy_cfg_fail(err, errsz, "the motion lasts %.1f s, longer than the longest run (%g s)", t_end, LINDY_CFG_RUN_MAX_S);
     lindy_real_t lo[4], hi[4];
     supervised_box(m, lo, hi);
     const long n = (long)ceil(t_end / LINDY_PERIOD_S);

@@ -23,8 +23,9 @@
  * A key is judged by its syntax here; the ranges that depend on other keys
  * (limits the path cannot keep, too few waypoints) are the planner's
  * (lindy_traj_init()), which names the key in its reason, and where the path
- * goes is lindy_traj_config_check_reach()'s: a planned motion that leaves the
- * robot's workspace is refused before anything moves.
+ * goes is lindy_traj_config_check_motion()'s: a planned motion that leaves the
+ * robot's workspace, or outlasts the longest run, is refused before anything
+ * moves.
  */
 #ifndef LINDY_HAL_CONF_TRAJ_H
 #define LINDY_HAL_CONF_TRAJ_H
@@ -57,7 +58,8 @@ void lindy_traj_lines_note(lindy_traj_lines_t *l, const char *key, int line);
 int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why);
 
 /**
- * Whether the planned motion t stays where the robot of model m can go: its pose at every
+ * Whether the planned motion t is one the robot of model m can make in a run: it lasts at
+ * most LINDY_CFG_RUN_MAX_S (conf_text.h), and its pose at every
  * LINDY_PERIOD_S from 0 and at its end lies in the parameter set's workspace box (work_min,
  * work_max, position and theta) widened by the safety monitor's default margin, the box it
  * stops the robot outside of (core/ctrl/safety.h: 0.02 m, 0.2 rad), and the IKM reaches it
@@ -65,6 +67,6 @@ int lindy_traj_lines_find(const lindy_traj_lines_t *l, const char *why);
  * first instant and pose at fault in err ("leaves the workspace at t = 0.250 s of the motion:
  * ..."), for the caller to put after "file:line: [trajectory]: ".
  */
-int lindy_traj_config_check_reach(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz);
+int lindy_traj_config_check_motion(const lindy_traj_t *t, const lindy_model_t *m, char *err, size_t errsz);
 
 #endif /* LINDY_HAL_CONF_TRAJ_H */

@@ -107,7 +107,7 @@ printf '[controller]\nomega_radps = -3\n' >"$OUT/bad4.ini"
 printf '[scenario]\nname = x\n[wobble]\nk = 1\n' >"$OUT/bad5.ini"
 printf '[controller]\nee_noise_m = 0.001\n' >"$OUT/bad6.ini"
 printf '[scenario]\nrobot = quattro\nseeds = 3\n' >"$OUT/bad7.ini"
-for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:4:wobble bad6:2:'noise\] ee_noise_m' bad7:3:seeds; do
+for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:3:wobble bad6:2:'noise\] ee_noise_m' bad7:3:seeds; do
     f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
     msg=$("$CTL" "$OUT/$f.ini" --bus loopback --quiet 2>&1); rc=$?
     if [ $rc -eq 1 ] && grep -q "$f.ini:$line" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))
@@ -115,6 +115,28 @@ for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:4:wob
 done
 if "$RUN" "$OUT/bad1.ini" --bus loopback --out "$OUT/x" --quiet >/dev/null 2>&1; then ko "lindy-run accepted a bad scenario"
 else pass=$((pass + 1)); fi
+# A scenario means what it says (hal/conf/conf_ini.h), refused by lindy-run before anything starts,
+# at the line. A 250-character comment that ends like a key sets nothing (inih split it at 200
+# characters and read the tail): the file is refused at line 5, not at the comment's line 3 as a
+# second duration_s.
+printf '[scenario]\nduration_s = 2\n; %s duration_s = 5\n[controller]\nbogus = 1\n' "$(printf 'x%.0s' $(seq 233))" >"$OUT/long.ini"
+printf '[trajectory]\ntype = circle\n  size_m = 0.1\n' >"$OUT/indent.ini"
+printf '[scenario]\nduration_s = 2\nseed = 3\nduration_s = 5\n' >"$OUT/dupkey.ini"
+printf '[controller]\nspace = lcs\n[scenario]\nseed = 1\n[controller]\nzeta = 1\n' >"$OUT/dupsec.ini"
+printf '; nothing but comments\n\n# and a blank line\n' >"$OUT/empty.ini"
+printf '[scenario]\nduration_s = 1.5\n[trajectory]\ntype = circle\nsize_m = 0.15\nplanes = xy\n[fault.1]\nkind = camera_blackout\nat_s = 5\n' >"$OUT/latefault.ini"
+printf '[scenario]\nduration_s = 1\n[trajectory]\ntype = circle\nsize_m = 10\n' >"$OUT/circle10m.ini"
+printf '[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0; 0 0 -0.3 0\n' >"$OUT/farpoint.ini"
+printf '[scenario]\nduration_s = 86400\n' >"$OUT/day.ini"
+[ "$(sed -n 3p "$OUT/long.ini" | wc -c)" -gt 250 ] || ko "long.ini: the comment line is not longer than 250 characters"
+for b in long:5:bogus indent:3:indented dupkey:4:'given twice (first at line 2)' dupsec:5:'given twice (first at line 1)' \
+         empty:1:'no section' latefault:7:'might never fire' circle10m:3:'leaves the workspace at t = ' \
+         farpoint:1:'z not in' day:2:'(0, 3600\]'; do
+    f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; want=${rest#*:}
+    msg=$("$RUN" "$OUT/$f.ini" --lockstep --bus loopback --out "$OUT/x" --quiet --no-plots 2>&1); rc=$?
+    if [ $rc -eq 1 ] && grep -q "$f.ini:$line: " <<<"$msg" && grep -q -- "$want" <<<"$msg"; then pass=$((pass + 1))
+    else ko "$f: lindy-run rc $rc, message: $msg"; fi
+done
 # The plant's sections are not the controller's: a typo there passes lindy-ctl (it does not read
 # them) and is refused by lindy-run, which reads the file for both owners.
 printf '[noise]\nmass_frak = 0.1\n' >"$OUT/plant_typo.ini"

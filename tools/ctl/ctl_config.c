@@ -212,7 +212,7 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
     char msg[448];
     /* where the motion goes: refused here, before the drives are enabled, rather than by the
      * safety monitor's workspace stop in the middle of the run */
-    if (lindy_traj_config_check_reach(&t, &m, msg, sizeof msg))
+    if (lindy_traj_config_check_motion(&t, &m, msg, sizeof msg))
         return traj_fail(c, c->traj_lines.header, msg, err, errsz);
     const double traj_s = (double)lindy_traj_duration(&t);
     const double plan_s = lindy_ctl_plan_max_s(c->duration_s, c->settle_s, c->hold_s, traj_s, p);
