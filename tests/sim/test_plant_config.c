@@ -262,6 +262,8 @@ static void test_trajectory_reach(void **state)
     expect_load_error("[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0; 0 0 -0.2 0\n", "t.ini:1", "leaves the workspace",
                       "z not in");
     expect_load_error("[trajectory]\ntype = hold\noffset_m = 0 0 0.2\n", "t.ini:1", "leaves the workspace at t = 0.000 s", NULL);
+    /* nor one that outlasts the longest run a scenario may ask for */
+    expect_load_error("[trajectory]\ntype = hold\nhold_s = 3600.5\n", "t.ini:1", "the motion lasts 3600.5 s", "longest run (3600 s)");
     lindy_plant_config_t c;
     char err[512] = "";
     lindy_plant_config_defaults(&c);
