@@ -52,10 +52,12 @@ typedef struct {
 static const num_key_t g_num[] = {
     { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },
     { "image_sigma_px", 1e-6, 100, 0 },       { "encoder_sigma_rad", 1e-12, 0.1, 0 }, { "model_sigma_rad", 0, 0.1, 0 },
-    { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, 20000, 1 },    { "div_resid_px", 1e-6, 1000, 0 },
+    { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, LINDY_PERIOD_US - 1, 1 },    { "div_resid_px", 1e-6, 1000, 0 },
     { "div_count", 1, 100000, 1 },            { "accel_noise_mps2", 1e-6, 1e4, 0 },  { "accel_noise_radps2", 1e-6, 1e5, 0 },
     { "jerk_noise_mps3", 1e-6, 1e7, 0 },       { "jerk_noise_radps3", 1e-6, 1e8, 0 },
 };
+/* exposure_us: every ROI is exposed within its 2 ms cycle, so a longer one is refused where it
+ * is read, at its line, rather than by lindy_conf_observer_check() without one. */
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
 
 static void set_num(lindy_conf_observer_t *o, const char *key, double d)

@@ -108,6 +108,11 @@ static void test_camera_refused(void **state)
     refused(GOOD_HEAD GOOD_TAIL GOOD_ROT "fx = 500\n", "fx: given twice");
     refused(GOOD_HEAD GOOD_TAIL GOOD_ROT "focal = 3\n", "focal: unknown key");
     refused(GOOD_HEAD GOOD_TAIL GOOD_ROT "[plant]\ndt_s = 1\n", "[plant]: unknown section");
+    refused(GOOD_HEAD GOOD_TAIL GOOD_ROT "[plant]\n", "[plant]: unknown section"); /* empty, refused all the same */
+    refused(GOOD_HEAD GOOD_TAIL GOOD_ROT "[camera]\n", "section given twice (first at line 1)");
+    refused(GOOD_HEAD "  k1 = 0\n", ":8: an indented line");
+    refused("; no section\n", ":1: no section");
+    refused("[camera]\npos_m = 1-2 3\n", "pos_m = '1-2 3'"); /* numbers apart by blanks */
     refused("[camera]\nwidth_px = 10.5\n", "width_px");
     refused("[camera]\nfx = 0\n", "fx = '0'");
     refused("[camera]\nfx = nan\n", "fx = 'nan'");
@@ -141,7 +146,12 @@ static void test_observer_keys(void **state)
     assert_int_equal(lindy_conf_observer_set(&o, "fusion", "both", err, sizeof err), -1);
     assert_int_equal(lindy_conf_observer_set(&o, "windows", "2", err, sizeof err), -1);
     assert_non_null(strstr(err, "unknown key"));
-    assert_int_equal(lindy_conf_observer_set(&o, "exposure_us", "2500", err, sizeof err), 0);
+    /* an exposure longer than the cycle is refused where it is read; the check refuses it set otherwise */
+    assert_int_equal(lindy_conf_observer_set(&o, "exposure_us", "1999", err, sizeof err), 0);
+    assert_int_equal(lindy_conf_observer_check(&o, err, sizeof err), 0);
+    assert_int_equal(lindy_conf_observer_set(&o, "exposure_us", "2000", err, sizeof err), -1);
+    assert_non_null(strstr(err, "[observer] exposure_us = '2000': expected an integer in [1, 1999]"));
+    o.exposure_us = 2500;
     assert_int_equal(lindy_conf_observer_check(&o, err, sizeof err), -1);
     assert_non_null(strstr(err, "shorter than the 2 ms cycle"));
 }
