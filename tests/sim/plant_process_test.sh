@@ -82,7 +82,7 @@ else
     ko "playback: the thesis circle's keys play --traj circle" "$DIR/F.out"
 fi
 if playback 7 "$DIR/G" --traj square && scenario_play "$DIR/H" "$SQ" && cmp -s "$DIR/G" "$DIR/H" &&
-    scenario_play "$DIR/I" "${SQ}size_m = 0.04\n" && ! cmp -s "$DIR/H" "$DIR/I"; then
+    scenario_play "$DIR/I" "${SQ/size_m = 0.08/size_m = 0.04}" && ! cmp -s "$DIR/H" "$DIR/I"; then
     ok "playback: the thesis square's keys play --traj square, another size another motion"
 else
     ko "playback: the thesis square's keys play --traj square, another size another motion" "$DIR/I.out"
