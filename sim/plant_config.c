@@ -232,16 +232,29 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
  * motion the robot cannot make. */
 static const char *traj_refused(const lindy_plant_config_t *c)
 {
-    static lindy_traj_t t; /* large; the configuration is read before any thread starts */
+    /* large; the configuration is read before any thread starts */
+    static lindy_traj_t t;
     static lindy_model_t m;
-    static char why_reach[448];
+    static char why_motion[448];
+    /* the last verdict: the load and lindy_plant_config_check() judge the same spec, and sampling
+     * an hour-long motion takes about a second */
+    static lindy_traj_spec_t last_spec;
+    static char last_robot[sizeof c->robot];
+    static const char *last_why;
+    static int have_last;
+    if (have_last && !memcmp(&last_spec, &c->traj, sizeof last_spec) && !strcmp(last_robot, c->robot)) return last_why;
     const lindy_robot_params_t *p = lindy_params_find(c->robot);
-    if (!p) return "the robot is unknown";
     const char *why = NULL;
-    if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK) return why ? why : "cannot be planned";
-    if (lindy_model_init(&m, p, NULL) != LINDY_OK) return "the robot has no model";
-    if (lindy_traj_config_check_motion(&t, &m, why_reach, sizeof why_reach)) return why_reach;
-    return NULL;
+    if (!p) why = "the robot is unknown";
+    else if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK) why = why ? why : "cannot be planned";
+    else if (lindy_model_init(&m, p, NULL) != LINDY_OK) why = "the robot has no model";
+    else if (lindy_traj_config_check_motion(&t, &m, why_motion, sizeof why_motion)) why = why_motion;
+    else why = NULL;
+    last_spec = c->traj;
+    snprintf(last_robot, sizeof last_robot, "%s", c->robot);
+    last_why = why;
+    have_last = 1;
+    return why;
 }
 
 void lindy_plant_config_defaults(lindy_plant_config_t *c)
