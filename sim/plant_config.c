@@ -66,7 +66,9 @@ static const key_def_t g_keys[] = {
     { "plant", "ack_timeout_s", K_NUM, 0.001, 3600, 0, CFG(ack_timeout_s) },
     { "plant", "can_bus", K_STR, 1, 0, 0, CFG(can_bus) },
     { "camera", "enabled", K_ONOFF, 0, 0, 0, 0 },
-    { "camera", "transfer_us", K_NUM, 0, 100000, 0, CFG(camera_transfer_us) },
+    /* the frame of a request arrives within a cycle of its exposure's end (DESIGN §1): from about
+     * 6 ms on the controller has dropped the request (its ring of 4) and stops on the camera */
+    { "camera", "transfer_us", K_NUM, 0, LINDY_PERIOD_US, 0, CFG(camera_transfer_us) },
 };
 #define NKEYS (sizeof g_keys / sizeof g_keys[0])
 

@@ -40,7 +40,8 @@
  *   [camera]   enabled = off | on: the emulated ROI camera (sim/camera_link.h)
  *              serving roi_request_t on LINDY_ROI_REQUEST with roi_frame_t on
  *              LINDY_ROI_FRAME; off keeps the plant free of its 17 MB ray table
- *              transfer_us = 100 [0, 100000] exposure end to frame publish
+ *              transfer_us = 100 [0, 2000] exposure end to frame publish, within
+ *              the cycle (DESIGN §1)
  *   [fault.N]  N = 1, 2, ...: kind, at_s, duration_s, target, rate, with the
  *              rules of sim/fault_spec.h (at most LINDY_FAULT_MAX sections,
  *              each at most once per file). Injected by the plant

@@ -59,7 +59,7 @@ static int fail_at(reader_t *r, int line, char *err, size_t errsz, const char *w
 static int owner_said(reader_t *r, int rc, int line, char *err, size_t errsz)
 {
     if (rc == 0) return 0;
-    return fail_at(r, line, err, errsz, r->msg[0] ? r->msg : "refused by its reader");
+    return fail_at(r, line, err, errsz, r->msg[0] ? r->msg : "refused by the section's owner");
 }
 
 static int on_header(reader_t *r, const char *p, const char *end, int line, char *err, size_t errsz)

@@ -100,7 +100,7 @@ int lindy_traj_config_check_motion(const lindy_traj_t *t, const lindy_model_t *m
     const double t_end = (double)lindy_traj_duration(t);
     if (!isfinite(t_end) || t_end < 0) return lindy_cfg_fail(err, errsz, "the motion's duration is not finite");
     if (t_end > LINDY_CFG_RUN_MAX_S)
-        return lindy_cfg_fail(err, errsz, "the motion lasts %.1f s, longer than the longest run (%g s)", t_end, LINDY_CFG_RUN_MAX_S);
+        return lindy_cfg_fail(err, errsz, "the motion lasts %.6g s, longer than the longest run (%g s)", t_end, LINDY_CFG_RUN_MAX_S);
     lindy_real_t lo[4], hi[4];
     supervised_box(m, lo, hi);
     const long n = (long)ceil(t_end / LINDY_PERIOD_S);
@@ -117,8 +117,8 @@ int lindy_traj_config_check_motion(const lindy_traj_t *t, const lindy_model_t *m
             snprintf(box, sizeof box, ": %s not in [%g, %g] (%s's box and the monitor's margin)", axis_name[axis],
                      (double)lo[axis], (double)hi[axis], m->p.name);
         return lindy_cfg_fail(err, errsz,
-                              "leaves the workspace at t = %.3f s of the motion: pose x y z theta = %.4f %.4f "
-                              "%.4f %.4f (m, rad), %s%s",
+                              "leaves the workspace at t = %.3f s of the motion: pose x y z theta = %.4g %.4g "
+                              "%.4g %.4g (m, rad), %s%s",
                               ts, (double)x[0], (double)x[1], (double)x[2], (double)x[3], why, box);
     }
     return 0;

@@ -217,7 +217,7 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
     const double traj_s = (double)lindy_traj_duration(&t);
     const double plan_s = lindy_ctl_plan_max_s(c->duration_s, c->settle_s, c->hold_s, traj_s, p);
     if (!(plan_s <= LINDY_CFG_RUN_MAX_S)) {
-        snprintf(msg, sizeof msg, "the run plan takes up to %.1f s (the motion %.1f s, with the approach, settle_s and hold_s), "
+        snprintf(msg, sizeof msg, "the run plan takes up to %.4g s (the motion %.4g s, with the approach, settle_s and hold_s), "
                  "longer than the longest run, %g s", plan_s, traj_s, LINDY_CFG_RUN_MAX_S);
         return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, "repeat:"), msg, err, errsz);
     }
