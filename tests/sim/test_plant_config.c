@@ -182,6 +182,7 @@ static void test_out_of_range(void **state)
     expect_load_error("[plant]\ndt_s = 0.01\n", "[plant] dt_s", "(0, 0.002]", NULL);
     expect_load_error("[plant]\nack_timeout_s = 0\n", "[plant] ack_timeout_s", "[0.001, 3600]", NULL);
     expect_load_error("[noise]\npayload_com_z_m = 0.6\n", "[noise] payload_com_z_m", "[-0.5, 0.5]", NULL);
+    expect_load_error("[camera]\ntransfer_us = 2001\n", "t.ini:2", "[camera] transfer_us", "[0, 2000]");
     /* [trajectory]: the planner judges the keys together, at the line of the key it names */
     expect_load_error("[trajectory]\ntype = square\n\nsize_m = -0.1\n", "t.ini:4", "[trajectory]: size_m", NULL);
     expect_load_error("[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0\n", "t.ini:3", "waypoints: fewer than 2", NULL);
