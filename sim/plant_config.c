@@ -13,7 +13,6 @@
 #include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
-#include "kin/kin.h"
 #include "lcm_link.h"
 #include "traj_source.h"
 

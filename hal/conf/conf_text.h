@@ -22,8 +22,7 @@
 /** The longest run a scenario may ask for, simulated seconds: [scenario] duration_s, and the
  *  controller's whole run plan (tools/ctl/ctl_config.h), are refused beyond it. lindy-run keeps
  *  every telemetry and ground-truth message of a run in memory, 500 of each per simulated second
- *  (0.38 MB): an hour is 1.4 GB, the day the files once allowed (86400 s) 33 GB, more than a
- *  host has, and the plant ran out of its own --duration range first ("no telemetry received"). */
+ *  (0.38 MB): an hour is 1.4 GB, a day (86400 s) 33 GB, more than a host has. */
 #define LINDY_CFG_RUN_MAX_S 3600.0
 
 #define LINDY_CFG_NAME_MAX 127 /**< characters of [scenario] name (the tools keep it in 128 bytes) */

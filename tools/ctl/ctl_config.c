@@ -12,7 +12,6 @@
 #include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
-#include "kin/kin.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
