@@ -2,10 +2,8 @@
 #define _DEFAULT_SOURCE
 #include "ctl_config.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "conf/conf_camera.h"
