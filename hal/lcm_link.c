@@ -255,7 +255,16 @@ static void lindy_lcm_on_raw(const lcm_recv_buf_t *rbuf, const char *channel, vo
     int n = sub->ops->decode(rbuf->data, (int)rbuf->data_size, &tmp);
     if (n < 0 || (uint32_t)n != rbuf->data_size) {
         sub->stats.decode_errors++;
+        sub->stats.rejected[LINDY_LCM_REJ_DECODE]++;
         return;
+    }
+    if (sub->check != NULL) {
+        const lindy_lcm_reject_t why = sub->check(sub, &tmp, sub->user);
+        if (why != LINDY_LCM_REJ_NONE) {
+            /* an unknown reason from a check is still a refusal: counted as a range error */
+            sub->stats.rejected[why > LINDY_LCM_REJ_NONE && why < LINDY_LCM_REJ_COUNT ? why : LINDY_LCM_REJ_RANGE]++;
+            return;
+        }
     }
     memcpy(sub->dst, &tmp, sub->ops->msg_size);
     lindy_lcm_rx_note_seq(&sub->stats, sub->ops->seq(sub->dst));
@@ -328,6 +337,52 @@ int lindy_lcm_subscribe_ctl_telemetry(lindy_lcm_link_t *link, lindy_lcm_sub_t *s
 {
     return lindy_lcm_subscribe(link, sub, channel != NULL ? channel : LINDY_LCM_CH_CTL_TELEMETRY, &k_tel_ops, dst,
                                on_msg, user);
+}
+
+int lindy_lcm_set_check(lindy_lcm_sub_t *sub, lindy_lcm_check_fn check)
+{
+    if (sub == NULL) return LINDY_LCM_EARG;
+    sub->check = check;
+    return LINDY_LCM_OK;
+}
+
+const char *lindy_lcm_reject_name(int reason)
+{
+    switch (reason) {
+    case LINDY_LCM_REJ_NONE: return "none";
+    case LINDY_LCM_REJ_DECODE: return "decode";
+    case LINDY_LCM_REJ_SEQ: return "seq";
+    case LINDY_LCM_REJ_DUPLICATE: return "duplicate";
+    case LINDY_LCM_REJ_TIMESTAMP: return "timestamp";
+    case LINDY_LCM_REJ_NONFINITE: return "nonfinite";
+    case LINDY_LCM_REJ_RANGE: return "range";
+    default: return "unknown";
+    }
+}
+
+uint64_t lindy_lcm_rejected_total(const lindy_lcm_rx_stats_t *stats)
+{
+    uint64_t n = 0;
+    for (int i = LINDY_LCM_REJ_NONE + 1; stats != NULL && i < LINDY_LCM_REJ_COUNT; i++) n += stats->rejected[i];
+    return n;
+}
+
+int lindy_lcm_rejected_json(const lindy_lcm_rx_stats_t *stats, char *out, size_t outsz)
+{
+    if (stats == NULL || out == NULL || outsz < 3) return -1;
+    size_t len = 0;
+    out[len++] = '{';
+    for (int i = LINDY_LCM_REJ_NONE + 1; i < LINDY_LCM_REJ_COUNT; i++) {
+        if (stats->rejected[i] == 0) continue;
+        const int n = snprintf(out + len, outsz - len, "%s\"%s\": %llu", len > 1 ? ", " : "", lindy_lcm_reject_name(i),
+                               (unsigned long long)stats->rejected[i]);
+        if (n < 0 || (size_t)n >= outsz - len) return -1;
+        len += (size_t)n;
+    }
+    if (len + 2 > outsz) return -1;
+    out[len++] = '}';
+    out[len] = 0;
+    return (int)len;
 }
 
 int lindy_lcm_unsubscribe(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub)

@@ -10,6 +10,13 @@
  * LCM drops messages silently when a queue is full, so every subscription
  * checks seq and counts gaps, duplicates and reordering.
  *
+ * The group is open: anyone on the host may publish on it. A subscription may
+ * carry a check (lindy_lcm_set_check()) that sees every decoded message
+ * before any of it is used: a message it refuses is counted by reason
+ * (lindy_lcm_reject_t) and is neither copied to the caller's struct, nor
+ * counted in the seq statistics, nor passed to the callback. A payload that
+ * does not decode is refused the same way (reason decode).
+ *
  * A link is used from one thread: publishes share the link's encode buffer,
  * and handlers run inside lindy_lcm_handle().
  */
@@ -93,10 +100,23 @@ typedef struct lindy_lcm_link {
     uint8_t tx[LINDY_LCM_TX_MAX];       /**< encode buffer shared by the publish helpers */
 } lindy_lcm_link_t;
 
+/** Why a received message was refused: the index into lindy_lcm_rx_stats_t.rejected. */
+typedef enum {
+    LINDY_LCM_REJ_NONE = 0,      /**< accepted (returned by a check) */
+    LINDY_LCM_REJ_DECODE,        /**< wrong fingerprint, truncated or oversized payload */
+    LINDY_LCM_REJ_SEQ,           /**< seq outside the window the receiver can expect */
+    LINDY_LCM_REJ_DUPLICATE,     /**< seq already taken */
+    LINDY_LCM_REJ_TIMESTAMP,     /**< timestamp inconsistent with seq or with the receiver's time */
+    LINDY_LCM_REJ_NONFINITE,     /**< NaN or Inf in a number */
+    LINDY_LCM_REJ_RANGE,         /**< a field outside its documented range */
+    LINDY_LCM_REJ_COUNT
+} lindy_lcm_reject_t;
+
 /** Per-subscription receive counters. */
 typedef struct lindy_lcm_rx_stats {
-    uint64_t received;       /**< messages decoded, duplicates and reordered ones included */
+    uint64_t received;       /**< messages accepted, duplicates and reordered ones included */
     uint64_t decode_errors;  /**< wrong fingerprint, truncated or oversized payloads */
+    uint64_t rejected[LINDY_LCM_REJ_COUNT]; /**< messages refused, by reason (decode errors included) */
     uint64_t gaps;           /**< forward seq jumps larger than 1 */
     uint64_t lost;           /**< seq values skipped by those jumps */
     uint64_t duplicates;     /**< seq equal to the last one */
@@ -109,6 +129,10 @@ typedef struct lindy_lcm_sub lindy_lcm_sub_t;
 /** Called after each good message; the message is in the struct given to
  *  the subscribe helper, stats already updated. */
 typedef void (*lindy_lcm_on_msg_fn)(const lindy_lcm_sub_t *sub, void *user);
+
+/** A subscription's check of a decoded message (msg, not yet in sub->dst): LINDY_LCM_REJ_NONE
+ *  to accept it, or the reason it is refused. user is the subscription's. */
+typedef lindy_lcm_reject_t (*lindy_lcm_check_fn)(const lindy_lcm_sub_t *sub, const void *msg, void *user);
 
 /** How one message type is decoded (one table per type, in lcm_link.c). */
 typedef struct lindy_lcm_type_ops {
@@ -125,7 +149,8 @@ struct lindy_lcm_sub {
     const lindy_lcm_type_ops_t *ops;  /**< message type */
     void *dst;                        /**< caller's struct, overwritten by each good message */
     lindy_lcm_on_msg_fn on_msg;       /**< optional callback */
-    void *user;                       /**< passed to on_msg */
+    lindy_lcm_check_fn check;         /**< optional check, run before anything is used */
+    void *user;                       /**< passed to on_msg and check */
     lindy_lcm_rx_stats_t stats;       /**< counters, zeroed at subscribe */
 };
 
@@ -177,6 +202,19 @@ int lindy_lcm_subscribe_roi_frame(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, 
                                   lindy_roi_frame_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
 int lindy_lcm_subscribe_ctl_telemetry(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub, const char *channel,
                                       lindy_ctl_telemetry_t *dst, lindy_lcm_on_msg_fn on_msg, void *user);
+
+/** Installs (or with NULL removes) the check of a subscription. Returns 0 or LINDY_LCM_EARG. */
+int lindy_lcm_set_check(lindy_lcm_sub_t *sub, lindy_lcm_check_fn check);
+
+/** Short stable name of a reason ("decode", "seq", ...), for records. */
+const char *lindy_lcm_reject_name(int reason);
+
+/** Messages refused for any reason. */
+uint64_t lindy_lcm_rejected_total(const lindy_lcm_rx_stats_t *stats);
+
+/** The refused counts of stats as a JSON object of the reasons that occurred, e.g.
+ *  {"decode": 2, "seq": 1} ({} when none). Returns the length, or -1 when out is too small. */
+int lindy_lcm_rejected_json(const lindy_lcm_rx_stats_t *stats, char *out, size_t outsz);
 
 /** Removes a subscription made on this link. Returns 0 or a negative code. */
 int lindy_lcm_unsubscribe(lindy_lcm_link_t *link, lindy_lcm_sub_t *sub);

@@ -40,7 +40,7 @@ int64_t lindy_roicam_request(lindy_roicam_t *c, int64_t now_us, int x, int y, in
         return LINDY_ROICAM_ERR_BUSY;
     }
     const int64_t seq = ++c->last_seq;
-    c->pending[free_slot] = (lindy_roicam_pending_t){ seq, now_us, tag, x, y, w, h };
+    c->pending[free_slot] = (lindy_roicam_pending_t){ seq, now_us, tag, x, y, w, h, start_us, exposure_us };
     memset(msg, 0, sizeof *msg);
     msg->timestamp_us = now_us;
     msg->seq = seq;
@@ -76,13 +76,38 @@ static void mark_answered(lindy_roicam_t *c, int p)
     c->pending[p].seq = 0;
 }
 
-static int malformed(const lindy_roi_frame_t *f)
+static int pixels_zero(const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (p[i]) return 0;
+    return 1;
+}
+
+/* Checks of the frame alone, against the sensor (roi_frame_t.lcm): nothing of a frame that
+ * fails here is used or remembered, its seq included. */
+static int malformed(const lindy_roicam_t *c, const lindy_roi_frame_t *f)
 {
     if (f->w < 1 || f->h < 1 || f->w > LINDY_ROICAM_MAX_SIDE || f->h > LINDY_ROICAM_MAX_SIDE) return 1;
-    if (f->status > 0 || f->status < -6) return 1;
-    if (f->exposure_end_us < f->exposure_start_us) return 1;
-    if (f->status == 0 && (f->exposure_start_us < 0 || f->exposure_end_us <= f->exposure_start_us)) return 1;
-    return 0;
+    if (f->x < 0 || f->y < 0 || f->x > c->sensor_w - f->w || f->y > c->sensor_h - f->h) return 1;
+    if (f->status > 0 || f->status < -6 || f->timestamp_us < 0 || f->error_count < 0) return 1;
+    const size_t n = (size_t)f->w * (size_t)f->h;
+    if (!pixels_zero(f->pixels + n, sizeof f->pixels - n)) return 1;
+    if (f->status < 0) return f->exposure_start_us != 0 || f->exposure_end_us != 0 || !pixels_zero(f->pixels, n);
+    if (f->exposure_start_us < 0 || f->exposure_end_us <= f->exposure_start_us) return 1;
+    if (f->exposure_end_us - f->exposure_start_us > LINDY_ROICAM_MAX_EXPOSURE_US) return 1;
+    return f->timestamp_us < f->exposure_end_us;
+}
+
+/* The camera exposes exactly the requested time, from the requested start or the next
+ * sensor slot after it (sim/camera_link.h). */
+static int exposure_matches(const lindy_roicam_pending_t *rq, const lindy_roi_frame_t *f)
+{
+    return f->exposure_end_us - f->exposure_start_us == rq->exposure_us && f->exposure_start_us >= rq->start_us;
+}
+
+long lindy_roicam_refused(const lindy_roicam_stats_t *s)
+{
+    return s ? s->malformed + s->unknown + s->duplicate + s->stale + s->mismatch : 0;
 }
 
 lindy_roicam_status_t lindy_roicam_accept(lindy_roicam_t *c, int64_t now_us, const lindy_roi_frame_t *f,
@@ -90,7 +115,7 @@ lindy_roicam_status_t lindy_roicam_accept(lindy_roicam_t *c, int64_t now_us, con
 {
     if (out != NULL) *out = NULL;
     if (c == NULL || f == NULL) return LINDY_ROICAM_ERR_ARG;
-    if (malformed(f)) {
+    if (malformed(c, f)) {
         c->stats.malformed++;
         return LINDY_ROICAM_MALFORMED;
     }
@@ -110,7 +135,7 @@ lindy_roicam_status_t lindy_roicam_accept(lindy_roicam_t *c, int64_t now_us, con
         return LINDY_ROICAM_STALE;
     }
     const lindy_roicam_pending_t *rq = &c->pending[p];
-    if (f->x != rq->x || f->y != rq->y || f->w != rq->w || f->h != rq->h) {
+    if (f->x != rq->x || f->y != rq->y || f->w != rq->w || f->h != rq->h || (f->status == 0 && !exposure_matches(rq, f))) {
         c->stats.mismatch++;
         return LINDY_ROICAM_MISMATCH;
     }

@@ -7,14 +7,20 @@
  * passed in. All memory is the struct itself: a table of pending requests, a
  * ring of recently answered sequence numbers and a ring of frame slots.
  *
- * A received frame is, in this order of checks:
- *   malformed  window not w, h in 1..128, status not a known code, exposure
- *              end before start, or an image whose exposure times are zero;
+ * A received frame is, in this order of checks (every field is checked
+ * before any of it is used or remembered):
+ *   malformed  window not w, h in 1..128 or not on the sensor, status not a
+ *              known code, a negative timestamp or error count, an image
+ *              whose exposure is empty, negative, longer than 20000 us or
+ *              ends after its timestamp, an error frame with exposure times
+ *              or pixels, or pixels set beyond the first w*h;
  *   unknown    seq never issued (above the last one sent, or <= 0);
  *   duplicate  seq already answered (one of the last LINDY_ROICAM_ANSWERED;
  *              an older answered seq counts as stale);
  *   stale      seq issued but no longer pending (it timed out);
- *   mismatch   seq pending, but window different from the request's;
+ *   mismatch   seq pending, but window different from the request's, or an
+ *              image whose exposure is not the one requested (its length, or
+ *              a start before the requested one);
  *   error      the camera refused the request (status < 0): it is answered;
  *   accepted   an image, copied into a frame slot.
  * Every outcome but accepted is counted and leaves no frame.
@@ -49,6 +55,10 @@ typedef struct {
     long sent, accepted, malformed, unknown, duplicate, stale, mismatch, camera_error, timeouts, busy;
 } lindy_roicam_stats_t;
 
+/** Frames refused for what they are (malformed, unknown, duplicate, stale, mismatch): the
+ *  camera's own error frames are answers, not refusals, and are not counted here. */
+long lindy_roicam_refused(const lindy_roicam_stats_t *s);
+
 /** An accepted frame. */
 typedef struct {
     int64_t seq;
@@ -66,6 +76,8 @@ typedef struct {
     int64_t sent_us;
     long tag;
     int x, y, w, h;
+    int64_t start_us;            /**< the requested exposure start, 0: the next sensor slot */
+    int32_t exposure_us;         /**< the requested exposure */
 } lindy_roicam_pending_t;
 
 typedef struct {

@@ -16,9 +16,12 @@ static int64_t mono_us(void)
 
 lindy_roicam_status_t lindy_roilink_deliver(lindy_roilink_t *l, const lindy_roi_frame_t *f)
 {
-    if (f->seq > l->last_msg_seq) l->last_msg_seq = f->seq;
     const lindy_roicam_frame_t *out = NULL;
     const lindy_roicam_status_t st = lindy_roicam_accept(l->drv, l->now_us, f, &out);
+    /* only a request the driver knew as pending has been answered: its seq is then one the
+     * driver issued, never a sender's invention */
+    if ((st == LINDY_ROICAM_ACCEPTED || st == LINDY_ROICAM_CAMERA_ERROR) && f->seq > l->answered_seq)
+        l->answered_seq = f->seq;
     if (st == LINDY_ROICAM_ACCEPTED && out) l->frame = out;
     return st;
 }
@@ -32,7 +35,7 @@ const lindy_roicam_frame_t *lindy_roilink_take(lindy_roilink_t *l)
 
 static int arrived(const lindy_roilink_t *l, int64_t until_seq)
 {
-    return until_seq > 0 ? l->last_msg_seq >= until_seq : l->frame != NULL;
+    return until_seq > 0 ? l->answered_seq >= until_seq : l->frame != NULL;
 }
 
 //---------------------------------------------------------------- LCM

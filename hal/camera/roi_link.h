@@ -8,8 +8,11 @@
  *           on the next wait (tests, cameras in the same process).
  * The protocol is the driver's (roi_camera.h): the link hands every received
  * frame to lindy_roicam_accept() at once, which checks it, copies an accepted
- * one into a frame slot, and the link flags it (`frame`). Nothing else runs
- * in the receive path: the edge fit is the cycle's (core/cycle/cycle.h).
+ * one into a frame slot, and the link flags it (`frame`). Nothing of a frame
+ * is used before the driver's verdict: a frame it refuses (a forged seq, a
+ * random payload) changes nothing but the driver's counters, so it can
+ * neither end a wait nor hide the frames that follow. Nothing else runs in
+ * the receive path: the edge fit is the cycle's (core/cycle/cycle.h).
  *
  * All memory is the structs themselves, owned by the caller; no call
  * allocates. A link is used from one thread.
@@ -28,8 +31,8 @@ typedef struct {
     const char *name;
     /** Sends one request: 0, or -1 with l->err. */
     int (*send)(lindy_roilink_t *l, const lindy_roi_request_t *rq);
-    /** Receives for up to timeout_us of wall time, or until a frame message with seq >= until_seq
-     *  has come (any frame when until_seq <= 0): 0, or -1 with l->err. */
+    /** Receives for up to timeout_us of wall time, or until a request with seq >= until_seq has
+     *  been answered (answered_seq; any accepted frame when until_seq <= 0): 0, or -1 with l->err. */
     int (*wait)(lindy_roilink_t *l, int64_t timeout_us, int64_t until_seq);
 } lindy_roilink_ops_t;
 
@@ -49,7 +52,8 @@ struct lindy_roilink {
     const lindy_roilink_ops_t *ops;
     lindy_roicam_t *drv;                 /**< the driver frames are handed to */
     int64_t now_us;                      /**< the time the driver is given for received frames */
-    int64_t last_msg_seq;                /**< seq of the newest frame message, accepted or not */
+    int64_t answered_seq;                /**< seq of the newest request answered (an accepted image, or
+                                              the camera's error frame for it); refused frames never move it */
     const lindy_roicam_frame_t *frame;   /**< the newest accepted frame not yet taken, NULL none */
     lindy_lcm_link_t *lcm;               /**< lcm backend */
     lindy_lcm_sub_t sub;

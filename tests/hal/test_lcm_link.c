@@ -481,9 +481,63 @@ static void test_malformed_messages(void **state)
     assert_int_equal(lindy_lcm_publish_ground_truth(&l, ch, &good), 0);
     if (!pump_count(&l, 6, WAIT_MS)) fail_no_multicast(&l);
     assert_int_equal(s.stats.decode_errors, 5);
+    assert_int_equal(s.stats.rejected[LINDY_LCM_REJ_DECODE], 5);
     assert_int_equal(s.stats.received, 1);
     assert_int_equal(s.stats.last_seq, 42);
     assert_memory_equal(&rx, &good, sizeof good);
+    lindy_lcm_close(&l);
+}
+
+/* A check refuses tick seqs above 100: the refused ones are counted by reason and touch
+ * neither the caller's struct, nor the seq statistics, nor the callback. */
+static int g_calls;
+static void count_call(const lindy_lcm_sub_t *sub, void *user)
+{
+    (void)sub;
+    (void)user;
+    g_calls++;
+}
+static lindy_lcm_reject_t tick_window(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    assert_ptr_equal(user, &g_calls);
+    const lindy_sim_tick_t *t = msg;
+    if (t->seq > 100) return LINDY_LCM_REJ_SEQ;
+    return t->timestamp_us == t->seq * 2000 ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_TIMESTAMP;
+}
+
+static void test_check_refuses_before_use(void **state)
+{
+    (void)state;
+    lindy_lcm_link_t l;
+    open_or_fail(&l, NULL);
+    char ch[64];
+    channel(ch, sizeof ch, "CHECK");
+    lindy_lcm_sub_t s;
+    lindy_sim_tick_t rx;
+    assert_int_equal(lindy_lcm_subscribe_sim_tick(&l, &s, ch, &rx, count_call, &g_calls), 0);
+    assert_int_equal(lindy_lcm_set_check(&s, tick_window), 0);
+    assert_int_equal(lindy_lcm_set_check(NULL, tick_window), LINDY_LCM_EARG);
+    g_calls = 0;
+    publish_tick_seq(&l, ch, 1);
+    publish_tick_seq(&l, ch, (int64_t)1 << 62);
+    lindy_sim_tick_t bad = { .seq = 3, .timestamp_us = 1, .period_us = 2000 };
+    assert_int_equal(lindy_lcm_publish_sim_tick(&l, ch, &bad), 0);
+    publish_tick_seq(&l, ch, 2);
+    if (!pump_count(&l, 4, WAIT_MS)) fail_no_multicast(&l);
+    assert_int_equal(s.stats.received, 2);
+    assert_int_equal(g_calls, 2);
+    assert_int_equal(rx.seq, 2);
+    assert_int_equal(s.stats.last_seq, 2);
+    assert_int_equal(s.stats.gaps, 0);
+    assert_int_equal(s.stats.rejected[LINDY_LCM_REJ_SEQ], 1);
+    assert_int_equal(s.stats.rejected[LINDY_LCM_REJ_TIMESTAMP], 1);
+    assert_int_equal(lindy_lcm_rejected_total(&s.stats), 2);
+    char js[128];
+    assert_true(lindy_lcm_rejected_json(&s.stats, js, sizeof js) > 0);
+    assert_string_equal(js, "{\"seq\": 1, \"timestamp\": 1}");
+    assert_int_equal(lindy_lcm_rejected_json(&s.stats, js, 8), -1);
+    assert_string_equal(lindy_lcm_reject_name(LINDY_LCM_REJ_DECODE), "decode");
     lindy_lcm_close(&l);
 }
 
@@ -578,6 +632,7 @@ int main(void)
         cmocka_unit_test(test_memq_roundtrip),
         cmocka_unit_test(test_gap_counting),
         cmocka_unit_test(test_malformed_messages),
+        cmocka_unit_test(test_check_refuses_before_use),
         cmocka_unit_test(test_zero_alloc_per_message),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

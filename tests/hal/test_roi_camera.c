@@ -29,6 +29,7 @@ static void answer(const lindy_roi_request_t *rq, int64_t start_us, int32_t stat
     if (status == 0) {
         g_f.exposure_start_us = start_us;
         g_f.exposure_end_us = start_us + rq->exposure_us;
+        g_f.timestamp_us = g_f.exposure_end_us + 100; /* the transfer */
         for (int i = 0; i < rq->w * rq->h; i++) g_f.pixels[i] = (uint8_t)(i * 7);
     }
 }
@@ -144,6 +145,49 @@ static void test_rejections(void **state)
     assert_int_equal(lindy_roicam_accept(NULL, 0, &g_f, &fr), LINDY_ROICAM_ERR_ARG);
 }
 
+/* Every field is checked before the seq or anything else of a frame is used: each of these
+ * leaves the request pending, and the right frame still answers it. */
+static void test_every_field_checked(void **state)
+{
+    (void)state;
+    assert_true(lindy_roicam_request(&g_c, 0, 976, 10, 48, 48, 200, 500, 0, &g_rq) > 0);
+    const lindy_roicam_frame_t *fr;
+    answer(&g_rq, 300, 0);
+    g_f.timestamp_us = g_f.exposure_end_us - 1; /* published before its exposure ended */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, 0);
+    g_f.error_count = -1;
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, 0);
+    g_f.pixels[48 * 48] = 1; /* beyond the window */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, 0);
+    g_f.x = 977; /* off the sensor's right edge */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, 0);
+    g_f.exposure_end_us = g_f.exposure_start_us + LINDY_ROICAM_MAX_EXPOSURE_US + 1;
+    g_f.timestamp_us = g_f.exposure_end_us;
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, -5);
+    g_f.exposure_end_us = 10; /* an error frame carries no exposure */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    answer(&g_rq, 300, -5);
+    g_f.pixels[0] = 1; /* nor pixels */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MALFORMED);
+    assert_int_equal(g_c.stats.malformed, 7);
+    answer(&g_rq, 300, 0);
+    g_f.exposure_end_us += 1; /* not the exposure requested */
+    g_f.timestamp_us += 1;
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MISMATCH);
+    answer(&g_rq, 100, 0); /* before the requested start */
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_MISMATCH);
+    assert_int_equal(g_c.stats.mismatch, 2);
+    assert_int_equal(lindy_roicam_refused(&g_c.stats), 9);
+    answer(&g_rq, 300, 0);
+    assert_int_equal(lindy_roicam_accept(&g_c, 0, &g_f, &fr), LINDY_ROICAM_ACCEPTED);
+    assert_int_equal(lindy_roicam_refused(NULL), 0);
+}
+
 static void test_bad_requests_and_busy(void **state)
 {
     (void)state;
@@ -188,6 +232,7 @@ int main(void)
         cmocka_unit_test_setup(test_out_of_order_frames_match_by_seq, setup),
         cmocka_unit_test_setup(test_timeout_then_stale, setup),
         cmocka_unit_test_setup(test_rejections, setup),
+        cmocka_unit_test_setup(test_every_field_checked, setup),
         cmocka_unit_test_setup(test_bad_requests_and_busy, setup),
         cmocka_unit_test_setup(test_frame_slots_ring, setup),
     };

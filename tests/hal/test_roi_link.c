@@ -45,6 +45,7 @@ static void answer(const lindy_roi_request_t *rq, uint8_t value)
     g_f.h = rq->h;
     g_f.exposure_start_us = 100;
     g_f.exposure_end_us = 600;
+    g_f.timestamp_us = 700;
     memset(g_f.pixels, value, (size_t)rq->w * (size_t)rq->h);
     assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), 0);
 }
@@ -69,7 +70,7 @@ static void test_frame_carries_its_tag(void **state)
     assert_null(lindy_roilink_take(&g_link)); /* taken once */
     assert_true(lindy_roicam_pending_seq(&g_drv, 8) == 0);
     assert_true(lindy_roicam_pending_seq(&g_drv, 7) == seq7);
-    assert_true(g_link.last_msg_seq == r8->seq);
+    assert_true(g_link.answered_seq == r8->seq);
 }
 
 static void test_refused_frames_never_flagged(void **state)
@@ -93,6 +94,32 @@ static void test_refused_frames_never_flagged(void **state)
     assert_int_equal(f->tag, 3);
     assert_int_equal(f->pixels[0], 3);
     assert_int_equal(g_drv.stats.duplicate, 1);
+}
+
+/* One forged frame (the issue's seq 2^62, with status -3, or a random payload) must change
+ * nothing: before, it ended every later wait at once, and every run stopped SAFE (camera). */
+static void test_forged_frames_change_nothing(void **state)
+{
+    (void)state;
+    const lindy_roi_request_t *r = request(5, 10);
+    answer(r, 1);
+    g_mem.frame[0].seq = (int64_t)1 << 62;
+    g_mem.frame[0].status = -3;
+    answer(r, 2);
+    g_mem.frame[1].seq = (int64_t)1 << 62;
+    memset(&g_f, 0xa5, sizeof g_f); /* random-looking bytes with the right fingerprint */
+    assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), 0);
+    assert_int_equal(g_link.ops->wait(&g_link, 1000, r->seq), 0);
+    assert_true(g_link.answered_seq == 0);
+    assert_null(lindy_roilink_take(&g_link));
+    assert_int_equal(lindy_roicam_refused(&g_drv.stats), 3);
+    /* the genuine frame still answers its request, and ends the wait for it */
+    answer(r, 3);
+    assert_int_equal(g_link.ops->wait(&g_link, 1000, r->seq), 0);
+    assert_true(g_link.answered_seq == r->seq);
+    const lindy_roicam_frame_t *f = lindy_roilink_take(&g_link);
+    assert_non_null(f);
+    assert_int_equal(f->tag, 5);
 }
 
 static void test_newest_frame_taken_and_queue_bounded(void **state)
@@ -119,6 +146,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_frame_carries_its_tag, setup),
         cmocka_unit_test_setup(test_refused_frames_never_flagged, setup),
+        cmocka_unit_test_setup(test_forged_frames_change_nothing, setup),
         cmocka_unit_test_setup(test_newest_frame_taken_and_queue_bounded, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
