@@ -46,6 +46,7 @@
 #include "lcm_link.h"
 #include "plant.h"
 #include "plant_config.h"
+#include "plant_rx.h"
 #include "playback.h"
 #include "rt_sched.h"
 #include "stub_ctl.h"
@@ -59,8 +60,6 @@
 typedef struct {
     long periods, steps;
     double sim_s, wall_s, viol_max_m;
-    uint64_t rej_stale;      /* acks whose seq is not the one awaited (stale, duplicate) */
-    uint64_t rej_nonfinite;  /* acks with a non-finite torque: the last valid one is held */
     uint64_t ack_no_tau;     /* acks with tau_valid = 0: zero torque */
     uint64_t ack_timeouts;   /* lockstep waits that ran out */
     uint64_t ack_missed;     /* realtime periods without the previous tick's ack */
@@ -93,7 +92,8 @@ typedef struct {
     int cam_rc;                     /* first failed frame publish, 0 while none */
     int brake_on[NLEG];             /* holding brakes (source can) */
     double brake_q[NLEG];
-    int64_t roi_last_sent_us;       /* timestamp_us of the newest request received, -1 before the first */
+    int64_t roi_last_sent_us;       /* timestamp_us of the newest request accepted, -1 before the first */
+    int64_t roi_last_seq;           /* seq of the newest request accepted, 0 before the first */
     uint64_t roi_waits, roi_wait_timeouts;
     run_stats_t st;
     char err[512];
@@ -137,28 +137,33 @@ static int failf(plant_run_t *r, const char *what, const char *detail)
 
 //---------------------------------------------------------------- sources
 
+/* Checked whole before any of it is used (sim/plant_rx.h); a refused ack does not answer the tick. */
+static lindy_lcm_reject_t ack_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    const plant_run_t *r = user;
+    return lindy_plant_rx_check_ack(msg, r->ack_expect, r->ack_got, r->nleg);
+}
+
 /* Ack handler: the torques of the awaited seq are the test hook that drives
  * the plant until the emulated CAN drives exist (sim_ack_t.lcm). */
 static void on_ack(const lindy_lcm_sub_t *sub, void *user)
 {
     plant_run_t *r = user;
     const lindy_sim_ack_t *a = sub->dst;
-    if (r->ack_got || a->seq != r->ack_expect) {
-        r->st.rej_stale++;
-        return;
-    }
     r->ack_got = 1;
     if (!a->tau_valid) {
         memset(r->tau, 0, sizeof r->tau);
         r->st.ack_no_tau++;
         return;
     }
-    for (int i = 0; i < r->nleg; i++)
-        if (!isfinite(a->tau_cmd[i])) {
-            r->st.rej_nonfinite++;
-            return;
-        }
     for (int i = 0; i < r->nleg; i++) r->tau[i] = a->tau_cmd[i];
+}
+
+/* Inputs refused on LCM so far, every channel and reason. */
+static uint64_t rejected_inputs(const plant_run_t *r)
+{
+    return lindy_lcm_rejected_total(&r->ack_sub.stats) + lindy_lcm_rejected_total(&r->roi_sub.stats);
 }
 
 static int publish_tick(plant_run_t *r, long k)
@@ -327,12 +332,22 @@ static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
     return rc ? -1 : 0;
 }
 
+/* A forged request must neither take a camera slot nor end the lockstep wait for the
+ * controller's request (cam_receive): its seq and time are checked first (sim/plant_rx.h). */
+static lindy_lcm_reject_t roi_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    const plant_run_t *r = user;
+    return lindy_plant_rx_check_roi(msg, r->roi_last_seq, r->roi_last_sent_us, lindy_camlink_now_us(r->cam));
+}
+
 /* Runs inside lindy_lcm_handle(): an error frame is published from here. */
 static void on_roi_request(const lindy_lcm_sub_t *sub, void *user)
 {
     plant_run_t *r = user;
     const lindy_roi_request_t *q = sub->dst;
-    if (q->timestamp_us > r->roi_last_sent_us) r->roi_last_sent_us = q->timestamp_us;
+    r->roi_last_sent_us = q->timestamp_us;
+    r->roi_last_seq = q->seq;
     lindy_camlink_submit(r->cam, sub->dst, NULL);
 }
 
@@ -382,7 +397,9 @@ static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
     r->cam = lindy_camlink_create(r->pl, &p->camera, &o, on_cam_frame, r, r->err, (int)sizeof r->err);
     if (!r->cam) return -1;
     r->roi_last_sent_us = -1;
+    r->roi_last_seq = 0;
     int rc = lindy_lcm_subscribe_roi_request(&r->link, &r->roi_sub, NULL, &r->roi_req, on_roi_request, r);
+    if (!rc) rc = lindy_lcm_set_check(&r->roi_sub, roi_check);
     return rc ? failf(r, "LCM subscribe", lindy_lcm_strerror(rc)) : 0;
 }
 
@@ -408,7 +425,7 @@ static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long 
     }
     memcpy(m->x_e, s->xe, sizeof m->x_e);
     m->loop_violation_m = s->loop_violation_m;
-    m->rejected_inputs = (int64_t)(r->st.rej_stale + r->st.rej_nonfinite);
+    m->rejected_inputs = (int64_t)rejected_inputs(r);
     m->bus_load = r->bus ? (float)lindy_drive_bus_load(r->bus) : 0.0f;
 }
 
@@ -542,6 +559,7 @@ static int setup(plant_run_t *r)
     if (rc) return failf(r, "LCM", msg);
     if (r->cfg.source == LINDY_PLANT_SRC_LCM) {
         rc = lindy_lcm_subscribe_sim_ack(&r->link, &r->ack_sub, NULL, &r->ack, on_ack, r);
+        if (!rc) rc = lindy_lcm_set_check(&r->ack_sub, ack_check);
         if (rc) return failf(r, "LCM subscribe", lindy_lcm_strerror(rc));
     }
     if (r->cfg.source == LINDY_PLANT_SRC_CAN) {
@@ -560,6 +578,13 @@ static int setup(plant_run_t *r)
     return 0;
 }
 
+/* The plant's record, its last line in the log (lindy-run copies it into metrics.json). */
+static void print_record(const plant_run_t *r)
+{
+    lindy_plant_rx_record(stderr, r->st.periods, r->cfg.source == LINDY_PLANT_SRC_LCM ? &r->ack_sub.stats : NULL,
+                          r->cam ? &r->roi_sub.stats : NULL);
+}
+
 static void summary(const plant_run_t *r, const char *outcome)
 {
     const run_stats_t *s = &r->st;
@@ -569,15 +594,20 @@ static void summary(const plant_run_t *r, const char *outcome)
             "  mode %s, source %s, seed %llu, dt %g s, period %g s\n"
             "  steps %ld, periods %ld, sim time %.4f s, wall time %.4f s, real-time factor %.2f\n"
             "  max loop violation %.3g m\n"
-            "  rejected inputs %llu (stale/duplicate seq %llu, non-finite torque %llu), acks without torque %llu\n"
+            "  rejected inputs %llu (acks: stale/duplicate seq %llu, non-finite torque %llu, other %llu; ROI requests %llu), "
+            "acks without torque %llu\n"
             "  ack timeouts %llu, tick resends %llu, realtime missed acks %llu\n"
             "  realtime overruns %llu, worst lateness %.3f ms\n"
             "  LCM ack rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, decode errors %llu\n",
             outcome, lindy_plant_mode_name(r->cfg.mode), lindy_plant_src_name(r->cfg.source),
             (unsigned long long)r->cfg.noise.seed, r->cfg.dt_s, LINDY_PERIOD_S, s->steps, s->periods, s->sim_s,
             s->wall_s, s->wall_s > 0 ? s->sim_s / s->wall_s : 0.0, s->viol_max_m,
-            (unsigned long long)(s->rej_stale + s->rej_nonfinite), (unsigned long long)s->rej_stale,
-            (unsigned long long)s->rej_nonfinite, (unsigned long long)s->ack_no_tau,
+            (unsigned long long)rejected_inputs(r),
+            (unsigned long long)(a->rejected[LINDY_LCM_REJ_SEQ] + a->rejected[LINDY_LCM_REJ_DUPLICATE]),
+            (unsigned long long)a->rejected[LINDY_LCM_REJ_NONFINITE],
+            (unsigned long long)(lindy_lcm_rejected_total(a) - a->rejected[LINDY_LCM_REJ_SEQ] -
+                                 a->rejected[LINDY_LCM_REJ_DUPLICATE] - a->rejected[LINDY_LCM_REJ_NONFINITE]),
+            (unsigned long long)lindy_lcm_rejected_total(&r->roi_sub.stats), (unsigned long long)s->ack_no_tau,
             (unsigned long long)s->ack_timeouts, (unsigned long long)s->tick_resends,
             (unsigned long long)s->ack_missed, (unsigned long long)s->rt_overruns, 1e3 * s->rt_late_max_s,
             (unsigned long long)a->received, (unsigned long long)a->gaps, (unsigned long long)a->lost,
@@ -602,7 +632,10 @@ static void summary(const plant_run_t *r, const char *outcome)
                     b->drv[i].stat.rx_malformed);
     }
     lindy_faults_print(&g_faults, stderr);
-    if (!r->cam) return;
+    if (!r->cam) {
+        print_record(r);
+        return;
+    }
     const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
     const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;
     fprintf(stderr,
@@ -618,6 +651,7 @@ static void summary(const plant_run_t *r, const char *outcome)
             (unsigned long long)q->duplicates, (unsigned long long)q->out_of_order,
             (unsigned long long)q->decode_errors, (unsigned long long)r->roi_waits,
             (unsigned long long)r->roi_wait_timeouts);
+    print_record(r);
 }
 
 static int close_log(plant_run_t *r)

@@ -24,9 +24,16 @@
  * reaction), the drive and camera counters, the real-time set-up.
  * With --pil cortex-m7 the step runs on the emulated Cortex-M7 and the
  * host's own step is its shadow (tools/pil/pil_host.h); lockstep only.
+ * ctl.json also lists the events the run rode through (tools/ctl/ctl_events.h)
+ * and the LCM messages refused, per channel and reason (tools/ctl/ctl_rx.c).
+ * In lockstep a plant that answers no SYNC for PLANT_SILENT_CYCLES cycles in a
+ * row has gone: the run ends with the fault "plant". SIGINT or SIGTERM stops
+ * the robot (cause operator) and disables the drives, then exits; a second
+ * signal exits at once.
  * Exit status: 0 completed (final state READY, or SAFE after a fault: the
  * supervisor reacted as designed); 1 bad usage or configuration; 2 failure
- * (boot failed, FAULT: torque off not confirmed, LCM or CAN failure).
+ * (boot failed, FAULT: torque off not confirmed, LCM or CAN failure, the
+ * plant gone, interrupted by a signal).
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -45,8 +52,14 @@
 void lindy_alloc_mark(int on, long cycles) __attribute__((weak));
 #define ALLOC_MARK_CYCLE 100 /* the LCM subscriptions' first messages are behind us */
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int sig) { (void)sig; g_stop = 1; }
+/* Signals counted: the first asks for a stop of the robot (cause operator), a second ends
+ * the process at once. */
+static volatile sig_atomic_t g_stop, g_sig;
+static void on_signal(int sig)
+{
+    g_sig = sig;
+    if (g_stop < 2) g_stop++;
+}
 
 //---------------------------------------------------------------- options
 
@@ -114,13 +127,6 @@ static int parse_args(int argc, char **argv, options_t *o)
 }
 
 //---------------------------------------------------------------- set-up
-
-static void on_gt(const lindy_lcm_sub_t *sub, void *user)
-{
-    app_t *a = user;
-    const lindy_ground_truth_t *g = sub->dst;
-    if (g->seq > a->gt_seq) a->gt_seq = g->seq;
-}
 
 /* The cycle's profiling clock (lindy_cycle_model_t timer). */
 static double cycle_timer(void *user)
@@ -200,13 +206,10 @@ static int setup(app_t *a)
         return lindy_ctl_fail(a, "camera", a->vis.err), 2;
     /* In lockstep the plant's ground truth is only its mark that it has answered a SYNC: it
      * publishes period k's truth after the TPDOs of SYNC k (its content is not read). The rig's
-     * signals (the end-effector sensor, the fault-injection line) come before it. */
-    a->gt_seq = -1;
-    a->rig_seq = -1;
-    if (!a->o.realtime && lindy_lcm_subscribe_ground_truth(&a->link, &a->gt_sub, NULL, &a->gt, on_gt, a) != LINDY_LCM_OK)
-        return lindy_ctl_fail(a, "LCM", "cannot subscribe to the ground truth"), 2;
-    if (lindy_lcm_subscribe_rig_io(&a->link, &a->rig_sub, NULL, &a->rig_msg, lindy_ctl_on_rig, a) != LINDY_LCM_OK)
-        return lindy_ctl_fail(a, "LCM", "cannot subscribe to the rig's signals"), 2;
+     * signals (the end-effector sensor, the fault-injection line) come before it. Both are
+     * checked before use (tools/ctl/ctl_rx.c). */
+    if (lindy_ctl_rx_subscribe(a)) return 2;
+    lindy_ctl_events_init(&a->ev, LINDY_PERIOD_US);
     if (a->o.realtime) lindy_clock_rt_setup(&a->clk, 80, a->o.cpu, a->rt_msg, sizeof a->rt_msg);
     else snprintf(a->rt_msg, sizeof a->rt_msg, "lockstep: the plant's time, 2 ms per SYNC");
     if (!a->o.quiet) fprintf(stderr, "lindy-ctl: %s; bus %s; %s\n", a->cfg.name[0] ? a->cfg.name : a->o.scenario,
@@ -227,7 +230,7 @@ static int boot(app_t *a)
     if (lindy_co_master_start(m, 0) != 0) return lindy_ctl_fail(a, "drives", "master start refused");
     int64_t t = 0;
     while (m->phase == LINDY_CO_PHASE_RESET || m->phase == LINDY_CO_PHASE_CONFIG || m->phase == LINDY_CO_PHASE_IDLE) {
-        if (g_stop) return lindy_ctl_fail(a, "boot", "interrupted");
+        if (g_stop) return lindy_ctl_fail(a, "boot", "interrupted by a signal");
         if (lindy_ctl_now_us() - t0 > BOOT_WALL_S * 1e6) return lindy_ctl_fail(a, "boot", "no progress within 30 s of wall time");
         t += BOOT_STEP_US;
         lindy_co_master_process(m, t);
@@ -249,44 +252,107 @@ static int boot(app_t *a)
 
 //---------------------------------------------------------------- report and main
 
-static int write_report(const app_t *a)
+/* A JSON string: the text between quotes, with quotes, backslashes and control characters escaped. */
+static void json_str(FILE *f, const char *text)
 {
-    if (!a->o.out) return 0;
-    char path[1024];
-    snprintf(path, sizeof path, "%s/ctl.json", a->o.out);
-    FILE *f = fopen(path, "w");
-    if (!f) return fprintf(stderr, "lindy-ctl: cannot write %s: %s\n", path, strerror(errno)), -1;
-    fprintf(f, "{\"final_state\": \"%s\", \"space\": \"%s\", \"bus\": \"%s\", \"cycles\": %ld, \"faults\": [",
-            lindy_sm_state_name(a->cy.sm.state), lindy_space_name(a->cfg.space), lindy_can_name(a->drv.can), a->cy.k);
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)text; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p < 0x20) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+/* A JSON number, or null when it is not finite (JSON has no NaN). */
+static void json_num(FILE *f, const char *fmt, double v)
+{
+    if (isfinite(v)) fprintf(f, fmt, v);
+    else fputs("null", f);
+}
+
+static void report_faults(const app_t *a, FILE *f)
+{
+    fputc('[', f);
     for (int i = 0; i < a->nfaults; i++) {
         const fault_rec_t *r = &a->faults[i];
         double react = r->reaction_ms;
         if (i == 0 && a->cy.sm.fault.reaction_us >= 0) react = 1e-3 * (double)a->cy.sm.fault.reaction_us;
-        fprintf(f, "%s{\"kind\": \"%s\", \"t_s\": %.4f, \"cycle\": %ld, \"cause\": \"%s\", \"reaction_ms\": %.3f}",
-                i ? ", " : "", r->kind, r->t_s, r->cycle, r->cause, react);
+        fputs(i ? ", {\"kind\": " : "{\"kind\": ", f);
+        json_str(f, r->kind);
+        fputs(", \"t_s\": ", f);
+        json_num(f, "%.4f", r->t_s);
+        fprintf(f, ", \"cycle\": %ld, \"cause\": ", r->cycle);
+        json_str(f, r->cause);
+        fputs(", \"reaction_ms\": ", f);
+        json_num(f, "%.3f", react);
+        fputc('}', f);
     }
+    fputc(']', f);
+}
+
+/* DIR/ctl.json: the controller's own record, the one lindy-run's verdict is taken from. */
+static int write_report(const app_t *a)
+{
+    if (!a->o.out) return 0;
+    char path[1024];
+    if (snprintf(path, sizeof path, "%s/ctl.json", a->o.out) >= (int)sizeof path)
+        return fprintf(stderr, "lindy-ctl: --out '%s': too long\n", a->o.out), -1;
+    FILE *f = fopen(path, "w");
+    if (!f) return fprintf(stderr, "lindy-ctl: cannot write %s: %s\n", path, strerror(errno)), -1;
+    fputs("{\"final_state\": ", f);
+    json_str(f, lindy_sm_state_name(a->cy.sm.state));
+    fputs(", \"space\": ", f);
+    json_str(f, lindy_space_name(a->cfg.space));
+    fputs(", \"bus\": ", f);
+    json_str(f, lindy_can_name(a->drv.can));
+    fprintf(f, ", \"cycles\": %ld, \"run_cycles\": %ld, \"interrupted\": %s, \"faults\": ", a->cy.k, a->run_cycles,
+            g_stop ? "true" : "false");
+    report_faults(a, f);
+    fputs(",\n   \"events\": ", f);
+    lindy_ctl_events_json(&a->ev, f);
+    fprintf(f, ", \"events_dropped\": %ld,\n   \"rejected\": ", a->ev.dropped);
+    lindy_ctl_rx_rejected_json(a, f);
     const lindy_co_master_stats_t *s = &a->drv.m.stat;
-    fprintf(f, "],\n   \"drives\": {\"stale_cycles\": %ld, \"rx_frames\": %u, \"rx_malformed\": %u, \"rx_rejected\": %u, "
+    fprintf(f, ",\n   \"drives\": {\"stale_cycles\": %ld, \"rx_frames\": %u, \"rx_malformed\": %u, \"rx_rejected\": %u, "
                "\"tx_failed\": %ld, \"events\": %u},\n", a->stale_cycles, s->rx_frames, s->rx_malformed, s->rx_rejected,
             a->drv.tx_failed, s->events);
     const lindy_roicam_stats_t *c = &a->vis.drv.stats;
     fprintf(f, "   \"camera\": {\"requests\": %ld, \"frames\": %ld, \"unplaced\": %ld, \"losses\": %ld, \"timeouts\": %ld, "
-               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"busy\": %ld},\n", a->vis.requests, a->cy.frames,
-            a->cy.unplaced, a->cy.losses, c->timeouts, c->malformed, c->stale, c->duplicate, a->vis.busy);
-    fprintf(f, "   \"rig\": {\"received\": %ld, \"rejected\": %ld},\n", a->rig_received, a->rig_rejected);
-    fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": %.3f, "
-               "\"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": %.3f, "
-               "\"lateness_bucket_max_ms\": %.3f, \"lateness_budget_ms\": %.3f, \"skipped_periods\": %ld, "
-               "\"answer_us_max\": %.1f, \"stale_events_init\": %ld},\n",
-            a->late_torque, a->late_idle, 1e3 * (double)a->cy.sm.o.late_gap_s, 1e-3 * (double)a->cy.sm.sync_gap_max_us,
-            1e-3 * (double)a->cy.sm.setpoint_age_max_us, 1e3 * (double)a->cy.sm.o.setpoint_age_max_s,
-            1e-3 * (double)a->cy.sm.late_level_max_us, 1e3 * (double)a->cy.sm.o.lateness_budget_s, a->clk.skipped,
-            a->answer_us_max, a->stale_idle);
+               "\"malformed\": %ld, \"stale\": %ld, \"duplicate\": %ld, \"unknown\": %ld, \"mismatch\": %ld, "
+               "\"camera_errors\": %ld, \"busy\": %ld},\n", a->vis.requests, a->cy.frames, a->cy.unplaced, a->cy.losses,
+            c->timeouts, c->malformed, c->stale, c->duplicate, c->unknown, c->mismatch, c->camera_error, a->vis.busy);
+    const long rig_refused = lindy_ctl_rx_refused(a, LINDY_CTL_RX_RIG);
+    fprintf(f, "   \"rig\": {\"received\": %ld, \"rejected\": %ld},\n", (long)a->rig_sub.stats.received + rig_refused,
+            rig_refused);
+    fprintf(f, "   \"lateness\": {\"late_cycles_torque\": %ld, \"late_cycles_idle\": %ld, \"late_gap_ms\": ", a->late_torque,
+            a->late_idle);
+    json_num(f, "%.3f", 1e3 * (double)a->cy.sm.o.late_gap_s);
+    fprintf(f, ", \"sync_gap_max_ms\": %.3f, \"setpoint_age_max_ms\": %.3f, \"setpoint_age_limit_ms\": ",
+            1e-3 * (double)a->cy.sm.sync_gap_max_us, 1e-3 * (double)a->cy.sm.setpoint_age_max_us);
+    json_num(f, "%.3f", 1e3 * (double)a->cy.sm.o.setpoint_age_max_s);
+    fprintf(f, ", \"lateness_bucket_max_ms\": %.3f, \"lateness_budget_ms\": ", 1e-3 * (double)a->cy.sm.late_level_max_us);
+    json_num(f, "%.3f", 1e3 * (double)a->cy.sm.o.lateness_budget_s);
+    fprintf(f, ", \"skipped_periods\": %ld, \"answer_us_max\": ", a->clk.skipped);
+    json_num(f, "%.1f", a->answer_us_max);
+    fprintf(f, ", \"stale_events_init\": %ld},\n", a->stale_idle);
     if (a->pil.active) fputs("   ", f), lindy_pil_json(&a->pil, f), fputs(",\n", f);
-    fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": \"%s\"}\n", a->ctc_errors,
-            a->obs_errors, a->deadline_misses, a->rt_msg);
-    fclose(f);
-    return 0;
+    fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": ", a->ctc_errors,
+            a->obs_errors, a->deadline_misses);
+    json_str(f, a->rt_msg);
+    fputs("}\n", f);
+    return fclose(f) ? fprintf(stderr, "lindy-ctl: cannot write %s\n", path), -1 : 0;
+}
+
+/* SIGINT or SIGTERM: the robot is stopped as for any other cause, then the drives disabled
+ * (the run loop's shutdown), so that the process ends with torque off. */
+static void operator_stop(app_t *a)
+{
+    char cause[96];
+    snprintf(cause, sizeof cause, "stopped by signal %d (%s)", (int)g_sig, g_sig == SIGINT ? "SIGINT" : "SIGTERM");
+    const int64_t t = lindy_ctl_sim_us(a->cy.k);
+    if (a->cy.sm.state != LINDY_SM_SAFE && a->cy.sm.state != LINDY_SM_FAULT) lindy_sm_raise(&a->cy.sm, LINDY_CAUSE_OPERATOR, 0, t);
+    lindy_ctl_record_fault(a, "operator", cause, t);
 }
 
 static int run(app_t *a)
@@ -297,9 +363,13 @@ static int run(app_t *a)
     const double plan_s = lindy_ctl_plan_max_s(a->cfg.duration_s, a->cfg.settle_s, a->cfg.hold_s,
                                                 (double)lindy_traj_duration(&a->traj), a->p);
     const long max_cycles = (long)((plan_s + 10.0) / LINDY_PERIOD_S);
-    while (!g_stop && a->cy.k < max_cycles) {
+    long stop_cycles = 0;
+    while (g_stop < 2 && a->cy.k < max_cycles) {
         if (a->cy.k == ALLOC_MARK_CYCLE && lindy_alloc_mark) lindy_alloc_mark(1, 0);
+        if (g_stop && stop_cycles++ == 0) operator_stop(a);
+        if (g_stop && stop_cycles > SIGNAL_STOP_CYCLES) break;
         if (lindy_ctl_cycle(a)) return -1;
+        if (a->plant_gone) break; /* nobody answers a shutdown */
         const lindy_sm_state_t s = a->cy.sm.state;
         if (s == LINDY_SM_SAFE || s == LINDY_SM_FAULT) safe_cycles++;
         const int done = lindy_cycle_done(&a->cy, lindy_ctl_sim_us(a->cy.k)) || safe_cycles > 25;
@@ -308,7 +378,7 @@ static int run(app_t *a)
             a->shutdown_sent = 1;
         }
         if (a->shutdown_sent && (lindy_co_master_shutdown_done(&a->drv.m) || ++shutdown_cycles > 500)) break;
-        if (a->cy.sm.state == LINDY_SM_INIT && a->cy.k > 2500) {
+        if (a->cy.sm.state == LINDY_SM_INIT && a->cy.k > LINDY_CTL_INIT_MAX_CYCLES) {
             lindy_sm_raise(&a->cy.sm, LINDY_CAUSE_BOOT, 0, lindy_ctl_sim_us(a->cy.k));
             lindy_ctl_record_fault(a, "boot", "drives not enabled, or no state estimate, within 5 s", lindy_ctl_sim_us(a->cy.k));
         }
@@ -327,6 +397,7 @@ int main(int argc, char **argv)
         if (a.err[0]) fprintf(stderr, "lindy-ctl: %s\n", a.err);
         return rc;
     }
+    a.stop = &g_stop;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     if (a.o.out) mkdir(a.o.out, 0777);
@@ -339,6 +410,7 @@ int main(int argc, char **argv)
                 a.cy.sm.fault.cause ? ", fault " : "", a.cy.sm.fault.cause ? lindy_sm_cause_name(a.cy.sm.fault.cause) : "");
     lindy_ctl_drives_close(&a.drv);
     lindy_lcm_close(&a.link);
-    if (failed || a.cy.sm.state == LINDY_SM_FAULT) return 2;
+    if (g_stop) fprintf(stderr, "lindy-ctl: interrupted by signal %d\n", (int)g_sig);
+    if (failed || a.cy.sm.state == LINDY_SM_FAULT || g_stop || a.plant_gone) return 2;
     return 0;
 }

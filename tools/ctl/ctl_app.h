@@ -1,14 +1,18 @@
 /* lindy-ctl's application state and the parts of the app shared between
- * tools/lindy_ctl.c (options, set-up, boot, the run, the report) and
- * tools/ctl/ctl_cycle.c (one 2 ms cycle, fault records). */
+ * tools/lindy_ctl.c (options, set-up, boot, the run, the report),
+ * tools/ctl/ctl_cycle.c (one 2 ms cycle, fault records) and
+ * tools/ctl/ctl_rx.c (the LCM messages besides the frames, checked). */
 #ifndef LINDY_TOOLS_CTL_APP_H
 #define LINDY_TOOLS_CTL_APP_H
 
+#include <signal.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "ctl_clock.h"
 #include "ctl_config.h"
 #include "ctl_drives.h"
+#include "ctl_events.h"
 #include "ctl_vision.h"
 #include "cycle/cycle.h"
 #include "lcm_link.h"
@@ -34,6 +38,18 @@
  * that a merely slow plant never turns into a lost frame. */
 #define LOCKSTEP_SHORT_WAIT_MS 20
 #define LOCKSTEP_FRAME_WAIT_MS 1000 /* a frame takes the plant about 1 ms to render */
+/* Lockstep: the plant answers every SYNC with its TPDOs and that period's ground truth, even
+ * on a silent bus (the SYNC still advances it). A cycle with neither is one the plant did not
+ * answer; after the first such cycle the waits are short (a plant that merely took long has
+ * answered by then), and after PLANT_SILENT_CYCLES in a row the plant is gone (exited,
+ * killed): the run ends with a named fault instead of LOCKSTEP_WAIT_MS a cycle for ever. */
+#define PLANT_SILENT_CYCLES 10
+/* INIT (power stages being enabled, the observer's first estimate) ends within this many
+ * cycles or the run stops (cause boot); lindy-run sizes the plant's run to outlast it. */
+#define LINDY_CTL_INIT_MAX_CYCLES 2500
+/* After SIGINT or SIGTERM the robot is stopped (cause operator) and the drives disabled,
+ * within this many cycles; a second signal ends the process at once. */
+#define SIGNAL_STOP_CYCLES 150
 
 typedef struct {
     const char *scenario, *bus, *lcm_url, *out, *calibration;
@@ -62,13 +78,13 @@ typedef struct {
     lindy_ctl_vision_t vis;
     lindy_lcm_sub_t gt_sub;
     lindy_ground_truth_t gt;          /* lockstep: the plant's mark that a period is answered */
-    int64_t gt_seq;                   /* newest ground-truth period seen */
+    int64_t gt_seq;                   /* newest accepted ground-truth period */
     lindy_lcm_sub_t rig_sub;
     lindy_rig_io_t rig_msg;           /* the receive buffer */
     lindy_rig_io_t rig;               /* the newest accepted rig message */
     int64_t rig_seq;                  /* its period, -1 before the first */
     int rig_fresh;                    /* 1: its nan_mask has not been handed to a cycle yet */
-    long rig_received, rig_rejected;
+    volatile sig_atomic_t *stop;      /* the signal handler's flag: SIGINT or SIGTERM came */
     lindy_clock_t clk;
     char rt_msg[256];
     int64_t t_nmt_us;                 /* master time base (lockstep) */
@@ -83,8 +99,17 @@ typedef struct {
     long late_torque, late_idle;      /* late cycles while the drives produce torque, and not */
     long stale_idle;                  /* stale-TPDO events in INIT, counted and not a stop */
     int frame_misses;                 /* cycles in a row without the awaited frame */
+    int plant_silent;                 /* lockstep: cycles in a row the plant did not answer */
+    int plant_gone;                   /* 1: PLANT_SILENT_CYCLES reached, the run ends */
+    long run_cycles;                  /* cycles in RUN */
+    lindy_ctl_events_t ev;            /* what the run rode through */
+    long refused_seen[3];             /* lindy_ctl_rx_refused() per channel at the last cycle */
+    long camera_errors_seen;
     char err[512];
 } app_t;
+
+/** The channels lindy_ctl_rx_refused() counts. */
+enum { LINDY_CTL_RX_FRAME = 0, LINDY_CTL_RX_RIG, LINDY_CTL_RX_TRUTH };
 
 /** a->err = "what: why"; returns -1. */
 int lindy_ctl_fail(app_t *a, const char *what, const char *why);
@@ -96,9 +121,14 @@ int64_t lindy_ctl_sim_us(long k);
 void lindy_ctl_record_fault(app_t *a, const char *kind, const char *cause, int64_t t_us);
 /** Records the master's fault events; 1 (and *node) when there was one. */
 int lindy_ctl_drive_events(app_t *a, int64_t t_us, int *node);
-/** The receive path of the rig's signals (rig_io_t): checks, copies, flags; a message that is
- *  malformed or not newer than the last is counted and dropped. */
-void lindy_ctl_on_rig(const lindy_lcm_sub_t *sub, void *user);
+/** Subscribes the rig's signals and, in lockstep, the ground truth, each with its check: a
+ *  message outside its seq window, inconsistent or out of range is counted and dropped, an
+ *  accepted rig message is copied and flagged. 0, or -1 with a->err. */
+int lindy_ctl_rx_subscribe(app_t *a);
+/** Messages of a channel (LINDY_CTL_RX_*) refused so far, for any reason. */
+long lindy_ctl_rx_refused(const app_t *a, int channel);
+/** ctl.json's "rejected": {channel: {reason: count}} of every LCM channel lindy-ctl takes. */
+void lindy_ctl_rx_rejected_json(const app_t *a, FILE *f);
 /** One 2 ms cycle (DESIGN 1). 0 or -1 with a->err. */
 int lindy_ctl_cycle(app_t *a);
 

@@ -106,40 +106,6 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
     r->fault = lindy_ctl_drive_events(a, t_us, &r->node);
 }
 
-/* thesis 3.3.4.4: the emulated end-effector sensor of 100 um / 0.01 deg, uniform noise on the
- * plant's pose; its velocity passes through. */
-/* Bounds of an end-effector sample: a pose within 10 m and 100 rad, rates within 1000. */
-#define RIG_POSE_MAX 10.0
-#define RIG_RATE_MAX 1000.0
-
-static int rig_ok(const lindy_rig_io_t *m, int64_t last_seq)
-{
-    if (m->seq < 0 || m->seq <= last_seq || m->seq > INT64_MAX / LINDY_PERIOD_US) return 0;
-    if (m->timestamp_us != m->seq * LINDY_PERIOD_US || (m->ee_valid != 0 && m->ee_valid != 1)) return 0;
-    if (m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_NQ_MAX)) return 0;
-    if (!m->ee_valid) return 1;
-    if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us) return 0;
-    for (int i = 0; i < 4; i++)
-        if (!isfinite(m->ee_pose[i]) || !isfinite(m->ee_vel[i]) || fabs(m->ee_pose[i]) > (i < 3 ? RIG_POSE_MAX : 100.0) ||
-            fabs(m->ee_vel[i]) > RIG_RATE_MAX)
-            return 0;
-    return 1;
-}
-
-void lindy_ctl_on_rig(const lindy_lcm_sub_t *sub, void *user)
-{
-    app_t *a = user;
-    const lindy_rig_io_t *m = sub->dst;
-    a->rig_received++;
-    if (!rig_ok(m, a->rig_seq)) {
-        a->rig_rejected++;
-        return;
-    }
-    a->rig = *m;
-    a->rig_seq = m->seq;
-    a->rig_fresh = 1;
-}
-
 /* The rig's signals for this cycle: the end-effector sample (space = ee) and the fault-injection
  * line, whose mask acts on one cycle per message (in lockstep the message of this period). */
 static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
@@ -223,6 +189,9 @@ static int all_tpdo2_seen(const lindy_co_master_t *m)
     return 1;
 }
 
+/* Short waits: the plant has not answered the last cycle, or a signal asks for the stop. */
+static int hurried(const app_t *a) { return a->plant_silent > 0 || *a->stop; }
+
 /* Lockstep: the TPDOs of SYNC k, until all have come or the plant has published period k's
  * truth (sent after them), bounded by the long wait. Two transports do not keep their order
  * (SocketCAN's vcan delivers from a softirq, as the loopback UDP does), so after the truth
@@ -231,7 +200,7 @@ static int all_tpdo2_seen(const lindy_co_master_t *m)
 static int lockstep_receive(app_t *a, int64_t t_m, long k)
 {
     const unsigned what = LINDY_CO_RX_TPDO1 | LINDY_CO_RX_TPDO2;
-    const double end = lindy_ctl_now_us() + 1e3 * LOCKSTEP_WAIT_MS;
+    const double start = lindy_ctl_now_us();
     a->vis.link.now_us = lindy_ctl_sim_us(k);
     for (;;) {
         if (lindy_ctl_drives_receive(&a->drv, t_m, what, 1)) return 0;
@@ -240,8 +209,42 @@ static int lockstep_receive(app_t *a, int64_t t_m, long k)
             lindy_ctl_drives_receive(&a->drv, t_m, what, LOCKSTEP_GRACE_MS);
             return 0;
         }
-        if (lindy_ctl_now_us() > end) return 0;
+        /* asked afresh: a signal during the long wait cuts it short */
+        if (lindy_ctl_now_us() - start > 1e3 * (hurried(a) ? LOCKSTEP_SHORT_WAIT_MS : LOCKSTEP_WAIT_MS)) return 0;
     }
+}
+
+/* Lockstep: whether the plant answered cycle k (its TPDOs or its truth of period k), and the
+ * end of the run when it has not for PLANT_SILENT_CYCLES in a row. */
+static void plant_answered(app_t *a, long k, const drive_read_t *d, int64_t t_us)
+{
+    const int answered = a->gt_seq >= k || d->stale_mask != (1 << LINDY_NQ_MAX) - 1;
+    a->plant_silent = answered ? 0 : a->plant_silent + 1;
+    if (a->plant_silent < PLANT_SILENT_CYCLES || a->plant_gone) return;
+    a->plant_gone = 1;
+    char cause[96];
+    snprintf(cause, sizeof cause, "no answer from the plant (TPDOs, ground truth) for %d cycles: lindy-plant gone",
+             a->plant_silent);
+    lindy_ctl_record_fault(a, "plant", cause, t_us);
+    lindy_sm_raise(&a->cy.sm, LINDY_CAUSE_DRIVE, 0, t_us);
+}
+
+/* What the cycle rode through (ctl_events.h): states of this cycle, refusals since the last. */
+static void note_events(app_t *a, int64_t t_us, const drive_read_t *d, int frame_missed)
+{
+    lindy_ctl_events_t *e = &a->ev;
+    if (a->cy.sm.degraded) lindy_ctl_events_note(e, LINDY_CTL_EV_DEGRADED, t_us, 1);
+    if (d->stale_mask) lindy_ctl_events_note(e, LINDY_CTL_EV_STALE_TPDO, t_us, 1);
+    if (frame_missed) lindy_ctl_events_note(e, LINDY_CTL_EV_FRAME_MISSED, t_us, 1);
+    static const int kind[3] = { LINDY_CTL_EV_FRAME_REFUSED, LINDY_CTL_EV_RIG_REJECTED, LINDY_CTL_EV_TRUTH_REJECTED };
+    for (int c = 0; c < 3; c++) {
+        const long n = lindy_ctl_rx_refused(a, c);
+        lindy_ctl_events_note(e, kind[c], t_us, n - a->refused_seen[c]);
+        a->refused_seen[c] = n;
+    }
+    const long ce = a->vis.drv.stats.camera_error;
+    lindy_ctl_events_note(e, LINDY_CTL_EV_CAMERA_ERROR, t_us, ce - a->camera_errors_seen);
+    a->camera_errors_seen = ce;
 }
 
 int lindy_ctl_cycle(app_t *a)
@@ -279,20 +282,23 @@ int lindy_ctl_cycle(app_t *a)
     drive_read_t d;
     read_drives(a, t_m, &d);
     if (d.stale_mask) a->stale_cycles++;
+    if (!a->o.realtime) plant_answered(a, k, &d, t_sim);
     /* the frame requested for this cycle */
     lindy_cycle_in_t in;
     memset(&in, 0, sizeof in);
+    int frame_missed = 0;
     if (lindy_roicam_pending_seq(&a->vis.drv, k) > 0) {
         const int got = lindy_ctl_vision_wait(&a->vis, k, t_sim,
-                                              a->o.realtime           ? budget_ms(a, REALTIME_FRAME_BY_US)
-                                              : a->frame_misses >= 2  ? LOCKSTEP_SHORT_WAIT_MS
-                                                                      : LOCKSTEP_FRAME_WAIT_MS);
+                                              a->o.realtime                          ? budget_ms(a, REALTIME_FRAME_BY_US)
+                                              : a->frame_misses >= 2 || hurried(a) ? LOCKSTEP_SHORT_WAIT_MS
+                                                                                     : LOCKSTEP_FRAME_WAIT_MS);
         if (got < 0) return lindy_ctl_fail(a, "camera", a->vis.err);
         a->frame_misses = got ? 0 : a->frame_misses + 1;
+        frame_missed = !got;
     }
     const lindy_roicam_frame_t *f = lindy_ctl_vision_take(&a->vis);
     if (f) {
-        if (f->tag == k) a->frame_misses = 0; /* it came before its wait */
+        if (f->tag == k) a->frame_misses = 0, frame_missed = 0; /* it came before its wait */
         lindy_ctl_vision_frame_in(f, &in);
     }
     in.t_us = t_sim;
@@ -359,5 +365,7 @@ int lindy_ctl_cycle(app_t *a)
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed);
+    if (cy->sm.state == LINDY_SM_RUN) a->run_cycles++;
+    note_events(a, t_sim, &d, frame_missed);
     return 0;
 }
