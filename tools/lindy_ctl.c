@@ -302,6 +302,8 @@ static int write_report(const app_t *a)
     if (!f) return fprintf(stderr, "lindy-ctl: cannot write %s: %s\n", path, strerror(errno)), -1;
     fputs("{\"final_state\": ", f);
     json_str(f, lindy_sm_state_name(a->cy.sm.state));
+    fputs(", \"scenario\": ", f);
+    json_str(f, a->cfg.name);
     fputs(", \"space\": ", f);
     json_str(f, lindy_space_name(a->cfg.space));
     fputs(", \"bus\": ", f);

@@ -13,79 +13,91 @@
  *                      compute and wake-up times zeroed: equal seeds in
  *                      lockstep give equal hashes, and metrics.json files
  *                      that differ only in their "timing" block), lost
- *                      messages and the controller's fault records (DIR/ctl.json)
+ *                      messages, the verdict, the events the run rode
+ *                      through, the messages refused per channel and reason
+ *                      by each process, and the controller's own record
+ *                      (DIR/ctl.json)
  *   DIR/run.lcmlog     every recorded message in LCM log format (lcm-logplayer,
  *                      lcm-spy), ordered by (time, channel) so that it is
  *                      reproducible
  *   DIR/run.csv        the joined record, and the PNG plots of tools/plot_run.py
  * --pil cortex-m7 (lockstep): lindy-ctl steps the cycle on the emulated
  * Cortex-M7 (tools/pil/pil_host.h); metrics.json gets its "pil" block.
+ *
+ * Supervision (tools/run/run_supervise.h): the children run in a process
+ * group of their own and die with lindy-run; a process that ends early or
+ * stalls (no new message for 1.5 s of wall time) is named and both are
+ * stopped; SIGINT and SIGTERM stop both and say "interrupted". The messages
+ * on the LCM group are checked before they are recorded
+ * (tools/run/run_record.h), and the verdict is taken from the processes' own
+ * records (DIR/ctl.json, the plant's record line), never from the group,
+ * which any program on the host may publish to.
  * Exit status: 0 the run completed (final state READY, or SAFE when the
- * scenario injects a fault); 1 bad usage or scenario; 2 a process failed, the
- * run ended in FAULT, or it stopped without an injected fault. The reason is
- * printed.
+ * scenario injects a fault, with cycles in RUN); 1 bad usage or scenario; 2 a
+ * process failed, stalled or ended early, the run ended in FAULT, stopped
+ * without an injected fault, never reached RUN, or was interrupted. The
+ * reason is printed and is metrics.json's "verdict".
  */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <getopt.h>
-#include <lcm/eventlog.h>
 #include <math.h>
-#include <poll.h>
 #include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "camera/camera_model.h"
 #include "can.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_text.h"
+#include "ctl/ctl_app.h"
 #include "ctl/ctl_config.h"
 #include "ctl/ctl_drives.h"
 #include "ctrl/safety.h"
 #include "lcm_link.h"
 #include "pil/pil_host.h"
 #include "plant_config.h"
+#include "plant_rx.h"
 #include "robot/robot_params.h"
 #include "run/run_ctl_json.h"
+#include "run/run_json.h"
 #include "run/run_metrics.h"
 #include "run/run_preflight.h"
+#include "run/run_record.h"
+#include "run/run_report.h"
+#include "run/run_supervise.h"
+
+/* The longest --out: its files' paths (DIR/metrics.json, ...) must fit the path buffers. */
+#define OUT_MAX 1000
 
 typedef struct {
     const char *scenario, *bus, *out;
     const char *pil;           /* --pil TARGET, NULL without */
     int realtime, quiet, plots;
     long long seed;            /* -1: the scenario's */
-} options_t;
+} run_options_t;
 
 typedef struct {
-    options_t o;
+    run_options_t o;
     lindy_plant_config_t cfg;
     char name[128];
     char lcm_url[128], can_bus[128], bin_dir[1024];
     int has_faults;
     lindy_lcm_link_t link;
-    lindy_lcm_sub_t gt_sub, tel_sub;
-    lindy_ground_truth_t gt_msg;
-    lindy_ctl_telemetry_t tel_msg;
-    lindy_ground_truth_t *gt;
-    long ngt, gt_cap;
-    lindy_ctl_telemetry_t *tel;
-    long ntel, tel_cap;
-    pid_t plant, ctl;
-    int plant_status, ctl_status, plant_done, ctl_done;
+    lindy_run_rec_t rec;
+    lindy_run_super_t sv;
     int ncpu;
     lindy_preflight_t preflight;
     double plan_s;             /* the longest the controller's run plan can take from READY */
 } runner_t;
 
+/* The signal's number: the supervisor names it. */
 static volatile sig_atomic_t g_stop;
-static void on_signal(int sig) { (void)sig; g_stop = 1; }
+static void on_signal(int sig) { g_stop = sig; }
 
 static void usage(FILE *f)
 {
@@ -94,10 +106,10 @@ static void usage(FILE *f)
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
-               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed.\n");
+               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
 }
 
-static int parse_args(int argc, char **argv, options_t *o)
+static int parse_args(int argc, char **argv, run_options_t *o)
 {
     static const struct option longopts[] = {
         { "lockstep", no_argument, 0, 'L' }, { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
@@ -136,6 +148,10 @@ static int parse_args(int argc, char **argv, options_t *o)
         fprintf(stderr, "lindy-run: --bus '%s': expected auto, socketcan:IF or loopback\n", o->bus);
         return 1;
     }
+    if (o->out && (strlen(o->out) > OUT_MAX || !o->out[0])) {
+        fprintf(stderr, "lindy-run: --out: %s (at most %d characters)\n", o->out[0] ? "too long" : "empty", OUT_MAX);
+        return 1;
+    }
     if (o->pil && !lindy_pil_known(o->pil)) {
         fprintf(stderr, "lindy-run: --pil '%s': unknown target (known: cortex-m7)\n", o->pil);
         return 1;
@@ -147,145 +163,21 @@ static int parse_args(int argc, char **argv, options_t *o)
     return 0;
 }
 
-//---------------------------------------------------------------- recording
-
-static int grow(void **p, long *cap, long need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    long nc = *cap ? *cap * 2 : 4096;
-    while (nc < need) nc *= 2;
-    void *q = realloc(*p, (size_t)nc * elem);
-    if (!q) return -1;
-    *p = q;
-    *cap = nc;
-    return 0;
-}
-
-static void on_gt(const lindy_lcm_sub_t *sub, void *user)
-{
-    runner_t *r = user;
-    if (grow((void **)&r->gt, &r->gt_cap, r->ngt + 1, sizeof *r->gt) == 0) r->gt[r->ngt++] = *(const lindy_ground_truth_t *)sub->dst;
-}
-
-static void on_tel(const lindy_lcm_sub_t *sub, void *user)
-{
-    runner_t *r = user;
-    if (grow((void **)&r->tel, &r->tel_cap, r->ntel + 1, sizeof *r->tel) == 0) r->tel[r->ntel++] = *(const lindy_ctl_telemetry_t *)sub->dst;
-}
-
-static int cmp_gt(const void *a, const void *b)
-{
-    const int64_t x = ((const lindy_ground_truth_t *)a)->seq, y = ((const lindy_ground_truth_t *)b)->seq;
-    return (x > y) - (x < y);
-}
-
-static int cmp_tel(const void *a, const void *b)
-{
-    const int64_t x = ((const lindy_ctl_telemetry_t *)a)->seq, y = ((const lindy_ctl_telemetry_t *)b)->seq;
-    return (x > y) - (x < y);
-}
-
-/* Sorted by seq, duplicates (LCM never duplicates, but a resend might) dropped. */
-static long dedup_gt(lindy_ground_truth_t *v, long n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_gt);
-    long m = 0;
-    for (long i = 0; i < n; i++)
-        if (m == 0 || v[i].seq != v[m - 1].seq) v[m++] = v[i];
-    return m;
-}
-
-static long dedup_tel(lindy_ctl_telemetry_t *v, long n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_tel);
-    long m = 0;
-    for (long i = 0; i < n; i++)
-        if (m == 0 || v[i].seq != v[m - 1].seq) v[m++] = v[i];
-    return m;
-}
-
-static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)
-{
-    for (size_t i = 0; i < n; i++) { h ^= p[i]; h *= 1099511628211ULL; }
-    return h;
-}
-
-/* The log in (time, channel) order: ground truth of a period before the telemetry of that cycle. */
-static int write_log(runner_t *r, const char *path, uint64_t *tel_hash)
-{
-    lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
-    if (!log) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", path, strerror(errno)); return -1; }
-    static uint8_t buf[4096];
-    long i = 0, j = 0, ev = 0;
-    *tel_hash = 1469598103934665603ULL;
-    while (i < r->ngt || j < r->ntel) {
-        const int take_gt = j >= r->ntel || (i < r->ngt && r->gt[i].timestamp_us <= r->tel[j].timestamp_us);
-        lcm_eventlog_event_t e;
-        memset(&e, 0, sizeof e);
-        int n;
-        if (take_gt) {
-            n = lindy_ground_truth_t_encode(buf, 0, (int)sizeof buf, &r->gt[i]);
-            e.timestamp = r->gt[i++].timestamp_us;
-            e.channel = (char *)LINDY_LCM_CH_GROUND_TRUTH;
-        } else {
-            /* The hash leaves out the measured compute and wake times: they are the machine's, not the run's. */
-            lindy_ctl_telemetry_t h = r->tel[j];
-            h.wake_late_us = h.core_us = h.edgefit_us = h.vvs_us = h.ctc_us = 0;
-            h.deadline_missed = 0;
-            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &h);
-            if (n > 0) *tel_hash = fnv1a(*tel_hash, buf, (size_t)n);
-            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[j]);
-            e.timestamp = r->tel[j++].timestamp_us;
-            e.channel = (char *)LINDY_LCM_CH_CTL_TELEMETRY;
-        }
-        if (n <= 0) continue;
-        e.eventnum = ev++;
-        e.channellen = (int32_t)strlen(e.channel);
-        e.datalen = n;
-        e.data = buf;
-        if (lcm_eventlog_write_event(log, &e) != 0) { lcm_eventlog_destroy(log); return -1; }
-    }
-    lcm_eventlog_destroy(log);
-    return 0;
-}
-
 //---------------------------------------------------------------- processes
 
-static pid_t spawn(const char *path, char *const argv[], const char *log_path, const char *preload)
+/* The plant's run: the controller's longest plan plus room for its boot and stop, and at least
+ * the controller's INIT bound, so that a run that never leaves INIT ends on the controller's
+ * own named cause rather than on a plant that has finished. */
+static double plant_run_s(const runner_t *r)
 {
-    pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        FILE *f = fopen(log_path, "w");
-        if (f) { dup2(fileno(f), 2); fclose(f); }
-        if (preload) setenv("LD_PRELOAD", preload, 1);
-        execv(path, argv);
-        fprintf(stderr, "exec %s: %s\n", path, strerror(errno));
-        _exit(127);
-    }
-    return pid;
+    return fmax(r->plan_s + 2.0, LINDY_CTL_INIT_MAX_CYCLES * LINDY_PERIOD_S + 1.0);
 }
 
-static void reap(runner_t *r)
+static void progress(void *user, double wall)
 {
-    int st;
-    if (!r->plant_done && waitpid(r->plant, &st, WNOHANG) == r->plant) { r->plant_done = 1; r->plant_status = st; }
-    if (!r->ctl_done && waitpid(r->ctl, &st, WNOHANG) == r->ctl) { r->ctl_done = 1; r->ctl_status = st; }
-}
-
-static int exit_code(int st) { return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0); }
-
-static double mono_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static void progress(const runner_t *r, double wall)
-{
-    if (r->o.quiet || r->ntel == 0) return;
-    const lindy_ctl_telemetry_t *t = &r->tel[r->ntel - 1];
+    const runner_t *r = user;
+    if (r->o.quiet || r->rec.ntel == 0) return;
+    const lindy_ctl_telemetry_t *t = &r->rec.tel[r->rec.ntel - 1];
     fprintf(stderr, "\r  t %6.3f s  %-8s  err %7.3f mm  core %6.1f us  wake %6.1f us  wall %5.1f s ",
             1e-6 * (double)t->timestamp_us, lindy_sm_state_name((lindy_sm_state_t)t->state), 1e3 * t->track_err_m,
             (double)t->core_us, (double)t->wake_late_us, wall);
@@ -323,7 +215,7 @@ static int start_processes(runner_t *r, const char *dir)
     snprintf(clog, sizeof clog, "%s/ctl.log", dir);
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->cfg.noise.seed);
     /* The controller boots, enables and settles before its duration_s starts: give the plant room. */
-    snprintf(dur, sizeof dur, "%.3f", r->plan_s + 2.0);
+    snprintf(dur, sizeof dur, "%.3f", plant_run_s(r));
     /* The plant computes each period when the controller's SYNC starts it, as the drives answer
      * the SYNC: in real time the controller's absolute 2 ms timer paces both processes. */
     const char *mode = "lockstep";
@@ -338,8 +230,7 @@ static int start_processes(runner_t *r, const char *dir)
     if (r->o.realtime) { pargv[np++] = "--rt-prio"; pargv[np++] = PLANT_RT_PRIO; }
     if (split) { pargv[np++] = "--cpu"; pargv[np++] = CPU_PLANT; }
     pargv[np] = NULL;
-    r->plant = spawn(plant_bin, pargv, plog, NULL);
-    if (r->plant < 0) return -1;
+    if (lindy_run_spawn(&r->sv.plant, "lindy-plant", plant_bin, pargv, plog, NULL, 0)) return -1;
     char outarg[1200];
     snprintf(outarg, sizeof outarg, "%s", dir);
     char calib[1200];
@@ -348,152 +239,10 @@ static int start_processes(runner_t *r, const char *dir)
                         r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", outarg, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
-    /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only */
-    r->ctl = spawn(ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"));
-    return r->ctl < 0 ? -1 : 0;
+    /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only; in the
+     * plant's process group, so that one signal reaches both */
+    return lindy_run_spawn(&r->sv.ctl, "lindy-ctl", ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"), r->sv.plant.pgid);
 }
-
-/* Records until the controller exits, then lets the plant's last messages in and stops it. */
-static void record(runner_t *r)
-{
-    const double t0 = mono_s();
-    double last = 0, ctl_end = -1, plant_fail = -1;
-    for (;;) {
-        lindy_lcm_handle(&r->link, 20);
-        reap(r);
-        const double now = mono_s();
-        if (now - last > 0.25) { progress(r, now - t0); last = now; }
-        if (g_stop) break;
-        if (r->ctl_done && ctl_end < 0) ctl_end = now;
-        if (ctl_end >= 0 && now - ctl_end > 0.3) break;
-        /* A failed plant leaves the controller a silent bus: it gets 10 s to notice and stop. */
-        if (r->plant_done && exit_code(r->plant_status) != 0 && plant_fail < 0) plant_fail = now;
-        if (plant_fail >= 0 && now - plant_fail > 10.0) break;
-    }
-    if (!r->o.quiet) progress(r, mono_s() - t0), fputc('\n', stderr);
-    if (!r->ctl_done) kill(r->ctl, SIGTERM);
-    if (!r->plant_done) kill(r->plant, SIGTERM);
-    for (int i = 0; i < 200 && (!r->ctl_done || !r->plant_done); i++) {
-        reap(r);
-        usleep(10000);
-    }
-    if (!r->ctl_done) { kill(r->ctl, SIGKILL); waitpid(r->ctl, &r->ctl_status, 0); r->ctl_done = 1; }
-    if (!r->plant_done) { kill(r->plant, SIGKILL); waitpid(r->plant, &r->plant_status, 0); r->plant_done = 1; }
-}
-
-//---------------------------------------------------------------- report
-
-static int write_metrics(const runner_t *r, const char *dir, const lindy_run_metrics_t *m, uint64_t hash,
-                         long lost_gt, long lost_tel)
-{
-    char path[1200];
-    snprintf(path, sizeof path, "%s/metrics.json", dir);
-    FILE *f = fopen(path, "w");
-    if (!f) { fprintf(stderr, "lindy-run: cannot write %s: %s\n", path, strerror(errno)); return -1; }
-    snprintf(path, sizeof path, "%s/ctl.json", dir);
-    const char *ctl = lindy_run_read_small(path);
-    static char faults[16384], bus[256];
-    fprintf(f, "{\n  \"scenario\": \"%s\", \"mode\": \"%s\", \"bus\": \"%s\", \"seed\": %llu,\n", r->name,
-            r->o.realtime ? "realtime" : "lockstep", lindy_run_json_value(ctl, "bus", bus, sizeof bus, r->can_bus),
-            (unsigned long long)r->cfg.noise.seed);
-    fprintf(f, "  \"faults\": %s,\n", lindy_run_json_value(ctl, "faults", faults, sizeof faults, "[]"));
-    fprintf(f, "  \"cycles\": %ld, \"run_cycles\": %ld, \"deadline_misses\": %ld, \"final_state\": \"%s\",\n", m->cycles,
-            m->run_cycles, m->deadline_misses, lindy_sm_state_name((lindy_sm_state_t)m->final_state));
-    fprintf(f, "  \"observer\": {\"pos_rmse_m\": %.6g, \"pos_hausdorff_m\": %.6g, \"rot_rmse_rad\": %.6g, "
-               "\"rot_hausdorff_rad\": %.6g, \"vel_rmse_mps\": %.6g, \"angvel_rmse_radps\": %.6g, \"samples\": %d},\n",
-            m->obs_pos_rmse_m, m->obs_pos_hausdorff_m, m->obs_rot_rmse_rad, m->obs_rot_hausdorff_rad, m->obs_vel_rmse_mps,
-            m->obs_angvel_rmse_radps, m->obs_n);
-    fprintf(f, "  \"tracking\": {\"pos_err_mean_m\": %.6g, \"pos_err_std_m\": %.6g, \"pos_err_max_m\": %.6g, "
-               "\"rot_err_mean_deg\": %.6g, \"rot_err_std_deg\": %.6g, \"rot_err_max_deg\": %.6g},\n",
-            m->pos_err_mean_m, m->pos_err_std_m, m->pos_err_max_m, m->rot_err_mean_deg, m->rot_err_std_deg,
-            m->rot_err_max_deg);
-    fprintf(f, "  \"idm\": {\"nrmse\": [%.6g, %.6g, %.6g, %.6g], \"nrmse_max\": %.6g},\n", m->idm_nrmse[0], m->idm_nrmse[1],
-            m->idm_nrmse[2], m->idm_nrmse[3], m->idm_nrmse_max);
-    fprintf(f, "  \"torque\": {\"max_abs_nm\": [%.6g, %.6g, %.6g, %.6g], \"saturated_cycles\": %ld},\n",
-            m->tau_max_abs_nm[0], m->tau_max_abs_nm[1], m->tau_max_abs_nm[2], m->tau_max_abs_nm[3], m->saturated_cycles);
-    fprintf(f, "  \"timing\": {\"core_us_p50\": %.2f, \"core_us_p99\": %.2f, \"core_us_max\": %.2f, "
-               "\"wake_jitter_us_p50\": %.2f, \"wake_jitter_us_p99\": %.2f, \"wake_jitter_us_max\": %.2f, "
-               "\"edgefit_us_p50\": %.2f, \"vvs_us_p50\": %.2f, \"ctc_us_p50\": %.2f},\n",
-            m->core_us_p50, m->core_us_p99, m->core_us_max, m->wake_us_p50, m->wake_us_p99, m->wake_us_max,
-            m->edgefit_us_p50, m->vvs_us_p50, m->ctc_us_p50);
-    fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n", m->roi_pred_err_px_max,
-            m->tracking_losses, m->rois);
-    fprintf(f, "  \"telemetry_hash\": \"%016llx\", \"lost_messages\": {\"ground_truth\": %ld, \"telemetry\": %ld}, "
-               "\"cycle_offset\": %d,\n", (unsigned long long)hash, lost_gt, lost_tel, m->offset);
-    fprintf(f, "  \"processes\": {\"plant_exit\": %d, \"ctl_exit\": %d},\n", exit_code(r->plant_status),
-            exit_code(r->ctl_status));
-    char pre[512];
-    lindy_preflight_json(&r->preflight, pre, sizeof pre);
-    fprintf(f, "  %s,\n", pre);
-    static char pil[4096];
-    if (lindy_run_json_value(ctl, "pil", pil, sizeof pil, NULL)) fprintf(f, "  \"pil\": %s,\n", pil);
-    fprintf(f, "  \"controller\": %s\n}\n", ctl && ctl[0] == '{' ? ctl : "{\"faults\": []}");
-    fclose(f);
-    return 0;
-}
-
-static void summary(const runner_t *r, const lindy_run_metrics_t *m, const char *dir)
-{
-    printf("lindy-run %s (%s, bus %s, seed %llu): %ld cycles, final state %s\n", r->name,
-           r->o.realtime ? "realtime" : "lockstep", r->can_bus, (unsigned long long)r->cfg.noise.seed, m->cycles,
-           lindy_sm_state_name((lindy_sm_state_t)m->final_state));
-    printf("  %-22s %10s %10s %10s\n", "", "mean", "std", "max");
-    printf("  %-22s %10.1f %10.1f %10.1f   um\n", "tracking position", 1e6 * m->pos_err_mean_m, 1e6 * m->pos_err_std_m,
-           1e6 * m->pos_err_max_m);
-    printf("  %-22s %10.4f %10.4f %10.4f   deg\n", "tracking rotation", m->rot_err_mean_deg, m->rot_err_std_deg,
-           m->rot_err_max_deg);
-    printf("  %-22s %10s %10s %10s\n", "", "p50", "p99", "max");
-    printf("  %-22s %10.1f %10.1f %10.1f   us\n", "core compute", m->core_us_p50, m->core_us_p99, m->core_us_max);
-    printf("  %-22s %10.1f %10.1f %10.1f   us\n", "wake jitter", m->wake_us_p50, m->wake_us_p99, m->wake_us_max);
-    if (r->o.pil) {
-        char path[1200], err[400];
-        static char pil[4096];
-        snprintf(path, sizeof path, "%s/ctl.json", dir);
-        const char *b = lindy_run_json_value(lindy_run_read_small(path), "pil", pil, sizeof pil, "");
-        printf("  PIL %s: %.0f cycles on the target, instructions per cycle p50 %.0f, max %.0f; against the host: "
-               "torque %.3g Nm, pose %.3g m %.3g rad, %.0f cycles in other states%s%s\n",
-               r->o.pil, lindy_run_json_number(b, "cycles"), lindy_run_json_number(b, "instr_per_cycle_p50"),
-               lindy_run_json_number(b, "instr_per_cycle_max"), lindy_run_json_number(b, "tau_diff_max_nm"),
-               lindy_run_json_number(b, "pose_diff_max_m"), lindy_run_json_number(b, "pose_diff_max_rad"),
-               lindy_run_json_number(b, "state_diff_cycles"), strstr(b, "\"failed\": true") ? "; FAILED: " : "",
-               strstr(b, "\"failed\": true") ? lindy_run_json_value(b, "error", err, sizeof err, "?") : "");
-    }
-    printf("  observer RMSE %.3f mm, %.4f rad; IDM NRMSE max %.3f; deadline misses %ld; ROIs %ld, lost %ld\n",
-           1e3 * m->obs_pos_rmse_m, m->obs_rot_rmse_rad, m->idm_nrmse_max, m->deadline_misses, m->rois,
-           m->tracking_losses);
-    if (r->o.realtime) {
-        char path[1200];
-        snprintf(path, sizeof path, "%s/ctl.json", dir);
-        const char *ctl = lindy_run_read_small(path);
-        printf("  real time: late cycles %.0f with torque, %.0f without (SYNC interval > %.1f ms), longest %.2f ms; "
-               "set-point age max %.2f ms (limit %.1f ms); %.0f periods skipped\n",
-               lindy_run_json_number(ctl, "late_cycles_torque"), lindy_run_json_number(ctl, "late_cycles_idle"), lindy_run_json_number(ctl, "late_gap_ms"),
-               lindy_run_json_number(ctl, "sync_gap_max_ms"), lindy_run_json_number(ctl, "setpoint_age_max_ms"),
-               lindy_run_json_number(ctl, "setpoint_age_limit_ms"), lindy_run_json_number(ctl, "skipped_periods"));
-        if (r->preflight.ok)
-            printf("  pre-flight wake-up p50 %.0f, p99 %.0f, max %.0f us: %s\n", r->preflight.p50_us, r->preflight.p99_us,
-                   r->preflight.max_us, r->preflight.can_hold ? "holds a 2 ms cycle" : "CANNOT hold a 2 ms cycle");
-    }
-    if (m->final_state == LINDY_SM_SAFE || m->final_state == LINDY_SM_FAULT)
-        printf("  stopped (%s): %s\n", lindy_sm_state_name((lindy_sm_state_t)m->final_state), lindy_run_first_fault(dir));
-    printf("  outputs: %s/metrics.json, %s/run.lcmlog, %s/run.csv", dir, dir, dir);
-    if (r->o.plots) printf(", %s/path3d.png, errors.png, torques.png, jitter.png, roi_pred.png", dir);
-    printf("\n");
-}
-
-static int plots(const runner_t *r, const char *dir)
-{
-    char cmd[3000];
-    const char *py = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-    snprintf(cmd, sizeof cmd, "%s '%s/../../tools/plot_run.py' '%s'", py, r->bin_dir, dir);
-    if (system(cmd) != 0) {
-        fprintf(stderr, "lindy-run: tools/plot_run.py failed (python3-matplotlib installed? make deps)\n");
-        return -1;
-    }
-    return 0;
-}
-
-//---------------------------------------------------------------- main
 
 /* DIR/camera.ini: the camera the controller is handed (lindy-ctl --calibration), the true one
  * with the scenario's calibration error ([noise] calib_rot_deg, calib_pos_m). The controller
@@ -584,23 +333,193 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     r->bin_dir[n] = 0;
     char *slash = strrchr(r->bin_dir, '/');
     if (slash) *slash = 0;
-    if (lindy_lcm_open(&r->link, r->lcm_url, err, sizeof err) != LINDY_LCM_OK) { fprintf(stderr, "lindy-run: %s\n", err); return 2; }
-    if (lindy_lcm_subscribe_ground_truth(&r->link, &r->gt_sub, NULL, &r->gt_msg, on_gt, r) ||
-        lindy_lcm_subscribe_ctl_telemetry(&r->link, &r->tel_sub, NULL, &r->tel_msg, on_tel, r)) {
-        fprintf(stderr, "lindy-run: LCM subscribe failed\n");
-        return 2;
+    return 0;
+}
+
+/* The LCM group of this run and the recording on it (run_record.h), bounded by what the two
+ * processes can send: the plant's periods, the controller's cycles (its plan and its limits). */
+static int open_recording(runner_t *r)
+{
+    char err[256];
+    if (lindy_lcm_open(&r->link, r->lcm_url, err, sizeof err) != LINDY_LCM_OK) {
+        fprintf(stderr, "lindy-run: %s\n", err);
+        return -1;
+    }
+    const int64_t gt_max = (int64_t)ceil(plant_run_s(r) / LINDY_PERIOD_S) + 1;
+    const int64_t tel_max = (int64_t)ceil((r->plan_s + 20.0) / LINDY_PERIOD_S) + LINDY_CTL_INIT_MAX_CYCLES;
+    if (lindy_run_rec_open(&r->rec, &r->link, gt_max, tel_max)) {
+        fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
+        return -1;
     }
     return 0;
 }
 
-static long gaps_gt(const lindy_ground_truth_t *v, long n)
+/* The plant's record: the JSON of the last "lindy-plant record: " line of DIR/plant.log, when
+ * it is sound (static buffer), else NULL. */
+static const char *plant_record(const char *dir)
 {
-    return n > 0 ? (long)(v[n - 1].seq - v[0].seq + 1) - n : 0;
+    static char line[4096], rec[4096];
+    char path[1200];
+    snprintf(path, sizeof path, "%s/plant.log", dir);
+    FILE *f = fopen(path, "r");
+    if (!f) return NULL;
+    const size_t np = strlen(PLANT_RX_RECORD_PREFIX);
+    int found = 0;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, PLANT_RX_RECORD_PREFIX, np)) {
+            snprintf(rec, sizeof rec, "%s", line + np);
+            rec[strcspn(rec, "\n")] = 0;
+            found = 1;
+        }
+    fclose(f);
+    return found && lindy_json_valid(rec) ? rec : NULL;
 }
 
-static long gaps_tel(const lindy_ctl_telemetry_t *v, long n)
+static int known_state(const char *s)
 {
-    return n > 0 ? (long)(v[n - 1].seq - v[0].seq + 1) - n : 0;
+    for (int i = LINDY_SM_BOOT; i <= LINDY_SM_FAULT; i++)
+        if (!strcmp(s, lindy_sm_state_name((lindy_sm_state_t)i))) return 1;
+    return 0;
+}
+
+/* The verdict, from the processes' own records only (never from the LCM group). */
+static void verdict(const runner_t *r, lindy_run_report_t *rp, long ntel)
+{
+    const int ctl_rc = rp->ctl_exit, plant_rc = rp->plant_exit;
+    const char *fs = rp->final_state, *dir = rp->dir;
+    char how[96];
+    rp->exit_code = 2;
+    rp->outcome = "failed";
+    if (r->sv.end == LINDY_RUN_END_SIGNAL || r->sv.end == LINDY_RUN_END_STALL) {
+        rp->outcome = r->sv.end == LINDY_RUN_END_SIGNAL ? "interrupted" : "stalled";
+        snprintf(rp->reason, sizeof rp->reason, "%s", r->sv.reason);
+    } else if (r->sv.end == LINDY_RUN_END_PLANT) {
+        snprintf(rp->reason, sizeof rp->reason, "%s; lindy-ctl's final state %s (see %s/plant.log)", r->sv.reason, fs, dir);
+    } else if (!rp->ctl) {
+        snprintf(rp->reason, sizeof rp->reason, "lindy-ctl %s and left no sound record (%s/ctl.json; see %s/ctl.log)",
+                 lindy_run_how_ended(&r->sv.ctl, how, sizeof how), dir, dir);
+    } else if (ctl_rc != 0) {
+        snprintf(rp->reason, sizeof rp->reason, "lindy-ctl exited with %d: %s (see %s/ctl.log)", ctl_rc,
+                 lindy_run_first_fault(dir), dir);
+    } else if (plant_rc != 0 && plant_rc != 128 + SIGTERM) {
+        snprintf(rp->reason, sizeof rp->reason, "lindy-plant %s (see %s/plant.log)",
+                 lindy_run_how_ended(&r->sv.plant, how, sizeof how), dir);
+    } else if (ntel == 0) {
+        snprintf(rp->reason, sizeof rp->reason, "no telemetry received (see %s/ctl.log and %s/plant.log)", dir, dir);
+    } else if (!strcmp(fs, "FAULT")) {
+        snprintf(rp->reason, sizeof rp->reason, "the run ended in FAULT (torque off was not confirmed): %s (see %s/ctl.log)",
+                 lindy_run_first_fault(dir), dir);
+    } else if (!strcmp(fs, "SAFE") && r->cfg.nfaults == 0) {
+        /* the parsed [fault.N] sections, not the text: a commented-out one is none */
+        snprintf(rp->reason, sizeof rp->reason, "the controller stopped the robot (SAFE) without an injected fault: %s (see %s/ctl.log)",
+                 lindy_run_first_fault(dir), dir);
+    } else if (strcmp(fs, "READY") && strcmp(fs, "SAFE")) {
+        snprintf(rp->reason, sizeof rp->reason, "the run ended in %s", fs);
+    } else if (rp->run_cycles <= 0) {
+        snprintf(rp->reason, sizeof rp->reason, "the run never reached RUN (0 cycles in RUN): no tracking was measured");
+    } else {
+        rp->exit_code = 0;
+        rp->outcome = "completed";
+        if (!strcmp(fs, "READY")) snprintf(rp->reason, sizeof rp->reason, "READY, %ld cycles in RUN", rp->run_cycles);
+        else snprintf(rp->reason, sizeof rp->reason, "SAFE after an injected fault: %s", lindy_run_first_fault(dir));
+    }
+}
+
+/* The per-process refusals: lindy-run's own, then the records' "rejected" objects. */
+static void rejected(const runner_t *r, lindy_run_report_t *rp)
+{
+    static char buf[8192];
+    lindy_run_rec_rejected(&r->rec, &rp->rejected_by[0]);
+    if (rp->ctl) lindy_json_counts_parse(&rp->rejected_by[1], lindy_run_json_value(rp->ctl, "rejected", buf, sizeof buf, "{}"));
+    if (rp->plant_record)
+        lindy_json_counts_parse(&rp->rejected_by[2], lindy_run_json_value(rp->plant_record, "rejected", buf, sizeof buf, "{}"));
+    for (int p = 0; p < 3; p++)
+        for (int i = 0; i < rp->rejected_by[p].n; i++)
+            lindy_json_counts_add(&rp->rejected, rp->rejected_by[p].e[i].channel, rp->rejected_by[p].e[i].reason,
+                                  rp->rejected_by[p].e[i].count);
+}
+
+static int plots(const runner_t *r, const char *dir)
+{
+    char cmd[sizeof r->bin_dir + 2 * OUT_MAX + 256];
+    const char *py = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+    /* the directory as one quoted shell word whatever it holds: each ' becomes '\'' */
+    char qdir[2 * OUT_MAX + 64];
+    size_t n = 0;
+    for (const char *p = dir; *p && n + 5 < sizeof qdir; p++) {
+        if (*p == '\'') { memcpy(qdir + n, "'\\''", 4); n += 4; }
+        else qdir[n++] = *p;
+    }
+    qdir[n] = 0;
+    snprintf(cmd, sizeof cmd, "%s '%s/../../tools/plot_run.py' '%s'", py, r->bin_dir, qdir);
+    if (system(cmd) != 0) {
+        fprintf(stderr, "lindy-run: tools/plot_run.py failed (python3-matplotlib installed? make deps)\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* After the run: the records, the recording cut to them, the metrics, the verdict, the files. */
+static int finish(runner_t *r, const char *dir)
+{
+    char path[1200], state[32], sname[256];
+    snprintf(path, sizeof path, "%s/ctl.json", dir);
+    const char *text = lindy_run_read_small(path);
+    char *ctl = text && lindy_json_valid(text) ? strdup(text) : NULL;
+    static lindy_run_report_t rp;
+    rp.plant_record = plant_record(dir);
+    const char *fs = lindy_run_json_value(ctl, "final_state", state, sizeof state, "none");
+    rp.final_state = known_state(fs) ? fs : "none";
+    const double ctl_cycles = lindy_run_json_number(ctl, "cycles"), periods = lindy_run_json_number(rp.plant_record, "periods");
+    const double run_cycles = lindy_run_json_number(ctl, "run_cycles");
+    rp.run_cycles = isfinite(run_cycles) ? (long)run_cycles : -1;
+    lindy_run_rec_finish(&r->rec, isfinite(ctl_cycles) ? (long)ctl_cycles : -1, isfinite(periods) ? (long)periods : -1);
+    lindy_run_joined_t *j = calloc((size_t)(r->rec.ntel > 0 ? r->rec.ntel : 1), sizeof *j);
+    if (!j) return 2;
+    double qm = 0;
+    const int off = lindy_run_join(r->rec.tel, r->rec.ntel, r->rec.gt, r->rec.ngt, j, &qm);
+    static lindy_model_t model;
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    const int have_model = p && lindy_model_init(&model, p, NULL) == LINDY_OK;
+    static lindy_run_metrics_t m;
+    lindy_run_metrics(j, r->rec.ntel, have_model ? &model : NULL, &m);
+    m.offset = off;
+    m.q_match_rad = qm;
+    snprintf(path, sizeof path, "%s/run.lcmlog", dir);
+    if (lindy_run_rec_write_log(&r->rec, path, &rp.hash)) return 2;
+    snprintf(path, sizeof path, "%s/run.csv", dir);
+    FILE *csv = fopen(path, "w");
+    if (!csv || lindy_run_write_csv(csv, j, r->rec.ntel) || fclose(csv)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return 2; }
+    free(j);
+    rp.name = r->name;
+    rp.scenario_name = lindy_run_json_value(ctl, "scenario", sname, sizeof sname, "");
+    rp.scenario_file = r->o.scenario;
+    rp.dir = dir;
+    rp.bus = r->can_bus;
+    rp.pil = r->o.pil;
+    rp.seed = (unsigned long long)r->cfg.noise.seed;
+    rp.realtime = r->o.realtime;
+    rp.plots = r->o.plots;
+    rp.m = &m;
+    rp.lost_gt = lindy_run_rec_lost_gt(&r->rec);
+    rp.lost_tel = lindy_run_rec_lost_tel(&r->rec);
+    rp.plant_exit = lindy_run_exit_code(r->sv.plant.status);
+    rp.ctl_exit = lindy_run_exit_code(r->sv.ctl.status);
+    rp.preflight = &r->preflight;
+    rp.ctl = ctl;
+    rejected(r, &rp);
+    verdict(r, &rp, r->rec.ntel);
+    if (lindy_run_write_metrics(&rp)) return 2;
+    if (r->o.plots && r->rec.ntel > 0 && plots(r, dir) && rp.exit_code == 0) {
+        rp.exit_code = 2;
+        rp.outcome = "failed";
+        snprintf(rp.reason, sizeof rp.reason, "the plots could not be made (tools/plot_run.py)");
+        if (lindy_run_write_metrics(&rp)) return 2;
+    }
+    lindy_run_print_summary(&rp);
+    if (rp.exit_code) fprintf(stderr, "lindy-run: %s\n", rp.reason);
+    free(ctl);
+    return rp.exit_code;
 }
 
 int main(int argc, char **argv)
@@ -610,61 +529,33 @@ int main(int argc, char **argv)
     char dir[1024];
     int rc = setup(&r, dir, sizeof dir);
     if (rc) return rc;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
+    /* no SA_RESTART: a wait returns at the signal and the supervisor sees it */
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
+    if (open_recording(&r)) return 2;
     if (!r.o.quiet)
         fprintf(stderr, "lindy-run: %s, %s, bus %s, seed %llu, out %s\n", r.name, r.o.realtime ? "realtime" : "lockstep",
                 r.can_bus, (unsigned long long)r.cfg.noise.seed, dir);
     if (r.o.realtime) preflight(&r);
-    if (start_processes(&r, dir)) { fprintf(stderr, "lindy-run: cannot start the processes: %s\n", strerror(errno)); return 2; }
-    record(&r);
+    r.sv.link = &r.link;
+    r.sv.rec = &r.rec;
+    r.sv.stop = &g_stop;
+    r.sv.progress = progress;
+    r.sv.user = &r;
+    if (start_processes(&r, dir)) {
+        fprintf(stderr, "lindy-run: cannot start the processes: %s\n", strerror(errno));
+        lindy_run_kill(&r.sv.plant);
+        return 2;
+    }
+    lindy_run_supervise(&r.sv);
+    if (!r.o.quiet) progress(&r, 0), fputc('\n', stderr);
     lindy_lcm_close(&r.link);
-    r.ngt = dedup_gt(r.gt, r.ngt);
-    r.ntel = dedup_tel(r.tel, r.ntel);
-    const long lost_gt = gaps_gt(r.gt, r.ngt), lost_tel = gaps_tel(r.tel, r.ntel);
-    lindy_run_joined_t *j = calloc((size_t)(r.ntel > 0 ? r.ntel : 1), sizeof *j);
-    if (!j) return 2;
-    double qm = 0;
-    const int off = lindy_run_join(r.tel, r.ntel, r.gt, r.ngt, j, &qm);
-    static lindy_model_t model;
-    const lindy_robot_params_t *p = lindy_params_find(r.cfg.robot);
-    const int have_model = p && lindy_model_init(&model, p, NULL) == LINDY_OK;
-    lindy_run_metrics_t m;
-    lindy_run_metrics(j, r.ntel, have_model ? &model : NULL, &m);
-    m.offset = off;
-    m.q_match_rad = qm;
-    char path[1200];
-    uint64_t hash = 0;
-    snprintf(path, sizeof path, "%s/run.lcmlog", dir);
-    if (write_log(&r, path, &hash)) return 2;
-    snprintf(path, sizeof path, "%s/run.csv", dir);
-    FILE *csv = fopen(path, "w");
-    if (!csv || lindy_run_write_csv(csv, j, r.ntel)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return 2; }
-    fclose(csv);
-    if (write_metrics(&r, dir, &m, hash, lost_gt, lost_tel)) return 2;
-    if (r.o.plots && r.ntel > 0 && plots(&r, dir)) rc = 2;
-    summary(&r, &m, dir);
-    const int ctl_rc = exit_code(r.ctl_status), plant_rc = exit_code(r.plant_status);
-    if (r.ntel == 0) { fprintf(stderr, "lindy-run: no telemetry received (see %s/ctl.log and %s/plant.log)\n", dir, dir); return 2; }
-    if (ctl_rc != 0) { fprintf(stderr, "lindy-run: lindy-ctl exited with %d (see %s/ctl.log)\n", ctl_rc, dir); return 2; }
-    if (plant_rc != 0 && plant_rc != 128 + SIGTERM) {
-        fprintf(stderr, "lindy-run: lindy-plant exited with %d (see %s/plant.log)\n", plant_rc, dir);
-        return 2;
-    }
-    if (m.final_state == LINDY_SM_FAULT) {
-        fprintf(stderr, "lindy-run: the run ended in FAULT (torque off was not confirmed): %s (see %s/ctl.log)\n", lindy_run_first_fault(dir), dir);
-        return 2;
-    }
-    if (m.final_state == LINDY_SM_SAFE && !r.has_faults) {
-        fprintf(stderr, "lindy-run: the controller stopped the robot (SAFE) without an injected fault: %s (see %s/ctl.log)\n",
-                lindy_run_first_fault(dir), dir);
-        return 2;
-    }
-    if (m.final_state != LINDY_SM_READY && m.final_state != LINDY_SM_SAFE) {
-        fprintf(stderr, "lindy-run: the run ended in %s\n", lindy_sm_state_name((lindy_sm_state_t)m.final_state));
-        return 2;
-    }
-    free(j);
+    rc = finish(&r, dir);
+    lindy_run_rec_free(&r.rec);
     return rc;
 }

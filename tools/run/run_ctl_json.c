@@ -19,27 +19,68 @@ char *lindy_run_read_small(const char *path)
     return buf;
 }
 
-/* The JSON array, object or string value of "key" in text (the controller's own report), copied into out. */
+/* The end of the string whose opening quote is at p (the character after its closing quote), NULL when unclosed. */
+static const char *string_end(const char *p)
+{
+    for (p++; *p && *p != '"'; p++)
+        if (*p == '\\' && p[1]) p++;
+    return *p ? p + 1 : NULL;
+}
+
+/* The string at p without its quotes and escapes, into out (a \\u escape beyond ASCII as '?'). */
+static const char *unescape(const char *p, const char *end, char *out, size_t outsz)
+{
+    size_t n = 0;
+    for (p++; p < end - 1 && n + 1 < outsz; p++) {
+        char c = *p;
+        if (c == '\\' && p + 1 < end - 1) {
+            c = *++p;
+            if (c == 'n') c = '\n';
+            else if (c == 't') c = '\t';
+            else if (c == 'r') c = '\r';
+            else if (c == 'b' || c == 'f') c = ' ';
+            else if (c == 'u') {
+                unsigned v = 0;
+                for (int i = 0; i < 4 && p + 1 < end - 1; i++) {
+                    const char h = *++p;
+                    v = v * 16 + (unsigned)(h <= '9' ? h - '0' : (h | 0x20) - 'a' + 10);
+                }
+                c = v >= 0x20 && v < 0x7f ? (char)v : '?';
+            }
+        }
+        out[n++] = c;
+    }
+    out[n] = 0;
+    return out;
+}
+
+/* The JSON array, object or string value of "key" in text (the controller's own report), copied
+ * into out: an array or object as its text, a string without its quotes and escapes. */
 const char *lindy_run_json_value(const char *text, const char *key, char *out, size_t outsz, const char *dflt)
 {
     char pat[64];
     snprintf(pat, sizeof pat, "\"%s\": ", key);
     const char *p = text ? strstr(text, pat) : NULL;
-    if (!p) return dflt;
+    if (!p || outsz == 0) return dflt;
     p += strlen(pat);
     const char *e = p;
-    if (*p == '[' || *p == '{') {
-        /* the writer puts no bracket inside its strings */
-        int depth = 0;
-        for (; *e; e++) {
-            if (*e == '[' || *e == '{') depth++;
-            if ((*e == ']' || *e == '}') && --depth == 0) { e++; break; }
+    if (*p == '"') {
+        if (!(e = string_end(p))) return dflt;
+        return unescape(p, e, out, outsz);
+    }
+    if (*p != '[' && *p != '{') return dflt;
+    /* brackets inside strings do not count */
+    int depth = 0;
+    for (; *e; e++) {
+        if (*e == '"') {
+            if (!(e = string_end(e))) return dflt;
+            e--;
+            continue;
         }
-    } else if (*p == '"') {
-        e = strchr(p + 1, '"');
-        if (!e) return dflt;
-        p++;
-    } else return dflt;
+        if (*e == '[' || *e == '{') depth++;
+        if ((*e == ']' || *e == '}') && --depth == 0) { e++; break; }
+    }
+    if (depth != 0) return dflt;
     const size_t n = (size_t)(e - p) < outsz - 1 ? (size_t)(e - p) : outsz - 1;
     memcpy(out, p, n);
     out[n] = 0;

@@ -1,0 +1,283 @@
+/* lindy-run's recording; see run_record.h. */
+#define _GNU_SOURCE
+#include "run_record.h"
+
+#include <errno.h>
+#include <lcm/eventlog.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "ctrl/safety.h"
+#include "lindy_types.h"
+
+/* Generous bounds: they refuse garbage, never a genuine run's numbers (a pose within a
+ * kilometre, rates and torques within a million). */
+#define POS_MAX 1e3
+#define BIG_MAX 1e6
+#define NSPACE 5 /* lcs, bs, es, ee, joint: ctl_telemetry_t.lcm */
+
+static double mono_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* 0 when every v[i] is finite and within max, NONFINITE or RANGE otherwise. */
+static lindy_lcm_reject_t bounded(const double *v, int n, double max)
+{
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i])) return LINDY_LCM_REJ_NONFINITE;
+        if (fabs(v[i]) > max) return LINDY_LCM_REJ_RANGE;
+    }
+    return LINDY_LCM_REJ_NONE;
+}
+
+#define CHECK(expr)                                                                                                    \
+    do {                                                                                                               \
+        const lindy_lcm_reject_t why_ = (expr);                                                                        \
+        if (why_ != LINDY_LCM_REJ_NONE) return why_;                                                                   \
+    } while (0)
+
+static lindy_lcm_reject_t seq_time(int64_t seq, int64_t ts_us, int64_t seq_max)
+{
+    if (seq < 0 || seq > seq_max) return LINDY_LCM_REJ_SEQ;
+    return ts_us == seq * LINDY_PERIOD_US ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_TIMESTAMP;
+}
+
+lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t seq_max)
+{
+    CHECK(seq_time(g->seq, g->timestamp_us, seq_max));
+    CHECK(bounded(g->pose, 4, POS_MAX));
+    CHECK(bounded(g->pose_vel, 4, BIG_MAX));
+    CHECK(bounded(g->pose_acc, 4, BIG_MAX));
+    CHECK(bounded(g->q, 4, POS_MAX));
+    CHECK(bounded(g->qd, 4, BIG_MAX));
+    CHECK(bounded(g->tau_applied, 4, BIG_MAX));
+    /* unit directions, or zeros for the legs a robot does not have */
+    CHECK(bounded(g->x_p, 12, 1.0 + 1e-6));
+    CHECK(bounded(g->x_a, 12, 1.0 + 1e-6));
+    CHECK(bounded(g->x_e, 3, 1.0 + 1e-6));
+    CHECK(bounded(&g->loop_violation_m, 1, POS_MAX));
+    const double load = g->bus_load;
+    CHECK(bounded(&load, 1, BIG_MAX));
+    if (g->n_legs < 3 || g->n_legs > 4 || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
+        return LINDY_LCM_REJ_RANGE;
+    return LINDY_LCM_REJ_NONE;
+}
+
+static int in(int v, int lo, int hi) { return v >= lo && v <= hi; }
+
+lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max)
+{
+    CHECK(seq_time(t->seq, t->timestamp_us, seq_max));
+    CHECK(bounded(t->pose_ref, 4, POS_MAX));
+    CHECK(bounded(t->pose_est, 4, POS_MAX));
+    CHECK(bounded(t->vel_ref, 4, BIG_MAX));
+    CHECK(bounded(t->vel_est, 4, BIG_MAX));
+    CHECK(bounded(t->q, 4, POS_MAX));
+    CHECK(bounded(t->tau_cmd, 4, BIG_MAX));
+    CHECK(bounded(t->tau_meas, 4, BIG_MAX));
+    CHECK(bounded(&t->track_err_m, 1, POS_MAX));
+    CHECK(bounded(&t->track_err_rad, 1, BIG_MAX));
+    const double f[7] = { t->roi_pred_err_px, t->roi_resid_px, t->wake_late_us, t->core_us,
+                          t->edgefit_us,      t->vvs_us,       t->ctc_us };
+    CHECK(bounded(f, 7, 1e9));
+    if (!in(t->state, LINDY_SM_BOOT, LINDY_SM_FAULT) || !in(t->action, LINDY_ACT_NONE, LINDY_ACT_TORQUE_OFF) ||
+        !in(t->fault_cause, 0, LINDY_CAUSE_COUNT - 1) || !in(t->degraded, 0, 1) || !in(t->space, 0, NSPACE - 1) ||
+        !in(t->saturated, 0, 15) || !in(t->stale, 0, 15) || !in(t->roi_leg, -1, 3) || !in(t->roi_sides, 0, 2) ||
+        !in(t->deadline_missed, 0, 1))
+        return LINDY_LCM_REJ_RANGE;
+    if (t->track_err_m < 0 || t->track_err_rad < 0 || t->roi_resid_px < 0 || t->core_us < 0 || t->edgefit_us < 0 ||
+        t->vvs_us < 0 || t->ctc_us < 0 || (t->roi_pred_err_px < 0 && t->roi_pred_err_px != -1.0f))
+        return LINDY_LCM_REJ_RANGE;
+    return LINDY_LCM_REJ_NONE;
+}
+
+static int seen(const uint8_t *set, int64_t seq) { return (set[seq >> 3] >> (seq & 7)) & 1; }
+static void mark(uint8_t *set, int64_t seq) { set[seq >> 3] |= (uint8_t)(1u << (seq & 7)); }
+
+static lindy_lcm_reject_t gt_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    const lindy_run_rec_t *r = user;
+    const lindy_ground_truth_t *g = msg;
+    CHECK(lindy_run_check_truth(g, r->gt_seq_max));
+    return seen(r->gt_seen, g->seq) ? LINDY_LCM_REJ_DUPLICATE : LINDY_LCM_REJ_NONE;
+}
+
+static lindy_lcm_reject_t tel_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    const lindy_run_rec_t *r = user;
+    const lindy_ctl_telemetry_t *t = msg;
+    CHECK(lindy_run_check_telemetry(t, r->tel_seq_max));
+    return seen(r->tel_seen, t->seq) ? LINDY_LCM_REJ_DUPLICATE : LINDY_LCM_REJ_NONE;
+}
+
+static int grow(void **p, long *cap, long need, size_t elem)
+{
+    if (need <= *cap) return 0;
+    long nc = *cap ? *cap * 2 : 4096;
+    while (nc < need) nc *= 2;
+    void *q = realloc(*p, (size_t)nc * elem);
+    if (!q) return -1;
+    *p = q;
+    *cap = nc;
+    return 0;
+}
+
+static void on_gt(const lindy_lcm_sub_t *sub, void *user)
+{
+    lindy_run_rec_t *r = user;
+    const lindy_ground_truth_t *g = sub->dst;
+    if (grow((void **)&r->gt, &r->gt_cap, r->ngt + 1, sizeof *r->gt)) {
+        r->no_memory++;
+        return;
+    }
+    r->gt[r->ngt++] = *g;
+    mark(r->gt_seen, g->seq);
+    if (g->seq > r->gt_newest) r->gt_newest = g->seq;
+    r->progress_s = mono_s();
+}
+
+static void on_tel(const lindy_lcm_sub_t *sub, void *user)
+{
+    lindy_run_rec_t *r = user;
+    const lindy_ctl_telemetry_t *t = sub->dst;
+    if (grow((void **)&r->tel, &r->tel_cap, r->ntel + 1, sizeof *r->tel)) {
+        r->no_memory++;
+        return;
+    }
+    r->tel[r->ntel++] = *t;
+    mark(r->tel_seen, t->seq);
+    if (t->seq > r->tel_newest) r->tel_newest = t->seq;
+    r->progress_s = mono_s();
+}
+
+int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max)
+{
+    memset(r, 0, sizeof *r);
+    r->gt_seq_max = gt_seq_max;
+    r->tel_seq_max = tel_seq_max;
+    r->gt_newest = r->tel_newest = -1;
+    r->gt_seen = calloc((size_t)(gt_seq_max / 8 + 1), 1);
+    r->tel_seen = calloc((size_t)(tel_seq_max / 8 + 1), 1);
+    if (!r->gt_seen || !r->tel_seen) return -1;
+    if (lindy_lcm_subscribe_ground_truth(link, &r->gt_sub, NULL, &r->gt_msg, on_gt, r) ||
+        lindy_lcm_set_check(&r->gt_sub, gt_check) ||
+        lindy_lcm_subscribe_ctl_telemetry(link, &r->tel_sub, NULL, &r->tel_msg, on_tel, r) ||
+        lindy_lcm_set_check(&r->tel_sub, tel_check))
+        return -1;
+    return 0;
+}
+
+void lindy_run_rec_free(lindy_run_rec_t *r)
+{
+    free(r->gt);
+    free(r->tel);
+    free(r->gt_seen);
+    free(r->tel_seen);
+    r->gt = NULL;
+    r->tel = NULL;
+    r->gt_seen = r->tel_seen = NULL;
+    r->ngt = r->ntel = 0;
+}
+
+static int cmp_gt(const void *a, const void *b)
+{
+    const int64_t x = ((const lindy_ground_truth_t *)a)->seq, y = ((const lindy_ground_truth_t *)b)->seq;
+    return (x > y) - (x < y);
+}
+
+static int cmp_tel(const void *a, const void *b)
+{
+    const int64_t x = ((const lindy_ctl_telemetry_t *)a)->seq, y = ((const lindy_ctl_telemetry_t *)b)->seq;
+    return (x > y) - (x < y);
+}
+
+void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_periods)
+{
+    long m = 0;
+    for (long i = 0; i < r->ntel; i++)
+        if (ctl_cycles < 0 || r->tel[i].seq < ctl_cycles) r->tel[m++] = r->tel[i];
+    r->tel_beyond += r->ntel - m;
+    r->ntel = m;
+    m = 0;
+    for (long i = 0; i < r->ngt; i++)
+        if (plant_periods < 0 || r->gt[i].seq < plant_periods) r->gt[m++] = r->gt[i];
+    r->gt_beyond += r->ngt - m;
+    r->ngt = m;
+    if (r->ngt) qsort(r->gt, (size_t)r->ngt, sizeof *r->gt, cmp_gt);
+    if (r->ntel) qsort(r->tel, (size_t)r->ntel, sizeof *r->tel, cmp_tel);
+}
+
+static void sub_rejected(const lindy_lcm_sub_t *s, const char *channel, long beyond, lindy_json_counts_t *c)
+{
+    for (int i = LINDY_LCM_REJ_NONE + 1; i < LINDY_LCM_REJ_COUNT; i++)
+        lindy_json_counts_add(c, channel, lindy_lcm_reject_name(i), (long long)s->stats.rejected[i]);
+    lindy_json_counts_add(c, channel, "beyond_record", beyond);
+}
+
+void lindy_run_rec_rejected(const lindy_run_rec_t *r, lindy_json_counts_t *c)
+{
+    sub_rejected(&r->gt_sub, LINDY_LCM_CH_GROUND_TRUTH, r->gt_beyond, c);
+    sub_rejected(&r->tel_sub, LINDY_LCM_CH_CTL_TELEMETRY, r->tel_beyond, c);
+}
+
+long lindy_run_rec_lost_gt(const lindy_run_rec_t *r)
+{
+    return r->ngt > 0 ? (long)(r->gt[r->ngt - 1].seq - r->gt[0].seq + 1) - r->ngt : 0;
+}
+
+long lindy_run_rec_lost_tel(const lindy_run_rec_t *r)
+{
+    return r->ntel > 0 ? (long)(r->tel[r->ntel - 1].seq - r->tel[0].seq + 1) - r->ntel : 0;
+}
+
+static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++) { h ^= p[i]; h *= 1099511628211ULL; }
+    return h;
+}
+
+int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash)
+{
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
+    if (!log) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", path, strerror(errno)); return -1; }
+    static uint8_t buf[4096];
+    long i = 0, j = 0, ev = 0;
+    *tel_hash = 1469598103934665603ULL;
+    while (i < r->ngt || j < r->ntel) {
+        const int take_gt = j >= r->ntel || (i < r->ngt && r->gt[i].timestamp_us <= r->tel[j].timestamp_us);
+        lcm_eventlog_event_t e;
+        memset(&e, 0, sizeof e);
+        int n;
+        if (take_gt) {
+            n = lindy_ground_truth_t_encode(buf, 0, (int)sizeof buf, &r->gt[i]);
+            e.timestamp = r->gt[i++].timestamp_us;
+            e.channel = (char *)LINDY_LCM_CH_GROUND_TRUTH;
+        } else {
+            /* The hash leaves out the measured compute and wake times: they are the machine's, not the run's. */
+            lindy_ctl_telemetry_t h = r->tel[j];
+            h.wake_late_us = h.core_us = h.edgefit_us = h.vvs_us = h.ctc_us = 0;
+            h.deadline_missed = 0;
+            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &h);
+            if (n > 0) *tel_hash = fnv1a(*tel_hash, buf, (size_t)n);
+            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[j]);
+            e.timestamp = r->tel[j++].timestamp_us;
+            e.channel = (char *)LINDY_LCM_CH_CTL_TELEMETRY;
+        }
+        if (n <= 0) continue;
+        e.eventnum = ev++;
+        e.channellen = (int32_t)strlen(e.channel);
+        e.datalen = n;
+        e.data = buf;
+        if (lcm_eventlog_write_event(log, &e) != 0) { lcm_eventlog_destroy(log); return -1; }
+    }
+    lcm_eventlog_destroy(log);
+    return 0;
+}

@@ -1,0 +1,64 @@
+/* lindy-run's recording of the plant's ground truth and the controller's
+ * telemetry. Both arrive over an open multicast group, which any program on
+ * the host may publish to, so every message is checked whole before it is
+ * kept (hal/lcm_link.h checks): its seq within the window the run can
+ * produce (0 .. the longest the processes can run) and not taken before,
+ * its timestamp the seq's period, every number finite and in range, every
+ * code a known one. A refused message is counted per channel and reason and
+ * is not recorded; after the run the messages beyond the processes' own
+ * records (the controller's cycles, the plant's periods) are dropped the
+ * same way. Nothing of the recording decides the verdict: that is the
+ * controller's record's (DIR/ctl.json). */
+#ifndef LINDY_TOOLS_RUN_RECORD_H
+#define LINDY_TOOLS_RUN_RECORD_H
+
+#include <stdint.h>
+
+#include "lcm_link.h"
+#include "run_json.h"
+
+typedef struct {
+    lindy_ground_truth_t *gt;          /**< accepted, sorted by seq after lindy_run_rec_finish() */
+    long ngt, gt_cap;
+    lindy_ctl_telemetry_t *tel;
+    long ntel, tel_cap;
+    uint8_t *gt_seen, *tel_seen;       /**< one bit per seq of the window */
+    int64_t gt_seq_max, tel_seq_max;   /**< the highest seq either process can send */
+    int64_t gt_newest, tel_newest;     /**< newest accepted seq, -1 before the first */
+    double progress_s;                 /**< CLOCK_MONOTONIC of the last accepted message, 0 before */
+    long gt_beyond, tel_beyond;        /**< dropped by lindy_run_rec_finish() */
+    long no_memory;                    /**< accepted but not kept: the arrays could not grow */
+    lindy_lcm_sub_t gt_sub, tel_sub;
+    lindy_ground_truth_t gt_msg;
+    lindy_ctl_telemetry_t tel_msg;
+} lindy_run_rec_t;
+
+/** Subscribes both channels of link with their checks. 0, or -1 (no memory, LCM). */
+int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max);
+
+/** Frees the arrays (the subscriptions end with the link). */
+void lindy_run_rec_free(lindy_run_rec_t *r);
+
+/** After the run: drops telemetry of seq >= ctl_cycles and truth of seq >= plant_periods (a
+ *  negative bound: the record is missing, nothing dropped), then sorts both by seq. */
+void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_periods);
+
+/** Adds lindy-run's own refusals, by channel and reason, to c. */
+void lindy_run_rec_rejected(const lindy_run_rec_t *r, lindy_json_counts_t *c);
+
+/** Messages missing between the first and the last accepted seq. */
+long lindy_run_rec_lost_gt(const lindy_run_rec_t *r);
+long lindy_run_rec_lost_tel(const lindy_run_rec_t *r);
+
+/** The checks, exposed for tests: a reason, or LINDY_LCM_REJ_NONE. */
+lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t seq_max);
+lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max);
+
+/**
+ * DIR/run.lcmlog: every recorded message in LCM log format, in (time, channel) order (the
+ * ground truth of a period before that cycle's telemetry). *tel_hash: FNV-1a 64 of the encoded
+ * telemetry in seq order with the measured compute and wake-up times zeroed. 0 or -1.
+ */
+int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash);
+
+#endif
