@@ -260,6 +260,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/ctl_test.sh
+	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
@@ -273,6 +274,12 @@ $(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $<
 build: $(B)/lib/liballoc_count.so
+
+# The forger of tests/tools/run_supervise_test.sh: the LCM messages a hostile program on the host could publish.
+$(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
+build: $(B)/test/tools/lcm-forge
 
 # Wake-up jitter of the real-time demo beside cyclictest at the same period (tools/lindy_jitter.py).
 jitter: build

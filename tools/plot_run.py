@@ -2,8 +2,11 @@
 """Plots of a lindy-run: DIR/run.csv -> DIR/path3d.png (performed vs reference
 path, thesis Figs 3.11 and 3.24-3.26), DIR/errors.png (tracking errors vs
 time), DIR/torques.png, DIR/jitter.png (wake-up latency histogram) and
-DIR/roi_pred.png (ROI prediction error, Fig 4.15)."""
+DIR/roi_pred.png (ROI prediction error, Fig 4.15). The tracking errors' title
+carries what metrics.json says the run rode through (events) and refused
+(rejected messages), and the events are shaded on its time axis."""
 import csv
+import json
 import os
 import sys
 
@@ -22,6 +25,27 @@ def load(path):
     if not rows:
         raise SystemExit(f"plot_run: {path}: no cycles")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def record(d):
+    """metrics.json's events and rejected counts ({} and [] when it cannot be read)."""
+    try:
+        with open(os.path.join(d, "metrics.json")) as f:
+            m = json.load(f)
+        return m.get("events") or [], m.get("rejected") or {}
+    except (OSError, ValueError):
+        return [], {}
+
+
+def record_line(events, rejected):
+    """One line: events by kind (episodes, total count), rejected messages by channel."""
+    kinds = {}
+    for e in events:
+        n, c = kinds.get(e["kind"], (0, 0))
+        kinds[e["kind"]] = (n + 1, c + e["count"])
+    ev = ", ".join(f"{k} x{n} ({c})" for k, (n, c) in kinds.items()) or "none"
+    rj = ", ".join(f"{ch.replace('LINDY_', '')} {sum(r.values())}" for ch, r in rejected.items()) or "none"
+    return f"events: {ev}; rejected: {rj}"
 
 
 def save(fig, d, name):
@@ -58,7 +82,11 @@ def main():
     axs[1].plot(t[run], np.degrees(np.abs(s["th"] - s["th_ref"]))[run], "k-", lw=0.8)
     axs[1].set_ylabel("|theta error| (deg)")
     axs[1].set_xlabel("t (s)")
-    axs[0].set_title("Tracking errors (plant truth against reference)")
+    events, rejected = record(d)
+    for e in events:
+        for ax in axs:
+            ax.axvspan(e["start_s"] - s["t_s"][0], e["end_s"] - s["t_s"][0], color="tab:orange", alpha=0.25, lw=0)
+    axs[0].set_title("Tracking errors (plant truth against reference)\n" + record_line(events, rejected), fontsize=9)
     save(fig, d, "errors.png")
 
     fig, ax = plt.subplots(figsize=(8, 4))
