@@ -18,7 +18,7 @@
 #  - a commented-out [fault.1] does not excuse a SAFE; a fault before RUN is not a pass
 #    (0 RUN cycles); --out beyond 1000 characters is refused.
 set -u
-RUN=build/bin/lindy-run
+RUN=${LINDY_RUN:-build/bin/lindy-run}
 FORGE=build/test/tools/lcm-forge
 OUT=$(mktemp -d /tmp/lindy-supervise-test.XXXXXX)
 PY=/usr/bin/python3
