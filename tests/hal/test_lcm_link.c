@@ -415,7 +415,7 @@ static void publish_tick_seq(lindy_lcm_link_t *l, const char *ch, int64_t seq)
     lindy_sim_tick_t t;
     memset(&t, 0, sizeof t);
     t.seq = seq;
-    t.timestamp_us = seq * 2000;
+    t.timestamp_us = (int64_t)((uint64_t)seq * 2000); /* wraps for the forged 2^62 */
     t.period_us = 2000;
     assert_int_equal(lindy_lcm_publish_sim_tick(l, ch, &t), 0);
 }

@@ -29,6 +29,10 @@
 
 static lindy_roi_frame_t g_frame;
 
+/* The time of period seq as a genuine sender stamps it; wraps (as the wire would carry it) for
+ * the forged seqs that have none. */
+static int64_t period_time(int64_t seq) { return (int64_t)((uint64_t)seq * LINDY_PERIOD_US); }
+
 static void random_bytes(uint8_t *p, size_t n, unsigned seed)
 {
     srand(seed);
@@ -63,7 +67,7 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         lindy_ctl_telemetry_t t;
         memset(&t, 0, sizeof t);
         t.seq = seq;
-        t.timestamp_us = seq * LINDY_PERIOD_US;
+        t.timestamp_us = period_time(seq);
         t.state = 6; /* FAULT */
         t.action = 4;
         t.fault_cause = 1;
@@ -76,7 +80,7 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         lindy_ground_truth_t g;
         memset(&g, 0, sizeof g);
         g.seq = seq;
-        g.timestamp_us = seq * LINDY_PERIOD_US;
+        g.timestamp_us = period_time(seq);
         g.n_legs = 4;
         g.pose[2] = kind[5] ? NAN : -0.8;
         return lindy_lcm_publish_ground_truth(l, NULL, &g);
@@ -85,7 +89,7 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         lindy_rig_io_t r;
         memset(&r, 0, sizeof r);
         r.seq = seq;
-        r.timestamp_us = seq * LINDY_PERIOD_US;
+        r.timestamp_us = period_time(seq);
         r.nan_mask = 15;
         return lindy_lcm_publish_rig_io(l, NULL, &r);
     }

@@ -36,8 +36,10 @@
 #include "pil_wire.h"
 
 /** A reply's wall-time limit: a step takes about 1 ms under QEMU, and the plant waits 5 s for
- *  the next SYNC ([plant] ack_timeout_s), which must not run out first. */
-#define LINDY_PIL_STEP_TIMEOUT_MS 2000
+ *  the next SYNC ([plant] ack_timeout_s), which must not run out first; nor must lindy-run's
+ *  stall bound (1.5 s without a message, tools/run/run_supervise.h), so that a silent target
+ *  is the controller's own named fault rather than a stalled lindy-ctl. */
+#define LINDY_PIL_STEP_TIMEOUT_MS 1000
 #define LINDY_PIL_OPEN_TIMEOUT_MS 30000 /**< QEMU's start and the target's model set-up */
 
 /** lindy_pil_step()'s results. */
