@@ -103,7 +103,9 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
                            (n->rpdo_timer_set && unheard_us >= (int64_t)a->drv.m.opts.rpdo_timeout_ms * 1000 + 2 * LINDY_PERIOD_US);
         r->off &= !powered || silent;
     }
-    r->fault = lindy_ctl_drive_events(a, t_us, &r->node);
+    /* recorded at the cycle's time (the plant's), as every other fault: the master's clock runs
+     * ahead of it by the boot */
+    r->fault = lindy_ctl_drive_events(a, t_us - a->t_nmt_us, &r->node);
 }
 
 /* The rig's signals for this cycle: the end-effector sample (space = ee) and the fault-injection
