@@ -209,6 +209,7 @@ static int setup(app_t *a)
      * signals (the end-effector sensor, the fault-injection line) come before it. Both are
      * checked before use (tools/ctl/ctl_rx.c). */
     if (lindy_ctl_rx_subscribe(a)) return 2;
+    a->vis.stop = a->stop;
     lindy_ctl_events_init(&a->ev, LINDY_PERIOD_US);
     if (a->o.realtime) lindy_clock_rt_setup(&a->clk, 80, a->o.cpu, a->rt_msg, sizeof a->rt_msg);
     else snprintf(a->rt_msg, sizeof a->rt_msg, "lockstep: the plant's time, 2 ms per SYNC");
@@ -394,12 +395,12 @@ int main(int argc, char **argv)
 {
     static app_t a;
     if (parse_args(argc, argv, &a.o)) return 1;
+    a.stop = &g_stop;
     int rc = setup(&a);
     if (rc) {
         if (a.err[0]) fprintf(stderr, "lindy-ctl: %s\n", a.err);
         return rc;
     }
-    a.stop = &g_stop;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     if (a.o.out) mkdir(a.o.out, 0777);

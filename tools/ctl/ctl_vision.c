@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#define VISION_WAIT_SLICE_MS 20.0
+
 int lindy_ctl_vision_init(lindy_ctl_vision_t *v, lindy_lcm_link_t *lcm, int width_px, int height_px, int exposure_us,
                           int64_t timeout_us)
 {
@@ -50,9 +52,14 @@ int lindy_ctl_vision_wait(lindy_ctl_vision_t *v, long cycle, int64_t now_us, dou
      * now must not end this wait, or every later cycle would take the frame of the cycle
      * before, one period late for good. It is used only if the awaited one does not come. */
     const int64_t seq = lindy_roicam_pending_seq(&v->drv, cycle);
-    if (seq > 0 && v->link.ops->wait(&v->link, (int64_t)(timeout_ms * 1e3), seq)) {
-        snprintf(v->err, sizeof v->err, "%s", v->link.err);
-        return -1;
+    /* in slices, so that a signal (the stop it asks for) does not wait out a long frame wait */
+    for (double left = timeout_ms; seq > 0 && v->link.answered_seq < seq && left > 0; left -= VISION_WAIT_SLICE_MS) {
+        const double slice = left < VISION_WAIT_SLICE_MS ? left : VISION_WAIT_SLICE_MS;
+        if (v->link.ops->wait(&v->link, (int64_t)(slice * 1e3), seq)) {
+            snprintf(v->err, sizeof v->err, "%s", v->link.err);
+            return -1;
+        }
+        if (v->stop && *v->stop) break;
     }
     return v->link.frame != NULL && v->link.frame->tag == cycle;
 }

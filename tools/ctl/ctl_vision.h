@@ -14,6 +14,8 @@
 #ifndef LINDY_TOOLS_CTL_VISION_H
 #define LINDY_TOOLS_CTL_VISION_H
 
+#include <signal.h>
+
 #include "camera/roi_camera.h"
 #include "camera/roi_link.h"
 #include "cycle/cycle.h"
@@ -24,6 +26,7 @@ typedef struct {
     lindy_roilink_t link;
     int exposure_us;
     long requests, busy;
+    const volatile sig_atomic_t *stop; /* when set (a signal came), a wait ends at its next slice; may be NULL */
     char err[256];
 } lindy_ctl_vision_t;
 
@@ -41,7 +44,8 @@ int lindy_ctl_vision_request(lindy_ctl_vision_t *v, long cycle, int64_t now_us, 
 /**
  * The frame of cycle `cycle`: when its request is in flight, receives for up to timeout_ms of
  * wall time or until a frame message at least as new has come (a refused frame also answers
- * it; an older frame that comes late is kept but does not end the wait). Returns 1 when the
+ * it; an older frame that comes late is kept but does not end the wait), or a signal came
+ * (v->stop, seen within VISION_WAIT_SLICE_MS). Returns 1 when the
  * frame of that cycle is in, 0 when not, -1 on a transport error (v->err). A frame that came is
  * taken with lindy_ctl_vision_take().
  */
