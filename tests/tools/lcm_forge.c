@@ -15,6 +15,7 @@
  *   truth-nan     a ground_truth_t of period SEQ with a NaN pose
  *   rig           a rig_io_t of period SEQ asking for NaN torque on every motor
  *   request       a roi_request_t with seq SEQ
+ *   alien:CHANNEL a sim_tick_t on CHANNEL: another type's fingerprint
  * Exit status 0, or 1 on bad usage or a failed publish.
  */
 #define _GNU_SOURCE
@@ -101,6 +102,10 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         q.w = q.h = 48;
         q.exposure_us = 500;
         return lindy_lcm_publish_roi_request(l, NULL, &q);
+    }
+    if (!strncmp(kind, "alien:", 6) && kind[6]) {
+        lindy_sim_tick_t t = { .timestamp_us = 0, .seq = 1, .period_us = LINDY_PERIOD_US };
+        return lindy_lcm_publish_sim_tick(l, kind + 6, &t);
     }
     fprintf(stderr, "lcm-forge: unknown kind '%s'\n", kind);
     return -2;

@@ -5,11 +5,11 @@
 #    and status -3, random and all-0xff frames with the right fingerprint, telemetry in state
 #    FAULT (seq 2^62, beyond the run, a past cycle), telemetry and ground truth with NaN,
 #    ground truth with seq 2^62, a rig message asking for NaN torques, a ROI request with seq
-#    2^62: the run still ends READY with exit 0, lost_messages 0, every kind counted in
-#    metrics.json "rejected", no NaN anywhere;
+#    2^62, other types' messages on four channels: the run still ends READY with exit 0,
+#    lost_messages 0, every kind counted in metrics.json "rejected", no NaN anywhere;
 #  - kill -9 of lindy-run: no lindy-plant or lindy-ctl left 2 s later;
 #  - kill -9 of lindy-plant: lindy-run exits 2 within 3 s naming the plant, and lindy-ctl's own
-#    record has the plant's silence;
+#    record has the plant's silence; lindy-ctl alone ends on its own when its plant has gone;
 #  - lindy-ctl, then lindy-plant, stopped (SIGSTOP): named on stderr within 2 s, exit 2;
 #  - SIGINT to lindy-run: "interrupted", exit 2, the robot stopped (SAFE), nothing left;
 #  - a trajectory that cannot start: lindy-run ends within 30 s, non-zero, with a reason;
@@ -116,6 +116,9 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
     "$FORGE" "$URL" truth-nan 1350 --count 3 & f+=($!)
     "$FORGE" "$URL" rig $((1 << 62)) --count 3 & f+=($!)
     "$FORGE" "$URL" request $((1 << 62)) --count 3 & f+=($!)
+    for ch in LINDY_ROI_FRAME LINDY_CTL_TELEMETRY LINDY_GROUND_TRUTH LINDY_ROI_REQUEST; do
+        "$FORGE" "$URL" "alien:$ch" --count 2 & f+=($!)
+    done
     wait "${f[@]}"
     wait_exit 60
     if [ $RC -ne 0 ]; then ko "forge: lindy-run exited $RC"; tail -3 "$OUT/forge.log"
@@ -131,6 +134,10 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
         and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("duplicate", 0) >= 1
         and rej("lindy-run", "LINDY_CTL_TELEMETRY") >= 12
         and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("seq", 0) >= 3
+        and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("decode", 0) == 2
+        and m["rejected_by"]["lindy-ctl"]["LINDY_ROI_FRAME"].get("decode", 0) == 2
+        and m["rejected"]["LINDY_GROUND_TRUTH"].get("decode", 0) == 4
+        and m["rejected"]["LINDY_CTL_TELEMETRY"].get("decode", 0) == 2
         and sum(m["rejected"]["LINDY_GROUND_TRUTH"].values()) >= 6
         and any(e["kind"] == "frame_refused" for e in m["events"])'
     then ok "forged frames, telemetry, truth, rig and request messages: READY, each refused and counted"
@@ -161,6 +168,30 @@ elif check "$OUT/k9plant/metrics.json" '
 then ok "kill -9 of lindy-plant: named, exit 2 after $dt s, lindy-ctl saw the plant gone"
 else ko "kill -9 lindy-plant: verdict"; fi
 [ -z "$(left)" ] || ko "kill -9 lindy-plant: processes left: $(left)"
+
+#---------------------------------------------------------------- lindy-ctl alone, its plant gone
+# The plant's run (0.6 s) ends long before the controller's: lindy-ctl, with no lindy-run to
+# stop it, must end on its own with the fault "plant", not wait 3 s a cycle for ever.
+port=$((20000 + $$ % 6000))
+aurl="udpm://239.255.77.$(($$ % 200 + 20)):$port?ttl=0"
+abus="loopback:239.254.77.$(($$ % 200 + 20)):$port"
+mkdir -p "$OUT/alone"
+build/bin/lindy-plant --config scenarios/circle-2mps.ini --source can --camera on --can-bus "$abus" --lcm-url "$aurl" \
+    --mode lockstep --seed 1 --duration 0.6 --quiet 2>"$OUT/alone/plant.log" &
+aplant=$!
+bg+=("$aplant")
+build/bin/lindy-ctl scenarios/circle-2mps.ini --bus "$abus" --lcm-url "$aurl" --lockstep --out "$OUT/alone" --quiet \
+    2>"$OUT/alone/ctl.log" &
+RUNNER=$!
+bg+=("$RUNNER")
+wait "$aplant"; prc=$?
+t0=$(now)
+wait_exit 15
+dt=$(elapsed "$t0" "$(now)")
+if [ $prc -ne 0 ] || [ $RC -ne 2 ] || ! le "$dt" 5; then ko "lindy-ctl alone: plant exit $prc, lindy-ctl exit $RC after $dt s (expected 0, then 2 within 5 s)"
+elif "$PY" -c 'import json, sys; c = json.load(open(sys.argv[1])); sys.exit(0 if any(f["kind"] == "plant" for f in c["faults"]) and 295 <= c["cycles"] <= 320 else 1)' \
+    "$OUT/alone/ctl.json"; then ok "lindy-ctl alone: the plant's end noticed after $dt s (fault plant)"
+else ko "lindy-ctl alone: no fault plant in ctl.json"; fi
 
 #---------------------------------------------------------------- stalls
 stall() { # NAME WHO(ctl|plant)
