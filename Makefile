@@ -246,6 +246,12 @@ $(B)/bench/bench-observer: $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
 	$(CXX) -o $@ $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 BENCH_BINS += $(B)/bench/bench-observer
 
+# The forger of tests/tools/run_supervise_test.sh: the LCM messages a hostile program on the host could publish.
+$(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
+build: $(B)/test/tools/lcm-forge
+
 build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 
 #---------------------------------------------------------------- checks and runs
@@ -274,12 +280,6 @@ $(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $<
 build: $(B)/lib/liballoc_count.so
-
-# The forger of tests/tools/run_supervise_test.sh: the LCM messages a hostile program on the host could publish.
-$(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB_CORE)
-	@mkdir -p $(@D)
-	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
-build: $(B)/test/tools/lcm-forge
 
 # Wake-up jitter of the real-time demo beside cyclictest at the same period (tools/lindy_jitter.py).
 jitter: build
