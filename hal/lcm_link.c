@@ -356,6 +356,7 @@ const char *lindy_lcm_reject_name(int reason)
     case LINDY_LCM_REJ_TIMESTAMP: return "timestamp";
     case LINDY_LCM_REJ_NONFINITE: return "nonfinite";
     case LINDY_LCM_REJ_RANGE: return "range";
+    case LINDY_LCM_REJ_CONFLICT: return "conflict";
     default: return "unknown";
     }
 }

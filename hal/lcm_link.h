@@ -109,6 +109,7 @@ typedef enum {
     LINDY_LCM_REJ_TIMESTAMP,     /**< timestamp inconsistent with seq or with the receiver's time */
     LINDY_LCM_REJ_NONFINITE,     /**< NaN or Inf in a number */
     LINDY_LCM_REJ_RANGE,         /**< a field outside its documented range */
+    LINDY_LCM_REJ_CONFLICT,      /**< seq taken by a different message: one of them is forged */
     LINDY_LCM_REJ_COUNT
 } lindy_lcm_reject_t;
 

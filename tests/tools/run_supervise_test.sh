@@ -3,7 +3,8 @@
 # (issue 16): every case runs in lockstep over a loopback CAN bus.
 #  - forged messages into a running run (build/test/tools/lcm-forge): a frame with seq 2^62
 #    and status -3, random and all-0xff frames with the right fingerprint, telemetry in state
-#    FAULT (seq 2^62, beyond the run, a past cycle), telemetry and ground truth with NaN,
+#    FAULT (seq 2^62, beyond the run, an early cycle: a conflict with the genuine one, both
+#    dropped), telemetry and ground truth with NaN,
 #    ground truth with seq 2^62, a rig message asking for NaN torques, a ROI request with seq
 #    2^62, other types' messages on four channels: the run still ends READY with exit 0,
 #    lost_messages 0, every kind counted in metrics.json "rejected", no NaN anywhere;
@@ -131,7 +132,7 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
         and m["rejected_by"]["lindy-run"]["LINDY_GROUND_TRUTH"].get("seq", 0) >= 3
         and m["rejected_by"]["lindy-run"]["LINDY_GROUND_TRUTH"].get("nonfinite", 0) >= 1
         and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("seq", 0) >= 6
-        and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("duplicate", 0) >= 1
+        and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("conflict", 0) >= 2
         and rej("lindy-run", "LINDY_CTL_TELEMETRY") >= 12
         and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("seq", 0) >= 3
         and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("decode", 0) == 2

@@ -97,25 +97,35 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     return LINDY_LCM_REJ_NONE;
 }
 
-static int seen(const uint8_t *set, int64_t seq) { return (set[seq >> 3] >> (seq & 7)) & 1; }
-static void mark(uint8_t *set, int64_t seq) { set[seq >> 3] |= (uint8_t)(1u << (seq & 7)); }
+/* A seq taken before: the same bytes again are a duplicate, other bytes a conflict (flagged,
+ * and the one kept goes at the end of the run). */
+static lindy_lcm_reject_t taken(const int32_t *at, uint8_t *conflict, int64_t seq, const void *kept, const void *msg,
+                                size_t size)
+{
+    if (at[seq] < 0 && !conflict[seq]) return LINDY_LCM_REJ_NONE;
+    if (at[seq] >= 0 && !conflict[seq] && !memcmp(kept, msg, size)) return LINDY_LCM_REJ_DUPLICATE;
+    conflict[seq] = 1;
+    return LINDY_LCM_REJ_CONFLICT;
+}
 
 static lindy_lcm_reject_t gt_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
-    const lindy_run_rec_t *r = user;
+    lindy_run_rec_t *r = user;
     const lindy_ground_truth_t *g = msg;
     CHECK(lindy_run_check_truth(g, r->gt_seq_max));
-    return seen(r->gt_seen, g->seq) ? LINDY_LCM_REJ_DUPLICATE : LINDY_LCM_REJ_NONE;
+    const int32_t i = r->gt_at[g->seq];
+    return taken(r->gt_at, r->gt_conflict, g->seq, i >= 0 ? &r->gt[i] : NULL, g, sizeof *g);
 }
 
 static lindy_lcm_reject_t tel_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
-    const lindy_run_rec_t *r = user;
+    lindy_run_rec_t *r = user;
     const lindy_ctl_telemetry_t *t = msg;
     CHECK(lindy_run_check_telemetry(t, r->tel_seq_max));
-    return seen(r->tel_seen, t->seq) ? LINDY_LCM_REJ_DUPLICATE : LINDY_LCM_REJ_NONE;
+    const int32_t i = r->tel_at[t->seq];
+    return taken(r->tel_at, r->tel_conflict, t->seq, i >= 0 ? &r->tel[i] : NULL, t, sizeof *t);
 }
 
 static int grow(void **p, long *cap, long need, size_t elem)
@@ -138,8 +148,8 @@ static void on_gt(const lindy_lcm_sub_t *sub, void *user)
         r->no_memory++;
         return;
     }
+    r->gt_at[g->seq] = (int32_t)r->ngt;
     r->gt[r->ngt++] = *g;
-    mark(r->gt_seen, g->seq);
     if (g->seq > r->gt_newest) r->gt_newest = g->seq;
     r->progress_s = mono_s();
 }
@@ -152,8 +162,8 @@ static void on_tel(const lindy_lcm_sub_t *sub, void *user)
         r->no_memory++;
         return;
     }
+    r->tel_at[t->seq] = (int32_t)r->ntel;
     r->tel[r->ntel++] = *t;
-    mark(r->tel_seen, t->seq);
     if (t->seq > r->tel_newest) r->tel_newest = t->seq;
     r->progress_s = mono_s();
 }
@@ -164,9 +174,14 @@ int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_se
     r->gt_seq_max = gt_seq_max;
     r->tel_seq_max = tel_seq_max;
     r->gt_newest = r->tel_newest = -1;
-    r->gt_seen = calloc((size_t)(gt_seq_max / 8 + 1), 1);
-    r->tel_seen = calloc((size_t)(tel_seq_max / 8 + 1), 1);
-    if (!r->gt_seen || !r->tel_seen) return -1;
+    r->gt_at = malloc((size_t)(gt_seq_max + 1) * sizeof *r->gt_at);
+    r->tel_at = malloc((size_t)(tel_seq_max + 1) * sizeof *r->tel_at);
+    r->gt_conflict = calloc((size_t)gt_seq_max + 1, 1);
+    r->tel_conflict = calloc((size_t)tel_seq_max + 1, 1);
+    if (!r->gt_at || !r->tel_at || !r->gt_conflict || !r->tel_conflict || gt_seq_max >= INT32_MAX || tel_seq_max >= INT32_MAX)
+        return -1;
+    memset(r->gt_at, 0xff, (size_t)(gt_seq_max + 1) * sizeof *r->gt_at);
+    memset(r->tel_at, 0xff, (size_t)(tel_seq_max + 1) * sizeof *r->tel_at);
     if (lindy_lcm_subscribe_ground_truth(link, &r->gt_sub, NULL, &r->gt_msg, on_gt, r) ||
         lindy_lcm_set_check(&r->gt_sub, gt_check) ||
         lindy_lcm_subscribe_ctl_telemetry(link, &r->tel_sub, NULL, &r->tel_msg, on_tel, r) ||
@@ -179,11 +194,14 @@ void lindy_run_rec_free(lindy_run_rec_t *r)
 {
     free(r->gt);
     free(r->tel);
-    free(r->gt_seen);
-    free(r->tel_seen);
+    free(r->gt_at);
+    free(r->tel_at);
+    free(r->gt_conflict);
+    free(r->tel_conflict);
     r->gt = NULL;
     r->tel = NULL;
-    r->gt_seen = r->tel_seen = NULL;
+    r->gt_at = r->tel_at = NULL;
+    r->gt_conflict = r->tel_conflict = NULL;
     r->ngt = r->ntel = 0;
 }
 
@@ -202,40 +220,56 @@ static int cmp_tel(const void *a, const void *b)
 void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_periods)
 {
     long m = 0;
-    for (long i = 0; i < r->ntel; i++)
-        if (ctl_cycles < 0 || r->tel[i].seq < ctl_cycles) r->tel[m++] = r->tel[i];
-    r->tel_beyond += r->ntel - m;
+    for (long i = 0; i < r->ntel; i++) {
+        const int64_t q = r->tel[i].seq;
+        if (r->tel_conflict[q]) r->tel_conflicts++;
+        else if (ctl_cycles >= 0 && q >= ctl_cycles) r->tel_beyond++;
+        else r->tel[m++] = r->tel[i];
+    }
     r->ntel = m;
     m = 0;
-    for (long i = 0; i < r->ngt; i++)
-        if (plant_periods < 0 || r->gt[i].seq < plant_periods) r->gt[m++] = r->gt[i];
-    r->gt_beyond += r->ngt - m;
+    for (long i = 0; i < r->ngt; i++) {
+        const int64_t q = r->gt[i].seq;
+        if (r->gt_conflict[q]) r->gt_conflicts++;
+        else if (plant_periods >= 0 && q >= plant_periods) r->gt_beyond++;
+        else r->gt[m++] = r->gt[i];
+    }
     r->ngt = m;
     if (r->ngt) qsort(r->gt, (size_t)r->ngt, sizeof *r->gt, cmp_gt);
     if (r->ntel) qsort(r->tel, (size_t)r->ntel, sizeof *r->tel, cmp_tel);
 }
 
-static void sub_rejected(const lindy_lcm_sub_t *s, const char *channel, long beyond, lindy_json_counts_t *c)
+/* The kept message of a conflict is refused at the end: counted with the others. */
+static void sub_rejected(const lindy_lcm_sub_t *s, const char *channel, long beyond, long conflicts, lindy_json_counts_t *c)
 {
     for (int i = LINDY_LCM_REJ_NONE + 1; i < LINDY_LCM_REJ_COUNT; i++)
-        lindy_json_counts_add(c, channel, lindy_lcm_reject_name(i), (long long)s->stats.rejected[i]);
+        lindy_json_counts_add(c, channel, lindy_lcm_reject_name(i),
+                              (long long)s->stats.rejected[i] + (i == LINDY_LCM_REJ_CONFLICT ? conflicts : 0));
     lindy_json_counts_add(c, channel, "beyond_record", beyond);
 }
 
 void lindy_run_rec_rejected(const lindy_run_rec_t *r, lindy_json_counts_t *c)
 {
-    sub_rejected(&r->gt_sub, LINDY_LCM_CH_GROUND_TRUTH, r->gt_beyond, c);
-    sub_rejected(&r->tel_sub, LINDY_LCM_CH_CTL_TELEMETRY, r->tel_beyond, c);
+    sub_rejected(&r->gt_sub, LINDY_LCM_CH_GROUND_TRUTH, r->gt_beyond, r->gt_conflicts, c);
+    sub_rejected(&r->tel_sub, LINDY_LCM_CH_CTL_TELEMETRY, r->tel_beyond, r->tel_conflicts, c);
+}
+
+/* Missing between the first and the last seq kept, conflicts' seqs (which came) aside. */
+static long missing(int64_t first, int64_t last, long n, const uint8_t *conflict)
+{
+    long c = 0;
+    for (int64_t q = first; q <= last; q++) c += conflict[q];
+    return (long)(last - first + 1) - n - c;
 }
 
 long lindy_run_rec_lost_gt(const lindy_run_rec_t *r)
 {
-    return r->ngt > 0 ? (long)(r->gt[r->ngt - 1].seq - r->gt[0].seq + 1) - r->ngt : 0;
+    return r->ngt > 0 ? missing(r->gt[0].seq, r->gt[r->ngt - 1].seq, r->ngt, r->gt_conflict) : 0;
 }
 
 long lindy_run_rec_lost_tel(const lindy_run_rec_t *r)
 {
-    return r->ntel > 0 ? (long)(r->tel[r->ntel - 1].seq - r->tel[0].seq + 1) - r->ntel : 0;
+    return r->ntel > 0 ? missing(r->tel[0].seq, r->tel[r->ntel - 1].seq, r->ntel, r->tel_conflict) : 0;
 }
 
 static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)

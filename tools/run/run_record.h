@@ -5,10 +5,13 @@
  * produce (0 .. the longest the processes can run) and not taken before,
  * its timestamp the seq's period, every number finite and in range, every
  * code a known one. A refused message is counted per channel and reason and
- * is not recorded; after the run the messages beyond the processes' own
- * records (the controller's cycles, the plant's periods) are dropped the
- * same way. Nothing of the recording decides the verdict: that is the
- * controller's record's (DIR/ctl.json). */
+ * is not recorded. A seq that comes twice with the same bytes is a
+ * duplicate; with different bytes one of the two is forged and neither can
+ * be told genuine, so both are dropped (reason conflict; the cycle is then
+ * neither recorded nor counted lost). After the run the messages beyond the
+ * processes' own records (the controller's cycles, the plant's periods) are
+ * dropped the same way. Nothing of the recording decides the verdict: that
+ * is the controller's record's (DIR/ctl.json). */
 #ifndef LINDY_TOOLS_RUN_RECORD_H
 #define LINDY_TOOLS_RUN_RECORD_H
 
@@ -22,11 +25,13 @@ typedef struct {
     long ngt, gt_cap;
     lindy_ctl_telemetry_t *tel;
     long ntel, tel_cap;
-    uint8_t *gt_seen, *tel_seen;       /**< one bit per seq of the window */
+    int32_t *gt_at, *tel_at;           /**< per seq of the window: its index in gt / tel, -1 none */
+    uint8_t *gt_conflict, *tel_conflict; /**< per seq: 1 when two different messages claimed it */
     int64_t gt_seq_max, tel_seq_max;   /**< the highest seq either process can send */
     int64_t gt_newest, tel_newest;     /**< newest accepted seq, -1 before the first */
     double progress_s;                 /**< CLOCK_MONOTONIC of the last accepted message, 0 before */
     long gt_beyond, tel_beyond;        /**< dropped by lindy_run_rec_finish() */
+    long gt_conflicts, tel_conflicts;  /**< seqs dropped for a conflict */
     long no_memory;                    /**< accepted but not kept: the arrays could not grow */
     lindy_lcm_sub_t gt_sub, tel_sub;
     lindy_ground_truth_t gt_msg;
@@ -46,7 +51,7 @@ void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_period
 /** Adds lindy-run's own refusals, by channel and reason, to c. */
 void lindy_run_rec_rejected(const lindy_run_rec_t *r, lindy_json_counts_t *c);
 
-/** Messages missing between the first and the last accepted seq. */
+/** Messages missing between the first and the last accepted seq (a conflict's seq is not missing). */
 long lindy_run_rec_lost_gt(const lindy_run_rec_t *r);
 long lindy_run_rec_lost_tel(const lindy_run_rec_t *r);
 
