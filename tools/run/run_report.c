@@ -18,7 +18,7 @@ static const char *ctl_block(const char *ctl, const char *key, char *out, size_t
     return v && (v[0] == '[' || v[0] == '{') && lindy_json_valid(v) ? v : dflt;
 }
 
-static void head(FILE *f, const lindy_run_report_t *rp, lindy_json_nonfinite_t *nf)
+static void head(FILE *f, const lindy_run_report_t *rp)
 {
     char bus[256];
     fputs("{\n  \"scenario\": ", f);
@@ -47,7 +47,6 @@ static void head(FILE *f, const lindy_run_report_t *rp, lindy_json_nonfinite_t *
                "\"final_state\": ", m->cycles, m->run_cycles, rp->run_cycles, m->deadline_misses);
     lindy_json_string(f, rp->final_state);
     fputs(",\n", f);
-    (void)nf;
 }
 
 static void blocks(FILE *f, const lindy_run_report_t *rp, lindy_json_nonfinite_t *nf)
@@ -106,7 +105,7 @@ int lindy_run_write_metrics(const lindy_run_report_t *rp)
     if (!f) { fprintf(stderr, "lindy-run: cannot write %s: %s\n", path, strerror(errno)); return -1; }
     lindy_json_nonfinite_t nf;
     memset(&nf, 0, sizeof nf);
-    head(f, rp, &nf);
+    head(f, rp);
     blocks(f, rp, &nf);
     fprintf(f, "  \"telemetry_hash\": \"%016llx\", \"lost_messages\": {\"ground_truth\": %ld, \"telemetry\": %ld}, "
                "\"cycle_offset\": %d,\n", (unsigned long long)rp->hash, rp->lost_gt, rp->lost_tel, rp->m->offset);
@@ -172,12 +171,13 @@ static void summary_record(const lindy_run_report_t *rp)
     static char ev[32768];
     const char *e = ctl_block(rp->ctl, "events", ev, sizeof ev, "[]");
     int n = 0;
-    for (const char *p = strstr(e, "{\"kind\": "); p && n < 8; p = strstr(p + 1, "{\"kind\": "), n++) {
+    const char *p = strstr(e, "{\"kind\": ");
+    for (; p && n < 8; p = strstr(p + 1, "{\"kind\": "), n++) {
         char kind[64];
         printf("%s %s %.3f-%.3f s (%.0f)", n ? "," : "  rode through:", lindy_run_json_value(p, "kind", kind, sizeof kind, "?"),
                lindy_run_json_number(p, "start_s"), lindy_run_json_number(p, "end_s"), lindy_run_json_number(p, "count"));
     }
-    if (n) printf("%s\n", strstr(e, "{\"kind\": ") && n == 8 ? ", ..." : "");
+    if (n) printf("%s (metrics.json \"events\")\n", p ? ", ..." : "");
 }
 
 void lindy_run_print_summary(const lindy_run_report_t *rp)
