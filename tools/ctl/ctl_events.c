@@ -14,13 +14,12 @@ void lindy_ctl_events_init(lindy_ctl_events_t *e, int64_t period_us)
     e->period_us = period_us > 0 ? period_us : 1;
 }
 
-/* States are held cycle after cycle: a cycle without one ends its episode. Messages come
- * when they come: a pause shorter than the gap does not. */
+/* The degraded state is held cycle after cycle: a cycle out of it ends its episode. Missed
+ * samples and refused messages come when they come (a lossy bus, a flood): a pause shorter
+ * than the gap does not, or a long run's scattered losses would fill the table. */
 static int64_t gap_us(const lindy_ctl_events_t *e, int kind)
 {
-    return kind == LINDY_CTL_EV_DEGRADED || kind == LINDY_CTL_EV_STALE_TPDO || kind == LINDY_CTL_EV_FRAME_MISSED
-               ? 0
-               : LINDY_CTL_EVENT_GAP_US - e->period_us;
+    return kind == LINDY_CTL_EV_DEGRADED ? 0 : LINDY_CTL_EVENT_GAP_US - e->period_us;
 }
 
 void lindy_ctl_events_note(lindy_ctl_events_t *e, int kind, int64_t t_us, long count)

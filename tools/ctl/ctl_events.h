@@ -6,9 +6,9 @@
  * An episode is one kind of occurrence at cycle times [start, end): the
  * cycle of its first occurrence to one period after its last. Occurrences
  * of a kind join the open episode of that kind when they follow it within
- * its gap (one period for states held cycle after cycle, 50 ms for
- * sporadic ones such as refused messages); count is the cycles (states) or
- * the occurrences (messages) it holds. The table is fixed in size: episodes
+ * its gap (the next cycle for the degraded state, 50 ms for the sporadic
+ * ones: stale TPDOs, missed frames, refused messages); count is the cycles
+ * or the messages it holds. The table is fixed in size: episodes
  * beyond it are counted as dropped. Nothing allocates; the cycle calls
  * lindy_ctl_events_note().
  */
