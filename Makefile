@@ -246,6 +246,12 @@ $(B)/bench/bench-observer: $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE)
 	$(CXX) -o $@ $(OBS_BENCH_OBJS) $(LIB_SIM) $(LIB_HAL) $(LIB_CORE) $(SYS_LIBS)
 BENCH_BINS += $(B)/bench/bench-observer
 
+# The forger of tests/tools/run_supervise_test.sh: the LCM messages a hostile program on the host could publish.
+$(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
+build: $(B)/test/tools/lcm-forge
+
 build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
 
 #---------------------------------------------------------------- checks and runs
@@ -260,6 +266,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/ctl_test.sh
+	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
