@@ -130,7 +130,7 @@ def kinds():
                 "delay_s": wall_delay(rng)}, ("either", ["drive", "bus", "tracking", "stale"])
 
     def plant_crash(rng, span):
-        return {"external": "kill_plant", "delay_s": wall_delay(rng)}, ("plant_lost", ["drive", "deadline", "stale"])
+        return {"external": "kill_plant", "delay_s": wall_delay(rng)}, ("plant_lost", ["drive", "deadline", "stale", "plant", "operator"])
 
     def host_stall(rng, span):
         ms = rng.choice([20, 50, 200, 500])
@@ -288,13 +288,15 @@ def judge(run, rc, run_dir, box, wall_s):
     res["excursion_mm"] = round(1e3 * max(exc, 0.0), 2)
     cls, kinds_ok = run["expected"]["class"], run["expected"]["stop_kinds"]
     if cls == "plant_lost":
-        # the plant was killed: lindy-run says so (exit 2), the controller stops the robot and ends on its own
-        ok = rc == 2 and procs.get("ctl_exit", 0) == 0 and res["final_state"] in ("SAFE", None) and (
+        # the plant was killed: lindy-run names it (exit 2, its verdict's reason) and the controller's
+        # own record ends SAFE (its own fault, or lindy-run's stop: cause operator)
+        reason = (m.get("verdict") or {}).get("reason", "")
+        ok = rc == 2 and "lindy-plant" in reason and res["final_state"] == "SAFE" and (
             not faults or faults[0].get("kind") in kinds_ok)
         res["verdict"] = "ok" if ok else "unexpected"
         if not ok:
-            res["why"] = "expected lindy-run exit 2 and a controlled stop, got exit %d, ctl %s, %s %s" % (
-                rc, procs.get("ctl_exit"), res["final_state"], res["faults"])
+            res["why"] = "expected lindy-run exit 2 naming the plant and a controlled stop, got exit %d (%s), %s %s" % (
+                rc, reason, res["final_state"], res["faults"])
         return res
     # lindy-run exits 2 for a SAFE run whose scenario injects no fault: an external fault's stop
     # is that, not a crash, when both processes ended on their own
