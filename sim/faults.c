@@ -37,6 +37,7 @@ int lindy_faults_init(lindy_faults_t *f, const lindy_fault_spec_t *spec, int n, 
     f->n = n;
     f->seed = seed;
     f->period_us = period_us;
+    f->rank_period = INT64_MIN;
     return 0;
 }
 
@@ -111,10 +112,26 @@ static void count_drop(lindy_fault_counters_t *c, lindy_drive_bus_dir_t dir)
     else c->tx_dropped++;
 }
 
+/* The frame's rank among those of its COB-ID and direction in this period
+ * (0 for the first), counted once per frame whatever the faults. */
+static uint64_t frame_rank(lindy_faults_t *f, lindy_drive_bus_dir_t dir, uint16_t cob, int64_t now_us)
+{
+    const int64_t p = period_of(f, now_us);
+    if (p != f->rank_period) {
+        memset(f->rank, 0, sizeof f->rank);
+        f->rank_period = p;
+    }
+    uint8_t *r = &f->rank[dir == LINDY_DRIVE_BUS_TX][cob & LINDY_CO_COB_ID_MAX];
+    const uint64_t k = *r;
+    if (*r < UINT8_MAX) (*r)++;
+    return k;
+}
+
 int lindy_faults_can_filter(void *user, lindy_drive_bus_dir_t dir, const lindy_co_frame_t *frame, int64_t now_us)
 {
     lindy_faults_t *f = user;
     if (!f || !frame) return 1;
+    const uint64_t rank = frame_rank(f, dir, frame->cob_id, now_us);
     for (int i = 0; i < f->n; i++) {
         const lindy_fault_spec_t *s = &f->spec[i];
         if ((s->kind != LINDY_FAULT_BUS_SILENCE && s->kind != LINDY_FAULT_CAN_DROP) || !lindy_faults_active(f, i, now_us))
@@ -126,7 +143,7 @@ int lindy_faults_can_filter(void *user, lindy_drive_bus_dir_t dir, const lindy_c
         int node = pdo_node(frame->cob_id);
         if (node == 0 || (s->target != 0 && node != s->target)) continue;
         f->cnt[i].seen++;
-        uint64_t index = (uint64_t)frame->cob_id | ((uint64_t)dir << 12);
+        uint64_t index = (uint64_t)(frame->cob_id & LINDY_CO_COB_ID_MAX) | ((uint64_t)dir << 12) | (rank << 13);
         uint64_t h = lindy_faults_hash(f->seed, (uint64_t)s->number, (uint64_t)period_of(f, now_us), index);
         if (lindy_faults_uniform(h) < s->rate) {
             count_drop(&f->cnt[i], dir);

@@ -23,10 +23,17 @@
  *                    and refused (already in Fault).
  *   can_drop         in the window, each PDO frame of node `target` (0: every
  *                    node) that the plant receives (RPDOs) or sends (TPDOs)
- *                    is dropped with probability `rate`; the draw's index is
- *                    the frame's COB-ID plus its direction, and its period
- *                    the 2 ms period it crosses in. Counted: PDOs seen in the
- *                    window, dropped received, dropped sent.
+ *                    is dropped with probability `rate`, independently of
+ *                    every other frame; the draw's index is the frame's
+ *                    COB-ID plus its direction plus its rank among the
+ *                    frames of that COB-ID and direction in the period
+ *                    (0 for the first, which keeps the index it had before
+ *                    ranks were counted), and its period the 2 ms period it
+ *                    crosses in. The rank makes a repeated frame (the
+ *                    master's second RPDO after a reported loss) a frame of
+ *                    its own, as it is on the wire, rather than the first
+ *                    one's twin. Counted: PDOs seen in the window, dropped
+ *                    received, dropped sent.
  *   bus_silence      in the window, every frame both ways is dropped: the
  *                    drives see no SYNC, no RPDO, no NMT or SDO, and nothing
  *                    of theirs leaves the plant; their RPDO timeout
@@ -102,6 +109,8 @@ typedef struct {
     lindy_fault_counters_t cnt[LINDY_FAULT_MAX];
     uint64_t seed;
     int64_t period_us;
+    int64_t rank_period;       /**< can_drop: the period rank[] counts in */
+    uint8_t rank[2][LINDY_CO_COB_ID_MAX + 1]; /**< can_drop: frames seen per direction and COB-ID */
     lindy_roi_frame_t scratch; /**< the corrupted copy of a frame */
 } lindy_faults_t;
 

@@ -127,6 +127,7 @@ typedef enum {
 /* CiA 301 communication profile area. */
 #define LINDY_CO_OD_1000_DEVICE_TYPE     0x1000u
 #define LINDY_CO_OD_1001_ERROR_REGISTER  0x1001u
+#define LINDY_CO_OD_1014_COB_ID_EMCY     0x1014u /**< COB-ID EMCY, bit 31 set: no EMCY */
 #define LINDY_CO_OD_1017_HEARTBEAT_MS    0x1017u /**< producer heartbeat time, ms, 0 = off */
 #define LINDY_CO_OD_1018_IDENTITY        0x1018u
 #define LINDY_CO_OD_1400_RPDO1_COMM      0x1400u
@@ -160,6 +161,7 @@ typedef enum {
 #define LINDY_CO_OD_6072_MAX_TORQUE        0x6072u /**< per mille of rated torque */
 #define LINDY_CO_OD_6076_RATED_TORQUE      0x6076u /**< mNm */
 #define LINDY_CO_OD_6077_TORQUE_ACTUAL     0x6077u /**< per mille of rated torque */
+#define LINDY_CO_OD_6087_TORQUE_SLOPE      0x6087u /**< per mille of rated torque per second */
 #define LINDY_CO_OD_6502_SUPPORTED_MODES   0x6502u
 
 /** Device type 0x1000 of a CiA 402 servo drive: profile 402 in the low word,
@@ -248,7 +250,7 @@ typedef enum {
 
 /* Quick stop option code 0x605A values the emulated drive supports. */
 #define LINDY_CO_QS_OPT_DISABLE     0 /**< disable drive function at once */
-#define LINDY_CO_QS_OPT_RAMP        2 /**< stop (torque demand to zero), then switch on disabled */
-#define LINDY_CO_QS_OPT_RAMP_STAY   6 /**< stop, then stay in quick stop active */
+#define LINDY_CO_QS_OPT_RAMP        2 /**< ramp the torque to zero (0x6087), then switch on disabled */
+#define LINDY_CO_QS_OPT_RAMP_STAY   6 /**< ramp, then stay in quick stop active */
 
 #endif /* LINDY_CO_DEFS_H */

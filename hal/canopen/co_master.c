@@ -1,5 +1,6 @@
-/* CiA 402 master: options, frames in and out, cycle data, set-points and
- * events (co_master.h). The sequencing lives in co_master_seq.c. */
+/* CiA 402 master: options, frames out, cycle data, set-points and events
+ * (co_master.h). The receive path lives in co_master_rx.c, the sequencing in
+ * co_master_seq.c. */
 #include "canopen/co_master.h"
 
 #include <math.h>
@@ -8,33 +9,20 @@
 
 #include "canopen/co_master_seq.h"
 
-#define TWO_PI 6.283185307179586
 #define AGE_MAX 1000000 /* cycles; keeps the TPDO2 age counter far from overflow */
 
 //---------------------------------- small helpers ------------------------------
 
-static uint16_t get_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-
-static int16_t u16_to_i16(uint16_t u) { return u <= 0x7FFF ? (int16_t)u : (int16_t)(-(int32_t)(0xFFFFu - u) - 1); }
-
-static int32_t u32_to_i32(uint32_t u)
-{
-    return u <= 0x7FFFFFFFu ? (int32_t)u : (int32_t)(-(int64_t)(0xFFFFFFFFu - u) - 1);
-}
-
-static int cyclic(const lindy_co_master_t *m)
+int lindy_co_master_cyclic(const lindy_co_master_t *m)
 {
     return m->phase == LINDY_CO_PHASE_ENABLE || m->phase == LINDY_CO_PHASE_RUN || m->phase == LINDY_CO_PHASE_SHUTDOWN;
 }
 
+static int cyclic(const lindy_co_master_t *m) { return lindy_co_master_cyclic(m); }
+
 /* Every call that takes a time refuses one earlier than the last: the
  * timeouts are differences, and a clock going back would stretch them. */
-static int take_time(lindy_co_master_t *m, int64_t now_us)
+int lindy_co_master_take_time(lindy_co_master_t *m, int64_t now_us)
 {
     if (now_us < m->now_us) {
         m->stat.time_errors++;
@@ -44,12 +32,7 @@ static int take_time(lindy_co_master_t *m, int64_t now_us)
     return 0;
 }
 
-static int node_index(const lindy_co_master_t *m, uint8_t id)
-{
-    for (int i = 0; i < m->n; i++)
-        if (m->node[i].id == id) return i;
-    return -1;
-}
+static int take_time(lindy_co_master_t *m, int64_t now_us) { return lindy_co_master_take_time(m, now_us); }
 
 //---------------------------------- options ------------------------------------
 
@@ -72,6 +55,9 @@ void lindy_co_master_opts_default(lindy_co_master_opts_t *o)
     o->enable_timeout_us = 500000;
     o->quick_stop_hold_us = 50000;
     o->stale_limit = 3;
+    o->rpdo_repeat = 1;
+    o->rpdo_miss_limit = 3;
+    o->max_speed_rps = 200.0; /* 12000 rpm: beyond any servo motor of this size */
 }
 
 static int bad(const char **what, const char *name)
@@ -114,6 +100,9 @@ int lindy_co_master_opts_check(const lindy_co_master_opts_t *o, const char **wha
     if (o->enable_hold_syncs < 0 || o->enable_hold_syncs > 100000) return bad(what, "enable_hold_syncs");
     if (!time_ok(o->quick_stop_hold_us, 0)) return bad(what, "quick_stop_hold_us");
     if (o->stale_limit < 1 || o->stale_limit > 1000) return bad(what, "stale_limit");
+    if (o->rpdo_repeat != 0 && o->rpdo_repeat != 1) return bad(what, "rpdo_repeat");
+    if (o->rpdo_miss_limit < 0 || o->rpdo_miss_limit > 1000) return bad(what, "rpdo_miss_limit");
+    if (!isfinite(o->max_speed_rps) || o->max_speed_rps < 0) return bad(what, "max_speed_rps");
     return 0;
 }
 
@@ -200,7 +189,8 @@ int lindy_co_master_tx_pop(lindy_co_master_t *m, lindy_co_frame_t *f)
 static int runtime_kind(lindy_co_fault_kind_t k)
 {
     return k == LINDY_CO_FAULT_STALE_TPDO || k == LINDY_CO_FAULT_HEARTBEAT_LOST || k == LINDY_CO_FAULT_EMCY ||
-           k == LINDY_CO_FAULT_DRIVE_FAULT || k == LINDY_CO_FAULT_SHUTDOWN_TIMEOUT;
+           k == LINDY_CO_FAULT_DRIVE_FAULT || k == LINDY_CO_FAULT_SHUTDOWN_TIMEOUT ||
+           k == LINDY_CO_FAULT_RPDO_LOST || k == LINDY_CO_FAULT_FOREIGN_FRAME;
 }
 
 void lindy_co_master_raise(lindy_co_master_t *m, int i, lindy_co_fault_kind_t kind, uint32_t code, uint16_t od_index,
@@ -240,133 +230,22 @@ void lindy_co_master_clear_faults(lindy_co_master_t *m)
     for (int i = 0; i < m->n; i++) m->node[i].faults = 0;
 }
 
-//---------------------------------- receive ------------------------------------
-
-static int malformed(lindy_co_master_t *m)
-{
-    m->stat.rx_malformed++;
-    return LINDY_CO_MASTER_ERR_FRAME;
-}
-
-static int rejected(lindy_co_master_t *m)
-{
-    m->stat.rx_rejected++;
-    return 0;
-}
-
-/* A TPDO inside the window belongs to this cycle; one after cycle_end to
- * the SYNC just closed: kept, counted late. Returns 1 when in the window. */
-static int in_window(lindy_co_master_t *m, lindy_co_node_t *nd, uint8_t *rx_flag)
-{
-    if (!m->cycle_open) {
-        nd->rx_late++;
-        m->stat.rx_late++;
-        return 0;
-    }
-    if (*rx_flag) nd->rx_duplicate++;
-    *rx_flag = 1;
-    return 1;
-}
-
-static double inc_to_rad(const lindy_co_node_t *nd, double inc)
-{
-    return nd->counts_per_rev > 0 ? inc * TWO_PI / (nd->counts_per_rev * nd->gear_ratio) : 0.0;
-}
-
-static int rx_tpdo1(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_frame_t *f)
-{
-    if (f->dlc != 6) return malformed(m);
-    if (!cyclic(m)) return rejected(m);
-    int32_t pos = u32_to_i32(get_u32(&f->data[2]));
-    /* unwrap: the int32 counter wraps, the difference of two samples does not */
-    nd->pos_inc = nd->tpdo1_seen ? nd->pos_inc + u32_to_i32((uint32_t)pos - (uint32_t)nd->pos_raw) : (int64_t)pos;
-    nd->pos_raw = pos;
-    nd->q_rad = inc_to_rad(nd, (double)nd->pos_inc);
-    nd->statusword = get_u16(&f->data[0]);
-    nd->state = lindy_co_402_state(nd->statusword);
-    nd->tpdo1_seen = 1;
-    in_window(m, nd, &nd->tpdo1_rx);
-    return 1;
-}
-
-static int rx_tpdo2(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_frame_t *f)
-{
-    if (f->dlc != 6) return malformed(m);
-    if (!cyclic(m)) return rejected(m);
-    nd->vel_inc_s = u32_to_i32(get_u32(&f->data[0]));
-    nd->torque_pm = u16_to_i16(get_u16(&f->data[4]));
-    nd->qd_radps = inc_to_rad(nd, (double)nd->vel_inc_s);
-    nd->tau_nm = (double)nd->torque_pm * 1e-3 * (1e-3 * (double)nd->rated_mnm) * nd->gear_ratio;
-    nd->tpdo2_seen = 1;
-    if (!in_window(m, nd, &nd->tpdo2_rx)) nd->tpdo2_age = 0; /* it answered the SYNC just closed */
-    return 1;
-}
-
-static int rx_heartbeat(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_frame_t *f)
-{
-    uint8_t s = f->data[0];
-    if (f->dlc != 1 || (s != LINDY_CO_NMT_INITIALISING && s != LINDY_CO_NMT_STOPPED && s != LINDY_CO_NMT_OPERATIONAL &&
-                        s != LINDY_CO_NMT_PRE_OPERATIONAL))
-        return malformed(m);
-    nd->nmt_state = s;
-    nd->hb_last_us = m->now_us;
-    if (s == LINDY_CO_NMT_INITIALISING) {
-        nd->bootups++;
-        nd->booted = 1;
-    } else {
-        nd->heartbeats++;
-    }
-    return 1;
-}
-
-static int rx_emcy(lindy_co_master_t *m, int i, const lindy_co_frame_t *f)
-{
-    lindy_co_node_t *nd = &m->node[i];
-    uint8_t id = 0;
-    lindy_co_emcy_t e;
-    if (lindy_co_emcy_decode(f, m->now_us, &id, &e)) return malformed(m);
-    nd->emcy = e;
-    nd->emcy_count++;
-    if (e.code != LINDY_CO_EMCY_NO_ERROR)
-        lindy_co_master_raise(m, i, LINDY_CO_FAULT_EMCY, e.code, 0, 0, LINDY_CO_STEP_NONE);
-    return 1;
-}
-
-static int rx_sdo(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_frame_t *f)
-{
-    if (f->dlc != 8) return malformed(m);
-    if (!nd->sdo_busy || nd->sdo_answered) return rejected(m);
-    lindy_co_sdo_msg_t r;
-    lindy_co_sdo_kind_t k = lindy_co_sdo_parse_response(f, nd->id, &r);
-    if (k == LINDY_CO_SDO_INVALID || k == LINDY_CO_SDO_UNSUPPORTED) return malformed(m);
-    if (r.index != nd->sdo_index || r.sub != nd->sdo_sub) return rejected(m);
-    nd->sdo_resp = r;
-    nd->sdo_answered = 1;
-    return 1;
-}
-
-int lindy_co_master_rx(lindy_co_master_t *m, const lindy_co_frame_t *f, int64_t now_us)
-{
-    if (!m || !f) return LINDY_CO_MASTER_ERR_ARG;
-    if (take_time(m, now_us)) return LINDY_CO_MASTER_ERR_TIME;
-    m->stat.rx_frames++;
-    if (f->cob_id > LINDY_CO_COB_ID_MAX || f->dlc > 8) return malformed(m);
-    uint16_t fn = f->cob_id & 0x780u; /* function code, CiA 301 pre-defined connection set */
-    uint8_t id = (uint8_t)(f->cob_id & 0x7Fu);
-    int i = id ? node_index(m, id) : -1;
-    if (i < 0) return rejected(m); /* NMT, SYNC, another node, or any id-less COB-ID */
-    lindy_co_node_t *nd = &m->node[i];
-    switch (fn) {
-    case LINDY_CO_COB_EMCY: return rx_emcy(m, i, f);
-    case LINDY_CO_COB_TPDO1: return rx_tpdo1(m, nd, f);
-    case LINDY_CO_COB_TPDO2: return rx_tpdo2(m, nd, f);
-    case LINDY_CO_COB_SDO_TX: return rx_sdo(m, nd, f);
-    case LINDY_CO_COB_HEARTBEAT: return rx_heartbeat(m, nd, f);
-    default: return rejected(m); /* RPDOs, SDO requests (another master), unused PDOs */
-    }
-}
-
 //---------------------------------- cycle --------------------------------------
+
+/* The drive's own word on the RPDO of the SYNC just answered (its
+ * statusword's warning bit): see "Lost RPDOs". */
+static void account_rpdo(lindy_co_master_t *m, int i)
+{
+    lindy_co_node_t *nd = &m->node[i];
+    if (!(nd->statusword & LINDY_CO_SW_WARNING)) {
+        nd->rpdo_missed = 0;
+        return;
+    }
+    nd->rpdo_miss_count++;
+    if (nd->rpdo_missed < AGE_MAX) nd->rpdo_missed++;
+    if (m->opts.rpdo_miss_limit > 0 && nd->rpdo_missed >= m->opts.rpdo_miss_limit)
+        lindy_co_master_raise(m, i, LINDY_CO_FAULT_RPDO_LOST, (uint32_t)nd->rpdo_missed, 0, 0, LINDY_CO_STEP_NONE);
+}
 
 static void account_tpdo1(lindy_co_master_t *m, int i)
 {
@@ -375,6 +254,7 @@ static void account_tpdo1(lindy_co_master_t *m, int i)
     nd->tpdo1_stale = !nd->tpdo1_rx;
     if (nd->tpdo1_rx) {
         nd->tpdo1_missed = 0;
+        account_rpdo(m, i);
         return;
     }
     nd->tpdo1_stale_count++;
@@ -430,6 +310,7 @@ int lindy_co_master_cycle_begin(lindy_co_master_t *m, int64_t now_us)
     int synced = 0;
     if (cyclic(m)) {
         lindy_co_frame_t f = { .cob_id = LINDY_CO_COB_SYNC, .dlc = 0 };
+        if (m->rpdo_due) m->stat.rpdo_unsent++; /* the drives keep the set-point of the SYNC before */
         if (lindy_co_master_push(m, &f) == 0) {
             for (int i = 0; i < m->n; i++) m->node[i].tpdo1_rx = m->node[i].tpdo2_rx = 0;
             m->cycle_open = 1;
@@ -488,6 +369,15 @@ static int16_t rpdo_torque(const lindy_co_master_t *m, const lindy_co_node_t *nd
     return enabling && enable_cmd ? nd->target_pm : 0;
 }
 
+/* Whether the drive may not have the last set-point: its TPDO1 of this
+ * cycle said so (warning bit) or did not come. Only once it has answered at
+ * all, so that the first cycles after NMT start send no copies. */
+static int rpdo_unconfirmed(const lindy_co_master_t *m, const lindy_co_node_t *nd)
+{
+    if (!m->opts.rpdo_repeat || !nd->tpdo1_seen) return 0;
+    return nd->tpdo1_stale || (nd->statusword & LINDY_CO_SW_WARNING) != 0;
+}
+
 int lindy_co_master_cycle_send(lindy_co_master_t *m, int64_t now_us)
 {
     if (!m) return LINDY_CO_MASTER_ERR_ARG;
@@ -497,13 +387,20 @@ int lindy_co_master_cycle_send(lindy_co_master_t *m, int64_t now_us)
     if (!cyclic(m) || !m->rpdo_due) return 0;
     m->rpdo_due = 0;
     int queued = 0;
-    for (int i = 0; i < m->n; i++) {
-        const lindy_co_node_t *nd = &m->node[i];
-        uint16_t cw = nd->controlword, t = (uint16_t)rpdo_torque(m, nd);
-        lindy_co_frame_t f = { .cob_id = (uint16_t)(LINDY_CO_COB_RPDO1 + nd->id), .dlc = 4,
-                               .data = { (uint8_t)cw, (uint8_t)(cw >> 8), (uint8_t)t, (uint8_t)(t >> 8) } };
-        if (lindy_co_master_push(m, &f)) return LINDY_CO_MASTER_ERR_FULL;
-        queued++;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 0; i < m->n; i++) {
+            lindy_co_node_t *nd = &m->node[i];
+            if (pass == 1 && !rpdo_unconfirmed(m, nd)) continue;
+            uint16_t cw = nd->controlword, t = (uint16_t)rpdo_torque(m, nd);
+            lindy_co_frame_t f = { .cob_id = (uint16_t)(LINDY_CO_COB_RPDO1 + nd->id), .dlc = 4,
+                                   .data = { (uint8_t)cw, (uint8_t)(cw >> 8), (uint8_t)t, (uint8_t)(t >> 8) } };
+            if (lindy_co_master_push(m, &f)) return LINDY_CO_MASTER_ERR_FULL;
+            if (pass == 1) {
+                nd->rpdo_repeats++;
+                m->stat.rpdo_repeats++;
+            }
+            queued++;
+        }
     }
     return queued;
 }
@@ -551,6 +448,8 @@ const char *lindy_co_fault_name(lindy_co_fault_kind_t kind)
     case LINDY_CO_FAULT_SDO_TIMEOUT: return "sdo_timeout";
     case LINDY_CO_FAULT_ENABLE_TIMEOUT: return "enable_timeout";
     case LINDY_CO_FAULT_SHUTDOWN_TIMEOUT: return "shutdown_timeout";
+    case LINDY_CO_FAULT_RPDO_LOST: return "rpdo_lost";
+    case LINDY_CO_FAULT_FOREIGN_FRAME: return "foreign_frame";
     default: return "?";
     }
 }

@@ -73,6 +73,30 @@
  * q = pos_inc * 2 pi / (counts_per_rev * gear_ratio), and the same scale
  * for the velocity. Torque actual is joint side: per mille * rated * gear.
  *
+ * Lost RPDOs (the drive's statusword bit 7, warning, set in the TPDO1 of a
+ * SYNC at which the drive latched no RPDO: drive402.h). The master cannot
+ * see an RPDO lost on the wire, but the drive tells it one SYNC later, and
+ * a drive stops by its RPDO event timer after a few lost in a row (four
+ * with the firmware's 8 ms at 2 ms SYNCs). So:
+ *   - rpdo_missed counts, per node, the consecutive SYNCs whose TPDO1
+ *     reported no RPDO (a stale TPDO1 reports nothing and leaves the count
+ *     as it is); rpdo_miss_count counts them all.
+ *   - rpdo_repeat (default on): the RPDO1 of a node whose last RPDO is not
+ *     confirmed, because its TPDO1 of this cycle reported it missing or did
+ *     not come, goes out twice (the copy after every node's first frame, so
+ *     that no other node's set-point waits). With losses independent per
+ *     frame, a drive then misses its set-point twice in a row with
+ *     probability p x p^2 instead of p^2, and its timer stops being the
+ *     limit of a lossy bus. Counted per node in rpdo_repeats. The drive
+ *     takes an identical repeat as one RPDO.
+ *   - rpdo_miss_limit reported misses in a row (default 3, one less than
+ *     the drive's timer allows; 0 = off) raise rpdo_lost (code = the count):
+ *     the bus is losing that drive's commands faster than the repeats make
+ *     up for, and the supervisor stops on the master's named cause before
+ *     the drive's timer fires on its own.
+ *   - a cycle whose SYNC went out while the previous SYNC's RPDOs were
+ *     never queued (the caller skipped cycle_send) counts rpdo_unsent.
+ *
  * Faults: events (node, kind, time, code) in a ring of
  * LINDY_CO_MASTER_EVENTS (the oldest is overwritten and counted), a count
  * per kind, the last event, and a latched bit per node and kind. A runtime
@@ -88,26 +112,54 @@
  *     fault reaction, or a drive that left operation enabled in RUN on its
  *     own; while enabling, a drive past its fault resets. code = statusword.
  *   - shutdown_timeout: latched the same way (see Shutdown).
+ *   - rpdo_lost: see Lost RPDOs. code = the misses in a row.
+ *   - foreign_frame: in ENABLE, RUN or SHUTDOWN, a frame only a master sends
+ *     (see Frames): another device commands the drives. code = its COB-ID.
+ *     Raised on the node it addresses, on every node for SYNC and NMT to
+ *     all.
  *
  * Shutdown (lindy_co_master_shutdown()): zero torque and, mode disable,
- * the shutdown command (operation enabled -> ready to switch on), or, mode
- * quick stop, the quick stop command (-> quick stop active -> switch on
- * disabled; a drive still in quick stop active after quick_stop_hold_us gets
- * disable voltage), while SYNCs run; when every drive has reached a
+ * the shutdown command (operation enabled -> ready to switch on, the power
+ * stage off at once), or, mode quick stop, the quick stop command: the drive
+ * ramps its torque to zero with its torque slope 0x6087 in quick stop active
+ * and goes to switch on disabled by itself (0x605A = 2); one still in quick
+ * stop active after quick_stop_hold_us gets disable voltage. SYNCs run
+ * meanwhile; when every drive has reached a
  * power-off state (or has stayed enable_timeout_us in one step, which
  * raises shutdown_timeout) NMT stop to all nodes. Mode nmt_stop sends NMT
  * stop at once: the drives' abort connection reaction removes the torque.
  * Before NMT start every mode sends NMT stop at once.
  *
- * Frames: every received frame is validated. Malformed (counted
- * rx_malformed, returns LINDY_CO_MASTER_ERR_FRAME): COB-ID > 0x7FF,
- * dlc > 8, or a known COB-ID of a configured node with the wrong dlc
- * (TPDO1/2 6, EMCY 8, SDO 8, heartbeat 1) or contents (heartbeat state not
- * 0/4/5/0x7F, SDO command undefined or not an expedited answer). Rejected
- * (rx_rejected, returns 0): any other COB-ID, a node not configured, PDOs
- * outside the cyclic phases, SDO responses without a transfer pending or
- * for another object, and frames only a master sends (NMT, SYNC, RPDO,
- * SDO requests: a second master).
+ * Frames: every field of every received frame is checked before any of it
+ * is used; a frame that fails changes nothing but its counters: stat.rx_bad
+ * per reason (lindy_co_rx_reason_name()), and rx_malformed or rx_rejected.
+ * Malformed (returns LINDY_CO_MASTER_ERR_FRAME):
+ *   frame        COB-ID > 0x7FF or dlc > 8;
+ *   dlc          a known COB-ID of a configured node with the wrong dlc
+ *                (TPDO1/2 6, EMCY 8, SDO 8, heartbeat 1);
+ *   content      a heartbeat state not 0/4/5/0x7F, an SDO command undefined
+ *                or not an expedited answer, a statusword no state of the
+ *                CiA 402 coding matches, an EMCY with an error code but
+ *                without the generic bit of its error register;
+ *   implausible  with counts_per_rev and max_speed_rps > 0: a position more
+ *                than twice max_speed_rps turns away from the last accepted
+ *                one over the time between them (at least 1 ms), a velocity
+ *                beyond max_speed_rps; the node's data then stays stale.
+ * Rejected (returns 0):
+ *   foreign      frames only a master sends: NMT, SYNC, and the RPDOs
+ *                (0x200..0x57F) and SDO requests (0x600) of a configured
+ *                node. Neither transport hands a node its own frames back,
+ *                so these come from another device: counted per node
+ *                (rx_foreign) and raised as foreign_frame (see Faults);
+ *   unknown      any other COB-ID (other nodes, TIME, LSS, unused PDOs);
+ *   phase        PDOs outside the cyclic phases;
+ *   unexpected   SDO responses without a transfer pending or for another
+ *                object.
+ * A CAN frame carries no sender: a forged TPDO or EMCY on a drive's own
+ * COB-ID cannot be told from the drive's, so it must pass the checks
+ * above; a second TPDO1 of one node in one cycle is counted rx_duplicate
+ * and the newest kept, since a late answer followed by the current one
+ * looks the same.
  */
 #ifndef LINDY_CO_MASTER_H
 #define LINDY_CO_MASTER_H
@@ -161,8 +213,23 @@ typedef enum {
     LINDY_CO_FAULT_SDO_TIMEOUT,
     LINDY_CO_FAULT_ENABLE_TIMEOUT,
     LINDY_CO_FAULT_SHUTDOWN_TIMEOUT,
+    LINDY_CO_FAULT_RPDO_LOST,
+    LINDY_CO_FAULT_FOREIGN_FRAME,
     LINDY_CO_FAULT_KINDS
 } lindy_co_fault_kind_t;
+
+/** Why a received frame was refused (stat.rx_bad); see Frames above. */
+typedef enum {
+    LINDY_CO_REJ_FRAME = 0,
+    LINDY_CO_REJ_DLC,
+    LINDY_CO_REJ_CONTENT,
+    LINDY_CO_REJ_IMPLAUSIBLE,
+    LINDY_CO_REJ_FOREIGN,
+    LINDY_CO_REJ_UNKNOWN,
+    LINDY_CO_REJ_PHASE,
+    LINDY_CO_REJ_UNEXPECTED,
+    LINDY_CO_REJ_REASONS
+} lindy_co_rx_reason_t;
 
 typedef enum {
     LINDY_CO_SHUTDOWN_DISABLE = 0,  /**< shutdown command, drives end in ready to switch on */
@@ -195,6 +262,9 @@ typedef struct {
     int64_t quick_stop_hold_us;   /**< quick stop active kept before disable voltage; default 50 ms */
     int stale_limit;              /**< consecutive missing TPDOs that latch stale_tpdo, 1..1000; default 3 */
     int enable_hold_syncs;        /**< SYNCs of the cyclic exchange before switch on, 0..100000; default 0 */
+    int rpdo_repeat;              /**< 1 (default): an unconfirmed RPDO1 goes out twice; 0: never */
+    int rpdo_miss_limit;          /**< reported RPDO misses in a row that raise rpdo_lost, 0..1000 (0 off); default 3 */
+    double max_speed_rps;         /**< motor turns/s bounding position steps and velocities, >= 0 (0 off); default 200 */
 } lindy_co_master_opts_t;
 
 //---------------------------------- state --------------------------------------
@@ -242,6 +312,7 @@ typedef struct {
     uint8_t tpdo1_seen, tpdo1_rx, tpdo1_fresh, tpdo1_stale;
     int tpdo1_missed;              /**< consecutive stale cycles */
     uint32_t tpdo1_stale_count;
+    int64_t tpdo1_t_us;            /**< when the last accepted TPDO1 came */
 
     // TPDO2: velocity actual 0x606C + torque actual 0x6077
     int32_t vel_inc_s;
@@ -256,6 +327,9 @@ typedef struct {
     uint16_t controlword;          /**< the last one sent */
     int16_t target_pm;             /**< the caller's set-point */
     uint32_t clamped;              /**< set-points clamped */
+    int rpdo_missed;               /**< consecutive SYNCs the drive reported without RPDO (statusword bit 7) */
+    uint32_t rpdo_miss_count;      /**< ... in total */
+    uint32_t rpdo_repeats;         /**< RPDO1s sent a second time in their cycle */
 
     // DS402 sequencing
     lindy_co_step_t step;
@@ -271,10 +345,14 @@ typedef struct {
 
     uint32_t faults;               /**< latched kinds, bit (1u << kind) */
     uint32_t rx_late, rx_duplicate;
+    uint32_t rx_foreign;           /**< master-only frames addressed to this node (RPDO, SDO request, NMT) */
 } lindy_co_node_t;
 
 typedef struct {
     uint32_t rx_frames, rx_malformed, rx_rejected, rx_late;
+    uint32_t rx_bad[LINDY_CO_REJ_REASONS]; /**< refused frames per reason */
+    uint32_t rpdo_repeats;         /**< every node's rpdo_repeats */
+    uint32_t rpdo_unsent;          /**< SYNCs sent without the previous SYNC's RPDOs */
     uint32_t tx_frames, tx_overflow;
     uint32_t syncs, cycles;
     uint32_t resets_sent;          /**< NMT reset communication frames */
@@ -386,8 +464,9 @@ int lindy_co_master_event_pop(lindy_co_master_t *m, lindy_co_event_t *ev);
 /** Clears every node's latched faults (a fault still present is raised again). */
 void lindy_co_master_clear_faults(lindy_co_master_t *m);
 
-/** Short names: "stale_tpdo", ...; "run", ...; "?" when out of range. */
+/** Short names: "stale_tpdo", ...; "run", ...; "dlc", ...; "?" when out of range. */
 const char *lindy_co_fault_name(lindy_co_fault_kind_t kind);
+const char *lindy_co_rx_reason_name(lindy_co_rx_reason_t r);
 const char *lindy_co_phase_name(lindy_co_phase_t phase);
 
 #endif /* LINDY_CO_MASTER_H */

@@ -1,7 +1,7 @@
-/* Internal interface between the two halves of the CiA 402 master:
- * co_master.c (options, frames in and out, cycle data, events) and
- * co_master_seq.c (the boot, DS402 and shutdown sequencing, the heartbeat
- * consumer). Not for callers of the master: use co_master.h.
+/* Internal interface between the parts of the CiA 402 master: co_master.c
+ * (options, frames out, cycle data, events), co_master_rx.c (the receive
+ * path) and co_master_seq.c (the boot, DS402 and shutdown sequencing, the
+ * heartbeat consumer). Not for callers of the master: use co_master.h.
  */
 #ifndef LINDY_CO_MASTER_SEQ_H
 #define LINDY_CO_MASTER_SEQ_H
@@ -9,6 +9,13 @@
 #include "canopen/co_master.h"
 
 //---------------------------------- provided by co_master.c --------------------
+
+/** 1 in the phases that run SYNCs and PDOs (enable, run, shutdown). */
+int lindy_co_master_cyclic(const lindy_co_master_t *m);
+
+/** Takes now_us as the master's time, or counts time_errors and returns
+ *  ERR_TIME when it is earlier than the last one. */
+int lindy_co_master_take_time(lindy_co_master_t *m, int64_t now_us);
 
 /** Queues one frame; counts it, or counts tx_overflow and returns ERR_FULL. */
 int lindy_co_master_push(lindy_co_master_t *m, const lindy_co_frame_t *f);

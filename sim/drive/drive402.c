@@ -28,6 +28,7 @@ void lindy_drive402_cfg_default(lindy_drive402_cfg_t *cfg)
     cfg->tpdo2_stagger = 1;
     cfg->mode_default = LINDY_CO_MODE_CST;
     cfg->quick_stop_option = LINDY_CO_QS_OPT_RAMP;
+    cfg->torque_slope_pm_s = 2000000;
     cfg->torque_tau_s = 0.2e-3;
 }
 
@@ -43,6 +44,8 @@ static void reset_comm(lindy_drive402_t *d)
     d->rpdo_missed = 0;
     d->rpdo_timeout_latched = 0;
     d->rpdo_seen_count = d->rx.rpdo_count;
+    d->sync_prev_us = -1;
+    d->sync_gap_us = 0;
     d->sdo_seg.active = 0;
 }
 
@@ -54,6 +57,7 @@ static void reset_app(lindy_drive402_t *d)
     d->od_603F_error_code = 0;
     d->od_6040_controlword = 0;
     d->od_605A_quick_stop_option = d->cfg.quick_stop_option;
+    d->od_6087_torque_slope = d->cfg.torque_slope_pm_s;
     d->od_6060_mode = d->cfg.mode_default;
     d->od_6061_mode_display = d->cfg.mode_default;
     d->od_6064_position = 0;
@@ -66,6 +70,8 @@ static void reset_app(lindy_drive402_t *d)
     d->seg_t0_us = 0;
     d->seg_tau0_nm = 0;
     d->seg_target_nm = 0;
+    d->qs_t0_us = 0;
+    d->qs_tau0_nm = 0;
     d->emcy_n = 0;
 }
 
@@ -75,7 +81,7 @@ static int cfg_ok(const lindy_drive402_cfg_t *c)
            (c->mode_default == LINDY_CO_MODE_NONE || c->mode_default == LINDY_CO_MODE_CST) &&
            (c->quick_stop_option == LINDY_CO_QS_OPT_DISABLE || c->quick_stop_option == LINDY_CO_QS_OPT_RAMP ||
             c->quick_stop_option == LINDY_CO_QS_OPT_RAMP_STAY) &&
-           isfinite(c->torque_tau_s) && c->torque_tau_s >= 0 && c->torque_tau_s < 1.0;
+           c->torque_slope_pm_s > 0 && isfinite(c->torque_tau_s) && c->torque_tau_s >= 0 && c->torque_tau_s < 1.0;
 }
 
 int lindy_drive402_init(lindy_drive402_t *d, uint8_t node_id, const lindy_actuator_params_t *act,
@@ -108,10 +114,8 @@ static int rx_nmt(lindy_drive402_t *d, const lindy_co_frame_t *f)
     uint8_t cmd = f->data[0];
     int known = cmd == LINDY_CO_NMT_CMD_START || cmd == LINDY_CO_NMT_CMD_STOP || cmd == LINDY_CO_NMT_CMD_PREOP ||
                 cmd == LINDY_CO_NMT_CMD_RESET_NODE || cmd == LINDY_CO_NMT_CMD_RESET_COMM;
-    if (f->dlc != 2 || !known) {
-        d->stat.rx_malformed++;
-        return -1;
-    }
+    if (f->dlc != 2) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_DLC);
+    if (!known) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_NMT_COMMAND);
     if (f->data[1] != 0 && f->data[1] != d->node_id) {
         d->stat.rx_ignored++;
         return 0;
@@ -122,20 +126,43 @@ static int rx_nmt(lindy_drive402_t *d, const lindy_co_frame_t *f)
     return 1;
 }
 
+/* The COB-IDs this drive transmits on. Both transports hide a node's own
+ * frames from it, so one of these on the bus comes from another node with the
+ * same id: its data must not be mistaken for anything addressed to us. */
+static int own_cob_id(const lindy_drive402_t *d, uint16_t cob)
+{
+    const uint16_t base[] = { LINDY_CO_COB_EMCY, LINDY_CO_COB_TPDO1, LINDY_CO_COB_TPDO2, LINDY_CO_COB_SDO_TX,
+                              LINDY_CO_COB_HEARTBEAT };
+    for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
+        if (cob == base[i] + d->node_id) return 1;
+    return 0;
+}
+
 int lindy_drive402_rx(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us)
 {
     if (!d) return -1;
     d->stat.rx_frames++;
-    if (!f || f->cob_id > LINDY_CO_COB_ID_MAX || f->dlc > 8) {
-        d->stat.rx_malformed++;
-        return -1;
-    }
+    if (!f || f->cob_id > LINDY_CO_COB_ID_MAX || f->dlc > 8) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_FRAME);
     if (f->cob_id == LINDY_CO_COB_NMT) return rx_nmt(d, f);
     if (f->cob_id == LINDY_CO_COB_SYNC) return lindy_d402_rx_sync(d, f, now_us);
     if (f->cob_id == LINDY_CO_COB_RPDO1 + d->node_id) return lindy_d402_rx_rpdo(d, f, now_us);
     if (f->cob_id == LINDY_CO_COB_SDO_RX + d->node_id) return lindy_d402_rx_sdo(d, f);
+    if (own_cob_id(d, f->cob_id)) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_OWN_COB_ID);
     d->stat.rx_ignored++;
     return 0;
+}
+
+const char *lindy_drive402_rx_reason_name(lindy_drive402_rx_reason_t r)
+{
+    switch (r) {
+    case LINDY_DRIVE402_RX_FRAME: return "frame";
+    case LINDY_DRIVE402_RX_DLC: return "dlc";
+    case LINDY_DRIVE402_RX_NMT_COMMAND: return "nmt_command";
+    case LINDY_DRIVE402_RX_SYNC_COUNTER: return "sync_counter";
+    case LINDY_DRIVE402_RX_CONFLICT: return "conflict";
+    case LINDY_DRIVE402_RX_OWN_COB_ID: return "own_cob_id";
+    default: return "?";
+    }
 }
 
 //---------------------------------- process stages -----------------------------
@@ -155,7 +182,10 @@ static void nmt_enter(lindy_drive402_t *d, uint8_t nmt)
         d->rpdo_monitoring = 0;
         d->rpdo_missed = 0;
         d->rpdo_seen_count = d->rx.rpdo_count;
+        d->sync_prev_us = -1;
+        d->sync_gap_us = 0;
         d->rx.rpdo_ready = 0; /* data received before operational is not valid PDO data */
+        d->rx.rpdo_conflict = 0;
     }
     d->nmt = nmt;
 }
@@ -204,9 +234,7 @@ static void stage_boot(lindy_drive402_t *d, tx_t *tx)
 static void stage_timers(lindy_drive402_t *d, tx_t *tx, int nmt_changed)
 {
     lindy_d402_rpdo_watch(d);
-    if (d->nmt == LINDY_CO_NMT_OPERATIONAL && d->rpdo_monitoring && d->od_1400_event_timer_ms &&
-        d->now_us - d->rx.rpdo_last_us > (int64_t)d->od_1400_event_timer_ms * 1000)
-        lindy_d402_rpdo_timeout(d, d->now_us);
+    lindy_d402_rpdo_deadline(d, d->now_us, 0);
     lindy_d402_state_auto(d, d->now_us);
     if (d->od_1017_heartbeat_ms == 0 || (d->now_us < d->hb_next_us && !nmt_changed)) return;
     int64_t period = (int64_t)d->od_1017_heartbeat_ms * 1000;

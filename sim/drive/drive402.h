@@ -39,6 +39,13 @@
  *     master sends its RPDOs after its SYNC, a command acts one SYNC after it
  *     was sent: the "one SYNC of transport delay". Any other dlc is ignored
  *     and counted (no EMCY: a lost command is caught by the timeout below).
+ *   - Several RPDO1s before one SYNC: a repeat with the same bytes (a master
+ *     that resends a set-point the drive reported missing) is counted
+ *     (rx_repeated) and changes nothing. Different bytes mean two sources
+ *     command this drive (a CAN frame carries no sender, so the drive cannot
+ *     tell which is the master): that SYNC applies none of them, as if no
+ *     RPDO had come (the previous set-point stays, the warning bit is set,
+ *     the RPDO timeout runs on), and the window is counted (conflict).
  *   - TPDO1 0x180 + id, 6 bytes: statusword 0x6041 + position actual 0x6064,
  *     transmission type 1 (every SYNC).
  *   - TPDO2 0x280 + id, 6 bytes: velocity actual 0x606C + torque actual
@@ -68,19 +75,44 @@
  *     internal limit active while the target torque is clipped; bit 12 (cst:
  *     drive follows the command value) in operation enabled in mode 10.
  *     Bit 10 (target reached) is not defined for cst and stays 0.
- *   - Quick stop [402 "quick stop option code" 0x605A]: in cst the drive has
- *     no position or velocity loop of its own, so stopping means removing
- *     the torque demand: the torque decays through the torque lag to zero
- *     (|torque| <= 1 per mille of rated). Option 2 (default) then goes to
- *     switch on disabled, option 6 stays in quick stop active until enable
- *     operation (transition 16) or disable voltage, option 0 disables at once.
- *   - Fault reaction: the same zero-torque stop, then Fault (power off).
+ *   - Quick stop [402 "quick stop option code" 0x605A, "torque slope"
+ *     0x6087]: in cst the drive has no position or velocity loop of its own,
+ *     so stopping means removing the torque: from the torque the motor has
+ *     when the quick stop is latched, it ramps linearly to zero with the
+ *     torque slope 0x6087 (per mille of rated torque per second, default
+ *     cfg.torque_slope_pm_s: the peak torque in 1.5 ms, within one SYNC
+ *     period, so that a stop through quick stop still ends torque-free
+ *     within the master's 10 ms). Quick stop active lasts for the ramp, and
+ *     at least until the end of the process() call that entered it, so that
+ *     the TPDO1 of the SYNC that latched the command reports it even from
+ *     zero torque. Option 2 (default) then goes to switch on disabled,
+ *     option 6 stays in quick stop active until enable operation
+ *     (transition 16, continuing from the ramp's torque) or disable voltage,
+ *     option 0 disables at once.
+ *   - Fault reaction: the torque demand removed at once, the torque decays
+ *     through the torque lag to zero (|torque| <= 1 per mille of rated),
+ *     then Fault (power off): no ramp, the drive does not trust its command.
  *
  * Faults and EMCY [301 "EMCY", 402 "error code" 0x603F]
- *   - RPDO timeout: no RPDO1 at rpdo_timeout_syncs consecutive SYNCs (default
- *     3), or none for longer than the RPDO event timer 0x1400:05 (ms, default
- *     0 = off). Monitoring starts with the first RPDO1 received in
- *     operational. The timeout raises EMCY 0x8250 and a fault from every
+ *   - RPDO timeout, by the RPDO event timer 0x1400:05 (ms; CiA 301's
+ *     deadline monitoring) when it is set. The RPDO is synchronous, so its
+ *     data counts from the SYNC that applies it, as CANopenNode's RPDO timer
+ *     restarts when a SYNC processes new data, and the age is judged on the
+ *     SYNC grid, to the nearest SYNC interval: at a SYNC that applies no new
+ *     set-point the drive faults when the set-point's age (from the SYNC that
+ *     latched it) exceeds the event time less half the last SYNC interval;
+ *     between SYNCs, when it exceeds the event time plus half an interval (no
+ *     SYNC came when one was due, or nothing at all: a silent bus). Whole
+ *     intervals, so that where a frame falls inside its period (bus load,
+ *     frames lost before it on the wire, the master's compute time) never
+ *     decides: with the master's 8 ms and 2 ms SYNCs, three lost RPDOs in a
+ *     row are ridden through (the set-point is 6 ms old at the last SYNC
+ *     that keeps it), the fourth SYNC in a row without one faults.
+ *     Without an event timer (0x1400:05 = 0, the CiA 301 default) the drive
+ *     falls back on its own count: rpdo_timeout_syncs consecutive SYNCs
+ *     without RPDO1 (default 3), so that a master that writes no timer still
+ *     has a drive that stops. Monitoring starts with the first RPDO1 received
+ *     in operational. The timeout raises EMCY 0x8250 and a fault from every
  *     state except fault / fault reaction (abort connection option 1).
  *   - On a fault: 0x603F = error code, error register 0x1001 = generic |
  *     communication, EMCY [code, 0x1001, 0 x 5]. Fault reset clears both and
@@ -121,10 +153,20 @@
  * 0x1801:01) carry bit 30 "no RTR allowed", as CiA 301 asks; a master that
  * reads them (python-canopen's PDO read) then does not wait for an answer.
  *
- * Robustness: every frame is validated; wrong dlc, an out-of-range COB-ID
- * or an unknown NMT command are ignored and counted in .stat, frames for
- * other nodes are counted as ignored. Frames that do not fit in the caller's
- * output array are dropped and counted.
+ * EMCY [301 "EMCY object"]: COB-ID 0x80 + id, object 0x1014 (read only,
+ * bit 31 clear: the EMCY exists).
+ *
+ * Robustness: every field of every frame is checked before any of it is
+ * used, and a frame that fails is counted per reason in .stat.rx_bad (names
+ * by lindy_drive402_rx_reason_name()) and never acted on: a COB-ID beyond 11
+ * bits or dlc > 8 (frame), a wrong dlc for NMT (2), SYNC (0 or 1), RPDO1 (4)
+ * or SDO (8) (dlc), an unknown NMT command (nmt_command), a SYNC counter
+ * outside 1..240 (sync_counter), conflicting RPDO1s before one SYNC
+ * (conflict, above), and a frame on one of this drive's own transmit
+ * COB-IDs (TPDO1, TPDO2, EMCY, SDO response, heartbeat: own_cob_id), which
+ * only a second node with the same id can send. The first four also count
+ * in rx_malformed. Frames for other nodes are counted as ignored. Frames
+ * that do not fit in the caller's output array are dropped and counted.
  */
 #ifndef LINDY_DRIVE402_H
 #define LINDY_DRIVE402_H
@@ -151,17 +193,31 @@ typedef struct {
     uint8_t tpdo2_stagger;       /**< 1 (default): 0x1801:06 SYNC start value = node id; 0: start value 0 */
     int8_t mode_default;         /**< 0x6060 after reset: 10 (cst, default) or 0 */
     int16_t quick_stop_option;   /**< 0x605A default: 0, 2 (default) or 6 */
+    uint32_t torque_slope_pm_s;  /**< 0x6087 default, per mille of rated per s, > 0; default 2000000 */
     double torque_tau_s;         /**< torque lag time constant, s; default 0.2e-3; 0 = no lag */
 } lindy_drive402_cfg_t;
+
+/** Why a received frame was refused (lindy_drive402_stat_t.rx_bad). */
+typedef enum {
+    LINDY_DRIVE402_RX_FRAME = 0,     /**< COB-ID beyond 11 bits, dlc > 8 */
+    LINDY_DRIVE402_RX_DLC,           /**< wrong length for the object */
+    LINDY_DRIVE402_RX_NMT_COMMAND,   /**< unknown NMT command */
+    LINDY_DRIVE402_RX_SYNC_COUNTER,  /**< SYNC counter outside 1..240 */
+    LINDY_DRIVE402_RX_CONFLICT,      /**< different RPDO1s before one SYNC */
+    LINDY_DRIVE402_RX_OWN_COB_ID,    /**< a frame on one of this node's transmit COB-IDs */
+    LINDY_DRIVE402_RX_REASONS
+} lindy_drive402_rx_reason_t;
 
 //---------------------------------- state --------------------------------------
 
 /** Diagnostic counters. */
 typedef struct {
     uint32_t rx_frames;        /**< every frame handed to rx() */
-    uint32_t rx_malformed;     /**< wrong dlc, COB-ID > 0x7FF, dlc > 8, unknown NMT command */
+    uint32_t rx_malformed;     /**< rx_bad frame + dlc + nmt_command + sync_counter */
+    uint32_t rx_bad[LINDY_DRIVE402_RX_REASONS]; /**< refused frames (conflict: SYNC windows) */
     uint32_t rx_ignored;       /**< valid frames not for this node */
-    uint32_t rx_overwritten;   /**< RPDO / SDO / NMT mailbox overwritten before it was used */
+    uint32_t rx_overwritten;   /**< SDO / NMT mailbox overwritten before it was used */
+    uint32_t rx_repeated;      /**< RPDO1 received again, same bytes, before the SYNC */
     uint32_t sync_overrun;     /**< SYNCs lost because two arrived between process() calls */
     uint32_t rx_not_allowed;   /**< PDO or SDO received in an NMT state that ignores it */
     uint32_t tx_dropped;       /**< frames that did not fit the output array, or EMCY while stopped */
@@ -175,12 +231,14 @@ typedef struct {
 typedef struct {
     uint8_t nmt_ready, nmt_cmd;
     uint8_t rpdo_ready;
+    uint8_t rpdo_conflict;      /**< another, different RPDO1 came in the same SYNC window */
     uint8_t rpdo[4];
     uint32_t rpdo_count;        /**< RPDO1 frames received in total */
     int64_t rpdo_last_us;       /**< time of the last RPDO1 */
     uint8_t sync_ready;
     uint8_t sync_has_counter, sync_counter;
     uint8_t sync_has_rpdo;      /**< an RPDO1 arrived before this SYNC: its data is in sync_rpdo */
+    uint8_t sync_conflict;      /**< the RPDO1s before this SYNC conflicted: none applies */
     uint8_t sync_rpdo[4];
     int64_t sync_us;            /**< arrival time of the SYNC */
     uint8_t sdo_ready;
@@ -224,12 +282,16 @@ typedef struct {
     uint8_t rpdo_timeout_latched;
     uint8_t rpdo_missed;         /**< consecutive SYNCs without RPDO1 */
     uint32_t rpdo_seen_count;
+    int64_t latch_us;            /**< the SYNC that applied the set-point (first RPDO's arrival before one) */
+    int64_t sync_prev_us;        /**< the previous SYNC handled in operational, -1 none */
+    int64_t sync_gap_us;         /**< interval between the last two SYNCs, 0 until known */
 
     // CiA 402 objects
     lindy_co_402_state_t state;
     uint16_t od_603F_error_code;
     uint16_t od_6040_controlword;
     int16_t od_605A_quick_stop_option;
+    uint32_t od_6087_torque_slope;  /**< per mille of rated torque per second */
     int8_t od_6060_mode;
     int8_t od_6061_mode_display;
     int32_t od_6064_position;
@@ -244,6 +306,9 @@ typedef struct {
     int64_t seg_t0_us;
     double seg_tau0_nm;
     double seg_target_nm;
+    // quick stop ramp: |tau| falls from |qs_tau0| at qs_t0 with the slope 0x6087, motor side
+    int64_t qs_t0_us;
+    double qs_tau0_nm;
 
     // per-process context
     int64_t now_us;
@@ -291,6 +356,9 @@ int lindy_drive402_inject_fault(lindy_drive402_t *d, uint16_t code, int64_t now_
 
 /** The statusword 0x6041 as it reads now. */
 uint16_t lindy_drive402_statusword(const lindy_drive402_t *d);
+
+/** Short name of a refusal reason ("dlc", "conflict", ...); "?" out of range. */
+const char *lindy_drive402_rx_reason_name(lindy_drive402_rx_reason_t r);
 
 /** Short name of a CiA 402 state ("operation enabled", ...). */
 const char *lindy_drive402_state_name(lindy_co_402_state_t s);

@@ -49,6 +49,15 @@ static inline double clampd(double x, double lo, double hi) { return x < lo ? lo
 
 static inline double rated_nm(const lindy_drive402_t *d) { return (double)d->od_6076_rated_torque_mnm * 1e-3; }
 
+/* Counts a refused frame by its reason (the malformed ones also in
+ * rx_malformed) and returns -1, lindy_drive402_rx()'s "malformed". */
+static inline int lindy_d402_refuse(lindy_drive402_t *d, lindy_drive402_rx_reason_t r)
+{
+    d->stat.rx_bad[r]++;
+    if (r <= LINDY_DRIVE402_RX_SYNC_COUNTER) d->stat.rx_malformed++;
+    return -1;
+}
+
 //---------------------------------- drive402_state.c ---------------------------
 
 /* Starts a new lag segment at t from the torque the motor has then. */
@@ -78,6 +87,8 @@ uint8_t lindy_d402_tpdo2_sync_start(const lindy_drive402_t *d);
 void lindy_d402_rpdo_timeout(lindy_drive402_t *d, int64_t t_us);
 /* Monitoring starts with the first RPDO in operational; a new RPDO re-arms it. */
 void lindy_d402_rpdo_watch(lindy_drive402_t *d);
+/* The RPDO event timer judged at t: at a SYNC that applied no set-point (at_sync 1) or between SYNCs. */
+void lindy_d402_rpdo_deadline(lindy_drive402_t *d, int64_t t_us, int at_sync);
 /* Handles the last SYNC received: latched RPDO, automatic transitions, TPDOs. */
 void lindy_d402_stage_sync(lindy_drive402_t *d, tx_t *tx);
 

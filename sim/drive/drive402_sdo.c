@@ -29,6 +29,7 @@ typedef struct {
 static const od_entry_t g_od[] = {
     { LINDY_CO_OD_1000_DEVICE_TYPE, 0, 4, OD_RO },
     { LINDY_CO_OD_1001_ERROR_REGISTER, 0, 1, OD_RO },
+    { LINDY_CO_OD_1014_COB_ID_EMCY, 0, 4, OD_RO },
     { LINDY_CO_OD_1017_HEARTBEAT_MS, 0, 2, OD_RW },
     { LINDY_CO_OD_1018_IDENTITY, 0, 1, OD_RO },
     { LINDY_CO_OD_1018_IDENTITY, 1, 4, OD_RO },
@@ -72,6 +73,7 @@ static const od_entry_t g_od[] = {
     { LINDY_CO_OD_6072_MAX_TORQUE, 0, 2, OD_RW },
     { LINDY_CO_OD_6076_RATED_TORQUE, 0, 4, OD_RW },
     { LINDY_CO_OD_6077_TORQUE_ACTUAL, 0, 2, OD_RO },
+    { LINDY_CO_OD_6087_TORQUE_SLOPE, 0, 4, OD_RW },
     { LINDY_CO_OD_6502_SUPPORTED_MODES, 0, 4, OD_RO },
 };
 #define OD_N ((int)(sizeof g_od / sizeof g_od[0]))
@@ -126,6 +128,7 @@ static uint32_t od_value(const lindy_drive402_t *d, uint16_t index, uint8_t sub)
     switch (index) {
     case LINDY_CO_OD_1000_DEVICE_TYPE: return LINDY_CO_DEVICE_TYPE_402_SERVO;
     case LINDY_CO_OD_1001_ERROR_REGISTER: return d->od_1001_error_register;
+    case LINDY_CO_OD_1014_COB_ID_EMCY: return (uint32_t)LINDY_CO_COB_EMCY + d->node_id; /* bit 31 clear: valid */
     case LINDY_CO_OD_1017_HEARTBEAT_MS: return d->od_1017_heartbeat_ms;
     case LINDY_CO_OD_1018_IDENTITY: /* sub 0 count, vendor 0 (none), product "LD", revision 1, serial = node id */
         return sub == 0 ? 4u : sub == 2 ? 0x4C44u : sub == 3 ? 1u : sub == 4 ? d->node_id : 0u;
@@ -147,6 +150,7 @@ static uint32_t od_value(const lindy_drive402_t *d, uint16_t index, uint8_t sub)
     case LINDY_CO_OD_6072_MAX_TORQUE: return d->od_6072_max_torque;
     case LINDY_CO_OD_6076_RATED_TORQUE: return d->od_6076_rated_torque_mnm;
     case LINDY_CO_OD_6077_TORQUE_ACTUAL: return (uint16_t)d->od_6077_torque_actual;
+    case LINDY_CO_OD_6087_TORQUE_SLOPE: return d->od_6087_torque_slope;
     case LINDY_CO_OD_6502_SUPPORTED_MODES: return LINDY_CO_SUPPORTED_MODE_CST;
     default: return 0;
     }
@@ -192,6 +196,10 @@ static uint32_t od_write_value(lindy_drive402_t *d, uint16_t index, uint32_t v)
         if (v == 0) return LINDY_CO_SDO_ABORT_VALUE_LOW;
         d->od_6076_rated_torque_mnm = v;
         return 0;
+    case LINDY_CO_OD_6087_TORQUE_SLOPE: /* 0 would make a quick stop that never ends */
+        if (v == 0) return LINDY_CO_SDO_ABORT_VALUE_LOW;
+        d->od_6087_torque_slope = v;
+        return 0;
     default: return LINDY_CO_SDO_ABORT_READ_ONLY;
     }
 }
@@ -212,10 +220,7 @@ static uint32_t od_write(void *ctx, uint16_t index, uint8_t sub, uint32_t value,
 
 int lindy_d402_rx_sdo(lindy_drive402_t *d, const lindy_co_frame_t *f)
 {
-    if (f->dlc != 8) {
-        d->stat.rx_malformed++;
-        return -1;
-    }
+    if (f->dlc != 8) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_DLC);
     if (d->rx.sdo_ready) d->stat.rx_overwritten++;
     d->rx.sdo = *f;
     d->rx.sdo_ready = 1;

@@ -1,6 +1,7 @@
 /* The power drive system of the emulated drive: the CiA 402 state machine
  * the controlword drives, the torque it lets the motor produce (lag, limits,
- * scaling) with the actual values sampled from it, and the faults with their
+ * scaling, the quick stop ramp) with the actual values sampled from it, and
+ * the faults with their
  * EMCYs. One file, because these are one mechanism: every state change moves
  * the torque (continuous between the torque-producing states, off in the
  * others), a quick stop or fault reaction ends when the torque has decayed,
@@ -68,8 +69,17 @@ static double seg_eval(const lindy_drive402_t *d, int64_t t_us)
     return d->seg_target_nm + (d->seg_tau0_nm - d->seg_target_nm) * a;
 }
 
+/* Motor-side torque of the quick stop ramp at t: linear to zero with the slope 0x6087. */
+static double qs_eval(const lindy_drive402_t *d, int64_t t_us)
+{
+    const double dt = t_us > d->qs_t0_us ? (double)(t_us - d->qs_t0_us) * 1e-6 : 0.0;
+    const double mag = fabs(d->qs_tau0_nm) - (double)d->od_6087_torque_slope * 1e-3 * rated_nm(d) * dt;
+    return mag > 0 ? copysign(mag, d->qs_tau0_nm) : 0.0;
+}
+
 static double motor_torque(const lindy_drive402_t *d, int64_t t_us)
 {
+    if (d->state == LINDY_CO_402_QUICK_STOP_ACTIVE) return qs_eval(d, t_us);
     return torque_state(d) ? seg_eval(d, t_us) : 0.0;
 }
 
@@ -128,6 +138,10 @@ static void set_state(lindy_drive402_t *d, lindy_co_402_state_t s, int64_t t_us)
     d->seg_t0_us = t_us;
     d->seg_tau0_nm = torque_state(d) ? tau : 0.0;
     d->seg_target_nm = 0.0;
+    if (s == LINDY_CO_402_QUICK_STOP_ACTIVE) {
+        d->qs_t0_us = t_us;
+        d->qs_tau0_nm = d->seg_tau0_nm;
+    }
     if (s != LINDY_CO_402_OPERATION_ENABLED) d->limit_active = 0;
 }
 
@@ -265,11 +279,15 @@ void lindy_d402_controlword_apply(lindy_drive402_t *d, uint16_t cw, int64_t t_us
     set_state(d, next, t_us);
 }
 
-/* Automatic transitions: the end of a quick stop or of a fault reaction. */
+/* Automatic transitions: the end of a quick stop or of a fault reaction. A
+ * quick stop outlives the instant it began, so that the statusword sampled
+ * then (the TPDO1 of the SYNC that latched it) reports it even from zero
+ * torque. */
 void lindy_d402_state_auto(lindy_drive402_t *d, int64_t t_us)
 {
     int stopping = d->state == LINDY_CO_402_QUICK_STOP_ACTIVE || d->state == LINDY_CO_402_FAULT_REACTION_ACTIVE;
-    if (!stopping || fabs(seg_eval(d, t_us)) > STOPPED_PERMILLE * 1e-3 * rated_nm(d)) return;
+    if (!stopping || fabs(motor_torque(d, t_us)) > STOPPED_PERMILLE * 1e-3 * rated_nm(d)) return;
+    if (d->state == LINDY_CO_402_QUICK_STOP_ACTIVE && t_us <= d->qs_t0_us) return;
     if (d->state == LINDY_CO_402_FAULT_REACTION_ACTIVE)
         set_state(d, LINDY_CO_402_FAULT, t_us);                          /* 14 */
     else if (d->od_605A_quick_stop_option != LINDY_CO_QS_OPT_RAMP_STAY)
