@@ -304,7 +304,7 @@ static int run(app_t *a)
         if (s == LINDY_SM_SAFE || s == LINDY_SM_FAULT) safe_cycles++;
         const int done = lindy_cycle_done(&a->cy, lindy_ctl_sim_us(a->cy.k)) || safe_cycles > 25;
         if (done && !a->shutdown_sent) {
-            lindy_co_master_shutdown(&a->drv.m, a->t_nmt_us + lindy_ctl_sim_us(a->cy.k), LINDY_CO_SHUTDOWN_DISABLE);
+            lindy_co_master_shutdown(&a->drv.m, a->t_nmt_us + lindy_ctl_sim_us(a->cy.k), LINDY_CO_SHUTDOWN_QUICK_STOP);
             a->shutdown_sent = 1;
         }
         if (a->shutdown_sent && (lindy_co_master_shutdown_done(&a->drv.m) || ++shutdown_cycles > 500)) break;
