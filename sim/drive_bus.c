@@ -162,3 +162,22 @@ double lindy_drive_bus_load(const lindy_drive_bus_t *db) { return db ? db->load_
 int64_t lindy_drive_bus_sync_us(const lindy_drive_bus_t *db) { return db ? db->last_sync_us : 0; }
 
 int lindy_drive_bus_fd(const lindy_drive_bus_t *db) { return db && db->can ? lindy_can_fd(db->can) : -1; }
+
+void lindy_drive_bus_print(const lindy_drive_bus_t *db, FILE *out)
+{
+    if (!db || !out) return;
+    lindy_can_stats_t cs;
+    if (db->can && lindy_can_stats(db->can, &cs) == 0)
+        fprintf(out, "  CAN layer: malformed datagrams %llu, kernel overflow drops %llu, error frames %llu\n",
+                (unsigned long long)cs.rx_malformed, (unsigned long long)cs.rx_overflow,
+                (unsigned long long)cs.rx_err_frames);
+    for (int i = 0; i < db->n; i++) {
+        const lindy_drive402_t *d = &db->drv[i];
+        fprintf(out, "  drive %d: %s, statusword 0x%04x, SYNCs %u, RPDO timeouts %u, malformed %u, refused:", d->node_id,
+                lindy_drive402_state_name(d->state), lindy_drive402_statusword(d), d->stat.syncs,
+                d->stat.rpdo_timeouts, d->stat.rx_malformed);
+        for (int r = 0; r < LINDY_DRIVE402_RX_REASONS; r++)
+            fprintf(out, " %s %u", lindy_drive402_rx_reason_name((lindy_drive402_rx_reason_t)r), d->stat.rx_bad[r]);
+        fprintf(out, "; RPDO repeats %u\n", d->stat.rx_repeated);
+    }
+}

@@ -38,6 +38,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "can.h"
 #include "drive/drive402.h"
@@ -116,5 +117,11 @@ double lindy_drive_bus_load(const lindy_drive_bus_t *db);
 
 /** The bus descriptor, for poll(2); -1 when closed. */
 int lindy_drive_bus_fd(const lindy_drive_bus_t *db);
+
+/** The plant's record of its CAN side: one line for what the CAN layer
+ *  refused (malformed datagrams, the kernel's overflow drops, error frames)
+ *  and one per drive with its state and every frame it refused, by reason
+ *  (drive402.h). */
+void lindy_drive_bus_print(const lindy_drive_bus_t *db, FILE *out);
 
 #endif

@@ -595,11 +595,7 @@ static void summary(const plant_run_t *r, const char *outcome)
                 (unsigned long long)b->st.rx_filtered, (unsigned long long)b->st.tx_filtered,
                 (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed, 100.0 * b->load_last,
                 100.0 * b->load_max);
-        for (int i = 0; i < b->n; i++)
-            fprintf(stderr, "  drive %d: %s, statusword 0x%04x, SYNCs %u, RPDO timeouts %u, malformed %u\n",
-                    b->drv[i].node_id, lindy_drive402_state_name(b->drv[i].state),
-                    lindy_drive402_statusword(&b->drv[i]), b->drv[i].stat.syncs, b->drv[i].stat.rpdo_timeouts,
-                    b->drv[i].stat.rx_malformed);
+        lindy_drive_bus_print(b, stderr);
     }
     lindy_faults_print(&g_faults, stderr);
     if (!r->cam) return;

@@ -48,6 +48,8 @@ typedef struct {
     int drop_tpdo2[NMAX];           /* drop every TPDO2 of drive i */
     int mute[NMAX];                 /* drop every frame of drive i */
     int deaf_rpdo[NMAX];            /* drive i gets no RPDO1 */
+    int drop_rpdo[NMAX];            /* RPDO1 frames to drive i still to drop, copies counted */
+    int rpdo_frames[NMAX];          /* RPDO1 frames the master sent drive i */
     int hold_tpdo2[NMAX];           /* deliver drive i's TPDO2 after cycle_end (late) */
     lindy_co_frame_t held;
     int nheld;
@@ -81,7 +83,12 @@ static inline void to_drives(fix_t *x, int64_t t)
         x->tx_count++;
         for (int j = 0; j < x->ndrv; j++) {
             int rpdo = f.cob_id == LINDY_CO_COB_RPDO1 + j + 1;
+            x->rpdo_frames[j] += rpdo;
             if (rpdo && x->deaf_rpdo[j]) continue;
+            if (rpdo && x->drop_rpdo[j] > 0) {
+                x->drop_rpdo[j]--;
+                continue;
+            }
             if (rpdo) log_cw(x, j, &f);
             lindy_drive402_rx(&x->d[j], &f, t);
         }

@@ -83,8 +83,8 @@ static void test_boot_resets_faulted_drives(void **state)
 {
     (void)state;
     boot4();
-    g_x.deaf_rpdo[1] = 1; /* RPDO timeout after 3 SYNCs, EMCY 0x8250, fault */
-    for (int k = 0; k < 6; k++) cycle(&g_x, NULL);
+    g_x.deaf_rpdo[1] = 1; /* RPDO timeout by the 20 ms event timer the master wrote, EMCY 0x8250, fault */
+    for (int k = 0; k < 14; k++) cycle(&g_x, NULL);
     assert_int_equal(g_x.d[1].state, LINDY_CO_402_FAULT);
     assert_int_equal(g_x.m.node[1].emcy.code, 0x8250);
     g_x.deaf_rpdo[1] = 0;
@@ -229,6 +229,37 @@ static void test_shutdown_quick_stop(void **state)
 {
     (void)state;
     shutdown_case(LINDY_CO_SHUTDOWN_QUICK_STOP, LINDY_CO_402_SWITCH_ON_DISABLED, 0x0002);
+}
+
+/* The master's quick stop runs on the drives' ramp (0x6087): every drive
+ * reports quick stop active to the master, its torque falls linearly from
+ * where it was, and the power is off within two cycles of the command. */
+static void test_shutdown_quick_stop_ramp(void **state)
+{
+    (void)state;
+    boot4();
+    const double tau[4] = { 20.0, -15.0, 10.0, 25.0 }; /* joint side: 1 Nm or so at the motor */
+    for (int k = 0; k < 6; k++) cycle(&g_x, tau);
+    double held[4];
+    for (int j = 0; j < 4; j++) held[j] = lindy_drive402_torque_nm(&g_x.d[j], g_x.now);
+    assert_int_equal(lindy_co_master_shutdown(&g_x.m, g_x.now - LINDY_PERIOD_US + 900, LINDY_CO_SHUTDOWN_QUICK_STOP), 0);
+    int seen_qsa[4] = { 0 }, cycles = 0;
+    while (!lindy_co_master_shutdown_done(&g_x.m) && cycles++ < 10) {
+        cycle(&g_x, tau);
+        for (int j = 0; j < 4; j++) seen_qsa[j] |= g_x.m.node[j].state == LINDY_CO_402_QUICK_STOP_ACTIVE;
+    }
+    assert_true(cycles <= 3);
+    for (int j = 0; j < 4; j++) {
+        const lindy_drive402_t *d = &g_x.d[j];
+        assert_true(seen_qsa[j]);
+        /* the ramp began at the latching SYNC from the torque held, at 0x6087 per mille of rated per s */
+        const double slope_nm_s = 2000000.0 * 1e-3 * k_rated_nm[j] * g_x.act[j].gear_ratio;
+        assert_true(fabs(d->qs_tau0_nm * g_x.act[j].gear_ratio - held[j]) < 1e-9);
+        const double t_end_s = fabs(held[j]) / slope_nm_s;
+        assert_true(t_end_s > 0 && t_end_s < 1.5e-3);
+        assert_int_equal(d->state, LINDY_CO_402_SWITCH_ON_DISABLED);
+    }
+    assert_int_equal(events_total(&g_x.m), 0);
 }
 
 /* Drives that stay in quick stop active (0x605A = 6): held for
@@ -390,6 +421,7 @@ int main(void)
         cmocka_unit_test(test_heartbeat_loss),
         cmocka_unit_test(test_shutdown_disable),
         cmocka_unit_test(test_shutdown_quick_stop),
+        cmocka_unit_test(test_shutdown_quick_stop_ramp),
         cmocka_unit_test(test_shutdown_quick_stop_held),
         cmocka_unit_test(test_shutdown_nmt_stop_at_once),
         cmocka_unit_test(test_sdo_setup_scripted),

@@ -1,8 +1,9 @@
 /* Tests of the emulated drive's process data (sim/drive/drive402_pdo.c): the
- * RPDO timeout by missed SYNCs and by the event timer with the fault, fault
- * reaction and fault reset it leads to (and the loss of connection when the
- * master leaves operational), the PDO frames against their mapping objects,
- * and TPDO2 on every 4th SYNC with the node's phase. */
+ * RPDO timeout by missed SYNCs and by the event timer on the SYNC grid with
+ * the fault, fault reaction and fault reset it leads to (and the loss of
+ * connection when the master leaves operational), repeated and conflicting
+ * RPDOs and the frames refused by reason, the PDO frames against their
+ * mapping objects, and TPDO2 on every 4th SYNC with the node's phase. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
 #include <stddef.h>
@@ -92,27 +93,89 @@ static void test_rpdo_timeout_fault_and_reset(void **state)
     assert_true(lindy_drive402_torque_nm(&g_m.d, g_m.now_us) > 0);
 }
 
-static void test_rpdo_event_timer_and_nmt_loss(void **state)
+/* A SYNC at t (then the drive runs), and an RPDO1 at t. */
+static void sync_at(int64_t t)
+{
+    g_m.now_us = t;
+    sync_only();
+}
+
+static void rpdo_at(int64_t t, int16_t pm)
+{
+    g_m.now_us = t;
+    rpdo(LINDY_CO_CW_CMD_ENABLE_OPERATION, pm);
+    run();
+}
+
+static int timed_out(void) { return g_m.d.stat.rpdo_timeouts > 0; }
+
+/* The event timer as the firmware sets it (8 ms at 2 ms SYNCs), judged on the
+ * SYNC grid: three lost RPDOs in a row ride through whatever the arrival
+ * times within their periods, the fourth missed SYNC faults, and a silent
+ * bus faults half an interval after the timer. */
+static void test_rpdo_event_timer_on_the_sync_grid(void **state)
 {
     (void)state;
-    lindy_drive402_cfg_t cfg;
-    lindy_drive402_cfg_default(&cfg);
-    cfg.rpdo_timeout_syncs = 0; /* only the event timer */
-    master_start(&cfg, 1);
-    assert_int_equal(sdo_write(LINDY_CO_OD_1400_RPDO1_COMM, LINDY_CO_PDO_COMM_SUB_EVENT_TIMER, 5, 2), 0);
-    assert_int_equal(sdo_read_v(LINDY_CO_OD_1400_RPDO1_COMM, 5), 5);
-    hold_torque(500);
-    int64_t last_rpdo = g_m.now_us;
-    for (int i = 0; i < 5; i++) { /* SYNCs keep coming, RPDOs do not */
-        g_m.now_us += 1000;
-        sync_only();
-        if (g_m.now_us - last_rpdo <= 5000) assert_null(find(LINDY_CO_COB_EMCY + NODE));
+    for (int lost = 3; lost <= 4; lost++) {
+        master_start(NULL, 1);
+        assert_int_equal(sdo_write(LINDY_CO_OD_1400_RPDO1_COMM, LINDY_CO_PDO_COMM_SUB_EVENT_TIMER, 8, 2), 0);
+        hold_torque(500);
+        int64_t t = g_m.last_sync_us + LINDY_PERIOD_US;
+        /* the last RPDO before the loss comes early in its period, the SYNC that applies it late */
+        rpdo_at(t - LINDY_PERIOD_US + 50, 500);
+        sync_at(t + 300);
+        for (int k = 1; k <= lost; k++) { /* RPDOs lost; the SYNCs keep coming, early */
+            sync_at(t + k * LINDY_PERIOD_US);
+            assert_true(tpdo1_sw() & LINDY_CO_SW_WARNING);
+            if (k < 4) assert_false(timed_out());
+        }
+        if (lost == 3) {
+            /* the next RPDO comes as late as it can, the SYNC after it late again: no fault */
+            rpdo_at(t + 4 * LINDY_PERIOD_US - 20, 400);
+            assert_false(timed_out());
+            sync_at(t + 4 * LINDY_PERIOD_US + 300);
+            assert_false(timed_out());
+            assert_false(tpdo1_sw() & LINDY_CO_SW_WARNING);
+            assert_int_equal(g_m.d.state, LINDY_CO_402_OPERATION_ENABLED);
+            assert_int_equal(g_m.d.od_6071_target_torque, 400);
+            assert_null(find(LINDY_CO_COB_EMCY + NODE));
+        } else {
+            /* the fourth SYNC without a set-point: the drive would hold it 10 ms */
+            assert_true(timed_out());
+            expect_emcy(LINDY_CO_EMCY_RPDO_TIMEOUT, LINDY_CO_ERR_REG_GENERIC | LINDY_CO_ERR_REG_COMM);
+            assert_int_equal(g_m.d.state, LINDY_CO_402_FAULT_REACTION_ACTIVE);
+        }
     }
-    g_m.now_us += 1000;
-    run();
-    assert_true(g_m.d.state == LINDY_CO_402_FAULT_REACTION_ACTIVE || g_m.d.state == LINDY_CO_402_FAULT);
-    assert_int_equal(g_m.d.od_603F_error_code, LINDY_CO_EMCY_RPDO_TIMEOUT);
+    /* with the timer set, the drive's own count of 3 missed SYNCs is not used */
+    master_start(NULL, 1);
+    assert_int_equal(sdo_write(LINDY_CO_OD_1400_RPDO1_COMM, LINDY_CO_PDO_COMM_SUB_EVENT_TIMER, 20, 2), 0);
+    hold_torque(500);
+    for (int k = 0; k < 8; k++) {
+        g_m.now_us += LINDY_PERIOD_US;
+        sync_only();
+    }
+    assert_false(timed_out());
+    assert_int_equal(g_m.d.rpdo_missed, 7); /* the first SYNC applied the last RPDO */
 
+    /* a silent bus: no SYNC, no RPDO; the last SYNC applied the set-point */
+    master_start(NULL, 1);
+    assert_int_equal(sdo_write(LINDY_CO_OD_1400_RPDO1_COMM, LINDY_CO_PDO_COMM_SUB_EVENT_TIMER, 8, 2), 0);
+    hold_torque(500);
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    const int64_t latched = g_m.last_sync_us;
+    g_m.now_us = latched + 8999; /* 8 ms + half the 2 ms interval */
+    run();
+    assert_false(timed_out());
+    g_m.now_us = latched + 9001;
+    run();
+    assert_true(timed_out());
+    assert_int_equal(g_m.d.od_603F_error_code, LINDY_CO_EMCY_RPDO_TIMEOUT);
+}
+
+static void test_nmt_loss(void **state)
+{
+    (void)state;
     /* leaving operational while enabled is a loss of connection */
     master_start(NULL, 1);
     hold_torque(500);
@@ -122,6 +185,81 @@ static void test_rpdo_event_timer_and_nmt_loss(void **state)
     g_m.now_us += 5000;
     run();
     assert_int_equal(g_m.d.state, LINDY_CO_402_FAULT);
+}
+
+//---------------------------------------------------------------- frames from elsewhere
+
+/* Several RPDO1s before one SYNC: a repeat is one RPDO, different bytes
+ * (a second source) apply none; frames on the drive's own COB-IDs and bad
+ * SYNC counters are refused and counted by reason. */
+static void test_repeats_conflicts_and_refusals(void **state)
+{
+    (void)state;
+    master_start(NULL, 1);
+    hold_torque(300);
+    /* the master's repeat: same bytes, taken once */
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    g_m.now_us += RPDO_DELAY_US;
+    rpdo(LINDY_CO_CW_CMD_ENABLE_OPERATION, 600);
+    rpdo(LINDY_CO_CW_CMD_ENABLE_OPERATION, 600);
+    assert_int_equal(g_m.d.stat.rx_repeated, 1);
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    assert_int_equal(g_m.d.od_6071_target_torque, 600);
+    assert_false(tpdo1_sw() & LINDY_CO_SW_WARNING);
+    /* a foreign full-torque RPDO after the master's: neither applies */
+    g_m.now_us += RPDO_DELAY_US;
+    rpdo(LINDY_CO_CW_CMD_ENABLE_OPERATION, 700);
+    lindy_co_frame_t foreign = { (uint16_t)(LINDY_CO_COB_RPDO1 + NODE), 4, { 0x0F, 0x00, 0xFF, 0x7F } };
+    assert_int_equal(lindy_drive402_rx(&g_m.d, &foreign, g_m.now_us), -1);
+    assert_int_equal(lindy_drive402_rx(&g_m.d, &foreign, g_m.now_us), -1); /* one window, counted once */
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    assert_int_equal(g_m.d.stat.rx_bad[LINDY_DRIVE402_RX_CONFLICT], 1);
+    assert_int_equal(g_m.d.od_6071_target_torque, 600); /* the previous set-point stays */
+    assert_true(tpdo1_sw() & LINDY_CO_SW_WARNING);      /* reported as a missing RPDO */
+    assert_int_equal(g_m.d.rpdo_missed, 1);
+    /* and before the master's: the same */
+    g_m.now_us += RPDO_DELAY_US;
+    assert_int_equal(lindy_drive402_rx(&g_m.d, &foreign, g_m.now_us), 1);
+    rpdo(LINDY_CO_CW_CMD_ENABLE_OPERATION, 700);
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    assert_int_equal(g_m.d.stat.rx_bad[LINDY_DRIVE402_RX_CONFLICT], 2);
+    assert_int_equal(g_m.d.od_6071_target_torque, 600);
+    /* the next clean window applies again */
+    cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 700);
+    cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 700);
+    assert_int_equal(g_m.d.od_6071_target_torque, 700);
+    assert_false(tpdo1_sw() & LINDY_CO_SW_WARNING);
+
+    /* another node with this id: its TPDO1, EMCY, heartbeat reach nothing */
+    const lindy_drive402_stat_t s0 = g_m.d.stat;
+    const uint16_t own[] = { 0x080 + NODE, 0x180 + NODE, 0x280 + NODE, 0x580 + NODE, 0x700 + NODE };
+    for (size_t i = 0; i < sizeof own / sizeof own[0]; i++) {
+        lindy_co_frame_t f = { own[i], 1, { 0x05 } };
+        assert_int_equal(lindy_drive402_rx(&g_m.d, &f, g_m.now_us), -1);
+    }
+    assert_int_equal(g_m.d.stat.rx_bad[LINDY_DRIVE402_RX_OWN_COB_ID] - s0.rx_bad[LINDY_DRIVE402_RX_OWN_COB_ID], 5);
+    lindy_co_frame_t other = { 0x180 + NODE + 1, 6, { 0 } };
+    assert_int_equal(lindy_drive402_rx(&g_m.d, &other, g_m.now_us), 0); /* another node's: ignored */
+    /* SYNC counters outside 1..240 are not SYNCs: no TPDO answers them */
+    const uint8_t bad_counter[] = { 0, 241, 255 };
+    for (int i = 0; i < 3; i++) {
+        lindy_co_frame_t f = { LINDY_CO_COB_SYNC, 1, { bad_counter[i] } };
+        g_m.now_us += LINDY_PERIOD_US;
+        assert_int_equal(lindy_drive402_rx(&g_m.d, &f, g_m.now_us), -1);
+        run();
+        assert_null(find(LINDY_CO_COB_TPDO1 + NODE));
+    }
+    lindy_co_frame_t ok = { LINDY_CO_COB_SYNC, 1, { 240 } };
+    assert_int_equal(lindy_drive402_rx(&g_m.d, &ok, g_m.now_us), 1);
+    assert_int_equal(g_m.d.stat.rx_bad[LINDY_DRIVE402_RX_SYNC_COUNTER] - s0.rx_bad[LINDY_DRIVE402_RX_SYNC_COUNTER], 3);
+    assert_int_equal(g_m.d.stat.rx_malformed - s0.rx_malformed, 3);
+    for (int r = 0; r < LINDY_DRIVE402_RX_REASONS; r++)
+        assert_string_not_equal(lindy_drive402_rx_reason_name((lindy_drive402_rx_reason_t)r), "?");
+    assert_string_equal(lindy_drive402_rx_reason_name(LINDY_DRIVE402_RX_REASONS), "?");
 }
 
 //---------------------------------------------------------------- PDOs
@@ -218,7 +356,9 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rpdo_timeout_fault_and_reset),
-        cmocka_unit_test(test_rpdo_event_timer_and_nmt_loss),
+        cmocka_unit_test(test_rpdo_event_timer_on_the_sync_grid),
+        cmocka_unit_test(test_nmt_loss),
+        cmocka_unit_test(test_repeats_conflicts_and_refusals),
         cmocka_unit_test(test_pdo_mapping),
         cmocka_unit_test(test_tpdo2_every_4th_sync),
     };

@@ -40,7 +40,8 @@ static void test_sdo_read_every_object(void **state)
         { 0x6041, 0, 2, 0x0240, 0 },     { 0x605A, 0, 2, 2, 1 },       { 0x6060, 0, 1, 10, 1 },
         { 0x6061, 0, 1, 10, 0 },         { 0x6064, 0, 4, 0, 0 },       { 0x606C, 0, 4, 0, 0 },
         { 0x6071, 0, 2, 0, 1 },          { 0x6072, 0, 2, 3000, 1 },    { 0x6076, 0, 4, 1300, 1 },
-        { 0x6077, 0, 2, 0, 0 },          { 0x6502, 0, 4, 0x200, 0 },
+        { 0x6077, 0, 2, 0, 0 },          { 0x6502, 0, 4, 0x200, 0 },   { 0x1014, 0, 4, 0x80 + NODE, 0 },
+        { 0x6087, 0, 4, 2000000, 1 },
     };
     for (size_t i = 0; i < sizeof objs / sizeof objs[0]; i++) {
         uint32_t v = 0xDEADBEEF;
@@ -71,6 +72,10 @@ static void test_sdo_writes_and_aborts(void **state)
     assert_int_equal(sdo_write(0x6076, 0, 1500, 4), 0);
     assert_int_equal(sdo_read_v(0x6076, 0), 1500);
     assert_int_equal(sdo_write(0x6076, 0, 0, 4), LINDY_CO_SDO_ABORT_VALUE_LOW);
+    assert_int_equal(sdo_write(0x6087, 0, 50000, 4), 0);
+    assert_int_equal(sdo_read_v(0x6087, 0), 50000);
+    assert_int_equal(sdo_write(0x6087, 0, 0, 4), LINDY_CO_SDO_ABORT_VALUE_LOW); /* a ramp that never ends */
+    assert_int_equal(sdo_read_v(0x6087, 0), 50000);
     assert_int_equal(sdo_write(0x1017, 0, 250, 2), 0);
     assert_int_equal(sdo_read_v(0x1017, 0), 250);
     assert_int_equal(sdo_write(0x6060, 0, 0, 1), 0);
@@ -91,7 +96,7 @@ static void test_sdo_writes_and_aborts(void **state)
     assert_int_equal(sdo_write(0x1A00, 1, 0x60410010, 4), LINDY_CO_SDO_ABORT_READ_ONLY);
     assert_int_equal(sdo_write(0x6064, 0, 5, 4), LINDY_CO_SDO_ABORT_READ_ONLY);
     assert_int_equal(sdo_write(0x6040, 0, 6, 1), LINDY_CO_SDO_ABORT_TYPE_LEN);
-    assert_int_equal(g_m.d.stat.sdo_aborts, 10);
+    assert_int_equal(g_m.d.stat.sdo_aborts, 11);
 
     lindy_co_frame_t req;
     lindy_co_sdo_msg_t r;
@@ -282,9 +287,9 @@ static void test_eds_sections(void **state)
     FILE *fp = fopen("hal/canopen/lindy_drive.eds", "r");
     if (!fp) fp = fopen("../../hal/canopen/lindy_drive.eds", "r");
     if (!fp) fail_msg("hal/canopen/lindy_drive.eds not found (run from the repository root)");
-    static const char *const want[] = { "1000", "1001", "1017", "1018", "1400", "1600", "1800", "1801",
+    static const char *const want[] = { "1000", "1001", "1014", "1017", "1018", "1400", "1600", "1800", "1801",
                                         "1A00", "1A01", "603F", "6040", "6041", "605A", "6060", "6061",
-                                        "6064", "606C", "6071", "6072", "6076", "6077", "6502",
+                                        "6064", "606C", "6071", "6072", "6076", "6077", "6087", "6502",
                                         "1A00sub1", "1A00sub2", "1A01sub1", "1A01sub2", "1600sub1", "1600sub2",
                                         "FileInfo", "DeviceInfo", "MandatoryObjects", "OptionalObjects" };
     enum { NW = sizeof want / sizeof want[0] };

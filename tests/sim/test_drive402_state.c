@@ -180,6 +180,13 @@ static void test_no_lag_config(void **state)
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, g_m.last_sync_us + 1) - rated_nm() * gear()) < 1e-12);
 }
 
+/* The quick stop ramp's torque, joint side, t_us after it began from tau0 with slope pm/s. */
+static double ramp_nm(double tau0, double slope_pm_s, double t_us)
+{
+    double mag = fabs(tau0) - slope_pm_s * 1e-3 * rated_nm() * gear() * t_us * 1e-6;
+    return mag > 0 ? copysign(mag, tau0) : 0.0;
+}
+
 static void test_quick_stop(void **state)
 {
     (void)state;
@@ -194,16 +201,62 @@ static void test_quick_stop(void **state)
     uint16_t sw = tpdo1_sw();
     assert_true(sw_is(sw, LINDY_CO_SW_STATE_MASK_LONG, LINDY_CO_SW_STATE_QUICK_STOP_ACTIVE));
     assert_false(sw & LINDY_CO_SW_QUICK_STOP);
-    /* the torque is continuous and decays to zero */
+    /* the torque is continuous and ramps linearly to zero with 0x6087 (default: the peak in 1.5 ms) */
+    const double slope = sdo_read_v(LINDY_CO_OD_6087_TORQUE_SLOPE, 0);
+    assert_true(slope == 2000000.0);
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts) - before) < 1e-6);
-    assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts + 200) - before * exp(-1.0)) < 1e-6);
+    for (int dt = 100; dt <= 600; dt += 100)
+        assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts + dt) - ramp_nm(before, slope, dt)) < 1e-9);
+    assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, ts + 200) - 0.6 * before) < 1e-9);
+    assert_true(lindy_drive402_torque_nm(&g_m.d, ts + 500) == 0.0);
     /* option 2: then switch on disabled (12), torque 0 */
     g_m.now_us += RPDO_DELAY_US;
     rpdo(LINDY_CO_CW_CMD_QUICK_STOP, 1000);
     run();
+    assert_int_equal(g_m.d.state, LINDY_CO_402_QUICK_STOP_ACTIVE); /* 0.1 ms into a 0.5 ms ramp */
+    g_m.now_us += 500;
+    run();
+    assert_int_equal(g_m.d.state, LINDY_CO_402_SWITCH_ON_DISABLED);
     for (int i = 0; i < 3; i++) cycle(LINDY_CO_CW_CMD_QUICK_STOP, 1000);
     assert_int_equal(g_m.d.state, LINDY_CO_402_SWITCH_ON_DISABLED);
     assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, g_m.now_us)) < 1e-12);
+
+    /* from zero torque the ramp has no length, yet the TPDO1 of the SYNC that
+     * latched the command reports quick stop active (what a CANopen tool
+     * waits for), and the drive leaves it by the next SYNC */
+    cycle(LINDY_CO_CW_CMD_SHUTDOWN, 0);
+    cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 0);
+    hold_torque(0);
+    cycle(LINDY_CO_CW_CMD_QUICK_STOP, 0);
+    g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+    sync_only();
+    assert_true(sw_is(tpdo1_sw(), LINDY_CO_SW_STATE_MASK_LONG, LINDY_CO_SW_STATE_QUICK_STOP_ACTIVE));
+    g_m.now_us += RPDO_DELAY_US;
+    rpdo(LINDY_CO_CW_CMD_QUICK_STOP, 0);
+    cycle(LINDY_CO_CW_CMD_QUICK_STOP, 0);
+    assert_true(sw_is(tpdo1_sw(), LINDY_CO_SW_STATE_MASK_SHORT, LINDY_CO_SW_STATE_SWITCH_ON_DISABLED));
+
+    /* a slower slope keeps quick stop active for the ramp's length, visible SYNC after SYNC */
+    assert_int_equal(sdo_write(LINDY_CO_OD_6087_TORQUE_SLOPE, 0, 100000, 4), 0); /* 1000 per mille in 10 ms */
+    cycle(LINDY_CO_CW_CMD_SHUTDOWN, 0);
+    cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 0);
+    hold_torque(1000);
+    cycle(LINDY_CO_CW_CMD_QUICK_STOP, 1000);
+    int qsa_syncs = 0, last_pm = 1001;
+    for (int i = 0; i < 10; i++) {
+        g_m.now_us += LINDY_PERIOD_US - RPDO_DELAY_US;
+        sync_only();
+        if (!sw_is(tpdo1_sw(), LINDY_CO_SW_STATE_MASK_LONG, LINDY_CO_SW_STATE_QUICK_STOP_ACTIVE)) break;
+        qsa_syncs++;
+        const int pm = (int16_t)sdo_read_v(LINDY_CO_OD_6077_TORQUE_ACTUAL, 0);
+        assert_true(pm < last_pm); /* the torque actual falls SYNC after SYNC */
+        last_pm = pm;
+        g_m.now_us += RPDO_DELAY_US;
+        rpdo(LINDY_CO_CW_CMD_QUICK_STOP, 1000);
+    }
+    assert_int_equal(qsa_syncs, 5); /* SYNCs at 0, 2, 4, 6, 8 ms of the 10 ms ramp */
+    assert_int_equal(g_m.d.state, LINDY_CO_402_SWITCH_ON_DISABLED);
+    assert_int_equal(sdo_write(LINDY_CO_OD_6087_TORQUE_SLOPE, 0, 2000000, 4), 0);
 
     /* option 6: stay in quick stop active, enable operation returns (16) */
     assert_int_equal(sdo_write(LINDY_CO_OD_605A_QUICK_STOP_OPTION, 0, LINDY_CO_QS_OPT_RAMP_STAY, 2), 0);

@@ -5,7 +5,8 @@
  *     decoded, no second injection, Fault kept until the master's reset;
  *   - can_drop: drop rates within a binomial bound for a fixed seed, only the
  *     PDOs of the target node, only inside the window, repeatable, the
- *     frames of one period drawn apart;
+ *     frames of one period drawn apart, a repeated frame drawn apart from
+ *     the first;
  *   - bus_silence: the window's boundaries, nothing crossing either way, and
  *     the drives' RPDO timeout taking the torque off;
  *   - nan_torque: left to the controller.
@@ -344,9 +345,33 @@ static void test_can_drop_rate(void **state)
     assert_int_equal(f.cnt[0].rx_dropped, drop_rx);
     assert_int_equal(f.cnt[0].tx_dropped, drop_tx);
     assert_true(differ > 100); /* another seed, another pattern */
-    /* the same frame asked again gets the same answer: nothing depends on the order of the draws */
-    const int first = pass(&f, LINDY_DRIVE_BUS_TX, 0x181, 5000150);
-    for (int i = 0; i < 10; i++) assert_int_equal(pass(&f, LINDY_DRIVE_BUS_TX, 0x181, 5000150), first);
+    /* a frame's fate is its own: the first of its COB-ID in a period gets the
+     * same answer whatever else was drawn before it (h has seen none of the
+     * frames f and g have) */
+    faults_one(&h, spec(2, LINDY_FAULT_CAN_DROP, 1.0, 10.0, 0, rate), 7);
+    const int fresh = pass(&h, LINDY_DRIVE_BUS_TX, 0x181, 5000150);
+    faults_one(&h, spec(2, LINDY_FAULT_CAN_DROP, 1.0, 10.0, 0, rate), 7);
+    for (int node = 2; node <= NDRV; node++) {
+        (void)pass(&h, LINDY_DRIVE_BUS_TX, (uint16_t)(0x180 + node), 5000100);
+        (void)pass(&h, LINDY_DRIVE_BUS_RX, (uint16_t)(0x200 + node), 5000120);
+    }
+    (void)pass(&h, LINDY_DRIVE_BUS_RX, 0x201, 5000140);
+    assert_int_equal(pass(&h, LINDY_DRIVE_BUS_TX, 0x181, 5000150), fresh);
+    assert_int_equal(pass(&g, LINDY_DRIVE_BUS_TX, 0x181, 5000150), fresh);
+    /* and a repeat of a frame in the same period is drawn apart from it (the
+     * master's second RPDO after a reported loss): both lost as often as p^2 */
+    uint64_t first_lost = 0, both_lost = 0;
+    for (int64_t k = 0; k < 5000; k++) {
+        const int64_t t = 1000000 + k * LINDY_PERIOD_US + 300;
+        for (int node = 1; node <= NDRV; node++) {
+            const uint16_t rx = (uint16_t)(0x200 + node);
+            const int a = !pass(&h, LINDY_DRIVE_BUS_RX, rx, t), b = !pass(&h, LINDY_DRIVE_BUS_RX, rx, t + 50);
+            first_lost += a;
+            both_lost += a && b;
+        }
+    }
+    assert_binomial(first_lost, 5000 * NDRV, rate, 5);
+    assert_binomial(both_lost, 5000 * NDRV, rate * rate, 5);
 }
 
 static void test_can_drop_target_and_extremes(void **state)
