@@ -77,6 +77,9 @@ run bus_silence scenarios/fault-bus_silence.ini "$safe and f[0]['kind'] == 'driv
 run camera_blackout scenarios/fault-camera_blackout.ini "$safe and f[0]['kind'] == 'camera'" --no-plots
 ride='m["final_state"] == "READY" and not f and t["pos_err_mean_m"] < 400e-6'
 run can_drop scenarios/fault-can_drop.ini "$ride and m['controller']['drives']['stale_cycles'] > 0" --no-plots
+# 5 % of all PDOs lost for 2 s of the thesis circle: READY within twice the loss-free tracking (139 um mean, 280 um max)
+run can_drop_long scenarios/fault-can_drop-long.ini \
+  "m['final_state'] == 'READY' and not f and t['pos_err_mean_m'] < 278e-6 and t['pos_err_max_m'] < 560e-6 and m['controller']['drives']['stale_cycles'] > 100" --no-plots
 run occlusion scenarios/fault-occlusion.ini "$ride and m['tracking_losses'] > 0" --no-plots
 run frame_corrupt scenarios/fault-frame_corrupt.ini "$ride and m['controller']['camera']['malformed'] > 0" --no-plots
 # Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
