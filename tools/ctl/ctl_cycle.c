@@ -342,7 +342,7 @@ int lindy_ctl_cycle(app_t *a)
     }
     if (o.nan_first) lindy_ctl_record_fault(a, "nonfinite", "NaN in the control law's torque", t_sim);
     if (o.act == LINDY_ACT_TORQUE_OFF && !a->shutdown_sent) {
-        lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_QUICK_STOP);
+        lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_DISABLE);
         a->shutdown_sent = 1;
     }
     for (int i = 0; i < LINDY_NQ_MAX; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
