@@ -19,6 +19,11 @@ shipped EDS:
     profile (state = 'OPERATION ENABLED');
   - CST torque set-points over RPDO1 (0x6071): TPDO1 and TPDO2 keep coming and
     the torque actual 0x6077 in TPDO2 follows each set-point;
+  - quick stop: 0x1014 (COB-ID EMCY) read back, a torque slope 0x6087
+    written by SDO, `state = 'QUICK STOP ACTIVE'` from a set-point (the drive
+    ramps its torque to zero with that slope and reports quick stop active
+    meanwhile), then SWITCH ON DISABLED reached by the drive itself (0x605A =
+    2), the torque actual 0, and p402 enabling it again;
   - an RPDO loss: the drive raises EMCY 0x8250 and FAULT, python-canopen's
     reset_from_fault() brings it back to OPERATION ENABLED;
   - disable (state = 'SWITCH ON DISABLED') and NMT stop seen in the heartbeat.
@@ -39,6 +44,8 @@ from canopen.profiles.p402 import BaseNode402
 NODE = 1
 SYNC_S = 0.1        # SYNC and RPDO period, wall clock (see TIME_SCALE)
 SETPOINTS = (100, -150, 250, 0)   # per mille of the rated torque 0x6076
+QS_SETPOINT = 250   # per mille: the torque the quick stop ramps down from
+QS_SLOPE = 500      # 0x6087, per mille per second: a ramp of 0.5 s of plant time, several SYNCs
 # Under TCG the realtime plant reaches about 0.04 of real time, so the drive
 # answers once per about 50 ms of wall time and its heartbeat (100 ms of
 # plant time) comes every 2.5 s: p402's and the SDO client's timeouts, meant
@@ -190,6 +197,8 @@ def body(network, node, od, emcys, ck):
         ck.check(ok and node.state == "OPERATION ENABLED",
                  "set-point %d per mille: torque actual %s, state %s" % (sp, seen[-3:], node.state))
 
+    quick_stop(node, t2, ck)
+
     # RPDO loss: EMCY 0x8250 and FAULT; python-canopen resets the fault.
     node.rpdo[1].stop()
     ok = wait_for(lambda: 0x8250 in emcys, 10)
@@ -214,6 +223,44 @@ def body(network, node, od, emcys, ck):
     ck.check(node.state == "SWITCH ON DISABLED", "disable: state %s" % node.state)
     node.nmt.state = "STOPPED"
     ck.check(wait_for(lambda: node.nmt.wait_for_heartbeat(HEARTBEAT_WAIT_S) == "STOPPED", 2 * HEARTBEAT_WAIT_S), "NMT stop: heartbeat says STOPPED")
+
+
+def quick_stop(node, t2, ck):
+    """Quick stop as a CANopen tool sees it: p402's state setter waits for QUICK STOP ACTIVE in the
+    statusword, which the drive keeps for its torque ramp (0x6087)."""
+    cob = node.sdo[0x1014].raw
+    ck.check(cob == 0x80 + NODE, "SDO 0x1014 COB-ID EMCY 0x%X" % cob)
+    node.rpdo[1]["Target torque"].raw = QS_SETPOINT
+    ok = wait_for(lambda: t2.wait_for_reception(5) is not None and
+                  abs(tpdo_value(node, 0x6077) - QS_SETPOINT) <= 2, 10)
+    node.sdo[0x6087].raw = QS_SLOPE
+    slope = node.sdo[0x6087].raw
+    ck.check(ok and slope == QS_SLOPE, "torque %s per mille before the quick stop, SDO 0x6087 = %d per mille/s"
+             % (tpdo_value(node, 0x6077), slope))
+    try:
+        node.state = "QUICK STOP ACTIVE"
+    except RuntimeError as e:
+        print("master: quick stop: %s (state %s, statusword 0x%04X)" % (e, node.state, node.statusword))
+    ck.check(node.state == "QUICK STOP ACTIVE", "p402 quick stop: state %s, statusword 0x%04X"
+             % (node.state, node.statusword))
+    # the ramp as the TPDOs show it: quick stop active SYNC after SYNC, the torque actual falling
+    qsa, ramp, end = 0, [], time.monotonic() + 30
+    while node.state == "QUICK STOP ACTIVE" and time.monotonic() < end:
+        if t2.wait_for_reception(5) is not None and node.state == "QUICK STOP ACTIVE":
+            ramp.append(tpdo_value(node, 0x6077))
+        qsa += 1
+    inside = [v for v in ramp if 0 < v < QS_SETPOINT]
+    ck.check(qsa >= 2 and len(inside) >= 1 and ramp == sorted(ramp, reverse=True),
+             "quick stop active for %d TPDO2 periods, torque actual %s on the way down" % (qsa, ramp[:6]))
+    ended = wait_for(lambda: node.state == "SWITCH ON DISABLED", 10)
+    torque = node.sdo[0x6077].raw
+    ck.check(ended and torque == 0, "the ramp ended in %s by the drive itself, torque actual %d" % (node.state, torque))
+    node.rpdo[1]["Target torque"].raw = 0
+    try:
+        node.state = "OPERATION ENABLED"
+    except RuntimeError as e:
+        print("master: enable after quick stop: %s" % e)
+    ck.check(node.state == "OPERATION ENABLED", "p402 enable after the quick stop: state %s" % node.state)
 
 
 def main():
