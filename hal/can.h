@@ -30,7 +30,8 @@
  *       20    8  data; bytes past dlc sent as 0, ignored on receive
  *
  * Datagrams of another size, with another magic or version, dlc > 8 or an
- * id out of range are dropped and counted as malformed.
+ * id out of range are dropped and counted as malformed, per reason (size,
+ * header, frame). SocketCAN frames get the same size and frame checks.
  *
  * Allocation happens in lindy_can_open() only; send and receive never
  * allocate. A bus handle is used from one thread.
@@ -117,7 +118,10 @@ typedef struct lindy_can_stats {
     uint64_t rx_overflow;  /**< frames the kernel dropped on a full receive queue
                                 (SO_RXQ_OVFL) */
     uint64_t rx_err_frames;/**< error frames received (LINDY_CAN_ERR_FLAG) */
-    uint64_t rx_malformed; /**< datagrams dropped as malformed */
+    uint64_t rx_malformed; /**< datagrams dropped as malformed: the sum of the three below */
+    uint64_t rx_bad_size;  /**< ... of the wrong size or truncated */
+    uint64_t rx_bad_header;/**< ... with another magic or version (loopback) */
+    uint64_t rx_bad_frame; /**< ... whose frame fails lindy_can_frame_check() (dlc > 8, id and flags) */
     uint64_t rx_own;       /**< own frames dropped (loopback: multicast loop) */
     uint64_t rcvbuf_bytes; /**< kernel receive buffer granted at open (SO_RCVBUF) */
     int last_errno;        /**< errno of the latest failed send or receive, 0 if none */

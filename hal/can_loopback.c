@@ -211,18 +211,27 @@ static int lb_send(struct lindy_can_port *p, const lindy_can_frame_t *f)
     return LINDY_CAN_EIO;
 }
 
-/* 0 = valid frame in *f, 1 = own frame, -1 = malformed. */
+/* 0 = valid frame in *f, 1 = own frame, or a malformed datagram counted by its reason: -1. */
 static int lb_decode(const struct lindy_can_port *p, const uint8_t *d, ssize_t n, int truncated, lindy_can_frame_t *f)
 {
-    if (n != LINDY_CAN_LOOPBACK_DGRAM || truncated) return -1;
-    if (d[0] != LB_MAGIC0 || d[1] != LB_MAGIC1 || d[2] != LB_MAGIC2 || d[3] != LB_VERSION) return -1;
+    if (n != LINDY_CAN_LOOPBACK_DGRAM || truncated) {
+        p->st->rx_bad_size++;
+        return -1;
+    }
+    if (d[0] != LB_MAGIC0 || d[1] != LB_MAGIC1 || d[2] != LB_MAGIC2 || d[3] != LB_VERSION) {
+        p->st->rx_bad_header++;
+        return -1;
+    }
     if (memcmp(d + LB_OFF_SENDER, p->sender, 8) == 0) return 1;
     lindy_can_frame_t g;
     memset(&g, 0, sizeof g);
     g.id = (uint32_t)d[LB_OFF_ID] | (uint32_t)d[LB_OFF_ID + 1] << 8 | (uint32_t)d[LB_OFF_ID + 2] << 16 |
            (uint32_t)d[LB_OFF_ID + 3] << 24;
     g.dlc = d[LB_OFF_DLC];
-    if (lindy_can_frame_check(&g) != 0) return -1;
+    if (lindy_can_frame_check(&g) != 0) {
+        p->st->rx_bad_frame++;
+        return -1;
+    }
     if (!(g.id & LINDY_CAN_RTR_FLAG)) memcpy(g.data, d + LB_OFF_DATA, g.dlc);
     *f = g;
     return 0;

@@ -134,8 +134,15 @@ static int sc_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
         if (r < 0) return r;
         /* CAN FD frames are not enabled on this socket; anything but a
          * classic frame is a kernel surprise, counted and skipped. */
-        if (n != sizeof cf || trunc || cf.can_dlc > CAN_MAX_DLEN) {
+        if (n != sizeof cf || trunc) {
             p->st->rx_malformed++;
+            p->st->rx_bad_size++;
+            continue;
+        }
+        const lindy_can_frame_t g = { .id = cf.can_id, .dlc = cf.can_dlc };
+        if (cf.can_dlc > CAN_MAX_DLEN || lindy_can_frame_check(&g) != 0) {
+            p->st->rx_malformed++;
+            p->st->rx_bad_frame++;
             continue;
         }
         f->id = cf.can_id;

@@ -168,9 +168,12 @@ void lindy_drive_bus_print(const lindy_drive_bus_t *db, FILE *out)
     if (!db || !out) return;
     lindy_can_stats_t cs;
     if (db->can && lindy_can_stats(db->can, &cs) == 0)
-        fprintf(out, "  CAN layer: malformed datagrams %llu, kernel overflow drops %llu, error frames %llu\n",
-                (unsigned long long)cs.rx_malformed, (unsigned long long)cs.rx_overflow,
-                (unsigned long long)cs.rx_err_frames);
+        fprintf(out,
+                "  CAN layer: malformed %llu (size %llu, header %llu, frame %llu), kernel overflow drops %llu, "
+                "error frames %llu\n",
+                (unsigned long long)cs.rx_malformed, (unsigned long long)cs.rx_bad_size,
+                (unsigned long long)cs.rx_bad_header, (unsigned long long)cs.rx_bad_frame,
+                (unsigned long long)cs.rx_overflow, (unsigned long long)cs.rx_err_frames);
     for (int i = 0; i < db->n; i++) {
         const lindy_drive402_t *d = &db->drv[i];
         fprintf(out, "  drive %d: %s, statusword 0x%04x, SYNCs %u, RPDO timeouts %u, malformed %u, refused:", d->node_id,
@@ -178,6 +181,6 @@ void lindy_drive_bus_print(const lindy_drive_bus_t *db, FILE *out)
                 d->stat.rpdo_timeouts, d->stat.rx_malformed);
         for (int r = 0; r < LINDY_DRIVE402_RX_REASONS; r++)
             fprintf(out, " %s %u", lindy_drive402_rx_reason_name((lindy_drive402_rx_reason_t)r), d->stat.rx_bad[r]);
-        fprintf(out, "; RPDO repeats %u\n", d->stat.rx_repeated);
+        fprintf(out, "; RPDO copies taken as one %u\n", d->stat.rx_repeated);
     }
 }

@@ -410,6 +410,13 @@ int lindy_co_master_start(lindy_co_master_t *m, int64_t now_us);
  *  ERR_FRAME malformed, ERR_ARG, ERR_TIME. */
 int lindy_co_master_rx(lindy_co_master_t *m, const lindy_co_frame_t *f, int64_t now_us);
 
+/** Counts a frame the caller's transport refused before it could be a
+ *  lindy_co_frame_t (extended, RTR and error frames, which CANopen's
+ *  pre-defined set does not use: reason frame), so that it shows with the
+ *  master's other refusals. Returns 0, or ERR_ARG for a NULL master or a
+ *  reason out of range. */
+int lindy_co_master_rx_refused(lindy_co_master_t *m, lindy_co_rx_reason_t why);
+
 /** Next frame to send, in order. Returns 1 with *f set, 0 when none, ERR_ARG. */
 int lindy_co_master_tx_pop(lindy_co_master_t *m, lindy_co_frame_t *f);
 

@@ -235,6 +235,15 @@ int lindy_co_master_rx(lindy_co_master_t *m, const lindy_co_frame_t *f, int64_t 
     }
 }
 
+int lindy_co_master_rx_refused(lindy_co_master_t *m, lindy_co_rx_reason_t why)
+{
+    if (!m || (int)why < 0 || why >= LINDY_CO_REJ_REASONS) return LINDY_CO_MASTER_ERR_ARG;
+    m->stat.rx_frames++;
+    if (why <= LINDY_CO_REJ_IMPLAUSIBLE) (void)malformed(m, why);
+    else (void)rejected(m, why);
+    return 0;
+}
+
 const char *lindy_co_rx_reason_name(lindy_co_rx_reason_t r)
 {
     switch (r) {

@@ -186,6 +186,9 @@ static void test_malformed_datagrams(void **state)
     lindy_can_stats_t st;
     lindy_can_stats(bus, &st);
     assert_int_equal(st.rx_malformed, bad);
+    assert_int_equal(st.rx_bad_size, 4);
+    assert_int_equal(st.rx_bad_header, 2);
+    assert_int_equal(st.rx_bad_frame, 4);
     assert_int_equal(st.rx, 2);
     assert_int_equal(st.rx_err_frames, 1);
     assert_int_equal(st.rx_errors, 0);

@@ -349,6 +349,13 @@ static void test_malformed_and_rejected_frames(void **state)
     const lindy_co_frame_t t1 = { 0x181, 6, { 0x37, 0x02, 0, 0, 0, 0 } };
     assert_int_equal(lindy_co_master_rx(&idle, &t1, 0), 0);
     assert_int_equal(idle.stat.rx_bad[LINDY_CO_REJ_PHASE], 1);
+    /* what the transport refused (an extended frame) counts with the rest */
+    assert_int_equal(lindy_co_master_rx_refused(&idle, LINDY_CO_REJ_FRAME), 0);
+    assert_int_equal(idle.stat.rx_bad[LINDY_CO_REJ_FRAME], 1);
+    assert_int_equal(idle.stat.rx_malformed, 1);
+    assert_int_equal(idle.stat.rx_frames, 2);
+    assert_int_equal(lindy_co_master_rx_refused(&idle, LINDY_CO_REJ_REASONS), LINDY_CO_MASTER_ERR_ARG);
+    assert_int_equal(lindy_co_master_rx_refused(NULL, LINDY_CO_REJ_FRAME), LINDY_CO_MASTER_ERR_ARG);
 }
 
 /* Frames only a master sends, from another device: counted, and once the

@@ -67,7 +67,10 @@ int lindy_ctl_drives_receive(lindy_ctl_drives_t *d, int64_t now_us, unsigned wha
         lindy_can_frame_t c;
         int rc;
         while ((rc = lindy_can_recv(d->can, &c)) == 0) {
-            if (c.id & ~0x7FFu) continue; /* extended, RTR and error frames are not CANopen's */
+            if (c.id & ~0x7FFu) { /* extended, RTR and error frames are not CANopen's: counted, not used */
+                lindy_co_master_rx_refused(&d->m, LINDY_CO_REJ_FRAME);
+                continue;
+            }
             lindy_co_frame_t f;
             f.cob_id = (uint16_t)c.id;
             f.dlc = c.dlc;
