@@ -17,7 +17,8 @@
  *                      the DS402 sequencing from the statuswords, faults
  *   read lindy_co_master_node(m, i): position, velocity, torque actual
  *   set_torque(i, tau) joint torque -> per mille of the rated torque
- *   cycle_send(now)    queues one RPDO1 per drive (controlword + target)
+ *   cycle_send(now)    queues one RPDO1 per drive (controlword + target),
+ *                      a second one for a drive whose last is unconfirmed
  *   ... send them ...
  *
  * The same calls run the boot: before NMT start cycle_begin sends no SYNC
@@ -444,7 +445,8 @@ int lindy_co_master_cycle_end(lindy_co_master_t *m, int64_t now_us);
  *  index; a non-finite tau sets 0), ERR_STATE (rated torque not read). */
 int lindy_co_master_set_torque(lindy_co_master_t *m, int i, double tau_joint_nm);
 
-/** Queues one RPDO1 per node once NMT has started (nothing otherwise).
+/** Queues one RPDO1 per node once NMT has started (nothing otherwise), then
+ *  a copy for each node whose last RPDO is unconfirmed (see Lost RPDOs).
  *  Returns the number queued or a negative code. */
 int lindy_co_master_cycle_send(lindy_co_master_t *m, int64_t now_us);
 

@@ -237,8 +237,7 @@ typedef struct {
     int64_t rpdo_last_us;       /**< time of the last RPDO1 */
     uint8_t sync_ready;
     uint8_t sync_has_counter, sync_counter;
-    uint8_t sync_has_rpdo;      /**< an RPDO1 arrived before this SYNC: its data is in sync_rpdo */
-    uint8_t sync_conflict;      /**< the RPDO1s before this SYNC conflicted: none applies */
+    uint8_t sync_has_rpdo;      /**< one RPDO1 (or identical copies) arrived before this SYNC: its data is in sync_rpdo */
     uint8_t sync_rpdo[4];
     int64_t sync_us;            /**< arrival time of the SYNC */
     uint8_t sdo_ready;

@@ -14,9 +14,9 @@
 
 //---------------------------------- receive ------------------------------------
 
-/* SYNC latches the RPDO received before it [301 synchronous RPDO]. */
 #define SYNC_COUNTER_MAX 240 /* CiA 301 synchronous counter overflow value, 2..240 */
 
+/* SYNC latches the RPDO received before it [301 synchronous RPDO]. */
 int lindy_d402_rx_sync(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us)
 {
     if (f->dlc > 1) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_DLC);
@@ -28,7 +28,6 @@ int lindy_d402_rx_sync(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t n
     d->rx.sync_counter = f->dlc == 1 ? f->data[0] : 0;
     d->rx.sync_us = now_us;
     d->rx.sync_has_rpdo = d->rx.rpdo_ready && !d->rx.rpdo_conflict;
-    d->rx.sync_conflict = d->rx.rpdo_conflict;
     memcpy(d->rx.sync_rpdo, d->rx.rpdo, sizeof d->rx.sync_rpdo);
     d->rx.rpdo_ready = 0;
     d->rx.rpdo_conflict = 0;

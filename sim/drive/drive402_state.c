@@ -1,12 +1,11 @@
 /* The power drive system of the emulated drive: the CiA 402 state machine
  * the controlword drives, the torque it lets the motor produce (lag, limits,
  * scaling, the quick stop ramp) with the actual values sampled from it, and
- * the faults with their
- * EMCYs. One file, because these are one mechanism: every state change moves
- * the torque (continuous between the torque-producing states, off in the
- * others), a quick stop or fault reaction ends when the torque has decayed,
- * and a fault is a state change; apart, the torque segment would be written
- * from two places. */
+ * the faults with their EMCYs. One file, because these are one mechanism:
+ * every state change moves the torque (continuous between the
+ * torque-producing states, off in the others), a quick stop or fault
+ * reaction ends when the torque has reached zero, and a fault is a state
+ * change; apart, the torque segment would be written from two places. */
 #include "drive/drive402.h"
 
 #include <math.h>
