@@ -126,6 +126,28 @@ static void frame_rejected_json(const app_t *a, FILE *f)
     fputc('}', f);
 }
 
+/* {"reason": count, ...} of the CAN frames: the bus layer's malformed datagrams and kernel
+ * overflows, then the master's refusals by reason (hal/canopen/co_master.h). */
+static void can_rejected_json(const app_t *a, FILE *f)
+{
+    lindy_can_stats_t cs;
+    memset(&cs, 0, sizeof cs);
+    if (a->drv.can) lindy_can_stats(a->drv.can, &cs);
+    int first = 1;
+    fputc('{', f);
+    const struct { const char *name; unsigned long long n; } bus[] = {
+        { "bad_size", (unsigned long long)cs.rx_bad_size }, { "bad_header", (unsigned long long)cs.rx_bad_header },
+        { "bad_frame", (unsigned long long)cs.rx_bad_frame }, { "overflow", (unsigned long long)cs.rx_overflow },
+    };
+    for (size_t i = 0; i < sizeof bus / sizeof bus[0]; i++)
+        if (bus[i].n > 0) fprintf(f, "%s\"%s\": %llu", first ? "" : ", ", bus[i].name, bus[i].n), first = 0;
+    for (int r = 0; r < LINDY_CO_REJ_REASONS; r++)
+        if (a->drv.m.stat.rx_bad[r] > 0)
+            fprintf(f, "%s\"%s\": %u", first ? "" : ", ", lindy_co_rx_reason_name((lindy_co_rx_reason_t)r), a->drv.m.stat.rx_bad[r]),
+                first = 0;
+    fputc('}', f);
+}
+
 void lindy_ctl_rx_rejected_json(const app_t *a, FILE *f)
 {
     char rig[256], gt[256];
@@ -135,5 +157,7 @@ void lindy_ctl_rx_rejected_json(const app_t *a, FILE *f)
     frame_rejected_json(a, f);
     fprintf(f, ", \"%s\": %s", LINDY_LCM_CH_RIG_IO, rig);
     if (!a->o.realtime) fprintf(f, ", \"%s\": %s", LINDY_LCM_CH_GROUND_TRUTH, gt);
+    fputs(", \"CAN\": ", f);
+    can_rejected_json(a, f);
     fputc('}', f);
 }
