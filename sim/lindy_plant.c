@@ -52,54 +52,9 @@
 #include "stub_ctl.h"
 #include "traj_source.h"
 
-#define NLEG LINDY_MAX_LEGS
-/* A lost tick would otherwise cost the whole ack timeout: while waiting the
- * plant sends the same tick again at this wall-clock interval. */
-#define TICK_RESEND_MS 250
+#include "plant_run.h"
 
-typedef struct {
-    long periods, steps;
-    double sim_s, wall_s, viol_max_m;
-    uint64_t ack_no_tau;     /* acks with tau_valid = 0: zero torque */
-    uint64_t ack_timeouts;   /* lockstep waits that ran out */
-    uint64_t ack_missed;     /* realtime periods without the previous tick's ack */
-    uint64_t tick_resends;
-    uint64_t rt_overruns;    /* realtime periods that ended after their deadline */
-    double rt_late_max_s;
-    uint64_t sync_timeouts;  /* lockstep waits for a SYNC that ran out */
-    uint64_t sync_missed;    /* realtime periods without a SYNC */
-} run_stats_t;
-
-typedef struct {
-    lindy_plant_config_t cfg;
-    lindy_plant_t *pl;
-    lindy_lcm_link_t link;
-    lindy_lcm_sub_t ack_sub;
-    lindy_sim_ack_t ack;            /* last decoded ack */
-    int64_t ack_expect;             /* seq the plant waits for */
-    int ack_got;
-    double tau[NLEG];               /* torques of the current period, Nm */
-    int nleg, sub_steps;
-    FILE *log;
-    lindy_playback_t pb;            /* playback source */
-    lindy_stub_ctl_t stub;          /* in-process stub controller */
-    lindy_traj_source_t src;
-    lindy_plant_state_t last;       /* ground truth of the last period */
-    lindy_drive_bus_t *bus;         /* source can; NULL otherwise */
-    lindy_camlink_t *cam;           /* NULL when the camera is off */
-    lindy_lcm_sub_t roi_sub;
-    lindy_roi_request_t roi_req;    /* last decoded request */
-    int cam_rc;                     /* first failed frame publish, 0 while none */
-    int brake_on[NLEG];             /* holding brakes (source can) */
-    double brake_q[NLEG];
-    int64_t roi_last_sent_us;       /* timestamp_us of the newest request accepted, -1 before the first */
-    int64_t roi_last_seq;           /* seq of the newest request accepted, 0 before the first */
-    uint64_t roi_waits, roi_wait_timeouts;
-    run_stats_t st;
-    char err[512];
-} plant_run_t;
-
-static plant_run_t g_run;
+static lindy_plant_run_t g_run;
 static lindy_drive_bus_t g_bus;
 static lindy_faults_t g_faults;          /* the scenario's [fault.N]; none until setup() */
 static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
@@ -129,7 +84,7 @@ static double mono_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int failf(plant_run_t *r, const char *what, const char *detail)
+static int failf(lindy_plant_run_t *r, const char *what, const char *detail)
 {
     snprintf(r->err, sizeof r->err, "%s: %s", what, detail);
     return -1;
@@ -141,7 +96,7 @@ static int failf(plant_run_t *r, const char *what, const char *detail)
 static lindy_lcm_reject_t ack_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
-    const plant_run_t *r = user;
+    const lindy_plant_run_t *r = user;
     return lindy_plant_rx_check_ack(msg, r->ack_expect, r->ack_got, r->nleg);
 }
 
@@ -149,7 +104,7 @@ static lindy_lcm_reject_t ack_check(const lindy_lcm_sub_t *sub, const void *msg,
  * the plant until the emulated CAN drives exist (sim_ack_t.lcm). */
 static void on_ack(const lindy_lcm_sub_t *sub, void *user)
 {
-    plant_run_t *r = user;
+    lindy_plant_run_t *r = user;
     const lindy_sim_ack_t *a = sub->dst;
     r->ack_got = 1;
     if (!a->tau_valid) {
@@ -161,12 +116,7 @@ static void on_ack(const lindy_lcm_sub_t *sub, void *user)
 }
 
 /* Inputs refused on LCM so far, every channel and reason. */
-static uint64_t rejected_inputs(const plant_run_t *r)
-{
-    return lindy_lcm_rejected_total(&r->ack_sub.stats) + lindy_lcm_rejected_total(&r->roi_sub.stats);
-}
-
-static int publish_tick(plant_run_t *r, long k)
+static int publish_tick(lindy_plant_run_t *r, long k)
 {
     lindy_sim_tick_t t = { .timestamp_us = (int64_t)k * LINDY_PERIOD_US, .seq = k, .period_us = LINDY_PERIOD_US };
     int rc = lindy_lcm_publish_sim_tick(&r->link, NULL, &t);
@@ -174,7 +124,7 @@ static int publish_tick(plant_run_t *r, long k)
 }
 
 /* Lockstep: tick k out, then wait (bounded, wall clock) for ack k. */
-static int lcm_lockstep(plant_run_t *r, long k)
+static int lcm_lockstep(lindy_plant_run_t *r, long k)
 {
     r->ack_expect = k;
     r->ack_got = 0;
@@ -202,7 +152,7 @@ static int lcm_lockstep(plant_run_t *r, long k)
 
 /* Realtime: the plant does not wait; the ack of tick k-1, if it came during
  * the last period, sets the torques of period k. */
-static int lcm_realtime(plant_run_t *r, long k)
+static int lcm_realtime(lindy_plant_run_t *r, long k)
 {
     r->ack_expect = k - 1;
     r->ack_got = 0;
@@ -212,12 +162,12 @@ static int lcm_realtime(plant_run_t *r, long k)
     return publish_tick(r, k);
 }
 
-static int sample_now(plant_run_t *r, lindy_plant_state_t *s)
+static int sample_now(lindy_plant_run_t *r, lindy_plant_state_t *s)
 {
     return lindy_plant_sample(r->pl, r->tau, s) ? failf(r, "plant", "evaluation failed") : 0;
 }
 
-static int playback_torque(plant_run_t *r, double t)
+static int playback_torque(lindy_plant_run_t *r, double t)
 {
     lindy_plant_state_t s;
     double x[4], xd[4], xdd[4];
@@ -232,7 +182,7 @@ static int playback_torque(plant_run_t *r, double t)
  * the ground truth of the previous period (home at rest before the first),
  * so that both give the same torques and the same log: the in-process stub
  * is the LCM run without the LCM round trips. */
-static int stub_torque(plant_run_t *r, long k)
+static int stub_torque(lindy_plant_run_t *r, long k)
 {
     static const double rest[NLEG] = { 0, 0, 0, 0 };
     const double *pose = k > 0 ? r->last.pose : r->stub.home, *q = k > 0 ? r->last.q : r->stub.q_home;
@@ -251,7 +201,7 @@ static int64_t period_start_us(long k) { return (int64_t)k * LINDY_PERIOD_US; }
 #define BRAKE_K 2.0e4   /* Nm/rad */
 #define BRAKE_D 400.0   /* Nm s/rad */
 #define BRAKE_MAX 200.0 /* Nm, joint side */
-static void can_torque(plant_run_t *r, int64_t t_us)
+static void can_torque(lindy_plant_run_t *r, int64_t t_us)
 {
     double q[NLEG], qd[NLEG];
     lindy_plant_joints(r->pl, q, qd);
@@ -277,7 +227,7 @@ static void can_torque(plant_run_t *r, int64_t t_us)
 
 /* The SYNC is the lockstep tick: the plant answers SDO and NMT while it
  * waits, so the master's set-up happens at a standing plant. */
-static int can_source(plant_run_t *r, long k)
+static int can_source(lindy_plant_run_t *r, long k)
 {
     lindy_plant_state_t s;
     if (sample_now(r, &s)) return -1;
@@ -307,7 +257,7 @@ static int can_source(plant_run_t *r, long k)
     return 0;
 }
 
-static int source_torque(plant_run_t *r, long k)
+static int source_torque(lindy_plant_run_t *r, long k)
 {
     switch (r->cfg.source) {
     case LINDY_PLANT_SRC_PLAYBACK: return playback_torque(r, (double)k * LINDY_PERIOD_S);
@@ -322,7 +272,7 @@ static int source_torque(plant_run_t *r, long k)
 
 static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 {
-    plant_run_t *r = user;
+    lindy_plant_run_t *r = user;
     if (!(f = lindy_faults_camera_out(&g_faults, f))) return 0;
     int rc = lindy_lcm_publish_roi_frame(&r->link, NULL, f);
     if (rc && !r->cam_rc) {
@@ -337,21 +287,21 @@ static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 static lindy_lcm_reject_t roi_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
-    const plant_run_t *r = user;
+    const lindy_plant_run_t *r = user;
     return lindy_plant_rx_check_roi(msg, r->roi_last_seq, r->roi_last_sent_us, lindy_camlink_now_us(r->cam));
 }
 
 /* Runs inside lindy_lcm_handle(): an error frame is published from here. */
 static void on_roi_request(const lindy_lcm_sub_t *sub, void *user)
 {
-    plant_run_t *r = user;
+    lindy_plant_run_t *r = user;
     const lindy_roi_request_t *q = sub->dst;
     r->roi_last_sent_us = q->timestamp_us;
     r->roi_last_seq = q->seq;
     lindy_camlink_submit(r->cam, sub->dst, NULL);
 }
 
-static int cam_tick(plant_run_t *r)
+static int cam_tick(lindy_plant_run_t *r)
 {
     if (!r->cam) return 0;
     lindy_camlink_tick(r->cam);
@@ -364,7 +314,7 @@ static int cam_tick(plant_run_t *r)
  * so in lockstep the plant waits for that request (bounded by ROI_WAIT_S) before
  * stepping, and the exposures never depend on which transport was faster. */
 #define ROI_WAIT_S 1.0
-static int cam_receive(plant_run_t *r, long k)
+static int cam_receive(lindy_plant_run_t *r, long k)
 {
     if (!r->cam || r->cfg.source == LINDY_PLANT_SRC_LCM) return 0;
     int rc = lindy_lcm_handle(&r->link, 0);
@@ -386,7 +336,7 @@ static int cam_receive(plant_run_t *r, long k)
     return 0;
 }
 
-static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
+static int setup_camera(lindy_plant_run_t *r, const lindy_robot_params_t *p)
 {
     if (!r->cfg.camera) return 0;
     lindy_camlink_opts_t o;
@@ -405,7 +355,7 @@ static int setup_camera(plant_run_t *r, const lindy_robot_params_t *p)
 
 //---------------------------------------------------------------- ground truth
 
-static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
+static void fill_truth(const lindy_plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
 {
     memset(m, 0, sizeof *m);
     m->timestamp_us = (int64_t)k * LINDY_PERIOD_US;
@@ -425,11 +375,11 @@ static void fill_truth(const plant_run_t *r, const lindy_plant_state_t *s, long 
     }
     memcpy(m->x_e, s->xe, sizeof m->x_e);
     m->loop_violation_m = s->loop_violation_m;
-    m->rejected_inputs = (int64_t)rejected_inputs(r);
+    m->rejected_inputs = (int64_t)lindy_plant_rejected_inputs(r);
     m->bus_load = r->bus ? (float)lindy_drive_bus_load(r->bus) : 0.0f;
 }
 
-static int log_truth(plant_run_t *r, const lindy_ground_truth_t *m)
+static int log_truth(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
 {
     int n = lindy_ground_truth_t_encode(g_log_buf + 4, 0, LINDY_LCM_SIZE_GROUND_TRUTH, m);
     if (n <= 0) return failf(r, "log", "encode failed");
@@ -444,7 +394,7 @@ static int log_truth(plant_run_t *r, const lindy_ground_truth_t *m)
  * lockstep controller takes as the mark that the period is answered. */
 #define EE_NOISE_STREAM 0xee5e4505ULL /* the sensor's draws, apart from every fault's */
 
-static int publish_rig(plant_run_t *r, const lindy_ground_truth_t *m)
+static int publish_rig(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
 {
     lindy_rig_io_t io;
     memset(&io, 0, sizeof io);
@@ -464,7 +414,7 @@ static int publish_rig(plant_run_t *r, const lindy_ground_truth_t *m)
     return rc ? failf(r, "publish rig I/O", lindy_lcm_strerror(rc)) : 0;
 }
 
-static int publish_truth(plant_run_t *r, long k)
+static int publish_truth(lindy_plant_run_t *r, long k)
 {
     lindy_plant_state_t s;
     lindy_ground_truth_t m;
@@ -480,7 +430,7 @@ static int publish_truth(plant_run_t *r, long k)
 
 //---------------------------------------------------------------- loop
 
-static int run_period(plant_run_t *r, long k)
+static int run_period(lindy_plant_run_t *r, long k)
 {
     if (source_torque(r, k) || cam_receive(r, k)) return -1;
     if (g_stop) return 0;
@@ -499,7 +449,7 @@ static int run_period(plant_run_t *r, long k)
 }
 
 /* Realtime pacing on absolute deadlines, so that lateness does not accumulate. */
-static void pace(plant_run_t *r, const struct timespec *t0, long k)
+static void pace(lindy_plant_run_t *r, const struct timespec *t0, long k)
 {
     long long ns = (long long)t0->tv_nsec + (long long)(k + 1) * (long long)llround(LINDY_PERIOD_S * 1e9);
     struct timespec dl = { t0->tv_sec + (time_t)(ns / 1000000000LL), (long)(ns % 1000000000LL) };
@@ -515,7 +465,7 @@ static void pace(plant_run_t *r, const struct timespec *t0, long k)
     }
 }
 
-static int run_loop(plant_run_t *r)
+static int run_loop(lindy_plant_run_t *r)
 {
     long periods = (long)ceil(r->cfg.duration_s / LINDY_PERIOD_S - 1e-9);
     struct timespec t0;
@@ -532,7 +482,7 @@ static int run_loop(plant_run_t *r)
 
 //---------------------------------------------------------------- set-up
 
-static int setup_sources(plant_run_t *r, const lindy_robot_params_t *p)
+static int setup_sources(lindy_plant_run_t *r, const lindy_robot_params_t *p)
 {
     double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] };
     if (lindy_playback_init(&r->pb, p, 0, 0) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
@@ -543,7 +493,7 @@ static int setup_sources(plant_run_t *r, const lindy_robot_params_t *p)
     return 0;
 }
 
-static int setup(plant_run_t *r)
+static int setup(lindy_plant_run_t *r)
 {
     const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
     lindy_plant_mjcf_opts_t o = lindy_plant_default_opts();
@@ -578,79 +528,7 @@ static int setup(plant_run_t *r)
     return 0;
 }
 
-/* The plant's record, its last line in the log (lindy-run copies it into metrics.json). */
-static void print_record(const plant_run_t *r)
-{
-    lindy_plant_rx_record(stderr, r->st.periods, r->cfg.source == LINDY_PLANT_SRC_LCM ? &r->ack_sub.stats : NULL,
-                          r->cam ? &r->roi_sub.stats : NULL);
-}
-
-static void summary(const plant_run_t *r, const char *outcome)
-{
-    const run_stats_t *s = &r->st;
-    const lindy_lcm_rx_stats_t *a = &r->ack_sub.stats;
-    fprintf(stderr,
-            "lindy-plant summary (%s)\n"
-            "  mode %s, source %s, seed %llu, dt %g s, period %g s\n"
-            "  steps %ld, periods %ld, sim time %.4f s, wall time %.4f s, real-time factor %.2f\n"
-            "  max loop violation %.3g m\n"
-            "  rejected inputs %llu (acks: stale/duplicate seq %llu, non-finite torque %llu, other %llu; ROI requests %llu), "
-            "acks without torque %llu\n"
-            "  ack timeouts %llu, tick resends %llu, realtime missed acks %llu\n"
-            "  realtime overruns %llu, worst lateness %.3f ms\n"
-            "  LCM ack rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, decode errors %llu\n",
-            outcome, lindy_plant_mode_name(r->cfg.mode), lindy_plant_src_name(r->cfg.source),
-            (unsigned long long)r->cfg.noise.seed, r->cfg.dt_s, LINDY_PERIOD_S, s->steps, s->periods, s->sim_s,
-            s->wall_s, s->wall_s > 0 ? s->sim_s / s->wall_s : 0.0, s->viol_max_m,
-            (unsigned long long)rejected_inputs(r),
-            (unsigned long long)(a->rejected[LINDY_LCM_REJ_SEQ] + a->rejected[LINDY_LCM_REJ_DUPLICATE]),
-            (unsigned long long)a->rejected[LINDY_LCM_REJ_NONFINITE],
-            (unsigned long long)(lindy_lcm_rejected_total(a) - a->rejected[LINDY_LCM_REJ_SEQ] -
-                                 a->rejected[LINDY_LCM_REJ_DUPLICATE] - a->rejected[LINDY_LCM_REJ_NONFINITE]),
-            (unsigned long long)lindy_lcm_rejected_total(&r->roi_sub.stats), (unsigned long long)s->ack_no_tau,
-            (unsigned long long)s->ack_timeouts, (unsigned long long)s->tick_resends,
-            (unsigned long long)s->ack_missed, (unsigned long long)s->rt_overruns, 1e3 * s->rt_late_max_s,
-            (unsigned long long)a->received, (unsigned long long)a->gaps, (unsigned long long)a->lost,
-            (unsigned long long)a->duplicates, (unsigned long long)a->out_of_order,
-            (unsigned long long)a->decode_errors);
-    if (r->bus) {
-        const lindy_drive_bus_t *b = r->bus;
-        fprintf(stderr,
-                "  CAN %s: rx %llu, tx %llu (failed %llu), dropped %llu, rx errors %llu, SYNCs %llu, "
-                "fault-dropped rx %llu, tx %llu\n"
-                "  SYNC timeouts %llu, realtime periods without SYNC %llu, bus load last %.1f %%, max %.1f %%\n",
-                lindy_can_name(b->can), (unsigned long long)b->st.rx, (unsigned long long)b->st.tx,
-                (unsigned long long)b->st.tx_failed, (unsigned long long)b->st.rx_dropped,
-                (unsigned long long)b->st.rx_errors, (unsigned long long)b->st.syncs,
-                (unsigned long long)b->st.rx_filtered, (unsigned long long)b->st.tx_filtered,
-                (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed, 100.0 * b->load_last,
-                100.0 * b->load_max);
-        lindy_drive_bus_print(b, stderr);
-    }
-    lindy_faults_print(&g_faults, stderr);
-    if (!r->cam) {
-        print_record(r);
-        return;
-    }
-    const lindy_camlink_stats_t *c = lindy_camlink_stats(r->cam);
-    const lindy_lcm_rx_stats_t *q = &r->roi_sub.stats;
-    fprintf(stderr,
-            "  camera: requests %llu, frames %llu, rejected %llu (off-sensor %llu, oversize %llu, malformed %llu, "
-            "late %llu, busy %llu, render %llu), pending %d\n"
-            "  LCM request rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, "
-            "decode errors %llu; lockstep waits for a request %llu (timed out %llu)\n",
-            (unsigned long long)c->requests, (unsigned long long)c->frames, (unsigned long long)c->rejected,
-            (unsigned long long)c->by_status[1], (unsigned long long)c->by_status[2],
-            (unsigned long long)c->by_status[3], (unsigned long long)c->by_status[4],
-            (unsigned long long)c->by_status[5], (unsigned long long)c->by_status[6], lindy_camlink_pending(r->cam),
-            (unsigned long long)q->received, (unsigned long long)q->gaps, (unsigned long long)q->lost,
-            (unsigned long long)q->duplicates, (unsigned long long)q->out_of_order,
-            (unsigned long long)q->decode_errors, (unsigned long long)r->roi_waits,
-            (unsigned long long)r->roi_wait_timeouts);
-    print_record(r);
-}
-
-static int close_log(plant_run_t *r)
+static int close_log(lindy_plant_run_t *r)
 {
     if (!r->log) return 0;
     int bad = fclose(r->log) != 0;
@@ -660,7 +538,7 @@ static int close_log(plant_run_t *r)
 
 int main(int argc, char **argv)
 {
-    plant_run_t *r = &g_run;
+    lindy_plant_run_t *r = &g_run;
     lindy_plant_config_defaults(&r->cfg);
     int rc = lindy_plant_config_from_args(&r->cfg, argc, argv, r->err, sizeof r->err);
     if (rc == 1) {
@@ -687,7 +565,7 @@ int main(int argc, char **argv)
                     lindy_plant_src_name(r->cfg.source), r->cfg.duration_s, r->cam ? "on" : "off", r->link.url);
         rc = run_loop(r);
         if (close_log(r)) rc = -1;
-        summary(r, rc ? "failed" : g_stop ? "stopped by signal" : "completed");
+        lindy_plant_summary(r, &g_faults, rc ? "failed" : g_stop ? "stopped by signal" : "completed");
     }
     if (rc) fprintf(stderr, "lindy-plant: error: %s\n", r->err);
     if (r->log) fclose(r->log);
