@@ -277,7 +277,7 @@ bench: build
 
 # The randomised fault campaign (README "Fault campaign"): FAULT_RUNS runs drawn from the fault
 # kinds x time x duration x rate x target x motion x seed -> build/faults/campaign.json.
-FAULT_RUNS ?= 130
+FAULT_RUNS ?= 140
 faults: build
 	/usr/bin/python3 tools/faults/campaign.py --runs $(FAULT_RUNS) --out $(B)/faults
 

@@ -129,6 +129,13 @@ def kinds():
         return {"external": "can", "frames": ["%03X#3700000000100000" % (0x180 + node)], "repeat": rng.choice([1, 10, 50]),
                 "delay_s": wall_delay(rng)}, ("either", ["drive", "bus", "tracking", "stale"])
 
+    def lcm_spoof(rng, span):
+        # the run's multicast group is open to any program on the host: forged messages of the right
+        # type with an impossible seq, random bytes or NaNs, which the receivers' checks must refuse
+        kind = rng.choice(["frame", "frame-random", "frame-nan", "telemetry", "truth", "truth-nan", "rig", "request"])
+        return {"external": "lcm", "forge": kind, "seq": 1 << 62, "count": rng.choice([1, 5, 20]),
+                "delay_s": wall_delay(rng)}, ("ride", [])
+
     def plant_crash(rng, span):
         return {"external": "kill_plant", "delay_s": wall_delay(rng)}, ("plant_lost", ["drive", "deadline", "stale", "plant", "operator"])
 
@@ -142,6 +149,7 @@ def kinds():
         "can_emcy": can_emcy,
         "can_rpdo_foreign": can_rpdo_foreign,
         "can_tpdo_fake": can_tpdo_fake,
+        "lcm_spoof": lcm_spoof,
         "plant_crash": plant_crash,
         "host_stall": host_stall,
         "drive_fault": drive_fault,
@@ -223,6 +231,15 @@ def inject(run, run_dir, scen, proc):
             for fr in f["frames"]:
                 subprocess.run([dump, "-s", fr, bus], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
         return "sent %d frames on %s" % (f["repeat"] * len(f["frames"]), bus)
+    if f["external"] == "lcm":
+        forge = os.path.join(ROOT, "build", "test", "tools", "lcm-forge")
+        r = subprocess.run(["pgrep", "-af", "lindy-ctl %s" % scen], stdout=subprocess.PIPE, text=True)
+        m = re.search(r"--lcm-url (\S+)", r.stdout)
+        if not m:
+            return "no lindy-ctl to find the LCM URL of"
+        subprocess.run([forge, m.group(1), f["forge"], str(f["seq"]), "--count", str(f["count"])],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
+        return "forged %d %s on %s" % (f["count"], f["forge"], m.group(1))
     if f["external"] == "kill_plant":
         p = pids("lindy-plant --config %s" % scen)
         for q in p:
@@ -317,12 +334,22 @@ def judge(run, rc, run_dir, box, wall_s):
     res["verdict"] = "ok" if ok else "unexpected"
     if not ok:
         res["why"] = "expected %s %s, got %s %s" % (cls, kinds_ok, res["final_state"], res["faults"])
+    elif run["fault"].get("external") == "lcm" and count_rejected(m.get("rejected")) == 0:
+        # ridden through only counts if the forged messages were seen and refused, not missed
+        res.update(verdict="unexpected", why="the forged messages are in no rejected count")
     return res
+
+
+def count_rejected(node):
+    """The sum of metrics.json's rejected counts ({channel: {reason: count}}, nested)."""
+    if isinstance(node, dict):
+        return sum(count_rejected(v) for v in node.values())
+    return node if isinstance(node, (int, float)) else 0
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=130, help="runs to draw (default 130: 10 of each kind)")
+    ap.add_argument("--runs", type=int, default=140, help="runs to draw (default 140: 10 of each kind)")
     ap.add_argument("--seed", type=int, default=1, help="the campaign's seed (default 1)")
     ap.add_argument("--only", type=int, action="append", help="repeat only run N (may be given more than once)")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "faults"))
