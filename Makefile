@@ -268,6 +268,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
+	@/usr/bin/python3 tools/faults/campaign.py --runs 14 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
 	@bash tests/vm/vm_test.sh

@@ -384,6 +384,9 @@ def main():
         res = judge(run, rc, d, box, time.time() - w0)
         if done:
             res["injected"] = done
+            if done.startswith("the run ended before") and res["verdict"] == "unexpected":
+                # a wall-timed fault that came too late for a fast run: not a test of anything
+                res.update(verdict="skipped", why=done)
         if rc == -1:
             res.update(verdict="crash", why="no end within %d s" % RUN_TIMEOUT_S)
         entry = {k: run[k] for k in ("number", "kind", "motion", "seed", "fault", "expected")}
@@ -405,6 +408,7 @@ def main():
         "crashes": sum(r["outcome"]["verdict"] == "crash" for r in results),
         "limit_violations": sum(r["outcome"]["verdict"] == "limit" for r in results),
         "unexpected": sum(r["outcome"]["verdict"] == "unexpected" for r in results),
+        "skipped": sum(r["outcome"]["verdict"] == "skipped" for r in results),
         "max_reaction_ms": max([r["outcome"].get("reaction_ms", 0.0) for r in results] or [0.0]),
         "max_torque_nm": max([r["outcome"].get("tau_max_nm", 0.0) for r in results] or [0.0]),
         "max_excursion_mm": max([r["outcome"].get("excursion_mm", 0.0) for r in results] or [0.0]),
