@@ -47,18 +47,18 @@ TORQUE_STATES = (2, 3)             # READY, RUN (core/ctrl/safety.h): the contro
 RUN_TIMEOUT_S = 180
 
 # The motions the faults strike in: short ones (the plant's time is what a run costs), each in
-# the workspace, with the instant RUN starts (after boot, approach and settle) and how long it lasts.
+# the workspace, with how long it lasts and the plant instant its RUN starts, measured: boot and
+# the drives' warm-up of 100 SYNCs (0.25 s), the approach from home to the start, 0.2 s settle.
 MOTIONS = {
-    "circle": ("[trajectory]\ntype = circle\nsize_m = 0.15\nplanes = xy\npeak_speed_mps = 1.0\npeak_accel_mps2 = 20\n", 0.9),
-    "circle_fast": ("[trajectory]\ntype = circle\nsize_m = 0.2\nplanes = xy\npeak_speed_mps = 2.0\npeak_accel_mps2 = 39.24\n", 0.5),
-    "square": ("[trajectory]\ntype = square\nsize_m = 0.08\nplanes = xz\npeak_speed_mps = 0.5\npeak_accel_mps2 = 10\n", 1.0),
-    "halfcircle": ("[trajectory]\ntype = halfcircle\nsize_m = 0.15\nplanes = yz\npeak_speed_mps = 1.0\npeak_accel_mps2 = 20\n", 0.6),
+    "circle": ("[trajectory]\ntype = circle\nsize_m = 0.15\nplanes = xy\npeak_speed_mps = 1.0\npeak_accel_mps2 = 20\n", 0.9, 0.454),
+    "circle_fast": ("[trajectory]\ntype = circle\nsize_m = 0.2\nplanes = xy\npeak_speed_mps = 2.0\npeak_accel_mps2 = 39.24\n", 0.5, 0.454),
+    "square": ("[trajectory]\ntype = square\nsize_m = 0.08\nplanes = xz\npeak_speed_mps = 0.5\npeak_accel_mps2 = 10\n", 1.0, 0.642),
+    "halfcircle": ("[trajectory]\ntype = halfcircle\nsize_m = 0.15\nplanes = yz\npeak_speed_mps = 1.0\npeak_accel_mps2 = 20\n", 0.6, 0.454),
 }
-RUN_START_S = 0.35  # plant time by which every motion above has started (boot 0.05-0.1 s + approach + 0.2 s settle)
 
 
 def kinds():
-    """Each kind: a function of (rng, motion length) giving the [fault.1] keys and the expected
+    """Each kind: a function of (rng, (motion length, RUN start)) giving the [fault.1] keys and the expected
     outcome (class, kinds of the first recorded fault when it stops)."""
 
     def drive_fault(rng, span):
@@ -114,8 +114,9 @@ def kinds():
             ("stop", ["drive", "deadline", "stale", "bus"])
 
     def can_emcy(rng, span):
+        # error code 0x3210 (DC link over-voltage), error register generic + voltage: a valid EMCY
         node = rng.randint(1, 4)
-        return {"external": "can", "frames": ["%03X#1032000000000000" % (0x80 + node)], "repeat": 1,
+        return {"external": "can", "frames": ["%03X#1032050000000000" % (0x80 + node)], "repeat": 1,
                 "delay_s": wall_delay(rng)}, ("stop", ["drive", "bus"])
 
     def can_rpdo_foreign(rng, span):
@@ -141,7 +142,7 @@ def kinds():
 
     def host_stall(rng, span):
         ms = rng.choice([20, 50, 200, 500])
-        return {"external": "stall_ctl", "stall_ms": ms, "delay_s": round(RUN_START_S + rng.uniform(0.1, 0.4), 3),
+        return {"external": "stall_ctl", "stall_ms": ms, "delay_s": round(span[1] + rng.uniform(0.1, 0.4), 3),
                 "realtime": 1}, ("stop", ["deadline", "drive", "lateness"])
 
     return {
@@ -170,7 +171,8 @@ def wall_delay(rng):
 
 def at(rng, span):
     """An instant inside the motion, on the 2 ms grid."""
-    return round((RUN_START_S + rng.uniform(0.05, max(0.06, span - 0.05))) / 0.002) * 0.002
+    length, start = span
+    return round((start + rng.uniform(0.05, max(0.06, length - 0.05))) / 0.002) * 0.002
 
 
 def draw(number, base_seed):
@@ -178,10 +180,10 @@ def draw(number, base_seed):
     table = kinds()
     kind = sorted(table)[number % len(table)]  # every kind about equally often
     motion = rng.choice(sorted(MOTIONS))
-    text, span = MOTIONS[motion]
-    fault, expected = table[kind](rng, span)
+    text, length, start = MOTIONS[motion]
+    fault, expected = table[kind](rng, (length, start))
     return {"number": number, "kind": kind, "motion": motion, "seed": rng.randint(1, 1000), "fault": fault,
-            "expected": {"class": expected[0], "stop_kinds": expected[1]}, "trajectory": text, "span_s": span}
+            "expected": {"class": expected[0], "stop_kinds": expected[1]}, "trajectory": text, "span_s": length}
 
 
 def scenario_text(run):
@@ -236,7 +238,7 @@ def inject(run, run_dir, scen, proc):
         r = subprocess.run(["pgrep", "-af", "lindy-ctl %s" % scen], stdout=subprocess.PIPE, text=True)
         m = re.search(r"--lcm-url (\S+)", r.stdout)
         if not m:
-            return "no lindy-ctl to find the LCM URL of"
+            return "the run ended before the fault (no lindy-ctl left to find the LCM URL of)"
         subprocess.run([forge, m.group(1), f["forge"], str(f["seq"]), "--count", str(f["count"])],
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
         return "forged %d %s on %s" % (f["count"], f["forge"], m.group(1))
