@@ -25,7 +25,8 @@ DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config pyth
             libmujoco-dev liblcm-dev liblcm-bin libinih-dev libopencv-core-dev libopencv-imgproc-dev \
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
-            qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv
+            qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv \
+            clang-15 libfuzzer-15-dev
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -273,6 +274,11 @@ $(B)/lib/liballoc_count.so: tests/harness/preload/alloc_preload.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $<
 build: $(B)/lib/liballoc_count.so
+
+# The 10-minute real-time soak (README "Soak", tests/soak/soak.py): not part of make test.
+.PHONY: soak
+soak: deps $(B)/bin/lindy-run $(B)/bin/lindy-plant $(B)/bin/lindy-ctl
+	/usr/bin/python3 tests/soak/soak.py --bin $(B)/bin --out $(B)/soak
 
 # Wake-up jitter of the real-time demo beside cyclictest at the same period (tools/lindy_jitter.py).
 jitter: build
