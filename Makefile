@@ -264,6 +264,7 @@ test: build
 	@bash tests/tools/realtime_test.sh
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
+	@$(MAKE) --no-print-directory fuzz-smoke
 	@bash tests/vm/vm_test.sh
 
 bench: build
@@ -476,3 +477,4 @@ port: port-images
 test-port: port-images
 	@bash tests/port/run_port.sh $(PB)
 include tests/pil/pil.mk
+include tests/fuzz/fuzz.mk

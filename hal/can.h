@@ -232,4 +232,12 @@ int64_t lindy_can_rx_time_us(int64_t tv_sec, int64_t tv_usec);
 int lindy_can_recv_dgram(int fd, void *buf, size_t len, lindy_can_stats_t *st, size_t *n, int *truncated,
                          int64_t *t_us);
 
+/** Decodes one loopback datagram d[0..n) (the layout above) received with
+ *  MSG_TRUNC set or not; own_sender is the receiving node's sender id. The
+ *  loopback backend's receive path, exposed as a pure function for tests and
+ *  fuzzing. Returns 0 with *f set (t_us 0), 1 for the node's own frame, -1
+ *  for a malformed datagram (*f untouched in both cases). */
+int lindy_can_loopback_decode(const uint8_t own_sender[8], const uint8_t *d, size_t n, int truncated,
+                              lindy_can_frame_t *f);
+
 #endif

@@ -211,12 +211,12 @@ static int lb_send(struct lindy_can_port *p, const lindy_can_frame_t *f)
     return LINDY_CAN_EIO;
 }
 
-/* 0 = valid frame in *f, 1 = own frame, -1 = malformed. */
-static int lb_decode(const struct lindy_can_port *p, const uint8_t *d, ssize_t n, int truncated, lindy_can_frame_t *f)
+int lindy_can_loopback_decode(const uint8_t own_sender[8], const uint8_t *d, size_t n, int truncated,
+                              lindy_can_frame_t *f)
 {
     if (n != LINDY_CAN_LOOPBACK_DGRAM || truncated) return -1;
     if (d[0] != LB_MAGIC0 || d[1] != LB_MAGIC1 || d[2] != LB_MAGIC2 || d[3] != LB_VERSION) return -1;
-    if (memcmp(d + LB_OFF_SENDER, p->sender, 8) == 0) return 1;
+    if (memcmp(d + LB_OFF_SENDER, own_sender, 8) == 0) return 1;
     lindy_can_frame_t g;
     memset(&g, 0, sizeof g);
     g.id = (uint32_t)d[LB_OFF_ID] | (uint32_t)d[LB_OFF_ID + 1] << 8 | (uint32_t)d[LB_OFF_ID + 2] << 16 |
@@ -239,7 +239,7 @@ static int lb_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
         const int rr = lindy_can_recv_dgram(p->fd, d, sizeof d, p->st, &n, &trunc, &t_us);
         if (rr == 1) continue;
         if (rr < 0) return rr;
-        int r = lb_decode(p, d, (ssize_t)n, trunc, f);
+        int r = lindy_can_loopback_decode(p->sender, d, n, trunc, f);
         if (r == 1) {
             p->st->rx_own++;
             continue;
