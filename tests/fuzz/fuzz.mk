@@ -81,7 +81,17 @@ $(foreach t,$(FUZZ_CLI_TOOLS),$(eval $(call fuzz_cli_rules,$(t))))
 FUZZ_RUN := /usr/bin/python3 tests/fuzz/run_fuzz.py --bin $(FZ)/bin --out $(FZ) --targets '$(FUZZ_TARGETS)'
 FUZZ_CLI_RUN := /usr/bin/python3 tests/fuzz/cli_fuzz.py --bin $(FZ)/cli
 
-.PHONY: fuzz fuzz-smoke fuzz-build fuzz-cli
+# The seeds of the lcm and pil_wire corpora (tests/fuzz/gen_seeds.c) and of the others
+# (tests/fuzz/gen_corpus.py); the output is kept in the tree, so this runs only when the
+# message types or the wire change.
+$(FZ)/bin/gen-seeds: $(call fz_obj,tests/fuzz/gen_seeds.c) $(FZ_LIBS)
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_SAN) -o $@ $(call fz_obj,tests/fuzz/gen_seeds.c) $(FZ_LINK_LIBS)
+fuzz-seeds: $(FZ)/bin/gen-seeds
+	$(FZ)/bin/gen-seeds tests/fuzz/corpus
+	/usr/bin/python3 tests/fuzz/gen_corpus.py tests/fuzz/corpus
+
+.PHONY: fuzz fuzz-smoke fuzz-build fuzz-cli fuzz-seeds
 fuzz-build: deps $(FUZZ_BINS)
 fuzz: fuzz-build $(FUZZ_CLI_BINS)
 	$(FUZZ_RUN) --seconds $(FUZZ_SECONDS)
