@@ -16,8 +16,10 @@ FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 3
 FUZZ_CC     := clang-15
 FUZZ_CXX    := clang++-15
-# UBSan reports abort (halt_on_error in tests/fuzz/run_fuzz.py), so every one is a crash.
-FUZZ_SAN    := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# Every UBSan report stops the target: -fno-sanitize-recover, and halt_on_error (tests/fuzz/run_fuzz.py)
+# for signed overflow, which is built recoverable so that tests/fuzz/ubsan.supp can name a known one.
+FUZZ_SAN    := -fsanitize=address,undefined -fno-sanitize-recover=all -fsanitize-recover=signed-integer-overflow \
+               -fno-omit-frame-pointer
 FUZZ_OPT    := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
 FUZZ_INC    := -Itools -Itests/fuzz
 
@@ -31,18 +33,24 @@ FUZZ_SRCS_lcm          := tests/fuzz/fuzz_lcm.c
 FUZZ_SRCS_pil_wire     := tests/fuzz/fuzz_pil_wire.c
 FUZZ_SRCS_plant_cli    := tests/fuzz/fuzz_plant_cli.c
 
+# The objects depend on the flags: $(FZ)/flags.txt changes when they do.
+FZ_FLAGS_FILE := $(FZ)/flags.txt
+ifeq ($(filter clean,$(MAKECMDGOALS)),)
+$(shell mkdir -p $(FZ) && echo '$(FUZZ_OPT) $(FUZZ_INC)' | cmp -s - $(FZ_FLAGS_FILE) || echo '$(FUZZ_OPT) $(FUZZ_INC)' > $(FZ_FLAGS_FILE))
+endif
+
 fz_obj = $(patsubst %.c,$(FZ)/obj/%.o,$(filter %.c,$(1))) $(patsubst %.cpp,$(FZ)/obj/%.o,$(filter %.cpp,$(1)))
 
-$(FZ)/obj/tests/fuzz/%.o: tests/fuzz/%.c | deps $(LCM_GEN_H)
+$(FZ)/obj/tests/fuzz/%.o: tests/fuzz/%.c $(FZ_FLAGS_FILE) | deps $(LCM_GEN_H)
 	@mkdir -p $(@D)
 	nice $(FUZZ_CC) -std=c11 $(CWARN) $(FPFLAGS) $(FUZZ_OPT) $(CORE_INC) -Ihal -I$(LCM_GEN_DIR) -Isim $(FUZZ_INC) -MMD -MP -c $< -o $@
-$(FZ)/obj/%.o: %.c | deps $(LCM_GEN_H)
+$(FZ)/obj/%.o: %.c $(FZ_FLAGS_FILE) | deps $(LCM_GEN_H)
 	@mkdir -p $(@D)
 	nice $(FUZZ_CC) -std=c11 $(CWARN) $(FPFLAGS) $(FUZZ_OPT) $(CORE_INC) $(call outer_inc,$<) -MMD -MP -c $< -o $@
-$(FZ)/obj/gen/%.o: $(LCM_GEN_DIR)/%.c | deps
+$(FZ)/obj/gen/%.o: $(LCM_GEN_DIR)/%.c $(FZ_FLAGS_FILE) | deps
 	@mkdir -p $(@D)
 	nice $(FUZZ_CC) -std=c11 $(CWARN) -Wno-missing-prototypes -Wno-unused-parameter $(FUZZ_OPT) -I$(LCM_GEN_DIR) -c $< -o $@
-$(FZ)/obj/%.o: %.cpp | deps $(LCM_GEN_H)
+$(FZ)/obj/%.o: %.cpp $(FZ_FLAGS_FILE) | deps $(LCM_GEN_H)
 	@mkdir -p $(@D)
 	nice $(FUZZ_CXX) -std=c++17 $(CXXWARN) $(FUZZ_OPT) $(CORE_INC) -Ihal -Isim -I$(LCM_GEN_DIR) -isystem /usr/include/opencv4 -MMD -MP -c $< -o $@
 
