@@ -75,19 +75,20 @@ FUZZ_BINS += $(FZ)/bin/fuzz-$(1)
 endef
 $(foreach t,$(FUZZ_TARGETS),$(eval $(call fuzz_target_rules,$(t))))
 
-# The tools for fuzz-cli, with ASan and UBSan (no libFuzzer: they keep their own main).
+# The tools for fuzz-cli, with ASan and UBSan (no libFuzzer: they keep their own main), two
+# levels below the tree like build/bin, where lindy-run and lindy-observe find tools/*.py.
 FUZZ_CLI_TOOLS := $(TOOLS) lindy_ctl lindy_plant
 fz_cli_main = $(if $(filter lindy_plant,$(1)),$(SIM_MAIN),$(if $(filter lindy_ctl,$(1)),tools/lindy_ctl.c,tools/$(1).c))
 define fuzz_cli_rules
-$(FZ)/cli/$(subst _,-,$(1)): $(call fz_obj,$(call fz_cli_main,$(1))) $(FZ_LIBS)
+$(B)/fuzz-cli/$(subst _,-,$(1)): $(call fz_obj,$(call fz_cli_main,$(1))) $(FZ_LIBS)
 	@mkdir -p $$(@D)
 	$(FUZZ_CXX) $(FUZZ_SAN) -o $$@ $(call fz_obj,$(call fz_cli_main,$(1))) $(FZ_LINK_LIBS)
-FUZZ_CLI_BINS += $(FZ)/cli/$(subst _,-,$(1))
+FUZZ_CLI_BINS += $(B)/fuzz-cli/$(subst _,-,$(1))
 endef
 $(foreach t,$(FUZZ_CLI_TOOLS),$(eval $(call fuzz_cli_rules,$(t))))
 
 FUZZ_RUN := /usr/bin/python3 tests/fuzz/run_fuzz.py --bin $(FZ)/bin --out $(FZ) --targets '$(FUZZ_TARGETS)'
-FUZZ_CLI_RUN := /usr/bin/python3 tests/fuzz/cli_fuzz.py --bin $(FZ)/cli
+FUZZ_CLI_RUN := /usr/bin/python3 tests/fuzz/cli_fuzz.py --bin $(B)/fuzz-cli
 
 # The seeds of the lcm and pil_wire corpora (tests/fuzz/gen_seeds.c) and of the others
 # (tests/fuzz/gen_corpus.py); the output is kept in the tree, so this runs only when the
