@@ -18,6 +18,9 @@
 #include "drive/drive402.h"
 
 #define FZ_NDRV 4
+/** Operations one input runs at most: the phases come from the snapshots, so a deeper program
+ *  adds little beside its cost (a cycle runs the master and four drives). */
+#define FZ_MAX_OPS 128
 
 typedef struct {
     lindy_co_master_t m;

@@ -40,7 +40,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     b.mute = fz_u8(&in) & 0x0Fu;
     lindy_co_frame_t f;
     lindy_co_event_t ev;
-    for (int op = 0; op < 512 && fz_left(&in) > 0; op++) {
+    for (int op = 0; op < FZ_MAX_OPS && fz_left(&in) > 0; op++) {
         switch (fz_u8(&in) % 10) {
         case 0:
         case 1:

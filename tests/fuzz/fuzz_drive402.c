@@ -36,7 +36,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     lindy_drive402_t *d = &b.d[fz_u8(&in) % FZ_NDRV];
     lindy_co_frame_t f, out[LINDY_DRIVE402_MAX_TX];
     int n = 0;
-    for (int op = 0; op < 512 && fz_left(&in) > 0; op++) {
+    for (int op = 0; op < FZ_MAX_OPS && fz_left(&in) > 0; op++) {
         switch (fz_u8(&in) % 8) {
         case 0:
         case 1:
