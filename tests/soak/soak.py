@@ -62,25 +62,27 @@ def children(pid):
 
 
 def sample(run, out_dir, period_s):
-    """Samples until lindy-run exits; returns the rows [t_s, run_kb, plant_kb, ctl_kb]."""
+    """Samples until lindy-run exits; returns the rows [t_s, run_kb, plant_kb, ctl_kb], which
+    go to OUT/rss.csv as they are taken (a soak cut short still leaves its curve)."""
     rows, pids = [], {}
     t0 = time.monotonic()
     nxt = t0
-    while run.poll() is None:
-        for comm, pid in children(run.pid).items():
-            # /proc's comm is cut at 15 characters: "lindy-plant", "lindy-ctl"
-            if comm in ("lindy-plant", "lindy-ctl") and comm not in pids:
-                pids[comm] = pid
-        rows.append([round(time.monotonic() - t0, 3), rss_kb(run.pid),
-                     rss_kb(pids["lindy-plant"]) if "lindy-plant" in pids else None,
-                     rss_kb(pids["lindy-ctl"]) if "lindy-ctl" in pids else None])
-        nxt += period_s
-        time.sleep(max(0.0, nxt - time.monotonic()))
     with open(os.path.join(out_dir, "rss.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["t_s", "run_kb", "plant_kb", "ctl_kb"])
-        for r in rows:
+        while run.poll() is None:
+            for comm, pid in children(run.pid).items():
+                # /proc's comm is cut at 15 characters: "lindy-plant", "lindy-ctl"
+                if comm in ("lindy-plant", "lindy-ctl") and comm not in pids:
+                    pids[comm] = pid
+            r = [round(time.monotonic() - t0, 3), rss_kb(run.pid),
+                 rss_kb(pids["lindy-plant"]) if "lindy-plant" in pids else None,
+                 rss_kb(pids["lindy-ctl"]) if "lindy-ctl" in pids else None]
+            rows.append(r)
             w.writerow(["" if v is None else v for v in r])
+            f.flush()
+            nxt += period_s
+            time.sleep(max(0.0, nxt - time.monotonic()))
     return rows
 
 
