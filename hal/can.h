@@ -236,4 +236,15 @@ int64_t lindy_can_rx_time_us(int64_t tv_sec, int64_t tv_usec);
 int lindy_can_recv_dgram(int fd, void *buf, size_t len, lindy_can_stats_t *st, size_t *n, int *truncated,
                          int64_t *t_us);
 
+/** Decodes one loopback datagram d[0..n) (the layout above) received with
+ *  MSG_TRUNC set or not; own_sender is the receiving node's sender id. The
+ *  loopback backend's receive path, exposed as a pure function for tests and
+ *  fuzzing. Returns 0 with *f set (t_us 0), 1 for the node's own frame, or
+ *  for a malformed datagram its reason, < 0 (*f untouched but for 0). */
+#define LINDY_CAN_LB_BAD_SIZE (-1)   /**< wrong size or truncated (rx_bad_size) */
+#define LINDY_CAN_LB_BAD_HEADER (-2) /**< another magic or version (rx_bad_header) */
+#define LINDY_CAN_LB_BAD_FRAME (-3)  /**< the frame fails lindy_can_frame_check() (rx_bad_frame) */
+int lindy_can_loopback_decode(const uint8_t own_sender[8], const uint8_t *d, size_t n, int truncated,
+                              lindy_can_frame_t *f);
+
 #endif

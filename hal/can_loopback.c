@@ -211,27 +211,18 @@ static int lb_send(struct lindy_can_port *p, const lindy_can_frame_t *f)
     return LINDY_CAN_EIO;
 }
 
-/* 0 = valid frame in *f, 1 = own frame, or a malformed datagram counted by its reason: -1. */
-static int lb_decode(const struct lindy_can_port *p, const uint8_t *d, ssize_t n, int truncated, lindy_can_frame_t *f)
+int lindy_can_loopback_decode(const uint8_t own_sender[8], const uint8_t *d, size_t n, int truncated,
+                              lindy_can_frame_t *f)
 {
-    if (n != LINDY_CAN_LOOPBACK_DGRAM || truncated) {
-        p->st->rx_bad_size++;
-        return -1;
-    }
-    if (d[0] != LB_MAGIC0 || d[1] != LB_MAGIC1 || d[2] != LB_MAGIC2 || d[3] != LB_VERSION) {
-        p->st->rx_bad_header++;
-        return -1;
-    }
-    if (memcmp(d + LB_OFF_SENDER, p->sender, 8) == 0) return 1;
+    if (n != LINDY_CAN_LOOPBACK_DGRAM || truncated) return LINDY_CAN_LB_BAD_SIZE;
+    if (d[0] != LB_MAGIC0 || d[1] != LB_MAGIC1 || d[2] != LB_MAGIC2 || d[3] != LB_VERSION) return LINDY_CAN_LB_BAD_HEADER;
+    if (memcmp(d + LB_OFF_SENDER, own_sender, 8) == 0) return 1;
     lindy_can_frame_t g;
     memset(&g, 0, sizeof g);
     g.id = (uint32_t)d[LB_OFF_ID] | (uint32_t)d[LB_OFF_ID + 1] << 8 | (uint32_t)d[LB_OFF_ID + 2] << 16 |
            (uint32_t)d[LB_OFF_ID + 3] << 24;
     g.dlc = d[LB_OFF_DLC];
-    if (lindy_can_frame_check(&g) != 0) {
-        p->st->rx_bad_frame++;
-        return -1;
-    }
+    if (lindy_can_frame_check(&g) != 0) return LINDY_CAN_LB_BAD_FRAME;
     if (!(g.id & LINDY_CAN_RTR_FLAG)) memcpy(g.data, d + LB_OFF_DATA, g.dlc);
     *f = g;
     return 0;
@@ -248,12 +239,16 @@ static int lb_recv(struct lindy_can_port *p, lindy_can_frame_t *f)
         const int rr = lindy_can_recv_dgram(p->fd, d, sizeof d, p->st, &n, &trunc, &t_us);
         if (rr == 1) continue;
         if (rr < 0) return rr;
-        int r = lb_decode(p, d, (ssize_t)n, trunc, f);
+        int r = lindy_can_loopback_decode(p->sender, d, n, trunc, f);
         if (r == 1) {
             p->st->rx_own++;
             continue;
         }
         if (r < 0) {
+            /* counted by its reason; rx_malformed is their sum */
+            if (r == LINDY_CAN_LB_BAD_SIZE) p->st->rx_bad_size++;
+            else if (r == LINDY_CAN_LB_BAD_HEADER) p->st->rx_bad_header++;
+            else p->st->rx_bad_frame++;
             p->st->rx_malformed++;
             continue;
         }

@@ -233,9 +233,11 @@ void lindy_lcm_rx_note_seq(lindy_lcm_rx_stats_t *stats, int64_t seq)
     } else if (seq < stats->last_seq) {
         stats->out_of_order++;
     } else {
-        if (seq - stats->last_seq > 1) {
+        /* in uint64_t: seq > last_seq, but their difference can exceed INT64_MAX (a forged seq) */
+        const uint64_t step = (uint64_t)seq - (uint64_t)stats->last_seq;
+        if (step > 1) {
             stats->gaps++;
-            stats->lost += (uint64_t)(seq - stats->last_seq - 1);
+            stats->lost += step - 1;
         }
         stats->last_seq = seq;
     }
