@@ -6,8 +6,9 @@
  * is a public function:
  *   roi_frame_t  lindy_roicam_accept() (hal/camera/roi_camera.h), with four
  *                requests pending, as the controller's camera driver has
- *   rig_io_t     lindy_ctl_on_rig() (tools/ctl/ctl_app.h), the controller's
- *                handler
+ *   rig_io_t,    lindy-ctl's own subscriptions with their checks
+ *   ground_truth_t (lindy_ctl_rx_subscribe(), tools/ctl/ctl_app.h) on the same link,
+ *                as in a lockstep run at cycle 0
  *   the others   decode and sequence counting only: their handlers
  *                (ground_truth_t and ctl_telemetry_t in lindy-run,
  *                roi_request_t and sim_ack_t in lindy-plant, sim_tick_t and
@@ -81,8 +82,11 @@ static void open_link(void)
     rc |= lindy_lcm_subscribe_roi_request(&g_link, &g_sub[T_REQ], NULL, &g_req, NULL, NULL);
     rc |= lindy_lcm_subscribe_roi_frame(&g_link, &g_sub[T_FRAME], NULL, &g_frame, on_frame, NULL);
     rc |= lindy_lcm_subscribe_ctl_telemetry(&g_link, &g_sub[T_TEL], NULL, &g_tel, NULL, NULL);
-    rc |= lindy_lcm_subscribe_rig_io(&g_link, &g_sub[T_RIG], NULL, &g_rig, lindy_ctl_on_rig, &g_app);
+    rc |= lindy_lcm_subscribe_rig_io(&g_link, &g_sub[T_RIG], NULL, &g_rig, NULL, NULL);
     if (rc != 0) abort();
+    /* the controller's own receivers, with their checks, on a link of its own on the same bus */
+    if (lindy_lcm_open(&g_app.link, "memq://", err, sizeof err) != LINDY_LCM_OK || lindy_ctl_rx_subscribe(&g_app) != 0)
+        abort();
     g_hash[T_GT] = __lindy_ground_truth_t_get_hash();
     g_hash[T_TICK] = __lindy_sim_tick_t_get_hash();
     g_hash[T_ACK] = __lindy_sim_ack_t_get_hash();
@@ -104,8 +108,10 @@ static void reset_receivers(void)
         if (lindy_roicam_request(&g_cam, g_now_us, win[k][0], win[k][1], win[k][2], win[k][3], 0, 500, k, &rq) <= 0)
             abort();
     g_app.rig_seq = -1;
+    g_app.gt_seq = -1;
     g_app.rig_fresh = 0;
-    g_app.rig_received = g_app.rig_rejected = 0;
+    lindy_lcm_rx_reset(&g_app.rig_sub.stats);
+    lindy_lcm_rx_reset(&g_app.gt_sub.stats);
     memset(&g_app.rig, 0, sizeof g_app.rig);
 }
 
@@ -129,6 +135,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             for (int i = 0; i < 8; i++) g_buf[i] = (uint8_t)((uint64_t)g_hash[t] >> (56 - 8 * i));
         if (lcm_publish(g_link.lcm, k_channel[t], g_buf, (unsigned)len) != 0) abort();
         if (lindy_lcm_handle(&g_link, 0) < 0) abort();
+        if (t == T_RIG || t == T_GT) {
+            /* memq is per link: the controller's receivers get the same bytes on theirs */
+            if (lcm_publish(g_app.link.lcm, k_channel[t], g_buf, (unsigned)len) != 0) abort();
+            if (lindy_lcm_handle(&g_app.link, 0) < 0) abort();
+        }
         g_now_us += 2000;
         (void)lindy_roicam_expire(&g_cam, g_now_us);
     }
