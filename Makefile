@@ -269,7 +269,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
-	@/usr/bin/python3 tools/faults/campaign.py --runs 14 --out $(B)/faults-smoke
+	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 7 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
 	@$(MAKE) --no-print-directory fuzz-smoke

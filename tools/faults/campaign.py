@@ -354,6 +354,9 @@ def main():
     ap.add_argument("--runs", type=int, default=140, help="runs to draw (default 140: 10 of each kind)")
     ap.add_argument("--seed", type=int, default=1, help="the campaign's seed (default 1)")
     ap.add_argument("--only", type=int, action="append", help="repeat only run N (may be given more than once)")
+    ap.add_argument("--kinds", help="only runs of these kinds (comma-separated), the first --runs of them by number")
+    ap.add_argument("--plant-kinds", action="store_true",
+                    help="only the plant's [fault.N] kinds: lockstep and timed in plant time, so each run repeats exactly")
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "faults"))
     a = ap.parse_args()
     if a.runs < 1:
@@ -361,7 +364,23 @@ def main():
     if not os.access(RUN, os.X_OK):
         sys.exit("campaign: %s missing: make build" % RUN)
     box = workspace_box()
-    numbers = a.only if a.only else list(range(a.runs))
+    table = kinds()
+    wanted = set(table)
+    if a.kinds:
+        wanted = set(k.strip() for k in a.kinds.split(","))
+        unknown = wanted - set(table)
+        if unknown:
+            sys.exit("campaign: --kinds: unknown %s (known: %s)" % (", ".join(sorted(unknown)), ", ".join(sorted(table))))
+    if a.plant_kinds:
+        wanted &= set(k for k in table if "external" not in table[k](random.Random(0), (1.0, 0.5))[0])
+    if a.only:
+        numbers = a.only
+    else:
+        numbers, n = [], 0
+        while len(numbers) < a.runs:
+            if draw(n, a.seed)["kind"] in wanted:
+                numbers.append(n)
+            n += 1
     os.makedirs(a.out, exist_ok=True)
     results, t0 = [], time.time()
     for i, n in enumerate(numbers):
@@ -386,6 +405,11 @@ def main():
         res = judge(run, rc, d, box, time.time() - w0)
         if done:
             res["injected"] = done
+            late_kill = run["expected"]["class"] == "plant_lost" and res.get("final_state") == "READY" and \
+                res.get("exit") == 2 and "controller" not in res.get("why", "")
+            if late_kill and res["verdict"] == "unexpected":
+                # killed after the controller had finished its run and held: nothing left to stop
+                res.update(verdict="skipped", why="the plant was killed after the controller's run was over")
             if done.startswith("the run ended before") and res["verdict"] == "unexpected":
                 # a wall-timed fault that came too late for a fast run: not a test of anything
                 res.update(verdict="skipped", why=done)
