@@ -80,16 +80,8 @@ static void bus_init(fz_bus_t *b)
     for (int j = 0; j < FZ_NDRV; j++)
         if (lindy_drive402_init(&b->d[j], (uint8_t)(j + 1), &p->leg[j].act, &dc) != 0) die("drive init", b);
     lindy_co_master_opts_t o;
-    lindy_co_master_opts_default(&o);
-    o.n_nodes = FZ_NDRV;
-    for (int i = 0; i < FZ_NDRV; i++) {
-        o.node[i].id = (uint8_t)(i + 1);
-        o.node[i].gear_ratio = p->leg[i].act.gear_ratio;
-        o.node[i].counts_per_rev = p->leg[i].act.encoder_counts;
-    }
-    o.rpdo_timeout_ms = LINDY_CTL_RPDO_TIMEOUT_MS;
-    o.stale_limit = LINDY_CTL_STALE_LIMIT;
-    o.enable_hold_syncs = LINDY_CTL_WARMUP_SYNCS;
+    lindy_ctl_drives_master_opts(p, &o); /* lindy-ctl's own (FZ_NDRV is the Quattro's nleg) */
+    if (o.n_nodes != FZ_NDRV) die("master options", b);
     if (lindy_co_master_init(&b->m, &o) != 0) die("master init", b);
 }
 

@@ -15,6 +15,20 @@ static double mono_ms(void)
     return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
 }
 
+void lindy_ctl_drives_master_opts(const lindy_robot_params_t *p, lindy_co_master_opts_t *o)
+{
+    lindy_co_master_opts_default(o);
+    o->n_nodes = p->nleg;
+    for (int i = 0; i < p->nleg; i++) {
+        o->node[i].id = (uint8_t)(i + 1);
+        o->node[i].gear_ratio = p->leg[i].act.gear_ratio;
+        o->node[i].counts_per_rev = p->leg[i].act.encoder_counts;
+    }
+    o->rpdo_timeout_ms = LINDY_CTL_RPDO_TIMEOUT_MS;
+    o->stale_limit = LINDY_CTL_STALE_LIMIT;
+    o->enable_hold_syncs = LINDY_CTL_WARMUP_SYNCS;
+}
+
 int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_robot_params_t *p, char *err,
                           size_t errsz)
 {
@@ -24,16 +38,7 @@ int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_ro
         return -1;
     }
     lindy_co_master_opts_t o;
-    lindy_co_master_opts_default(&o);
-    o.n_nodes = p->nleg;
-    for (int i = 0; i < p->nleg; i++) {
-        o.node[i].id = (uint8_t)(i + 1);
-        o.node[i].gear_ratio = p->leg[i].act.gear_ratio;
-        o.node[i].counts_per_rev = p->leg[i].act.encoder_counts;
-    }
-    o.rpdo_timeout_ms = LINDY_CTL_RPDO_TIMEOUT_MS;
-    o.stale_limit = LINDY_CTL_STALE_LIMIT;
-    o.enable_hold_syncs = LINDY_CTL_WARMUP_SYNCS;
+    lindy_ctl_drives_master_opts(p, &o);
     const char *what = NULL;
     if (lindy_co_master_opts_check(&o, &what) != 0 || lindy_co_master_init(&d->m, &o) != 0) {
         snprintf(err, errsz, "CiA 402 master options: %s", what ? what : "rejected");

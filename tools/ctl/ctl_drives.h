@@ -38,6 +38,10 @@ typedef struct {
 } lindy_ctl_drives_t;
 
 /** Opens the bus and sets up the master for the robot's motors (node ids 1..n). 0 or -1 with err. */
+/** The master's options lindy-ctl runs with for robot p: one node a leg, ids 1.., the drives'
+ *  gear and encoder, the RPDO timer, the stale limit and the warm-up (LINDY_CTL_*). */
+void lindy_ctl_drives_master_opts(const lindy_robot_params_t *p, lindy_co_master_opts_t *o);
+
 int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_robot_params_t *p, char *err,
                           size_t errsz);
 
