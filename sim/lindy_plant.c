@@ -8,9 +8,9 @@
  *      (lockstep), or of the latest ack (realtime); playback computes them
  *      in-process from the state at t_k, the stub from ground truth k-1.
  *      With source can the emulated drives (sim/drive_bus.h) give them: in
- *      lockstep the plant serves the bus (SDO, NMT) without advancing until
- *      the master's SYNC k, whose TPDOs carry the state at t_k; in realtime
- *      it takes what the bus has at t_k. The drive torques are then
+ *      lockstep and sync the plant serves the bus (SDO, NMT) without advancing
+ *      until the master's SYNC k, whose TPDOs carry the state at t_k; in
+ *      realtime it takes what the bus has at t_k. The drive torques are then
  *      evaluated at every physics step, since the drives' torque lag
  *      (0.2 ms) is shorter than the period;
  *   2. ground truth k: the state at t_k with those torques acting, published
@@ -19,7 +19,8 @@
  *   3. period / dt physics steps.
  * With the camera on (--camera on), ROI requests are taken whenever LCM is
  * handled: during the tick/ack wait (lcm source) or once at the start of the
- * period (other sources), so a request arrives at plant time t_k. The camera
+ * period (other sources), so a request arrives at plant time t_k; only in
+ * lockstep does the plant wait for a request it expects. The camera
  * is ticked at the period start and after every physics step, and publishes
  * each frame on LINDY_ROI_FRAME at the first step at or after its exposure
  * end plus transfer time (sim/camera_link.h), all in sim time.
@@ -312,7 +313,9 @@ static int cam_tick(lindy_plant_run_t *r)
  * window every cycle (its requests stamped with its cycle time) sent the one of cycle
  * k - 1 before the SYNC that starts period k; LCM gives no ordering against the CAN bus,
  * so in lockstep the plant waits for that request (bounded by ROI_WAIT_S) before
- * stepping, and the exposures never depend on which transport was faster. */
+ * stepping, and the exposures never depend on which transport was faster. In sync mode
+ * (real time) the mechanism does not wait for the camera's client: a late request is
+ * exposed late, and the SYNC after it is answered on time. */
 #define ROI_WAIT_S 1.0
 static int cam_receive(lindy_plant_run_t *r, long k)
 {

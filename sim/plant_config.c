@@ -23,7 +23,7 @@ typedef enum {
     K_SEED,     /* unsigned 64-bit integer */
     K_STR,      /* string up to LINDY_PLANT_CFG_STR */
     K_ROBOT,    /* parameter-set name */
-    K_MODE,     /* lockstep | realtime */
+    K_MODE,     /* lockstep | realtime | sync */
     K_SOURCE,   /* lcm | playback | stub */
     K_ONOFF,    /* off | on */
     K_NAME,     /* free text the plant does not use, at most LINDY_CFG_NAME_MAX characters */
@@ -155,9 +155,9 @@ static int set_str(lindy_plant_config_t *c, const key_def_t *k, const char *v, c
 
 static int set_enum(lindy_plant_config_t *c, const key_def_t *k, const char *v, char *err, size_t errsz)
 {
-    static const char *const modes[] = { "lockstep", "realtime" }, *const srcs[] = { "lcm", "playback", "stub", "can" };
+    static const char *const modes[] = { "lockstep", "realtime", "sync" }, *const srcs[] = { "lcm", "playback", "stub", "can" };
     const char *const *list = k->kind == K_MODE ? modes : srcs;
-    int n = k->kind == K_MODE ? 2 : 4;
+    int n = k->kind == K_MODE ? 3 : 4;
     int i = choice(v, list, n);
     if (i < 0) {
         char all[128];
@@ -286,6 +286,9 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
     double n = round(LINDY_PERIOD_S / c->dt_s);
     if (n < 1 || fabs(n * c->dt_s - LINDY_PERIOD_S) > 1e-12)
         return lindy_cfg_fail(err, errsz, "[plant] dt_s = %g: must divide the control period %g s", c->dt_s, LINDY_PERIOD_S);
+    if (c->mode == LINDY_PLANT_SYNC && c->source != LINDY_PLANT_SRC_CAN)
+        return lindy_cfg_fail(err, errsz, "[plant] mode = sync: the master's SYNC paces the plant, so source = can only "
+                                          "(source is %s)", lindy_plant_src_name(c->source));
     if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return lindy_cfg_fail(err, errsz, "[fault.N]: bad fault count");
     for (int i = 0; i < c->nfaults; i++) {
         int key;
@@ -486,7 +489,9 @@ void lindy_plant_config_usage(const char *prg)
             "the ground truth on LCM.\n\n"
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
             "      --robot NAME         quattro\n"
-            "      --mode MODE          lockstep (as fast as possible) | realtime (paced to the wall clock)\n"
+            "      --mode MODE          lockstep (as fast as possible, every input awaited) | sync (source can: each\n"
+            "                           period starts at the master's SYNC, nothing else is awaited) | realtime\n"
+            "                           (paced to the plant's own wall clock)\n"
             "      --source SRC         lcm (tick/ack handshake) | playback (plays the [trajectory]) | stub (holds home)\n"
             "                           | can (CiA 402 drives; in lockstep each SYNC starts a period)\n"
             "      --traj NAME          the thesis motion square | circle | halfcircle | hold instead of the\n"
@@ -508,7 +513,10 @@ void lindy_plant_config_usage(const char *prg)
             prg);
 }
 
-const char *lindy_plant_mode_name(lindy_plant_mode_t m) { return m == LINDY_PLANT_REALTIME ? "realtime" : "lockstep"; }
+const char *lindy_plant_mode_name(lindy_plant_mode_t m)
+{
+    return m == LINDY_PLANT_REALTIME ? "realtime" : m == LINDY_PLANT_SYNC ? "sync" : "lockstep";
+}
 
 const char *lindy_plant_src_name(lindy_plant_src_t s)
 {

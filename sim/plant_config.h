@@ -30,7 +30,11 @@
  *              ee_noise_deg = 0.01 [0, 10], the end-effector sensor's uniform noise on
  *              position and angle (the plant's sensor, published on LINDY_RIG_IO).
  *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
- *              mode = lockstep | realtime
+ *              mode = lockstep | sync | realtime: lockstep steps as fast as the inputs come,
+ *              waiting for each (the tick's ack, the SYNC, the camera request); sync, with
+ *              source can only, starts each period at the master's SYNC and waits for
+ *              nothing else, as a real rig does (lindy-run --realtime); realtime paces the
+ *              periods to the plant's own wall clock
  *              source = lcm | playback | stub | can (the emulated CiA 402 drives,
                        sim/drive_bus.h; in lockstep the master's SYNC starts each period)
               can_bus = auto | loopback[:GROUP:PORT] | socketcan:IF (hal/can.h), source can
@@ -65,7 +69,7 @@
 #define LINDY_PLANT_CFG_STR 256          /**< longest string value, NUL included */
 #define LINDY_PLANT_DURATION_MAX_S 86400.0 /**< --duration: the plant alone keeps nothing of a run in memory */
 
-typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME } lindy_plant_mode_t;
+typedef enum { LINDY_PLANT_LOCKSTEP = 0, LINDY_PLANT_REALTIME, LINDY_PLANT_SYNC } lindy_plant_mode_t;
 typedef enum { LINDY_PLANT_SRC_LCM = 0, LINDY_PLANT_SRC_PLAYBACK, LINDY_PLANT_SRC_STUB, LINDY_PLANT_SRC_CAN } lindy_plant_src_t;
 
 typedef struct {

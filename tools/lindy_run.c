@@ -217,8 +217,10 @@ static int start_processes(runner_t *r, const char *dir)
     /* The controller boots, enables and settles before its duration_s starts: give the plant room. */
     snprintf(dur, sizeof dur, "%.3f", plant_run_s(r));
     /* The plant computes each period when the controller's SYNC starts it, as the drives answer
-     * the SYNC: in real time the controller's absolute 2 ms timer paces both processes. */
-    const char *mode = "lockstep";
+     * the SYNC: in real time the controller's absolute 2 ms timer paces both processes, and the
+     * plant waits for nothing else (mode sync: a late camera request must not hold up the
+     * mechanism and with it the drives' answer to the next SYNC). */
+    const char *mode = r->o.realtime ? "sync" : "lockstep";
     /* Real time: the plant answers every SYNC within the cycle, so it is as much a part of the
      * loop as the controller: both at SCHED_FIFO, each on a CPU of its own where there are two
      * (the controller on CPU_CTL, the plant on CPU_PLANT); this runner only records. */

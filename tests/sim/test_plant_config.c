@@ -220,11 +220,35 @@ static void test_trajectory_keys(void **state)
 static void test_bad_enum(void **state)
 {
     (void)state;
-    expect_load_error("[plant]\nmode = fast\n", "[plant] mode", "lockstep | realtime", NULL);
+    expect_load_error("[plant]\nmode = fast\n", "[plant] mode", "lockstep | realtime | sync", NULL);
     expect_load_error("[plant]\nsource = drives\n", "[plant] source", "lcm | playback | stub | can", NULL);
     expect_load_error("[trajectory]\ntype = spiral\n", "[trajectory] type", "lissajous", NULL);
     expect_load_error("[scenario]\nrobot = hexa\n", "[scenario] robot", "quattro", NULL);
     expect_load_error("[plant]\nlcm_url =\n", "[plant] lcm_url", "non-empty", NULL);
+}
+
+/* sync: the master's SYNC paces the plant, which only the CAN source has */
+static void test_sync_mode(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    if (lindy_plant_config_load_string(&c, "[plant]\nmode = sync\nsource = can\n", "t.ini", err, sizeof err))
+        fail_msg("%s", err);
+    assert_int_equal(c.mode, LINDY_PLANT_SYNC);
+    assert_string_equal(lindy_plant_mode_name(c.mode), "sync");
+    assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    static const char *const others[] = { "lcm", "playback", "stub" };
+    for (int i = 0; i < 3; i++) {
+        char text[96];
+        snprintf(text, sizeof text, "[plant]\nmode = sync\nsource = %s\n", others[i]);
+        lindy_plant_config_defaults(&c);
+        if (lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err)) fail_msg("%s", err);
+        assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
+        assert_non_null(strstr(err, "mode = sync"));
+        assert_non_null(strstr(err, others[i]));
+    }
 }
 
 static void test_syntax_error(void **state)
@@ -555,7 +579,8 @@ int main(void)
         cmocka_unit_test(test_unknown_section),  cmocka_unit_test(test_unknown_key),
         cmocka_unit_test(test_bad_number),       cmocka_unit_test(test_out_of_range),
         cmocka_unit_test(test_trajectory_keys),  cmocka_unit_test(test_trajectory_reach),
-        cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_syntax_error),
+        cmocka_unit_test(test_bad_enum),         cmocka_unit_test(test_sync_mode),
+        cmocka_unit_test(test_syntax_error),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_cli_overrides),
         cmocka_unit_test(test_cli_errors),       cmocka_unit_test(test_fault_sections),
         cmocka_unit_test(test_fault_bad_values), cmocka_unit_test(test_fault_bad_structure),

@@ -67,7 +67,8 @@ int lindy_observe_config_check(const lindy_observe_config_t *c, char *err, size_
         return lindy_cfg_fail(err, errsz, "[plant] source = %s: lindy-observe moves the plant itself (playback only)",
                               lindy_plant_src_name(c->plant.source));
     if (c->plant.mode != LINDY_PLANT_LOCKSTEP)
-        return lindy_cfg_fail(err, errsz, "[plant] mode = realtime: lindy-observe runs in lockstep only");
+        return lindy_cfg_fail(err, errsz, "[plant] mode = %s: lindy-observe runs in lockstep only",
+                              lindy_plant_mode_name(c->plant.mode));
     if (lindy_plant_config_check(&c->plant, err, errsz)) return -1;
     return lindy_conf_observer_check(&c->ob, err, errsz);
 }
