@@ -9,7 +9,9 @@
  *      in-process from the state at t_k, the stub from ground truth k-1.
  *      With source can the emulated drives (sim/drive_bus.h) give them: in
  *      lockstep and sync the plant serves the bus (SDO, NMT) without advancing
- *      until the master's SYNC k, whose TPDOs carry the state at t_k; in
+ *      until the master's SYNC k, whose TPDOs carry the state at t_k (in
+ *      sync mode, once the master has been silent for SYNC_LOST_MS, the
+ *      periods run by the plant's own clock until a SYNC comes again); in
  *      realtime it takes what the bus has at t_k. The drive torques are then
  *      evaluated at every physics step, since the drives' torque lag
  *      (0.2 ms) is shorter than the period;
@@ -226,6 +228,20 @@ static void can_torque(lindy_plant_run_t *r, int64_t t_us)
     }
 }
 
+/* Sync mode: a master silent for this long (wall time since its last SYNC, well above the
+ * host's 2.5-4 ms wake-up spikes) is gone or stalled. The mechanism does not wait for it: the
+ * plant runs on by its own clock, first catching up the periods it stood still, so that the
+ * drives' own timers (RPDO event timer, heartbeat consumer) see the silence as real drives do. */
+#define SYNC_LOST_MS 10.0
+
+/* When the sync-mode plant runs period k without a SYNC (0 while it waits for one): once the
+ * master has been silent for SYNC_LOST_MS, each period on the grid of its last SYNC. */
+static double free_run_due(const lindy_plant_run_t *r)
+{
+    if (r->cfg.mode != LINDY_PLANT_SYNC || r->bus->st.syncs == 0) return 0.0;
+    return r->free_run ? r->free_wall_s + LINDY_PERIOD_S : r->sync_wall_s + 1e-3 * SYNC_LOST_MS;
+}
+
 /* The SYNC is the lockstep tick: the plant answers SDO and NMT while it
  * waits, so the master's set-up happens at a standing plant. */
 static int can_source(lindy_plant_run_t *r, long k)
@@ -235,24 +251,39 @@ static int can_source(lindy_plant_run_t *r, long k)
     int64_t now = period_start_us(k);
     lindy_faults_drives(&g_faults, r->bus->drv, r->bus->n, now);
     if (lindy_drive_bus_tick(r->bus, now, s.q, s.qd)) return failf(r, "drive bus", "tick failed");
-    double start = mono_s();
+    const double start = mono_s();
     for (;;) {
         int rc = lindy_drive_bus_poll(r->bus, now, s.q, s.qd);
         if (rc < 0) return failf(r, "drive bus", "poll failed");
-        if (rc == 1 || g_stop) break;
+        if (rc == 1) {
+            r->sync_wall_s = mono_s();
+            r->free_run = 0;
+            break;
+        }
+        if (g_stop) break;
         if (r->cfg.mode == LINDY_PLANT_REALTIME) {
             if (k > 0) r->st.sync_missed++;
             break;
         }
-        double left = r->cfg.ack_timeout_s - (mono_s() - start);
+        const double t = mono_s(), due = free_run_due(r);
+        if (due > 0 && t >= due) {
+            r->free_wall_s = r->free_run ? due : r->sync_wall_s + LINDY_PERIOD_S;
+            r->free_run = 1;
+            r->st.sync_lost_periods++;
+            break;
+        }
+        /* the bound runs from the last SYNC once there was one: periods run without it do not extend it */
+        const double left = r->cfg.ack_timeout_s - (t - (due > 0 ? r->sync_wall_s : start));
         if (left <= 0) {
             r->st.sync_timeouts++;
             snprintf(r->err, sizeof r->err, "no SYNC for period %ld within %g s (is a CiA 402 master on %s?)", k,
                      r->cfg.ack_timeout_s, lindy_can_name(r->bus->can));
             return -1;
         }
+        const double wait = due > 0 && due - t < left ? due - t : left;
         struct pollfd pfd = { .fd = lindy_drive_bus_fd(r->bus), .events = POLLIN };
-        if (poll(&pfd, 1, (int)ceil(left * 1e3)) < 0 && errno != EINTR) return failf(r, "CAN poll", strerror(errno));
+        const struct timespec ts = { (time_t)wait, (long)((wait - floor(wait)) * 1e9) };
+        if (ppoll(&pfd, 1, &ts, NULL) < 0 && errno != EINTR) return failf(r, "CAN poll", strerror(errno));
     }
     can_torque(r, now);
     return 0;

@@ -33,7 +33,9 @@
  *              mode = lockstep | sync | realtime: lockstep steps as fast as the inputs come,
  *              waiting for each (the tick's ack, the SYNC, the camera request); sync, with
  *              source can only, starts each period at the master's SYNC and waits for
- *              nothing else, as a real rig does (lindy-run --realtime); realtime paces the
+ *              nothing else, as a real rig does (lindy-run --realtime), and runs on by
+ *              its own clock while the master is silent (sim/lindy_plant.c
+ *              SYNC_LOST_MS); realtime paces the
  *              periods to the plant's own wall clock
  *              source = lcm | playback | stub | can (the emulated CiA 402 drives,
                        sim/drive_bus.h; in lockstep the master's SYNC starts each period)

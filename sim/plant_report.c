@@ -48,12 +48,14 @@ void lindy_plant_summary(const lindy_plant_run_t *r, const lindy_faults_t *fault
         fprintf(stderr,
                 "  CAN %s: rx %llu, tx %llu (failed %llu), dropped %llu, rx errors %llu, SYNCs %llu, "
                 "fault-dropped rx %llu, tx %llu\n"
-                "  SYNC timeouts %llu, realtime periods without SYNC %llu, bus load last %.1f %%, max %.1f %%\n",
+                "  SYNC timeouts %llu, realtime periods without SYNC %llu, sync-mode periods run with the master "
+                "silent %llu, bus load last %.1f %%, max %.1f %%\n",
                 lindy_can_name(b->can), (unsigned long long)b->st.rx, (unsigned long long)b->st.tx,
                 (unsigned long long)b->st.tx_failed, (unsigned long long)b->st.rx_dropped,
                 (unsigned long long)b->st.rx_errors, (unsigned long long)b->st.syncs,
                 (unsigned long long)b->st.rx_filtered, (unsigned long long)b->st.tx_filtered,
-                (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed, 100.0 * b->load_last,
+                (unsigned long long)s->sync_timeouts, (unsigned long long)s->sync_missed,
+                (unsigned long long)s->sync_lost_periods, 100.0 * b->load_last,
                 100.0 * b->load_max);
         lindy_drive_bus_print(b, stderr);
     }

@@ -32,6 +32,7 @@ typedef struct {
     double rt_late_max_s;
     uint64_t sync_timeouts;  /* lockstep waits for a SYNC that ran out */
     uint64_t sync_missed;    /* realtime periods without a SYNC */
+    uint64_t sync_lost_periods; /* sync mode: periods run by the plant's clock, the master silent */
 } lindy_plant_run_stats_t;
 
 typedef struct {
@@ -56,6 +57,9 @@ typedef struct {
     int cam_rc;                     /* first failed frame publish, 0 while none */
     int brake_on[NLEG];             /* holding brakes (source can) */
     double brake_q[NLEG];
+    double sync_wall_s;             /* sync mode: wall time of the last SYNC */
+    double free_wall_s;             /* sync mode: wall start of the period run without a SYNC */
+    int free_run;                   /* sync mode: 1 while the master is silent (free_run_due()) */
     int64_t roi_last_sent_us;       /* timestamp_us of the newest request accepted, -1 before the first */
     int64_t roi_last_seq;           /* seq of the newest request accepted, 0 before the first */
     uint64_t roi_waits, roi_wait_timeouts;

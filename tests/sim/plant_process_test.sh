@@ -7,7 +7,11 @@
 #   (c) bad command line and config rejected with exit 1 and a message;
 #   (d) realtime mode with the stub source reports its overruns;
 #   (e) the CAN source against lindy-cia402-master on a loopback CAN bus,
-#       twice, with identical logs (the SYNC as the lockstep tick).
+#       twice, with identical logs (the SYNC as the lockstep tick);
+#   (g) sync mode with the master killed (kill -9) while its drives produce
+#       torque: the plant runs on by its own clock and each drive's RPDO
+#       event timer stops it, as on a rig; a SYNC-timed plant would stand
+#       still until its SYNC timeout instead.
 # Every process runs under `timeout`; background processes die with the script.
 # Usage: bash tests/sim/plant_process_test.sh   (from the repository root, after make build)
 set -u
@@ -221,6 +225,29 @@ then
     ok "camera: full-frame picture with silhouettes on back light"
 else
     ko "camera: full-frame picture" "$DIR/shot.err"
+fi
+
+#---------------------------------------------------------------- (g) sync mode, master gone
+# 1 s of plant time; the master is killed 0.5 s of wall time after it started (during its
+# torque cycles). The plant must complete all 500 periods within the 2 s SYNC bound counted from
+# the master's last SYNC, run the periods after it on its own clock, at wall speed, and every
+# drive must have left operation by its RPDO event timer.
+"$MASTER" --can-bus "$CANBUS" --cycles 100000 --realtime --quiet >"$DIR/G.master" 2>&1 &
+gm=$!
+bg_pids+=("$gm")
+$TMO "$PLANT" --source can --mode sync --can-bus "$CANBUS" --duration 1.0 --ack-timeout 2 --lcm-url "$URL" >"$DIR/G.out" 2>&1 &
+gp=$!
+sleep 0.5
+{ kill -9 "$gm"; wait "$gm"; } 2>/dev/null
+wait "$gp"; rc=$?
+silent=$(sed -n 's/.*periods run with the master silent \([0-9]*\),.*/\1/p' "$DIR/G.out")
+wall=$(sed -n 's/.*wall time \([0-9.]*\) s.*/\1/p' "$DIR/G.out")
+timeouts=$(grep -c "RPDO timeouts 1," "$DIR/G.out")
+if [ "$rc" -eq 0 ] && grep -q "mode sync" "$DIR/G.out" && grep -q "periods 500," "$DIR/G.out" && [ "$timeouts" -eq 4 ] &&
+    awk -v n="$silent" -v w="$wall" 'BEGIN { exit !(n != "" && n >= 100 && n < 500 && w != "" && w >= 0.002 * n) }'; then
+    ok "sync: master killed, $silent periods on the plant's clock ($wall s of wall time), every drive stopped by its RPDO timer"
+else
+    ko "sync: master killed: the plant must run on and the drives stop by their RPDO timers (exit $rc)" "$DIR/G.out"
 fi
 
 echo "plant-process: $pass passed, $fail failed"

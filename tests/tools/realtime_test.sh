@@ -2,11 +2,13 @@
 # lindy-run --realtime: a stalled controller must still stop the robot, and a
 # host that passes the pre-flight check must hold the 2 ms cycle.
 #  - stall: lindy-ctl is stopped (SIGSTOP) for 60 ms in the middle of the
-#    run; when it wakes, the drives have held their set-point longer than
-#    their 8 ms RPDO timer: SAFE, cause deadline, the set-point age over the
-#    limit, and lindy-run names the cause, time and cycle on the terminal
-#    and exits 2 (a host stall over the limit before the SIGSTOP is the same
-#    case);
+#    run; the plant runs on by its own clock once the SYNCs have stopped for
+#    10 ms (lindy-plant --mode sync), so every drive's 8 ms RPDO timer stops
+#    it (EMCY 0x8250, counted in plant.log) as on a real bus; when the
+#    controller wakes: SAFE, the first fault the drives' EMCY or the
+#    controller's own deadline, the set-point age over the limit, and
+#    lindy-run names the cause, time and cycle on the terminal and exits 2
+#    (a host stall over the limit before the SIGSTOP is the same case);
 #  - hold: the thesis circle in real time ends READY under 275 um (twice the
 #    lockstep run's 139 um would fail), with the late cycles
 #    counted and the pre-flight block in metrics.json. A stop for a timing
@@ -45,15 +47,17 @@ esac
 if [ "$pid" = skip ]; then :
 elif [ -z "$pid" ]; then ko "stall: lindy-ctl not found"
 elif [ $rc -ne 2 ]; then ko "stall: lindy-run exited $rc, expected 2 (SAFE without an injected fault)"; sed 's/^/    /' "$OUT/stall.log" | tr '\r' '\n' | tail -5
-elif ! grep -q "set-point held [0-9]* ms.*at t [0-9.]* s, cycle [0-9]*" "$OUT/stall.log"; then ko "stall: lindy-run did not name the cause, time and cycle"; tail -3 "$OUT/stall.log"
-elif ! grep -q "fault deadline" "$OUT/stall/ctl.log"; then ko "stall: ctl.log lacks the fault"; cat "$OUT/stall/ctl.log"
+elif ! grep -Eq "(set-point held [0-9]* ms|emcy on node [1-4] \(code 0x8250\)).*at t [0-9.]* s, cycle [0-9]*" "$OUT/stall.log"; then ko "stall: lindy-run did not name the cause, time and cycle"; tail -3 "$OUT/stall.log"
+elif ! grep -Eq "fault (deadline|drive: emcy)" "$OUT/stall/ctl.log"; then ko "stall: ctl.log lacks the fault"; cat "$OUT/stall/ctl.log"
+elif [ "$(grep -c 'RPDO timeouts [1-9]' "$OUT/stall/plant.log")" -ne 4 ]; then ko "stall: not every drive's RPDO timer stopped it"; grep "drive [1-4]:" "$OUT/stall/plant.log"
 elif "$PY" - "$OUT/stall/metrics.json" <<'PYEOF'
 import json, sys
 m = json.load(open(sys.argv[1]))
 f = m["controller"]["faults"]
 late = m["controller"]["lateness"]
 print("    stall: %s, %s; set-point age max %.1f ms, late cycles %d with torque" % (m["final_state"], f[0]["cause"] if f else "-", late["setpoint_age_max_ms"], late["late_cycles_torque"]))
-sys.exit(0 if m["final_state"] == "SAFE" and f and f[0]["kind"] == "deadline" and late["setpoint_age_max_ms"] >= late["setpoint_age_limit_ms"] and f[0]["reaction_ms"] <= 2 else 1)
+first = f[0]["kind"] == "deadline" or (f[0]["kind"] == "drive" and "0x8250" in f[0]["cause"]) if f else False
+sys.exit(0 if m["final_state"] == "SAFE" and first and late["setpoint_age_max_ms"] >= late["setpoint_age_limit_ms"] and f[0]["reaction_ms"] <= 2 else 1)
 PYEOF
 then ok "stall stops the robot"; else ko "stall: metrics"; fi
 
