@@ -201,6 +201,18 @@ TEST_BINS += $(B)/test/$(1)/$(2)
 endef
 $(foreach v,rel asan,$(foreach t,$(HALSIM_TESTS),$(eval $(call halsim_test_rules,$(v),$(t)))))
 
+# Unit tests of the tools' own modules (tests/tools/test_*.c), plain and sanitized: each
+# links the modules it names in TOOLTEST_MODS_<test> besides hal/, sim/ and the core.
+TOOLTEST_SRCS := $(sort $(wildcard tests/tools/test_*.c))
+TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metrics.c
+define tooltest_rules
+$(B)/test/$(1)/tools/$(2): $(call obj,$(1),tests/tools/$(2).c $(HARNESS_SRCS) $(TOOLTEST_MODS_$(2))) $(call sim_objs,$(1)) $(call hal_objs,$(1)) $(call core_objs,$(1)) $(call laref_objs,$(1))
+	@mkdir -p $$(@D)
+	$(CXX) $(LDX_$(1)) -o $$@ $$^ -lcmocka $(SYS_LIBS)
+TEST_BINS += $(B)/test/$(1)/tools/$(2)
+endef
+$(foreach v,rel asan,$(foreach t,$(patsubst tests/tools/%.c,%,$(TOOLTEST_SRCS)),$(eval $(call tooltest_rules,$(v),$(t)))))
+
 # lindy_model_init against capacities below the robots' needs (the defaults
 # hold the worst case, which init never exceeds): the robot module alone,
 # compiled with the test's capacities.

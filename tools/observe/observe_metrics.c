@@ -1,29 +1,39 @@
 /* Accuracy figures; see observe_metrics.h. */
 #include "observe_metrics.h"
 
+#include "nearest.h"
+
 #include <math.h>
 #include <stdlib.h>
 
-static double dist3(const double a[3], const double b[3])
-{
-    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-}
+static double dist3(const double a[3], const double b[3]) { return lindy_nearest_dist(a, b); }
 
-/* h(A, B) of (3.57) over the positions, and the theta error at the matches. */
-static void directed(const lindy_observe_sample_t *s, int i0, int n, int est_to_true, double *h, double *hth)
+/* h(A, B) of (3.57) over the positions, and the theta error at the matches: for each sample of
+ * one path its nearest of the other (nearest.h: what the full scan finds, the earliest on a
+ * tie). Returns -1 when the tree cannot be allocated. */
+static int directed(const lindy_observe_sample_t *s, int i0, int n, int est_to_true, double *h, double *hth)
 {
+    const int m = n - i0;
+    double *other = malloc((size_t)m * 3 * sizeof *other);
+    lindy_nearest_t t;
+    if (!other) return -1;
+    for (int j = 0; j < m; j++)
+        for (int a = 0; a < 3; a++) other[3 * j + a] = est_to_true ? s[i0 + j].tru[a] : s[i0 + j].est[a];
+    if (lindy_nearest_build(&t, other, 3, m)) {
+        free(other);
+        return -1;
+    }
     for (int i = i0; i < n; i++) {
         const double *a = est_to_true ? s[i].est : s[i].tru;
-        double best = INFINITY;
-        int bj = i;
-        for (int j = i0; j < n; j++) {
-            const double d = dist3(a, est_to_true ? s[j].tru : s[j].est);
-            if (d < best) { best = d; bj = j; }
-        }
+        double best;
+        const int bj = i0 + lindy_nearest_query(&t, a, &best);
         if (best > *h) *h = best;
         const double dth = fabs((est_to_true ? s[i].est[3] : s[i].tru[3]) - (est_to_true ? s[bj].tru[3] : s[bj].est[3]));
         if (dth > *hth) *hth = dth;
     }
+    lindy_nearest_free(&t);
+    free(other);
+    return 0;
 }
 
 void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s, lindy_observe_metrics_t *m)
@@ -48,8 +58,10 @@ void lindy_observe_metrics(const lindy_observe_sample_t *s, int n, double from_s
     m->vel_rmse_mps = sqrt(sv / m->n);
     m->angvel_rmse_radps = sqrt(sw / m->n);
     double h1 = 0, h2 = 0, t1 = 0, t2 = 0;
-    directed(s, i0, n, 1, &h1, &t1);
-    directed(s, i0, n, 0, &h2, &t2);
+    if (directed(s, i0, n, 1, &h1, &t1) || directed(s, i0, n, 0, &h2, &t2)) {
+        m->pos_hausdorff_m = m->rot_hausdorff_rad = NAN; /* no memory: not known, said as null */
+        return;
+    }
     m->pos_hausdorff_m = h1 > h2 ? h1 : h2; /* thesis (3.56) */
     m->rot_hausdorff_rad = t1 > t2 ? t1 : t2;
 }
