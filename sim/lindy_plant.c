@@ -302,10 +302,21 @@ static int source_torque(lindy_plant_run_t *r, long k)
 
 //---------------------------------------------------------------- camera
 
+static lindy_roi_frame_t g_frame_client; /* a frame in its client's time (roi_client_off_us) */
+
 static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
 {
     lindy_plant_run_t *r = user;
     if (!(f = lindy_faults_camera_out(&g_faults, f))) return 0;
+    if (r->roi_client_off_us) {
+        g_frame_client = *f;
+        g_frame_client.timestamp_us -= r->roi_client_off_us;
+        if (g_frame_client.exposure_end_us) {
+            g_frame_client.exposure_start_us -= r->roi_client_off_us;
+            g_frame_client.exposure_end_us -= r->roi_client_off_us;
+        }
+        f = &g_frame_client;
+    }
     int rc = lindy_lcm_publish_roi_frame(&r->link, NULL, f);
     if (rc && !r->cam_rc) {
         r->cam_rc = rc;
@@ -314,13 +325,33 @@ static int on_cam_frame(const lindy_roi_frame_t *f, void *user)
     return rc ? -1 : 0;
 }
 
+/* A client that starts again (a restarted controller) counts its requests from seq 1 and its time
+ * from 0, as a frame grabber's driver after a reboot does: the camera then takes its requests in
+ * its time, offset by the plant time of its first request on the period grid (roi_client_off_us:
+ * a request stamped with cycle k's time comes before the SYNC of k + 1, cam_receive()), and stamps
+ * its frames back in it. Only seq 1 after others opens a new client; a forged one costs
+ * the genuine client its next frames at most, as any forged request can. */
+static int new_client(const lindy_plant_run_t *r, const lindy_roi_request_t *q)
+{
+    return q->seq == 1 && r->roi_last_seq > 0;
+}
+
+static int64_t client_offset(const lindy_plant_run_t *r, const lindy_roi_request_t *q)
+{
+    const int64_t d = lindy_camlink_now_us(r->cam) - LINDY_PERIOD_US - q->timestamp_us;
+    return d > 0 ? d / LINDY_PERIOD_US * LINDY_PERIOD_US : 0;
+}
+
 /* A forged request must neither take a camera slot nor end the lockstep wait for the
  * controller's request (cam_receive): its seq and time are checked first (sim/plant_rx.h). */
 static lindy_lcm_reject_t roi_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
     const lindy_plant_run_t *r = user;
-    return lindy_plant_rx_check_roi(msg, r->roi_last_seq, r->roi_last_sent_us, lindy_camlink_now_us(r->cam));
+    const lindy_roi_request_t *q = msg;
+    const int64_t now = lindy_camlink_now_us(r->cam);
+    if (new_client(r, q)) return lindy_plant_rx_check_roi(q, 0, -1, now - client_offset(r, q));
+    return lindy_plant_rx_check_roi(q, r->roi_last_seq, r->roi_last_sent_us, now - r->roi_client_off_us);
 }
 
 /* Runs inside lindy_lcm_handle(): an error frame is published from here. */
@@ -328,9 +359,16 @@ static void on_roi_request(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_plant_run_t *r = user;
     const lindy_roi_request_t *q = sub->dst;
+    if (new_client(r, q)) {
+        r->roi_client_off_us = client_offset(r, q);
+        r->roi_client_restarts++;
+    }
     r->roi_last_sent_us = q->timestamp_us;
     r->roi_last_seq = q->seq;
-    lindy_camlink_submit(r->cam, sub->dst, NULL);
+    lindy_roi_request_t in_plant = *q;
+    in_plant.timestamp_us += r->roi_client_off_us;
+    if (in_plant.start_us > 0) in_plant.start_us += r->roi_client_off_us;
+    lindy_camlink_submit(r->cam, &in_plant, NULL);
 }
 
 static int cam_tick(lindy_plant_run_t *r)
@@ -354,7 +392,7 @@ static int cam_receive(lindy_plant_run_t *r, long k)
     int rc = lindy_lcm_handle(&r->link, 0);
     if (rc < 0 && !g_stop) return failf(r, "LCM receive", lindy_lcm_strerror(rc));
     if (r->cfg.mode != LINDY_PLANT_LOCKSTEP || r->roi_last_sent_us < 0 || k < 1) return 0;
-    const int64_t want = period_start_us(k - 1);
+    const int64_t want = period_start_us(k - 1) - r->roi_client_off_us;
     if (r->roi_last_sent_us >= want) return 0;
     r->roi_waits++;
     const double end = mono_s() + ROI_WAIT_S;

@@ -70,7 +70,8 @@ void lindy_plant_summary(const lindy_plant_run_t *r, const lindy_faults_t *fault
             "  camera: requests %llu, frames %llu, rejected %llu (off-sensor %llu, oversize %llu, malformed %llu, "
             "late %llu, busy %llu, render %llu), pending %d\n"
             "  LCM request rx: received %llu, gaps %llu (lost %llu), duplicates %llu, out of order %llu, "
-            "decode errors %llu; lockstep waits for a request %llu (timed out %llu)\n",
+            "decode errors %llu; lockstep waits for a request %llu (timed out %llu); clients started again %llu "
+            "(the last %.3f s behind)\n",
             (unsigned long long)c->requests, (unsigned long long)c->frames, (unsigned long long)c->rejected,
             (unsigned long long)c->by_status[1], (unsigned long long)c->by_status[2],
             (unsigned long long)c->by_status[3], (unsigned long long)c->by_status[4],
@@ -78,7 +79,8 @@ void lindy_plant_summary(const lindy_plant_run_t *r, const lindy_faults_t *fault
             (unsigned long long)q->received, (unsigned long long)q->gaps, (unsigned long long)q->lost,
             (unsigned long long)q->duplicates, (unsigned long long)q->out_of_order,
             (unsigned long long)q->decode_errors, (unsigned long long)r->roi_waits,
-            (unsigned long long)r->roi_wait_timeouts);
+            (unsigned long long)r->roi_wait_timeouts, (unsigned long long)r->roi_client_restarts,
+            1e-6 * (double)r->roi_client_off_us);
     lindy_plant_print_record(r);
 }
 

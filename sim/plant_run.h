@@ -63,6 +63,8 @@ typedef struct {
     int64_t roi_last_sent_us;       /* timestamp_us of the newest request accepted, -1 before the first */
     int64_t roi_last_seq;           /* seq of the newest request accepted, 0 before the first */
     uint64_t roi_waits, roi_wait_timeouts;
+    int64_t roi_client_off_us;      /* the camera client's time behind the plant's (new_client()), 0 for the first */
+    uint64_t roi_client_restarts;   /* clients that started again */
     lindy_plant_run_stats_t st;
     char err[512];
 } lindy_plant_run_t;

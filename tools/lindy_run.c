@@ -2,6 +2,7 @@
  *
  *   lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
+ *             [--restart-ctl]
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
@@ -23,6 +24,13 @@
  *   DIR/run.csv        the joined record, and the PNG plots of tools/plot_run.py
  * --pil cortex-m7 (lockstep): lindy-ctl steps the cycle on the emulated
  * Cortex-M7 (tools/pil/pil_host.h); metrics.json gets its "pil" block.
+ * --restart-ctl: a controller that crashes (killed by a signal lindy-run did
+ * not send) while the plant runs is started again, once, as firmware that
+ * reboots on a powered rig: it finds the drives as its predecessor left them
+ * (in real time they have stopped by their own timers) and must bring them
+ * back; its log is DIR/ctl-restart.log, its record DIR/ctl.json, and
+ * metrics.json's "restarts" lists the crash. The plant is given time for a
+ * second plan.
  *
  * Supervision (tools/run/run_supervise.h): the children run in a process
  * group of their own and die with lindy-run; a process that ends early or
@@ -77,7 +85,7 @@
 typedef struct {
     const char *scenario, *bus, *out;
     const char *pil;           /* --pil TARGET, NULL without */
-    int realtime, quiet, plots;
+    int realtime, quiet, plots, restart_ctl;
     long long seed;            /* -1: the scenario's */
 } run_options_t;
 
@@ -93,6 +101,7 @@ typedef struct {
     int ncpu;
     lindy_preflight_t preflight;
     double plan_s;             /* the longest the controller's run plan can take from READY */
+    char dir[1024];            /* the run's output directory */
 } runner_t;
 
 /* The signal's number: the supervisor names it. */
@@ -102,10 +111,11 @@ static void on_signal(int sig) { g_stop = sig; }
 static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]\n"
-               "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]\n"
+               "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
+               "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
 }
 
@@ -115,6 +125,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "lockstep", no_argument, 0, 'L' }, { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' }, { "quiet", no_argument, 0, 'q' },
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
+        { "restart-ctl", no_argument, 0, 'r' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -138,6 +149,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'q': o->quiet = 1; break;
         case 'P': o->plots = 0; break;
         case 'p': o->pil = optarg; break;
+        case 'r': o->restart_ctl = 1; break;
         case 'h': usage(stdout); exit(0);
         default: usage(stderr); return 1;
         }
@@ -170,7 +182,8 @@ static int parse_args(int argc, char **argv, run_options_t *o)
  * own named cause rather than on a plant that has finished. */
 static double plant_run_s(const runner_t *r)
 {
-    return fmax(r->plan_s + 2.0, LINDY_CTL_INIT_MAX_CYCLES * LINDY_PERIOD_S + 1.0);
+    const double one = fmax(r->plan_s + 2.0, LINDY_CTL_INIT_MAX_CYCLES * LINDY_PERIOD_S + 1.0);
+    return r->o.restart_ctl ? 2.0 * one : one;
 }
 
 static void progress(void *user, double wall)
@@ -206,11 +219,26 @@ static void preflight(runner_t *r)
     fprintf(stderr, "lindy-run: %s\n", p->verdict);
 }
 
+/* lindy-ctl on the run's bus and group, its log at log_path. */
+static int spawn_ctl(runner_t *r, const char *log_path)
+{
+    char ctl_bin[1100], calib[1200];
+    snprintf(ctl_bin, sizeof ctl_bin, "%s/lindy-ctl", r->bin_dir);
+    snprintf(calib, sizeof calib, "%s/camera.ini", r->dir);
+    const int split = r->o.realtime && r->ncpu >= 2;
+    char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
+                        r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", r->dir, NULL };
+    if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
+    if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
+    /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only; in the
+     * plant's process group, so that one signal reaches both */
+    return lindy_run_spawn(&r->sv.ctl, "lindy-ctl", ctl_bin, cargv, log_path, getenv("LINDY_ALLOC_PRELOAD"), r->sv.plant.pgid);
+}
+
 static int start_processes(runner_t *r, const char *dir)
 {
-    char plant_bin[1100], ctl_bin[1100], plog[1200], clog[1200], seed[32], dur[32];
+    char plant_bin[1100], plog[1200], clog[1200], seed[32], dur[32];
     snprintf(plant_bin, sizeof plant_bin, "%s/lindy-plant", r->bin_dir);
-    snprintf(ctl_bin, sizeof ctl_bin, "%s/lindy-ctl", r->bin_dir);
     snprintf(plog, sizeof plog, "%s/plant.log", dir);
     snprintf(clog, sizeof clog, "%s/ctl.log", dir);
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->cfg.noise.seed);
@@ -233,17 +261,15 @@ static int start_processes(runner_t *r, const char *dir)
     if (split) { pargv[np++] = "--cpu"; pargv[np++] = CPU_PLANT; }
     pargv[np] = NULL;
     if (lindy_run_spawn(&r->sv.plant, "lindy-plant", plant_bin, pargv, plog, NULL, 0)) return -1;
-    char outarg[1200];
-    snprintf(outarg, sizeof outarg, "%s", dir);
-    char calib[1200];
-    snprintf(calib, sizeof calib, "%s/camera.ini", dir);
-    char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
-                        r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", outarg, NULL };
-    if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
-    if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
-    /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only; in the
-     * plant's process group, so that one signal reaches both */
-    return lindy_run_spawn(&r->sv.ctl, "lindy-ctl", ctl_bin, cargv, clog, getenv("LINDY_ALLOC_PRELOAD"), r->sv.plant.pgid);
+    return spawn_ctl(r, clog);
+}
+
+static int restart_ctl(void *user)
+{
+    runner_t *r = user;
+    char clog[1200];
+    snprintf(clog, sizeof clog, "%s/ctl-restart.log", r->dir);
+    return spawn_ctl(r, clog);
 }
 
 /* DIR/camera.ini: the camera the controller is handed (lindy-ctl --calibration), the true one
@@ -356,7 +382,9 @@ static int open_recording(runner_t *r)
         return -1;
     }
     const int64_t gt_max = (int64_t)ceil(plant_run_s(r) / LINDY_PERIOD_S) + 1;
-    const int64_t tel_max = (int64_t)ceil((r->plan_s + 20.0) / LINDY_PERIOD_S) + LINDY_CTL_INIT_MAX_CYCLES;
+    /* after a restart the second controller's cycles are recorded after the plant's periods */
+    const int64_t tel_max = (int64_t)ceil((r->plan_s + 20.0) / LINDY_PERIOD_S) + LINDY_CTL_INIT_MAX_CYCLES +
+                            (r->o.restart_ctl ? gt_max : 0);
     if (lindy_run_rec_open(&r->rec, &r->link, gt_max, tel_max)) {
         fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
         return -1;
@@ -433,6 +461,15 @@ static void verdict(const runner_t *r, lindy_run_report_t *rp, long ntel)
         if (!strcmp(fs, "READY")) snprintf(rp->reason, sizeof rp->reason, "READY, %ld cycles in RUN", rp->run_cycles);
         else snprintf(rp->reason, sizeof rp->reason, "SAFE after an injected fault: %s", lindy_run_first_fault(dir));
     }
+}
+
+/* A verdict reached by a restarted controller says so. */
+static void verdict_restarts(const runner_t *r, lindy_run_report_t *rp)
+{
+    if (r->sv.restarts == 0) return;
+    const size_t n = strlen(rp->reason);
+    snprintf(rp->reason + n, sizeof rp->reason - n, " (lindy-ctl restarted after its crash at cycle %lld)",
+             r->sv.restart_at[0].last_cycle);
 }
 
 /* The per-process refusals: lindy-run's own, then the records' "rejected" objects. */
@@ -515,10 +552,13 @@ static int finish(runner_t *r, const char *dir)
     rp.lost_tel = lindy_run_rec_lost_tel(&r->rec);
     rp.plant_exit = lindy_run_exit_code(r->sv.plant.status);
     rp.ctl_exit = lindy_run_exit_code(r->sv.ctl.status);
+    rp.restarts = r->sv.restarts;
+    rp.restart_at = r->sv.restart_at;
     rp.preflight = &r->preflight;
     rp.ctl = ctl;
     rejected(r, &rp);
     verdict(r, &rp, r->rec.ntel);
+    verdict_restarts(r, &rp);
     if (lindy_run_write_metrics(&rp)) return 2;
     if (r->o.plots && r->rec.ntel > 0 && plots(r, dir) && rp.exit_code == 0) {
         rp.exit_code = 2;
@@ -536,8 +576,8 @@ int main(int argc, char **argv)
 {
     static runner_t r;
     if (parse_args(argc, argv, &r.o)) return 1;
-    char dir[1024];
-    int rc = setup(&r, dir, sizeof dir);
+    char *dir = r.dir;
+    int rc = setup(&r, r.dir, sizeof r.dir);
     if (rc) return rc;
     /* no SA_RESTART: a wait returns at the signal and the supervisor sees it */
     struct sigaction sa;
@@ -557,6 +597,8 @@ int main(int argc, char **argv)
     r.sv.stop = &g_stop;
     r.sv.progress = progress;
     r.sv.user = &r;
+    r.sv.restarts_max = r.o.restart_ctl ? 1 : 0;
+    r.sv.restart = restart_ctl;
     if (start_processes(&r, dir)) {
         fprintf(stderr, "lindy-run: cannot start the processes: %s\n", strerror(errno));
         lindy_run_kill(&r.sv.plant);

@@ -9,6 +9,12 @@
 #    controller's own deadline, the set-point age over the limit, and
 #    lindy-run names the cause, time and cycle on the terminal and exits 2
 #    (a host stall over the limit before the SIGSTOP is the same case);
+#  - restart: lindy-ctl killed (kill -9) during the motion with lindy-run
+#    --restart-ctl: every drive's RPDO timer stops it, lindy-run starts the
+#    controller again, which brings the drives back and ends READY, exit 0,
+#    the crash in metrics.json "restarts", no telemetry lost in either
+#    controller's segment, the camera's second client counted by the plant,
+#    tracking under 275 um (a timing stop of this host is said, not counted);
 #  - hold: the thesis circle in real time ends READY under 275 um (twice the
 #    lockstep run's 139 um would fail), with the late cycles
 #    counted and the pre-flight block in metrics.json. A stop for a timing
@@ -60,6 +66,42 @@ first = f[0]["kind"] == "deadline" or (f[0]["kind"] == "drive" and "0x8250" in f
 sys.exit(0 if m["final_state"] == "SAFE" and first and late["setpoint_age_max_ms"] >= late["setpoint_age_limit_ms"] and f[0]["reaction_ms"] <= 2 else 1)
 PYEOF
 then ok "stall stops the robot"; else ko "stall: metrics"; fi
+
+# restart
+"$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --restart-ctl --out "$OUT/restart" --no-plots >"$OUT/restart.log" 2>&1 &
+runner=$!
+pid=""
+for _ in $(seq 1 100); do
+    pid=$(pgrep -f "lindy-ctl .*--out $OUT/restart" | head -1)
+    [ -n "$pid" ] && break
+    sleep 0.05
+done
+sleep 1.5
+[ -n "$pid" ] && kill -9 "$pid"
+wait $runner; rc=$?
+"$PY" - "$OUT/restart" "$rc" <<'PYEOF'
+import json, re, sys
+d, rc = sys.argv[1], sys.argv[2]
+m = json.load(open(d + "/metrics.json"))
+plant = open(d + "/plant.log").read()
+f = m["controller"]["faults"] if m.get("controller") else []
+timeouts = len(re.findall(r"drive [1-4]: .*RPDO timeouts [1-9]", plant))
+clients = re.search(r"clients started again (\d+)", plant)
+print("    restart: %s (exit %s), restarts %s, drives stopped by their RPDO timer %d of 4, camera clients started again %s, "
+      "lost telemetry %d, tracking %.1f um" % (m["final_state"], rc, m["restarts"], timeouts, clients.group(1) if clients else "?",
+      m["lost_messages"]["telemetry"], 1e6 * (m["tracking"]["pos_err_mean_m"] or 0)))
+if f and (f[0]["kind"] in ("deadline", "lateness") or "stale_tpdo" in f[0]["cause"]):
+    sys.exit(3)
+ok = (rc == "0" and m["final_state"] == "READY" and len(m["restarts"]) == 1 and m["restarts"][0]["signal"] == 9 and
+      timeouts == 4 and clients and clients.group(1) == "1" and m["lost_messages"]["telemetry"] == 0 and
+      m["controller_run_cycles"] > 0 and m["tracking"]["pos_err_mean_m"] < 275e-6)
+sys.exit(0 if ok else 1)
+PYEOF
+case $? in
+0) ok "restart: a killed controller restarted, READY" ;;
+3) echo "n/a  realtime restart: stopped on a timing cause of this host (see above; not counted)" ;;
+*) ko "restart"; tr '\r' '\n' <"$OUT/restart.log" | grep -v '^  t ' | tail -8 | sed 's/^/    /' ;;
+esac
 
 # hold
 if "$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --out "$OUT/hold" --no-plots >"$OUT/hold.log" 2>&1; then rc=0; else rc=$?; fi

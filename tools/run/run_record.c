@@ -118,14 +118,37 @@ static lindy_lcm_reject_t gt_check(const lindy_lcm_sub_t *sub, const void *msg, 
     return taken(r->gt_at, r->gt_conflict, g->seq, i >= 0 ? &r->gt[i] : NULL, g, sizeof *g);
 }
 
+/* Where a telemetry message of seq is recorded: at seq, or after a restart at seq + tel_base
+ * (before the restarted controller's first message, the base that message would set). */
+static int64_t tel_base(const lindy_run_rec_t *r, int64_t seq)
+{
+    if (!r->restarted) return 0;
+    if (r->tel_base_set) return r->tel_base;
+    const int64_t at_plant = r->gt_newest - seq, after = r->tel_newest + 1 - seq;
+    return at_plant > after ? at_plant : after;
+}
+
+/* The message as it is recorded: renumbered after a restart (the bytes compared for a duplicate
+ * are the recorded ones). */
+static lindy_ctl_telemetry_t tel_recorded(const lindy_run_rec_t *r, const lindy_ctl_telemetry_t *t)
+{
+    lindy_ctl_telemetry_t m = *t;
+    const int64_t b = tel_base(r, t->seq);
+    m.seq += b;
+    m.timestamp_us += b * LINDY_PERIOD_US;
+    return m;
+}
+
 static lindy_lcm_reject_t tel_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
 {
     (void)sub;
     lindy_run_rec_t *r = user;
     const lindy_ctl_telemetry_t *t = msg;
     CHECK(lindy_run_check_telemetry(t, r->tel_seq_max));
-    const int32_t i = r->tel_at[t->seq];
-    return taken(r->tel_at, r->tel_conflict, t->seq, i >= 0 ? &r->tel[i] : NULL, t, sizeof *t);
+    const lindy_ctl_telemetry_t m = tel_recorded(r, t);
+    if (m.seq > r->tel_seq_max) return LINDY_LCM_REJ_SEQ;
+    const int32_t i = r->tel_at[m.seq];
+    return taken(r->tel_at, r->tel_conflict, m.seq, i >= 0 ? &r->tel[i] : NULL, &m, sizeof m);
 }
 
 static int grow(void **p, long *cap, long need, size_t elem)
@@ -157,14 +180,18 @@ static void on_gt(const lindy_lcm_sub_t *sub, void *user)
 static void on_tel(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_run_rec_t *r = user;
-    const lindy_ctl_telemetry_t *t = sub->dst;
     if (grow((void **)&r->tel, &r->tel_cap, r->ntel + 1, sizeof *r->tel)) {
         r->no_memory++;
         return;
     }
-    r->tel_at[t->seq] = (int32_t)r->ntel;
-    r->tel[r->ntel++] = *t;
-    if (t->seq > r->tel_newest) r->tel_newest = t->seq;
+    const lindy_ctl_telemetry_t *raw = sub->dst, t = tel_recorded(r, raw);
+    if (r->restarted && !r->tel_base_set) {
+        r->tel_base = t.seq - raw->seq;
+        r->tel_base_set = 1;
+    }
+    r->tel_at[t.seq] = (int32_t)r->ntel;
+    r->tel[r->ntel++] = t;
+    if (t.seq > r->tel_newest) r->tel_newest = t.seq;
     r->progress_s = mono_s();
 }
 
@@ -188,6 +215,12 @@ int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_se
         lindy_lcm_set_check(&r->tel_sub, tel_check))
         return -1;
     return 0;
+}
+
+void lindy_run_rec_restart(lindy_run_rec_t *r)
+{
+    r->restarted = 1;
+    r->tel_base_set = 0;
 }
 
 void lindy_run_rec_free(lindy_run_rec_t *r)
@@ -221,9 +254,9 @@ void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_period
 {
     long m = 0;
     for (long i = 0; i < r->ntel; i++) {
-        const int64_t q = r->tel[i].seq;
+        const int64_t q = r->tel[i].seq, own = r->tel_base_set && q >= r->tel_base ? q - r->tel_base : q;
         if (r->tel_conflict[q]) r->tel_conflicts++;
-        else if (ctl_cycles >= 0 && q >= ctl_cycles) r->tel_beyond++;
+        else if (ctl_cycles >= 0 && own >= ctl_cycles && (!r->tel_base_set || q >= r->tel_base)) r->tel_beyond++;
         else r->tel[m++] = r->tel[i];
     }
     r->ntel = m;
@@ -267,9 +300,16 @@ long lindy_run_rec_lost_gt(const lindy_run_rec_t *r)
     return r->ngt > 0 ? missing(r->gt[0].seq, r->gt[r->ngt - 1].seq, r->ngt, r->gt_conflict) : 0;
 }
 
+/* After a restart, within each controller's segment: the cycles between the two were never run. */
 long lindy_run_rec_lost_tel(const lindy_run_rec_t *r)
 {
-    return r->ntel > 0 ? missing(r->tel[0].seq, r->tel[r->ntel - 1].seq, r->ntel, r->tel_conflict) : 0;
+    if (r->ntel <= 0) return 0;
+    if (!r->tel_base_set) return missing(r->tel[0].seq, r->tel[r->ntel - 1].seq, r->ntel, r->tel_conflict);
+    long n1 = 0;
+    while (n1 < r->ntel && r->tel[n1].seq < r->tel_base) n1++;
+    const long lost1 = n1 > 0 ? missing(r->tel[0].seq, r->tel[n1 - 1].seq, n1, r->tel_conflict) : 0;
+    const long lost2 = n1 < r->ntel ? missing(r->tel[n1].seq, r->tel[r->ntel - 1].seq, r->ntel - n1, r->tel_conflict) : 0;
+    return lost1 + lost2;
 }
 
 static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)

@@ -11,7 +11,13 @@
  * neither recorded nor counted lost). After the run the messages beyond the
  * processes' own records (the controller's cycles, the plant's periods) are
  * dropped the same way. Nothing of the recording decides the verdict: that
- * is the controller's record's (DIR/ctl.json). */
+ * is the controller's record's (DIR/ctl.json).
+ * After a restart of the controller (lindy-run --restart-ctl) its cycles count
+ * from 0 again: its telemetry is recorded renumbered, seq and timestamp
+ * shifted by tel_base (the plant's newest period when its first message
+ * came, or one past the last cycle before, whichever is later), so that the
+ * record, the log and the join with the ground truth keep one time line;
+ * the cycles between the two are not counted lost. */
 #ifndef LINDY_TOOLS_RUN_RECORD_H
 #define LINDY_TOOLS_RUN_RECORD_H
 
@@ -33,6 +39,9 @@ typedef struct {
     long gt_beyond, tel_beyond;        /**< dropped by lindy_run_rec_finish() */
     long gt_conflicts, tel_conflicts;  /**< seqs dropped for a conflict */
     long no_memory;                    /**< accepted but not kept: the arrays could not grow */
+    int restarted;                     /**< lindy_run_rec_restart() was called */
+    int tel_base_set;                  /**< the restarted controller's first message has come */
+    int64_t tel_base;                  /**< what its seqs are shifted by */
     lindy_lcm_sub_t gt_sub, tel_sub;
     lindy_ground_truth_t gt_msg;
     lindy_ctl_telemetry_t tel_msg;
@@ -41,11 +50,15 @@ typedef struct {
 /** Subscribes both channels of link with their checks. 0, or -1 (no memory, LCM). */
 int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max);
 
+/** The controller was started again: its telemetry from now on is the second segment. */
+void lindy_run_rec_restart(lindy_run_rec_t *r);
+
 /** Frees the arrays (the subscriptions end with the link). */
 void lindy_run_rec_free(lindy_run_rec_t *r);
 
-/** After the run: drops telemetry of seq >= ctl_cycles and truth of seq >= plant_periods (a
- *  negative bound: the record is missing, nothing dropped), then sorts both by seq. */
+/** After the run: drops telemetry of seq >= ctl_cycles (after a restart: of the restarted
+ *  controller's own seq >= ctl_cycles) and truth of seq >= plant_periods (a negative bound: the
+ *  record is missing, nothing dropped), then sorts both by seq. */
 void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_periods);
 
 /** Adds lindy-run's own refusals, by channel and reason, to c. */

@@ -109,7 +109,11 @@ int lindy_run_write_metrics(const lindy_run_report_t *rp)
     blocks(f, rp, &nf);
     fprintf(f, "  \"telemetry_hash\": \"%016llx\", \"lost_messages\": {\"ground_truth\": %ld, \"telemetry\": %ld}, "
                "\"cycle_offset\": %d,\n", (unsigned long long)rp->hash, rp->lost_gt, rp->lost_tel, rp->m->offset);
-    fprintf(f, "  \"processes\": {\"plant_exit\": %d, \"ctl_exit\": %d},\n", rp->plant_exit, rp->ctl_exit);
+    fprintf(f, "  \"processes\": {\"plant_exit\": %d, \"ctl_exit\": %d},\n  \"restarts\": [", rp->plant_exit, rp->ctl_exit);
+    for (int i = 0; i < rp->restarts; i++)
+        fprintf(f, "%s{\"signal\": %d, \"wall_s\": %.3f, \"last_cycle\": %lld}", i ? ", " : "", rp->restart_at[i].signal,
+                rp->restart_at[i].wall_s, rp->restart_at[i].last_cycle);
+    fputs("],\n", f);
     char pre[512], wrap[520];
     lindy_preflight_json(rp->preflight, pre, sizeof pre);
     snprintf(wrap, sizeof wrap, "{%s}", pre);
@@ -202,6 +206,10 @@ void lindy_run_print_summary(const lindy_run_report_t *rp)
            1e3 * m->obs_pos_rmse_m, m->obs_rot_rmse_rad, m->idm_nrmse_max, m->deadline_misses, m->rois,
            m->tracking_losses);
     if (rp->realtime) summary_realtime(rp);
+    for (int i = 0; i < rp->restarts; i++)
+        printf("  restarted: lindy-ctl killed by signal %d at %.2f s of wall time after cycle %lld (metrics.json "
+               "\"restarts\"; the restarted controller's log: %s/ctl-restart.log)\n",
+               rp->restart_at[i].signal, rp->restart_at[i].wall_s, rp->restart_at[i].last_cycle, rp->dir);
     summary_record(rp);
     if (!strcmp(rp->final_state, "SAFE") || !strcmp(rp->final_state, "FAULT"))
         printf("  stopped (%s): %s\n", rp->final_state, lindy_run_first_fault(rp->dir));

@@ -8,6 +8,7 @@
 
 #include "run_json.h"
 #include "run_metrics.h"
+#include "run_supervise.h"
 #include "run_preflight.h"
 
 typedef struct {
@@ -26,6 +27,8 @@ typedef struct {
     const char *plant_record;      /**< the plant's record (JSON), NULL when missing or not valid */
     const char *final_state;       /**< the controller's record's, "none" without one */
     long run_cycles;               /**< the controller's cycles in RUN, -1 without a record */
+    int restarts;                  /**< controller crashes lindy-run restarted from (--restart-ctl) */
+    const lindy_run_restart_t *restart_at;
     lindy_json_counts_t rejected;  /**< every process's refusals, summed */
     lindy_json_counts_t rejected_by[3]; /**< lindy-run's, lindy-ctl's, lindy-plant's */
     /* the verdict */

@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #define CTL_LAST_S 0.3     /* its last telemetry, in flight when it exits */
 #define CTL_STOP_S 2.5     /* SIGTERM: the robot's stop (some 10 ms of cycles), the drives' disable, its record */
@@ -107,6 +108,22 @@ void lindy_run_supervise(lindy_run_super_t *s)
             s->end = LINDY_RUN_END_SIGNAL;
             snprintf(s->reason, sizeof s->reason, "interrupted by %s; lindy-ctl and lindy-plant were stopped",
                      *s->stop == SIGINT ? "SIGINT" : "SIGTERM");
+            break;
+        }
+        if (s->ctl.done && WIFSIGNALED(s->ctl.status) && !s->plant.done && s->restarts < s->restarts_max &&
+            s->restarts < LINDY_RUN_RESTARTS_MAX && s->restart) {
+            char how[96];
+            lindy_run_restart_t *c = &s->restart_at[s->restarts];
+            c->signal = WTERMSIG(s->ctl.status);
+            c->wall_s = now - t0;
+            c->last_cycle = (long long)s->rec->tel_newest;
+            fprintf(stderr, "\nlindy-run: lindy-ctl %s at %.2f s of wall time (telemetry up to cycle %lld); starting it again\n",
+                    lindy_run_how_ended(&s->ctl, how, sizeof how), c->wall_s, c->last_cycle);
+            s->restarts++;
+            lindy_run_rec_restart(s->rec);
+            if (s->restart(s->user) == 0) continue;
+            snprintf(s->reason, sizeof s->reason, "lindy-ctl could not be started again after its crash");
+            s->end = LINDY_RUN_END_CTL;
             break;
         }
         if (s->ctl.done) {

@@ -12,6 +12,11 @@
  *     the plant answers it with period k+1's truth), the one whose turn it
  *     is. Both are stopped.
  *   - SIGINT or SIGTERM to lindy-run: "interrupted", both stopped.
+ *   - with restarts_max > 0 (lindy-run --restart-ctl): lindy-ctl killed by a
+ *     signal lindy-run did not send (a crash, kill -9) while the plant runs
+ *     is a controller crash: noted (restart[]), the recording told
+ *     (lindy_run_rec_restart()), and the controller started again
+ *     (restart()), at most restarts_max times; the run goes on.
  * Stopping: SIGTERM to the controller first (it stops the robot, disables
  * the drives and writes its record), SIGTERM to the plant after it, SIGKILL
  * to what is left after their bounds; a stopped (SIGSTOPped) process is
@@ -36,6 +41,15 @@ typedef enum {
     LINDY_RUN_END_SIGNAL,       /**< lindy-run was interrupted */
 } lindy_run_end_t;
 
+#define LINDY_RUN_RESTARTS_MAX 3
+
+/** A controller crash lindy-run restarted from. */
+typedef struct {
+    int signal;                   /**< the signal that ended it */
+    double wall_s;                /**< wall seconds from the start of the supervision */
+    long long last_cycle;         /**< the newest telemetry recorded before it (-1 none) */
+} lindy_run_restart_t;
+
 typedef struct {
     lindy_run_child_t plant, ctl;
     lindy_lcm_link_t *link;
@@ -43,6 +57,10 @@ typedef struct {
     volatile sig_atomic_t *stop;  /**< set by lindy-run's SIGINT/SIGTERM handler: the signal's number */
     void (*progress)(void *user, double wall_s); /**< called about 4 times a second, may be NULL */
     void *user;
+    int restarts_max;             /**< 0: a crash of the controller ends the run */
+    int (*restart)(void *user);   /**< starts lindy-ctl again into ctl: 0, or -1 */
+    int restarts;
+    lindy_run_restart_t restart_at[LINDY_RUN_RESTARTS_MAX];
     /* the outcome */
     lindy_run_end_t end;
     char reason[400];
