@@ -128,6 +128,7 @@ typedef enum {
 #define LINDY_CO_OD_1000_DEVICE_TYPE     0x1000u
 #define LINDY_CO_OD_1001_ERROR_REGISTER  0x1001u
 #define LINDY_CO_OD_1014_COB_ID_EMCY     0x1014u /**< COB-ID EMCY, bit 31 set: no EMCY */
+#define LINDY_CO_OD_1016_CONSUMER_HB     0x1016u /**< consumer heartbeat time, sub 1..: node id << 16 | ms */
 #define LINDY_CO_OD_1017_HEARTBEAT_MS    0x1017u /**< producer heartbeat time, ms, 0 = off */
 #define LINDY_CO_OD_1018_IDENTITY        0x1018u
 #define LINDY_CO_OD_1400_RPDO1_COMM      0x1400u
@@ -145,10 +146,17 @@ typedef enum {
 #define LINDY_CO_PDO_COMM_SUB_SYNC_START  6u /**< TPDO only */
 
 /** A PDO mapping entry: index << 16 | sub-index << 8 | length in bits. */
+/** A 0x1016 entry [301 "Consumer heartbeat time"]: bits 31..24 reserved (0),
+ *  23..16 the producer's node id, 15..0 the time in ms; time 0 or a node id
+ *  0 or above 127 leaves the entry unused. */
+#define LINDY_CO_HB_CONSUMER_ENTRY(node_id, ms) (((uint32_t)(node_id) << 16) | (uint32_t)(uint16_t)(ms))
+#define LINDY_CO_HB_CONSUMER_RESERVED 0xFF000000u
+
 #define LINDY_CO_PDO_MAP_ENTRY(index, sub, bits) \
     (((uint32_t)(index) << 16) | ((uint32_t)(sub) << 8) | (uint32_t)(bits))
 
 /* CiA 402 device profile area. */
+#define LINDY_CO_OD_6007_ABORT_CONNECTION  0x6007u /**< abort connection option code, INTEGER16 */
 #define LINDY_CO_OD_603F_ERROR_CODE        0x603Fu
 #define LINDY_CO_OD_6040_CONTROLWORD       0x6040u
 #define LINDY_CO_OD_6041_STATUSWORD        0x6041u
@@ -252,5 +260,14 @@ typedef enum {
 #define LINDY_CO_QS_OPT_DISABLE     0 /**< disable drive function at once */
 #define LINDY_CO_QS_OPT_RAMP        2 /**< ramp the torque to zero (0x6087), then switch on disabled */
 #define LINDY_CO_QS_OPT_RAMP_STAY   6 /**< ramp, then stay in quick stop active */
+
+/* Abort connection option code 0x6007 [402 "abort connection option code"]:
+ * what the drive does when it loses the connection to its master (NMT state
+ * operational left with the power stage on, heartbeat consumer timeout, RPDO
+ * timeout). Negative values are manufacturer-specific; none is defined here. */
+#define LINDY_CO_ABORT_OPT_NONE            0 /**< no action */
+#define LINDY_CO_ABORT_OPT_FAULT           1 /**< fault signal: fault reaction, then Fault */
+#define LINDY_CO_ABORT_OPT_DISABLE_VOLTAGE 2 /**< the disable voltage command */
+#define LINDY_CO_ABORT_OPT_QUICK_STOP      3 /**< the quick stop command */
 
 #endif /* LINDY_CO_DEFS_H */

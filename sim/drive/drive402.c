@@ -28,6 +28,8 @@ void lindy_drive402_cfg_default(lindy_drive402_cfg_t *cfg)
     cfg->tpdo2_stagger = 1;
     cfg->mode_default = LINDY_CO_MODE_CST;
     cfg->quick_stop_option = LINDY_CO_QS_OPT_RAMP;
+    cfg->abort_option = LINDY_CO_ABORT_OPT_FAULT;
+    cfg->hb_consumer = 0;
     cfg->torque_slope_pm_s = 2000000;
     cfg->torque_tau_s = 0.2e-3;
 }
@@ -47,6 +49,8 @@ static void reset_comm(lindy_drive402_t *d)
     d->sync_prev_us = -1;
     d->sync_gap_us = 0;
     d->sdo_seg.active = 0;
+    lindy_d402_conn_comm_ok(d, LINDY_CO_EMCY_RPDO_TIMEOUT); /* the RPDO watch starts again */
+    lindy_d402_hbc_reset(d);
 }
 
 /* CiA 301 "reset application": the device profile area back to defaults. */
@@ -56,6 +60,7 @@ static void reset_app(lindy_drive402_t *d)
     d->od_1001_error_register = 0;
     d->od_603F_error_code = 0;
     d->od_6040_controlword = 0;
+    d->od_6007_abort_option = d->cfg.abort_option;
     d->od_605A_quick_stop_option = d->cfg.quick_stop_option;
     d->od_6087_torque_slope = d->cfg.torque_slope_pm_s;
     d->od_6060_mode = d->cfg.mode_default;
@@ -73,6 +78,7 @@ static void reset_app(lindy_drive402_t *d)
     d->qs_t0_us = 0;
     d->qs_tau0_nm = 0;
     d->emcy_n = 0;
+    d->comm_errors = 0;
 }
 
 static int cfg_ok(const lindy_drive402_cfg_t *c)
@@ -81,6 +87,8 @@ static int cfg_ok(const lindy_drive402_cfg_t *c)
            (c->mode_default == LINDY_CO_MODE_NONE || c->mode_default == LINDY_CO_MODE_CST) &&
            (c->quick_stop_option == LINDY_CO_QS_OPT_DISABLE || c->quick_stop_option == LINDY_CO_QS_OPT_RAMP ||
             c->quick_stop_option == LINDY_CO_QS_OPT_RAMP_STAY) &&
+           c->abort_option >= LINDY_CO_ABORT_OPT_NONE && c->abort_option <= LINDY_CO_ABORT_OPT_QUICK_STOP &&
+           !(c->hb_consumer & LINDY_CO_HB_CONSUMER_RESERVED) &&
            c->torque_slope_pm_s > 0 && isfinite(c->torque_tau_s) && c->torque_tau_s >= 0 && c->torque_tau_s < 1.0;
 }
 
@@ -98,6 +106,7 @@ int lindy_drive402_init(lindy_drive402_t *d, uint8_t node_id, const lindy_actuat
     else lindy_drive402_cfg_default(&d->cfg);
     if (!cfg_ok(&d->cfg)) return -2;
     d->node_id = node_id;
+    if (((d->cfg.hb_consumer >> 16) & 0xFFu) == node_id && (d->cfg.hb_consumer & 0xFFFFu)) return -2;
     d->gear_ratio = act->gear_ratio;
     d->peak_nm = act->peak_torque_nm;
     d->counts_per_rev = act->encoder_counts;
@@ -147,6 +156,8 @@ int lindy_drive402_rx(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t no
     if (f->cob_id == LINDY_CO_COB_SYNC) return lindy_d402_rx_sync(d, f, now_us);
     if (f->cob_id == LINDY_CO_COB_RPDO1 + d->node_id) return lindy_d402_rx_rpdo(d, f, now_us);
     if (f->cob_id == LINDY_CO_COB_SDO_RX + d->node_id) return lindy_d402_rx_sdo(d, f);
+    const uint16_t hb = lindy_d402_hbc_cob_id(d);
+    if (hb && f->cob_id == hb) return lindy_d402_rx_heartbeat(d, f, now_us);
     if (own_cob_id(d, f->cob_id)) return lindy_d402_refuse(d, LINDY_DRIVE402_RX_OWN_COB_ID);
     d->stat.rx_ignored++;
     return 0;
@@ -159,6 +170,7 @@ const char *lindy_drive402_rx_reason_name(lindy_drive402_rx_reason_t r)
     case LINDY_DRIVE402_RX_DLC: return "dlc";
     case LINDY_DRIVE402_RX_NMT_COMMAND: return "nmt_command";
     case LINDY_DRIVE402_RX_SYNC_COUNTER: return "sync_counter";
+    case LINDY_DRIVE402_RX_HEARTBEAT: return "heartbeat";
     case LINDY_DRIVE402_RX_CONFLICT: return "conflict";
     case LINDY_DRIVE402_RX_OWN_COB_ID: return "own_cob_id";
     default: return "?";
@@ -167,7 +179,7 @@ const char *lindy_drive402_rx_reason_name(lindy_drive402_rx_reason_t r)
 
 //---------------------------------- process stages -----------------------------
 
-static int power_on(const lindy_drive402_t *d)
+int lindy_d402_power_on(const lindy_drive402_t *d)
 {
     return d->state == LINDY_CO_402_SWITCHED_ON || d->state == LINDY_CO_402_OPERATION_ENABLED ||
            d->state == LINDY_CO_402_QUICK_STOP_ACTIVE;
@@ -175,8 +187,7 @@ static int power_on(const lindy_drive402_t *d)
 
 static void nmt_enter(lindy_drive402_t *d, uint8_t nmt)
 {
-    if (d->nmt == LINDY_CO_NMT_OPERATIONAL && nmt != LINDY_CO_NMT_OPERATIONAL && power_on(d))
-        lindy_d402_fault_raise(d, LINDY_CO_EMCY_COMM, LINDY_CO_ERR_REG_COMM, d->now_us);
+    if (d->nmt == LINDY_CO_NMT_OPERATIONAL && nmt != LINDY_CO_NMT_OPERATIONAL) lindy_d402_conn_nmt_left(d, d->now_us);
     if (nmt == LINDY_CO_NMT_OPERATIONAL && d->nmt != LINDY_CO_NMT_OPERATIONAL) {
         d->sync_count = 0;
         d->rpdo_monitoring = 0;
@@ -233,6 +244,7 @@ static void stage_boot(lindy_drive402_t *d, tx_t *tx)
  * which is itself the announcement of its state. */
 static void stage_timers(lindy_drive402_t *d, tx_t *tx, int nmt_changed)
 {
+    lindy_d402_hbc_stage(d);
     lindy_d402_rpdo_watch(d);
     lindy_d402_rpdo_deadline(d, d->now_us, 0);
     lindy_d402_state_auto(d, d->now_us);

@@ -19,9 +19,49 @@
  *     EMCY in pre-operational and operational (dropped and counted when
  *     stopped); heartbeat in every state after boot-up.
  *   - Leaving operational while the power stage is on (switched on,
- *     operation enabled, quick stop active) is treated as a loss of the
- *     connection [402 "abort connection option code" 0x6007 = 1]: fault
- *     reaction with error code 0x8100.
+ *     operation enabled, quick stop active) by NMT stop, enter
+ *     pre-operational or reset communication is a loss of the connection
+ *     (below). Reset node resets the application too: the power stage is
+ *     off at once, whatever 0x6007 says.
+ *
+ * Connection loss [402 "abort connection option code" 0x6007, INTEGER16]:
+ * what the drive does on each of its three connection events, NMT
+ * operational left with the power stage on (error code 0x8100), the
+ * heartbeat consumer's timeout (0x8130) and the RPDO timeout (0x8250):
+ *   0  no action: the drive goes on with its last set-point (in NMT
+ *      stopped or pre-operational no SYNC applies a new one, so the torque
+ *      stays where it was until a master acts);
+ *   1  fault signal (default, CiA 402's default and that of servo drives'
+ *      device descriptions, e.g. Faulhaber's MC 5005): error code 0x603F =
+ *      the event's code, fault reaction (torque demand removed at once,
+ *      below), then Fault until the master's fault reset;
+ *   2  the disable voltage command: switch on disabled, power off at once;
+ *   3  the quick stop command: transition 11 from operation enabled (the
+ *      ramp of 0x6087, then as 0x605A says), transition 7 / 10 to switch
+ *      on disabled from ready to switch on / switched on.
+ * Values outside 0..3 are refused by SDO: 0x06090031 above 3, 0x06090030
+ * for the negative, manufacturer-specific ones (this drive defines none).
+ * The two communication errors (heartbeat, RPDO) are CiA 301 errors
+ * whatever the option: EMCY [code, 0x1001 = generic | communication] goes
+ * out and 0x1001 keeps the bits; with options 0, 2 and 3 (no Fault) they
+ * are cleared, with EMCY 0x0000, when the cause ends (the next heartbeat,
+ * the next RPDO1) or by a fault reset. With option 1 the Fault reports the
+ * event, and a drive already in fault reaction or Fault reports nothing
+ * new (a drive reports its first fault). An NMT command is no error: with
+ * options 0, 2 and 3 leaving operational sends no EMCY.
+ *
+ * Heartbeat consumer [301 "Heartbeat", "Consumer heartbeat time" 0x1016]:
+ * one entry, 0x1016:01 = producer node id << 16 | time ms (sub 0 = 1;
+ * default 0, unused; a node id 0 or above 127 or time 0 leaves it unused,
+ * reserved bits 31..24 set are refused with 0x06090030, the drive's own id
+ * with 0x06040043, since no node hears its own frames). The consumer waits
+ * for the producer's first heartbeat after the entry is written (or after
+ * its boot-up message, which re-arms it), then a gap longer than the time
+ * since the last one, judged at every process() call, is a heartbeat event:
+ * EMCY 0x8130 and 0x6007. The next heartbeat re-arms it. The consumer runs
+ * in every NMT state after boot-up; reset communication clears the entry.
+ * A heartbeat on the consumed COB-ID must have dlc 1 (dlc) and one of the
+ * states 0, 4, 5, 0x7F (heartbeat).
  *
  * Heartbeat [301 "Heartbeat"]: 0x700 + id, one byte NMT state, every
  * 0x1017 ms (0 = off) starting one period after boot-up. Writing 0x1017
@@ -113,7 +153,8 @@
  *     without RPDO1 (default 3), so that a master that writes no timer still
  *     has a drive that stops. Monitoring starts with the first RPDO1 received
  *     in operational. The timeout raises EMCY 0x8250 and a fault from every
- *     state except fault / fault reaction (abort connection option 1).
+ *     state except fault / fault reaction (abort connection option 1; the
+ *     other options as under Connection loss).
  *   - On a fault: 0x603F = error code, error register 0x1001 = generic |
  *     communication, EMCY [code, 0x1001, 0 x 5]. Fault reset clears both and
  *     sends EMCY 0x0000 (error reset).
@@ -159,13 +200,14 @@
  * Robustness: every field of every frame is checked before any of it is
  * used, and a frame that fails is counted per reason in .stat.rx_bad (names
  * by lindy_drive402_rx_reason_name()) and never acted on: a COB-ID beyond 11
- * bits or dlc > 8 (frame), a wrong dlc for NMT (2), SYNC (0 or 1), RPDO1 (4)
- * or SDO (8) (dlc), an unknown NMT command (nmt_command), a SYNC counter
- * outside 1..240 (sync_counter), conflicting RPDO1s before one SYNC
- * (conflict, above), and a frame on one of this drive's own transmit
- * COB-IDs (TPDO1, TPDO2, EMCY, SDO response, heartbeat: own_cob_id), which
- * only a second node with the same id can send. The first four also count
- * in rx_malformed. Frames for other nodes are counted as ignored. Frames
+ * bits or dlc > 8 (frame), a wrong dlc for NMT (2), SYNC (0 or 1), RPDO1 (4),
+ * SDO (8) or the consumed heartbeat (1) (dlc), an unknown NMT command
+ * (nmt_command), a SYNC counter outside 1..240 (sync_counter), a consumed
+ * heartbeat with an undefined state (heartbeat), conflicting RPDO1s before
+ * one SYNC (conflict, above), and a frame on one of this drive's own
+ * transmit COB-IDs (TPDO1, TPDO2, EMCY, SDO response, heartbeat:
+ * own_cob_id), which only a second node with the same id can send. The
+ * first five also count in rx_malformed. Frames for other nodes are counted as ignored. Frames
  * that do not fit in the caller's output array are dropped and counted.
  */
 #ifndef LINDY_DRIVE402_H
@@ -181,6 +223,9 @@
  *  the code lindy-plant injects for the scenario's drive_fault. */
 #define LINDY_DRIVE402_ERR_OVERCURRENT 0x2310u
 #define LINDY_DRIVE402_EMCY_QUEUE 4
+/** lindy_drive402_t.comm_errors: the heartbeat consumer's timeout, the RPDO timeout. */
+#define LINDY_DRIVE402_COMM_ERR_HEARTBEAT 0x01u
+#define LINDY_DRIVE402_COMM_ERR_RPDO      0x02u
 
 //---------------------------------- configuration ------------------------------
 
@@ -193,6 +238,8 @@ typedef struct {
     uint8_t tpdo2_stagger;       /**< 1 (default): 0x1801:06 SYNC start value = node id; 0: start value 0 */
     int8_t mode_default;         /**< 0x6060 after reset: 10 (cst, default) or 0 */
     int16_t quick_stop_option;   /**< 0x605A default: 0, 2 (default) or 6 */
+    int16_t abort_option;        /**< 0x6007 default, 0..3; default 1 (fault signal) */
+    uint32_t hb_consumer;        /**< 0x1016:01 default, LINDY_CO_HB_CONSUMER_ENTRY(); default 0 (unused) */
     uint32_t torque_slope_pm_s;  /**< 0x6087 default, per mille of rated per s, > 0; default 2000000 */
     double torque_tau_s;         /**< torque lag time constant, s; default 0.2e-3; 0 = no lag */
 } lindy_drive402_cfg_t;
@@ -203,6 +250,7 @@ typedef enum {
     LINDY_DRIVE402_RX_DLC,           /**< wrong length for the object */
     LINDY_DRIVE402_RX_NMT_COMMAND,   /**< unknown NMT command */
     LINDY_DRIVE402_RX_SYNC_COUNTER,  /**< SYNC counter outside 1..240 */
+    LINDY_DRIVE402_RX_HEARTBEAT,     /**< consumed heartbeat with a state CiA 301 does not define */
     LINDY_DRIVE402_RX_CONFLICT,      /**< different RPDO1s before one SYNC */
     LINDY_DRIVE402_RX_OWN_COB_ID,    /**< a frame on one of this node's transmit COB-IDs */
     LINDY_DRIVE402_RX_REASONS
@@ -213,7 +261,7 @@ typedef enum {
 /** Diagnostic counters. */
 typedef struct {
     uint32_t rx_frames;        /**< every frame handed to rx() */
-    uint32_t rx_malformed;     /**< rx_bad frame + dlc + nmt_command + sync_counter */
+    uint32_t rx_malformed;     /**< rx_bad frame + dlc + nmt_command + sync_counter + heartbeat */
     uint32_t rx_bad[LINDY_DRIVE402_RX_REASONS]; /**< refused frames (conflict: SYNC windows) */
     uint32_t rx_ignored;       /**< valid frames not for this node */
     uint32_t rx_overwritten;   /**< SDO / NMT mailbox overwritten before it was used */
@@ -222,6 +270,8 @@ typedef struct {
     uint32_t rx_not_allowed;   /**< PDO or SDO received in an NMT state that ignores it */
     uint32_t tx_dropped;       /**< frames that did not fit the output array, or EMCY while stopped */
     uint32_t rpdo_timeouts;
+    uint32_t hb_timeouts;      /**< heartbeat consumer timeouts (0x1016) */
+    uint32_t hb_consumed;      /**< heartbeats of the consumed producer taken */
     uint32_t sdo_aborts;
     uint32_t syncs;            /**< SYNCs handled in operational */
     uint32_t faults_injected;  /**< lindy_drive402_inject_fault() calls that raised a fault */
@@ -242,6 +292,9 @@ typedef struct {
     int64_t sync_us;            /**< arrival time of the SYNC */
     uint8_t sdo_ready;
     lindy_co_frame_t sdo;
+    uint8_t hb_ready;           /**< a heartbeat of the consumed producer */
+    uint8_t hb_state;           /**< its NMT state byte */
+    int64_t hb_us;              /**< its arrival */
 } lindy_drive402_rx_t;
 
 /** A segmented SDO download in progress. */
@@ -276,6 +329,12 @@ typedef struct {
     uint16_t od_1400_event_timer_ms;
     int64_t hb_next_us;
     uint8_t od_1001_error_register;
+    uint32_t od_1016_hb_consumer;   /**< 0x1016:01: producer node id << 16 | time ms */
+    uint8_t hbc_armed;              /**< the producer's first heartbeat since the entry was written has come */
+    uint8_t hbc_timed_out;          /**< the gap is over: reported, until the next heartbeat */
+    int64_t hbc_last_us;            /**< the last heartbeat taken */
+    uint8_t comm_errors;            /**< communication errors signalled without Fault (0x6007 = 0, 2, 3):
+                                         LINDY_DRIVE402_COMM_ERR_* bits */
     uint32_t sync_count;         /**< SYNCs since entering operational */
     uint8_t rpdo_monitoring;
     uint8_t rpdo_timeout_latched;
@@ -289,6 +348,7 @@ typedef struct {
     lindy_co_402_state_t state;
     uint16_t od_603F_error_code;
     uint16_t od_6040_controlword;
+    int16_t od_6007_abort_option;
     int16_t od_605A_quick_stop_option;
     uint32_t od_6087_torque_slope;  /**< per mille of rated torque per second */
     int8_t od_6060_mode;

@@ -1,4 +1,4 @@
-/* What the four files of the emulated CiA 402 drive share and nothing outside
+/* What the five files of the emulated CiA 402 drive share and nothing outside
  * sim/drive/ may use: the transmit cursor, the byte and unit helpers, and the
  * functions one concern calls in another (prefixed lindy_d402_, to keep them
  * apart from the public lindy_drive402_ API). A private header rather than
@@ -54,7 +54,7 @@ static inline double rated_nm(const lindy_drive402_t *d) { return (double)d->od_
 static inline int lindy_d402_refuse(lindy_drive402_t *d, lindy_drive402_rx_reason_t r)
 {
     d->stat.rx_bad[r]++;
-    if (r <= LINDY_DRIVE402_RX_SYNC_COUNTER) d->stat.rx_malformed++;
+    if (r <= LINDY_DRIVE402_RX_HEARTBEAT) d->stat.rx_malformed++;
     return -1;
 }
 
@@ -75,6 +75,13 @@ void lindy_d402_state_auto(lindy_drive402_t *d, int64_t t_us);
 void lindy_d402_actuals_update(lindy_drive402_t *d, int64_t t_us);
 /* Sends the queued EMCYs where the NMT state allows, drops and counts them elsewhere. */
 void lindy_d402_stage_emcy(lindy_drive402_t *d, tx_t *tx);
+/* Queues an EMCY with the error register as it is now. */
+void lindy_d402_emcy_queue(lindy_drive402_t *d, uint16_t code);
+/* The power stage is on: switched on, operation enabled, quick stop active. */
+int lindy_d402_power_on(const lindy_drive402_t *d);
+/* A command of the controlword table applied as if received (0x6007 options 2 and 3). */
+void lindy_d402_command_disable_voltage(lindy_drive402_t *d, int64_t t_us);
+void lindy_d402_command_quick_stop(lindy_drive402_t *d, int64_t t_us);
 
 //---------------------------------- drive402_pdo.c -----------------------------
 
@@ -97,5 +104,23 @@ void lindy_d402_stage_sync(lindy_drive402_t *d, tx_t *tx);
 int lindy_d402_rx_sdo(lindy_drive402_t *d, const lindy_co_frame_t *f);
 /* Answers the last SDO request received (segmented download or expedited). */
 void lindy_d402_stage_sdo(lindy_drive402_t *d, tx_t *tx);
+
+//---------------------------------- drive402_conn.c ----------------------------
+
+/* The COB-ID of the consumed heartbeat (0x700 + producer id), 0 when the entry is unused. */
+uint16_t lindy_d402_hbc_cob_id(const lindy_drive402_t *d);
+/* Receive: a heartbeat on that COB-ID, checked and put in its mailbox. */
+int lindy_d402_rx_heartbeat(lindy_drive402_t *d, const lindy_co_frame_t *f, int64_t now_us);
+/* The write of 0x1016:01: checked, then the consumer waits for a first heartbeat. Returns 0 or the abort code. */
+uint32_t lindy_d402_hbc_write(lindy_drive402_t *d, uint32_t entry);
+/* Communication reset: the consumer entry back to its default, its error gone with it. */
+void lindy_d402_hbc_reset(lindy_drive402_t *d);
+/* The consumer at d->now_us: the heartbeat received, then the timeout. */
+void lindy_d402_hbc_stage(lindy_drive402_t *d);
+/* The three connection events of 0x6007 (see drive402.h "Connection loss"). */
+void lindy_d402_conn_nmt_left(lindy_drive402_t *d, int64_t t_us);
+void lindy_d402_conn_comm_error(lindy_drive402_t *d, uint16_t code, int64_t t_us);
+/* The cause of a communication error signalled without Fault has ended. */
+void lindy_d402_conn_comm_ok(lindy_drive402_t *d, uint16_t code);
 
 #endif /* LINDY_DRIVE402_INTERNAL_H */

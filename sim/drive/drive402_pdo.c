@@ -64,7 +64,7 @@ void lindy_d402_rpdo_timeout(lindy_drive402_t *d, int64_t t_us)
     if (d->rpdo_timeout_latched) return;
     d->rpdo_timeout_latched = 1;
     d->stat.rpdo_timeouts++;
-    lindy_d402_fault_raise(d, LINDY_CO_EMCY_RPDO_TIMEOUT, LINDY_CO_ERR_REG_COMM, t_us);
+    lindy_d402_conn_comm_error(d, LINDY_CO_EMCY_RPDO_TIMEOUT, t_us);
 }
 
 /* Monitoring starts with the first RPDO in operational, counted from its
@@ -76,8 +76,10 @@ void lindy_d402_rpdo_watch(lindy_drive402_t *d)
     if (d->nmt != LINDY_CO_NMT_OPERATIONAL) return;
     if (!d->rpdo_monitoring) d->latch_us = d->rx.rpdo_last_us;
     d->rpdo_monitoring = 1;
-    if (d->state != LINDY_CO_402_FAULT && d->state != LINDY_CO_402_FAULT_REACTION_ACTIVE)
+    if (d->state != LINDY_CO_402_FAULT && d->state != LINDY_CO_402_FAULT_REACTION_ACTIVE) {
         d->rpdo_timeout_latched = 0;
+        lindy_d402_conn_comm_ok(d, LINDY_CO_EMCY_RPDO_TIMEOUT); /* the set-points are back */
+    }
 }
 
 /* The event timer on the SYNC grid (see drive402.h): at_sync, a SYNC that

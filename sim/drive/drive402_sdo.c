@@ -30,6 +30,8 @@ static const od_entry_t g_od[] = {
     { LINDY_CO_OD_1000_DEVICE_TYPE, 0, 4, OD_RO },
     { LINDY_CO_OD_1001_ERROR_REGISTER, 0, 1, OD_RO },
     { LINDY_CO_OD_1014_COB_ID_EMCY, 0, 4, OD_RO },
+    { LINDY_CO_OD_1016_CONSUMER_HB, 0, 1, OD_RO },
+    { LINDY_CO_OD_1016_CONSUMER_HB, 1, 4, OD_RW },
     { LINDY_CO_OD_1017_HEARTBEAT_MS, 0, 2, OD_RW },
     { LINDY_CO_OD_1018_IDENTITY, 0, 1, OD_RO },
     { LINDY_CO_OD_1018_IDENTITY, 1, 4, OD_RO },
@@ -61,6 +63,7 @@ static const od_entry_t g_od[] = {
     { LINDY_CO_OD_1A01_TPDO2_MAP, 0, 1, OD_RO },
     { LINDY_CO_OD_1A01_TPDO2_MAP, 1, 4, OD_RO },
     { LINDY_CO_OD_1A01_TPDO2_MAP, 2, 4, OD_RO },
+    { LINDY_CO_OD_6007_ABORT_CONNECTION, 0, 2, OD_RW },
     { LINDY_CO_OD_603F_ERROR_CODE, 0, 2, OD_RO },
     { LINDY_CO_OD_6040_CONTROLWORD, 0, 2, OD_RW },
     { LINDY_CO_OD_6041_STATUSWORD, 0, 2, OD_RO },
@@ -129,6 +132,7 @@ static uint32_t od_value(const lindy_drive402_t *d, uint16_t index, uint8_t sub)
     case LINDY_CO_OD_1000_DEVICE_TYPE: return LINDY_CO_DEVICE_TYPE_402_SERVO;
     case LINDY_CO_OD_1001_ERROR_REGISTER: return d->od_1001_error_register;
     case LINDY_CO_OD_1014_COB_ID_EMCY: return (uint32_t)LINDY_CO_COB_EMCY + d->node_id; /* bit 31 clear: valid */
+    case LINDY_CO_OD_1016_CONSUMER_HB: return sub == 0 ? 1u : d->od_1016_hb_consumer; /* one entry */
     case LINDY_CO_OD_1017_HEARTBEAT_MS: return d->od_1017_heartbeat_ms;
     case LINDY_CO_OD_1018_IDENTITY: /* sub 0 count, vendor 0 (none), product "LD", revision 1, serial = node id */
         return sub == 0 ? 4u : sub == 2 ? 0x4C44u : sub == 3 ? 1u : sub == 4 ? d->node_id : 0u;
@@ -138,6 +142,7 @@ static uint32_t od_value(const lindy_drive402_t *d, uint16_t index, uint8_t sub)
     case LINDY_CO_OD_1600_RPDO1_MAP:
     case LINDY_CO_OD_1A00_TPDO1_MAP:
     case LINDY_CO_OD_1A01_TPDO2_MAP: return pdo_map_value(index, sub);
+    case LINDY_CO_OD_6007_ABORT_CONNECTION: return (uint16_t)d->od_6007_abort_option;
     case LINDY_CO_OD_603F_ERROR_CODE: return d->od_603F_error_code;
     case LINDY_CO_OD_6040_CONTROLWORD: return d->od_6040_controlword;
     case LINDY_CO_OD_6041_STATUSWORD: return lindy_drive402_statusword(d);
@@ -170,11 +175,20 @@ static uint32_t od_read(void *ctx, uint16_t index, uint8_t sub, uint32_t *value,
 static uint32_t od_write_value(lindy_drive402_t *d, uint16_t index, uint32_t v)
 {
     switch (index) {
+    case LINDY_CO_OD_1016_CONSUMER_HB: return lindy_d402_hbc_write(d, v);
     case LINDY_CO_OD_1017_HEARTBEAT_MS:
         d->od_1017_heartbeat_ms = (uint16_t)v;
         d->hb_next_us = d->now_us + (int64_t)d->od_1017_heartbeat_ms * 1000;
         return 0;
     case LINDY_CO_OD_1400_RPDO1_COMM: d->od_1400_event_timer_ms = (uint16_t)v; return 0;
+    case LINDY_CO_OD_6007_ABORT_CONNECTION: {
+        /* 0..3 are CiA 402's; the negative, manufacturer-specific ones this drive has none of */
+        int16_t o = u16_to_i16((uint16_t)v);
+        if (o > LINDY_CO_ABORT_OPT_QUICK_STOP) return LINDY_CO_SDO_ABORT_VALUE_HIGH;
+        if (o < LINDY_CO_ABORT_OPT_NONE) return LINDY_CO_SDO_ABORT_VALUE_RANGE;
+        d->od_6007_abort_option = o;
+        return 0;
+    }
     case LINDY_CO_OD_6040_CONTROLWORD: lindy_d402_controlword_apply(d, (uint16_t)v, d->now_us); return 0;
     case LINDY_CO_OD_605A_QUICK_STOP_OPTION: {
         int16_t o = u16_to_i16((uint16_t)v);

@@ -113,7 +113,7 @@ void lindy_d402_actuals_update(lindy_drive402_t *d, int64_t t_us)
 
 //---------------------------------- EMCY and faults ----------------------------
 
-static void emcy_queue(lindy_drive402_t *d, uint16_t code)
+void lindy_d402_emcy_queue(lindy_drive402_t *d, uint16_t code)
 {
     if (d->emcy_n >= LINDY_DRIVE402_EMCY_QUEUE) {
         d->stat.tx_dropped++;
@@ -149,7 +149,7 @@ void lindy_d402_fault_raise(lindy_drive402_t *d, uint16_t code, uint8_t err_reg_
     if (d->state == LINDY_CO_402_FAULT || d->state == LINDY_CO_402_FAULT_REACTION_ACTIVE) return;
     d->od_603F_error_code = code;
     d->od_1001_error_register |= (uint8_t)(LINDY_CO_ERR_REG_GENERIC | err_reg_bits);
-    emcy_queue(d, code);
+    lindy_d402_emcy_queue(d, code);
     set_state(d, LINDY_CO_402_FAULT_REACTION_ACTIVE, t_us);
 }
 
@@ -159,7 +159,8 @@ static void fault_clear(lindy_drive402_t *d)
     d->od_1001_error_register = 0;
     d->rpdo_timeout_latched = 0;
     d->rpdo_missed = 0;
-    emcy_queue(d, LINDY_CO_EMCY_NO_ERROR);
+    d->comm_errors = 0;
+    lindy_d402_emcy_queue(d, LINDY_CO_EMCY_NO_ERROR);
 }
 
 void lindy_d402_stage_emcy(lindy_drive402_t *d, tx_t *tx)
@@ -276,6 +277,19 @@ void lindy_d402_controlword_apply(lindy_drive402_t *d, uint16_t cw, int64_t t_us
     lindy_co_402_state_t next = state_next(d, c);
     if (d->state == LINDY_CO_402_FAULT && next != LINDY_CO_402_FAULT) fault_clear(d);
     set_state(d, next, t_us);
+}
+
+/* The abort connection options 2 and 3 (0x6007): the command as if a
+ * controlword had carried it, so that the same transitions apply (9 or 12
+ * for disable voltage, 11 for quick stop, 7 and 10 from the states below). */
+void lindy_d402_command_disable_voltage(lindy_drive402_t *d, int64_t t_us)
+{
+    set_state(d, state_next(d, CMD_DISABLE_VOLTAGE), t_us);
+}
+
+void lindy_d402_command_quick_stop(lindy_drive402_t *d, int64_t t_us)
+{
+    set_state(d, state_next(d, CMD_QUICK_STOP), t_us);
 }
 
 /* Automatic transitions: the end of a quick stop or of a fault reaction. A

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "canopen/co_defs.h"
@@ -41,7 +42,8 @@ static void test_sdo_read_every_object(void **state)
         { 0x6061, 0, 1, 10, 0 },         { 0x6064, 0, 4, 0, 0 },       { 0x606C, 0, 4, 0, 0 },
         { 0x6071, 0, 2, 0, 1 },          { 0x6072, 0, 2, 3000, 1 },    { 0x6076, 0, 4, 1300, 1 },
         { 0x6077, 0, 2, 0, 0 },          { 0x6502, 0, 4, 0x200, 0 },   { 0x1014, 0, 4, 0x80 + NODE, 0 },
-        { 0x6087, 0, 4, 2000000, 1 },
+        { 0x6087, 0, 4, 2000000, 1 },    { 0x1016, 0, 1, 1, 0 },       { 0x1016, 1, 4, 0, 1 },
+        { 0x6007, 0, 2, 1, 1 },
     };
     for (size_t i = 0; i < sizeof objs / sizeof objs[0]; i++) {
         uint32_t v = 0xDEADBEEF;
@@ -287,13 +289,23 @@ static void test_eds_sections(void **state)
     FILE *fp = fopen("hal/canopen/lindy_drive.eds", "r");
     if (!fp) fp = fopen("../../hal/canopen/lindy_drive.eds", "r");
     if (!fp) fail_msg("hal/canopen/lindy_drive.eds not found (run from the repository root)");
-    static const char *const want[] = { "1000", "1001", "1014", "1017", "1018", "1400", "1600", "1800", "1801",
+    static const char *const want[] = { "1000", "1001", "1014", "1016", "1016sub0", "1016sub1", "1017", "6007", "1018", "1400", "1600", "1800", "1801",
                                         "1A00", "1A01", "603F", "6040", "6041", "605A", "6060", "6061",
                                         "6064", "606C", "6071", "6072", "6076", "6077", "6087", "6502",
                                         "1A00sub1", "1A00sub2", "1A01sub1", "1A01sub2", "1600sub1", "1600sub2",
                                         "FileInfo", "DeviceInfo", "MandatoryObjects", "OptionalObjects" };
     enum { NW = sizeof want / sizeof want[0] };
     int seen[NW] = { 0 };
+    /* objects whose EDS default must be what the drive reads after reset */
+    static const struct {
+        const char *section;
+        uint16_t index;
+        uint8_t sub;
+    } defaults[] = { { "1016sub0", 0x1016, 0 }, { "1016sub1", 0x1016, 1 }, { "1017", 0x1017, 0 },
+                     { "6007", 0x6007, 0 },     { "605A", 0x605A, 0 },     { "6087", 0x6087, 0 } };
+    enum { ND = sizeof defaults / sizeof defaults[0] };
+    long def_value[ND];
+    int def_seen[ND] = { 0 };
     uint32_t map_default[3][3] = { { 0 } }; /* 1600, 1A00, 1A01 sub 1..2 */
     char line[256], section[64] = "";
     int lines = 0;
@@ -306,6 +318,12 @@ static void test_eds_sections(void **state)
             for (int i = 0; i < NW; i++) seen[i] += strcmp(section, want[i]) == 0;
             continue;
         }
+        if (strncmp(line, "DefaultValue=", 13) == 0)
+            for (int i = 0; i < ND; i++)
+                if (strcmp(section, defaults[i].section) == 0) {
+                    def_value[i] = strtol(line + 13, NULL, 0);
+                    def_seen[i]++;
+                }
         unsigned v;
         if (sscanf(line, "DefaultValue=0x%x", &v) == 1) {
             const char *maps[3] = { "1600sub", "1A00sub", "1A01sub" };
@@ -322,6 +340,12 @@ static void test_eds_sections(void **state)
     const uint16_t mi[3] = { 0x1600, 0x1A00, 0x1A01 };
     for (int m = 0; m < 3; m++)
         for (uint8_t s = 1; s <= 2; s++) assert_int_equal(map_default[m][s], sdo_read_v(mi[m], s));
+    for (int i = 0; i < ND; i++) {
+        if (def_seen[i] != 1) fail_msg("EDS [%s]: %d DefaultValue lines", defaults[i].section, def_seen[i]);
+        if ((uint32_t)def_value[i] != sdo_read_v(defaults[i].index, defaults[i].sub))
+            fail_msg("EDS [%s] default %ld, the drive reads %u", defaults[i].section, def_value[i],
+                     sdo_read_v(defaults[i].index, defaults[i].sub));
+    }
 }
 
 int main(void)
