@@ -48,6 +48,12 @@ void lindy_co_master_opts_default(lindy_co_master_opts_t *o)
     }
     o->heartbeat_ms = 100;
     o->hb_timeout_factor = 1.5;
+    o->master_id = LINDY_CO_MASTER_ID_DEFAULT;
+    /* five cycles of 2 ms: 0.5 % of a 1 Mbit/s bus; the drives' watch of 25 ms rides through one
+     * heartbeat lost or late and stops them on the second */
+    o->master_hb_ms = 10;
+    o->hb_consumer_ms = 25;
+    o->abort_option = LINDY_CO_ABORT_OPT_FAULT;
     o->rpdo_timeout_ms = 20;
     o->sdo_timeout_us = 200000;
     o->boot_timeout_us = 5000000;
@@ -80,7 +86,20 @@ static int nodes_check(const lindy_co_master_opts_t *o, const char **what)
             if (o->node[j].id == n->id) return bad(what, "node.id (duplicate)");
         if (!isfinite(n->gear_ratio) || !(n->gear_ratio > 0)) return bad(what, "node.gear_ratio");
         if (!isfinite(n->counts_per_rev) || n->counts_per_rev < 0) return bad(what, "node.counts_per_rev");
+        if (n->id == o->master_id) return bad(what, "master_id (a drive's)");
     }
+    return 0;
+}
+
+/* The master's heartbeat and what the drives make of its loss. */
+static int heartbeat_check(const lindy_co_master_opts_t *o, const char **what)
+{
+    if (o->master_id < LINDY_CO_NODE_ID_MIN || o->master_id > LINDY_CO_NODE_ID_MAX) return bad(what, "master_id");
+    /* CiA 301: a consumer time shorter than the producer's period times out between two heartbeats */
+    if (o->hb_consumer_ms > 0 && o->master_hb_ms > 0 && o->hb_consumer_ms <= o->master_hb_ms)
+        return bad(what, "hb_consumer_ms");
+    if (o->abort_option < LINDY_CO_ABORT_OPT_NONE || o->abort_option > LINDY_CO_ABORT_OPT_QUICK_STOP)
+        return bad(what, "abort_option");
     return 0;
 }
 
@@ -89,6 +108,7 @@ int lindy_co_master_opts_check(const lindy_co_master_opts_t *o, const char **wha
     if (what) *what = NULL;
     if (!o) return bad(what, "opts");
     int rc = nodes_check(o, what);
+    if (!rc) rc = heartbeat_check(o, what);
     if (rc) return rc;
     if (!isfinite(o->hb_timeout_factor) || (o->hb_timeout_factor != 0 && o->hb_timeout_factor < 1.0) ||
         o->hb_timeout_factor > 100.0)
@@ -149,6 +169,7 @@ int lindy_co_master_start(lindy_co_master_t *m, int64_t now_us)
     m->nmt_started = 0;
     m->rpdo_due = 0;
     m->shutdown_mode = LINDY_CO_SHUTDOWN_DISABLE;
+    m->hb_producing = 0; /* from NMT start on, see co_master.h */
     m->tx_head = m->tx_n = 0; /* frames of an earlier run are moot */
     m->boot_start_us = now_us;
     m->phase = LINDY_CO_PHASE_RESET;
@@ -176,6 +197,31 @@ int lindy_co_master_push_nmt(lindy_co_master_t *m, uint8_t cmd)
     return lindy_co_master_push(m, &f);
 }
 
+/* The master's heartbeat: operational, since it runs only once the master has started its
+ * network. One per call at most, the next a period later (or a period from now when late). */
+static void heartbeat_send(lindy_co_master_t *m)
+{
+    lindy_co_frame_t f = { .cob_id = (uint16_t)(LINDY_CO_COB_HEARTBEAT + m->opts.master_id), .dlc = 1,
+                           .data = { LINDY_CO_NMT_OPERATIONAL } };
+    const int64_t period = (int64_t)m->opts.master_hb_ms * 1000;
+    m->hb_next_us += period;
+    if (m->hb_next_us <= m->now_us) m->hb_next_us = m->now_us + period;
+    if (lindy_co_master_push(m, &f) == 0) m->stat.heartbeats_sent++;
+}
+
+void lindy_co_master_heartbeat_start(lindy_co_master_t *m)
+{
+    if (m->opts.master_hb_ms == 0) return;
+    m->hb_producing = 1;
+    m->hb_next_us = m->now_us;
+    heartbeat_send(m);
+}
+
+void lindy_co_master_heartbeat_due(lindy_co_master_t *m)
+{
+    if (m->hb_producing && m->now_us >= m->hb_next_us) heartbeat_send(m);
+}
+
 int lindy_co_master_tx_pop(lindy_co_master_t *m, lindy_co_frame_t *f)
 {
     if (!m || !f) return LINDY_CO_MASTER_ERR_ARG;
@@ -190,7 +236,7 @@ static int runtime_kind(lindy_co_fault_kind_t k)
 {
     return k == LINDY_CO_FAULT_STALE_TPDO || k == LINDY_CO_FAULT_HEARTBEAT_LOST || k == LINDY_CO_FAULT_EMCY ||
            k == LINDY_CO_FAULT_DRIVE_FAULT || k == LINDY_CO_FAULT_SHUTDOWN_TIMEOUT ||
-           k == LINDY_CO_FAULT_RPDO_LOST || k == LINDY_CO_FAULT_FOREIGN_FRAME;
+           k == LINDY_CO_FAULT_RPDO_LOST || k == LINDY_CO_FAULT_FOREIGN_FRAME || k == LINDY_CO_FAULT_NMT_LEFT;
 }
 
 void lindy_co_master_raise(lindy_co_master_t *m, int i, lindy_co_fault_kind_t kind, uint32_t code, uint16_t od_index,
@@ -402,6 +448,7 @@ int lindy_co_master_cycle_send(lindy_co_master_t *m, int64_t now_us)
             queued++;
         }
     }
+    lindy_co_master_heartbeat_due(m); /* last in the cycle: it moves no SYNC and no RPDO */
     return queued;
 }
 
@@ -450,6 +497,7 @@ const char *lindy_co_fault_name(lindy_co_fault_kind_t kind)
     case LINDY_CO_FAULT_SHUTDOWN_TIMEOUT: return "shutdown_timeout";
     case LINDY_CO_FAULT_RPDO_LOST: return "rpdo_lost";
     case LINDY_CO_FAULT_FOREIGN_FRAME: return "foreign_frame";
+    case LINDY_CO_FAULT_NMT_LEFT: return "nmt_left";
     default: return "?";
     }
 }

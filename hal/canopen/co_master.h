@@ -1,7 +1,7 @@
 /* The firmware's CiA 402 master: NMT master and SYNC producer for 1..8
  * drives in cyclic synchronous torque mode (DESIGN §3), with the boot, the
  * DS402 enable and shutdown sequences, cyclic PDOs with staleness, a
- * heartbeat consumer and EMCY decoding.
+ * heartbeat producer and consumer and EMCY decoding.
  *
  * Transport-free, the CANopenNode way: the caller hands every received frame
  * to lindy_co_master_rx() and sends what lindy_co_master_tx_pop() gives, in
@@ -39,11 +39,17 @@
  *      (every n-th SYNC, 1..240; any other value or an absent object: TPDO2
  *      not monitored); 0x1017 = heartbeat_ms; 0x1400:05 = rpdo_timeout_ms
  *      when > 0 (the drive's RPDO event timer: it faults when the master
- *      goes silent, SYNC included). An abort fails the boot (sdo_abort),
- *      except "object / sub-index does not exist" on the two optional
- *      objects 0x1801:02 and 0x1400:05; no answer within sdo_timeout_us
- *      sends an SDO abort 0x05040000 to the node and fails it (sdo_timeout).
- *   3. NMT start to all nodes; SYNCs and RPDO1s from the next cycle on.
+ *      goes silent, SYNC included); 0x6007 = abort_option (what the drive
+ *      does when it loses this master, CiA 402 "abort connection option
+ *      code"); 0x1016:01 = master_id << 16 | hb_consumer_ms when both
+ *      hb_consumer_ms and master_hb_ms are > 0 (the drive consumes the
+ *      master's heartbeat, CiA 301 "Consumer heartbeat time"). An abort
+ *      fails the boot (sdo_abort), except "object / sub-index does not
+ *      exist" on the optional objects 0x1801:02, 0x1400:05, 0x6007 and
+ *      0x1016:01; no answer within sdo_timeout_us sends an SDO abort
+ *      0x05040000 to the node and fails it (sdo_timeout).
+ *   3. NMT start to all nodes, then the master's first heartbeat (below);
+ *      SYNCs and RPDO1s from the next cycle on.
  *   4. DS402 enabling from each TPDO1 statusword (co_402.h): shutdown,
  *      then, once enable_hold_syncs SYNCs have run the cyclic exchange with
  *      every power stage off (the caller's warm-up), switch on, enable
@@ -59,7 +65,31 @@
  * The set-point travels only with the enable operation command: 0 in every
  * other controlword, so a drive enables on the caller's torque rather than
  * on a stale value, and never receives a torque while switching.
+ * The boot is also what brings back drives a master left behind (a
+ * controller that crashed and was started again): NMT reset communication
+ * clears their communication objects (0x1016 included) and makes an
+ * enabled drive take its abort connection reaction; step 2 writes them
+ * again; step 4 clears a Fault by the fault reset and a quick stop by
+ * disable voltage. An EMCY that comes before NMT start is recorded
+ * (node.emcy, emcy_count) but raises no fault: it reports a fault left from
+ * before, or the reset's own abort connection reaction, and the enable
+ * sequence's fault reset is what clears it (a fault that will not clear
+ * fails the sequence as drive_fault).
  *
+ * Heartbeat producer [CiA 301 "Heartbeat"]: from NMT start on the master
+ * sends its own heartbeat, COB-ID 0x700 + master_id, one byte 0x05
+ * (operational), every master_hb_ms (0 = none; the 0x1017 of the master):
+ * the first right after the NMT start command, so that the drives' watch
+ * starts at once, then from the cycle, after the cycle's RPDOs (cycle_send)
+ * in the cyclic phases and from process() once the drives are stopped, so
+ * that it never moves a SYNC or an RPDO on the bus. A late call sends one
+ * and re-phases rather than bursting the missed ones. Before NMT start the
+ * drives are powered off and consume nothing (0x1016 is written in step 2
+ * and watched from the first heartbeat). master_id defaults to 127, the
+ * node id CANopen managers usually take (CODESYS's, for one), above any
+ * drive's; it must be none of the drives' ids. A heartbeat on that COB-ID
+ * from the bus is another device with the master's id: foreign (Frames).
+ * *
  * Cycle data: a TPDO1 (statusword + position) received between
  * cycle_begin and cycle_end is this cycle's; without one the node's data
  * is stale: the last values stay, tpdo1_stale is set and counted, and
@@ -116,8 +146,24 @@
  *   - rpdo_lost: see Lost RPDOs. code = the misses in a row.
  *   - foreign_frame: in ENABLE, RUN or SHUTDOWN, a frame only a master sends
  *     (see Frames): another device commands the drives. code = its COB-ID.
- *     Raised on the node it addresses, on every node for SYNC and NMT to
- *     all.
+ *     Raised on the node it addresses, on every node for SYNC, NMT to all
+ *     and a heartbeat with the master's id.
+ *   - nmt_left: in ENABLE, RUN or SHUTDOWN, the heartbeat of a node that
+ *     had reported operational (heartbeat or TPDO) reports another state
+ *     (stopped, pre-operational, or a boot-up after a reset): something
+ *     other than this master took it out of operational, and it sends no
+ *     more PDOs. code = the NMT state. The node's state then becomes what
+ *     its abort connection option makes of it (state_by_abort set), when
+ *     the master wrote that option: Fault for 1, switch on disabled for 2;
+ *     the power stage is off either way (the emulated drive's fault
+ *     reaction removes the demand at once, its 0.2 ms torque lag below
+ *     1 per mille of rated within 1.6 ms; a drive whose fault reaction
+ *     brakes on a ramp would need that ramp), and a caller that reads the
+ *     state sees the torque off one heartbeat after the event rather than
+ *     by the silence of the RPDO timer. With 0 and 3 (the
+ *     quick stop's end depends on 0x605A, which the master does not write),
+ *     and when 0x6007 could not be written, the state stays the last
+ *     statusword's. The next TPDO1 replaces it.
  *
  * Shutdown (lindy_co_master_shutdown()): zero torque and, mode disable,
  * the shutdown command (operation enabled -> ready to switch on, the power
@@ -147,10 +193,11 @@
  *                one over the time between them (at least 1 ms), a velocity
  *                beyond max_speed_rps; the node's data then stays stale.
  * Rejected (returns 0):
- *   foreign      frames only a master sends: NMT, SYNC, and the RPDOs
+ *   foreign      frames only a master sends: NMT, SYNC, the RPDOs
  *                (0x200..0x57F) and SDO requests (0x600) of a configured
- *                node. Neither transport hands a node its own frames back,
- *                so these come from another device: counted per node
+ *                node, and the master's own heartbeat (0x700 + master_id).
+ *                Neither transport hands a node its own frames back, so
+ *                these come from another device: counted per node
  *                (rx_foreign) and raised as foreign_frame (see Faults);
  *   unknown      any other COB-ID (other nodes, TIME, LSS, unused PDOs);
  *   phase        PDOs outside the cyclic phases;
@@ -179,6 +226,8 @@
  *  (drive_fault, boot failed): a drive that faults again at once would
  *  otherwise restart the per-step timeout for ever. */
 #define LINDY_CO_MASTER_MAX_FAULT_RESETS 3
+/** The master's own node id by default: its heartbeat is 0x77F. */
+#define LINDY_CO_MASTER_ID_DEFAULT 127
 
 /** Return codes. */
 enum {
@@ -216,6 +265,7 @@ typedef enum {
     LINDY_CO_FAULT_SHUTDOWN_TIMEOUT,
     LINDY_CO_FAULT_RPDO_LOST,
     LINDY_CO_FAULT_FOREIGN_FRAME,
+    LINDY_CO_FAULT_NMT_LEFT,
     LINDY_CO_FAULT_KINDS
 } lindy_co_fault_kind_t;
 
@@ -255,6 +305,10 @@ typedef struct {
     lindy_co_node_opts_t node[LINDY_CO_MASTER_MAX_NODES]; /**< default ids 1..8, distinct */
     uint16_t heartbeat_ms;        /**< 0x1017 written to every drive; 0 = none; default 100 */
     double hb_timeout_factor;     /**< consumer timeout = factor x heartbeat_ms, >= 1; 0 = no consumer; default 1.5 */
+    uint8_t master_id;            /**< the master's node id 1..127, none of the drives'; default 127 */
+    uint16_t master_hb_ms;        /**< the master's heartbeat period, ms; 0 = none; default 10 */
+    uint16_t hb_consumer_ms;      /**< 0x1016:01 time written to every drive, > master_hb_ms; 0 = not written; default 25 */
+    int16_t abort_option;         /**< 0x6007 written to every drive, 0..3; default 1 (fault) */
     uint16_t rpdo_timeout_ms;     /**< 0x1400:05 written to every drive; 0 = not written; default 20 */
     int64_t sdo_timeout_us;       /**< per transfer; default 200 ms */
     int64_t boot_timeout_us;      /**< start() to the last boot-up; default 5 s */
@@ -291,6 +345,8 @@ typedef struct {
     uint32_t rated_mnm;            /**< 0x6076, motor side, mNm; 0 until read */
     uint8_t tpdo2_every;           /**< 0x1801:02 if 1..240; 0: TPDO2 not monitored */
     uint8_t rpdo_timer_set;        /**< 0x1400:05 was written */
+    uint8_t abort_set;             /**< 0x6007 was written (opts.abort_option) */
+    uint8_t hb_consumer_set;       /**< 0x1016:01 was written: the drive watches the master's heartbeat */
     uint8_t booted;                /**< boot-up seen since the last reset sent */
     uint8_t sdo_step, sdo_busy, sdo_answered, configured;
     uint16_t sdo_index;            /**< object of the transfer in flight */
@@ -303,6 +359,8 @@ typedef struct {
     uint8_t hb_monitored;
     int64_t hb_last_us;
     uint32_t heartbeats, bootups;
+    uint8_t op_seen;               /**< reported operational (heartbeat or TPDO) since NMT start */
+    uint8_t state_by_abort;        /**< state is what 0x6007 makes of nmt_left, not a statusword */
 
     // TPDO1: statusword 0x6041 + position actual 0x6064
     uint16_t statusword;
@@ -357,6 +415,8 @@ typedef struct {
     uint32_t tx_frames, tx_overflow;
     uint32_t syncs, cycles;
     uint32_t resets_sent;          /**< NMT reset communication frames */
+    uint32_t heartbeats_sent;      /**< the master's own heartbeats */
+    uint32_t emcy_before_start;    /**< EMCYs recorded before NMT start, raised as no fault */
     uint32_t events, events_overwritten;
     uint32_t time_errors;
 } lindy_co_master_stats_t;
@@ -376,6 +436,8 @@ typedef struct {
     int enable_held;               /**< enable cycles held at shutdown so far (enable_hold_syncs) */
     int64_t now_us;                /**< latest time passed in */
     int64_t boot_start_us, reset_sent_us;
+    uint8_t hb_producing;          /**< the master's heartbeat runs (from NMT start) */
+    int64_t hb_next_us;            /**< when it is due */
 
     lindy_co_frame_t txq[LINDY_CO_MASTER_TXQ];
     int tx_head, tx_n;

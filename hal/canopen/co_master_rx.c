@@ -134,6 +134,8 @@ static int rx_tpdo1(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_fr
     nd->q_rad = inc_to_rad(nd, (double)nd->pos_inc);
     nd->statusword = sw;
     nd->state = lindy_co_402_state(sw);
+    nd->state_by_abort = 0;
+    nd->op_seen = 1; /* PDOs only in operational */
     nd->tpdo1_seen = 1;
     nd->tpdo1_t_us = m->now_us;
     in_window(m, nd, &nd->tpdo1_rx);
@@ -158,8 +160,33 @@ static int rx_tpdo2(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_fr
 
 //---------------------------------- heartbeat, EMCY, SDO -----------------------
 
-static int rx_heartbeat(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_co_frame_t *f)
+static int powered(lindy_co_402_state_t s)
 {
+    return s == LINDY_CO_402_SWITCHED_ON || s == LINDY_CO_402_OPERATION_ENABLED || s == LINDY_CO_402_QUICK_STOP_ACTIVE;
+}
+
+/* A node this master started says by heartbeat it is no longer operational (nmt_left in
+ * co_master.h): its state becomes what its abort connection option makes of that, where the
+ * option's end is known and the power stage was on. */
+static void nmt_watch(lindy_co_master_t *m, int i, uint8_t s)
+{
+    lindy_co_node_t *nd = &m->node[i];
+    if (s == LINDY_CO_NMT_OPERATIONAL) {
+        nd->op_seen = 1;
+        return;
+    }
+    if (!nd->op_seen) return; /* a heartbeat from before NMT start, still on its way */
+    lindy_co_master_raise(m, i, LINDY_CO_FAULT_NMT_LEFT, s, 0, 0, LINDY_CO_STEP_NONE);
+    if (!nd->abort_set || !powered(nd->state)) return;
+    if (m->opts.abort_option == LINDY_CO_ABORT_OPT_FAULT) nd->state = LINDY_CO_402_FAULT;
+    else if (m->opts.abort_option == LINDY_CO_ABORT_OPT_DISABLE_VOLTAGE) nd->state = LINDY_CO_402_SWITCH_ON_DISABLED;
+    else return;
+    nd->state_by_abort = 1;
+}
+
+static int rx_heartbeat(lindy_co_master_t *m, int i, const lindy_co_frame_t *f)
+{
+    lindy_co_node_t *nd = &m->node[i];
     uint8_t s = f->data[0];
     if (f->dlc != 1) return malformed(m, LINDY_CO_REJ_DLC);
     if (s != LINDY_CO_NMT_INITIALISING && s != LINDY_CO_NMT_STOPPED && s != LINDY_CO_NMT_OPERATIONAL &&
@@ -173,7 +200,16 @@ static int rx_heartbeat(lindy_co_master_t *m, lindy_co_node_t *nd, const lindy_c
     } else {
         nd->heartbeats++;
     }
+    if (lindy_co_master_cyclic(m)) nmt_watch(m, i, s);
     return 1;
+}
+
+/* Before NMT start no drive is powered by this master: an EMCY then reports a fault from
+ * before, or the NMT reset's own abort connection reaction, which the enable sequence's
+ * fault reset clears (co_master.h, Boot). */
+static int before_start(const lindy_co_master_t *m)
+{
+    return m->phase == LINDY_CO_PHASE_IDLE || m->phase == LINDY_CO_PHASE_RESET || m->phase == LINDY_CO_PHASE_CONFIG;
 }
 
 static int rx_emcy(lindy_co_master_t *m, int i, const lindy_co_frame_t *f)
@@ -187,8 +223,9 @@ static int rx_emcy(lindy_co_master_t *m, int i, const lindy_co_frame_t *f)
         return malformed(m, LINDY_CO_REJ_CONTENT);
     nd->emcy = e;
     nd->emcy_count++;
-    if (e.code != LINDY_CO_EMCY_NO_ERROR)
-        lindy_co_master_raise(m, i, LINDY_CO_FAULT_EMCY, e.code, 0, 0, LINDY_CO_STEP_NONE);
+    if (e.code == LINDY_CO_EMCY_NO_ERROR) return 1;
+    if (before_start(m)) m->stat.emcy_before_start++;
+    else lindy_co_master_raise(m, i, LINDY_CO_FAULT_EMCY, e.code, 0, 0, LINDY_CO_STEP_NONE);
     return 1;
 }
 
@@ -215,6 +252,8 @@ int lindy_co_master_rx(lindy_co_master_t *m, const lindy_co_frame_t *f, int64_t 
     if (f->cob_id > LINDY_CO_COB_ID_MAX || f->dlc > 8) return malformed(m, LINDY_CO_REJ_FRAME);
     if (f->cob_id == LINDY_CO_COB_NMT) return rx_nmt(m, f);
     if (f->cob_id == LINDY_CO_COB_SYNC) return foreign(m, -1, f);
+    /* the drives take it for this master's heartbeat */
+    if (f->cob_id == LINDY_CO_COB_HEARTBEAT + m->opts.master_id) return foreign(m, -1, f);
     uint16_t fn = f->cob_id & 0x780u; /* function code, CiA 301 pre-defined connection set */
     uint8_t id = (uint8_t)(f->cob_id & 0x7Fu);
     int i = id ? node_index(m, id) : -1;
@@ -225,7 +264,7 @@ int lindy_co_master_rx(lindy_co_master_t *m, const lindy_co_frame_t *f, int64_t 
     case LINDY_CO_COB_TPDO1: return rx_tpdo1(m, nd, f);
     case LINDY_CO_COB_TPDO2: return rx_tpdo2(m, nd, f);
     case LINDY_CO_COB_SDO_TX: return rx_sdo(m, nd, f);
-    case LINDY_CO_COB_HEARTBEAT: return rx_heartbeat(m, nd, f);
+    case LINDY_CO_COB_HEARTBEAT: return rx_heartbeat(m, i, f);
     case LINDY_CO_COB_RPDO1:          /* RPDO1..4 of the pre-defined connection set */
     case LINDY_CO_COB_RPDO1 + 0x100u:
     case LINDY_CO_COB_RPDO1 + 0x200u:

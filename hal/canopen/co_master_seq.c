@@ -8,7 +8,16 @@
 
 //---------------------------------- SDO set-up list ----------------------------
 
-typedef enum { CFG_MODE = 0, CFG_RATED, CFG_TPDO2, CFG_HEARTBEAT, CFG_RPDO_TIMER, CFG_N } cfg_step_t;
+typedef enum {
+    CFG_MODE = 0,
+    CFG_RATED,
+    CFG_TPDO2,
+    CFG_HEARTBEAT,
+    CFG_RPDO_TIMER,
+    CFG_ABORT,
+    CFG_HB_CONSUMER,
+    CFG_N
+} cfg_step_t;
 
 typedef struct {
     uint16_t index;
@@ -24,6 +33,8 @@ static const cfg_entry_t g_cfg[CFG_N] = {
     [CFG_TPDO2] = { LINDY_CO_OD_1801_TPDO2_COMM, LINDY_CO_PDO_COMM_SUB_TRANS_TYPE, 1, 0, 1 },
     [CFG_HEARTBEAT] = { LINDY_CO_OD_1017_HEARTBEAT_MS, 0, 2, 1, 0 },
     [CFG_RPDO_TIMER] = { LINDY_CO_OD_1400_RPDO1_COMM, LINDY_CO_PDO_COMM_SUB_EVENT_TIMER, 2, 1, 1 },
+    [CFG_ABORT] = { LINDY_CO_OD_6007_ABORT_CONNECTION, 0, 2, 1, 1 },
+    [CFG_HB_CONSUMER] = { LINDY_CO_OD_1016_CONSUMER_HB, 1, 4, 1, 1 },
 };
 
 static uint32_t cfg_value(const lindy_co_master_t *m, int step)
@@ -32,12 +43,15 @@ static uint32_t cfg_value(const lindy_co_master_t *m, int step)
     case CFG_MODE: return LINDY_CO_MODE_CST;
     case CFG_HEARTBEAT: return m->opts.heartbeat_ms;
     case CFG_RPDO_TIMER: return m->opts.rpdo_timeout_ms;
+    case CFG_ABORT: return (uint16_t)m->opts.abort_option;
+    case CFG_HB_CONSUMER: return LINDY_CO_HB_CONSUMER_ENTRY(m->opts.master_id, m->opts.hb_consumer_ms);
     default: return 0;
     }
 }
 
 static int cfg_skipped(const lindy_co_master_t *m, int step)
 {
+    if (step == CFG_HB_CONSUMER) return m->opts.hb_consumer_ms == 0 || m->opts.master_hb_ms == 0;
     return step == CFG_RPDO_TIMER && m->opts.rpdo_timeout_ms == 0;
 }
 
@@ -173,6 +187,8 @@ static int sdo_answer(lindy_co_master_t *m, int i)
         nd->hb_last_us = m->now_us; /* the drive restarts its period on this write */
         break;
     case CFG_RPDO_TIMER: nd->rpdo_timer_set = 1; break;
+    case CFG_ABORT: nd->abort_set = 1; break;
+    case CFG_HB_CONSUMER: nd->hb_consumer_set = 1; break;
     default: break;
     }
     nd->sdo_step++;
@@ -219,6 +235,8 @@ static void enter_cyclic(lindy_co_master_t *m)
         nd->tpdo1_missed = 0;
         nd->tpdo2_age = 0;
         nd->state = LINDY_CO_402_NOT_READY;
+        nd->op_seen = 0;
+        nd->state_by_abort = 0;
     }
 }
 
@@ -237,6 +255,7 @@ static void config_step(lindy_co_master_t *m)
     }
     (void)lindy_co_master_push_nmt(m, LINDY_CO_NMT_CMD_START);
     enter_cyclic(m);
+    lindy_co_master_heartbeat_start(m);
 }
 
 //---------------------------------- heartbeat consumer -------------------------
@@ -262,6 +281,8 @@ void lindy_co_master_seq_process(lindy_co_master_t *m)
     if (m->phase == LINDY_CO_PHASE_RESET) reset_step(m);
     else if (m->phase == LINDY_CO_PHASE_CONFIG) config_step(m);
     heartbeat_check(m);
+    /* in the cyclic phases cycle_send sends it, after the RPDOs */
+    if (!lindy_co_master_cyclic(m)) lindy_co_master_heartbeat_due(m);
 }
 
 //---------------------------------- DS402 per cycle ----------------------------

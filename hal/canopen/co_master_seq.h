@@ -23,6 +23,12 @@ int lindy_co_master_push(lindy_co_master_t *m, const lindy_co_frame_t *f);
 /** Queues an NMT command to all nodes. */
 int lindy_co_master_push_nmt(lindy_co_master_t *m, uint8_t cmd);
 
+/** Starts the master's heartbeat (at NMT start): the first one now. */
+void lindy_co_master_heartbeat_start(lindy_co_master_t *m);
+
+/** Queues the master's heartbeat when it is due at m->now_us. */
+void lindy_co_master_heartbeat_due(lindy_co_master_t *m);
+
 /** Raises a fault of node i at m->now_us: latches it and records the event.
  *  A runtime kind already latched for the node is not raised again. */
 void lindy_co_master_raise(lindy_co_master_t *m, int i, lindy_co_fault_kind_t kind, uint32_t code, uint16_t od_index,

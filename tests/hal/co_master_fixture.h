@@ -56,8 +56,11 @@ typedef struct {
     int64_t last_hb_us[NMAX];       /* last heartbeat of drive i the master got */
     uint16_t cw[NMAX][CW_LOG];      /* controlwords drive i received, repeats folded */
     int ncw[NMAX];
-    lindy_co_frame_t last_tx;       /* last frame the master sent */
-    int tx_count;
+    lindy_co_frame_t last_tx;       /* last frame the master sent, its heartbeats aside */
+    lindy_co_frame_t last_nmt;      /* last NMT command the master sent */
+    int tx_count;                   /* frames the master sent, its heartbeats aside */
+    int master_hbs;                 /* the master's heartbeats */
+    int64_t master_hb_us[64];       /* when the first 64 went to the drives */
 } fix_t;
 
 static fix_t g_x;
@@ -79,8 +82,14 @@ static inline void to_drives(fix_t *x, int64_t t)
         int r = 0;
         LINDY_ASSERT_NO_ALLOC(r = lindy_co_master_tx_pop(&x->m, &f));
         if (r != 1) return;
-        x->last_tx = f;
-        x->tx_count++;
+        if (f.cob_id == LINDY_CO_COB_HEARTBEAT + x->m.opts.master_id) {
+            if (x->master_hbs < 64) x->master_hb_us[x->master_hbs] = t;
+            x->master_hbs++;
+        } else {
+            x->last_tx = f;
+            x->tx_count++;
+        }
+        if (f.cob_id == LINDY_CO_COB_NMT) x->last_nmt = f;
         for (int j = 0; j < x->ndrv; j++) {
             int rpdo = f.cob_id == LINDY_CO_COB_RPDO1 + j + 1;
             x->rpdo_frames[j] += rpdo;

@@ -424,6 +424,10 @@ static void opts_broken(lindy_co_master_opts_t *o, int k)
     case 9: o->stale_limit = 0; break;
     case 10: o->rpdo_repeat = 2; break;
     case 11: o->rpdo_miss_limit = -1; break;
+    case 12: o->master_id = 0; break;
+    case 13: o->master_id = 3; break;
+    case 14: o->hb_consumer_ms = o->master_hb_ms; break;
+    case 15: o->abort_option = 4; break;
     default: o->max_speed_rps = NAN; break;
     }
 }
@@ -438,7 +442,8 @@ static void test_opts_and_names(void **state)
     assert_null(what);
     const char *want[] = { "n_nodes", "n_nodes", "node.id (duplicate)", "node.id", "node.gear_ratio",
                            "node.counts_per_rev", "hb_timeout_factor", "sdo_timeout_us", "enable_timeout_us",
-                           "stale_limit", "rpdo_repeat", "rpdo_miss_limit", "max_speed_rps" };
+                           "stale_limit", "rpdo_repeat", "rpdo_miss_limit", "master_id", "master_id (a drive's)",
+                           "hb_consumer_ms", "abort_option", "max_speed_rps" };
     for (int k = 0; k < (int)(sizeof want / sizeof want[0]); k++) {
         opts_broken(&o, k);
         assert_int_equal(lindy_co_master_opts_check(&o, &what), LINDY_CO_MASTER_ERR_OPTS);
@@ -454,7 +459,7 @@ static void test_opts_and_names(void **state)
 
     const char *names[] = { "stale_tpdo", "heartbeat_lost", "emcy", "drive_fault", "boot_timeout",
                             "sdo_abort", "sdo_timeout", "enable_timeout", "shutdown_timeout",
-                            "rpdo_lost", "foreign_frame" };
+                            "rpdo_lost", "foreign_frame", "nmt_left" };
     assert_int_equal(sizeof names / sizeof names[0], LINDY_CO_FAULT_KINDS);
     for (int k = 0; k < LINDY_CO_FAULT_KINDS; k++) assert_string_equal(lindy_co_fault_name((lindy_co_fault_kind_t)k), names[k]);
     assert_string_equal(lindy_co_fault_name(LINDY_CO_FAULT_KINDS), "?");

@@ -78,7 +78,8 @@ static void test_enable_hold_warms_up_powered_off(void **state)
 
 /* A master that restarts while its drives are enabled: the NMT reset makes
  * every enabled drive fault (abort connection, 0x8100), drive 2 is already
- * in fault (RPDO timeout); the new boot resets all four. */
+ * in fault (RPDO timeout); the new boot resets all four. The EMCYs of the
+ * reset come before NMT start: recorded, no fault (what the boot clears). */
 static void test_boot_resets_faulted_drives(void **state)
 {
     (void)state;
@@ -103,14 +104,9 @@ static void test_boot_resets_faulted_drives(void **state)
         assert_int_equal(nd->emcy_count, 2); /* the fault, then the error reset of the fault reset */
         assert_int_equal(nd->emcy.code, 0x0000);
     }
-    /* the new boot reports the three faults the reset caused, not drive 2's older one */
-    assert_int_equal(g_x.m.event_count[LINDY_CO_FAULT_EMCY], 1 + 3);
-    for (int j = 0; j < 3; j++) {
-        ev = pop_one();
-        assert_int_equal(ev.kind, LINDY_CO_FAULT_EMCY);
-        assert_int_equal(ev.code, 0x8100);
-        assert_int_equal(ev.node_id, j == 0 ? 1 : j + 2);
-    }
+    /* drive 2's EMCY of the first run was its event; the reset's three are recorded only */
+    assert_int_equal(g_x.m.event_count[LINDY_CO_FAULT_EMCY], 1);
+    assert_int_equal(g_x.m.stat.emcy_before_start, 3);
     assert_int_equal(lindy_co_master_event_pop(&g_x.m, &ev), 0);
 }
 
@@ -306,9 +302,8 @@ static void test_shutdown_nmt_stop_at_once(void **state)
 //---------------------------------------------------------------- tests: SDO set-up
 
 /* A single scripted node 5: the master's SDO requests answered by hand. */
-static void script_boot(lindy_co_master_opts_t *o)
+static void script_boot_with(lindy_co_master_opts_t *o)
 {
-    lindy_co_master_opts_default(o);
     o->n_nodes = 1;
     o->node[0].id = 5;
     memset(&g_x, 0, sizeof g_x);
@@ -323,6 +318,12 @@ static void script_boot(lindy_co_master_opts_t *o)
     assert_int_equal(lindy_co_master_rx(&g_x.m, &bootup, T0_US + 100), 1);
     assert_int_equal(lindy_co_master_process(&g_x.m, T0_US + 200), 0);
     assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_CONFIG);
+}
+
+static void script_boot(lindy_co_master_opts_t *o)
+{
+    lindy_co_master_opts_default(o);
+    script_boot_with(o);
 }
 
 static void expect_tx(const uint8_t want[8], uint16_t cob)
@@ -370,12 +371,66 @@ static void test_sdo_setup_scripted(void **state)
     assert_int_equal(lindy_co_master_rx(&g_x.m, &nosub, T0_US + 800), 1);
     assert_int_equal(lindy_co_master_process(&g_x.m, T0_US + 900), 0);
     assert_int_equal(g_x.m.node[0].rpdo_timer_set, 0);
+    const uint8_t w6007[8] = { 0x2B, 0x07, 0x60, 0x00, 0x01, 0x00, 0, 0 }; /* abort connection: 1, fault */
+    expect_tx(w6007, 0x605);
+    answer(T0_US + 1000, 0x60, 0x6007, 0x00, 0);
+    assert_int_equal(g_x.m.node[0].abort_set, 1);
+    const uint8_t w1016[8] = { 0x23, 0x16, 0x10, 0x01, 0x19, 0x00, 0x7F, 0x00 }; /* node 127, 25 ms */
+    expect_tx(w1016, 0x605);
+    assert_int_equal(g_x.m.stat.heartbeats_sent, 0); /* no heartbeat before NMT start */
+    answer(T0_US + 1100, 0x60, 0x1016, 0x01, 0);
+    assert_int_equal(g_x.m.node[0].hb_consumer_set, 1);
     assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_ENABLE);
     lindy_co_frame_t f;
     assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
     assert_int_equal(f.cob_id, 0);
     assert_int_equal(f.data[0], 0x01); /* NMT start */
+    assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1); /* the master's first heartbeat, operational */
+    assert_int_equal(f.cob_id, 0x77F);
+    assert_int_equal(f.dlc, 1);
+    assert_int_equal(f.data[0], 0x05);
     assert_int_equal(events_total(&g_x.m), 0);
+}
+
+/* The optional objects absent (a drive without 0x6007 or 0x1016): skipped, not written again,
+ * and the boot goes on. Without hb_consumer_ms, 0x1016 is not written at all. */
+static void test_sdo_setup_optional_absent(void **state)
+{
+    (void)state;
+    lindy_co_master_opts_t o;
+    script_boot(&o);
+    lindy_co_frame_t f;
+    const uint16_t idx[5] = { 0x6060, 0x6076, 0x1801, 0x1017, 0x1400 };
+    const uint32_t val[5] = { 0, 1300, 4, 0, 0 };
+    for (int k = 0; k < 5; k++) {
+        assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
+        assert_int_equal(f.data[1] | f.data[2] << 8, idx[k]);
+        answer(T0_US + 300 + 100 * k, (f.data[0] & 0xE0) == 0x40 ? 0x43 : 0x60, idx[k], f.data[3], val[k]);
+    }
+    const uint16_t opt[2] = { 0x6007, 0x1016 };
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
+        assert_int_equal(f.data[1] | f.data[2] << 8, opt[k]);
+        lindy_co_frame_t absent = { 0x585, 8, { 0x80, f.data[1], f.data[2], f.data[3], 0x00, 0x00, 0x02, 0x06 } };
+        assert_int_equal(lindy_co_master_rx(&g_x.m, &absent, T0_US + 900 + 100 * k), 1);
+        assert_int_equal(lindy_co_master_process(&g_x.m, T0_US + 950 + 100 * k), 0);
+    }
+    assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_ENABLE);
+    assert_int_equal(g_x.m.node[0].abort_set, 0);
+    assert_int_equal(g_x.m.node[0].hb_consumer_set, 0);
+    assert_int_equal(events_total(&g_x.m), 0);
+
+    lindy_co_master_opts_default(&o);
+    o.hb_consumer_ms = 0;
+    script_boot_with(&o);
+    const uint16_t all[6] = { 0x6060, 0x6076, 0x1801, 0x1017, 0x1400, 0x6007 };
+    for (int k = 0; k < 6; k++) {
+        assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
+        assert_int_equal(f.data[1] | f.data[2] << 8, all[k]);
+        answer(T0_US + 300 + 100 * k, (f.data[0] & 0xE0) == 0x40 ? 0x43 : 0x60, all[k], f.data[3], k == 1 ? 1300 : 4);
+    }
+    assert_int_equal(g_x.m.phase, LINDY_CO_PHASE_ENABLE);
+    assert_int_equal(g_x.m.node[0].hb_consumer_set, 0);
 }
 
 static void test_sdo_abort_and_timeout(void **state)
@@ -425,6 +480,7 @@ int main(void)
         cmocka_unit_test(test_shutdown_quick_stop_held),
         cmocka_unit_test(test_shutdown_nmt_stop_at_once),
         cmocka_unit_test(test_sdo_setup_scripted),
+        cmocka_unit_test(test_sdo_setup_optional_absent),
         cmocka_unit_test(test_sdo_abort_and_timeout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
