@@ -49,10 +49,12 @@ void lindy_co_master_opts_default(lindy_co_master_opts_t *o)
     o->heartbeat_ms = 100;
     o->hb_timeout_factor = 1.5;
     o->master_id = LINDY_CO_MASTER_ID_DEFAULT;
-    /* five cycles of 2 ms: 0.5 % of a 1 Mbit/s bus; the drives' watch of 25 ms rides through one
-     * heartbeat lost or late and stops them on the second */
-    o->master_hb_ms = 10;
-    o->hb_consumer_ms = 25;
+    /* the drives' own period and the factor this master allows them (heartbeat_ms,
+     * hb_timeout_factor), the other way round: one heartbeat late by half a period is ridden
+     * through. A backstop, not the fast path: in operational the RPDO event timer
+     * (rpdo_timeout_ms) stops a drive whose master went silent long before. */
+    o->master_hb_ms = 100;
+    o->hb_consumer_ms = 150;
     o->abort_option = LINDY_CO_ABORT_OPT_FAULT;
     o->rpdo_timeout_ms = 20;
     o->sdo_timeout_us = 200000;

@@ -306,8 +306,8 @@ typedef struct {
     uint16_t heartbeat_ms;        /**< 0x1017 written to every drive; 0 = none; default 100 */
     double hb_timeout_factor;     /**< consumer timeout = factor x heartbeat_ms, >= 1; 0 = no consumer; default 1.5 */
     uint8_t master_id;            /**< the master's node id 1..127, none of the drives'; default 127 */
-    uint16_t master_hb_ms;        /**< the master's heartbeat period, ms; 0 = none; default 10 */
-    uint16_t hb_consumer_ms;      /**< 0x1016:01 time written to every drive, > master_hb_ms; 0 = not written; default 25 */
+    uint16_t master_hb_ms;        /**< the master's heartbeat period, ms; 0 = none; default 100 */
+    uint16_t hb_consumer_ms;      /**< 0x1016:01 time written to every drive, > master_hb_ms; 0 = not written; default 150 */
     int16_t abort_option;         /**< 0x6007 written to every drive, 0..3; default 1 (fault) */
     uint16_t rpdo_timeout_ms;     /**< 0x1400:05 written to every drive; 0 = not written; default 20 */
     int64_t sdo_timeout_us;       /**< per transfer; default 200 ms */

@@ -9,7 +9,7 @@
 
 #include "co_master_fixture.h"
 
-#define HB_ENTRY LINDY_CO_HB_CONSUMER_ENTRY(LINDY_CO_MASTER_ID_DEFAULT, 25)
+#define HB_ENTRY LINDY_CO_HB_CONSUMER_ENTRY(LINDY_CO_MASTER_ID_DEFAULT, 150)
 
 /* The drives run on their own from t for dt_us, 1 ms a step, hearing nothing and heard by no one:
  * the master is gone. Returns, per drive, the time it faulted (-1 never). */
@@ -32,12 +32,12 @@ static void master_gone(int64_t dt_us, int64_t fault_at[NMAX])
 /* Cycles until one has carried the master's heartbeat. */
 static void cycle_until_heartbeat(void)
 {
-    for (int k = 0; k < 10; k++) {
+    for (int k = 0; k < 60; k++) {
         const int n = g_x.master_hbs;
         cycle(&g_x, NULL);
         if (g_x.master_hbs > n) return;
     }
-    fail_msg("no heartbeat in 10 cycles");
+    fail_msg("no heartbeat in 60 cycles");
 }
 
 /* A fresh master (a new process: nothing of the old one kept), started now. */
@@ -64,7 +64,7 @@ static void expect_running(int resets_each)
 
 //---------------------------------------------------------------- heartbeat
 
-/* The first heartbeat right after NMT start, then every 10 ms, each the last frame of its cycle;
+/* The first heartbeat right after NMT start, then every 100 ms, each the last frame of its cycle;
  * the drives watch it from the first one and stay quiet. */
 static void test_master_heartbeat(void **state)
 {
@@ -72,20 +72,20 @@ static void test_master_heartbeat(void **state)
     boot4();
     assert_true(g_x.master_hbs >= 1);
     for (int j = 0; j < 4; j++) {
-        assert_int_equal(g_x.d[j].od_1016_hb_consumer, 0x007F0019);
+        assert_int_equal(g_x.d[j].od_1016_hb_consumer, 0x007F0096);
         assert_int_equal(g_x.d[j].od_6007_abort_option, 1);
         assert_true(g_x.d[j].hbc_armed);
         assert_int_equal(g_x.m.node[j].hb_consumer_set, 1);
         assert_int_equal(g_x.m.node[j].abort_set, 1);
     }
-    for (int k = 0; k < 200; k++) cycle(&g_x, NULL);
-    assert_true(g_x.master_hbs > 40);
-    /* the first follows NMT start wherever in the cycle it came; from then on one each 10 ms */
-    for (int k = 2; k < 40; k++) assert_int_equal(g_x.master_hb_us[k] - g_x.master_hb_us[k - 1], 10000);
+    for (int k = 0; k < 1000; k++) cycle(&g_x, NULL);
+    assert_true(g_x.master_hbs > 20);
+    /* the first follows NMT start wherever in the cycle it came; from then on one each 100 ms */
+    for (int k = 2; k < 20; k++) assert_int_equal(g_x.master_hb_us[k] - g_x.master_hb_us[k - 1], 100000);
     assert_int_equal(g_x.m.stat.heartbeats_sent, (uint32_t)g_x.master_hbs);
     for (int j = 0; j < 4; j++) {
         assert_int_equal(g_x.d[j].stat.hb_timeouts, 0);
-        assert_true(g_x.d[j].stat.hb_consumed > 40);
+        assert_true(g_x.d[j].stat.hb_consumed > 20);
     }
     /* the cycle that carries one: SYNC first, RPDOs, the heartbeat last */
     while (g_x.m.hb_next_us > g_x.now) cycle(&g_x, NULL);
@@ -94,27 +94,27 @@ static void test_master_heartbeat(void **state)
     xfer(&g_x, t + 10);
     assert_int_equal(lindy_co_master_cycle_end(&g_x.m, t + 500), 0);
     assert_int_equal(lindy_co_master_cycle_send(&g_x.m, t + 600), 4);
-    lindy_co_frame_t f;
-    for (int i = 0; i < 4; i++) {
-        assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
-        assert_int_equal(f.cob_id, 0x201 + i);
-    }
-    assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 1);
-    assert_int_equal(f.cob_id, 0x77F);
-    assert_int_equal(f.data[0], LINDY_CO_NMT_OPERATIONAL);
-    assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f), 0);
+    lindy_co_frame_t f[6];
+    for (int i = 0; i < 5; i++) assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f[i]), 1);
+    assert_int_equal(lindy_co_master_tx_pop(&g_x.m, &f[5]), 0);
+    for (int i = 0; i < 4; i++) assert_int_equal(f[i].cob_id, 0x201 + i);
+    assert_int_equal(f[4].cob_id, 0x77F);
+    assert_int_equal(f[4].data[0], LINDY_CO_NMT_OPERATIONAL);
+    for (int i = 0; i < 5; i++)
+        for (int j = 0; j < 4; j++) lindy_drive402_rx(&g_x.d[j], &f[i], t + 600);
+    drives_run(&g_x, t + 600);
     /* stopped: the heartbeat goes on from process(), nothing else */
     assert_int_equal(lindy_co_master_shutdown(&g_x.m, t + 700, LINDY_CO_SHUTDOWN_NMT_STOP), 0);
     g_x.now += LINDY_PERIOD_US;
     const int hbs = g_x.master_hbs, frames = g_x.tx_count;
-    for (int k = 0; k < 50; k++) cycle(&g_x, NULL);
+    for (int k = 0; k < 250; k++) cycle(&g_x, NULL);
     assert_int_equal(g_x.tx_count, frames + 1); /* the NMT stop */
-    assert_true(g_x.master_hbs - hbs >= 9);
+    assert_true(g_x.master_hbs - hbs >= 4);
     for (int j = 0; j < 4; j++) assert_int_equal(g_x.d[j].stat.hb_timeouts, 0);
 }
 
 /* Without the RPDO event timer a silent master leaves a drive nothing but the heartbeat: the
- * drives stop 25 ms after the last one (to the next 1 ms step), with EMCY 0x8130. With the
+ * drives stop 150 ms after the last one (to the next 1 ms step), with EMCY 0x8130. With the
  * firmware's 20 ms timer (the fixture's default) the timer is first, 0x8250. */
 static void test_drives_stop_without_the_master(void **state)
 {
@@ -127,18 +127,18 @@ static void test_drives_stop_without_the_master(void **state)
     cycle_until_heartbeat();
     const int64_t last_hb = g_x.master_hb_us[g_x.master_hbs - 1];
     int64_t fault_at[NMAX];
-    master_gone(100000, fault_at);
+    master_gone(300000, fault_at);
     for (int j = 0; j < 4; j++) {
         assert_int_equal(g_x.d[j].state, LINDY_CO_402_FAULT);
         assert_int_equal(g_x.d[j].od_603F_error_code, LINDY_CO_EMCY_HEARTBEAT);
-        assert_true(fault_at[j] > last_hb + 25000);
-        assert_true(fault_at[j] <= last_hb + 26000);
+        assert_true(fault_at[j] > last_hb + 150000);
+        assert_true(fault_at[j] <= last_hb + 151000);
         assert_int_equal(g_x.d[j].stat.hb_timeouts, 1);
         assert_int_equal(g_x.d[j].stat.rpdo_timeouts, 0);
     }
     boot4();
-    cycle_until_heartbeat(); /* the timer's 21 ms from the last SYNC come before the watch's 25 */
-    master_gone(100000, fault_at);
+    cycle_until_heartbeat();
+    master_gone(300000, fault_at); /* the timer's 21 ms from the last SYNC come first */
     for (int j = 0; j < 4; j++) {
         assert_int_equal(g_x.d[j].od_603F_error_code, LINDY_CO_EMCY_RPDO_TIMEOUT);
         assert_int_equal(g_x.d[j].stat.hb_timeouts, 1); /* the watch fired too, into a drive in Fault */

@@ -375,7 +375,7 @@ static void test_sdo_setup_scripted(void **state)
     expect_tx(w6007, 0x605);
     answer(T0_US + 1000, 0x60, 0x6007, 0x00, 0);
     assert_int_equal(g_x.m.node[0].abort_set, 1);
-    const uint8_t w1016[8] = { 0x23, 0x16, 0x10, 0x01, 0x19, 0x00, 0x7F, 0x00 }; /* node 127, 25 ms */
+    const uint8_t w1016[8] = { 0x23, 0x16, 0x10, 0x01, 0x96, 0x00, 0x7F, 0x00 }; /* node 127, 150 ms */
     expect_tx(w1016, 0x605);
     assert_int_equal(g_x.m.stat.heartbeats_sent, 0); /* no heartbeat before NMT start */
     answer(T0_US + 1100, 0x60, 0x1016, 0x01, 0);
