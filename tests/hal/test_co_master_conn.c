@@ -114,8 +114,9 @@ static void test_master_heartbeat(void **state)
 }
 
 /* Without the RPDO event timer a silent master leaves a drive nothing but the heartbeat: the
- * drives stop 150 ms after the last one (to the next 1 ms step), with EMCY 0x8130. With the
- * firmware's 20 ms timer (the fixture's default) the timer is first, 0x8250. */
+ * drives stop 150 ms after the last one (to the next 1 ms step), with EMCY 0x8130. With
+ * lindy-ctl's 8 ms timer the timer is first: 9 ms after the last SYNC (the timer plus half a
+ * SYNC interval, drive402.h), 0x8250, and the watch fires later into a drive in Fault. */
 static void test_drives_stop_without_the_master(void **state)
 {
     (void)state;
@@ -136,10 +137,16 @@ static void test_drives_stop_without_the_master(void **state)
         assert_int_equal(g_x.d[j].stat.hb_timeouts, 1);
         assert_int_equal(g_x.d[j].stat.rpdo_timeouts, 0);
     }
-    boot4();
+    opts_for(&o, 4);
+    o.rpdo_timeout_ms = 8;
+    setup(4, &o);
+    run_until(&g_x, LINDY_CO_PHASE_RUN, 50);
     cycle_until_heartbeat();
-    master_gone(300000, fault_at); /* the timer's 21 ms from the last SYNC come first */
+    const int64_t last_sync = g_x.now - LINDY_PERIOD_US + 10; /* when the fixture's drives got it */
+    master_gone(300000, fault_at);
     for (int j = 0; j < 4; j++) {
+        assert_true(fault_at[j] > last_sync + 9000);
+        assert_true(fault_at[j] <= last_sync + 10000);
         assert_int_equal(g_x.d[j].od_603F_error_code, LINDY_CO_EMCY_RPDO_TIMEOUT);
         assert_int_equal(g_x.d[j].stat.hb_timeouts, 1); /* the watch fired too, into a drive in Fault */
     }

@@ -5,8 +5,11 @@ Usage: decode_candump.py CAPTURE.log EDS --nodes 1,2,3,4 --cycles N
 
 Checks, from the capture alone plus the EDS:
   - every frame is a known COB-ID of CiA 301 for these nodes (NMT, SYNC, EMCY,
-    the PDOs the EDS defines, SDO, heartbeat), and each PDO has the length of
-    its EDS mapping;
+    the PDOs the EDS defines, SDO, heartbeat) or the master's heartbeat
+    (0x700 + --master-id), and each PDO has the length of its EDS mapping;
+  - the master's heartbeat: state operational, every --master-hb-ms of the
+    controller's clock (in lockstep a SYNC count), and every drive told by
+    SDO to watch it (0x1016:01 = master id << 16 | a time beyond the period);
   - SYNC: N frames (one per controller cycle), and its period in plant time
     is 2 ms: the drives' heartbeats run on the plant's clock, every 0x1017 ms
     (the value the master writes by SDO in the capture), so the SYNCs counted
@@ -100,6 +103,8 @@ def main():
     ap.add_argument("--nodes", default="1,2,3,4")
     ap.add_argument("--cycles", type=int, required=True, help="controller cycles of the run (metrics.json)")
     ap.add_argument("--period-ms", type=float, default=2.0)
+    ap.add_argument("--master-id", type=int, default=127, help="the master's node id (its heartbeat 0x700 + id)")
+    ap.add_argument("--master-hb-ms", type=float, default=100.0, help="the master's heartbeat period")
     a = ap.parse_args()
     nodes = [int(x) for x in a.nodes.split(",")]
     frames = parse(a.capture)
@@ -111,7 +116,7 @@ def main():
     for n, od in ods.items():
         lay[n] = {"rpdo1": pdo_layout(od, 0x1400, 0x1600), "tpdo1": pdo_layout(od, 0x1800, 0x1A00),
                   "tpdo2": pdo_layout(od, 0x1801, 0x1A01)}
-    known = {0x000: "nmt", 0x080: "sync"}
+    known = {0x000: "nmt", 0x080: "sync", 0x700 + a.master_id: "master heartbeat"}
     for n in nodes:
         known.update({0x080 + n: "emcy", 0x580 + n: "sdo_tx", 0x600 + n: "sdo_rx", 0x700 + n: "heartbeat"})
         for name, (cob, _, _, _) in lay[n].items():
@@ -158,6 +163,20 @@ def main():
         ck.check(abs(period - a.period_ms) <= 0.02 * a.period_ms,
                  "node %d: SYNC period %.3f ms on the plant clock (heartbeat %d ms / %.2f SYNCs between heartbeats)"
                  % (n, period, hb, mean))
+    # The master's heartbeat [CiA 301]: state operational, every master_hb_ms of the controller's
+    # clock, which in lockstep is the SYNC count; the drives watch it (0x1016:01 by SDO).
+    mhb = [k for k, (_, i, _) in enumerate(frames) if i == 0x700 + a.master_id]
+    ck.check(len(mhb) > 1 and all(frames[k][2] == b"\x05" for k in mhb),
+             "%d master heartbeats 0x%03X, each operational" % (len(mhb), 0x700 + a.master_id))
+    mgaps = [sum(1 for s in sync_idx if p < s < q) for p, q in zip(mhb, mhb[1:])]
+    want = round(a.master_hb_ms / a.period_ms)
+    ck.check(bool(mgaps) and all(g == want for g in mgaps[1:]),
+             "master heartbeat every %d SYNCs (%s)" % (want, sorted(set(mgaps))))
+    w1016 = {i - 0x600: d[4] | d[5] << 8 | d[6] << 16 for _, i, d in frames
+             if 0x601 <= i <= 0x67F and len(d) == 8 and d[0] == 0x23 and d[1:4] == bytes([0x16, 0x10, 1])}
+    ck.check(all(w1016.get(n, 0) >> 16 == a.master_id and (w1016[n] & 0xFFFF) > a.master_hb_ms for n in nodes),
+             "every drive set to watch the master's heartbeat (0x1016:01 %s)"
+             % ", ".join("0x%06X" % w1016.get(n, 0) for n in nodes))
     wall = [frames[b][0] - frames[a_][0] for a_, b in zip(sync_idx, sync_idx[1:])]
     if wall:
         print("decode: wall-clock SYNC interval in this lockstep run: mean %.2f ms, max %.2f ms (not checked)"
