@@ -10,7 +10,9 @@
  * 0.5 s until every node 1..nleg has sent its boot-up); per node by
  * expedited SDO: 0x6060 = 10 (cst), read the rated torque 0x6076 and the
  * TPDO2 period 0x1801:02, 0x1017 = heartbeat, 0x1400:05 = 20 ms (RPDO
- * timeout); NMT start; then N cycles of
+ * timeout), 0x6007 = 1 (abort connection: fault), with --realtime 0x1016:01
+ * (the drives watch the master's heartbeat, node id 127, 100 ms); NMT
+ * start and the master's heartbeat; then N cycles of
  *   SYNC, wait for every TPDO1 (and the TPDO2s due), send every RPDO1,
  * the controlword of each drive stepping through shutdown, switch on and
  * enable operation as its TPDO1 statusword reports the states (fault reset
@@ -26,7 +28,10 @@
  * lockstep plant runs as fast as the round trip allows; --realtime paces
  * the SYNCs to 2 ms of wall clock instead. The heartbeat consumer runs with
  * --realtime only: a lockstep plant's clock, and so its heartbeats, stand
- * still while it waits for the SYNC, whatever the wall clock does.
+ * still while it waits for the SYNC, whatever the wall clock does; so does
+ * the drives' watch of the master's own heartbeat (0x1016:01, written only
+ * with --realtime), since the plant's clock runs ahead of the wall's when
+ * the SYNCs come faster than every 2 ms.
  *
  * Exit status: 0 every drive reached operation enabled and ended in ready
  * to switch on without a timeout or fault; 1 bad usage; 2 otherwise.
@@ -345,6 +350,10 @@ static void opts_from_robot(lindy_co_master_opts_t *co, const master_t *m, const
     }
     co->heartbeat_ms = (uint16_t)o->heartbeat_ms;
     co->hb_timeout_factor = o->realtime ? HB_TIMEOUT_FACTOR : 0.0;
+    /* the same the other way: this tool's heartbeat runs on the wall clock, and a lockstep
+     * plant's drives, whose time runs 2 ms per SYNC however fast the SYNCs come, would see it
+     * late; so they watch it (0x1016:01) with --realtime only */
+    if (!o->realtime) co->hb_consumer_ms = 0;
     co->sdo_timeout_us = SDO_TIMEOUT_US;
     /* the module takes timeouts up to an hour; a longer --timeout waits that long */
     int64_t timeout_us = (int64_t)(fmin(o->timeout_s, 3600.0) * 1e6);
