@@ -39,7 +39,12 @@ typedef struct {
 
 /** Opens the bus and sets up the master for the robot's motors (node ids 1..n). 0 or -1 with err. */
 /** The master's options lindy-ctl runs with for robot p: one node a leg, ids 1.., the drives'
- *  gear and encoder, the RPDO timer, the stale limit and the warm-up (LINDY_CTL_*). */
+ *  gear and encoder, the RPDO timer, the stale limit and the warm-up (LINDY_CTL_*). The rest
+ *  are the module's defaults, among them its heartbeat (master_id 127, master_hb_ms 100, the
+ *  drives' watch hb_consumer_ms 150) and the abort connection option it writes (abort_option
+ *  1, fault): a controller killed mid-run leaves drives that stop on the RPDO timer (9 ms) or,
+ *  without SYNCs and RPDOs in a state that has no timer, on the heartbeat (150 ms), and a
+ *  controller started again brings them back through its boot. */
 void lindy_ctl_drives_master_opts(const lindy_robot_params_t *p, lindy_co_master_opts_t *o);
 
 int lindy_ctl_drives_open(lindy_ctl_drives_t *d, const char *bus, const lindy_robot_params_t *p, char *err,
