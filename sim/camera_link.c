@@ -11,7 +11,7 @@ typedef struct {
     lindy_roi_request_t req;
     int64_t t0_us, t1_us, publish_us;
     int64_t next_snap_us, stride_us, last_snap_us; /* snapshot schedule */
-    int nsnap;
+    int nsnap, nplant; /* snapshots taken; the plant's bodies in each */
     lindy_cam_snapshot_t snap[LINDY_CAM_MAX_SNAPS];
 } exposure_t;
 
@@ -29,6 +29,8 @@ struct lindy_camlink {
     lindy_camlink_stats_t st;
     lindy_camlink_occlude_fn occlude;
     void *occlude_user;
+    lindy_camlink_bodies_fn bodies;
+    void *bodies_user;
     lindy_cam_snapshot_t probe[LINDY_CAM_MAX_SNAPS]; /* the occluder's bodies alone */
     uint8_t probe_px[LINDY_CAM_ROI_MAX * LINDY_CAM_ROI_MAX];
 };
@@ -186,6 +188,11 @@ static void snapshot(lindy_camlink_t *cl, exposure_t *e, int64_t now, int ncap)
         memcpy(s->body[b].p1, cl->caps[b].p1, sizeof s->body[b].p1);
         s->body[b].radius = cl->caps[b].radius;
     }
+    e->nplant = ncap;
+    if (cl->bodies) {
+        const int nx = cl->bodies(cl->bodies_user, now, s->body + ncap, LINDY_CAM_MAX_BODIES - ncap);
+        if (nx > 0 && nx <= LINDY_CAM_MAX_BODIES - ncap) s->nbody += nx;
+    }
     /* A late first call (time jumped past the schedule) still ends with a
      * snapshot at or after t1: the schedule moves on from now. */
     while (e->next_snap_us <= now) e->next_snap_us += e->stride_us;
@@ -198,6 +205,15 @@ void lindy_camlink_set_occluder(lindy_camlink_t *cl, lindy_camlink_occlude_fn fn
     cl->occlude = fn;
     cl->occlude_user = user;
 }
+
+void lindy_camlink_set_bodies(lindy_camlink_t *cl, lindy_camlink_bodies_fn fn, void *user)
+{
+    if (!cl) return;
+    cl->bodies = fn;
+    cl->bodies_user = user;
+}
+
+const lindy_camera_params_t *lindy_camlink_camera(const lindy_camlink_t *cl) { return cl ? &cl->cam : NULL; }
 
 int lindy_camlink_view_shows(const lindy_camlink_view_t *v, uint32_t bodies)
 {
@@ -230,7 +246,7 @@ int lindy_camlink_view_shows(const lindy_camlink_view_t *v, uint32_t bodies)
 static int occluded(lindy_camlink_t *cl, exposure_t *e)
 {
     if (!cl->occlude) return 0;
-    lindy_camlink_view_t v = { &e->req, e->t0_us, e->t1_us, cl, (int)(e - cl->ex) };
+    lindy_camlink_view_t v = { &e->req, e->t0_us, e->t1_us, cl, (int)(e - cl->ex), e->nplant };
     return cl->occlude(cl->occlude_user, &v) == 1;
 }
 

@@ -32,6 +32,13 @@
  * and is counted in stats.occluded. The hook may ask
  * lindy_camlink_view_shows() whether the window shows given bodies.
  *
+ * Bodies (fault injection): an optional hook that adds capsules to the scene
+ * at every snapshot, after the plant's (lindy_plant_capsules()), so that
+ * they are rendered with the robot's bodies: something that is in front of
+ * the legs but not part of the mechanism. It must give the same number of
+ * bodies at every call (the renderer interpolates body k of one snapshot to
+ * body k of the next), at most LINDY_CAM_MAX_BODIES minus the plant's.
+ *
  * Memory: lindy_camlink_create() allocates everything (the renderer's ray
  * table, LINDY_CAMLINK_PENDING exposures of snapshots, one frame, the
  * occluder's scratch); submit and tick allocate nothing.
@@ -89,10 +96,15 @@ typedef struct {
     int64_t t0_us, t1_us;            /**< its exposure, sim us */
     lindy_camlink_t *cl;             /**< the camera's own, for lindy_camlink_view_shows() */
     int slot;
+    int nplant;                      /**< the plant's bodies in its snapshots; the hook's follow them */
 } lindy_camlink_view_t;
 
 /** Returns 1 when the frame of v is covered, 0 when it is rendered as usual. */
 typedef int (*lindy_camlink_occlude_fn)(void *user, const lindy_camlink_view_t *v);
+
+/** Writes the extra bodies of the scene at plant time t_us (base frame) into
+ *  out[0..cap) and returns how many, the same count at every call. */
+typedef int (*lindy_camlink_bodies_fn)(void *user, int64_t t_us, lindy_cam_body_t *out, int cap);
 
 /** The documented defaults. */
 void lindy_camlink_defaults(lindy_camlink_opts_t *o);
@@ -123,6 +135,14 @@ int lindy_camlink_tick(lindy_camlink_t *cl);
 
 /** Installs the occluder (NULL removes it). */
 void lindy_camlink_set_occluder(lindy_camlink_t *cl, lindy_camlink_occlude_fn fn, void *user);
+
+/** Installs the bodies hook (NULL removes it). Install it before the first
+ *  request: an exposure whose snapshots were taken with and without it
+ *  cannot be rendered (an error frame, LINDY_CAMLINK_RENDER). */
+void lindy_camlink_set_bodies(lindy_camlink_t *cl, lindy_camlink_bodies_fn fn, void *user);
+
+/** The true camera it renders with. */
+const lindy_camera_params_t *lindy_camlink_camera(const lindy_camlink_t *cl);
 
 /**
  * Whether the window of v shows any of the bodies in the mask (bit b: body b

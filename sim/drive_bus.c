@@ -31,9 +31,16 @@ static void close_cycle(lindy_drive_bus_t *db, int seen_sync_before)
     db->cycle_bits = 0;
 }
 
-static void send_all(lindy_drive_bus_t *db, const lindy_co_frame_t *out, int n, int64_t now_us)
+static void send_all(lindy_drive_bus_t *db, const lindy_drive402_t *drv, lindy_co_frame_t *out, int n, int64_t now_us)
 {
     for (int j = 0; j < n; j++) {
+        if (db->edit) {
+            const uint16_t cob = out[j].cob_id;
+            const uint8_t dlc = out[j].dlc;
+            db->edit(db->edit_user, drv, &out[j], now_us);
+            out[j].cob_id = cob; /* the editor changes what a frame says, not which frame it is */
+            out[j].dlc = dlc;
+        }
         if (db->filter && !db->filter(db->filter_user, LINDY_DRIVE_BUS_TX, &out[j], now_us)) {
             db->st.tx_filtered++;
             continue;
@@ -55,7 +62,7 @@ static void process_all(lindy_drive_bus_t *db, int64_t now_us, const double *q, 
     for (int i = 0; i < db->n; i++) {
         int n = 0;
         lindy_drive402_process(&db->drv[i], now_us, q[i], qd[i], out, LINDY_DRIVE402_MAX_TX, &n);
-        send_all(db, out, n, now_us);
+        send_all(db, &db->drv[i], out, n, now_us);
     }
 }
 
@@ -96,6 +103,13 @@ void lindy_drive_bus_set_filter(lindy_drive_bus_t *db, lindy_drive_bus_filter_fn
     if (!db) return;
     db->filter = fn;
     db->filter_user = user;
+}
+
+void lindy_drive_bus_set_editor(lindy_drive_bus_t *db, lindy_drive_bus_edit_fn fn, void *user)
+{
+    if (!db) return;
+    db->edit = fn;
+    db->edit_user = user;
 }
 
 void lindy_drive_bus_close(lindy_drive_bus_t *db)

@@ -31,6 +31,12 @@
  * simulation's clock, and the plant's time goes on while its drives hear
  * nothing, as it does on a cut cable.
  *
+ * Editor (fault injection): an optional hook sees every frame a drive has
+ * built, before the filter, and may change its data in place (not its COB-ID
+ * or dlc), as a fault inside the drive (a misreading encoder) would: the
+ * drive's own objects are untouched, the changed frame is what the filter,
+ * the bus load and the master see.
+ *
  * Allocation happens in lindy_drive_bus_init() only (the bus handle).
  */
 #ifndef LINDY_SIM_DRIVE_BUS_H
@@ -68,6 +74,9 @@ typedef enum { LINDY_DRIVE_BUS_RX = 0, LINDY_DRIVE_BUS_TX = 1 } lindy_drive_bus_
 typedef int (*lindy_drive_bus_filter_fn)(void *user, lindy_drive_bus_dir_t dir, const lindy_co_frame_t *f,
                                          int64_t now_us);
 
+/** Edits frame f that drive drv sends at plant time now_us, in place. */
+typedef void (*lindy_drive_bus_edit_fn)(void *user, const lindy_drive402_t *drv, lindy_co_frame_t *f, int64_t now_us);
+
 typedef struct {
     lindy_can_t *can;
     lindy_drive402_t drv[LINDY_DRIVE_BUS_MAX];
@@ -81,6 +90,8 @@ typedef struct {
     double load_last, load_max;
     lindy_drive_bus_filter_fn filter; /**< NULL: every frame passes */
     void *filter_user;
+    lindy_drive_bus_edit_fn edit;     /**< NULL: frames go as the drives built them */
+    void *edit_user;
     lindy_drive_bus_stats_t st;
 } lindy_drive_bus_t;
 
@@ -92,6 +103,9 @@ int lindy_drive_bus_init(lindy_drive_bus_t *db, const lindy_robot_params_t *p, c
 
 /** Installs the frame filter (NULL removes it). */
 void lindy_drive_bus_set_filter(lindy_drive_bus_t *db, lindy_drive_bus_filter_fn fn, void *user);
+
+/** Installs the frame editor (NULL removes it). */
+void lindy_drive_bus_set_editor(lindy_drive_bus_t *db, lindy_drive_bus_edit_fn fn, void *user);
 
 /** Closes the bus; safe on a zeroed or closed struct. */
 void lindy_drive_bus_close(lindy_drive_bus_t *db);

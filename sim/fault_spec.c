@@ -11,11 +11,42 @@
 #include "conf/conf_text.h"
 
 static const char *const g_kinds[LINDY_FAULT_NKINDS] = {
-    "drive_fault", "can_drop", "bus_silence", "camera_blackout", "occlusion", "frame_corrupt", "nan_torque",
+    "drive_fault",    "can_drop",          "bus_silence",         "camera_blackout", "occlusion", "frame_corrupt",
+    "nan_torque",     "encoder_glitch",    "torque_saturation",   "tracking_divergence", "occluder",
 };
-static const char *const g_keys[LINDY_FAULT_NKEYS] = { "kind", "at_s", "duration_s", "target", "rate" };
-#define KINDS_TEXT "drive_fault | can_drop | bus_silence | camera_blackout | occlusion | frame_corrupt | nan_torque"
-#define KEYS_TEXT "kind, at_s, duration_s, target, rate"
+static const char *const g_keys[LINDY_FAULT_NKEYS] = { "kind",      "at_s",       "duration_s", "target",
+                                                       "rate",      "magnitude",  "limit_frac", "force_n",
+                                                       "direction" };
+#define KINDS_TEXT                                                                                                     \
+    "drive_fault | can_drop | bus_silence | camera_blackout | occlusion | frame_corrupt | nan_torque | "              \
+    "encoder_glitch | torque_saturation | tracking_divergence | occluder"
+#define KEYS_TEXT "kind, at_s, duration_s, target, rate, magnitude, limit_frac, force_n, direction"
+#define DIRECTIONS_TEXT "+x, -x, +y, -y, +z, -z"
+
+/* The keys only some kinds take, with the kinds that take them (bits of lindy_fault_kind_t)
+ * and the phrase that names those kinds in a refusal. */
+#define KIND_BIT(k) (1u << (k))
+static const struct {
+    int key;
+    unsigned kinds;
+    const char *which;
+} g_key_kinds[] = {
+    { LINDY_FAULT_KEY_RATE, KIND_BIT(LINDY_FAULT_CAN_DROP) | KIND_BIT(LINDY_FAULT_FRAME_CORRUPT),
+      "can_drop and frame_corrupt only" },
+    { LINDY_FAULT_KEY_MAGNITUDE, KIND_BIT(LINDY_FAULT_ENCODER_GLITCH), "encoder_glitch only" },
+    { LINDY_FAULT_KEY_LIMIT_FRAC, KIND_BIT(LINDY_FAULT_TORQUE_SATURATION), "torque_saturation only" },
+    { LINDY_FAULT_KEY_FORCE, KIND_BIT(LINDY_FAULT_TRACKING_DIVERGENCE), "tracking_divergence only" },
+    { LINDY_FAULT_KEY_DIRECTION, KIND_BIT(LINDY_FAULT_TRACKING_DIVERGENCE), "tracking_divergence only" },
+};
+
+/* The keys a kind cannot do without: no default would say what the scenario means. */
+static const struct {
+    int kind, key;
+} g_required[] = {
+    { LINDY_FAULT_ENCODER_GLITCH, LINDY_FAULT_KEY_MAGNITUDE },
+    { LINDY_FAULT_TORQUE_SATURATION, LINDY_FAULT_KEY_LIMIT_FRAC },
+    { LINDY_FAULT_TRACKING_DIVERGENCE, LINDY_FAULT_KEY_FORCE },
+};
 
 /* Decimal digits only, 1..max_digits of them, no leading zero unless the value is 0. */
 static int parse_uint(const char *s, size_t max_digits, int *out)
@@ -55,6 +86,14 @@ void lindy_fault_spec_init(lindy_fault_spec_t *f, int number)
     f->number = number;
     f->kind = -1;
     f->rate = 1.0;
+    f->axis = 0;
+    f->sign = 1;
+}
+
+void lindy_fault_direction(const lindy_fault_spec_t *f, double dir[3])
+{
+    dir[0] = dir[1] = dir[2] = 0.0;
+    if (f && f->axis >= 0 && f->axis < 3) dir[f->axis] = f->sign < 0 ? -1.0 : 1.0;
 }
 
 lindy_fault_spec_t *lindy_fault_find(const lindy_fault_spec_t *tab, int n, int number)
@@ -87,6 +126,31 @@ static int set_value(lindy_fault_spec_t *f, int k, const char *v, char *err, siz
             return lindy_cfg_fail(err, errsz, "[fault.%d] rate = '%s': expected a probability in [0, 1]", n, v);
         f->rate = x;
         return 0;
+    case LINDY_FAULT_KEY_MAGNITUDE:
+        if (lindy_cfg_number(v, &x) != 0 || x == 0 || fabs(x) > LINDY_FAULT_MAGNITUDE_MAX_DEG)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] magnitude = '%s': expected nonzero joint degrees in [-%g, %g]", n,
+                                  v, LINDY_FAULT_MAGNITUDE_MAX_DEG, LINDY_FAULT_MAGNITUDE_MAX_DEG);
+        f->magnitude_deg = x;
+        return 0;
+    case LINDY_FAULT_KEY_LIMIT_FRAC:
+        if (lindy_cfg_number(v, &x) != 0 || !(x > 0) || x > 1)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] limit_frac = '%s': expected a fraction of the peak torque in (0, 1]",
+                                  n, v);
+        f->limit_frac = x;
+        return 0;
+    case LINDY_FAULT_KEY_FORCE:
+        if (lindy_cfg_number(v, &x) != 0 || !(x > 0) || x > LINDY_FAULT_FORCE_MAX_N)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] force_n = '%s': expected newtons in (0, %g]", n, v,
+                                  LINDY_FAULT_FORCE_MAX_N);
+        f->force_n = x;
+        return 0;
+    case LINDY_FAULT_KEY_DIRECTION:
+        if (strlen(v) != 2 || (v[0] != '+' && v[0] != '-') || v[1] < 'x' || v[1] > 'z')
+            return lindy_cfg_fail(err, errsz, "[fault.%d] direction = '%s': expected one of " DIRECTIONS_TEXT " (base frame)",
+                                  n, v);
+        f->axis = v[1] - 'x';
+        f->sign = v[0] == '-' ? -1 : 1;
+        return 0;
     default:
         if (lindy_cfg_number(v, &x) != 0 || x < 0 || x > 86400)
             return lindy_cfg_fail(err, errsz, "[fault.%d] %s = '%s': expected seconds in [0, 86400]", n, g_keys[k], v);
@@ -116,6 +180,17 @@ int lindy_fault_set(lindy_fault_spec_t *tab, int *n, int number, const char *key
     return 0;
 }
 
+/* What a kind that takes no target acts on, for the refusal's message. */
+static const char *whole_of(int kind)
+{
+    switch (kind) {
+    case LINDY_FAULT_BUS_SILENCE: return "bus";
+    case LINDY_FAULT_TRACKING_DIVERGENCE: return "platform";
+    case LINDY_FAULT_OCCLUDER: return "image";
+    default: return "camera link";
+    }
+}
+
 int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t errsz)
 {
     int dummy;
@@ -131,18 +206,33 @@ int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t e
                               "[fault.%d] duration_s = %g: drive_fault latches until the master resets the drive; only 0 is accepted",
                               n, f->duration_s);
     }
-    const int whole =
-        kind == LINDY_FAULT_BUS_SILENCE || kind == LINDY_FAULT_CAMERA_BLACKOUT || kind == LINDY_FAULT_FRAME_CORRUPT;
+    const int whole = kind == LINDY_FAULT_BUS_SILENCE || kind == LINDY_FAULT_CAMERA_BLACKOUT ||
+                      kind == LINDY_FAULT_FRAME_CORRUPT || kind == LINDY_FAULT_TRACKING_DIVERGENCE ||
+                      kind == LINDY_FAULT_OCCLUDER;
     if (whole && (f->given & (1u << LINDY_FAULT_KEY_TARGET))) {
         *key = LINDY_FAULT_KEY_TARGET;
         return lindy_cfg_fail(err, errsz, "[fault.%d] target: does not apply to %s (it acts on the whole %s)", n,
-                              g_kinds[kind], kind == LINDY_FAULT_BUS_SILENCE ? "bus" : "camera link");
+                              g_kinds[kind], whole_of(kind));
     }
-    const int rated = kind == LINDY_FAULT_CAN_DROP || kind == LINDY_FAULT_FRAME_CORRUPT;
-    if (!rated && (f->given & (1u << LINDY_FAULT_KEY_RATE))) {
-        *key = LINDY_FAULT_KEY_RATE;
-        return lindy_cfg_fail(err, errsz, "[fault.%d] rate: applies to can_drop and frame_corrupt only, not to %s", n,
+    for (size_t i = 0; i < sizeof g_key_kinds / sizeof g_key_kinds[0]; i++) {
+        const int k = g_key_kinds[i].key;
+        if ((g_key_kinds[i].kinds & KIND_BIT(kind)) || !(f->given & (1u << k))) continue;
+        *key = k;
+        return lindy_cfg_fail(err, errsz, "[fault.%d] %s: applies to %s, not to %s", n, g_keys[k], g_key_kinds[i].which,
                               g_kinds[kind]);
+    }
+    for (size_t i = 0; i < sizeof g_required / sizeof g_required[0]; i++) {
+        const int k = g_required[i].key;
+        if (g_required[i].kind != kind || (f->given & (1u << k))) continue;
+        *key = LINDY_FAULT_KEY_KIND;
+        return lindy_cfg_fail(err, errsz, "[fault.%d] %s: %s missing (no default would say what the fault is)", n,
+                              g_kinds[kind], g_keys[k]);
+    }
+    if (kind == LINDY_FAULT_OCCLUDER && !(f->duration_s > 0)) {
+        *key = (f->given & (1u << LINDY_FAULT_KEY_DURATION)) ? LINDY_FAULT_KEY_DURATION : LINDY_FAULT_KEY_KIND;
+        return lindy_cfg_fail(err, errsz,
+                              "[fault.%d] duration_s = %g: the occluder crosses the image in duration_s, which must be > 0",
+                              n, f->duration_s);
     }
     return 0;
 }

@@ -6,19 +6,34 @@
  * most 999999); at most LINDY_FAULT_MAX sections.
  * Keys (defaults in parentheses; a key given twice in one section is an error):
  *   kind        required: drive_fault | can_drop | bus_silence | camera_blackout
- *               | occlusion | frame_corrupt | nan_torque
+ *               | occlusion | frame_corrupt | nan_torque | encoder_glitch
+ *               | torque_saturation | tracking_divergence | occluder
  *   at_s        (0) [0, 86400] plant (simulated) seconds from the plant's start
- *   duration_s  (0) [0, 86400]; 0 = from at_s to the end of the run.
+ *   duration_s  (0) [0, 86400]; 0 = from at_s to the end of the run, except:
  *               drive_fault is an event that latches (the drive stays in Fault
- *               until the master resets it): only 0 is accepted for it
+ *               until the master resets it): only 0 is accepted for it;
+ *               nan_torque and encoder_glitch: 0 = one period (one SYNC);
+ *               occluder: the time its body takes to cross the image, > 0
  *   target      (0) integer in [0, 4]: the drive node (drive_fault, can_drop,
- *               nan_torque) or the leg (occlusion) where it applies, 0 = all.
- *               Refused for bus_silence, camera_blackout and frame_corrupt,
- *               which act on the whole bus or camera link
+ *               nan_torque, encoder_glitch, torque_saturation) or the leg
+ *               (occlusion) where it applies, 0 = all. Refused for
+ *               bus_silence, camera_blackout and frame_corrupt, which act on
+ *               the whole bus or camera link, and for tracking_divergence and
+ *               occluder, which act on the platform and the whole image
  *   rate        (1) [0, 1] probability per frame; can_drop and frame_corrupt
  *               only, refused for the other kinds
+ *   magnitude   encoder_glitch only, required: the step added to the position
+ *               actual the drive reports, degrees of the joint, nonzero in
+ *               [-180, 180]
+ *   limit_frac  torque_saturation only, required: the drive's torque capped
+ *               at limit_frac x its peak torque, (0, 1]
+ *   force_n     tracking_divergence only, required: the external force on
+ *               the platform, N, (0, 1000]
+ *   direction   tracking_divergence only (+x): the force's direction, one of
+ *               +x -x +y -y +z -z (base frame; z up, so -z pushes down)
  * Refusing keys that do not apply keeps a scenario from promising what it
  * does not do (a duration on a latching fault, a target on the whole bus).
+ * What each kind does: sim/faults.h.
  */
 #ifndef LINDY_SIM_FAULT_SPEC_H
 #define LINDY_SIM_FAULT_SPEC_H
@@ -28,6 +43,8 @@
 #define LINDY_FAULT_MAX 16         /**< [fault.N] sections per scenario */
 #define LINDY_FAULT_TARGET_MAX 4   /**< highest drive node / leg index (the Quattro's) */
 #define LINDY_FAULT_NUMBER_MAX 999999
+#define LINDY_FAULT_MAGNITUDE_MAX_DEG 180.0 /**< encoder_glitch: half a turn, beyond which a step is no smaller the other way */
+#define LINDY_FAULT_FORCE_MAX_N 1000.0      /**< tracking_divergence: far beyond what the drives can resist */
 
 /** How a message names a bad section name. */
 #define LINDY_FAULT_SECTION_HELP \
@@ -41,6 +58,10 @@ typedef enum {
     LINDY_FAULT_OCCLUSION,
     LINDY_FAULT_FRAME_CORRUPT,
     LINDY_FAULT_NAN_TORQUE,
+    LINDY_FAULT_ENCODER_GLITCH,
+    LINDY_FAULT_TORQUE_SATURATION,
+    LINDY_FAULT_TRACKING_DIVERGENCE,
+    LINDY_FAULT_OCCLUDER,
     LINDY_FAULT_NKINDS
 } lindy_fault_kind_t;
 
@@ -51,6 +72,10 @@ typedef enum {
     LINDY_FAULT_KEY_DURATION,
     LINDY_FAULT_KEY_TARGET,
     LINDY_FAULT_KEY_RATE,
+    LINDY_FAULT_KEY_MAGNITUDE,
+    LINDY_FAULT_KEY_LIMIT_FRAC,
+    LINDY_FAULT_KEY_FORCE,
+    LINDY_FAULT_KEY_DIRECTION,
     LINDY_FAULT_NKEYS
 } lindy_fault_key_t;
 
@@ -62,6 +87,11 @@ typedef struct {
     double duration_s;   /**< 0: from at_s on */
     int target;          /**< drive node / leg 1..4, 0 = all */
     double rate;         /**< per-frame probability */
+    double magnitude_deg; /**< encoder_glitch: joint degrees */
+    double limit_frac;   /**< torque_saturation: fraction of the peak torque */
+    double force_n;      /**< tracking_divergence: N */
+    int axis;            /**< tracking_divergence: 0, 1, 2 for x, y, z */
+    int sign;            /**< tracking_divergence: +1 or -1 */
     unsigned given;      /**< bit k: key k (lindy_fault_key_t) was set */
     int line;            /**< of the section's header in its file; 0 when not read from one */
 } lindy_fault_spec_t;
@@ -98,6 +128,9 @@ int lindy_fault_check_run(const lindy_fault_spec_t *f, double run_s, char *err, 
 
 /** Index of a key name (lindy_fault_key_t), or -1. */
 int lindy_fault_key_index(const char *key);
+
+/** The unit vector of the direction (tracking_divergence's force), base frame. */
+void lindy_fault_direction(const lindy_fault_spec_t *f, double dir[3]);
 
 /** Names ("drive_fault", "at_s", ...), "?" out of range. */
 const char *lindy_fault_kind_name(int kind);

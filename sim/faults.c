@@ -52,10 +52,7 @@ int lindy_faults_nan_mask(const lindy_faults_t *f, int64_t t_us, int nmotor)
     int mask = 0;
     if (!f) return 0;
     for (int i = 0; i < f->n; i++) {
-        if (f->spec[i].kind != LINDY_FAULT_NAN_TORQUE) continue;
-        /* one period when the section gives no duration: a single bad output */
-        const int64_t end = f->spec[i].duration_s > 0 ? f->end_us[i] : f->at_us[i] + f->period_us;
-        if (t_us < f->at_us[i] || t_us >= end) continue;
+        if (f->spec[i].kind != LINDY_FAULT_NAN_TORQUE || !lindy_faults_active_period(f, i, t_us)) continue;
         for (int m = 0; m < nmotor && m < 31; m++)
             if (f->spec[i].target == 0 || f->spec[i].target == m + 1) mask |= 1 << m;
     }
@@ -155,6 +152,15 @@ int lindy_faults_can_filter(void *user, lindy_drive_bus_dir_t dir, const lindy_c
 
 //---------------------------------------------------------------- camera
 
+/* Whether the window of v shows the rod of occluder fault i (body nplant + its rank among the occluders). */
+static int shows_occluder(const lindy_faults_t *f, int i, const lindy_camlink_view_t *v)
+{
+    int rank = 0;
+    for (int j = 0; j < i; j++) rank += f->spec[j].kind == LINDY_FAULT_OCCLUDER;
+    const int b = v->nplant + rank;
+    return b >= 0 && b < 32 && lindy_camlink_view_shows(v, 1u << b) == 1;
+}
+
 int lindy_faults_occluder(void *user, const lindy_camlink_view_t *v)
 {
     lindy_faults_t *f = user;
@@ -162,7 +168,12 @@ int lindy_faults_occluder(void *user, const lindy_camlink_view_t *v)
     for (int i = 0; i < f->n; i++) {
         const lindy_fault_spec_t *s = &f->spec[i];
         /* the exposure [t0, t1] overlaps the window [at, end) */
-        if (s->kind != LINDY_FAULT_OCCLUSION || v->t0_us >= f->end_us[i] || v->t1_us < f->at_us[i]) continue;
+        if (v->t0_us >= f->end_us[i] || v->t1_us < f->at_us[i]) continue;
+        if (s->kind == LINDY_FAULT_OCCLUDER) {
+            f->cnt[i].crossed += (uint64_t)shows_occluder(f, i, v);
+            continue;
+        }
+        if (s->kind != LINDY_FAULT_OCCLUSION) continue;
         int covered = s->target == 0;
         if (!covered) {
             uint32_t rods = 3u << (2 * (s->target - 1)); /* bodies 2i, 2i + 1: the rods of leg i */
@@ -216,12 +227,24 @@ const lindy_roi_frame_t *lindy_faults_camera_out(lindy_faults_t *f, const lindy_
 
 //---------------------------------------------------------------- set-up and report
 
-void lindy_faults_attach(lindy_faults_t *f, lindy_drive_bus_t *bus, lindy_camlink_t *cam)
+int lindy_faults_attach(lindy_faults_t *f, lindy_drive_bus_t *bus, lindy_camlink_t *cam)
 {
-    if (!f) return;
+    if (!f) return 0;
     if (bus && (has_kind(f, LINDY_FAULT_CAN_DROP) || has_kind(f, LINDY_FAULT_BUS_SILENCE)))
         lindy_drive_bus_set_filter(bus, lindy_faults_can_filter, f);
-    if (cam && has_kind(f, LINDY_FAULT_OCCLUSION)) lindy_camlink_set_occluder(cam, lindy_faults_occluder, f);
+    if (bus && has_kind(f, LINDY_FAULT_ENCODER_GLITCH)) lindy_drive_bus_set_editor(bus, lindy_faults_tpdo_edit, f);
+    if (!cam) return 0;
+    if (has_kind(f, LINDY_FAULT_OCCLUSION) || has_kind(f, LINDY_FAULT_OCCLUDER))
+        lindy_camlink_set_occluder(cam, lindy_faults_occluder, f);
+    if (!has_kind(f, LINDY_FAULT_OCCLUDER)) return 0;
+    f->nocc = 0;
+    for (int i = 0; i < f->n; i++) {
+        if (f->spec[i].kind != LINDY_FAULT_OCCLUDER) continue;
+        if (lindy_faults_occluder_path(lindy_camlink_camera(cam), &f->occ[i]) != 0) return -1;
+        f->nocc++;
+    }
+    lindy_camlink_set_bodies(cam, lindy_faults_occluder_bodies, f);
+    return 0;
 }
 
 static void print_window(const lindy_faults_t *f, int i, FILE *out)
@@ -230,6 +253,7 @@ static void print_window(const lindy_faults_t *f, int i, FILE *out)
     fprintf(out, "  fault.%d %s at %.4f s", s->number, lindy_fault_kind_name(s->kind), s->at_s);
     if (s->kind == LINDY_FAULT_DRIVE_FAULT) return;
     if (s->duration_s > 0) fprintf(out, " for %.4f s", s->duration_s);
+    else if (s->kind == LINDY_FAULT_NAN_TORQUE || s->kind == LINDY_FAULT_ENCODER_GLITCH) fprintf(out, " for one period");
     else fprintf(out, " to the end");
 }
 
@@ -271,6 +295,21 @@ void lindy_faults_print(const lindy_faults_t *f, FILE *out)
                     s->rate, (unsigned long long)c->seen, (unsigned long long)c->corrupted,
                     (unsigned long long)c->by_mode[0], (unsigned long long)c->by_mode[1],
                     (unsigned long long)c->by_mode[2]);
+            break;
+        case LINDY_FAULT_ENCODER_GLITCH:
+            fprintf(out, ": node %s, %+g deg, TPDO1 frames altered %llu\n", target, s->magnitude_deg,
+                    (unsigned long long)c->glitched);
+            break;
+        case LINDY_FAULT_TORQUE_SATURATION:
+            fprintf(out, ": node %s, cap %g of the peak, torque clipped %llu times, at most by %.3f Nm\n", target,
+                    s->limit_frac, (unsigned long long)c->capped, c->cap_excess_nm);
+            break;
+        case LINDY_FAULT_TRACKING_DIVERGENCE:
+            fprintf(out, ": %g N along %c%c, physics steps pushed %llu\n", s->force_n, s->sign < 0 ? '-' : '+',
+                    'x' + s->axis, (unsigned long long)c->pushed);
+            break;
+        case LINDY_FAULT_OCCLUDER:
+            fprintf(out, ": frames showing the rod %llu\n", (unsigned long long)c->crossed);
             break;
         default: fprintf(out, ": applied by the controller\n"); break;
         }

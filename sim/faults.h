@@ -62,11 +62,57 @@
  *                    nan_mask, lindy_faults_nan_mask()): the controller's law
  *                    output of the target motor (0: all) becomes NaN before its
  *                    NaN guard; duration_s = 0 is one period.
+ *   encoder_glitch   every TPDO1 that drive `target` (0: every drive) sends in
+ *                    the window carries a position actual (0x6064) off by
+ *                    `magnitude` joint degrees (round(magnitude / 360 x gear x
+ *                    counts per motor turn) increments, wrapping as int32):
+ *                    the drive's own object and the plant's joint are not
+ *                    touched, only the value on the wire, as an encoder or its
+ *                    interface would misreport (the drive bus's TPDO editor,
+ *                    drive_bus.h). duration_s = 0 is one period, so one SYNC's
+ *                    TPDO1. Counted: frames altered.
+ *   torque_saturation the torque drive `target` (0: every drive) applies to
+ *                    its joint in the window is clipped to +-limit_frac x its
+ *                    peak torque (joint side, peak x gear), as a drive in
+ *                    current limit or thermal derating would: where the plant
+ *                    applies the drive torque (lindy-plant's can_torque), after
+ *                    the drive's own model, whose torque actual (0x6077, TPDO2)
+ *                    is left as it is. Counted: torque evaluations clipped (one
+ *                    per physics step and one per period start and drive), the
+ *                    largest torque clipped away.
+ *   tracking_divergence in the window an external force of force_n newtons
+ *                    along `direction` (base frame) acts on the platform at the
+ *                    TCP, as a collision or a caught payload would: applied to
+ *                    the central bar of the nacelle (the body that carries the
+ *                    TCP) through MuJoCo's xfrc_applied, with the torque of its
+ *                    lever arm about the body's centre of mass (plant.h
+ *                    lindy_plant_set_ee_force()). It is a force of the world on
+ *                    the robot: neither the drives nor the camera report it.
+ *                    Counted: physics steps pushed.
+ *   occluder         an opaque rod of LINDY_FAULT_OCCLUDER_RADIUS_M (20 mm)
+ *                    radius, LINDY_FAULT_OCCLUDER_DEPTH_M (0.3 m) in front of
+ *                    the lens, parallel to the camera's y axis (the image's
+ *                    v) and longer than the image is high, crosses the image
+ *                    along +u (left to right) at constant speed: at at_s it
+ *                    is 3 radii beyond the left border, at at_s + duration_s
+ *                    as far beyond the right one (before and after, it waits
+ *                    there, out of sight). It is one more capsule of the
+ *                    camera's scene (camera_link.h bodies hook), rendered with
+ *                    the robot's bodies (camera/render.h: back-lit, so it is a
+ *                    silhouette like theirs, blurred and noisy as they are),
+ *                    so every window it passes loses the edges it covers and
+ *                    shows its border instead; it is not part of the
+ *                    mechanism. For the Quattro's camera it is about 68 px
+ *                    wide at the image centre and crosses at about
+ *                    1300 / duration_s px/s there. Counted: image frames
+ *                    whose window shows it.
  * When several faults act on one frame, the first in file order that drops
  * or withholds it is the one that counts it.
  *
  * Memory: the struct is the whole state (including one frame of scratch for
- * a corrupted copy); nothing allocates.
+ * a corrupted copy); nothing allocates. The kinds of the drives, the bus and
+ * the camera's frames are in faults.c; those of the joints, the platform and
+ * the camera's scene in faults_plant.c.
  */
 #ifndef LINDY_SIM_FAULTS_H
 #define LINDY_SIM_FAULTS_H
@@ -98,7 +144,21 @@ typedef struct {
     uint64_t occluded;    /**< occlusion */
     uint64_t corrupted;   /**< frame_corrupt */
     uint64_t by_mode[LINDY_FAULT_CORRUPT_NMODES]; /**< frame_corrupt */
+    uint64_t glitched;    /**< encoder_glitch: TPDO1 frames altered */
+    uint64_t capped;      /**< torque_saturation: torque evaluations clipped */
+    double cap_excess_nm; /**< torque_saturation: largest torque clipped away, Nm */
+    uint64_t pushed;      /**< tracking_divergence: physics steps with the force on */
+    uint64_t crossed;     /**< occluder: image frames whose window shows it */
 } lindy_fault_counters_t;
+
+#define LINDY_FAULT_OCCLUDER_DEPTH_M 0.3   /**< between the lens and the arms' elbows */
+#define LINDY_FAULT_OCCLUDER_RADIUS_M 0.02 /**< about one 48 px window wide at that depth */
+
+/** The occluder's path in the base frame: its axis p0-p1 at the start of the
+ *  crossing, and how far it has moved at the end. */
+typedef struct {
+    double p0[3], p1[3], travel[3];
+} lindy_fault_occluder_path_t;
 
 typedef struct {
     int n;
@@ -112,6 +172,8 @@ typedef struct {
     int64_t rank_period;       /**< can_drop: the period rank[] counts in */
     uint8_t rank[2][LINDY_CO_COB_ID_MAX + 1]; /**< can_drop: frames seen per direction and COB-ID */
     lindy_roi_frame_t scratch; /**< the corrupted copy of a frame */
+    lindy_fault_occluder_path_t occ[LINDY_FAULT_MAX]; /**< occluder: set by lindy_faults_attach() */
+    int nocc;                  /**< occluder bodies given to the camera */
 } lindy_faults_t;
 
 /**
@@ -145,10 +207,43 @@ int lindy_faults_drives(lindy_faults_t *f, lindy_drive402_t *drv, int n, int64_t
  *  can_drop and bus_silence. */
 int lindy_faults_can_filter(void *user, lindy_drive_bus_dir_t dir, const lindy_co_frame_t *frame, int64_t now_us);
 
+/** The TPDO editor (lindy_drive_bus_edit_fn; user = the lindy_faults_t): encoder_glitch. */
+void lindy_faults_tpdo_edit(void *user, const lindy_drive402_t *drv, lindy_co_frame_t *frame, int64_t now_us);
+
+/** Window of fault i for the kinds whose duration 0 is one period (nan_torque,
+ *  encoder_glitch): whether it holds t_us. */
+int lindy_faults_active_period(const lindy_faults_t *f, int i, int64_t t_us);
+
+/** The joint torque tau_nm of drive drv at t_us as it reaches the joint:
+ *  clipped by the torque_saturation faults that hold it (tau_nm itself
+ *  when none does). */
+double lindy_faults_torque(lindy_faults_t *f, const lindy_drive402_t *drv, double tau_nm, int64_t t_us);
+
+//---------------------------------------------------------------- platform
+
+/** The external force on the platform at t_us (tracking_divergence faults
+ *  that hold t_us, summed), N, base frame. Returns 1 when one acts. */
+int lindy_faults_ee_force(lindy_faults_t *f, int64_t t_us, double force[3]);
+
+/** Sets that force on the plant for the physics step starting at t_us
+ *  (lindy_plant_set_ee_force()); nothing when no tracking_divergence is
+ *  in the table, so that a run without one steps as it always did. */
+void lindy_faults_plant(lindy_faults_t *f, lindy_plant_t *pl, int64_t t_us);
+
 //---------------------------------------------------------------- camera
 
-/** The occluder (lindy_camlink_occlude_fn; user = the lindy_faults_t). */
+/** The occluder (lindy_camlink_occlude_fn; user = the lindy_faults_t):
+ *  occlusion covers, occluder counts the frames that show its rod. */
 int lindy_faults_occluder(void *user, const lindy_camlink_view_t *v);
+
+/** The occluder kind's path across the camera's image (see above), from
+ *  the camera it is seen by. Returns 0, or -1 when the camera has no
+ *  inverse over its sensor. */
+int lindy_faults_occluder_path(const lindy_camera_params_t *cam, lindy_fault_occluder_path_t *path);
+
+/** The occluders' rods at t_us (lindy_camlink_bodies_fn; user = the
+ *  lindy_faults_t): one capsule per occluder fault, f->nocc of them. */
+int lindy_faults_occluder_bodies(void *user, int64_t t_us, lindy_cam_body_t *out, int cap);
 
 /** The frame to publish for fr, published at fr->timestamp_us: fr itself,
  *  a corrupted copy in f->scratch, or NULL when it is withheld. */
@@ -159,9 +254,10 @@ void lindy_faults_corrupt(lindy_roi_frame_t *fr, int mode);
 
 //---------------------------------------------------------------- set-up and report
 
-/** Installs the bus filter and the occluder on the plant's bus and camera
- *  (either may be NULL) when a fault needs them. */
-void lindy_faults_attach(lindy_faults_t *f, lindy_drive_bus_t *bus, lindy_camlink_t *cam);
+/** Installs the bus filter, the TPDO editor, the occluder and the occluder
+ *  bodies on the plant's bus and camera (either may be NULL) when a fault
+ *  needs them. Returns 0, or -1 when an occluder's path cannot be set up. */
+int lindy_faults_attach(lindy_faults_t *f, lindy_drive_bus_t *bus, lindy_camlink_t *cam);
 
 /** One line per fault with its counters, for the plant's run summary. */
 void lindy_faults_print(const lindy_faults_t *f, FILE *out);

@@ -24,7 +24,8 @@
  * each frame on LINDY_ROI_FRAME at the first step at or after its exposure
  * end plus transfer time (sim/camera_link.h), all in sim time.
  * The scenario's [fault.N] are injected by sim/faults.h on the drives (at the
- * period start), the bus and the camera link; their counters end the summary.
+ * period start), the bus, the joint torques, the platform (at every physics
+ * step) and the camera link; their counters end the summary.
  * Options and the scenario file: sim/plant_config.h, `lindy-plant --help`.
  * Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage
  * or config, 2 runtime failure (plant error, ack or SYNC timeout, LCM or CAN
@@ -211,7 +212,8 @@ static void can_torque(lindy_plant_run_t *r, int64_t t_us)
                             st == LINDY_CO_402_FAULT_REACTION_ACTIVE;
         if (powered) {
             r->brake_on[i] = 0;
-            r->tau[i] = lindy_drive_bus_torque(r->bus, i, t_us);
+            /* what reaches the joint: a torque_saturation fault caps it where the drive applies it */
+            r->tau[i] = lindy_faults_torque(&g_faults, &r->bus->drv[i], lindy_drive_bus_torque(r->bus, i, t_us), t_us);
             continue;
         }
         if (!r->brake_on[i]) {
@@ -439,6 +441,7 @@ static int run_period(lindy_plant_run_t *r, long k)
     for (int j = 0; j < r->sub_steps; j++) {
         /* mid-step: the torque lag is about one step long, so the start value would lag it by half a step */
         if (r->bus) can_torque(r, period_start_us(k) + dt_us * j + dt_us / 2);
+        lindy_faults_plant(&g_faults, r->pl, period_start_us(k) + dt_us * j);
         if (lindy_plant_step(r->pl, r->tau, r->err, (int)sizeof r->err)) return -1;
         r->st.steps++;
         if (cam_tick(r)) return -1;
@@ -519,7 +522,7 @@ static int setup(lindy_plant_run_t *r)
     if (setup_camera(r, p)) return -1;
     if (lindy_faults_init(&g_faults, r->cfg.faults, r->cfg.nfaults, r->cfg.noise.seed, LINDY_PERIOD_US))
         return failf(r, "faults", "bad [fault.N] table");
-    lindy_faults_attach(&g_faults, r->bus, r->cam);
+    if (lindy_faults_attach(&g_faults, r->bus, r->cam)) return failf(r, "faults", "the occluder's path across the camera's image");
     if (r->cfg.log_path[0]) {
         r->log = fopen(r->cfg.log_path, "wb");
         if (!r->log) return failf(r, r->cfg.log_path, strerror(errno));

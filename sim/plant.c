@@ -24,6 +24,8 @@ struct lindy_plant {
     double xp_home[NLEG][3], rod_dir_home[NLEG][LINDY_PLANT_RODS][3];
     double theta_home;
     double tau[NLEG];
+    double ee_force[3]; /* external force at the TCP, N */
+    int ee_force_set;   /* ever set: until then xfrc_applied is left as mj_makeData zeroed it */
     /* reference least squares, sized at creation */
     double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
     double *wrist_viscous; /* generalized force of the viscous part of the wrist friction */
@@ -132,6 +134,13 @@ static void rotate(double r[3], const mjtNum *xmat, const double v[3])
     for (int i = 0; i < 3; i++) r[i] = xmat[3 * i] * v[0] + xmat[3 * i + 1] * v[1] + xmat[3 * i + 2] * v[2];
 }
 
+static void cross3(double r[3], const double a[3], const double b[3])
+{
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 static int set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc, char *err, int errsz)
 {
     int j = find(pl->m, mjOBJ_JOINT, joint, err, errsz);
@@ -217,6 +226,21 @@ static void wrist_friction(lindy_plant_t *pl)
     }
 }
 
+/* The external force at the TCP as a wrench on the TCP's body about its
+ * centre of mass, the point xfrc_applied acts at: the force and its lever
+ * arm's torque. Needs this state's positions. */
+static void ee_wrench(lindy_plant_t *pl)
+{
+    if (!pl->ee_force_set) return;
+    mjData *d = pl->d;
+    const int b = pl->m->site_bodyid[pl->tcp];
+    const mjtNum *c = d->xipos + 3 * b, *p = d->site_xpos + 3 * pl->tcp;
+    const double arm[3] = { p[0] - c[0], p[1] - c[1], p[2] - c[2] };
+    mjtNum *w = d->xfrc_applied + 6 * b;
+    for (int k = 0; k < 3; k++) w[k] = pl->ee_force[k];
+    cross3(w + 3, arm, pl->ee_force);
+}
+
 /* The forward pass of mj_step split open so that the wrist friction can be
  * computed from this state's velocities before the accelerations. */
 static void evaluate(lindy_plant_t *pl)
@@ -228,6 +252,7 @@ static void evaluate(lindy_plant_t *pl)
     mj_checkVel(m, d);
     mj_fwdPosition(m, d);
     mj_fwdVelocity(m, d);
+    ee_wrench(pl);
     wrist_friction(pl);
     mj_fwdActuation(m, d);
     mj_fwdAcceleration(m, d);
@@ -399,6 +424,13 @@ int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *
         pl->tau[i] = tau[i];
     }
     return guarded_evaluate(pl, 1, err, errsz);
+}
+
+void lindy_plant_set_ee_force(lindy_plant_t *pl, const double force_n[3])
+{
+    if (!pl || !force_n) return;
+    for (int k = 0; k < 3; k++) pl->ee_force[k] = isfinite(force_n[k]) ? force_n[k] : 0.0;
+    pl->ee_force_set = 1;
 }
 
 static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)

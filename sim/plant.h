@@ -43,6 +43,17 @@ const char *lindy_plant_mjcf_text(const lindy_plant_t *pl);
  *  reports an error or the state turns unstable (message in err). */
 int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *err, int errsz);
 
+/**
+ * An external force on the platform (the world pushing the robot, fault
+ * injection): force_n (N, base frame) acting at the TCP on the body that
+ * carries it, from the next step or sample on until it is set again
+ * (zeros remove it). Applied through MuJoCo's xfrc_applied, with the torque
+ * of the TCP's lever arm about that body's centre of mass. The reference
+ * torques do not model it. A plant whose force was never set steps exactly
+ * as one without this call.
+ */
+void lindy_plant_set_ee_force(lindy_plant_t *pl, const double force_n[3]);
+
 /** Evaluates the current state with tau as the acting torques and reads the ground truth. */
 int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *out);
 
