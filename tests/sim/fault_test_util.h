@@ -21,6 +21,19 @@ static inline lindy_fault_spec_t spec(int number, int kind, double at_s, double 
     f.given = 1u << LINDY_FAULT_KEY_KIND;
     if (target) f.given |= 1u << LINDY_FAULT_KEY_TARGET;
     if (kind == LINDY_FAULT_CAN_DROP || kind == LINDY_FAULT_FRAME_CORRUPT) f.given |= 1u << LINDY_FAULT_KEY_RATE;
+    /* the keys these kinds cannot do without, at a value each test sets as it needs */
+    if (kind == LINDY_FAULT_ENCODER_GLITCH) {
+        f.magnitude_deg = 1;
+        f.given |= 1u << LINDY_FAULT_KEY_MAGNITUDE;
+    }
+    if (kind == LINDY_FAULT_TORQUE_SATURATION) {
+        f.limit_frac = 1;
+        f.given |= 1u << LINDY_FAULT_KEY_LIMIT_FRAC;
+    }
+    if (kind == LINDY_FAULT_TRACKING_DIVERGENCE) {
+        f.force_n = 1;
+        f.given |= 1u << LINDY_FAULT_KEY_FORCE;
+    }
     return f;
 }
 

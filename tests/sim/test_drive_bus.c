@@ -2,7 +2,7 @@
  * on a loopback bus, with a test master on a second node of the same bus in
  * this process. The master plays the firmware's order (SYNC, the drives'
  * TPDOs, then its RPDOs); the plant side polls as lindy-plant does, with
- * and without a frame filter (fault injection). Every wait is bounded; the
+ * and without a frame filter and a frame editor (fault injection). Every wait is bounded; the
  * bus is on a per-run port.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -360,6 +360,41 @@ static void test_filter_drops_frames(void **state)
     assert_int_equal(g_f.db.drv[0].stat.syncs, drive_syncs + 1);
 }
 
+/* Adds 1000 to node 2's TPDO1 position and tries to rename every frame it sees. */
+static void edit_pos(void *user, const lindy_drive402_t *drv, lindy_co_frame_t *f, int64_t now_us)
+{
+    int *seen = user;
+    (void)now_us;
+    (*seen)++;
+    if (drv->node_id == 2 && f->cob_id == LINDY_CO_COB_TPDO1 + 2) {
+        const uint32_t p = ((uint32_t)f->data[2] | (uint32_t)f->data[3] << 8 | (uint32_t)f->data[4] << 16 |
+                            (uint32_t)f->data[5] << 24) + 1000u;
+        for (int b = 0; b < 4; b++) f->data[2 + b] = (uint8_t)(p >> (8 * b));
+    }
+    f->cob_id = 0x7FF;
+    f->dlc = 1;
+}
+
+static void test_editor_changes_what_goes_out(void **state)
+{
+    (void)state;
+    boot_and_start();
+    static const double q[NDRV] = { 0.1, -0.2, 0.3, 0.05 };
+    memcpy(g_f.q, q, sizeof q);
+    sync_cycle();
+    int32_t before[NDRV];
+    memcpy(before, g_f.pos, sizeof before);
+    int seen = 0;
+    lindy_drive_bus_set_editor(&g_f.db, edit_pos, &seen);
+    sync_cycle(); /* collect_tpdo1 takes only 0x181..0x184 of dlc 6: the editor renamed none */
+    assert_true(seen >= NDRV);
+    for (int i = 0; i < NDRV; i++) assert_int_equal(g_f.pos[i], before[i] + (i == 1 ? 1000 : 0));
+    assert_int_equal(g_f.db.drv[1].od_6064_position, before[1]); /* the drive's own object */
+    lindy_drive_bus_set_editor(&g_f.db, NULL, NULL);
+    sync_cycle();
+    assert_int_equal(g_f.pos[1], before[1]);
+}
+
 static void test_init_args(void **state)
 {
     (void)state;
@@ -383,6 +418,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_bus_load_default_layout, setup, teardown),
         cmocka_unit_test_setup_teardown(test_non_canopen_frames_dropped, setup, teardown),
         cmocka_unit_test_setup_teardown(test_filter_drops_frames, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_editor_changes_what_goes_out, setup, teardown),
         cmocka_unit_test(test_init_args),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

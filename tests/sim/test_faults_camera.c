@@ -7,6 +7,13 @@
  *     rendered at the silhouette level, where the core's edge fit finds no
  *     contour (and finds both on the same frame unoccluded); the exposure
  *     against the window's boundaries; what lindy_camlink_view_shows() sees;
+ *   - occluder: its path (out of sight before and after its crossing, at
+ *     the image's centre halfway, the documented width there), its rod
+ *     rendered with the robot's bodies: a band of the predicted width and
+ *     place in an empty part of the image, a window on a rod fully covered
+ *     (no contour where the same frame without it has both), the frames
+ *     out of its sight bit for bit as without the fault, the frames that
+ *     show it counted;
  *   - nan_torque: left to the controller.
  */
 #include <stdarg.h>
@@ -356,6 +363,194 @@ static void test_view_shows(void **state)
     cam_close(r);
 }
 
+//---------------------------------------------------------------- occluder
+
+/* A w x h window at (x, y) exposed from t0_us for exposure_us: the plant
+ * stepped (zero torque) up to the request, then until the frame is out. */
+static const lindy_roi_frame_t *shoot_at(cam_rig_t *r, int64_t seq, int x, int y, int w, int h, int64_t t0_us,
+                                         int exposure_us)
+{
+    while (lindy_camlink_now_us(r->cl) + 250 <= t0_us) cam_steps(r, 1);
+    r->nframe = 0;
+    lindy_roi_request_t q;
+    memset(&q, 0, sizeof q);
+    q.seq = seq;
+    q.x = (int16_t)x;
+    q.y = (int16_t)y;
+    q.w = (int16_t)w;
+    q.h = (int16_t)h;
+    q.start_us = t0_us;
+    q.exposure_us = exposure_us;
+    int st = 99;
+    assert_int_equal(lindy_camlink_submit(r->cl, &q, &st), 0);
+    assert_int_equal(st, LINDY_CAMLINK_OK);
+    for (int k = 0; k < 200 && r->nframe == 0; k++) cam_steps(r, 1);
+    assert_int_equal(r->nframe, 1);
+    assert_int_equal(r->frame[0].status, 0);
+    assert_int_equal(r->frame[0].exposure_start_us, t0_us);
+    return &r->frame[0];
+}
+
+/* The occluder's path in camera coordinates: the axis' ends at the start, and the end of p0. */
+static void path_in_camera(double c0[3], double c1[3], double c2[3])
+{
+    const lindy_camera_params_t *cam = &lindy_params_quattro.camera;
+    lindy_fault_occluder_path_t p;
+    assert_int_equal(lindy_faults_occluder_path(cam, &p), 0);
+    double end[3];
+    for (int k = 0; k < 3; k++) end[k] = p.p0[k] + p.travel[k];
+    lindy_cam_to_camera(cam, p.p0, c0);
+    lindy_cam_to_camera(cam, p.p1, c1);
+    lindy_cam_to_camera(cam, end, c2);
+}
+
+/* The crossing's progress at which the rod's axis passes pixel (u, v). */
+static double progress_at(double u, double v)
+{
+    double c0[3], c1[3], c2[3], xy[2];
+    path_in_camera(c0, c1, c2);
+    assert_int_equal(lindy_cam_pixel_to_norm(&lindy_params_quattro.camera, u, v, xy), 0);
+    return (xy[0] * c0[2] - c0[0]) / (c2[0] - c0[0]);
+}
+
+static void test_occluder_path(void **state)
+{
+    (void)state;
+    const lindy_camera_params_t *cam = &lindy_params_quattro.camera;
+    double c0[3], c1[3], c2[3];
+    path_in_camera(c0, c1, c2);
+    /* at its depth, along the camera's y, moving along its x */
+    assert_true(fabs(c0[2] - 0.3) < 1e-12 && fabs(c1[2] - 0.3) < 1e-12 && fabs(c2[2] - 0.3) < 1e-12 && fabs(c0[0] - c1[0]) < 1e-12);
+    assert_true(fabs(c0[1] + c1[1]) < 1e-12 && c1[1] > 0.3 && fabs(c2[0] + c0[0]) < 1e-12 && fabs(c2[1] - c0[1]) < 1e-12);
+    /* out of sight at both ends: the silhouette edges (x = x_c +- R / sqrt(1 - (R / z)^2) z at
+     * depth z, the planes through the lens tangent to the rod) beyond the sensor on every row */
+    const double r = LINDY_FAULT_OCCLUDER_RADIUS_M, z = LINDY_FAULT_OCCLUDER_DEPTH_M, e = r / sqrt(z * z - r * r);
+    for (int j = 0; j <= 16; j++) {
+        const double yn = (c0[1] + (c1[1] - c0[1]) * j / 16.0) / z;
+        double uv0[2], uv1[2];
+        lindy_cam_norm_to_pixel(cam, c0[0] / z + e, yn, uv0);
+        lindy_cam_norm_to_pixel(cam, c2[0] / z - e, yn, uv1);
+        assert_true(uv0[0] < -3.0 && uv1[0] > cam->width_px + 2.0);
+    }
+    /* halfway, on the image's centre, about 68 px wide there */
+    const double mid[3] = { 0.5 * (c0[0] + c2[0]), 0.5 * (c0[1] + c1[1]), z };
+    double uv[2], lo[2], hi[2];
+    lindy_cam_norm_to_pixel(cam, mid[0] / z, mid[1] / z, uv);
+    assert_true(fabs(uv[0] - cam->cx) < 1e-9 && fabs(uv[1] - cam->cy) < 1e-9);
+    lindy_cam_norm_to_pixel(cam, -e, 0, lo);
+    lindy_cam_norm_to_pixel(cam, e, 0, hi);
+    print_message("occluder: %.1f px wide at the image centre, crossing %.0f px per unit of progress there\n",
+                  hi[0] - lo[0], cam->fx * (c2[0] - c0[0]) / z);
+    assert_true(fabs(hi[0] - lo[0] - 68.4) < 0.5);
+    /* the bodies: one per occluder, at its ends before and after the crossing */
+    lindy_faults_t f;
+    faults_one(&f, spec(1, LINDY_FAULT_OCCLUDER, 0.1, 0.2, 0, 1), 1);
+    assert_int_equal(lindy_faults_occluder_path(cam, &f.occ[0]), 0);
+    lindy_cam_body_t b[2];
+    const int64_t t[3] = { 0, 200000, 400000 };
+    const double want[3] = { c0[0], 0.0, c2[0] };
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(lindy_faults_occluder_bodies(&f, t[i], b, 2), 1);
+        double q0[3], q1[3];
+        lindy_cam_to_camera(cam, b[0].p0, q0);
+        lindy_cam_to_camera(cam, b[0].p1, q1);
+        assert_true(fabs(q0[0] - want[i]) < 1e-12 && fabs(q1[0] - want[i]) < 1e-12 && b[0].radius == r);
+    }
+    assert_int_equal(lindy_faults_occluder_bodies(&f, 0, b, 0), 0);
+}
+
+/* Where the rendered band's level crosses halfway between the levels, from its left, in
+ * sensor columns: mean over the rows of each column, interpolated between columns. */
+static void band_edges(const lindy_roi_frame_t *fr, double *left, double *right)
+{
+    double col[LINDY_CAM_ROI_MAX];
+    lindy_cam_render_opts_t ro;
+    lindy_cam_render_defaults(&ro);
+    const double half = 0.5 * (ro.level_bright + ro.level_dark);
+    for (int i = 0; i < fr->w; i++) {
+        col[i] = 0;
+        for (int j = 0; j < fr->h; j++) col[i] += fr->pixels[j * fr->w + i];
+        col[i] /= fr->h;
+    }
+    *left = *right = -1;
+    for (int i = 1; i < fr->w; i++) {
+        const double a = col[i - 1] - half, b = col[i] - half;
+        if (a >= 0 && b < 0 && *left < 0) *left = fr->x + i - 1 + a / (a - b);
+        if (a < 0 && b >= 0) *right = fr->x + i - 1 + a / (a - b);
+    }
+}
+
+static void test_occluder_renders(void **state)
+{
+    (void)state;
+    const lindy_camera_params_t *cam = &lindy_params_quattro.camera;
+    cam_rig_t *r = &g_cr;
+    /* a strip at the top of the image, above the robot; the rod over its centre column at 26 ms */
+    const int x = 448, y = 16, w = 128, h = 32, expo = 100;
+    const double dur = 0.05, s = progress_at(cam->cx, y + 0.5 * (h - 1));
+    assert_true(fabs(s - 0.5) < 1e-9);
+    const int64_t t_mid = 26000, t0 = t_mid - expo / 2;
+    lindy_fault_spec_t sp = spec(1, LINDY_FAULT_OCCLUDER, 1e-6 * (double)t_mid - s * dur, dur, 0, 1);
+    lindy_roi_frame_t ref[2];
+    cam_open(r, NULL);
+    ref[0] = *shoot_at(r, 1, x, y, w, h, 800, expo);
+    ref[1] = *shoot_at(r, 2, x, y, w, h, t0, expo);
+    cam_close(r);
+    assert_int_equal(count_below(&ref[1], 200), 0); /* nothing of the robot there */
+    cam_open(r, &sp);
+    /* before its crossing: out of sight, the frame as without the fault */
+    const lindy_roi_frame_t *fr = shoot_at(r, 1, x, y, w, h, 800, expo);
+    assert_memory_equal(fr->pixels, ref[0].pixels, (size_t)(w * h));
+    assert_int_equal(r->f.cnt[0].crossed, 0);
+    /* halfway: a band where the silhouette edges of the rod are, x_n = +-R / sqrt(z^2 - R^2) */
+    fr = shoot_at(r, 2, x, y, w, h, t0, expo);
+    assert_int_equal(r->f.cnt[0].crossed, 1);
+    double left, right, xy[2], lo[2], hi[2];
+    band_edges(fr, &left, &right);
+    assert_int_equal(lindy_cam_pixel_to_norm(cam, cam->cx, y + 0.5 * (h - 1), xy), 0);
+    const double e = LINDY_FAULT_OCCLUDER_RADIUS_M / sqrt(0.09 - LINDY_FAULT_OCCLUDER_RADIUS_M * LINDY_FAULT_OCCLUDER_RADIUS_M);
+    lindy_cam_norm_to_pixel(cam, -e, xy[1], lo);
+    lindy_cam_norm_to_pixel(cam, e, xy[1], hi);
+    print_message("occluder band at rows %d..%d: %.2f .. %.2f px, predicted %.2f .. %.2f\n", y, y + h - 1, left, right,
+                  lo[0], hi[0]);
+    assert_true(fabs(left - lo[0]) < 1.0 && fabs(right - hi[0]) < 1.0);
+    for (int i = 0; i < w * h; i++) {
+        const int col = x + i % w;
+        if (col > hi[0] + 4 || col < lo[0] - 4) assert_int_equal(fr->pixels[i], ref[1].pixels[i]);
+    }
+    cam_close(r);
+}
+
+static void test_occluder_hides_rod(void **state)
+{
+    (void)state;
+    cam_rig_t *r = &g_cr;
+    /* rod 0 of leg 1, where it is at the request (the robot falls a little, unheld) */
+    cam_open(r, NULL);
+    cam_steps(r, 40);
+    lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
+    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), LINDY_PLANT_MAX_CAPSULES);
+    double mid[3], uv[2];
+    for (int k = 0; k < 3; k++) mid[k] = 0.5 * (caps[0].p0[k] + caps[0].p1[k]);
+    assert_int_equal(lindy_cam_project(&lindy_params_quattro.camera, mid, uv), 0);
+    const int x = (int)lround(uv[0]) - ROI / 2, y = (int)lround(uv[1]) - ROI / 2, expo = 200;
+    const double dur = 0.05, s = progress_at(x + 0.5 * (ROI - 1), y + 0.5 * (ROI - 1));
+    const int64_t t0 = 30000 + (int64_t)llround(1e6 * s * dur) / 100 * 100, t_mid = t0 + expo / 2;
+    const lindy_fault_spec_t sp = spec(1, LINDY_FAULT_OCCLUDER, 1e-6 * (double)t_mid - s * dur, dur, 0, 1);
+    assert_true(sp.at_s > 0);
+    lindy_roi_frame_t ref = *shoot_at(r, 1, x, y, ROI, ROI, t0, expo);
+    assert_int_equal(fit_sides(r, &ref), 2);
+    cam_close(r);
+    cam_open(r, &sp);
+    cam_steps(r, 40);
+    const lindy_roi_frame_t *fr = shoot_at(r, 1, x, y, ROI, ROI, t0, expo);
+    assert_int_equal(count_below(fr, 60), ROI * ROI);
+    assert_int_equal(fit_sides(r, fr), 0);
+    assert_int_equal(r->f.cnt[0].crossed, 1);
+    assert_int_equal(lindy_camlink_stats(r->cl)->occluded, 0); /* rendered, not blanked as occlusion blanks */
+    cam_close(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -366,6 +561,9 @@ int main(void)
         cmocka_unit_test(test_occlusion_covers_target_leg),
         cmocka_unit_test(test_occlusion_window),
         cmocka_unit_test(test_view_shows),
+        cmocka_unit_test(test_occluder_path),
+        cmocka_unit_test(test_occluder_renders),
+        cmocka_unit_test(test_occluder_hides_rod),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
