@@ -269,7 +269,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
-	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 7 --out $(B)/faults-smoke
+	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
 	@$(MAKE) --no-print-directory fuzz-smoke
@@ -280,7 +280,7 @@ bench: build
 
 # The randomised fault campaign (README "Fault campaign"): FAULT_RUNS runs drawn from the fault
 # kinds x time x duration x rate x target x motion x seed -> build/faults/campaign.json.
-FAULT_RUNS ?= 140
+FAULT_RUNS ?= 180
 faults: build
 	/usr/bin/python3 tools/faults/campaign.py --runs $(FAULT_RUNS) --out $(B)/faults
 

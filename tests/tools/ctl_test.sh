@@ -82,6 +82,13 @@ run can_drop_long scenarios/fault-can_drop-long.ini \
   "m['final_state'] == 'READY' and not f and t['pos_err_mean_m'] < 278e-6 and t['pos_err_max_m'] < 560e-6 and m['controller']['drives']['stale_cycles'] > 100" --no-plots
 run occlusion scenarios/fault-occlusion.ini "$ride and m['tracking_losses'] > 0" --no-plots
 run frame_corrupt scenarios/fault-frame_corrupt.ini "$ride and m['controller']['camera']['malformed'] > 0" --no-plots
+# The plant's faults of the joints, the platform and the camera's scene (sim/faults_plant.c): a glitch the
+# master refuses is ridden through, a severe torque cap and a 200 N push stop on tracking, the occluder is
+# ridden through with the observer's worst error (1.7 mm measured) far above the clean run's 0.18 mm.
+run encoder_glitch scenarios/fault-encoder_glitch.ini "$ride and m['controller']['drives']['rx_malformed'] == 1 and m['controller']['drives']['stale_cycles'] == 1" --no-plots
+run torque_saturation scenarios/fault-torque_saturation.ini "$safe and f[0]['kind'] == 'tracking'" --no-plots
+run tracking_divergence scenarios/fault-tracking_divergence.ini "$safe and f[0]['kind'] == 'tracking'" --no-plots
+run occluder scenarios/fault-occluder.ini "$ride and o['pos_hausdorff_m'] > 0.8e-3" --no-plots
 # Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
 # First the counter itself: a Python program that allocates between the marks must be counted.
 if [ -f build/lib/liballoc_count.so ]; then

@@ -45,6 +45,9 @@ TORQUE_LIMIT_NM = 78.0 + 1e-6      # the drives' peak x gear, joint side (README
 WORKSPACE_MARGIN_M = 0.010         # the braking distance allowed beyond the workspace box
 TORQUE_STATES = (2, 3)             # READY, RUN (core/ctrl/safety.h): the controller holds or tracks the pose
 RUN_TIMEOUT_S = 180
+# The CiA 402 master's bound on a position step (hal/canopen/co_master_rx.c): twice max_speed_rps
+# (200 motor turns/s) over the 2 ms since the last sample, through the Quattro's gear of 20.
+GLITCH_REFUSED_DEG = 2 * 200.0 / 20 * 360.0 * 0.002
 
 # The motions the faults strike in: short ones (the plant's time is what a run costs), each in
 # the workspace, with how long it lasts and the plant instant its RUN starts, measured: boot and
@@ -106,6 +109,45 @@ def kinds():
     def nan_torque(rng, span):
         return {"kind": "nan_torque", "at_s": at(rng, span), "target": rng.randint(0, 4)}, ("stop", ["nonfinite"])
 
+    def encoder_glitch(rng, span):
+        mag = rng.choice([2, 5, 10, 20, 45, 90]) * rng.choice([1, -1])
+        dur = rng.choice([0, 0, 0.01, 0.05])
+        f = {"kind": "encoder_glitch", "at_s": at(rng, span), "duration_s": dur, "magnitude": mag,
+             "target": rng.randint(0, 4)}
+        # a one-SYNC step beyond the master's bound is refused: one stale cycle, nothing else
+        if abs(mag) > GLITCH_REFUSED_DEG and dur == 0:
+            return f, ("ride", [])
+        # within the bound (or taken later, as the bound grows with the time since the last
+        # accepted sample) it is the joint's position to the observer, which fuses the encoders
+        return f, ("either", ["tracking", "workspace", "drive"])
+
+    def torque_saturation(rng, span):
+        frac = rng.choice([0.05, 0.1, 0.2, 0.3, 0.5, 0.8])
+        dur = rng.choice([0.05, 0.2, 0.5])
+        f = {"kind": "torque_saturation", "at_s": at(rng, span), "duration_s": dur, "limit_frac": frac,
+             "target": rng.randint(0, 4)}
+        # the motions need at most 71 % of the peak (circle_fast), the square 21 %
+        if frac >= 0.8:
+            return f, ("ride", [])
+        if frac <= 0.1 and f["target"] == 0 and dur >= 0.2:
+            return f, ("stop", ["tracking", "workspace"])
+        return f, ("either", ["tracking", "workspace"])
+
+    def tracking_divergence(rng, span):
+        force = rng.choice([20, 50, 100, 200, 400, 800])
+        dur = rng.choice([0.05, 0.2, 0.5])
+        f = {"kind": "tracking_divergence", "at_s": at(rng, span), "duration_s": dur, "force_n": force,
+             "direction": rng.choice(["+x", "-x", "+y", "-y", "+z", "-z"])}
+        # about 6 N/mm across and 11 N/mm along z against the 20 mm tracking bound
+        if force <= 50:
+            return f, ("ride", [])
+        if force >= 400 and dur >= 0.2:
+            return f, ("stop", ["tracking", "workspace"])
+        return f, ("either", ["tracking", "workspace"])
+
+    def occluder(rng, span):
+        return {"kind": "occluder", "at_s": at(rng, span), "duration_s": rng.choice([0.05, 0.1, 0.2, 0.5, 1.0])}, ("ride", [])
+
     # Faults from outside the plant, injected by this runner while the run goes (wall-timed, so
     # their instant in plant time varies between repetitions; the outcome class does not).
     def can_nmt_stop(rng, span):
@@ -160,6 +202,10 @@ def kinds():
         "occlusion": occlusion,
         "frame_corrupt": frame_corrupt,
         "nan_torque": nan_torque,
+        "encoder_glitch": encoder_glitch,
+        "torque_saturation": torque_saturation,
+        "tracking_divergence": tracking_divergence,
+        "occluder": occluder,
     }
 
 
@@ -351,7 +397,7 @@ def count_rejected(node):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=140, help="runs to draw (default 140: 10 of each kind)")
+    ap.add_argument("--runs", type=int, default=180, help="runs to draw (default 180: 10 of each kind)")
     ap.add_argument("--seed", type=int, default=1, help="the campaign's seed (default 1)")
     ap.add_argument("--only", type=int, action="append", help="repeat only run N (may be given more than once)")
     ap.add_argument("--kinds", help="only runs of these kinds (comma-separated), the first --runs of them by number")
