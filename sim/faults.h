@@ -75,8 +75,9 @@
  *                    its joint in the window is clipped to +-limit_frac x its
  *                    peak torque (joint side, peak x gear), as a drive in
  *                    current limit or thermal derating would: where the plant
- *                    applies the drive torque (lindy-plant's can_torque), after
- *                    the drive's own model, whose torque actual (0x6077, TPDO2)
+ *                    applies the drive torque (lindy-plant's can_torque; source
+ *                    can only, the other sources have no drives), after the
+ *                    drive's own model, whose torque actual (0x6077, TPDO2)
  *                    is left as it is. Counted: torque evaluations clipped (one
  *                    per physics step and one per period start and drive), the
  *                    largest torque clipped away.
@@ -93,9 +94,10 @@
  *                    radius, LINDY_FAULT_OCCLUDER_DEPTH_M (0.3 m) in front of
  *                    the lens, parallel to the camera's y axis (the image's
  *                    v) and longer than the image is high, crosses the image
- *                    along +u (left to right) at constant speed: at at_s it
- *                    is 3 radii beyond the left border, at at_s + duration_s
- *                    as far beyond the right one (before and after, it waits
+ *                    along +u (left to right) at constant speed: at at_s its
+ *                    axis is 3 radii beyond where the rays of the image's
+ *                    left border cross its depth, at at_s + duration_s as far
+ *                    beyond the right border's (before and after, it waits
  *                    there, out of sight). It is one more capsule of the
  *                    camera's scene (camera_link.h bodies hook), rendered with
  *                    the robot's bodies (camera/render.h: back-lit, so it is a

@@ -117,19 +117,27 @@ def kinds():
         # a one-SYNC step beyond the master's bound is refused: one stale cycle, nothing else
         if abs(mag) > GLITCH_REFUSED_DEG and dur == 0:
             return f, ("ride", [])
-        # within the bound (or taken later, as the bound grows with the time since the last
-        # accepted sample) it is the joint's position to the observer, which fuses the encoders
-        return f, ("either", ["tracking", "workspace", "drive"])
+        # a longer one is taken once the bound, which grows with the time since the last accepted
+        # sample, reaches it (or latches stale_tpdo first, from 57.6 deg); from 5 deg on, a step the
+        # master takes is the joint's position to the observer (which fuses the encoders): measured,
+        # the fused estimate jumps past the supervisor's tracking or workspace bound at once
+        if abs(mag) > GLITCH_REFUSED_DEG:
+            return f, ("stop", ["tracking", "workspace", "drive"])
+        if abs(mag) >= 5:
+            return f, ("stop", ["tracking", "workspace"])
+        # 2-3 deg for one SYNC is ridden (with mm of true error), longer it stops
+        return f, ("either", ["tracking", "workspace"])
 
     def torque_saturation(rng, span):
         frac = rng.choice([0.05, 0.1, 0.2, 0.3, 0.5, 0.8])
         dur = rng.choice([0.05, 0.2, 0.5])
         f = {"kind": "torque_saturation", "at_s": at(rng, span), "duration_s": dur, "limit_frac": frac,
              "target": rng.randint(0, 4)}
-        # the motions need at most 71 % of the peak (circle_fast), the square 21 %
+        # the motions need at most 71 % of the peak (circle_fast), the square 21 %; measured, 10 % or
+        # less for 0.2 s stops every motion on one drive or all
         if frac >= 0.8:
             return f, ("ride", [])
-        if frac <= 0.1 and f["target"] == 0 and dur >= 0.2:
+        if frac <= 0.1 and dur >= 0.2:
             return f, ("stop", ["tracking", "workspace"])
         return f, ("either", ["tracking", "workspace"])
 
@@ -138,10 +146,11 @@ def kinds():
         dur = rng.choice([0.05, 0.2, 0.5])
         f = {"kind": "tracking_divergence", "at_s": at(rng, span), "duration_s": dur, "force_n": force,
              "direction": rng.choice(["+x", "-x", "+y", "-y", "+z", "-z"])}
-        # about 6 N/mm across and 11 N/mm along z against the 20 mm tracking bound
+        # measured on the four motions: 50 N is ridden in every direction (up to 14 mm off), from
+        # 100 N (along y), 150 N (x) or 300 N (z) the tracking bound stops it, 400 N within 34 ms
         if force <= 50:
             return f, ("ride", [])
-        if force >= 400 and dur >= 0.2:
+        if force >= 400:
             return f, ("stop", ["tracking", "workspace"])
         return f, ("either", ["tracking", "workspace"])
 
