@@ -162,8 +162,10 @@ int lindy_faults_occluder_bodies(void *user, int64_t t_us, lindy_cam_body_t *out
     int n = 0;
     for (int i = 0; i < f->n && n < cap; i++) {
         if (f->spec[i].kind != LINDY_FAULT_OCCLUDER) continue;
-        /* the crossing's progress, held at its ends: waiting out of sight before and after */
-        double u = (double)(t_us - f->at_us[i]) / (double)(f->end_us[i] - f->at_us[i]);
+        /* the crossing's progress, held at its ends: waiting out of sight before and after (a
+         * crossing shorter than a microsecond is a jump from one end to the other) */
+        const int64_t span = f->end_us[i] - f->at_us[i];
+        double u = span > 0 ? (double)(t_us - f->at_us[i]) / (double)span : t_us >= f->at_us[i];
         u = u < 0 ? 0 : u > 1 ? 1 : u;
         const lindy_fault_occluder_path_t *p = &f->occ[i];
         for (int k = 0; k < 3; k++) {
