@@ -292,7 +292,7 @@ bench: build
 
 # The randomised fault campaign (README "Fault campaign"): FAULT_RUNS runs drawn from the fault
 # kinds x time x duration x rate x target x motion x seed -> build/faults/campaign.json.
-FAULT_RUNS ?= 180
+FAULT_RUNS ?= 190
 faults: build
 	/usr/bin/python3 tools/faults/campaign.py --runs $(FAULT_RUNS) --out $(B)/faults
 

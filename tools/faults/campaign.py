@@ -12,6 +12,10 @@ outcome its fault should have:
            recorded fault is of one of the named kinds
   either   ride, or stop with one of the named kinds (a fault near a limit
            whose outcome depends on the draw)
+  restarted  the controller killed and started again by lindy-run
+           (--restart-ctl): every drive stopped by its own timer
+           (plant.log), the crash in metrics.json "restarts", and the second
+           controller's run READY
 
 and against the limits that hold whatever the fault: no process crash
 (lindy-run's exit 0, the controller's and the plant's exit 0), the applied
@@ -196,7 +200,13 @@ def kinds():
         return {"external": "stall_ctl", "stall_ms": ms, "delay_s": round(span[1] + rng.uniform(0.1, 0.4), 3),
                 "realtime": 1}, ("stop", ["deadline", "drive", "lateness"])
 
+    def ctl_crash(rng, span):
+        # lindy-ctl killed (kill -9) in real time, inside the motion, and started again by lindy-run
+        return {"external": "kill_ctl", "delay_s": round(span[1] + rng.uniform(0.05, 0.6 * span[0]), 3), "realtime": 1,
+                "restart": 1}, ("restarted", [])
+
     return {
+        "ctl_crash": ctl_crash,
         "can_nmt_stop": can_nmt_stop,
         "can_emcy": can_emcy,
         "can_rpdo_foreign": can_rpdo_foreign,
@@ -302,6 +312,11 @@ def inject(run, run_dir, scen, proc):
         for q in p:
             os.kill(q, 9)
         return "killed the plant %s" % p
+    if f["external"] == "kill_ctl":
+        p = pids("lindy-ctl %s" % scen)
+        for q in p:
+            os.kill(q, 9)
+        return "killed lindy-ctl %s" % p
     if f["external"] == "stall_ctl":
         p = pids("lindy-ctl %s" % scen)
         for q in p:
@@ -361,6 +376,8 @@ def judge(run, rc, run_dir, box, wall_s):
     violations, res["tau_max_nm"], exc = limits(run_dir, box)
     res["excursion_mm"] = round(1e3 * max(exc, 0.0), 2)
     cls, kinds_ok = run["expected"]["class"], run["expected"]["stop_kinds"]
+    if cls == "restarted":
+        return judge_restart(res, rc, run_dir, m, box)
     if cls == "plant_lost":
         # the plant was killed: lindy-run names it (exit 2, its verdict's reason) and the controller's
         # own record ends SAFE (its own fault, or lindy-run's stop: cause operator)
@@ -397,6 +414,37 @@ def judge(run, rc, run_dir, box, wall_s):
     return res
 
 
+def judge_restart(res, rc, run_dir, m, box):
+    """A controller crash and restart: the drives stopped by their own timers (the first
+    controller's torque is gone with it), the second controller READY, the limits kept."""
+    try:
+        plant = open(os.path.join(run_dir, "plant.log")).read()
+    except OSError as e:
+        res.update(verdict="crash", why="no plant.log (%s)" % e)
+        return res
+    stopped = len(re.findall(r"drive [1-4]: .*RPDO timeouts [1-9]", plant))
+    restarts = m.get("restarts") or []
+    res["restarts"] = restarts
+    res["drives_stopped"] = stopped
+    violations, res["tau_max_nm"], exc = limits(run_dir, box)
+    res["excursion_mm"] = round(1e3 * max(exc, 0.0), 2)
+    timing = res["faults"] and res["faults"][0] in ("deadline", "lateness")
+    if rc != 0 and res["final_state"] == "SAFE" and timing:
+        res.update(verdict="skipped", why="the host stopped the run on a timing cause (%s)" % res["faults"][0])
+    elif not restarts:
+        res.update(verdict="skipped" if res["final_state"] == "READY" else "unexpected",
+                   why="no restart (the kill came after the controller's run)" if res["final_state"] == "READY"
+                   else "no restart recorded, %s %s" % (res["final_state"], res["faults"]))
+    elif violations:
+        res.update(verdict="limit", why="; ".join(violations))
+    elif rc == 0 and res["final_state"] == "READY" and stopped == 4 and restarts[0].get("signal") == 9:
+        res["verdict"] = "ok"
+    else:
+        res.update(verdict="unexpected", why="expected the drives stopped by their timers (got %d of 4) and the restarted "
+                   "controller READY (got exit %d, %s %s)" % (stopped, rc, res["final_state"], res["faults"]))
+    return res
+
+
 def count_rejected(node):
     """The sum of metrics.json's rejected counts ({channel: {reason: count}}, nested)."""
     if isinstance(node, dict):
@@ -406,7 +454,7 @@ def count_rejected(node):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=180, help="runs to draw (default 180: 10 of each kind)")
+    ap.add_argument("--runs", type=int, default=190, help="runs to draw (default 190: 10 of each kind)")
     ap.add_argument("--seed", type=int, default=1, help="the campaign's seed (default 1)")
     ap.add_argument("--only", type=int, action="append", help="repeat only run N (may be given more than once)")
     ap.add_argument("--kinds", help="only runs of these kinds (comma-separated), the first --runs of them by number")
@@ -448,7 +496,8 @@ def main():
             f.write(scenario_text(run))
         w0 = time.time()
         mode = "--realtime" if run["fault"].get("realtime") else "--lockstep"
-        proc = subprocess.Popen([RUN, path, mode, "--bus", "loopback", "--out", d, "--quiet", "--no-plots"],
+        restart = ["--restart-ctl"] if run["fault"].get("restart") else []
+        proc = subprocess.Popen([RUN, path, mode, "--bus", "loopback", "--out", d, "--quiet", "--no-plots"] + restart,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         done = inject(run, d, path, proc) if "external" in run["fault"] else ""
         try:
