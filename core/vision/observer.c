@@ -23,6 +23,7 @@ void lindy_obs_defaults(lindy_obs_opts_t *o)
     o->evolution = LINDY_OBS_CONST_ACCEL;
     o->velocity = LINDY_OBS_VEL_FILTER;
     o->damping = LINDY_R(1e-3);
+    o->gain = 1;
     o->period_s = (lindy_real_t)(1e-6 * LINDY_PERIOD_US);
     o->exposure_time = 1;
     o->accel_prior = 1;
@@ -46,6 +47,7 @@ int lindy_obs_check_opts(const lindy_obs_opts_t *o)
     if (o->evolution != LINDY_OBS_CONST_VEL && o->evolution != LINDY_OBS_CONST_ACCEL) return LINDY_ERR_ARG;
     if (o->velocity != LINDY_OBS_VEL_FILTER && o->velocity != LINDY_OBS_VEL_THESIS) return LINDY_ERR_ARG;
     if (!isfinite(o->damping) || o->damping < 0 || !finite_pos(o->period_s)) return LINDY_ERR_ARG;
+    if (!finite_pos(o->gain) || o->gain > 1) return LINDY_ERR_ARG;
     if (!finite_pos(o->image_sigma_px) || !finite_pos(o->encoder_sigma_rad)) return LINDY_ERR_ARG;
     for (int i = 0; i < 2; i++)
         if (!finite_pos(o->accel_noise[i]) || !finite_pos(o->jerk_noise[i])) return LINDY_ERR_ARG;
@@ -226,24 +228,20 @@ static void side_rows(lindy_obs_t *ob, system_t *sy, const lindy_real_t u[3][3],
     }
 }
 
-/* Coefficients of the unknown blocks for an instant t (see observer.h). */
+/* Coefficients of the unknown blocks for an instant t (see observer.h); d = (t - t_new) / T_w <= 0.
+ * Filter: dX + tau dXdot + tau^2/2 dXddot. Thesis: the rows of L_e (3.27) with H(t, tau) of (3.24),
+ * [M_n, tau/2 M_n] for a sub-image tau before the estimate, on [T Xdot_u, T Xddot_u T_w]. */
 static void coefficients(const lindy_obs_t *ob, const system_t *sy, int64_t t_us, int64_t t_new, lindy_real_t c[3])
 {
-    if (ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL) {
-        const lindy_real_t d = (lindy_real_t)(t_us - ob->t_us) * LINDY_R(1e-6) / sy->tw;
-        c[0] = d;                    /* thesis (3.21), (3.24) */
-        c[1] = LINDY_R(0.5) * d * d;
+    const lindy_real_t d = (lindy_real_t)(t_us - t_new) * LINDY_R(1e-6) / sy->tw;
+    c[0] = 1;
+    if (ob->o.velocity == LINDY_OBS_VEL_THESIS) {
+        c[1] = LINDY_R(0.5) * d; /* thesis (3.24) */
+        c[2] = 0;
     } else {
-        const lindy_real_t d = (lindy_real_t)(t_us - t_new) * LINDY_R(1e-6) / sy->tw;
-        c[0] = 1;
         c[1] = d;
         c[2] = LINDY_R(0.5) * d * d;
     }
-}
-
-static int thesis_accel(const lindy_obs_t *ob)
-{
-    return ob->o.velocity == LINDY_OBS_VEL_THESIS && ob->o.evolution == LINDY_OBS_CONST_ACCEL;
 }
 
 /* The image rows of the held ROIs, edges evolved back from the pose in the scratch kin. */
@@ -261,7 +259,7 @@ static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_
         const lindy_real_t tau = (lindy_real_t)(h->t_us - t_new) * LINDY_R(1e-6);
         lindy_real_t dx[NP];
         for (int j = 0; j < NP; j++)
-            dx[j] = thesis_accel(ob) ? 0 : tau * xdm[j] + LINDY_R(0.5) * tau * tau * a[j]; /* thesis (3.18), (3.21) */
+            dx[j] = tau * xdm[j] + LINDY_R(0.5) * tau * tau * a[j]; /* thesis (3.18), (3.21) */
         lindy_real_t c[3] = { 0, 0, 0 };
         coefficients(ob, sy, h->t_us, t_new, c);
         for (int s = 0; s < 2; s++) {
@@ -291,8 +289,7 @@ static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t 
     for (int l = 0; l < ob->model->nleg; l++) {
         const lindy_real_t *mq = &ob->scratch->kin.mq[l * NP];
         lindy_real_t qp = ob->scratch->kin.q[l], g[NP];
-        if (!thesis_accel(ob))
-            for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
+        for (int j = 0; j < NP; j++) qp += tau * mq[j] * xdm[j];
         for (int j = 0; j < NP; j++) g[j] = wq * mq[j];
         add_rows(ob, sy, g, wq * (in->q[l] - qp), c);
     }
@@ -405,15 +402,12 @@ static void apply_update(lindy_obs_t *ob, const system_t *sy, const lindy_real_t
             ob->x[j] = xm[j] + u[j];
             ob->xd[j] = xdm[j] + u[NP + j] / sy->tw;
             ob->xdd[j] = sy->ncol > 2 * NP ? a[j] + u[2 * NP + j] / (sy->tw * sy->tw) : a[j];
-        } else if (ob->o.evolution == LINDY_OBS_CONST_VEL) {
-            ob->x[j] += u[j];      /* thesis (3.53) with T Xdot_u = u */
-            ob->xd[j] = u[j] / T;  /* thesis 3.2.3.3: velocity from the pose law */
-            ob->xdd[j] = 0;
         } else {
-            const lindy_real_t v = u[j] / sy->tw, acc = u[NP + j] / (sy->tw * sy->tw);
-            ob->x[j] += T * v;     /* thesis (3.53) */
-            ob->xd[j] = v;         /* thesis 3.2.3.3 */
-            ob->xdd[j] = acc;
+            /* u solves L_e u = -e; the law (3.30) is lambda times that, with g = lambda T */
+            const lindy_real_t step = ob->o.gain * u[j];
+            ob->x[j] += step;     /* thesis (3.53): X += T Xdot_u */
+            ob->xd[j] = step / T; /* thesis 3.2.3.3: Xdot = Xdot_u, the pose step over T */
+            ob->xdd[j] = sy->ncol > NP ? ob->o.gain * u[NP + j] / (sy->tw * T) : 0; /* Xddot_u */
         }
     }
     ob->t_us = t_new;

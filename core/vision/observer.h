@@ -9,14 +9,21 @@
  * same solution, and the history of the last K ROIs costs a few hundred bytes.
  *
  * One update at the newest ROI's instant t:
- *   thesis   (velocity = thesis): the virtual robot is not moved ahead; with
- *            evolution = const_vel the past edges are evolved back with the
- *            last velocity (3.18), the unknown is the pose step T Xdot_u
- *            (3.28-3.32) applied to every ROI, and X += T Xdot_u (3.53),
- *            Xdot = Xdot_u (3.2.3.3); with const_accel the unknowns are
- *            [Xdot_u, Xddot_u] with the ROI at dt after the last estimate
- *            moved by dt Xdot_u + dt^2/2 Xddot_u (3.21-3.24), X += T Xdot_u
- *            (3.53) and Xdot = Xdot_u.
+ *   thesis   (velocity = thesis): the virtual robot is not moved ahead: the
+ *            latest estimate stands for the newest ROI's instant and the
+ *            past edges are evolved back from it with its velocity (3.18).
+ *            The unknown is the pose step T Xdot_u (const_vel), or
+ *            [T Xdot_u, T Xddot_u] with the rows of L_e = C* H (3.24, 3.27),
+ *            [M_n, tau/2 M_n] for a ROI tau before the newest (const_accel);
+ *            the law is gain = lambda T times the least-squares solution
+ *            (3.28-3.32), X += T Xdot_u (3.53) and Xdot = Xdot_u, the pose
+ *            step over the interval T between estimates (3.2.3.3).
+ *            With const_vel and gain 1 this is unstable under sequential
+ *            acquisition (README, "The thesis variant"): a velocity error
+ *            moves the older ROIs' edges, the pose step absorbs it, and
+ *            that step over T is the next velocity (1.32 x a cycle). The
+ *            L_e of const_accel gives the part of the residual that grows
+ *            with the ROI's age its own unknown, and is stable.
  *   filter   (velocity = filter, the default): a Kalman filter in
  *            information form on s = [X, Xdot] (8 states; the commanded
  *            acceleration, improvement b, drives it when accel_prior is on)
@@ -67,6 +74,7 @@ typedef struct {
     lindy_obs_evolution_t evolution;  /**< (CONST_ACCEL) */
     lindy_obs_velocity_t velocity;    /**< (FILTER) */
     lindy_real_t damping;             /**< thesis variant: mu of (3.32), relative to the largest column norm, >= 0 (1e-3) */
+    lindy_real_t gain;                /**< thesis variant: lambda T_c of (3.28)-(3.30), (0, 1] (1) */
     lindy_real_t period_s;            /**< nominal ROI period T_c, > 0 (0.002) */
     int exposure_time;                /**< (a) 1: ROI instants are the exposure mid-times given; 0: the nominal grid (1) */
     int accel_prior;                  /**< (b) 1: the commanded acceleration drives the prediction when given (1) */

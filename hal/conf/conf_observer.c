@@ -50,7 +50,7 @@ typedef struct {
 } num_key_t;
 
 static const num_key_t g_num[] = {
-    { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },
+    { "window", 1, LINDY_OBS_MAX_WINDOW, 1 },  { "damping", 0, 1e6, 0 },            { "gain", 1e-6, 1, 0 },
     { "image_sigma_px", 1e-6, 100, 0 },       { "encoder_sigma_rad", 1e-12, 0.1, 0 }, { "model_sigma_rad", 0, 0.1, 0 },
     { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, LINDY_PERIOD_US - 1, 1 },    { "div_resid_px", 1e-6, 1000, 0 },
     { "div_count", 1, 100000, 1 },            { "accel_noise_mps2", 1e-6, 1e4, 0 },  { "accel_noise_radps2", 1e-6, 1e5, 0 },
@@ -64,6 +64,7 @@ static void set_num(lindy_conf_observer_t *o, const char *key, double d)
 {
     if (!strcmp(key, "window")) o->obs.window = (int)d;
     else if (!strcmp(key, "damping")) o->obs.damping = (lindy_real_t)d;
+    else if (!strcmp(key, "gain")) o->obs.gain = (lindy_real_t)d;
     else if (!strcmp(key, "image_sigma_px")) o->obs.image_sigma_px = (lindy_real_t)d;
     else if (!strcmp(key, "encoder_sigma_rad")) { o->obs.encoder_sigma_rad = (lindy_real_t)d; o->encoder_sigma_set = 1; }
     else if (!strcmp(key, "model_sigma_rad")) o->obs.model_sigma_rad = (lindy_real_t)d;
@@ -126,7 +127,7 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
         return 0;
     }
     return lindy_cfg_fail(err, errsz,
-                          "[observer] %s: unknown key (known: window, evolution, fusion, damping, velocity, timestamps, "
+                          "[observer] %s: unknown key (known: window, evolution, fusion, damping, gain, velocity, timestamps, "
                           "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
                           "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
                           key);

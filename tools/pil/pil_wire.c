@@ -396,6 +396,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     IO_ENUM(io, o->evolution, LINDY_OBS_CONST_VEL, LINDY_OBS_CONST_ACCEL);
     IO_ENUM(io, o->velocity, LINDY_OBS_VEL_FILTER, LINDY_OBS_VEL_THESIS);
     io_real(io, &o->damping);
+    io_real(io, &o->gain);
     io_real(io, &o->period_s);
     io_flag(io, &o->exposure_time);
     io_flag(io, &o->accel_prior);
