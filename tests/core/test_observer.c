@@ -166,6 +166,155 @@ static void test_thesis_variant_holds_a_static_robot(void **state)
     }
 }
 
+/* The thesis variant along X(t) = x0 + t v from a start off the truth by off (with the true
+ * velocity), one ROI per 2 ms, or all four legs at every instant when simultaneous; err[k] is
+ * the largest pose error (m and rad) after update k. */
+static void thesis_run(const lindy_obs_opts_t *o, const real v[4], const real off[4], int n, int simultaneous,
+                       double *err)
+{
+    const real z[4] = { 0, 0, 0, 0 };
+    real x[4], xd[4], q[4], xs[4];
+    truth_at(0, v, z, x, xd);
+    for (int j = 0; j < 4; j++) xs[j] = x[j] + off[j];
+    encoders(xs, q);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o, &g_scratch), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
+    for (int j = 0; j < 4; j++) g_ob.xd[j] = v[j];
+    for (int k = 1; k <= n; k++) {
+        const int64_t t_us = (int64_t)k * 2000;
+        truth_at(1e-6 * (double)t_us, v, z, x, xd);
+        for (int l = 0; l < (simultaneous ? 4 : 1); l++) {
+            const int leg = (k + l) % 4, rod = (k + l) % 2;
+            lindy_edge_result_t fit;
+            contour(x, leg, rod, &fit);
+            assert_int_equal(lindy_obs_push(&g_ob, leg, rod, t_us, &fit), LINDY_OK);
+        }
+        assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_OK);
+        err[k] = 0;
+        for (int j = 0; j < 4; j++) err[k] = fmax(err[k], fabs((double)(g_ob.x[j] - x[j])));
+    }
+}
+
+/* The thesis's law with its interaction matrix L_e = C* H (3.24, 3.27) on edges evolved back
+ * with the estimated velocity (3.18), velocity from the pose law (3.2.3.3), pulls the virtual
+ * robot onto a moving one. The earlier transcription (no 3.18, rows dt H from the last
+ * estimate) grew errors 1.07 x a cycle: from 0.2 mm it left the workspace. */
+static void test_thesis_accel_pulls_in_in_motion(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.velocity = LINDY_OBS_VEL_THESIS;
+    o.evolution = LINDY_OBS_CONST_ACCEL;
+    const real v[4] = { (real)0.5, (real)-0.3, (real)0.2, 0 };
+    const real off[4] = { (real)2e-4, (real)-1e-4, (real)1e-4, (real)1e-3 };
+    static double err[201];
+    thesis_run(&o, v, off, 200, 0, err);
+    print_message("thesis const_accel from 0.2 mm / 1 mrad off, 0.6 m/s: %.2e after 4 ROIs, %.2e after 100, %.2e after 200\n",
+                  err[4], err[100], err[200]);
+    assert_true(err[100] < 0.1 * off[3]);
+    assert_true(err[200] < 0.05 * off[3]);
+}
+
+/* The thesis variant's stacked system is the thesis's, point by point: for K ROIs of a virtual
+ * robot at X with velocity V, its normal equations equal those of lindy_vvs_rows on the edges
+ * evolved back to each ROI, n - tau M_n V (3.18), with the rows C* [M_n, tau/2 M_n] of (3.24),
+ * (3.27) and tau the ROI's offset from the newest (the observer scales the second block by
+ * 1 / T_w and whitens by fx / sigma). */
+static void test_thesis_rows_are_the_interaction_matrix(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.velocity = LINDY_OBS_VEL_THESIS;
+    o.evolution = LINDY_OBS_CONST_ACCEL;
+    const real off[4] = { (real)1e-3, (real)-5e-4, (real)8e-4, (real)4e-3 };
+    const real vv[4] = { (real)0.3, (real)-0.2, (real)0.1, (real)0.4 };
+    real xs[4], q[4];
+    for (int j = 0; j < 4; j++) xs[j] = k_x0[j] + off[j];
+    encoders(xs, q);
+    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
+    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
+    memcpy(g_ob.xd, vv, sizeof vv);
+    const int K = o.window;
+    static lindy_edge_result_t fits[LINDY_OBS_MAX_WINDOW];
+    static real e[LINDY_OBS_MAX_WINDOW * 2 * PTS], L[LINDY_OBS_MAX_WINDOW * 2 * PTS * 8];
+    for (int k = 1; k <= K; k++) {
+        contour(k_x0, k % 4, k % 2, &fits[k - 1]);
+        assert_int_equal(lindy_obs_push(&g_ob, k % 4, k % 2, (int64_t)k * 2000, &fits[k - 1]), LINDY_OK);
+    }
+    assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_OK);
+    const lindy_obs_work_t *w = &g_scratch.stage.obs;
+    const int rows = g_ob.stats.rows;
+    int nrows = 0;
+    for (int k = 1; k <= K; k++) {
+        lindy_edge_kin_t ek;
+        rod_edges(xs, k % 4, k % 2, &ek);
+        const real tau = (real)(2e-3 * (k - K));
+        real n[2][3];
+        for (int sd = 0; sd < 2; sd++)
+            for (int r = 0; r < 3; r++) {
+                n[sd][r] = ek.n[sd][r];
+                for (int j = 0; j < 4; j++) n[sd][r] += tau * ek.mn[sd][r * 4 + j] * vv[j];
+            }
+        assert_int_equal(lindy_vvs_rows(&fits[k - 1], (const real(*)[3])n, &ek, tau, 8, e, L,
+                                        LINDY_OBS_MAX_WINDOW * 2 * PTS, &nrows), LINDY_OK);
+    }
+    const double wi = (double)g_cam.p.fx / (double)o.image_sigma_px, tw = 2e-3 * K;
+    double n_obs[8][8], n_pts[8][8], g_obs[8], g_pts[8], ee = 0;
+    for (int r = 0; r < nrows; r++) ee += wi * wi * (double)e[r] * (double)e[r];
+    for (int i = 0; i < 8; i++) {
+        const double di = i < 4 ? 1 : 1 / tw;
+        g_obs[i] = g_pts[i] = 0;
+        for (int r = 0; r < rows; r++) g_obs[i] += (double)w->a[r * 8 + i] * (double)w->b[r];
+        for (int r = 0; r < nrows; r++) g_pts[i] -= wi * wi * di * (double)L[r * 8 + i] * (double)e[r];
+        for (int j = 0; j < 8; j++) {
+            const double dj = j < 4 ? 1 : 1 / tw;
+            n_obs[i][j] = n_pts[i][j] = 0;
+            for (int r = 0; r < rows; r++) n_obs[i][j] += (double)w->a[r * 8 + i] * (double)w->a[r * 8 + j];
+            for (int r = 0; r < nrows; r++) n_pts[i][j] += wi * wi * di * dj * (double)L[r * 8 + i] * (double)L[r * 8 + j];
+        }
+    }
+    /* each entry against the scale of its row and column, sqrt(N_ii N_jj) and sqrt(N_ii e^T e) */
+    double worst = 0;
+    for (int i = 0; i < 8; i++) {
+        worst = fmax(worst, fabs(g_obs[i] - g_pts[i]) / sqrt(n_pts[i][i] * ee));
+        for (int j = 0; j < 8; j++) worst = fmax(worst, fabs(n_obs[i][j] - n_pts[i][j]) / sqrt(n_pts[i][i] * n_pts[j][j]));
+    }
+    print_message("thesis rows: %d compressed, %d points; normal equations equal to %.1e (relative)\n", rows, nrows, worst);
+    assert_int_equal(rows, 6 * K);
+    assert_true(worst < 1e-9);
+}
+
+/* The pose step alone (const_vel) with Xdot = Xdot_u: a velocity error eps moves a ROI of age
+ * i cycles by i T eps; the step takes it up and becomes the next velocity. Each pose direction
+ * is seen mostly by one leg, so its ROI ages 0..3 in turn and the error map is [[1-g, g i],
+ * [-g, g i]] on (error/T, eps) with g = lambda T: 1.32 x a cycle at g = 1, stable below 0.5
+ * (README, "The thesis variant"). All four legs at one instant leave no age: stable at g = 1. */
+static void test_thesis_const_vel_stability(void **state)
+{
+    (void)state;
+    lindy_obs_opts_t o;
+    lindy_obs_defaults(&o);
+    o.velocity = LINDY_OBS_VEL_THESIS;
+    o.evolution = LINDY_OBS_CONST_VEL;
+    const real z[4] = { 0, 0, 0, 0 }, off[4] = { (real)1e-4, 0, 0, 0 };
+    static double err[101];
+    thesis_run(&o, z, off, 24, 0, err);
+    const double growth = pow(err[24] / err[8], 1.0 / 16);
+    print_message("const_vel, gain 1, sequential: %.2e after 24 ROIs, %.3f x a cycle\n", err[24], growth);
+    assert_true(err[24] > 10 * off[0]);
+    assert_true(growth > 1.2 && growth < 1.45);
+    o.gain = (real)0.4;
+    thesis_run(&o, z, off, 100, 0, err);
+    print_message("const_vel, gain 0.4, sequential: %.2e after 100 ROIs\n", err[100]);
+    assert_true(err[100] < 1e-3 * off[0]);
+    o.gain = 1;
+    thesis_run(&o, z, off, 8, 1, err);
+    print_message("const_vel, gain 1, simultaneous: %.2e after 8 instants\n", err[8]);
+    assert_true(err[8] < 1e-6 * off[0]);
+}
+
 /* The compressed rows reproduce the per-point error: the residual the
  * monitor reports equals the rms of the (3.12) errors over all points. */
 static void test_compressed_residual_equals_point_residual(void **state)
@@ -174,8 +323,8 @@ static void test_compressed_residual_equals_point_residual(void **state)
     lindy_obs_opts_t o;
     lindy_obs_defaults(&o);
     o.velocity = LINDY_OBS_VEL_THESIS;
-    o.evolution = LINDY_OBS_CONST_ACCEL; /* no evolution of the edges */
-    o.window = 1;
+    o.evolution = LINDY_OBS_CONST_ACCEL;
+    o.window = 1; /* the newest ROI only: no evolution of the edges */
     real q[4], xv[4];
     const real off[4] = { (real)0.001, 0, (real)0.001, (real)0.003 };
     for (int j = 0; j < 4; j++) xv[j] = k_x0[j] + off[j];
@@ -274,6 +423,12 @@ static void test_bad_arguments(void **state)
     b = o;
     b.damping = (real)NAN;
     assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    const real gains[3] = { 0, (real)1.01, (real)NAN };
+    for (int i = 0; i < 3; i++) {
+        b = o;
+        b.gain = gains[i];
+        assert_int_equal(lindy_obs_check_opts(&b), LINDY_ERR_ARG);
+    }
     assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* not started */
     real q[4];
@@ -371,6 +526,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_filter_converges_from_perturbed_start),
         cmocka_unit_test(test_thesis_variant_holds_a_static_robot),
+        cmocka_unit_test(test_thesis_rows_are_the_interaction_matrix),
+        cmocka_unit_test(test_thesis_accel_pulls_in_in_motion),
+        cmocka_unit_test(test_thesis_const_vel_stability),
         cmocka_unit_test(test_compressed_residual_equals_point_residual),
         cmocka_unit_test(test_encoder_fusion_without_edges),
         cmocka_unit_test(test_divergence_flag_on_large_residuals),
