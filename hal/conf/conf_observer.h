@@ -8,6 +8,7 @@
  *   evolution = const_accel   const_vel | const_accel (3.18, 3.21)
  *   fusion = encoders     encoders | none (improvement c); none is vision only
  *   damping = 1e-3        mu of (3.32), relative to the largest column norm
+ *   gain = 1              (0, 1]: lambda T of (3.28)-(3.30), the thesis variant's step
  *   velocity = filter     filter | thesis (3.2.3.3: velocity from the pose law)
  *   timestamps = exposure exposure | nominal (improvement a)
  *   accel_prior = on      on | off: the commanded acceleration as the evolution prior (b)

@@ -42,6 +42,17 @@ PYEOF
 # vel 7.7-7.9 mm/s, ROI 0.09-0.12 px.
 check halfcircle scenarios/observe-halfcircle.ini \
   'o["pos_rmse_m"] < 0.155e-3 and o["pos_hausdorff_m"] < 0.62e-3 and o["rot_rmse_rad"] < 0.00047 and o["vel_rmse_mps"] < 0.0115 and m["roi_pred_err_px_max"] < 0.175 and m["tracking_losses"] == 0 and m["rois"] >= 790 and not o["diverged"] and o["roi_schedule"] == "alternate"'
+# The thesis's own law (velocity = thesis, const_accel, the rows of 3.24/3.27, Xdot = Xdot_u) on
+# the same run, at gain 1 and at gain 0.5 (whose pre-update residual, taken before the cycle's
+# motion, exceeds the 3 px monitor at 2 m/s). Seeds 1-5, gain 1: pos 0.86-1.06 mm (H 2.4-4.7),
+# th 5.4-7.1 mrad, vel 0.44-0.51 m/s, ROI 1.5-3.1 px; gain 0.5: pos 2.76-2.81 mm (H 1.69-1.91),
+# th 3.4 mrad, vel 0.214-0.220 m/s. Before the rows were the thesis's it left the workspace.
+check halfcircle-thesis scenarios/observe-halfcircle.ini \
+  'o["variant"] == "thesis" and o["pos_rmse_m"] < 1.6e-3 and o["pos_hausdorff_m"] < 4.8e-3 and o["rot_rmse_rad"] < 0.0105 and o["vel_rmse_mps"] < 0.77 and m["roi_pred_err_px_max"] < 3.0 and m["tracking_losses"] == 0' \
+  --no-plots --set observer.velocity=thesis
+check halfcircle-thesis-gain0.5 scenarios/observe-halfcircle.ini \
+  'o["variant"] == "thesis" and o["pos_rmse_m"] < 4.2e-3 and o["pos_hausdorff_m"] < 2.9e-3 and o["rot_rmse_rad"] < 0.0051 and o["vel_rmse_mps"] < 0.33 and m["tracking_losses"] == 0' \
+  --no-plots --set observer.velocity=thesis --set observer.gain=0.5 --set observer.div_resid_px=1000
 # The thesis's schedule (one rod, mid-span) on the same run (0.44 mm): the
 # alternating schedule must beat it clearly on position.
 check halfcircle-fixed scenarios/observe-halfcircle.ini \
