@@ -403,7 +403,7 @@ static void apply_update(lindy_obs_t *ob, const system_t *sy, const lindy_real_t
             ob->xd[j] = xdm[j] + u[NP + j] / sy->tw;
             ob->xdd[j] = sy->ncol > 2 * NP ? a[j] + u[2 * NP + j] / (sy->tw * sy->tw) : a[j];
         } else {
-            /* u solves L_e u = -e; the law (3.30) is lambda times that, with g = lambda T */
+            /* u solves L_e u = -e in units of T; the law (3.30) is gain = lambda T times it */
             const lindy_real_t step = ob->o.gain * u[j];
             ob->x[j] += step;     /* thesis (3.53): X += T Xdot_u */
             ob->xd[j] = step / T; /* thesis 3.2.3.3: Xdot = Xdot_u, the pose step over T */
