@@ -88,17 +88,25 @@ static void encoders(const real x[4], real q[4])
     for (int i = 0; i < 4; i++) q[i] = g_k.q[i];
 }
 
-/* Runs n ROIs along the motion; returns the final position and theta errors. */
-static void run(const lindy_obs_opts_t *o, const real v[4], const real a[4], const real start_off[4], int n,
-                int with_accel, double *pos_err, double *th_err, double *vel_err)
+/* Starts the observer off the truth at t = 0 by start_off, with the true velocity; x, xd: the truth. */
+static void start_off_truth(const lindy_obs_opts_t *o, const real v[4], const real a[4], const real start_off[4], real x[4],
+                            real xd[4])
 {
-    real x[4], xd[4], q[4], xs[4];
+    real q[4], xs[4];
     truth_at(0, v, a, x, xd);
     for (int j = 0; j < 4; j++) xs[j] = x[j] + start_off[j];
     encoders(xs, q);
     assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
     for (int j = 0; j < 4; j++) g_ob.xd[j] = v[j];
+}
+
+/* Runs n ROIs along the motion; returns the final position and theta errors. */
+static void run(const lindy_obs_opts_t *o, const real v[4], const real a[4], const real start_off[4], int n,
+                int with_accel, double *pos_err, double *th_err, double *vel_err)
+{
+    real x[4], xd[4];
+    start_off_truth(o, v, a, start_off, x, xd);
     for (int k = 1; k <= n; k++) {
         const int64_t t_us = (int64_t)k * 2000;
         truth_at(1e-6 * (double)t_us, v, a, x, xd);
@@ -173,13 +181,8 @@ static void thesis_run(const lindy_obs_opts_t *o, const real v[4], const real of
                        double *err)
 {
     const real z[4] = { 0, 0, 0, 0 };
-    real x[4], xd[4], q[4], xs[4];
-    truth_at(0, v, z, x, xd);
-    for (int j = 0; j < 4; j++) xs[j] = x[j] + off[j];
-    encoders(xs, q);
-    assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, o, &g_scratch), LINDY_OK);
-    assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, xs), LINDY_OK);
-    for (int j = 0; j < 4; j++) g_ob.xd[j] = v[j];
+    real x[4], xd[4];
+    start_off_truth(o, v, z, off, x, xd);
     for (int k = 1; k <= n; k++) {
         const int64_t t_us = (int64_t)k * 2000;
         truth_at(1e-6 * (double)t_us, v, z, x, xd);

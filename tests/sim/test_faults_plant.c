@@ -35,21 +35,12 @@
 #include "fault_test_util.h"
 #include "plant.h"
 #include "plant_config.h"
+#include "plant_config_test_util.h"
 
 #define DEG (TWO_PI / 360.0)
 
 //---------------------------------------------------------------- sections
 
-static void expect_load_error(const char *text, const char *w1, const char *w2, const char *w3)
-{
-    lindy_plant_config_t c;
-    char err[512] = "";
-    lindy_plant_config_defaults(&c);
-    assert_int_equal(lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err), -1);
-    const char *words[3] = { w1, w2, w3 };
-    for (int i = 0; i < 3; i++)
-        if (words[i] && !strstr(err, words[i])) fail_msg("message '%s' lacks '%s'", err, words[i]);
-}
 
 static void test_sections(void **state)
 {

@@ -15,6 +15,7 @@
 
 #include "lcm_link.h"
 #include "plant_config.h"
+#include "plant_config_test_util.h"
 #include "traj_source.h"
 
 static const char *const g_good =
@@ -59,17 +60,6 @@ static const char *const g_good =
     "log = /tmp/gt.log\n"
     "ack_timeout_s = 2\n";
 
-/* Loads text and expects an error whose message contains every given word. */
-static void expect_load_error(const char *text, const char *w1, const char *w2, const char *w3)
-{
-    lindy_plant_config_t c;
-    char err[512] = "";
-    lindy_plant_config_defaults(&c);
-    assert_int_equal(lindy_plant_config_load_string(&c, text, "t.ini", err, sizeof err), -1);
-    const char *words[3] = { w1, w2, w3 };
-    for (int i = 0; i < 3; i++)
-        if (words[i] && !strstr(err, words[i])) fail_msg("message '%s' lacks '%s'", err, words[i]);
-}
 
 static void test_defaults(void **state)
 {

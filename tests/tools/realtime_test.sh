@@ -31,16 +31,21 @@ fail=0; pass=0
 trap '[ $fail -eq 0 ] && rm -rf "$OUT"' EXIT
 ok() { echo "ok   realtime $1"; pass=$((pass + 1)); }
 ko() { echo "FAIL realtime $1"; fail=$((fail + 1)); }
+# The run's lindy-ctl (writing into $1), once it has started (5 s at most); empty when it never did.
+ctl_pid() {
+    local p=""
+    for _ in $(seq 1 100); do
+        p=$(pgrep -f "lindy-ctl .*--out $1" | head -1)
+        [ -n "$p" ] && break
+        sleep 0.05
+    done
+    echo "$p"
+}
 
 # stall
 "$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --out "$OUT/stall" --no-plots >"$OUT/stall.log" 2>&1 &
 runner=$!
-pid=""
-for _ in $(seq 1 100); do
-    pid=$(pgrep -f "lindy-ctl .*--out $OUT/stall" | head -1)
-    [ -n "$pid" ] && break
-    sleep 0.05
-done
+pid=$(ctl_pid "$OUT/stall")
 sleep 1.5
 if [ -n "$pid" ]; then kill -STOP "$pid"; sleep 0.06; kill -CONT "$pid"; fi
 wait $runner; rc=$?
@@ -70,12 +75,7 @@ then ok "stall stops the robot"; else ko "stall: metrics"; fi
 # restart
 "$RUN" scenarios/circle-2mps.ini --realtime --bus loopback --restart-ctl --out "$OUT/restart" --no-plots >"$OUT/restart.log" 2>&1 &
 runner=$!
-pid=""
-for _ in $(seq 1 100); do
-    pid=$(pgrep -f "lindy-ctl .*--out $OUT/restart" | head -1)
-    [ -n "$pid" ] && break
-    sleep 0.05
-done
+pid=$(ctl_pid "$OUT/restart")
 sleep 1.5
 [ -n "$pid" ] && kill -9 "$pid"
 wait $runner; rc=$?
