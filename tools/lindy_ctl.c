@@ -21,7 +21,9 @@
  * plays it, READY holds its end for hold_s; [scenario] duration_s counts
  * from READY. Then the drives are disabled and NMT stopped.
  * With --out DIR it writes DIR/ctl.json: the faults (kind, time, cause,
- * reaction), the drive and camera counters, the real-time set-up.
+ * reaction), the drive and camera counters, the real-time set-up, and for
+ * space = es the RUN cycles whose law took measured edges (edges_measured)
+ * and the legs so measured, summed over those cycles (edge_legs_measured).
  * With --pil cortex-m7 the step runs on the emulated Cortex-M7 and the
  * host's own step is its shadow (tools/pil/pil_host.h); lockstep only.
  * ctl.json also lists the events the run rode through (tools/ctl/ctl_events.h)
@@ -169,6 +171,7 @@ static int setup(app_t *a)
     }
     lindy_ctc_defaults(&cm->ctc);
     cm->ctc.space = (lindy_ctc_space_t)a->cfg.space;
+    cm->es_edges = a->cfg.es_edges ? LINDY_CYCLE_ES_ESTIMATE : LINDY_CYCLE_ES_MEASURED;
     cm->ctc.omega_radps = (lindy_real_t)a->cfg.omega_radps;
     cm->ctc.zeta = (lindy_real_t)a->cfg.zeta;
     cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;
@@ -309,7 +312,8 @@ static int write_report(const app_t *a)
     json_str(f, lindy_space_name(a->cfg.space));
     fputs(", \"bus\": ", f);
     json_str(f, lindy_can_name(a->drv.can));
-    fprintf(f, ", \"cycles\": %ld, \"run_cycles\": %ld, \"interrupted\": %s, \"faults\": ", a->cy.k, a->run_cycles,
+    fprintf(f, ", \"cycles\": %ld, \"run_cycles\": %ld, \"edges_measured\": %ld, \"edge_legs_measured\": %ld, "
+               "\"interrupted\": %s, \"faults\": ", a->cy.k, a->run_cycles, a->edges_measured, a->edge_legs_measured,
             g_stop ? "true" : "false");
     report_faults(a, f);
     fputs(",\n   \"events\": ", f);

@@ -107,9 +107,16 @@ static int check_inputs(const lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const 
     }
     if (c->o.space == LINDY_CTC_ES) {
         if (meas->have_edges != 0 && meas->have_edges != 1) return LINDY_ERR_ARG;
+        /* one source of measured edges at a time */
+        if (meas->edge_legs < 0 || meas->edge_legs >= (1 << m->nleg) || (meas->have_edges && meas->edge_legs))
+            return LINDY_ERR_ARG;
+        for (int i = 0; i < m->nleg; i++)
+            if (meas->edge_rod[i] != 0 && meas->edge_rod[i] != 1) return LINDY_ERR_ARG;
         const int nn = 6 * m->nleg;
         if (meas->have_edges && (!lindy_allfinite(meas->edges, nn) || !lindy_allfinite(meas->edges_d, nn)))
             return LINDY_ERR_NONFINITE;
+        for (int i = 0; i < m->nleg; i++)
+            if ((meas->edge_legs >> i & 1) && !lindy_allfinite(meas->edge_off + 6 * i, 6)) return LINDY_ERR_NONFINITE;
     }
     return LINDY_OK;
 }
@@ -202,14 +209,14 @@ static int dirs_states(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_c
     lindy_kin_t *k = &c->scratch->kin;
     lindy_ctc_work_t *w = &c->scratch->stage.ctc;
     int rc = state_at(c, ref->x, ref->xd, ref->xdd, k);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges_of(m, c->cam, k, meas->edge_rod, &w->phase.edges.cur, &c->scratch->work);
     if (rc == LINDY_OK && edges) rc = lindy_ctc_edge_ref_of(&w->phase.edges.cur, &w->phase.edges.ref);
     if (rc == LINDY_OK && !edges)
         rc = lindy_ctc_dirs_get(m, k, w->phase.dirs.ref[0], w->phase.dirs.ref[1], w->phase.dirs.ref[2]);
     if (rc == LINDY_OK) rc = state_at(c, meas->x, meas->xd, zero, k);
     if (rc == LINDY_OK)
         rc = lindy_ctc_dirs_get(m, k, edges ? NULL : w->phase.dirs.cur[0], edges ? NULL : w->phase.dirs.cur[1], w->xdd0);
-    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges(m, c->cam, k, &w->phase.edges.cur, &c->scratch->work);
+    if (rc == LINDY_OK && edges) rc = lindy_ctc_edges_of(m, c->cam, k, meas->edge_rod, &w->phase.edges.cur, &c->scratch->work);
     return rc;
 }
 
@@ -248,6 +255,13 @@ static LINDY_NOINLINE int es_law(lindy_ctc_t *c, const lindy_ctc_meas_t *meas, l
         if (rc != LINDY_OK) return rc;
         nm = nmeas[0];
         ndm = nmeas[1];
+    } else if (meas->edge_legs) {
+        /* sequential: the measured offset moves with the virtual edge, so N-dot is the
+         * virtual one (ctc.h) */
+        const lindy_ctc_edges_t *cur = &w->phase.edges.cur;
+        for (int j = 0; j < 6 * c->model->nleg; j++)
+            nmeas[0][j] = cur->n[j] + ((meas->edge_legs >> (j / 6) & 1) ? meas->edge_off[j] : 0);
+        nm = nmeas[0];
     }
     int rc = lindy_ctc_edge_law(c->cam, &w->phase.edges.ref, &w->phase.edges.cur, nm, ndm, w->xdd0, c->kp, c->kd,
                                 out->omega, w->u);

@@ -21,8 +21,19 @@
  *         ctc_edge.h: e = N* - N (3.80)-(3.81), omega (3.91), u = L_n-dot
  *         N-dot + L_n omega (3.90) in direction accelerations, then as BS. The
  *         reference edges are those of the reference pose seen by the same
- *         virtual robot; the current ones are the caller's measured edges if
- *         given, else those of the estimated pose.
+ *         virtual robot, of the same rods as the current ones. The current
+ *         edges N, per leg, are one of:
+ *           - measured lines for every leg (have_edges, edges, edges_d): the
+ *             thesis's Assumption 1 (3.3.4.1), all edges and their velocities
+ *             measured at once;
+ *           - measured by sequential acquisition (edge_legs, edge_off): leg i's
+ *             N_i = N_i(X) + off_i, the virtual edges of the estimated pose X
+ *             plus the offset the caller measured, held (core/cycle/cycle.h
+ *             says which offset and why), and N_i-dot = N_i-dot(X, X-dot)
+ *             through the edges' interaction matrix (3.3)-(3.11) at the
+ *             estimated velocity, as the observer's virtual robot has it;
+ *           - for the other legs, the virtual edges of the estimated pose.
+ *         The models L_n, L_n-dot are always those of the estimated state.
  *   EE    (3.3.4.4) the law of LCS fed by a directly measured end-effector
  *         pose instead of the observer's: the same computation, with the
  *         space recording where the pose came from (its noise is the caller's).
@@ -100,9 +111,13 @@ typedef struct {
     lindy_real_t xd[LINDY_NPOSE];   /**< X4-dot */
     lindy_real_t q[LINDY_NQ_MAX];   /**< encoders, rad (JOINT only) */
     lindy_real_t qd[LINDY_NQ_MAX];  /**< rad/s (JOINT only) */
-    int have_edges;                 /**< ES: 1 when edges/edges_d hold measured lines */
-    lindy_real_t edges[LINDY_CTC_NN];   /**< N: n_L1, n_R1, ... pixel lines of rod 0, any scale and sign */
+    int have_edges;                 /**< ES: 1 when edges/edges_d hold measured lines of every leg */
+    lindy_real_t edges[LINDY_CTC_NN];   /**< N: n_L1, n_R1, ... pixel lines of the edge_rod rods, any scale and sign */
     lindy_real_t edges_d[LINDY_CTC_NN]; /**< N-dot, same scale as edges */
+    int edge_legs;                  /**< ES, have_edges = 0: bit i, leg i's edges are the virtual ones plus edge_off */
+    int edge_rod[LINDY_MAX_LEGS];   /**< ES: the rod (0, 1) whose edges stand for leg i in N and N* (0: the thesis's) */
+    lindy_real_t edge_off[LINDY_CTC_NN]; /**< ES: measured minus virtual edges of the legs in edge_legs, in the
+                                              units of N (lindy_ctc_edge_offset) */
 } lindy_ctc_meas_t;
 
 typedef struct {

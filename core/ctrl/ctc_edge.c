@@ -117,11 +117,12 @@ static int leg_edges(const lindy_model_t *m, const lindy_camera_t *cam, const li
 {
     const int e = m->leg_ke[leg][1];
     lindy_edge_kin_t ek;
-    int rc = lindy_rod_edges(m, cam, k, leg, 0, &ek);
+    int rc = lindy_rod_edges(m, cam, k, leg, o->rod[leg], &ek);
     if (rc != LINDY_OK) return rc;
     real_t xd[3], xdd[3], bd[3], bdd[3];
     if (k->order >= 2) {
-        /* the rod end is B plus a constant offset along the fixed motor axis */
+        /* either rod's end is B plus a constant offset along the fixed motor axis, and both
+         * rods move with the leg's direction x_a */
         lindy_camera_dir_to_camera(cam, k->ke[e].xd, xd);
         lindy_camera_dir_to_camera(cam, k->ke[e].xdd, xdd);
         lindy_camera_dir_to_camera(cam, k->bd[leg], bd);
@@ -219,8 +220,18 @@ int lindy_ctc_edges_ln_mulv(const lindy_ctc_edges_t *e, const lindy_real_t *v, l
 int lindy_ctc_edges(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_kin_t *k, lindy_ctc_edges_t *out,
                     lindy_la_work_t *w)
 {
+    return lindy_ctc_edges_of(m, cam, k, NULL, out, w);
+}
+
+int lindy_ctc_edges_of(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_kin_t *k, const int *rod,
+                       lindy_ctc_edges_t *out, lindy_la_work_t *w)
+{
     if (m == NULL || cam == NULL || k == NULL || out == NULL || w == NULL) return LINDY_ERR_ARG;
     if (!lindy_ctc_dirs_supported(m) || k->order < 1) return LINDY_ERR_ARG;
+    for (int i = 0; i < m->nleg; i++) {
+        if (rod && rod[i] != 0 && rod[i] != 1) return LINDY_ERR_ARG;
+        out->rod[i] = rod ? rod[i] : 0;
+    }
     out->nleg = m->nleg;
     out->order = 0;
     for (int j = 0; j <= 2 * m->nleg; j++)
@@ -259,6 +270,22 @@ int lindy_ctc_edges_normalize(const lindy_camera_t *cam, const lindy_ctc_edges_t
             n_out[3 * ed + i] = sgn * v[i] / s;
             nd_out[3 * ed + i] = sgn * (vd[i] / s - v[i] * sd / (s * s));
         }
+    }
+    return LINDY_OK;
+}
+
+int lindy_ctc_edge_offset(const lindy_camera_t *cam, const lindy_real_t virt[2][3], const lindy_real_t meas[2][3],
+                          lindy_real_t off[6])
+{
+    if (cam == NULL || virt == NULL || meas == NULL || off == NULL) return LINDY_ERR_ARG;
+    for (int s = 0; s < 2; s++) {
+        if (!lindy_allfinite(virt[s], 3) || !lindy_allfinite(meas[s], 3)) return LINDY_ERR_NONFINITE;
+        /* a fitted normal is unit (edge_fit.h); anything else is not a line of this space */
+        if (!(LINDY_FABS(lindy_v3_norm(meas[s]) - 1) < LINDY_R(1e-3))) return LINDY_ERR_SINGULAR;
+        const real_t sgn = lindy_v3_dot(meas[s], virt[s]) < 0 ? LINDY_R(-1.0) : LINDY_R(1.0);
+        real_t d[3];
+        for (int i = 0; i < 3; i++) d[i] = sgn * meas[s][i] - virt[s][i];
+        kinv_t(cam, d, off + 3 * s); /* K^-T is linear: the difference of the two pixel lines */
     }
     return LINDY_OK;
 }

@@ -3,8 +3,10 @@
  * their velocities to the element-direction velocities of ctc_dirs.h.
  *
  * Control variable. N = [n_L1, n_R1, ..., n_Ln, n_Rn] (3.81), (3.87): the
- * left and right edges of the first rod (rod 0 of vision/rod.h) of
- * every lower leg, each as a pixel line n with n^T [u, v, 1] = 0 for the
+ * left and right edges of one rod of every lower leg (the thesis's first
+ * rod, rod 0 of vision/rod.h, unless the caller names the other one: both
+ * rods of a parallelogram have the leg's direction x_a, so (3.82)-(3.89)
+ * hold for either), each as a pixel line n with n^T [u, v, 1] = 0 for the
  * pixels (u, v) of the edge in the undistorted image. The line is the image
  * of the interpretation plane of unit camera normal c_n (edge_kin.h) through
  * the pinhole K of the camera: c_n = K^T n / |K^T n| (3.82), and the free
@@ -49,6 +51,7 @@
 typedef struct {
     int nleg;
     int order;                                     /**< 1: N, N-dot and the models; 2: also N-ddot */
+    int rod[LINDY_MAX_LEGS];                       /**< the rod (0, 1) whose edges stand for each leg */
     lindy_real_t n[LINDY_CTC_NN];                  /**< N, pixel lines with |K^T n| = 1 */
     lindy_real_t nd[LINDY_CTC_NN];                 /**< N-dot */
     lindy_real_t ndd[LINDY_CTC_NN];                /**< N-ddot (order 2, else 0) */
@@ -81,6 +84,23 @@ typedef struct {
  */
 int lindy_ctc_edges(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_kin_t *k, lindy_ctc_edges_t *out,
                     lindy_la_work_t *w);
+
+/** The same with leg i's edges those of rod rod[i] (0 or 1; NULL: rod 0 for every leg, as
+ *  lindy_ctc_edges). LINDY_ERR_ARG also for a rod other than 0 or 1. */
+int lindy_ctc_edges_of(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_kin_t *k, const int *rod,
+                       lindy_ctc_edges_t *out, lindy_la_work_t *w);
+
+/**
+ * The offset of one leg's measured edges from the virtual ones, in the units of N:
+ * off = K^-T (+-n_meas - n_virt) for each side (3 values each, left then right), with
+ * n_virt and n_meas the unit interpretation-plane normals (edge_kin.h, edge_fit.h) and the
+ * sign that agrees with n_virt. K^-T of a unit normal is a pixel line with |K^T n| = 1, so
+ * the virtual edge plus the offset is the measured edge in the scale and sign of N.
+ * LINDY_ERR_SINGULAR when a measured normal is not unit within 1e-3 (not a fitted line),
+ * LINDY_ERR_NONFINITE for non-finite input, LINDY_ERR_ARG for NULL.
+ */
+int lindy_ctc_edge_offset(const lindy_camera_t *cam, const lindy_real_t virt[2][3], const lindy_real_t meas[2][3],
+                          lindy_real_t off[6]);
 
 /**
  * Brings measured lines to the scale and sign of the space: n <- +-n / |K^T n|

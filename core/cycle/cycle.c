@@ -4,6 +4,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "vision/rod.h"
+
 #define US_TO_S(t) ((lindy_real_t)(1e-6 * (double)(t)))
 #define PI_R LINDY_R(3.14159265358979323846)
 
@@ -13,7 +15,8 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 {
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
-        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX)
+        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX ||
+        (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE))
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
@@ -29,7 +32,10 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     if (lindy_traj_eval(m->traj, 0, c->start_pose, v, acc) != LINDY_OK ||
         lindy_traj_eval(m->traj, lindy_traj_duration(m->traj) + 1, c->end_pose, v, acc) != LINDY_OK)
         return LINDY_ERR_ARG;
-    for (int i = 0; i < LINDY_CYCLE_LEGS; i++) c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
+    for (int i = 0; i < LINDY_CYCLE_LEGS; i++) {
+        c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
+        c->edge_seen[i].cycle = -1;
+    }
     for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) c->req[i].cycle = -1;
     c->t_ready_us = c->t_run_us = -1;
     return LINDY_OK;
@@ -107,6 +113,27 @@ static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     c->visits[pr->leg]++;
 }
 
+/* ES: the offset of the lines just fitted on rod `rod` of leg `leg`, exposed around t_us, from
+ * the virtual robot's at the observer's estimate of t_us (cycle.h). The estimate is taken after
+ * the update that used the ROI, so the law's edges at t_us are the fitted ones. A pose the
+ * model cannot place leaves the leg's last offset as it was. */
+static void edges_seen(const lindy_cycle_model_t *m, lindy_cycle_t *c, int leg, int rod, int64_t t_us,
+                       const lindy_real_t meas[2][3])
+{
+    lindy_real_t x[4], xd[4], b[3], xc[3], bc[3], virt[2][3], off[6];
+    lindy_obs_predict(&c->obs, t_us, c->pose_acc, x, xd);
+    lindy_kin_t *k = &c->scratch.kin;
+    if (lindy_kin_ikm(m->model, x, k) != LINDY_OK) return;
+    lindy_rod_end(m->model, k, leg, rod, b);
+    lindy_camera_dir_to_camera(m->cam, k->ke[m->model->leg_ke[leg][1]].x, xc);
+    lindy_camera_to_camera(m->cam, b, bc);
+    if (lindy_edge_normals(xc, bc, m->model->p.leg[leg].rod_radius_m, virt) != LINDY_OK) return; /* (1.97-1.98) */
+    if (lindy_ctc_edge_offset(m->cam, (const lindy_real_t(*)[3])virt, meas, off) != LINDY_OK) return;
+    c->edge_seen[leg].cycle = c->k;
+    c->edge_seen[leg].rod = rod;
+    memcpy(c->edge_seen[leg].off, off, sizeof off);
+}
+
 /* Stage 2: start from the encoders, then one update per frame (with the encoder rows when
  * fused). The update takes the state from its last instant (the previous frame's exposure
  * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
@@ -122,6 +149,11 @@ static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
     if (out->frame_fitted) {
         const lindy_roipred_t *pr = &c->req[frame_slot].pred;
         const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
+        /* the fit lives in the scratch the update reuses: ES keeps its lines first */
+        const int es_lines = m->ctc.space == LINDY_CTC_ES && m->es_edges == LINDY_CYCLE_ES_MEASURED &&
+                             fit->side[0].found && fit->side[1].found;
+        lindy_real_t lines[2][3];
+        for (int s = 0; s < 2; s++) memcpy(lines[s], fit->side[s].n, sizeof lines[s]);
         if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
             /* Encoder rows only from the TPDOs of this SYNC: a held position is the last
              * period's. Nor in the cycle after a miss: a TPDO1 that missed its SYNC comes in the
@@ -132,6 +164,7 @@ static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
             const double t0 = timer_now(m);
             out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
             out->stage_us[1] = (lindy_real_t)(timer_now(m) - t0);
+            if (es_lines && out->obs_rc == LINDY_OK) edges_seen(m, c, pr->leg, pr->rod, t_mid, (const lindy_real_t(*)[3])lines);
         }
     }
     if (c->sm.degraded) {
@@ -152,6 +185,13 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
 {
     memset(me, 0, sizeof *me);
     lindy_obs_predict(&c->obs, t_apply, c->pose_acc, me->x, me->xd);
+    /* ES: the legs' latest measured edges, as offsets the law adds to the virtual ones at t_apply */
+    for (int i = 0; i < LINDY_CYCLE_LEGS && m->ctc.space == LINDY_CTC_ES; i++) {
+        if (c->edge_seen[i].cycle < 0 || c->k - c->edge_seen[i].cycle > LINDY_CYCLE_EDGE_AGE_MAX) continue;
+        me->edge_legs |= 1 << i;
+        me->edge_rod[i] = c->edge_seen[i].rod;
+        memcpy(me->edge_off + 6 * i, c->edge_seen[i].off, sizeof c->edge_seen[i].off);
+    }
     if (m->ctc.space == LINDY_CTC_EE && in->ee_valid) {
         const double dt = 1e-6 * (double)(t_apply - in->ee_t_us);
         for (int i = 0; i < 4; i++) {

@@ -10,7 +10,8 @@
  *   3. reference      the state and the trajectory at t + lead (the torque
  *                     of this cycle acts over the next period)
  *   4. supervision    the safety state machine (core/ctrl/safety.h)
- *   5. control law    computed-torque control in the configured space (3.3)
+ *   5. control law    computed-torque control in the configured space (3.3);
+ *                     ES on the edges the frames measured (below)
  *   6. NaN guard      a non-finite torque is never output: zero torque and
  *                     a controlled stop
  *   7. ROI prediction the window of the leg two cycles ahead (3.48-3.49)
@@ -19,6 +20,35 @@
  * lindy_cycle_in_t, and what goes to the drives and the camera comes out in
  * lindy_cycle_out_t. The caller does the transport: SYNC and PDOs, the ROI
  * request and its frame, the telemetry.
+ *
+ * ES on measured edges. The thesis's ES-CTC takes every lower leg's edges
+ * and their velocities as measured, "precisely ... at high speed and
+ * simultaneously" (Assumption 1, 3.3.4.1), an assumption it makes because the
+ * observer is left out of those simulations. Here one 48 x 48 ROI a cycle
+ * sees one rod of one leg (the sequential acquisition of 3.2.1), so in a
+ * cycle one leg's edges are new and the others' are 1 to 7 cycles old, and no
+ * ROI measures an edge's velocity. The law's edges of leg i are its latest
+ * measured ones carried to the law's instant by the model, which is how the
+ * observer itself uses the edges of past ROIs (evolved with the motion model,
+ * 3.18-3.24):
+ *   N_i(t) = n_i(t_m) + N_i(X(t)) - N_i(X(t_m))
+ * with n_i(t_m) the lines fitted in the leg's last ROI (both sides found),
+ * exposed around t_m, and N_i(X) the virtual robot's edges of the same rod.
+ * X(t_m) is the observer's estimate right after it took that ROI, so the
+ * law's edges at t_m are exactly the fitted ones and only their motion since
+ * comes from the model; the offset off_i = n_i(t_m) - N_i(X(t_m)) is what
+ * the cycle keeps (edge_seen) and the law adds (ctc.h). It keeps the
+ * measurement's own error (the contour noise, a leg built 100 um off its
+ * model), which an estimate of the pose from all legs would average out: that
+ * is the difference between ES and LCS the thesis measures. A leg's edges are
+ * those of the rod its last ROI saw (the visit schedule alternates the two),
+ * and leg i's reference edges are of the same rod. A leg not measured for
+ * more than LINDY_CYCLE_EDGE_AGE_MAX cycles (lost contours, occlusion, a
+ * degraded run) takes the virtual edges until its next ROI. N-dot is the
+ * virtual robot's, J_N X-dot at the estimated velocity through the edges'
+ * interaction matrix (3.3)-(3.11), as the observer's virtual robot moves: a
+ * difference of two ROIs of a rod 16 ms apart would carry the fit's noise
+ * times Kd / 16 ms. The other spaces ignore the edges.
  */
 #ifndef LINDY_CYCLE_CYCLE_H
 #define LINDY_CYCLE_CYCLE_H
@@ -35,10 +65,19 @@
 #include "vision/roi_predict.h"
 
 #define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
+/** ES: a leg's measured edges stand in the law for at most this many cycles after their frame
+ *  (two visits of the leg: one ROI may miss, as an occluded or lost one does). */
+#define LINDY_CYCLE_EDGE_AGE_MAX (2 * LINDY_CYCLE_LEGS)
 #ifndef LINDY_CYCLE_REQ_RING
 /** Cycles of ROI predictions kept for their frames, >= 2: a frame is fitted up to RING - 2 cycles late. */
 #define LINDY_CYCLE_REQ_RING 4
 #endif
+
+/** ES: where the law's current edges come from (above). */
+typedef enum {
+    LINDY_CYCLE_ES_MEASURED = 0, /**< each leg's latest fitted lines, carried by the model: the thesis's ES */
+    LINDY_CYCLE_ES_ESTIMATE = 1  /**< the virtual robot's at the observer's estimate (ES before measured edges) */
+} lindy_cycle_es_edges_t;
 
 /** Optional profiling clock, us (MuJoCo's mjcb_time): stage times in the output, 0 without. */
 typedef double (*lindy_cycle_timer_fn)(void *user);
@@ -52,6 +91,7 @@ typedef struct {
     lindy_roipred_opts_t roi;
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
+    lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
     lindy_sm_opts_t sm;
     int64_t period_us;               /**< the SYNC period, > 0 */
     int64_t lead_us;                 /**< the law's instant after the cycle's, >= 0 */
@@ -136,6 +176,11 @@ typedef struct {
         int placed;
         lindy_roipred_t pred;
     } req[LINDY_CYCLE_REQ_RING];           /**< the prediction of the ROI of cycle c at c % ring */
+    struct {
+        long cycle;                        /**< the cycle that fitted the leg's last ROI with both sides, -1 none */
+        int rod;
+        lindy_real_t off[6];               /**< its lines minus the virtual robot's then (lindy_ctc_edge_offset) */
+    } edge_seen[LINDY_CYCLE_LEGS];         /**< ES only: the measured edges of each leg (above) */
     int last_rod[LINDY_CYCLE_LEGS];
     long visits[LINDY_CYCLE_LEGS];
     long frames, losses, fit_errors, unplaced;

@@ -80,7 +80,14 @@ static void test_bs_directions_fd(void **state)
     assert_true(worst_a < 1e-6);
 }
 
-static void edges_of(const lindy_kin_t *k, lindy_ctc_edges_t *e) { CALL_OK(lindy_ctc_edges(&g_m, &g_cam, k, e, &g_w)); }
+/* The rod whose edges stand for each leg: the thesis's rod 0 unless a test names the other. */
+static int g_rods[4];
+
+static void edges_of(const lindy_kin_t *k, lindy_ctc_edges_t *e)
+{
+    CALL_OK(lindy_ctc_edges_of(&g_m, &g_cam, k, g_rods, e, &g_w));
+    for (int l = 0; l < 4; l++) assert_int_equal(e->rod[l], g_rods[l]);
+}
 
 /* r (27) = L_n v (24), through the factored form */
 static void ln_times(const lindy_ctc_edges_t *e, const double *v, double *r)
@@ -101,6 +108,8 @@ static void test_es_edge_models_fd(void **state)
     for (int trial = 0; trial < 20; trial++) {
         lindy_ctc_ref_t r;
         random_state(&rng, &g_m, &r);
+        /* every combination of the legs' rods: the models hold for either rod of a parallelogram */
+        for (int l = 0; l < 4; l++) g_rods[l] = (trial >> l) & 1;
         state_along(&r, 0, 0, 1, &g_k);
         edges_of(&g_k, &g_e);
         /* J_N and L_n along the velocity, positions only */
@@ -155,7 +164,8 @@ static void test_es_edge_models_fd(void **state)
             for (int i = 0; i < 3; i++) w_xa = dmax(w_xa, fabs(cr[i] / lindy_v3_norm(cr) - xc[3 * (4 + l) + i]));
         }
     }
-    print_message("ES: J_N vs difference %.2e; L_n N-dot vs M_X X-dot %.2e, vs difference %.2e; N-ddot %.2e; "
+    memset(g_rods, 0, sizeof g_rods);
+    print_message("ES (both rods): J_N vs difference %.2e; L_n N-dot vs M_X X-dot %.2e, vs difference %.2e; N-ddot %.2e; "
                   "L_n-dot N-dot %.2e; x_a from the edges %.2e\n",
                   w_jn, w_ln, w_ln_fd, w_ndd, w_ldot, w_xa);
     assert_true(w_jn < 1e-6);
@@ -197,12 +207,64 @@ static void test_es_reference_part(void **state)
     CALL(lindy_ctc_edge_law(&g_cam, &er, &g_e, NULL, NULL, xdd0, 3600, 120, omega, u), LINDY_ERR_ARG);
 }
 
+/* The offset of measured lines (lindy_ctc_edge_offset): the virtual pixel line plus the offset
+ * is the measured line in the scale and sign of N, whichever sign the fit gave; a normal that is
+ * not unit, a non-finite one, NULL, and a rod other than 0 or 1 are refused. */
+static void test_es_edge_offset(void **state)
+{
+    (void)state;
+    test_rng_t rng;
+    test_rng_seed(&rng, 10);
+    double worst = 0;
+    for (int trial = 0; trial < 20; trial++) {
+        lindy_ctc_ref_t r;
+        random_state(&rng, &g_m, &r);
+        for (int l = 0; l < 4; l++) g_rods[l] = (trial + l) & 1;
+        state_along(&r, 0, 0, 1, &g_k);
+        edges_of(&g_k, &g_e);
+        const int leg = trial % 4;
+        real virt[2][3], meas[2][3], off[6];
+        for (int s = 0; s < 2; s++) {
+            /* a line a few pixels off, with the fit's sign either way */
+            real v[3];
+            for (int i = 0; i < 3; i++) {
+                virt[s][i] = g_e.nc[2 * leg + s][i];
+                v[i] = virt[s][i] + (real)test_rng_uniform(&rng, -3e-3, 3e-3);
+            }
+            const real sg = trial % 3 == s ? -1 : 1;
+            for (int i = 0; i < 3; i++) meas[s][i] = sg * v[i] / lindy_v3_norm(v);
+        }
+        CALL_OK(lindy_ctc_edge_offset(&g_cam, (const real(*)[3])virt, (const real(*)[3])meas, off));
+        for (int s = 0; s < 2; s++) {
+            /* K^-T of the sign-aligned measured normal, by the camera's own inverse */
+            const real sg = lindy_v3_dot(meas[s], virt[s]) < 0 ? -1 : 1;
+            const double px[3] = { sg * meas[s][0] / g_cam.p.fx, sg * meas[s][1] / g_cam.p.fy,
+                                   sg * meas[s][2] - g_cam.p.cx * sg * meas[s][0] / g_cam.p.fx -
+                                       g_cam.p.cy * sg * meas[s][1] / g_cam.p.fy };
+            for (int i = 0; i < 3; i++)
+                worst = dmax(worst, fabs((double)g_e.n[6 * leg + 3 * s + i] + (double)off[3 * s + i] - px[i]) /
+                                        fabs(px[2]));
+        }
+    }
+    memset(g_rods, 0, sizeof g_rods);
+    print_message("ES: virtual edge + offset vs the measured pixel line, worst %.2e\n", worst);
+    assert_true(worst < 1e-12);
+    real virt[2][3] = { { 1, 0, 0 }, { 0, 1, 0 } }, meas[2][3] = { { 1, 0, 0 }, { 0, 1.01f, 0 } }, off[6];
+    CALL(lindy_ctc_edge_offset(&g_cam, (const real(*)[3])virt, (const real(*)[3])meas, off), LINDY_ERR_SINGULAR);
+    meas[1][1] = (real)NAN;
+    CALL(lindy_ctc_edge_offset(&g_cam, (const real(*)[3])virt, (const real(*)[3])meas, off), LINDY_ERR_NONFINITE);
+    CALL(lindy_ctc_edge_offset(NULL, (const real(*)[3])virt, (const real(*)[3])meas, off), LINDY_ERR_ARG);
+    const int bad_rods[4] = { 0, 2, 0, 0 };
+    CALL(lindy_ctc_edges_of(&g_m, &g_cam, &g_k, bad_rods, &g_e, &g_w), LINDY_ERR_ARG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bs_directions_fd),
         cmocka_unit_test(test_es_edge_models_fd),
         cmocka_unit_test(test_es_reference_part),
+        cmocka_unit_test(test_es_edge_offset),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -14,6 +14,7 @@
 
 #include "cycle/cycle.h"
 #include "robot/robot_params.h"
+#include "vision/rod.h"
 #include "../harness/alloc_count.h"
 #include "../harness/cycle_util.h"
 
@@ -342,6 +343,90 @@ static void test_drive_fault_in_run(void **state)
     assert_int_equal(o.state, LINDY_SM_SAFE);
 }
 
+/* K^-T n for the camera's pinhole: the pixel line of a unit normal, |K^T line| = 1 (ctc_edge.h). */
+static void pixel_line(const lindy_real_t n[3], double line[3])
+{
+    const lindy_camera_params_t *p = &g_cam.p;
+    line[0] = (double)n[0] / (double)p->fx;
+    line[1] = (double)n[1] / (double)p->fy;
+    line[2] = (double)n[2] - (double)p->cx * line[0] - (double)p->cy * line[1];
+}
+
+/* ES on measured edges (cycle.h): after each fitted frame, the virtual robot's edges at the
+ * observer's estimate of the frame's instant plus the offset the cycle keeps are the lines
+ * fitted in that frame (refitted here), of the rod the ROI saw; the law's input carries every
+ * leg once its first ROI is in; with the observer's edges (ESTIMATE) it carries none; a leg
+ * whose frames stop is dropped after LINDY_CYCLE_EDGE_AGE_MAX cycles. */
+static void test_es_takes_the_measured_edges(void **state)
+{
+    (void)state;
+    for (int mode = 0; mode < 2; mode++) {
+        model_defaults(&g_cm);
+        g_cm.ctc.space = LINDY_CTC_ES;
+        g_cm.es_edges = mode ? LINDY_CYCLE_ES_ESTIMATE : LINDY_CYCLE_ES_MEASURED;
+        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
+        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+        memset(g_req, 0, sizeof g_req);
+        run_to(LINDY_SM_READY, 300, 5);
+        lindy_cycle_in_t in;
+        lindy_cycle_out_t o;
+        int checked = 0, rods_seen = 0;
+        double worst = 0, largest_off = 0;
+        for (int n = 0; n < 24; n++) {
+            inputs(g_cy.k, 1, 1, &in);
+            const lindy_roipred_t roi = g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi;
+            step(&in, &o);
+            assert_int_equal(o.law_rc, LINDY_OK);
+            assert_true(o.frame_fitted && o.frame_sides == 2);
+            if (mode) {
+                assert_int_equal(o.meas.edge_legs, 0);
+                assert_int_equal(g_cy.edge_seen[roi.leg].cycle, -1);
+                continue;
+            }
+            if (n >= LINDY_CYCLE_LEGS) assert_int_equal(o.meas.edge_legs, 0xF);
+            assert_true(o.meas.edge_legs & (1 << roi.leg));
+            assert_int_equal(o.meas.edge_rod[roi.leg], roi.rod);
+            assert_int_equal(g_cy.edge_seen[roi.leg].cycle, g_cy.k - 1);
+            rods_seen |= 1 << roi.rod;
+            /* the frame's lines, fitted again, against the virtual edges plus the kept offset */
+            lindy_edge_result_t fit;
+            const lindy_roi_t win = { g_pix, in.frame.x, in.frame.y, ROI, ROI };
+            assert_int_equal(lindy_edge_fit(&g_cam, &win, (const lindy_real_t(*)[3])roi.pred, &g_cm.edge, &fit), LINDY_OK);
+            lindy_real_t x[4], xd[4];
+            const lindy_real_t zero[4] = { 0, 0, 0, 0 };
+            lindy_obs_predict(&g_cy.obs, (in.frame.exposure_start_us + in.frame.exposure_end_us) / 2, zero, x, xd);
+            assert_int_equal(lindy_kin_state(&g_m, x, zero, zero, &g_kin), LINDY_OK);
+            lindy_edge_kin_t ek;
+            assert_int_equal(lindy_rod_edges(&g_m, &g_cam, &g_kin, roi.leg, roi.rod, &ek), LINDY_OK);
+            for (int s = 0; s < 2; s++) {
+                double lv[3], lm[3];
+                pixel_line(ek.n[s], lv);
+                pixel_line(fit.side[s].n, lm);
+                const double sg = lm[0] * lv[0] + lm[1] * lv[1] > 0 ? 1 : -1;
+                for (int i = 0; i < 3; i++) {
+                    const double off = (double)o.meas.edge_off[6 * roi.leg + 3 * s + i];
+                    worst = fmax(worst, fabs(lv[i] + off - sg * lm[i]) / fabs(lv[2]));
+                    largest_off = fmax(largest_off, fabs(off) / fabs(lv[2]));
+                }
+            }
+            checked++;
+        }
+        if (mode) continue;
+        print_message("ES measured edges: %d frames, virtual + offset - fitted line worst %.2e (offsets up to %.2e), "
+                      "relative to the line\n", checked, worst, largest_off);
+        assert_int_equal(checked, 24);
+        assert_int_equal(rods_seen, 3);  /* the schedule alternates the rods, and the law follows */
+        assert_true(largest_off > 1e-7); /* the fit's own error: the offsets are not the zero of the old law */
+        assert_true(worst < 1e-3 * largest_off);
+        /* no frames: every leg falls back to the virtual edges once its last ROI is too old */
+        for (int n = 0; n <= LINDY_CYCLE_EDGE_AGE_MAX; n++) {
+            inputs(g_cy.k, 1, 0, &in);
+            step(&in, &o);
+        }
+        assert_int_equal(o.meas.edge_legs, 0);
+    }
+}
+
 static void test_bad_arguments(void **state)
 {
     (void)state;
@@ -354,6 +439,9 @@ static void test_bad_arguments(void **state)
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
     cm.obs.window = 0;
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.es_edges = (lindy_cycle_es_edges_t)2;
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     assert_int_equal(lindy_cycle_init(&cm, NULL), LINDY_ERR_ARG);
     start();
@@ -371,6 +459,7 @@ int main(void)
         cmocka_unit_test(test_stale_encoder_carried_forward),
         cmocka_unit_test(test_no_fusion_on_stale_or_after),
         cmocka_unit_test(test_drive_fault_in_run),
+        cmocka_unit_test(test_es_takes_the_measured_edges),
         cmocka_unit_test(test_bad_arguments),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

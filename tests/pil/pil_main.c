@@ -116,6 +116,7 @@ static int build_model(const pil_wire_model_t *wm, int *detail)
     g_cm.roi = wm->roi;
     g_cm.obs = wm->obs;
     g_cm.ctc = wm->ctc;
+    g_cm.es_edges = wm->es_edges;
     g_cm.sm = wm->sm;
     g_cm.period_us = wm->period_us;
     g_cm.lead_us = wm->lead_us;

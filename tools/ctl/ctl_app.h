@@ -102,6 +102,8 @@ typedef struct {
     int plant_silent;                 /* lockstep: cycles in a row the plant did not answer */
     int plant_gone;                   /* 1: PLANT_SILENT_CYCLES reached, the run ends */
     long run_cycles;                  /* cycles in RUN */
+    long edges_measured;              /* ... whose law (ES) took measured edges (core/cycle/cycle.h) */
+    long edge_legs_measured;          /* ... and the legs with measured edges, summed over them */
     lindy_ctl_events_t ev;            /* what the run rode through */
     long refused_seen[3];             /* lindy_ctl_rx_refused() per channel at the last cycle */
     long camera_errors_seen;

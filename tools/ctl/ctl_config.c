@@ -112,10 +112,17 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         *(double *)((char *)c + g_num[i].off) = d;
         return 0;
     }
+    if (!strcmp(key, "es_edges")) {
+        if (!strcmp(v, "measured") || !strcmp(v, "estimate")) {
+            c->es_edges = !strcmp(v, "estimate");
+            return 0;
+        }
+        return lindy_cfg_fail(err, errsz, "[controller] es_edges = '%s': expected measured or estimate", v);
+    }
     if (!strcmp(key, "ee_noise_m") || !strcmp(key, "ee_noise_deg"))
         return lindy_cfg_fail(err, errsz, "[controller] %s: the end-effector sensor is the plant's: set [noise] %s", key, key);
     return lindy_cfg_fail(err, errsz,
-                          "[controller] %s: unknown key (known: space, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
+                          "[controller] %s: unknown key (known: space, es_edges, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
                           "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s)",
                           key);
 }

@@ -44,6 +44,11 @@
  *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
  *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
+ *     es_edges = measured    measured | estimate: the edges of space = es (core/cycle/cycle.h):
+ *                            each leg's latest fitted lines carried by the model, the
+ *                            thesis's ES-CTC; or the virtual robot's at the observer's
+ *                            estimate, ES as it was before (README, Table 3.5: on measured
+ *                            edges ES is stopped by the supervisor in every case)
  * The file's syntax is hal/conf/conf_ini.h's. Any other section or key, or a
  * bad value, is an error naming file:line.
  */
@@ -68,6 +73,7 @@ typedef struct {
     lindy_traj_lines_t traj_lines; /**< where [trajectory] and its keys are in the file, for messages */
     lindy_conf_observer_t ob;      /**< [observer] */
     lindy_space_t space;
+    int es_edges;                  /**< lindy_cycle_es_edges_t: measured (0) or estimate (1) */
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double lateness_allow_s, lateness_budget_s;

@@ -367,7 +367,13 @@ int lindy_ctl_cycle(app_t *a)
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed);
-    if (cy->sm.state == LINDY_SM_RUN) a->run_cycles++;
+    if (cy->sm.state == LINDY_SM_RUN) {
+        a->run_cycles++;
+        if (o.act == LINDY_ACT_TRACK && o.law_rc == LINDY_OK && o.meas.edge_legs) {
+            a->edges_measured++;
+            a->edge_legs_measured += __builtin_popcount((unsigned)o.meas.edge_legs);
+        }
+    }
     note_events(a, t_sim, &d, frame_missed);
     return 0;
 }

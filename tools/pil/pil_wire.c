@@ -414,6 +414,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_real(io, &c->torque_scale);
     io_reals(io, c->torque_limit_nm, LINDY_NQ_MAX);
     io_real(io, &c->min_joint_cond);
+    IO_ENUM(io, m->es_edges, LINDY_CYCLE_ES_MEASURED, LINDY_CYCLE_ES_ESTIMATE);
     lindy_sm_opts_t *s = &m->sm;
     io_reals(io, s->torque_limit_nm, LINDY_NQ_MAX);
     io_real(io, &s->torque_margin);
@@ -538,6 +539,9 @@ static void io_meas(pil_io_t *io, lindy_ctc_meas_t *m)
     io_flag(io, &m->have_edges);
     io_reals(io, m->edges, LINDY_CTC_NN);
     io_reals(io, m->edges_d, LINDY_CTC_NN);
+    io_int(io, &m->edge_legs, 0, (1 << LINDY_MAX_LEGS) - 1);
+    for (int i = 0; i < LINDY_MAX_LEGS; i++) io_int(io, &m->edge_rod[i], 0, 1);
+    io_reals(io, m->edge_off, LINDY_CTC_NN);
 }
 
 static void io_roi(pil_io_t *io, lindy_roipred_t *p)

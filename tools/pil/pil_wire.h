@@ -87,6 +87,7 @@ typedef struct {
     lindy_roipred_opts_t roi;
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
+    lindy_cycle_es_edges_t es_edges;
     lindy_sm_opts_t sm;
     int64_t period_us, lead_us, exposure_us, duration_us;
     lindy_real_t settle_s, hold_s, approach_min_s, approach_accel;
