@@ -60,7 +60,7 @@ TEST_SRCS := $(sort $(wildcard tests/core/test_*.c))
 TESTS     := $(patsubst tests/core/%.c,%,$(TEST_SRCS))
 # The float build (the scalar type of the M4F target) runs the tests written
 # for either scalar type; the others assume double precision.
-FLOAT_TESTS := test_model test_kin test_idm test_traj test_traj_circle test_camera test_edge_fit
+FLOAT_TESTS := test_model test_kin test_idm test_traj test_traj_circle test_camera test_edge_fit test_ee_rate
 TESTS_rel   := $(TESTS)
 TESTS_asan  := $(TESTS)
 TESTS_float := $(filter $(FLOAT_TESTS),$(TESTS))

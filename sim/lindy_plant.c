@@ -45,6 +45,7 @@
 
 #include "camera_link.h"
 #include "drive_bus.h"
+#include "ee_sensor.h"
 #include "faults.h"
 #include "lcm_link.h"
 #include "plant.h"
@@ -460,11 +461,13 @@ static int log_truth(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
     return 0;
 }
 
-/* The rig's signals of period k (rig_io_t): the end-effector sensor, a sample of the pose
- * with its uniform noise ([noise] ee_noise_m, ee_noise_deg) and the true velocity, and the
- * fault-injection line of the nan_torque faults. Published before the period's truth, which a
- * lockstep controller takes as the mark that the period is answered. */
-#define EE_NOISE_STREAM 0xee5e4505ULL /* the sensor's draws, apart from every fault's */
+/* The rig's signals of period k (rig_io_t): the end-effector sensor's sample (sim/ee_sensor.h:
+ * a pose with its latency, [noise] ee_latency_s, and its uniform noise, ee_noise_m,
+ * ee_noise_deg; no velocity: the sensor measures none), and the fault-injection line of the
+ * nan_torque faults. Published before the period's truth, which a lockstep controller takes as
+ * the mark that the period is answered. The sensor starts with the first period published. */
+static lindy_ee_sensor_t g_ee;
+static int g_ee_ready;
 
 static int publish_rig(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
 {
@@ -472,14 +475,18 @@ static int publish_rig(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
     memset(&io, 0, sizeof io);
     io.timestamp_us = m->timestamp_us;
     io.seq = m->seq;
-    io.ee_valid = 1;
-    io.ee_t_us = m->timestamp_us;
-    for (int i = 0; i < 4; i++) {
-        const double noise = i < 3 ? r->cfg.ee_noise_m : r->cfg.ee_noise_deg * M_PI / 180.0;
-        /* counter-based (sim/faults.h): the draw depends on the seed, the period and the axis only */
-        const double u = lindy_faults_uniform(lindy_faults_hash(r->cfg.noise.seed, EE_NOISE_STREAM, (uint64_t)m->seq, (uint64_t)i));
-        io.ee_pose[i] = m->pose[i] + noise * (2.0 * u - 1.0);
-        io.ee_vel[i] = m->pose_vel[i];
+    if (!g_ee_ready) {
+        if (lindy_ee_sensor_init(&g_ee, r->cfg.ee_noise_m, r->cfg.ee_noise_deg, r->cfg.ee_latency_s, r->cfg.noise.seed))
+            return failf(r, "end-effector sensor", "refused its configuration");
+        g_ee_ready = 1;
+    }
+    lindy_ee_sample_t ee;
+    const int got = lindy_ee_sensor_step(&g_ee, m->seq, m->timestamp_us, m->pose, &ee);
+    if (got < 0) return failf(r, "end-effector sensor", "periods out of order");
+    if (got) {
+        io.ee_valid = 1;
+        io.ee_t_us = ee.t_us;
+        memcpy(io.ee_pose, ee.pose, sizeof io.ee_pose);
     }
     io.nan_mask = lindy_faults_nan_mask(&g_faults, m->timestamp_us, r->nleg);
     const int rc = lindy_lcm_publish_rig_io(&r->link, NULL, &io);

@@ -12,6 +12,7 @@
 
 #include "conf/conf_ini.h"
 #include "conf/conf_text.h"
+#include "ee_sensor.h"
 #include "conf/conf_traj.h"
 #include "lcm_link.h"
 #include "traj_source.h"
@@ -57,6 +58,7 @@ static const key_def_t g_keys[] = {
     { "noise", "calib_pos_m", K_NUM, 0, 10, 0, CFG(calib_pos_m) },
     { "noise", "ee_noise_m", K_NUM, 0, 0.01, 0, CFG(ee_noise_m) },
     { "noise", "ee_noise_deg", K_NUM, 0, 10, 0, CFG(ee_noise_deg) },
+    { "noise", "ee_latency_s", K_NUM, 0, LINDY_EE_SENSOR_LATENCY_MAX_S, 0, CFG(ee_latency_s) },
     { "plant", "dt_s", K_NUM, 0, LINDY_PERIOD_S, 1, CFG(dt_s) },
     { "plant", "mode", K_MODE, 0, 0, 0, 0 },
     { "plant", "source", K_SOURCE, 0, 0, 0, 0 },
@@ -275,6 +277,7 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->camera_transfer_us = 100;
     c->ee_noise_m = 1e-4;
     c->ee_noise_deg = 0.01;
+    c->ee_latency_s = 0.004; /* two frames at 500 Hz: sim/ee_sensor.h */
 }
 
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)

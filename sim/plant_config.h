@@ -28,7 +28,9 @@
  *              pose the controller is handed (lindy-run writes it, sim/camera/
  *              camera_model.h lindy_cam_believed()); ee_noise_m = 1e-4 [0, 0.01] and
  *              ee_noise_deg = 0.01 [0, 10], the end-effector sensor's uniform noise on
- *              position and angle (the plant's sensor, published on LINDY_RIG_IO).
+ *              position and angle, and ee_latency_s = 0.004 [0, 0.02], its latency from
+ *              a sample's instant to its delivery (the plant's sensor, sim/ee_sensor.h,
+ *              published on LINDY_RIG_IO: a pose and its instant, no velocity).
  *   [plant]    dt_s = 0.00025 (0, 0.002], dividing the 2 ms control period
  *              mode = lockstep | sync | realtime: lockstep steps as fast as the inputs come,
  *              waiting for each (the tick's ack, the SYNC, the camera request); sync, with
@@ -94,6 +96,7 @@ typedef struct {
     double camera_image_px;              /**< [noise] image_px */
     double calib_rot_deg, calib_pos_m;   /**< [noise]: the error of the camera pose the controller is given */
     double ee_noise_m, ee_noise_deg;     /**< [noise]: the end-effector sensor's (uniform, per sample) */
+    double ee_latency_s;                 /**< [noise]: its latency, sample instant to delivery (sim/ee_sensor.h) */
     int nfaults;                         /**< [fault.N] sections, in order of appearance */
     lindy_fault_spec_t faults[LINDY_FAULT_MAX];
 } lindy_plant_config_t;

@@ -172,6 +172,7 @@ static int setup(app_t *a)
     lindy_ctc_defaults(&cm->ctc);
     cm->ctc.space = (lindy_ctc_space_t)a->cfg.space;
     cm->es_edges = a->cfg.es_edges ? LINDY_CYCLE_ES_ESTIMATE : LINDY_CYCLE_ES_MEASURED;
+    cm->ee_window = a->cfg.ee_window;
     cm->ctc.omega_radps = (lindy_real_t)a->cfg.omega_radps;
     cm->ctc.zeta = (lindy_real_t)a->cfg.zeta;
     cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;

@@ -28,6 +28,9 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     if (lindy_sm_init(&c->sm, &so) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_edge_check_opts(&m->edge) != LINDY_OK || lindy_roipred_check_opts(&m->roi, m->cam) != LINDY_OK)
         return LINDY_ERR_ARG;
+    /* a window of samples never spans a dropout of more than five of the sensor's 500 Hz samples */
+    if (lindy_ee_rate_init(&c->ee, m->ee_window ? m->ee_window : LINDY_CYCLE_EE_WINDOW, 5 * m->period_us) != LINDY_OK)
+        return LINDY_ERR_ARG;
     lindy_real_t v[4], acc[4];
     if (lindy_traj_eval(m->traj, 0, c->start_pose, v, acc) != LINDY_OK ||
         lindy_traj_eval(m->traj, lindy_traj_duration(m->traj) + 1, c->end_pose, v, acc) != LINDY_OK)
@@ -176,10 +179,70 @@ static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
     }
 }
 
+/* EE: the commanded pose acceleration acting at t: the past commands at their instants, linear
+ * between them, the newest held after it and the oldest before it (none: zero). */
+static void accel_at(const lindy_cycle_t *c, int64_t t, double a[4])
+{
+    for (int i = 0; i < 4; i++) a[i] = 0;
+    for (int k = 0; k < c->acc_count; k++) {
+        const int j = (c->acc_next - 1 - k + 2 * LINDY_CYCLE_ACC_HIST) % LINDY_CYCLE_ACC_HIST;
+        const int64_t tj = c->acc_hist[j].t_us;
+        if (t < tj && k + 1 < c->acc_count) continue;
+        if (t >= tj && k > 0) {
+            /* between this command and the next newer one */
+            const int jn = (j + 1) % LINDY_CYCLE_ACC_HIST;
+            const double w = (double)(t - tj) / (double)(c->acc_hist[jn].t_us - tj);
+            for (int i = 0; i < 4; i++)
+                a[i] = (1 - w) * (double)c->acc_hist[j].a[i] + w * (double)c->acc_hist[jn].a[i];
+        } else {
+            for (int i = 0; i < 4; i++) a[i] = (double)c->acc_hist[j].a[i];
+        }
+        return;
+    }
+}
+
+/* EE: the first command instant after t, or `end`. */
+static int64_t next_command(const lindy_cycle_t *c, int64_t t, int64_t end)
+{
+    int64_t n = end;
+    for (int k = 0; k < c->acc_count; k++) {
+        const int64_t tj = c->acc_hist[k].t_us;
+        if (tj > t && tj < n) n = tj;
+    }
+    return n;
+}
+
+/* EE: the sensor's newest sample xs at t_s and its velocity vc at t_c carried to t_apply through
+ * the commanded accelerations (cycle.h). They are linear between the commands' instants, so each
+ * piece is integrated exactly: over h from a0 to a1, v gains h (a0 + a1) / 2 and the pose
+ * h v + h^2 (2 a0 + a1) / 6. */
+static void ee_carry(const lindy_cycle_t *c, const lindy_real_t xs[4], int64_t t_s, const lindy_real_t vc[4],
+                     int64_t t_c, int64_t t_apply, lindy_real_t x[4], lindy_real_t xd[4])
+{
+    double v[4], p[4] = { 0, 0, 0, 0 }, a0[4], a1[4];
+    for (int i = 0; i < 4; i++) v[i] = (double)vc[i];
+    for (int64_t t = t_c; t < t_apply;) {
+        const int64_t t1 = next_command(c, t, t < t_s ? t_s : t_apply);
+        const double h = 1e-6 * (double)(t1 - t);
+        accel_at(c, t, a0);
+        accel_at(c, t1, a1);
+        for (int i = 0; i < 4; i++) {
+            if (t >= t_s) p[i] += h * v[i] + h * h * (2 * a0[i] + a1[i]) / 6; /* the pose from the sample on */
+            v[i] += 0.5 * h * (a0[i] + a1[i]);
+        }
+        t = t1;
+    }
+    for (int i = 0; i < 4; i++) {
+        x[i] = (lindy_real_t)((double)xs[i] + p[i]);
+        xd[i] = (lindy_real_t)v[i];
+    }
+}
+
 /* Stage 3, the state at t_apply: the observer's prediction; for EE the end-effector sensor's
- * sample carried forward with its own rate and the last command; the encoders (JOINT) carried
- * forward with their rate. From the observer's instant to the next SYNC plus the drive's lag
- * acts the last command; after it the command this cycle computes, for which the last stands. */
+ * sample and its velocity from the samples, carried forward with the commands (cycle.h); the
+ * encoders (JOINT) carried forward with their rate. From the observer's instant to the next SYNC
+ * plus the drive's lag acts the last command; after it the command this cycle computes, for which
+ * the last stands. */
 static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
                     const lindy_real_t q[LINDY_NQ_MAX], int64_t t_apply, lindy_ctc_meas_t *me)
 {
@@ -192,12 +255,16 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
         me->edge_rod[i] = c->edge_seen[i].rod;
         memcpy(me->edge_off + 6 * i, c->edge_seen[i].off, sizeof c->edge_seen[i].off);
     }
-    if (m->ctc.space == LINDY_CTC_EE && in->ee_valid) {
-        const double dt = 1e-6 * (double)(t_apply - in->ee_t_us);
-        for (int i = 0; i < 4; i++) {
-            me->x[i] = (lindy_real_t)((double)in->ee_pose[i] + dt * (double)in->ee_vel[i] + 0.5 * dt * dt * (double)c->pose_acc[i]);
-            me->xd[i] = (lindy_real_t)((double)in->ee_vel[i] + dt * (double)c->pose_acc[i]);
-        }
+    if (m->ctc.space == LINDY_CTC_EE) {
+        lindy_real_t xs[4], vc[4];
+        int64_t t_s, t_c;
+        /* a sample stamped after the cycle's instant is not one the sensor can have given */
+        if (in->ee_valid && in->ee_t_us <= in->t_us && lindy_ee_rate_push(&c->ee, in->ee_t_us, in->ee_pose) == 1)
+            c->ee_k = c->k;
+        /* a sensor silent for LINDY_CYCLE_EE_SILENT cycles: the observer's state until it is back */
+        if (c->k - c->ee_k <= LINDY_CYCLE_EE_SILENT && lindy_ee_rate_get(&c->ee, vc, &t_c) == LINDY_OK &&
+            lindy_ee_rate_last(&c->ee, &t_s, xs) == LINDY_OK)
+            ee_carry(c, xs, t_s, vc, t_c, t_apply, me->x, me->xd);
     }
     /* Joint rates and accelerations from the encoders (TPDO1, every SYNC): the drives' velocity
      * actual comes with TPDO2, only every 4th SYNC. The backward difference is the rate half a
@@ -361,6 +428,10 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
         memset(law, 0, sizeof *law);
         memset(c->pose_acc, 0, sizeof c->pose_acc);
     }
+    c->acc_hist[c->acc_next].t_us = t_apply;
+    memcpy(c->acc_hist[c->acc_next].a, c->pose_acc, sizeof c->pose_acc);
+    c->acc_next = (c->acc_next + 1) % LINDY_CYCLE_ACC_HIST;
+    if (c->acc_count < LINDY_CYCLE_ACC_HIST) c->acc_count++;
     memcpy(out->tau, law->tau, sizeof out->tau);
     for (int i = 0; i < LINDY_NQ_MAX; i++)
         if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;

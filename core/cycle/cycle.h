@@ -49,6 +49,20 @@
  * interaction matrix (3.3)-(3.11), as the observer's virtual robot moves: a
  * difference of two ROIs of a rod 16 ms apart would carry the fit's noise
  * times Kd / 16 ms. The other spaces ignore the edges.
+ *
+ * EE on a pose sensor. The end-effector sensor gives poses only, each with
+ * its instant (in->ee_t_us, older than the cycle by the sensor's latency). The
+ * cycle keeps the last ee_window of them and differentiates them (ee_rate.h):
+ * the velocity v_c at their mean instant t_c, (ee_window - 1) T / 2 before the
+ * newest sample t_s. The law's state at t_apply is then
+ *   X-dot(t) = v_c + int_{t_c}^{t} a,   X(t_apply) = X(t_s) + int_{t_s}^{t_apply} X-dot
+ * with a the commanded pose accelerations of the past cycles, each at the
+ * instant it acts (the cycle's instant plus lead_us), linear between them:
+ * over the filter's delay, the sensor's latency and the lead, some 12.5 ms with
+ * the defaults, the acceleration of the thesis circle turns by 0.25 rad, and
+ * holding the newest command over all of it would be 60 mm/s off. Until two
+ * samples are in, and while the sensor has given no new one for
+ * LINDY_CYCLE_EE_SILENT cycles, the law takes the observer's state.
  */
 #ifndef LINDY_CYCLE_CYCLE_H
 #define LINDY_CYCLE_CYCLE_H
@@ -57,6 +71,7 @@
 
 #include "ctrl/ctc.h"
 #include "ctrl/safety.h"
+#include "cycle/ee_rate.h"
 #include "kin/kin.h"
 #include "lindy_scratch.h"
 #include "traj/traj.h"
@@ -68,6 +83,16 @@
 /** ES: a leg's measured edges stand in the law for at most this many cycles after their frame
  *  (two visits of the leg: one ROI may miss, as an occluded or lost one does). */
 #define LINDY_CYCLE_EDGE_AGE_MAX (2 * LINDY_CYCLE_LEGS)
+/** EE: the velocity filter's default window (ee_rate.h: 5 ms of delay, 0.24 sigma / T of noise at 500 Hz).
+ *  Measured on the thesis circle (README, EE sensor): 4 samples track to 103 um with torque steps of
+ *  4.2 Nm rms, 6 to 132 um with 2.5 Nm, 8 to 200 um (LCS: 1.6 Nm); 6 keeps the torque's noise near
+ *  the other spaces'. */
+#define LINDY_CYCLE_EE_WINDOW 6
+/** EE: commanded accelerations kept to carry the sensor's state (cycle.h), >= the filter's delay,
+ *  the sensor's latency and the lead in periods; an older instant takes the oldest. */
+#define LINDY_CYCLE_ACC_HIST 24
+/** EE: after this many cycles without a new sample the law takes the observer's state. */
+#define LINDY_CYCLE_EE_SILENT 5
 #ifndef LINDY_CYCLE_REQ_RING
 /** Cycles of ROI predictions kept for their frames, >= 2: a frame is fitted up to RING - 2 cycles late. */
 #define LINDY_CYCLE_REQ_RING 4
@@ -92,6 +117,8 @@ typedef struct {
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
+    int ee_window;                   /**< EE: samples in the velocity filter, 2 .. LINDY_EE_RATE_MAX;
+                                          0: LINDY_CYCLE_EE_WINDOW */
     lindy_sm_opts_t sm;
     int64_t period_us;               /**< the SYNC period, > 0 */
     int64_t lead_us;                 /**< the law's instant after the cycle's, >= 0 */
@@ -124,9 +151,9 @@ typedef struct {
         int x, y, w, h;
         int64_t exposure_start_us, exposure_end_us;
     } frame;
-    int ee_valid;                          /**< space EE: an end-effector sensor sample */
-    int64_t ee_t_us;
-    lindy_real_t ee_pose[4], ee_vel[4];
+    int ee_valid;                          /**< space EE: an end-effector sensor sample (a pose, no velocity) */
+    int64_t ee_t_us;                       /**< its instant, at or before t_us */
+    lindy_real_t ee_pose[4];
     int nan_mask;                          /**< fault injection: bit i replaces motor i's law output by NaN
                                                 before the guard (DESIGN §5 nan_torque) */
 } lindy_cycle_in_t;
@@ -171,6 +198,13 @@ typedef struct {
     int stale_prev;                        /**< the last cycle's stale_mask */
     lindy_real_t pose_acc[4];              /**< the last command's pose acceleration */
     lindy_real_t pose_acc_acting[4];       /**< the one before: the command acting over the observer's update */
+    struct {
+        int64_t t_us;                      /**< the instant the command acts at: its cycle's plus lead_us */
+        lindy_real_t a[4];                 /**< pose_acc as the observer took it */
+    } acc_hist[LINDY_CYCLE_ACC_HIST];      /**< EE: the commands, a ring, newest at acc_next - 1 */
+    int acc_count, acc_next;
+    lindy_ee_rate_t ee;                    /**< EE: the sensor's samples and their velocity */
+    long ee_k;                             /**< EE: the cycle that took the newest sample */
     struct {
         long cycle;                        /**< the cycle the ROI is for, -1 none */
         int placed;

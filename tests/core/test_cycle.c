@@ -427,6 +427,100 @@ static void test_es_takes_the_measured_edges(void **state)
     }
 }
 
+/* The end-effector sample of cycle k: the pose of motion x(t) = home + v t + a t^2 / 2 (t from
+ * t0) at the sensor's instant, latency_us before the cycle's. */
+static void ee_sample(lindy_cycle_in_t *in, int64_t t0, int64_t latency_us, const double v[4], const double a[4])
+{
+    in->ee_valid = 1;
+    in->ee_t_us = in->t_us - latency_us;
+    const double t = 1e-6 * (double)(in->ee_t_us - t0);
+    for (int i = 0; i < 4; i++) in->ee_pose[i] = (lindy_real_t)((double)lindy_params_quattro.home[i] + v[i] * t + 0.5 * a[i] * t * t);
+}
+
+/* The commanded pose acceleration the cycle kept before its last step, integrated exactly from
+ * t0 to t1: linear between the commands' instants, held beyond the newest (cycle.h). */
+static void commands_integral(int64_t t0, int64_t t1, double out[4])
+{
+    for (int i = 0; i < 4; i++) out[i] = 0;
+    const int n = g_cy.acc_count - 1, last = g_cy.acc_next - 1; /* without the step's own command */
+    for (int k = 0; k < n; k++) {
+        const int j = (last - n + k + 2 * LINDY_CYCLE_ACC_HIST) % LINDY_CYCLE_ACC_HIST;
+        const int jn = (j + 1) % LINDY_CYCLE_ACC_HIST;
+        const int64_t a = g_cy.acc_hist[j].t_us, b = k + 1 < n ? g_cy.acc_hist[jn].t_us : INT64_MAX;
+        const int64_t lo = a > t0 ? a : t0, hi = b < t1 ? b : t1;
+        if (hi <= lo) continue;
+        for (int i = 0; i < 4; i++) {
+            const double fa = (double)g_cy.acc_hist[j].a[i], fb = k + 1 < n ? (double)g_cy.acc_hist[jn].a[i] : fa;
+            const double wl = b == INT64_MAX ? 0 : (double)(lo - a) / (double)(b - a);
+            const double wh = b == INT64_MAX ? 0 : (double)(hi - a) / (double)(b - a);
+            out[i] += 1e-6 * (double)(hi - lo) * 0.5 * ((fa + wl * (fb - fa)) + (fa + wh * (fb - fa)));
+        }
+    }
+}
+
+/* EE on a pose sensor (cycle.h): no velocity comes in; the law's velocity is the samples' own.
+ * With gains so low that the commands are small (the approach's), a motion of constant
+ * acceleration gives the velocity of the window's mean instant, (ee_window - 1) / 2 periods
+ * before the newest sample (the filter's documented delay), plus the commands over the carry.
+ * With the default gains the same, the commands now large. A sensor silent for
+ * LINDY_CYCLE_EE_SILENT cycles hands the law back to the observer. */
+static void test_ee_velocity_from_the_samples(void **state)
+{
+    (void)state;
+    const double v[4] = { 0.2, -0.1, 0.05, 0.5 }, acc[4] = { 2.0, -1.0, 0.5, 5.0 };
+    const int64_t lat = 4000;
+    for (int gains = 0; gains < 2; gains++) {
+        model_defaults(&g_cm);
+        g_cm.ctc.space = LINDY_CTC_EE;
+        if (!gains) g_cm.ctc.omega_radps = (lindy_real_t)1e-3;
+        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
+        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+        memset(g_req, 0, sizeof g_req);
+        run_to(LINDY_SM_READY, 300, 5);
+        lindy_cycle_in_t in;
+        lindy_cycle_out_t o;
+        const int64_t t0 = (int64_t)g_cy.k * LINDY_PERIOD_US;
+        const int n = LINDY_CYCLE_EE_WINDOW;
+        double worst_v = 0, worst_x = 0;
+        for (int c = 0; c < 3 * n; c++) {
+            inputs(g_cy.k, 1, 1, &in);
+            ee_sample(&in, t0, lat, v, acc);
+            step(&in, &o);
+            assert_int_equal(o.law_rc, LINDY_OK);
+            if (c < n) continue;
+            const int64_t t_s = in.ee_t_us, t_c = t_s - (int64_t)(n - 1) * LINDY_PERIOD_US / 2;
+            const int64_t t_apply = in.t_us + g_cm.lead_us;
+            double ia[4], ip[4] = { 0, 0, 0, 0 };
+            commands_integral(t_c, t_apply, ia);
+            /* the pose: the second integral of the commands, from the sample on (midpoints of 10 us) */
+            for (int64_t t = t_s; t < t_apply; t += 10) {
+                double im[4];
+                commands_integral(t_c, t + 5, im);
+                for (int i = 0; i < 4; i++) ip[i] += 1e-5 * im[i];
+            }
+            for (int i = 0; i < 4; i++) {
+                const double vc = v[i] + acc[i] * 1e-6 * (double)(t_c - t0);
+                worst_v = fmax(worst_v, fabs((double)o.meas.xd[i] - (vc + ia[i])) / fabs(acc[i] * 1e-6 * (double)(t_apply - t_c)));
+                worst_x = fmax(worst_x, fabs((double)o.meas.x[i] - ((double)in.ee_pose[i] + vc * 1e-6 * (double)(t_apply - t_s) + ip[i])));
+            }
+        }
+        print_message("EE (%s commands): velocity against the samples' at the window's mean (plus the commands) worst %.2e "
+                      "of the acceleration over the carry; pose %.2e\n", gains ? "the law's" : "nil", worst_v, worst_x);
+        /* a filter of twice the delay, or a velocity carried without the commands, is off by 1 */
+        assert_true(worst_v < 1e-6);
+        assert_true(worst_x < 1e-8);
+    }
+    /* silent: the observer's estimate again (the robot stands at home, the samples moved away) */
+    lindy_cycle_in_t in;
+    lindy_cycle_out_t o;
+    for (int c = 0; c <= LINDY_CYCLE_EE_SILENT; c++) {
+        inputs(g_cy.k, 1, 1, &in);
+        step(&in, &o);
+    }
+    for (int i = 0; i < 3; i++) assert_true(fabs((double)(o.meas.x[i] - lindy_params_quattro.home[i])) < 1e-3);
+    assert_true(fabs((double)o.meas.xd[0]) < 0.05);
+}
+
 static void test_bad_arguments(void **state)
 {
     (void)state;
@@ -442,6 +536,9 @@ static void test_bad_arguments(void **state)
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
     cm.es_edges = (lindy_cycle_es_edges_t)2;
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.ee_window = LINDY_EE_RATE_MAX + 1;
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     assert_int_equal(lindy_cycle_init(&cm, NULL), LINDY_ERR_ARG);
     start();
@@ -460,6 +557,7 @@ int main(void)
         cmocka_unit_test(test_no_fusion_on_stale_or_after),
         cmocka_unit_test(test_drive_fault_in_run),
         cmocka_unit_test(test_es_takes_the_measured_edges),
+        cmocka_unit_test(test_ee_velocity_from_the_samples),
         cmocka_unit_test(test_bad_arguments),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -89,7 +89,12 @@ static void test_defaults(void **state)
     assert_string_equal(c.lcm_url, LINDY_LCM_URL_DEFAULT);
     assert_string_equal(c.log_path, "");
     assert_true(c.ack_timeout_s == 5.0);
+    /* the end-effector sensor: 100 um, 0.01 deg (thesis 3.3.4.4), two frames of latency at 500 Hz */
+    assert_true(c.ee_noise_m == 1e-4 && c.ee_noise_deg == 0.01 && c.ee_latency_s == 0.004);
     assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), 0);
+    char e2[256] = "";
+    assert_int_equal(lindy_plant_config_load_string(&c, "[noise]\nee_latency_s = 0.02\n", "t.ini", e2, sizeof e2), 0);
+    assert_true(c.ee_latency_s == 0.02);
 }
 
 static void test_good_file(void **state)
@@ -182,6 +187,8 @@ static void test_out_of_range(void **state)
     expect_load_error("[plant]\ndt_s = 0.01\n", "[plant] dt_s", "(0, 0.002]", NULL);
     expect_load_error("[plant]\nack_timeout_s = 0\n", "[plant] ack_timeout_s", "[0.001, 3600]", NULL);
     expect_load_error("[noise]\npayload_com_z_m = 0.6\n", "[noise] payload_com_z_m", "[-0.5, 0.5]", NULL);
+    expect_load_error("[noise]\nee_latency_s = 0.021\n", "t.ini:2", "[noise] ee_latency_s", "[0, 0.02]");
+    expect_load_error("[noise]\nee_latency_s = -0.001\n", "[noise] ee_latency_s", "[0, 0.02]", NULL);
     expect_load_error("[camera]\ntransfer_us = 2001\n", "t.ini:2", "[camera] transfer_us", "[0, 2000]");
     /* [trajectory]: the planner judges the keys together, at the line of the key it names */
     expect_load_error("[trajectory]\ntype = square\n\nsize_m = -0.1\n", "t.ini:4", "[trajectory]: size_m", NULL);

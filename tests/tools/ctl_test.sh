@@ -110,7 +110,11 @@ printf '[controller]\nomega_radps = -3\n' >"$OUT/bad4.ini"
 printf '[scenario]\nname = x\n[wobble]\nk = 1\n' >"$OUT/bad5.ini"
 printf '[controller]\nee_noise_m = 0.001\n' >"$OUT/bad6.ini"
 printf '[scenario]\nrobot = quattro\nseeds = 3\n' >"$OUT/bad7.ini"
-for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:3:wobble bad6:2:'noise\] ee_noise_m' bad7:3:seeds; do
+printf '[controller]\nspace = es\nes_edges = virtual\n' >"$OUT/bad8.ini"
+printf '[controller]\nspace = ee\nee_window = 1\n' >"$OUT/bad9.ini"
+printf '[controller]\nspace = ee\nee_window = 4.5\n' >"$OUT/bad10.ini"
+for b in bad1:3:bogus bad2:2:space bad3::waypoints bad4:2:omega_radps bad5:3:wobble bad6:2:'noise\] ee_noise_m' bad7:3:seeds \
+         bad8:3:'es_edges.*measured or estimate' bad9:3:'ee_window.*\[2, 16\]' bad10:3:ee_window; do
     f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
     msg=$("$CTL" "$OUT/$f.ini" --bus loopback --quiet 2>&1); rc=$?
     if [ $rc -eq 1 ] && grep -q "$f.ini:$line" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))

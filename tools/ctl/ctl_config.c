@@ -10,6 +10,7 @@
 #include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
+#include "cycle/cycle.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
@@ -28,9 +29,11 @@ double lindy_ctl_lead_s(const lindy_ctl_config_t *c)
     if (c->lead_s >= 0) return c->lead_s;
     /* JOINT and EE extrapolate their sensors over the lead with rates of their own (the
      * encoders' second difference is the acceleration one period back; the end-effector
-     * sample is carried with the commanded acceleration), and the extrapolation's error
-     * goes through Kd: on the thesis circle their measured optima, 2.5 and 3.5 ms, beat the
-     * model's 3.2 ms (72 against 273 um, 109 against 121 um), so they keep them. */
+     * sensor's velocity, differenced from its samples, is carried over the filter's delay, the
+     * sensor's latency and the lead with the commanded accelerations), and the extrapolation's
+     * error goes through Kd: on the thesis circle their measured optima, 2.5 and 3.5 ms, beat
+     * the model's 3.2 ms (72 against 273 um; 132 against 240 um, 4 ms latency, 6 samples), so
+     * they keep them. */
     if (c->space == LINDY_SPACE_JOINT) return 0.0025;
     if (c->space == LINDY_SPACE_EE) return 0.0035;
     return lindy_ctl_model_lead_s();
@@ -63,6 +66,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     lindy_traj_spec_defaults(&c->traj);
     lindy_conf_observer_defaults(&c->ob);
     c->space = LINDY_SPACE_LCS;
+    c->ee_window = LINDY_CYCLE_EE_WINDOW;
     c->omega_radps = 60;
     c->zeta = 1.0;
     c->torque_frac = 1.0;
@@ -112,6 +116,14 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         *(double *)((char *)c + g_num[i].off) = d;
         return 0;
     }
+    if (!strcmp(key, "ee_window")) {
+        double d = 0;
+        if (lindy_cfg_number(v, &d) != 0 || d != floor(d) || d < 2 || d > LINDY_EE_RATE_MAX)
+            return lindy_cfg_fail(err, errsz, "[controller] ee_window = '%s': expected an integer in [2, %d]", v,
+                                  LINDY_EE_RATE_MAX);
+        c->ee_window = (int)d;
+        return 0;
+    }
     if (!strcmp(key, "es_edges")) {
         if (!strcmp(v, "measured") || !strcmp(v, "estimate")) {
             c->es_edges = !strcmp(v, "estimate");
@@ -122,7 +134,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     if (!strcmp(key, "ee_noise_m") || !strcmp(key, "ee_noise_deg"))
         return lindy_cfg_fail(err, errsz, "[controller] %s: the end-effector sensor is the plant's: set [noise] %s", key, key);
     return lindy_cfg_fail(err, errsz,
-                          "[controller] %s: unknown key (known: space, es_edges, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
+                          "[controller] %s: unknown key (known: space, es_edges, ee_window, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
                           "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s)",
                           key);
 }

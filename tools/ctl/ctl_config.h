@@ -35,15 +35,17 @@
  *                            = 3.2 ms (lindy_ctl_model_lead_s), with the observer's prior
  *                            aligned to the acceleration that acted (ctl_cycle.c), so no
  *                            motion's tuning is in it; ee 3.5 ms and joint 2.5 ms are the
- *                            optima measured on the thesis circle (ee: 148, 109, 180 um at 3,
- *                            3.5, 4 ms; joint: 125, 72, 213 um at 2, 2.5, 3 ms), better there
- *                            than the model's 3.2 ms (121 and 273 um)
+ *                            optima measured on the thesis circle (ee, on its 4 ms sensor
+ *                            with the velocity from 6 samples: 240, 132, 180, 370 um at 3.2,
+ *                            3.5, 3.8, 4.2 ms; joint: 125, 72, 213 um at 2, 2.5, 3 ms)
  *     track_err_max_m = 0.02 (0, 1]: tracking-error limit (safety)
  *     lateness_allow_s = 0.001  [0, 0.002]: real time: the mean extra delay of late SYNCs
  *                            tolerated for ever (half a period)
  *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
  *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
+ *     ee_window = 6          [2, 16]: space = ee, the end-effector samples the velocity is
+ *                            fitted over (core/cycle/ee_rate.h: (n - 1) / 2 periods of delay)
  *     es_edges = measured    measured | estimate: the edges of space = es (core/cycle/cycle.h):
  *                            each leg's latest fitted lines carried by the model, the
  *                            thesis's ES-CTC; or the virtual robot's at the observer's
@@ -74,6 +76,7 @@ typedef struct {
     lindy_conf_observer_t ob;      /**< [observer] */
     lindy_space_t space;
     int es_edges;                  /**< lindy_cycle_es_edges_t: measured (0) or estimate (1) */
+    int ee_window;                 /**< EE velocity filter's samples */
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
     double lateness_allow_s, lateness_budget_s;

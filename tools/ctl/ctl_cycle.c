@@ -116,10 +116,7 @@ static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
     if (a->cfg.space == LINDY_SPACE_EE && a->rig.ee_valid) {
         in->ee_valid = 1;
         in->ee_t_us = a->rig.ee_t_us;
-        for (int i = 0; i < 4; i++) {
-            in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
-            in->ee_vel[i] = (lindy_real_t)a->rig.ee_vel[i];
-        }
+        for (int i = 0; i < 4; i++) in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
     }
     if (a->rig_fresh) in->nan_mask = a->rig.nan_mask;
     a->rig_fresh = 0;

@@ -12,10 +12,11 @@
 #include <math.h>
 #include <string.h>
 
-/* Bounds of a genuine sample: a pose within 10 m and 100 rad, rates within 1000 a second. */
+/* Bounds of a genuine sample: a pose within 10 m and 100 rad, taken at most 1 s before its
+ * message (the sensor's latency is at most 0.02 s, sim/plant_config.h). */
 #define RIG_POSE_MAX 10.0
 #define RIG_ANGLE_MAX 100.0
-#define RIG_RATE_MAX 1000.0
+#define RIG_SAMPLE_AGE_MAX_US 1000000
 
 static int all_finite(const double *v, int n)
 {
@@ -41,17 +42,20 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     if (w != LINDY_LCM_REJ_NONE) return w;
     if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_NQ_MAX))
         return LINDY_LCM_REJ_RANGE;
-    if (!all_finite(m->ee_pose, 4) || !all_finite(m->ee_vel, 4)) return LINDY_LCM_REJ_NONFINITE;
+    if (!all_finite(m->ee_pose, 4)) return LINDY_LCM_REJ_NONFINITE;
     if (!m->ee_valid) {
         /* no sample: its fields are the sender's zeros */
         for (int i = 0; i < 4; i++)
-            if (m->ee_pose[i] != 0 || m->ee_vel[i] != 0) return LINDY_LCM_REJ_RANGE;
+            if (m->ee_pose[i] != 0) return LINDY_LCM_REJ_RANGE;
         return m->ee_t_us == 0 ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_TIMESTAMP;
     }
-    if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us) return LINDY_LCM_REJ_TIMESTAMP;
+    /* a sample is older than its message by the sensor's latency, never newer, and it never
+     * goes back behind the last one accepted */
+    if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us || m->timestamp_us - m->ee_t_us > RIG_SAMPLE_AGE_MAX_US)
+        return LINDY_LCM_REJ_TIMESTAMP;
+    if (a->rig_seq >= 0 && a->rig.ee_valid && m->ee_t_us < a->rig.ee_t_us) return LINDY_LCM_REJ_TIMESTAMP;
     for (int i = 0; i < 4; i++)
-        if (fabs(m->ee_pose[i]) > (i < 3 ? RIG_POSE_MAX : RIG_ANGLE_MAX) || fabs(m->ee_vel[i]) > RIG_RATE_MAX)
-            return LINDY_LCM_REJ_RANGE;
+        if (fabs(m->ee_pose[i]) > (i < 3 ? RIG_POSE_MAX : RIG_ANGLE_MAX)) return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }
 

@@ -415,6 +415,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_reals(io, c->torque_limit_nm, LINDY_NQ_MAX);
     io_real(io, &c->min_joint_cond);
     IO_ENUM(io, m->es_edges, LINDY_CYCLE_ES_MEASURED, LINDY_CYCLE_ES_ESTIMATE);
+    io_int(io, &m->ee_window, 0, LINDY_EE_RATE_MAX);
     lindy_sm_opts_t *s = &m->sm;
     io_reals(io, s->torque_limit_nm, LINDY_NQ_MAX);
     io_real(io, &s->torque_margin);
@@ -508,7 +509,6 @@ void pil_wire_io_step(pil_io_t *io, pil_wire_step_t *s)
     io_flag(io, &in->ee_valid);
     io_i64(io, &in->ee_t_us, -T_MAX, T_MAX);
     io_reals(io, in->ee_pose, 4);
-    io_reals(io, in->ee_vel, 4);
     io_int(io, &in->nan_mask, 0, (1 << LINDY_NQ_MAX) - 1);
 }
 

@@ -29,7 +29,7 @@
 #include "traj/traj.h"
 
 #define PIL_WIRE_MAGIC 0x4C49504Cu  /**< "LPIL" in the byte order of the wire */
-#define PIL_WIRE_VERSION 1
+#define PIL_WIRE_VERSION 2 /**< 2: ES's sequential edges, the EE filter's window, no end-effector velocity */
 #define PIL_WIRE_HDR 16             /**< header bytes */
 #define PIL_WIRE_CRC 4              /**< trailer bytes */
 #define PIL_WIRE_MAX_SIDE 128       /**< largest ROI side (LINDY_ROICAM_MAX_SIDE) */
@@ -88,6 +88,7 @@ typedef struct {
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges;
+    int ee_window;
     lindy_sm_opts_t sm;
     int64_t period_us, lead_us, exposure_us, duration_us;
     lindy_real_t settle_s, hold_s, approach_min_s, approach_accel;
