@@ -476,6 +476,24 @@ static void test_bad_input(void **state)
     assert_refused(&r, &bad, LINDY_ERR_NONFINITE);
     bad.have_edges = 2;
     assert_refused(&r, &bad, LINDY_ERR_ARG);
+    /* sequential edges: with all-legs edges too, a leg beyond the robot's, a rod other than 0 or 1,
+     * a NaN offset of a measured leg (an unmeasured leg's offset is not read) */
+    bad = ms;
+    bad.have_edges = 1;
+    bad.edge_legs = 1;
+    assert_refused(&r, &bad, LINDY_ERR_ARG);
+    bad = ms;
+    bad.edge_legs = 1 << 4;
+    assert_refused(&r, &bad, LINDY_ERR_ARG);
+    bad = ms;
+    bad.edge_rod[3] = 2;
+    assert_refused(&r, &bad, LINDY_ERR_ARG);
+    bad = ms;
+    bad.edge_legs = 1 << 2;
+    bad.edge_off[13] = (real)NAN;
+    assert_refused(&r, &bad, LINDY_ERR_NONFINITE);
+    bad.edge_legs = 1 << 1;
+    assert_int_equal(step(&r, &bad, &out), LINDY_OK);
     /* near a serial singularity: the margin refuses what the kinematics still accept. Bisection
      * along -z on "reachable with |x_a . y_p| >= 0.01". */
     const real zero[4] = { 0, 0, 0, 0 };

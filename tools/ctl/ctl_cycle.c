@@ -116,10 +116,7 @@ static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
     if (a->cfg.space == LINDY_SPACE_EE && a->rig.ee_valid) {
         in->ee_valid = 1;
         in->ee_t_us = a->rig.ee_t_us;
-        for (int i = 0; i < 4; i++) {
-            in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
-            in->ee_vel[i] = (lindy_real_t)a->rig.ee_vel[i];
-        }
+        for (int i = 0; i < 4; i++) in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
     }
     if (a->rig_fresh) in->nan_mask = a->rig.nan_mask;
     a->rig_fresh = 0;
@@ -367,7 +364,13 @@ int lindy_ctl_cycle(app_t *a)
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed);
-    if (cy->sm.state == LINDY_SM_RUN) a->run_cycles++;
+    if (cy->sm.state == LINDY_SM_RUN) {
+        a->run_cycles++;
+        if (o.act == LINDY_ACT_TRACK && o.law_rc == LINDY_OK && o.meas.edge_legs) {
+            a->edges_measured++;
+            a->edge_legs_measured += __builtin_popcount((unsigned)o.meas.edge_legs);
+        }
+    }
     note_events(a, t_sim, &d, frame_missed);
     return 0;
 }
