@@ -47,7 +47,7 @@ geometry_m = {geo}
 CASES = [("none", 0.0, 0.0), ("100um", 0.0, 1e-4), ("2px", 2.0, 0.0), ("100um+2px", 2.0, 1e-4)]
 SPACES = ["es", "es-est", "bs", "lcs", "ee", "joint"]
 # The scenario's space and extra [controller] keys of each column.
-COLUMN = {"es-est": ("es", "es_edges = estimate\n")}
+COLUMN = {"es": ("es", "es_edges = measured\n"), "es-est": ("es", "es_edges = estimate\n")}
 # Thesis Table 3.5: (xyz mean um, xyz std um, theta mean deg, theta std deg); EE only with both noises.
 THESIS = {
     ("es", "none"): (408, 239, 0.23, 0.19), ("bs", "none"): (356, 190, 0.23, 0.16), ("lcs", "none"): (359, 182, 0.23, 0.16),

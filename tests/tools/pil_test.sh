@@ -72,13 +72,13 @@ PYEOF
 then ok "circle: the PIL run's metrics are the host run's"; else ko "circle: the PIL run's metrics differ from the host run's"; fi
 
 # The edge-space law (the largest: 331k instructions) carries the measured edges in and out: on
-# the observer's edges it tracks the circle as on the host; on the measured ones (the default)
+# the observer's edges (the default) it tracks the circle as on the host; on the measured ones
 # the target stops the robot where the host does, on the same cause (README, Table 3.5).
 sed 's/^space = lcs/space = es\nes_edges = estimate/' scenarios/circle-2mps.ini >"$OUT/circle-es.ini"
 check es 0 "$OUT/circle-es.ini" \
   'm["final_state"] == "READY" and p["cycles"] == m["cycles"] and p["tau_diff_max_nm"] < 1.4e-10 and p["state_diff_cycles"] == 0 and not p["failed"]' \
   --pil cortex-m7
-sed 's/^space = lcs/space = es/' scenarios/circle-2mps.ini >"$OUT/circle-es-measured.ini"
+sed 's/^space = lcs/space = es\nes_edges = measured/' scenarios/circle-2mps.ini >"$OUT/circle-es-measured.ini"
 check es_measured 2 "$OUT/circle-es-measured.ini" \
   'm["final_state"] == "SAFE" and [x["kind"] for x in f] == ["tracking"] and p["cycles"] == m["cycles"] and p["state_diff_cycles"] == 0 and not p["failed"]' \
   --pil cortex-m7

@@ -67,6 +67,8 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     lindy_conf_observer_defaults(&c->ob);
     c->space = LINDY_SPACE_LCS;
     c->ee_window = LINDY_CYCLE_EE_WINDOW;
+    /* the best measured: on measured edges ES is stopped in every case (README, Table 3.5) */
+    c->es_edges = LINDY_CYCLE_ES_ESTIMATE;
     c->omega_radps = 60;
     c->zeta = 1.0;
     c->torque_frac = 1.0;

@@ -46,11 +46,11 @@
  *     track_err_max_rad = 0.2 (0, 10]
  *     ee_window = 6          [2, 16]: space = ee, the end-effector samples the velocity is
  *                            fitted over (core/cycle/ee_rate.h: (n - 1) / 2 periods of delay)
- *     es_edges = measured    measured | estimate: the edges of space = es (core/cycle/cycle.h):
- *                            each leg's latest fitted lines carried by the model, the
- *                            thesis's ES-CTC; or the virtual robot's at the observer's
- *                            estimate, ES as it was before (README, Table 3.5: on measured
- *                            edges ES is stopped by the supervisor in every case)
+ *     es_edges = estimate    estimate | measured: the edges of space = es (core/cycle/cycle.h):
+ *                            the virtual robot's at the observer's estimate; or each leg's
+ *                            latest fitted lines carried by the model, the thesis's ES-CTC
+ *                            on measured edges, which the supervisor stops in every case
+ *                            measured (README, Table 3.5), hence not the default
  * The file's syntax is hal/conf/conf_ini.h's. Any other section or key, or a
  * bad value, is an error naming file:line.
  */
