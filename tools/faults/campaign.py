@@ -23,8 +23,8 @@ torques within the drives' limit, the true pose within the workspace box
 (with the braking margin) while the controller holds or tracks it (READY,
 RUN), and the
 reaction (detection to torque off) at most REACTION_MAX_MS. Once the torque
-is off the robot falls under gravity: the emulated drives have no holding
-brake, so where it falls is not the controller's.
+is off the motors' holding brakes (lindy-plant's) stop the robot, so where it
+stops is not the controller's.
 
 Writes build/faults/campaign.json: runs, crashes, limit_violations,
 unexpected, max_reaction_ms, per kind counts, and the list of runs (number,
@@ -348,7 +348,7 @@ def limits(run_dir, box):
                 tau = max(abs(float(row["tau%d" % i])) for i in (1, 2, 3, 4))
                 tau_max = max(tau_max, tau)
                 if int(row["state"]) not in TORQUE_STATES:
-                    continue  # torque off: the robot is the brakes' (the emulated drives have none)
+                    continue  # torque off: the robot is the holding brakes'
                 for i, c in enumerate(("x", "y", "z")):
                     v = float(row[c])
                     excursion = max(excursion, lo[i] - v, v - hi[i])
