@@ -385,7 +385,9 @@ static int open_recording(runner_t *r)
     /* after a restart the second controller's cycles are recorded after the plant's periods */
     const int64_t tel_max = (int64_t)ceil((r->plan_s + 20.0) / LINDY_PERIOD_S) + LINDY_CTL_INIT_MAX_CYCLES +
                             (r->o.restart_ctl ? gt_max : 0);
-    if (lindy_run_rec_open(&r->rec, &r->link, gt_max, tel_max)) {
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    if (lindy_run_rec_open(&r->rec, &r->link, gt_max, tel_max) ||
+        lindy_run_rec_open_roi(&r->rec, &r->link, p ? p->camera.width_px : 0, p ? p->camera.height_px : 0)) {
         fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
         return -1;
     }

@@ -128,7 +128,7 @@ static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
 /* Telemetry holds the reference and the estimate at the cycle instant t_us, the instant of
  * the plant's ground truth of the same period (the control law uses both a lead later). */
 static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, const drive_read_t *d, float wake_us,
-                    int missed)
+                    int missed, int64_t frame_seq, long frame_cycle)
 {
     const lindy_cycle_t *cy = &a->cy;
     lindy_ctc_ref_t ref;
@@ -167,6 +167,13 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
     t->ctc_us = (float)o->stage_us[2];
     t->core_us = t->edgefit_us + t->vvs_us + t->ctc_us;
     t->deadline_missed = (int8_t)missed;
+    for (int i = 0; i < 4; i++) {
+        t->qd[i] = d->qd[i];
+        t->pose_acc[i] = cy->pose_acc[i];
+    }
+    t->roi_frame_seq = frame_seq;
+    t->roi_frame_cycle = frame_seq > 0 ? frame_cycle : -1;
+    t->all_seen = (int8_t)d->all_seen;
     if (o->frame_fitted) {
         t->roi_leg = (int8_t)o->frame_leg;
         t->roi_sides = (int8_t)o->frame_sides;
@@ -299,9 +306,13 @@ int lindy_ctl_cycle(app_t *a)
         frame_missed = !got;
     }
     const lindy_roicam_frame_t *f = lindy_ctl_vision_take(&a->vis);
+    int64_t frame_seq = 0;
+    long frame_cycle = -1;
     if (f) {
         if (f->tag == k) a->frame_misses = 0, frame_missed = 0; /* it came before its wait */
         lindy_ctl_vision_frame_in(f, &in);
+        frame_seq = f->seq;
+        frame_cycle = f->tag;
     }
     in.t_us = t_sim;
     memcpy(in.q, d.q, sizeof in.q);
@@ -366,7 +377,7 @@ int lindy_ctl_cycle(app_t *a)
         return lindy_ctl_fail(a, "camera", a->vis.err);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
-    publish(a, k, t_sim, &o, &d, wake_us, missed);
+    publish(a, k, t_sim, &o, &d, wake_us, missed, frame_seq, frame_cycle);
     if (cy->sm.state == LINDY_SM_RUN) a->run_cycles++;
     note_events(a, t_sim, &d, frame_missed);
     return 0;

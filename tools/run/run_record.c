@@ -81,6 +81,8 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     CHECK(bounded(t->q, 4, POS_MAX));
     CHECK(bounded(t->tau_cmd, 4, BIG_MAX));
     CHECK(bounded(t->tau_meas, 4, BIG_MAX));
+    CHECK(bounded(t->qd, 4, BIG_MAX));
+    CHECK(bounded(t->pose_acc, 4, BIG_MAX));
     CHECK(bounded(&t->track_err_m, 1, POS_MAX));
     CHECK(bounded(&t->track_err_rad, 1, BIG_MAX));
     const double f[7] = { t->roi_pred_err_px, t->roi_resid_px, t->wake_late_us, t->core_us,
@@ -89,10 +91,14 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     if (!in(t->state, LINDY_SM_BOOT, LINDY_SM_FAULT) || !in(t->action, LINDY_ACT_NONE, LINDY_ACT_TORQUE_OFF) ||
         !in(t->fault_cause, 0, LINDY_CAUSE_COUNT - 1) || !in(t->degraded, 0, 1) || !in(t->space, 0, NSPACE - 1) ||
         !in(t->saturated, 0, 15) || !in(t->stale, 0, 15) || !in(t->roi_leg, -1, 3) || !in(t->roi_sides, 0, 2) ||
-        !in(t->deadline_missed, 0, 1))
+        !in(t->deadline_missed, 0, 1) || !in(t->all_seen, 0, 1))
         return LINDY_LCM_REJ_RANGE;
     if (t->track_err_m < 0 || t->track_err_rad < 0 || t->roi_resid_px < 0 || t->core_us < 0 || t->edgefit_us < 0 ||
         t->vvs_us < 0 || t->ctc_us < 0 || (t->roi_pred_err_px < 0 && t->roi_pred_err_px != -1.0f))
+        return LINDY_LCM_REJ_RANGE;
+    /* a frame taken answers a request for this cycle or an earlier one; none: seq 0, cycle -1 */
+    if (t->roi_frame_seq < 0 || t->roi_frame_seq > seq_max + 1 ||
+        (t->roi_frame_seq == 0 ? t->roi_frame_cycle != -1 : t->roi_frame_cycle < 0 || t->roi_frame_cycle > t->seq))
         return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }
@@ -217,8 +223,17 @@ int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_se
     return 0;
 }
 
+int lindy_run_rec_open_roi(lindy_run_rec_t *r, lindy_lcm_link_t *link, int sensor_w, int sensor_h)
+{
+    /* a request per controller cycle; a frame is published up to 1 s after its request (the
+     * exposure may start that far ahead) */
+    const int64_t t_max = (r->gt_seq_max > r->tel_seq_max ? r->gt_seq_max : r->tel_seq_max) * LINDY_PERIOD_US + 1000000;
+    return lindy_run_roi_open(&r->roi, link, r->tel_seq_max + 1, t_max, sensor_w, sensor_h);
+}
+
 void lindy_run_rec_restart(lindy_run_rec_t *r)
 {
+    lindy_run_roi_restart(&r->roi);
     r->restarted = 1;
     r->tel_base_set = 0;
 }
@@ -231,6 +246,7 @@ void lindy_run_rec_free(lindy_run_rec_t *r)
     free(r->tel_at);
     free(r->gt_conflict);
     free(r->tel_conflict);
+    lindy_run_roi_free(&r->roi);
     r->gt = NULL;
     r->tel = NULL;
     r->gt_at = r->tel_at = NULL;
@@ -270,6 +286,7 @@ void lindy_run_rec_finish(lindy_run_rec_t *r, long ctl_cycles, long plant_period
     r->ngt = m;
     if (r->ngt) qsort(r->gt, (size_t)r->ngt, sizeof *r->gt, cmp_gt);
     if (r->ntel) qsort(r->tel, (size_t)r->ntel, sizeof *r->tel, cmp_tel);
+    lindy_run_roi_finish(&r->roi);
 }
 
 /* The kept message of a conflict is refused at the end: counted with the others. */
@@ -285,6 +302,7 @@ void lindy_run_rec_rejected(const lindy_run_rec_t *r, lindy_json_counts_t *c)
 {
     sub_rejected(&r->gt_sub, LINDY_LCM_CH_GROUND_TRUTH, r->gt_beyond, r->gt_conflicts, c);
     sub_rejected(&r->tel_sub, LINDY_LCM_CH_CTL_TELEMETRY, r->tel_beyond, r->tel_conflicts, c);
+    if (r->roi.req_at) lindy_run_roi_rejected(&r->roi, c);
 }
 
 /* Missing between the first and the last seq kept, conflicts' seqs (which came) aside. */
@@ -318,33 +336,60 @@ static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)
     return h;
 }
 
+/* The next message of the merge: the earliest, at one instant in the order of the streams. */
+enum { S_GT, S_TEL, S_REQ, S_FRM, S_COUNT };
+
+static int64_t stream_time(const lindy_run_rec_t *r, int s, const long *at)
+{
+    switch (s) {
+    case S_GT: return at[s] < r->ngt ? r->gt[at[s]].timestamp_us : INT64_MAX;
+    case S_TEL: return at[s] < r->ntel ? r->tel[at[s]].timestamp_us : INT64_MAX;
+    case S_REQ: return at[s] < r->roi.nreq ? r->roi.req[at[s]].timestamp_us : INT64_MAX;
+    default: return at[s] < r->roi.nfrm ? r->roi.frm[at[s]].timestamp_us : INT64_MAX;
+    }
+}
+
 int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash)
 {
     lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
     if (!log) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", path, strerror(errno)); return -1; }
-    static uint8_t buf[4096];
-    long i = 0, j = 0, ev = 0;
+    static uint8_t buf[LINDY_LCM_SIZE_ROI_FRAME];
+    static lindy_roi_frame_t frame;
+    long at[S_COUNT] = { 0 }, ev = 0;
     *tel_hash = 1469598103934665603ULL;
-    while (i < r->ngt || j < r->ntel) {
-        const int take_gt = j >= r->ntel || (i < r->ngt && r->gt[i].timestamp_us <= r->tel[j].timestamp_us);
+    for (;;) {
+        int s = -1;
+        int64_t t = INT64_MAX;
+        for (int k = 0; k < S_COUNT; k++) {
+            const int64_t tk = stream_time(r, k, at);
+            if (tk < t) t = tk, s = k;
+        }
+        if (s < 0) break;
         lcm_eventlog_event_t e;
         memset(&e, 0, sizeof e);
         int n;
-        if (take_gt) {
-            n = lindy_ground_truth_t_encode(buf, 0, (int)sizeof buf, &r->gt[i]);
-            e.timestamp = r->gt[i++].timestamp_us;
+        e.timestamp = t;
+        if (s == S_GT) {
+            n = lindy_ground_truth_t_encode(buf, 0, (int)sizeof buf, &r->gt[at[s]]);
             e.channel = (char *)LINDY_LCM_CH_GROUND_TRUTH;
-        } else {
+        } else if (s == S_TEL) {
             /* The hash leaves out the measured compute and wake times: they are the machine's, not the run's. */
-            lindy_ctl_telemetry_t h = r->tel[j];
+            lindy_ctl_telemetry_t h = r->tel[at[s]];
             h.wake_late_us = h.core_us = h.edgefit_us = h.vvs_us = h.ctc_us = 0;
             h.deadline_missed = 0;
             n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &h);
             if (n > 0) *tel_hash = fnv1a(*tel_hash, buf, (size_t)n);
-            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[j]);
-            e.timestamp = r->tel[j++].timestamp_us;
+            n = lindy_ctl_telemetry_t_encode(buf, 0, (int)sizeof buf, &r->tel[at[s]]);
             e.channel = (char *)LINDY_LCM_CH_CTL_TELEMETRY;
+        } else if (s == S_REQ) {
+            n = lindy_roi_request_t_encode(buf, 0, (int)sizeof buf, &r->roi.req[at[s]]);
+            e.channel = (char *)LINDY_LCM_CH_ROI_REQUEST;
+        } else {
+            lindy_run_roi_frame(&r->roi, at[s], &frame);
+            n = lindy_roi_frame_t_encode(buf, 0, (int)sizeof buf, &frame);
+            e.channel = (char *)LINDY_LCM_CH_ROI_FRAME;
         }
+        at[s]++;
         if (n <= 0) continue;
         e.eventnum = ev++;
         e.channellen = (int32_t)strlen(e.channel);

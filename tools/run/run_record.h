@@ -25,6 +25,7 @@
 
 #include "lcm_link.h"
 #include "run_json.h"
+#include "run_roi.h"
 
 typedef struct {
     lindy_ground_truth_t *gt;          /**< accepted, sorted by seq after lindy_run_rec_finish() */
@@ -45,10 +46,15 @@ typedef struct {
     lindy_lcm_sub_t gt_sub, tel_sub;
     lindy_ground_truth_t gt_msg;
     lindy_ctl_telemetry_t tel_msg;
+    lindy_run_roi_t roi;               /**< the ROI requests and frames (run_roi.h) */
 } lindy_run_rec_t;
 
 /** Subscribes both channels of link with their checks. 0, or -1 (no memory, LCM). */
 int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max);
+
+/** Subscribes the ROI channels too (run_roi.h), after lindy_run_rec_open(): requests and frames
+ *  up to one per controller cycle of the window, on a sensor of sensor_w x sensor_h. 0 or -1. */
+int lindy_run_rec_open_roi(lindy_run_rec_t *r, lindy_lcm_link_t *link, int sensor_w, int sensor_h);
 
 /** The controller was started again: its telemetry from now on is the second segment. */
 void lindy_run_rec_restart(lindy_run_rec_t *r);
@@ -73,8 +79,9 @@ lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t 
 lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max);
 
 /**
- * DIR/run.lcmlog: every recorded message in LCM log format, in (time, channel) order (the
- * ground truth of a period before that cycle's telemetry). *tel_hash: FNV-1a 64 of the encoded
+ * DIR/run.lcmlog: every recorded message in LCM log format, in (time, channel) order: at one
+ * instant the ground truth of a period, that cycle's telemetry, its ROI request, then frames
+ * (a frame's time is its publication's). *tel_hash: FNV-1a 64 of the encoded
  * telemetry in seq order with the measured compute and wake-up times zeroed. 0 or -1.
  */
 int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash);
