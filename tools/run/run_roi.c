@@ -60,12 +60,17 @@ lindy_lcm_reject_t lindy_run_check_roi_frame(const lindy_roi_frame_t *f, int64_t
     return LINDY_LCM_REJ_NONE;
 }
 
-/* The seq a message is recorded under: its own, after a restart shifted past the first controller's. */
-static int64_t recorded_seq(const lindy_run_roi_t *r, int64_t seq)
+/* The seq a request is recorded under: its own, after a restart shifted past the first
+ * controller's (the restarted one's first request sets the shift). */
+static int64_t req_seq(const lindy_run_roi_t *r, int64_t seq)
 {
     if (!r->restarted) return seq;
     return seq + (r->base_set ? r->base : r->newest);
 }
+
+/* A frame's: shifted once the restarted controller has asked for one; before, it answers a
+ * request of the first controller (in flight when it stopped). */
+static int64_t frm_seq(const lindy_run_roi_t *r, int64_t seq) { return r->restarted && r->base_set ? seq + r->base : seq; }
 
 void lindy_run_roi_frame(const lindy_run_roi_t *r, long i, lindy_roi_frame_t *f)
 {
@@ -98,7 +103,7 @@ static lindy_lcm_reject_t req_check(const lindy_lcm_sub_t *sub, const void *msg,
     (void)sub;
     lindy_run_roi_t *r = user;
     lindy_roi_request_t q = *(const lindy_roi_request_t *)msg;
-    q.seq = recorded_seq(r, q.seq);
+    q.seq = req_seq(r, q.seq);
     CHECK(lindy_run_check_roi_request(&q, r->seq_max, r->t_max_us, r->sensor_w, r->sensor_h));
     const int32_t i = r->req_at[q.seq];
     return taken(i, &r->req_conflict[q.seq], i >= 0 && !memcmp(&r->req[i], &q, sizeof q));
@@ -110,7 +115,7 @@ static lindy_lcm_reject_t frm_check(const lindy_lcm_sub_t *sub, const void *msg,
     lindy_run_roi_t *r = user;
     static lindy_roi_frame_t f, kept;
     f = *(const lindy_roi_frame_t *)msg;
-    f.seq = recorded_seq(r, f.seq);
+    f.seq = frm_seq(r, f.seq);
     CHECK(lindy_run_check_roi_frame(&f, r->seq_max, r->t_max_us, r->sensor_w, r->sensor_h));
     const int32_t i = r->frm_at[f.seq];
     if (i >= 0) lindy_run_roi_frame(r, i, &kept);
@@ -129,12 +134,8 @@ static int grow(void **p, long *cap, long need, size_t elem)
     return 0;
 }
 
-static void note_seq(lindy_run_roi_t *r, int64_t raw, int64_t seq)
+static void note_seq(lindy_run_roi_t *r, int64_t seq)
 {
-    if (r->restarted && !r->base_set) {
-        r->base = seq - raw;
-        r->base_set = 1;
-    }
     if (seq > r->newest) r->newest = seq;
 }
 
@@ -143,12 +144,16 @@ static void on_req(const lindy_lcm_sub_t *sub, void *user)
     lindy_run_roi_t *r = user;
     lindy_roi_request_t q = *(const lindy_roi_request_t *)sub->dst;
     const int64_t raw = q.seq;
-    q.seq = recorded_seq(r, raw);
+    q.seq = req_seq(r, raw);
     if (grow((void **)&r->req, &r->req_cap, r->nreq + 1, sizeof *r->req)) {
         r->no_memory++;
         return;
     }
-    note_seq(r, raw, q.seq);
+    if (r->restarted && !r->base_set) {
+        r->base = q.seq - raw;
+        r->base_set = 1;
+    }
+    note_seq(r, q.seq);
     r->req_at[q.seq] = (int32_t)r->nreq;
     r->req[r->nreq++] = q;
 }
@@ -163,8 +168,8 @@ static void on_frm(const lindy_lcm_sub_t *sub, void *user)
         r->no_memory++;
         return;
     }
-    const int64_t seq = recorded_seq(r, f->seq);
-    note_seq(r, f->seq, seq);
+    const int64_t seq = frm_seq(r, f->seq);
+    note_seq(r, seq);
     lindy_run_frame_t k = { f->timestamp_us, seq, f->exposure_start_us, f->exposure_end_us, f->x, f->y, f->w, f->h,
                             f->status, f->error_count, r->npool };
     if (n) memcpy(r->pool + r->npool, f->pixels, (size_t)n);

@@ -10,7 +10,9 @@
  * 2.4 KB, not the type's fixed 16.4 KB) and be written back byte for byte.
  * Duplicates and conflicts as in run_record.h. After a restart of the
  * controller its requests count from 1 again: they are recorded renumbered
- * after the first controller's, so the seqs stay one key. */
+ * after the first controller's, and their frames with them (a frame that
+ * comes before the restarted controller's first request answers one of the
+ * first's), so the seqs stay one key. */
 #ifndef LINDY_TOOLS_RUN_ROI_H
 #define LINDY_TOOLS_RUN_ROI_H
 
