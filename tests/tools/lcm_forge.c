@@ -74,6 +74,7 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         t.fault_cause = 1;
         t.roi_leg = -1;
         t.roi_pred_err_px = -1;
+        t.roi_frame_cycle = -1; /* no frame taken */
         if (kind[9]) t.pose_est[0] = t.pose_ref[2] = NAN;
         return lindy_lcm_publish_ctl_telemetry(l, NULL, &t);
     }
