@@ -135,6 +135,8 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
         and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("conflict", 0) >= 2
         and rej("lindy-run", "LINDY_CTL_TELEMETRY") >= 12
         and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("seq", 0) >= 3
+        and m["rejected_by"]["lindy-run"]["LINDY_ROI_REQUEST"].get("seq", 0) >= 3
+        and m["rejected_by"]["lindy-run"]["LINDY_ROI_FRAME"].get("seq", 0) >= 20
         and m["rejected_by"]["lindy-plant"]["LINDY_ROI_REQUEST"].get("decode", 0) == 2
         and m["rejected_by"]["lindy-ctl"]["LINDY_ROI_FRAME"].get("decode", 0) == 2
         and m["rejected"]["LINDY_GROUND_TRUTH"].get("decode", 0) == 4

@@ -1,5 +1,5 @@
 /* lindy-run's recording of the plant's ground truth and the controller's
- * telemetry. Both arrive over an open multicast group, which any program on
+ * telemetry (and, in run_roi.h, of the ROI requests and frames). Both arrive over an open multicast group, which any program on
  * the host may publish to, so every message is checked whole before it is
  * kept (hal/lcm_link.h checks): its seq within the window the run can
  * produce (0 .. the longest the processes can run) and not taken before,
