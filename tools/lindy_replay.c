@@ -25,7 +25,8 @@
  * ground truth. With --set the observer's options differ ([observer] keys:
  * hal/conf/conf_observer.h), the same images are fitted and estimated anew.
  * Exit 0; 1 on a bad argument or a missing or unsound run directory (the
- * reason on stderr); 2 when the replay cannot be made.
+ * reason on stderr: a log event refused, a cycle's telemetry or a frame a
+ * cycle took missing); 2 when the output cannot be written.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -254,7 +255,8 @@ static double absdiff4(const double *a, const double *b)
     return d;
 }
 
-/* Cycle k again, from its telemetry and the frame it took; *next_req walks the recorded requests. 0, or 2 printed. */
+/* Cycle k again, from its telemetry and the frame it took; *next_req walks the recorded requests. 0, or 1 printed
+ * (a frame the cycle took is not in the log: the run directory cannot be replayed). */
 static int replay_cycle(replay_t *r, long k, long *next_req)
 {
     const lindy_ctl_telemetry_t *t = &r->log.tel[k];
@@ -276,7 +278,7 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
         if (!f || f->status != 0) {
             fprintf(stderr, "lindy-replay: cycle %ld took ROI frame seq %lld, which the log %s\n", k,
                     (long long)t->roi_frame_seq, f ? "holds as an error frame" : "does not hold (lost in the run)");
-            return 2;
+            return 1;
         }
         in.frame.present = 1;
         in.frame.cycle = (long)t->roi_frame_cycle;
@@ -465,7 +467,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "lindy-replay: %s: the telemetry of cycle %ld is missing (lost in the run): the replay needs every cycle\n", path, k);
             return 1;
         }
-        if (replay_cycle(r, k, &next_req)) return 2;
+        if (replay_cycle(r, k, &next_req)) return 1;
     }
     const double wall_s = mono_s() - w0;
     if (make_dir(out)) {
