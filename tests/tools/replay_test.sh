@@ -8,6 +8,7 @@
 #    finite estimate on the same images;
 #  - a missing run dir, a dir without metrics.json, a vanished scenario, a
 #    truncated log, a log with a foreign fingerprint or with garbage inside,
+#    a sound log without one cycle's telemetry or one frame a cycle took,
 #    and a --set outside [observer] are refused with exit 1 and a reason.
 set -u
 RUN=build/bin/lindy-run
@@ -76,6 +77,30 @@ cp -r "$OUT/run" "$OUT/junk"
 "$PY" -c "
 import sys; p = sys.argv[1]; d = bytearray(open(p, 'rb').read()); d[len(d) // 2:len(d) // 2] = b'junk'; open(p, 'wb').write(d)" "$OUT/junk/run.lcmlog"
 refused garbage "$OUT/junk" "run.lcmlog: event"
+# a sound log of a run that lost one cycle's telemetry (or one frame a cycle took): event 600's
+# message left out, the events numbered again
+drop() { # DIR CHANNEL
+    "$PY" - "$1/run.lcmlog" "$2" <<'PYEOF'
+import struct, sys
+p, drop = sys.argv[1], sys.argv[2].encode()
+d, out, at, n, skipped = open(p, "rb").read(), bytearray(), 0, 0, False
+while at < len(d):
+    sync, num, t, cl, dl = struct.unpack(">IqqII", d[at:at + 28])
+    ch = d[at + 28:at + 28 + cl]
+    body = d[at + 28:at + 28 + cl + dl]
+    at += 28 + cl + dl
+    if ch == drop and num > 600 and not skipped:
+        skipped = True
+        continue
+    out += struct.pack(">IqqII", sync, n, t, cl, dl) + body
+    n += 1
+open(p, "wb").write(out)
+PYEOF
+}
+cp -r "$OUT/run" "$OUT/lost-tel"; drop "$OUT/lost-tel" LINDY_CTL_TELEMETRY
+refused lost-telemetry "$OUT/lost-tel" "telemetry of cycle [0-9]* is missing"
+cp -r "$OUT/run" "$OUT/lost-frame"; drop "$OUT/lost-frame" LINDY_ROI_FRAME
+refused lost-frame "$OUT/lost-frame" "does not hold"
 refused set-controller "$OUT/run" "observer.KEY=VALUE" --set controller.omega_radps=3
 refused set-bad-value "$OUT/run" "fusion" --set observer.fusion=bogus
 
