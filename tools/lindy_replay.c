@@ -9,8 +9,8 @@
  * its camera.ini (the camera the controller believed in). The controller's
  * cycle is stepped again on the recorded frames in cycle order with the
  * stages that estimate: the edge fit against the ROI prediction, the
- * observer, the ROI prediction (core/cycle/cycle.c, stages 1, 2 and 7, which
- * are static there and so are followed here line for line). What those
+ * observer, the ROI prediction (core/cycle/cycle.h lindy_cycle_edge_fit,
+ * lindy_cycle_observe, lindy_cycle_roi_prediction: the cycle's own). What those
  * stages took from the rest of the cycle comes from the telemetry as
  * recorded: the encoders the cycle used (q, a stale one already carried
  * forward), the drives' rates, which frame the cycle took and the cycle its
@@ -164,90 +164,6 @@ static int configure(replay_t *r, const char *dir, const char **sets, int nsets)
     return 0;
 }
 
-/* Stage 1 of core/cycle/cycle.c, edge_fit(): the frame's contours against the prediction its request was made with. */
-static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out,
-                     lindy_edge_result_t *fit)
-{
-    out->frame_pred_err_px = -1;
-    if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
-    const int slot = (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING);
-    if (c->req[slot].cycle != in->frame.cycle || !c->req[slot].placed) return;
-    const lindy_roipred_t *pr = &c->req[slot].pred;
-    const lindy_roi_t roi = { in->frame.pixels, in->frame.x, in->frame.y, in->frame.w, in->frame.h };
-    out->frame_fit_rc = lindy_edge_fit(m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &m->edge, fit);
-    if (out->frame_fit_rc != LINDY_OK) {
-        c->fit_errors++;
-        return;
-    }
-    out->frame_fitted = 1;
-    out->frame_leg = pr->leg;
-    out->frame_sides = fit->side[0].found + fit->side[1].found;
-    out->frame_pred_err_px = lindy_roipred_error_px(m->cam, pr, fit);
-    c->frames++;
-    if (out->frame_sides == 0) c->losses++;
-    c->last_rod[pr->leg] = pr->rod;
-    c->visits[pr->leg]++;
-}
-
-/* Stage 2, observe(): start from the encoders, then one update per frame, the prior the command that acted. */
-static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
-                    const lindy_real_t q[LINDY_NQ_MAX], int frame_slot, const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
-{
-    if (!c->started) {
-        if (!in->all_seen) return;
-        if (lindy_obs_start(&c->obs, in->t_us, q, NULL, c->start_pose) == LINDY_OK) c->started = 1;
-        return;
-    }
-    if (out->frame_fitted) {
-        const lindy_roipred_t *pr = &c->req[frame_slot].pred;
-        const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
-        if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
-            const int fuse = m->obs.fusion && in->stale_mask == 0 && c->stale_prev == 0;
-            const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
-            out->obs_rc = lindy_obs_update(&c->obs, &oi);
-        }
-    }
-    if (c->sm.degraded) {
-        lindy_real_t guess[4];
-        memcpy(guess, c->obs.x, sizeof guess);
-        const int rc = lindy_obs_start(&c->obs, in->t_us, q, in->qd, guess);
-        if (rc != LINDY_OK) out->obs_rc = rc;
-    }
-}
-
-/* Stage 7, roi_prediction(): the window of the leg two cycles ahead. */
-static void roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
-{
-    const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
-    c->req[slot].cycle = -1;
-    c->req[slot].placed = 0;
-    if (!c->started) return;
-    const int64_t t_exp = in->t_us + 2 * m->period_us;
-    lindy_real_t xp[4], xdp[4];
-    lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
-    const int leg = (int)((c->k + 2) % LINDY_CYCLE_LEGS);
-    int rod;
-    lindy_real_t frac;
-    lindy_roipred_schedule(&m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
-    lindy_roipred_t *pr = &out->roi;
-    const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr);
-    out->roi_request = 1;
-    out->roi_start_us = t_exp;
-    out->roi_placed = rc == LINDY_OK;
-    if (!out->roi_placed) {
-        c->unplaced++;
-        memset(pr, 0, sizeof *pr);
-        pr->leg = -1;
-        pr->w = m->roi.roi_w;
-        pr->h = m->roi.roi_h;
-        pr->x = (m->cam->p.width_px - pr->w) / 2;
-        pr->y = (m->cam->p.height_px - pr->h) / 2;
-    }
-    c->req[slot].cycle = c->k + 2;
-    c->req[slot].placed = out->roi_placed;
-    c->req[slot].pred = *pr;
-}
-
 static double absdiff4(const double *a, const double *b)
 {
     double d = 0;
@@ -297,12 +213,12 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
     lindy_cycle_out_t out;
     memset(&out, 0, sizeof out);
     lindy_edge_result_t *fit = &c->scratch.stage.fit;
-    edge_fit(m, c, &in, &out, fit);
-    observe(m, c, &in, q, (int)(in.frame.cycle % LINDY_CYCLE_REQ_RING), fit, &out);
+    lindy_cycle_edge_fit(m, c, &in, &out, fit);
+    lindy_cycle_observe(m, c, &in, q, (int)(in.frame.cycle % LINDY_CYCLE_REQ_RING), fit, &out);
     if (out.obs_rc != LINDY_OK) r->obs_errors++;
     c->stale_prev = in.stale_mask;
     for (int i = 0; i < 4; i++) c->pose_acc[i] = (lindy_real_t)t->pose_acc[i];
-    roi_prediction(m, c, &in, &out);
+    lindy_cycle_roi_prediction(m, c, &in, &out);
     c->k++;
     /* the estimate at the cycle instant, as lindy-ctl publishes it */
     lindy_ctl_telemetry_t *e = &r->est[k];

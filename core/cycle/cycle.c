@@ -90,7 +90,8 @@ static int nonfinite4(const lindy_real_t *v)
 }
 
 /* Stage 1: the frame's contours against the prediction its request was made with. */
-static void edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out, lindy_edge_result_t *fit)
+void lindy_cycle_edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out,
+                          lindy_edge_result_t *fit)
 {
     out->frame_pred_err_px = -1;
     if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
@@ -141,8 +142,8 @@ static void edges_seen(const lindy_cycle_model_t *m, lindy_cycle_t *c, int leg, 
  * fused). The update takes the state from its last instant (the previous frame's exposure
  * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
  * back, so that command's acceleration is the prior (pose_acc_acting). */
-static void observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX], int frame_slot,
-                    const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
+void lindy_cycle_observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
+                         int frame_slot, const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
 {
     if (!c->started) {
         if (!in->all_seen) return;
@@ -315,7 +316,7 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
 }
 
 /* Stage 7: the window of the leg two cycles ahead, exposed from that period's start (3.48-3.49). */
-static void roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
 {
     const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
     c->req[slot].cycle = -1;
@@ -394,10 +395,10 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     /* 1. edge fit, into the scratch: its result is dead once the observer has pushed it, before
      * the update reuses the space (a 2.6 KB result on the stack was half the firmware's stack) */
     lindy_edge_result_t *fit = &c->scratch.stage.fit;
-    edge_fit(m, c, in, out, fit);
+    lindy_cycle_edge_fit(m, c, in, out, fit);
     const int camera_ok = out->frame_fitted && out->frame_sides > 0;
     /* 2. observer */
-    observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), fit, out);
+    lindy_cycle_observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), fit, out);
     c->stale_prev = in->stale_mask;
     /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
      * so the law takes the state and the reference at t + lead */
@@ -446,7 +447,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
         for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
     out->act = act;
     /* 7. ROI prediction */
-    roi_prediction(m, c, in, out);
+    lindy_cycle_roi_prediction(m, c, in, out);
     plan(m, c, in->t_us);
     out->state = c->sm.state;
     c->k++;

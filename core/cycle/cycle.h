@@ -236,6 +236,22 @@ int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us);
 /** One cycle: the seven stages and the run plan. LINDY_OK, or LINDY_ERR_ARG on NULL. */
 int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
 
+/* The vision stages lindy_cycle_step() runs, also run alone by the off-line replay
+ * (tools/lindy_replay.c) on a recorded run, with the state the rest of the cycle leaves in c
+ * (sm.degraded, pose_acc_acting, pose_acc, stale_prev) set from the record. */
+
+/** Stage 1: the frame's contours against the prediction its request was made with (1.88-1.92). */
+void lindy_cycle_edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out,
+                          lindy_edge_result_t *fit);
+
+/** Stage 2: the observer started from the encoders, then one update per fitted frame (3.13-3.32),
+ *  the prior the command that acted; frame_slot is the frame's request's slot in c->req. */
+void lindy_cycle_observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
+                         int frame_slot, const lindy_edge_result_t *fit, lindy_cycle_out_t *out);
+
+/** Stage 7: the window of the leg two cycles ahead (3.48-3.49), its prediction kept in c->req. */
+void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
+
 /** The reference for action act at t_us (the telemetry's, at the cycle instant). */
 void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
                            lindy_ctc_ref_t *ref);
