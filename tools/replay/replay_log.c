@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../run/run_grow.h"
 #include "../run/run_record.h"
 
 /* The recorder's windows are the run's; a log is checked against the widest any run can have. */
@@ -25,18 +26,6 @@ static int fail(char *err, size_t errsz, const char *fmt, ...)
     return -1;
 }
 
-static int grow(void **p, long *cap, long need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    long nc = *cap ? *cap * 2 : 4096;
-    while (nc < need) nc *= 2;
-    void *q = realloc(*p, (size_t)nc * elem);
-    if (!q) return -1;
-    *p = q;
-    *cap = nc;
-    return 0;
-}
-
 typedef struct {
     long gt_cap, tel_cap, req_cap, frm_cap, pool_cap;
     lindy_roi_frame_t frame;
@@ -50,20 +39,20 @@ static int take(lindy_replay_log_t *l, caps_t *c, const lcm_eventlog_event_t *e,
     lindy_lcm_reject_t rej;
     if (!strcmp(ch, LINDY_LCM_CH_GROUND_TRUTH)) {
         if (e->datalen != LINDY_LCM_SIZE_GROUND_TRUTH) return fail(why, whysz, "%s of %d bytes, not %d", ch, e->datalen, LINDY_LCM_SIZE_GROUND_TRUTH);
-        if (grow((void **)&l->gt, &c->gt_cap, l->ngt + 1, sizeof *l->gt)) return fail(why, whysz, "no memory");
+        if (lindy_run_grow((void **)&l->gt, &c->gt_cap, l->ngt + 1, sizeof *l->gt)) return fail(why, whysz, "no memory");
         n = lindy_ground_truth_t_decode(e->data, 0, e->datalen, &l->gt[l->ngt]);
         rej = n == e->datalen ? lindy_run_check_truth(&l->gt[l->ngt], SEQ_MAX) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) l->ngt++;
     } else if (!strcmp(ch, LINDY_LCM_CH_CTL_TELEMETRY)) {
         if (e->datalen != LINDY_LCM_SIZE_CTL_TELEMETRY)
             return fail(why, whysz, "%s of %d bytes, not %d (a log of another telemetry version?)", ch, e->datalen, LINDY_LCM_SIZE_CTL_TELEMETRY);
-        if (grow((void **)&l->tel, &c->tel_cap, l->ntel + 1, sizeof *l->tel)) return fail(why, whysz, "no memory");
+        if (lindy_run_grow((void **)&l->tel, &c->tel_cap, l->ntel + 1, sizeof *l->tel)) return fail(why, whysz, "no memory");
         n = lindy_ctl_telemetry_t_decode(e->data, 0, e->datalen, &l->tel[l->ntel]);
         rej = n == e->datalen ? lindy_run_check_telemetry(&l->tel[l->ntel], SEQ_MAX) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) l->ntel++;
     } else if (!strcmp(ch, LINDY_LCM_CH_ROI_REQUEST)) {
         if (e->datalen != LINDY_LCM_SIZE_ROI_REQUEST) return fail(why, whysz, "%s of %d bytes, not %d", ch, e->datalen, LINDY_LCM_SIZE_ROI_REQUEST);
-        if (grow((void **)&l->req, &c->req_cap, l->nreq + 1, sizeof *l->req)) return fail(why, whysz, "no memory");
+        if (lindy_run_grow((void **)&l->req, &c->req_cap, l->nreq + 1, sizeof *l->req)) return fail(why, whysz, "no memory");
         n = lindy_roi_request_t_decode(e->data, 0, e->datalen, &l->req[l->nreq]);
         rej = n == e->datalen ? lindy_run_check_roi_request(&l->req[l->nreq], SEQ_MAX, T_MAX_US, sw, sh) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) l->nreq++;
@@ -74,8 +63,8 @@ static int take(lindy_replay_log_t *l, caps_t *c, const lcm_eventlog_event_t *e,
         rej = n == e->datalen ? lindy_run_check_roi_frame(f, SEQ_MAX, T_MAX_US, sw, sh) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) {
             const long np = f->status == 0 ? (long)f->w * f->h : 0;
-            if (grow((void **)&l->frm, &c->frm_cap, l->nfrm + 1, sizeof *l->frm) ||
-                grow((void **)&l->pool, &c->pool_cap, l->npool + np, 1))
+            if (lindy_run_grow((void **)&l->frm, &c->frm_cap, l->nfrm + 1, sizeof *l->frm) ||
+                lindy_run_grow((void **)&l->pool, &c->pool_cap, l->npool + np, 1))
                 return fail(why, whysz, "no memory");
             const lindy_run_frame_t k = { f->timestamp_us, f->seq, f->exposure_start_us, f->exposure_end_us, f->x, f->y,
                                           f->w, f->h, f->status, f->error_count, l->npool };

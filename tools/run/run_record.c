@@ -12,6 +12,7 @@
 
 #include "ctrl/safety.h"
 #include "lindy_types.h"
+#include "run_grow.h"
 
 /* Generous bounds: they refuse garbage, never a genuine run's numbers (a pose within a
  * kilometre, rates and torques within a million). */
@@ -157,23 +158,11 @@ static lindy_lcm_reject_t tel_check(const lindy_lcm_sub_t *sub, const void *msg,
     return taken(r->tel_at, r->tel_conflict, m.seq, i >= 0 ? &r->tel[i] : NULL, &m, sizeof m);
 }
 
-static int grow(void **p, long *cap, long need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    long nc = *cap ? *cap * 2 : 4096;
-    while (nc < need) nc *= 2;
-    void *q = realloc(*p, (size_t)nc * elem);
-    if (!q) return -1;
-    *p = q;
-    *cap = nc;
-    return 0;
-}
-
 static void on_gt(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_run_rec_t *r = user;
     const lindy_ground_truth_t *g = sub->dst;
-    if (grow((void **)&r->gt, &r->gt_cap, r->ngt + 1, sizeof *r->gt)) {
+    if (lindy_run_grow((void **)&r->gt, &r->gt_cap, r->ngt + 1, sizeof *r->gt)) {
         r->no_memory++;
         return;
     }
@@ -186,7 +175,7 @@ static void on_gt(const lindy_lcm_sub_t *sub, void *user)
 static void on_tel(const lindy_lcm_sub_t *sub, void *user)
 {
     lindy_run_rec_t *r = user;
-    if (grow((void **)&r->tel, &r->tel_cap, r->ntel + 1, sizeof *r->tel)) {
+    if (lindy_run_grow((void **)&r->tel, &r->tel_cap, r->ntel + 1, sizeof *r->tel)) {
         r->no_memory++;
         return;
     }

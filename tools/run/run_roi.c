@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "lindy_types.h"
+#include "run_grow.h"
 
 #define SIDE_MAX 128         /* roi_request_t.lcm: w, h 1..128 */
 #define EXPOSURE_MAX_US 20000
@@ -122,18 +123,6 @@ static lindy_lcm_reject_t frm_check(const lindy_lcm_sub_t *sub, const void *msg,
     return taken(i, &r->frm_conflict[f.seq], i >= 0 && !memcmp(&kept, &f, sizeof f));
 }
 
-static int grow(void **p, long *cap, long need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    long nc = *cap ? *cap * 2 : 4096;
-    while (nc < need) nc *= 2;
-    void *q = realloc(*p, (size_t)nc * elem);
-    if (!q) return -1;
-    *p = q;
-    *cap = nc;
-    return 0;
-}
-
 static void note_seq(lindy_run_roi_t *r, int64_t seq)
 {
     if (seq > r->newest) r->newest = seq;
@@ -145,7 +134,7 @@ static void on_req(const lindy_lcm_sub_t *sub, void *user)
     lindy_roi_request_t q = *(const lindy_roi_request_t *)sub->dst;
     const int64_t raw = q.seq;
     q.seq = req_seq(r, raw);
-    if (grow((void **)&r->req, &r->req_cap, r->nreq + 1, sizeof *r->req)) {
+    if (lindy_run_grow((void **)&r->req, &r->req_cap, r->nreq + 1, sizeof *r->req)) {
         r->no_memory++;
         return;
     }
@@ -163,8 +152,8 @@ static void on_frm(const lindy_lcm_sub_t *sub, void *user)
     lindy_run_roi_t *r = user;
     const lindy_roi_frame_t *f = sub->dst;
     const long n = f->status == 0 ? (long)f->w * f->h : 0;
-    if (grow((void **)&r->frm, &r->frm_cap, r->nfrm + 1, sizeof *r->frm) ||
-        grow((void **)&r->pool, &r->pool_cap, r->npool + n, 1)) {
+    if (lindy_run_grow((void **)&r->frm, &r->frm_cap, r->nfrm + 1, sizeof *r->frm) ||
+        lindy_run_grow((void **)&r->pool, &r->pool_cap, r->npool + n, 1)) {
         r->no_memory++;
         return;
     }
