@@ -127,7 +127,7 @@ static lindy_lcm_reject_t gt_check(const lindy_lcm_sub_t *sub, const void *msg, 
 
 /* Where a telemetry message of seq is recorded: at seq, or after a restart at seq + tel_base
  * (before the restarted controller's first message, the base that message would set). */
-static int64_t tel_base(const lindy_run_rec_t *r, int64_t seq)
+static int64_t tel_shift(const lindy_run_rec_t *r, int64_t seq)
 {
     if (!r->restarted) return 0;
     if (r->tel_base_set) return r->tel_base;
@@ -140,7 +140,7 @@ static int64_t tel_base(const lindy_run_rec_t *r, int64_t seq)
 static lindy_ctl_telemetry_t tel_recorded(const lindy_run_rec_t *r, const lindy_ctl_telemetry_t *t)
 {
     lindy_ctl_telemetry_t m = *t;
-    const int64_t b = tel_base(r, t->seq);
+    const int64_t b = tel_shift(r, t->seq);
     m.seq += b;
     m.timestamp_us += b * LINDY_PERIOD_US;
     return m;
