@@ -64,7 +64,7 @@
 #define LINDY_LCM_SIZE_ROI_REQUEST  44
 /** One datagram on udpm (below its 65499-byte limit), so never fragmented. */
 #define LINDY_LCM_SIZE_ROI_FRAME    16440
-#define LINDY_LCM_SIZE_CTL_TELEMETRY 383
+#define LINDY_LCM_SIZE_CTL_TELEMETRY 385
 #define LINDY_LCM_SIZE_RIG_IO       69
 /** Encode buffer of a link: the largest type above. */
 #define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME

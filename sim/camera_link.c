@@ -40,6 +40,7 @@ void lindy_camlink_defaults(lindy_camlink_opts_t *o)
     memset(o, 0, sizeof *o);
     o->slot_us = 100;
     o->transfer_us = 100;
+    o->pixel_rate_mpx_s = 80;
     o->late_tol_us = 1000;
     lindy_cam_render_defaults(&o->render);
 }
@@ -58,8 +59,9 @@ lindy_camlink_t *lindy_camlink_create(lindy_plant_t *pl, const lindy_camera_para
         lindy_camlink_defaults(&d);
         o = &d;
     }
-    if (!pl || !cam || !emit || o->slot_us <= 0 || o->transfer_us < 0 || o->late_tol_us < 0) {
-        set_err(err, errsz, "bad arguments (slot > 0, transfer >= 0, tolerance >= 0, emit set)");
+    if (!pl || !cam || !emit || o->slot_us <= 0 || o->transfer_us < 0 || o->late_tol_us < 0 ||
+        !(o->pixel_rate_mpx_s > 0) || !isfinite(o->pixel_rate_mpx_s)) {
+        set_err(err, errsz, "bad arguments (slot > 0, transfer >= 0, tolerance >= 0, pixel rate > 0, emit set)");
         return NULL;
     }
     double dt_us = lindy_plant_dt(pl) * 1e6;
@@ -167,7 +169,14 @@ int lindy_camlink_submit(lindy_camlink_t *cl, const lindy_roi_request_t *req, in
     e->req = *req;
     e->t0_us = req->start_us >= now ? req->start_us : ceil_to(now, cl->o.slot_us);
     e->t1_us = e->t0_us + req->exposure_us;
-    e->publish_us = e->t1_us + cl->o.transfer_us;
+    /* read out after the windows of the same exposure already pending (camera_link.h) */
+    const int64_t readout = (int64_t)ceil((double)req->w * (double)req->h / cl->o.pixel_rate_mpx_s);
+    e->publish_us = e->t1_us + cl->o.transfer_us + readout;
+    for (int i = 0; i < LINDY_CAMLINK_PENDING; i++) {
+        const exposure_t *f = &cl->ex[i];
+        if (f != e && f->used && f->t0_us == e->t0_us && f->t1_us == e->t1_us && f->publish_us + readout > e->publish_us)
+            e->publish_us = f->publish_us + readout;
+    }
     int64_t first = floor_to(e->t0_us, cl->dt_us), last = ceil_to(e->t1_us, cl->dt_us);
     int64_t steps = (last - first) / cl->dt_us, k = (steps + LINDY_CAM_MAX_SNAPS - 2) / (LINDY_CAM_MAX_SNAPS - 1);
     e->stride_us = (k < 1 ? 1 : k) * cl->dt_us;

@@ -16,10 +16,18 @@
  *             the last one at or before t0 to the first one at or after t1,
  *             every k-th step so that at most LINDY_CAM_MAX_SNAPS are taken;
  *             the renderer interpolates between them for its sub-exposures
- *   publish   at the first tick at or after t1 + transfer_us (100 us), where
- *             the frame is rendered and handed out, timestamp_us = that
- *             tick's time. With ticks at every physics step (dt 0.25 ms) a
- *             frame goes out up to one step after t1 + transfer_us.
+ *   readout   the window's w x h pixels at pixel_rate_mpx_s (80 Mpx/s: one
+ *             8-bit tap at 80 MHz, what a CamLink base link carries at its
+ *             usual pixel clock), 29 us for 48 x 48. Requests with the same
+ *             exposure (start and length, as a controller sends the windows
+ *             of one simultaneous acquisition) are one exposure of several
+ *             windows: they are read out one after the other in request
+ *             order, as a multi-ROI sensor reads its windows' rows in turn.
+ *   publish   at the first tick at or after t1 + transfer_us (100 us) + the
+ *             readout of the window and of the windows of its exposure
+ *             before it, where the frame is rendered and handed out,
+ *             timestamp_us = that tick's time. With ticks at every physics
+ *             step (dt 0.25 ms) a frame goes out up to one step after that.
  * Refused requests give an error frame at once (timestamp_us = t_a), with the
  * status codes of roi_frame_t.lcm, and are counted. Exposures of several
  * pending requests may overlap; each is rendered on its own.
@@ -53,7 +61,8 @@
 #include "lindy_roi_request_t.h"
 #include "plant.h"
 
-#define LINDY_CAMLINK_PENDING 8            /**< requests exposing or waiting at once */
+#define LINDY_CAMLINK_PENDING 16           /**< requests exposing or waiting at once: a cycle's
+                                                windows (up to 4) over 2-3 cycles */
 #define LINDY_CAMLINK_EXPOSURE_MAX_US 20000
 #define LINDY_CAMLINK_LEAD_MAX_US 1000000  /**< latest start accepted, after arrival */
 
@@ -72,6 +81,7 @@ enum {
 typedef struct {
     int64_t slot_us;      /**< sensor slot grid, > 0 (100) */
     int64_t transfer_us;  /**< exposure end to publish, >= 0 (100) */
+    double pixel_rate_mpx_s; /**< readout, > 0 (80) */
     int64_t late_tol_us;  /**< how far in the past start_us may lie, >= 0 (1000) */
     lindy_cam_render_opts_t render; /**< lindy_cam_render_defaults() */
 } lindy_camlink_opts_t;

@@ -417,6 +417,7 @@ static int setup_camera(lindy_plant_run_t *r, const lindy_robot_params_t *p)
     lindy_camlink_opts_t o;
     lindy_camlink_defaults(&o);
     o.transfer_us = (int64_t)llround(r->cfg.camera_transfer_us);
+    o.pixel_rate_mpx_s = r->cfg.camera_pixel_rate_mpx_s;
     o.render.seed = r->cfg.noise.seed;
     o.render.image_px = r->cfg.camera_image_px;
     r->cam = lindy_camlink_create(r->pl, &p->camera, &o, on_cam_frame, r, r->err, (int)sizeof r->err);

@@ -70,6 +70,7 @@ static const key_def_t g_keys[] = {
     /* the frame of a request arrives within a cycle of its exposure's end (DESIGN §1): from about
      * 6 ms on the controller has dropped the request (its ring of 4) and stops on the camera */
     { "camera", "transfer_us", K_NUM, 0, LINDY_PERIOD_US, 0, CFG(camera_transfer_us) },
+    { "camera", "pixel_rate_mpx_s", K_NUM, 1, 10000, 0, CFG(camera_pixel_rate_mpx_s) },
 };
 #define NKEYS (sizeof g_keys / sizeof g_keys[0])
 
@@ -275,6 +276,7 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->cpu = -1;
     snprintf(c->can_bus, sizeof c->can_bus, "auto");
     c->camera_transfer_us = 100;
+    c->camera_pixel_rate_mpx_s = 80;
     c->ee_noise_m = 1e-4;
     c->ee_noise_deg = 0.01;
     c->ee_latency_s = 0.004; /* two frames at 500 Hz: sim/ee_sensor.h */

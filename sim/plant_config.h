@@ -49,7 +49,9 @@
  *              serving roi_request_t on LINDY_ROI_REQUEST with roi_frame_t on
  *              LINDY_ROI_FRAME; off keeps the plant free of its 17 MB ray table
  *              transfer_us = 100 [0, 2000] exposure end to frame publish, within
- *              the cycle (DESIGN §1)
+ *              the cycle (DESIGN §1), before the readout
+ *              pixel_rate_mpx_s = 80 [1, 10000] the readout of the windows of one
+ *              exposure, one after the other (sim/camera_link.h)
  *   [fault.N]  N = 1, 2, ...: kind, at_s, duration_s, target, rate, with the
  *              rules of sim/fault_spec.h (at most LINDY_FAULT_MAX sections,
  *              each at most once per file). Injected by the plant
@@ -93,6 +95,7 @@ typedef struct {
     int cpu;                             /**< CLI only: CPU to pin to, -1 none */
     int camera;                          /**< [camera] enabled */
     double camera_transfer_us;           /**< [camera] transfer_us */
+    double camera_pixel_rate_mpx_s;      /**< [camera] pixel_rate_mpx_s */
     double camera_image_px;              /**< [noise] image_px */
     double calib_rot_deg, calib_pos_m;   /**< [noise]: the error of the camera pose the controller is given */
     double ee_noise_m, ee_noise_deg;     /**< [noise]: the end-effector sensor's (uniform, per sample) */

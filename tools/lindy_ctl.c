@@ -165,6 +165,7 @@ static int setup(app_t *a)
     cm->edge = a->cfg.ob.edge;
     cm->roi = a->cfg.ob.roi;
     cm->obs = a->cfg.ob.obs;
+    cm->acquisition = a->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
     if (!a->cfg.ob.encoder_sigma_set) {
         const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
         cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));

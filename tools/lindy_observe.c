@@ -67,7 +67,9 @@ typedef struct {
     lindy_cycle_t cy;                /* and its state */
     lindy_roicam_t drv;
     double plan_s;                     /* the longest the run plan can take from READY (ctl_config.h) */
-    const lindy_roicam_frame_t *frame; /* the newest accepted frame, not yet stepped (in drv's slots; its tag is its cycle) */
+    const lindy_roicam_frame_t *frames[LINDY_ROICAM_FRAME_SLOTS]; /* accepted frames not yet stepped, oldest first
+                                                                     (in drv's slots; tags of lindy_ctl_vision_tag) */
+    int nframes;
     lindy_observe_truth_t truth;       /* the physics steps of the last two periods */
     double tau[LINDY_NQ_MAX];        /* the playback's torques over this period */
     double q_res[LINDY_NQ_MAX];
@@ -154,26 +156,33 @@ static int on_frame(const lindy_roi_frame_t *f, void *user)
                     lindy_roicam_status_name(st), f->status);
         return 0;
     }
-    r->frame = out;
+    if (r->nframes == LINDY_ROICAM_FRAME_SLOTS) {
+        memmove(r->frames, r->frames + 1, (LINDY_ROICAM_FRAME_SLOTS - 1) * sizeof r->frames[0]);
+        r->nframes--;
+    }
+    r->frames[r->nframes++] = out;
     return 0;
 }
 
 /* The request the cycle made, for the frame of cycle `cycle`. */
 static int request_roi(run_t *r, int64_t t_us, long cycle, const lindy_cycle_out_t *o)
 {
-    if (!o->roi_request) return 0;
     lindy_roicam_expire(&r->drv, t_us);
-    lindy_roi_request_t msg;
-    const int64_t seq = lindy_roicam_request(&r->drv, t_us, o->roi.x, o->roi.y, o->roi.w, o->roi.h, o->roi_start_us,
-                                             (int32_t)r->cm.exposure_us, cycle, &msg);
-    if (seq == LINDY_ROICAM_ERR_BUSY) {
-        /* every driver slot waits for a frame: the cycle's camera watchdog judges the silence */
-        r->busy++;
-        return 0;
+    for (int w = 0; w < o->roi_request; w++) {
+        lindy_roi_request_t msg;
+        const lindy_roipred_t *q = &o->roi[w];
+        const int64_t seq = lindy_roicam_request(&r->drv, t_us, q->x, q->y, q->w, q->h, o->roi_start_us,
+                                                 (int32_t)r->cm.exposure_us, lindy_ctl_vision_tag(cycle, w), &msg);
+        if (seq == LINDY_ROICAM_ERR_BUSY) {
+            /* every driver slot waits for a frame: the cycle's camera watchdog judges the silence */
+            r->busy++;
+            continue;
+        }
+        if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
+        int status = 0;
+        if (lindy_camlink_submit(r->cl, &msg, &status) < 0) return failf(r, "camera", "frame callback failed");
     }
-    if (seq <= 0) return failf(r, "camera driver", lindy_roicam_status_name((int)seq));
-    int status = 0;
-    return lindy_camlink_submit(r->cl, &msg, &status) < 0 ? failf(r, "camera", "frame callback failed") : 0;
+    return 0;
 }
 
 //---------------------------------------------------------------- one cycle
@@ -186,7 +195,7 @@ static int record(run_t *r, const lindy_roipred_t *pr, const lindy_cycle_out_t *
     if (o->obs_rc != LINDY_OK) r->update_errors++;
     if (o->law_rc != LINDY_OK) r->law_errors++;
     if (!o->frame_fitted) return 0;
-    if (o->frame_sides == 1) r->partial++;
+    r->partial += o->frame_partial;
     if (o->frame_pred_err_px >= 0) {
         r->pred_compared++;
         r->pred_err_sum += (double)o->frame_pred_err_px;
@@ -244,13 +253,14 @@ static int run_cycle(run_t *r, int sub_steps)
         if (sample_truth(r)) return -1;
         if (lindy_camlink_tick(r->cl) < 0) return failf(r, "camera", "frame callback failed");
     }
-    if (r->frame) {
-        const lindy_roicam_frame_t *f = r->frame;
-        r->frame = NULL;
-        lindy_ctl_vision_frame_in(f, &in);
-    }
-    /* the window the frame was asked with (rod, sliding distance), before the step reuses its slot */
-    const lindy_roipred_t pr = c->req[(in.frame.present ? in.frame.cycle : 0) % LINDY_CYCLE_REQ_RING].pred;
+    /* the newest cycle's frames (in lockstep, this cycle's) */
+    int nin = 0;
+    const long newest = r->nframes ? r->frames[r->nframes - 1]->tag / LINDY_CYCLE_WINDOWS : -1;
+    for (int i = 0; i < r->nframes && nin < LINDY_CYCLE_WINDOWS; i++)
+        if (r->frames[i]->tag / LINDY_CYCLE_WINDOWS == newest) lindy_ctl_vision_frame_in(r->frames[i], &in, nin++);
+    r->nframes = 0;
+    /* the window the first frame was asked with (rod, sliding distance), before the step reuses its slot */
+    const lindy_roipred_t pr = c->req[(nin ? in.frame[0].cycle : 0) % LINDY_CYCLE_REQ_RING].pred[nin ? in.frame[0].window : 0];
     lindy_cycle_out_t o;
     if (lindy_cycle_step(&r->cm, c, &in, &o) != LINDY_OK) return failf(r, "cycle", "step refused");
     if (o.act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
@@ -274,6 +284,7 @@ static int setup(run_t *r)
     lindy_camlink_opts_t co;
     lindy_camlink_defaults(&co);
     co.transfer_us = (int64_t)llround(c->plant.camera_transfer_us);
+    co.pixel_rate_mpx_s = c->plant.camera_pixel_rate_mpx_s;
     co.render.seed = c->plant.noise.seed;
     co.render.image_px = c->plant.camera_image_px;
     r->cl = lindy_camlink_create(r->pl, &r->p->camera, &co, on_frame, r, r->err, (int)sizeof r->err);

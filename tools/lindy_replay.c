@@ -9,8 +9,8 @@
  * its camera.ini (the camera the controller believed in). The controller's
  * cycle is stepped again on the recorded frames in cycle order with the
  * stages that estimate: the edge fit against the ROI prediction, the
- * observer, the ROI prediction (core/cycle/cycle.h lindy_cycle_edge_fit,
- * lindy_cycle_observe, lindy_cycle_roi_prediction: the cycle's own). What those
+ * observer, the ROI prediction (core/cycle/cycle.h lindy_cycle_vision,
+ * lindy_cycle_roi_prediction: the cycle's own). What those
  * stages took from the rest of the cycle comes from the telemetry as
  * recorded: the encoders the cycle used (q, a stale one already carried
  * forward), the drives' rates, which frame the cycle took and the cycle its
@@ -144,6 +144,7 @@ static int configure(replay_t *r, const char *dir, const char **sets, int nsets)
     cm->edge = r->cfg.ob.edge;
     cm->roi = r->cfg.ob.roi;
     cm->obs = r->cfg.ob.obs;
+    cm->acquisition = r->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
     if (!r->cfg.ob.encoder_sigma_set) {
         const double counts = (double)r->p->leg[0].act.encoder_counts * (double)r->p->leg[0].act.gear_ratio;
         cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
@@ -171,7 +172,20 @@ static double absdiff4(const double *a, const double *b)
     return d;
 }
 
-/* Cycle k again, from its telemetry and the frame it took; *next_req walks the recorded requests. 0, or 1 printed
+/* The index of the request of seq in the log's requests (sent in seq order), -1 when none. */
+static long request_index(const lindy_replay_log_t *l, int64_t seq)
+{
+    long lo = 0, hi = l->nreq - 1;
+    while (lo <= hi) {
+        const long mid = lo + (hi - lo) / 2;
+        if (l->req[mid].seq == seq) return mid;
+        if (l->req[mid].seq < seq) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    return -1;
+}
+
+/* Cycle k again, from its telemetry and the frames it took; *next_req walks the recorded requests. 0, or 1 printed
  * (a frame the cycle took is not in the log: the run directory cannot be replayed). */
 static int replay_cycle(replay_t *r, long k, long *next_req)
 {
@@ -190,21 +204,38 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
     in.stale_mask = t->stale;
     in.all_seen = t->all_seen;
     if (t->roi_frame_seq > 0) {
-        const lindy_run_frame_t *f = lindy_replay_log_frame(&r->log, t->roi_frame_seq);
-        if (!f || f->status != 0) {
-            fprintf(stderr, "lindy-replay: cycle %ld took ROI frame seq %lld, which the log %s\n", k,
-                    (long long)t->roi_frame_seq, f ? "holds as an error frame" : "does not hold (lost in the run)");
+        /* the cycle's frames: the first one taken, and the windows after it from the same request
+         * (the requests of one cycle go out together, seqs in window order) */
+        const long first_req = request_index(&r->log, t->roi_frame_seq);
+        if (first_req < 0) {
+            fprintf(stderr, "lindy-replay: cycle %ld took ROI frame seq %lld, whose request the log does not hold\n", k,
+                    (long long)t->roi_frame_seq);
             return 1;
         }
-        in.frame.present = 1;
-        in.frame.cycle = (long)t->roi_frame_cycle;
-        in.frame.pixels = r->log.pool + f->pix;
-        in.frame.x = f->x;
-        in.frame.y = f->y;
-        in.frame.w = f->w;
-        in.frame.h = f->h;
-        in.frame.exposure_start_us = f->exposure_start_us;
-        in.frame.exposure_end_us = f->exposure_end_us;
+        long w0 = first_req;
+        while (w0 > 0 && r->log.req[w0 - 1].timestamp_us == r->log.req[first_req].timestamp_us) w0--;
+        int nin = 0;
+        for (long j = first_req; j < r->log.nreq && nin < LINDY_CYCLE_WINDOWS &&
+                                 r->log.req[j].timestamp_us == r->log.req[first_req].timestamp_us; j++) {
+            const lindy_run_frame_t *f = lindy_replay_log_frame(&r->log, r->log.req[j].seq);
+            if (j == first_req && (!f || f->status != 0)) {
+                fprintf(stderr, "lindy-replay: cycle %ld took ROI frame seq %lld, which the log %s\n", k,
+                        (long long)t->roi_frame_seq, f ? "holds as an error frame" : "does not hold (lost in the run)");
+                return 1;
+            }
+            if (!f || f->status != 0) continue; /* a window whose frame the cycle did not get */
+            in.frame[nin].present = 1;
+            in.frame[nin].cycle = (long)t->roi_frame_cycle;
+            in.frame[nin].window = (int)(j - w0);
+            in.frame[nin].pixels = r->log.pool + f->pix;
+            in.frame[nin].x = f->x;
+            in.frame[nin].y = f->y;
+            in.frame[nin].w = f->w;
+            in.frame[nin].h = f->h;
+            in.frame[nin].exposure_start_us = f->exposure_start_us;
+            in.frame[nin].exposure_end_us = f->exposure_end_us;
+            nin++;
+        }
     }
     /* the supervisor's flag as the observer saw it: the last cycle's, its step comes after */
     c->sm.degraded = k > 0 && r->log.tel[k - 1].degraded;
@@ -212,9 +243,7 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
     for (int i = 0; i < 4; i++) c->pose_acc_acting[i] = k > 1 ? (lindy_real_t)r->log.tel[k - 2].pose_acc[i] : 0;
     lindy_cycle_out_t out;
     memset(&out, 0, sizeof out);
-    lindy_edge_result_t *fit = &c->scratch.stage.fit;
-    lindy_cycle_edge_fit(m, c, &in, &out, fit);
-    lindy_cycle_observe(m, c, &in, q, (int)(in.frame.cycle % LINDY_CYCLE_REQ_RING), fit, &out);
+    lindy_cycle_vision(m, c, &in, q, &out);
     if (out.obs_rc != LINDY_OK) r->obs_errors++;
     c->stale_prev = in.stale_mask;
     for (int i = 0; i < 4; i++) c->pose_acc[i] = (lindy_real_t)t->pose_acc[i];
@@ -237,16 +266,18 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
         r->max_vel_diff = fmax(r->max_vel_diff, absdiff4(e->vel_est, t->vel_est));
     }
     r->fitted += out.frame_fitted;
-    if (out.frame_fitted != (t->roi_leg >= 0) ||
+    if ((out.frame_fitted > 0) != (t->roi_leg >= 0) ||
         (out.frame_fitted && (out.frame_leg != t->roi_leg || out.frame_sides != t->roi_sides ||
+                              out.frame_fitted != t->roi_frames || out.frame_lost != t->roi_lost ||
                               (float)out.frame_pred_err_px != t->roi_pred_err_px)))
         r->fit_mismatch++;
     /* the window asked for in this cycle against the one recorded (sent at the cycle's instant) */
     while (*next_req < r->log.nreq && r->log.req[*next_req].timestamp_us < in.t_us) (*next_req)++;
-    if (out.roi_request && *next_req < r->log.nreq && r->log.req[*next_req].timestamp_us == in.t_us) {
+    for (int w = 0; w < out.roi_request && *next_req < r->log.nreq && r->log.req[*next_req].timestamp_us == in.t_us; w++) {
         const lindy_roi_request_t *q0 = &r->log.req[(*next_req)++];
         r->windows++;
-        if (q0->x != out.roi.x || q0->y != out.roi.y || q0->w != out.roi.w || q0->h != out.roi.h) r->window_mismatch++;
+        if (q0->x != out.roi[w].x || q0->y != out.roi[w].y || q0->w != out.roi[w].w || q0->h != out.roi[w].h)
+            r->window_mismatch++;
     }
     return 0;
 }

@@ -16,7 +16,9 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
         !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX ||
-        (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE))
+        (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE) ||
+        (m->acquisition != LINDY_CYCLE_SEQUENTIAL && m->acquisition != LINDY_CYCLE_SIMULTANEOUS) ||
+        m->obs.rois_per_update != (m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1))
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
@@ -89,32 +91,40 @@ static int nonfinite4(const lindy_real_t *v)
     return 0;
 }
 
-/* Stage 1: the frame's contours against the prediction its request was made with. */
-void lindy_cycle_edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out,
-                          lindy_edge_result_t *fit)
+/* Stage 1 for frame f: its contours against the prediction its request was made with; the
+ * prediction, or NULL when there is nothing to fit. */
+static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, int f,
+                                        lindy_cycle_out_t *out, lindy_edge_result_t *fit)
 {
-    out->frame_pred_err_px = -1;
-    if (!in->frame.present || in->frame.cycle < 0 || in->frame.cycle > c->k) return;
-    const int slot = (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING);
+    const long fc = in->frame[f].cycle;
+    const int win = in->frame[f].window;
+    if (!in->frame[f].present || fc < 0 || fc > c->k || win < 0 || win >= LINDY_CYCLE_WINDOWS) return NULL;
+    const int slot = (int)(fc % LINDY_CYCLE_REQ_RING);
     /* a frame older than the ring, whose prediction is gone, or a placeholder: nothing to fit */
-    if (c->req[slot].cycle != in->frame.cycle || !c->req[slot].placed) return;
-    const lindy_roipred_t *pr = &c->req[slot].pred;
-    const lindy_roi_t roi = { in->frame.pixels, in->frame.x, in->frame.y, in->frame.w, in->frame.h };
+    if (c->req[slot].cycle != fc || win >= c->req[slot].nwin || !c->req[slot].placed[win]) return NULL;
+    const lindy_roipred_t *pr = &c->req[slot].pred[win];
+    const lindy_roi_t roi = { in->frame[f].pixels, in->frame[f].x, in->frame[f].y, in->frame[f].w, in->frame[f].h };
     const double t0 = timer_now(m);
-    out->frame_fit_rc = lindy_edge_fit(m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &m->edge, fit); /* (1.88-1.92) */
-    out->stage_us[0] = (lindy_real_t)(timer_now(m) - t0);
-    if (out->frame_fit_rc != LINDY_OK) {
+    const int rc = lindy_edge_fit(m->cam, &roi, (const lindy_real_t(*)[3])pr->pred, &m->edge, fit); /* (1.88-1.92) */
+    out->stage_us[0] += (lindy_real_t)(timer_now(m) - t0);
+    out->frame_fit_rc = rc;
+    if (rc != LINDY_OK) {
         c->fit_errors++;
-        return;
+        return NULL;
     }
-    out->frame_fitted = 1;
-    out->frame_leg = pr->leg;
-    out->frame_sides = fit->side[0].found + fit->side[1].found;
-    out->frame_pred_err_px = lindy_roipred_error_px(m->cam, pr, fit);
+    const int sides = fit->side[0].found + fit->side[1].found;
+    const lindy_real_t err = lindy_roipred_error_px(m->cam, pr, fit);
+    if (out->frame_fitted == 0) out->frame_leg = pr->leg;
+    out->frame_fitted++;
+    out->frame_sides += sides;
+    out->frame_partial += sides == 1;
+    out->frame_lost += sides == 0;
+    if (err > out->frame_pred_err_px) out->frame_pred_err_px = err;
     c->frames++;
-    if (out->frame_sides == 0) c->losses++;
+    if (sides == 0) c->losses++;
     c->last_rod[pr->leg] = pr->rod;
     c->visits[pr->leg]++;
+    return pr;
 }
 
 /* ES: the offset of the lines just fitted on rod `rod` of leg `leg`, exposed around t_us, from
@@ -138,38 +148,53 @@ static void edges_seen(const lindy_cycle_model_t *m, lindy_cycle_t *c, int leg, 
     memcpy(c->edge_seen[leg].off, off, sizeof off);
 }
 
-/* Stage 2: start from the encoders, then one update per frame (with the encoder rows when
- * fused). The update takes the state from its last instant (the previous frame's exposure
- * mid-time) to this frame's; over that interval the drives applied the torque of two cycles
- * back, so that command's acceleration is the prior (pose_acc_acting). */
-void lindy_cycle_observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
-                         int frame_slot, const lindy_edge_result_t *fit, lindy_cycle_out_t *out)
+/* Stages 1 and 2: fit and push every frame, then one update (with the encoder rows when fused).
+ * The update takes the state from its last instant (the previous frames' exposure mid-time) to
+ * this cycle's; over that interval the drives applied the torque of two cycles back, so that
+ * command's acceleration is the prior (pose_acc_acting). The fit lives in the scratch the update
+ * reuses, and each fit is dead once pushed: ES keeps the lines it needs first. */
+void lindy_cycle_vision(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                        const lindy_real_t q[LINDY_NQ_MAX], lindy_cycle_out_t *out)
 {
+    out->frame_pred_err_px = -1;
     if (!c->started) {
         if (!in->all_seen) return;
         if (lindy_obs_start(&c->obs, in->t_us, q, NULL, c->start_pose) == LINDY_OK) c->started = 1;
         return;
     }
-    if (out->frame_fitted) {
-        const lindy_roipred_t *pr = &c->req[frame_slot].pred;
-        const int64_t t_mid = (in->frame.exposure_start_us + in->frame.exposure_end_us) / 2;
-        /* the fit lives in the scratch the update reuses: ES keeps its lines first */
-        const int es_lines = m->ctc.space == LINDY_CTC_ES && m->es_edges == LINDY_CYCLE_ES_MEASURED &&
-                             fit->side[0].found && fit->side[1].found;
+    lindy_edge_result_t *fit = &c->scratch.stage.fit;
+    struct {
+        int leg, rod;
+        int64_t t_mid;
         lindy_real_t lines[2][3];
-        for (int s = 0; s < 2; s++) memcpy(lines[s], fit->side[s].n, sizeof lines[s]);
-        if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) {
-            /* Encoder rows only from the TPDOs of this SYNC: a held position is the last
-             * period's. Nor in the cycle after a miss: a TPDO1 that missed its SYNC comes in the
-             * next cycle, so the one sample that cycle gets may be the old one, and a position
-             * 2 ms old taken as fresh pulls the estimate by millimetres at 2 m/s. */
-            const int fuse = m->obs.fusion && in->stale_mask == 0 && c->stale_prev == 0;
-            const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
-            const double t0 = timer_now(m);
-            out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
-            out->stage_us[1] = (lindy_real_t)(timer_now(m) - t0);
-            if (es_lines && out->obs_rc == LINDY_OK) edges_seen(m, c, pr->leg, pr->rod, t_mid, (const lindy_real_t(*)[3])lines);
+    } es[LINDY_CYCLE_WINDOWS];
+    int nes = 0, pushed = 0;
+    for (int f = 0; f < LINDY_CYCLE_WINDOWS; f++) {
+        const lindy_roipred_t *pr = fit_frame(m, c, in, f, out, fit);
+        if (!pr) continue;
+        const int64_t t_mid = (in->frame[f].exposure_start_us + in->frame[f].exposure_end_us) / 2;
+        if (m->ctc.space == LINDY_CTC_ES && m->es_edges == LINDY_CYCLE_ES_MEASURED && fit->side[0].found &&
+            fit->side[1].found) {
+            es[nes].leg = pr->leg;
+            es[nes].rod = pr->rod;
+            es[nes].t_mid = t_mid;
+            for (int s = 0; s < 2; s++) memcpy(es[nes].lines[s], fit->side[s].n, sizeof es[nes].lines[s]);
+            nes++;
         }
+        if (lindy_obs_push(&c->obs, pr->leg, pr->rod, t_mid, fit) == LINDY_OK) pushed++;
+    }
+    if (pushed) {
+        /* Encoder rows only from the TPDOs of this SYNC: a held position is the last
+         * period's. Nor in the cycle after a miss: a TPDO1 that missed its SYNC comes in the
+         * next cycle, so the one sample that cycle gets may be the old one, and a position
+         * 2 ms old taken as fresh pulls the estimate by millimetres at 2 m/s. */
+        const int fuse = m->obs.fusion && in->stale_mask == 0 && c->stale_prev == 0;
+        const lindy_obs_input_t oi = { fuse ? q : NULL, in->t_us, c->pose_acc_acting };
+        const double t0 = timer_now(m);
+        out->obs_rc = lindy_obs_update(&c->obs, &oi); /* (3.13-3.32) */
+        out->stage_us[1] = (lindy_real_t)(timer_now(m) - t0);
+        for (int i = 0; i < nes && out->obs_rc == LINDY_OK; i++)
+            edges_seen(m, c, es[i].leg, es[i].rod, es[i].t_mid, (const lindy_real_t(*)[3])es[i].lines);
     }
     if (c->sm.degraded) {
         /* encoder-only: the state is the FKM of the encoders, from the last estimate */
@@ -315,39 +340,44 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
     return lindy_sm_step(&c->sm, &si);
 }
 
-/* Stage 7: the window of the leg two cycles ahead, exposed from that period's start (3.48-3.49). */
+/* Stage 7: the windows of cycle k + 2, exposed from that period's start (3.48-3.49): the leg
+ * whose turn it is (sequential), or every leg (simultaneous). */
 void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
 {
     const int slot = (int)((c->k + 2) % LINDY_CYCLE_REQ_RING);
     c->req[slot].cycle = -1;
-    c->req[slot].placed = 0;
+    c->req[slot].nwin = 0;
     if (!c->started) return;
     const int64_t t_exp = in->t_us + 2 * m->period_us;
     lindy_real_t xp[4], xdp[4];
     lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
-    const int leg = (int)((c->k + 2) % LINDY_CYCLE_LEGS);
-    int rod;
-    lindy_real_t frac;
-    lindy_roipred_schedule(&m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
-    lindy_roipred_t *pr = &out->roi;
-    const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
-    out->roi_request = 1;
-    out->roi_start_us = t_exp;
-    out->roi_placed = rc == LINDY_OK;
-    if (!out->roi_placed) {
-        /* No window is inside the sensor and free: the request still goes out (a window at the
-         * sensor's centre, not fitted), so that the camera sees one request per cycle. */
-        c->unplaced++;
-        memset(pr, 0, sizeof *pr);
-        pr->leg = -1;
-        pr->w = m->roi.roi_w;
-        pr->h = m->roi.roi_h;
-        pr->x = (m->cam->p.width_px - pr->w) / 2;
-        pr->y = (m->cam->p.height_px - pr->h) / 2;
+    const int nwin = m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1;
+    for (int w = 0; w < nwin; w++) {
+        const int leg = nwin > 1 ? w : (int)((c->k + 2) % LINDY_CYCLE_LEGS);
+        int rod;
+        lindy_real_t frac;
+        lindy_roipred_schedule(&m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
+        lindy_roipred_t *pr = &out->roi[w];
+        const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
+        out->roi_placed[w] = rc == LINDY_OK;
+        if (!out->roi_placed[w]) {
+            /* No window is inside the sensor and free: the request still goes out (a window at the
+             * sensor's centre, not fitted), so that the camera sees the same requests every cycle. */
+            c->unplaced++;
+            memset(pr, 0, sizeof *pr);
+            pr->leg = -1;
+            pr->w = m->roi.roi_w;
+            pr->h = m->roi.roi_h;
+            pr->x = (m->cam->p.width_px - pr->w) / 2;
+            pr->y = (m->cam->p.height_px - pr->h) / 2;
+        }
+        c->req[slot].placed[w] = out->roi_placed[w];
+        c->req[slot].pred[w] = *pr;
     }
+    out->roi_request = nwin;
+    out->roi_start_us = t_exp;
     c->req[slot].cycle = c->k + 2;
-    c->req[slot].placed = out->roi_placed;
-    c->req[slot].pred = *pr;
+    c->req[slot].nwin = nwin;
 }
 
 /* The run plan after the supervisor's step: settle, run, hold. */
@@ -392,13 +422,11 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     memcpy(out->q, in->q, sizeof out->q);
     for (int i = 0; i < LINDY_NQ_MAX && c->have_q_prev >= 2; i++)
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
-    /* 1. edge fit, into the scratch: its result is dead once the observer has pushed it, before
-     * the update reuses the space (a 2.6 KB result on the stack was half the firmware's stack) */
-    lindy_edge_result_t *fit = &c->scratch.stage.fit;
-    lindy_cycle_edge_fit(m, c, in, out, fit);
+    /* 1. edge fit and 2. observer; each fit goes into the scratch, dead once the observer has
+     * pushed it, before the update reuses the space (a 2.6 KB result on the stack was half the
+     * firmware's stack) */
+    lindy_cycle_vision(m, c, in, out->q, out);
     const int camera_ok = out->frame_fitted && out->frame_sides > 0;
-    /* 2. observer */
-    lindy_cycle_observe(m, c, in, out->q, (int)(in->frame.cycle % LINDY_CYCLE_REQ_RING), fit, out);
     c->stale_prev = in->stale_mask;
     /* 3. reference: the torque of this cycle acts over the next period, after the drive's lag,
      * so the law takes the state and the reference at t + lead */

@@ -80,6 +80,8 @@
 #include "vision/roi_predict.h"
 
 #define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
+/** Windows of one exposure at most: one per leg (simultaneous acquisition). */
+#define LINDY_CYCLE_WINDOWS LINDY_CYCLE_LEGS
 /** ES: a leg's measured edges stand in the law for at most this many cycles after their frame
  *  (two visits of the leg: one ROI may miss, as an occluded or lost one does). */
 #define LINDY_CYCLE_EDGE_AGE_MAX (2 * LINDY_CYCLE_LEGS)
@@ -97,6 +99,12 @@
 /** Cycles of ROI predictions kept for their frames, >= 2: a frame is fitted up to RING - 2 cycles late. */
 #define LINDY_CYCLE_REQ_RING 4
 #endif
+
+/** How the camera is read (above): one window a cycle, or one per leg in one exposure. */
+typedef enum {
+    LINDY_CYCLE_SEQUENTIAL = 0,   /**< one leg a cycle, round-robin (thesis 3.2.1) */
+    LINDY_CYCLE_SIMULTANEOUS = 1  /**< every leg in every cycle, one exposure (3.3.4.1, 6.2) */
+} lindy_cycle_acquisition_t;
 
 /** ES: where the law's current edges come from (above). */
 typedef enum {
@@ -117,6 +125,8 @@ typedef struct {
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
+    lindy_cycle_acquisition_t acquisition; /**< (SEQUENTIAL); SIMULTANEOUS needs obs.rois_per_update =
+                                          LINDY_CYCLE_WINDOWS, SEQUENTIAL 1 */
     int ee_window;                   /**< EE: samples in the velocity filter, 2 .. LINDY_EE_RATE_MAX;
                                           0: LINDY_CYCLE_EE_WINDOW */
     lindy_sm_opts_t sm;
@@ -147,10 +157,11 @@ typedef struct {
     struct {
         int present;                       /**< 1: a frame accepted by the camera driver */
         long cycle;                        /**< the cycle whose request it answers */
+        int window;                        /**< which of that request's windows, 0 .. its count - 1 */
         const uint8_t *pixels;             /**< w x h, row stride w */
         int x, y, w, h;
         int64_t exposure_start_us, exposure_end_us;
-    } frame;
+    } frame[LINDY_CYCLE_WINDOWS];          /**< this cycle's frames, present ones first */
     int ee_valid;                          /**< space EE: an end-effector sensor sample (a pose, no velocity) */
     int64_t ee_t_us;                       /**< its instant, at or before t_us */
     lindy_real_t ee_pose[4];
@@ -171,16 +182,21 @@ typedef struct {
     int law_rc, obs_rc;                    /**< LINDY_OK or the stage's error (counted by the caller) */
     lindy_ctc_meas_t meas;                 /**< the state the law took (at t + lead) */
     lindy_real_t q[LINDY_NQ_MAX];        /**< the encoders used (a stale one carried forward) */
-    /* the ROI request for cycle k + 2 */
-    int roi_request;                       /**< 1: send one (placed, or a placeholder at the sensor's centre) */
-    int roi_placed;                        /**< 1: a window on a rod; 0: the placeholder (its frame is not fitted) */
-    lindy_roipred_t roi;
+    /* the ROI request for cycle k + 2: roi_request windows of one exposure */
+    int roi_request;                       /**< windows to send (each placed, or a placeholder at the
+                                                sensor's centre): 1 sequential, LINDY_CYCLE_WINDOWS
+                                                simultaneous, 0 before the observer starts */
+    int roi_placed[LINDY_CYCLE_WINDOWS];   /**< 1: a window on a rod; 0: the placeholder (its frame is not fitted) */
+    lindy_roipred_t roi[LINDY_CYCLE_WINDOWS];
     int64_t roi_start_us;                  /**< exposure start asked for */
-    /* this cycle's frame */
-    int frame_fitted;                      /**< 1: a frame was fitted this cycle */
-    int frame_fit_rc;                      /**< the fit's return code */
-    int frame_leg, frame_sides;
-    lindy_real_t frame_pred_err_px;        /**< -1 without a contour */
+    /* this cycle's frames */
+    int frame_fitted;                      /**< frames fitted this cycle */
+    int frame_fit_rc;                      /**< the last fit's return code */
+    int frame_leg;                         /**< the leg of the first fitted frame */
+    int frame_sides;                       /**< sides found over the fitted frames */
+    int frame_partial;                     /**< fitted frames with one side only */
+    int frame_lost;                        /**< ... with no side (the contour lost) */
+    lindy_real_t frame_pred_err_px;        /**< the largest prediction error of the fitted frames, -1 without a contour */
     lindy_real_t stage_us[3];              /**< edge fit, observer, law (0 without a timer) */
 } lindy_cycle_out_t;
 
@@ -206,10 +222,11 @@ typedef struct {
     lindy_ee_rate_t ee;                    /**< EE: the sensor's samples and their velocity */
     long ee_k;                             /**< EE: the cycle that took the newest sample */
     struct {
-        long cycle;                        /**< the cycle the ROI is for, -1 none */
-        int placed;
-        lindy_roipred_t pred;
-    } req[LINDY_CYCLE_REQ_RING];           /**< the prediction of the ROI of cycle c at c % ring */
+        long cycle;                        /**< the cycle the ROIs are for, -1 none */
+        int nwin;
+        int placed[LINDY_CYCLE_WINDOWS];
+        lindy_roipred_t pred[LINDY_CYCLE_WINDOWS];
+    } req[LINDY_CYCLE_REQ_RING];           /**< the predictions of the ROIs of cycle c at c % ring */
     struct {
         long cycle;                        /**< the cycle that fitted the leg's last ROI with both sides, -1 none */
         int rod;
@@ -240,16 +257,13 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
  * (tools/lindy_replay.c) on a recorded run, with the state the rest of the cycle leaves in c
  * (sm.degraded, pose_acc_acting, pose_acc, stale_prev) set from the record. */
 
-/** Stage 1: the frame's contours against the prediction its request was made with (1.88-1.92). */
-void lindy_cycle_edge_fit(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out,
-                          lindy_edge_result_t *fit);
+/** Stages 1 and 2: each frame's contours against the prediction its request was made with
+ *  (1.88-1.92), pushed to the observer; the observer started from the encoders, then one update
+ *  on this cycle's frames (3.13-3.32), the prior the command that acted. */
+void lindy_cycle_vision(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                        const lindy_real_t q[LINDY_NQ_MAX], lindy_cycle_out_t *out);
 
-/** Stage 2: the observer started from the encoders, then one update per fitted frame (3.13-3.32),
- *  the prior the command that acted; frame_slot is the frame's request's slot in c->req. */
-void lindy_cycle_observe(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
-                         int frame_slot, const lindy_edge_result_t *fit, lindy_cycle_out_t *out);
-
-/** Stage 7: the window of the leg two cycles ahead (3.48-3.49), its prediction kept in c->req. */
+/** Stage 7: the windows of cycle k + 2 (3.48-3.49), their predictions kept in c->req. */
 void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
 
 /** The reference for action act at t_us (the telemetry's, at the cycle instant). */

@@ -20,6 +20,7 @@ _Static_assert(LINDY_OBS_MAX_STATES <= LINDY_LA_MAX_COLS, "observer states excee
 void lindy_obs_defaults(lindy_obs_opts_t *o)
 {
     o->window = 4;
+    o->rois_per_update = 1;
     o->evolution = LINDY_OBS_CONST_ACCEL;
     o->velocity = LINDY_OBS_VEL_FILTER;
     o->damping = LINDY_R(1e-3);
@@ -44,6 +45,7 @@ static int finite_pos(lindy_real_t v) { return isfinite(v) && v > 0; }
 int lindy_obs_check_opts(const lindy_obs_opts_t *o)
 {
     if (!o || o->window < 1 || o->window > LINDY_OBS_MAX_WINDOW) return LINDY_ERR_ARG;
+    if (o->rois_per_update < 1 || o->rois_per_update > o->window) return LINDY_ERR_ARG;
     if (o->evolution != LINDY_OBS_CONST_VEL && o->evolution != LINDY_OBS_CONST_ACCEL) return LINDY_ERR_ARG;
     if (o->velocity != LINDY_OBS_VEL_FILTER && o->velocity != LINDY_OBS_VEL_THESIS) return LINDY_ERR_ARG;
     if (!isfinite(o->damping) || o->damping < 0 || !finite_pos(o->period_s)) return LINDY_ERR_ARG;
@@ -248,8 +250,10 @@ static void coefficients(const lindy_obs_t *ob, const system_t *sy, int64_t t_us
 static int image_rows(lindy_obs_t *ob, system_t *sy, int64_t t_new, const lindy_real_t xdm[NP], const lindy_real_t a[NP])
 {
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
-    /* In the filter every ROI serves in K updates: weight 1/K keeps its information counted once. */
-    const lindy_real_t w = ob->o.velocity == LINDY_OBS_VEL_FILTER ? LINDY_SQRT(LINDY_R(1.0) / (lindy_real_t)k) : 1;
+    /* In the filter every ROI serves in K / rois_per_update updates: weight rois_per_update / K
+     * keeps its information counted once. */
+    const lindy_real_t w = ob->o.velocity == LINDY_OBS_VEL_FILTER
+                               ? LINDY_SQRT((lindy_real_t)ob->o.rois_per_update / (lindy_real_t)k) : 1;
     for (int i = 0; i < k; i++) {
         const lindy_obs_roi_t *h = &ob->hist[(ob->hist_next - 1 - i + 2 * LINDY_OBS_MAX_WINDOW) % LINDY_OBS_MAX_WINDOW];
         if (!h->nsides) continue;
@@ -468,7 +472,8 @@ int lindy_obs_update(lindy_obs_t *ob, const lindy_obs_input_t *in)
     system_t sy = { 0 };
     sy.ncol = thesis ? (ob->o.evolution == LINDY_OBS_CONST_VEL ? NP : 2 * NP) : ob->nstates;
     const int k = ob->hist_count < ob->o.window ? ob->hist_count : ob->o.window;
-    sy.tw = (lindy_real_t)k * ob->o.period_s;
+    /* the window's length in time: k ROIs, rois_per_update of them at each instant */
+    sy.tw = (lindy_real_t)((k + ob->o.rois_per_update - 1) / ob->o.rois_per_update) * ob->o.period_s;
     sy.wi = ob->cam->p.fx / ob->o.image_sigma_px;
     rc = image_rows(ob, &sy, t_new, xdm, a);
     if (rc != LINDY_OK) { ob->stats.solve_errors++; return rc; }

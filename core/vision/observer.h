@@ -33,8 +33,9 @@
  *            or white jerk noise); the past edges are evolved back from the
  *            prediction (3.18, 3.21); a ROI at tau = t_i - t sees
  *            dX + tau dXdot (+ tau^2/2 dXddot); and the correction solves
- *            (A^T A + P^-1) ds = A^T b by Cholesky. Each ROI serves in K
- *            updates, so its rows carry weight 1/K. The velocity is thus
+ *            (A^T A + P^-1) ds = A^T b by Cholesky. Each ROI serves in
+ *            K / rois_per_update updates, so its rows carry weight
+ *            rois_per_update / K. The velocity is thus
  *            integrated from the residuals instead of differentiated from
  *            pose steps.
  * The thesis variant solves [A; mu s I] u = [b; 0] by QR (3.31-3.32), with
@@ -71,6 +72,8 @@ typedef enum { LINDY_OBS_VEL_FILTER = 0, LINDY_OBS_VEL_THESIS = 1 } lindy_obs_ve
 
 typedef struct {
     int window;                       /**< K, 1 .. LINDY_OBS_MAX_WINDOW (4) */
+    int rois_per_update;              /**< ROIs pushed between two updates, 1 .. window: 1 sequential,
+                                           the windows of one exposure simultaneous (1) */
     lindy_obs_evolution_t evolution;  /**< (CONST_ACCEL) */
     lindy_obs_velocity_t velocity;    /**< (FILTER) */
     lindy_real_t damping;             /**< thesis variant: mu of (3.32), relative to the largest column norm, >= 0 (1e-3) */

@@ -33,8 +33,8 @@
 #include "lindy_roi_frame_t.h"
 #include "lindy_roi_request_t.h"
 
-#define LINDY_ROICAM_MAX_PENDING 8  /**< requests in flight */
-#define LINDY_ROICAM_FRAME_SLOTS 8  /**< frames kept, oldest overwritten */
+#define LINDY_ROICAM_MAX_PENDING 16 /**< requests in flight: a cycle's windows (up to 4) over 2-3 cycles */
+#define LINDY_ROICAM_FRAME_SLOTS 16 /**< frames kept, oldest overwritten */
 #define LINDY_ROICAM_ANSWERED 32    /**< answered seqs remembered, to tell duplicates from stale frames */
 #define LINDY_ROICAM_MAX_SIDE 128
 #define LINDY_ROICAM_MAX_EXPOSURE_US 20000

@@ -22,20 +22,29 @@ lindy_roicam_status_t lindy_roilink_deliver(lindy_roilink_t *l, const lindy_roi_
      * driver issued, never a sender's invention */
     if ((st == LINDY_ROICAM_ACCEPTED || st == LINDY_ROICAM_CAMERA_ERROR) && f->seq > l->answered_seq)
         l->answered_seq = f->seq;
-    if (st == LINDY_ROICAM_ACCEPTED && out) l->frame = out;
+    if (st == LINDY_ROICAM_ACCEPTED && out) {
+        /* a full queue drops its oldest: the driver reuses that one's slot for the next frame */
+        if (l->nqueue == LINDY_ROILINK_QUEUE) {
+            memmove(l->queue, l->queue + 1, (LINDY_ROILINK_QUEUE - 1) * sizeof l->queue[0]);
+            l->nqueue--;
+        }
+        l->queue[l->nqueue++] = out;
+    }
     return st;
 }
 
-const lindy_roicam_frame_t *lindy_roilink_take(lindy_roilink_t *l)
+int lindy_roilink_take(lindy_roilink_t *l, const lindy_roicam_frame_t **out, int cap)
 {
-    const lindy_roicam_frame_t *f = l->frame;
-    l->frame = NULL;
-    return f;
+    const int skip = l->nqueue > cap ? l->nqueue - cap : 0;
+    const int n = l->nqueue - skip;
+    for (int i = 0; i < n; i++) out[i] = l->queue[skip + i];
+    l->nqueue = 0;
+    return n;
 }
 
 static int arrived(const lindy_roilink_t *l, int64_t until_seq)
 {
-    return until_seq > 0 ? l->answered_seq >= until_seq : l->frame != NULL;
+    return until_seq > 0 ? l->answered_seq >= until_seq : l->nqueue > 0;
 }
 
 //---------------------------------------------------------------- LCM

@@ -8,7 +8,7 @@
  *           on the next wait (tests, cameras in the same process).
  * The protocol is the driver's (roi_camera.h): the link hands every received
  * frame to lindy_roicam_accept() at once, which checks it, copies an accepted
- * one into a frame slot, and the link flags it (`frame`). Nothing of a frame
+ * one into a frame slot, and the link queues it (`queue`). Nothing of a frame
  * is used before the driver's verdict: a frame it refuses (a forged seq, a
  * random payload) changes nothing but the driver's counters, so it can
  * neither end a wait nor hide the frames that follow. Nothing else runs in
@@ -36,7 +36,10 @@ typedef struct {
     int (*wait)(lindy_roilink_t *l, int64_t timeout_us, int64_t until_seq);
 } lindy_roilink_ops_t;
 
-#define LINDY_ROILINK_MEM_FRAMES 4 /**< frames a memory link holds until its next wait */
+#define LINDY_ROILINK_MEM_FRAMES 8 /**< frames a memory link holds until its next wait */
+/** Accepted frames a link holds until taken: a cycle's windows and a late one, within the
+ *  driver's slots (a queued frame must not be overwritten before it is taken). */
+#define LINDY_ROILINK_QUEUE LINDY_ROICAM_FRAME_SLOTS
 #define LINDY_ROILINK_MEM_REQUESTS 8
 
 /** The memory backend's queues. */
@@ -54,7 +57,8 @@ struct lindy_roilink {
     int64_t now_us;                      /**< the time the driver is given for received frames */
     int64_t answered_seq;                /**< seq of the newest request answered (an accepted image, or
                                               the camera's error frame for it); refused frames never move it */
-    const lindy_roicam_frame_t *frame;   /**< the newest accepted frame not yet taken, NULL none */
+    const lindy_roicam_frame_t *queue[LINDY_ROILINK_QUEUE]; /**< accepted frames not yet taken, oldest first */
+    int nqueue;
     lindy_lcm_link_t *lcm;               /**< lcm backend */
     lindy_lcm_sub_t sub;
     lindy_roi_frame_t rx;                /**< its receive buffer */
@@ -74,7 +78,8 @@ int lindy_roilink_mem_push(lindy_roilink_mem_t *mem, const lindy_roi_frame_t *f)
 /** The receive path both backends share: the driver's verdict on f, and the flag when accepted. */
 lindy_roicam_status_t lindy_roilink_deliver(lindy_roilink_t *l, const lindy_roi_frame_t *f);
 
-/** Takes the flagged frame (NULL none) and clears the flag. */
-const lindy_roicam_frame_t *lindy_roilink_take(lindy_roilink_t *l);
+/** Takes the queued frames, oldest first, into out[0..cap) and empties the queue; returns how
+ *  many (those beyond cap, the oldest, are dropped). */
+int lindy_roilink_take(lindy_roilink_t *l, const lindy_roicam_frame_t **out, int cap);
 
 #endif /* LINDY_HAL_ROI_LINK_H */

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "conf/conf_text.h"
+#include "cycle/cycle.h"
 
 void lindy_conf_observer_defaults(lindy_conf_observer_t *o)
 {
@@ -62,7 +63,7 @@ static const num_key_t g_num[] = {
 
 static void set_num(lindy_conf_observer_t *o, const char *key, double d)
 {
-    if (!strcmp(key, "window")) o->obs.window = (int)d;
+    if (!strcmp(key, "window")) { o->obs.window = (int)d; o->window_set = 1; }
     else if (!strcmp(key, "damping")) o->obs.damping = (lindy_real_t)d;
     else if (!strcmp(key, "gain")) o->obs.gain = (lindy_real_t)d;
     else if (!strcmp(key, "image_sigma_px")) o->obs.image_sigma_px = (lindy_real_t)d;
@@ -105,6 +106,18 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
         o->obs.exposure_time = ch;
         return 0;
     }
+    if (!strcmp(key, "acquisition")) {
+        if (parse_choice(v, "sequential", "simultaneous", &ch))
+            return lindy_cfg_fail(err, errsz, "[observer] acquisition = '%s': expected sequential or simultaneous", v);
+        o->simultaneous = ch;
+        /* one update per exposure, on its windows; the window of ROIs then spans two exposures
+         * (README, "Simultaneous acquisition") unless given */
+        o->obs.rois_per_update = ch ? LINDY_CYCLE_WINDOWS : 1;
+        lindy_obs_opts_t d;
+        lindy_obs_defaults(&d);
+        if (!o->window_set) o->obs.window = ch ? 2 * LINDY_CYCLE_WINDOWS : d.window;
+        return 0;
+    }
     if (!strcmp(key, "roi_schedule")) {
         if (parse_choice(v, "fixed", "alternate", &ch))
             return lindy_cfg_fail(err, errsz, "[observer] roi_schedule = '%s': expected alternate or fixed", v);
@@ -127,7 +140,7 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
         return 0;
     }
     return lindy_cfg_fail(err, errsz,
-                          "[observer] %s: unknown key (known: window, evolution, fusion, damping, gain, velocity, timestamps, "
+                          "[observer] %s: unknown key (known: acquisition, window, evolution, fusion, damping, gain, velocity, timestamps, "
                           "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
                           "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
                           key);

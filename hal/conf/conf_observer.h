@@ -44,6 +44,8 @@ typedef struct {
     lindy_roipred_opts_t roi;
     int exposure_us;
     int encoder_sigma_set;   /**< encoder_sigma_rad given: else the parameter set's quantisation */
+    int simultaneous;        /**< acquisition = simultaneous: every leg's window in one exposure */
+    int window_set;          /**< window given: else 4 sequential, 8 (two exposures) simultaneous */
 } lindy_conf_observer_t;
 
 /** The documented defaults. */

@@ -103,14 +103,14 @@ static void inputs(long k, int enabled, int with_frame, lindy_cycle_in_t *in)
     const int slot = (int)(k % LINDY_CYCLE_REQ_RING);
     if (with_frame && g_req[slot].valid && g_req[slot].placed) {
         render(&g_req[slot].roi);
-        in->frame.present = 1;
-        in->frame.cycle = k;
-        in->frame.pixels = g_pix;
-        in->frame.x = g_req[slot].roi.x;
-        in->frame.y = g_req[slot].roi.y;
-        in->frame.w = in->frame.h = ROI;
-        in->frame.exposure_start_us = in->t_us;
-        in->frame.exposure_end_us = in->t_us + 500;
+        in->frame[0].present = 1;
+        in->frame[0].cycle = k;
+        in->frame[0].pixels = g_pix;
+        in->frame[0].x = g_req[slot].roi.x;
+        in->frame[0].y = g_req[slot].roi.y;
+        in->frame[0].w = in->frame[0].h = ROI;
+        in->frame[0].exposure_start_us = in->t_us;
+        in->frame[0].exposure_end_us = in->t_us + 500;
     }
     g_req[slot].valid = 0;
 }
@@ -133,8 +133,8 @@ static void step(lindy_cycle_in_t *in, lindy_cycle_out_t *o)
     if (o->roi_request) {
         const int slot = (int)((k + 2) % LINDY_CYCLE_REQ_RING);
         g_req[slot].valid = 1;
-        g_req[slot].placed = o->roi_placed;
-        g_req[slot].roi = o->roi;
+        g_req[slot].placed = o->roi_placed[0];
+        g_req[slot].roi = o->roi[0];
     }
 }
 
@@ -259,7 +259,7 @@ static void test_missing_frames_degrade_and_recover(void **state)
     assert_false(g_cy.sm.degraded);
     /* a frame of a cycle whose prediction the ring no longer holds is not fitted */
     inputs(g_cy.k, 1, 1, &in);
-    in.frame.cycle = g_cy.k - LINDY_CYCLE_REQ_RING;
+    in.frame[0].cycle = g_cy.k - LINDY_CYCLE_REQ_RING;
     step(&in, &o);
     assert_false(o.frame_fitted);
     for (int n = 0; n < 10; n++) {
@@ -390,11 +390,11 @@ static void test_es_takes_the_measured_edges(void **state)
             rods_seen |= 1 << roi.rod;
             /* the frame's lines, fitted again, against the virtual edges plus the kept offset */
             lindy_edge_result_t fit;
-            const lindy_roi_t win = { g_pix, in.frame.x, in.frame.y, ROI, ROI };
+            const lindy_roi_t win = { g_pix, in.frame[0].x, in.frame[0].y, ROI, ROI };
             assert_int_equal(lindy_edge_fit(&g_cam, &win, (const lindy_real_t(*)[3])roi.pred, &g_cm.edge, &fit), LINDY_OK);
             lindy_real_t x[4], xd[4];
             const lindy_real_t zero[4] = { 0, 0, 0, 0 };
-            lindy_obs_predict(&g_cy.obs, (in.frame.exposure_start_us + in.frame.exposure_end_us) / 2, zero, x, xd);
+            lindy_obs_predict(&g_cy.obs, (in.frame[0].exposure_start_us + in.frame[0].exposure_end_us) / 2, zero, x, xd);
             assert_int_equal(lindy_kin_state(&g_m, x, zero, zero, &g_kin), LINDY_OK);
             lindy_edge_kin_t ek;
             assert_int_equal(lindy_rod_edges(&g_m, &g_cam, &g_kin, roi.leg, roi.rod, &ek), LINDY_OK);

@@ -50,6 +50,14 @@ static void answer(const lindy_roi_request_t *rq, uint8_t value)
     assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), 0);
 }
 
+/* The newest of the queued frames, the queue emptied; NULL when none was queued. */
+static const lindy_roicam_frame_t *take_newest(void)
+{
+    const lindy_roicam_frame_t *q[LINDY_ROILINK_QUEUE];
+    const int n = lindy_roilink_take(&g_link, q, LINDY_ROILINK_QUEUE);
+    return n ? q[n - 1] : NULL;
+}
+
 static void test_frame_carries_its_tag(void **state)
 {
     (void)state;
@@ -62,12 +70,12 @@ static void test_frame_carries_its_tag(void **state)
     int rc;
     LINDY_ASSERT_NO_ALLOC(rc = g_link.ops->wait(&g_link, 1000, r8->seq));
     assert_int_equal(rc, 0);
-    const lindy_roicam_frame_t *f = lindy_roilink_take(&g_link);
+    const lindy_roicam_frame_t *f = take_newest();
     assert_non_null(f);
     assert_int_equal(f->tag, 8);
     assert_int_equal(f->x, 500);
     assert_int_equal(f->pixels[47 * 48 + 47], 200);
-    assert_null(lindy_roilink_take(&g_link)); /* taken once */
+    assert_null(take_newest()); /* taken once */
     assert_true(lindy_roicam_pending_seq(&g_drv, 8) == 0);
     assert_true(lindy_roicam_pending_seq(&g_drv, 7) == seq7);
     assert_true(g_link.answered_seq == r8->seq);
@@ -82,14 +90,14 @@ static void test_refused_frames_never_flagged(void **state)
     answer(r, 2);
     g_mem.frame[1].seq = 999; /* never issued */
     assert_int_equal(g_link.ops->wait(&g_link, 1000, 0), 0);
-    assert_null(lindy_roilink_take(&g_link));
+    assert_null(take_newest());
     assert_int_equal(g_drv.stats.malformed + g_drv.stats.mismatch, 1);
     assert_int_equal(g_drv.stats.unknown, 1);
     /* the right frame still answers it; a copy of it afterwards is a duplicate */
     answer(r, 3);
     answer(r, 4);
     assert_int_equal(g_link.ops->wait(&g_link, 1000, 0), 0);
-    const lindy_roicam_frame_t *f = lindy_roilink_take(&g_link);
+    const lindy_roicam_frame_t *f = take_newest();
     assert_non_null(f);
     assert_int_equal(f->tag, 3);
     assert_int_equal(f->pixels[0], 3);
@@ -111,13 +119,13 @@ static void test_forged_frames_change_nothing(void **state)
     assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), 0);
     assert_int_equal(g_link.ops->wait(&g_link, 1000, r->seq), 0);
     assert_true(g_link.answered_seq == 0);
-    assert_null(lindy_roilink_take(&g_link));
+    assert_null(take_newest());
     assert_int_equal(lindy_roicam_refused(&g_drv.stats), 3);
     /* the genuine frame still answers its request, and ends the wait for it */
     answer(r, 3);
     assert_int_equal(g_link.ops->wait(&g_link, 1000, r->seq), 0);
     assert_true(g_link.answered_seq == r->seq);
-    const lindy_roicam_frame_t *f = lindy_roilink_take(&g_link);
+    const lindy_roicam_frame_t *f = take_newest();
     assert_non_null(f);
     assert_int_equal(f->tag, 5);
 }
@@ -129,9 +137,19 @@ static void test_newest_frame_taken_and_queue_bounded(void **state)
     answer(a, 1);
     answer(b, 2);
     assert_int_equal(g_link.ops->wait(&g_link, 1000, 0), 0);
-    const lindy_roicam_frame_t *f = lindy_roilink_take(&g_link);
-    assert_non_null(f);
-    assert_int_equal(f->tag, 21);
+    /* both queued, oldest first; a take of one keeps the newest */
+    const lindy_roicam_frame_t *q[LINDY_ROILINK_QUEUE];
+    assert_int_equal(lindy_roilink_take(&g_link, q, LINDY_ROILINK_QUEUE), 2);
+    assert_int_equal(q[0]->tag, 20);
+    assert_int_equal(q[1]->tag, 21);
+    assert_int_equal(lindy_roilink_take(&g_link, q, LINDY_ROILINK_QUEUE), 0);
+    const lindy_roi_request_t *c = request(22, 10), *d = request(23, 60);
+    answer(c, 1);
+    answer(d, 2);
+    assert_int_equal(g_link.ops->wait(&g_link, 1000, 0), 0);
+    assert_int_equal(lindy_roilink_take(&g_link, q, 1), 1);
+    const lindy_roicam_frame_t *f = q[0];
+    assert_int_equal(f->tag, 23);
     for (int i = 0; i < LINDY_ROILINK_MEM_FRAMES; i++) assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), 0);
     assert_int_equal(lindy_roilink_mem_push(&g_mem, &g_f), -1);
     assert_int_equal(lindy_roilink_mem_push(NULL, &g_f), -1);

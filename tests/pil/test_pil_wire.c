@@ -63,14 +63,14 @@ static void step_example(pil_wire_step_t *s)
     in->drive_node = 3;
     in->sync_gap_us = in->setpoint_age_us = LINDY_PERIOD_US;
     for (size_t i = 0; i < sizeof g_pix; i++) g_pix[i] = (uint8_t)(i * 37 + 11);
-    in->frame.present = 1;
-    in->frame.cycle = 61;
-    in->frame.pixels = g_pix;
-    in->frame.x = 500;
-    in->frame.y = 300;
-    in->frame.w = in->frame.h = 48;
-    in->frame.exposure_start_us = 120000;
-    in->frame.exposure_end_us = 120500;
+    in->frame[0].present = 1;
+    in->frame[0].cycle = 61;
+    in->frame[0].pixels = g_pix;
+    in->frame[0].x = 500;
+    in->frame[0].y = 300;
+    in->frame[0].w = in->frame[0].h = 48;
+    in->frame[0].exposure_start_us = 120000;
+    in->frame[0].exposure_end_us = 120500;
     in->ee_valid = 1;
     in->ee_pose[3] = (lindy_real_t)0.25;
     in->nan_mask = 8;
@@ -91,12 +91,12 @@ static void out_example(pil_wire_out_t *o)
     c->obs_rc = LINDY_ERR_SINGULAR;
     c->meas.have_edges = 1;
     for (int i = 0; i < LINDY_CTC_NN; i++) c->meas.edges[i] = (lindy_real_t)(1.0 / (i + 1));
-    c->roi_request = c->roi_placed = 1;
-    c->roi.leg = 3;
-    c->roi.rod = 1;
-    c->roi.x = 700;
-    c->roi.w = c->roi.h = 48;
-    c->roi.pred[1][2] = (lindy_real_t)-412.5;
+    c->roi_request = c->roi_placed[0] = 1;
+    c->roi[0].leg = 3;
+    c->roi[0].rod = 1;
+    c->roi[0].x = 700;
+    c->roi[0].w = c->roi.h = 48;
+    c->roi[0].pred[1][2] = (lindy_real_t)-412.5;
     c->roi_start_us = 130000;
     c->frame_fitted = 1;
     c->frame_leg = 2;
@@ -168,19 +168,19 @@ static void test_roundtrips(void **state)
     static pil_wire_step_t s, sb;
     step_example(&s);
     roundtrip(walk_step, &s, &sb, PIL_MSG_STEP);
-    assert_true(sb.in.frame.pixels >= g_buf && sb.in.frame.pixels < g_buf + sizeof g_buf); /* in place */
-    assert_memory_equal(sb.in.frame.pixels, g_pix, sizeof g_pix);
-    assert_int_equal(sb.in.frame.cycle, 61);
+    assert_true(sb.in.frame[0].pixels >= g_buf && sb.in.frame[0].pixels < g_buf + sizeof g_buf); /* in place */
+    assert_memory_equal(sb.in.frame[0].pixels, g_pix, sizeof g_pix);
+    assert_int_equal(sb.in.frame[0].cycle, 61);
     assert_int_equal(sb.in.nan_mask, 8);
     static pil_wire_out_t o, ob;
     out_example(&o);
     roundtrip(walk_out, &o, &ob, PIL_MSG_OUT);
     assert_int_equal(ob.k, 1303);
     assert_int_equal(ob.out.obs_rc, LINDY_ERR_SINGULAR);
-    assert_true(ob.out.roi.pred[1][2] == (lindy_real_t)-412.5);
+    assert_true(ob.out.roi[0].pred[1][2] == (lindy_real_t)-412.5);
     /* a step without a frame carries no pixels */
-    s.in.frame.present = 0;
-    s.in.frame.w = s.in.frame.h = 0;
+    s.in.frame[0].present = 0;
+    s.in.frame[0].w = s.in.frame[0].h = 0;
     const size_t with = encode(g_buf2, walk_step, &s, PIL_MSG_STEP, 1);
     step_example(&s);
     assert_int_equal(encode(g_buf, walk_step, &s, PIL_MSG_STEP, 1) - with, 48 * 48);
@@ -259,8 +259,8 @@ static void test_ranges(void **state)
     pil_rd_t r;
     step_example(&s);
     static uint8_t wide[(PIL_WIRE_MAX_SIDE + 1) * 48]; /* the encoder sends what it is given */
-    s.in.frame.pixels = wide;
-    s.in.frame.w = PIL_WIRE_MAX_SIDE + 1;
+    s.in.frame[0].pixels = wide;
+    s.in.frame[0].w = PIL_WIRE_MAX_SIDE + 1;
     uint32_t len = payload_len(encode(g_buf, walk_step, &s, PIL_MSG_STEP, 1));
     assert_int_equal(decode(g_buf, len, walk_step, &sb, &r), PIL_E_FIELD);
     assert_int_equal(r.bad_field, 5 + 1 + 12 + 6 + 2 + 1 + 1 + 2 + 1); /* events .. frame.x, y, then w */

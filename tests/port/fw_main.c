@@ -40,10 +40,10 @@ int main(void)
         in.drives_enabled = g_drive_status;
         in.drives_off = !g_drive_status;
         in.sync_gap_us = in.setpoint_age_us = o.period_us;
-        in.frame.present = 1;
-        in.frame.cycle = g_frame_cycle;
-        in.frame.pixels = g_roi_pixels;
-        in.frame.w = in.frame.h = 48;
+        in.frame[0].present = 1;
+        in.frame[0].cycle = g_frame_cycle;
+        in.frame[0].pixels = g_roi_pixels;
+        in.frame[0].w = in.frame[0].h = 48;
         (void)lindy_cycle_step(&g_fw.cm, &g_fw.cy, &in, &out);
     }
     return 0;

@@ -128,12 +128,12 @@ static void put_cycle(FILE *f, const lindy_cycle_in_t *in, const double x[4], co
     put_vec(f, "x", x, 4);
     put_vec(f, "xd", xd, 4);
     put_vec(f, "xdd", xdd, 4);
-    if (!in->frame.present) {
+    if (!in->frame[0].present) {
         fprintf(f, ".frame = 0 },\n");
         return;
     }
     fprintf(f, "\n  .frame = 1, .placed = %d, .leg = %d, .rod = %d, .x0 = %d, .y0 = %d, .pred = {", rq->placed,
-            rq->roi.leg, rq->roi.rod, in->frame.x, in->frame.y);
+            rq->roi.leg, rq->roi.rod, in->frame[0].x, in->frame[0].y);
     for (int s = 0; s < 2; s++) {
         fprintf(f, "{");
         for (int i = 0; i < 3; i++) fprintf(f, "0x%016llxull,", (unsigned long long)bits(rq->roi.pred[s][i]));
@@ -180,15 +180,15 @@ static int gen_cycles(FILE *f, lindy_cam_renderer_t *r)
         if (rq->cycle == n) {
             /* the request of cycle n - 2 asked for the exposure to start at this SYNC */
             if (rq->start_us != in.t_us || render(&fw, r, rq, n, pix) != 0) return -1;
-            in.frame.present = 1;
-            in.frame.cycle = n;
-            in.frame.pixels = pix;
-            in.frame.x = rq->roi.x;
-            in.frame.y = rq->roi.y;
-            in.frame.w = rq->roi.w;
-            in.frame.h = rq->roi.h;
-            in.frame.exposure_start_us = in.t_us;
-            in.frame.exposure_end_us = in.t_us + o.exposure_us;
+            in.frame[0].present = 1;
+            in.frame[0].cycle = n;
+            in.frame[0].pixels = pix;
+            in.frame[0].x = rq->roi.x;
+            in.frame[0].y = rq->roi.y;
+            in.frame[0].w = rq->roi.w;
+            in.frame[0].h = rq->roi.h;
+            in.frame[0].exposure_start_us = in.t_us;
+            in.frame[0].exposure_end_us = in.t_us + o.exposure_us;
         }
         put_cycle(f, &in, x, xd, xdd, rq, pix);
         lindy_cycle_out_t out;
@@ -198,9 +198,9 @@ static int gen_cycles(FILE *f, lindy_cam_renderer_t *r)
         if (out.roi_request) {
             request_t *nr = &req[(n + 2) % LINDY_CYCLE_REQ_RING];
             nr->cycle = n + 2;
-            nr->placed = out.roi_placed;
+            nr->placed = out.roi_placed[0];
             nr->start_us = out.roi_start_us;
-            nr->roi = out.roi;
+            nr->roi = out.roi[0];
         }
         memcpy(tau_prev, out.tau, sizeof tau_prev);
     }

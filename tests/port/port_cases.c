@@ -184,14 +184,14 @@ static void cycle_input(const port_fw_t *fw, int n, lindy_cycle_in_t *in)
     in->drives_off = !c->enabled;
     in->sync_gap_us = in->setpoint_age_us = fw->cm.period_us;
     if (!c->frame) return;
-    in->frame.present = 1;
-    in->frame.cycle = n;
-    in->frame.pixels = c->pix;
-    in->frame.x = c->x0;
-    in->frame.y = c->y0;
-    in->frame.w = in->frame.h = PORT_ROI;
-    in->frame.exposure_start_us = c->t_us;
-    in->frame.exposure_end_us = c->t_us + fw->cm.exposure_us;
+    in->frame[0].present = 1;
+    in->frame[0].cycle = n;
+    in->frame[0].pixels = c->pix;
+    in->frame[0].x = c->x0;
+    in->frame[0].y = c->y0;
+    in->frame[0].w = in->frame[0].h = PORT_ROI;
+    in->frame[0].exposure_start_us = c->t_us;
+    in->frame[0].exposure_end_us = c->t_us + fw->cm.exposure_us;
 }
 
 /* Every stage's result: the states and decisions exactly, then the estimate, the state the
@@ -200,7 +200,7 @@ static void emit_cycle(int rc, const lindy_cycle_t *cy, const lindy_cycle_out_t 
 {
     const long flow[] = { rc, o->state_before, o->state_supervised, o->state, o->act, o->nan_guarded,
                           o->frame_fitted, o->frame_fit_rc, o->frame_sides, o->obs_rc, o->law_rc,
-                          o->law.nsaturated, o->roi_request, o->roi_placed, o->roi.leg, o->roi.rod };
+                          o->law.nsaturated, o->roi_request, o->roi_placed[0], o->roi[0].leg, o->roi[0].rod };
     emit_ints(PORT_CASE_CYCLE, flow, (int)(sizeof flow / sizeof flow[0]));
     port_emit(PORT_CASE_CYCLE, cy->obs.x, 4);
     port_emit_scaled(PORT_CASE_CYCLE, cy->obs.xd, 4, UNIT_SPEED);
@@ -208,9 +208,9 @@ static void emit_cycle(int rc, const lindy_cycle_t *cy, const lindy_cycle_out_t 
     port_emit_scaled(PORT_CASE_CYCLE, o->meas.xd, 4, UNIT_SPEED);
     port_emit(PORT_CASE_CYCLE, o->tau, 4);
     if (o->frame_fitted) port_emit_scaled(PORT_CASE_CYCLE, &o->frame_pred_err_px, 1, UNIT_PX);
-    if (o->roi_placed) {
-        port_emit(PORT_CASE_CYCLE, o->roi.center_uv, 2);
-        port_emit(PORT_CASE_CYCLE, &o->roi.pred[0][0], 6);
+    if (o->roi_placed[0]) {
+        port_emit(PORT_CASE_CYCLE, o->roi[0].center_uv, 2);
+        port_emit(PORT_CASE_CYCLE, &o->roi[0].pred[0][0], 6);
     }
 }
 

@@ -174,6 +174,8 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
     if (o->frame_fitted) {
         t->roi_leg = (int8_t)o->frame_leg;
         t->roi_sides = (int8_t)o->frame_sides;
+        t->roi_frames = (int8_t)o->frame_fitted;
+        t->roi_lost = (int8_t)o->frame_lost;
         t->roi_pred_err_px = (float)o->frame_pred_err_px;
     }
     lindy_lcm_publish_ctl_telemetry(&a->link, NULL, t);
@@ -293,24 +295,19 @@ int lindy_ctl_cycle(app_t *a)
     lindy_cycle_in_t in;
     memset(&in, 0, sizeof in);
     int frame_missed = 0;
-    if (lindy_roicam_pending_seq(&a->vis.drv, k) > 0) {
+    if (lindy_ctl_vision_pending(&a->vis, k) > 0) {
         const int got = lindy_ctl_vision_wait(&a->vis, k, t_sim,
                                               a->o.realtime                          ? budget_ms(a, REALTIME_FRAME_BY_US)
                                               : a->frame_misses >= 2 || hurried(a) ? LOCKSTEP_SHORT_WAIT_MS
                                                                                      : LOCKSTEP_FRAME_WAIT_MS);
         if (got < 0) return lindy_ctl_fail(a, "camera", a->vis.err);
-        a->frame_misses = got ? 0 : a->frame_misses + 1;
-        frame_missed = !got;
+        a->frame_misses = got > 0 ? 0 : a->frame_misses + 1;
+        frame_missed = got == 0;
     }
-    const lindy_roicam_frame_t *f = lindy_ctl_vision_take(&a->vis);
     int64_t frame_seq = 0;
     long frame_cycle = -1;
-    if (f) {
-        if (f->tag == k) a->frame_misses = 0, frame_missed = 0; /* it came before its wait */
-        lindy_ctl_vision_frame_in(f, &in);
-        frame_seq = f->seq;
-        frame_cycle = f->tag;
-    }
+    if (lindy_ctl_vision_take(&a->vis, &in, &frame_seq, &frame_cycle) > 0 && frame_cycle == k)
+        a->frame_misses = 0, frame_missed = 0; /* it came before its wait */
     in.t_us = t_sim;
     memcpy(in.q, d.q, sizeof in.q);
     memcpy(in.qd, d.qd, sizeof in.qd);
@@ -369,9 +366,10 @@ int lindy_ctl_cycle(app_t *a)
      * 3.48-3.49). Two, not one: the plant takes LCM requests when its period starts, and the
      * request of this cycle has no ordering against the SYNC that starts the next period, so
      * a lead of one period would make the exposure depend on which came first. */
-    if (o.roi_request &&
-        lindy_ctl_vision_request(&a->vis, k + 2, t_sim, o.roi_start_us, o.roi.x, o.roi.y, o.roi.w, o.roi.h) < 0)
-        return lindy_ctl_fail(a, "camera", a->vis.err);
+    for (int w = 0; w < o.roi_request; w++)
+        if (lindy_ctl_vision_request(&a->vis, k + 2, w, t_sim, o.roi_start_us, o.roi[w].x, o.roi[w].y, o.roi[w].w,
+                                     o.roi[w].h) < 0)
+            return lindy_ctl_fail(a, "camera", a->vis.err);
     const int missed = a->o.realtime && (lindy_clock_mono_ns() - lindy_clock_deadline_ns(&a->clk, k)) > LINDY_PERIOD_US * 1000LL;
     if (missed) a->deadline_misses++;
     publish(a, k, t_sim, &o, &d, wake_us, missed, frame_seq, frame_cycle);

@@ -247,6 +247,7 @@ static void model_message(pil_wire_model_t *wm, const lindy_robot_params_t *para
     wm->obs = cm->obs;
     wm->ctc = cm->ctc;
     wm->es_edges = cm->es_edges;
+    wm->acquisition = cm->acquisition;
     wm->ee_window = cm->ee_window;
     wm->sm = cm->sm;
     wm->period_us = cm->period_us;

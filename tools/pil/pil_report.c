@@ -41,8 +41,9 @@ void lindy_pil_compare(lindy_pil_diff_t *d, long k, const lindy_cycle_out_t *o, 
     if (o->act != so->act || o->state_before != so->state_before || o->state_supervised != so->state_supervised ||
         o->state != so->state)
         d->state_cycles++;
-    if (o->roi_request != so->roi_request || o->roi_placed != so->roi_placed || o->roi.x != so->roi.x ||
-        o->roi.y != so->roi.y || o->roi.w != so->roi.w || o->roi.h != so->roi.h || o->roi_start_us != so->roi_start_us)
+    if (o->roi_request != so->roi_request || o->roi_placed[0] != so->roi_placed[0] || o->roi[0].x != so->roi[0].x ||
+        o->roi[0].y != so->roi[0].y || o->roi[0].w != so->roi[0].w || o->roi[0].h != so->roi[0].h ||
+        o->roi_start_us != so->roi_start_us)
         d->roi_cycles++;
     if (o->frame_fitted != so->frame_fitted || o->frame_fit_rc != so->frame_fit_rc || o->frame_leg != so->frame_leg ||
         o->frame_sides != so->frame_sides)

@@ -393,6 +393,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_int(io, &ro->nslide, 1, LINDY_ROIPRED_MAX_SLIDE);
     lindy_obs_opts_t *o = &m->obs;
     io_int(io, &o->window, 1, LINDY_OBS_MAX_WINDOW);
+    io_int(io, &o->rois_per_update, 1, 1);
     IO_ENUM(io, o->evolution, LINDY_OBS_CONST_VEL, LINDY_OBS_CONST_ACCEL);
     IO_ENUM(io, o->velocity, LINDY_OBS_VEL_FILTER, LINDY_OBS_VEL_THESIS);
     io_real(io, &o->damping);
@@ -416,6 +417,8 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_reals(io, c->torque_limit_nm, LINDY_NQ_MAX);
     io_real(io, &c->min_joint_cond);
     IO_ENUM(io, m->es_edges, LINDY_CYCLE_ES_MEASURED, LINDY_CYCLE_ES_ESTIMATE);
+    /* the wire carries one frame a cycle: sequential acquisition only */
+    IO_ENUM(io, m->acquisition, LINDY_CYCLE_SEQUENTIAL, LINDY_CYCLE_SEQUENTIAL);
     io_int(io, &m->ee_window, 0, LINDY_EE_RATE_MAX);
     lindy_sm_opts_t *s = &m->sm;
     io_reals(io, s->torque_limit_nm, LINDY_NQ_MAX);
@@ -492,20 +495,21 @@ void pil_wire_io_step(pil_io_t *io, pil_wire_step_t *s)
     io_int(io, &in->drive_node, 0, 127);
     io_i64(io, &in->sync_gap_us, 0, T_MAX);
     io_i64(io, &in->setpoint_age_us, 0, T_MAX);
-    io_flag(io, &in->frame.present);
-    io_long(io, &in->frame.cycle, -1, I32_MAX);
-    io_int(io, &in->frame.x, 0, 1 << 16);
-    io_int(io, &in->frame.y, 0, 1 << 16);
-    io_int(io, &in->frame.w, in->frame.present ? 1 : 0, PIL_WIRE_MAX_SIDE);
-    io_int(io, &in->frame.h, in->frame.present ? 1 : 0, PIL_WIRE_MAX_SIDE);
-    io_i64(io, &in->frame.exposure_start_us, -T_MAX, T_MAX);
-    io_i64(io, &in->frame.exposure_end_us, -T_MAX, T_MAX);
-    if (in->frame.present) {
-        const size_t n = (size_t)in->frame.w * (size_t)in->frame.h;
-        if (io->w) put_bytes(io->w, in->frame.pixels, n);
-        else if (!io->r->bad) in->frame.pixels = take(io->r, n); /* the step reads them in the receive buffer */
+    io_flag(io, &in->frame[0].present);
+    io_long(io, &in->frame[0].cycle, -1, I32_MAX);
+    io_int(io, &in->frame[0].window, 0, 0);
+    io_int(io, &in->frame[0].x, 0, 1 << 16);
+    io_int(io, &in->frame[0].y, 0, 1 << 16);
+    io_int(io, &in->frame[0].w, in->frame[0].present ? 1 : 0, PIL_WIRE_MAX_SIDE);
+    io_int(io, &in->frame[0].h, in->frame[0].present ? 1 : 0, PIL_WIRE_MAX_SIDE);
+    io_i64(io, &in->frame[0].exposure_start_us, -T_MAX, T_MAX);
+    io_i64(io, &in->frame[0].exposure_end_us, -T_MAX, T_MAX);
+    if (in->frame[0].present) {
+        const size_t n = (size_t)in->frame[0].w * (size_t)in->frame[0].h;
+        if (io->w) put_bytes(io->w, in->frame[0].pixels, n);
+        else if (!io->r->bad) in->frame[0].pixels = take(io->r, n); /* the step reads them in the receive buffer */
     } else if (io->r) {
-        in->frame.pixels = NULL;
+        in->frame[0].pixels = NULL;
     }
     io_flag(io, &in->ee_valid);
     io_i64(io, &in->ee_t_us, -T_MAX, T_MAX);
@@ -577,8 +581,8 @@ void pil_wire_io_out(pil_io_t *io, pil_wire_out_t *w)
     io_meas(io, &o->meas);
     io_reals(io, o->q, LINDY_NQ_MAX);
     io_flag(io, &o->roi_request);
-    io_flag(io, &o->roi_placed);
-    io_roi(io, &o->roi);
+    io_flag(io, &o->roi_placed[0]);
+    io_roi(io, &o->roi[0]);
     io_i64(io, &o->roi_start_us, -T_MAX, T_MAX);
     io_flag(io, &o->frame_fitted);
     io_rc(io, &o->frame_fit_rc);

@@ -29,7 +29,7 @@
 #include "traj/traj.h"
 
 #define PIL_WIRE_MAGIC 0x4C49504Cu  /**< "LPIL" in the byte order of the wire */
-#define PIL_WIRE_VERSION 2 /**< 2: ES's sequential edges, the EE filter's window, no end-effector velocity */
+#define PIL_WIRE_VERSION 3 /**< 3: the acquisition (sequential only) and a frame's window index */
 #define PIL_WIRE_HDR 16             /**< header bytes */
 #define PIL_WIRE_CRC 4              /**< trailer bytes */
 #define PIL_WIRE_MAX_SIDE 128       /**< largest ROI side (LINDY_ROICAM_MAX_SIDE) */
@@ -88,6 +88,7 @@ typedef struct {
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges;
+    lindy_cycle_acquisition_t acquisition; /**< sequential only on this wire */
     int ee_window;
     lindy_sm_opts_t sm;
     int64_t period_us, lead_us, exposure_us, duration_us;
@@ -119,7 +120,7 @@ typedef struct {
     int64_t booted_t_us;
     int raise_cause, raise_detail;
     int64_t raise_t_us;
-    lindy_cycle_in_t in;              /**< in.frame.pixels: w x h bytes when present; decoded in place */
+    lindy_cycle_in_t in;              /**< in.frame[0].pixels: w x h bytes when present; decoded in place */
 } pil_wire_step_t;
 
 typedef struct {

@@ -190,8 +190,8 @@ void lindy_run_metrics(const lindy_run_joined_t *j, long n, const lindy_model_t 
             m->saturated_cycles += t->saturated != 0;
         }
         if (t->roi_leg >= 0) {
-            m->rois++;
-            if (t->roi_sides == 0) m->tracking_losses++;
+            m->rois += t->roi_frames;
+            m->tracking_losses += t->roi_lost;
             if (t->roi_pred_err_px > m->roi_pred_err_px_max) m->roi_pred_err_px_max = t->roi_pred_err_px;
         }
         if (t->state != LINDY_SM_RUN) continue;

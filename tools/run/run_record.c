@@ -91,7 +91,8 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     CHECK(bounded(f, 7, 1e9));
     if (!in(t->state, LINDY_SM_BOOT, LINDY_SM_FAULT) || !in(t->action, LINDY_ACT_NONE, LINDY_ACT_TORQUE_OFF) ||
         !in(t->fault_cause, 0, LINDY_CAUSE_COUNT - 1) || !in(t->degraded, 0, 1) || !in(t->space, 0, NSPACE - 1) ||
-        !in(t->saturated, 0, 15) || !in(t->stale, 0, 15) || !in(t->roi_leg, -1, 3) || !in(t->roi_sides, 0, 2) ||
+        !in(t->saturated, 0, 15) || !in(t->stale, 0, 15) || !in(t->roi_leg, -1, 3) || !in(t->roi_sides, 0, 8) ||
+        !in(t->roi_frames, 0, 4) || !in(t->roi_lost, 0, t->roi_frames) || 2 * t->roi_frames < t->roi_sides ||
         !in(t->deadline_missed, 0, 1) || !in(t->all_seen, 0, 1))
         return LINDY_LCM_REJ_RANGE;
     if (t->track_err_m < 0 || t->track_err_rad < 0 || t->roi_resid_px < 0 || t->core_us < 0 || t->edgefit_us < 0 ||

@@ -50,15 +50,15 @@ int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, v
         if (g_req[slot].valid && g_req[slot].roi.leg >= 0) {
             const lindy_roipred_t *r = &g_req[slot].roi;
             if (r->w * r->h > ROI_MAX || render(user, r->x, r->y, r->w, r->h, (uint64_t)k, g_pix[slot])) return -1;
-            in.frame.present = 1;
-            in.frame.cycle = k;
-            in.frame.pixels = g_pix[slot];
-            in.frame.x = r->x;
-            in.frame.y = r->y;
-            in.frame.w = r->w;
-            in.frame.h = r->h;
-            in.frame.exposure_start_us = in.t_us;
-            in.frame.exposure_end_us = in.t_us + 500;
+            in.frame[0].present = 1;
+            in.frame[0].cycle = k;
+            in.frame[0].pixels = g_pix[slot];
+            in.frame[0].x = r->x;
+            in.frame[0].y = r->y;
+            in.frame[0].w = r->w;
+            in.frame[0].h = r->h;
+            in.frame[0].exposure_start_us = in.t_us;
+            in.frame[0].exposure_end_us = in.t_us + 500;
         }
         g_req[slot].valid = 0;
         lindy_cycle_out_t out;
@@ -70,7 +70,7 @@ int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, v
         if (out.roi_request) {
             const int next = (k + 2) % LINDY_CYCLE_REQ_RING;
             g_req[next].valid = 1;
-            g_req[next].roi = out.roi;
+            g_req[next].roi = out.roi[0];
         }
     }
     if (fails || g_cy.sm.state != LINDY_SM_READY || fitted < calls - 10) {
