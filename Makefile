@@ -282,6 +282,7 @@ test: build
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
+	@bash tests/tools/pycan_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
