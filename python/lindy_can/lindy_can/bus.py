@@ -40,7 +40,8 @@ _RCVBUF_BYTES = 4194304
 # LINDY_CAN_RECV_SKIP_MAX: datagrams one wait may drop before it gives the
 # caller control back, so a flood of bad ones cannot trap it.
 _SKIP_MAX = 256
-_ANC_SPACE = socket.CMSG_SPACE(16) + socket.CMSG_SPACE(4)
+_TIMESPEC = struct.Struct("@ll")  # struct timespec: tv_sec, tv_nsec
+_ANC_SPACE = socket.CMSG_SPACE(_TIMESPEC.size) + socket.CMSG_SPACE(4)
 
 
 class ChannelError(wire.ChannelError, can.CanInitializationError):
@@ -165,13 +166,20 @@ class LindyBus(can.BusABC):
         # bound to the group, not INADDR_ANY: unicast traffic to the port stays out
         step[0] = "bind"
         s.bind((self._group, self._port))
-        # a down lo (fresh network namespace) accepts the join but drops every send
-        step[0] = "SIOCGIFFLAGS lo"
-        ifr = fcntl.ioctl(s.fileno(), _SIOCGIFFLAGS, struct.pack("16sH14x", b"lo", 0))
-        if not struct.unpack_from("H", ifr, 16)[0] & _IFF_UP:
+        # a down lo (fresh network namespace) accepts the join but drops every
+        # send; as in C, a failed query leaves the check to the first send
+        try:
+            ifr = fcntl.ioctl(s.fileno(), _SIOCGIFFLAGS, struct.pack("16sH14x", b"lo", 0))
+            lo_up = struct.unpack_from("H", ifr, 16)[0] & _IFF_UP
+        except OSError:
+            lo_up = True
+        if not lo_up:
             raise can.CanInitializationError("loopback: interface lo is down (ip link set lo up)")
-        mreqn = struct.pack("=4s4si", socket.inet_aton(self._group), socket.inet_aton("127.0.0.1"),
-                            socket.if_nametoindex("lo"))
+        try:
+            lo_index = socket.if_nametoindex("lo")
+        except OSError:
+            lo_index = 0  # the kernel then picks the interface by the 127.0.0.1 address
+        mreqn = struct.pack("=4s4si", socket.inet_aton(self._group), socket.inet_aton("127.0.0.1"), lo_index)
         for step[0], opt, val in (("IP_ADD_MEMBERSHIP on lo", socket.IP_ADD_MEMBERSHIP, mreqn),
                                   ("IP_MULTICAST_IF lo", socket.IP_MULTICAST_IF, mreqn),
                                   ("IP_MULTICAST_TTL", socket.IP_MULTICAST_TTL, 0),
@@ -229,14 +237,12 @@ class LindyBus(can.BusABC):
             try:
                 # one byte more than a datagram, so oversize ones show as such
                 d, anc, flags, _ = self._sock.recvmsg(wire.DGRAM_SIZE + 1, _ANC_SPACE)
-            except (BlockingIOError, InterruptedError):
+            except BlockingIOError:
                 wait = None if deadline is None else deadline - time.monotonic()
                 if wait is not None and wait <= 0:
                     return None
                 try:
                     ready, _, _ = select.select([self._sock], [], [], wait)
-                except InterruptedError:
-                    continue
                 except (OSError, ValueError) as e:
                     raise can.CanOperationError("%s: select: %s" % (self._name, e)) from None
                 if not ready:
@@ -253,8 +259,8 @@ class LindyBus(can.BusABC):
         for level, kind, data in anc:
             if level != socket.SOL_SOCKET:
                 continue
-            if kind == _SO_TIMESTAMPNS and len(data) >= 16:
-                sec, nsec = struct.unpack_from("@qq", data)
+            if kind == _SO_TIMESTAMPNS and len(data) >= _TIMESPEC.size:
+                sec, nsec = _TIMESPEC.unpack_from(data)
                 stamp = sec + nsec * 1e-9
             elif kind == _SO_RXQ_OVFL and len(data) >= 4:
                 self.stats.rx_overflow = struct.unpack_from("@I", data)[0]
@@ -272,7 +278,7 @@ class LindyBus(can.BusABC):
         while True:
             try:
                 n = self._sock.sendto(d, self._dest)
-            except (BlockingIOError, InterruptedError) as e:
+            except BlockingIOError as e:
                 self.stats.last_errno = e.errno or 0
                 if self._wait_writable(deadline):
                     continue
@@ -299,10 +305,7 @@ class LindyBus(can.BusABC):
         wait = None if deadline is None else deadline - time.monotonic()
         if wait is not None and wait <= 0:
             return False
-        try:
-            _, ready, _ = select.select([], [self._sock], [], wait)
-        except InterruptedError:
-            return True
+        _, ready, _ = select.select([], [self._sock], [], wait)
         return bool(ready)
 
     @staticmethod
