@@ -38,9 +38,9 @@ while read -r line; do
     *" ... FAIL" | *" ... ERROR") echo "FAIL  unit $line"; fail=$((fail + 1)) ;;
     esac
 done <"$OUT/unit.log"
-if [ "$unit_rc" -ne 0 ]; then
+if [ "$unit_rc" -ne 0 ] || [ "$pass" -eq 0 ]; then
     fail=$((fail + 1))
-    echo "FAIL  unit tests exited $unit_rc"
+    echo "FAIL  unit tests exited $unit_rc after $pass passed"
     grep -v ' \.\.\. ok$' "$OUT/unit.log" | sed 's/^/      /' | tail -30
 fi
 
