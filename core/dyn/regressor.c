@@ -19,6 +19,7 @@ static int add_par(lindy_regr_layout_t *l, lindy_par_kind_t kind, lindy_par_owne
     p->kind = kind;
     p->owner = owner;
     p->elem = elem;
+    p->role = LINDY_ROLE_TOOL; /* lindy_regr_layout sets the element's role once it is added */
     p->leg = leg;
     p->part = part;
     return LINDY_OK;
@@ -99,7 +100,9 @@ int lindy_regr_layout(const lindy_model_t *m, lindy_regr_layout_t *l)
     int part = 0, rc = LINDY_OK;
     for (int i = 0; i < m->nke && rc == LINDY_OK; i++) {
         const int is_nac = m->ke[i].role == LINDY_ROLE_NACELLE;
+        const int first = l->np;
         rc = layout_element(m, i, is_nac ? part : -1, l);
+        for (int j = first; j < l->np; j++) l->par[j].role = m->ke[i].role;
         part += is_nac;
     }
     return rc;
@@ -144,6 +147,18 @@ static const char *kind_name(lindy_par_kind_t k)
     return "?";
 }
 
+static const char *role_name(lindy_role_t r)
+{
+    switch (r) {
+    case LINDY_ROLE_UPPER: return "upper.";
+    case LINDY_ROLE_LOWER: return "lower.";
+    case LINDY_ROLE_SCREW: return "screw.";
+    case LINDY_ROLE_NACELLE:
+    case LINDY_ROLE_TOOL: break;
+    }
+    return "";
+}
+
 static const char *owner_name(lindy_par_owner_t o)
 {
     switch (o) {
@@ -173,7 +188,7 @@ int lindy_regr_par_name(const lindy_regr_layout_t *l, int j, char *buf, int len)
         at = put_str(buf, len, at, "leg");
         at = put_num(buf, len, at, p->leg + 1);
         at = put_str(buf, len, at, ".");
-        if (p->owner == LINDY_PAR_BODY) at = put_str(buf, len, at, "body.");
+        if (p->owner == LINDY_PAR_BODY) at = put_str(buf, len, at, role_name(p->role));
     } else {
         at = put_str(buf, len, at, "tool.");
     }

@@ -86,6 +86,7 @@ typedef struct {
     lindy_par_kind_t kind;
     lindy_par_owner_t owner;
     int elem; /**< element of the model it belongs to */
+    lindy_role_t role; /**< that element's role */
     int leg;  /**< its leg, -1 for the tool and payload */
     int part; /**< nacelle element index for nacelle elements, -1 otherwise */
 } lindy_regr_par_t;
@@ -136,7 +137,8 @@ typedef struct {
  */
 int lindy_regr_layout(const lindy_model_t *m, lindy_regr_layout_t *l);
 
-/** Name of parameter j, e.g. "leg1.upper.MX", "leg2.elbow.FC", "nac2.IZZ", "payload.M"
+/** Name of parameter j, e.g. "leg1.upper.MX", "leg1.lower.IRR", "leg2.elbow.FC", "leg4.screw.M",
+ *  "nac2.IZZ", "tool.MZ", "payload.M"
  *  (legs and nacelle elements numbered from 1); LINDY_ERR_ARG for a bad j or a buffer
  *  shorter than LINDY_REGR_NAME_LEN. */
 int lindy_regr_par_name(const lindy_regr_layout_t *l, int j, char *buf, int len);
