@@ -556,7 +556,8 @@ int lindy_regressor(const lindy_model_t *m, const lindy_kin_t *k, const lindy_re
     a_matrix(m, k, out);
     /* A Y = -B (2.173), one factorisation of A for all the columns */
     lindy_copy(out->qr, out->a, LINDY_NPOSE * nq);
-    int rank = 0, rc = lindy_qrp_factor(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
+    int rank = 0;
+    int rc = lindy_qrp_factor(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
     if (rc == LINDY_OK && rank < nq) rc = LINDY_ERR_SINGULAR;
     if (rc == LINDY_OK) {
         out->rdiag_min = LINDY_FABS(out->qr[(nq - 1) * nq + nq - 1] / out->qr[0]);

@@ -114,7 +114,8 @@ static double regressor_vs_idm(const lindy_model_t *m, test_rng_t *rng, int n, d
         const double scale = vmaxabs(tau, m->nleg);
         assert_true(scale > 0);
         /* the regressor's A is the IDM's (2.174), built from the same projection */
-        for (int r = 0; r < LINDY_NPOSE * m->nleg; r++) assert_true(fabs(g_reg.a[r] - g_idm.a[r]) <= 1e-14 * (1 + fabs(g_idm.a[r])));
+        for (int r = 0; r < LINDY_NPOSE * m->nleg; r++)
+            assert_true(fabs(g_reg.a[r] - g_idm.a[r]) <= 1e-14 * (1 + fabs(g_idm.a[r])));
         double e = test_maxabs_diff(yp, tau, m->nleg);
         worst_abs = fmax(worst_abs, e);
         worst = fmax(worst, e / scale);
@@ -432,8 +433,10 @@ static void test_base_parameters(void **state)
             LINDY_ASSERT_NO_ALLOC(rc = lindy_regr_base(g_w, rows, np, BASE_RCOND, &g_base));
             assert_int_equal(rc, LINDY_OK);
             ranks[t] = g_base.rank;
-            const double kept = g_base.rdiag[g_base.rank - 1], dropped = g_base.rank < np ? g_base.rdiag[g_base.rank] : 0;
-            print_message("%s: %d states, %d x %d: rank %d of %d; smallest kept |R_kk|/|R_00| %.3g, largest dropped %.3g\n",
+            const double kept = g_base.rdiag[g_base.rank - 1];
+            const double dropped = g_base.rank < np ? g_base.rdiag[g_base.rank] : 0;
+            print_message("%s: %d states, %d x %d: rank %d of %d; smallest kept |R_kk|/|R_00| %.3g, "
+                          "largest dropped %.3g\n",
                           g_model.p.name, nstates[t], rows, np, g_base.rank, np, kept, dropped);
             /* a structural rank: a wide gap on both sides of the threshold */
             assert_true(kept > 1e3 * BASE_RCOND);
