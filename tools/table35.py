@@ -5,6 +5,7 @@ centres, +-2 px on the contours, both), on the thesis circle in lockstep.
 
     tools/table35.py [--observer fused|vision|both] [--out DIR] [--seeds N,N,...]
                      [--spaces es,es-est,...] [--cases none,100um,...] [--jobs N]
+                     [--acquisition sequential|simultaneous]
 
 Runs build/bin/lindy-run once per cell and seed and prints a Markdown table of
 the mean and standard deviation of the position and |theta| tracking errors,
@@ -20,7 +21,7 @@ import subprocess
 import sys
 
 BASE = """[scenario]
-name = table35-{space}-{case}-{obs}
+name = table35-{space}-{case}-{obs}-{acq}
 robot = quattro
 duration_s = 2.4
 seed = {seed}
@@ -38,6 +39,7 @@ space = {space}
 [observer]
 fusion = {fusion}
 image_sigma_px = {sigma}
+acquisition = {acq}
 
 [noise]
 image_px = {px}
@@ -59,13 +61,14 @@ THESIS = {
 THESIS.update({("es-est", c): v for (sp, c), v in list(THESIS.items()) if sp == "es"})
 
 
-def run_cell(root, out, space, case, px, geo, obs, seed):
+def run_cell(root, out, space, case, px, geo, obs, seed, acq):
     fusion = "encoders" if obs == "fused" else "none"
     sigma = max(0.3, 0.6 * px)
     sp, extra = COLUMN.get(space, (space, ""))
-    text = BASE.format(space=sp, extra=extra, case=case, obs=obs, seed=seed, fusion=fusion, sigma=sigma, px=px, geo=geo)
+    text = BASE.format(space=sp, extra=extra, case=case, obs=obs, seed=seed, fusion=fusion, sigma=sigma, px=px, geo=geo,
+                       acq=acq)
     text = text.replace("name = table35-" + sp, "name = table35-" + space, 1)
-    d = os.path.join(out, f"{space}-{case}-{obs}-s{seed}")
+    d = os.path.join(out, f"{space}-{case}-{obs}-{acq}-s{seed}")
     os.makedirs(d, exist_ok=True)
     ini = os.path.join(d, "scenario.ini")
     with open(ini, "w") as f:
@@ -120,6 +123,8 @@ def main():
     ap.add_argument("--spaces", default=",".join(SPACES))
     ap.add_argument("--cases", default=",".join(c[0] for c in CASES))
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time")
+    ap.add_argument("--acquisition", choices=["sequential", "simultaneous"], default="sequential",
+                    help="[observer] acquisition of every run")
     a = ap.parse_args()
     seeds = [a.seed] if a.seed is not None else [int(x) for x in a.seeds.split(",")]
     spaces = [x for x in a.spaces.split(",") if x]
@@ -131,13 +136,13 @@ def main():
     failed = 0
     pool = concurrent.futures.ThreadPoolExecutor(max(1, a.jobs))
     for obs in obs_list:
-        print(f"\nObserver: {'vision + encoders' if obs == 'fused' else 'vision only'}\n")
+        print(f"\nObserver: {'vision + encoders' if obs == 'fused' else 'vision only'}, {a.acquisition} acquisition\n")
         print("| noise | " + " | ".join(s.upper() for s in spaces) + " |")
         print("|---" * (len(spaces) + 1) + "|")
         for case, px, geo in cases:
             cells = []
             for sp in spaces:
-                runs = list(pool.map(lambda sd: run_cell(root, a.out, sp, case, px, geo, obs, sd), seeds))
+                runs = list(pool.map(lambda sd: run_cell(root, a.out, sp, case, px, geo, obs, sd, a.acquisition), seeds))
                 failed += sum(rc != 0 for rc, _ in runs)
                 txt = cell_text([m for _, m in runs])
                 th = THESIS.get((sp, case))
