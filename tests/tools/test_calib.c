@@ -26,6 +26,7 @@
 #include "robot/model.h"
 #include "vision/camera.h"
 #include "vision/edge_kin.h"
+#include "camera/camera_model.h"
 #include "../../tools/calibrate/calib_c2f.h"
 #include "../../tools/calibrate/calib_la.h"
 #include "../../tools/calibrate/calib_linear.h"
@@ -261,6 +262,15 @@ static void test_linear_noisy(void **state)
            lin.cond, er, 1e3 * ep, lin.rot_sv[0], lin.rot_sv[1], lin.rot_sv[2], lin.rmse_x_m, lin.rmse_m);
     assert_true(er < 1.0);
     assert_true(ep < 0.02);
+    /* (4.8) made it a rotation: R^T R = I, det R = 1 */
+    const double *q = lin.rot;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            const double d = q[i] * q[j] + q[3 + i] * q[3 + j] + q[6 + i] * q[6 + j];
+            assert_true(fabs(d - (i == j)) < 1e-12);
+        }
+    const double det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6]) + q[2] * (q[3] * q[7] - q[4] * q[6]);
+    assert_true(fabs(det - 1.0) < 1e-12);
     /* noise leaves the 3 x 3 part visibly non-orthogonal: (4.7)-(4.8) have work to do */
     assert_true(fabs(lin.rot_sv[0] - lin.rot_sv[2]) > 1e-6);
 }
@@ -320,6 +330,49 @@ static void test_refine_bad_start(void **state)
     assert_true(er2 < 0.05 && ep2 < 0.0005);
     /* both starts reach the same minimum */
     assert_true(rot_err_deg(r.cam.rot, r2.cam.rot) < 1e-6 && pos_err_m(r.cam.pos_m, r2.cam.pos_m) < 1e-8);
+}
+
+/* The camera error the scenarios inject ([noise] calib_rot_deg, calib_pos_m,
+ * sim/camera/camera_model.h), on fresh pose sets: every seed within the goal. */
+static void test_refine_believed(void **state)
+{
+    (void)state;
+    const synth_t sy = { 1.0, 0, 0.0 };
+    double worst_r = 0, worst_p = 0;
+    int worst_it = 0;
+    for (uint64_t sd = 1; sd <= 8; sd++) {
+        seed(100 + sd);
+        make_set(&g_set, 25, &sy, NAN, NULL);
+        lindy_camera_params_t start;
+        lindy_cam_believed(truth(), 3.0, 0.010, sd, &start);
+        lindy_calib_refine_opts_t o;
+        lindy_calib_refine_defaults(&o);
+        lindy_calib_refine_t r;
+        assert_int_equal(lindy_calib_refine(&g_set, &start, &o, &g_work, &r), LINDY_OK);
+        const double er = rot_err_deg(r.cam.rot, truth()->rot), ep = pos_err_m(r.cam.pos_m, truth()->pos_m);
+        worst_r = fmax(worst_r, er);
+        worst_p = fmax(worst_p, ep);
+        worst_it = r.iterations > worst_it ? r.iterations : worst_it;
+        assert_true(er < 0.05 && ep < 0.0005);
+    }
+    printf("calib: lindy_cam_believed 3 deg / 10 mm, seeds 1-8, 25 poses, +-1 px: worst %.5f deg, %.4f mm, at most %d iterations\n",
+           worst_r, 1e3 * worst_p, worst_it);
+    /* how far off a start may be: larger errors on one set */
+    seed(121);
+    make_set(&g_set, 25, &sy, NAN, NULL);
+    const double amp[][2] = { { 10.0, 0.05 }, { 20.0, 0.1 }, { 30.0, 0.2 } };
+    for (size_t a = 0; a < sizeof amp / sizeof amp[0]; a++) {
+        lindy_camera_params_t start;
+        lindy_cam_believed(truth(), amp[a][0], amp[a][1], 7, &start);
+        lindy_calib_refine_opts_t o;
+        lindy_calib_refine_defaults(&o);
+        lindy_calib_refine_t r;
+        const int rc = lindy_calib_refine(&g_set, &start, &o, &g_work, &r);
+        const double er = rot_err_deg(r.cam.rot, truth()->rot), ep = pos_err_m(r.cam.pos_m, truth()->pos_m);
+        printf("calib: start %.0f deg / %.0f mm: %s, %d iterations, error %.5f deg %.4f mm, rms %.3f px\n", amp[a][0],
+               1e3 * amp[a][1], lindy_calib_status_name(rc), r.iterations, er, 1e3 * ep, r.rms);
+        if (a == 0) assert_true(rc == LINDY_OK && er < 0.05 && ep < 0.0005);
+    }
 }
 
 static void test_refine_exact(void **state)
@@ -521,6 +574,13 @@ static void test_bad_input(void **state)
     lindy_camera_params_t bad = *truth();
     bad.fx = NAN;
     assert_int_equal(lindy_calib_refine(&g_set, &bad, &ro, &g_work, &rr), LINDY_ERR_NONFINITE);
+    /* no residual with weight: nothing fixes the camera */
+    memcpy(&g_set2, &g_set, sizeof g_set);
+    for (int p = 0; p < g_set2.npose; p++)
+        for (int j = 0; j < g_set2.pose[p].nedge; j++)
+            for (int i = 0; i < g_set2.pose[p].edge[j].npoints; i++) g_set2.pose[p].edge[j].w[i] = 0;
+    assert_int_equal(lindy_calib_refine(&g_set2, truth(), &ro, &g_work, &rr), LINDY_ERR_SINGULAR);
+    assert_int_equal(lindy_calib_refine(&g_set, truth(), &ro, &g_work, &rr), LINDY_OK);
     /* a start that puts the optical centre on a rod's axis */
     bad = *truth();
     memcpy(bad.pos_m, g_set.pose[0].edge[0].b_o, sizeof bad.pos_m);
@@ -600,6 +660,13 @@ static void test_select(void **state)
     for (int p = 1; p < 6; p++) g_set.pose[p] = g_set.pose[0];
     g_set.npose = 6;
     assert_int_equal(lindy_calib_select(&g_set, 4, LINDY_CALIB_POINTS_B, 1e-9, &sel), LINDY_CALIB_ERR_IDENTICAL);
+    /* distinct poses at different heights, but one normal for every edge: no subset has rank 12 */
+    make_set(&g_set, 10, &sy, NAN, NULL);
+    for (int p = 0; p < g_set.npose; p++)
+        for (int j = 0; j < g_set.pose[p].nedge; j++) memcpy(g_set.pose[p].edge[j].n, g_set.pose[0].edge[0].n, sizeof(double) * 3);
+    assert_int_equal(lindy_calib_select(&g_set, 5, LINDY_CALIB_POINTS_B, 1e-9, &sel), LINDY_CALIB_ERR_RANK);
+    assert_int_equal(sel.n, 5);
+    assert_true(sel.rank[4] < LINDY_CALIB_NX);
 }
 
 //---------------------------------- coarse to fine (4.9)-(4.11) ----------------
@@ -723,6 +790,7 @@ int main(void)
         cmocka_unit_test(test_linear_noisy),
         cmocka_unit_test(test_refine_exact),
         cmocka_unit_test(test_refine_bad_start),
+        cmocka_unit_test(test_refine_believed),
         cmocka_unit_test(test_refine_outliers),
         cmocka_unit_test(test_refine_intrinsics),
         cmocka_unit_test(test_refine_constraint),

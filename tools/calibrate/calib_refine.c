@@ -365,8 +365,7 @@ static void init_keep(const lindy_calib_set_t *s, const lindy_calib_refine_opts_
 
 /* Drops the residuals beyond trim_k scales (re-admitting those back
  * within); 1 when the kept set changed. */
-static int trim(const lindy_calib_set_t *s, const lindy_calib_refine_opts_t *o, lindy_calib_work_t *w, int n,
-                lindy_real_t scale)
+static int trim(const lindy_calib_set_t *s, const lindy_calib_refine_opts_t *o, lindy_calib_work_t *w, lindy_real_t scale)
 {
     int changed = 0, off = 0;
     for (int p = 0; p < s->npose; p++)
@@ -382,7 +381,6 @@ static int trim(const lindy_calib_set_t *s, const lindy_calib_refine_opts_t *o, 
             }
             off += c;
         }
-    (void)n;
     return changed;
 }
 
@@ -490,7 +488,7 @@ int lindy_calib_refine(const lindy_calib_set_t *s, const lindy_camera_params_t *
         if (all_residuals(&m, s, o, w->res) != LINDY_OK) return LINDY_ERR_SINGULAR;
         if (!(o->trim_k > 0) || pass == o->trim_passes) break;
         scale = robust_scale(w->res, w->keep, n, w->trial, o->min_scale);
-        if (!trim(s, o, w, n, scale)) break;
+        if (!trim(s, o, w, scale)) break;
     }
     /* Final weights and the covariance at the result. */
     scale = robust_scale(w->res, w->keep, n, w->trial, o->min_scale);
@@ -503,5 +501,8 @@ int lindy_calib_refine(const lindy_calib_set_t *s, const lindy_camera_params_t *
     const lindy_real_t s2 = dof > 0 ? weighted_cost(w->res, w->wt, n) / dof : LINDY_R(0.0);
     write_result(&m, start, idx, nf, h, s2, out);
     out->constraint_rmse_m = lindy_calib_constraint_rmse(s, LINDY_CALIB_POINTS_B, m.rot, m.pos);
+    /* A free parameter the kept residuals do not see leaves J^T W J singular at the result. */
+    lindy_real_t x[NP], g0[NP] = { 0 };
+    if (lindy_calib_chol_solve(h, g0, nf, x) != LINDY_OK) return LINDY_ERR_SINGULAR;
     return status;
 }
