@@ -645,8 +645,12 @@ static void test_select(void **state)
     assert_true(fabs(c_sel - cond_of(&g_set, sel.idx, 8)) < 1e-6 * c_sel);
     assert_true(c_sel < c_first);
     assert_true(c_sel <= c_rand);
-    for (int i = 0; i < 8; i++)
-        for (int k = 0; k < i; k++) assert_false(sel.idx[i] == 30 && sel.idx[k] == 29);
+    int has29 = 0, has30 = 0;
+    for (int i = 0; i < 8; i++) {
+        has29 |= sel.idx[i] == 29;
+        has30 |= sel.idx[i] == 30;
+    }
+    assert_false(has29 && has30);
     assert_int_equal(sel.rank[7], LINDY_CALIB_NX);
     assert_true(sel.rank[0] < LINDY_CALIB_NX); /* one image of a level nacelle fixes 9 of the 12 */
 
@@ -660,6 +664,13 @@ static void test_select(void **state)
     for (int p = 1; p < 6; p++) g_set.pose[p] = g_set.pose[0];
     g_set.npose = 6;
     assert_int_equal(lindy_calib_select(&g_set, 4, LINDY_CALIB_POINTS_B, 1e-9, &sel), LINDY_CALIB_ERR_IDENTICAL);
+    /* four candidates, two of them the same image: three distinct poses cannot make four */
+    make_set(&g_set, 3, &sy, NAN, NULL);
+    g_set.pose[3] = g_set.pose[0];
+    g_set.npose = 4;
+    assert_int_equal(lindy_calib_select(&g_set, 4, LINDY_CALIB_POINTS_B, 1e-9, &sel), LINDY_CALIB_ERR_FEW_POSES);
+    assert_int_equal(sel.n, 3);
+    assert_int_equal(lindy_calib_select(&g_set, 3, LINDY_CALIB_POINTS_B, 1e-9, &sel), LINDY_OK);
     /* distinct poses at different heights, but one normal for every edge: no subset has rank 12 */
     make_set(&g_set, 10, &sy, NAN, NULL);
     for (int p = 0; p < g_set.npose; p++)
