@@ -10,6 +10,7 @@
 #include "vision/edge_kin.h"
 
 #define NP LINDY_CALIB_NPARAM
+/* Residuals of one edge: its contour points, or its (at most 2) axis points for (4.2). */
 #define MAXPT (LINDY_CALIB_MAX_POINTS > 2 ? LINDY_CALIB_MAX_POINTS : 2)
 
 /* The camera being estimated: the extrinsics of camera.h and the six intrinsics. */
@@ -301,7 +302,7 @@ static void reorthonormalise(model_t *m)
 /* One Levenberg-Marquardt minimisation with the kept set fixed and the
  * Huber weights recomputed every iteration. *iters counts the iterations. */
 static int minimise(model_t *m, const lindy_calib_set_t *s, const lindy_calib_refine_opts_t *o, lindy_calib_work_t *w,
-                    const int *idx, int nf, int n, int *iters, lindy_real_t *scale, lindy_real_t *h_out)
+                    const int *idx, int nf, int n, int *iters, lindy_real_t *scale)
 {
     lindy_real_t lambda = LINDY_R(1e-3);
     for (int it = 0; it < o->max_iter; it++) {
@@ -310,7 +311,6 @@ static int minimise(model_t *m, const lindy_calib_set_t *s, const lindy_calib_re
         set_weights(s, o, w, *scale);
         lindy_real_t h[NP * NP], g[NP];
         if (normal_equations(m, s, o, w, idx, nf, h, g) != LINDY_OK) return LINDY_ERR_SINGULAR;
-        memcpy(h_out, h, sizeof h);
         const lindy_real_t cost = weighted_cost(w->res, w->wt, n);
         (*iters)++;
         int accepted = 0;
@@ -483,7 +483,7 @@ int lindy_calib_refine(const lindy_calib_set_t *s, const lindy_camera_params_t *
     int status = LINDY_OK;
     for (int pass = 0; pass <= o->trim_passes; pass++) {
         out->passes++;
-        status = minimise(&m, s, o, w, idx, nf, n, &out->iterations, &scale, h);
+        status = minimise(&m, s, o, w, idx, nf, n, &out->iterations, &scale);
         if (status == LINDY_ERR_SINGULAR) return status;
         if (all_residuals(&m, s, o, w->res) != LINDY_OK) return LINDY_ERR_SINGULAR;
         if (!(o->trim_k > 0) || pass == o->trim_passes) break;
