@@ -27,6 +27,8 @@
 #include "vision/camera.h"
 #include "vision/edge_kin.h"
 #include "camera/camera_model.h"
+#include "camera/render.h"
+#include "vision/edge_fit.h"
 #include "../../tools/calibrate/calib_c2f.h"
 #include "../../tools/calibrate/calib_la.h"
 #include "../../tools/calibrate/calib_linear.h"
@@ -507,6 +509,113 @@ static void test_refine_constraint(void **state)
     assert_int_equal(lindy_calib_refine(&g_set, &ls, &o, &g_work, &r), LINDY_ERR_ARG);
 }
 
+//---------------------------------- on rendered images -------------------------
+
+#define RROI 128 /* the renderer's largest window: a long stretch of each rod */
+static uint8_t g_pix[RROI * RROI];
+
+/* Every rod edge of pose p measured by lindy_edge_fit on the plant camera's
+ * rendering of the true scene, predicted 1.5 px outward of the truth (the
+ * search itself is the calibration tool's concern). Returns the number of
+ * edges found. */
+static int render_pose(lindy_cam_renderer_t *rr, const lindy_camera_t *tc, lindy_calib_pose_t *p, uint64_t key)
+{
+    static lindy_cam_snapshot_t snap;
+    memset(&snap, 0, sizeof snap);
+    for (int j = 0; j < p->nedge; j += 2) {
+        lindy_cam_body_t *b = &snap.body[snap.nbody++];
+        memcpy(b->p0, p->edge[j].a_o, sizeof b->p0);
+        memcpy(b->p1, p->edge[j].b_o, sizeof b->p1);
+        b->radius = p->edge[j].radius_m;
+    }
+    lindy_edge_opts_t eo;
+    lindy_edge_defaults(&eo);
+    int found = 0;
+    for (int j = 0; j < p->nedge; j += 2) {
+        lindy_calib_edge_t *e = &p->edge[j];
+        double n[2][3], xc[3], bc[3];
+        lindy_camera_dir_to_camera(tc, e->x_o, xc);
+        lindy_camera_to_camera(tc, e->b_o, bc);
+        if (lindy_edge_normals(xc, bc, e->radius_m, n) != LINDY_OK) continue;
+        /* the window about the visible point of the rod nearest 60 % of the way from A */
+        lindy_cam_window_t w = { 0, 0, RROI, RROI };
+        int placed = 0;
+        for (int k = 0; k < 9 && !placed; k++) {
+            const double f = 0.6 + 0.05 * ((k + 1) / 2) * (k % 2 ? 1 : -1);
+            double q[3], uv[2];
+            for (int c = 0; c < 3; c++) q[c] = e->a_o[c] + f * (e->b_o[c] - e->a_o[c]);
+            if (lindy_camera_project(tc, q, uv) != LINDY_OK) continue;
+            w.x = (int)lround(uv[0]) - RROI / 2;
+            w.y = (int)lround(uv[1]) - RROI / 2;
+            placed = w.x >= 0 && w.y >= 0 && w.x + RROI <= tc->p.width_px && w.y + RROI <= tc->p.height_px;
+        }
+        if (!placed) continue;
+        assert_int_equal(lindy_cam_render_roi(rr, &w, 0.0, 5e-4, &snap, 1, key * 64 + (uint64_t)j, g_pix), LINDY_CAM_OK);
+        double pred[2][3];
+        const double cu = w.x + 0.5 * (RROI - 1), cv = w.y + 0.5 * (RROI - 1);
+        int ok = 1;
+        for (int sd = 0; sd < 2 && ok; sd++) {
+            ok = lindy_camera_plane_to_pixel_line(tc, n[sd], cu, cv, 20, pred[sd]) == LINDY_OK;
+            pred[sd][2] -= 1.5;
+        }
+        if (!ok) continue;
+        const lindy_roi_t roi = { g_pix, w.x, w.y, RROI, RROI };
+        lindy_edge_result_t res;
+        assert_int_equal(lindy_edge_fit(tc, &roi, (const double(*)[3])pred, &eo, &res), LINDY_OK);
+        for (int sd = 0; sd < 2; sd++) {
+            assert_int_equal(p->edge[j + sd].side, sd);
+            assert_int_equal(lindy_calib_edge_from_fit(&p->edge[j + sd], &res.side[sd]), LINDY_OK);
+            found += p->edge[j + sd].found;
+        }
+    }
+    return found;
+}
+
+static void test_rendered(void **state)
+{
+    (void)state;
+    lindy_camera_t tc;
+    assert_int_equal(lindy_camera_init(&tc, truth()), LINDY_OK);
+    for (int jitter = 0; jitter < 2; jitter++) {
+        lindy_cam_render_opts_t ro;
+        lindy_cam_render_defaults(&ro);
+        ro.image_px = jitter ? 1.0 : 0.0;
+        lindy_cam_renderer_t *rr = lindy_cam_renderer_create(truth(), &ro);
+        assert_non_null(rr);
+        seed(131);
+        g_set.npose = 0;
+        int edges = 0;
+        while (g_set.npose < 20) {
+            double pose[LINDY_NPOSE];
+            random_pose(pose);
+            lindy_calib_pose_t *p = &g_set.pose[g_set.npose];
+            if (lindy_calib_pose_geometry(&g_m, pose, p) != LINDY_OK) continue;
+            const int f = render_pose(rr, &tc, p, (uint64_t)g_set.npose);
+            if (f < 12) continue;
+            edges += f;
+            g_set.npose++;
+        }
+        lindy_cam_renderer_destroy(rr);
+        lindy_calib_linear_opts_t lo;
+        lindy_calib_linear_defaults(&lo);
+        lindy_calib_linear_t lin;
+        assert_int_equal(lindy_calib_linear(&g_set, &lo, &lin), LINDY_OK);
+        lindy_camera_params_t start;
+        lindy_cam_believed(truth(), 3.0, 0.010, 3, &start);
+        lindy_calib_refine_opts_t o;
+        lindy_calib_refine_defaults(&o);
+        lindy_calib_refine_t r;
+        assert_int_equal(lindy_calib_refine(&g_set, &start, &o, &g_work, &r), LINDY_OK);
+        const double el = rot_err_deg(lin.rot, truth()->rot), epl = pos_err_m(lin.pos_m, truth()->pos_m);
+        const double er = rot_err_deg(r.cam.rot, truth()->rot), ep = pos_err_m(r.cam.pos_m, truth()->pos_m);
+        printf("calib: rendered rods, edge_fit, image_px %g, 20 poses, %d edges: linear cond %.4g, %.4f deg %.3f mm; "
+               "refined from 3 deg / 10 mm: %d iterations, rms %.3f px, %d of %d kept, %.5f deg %.4f mm\n",
+               ro.image_px, edges, lin.cond, el, 1e3 * epl, r.iterations, r.rms, r.ninliers, r.nresid, er, 1e3 * ep);
+        assert_true(er < 0.05 && ep < 0.0005);
+        assert_true(el < 0.5 && epl < 0.005);
+    }
+}
+
 //---------------------------------- refusals -----------------------------------
 
 static void test_bad_input(void **state)
@@ -805,6 +914,7 @@ int main(void)
         cmocka_unit_test(test_refine_outliers),
         cmocka_unit_test(test_refine_intrinsics),
         cmocka_unit_test(test_refine_constraint),
+        cmocka_unit_test(test_rendered),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_select),
         cmocka_unit_test(test_c2f),

@@ -46,6 +46,21 @@ int lindy_calib_pose_geometry(const lindy_model_t *m, const lindy_real_t pose[LI
     return LINDY_OK;
 }
 
+int lindy_calib_edge_from_fit(lindy_calib_edge_t *e, const lindy_edge_side_t *side)
+{
+    _Static_assert(LINDY_CALIB_MAX_POINTS >= LINDY_EDGE_MAX_POINTS, "an edge holds every point edge_fit keeps");
+    if (e == NULL || side == NULL || side->npoints < 0 || side->npoints > LINDY_EDGE_MAX_POINTS) return LINDY_ERR_ARG;
+    e->found = side->found ? 1 : 0;
+    e->npoints = side->found ? side->npoints : 0;
+    memcpy(e->n, side->n, sizeof e->n);
+    for (int i = 0; i < e->npoints; i++) {
+        e->uv[i][0] = side->uv[i][0];
+        e->uv[i][1] = side->uv[i][1];
+        e->w[i] = side->weight[i];
+    }
+    return LINDY_OK;
+}
+
 int lindy_calib_points_per_edge(lindy_calib_points_t pts) { return pts == LINDY_CALIB_POINTS_AB ? 2 : 1; }
 
 const lindy_real_t *lindy_calib_axis_point(const lindy_calib_edge_t *e, int k) { return k == 0 ? e->b_o : e->a_o; }

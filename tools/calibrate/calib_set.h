@@ -89,6 +89,13 @@ typedef struct {
  */
 int lindy_calib_pose_geometry(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], lindy_calib_pose_t *out);
 
+/**
+ * Takes one side of lindy_edge_fit()'s result as the edge's measurement:
+ * found, the normal, the points in pixels and their robust weights.
+ * LINDY_ERR_ARG for NULL or a point count out of range.
+ */
+int lindy_calib_edge_from_fit(lindy_calib_edge_t *e, const lindy_edge_side_t *side);
+
 /** Number of axis points per edge that give rows for `pts`. */
 int lindy_calib_points_per_edge(lindy_calib_points_t pts);
 
