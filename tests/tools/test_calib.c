@@ -310,6 +310,11 @@ static void test_refine_bad_start(void **state)
     assert_true(r.rms > 0.5 && r.rms < 0.65);
     assert_true(r.rms_start > 10.0);
     assert_int_equal(r.nfree, 6);
+    /* the parameter vector: the rotation from the start (3 deg back), then the camera's own numbers */
+    assert_true(fabs(lindy_v3_norm(r.p + LINDY_CALIB_P_ROT) / DEG - rot_err_deg(start.rot, r.cam.rot)) < 1e-9);
+    assert_true(fabs(lindy_v3_norm(r.p + LINDY_CALIB_P_ROT) / DEG - 3.0) < 0.05);
+    assert_true(pos_err_m(r.p + LINDY_CALIB_P_POS, r.cam.pos_m) == 0 && r.p[LINDY_CALIB_P_FX] == truth()->fx);
+    assert_true(r.sigma[LINDY_CALIB_P_ROT] > 0 && r.sigma[LINDY_CALIB_P_FX] == 0);
     for (int p = 0; p < g_set.npose; p++) {
         assert_true(r.pose[p].nresid > 0);
         assert_true(r.pose[p].rms < 0.8);

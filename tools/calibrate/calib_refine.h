@@ -79,7 +79,7 @@ typedef struct {
 
 typedef struct {
     lindy_camera_params_t cam;         /**< the refined camera (sensor size copied from the start) */
-    lindy_real_t p[LINDY_CALIB_NPARAM];/**< the refined parameters: rotation 0, then pos, fx .. k2 */
+    lindy_real_t p[LINDY_CALIB_NPARAM];/**< the result as the vector: w with R = R_start exp([w]x), then pos, fx .. k2 */
     lindy_real_t sigma[LINDY_CALIB_NPARAM]; /**< 1-sigma of each free parameter from s^2 (J^T W J)^-1, 0 when fixed */
     int nfree;                         /**< free parameters */
     int iterations;                    /**< LM iterations, all passes */
