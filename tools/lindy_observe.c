@@ -43,6 +43,7 @@
 #include "observe/observe_config.h"
 #include "observe/observe_cycle.h"
 #include "observe/observe_metrics.h"
+#include "vision/edge_linear.h"
 #include "plant.h"
 #include "playback.h"
 
@@ -75,6 +76,11 @@ typedef struct {
     double q_res[LINDY_NQ_MAX];
     int torque_off;                    /* the cycle commanded torque off: the drives are off from then on */
     lindy_observe_sample_t *samples;
+    lindy_observe_sample_t *lin;       /* the linear edge observer's poses from one image (Lemma 2), in RUN */
+    int nlin;
+    long lin_errors;                   /* images with three legs' lines that it refused */
+    double lin_cond_max, lin_resid_max;
+    lindy_la_work_t lin_work;
     int nsamples, cap;
     double *t_fit_us, *t_vvs_us;
     int ntimes;
@@ -189,6 +195,41 @@ static int request_roi(run_t *r, int64_t t_us, long cycle, const lindy_cycle_out
 
 /* What lindy-observe keeps of a step: the counts of the whole run, and in RUN one sample per
  * fitted frame, the observer's estimate at its own instant against the truth there. */
+/* The linear edge observer (core/vision/edge_linear.h, Lemma 2) on the lines of this cycle's
+ * frames, exposed around t_s, against the truth there: what one image gives without the VVS. */
+static int record_linear(run_t *r, double t_s, const lindy_cycle_out_t *o)
+{
+    if (o->frame_nlines < 3 || o->state != LINDY_SM_RUN || r->nlin >= r->cap) return 0;
+    lindy_edge_pair_t e[LINDY_CYCLE_WINDOWS];
+    memset(e, 0, sizeof e);
+    for (int i = 0; i < o->frame_nlines; i++) {
+        e[i].leg = o->frame_line_leg[i];
+        e[i].rod = o->frame_line_rod[i];
+        memcpy(e[i].n, o->frame_lines[i], sizeof e[i].n);
+    }
+    lindy_real_t x[4];
+    lindy_edge_linear_info_t info;
+    if (lindy_edge_linear_pose(&r->model, &r->cam, e, o->frame_nlines, &r->lin_work, x, &info) != LINDY_OK) {
+        r->lin_errors++;
+        return 0;
+    }
+    lindy_observe_sample_t *s = &r->lin[r->nlin];
+    memset(s, 0, sizeof *s);
+    s->t_s = t_s;
+    if (lindy_observe_truth_at(&r->truth, t_s, s->tru, s->tru_d))
+        return failf(r, "ground truth", "exposure instant outside the kept steps");
+    for (int j = 0; j < 4; j++) {
+        s->est[j] = (double)x[j];
+        s->est_d[j] = s->tru_d[j]; /* the pose only: its velocity error is not this sample's */
+    }
+    s->leg = -1;
+    s->pred_err_px = -1;
+    r->nlin++;
+    if ((double)info.cond > r->lin_cond_max) r->lin_cond_max = (double)info.cond;
+    if ((double)info.resid_m > r->lin_resid_max) r->lin_resid_max = (double)info.resid_m;
+    return 0;
+}
+
 static int record(run_t *r, const lindy_roipred_t *pr, const lindy_cycle_out_t *o)
 {
     const lindy_cycle_t *c = &r->cy;
@@ -265,6 +306,8 @@ static int run_cycle(run_t *r, int sub_steps)
     if (lindy_cycle_step(&r->cm, c, &in, &o) != LINDY_OK) return failf(r, "cycle", "step refused");
     if (o.act == LINDY_ACT_TORQUE_OFF) r->torque_off = 1;
     if (record(r, &pr, &o)) return -1;
+    if (nin && record_linear(r, 1e-6 * (double)(in.frame[0].exposure_start_us + in.frame[0].exposure_end_us) / 2, &o))
+        return -1;
     return request_roi(r, t_us, k + 2, &o);
 }
 
@@ -318,12 +361,13 @@ static int setup(run_t *r)
                                      (double)lindy_traj_duration(&r->traj), r->p);
     r->cap = (int)(r->plan_s / LINDY_PERIOD_S) + EXTRA_CYCLES + 8;
     r->samples = calloc((size_t)r->cap, sizeof *r->samples);
+    r->lin = calloc((size_t)r->cap, sizeof *r->lin);
     r->t_fit_us = calloc((size_t)r->cap, sizeof *r->t_fit_us);
     r->t_vvs_us = calloc((size_t)r->cap, sizeof *r->t_vvs_us);
     /* a sample's instant (its frame's mid-exposure in period k) lies up to a period before the
      * newest step (the end of period k) */
     const int steps = (int)lround((double)r->cm.period_us * 1e-6 / lindy_plant_dt(r->pl));
-    if (!r->samples || !r->t_fit_us || !r->t_vvs_us || lindy_observe_truth_init(&r->truth, 2 * steps + 2))
+    if (!r->samples || !r->lin || !r->t_fit_us || !r->t_vvs_us || lindy_observe_truth_init(&r->truth, 2 * steps + 2))
         return failf(r, "memory", "out of memory");
     if (sample_truth(r)) return -1;
     return lindy_camlink_tick(r->cl) < 0 ? failf(r, "camera", "frame callback failed") : 0;
@@ -334,6 +378,7 @@ static void teardown(run_t *r)
     if (r->cl) lindy_camlink_destroy(r->cl);
     if (r->pl) lindy_plant_destroy(r->pl);
     free(r->samples);
+    free(r->lin);
     free(r->t_fit_us);
     free(r->t_vvs_us);
     lindy_observe_truth_free(&r->truth);
@@ -360,6 +405,13 @@ static int write_metrics(run_t *r, const char *dir, const char *name, double wal
             c->sm.fault.cause == LINDY_CAUSE_NONE ? -1.0 : 1e-6 * (double)c->sm.fault.t_us, c->sm.fault.detail,
             c->t_run_us < 0 ? -1.0 : 1e-6 * (double)c->t_run_us, 1e-6 * (double)r->cm.lead_us, r->law_errors);
     lindy_observe_write_observer(f, &m, &c->obs, &r->cm.edge, &r->cm.roi, r->update_errors);
+    lindy_observe_metrics_t ml;
+    lindy_observe_metrics(r->lin, r->nlin, -1e300, &ml);
+    fprintf(f,
+            "  \"acquisition\": \"%s\",\n  \"linear_edge_observer\": {\"estimates\": %d, \"refused\": %ld, \"pos_rmse_m\": %.6g, "
+            "\"pos_hausdorff_m\": %.6g, \"pos_err_max_m\": %.6g, \"rot_rmse_rad\": %.6g, \"cond_max\": %.4g, \"resid_max_m\": %.4g},\n",
+            r->cm.acquisition == LINDY_CYCLE_SIMULTANEOUS ? "simultaneous" : "sequential", ml.n, r->lin_errors,
+            ml.pos_rmse_m, ml.pos_hausdorff_m, ml.pos_err_max_m, ml.rot_rmse_rad, r->lin_cond_max, r->lin_resid_max);
     fprintf(f, "  \"roi_pred_err_px_max\": %.4f, \"roi_pred_err_px_mean\": %.4f, \"tracking_losses\": %ld, \"rois\": %ld,\n",
             r->pred_err_max, pred_mean, c->losses, c->frames);
     fprintf(f, "  \"rois_one_side\": %ld, \"rois_unplaced\": %ld, \"fit_errors\": %ld, \"plant_loop_violation_max_m\": %.3g,\n",

@@ -119,6 +119,12 @@ static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycl
     out->frame_sides += sides;
     out->frame_partial += sides == 1;
     out->frame_lost += sides == 0;
+    if (sides == 2) {
+        const int l = out->frame_nlines++;
+        out->frame_line_leg[l] = pr->leg;
+        out->frame_line_rod[l] = pr->rod;
+        for (int sd = 0; sd < 2; sd++) memcpy(out->frame_lines[l][sd], fit->side[sd].n, sizeof out->frame_lines[l][sd]);
+    }
     if (err > out->frame_pred_err_px) out->frame_pred_err_px = err;
     c->frames++;
     if (sides == 0) c->losses++;

@@ -196,6 +196,10 @@ typedef struct {
     int frame_sides;                       /**< sides found over the fitted frames */
     int frame_partial;                     /**< fitted frames with one side only */
     int frame_lost;                        /**< ... with no side (the contour lost) */
+    int frame_nlines;                      /**< fitted frames with both sides, whose lines follow */
+    int frame_line_leg[LINDY_CYCLE_WINDOWS], frame_line_rod[LINDY_CYCLE_WINDOWS];
+    lindy_real_t frame_lines[LINDY_CYCLE_WINDOWS][2][3]; /**< their left and right normals, camera frame
+                                                (for the linear edge observer, vision/edge_linear.h) */
     lindy_real_t frame_pred_err_px;        /**< the largest prediction error of the fitted frames, -1 without a contour */
     lindy_real_t stage_us[3];              /**< edge fit, observer, law (0 without a timer) */
 } lindy_cycle_out_t;

@@ -148,6 +148,9 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
 
 int lindy_conf_observer_check(const lindy_conf_observer_t *o, char *err, size_t errsz)
 {
+    if (o->obs.window < o->obs.rois_per_update)
+        return lindy_cfg_fail(err, errsz, "[observer] window = %d: simultaneous acquisition needs at least %d (one exposure's windows)",
+                              o->obs.window, o->obs.rois_per_update);
     if (lindy_obs_check_opts(&o->obs) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[observer]: options out of range");
     if (lindy_edge_check_opts(&o->edge) != LINDY_OK)
         return lindy_cfg_fail(err, errsz, "[observer]: edge-fit options out of range");

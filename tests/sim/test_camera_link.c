@@ -109,7 +109,8 @@ static void test_exposure_timing(void **state)
     int st = 99;
     assert_int_equal(lindy_camlink_submit(r->cl, &q, &st), 0);
     assert_int_equal(st, LINDY_CAMLINK_OK);
-    /* next slot after 250 us is 300 us; end 800; transfer to 900; first step at or after: 1000 */
+    /* next slot after 250 us is 300 us; end 800; transfer and the 29 us readout of 48 x 48 at
+     * 80 Mpx/s to 929; first step at or after: 1000 */
     run_steps(r, 2);
     assert_int_equal(r->nframe, 0);
     assert_int_equal(lindy_camlink_pending(r->cl), 1);
@@ -126,7 +127,7 @@ static void test_exposure_timing(void **state)
     assert_int_equal(f->h, ROI);
     assert_int_equal(f->error_count, 0);
 
-    /* a requested start is kept as is: 1234 + 500 + 100 = 1834, published at 2000 */
+    /* a requested start is kept as is: 1234 + 500 + 100 + 29 = 1863, published at 2000 */
     q = request_on_rod(r, 2, 1234);
     assert_int_equal(lindy_camlink_submit(r->cl, &q, &st), 0);
     assert_int_equal(st, LINDY_CAMLINK_OK);
@@ -142,7 +143,7 @@ static void test_exposure_timing(void **state)
     q = request_on_rod(r, 3, 0);
     q.exposure_us = LINDY_CAMLINK_EXPOSURE_MAX_US;
     assert_int_equal(lindy_camlink_submit(r->cl, &q, &st), 0);
-    run_steps(r, 81); /* 2000 + 81 * 250 = 22250 >= 2000 + 20000 + 100 */
+    run_steps(r, 81); /* 2000 + 81 * 250 = 22250 >= 2000 + 20000 + 100 + 29 */
     assert_int_equal(r->nframe, 3);
     assert_int_equal(r->frame[2].status, 0);
     assert_int_equal(r->frame[2].exposure_start_us, 2000);
@@ -151,6 +152,52 @@ static void test_exposure_timing(void **state)
     assert_int_equal(s->requests, 3);
     assert_int_equal(s->frames, 3);
     assert_int_equal(s->rejected, 0);
+    rig_close(r);
+}
+
+/* The windows of one exposure (same start and length) are read out one after the other at the
+ * pixel rate; a window of another exposure is not queued behind them. At 4.608 Mpx/s a
+ * 48 x 48 window takes 500 us: exposure 1000-1500, then 1500 + 100 + 500 k for window k. */
+static void test_multi_window_readout(void **state)
+{
+    (void)state;
+    rig_t *r = &g_rig[0];
+    rig_open(r, 1);
+    lindy_camlink_destroy(r->cl);
+    lindy_camlink_opts_t o;
+    lindy_camlink_defaults(&o);
+    o.pixel_rate_mpx_s = 2304.0 / 500.0;
+    char err[256] = "";
+    r->cl = lindy_camlink_create(r->pl, &lindy_params_quattro.camera, &o, on_frame, r, err, sizeof err);
+    if (!r->cl) fail_msg("%s", err);
+    for (int k = 0; k < 4; k++) {
+        lindy_roi_request_t q = request_on_rod(r, 1 + k, 1000);
+        q.x = (int16_t)(q.x + 2 * k);
+        assert_int_equal(lindy_camlink_submit(r->cl, &q, NULL), 0);
+    }
+    lindy_roi_request_t other = request_on_rod(r, 5, 1250); /* exposure 1250-1750, alone */
+    assert_int_equal(lindy_camlink_submit(r->cl, &other, NULL), 0);
+    run_steps(r, 16); /* to 4000 us */
+    assert_int_equal(r->nframe, 5);
+    static const int64_t due[4] = { 2100, 2600, 3100, 3600 };
+    int k = 0;
+    for (int i = 0; i < r->nframe; i++) {
+        const lindy_roi_frame_t *f = &r->frame[i];
+        assert_int_equal(f->status, 0);
+        if (f->seq == 5) {
+            /* 1750 + 100 + 500 = 2350: the first tick at or after it */
+            assert_int_equal(f->timestamp_us, 2500);
+            continue;
+        }
+        assert_int_equal(f->seq, 1 + k);
+        assert_int_equal(f->exposure_start_us, 1000);
+        assert_int_equal(f->exposure_end_us, 1500);
+        assert_true(f->timestamp_us >= due[k] && f->timestamp_us < due[k] + 250);
+        k++;
+    }
+    assert_int_equal(k, 4);
+    o.pixel_rate_mpx_s = 0;
+    assert_null(lindy_camlink_create(r->pl, &lindy_params_quattro.camera, &o, on_frame, r, err, sizeof err));
     rig_close(r);
 }
 
@@ -292,7 +339,8 @@ static void test_bad_create(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_exposure_timing), cmocka_unit_test(test_rod_silhouette),
+        cmocka_unit_test(test_exposure_timing), cmocka_unit_test(test_multi_window_readout),
+        cmocka_unit_test(test_rod_silhouette),
         cmocka_unit_test(test_bad_requests),    cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_bad_create),
     };

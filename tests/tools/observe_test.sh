@@ -68,6 +68,28 @@ then echo "ok   observe schedule"; pass=$((pass + 1)); else echo "FAIL observe s
 # th 2.6-3.0 mrad, vel 20-25 mm/s, ROI 0.49-0.57 px.
 check halfcircle-px scenarios/observe-halfcircle-px.ini \
   'o["pos_rmse_m"] < 1.0e-3 and o["pos_hausdorff_m"] < 3.4e-3 and o["rot_rmse_rad"] < 0.0045 and o["vel_rmse_mps"] < 0.037 and m["roi_pred_err_px_max"] < 0.84 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots
+# Simultaneous acquisition (every leg's window in one exposure, K = 8 ROIs: two exposures,
+# image_sigma_px = 1.5) on the same +-1 px half-circles: the issue's goal, Hausdorff <= 1 mm with
+# no window lost, on seeds 1-5 (pos 0.246-0.318 mm, H 0.77-1.00 mm, th 1.2-1.4 mrad, vel 11.6-13.5 mm/s,
+# ROI 0.40-0.49 px; 3196 ROIs). The same configuration read sequentially (K = 4) on seeds 1-5: pos
+# 0.37-0.49 mm, H 1.02-1.66 mm; on seed 1 simultaneous must stay below 0.85 x its RMSE and Hausdorff.
+check halfcircle-px-simultaneous scenarios/observe-halfcircle-px-simultaneous.ini \
+  'o["pos_rmse_m"] < 0.45e-3 and o["pos_hausdorff_m"] <= 1.0e-3 and o["rot_rmse_rad"] < 0.0021 and o["vel_rmse_mps"] < 0.02 and m["roi_pred_err_px_max"] < 0.74 and m["tracking_losses"] == 0 and m["rois"] >= 3180 and not o["diverged"] and o["window"] == 8' --no-plots
+for s in 2 3 4 5; do
+    check halfcircle-px-simultaneous-seed$s scenarios/observe-halfcircle-px-simultaneous.ini \
+      'o["pos_hausdorff_m"] <= 1.0e-3 and m["tracking_losses"] == 0 and not o["diverged"]' --no-plots --seed $s
+done
+check halfcircle-px-simultaneous-as-sequential scenarios/observe-halfcircle-px-simultaneous.ini \
+  'o["window"] == 4 and m["rois"] < 810 and m["tracking_losses"] == 0' --no-plots \
+  --set observer.acquisition=sequential --set observer.window=4
+if "$PY" - "$OUT/halfcircle-px-simultaneous/metrics.json" "$OUT/halfcircle-px-simultaneous-as-sequential/metrics.json" <<'PYEOF'
+import json, sys
+a, b = (json.load(open(p))["observer"] for p in sys.argv[1:3])
+print("    simultaneous %.3f mm (H %.3f), sequential %.3f mm (H %.3f)" % (
+    1e3 * a["pos_rmse_m"], 1e3 * a["pos_hausdorff_m"], 1e3 * b["pos_rmse_m"], 1e3 * b["pos_hausdorff_m"]))
+sys.exit(0 if a["pos_rmse_m"] < 0.85 * b["pos_rmse_m"] and a["pos_hausdorff_m"] < 0.85 * b["pos_hausdorff_m"] else 1)
+PYEOF
+then echo "ok   observe acquisition"; pass=$((pass + 1)); else echo "FAIL observe acquisition: simultaneous not < 0.85 x sequential"; fail=$((fail + 1)); fi
 # The same goals on a 1:2 Lissajous at 2 m/s with the tool turning +-0.3 rad (up to 2.7 rad/s). Seeds 1-5:
 # pos 0.58-0.70 mm (H 1.6-2.0), th 2.7-3.0 mrad, vel 21-24 mm/s, ROI 0.51-0.53 px; 949 ROIs in the 1.9 s.
 check lissajous-px scenarios/observe-lissajous-px.ini \
@@ -116,12 +138,17 @@ printf '[observer]\nevolution = sideways\n' >"$OUT/bad2.ini"
 printf '[observer]\nwindow = 99\n' >"$OUT/bad3.ini"
 printf '[observer]\nwindow = 4\nroi_schedule = both\n' >"$OUT/bad4.ini"
 printf '[trajectory]\ntype = lissajous\nfreq_ratio = 1 0\n' >"$OUT/bad5.ini"
-for b in bad1:3:bogus bad2:2:evolution bad3:2:window bad4:3:roi_schedule bad5:3:freq_ratio; do
+printf '[observer]\nacquisition = both\n' >"$OUT/bad6.ini"
+for b in bad1:3:bogus bad2:2:evolution bad3:2:window bad4:3:roi_schedule bad5:3:freq_ratio bad6:2:acquisition; do
     f=${b%%:*}; rest=${b#*:}; line=${rest%%:*}; key=${rest#*:}
     msg=$("$BIN" "$OUT/$f.ini" --out "$OUT/$f" 2>&1); rc=$?
     if [ $rc -eq 1 ] && grep -q "$f.ini:$line:" <<<"$msg" && grep -q "$key" <<<"$msg"; then pass=$((pass + 1))
     else echo "FAIL observe $f: rc $rc, message: $msg"; fail=$((fail + 1)); fi
 done
+# a window shorter than one exposure's four ROIs
+msg=$("$BIN" scenarios/observe-halfcircle-px-simultaneous.ini --set observer.window=2 --out "$OUT/x" 2>&1); rc=$?
+if [ $rc -eq 1 ] && grep -q "window = 2: simultaneous acquisition needs at least 4" <<<"$msg"; then pass=$((pass + 1))
+else echo "FAIL observe simultaneous window 2: rc $rc, message: $msg"; fail=$((fail + 1)); fi
 if "$BIN" scenarios/observe-square.ini --set observer.window=zero --out "$OUT/x" >/dev/null 2>&1; then
     echo "FAIL observe --set with a bad value accepted"; fail=$((fail + 1)); else pass=$((pass + 1)); fi
 echo "observe: $pass passed, $fail failed"

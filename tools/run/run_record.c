@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "ctrl/safety.h"
+#include "cycle/cycle.h"
 #include "lindy_types.h"
 #include "run_grow.h"
 
@@ -98,8 +99,9 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     if (t->track_err_m < 0 || t->track_err_rad < 0 || t->roi_resid_px < 0 || t->core_us < 0 || t->edgefit_us < 0 ||
         t->vvs_us < 0 || t->ctc_us < 0 || (t->roi_pred_err_px < 0 && t->roi_pred_err_px != -1.0f))
         return LINDY_LCM_REJ_RANGE;
-    /* a frame taken answers a request for this cycle or an earlier one; none: seq 0, cycle -1 */
-    if (t->roi_frame_seq < 0 || t->roi_frame_seq > seq_max + 1 ||
+    /* a frame taken answers a request for this cycle or an earlier one (up to LINDY_CYCLE_WINDOWS
+     * requests a cycle); none: seq 0, cycle -1 */
+    if (t->roi_frame_seq < 0 || t->roi_frame_seq > (seq_max + 1) * LINDY_CYCLE_WINDOWS ||
         (t->roi_frame_seq == 0 ? t->roi_frame_cycle != -1 : t->roi_frame_cycle < 0 || t->roi_frame_cycle > t->seq))
         return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
@@ -218,7 +220,8 @@ int lindy_run_rec_open_roi(lindy_run_rec_t *r, lindy_lcm_link_t *link, int senso
     /* a request per controller cycle; a frame is published up to 1 s after its request (the
      * exposure may start that far ahead) */
     const int64_t t_max = (r->gt_seq_max > r->tel_seq_max ? r->gt_seq_max : r->tel_seq_max) * LINDY_PERIOD_US + 1000000;
-    return lindy_run_roi_open(&r->roi, link, r->tel_seq_max + 1, t_max, sensor_w, sensor_h);
+    /* up to one request per window of every cycle (simultaneous acquisition) */
+    return lindy_run_roi_open(&r->roi, link, (r->tel_seq_max + 1) * LINDY_CYCLE_WINDOWS, t_max, sensor_w, sensor_h);
 }
 
 void lindy_run_rec_restart(lindy_run_rec_t *r)
