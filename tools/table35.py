@@ -6,6 +6,7 @@ centres, +-2 px on the contours, both), on the thesis circle in lockstep.
     tools/table35.py [--observer fused|vision|both] [--out DIR] [--seeds N,N,...]
                      [--spaces es,es-est,...] [--cases none,100um,...] [--jobs N]
                      [--acquisition sequential|simultaneous]
+    tools/table35.py --scenario SPACE CASE fused|vision SEED ACQUISITION   (one cell's scenario)
 
 Runs build/bin/lindy-run once per cell and seed and prints a Markdown table of
 the mean and standard deviation of the position and |theta| tracking errors,
@@ -61,13 +62,19 @@ THESIS = {
 THESIS.update({("es-est", c): v for (sp, c), v in list(THESIS.items()) if sp == "es"})
 
 
-def run_cell(root, out, space, case, px, geo, obs, seed, acq):
+def scenario_text(space, case, obs, seed, acq):
+    """The scenario of one cell: space (SPACES), case (CASES' name), obs (fused or vision), acq."""
+    px, geo = next((p, g) for c, p, g in CASES if c == case)
     fusion = "encoders" if obs == "fused" else "none"
     sigma = max(0.3, 0.6 * px)
     sp, extra = COLUMN.get(space, (space, ""))
     text = BASE.format(space=sp, extra=extra, case=case, obs=obs, seed=seed, fusion=fusion, sigma=sigma, px=px, geo=geo,
                        acq=acq)
-    text = text.replace("name = table35-" + sp, "name = table35-" + space, 1)
+    return text.replace("name = table35-" + sp, "name = table35-" + space, 1)
+
+
+def run_cell(root, out, space, case, obs, seed, acq):
+    text = scenario_text(space, case, obs, seed, acq)
     d = os.path.join(out, f"{space}-{case}-{obs}-{acq}-s{seed}")
     os.makedirs(d, exist_ok=True)
     ini = os.path.join(d, "scenario.ini")
@@ -139,10 +146,10 @@ def main():
         print(f"\nObserver: {'vision + encoders' if obs == 'fused' else 'vision only'}, {a.acquisition} acquisition\n")
         print("| noise | " + " | ".join(s.upper() for s in spaces) + " |")
         print("|---" * (len(spaces) + 1) + "|")
-        for case, px, geo in cases:
+        for case, _, _ in cases:
             cells = []
             for sp in spaces:
-                runs = list(pool.map(lambda sd: run_cell(root, a.out, sp, case, px, geo, obs, sd, a.acquisition), seeds))
+                runs = list(pool.map(lambda sd: run_cell(root, a.out, sp, case, obs, sd, a.acquisition), seeds))
                 failed += sum(rc != 0 for rc, _ in runs)
                 txt = cell_text([m for _, m in runs])
                 th = THESIS.get((sp, case))
@@ -155,4 +162,8 @@ def main():
 
 
 if __name__ == "__main__":
+    if len(sys.argv) == 7 and sys.argv[1] == "--scenario":
+        # tools/table35.py --scenario SPACE CASE OBSERVER SEED ACQUISITION: one cell's scenario on stdout
+        sys.stdout.write(scenario_text(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]), sys.argv[6]))
+        sys.exit(0)
     sys.exit(main())

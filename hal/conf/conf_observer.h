@@ -4,7 +4,11 @@
  * (tools/observe/observe_config.h) alike.
  *
  * Keys (defaults in parentheses):
- *   window = 4            K, 1..LINDY_OBS_MAX_WINDOW (3.17)
+ *   acquisition = sequential  sequential | simultaneous: one leg's window a cycle, or every
+ *                         leg's in one exposure with one observer update on them
+ *                         (core/cycle/cycle.h; README, "Simultaneous acquisition")
+ *   window = 4            K, 1..LINDY_OBS_MAX_WINDOW (3.17); 8 (two exposures) when
+ *                         simultaneous, and at least 4 there
  *   evolution = const_accel   const_vel | const_accel (3.18, 3.21)
  *   fusion = encoders     encoders | none (improvement c); none is vision only
  *   damping = 1e-3        mu of (3.32), relative to the largest column norm

@@ -48,6 +48,27 @@ run unseen_waypoints scenarios/unseen-waypoints.ini \
 printf '\n[observer]\nfusion = none\n' | cat scenarios/unseen-circle-tilted.ini - >"$OUT/unseen-tilted-vision.ini"
 run unseen_tilted_vision "$OUT/unseen-tilted-vision.ini" \
   'm["final_state"] == "READY" and t["pos_err_mean_m"] < 2000e-6 and not f' --no-plots
+# Cells of thesis Table 3.5 (tools/table35.py's scenarios, seed 1; README "Thesis Table 3.5", seeds
+# 1-5 there), bounds about 1.3 x the seed-1 value. Vision only, +-2 px, LCS: sequential 1145 um,
+# simultaneous 719 um, which must stay below 0.8 x the sequential; fused, no noise, LCS simultaneous
+# 99 um (sequential 139 um); ES on the measured edges, fused, no noise, simultaneous: READY at
+# 4871 um (sequentially it stops on tracking in every seed); EE with both noises 131 um.
+t35() { # name space case observer acquisition condition
+    "$PY" tools/table35.py --scenario "$2" "$3" "$4" 1 "$5" >"$OUT/$1.ini" || { ko "$1: table35.py --scenario failed"; return; }
+    run "$1" "$OUT/$1.ini" "$6" --no-plots
+}
+t35 t35_lcs_2px_seq lcs 2px vision sequential 'm["final_state"] == "READY" and t["pos_err_mean_m"] < 1500e-6 and m["tracking_losses"] == 0'
+t35 t35_lcs_2px_sim lcs 2px vision simultaneous 'm["final_state"] == "READY" and t["pos_err_mean_m"] < 940e-6 and m["tracking_losses"] == 0 and m["rois"] > 5000'
+if "$PY" - "$OUT/t35_lcs_2px_seq/metrics.json" "$OUT/t35_lcs_2px_sim/metrics.json" <<'PYEOF'
+import json, sys
+a, b = (json.load(open(p))["tracking"]["pos_err_mean_m"] for p in sys.argv[1:3])
+print("    LCS +-2 px vision only: sequential %.0f um, simultaneous %.0f um" % (1e6 * a, 1e6 * b))
+sys.exit(0 if b < 0.8 * a else 1)
+PYEOF
+then ok "t35 simultaneous beats sequential"; else ko "t35: simultaneous LCS not < 0.8 x sequential"; fi
+t35 t35_lcs_none_sim lcs none fused simultaneous 'm["final_state"] == "READY" and t["pos_err_mean_m"] < 130e-6'
+t35 t35_es_none_sim es none fused simultaneous 'm["final_state"] == "READY" and t["pos_err_mean_m"] < 6300e-6 and m["controller"]["edges_measured"] > 700'
+t35 t35_ee_both ee 100um+2px vision sequential 'm["final_state"] == "READY" and t["pos_err_mean_m"] < 170e-6 and t["rot_err_mean_deg"] < 0.013'
 # The same seed twice: identical telemetry hash, and metrics identical but for the measured times.
 run noise2 scenarios/circle-2mps-noise.ini 'm["final_state"] == "READY"' --no-plots
 if "$PY" - "$OUT/noise/metrics.json" "$OUT/noise2/metrics.json" <<'PYEOF'

@@ -90,6 +90,12 @@ print("    simultaneous %.3f mm (H %.3f), sequential %.3f mm (H %.3f)" % (
 sys.exit(0 if a["pos_rmse_m"] < 0.85 * b["pos_rmse_m"] and a["pos_hausdorff_m"] < 0.85 * b["pos_hausdorff_m"] else 1)
 PYEOF
 then echo "ok   observe acquisition"; pass=$((pass + 1)); else echo "FAIL observe acquisition: simultaneous not < 0.85 x sequential"; fail=$((fail + 1)); fi
+# The linear edge observer of Lemma 2 (core/vision/edge_linear.h) on each simultaneous image, beside
+# the VVS: no noise, seed 1, 11.3 mm RMSE (48 um max in the unit test's exact edges is not what images
+# give: README, "The linear edge observer"); the VVS 0.030 mm on the same images.
+check halfcircle-linear scenarios/observe-halfcircle.ini \
+  'm["acquisition"] == "simultaneous" and m["linear_edge_observer"]["estimates"] >= 560 and m["linear_edge_observer"]["refused"] == 0 and m["linear_edge_observer"]["pos_rmse_m"] < 22e-3 and o["pos_rmse_m"] < 0.06e-3' \
+  --no-plots --set observer.acquisition=simultaneous
 # The same goals on a 1:2 Lissajous at 2 m/s with the tool turning +-0.3 rad (up to 2.7 rad/s). Seeds 1-5:
 # pos 0.58-0.70 mm (H 1.6-2.0), th 2.7-3.0 mrad, vel 21-24 mm/s, ROI 0.51-0.53 px; 949 ROIs in the 1.9 s.
 check lissajous-px scenarios/observe-lissajous-px.ini \
