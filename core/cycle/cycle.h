@@ -2,11 +2,11 @@
  * constant model (lindy_cycle_model_t) and a caller-owned state
  * (lindy_cycle_t), as mj_step(m, d) steps an mjModel and an mjData. Its stages,
  * in order:
- *   1. edge fit       the contours of this cycle's ROI frame, against the
- *                     prediction kept with its request (thesis 1.88-1.92)
- *   2. observer       start from the encoders, then one update per frame,
- *                     with the encoder rows when fused (3.13-3.32, 5.2.2);
- *                     encoder-only restarts while degraded
+ *   1. edge fit       the contours of this cycle's ROI frames, each against
+ *                     the prediction kept with its request (thesis 1.88-1.92)
+ *   2. observer       start from the encoders, then one update on the
+ *                     cycle's frames, with the encoder rows when fused
+ *                     (3.13-3.32, 5.2.2); encoder-only restarts while degraded
  *   3. reference      the state and the trajectory at t + lead (the torque
  *                     of this cycle acts over the next period)
  *   4. supervision    the safety state machine (core/ctrl/safety.h)
@@ -14,20 +14,28 @@
  *                     ES on the edges the frames measured (below)
  *   6. NaN guard      a non-finite torque is never output: zero torque and
  *                     a controlled stop
- *   7. ROI prediction the window of the leg two cycles ahead (3.48-3.49)
+ *   7. ROI prediction the windows of the cycle two ahead (3.48-3.49)
  * and then the run plan (settle, run, hold). No clock, no I/O, no
  * allocation, no globals: time and every measurement come in with
  * lindy_cycle_in_t, and what goes to the drives and the camera comes out in
  * lindy_cycle_out_t. The caller does the transport: SYNC and PDOs, the ROI
- * request and its frame, the telemetry.
+ * requests and their frames, the telemetry.
+ *
+ * Acquisition. Sequential (the thesis's 3.2.1): one 48 x 48 window a cycle,
+ * the legs in turn, one observer update per frame. Simultaneous (the
+ * thesis's outlook, 6.2, and its Assumption 1): every cycle one window per
+ * leg, all with one exposure start and length, which the camera exposes
+ * together and reads out in turn; the cycle fits every frame that came,
+ * pushes each, and makes one update on them (obs.rois_per_update =
+ * LINDY_CYCLE_WINDOWS). A frame names the request's cycle and its window.
  *
  * ES on measured edges. The thesis's ES-CTC takes every lower leg's edges
  * and their velocities as measured, "precisely ... at high speed and
  * simultaneously" (Assumption 1, 3.3.4.1), an assumption it makes because the
- * observer is left out of those simulations. Here one 48 x 48 ROI a cycle
- * sees one rod of one leg (the sequential acquisition of 3.2.1), so in a
- * cycle one leg's edges are new and the others' are 1 to 7 cycles old, and no
- * ROI measures an edge's velocity. The law's edges of leg i are its latest
+ * observer is left out of those simulations. Sequentially one 48 x 48 ROI a
+ * cycle sees one rod of one leg, so in a cycle one leg's edges are new and
+ * the others' are 1 to 7 cycles old; simultaneously every leg's are new each
+ * cycle; and no ROI measures an edge's velocity. The law's edges of leg i are its latest
  * measured ones carried to the law's instant by the model, which is how the
  * observer itself uses the edges of past ROIs (evolved with the motion model,
  * 3.18-3.24):
