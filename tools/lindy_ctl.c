@@ -202,6 +202,11 @@ static int setup(app_t *a)
     cm->approach_accel = (lindy_real_t)LINDY_CTL_APPROACH_ACCEL;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
+    if (a->o.pil && cm->acquisition != LINDY_CYCLE_SEQUENTIAL) {
+        fprintf(stderr, "lindy-ctl: %s: [observer] acquisition = simultaneous: the PIL wire carries one frame a cycle "
+                        "(tools/pil/pil_wire.h); run --pil with acquisition = sequential\n", a->o.scenario);
+        return 1;
+    }
     if (a->o.pil && lindy_pil_open(&a->pil, a->o.pil, a->o.out, a->p, cm, &a->cfg.traj, err, sizeof err))
         return lindy_ctl_fail(a, "pil", err), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;

@@ -95,7 +95,7 @@ static void out_example(pil_wire_out_t *o)
     c->roi[0].leg = 3;
     c->roi[0].rod = 1;
     c->roi[0].x = 700;
-    c->roi[0].w = c->roi.h = 48;
+    c->roi[0].w = c->roi[0].h = 48;
     c->roi[0].pred[1][2] = (lindy_real_t)-412.5;
     c->roi_start_us = 130000;
     c->frame_fitted = 1;
@@ -263,7 +263,12 @@ static void test_ranges(void **state)
     s.in.frame[0].w = PIL_WIRE_MAX_SIDE + 1;
     uint32_t len = payload_len(encode(g_buf, walk_step, &s, PIL_MSG_STEP, 1));
     assert_int_equal(decode(g_buf, len, walk_step, &sb, &r), PIL_E_FIELD);
-    assert_int_equal(r.bad_field, 5 + 1 + 12 + 6 + 2 + 1 + 1 + 2 + 1); /* events .. frame.x, y, then w */
+    assert_int_equal(r.bad_field, 5 + 1 + 12 + 6 + 2 + 1 + 1 + 1 + 2 + 1); /* events .. frame.cycle, window, x, y, then w */
+    /* one frame a cycle on this wire: window 0 only */
+    step_example(&s);
+    s.in.frame[0].window = 1;
+    len = payload_len(encode(g_buf, walk_step, &s, PIL_MSG_STEP, 1));
+    assert_int_equal(decode(g_buf, len, walk_step, &sb, &r), PIL_E_FIELD);
     step_example(&s);
     s.in.stale_mask = 16;
     len = payload_len(encode(g_buf, walk_step, &s, PIL_MSG_STEP, 1));
@@ -275,6 +280,10 @@ static void test_ranges(void **state)
     assert_int_equal(decode(g_buf, len, walk_model, &mb, &r), PIL_E_FIELD);
     model_example(&m);
     m.edge.robust = (lindy_edge_robust_t)7;
+    len = payload_len(encode(g_buf, walk_model, &m, PIL_MSG_MODEL, 1));
+    assert_int_equal(decode(g_buf, len, walk_model, &mb, &r), PIL_E_FIELD);
+    model_example(&m);
+    m.acquisition = LINDY_CYCLE_SIMULTANEOUS; /* sequential only on this wire */
     len = payload_len(encode(g_buf, walk_model, &m, PIL_MSG_MODEL, 1));
     assert_int_equal(decode(g_buf, len, walk_model, &mb, &r), PIL_E_FIELD);
     model_example(&m);
