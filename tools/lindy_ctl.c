@@ -23,7 +23,8 @@
  * With --out DIR it writes DIR/ctl.json: the faults (kind, time, cause,
  * reaction), the drive and camera counters, the real-time set-up, and for
  * space = es the RUN cycles whose law took measured edges (edges_measured)
- * and the legs so measured, summed over those cycles (edge_legs_measured).
+ * and the legs so measured, summed over those cycles (edge_legs_measured), the
+ * fitted sides the gate dropped (gated) and the windows asked again (regrabs).
  * With --pil cortex-m7 the step runs on the emulated Cortex-M7 and the
  * host's own step is its shadow (tools/pil/pil_host.h); lockstep only.
  * ctl.json also lists the events the run rode through (tools/ctl/ctl_events.h)
@@ -166,6 +167,8 @@ static int setup(app_t *a)
     cm->roi = a->cfg.ob.roi;
     cm->obs = a->cfg.ob.obs;
     cm->acquisition = a->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
+    cm->gate_px = (lindy_real_t)a->cfg.ob.gate_px;
+    cm->regrab = a->cfg.ob.regrab;
     if (!a->cfg.ob.encoder_sigma_set) {
         const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
         cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
@@ -320,7 +323,8 @@ static int write_report(const app_t *a)
     fputs(", \"bus\": ", f);
     json_str(f, lindy_can_name(a->drv.can));
     fprintf(f, ", \"cycles\": %ld, \"run_cycles\": %ld, \"edges_measured\": %ld, \"edge_legs_measured\": %ld, "
-               "\"interrupted\": %s, \"faults\": ", a->cy.k, a->run_cycles, a->edges_measured, a->edge_legs_measured,
+               "\"gated\": %ld, \"regrabs\": %ld, \"interrupted\": %s, \"faults\": ", a->cy.k, a->run_cycles,
+            a->edges_measured, a->edge_legs_measured, a->cy.gated, a->cy.regrabs,
             g_stop ? "true" : "false");
     report_faults(a, f);
     fputs(",\n   \"events\": ", f);

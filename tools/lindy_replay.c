@@ -145,6 +145,8 @@ static int configure(replay_t *r, const char *dir, const char **sets, int nsets)
     cm->roi = r->cfg.ob.roi;
     cm->obs = r->cfg.ob.obs;
     cm->acquisition = r->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
+    cm->gate_px = (lindy_real_t)r->cfg.ob.gate_px;
+    cm->regrab = r->cfg.ob.regrab;
     if (!r->cfg.ob.encoder_sigma_set) {
         const double counts = (double)r->p->leg[0].act.encoder_counts * (double)r->p->leg[0].act.gear_ratio;
         cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));

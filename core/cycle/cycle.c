@@ -18,6 +18,7 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
         !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX ||
         (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE) ||
         (m->acquisition != LINDY_CYCLE_SEQUENTIAL && m->acquisition != LINDY_CYCLE_SIMULTANEOUS) ||
+        !(m->gate_px >= 0) || (m->regrab & ~1) ||
         m->obs.rois_per_update != (m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1))
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
@@ -112,8 +113,18 @@ static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycl
         c->fit_errors++;
         return NULL;
     }
-    const int sides = fit->side[0].found + fit->side[1].found;
     const lindy_real_t err = lindy_roipred_error_px(m->cam, pr, fit);
+    for (int sd = 0; sd < 2 && m->gate_px > 0; sd++)
+        if (lindy_roipred_side_error_px(m->cam, pr, fit, sd) > m->gate_px) {
+            fit->side[sd].found = 0; /* not the rod's edge: the observer and ES skip it */
+            out->frame_gated++;
+            c->gated++;
+        }
+    const int sides = fit->side[0].found + fit->side[1].found;
+    if (sides == 0 && m->regrab && !c->req[slot].regrab[win]) {
+        c->regrab_mask |= 1u << pr->leg;
+        c->regrab_rod[pr->leg] = 1 - pr->rod;
+    }
     if (out->frame_fitted == 0) out->frame_leg = pr->leg;
     out->frame_fitted++;
     out->frame_sides += sides;
@@ -359,10 +370,21 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
     lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
     const int nwin = m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1;
     for (int w = 0; w < nwin; w++) {
-        const int leg = nwin > 1 ? w : (int)((c->k + 2) % LINDY_CYCLE_LEGS);
+        int leg = nwin > 1 ? w : (int)((c->k + 2) % LINDY_CYCLE_LEGS);
+        /* a lost window's leg is asked again (sequentially in place of this turn's) */
+        if (nwin == 1 && c->regrab_mask)
+            for (leg = 0; !(c->regrab_mask & (1u << leg)); leg++) {}
         int rod;
         lindy_real_t frac;
         lindy_roipred_schedule(&m->roi, c->visits[leg], c->last_rod[leg], &rod, &frac);
+        const int again = (c->regrab_mask >> leg) & 1u;
+        if (again) {
+            rod = c->regrab_rod[leg];
+            c->regrab_mask &= ~(1u << leg);
+            c->regrabs++;
+        }
+        out->roi_regrab[w] = (int)again;
+        c->req[slot].regrab[w] = (int)again;
         lindy_roipred_t *pr = &out->roi[w];
         const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
         out->roi_placed[w] = rc == LINDY_OK;

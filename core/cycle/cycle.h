@@ -21,6 +21,15 @@
  * lindy_cycle_out_t. The caller does the transport: SYNC and PDOs, the ROI
  * requests and their frames, the telemetry.
  *
+ * Occlusion (thesis 3.2.3.1 (i)). A side whose fitted line lies more than
+ * gate_px from its prediction is dropped: within the fit's search band
+ * (edge_fit.h range_px) a body in front of the rod, an occluder's border, is
+ * the other contour the band can hold, and taken as the rod's edge it pulls
+ * the estimate by millimetres. A window left without a side (covered, or
+ * gated) is asked again with regrab: the next request made (for cycle k + 2)
+ * goes to the same leg's other rod, sequentially in place of the leg whose
+ * turn it was; a re-grab that is lost too is not asked again.
+ *
  * Acquisition. Sequential (the thesis's 3.2.1): one 48 x 48 window a cycle,
  * the legs in turn, one observer update per frame. Simultaneous (the
  * thesis's outlook, 6.2, and its Assumption 1): every cycle one window per
@@ -135,6 +144,10 @@ typedef struct {
     lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
     lindy_cycle_acquisition_t acquisition; /**< (SEQUENTIAL); SIMULTANEOUS needs obs.rois_per_update =
                                           LINDY_CYCLE_WINDOWS, SEQUENTIAL 1 */
+    lindy_real_t gate_px;            /**< a fitted side farther than this from its prediction is not the
+                                          rod's edge (an occluder's border): dropped; 0: no gate (above) */
+    int regrab;                      /**< 1: a window that came back without a usable contour is asked
+                                          again on the same leg's other rod (above) */
     int ee_window;                   /**< EE: samples in the velocity filter, 2 .. LINDY_EE_RATE_MAX;
                                           0: LINDY_CYCLE_EE_WINDOW */
     lindy_sm_opts_t sm;
@@ -204,6 +217,8 @@ typedef struct {
     int frame_sides;                       /**< sides found over the fitted frames */
     int frame_partial;                     /**< fitted frames with one side only */
     int frame_lost;                        /**< ... with no side (the contour lost) */
+    int frame_gated;                       /**< sides dropped by the gate (gate_px) */
+    int roi_regrab[LINDY_CYCLE_WINDOWS];   /**< 1: the window asks again for a leg whose last window was lost */
     int frame_nlines;                      /**< fitted frames with both sides, whose lines follow */
     int frame_line_leg[LINDY_CYCLE_WINDOWS], frame_line_rod[LINDY_CYCLE_WINDOWS];
     lindy_real_t frame_lines[LINDY_CYCLE_WINDOWS][2][3]; /**< their left and right normals, camera frame
@@ -237,6 +252,7 @@ typedef struct {
         long cycle;                        /**< the cycle the ROIs are for, -1 none */
         int nwin;
         int placed[LINDY_CYCLE_WINDOWS];
+        int regrab[LINDY_CYCLE_WINDOWS];   /**< the window is a re-grab (its loss is not re-grabbed again) */
         lindy_roipred_t pred[LINDY_CYCLE_WINDOWS];
     } req[LINDY_CYCLE_REQ_RING];           /**< the predictions of the ROIs of cycle c at c % ring */
     struct {
@@ -246,7 +262,9 @@ typedef struct {
     } edge_seen[LINDY_CYCLE_LEGS];         /**< ES only: the measured edges of each leg (above) */
     int last_rod[LINDY_CYCLE_LEGS];
     long visits[LINDY_CYCLE_LEGS];
-    long frames, losses, fit_errors, unplaced;
+    unsigned regrab_mask;                  /**< bit i: leg i's last window was lost, to be asked again */
+    int regrab_rod[LINDY_CYCLE_LEGS];      /**< ... on this rod */
+    long frames, losses, fit_errors, unplaced, gated, regrabs;
     /* run plan */
     int64_t t_ready_us, t_run_us, t_end_us;
     int finished;

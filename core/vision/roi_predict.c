@@ -222,20 +222,27 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
     return LINDY_ERR_UNREACHABLE;
 }
 
+lindy_real_t lindy_roipred_side_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
+                                         const lindy_edge_result_t *fit, int s)
+{
+    if (s < 0 || s > 1 || !fit->side[s].found) return LINDY_R(-1.0);
+    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
+    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
+    lindy_real_t lf[3];
+    if (lindy_camera_plane_to_pixel_line(cam, fit->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK)
+        return LINDY_R(-1.0);
+    /* the fitted line's foot point from the centre, measured against the predicted line */
+    const lindy_real_t d = lf[0] * cu + lf[1] * cv + lf[2];
+    const lindy_real_t fu = cu - d * lf[0], fv = cv - d * lf[1];
+    return (lindy_real_t)fabs(pr->pred[s][0] * fu + pr->pred[s][1] * fv + pr->pred[s][2]);
+}
+
 lindy_real_t lindy_roipred_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
                                     const lindy_edge_result_t *fit)
 {
-    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
-    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
     lindy_real_t worst = LINDY_R(-1.0);
     for (int s = 0; s < 2; s++) {
-        if (!fit->side[s].found) continue;
-        lindy_real_t lf[3];
-        if (lindy_camera_plane_to_pixel_line(cam, fit->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK) continue;
-        /* the fitted line's foot point from the centre, measured against the predicted line */
-        const lindy_real_t d = lf[0] * cu + lf[1] * cv + lf[2];
-        const lindy_real_t fu = cu - d * lf[0], fv = cv - d * lf[1];
-        const lindy_real_t e = (lindy_real_t)fabs(pr->pred[s][0] * fu + pr->pred[s][1] * fv + pr->pred[s][2]);
+        const lindy_real_t e = lindy_roipred_side_error_px(cam, pr, fit, s);
         if (e > worst) worst = e;
     }
     return worst;

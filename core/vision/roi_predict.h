@@ -85,6 +85,14 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
                       lindy_kin_t *k, lindy_roipred_t *out);
 
 /**
+ * How far side s's fitted line lies from its predicted one: the distance, px, of the fitted
+ * line's foot point from the window's centre to the predicted line; -1 when the side was not
+ * found or its line does not cross the window.
+ */
+lindy_real_t lindy_roipred_side_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
+                                         const lindy_edge_result_t *fit, int s);
+
+/**
  * The prediction error of a fitted window (thesis Fig. 4.15): the largest
  * distance, at the window's centre, between a predicted contour line and the
  * fitted one of the same side, in pixels; -1 when no side was fitted.

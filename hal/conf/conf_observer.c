@@ -20,6 +20,10 @@ void lindy_conf_observer_defaults(lindy_conf_observer_t *o)
      * scenarios that mean vision only on clean images say fusion = none, image_sigma_px = 0.3. */
     o->obs.fusion = 1;
     o->obs.image_sigma_px = LINDY_R(1.2);
+    /* An occluder's border 2 px or more from the predicted edge is dropped: on every measured case
+     * without an occluder no side is that far (at most 0.55 px at +-1 px, under 2 px at +-2 px), and
+     * the occluder crossing's worst observer error goes from 1.74 mm to 0.25 mm (README, "Occlusion"). */
+    o->gate_px = 2;
     lindy_edge_defaults(&o->edge);
     lindy_roipred_defaults(&o->roi);
     o->exposure_us = 500;
@@ -56,6 +60,7 @@ static const num_key_t g_num[] = {
     { "roi_px", 8, 128, 1 },                  { "exposure_us", 1, LINDY_PERIOD_US - 1, 1 },    { "div_resid_px", 1e-6, 1000, 0 },
     { "div_count", 1, 100000, 1 },            { "accel_noise_mps2", 1e-6, 1e4, 0 },  { "accel_noise_radps2", 1e-6, 1e5, 0 },
     { "jerk_noise_mps3", 1e-6, 1e7, 0 },       { "jerk_noise_radps3", 1e-6, 1e8, 0 },
+    { "gate_px", 0, 100, 0 },
 };
 /* exposure_us: every ROI is exposed within its 2 ms cycle, so a longer one is refused where it
  * is read, at its line, rather than by lindy_conf_observer_check() without one. */
@@ -77,6 +82,7 @@ static void set_num(lindy_conf_observer_t *o, const char *key, double d)
     else if (!strcmp(key, "accel_noise_radps2")) o->obs.accel_noise[1] = (lindy_real_t)d;
     else if (!strcmp(key, "jerk_noise_mps3")) o->obs.jerk_noise[0] = (lindy_real_t)d;
     else if (!strcmp(key, "jerk_noise_radps3")) o->obs.jerk_noise[1] = (lindy_real_t)d;
+    else if (!strcmp(key, "gate_px")) o->gate_px = d;
 }
 
 int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const char *v, char *err, size_t errsz)
@@ -124,9 +130,10 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
         o->roi.schedule = ch ? LINDY_ROIPRED_ALTERNATE : LINDY_ROIPRED_FIXED;
         return 0;
     }
-    if (!strcmp(key, "accel_prior") || !strcmp(key, "robust")) {
+    if (!strcmp(key, "accel_prior") || !strcmp(key, "robust") || !strcmp(key, "regrab")) {
         if (parse_choice(v, "off", "on", &ch)) return lindy_cfg_fail(err, errsz, "[observer] %s = '%s': expected on or off", key, v);
         if (!strcmp(key, "accel_prior")) o->obs.accel_prior = ch;
+        else if (!strcmp(key, "regrab")) o->regrab = ch;
         else o->edge.robust = ch ? LINDY_EDGE_ROBUST_TUKEY : LINDY_EDGE_ROBUST_NONE;
         return 0;
     }
@@ -141,7 +148,7 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
     }
     return lindy_cfg_fail(err, errsz,
                           "[observer] %s: unknown key (known: acquisition, window, evolution, fusion, damping, gain, velocity, timestamps, "
-                          "accel_prior, robust, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
+                          "accel_prior, robust, regrab, gate_px, roi_schedule, image_sigma_px, encoder_sigma_rad, model_sigma_rad, roi_px, "
                           "exposure_us, div_resid_px, div_count, accel_noise_mps2, accel_noise_radps2, jerk_noise_mps3, jerk_noise_radps3)",
                           key);
 }

@@ -22,6 +22,10 @@
  *   image_sigma_px = 1.2  (0, 100]: the contour noise the image rows are weighted for
  *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
  *   model_sigma_rad = 2e-4 [0, 0.1]
+ *   gate_px = 2           [0, 100]: a fitted side farther than this from its prediction is
+ *                         dropped (an occluder's border); 0 keeps every side (cycle.h)
+ *   regrab = off          on | off: a window that came back without a usable side is asked
+ *                         again on the same leg's other rod (cycle.h, thesis 3.2.3.1 (i))
  *   roi_px = 48           8..128
  *   exposure_us = 500     1..1999: shorter than the 2 ms cycle
  *   div_resid_px = 3      (0, 1000]
@@ -29,8 +33,9 @@
  *   accel_noise_mps2 = 5, accel_noise_radps2 = 50       filter process noise, 8 states
  *   jerk_noise_mps3 = 4000, jerk_noise_radps3 = 40000   filter process noise, 12 states
  * fusion and image_sigma_px differ from the core's lindy_obs_defaults() (vision
- * only, 0.3 px): the defaults here are the best measured configuration of the
- * controller's cases (README, "The firmware app and the scenario runner").
+ * only, 0.3 px), and gate_px from a cycle model's 0: the defaults here are the
+ * best measured configuration of the controller's cases (README, "The firmware
+ * app and the scenario runner", "Occlusion").
  * Any other key, or a bad value, is an error.
  */
 #ifndef LINDY_HAL_CONF_OBSERVER_H
@@ -50,6 +55,8 @@ typedef struct {
     int encoder_sigma_set;   /**< encoder_sigma_rad given: else the parameter set's quantisation */
     int simultaneous;        /**< acquisition = simultaneous: every leg's window in one exposure */
     int window_set;          /**< window given: else 4 sequential, 8 (two exposures) simultaneous */
+    double gate_px;          /**< core/cycle/cycle.h: a side farther from its prediction is dropped, 0 off */
+    int regrab;              /**< core/cycle/cycle.h: a lost window's leg asked again on its other rod */
 } lindy_conf_observer_t;
 
 /** The documented defaults. */

@@ -576,6 +576,64 @@ static void test_simultaneous_windows(void **state)
     assert_true(worst < 1.5e-3);
 }
 
+/* The frame claims a window 3 px across the rod from where its pixels were rendered. */
+static void shift(lindy_cycle_in_t *in, const lindy_roipred_t *pr)
+{
+    const double a = (double)pr->pred[0][0], b = (double)pr->pred[0][1], n = sqrt(a * a + b * b);
+    in->frame[0].x += (int)lround(3 * a / n);
+    in->frame[0].y += (int)lround(3 * b / n);
+}
+
+/* Occlusion (cycle.h): a contour 3 px from its prediction, as an occluder's border is, is dropped
+ * by a 2 px gate, so the window counts as lost; with regrab the request made in that cycle goes
+ * to the same leg's other rod, in place of the leg whose turn it was, and is not re-grabbed again
+ * when it is lost too. Without the gate the same contour is taken. */
+static void test_gate_and_regrab(void **state)
+{
+    (void)state;
+    for (int gate = 0; gate < 2; gate++) {
+        model_defaults(&g_cm);
+        g_cm.gate_px = gate ? 2 : 0;
+        g_cm.regrab = 1;
+        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
+        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+        memset(g_req, 0, sizeof g_req);
+        run_to(LINDY_SM_READY, 300, 5);
+        lindy_cycle_in_t in;
+        lindy_cycle_out_t o;
+        inputs(g_cy.k, 1, 1, &in);
+        const lindy_roipred_t shown = g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0];
+        shift(&in, &shown); /* the contour lands 3 px off the prediction */
+        step(&in, &o);
+        assert_int_equal(o.frame_fitted, 1);
+        if (!gate) {
+            assert_int_equal(o.frame_sides, 2);
+            assert_int_equal(o.frame_gated, 0);
+            assert_int_equal(o.roi_regrab[0], 0);
+            continue;
+        }
+        assert_int_equal(o.frame_gated, 2);
+        assert_int_equal(o.frame_sides, 0);
+        assert_int_equal(o.frame_lost, 1);
+        assert_int_equal(o.roi_regrab[0], 1);
+        assert_int_equal(o.roi[0].leg, shown.leg);
+        assert_int_equal(o.roi[0].rod, 1 - shown.rod);
+        assert_int_equal(g_cy.regrabs, 1);
+        /* the next cycle's request is the round-robin again */
+        inputs(g_cy.k, 1, 1, &in);
+        step(&in, &o);
+        assert_int_equal(o.roi_regrab[0], 0);
+        assert_int_equal(o.roi[0].leg, (int)((g_cy.k + 1) % LINDY_CYCLE_LEGS));
+        /* the re-grab's own frame, lost too, is not asked again */
+        inputs(g_cy.k, 1, 1, &in);
+        shift(&in, &g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0]);
+        step(&in, &o);
+        assert_int_equal(o.frame_lost, 1);
+        assert_int_equal(o.roi_regrab[0], 0);
+        assert_int_equal(g_cy.regrabs, 1);
+    }
+}
+
 static void test_bad_arguments(void **state)
 {
     (void)state;
@@ -605,6 +663,12 @@ static void test_bad_arguments(void **state)
     model_defaults(&cm);
     cm.acquisition = (lindy_cycle_acquisition_t)2;
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.gate_px = -1;
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
+    model_defaults(&cm);
+    cm.regrab = 2;
+    assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     assert_int_equal(lindy_cycle_init(&cm, NULL), LINDY_ERR_ARG);
     start();
     lindy_cycle_out_t o;
@@ -624,6 +688,7 @@ int main(void)
         cmocka_unit_test(test_es_takes_the_measured_edges),
         cmocka_unit_test(test_ee_velocity_from_the_samples),
         cmocka_unit_test(test_simultaneous_windows),
+        cmocka_unit_test(test_gate_and_regrab),
         cmocka_unit_test(test_bad_arguments),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -118,6 +118,8 @@ static int build_model(const pil_wire_model_t *wm, int *detail)
     g_cm.ctc = wm->ctc;
     g_cm.es_edges = wm->es_edges;
     g_cm.acquisition = wm->acquisition;
+    g_cm.gate_px = wm->gate_px;
+    g_cm.regrab = wm->regrab;
     g_cm.ee_window = wm->ee_window;
     g_cm.sm = wm->sm;
     g_cm.period_us = wm->period_us;

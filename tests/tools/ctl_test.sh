@@ -105,11 +105,17 @@ run occlusion scenarios/fault-occlusion.ini "$ride and m['tracking_losses'] > 0"
 run frame_corrupt scenarios/fault-frame_corrupt.ini "$ride and m['controller']['camera']['malformed'] > 0" --no-plots
 # The plant's faults of the joints, the platform and the camera's scene (sim/faults_plant.c): a glitch the
 # master refuses is ridden through, a severe torque cap and a 200 N push stop on tracking, the occluder is
-# ridden through with the observer's worst error (1.7 mm measured) far above the clean run's 0.18 mm.
+# ridden through with the observer's worst error 0.25 mm (the clean run's 0.18 mm).
 run encoder_glitch scenarios/fault-encoder_glitch.ini "$ride and m['controller']['drives']['rx_malformed'] == 1 and m['controller']['drives']['stale_cycles'] == 1" --no-plots
 run torque_saturation scenarios/fault-torque_saturation.ini "$safe and f[0]['kind'] == 'tracking'" --no-plots
 run tracking_divergence scenarios/fault-tracking_divergence.ini "$safe and f[0]['kind'] == 'tracking'" --no-plots
-run occluder scenarios/fault-occluder.ini "$ride and o['pos_hausdorff_m'] > 0.8e-3" --no-plots
+run occluder scenarios/fault-occluder.ini "$ride and o['pos_hausdorff_m'] < 0.5e-3" --no-plots
+# The same crossing without the gate (gate_px = 0): the occluder's border taken for the rod's edge,
+# 1.74 mm; with the gate (default 2 px) 0.25 mm. The re-grab (regrab = on) measured no gain (0.69 mm).
+sed 's/^damping = 1e-3/damping = 1e-3\ngate_px = 0/' scenarios/fault-occluder.ini >"$OUT/occluder-nogate.ini"
+run occluder_nogate "$OUT/occluder-nogate.ini" "$ride and o['pos_hausdorff_m'] > 1.2e-3" --no-plots
+sed 's/^damping = 1e-3/damping = 1e-3\nregrab = on/' scenarios/fault-occluder.ini >"$OUT/occluder-regrab.ini"
+run occluder_regrab "$OUT/occluder-regrab.ini" "$ride and m['controller']['regrabs'] > 0 and o['pos_hausdorff_m'] < 1.4e-3" --no-plots
 # Zero allocations in the controller's main thread over its steady cycles (counted by a preloaded allocator).
 # First the counter itself: a Python program that allocates between the marks must be counted.
 if [ -f build/lib/liballoc_count.so ]; then

@@ -24,6 +24,8 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
     cm->roi = c->ob.roi;
     cm->obs = c->ob.obs;
     cm->acquisition = c->ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
+    cm->gate_px = (lindy_real_t)c->ob.gate_px;
+    cm->regrab = c->ob.regrab;
     if (!c->ob.encoder_sigma_set) {
         /* the quantisation's rms: one increment over sqrt(12) */
         const double counts = (double)p->leg[0].act.encoder_counts * (double)p->leg[0].act.gear_ratio;

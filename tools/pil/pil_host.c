@@ -248,6 +248,8 @@ static void model_message(pil_wire_model_t *wm, const lindy_robot_params_t *para
     wm->ctc = cm->ctc;
     wm->es_edges = cm->es_edges;
     wm->acquisition = cm->acquisition;
+    wm->gate_px = cm->gate_px;
+    wm->regrab = cm->regrab;
     wm->ee_window = cm->ee_window;
     wm->sm = cm->sm;
     wm->period_us = cm->period_us;

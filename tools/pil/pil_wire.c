@@ -419,6 +419,8 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     IO_ENUM(io, m->es_edges, LINDY_CYCLE_ES_MEASURED, LINDY_CYCLE_ES_ESTIMATE);
     /* the wire carries one frame a cycle: sequential acquisition only */
     IO_ENUM(io, m->acquisition, LINDY_CYCLE_SEQUENTIAL, LINDY_CYCLE_SEQUENTIAL);
+    io_real(io, &m->gate_px);
+    io_flag(io, &m->regrab);
     io_int(io, &m->ee_window, 0, LINDY_EE_RATE_MAX);
     lindy_sm_opts_t *s = &m->sm;
     io_reals(io, s->torque_limit_nm, LINDY_NQ_MAX);

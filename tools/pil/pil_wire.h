@@ -29,7 +29,7 @@
 #include "traj/traj.h"
 
 #define PIL_WIRE_MAGIC 0x4C49504Cu  /**< "LPIL" in the byte order of the wire */
-#define PIL_WIRE_VERSION 3 /**< 3: the acquisition (sequential only) and a frame's window index */
+#define PIL_WIRE_VERSION 3 /**< 3: the acquisition (sequential only), the gate and re-grab, a frame's window index */
 #define PIL_WIRE_HDR 16             /**< header bytes */
 #define PIL_WIRE_CRC 4              /**< trailer bytes */
 #define PIL_WIRE_MAX_SIDE 128       /**< largest ROI side (LINDY_ROICAM_MAX_SIDE) */
@@ -89,6 +89,8 @@ typedef struct {
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges;
     lindy_cycle_acquisition_t acquisition; /**< sequential only on this wire */
+    lindy_real_t gate_px;
+    int regrab;
     int ee_window;
     lindy_sm_opts_t sm;
     int64_t period_us, lead_us, exposure_us, duration_us;
