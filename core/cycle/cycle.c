@@ -114,12 +114,20 @@ static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycl
         return NULL;
     }
     const lindy_real_t err = lindy_roipred_error_px(m->cam, pr, fit);
-    for (int sd = 0; sd < 2 && m->gate_px > 0; sd++)
-        if (lindy_roipred_side_error_px(m->cam, pr, fit, sd) > m->gate_px) {
-            fit->side[sd].found = 0; /* not the rod's edge: the observer and ES skip it */
-            out->frame_gated++;
-            c->gated++;
-        }
+    /* the gate (cycle.h): a pair whose width is off, or a lone side that is off */
+    int worse = -1;
+    const lindy_real_t widened = m->gate_px > 0 ? lindy_roipred_width_error_px(m->cam, pr, fit, &worse) : 0;
+    if (m->gate_px > 0 && worse < 0) {
+        const int lone = fit->side[0].found ? 0 : 1;
+        if (fit->side[lone].found && lindy_roipred_side_error_px(m->cam, pr, fit, lone) > m->gate_px) worse = lone;
+    } else if (worse >= 0 && !((lindy_real_t)fabs((double)widened) > m->gate_px)) {
+        worse = -1;
+    }
+    if (worse >= 0) {
+        fit->side[worse].found = 0; /* not the rod's edge: the observer and ES skip it */
+        out->frame_gated++;
+        c->gated++;
+    }
     const int sides = fit->side[0].found + fit->side[1].found;
     if (sides == 0 && m->regrab && !c->req[slot].regrab[win]) {
         c->regrab_mask |= 1u << pr->leg;

@@ -21,11 +21,14 @@
  * lindy_cycle_out_t. The caller does the transport: SYNC and PDOs, the ROI
  * requests and their frames, the telemetry.
  *
- * Occlusion (thesis 3.2.3.1 (i)). A side whose fitted line lies more than
- * gate_px from its prediction is dropped: within the fit's search band
- * (edge_fit.h range_px) a body in front of the rod, an occluder's border, is
- * the other contour the band can hold, and taken as the rod's edge it pulls
- * the estimate by millimetres. A window left without a side (covered, or
+ * Occlusion (thesis 3.2.3.1 (i)). Within the fit's search band (edge_fit.h
+ * range_px) a body in front of the rod, an occluder's border, is the other
+ * contour the band can hold, and taken as the rod's edge it pulls the
+ * estimate by millimetres. The gate: of a pair of sides whose width differs
+ * from the predicted one by more than gate_px (lindy_roipred_width_error_px),
+ * the side farther from its prediction is dropped; a lone side farther than
+ * gate_px from its prediction is dropped. A prediction that lags moves both
+ * sides alike and keeps them. A window left without a side (covered, or
  * gated) is asked again with regrab: the next request made (for cycle k + 2)
  * goes to the same leg's other rod, sequentially in place of the leg whose
  * turn it was; a re-grab that is lost too is not asked again.
@@ -144,8 +147,9 @@ typedef struct {
     lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
     lindy_cycle_acquisition_t acquisition; /**< (SEQUENTIAL); SIMULTANEOUS needs obs.rois_per_update =
                                           LINDY_CYCLE_WINDOWS, SEQUENTIAL 1 */
-    lindy_real_t gate_px;            /**< a fitted side farther than this from its prediction is not the
-                                          rod's edge (an occluder's border): dropped; 0: no gate (above) */
+    lindy_real_t gate_px;            /**< a pair's width off, or a lone side off its prediction, by more
+                                          than this: the side is not the rod's edge (an occluder's
+                                          border) and is dropped; 0: no gate (above) */
     int regrab;                      /**< 1: a window that came back without a usable contour is asked
                                           again on the same leg's other rod (above) */
     int ee_window;                   /**< EE: samples in the velocity filter, 2 .. LINDY_EE_RATE_MAX;

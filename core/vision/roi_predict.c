@@ -237,6 +237,30 @@ lindy_real_t lindy_roipred_side_error_px(const lindy_camera_t *cam, const lindy_
     return (lindy_real_t)fabs(pr->pred[s][0] * fu + pr->pred[s][1] * fv + pr->pred[s][2]);
 }
 
+lindy_real_t lindy_roipred_width_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
+                                          const lindy_edge_result_t *fit, int *worse)
+{
+    *worse = -1;
+    if (!fit->side[0].found || !fit->side[1].found) return 0;
+    const lindy_real_t cu = (lindy_real_t)pr->x + LINDY_R(0.5) * (lindy_real_t)(pr->w - 1);
+    const lindy_real_t cv = (lindy_real_t)pr->y + LINDY_R(0.5) * (lindy_real_t)(pr->h - 1);
+    lindy_real_t out[2], mag[2];
+    for (int s = 0; s < 2; s++) {
+        lindy_real_t lf[3];
+        if (lindy_camera_plane_to_pixel_line(cam, fit->side[s].n, cu, cv, (lindy_real_t)pr->w, lf) != LINDY_OK) return 0;
+        const lindy_real_t *p = pr->pred[s], *q = pr->pred[1 - s];
+        const lindy_real_t d = lf[0] * cu + lf[1] * cv + lf[2];
+        const lindy_real_t e = p[0] * (cu - d * lf[0]) + p[1] * (cv - d * lf[1]) + p[2];
+        /* outward: the sign opposite to the other predicted line's side of this one */
+        const lindy_real_t dq = q[0] * cu + q[1] * cv + q[2];
+        const lindy_real_t other = p[0] * (cu - dq * q[0]) + p[1] * (cv - dq * q[1]) + p[2];
+        out[s] = other > 0 ? -e : e;
+        mag[s] = (lindy_real_t)fabs(e);
+    }
+    *worse = mag[0] >= mag[1] ? 0 : 1;
+    return out[0] + out[1];
+}
+
 lindy_real_t lindy_roipred_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
                                     const lindy_edge_result_t *fit)
 {

@@ -85,6 +85,17 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
                       lindy_kin_t *k, lindy_roipred_t *out);
 
 /**
+ * How much wider the fitted contour pair is than the predicted one, px: the two sides' offsets
+ * from their predicted lines, each measured outward (away from the other line), summed at the
+ * window's centre. A shift or a turn of the whole rod's image (a prediction that lags) moves
+ * both sides alike and leaves it near 0; another body's border taken for one side does not.
+ * *worse gets the side farther from its prediction. 0 and *worse = -1 unless both sides were
+ * found.
+ */
+lindy_real_t lindy_roipred_width_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
+                                          const lindy_edge_result_t *fit, int *worse);
+
+/**
  * How far side s's fitted line lies from its predicted one: the distance, px, of the fitted
  * line's foot point from the window's centre to the predicted line; -1 when the side was not
  * found or its line does not cross the window.

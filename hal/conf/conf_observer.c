@@ -20,9 +20,9 @@ void lindy_conf_observer_defaults(lindy_conf_observer_t *o)
      * scenarios that mean vision only on clean images say fusion = none, image_sigma_px = 0.3. */
     o->obs.fusion = 1;
     o->obs.image_sigma_px = LINDY_R(1.2);
-    /* An occluder's border 2 px or more from the predicted edge is dropped: on every measured case
-     * without an occluder no side is that far (at most 0.55 px at +-1 px, under 2 px at +-2 px), and
-     * the occluder crossing's worst observer error goes from 1.74 mm to 0.25 mm (README, "Occlusion"). */
+    /* An occluder's border taken for a side is dropped at 2 px (cycle.h): no measured case without an
+     * occluder changes, and the occluder crossing's worst observer error goes from 1.74 mm to
+     * 0.25 mm (README, "Occlusion"). */
     o->gate_px = 2;
     lindy_edge_defaults(&o->edge);
     lindy_roipred_defaults(&o->roi);

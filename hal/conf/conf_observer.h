@@ -22,8 +22,10 @@
  *   image_sigma_px = 1.2  (0, 100]: the contour noise the image rows are weighted for
  *   encoder_sigma_rad = quantisation of the encoders, from the parameter set
  *   model_sigma_rad = 2e-4 [0, 0.1]
- *   gate_px = 2           [0, 100]: a fitted side farther than this from its prediction is
- *                         dropped (an occluder's border); 0 keeps every side (cycle.h)
+ *   gate_px = 2           [0, 100]: a contour pair this much wider or narrower than predicted
+ *                         loses its side farther from its prediction, a lone side this far
+ *                         from its prediction is dropped (an occluder's border); 0 keeps
+ *                         every side (cycle.h)
  *   regrab = off          on | off: a window that came back without a usable side is asked
  *                         again on the same leg's other rod (cycle.h, thesis 3.2.3.1 (i))
  *   roi_px = 48           8..128

@@ -58,8 +58,8 @@ static void start(void)
 }
 
 /* The rod of the request, seen at the true pose (home): 4 x 4 samples a pixel, dark between
- * its two contour lines. */
-static void render(const lindy_roipred_t *asked, uint8_t *pix)
+ * its two contour lines, the left one moved widen_px outward (another body's border). */
+static void render_widened(const lindy_roipred_t *asked, uint8_t *pix, double widen_px)
 {
     lindy_roipred_t truth;
     assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &g_cm.roi, lindy_params_quattro.home, asked->leg, asked->rod,
@@ -83,13 +83,16 @@ static void render(const lindy_roipred_t *asked, uint8_t *pix)
                 int inside = 1;
                 for (int s = 0; s < 2; s++) {
                     const double d = (double)line[s][0] * u + (double)line[s][1] * v + (double)line[s][2];
-                    inside &= (d > 0) == (s0[s] > 0);
+                    const double w = s == 0 ? widen_px : 0;
+                    inside &= s0[s] > 0 ? d > -w : d < w;
                 }
                 in += inside;
             }
             pix[r * ROI + c] = (uint8_t)(220 - (200 * in) / 16);
         }
 }
+
+static void render(const lindy_roipred_t *asked, uint8_t *pix) { render_widened(asked, pix, 0); }
 
 /* Inputs of a healthy cycle k: exact encoders, drives as told, the frame its request asked for. */
 static void inputs(long k, int enabled, int with_frame, lindy_cycle_in_t *in)
@@ -158,6 +161,15 @@ static int run_to(lindy_sm_state_t want, int max, int enabled_from)
     }
     fail_msg("state %s not reached in %d cycles (at %s)", lindy_sm_state_name(want), max, lindy_sm_state_name(g_cy.sm.state));
     return -1;
+}
+
+/* The cycle of model cm from boot to READY on healthy inputs. */
+static void ready(const lindy_cycle_model_t *cm)
+{
+    assert_int_equal(lindy_cycle_init(cm, &g_cy), LINDY_OK);
+    assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
+    memset(g_req, 0, sizeof g_req);
+    run_to(LINDY_SM_READY, 300, 5);
 }
 
 /* A fresh cycle brought to `want` with healthy inputs, the drives enabled from cycle 5. */
@@ -372,10 +384,7 @@ static void test_es_takes_the_measured_edges(void **state)
         model_defaults(&g_cm);
         g_cm.ctc.space = LINDY_CTC_ES;
         g_cm.es_edges = mode ? LINDY_CYCLE_ES_ESTIMATE : LINDY_CYCLE_ES_MEASURED;
-        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
-        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
-        memset(g_req, 0, sizeof g_req);
-        run_to(LINDY_SM_READY, 300, 5);
+        ready(&g_cm);
         lindy_cycle_in_t in;
         lindy_cycle_out_t o;
         int checked = 0, rods_seen = 0;
@@ -481,10 +490,7 @@ static void test_ee_velocity_from_the_samples(void **state)
         model_defaults(&g_cm);
         g_cm.ctc.space = LINDY_CTC_EE;
         if (!gains) g_cm.ctc.omega_radps = (lindy_real_t)1e-3;
-        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
-        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
-        memset(g_req, 0, sizeof g_req);
-        run_to(LINDY_SM_READY, 300, 5);
+        ready(&g_cm);
         lindy_cycle_in_t in;
         lindy_cycle_out_t o;
         const int64_t t0 = (int64_t)g_cy.k * LINDY_PERIOD_US;
@@ -542,10 +548,7 @@ static void test_simultaneous_windows(void **state)
     g_cm.acquisition = LINDY_CYCLE_SIMULTANEOUS;
     g_cm.obs.rois_per_update = LINDY_CYCLE_WINDOWS;
     g_cm.obs.window = 2 * LINDY_CYCLE_WINDOWS;
-    assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
-    assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
-    memset(g_req, 0, sizeof g_req);
-    run_to(LINDY_SM_READY, 300, 5);
+    ready(&g_cm);
     assert_int_equal(g_cy.sm.state, LINDY_SM_READY);
     lindy_cycle_in_t in;
     lindy_cycle_out_t o;
@@ -576,18 +579,11 @@ static void test_simultaneous_windows(void **state)
     assert_true(worst < 1.5e-3);
 }
 
-/* The frame claims a window 3 px across the rod from where its pixels were rendered. */
-static void shift(lindy_cycle_in_t *in, const lindy_roipred_t *pr)
-{
-    const double a = (double)pr->pred[0][0], b = (double)pr->pred[0][1], n = sqrt(a * a + b * b);
-    in->frame[0].x += (int)lround(3 * a / n);
-    in->frame[0].y += (int)lround(3 * b / n);
-}
-
-/* Occlusion (cycle.h): a contour 3 px from its prediction, as an occluder's border is, is dropped
- * by a 2 px gate, so the window counts as lost; with regrab the request made in that cycle goes
- * to the same leg's other rod, in place of the leg whose turn it was, and is not re-grabbed again
- * when it is lost too. Without the gate the same contour is taken. */
+/* Occlusion (cycle.h): a frame whose left contour lies 3 px outward, as an occluder's border
+ * does, has its left side dropped by a 2 px gate; a frame whose whole rod lies 3 px off (a
+ * prediction that lags) keeps both sides. A window with no side left is lost; with regrab the
+ * request made in that cycle goes to the same leg's other rod, in place of the leg whose turn it
+ * was, and a lost re-grab is not asked again. Without the gate the widened contour is taken. */
 static void test_gate_and_regrab(void **state)
 {
     (void)state;
@@ -595,25 +591,31 @@ static void test_gate_and_regrab(void **state)
         model_defaults(&g_cm);
         g_cm.gate_px = gate ? 2 : 0;
         g_cm.regrab = 1;
-        assert_int_equal(lindy_cycle_init(&g_cm, &g_cy), LINDY_OK);
-        assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
-        memset(g_req, 0, sizeof g_req);
-        run_to(LINDY_SM_READY, 300, 5);
+        ready(&g_cm);
         lindy_cycle_in_t in;
         lindy_cycle_out_t o;
         inputs(g_cy.k, 1, 1, &in);
-        const lindy_roipred_t shown = g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0];
-        shift(&in, &shown); /* the contour lands 3 px off the prediction */
+        render_widened(&g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0], g_pix[0], 3);
         step(&in, &o);
         assert_int_equal(o.frame_fitted, 1);
-        if (!gate) {
-            assert_int_equal(o.frame_sides, 2);
-            assert_int_equal(o.frame_gated, 0);
-            assert_int_equal(o.roi_regrab[0], 0);
-            continue;
-        }
-        assert_int_equal(o.frame_gated, 2);
-        assert_int_equal(o.frame_sides, 0);
+        assert_int_equal(o.frame_gated, gate);
+        assert_int_equal(o.frame_sides, 2 - gate);
+        assert_int_equal(o.roi_regrab[0], 0);
+        if (!gate) continue;
+        /* the whole rod 3 px off: the pair's width is right, both sides kept */
+        inputs(g_cy.k, 1, 1, &in);
+        const lindy_roipred_t *pr = &g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0];
+        const double a = (double)pr->pred[0][0], b = (double)pr->pred[0][1], n = sqrt(a * a + b * b);
+        in.frame[0].x += (int)lround(3 * a / n);
+        in.frame[0].y += (int)lround(3 * b / n);
+        step(&in, &o);
+        assert_int_equal(o.frame_gated, 0);
+        assert_int_equal(o.frame_sides, 2);
+        /* no frame: lost, and the leg asked again on its other rod */
+        inputs(g_cy.k, 1, 1, &in);
+        const lindy_roipred_t shown = g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0];
+        memset(g_pix[0], 220, sizeof g_pix[0]);
+        step(&in, &o);
         assert_int_equal(o.frame_lost, 1);
         assert_int_equal(o.roi_regrab[0], 1);
         assert_int_equal(o.roi[0].leg, shown.leg);
@@ -626,7 +628,7 @@ static void test_gate_and_regrab(void **state)
         assert_int_equal(o.roi[0].leg, (int)((g_cy.k + 1) % LINDY_CYCLE_LEGS));
         /* the re-grab's own frame, lost too, is not asked again */
         inputs(g_cy.k, 1, 1, &in);
-        shift(&in, &g_req[g_cy.k % LINDY_CYCLE_REQ_RING].roi[0]);
+        memset(g_pix[0], 220, sizeof g_pix[0]);
         step(&in, &o);
         assert_int_equal(o.frame_lost, 1);
         assert_int_equal(o.roi_regrab[0], 0);
