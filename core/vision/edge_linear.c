@@ -35,10 +35,24 @@ static void base_normal(const lindy_camera_t *cam, const real_t n[3], real_t mo[
     for (int k = 0; k < 3; k++) mo[k] = R[k * 3 + 0] * n[0] + R[k * 3 + 1] * n[1] + R[k * 3 + 2] * n[2];
 }
 
+/* The rows of a solve: one per edge, two per pair. */
+typedef struct {
+    int n;                          /* rows */
+    real_t mo[NR][3];               /* the edge's normal in base axes */
+    rod_geom_t g[NR];               /* its rod's leg-end geometry */
+    real_t r[NR];                   /* its rod's radius */
+    const lindy_edge_pair_t *src[NR];
+    int side[NR];
+} rows_t;
+
 /* Checks the pairs and fills the base-frame normals and the geometry of each row. */
-static int rows_of(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_edge_pair_t *e, int n,
-                   real_t mo[NR][3], rod_geom_t g[NR], real_t r[NR], const lindy_edge_pair_t *src[NR], int side[NR])
+static int rows_of(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_edge_pair_t *e, int n, rows_t *rw)
 {
+    real_t(*mo)[3] = rw->mo;
+    rod_geom_t *g = rw->g;
+    real_t *r = rw->r;
+    const lindy_edge_pair_t **src = rw->src;
+    int *side = rw->side;
     if (n < 1 || n > LINDY_EDGE_LINEAR_MAX) return LINDY_ERR_ARG;
     unsigned legs = 0;
     for (int i = 0; i < n; i++) {
@@ -55,6 +69,7 @@ static int rows_of(const lindy_model_t *m, const lindy_camera_t *cam, const lind
             side[k] = s;
         }
     }
+    rw->n = 2 * n;
     int nlegs = 0;
     for (unsigned b = legs; b; b &= b - 1) nlegs++;
     return nlegs >= 3 ? LINDY_OK : LINDY_ERR_RANK;
@@ -71,14 +86,14 @@ static void set_info(lindy_edge_linear_info_t *info, int rows, const lindy_la_in
 }
 
 /* The rows' residuals m^T (B_ij - o) + r at pose [E, theta]: zero on exact edges (3.92). */
-static void residuals(const lindy_camera_t *cam, int rows, real_t mo[NR][3], const rod_geom_t g[NR], const real_t r[NR],
-                      const real_t x[LINDY_NPOSE], real_t res[NR])
+static void residuals(const lindy_camera_t *cam, const rows_t *rw, const real_t x[LINDY_NPOSE], real_t res[NR])
 {
     const real_t c = LINDY_COS(x[3]), s = LINDY_SIN(x[3]);
-    for (int k = 0; k < rows; k++) {
+    for (int k = 0; k < rw->n; k++) {
+        const rod_geom_t *g = &rw->g[k];
         real_t bo[3];
-        for (int j = 0; j < 3; j++) bo[j] = x[j] + c * g[k].a[j] + s * g[k].b[j] + g[k].d[j] - cam->p.pos_m[j];
-        res[k] = lindy_v3_dot(mo[k], bo) + r[k];
+        for (int j = 0; j < 3; j++) bo[j] = x[j] + c * g->a[j] + s * g->b[j] + g->d[j] - cam->p.pos_m[j];
+        res[k] = lindy_v3_dot(rw->mo[k], bo) + rw->r[k];
     }
 }
 
@@ -86,13 +101,13 @@ int lindy_edge_linear_pose(const lindy_model_t *m, const lindy_camera_t *cam, co
                            lindy_la_work_t *w, lindy_real_t x[LINDY_NPOSE], lindy_edge_linear_info_t *info)
 {
     if (!m || !cam || !e || !w || !x) return LINDY_ERR_ARG;
-    real_t mo[NR][3], r[NR], res[NR];
-    rod_geom_t g[NR];
-    const lindy_edge_pair_t *src[NR];
-    int side[NR];
-    int rc = rows_of(m, cam, e, n, mo, g, r, src, side);
+    rows_t rw;
+    real_t res[NR];
+    int rc = rows_of(m, cam, e, n, &rw);
     if (rc != LINDY_OK) return rc;
-    const int rows = 2 * n;
+    const int rows = rw.n;
+    const real_t(*mo)[3] = rw.mo;
+    const rod_geom_t *g = rw.g;
     /* (3.97): [m^T, m^T a, m^T b] u = -r - m^T (d - o), u = [E, cos, sin] */
     real_t A[NR * 5], b[NR], u[5];
     for (int k = 0; k < rows; k++) {
@@ -101,7 +116,7 @@ int lindy_edge_linear_pose(const lindy_model_t *m, const lindy_camera_t *cam, co
         A[k * 5 + 4] = lindy_v3_dot(mo[k], g[k].b);
         real_t dmo[3];
         lindy_v3_sub(dmo, g[k].d, cam->p.pos_m);
-        b[k] = -r[k] - lindy_v3_dot(mo[k], dmo);
+        b[k] = -rw.r[k] - lindy_v3_dot(mo[k], dmo);
     }
     lindy_la_info_t li;
     rc = lindy_la_lstsq(u, A, b, rows, 5, 0, w, &li); /* (3.98) */
@@ -112,7 +127,7 @@ int lindy_edge_linear_pose(const lindy_model_t *m, const lindy_camera_t *cam, co
     for (int it = 0; it < GN_STEPS; it++) {
         const real_t c = LINDY_COS(xs[3]), s = LINDY_SIN(xs[3]);
         real_t J[NR * 4], dx[4];
-        residuals(cam, rows, mo, g, r, xs, res);
+        residuals(cam, &rw, xs, res);
         for (int k = 0; k < rows; k++) {
             for (int j = 0; j < 3; j++) J[k * 4 + j] = mo[k][j];
             J[k * 4 + 3] = -s * A[k * 5 + 3] + c * A[k * 5 + 4];
@@ -123,7 +138,7 @@ int lindy_edge_linear_pose(const lindy_model_t *m, const lindy_camera_t *cam, co
         for (int j = 0; j < 4; j++) xs[j] += dx[j];
     }
     if (!lindy_allfinite(xs, LINDY_NPOSE)) return LINDY_ERR_NONFINITE;
-    residuals(cam, rows, mo, g, r, xs, res);
+    residuals(cam, &rw, xs, res);
     set_info(info, rows, &li_lin, res);
     memcpy(x, xs, sizeof xs);
     return LINDY_OK;
@@ -134,15 +149,15 @@ int lindy_edge_linear_rate(const lindy_model_t *m, const lindy_camera_t *cam, co
                            lindy_edge_linear_info_t *info)
 {
     if (!m || !cam || !e || !w || !x || !xd) return LINDY_ERR_ARG;
-    real_t mo[NR][3], r[NR], res[NR];
-    rod_geom_t g[NR];
-    const lindy_edge_pair_t *src[NR];
-    int side[NR];
-    int rc = rows_of(m, cam, e, n, mo, g, r, src, side);
+    rows_t rw;
+    real_t res[NR];
+    int rc = rows_of(m, cam, e, n, &rw);
     if (rc != LINDY_OK) return rc;
+    const real_t(*mo)[3] = rw.mo;
+    const rod_geom_t *g = rw.g;
     for (int i = 0; i < n; i++)
         if (!lindy_allfinite(&e[i].nd[0][0], 6)) return LINDY_ERR_NONFINITE;
-    const int rows = 2 * n;
+    const int rows = rw.n;
     const real_t c = LINDY_COS(x[3]), s = LINDY_SIN(x[3]);
     /* (3.99): m^T (E-dot + theta-dot dB/dtheta) = -n-dot^T B_c */
     real_t A[NR * 4], b[NR], v[4];
@@ -155,7 +170,7 @@ int lindy_edge_linear_rate(const lindy_model_t *m, const lindy_camera_t *cam, co
         lindy_camera_to_camera(cam, bo, bc);
         for (int j = 0; j < 3; j++) A[k * 4 + j] = mo[k][j];
         A[k * 4 + 3] = lindy_v3_dot(mo[k], dbt);
-        b[k] = -lindy_v3_dot(src[k]->nd[side[k]], bc);
+        b[k] = -lindy_v3_dot(rw.src[k]->nd[rw.side[k]], bc);
     }
     lindy_la_info_t li;
     rc = lindy_la_lstsq(v, A, b, rows, 4, 0, w, &li);
