@@ -6,6 +6,8 @@
 #    and ROI windows, and the same observer block as lindy-run's metrics.json;
 #  - --set observer.fusion=none and observer.velocity=thesis give another,
 #    finite estimate on the same images;
+#  - a run with simultaneous acquisition (four windows a cycle) replays bit
+#    for bit too;
 #  - a missing run dir, a dir without metrics.json, a vanished scenario, a
 #    truncated log, a log with a foreign fingerprint or with garbage inside,
 #    a sound log without one cycle's telemetry or one frame a cycle took,
@@ -50,6 +52,19 @@ replay same 'r["bit_exact"] and r["compared"] > 500 and r["cycles_differing"] ==
 finite='all(math.isfinite(o[k]) for k in ("pos_rmse_m", "pos_hausdorff_m", "rot_rmse_rad", "vel_rmse_mps"))'
 replay nofusion "not r[\"bit_exact\"] and r[\"pose_est_max_abs_diff\"] > 0 and $finite and o != m[\"live_observer\"] and o[\"pos_rmse_m\"] < 0.002" --set observer.fusion=none
 replay thesisvel "not r[\"bit_exact\"] and r[\"pose_est_max_abs_diff\"] > 0 and $finite and o[\"pos_rmse_m\"] < 0.002" --set observer.velocity=thesis
+
+# Simultaneous acquisition: four windows a cycle, found again in the log by their request; bit-exact
+sed 's/^\[observer\]/[observer]\nacquisition = simultaneous/' "$OUT/short.ini" >"$OUT/sim.ini"
+if "$RUN" "$OUT/sim.ini" --lockstep --bus loopback --out "$OUT/simrun" --quiet --no-plots >"$OUT/simrun.log" 2>&1 &&
+    "$BIN" "$OUT/simrun" --out "$OUT/simrep" >"$OUT/simrep.log" 2>&1 &&
+    "$PY" - "$OUT/simrep/metrics.json" <<'PYEOF'
+import json, sys
+r = json.load(open(sys.argv[1]))["replay"]
+print("    simultaneous: %s, %d/%d cycles, %d frames fitted, %d windows compared" % (
+    "bit-exact" if r["bit_exact"] else "differs", r["compared"], r["cycles"], r["frames_fitted"], r["windows_compared"]))
+sys.exit(0 if r["bit_exact"] and r["frames_fitted"] > 3.5 * r["compared"] and r["windows_compared"] > 3.5 * r["compared"] else 1)
+PYEOF
+then ok "simultaneous"; else ko "simultaneous: not bit-exact or not four windows a cycle"; sed 's/^/    /' "$OUT/simrep.log"; fi
 
 # refused: DIR MESSAGE-PATTERN [args]
 refused() {
