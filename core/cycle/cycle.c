@@ -114,14 +114,16 @@ static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycl
         return NULL;
     }
     const lindy_real_t err = lindy_roipred_error_px(m->cam, pr, fit);
-    /* the gate (cycle.h): a pair whose width is off, or a lone side that is off */
+    /* the gate (cycle.h): a pair whose width is off loses its worse side, a lone side that is off goes */
     int worse = -1;
-    const lindy_real_t widened = m->gate_px > 0 ? lindy_roipred_width_error_px(m->cam, pr, fit, &worse) : 0;
-    if (m->gate_px > 0 && worse < 0) {
-        const int lone = fit->side[0].found ? 0 : 1;
-        if (fit->side[lone].found && lindy_roipred_side_error_px(m->cam, pr, fit, lone) > m->gate_px) worse = lone;
-    } else if (worse >= 0 && !((lindy_real_t)fabs((double)widened) > m->gate_px)) {
-        worse = -1;
+    if (m->gate_px > 0) {
+        const lindy_real_t widened = lindy_roipred_width_error_px(m->cam, pr, fit, &worse);
+        if (worse >= 0) {
+            if (!((lindy_real_t)fabs((double)widened) > m->gate_px)) worse = -1;
+        } else {
+            const int lone = fit->side[0].found ? 0 : 1;
+            if (fit->side[lone].found && lindy_roipred_side_error_px(m->cam, pr, fit, lone) > m->gate_px) worse = lone;
+        }
     }
     if (worse >= 0) {
         fit->side[worse].found = 0; /* not the rod's edge: the observer and ES skip it */
