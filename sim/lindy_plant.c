@@ -45,6 +45,7 @@
 #include <time.h>
 
 #include "camera_link.h"
+#include "cli.h"
 #include "drive_bus.h"
 #include "ee_sensor.h"
 #include "faults.h"
@@ -625,7 +626,11 @@ int main(int argc, char **argv)
     lindy_plant_config_defaults(&r->cfg);
     int rc = lindy_plant_config_from_args(&r->cfg, argc, argv, r->err, sizeof r->err);
     if (rc == 1) {
-        lindy_plant_config_usage(argv[0]);
+        lindy_plant_config_usage(stdout, argv[0]);
+        return 0;
+    }
+    if (rc == 2) {
+        lindy_cli_print_version("lindy-plant");
         return 0;
     }
     if (rc != 0) {

@@ -430,13 +430,14 @@ static void build_longopts(struct option *lo)
     lo[NOVR + 2] = (struct option){ "help", no_argument, 0, 'h' };
     lo[NOVR + 3] = (struct option){ "rt-prio", required_argument, 0, 'P' };
     lo[NOVR + 4] = (struct option){ "cpu", required_argument, 0, 'C' };
-    lo[NOVR + 5] = (struct option){ 0, 0, 0, 0 };
+    lo[NOVR + 5] = (struct option){ "version", no_argument, 0, 'V' };
+    lo[NOVR + 6] = (struct option){ 0, 0, 0, 0 };
 }
 
 /* One getopt pass; pass 0 loads --config, pass 1 applies the overrides. */
 static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, char *err, size_t errsz)
 {
-    struct option lo[NOVR + 6];
+    struct option lo[NOVR + 7];
     build_longopts(lo);
     optind = 0; /* GNU: full re-initialisation */
     opterr = 0;
@@ -445,6 +446,7 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
         if (ch == '?') return lindy_cfg_fail(err, errsz, "unknown option '%s'", argv[optind - 1]);
         if (ch == ':') return lindy_cfg_fail(err, errsz, "option '%s' needs a value", argv[optind - 1]);
         if (ch == 'h') return 1;
+        if (ch == 'V') return 2;
         if (pass == 0 && ch == 'c') {
             if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
         } else if (pass == 1 && ch == 'q') {
@@ -486,9 +488,9 @@ int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv,
     return lindy_plant_config_check(c, err, errsz);
 }
 
-void lindy_plant_config_usage(const char *prg)
+void lindy_plant_config_usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s [options]\n"
             "The MuJoCo plant of the Quattro: steps the mechanism per 2 ms control period and publishes\n"
             "the ground truth on LCM.\n\n"
@@ -514,7 +516,9 @@ void lindy_plant_config_usage(const char *prg)
             "      --cpu N              pin to CPU N before the run (default: not pinned)\n"
             "  -q, --quiet              no start-up line\n"
             "  -h, --help\n"
-            "Exit status: 0 run completed, 1 bad usage or config, 2 runtime failure.\n",
+            "      --version\n"
+            "Exit status: 0 run completed (or stopped by SIGINT/SIGTERM), 1 bad usage or config, 2 runtime\n"
+            "failure (plant error, ack or SYNC timeout, LCM or CAN failure).\n",
             prg);
 }
 

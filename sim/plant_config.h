@@ -67,6 +67,7 @@
 #define LINDY_SIM_PLANT_CONFIG_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "fault_spec.h"
 #include "plant_geom.h"
@@ -139,13 +140,13 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
 /**
  * The command line: --config FILE is applied first, then every other option
  * overrides its key, then lindy_plant_config_check(). Returns 0, 1 when
- * --help was given, or -1 with the message in err. Resets getopt's state, so
+ * --help was given, 2 when --version was, or -1 with the message in err. Resets getopt's state, so
  * it may be called more than once in one process.
  */
 int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv, char *err, size_t errsz);
 
-/** Usage text for the command line. */
-void lindy_plant_config_usage(const char *prg);
+/** Usage text for the command line, on f (stdout for --help). */
+void lindy_plant_config_usage(FILE *f, const char *prg);
 
 /** The fault of section number N, or NULL. */
 const lindy_fault_spec_t *lindy_plant_config_fault(const lindy_plant_config_t *c, int number);

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "camera/render.h"
+#include "cli.h"
 #include "plant.h"
 #include "playback.h"
 #include "traj_source.h"
@@ -34,9 +35,9 @@ static lindy_playback_t g_pb;
 static lindy_traj_source_t g_src;
 static lindy_cam_snapshot_t g_snap[2];
 
-static void usage(const char *prg)
+static void usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s [options]\n"
             "Renders the whole sensor of the emulated camera to a PGM file.\n\n"
             "  -r, --robot NAME     parameter set (quattro)\n"
@@ -45,7 +46,9 @@ static void usage(const char *prg)
             "  -s, --seed N         noise seed (default 1)\n"
             "  -p, --image-px P     thesis edge jitter amplitude, px (default 0)\n"
             "  -o, --out FILE       output PGM (default camera.pgm)\n"
-            "  -h, --help\n",
+            "  -h, --help\n"
+            "      --version\n"
+            "Exit status: 0 picture written, 1 bad usage, 2 rendering or writing failed.\n",
             prg);
 }
 
@@ -65,7 +68,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "robot", required_argument, 0, 'r' }, { "traj", required_argument, 0, 't' },
         { "at", required_argument, 0, 'a' },    { "seed", required_argument, 0, 's' },
         { "image-px", required_argument, 0, 'p' }, { "out", required_argument, 0, 'o' },
-        { "help", no_argument, 0, 'h' },        { 0, 0, 0, 0 },
+        { "help", no_argument, 0, 'h' },        { "version", no_argument, 0, 'V' },
+        { 0, 0, 0, 0 },
     };
     *o = (options_t){ "quattro", "hold", "camera.pgm", 0, 0, 1 };
     double v;
@@ -86,8 +90,9 @@ static int parse_args(int argc, char **argv, options_t *o)
                 return fprintf(stderr, "error: --seed must be an integer >= 1\n"), -1;
             o->seed = (uint64_t)v;
             break;
-        case 'h': usage(argv[0]); exit(0);
-        default: usage(argv[0]); return -1;
+        case 'h': usage(stdout, argv[0]); exit(0);
+        case 'V': lindy_cli_print_version("lindy-camera-shot"); exit(0);
+        default: usage(stderr, argv[0]); return -1;
         }
     }
     if (optind < argc) return fprintf(stderr, "error: unexpected argument '%s'\n", argv[optind]), -1;

@@ -6,6 +6,10 @@
  * BUS is any lindy_can_open() spec: loopback[:GROUP:PORT], socketcan:IF, auto.
  * Output lines are "(sec.usec) IF ID#DATA" with wall-clock time, like
  * candump -L, so logs from the loopback bus and a real one read the same.
+ *
+ * Exit status: 0 done (COUNT frames printed, stopped by SIGINT/SIGTERM, or the
+ * frame sent); 1 bad usage, a bus that cannot be opened, or a send or receive
+ * that failed.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -18,6 +22,7 @@
 #include <time.h>
 
 #include "can.h"
+#include "cli.h"
 
 static volatile sig_atomic_t running = 1;
 
@@ -27,9 +32,9 @@ static void sigterm(int sig)
     running = 0;
 }
 
-static void print_usage(const char *prog)
+static void print_usage(FILE *f, const char *prog)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s [options] BUS\n"
             "Print every frame on a lindy CAN bus in candump -L format, or send one.\n"
             "\n"
@@ -42,7 +47,11 @@ static void print_usage(const char *prog)
             "  -s ID#DATA  send one frame and exit (cansend notation: 123#DEADBEEF,\n"
             "              12345678#11.22, 123#R)\n"
             "  -v          print which bus was opened to stderr\n"
-            "  -h          this help\n",
+            "  -h, --help  this help\n"
+            "  --version   the version line\n"
+            "\n"
+            "Exit status: 0 done (COUNT frames, SIGINT/SIGTERM, or the frame sent), 1 bad usage,\n"
+            "a bus that cannot be opened, or a send or receive that failed.\n",
             prog, LINDY_CAN_LOOPBACK_GROUP, LINDY_CAN_LOOPBACK_PORT);
 }
 
@@ -116,8 +125,11 @@ int main(int argc, char **argv)
     long count = 0;
     const char *to_send = NULL;
     int verbose = 0;
+    static const struct option lo[] = {
+        { "help", no_argument, 0, 'h' }, { "version", no_argument, 0, 'V' }, { 0, 0, 0, 0 },
+    };
     int opt;
-    while ((opt = getopt(argc, argv, "n:s:vh")) != -1) {
+    while ((opt = getopt_long(argc, argv, "n:s:vh", lo, NULL)) != -1) {
         switch (opt) {
         case 'n': {
             char *end = NULL;
@@ -130,12 +142,13 @@ int main(int argc, char **argv)
         }
         case 's': to_send = optarg; break;
         case 'v': verbose = 1; break;
-        case 'h': print_usage(argv[0]); return 0;
-        default: print_usage(argv[0]); return 1;
+        case 'h': print_usage(stdout, argv[0]); return 0;
+        case 'V': lindy_cli_print_version("lindy-candump"); return 0;
+        default: print_usage(stderr, argv[0]); return 1;
         }
     }
     if (optind != argc - 1) {
-        print_usage(argv[0]);
+        print_usage(stderr, argv[0]);
         return 1;
     }
 

@@ -34,7 +34,8 @@
  * the SYNCs come faster than every 2 ms.
  *
  * Exit status: 0 every drive reached operation enabled and ended in ready
- * to switch on without a timeout or fault; 1 bad usage; 2 otherwise.
+ * to switch on without a timeout or fault, or the run was stopped by
+ * SIGINT/SIGTERM; 1 bad usage; 2 otherwise.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -50,6 +51,7 @@
 #include "can.h"
 #include "canopen/co_defs.h"
 #include "canopen/co_master.h"
+#include "cli.h"
 #include "robot/robot_params.h"
 #include "stub_ctl.h"
 
@@ -97,9 +99,9 @@ static int64_t mono_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static void usage(const char *prg)
+static void usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s [options]\n"
             "A minimal CiA 402 master: boots, configures and enables the drives 1..4, then holds the arm\n"
             "with gravity compensation + joint PD in cyclic synchronous torque mode.\n\n"
@@ -111,7 +113,8 @@ static void usage(const char *prg)
             "      --realtime         pace the SYNCs to 2 ms of wall clock (and watch the heartbeats)\n"
             "  -q, --quiet            no start-up line\n"
             "  -h, --help\n"
-            "Exit status: 0 ok, 1 bad usage, 2 timeout, fault or drive not enabled.\n",
+            "      --version\n"
+            "Exit status: 0 ok (or stopped by SIGINT/SIGTERM), 1 bad usage, 2 bus, timeout, fault or drive not enabled.\n",
             prg);
 }
 
@@ -122,7 +125,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "robot", required_argument, 0, 'r' },   { "timeout", required_argument, 0, 't' },
         { "heartbeat-ms", required_argument, 0, 'H' }, { "realtime", no_argument, 0, 'R' },
         { "quiet", no_argument, 0, 'q' },         { "help", no_argument, 0, 'h' },
-        { 0, 0, 0, 0 },
+        { "version", no_argument, 0, 'V' },       { 0, 0, 0, 0 },
     };
     *o = (options_t){ "auto", "quattro", 100, 5.0, 100, 0, 0 };
     int ch;
@@ -147,8 +150,9 @@ static int parse_args(int argc, char **argv, options_t *o)
             o->heartbeat_ms = (int)v;
             break;
         }
-        case 'h': usage(argv[0]); exit(0);
-        default: usage(argv[0]); return 1;
+        case 'h': usage(stdout, argv[0]); exit(0);
+        case 'V': lindy_cli_print_version("lindy-cia402-master"); exit(0);
+        default: usage(stderr, argv[0]); return 1;
         }
     }
     if (optind < argc) return fprintf(stderr, "unexpected argument '%s'\n", argv[optind]), 1;

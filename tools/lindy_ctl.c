@@ -49,6 +49,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "cli.h"
 #include "ctl/ctl_app.h"
 
 /* Defined by the test's preloaded allocation counter (tests/harness/preload/alloc_preload.c), absent otherwise. */
@@ -76,7 +77,9 @@ static void usage(FILE *f)
                "  --lcm-url URL   default " LINDY_LCM_URL_DEFAULT "\n"
                "  --cpu N         real time: pin to CPU N\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7), the host's beside it\n"
-               "Exit status: 0 completed (READY, or SAFE after a fault), 1 bad usage or config, 2 failure.\n");
+               "  --help, --version\n"
+               "Exit status: 0 completed (READY, or SAFE after a fault), 1 bad usage or config, 2 failure\n"
+               "(boot, FAULT, LCM or CAN, the plant gone, interrupted by a signal).\n");
 }
 
 static int parse_args(int argc, char **argv, options_t *o)
@@ -85,7 +88,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "lockstep", no_argument, 0, 'L' },    { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "lcm-url", required_argument, 0, 'u' }, { "calibration", required_argument, 0, 'C' }, { "out", required_argument, 0, 'o' },
         { "cpu", required_argument, 0, 'c' },   { "quiet", no_argument, 0, 'q' },    { "help", no_argument, 0, 'h' },
-        { "pil", required_argument, 0, 'p' },   { 0, 0, 0, 0 }
+        { "pil", required_argument, 0, 'p' },   { "version", no_argument, 0, 'V' }, { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -113,6 +116,7 @@ static int parse_args(int argc, char **argv, options_t *o)
             break;
         }
         case 'h': usage(stdout); exit(0);
+        case 'V': lindy_cli_print_version("lindy-ctl"); exit(0);
         default: usage(stderr); return 1;
         }
     }

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "idm_check.h"
 
 typedef struct {
@@ -23,9 +24,9 @@ typedef struct {
     int json;
 } options_t;
 
-static void usage(const char *prg)
+static void usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s --robot quattro --traj square|halfcircle|circle [options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
             "  -r, --robot NAME      parameter set (the plant models the Quattro)\n"
@@ -34,7 +35,9 @@ static void usage(const char *prg)
             "  -g, --geometry-m G    plant rod joint centres off by up to G metres\n"
             "  -s, --seed N          seed of the perturbations (default 1)\n"
             "  -j, --json            JSON on stdout\n"
-            "  -h, --help\n",
+            "  -h, --help\n"
+            "      --version\n"
+            "Exit status: 0 compared, 1 bad usage, 2 simulation or model failure.\n",
             prg);
 }
 
@@ -54,7 +57,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "robot", required_argument, 0, 'r' },     { "traj", required_argument, 0, 't' },
         { "mass-frac", required_argument, 0, 'm' }, { "geometry-m", required_argument, 0, 'g' },
         { "seed", required_argument, 0, 's' },      { "json", no_argument, 0, 'j' },
-        { "help", no_argument, 0, 'h' },            { 0, 0, 0, 0 },
+        { "help", no_argument, 0, 'h' },            { "version", no_argument, 0, 'V' },
+        { 0, 0, 0, 0 },
     };
     memset(o, 0, sizeof *o);
     o->noise.seed = 1;
@@ -84,8 +88,9 @@ static int parse_args(int argc, char **argv, options_t *o)
             o->noise.seed = (uint64_t)v;
             break;
         case 'j': o->json = 1; break;
-        case 'h': usage(argv[0]); exit(0);
-        default: usage(argv[0]); return -1;
+        case 'h': usage(stdout, argv[0]); exit(0);
+        case 'V': lindy_cli_print_version("lindy-idm-check"); exit(0);
+        default: usage(stderr, argv[0]); return -1;
         }
     }
     if (optind < argc) {
@@ -93,7 +98,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         return -1;
     }
     if (!o->robot || !o->traj) {
-        usage(argv[0]);
+        usage(stderr, argv[0]);
         return -1;
     }
     if (!lindy_params_find(o->robot)) {

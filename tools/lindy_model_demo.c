@@ -26,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "dyn/idm.h"
 #include "kin/fkm.h"
 #include "kin/kin.h"
@@ -68,9 +69,9 @@ static lindy_la_work_t g_work;
 static lindy_traj_path_t g_path;
 static stats_t g_stats;
 
-static void print_usage(const char *prg)
+static void print_usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s --robot NAME --traj NAME [options]\n"
             "Plays a reference trajectory through the ideal robot model (IKM, DKM, IDM, FKM).\n\n"
             "  -r, --robot NAME    robot parameter set: quattro | delta\n"
@@ -82,7 +83,8 @@ static void print_usage(const char *prg)
             "      --vmax MPS      peak speed (default 0.25)\n"
             "      --amax MPS2     peak acceleration (default 1)\n"
             "      --rot-x DEG     rotation of the square's plane about x (default 60)\n"
-            "  -h, --help          this text\n\n"
+            "  -h, --help          this text\n"
+            "      --version       the version line\n\n"
             "Exit status: 0 ok, 1 bad usage, 2 a core call failed.\n",
             prg);
 }
@@ -129,17 +131,17 @@ static int known(const char *name, const char *const *names, size_t n)
     return 0;
 }
 
-/** 0 on success, 1 on bad usage, -1 when --help was asked for. */
+/** 0 on success, 1 on bad usage, -1 when --help or --version was answered. */
 static int parse_args(int argc, char **argv, options_t *o)
 {
-    enum { OPT_SIDE = 256, OPT_VMAX, OPT_AMAX, OPT_ROTX };
+    enum { OPT_SIDE = 256, OPT_VMAX, OPT_AMAX, OPT_ROTX, OPT_VERSION };
     static const struct option longopts[] = {
         { "robot", required_argument, NULL, 'r' }, { "traj", required_argument, NULL, 't' },
         { "dt", required_argument, NULL, 'd' },    { "every", required_argument, NULL, 'n' },
         { "csv", no_argument, NULL, 'c' },         { "help", no_argument, NULL, 'h' },
         { "side", required_argument, NULL, OPT_SIDE }, { "vmax", required_argument, NULL, OPT_VMAX },
         { "amax", required_argument, NULL, OPT_AMAX }, { "rot-x", required_argument, NULL, OPT_ROTX },
-        { NULL, 0, NULL, 0 },
+        { "version", no_argument, NULL, OPT_VERSION }, { NULL, 0, NULL, 0 },
     };
     *o = (options_t){ .robot = NULL, .traj = NULL, .dt_s = 0.002, .every = 25, .csv = 0,
                       .side_m = 0.08, .vmax = 0.25, .amax = 1.0, .rot_x_deg = 60.0 };
@@ -155,19 +157,20 @@ static int parse_args(int argc, char **argv, options_t *o)
         case OPT_VMAX: bad |= parse_real("vmax", optarg, 1e-6, 100.0, &o->vmax); break;
         case OPT_AMAX: bad |= parse_real("amax", optarg, 1e-6, 1000.0, &o->amax); break;
         case OPT_ROTX: bad |= parse_real("rot-x", optarg, -360.0, 360.0, &o->rot_x_deg); break;
-        case 'h': print_usage(argv[0]); return -1;
-        default: print_usage(argv[0]); return 1;
+        case 'h': print_usage(stdout, argv[0]); return -1;
+        case OPT_VERSION: lindy_cli_print_version("lindy-model-demo"); return -1;
+        default: print_usage(stderr, argv[0]); return 1;
         }
     }
     if (bad) return 1;
     if (optind < argc) {
         fprintf(stderr, "error: unexpected argument '%s'\n", argv[optind]);
-        print_usage(argv[0]);
+        print_usage(stderr, argv[0]);
         return 1;
     }
     if (!o->robot || !o->traj) {
         fprintf(stderr, "error: --robot and --traj are required\n");
-        print_usage(argv[0]);
+        print_usage(stderr, argv[0]);
         return 1;
     }
     if (!known(o->robot, k_robots, sizeof k_robots / sizeof k_robots[0]) || !lindy_params_find(o->robot)) {

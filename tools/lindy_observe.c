@@ -37,6 +37,7 @@
 #include "camera/camera_model.h"
 #include "camera/roi_camera.h"
 #include "camera_link.h"
+#include "cli.h"
 #include "cycle/cycle.h"
 #include "ctl/ctl_config.h"
 #include "ctl/ctl_vision.h"
@@ -481,7 +482,10 @@ static void usage(FILE *f)
             "  Steps lindy-ctl's cycle (core/cycle) on a plant that plays the cycle's reference, with the emulated\n"
             "  ROI camera answering the cycle's requests; writes DIR/metrics.json, DIR/observe.csv and plots\n"
             "  (default DIR: out). [scenario] duration_s counts from READY, as in lindy-ctl.\n"
-            "  [observer] keys: tools/observe/observe_config.h\n");
+            "  [observer] keys: tools/observe/observe_config.h\n"
+            "  --help, --version\n"
+            "Exit status: 0 done, 1 bad command line or scenario, 2 run failed or the supervisor stopped\n"
+            "the robot (metrics.json says why), 3 the plots could not be written.\n");
 }
 
 static int make_dir(const char *d)
@@ -502,7 +506,7 @@ int main(int argc, char **argv)
     static const struct option lo[] = { { "out", required_argument, 0, 'o' },  { "seed", required_argument, 0, 's' },
                                         { "set", required_argument, 0, 'S' },  { "no-plots", no_argument, 0, 'P' },
                                         { "quiet", no_argument, 0, 'q' },      { "help", no_argument, 0, 'h' },
-                                        { 0, 0, 0, 0 } };
+                                        { "version", no_argument, 0, 'V' },    { 0, 0, 0, 0 } };
     int ch;
     while ((ch = getopt_long(argc, argv, "o:s:S:qh", lo, NULL)) != -1) {
         switch (ch) {
@@ -523,6 +527,7 @@ int main(int argc, char **argv)
         case 'P': plots = 0; break;
         case 'q': r->quiet = 1; break;
         case 'h': usage(stdout); return 0;
+        case 'V': lindy_cli_print_version("lindy-observe"); return 0;
         default: usage(stderr); return 1;
         }
     }

@@ -38,6 +38,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "cli.h"
 #include "ctl/ctl_config.h"
 #include "cycle/cycle.h"
 #include "replay/replay_log.h"
@@ -70,7 +71,10 @@ static void usage(FILE *f)
     fprintf(f, "usage: lindy-replay RUNDIR --out DIR [--set observer.KEY=VALUE]...\n"
                "  re-runs the edge fit and the observer of lindy-ctl's cycle on RUNDIR/run.lcmlog\n"
                "  (a lindy-run output directory) and writes DIR/metrics.json. [observer] keys:\n"
-               "  hal/conf/conf_observer.h\n");
+               "  hal/conf/conf_observer.h\n"
+               "  --help, --version\n"
+               "Exit status: 0 replayed, 1 bad argument or a missing or unsound run directory (the reason\n"
+               "on stderr), 2 the output cannot be written.\n");
 }
 
 static int make_dir(const char *d)
@@ -372,7 +376,8 @@ int main(int argc, char **argv)
     const char *out = NULL, *sets[SETS_MAX];
     int nsets = 0;
     static const struct option lo[] = { { "out", required_argument, 0, 'o' }, { "set", required_argument, 0, 'S' },
-                                        { "help", no_argument, 0, 'h' }, { 0, 0, 0, 0 } };
+                                        { "help", no_argument, 0, 'h' }, { "version", no_argument, 0, 'V' },
+                                        { 0, 0, 0, 0 } };
     int ch;
     while ((ch = getopt_long(argc, argv, "o:S:h", lo, NULL)) != -1) {
         switch (ch) {
@@ -382,6 +387,7 @@ int main(int argc, char **argv)
             sets[nsets++] = optarg;
             break;
         case 'h': usage(stdout); return 0;
+        case 'V': lindy_cli_print_version("lindy-replay"); return 0;
         default: usage(stderr); return 1;
         }
     }

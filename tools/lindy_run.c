@@ -1,13 +1,17 @@
 /* lindy-run: the scenario runner (DESIGN §5).
  *
- *   lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]
+ *   lindy-run SCENARIO.ini [--lockstep|--realtime]
+ *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
  *             [--restart-ctl]
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
  * bus and one LCM URL chosen for this run only, so that runs side by side do
- * not hear each other. It records the plant's ground truth and the
+ * not hear each other: --bus loopback and auto without vcan0 take a loopback
+ * group of the run's own, and the LCM URL is the run's own unless --lcm-url
+ * names one (udpm://, since the processes and lindy-run all join it). Both
+ * are in the start-up line and in the summary's first line. It records the plant's ground truth and the
  * controller's telemetry, shows a progress line, and at the end writes:
  *   DIR/metrics.json   the DESIGN §5 blocks, plus telemetry_hash (FNV-1a 64 of
  *                      the encoded telemetry in seq order, with the measured
@@ -60,6 +64,7 @@
 
 #include "camera/camera_model.h"
 #include "can.h"
+#include "cli.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_app.h"
@@ -84,6 +89,7 @@
 
 typedef struct {
     const char *scenario, *bus, *out;
+    const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     int realtime, quiet, plots, restart_ctl;
     long long seed;            /* -1: the scenario's */
@@ -110,13 +116,69 @@ static void on_signal(int sig) { g_stop = sig; }
 
 static void usage(FILE *f)
 {
-    fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus auto|socketcan:IF|loopback]\n"
+    fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
+               "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
+               "                  | loopback (a group of this run's own) | loopback:GROUP:PORT\n"
+               "  --lcm-url URL   udpm://GROUP:PORT[?OPTIONS] (default: a group of this run's own)\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
+               "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
+}
+
+/* The longest --bus and --lcm-url: they are copied into the runner and into both processes' argv. */
+#define SPEC_MAX 127
+
+/* --bus: a loopback group given by GROUP:PORT is opened and closed here, as both processes will
+ * open it, so that a spec hal/can.h refuses is refused before anything starts; a failure of the
+ * host (no multicast on lo) is left to the processes to report, as on the other buses. */
+static int check_bus(const char *bus)
+{
+    if (!strcmp(bus, "auto") || !strcmp(bus, "loopback") || !strncmp(bus, "socketcan:", 10)) return 0;
+    if (strncmp(bus, "loopback:", 9)) {
+        fprintf(stderr, "lindy-run: --bus '%s': expected auto, socketcan:IF, loopback or loopback:GROUP:PORT\n", bus);
+        return 1;
+    }
+    if (strlen(bus) > SPEC_MAX) {
+        fprintf(stderr, "lindy-run: --bus: longer than %d characters\n", SPEC_MAX);
+        return 1;
+    }
+    lindy_can_t *probe = NULL;
+    char info[256];
+    const int rc = lindy_can_open(&probe, bus, info, sizeof info);
+    lindy_can_close(probe);
+    if (rc == LINDY_CAN_ESPEC) {
+        fprintf(stderr, "lindy-run: --bus '%s': %s\n", bus, info);
+        return 1;
+    }
+    return 0;
+}
+
+/* --lcm-url: lindy-run records on the URL it hands to both processes, so it must be one that
+ * reaches across processes (udpm://); it is opened and closed here, as lindy-ctl and
+ * lindy-plant will open it, so that a URL they would refuse is refused before anything starts. */
+static int check_lcm_url(const char *url)
+{
+    if (strncmp(url, "udpm://", 7)) {
+        fprintf(stderr, "lindy-run: --lcm-url '%s': expected udpm://GROUP:PORT[?OPTIONS] (lindy-run and both "
+                        "processes join it)\n", url);
+        return 1;
+    }
+    if (strlen(url) > SPEC_MAX) {
+        fprintf(stderr, "lindy-run: --lcm-url: longer than %d characters\n", SPEC_MAX);
+        return 1;
+    }
+    static lindy_lcm_link_t probe;
+    char err[512];
+    if (lindy_lcm_open(&probe, url, err, sizeof err) != LINDY_LCM_OK) {
+        fprintf(stderr, "lindy-run: --lcm-url '%s': %s\n", url, err);
+        return 1;
+    }
+    lindy_lcm_close(&probe);
+    return 0;
 }
 
 static int parse_args(int argc, char **argv, run_options_t *o)
@@ -125,7 +187,8 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "lockstep", no_argument, 0, 'L' }, { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' }, { "quiet", no_argument, 0, 'q' },
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
-        { "restart-ctl", no_argument, 0, 'r' },
+        { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
+        { "version", no_argument, 0, 'V' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -150,16 +213,15 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'P': o->plots = 0; break;
         case 'p': o->pil = optarg; break;
         case 'r': o->restart_ctl = 1; break;
+        case 'u': o->lcm_url = optarg; break;
         case 'h': usage(stdout); exit(0);
+        case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
         }
     }
     if (optind != argc - 1) { usage(stderr); return 1; }
     o->scenario = argv[optind];
-    if (strcmp(o->bus, "auto") && strcmp(o->bus, "loopback") && strncmp(o->bus, "socketcan:", 10)) {
-        fprintf(stderr, "lindy-run: --bus '%s': expected auto, socketcan:IF or loopback\n", o->bus);
-        return 1;
-    }
+    if (check_bus(o->bus) || (o->lcm_url && check_lcm_url(o->lcm_url))) return 1;
     if (o->out && (strlen(o->out) > OUT_MAX || !o->out[0])) {
         fprintf(stderr, "lindy-run: --out: %s (at most %d characters)\n", o->out[0] ? "too long" : "empty", OUT_MAX);
         return 1;
@@ -343,8 +405,11 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
      * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be
      * given, which would make the bind of this run fail. */
     const unsigned u = (unsigned)getpid();
-    snprintf(r->lcm_url, sizeof r->lcm_url, "udpm://239.255.%u.%u:%u?ttl=0", 80 + (u >> 8) % 100, u % 250 + 1,
-             20000 + u % 6000);
+    if (r->o.lcm_url)
+        snprintf(r->lcm_url, sizeof r->lcm_url, "%s", r->o.lcm_url);
+    else
+        snprintf(r->lcm_url, sizeof r->lcm_url, "udpm://239.255.%u.%u:%u?ttl=0", 80 + (u >> 8) % 100, u % 250 + 1,
+                 20000 + u % 6000);
     /* auto: vcan0 where the kernel has it (as hal/can.h's auto), else a loopback group of this run's own */
     int loop = !strcmp(r->o.bus, "loopback");
     if (!strcmp(r->o.bus, "auto")) {
@@ -545,6 +610,7 @@ static int finish(runner_t *r, const char *dir)
     rp.scenario_file = r->o.scenario;
     rp.dir = dir;
     rp.bus = r->can_bus;
+    rp.lcm_url = r->lcm_url;
     rp.pil = r->o.pil;
     rp.seed = (unsigned long long)r->cfg.noise.seed;
     rp.realtime = r->o.realtime;
@@ -591,8 +657,8 @@ int main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
     if (open_recording(&r)) return 2;
     if (!r.o.quiet)
-        fprintf(stderr, "lindy-run: %s, %s, bus %s, seed %llu, out %s\n", r.name, r.o.realtime ? "realtime" : "lockstep",
-                r.can_bus, (unsigned long long)r.cfg.noise.seed, dir);
+        fprintf(stderr, "lindy-run: %s, %s, bus %s, lcm %s, seed %llu, out %s\n", r.name,
+                r.o.realtime ? "realtime" : "lockstep", r.can_bus, r.lcm_url, (unsigned long long)r.cfg.noise.seed, dir);
     if (r.o.realtime) preflight(&r);
     r.sv.link = &r.link;
     r.sv.rec = &r.rec;

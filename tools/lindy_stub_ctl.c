@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "lcm_link.h"
 #include "robot/robot_params.h"
 #include "stub_ctl.h"
@@ -61,16 +62,18 @@ static void on_signal(int sig)
     g_stop = 1;
 }
 
-static void usage(const char *prg)
+static void usage(FILE *f, const char *prg)
 {
-    fprintf(stderr,
+    fprintf(f,
             "Usage: %s [options]\n"
             "Answers the plant's lockstep ticks with gravity compensation + joint PD toward home.\n\n"
             "  -n, --count N      exit after N acks (default: until SIGINT/SIGTERM)\n"
             "  -u, --lcm-url URL  default " LINDY_LCM_URL_DEFAULT "\n"
             "  -r, --robot NAME   parameter set (default quattro)\n"
             "  -q, --quiet        no ready line\n"
-            "  -h, --help\n",
+            "  -h, --help\n"
+            "      --version\n"
+            "Exit status: 0 done (N acks sent, or SIGINT/SIGTERM), 1 bad usage, 2 LCM or core failure.\n",
             prg);
 }
 
@@ -79,7 +82,8 @@ static int parse_args(int argc, char **argv, options_t *o)
     static const struct option lo[] = {
         { "count", required_argument, 0, 'n' }, { "lcm-url", required_argument, 0, 'u' },
         { "robot", required_argument, 0, 'r' }, { "quiet", no_argument, 0, 'q' },
-        { "help", no_argument, 0, 'h' },        { 0, 0, 0, 0 },
+        { "help", no_argument, 0, 'h' },        { "version", no_argument, 0, 'V' },
+        { 0, 0, 0, 0 },
     };
     *o = (options_t){ NULL, "quattro", 0, 0 };
     int c;
@@ -97,8 +101,9 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'u': o->url = optarg; break;
         case 'r': o->robot = optarg; break;
         case 'q': o->quiet = 1; break;
-        case 'h': usage(argv[0]); exit(0);
-        default: usage(argv[0]); return -1;
+        case 'h': usage(stdout, argv[0]); exit(0);
+        case 'V': lindy_cli_print_version("lindy-stub-ctl"); exit(0);
+        default: usage(stderr, argv[0]); return -1;
         }
     }
     if (optind < argc) {

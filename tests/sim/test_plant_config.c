@@ -566,6 +566,8 @@ static void test_cli_errors(void **state)
     char err[64];
     const char *h[] = { "p", "--help" };
     assert_int_equal(from_args(&c, err, sizeof err, 2, h), 1);
+    const char *v[] = { "p", "--version" };
+    assert_int_equal(from_args(&c, err, sizeof err, 2, v), 2);
 }
 
 int main(void)

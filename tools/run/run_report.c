@@ -187,8 +187,8 @@ static void summary_record(const lindy_run_report_t *rp)
 void lindy_run_print_summary(const lindy_run_report_t *rp)
 {
     const lindy_run_metrics_t *m = rp->m;
-    printf("lindy-run %s (%s, bus %s, seed %llu): %ld cycles, final state %s\n", rp->name,
-           rp->realtime ? "realtime" : "lockstep", rp->bus, rp->seed, m->cycles, rp->final_state);
+    printf("lindy-run %s (%s, bus %s, lcm %s, seed %llu): %ld cycles, final state %s\n", rp->name,
+           rp->realtime ? "realtime" : "lockstep", rp->bus, rp->lcm_url, rp->seed, m->cycles, rp->final_state);
     if (rp->run_cycles > 0) {
         printf("  %-22s %10s %10s %10s\n", "", "mean", "std", "max");
         printf("  %-22s %10.1f %10.1f %10.1f   um\n", "tracking position", 1e6 * m->pos_err_mean_m,

@@ -16,6 +16,7 @@ typedef struct {
     const char *scenario_name;     /**< its [scenario] name */
     const char *scenario_file;
     const char *dir, *bus, *pil;   /**< pil NULL without */
+    const char *lcm_url;           /**< the run's LCM URL, as handed to both processes */
     unsigned long long seed;
     int realtime, plots;
     const lindy_run_metrics_t *m;
