@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The command line every binary shares (README "Versions and exit codes"), for each
+# executable in build/bin (the eleven below must be there; any other is checked too):
+#  - --help exits 0 with the usage on stdout, nothing on stderr, and the exit codes
+#    ("Exit status: ... 1 bad ...");
+#  - --version exits 0 with one line "NAME VERSION (git GITID)" on stdout, VERSION the
+#    tree's and GITID the build's (build/gen/version/lindy_version.h);
+#  - an unknown option exits 1, the usage code every --help documents, naming the option
+#    on stderr and printing nothing on stdout;
+#  - the README's exit-code table has a row for it.
+# lindy-run: --bus loopback:GROUP:PORT and --lcm-url URL: a short lockstep run of the thesis
+# circle on both succeeds, its summary's first line names them, and lindy-ctl's record
+# says it ran on that bus; a bad URL and bad loopback specs are refused with exit 1 and
+# the reason, before any output is written.
+set -u
+BIN=build/bin
+OUT=$(mktemp -d /tmp/lindy-cli-test.XXXXXX)
+trap 'rm -rf "$OUT"' EXIT
+fail=0; pass=0
+ok() { echo "ok   cli $1"; pass=$((pass + 1)); }
+ko() { echo "FAIL cli $1"; fail=$((fail + 1)); }
+
+EXPECTED="lindy-camera-shot lindy-candump lindy-cia402-master lindy-ctl lindy-idm-check lindy-model-demo
+          lindy-observe lindy-plant lindy-replay lindy-run lindy-stub-ctl"
+VERSION=$(cat VERSION)
+GIT_ID=$(sed -n 's/^#define LINDY_GIT_ID "\(.*\)"$/\1/p' build/gen/version/lindy_version.h 2>/dev/null)
+[ -n "$GIT_ID" ] || { ko "no git id in build/gen/version/lindy_version.h (make build first)"; GIT_ID='?'; }
+# the README's table: from its heading to the next heading
+TABLE=$(sed -n '/^## Versions and exit codes/,/^## /p' README.md)
+
+for name in $EXPECTED; do
+    [ -x "$BIN/$name" ] || ko "$name: not built in $BIN"
+done
+
+bins=()
+for p in "$BIN"/*; do
+    [ -f "$p" ] && [ -x "$p" ] && bins+=("$p")
+done
+for path in "${bins[@]}"; do
+    name=$(basename "$path")
+
+    "$path" --help >"$OUT/help.out" 2>"$OUT/help.err" </dev/null; rc=$?
+    if [ $rc -ne 0 ]; then ko "$name --help: exit $rc"
+    elif ! grep -qi 'usage' "$OUT/help.out"; then ko "$name --help: no usage on stdout"
+    elif [ -s "$OUT/help.err" ]; then ko "$name --help: writes to stderr: $(head -1 "$OUT/help.err")"
+    elif ! tr '\n' ' ' <"$OUT/help.out" | grep -Eq 'Exit status: 0 [^.]*1 bad'; then
+        ko "$name --help: the exit codes are not documented (Exit status: 0 ..., 1 bad ...)"
+    else ok "$name --help"; fi
+
+    "$path" --version >"$OUT/ver.out" 2>"$OUT/ver.err" </dev/null; rc=$?
+    want="$name $VERSION (git $GIT_ID)"
+    if [ $rc -ne 0 ]; then ko "$name --version: exit $rc"
+    elif [ "$(cat "$OUT/ver.out")" != "$want" ]; then ko "$name --version: '$(head -c 200 "$OUT/ver.out")', expected '$want'"
+    elif [ -s "$OUT/ver.err" ]; then ko "$name --version: writes to stderr: $(head -1 "$OUT/ver.err")"
+    else ok "$name --version: $want"; fi
+
+    "$path" --no-such-option >"$OUT/bad.out" 2>"$OUT/bad.err" </dev/null; rc=$?
+    if [ $rc -ne 1 ]; then ko "$name --no-such-option: exit $rc, the usage code is 1"
+    elif ! grep -q -- "--no-such-option" "$OUT/bad.err"; then ko "$name --no-such-option: stderr does not name it"
+    elif [ -s "$OUT/bad.out" ]; then ko "$name --no-such-option: writes to stdout"
+    else ok "$name --no-such-option: exit 1, $(head -1 "$OUT/bad.err" | sed "s|^$BIN/||")"; fi
+
+    if grep -q "^| \`$name\` | " <<<"$TABLE"; then ok "$name in the README's exit-code table"
+    else ko "$name: no row in the README's table (## Versions and exit codes)"; fi
+done
+
+#---------------------------------------------------------------- lindy-run --bus, --lcm-url
+RUN=$BIN/lindy-run
+# The given group and a port of this test's own: two trees testing at once do not share a bus.
+BUS="loopback:239.255.1.2:$((23456 + $$ % 2000))"
+URL="udpm://239.255.1.3:$((21456 + $$ % 2000))?ttl=0"
+sed 's/^duration_s = .*/duration_s = 0.3/' scenarios/circle-2mps.ini >"$OUT/short.ini"
+"$RUN" "$OUT/short.ini" --lockstep --bus "$BUS" --lcm-url "$URL" --out "$OUT/run" --quiet --no-plots \
+    >"$OUT/run.out" 2>"$OUT/run.err"; rc=$?
+first=$(head -1 "$OUT/run.out")
+if [ $rc -ne 0 ]; then ko "lindy-run --bus $BUS --lcm-url $URL: exit $rc"; sed 's/^/    /' "$OUT/run.err" | tail -5
+elif [[ "$first" != "lindy-run short (lockstep, bus $BUS, lcm $URL, seed 1): "* ]]; then
+    ko "lindy-run: the summary's first line names neither bus nor URL: $first"
+else ok "lindy-run --bus $BUS --lcm-url $URL: exit 0; $first"; fi
+if grep -q "\"bus\": \"$BUS\"" "$OUT/run/metrics.json" 2>/dev/null; then ok "lindy-run: lindy-ctl's record names $BUS"
+else ko "lindy-run: metrics.json's bus (from lindy-ctl's record) is not $BUS"; fi
+
+# The private URL when none is given, named all the same.
+"$RUN" "$OUT/short.ini" --lockstep --bus "$BUS" --out "$OUT/run2" --quiet --no-plots >"$OUT/run2.out" 2>&1; rc=$?
+first=$(head -1 "$OUT/run2.out")
+if [ $rc -eq 0 ] && [[ "$first" == *", bus $BUS, lcm udpm://239.255."*"?ttl=0, seed 1): "* ]]; then
+    ok "lindy-run without --lcm-url: its own URL named: $first"
+else ko "lindy-run without --lcm-url: exit $rc, $first"; fi
+
+# refused NAME MESSAGE-PATTERN args...: exit 1, the pattern on stderr, no output directory
+refused() {
+    local name=$1 pat=$2; shift 2
+    local msg rc
+    msg=$("$RUN" "$OUT/short.ini" --out "$OUT/x-$name" --quiet --no-plots "$@" 2>&1 >/dev/null); rc=$?
+    if [ $rc -eq 1 ] && grep -q -- "$pat" <<<"$msg" && [ ! -e "$OUT/x-$name" ]; then ok "lindy-run refuses $name: $(tail -1 <<<"$msg")"
+    else ko "lindy-run refuses $name: rc $rc, $([ -e "$OUT/x-$name" ] && echo 'output written, ')message: $msg"; fi
+}
+refused "an unknown provider" "--lcm-url 'bogus://x': expected udpm://" --lcm-url bogus://x
+refused "an in-process URL" "--lcm-url 'memq://': expected udpm://" --lcm-url memq://
+refused "a bad group" "--lcm-url 'udpm://notagroup:7667': lcm: lcm_create failed" --lcm-url udpm://notagroup:7667
+refused "a long URL" "--lcm-url: longer than" --lcm-url "udpm://239.255.1.3:7667?ttl=0&$(printf 'x%.0s' {1..200})"
+refused "a loopback port 0" "--bus 'loopback:239.255.1.2:0': .*port must be 1..65535" --bus loopback:239.255.1.2:0
+refused "a loopback unicast group" "not an IPv4 multicast group" --bus loopback:10.1.2.3:23456
+refused "an unknown bus" "--bus 'loopbackx': expected auto" --bus loopbackx
+
+echo "cli: $pass passed, $fail failed"
+[ $fail -eq 0 ]
