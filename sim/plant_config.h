@@ -140,8 +140,8 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
 /**
  * The command line: --config FILE is applied first, then every other option
  * overrides its key, then lindy_plant_config_check(). Returns 0, 1 when
- * --help was given, 2 when --version was, or -1 with the message in err. Resets getopt's state, so
- * it may be called more than once in one process.
+ * --help was given, 2 when --version was, or -1 with the message in err.
+ * Resets getopt's state, so it may be called more than once in one process.
  */
 int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv, char *err, size_t errsz);
 

@@ -11,8 +11,9 @@
  * not hear each other: --bus loopback and auto without vcan0 take a loopback
  * group of the run's own, and the LCM URL is the run's own unless --lcm-url
  * names one (udpm://, since the processes and lindy-run all join it). Both
- * are in the start-up line and in the summary's first line. It records the plant's ground truth and the
- * controller's telemetry, shows a progress line, and at the end writes:
+ * are in the start-up line and in the summary's first line. It records the
+ * plant's ground truth and the controller's telemetry, shows a progress
+ * line, and at the end writes:
  *   DIR/metrics.json   the DESIGN §5 blocks, plus telemetry_hash (FNV-1a 64 of
  *                      the encoded telemetry in seq order, with the measured
  *                      compute and wake-up times zeroed: equal seeds in
