@@ -1,4 +1,4 @@
-/* ctl.cycle entry of bench-observer: one whole controller cycle, lindy_cycle_step. */
+/* ctl.cycle entries of bench-observer: one whole controller cycle, lindy_cycle_step. */
 #ifndef LINDY_BENCH_CYCLE_H
 #define LINDY_BENCH_CYCLE_H
 #include <stdint.h>
@@ -10,9 +10,11 @@ typedef int (*lindy_bench_render_fn)(void *user, int x, int y, int w, int h, uin
 
 /**
  * Times `calls` cycles of lindy_cycle_step as lindy-ctl runs it (LCS, filter observer with
- * K = 4 and encoder fusion, the robot holding home), each on the frame of the window it
- * asked for two cycles before, rendered by `render` outside the timing. ns is sorted on
- * return; prints the entry. 0 or -1.
+ * encoder fusion, the robot holding home), each on the frames of the windows it asked for
+ * two cycles before, rendered by `render` outside the timing: sequential (K = 4, ctl.cycle),
+ * or simultaneous (a window per leg, K = 8, ctl.cycle_simultaneous). ns is sorted on return;
+ * prints the entry. 0 or -1.
  */
-int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, void *user, double *ns, int calls);
+int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, void *user, double *ns, int calls,
+                      int simultaneous);
 #endif
