@@ -302,6 +302,7 @@ test: build
 	@bash tests/tools/realtime_test.sh
 	@bash tests/tools/pycan_test.sh
 	@bash tests/tools/cli_test.sh
+	@bash tests/tools/install_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
@@ -356,6 +357,26 @@ test-vm: build
 
 clean:
 	rm -rf $(B)
+
+#---------------------------------------------------------------- install
+# make install [PREFIX=/usr/local] [DESTDIR=]: the core (README "Using the core elsewhere"):
+# liblindy_core.a, its headers under include/lindy-MAJOR.MINOR/ (the core's own tree, so
+# "cycle/cycle.h" includes as in the repository, and lindy_core_version.h), and lindy-core.pc.
+PREFIX ?= /usr/local
+LINDY_API := $(word 1,$(subst ., ,$(LINDY_VERSION))).$(word 2,$(subst ., ,$(LINDY_VERSION)))
+CORE_HDRS := $(sort $(shell find core -name '*.h'))
+INSTALL_INC := $(DESTDIR)$(PREFIX)/include/lindy-$(LINDY_API)
+.PHONY: install
+install: $(LIB_CORE)
+	@set -e; v='$(LINDY_VERSION)'; \
+	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC); \
+	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
+	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \
+	sed -e "s|@VERSION@|$$v|" -e "s|@MAJOR@|$${v%%.*}|" -e "s|@MINOR@|$$(echo $$v | cut -d. -f2)|" \
+	    -e "s|@PATCH@|$${v##*.}|" tools/install/lindy_core_version.h.in > $(INSTALL_INC)/lindy_core_version.h; \
+	sed -e "s|@PREFIX@|$(PREFIX)|" -e "s|@API@|$(LINDY_API)|" -e "s|@VERSION@|$$v|" \
+	    tools/install/lindy-core.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/lindy-core.pc; \
+	echo "install: lindy-core $$v: $(DESTDIR)$(PREFIX)/lib/liblindy_core.a, $(words $(CORE_HDRS)) headers in $(INSTALL_INC), lindy-core.pc"
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(B)/port -name '*.d' 2>/dev/null)
