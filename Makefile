@@ -359,24 +359,29 @@ clean:
 	rm -rf $(B)
 
 #---------------------------------------------------------------- install
-# make install [PREFIX=/usr/local] [DESTDIR=]: the core (README "Using the core elsewhere"):
-# liblindy_core.a, its headers under include/lindy-MAJOR.MINOR/ (the core's own tree, so
+# make install [PREFIX=/usr/local] [DESTDIR=]: (README "Using the core elsewhere") the binaries
+# in bin/, with the plot scripts they run, the drives' EDS and the LCM types in share/lindy/; the
+# core: liblindy_core.a, its headers under include/lindy-MAJOR.MINOR/ (the core's own tree, so
 # "cycle/cycle.h" includes as in the repository, and lindy_core_version.h), and lindy-core.pc.
 PREFIX ?= /usr/local
 LINDY_API := $(word 1,$(subst ., ,$(LINDY_VERSION))).$(word 2,$(subst ., ,$(LINDY_VERSION)))
 CORE_HDRS := $(sort $(shell find core -name '*.h'))
 INSTALL_INC := $(DESTDIR)$(PREFIX)/include/lindy-$(LINDY_API)
 .PHONY: install
-install: $(LIB_CORE)
+INSTALL_SHARE := $(DESTDIR)$(PREFIX)/share/lindy
+install: $(LIB_CORE) $(TOOL_BINS)
 	@set -e; v='$(LINDY_VERSION)'; \
-	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC); \
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
+	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
+	install -m 644 tools/plot_run.py tools/plot_observe.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
+	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
 	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \
 	sed -e "s|@VERSION@|$$v|" -e "s|@MAJOR@|$${v%%.*}|" -e "s|@MINOR@|$$(echo $$v | cut -d. -f2)|" \
 	    -e "s|@PATCH@|$${v##*.}|" tools/install/lindy_core_version.h.in > $(INSTALL_INC)/lindy_core_version.h; \
 	sed -e "s|@PREFIX@|$(PREFIX)|" -e "s|@API@|$(LINDY_API)|" -e "s|@VERSION@|$$v|" \
 	    tools/install/lindy-core.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/lindy-core.pc; \
-	echo "install: lindy-core $$v: $(DESTDIR)$(PREFIX)/lib/liblindy_core.a, $(words $(CORE_HDRS)) headers in $(INSTALL_INC), lindy-core.pc"
+	echo "install: lindy $$v in $(DESTDIR)$(PREFIX): $(words $(filter-out %.link,$(TOOL_BINS))) binaries, liblindy_core.a, $(words $(CORE_HDRS)) headers in include/lindy-$(LINDY_API), lindy-core.pc, share/lindy (plots, EDS, $(words $(LCM_TYPES)) LCM types)"
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(B)/port -name '*.d' 2>/dev/null)

@@ -19,4 +19,12 @@ const char *lindy_cli_git_id(void);
 /** Writes "NAME VERSION (git GITID)" and a newline on stdout (the --version line). */
 void lindy_cli_print_version(const char *name);
 
+/**
+ * The path of one of lindy's scripts (NAME, e.g. "plot_run.py") for a binary in exe_dir: the
+ * build tree's tools/NAME (exe_dir is build/bin) if it is there, else the installed
+ * share/lindy/NAME beside exe_dir's bin/ (make install). 0, or -1 when neither exists (out then
+ * holds the build tree's path, for the message) or the path does not fit in cap.
+ */
+int lindy_cli_script_path(const char *exe_dir, const char *name, char *out, int cap);
+
 #endif

@@ -467,9 +467,12 @@ static int run_plots(run_t *r, const char *dir)
     if (slash) *slash = 0;
     /* Debian's interpreter, which has python3-matplotlib from make deps, before any other on PATH. */
     const char *py = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-    snprintf(cmd, sizeof cmd, "%s '%s/../../tools/plot_observe.py' '%s'", py, exe, dir);
+    char script[PATH_MAX];
+    if (lindy_cli_script_path(exe, "plot_observe.py", script, (int)sizeof script))
+        return failf(r, "plots", "plot_observe.py not found (neither the build tree's nor an installed one)");
+    snprintf(cmd, sizeof cmd, "%s '%s' '%s'", py, script, dir);
     const int rc = system(cmd);
-    if (rc != 0) return failf(r, "plots", "tools/plot_observe.py failed (python3-matplotlib installed? make deps)");
+    if (rc != 0) return failf(r, "plots", "plot_observe.py failed (python3-matplotlib installed? make deps)");
     return 0;
 }
 

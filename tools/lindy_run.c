@@ -566,9 +566,14 @@ static int plots(const runner_t *r, const char *dir)
         else qdir[n++] = *p;
     }
     qdir[n] = 0;
-    snprintf(cmd, sizeof cmd, "%s '%s/../../tools/plot_run.py' '%s'", py, r->bin_dir, qdir);
+    char script[sizeof r->bin_dir + 64];
+    if (lindy_cli_script_path(r->bin_dir, "plot_run.py", script, (int)sizeof script)) {
+        fprintf(stderr, "lindy-run: %s not found (neither the build tree's nor an installed one)\n", script);
+        return -1;
+    }
+    snprintf(cmd, sizeof cmd, "%s '%s' '%s'", py, script, qdir);
     if (system(cmd) != 0) {
-        fprintf(stderr, "lindy-run: tools/plot_run.py failed (python3-matplotlib installed? make deps)\n");
+        fprintf(stderr, "lindy-run: %s failed (python3-matplotlib installed? make deps)\n", script);
         return -1;
     }
     return 0;

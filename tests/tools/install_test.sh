@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # make install (README "Using the core elsewhere"): into a scratch prefix, then
-# a program outside the tree built with nothing but pkg-config's flags for
-# lindy-core, which runs the core (the model and the IKM at home) and prints
-# the installed version; its numbers must be those of the same program built
-# against the tree, the version the VERSION file's, and a wrong
-# PKG_CONFIG_PATH must not find it.
+# the installed binaries (an installed lindy-run runs a short circle with its
+# plots, away from the tree), and examples/home.c built outside the tree with
+# nothing but pkg-config's flags for lindy-core, which runs the core (the
+# model and the IKM at home) and prints the installed version; its numbers
+# must be those of the same program built against the tree, the version the
+# VERSION file's, and a wrong PKG_CONFIG_PATH must not find it.
 set -u
 OUT=$(mktemp -d /tmp/lindy-install-test.XXXXXX)
 trap 'rm -rf "$OUT"' EXIT
@@ -32,28 +33,7 @@ if PKG_CONFIG_PATH="$OUT/nowhere" pkg-config --variable=prefix lindy-core 2>/dev
 else ok "not found without its PKG_CONFIG_PATH"; fi
 
 mkdir -p "$OUT/user"
-cat >"$OUT/user/main.c" <<'CEOF'
-#include <stdio.h>
-#include <string.h>
-
-#include "cycle/cycle.h"
-#include "kin/kin.h"
-#include "lindy_core_version.h"
-#include "robot/model.h"
-
-static lindy_model_t m;
-static lindy_kin_t k;
-
-int main(void)
-{
-    if (lindy_model_init(&m, &lindy_params_quattro, NULL) != LINDY_OK) return 2;
-    if (lindy_kin_ikm(&m, lindy_params_quattro.home, &k) != LINDY_OK) return 3;
-    printf("version %s %d.%d.%d\n", LINDY_CORE_VERSION, LINDY_CORE_VERSION_MAJOR, LINDY_CORE_VERSION_MINOR,
-           LINDY_CORE_VERSION_PATCH);
-    printf("q %.9f %.9f %.9f %.9f\n", k.q[0], k.q[1], k.q[2], k.q[3]);
-    return 0;
-}
-CEOF
+cp examples/home.c "$OUT/user/main.c"
 if (cd "$OUT/user" && cc -std=c11 -Wall -Wextra -Werror main.c $(pkg-config --cflags lindy-core) \
         $(pkg-config --libs --static lindy-core) -o user) >"$OUT/cc.log" 2>&1; then ok "a program built with pkg-config's flags only"
 else ko "build against the install failed"; sed 's/^/    /' "$OUT/cc.log"; fi
@@ -72,5 +52,19 @@ if make --no-print-directory install PREFIX=/opt/lindy DESTDIR="$OUT/stage" >/de
     grep -qx 'prefix=/opt/lindy' "$OUT/stage/opt/lindy/lib/pkgconfig/lindy-core.pc" &&
     [ -s "$OUT/stage/opt/lindy/lib/liblindy_core.a" ]; then ok "DESTDIR staging"
 else ko "DESTDIR staging"; fi
+# the binaries and what they read from share/lindy: an installed lindy-run, away from the tree,
+# runs a short lockstep circle with its plots
+for b in lindy-run lindy-plant lindy-ctl lindy-observe lindy-replay lindy-candump; do
+    if [ -x "$OUT/prefix/bin/$b" ] && "$OUT/prefix/bin/$b" --version | grep -q "^$b $v "; then pass=$((pass + 1))
+    else ko "bin/$b missing or without its version"; fi
+done
+for f in share/lindy/plot_run.py share/lindy/plot_observe.py share/lindy/lindy_drive.eds share/lindy/lcmtypes/roi_frame_t.lcm; do
+    if [ -s "$OUT/prefix/$f" ]; then pass=$((pass + 1)); else ko "missing $f"; fi
+done
+sed 's/^duration_s = .*/duration_s = 0.3/' scenarios/circle-2mps.ini >"$OUT/short.ini"
+if (cd "$OUT" && "$OUT/prefix/bin/lindy-run" short.ini --lockstep --bus loopback --out run --quiet >run.log 2>&1) &&
+    grep -q '"final_state": "READY"' "$OUT/run/metrics.json" && head -c 8 "$OUT/run/path3d.png" | grep -q PNG; then
+    ok "the installed lindy-run: READY, with its plots"
+else ko "the installed lindy-run: $(tail -3 "$OUT/run.log" 2>/dev/null | tr '\n' ' ')"; fi
 echo "install: $pass passed, $fail failed"
 [ $fail -eq 0 ]
