@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """Plots of a lindy-run: DIR/run.csv -> DIR/path3d.png (performed vs reference
 path, thesis Figs 3.11 and 3.24-3.26), DIR/errors.png (tracking errors vs
-time), DIR/torques.png, DIR/jitter.png (wake-up latency histogram) and
-DIR/roi_pred.png (ROI prediction error, Fig 4.15). The tracking errors' title
-carries what metrics.json says the run rode through (events) and refused
-(rejected messages), and the events are shaded on its time axis."""
+time, the RUN phase), DIR/torques.png (the states shaded), DIR/jitter.png
+(real time: the wake-up latency histogram; lockstep, where the controller
+never waits on a clock: the cycle's compute time per stage) and
+DIR/roi_pred.png (ROI prediction error, Fig 4.15). Every title names the
+scenario, seed and mode (metrics.json). The tracking errors' title carries
+what metrics.json says the run rode through (events) and refused (rejected
+messages), and the events are shaded on its time axis."""
 import csv
 import json
 import os
@@ -19,22 +22,52 @@ import numpy as np  # noqa: E402
 RUN = 3  # lindy_sm_state_t RUN
 
 
+TEXT_COLUMNS = ("state_name",)
+STATE_COLOURS = {"BOOT": "0.9", "INIT": "0.85", "READY": "tab:blue", "RUN": "tab:green", "STOPPING": "tab:orange",
+                 "SAFE": "tab:red", "FAULT": "black"}
+
+
 def load(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
         raise SystemExit(f"plot_run: {path}: no cycles")
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    d = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k not in TEXT_COLUMNS}
+    d["state_name"] = [r["state_name"] for r in rows]
+    return d
 
 
-def record(d):
-    """metrics.json's events and rejected counts ({} and [] when it cannot be read)."""
+def metrics(d):
+    """metrics.json ({} when it cannot be read)."""
     try:
         with open(os.path.join(d, "metrics.json")) as f:
-            m = json.load(f)
-        return m.get("events") or [], m.get("rejected") or {}
+            return json.load(f)
     except (OSError, ValueError):
-        return [], {}
+        return {}
+
+
+def record(m):
+    """metrics.json's events and rejected counts."""
+    return m.get("events") or [], m.get("rejected") or {}
+
+
+def run_line(m):
+    """The run every title names: scenario, seed, mode."""
+    return "%s, seed %s, %s" % (m.get("scenario", "?"), m.get("seed", "?"), m.get("mode", "?"))
+
+
+def shade_states(ax, t, names):
+    """The state machine's states as bands on a time axis, each named once in the legend."""
+    seen = set()
+    start = 0
+    for k in range(1, len(names) + 1):
+        if k < len(names) and names[k] == names[start]:
+            continue
+        n = names[start]
+        ax.axvspan(t[start], t[k - 1], color=STATE_COLOURS.get(n, "0.5"), alpha=0.12, lw=0,
+                   label=None if n in seen else n)
+        seen.add(n)
+        start = k
 
 
 def record_line(events, rejected):
@@ -59,6 +92,8 @@ def main():
         raise SystemExit("usage: plot_run.py DIR")
     d = sys.argv[1]
     s = load(os.path.join(d, "run.csv"))
+    m = metrics(d)
+    who = run_line(m)
     t = s["t_s"] - s["t_s"][0]
     run = s["state"] == RUN
     if not run.any():
@@ -66,45 +101,58 @@ def main():
 
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    ax.plot(s["x_ref"][run], s["y_ref"][run], s["z_ref"][run], "r-", lw=1.2, label="reference")
-    ax.plot(s["x"][run], s["y"][run], s["z"][run], "k--", lw=1, label="performed (plant)")
+    ax.plot(s["x_ref_m"][run], s["y_ref_m"][run], s["z_ref_m"][run], "r-", lw=1.2, label="reference")
+    ax.plot(s["x_m"][run], s["y_m"][run], s["z_m"][run], "k--", lw=1, label="performed (plant)")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.legend()
-    ax.set_title("End-effector path")
+    ax.set_title("End-effector path, RUN phase\n" + who, fontsize=9)
     save(fig, d, "path3d.png")
 
-    e = np.sqrt((s["x"] - s["x_ref"]) ** 2 + (s["y"] - s["y_ref"]) ** 2 + (s["z"] - s["z_ref"]) ** 2)
+    e = np.sqrt((s["x_m"] - s["x_ref_m"]) ** 2 + (s["y_m"] - s["y_ref_m"]) ** 2 + (s["z_m"] - s["z_ref_m"]) ** 2)
     fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     axs[0].plot(t[run], 1e6 * e[run], "k-", lw=0.8)
     axs[0].set_ylabel("position error (um)")
-    axs[1].plot(t[run], np.degrees(np.abs(s["th"] - s["th_ref"]))[run], "k-", lw=0.8)
+    axs[1].plot(t[run], np.degrees(np.abs(s["th_rad"] - s["th_ref_rad"]))[run], "k-", lw=0.8)
     axs[1].set_ylabel("|theta error| (deg)")
     axs[1].set_xlabel("t (s)")
-    events, rejected = record(d)
+    events, rejected = record(m)
     for e in events:
         for ax in axs:
             ax.axvspan(e["start_s"] - s["t_s"][0], e["end_s"] - s["t_s"][0], color="tab:orange", alpha=0.25, lw=0)
-    axs[0].set_title("Tracking errors (plant truth against reference)\n" + record_line(events, rejected), fontsize=9)
+    axs[0].set_title("Tracking errors (plant truth against reference), RUN phase\n%s\n%s" % (
+        who, record_line(events, rejected)), fontsize=9)
     save(fig, d, "errors.png")
 
     fig, ax = plt.subplots(figsize=(8, 4))
     for i in range(4):
-        ax.plot(t, s[f"tau{i + 1}"], lw=0.8, label=f"motor {i + 1}")
+        ax.plot(t, s[f"tau{i + 1}_nm"], lw=0.8, label=f"motor {i + 1}")
+    shade_states(ax, t, s["state_name"])
     ax.set_xlabel("t (s)")
     ax.set_ylabel("joint torque (Nm)")
-    ax.legend(ncol=4)
-    ax.set_title("Commanded torques")
+    ax.legend(ncol=5, fontsize=7)
+    ax.set_title("Commanded torques, every state\n" + who, fontsize=9)
     save(fig, d, "torques.png")
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    w = s["wake_us"][s["state"] >= 2]
-    ax.hist(w if w.size else [0.0], bins=60, color="0.3")
+    live = s["state"] >= 2
+    if m.get("mode") == "realtime":
+        w = s["wake_us"][live]
+        ax.hist(w if w.size else [0.0], bins=60, color="0.3")
+        ax.set_xlabel("wake-up latency (us)")
+        ax.set_title("Wake jitter, READY onwards\n" + who, fontsize=9)
+    else:
+        # lockstep: no clock to wait on, so the cycle's own compute per stage is what varies
+        for col, lab in (("edgefit_us", "edge fit"), ("vvs_us", "observer"), ("ctc_us", "control law"),
+                         ("core_us", "all three")):
+            v = s[col][live]
+            ax.hist(v if v.size else [0.0], bins=60, histtype="step", lw=1.2, label=lab)
+        ax.set_xlabel("compute per cycle (us)")
+        ax.legend()
+        ax.set_title("Compute per stage, READY onwards (lockstep: no wake jitter)\n" + who, fontsize=9)
     ax.set_yscale("log")
-    ax.set_xlabel("wake-up latency (us)")
     ax.set_ylabel("cycles")
-    ax.set_title("Wake jitter (0 in lockstep)")
     save(fig, d, "jitter.png")
 
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -113,7 +161,7 @@ def main():
     ax.plot(t[ok], p[ok], "k.", ms=2)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("ROI prediction error (px)")
-    ax.set_title("ROI prediction error")
+    ax.set_title("ROI prediction error, every state\n" + who, fontsize=9)
     save(fig, d, "roi_pred.png")
 
 

@@ -90,7 +90,7 @@ check nan_torque 0 scenarios/fault-nan_torque.ini \
 # A failed link at cycle 300: SAFE (lindy-run exits 2: a stop without an injected fault), the
 # one fault recorded is the link's, counted under its cause, and every set-point from that
 # cycle (t = 0.6 s) on is zero.
-stop='m["final_state"] == "SAFE" and [x["kind"] for x in f] == ["pil"] and p["failed"] and p["error_cycle"] == 300 and p["cycles"] == 300 and all(float(r["tau%d" % i]) == 0 for r in rows if float(r["t_s"]) >= 0.6 for i in (1, 2, 3, 4)) and any(float(r["tau1"]) != 0 for r in rows)'
+stop='m["final_state"] == "SAFE" and [x["kind"] for x in f] == ["pil"] and p["failed"] and p["error_cycle"] == 300 and p["cycles"] == 300 and all(float(r["tau%d_nm" % i]) == 0 for r in rows if float(r["t_s"]) >= 0.6 for i in (1, 2, 3, 4)) and any(float(r["tau1_nm"]) != 0 for r in rows)'
 LINDY_PIL_INJECT=corrupt:300 check link_crc 2 scenarios/circle-2mps.ini "$stop"' and p["errors"] == {"crc": 1}' --pil cortex-m7
 LINDY_PIL_INJECT=stall:300 check link_timeout 2 scenarios/circle-2mps.ini "$stop"' and p["errors"] == {"timeout": 1}' --pil cortex-m7
 LINDY_PIL_INJECT=exit:300 check link_exit 2 scenarios/circle-2mps.ini "$stop"' and p["errors"] == {"channel": 1} and p["target_exit"] == 4 and "status 4" in p["error"]' --pil cortex-m7

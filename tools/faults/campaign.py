@@ -345,12 +345,12 @@ def limits(run_dir, box):
     try:
         with open(os.path.join(run_dir, "run.csv")) as f:
             for row in csv.DictReader(f):
-                tau = max(abs(float(row["tau%d" % i])) for i in (1, 2, 3, 4))
+                tau = max(abs(float(row["tau%d_nm" % i])) for i in (1, 2, 3, 4))
                 tau_max = max(tau_max, tau)
                 if int(row["state"]) not in TORQUE_STATES:
                     continue  # torque off: the robot is the holding brakes'
                 for i, c in enumerate(("x", "y", "z")):
-                    v = float(row[c])
+                    v = float(row[c + "_m"])
                     excursion = max(excursion, lo[i] - v, v - hi[i])
     except (OSError, KeyError, ValueError) as e:
         return ["run.csv unreadable: %s" % e], tau_max, excursion

@@ -217,17 +217,21 @@ void lindy_run_metrics(const lindy_run_joined_t *j, long n, const lindy_model_t 
 
 int lindy_run_write_csv(FILE *f, const lindy_run_joined_t *j, long n)
 {
-    if (fprintf(f, "t_s,state,x_ref,y_ref,z_ref,th_ref,x,y,z,th,x_est,y_est,z_est,th_est,"
-                   "tau1,tau2,tau3,tau4,core_us,wake_us,pred_err_px,sides\n") < 0)
+    /* every column's unit in its name; the state as its number (lindy_sm_state_t) and its name */
+    if (fprintf(f, "t_s,state,state_name,x_ref_m,y_ref_m,z_ref_m,th_ref_rad,x_m,y_m,z_m,th_rad,x_est_m,y_est_m,z_est_m,"
+                   "th_est_rad,tau1_nm,tau2_nm,tau3_nm,tau4_nm,core_us,edgefit_us,vvs_us,ctc_us,wake_us,pred_err_px,sides\n") < 0)
         return -1;
     for (long k = 0; k < n; k++) {
         const lindy_ctl_telemetry_t *t = j[k].tel;
         const double *g = j[k].gt ? j[k].gt->pose : t->pose_est;
-        if (fprintf(f, "%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.3f,%.3f,%.4f,%d\n",
-                    1e-6 * (double)t->timestamp_us, t->state, t->pose_ref[0], t->pose_ref[1], t->pose_ref[2],
-                    t->pose_ref[3], g[0], g[1], g[2], g[3], t->pose_est[0], t->pose_est[1], t->pose_est[2],
-                    t->pose_est[3], t->tau_cmd[0], t->tau_cmd[1], t->tau_cmd[2], t->tau_cmd[3], t->core_us,
-                    t->wake_late_us, t->roi_pred_err_px, t->roi_sides) < 0)
+        if (fprintf(f,
+                    "%.6f,%d,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.3f,%.3f,"
+                    "%.3f,%.3f,%.3f,%.4f,%d\n",
+                    1e-6 * (double)t->timestamp_us, t->state, lindy_sm_state_name((lindy_sm_state_t)t->state),
+                    t->pose_ref[0], t->pose_ref[1], t->pose_ref[2], t->pose_ref[3], g[0], g[1], g[2], g[3],
+                    t->pose_est[0], t->pose_est[1], t->pose_est[2], t->pose_est[3], t->tau_cmd[0], t->tau_cmd[1],
+                    t->tau_cmd[2], t->tau_cmd[3], t->core_us, t->edgefit_us, t->vvs_us, t->ctc_us, t->wake_late_us,
+                    t->roi_pred_err_px, t->roi_sides) < 0)
             return -1;
     }
     return 0;

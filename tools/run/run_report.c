@@ -1,6 +1,8 @@
 /* lindy-run's report; see run_report.h. */
 #include "run_report.h"
 
+#include "cli.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -21,7 +23,13 @@ static const char *ctl_block(const char *ctl, const char *key, char *out, size_t
 static void head(FILE *f, const lindy_run_report_t *rp)
 {
     char bus[256];
-    fputs("{\n  \"scenario\": ", f);
+    /* what wrote the file and in which units: the tracking block gives angles in degrees (it is
+     * read beside the thesis's tables), every other block in radians */
+    fprintf(f, "{\n  \"schema_version\": %d, \"lindy_version\": \"%s\", \"git\": ", LINDY_RUN_METRICS_SCHEMA,
+            lindy_cli_version());
+    lindy_json_string(f, lindy_cli_git_id());
+    fputs(",\n  \"units\": {\"length\": \"m\", \"angle\": \"rad, but deg in tracking (the keys say _deg)\", "
+          "\"time\": \"s, or the key's _us / _ms\", \"torque\": \"Nm\", \"image\": \"px\"},\n  \"scenario\": ", f);
     lindy_json_string(f, rp->name);
     fputs(", \"scenario_name\": ", f);
     lindy_json_string(f, rp->scenario_name);

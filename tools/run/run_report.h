@@ -11,6 +11,9 @@
 #include "run_supervise.h"
 #include "run_preflight.h"
 
+/** metrics.json's schema_version: 2 added schema_version, lindy_version, git and units (1 had none). */
+#define LINDY_RUN_METRICS_SCHEMA 2
+
 typedef struct {
     const char *name;              /**< the scenario file's base name */
     const char *scenario_name;     /**< its [scenario] name */
