@@ -83,6 +83,22 @@ print("    hashes %s %s" % (a["telemetry_hash"], b["telemetry_hash"]))
 sys.exit(0 if a == b else 1)
 PYEOF
 then ok "determinism"; else ko "determinism: two runs of one seed differ"; fi
+# What the files say of themselves: metrics.json's schema, release and units; run.csv's units and state names.
+if "$PY" - "$OUT/noise/metrics.json" "$OUT/noise/run.csv" "$(cat VERSION)" <<'PYEOF'
+import csv, json, sys
+m = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+cols = rows[0].keys()
+names = {r["state_name"] for r in rows}
+print("    schema %s, lindy %s, git %s, units %s; csv columns %d, states %s" % (
+    m.get("schema_version"), m.get("lindy_version"), m.get("git"), sorted(m.get("units", {})), len(cols), sorted(names)))
+ok = (m.get("schema_version") == 2 and m.get("lindy_version") == sys.argv[3] and m.get("git") and
+      set(m.get("units", {})) >= {"length", "angle", "time", "torque"} and
+      {"x_ref_m", "th_rad", "tau1_nm", "edgefit_us", "vvs_us", "ctc_us", "state_name"} <= set(cols) and
+      {"INIT", "READY", "RUN"} <= names and all(r["state_name"] != "RUN" or r["state"] == "3" for r in rows))
+sys.exit(0 if ok else 1)
+PYEOF
+then ok "metrics.json and run.csv describe themselves"; else ko "metrics.json or run.csv: schema, units or states missing"; fi
 # Plots of the first run.
 for p in path3d errors torques jitter roi_pred; do
     if head -c 8 "$OUT/noise/$p.png" 2>/dev/null | grep -q PNG; then pass=$((pass + 1)); else ko "plot $p.png missing"; fi
