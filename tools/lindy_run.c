@@ -3,7 +3,11 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl]
+ *             [--restart-ctl] [--calibration FILE]
+ *
+ * --calibration FILE hands lindy-ctl that camera (a [camera] file,
+ * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
+ * calib_rot_deg, calib_pos_m make; DIR/camera.ini is then its copy.
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
@@ -92,6 +96,7 @@ typedef struct {
     const char *scenario, *bus, *out;
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
+    const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
     int realtime, quiet, plots, restart_ctl;
     long long seed;            /* -1: the scenario's */
 } run_options_t;
@@ -119,6 +124,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
+               "                 [--calibration FILE]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
@@ -126,6 +132,8 @@ static void usage(FILE *f)
                "  --lcm-url URL   udpm://GROUP:PORT[?OPTIONS] (default: a group of this run's own)\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
+               "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
+               "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
 }
@@ -189,7 +197,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' }, { "quiet", no_argument, 0, 'q' },
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
-        { "version", no_argument, 0, 'V' },
+        { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -215,6 +223,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'p': o->pil = optarg; break;
         case 'r': o->restart_ctl = 1; break;
         case 'u': o->lcm_url = optarg; break;
+        case 'c': o->calibration = optarg; break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -226,6 +235,15 @@ static int parse_args(int argc, char **argv, run_options_t *o)
     if (o->out && (strlen(o->out) > OUT_MAX || !o->out[0])) {
         fprintf(stderr, "lindy-run: --out: %s (at most %d characters)\n", o->out[0] ? "too long" : "empty", OUT_MAX);
         return 1;
+    }
+    if (o->calibration) {
+        /* read here, so that a missing or malformed file is bad usage before anything starts */
+        lindy_camera_params_t cam;
+        char err[512];
+        if (lindy_conf_camera_load(&cam, o->calibration, err, sizeof err)) {
+            fprintf(stderr, "lindy-run: --calibration: %s\n", err);
+            return 1;
+        }
     }
     if (o->pil && !lindy_pil_known(o->pil)) {
         fprintf(stderr, "lindy-run: --pil '%s': unknown target (known: cortex-m7)\n", o->pil);
@@ -343,11 +361,20 @@ static int write_believed_camera(const runner_t *r, const char *dir)
     const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
     if (!p) { fprintf(stderr, "lindy-run: robot '%s' is not supported\n", r->cfg.robot); return -1; }
     lindy_camera_params_t believed;
-    lindy_cam_believed(&p->camera, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, r->cfg.noise.seed ^ 0x5eedca1bULL, &believed);
-    char path[1200], note[256];
+    char path[1200], note[1300];
+    if (r->o.calibration) {
+        char err[512];
+        if (lindy_conf_camera_load(&believed, r->o.calibration, err, sizeof err)) {
+            fprintf(stderr, "lindy-run: --calibration: %s\n", err);
+            return -1;
+        }
+        snprintf(note, sizeof note, "the camera lindy-ctl believes in: --calibration %s", r->o.calibration);
+    } else {
+        lindy_cam_believed(&p->camera, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, r->cfg.noise.seed ^ 0x5eedca1bULL, &believed);
+        snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
+                 p->name, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, (unsigned long long)r->cfg.noise.seed);
+    }
     snprintf(path, sizeof path, "%s/camera.ini", dir);
-    snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
-             p->name, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, (unsigned long long)r->cfg.noise.seed);
     FILE *f = fopen(path, "w");
     const int bad = !f || lindy_conf_camera_write(f, &believed, note);
     if (f && fclose(f)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return -1; }
