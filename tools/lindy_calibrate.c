@@ -1,0 +1,757 @@
+/* lindy-calibrate: the camera-robot calibration from the legs' edges (thesis
+ * 4.1.3), through the HIL stack.
+ *
+ *   lindy-calibrate SCENARIO.ini --out DIR [--seed N] [--reuse] [--quiet]
+ *
+ * 1. Poses (tools/calibrate/calib_poses.h): candidates in the workspace,
+ *    the best conditioned subset of [calibration] poses of them chosen with
+ *    the camera the controller believes in (the scenario's [noise]
+ *    calib_rot_deg, calib_pos_m: the prior calibration being improved).
+ * 2. The motion: a waypoints scenario visiting them with a hold at each,
+ *    the controller in joint space on the encoders, 96 px windows (CALIB_ROI_PX), the
+ *    scenario's own [noise], [plant], [camera] and [fault.N], run by
+ *    lindy-run --lockstep (the plant, the CAN drives and lindy-ctl, the
+ *    normal HIL stack) into DIR/run, with DIR/believed.ini as its camera.
+ * 3. The images (tools/calibrate/calib_collect.h): the frames of DIR/run's
+ *    log exposed during each hold, the rods placed by the encoders' forward
+ *    kinematics, their edges found by a coarse search and edge_fit.
+ * 4. The estimate: the linear solution (4.1)-(4.8) and the non-linear
+ *    refinement (calib_linear.h, calib_refine.h), then the edges searched
+ *    again through that estimate and the refinement repeated; the coarse to
+ *    fine correction (4.9)-(4.11) of the believed camera from the
+ *    controller's estimated poses against the encoders' is reported beside.
+ *
+ * Writes DIR/calibration.ini (the [camera] section lindy-run, lindy-ctl
+ * --calibration read), DIR/calibration.json and DIR/residuals.png. The
+ * plant's true camera (the parameter set's) is read only to report the
+ * error of the estimate. Exit 0 calibrated; 1 bad usage or scenario (too
+ * few poses among them); 2 the run or the estimation failed (the reason
+ * printed); 3 the plot could not be written.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "calibrate/calib_c2f.h"
+#include "calibrate/calib_collect.h"
+#include "calibrate/calib_la.h"
+#include "calibrate/calib_linear.h"
+#include "calibrate/calib_poses.h"
+#include "calibrate/calib_refine.h"
+#include "camera/camera_model.h"
+#include "cli.h"
+#include "conf/conf_camera.h"
+#include "conf/conf_ini.h"
+#include "conf/conf_text.h"
+#include "conf/conf_traj.h"
+#include "ctl/ctl_config.h"
+#include "lindy_vec.h"
+#include "replay/replay_log.h"
+#include "robot/robot_params.h"
+#include "run/run_json.h"
+
+#define DEG (M_PI / 180.0)
+#define PATH_MAX_OUT 900
+#define TEXT_MAX (LINDY_CFG_FILE_MAX + 8192)
+/* The run's windows: as large as the observer keeps its estimate with. Near the home pose the four legs' rods
+ * image within some 100 px of each other, and windows of 112 or 128 px took other legs' contours into the
+ * observer's first updates: those runs stopped SAFE 0.2 s in (observer, workspace), with or without a
+ * calibration error; 96 px ran to READY with 3 deg / 10 mm. */
+#define CALIB_ROI_PX 96
+
+typedef struct {
+    const char *scenario, *out;
+    long long seed; /* -1: the scenario's */
+    int reuse, quiet;
+} options_t;
+
+/* The user's scenario as read: the sections copied into the run's, the keys lindy-calibrate takes. */
+typedef struct {
+    char *copy;       /* the sections handed on, as INI text */
+    size_t len, cap;
+    char name[LINDY_CFG_NAME_MAX + 1], robot[32];
+    uint64_t seed;
+    double calib_rot_deg, calib_pos_m;
+    lindy_calib_plan_opts_t plan;
+    char ctl[8192], obs[8192]; /* the user's [controller] and [observer] keys, after the calibration's own */
+    int in_copy;      /* the current section is copied */
+    char section[LINDY_INI_NAME_MAX + 1];
+} scen_t;
+
+static lindy_model_t g_model;
+static lindy_calib_set_t g_cand, g_set;
+static lindy_calib_work_t g_work;
+static lindy_calib_refine_t g_ref, g_ref2;
+static lindy_replay_log_t g_log;
+static char g_text[LINDY_CFG_FILE_MAX + 2];
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: lindy-calibrate SCENARIO.ini --out DIR [--seed N] [--reuse] [--quiet]\n"
+               "  brings the robot through lindy-run (plant, CAN drives, lindy-ctl in joint space) to a set of\n"
+               "  calibration poses, finds the legs' edges in the camera's windows and estimates the camera pose\n"
+               "  in the base frame (thesis 4.1.3). SCENARIO's [calibration] section: poses (12), candidates (48),\n"
+               "  box_frac, hold_s, speed_mps, accel_mps2, jerk_mps3, margin_px (tools/calibrate/calib_poses.h);\n"
+               "  its [noise], [plant], [camera], [fault.N] go to the run, [noise] calib_rot_deg, calib_pos_m make\n"
+               "  the camera believed before calibrating.\n"
+               "  --out DIR   writes DIR/calibration.ini (for --calibration), DIR/calibration.json, DIR/residuals.png,\n"
+               "              and the run in DIR/run\n"
+               "  --seed N    the run's seed (default: the scenario's)\n"
+               "  --reuse     estimate from DIR/run of an earlier call with the same scenario instead of running\n"
+               "  --quiet     no progress lines\n"
+               "  --help, --version\n"
+               "Exit status: 0 calibrated; 1 bad usage or scenario (too few poses among them); 2 the run or the\n"
+               "estimation failed (the reason on stderr); 3 the plot could not be written.\n");
+}
+
+static int parse_args(int argc, char **argv, options_t *o)
+{
+    static const struct option longopts[] = { { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' },
+                                              { "reuse", no_argument, 0, 'r' },     { "quiet", no_argument, 0, 'q' },
+                                              { "help", no_argument, 0, 'h' },      { "version", no_argument, 0, 'V' },
+                                              { 0, 0, 0, 0 } };
+    memset(o, 0, sizeof *o);
+    o->seed = -1;
+    int c;
+    while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': o->out = optarg; break;
+        case 's': {
+            char *end;
+            errno = 0;
+            o->seed = strtoll(optarg, &end, 10);
+            if (errno || *end || o->seed < 0) {
+                fprintf(stderr, "lindy-calibrate: --seed '%s': expected an integer >= 0\n", optarg);
+                return 1;
+            }
+            break;
+        }
+        case 'r': o->reuse = 1; break;
+        case 'q': o->quiet = 1; break;
+        case 'h': usage(stdout); exit(0);
+        case 'V': lindy_cli_print_version("lindy-calibrate"); exit(0);
+        default: usage(stderr); return 1;
+        }
+    }
+    if (optind != argc - 1) {
+        usage(stderr);
+        return 1;
+    }
+    o->scenario = argv[optind];
+    if (!o->out || !o->out[0] || strlen(o->out) > PATH_MAX_OUT) {
+        fprintf(stderr, "lindy-calibrate: --out DIR is required (at most %d characters)\n", PATH_MAX_OUT);
+        return 1;
+    }
+    return 0;
+}
+
+//---------------------------------------------------------------- the scenario
+
+static int put(scen_t *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int put(scen_t *s, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    const int n = vsnprintf(s->copy + s->len, s->cap - s->len, fmt, ap);
+    va_end(ap);
+    if (n < 0 || (size_t)n >= s->cap - s->len) return -1;
+    s->len += (size_t)n;
+    return 0;
+}
+
+static int append(char *buf, size_t cap, const char *key, const char *value)
+{
+    const size_t n = strlen(buf);
+    const int w = snprintf(buf + n, cap - n, "%s = %s\n", key, value);
+    return (w < 0 || (size_t)w >= cap - n) ? -1 : 0;
+}
+
+static int on_section(void *user, const char *section, int line, char *err, size_t errsz)
+{
+    scen_t *s = user;
+    (void)line;
+    snprintf(s->section, sizeof s->section, "%s", section);
+    if (!strcmp(section, "calibration") || !strcmp(section, "scenario") || !strcmp(section, "trajectory") ||
+        !strcmp(section, "controller") || !strcmp(section, "observer")) {
+        s->in_copy = 0;
+        return 0;
+    }
+    if (!lindy_cfg_section_owner(section))
+        return lindy_cfg_fail(err, errsz, "unknown section [%s] (known: calibration, %s)", section, LINDY_CFG_SECTIONS);
+    s->in_copy = 1;
+    return put(s, "\n[%s]\n", section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+}
+
+static int on_key(void *user, const char *section, const char *key, const char *value, int line, char *err, size_t errsz)
+{
+    scen_t *s = user;
+    (void)line;
+    double v;
+    if (!strcmp(section, "calibration")) return lindy_calib_plan_set(&s->plan, key, value, err, errsz);
+    if (!strcmp(section, "scenario")) {
+        if (!strcmp(key, "name")) snprintf(s->name, sizeof s->name, "%s", value);
+        else if (!strcmp(key, "robot")) snprintf(s->robot, sizeof s->robot, "%s", value);
+        else if (!strcmp(key, "seed")) {
+            if (lindy_cfg_number(value, &v) || v < 0 || v != floor(v) || v > 9.007199254740992e15)
+                return lindy_cfg_fail(err, errsz, "[scenario] seed = '%s': expected an integer >= 0", value);
+            s->seed = (uint64_t)v;
+        }
+        return 0; /* duration_s: the calibration's motion sets its own */
+    }
+    /* the keys the calibration's run needs are its own: joint space on the encoders, the largest windows */
+    if (!strcmp(section, "controller"))
+        return strcmp(key, "space") && append(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+    if (!strcmp(section, "observer"))
+        return strcmp(key, "roi_px") && strcmp(key, "fusion") && append(s->obs, sizeof s->obs, key, value)
+                   ? lindy_cfg_fail(err, errsz, "too long")
+                   : 0;
+    if (!s->in_copy) return 0; /* [trajectory]: the calibration's motion replaces it */
+    if (!strcmp(section, "noise") && (!strcmp(key, "calib_rot_deg") || !strcmp(key, "calib_pos_m"))) {
+        if (lindy_cfg_number(value, &v) || v < 0 || v > (!strcmp(key, "calib_rot_deg") ? 180 : 1))
+            return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %s]", key, value,
+                                  !strcmp(key, "calib_rot_deg") ? "180" : "1");
+        *(!strcmp(key, "calib_rot_deg") ? &s->calib_rot_deg : &s->calib_pos_m) = v;
+    }
+    return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+}
+
+static int read_scenario(const char *path, scen_t *s)
+{
+    char err[1024];
+    memset(s, 0, sizeof *s);
+    snprintf(s->name, sizeof s->name, "calibration");
+    snprintf(s->robot, sizeof s->robot, "quattro");
+    s->seed = 1;
+    lindy_calib_plan_defaults(&s->plan);
+    s->cap = TEXT_MAX;
+    s->copy = malloc(s->cap);
+    if (!s->copy) {
+        fprintf(stderr, "lindy-calibrate: out of memory\n");
+        return 1;
+    }
+    s->copy[0] = 0;
+    if (lindy_cfg_read_file(path, g_text, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s\n", err);
+        return 1;
+    }
+    const lindy_ini_handler_t h = { on_section, on_key };
+    if (lindy_ini_parse(g_text, path, &h, s, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s\n", err);
+        return 1;
+    }
+    if (lindy_calib_plan_check(&s->plan, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 1;
+    }
+    return 0;
+}
+
+/* The segments between the planned poses, sampled: a pose whose path from the one before leaves the reach of the
+ * IKM is dropped, with a message. Returns the poses kept. */
+static int drop_unreachable(lindy_calib_plan_t *plan, const lindy_robot_params_t *p, int quiet)
+{
+    lindy_real_t from[LINDY_NPOSE];
+    memcpy(from, p->home, sizeof from);
+    int kept = 0;
+    for (int i = 0; i < plan->nchosen; i++) {
+        int ok = 1;
+        for (int k = 1; k <= 50 && ok; k++) {
+            lindy_real_t x[LINDY_NPOSE];
+            for (int c = 0; c < LINDY_NPOSE; c++) x[c] = from[c] + (plan->pose[i][c] - from[c]) * (lindy_real_t)(k / 50.0);
+            lindy_kin_t kin;
+            ok = lindy_kin_ikm(&g_model, x, &kin) == LINDY_OK;
+        }
+        if (!ok) {
+            if (!quiet)
+                fprintf(stderr, "lindy-calibrate: pose %d (%.3f %.3f %.3f) skipped: the straight path to it leaves the reach of "
+                                "the legs\n", i + 1, plan->pose[i][0], plan->pose[i][1], plan->pose[i][2]);
+            continue;
+        }
+        memmove(plan->pose[kept], plan->pose[i], sizeof plan->pose[i]);
+        memcpy(from, plan->pose[i], sizeof from);
+        kept++;
+    }
+    plan->nchosen = kept;
+    return kept;
+}
+
+/* The planned motion's duration, planned by the core's planner from the section's text, and checked as the
+ * controller will check it. 0, or 1 printed. */
+static int plan_duration(const char *traj_text, const lindy_robot_params_t *p, double *traj_s)
+{
+    lindy_traj_spec_t spec;
+    lindy_traj_spec_defaults(&spec);
+    char line[LINDY_INI_VALUE_MAX + 100], err[512];
+    const char *q = traj_text;
+    while (*q) {
+        const char *nl = strchr(q, '\n');
+        const size_t n = nl ? (size_t)(nl - q) : strlen(q);
+        if (n >= sizeof line) return 1;
+        memcpy(line, q, n);
+        line[n] = 0;
+        q += n + (nl ? 1 : 0);
+        char *eq = strstr(line, " = ");
+        if (!eq) continue;
+        *eq = 0;
+        if (lindy_traj_config_set(&spec, line, eq + 3, err, sizeof err)) {
+            fprintf(stderr, "lindy-calibrate: the calibration motion: %s\n", err);
+            return 1;
+        }
+    }
+    static lindy_traj_t traj;
+    const char *why = NULL;
+    if (lindy_traj_init(&traj, &spec, p->home, &why) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: the calibration motion is refused by the planner: %s\n", why ? why : "?");
+        return 1;
+    }
+    if (lindy_traj_config_check_motion(&traj, &g_model, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: the calibration motion: %s\n", err);
+        return 1;
+    }
+    *traj_s = (double)lindy_traj_duration(&traj);
+    return 0;
+}
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    const int bad = fputs(text, f) < 0;
+    return (fclose(f) || bad) ? -1 : 0;
+}
+
+static int write_camera(const char *path, const lindy_camera_params_t *cam, const char *note)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    const int bad = lindy_conf_camera_write(f, cam, note);
+    return (fclose(f) || bad) ? -1 : 0;
+}
+
+//---------------------------------------------------------------- the run
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig) { g_stop = sig; }
+
+/* lindy-run on the calibration scenario, its output in log_path; a progress line while it runs. Its exit status, or
+ * -1 when it could not be started. */
+static int run_hil(const char *bin_dir, const char *scen, const char *run_dir, const char *believed, uint64_t seed,
+                   const char *log_path, int quiet)
+{
+    char bin[1100], seed_s[32];
+    snprintf(bin, sizeof bin, "%s/lindy-run", bin_dir);
+    snprintf(seed_s, sizeof seed_s, "%llu", (unsigned long long)seed);
+    char *argv[] = { bin, (char *)scen, "--lockstep", "--out", (char *)run_dir, "--seed", seed_s, "--calibration",
+                     (char *)believed, "--quiet", "--no-plots", NULL };
+    const pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        FILE *f = freopen(log_path, "w", stdout);
+        if (!f || dup2(fileno(stdout), 2) < 0) _exit(127);
+        execv(bin, argv);
+        _exit(127);
+    }
+    struct timespec now, start;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    int status = 0;
+    for (;;) {
+        const pid_t w = waitpid(pid, &status, WNOHANG);
+        if (w == pid) break;
+        if (w < 0 && errno != EINTR) return -1;
+        if (g_stop) kill(pid, SIGTERM); /* lindy-run stops both processes itself */
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if (!quiet)
+            fprintf(stderr, "\r  lindy-run: the robot visiting the poses, %.0f s of wall time ",
+                    (double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec));
+        const struct timespec d = { 0, 250000000 };
+        nanosleep(&d, NULL);
+    }
+    if (!quiet) fprintf(stderr, "\n");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+//---------------------------------------------------------------- the estimate
+
+typedef struct {
+    int rc_lin, rc_ref;
+    lindy_calib_linear_t lin;
+    lindy_camera_params_t cam; /* the refined camera */
+    lindy_calib_refine_t *ref;
+    const char *start;         /* which start the refinement kept */
+} estimate_t;
+
+static double rot_err_deg(const lindy_real_t a[9], const lindy_real_t b[9]) { return (double)lindy_calib_rot_angle(a, b) / DEG; }
+static double pos_err_m(const lindy_real_t a[3], const lindy_real_t b[3])
+{
+    lindy_real_t d[3];
+    lindy_v3_sub(d, a, b);
+    return (double)lindy_v3_norm(d);
+}
+
+/* The linear solution, then the refinement from it and from `prior`; the one of lower rms is kept. */
+static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *prior, lindy_calib_refine_t *buf, estimate_t *e)
+{
+    lindy_calib_linear_opts_t lo;
+    lindy_calib_linear_defaults(&lo);
+    e->rc_lin = lindy_calib_linear(s, &lo, &e->lin);
+    lindy_calib_refine_opts_t ro;
+    lindy_calib_refine_defaults(&ro);
+    e->ref = buf;
+    e->rc_ref = lindy_calib_refine(s, prior, &ro, &g_work, buf);
+    e->start = "prior";
+    if (e->rc_lin == LINDY_OK) {
+        lindy_camera_params_t ls = *prior;
+        memcpy(ls.rot, e->lin.rot, sizeof ls.rot);
+        memcpy(ls.pos_m, e->lin.pos_m, sizeof ls.pos_m);
+        const int rc = lindy_calib_refine(s, &ls, &ro, &g_work, &g_ref2);
+        if ((rc == LINDY_OK || rc == LINDY_ERR_NOT_CONVERGED) &&
+            (!(e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) || g_ref2.rms < buf->rms)) {
+            *buf = g_ref2;
+            e->rc_ref = rc;
+            e->start = "linear";
+        }
+    }
+    if (e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) e->cam = buf->cam;
+}
+
+/* The coarse-to-fine correction (4.9)-(4.11) of the believed camera: the controller's estimated pose over each hold
+ * (through the believed camera, fused with the encoders) against the encoders' forward kinematics. */
+static int coarse_to_fine(const lindy_calib_collect_t *col, const lindy_camera_params_t *believed, lindy_calib_c2f_t *off,
+                          lindy_camera_params_t *fine)
+{
+    double est[3 * LINDY_CALIB_PLAN_MAX_POSES], done[3 * LINDY_CALIB_PLAN_MAX_POSES];
+    int m = 0;
+    for (int i = 0; i < col->nplanned; i++) {
+        const lindy_calib_hold_t *h = &col->hold[i];
+        if (!h->reached) continue;
+        double sum[3] = { 0, 0, 0 };
+        long n = 0;
+        for (long k = 0; k < g_log.ntel; k++) {
+            const double t = 1e-6 * (double)g_log.tel[k].timestamp_us;
+            if (t < h->t0_s || t > h->t1_s) continue;
+            for (int c = 0; c < 3; c++) sum[c] += g_log.tel[k].pose_est[c];
+            n++;
+        }
+        if (!n) continue;
+        for (int c = 0; c < 3; c++) {
+            est[3 * m + c] = sum[c] / (double)n;
+            done[3 * m + c] = h->pose[c];
+        }
+        m++;
+    }
+    const int rc = lindy_calib_c2f_offset(est, done, m, off);
+    if (rc == LINDY_OK) lindy_calib_c2f_update(believed, off, fine);
+    return rc;
+}
+
+//---------------------------------------------------------------- the report
+
+static void hold_resid(const lindy_calib_refine_t *r, const lindy_calib_hold_t *h, double *rms, int *n, int *in)
+{
+    double s2 = 0;
+    *n = *in = 0;
+    for (int k = 0; k < 2; k++) {
+        if (h->entry[k] < 0) continue;
+        const lindy_calib_pose_resid_t *pr = &r->pose[h->entry[k]];
+        s2 += (double)pr->rms * (double)pr->rms * pr->ninliers;
+        *n += pr->nresid;
+        *in += pr->ninliers;
+    }
+    *rms = *in ? sqrt(s2 / *in) : NAN;
+}
+
+static int write_json(const char *path, const options_t *o, const scen_t *sc, const lindy_calib_plan_t *plan,
+                      const lindy_calib_collect_t *c1, const lindy_calib_collect_t *col, const estimate_t *e1, const estimate_t *e,
+                      const lindy_camera_params_t *truth, const lindy_camera_params_t *believed, int rc_c2f,
+                      const lindy_calib_c2f_t *off, const lindy_camera_params_t *fine, double wall_s)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    lindy_json_nonfinite_t nf;
+    memset(&nf, 0, sizeof nf);
+    const lindy_calib_refine_t *r = e->ref;
+    fprintf(f, "{\n  \"scenario_file\": ");
+    lindy_json_string(f, o->scenario);
+    fprintf(f, ",\n  \"name\": ");
+    lindy_json_string(f, sc->name);
+    fprintf(f, ",\n  ");
+    lindy_json_field(f, &nf, 1, "extrinsic_err_rot_deg", "%.6g", rot_err_deg(e->cam.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "extrinsic_err_pos_m", "%.6g", pos_err_m(e->cam.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 0, "residual_px_rms", "%.6g", (double)r->rms);
+    lindy_json_field(f, &nf, 0, "condition_number", "%.6g", (double)e->lin.cond);
+    lindy_json_field(f, &nf, 0, "condition_number_planned", "%.6g", (double)plan->cond);
+    fprintf(f, ",\n  \"poses\": %d, \"poses_planned\": %d, \"poses_unreached\": %d, \"poses_without_edges\": ", col->reached,
+            plan->nchosen, col->unreached);
+    int noedge = 0;
+    for (int i = 0; i < col->nplanned; i++) noedge += col->hold[i].reached && col->hold[i].edges == 0;
+    fprintf(f, "%d,\n  \"candidates\": {\"kept\": %d, \"unreachable\": %d, \"out_of_view\": %d},\n", noedge, plan->ncand,
+            plan->unreachable, plan->unseen);
+    fprintf(f, "  \"images\": {\"frames\": %d, \"windows_without_edges\": %d, \"rods_searched\": %d, \"rods_without_both_edges\": %d, "
+               "\"edges\": %d, \"set_entries\": %d},\n",
+            col->frames, col->windows_empty, col->rods_tried, col->rods_missed, col->edges, g_set.npose);
+    fprintf(f, "  \"outliers\": %d, \"residuals\": %d, \"refine_iterations\": %d, \"refine_start\": ", r->nresid - r->ninliers,
+            r->nresid, r->iterations);
+    lindy_json_string(f, e->start);
+    fprintf(f, ",\n  \"believed\": {");
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(believed->rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(believed->pos_m, truth->pos_m));
+    fprintf(f, "},\n  \"linear\": {");
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(e->lin.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(e->lin.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 0, "rmse_4_1_m", "%.6g", (double)e->lin.rmse_m);
+    fprintf(f, ", \"status\": ");
+    lindy_json_string(f, lindy_calib_status_name(e->rc_lin));
+    fprintf(f, "},\n  \"first_pass\": {");
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(e1->cam.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(e1->cam.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 0, "residual_px_rms", "%.6g", (double)e1->ref->rms);
+    fprintf(f, ", \"edges\": %d, \"rods_without_both_edges\": %d},\n", c1->edges, c1->rods_missed);
+    fprintf(f, "  \"coarse_to_fine\": {\"status\": ");
+    lindy_json_string(f, lindy_calib_status_name(rc_c2f));
+    if (rc_c2f == LINDY_OK) {
+        fprintf(f, ", ");
+        lindy_json_field(f, &nf, 1, "offset_deg", "%.6g", (double)off->angle_rad / DEG);
+        lindy_json_field(f, &nf, 0, "rms_m", "%.6g", (double)off->rms_m);
+        lindy_json_field(f, &nf, 0, "err_rot_deg", "%.6g", rot_err_deg(fine->rot, truth->rot));
+        lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(fine->pos_m, truth->pos_m));
+    }
+    fprintf(f, "},\n  \"sigma\": {");
+    lindy_json_field(f, &nf, 1, "rot_rad", "%.4g", (double)r->sigma[LINDY_CALIB_P_ROT]);
+    lindy_json_field(f, &nf, 0, "pos_m", "%.4g", (double)r->sigma[LINDY_CALIB_P_POS]);
+    fprintf(f, "},\n  \"per_pose\": [");
+    for (int i = 0, first = 1; i < col->nplanned; i++) {
+        const lindy_calib_hold_t *h = &col->hold[i];
+        double rms;
+        int n, in;
+        hold_resid(r, h, &rms, &n, &in);
+        fprintf(f, "%s\n    {\"pose\": %d, \"planned\": [%.6f, %.6f, %.6f], \"reached\": %d, ", first ? "" : ",", i + 1,
+                plan->pose[i][0], plan->pose[i][1], plan->pose[i][2], h->reached);
+        first = 0;
+        lindy_json_field(f, &nf, 1, "hold_start_s", "%.4f", h->t0_s);
+        lindy_json_field(f, &nf, 0, "hold_end_s", "%.4f", h->t1_s);
+        lindy_json_field(f, &nf, 0, "reach_err_m", "%.3g", h->err_m);
+        fprintf(f, ", \"frames\": %d, \"windows_without_edges\": %d, \"rods_without_both_edges\": %d, \"edges\": %d, "
+                   "\"residuals\": %d, \"inliers\": %d, ",
+                h->frames, h->windows_empty, h->rods_missed, h->edges, n, in);
+        lindy_json_field(f, &nf, 1, "residual_px_rms", "%.5g", rms);
+        fprintf(f, "}");
+    }
+    fprintf(f, "\n  ],\n  \"wall_s\": %.2f,\n  \"nonfinite\": ", wall_s);
+    lindy_json_nonfinite_list(f, &nf);
+    fprintf(f, "\n}\n");
+    return fclose(f) ? -1 : 0;
+}
+
+static void print_summary(const lindy_calib_collect_t *col, const estimate_t *e, const lindy_camera_params_t *truth,
+                          const lindy_camera_params_t *believed, const char *out)
+{
+    const lindy_calib_refine_t *r = e->ref;
+    printf("lindy-calibrate: %d of %d poses taken (%d not reached), %d edges in %d windows (%d windows and %d rods without "
+           "both edges), %d outliers of %d residuals\n",
+           col->reached, col->nplanned, col->unreached, col->edges, col->frames, col->windows_empty, col->rods_missed,
+           r->nresid - r->ninliers, r->nresid);
+    printf("  believed camera  %.4f deg  %.3f mm off\n", rot_err_deg(believed->rot, truth->rot), 1e3 * pos_err_m(believed->pos_m, truth->pos_m));
+    printf("  linear (4.1-4.8) %.4f deg  %.3f mm off, condition number %.4g\n", rot_err_deg(e->lin.rot, truth->rot),
+           1e3 * pos_err_m(e->lin.pos_m, truth->pos_m), (double)e->lin.cond);
+    printf("  refined          %.4f deg  %.3f mm off, residual %.3f px rms (%d iterations)\n", rot_err_deg(e->cam.rot, truth->rot),
+           1e3 * pos_err_m(e->cam.pos_m, truth->pos_m), (double)r->rms, r->iterations);
+    printf("  %s/calibration.ini  %s/calibration.json  %s/residuals.png\n", out, out, out);
+}
+
+//---------------------------------------------------------------- main
+
+static int make_dir(const char *d)
+{
+    struct stat st;
+    if (stat(d, &st) == 0) return S_ISDIR(st.st_mode) ? 0 : -1;
+    return mkdir(d, 0777);
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    if (parse_args(argc, argv, &o)) return 1;
+    static scen_t sc;
+    if (read_scenario(o.scenario, &sc)) return 1;
+    if (o.seed >= 0) sc.seed = (uint64_t)o.seed;
+    const lindy_robot_params_t *p = lindy_params_find(sc.robot);
+    if (!p || lindy_model_init(&g_model, p, NULL) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: %s: robot '%s' is not supported\n", o.scenario, sc.robot);
+        return 1;
+    }
+    struct timespec w0, w1;
+    clock_gettime(CLOCK_MONOTONIC, &w0);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    /* the camera believed before calibrating, as lindy-run would make it from the same keys */
+    lindy_camera_params_t believed;
+    lindy_cam_believed(&p->camera, sc.calib_rot_deg, sc.calib_pos_m, sc.seed ^ 0x5eedca1bULL, &believed);
+    lindy_camera_t bcam;
+    if (lindy_camera_init(&bcam, &believed) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: the believed camera is refused by the camera model\n");
+        return 1;
+    }
+    static lindy_calib_plan_t plan;
+    char err[1024];
+    if (lindy_calib_plan_poses(&g_model, p, &bcam, &sc.plan, sc.seed, &g_cand, &plan, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", o.scenario, err);
+        return 1;
+    }
+    if (drop_unreachable(&plan, p, o.quiet) < LINDY_CALIB_MIN_POSES) {
+        fprintf(stderr, "lindy-calibrate: %s: fewer than %d poses are left that the robot can reach\n", o.scenario, LINDY_CALIB_MIN_POSES);
+        return 1;
+    }
+    if (!o.quiet)
+        fprintf(stderr, "lindy-calibrate: %d poses chosen of %d candidates (%d unreachable, %d out of view), condition number "
+                        "of (4.5) %.4g predicted\n",
+                plan.nchosen, plan.ncand, plan.unreachable, plan.unseen, (double)plan.cond);
+
+    /* the calibration scenario */
+    static char traj[LINDY_INI_VALUE_MAX + 1024], scen[TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
+    double traj_s = 0;
+    if (lindy_calib_plan_trajectory(&plan, p, &sc.plan, traj, sizeof traj) || plan_duration(traj, p, &traj_s)) {
+        fprintf(stderr, "lindy-calibrate: the calibration motion cannot be written\n");
+        return 1;
+    }
+    const double settle_s = 0.2, hold_s = 0.2;
+    const double duration = lindy_ctl_plan_max_s(0, settle_s, hold_s, traj_s, p) + 0.1;
+    snprintf(scen, sizeof scen,
+             "; written by lindy-calibrate from %s: the calibration poses with a hold at each\n"
+             "[scenario]\nname = %s-calibration\nrobot = %s\nduration_s = %.3f\nseed = %llu\n\n%s\n"
+             "[controller]\nspace = joint\n%s\n[observer]\nroi_px = %d\nfusion = encoders\n%s%s",
+             o.scenario, sc.name, sc.robot, duration, (unsigned long long)sc.seed, traj, sc.ctl, CALIB_ROI_PX, sc.obs, sc.copy);
+
+    char path[PATH_MAX_OUT + 128], run_dir[PATH_MAX_OUT + 64], bpath[PATH_MAX_OUT + 64], spath[PATH_MAX_OUT + 64];
+    if (make_dir(o.out)) {
+        fprintf(stderr, "lindy-calibrate: cannot create %s\n", o.out);
+        return 2;
+    }
+    snprintf(run_dir, sizeof run_dir, "%s/run", o.out);
+    snprintf(bpath, sizeof bpath, "%s/believed.ini", o.out);
+    snprintf(spath, sizeof spath, "%s/scenario.ini", o.out);
+    char note[300];
+    snprintf(note, sizeof note, "the camera believed before calibrating: calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
+             sc.calib_rot_deg, sc.calib_pos_m, (unsigned long long)sc.seed);
+    if (write_text(spath, scen) || write_camera(bpath, &believed, note)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s\n", spath);
+        return 2;
+    }
+    if (!o.reuse) {
+        char bin_dir[1024], logp[PATH_MAX_OUT + 64];
+        const ssize_t n = readlink("/proc/self/exe", bin_dir, sizeof bin_dir - 1);
+        if (n <= 0) {
+            fprintf(stderr, "lindy-calibrate: cannot find its own directory (/proc/self/exe)\n");
+            return 2;
+        }
+        bin_dir[n] = 0;
+        char *slash = strrchr(bin_dir, '/');
+        if (slash) *slash = 0;
+        snprintf(logp, sizeof logp, "%s/lindy-run.log", o.out);
+        const int rc = run_hil(bin_dir, spath, run_dir, bpath, sc.seed, logp, o.quiet);
+        if (rc != 0) {
+            fprintf(stderr, "lindy-calibrate: lindy-run %s (exit %d): see %s\n", rc == 1 ? "refused the calibration scenario" : "failed", rc, logp);
+            return g_stop ? 2 : (rc == 1 ? 1 : 2);
+        }
+    }
+
+    /* the images */
+    snprintf(path, sizeof path, "%s/run.lcmlog", run_dir);
+    if (lindy_replay_log_read(&g_log, path, p->camera.width_px, p->camera.height_px, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    lindy_calib_collect_opts_t co;
+    lindy_calib_collect_defaults(&co);
+    static lindy_calib_collect_t col1, col;
+    if (lindy_calib_collect(&g_log, &g_model, &bcam, (const lindy_real_t(*)[LINDY_NPOSE])plan.pose, plan.nchosen, &co, &g_set, &col1,
+                            err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    for (int i = 0; i < col1.nplanned && !o.quiet; i++) {
+        const lindy_calib_hold_t *h = &col1.hold[i];
+        if (!h->reached) fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  not reached: no hold within %.0f mm of it\n", i + 1, col1.nplanned,
+                                 plan.pose[i][0], plan.pose[i][1], plan.pose[i][2], 1e3 * co.reach_m);
+        else
+            fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  held %.2f-%.2f s, %.2f mm from the plan, %d windows, %d edges, %d rods "
+                            "without both edges\n",
+                    i + 1, col1.nplanned, plan.pose[i][0], plan.pose[i][1], plan.pose[i][2], h->t0_s, h->t1_s, 1e3 * h->err_m, h->frames,
+                    h->edges, h->rods_missed);
+    }
+    static estimate_t e1, e;
+    estimate(&g_set, &believed, &g_ref, &e1);
+    if (!(e1.rc_ref == LINDY_OK || e1.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+        fprintf(stderr, "lindy-calibrate: the estimate failed on %d poses with %d edges: %s\n", col1.reached, col1.edges,
+                lindy_calib_status_name(e1.rc_ref));
+        return 2;
+    }
+    static lindy_calib_refine_t ref1;
+    ref1 = g_ref;
+    e1.ref = &ref1;
+
+    /* the edges again through the first estimate: now a few pixels from their predictions at most */
+    lindy_camera_t ecam;
+    if (lindy_camera_init(&ecam, &e1.cam) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: the first estimate is refused by the camera model\n");
+        return 2;
+    }
+    co.search_px = 4;
+    if (lindy_calib_collect(&g_log, &g_model, &ecam, (const lindy_real_t(*)[LINDY_NPOSE])plan.pose, plan.nchosen, &co, &g_set, &col,
+                            err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    estimate(&g_set, &e1.cam, &g_ref, &e);
+    if (!(e.rc_ref == LINDY_OK || e.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+        fprintf(stderr, "lindy-calibrate: the second estimate failed: %s\n", lindy_calib_status_name(e.rc_ref));
+        return 2;
+    }
+    lindy_calib_c2f_t off;
+    lindy_camera_params_t fine;
+    memset(&off, 0, sizeof off);
+    const int rc_c2f = coarse_to_fine(&col, &believed, &off, &fine);
+
+    const lindy_camera_params_t *truth = &p->camera; /* read only to report */
+    snprintf(path, sizeof path, "%s/calibration.ini", o.out);
+    snprintf(note, sizeof note, "lindy-calibrate %s: %d poses, %d edges, residual %.3f px rms", o.scenario, col.reached, col.edges,
+             (double)e.ref->rms);
+    if (write_camera(path, &e.cam, note)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
+        return 2;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &w1);
+    const double wall = (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec);
+    snprintf(path, sizeof path, "%s/calibration.json", o.out);
+    if (write_json(path, &o, &sc, &plan, &col1, &col, &e1, &e, truth, &believed, rc_c2f, &off, &fine, wall)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
+        return 2;
+    }
+    print_summary(&col, &e, truth, &believed, o.out);
+    lindy_replay_log_free(&g_log);
+    free(sc.copy);
+
+    /* the residual plot */
+    char cmd[3 * PATH_MAX_OUT + 300], script[1100];
+    const ssize_t n = readlink("/proc/self/exe", script, sizeof script - 1);
+    script[n > 0 ? n : 0] = 0;
+    char *slash = strrchr(script, '/');
+    if (slash) *slash = 0;
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s/../../tools/plot_calib.py' '%s/calibration.json' '%s/residuals.png'", script, o.out,
+             o.out);
+    if (strchr(o.out, '\'') || system(cmd) != 0) {
+        fprintf(stderr, "lindy-calibrate: the residual plot could not be written\n");
+        return 3;
+    }
+    return 0;
+}
