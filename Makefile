@@ -302,6 +302,7 @@ test: build
 	@bash tests/tools/realtime_test.sh
 	@bash tests/tools/pycan_test.sh
 	@bash tests/tools/cli_test.sh
+	@bash tests/tools/calibrate_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil

@@ -351,7 +351,8 @@ static int run_hil(const char *bin_dir, const char *scen, const char *run_dir, c
     char bin[1100], seed_s[32];
     snprintf(bin, sizeof bin, "%s/lindy-run", bin_dir);
     snprintf(seed_s, sizeof seed_s, "%llu", (unsigned long long)seed);
-    char *argv[] = { bin, (char *)scen, "--lockstep", "--out", (char *)run_dir, "--seed", seed_s, "--calibration",
+    /* a loopback bus of the run's own: calibrations side by side, or beside a vcan0 user, do not hear each other */
+    char *argv[] = { bin, (char *)scen, "--lockstep", "--bus", "loopback", "--out", (char *)run_dir, "--seed", seed_s, "--calibration",
                      (char *)believed, "--quiet", "--no-plots", NULL };
     const pid_t pid = fork();
     if (pid < 0) return -1;

@@ -25,7 +25,7 @@ void lindy_calib_collect_defaults(lindy_calib_collect_opts_t *o)
     o->min_hold_s = 0.1;
     o->reach_m = 0.003;
     o->min_inliers = 8;
-    o->max_frames = 96;
+    o->max_frames = 256;
 }
 
 /* One rod as a window sees it: its predicted contours and the middle of its stretch inside. */

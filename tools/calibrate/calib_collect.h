@@ -47,7 +47,7 @@ typedef struct {
     double min_hold_s;      /**< shortest hold (0.1) */
     double reach_m;         /**< a hold matches a planned pose this close (0.003) */
     int min_inliers;        /**< points a side needs (8) */
-    int max_frames;         /**< frames searched per hold (96) */
+    int max_frames;         /**< frames searched per hold (256) */
 } lindy_calib_collect_opts_t;
 
 typedef struct {

@@ -162,7 +162,10 @@ int lindy_calib_plan_poses(const lindy_model_t *m, const lindy_robot_params_t *p
     lindy_calib_selection_t sel;
     const int rc = lindy_calib_select(cand, o->npose, LINDY_CALIB_POINTS_B, 1e-9, &sel);
     if (rc != LINDY_OK)
-        return lindy_cfg_fail(err, errsz, "choosing %d of %d candidate poses: %s", o->npose, cand->npose, lindy_calib_status_name(rc));
+        return lindy_cfg_fail(err, errsz, "choosing %d of %d candidate poses: %s (%s)", o->npose, cand->npose, lindy_calib_status_name(rc),
+                              rc == LINDY_CALIB_ERR_IDENTICAL || rc == LINDY_CALIB_ERR_FEW_POSES
+                                  ? "the candidates are not distinct poses: widen [calibration] box_frac"
+                                  : "the candidates do not fix the camera: a degenerate set");
     out->nchosen = sel.n;
     out->cond = sel.cond[sel.n - 1];
     for (int i = 0; i < sel.n; i++) memcpy(out->pose[i], cand->pose[sel.idx[i]].pose, sizeof out->pose[i]);

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# lindy-calibrate (README "Vision", calibration): the camera-robot
+# calibration from the legs' edges through the HIL stack, on a short pose
+# set (scenarios/calibrate-short.ini: 8 poses, +-1 px images, the
+# controller's camera 1 deg / 5 mm off):
+#  - it exits 0 and writes calibration.ini, calibration.json and
+#    residuals.png; every pose is reached and measured;
+#  - the estimated camera is within 0.05 deg / 0.5 mm of the plant's true
+#    one (the issue's goal; measured 0.0053 deg / 0.18 mm), the believed one
+#    was 1 deg / 5 mm off, the residual rms is that of the images' noise;
+#  - calibration.ini loads in lindy-run --calibration, and a short run with
+#    it ends READY with that camera as the controller's;
+#  - bad input exits 1 with a clear message: too few poses ([calibration]
+#    poses = 2), a degenerate pose set (every candidate the same pose), an
+#    unknown [calibration] key, a missing scenario, lindy-run --calibration
+#    naming a missing file, and lindy-calibrate without --out.
+set -u
+BIN=build/bin/lindy-calibrate
+RUN=build/bin/lindy-run
+OUT=$(mktemp -d /tmp/lindy-calibrate-test.XXXXXX)
+trap 'rm -rf "$OUT"' EXIT
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+fail=0; pass=0
+ok() { echo "ok   calibrate $1"; pass=$((pass + 1)); }
+ko() { echo "FAIL calibrate $1"; fail=$((fail + 1)); }
+
+if "$BIN" scenarios/calibrate-short.ini --out "$OUT/cal" >"$OUT/cal.log" 2>&1; then
+    ok "short pose set: exit 0"
+else
+    ko "short pose set: exit non-zero"; sed 's/^/    /' "$OUT/cal.log"
+fi
+for f in calibration.ini calibration.json residuals.png; do
+    if [ -s "$OUT/cal/$f" ]; then ok "writes $f"; else ko "no $f"; fi
+done
+
+# check NAME PYTHON-CONDITION: the condition on c (calibration.json)
+check() {
+    if "$PY" - "$OUT/cal/calibration.json" "$2" <<'PYEOF'
+import json, math, sys
+c = json.load(open(sys.argv[1]))
+sys.exit(0 if eval(sys.argv[2], {"math": math, "c": c}) else 1)
+PYEOF
+    then ok "$1"; else ko "$1: $2"; fi
+}
+[ -s "$OUT/cal/calibration.json" ] && "$PY" - "$OUT/cal/calibration.json" <<'PYEOF'
+import json, sys
+c = json.load(open(sys.argv[1]))
+print("    %d poses, %d edges, cond %.4g: camera %.5f deg %.4f mm off (believed %.3f deg %.2f mm, linear %.3f deg %.2f mm), "
+      "residual %.3f px rms, %d outliers of %d" % (c["poses"], c["images"]["edges"], c["condition_number"],
+      c["extrinsic_err_rot_deg"], 1e3 * c["extrinsic_err_pos_m"], c["believed"]["err_rot_deg"], 1e3 * c["believed"]["err_pos_m"],
+      c["linear"]["err_rot_deg"], 1e3 * c["linear"]["err_pos_m"], c["residual_px_rms"], c["outliers"], c["residuals"]))
+PYEOF
+check "the camera within 0.05 deg" 'c["extrinsic_err_rot_deg"] < 0.05'
+check "the camera within 0.5 mm" 'c["extrinsic_err_pos_m"] < 0.0005'
+check "the believed camera was 1 deg / 5 mm off" 'abs(c["believed"]["err_rot_deg"] - 1) < 1e-6 and abs(c["believed"]["err_pos_m"] - 0.005) < 1e-9'
+check "8 poses taken, none unreached" 'c["poses"] == 8 and c["poses_unreached"] == 0 and c["poses_without_edges"] == 0 and len(c["per_pose"]) == 8'
+check "every pose has edges and residuals" 'all(p["reached"] and p["edges"] >= 12 and p["residual_px_rms"] < 0.8 for p in c["per_pose"])'
+check "residual rms that of +-1 px noise (0.58)" '0.4 < c["residual_px_rms"] < 0.7'
+check "condition number reported, finite" 'math.isfinite(c["condition_number"]) and 1 < c["condition_number"] < 1e4'
+
+# the calibration loads where the controller's camera is given
+sed 's/^duration_s = .*/duration_s = 0.4/' scenarios/circle-2mps.ini >"$OUT/short.ini"
+if "$RUN" "$OUT/short.ini" --lockstep --bus loopback --out "$OUT/run" --quiet --no-plots --calibration "$OUT/cal/calibration.ini" \
+    >"$OUT/run.log" 2>&1 && grep -q '"final_state": "READY"' "$OUT/run/metrics.json"; then
+    ok "calibration.ini in lindy-run --calibration: READY"
+else
+    ko "calibration.ini in lindy-run --calibration"; tail -5 "$OUT/run.log" | sed 's/^/    /'
+fi
+if diff <(grep -v '^;' "$OUT/cal/calibration.ini") <(grep -v '^;' "$OUT/run/camera.ini") >/dev/null 2>&1; then
+    ok "the run's controller got that camera"
+else
+    ko "the run's camera.ini is not calibration.ini"
+fi
+
+# refused NAME PATTERN CMD...: exit 1 and PATTERN on stderr
+refused() {
+    local name=$1 pat=$2; shift 2
+    "$@" >"$OUT/r.out" 2>"$OUT/r.err"
+    local rc=$?
+    if [ $rc -eq 1 ] && grep -q -- "$pat" "$OUT/r.err"; then
+        ok "$name: exit 1, $(head -1 "$OUT/r.err" | cut -c1-150)"
+    else
+        ko "$name: exit $rc, expected 1 and '$pat'"; sed 's/^/    /' "$OUT/r.err"
+    fi
+}
+sed 's/^poses = .*/poses = 2/' scenarios/calibrate-short.ini >"$OUT/few.ini"
+refused "too few poses" "poses = 2: expected 3 .. 16" "$BIN" "$OUT/few.ini" --out "$OUT/few"
+sed 's/^candidates = .*/candidates = 40\nbox_frac = 1e-12/' scenarios/calibrate-short.ini >"$OUT/degen.ini"
+refused "degenerate pose set" "identical-poses" "$BIN" "$OUT/degen.ini" --out "$OUT/degen"
+sed 's/^poses = .*/poses = 8\nposes_max = 9/' scenarios/calibrate-short.ini >"$OUT/key.ini"
+refused "unknown [calibration] key" "unknown key 'poses_max'" "$BIN" "$OUT/key.ini" --out "$OUT/key"
+refused "missing scenario" "$OUT/none.ini" "$BIN" "$OUT/none.ini" --out "$OUT/none"
+refused "lindy-run without its --calibration file" "--calibration: $OUT/missing.ini" \
+    "$RUN" "$OUT/short.ini" --lockstep --bus loopback --out "$OUT/run2" --quiet --calibration "$OUT/missing.ini"
+refused "lindy-calibrate without --out" "--out DIR is required" "$BIN" scenarios/calibrate-short.ini
+
+echo "calibrate: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
