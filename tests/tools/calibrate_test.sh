@@ -8,6 +8,8 @@
 #  - the estimated camera is within 0.05 deg / 0.5 mm of the plant's true
 #    one (the issue's goal; measured 0.0053 deg / 0.18 mm), the believed one
 #    was 1 deg / 5 mm off, the residual rms is that of the images' noise;
+#  - with an occluder crossing the view during a hold, the windows it hides
+#    are counted without edges and the camera stays within the bounds;
 #  - calibration.ini loads in lindy-run --calibration, and a short run with
 #    it ends READY with that camera as the controller's;
 #  - bad input exits 1 with a clear message: too few poses ([calibration]
@@ -58,6 +60,20 @@ check "8 poses taken, none unreached" 'c["poses"] == 8 and c["poses_unreached"] 
 check "every pose has edges and residuals" 'all(p["reached"] and p["edges"] >= 12 and p["residual_px_rms"] < 0.8 for p in c["per_pose"])'
 check "residual rms that of +-1 px noise (0.58)" '0.4 < c["residual_px_rms"] < 0.7'
 check "condition number reported, finite" 'math.isfinite(c["condition_number"]) and 1 < c["condition_number"] < 1e4'
+
+# an occluder crossing the view during the holds of pose 4: its windows lose their edges, counted; the estimate holds
+{ cat scenarios/calibrate-short.ini; printf '\n[fault.1]\nkind = occluder\nat_s = 1.5\nduration_s = 1.5\n'; } >"$OUT/occ.ini"
+if "$BIN" "$OUT/occ.ini" --out "$OUT/occ" --quiet >"$OUT/occ.log" 2>&1 && "$PY" - "$OUT/occ/calibration.json" <<'PYEOF'
+import json, sys
+c = json.load(open(sys.argv[1]))
+i = c["images"]
+print("    occluder: %d windows and %d rods without both edges, %d outliers: camera %.5f deg %.4f mm off"
+      % (i["windows_without_edges"], i["rods_without_both_edges"], c["outliers"], c["extrinsic_err_rot_deg"], 1e3 * c["extrinsic_err_pos_m"]))
+sys.exit(0 if i["windows_without_edges"] > 0 and i["rods_without_both_edges"] > 0 and c["poses"] == 8 and
+         c["extrinsic_err_rot_deg"] < 0.05 and c["extrinsic_err_pos_m"] < 0.0005 else 1)
+PYEOF
+then ok "occluder: edges not found counted, the camera within the bounds"
+else ko "occluder"; tail -5 "$OUT/occ.log" | sed 's/^/    /'; fi
 
 # the calibration loads where the controller's camera is given
 sed 's/^duration_s = .*/duration_s = 0.4/' scenarios/circle-2mps.ini >"$OUT/short.ini"
