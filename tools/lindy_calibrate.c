@@ -17,9 +17,11 @@
  *    kinematics, their edges found by a coarse search and edge_fit.
  * 4. The estimate: the linear solution (4.1)-(4.8) and the non-linear
  *    refinement (calib_linear.h, calib_refine.h), then the edges searched
- *    again through that estimate and the refinement repeated; the coarse to
- *    fine correction (4.9)-(4.11) of the believed camera from the
- *    controller's estimated poses against the encoders' is reported beside.
+ *    again through that estimate and the refinement repeated. The coarse to
+ *    fine correction (4.9)-(4.11) of the believed camera is reported beside,
+ *    not used: per hold, the position the edges give through the believed
+ *    camera against the encoders' (README: the offset is not the rigid one
+ *    (4.9) assumes on this robot and camera).
  *
  * Writes DIR/calibration.ini (the [camera] section lindy-run, lindy-ctl
  * --calibration read), DIR/calibration.json and DIR/residuals.png. The
@@ -49,6 +51,7 @@
 #include "calibrate/calib_poses.h"
 #include "calibrate/calib_refine.h"
 #include "camera/camera_model.h"
+#include "vision/edge_kin.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_ini.h"
@@ -425,27 +428,97 @@ static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *pr
     if (e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) e->cam = buf->cam;
 }
 
-/* The coarse-to-fine correction (4.9)-(4.11) of the believed camera: the controller's estimated pose over each hold
- * (through the believed camera, fused with the encoders) against the encoders' forward kinematics. */
-static int coarse_to_fine(const lindy_calib_collect_t *col, const lindy_camera_params_t *believed, lindy_calib_c2f_t *off,
-                          lindy_camera_params_t *fine)
+/* The image residuals of one hold's edges for the robot at pose x seen through cam: per contour point, its pixel
+ * distance (fx times the normalized one) to the contour the rods at x would give. The points' undistorted
+ * coordinates are xy (precomputed). Returns the residuals written. */
+#define HOLD_RESID_MAX (2 * LINDY_CALIB_MAX_EDGES * LINDY_CALIB_MAX_POINTS)
+static int hold_residuals(const lindy_calib_set_t *s, const lindy_calib_hold_t *h, const lindy_camera_t *cam,
+                          const lindy_real_t x[LINDY_NPOSE], const lindy_real_t (*xy)[2], double *res)
+{
+    lindy_calib_pose_t geo;
+    if (lindy_calib_pose_geometry(&g_model, x, &geo) != LINDY_OK) return -1;
+    int n = 0;
+    for (int k = 0; k < 2; k++) {
+        if (h->entry[k] < 0) continue;
+        const lindy_calib_pose_t *ps = &s->pose[h->entry[k]];
+        for (int j = 0; j < ps->nedge; j++) {
+            const lindy_calib_edge_t *e = &ps->edge[j];
+            if (!e->found) continue;
+            lindy_real_t xc[3], bc[3], nn[2][3];
+            lindy_camera_dir_to_camera(cam, geo.edge[j].x_o, xc);
+            lindy_camera_to_camera(cam, geo.edge[j].b_o, bc);
+            if (lindy_edge_normals(xc, bc, geo.edge[j].radius_m, nn) != LINDY_OK) return -1;
+            const lindy_real_t *q = nn[e->side];
+            const double sc = cam->p.fx / hypot(q[0], q[1]);
+            for (int i = 0; i < e->npoints; i++, n++)
+                res[n] = e->w[i] > 0 ? sqrt(e->w[i]) * sc * (q[0] * xy[n][0] + q[1] * xy[n][1] + q[2]) : 0.0;
+        }
+    }
+    return n;
+}
+
+/* The position E that best explains one hold's edges through cam, Gauss-Newton from x0 (the robot's position as
+ * a vision-only observer believing in cam would estimate it). theta stays the encoders': with it free, the fit
+ * through a camera 1 deg off turned the nacelle by 0.42-0.75 rad to absorb the camera's error, which (4.9)'s
+ * rigid offset cannot describe. 0, or -1 when it fails. */
+#define NFIT 3
+static int vision_pose(const lindy_calib_set_t *s, const lindy_calib_hold_t *h, const lindy_camera_t *cam,
+                       const lindy_real_t x0[LINDY_NPOSE], lindy_real_t x[LINDY_NPOSE])
+{
+    static lindy_real_t xy[HOLD_RESID_MAX][2];
+    static double r0[HOLD_RESID_MAX], r1[HOLD_RESID_MAX], jac[LINDY_NPOSE][HOLD_RESID_MAX];
+    int n = 0;
+    for (int k = 0; k < 2; k++) {
+        if (h->entry[k] < 0) continue;
+        const lindy_calib_pose_t *ps = &s->pose[h->entry[k]];
+        for (int j = 0; j < ps->nedge; j++)
+            for (int i = 0; ps->edge[j].found && i < ps->edge[j].npoints; i++, n++)
+                lindy_camera_pixel_to_norm(cam, ps->edge[j].uv[i][0], ps->edge[j].uv[i][1], xy[n]);
+    }
+    if (n < 8) return -1;
+    memcpy(x, x0, sizeof(lindy_real_t) * LINDY_NPOSE);
+    for (int it = 0; it < 20; it++) {
+        if (hold_residuals(s, h, cam, x, (const lindy_real_t(*)[2])xy, r0) != n) return -1;
+        for (int c = 0; c < NFIT; c++) {
+            lindy_real_t xp[LINDY_NPOSE];
+            memcpy(xp, x, sizeof xp);
+            xp[c] += (lindy_real_t)1e-6;
+            if (hold_residuals(s, h, cam, xp, (const lindy_real_t(*)[2])xy, r1) != n) return -1;
+            for (int i = 0; i < n; i++) jac[c][i] = (r1[i] - r0[i]) / 1e-6;
+        }
+        lindy_real_t hm[NFIT * NFIT] = { 0 }, g[NFIT] = { 0 }, dx[NFIT];
+        for (int a = 0; a < NFIT; a++) {
+            for (int i = 0; i < n; i++) g[a] -= (lindy_real_t)(jac[a][i] * r0[i]);
+            for (int b = 0; b < NFIT; b++)
+                for (int i = 0; i < n; i++) hm[a * NFIT + b] += (lindy_real_t)(jac[a][i] * jac[b][i]);
+        }
+        if (lindy_calib_chol_solve(hm, g, NFIT, dx) != LINDY_OK) return -1;
+        double step = 0;
+        for (int c = 0; c < NFIT; c++) {
+            x[c] += dx[c];
+            step = fmax(step, fabs((double)dx[c]));
+        }
+        if (step < 1e-10) break;
+    }
+    return 0;
+}
+
+/* The coarse-to-fine correction (4.9)-(4.11) of the believed camera: per hold, the pose the edges give through
+ * the believed camera (what a vision-only observer believing in it would estimate) against the encoders' forward
+ * kinematics (the performed pose), the offset between the two point sets (4.10), the camera corrected (4.11). */
+static int coarse_to_fine(const lindy_calib_set_t *s, const lindy_calib_collect_t *col, const lindy_camera_params_t *believed,
+                          lindy_calib_c2f_t *off, lindy_camera_params_t *fine)
 {
     double est[3 * LINDY_CALIB_PLAN_MAX_POSES], done[3 * LINDY_CALIB_PLAN_MAX_POSES];
+    lindy_camera_t cam;
+    if (lindy_camera_init(&cam, believed) != LINDY_OK) return LINDY_ERR_ARG;
     int m = 0;
     for (int i = 0; i < col->nplanned; i++) {
         const lindy_calib_hold_t *h = &col->hold[i];
-        if (!h->reached) continue;
-        double sum[3] = { 0, 0, 0 };
-        long n = 0;
-        for (long k = 0; k < g_log.ntel; k++) {
-            const double t = 1e-6 * (double)g_log.tel[k].timestamp_us;
-            if (t < h->t0_s || t > h->t1_s) continue;
-            for (int c = 0; c < 3; c++) sum[c] += g_log.tel[k].pose_est[c];
-            n++;
-        }
-        if (!n) continue;
+        lindy_real_t x[LINDY_NPOSE];
+        if (!h->reached || vision_pose(s, h, &cam, h->pose, x)) continue;
         for (int c = 0; c < 3; c++) {
-            est[3 * m + c] = sum[c] / (double)n;
+            est[3 * m + c] = x[c];
             done[3 * m + c] = h->pose[c];
         }
         m++;
@@ -721,7 +794,7 @@ int main(int argc, char **argv)
     lindy_calib_c2f_t off;
     lindy_camera_params_t fine;
     memset(&off, 0, sizeof off);
-    const int rc_c2f = coarse_to_fine(&col, &believed, &off, &fine);
+    const int rc_c2f = coarse_to_fine(&g_set, &col, &believed, &off, &fine);
 
     const lindy_camera_params_t *truth = &p->camera; /* read only to report */
     snprintf(path, sizeof path, "%s/calibration.ini", o.out);
