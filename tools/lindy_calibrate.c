@@ -39,6 +39,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -288,9 +289,30 @@ static int drop_unreachable(lindy_calib_plan_t *plan, const lindy_robot_params_t
     return kept;
 }
 
+/* When the motion arrives at each pose, s after its start (RUN): the first sample of the planned path at it. */
+static double g_arrive_s[LINDY_CALIB_PLAN_MAX_POSES];
+
+static void arrival_times(const lindy_traj_t *traj, const lindy_calib_plan_t *plan, const lindy_robot_params_t *p)
+{
+    const double end = (double)lindy_traj_duration(traj);
+    for (int i = 0, k = 0; i < plan->nchosen; i++) {
+        g_arrive_s[i] = end;
+        for (; k * LINDY_PERIOD_S <= end; k++) {
+            lindy_real_t x[4], xd[4], xdd[4];
+            if (lindy_traj_eval(traj, (lindy_real_t)(k * LINDY_PERIOD_S), x, xd, xdd) != LINDY_OK) break;
+            double d2 = 0;
+            for (int c = 0; c < 3; c++) d2 += (x[c] - (plan->pose[i][c] - p->home[c])) * (x[c] - (plan->pose[i][c] - p->home[c]));
+            if (d2 < 1e-10) {
+                g_arrive_s[i] = k * LINDY_PERIOD_S;
+                break;
+            }
+        }
+    }
+}
+
 /* The planned motion's duration, planned by the core's planner from the section's text, and checked as the
  * controller will check it. 0, or 1 printed. */
-static int plan_duration(const char *traj_text, const lindy_robot_params_t *p, double *traj_s)
+static int plan_duration(const char *traj_text, const lindy_calib_plan_t *plan, const lindy_robot_params_t *p, double *traj_s)
 {
     lindy_traj_spec_t spec;
     lindy_traj_spec_defaults(&spec);
@@ -322,6 +344,7 @@ static int plan_duration(const char *traj_text, const lindy_robot_params_t *p, d
         return 1;
     }
     *traj_s = (double)lindy_traj_duration(&traj);
+    arrival_times(&traj, plan, p);
     return 0;
 }
 
@@ -346,40 +369,100 @@ static int write_camera(const char *path, const lindy_camera_params_t *cam, cons
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig) { g_stop = sig; }
 
-/* lindy-run on the calibration scenario, its output in log_path; a progress line while it runs. Its exit status, or
- * -1 when it could not be started. */
+/* Follows lindy-run's own progress line ("t T s  STATE ...") in the text it wrote: once in RUN, the pose the motion
+ * is at or heading to. */
+typedef struct {
+    char line[512];
+    size_t len;
+    double t_run, t;
+    int npose;
+} follow_t;
+
+static void follow_segment(follow_t *fw)
+{
+    fw->line[fw->len] = 0;
+    double t;
+    char state[16];
+    if (sscanf(fw->line, " t %lf s %15s", &t, state) == 2) {
+        fw->t = t;
+        if (fw->t_run < 0 && !strcmp(state, "RUN")) fw->t_run = t;
+    }
+    fw->len = 0;
+}
+
+static void follow_text(follow_t *fw, const char *buf, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (buf[i] == '\r' || buf[i] == '\n') follow_segment(fw);
+        else if (fw->len + 1 < sizeof fw->line) fw->line[fw->len++] = buf[i];
+    }
+}
+
+static int follow_pose(const follow_t *fw)
+{
+    if (fw->t_run < 0) return 0;
+    int i = 0;
+    while (i < fw->npose && g_arrive_s[i] <= fw->t - fw->t_run) i++;
+    return i < 1 ? 1 : i;
+}
+
+/* lindy-run on the calibration scenario, its output in log_path, and a progress line while it runs: the pose the
+ * robot is taking, from lindy-run's own progress line. Its exit status, or -1 when it could not be started. */
 static int run_hil(const char *bin_dir, const char *scen, const char *run_dir, const char *believed, uint64_t seed,
-                   const char *log_path, int quiet)
+                   const char *log_path, int npose, int quiet)
 {
     char bin[1100], seed_s[32];
     snprintf(bin, sizeof bin, "%s/lindy-run", bin_dir);
     snprintf(seed_s, sizeof seed_s, "%llu", (unsigned long long)seed);
     /* a loopback bus of the run's own: calibrations side by side, or beside a vcan0 user, do not hear each other */
     char *argv[] = { bin, (char *)scen, "--lockstep", "--bus", "loopback", "--out", (char *)run_dir, "--seed", seed_s, "--calibration",
-                     (char *)believed, "--quiet", "--no-plots", NULL };
+                     (char *)believed, "--no-plots", NULL };
+    FILE *log = fopen(log_path, "w");
+    int fd[2];
+    if (!log || pipe(fd)) {
+        if (log) fclose(log);
+        return -1;
+    }
     const pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
-        FILE *f = freopen(log_path, "w", stdout);
-        if (!f || dup2(fileno(stdout), 2) < 0) _exit(127);
+        if (dup2(fileno(log), 1) < 0 || dup2(fd[1], 2) < 0) _exit(127);
+        close(fd[0]);
         execv(bin, argv);
         _exit(127);
     }
+    close(fd[1]);
     struct timespec now, start;
     clock_gettime(CLOCK_MONOTONIC, &start);
-    int status = 0;
+    follow_t fw = { .t_run = -1, .npose = npose };
+    int status = 0, shown = -1;
     for (;;) {
+        struct pollfd pf = { fd[0], POLLIN, 0 };
+        char buf[4096];
+        if (poll(&pf, 1, 250) > 0) {
+            const ssize_t n = read(fd[0], buf, sizeof buf);
+            if (n > 0) {
+                fwrite(buf, 1, (size_t)n, log);
+                follow_text(&fw, buf, (size_t)n);
+            }
+        }
         const pid_t w = waitpid(pid, &status, WNOHANG);
         if (w == pid) break;
-        if (w < 0 && errno != EINTR) return -1;
+        if (w < 0 && errno != EINTR) break;
         if (g_stop) kill(pid, SIGTERM); /* lindy-run stops both processes itself */
         clock_gettime(CLOCK_MONOTONIC, &now);
-        if (!quiet)
-            fprintf(stderr, "\r  lindy-run: the robot visiting the poses, %.0f s of wall time ",
-                    (double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec));
-        const struct timespec d = { 0, 250000000 };
-        nanosleep(&d, NULL);
+        const int at = follow_pose(&fw);
+        if (!quiet && (at != shown || fw.t_run < 0)) {
+            if (at == 0) fprintf(stderr, "\r  lindy-run: booting and homing, t %.2f s ", fw.t);
+            else fprintf(stderr, "\r  lindy-run: pose %d/%d, t %.2f s, %.0f s of wall time   ", at, npose, fw.t,
+                         (double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec));
+            shown = at;
+        }
     }
+    char rest[4096];
+    for (ssize_t n; (n = read(fd[0], rest, sizeof rest)) > 0;) fwrite(rest, 1, (size_t)n, log);
+    close(fd[0]);
+    fclose(log);
     if (!quiet) fprintf(stderr, "\n");
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
@@ -694,7 +777,7 @@ int main(int argc, char **argv)
     /* the calibration scenario */
     static char traj[LINDY_INI_VALUE_MAX + 1024], scen[TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
     double traj_s = 0;
-    if (lindy_calib_plan_trajectory(&plan, p, &sc.plan, traj, sizeof traj) || plan_duration(traj, p, &traj_s)) {
+    if (lindy_calib_plan_trajectory(&plan, p, &sc.plan, traj, sizeof traj) || plan_duration(traj, &plan, p, &traj_s)) {
         fprintf(stderr, "lindy-calibrate: the calibration motion cannot be written\n");
         return 1;
     }
@@ -732,7 +815,7 @@ int main(int argc, char **argv)
         char *slash = strrchr(bin_dir, '/');
         if (slash) *slash = 0;
         snprintf(logp, sizeof logp, "%s/lindy-run.log", o.out);
-        const int rc = run_hil(bin_dir, spath, run_dir, bpath, sc.seed, logp, o.quiet);
+        const int rc = run_hil(bin_dir, spath, run_dir, bpath, sc.seed, logp, plan.nchosen, o.quiet);
         if (rc != 0) {
             fprintf(stderr, "lindy-calibrate: lindy-run %s (exit %d): see %s\n", rc == 1 ? "refused the calibration scenario" : "failed", rc, logp);
             return g_stop ? 2 : (rc == 1 ? 1 : 2);
