@@ -10,6 +10,8 @@
 #    was 1 deg / 5 mm off, the residual rms is that of the images' noise;
 #  - with an occluder crossing the view during a hold, the windows it hides
 #    are counted without edges and the camera stays within the bounds;
+#  - a drive fault that stops the robot after pose 5: the three poses left
+#    are reported not reached and the camera is estimated from the five;
 #  - calibration.ini loads in lindy-run --calibration, and a short run with
 #    it ends READY with that camera as the controller's;
 #  - bad input exits 1 with a clear message: too few poses ([calibration]
@@ -74,6 +76,21 @@ sys.exit(0 if i["windows_without_edges"] > 0 and i["rods_without_both_edges"] > 
 PYEOF
 then ok "occluder: edges not found counted, the camera within the bounds"
 else ko "occluder"; tail -5 "$OUT/occ.log" | sed 's/^/    /'; fi
+
+# a drive fault at 3.6 s stops the robot after pose 5: the last three poses are not reached, said so, and the
+# estimate is made from the five taken
+{ cat scenarios/calibrate-short.ini; printf '\n[fault.1]\nkind = drive_fault\nat_s = 3.6\ntarget = 2\n'; } >"$OUT/df.ini"
+if "$BIN" "$OUT/df.ini" --out "$OUT/df" >"$OUT/df.log" 2>&1 && grep -q 'pose  8/8 .* not reached' "$OUT/df.log" &&
+    "$PY" - "$OUT/df/calibration.json" <<'PYEOF'
+import json, sys
+c = json.load(open(sys.argv[1]))
+print("    drive fault: %d poses taken, %d not reached: camera %.5f deg %.4f mm off"
+      % (c["poses"], c["poses_unreached"], c["extrinsic_err_rot_deg"], 1e3 * c["extrinsic_err_pos_m"]))
+sys.exit(0 if c["poses"] == 5 and c["poses_unreached"] == 3 and [p["reached"] for p in c["per_pose"]] == [1] * 5 + [0] * 3 and
+         c["extrinsic_err_rot_deg"] < 0.05 and c["extrinsic_err_pos_m"] < 0.0005 else 1)
+PYEOF
+then ok "poses not reached (a drive fault): skipped with a message, the estimate from the rest"
+else ko "poses not reached"; tail -8 "$OUT/df.log" | sed 's/^/    /'; fi
 
 # the calibration loads where the controller's camera is given
 sed 's/^duration_s = .*/duration_s = 0.4/' scenarios/circle-2mps.ini >"$OUT/short.ini"
