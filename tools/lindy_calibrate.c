@@ -292,7 +292,7 @@ static int drop_unreachable(lindy_calib_plan_t *plan, const lindy_robot_params_t
 /* When the motion arrives at each pose, s after its start (RUN): the first sample of the planned path at it. */
 static double g_arrive_s[LINDY_CALIB_PLAN_MAX_POSES];
 
-static void arrival_times(const lindy_traj_t *traj, const lindy_calib_plan_t *plan, const lindy_robot_params_t *p)
+static void arrival_times(const lindy_traj_t *traj, const lindy_calib_plan_t *plan)
 {
     const double end = (double)lindy_traj_duration(traj);
     for (int i = 0, k = 0; i < plan->nchosen; i++) {
@@ -301,7 +301,7 @@ static void arrival_times(const lindy_traj_t *traj, const lindy_calib_plan_t *pl
             lindy_real_t x[4], xd[4], xdd[4];
             if (lindy_traj_eval(traj, (lindy_real_t)(k * LINDY_PERIOD_S), x, xd, xdd) != LINDY_OK) break;
             double d2 = 0;
-            for (int c = 0; c < 3; c++) d2 += (x[c] - (plan->pose[i][c] - p->home[c])) * (x[c] - (plan->pose[i][c] - p->home[c]));
+            for (int c = 0; c < 3; c++) d2 += (x[c] - plan->pose[i][c]) * (x[c] - plan->pose[i][c]);
             if (d2 < 1e-10) {
                 g_arrive_s[i] = k * LINDY_PERIOD_S;
                 break;
@@ -344,7 +344,7 @@ static int plan_duration(const char *traj_text, const lindy_calib_plan_t *plan, 
         return 1;
     }
     *traj_s = (double)lindy_traj_duration(&traj);
-    arrival_times(&traj, plan, p);
+    arrival_times(&traj, plan);
     return 0;
 }
 
@@ -370,7 +370,8 @@ static volatile sig_atomic_t g_stop;
 static void on_signal(int sig) { g_stop = sig; }
 
 /* Follows lindy-run's own progress line ("t T s  STATE ...") in the text it wrote: once in RUN, the pose the motion
- * is at or heading to. */
+ * is at or heading to. The line comes every 0.25 s of wall time, so RUN's start is known to that much and the pose
+ * shown may lag by one. */
 typedef struct {
     char line[512];
     size_t len;
