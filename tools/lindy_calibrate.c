@@ -52,7 +52,6 @@
 #include "calibrate/calib_poses.h"
 #include "calibrate/calib_refine.h"
 #include "camera/camera_model.h"
-#include "vision/edge_kin.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_ini.h"
@@ -63,14 +62,15 @@
 #include "replay/replay_log.h"
 #include "robot/robot_params.h"
 #include "run/run_json.h"
+#include "vision/edge_kin.h"
 
 #define DEG (M_PI / 180.0)
 #define PATH_MAX_OUT 900
 #define TEXT_MAX (LINDY_CFG_FILE_MAX + 8192)
-/* The run's windows: as large as the observer keeps its estimate with. Near the home pose the four legs' rods
- * image within some 100 px of each other, and windows of 112 or 128 px took other legs' contours into the
- * observer's first updates: those runs stopped SAFE 0.2 s in (observer, workspace), with or without a
- * calibration error; 96 px ran to READY with 3 deg / 10 mm. */
+/* The run's windows: the largest the controller ran the calibration motion with. With 112 or 128 px the runs
+ * stopped SAFE 0.2 s in (observer, workspace), with or without a calibration error; 96 px ran to READY with
+ * 3 deg / 10 mm. Near the home pose the four legs' rods image within some 100 px of each other, so such windows
+ * hold other legs' rods too, the likely cause (not established). */
 #define CALIB_ROI_PX 96
 
 typedef struct {
@@ -735,181 +735,231 @@ static int make_dir(const char *d)
     return mkdir(d, 0777);
 }
 
+/* One calibration: what the stages below hand on. */
+typedef struct {
+    options_t o;
+    scen_t sc;
+    const lindy_robot_params_t *p;
+    lindy_camera_params_t believed;
+    lindy_camera_t bcam;
+    lindy_calib_plan_t plan;
+    char run_dir[PATH_MAX_OUT + 64], bpath[PATH_MAX_OUT + 64], spath[PATH_MAX_OUT + 64];
+    lindy_calib_collect_t col1, col; /* the first and the second search */
+    estimate_t e1, e;
+    lindy_calib_refine_t ref1;
+    lindy_calib_c2f_t off;
+    lindy_camera_params_t fine;
+    int rc_c2f;
+} calib_t;
+
+/* The poses, chosen through the believed camera. An exit status. */
+static int stage_poses(calib_t *c)
+{
+    /* the camera believed before calibrating, as lindy-run would make it from the same keys */
+    lindy_cam_believed(&c->p->camera, c->sc.calib_rot_deg, c->sc.calib_pos_m, c->sc.seed ^ 0x5eedca1bULL, &c->believed);
+    if (lindy_camera_init(&c->bcam, &c->believed) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: the believed camera is refused by the camera model\n");
+        return 1;
+    }
+    char err[1024];
+    if (lindy_calib_plan_poses(&g_model, c->p, &c->bcam, &c->sc.plan, c->sc.seed, &g_cand, &c->plan, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", c->o.scenario, err);
+        return 1;
+    }
+    if (drop_unreachable(&c->plan, c->p, c->o.quiet) < LINDY_CALIB_MIN_POSES) {
+        fprintf(stderr, "lindy-calibrate: %s: fewer than %d poses are left that the robot can reach\n", c->o.scenario,
+                LINDY_CALIB_MIN_POSES);
+        return 1;
+    }
+    if (!c->o.quiet)
+        fprintf(stderr, "lindy-calibrate: %d poses chosen of %d candidates (%d unreachable, %d out of view), condition number "
+                        "of (4.5) %.4g predicted\n",
+                c->plan.nchosen, c->plan.ncand, c->plan.unreachable, c->plan.unseen, (double)c->plan.cond);
+    return 0;
+}
+
+/* DIR/scenario.ini (the motion visiting the poses) and DIR/believed.ini. An exit status. */
+static int stage_scenario(calib_t *c)
+{
+    static char traj[LINDY_INI_VALUE_MAX + 1024], scen[TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
+    double traj_s = 0;
+    if (lindy_calib_plan_trajectory(&c->plan, c->p, &c->sc.plan, traj, sizeof traj) || plan_duration(traj, &c->plan, c->p, &traj_s)) {
+        fprintf(stderr, "lindy-calibrate: the calibration motion cannot be written\n");
+        return 1;
+    }
+    /* the controller's settle before the motion and hold after it (tools/ctl/ctl_config.h defaults) */
+    const double settle_s = 0.2, hold_s = 0.2;
+    const double duration = lindy_ctl_plan_max_s(0, settle_s, hold_s, traj_s, c->p) + 0.1;
+    const scen_t *sc = &c->sc;
+    snprintf(scen, sizeof scen,
+             "; written by lindy-calibrate from %s: the calibration poses with a hold at each\n"
+             "[scenario]\nname = %s-calibration\nrobot = %s\nduration_s = %.3f\nseed = %llu\n\n%s\n"
+             "[controller]\nspace = joint\n%s\n[observer]\nroi_px = %d\nfusion = encoders\n%s%s",
+             c->o.scenario, sc->name, sc->robot, duration, (unsigned long long)sc->seed, traj, sc->ctl, CALIB_ROI_PX, sc->obs, sc->copy);
+    if (make_dir(c->o.out)) {
+        fprintf(stderr, "lindy-calibrate: cannot create %s\n", c->o.out);
+        return 2;
+    }
+    snprintf(c->run_dir, sizeof c->run_dir, "%s/run", c->o.out);
+    snprintf(c->bpath, sizeof c->bpath, "%s/believed.ini", c->o.out);
+    snprintf(c->spath, sizeof c->spath, "%s/scenario.ini", c->o.out);
+    char note[300];
+    snprintf(note, sizeof note, "the camera believed before calibrating: calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
+             sc->calib_rot_deg, sc->calib_pos_m, (unsigned long long)sc->seed);
+    if (write_text(c->spath, scen) || write_camera(c->bpath, &c->believed, note)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s or %s\n", c->spath, c->bpath);
+        return 2;
+    }
+    return 0;
+}
+
+/* The directory of this executable into dir. 0, or -1. */
+static int own_dir(char *dir, size_t sz)
+{
+    const ssize_t n = readlink("/proc/self/exe", dir, sz - 1);
+    if (n <= 0) return -1;
+    dir[n] = 0;
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = 0;
+    return 0;
+}
+
+/* The robot through the poses (lindy-run). An exit status. */
+static int stage_run(calib_t *c)
+{
+    if (c->o.reuse) return 0;
+    char bin_dir[1024], logp[PATH_MAX_OUT + 64];
+    if (own_dir(bin_dir, sizeof bin_dir)) {
+        fprintf(stderr, "lindy-calibrate: cannot find its own directory (/proc/self/exe)\n");
+        return 2;
+    }
+    snprintf(logp, sizeof logp, "%s/lindy-run.log", c->o.out);
+    const int rc = run_hil(bin_dir, c->spath, c->run_dir, c->bpath, c->sc.seed, logp, c->plan.nchosen, c->o.quiet);
+    if (rc != 0) {
+        fprintf(stderr, "lindy-calibrate: lindy-run %s (exit %d): see %s\n", rc == 1 ? "refused the calibration scenario" : "failed", rc,
+                logp);
+        return g_stop ? 2 : (rc == 1 ? 1 : 2);
+    }
+    return 0;
+}
+
+static void print_holds(const calib_t *c, const lindy_calib_collect_opts_t *co)
+{
+    for (int i = 0; i < c->col1.nplanned && !c->o.quiet; i++) {
+        const lindy_calib_hold_t *h = &c->col1.hold[i];
+        const lindy_real_t *x = c->plan.pose[i];
+        if (!h->reached)
+            fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  not reached: no hold within %.0f mm of it\n", i + 1, c->col1.nplanned, x[0],
+                    x[1], x[2], 1e3 * co->reach_m);
+        else
+            fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  held %.2f-%.2f s, %.2f mm from the plan, %d windows, %d edges, %d rods "
+                            "without both edges\n",
+                    i + 1, c->col1.nplanned, x[0], x[1], x[2], h->t0_s, h->t1_s, 1e3 * h->err_m, h->frames, h->edges, h->rods_missed);
+    }
+}
+
+/* The edges through the believed camera, the estimate, the edges again through it, the estimate again. An exit status. */
+static int stage_estimate(calib_t *c)
+{
+    char path[PATH_MAX_OUT + 128], err[1024];
+    snprintf(path, sizeof path, "%s/run.lcmlog", c->run_dir);
+    if (lindy_replay_log_read(&g_log, path, c->p->camera.width_px, c->p->camera.height_px, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    const lindy_real_t(*planned)[LINDY_NPOSE] = (const lindy_real_t(*)[LINDY_NPOSE])c->plan.pose;
+    lindy_calib_collect_opts_t co;
+    lindy_calib_collect_defaults(&co);
+    if (lindy_calib_collect(&g_log, &g_model, &c->bcam, planned, c->plan.nchosen, &co, &g_set, &c->col1, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    print_holds(c, &co);
+    estimate(&g_set, &c->believed, &g_ref, &c->e1);
+    if (!(c->e1.rc_ref == LINDY_OK || c->e1.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+        fprintf(stderr, "lindy-calibrate: the estimate failed on %d poses with %d edges: %s\n", c->col1.reached, c->col1.edges,
+                lindy_calib_status_name(c->e1.rc_ref));
+        return 2;
+    }
+    c->ref1 = g_ref;
+    c->e1.ref = &c->ref1;
+
+    /* the edges again through the first estimate: now a few pixels from their predictions at most */
+    lindy_camera_t ecam;
+    if (lindy_camera_init(&ecam, &c->e1.cam) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: the first estimate is refused by the camera model\n");
+        return 2;
+    }
+    co.search_px = 4;
+    if (lindy_calib_collect(&g_log, &g_model, &ecam, planned, c->plan.nchosen, &co, &g_set, &c->col, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
+        return 2;
+    }
+    estimate(&g_set, &c->e1.cam, &g_ref, &c->e);
+    if (!(c->e.rc_ref == LINDY_OK || c->e.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+        fprintf(stderr, "lindy-calibrate: the second estimate failed: %s\n", lindy_calib_status_name(c->e.rc_ref));
+        return 2;
+    }
+    memset(&c->off, 0, sizeof c->off);
+    c->rc_c2f = coarse_to_fine(&g_set, &c->col, &c->believed, &c->off, &c->fine);
+    return 0;
+}
+
+/* DIR/calibration.ini, DIR/calibration.json, the summary and DIR/residuals.png. An exit status. */
+static int stage_outputs(calib_t *c, double wall_s)
+{
+    const lindy_camera_params_t *truth = &c->p->camera; /* read only to report */
+    char path[PATH_MAX_OUT + 128], note[1200];
+    snprintf(path, sizeof path, "%s/calibration.ini", c->o.out);
+    snprintf(note, sizeof note, "lindy-calibrate %s: %d poses, %d edges, residual %.3f px rms", c->o.scenario, c->col.reached,
+             c->col.edges, (double)c->e.ref->rms);
+    if (write_camera(path, &c->e.cam, note)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
+        return 2;
+    }
+    snprintf(path, sizeof path, "%s/calibration.json", c->o.out);
+    if (write_json(path, &c->o, &c->sc, &c->plan, &c->col1, &c->col, &c->e1, &c->e, truth, &c->believed, c->rc_c2f, &c->off, &c->fine,
+                   wall_s)) {
+        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
+        return 2;
+    }
+    print_summary(&c->col, &c->e, truth, &c->believed, c->o.out);
+    char cmd[3 * PATH_MAX_OUT + 1400], dir[1024];
+    if (own_dir(dir, sizeof dir) || strchr(c->o.out, '\'') || strchr(dir, '\'')) {
+        fprintf(stderr, "lindy-calibrate: the residual plot could not be written (a quote in a path)\n");
+        return 3;
+    }
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s/../../tools/plot_calib.py' '%s/calibration.json' '%s/residuals.png'", dir, c->o.out,
+             c->o.out);
+    if (system(cmd) != 0) {
+        fprintf(stderr, "lindy-calibrate: the residual plot could not be written (tools/plot_calib.py)\n");
+        return 3;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    options_t o;
-    if (parse_args(argc, argv, &o)) return 1;
-    static scen_t sc;
-    if (read_scenario(o.scenario, &sc)) return 1;
-    if (o.seed >= 0) sc.seed = (uint64_t)o.seed;
-    const lindy_robot_params_t *p = lindy_params_find(sc.robot);
-    if (!p || lindy_model_init(&g_model, p, NULL) != LINDY_OK) {
-        fprintf(stderr, "lindy-calibrate: %s: robot '%s' is not supported\n", o.scenario, sc.robot);
+    static calib_t c;
+    if (parse_args(argc, argv, &c.o)) return 1;
+    if (read_scenario(c.o.scenario, &c.sc)) return 1;
+    if (c.o.seed >= 0) c.sc.seed = (uint64_t)c.o.seed;
+    c.p = lindy_params_find(c.sc.robot);
+    if (!c.p || lindy_model_init(&g_model, c.p, NULL) != LINDY_OK) {
+        fprintf(stderr, "lindy-calibrate: %s: robot '%s' is not supported\n", c.o.scenario, c.sc.robot);
         return 1;
     }
     struct timespec w0, w1;
     clock_gettime(CLOCK_MONOTONIC, &w0);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-
-    /* the camera believed before calibrating, as lindy-run would make it from the same keys */
-    lindy_camera_params_t believed;
-    lindy_cam_believed(&p->camera, sc.calib_rot_deg, sc.calib_pos_m, sc.seed ^ 0x5eedca1bULL, &believed);
-    lindy_camera_t bcam;
-    if (lindy_camera_init(&bcam, &believed) != LINDY_OK) {
-        fprintf(stderr, "lindy-calibrate: the believed camera is refused by the camera model\n");
-        return 1;
-    }
-    static lindy_calib_plan_t plan;
-    char err[1024];
-    if (lindy_calib_plan_poses(&g_model, p, &bcam, &sc.plan, sc.seed, &g_cand, &plan, err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s: %s\n", o.scenario, err);
-        return 1;
-    }
-    if (drop_unreachable(&plan, p, o.quiet) < LINDY_CALIB_MIN_POSES) {
-        fprintf(stderr, "lindy-calibrate: %s: fewer than %d poses are left that the robot can reach\n", o.scenario, LINDY_CALIB_MIN_POSES);
-        return 1;
-    }
-    if (!o.quiet)
-        fprintf(stderr, "lindy-calibrate: %d poses chosen of %d candidates (%d unreachable, %d out of view), condition number "
-                        "of (4.5) %.4g predicted\n",
-                plan.nchosen, plan.ncand, plan.unreachable, plan.unseen, (double)plan.cond);
-
-    /* the calibration scenario */
-    static char traj[LINDY_INI_VALUE_MAX + 1024], scen[TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
-    double traj_s = 0;
-    if (lindy_calib_plan_trajectory(&plan, p, &sc.plan, traj, sizeof traj) || plan_duration(traj, &plan, p, &traj_s)) {
-        fprintf(stderr, "lindy-calibrate: the calibration motion cannot be written\n");
-        return 1;
-    }
-    const double settle_s = 0.2, hold_s = 0.2;
-    const double duration = lindy_ctl_plan_max_s(0, settle_s, hold_s, traj_s, p) + 0.1;
-    snprintf(scen, sizeof scen,
-             "; written by lindy-calibrate from %s: the calibration poses with a hold at each\n"
-             "[scenario]\nname = %s-calibration\nrobot = %s\nduration_s = %.3f\nseed = %llu\n\n%s\n"
-             "[controller]\nspace = joint\n%s\n[observer]\nroi_px = %d\nfusion = encoders\n%s%s",
-             o.scenario, sc.name, sc.robot, duration, (unsigned long long)sc.seed, traj, sc.ctl, CALIB_ROI_PX, sc.obs, sc.copy);
-
-    char path[PATH_MAX_OUT + 128], run_dir[PATH_MAX_OUT + 64], bpath[PATH_MAX_OUT + 64], spath[PATH_MAX_OUT + 64];
-    if (make_dir(o.out)) {
-        fprintf(stderr, "lindy-calibrate: cannot create %s\n", o.out);
-        return 2;
-    }
-    snprintf(run_dir, sizeof run_dir, "%s/run", o.out);
-    snprintf(bpath, sizeof bpath, "%s/believed.ini", o.out);
-    snprintf(spath, sizeof spath, "%s/scenario.ini", o.out);
-    char note[300];
-    snprintf(note, sizeof note, "the camera believed before calibrating: calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
-             sc.calib_rot_deg, sc.calib_pos_m, (unsigned long long)sc.seed);
-    if (write_text(spath, scen) || write_camera(bpath, &believed, note)) {
-        fprintf(stderr, "lindy-calibrate: cannot write %s\n", spath);
-        return 2;
-    }
-    if (!o.reuse) {
-        char bin_dir[1024], logp[PATH_MAX_OUT + 64];
-        const ssize_t n = readlink("/proc/self/exe", bin_dir, sizeof bin_dir - 1);
-        if (n <= 0) {
-            fprintf(stderr, "lindy-calibrate: cannot find its own directory (/proc/self/exe)\n");
-            return 2;
-        }
-        bin_dir[n] = 0;
-        char *slash = strrchr(bin_dir, '/');
-        if (slash) *slash = 0;
-        snprintf(logp, sizeof logp, "%s/lindy-run.log", o.out);
-        const int rc = run_hil(bin_dir, spath, run_dir, bpath, sc.seed, logp, plan.nchosen, o.quiet);
-        if (rc != 0) {
-            fprintf(stderr, "lindy-calibrate: lindy-run %s (exit %d): see %s\n", rc == 1 ? "refused the calibration scenario" : "failed", rc, logp);
-            return g_stop ? 2 : (rc == 1 ? 1 : 2);
-        }
-    }
-
-    /* the images */
-    snprintf(path, sizeof path, "%s/run.lcmlog", run_dir);
-    if (lindy_replay_log_read(&g_log, path, p->camera.width_px, p->camera.height_px, err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
-        return 2;
-    }
-    lindy_calib_collect_opts_t co;
-    lindy_calib_collect_defaults(&co);
-    static lindy_calib_collect_t col1, col;
-    if (lindy_calib_collect(&g_log, &g_model, &bcam, (const lindy_real_t(*)[LINDY_NPOSE])plan.pose, plan.nchosen, &co, &g_set, &col1,
-                            err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
-        return 2;
-    }
-    for (int i = 0; i < col1.nplanned && !o.quiet; i++) {
-        const lindy_calib_hold_t *h = &col1.hold[i];
-        if (!h->reached) fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  not reached: no hold within %.0f mm of it\n", i + 1, col1.nplanned,
-                                 plan.pose[i][0], plan.pose[i][1], plan.pose[i][2], 1e3 * co.reach_m);
-        else
-            fprintf(stderr, "  pose %2d/%d  (%.3f %.3f %.3f)  held %.2f-%.2f s, %.2f mm from the plan, %d windows, %d edges, %d rods "
-                            "without both edges\n",
-                    i + 1, col1.nplanned, plan.pose[i][0], plan.pose[i][1], plan.pose[i][2], h->t0_s, h->t1_s, 1e3 * h->err_m, h->frames,
-                    h->edges, h->rods_missed);
-    }
-    static estimate_t e1, e;
-    estimate(&g_set, &believed, &g_ref, &e1);
-    if (!(e1.rc_ref == LINDY_OK || e1.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
-        fprintf(stderr, "lindy-calibrate: the estimate failed on %d poses with %d edges: %s\n", col1.reached, col1.edges,
-                lindy_calib_status_name(e1.rc_ref));
-        return 2;
-    }
-    static lindy_calib_refine_t ref1;
-    ref1 = g_ref;
-    e1.ref = &ref1;
-
-    /* the edges again through the first estimate: now a few pixels from their predictions at most */
-    lindy_camera_t ecam;
-    if (lindy_camera_init(&ecam, &e1.cam) != LINDY_OK) {
-        fprintf(stderr, "lindy-calibrate: the first estimate is refused by the camera model\n");
-        return 2;
-    }
-    co.search_px = 4;
-    if (lindy_calib_collect(&g_log, &g_model, &ecam, (const lindy_real_t(*)[LINDY_NPOSE])plan.pose, plan.nchosen, &co, &g_set, &col,
-                            err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
-        return 2;
-    }
-    estimate(&g_set, &e1.cam, &g_ref, &e);
-    if (!(e.rc_ref == LINDY_OK || e.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
-        fprintf(stderr, "lindy-calibrate: the second estimate failed: %s\n", lindy_calib_status_name(e.rc_ref));
-        return 2;
-    }
-    lindy_calib_c2f_t off;
-    lindy_camera_params_t fine;
-    memset(&off, 0, sizeof off);
-    const int rc_c2f = coarse_to_fine(&g_set, &col, &believed, &off, &fine);
-
-    const lindy_camera_params_t *truth = &p->camera; /* read only to report */
-    snprintf(path, sizeof path, "%s/calibration.ini", o.out);
-    snprintf(note, sizeof note, "lindy-calibrate %s: %d poses, %d edges, residual %.3f px rms", o.scenario, col.reached, col.edges,
-             (double)e.ref->rms);
-    if (write_camera(path, &e.cam, note)) {
-        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
-        return 2;
-    }
+    int rc = stage_poses(&c);
+    if (!rc) rc = stage_scenario(&c);
+    if (!rc) rc = stage_run(&c);
+    if (!rc) rc = stage_estimate(&c);
     clock_gettime(CLOCK_MONOTONIC, &w1);
-    const double wall = (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec);
-    snprintf(path, sizeof path, "%s/calibration.json", o.out);
-    if (write_json(path, &o, &sc, &plan, &col1, &col, &e1, &e, truth, &believed, rc_c2f, &off, &fine, wall)) {
-        fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
-        return 2;
-    }
-    print_summary(&col, &e, truth, &believed, o.out);
+    if (!rc) rc = stage_outputs(&c, (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec));
     lindy_replay_log_free(&g_log);
-    free(sc.copy);
-
-    /* the residual plot */
-    char cmd[3 * PATH_MAX_OUT + 300], script[1100];
-    const ssize_t n = readlink("/proc/self/exe", script, sizeof script - 1);
-    script[n > 0 ? n : 0] = 0;
-    char *slash = strrchr(script, '/');
-    if (slash) *slash = 0;
-    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s/../../tools/plot_calib.py' '%s/calibration.json' '%s/residuals.png'", script, o.out,
-             o.out);
-    if (strchr(o.out, '\'') || system(cmd) != 0) {
-        fprintf(stderr, "lindy-calibrate: the residual plot could not be written\n");
-        return 3;
-    }
-    return 0;
+    free(c.sc.copy);
+    return rc;
 }
