@@ -38,6 +38,7 @@
 #include "camera/roi_camera.h"
 #include "camera_link.h"
 #include "cli.h"
+#include "conf/conf_camera.h"
 #include "cycle/cycle.h"
 #include "ctl/ctl_config.h"
 #include "ctl/ctl_vision.h"
@@ -57,6 +58,7 @@
 #define EXTRA_CYCLES 500
 
 typedef struct {
+    const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
     lindy_observe_config_t cfg;
     const lindy_robot_params_t *p;
     lindy_plant_t *pl;
@@ -338,9 +340,16 @@ static int setup(run_t *r)
     if (lindy_traj_init(&r->traj, &c->plant.traj, r->p->home, &why) != LINDY_OK)
         return failf(r, "[trajectory]", why ? why : "planning failed");
     if (lindy_model_init(&r->model, r->p, NULL) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
-    /* The observer sees through the camera it believes in: the true one with the calibration error. */
+    /* The observer sees through the camera it believes in: the true one with the calibration error, or the
+     * --calibration file's (read and checked in main) */
     lindy_camera_params_t believed;
-    lindy_cam_believed(&r->p->camera, c->plant.calib_rot_deg, c->plant.calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL, &believed);
+    if (r->calibration) {
+        char err[512];
+        if (lindy_conf_camera_load(&believed, r->calibration, err, sizeof err)) return failf(r, "--calibration", err);
+    } else {
+        lindy_cam_believed(&r->p->camera, c->plant.calib_rot_deg, c->plant.calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL,
+                           &believed);
+    }
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
     if (lindy_roipred_check_opts(&c->ob.roi, &r->cam) != LINDY_OK)
@@ -479,10 +488,13 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: lindy-observe SCENARIO.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]... [--no-plots] [--quiet]\n"
+            "                     [--calibration FILE]\n"
             "  Steps lindy-ctl's cycle (core/cycle) on a plant that plays the cycle's reference, with the emulated\n"
             "  ROI camera answering the cycle's requests; writes DIR/metrics.json, DIR/observe.csv and plots\n"
             "  (default DIR: out). [scenario] duration_s counts from READY, as in lindy-ctl.\n"
             "  [observer] keys: tools/observe/observe_config.h\n"
+            "  --calibration FILE  the camera the cycle believes in (a [camera] file, hal/conf/conf_camera.h, e.g.\n"
+            "                  lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
             "  --help, --version\n"
             "Exit status: 0 done, 1 bad command line or scenario, 2 run failed or the supervisor stopped\n"
             "the robot (metrics.json says why), 3 the plots could not be written.\n");
@@ -506,7 +518,8 @@ int main(int argc, char **argv)
     static const struct option lo[] = { { "out", required_argument, 0, 'o' },  { "seed", required_argument, 0, 's' },
                                         { "set", required_argument, 0, 'S' },  { "no-plots", no_argument, 0, 'P' },
                                         { "quiet", no_argument, 0, 'q' },      { "help", no_argument, 0, 'h' },
-                                        { "version", no_argument, 0, 'V' },    { 0, 0, 0, 0 } };
+                                        { "version", no_argument, 0, 'V' },    { "calibration", required_argument, 0, 'c' },
+                                        { 0, 0, 0, 0 } };
     int ch;
     while ((ch = getopt_long(argc, argv, "o:s:S:qh", lo, NULL)) != -1) {
         switch (ch) {
@@ -525,6 +538,7 @@ int main(int argc, char **argv)
             sets[nsets++] = optarg;
             break;
         case 'P': plots = 0; break;
+        case 'c': r->calibration = optarg; break;
         case 'q': r->quiet = 1; break;
         case 'h': usage(stdout); return 0;
         case 'V': lindy_cli_print_version("lindy-observe"); return 0;
@@ -542,6 +556,15 @@ int main(int argc, char **argv)
         if (lindy_observe_config_set(&r->cfg, sets[i], r->err, sizeof r->err)) goto bad_config;
     if (seed >= 0) r->cfg.plant.noise.seed = (uint64_t)seed;
     if (lindy_observe_config_check(&r->cfg, r->err, sizeof r->err)) goto bad_config;
+    if (r->calibration) {
+        /* a missing or malformed file is a bad command line, before anything runs */
+        lindy_camera_params_t cam;
+        char err[512];
+        if (lindy_conf_camera_load(&cam, r->calibration, err, sizeof err)) {
+            fprintf(stderr, "lindy-observe: --calibration: %s\n", err);
+            return 1;
+        }
+    }
     if (make_dir(out)) {
         fprintf(stderr, "lindy-observe: --out %s: cannot create the directory\n", out);
         return 1;

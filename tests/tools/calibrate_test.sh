@@ -14,10 +14,13 @@
 #    are reported not reached and the camera is estimated from the five;
 #  - calibration.ini loads in lindy-run --calibration, and a short run with
 #    it ends READY with that camera as the controller's;
+#  - in lindy-observe --calibration, the +-1 px half-circles that the
+#    1 deg / 5 mm camera stops on tracking run to READY, below 1 mm RMSE;
 #  - bad input exits 1 with a clear message: too few poses ([calibration]
 #    poses = 2), a degenerate pose set (every candidate the same pose), an
-#    unknown [calibration] key, a missing scenario, lindy-run --calibration
-#    naming a missing file, and lindy-calibrate without --out.
+#    unknown [calibration] key, a missing scenario, lindy-run and
+#    lindy-observe --calibration naming a missing file, and lindy-calibrate
+#    without --out.
 set -u
 BIN=build/bin/lindy-calibrate
 RUN=build/bin/lindy-run
@@ -106,6 +109,25 @@ else
     ko "the run's camera.ini is not calibration.ini"
 fi
 
+# what the calibration is for: the observer of lindy-observe on the +-1 px half-circles (vision only) stops on
+# tracking with the camera 1 deg / 5 mm off (README, Table 3.4's row); through calibration.ini it runs to READY
+OBS=build/bin/lindy-observe
+"$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obs0" --no-plots --quiet --set noise.calib_rot_deg=1 \
+    --set noise.calib_pos_m=0.005 >"$OUT/obs0.log" 2>&1
+"$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obs1" --no-plots --quiet --calibration "$OUT/cal/calibration.ini" \
+    >"$OUT/obs1.log" 2>&1
+if "$PY" - "$OUT/obs0/metrics.json" "$OUT/obs1/metrics.json" <<'PYEOF'
+import json, sys
+m0, m1 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+o = m1["observer"]
+print("    lindy-observe, half-circles +-1 px: 1 deg / 5 mm camera %s (%s at %.3f s); calibrated %s, pos RMSE %.3f mm, "
+      "Hausdorff %.3f mm" % (m0["final_state"], m0["fault"], m0["fault_t_s"], m1["final_state"], 1e3 * o["pos_rmse_m"],
+      1e3 * o["pos_hausdorff_m"]))
+sys.exit(0 if m0["final_state"] == "SAFE" and m1["final_state"] == "READY" and o["pos_rmse_m"] < 0.001 else 1)
+PYEOF
+then ok "calibration.ini in lindy-observe --calibration: the run the believed camera stops is READY"
+else ko "lindy-observe --calibration"; tail -3 "$OUT/obs1.log" | sed 's/^/    /'; fi
+
 # refused NAME PATTERN CMD...: exit 1 and PATTERN on stderr
 refused() {
     local name=$1 pat=$2; shift 2
@@ -126,6 +148,8 @@ refused "unknown [calibration] key" "unknown key 'poses_max'" "$BIN" "$OUT/key.i
 refused "missing scenario" "$OUT/none.ini" "$BIN" "$OUT/none.ini" --out "$OUT/none"
 refused "lindy-run without its --calibration file" "--calibration: $OUT/missing.ini" \
     "$RUN" "$OUT/short.ini" --lockstep --bus loopback --out "$OUT/run2" --quiet --calibration "$OUT/missing.ini"
+refused "lindy-observe without its --calibration file" "--calibration: $OUT/missing.ini" \
+    "$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obs2" --no-plots --quiet --calibration "$OUT/missing.ini"
 refused "lindy-calibrate without --out" "--out DIR is required" "$BIN" scenarios/calibrate-short.ini
 
 echo "calibrate: $pass passed, $fail failed"
