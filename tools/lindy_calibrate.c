@@ -212,11 +212,16 @@ static int on_key(void *user, const char *section, const char *key, const char *
         }
         return 0; /* duration_s: the calibration's motion sets its own */
     }
-    /* the keys the calibration's run needs are its own: joint space on the encoders, the largest windows */
+    /* the keys the calibration's run needs are its own: joint space on the encoders, the largest windows, and no
+     * divergence stop on windows without contours: the controller's edge fit searches +-5 px about contours
+     * predicted through the uncalibrated camera, which misses most rods (2875 of 3203 cycles without a contour at
+     * 1 deg / 5 mm, seed 2, whose run stopped on 10 in a row 0.2 s in), nor a camera stop after 0.2 s without a
+     * usable frame (3 deg / 10 mm, seed 2, stopped 0.42 s in): the joint law runs on the encoders, and the
+     * calibration's own search finds the rods in the frames */
     if (!strcmp(section, "controller"))
-        return strcmp(key, "space") && append(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+        return strcmp(key, "space") && strcmp(key, "degraded_max_s") && append(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
     if (!strcmp(section, "observer"))
-        return strcmp(key, "roi_px") && strcmp(key, "fusion") && append(s->obs, sizeof s->obs, key, value)
+        return strcmp(key, "roi_px") && strcmp(key, "fusion") && strcmp(key, "div_count") && append(s->obs, sizeof s->obs, key, value)
                    ? lindy_cfg_fail(err, errsz, "too long")
                    : 0;
     if (!s->in_copy) return 0; /* [trajectory]: the calibration's motion replaces it */
@@ -794,7 +799,7 @@ static int stage_scenario(calib_t *c)
     snprintf(scen, sizeof scen,
              "; written by lindy-calibrate from %s: the calibration poses with a hold at each\n"
              "[scenario]\nname = %s-calibration\nrobot = %s\nduration_s = %.3f\nseed = %llu\n\n%s\n"
-             "[controller]\nspace = joint\n%s\n[observer]\nroi_px = %d\nfusion = encoders\n%s%s",
+             "[controller]\nspace = joint\ndegraded_max_s = 3600\n%s\n[observer]\nroi_px = %d\nfusion = encoders\ndiv_count = 100000\n%s%s",
              c->o.scenario, sc->name, sc->robot, duration, (unsigned long long)sc->seed, traj, sc->ctl, CALIB_ROI_PX, sc->obs, sc->copy);
     if (make_dir(c->o.out)) {
         fprintf(stderr, "lindy-calibrate: cannot create %s\n", c->o.out);

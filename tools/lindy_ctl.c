@@ -193,6 +193,7 @@ static int setup(app_t *a)
     }
     so->track_err_max_m = (lindy_real_t)a->cfg.track_err_max_m;
     so->track_err_max_rad = (lindy_real_t)a->cfg.track_err_max_rad;
+    so->degraded_max_s = (lindy_real_t)a->cfg.degraded_max_s;
     so->period_s = (lindy_real_t)(1e-6 * LINDY_PERIOD_US);
     so->lateness_allow_s = (lindy_real_t)a->cfg.lateness_allow_s;
     so->lateness_budget_s = (lindy_real_t)a->cfg.lateness_budget_s;

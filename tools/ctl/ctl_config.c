@@ -77,6 +77,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->lead_s = -1; /* by space: lindy_ctl_config_check() */
     c->track_err_max_m = 0.02;
     c->track_err_max_rad = 0.2;
+    c->degraded_max_s = 0.2; /* lindy_sm_defaults()'s */
     c->lateness_allow_s = 0.001;
     c->lateness_budget_s = 0.025;
 }
@@ -92,7 +93,7 @@ typedef struct {
 static const num_key_t g_num[] = {
     NUM(omega_radps, 0, 1000, 1),     NUM(zeta, 0, 10, 1),      NUM(torque_frac, 0, 1, 1),
     NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(lead_s, 0, 0.01, 0),    NUM(track_err_max_m, 0, 1, 1),
-    NUM(track_err_max_rad, 0, 10, 1),
+    NUM(track_err_max_rad, 0, 10, 1), NUM(degraded_max_s, 0, 3600, 1),
     NUM(lateness_allow_s, 0, 0.002, 0), NUM(lateness_budget_s, 0, 1, 1),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
@@ -137,7 +138,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         return lindy_cfg_fail(err, errsz, "[controller] %s: the end-effector sensor is the plant's: set [noise] %s", key, key);
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, es_edges, ee_window, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                          "track_err_max_m, track_err_max_rad, lateness_allow_s, lateness_budget_s)",
+                          "track_err_max_m, track_err_max_rad, degraded_max_s, lateness_allow_s, lateness_budget_s)",
                           key);
 }
 

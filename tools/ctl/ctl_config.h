@@ -44,6 +44,10 @@
  *     lateness_budget_s = 0.025 (0, 1]: the extra delay beyond that allowance, accumulated,
  *                            that stops the robot (core/ctrl/safety.h, README "Real time")
  *     track_err_max_rad = 0.2 (0, 10]
+ *     degraded_max_s = 0.2   (0, 3600]: the longest the robot runs encoder-only (no usable
+ *                            frame) before a controlled stop (core/ctrl/safety.h); a run that
+ *                            needs no images, as lindy-calibrate's through an uncalibrated
+ *                            camera, sets it long
  *     ee_window = 6          [2, 16]: space = ee, the end-effector samples the velocity is
  *                            fitted over (core/cycle/ee_rate.h: (n - 1) / 2 periods of delay)
  *     es_edges = estimate    estimate | measured: the edges of space = es (core/cycle/cycle.h):
@@ -79,6 +83,7 @@ typedef struct {
     int ee_window;                 /**< EE velocity filter's samples */
     double omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s;
     double track_err_max_m, track_err_max_rad;
+    double degraded_max_s;         /**< safety: encoder-only limit, s */
     double lateness_allow_s, lateness_budget_s;
     int have_camera;               /**< 1: camera holds a calibration file's camera */
     lindy_camera_params_t camera;

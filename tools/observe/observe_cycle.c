@@ -41,6 +41,7 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
     }
     so->track_err_max_m = (lindy_real_t)ctl.track_err_max_m;
     so->track_err_max_rad = (lindy_real_t)ctl.track_err_max_rad;
+    so->degraded_max_s = (lindy_real_t)ctl.degraded_max_s;
     so->period_s = (lindy_real_t)LINDY_PERIOD_S;
     cm->period_us = LINDY_PERIOD_US;
     cm->lead_us = (int64_t)llround(lindy_ctl_model_lead_s() * 1e6);
