@@ -374,7 +374,7 @@ install: $(LIB_CORE) $(TOOL_BINS)
 	@set -e; v='$(LINDY_VERSION)'; \
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
 	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
-	install -m 644 tools/plot_run.py tools/plot_observe.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
+	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
 	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
 	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \

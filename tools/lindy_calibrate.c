@@ -934,10 +934,14 @@ static int stage_outputs(calib_t *c, double wall_s)
         fprintf(stderr, "lindy-calibrate: the residual plot could not be written (a quote in a path)\n");
         return 3;
     }
-    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s/../../tools/plot_calib.py' '%s/calibration.json' '%s/residuals.png'", dir, c->o.out,
-             c->o.out);
+    char script[sizeof dir + 64];
+    if (lindy_cli_script_path(dir, "plot_calib.py", script, (int)sizeof script)) {
+        fprintf(stderr, "lindy-calibrate: the residual plot could not be written (%s not found)\n", script);
+        return 3;
+    }
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s' '%s/calibration.json' '%s/residuals.png'", script, c->o.out, c->o.out);
     if (system(cmd) != 0) {
-        fprintf(stderr, "lindy-calibrate: the residual plot could not be written (tools/plot_calib.py)\n");
+        fprintf(stderr, "lindy-calibrate: the residual plot could not be written (%s)\n", script);
         return 3;
     }
     return 0;
