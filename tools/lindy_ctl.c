@@ -167,16 +167,7 @@ static int setup(app_t *a)
     cm->model = &a->model;
     cm->cam = &a->cam;
     cm->traj = &a->traj;
-    cm->edge = a->cfg.ob.edge;
-    cm->roi = a->cfg.ob.roi;
-    cm->obs = a->cfg.ob.obs;
-    cm->acquisition = a->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
-    cm->gate_px = (lindy_real_t)a->cfg.ob.gate_px;
-    cm->regrab = a->cfg.ob.regrab;
-    if (!a->cfg.ob.encoder_sigma_set) {
-        const double counts = (double)a->p->leg[0].act.encoder_counts * (double)a->p->leg[0].act.gear_ratio;
-        cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
-    }
+    lindy_conf_observer_to_cycle(&a->cfg.ob, a->p, cm);
     lindy_ctc_defaults(&cm->ctc);
     cm->ctc.space = (lindy_ctc_space_t)a->cfg.space;
     cm->es_edges = a->cfg.es_edges ? LINDY_CYCLE_ES_ESTIMATE : LINDY_CYCLE_ES_MEASURED;
@@ -202,7 +193,6 @@ static int setup(app_t *a)
     so->setpoint_age_max_s = (lindy_real_t)(1e-3 * LINDY_CTL_RPDO_TIMEOUT_MS);
     cm->period_us = LINDY_PERIOD_US;
     cm->lead_us = (int64_t)llround(lindy_ctl_lead_s(&a->cfg) * 1e6);
-    cm->exposure_us = a->cfg.ob.exposure_us;
     cm->duration_us = (int64_t)llround(a->cfg.duration_s * 1e6);
     cm->settle_s = (lindy_real_t)a->cfg.settle_s;
     cm->hold_s = (lindy_real_t)a->cfg.hold_s;

@@ -145,18 +145,8 @@ static int configure(replay_t *r, const char *dir, const char **sets, int nsets)
     cm->model = &r->model;
     cm->cam = &r->cam;
     cm->traj = &r->traj;
-    cm->edge = r->cfg.ob.edge;
-    cm->roi = r->cfg.ob.roi;
-    cm->obs = r->cfg.ob.obs;
-    cm->acquisition = r->cfg.ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
-    cm->gate_px = (lindy_real_t)r->cfg.ob.gate_px;
-    cm->regrab = r->cfg.ob.regrab;
-    if (!r->cfg.ob.encoder_sigma_set) {
-        const double counts = (double)r->p->leg[0].act.encoder_counts * (double)r->p->leg[0].act.gear_ratio;
-        cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
-    }
+    lindy_conf_observer_to_cycle(&r->cfg.ob, r->p, cm);
     cm->period_us = LINDY_PERIOD_US;
-    cm->exposure_us = r->cfg.ob.exposure_us;
     lindy_cycle_t *c = &r->cy;
     memset(c, 0, sizeof *c);
     lindy_real_t v[4], a[4];

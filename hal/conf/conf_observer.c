@@ -8,7 +8,6 @@
 #include <string.h>
 
 #include "conf/conf_text.h"
-#include "cycle/cycle.h"
 
 void lindy_conf_observer_defaults(lindy_conf_observer_t *o)
 {
@@ -164,4 +163,19 @@ int lindy_conf_observer_check(const lindy_conf_observer_t *o, char *err, size_t 
     if (o->exposure_us < 1 || o->exposure_us >= LINDY_PERIOD_US)
         return lindy_cfg_fail(err, errsz, "[observer] exposure_us = %d: must be shorter than the 2 ms cycle", o->exposure_us);
     return 0;
+}
+
+void lindy_conf_observer_to_cycle(const lindy_conf_observer_t *o, const lindy_robot_params_t *p, lindy_cycle_model_t *cm)
+{
+    cm->edge = o->edge;
+    cm->roi = o->roi;
+    cm->obs = o->obs;
+    cm->acquisition = o->simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
+    cm->gate_px = (lindy_real_t)o->gate_px;
+    cm->regrab = o->regrab;
+    cm->exposure_us = o->exposure_us;
+    if (!o->encoder_sigma_set) {
+        const double counts = (double)p->leg[0].act.encoder_counts * (double)p->leg[0].act.gear_ratio;
+        cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * 3.14159265358979323846 / counts / sqrt(12.0));
+    }
 }

@@ -45,6 +45,8 @@
 
 #include <stddef.h>
 
+#include "cycle/cycle.h"
+#include "robot/robot_params.h"
 #include "vision/edge_fit.h"
 #include "vision/observer.h"
 #include "vision/roi_predict.h"
@@ -69,5 +71,13 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
 
 /** Cross-checks the options (the core's own checks, the exposure within the cycle). 0 or -1 with err. */
 int lindy_conf_observer_check(const lindy_conf_observer_t *o, char *err, size_t errsz);
+
+/**
+ * The section's part of a cycle model (core/cycle/cycle.h), as every program that steps the
+ * cycle takes it: the edge fit, ROI prediction and observer options, the acquisition, the gate,
+ * the re-grab and the exposure; encoder_sigma_rad, when not given, the quantisation's rms of the
+ * parameter set's encoders (one increment over sqrt(12)). The rest of cm is left as it is.
+ */
+void lindy_conf_observer_to_cycle(const lindy_conf_observer_t *o, const lindy_robot_params_t *p, lindy_cycle_model_t *cm);
 
 #endif /* LINDY_HAL_CONF_OBSERVER_H */

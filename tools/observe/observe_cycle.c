@@ -20,17 +20,7 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
     cm->model = model;
     cm->cam = cam;
     cm->traj = traj;
-    cm->edge = c->ob.edge;
-    cm->roi = c->ob.roi;
-    cm->obs = c->ob.obs;
-    cm->acquisition = c->ob.simultaneous ? LINDY_CYCLE_SIMULTANEOUS : LINDY_CYCLE_SEQUENTIAL;
-    cm->gate_px = (lindy_real_t)c->ob.gate_px;
-    cm->regrab = c->ob.regrab;
-    if (!c->ob.encoder_sigma_set) {
-        /* the quantisation's rms: one increment over sqrt(12) */
-        const double counts = (double)p->leg[0].act.encoder_counts * (double)p->leg[0].act.gear_ratio;
-        cm->obs.encoder_sigma_rad = (lindy_real_t)(2 * M_PI / counts / sqrt(12.0));
-    }
+    lindy_conf_observer_to_cycle(&c->ob, p, cm);
     lindy_ctc_defaults(&cm->ctc);
     lindy_sm_opts_t *so = &cm->sm;
     lindy_sm_defaults(so);
@@ -45,7 +35,6 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
     so->period_s = (lindy_real_t)LINDY_PERIOD_S;
     cm->period_us = LINDY_PERIOD_US;
     cm->lead_us = (int64_t)llround(lindy_ctl_model_lead_s() * 1e6);
-    cm->exposure_us = c->ob.exposure_us;
     /* [scenario] duration_s counts from READY, as in lindy-ctl */
     cm->duration_us = (int64_t)llround(c->plant.duration_s * 1e6);
     cm->settle_s = (lindy_real_t)ctl.settle_s;
