@@ -24,9 +24,11 @@
  *                payload_izz_kgm2 = 0 [0, 1]     its inertia about z_e
  *                payload_com_z_m = 0 [-0.5, 0.5] its mass centre along z_e from the tool's
  *              image_px = 0 [0, 1e6] the camera's edge jitter (render.h), used
- *              when the camera is on; calib_rot_deg, calib_pos_m perturb the camera
- *              pose the controller is handed (lindy-run writes it, sim/camera/
- *              camera_model.h lindy_cam_believed()); ee_noise_m = 1e-4 [0, 0.01] and
+ *              when the camera is on; calib_rot_deg [0, 180], calib_pos_m [0, 10],
+ *              calib_focal_frac [0, 0.5], calib_center_px [0, 1000], calib_k1 [0, 1]
+ *              (all 0) perturb the camera the controller is handed, its mounting and
+ *              its intrinsics (lindy-run writes it, sim/camera/camera_model.h
+ *              lindy_cam_believed()); ee_noise_m = 1e-4 [0, 0.01] and
  *              ee_noise_deg = 0.01 [0, 10], the end-effector sensor's uniform noise on
  *              position and angle, and ee_latency_s = 0.004 [0, 0.02], its latency from
  *              a sample's instant to its delivery (the plant's sensor, sim/ee_sensor.h,
@@ -69,6 +71,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "camera/camera_model.h"
 #include "fault_spec.h"
 #include "plant_geom.h"
 #include "traj/traj.h"
@@ -98,7 +101,7 @@ typedef struct {
     double camera_transfer_us;           /**< [camera] transfer_us */
     double camera_pixel_rate_mpx_s;      /**< [camera] pixel_rate_mpx_s */
     double camera_image_px;              /**< [noise] image_px */
-    double calib_rot_deg, calib_pos_m;   /**< [noise]: the error of the camera pose the controller is given */
+    lindy_cam_calib_err_t calib;         /**< [noise] calib_*: the error of the camera the controller is given */
     double ee_noise_m, ee_noise_deg;     /**< [noise]: the end-effector sensor's (uniform, per sample) */
     double ee_latency_s;                 /**< [noise]: its latency, sample instant to delivery (sim/ee_sensor.h) */
     int nfaults;                         /**< [fault.N] sections, in order of appearance */

@@ -5,8 +5,8 @@
  *
  * 1. Poses (tools/calibrate/calib_poses.h): candidates in the workspace,
  *    the best conditioned subset of [calibration] poses of them chosen with
- *    the camera the controller believes in (the scenario's [noise]
- *    calib_rot_deg, calib_pos_m: the prior calibration being improved).
+ *    the camera the controller believes in (the scenario's [noise] calib_*
+ *    keys: the prior calibration being improved, mounting and intrinsics).
  * 2. The motion: a waypoints scenario visiting them with a hold at each,
  *    the controller in joint space on the encoders, 96 px windows (CALIB_ROI_PX), the
  *    scenario's own [noise], [plant], [camera] and [fault.N], run by
@@ -36,6 +36,7 @@
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -72,6 +73,13 @@
  * 3 deg / 10 mm. Near the home pose the four legs' rods image within some 100 px of each other, so such windows
  * hold other legs' rods too, the likely cause (not established). */
 #define CALIB_ROI_PX 96
+#define INTR_ALL (LINDY_CALIB_FREE_FOCAL | LINDY_CALIB_FREE_PP | LINDY_CALIB_FREE_K1)
+#define INTR_DEFAULT_NAME "auto" /* README "Vision", calibration: auto against none and all */
+/* intrinsics = auto keeps the refined intrinsics when one of them is this many of its standard deviations from
+ * the believed value. With the believed intrinsics exact, seeds 1-5 of the short set gave 1.1-3.1 (the noise is
+ * correlated along an edge, so the sigmas are optimistic), and refining them anyway moved the mounting 0.4-1.7 mm
+ * where the extrinsics alone were within 0.18 mm; 0.5 % focal, 3 px, 0.005 k1 off gave 12.9-20. */
+#define INTR_AUTO_SIGMAS 5.0
 
 typedef struct {
     const char *scenario, *out;
@@ -85,7 +93,9 @@ typedef struct {
     size_t len, cap;
     char name[LINDY_CFG_NAME_MAX + 1], robot[32];
     uint64_t seed;
-    double calib_rot_deg, calib_pos_m;
+    lindy_cam_calib_err_t calib; /* [noise] calib_*: the camera believed before calibrating */
+    unsigned free_intr;          /* [calibration] intrinsics: LINDY_CALIB_FREE_* refined beside the pose */
+    int intr_auto;               /* intrinsics = auto: all refined, kept only when the poses say the believed are off */
     lindy_calib_plan_opts_t plan;
     char ctl[8192], obs[8192]; /* the user's [controller] and [observer] keys, after the calibration's own */
     int in_copy;      /* the current section is copied */
@@ -105,9 +115,11 @@ static void usage(FILE *f)
                "  brings the robot through lindy-run (plant, CAN drives, lindy-ctl in joint space) to a set of\n"
                "  calibration poses, finds the legs' edges in the camera's windows and estimates the camera pose\n"
                "  in the base frame (thesis 4.1.3). SCENARIO's [calibration] section: poses (12), candidates (48),\n"
-               "  box_frac, hold_s, speed_mps, accel_mps2, jerk_mps3, margin_px (tools/calibrate/calib_poses.h);\n"
-               "  its [noise], [plant], [camera], [fault.N] go to the run, [noise] calib_rot_deg, calib_pos_m make\n"
-               "  the camera believed before calibrating.\n"
+               "  box_frac, hold_s, speed_mps, accel_mps2, jerk_mps3, margin_px (tools/calibrate/calib_poses.h), and\n"
+               "  intrinsics = auto | none | all | a list of focal, center, k1 (" INTR_DEFAULT_NAME "): those refined beside\n"
+               "  the pose (auto: all, kept when one is 3 standard deviations from the believed value);\n"
+               "  its [noise], [plant], [camera], [fault.N] go to the run, [noise] calib_rot_deg, calib_pos_m,\n"
+               "  calib_focal_frac, calib_center_px, calib_k1 make the camera believed before calibrating.\n"
                "  --out DIR   writes DIR/calibration.ini (for --calibration), DIR/calibration.json, DIR/residuals.png,\n"
                "              and the run in DIR/run\n"
                "  --seed N    the run's seed (default: the scenario's)\n"
@@ -180,6 +192,49 @@ static int append(char *buf, size_t cap, const char *key, const char *value)
     return (w < 0 || (size_t)w >= cap - n) ? -1 : 0;
 }
 
+/* The [noise] keys of the believed camera's error, with sim/plant_config.c's ranges. */
+typedef struct {
+    const char *key;
+    double max;
+    size_t off;
+} calib_key_t;
+static const calib_key_t k_calib_keys[] = {
+    { "calib_rot_deg", 180, offsetof(lindy_cam_calib_err_t, rot_deg) },
+    { "calib_pos_m", 10, offsetof(lindy_cam_calib_err_t, pos_m) },
+    { "calib_focal_frac", 0.5, offsetof(lindy_cam_calib_err_t, focal_frac) },
+    { "calib_center_px", 1000, offsetof(lindy_cam_calib_err_t, center_px) },
+    { "calib_k1", 1, offsetof(lindy_cam_calib_err_t, k1) },
+};
+
+/* [calibration] intrinsics: auto, none, all, or a comma list of focal (fx, fy), center (cx, cy), k1. */
+static int parse_intrinsics(const char *value, unsigned *bits, int *autom, char *err, size_t errsz)
+{
+    static const struct { const char *name; unsigned bits; } names[] = {
+        { "focal", LINDY_CALIB_FREE_FOCAL }, { "center", LINDY_CALIB_FREE_PP }, { "k1", LINDY_CALIB_FREE_K1 },
+    };
+    *autom = !strcmp(value, "auto");
+    if (!strcmp(value, "none") || !strcmp(value, "all") || *autom) {
+        *bits = value[0] == 'n' ? 0u : INTR_ALL;
+        return 0;
+    }
+    char buf[LINDY_INI_VALUE_MAX + 1];
+    snprintf(buf, sizeof buf, "%s", value);
+    unsigned out = 0;
+    for (char *save = NULL, *t = strtok_r(buf, ", ", &save); t; t = strtok_r(NULL, ", ", &save)) {
+        size_t i = 0;
+        while (i < sizeof names / sizeof names[0] && strcmp(t, names[i].name)) i++;
+        if (i == sizeof names / sizeof names[0]) {
+            out = 0; /* an unknown name: refused below */
+            break;
+        }
+        out |= names[i].bits;
+    }
+    if (!out)
+        return lindy_cfg_fail(err, errsz, "[calibration] intrinsics = '%s': expected auto, none, all, or a list of focal, center, k1", value);
+    *bits = out;
+    return 0;
+}
+
 static int on_section(void *user, const char *section, int line, char *err, size_t errsz)
 {
     scen_t *s = user;
@@ -201,7 +256,9 @@ static int on_key(void *user, const char *section, const char *key, const char *
     scen_t *s = user;
     (void)line;
     double v;
-    if (!strcmp(section, "calibration")) return lindy_calib_plan_set(&s->plan, key, value, err, errsz);
+    if (!strcmp(section, "calibration"))
+        return !strcmp(key, "intrinsics") ? parse_intrinsics(value, &s->free_intr, &s->intr_auto, err, errsz)
+                                          : lindy_calib_plan_set(&s->plan, key, value, err, errsz);
     if (!strcmp(section, "scenario")) {
         if (!strcmp(key, "name")) snprintf(s->name, sizeof s->name, "%s", value);
         else if (!strcmp(key, "robot")) snprintf(s->robot, sizeof s->robot, "%s", value);
@@ -225,12 +282,14 @@ static int on_key(void *user, const char *section, const char *key, const char *
                    ? lindy_cfg_fail(err, errsz, "too long")
                    : 0;
     if (!s->in_copy) return 0; /* [trajectory]: the calibration's motion replaces it */
-    if (!strcmp(section, "noise") && (!strcmp(key, "calib_rot_deg") || !strcmp(key, "calib_pos_m"))) {
-        if (lindy_cfg_number(value, &v) || v < 0 || v > (!strcmp(key, "calib_rot_deg") ? 180 : 1))
-            return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %s]", key, value,
-                                  !strcmp(key, "calib_rot_deg") ? "180" : "1");
-        *(!strcmp(key, "calib_rot_deg") ? &s->calib_rot_deg : &s->calib_pos_m) = v;
-    }
+    if (!strcmp(section, "noise"))
+        for (size_t i = 0; i < sizeof k_calib_keys / sizeof k_calib_keys[0]; i++) {
+            const calib_key_t *k = &k_calib_keys[i];
+            if (strcmp(key, k->key)) continue;
+            if (lindy_cfg_number(value, &v) || !(v >= 0 && v <= k->max))
+                return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %g]", key, value, k->max);
+            *(double *)((char *)&s->calib + k->off) = v;
+        }
     return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
@@ -242,6 +301,8 @@ static int read_scenario(const char *path, scen_t *s)
     snprintf(s->robot, sizeof s->robot, "quattro");
     s->seed = 1;
     lindy_calib_plan_defaults(&s->plan);
+    s->free_intr = INTR_ALL;
+    s->intr_auto = 1;
     s->cap = TEXT_MAX;
     s->copy = malloc(s->cap);
     if (!s->copy) {
@@ -481,6 +542,8 @@ typedef struct {
     lindy_camera_params_t cam; /* the refined camera */
     lindy_calib_refine_t *ref;
     const char *start;         /* which start the refinement kept */
+    unsigned free_intr;        /* the intrinsics the kept refinement estimated */
+    double intr_z;             /* intrinsics = auto: largest |refined - believed| / sigma of the intrinsics, else NAN */
 } estimate_t;
 
 static double rot_err_deg(const lindy_real_t a[9], const lindy_real_t b[9]) { return (double)lindy_calib_rot_angle(a, b) / DEG; }
@@ -491,14 +554,33 @@ static double pos_err_m(const lindy_real_t a[3], const lindy_real_t b[3])
     return (double)lindy_v3_norm(d);
 }
 
+/* The largest of |fx - fx*|, |fy - fy*|, and the principal point's distance to the truth's, px. */
+static double focal_err_px(const lindy_camera_params_t *a, const lindy_camera_params_t *b)
+{
+    return fmax(fabs((double)(a->fx - b->fx)), fabs((double)(a->fy - b->fy)));
+}
+static double center_err_px(const lindy_camera_params_t *a, const lindy_camera_params_t *b)
+{
+    return hypot((double)(a->cx - b->cx), (double)(a->cy - b->cy));
+}
+
+/* [calibration] intrinsics as written. */
+static const char *intr_name(unsigned bits)
+{
+    static const char *names[8] = { "none", "focal", "center", "focal,center", "k1", "focal,k1", "center,k1", "all" };
+    return names[bits & 7u];
+}
+
 /* The linear solution, then the refinement from it and from `prior`; the one of lower rms is kept. */
-static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *prior, lindy_calib_refine_t *buf, estimate_t *e)
+static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *prior, unsigned free_intr, lindy_calib_refine_t *buf,
+                     estimate_t *e)
 {
     lindy_calib_linear_opts_t lo;
     lindy_calib_linear_defaults(&lo);
     e->rc_lin = lindy_calib_linear(s, &lo, &e->lin);
     lindy_calib_refine_opts_t ro;
     lindy_calib_refine_defaults(&ro);
+    ro.free_intr = free_intr;
     e->ref = buf;
     e->rc_ref = lindy_calib_refine(s, prior, &ro, &g_work, buf);
     e->start = "prior";
@@ -515,6 +597,40 @@ static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *pr
         }
     }
     if (e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) e->cam = buf->cam;
+    e->free_intr = free_intr;
+    e->intr_z = NAN;
+}
+
+static int estimate_ok(const estimate_t *e) { return e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED; }
+
+/* Largest distance of the refined intrinsics from the believed ones in their standard deviations. */
+static double intr_z(const lindy_calib_refine_t *r, const lindy_camera_params_t *believed)
+{
+    const struct { int idx; lindy_real_t est, was; } v[] = {
+        { LINDY_CALIB_P_FX, r->cam.fx, believed->fx }, { LINDY_CALIB_P_FY, r->cam.fy, believed->fy },
+        { LINDY_CALIB_P_CX, r->cam.cx, believed->cx }, { LINDY_CALIB_P_CY, r->cam.cy, believed->cy },
+        { LINDY_CALIB_P_K1, r->cam.k1, believed->k1 },
+    };
+    double z = 0;
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (r->sigma[v[i].idx] > 0) z = fmax(z, fabs((double)(v[i].est - v[i].was)) / (double)r->sigma[v[i].idx]);
+    return z;
+}
+
+/* estimate() with the scenario's [calibration] intrinsics; auto: all refined, then the extrinsics alone when no
+ * intrinsic moved INTR_AUTO_SIGMAS from the believed camera. */
+static void estimate_intr(const scen_t *sc, const lindy_calib_set_t *s, const lindy_camera_params_t *prior,
+                          const lindy_camera_params_t *believed, lindy_calib_refine_t *buf, estimate_t *e)
+{
+    estimate(s, prior, sc->free_intr, buf, e);
+    if (!sc->intr_auto || !estimate_ok(e)) return;
+    const double z = intr_z(buf, believed);
+    if (z < INTR_AUTO_SIGMAS) {
+        lindy_camera_params_t ext = *prior; /* the believed intrinsics, the prior's mounting */
+        ext.fx = believed->fx, ext.fy = believed->fy, ext.cx = believed->cx, ext.cy = believed->cy, ext.k1 = believed->k1;
+        estimate(s, &ext, 0, buf, e);
+    }
+    e->intr_z = z;
 }
 
 /* The image residuals of one hold's edges for the robot at pose x seen through cam: per contour point, its pixel
@@ -688,9 +804,35 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
         lindy_json_field(f, &nf, 0, "err_rot_deg", "%.6g", rot_err_deg(fine->rot, truth->rot));
         lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(fine->pos_m, truth->pos_m));
     }
+    fprintf(f, "},\n  \"intrinsics\": {\"mode\": ");
+    lindy_json_string(f, sc->intr_auto ? "auto" : intr_name(sc->free_intr));
+    fprintf(f, ", \"refined\": ");
+    lindy_json_string(f, intr_name(e->free_intr));
+    fprintf(f, ", ");
+    lindy_json_field(f, &nf, 1, "auto_sigmas", "%.4g", e->intr_z);
+    lindy_json_field(f, &nf, 0, "err_focal_px", "%.6g", focal_err_px(&e->cam, truth));
+    lindy_json_field(f, &nf, 0, "err_center_px", "%.6g", center_err_px(&e->cam, truth));
+    lindy_json_field(f, &nf, 0, "err_k1", "%.6g", fabs((double)(e->cam.k1 - truth->k1)));
+    lindy_json_field(f, &nf, 0, "believed_err_focal_px", "%.6g", focal_err_px(believed, truth));
+    lindy_json_field(f, &nf, 0, "believed_err_center_px", "%.6g", center_err_px(believed, truth));
+    lindy_json_field(f, &nf, 0, "believed_err_k1", "%.6g", fabs((double)(believed->k1 - truth->k1)));
+    const lindy_camera_params_t *cams[] = { believed, &e->cam, truth };
+    const char *names[] = { "believed", "estimated", "truth" };
+    for (int k = 0; k < 3; k++) {
+        fprintf(f, ",\n    \"%s\": {", names[k]);
+        lindy_json_field(f, &nf, 1, "fx", "%.6f", (double)cams[k]->fx);
+        lindy_json_field(f, &nf, 0, "fy", "%.6f", (double)cams[k]->fy);
+        lindy_json_field(f, &nf, 0, "cx", "%.6f", (double)cams[k]->cx);
+        lindy_json_field(f, &nf, 0, "cy", "%.6f", (double)cams[k]->cy);
+        lindy_json_field(f, &nf, 0, "k1", "%.6g", (double)cams[k]->k1);
+        fprintf(f, "}");
+    }
     fprintf(f, "},\n  \"sigma\": {");
     lindy_json_field(f, &nf, 1, "rot_rad", "%.4g", (double)r->sigma[LINDY_CALIB_P_ROT]);
     lindy_json_field(f, &nf, 0, "pos_m", "%.4g", (double)r->sigma[LINDY_CALIB_P_POS]);
+    lindy_json_field(f, &nf, 0, "fx_px", "%.4g", (double)r->sigma[LINDY_CALIB_P_FX]);
+    lindy_json_field(f, &nf, 0, "cx_px", "%.4g", (double)r->sigma[LINDY_CALIB_P_CX]);
+    lindy_json_field(f, &nf, 0, "k1", "%.4g", (double)r->sigma[LINDY_CALIB_P_K1]);
     fprintf(f, "},\n  \"per_pose\": [");
     for (int i = 0, first = 1; i < col->nplanned; i++) {
         const lindy_calib_hold_t *h = &col->hold[i];
@@ -716,8 +858,10 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
 }
 
 static void print_summary(const lindy_calib_collect_t *col, const estimate_t *e, const lindy_camera_params_t *truth,
-                          const lindy_camera_params_t *believed, const char *out)
+                          const lindy_camera_params_t *believed, int intr_auto, const char *out)
 {
+    char intr_mode[64] = "";
+    if (intr_auto) snprintf(intr_mode, sizeof intr_mode, ", auto: %.1f standard deviations", e->intr_z);
     const lindy_calib_refine_t *r = e->ref;
     printf("lindy-calibrate: %d of %d poses taken (%d not reached), %d edges in %d windows (%d windows and %d rods without "
            "both edges), %d outliers of %d residuals\n",
@@ -728,6 +872,10 @@ static void print_summary(const lindy_calib_collect_t *col, const estimate_t *e,
            1e3 * pos_err_m(e->lin.pos_m, truth->pos_m), (double)e->lin.cond);
     printf("  refined          %.4f deg  %.3f mm off, residual %.3f px rms (%d iterations)\n", rot_err_deg(e->cam.rot, truth->rot),
            1e3 * pos_err_m(e->cam.pos_m, truth->pos_m), (double)r->rms, r->iterations);
+    printf("  intrinsics (%s refined%s): focal %.3f px off (believed %.3f), principal point %.3f px (believed %.3f), k1 %.2e (believed "
+           "%.2e)\n",
+           intr_name(e->free_intr), intr_mode, focal_err_px(&e->cam, truth), focal_err_px(believed, truth), center_err_px(&e->cam, truth),
+           center_err_px(believed, truth), fabs((double)(e->cam.k1 - truth->k1)), fabs((double)(believed->k1 - truth->k1)));
     printf("  %s/calibration.ini  %s/calibration.json  %s/residuals.png\n", out, out, out);
 }
 
@@ -761,7 +909,7 @@ typedef struct {
 static int stage_poses(calib_t *c)
 {
     /* the camera believed before calibrating, as lindy-run would make it from the same keys */
-    lindy_cam_believed(&c->p->camera, c->sc.calib_rot_deg, c->sc.calib_pos_m, c->sc.seed ^ 0x5eedca1bULL, &c->believed);
+    lindy_cam_believed(&c->p->camera, &c->sc.calib, c->sc.seed ^ LINDY_CAM_BELIEVED_SALT, &c->believed);
     if (lindy_camera_init(&c->bcam, &c->believed) != LINDY_OK) {
         fprintf(stderr, "lindy-calibrate: the believed camera is refused by the camera model\n");
         return 1;
@@ -808,9 +956,9 @@ static int stage_scenario(calib_t *c)
     snprintf(c->run_dir, sizeof c->run_dir, "%s/run", c->o.out);
     snprintf(c->bpath, sizeof c->bpath, "%s/believed.ini", c->o.out);
     snprintf(c->spath, sizeof c->spath, "%s/scenario.ini", c->o.out);
-    char note[300];
-    snprintf(note, sizeof note, "the camera believed before calibrating: calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
-             sc->calib_rot_deg, sc->calib_pos_m, (unsigned long long)sc->seed);
+    char note[400], errs[256];
+    lindy_cam_calib_err_describe(&sc->calib, errs, sizeof errs);
+    snprintf(note, sizeof note, "the camera believed before calibrating: %s, seed %llu", errs, (unsigned long long)sc->seed);
     if (write_text(c->spath, scen) || write_camera(c->bpath, &c->believed, note)) {
         fprintf(stderr, "lindy-calibrate: cannot write %s or %s\n", c->spath, c->bpath);
         return 2;
@@ -880,8 +1028,8 @@ static int stage_estimate(calib_t *c)
         return 2;
     }
     print_holds(c, &co);
-    estimate(&g_set, &c->believed, &g_ref, &c->e1);
-    if (!(c->e1.rc_ref == LINDY_OK || c->e1.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+    estimate_intr(&c->sc, &g_set, &c->believed, &c->believed, &g_ref, &c->e1);
+    if (!estimate_ok(&c->e1)) {
         fprintf(stderr, "lindy-calibrate: the estimate failed on %d poses with %d edges: %s\n", c->col1.reached, c->col1.edges,
                 lindy_calib_status_name(c->e1.rc_ref));
         return 2;
@@ -900,8 +1048,8 @@ static int stage_estimate(calib_t *c)
         fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
         return 2;
     }
-    estimate(&g_set, &c->e1.cam, &g_ref, &c->e);
-    if (!(c->e.rc_ref == LINDY_OK || c->e.rc_ref == LINDY_ERR_NOT_CONVERGED)) {
+    estimate_intr(&c->sc, &g_set, &c->e1.cam, &c->believed, &g_ref, &c->e);
+    if (!estimate_ok(&c->e)) {
         fprintf(stderr, "lindy-calibrate: the second estimate failed: %s\n", lindy_calib_status_name(c->e.rc_ref));
         return 2;
     }
@@ -928,7 +1076,7 @@ static int stage_outputs(calib_t *c, double wall_s)
         fprintf(stderr, "lindy-calibrate: cannot write %s\n", path);
         return 2;
     }
-    print_summary(&c->col, &c->e, truth, &c->believed, c->o.out);
+    print_summary(&c->col, &c->e, truth, &c->believed, c->sc.intr_auto, c->o.out);
     char cmd[3 * PATH_MAX_OUT + 1400], dir[1024];
     if (own_dir(dir, sizeof dir) || strchr(c->o.out, '\'') || strchr(dir, '\'')) {
         fprintf(stderr, "lindy-calibrate: the residual plot could not be written (a quote in a path)\n");

@@ -347,8 +347,7 @@ static int setup(run_t *r)
         char err[512];
         if (lindy_conf_camera_load(&believed, r->calibration, err, sizeof err)) return failf(r, "--calibration", err);
     } else {
-        lindy_cam_believed(&r->p->camera, c->plant.calib_rot_deg, c->plant.calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL,
-                           &believed);
+        lindy_cam_believed(&r->p->camera, &c->plant.calib, c->plant.noise.seed ^ LINDY_CAM_BELIEVED_SALT, &believed);
     }
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
@@ -497,7 +496,7 @@ static void usage(FILE *f)
             "  (default DIR: out). [scenario] duration_s counts from READY, as in lindy-ctl.\n"
             "  [observer] keys: tools/observe/observe_config.h\n"
             "  --calibration FILE  the camera the cycle believes in (a [camera] file, hal/conf/conf_camera.h, e.g.\n"
-            "                  lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+            "                  lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
             "  --help, --version\n"
             "Exit status: 0 done, 1 bad command line or scenario, 2 run failed or the supervisor stopped\n"
             "the robot (metrics.json says why), 3 the plots could not be written.\n");

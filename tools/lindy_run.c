@@ -7,7 +7,7 @@
  *
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
- * calib_rot_deg, calib_pos_m make; DIR/camera.ini is then its copy.
+ * calib_* keys make; DIR/camera.ini is then its copy.
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
@@ -133,7 +133,7 @@ static void usage(FILE *f)
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
-               "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+               "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
 }
@@ -354,7 +354,7 @@ static int restart_ctl(void *user)
 }
 
 /* DIR/camera.ini: the camera the controller is handed (lindy-ctl --calibration), the true one
- * with the scenario's calibration error ([noise] calib_rot_deg, calib_pos_m). The controller
+ * with the scenario's calibration error ([noise] calib_*: mounting and intrinsics). The controller
  * knows no more of the plant's camera than this file says. */
 static int write_believed_camera(const runner_t *r, const char *dir)
 {
@@ -370,9 +370,11 @@ static int write_believed_camera(const runner_t *r, const char *dir)
         }
         snprintf(note, sizeof note, "the camera lindy-ctl believes in: --calibration %s", r->o.calibration);
     } else {
-        lindy_cam_believed(&p->camera, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, r->cfg.noise.seed ^ 0x5eedca1bULL, &believed);
-        snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
-                 p->name, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, (unsigned long long)r->cfg.noise.seed);
+        char err[256];
+        lindy_cam_believed(&p->camera, &r->cfg.calib, r->cfg.noise.seed ^ LINDY_CAM_BELIEVED_SALT, &believed);
+        lindy_cam_calib_err_describe(&r->cfg.calib, err, sizeof err);
+        snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with %s, seed %llu", p->name, err,
+                 (unsigned long long)r->cfg.noise.seed);
     }
     snprintf(path, sizeof path, "%s/camera.ini", dir);
     FILE *f = fopen(path, "w");

@@ -3,6 +3,7 @@
 #include "camera_model.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 /* Newton steps of the radial inverse: from r = r_d the iteration converges
@@ -105,7 +106,7 @@ static void axis_angle(const double k[3], double angle, double m[9])
     m[6] = t * k[0] * k[2] - s * k[1]; m[7] = t * k[1] * k[2] + s * k[0]; m[8] = t * k[2] * k[2] + c;
 }
 
-void lindy_cam_believed(const lindy_camera_params_t *truth, double calib_rot_deg, double calib_pos_m, uint64_t seed,
+void lindy_cam_believed(const lindy_camera_params_t *truth, const lindy_cam_calib_err_t *err, uint64_t seed,
                         lindy_camera_params_t *believed)
 {
     lindy_camera_params_t out = *truth;
@@ -113,16 +114,29 @@ void lindy_cam_believed(const lindy_camera_params_t *truth, double calib_rot_deg
     double axis[3], dir[3], dr[9];
     random_unit(&s, axis);
     random_unit(&s, dir);
-    axis_angle(axis, calib_rot_deg * k_pi / 180.0, dr);
+    axis_angle(axis, err->rot_deg * k_pi / 180.0, dr);
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
             double acc = 0.0;
             for (int l = 0; l < 3; l++) acc += dr[3 * i + l] * truth->rot[3 * l + j];
             out.rot[3 * i + j] = (lindy_real_t)acc;
         }
-        out.pos_m[i] = (lindy_real_t)(truth->pos_m[i] + calib_pos_m * dir[i]);
+        out.pos_m[i] = (lindy_real_t)(truth->pos_m[i] + err->pos_m * dir[i]);
     }
+    const double sf = uniform01(&s) < 0.5 ? -1.0 : 1.0, phi = 2.0 * k_pi * uniform01(&s);
+    const double sk = uniform01(&s) < 0.5 ? -1.0 : 1.0;
+    out.fx = (lindy_real_t)(truth->fx * (1.0 + sf * err->focal_frac));
+    out.fy = (lindy_real_t)(truth->fy * (1.0 + sf * err->focal_frac));
+    out.cx = (lindy_real_t)(truth->cx + err->center_px * cos(phi));
+    out.cy = (lindy_real_t)(truth->cy + err->center_px * sin(phi));
+    out.k1 = (lindy_real_t)(truth->k1 + sk * err->k1);
     *believed = out;
+}
+
+void lindy_cam_calib_err_describe(const lindy_cam_calib_err_t *err, char *buf, size_t n)
+{
+    snprintf(buf, n, "calib_rot_deg = %g, calib_pos_m = %g, calib_focal_frac = %g, calib_center_px = %g, calib_k1 = %g",
+             err->rot_deg, err->pos_m, err->focal_frac, err->center_px, err->k1);
 }
 
 //---------------------------------- cylinder edges ----------------------------

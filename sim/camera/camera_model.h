@@ -11,6 +11,7 @@
 #ifndef LINDY_SIM_CAMERA_MODEL_H
 #define LINDY_SIM_CAMERA_MODEL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "robot/robot_params.h"
@@ -55,15 +56,35 @@ int lindy_cam_pixel_to_norm(const lindy_camera_params_t *cam, double u, double v
 void lindy_cam_pixel_line(const lindy_camera_params_t *cam, const double l[3], double cu, double cv, double shift,
                           double out[3]);
 
+/** The error of the camera the firmware is handed against the true one
+ *  ([noise] calib_* of a scenario): amplitudes, their signs and directions
+ *  drawn from the seed. */
+typedef struct {
+    double rot_deg;    /**< mounting rotation, about a random axis through the optical centre */
+    double pos_m;      /**< optical centre, along a random direction */
+    double focal_frac; /**< fx and fy both scaled by 1 + s focal_frac, s = +-1 */
+    double center_px;  /**< principal point moved by this many px along a random image direction */
+    double k1;         /**< first radial coefficient offset by s k1, s = +-1 */
+} lindy_cam_calib_err_t;
+
 /**
- * The pose the firmware believes: the true parameters with the mounting
- * rotated by calib_rot_deg about a seeded uniformly random axis through the
- * optical centre (R' = dR R, dR in base axes) and the optical centre moved by
- * calib_pos_m along a seeded uniformly random direction. Intrinsics are kept.
- * Zero amplitudes give the true parameters; the same seed, the same error.
+ * The camera the firmware believes: the true parameters with the mounting
+ * rotated by rot_deg about a seeded uniformly random axis through the optical
+ * centre (R' = dR R, dR in base axes), the optical centre moved by pos_m along
+ * a seeded uniformly random direction, then the intrinsics off as err says
+ * (focal scale, principal point, k1; k2 and the sensor size are kept). The
+ * extrinsic draws come first, so a zero intrinsic error gives the same pose
+ * for a seed as the extrinsics-only error did. A zero error gives the true
+ * parameters; the same seed, the same error.
  */
-void lindy_cam_believed(const lindy_camera_params_t *truth, double calib_rot_deg, double calib_pos_m, uint64_t seed,
+void lindy_cam_believed(const lindy_camera_params_t *truth, const lindy_cam_calib_err_t *err, uint64_t seed,
                         lindy_camera_params_t *believed);
+
+/** What a scenario's seed is mixed with for lindy_cam_believed (the same error in every tool for one scenario). */
+#define LINDY_CAM_BELIEVED_SALT 0x5eedca1bULL
+
+/** The error as its scenario keys ("calib_rot_deg = 1, calib_pos_m = 0.005, ..."), for a file's header. */
+void lindy_cam_calib_err_describe(const lindy_cam_calib_err_t *err, char *buf, size_t n);
 
 /**
  * The two image edges of a cylinder (thesis 1.97-1.99). Everything is in

@@ -249,10 +249,11 @@ static void test_believed_pose(void **state)
 {
     (void)state;
     lindy_camera_params_t b, b2;
-    lindy_cam_believed(cam(), 0.0, 0.0, 7, &b);
+    const lindy_cam_calib_err_t none = { 0 }, mount = { 1.0, 0.002, 0, 0, 0 };
+    lindy_cam_believed(cam(), &none, 7, &b);
     assert_memory_equal(&b, cam(), sizeof b);
-    lindy_cam_believed(cam(), 1.0, 0.002, 7, &b);
-    lindy_cam_believed(cam(), 1.0, 0.002, 7, &b2);
+    lindy_cam_believed(cam(), &mount, 7, &b);
+    lindy_cam_believed(cam(), &mount, 7, &b2);
     assert_memory_equal(&b, &b2, sizeof b);
     double tr = 0.0, dp = 0.0;
     for (int i = 0; i < 3; i++)
@@ -260,8 +261,31 @@ static void test_believed_pose(void **state)
     for (int i = 0; i < 3; i++) dp += (b.pos_m[i] - cam()->pos_m[i]) * (b.pos_m[i] - cam()->pos_m[i]);
     assert_true(fabs(acos(0.5 * (tr - 1.0)) * 180.0 / M_PI - 1.0) < 1e-9);
     assert_true(fabs(sqrt(dp) - 0.002) < 1e-12);
-    lindy_cam_believed(cam(), 1.0, 0.002, 8, &b2);
+    assert_true(b.fx == cam()->fx && b.fy == cam()->fy && b.cx == cam()->cx && b.cy == cam()->cy && b.k1 == cam()->k1);
+    lindy_cam_believed(cam(), &mount, 8, &b2);
     assert_true(memcmp(&b, &b2, sizeof b) != 0);
+    /* the intrinsics: the same mounting for the seed, then focal scaled by 1 +- 2 %, the principal point 5 px off,
+     * k1 off by 0.01; both signs of the focal error over seeds */
+    const lindy_cam_calib_err_t full = { 1.0, 0.002, 0.02, 5.0, 0.01 };
+    int plus = 0, minus = 0;
+    for (uint64_t sd = 1; sd <= 16; sd++) {
+        lindy_cam_believed(cam(), &mount, sd, &b);
+        lindy_cam_believed(cam(), &full, sd, &b2);
+        assert_memory_equal(b.rot, b2.rot, sizeof b.rot);
+        assert_memory_equal(b.pos_m, b2.pos_m, sizeof b.pos_m);
+        const double sf = b2.fx / cam()->fx - 1.0;
+        assert_true(fabs(fabs(sf) - 0.02) < 1e-12);
+        assert_true(fabs(b2.fy / cam()->fy - 1.0 - sf) < 1e-12);
+        assert_true(fabs(hypot(b2.cx - cam()->cx, b2.cy - cam()->cy) - 5.0) < 1e-9);
+        assert_true(fabs(fabs(b2.k1 - cam()->k1) - 0.01) < 1e-12);
+        assert_true(b2.k2 == cam()->k2 && b2.width_px == cam()->width_px && b2.height_px == cam()->height_px);
+        plus += sf > 0;
+        minus += sf < 0;
+    }
+    assert_true(plus > 0 && minus > 0);
+    char text[256];
+    lindy_cam_calib_err_describe(&full, text, sizeof text);
+    assert_string_equal(text, "calib_rot_deg = 1, calib_pos_m = 0.002, calib_focal_frac = 0.02, calib_center_px = 5, calib_k1 = 0.01");
 }
 
 static void test_cylinder_edges(void **state)

@@ -47,6 +47,11 @@ static const char *const g_good =
     "payload_kg = 0.5\n"
     "payload_izz_kgm2 = 0.001\n"
     "payload_com_z_m = -0.02\n"
+    "calib_rot_deg = 1\n"
+    "calib_pos_m = 0.005\n"
+    "calib_focal_frac = 0.02\n"
+    "calib_center_px = 10\n"
+    "calib_k1 = 0.02\n"
     "\n"
     "[fault.1]\n"
     "kind = drive_fault\n"
@@ -105,6 +110,8 @@ static void test_good_file(void **state)
     assert_int_equal(c.traj.type, LINDY_TRAJ_TYPE_CIRCLE);
     assert_true(c.noise.geometry_m == 1e-4 && c.noise.mass_frac == 0.1 && c.noise.friction_frac == 0.2);
     assert_true(c.noise.payload_kg == 0.5 && c.noise.payload_izz == 0.001 && c.noise.payload_com_z == -0.02);
+    assert_true(c.calib.rot_deg == 1 && c.calib.pos_m == 0.005 && c.calib.focal_frac == 0.02 && c.calib.center_px == 10 &&
+                c.calib.k1 == 0.02);
     assert_true(c.dt_s == 0.0005);
     assert_int_equal(c.mode, LINDY_PLANT_REALTIME);
     assert_int_equal(c.source, LINDY_PLANT_SRC_PLAYBACK);
@@ -180,6 +187,9 @@ static void test_out_of_range(void **state)
     expect_load_error("[noise]\nee_latency_s = 0.021\n", "t.ini:2", "[noise] ee_latency_s", "[0, 0.02]");
     expect_load_error("[noise]\nee_latency_s = -0.001\n", "[noise] ee_latency_s", "[0, 0.02]", NULL);
     expect_load_error("[camera]\ntransfer_us = 2001\n", "t.ini:2", "[camera] transfer_us", "[0, 2000]");
+    expect_load_error("[noise]\ncalib_focal_frac = 0.6\n", "t.ini:2", "[noise] calib_focal_frac", "[0, 0.5]");
+    expect_load_error("[noise]\ncalib_center_px = -1\n", "t.ini:2", "[noise] calib_center_px", "[0, 1000]");
+    expect_load_error("[noise]\ncalib_k1 = 1.5\n", "t.ini:2", "[noise] calib_k1", "[0, 1]");
     /* [trajectory]: the planner judges the keys together, at the line of the key it names */
     expect_load_error("[trajectory]\ntype = square\n\nsize_m = -0.1\n", "t.ini:4", "[trajectory]: size_m", NULL);
     expect_load_error("[trajectory]\ntype = waypoints\nwaypoints = 0 0 0 0\n", "t.ini:3", "waypoints: fewer than 2", NULL);

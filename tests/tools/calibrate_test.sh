@@ -16,6 +16,10 @@
 #    it ends READY with that camera as the controller's;
 #  - in lindy-observe --calibration, the +-1 px half-circles that the
 #    1 deg / 5 mm camera stops on tracking run to READY, below 1 mm RMSE;
+#  - the believed intrinsics exact: [calibration] intrinsics = auto keeps
+#    them; off by 2 % focal, 10 px principal point, 0.02 k1: auto refines
+#    them, they come back within 3.3 px, 0.65 px, 2.2e-3, and the half-circles run
+#    READY through the result;
 #  - bad input exits 1 with a clear message: too few poses ([calibration]
 #    poses = 2), a degenerate pose set (every candidate the same pose), an
 #    unknown [calibration] key, a missing scenario, lindy-run and
@@ -24,6 +28,7 @@
 set -u
 BIN=build/bin/lindy-calibrate
 RUN=build/bin/lindy-run
+OBS=build/bin/lindy-observe
 OUT=$(mktemp -d /tmp/lindy-calibrate-test.XXXXXX)
 trap 'rm -rf "$OUT"' EXIT
 PY=/usr/bin/python3
@@ -65,6 +70,32 @@ check "8 poses taken, none unreached" 'c["poses"] == 8 and c["poses_unreached"] 
 check "every pose has edges and residuals" 'all(p["reached"] and p["edges"] >= 12 and p["residual_px_rms"] < 0.8 for p in c["per_pose"])'
 check "residual rms that of +-1 px noise (0.58)" '0.4 < c["residual_px_rms"] < 0.7'
 check "condition number reported, finite" 'math.isfinite(c["condition_number"]) and 1 < c["condition_number"] < 1e4'
+# the believed intrinsics are exact here: intrinsics = auto leaves them (measured 1.1-3.1 standard deviations over
+# seeds 1-10, the bar 5), so the camera keeps them exactly
+check "intrinsics = auto: exact intrinsics kept" 'c["intrinsics"]["mode"] == "auto" and c["intrinsics"]["refined"] == "none" and 0 < c["intrinsics"]["auto_sigmas"] < 5 and c["intrinsics"]["err_focal_px"] == 0 and c["intrinsics"]["err_k1"] == 0'
+
+# believed intrinsics off too (focal 2 %, principal point 10 px, k1 0.02): auto refines them and they come back
+# (seed 1, the bounds twice what it gave: focal 1.69 px, principal point 0.34 px, k1 1.1e-3, 50 standard deviations;
+# seeds 1-10 gave 0.15-2.4 px, 0.08-0.77 px, 2e-4-1.9e-3); through that camera the half-circles run READY, 0.644 mm
+# (through the uncalibrated one: SAFE, 7-11 mm)
+{ cat scenarios/calibrate-short.ini; printf 'calib_focal_frac = 0.02\ncalib_center_px = 10\ncalib_k1 = 0.02\n'; } >"$OUT/intr.ini"
+if "$BIN" "$OUT/intr.ini" --out "$OUT/intr" --quiet >"$OUT/intr.log" 2>&1 &&
+    "$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obsi" --no-plots --quiet --calibration "$OUT/intr/calibration.ini" \
+        >"$OUT/obsi.log" 2>&1; [ -s "$OUT/obsi/metrics.json" ] && "$PY" - "$OUT/intr/calibration.json" "$OUT/obsi/metrics.json" <<'PYEOF'
+import json, sys
+c, m = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+i = c["intrinsics"]
+print("    intrinsics off: believed focal %.2f px, centre %.2f px, k1 %.3g off; refined (%s, %.1f sigmas) %.3f px, %.3f px, %.2e; "
+      "mounting %.4f deg %.3f mm; half-circles %s, pos RMSE %.3f mm" % (i["believed_err_focal_px"], i["believed_err_center_px"],
+      i["believed_err_k1"], i["refined"], i["auto_sigmas"], i["err_focal_px"], i["err_center_px"], i["err_k1"],
+      c["extrinsic_err_rot_deg"], 1e3 * c["extrinsic_err_pos_m"], m["final_state"], 1e3 * m["observer"]["pos_rmse_m"]))
+sys.exit(0 if abs(i["believed_err_focal_px"] - 10.24) < 1e-6 and abs(i["believed_err_center_px"] - 10) < 1e-6 and
+         abs(i["believed_err_k1"] - 0.02) < 1e-9 and i["refined"] == "all" and i["auto_sigmas"] > 20 and
+         i["err_focal_px"] < 3.3 and i["err_center_px"] < 0.65 and i["err_k1"] < 2.2e-3 and c["extrinsic_err_rot_deg"] < 0.1 and
+         m["final_state"] == "READY" and m["tracking_losses"] == 0 and m["observer"]["pos_rmse_m"] < 0.00125 else 1)
+PYEOF
+then ok "believed intrinsics off: refined, back within 3.3 px / 0.65 px / 2.2e-3; the half-circles READY through them"
+else ko "believed intrinsics off"; tail -5 "$OUT/intr.log" | sed 's/^/    /'; fi
 
 # an occluder crossing the view during the holds of pose 4: its windows lose their edges, counted; the estimate holds
 { cat scenarios/calibrate-short.ini; printf '\n[fault.1]\nkind = occluder\nat_s = 1.5\nduration_s = 1.5\n'; } >"$OUT/occ.ini"
@@ -111,7 +142,6 @@ fi
 
 # what the calibration is for: the observer of lindy-observe on the +-1 px half-circles (vision only) stops on
 # tracking with the camera 1 deg / 5 mm off (README, Table 3.4's row); through calibration.ini it runs to READY
-OBS=build/bin/lindy-observe
 "$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obs0" --no-plots --quiet --set noise.calib_rot_deg=1 \
     --set noise.calib_pos_m=0.005 >"$OUT/obs0.log" 2>&1
 "$OBS" scenarios/observe-halfcircle-px.ini --out "$OUT/obs1" --no-plots --quiet --calibration "$OUT/cal/calibration.ini" \
@@ -145,6 +175,8 @@ sed 's/^candidates = .*/candidates = 40\nbox_frac = 1e-12/' scenarios/calibrate-
 refused "degenerate pose set" "identical-poses" "$BIN" "$OUT/degen.ini" --out "$OUT/degen"
 sed 's/^poses = .*/poses = 8\nposes_max = 9/' scenarios/calibrate-short.ini >"$OUT/key.ini"
 refused "unknown [calibration] key" "unknown key 'poses_max'" "$BIN" "$OUT/key.ini" --out "$OUT/key"
+sed 's/^poses = .*/poses = 8\nintrinsics = focal,skew/' scenarios/calibrate-short.ini >"$OUT/intrk.ini"
+refused "unknown intrinsics name" "intrinsics = 'focal,skew': expected auto, none, all" "$BIN" "$OUT/intrk.ini" --out "$OUT/intrk"
 refused "missing scenario" "$OUT/none.ini" "$BIN" "$OUT/none.ini" --out "$OUT/none"
 refused "lindy-run without its --calibration file" "--calibration: $OUT/missing.ini" \
     "$RUN" "$OUT/short.ini" --lockstep --bus loopback --out "$OUT/run2" --quiet --calibration "$OUT/missing.ini"

@@ -351,7 +351,7 @@ static void test_refine_believed(void **state)
         seed(100 + sd);
         make_set(&g_set, 25, &sy, NAN, NULL);
         lindy_camera_params_t start;
-        lindy_cam_believed(truth(), 3.0, 0.010, sd, &start);
+        lindy_cam_believed(truth(), &(lindy_cam_calib_err_t){ 3.0, 0.010, 0, 0, 0 }, sd, &start);
         lindy_calib_refine_opts_t o;
         lindy_calib_refine_defaults(&o);
         lindy_calib_refine_t r;
@@ -370,7 +370,7 @@ static void test_refine_believed(void **state)
     const double amp[][2] = { { 10.0, 0.05 }, { 20.0, 0.1 }, { 30.0, 0.2 } };
     for (size_t a = 0; a < sizeof amp / sizeof amp[0]; a++) {
         lindy_camera_params_t start;
-        lindy_cam_believed(truth(), amp[a][0], amp[a][1], 7, &start);
+        lindy_cam_believed(truth(), &(lindy_cam_calib_err_t){ amp[a][0], amp[a][1], 0, 0, 0 }, 7, &start);
         lindy_calib_refine_opts_t o;
         lindy_calib_refine_defaults(&o);
         lindy_calib_refine_t r;
@@ -606,7 +606,7 @@ static void test_rendered(void **state)
         lindy_calib_linear_t lin;
         assert_int_equal(lindy_calib_linear(&g_set, &lo, &lin), LINDY_OK);
         lindy_camera_params_t start;
-        lindy_cam_believed(truth(), 3.0, 0.010, 3, &start);
+        lindy_cam_believed(truth(), &(lindy_cam_calib_err_t){ 3.0, 0.010, 0, 0, 0 }, 3, &start);
         lindy_calib_refine_opts_t o;
         lindy_calib_refine_defaults(&o);
         lindy_calib_refine_t r;

@@ -67,7 +67,7 @@ int lindy_calib_plan_set(lindy_calib_plan_opts_t *o, const char *key, const char
         }
     return lindy_cfg_fail(err, errsz,
                           "[calibration] unknown key '%s' (known: poses, candidates, box_frac, hold_s, speed_mps, accel_mps2, "
-                          "jerk_mps3, margin_px)",
+                          "jerk_mps3, margin_px, and lindy-calibrate's intrinsics)",
                           key);
 }
 

@@ -1,6 +1,6 @@
 /* Configuration of lindy-observe: the scenario file of DESIGN §5 as the plant
- * reads it (sim/plant_config.h, which also holds [noise] calib_rot_deg and
- * calib_pos_m, the error of the camera pose the observer is given:
+ * reads it (sim/plant_config.h, which also holds [noise] calib_*, the error
+ * of the camera (mounting and intrinsics) the observer is given:
  * sim/camera/camera_model.h lindy_cam_believed()), and the [observer] section
  * (hal/conf/conf_observer.h), read as the controller reads it.
  */
