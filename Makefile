@@ -26,7 +26,7 @@ DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config pyth
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
             qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv \
-            clang-15 libfuzzer-15-dev
+            clang-15 libfuzzer-15-dev ffmpeg
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)

@@ -3,7 +3,7 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE]
+ *             [--restart-ctl] [--calibration FILE] [--video]
  *
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
@@ -41,6 +41,10 @@
  * metrics.json's "restarts" lists the crash. The plant is given time for a
  * second plan.
  *
+ * --video: after the run, DIR/camera.mp4 by lindy-video (tools/lindy_video.c),
+ * made from the record alone, so the run itself is the same with or without
+ * it; ffmpeg is looked for before anything starts.
+ *
  * Supervision (tools/run/run_supervise.h): the children run in a process
  * group of their own and die with lindy-run; a process that ends early or
  * stalls (no new message for 1.5 s of wall time) is named and both are
@@ -53,7 +57,9 @@
  * scenario injects a fault, with cycles in RUN); 1 bad usage or scenario; 2 a
  * process failed, stalled or ended early, the run ended in FAULT, stopped
  * without an injected fault, never reached RUN, or was interrupted. The
- * reason is printed and is metrics.json's "verdict".
+ * reason is printed and is metrics.json's "verdict"; 3 --video and no
+ * ffmpeg (before the run), or the run completed but its video could not be
+ * made (the reason printed).
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -88,6 +94,7 @@
 #include "run/run_record.h"
 #include "run/run_report.h"
 #include "run/run_supervise.h"
+#include "video/video_run.h"
 
 /* The longest --out: its files' paths (DIR/metrics.json, ...) must fit the path buffers. */
 #define OUT_MAX 1000
@@ -97,7 +104,7 @@ typedef struct {
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
-    int realtime, quiet, plots, restart_ctl;
+    int realtime, quiet, plots, restart_ctl, video;
     long long seed;            /* -1: the scenario's */
 } run_options_t;
 
@@ -124,7 +131,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE]\n"
+               "                 [--calibration FILE] [--video]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
@@ -134,8 +141,11 @@ static void usage(FILE *f)
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
                "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+               "  --video         after the run, DIR/camera.mp4: the camera's whole view with each frame's ROI\n"
+               "                  windows, contours and the controller's state (lindy-video; needs ffmpeg)\n"
                "  --help, --version\n"
-               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
+               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed),\n"
+               "3 --video without ffmpeg (before the run) or the video could not be made.\n");
 }
 
 /* The longest --bus and --lcm-url: they are copied into the runner and into both processes' argv. */
@@ -198,6 +208,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
+        { "video", no_argument, 0, 'v' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -224,6 +235,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'r': o->restart_ctl = 1; break;
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
+        case 'v': o->video = 1; break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -677,6 +689,7 @@ int main(int argc, char **argv)
 {
     static runner_t r;
     if (parse_args(argc, argv, &r.o)) return 1;
+    if (r.o.video && lindy_run_video_check()) return 3;
     char *dir = r.dir;
     int rc = setup(&r, r.dir, sizeof r.dir);
     if (rc) return rc;
@@ -710,5 +723,6 @@ int main(int argc, char **argv)
     lindy_lcm_close(&r.link);
     rc = finish(&r, dir);
     lindy_run_rec_free(&r.rec);
+    if (r.o.video && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
     return rc;
 }

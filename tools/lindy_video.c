@@ -76,6 +76,7 @@ typedef struct {
     lindy_video_enc_t enc;
     long frames, rendered_fail;
     double render_s;
+    double diff_sum, diff_px; /* |recorded - rendered| over the windows pasted: how well the view matches them */
 } video_t;
 
 static void usage(FILE *f)
@@ -157,6 +158,12 @@ static void draw_window(video_t *v, const lindy_cycle_model_t *cm, const lindy_c
 {
     const uint8_t *px = in->frame[i].pixels;
     const int x = in->frame[i].x, y = in->frame[i].y, w = in->frame[i].w, h = in->frame[i].h;
+    for (int r = 0; r < h; r++)
+        for (int col = 0; col < w; col++) {
+            if (x + col < 0 || y + r < 0 || x + col >= v->img.w || y + r >= v->img.h) continue;
+            v->diff_sum += abs((int)px[r * w + col] - (int)v->gray[(size_t)(y + r) * (size_t)v->img.w + (size_t)(x + col)]);
+            v->diff_px++;
+        }
     lindy_video_blit_gray(&v->img, px, x, y, w, h);
     const lindy_video_box_t win = { x, y, x + w, y + h };
     lindy_video_outline(&v->img, win, 2, k_roi);
@@ -354,8 +361,10 @@ int main(int argc, char **argv)
     struct stat st;
     const double mb = stat(o.out, &st) == 0 ? (double)st.st_size / 1e6 : 0;
     if (!o.quiet)
-        printf("lindy-video: %s: %ld frames at %d fps (%.2f s of %ld cycles), %d x %d, %.2f MB, %.1f s (render %.1f s)%s\n",
+        printf("lindy-video: %s: %ld frames at %d fps (%.2f s of %ld cycles), %d x %d, %.2f MB, %.1f s (render %.1f s); "
+               "windows against the rendered view: mean |difference| %.2f levels%s\n",
                o.out, v->frames, o.fps, 1e-6 * (double)span_us, l->ntel, w, h, mb, mono_s() - w0, v->render_s,
+               v->diff_px > 0 ? v->diff_sum / v->diff_px : 0.0,
                v->rendered_fail ? " (some poses not rendered: the back light alone)" : "");
     lindy_cam_renderer_destroy(v->ren);
     free(v->img.rgb);

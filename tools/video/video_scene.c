@@ -25,6 +25,13 @@ int lindy_video_truth_pose(const lindy_ground_truth_t *gt, long ngt, int64_t t_u
     return 0;
 }
 
+static double dist(const lindy_real_t *a, const lindy_real_t *b)
+{
+    double d = 0;
+    for (int c = 0; c < 3; c++) d += ((double)a[c] - (double)b[c]) * ((double)a[c] - (double)b[c]);
+    return sqrt(d);
+}
+
 static void capsule(lindy_cam_snapshot_t *s, const lindy_real_t *p0, const lindy_real_t *p1, double radius)
 {
     if (s->nbody >= LINDY_CAM_MAX_BODIES) return;
@@ -49,9 +56,35 @@ int lindy_video_scene(const lindy_model_t *m, const double pose[4], double t_s, 
             lindy_rod_points(m, k, l, r, a, b);
             capsule(s, a, b, (double)m->p.leg[l].rod_radius_m);
         }
-    for (int l = 0; l < m->nleg; l++) {
-        capsule(s, k->ke[m->leg_ke[l][0]].a, k->ke[m->leg_ke[l][1]].a, LINDY_VIDEO_ARM_RADIUS_M);
-        capsule(s, k->b[l], k->b[(l + 1) % m->nleg], LINDY_VIDEO_NACELLE_RADIUS_M);
+    for (int l = 0; l < m->nleg; l++) capsule(s, k->ke[m->leg_ke[l][0]].a, k->ke[m->leg_ke[l][1]].a, LINDY_VIDEO_ARM_RADIUS_M);
+    /* the nacelle: its two central bars (the rotating elements, from their input point along x by their
+     * length) and the lateral bars joining their ends, the pairing that closes the shorter outline */
+    lindy_real_t end[2][2][3];
+    int nbar = 0;
+    for (int e = 0; e < m->nke; e++) {
+        const lindy_ke_desc_t *d = &m->ke[e];
+        if (d->role != LINDY_ROLE_NACELLE || d->dir_sign == 0 || !(d->length > 0)) continue;
+        if (nbar == 2) {
+            nbar = 3;
+            break;
+        }
+        for (int c = 0; c < 3; c++) {
+            end[nbar][0][c] = k->ke[e].a[c];
+            end[nbar][1][c] = k->ke[e].a[c] + d->length * k->ke[e].x[c];
+        }
+        nbar++;
+    }
+    if (nbar == 2) {
+        const double straight = dist(end[0][0], end[1][0]) + dist(end[0][1], end[1][1]);
+        const double crossed = dist(end[0][0], end[1][1]) + dist(end[0][1], end[1][0]);
+        const int swap = crossed < straight;
+        capsule(s, end[0][0], end[0][1], LINDY_VIDEO_NACELLE_RADIUS_M);
+        capsule(s, end[1][0], end[1][1], LINDY_VIDEO_NACELLE_RADIUS_M);
+        capsule(s, end[0][0], end[1][swap], LINDY_VIDEO_NACELLE_RADIUS_M);
+        capsule(s, end[0][1], end[1][1 - swap], LINDY_VIDEO_NACELLE_RADIUS_M);
+    } else {
+        /* another nacelle layout: the outline through the legs' ends */
+        for (int l = 0; l < m->nleg; l++) capsule(s, k->b[l], k->b[(l + 1) % m->nleg], LINDY_VIDEO_NACELLE_RADIUS_M);
     }
     return 0;
 }
