@@ -1,6 +1,6 @@
 /* lindy-video: the camera video of a recorded run.
  *
- *   lindy-video RUNDIR [--out FILE] [--fps N] [--quiet]
+ *   lindy-video RUNDIR [--out FILE] [--index FILE] [--fps N] [--quiet]
  *
  * RUNDIR is a lindy-run output directory (as lindy-replay reads it:
  * run.lcmlog, metrics.json and its scenario, camera.ini). The video
@@ -25,6 +25,9 @@
  * its instant whose window is on leg i mod 4 (at most 3 cycles, 6 ms,
  * later): the video shows every leg in turn, not always the same one.
  * The controller is not involved: it runs after the run, on its record.
+ * --index FILE writes a CSV of what each frame shows, one row per window
+ * (frame, cycle, t_s, state, leg, window, x, y, w, h; window -1 and no box
+ * for a frame without one), to find a frame's cycle or its boxes.
  * Exit status: 0 video written; 1 bad usage, or a missing or unsound run
  * directory (the reason on stderr); 2 the video could not be made (no
  * ffmpeg, ffmpeg failed, rendering or writing failed).
@@ -60,7 +63,7 @@ static const lindy_video_rgb_t k_roi = { 0, 220, 0 }, k_pred = { 0, 200, 255 }, 
                                k_text = { 255, 255, 255 }, k_panel = { 0, 0, 0 };
 
 typedef struct {
-    const char *dir, *out;
+    const char *dir, *out, *index;
     int fps, quiet;
 } options_t;
 
@@ -74,6 +77,7 @@ typedef struct {
     uint8_t *gray;
     lindy_video_img_t img;
     lindy_video_enc_t enc;
+    FILE *index;
     long frames, rendered_fail;
     double render_s;
     double diff_sum, diff_px; /* |recorded - rendered| over the windows pasted: how well the view matches them */
@@ -81,11 +85,12 @@ typedef struct {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: lindy-video RUNDIR [--out FILE] [--fps N] [--quiet]\n"
+    fprintf(f, "usage: lindy-video RUNDIR [--out FILE] [--index FILE] [--fps N] [--quiet]\n"
                "  the camera video of a lindy-run output directory: the whole sensor at N frames per second\n"
                "  of simulated time (default %d, at most %d), each a cycle with its ROI windows (green), the\n"
                "  predicted contour lines (cyan), the fitted ones (red) and the controller's state; H.264 MP4\n"
-               "  by ffmpeg (LINDY_FFMPEG=PATH names another), default RUNDIR/camera.mp4\n"
+               "  by ffmpeg (LINDY_FFMPEG=PATH names another), default RUNDIR/camera.mp4; --index FILE: a CSV\n"
+               "  of each frame's cycle, time, state and windows\n"
                "  --help, --version\n"
                "Exit status: 0 video written, 1 bad usage or a missing or unsound run directory (the reason on\n"
                "stderr), 2 the video could not be made (no ffmpeg, ffmpeg failed, rendering or writing failed).\n",
@@ -95,14 +100,16 @@ static void usage(FILE *f)
 static int parse_args(int argc, char **argv, options_t *o, char *outbuf, size_t outsz)
 {
     static const struct option lo[] = { { "out", required_argument, 0, 'o' }, { "fps", required_argument, 0, 'f' },
+                                        { "index", required_argument, 0, 'i' },
                                         { "quiet", no_argument, 0, 'q' },     { "help", no_argument, 0, 'h' },
                                         { "version", no_argument, 0, 'V' },   { 0, 0, 0, 0 } };
     memset(o, 0, sizeof *o);
     o->fps = FPS_DEFAULT;
     int ch;
-    while ((ch = getopt_long(argc, argv, "o:f:qh", lo, NULL)) != -1) {
+    while ((ch = getopt_long(argc, argv, "o:f:i:qh", lo, NULL)) != -1) {
         switch (ch) {
         case 'o': o->out = optarg; break;
+        case 'i': o->index = optarg; break;
         case 'f': {
             char *end;
             errno = 0;
@@ -259,6 +266,14 @@ static int render_frame(video_t *v, long k, const lindy_cycle_in_t *in, const li
     lindy_video_gray(&v->img, v->gray);
     for (int i = 0; i < LINDY_CYCLE_WINDOWS && in->frame[i].present; i++) draw_window(v, &v->run.cm, in, i, pr[i]);
     draw_status(v, t);
+    if (v->index) {
+        const char *sn = lindy_sm_state_name((lindy_sm_state_t)t->state);
+        int nwin = 0;
+        for (int i = 0; i < LINDY_CYCLE_WINDOWS && in->frame[i].present; i++, nwin++)
+            fprintf(v->index, "%ld,%ld,%.6f,%s,%d,%d,%d,%d,%d,%d\n", v->frames, k, 1e-6 * (double)t->timestamp_us, sn, t->roi_leg, i,
+                    in->frame[i].x, in->frame[i].y, in->frame[i].w, in->frame[i].h);
+        if (!nwin) fprintf(v->index, "%ld,%ld,%.6f,%s,%d,-1,,,,\n", v->frames, k, 1e-6 * (double)t->timestamp_us, sn, t->roi_leg);
+    }
     v->render_s += mono_s() - w0;
     v->frames++;
     return lindy_video_enc_frame(&v->enc, v->img.rgb, 3 * (size_t)v->img.w * (size_t)v->img.h);
@@ -336,6 +351,14 @@ int main(int argc, char **argv)
     }
     double qm = 0;
     lindy_run_join(l->tel, l->ntel, l->gt, l->ngt, v->join, &qm);
+    if (o.index) {
+        v->index = fopen(o.index, "w");
+        if (!v->index) {
+            fprintf(stderr, "lindy-video: --index %s: %s\n", o.index, strerror(errno));
+            return 2;
+        }
+        fputs("frame,cycle,t_s,state,leg,window,x,y,w,h\n", v->index);
+    }
     char part[1300];
     snprintf(part, sizeof part, "%s.part", o.out);
     if (lindy_video_enc_open(&v->enc, ffmpeg, w, h, o.fps, part, err, sizeof err)) {
@@ -344,6 +367,11 @@ int main(int argc, char **argv)
     }
     const int rc = make_frames(v, o.fps, nframes);
     const int enc_rc = lindy_video_enc_close(&v->enc, err, sizeof err);
+    if (v->index && fclose(v->index) && rc == 0) {
+        fprintf(stderr, "lindy-video: --index %s: cannot write\n", o.index);
+        unlink(part);
+        return 2;
+    }
     if (rc == 1) {
         unlink(part);
         return 1;

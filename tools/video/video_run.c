@@ -15,15 +15,16 @@ int lindy_run_video_check(void)
 
 int lindy_run_video(const char *bin_dir, const char *dir)
 {
-    char tool[1200], out[1200];
+    char tool[1200], out[1200], index[1200];
     if ((size_t)snprintf(tool, sizeof tool, "%s/lindy-video", bin_dir) >= sizeof tool ||
-        (size_t)snprintf(out, sizeof out, "%s/camera.mp4", dir) >= sizeof out) {
+        (size_t)snprintf(out, sizeof out, "%s/camera.mp4", dir) >= sizeof out ||
+        (size_t)snprintf(index, sizeof index, "%s/camera.csv", dir) >= sizeof index) {
         fprintf(stderr, "lindy-run: --video: path too long\n");
         return -1;
     }
     fflush(stdout);
     fflush(stderr);
-    char *const argv[] = { tool, (char *)dir, "--out", out, NULL };
+    char *const argv[] = { tool, (char *)dir, "--out", out, "--index", index, NULL };
     const int st = lindy_video_run(argv);
     if (st == 0) return 0;
     if (st < 0 || st == 127) fprintf(stderr, "lindy-run: --video: cannot run %s\n", tool);

@@ -7,7 +7,7 @@
 /** 0 when ffmpeg is there (video_proc.h), else -1 with the reason printed. */
 int lindy_run_video_check(void);
 
-/** bin_dir/lindy-video DIR --out DIR/camera.mp4. 0 when it wrote the video, else -1 with the reason printed. */
+/** bin_dir/lindy-video DIR --out DIR/camera.mp4 --index DIR/camera.csv. 0 when it wrote the video, else -1 with the reason printed. */
 int lindy_run_video(const char *bin_dir, const char *dir);
 
 #endif
