@@ -298,6 +298,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/replay_test.sh
+	@bash tests/tools/video_test.sh
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
