@@ -24,6 +24,8 @@
  * ("observer") and for the live one ("live_observer"), against the recorded
  * ground truth. With --set the observer's options differ ([observer] keys:
  * hal/conf/conf_observer.h), the same images are fitted and estimated anew.
+ * The set-up and the replayed stages are tools/replay/replay_cycle.h, which
+ * lindy-video steps too.
  * Exit 0; 1 on a bad argument or a missing or unsound run directory (the
  * reason on stderr: a log event refused, a cycle's telemetry or a frame a
  * cycle took missing); 2 when the output cannot be written.
@@ -39,11 +41,7 @@
 #include <time.h>
 
 #include "cli.h"
-#include "ctl/ctl_config.h"
-#include "cycle/cycle.h"
 #include "replay/replay_cycle.h"
-#include "robot/robot_params.h"
-#include "run/run_ctl_json.h"
 #include "run/run_json.h"
 #include "run/run_metrics.h"
 

@@ -43,8 +43,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 NEVER = {"--realtime", "--rt-prio"}
-# Exit codes each tool documents; 0, 1, 2 for the others. lindy-observe: 3 when its plots fail.
-EXIT_OK = {"lindy-observe": (0, 1, 2, 3)}
+# Exit codes each tool documents; 0, 1, 2 for the others. lindy-observe: 3 when its plots fail;
+# lindy-run: 3 when --video finds no ffmpeg or its video cannot be made.
+EXIT_OK = {"lindy-observe": (0, 1, 2, 3), "lindy-run": (0, 1, 2, 3)}
 SANITIZER = re.compile(r"(ERROR: AddressSanitizer|runtime error:|ERROR: LeakSanitizer|UndefinedBehaviorSanitizer)")
 VALUES = ["", "0", "1", "-1", "2", "7", "2.5", "-0", "1e308", "-1e308", "1e-320", "nan", "inf", "-inf", "0x10",
           "18446744073709551616", "99999999999999999999", "3.", ".5", "1,5", "abc", "%s%n%x", "'\"\\", "x" * 5000,

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The command line every binary shares (README "Versions and exit codes"), for each
-# executable in build/bin (the eleven below must be there; any other is checked too):
+# executable in build/bin (the twelve below must be there; any other is checked too):
 #  - --help exits 0 with the usage on stdout, nothing on stderr, and the exit codes
 #    ("Exit status: ... 1 bad ...");
 #  - --version exits 0 with one line "NAME VERSION (git GITID)" on stdout, VERSION the
@@ -21,7 +21,7 @@ ok() { echo "ok   cli $1"; pass=$((pass + 1)); }
 ko() { echo "FAIL cli $1"; fail=$((fail + 1)); }
 
 EXPECTED="lindy-camera-shot lindy-candump lindy-cia402-master lindy-ctl lindy-idm-check lindy-model-demo
-          lindy-observe lindy-plant lindy-replay lindy-run lindy-stub-ctl"
+          lindy-observe lindy-plant lindy-replay lindy-run lindy-stub-ctl lindy-video"
 VERSION=$(cat VERSION)
 GIT_ID=$(sed -n 's/^#define LINDY_GIT_ID "\(.*\)"$/\1/p' build/gen/version/lindy_version.h 2>/dev/null)
 [ -n "$GIT_ID" ] || { ko "no git id in build/gen/version/lindy_version.h (make build first)"; GIT_ID='?'; }

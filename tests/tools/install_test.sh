@@ -54,7 +54,7 @@ if make --no-print-directory install PREFIX=/opt/lindy DESTDIR="$OUT/stage" >/de
 else ko "DESTDIR staging"; fi
 # the binaries and what they read from share/lindy: an installed lindy-run, away from the tree,
 # runs a short lockstep circle with its plots
-for b in lindy-run lindy-plant lindy-ctl lindy-observe lindy-replay lindy-candump; do
+for b in lindy-run lindy-plant lindy-ctl lindy-observe lindy-replay lindy-video lindy-candump; do
     if [ -x "$OUT/prefix/bin/$b" ] && "$OUT/prefix/bin/$b" --version | grep -q "^$b $v "; then pass=$((pass + 1))
     else ko "bin/$b missing or without its version"; fi
 done
