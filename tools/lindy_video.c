@@ -19,7 +19,9 @@
  *     with lindy-replay's stages (tools/replay/replay_cycle.h), since the
  *     telemetry carries neither line;
  *   - the controller's state, time, tracking error (|E_ref - E_est|, the
- *     telemetry's), cycle, leg and prediction error in the top left corner.
+ *     telemetry's), cycle, leg and prediction error in a top corner, and
+ *     the colours' legend in a bottom one (the left, or the right when a
+ *     window is under the left).
  * In sequential acquisition a cycle sees one leg, and 20 cycles are a
  * multiple of the four legs, so frame i takes the first cycle at or after
  * its instant whose window is on leg i mod 4 (at most 3 cycles, 6 ms,
@@ -196,7 +198,27 @@ static void draw_window(video_t *v, const lindy_cycle_model_t *cm, const lindy_c
     }
 }
 
-static void draw_status(video_t *v, const lindy_ctl_telemetry_t *t)
+/* Whether box b keeps clear of the frame's windows and what is drawn around them. */
+static int clear_of_windows(const lindy_cycle_in_t *in, lindy_video_box_t b)
+{
+    const int m = PRED_REACH_PX + 2;
+    for (int i = 0; i < LINDY_CYCLE_WINDOWS && in->frame[i].present; i++) {
+        const int x0 = in->frame[i].x - m, y0 = in->frame[i].y - m;
+        const int x1 = in->frame[i].x + in->frame[i].w + m, y1 = in->frame[i].y + in->frame[i].h + m;
+        if (x0 < b.x1 && b.x0 < x1 && y0 < b.y1 && b.y0 < y1) return 0;
+    }
+    return 1;
+}
+
+/* Box b in the left corner, or in the right one when only that one keeps clear of the windows. */
+static lindy_video_box_t corner(const video_t *v, const lindy_cycle_in_t *in, lindy_video_box_t b)
+{
+    const lindy_video_box_t r = { v->img.w - b.x1, b.y0, v->img.w, b.y1 };
+    return !clear_of_windows(in, b) && clear_of_windows(in, r) ? r : b;
+}
+
+/* The state in a top corner, the legend in a bottom one, each where no window is. */
+static void draw_status(video_t *v, const lindy_ctl_telemetry_t *t, const lindy_cycle_in_t *in)
 {
     char lines[4][64];
     const double err_mm = 1e3 * t->track_err_m;
@@ -215,14 +237,15 @@ static void draw_status(video_t *v, const lindy_ctl_telemetry_t *t)
         lindy_video_text_size(lines[i], TEXT_SCALE, &w, &h);
         if (w > wmax) wmax = w;
     }
-    lindy_video_shade(&v->img, (lindy_video_box_t){ 0, 0, wmax + 2 * pad, 4 * lh + 2 * pad }, k_panel, 0.6);
-    for (int i = 0; i < 4; i++) lindy_video_text(&v->img, pad, pad + i * lh, TEXT_SCALE, k_text, lines[i]);
-    /* the legend, bottom left */
+    const lindy_video_box_t panel = corner(v, in, (lindy_video_box_t){ 0, 0, wmax + 2 * pad, 4 * lh + 2 * pad });
+    lindy_video_shade(&v->img, panel, k_panel, 0.6);
+    for (int i = 0; i < 4; i++) lindy_video_text(&v->img, panel.x0 + pad, pad + i * lh, TEXT_SCALE, k_text, lines[i]);
     const int y = v->img.h - pad - LINDY_FONT_H * TEXT_SCALE;
     int w, h;
     lindy_video_text_size("ROI  PREDICTED  FITTED", TEXT_SCALE, &w, &h);
-    lindy_video_shade(&v->img, (lindy_video_box_t){ 0, y - pad, w + 2 * pad, v->img.h }, k_panel, 0.6);
-    int x = pad;
+    const lindy_video_box_t legend = corner(v, in, (lindy_video_box_t){ 0, y - pad, w + 2 * pad, v->img.h });
+    lindy_video_shade(&v->img, legend, k_panel, 0.6);
+    int x = legend.x0 + pad;
     x += lindy_video_text(&v->img, x, y, TEXT_SCALE, k_roi, "ROI  ");
     x += lindy_video_text(&v->img, x, y, TEXT_SCALE, k_pred, "PREDICTED  ");
     lindy_video_text(&v->img, x, y, TEXT_SCALE, k_fit, "FITTED");
@@ -265,7 +288,7 @@ static int render_frame(video_t *v, long k, const lindy_cycle_in_t *in, const li
     }
     lindy_video_gray(&v->img, v->gray);
     for (int i = 0; i < LINDY_CYCLE_WINDOWS && in->frame[i].present; i++) draw_window(v, &v->run.cm, in, i, pr[i]);
-    draw_status(v, t);
+    draw_status(v, t, in);
     if (v->index) {
         const char *sn = lindy_sm_state_name((lindy_sm_state_t)t->state);
         int nwin = 0;
