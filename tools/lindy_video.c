@@ -6,8 +6,8 @@
  * run.lcmlog, metrics.json and its scenario, camera.ini). The video
  * (default RUNDIR/camera.mp4, H.264 by ffmpeg) shows the whole sensor at
  * --fps frames per second of simulated time (25: 40 ms, twenty 2 ms cycles
- * a frame, played at the run's own speed; one frame per video frame of the
- * full 1024 x 1024 render keeps a 10 s run near half a minute of wall time).
+ * a frame, played at the run's own speed; the full 1024 x 1024 render of
+ * each, 30-40 ms, keeps a 10 s run near 10 s of wall time).
  * Each frame is a cycle of the run:
  *   - the robot at its true pose over that cycle's exposure, rendered by the
  *     plant camera's renderer (tools/video/video_scene.h);
