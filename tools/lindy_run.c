@@ -41,9 +41,9 @@
  * metrics.json's "restarts" lists the crash. The plant is given time for a
  * second plan.
  *
- * --video: after the run, DIR/camera.mp4 by lindy-video (tools/lindy_video.c),
- * made from the record alone, so the run itself is the same with or without
- * it; ffmpeg is looked for before anything starts.
+ * --video: after the run, DIR/camera.mp4 and DIR/camera.csv by lindy-video
+ * (tools/lindy_video.c), made from the record alone, so the run itself is the
+ * same with or without it; ffmpeg is looked for before anything starts.
  *
  * Supervision (tools/run/run_supervise.h): the children run in a process
  * group of their own and die with lindy-run; a process that ends early or
@@ -723,6 +723,7 @@ int main(int argc, char **argv)
     lindy_lcm_close(&r.link);
     rc = finish(&r, dir);
     lindy_run_rec_free(&r.rec);
-    if (r.o.video && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
+    /* an interrupted run is not kept waiting for its video */
+    if (r.o.video && !g_stop && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
     return rc;
 }
