@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "conf/conf_ini.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "ee_sensor.h"
 #include "conf/conf_traj.h"
@@ -421,7 +422,7 @@ static const struct {
     { "traj", NULL, NULL },                { "mass-frac", "noise", "mass_frac" },   { "geometry-m", "noise", "geometry_m" },
     { "mode", "plant", "mode" },           { "source", "plant", "source" },         { "lcm-url", "plant", "lcm_url" },
     { "log", "plant", "log" },             { "ack-timeout", "plant", "ack_timeout_s" },
-    { "camera", "camera", "enabled" },     { "can-bus", "plant", "can_bus" },
+    { "camera", "camera", "enabled" },     { "bus", "plant", "can_bus" },            { "can-bus", "plant", "can_bus" },
 };
 #define NOVR (int)(sizeof g_overrides / sizeof g_overrides[0])
 
@@ -434,14 +435,31 @@ static void build_longopts(struct option *lo)
     lo[NOVR + 3] = (struct option){ "rt-prio", required_argument, 0, 'P' };
     lo[NOVR + 4] = (struct option){ "cpu", required_argument, 0, 'C' };
     lo[NOVR + 5] = (struct option){ "version", no_argument, 0, 'V' };
-    lo[NOVR + 6] = (struct option){ 0, 0, 0, 0 };
+    lo[NOVR + 6] = (struct option){ "set", required_argument, 0, 'S' };
+    lo[NOVR + 7] = (struct option){ 0, 0, 0, 0 };
+}
+
+/* Pass 0's file: --config's text (none: empty) with every --set applied (conf/conf_set.h), loaded. */
+static int load_config(lindy_plant_config_t *c, const char *path, const char **sets, int nsets, char *err, size_t errsz)
+{
+    static char buf[LINDY_CFG_FILE_MAX + 2];
+    if (!path && nsets == 0) return 0;
+    buf[0] = 0;
+    if (path && lindy_cfg_read_file(path, buf, err, errsz)) return -1;
+    for (int i = 0; i < nsets; i++)
+        if (lindy_cfg_text_set(buf, sizeof buf, sets[i], err, errsz)) return -1;
+    char name[300];
+    snprintf(name, sizeof name, "%s%s", path ? path : "--set", path && nsets ? " (with --set)" : "");
+    return lindy_plant_config_load_string(c, buf, name, err, errsz);
 }
 
 /* One getopt pass; pass 0 loads --config, pass 1 applies the overrides. */
 static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, char *err, size_t errsz)
 {
-    struct option lo[NOVR + 7];
+    struct option lo[NOVR + 8];
     build_longopts(lo);
+    const char *path = NULL, *sets[LINDY_CFG_SET_MAX];
+    int nsets = 0;
     optind = 0; /* GNU: full re-initialisation */
     opterr = 0;
     int ch, idx;
@@ -451,7 +469,10 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
         if (ch == 'h') return 1;
         if (ch == 'V') return 2;
         if (pass == 0 && ch == 'c') {
-            if (lindy_plant_config_load_file(c, optarg, err, errsz) != 0) return -1;
+            path = optarg;
+        } else if (pass == 0 && ch == 'S') {
+            if (nsets == LINDY_CFG_SET_MAX) return lindy_cfg_fail(err, errsz, "more than %d --set options", LINDY_CFG_SET_MAX);
+            sets[nsets++] = optarg;
         } else if (pass == 1 && ch == 'q') {
             c->quiet = 1;
         } else if (pass == 1 && (ch == 'P' || ch == 'C')) {
@@ -479,7 +500,7 @@ static int args_pass(lindy_plant_config_t *c, int pass, int argc, char **argv, c
         }
     }
     if (optind < argc) return lindy_cfg_fail(err, errsz, "unexpected argument '%s'", argv[optind]);
-    return 0;
+    return pass == 0 ? load_config(c, path, sets, nsets, err, errsz) : 0;
 }
 
 int lindy_plant_config_from_args(lindy_plant_config_t *c, int argc, char **argv, char *err, size_t errsz)
@@ -498,6 +519,7 @@ void lindy_plant_config_usage(FILE *f, const char *prg)
             "The MuJoCo plant of the Quattro: steps the mechanism per 2 ms control period and publishes\n"
             "the ground truth on LCM.\n\n"
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
+            "      --set SECTION.KEY=VALUE  a key of the scenario changed (or added) before it is read; repeatable\n"
             "      --robot NAME         quattro\n"
             "      --mode MODE          lockstep (as fast as possible, every input awaited) | sync (source can: each\n"
             "                           period starts at the master's SYNC, nothing else is awaited) | realtime\n"
@@ -513,7 +535,8 @@ void lindy_plant_config_usage(FILE *f, const char *prg)
             "      --lcm-url URL        default " LINDY_LCM_URL_DEFAULT "\n"
             "      --log FILE           append each encoded ground-truth message (u32 LE length + bytes)\n"
             "      --ack-timeout S      lockstep wait for an ack (or a SYNC), wall seconds (default 5)\n"
-            "      --can-bus SPEC       loopback[:GROUP:PORT] | socketcan:IF | auto (default; source can)\n"
+            "      --bus SPEC           loopback[:GROUP:PORT] | socketcan:IF | auto (default; source can);\n"
+            "                           --can-bus SPEC is the former spelling\n"
             "      --camera on|off      the emulated ROI camera on LINDY_ROI_REQUEST / LINDY_ROI_FRAME (default off)\n"
             "      --rt-prio N          SCHED_FIFO at priority N (1..99) before the run; 0 (default) none\n"
             "      --cpu N              pin to CPU N before the run (default: not pinned)\n"

@@ -56,6 +56,7 @@
 #include "cli.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_ini.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
 #include "ctl/ctl_config.h"
@@ -85,6 +86,8 @@ typedef struct {
     const char *scenario, *out;
     long long seed; /* -1: the scenario's */
     int reuse, quiet;
+    const char *sets[LINDY_CFG_SET_MAX]; /* --set, applied to the scenario's text in order */
+    int nsets;
 } options_t;
 
 /* The user's scenario as read: the sections copied into the run's, the keys lindy-calibrate takes. */
@@ -111,7 +114,7 @@ static char g_text[LINDY_CFG_FILE_MAX + 2];
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: lindy-calibrate SCENARIO.ini --out DIR [--seed N] [--reuse] [--quiet]\n"
+    fprintf(f, "usage: lindy-calibrate SCENARIO.ini --out DIR [--seed N] [--set SECTION.KEY=VALUE]... [--reuse] [--quiet]\n"
                "  brings the robot through lindy-run (plant, CAN drives, lindy-ctl in joint space) to a set of\n"
                "  calibration poses, finds the legs' edges in the camera's windows and estimates the camera pose\n"
                "  in the base frame (thesis 4.1.3). SCENARIO's [calibration] section: poses (12), candidates (48),\n"
@@ -123,6 +126,7 @@ static void usage(FILE *f)
                "  --out DIR   writes DIR/calibration.ini (for --calibration), DIR/calibration.json, DIR/residuals.png,\n"
                "              and the run in DIR/run\n"
                "  --seed N    the run's seed (default: the scenario's)\n"
+               "  --set SECTION.KEY=VALUE  a key of SCENARIO changed (or added) before it is read; repeatable\n"
                "  --reuse     estimate from DIR/run of an earlier call with the same scenario instead of running\n"
                "  --quiet     no progress lines\n"
                "  --help, --version\n"
@@ -133,6 +137,7 @@ static void usage(FILE *f)
 static int parse_args(int argc, char **argv, options_t *o)
 {
     static const struct option longopts[] = { { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' },
+                                              { "set", required_argument, 0, 'S' },
                                               { "reuse", no_argument, 0, 'r' },     { "quiet", no_argument, 0, 'q' },
                                               { "help", no_argument, 0, 'h' },      { "version", no_argument, 0, 'V' },
                                               { 0, 0, 0, 0 } };
@@ -152,6 +157,13 @@ static int parse_args(int argc, char **argv, options_t *o)
             }
             break;
         }
+        case 'S':
+            if (o->nsets == LINDY_CFG_SET_MAX) {
+                fprintf(stderr, "lindy-calibrate: more than %d --set options\n", LINDY_CFG_SET_MAX);
+                return 1;
+            }
+            o->sets[o->nsets++] = optarg;
+            break;
         case 'r': o->reuse = 1; break;
         case 'q': o->quiet = 1; break;
         case 'h': usage(stdout); exit(0);
@@ -293,7 +305,7 @@ static int on_key(void *user, const char *section, const char *key, const char *
     return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
-static int read_scenario(const char *path, scen_t *s)
+static int read_scenario(const char *path, const options_t *o, scen_t *s)
 {
     char err[1024];
     memset(s, 0, sizeof *s);
@@ -314,6 +326,11 @@ static int read_scenario(const char *path, scen_t *s)
         fprintf(stderr, "lindy-calibrate: %s\n", err);
         return 1;
     }
+    for (int i = 0; i < o->nsets; i++)
+        if (lindy_cfg_text_set(g_text, sizeof g_text, o->sets[i], err, sizeof err)) {
+            fprintf(stderr, "lindy-calibrate: %s\n", err);
+            return 1;
+        }
     const lindy_ini_handler_t h = { on_section, on_key };
     if (lindy_ini_parse(g_text, path, &h, s, err, sizeof err)) {
         fprintf(stderr, "lindy-calibrate: %s\n", err);
@@ -1099,7 +1116,7 @@ int main(int argc, char **argv)
 {
     static calib_t c;
     if (parse_args(argc, argv, &c.o)) return 1;
-    if (read_scenario(c.o.scenario, &c.sc)) return 1;
+    if (read_scenario(c.o.scenario, &c.o, &c.sc)) return 1;
     if (c.o.seed >= 0) c.sc.seed = (uint64_t)c.o.seed;
     c.p = lindy_params_find(c.sc.robot);
     if (!c.p || lindy_model_init(&g_model, c.p, NULL) != LINDY_OK) {

@@ -3,7 +3,7 @@
  * firmware's master module (hal/canopen/co_master.h) with this tool only
  * moving frames between it and the bus.
  *
- *   lindy-cia402-master [--can-bus SPEC] [--cycles N] [--robot quattro]
+ *   lindy-cia402-master [--bus SPEC] [--cycles N] [--robot quattro]
  *                       [--timeout S] [--heartbeat-ms MS] [--realtime] [--quiet]
  *
  * Sequence (the module's boot): NMT reset communication (repeated every
@@ -105,7 +105,8 @@ static void usage(FILE *f, const char *prg)
             "Usage: %s [options]\n"
             "A minimal CiA 402 master: boots, configures and enables the drives 1..4, then holds the arm\n"
             "with gravity compensation + joint PD in cyclic synchronous torque mode.\n\n"
-            "  -b, --can-bus SPEC     loopback[:GROUP:PORT] | socketcan:IF | auto (default)\n"
+            "  -b, --bus SPEC         loopback[:GROUP:PORT] | socketcan:IF | auto (default); --can-bus SPEC is\n"
+            "                         the former spelling\n"
             "  -n, --cycles N         torque cycles before the disabling SYNC (default 100)\n"
             "  -r, --robot NAME       parameter set (default quattro)\n"
             "  -t, --timeout S        longest wait for boot-ups, one cycle's TPDOs or one DS402 step (default 5)\n"
@@ -121,7 +122,7 @@ static void usage(FILE *f, const char *prg)
 static int parse_args(int argc, char **argv, options_t *o)
 {
     static const struct option lo[] = {
-        { "can-bus", required_argument, 0, 'b' }, { "cycles", required_argument, 0, 'n' },
+        { "bus", required_argument, 0, 'b' },     { "can-bus", required_argument, 0, 'b' }, { "cycles", required_argument, 0, 'n' },
         { "robot", required_argument, 0, 'r' },   { "timeout", required_argument, 0, 't' },
         { "heartbeat-ms", required_argument, 0, 'H' }, { "realtime", no_argument, 0, 'R' },
         { "quiet", no_argument, 0, 'q' },         { "help", no_argument, 0, 'h' },

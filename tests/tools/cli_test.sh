@@ -20,7 +20,7 @@ fail=0; pass=0
 ok() { echo "ok   cli $1"; pass=$((pass + 1)); }
 ko() { echo "FAIL cli $1"; fail=$((fail + 1)); }
 
-EXPECTED="lindy-camera-shot lindy-candump lindy-cia402-master lindy-ctl lindy-idm-check lindy-model-demo
+EXPECTED="lindy-calibrate lindy-camera-shot lindy-candump lindy-cansend lindy-cia402-master lindy-ctl lindy-idm-check lindy-model-demo
           lindy-observe lindy-plant lindy-replay lindy-run lindy-stub-ctl lindy-video"
 VERSION=$(cat VERSION)
 GIT_ID=$(sed -n 's/^#define LINDY_GIT_ID "\(.*\)"$/\1/p' build/gen/version/lindy_version.h 2>/dev/null)

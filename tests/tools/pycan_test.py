@@ -1,11 +1,11 @@
 """python-can and python-canopen on lindy's loopback CAN bus, through the
 python-can interface "lindy" (python/lindy_can), against the C side.
 
-Usage: pycan_test.py --bus loopback:GROUP:PORT --lcm-url URL --plant PLANT --candump CANDUMP --eds EDS --out DIR
+Usage: pycan_test.py --bus loopback:GROUP:PORT --lcm-url URL --plant PLANT --candump CANDUMP --cansend CANSEND --eds EDS --out DIR
 
   (a) lindy-candump (C) and can.Bus(interface="lindy") on one bus: frames of
       every kind (11- and 29-bit, RTR, error) sent from Python are printed by
-      lindy-candump as sent, and frames lindy-candump sends arrive in Python
+      lindy-candump as sent, and frames lindy-cansend sends arrive in Python
       with their flags;
   (b) lindy-plant's four drives (nodes 1..4, real time, no master) with
       python-canopen over interface "lindy": boot-up of every node, identity
@@ -131,14 +131,14 @@ def candump_interop(args, ck):
         # id, extended, remote, error, data, dlc
         want = [("12345678#0102", "12345678 X - - 0102 2"), ("321#R2", "321 - R - - 2"), ("000#", "0 - - - - 0")]
         for text, _ in want:
-            subprocess.run([args.candump, "-s", text, args.bus], check=True, timeout=5)
+            subprocess.run([args.cansend, args.bus, text], check=True, timeout=5)
         seen = []
         for _ in want:
             m = bus.recv(2)
             seen.append(None if m is None else "%X %s %s %s %s %d" % (
                 m.arbitration_id, "X" if m.is_extended_id else "-", "R" if m.is_remote_frame else "-",
                 "E" if m.is_error_frame else "-", bytes(m.data).hex() or "-", m.dlc))
-        ck.check(seen == [v for _, v in want], "lindy-candump -> Python (id, X, R, E, data, dlc): %s" % seen)
+        ck.check(seen == [v for _, v in want], "lindy-cansend -> Python (id, X, R, E, data, dlc): %s" % seen)
         st = bus.stats
         ck.check((st.tx, st.rx, st.rx_own, st.rx_malformed) == (4, 3, 4, 0),
                  "bus counters: tx %d, rx %d, own dropped %d, malformed %d" % (st.tx, st.rx, st.rx_own, st.rx_malformed))
@@ -306,7 +306,7 @@ def logger(args, ck):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for a in ("--bus", "--lcm-url", "--plant", "--candump", "--eds", "--out"):
+    for a in ("--bus", "--lcm-url", "--plant", "--candump", "--cansend", "--eds", "--out"):
         ap.add_argument(a, required=True)
     args = ap.parse_args()
     ck = Checks()

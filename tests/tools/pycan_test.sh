@@ -19,7 +19,7 @@ trap 'rm -rf "$OUT"' EXIT
 pass=0
 fail=0
 
-for b in build/bin/lindy-plant build/bin/lindy-candump; do
+for b in build/bin/lindy-plant build/bin/lindy-candump build/bin/lindy-cansend; do
     [ -x "$b" ] || { echo "pycan: $b missing (run make build)"; echo "pycan: 0 passed, 1 failed"; exit 1; }
 done
 if ! bash tools/vm/venv_setup.sh build/venv >"$OUT/venv.log" 2>&1; then
@@ -46,7 +46,7 @@ fi
 
 # (2) against the C side and the drives
 timeout 180 "$PY" tests/tools/pycan_test.py --bus "$BUS" --lcm-url "$LCM_URL" --plant build/bin/lindy-plant \
-    --candump build/bin/lindy-candump --eds hal/canopen/lindy_drive.eds --out "$OUT/plant" >"$OUT/plant.log" 2>&1
+    --candump build/bin/lindy-candump --cansend build/bin/lindy-cansend --eds hal/canopen/lindy_drive.eds --out "$OUT/plant" >"$OUT/plant.log" 2>&1
 plant_rc=$?
 grep -E '^(ok |FAIL )' "$OUT/plant.log"
 p=$(sed -n 's/^pycan-plant: \([0-9]*\) passed, \([0-9]*\) failed$/\1 \2/p' "$OUT/plant.log")

@@ -293,10 +293,10 @@ def inject(run, run_dir, scen, proc):
     if proc.poll() is not None:
         return "the run ended before the fault"
     if f["external"] == "can":
-        dump = os.path.join(ROOT, "build", "bin", "lindy-candump")
+        send = os.path.join(ROOT, "build", "bin", "lindy-cansend")
         for _ in range(f["repeat"]):
             for fr in f["frames"]:
-                subprocess.run([dump, "-s", fr, bus], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
+                subprocess.run([send, bus, fr], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=10)
         return "sent %d frames on %s" % (f["repeat"] * len(f["frames"]), bus)
     if f["external"] == "lcm":
         forge = os.path.join(ROOT, "build", "test", "tools", "lcm-forge")
