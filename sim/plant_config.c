@@ -440,16 +440,12 @@ static void build_longopts(struct option *lo)
 }
 
 /* Pass 0's file: --config's text (none: empty) with every --set applied (conf/conf_set.h), loaded. */
-static int load_config(lindy_plant_config_t *c, const char *path, const char **sets, int nsets, char *err, size_t errsz)
+static int load_config(lindy_plant_config_t *c, const char *path, const char *const *sets, int nsets, char *err, size_t errsz)
 {
     static char buf[LINDY_CFG_FILE_MAX + 2];
-    if (!path && nsets == 0) return 0;
-    buf[0] = 0;
-    if (path && lindy_cfg_read_file(path, buf, err, errsz)) return -1;
-    for (int i = 0; i < nsets; i++)
-        if (lindy_cfg_text_set(buf, sizeof buf, sets[i], err, errsz)) return -1;
     char name[300];
-    snprintf(name, sizeof name, "%s%s", path ? path : "--set", path && nsets ? " (with --set)" : "");
+    if (!path && nsets == 0) return 0;
+    if (lindy_cfg_read_with_sets(path, sets, nsets, buf, name, sizeof name, err, errsz)) return -1;
     return lindy_plant_config_load_string(c, buf, name, err, errsz);
 }
 

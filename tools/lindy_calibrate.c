@@ -322,17 +322,13 @@ static int read_scenario(const char *path, const options_t *o, scen_t *s)
         return 1;
     }
     s->copy[0] = 0;
-    if (lindy_cfg_read_file(path, g_text, err, sizeof err)) {
+    char name[PATH_MAX_OUT + 32];
+    if (lindy_cfg_read_with_sets(path, o->sets, o->nsets, g_text, name, sizeof name, err, sizeof err)) {
         fprintf(stderr, "lindy-calibrate: %s\n", err);
         return 1;
     }
-    for (int i = 0; i < o->nsets; i++)
-        if (lindy_cfg_text_set(g_text, sizeof g_text, o->sets[i], err, sizeof err)) {
-            fprintf(stderr, "lindy-calibrate: %s\n", err);
-            return 1;
-        }
     const lindy_ini_handler_t h = { on_section, on_key };
-    if (lindy_ini_parse(g_text, path, &h, s, err, sizeof err)) {
+    if (lindy_ini_parse(g_text, name, &h, s, err, sizeof err)) {
         fprintf(stderr, "lindy-calibrate: %s\n", err);
         return 1;
     }

@@ -71,11 +71,13 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--calibration FILE] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]\n"
+               "                 [--set SECTION.KEY=VALUE]...\n"
                "The firmware app: boots the CiA 402 drives and runs the 2 ms vision-based CTC cycle.\n"
                "  --calibration FILE  the camera to believe ([camera] section; default: the parameter set's)\n"
                "  --bus SPEC      auto (default) | socketcan:IF | loopback[:GROUP:PORT]\n"
                "  --lcm-url URL   default " LINDY_LCM_URL_DEFAULT "\n"
                "  --cpu N         real time: pin to CPU N\n"
+               "  --set SECTION.KEY=VALUE  a key of SCENARIO changed (or added) before it is read; repeatable\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7), the host's beside it\n"
                "  --help, --version\n"
                "Exit status: 0 completed (READY, or SAFE after a fault), 1 bad usage or config, 2 failure\n"
@@ -88,7 +90,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "lockstep", no_argument, 0, 'L' },    { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "lcm-url", required_argument, 0, 'u' }, { "calibration", required_argument, 0, 'C' }, { "out", required_argument, 0, 'o' },
         { "cpu", required_argument, 0, 'c' },   { "quiet", no_argument, 0, 'q' },    { "help", no_argument, 0, 'h' },
-        { "pil", required_argument, 0, 'p' },   { "version", no_argument, 0, 'V' }, { 0, 0, 0, 0 }
+        { "pil", required_argument, 0, 'p' },   { "version", no_argument, 0, 'V' }, { "set", required_argument, 0, 'S' },
+        { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -105,6 +108,13 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'q': o->quiet = 1; break;
         case 'C': o->calibration = optarg; break;
         case 'p': o->pil = optarg; break;
+        case 'S':
+            if (o->nsets == LINDY_CFG_SET_MAX) {
+                fprintf(stderr, "lindy-ctl: more than %d --set options\n", LINDY_CFG_SET_MAX);
+                return 1;
+            }
+            o->sets[o->nsets++] = optarg;
+            break;
         case 'c': {
             errno = 0;
             const long v = strtol(optarg, &end, 10);
@@ -144,9 +154,11 @@ static double cycle_timer(void *user)
 
 static int setup(app_t *a)
 {
-    char err[1024];
+    static char text[LINDY_CFG_FILE_MAX + 2];
+    char err[1024], name[1024];
     lindy_ctl_config_defaults(&a->cfg);
-    if (lindy_ctl_config_load(&a->cfg, a->o.scenario, err, sizeof err) ||
+    if (lindy_cfg_read_with_sets(a->o.scenario, a->o.sets, a->o.nsets, text, name, sizeof name, err, sizeof err) ||
+        lindy_ctl_config_load_string(&a->cfg, text, name, err, sizeof err) ||
         (a->o.calibration && lindy_ctl_config_load_camera(&a->cfg, a->o.calibration, err, sizeof err)) ||
         lindy_ctl_config_check(&a->cfg, err, sizeof err)) {
         fprintf(stderr, "lindy-ctl: %s\n", err);

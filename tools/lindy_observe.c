@@ -39,6 +39,7 @@
 #include "camera_link.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
+#include "conf/conf_set.h"
 #include "cycle/cycle.h"
 #include "ctl/ctl_config.h"
 #include "ctl/ctl_vision.h"
@@ -514,7 +515,7 @@ int main(int argc, char **argv)
     static run_t run;
     run_t *r = &run;
     const char *out = "out";
-    const char *sets[64];
+    const char *sets[LINDY_CFG_SET_MAX];
     int nsets = 0, plots = 1;
     long long seed = -1;
     static const struct option lo[] = { { "out", required_argument, 0, 'o' },  { "seed", required_argument, 0, 's' },
@@ -536,7 +537,7 @@ int main(int argc, char **argv)
             break;
         }
         case 'S':
-            if (nsets >= 64) { fprintf(stderr, "lindy-observe: more than 64 --set options\n"); return 1; }
+            if (nsets >= LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-observe: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
             sets[nsets++] = optarg;
             break;
         case 'P': plots = 0; break;
@@ -553,9 +554,7 @@ int main(int argc, char **argv)
     }
     const char *scenario = argv[optind];
     lindy_observe_config_defaults(&r->cfg);
-    if (lindy_observe_config_load(&r->cfg, scenario, r->err, sizeof r->err)) goto bad_config;
-    for (int i = 0; i < nsets; i++)
-        if (lindy_observe_config_set(&r->cfg, sets[i], r->err, sizeof r->err)) goto bad_config;
+    if (lindy_observe_config_load(&r->cfg, scenario, sets, nsets, r->err, sizeof r->err)) goto bad_config;
     if (seed >= 0) r->cfg.plant.noise.seed = (uint64_t)seed;
     if (lindy_observe_config_check(&r->cfg, r->err, sizeof r->err)) goto bad_config;
     if (r->calibration) {

@@ -77,6 +77,7 @@
 #include "can.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_app.h"
 #include "ctl/ctl_config.h"
@@ -106,6 +107,8 @@ typedef struct {
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
     int realtime, quiet, plots, restart_ctl, video;
     long long seed;            /* -1: the scenario's */
+    const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, in order */
+    int nsets;
 } run_options_t;
 
 typedef struct {
@@ -121,6 +124,7 @@ typedef struct {
     lindy_preflight_t preflight;
     double plan_s;             /* the longest the controller's run plan can take from READY */
     char dir[1024];            /* the run's output directory */
+    char scen_path[1100];      /* the scenario both processes read: SCENARIO, or DIR/scenario.ini with --set */
 } runner_t;
 
 /* The signal's number: the supervisor names it. */
@@ -131,12 +135,14 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE] [--video]\n"
+               "                 [--calibration FILE] [--video] [--set SECTION.KEY=VALUE]...\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
                "                  | loopback (a group of this run's own) | loopback:GROUP:PORT\n"
                "  --lcm-url URL   udpm://GROUP:PORT[?OPTIONS] (default: a group of this run's own)\n"
+               "  --set SECTION.KEY=VALUE  a key of SCENARIO changed (or added) before it is read; repeatable;\n"
+               "                  both processes then read DIR/scenario.ini\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
@@ -208,7 +214,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
-        { "video", no_argument, 0, 'v' },
+        { "video", no_argument, 0, 'v' }, { "set", required_argument, 0, 'S' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -236,6 +242,10 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
         case 'v': o->video = 1; break;
+        case 'S':
+            if (o->nsets == LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-run: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
+            o->sets[o->nsets++] = optarg;
+            break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -319,7 +329,7 @@ static int spawn_ctl(runner_t *r, const char *log_path)
     snprintf(ctl_bin, sizeof ctl_bin, "%s/lindy-ctl", r->bin_dir);
     snprintf(calib, sizeof calib, "%s/camera.ini", r->dir);
     const int split = r->o.realtime && r->ncpu >= 2;
-    char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
+    char *cargv[16] = { ctl_bin, r->scen_path, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
                         r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", r->dir, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
@@ -346,7 +356,7 @@ static int start_processes(runner_t *r, const char *dir)
      * loop as the controller: both at SCHED_FIFO, each on a CPU of its own where there are two
      * (the controller on CPU_CTL, the plant on CPU_PLANT); this runner only records. */
     const int split = r->o.realtime && r->ncpu >= 2;
-    char *pargv[24] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
+    char *pargv[24] = { plant_bin, "--config", r->scen_path, "--source", "can", "--camera", "on", "--can-bus",
                         r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
                         "--quiet", NULL };
     int np = 18;
@@ -398,11 +408,11 @@ static int write_believed_camera(const runner_t *r, const char *dir)
 
 static int setup(runner_t *r, char *dir, size_t dirsz)
 {
-    char err[1024];
+    char err[1024], sname[1100];
     static char buf[LINDY_CFG_FILE_MAX + 2];
     lindy_plant_config_defaults(&r->cfg);
-    if (lindy_cfg_read_file(r->o.scenario, buf, err, sizeof err) ||
-        lindy_plant_config_load_string(&r->cfg, buf, r->o.scenario, err, sizeof err)) {
+    if (lindy_cfg_read_with_sets(r->o.scenario, r->o.sets, r->o.nsets, buf, sname, sizeof sname, err, sizeof err) ||
+        lindy_plant_config_load_string(&r->cfg, buf, sname, err, sizeof err)) {
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
@@ -410,7 +420,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     /* The same text, read once, for the controller's sections: refused here, before anything starts. */
     static lindy_ctl_config_t ctl;
     lindy_ctl_config_defaults(&ctl);
-    if (lindy_ctl_config_load_string(&ctl, buf, r->o.scenario, err, sizeof err) || lindy_ctl_config_check(&ctl, err, sizeof err)) {
+    if (lindy_ctl_config_load_string(&ctl, buf, sname, err, sizeof err) || lindy_ctl_config_check(&ctl, err, sizeof err)) {
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
@@ -427,7 +437,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     const double run_min_s = lindy_ctl_plan_min_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s);
     for (int i = 0; i < r->cfg.nfaults; i++)
         if (lindy_fault_check_run(&r->cfg.faults[i], run_min_s, err, sizeof err)) {
-            fprintf(stderr, "lindy-run: %s:%d: %s\n", r->o.scenario, r->cfg.faults[i].line, err);
+            fprintf(stderr, "lindy-run: %s:%d: %s\n", sname, r->cfg.faults[i].line, err);
             return 1;
         }
     r->has_faults = r->cfg.nfaults > 0; /* the parsed sections: a commented-out one is none */
@@ -443,6 +453,14 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
         if (*p == '/') { *p = 0; mkdir(tmp, 0777); *p = '/'; }
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
     if (write_believed_camera(r, dir)) return 1;
+    /* with --set the processes read the changed text, kept beside the run */
+    snprintf(r->scen_path, sizeof r->scen_path, "%s", r->o.scenario);
+    if (r->o.nsets > 0) {
+        snprintf(r->scen_path, sizeof r->scen_path, "%s/scenario.ini", dir);
+        FILE *f = fopen(r->scen_path, "w");
+        const int bad = !f || fputs(buf, f) < 0;
+        if ((f && fclose(f)) || bad) { fprintf(stderr, "lindy-run: cannot write %s\n", r->scen_path); return 1; }
+    }
     /* One multicast group and port per run: parallel runs stay apart. The ports stay below
      * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be
      * given, which would make the bind of this run fail. */

@@ -45,6 +45,18 @@ static int sets_key(const char *p, const char *end, const char *key, size_t n)
     return s < end && *s == '=';
 }
 
+int lindy_cfg_read_with_sets(const char *path, const char *const *sets, int nsets, char *buf, char *name, size_t namesz, char *err,
+                             size_t errsz)
+{
+    if (!buf || nsets < 0 || (nsets > 0 && !sets)) return lindy_cfg_fail(err, errsz, "no buffer");
+    buf[0] = 0;
+    if (path && lindy_cfg_read_file(path, buf, err, errsz)) return -1;
+    for (int i = 0; i < nsets; i++)
+        if (lindy_cfg_text_set(buf, LINDY_CFG_FILE_MAX + 1, sets[i], err, errsz)) return -1;
+    if (name && namesz) snprintf(name, namesz, "%s%s", path ? path : "--set", path && nsets ? " (with --set)" : "");
+    return 0;
+}
+
 int lindy_cfg_text_set(char *buf, size_t cap, const char *assignment, char *err, size_t errsz)
 {
     if (!buf || !assignment) return lindy_cfg_fail(err, errsz, "--set: no text");

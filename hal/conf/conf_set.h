@@ -30,4 +30,14 @@
  */
 int lindy_cfg_text_set(char *buf, size_t cap, const char *assignment, char *err, size_t errsz);
 
+/**
+ * A scenario as a tool reads it: the file at path (lindy_cfg_read_file(); NULL
+ * for an empty text) into buf, LINDY_CFG_FILE_MAX + 2 bytes, with the nsets
+ * assignments applied in order, the later winning. name gets what messages
+ * call the text: the path, with " (with --set)" when a set was applied (the
+ * line numbers are then those of the changed text). 0, or -1 with err.
+ */
+int lindy_cfg_read_with_sets(const char *path, const char *const *sets, int nsets, char *buf, char *name, size_t namesz, char *err,
+                             size_t errsz);
+
 #endif /* LINDY_HAL_CONF_SET_H */

@@ -12,6 +12,9 @@
 # circle on both succeeds, its summary's first line names them, and lindy-ctl's record
 # says it ran on that bus; a bad URL and bad loopback specs are refused with exit 1 and
 # the reason, before any output is written.
+# --set SECTION.KEY=VALUE: lindy-run's processes read the changed text (the plant's dt and the
+# controller's name show it); lindy-run, lindy-ctl, lindy-plant, lindy-observe and
+# lindy-calibrate refuse a bad one with exit 1 and the reason.
 set -u
 BIN=build/bin
 OUT=$(mktemp -d /tmp/lindy-cli-test.XXXXXX)
@@ -102,6 +105,38 @@ refused "a long URL" "--lcm-url: longer than" --lcm-url "udpm://239.255.1.3:7667
 refused "a loopback port 0" "--bus 'loopback:239.255.1.2:0': .*port must be 1..65535" --bus loopback:239.255.1.2:0
 refused "a loopback unicast group" "not an IPv4 multicast group" --bus loopback:10.1.2.3:23456
 refused "an unknown bus" "--bus 'loopbackx': expected auto" --bus loopbackx
+
+#---------------------------------------------------------------- --set SECTION.KEY=VALUE
+# lindy-run hands the changed text to both processes: the plant steps at the dt it was given and
+# the controller runs under the name it was given (ctl.log), and DIR/scenario.ini holds both keys
+"$RUN" "$OUT/short.ini" --lockstep --bus "$BUS" --out "$OUT/set" --quiet --no-plots --set plant.dt_s=0.0005 \
+    --set scenario.name=set-by-cli >"$OUT/set.out" 2>&1; rc=$?
+if [ $rc -eq 0 ] && grep -q 'dt 0.0005 s' "$OUT/set/plant.log" && grep -q '^lindy-ctl: set-by-cli;' "$OUT/set/ctl.log" &&
+    grep -q '^dt_s = 0.0005$' "$OUT/set/scenario.ini" && grep -q '^name = set-by-cli$' "$OUT/set/scenario.ini" &&
+    ! grep -q 'set-by-cli' "$OUT/short.ini"; then
+    ok "lindy-run --set: the plant and lindy-ctl read DIR/scenario.ini with both keys changed"
+else ko "lindy-run --set: exit $rc; plant: $(grep -o 'dt [0-9.]* s' "$OUT/set/plant.log" 2>/dev/null), ctl: $(head -1 "$OUT/set/ctl.log" 2>/dev/null)"; fi
+# every tool that reads a scenario refuses a bad --set with exit 1 and the reason
+setrefused() {
+    local what=$1 pat=$2; shift 2
+    local msg rc
+    msg=$("$@" 2>&1 >/dev/null); rc=$?
+    if [ $rc -eq 1 ] && grep -q -- "$pat" <<<"$msg"; then ok "$what: exit 1, $(head -1 <<<"$msg" | cut -c1-140)"
+    else ko "$what: rc $rc, message: $(head -3 <<<"$msg")"; fi
+}
+setrefused "lindy-run --set out of range" "(with --set):.*\[noise\] image_px = '-1'" \
+    "$RUN" "$OUT/short.ini" --lockstep --set noise.image_px=-1 --out "$OUT/x-run"
+setrefused "lindy-ctl --set out of range" "(with --set):.*\[controller\] zeta = '-1'" \
+    "$BIN/lindy-ctl" "$OUT/short.ini" --lockstep --set controller.zeta=-1
+for tool in lindy-run lindy-ctl; do
+    setrefused "$tool --set without a key" "expected SECTION.KEY=VALUE" "$BIN/$tool" "$OUT/short.ini" --lockstep --set noise=1
+done
+setrefused "lindy-plant --set unknown key" "(with --set):.*\[noise\] bogus: unknown key" "$BIN/lindy-plant" --config "$OUT/short.ini" \
+    --set noise.bogus=1
+setrefused "lindy-observe --set out of range" "\[observer\] window" "$BIN/lindy-observe" scenarios/observe-halfcircle.ini \
+    --out "$OUT/obs" --set observer.window=0
+setrefused "lindy-calibrate --set out of range" "\[calibration\] poses = 2" "$BIN/lindy-calibrate" scenarios/calibrate-short.ini \
+    --out "$OUT/cal" --set calibration.poses=2
 
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -9,6 +9,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "conf/conf_set.h"
 #include "ctl_clock.h"
 #include "ctl_config.h"
 #include "ctl_drives.h"
@@ -55,6 +56,8 @@ typedef struct {
     const char *scenario, *bus, *lcm_url, *out, *calibration;
     const char *pil;                  /* --pil TARGET, NULL without */
     int realtime, quiet, cpu;
+    const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, applied to the scenario's text in order */
+    int nsets;
 } options_t;
 
 typedef struct {

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "conf/conf_ini.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 
 void lindy_observe_config_defaults(lindy_observe_config_t *c)
@@ -34,31 +35,16 @@ static int on_key(void *user, const char *sec, const char *key, const char *v, i
     return set_observer_key(user, sec, key, v, err, errsz) < 0 ? -1 : 0;
 }
 
-int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char *err, size_t errsz)
+int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, const char *const *sets, int nsets, char *err,
+                              size_t errsz)
 {
     static char buf[LINDY_CFG_FILE_MAX + 2];
     static const lindy_ini_handler_t h = { NULL, on_key };
-    if (lindy_cfg_read_file(path, buf, err, errsz)) return -1;
+    char name[1100];
+    if (lindy_cfg_read_with_sets(path, sets, nsets, buf, name, sizeof name, err, errsz)) return -1;
     /* the plant's loader judges the text's syntax and sections first; this pass takes the observer's keys */
-    if (lindy_plant_config_load_string(&c->plant, buf, path, err, errsz)) return -1;
-    return lindy_ini_parse(buf, path, &h, c, err, errsz);
-}
-
-int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, char *err, size_t errsz)
-{
-    char sec[64], key[64];
-    const char *dot = strchr(assignment, '.'), *eq = strchr(assignment, '=');
-    if (!dot || !eq || dot > eq || dot - assignment >= (long)sizeof sec || eq - dot - 1 >= (long)sizeof key ||
-        dot == assignment || eq == dot + 1)
-        return lindy_cfg_fail(err, errsz, "--set '%s': expected section.key=value", assignment);
-    memcpy(sec, assignment, (size_t)(dot - assignment));
-    sec[dot - assignment] = 0;
-    memcpy(key, dot + 1, (size_t)(eq - dot - 1));
-    key[eq - dot - 1] = 0;
-    const char *v = eq + 1;
-    const int rc = set_observer_key(c, sec, key, v, err, errsz);
-    if (rc <= 0) return rc;
-    return lindy_plant_config_set(&c->plant, sec, key, v, err, errsz) < 0 ? -1 : 0;
+    if (lindy_plant_config_load_string(&c->plant, buf, name, err, errsz)) return -1;
+    return lindy_ini_parse(buf, name, &h, c, err, errsz);
 }
 
 int lindy_observe_config_check(const lindy_observe_config_t *c, char *err, size_t errsz)

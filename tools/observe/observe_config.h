@@ -22,11 +22,10 @@ typedef struct {
 /** Defaults (the plant's, the observer's, camera on, source playback). */
 void lindy_observe_config_defaults(lindy_observe_config_t *c);
 
-/** Reads the scenario file. Returns 0, or -1 with "file:line: ..." in err. */
-int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, char *err, size_t errsz);
-
-/** Applies one "section.key=value" override (the --set option). 0 or -1 with err. */
-int lindy_observe_config_set(lindy_observe_config_t *c, const char *assignment, char *err, size_t errsz);
+/** Reads the scenario file with the nsets --set assignments applied to its text (hal/conf/conf_set.h).
+ *  Returns 0, or -1 with "file:line: ..." in err. */
+int lindy_observe_config_load(lindy_observe_config_t *c, const char *path, const char *const *sets, int nsets, char *err,
+                              size_t errsz);
 
 /** Cross-checks the whole configuration against the robot and camera. 0 or -1 with err. */
 int lindy_observe_config_check(const lindy_observe_config_t *c, char *err, size_t errsz);
