@@ -78,6 +78,7 @@ static int lindy_lcm_check_sizes(void)
     lindy_roi_request_t req;
     lindy_ctl_telemetry_t tel;
     lindy_rig_io_t rig;
+    lindy_canbus_frame_t can;
     static lindy_roi_frame_t frame; /* 16 KB: kept off the caller's stack */
     memset(&gt, 0, sizeof gt);
     memset(&tick, 0, sizeof tick);
@@ -85,11 +86,13 @@ static int lindy_lcm_check_sizes(void)
     memset(&req, 0, sizeof req);
     memset(&tel, 0, sizeof tel);
     memset(&rig, 0, sizeof rig);
+    memset(&can, 0, sizeof can);
     return lindy_rig_io_t_encoded_size(&rig) == LINDY_LCM_SIZE_RIG_IO && lindy_ctl_telemetry_t_encoded_size(&tel) == LINDY_LCM_SIZE_CTL_TELEMETRY && lindy_ground_truth_t_encoded_size(&gt) == LINDY_LCM_SIZE_GROUND_TRUTH &&
            lindy_sim_tick_t_encoded_size(&tick) == LINDY_LCM_SIZE_SIM_TICK &&
            lindy_sim_ack_t_encoded_size(&ack) == LINDY_LCM_SIZE_SIM_ACK &&
            lindy_roi_request_t_encoded_size(&req) == LINDY_LCM_SIZE_ROI_REQUEST &&
-           lindy_roi_frame_t_encoded_size(&frame) == LINDY_LCM_SIZE_ROI_FRAME;
+           lindy_roi_frame_t_encoded_size(&frame) == LINDY_LCM_SIZE_ROI_FRAME &&
+           lindy_canbus_frame_t_encoded_size(&can) == LINDY_LCM_SIZE_CAN_FRAME;
 }
 
 int lindy_lcm_open(lindy_lcm_link_t *link, const char *url, char *err, size_t err_len)

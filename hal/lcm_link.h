@@ -28,6 +28,7 @@
 
 #include <lcm/lcm.h>
 
+#include "lindy_canbus_frame_t.h"
 #include "lindy_ground_truth_t.h"
 #include "lindy_ctl_telemetry_t.h"
 #include "lindy_roi_frame_t.h"
@@ -54,6 +55,8 @@
 #define LINDY_LCM_CH_ROI_FRAME    "LINDY_ROI_FRAME"
 #define LINDY_LCM_CH_CTL_TELEMETRY "LINDY_CTL_TELEMETRY"
 #define LINDY_LCM_CH_RIG_IO       "LINDY_RIG_IO"
+/** The run log's record of the CAN bus (lindy-run, tools/run/run_canlog.h); no process subscribes to it. */
+#define LINDY_LCM_CH_CAN_FRAME    "LINDY_CAN_FRAME"
 
 /** Encoded sizes on the wire, 8-byte fingerprint included (bytes). The types
  *  have fixed-size arrays only, so these hold for every message;
@@ -66,6 +69,7 @@
 #define LINDY_LCM_SIZE_ROI_FRAME    16440
 #define LINDY_LCM_SIZE_CTL_TELEMETRY 385
 #define LINDY_LCM_SIZE_RIG_IO       69
+#define LINDY_LCM_SIZE_CAN_FRAME    47
 /** Encode buffer of a link: the largest type above. */
 #define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME
 

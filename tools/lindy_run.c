@@ -29,7 +29,11 @@
  *                      (DIR/ctl.json)
  *   DIR/run.lcmlog     every recorded message in LCM log format (lcm-logplayer,
  *                      lcm-spy), ordered by (time, channel) so that it is
- *                      reproducible
+ *                      reproducible, with every frame of the CAN bus
+ *                      (LINDY_CAN_FRAME, tools/run/run_canlog.h); event times
+ *                      are the run's start on the wall clock plus sim us
+ *   DIR/can.log        the CAN bus in candump -L notation (canplayer, python-can)
+ *   DIR/run.mcap       the log for Foxglove (tools/run/run_mcap.h; not with --no-plots)
  *   DIR/run.csv        the joined record, and the PNG plots of tools/plot_run.py
  * --pil cortex-m7 (lockstep): lindy-ctl steps the cycle on the emulated
  * Cortex-M7 (tools/pil/pil_host.h); metrics.json gets its "pil" block.
@@ -89,6 +93,7 @@
 #include "robot/robot_params.h"
 #include "run/run_ctl_json.h"
 #include "run/run_json.h"
+#include "run/run_mcap.h"
 #include "run/run_metrics.h"
 #include "run/run_preflight.h"
 #include "run/run_record.h"
@@ -121,6 +126,9 @@ typedef struct {
     lindy_preflight_t preflight;
     double plan_s;             /* the longest the controller's run plan can take from READY */
     char dir[1024];            /* the run's output directory */
+    lindy_run_canlog_t can;    /* the CAN bus's record (run_canlog.h) */
+    int have_can;
+    long long epoch_us;        /* the wall clock when the recording started: the log's time base */
 } runner_t;
 
 /* The signal's number: the supervisor names it. */
@@ -498,6 +506,16 @@ static int open_recording(runner_t *r)
         fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
         return -1;
     }
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    r->epoch_us = (long long)now.tv_sec * 1000000 + now.tv_nsec / 1000;
+    err[0] = 0;
+    /* a bus carries at most some 42 frames a 2 ms period at 1 Mbit/s; the boot's SDOs come on top */
+    if (lindy_run_canlog_open(&r->can, r->can_bus, (long)(gt_max + 1) * 64 + 65536, r->o.realtime, err, sizeof err) ||
+        lindy_run_canlog_start(&r->can))
+        fprintf(stderr, "lindy-run: %s; the run goes on without the CAN record\n", err[0] ? err : "the CAN tap's thread did not start");
+    else
+        r->have_can = 1;
     return 0;
 }
 
@@ -647,7 +665,23 @@ static int finish(runner_t *r, const char *dir)
     m.offset = off;
     m.q_match_rad = qm;
     snprintf(path, sizeof path, "%s/run.lcmlog", dir);
-    if (lindy_run_rec_write_log(&r->rec, path, &rp.hash)) return 2;
+    if (lindy_run_rec_write_log(&r->rec, r->have_can ? &r->can : NULL, r->epoch_us, path, &rp.hash)) return 2;
+    static char can_json[1024], can_log[1200], mcap_why[1400];
+    if (r->have_can) {
+        snprintf(path, sizeof path, "%s/plant.log", dir);
+        lindy_run_canlog_compare(&r->can, path);
+        lindy_run_canlog_json(&r->can, can_json, sizeof can_json);
+        snprintf(can_log, sizeof can_log, "%s/can.log", dir);
+        if (lindy_run_canlog_write(&r->can, can_log, r->epoch_us)) return 2;
+        rp.can_json = can_json;
+        rp.can_log = can_log;
+        rp.can_frames = r->can.n;
+        rp.can_lost = r->can.lost;
+    }
+    const lindy_run_mcap_t mc = lindy_run_mcap(r->bin_dir, dir, r->o.plots, r->o.quiet, mcap_why, sizeof mcap_why);
+    rp.mcap = lindy_run_mcap_name(mc);
+    rp.mcap_why = mcap_why;
+    rp.epoch_us = r->epoch_us;
     snprintf(path, sizeof path, "%s/run.csv", dir);
     FILE *csv = fopen(path, "w");
     if (!csv || lindy_run_write_csv(csv, j, r->rec.ntel) || fclose(csv)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return 2; }
@@ -674,6 +708,11 @@ static int finish(runner_t *r, const char *dir)
     rejected(r, &rp);
     verdict(r, &rp, r->rec.ntel);
     verdict_restarts(r, &rp);
+    if (mc == LINDY_RUN_MCAP_FAILED && rp.exit_code == 0) {
+        rp.exit_code = 2;
+        rp.outcome = "failed";
+        snprintf(rp.reason, sizeof rp.reason, "%.500s", mcap_why);
+    }
     if (lindy_run_write_metrics(&rp)) return 2;
     if (r->o.plots && r->rec.ntel > 0 && plots(r, dir) && rp.exit_code == 0) {
         rp.exit_code = 2;
@@ -721,10 +760,12 @@ int main(int argc, char **argv)
         return 2;
     }
     lindy_run_supervise(&r.sv);
+    lindy_run_canlog_stop(&r.can);
     if (!r.o.quiet) progress(&r, 0), fputc('\n', stderr);
     lindy_lcm_close(&r.link);
     rc = finish(&r, dir);
     lindy_run_rec_free(&r.rec);
+    lindy_run_canlog_free(&r.can);
     /* an interrupted run is not kept waiting for its video */
     if (r.o.video && !g_stop && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
     return rc;

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../run/run_canlog.h"
 #include "../run/run_grow.h"
 #include "../run/run_record.h"
 
@@ -72,6 +73,13 @@ static int take(lindy_replay_log_t *l, caps_t *c, const lcm_eventlog_event_t *e,
             l->npool += np;
             l->frm[l->nfrm++] = k;
         }
+    } else if (!strcmp(ch, LINDY_LCM_CH_CAN_FRAME)) {
+        /* the bus's record: nothing of the replay uses it, but it is checked like the rest */
+        if (e->datalen != LINDY_LCM_SIZE_CAN_FRAME) return fail(why, whysz, "%s of %d bytes, not %d", ch, e->datalen, LINDY_LCM_SIZE_CAN_FRAME);
+        lindy_canbus_frame_t m;
+        n = lindy_canbus_frame_t_decode(e->data, 0, e->datalen, &m);
+        rej = n == e->datalen ? lindy_run_check_can_frame(&m, l->ncan, T_MAX_US) : LINDY_LCM_REJ_DECODE;
+        if (rej == LINDY_LCM_REJ_NONE) l->ncan++;
     } else {
         return fail(why, whysz, "unknown channel '%.60s'", ch);
     }

@@ -5,7 +5,7 @@
  * the reader's resync, no event cut short by the end of the file), event
  * numbers counting from 0, times in order, a known channel, the payload of
  * that type's fixed size whose fingerprint decodes, and then the recorder's
- * own checks of each message (run_record.h, run_roi.h). */
+ * own checks of each message (run_record.h, run_roi.h, run_canlog.h). */
 #ifndef LINDY_TOOLS_REPLAY_LOG_H
 #define LINDY_TOOLS_REPLAY_LOG_H
 
@@ -26,6 +26,7 @@ typedef struct {
     long nfrm;
     uint8_t *pool;                      /**< the frames' w x h pixels */
     long npool;
+    long ncan;                          /**< CAN frames (LINDY_CAN_FRAME): checked, counted, not kept */
     long events;
 } lindy_replay_log_t;
 

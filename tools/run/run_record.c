@@ -329,12 +329,14 @@ static uint64_t fnv1a(uint64_t h, const uint8_t *p, size_t n)
     return h;
 }
 
-/* The next message of the merge: the earliest, at one instant in the order of the streams. */
-enum { S_GT, S_TEL, S_REQ, S_FRM, S_COUNT };
+/* The next message of the merge: the earliest, at one instant in the order of the streams (the
+ * bus first: the SYNC starts the period). */
+enum { S_CAN, S_GT, S_TEL, S_REQ, S_FRM, S_COUNT };
 
-static int64_t stream_time(const lindy_run_rec_t *r, int s, const long *at)
+static int64_t stream_time(const lindy_run_rec_t *r, const lindy_run_canlog_t *can, int s, const long *at)
 {
     switch (s) {
+    case S_CAN: return can && at[s] < can->n ? can->f[at[s]].t_us : INT64_MAX;
     case S_GT: return at[s] < r->ngt ? r->gt[at[s]].timestamp_us : INT64_MAX;
     case S_TEL: return at[s] < r->ntel ? r->tel[at[s]].timestamp_us : INT64_MAX;
     case S_REQ: return at[s] < r->roi.nreq ? r->roi.req[at[s]].timestamp_us : INT64_MAX;
@@ -342,27 +344,33 @@ static int64_t stream_time(const lindy_run_rec_t *r, int s, const long *at)
     }
 }
 
-int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash)
+int lindy_run_rec_write_log(const lindy_run_rec_t *r, const lindy_run_canlog_t *can, int64_t epoch_us, const char *path,
+                            uint64_t *tel_hash)
 {
     lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
     if (!log) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", path, strerror(errno)); return -1; }
     static uint8_t buf[LINDY_LCM_SIZE_ROI_FRAME];
     static lindy_roi_frame_t frame;
+    lindy_canbus_frame_t cf;
     long at[S_COUNT] = { 0 }, ev = 0;
     *tel_hash = 1469598103934665603ULL;
     for (;;) {
         int s = -1;
         int64_t t = INT64_MAX;
         for (int k = 0; k < S_COUNT; k++) {
-            const int64_t tk = stream_time(r, k, at);
+            const int64_t tk = stream_time(r, can, k, at);
             if (tk < t) t = tk, s = k;
         }
         if (s < 0) break;
         lcm_eventlog_event_t e;
         memset(&e, 0, sizeof e);
         int n;
-        e.timestamp = t;
-        if (s == S_GT) {
+        e.timestamp = epoch_us + t;
+        if (s == S_CAN) {
+            lindy_run_canlog_msg(can, at[s], &cf);
+            n = lindy_canbus_frame_t_encode(buf, 0, (int)sizeof buf, &cf);
+            e.channel = (char *)LINDY_LCM_CH_CAN_FRAME;
+        } else if (s == S_GT) {
             n = lindy_ground_truth_t_encode(buf, 0, (int)sizeof buf, &r->gt[at[s]]);
             e.channel = (char *)LINDY_LCM_CH_GROUND_TRUTH;
         } else if (s == S_TEL) {

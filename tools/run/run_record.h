@@ -24,6 +24,7 @@
 #include <stdint.h>
 
 #include "lcm_link.h"
+#include "run_canlog.h"
 #include "run_json.h"
 #include "run_roi.h"
 
@@ -80,10 +81,14 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
 
 /**
  * DIR/run.lcmlog: every recorded message in LCM log format, in (time, channel) order: at one
- * instant the ground truth of a period, that cycle's telemetry, its ROI request, then frames
- * (a frame's time is its publication's). *tel_hash: FNV-1a 64 of the encoded
- * telemetry in seq order with the measured compute and wake-up times zeroed. 0 or -1.
+ * instant the CAN frames of the bus (can, run_canlog.h, in the order heard; NULL: none), the
+ * ground truth of a period, that cycle's telemetry, its ROI request, then frames (a frame's time
+ * is its publication's). An event's time is epoch_us plus the message's time on the run's time
+ * line (sim us), so that the log's times are wall-clock times as lcm-logger writes them (the
+ * messages keep their sim us). *tel_hash: FNV-1a 64 of the encoded telemetry in seq order with
+ * the measured compute and wake-up times zeroed. 0 or -1.
  */
-int lindy_run_rec_write_log(const lindy_run_rec_t *r, const char *path, uint64_t *tel_hash);
+int lindy_run_rec_write_log(const lindy_run_rec_t *r, const lindy_run_canlog_t *can, int64_t epoch_us, const char *path,
+                            uint64_t *tel_hash);
 
 #endif

@@ -122,6 +122,12 @@ int lindy_run_write_metrics(const lindy_run_report_t *rp)
         fprintf(f, "%s{\"signal\": %d, \"wall_s\": %.3f, \"last_cycle\": %lld}", i ? ", " : "", rp->restart_at[i].signal,
                 rp->restart_at[i].wall_s, rp->restart_at[i].last_cycle);
     fputs("],\n", f);
+    fprintf(f, "  \"log\": {\"epoch_us\": %lld, \"can\": %s, \"can_log\": %s, \"mcap\": ", rp->epoch_us,
+            rp->can_json ? rp->can_json : "null", rp->can_log ? "\"can.log\"" : "null");
+    lindy_json_string(f, rp->mcap ? rp->mcap : "skipped");
+    fputs(", \"mcap_note\": ", f);
+    lindy_json_string(f, rp->mcap_why ? rp->mcap_why : "");
+    fputs("},\n", f);
     char pre[512], wrap[520];
     lindy_preflight_json(rp->preflight, pre, sizeof pre);
     snprintf(wrap, sizeof wrap, "{%s}", pre);
@@ -221,7 +227,15 @@ void lindy_run_print_summary(const lindy_run_report_t *rp)
     summary_record(rp);
     if (!strcmp(rp->final_state, "SAFE") || !strcmp(rp->final_state, "FAULT"))
         printf("  stopped (%s): %s\n", rp->final_state, lindy_run_first_fault(rp->dir));
+    if (rp->can_json)
+        printf("  CAN bus: %ld frames recorded (run.lcmlog LINDY_CAN_FRAME%s), %ld lost (metrics.json \"log\")\n",
+               rp->can_frames, rp->can_log ? ", can.log" : "", rp->can_lost);
+    else
+        printf("  CAN bus: not recorded (the tap could not be opened)\n");
+    printf("  %s\n", rp->mcap_why ? rp->mcap_why : "run.mcap not written");
     printf("  outputs: %s/metrics.json, %s/run.lcmlog, %s/run.csv", rp->dir, rp->dir, rp->dir);
+    if (rp->can_log) printf(", %s", rp->can_log);
+    if (rp->mcap && !strcmp(rp->mcap, "written")) printf(", %s/run.mcap", rp->dir);
     if (rp->plots) printf(", %s/path3d.png, errors.png, torques.png, jitter.png, roi_pred.png", rp->dir);
     printf("\n  verdict: %s (exit %d): %s\n", rp->outcome, rp->exit_code, rp->reason);
 }

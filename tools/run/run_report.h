@@ -35,6 +35,12 @@ typedef struct {
     const lindy_run_restart_t *restart_at;
     lindy_json_counts_t rejected;  /**< every process's refusals, summed */
     lindy_json_counts_t rejected_by[3]; /**< lindy-run's, lindy-ctl's, lindy-plant's */
+    /* the whole-system log (run_canlog.h, run_mcap.h) */
+    long long epoch_us;            /**< the wall clock (us since the epoch) that the log's event times add to the sim us */
+    const char *can_json;          /**< the "can" object (lindy_run_canlog_json()), NULL: no tap */
+    long can_frames, can_lost;
+    const char *can_log;           /**< DIR/can.log, NULL when not written */
+    const char *mcap, *mcap_why;   /**< lindy_run_mcap_name(), and its line */
     /* the verdict */
     int exit_code;
     const char *outcome;           /**< completed, failed, stalled, interrupted */
