@@ -26,7 +26,7 @@ DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config pyth
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
             qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv \
-            clang-15 libfuzzer-15-dev ffmpeg
+            clang-15 libfuzzer-15-dev ffmpeg liblcm-java libjchart2d-java default-jdk-headless
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -156,6 +156,23 @@ $(LCM_GEN_DIR)/lindy_%.c $(LCM_GEN_DIR)/lindy_%.h: hal/lcmtypes/%.lcm | deps
 
 .SECONDARY: $(LCM_GEN_C) $(LCM_GEN_H)
 
+# The Python types (lcm-gen -p) of tools/lcmlog_to_mcap.py (lindy-run's run.mcap) and the tests that
+# read run.lcmlog; the stamp names every type, so a new or removed .lcm regenerates the package.
+LCM_GEN_PY := $(B)/gen/python/lindy/__init__.py
+$(LCM_GEN_PY): $(LCM_TYPES) | deps
+	@rm -rf $(B)/gen/python; mkdir -p $(B)/gen/python
+	lcm-gen -p --ppath $(B)/gen/python $(LCM_TYPES)
+
+# The Java types (lcm-gen -j) in one jar for lcm-spy (README "Watching a run"), compiled against
+# Debian's lcm.jar (liblcm-java) with the JDK of DEB_PKGS.
+LCM_JAR     := /usr/share/java/lcm.jar
+LCM_TYPES_JAR := $(B)/lib/lindy_lcmtypes.jar
+$(LCM_TYPES_JAR): $(LCM_TYPES) | deps
+	@rm -rf $(B)/gen/java; mkdir -p $(B)/gen/java/src $(B)/gen/java/classes $(@D)
+	lcm-gen -j --jpath $(B)/gen/java/src $(LCM_TYPES)
+	javac -nowarn -encoding UTF-8 -cp $(LCM_JAR) -d $(B)/gen/java/classes $$(find $(B)/gen/java/src -name '*.java')
+	jar cf $@ -C $(B)/gen/java/classes .
+
 #---------------------------------------------------------------- libraries
 LIB_CORE := $(B)/lib/liblindy_core.a
 LIB_EIG  := $(B)/lib/liblindy_la_eigen.a
@@ -284,7 +301,7 @@ $(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB
 	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
 build: $(B)/test/tools/lcm-forge
 
-build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
+build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS) $(LCM_GEN_PY) $(LCM_TYPES_JAR)
 
 #---------------------------------------------------------------- checks and runs
 check-core: $(LIB_CORE) $(LIB_EIG)
@@ -299,6 +316,7 @@ test: build
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/replay_test.sh
 	@bash tests/tools/video_test.sh
+	@bash tests/tools/syslog_test.sh
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
