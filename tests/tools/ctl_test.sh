@@ -75,7 +75,7 @@ if "$PY" - "$OUT/noise/metrics.json" "$OUT/noise2/metrics.json" <<'PYEOF'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for m in (a, b):
-    for k in ("timing", "bus"):
+    for k in ("timing", "bus", "log"):  # log: the run's start on the wall clock and the CAN tap's counts
         m.pop(k, None)
     m["controller"].pop("clock", None)
     m["controller"].pop("bus", None)

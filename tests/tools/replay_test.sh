@@ -9,7 +9,8 @@
 #  - a run with simultaneous acquisition (four windows a cycle) replays bit
 #    for bit too;
 #  - a missing run dir, a dir without metrics.json, a vanished scenario, a
-#    truncated log, a log with a foreign fingerprint or with garbage inside,
+#    truncated log, a log with a foreign fingerprint (ground truth, CAN frame)
+#    or with garbage inside,
 #    a sound log without one cycle's telemetry or one frame a cycle took,
 #    and a --set outside [observer] are refused with exit 1 and a reason.
 set -u
@@ -84,10 +85,20 @@ cp -r "$OUT/run" "$OUT/cut"
 truncate -s -100 "$OUT/cut/run.lcmlog"
 refused truncated "$OUT/cut" "cut short"
 cp -r "$OUT/run" "$OUT/fp"
-# the first event's fingerprint (after the 28-byte event header and the channel name)
+# the first ground truth's fingerprint (after the 28-byte event header and the channel name)
 "$PY" -c "
-import sys; p = sys.argv[1]; d = bytearray(open(p, 'rb').read()); d[28 + len('LINDY_GROUND_TRUTH')] ^= 0xff; open(p, 'wb').write(d)" "$OUT/fp/run.lcmlog"
-refused fingerprint "$OUT/fp" "wrong fingerprint"
+import struct, sys
+p = sys.argv[1]; d = bytearray(open(p, 'rb').read()); at = 0
+while d[at + 28:at + 28 + 18] != b'LINDY_GROUND_TRUTH':
+    at += 28 + sum(struct.unpack('>II', d[at + 20:at + 28]))
+d[at + 28 + 18] ^= 0xff; open(p, 'wb').write(d)" "$OUT/fp/run.lcmlog"
+refused fingerprint "$OUT/fp" "LINDY_GROUND_TRUTH does not decode (wrong fingerprint"
+cp -r "$OUT/run" "$OUT/canfp"
+# the CAN bus's record is checked like the rest: the first CAN frame's fingerprint
+"$PY" -c "
+import sys; p = sys.argv[1]; d = bytearray(open(p, 'rb').read())
+assert d[28:28 + 15] == b'LINDY_CAN_FRAME'; d[28 + 15] ^= 0xff; open(p, 'wb').write(d)" "$OUT/canfp/run.lcmlog"
+refused can-fingerprint "$OUT/canfp" "LINDY_CAN_FRAME does not decode"
 cp -r "$OUT/run" "$OUT/junk"
 "$PY" -c "
 import sys; p = sys.argv[1]; d = bytearray(open(p, 'rb').read()); d[len(d) // 2:len(d) // 2] = b'junk'; open(p, 'wb').write(d)" "$OUT/junk/run.lcmlog"

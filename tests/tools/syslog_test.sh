@@ -13,6 +13,8 @@
 #  - run.mcap, read with the mcap reader, has each channel with its schema
 #    (the LCM types', foxglove.RawImage, foxglove.PoseInFrame) and as many
 #    messages as the log, its images the log's frames;
+#  - build/lib/lindy_lcmtypes.jar, lcm-spy's types, decodes every event of the
+#    log with Debian's lcm.jar (tests/tools/SyslogJar.java);
 # then: --no-plots says that run.mcap was not written; the converter alone
 # gives the same counts, refuses a log with a broken fingerprint (exit 2, no
 # output) and says when its types are missing (exit 3); lindy-replay still
@@ -50,6 +52,21 @@ while read -r line; do
     esac
 done <"$OUT/check.log"
 grep -q '^syslog-check: ' "$OUT/check.log" || { ko "syslog_check.py did not finish"; sed 's/^/    /' "$OUT/check.log" | tail -20; }
+
+# the jar of the LCM types that lcm-spy is given decodes every event of the log, as the Python types do
+JAR=build/lib/lindy_lcmtypes.jar
+pycounts=$("$PY" -c "
+import collections, sys, lcm
+c = collections.Counter(e.channel for e in lcm.EventLog(sys.argv[1], 'r'))
+print('\n'.join('%s %d' % kv for kv in sorted(c.items())))" "$OUT/run/run.lcmlog")
+if [ ! -s "$JAR" ] || [ ! -s /usr/share/java/lcm.jar ]; then
+    ko "the types' jar: $JAR or /usr/share/java/lcm.jar (liblcm-java) missing"
+elif jcounts=$(java -cp "/usr/share/java/lcm.jar:$JAR" tests/tools/SyslogJar.java "$OUT/run/run.lcmlog" 2>"$OUT/jar.log") &&
+    [ -n "$pycounts" ] && [ "$jcounts" = "$pycounts" ]; then
+    ok "the types' jar decodes every event (lcm-spy's types)"
+else
+    ko "the types' jar: Java counts '$jcounts' against Python's '$pycounts'"; sed 's/^/    /' "$OUT/jar.log"
+fi
 
 # --no-plots: no run.mcap, and the summary says so
 sed 's/^duration_s = .*/duration_s = 0.2/' scenarios/circle-2mps.ini >"$OUT/short.ini"

@@ -3,14 +3,16 @@
 Usage: compare_metrics.py A/metrics.json B/metrics.json
 
 In lockstep the files must be equal except the measured times (the "timing"
-block) and the bus names. Exits 0
+block), the bus names and the whole-system log's record ("log": the run's
+start on the wall clock, the CAN tap's counts, which include the frames a
+process sent after the other had stopped listening). Exits 0
 when they are, 1 with the differences otherwise.
 """
 import json
 import sys
 
-# Keys whose values depend on the machine's speed or on the transport's name.
-IGNORED = {"timing", "bus"}
+# Keys whose values depend on the machine's speed, the wall clock or on the transport's name.
+IGNORED = {"timing", "bus", "log"}
 
 
 def diff(a, b, path, out):
