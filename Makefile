@@ -390,11 +390,13 @@ CORE_HDRS := $(sort $(shell find core -name '*.h'))
 INSTALL_INC := $(DESTDIR)$(PREFIX)/include/lindy-$(LINDY_API)
 .PHONY: install
 INSTALL_SHARE := $(DESTDIR)$(PREFIX)/share/lindy
-install: $(LIB_CORE) $(TOOL_BINS)
+install: $(LIB_CORE) $(TOOL_BINS) $(LCM_GEN_PY) $(LCM_TYPES_JAR)
 	@set -e; v='$(LINDY_VERSION)'; \
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
 	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
-	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
+	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py tools/lcmlog_to_mcap.py hal/canopen/lindy_drive.eds \
+	    $(LCM_TYPES_JAR) $(INSTALL_SHARE)/; \
+	install -d $(INSTALL_SHARE)/python/lindy; install -m 644 $(B)/gen/python/lindy/*.py $(INSTALL_SHARE)/python/lindy/; \
 	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
 	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \
@@ -402,7 +404,7 @@ install: $(LIB_CORE) $(TOOL_BINS)
 	    -e "s|@PATCH@|$${v##*.}|" tools/install/lindy_core_version.h.in > $(INSTALL_INC)/lindy_core_version.h; \
 	sed -e "s|@PREFIX@|$(PREFIX)|" -e "s|@API@|$(LINDY_API)|" -e "s|@VERSION@|$$v|" \
 	    tools/install/lindy-core.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/lindy-core.pc; \
-	echo "install: lindy $$v in $(DESTDIR)$(PREFIX): $(words $(filter-out %.link,$(TOOL_BINS))) binaries, liblindy_core.a, $(words $(CORE_HDRS)) headers in include/lindy-$(LINDY_API), lindy-core.pc, share/lindy (plots, EDS, $(words $(LCM_TYPES)) LCM types)"
+	echo "install: lindy $$v in $(DESTDIR)$(PREFIX): $(words $(filter-out %.link,$(TOOL_BINS))) binaries, liblindy_core.a, $(words $(CORE_HDRS)) headers in include/lindy-$(LINDY_API), lindy-core.pc, share/lindy (plots, the MCAP converter, EDS, $(words $(LCM_TYPES)) LCM types, their Python package and jar)"
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(B)/port -name '*.d' 2>/dev/null)

@@ -58,7 +58,8 @@ for b in lindy-run lindy-plant lindy-ctl lindy-observe lindy-replay lindy-video 
     if [ -x "$OUT/prefix/bin/$b" ] && "$OUT/prefix/bin/$b" --version | grep -q "^$b $v "; then pass=$((pass + 1))
     else ko "bin/$b missing or without its version"; fi
 done
-for f in share/lindy/plot_run.py share/lindy/plot_observe.py share/lindy/lindy_drive.eds share/lindy/lcmtypes/roi_frame_t.lcm; do
+for f in share/lindy/plot_run.py share/lindy/plot_observe.py share/lindy/lindy_drive.eds share/lindy/lcmtypes/roi_frame_t.lcm \
+    share/lindy/lcmlog_to_mcap.py share/lindy/python/lindy/canbus_frame_t.py share/lindy/lindy_lcmtypes.jar; do
     if [ -s "$OUT/prefix/$f" ]; then pass=$((pass + 1)); else ko "missing $f"; fi
 done
 sed 's/^duration_s = .*/duration_s = 0.3/' scenarios/circle-2mps.ini >"$OUT/short.ini"

@@ -40,13 +40,18 @@ lindy_run_mcap_t lindy_run_mcap(const char *bin_dir, const char *dir, int enable
         snprintf(why, whysz, "run.mcap not written: --no-plots (convert later: tools/lcmlog_to_mcap.py %s/run.lcmlog)", dir);
         return LINDY_RUN_MCAP_SKIPPED;
     }
+    /* the build tree's venv and types (build/bin/..), else an installed lindy's types
+     * (PREFIX/share/lindy/python) with the python3 on PATH, which must have mcap and lcm */
     char py[1200], types[1200], script[1200];
     snprintf(py, sizeof py, "%s/../venv/bin/python", bin_dir);
     snprintf(types, sizeof types, "%s/../gen/python", bin_dir);
-    if (access(py, X_OK)) {
+    const int tree = access(types, R_OK) == 0;
+    if (!tree) snprintf(types, sizeof types, "%s/../share/lindy/python", bin_dir);
+    if (tree && access(py, X_OK)) {
         snprintf(why, whysz, "run.mcap not written: no Python venv at %s (make it with tools/vm/venv_setup.sh)", py);
         return LINDY_RUN_MCAP_SKIPPED;
     }
+    if (!tree) snprintf(py, sizeof py, "python3");
     if (access(types, R_OK)) {
         snprintf(why, whysz, "run.mcap not written: no Python LCM types at %s (make build makes them)", types);
         return LINDY_RUN_MCAP_SKIPPED;

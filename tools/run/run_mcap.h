@@ -2,10 +2,11 @@
  * tools/lcmlog_to_mcap.py, run with the build's Python venv (build/venv, made
  * by tools/vm/venv_setup.sh with the PyPI packages mcap and lcm of
  * tools/vm/requirements.txt) on the Python LCM types the build generates
- * (build/gen/python). The converter is skipped, and the line on stderr says
- * why, with --no-plots, or when the venv, its packages, the types or the
- * script are missing (an installed lindy without a venv); it never fails the
- * run silently: a converter that ran and failed is reported as failed. */
+ * (build/gen/python); an installed lindy (make install) uses its
+ * share/lindy/python types and the python3 on PATH. The converter is
+ * skipped, and the summary's line says why, with --no-plots, or when the
+ * venv, its packages, the types or the script are missing; a converter
+ * that ran and failed is reported as failed. */
 #ifndef LINDY_TOOLS_RUN_MCAP_H
 #define LINDY_TOOLS_RUN_MCAP_H
 
