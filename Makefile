@@ -238,6 +238,7 @@ $(foreach v,rel asan,$(foreach t,$(HALSIM_TESTS),$(eval $(call halsim_test_rules
 # links the modules it names in TOOLTEST_MODS_<test> besides hal/, sim/ and the core.
 TOOLTEST_SRCS := $(sort $(wildcard tests/tools/test_*.c))
 TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metrics.c
+TOOLTEST_MODS_test_canlog := tools/run/run_canlog.c tools/run/run_grow.c
 TOOLTEST_MODS_test_calib := tools/calibrate/calib_la.c tools/calibrate/calib_set.c tools/calibrate/calib_linear.c \
                             tools/calibrate/calib_refine.c tools/calibrate/calib_select.c tools/calibrate/calib_c2f.c
 TOOLTEST_MODS_test_video := tools/video/video_draw.c tools/video/video_font.c tools/video/video_scene.c
