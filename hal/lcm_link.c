@@ -216,6 +216,14 @@ int lindy_lcm_publish_ctl_telemetry(lindy_lcm_link_t *link, const char *channel,
     return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_CTL_TELEMETRY, n);
 }
 
+int lindy_lcm_publish_canbus_frame(lindy_lcm_link_t *link, const char *channel, const lindy_canbus_frame_t *msg)
+{
+    int rc = lindy_lcm_tx_check(link, msg);
+    if (rc != LINDY_LCM_OK) return rc;
+    int n = lindy_canbus_frame_t_encode(link->tx, 0, (int)sizeof link->tx, msg);
+    return lindy_lcm_send(link, channel != NULL ? channel : LINDY_LCM_CH_CAN_FRAME, n);
+}
+
 //---------------------------------------------------------------- receive counters
 
 void lindy_lcm_rx_reset(lindy_lcm_rx_stats_t *stats)

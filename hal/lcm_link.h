@@ -187,6 +187,7 @@ int lindy_lcm_publish_sim_ack(lindy_lcm_link_t *link, const char *channel, const
 int lindy_lcm_publish_roi_request(lindy_lcm_link_t *link, const char *channel, const lindy_roi_request_t *msg);
 int lindy_lcm_publish_roi_frame(lindy_lcm_link_t *link, const char *channel, const lindy_roi_frame_t *msg);
 int lindy_lcm_publish_ctl_telemetry(lindy_lcm_link_t *link, const char *channel, const lindy_ctl_telemetry_t *msg);
+int lindy_lcm_publish_canbus_frame(lindy_lcm_link_t *link, const char *channel, const lindy_canbus_frame_t *msg);
 
 //---------------------------------------------------------------- subscribe
 

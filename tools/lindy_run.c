@@ -3,8 +3,10 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE] [--video]
+ *             [--restart-ctl] [--calibration FILE] [--video] [--can-to-lcm]
  *
+ * --can-to-lcm publishes every CAN frame the recording hears on the run's LCM
+ * group too (LINDY_CAN_FRAME, tools/run/run_canlog.h), for lcm-spy.
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
  * calib_* keys make; DIR/camera.ini is then its copy.
@@ -109,7 +111,7 @@ typedef struct {
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
-    int realtime, quiet, plots, restart_ctl, video;
+    int realtime, quiet, plots, restart_ctl, video, can_to_lcm;
     long long seed;            /* -1: the scenario's */
 } run_options_t;
 
@@ -139,8 +141,9 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE] [--video]\n"
-               "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
+               "                 [--calibration FILE] [--video] [--can-to-lcm]\n"
+               "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog (with\n"
+               "every CAN frame), DIR/can.log (candump -L), DIR/run.mcap (Foxglove; not with --no-plots),\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
                "                  | loopback (a group of this run's own) | loopback:GROUP:PORT\n"
@@ -151,6 +154,7 @@ static void usage(FILE *f)
                "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
                "  --video         after the run, DIR/camera.mp4: the camera's whole view with each frame's ROI\n"
                "                  windows, contours and the controller's state (lindy-video; needs ffmpeg)\n"
+               "  --can-to-lcm    publish every CAN frame of the run on its LCM URL too (LINDY_CAN_FRAME, for lcm-spy)\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed),\n"
                "3 --video without ffmpeg (before the run) or the video could not be made.\n");
@@ -216,7 +220,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
-        { "video", no_argument, 0, 'v' },
+        { "video", no_argument, 0, 'v' }, { "can-to-lcm", no_argument, 0, 'C' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -244,6 +248,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
         case 'v': o->video = 1; break;
+        case 'C': o->can_to_lcm = 1; break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -512,7 +517,7 @@ static int open_recording(runner_t *r)
     err[0] = 0;
     /* a bus carries at most some 42 frames a 2 ms period at 1 Mbit/s; the boot's SDOs come on top */
     if (lindy_run_canlog_open(&r->can, r->can_bus, (long)(gt_max + 1) * 64 + 65536, r->o.realtime, err, sizeof err) ||
-        lindy_run_canlog_start(&r->can))
+        (r->o.can_to_lcm && lindy_run_canlog_publish(&r->can, r->lcm_url, err, sizeof err)) || lindy_run_canlog_start(&r->can))
         fprintf(stderr, "lindy-run: %s; the run goes on without the CAN record\n", err[0] ? err : "the CAN tap's thread did not start");
     else
         r->have_can = 1;

@@ -15,7 +15,8 @@
 #    messages as the log, its images the log's frames;
 #  - build/lib/lindy_lcmtypes.jar, lcm-spy's types, decodes every event of the
 #    log with Debian's lcm.jar (tests/tools/SyslogJar.java);
-# then: --no-plots says that run.mcap was not written; the converter alone
+# then: --no-plots says that run.mcap was not written, and --can-to-lcm puts
+# every frame on the LCM URL, where a subscriber gets each; the converter alone
 # gives the same counts, refuses a log with a broken fingerprint (exit 2, no
 # output) and says when its types are missing (exit 3); lindy-replay still
 # reads the log bit-exact.
@@ -68,15 +69,44 @@ else
     ko "the types' jar: Java counts '$jcounts' against Python's '$pycounts'"; sed 's/^/    /' "$OUT/jar.log"
 fi
 
-# --no-plots: no run.mcap, and the summary says so
+# A short run with --no-plots and --can-to-lcm on a URL of the test's own, an LCM subscriber
+# (as lcm-spy would be) on it: no run.mcap and the summary says so; every frame recorded was
+# published live, and the subscriber got each one.
 sed 's/^duration_s = .*/duration_s = 0.2/' scenarios/circle-2mps.ini >"$OUT/short.ini"
-if "$RUN" "$OUT/short.ini" --lockstep --bus loopback --out "$OUT/noplots" --quiet --no-plots >"$OUT/noplots.log" 2>&1 &&
-    grep -q 'run.mcap not written: --no-plots' "$OUT/noplots.log" && [ ! -e "$OUT/noplots/run.mcap" ] && [ -s "$OUT/noplots/can.log" ] &&
-    grep -q '"mcap": "skipped"' "$OUT/noplots/metrics.json"; then
+URL="udpm://239.255.$((100 + $$ % 100)).$(($$ % 250 + 1)):$((20000 + $$ % 6000))?ttl=0"
+"$PY" - "$URL" "$OUT/sub.ready" "$OUT/sub.stop" >"$OUT/sub.out" 2>&1 <<'PYEOF' &
+import os, sys, time, lcm
+lc = lcm.LCM(sys.argv[1])
+n = [0]
+lc.subscribe("LINDY_CAN_FRAME", lambda ch, data: n.__setitem__(0, n[0] + 1)).set_queue_capacity(100000)
+open(sys.argv[2], "w").close()
+end = time.time() + 60
+while time.time() < end and not os.path.exists(sys.argv[3]):
+    lc.handle_timeout(50)
+for _ in range(10):  # what is still queued
+    lc.handle_timeout(10)
+print(n[0])
+PYEOF
+sub=$!
+for _ in $(seq 100); do [ -e "$OUT/sub.ready" ] && break; sleep 0.1; done
+"$RUN" "$OUT/short.ini" --lockstep --bus loopback --lcm-url "$URL" --can-to-lcm --out "$OUT/noplots" --quiet --no-plots \
+    >"$OUT/noplots.log" 2>&1; rc=$?
+touch "$OUT/sub.stop"; wait $sub
+if [ $rc -eq 0 ] && grep -q 'run.mcap not written: --no-plots' "$OUT/noplots.log" && [ ! -e "$OUT/noplots/run.mcap" ] &&
+    [ -s "$OUT/noplots/can.log" ] && grep -q '"mcap": "skipped"' "$OUT/noplots/metrics.json"; then
     ok "--no-plots says run.mcap was not written"
 else
-    ko "--no-plots: no line saying run.mcap was not written, or a run.mcap, or no can.log"; sed 's/^/    /' "$OUT/noplots.log"
+    ko "--no-plots: rc $rc, no line saying run.mcap was not written, or a run.mcap, or no can.log"; sed 's/^/    /' "$OUT/noplots.log"
 fi
+if "$PY" - "$OUT/noplots/metrics.json" "$(cat "$OUT/sub.out")" <<'PYEOF'
+import json, sys
+c = json.load(open(sys.argv[1]))["log"]["can"]
+got = int(sys.argv[2]) if sys.argv[2].isdigit() else -1
+print("    --can-to-lcm: %d frames recorded, %d published, %d received by the subscriber" % (c["frames"], c["published"], got))
+sys.exit(0 if c["frames"] > 1000 and c["published"] == c["frames"] == got and c["publish_errors"] == 0 else 1)
+PYEOF
+then ok "--can-to-lcm: every frame live on the LCM URL"
+else ko "--can-to-lcm: $(cat "$OUT/sub.out" | tail -3)"; fi
 
 # the converter alone on the run's log: the same channels and counts as lindy-run's run.mcap
 counts() { # MCAP -> "topic count" lines

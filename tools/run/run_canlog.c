@@ -50,6 +50,7 @@ int lindy_run_canlog_open(lindy_run_canlog_t *c, const char *bus, long max_frame
     c->max = max_frames;
     c->realtime = realtime;
     c->plant_tx = c->plant_rx = -1;
+    c->published = -1;
     atomic_init(&c->stop, 0);
     char info[256];
     const int rc = lindy_can_open(&c->bus, bus, info, sizeof info);
@@ -96,6 +97,12 @@ static void take(lindy_run_canlog_t *c, const lindy_can_frame_t *f)
     r->id = f->id;
     r->dlc = f->dlc;
     if (!(f->id & LINDY_CAN_RTR_FLAG)) memcpy(r->data, f->data, f->dlc);
+    if (c->pub) {
+        lindy_canbus_frame_t m;
+        lindy_run_canlog_msg(c, c->n - 1, &m);
+        if (lindy_lcm_publish_canbus_frame(c->pub, NULL, &m) == LINDY_LCM_OK) c->published++;
+        else c->publish_errors++;
+    }
 }
 
 /* Takes every frame queued now; 1 when there were some. */
@@ -124,6 +131,21 @@ static void *tap(void *arg)
     return NULL;
 }
 
+int lindy_run_canlog_publish(lindy_run_canlog_t *c, const char *lcm_url, char *err, size_t errsz)
+{
+    c->pub = calloc(1, sizeof *c->pub);
+    if (!c->pub) { snprintf(err, errsz, "no memory for the CAN tap's LCM link"); return -1; }
+    char why[256];
+    if (lindy_lcm_open(c->pub, lcm_url, why, sizeof why) != LINDY_LCM_OK) {
+        snprintf(err, errsz, "the CAN tap's LCM link: %s", why);
+        free(c->pub);
+        c->pub = NULL;
+        return -1;
+    }
+    c->published = 0;
+    return 0;
+}
+
 int lindy_run_canlog_start(lindy_run_canlog_t *c)
 {
     if (!c->bus || pthread_create(&c->thread, NULL, tap, c)) return -1;
@@ -150,6 +172,11 @@ void lindy_run_canlog_stop(lindy_run_canlog_t *c)
     lindy_can_stats(c->bus, &c->st);
     lindy_can_close(c->bus);
     c->bus = NULL;
+    if (c->pub) {
+        lindy_lcm_close(c->pub);
+        free(c->pub);
+        c->pub = NULL;
+    }
 }
 
 void lindy_run_canlog_compare(lindy_run_canlog_t *c, const char *plant_log)
@@ -235,10 +262,11 @@ void lindy_run_canlog_json(const lindy_run_canlog_t *c, char *buf, size_t bufsz)
     snprintf(buf, bufsz,
              "{\"bus\": \"%s\", \"frames\": %ld, \"syncs\": %ld, \"from_master\": %ld, \"from_drives\": %ld, "
              "\"from_unknown\": %ld, \"plant_tx\": %lld, \"plant_rx\": %lld, \"kernel_dropped\": %llu, "
-             "\"malformed\": %llu, \"beyond_bound\": %ld, \"no_memory\": %ld, \"rx_errors\": %ld, \"lost\": %ld}",
+             "\"malformed\": %llu, \"beyond_bound\": %ld, \"no_memory\": %ld, \"rx_errors\": %ld, \"published\": %ld, "
+             "\"publish_errors\": %ld, \"lost\": %ld}",
              c->name, c->n, c->syncs, c->from_master, c->from_drives, c->from_unknown, c->plant_tx, c->plant_rx,
              (unsigned long long)c->st.rx_overflow, (unsigned long long)c->st.rx_malformed, c->beyond, c->no_memory,
-             c->rx_errors, c->lost);
+             c->rx_errors, c->published, c->publish_errors, c->lost);
 }
 
 void lindy_run_canlog_free(lindy_run_canlog_t *c)

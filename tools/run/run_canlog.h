@@ -24,7 +24,13 @@
  * counts are compared with what the plant says its drives sent and received
  * (its summary in DIR/plant.log) and the difference is reported as lost.
  * Frames are checked by the driver (lindy_can_frame_check()) before they are
- * kept. */
+ * kept.
+ *
+ * On request (lindy-run --can-to-lcm) the tap also publishes each frame it
+ * keeps on the run's LCM group as LINDY_CAN_FRAME, the message the log
+ * holds, so that lcm-spy shows the bus live; it uses an LCM instance of its
+ * own (a link is used from one thread), and a publish that fails is
+ * counted. */
 #ifndef LINDY_TOOLS_RUN_CANLOG_H
 #define LINDY_TOOLS_RUN_CANLOG_H
 
@@ -62,6 +68,8 @@ typedef struct {
     int64_t mono_to_epoch_us;            /**< CLOCK_REALTIME - CLOCK_MONOTONIC at open */
     long beyond, no_memory, rx_errors;   /**< not kept: over max, no memory; receive failures */
     long from_master, from_drives, from_unknown;
+    lindy_lcm_link_t *pub;               /**< the LCM link frames are published on, NULL: none */
+    long published, publish_errors;      /**< published: -1 when not asked to */
     lindy_can_stats_t st;                /**< the tap's driver counters, read when it stops */
     /* the plant's own counts (DIR/plant.log), -1 when it gave none */
     long long plant_tx, plant_rx;
@@ -72,6 +80,10 @@ typedef struct {
 /** Opens the tap on bus (a resolved spec: socketcan:IF or loopback:GROUP:PORT), keeping at most
  *  max_frames; realtime: the run's mode. 0, or -1 with the reason in err. */
 int lindy_run_canlog_open(lindy_run_canlog_t *c, const char *bus, long max_frames, int realtime, char *err, size_t errsz);
+
+/** Before the start: publish each frame kept on lcm_url too (LINDY_CAN_FRAME). 0, or -1 with
+ *  the reason in err. */
+int lindy_run_canlog_publish(lindy_run_canlog_t *c, const char *lcm_url, char *err, size_t errsz);
 
 /** Starts the thread that takes the frames. 0 or -1. */
 int lindy_run_canlog_start(lindy_run_canlog_t *c);
