@@ -259,12 +259,19 @@ int lindy_run_canlog_write(const lindy_run_canlog_t *c, const char *path, int64_
 
 void lindy_run_canlog_json(const lindy_run_canlog_t *c, char *buf, size_t bufsz)
 {
+    /* the name holds the interface the command line named: quotes, backslashes and control
+     * characters would break the JSON, so they become '?' */
+    char name[LINDY_CAN_NAME_MAX];
+    size_t k = 0;
+    for (const unsigned char *p = (const unsigned char *)c->name; *p && k + 1 < sizeof name; p++)
+        name[k++] = (*p == '"' || *p == '\\' || *p < 0x20) ? '?' : (char)*p;
+    name[k] = 0;
     snprintf(buf, bufsz,
              "{\"bus\": \"%s\", \"frames\": %ld, \"syncs\": %ld, \"from_master\": %ld, \"from_drives\": %ld, "
              "\"from_unknown\": %ld, \"plant_tx\": %lld, \"plant_rx\": %lld, \"kernel_dropped\": %llu, "
              "\"malformed\": %llu, \"beyond_bound\": %ld, \"no_memory\": %ld, \"rx_errors\": %ld, \"published\": %ld, "
              "\"publish_errors\": %ld, \"lost\": %ld}",
-             c->name, c->n, c->syncs, c->from_master, c->from_drives, c->from_unknown, c->plant_tx, c->plant_rx,
+             name, c->n, c->syncs, c->from_master, c->from_drives, c->from_unknown, c->plant_tx, c->plant_rx,
              (unsigned long long)c->st.rx_overflow, (unsigned long long)c->st.rx_malformed, c->beyond, c->no_memory,
              c->rx_errors, c->published, c->publish_errors, c->lost);
 }
