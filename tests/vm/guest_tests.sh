@@ -8,7 +8,8 @@
 #      and ENOBUFS;
 #   b) a short lockstep HIL scenario over socketcan:vcan0 and the same over
 #      loopback: same telemetry hash, same metrics;
-#   c) candump -L vcan0 of run (b), decoded with the EDS (decode_candump.py);
+#   c) candump -L vcan0 of run (b), decoded with the EDS (decode_candump.py),
+#      and lindy-run's own can.log of that run the same frames;
 #   d) python-canopen as the master of one emulated drive (canopen_master.py).
 #
 # Writes one line per test to OUT/results.txt ("PASS name seconds detail" or
@@ -118,8 +119,17 @@ else
         >"$OUT/c-decode.log" 2>&1
     rc=$?
     grep -E 'FAIL|Traceback|Error' "$OUT/c-decode.log" | head -10 | sed 's/^/    /'
+    # lindy-run's own record of the bus (DIR/can.log, its tap on vcan0) is candump's, frame for frame
+    awk '{print $3}' "$OUT/candump.log" >"$OUT/c-candump.frames"
+    awk '{print $3}' "$OUT/b-socketcan/can.log" >"$OUT/c-tap.frames" 2>/dev/null
+    if [ -s "$OUT/c-tap.frames" ] && cmp -s "$OUT/c-candump.frames" "$OUT/c-tap.frames"; then
+        tap="lindy-run's can.log the same $(wc -l <"$OUT/c-tap.frames") frames"
+    else
+        tap="lindy-run's can.log ($(wc -l <"$OUT/c-tap.frames" 2>/dev/null) frames) differs from candump's"
+        rc=1
+    fi
     record c_candump_decode "$([ $rc = 0 ] && echo PASS || echo FAIL)" "$t" \
-        "$(wc -l <"$OUT/candump.log") frames; $(grep -c '^decode: ok' "$OUT/c-decode.log") checks ok, $(tail -1 "$OUT/c-decode.log")"
+        "$(wc -l <"$OUT/candump.log") frames, $tap; $(grep -c '^decode: ok' "$OUT/c-decode.log") checks ok, $(tail -1 "$OUT/c-decode.log")"
 fi
 
 #---------------------------------------------------------------- d) python-canopen master
