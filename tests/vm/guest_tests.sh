@@ -9,7 +9,8 @@
 #   b) a short lockstep HIL scenario over socketcan:vcan0 and the same over
 #      loopback: same telemetry hash, same metrics;
 #   c) candump -L vcan0 of run (b), decoded with the EDS (decode_candump.py),
-#      and lindy-run's own can.log of that run the same frames;
+#      and lindy-run's own can.log of that run the same frames, which
+#      canplayer plays back onto vcan0;
 #   d) python-canopen as the master of one emulated drive (canopen_master.py).
 #
 # Writes one line per test to OUT/results.txt ("PASS name seconds detail" or
@@ -122,10 +123,28 @@ else
     # lindy-run's own record of the bus (DIR/can.log, its tap on vcan0) is candump's, frame for frame
     awk '{print $3}' "$OUT/candump.log" >"$OUT/c-candump.frames"
     awk '{print $3}' "$OUT/b-socketcan/can.log" >"$OUT/c-tap.frames" 2>/dev/null
+    # ... and can-utils' canplayer plays it back onto vcan0 (at the run's pace), where candump hears
+    # it all: under TCG candump reads slower than 500 Hz of frames come, so its buffer holds the
+    # backlog (-r) and it ends when it has them all (-n; the timeout when some never came)
+    candump -L -r 16777216 -n "$(wc -l <"$OUT/c-tap.frames")" vcan0 >"$OUT/c-replay.log" 2>>"$OUT/candump.err" &
+    cd_pid=$!
+    sleep 0.3
+    timeout 60 canplayer -I "$OUT/b-socketcan/can.log" 2>"$OUT/c-canplayer.err"
+    rc_play=$?
+    for _ in $(seq 300); do kill -0 "$cd_pid" 2>/dev/null || break; sleep 0.1; done
+    kill "$cd_pid" 2>/dev/null
+    wait "$cd_pid" 2>/dev/null
+    awk '{print $3}' "$OUT/c-replay.log" >"$OUT/c-replay.frames"
     if [ -s "$OUT/c-tap.frames" ] && cmp -s "$OUT/c-candump.frames" "$OUT/c-tap.frames"; then
         tap="lindy-run's can.log the same $(wc -l <"$OUT/c-tap.frames") frames"
     else
         tap="lindy-run's can.log ($(wc -l <"$OUT/c-tap.frames" 2>/dev/null) frames) differs from candump's"
+        rc=1
+    fi
+    if [ $rc_play -eq 0 ] && cmp -s "$OUT/c-tap.frames" "$OUT/c-replay.frames"; then
+        tap="$tap, canplayer plays them back"
+    else
+        tap="$tap, canplayer (exit $rc_play: $(head -c 120 "$OUT/c-canplayer.err")) played $(wc -l <"$OUT/c-replay.frames") frames back"
         rc=1
     fi
     record c_candump_decode "$([ $rc = 0 ] && echo PASS || echo FAIL)" "$t" \
