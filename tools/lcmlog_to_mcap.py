@@ -28,7 +28,7 @@ of an image is its exposure's middle on the same clock.
 
 The log is input: an event on an unknown channel, or one whose payload does
 not decode as its type (fingerprint, size), stops the conversion with exit
-2 naming it. The LCM Python types are those the build generates
+2 naming it, and so does a log cut short or with garbage between its events. The LCM Python types are those the build generates
 (build/gen/python, lcm-gen -p); the packages mcap and lcm come from PyPI
 (tools/vm/requirements.txt, installed in build/venv). Exit status: 0
 written, 1 bad usage, 2 an unsound log or an unwritable output, 3 the mcap or
@@ -181,9 +181,20 @@ def convert(src, dst, quiet):
         die(2, "%s: %s" % (src, e))
     tmp = dst + ".part"
     events, first_us, last_us = 0, None, None
+    size = log.size()
     with open(tmp, "wb") as f:
         out = Out(f)
-        for e in log:
+        while True:
+            # the reader resyncs over garbage and stops at an event cut short without a word: every
+            # event must start where the last one ended, and the last end where the file does
+            at = log.tell()
+            e = log.read_next_event()
+            if e is None:
+                if at != size:
+                    die(2, "%s: event %d at byte %d: cut short or not an LCM event (file %d bytes)" % (src, events, at, size))
+                break
+            if log.tell() - at != 28 + len(e.channel.encode()) + len(e.data):
+                die(2, "%s: event %d: garbage before it at byte %d" % (src, events, at))
             if e.channel not in types:
                 die(2, "%s: event %d: unknown channel '%.60s'" % (src, e.eventnum, e.channel))
             cls, topic = types[e.channel]

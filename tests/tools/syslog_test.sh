@@ -17,8 +17,8 @@
 #    log with Debian's lcm.jar (tests/tools/SyslogJar.java);
 # then: --no-plots says that run.mcap was not written, and --can-to-lcm puts
 # every frame on the LCM URL, where a subscriber gets each; the converter alone
-# gives the same counts, refuses a log with a broken fingerprint (exit 2, no
-# output) and says when its types are missing (exit 3); lindy-replay still
+# gives the same counts, refuses a log with a broken fingerprint or cut short
+# (exit 2, no output) and says when its types are missing (exit 3); lindy-replay still
 # reads the log bit-exact.
 set -u
 RUN=build/bin/lindy-run
@@ -142,6 +142,10 @@ if [ $rc -eq 2 ] && grep -q 'LINDY_CAN_FRAME.*does not decode' "$OUT/broken.log"
 else
     ko "lcmlog_to_mcap.py on a broken fingerprint: rc $rc"; sed 's/^/    /' "$OUT/broken.log"
 fi
+head -c -100 "$OUT/run/run.lcmlog" >"$OUT/cut.lcmlog"
+"$PY" tools/lcmlog_to_mcap.py "$OUT/cut.lcmlog" -o "$OUT/cut.mcap" >"$OUT/cut.log" 2>&1; rc=$?
+if [ $rc -eq 2 ] && grep -q 'cut short' "$OUT/cut.log" && [ ! -e "$OUT/cut.mcap" ]; then ok "lcmlog_to_mcap.py refuses a log cut short"
+else ko "lcmlog_to_mcap.py on a log cut short: rc $rc"; sed 's/^/    /' "$OUT/cut.log"; fi
 "$PY" tools/lcmlog_to_mcap.py "$OUT/run/run.lcmlog" -o "$OUT/notypes.mcap" --types "$OUT/none" >"$OUT/notypes.log" 2>&1; rc=$?
 if [ $rc -eq 3 ] && grep -q 'no Python LCM types' "$OUT/notypes.log"; then ok "lcmlog_to_mcap.py says the types are missing"
 else ko "lcmlog_to_mcap.py without types: rc $rc"; sed 's/^/    /' "$OUT/notypes.log"; fi
