@@ -26,7 +26,7 @@ DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config pyth
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
             qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv \
-            clang-15 libfuzzer-15-dev ffmpeg
+            clang-15 libfuzzer-15-dev ffmpeg liblcm-java libjchart2d-java default-jdk-headless
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -156,6 +156,23 @@ $(LCM_GEN_DIR)/lindy_%.c $(LCM_GEN_DIR)/lindy_%.h: hal/lcmtypes/%.lcm | deps
 
 .SECONDARY: $(LCM_GEN_C) $(LCM_GEN_H)
 
+# The Python types (lcm-gen -p) of tools/lcmlog_to_mcap.py (lindy-run's run.mcap) and the tests that
+# read run.lcmlog; the stamp names every type, so a new or removed .lcm regenerates the package.
+LCM_GEN_PY := $(B)/gen/python/lindy/__init__.py
+$(LCM_GEN_PY): $(LCM_TYPES) | deps
+	@rm -rf $(B)/gen/python; mkdir -p $(B)/gen/python
+	lcm-gen -p --ppath $(B)/gen/python $(LCM_TYPES)
+
+# The Java types (lcm-gen -j) in one jar for lcm-spy (README "Watching a run"), compiled against
+# Debian's lcm.jar (liblcm-java) with the JDK of DEB_PKGS.
+LCM_JAR     := /usr/share/java/lcm.jar
+LCM_TYPES_JAR := $(B)/lib/lindy_lcmtypes.jar
+$(LCM_TYPES_JAR): $(LCM_TYPES) | deps
+	@rm -rf $(B)/gen/java; mkdir -p $(B)/gen/java/src $(B)/gen/java/classes $(@D)
+	lcm-gen -j --jpath $(B)/gen/java/src $(LCM_TYPES)
+	javac -nowarn -encoding UTF-8 -cp $(LCM_JAR) -d $(B)/gen/java/classes $$(find $(B)/gen/java/src -name '*.java')
+	jar cf $@ -C $(B)/gen/java/classes .
+
 #---------------------------------------------------------------- libraries
 LIB_CORE := $(B)/lib/liblindy_core.a
 LIB_EIG  := $(B)/lib/liblindy_la_eigen.a
@@ -221,6 +238,7 @@ $(foreach v,rel asan,$(foreach t,$(HALSIM_TESTS),$(eval $(call halsim_test_rules
 # links the modules it names in TOOLTEST_MODS_<test> besides hal/, sim/ and the core.
 TOOLTEST_SRCS := $(sort $(wildcard tests/tools/test_*.c))
 TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metrics.c
+TOOLTEST_MODS_test_canlog := tools/run/run_canlog.c tools/run/run_grow.c
 TOOLTEST_MODS_test_calib := tools/calibrate/calib_la.c tools/calibrate/calib_set.c tools/calibrate/calib_linear.c \
                             tools/calibrate/calib_refine.c tools/calibrate/calib_select.c tools/calibrate/calib_c2f.c
 TOOLTEST_MODS_test_video := tools/video/video_draw.c tools/video/video_font.c tools/video/video_scene.c
@@ -284,7 +302,7 @@ $(B)/test/tools/lcm-forge: $(B)/obj/rel/tests/tools/lcm_forge.o $(LIB_HAL) $(LIB
 	$(CXX) -o $@ $< $(LIB_HAL) $(LIB_CORE) -llcm -lm -lpthread
 build: $(B)/test/tools/lcm-forge
 
-build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS)
+build: deps $(LIB_CORE) $(LIB_EIG) $(LIB_HAL) $(LIB_SIM) $(TOOL_BINS) $(TEST_BINS) $(BENCH_BINS) $(LCM_GEN_PY) $(LCM_TYPES_JAR)
 
 #---------------------------------------------------------------- checks and runs
 check-core: $(LIB_CORE) $(LIB_EIG)
@@ -299,6 +317,7 @@ test: build
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/replay_test.sh
 	@bash tests/tools/video_test.sh
+	@bash tests/tools/syslog_test.sh
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
@@ -372,11 +391,13 @@ CORE_HDRS := $(sort $(shell find core -name '*.h'))
 INSTALL_INC := $(DESTDIR)$(PREFIX)/include/lindy-$(LINDY_API)
 .PHONY: install
 INSTALL_SHARE := $(DESTDIR)$(PREFIX)/share/lindy
-install: $(LIB_CORE) $(TOOL_BINS)
+install: $(LIB_CORE) $(TOOL_BINS) $(LCM_GEN_PY) $(LCM_TYPES_JAR)
 	@set -e; v='$(LINDY_VERSION)'; \
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
 	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
-	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
+	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py tools/lcmlog_to_mcap.py hal/canopen/lindy_drive.eds \
+	    $(LCM_TYPES_JAR) $(INSTALL_SHARE)/; \
+	install -d $(INSTALL_SHARE)/python/lindy; install -m 644 $(B)/gen/python/lindy/*.py $(INSTALL_SHARE)/python/lindy/; \
 	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
 	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \
@@ -384,7 +405,7 @@ install: $(LIB_CORE) $(TOOL_BINS)
 	    -e "s|@PATCH@|$${v##*.}|" tools/install/lindy_core_version.h.in > $(INSTALL_INC)/lindy_core_version.h; \
 	sed -e "s|@PREFIX@|$(PREFIX)|" -e "s|@API@|$(LINDY_API)|" -e "s|@VERSION@|$$v|" \
 	    tools/install/lindy-core.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/lindy-core.pc; \
-	echo "install: lindy $$v in $(DESTDIR)$(PREFIX): $(words $(filter-out %.link,$(TOOL_BINS))) binaries, liblindy_core.a, $(words $(CORE_HDRS)) headers in include/lindy-$(LINDY_API), lindy-core.pc, share/lindy (plots, EDS, $(words $(LCM_TYPES)) LCM types)"
+	echo "install: lindy $$v in $(DESTDIR)$(PREFIX): $(words $(filter-out %.link,$(TOOL_BINS))) binaries, liblindy_core.a, $(words $(CORE_HDRS)) headers in include/lindy-$(LINDY_API), lindy-core.pc, share/lindy (plots, the MCAP converter, EDS, $(words $(LCM_TYPES)) LCM types, their Python package and jar)"
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(B)/port -name '*.d' 2>/dev/null)

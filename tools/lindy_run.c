@@ -3,8 +3,10 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE] [--video]
+ *             [--restart-ctl] [--calibration FILE] [--video] [--can-to-lcm]
  *
+ * --can-to-lcm publishes every CAN frame the recording hears on the run's LCM
+ * group too (LINDY_CAN_FRAME, tools/run/run_canlog.h), for lcm-spy.
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
  * calib_* keys make; DIR/camera.ini is then its copy.
@@ -29,7 +31,11 @@
  *                      (DIR/ctl.json)
  *   DIR/run.lcmlog     every recorded message in LCM log format (lcm-logplayer,
  *                      lcm-spy), ordered by (time, channel) so that it is
- *                      reproducible
+ *                      reproducible, with every frame of the CAN bus
+ *                      (LINDY_CAN_FRAME, tools/run/run_canlog.h); event times
+ *                      are the run's start on the wall clock plus sim us
+ *   DIR/can.log        the CAN bus in candump -L notation (canplayer, python-can)
+ *   DIR/run.mcap       the log for Foxglove (tools/run/run_mcap.h; not with --no-plots)
  *   DIR/run.csv        the joined record, and the PNG plots of tools/plot_run.py
  * --pil cortex-m7 (lockstep): lindy-ctl steps the cycle on the emulated
  * Cortex-M7 (tools/pil/pil_host.h); metrics.json gets its "pil" block.
@@ -90,6 +96,7 @@
 #include "robot/robot_params.h"
 #include "run/run_ctl_json.h"
 #include "run/run_json.h"
+#include "run/run_mcap.h"
 #include "run/run_metrics.h"
 #include "run/run_preflight.h"
 #include "run/run_record.h"
@@ -105,7 +112,7 @@ typedef struct {
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
-    int realtime, quiet, plots, restart_ctl, video;
+    int realtime, quiet, plots, restart_ctl, video, can_to_lcm;
     long long seed;            /* -1: the scenario's */
     const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, in order */
     int nsets;
@@ -125,6 +132,9 @@ typedef struct {
     double plan_s;             /* the longest the controller's run plan can take from READY */
     char dir[1024];            /* the run's output directory */
     char scen_path[1100];      /* the scenario both processes read: SCENARIO, or DIR/scenario.ini with --set */
+    lindy_run_canlog_t can;    /* the CAN bus's record (run_canlog.h) */
+    int have_can;
+    long long epoch_us;        /* the wall clock when the recording started: the log's time base */
 } runner_t;
 
 /* The signal's number: the supervisor names it. */
@@ -135,8 +145,9 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE] [--video] [--set SECTION.KEY=VALUE]...\n"
-               "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
+               "                 [--calibration FILE] [--video] [--can-to-lcm] [--set SECTION.KEY=VALUE]...\n"
+               "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog (with\n"
+               "every CAN frame), DIR/can.log (candump -L), DIR/run.mcap (Foxglove; not with --no-plots),\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
                "                  | loopback (a group of this run's own) | loopback:GROUP:PORT\n"
@@ -149,6 +160,7 @@ static void usage(FILE *f)
                "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
                "  --video         after the run, DIR/camera.mp4: the camera's whole view with each frame's ROI\n"
                "                  windows, contours and the controller's state (lindy-video; needs ffmpeg)\n"
+               "  --can-to-lcm    publish every CAN frame of the run on its LCM URL too (LINDY_CAN_FRAME, for lcm-spy)\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed),\n"
                "3 --video without ffmpeg (before the run) or the video could not be made.\n");
@@ -214,7 +226,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
-        { "video", no_argument, 0, 'v' }, { "set", required_argument, 0, 'S' },
+        { "video", no_argument, 0, 'v' }, { "set", required_argument, 0, 'S' }, { "can-to-lcm", no_argument, 0, 'C' },
         { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
@@ -246,6 +258,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
             if (o->nsets == LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-run: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
             o->sets[o->nsets++] = optarg;
             break;
+        case 'C': o->can_to_lcm = 1; break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -356,7 +369,7 @@ static int start_processes(runner_t *r, const char *dir)
      * loop as the controller: both at SCHED_FIFO, each on a CPU of its own where there are two
      * (the controller on CPU_CTL, the plant on CPU_PLANT); this runner only records. */
     const int split = r->o.realtime && r->ncpu >= 2;
-    char *pargv[24] = { plant_bin, "--config", r->scen_path, "--source", "can", "--camera", "on", "--can-bus",
+    char *pargv[24] = { plant_bin, "--config", r->scen_path, "--source", "can", "--camera", "on", "--bus",
                         r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
                         "--quiet", NULL };
     int np = 18;
@@ -516,6 +529,16 @@ static int open_recording(runner_t *r)
         fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
         return -1;
     }
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    r->epoch_us = (long long)now.tv_sec * 1000000 + now.tv_nsec / 1000;
+    err[0] = 0;
+    /* a bus carries at most some 42 frames a 2 ms period at 1 Mbit/s; the boot's SDOs come on top */
+    if (lindy_run_canlog_open(&r->can, r->can_bus, (long)(gt_max + 1) * 64 + 65536, r->o.realtime, err, sizeof err) ||
+        (r->o.can_to_lcm && lindy_run_canlog_publish(&r->can, r->lcm_url, err, sizeof err)) || lindy_run_canlog_start(&r->can))
+        fprintf(stderr, "lindy-run: %s; the run goes on without the CAN record\n", err[0] ? err : "the CAN tap's thread did not start");
+    else
+        r->have_can = 1;
     return 0;
 }
 
@@ -665,7 +688,23 @@ static int finish(runner_t *r, const char *dir)
     m.offset = off;
     m.q_match_rad = qm;
     snprintf(path, sizeof path, "%s/run.lcmlog", dir);
-    if (lindy_run_rec_write_log(&r->rec, path, &rp.hash)) return 2;
+    if (lindy_run_rec_write_log(&r->rec, r->have_can ? &r->can : NULL, r->epoch_us, path, &rp.hash)) return 2;
+    static char can_json[1024], can_log[1200], mcap_why[1400];
+    if (r->have_can) {
+        snprintf(path, sizeof path, "%s/plant.log", dir);
+        lindy_run_canlog_compare(&r->can, path);
+        lindy_run_canlog_json(&r->can, can_json, sizeof can_json);
+        snprintf(can_log, sizeof can_log, "%s/can.log", dir);
+        if (lindy_run_canlog_write(&r->can, can_log, r->epoch_us)) return 2;
+        rp.can_json = can_json;
+        rp.can_log = can_log;
+        rp.can_frames = r->can.n;
+        rp.can_lost = r->can.lost;
+    }
+    const lindy_run_mcap_t mc = lindy_run_mcap(r->bin_dir, dir, r->o.plots, r->o.quiet, mcap_why, sizeof mcap_why);
+    rp.mcap = lindy_run_mcap_name(mc);
+    rp.mcap_why = mcap_why;
+    rp.epoch_us = r->epoch_us;
     snprintf(path, sizeof path, "%s/run.csv", dir);
     FILE *csv = fopen(path, "w");
     if (!csv || lindy_run_write_csv(csv, j, r->rec.ntel) || fclose(csv)) { fprintf(stderr, "lindy-run: cannot write %s\n", path); return 2; }
@@ -692,6 +731,11 @@ static int finish(runner_t *r, const char *dir)
     rejected(r, &rp);
     verdict(r, &rp, r->rec.ntel);
     verdict_restarts(r, &rp);
+    if (mc == LINDY_RUN_MCAP_FAILED && rp.exit_code == 0) {
+        rp.exit_code = 2;
+        rp.outcome = "failed";
+        snprintf(rp.reason, sizeof rp.reason, "%.500s", mcap_why);
+    }
     if (lindy_run_write_metrics(&rp)) return 2;
     if (r->o.plots && r->rec.ntel > 0 && plots(r, dir) && rp.exit_code == 0) {
         rp.exit_code = 2;
@@ -739,10 +783,12 @@ int main(int argc, char **argv)
         return 2;
     }
     lindy_run_supervise(&r.sv);
+    lindy_run_canlog_stop(&r.can);
     if (!r.o.quiet) progress(&r, 0), fputc('\n', stderr);
     lindy_lcm_close(&r.link);
     rc = finish(&r, dir);
     lindy_run_rec_free(&r.rec);
+    lindy_run_canlog_free(&r.can);
     /* an interrupted run is not kept waiting for its video */
     if (r.o.video && !g_stop && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
     return rc;
