@@ -223,6 +223,7 @@ TOOLTEST_SRCS := $(sort $(wildcard tests/tools/test_*.c))
 TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metrics.c
 TOOLTEST_MODS_test_calib := tools/calibrate/calib_la.c tools/calibrate/calib_set.c tools/calibrate/calib_linear.c \
                             tools/calibrate/calib_refine.c tools/calibrate/calib_select.c tools/calibrate/calib_c2f.c
+TOOLTEST_MODS_test_identify := tools/identify/ident_ls.c
 define tooltest_rules
 $(B)/test/$(1)/tools/$(2): $(call obj,$(1),tests/tools/$(2).c $(HARNESS_SRCS) $(TOOLTEST_MODS_$(2))) $(call sim_objs,$(1)) $(call hal_objs,$(1)) $(call core_objs,$(1)) $(call laref_objs,$(1))
 	@mkdir -p $$(@D)
