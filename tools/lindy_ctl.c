@@ -1,7 +1,11 @@
 /* lindy-ctl: the firmware application (DESIGN §1-§2).
  *
  *   lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]
- *             [--calibration FILE] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]
+ *             [--calibration FILE] [--params FILE] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]
+ *
+ * --params FILE: the IDM of the law runs on that dynamic parameter set (hal/conf/conf_params.h,
+ * lindy-identify's DIR/params.ini) instead of the robot's nominal one; a missing or invalid file
+ * is a configuration error (exit 1) before the drives are touched.
  *
  * Boots the CiA 402 drives (NMT, SDO set-up, DS402 enable; the first 100
  * SYNCs with every power stage off), then runs the 2 ms cycle of DESIGN §1
@@ -70,9 +74,10 @@ static void on_signal(int sig)
 static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-ctl SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
-               "                 [--calibration FILE] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]\n"
+               "                 [--calibration FILE] [--params FILE] [--out DIR] [--cpu N] [--quiet] [--pil TARGET]\n"
                "The firmware app: boots the CiA 402 drives and runs the 2 ms vision-based CTC cycle.\n"
                "  --calibration FILE  the camera to believe ([camera] section; default: the parameter set's)\n"
+               "  --params FILE   the IDM's dynamic parameters (lindy-identify's params.ini; default: the parameter set's)\n"
                "  --bus SPEC      auto (default) | socketcan:IF | loopback[:GROUP:PORT]\n"
                "  --lcm-url URL   default " LINDY_LCM_URL_DEFAULT "\n"
                "  --cpu N         real time: pin to CPU N\n"
@@ -88,7 +93,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         { "lockstep", no_argument, 0, 'L' },    { "realtime", no_argument, 0, 'R' }, { "bus", required_argument, 0, 'b' },
         { "lcm-url", required_argument, 0, 'u' }, { "calibration", required_argument, 0, 'C' }, { "out", required_argument, 0, 'o' },
         { "cpu", required_argument, 0, 'c' },   { "quiet", no_argument, 0, 'q' },    { "help", no_argument, 0, 'h' },
-        { "pil", required_argument, 0, 'p' },   { "version", no_argument, 0, 'V' }, { 0, 0, 0, 0 }
+        { "pil", required_argument, 0, 'p' },   { "version", no_argument, 0, 'V' }, { "params", required_argument, 0, 'P' },
+        { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -104,6 +110,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'o': o->out = optarg; break;
         case 'q': o->quiet = 1; break;
         case 'C': o->calibration = optarg; break;
+        case 'P': o->params = optarg; break;
         case 'p': o->pil = optarg; break;
         case 'c': {
             errno = 0;
@@ -154,7 +161,12 @@ static int setup(app_t *a)
     }
     a->p = lindy_params_find(a->cfg.robot);
     if (!a->p || a->p->nleg != LINDY_NQ_MAX) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot); return 1; }
-    if (lindy_model_init(&a->model, a->p, NULL) != LINDY_OK) return lindy_ctl_fail(a, "model", "parameter set rejected"), 2;
+    if (a->o.params) {
+        if (lindy_ctl_model_init(&a->model, a->p, a->o.params, err, sizeof err)) {
+            fprintf(stderr, "lindy-ctl: --params: %s\n", err);
+            return 1;
+        }
+    } else if (lindy_model_init(&a->model, a->p, NULL) != LINDY_OK) return lindy_ctl_fail(a, "model", "parameter set rejected"), 2;
     /* The controller sees through the camera it believes in: the calibration's, or the nominal one. */
     if (lindy_camera_init(&a->cam, a->cfg.have_camera ? &a->cfg.camera : &a->p->camera) != LINDY_OK) {
         fprintf(stderr, "lindy-ctl: %s: camera model rejected\n", a->cfg.have_camera ? a->o.calibration : "parameter set");

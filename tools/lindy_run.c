@@ -3,7 +3,11 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE]
+ *             [--restart-ctl] [--calibration FILE] [--params FILE]
+ *
+ * --params FILE hands lindy-ctl that dynamic parameter set (hal/conf/conf_params.h, e.g.
+ * lindy-identify's DIR/params.ini) for its IDM in place of the robot's nominal one; the file is
+ * read here first, so that a missing or invalid one is bad usage (exit 1) before anything starts.
  *
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
@@ -71,6 +75,7 @@
 #include "can.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
+#include "conf/conf_params.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_app.h"
 #include "ctl/ctl_config.h"
@@ -97,6 +102,7 @@ typedef struct {
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
+    const char *params;        /* --params FILE, NULL: the controller's IDM on the nominal parameters */
     int realtime, quiet, plots, restart_ctl;
     long long seed;            /* -1: the scenario's */
 } run_options_t;
@@ -124,7 +130,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE]\n"
+               "                 [--calibration FILE] [--params FILE]\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
@@ -134,6 +140,7 @@ static void usage(FILE *f)
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
                "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+               "  --params FILE   the dynamic parameters of lindy-ctl's IDM (hal/conf/conf_params.h, e.g. lindy-identify's)\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
 }
@@ -198,7 +205,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
-        { 0, 0, 0, 0 }
+        { "params", required_argument, 0, 'A' }, { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -224,6 +231,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'r': o->restart_ctl = 1; break;
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
+        case 'A': o->params = optarg; break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -311,6 +319,13 @@ static int spawn_ctl(runner_t *r, const char *log_path)
                         r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", r->dir, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
+    if (r->o.params) {
+        int n = 11;
+        while (cargv[n]) n++;
+        cargv[n] = "--params";
+        cargv[n + 1] = (char *)r->o.params;
+        cargv[n + 2] = NULL;
+    }
     /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only; in the
      * plant's process group, so that one signal reaches both */
     return lindy_run_spawn(&r->sv.ctl, "lindy-ctl", ctl_bin, cargv, log_path, getenv("LINDY_ALLOC_PRELOAD"), r->sv.plant.pgid);
@@ -382,6 +397,22 @@ static int write_believed_camera(const runner_t *r, const char *dir)
     return 0;
 }
 
+/* --params FILE read as lindy-ctl will read it. 0, or -1 printed. */
+static int check_params(const runner_t *r)
+{
+    static lindy_model_t m;
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    lindy_robot_params_t pp;
+    lindy_regr_payload_t pl;
+    char err[1024];
+    if (!p || lindy_model_init(&m, p, NULL) != LINDY_OK) { fprintf(stderr, "lindy-run: robot '%s' is not supported\n", r->cfg.robot); return -1; }
+    if (lindy_conf_params_load(&m, r->cfg.robot, r->o.params, &pp, &pl, err, sizeof err)) {
+        fprintf(stderr, "lindy-run: --params: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
 static int setup(runner_t *r, char *dir, size_t dirsz)
 {
     char err[1024];
@@ -428,6 +459,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     for (char *p = tmp + 1; *p; p++)
         if (*p == '/') { *p = 0; mkdir(tmp, 0777); *p = '/'; }
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
+    if (r->o.params && check_params(r)) return 1;
     if (write_believed_camera(r, dir)) return 1;
     /* One multicast group and port per run: parallel runs stay apart. The ports stay below
      * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be

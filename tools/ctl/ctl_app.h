@@ -52,7 +52,7 @@
 #define SIGNAL_STOP_CYCLES 150
 
 typedef struct {
-    const char *scenario, *bus, *lcm_url, *out, *calibration;
+    const char *scenario, *bus, *lcm_url, *out, *calibration, *params;
     const char *pil;                  /* --pil TARGET, NULL without */
     int realtime, quiet, cpu;
 } options_t;

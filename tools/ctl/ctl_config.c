@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "conf/conf_camera.h"
+#include "conf/conf_params.h"
 #include "conf/conf_ini.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
@@ -208,6 +209,20 @@ int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *
 {
     if (lindy_conf_camera_load(&c->camera, path, err, errsz)) return -1;
     c->have_camera = 1;
+    return 0;
+}
+
+int lindy_ctl_model_init(lindy_model_t *m, const lindy_robot_params_t *p, const char *params_path, char *err, size_t errsz)
+{
+    lindy_model_err_t me;
+    if (lindy_model_init(m, p, &me) != LINDY_OK) return lindy_cfg_fail(err, errsz, "parameter set rejected: %s", me.what);
+    if (!params_path) return 0;
+    /* the file's values are read against the nominal model (its geometry, its layout of pi) */
+    lindy_robot_params_t ident;
+    lindy_regr_payload_t payload;
+    if (lindy_conf_params_load(m, p->name, params_path, &ident, &payload, err, errsz)) return -1;
+    char why[256];
+    if (lindy_conf_params_model(m, &ident, &payload, why, sizeof why)) return lindy_cfg_fail(err, errsz, "%s: %s", params_path, why);
     return 0;
 }
 

@@ -66,6 +66,7 @@
 #include "conf/conf_observer.h"
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
+#include "robot/model.h"
 #include "robot/robot_params.h"
 #include "traj/traj.h"
 
@@ -102,6 +103,10 @@ int lindy_ctl_config_load(lindy_ctl_config_t *c, const char *path, char *err, si
 /** Reads a calibration file (--calibration): the camera believed in place of the parameter set's.
  *  0 or -1 with err. */
 int lindy_ctl_config_load_camera(lindy_ctl_config_t *c, const char *path, char *err, size_t errsz);
+
+/** The controller's model of the robot p: its nominal dynamic parameters, or with params_path (--params
+ *  FILE, hal/conf/conf_params.h) the file's, payload included. 0, or -1 with "file[:line]: ..." in err. */
+int lindy_ctl_model_init(lindy_model_t *m, const lindy_robot_params_t *p, const char *params_path, char *err, size_t errsz);
 
 /** Cross-checks the configuration (robot known; trajectory plannable, inside the workspace and
  *  reachable, its run plan at most LINDY_CFG_RUN_MAX_S; observer options). 0 or -1 with

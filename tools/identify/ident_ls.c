@@ -219,6 +219,20 @@ static int solve_pass(const ident_stack_t *s, const lindy_regr_base_t *bs, const
     return rc;
 }
 
+int ident_condition(const ident_stack_t *s, const lindy_regr_base_t *bs, int *rank, double *cond)
+{
+    static ident_fit_t fit;
+    double wt[LINDY_NQ_MAX];
+    for (int i = 0; i < LINDY_NQ_MAX; i++) wt[i] = 1;
+    double *res = malloc(sizeof *res * (size_t)(s->rows > 0 ? s->rows : 1));
+    memset(&fit, 0, sizeof fit);
+    const int rc = (!res || s->rows < bs->rank) ? -1 : solve_pass(s, bs, wt, &fit, res, 0);
+    free(res);
+    *rank = fit.rank_data;
+    *cond = fit.cond;
+    return rc;
+}
+
 int ident_wls(const ident_stack_t *s, const lindy_regr_base_t *bs, ident_fit_t *fit, char *err, int errsz)
 {
     memset(fit, 0, sizeof *fit);

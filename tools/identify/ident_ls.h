@@ -68,6 +68,10 @@ typedef struct {
  */
 int ident_wls(const ident_stack_t *s, const lindy_regr_base_t *bs, ident_fit_t *fit, char *err, int errsz);
 
+/** The numerical rank and the 2-norm condition number of s's base columns scaled to unit norm,
+ *  unweighted (the torques are not used). 0, or -1 (no memory, a failed factorisation). */
+int ident_condition(const ident_stack_t *s, const lindy_regr_base_t *bs, int *rank, double *cond);
+
 typedef struct {
     double pi[LINDY_REGR_MAX_NP], pi_sd[LINDY_REGR_MAX_NP];
     double lb[LINDY_REGR_MAX_NP];   /**< lower bounds, -HUGE_VAL for none */

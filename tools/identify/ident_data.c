@@ -1,0 +1,199 @@
+/* lindy-identify's data (ident_data.h). */
+#include "ident_data.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ctrl/safety.h"
+#include "ident_signal.h"
+#include "kin/fkm.h"
+#include "kin/kin.h"
+
+static int fail(char *err, int errsz, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(char *err, int errsz, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    if (err && errsz > 0) vsnprintf(err, (size_t)errsz, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+void ident_data_free(ident_data_t *d)
+{
+    double **f[] = { &d->x, &d->xd, &d->xdd, &d->tau, &d->tau_raw, &d->obs, &d->gx, &d->gxd, &d->gxdd, &d->gtau };
+    for (size_t i = 0; i < sizeof f / sizeof f[0]; i++) {
+        free(*f[i]);
+        *f[i] = NULL;
+    }
+    d->n = 0;
+}
+
+int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, double cutoff_hz, ident_data_t *d, char *err,
+                    int errsz)
+{
+    memset(d, 0, sizeof *d);
+    d->h = LINDY_PERIOD_S;
+    if (log->ntel < 1 || log->ngt < 1) return fail(err, errsz, "the run's log holds no telemetry or no ground truth");
+    int64_t smax = 0;
+    for (long i = 0; i < log->ngt; i++) smax = log->gt[i].seq > smax ? log->gt[i].seq : smax;
+    long *gt_at = malloc(sizeof *gt_at * (size_t)(smax + 1));
+    if (!gt_at) return fail(err, errsz, "out of memory");
+    for (int64_t s = 0; s <= smax; s++) gt_at[s] = -1;
+    for (long i = 0; i < log->ngt; i++)
+        if (log->gt[i].seq >= 0) gt_at[log->gt[i].seq] = i;
+    const size_t cap = (size_t)log->ntel * 4;
+    double **f[] = { &d->x, &d->xd, &d->xdd, &d->tau, &d->tau_raw, &d->obs, &d->gx, &d->gxd, &d->gxdd, &d->gtau };
+    for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
+        if (!(*f[i] = calloc(cap, sizeof(double)))) {
+            free(gt_at);
+            ident_data_free(d);
+            return fail(err, errsz, "out of memory");
+        }
+    static lindy_kin_t k;
+    static lindy_la_work_t w;
+    lindy_real_t guess[4];
+    memcpy(guess, m->p.home, sizeof guess);
+    int n = 0, first = 1;
+    int64_t last_seq = -1;
+    double so = 0, sor = 0, sf = 0;
+    for (long i = 0; i < log->ntel; i++) {
+        const lindy_ctl_telemetry_t *t = &log->tel[i];
+        if (t->state != LINDY_SM_RUN || t->seq < 0 || t->seq > smax || gt_at[t->seq] < 0) continue;
+        /* one unbroken stretch: a lost cycle would break the differences */
+        if (!first && t->seq != last_seq + 1) break;
+        const lindy_ground_truth_t *g = &log->gt[gt_at[t->seq]];
+        lindy_real_t q[LINDY_NQ_MAX], pose[4];
+        for (int j = 0; j < 4; j++) q[j] = (lindy_real_t)t->q[j];
+        lindy_fkm_info_t info;
+        if (lindy_fkm(m, q, guess, NULL, &k, &w, pose, &info) != LINDY_OK) {
+            free(gt_at);
+            ident_data_free(d);
+            return fail(err, errsz, "the forward kinematics of the encoders failed at cycle %lld", (long long)t->seq);
+        }
+        memcpy(guess, pose, sizeof guess);
+        for (int j = 0; j < 4; j++) {
+            d->x[n * 4 + j] = pose[j];
+            d->tau[n * 4 + j] = d->tau_raw[n * 4 + j] = t->tau_meas[j];
+            d->obs[n * 4 + j] = t->pose_est[j];
+            d->gx[n * 4 + j] = g->pose[j];
+            d->gxd[n * 4 + j] = g->pose_vel[j];
+            d->gxdd[n * 4 + j] = g->pose_acc[j];
+            d->gtau[n * 4 + j] = g->tau_applied[j];
+        }
+        for (int j = 0; j < 3; j++) {
+            so += (t->pose_est[j] - pose[j]) * (t->pose_est[j] - pose[j]);
+            sf += (g->pose[j] - pose[j]) * (g->pose[j] - pose[j]);
+        }
+        sor += (t->pose_est[3] - pose[3]) * (t->pose_est[3] - pose[3]);
+        n++;
+        first = 0;
+        last_seq = t->seq;
+    }
+    free(gt_at);
+    d->n = n;
+    if (n < 50) {
+        ident_data_free(d);
+        return fail(err, errsz, "the run has %d cycles in RUN with telemetry and ground truth, too few to identify from", n);
+    }
+    d->obs_rms_m = sqrt(so / n);
+    d->obs_rms_rad = sqrt(sor / n);
+    d->fkm_rms_m = sqrt(sf / n);
+    for (int j = 0; j < 4; j++) {
+        if (ident_filtfilt(d->x + j, n, 4, cutoff_hz, 1 / d->h) || ident_filtfilt(d->tau + j, n, 4, cutoff_hz, 1 / d->h)) {
+            ident_data_free(d);
+            return fail(err, errsz, "the filter refuses cutoff %g Hz at %g Hz", cutoff_hz, 1 / d->h);
+        }
+        ident_diff(d->x + j, n, 4, d->h, d->xd + j, d->xdd + j);
+    }
+    return 0;
+}
+
+int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int n, const double *x, const double *xd,
+                      const double *xdd, const double *tau, int skip, ident_stack_t *s, char *err, int errsz)
+{
+    memset(s, 0, sizeof *s);
+    const int np = l->np, nq = m->nleg, ns = n - 2 * skip;
+    if (ns < 1) return fail(err, errsz, "no samples left after dropping %d at each end", skip);
+    s->np = np;
+    s->nq = nq;
+    s->y = malloc(sizeof *s->y * (size_t)ns * (size_t)nq * (size_t)np);
+    s->tau = malloc(sizeof *s->tau * (size_t)ns * (size_t)nq);
+    s->motor = malloc(sizeof *s->motor * (size_t)ns * (size_t)nq);
+    if (!s->y || !s->tau || !s->motor) {
+        ident_stack_free(s);
+        return fail(err, errsz, "out of memory");
+    }
+    static lindy_kin_t k;
+    static lindy_regr_t r;
+    int rows = 0;
+    for (int i = skip; i < n - skip; i++) {
+        lindy_real_t p[4], v[4], a[4];
+        for (int j = 0; j < 4; j++) {
+            p[j] = (lindy_real_t)x[i * 4 + j];
+            v[j] = (lindy_real_t)xd[i * 4 + j];
+            a[j] = (lindy_real_t)xdd[i * 4 + j];
+        }
+        if (lindy_kin_state(m, p, v, a, &k) != LINDY_OK || lindy_regressor(m, &k, l, &r) != LINDY_OK) {
+            ident_stack_free(s);
+            return fail(err, errsz, "the regressor failed at sample %d (pose %.4f %.4f %.4f %.4f)", i, p[0], p[1], p[2], p[3]);
+        }
+        for (int q = 0; q < nq; q++) {
+            memcpy(&s->y[(size_t)(rows + q) * (size_t)np], &r.y[q * np], sizeof(double) * (size_t)np);
+            s->motor[rows + q] = q;
+        }
+        rows += nq;
+    }
+    s->rows = rows;
+    ident_stack_torques(s, n, tau, skip, 0);
+    return 0;
+}
+
+void ident_stack_torques(ident_stack_t *s, int n, const double *tau, int skip, int lag_half)
+{
+    const int nq = s->nq;
+    for (int r = 0; r < s->rows; r++) {
+        const int i = skip + r / nq, q = s->motor[r];
+        /* the sample at i + lag_half / 2, between its neighbours for an odd lag */
+        const int lo = i + (lag_half >= 0 ? lag_half / 2 : -((-lag_half + 1) / 2));
+        const int odd = lag_half % 2 != 0;
+        const int a = lo < 0 ? 0 : lo > n - 1 ? n - 1 : lo, b = lo + 1 < 0 ? 0 : lo + 1 > n - 1 ? n - 1 : lo + 1;
+        s->tau[r] = odd ? 0.5 * (tau[a * 4 + q] + tau[b * 4 + q]) : tau[a * 4 + q];
+    }
+}
+
+void ident_stack_free(ident_stack_t *s)
+{
+    free(s->y);
+    free(s->tau);
+    free(s->motor);
+    memset(s, 0, sizeof *s);
+}
+
+double ident_nrmse(const ident_stack_t *s, const double *pi, double *per_motor)
+{
+    double se[LINDY_NQ_MAX] = { 0 }, lo[LINDY_NQ_MAX], hi[LINDY_NQ_MAX];
+    int c[LINDY_NQ_MAX] = { 0 };
+    for (int q = 0; q < LINDY_NQ_MAX; q++) {
+        lo[q] = HUGE_VAL;
+        hi[q] = -HUGE_VAL;
+    }
+    for (int r = 0; r < s->rows; r++) {
+        double p = 0;
+        for (int j = 0; j < s->np; j++) p += s->y[(size_t)r * (size_t)s->np + (size_t)j] * pi[j];
+        const int q = s->motor[r];
+        se[q] += (p - s->tau[r]) * (p - s->tau[r]);
+        lo[q] = fmin(lo[q], s->tau[r]);
+        hi[q] = fmax(hi[q], s->tau[r]);
+        c[q]++;
+    }
+    double mx = 0;
+    for (int q = 0; q < s->nq; q++) {
+        per_motor[q] = c[q] && hi[q] > lo[q] ? sqrt(se[q] / c[q]) / (hi[q] - lo[q]) : 0;
+        mx = fmax(mx, per_motor[q]);
+    }
+    return mx;
+}
