@@ -66,7 +66,7 @@
     "type = lissajous\nsize_m = 0.16\nfreq_ratio = 2 3\ntheta_amp_rad = 0.4\npeak_speed_mps = 1.5\npeak_accel_mps2 = 30\n"
 /* Samples dropped at each end of a run's RUN stretch: the filter's edges (3 periods of a 20 Hz cutoff). */
 #define SKIP_SAMPLES 75
-#define LAG_MAX_HALF 6
+#define SHIFT_MAX_QUARTERS 4
 
 typedef struct {
     const char *scenario, *out;
@@ -101,7 +101,7 @@ static void usage(FILE *f)
                "  motion chosen for the regressor's condition number, the drives' torque and position actual, weighted least\n"
                "  squares on the base parameters with physical feasibility, then a validation motion.\n"
                "  SCENARIO's [noise], [plant], [camera] go to the runs (the plant's perturbed masses, friction, payload);\n"
-               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (20), candidates (8),\n"
+               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (180), candidates (8),\n"
                "  points (24), box_frac, theta_frac, speed_mps, accel_mps2, jerk_mps3, theta_speed_radps,\n"
                "  theta_accel_radps2, theta_jerk_radps3, torque_frac (tools/identify/ident_excite.h).\n"
                "  --out DIR   writes DIR/params.ini (for lindy-ctl / lindy-run --params), DIR/identify.json,\n"
@@ -196,8 +196,8 @@ static int on_key(void *user, const char *section, const char *key, const char *
     double v;
     if (!strcmp(section, "identification")) {
         if (!strcmp(key, "cutoff_hz")) {
-            if (lindy_cfg_number(value, &v) || !(v >= 1 && v <= 100))
-                return lindy_cfg_fail(err, errsz, "[identification] cutoff_hz = '%s': expected a number in [1, 100]", value);
+            if (lindy_cfg_number(value, &v) || !(v >= 1 && v <= 240))
+                return lindy_cfg_fail(err, errsz, "[identification] cutoff_hz = '%s': expected a number in [1, 240]", value);
             s->cutoff_hz = v;
             return 0;
         }
@@ -234,7 +234,7 @@ static int read_scenario(const char *path, scen_t *s)
     snprintf(s->name, sizeof s->name, "identification");
     snprintf(s->robot, sizeof s->robot, "quattro");
     s->seed = 1;
-    s->cutoff_hz = 20;
+    s->cutoff_hz = 180;
     ident_excite_defaults(&s->ex);
     s->cap = TEXT_MAX;
     s->copy = malloc(s->cap);
@@ -354,23 +354,27 @@ static int write_params(const char *path, const double *pi, const char *note)
     return (fclose(f) || bad) ? -1 : 0;
 }
 
-/* The excitation's fit: the torque lag of least residual. 0, or an exit status. */
-static int fit_excitation(const ident_data_t *d, ident_stack_t *s, int *lag, char *err, int errsz)
+/* The excitation's fit at the torque's refresh instants, the state shifted by the quarter cycle of least
+ * residual (the torque a drive reports stands for the period after its sample, the encoders for their
+ * instant). 0, or an exit status. */
+static int fit_excitation(const ident_data_t *d, ident_stack_t *s, double *shift, char *err, int errsz)
 {
-    if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau, SKIP_SAMPLES, s, err, errsz)) return 2;
     double best = HUGE_VAL;
-    *lag = 0;
-    for (int l = -LAG_MAX_HALF; l <= LAG_MAX_HALF; l++) {
-        ident_stack_torques(s, d->n, d->tau, SKIP_SAMPLES, l);
-        if (ident_wls(s, &g_base, &g_fit, err, errsz)) return 2;
+    *shift = 0;
+    for (int l = -SHIFT_MAX_QUARTERS; l <= SHIFT_MAX_QUARTERS; l++) {
+        if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, 0.25 * l, SKIP_SAMPLES, s, err, errsz) ||
+            ident_wls(s, &g_base, &g_fit, err, errsz))
+            return 2;
         double ss = 0;
         for (int q = 0; q < s->nq; q++) ss += g_fit.rms_resid[q] * g_fit.rms_resid[q];
         if (ss < best) {
             best = ss;
-            *lag = l;
+            *shift = 0.25 * l;
         }
+        ident_stack_free(s);
     }
-    ident_stack_torques(s, d->n, d->tau, SKIP_SAMPLES, *lag);
+    if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, *shift, SKIP_SAMPLES, s, err, errsz))
+        return 2;
     return ident_wls(s, &g_base, &g_fit, err, errsz) ? 2 : 0;
 }
 
@@ -441,8 +445,8 @@ int main(int argc, char **argv)
     static ident_data_t d;
     static ident_stack_t s, sx;
     if (read_log(ex_dir, &d, sc.cutoff_hz)) return 2;
-    int lag = 0;
-    if ((rc = fit_excitation(&d, &s, &lag, err, sizeof err)) || ident_feasible(&g_model, &g_lay, &g_base, &g_fit, pi_nom, &g_fe, err, sizeof err)) {
+    double shift = 0;
+    if ((rc = fit_excitation(&d, &s, &shift, err, sizeof err)) || ident_feasible(&g_model, &g_lay, &g_base, &g_fit, pi_nom, &g_fe, err, sizeof err)) {
         fprintf(stderr, "lindy-identify: %s\n", err);
         return 2;
     }
@@ -461,7 +465,7 @@ int main(int argc, char **argv)
     }
     /* the excitation's own exact torques, the fit's check */
     double pm[4];
-    if (ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, SKIP_SAMPLES, &sx, err, sizeof err)) return 2;
+    if (ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, SKIP_SAMPLES, &sx, err, sizeof err)) return 2;
     rep.fit_nom_max = ident_nrmse(&sx, pi_nom, pm);
     rep.fit_id_max = ident_nrmse(&sx, g_fe.pi, pm);
     ident_stack_free(&sx);
@@ -491,12 +495,11 @@ int main(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/%s", o.out, vname[0]);
     if (read_log(path, &d, sc.cutoff_hz) ||
-        ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, SKIP_SAMPLES, &sx, err, sizeof err) ||
-        ident_stack_build(&g_model, &g_lay, d.n, d.x, d.xd, d.xdd, d.tau, SKIP_SAMPLES, &s, err, sizeof err)) {
+        ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, SKIP_SAMPLES, &sx, err, sizeof err) ||
+        ident_stack_build(&g_model, &g_lay, d.n, d.x, d.xd, d.xdd, d.tau_raw, d.fresh, shift, SKIP_SAMPLES, &s, err, sizeof err)) {
         fprintf(stderr, "lindy-identify: the validation's data: %s\n", err);
         return 2;
     }
-    ident_stack_torques(&s, d.n, d.tau, SKIP_SAMPLES, lag);
     rep.nrmse_nom_max = ident_nrmse(&sx, pi_nom, rep.nrmse_nom);
     rep.nrmse_id_max = ident_nrmse(&sx, g_fe.pi, rep.nrmse_id);
     rep.nrmse_truth_max = have_truth ? ident_nrmse(&sx, pi_truth, rep.nrmse_truth) : NAN;
@@ -520,7 +523,8 @@ int main(int argc, char **argv)
     rep.pi_nom = pi_nom;
     rep.pi_truth = have_truth ? pi_truth : NULL;
     rep.cutoff_hz = sc.cutoff_hz;
-    rep.lag_half = lag;
+    rep.shift = shift;
+    rep.tau_period = d.tau_period;
     rep.skip = SKIP_SAMPLES;
     rep.wall_s = wall_now() - w0;
     snprintf(path, sizeof path, "%s/identify.json", o.out);
@@ -528,8 +532,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "lindy-identify: cannot write %s\n", path);
         return 2;
     }
-    printf("lindy-identify: %d base parameters of %d, condition number %.4g (planned %.4g), torque lag %d half cycles\n",
-           g_base.rank, g_lay.np, g_fit.cond, g_ex.cand[g_ex.chosen].cond, lag);
+    printf("lindy-identify: %d base parameters of %d, condition number %.4g (planned %.4g), state shift %+.2f cycle, torque actual every %d cycles\n",
+           g_base.rank, g_lay.np, g_fit.cond, g_ex.cand[g_ex.chosen].cond, shift, d.tau_period);
     printf("  validation NRMSE against the plant's torques: nominal %.4f, identified %.4f, the plant's own parameters %.4f\n",
            rep.nrmse_nom_max, rep.nrmse_id_max, rep.nrmse_truth_max);
     printf("  tracking (mean): nominal %.1f um, identified %.1f um, exact %.1f um\n", 1e6 * rep.track_nom.pos_mean_m,

@@ -29,6 +29,8 @@ void ident_data_free(ident_data_t *d)
         free(*f[i]);
         *f[i] = NULL;
     }
+    free(d->fresh);
+    d->fresh = NULL;
     d->n = 0;
 }
 
@@ -53,6 +55,12 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
             ident_data_free(d);
             return fail(err, errsz, "out of memory");
         }
+    d->fresh = calloc((size_t)log->ntel * 4, 1);
+    if (!d->fresh) {
+        free(gt_at);
+        ident_data_free(d);
+        return fail(err, errsz, "out of memory");
+    }
     static lindy_kin_t k;
     static lindy_la_work_t w;
     lindy_real_t guess[4];
@@ -99,11 +107,32 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
         ident_data_free(d);
         return fail(err, errsz, "the run has %d cycles in RUN with telemetry and ground truth, too few to identify from", n);
     }
+    /* each drive's torque refresh: the longest period (and its phase) at which nearly all its changes fall;
+     * the drives are staggered, so each has its own phase */
+    d->tau_period = 0;
+    for (int j = 0; j < 4; j++) {
+        int changes = 0, period = 0;
+        for (int i = 1; i < n; i++) changes += d->tau_raw[i * 4 + j] != d->tau_raw[(i - 1) * 4 + j];
+        for (int per = 8; per >= 1 && !period; per--)
+            for (int ph = 0; ph < per && !period; ph++) {
+                int on = 0;
+                for (int i = 1; i < n; i++) on += (i - ph) % per == 0 && d->tau_raw[i * 4 + j] != d->tau_raw[(i - 1) * 4 + j];
+                if (changes > 0 && on >= 0.98 * changes) {
+                    period = per;
+                    for (int i = 0; i < n; i++) d->fresh[i * 4 + j] = (i - ph) % per == 0;
+                }
+            }
+        if (!period) {
+            ident_data_free(d);
+            return fail(err, errsz, "drive %d's torque actual changes at no regular instants (%d changes in %d cycles)", j + 1, changes, n);
+        }
+        d->tau_period = period > d->tau_period ? period : d->tau_period;
+    }
     d->obs_rms_m = sqrt(so / n);
     d->obs_rms_rad = sqrt(sor / n);
     d->fkm_rms_m = sqrt(sf / n);
     for (int j = 0; j < 4; j++) {
-        if (ident_filtfilt(d->x + j, n, 4, cutoff_hz, 1 / d->h) || ident_filtfilt(d->tau + j, n, 4, cutoff_hz, 1 / d->h)) {
+        if (ident_filtfilt(d->x + j, n, 4, cutoff_hz, 1 / d->h)) {
             ident_data_free(d);
             return fail(err, errsz, "the filter refuses cutoff %g Hz at %g Hz", cutoff_hz, 1 / d->h);
         }
@@ -113,56 +142,55 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
 }
 
 int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int n, const double *x, const double *xd,
-                      const double *xdd, const double *tau, int skip, ident_stack_t *s, char *err, int errsz)
+                      const double *xdd, const double *tau, const unsigned char *use, double shift, int skip,
+                      ident_stack_t *s, char *err, int errsz)
 {
     memset(s, 0, sizeof *s);
-    const int np = l->np, nq = m->nleg, ns = n - 2 * skip;
+    const int np = l->np, nq = m->nleg;
+    if (!(fabs(shift) < 4) || skip < 4) return fail(err, errsz, "bad shift %g or skip %d", shift, skip);
+    int ns = 0;
+    for (int i = skip; i < n - skip; i++)
+        for (int q = 0; q < nq; q++) ns += !use || use[i * 4 + q];
     if (ns < 1) return fail(err, errsz, "no samples left after dropping %d at each end", skip);
     s->np = np;
     s->nq = nq;
-    s->y = malloc(sizeof *s->y * (size_t)ns * (size_t)nq * (size_t)np);
-    s->tau = malloc(sizeof *s->tau * (size_t)ns * (size_t)nq);
-    s->motor = malloc(sizeof *s->motor * (size_t)ns * (size_t)nq);
+    s->y = malloc(sizeof *s->y * (size_t)ns * (size_t)np);
+    s->tau = malloc(sizeof *s->tau * (size_t)ns);
+    s->motor = malloc(sizeof *s->motor * (size_t)ns);
     if (!s->y || !s->tau || !s->motor) {
         ident_stack_free(s);
         return fail(err, errsz, "out of memory");
     }
     static lindy_kin_t k;
     static lindy_regr_t r;
+    const int i0 = (int)floor(shift);
+    const double fr = shift - i0;
     int rows = 0;
     for (int i = skip; i < n - skip; i++) {
+        int any = !use;
+        for (int q = 0; q < nq && !any; q++) any = use[i * 4 + q];
+        if (!any) continue;
         lindy_real_t p[4], v[4], a[4];
+        const int ia = i + i0, ib = ia + 1;
         for (int j = 0; j < 4; j++) {
-            p[j] = (lindy_real_t)x[i * 4 + j];
-            v[j] = (lindy_real_t)xd[i * 4 + j];
-            a[j] = (lindy_real_t)xdd[i * 4 + j];
+            p[j] = (lindy_real_t)((1 - fr) * x[ia * 4 + j] + fr * x[ib * 4 + j]);
+            v[j] = (lindy_real_t)((1 - fr) * xd[ia * 4 + j] + fr * xd[ib * 4 + j]);
+            a[j] = (lindy_real_t)((1 - fr) * xdd[ia * 4 + j] + fr * xdd[ib * 4 + j]);
         }
         if (lindy_kin_state(m, p, v, a, &k) != LINDY_OK || lindy_regressor(m, &k, l, &r) != LINDY_OK) {
             ident_stack_free(s);
             return fail(err, errsz, "the regressor failed at sample %d (pose %.4f %.4f %.4f %.4f)", i, p[0], p[1], p[2], p[3]);
         }
         for (int q = 0; q < nq; q++) {
-            memcpy(&s->y[(size_t)(rows + q) * (size_t)np], &r.y[q * np], sizeof(double) * (size_t)np);
-            s->motor[rows + q] = q;
+            if (use && !use[i * 4 + q]) continue;
+            memcpy(&s->y[(size_t)rows * (size_t)np], &r.y[q * np], sizeof(double) * (size_t)np);
+            s->motor[rows] = q;
+            s->tau[rows] = tau[i * 4 + q];
+            rows++;
         }
-        rows += nq;
     }
     s->rows = rows;
-    ident_stack_torques(s, n, tau, skip, 0);
     return 0;
-}
-
-void ident_stack_torques(ident_stack_t *s, int n, const double *tau, int skip, int lag_half)
-{
-    const int nq = s->nq;
-    for (int r = 0; r < s->rows; r++) {
-        const int i = skip + r / nq, q = s->motor[r];
-        /* the sample at i + lag_half / 2, between its neighbours for an odd lag */
-        const int lo = i + (lag_half >= 0 ? lag_half / 2 : -((-lag_half + 1) / 2));
-        const int odd = lag_half % 2 != 0;
-        const int a = lo < 0 ? 0 : lo > n - 1 ? n - 1 : lo, b = lo + 1 < 0 ? 0 : lo + 1 > n - 1 ? n - 1 : lo + 1;
-        s->tau[r] = odd ? 0.5 * (tau[a * 4 + q] + tau[b * 4 + q]) : tau[a * 4 + q];
-    }
 }
 
 void ident_stack_free(ident_stack_t *s)

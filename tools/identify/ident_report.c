@@ -77,8 +77,9 @@ int ident_report_json(const char *path, const ident_report_t *r)
     fputs("\n  ], \"trajectory\": ", f);
     str(f, e->traj);
     fprintf(f, "},\n  \"filter\": {\"kind\": \"2nd-order Butterworth, forward-backward (zero phase), central differences\", "
-               "\"cutoff_hz\": %g, \"rate_hz\": 500, \"torque_lag_half_cycles\": %d, \"dropped_each_end\": %d},\n",
-            r->cutoff_hz, r->lag_half, r->skip);
+               "\"cutoff_hz\": %g, \"rate_hz\": 500, \"torques\": \"unfiltered, at their refresh instants\", \"torque_period_cycles\": %d, "
+               "\"state_shift_cycles\": %g, \"dropped_each_end\": %d},\n",
+            r->cutoff_hz, r->tau_period, r->shift, r->skip);
     fprintf(f, "  \"samples\": %d, \"parameters_total\": %d, \"base_parameters\": %d,\n", r->samples, r->lay->np, r->base->rank);
     fputs("  \"observer_vs_encoders_rms\": {\"pos_m\": ", f);
     num(f, "%.4g", r->obs_rms_m);
@@ -169,8 +170,9 @@ int ident_report_csv(const char *path, const ident_stack_t *exact, const ident_s
     if (!f) return -1;
     const int nq = exact->nq, np = exact->np, ns = exact->rows / nq;
     fputs("t_s", f);
-    static const char *const cols[] = { "tau_exact", "pred_nominal", "pred_identified", "tau_measured", "pred_identified_measured" };
-    for (int c = 0; c < 5; c++)
+    static const char *const cols[] = { "tau_exact", "pred_nominal", "pred_identified" };
+    (void)meas;
+    for (int c = 0; c < 3; c++)
         for (int q = 0; q < nq; q++) fprintf(f, ",%s%d", cols[c], q + 1);
     fputc('\n', f);
     for (int i = 0; i < ns; i++) {
@@ -178,10 +180,6 @@ int ident_report_csv(const char *path, const ident_stack_t *exact, const ident_s
         for (int q = 0; q < nq; q++) fprintf(f, ",%.6g", exact->tau[i * nq + q]);
         for (int q = 0; q < nq; q++) fprintf(f, ",%.6g", dot(&exact->y[(size_t)(i * nq + q) * (size_t)np], pi_nom, np));
         for (int q = 0; q < nq; q++) fprintf(f, ",%.6g", dot(&exact->y[(size_t)(i * nq + q) * (size_t)np], pi_id, np));
-        const int in = meas && i * nq < meas->rows;
-        for (int q = 0; q < nq; q++) fprintf(f, ",%.6g", in ? meas->tau[i * nq + q] : NAN);
-        for (int q = 0; q < nq; q++)
-            fprintf(f, ",%.6g", in ? dot(&meas->y[(size_t)(i * nq + q) * (size_t)np], pi_id, np) : NAN);
         fputc('\n', f);
     }
     return fclose(f) ? -1 : 0;

@@ -27,7 +27,8 @@ typedef struct {
     const ident_feasible_t *fe;
     const double *pi_nom, *pi_truth;   /**< pi_truth NULL when unknown */
     double cutoff_hz;
-    int lag_half, skip, samples;
+    double shift;
+    int tau_period, skip, samples;
     double obs_rms_m, obs_rms_rad, fkm_rms_m;
     /* validation against the plant's exact torques, and against the measured ones */
     double nrmse_nom[4], nrmse_id[4], nrmse_truth[4], nrmse_nom_max, nrmse_id_max, nrmse_truth_max;
@@ -42,7 +43,7 @@ typedef struct {
 int ident_report_json(const char *path, const ident_report_t *r);
 
 /** DIR/validation.csv: t, the exact torques, the nominal and identified predictions on the exact
- *  motion, the measured torques. 0 or -1. */
+ *  motion (meas, the measured rows, is not written: they are every 4th cycle's). 0 or -1. */
 int ident_report_csv(const char *path, const ident_stack_t *exact, const ident_stack_t *meas, const double *pi_nom,
                      const double *pi_id, double h);
 
