@@ -18,8 +18,20 @@
  *    observer's state beside it; the torque's delay against the encoders
  *    (in half cycles) chosen by the fit's residual.
  * 4. The estimate (ident_ls.h): weighted least squares on the base
- *    parameters, the feasible parameter set nearest the nominal one that
- *    reproduces them, DIR/params.ini (hal/conf/conf_params.h).
+ *    parameters (their condition number, standard deviations and the
+ *    residual's sigma per motor), then the parameter set: by default
+ *    (method = map) the bounded maximum a posteriori estimate with a prior
+ *    about the nominal set as wide as the stated uncertainty (prior_body_frac
+ *    0.087 and prior_friction_frac 0.17: the standard deviations of the
+ *    issue's +-15 % and +-30 %, uniform); method = project the feasible set
+ *    nearest the nominal one that reproduces the WLS's base parameters. On
+ *    identify-payload.ini both predict the validation's torques alike
+ *    (NRMSE 0.35 and 0.37 %), and the closed loop on the MAP set tracks
+ *    1.17x the exact parameters' mean error against 1.51x: the plant's
+ *    torques differ from any IDM's by some 0.25 Nm rms (the truth's own
+ *    NRMSE, 0.36 %), which a fit free in every base direction absorbs into
+ *    the friction and the prior holds back. DIR/params.ini
+ *    (hal/conf/conf_params.h).
  * 5. Validation: a Lissajous motion with the tool turning (not the
  *    excitation), run on the nominal model, the torques predicted by the
  *    nominal and the identified sets on the plant's exact motion against the
@@ -79,7 +91,8 @@ typedef struct {
     size_t len, cap;
     char name[LINDY_CFG_NAME_MAX + 1], robot[32];
     uint64_t seed;
-    double cutoff_hz;
+    double cutoff_hz, prior_body, prior_friction;
+    int method_map;
     ident_excite_opts_t ex;
     char ctl[8192], obs[8192];
     int in_copy;
@@ -101,7 +114,8 @@ static void usage(FILE *f)
                "  motion chosen for the regressor's condition number, the drives' torque and position actual, weighted least\n"
                "  squares on the base parameters with physical feasibility, then a validation motion.\n"
                "  SCENARIO's [noise], [plant], [camera] go to the runs (the plant's perturbed masses, friction, payload);\n"
-               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (180), candidates (8),\n"
+               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (180), method (map |\n"
+               "  project), prior_body_frac (0.087), prior_friction_frac (0.17) (tools/identify/ident_ls.h), candidates (8),\n"
                "  points (24), box_frac, theta_frac, speed_mps, accel_mps2, jerk_mps3, theta_speed_radps,\n"
                "  theta_accel_radps2, theta_jerk_radps3, torque_frac (tools/identify/ident_excite.h).\n"
                "  --out DIR   writes DIR/params.ini (for lindy-ctl / lindy-run --params), DIR/identify.json,\n"
@@ -201,9 +215,21 @@ static int on_key(void *user, const char *section, const char *key, const char *
             s->cutoff_hz = v;
             return 0;
         }
+        if (!strcmp(key, "prior_body_frac") || !strcmp(key, "prior_friction_frac")) {
+            if (lindy_cfg_number(value, &v) || !(v > 0 && v <= 1e3))
+                return lindy_cfg_fail(err, errsz, "[identification] %s = '%s': expected a number in (0, 1000]", key, value);
+            *(!strcmp(key, "prior_body_frac") ? &s->prior_body : &s->prior_friction) = v;
+            return 0;
+        }
+        if (!strcmp(key, "method")) {
+            if (strcmp(value, "map") && strcmp(value, "project"))
+                return lindy_cfg_fail(err, errsz, "[identification] method = '%s': expected map or project", value);
+            s->method_map = !strcmp(value, "map");
+            return 0;
+        }
         const int rc = ident_excite_set(&s->ex, key, value, err, errsz);
         if (rc == 1)
-            return lindy_cfg_fail(err, errsz, "[identification] %s: unknown key (known: cutoff_hz, candidates, points, box_frac, "
+            return lindy_cfg_fail(err, errsz, "[identification] %s: unknown key (known: cutoff_hz, method, prior_body_frac, prior_friction_frac, candidates, points, box_frac, "
                                               "theta_frac, speed_mps, accel_mps2, jerk_mps3, theta_speed_radps, "
                                               "theta_accel_radps2, theta_jerk_radps3, torque_frac)", key);
         return rc;
@@ -235,6 +261,9 @@ static int read_scenario(const char *path, scen_t *s)
     snprintf(s->robot, sizeof s->robot, "quattro");
     s->seed = 1;
     s->cutoff_hz = 180;
+    s->method_map = 1;
+    s->prior_body = 0.15 / sqrt(3.0);
+    s->prior_friction = 0.30 / sqrt(3.0);
     ident_excite_defaults(&s->ex);
     s->cap = TEXT_MAX;
     s->copy = malloc(s->cap);
@@ -446,7 +475,9 @@ int main(int argc, char **argv)
     static ident_stack_t s, sx;
     if (read_log(ex_dir, &d, sc.cutoff_hz)) return 2;
     double shift = 0;
-    if ((rc = fit_excitation(&d, &s, &shift, err, sizeof err)) || ident_feasible(&g_model, &g_lay, &g_base, &g_fit, pi_nom, &g_fe, err, sizeof err)) {
+    if ((rc = fit_excitation(&d, &s, &shift, err, sizeof err)) ||
+        (sc.method_map ? ident_map(&s, &g_model, &g_lay, &g_base, &g_fit, pi_nom, sc.prior_body, sc.prior_friction, &g_fe, err, sizeof err)
+                       : ident_feasible(&g_model, &g_lay, &g_base, &g_fit, pi_nom, &g_fe, err, sizeof err))) {
         fprintf(stderr, "lindy-identify: %s\n", err);
         return 2;
     }
@@ -524,6 +555,9 @@ int main(int argc, char **argv)
     rep.pi_truth = have_truth ? pi_truth : NULL;
     rep.cutoff_hz = sc.cutoff_hz;
     rep.shift = shift;
+    rep.method = sc.method_map ? "map" : "project";
+    rep.prior_body = sc.prior_body;
+    rep.prior_friction = sc.prior_friction;
     rep.tau_period = d.tau_period;
     rep.skip = SKIP_SAMPLES;
     rep.wall_s = wall_now() - w0;

@@ -417,3 +417,94 @@ int ident_feasible(const lindy_model_t *m, const lindy_regr_layout_t *l, const l
     out->physical = lindy_regr_unpack(m, l, pi, &p, &pl) == LINDY_OK;
     return 0;
 }
+
+int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_layout_t *l, const lindy_regr_base_t *bs,
+              const ident_fit_t *fit, const double *pi_nom, double body_frac, double friction_frac, ident_feasible_t *out,
+              char *err, int errsz)
+{
+    if (!s || !m || !l || !bs || !fit || !pi_nom || !out || s->np != l->np || !(body_frac > 0) || !(friction_frac > 0))
+        return fail(err, errsz, "map: bad arguments");
+    memset(out, 0, sizeof *out);
+    const int np = l->np;
+    static double a[MAXP * MAXP], a0[MAXP * MAXP], b0[MAXP], c[MAXP * MAXP];
+    double wt[LINDY_NQ_MAX], sd[MAXP];
+    for (int q = 0; q < s->nq; q++) wt[q] = 1 / fmax(fit->sigma[q], 1e-12);
+    memset(a0, 0, sizeof a0);
+    memset(b0, 0, sizeof b0);
+    for (int r = 0; r < s->rows; r++) {
+        const double *y = &s->y[(size_t)r * (size_t)np], w2 = wt[s->motor[r]] * wt[s->motor[r]];
+        for (int i = 0; i < np; i++) {
+            if (y[i] == 0) continue;
+            b0[i] += w2 * y[i] * s->tau[r];
+            for (int j = 0; j < np; j++) a0[i * MAXP + j] += w2 * y[i] * y[j];
+        }
+    }
+    for (int j = 0; j < np; j++) {
+        const lindy_par_kind_t k = l->par[j].kind;
+        const double f = (k == LINDY_PAR_FV || k == LINDY_PAR_FC) ? friction_frac : body_frac;
+        /* a payload's nominal is none: its scale (that of 1 kg) is the prior's spread itself */
+        sd[j] = l->par[j].owner == LINDY_PAR_PAYLOAD ? ident_par_scale(l, j, 0) : f * ident_par_scale(l, j, pi_nom[j]);
+        a0[j * MAXP + j] += 1 / (sd[j] * sd[j]);
+        b0[j] += pi_nom[j] / (sd[j] * sd[j]);
+        out->lb[j] = lower_bound(l, j, pi_nom[j]);
+    }
+    int free_idx[MAXP];
+    for (int iter = 0; iter <= np; iter++) {
+        int nf = 0;
+        for (int j = 0; j < np; j++)
+            if (!out->at_bound[j]) free_idx[nf++] = j;
+        double rhs[MAXP];
+        for (int u = 0; u < nf; u++) {
+            const int i = free_idx[u];
+            rhs[u] = b0[i];
+            for (int j = 0; j < np; j++)
+                if (out->at_bound[j]) rhs[u] -= a0[i * MAXP + j] * out->lb[j];
+            for (int v = 0; v < nf; v++) a[u * nf + v] = a0[i * MAXP + free_idx[v]];
+        }
+        if (cholesky(a, nf, 0)) return fail(err, errsz, "map: the posterior is not positive definite");
+        chol_solve(a, nf, rhs);
+        int worst = -1;
+        double wv = 0;
+        for (int u = 0; u < nf; u++) {
+            const int j = free_idx[u];
+            out->pi[j] = rhs[u];
+            const double viol = (out->lb[j] - rhs[u]) / sd[j];
+            if (viol > 1e-12 && viol > wv) {
+                wv = viol;
+                worst = j;
+            }
+        }
+        for (int j = 0; j < np; j++)
+            if (out->at_bound[j]) out->pi[j] = out->lb[j];
+        if (worst < 0) {
+            /* the posterior covariance of the free parameters: the inverse of the factorised matrix */
+            for (int u = 0; u < nf; u++) {
+                double e[MAXP];
+                for (int v = 0; v < nf; v++) e[v] = u == v;
+                chol_solve(a, nf, e);
+                c[u] = e[u];
+            }
+            for (int j = 0; j < np; j++) out->pi_sd[j] = 0;
+            for (int u = 0; u < nf; u++) out->pi_sd[free_idx[u]] = sqrt(fmax(c[u], 0));
+            break;
+        }
+        out->at_bound[worst] = 1;
+        out->nbound++;
+    }
+    /* how far P pi is from the WLS's beta */
+    double e = 0, bmax = 1e-12;
+    for (int i = 0; i < bs->rank; i++) {
+        double v = out->pi[bs->perm[i]];
+        for (int d = 0; d < np - bs->rank; d++) v += bs->k[(size_t)i * (size_t)np + (size_t)d] * out->pi[bs->perm[bs->rank + d]];
+        e = fmax(e, fabs(v - fit->beta[i]));
+        bmax = fmax(bmax, fabs(fit->beta[i]));
+    }
+    out->beta_err = e / bmax;
+    out->exact = out->beta_err < 1e-9;
+    lindy_real_t pi[MAXP];
+    for (int j = 0; j < np; j++) pi[j] = (lindy_real_t)out->pi[j];
+    lindy_robot_params_t p;
+    lindy_regr_payload_t pl;
+    out->physical = lindy_regr_unpack(m, l, pi, &p, &pl) == LINDY_OK;
+    return 0;
+}

@@ -86,6 +86,19 @@ typedef struct {
 int ident_feasible(const lindy_model_t *m, const lindy_regr_layout_t *l, const lindy_regr_base_t *bs,
                    const ident_fit_t *fit, const double *pi_nom, ident_feasible_t *out, char *err, int errsz);
 
+/**
+ * Step 3 as a bounded maximum a posteriori estimate on pi itself: the rows of s weighted by
+ * 1 / fit->sigma (step 2's), a Gaussian prior on each parameter about its nominal value with
+ * standard deviation prior_frac[kind-group] of its scale (ident_par_scale), the bounds of step 3
+ * by the same greedy active set, now in the data's own metric. The prior decides only what the
+ * data leave undecided (the non-identifiable directions, and how far a weakly excited
+ * combination moves); pi_sd is the posterior's. out->exact reports whether P pi = beta still
+ * holds (it does not in general: the prior and the bounds both pull). 0, or -1 with err.
+ */
+int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_layout_t *l, const lindy_regr_base_t *bs,
+              const ident_fit_t *fit, const double *pi_nom, double body_frac, double friction_frac, ident_feasible_t *out,
+              char *err, int errsz);
+
 /** Scale of parameter j in the relative norm of step 3. */
 double ident_par_scale(const lindy_regr_layout_t *l, int j, double nominal);
 

@@ -91,6 +91,8 @@ int ident_report_json(const char *path, const ident_report_t *r)
     arr(f, r->fit->sigma, 4);
     fputs(", \"rms_resid_nm\": ", f);
     arr(f, r->fit->rms_resid, 4);
+    fprintf(f, "},\n  \"estimate\": {\"method\": \"%s\", \"prior_body_frac\": %g, \"prior_friction_frac\": %g", r->method,
+            r->prior_body, r->prior_friction);
     fprintf(f, "},\n  \"feasibility\": {\"at_bound\": %d, \"exact\": %s, \"physical\": %s, \"beta_rel_err\": ", r->fe->nbound,
             r->fe->exact ? "true" : "false", r->fe->physical ? "true" : "false");
     num(f, "%.3g", r->fe->beta_err);

@@ -26,7 +26,8 @@ typedef struct {
     const ident_fit_t *fit;
     const ident_feasible_t *fe;
     const double *pi_nom, *pi_truth;   /**< pi_truth NULL when unknown */
-    double cutoff_hz;
+    double cutoff_hz, prior_body, prior_friction;
+    const char *method;
     double shift;
     int tau_period, skip, samples;
     double obs_rms_m, obs_rms_rad, fkm_rms_m;
