@@ -305,6 +305,7 @@ test: build
 	@bash tests/tools/cli_test.sh
 	@bash tests/tools/install_test.sh
 	@bash tests/tools/calibrate_test.sh
+	@bash tests/tools/identify_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
@@ -375,7 +376,7 @@ install: $(LIB_CORE) $(TOOL_BINS)
 	@set -e; v='$(LINDY_VERSION)'; \
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
 	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
-	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
+	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py tools/plot_identify.py hal/canopen/lindy_drive.eds $(INSTALL_SHARE)/; \
 	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/; \
 	for h in $(CORE_HDRS); do install -D -m 644 $$h $(INSTALL_INC)/$${h#core/}; done; \

@@ -148,6 +148,16 @@ static void test_recovers_parameters(void **state)
     print_message("feasible set: %d parameters at a bound, torque error %.3g of %.3g Nm\n", g_fe.nbound, emax, tmax);
     assert_true(emax < 1e-8 * tmax);
     for (int j = 0; j < g_lay.np; j++) assert_true(g_fe.pi[j] >= g_fe.lb[j]);
+
+    /* the MAP set: on noise-free data the data's weight (1 / sigma's floor, 1e-6 of the torque's rms)
+     * dwarfs the prior, so the base parameters come out as the data's (measured 1.9e-7 relative: the
+     * prior's pull at that weight) however narrow the prior */
+    static ident_feasible_t map;
+    assert_int_equal(ident_map(&s, &g_m, &g_lay, &g_base, &g_fit, pin, 0.05, 0.1, &map, err, sizeof err), 0);
+    assert_true(map.physical);
+    assert_int_equal(map.nbound, 0);
+    print_message("MAP set: base parameters %.3g from the WLS's\n", map.beta_err);
+    assert_true(map.beta_err < 1e-6);
     free_stack(&s);
 }
 

@@ -428,7 +428,15 @@ int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_l
     const int np = l->np;
     static double a[MAXP * MAXP], a0[MAXP * MAXP], b0[MAXP], c[MAXP * MAXP];
     double wt[LINDY_NQ_MAX], sd[MAXP];
-    for (int q = 0; q < s->nq; q++) wt[q] = 1 / fmax(fit->sigma[q], 1e-12);
+    /* sigma floored at 1e-6 of the torque's rms: noise-free data would otherwise weigh 1e24 times the prior,
+     * beyond what the normal equations can hold in double precision */
+    double ts[LINDY_NQ_MAX] = { 0 };
+    int tn[LINDY_NQ_MAX] = { 0 };
+    for (int r = 0; r < s->rows; r++) {
+        ts[s->motor[r]] += s->tau[r] * s->tau[r];
+        tn[s->motor[r]]++;
+    }
+    for (int q = 0; q < s->nq; q++) wt[q] = 1 / fmax(fit->sigma[q], 1e-6 * (tn[q] ? sqrt(ts[q] / tn[q]) : 1) + 1e-300);
     memset(a0, 0, sizeof a0);
     memset(b0, 0, sizeof b0);
     for (int r = 0; r < s->rows; r++) {
