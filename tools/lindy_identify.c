@@ -15,8 +15,17 @@
  * 3. The data (ident_data.h): the drives' position and torque actual of each
  *    RUN cycle from the telemetry, the pose by the encoders' forward
  *    kinematics, filtered and differentiated zero-phase (ident_signal.h), the
- *    observer's state beside it; the torque's delay against the encoders
- *    (in half cycles) chosen by the fit's residual.
+ *    observer's state beside it; each drive's torque actual at its own
+ *    refresh instants (TPDO2, every 4th SYNC), the state's shift against it
+ *    (quarter cycles) chosen by the fit's residual. The rows of a motor
+ *    turning slower than vmin_radps (0.3) are left out of the fit: about
+ *    the velocity reversals the plant's dry friction (MuJoCo's frictionloss,
+ *    stiction) and the IDM's smoothed Coulomb law (README, departure 3)
+ *    differ most, and fitted there the friction parameters absorb it (on
+ *    identify-payload.ini, seeds 1 and 3: the closed loop on the identified
+ *    set tracked 1.17 and 1.29x the exact parameters' error with every row,
+ *    0.88 and 0.89x without those; the validation's NRMSE 0.35 -> 0.34 %,
+ *    0.46 -> 0.43 %).
  * 4. The estimate (ident_ls.h): weighted least squares on the base
  *    parameters (their condition number, standard deviations and the
  *    residual's sigma per motor), then the parameter set: by default
@@ -25,9 +34,10 @@
  *    0.087 and prior_friction_frac 0.17: the standard deviations of the
  *    issue's +-15 % and +-30 %, uniform); method = project the feasible set
  *    nearest the nominal one that reproduces the WLS's base parameters. On
- *    identify-payload.ini both predict the validation's torques alike
- *    (NRMSE 0.35 and 0.37 %), and the closed loop on the MAP set tracks
- *    1.17x the exact parameters' mean error against 1.51x: the plant's
+ *    identify-payload.ini (seed 1, every row fitted) both predict the
+ *    validation's torques alike (NRMSE 0.35 and 0.37 %), and the closed
+ *    loop on the MAP set tracked 1.17x the exact parameters' mean error
+ *    against the projection's 1.51x: the plant's
  *    torques differ from any IDM's by some 0.25 Nm rms (the truth's own
  *    NRMSE, 0.36 %), which a fit free in every base direction absorbs into
  *    the friction and the prior holds back. DIR/params.ini
@@ -91,7 +101,7 @@ typedef struct {
     size_t len, cap;
     char name[LINDY_CFG_NAME_MAX + 1], robot[32];
     uint64_t seed;
-    double cutoff_hz, prior_body, prior_friction;
+    double cutoff_hz, prior_body, prior_friction, vmin;
     int method_map;
     ident_excite_opts_t ex;
     char ctl[8192], obs[8192];
@@ -106,6 +116,7 @@ static ident_fit_t g_fit;
 static ident_feasible_t g_fe;
 static lindy_replay_log_t g_log;
 static char g_text[LINDY_CFG_FILE_MAX + 2];
+static double g_vmin; /* [identification] vmin_radps */
 
 static void usage(FILE *f)
 {
@@ -114,7 +125,8 @@ static void usage(FILE *f)
                "  motion chosen for the regressor's condition number, the drives' torque and position actual, weighted least\n"
                "  squares on the base parameters with physical feasibility, then a validation motion.\n"
                "  SCENARIO's [noise], [plant], [camera] go to the runs (the plant's perturbed masses, friction, payload);\n"
-               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (180), method (map |\n"
+               "  [controller], [observer] keys to the controller; [identification]: cutoff_hz (180), vmin_radps (0.3),\n"
+               "  method (map |\n"
                "  project), prior_body_frac (0.087), prior_friction_frac (0.17) (tools/identify/ident_ls.h), candidates (8),\n"
                "  points (24), box_frac, theta_frac, speed_mps, accel_mps2, jerk_mps3, theta_speed_radps,\n"
                "  theta_accel_radps2, theta_jerk_radps3, torque_frac (tools/identify/ident_excite.h).\n"
@@ -221,6 +233,12 @@ static int on_key(void *user, const char *section, const char *key, const char *
             *(!strcmp(key, "prior_body_frac") ? &s->prior_body : &s->prior_friction) = v;
             return 0;
         }
+        if (!strcmp(key, "vmin_radps")) {
+            if (lindy_cfg_number(value, &v) || !(v >= 0 && v <= 10))
+                return lindy_cfg_fail(err, errsz, "[identification] vmin_radps = '%s': expected a number in [0, 10]", value);
+            s->vmin = v;
+            return 0;
+        }
         if (!strcmp(key, "method")) {
             if (strcmp(value, "map") && strcmp(value, "project"))
                 return lindy_cfg_fail(err, errsz, "[identification] method = '%s': expected map or project", value);
@@ -229,7 +247,7 @@ static int on_key(void *user, const char *section, const char *key, const char *
         }
         const int rc = ident_excite_set(&s->ex, key, value, err, errsz);
         if (rc == 1)
-            return lindy_cfg_fail(err, errsz, "[identification] %s: unknown key (known: cutoff_hz, method, prior_body_frac, prior_friction_frac, candidates, points, box_frac, "
+            return lindy_cfg_fail(err, errsz, "[identification] %s: unknown key (known: cutoff_hz, vmin_radps, method, prior_body_frac, prior_friction_frac, candidates, points, box_frac, "
                                               "theta_frac, speed_mps, accel_mps2, jerk_mps3, theta_speed_radps, "
                                               "theta_accel_radps2, theta_jerk_radps3, torque_frac)", key);
         return rc;
@@ -262,6 +280,7 @@ static int read_scenario(const char *path, scen_t *s)
     s->seed = 1;
     s->cutoff_hz = 180;
     s->method_map = 1;
+    s->vmin = 0.3;
     s->prior_body = 0.15 / sqrt(3.0);
     s->prior_friction = 0.30 / sqrt(3.0);
     ident_excite_defaults(&s->ex);
@@ -391,7 +410,7 @@ static int fit_excitation(const ident_data_t *d, ident_stack_t *s, double *shift
     double best = HUGE_VAL;
     *shift = 0;
     for (int l = -SHIFT_MAX_QUARTERS; l <= SHIFT_MAX_QUARTERS; l++) {
-        if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, 0.25 * l, SKIP_SAMPLES, s, err, errsz) ||
+        if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, 0.25 * l, g_vmin, SKIP_SAMPLES, s, err, errsz) ||
             ident_wls(s, &g_base, &g_fit, err, errsz))
             return 2;
         double ss = 0;
@@ -402,7 +421,7 @@ static int fit_excitation(const ident_data_t *d, ident_stack_t *s, double *shift
         }
         ident_stack_free(s);
     }
-    if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, *shift, SKIP_SAMPLES, s, err, errsz))
+    if (ident_stack_build(&g_model, &g_lay, d->n, d->x, d->xd, d->xdd, d->tau_raw, d->fresh, *shift, g_vmin, SKIP_SAMPLES, s, err, errsz))
         return 2;
     return ident_wls(s, &g_base, &g_fit, err, errsz) ? 2 : 0;
 }
@@ -415,6 +434,7 @@ int main(int argc, char **argv)
     static double pi_nom[LINDY_REGR_MAX_NP], pi_truth[LINDY_REGR_MAX_NP];
     if (parse_args(argc, argv, &o) || read_scenario(o.scenario, &sc)) return 1;
     if (o.seed >= 0) sc.seed = (uint64_t)o.seed;
+    g_vmin = sc.vmin;
     const double w0 = wall_now();
     const lindy_robot_params_t *p = lindy_params_find(sc.robot);
     if (!p || lindy_model_init(&g_model, p, NULL) != LINDY_OK || lindy_regr_layout(&g_model, &g_lay) != LINDY_OK) {
@@ -496,7 +516,7 @@ int main(int argc, char **argv)
     }
     /* the excitation's own exact torques, the fit's check */
     double pm[4];
-    if (ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, SKIP_SAMPLES, &sx, err, sizeof err)) return 2;
+    if (ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, 0, SKIP_SAMPLES, &sx, err, sizeof err)) return 2;
     rep.fit_nom_max = ident_nrmse(&sx, pi_nom, pm);
     rep.fit_id_max = ident_nrmse(&sx, g_fe.pi, pm);
     ident_stack_free(&sx);
@@ -526,8 +546,8 @@ int main(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/%s", o.out, vname[0]);
     if (read_log(path, &d, sc.cutoff_hz) ||
-        ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, SKIP_SAMPLES, &sx, err, sizeof err) ||
-        ident_stack_build(&g_model, &g_lay, d.n, d.x, d.xd, d.xdd, d.tau_raw, d.fresh, shift, SKIP_SAMPLES, &s, err, sizeof err)) {
+        ident_stack_build(&g_model, &g_lay, d.n, d.gx, d.gxd, d.gxdd, d.gtau, NULL, 0, 0, SKIP_SAMPLES, &sx, err, sizeof err) ||
+        ident_stack_build(&g_model, &g_lay, d.n, d.x, d.xd, d.xdd, d.tau_raw, d.fresh, shift, 0, SKIP_SAMPLES, &s, err, sizeof err)) {
         fprintf(stderr, "lindy-identify: the validation's data: %s\n", err);
         return 2;
     }
@@ -555,6 +575,7 @@ int main(int argc, char **argv)
     rep.pi_truth = have_truth ? pi_truth : NULL;
     rep.cutoff_hz = sc.cutoff_hz;
     rep.shift = shift;
+    rep.vmin = sc.vmin;
     rep.method = sc.method_map ? "map" : "project";
     rep.prior_body = sc.prior_body;
     rep.prior_friction = sc.prior_friction;

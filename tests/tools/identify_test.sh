@@ -7,12 +7,14 @@
 #    validation.csv and validation.png;
 #  - 42 base parameters, the excitation well conditioned (measured 40-45);
 #  - on the validation motion the identified set predicts the plant's
-#    torques within NRMSE 0.6 % (measured 0.35-0.4 %; the plant's own
-#    parameters 0.36 %), the nominal set is at least 5 times worse
-#    (measured 8.5 %); the tool + payload mass is found within 3 %;
+#    torques within NRMSE 0.6 % (measured 0.33-0.43 % over seeds 1-5 with
+#    the full excitation; the plant's own parameters 0.35-0.45 %), the
+#    nominal set at least 5 times worse (measured 7.7-8.9 %); the tool +
+#    payload mass is found within 3 % (measured 0.2 %);
 #  - params.ini ran the closed loop (lindy-run --params) to READY, tracking
-#    within 1.6 times the exact parameters' mean error (measured 1.1-1.3)
-#    and far better than the nominal model's;
+#    within 1.3 times the exact parameters' mean error (measured 0.87-0.92
+#    with the full excitation, seeds 1-5) and far better than the nominal
+#    model's (70x);
 #  - lindy-ctl and lindy-run refuse a missing params file, an unknown key,
 #    a negative mass and a non-finite value with exit 1 and the reason;
 #  - lindy-identify refuses a degenerate excitation (no turning of the
@@ -67,7 +69,7 @@ check "nominal at least 5x worse" 'j["validation"]["nrmse_nominal_max"] >= 5 * j
 check "tool + payload mass within 3 %" 'abs(p["tool.M"]["estimate"] + p["payload.M"]["estimate"] - p["tool.M"]["truth"] - p["payload.M"]["truth"]) < 0.03 * (p["tool.M"]["truth"] + p["payload.M"]["truth"])'
 check "every estimate within its bounds and finite" 'all(x["estimate"] is not None and x["sd"] is not None for x in j["parameters"]) and all(x["estimate"] >= 0 for x in j["parameters"] if x["name"].split(".")[-1] not in ("MX", "MZ"))'
 check "closed loop on params.ini completed" 'j["tracking"]["identified"]["completed"] and j["tracking"]["exact"]["completed"]'
-check "tracking within 1.6x the exact parameters'" 'j["tracking"]["ratio_identified_to_exact_mean"] <= 1.6'
+check "tracking within 1.3x the exact parameters'" 'j["tracking"]["ratio_identified_to_exact_mean"] <= 1.3'
 check "nominal tracking 5x worse than identified" 'j["tracking"]["nominal"]["pos_err_mean_m"] >= 5 * j["tracking"]["identified"]["pos_err_mean_m"]'
 
 refused() {

@@ -142,8 +142,8 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
 }
 
 int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int n, const double *x, const double *xd,
-                      const double *xdd, const double *tau, const unsigned char *use, double shift, int skip,
-                      ident_stack_t *s, char *err, int errsz)
+                      const double *xdd, const double *tau, const unsigned char *use, double shift, double vmin,
+                      int skip, ident_stack_t *s, char *err, int errsz)
 {
     memset(s, 0, sizeof *s);
     const int np = l->np, nq = m->nleg;
@@ -166,6 +166,7 @@ int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int 
     const int i0 = (int)floor(shift);
     const double fr = shift - i0;
     int rows = 0;
+    if (!(vmin >= 0)) vmin = 0;
     for (int i = skip; i < n - skip; i++) {
         int any = !use;
         for (int q = 0; q < nq && !any; q++) any = use[i * 4 + q];
@@ -182,7 +183,7 @@ int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int 
             return fail(err, errsz, "the regressor failed at sample %d (pose %.4f %.4f %.4f %.4f)", i, p[0], p[1], p[2], p[3]);
         }
         for (int q = 0; q < nq; q++) {
-            if (use && !use[i * 4 + q]) continue;
+            if ((use && !use[i * 4 + q]) || fabs((double)k.qd[q]) < vmin) continue;
             memcpy(&s->y[(size_t)rows * (size_t)np], &r.y[q * np], sizeof(double) * (size_t)np);
             s->motor[rows] = q;
             s->tau[rows] = tau[i * 4 + q];

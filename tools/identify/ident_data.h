@@ -47,11 +47,11 @@ void ident_data_free(ident_data_t *d);
 
 /** The regressor at samples [skip, n - skip) of state (x, xd, xdd: n x 4) into s, with the torques
  *  of tau (n x 4) at the same samples; only the rows (sample i, motor q) where use[4 i + q] (all when
- *  use is NULL), the
- *  state taken shift samples later (linear interpolation, |shift| < 4). 0, or -1 with err. */
+ *  use is NULL) and the motor q turns at vmin rad/s or more, the state taken shift samples later
+ *  (linear interpolation, |shift| < 4). 0, or -1 with err. */
 int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int n, const double *x, const double *xd,
-                      const double *xdd, const double *tau, const unsigned char *use, double shift, int skip,
-                      ident_stack_t *s, char *err, int errsz);
+                      const double *xdd, const double *tau, const unsigned char *use, double shift, double vmin,
+                      int skip, ident_stack_t *s, char *err, int errsz);
 
 void ident_stack_free(ident_stack_t *s);
 

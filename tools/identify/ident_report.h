@@ -28,7 +28,7 @@ typedef struct {
     const double *pi_nom, *pi_truth;   /**< pi_truth NULL when unknown */
     double cutoff_hz, prior_body, prior_friction;
     const char *method;
-    double shift;
+    double shift, vmin;
     int tau_period, skip, samples;
     double obs_rms_m, obs_rms_rad, fkm_rms_m;
     /* validation against the plant's exact torques, and against the measured ones */
