@@ -13,7 +13,9 @@
  *    per motor sigma_i, then weighted least squares with rows weighted by
  *    1 / sigma_i (Gautier's WLS): cov(beta) = (W^T Sigma^-1 W)^-1, whose
  *    diagonal gives each base parameter's standard deviation.
- * 3. Feasibility: pi nearest the nominal set in relative units (each value's
+ * 3. Feasibility, two ways. ident_map (lindy-identify's default): the bounded
+ *    MAP estimate on pi itself, documented at the function. ident_feasible
+ *    (method = project): pi nearest the nominal set in relative units (each value's
  *    change over max(|nominal|, a floor of its kind)), subject to
  *    P pi = beta (P = [I K] in pivot order) and the bounds: masses at least
  *    1 % of their nominal, payload mass, moments of inertia, rotor inertias
