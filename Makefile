@@ -26,7 +26,7 @@ DEB_PKGS := build-essential binutils libeigen3-dev libcmocka-dev pkg-config pyth
             python3-numpy python3-matplotlib rt-tests \
             gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm \
             qemu-system-x86 busybox-static cpio xz-utils can-utils iproute2 python3-venv \
-            clang-15 libfuzzer-15-dev
+            clang-15 libfuzzer-15-dev ffmpeg
 
 WARN      := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CWARN     := $(WARN)
@@ -224,6 +224,7 @@ TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metr
 TOOLTEST_MODS_test_calib := tools/calibrate/calib_la.c tools/calibrate/calib_set.c tools/calibrate/calib_linear.c \
                             tools/calibrate/calib_refine.c tools/calibrate/calib_select.c tools/calibrate/calib_c2f.c
 TOOLTEST_MODS_test_identify := tools/identify/ident_ls.c
+TOOLTEST_MODS_test_video := tools/video/video_draw.c tools/video/video_font.c tools/video/video_scene.c
 define tooltest_rules
 $(B)/test/$(1)/tools/$(2): $(call obj,$(1),tests/tools/$(2).c $(HARNESS_SRCS) $(TOOLTEST_MODS_$(2))) $(call sim_objs,$(1)) $(call hal_objs,$(1)) $(call core_objs,$(1)) $(call laref_objs,$(1))
 	@mkdir -p $$(@D)
@@ -298,6 +299,7 @@ test: build
 	@bash tests/sim/plant_process_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/replay_test.sh
+	@bash tests/tools/video_test.sh
 	@bash tests/tools/ctl_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh

@@ -39,6 +39,7 @@
 #include "camera_link.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
+#include "conf/conf_set.h"
 #include "cycle/cycle.h"
 #include "ctl/ctl_config.h"
 #include "ctl/ctl_vision.h"
@@ -347,8 +348,7 @@ static int setup(run_t *r)
         char err[512];
         if (lindy_conf_camera_load(&believed, r->calibration, err, sizeof err)) return failf(r, "--calibration", err);
     } else {
-        lindy_cam_believed(&r->p->camera, c->plant.calib_rot_deg, c->plant.calib_pos_m, c->plant.noise.seed ^ 0x5eedca1bULL,
-                           &believed);
+        lindy_cam_believed(&r->p->camera, &c->plant.calib, c->plant.noise.seed ^ LINDY_CAM_BELIEVED_SALT, &believed);
     }
     int rc = lindy_camera_init(&r->cam, &believed);
     if (rc != LINDY_OK) return failf(r, "core camera", lindy_status_name(rc));
@@ -497,7 +497,7 @@ static void usage(FILE *f)
             "  (default DIR: out). [scenario] duration_s counts from READY, as in lindy-ctl.\n"
             "  [observer] keys: tools/observe/observe_config.h\n"
             "  --calibration FILE  the camera the cycle believes in (a [camera] file, hal/conf/conf_camera.h, e.g.\n"
-            "                  lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+            "                  lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
             "  --help, --version\n"
             "Exit status: 0 done, 1 bad command line or scenario, 2 run failed or the supervisor stopped\n"
             "the robot (metrics.json says why), 3 the plots could not be written.\n");
@@ -515,7 +515,7 @@ int main(int argc, char **argv)
     static run_t run;
     run_t *r = &run;
     const char *out = "out";
-    const char *sets[64];
+    const char *sets[LINDY_CFG_SET_MAX];
     int nsets = 0, plots = 1;
     long long seed = -1;
     static const struct option lo[] = { { "out", required_argument, 0, 'o' },  { "seed", required_argument, 0, 's' },
@@ -537,7 +537,7 @@ int main(int argc, char **argv)
             break;
         }
         case 'S':
-            if (nsets >= 64) { fprintf(stderr, "lindy-observe: more than 64 --set options\n"); return 1; }
+            if (nsets >= LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-observe: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
             sets[nsets++] = optarg;
             break;
         case 'P': plots = 0; break;
@@ -554,9 +554,7 @@ int main(int argc, char **argv)
     }
     const char *scenario = argv[optind];
     lindy_observe_config_defaults(&r->cfg);
-    if (lindy_observe_config_load(&r->cfg, scenario, r->err, sizeof r->err)) goto bad_config;
-    for (int i = 0; i < nsets; i++)
-        if (lindy_observe_config_set(&r->cfg, sets[i], r->err, sizeof r->err)) goto bad_config;
+    if (lindy_observe_config_load(&r->cfg, scenario, sets, nsets, r->err, sizeof r->err)) goto bad_config;
     if (seed >= 0) r->cfg.plant.noise.seed = (uint64_t)seed;
     if (lindy_observe_config_check(&r->cfg, r->err, sizeof r->err)) goto bad_config;
     if (r->calibration) {

@@ -3,7 +3,7 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE] [--params FILE]
+ *             [--restart-ctl] [--calibration FILE] [--video] [--params FILE]
  *
  * --params FILE hands lindy-ctl that dynamic parameter set (hal/conf/conf_params.h, e.g.
  * lindy-identify's DIR/params.ini) for its IDM in place of the robot's nominal one; the file is
@@ -11,7 +11,7 @@
  *
  * --calibration FILE hands lindy-ctl that camera (a [camera] file,
  * hal/conf/conf_camera.h) in place of the one the scenario's [noise]
- * calib_rot_deg, calib_pos_m make; DIR/camera.ini is then its copy.
+ * calib_* keys make; DIR/camera.ini is then its copy.
  *
  * Starts lindy-plant (the MuJoCo plant with its emulated CiA 402 drives and
  * ROI camera) and lindy-ctl (the firmware app) as two processes on one CAN
@@ -45,6 +45,10 @@
  * metrics.json's "restarts" lists the crash. The plant is given time for a
  * second plan.
  *
+ * --video: after the run, DIR/camera.mp4 and DIR/camera.csv by lindy-video
+ * (tools/lindy_video.c), made from the record alone, so the run itself is the
+ * same with or without it; ffmpeg is looked for before anything starts.
+ *
  * Supervision (tools/run/run_supervise.h): the children run in a process
  * group of their own and die with lindy-run; a process that ends early or
  * stalls (no new message for 1.5 s of wall time) is named and both are
@@ -57,7 +61,9 @@
  * scenario injects a fault, with cycles in RUN); 1 bad usage or scenario; 2 a
  * process failed, stalled or ended early, the run ended in FAULT, stopped
  * without an injected fault, never reached RUN, or was interrupted. The
- * reason is printed and is metrics.json's "verdict".
+ * reason is printed and is metrics.json's "verdict"; 3 --video and no
+ * ffmpeg (before the run), or the run completed but its video could not be
+ * made (the reason printed).
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -76,6 +82,7 @@
 #include "cli.h"
 #include "conf/conf_camera.h"
 #include "conf/conf_params.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_app.h"
 #include "ctl/ctl_config.h"
@@ -93,6 +100,7 @@
 #include "run/run_record.h"
 #include "run/run_report.h"
 #include "run/run_supervise.h"
+#include "video/video_run.h"
 
 /* The longest --out: its files' paths (DIR/metrics.json, ...) must fit the path buffers. */
 #define OUT_MAX 1000
@@ -103,8 +111,10 @@ typedef struct {
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
     const char *params;        /* --params FILE, NULL: the controller's IDM on the nominal parameters */
-    int realtime, quiet, plots, restart_ctl;
+    int realtime, quiet, plots, restart_ctl, video;
     long long seed;            /* -1: the scenario's */
+    const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, in order */
+    int nsets;
 } run_options_t;
 
 typedef struct {
@@ -120,6 +130,7 @@ typedef struct {
     lindy_preflight_t preflight;
     double plan_s;             /* the longest the controller's run plan can take from READY */
     char dir[1024];            /* the run's output directory */
+    char scen_path[1100];      /* the scenario both processes read: SCENARIO, or DIR/scenario.ini with --set */
 } runner_t;
 
 /* The signal's number: the supervisor names it. */
@@ -130,19 +141,24 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE] [--params FILE]\n"
+               "                 [--calibration FILE] [--video] [--params FILE] [--set SECTION.KEY=VALUE]...\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog,\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
                "  --bus SPEC      auto (default: vcan0, else a loopback group of this run's own) | socketcan:IF\n"
                "                  | loopback (a group of this run's own) | loopback:GROUP:PORT\n"
                "  --lcm-url URL   udpm://GROUP:PORT[?OPTIONS] (default: a group of this run's own)\n"
+               "  --set SECTION.KEY=VALUE  a key of SCENARIO changed (or added) before it is read; repeatable;\n"
+               "                  both processes then read DIR/scenario.ini\n"
                "  --pil TARGET    lockstep: the cycle on the emulated target (cortex-m7)\n"
                "  --restart-ctl   start lindy-ctl again (once) when it crashes while the plant runs\n"
                "  --calibration FILE  the camera lindy-ctl is given (a [camera] file, hal/conf/conf_camera.h,\n"
-               "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_rot_deg, calib_pos_m\n"
+               "                  e.g. lindy-calibrate's) in place of the scenario's [noise] calib_* keys\n"
+               "  --video         after the run, DIR/camera.mp4: the camera's whole view with each frame's ROI\n"
+               "                  windows, contours and the controller's state (lindy-video; needs ffmpeg)\n"
                "  --params FILE   the dynamic parameters of lindy-ctl's IDM (hal/conf/conf_params.h, e.g. lindy-identify's)\n"
                "  --help, --version\n"
-               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed).\n");
+               "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed),\n"
+               "3 --video without ffmpeg (before the run) or the video could not be made.\n");
 }
 
 /* The longest --bus and --lcm-url: they are copied into the runner and into both processes' argv. */
@@ -205,7 +221,9 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
-        { "params", required_argument, 0, 'A' }, { 0, 0, 0, 0 }
+        { "params", required_argument, 0, 'A' },
+        { "video", no_argument, 0, 'v' }, { "set", required_argument, 0, 'S' },
+        { 0, 0, 0, 0 }
     };
     memset(o, 0, sizeof *o);
     o->bus = "auto";
@@ -232,6 +250,11 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
         case 'A': o->params = optarg; break;
+        case 'v': o->video = 1; break;
+        case 'S':
+            if (o->nsets == LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-run: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
+            o->sets[o->nsets++] = optarg;
+            break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-run"); exit(0);
         default: usage(stderr); return 1;
@@ -315,7 +338,7 @@ static int spawn_ctl(runner_t *r, const char *log_path)
     snprintf(ctl_bin, sizeof ctl_bin, "%s/lindy-ctl", r->bin_dir);
     snprintf(calib, sizeof calib, "%s/camera.ini", r->dir);
     const int split = r->o.realtime && r->ncpu >= 2;
-    char *cargv[16] = { ctl_bin, (char *)r->o.scenario, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
+    char *cargv[16] = { ctl_bin, r->scen_path, "--bus", r->can_bus, "--lcm-url", r->lcm_url,
                         r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", r->dir, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
@@ -349,7 +372,7 @@ static int start_processes(runner_t *r, const char *dir)
      * loop as the controller: both at SCHED_FIFO, each on a CPU of its own where there are two
      * (the controller on CPU_CTL, the plant on CPU_PLANT); this runner only records. */
     const int split = r->o.realtime && r->ncpu >= 2;
-    char *pargv[24] = { plant_bin, "--config", (char *)r->o.scenario, "--source", "can", "--camera", "on", "--can-bus",
+    char *pargv[24] = { plant_bin, "--config", r->scen_path, "--source", "can", "--camera", "on", "--can-bus",
                         r->can_bus, "--lcm-url", r->lcm_url, "--mode", (char *)mode, "--seed", seed, "--duration", dur,
                         "--quiet", NULL };
     int np = 18;
@@ -369,7 +392,7 @@ static int restart_ctl(void *user)
 }
 
 /* DIR/camera.ini: the camera the controller is handed (lindy-ctl --calibration), the true one
- * with the scenario's calibration error ([noise] calib_rot_deg, calib_pos_m). The controller
+ * with the scenario's calibration error ([noise] calib_*: mounting and intrinsics). The controller
  * knows no more of the plant's camera than this file says. */
 static int write_believed_camera(const runner_t *r, const char *dir)
 {
@@ -385,9 +408,11 @@ static int write_believed_camera(const runner_t *r, const char *dir)
         }
         snprintf(note, sizeof note, "the camera lindy-ctl believes in: --calibration %s", r->o.calibration);
     } else {
-        lindy_cam_believed(&p->camera, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, r->cfg.noise.seed ^ 0x5eedca1bULL, &believed);
-        snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with calib_rot_deg = %g, calib_pos_m = %g, seed %llu",
-                 p->name, r->cfg.calib_rot_deg, r->cfg.calib_pos_m, (unsigned long long)r->cfg.noise.seed);
+        char err[256];
+        lindy_cam_believed(&p->camera, &r->cfg.calib, r->cfg.noise.seed ^ LINDY_CAM_BELIEVED_SALT, &believed);
+        lindy_cam_calib_err_describe(&r->cfg.calib, err, sizeof err);
+        snprintf(note, sizeof note, "the camera lindy-ctl believes in: %s's, with %s, seed %llu", p->name, err,
+                 (unsigned long long)r->cfg.noise.seed);
     }
     snprintf(path, sizeof path, "%s/camera.ini", dir);
     FILE *f = fopen(path, "w");
@@ -415,11 +440,11 @@ static int check_params(const runner_t *r)
 
 static int setup(runner_t *r, char *dir, size_t dirsz)
 {
-    char err[1024];
+    char err[1024], sname[1100];
     static char buf[LINDY_CFG_FILE_MAX + 2];
     lindy_plant_config_defaults(&r->cfg);
-    if (lindy_cfg_read_file(r->o.scenario, buf, err, sizeof err) ||
-        lindy_plant_config_load_string(&r->cfg, buf, r->o.scenario, err, sizeof err)) {
+    if (lindy_cfg_read_with_sets(r->o.scenario, r->o.sets, r->o.nsets, buf, sname, sizeof sname, err, sizeof err) ||
+        lindy_plant_config_load_string(&r->cfg, buf, sname, err, sizeof err)) {
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
@@ -427,7 +452,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     /* The same text, read once, for the controller's sections: refused here, before anything starts. */
     static lindy_ctl_config_t ctl;
     lindy_ctl_config_defaults(&ctl);
-    if (lindy_ctl_config_load_string(&ctl, buf, r->o.scenario, err, sizeof err) || lindy_ctl_config_check(&ctl, err, sizeof err)) {
+    if (lindy_ctl_config_load_string(&ctl, buf, sname, err, sizeof err) || lindy_ctl_config_check(&ctl, err, sizeof err)) {
         fprintf(stderr, "lindy-run: %s\n", err);
         return 1;
     }
@@ -444,7 +469,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     const double run_min_s = lindy_ctl_plan_min_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s);
     for (int i = 0; i < r->cfg.nfaults; i++)
         if (lindy_fault_check_run(&r->cfg.faults[i], run_min_s, err, sizeof err)) {
-            fprintf(stderr, "lindy-run: %s:%d: %s\n", r->o.scenario, r->cfg.faults[i].line, err);
+            fprintf(stderr, "lindy-run: %s:%d: %s\n", sname, r->cfg.faults[i].line, err);
             return 1;
         }
     r->has_faults = r->cfg.nfaults > 0; /* the parsed sections: a commented-out one is none */
@@ -461,6 +486,14 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
     if (r->o.params && check_params(r)) return 1;
     if (write_believed_camera(r, dir)) return 1;
+    /* with --set the processes read the changed text, kept beside the run */
+    snprintf(r->scen_path, sizeof r->scen_path, "%s", r->o.scenario);
+    if (r->o.nsets > 0) {
+        snprintf(r->scen_path, sizeof r->scen_path, "%s/scenario.ini", dir);
+        FILE *f = fopen(r->scen_path, "w");
+        const int bad = !f || fputs(buf, f) < 0;
+        if ((f && fclose(f)) || bad) { fprintf(stderr, "lindy-run: cannot write %s\n", r->scen_path); return 1; }
+    }
     /* One multicast group and port per run: parallel runs stay apart. The ports stay below
      * the kernel's ephemeral range (32768 and up by default), whose ports any socket may be
      * given, which would make the bind of this run fail. */
@@ -709,6 +742,7 @@ int main(int argc, char **argv)
 {
     static runner_t r;
     if (parse_args(argc, argv, &r.o)) return 1;
+    if (r.o.video && lindy_run_video_check()) return 3;
     char *dir = r.dir;
     int rc = setup(&r, r.dir, sizeof r.dir);
     if (rc) return rc;
@@ -742,5 +776,7 @@ int main(int argc, char **argv)
     lindy_lcm_close(&r.link);
     rc = finish(&r, dir);
     lindy_run_rec_free(&r.rec);
+    /* an interrupted run is not kept waiting for its video */
+    if (r.o.video && !g_stop && lindy_run_video(r.bin_dir, dir) && rc == 0) rc = 3;
     return rc;
 }
