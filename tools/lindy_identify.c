@@ -2,7 +2,7 @@
  * HIL stack (issue 18; the thesis's objective 4, with the IDM written
  * Gamma = Y pi, core/dyn/regressor.h, and the observation matrix of (1.75)).
  *
- *   lindy-identify SCENARIO.ini --out DIR [--seed N] [--quiet]
+ *   lindy-identify SCENARIO.ini --out DIR [--seed N] [--quiet] [--set SECTION.KEY=VALUE]...
  *
  * 1. The excitation (tools/identify/ident_excite.h): seeded waypoint paths
  *    in the workspace, within the drives' torque, the best conditioned base
@@ -71,12 +71,14 @@
 #include "cli.h"
 #include "conf/conf_ini.h"
 #include "conf/conf_params.h"
+#include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_config.h"
 #include "identify/ident_data.h"
 #include "identify/ident_excite.h"
 #include "identify/ident_ls.h"
 #include "identify/ident_report.h"
+#include "identify/ident_run.h"
 #include "identify/ident_truth.h"
 #include "plant_config.h"
 #include "replay/replay_log.h"
@@ -94,6 +96,8 @@ typedef struct {
     const char *scenario, *out;
     long long seed;
     int quiet;
+    const char *sets[LINDY_CFG_SET_MAX]; /* --set, applied to the scenario's text in order */
+    int nsets;
 } options_t;
 
 typedef struct {
@@ -120,7 +124,7 @@ static double g_vmin; /* [identification] vmin_radps */
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: lindy-identify SCENARIO.ini --out DIR [--seed N] [--quiet]\n"
+    fprintf(f, "usage: lindy-identify SCENARIO.ini --out DIR [--seed N] [--quiet] [--set SECTION.KEY=VALUE]...\n"
                "  identifies the robot's dynamic parameters (the IDM's, core/dyn/regressor.h) through lindy-run: an exciting\n"
                "  motion chosen for the regressor's condition number, the drives' torque and position actual, weighted least\n"
                "  squares on the base parameters with physical feasibility, then a validation motion.\n"
@@ -134,6 +138,7 @@ static void usage(FILE *f)
                "              DIR/validation.csv, DIR/validation.png, DIR/truth.ini, and the runs in DIR/excite, DIR/valid-*\n"
                "  --seed N    the runs' seed (default: the scenario's): the plant's perturbation and the candidates\n"
                "  --quiet     no progress lines\n"
+               "  --set SECTION.KEY=VALUE  one key of the scenario changed (hal/conf/conf_set.h), repeatable\n"
                "  --help, --version\n"
                "Exit status: 0 identified; 1 bad usage or scenario; 2 a run or the estimation failed (a degenerate\n"
                "excitation, parameters the model cannot hold; the reason on stderr); 3 the plot could not be written.\n");
@@ -143,7 +148,8 @@ static int parse_args(int argc, char **argv, options_t *o)
 {
     static const struct option lo[] = { { "out", required_argument, 0, 'o' }, { "seed", required_argument, 0, 's' },
                                         { "quiet", no_argument, 0, 'q' },      { "help", no_argument, 0, 'h' },
-                                        { "version", no_argument, 0, 'V' },    { 0, 0, 0, 0 } };
+                                        { "version", no_argument, 0, 'V' },    { "set", required_argument, 0, 'S' },
+                                        { 0, 0, 0, 0 } };
     memset(o, 0, sizeof *o);
     o->seed = -1;
     int c;
@@ -161,6 +167,13 @@ static int parse_args(int argc, char **argv, options_t *o)
             break;
         }
         case 'q': o->quiet = 1; break;
+        case 'S':
+            if (o->nsets == LINDY_CFG_SET_MAX) {
+                fprintf(stderr, "lindy-identify: more than %d --set options\n", LINDY_CFG_SET_MAX);
+                return 1;
+            }
+            o->sets[o->nsets++] = optarg;
+            break;
         case 'h': usage(stdout); exit(0);
         case 'V': lindy_cli_print_version("lindy-identify"); exit(0);
         default: usage(stderr); return 1;
@@ -271,7 +284,7 @@ static int on_key(void *user, const char *section, const char *key, const char *
     return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
-static int read_scenario(const char *path, scen_t *s)
+static int read_scenario(const char *path, const options_t *o, scen_t *s)
 {
     char err[1024];
     memset(s, 0, sizeof *s);
@@ -291,12 +304,13 @@ static int read_scenario(const char *path, scen_t *s)
         return 1;
     }
     s->copy[0] = 0;
-    if (lindy_cfg_read_file(path, g_text, err, sizeof err)) {
+    char name[PATH_MAX_OUT + 32];
+    if (lindy_cfg_read_with_sets(path, o->sets, o->nsets, g_text, name, sizeof name, err, sizeof err)) {
         fprintf(stderr, "lindy-identify: %s\n", err);
         return 1;
     }
     const lindy_ini_handler_t h = { on_section, on_key };
-    if (lindy_ini_parse(g_text, path, &h, s, err, sizeof err)) {
+    if (lindy_ini_parse(g_text, name, &h, s, err, sizeof err)) {
         fprintf(stderr, "lindy-identify: %s\n", err);
         return 1;
     }
@@ -334,41 +348,6 @@ static int write_scenario(const char *path, const scen_t *sc, const char *label,
 }
 
 //---------------------------------------------------------------- the runs
-
-static int own_dir(char *dir, size_t sz)
-{
-    const ssize_t n = readlink("/proc/self/exe", dir, sz - 1);
-    if (n <= 0) return -1;
-    dir[n] = 0;
-    char *slash = strrchr(dir, '/');
-    if (slash) *slash = 0;
-    return 0;
-}
-
-/* lindy-run on scen into run_dir (its output in run_dir.log), with --params when params is given. Its exit status. */
-static int run_hil(const char *scen, const char *run_dir, const char *params, unsigned long long seed, int quiet, const char *what)
-{
-    char bin_dir[1024], bin[1100], seed_s[32], log_path[PATH_MAX_OUT + 80];
-    if (own_dir(bin_dir, sizeof bin_dir)) return -1;
-    snprintf(bin, sizeof bin, "%s/lindy-run", bin_dir);
-    snprintf(seed_s, sizeof seed_s, "%llu", seed);
-    snprintf(log_path, sizeof log_path, "%s.log", run_dir);
-    char *argv[] = { bin, (char *)scen, "--lockstep", "--bus", "loopback", "--out", (char *)run_dir, "--seed", seed_s, "--no-plots",
-                     "--quiet", params ? "--params" : NULL, (char *)params, NULL };
-    if (!quiet) fprintf(stderr, "lindy-identify: lindy-run, %s ...\n", what);
-    const pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        FILE *log = fopen(log_path, "w");
-        if (!log || dup2(fileno(log), 1) < 0 || dup2(fileno(log), 2) < 0) _exit(127);
-        execv(bin, argv);
-        _exit(127);
-    }
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
 
 static int read_log(const char *run_dir, ident_data_t *d, double cutoff_hz)
 {
@@ -432,7 +411,7 @@ int main(int argc, char **argv)
     static scen_t sc;
     static ident_report_t rep;
     static double pi_nom[LINDY_REGR_MAX_NP], pi_truth[LINDY_REGR_MAX_NP];
-    if (parse_args(argc, argv, &o) || read_scenario(o.scenario, &sc)) return 1;
+    if (parse_args(argc, argv, &o) || read_scenario(o.scenario, &o, &sc)) return 1;
     if (o.seed >= 0) sc.seed = (uint64_t)o.seed;
     g_vmin = sc.vmin;
     const double w0 = wall_now();
@@ -485,7 +464,7 @@ int main(int argc, char **argv)
     }
     if (!have_truth) fprintf(stderr, "lindy-identify: the plant's truth is not reported: %s\n", err);
     /* 2. the excitation run */
-    int rc = run_hil(ex_scen, ex_dir, NULL, (unsigned long long)sc.seed, o.quiet, "the excitation on the nominal model");
+    int rc = ident_run_hil(ex_scen, ex_dir, NULL, (unsigned long long)sc.seed, o.quiet, "the excitation on the nominal model");
     if (rc) {
         fprintf(stderr, "lindy-identify: lindy-run failed on the excitation (exit %d): see %s.log\n", rc, ex_dir);
         return rc == 1 ? 1 : 2;
@@ -536,7 +515,7 @@ int main(int argc, char **argv)
             ident_track_read("", -1, tr[v]);
             continue;
         }
-        rc = run_hil(va_scen, vdir, v == 0 ? NULL : v == 1 ? params : truth_ini, (unsigned long long)sc.seed, o.quiet, vname[v]);
+        rc = ident_run_hil(va_scen, vdir, v == 0 ? NULL : v == 1 ? params : truth_ini, (unsigned long long)sc.seed, o.quiet, vname[v]);
         snprintf(path, sizeof path, "%s/metrics.json", vdir);
         ident_track_read(path, rc, tr[v]);
         if (v == 0 && rc) {
@@ -600,7 +579,7 @@ int main(int argc, char **argv)
     lindy_replay_log_free(&g_log);
     free(sc.copy);
     char dir[1024], script[1100], cmd[3 * PATH_MAX_OUT + 1400];
-    if (own_dir(dir, sizeof dir) || strchr(o.out, '\'') || strchr(dir, '\'') ||
+    if (ident_own_dir(dir, sizeof dir) || strchr(o.out, '\'') || strchr(dir, '\'') ||
         lindy_cli_script_path(dir, "plot_identify.py", script, (int)sizeof script)) {
         fprintf(stderr, "lindy-identify: the plot could not be written (plot_identify.py not found, or a quote in a path)\n");
         return 3;

@@ -19,7 +19,8 @@
 #    a negative mass and a non-finite value with exit 1 and the reason;
 #  - lindy-identify refuses a degenerate excitation (no turning of the
 #    tool, a tiny box: every candidate degenerate), an unknown
-#    [identification] key, a fault section and a missing --out with exit 1;
+#    [identification] key, a fault section, a missing --out and a --set out
+#    of range with exit 1;
 #  - without --params the thesis circle's telemetry hash is unchanged.
 set -u
 BIN=build/bin/lindy-identify
@@ -105,6 +106,8 @@ refused "unknown [identification] key" "excitation: unknown key" "$BIN" "$OUT/uk
 printf '\n[fault.1]\nkind = drive_fault\nt_s = 1\n' | cat scenarios/identify-payload.ini - >"$OUT/fault.ini"
 refused "a fault section" "injects no faults" "$BIN" "$OUT/fault.ini" --out "$OUT/fault" --quiet
 refused "without --out" "--out DIR is required" "$BIN" scenarios/identify-payload.ini
+refused "--set out of range" "(with --set):.*\[identification\] cutoff_hz = '500'" "$BIN" scenarios/identify-payload.ini --out "$OUT/set" \
+    --set identification.cutoff_hz=500
 
 "$RUN" scenarios/circle-2mps.ini --lockstep --bus loopback --out "$OUT/circle" --quiet --no-plots >/dev/null 2>&1
 if grep -q '"telemetry_hash": "087014c42d313387"' "$OUT/circle/metrics.json" 2>/dev/null; then
