@@ -503,6 +503,10 @@ int main(int argc, char **argv)
     rep.obs_rms_m = d.obs_rms_m;
     rep.obs_rms_rad = d.obs_rms_rad;
     rep.fkm_rms_m = d.fkm_rms_m;
+    rep.dropped_after_gap = d.dropped_after_gap;
+    if (d.dropped_after_gap && !o.quiet)
+        fprintf(stderr, "lindy-identify: a cycle of the excitation is missing from the log: the %ld RUN cycles after it are not used\n",
+                d.dropped_after_gap);
     ident_stack_free(&s);
     ident_data_free(&d);
     /* 5. validation */

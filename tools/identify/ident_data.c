@@ -71,8 +71,12 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
     for (long i = 0; i < log->ntel; i++) {
         const lindy_ctl_telemetry_t *t = &log->tel[i];
         if (t->state != LINDY_SM_RUN || t->seq < 0 || t->seq > smax || gt_at[t->seq] < 0) continue;
-        /* one unbroken stretch: a lost cycle would break the differences */
-        if (!first && t->seq != last_seq + 1) break;
+        /* one unbroken stretch: a lost cycle would break the differences; what follows a gap is not used,
+         * and said (dropped_after_gap) */
+        if (!first && t->seq != last_seq + 1) {
+            for (long r = i; r < log->ntel; r++) d->dropped_after_gap += log->tel[r].state == LINDY_SM_RUN;
+            break;
+        }
         const lindy_ground_truth_t *g = &log->gt[gt_at[t->seq]];
         lindy_real_t q[LINDY_NQ_MAX], pose[4];
         for (int j = 0; j < 4; j++) q[j] = (lindy_real_t)t->q[j];

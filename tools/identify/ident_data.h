@@ -37,6 +37,7 @@ typedef struct {
     double *gtau;                /**< n x 4: the plant's applied torque */
     double obs_rms_m, obs_rms_rad; /**< rms of observer - encoders' pose */
     double fkm_rms_m;            /**< rms of the encoders' pose - the plant's (report) */
+    long dropped_after_gap;      /**< RUN cycles after the first lost one (telemetry or truth), not used */
 } ident_data_t;
 
 /** Samples of log for model m (the nominal one: the forward kinematics). 0, or -1 with err. */

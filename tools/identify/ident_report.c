@@ -80,7 +80,8 @@ int ident_report_json(const char *path, const ident_report_t *r)
                "\"cutoff_hz\": %g, \"rate_hz\": 500, \"torques\": \"unfiltered, at their refresh instants\", \"torque_period_cycles\": %d, "
                "\"state_shift_cycles\": %g, \"dropped_each_end\": %d, \"vmin_radps\": %g},\n",
             r->cutoff_hz, r->tau_period, r->shift, r->skip, r->vmin);
-    fprintf(f, "  \"samples\": %d, \"parameters_total\": %d, \"base_parameters\": %d,\n", r->samples, r->lay->np, r->base->rank);
+    fprintf(f, "  \"samples\": %d, \"dropped_after_gap\": %ld, \"parameters_total\": %d, \"base_parameters\": %d,\n", r->samples,
+            r->dropped_after_gap, r->lay->np, r->base->rank);
     fputs("  \"observer_vs_encoders_rms\": {\"pos_m\": ", f);
     num(f, "%.4g", r->obs_rms_m);
     fputs(", \"rot_rad\": ", f);

@@ -30,6 +30,7 @@ typedef struct {
     const char *method;
     double shift, vmin;
     int tau_period, skip, samples;
+    long dropped_after_gap;
     double obs_rms_m, obs_rms_rad, fkm_rms_m;
     /* validation against the plant's exact torques, and against the measured ones */
     double nrmse_nom[4], nrmse_id[4], nrmse_truth[4], nrmse_nom_max, nrmse_id_max, nrmse_truth_max;
