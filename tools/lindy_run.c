@@ -692,7 +692,9 @@ static int finish(runner_t *r, const char *dir)
     const int off = lindy_run_join(r->rec.tel, r->rec.ntel, r->rec.gt, r->rec.ngt, j, &qm);
     static lindy_model_t model;
     const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
-    const int have_model = p && lindy_model_init(&model, p, NULL) == LINDY_OK;
+    /* the controller's own model: with --params, the file's parameters (read and checked at set-up) */
+    char merr[512];
+    const int have_model = p && lindy_ctl_model_init(&model, p, r->o.params, merr, sizeof merr) == 0;
     static lindy_run_metrics_t m;
     lindy_run_metrics(j, r->rec.ntel, have_model ? &model : NULL, &m);
     m.offset = off;
