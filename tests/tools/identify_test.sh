@@ -11,7 +11,8 @@
 #    the full excitation; the plant's own parameters 0.35-0.45 %), the
 #    nominal set at least 5 times worse (measured 7.7-8.9 %); the tool +
 #    payload mass is found within 3 % (measured 0.2 %);
-#  - params.ini ran the closed loop (lindy-run --params) to READY, tracking
+#  - params.ini ran the closed loop (lindy-run --params) to READY, its
+#    metrics.json's IDM NRMSE that of the identified model, tracking
 #    within 1.3 times the exact parameters' mean error (measured 0.87-0.92
 #    with the full excitation, seeds 1-5) and far better than the nominal
 #    model's (70x);
@@ -72,6 +73,14 @@ check "every estimate within its bounds and finite" 'all(x["estimate"] is not No
 check "closed loop on params.ini completed" 'j["tracking"]["identified"]["completed"] and j["tracking"]["exact"]["completed"]'
 check "tracking within 1.3x the exact parameters'" 'j["tracking"]["ratio_identified_to_exact_mean"] <= 1.3'
 check "nominal tracking 5x worse than identified" 'j["tracking"]["nominal"]["pos_err_mean_m"] >= 5 * j["tracking"]["identified"]["pos_err_mean_m"]'
+
+if "$PY" - "$OUT/id/valid-nominal/metrics.json" "$OUT/id/valid-identified/metrics.json" <<'PYEOF'
+import json, sys
+a, b = (json.load(open(f))["idm"]["nrmse_max"] for f in sys.argv[1:3])
+print("    lindy-run's IDM NRMSE: nominal %.4f, --params %.4f" % (a, b))
+sys.exit(0 if b <= 0.006 and a >= 5 * b else 1)
+PYEOF
+then ok "lindy-run --params: metrics.json's IDM NRMSE is the identified model's"; else ko "lindy-run --params: metrics.json's IDM NRMSE"; fi
 
 refused() {
     local name=$1 pat=$2; shift 2
