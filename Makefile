@@ -241,6 +241,7 @@ TOOLTEST_MODS_test_nearest := tools/observe/nearest.c tools/observe/observe_metr
 TOOLTEST_MODS_test_canlog := tools/run/run_canlog.c tools/run/run_grow.c
 TOOLTEST_MODS_test_calib := tools/calibrate/calib_la.c tools/calibrate/calib_set.c tools/calibrate/calib_linear.c \
                             tools/calibrate/calib_refine.c tools/calibrate/calib_select.c tools/calibrate/calib_c2f.c
+TOOLTEST_MODS_test_identify := tools/identify/ident_ls.c
 TOOLTEST_MODS_test_video := tools/video/video_draw.c tools/video/video_font.c tools/video/video_scene.c
 define tooltest_rules
 $(B)/test/$(1)/tools/$(2): $(call obj,$(1),tests/tools/$(2).c $(HARNESS_SRCS) $(TOOLTEST_MODS_$(2))) $(call sim_objs,$(1)) $(call hal_objs,$(1)) $(call core_objs,$(1)) $(call laref_objs,$(1))
@@ -325,6 +326,7 @@ test: build
 	@bash tests/tools/cli_test.sh
 	@bash tests/tools/install_test.sh
 	@bash tests/tools/calibrate_test.sh
+	@bash tests/tools/identify_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
@@ -395,7 +397,7 @@ install: $(LIB_CORE) $(TOOL_BINS) $(LCM_GEN_PY) $(LCM_TYPES_JAR)
 	@set -e; v='$(LINDY_VERSION)'; \
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(INSTALL_INC) $(INSTALL_SHARE)/lcmtypes; \
 	install -m 755 $(filter-out %.link,$(TOOL_BINS)) $(DESTDIR)$(PREFIX)/bin/; \
-	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py tools/lcmlog_to_mcap.py hal/canopen/lindy_drive.eds \
+	install -m 644 tools/plot_run.py tools/plot_observe.py tools/plot_calib.py tools/plot_identify.py tools/lcmlog_to_mcap.py hal/canopen/lindy_drive.eds \
 	    $(LCM_TYPES_JAR) $(INSTALL_SHARE)/; \
 	install -d $(INSTALL_SHARE)/python/lindy; install -m 644 $(B)/gen/python/lindy/*.py $(INSTALL_SHARE)/python/lindy/; \
 	install -m 644 $(LCM_TYPES) $(INSTALL_SHARE)/lcmtypes/; \

@@ -3,7 +3,11 @@
  *   lindy-run SCENARIO.ini [--lockstep|--realtime]
  *             [--bus auto|socketcan:IF|loopback|loopback:GROUP:PORT] [--lcm-url URL]
  *             [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET]
- *             [--restart-ctl] [--calibration FILE] [--video] [--can-to-lcm]
+ *             [--restart-ctl] [--calibration FILE] [--video] [--can-to-lcm] [--params FILE]
+ *
+ * --params FILE hands lindy-ctl that dynamic parameter set (hal/conf/conf_params.h, e.g.
+ * lindy-identify's DIR/params.ini) for its IDM in place of the robot's nominal one; the file is
+ * read here first, so that a missing or invalid one is bad usage (exit 1) before anything starts.
  *
  * --can-to-lcm publishes every CAN frame the recording hears on the run's LCM
  * group too (LINDY_CAN_FRAME, tools/run/run_canlog.h), for lcm-spy.
@@ -83,6 +87,7 @@
 #include "can.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
+#include "conf/conf_params.h"
 #include "conf/conf_set.h"
 #include "conf/conf_text.h"
 #include "ctl/ctl_app.h"
@@ -112,6 +117,7 @@ typedef struct {
     const char *lcm_url;       /* --lcm-url URL, NULL: the run's own */
     const char *pil;           /* --pil TARGET, NULL without */
     const char *calibration;   /* --calibration FILE, NULL: the scenario's believed camera */
+    const char *params;        /* --params FILE, NULL: the controller's IDM on the nominal parameters */
     int realtime, quiet, plots, restart_ctl, video, can_to_lcm;
     long long seed;            /* -1: the scenario's */
     const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, in order */
@@ -145,7 +151,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "Usage: lindy-run SCENARIO.ini [--lockstep|--realtime] [--bus SPEC] [--lcm-url URL]\n"
                "                 [--out DIR] [--seed N] [--quiet] [--no-plots] [--pil TARGET] [--restart-ctl]\n"
-               "                 [--calibration FILE] [--video] [--can-to-lcm] [--set SECTION.KEY=VALUE]...\n"
+               "                 [--calibration FILE] [--video] [--can-to-lcm] [--params FILE] [--set SECTION.KEY=VALUE]...\n"
                "Runs lindy-plant and lindy-ctl on the scenario and writes DIR/metrics.json, DIR/run.lcmlog (with\n"
                "every CAN frame), DIR/can.log (candump -L), DIR/run.mcap (Foxglove; not with --no-plots),\n"
                "DIR/run.csv and plots (default DIR: out/<scenario name>).\n"
@@ -161,6 +167,7 @@ static void usage(FILE *f)
                "  --video         after the run, DIR/camera.mp4: the camera's whole view with each frame's ROI\n"
                "                  windows, contours and the controller's state (lindy-video; needs ffmpeg)\n"
                "  --can-to-lcm    publish every CAN frame of the run on its LCM URL too (LINDY_CAN_FRAME, for lcm-spy)\n"
+               "  --params FILE   the dynamic parameters of lindy-ctl's IDM (hal/conf/conf_params.h, e.g. lindy-identify's)\n"
                "  --help, --version\n"
                "Exit status: 0 completed, 1 bad usage or scenario, 2 the run failed (the reason is printed),\n"
                "3 --video without ffmpeg (before the run) or the video could not be made.\n");
@@ -226,6 +233,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         { "no-plots", no_argument, 0, 'P' }, { "help", no_argument, 0, 'h' }, { "pil", required_argument, 0, 'p' },
         { "restart-ctl", no_argument, 0, 'r' }, { "lcm-url", required_argument, 0, 'u' },
         { "version", no_argument, 0, 'V' }, { "calibration", required_argument, 0, 'c' },
+        { "params", required_argument, 0, 'A' },
         { "video", no_argument, 0, 'v' }, { "set", required_argument, 0, 'S' }, { "can-to-lcm", no_argument, 0, 'C' },
         { 0, 0, 0, 0 }
     };
@@ -253,6 +261,7 @@ static int parse_args(int argc, char **argv, run_options_t *o)
         case 'r': o->restart_ctl = 1; break;
         case 'u': o->lcm_url = optarg; break;
         case 'c': o->calibration = optarg; break;
+        case 'A': o->params = optarg; break;
         case 'v': o->video = 1; break;
         case 'S':
             if (o->nsets == LINDY_CFG_SET_MAX) { fprintf(stderr, "lindy-run: more than %d --set options\n", LINDY_CFG_SET_MAX); return 1; }
@@ -346,6 +355,13 @@ static int spawn_ctl(runner_t *r, const char *log_path)
                         r->o.realtime ? "--realtime" : "--lockstep", "--calibration", calib, "--out", r->dir, NULL };
     if (split) { cargv[11] = "--cpu"; cargv[12] = CPU_CTL; cargv[13] = NULL; }
     if (r->o.pil) { cargv[11] = "--pil"; cargv[12] = (char *)r->o.pil; cargv[13] = NULL; }
+    if (r->o.params) {
+        int n = 11;
+        while (cargv[n]) n++;
+        cargv[n] = "--params";
+        cargv[n + 1] = (char *)r->o.params;
+        cargv[n + 2] = NULL;
+    }
     /* LINDY_ALLOC_PRELOAD: the test's allocation counter, for the controller only; in the
      * plant's process group, so that one signal reaches both */
     return lindy_run_spawn(&r->sv.ctl, "lindy-ctl", ctl_bin, cargv, log_path, getenv("LINDY_ALLOC_PRELOAD"), r->sv.plant.pgid);
@@ -419,6 +435,22 @@ static int write_believed_camera(const runner_t *r, const char *dir)
     return 0;
 }
 
+/* --params FILE read as lindy-ctl will read it. 0, or -1 printed. */
+static int check_params(const runner_t *r)
+{
+    static lindy_model_t m;
+    const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
+    lindy_robot_params_t pp;
+    lindy_regr_payload_t pl;
+    char err[1024];
+    if (!p || lindy_model_init(&m, p, NULL) != LINDY_OK) { fprintf(stderr, "lindy-run: robot '%s' is not supported\n", r->cfg.robot); return -1; }
+    if (lindy_conf_params_load(&m, r->cfg.robot, r->o.params, &pp, &pl, err, sizeof err)) {
+        fprintf(stderr, "lindy-run: --params: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
 static int setup(runner_t *r, char *dir, size_t dirsz)
 {
     char err[1024], sname[1100];
@@ -465,6 +497,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     for (char *p = tmp + 1; *p; p++)
         if (*p == '/') { *p = 0; mkdir(tmp, 0777); *p = '/'; }
     if (mkdir(tmp, 0777) && errno != EEXIST) { fprintf(stderr, "lindy-run: cannot create %s: %s\n", dir, strerror(errno)); return 1; }
+    if (r->o.params && check_params(r)) return 1;
     if (write_believed_camera(r, dir)) return 1;
     /* with --set the processes read the changed text, kept beside the run */
     snprintf(r->scen_path, sizeof r->scen_path, "%s", r->o.scenario);
@@ -682,7 +715,9 @@ static int finish(runner_t *r, const char *dir)
     const int off = lindy_run_join(r->rec.tel, r->rec.ntel, r->rec.gt, r->rec.ngt, j, &qm);
     static lindy_model_t model;
     const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
-    const int have_model = p && lindy_model_init(&model, p, NULL) == LINDY_OK;
+    /* the controller's own model: with --params, the file's parameters (read and checked at set-up) */
+    char merr[512];
+    const int have_model = p && lindy_ctl_model_init(&model, p, r->o.params, merr, sizeof merr) == 0;
     static lindy_run_metrics_t m;
     lindy_run_metrics(j, r->rec.ntel, have_model ? &model : NULL, &m);
     m.offset = off;

@@ -53,7 +53,7 @@
 #define SIGNAL_STOP_CYCLES 150
 
 typedef struct {
-    const char *scenario, *bus, *lcm_url, *out, *calibration;
+    const char *scenario, *bus, *lcm_url, *out, *calibration, *params;
     const char *pil;                  /* --pil TARGET, NULL without */
     int realtime, quiet, cpu;
     const char *sets[LINDY_CFG_SET_MAX]; /* --set SECTION.KEY=VALUE, applied to the scenario's text in order */
