@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include <stdio.h>
+#include <string.h>
 #include <unistd.h>
 
 #include "lindy_version.h"
@@ -15,6 +16,18 @@ void lindy_cli_print_version(const char *name)
 {
     printf("%s %s (git %s)\n", name, LINDY_VERSION, LINDY_GIT_ID);
     fflush(stdout);
+}
+
+int lindy_cli_exe_dir(char *dir, int cap)
+{
+    if (!dir || cap < 2) return -1;
+    const ssize_t n = readlink("/proc/self/exe", dir, (size_t)cap - 1);
+    if (n <= 0 || n >= cap - 1) return -1;
+    dir[n] = 0;
+    char *slash = strrchr(dir, '/');
+    if (!slash) return -1;
+    *slash = 0;
+    return 0;
 }
 
 int lindy_cli_script_path(const char *exe_dir, const char *name, char *out, int cap)

@@ -20,6 +20,13 @@ const char *lindy_cli_git_id(void);
 void lindy_cli_print_version(const char *name);
 
 /**
+ * The directory of the running executable (/proc/self/exe without its last component), where
+ * the other binaries and the scripts are found. 0, or -1 when it cannot be read or does not fit
+ * in cap.
+ */
+int lindy_cli_exe_dir(char *dir, int cap);
+
+/**
  * The path of one of lindy's scripts (NAME, e.g. "plot_run.py") for a binary in exe_dir: the
  * build tree's tools/NAME (exe_dir is build/bin) if it is there, else the installed
  * share/lindy/NAME beside exe_dir's bin/ (make install). 0, or -1 when neither exists (out then

@@ -93,7 +93,7 @@ typedef struct {
 /* The user's scenario as read: the sections copied into the run's, the keys lindy-calibrate takes. */
 typedef struct {
     char *copy;       /* the sections handed on, as INI text */
-    size_t len, cap;
+    size_t cap;
     char name[LINDY_CFG_NAME_MAX + 1], robot[32];
     uint64_t seed;
     lindy_cam_calib_err_t calib; /* [noise] calib_*: the camera believed before calibrating */
@@ -185,25 +185,6 @@ static int parse_args(int argc, char **argv, options_t *o)
 
 //---------------------------------------------------------------- the scenario
 
-static int put(scen_t *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int put(scen_t *s, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    const int n = vsnprintf(s->copy + s->len, s->cap - s->len, fmt, ap);
-    va_end(ap);
-    if (n < 0 || (size_t)n >= s->cap - s->len) return -1;
-    s->len += (size_t)n;
-    return 0;
-}
-
-static int append(char *buf, size_t cap, const char *key, const char *value)
-{
-    const size_t n = strlen(buf);
-    const int w = snprintf(buf + n, cap - n, "%s = %s\n", key, value);
-    return (w < 0 || (size_t)w >= cap - n) ? -1 : 0;
-}
-
 /* The [noise] keys of the believed camera's error, with sim/plant_config.c's ranges. */
 typedef struct {
     const char *key;
@@ -260,7 +241,7 @@ static int on_section(void *user, const char *section, int line, char *err, size
     if (!lindy_cfg_section_owner(section))
         return lindy_cfg_fail(err, errsz, "unknown section [%s] (known: calibration, %s)", section, LINDY_CFG_SECTIONS);
     s->in_copy = 1;
-    return put(s, "\n[%s]\n", section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+    return lindy_cfg_text_add_section(s->copy, s->cap, section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
 static int on_key(void *user, const char *section, const char *key, const char *value, int line, char *err, size_t errsz)
@@ -288,9 +269,9 @@ static int on_key(void *user, const char *section, const char *key, const char *
      * usable frame (3 deg / 10 mm, seed 2, stopped 0.42 s in): the joint law runs on the encoders, and the
      * calibration's own search finds the rods in the frames */
     if (!strcmp(section, "controller"))
-        return strcmp(key, "space") && strcmp(key, "degraded_max_s") && append(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+        return strcmp(key, "space") && strcmp(key, "degraded_max_s") && lindy_cfg_text_add_key(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
     if (!strcmp(section, "observer"))
-        return strcmp(key, "roi_px") && strcmp(key, "fusion") && strcmp(key, "div_count") && append(s->obs, sizeof s->obs, key, value)
+        return strcmp(key, "roi_px") && strcmp(key, "fusion") && strcmp(key, "div_count") && lindy_cfg_text_add_key(s->obs, sizeof s->obs, key, value)
                    ? lindy_cfg_fail(err, errsz, "too long")
                    : 0;
     if (!s->in_copy) return 0; /* [trajectory]: the calibration's motion replaces it */
@@ -302,7 +283,7 @@ static int on_key(void *user, const char *section, const char *key, const char *
                 return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %g]", key, value, k->max);
             *(double *)((char *)&s->calib + k->off) = v;
         }
-    return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+    return lindy_cfg_text_add_key(s->copy, s->cap, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
 static int read_scenario(const char *path, const options_t *o, scen_t *s)
@@ -979,23 +960,12 @@ static int stage_scenario(calib_t *c)
     return 0;
 }
 
-/* The directory of this executable into dir. 0, or -1. */
-static int own_dir(char *dir, size_t sz)
-{
-    const ssize_t n = readlink("/proc/self/exe", dir, sz - 1);
-    if (n <= 0) return -1;
-    dir[n] = 0;
-    char *slash = strrchr(dir, '/');
-    if (slash) *slash = 0;
-    return 0;
-}
-
 /* The robot through the poses (lindy-run). An exit status. */
 static int stage_run(calib_t *c)
 {
     if (c->o.reuse) return 0;
     char bin_dir[1024], logp[PATH_MAX_OUT + 64];
-    if (own_dir(bin_dir, sizeof bin_dir)) {
+    if (lindy_cli_exe_dir(bin_dir, (int)sizeof bin_dir)) {
         fprintf(stderr, "lindy-calibrate: cannot find its own directory (/proc/self/exe)\n");
         return 2;
     }
@@ -1091,7 +1061,7 @@ static int stage_outputs(calib_t *c, double wall_s)
     }
     print_summary(&c->col, &c->e, truth, &c->believed, c->sc.intr_auto, c->o.out);
     char cmd[3 * PATH_MAX_OUT + 1400], dir[1024];
-    if (own_dir(dir, sizeof dir) || strchr(c->o.out, '\'') || strchr(dir, '\'')) {
+    if (lindy_cli_exe_dir(dir, (int)sizeof dir) || strchr(c->o.out, '\'') || strchr(dir, '\'')) {
         fprintf(stderr, "lindy-calibrate: the residual plot could not be written (a quote in a path)\n");
         return 3;
     }

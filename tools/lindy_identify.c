@@ -102,7 +102,7 @@ typedef struct {
 
 typedef struct {
     char *copy;
-    size_t len, cap;
+    size_t cap;
     char name[LINDY_CFG_NAME_MAX + 1], robot[32];
     uint64_t seed;
     double cutoff_hz, prior_body, prior_friction, vmin;
@@ -193,25 +193,6 @@ static int parse_args(int argc, char **argv, options_t *o)
 
 //---------------------------------------------------------------- the scenario
 
-static int put(scen_t *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int put(scen_t *s, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    const int n = vsnprintf(s->copy + s->len, s->cap - s->len, fmt, ap);
-    va_end(ap);
-    if (n < 0 || (size_t)n >= s->cap - s->len) return -1;
-    s->len += (size_t)n;
-    return 0;
-}
-
-static int append(char *buf, size_t cap, const char *key, const char *value)
-{
-    const size_t n = strlen(buf);
-    const int w = snprintf(buf + n, cap - n, "%s = %s\n", key, value);
-    return (w < 0 || (size_t)w >= cap - n) ? -1 : 0;
-}
-
 static int on_section(void *user, const char *section, int line, char *err, size_t errsz)
 {
     scen_t *s = user;
@@ -225,7 +206,7 @@ static int on_section(void *user, const char *section, int line, char *err, size
     if (!lindy_cfg_section_owner(section))
         return lindy_cfg_fail(err, errsz, "unknown section [%s] (known: identification, %s)", section, LINDY_CFG_SECTIONS);
     s->in_copy = 1;
-    return put(s, "\n[%s]\n", section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+    return lindy_cfg_text_add_section(s->copy, s->cap, section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
 static int on_key(void *user, const char *section, const char *key, const char *value, int line, char *err, size_t errsz)
@@ -277,11 +258,11 @@ static int on_key(void *user, const char *section, const char *key, const char *
     }
     /* the excitation runs in joint space, the validation in the scenario's: space is set per run */
     if (!strcmp(section, "controller"))
-        return strcmp(key, "space") && append(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+        return strcmp(key, "space") && lindy_cfg_text_add_key(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
     if (!strcmp(section, "observer"))
-        return append(s->obs, sizeof s->obs, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+        return lindy_cfg_text_add_key(s->obs, sizeof s->obs, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
     if (!s->in_copy) return 0; /* [trajectory]: replaced by the excitation and the validation motions */
-    return put(s, "%s = %s\n", key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
+    return lindy_cfg_text_add_key(s->copy, s->cap, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
 }
 
 static int read_scenario(const char *path, const options_t *o, scen_t *s)
@@ -583,7 +564,7 @@ int main(int argc, char **argv)
     lindy_replay_log_free(&g_log);
     free(sc.copy);
     char dir[1024], script[1100], cmd[3 * PATH_MAX_OUT + 1400];
-    if (ident_own_dir(dir, sizeof dir) || strchr(o.out, '\'') || strchr(dir, '\'') ||
+    if (lindy_cli_exe_dir(dir, (int)sizeof dir) || strchr(o.out, '\'') || strchr(dir, '\'') ||
         lindy_cli_script_path(dir, "plot_identify.py", script, (int)sizeof script)) {
         fprintf(stderr, "lindy-identify: the plot could not be written (plot_identify.py not found, or a quote in a path)\n");
         return 3;

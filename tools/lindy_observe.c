@@ -469,11 +469,7 @@ static int write_csv(run_t *r, const char *dir)
 static int run_plots(run_t *r, const char *dir)
 {
     char exe[PATH_MAX], cmd[3 * PATH_MAX];
-    const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (n <= 0) return failf(r, "plots", "cannot locate the executable");
-    exe[n] = 0;
-    char *slash = strrchr(exe, '/');
-    if (slash) *slash = 0;
+    if (lindy_cli_exe_dir(exe, (int)sizeof exe)) return failf(r, "plots", "cannot locate the executable");
     /* Debian's interpreter, which has python3-matplotlib from make deps, before any other on PATH. */
     const char *py = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
     char script[PATH_MAX];

@@ -535,11 +535,7 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
                  26000 + u % 6000);
     cpu_set_t cpus;
     r->ncpu = sched_getaffinity(0, sizeof cpus, &cpus) == 0 ? CPU_COUNT(&cpus) : 1;
-    const ssize_t n = readlink("/proc/self/exe", r->bin_dir, sizeof r->bin_dir - 1);
-    if (n <= 0) { fprintf(stderr, "lindy-run: cannot locate itself\n"); return 2; }
-    r->bin_dir[n] = 0;
-    char *slash = strrchr(r->bin_dir, '/');
-    if (slash) *slash = 0;
+    if (lindy_cli_exe_dir(r->bin_dir, (int)sizeof r->bin_dir)) { fprintf(stderr, "lindy-run: cannot locate itself\n"); return 2; }
     return 0;
 }
 

@@ -45,6 +45,27 @@ static int sets_key(const char *p, const char *end, const char *key, size_t n)
     return s < end && *s == '=';
 }
 
+/* Appends the formatted text; -1 and buf unchanged when it does not fit. */
+static int add(char *buf, size_t cap, const char *a, const char *b, const char *c, const char *d)
+{
+    if (!buf || !a || !b || !c || !d) return -1;
+    const size_t n = strlen(buf);
+    if (n >= cap) return -1;
+    const int w = snprintf(buf + n, cap - n, "%s%s%s%s", a, b, c, d);
+    if (w < 0 || (size_t)w >= cap - n) {
+        buf[n] = 0;
+        return -1;
+    }
+    return 0;
+}
+
+int lindy_cfg_text_add_section(char *buf, size_t cap, const char *section) { return add(buf, cap, "\n[", section, "]", "\n"); }
+
+int lindy_cfg_text_add_key(char *buf, size_t cap, const char *key, const char *value)
+{
+    return add(buf, cap, key, " = ", value, "\n");
+}
+
 int lindy_cfg_read_with_sets(const char *path, const char *const *sets, int nsets, char *buf, char *name, size_t namesz, char *err,
                              size_t errsz)
 {

@@ -30,6 +30,14 @@
  */
 int lindy_cfg_text_set(char *buf, size_t cap, const char *assignment, char *err, size_t errsz);
 
+/** Appends "[section]" on a line of its own (after a blank line) to the NUL-terminated text in
+ *  buf of cap bytes: how a tool composes the scenario of a run it starts. 0, or -1 when it does
+ *  not fit (buf unchanged). */
+int lindy_cfg_text_add_section(char *buf, size_t cap, const char *section);
+
+/** Appends the line "key = value" to the text in buf, as above. 0, or -1 when it does not fit. */
+int lindy_cfg_text_add_key(char *buf, size_t cap, const char *key, const char *value);
+
 /**
  * A scenario as a tool reads it: the file at path (lindy_cfg_read_file(); NULL
  * for an empty text) into buf, LINDY_CFG_FILE_MAX + 2 bytes, with the nsets

@@ -95,6 +95,25 @@ static void test_refusals(void **state)
     assert_string_equal(small, "[noise]\nimage_px = 1\n");
 }
 
+/* Composing a scenario: sections and keys appended, the text the reader takes, and a text left whole when a line
+ * does not fit. */
+static void test_compose(void **state)
+{
+    (void)state;
+    char buf[64] = "", err[256];
+    assert_int_equal(lindy_cfg_text_add_section(buf, sizeof buf, "noise"), 0);
+    assert_int_equal(lindy_cfg_text_add_key(buf, sizeof buf, "image_px", "1"), 0);
+    assert_int_equal(lindy_cfg_text_add_section(buf, sizeof buf, "fault.1"), 0);
+    assert_int_equal(lindy_cfg_text_add_key(buf, sizeof buf, "kind", "occluder"), 0);
+    assert_string_equal(buf, "\n[noise]\nimage_px = 1\n\n[fault.1]\nkind = occluder\n");
+    if (lindy_ini_parse(buf, "t.ini", NULL, NULL, err, sizeof err)) fail_msg("%s", err);
+    char before[64];
+    memcpy(before, buf, sizeof before);
+    assert_int_equal(lindy_cfg_text_add_key(buf, sizeof buf, "at_s", "0.12345678901234567890"), -1);
+    assert_string_equal(buf, before);
+    assert_int_equal(lindy_cfg_text_add_key(NULL, 8, "k", "v"), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -102,6 +121,7 @@ int main(void)
         cmocka_unit_test(test_add),
         cmocka_unit_test(test_fault_sections),
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_compose),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -8,20 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-int ident_own_dir(char *dir, size_t sz)
-{
-    const ssize_t n = readlink("/proc/self/exe", dir, sz - 1);
-    if (n <= 0) return -1;
-    dir[n] = 0;
-    char *slash = strrchr(dir, '/');
-    if (slash) *slash = 0;
-    return 0;
-}
+#include "cli.h"
 
 int ident_run_hil(const char *scen, const char *run_dir, const char *params, unsigned long long seed, int quiet, const char *what)
 {
     char bin_dir[1024], bin[1100], seed_s[32], log_path[1024];
-    if (ident_own_dir(bin_dir, sizeof bin_dir)) return -1;
+    if (lindy_cli_exe_dir(bin_dir, (int)sizeof bin_dir)) return -1;
     snprintf(bin, sizeof bin, "%s/lindy-run", bin_dir);
     snprintf(seed_s, sizeof seed_s, "%llu", seed);
     snprintf(log_path, sizeof log_path, "%s.log", run_dir);

@@ -6,9 +6,6 @@
 
 #include <stddef.h>
 
-/** The directory of this executable into dir. 0, or -1. */
-int ident_own_dir(char *dir, size_t sz);
-
 /** lindy-run (beside this executable) on scen into run_dir, its output in run_dir.log, with
  *  --params params unless NULL; a line naming `what` first unless quiet. Its exit status, or -1
  *  when it could not be started. */

@@ -15,6 +15,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h"
+
 enum { INJ_NONE, INJ_CORRUPT, INJ_STALL, INJ_EXIT, INJ_HOST_CORRUPT, INJ_HOST_DIGEST };
 
 static double now_s(void)
@@ -38,12 +40,7 @@ static void set_err(char *err, size_t errsz, const char *fmt, ...)
 static int find_files(const char *target, char *elf, char *markers, char *plugin, size_t sz)
 {
     char exe[1024];
-    const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (n <= 0) return -1;
-    exe[n] = 0;
-    char *slash = strrchr(exe, '/');
-    if (!slash) return -1;
-    *slash = 0;
+    if (lindy_cli_exe_dir(exe, (int)sizeof exe)) return -1;
     snprintf(elf, sz, "%s/../pil/%s/pil.elf", exe, target);
     snprintf(markers, sz, "%s/../pil/%s/pil.markers", exe, target);
     snprintf(plugin, sz, "%s/../port/libicount.so", exe);
