@@ -7,20 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "conf/conf_text.h"
 #include "ctrl/safety.h"
 #include "ident_signal.h"
 #include "kin/fkm.h"
 #include "kin/kin.h"
-
-static int fail(char *err, int errsz, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static int fail(char *err, int errsz, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    if (err && errsz > 0) vsnprintf(err, (size_t)errsz, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 void ident_data_free(ident_data_t *d)
 {
@@ -39,11 +30,11 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
 {
     memset(d, 0, sizeof *d);
     d->h = LINDY_PERIOD_S;
-    if (log->ntel < 1 || log->ngt < 1) return fail(err, errsz, "the run's log holds no telemetry or no ground truth");
+    if (log->ntel < 1 || log->ngt < 1) return lindy_cfg_fail(err, (size_t)errsz, "the run's log holds no telemetry or no ground truth");
     int64_t smax = 0;
     for (long i = 0; i < log->ngt; i++) smax = log->gt[i].seq > smax ? log->gt[i].seq : smax;
     long *gt_at = malloc(sizeof *gt_at * (size_t)(smax + 1));
-    if (!gt_at) return fail(err, errsz, "out of memory");
+    if (!gt_at) return lindy_cfg_fail(err, (size_t)errsz, "out of memory");
     for (int64_t s = 0; s <= smax; s++) gt_at[s] = -1;
     for (long i = 0; i < log->ngt; i++)
         if (log->gt[i].seq >= 0) gt_at[log->gt[i].seq] = i;
@@ -53,13 +44,13 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
         if (!(*f[i] = calloc(cap, sizeof(double)))) {
             free(gt_at);
             ident_data_free(d);
-            return fail(err, errsz, "out of memory");
+            return lindy_cfg_fail(err, (size_t)errsz, "out of memory");
         }
     d->fresh = calloc((size_t)log->ntel * 4, 1);
     if (!d->fresh) {
         free(gt_at);
         ident_data_free(d);
-        return fail(err, errsz, "out of memory");
+        return lindy_cfg_fail(err, (size_t)errsz, "out of memory");
     }
     static lindy_kin_t k;
     static lindy_la_work_t w;
@@ -84,7 +75,7 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
         if (lindy_fkm(m, q, guess, NULL, &k, &w, pose, &info) != LINDY_OK) {
             free(gt_at);
             ident_data_free(d);
-            return fail(err, errsz, "the forward kinematics of the encoders failed at cycle %lld", (long long)t->seq);
+            return lindy_cfg_fail(err, (size_t)errsz, "the forward kinematics of the encoders failed at cycle %lld", (long long)t->seq);
         }
         memcpy(guess, pose, sizeof guess);
         for (int j = 0; j < 4; j++) {
@@ -109,7 +100,7 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
     d->n = n;
     if (n < 50) {
         ident_data_free(d);
-        return fail(err, errsz, "the run has %d cycles in RUN with telemetry and ground truth, too few to identify from", n);
+        return lindy_cfg_fail(err, (size_t)errsz, "the run has %d cycles in RUN with telemetry and ground truth, too few to identify from", n);
     }
     /* each drive's torque refresh: the longest period (and its phase) at which nearly all its changes fall;
      * the drives are staggered, so each has its own phase */
@@ -128,7 +119,7 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
             }
         if (!period) {
             ident_data_free(d);
-            return fail(err, errsz, "drive %d's torque actual changes at no regular instants (%d changes in %d cycles)", j + 1, changes, n);
+            return lindy_cfg_fail(err, (size_t)errsz, "drive %d's torque actual changes at no regular instants (%d changes in %d cycles)", j + 1, changes, n);
         }
         d->tau_period = period > d->tau_period ? period : d->tau_period;
     }
@@ -138,7 +129,7 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
     for (int j = 0; j < 4; j++) {
         if (ident_filtfilt(d->x + j, n, 4, cutoff_hz, 1 / d->h)) {
             ident_data_free(d);
-            return fail(err, errsz, "the filter refuses cutoff %g Hz at %g Hz", cutoff_hz, 1 / d->h);
+            return lindy_cfg_fail(err, (size_t)errsz, "the filter refuses cutoff %g Hz at %g Hz", cutoff_hz, 1 / d->h);
         }
         ident_diff(d->x + j, n, 4, d->h, d->xd + j, d->xdd + j);
     }
@@ -151,11 +142,11 @@ int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int 
 {
     memset(s, 0, sizeof *s);
     const int np = l->np, nq = m->nleg;
-    if (!(fabs(shift) < 4) || skip < 4) return fail(err, errsz, "bad shift %g or skip %d", shift, skip);
+    if (!(fabs(shift) < 4) || skip < 4) return lindy_cfg_fail(err, (size_t)errsz, "bad shift %g or skip %d", shift, skip);
     int ns = 0;
     for (int i = skip; i < n - skip; i++)
         for (int q = 0; q < nq; q++) ns += !use || use[i * 4 + q];
-    if (ns < 1) return fail(err, errsz, "no samples left after dropping %d at each end", skip);
+    if (ns < 1) return lindy_cfg_fail(err, (size_t)errsz, "no samples left after dropping %d at each end", skip);
     s->np = np;
     s->nq = nq;
     s->y = malloc(sizeof *s->y * (size_t)ns * (size_t)np);
@@ -163,7 +154,7 @@ int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int 
     s->motor = malloc(sizeof *s->motor * (size_t)ns);
     if (!s->y || !s->tau || !s->motor) {
         ident_stack_free(s);
-        return fail(err, errsz, "out of memory");
+        return lindy_cfg_fail(err, (size_t)errsz, "out of memory");
     }
     static lindy_kin_t k;
     static lindy_regr_t r;
@@ -184,7 +175,7 @@ int ident_stack_build(const lindy_model_t *m, const lindy_regr_layout_t *l, int 
         }
         if (lindy_kin_state(m, p, v, a, &k) != LINDY_OK || lindy_regressor(m, &k, l, &r) != LINDY_OK) {
             ident_stack_free(s);
-            return fail(err, errsz, "the regressor failed at sample %d (pose %.4f %.4f %.4f %.4f)", i, p[0], p[1], p[2], p[3]);
+            return lindy_cfg_fail(err, (size_t)errsz, "the regressor failed at sample %d (pose %.4f %.4f %.4f %.4f)", i, p[0], p[1], p[2], p[3]);
         }
         for (int q = 0; q < nq; q++) {
             if ((use && !use[i * 4 + q]) || fabs((double)k.qd[q]) < vmin) continue;

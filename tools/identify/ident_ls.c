@@ -7,20 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "conf/conf_text.h"
 #include "kin/kin.h"
 #include "la/qr_pivot.h"
 
 #define MAXP LINDY_REGR_MAX_NP
-
-static int fail(char *err, int errsz, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static int fail(char *err, int errsz, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    if (err && errsz > 0) vsnprintf(err, (size_t)errsz, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 //---------------------------------------------------------------- structural base set
 
@@ -237,23 +228,23 @@ int ident_wls(const ident_stack_t *s, const lindy_regr_base_t *bs, ident_fit_t *
 {
     memset(fit, 0, sizeof *fit);
     if (!s || !bs || s->np != bs->np || s->nq < 1 || s->nq > LINDY_NQ_MAX || bs->rank < 1)
-        return fail(err, errsz, "identification: bad arguments");
+        return lindy_cfg_fail(err, (size_t)errsz, "identification: bad arguments");
     fit->rank = bs->rank;
     if (s->rows < 2 * bs->rank)
-        return fail(err, errsz, "identification: too few samples: %d rows of data for %d base parameters", s->rows, bs->rank);
+        return lindy_cfg_fail(err, (size_t)errsz, "identification: too few samples: %d rows of data for %d base parameters", s->rows, bs->rank);
     for (size_t i = 0; i < (size_t)s->rows * (size_t)s->np; i++)
-        if (!isfinite(s->y[i])) return fail(err, errsz, "identification: a non-finite regressor entry");
+        if (!isfinite(s->y[i])) return lindy_cfg_fail(err, (size_t)errsz, "identification: a non-finite regressor entry");
     for (int i = 0; i < s->rows; i++)
         if (!isfinite(s->tau[i]) || s->motor[i] < 0 || s->motor[i] >= s->nq)
-            return fail(err, errsz, "identification: a non-finite torque or a bad motor index");
+            return lindy_cfg_fail(err, (size_t)errsz, "identification: a non-finite torque or a bad motor index");
     double *res = malloc(sizeof *res * (size_t)s->rows);
-    if (!res) return fail(err, errsz, "identification: out of memory");
+    if (!res) return lindy_cfg_fail(err, (size_t)errsz, "identification: out of memory");
     double wt[LINDY_NQ_MAX];
     for (int i = 0; i < s->nq; i++) wt[i] = 1;
     int rc = solve_pass(s, bs, wt, fit, res, 0);
     if (rc == 0 && fit->rank_data < bs->rank) {
         free(res);
-        return fail(err, errsz, "degenerate excitation: the motion excites %d of the %d base parameters (condition number %.3g)",
+        return lindy_cfg_fail(err, (size_t)errsz, "degenerate excitation: the motion excites %d of the %d base parameters (condition number %.3g)",
                     fit->rank_data, bs->rank, fit->cond);
     }
     if (rc == 0) {
@@ -291,7 +282,7 @@ int ident_wls(const ident_stack_t *s, const lindy_regr_base_t *bs, ident_fit_t *
         }
     }
     free(res);
-    return rc ? fail(err, errsz, "identification: the least-squares solve failed") : 0;
+    return rc ? lindy_cfg_fail(err, (size_t)errsz, "identification: the least-squares solve failed") : 0;
 }
 
 //---------------------------------------------------------------- feasibility
@@ -320,10 +311,20 @@ static double lower_bound(const lindy_regr_layout_t *l, int j, double nominal)
     return 0;
 }
 
+/* 1 when the model can hold pi as a parameter set (lindy_regr_unpack: masses, mass centres, central moments). */
+static int holds_physically(const lindy_model_t *m, const lindy_regr_layout_t *l, const double *pi_d, int np)
+{
+    lindy_real_t pi[MAXP];
+    for (int j = 0; j < np; j++) pi[j] = (lindy_real_t)pi_d[j];
+    lindy_robot_params_t p;
+    lindy_regr_payload_t pl;
+    return lindy_regr_unpack(m, l, pi, &p, &pl) == LINDY_OK;
+}
+
 int ident_feasible(const lindy_model_t *m, const lindy_regr_layout_t *l, const lindy_regr_base_t *bs,
                    const ident_fit_t *fit, const double *pi_nom, ident_feasible_t *out, char *err, int errsz)
 {
-    if (!m || !l || !bs || !fit || !pi_nom || !out || bs->np != l->np) return fail(err, errsz, "feasibility: bad arguments");
+    if (!m || !l || !bs || !fit || !pi_nom || !out || bs->np != l->np) return lindy_cfg_fail(err, (size_t)errsz, "feasibility: bad arguments");
     memset(out, 0, sizeof *out);
     const int np = l->np, r = bs->rank;
     static double pmat[MAXP * MAXP], g[MAXP * MAXP], h[MAXP * MAXP];
@@ -365,7 +366,7 @@ int ident_feasible(const lindy_model_t *m, const lindy_regr_layout_t *l, const l
                     g[i * r + k] = s + (i == k ? 1e-10 * tr / r : 0);
                 }
             }
-            if (cholesky(g, r, 0)) return fail(err, errsz, "feasibility: singular system");
+            if (cholesky(g, r, 0)) return lindy_cfg_fail(err, (size_t)errsz, "feasibility: singular system");
         }
         /* H = S_F (P S)_F^T G^-1, row j: pi_j = pi_nom_j + H_j c */
         for (int j = 0; j < np; j++) {
@@ -410,11 +411,7 @@ int ident_feasible(const lindy_model_t *m, const lindy_regr_layout_t *l, const l
     }
     out->beta_err = e / bmax;
     if (out->beta_err > 1e-9) out->exact = 0;
-    lindy_real_t pi[MAXP];
-    for (int j = 0; j < np; j++) pi[j] = (lindy_real_t)out->pi[j];
-    lindy_robot_params_t p;
-    lindy_regr_payload_t pl;
-    out->physical = lindy_regr_unpack(m, l, pi, &p, &pl) == LINDY_OK;
+    out->physical = holds_physically(m, l, out->pi, np);
     return 0;
 }
 
@@ -423,7 +420,7 @@ int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_l
               char *err, int errsz)
 {
     if (!s || !m || !l || !bs || !fit || !pi_nom || !out || s->np != l->np || !(body_frac > 0) || !(friction_frac > 0))
-        return fail(err, errsz, "map: bad arguments");
+        return lindy_cfg_fail(err, (size_t)errsz, "map: bad arguments");
     memset(out, 0, sizeof *out);
     const int np = l->np;
     static double a[MAXP * MAXP], a0[MAXP * MAXP], b0[MAXP], c[MAXP * MAXP];
@@ -469,7 +466,7 @@ int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_l
                 if (out->at_bound[j]) rhs[u] -= a0[i * MAXP + j] * out->lb[j];
             for (int v = 0; v < nf; v++) a[u * nf + v] = a0[i * MAXP + free_idx[v]];
         }
-        if (cholesky(a, nf, 0)) return fail(err, errsz, "map: the posterior is not positive definite");
+        if (cholesky(a, nf, 0)) return lindy_cfg_fail(err, (size_t)errsz, "map: the posterior is not positive definite");
         chol_solve(a, nf, rhs);
         int worst = -1;
         double wv = 0;
@@ -509,10 +506,6 @@ int ident_map(const ident_stack_t *s, const lindy_model_t *m, const lindy_regr_l
     }
     out->beta_err = e / bmax;
     out->exact = out->beta_err < 1e-9;
-    lindy_real_t pi[MAXP];
-    for (int j = 0; j < np; j++) pi[j] = (lindy_real_t)out->pi[j];
-    lindy_robot_params_t p;
-    lindy_regr_payload_t pl;
-    out->physical = lindy_regr_unpack(m, l, pi, &p, &pl) == LINDY_OK;
+    out->physical = holds_physically(m, l, out->pi, np);
     return 0;
 }
