@@ -48,6 +48,7 @@
 
 #include "calibrate/calib_c2f.h"
 #include "calibrate/calib_collect.h"
+#include "calibrate/calib_estimate.h"
 #include "calibrate/calib_la.h"
 #include "calibrate/calib_linear.h"
 #include "calibrate/calib_poses.h"
@@ -74,13 +75,7 @@
  * 3 deg / 10 mm. Near the home pose the four legs' rods image within some 100 px of each other, so such windows
  * hold other legs' rods too, the likely cause (not established). */
 #define CALIB_ROI_PX 96
-#define INTR_ALL (LINDY_CALIB_FREE_FOCAL | LINDY_CALIB_FREE_PP | LINDY_CALIB_FREE_K1)
 #define INTR_DEFAULT_NAME "auto" /* README "Vision", calibration: auto against none and all */
-/* intrinsics = auto keeps the refined intrinsics when one of them is this many of its standard deviations from
- * the believed value. With the believed intrinsics exact, seeds 1-5 of the short set gave 1.1-3.1 (the noise is
- * correlated along an edge, so the sigmas are optimistic), and refining them anyway moved the mounting 0.4-1.7 mm
- * where the extrinsics alone were within 0.18 mm; 0.5 % focal, 3 px, 0.005 k1 off gave 12.9-20. */
-#define INTR_AUTO_SIGMAS 5.0
 
 typedef struct {
     const char *scenario, *out;
@@ -107,8 +102,7 @@ typedef struct {
 
 static lindy_model_t g_model;
 static lindy_calib_set_t g_cand, g_set;
-static lindy_calib_work_t g_work;
-static lindy_calib_refine_t g_ref, g_ref2;
+static lindy_calib_refine_t g_ref;
 static lindy_replay_log_t g_log;
 static char g_text[LINDY_CFG_FILE_MAX + 2];
 
@@ -207,7 +201,7 @@ static int parse_intrinsics(const char *value, unsigned *bits, int *autom, char 
     };
     *autom = !strcmp(value, "auto");
     if (!strcmp(value, "none") || !strcmp(value, "all") || *autom) {
-        *bits = value[0] == 'n' ? 0u : INTR_ALL;
+        *bits = value[0] == 'n' ? 0u : LINDY_CALIB_INTR_ALL;
         return 0;
     }
     char buf[LINDY_INI_VALUE_MAX + 1];
@@ -294,7 +288,7 @@ static int read_scenario(const char *path, const options_t *o, scen_t *s)
     snprintf(s->robot, sizeof s->robot, "quattro");
     s->seed = 1;
     lindy_calib_plan_defaults(&s->plan);
-    s->free_intr = INTR_ALL;
+    s->free_intr = LINDY_CALIB_INTR_ALL;
     s->intr_auto = 1;
     s->cap = TEXT_MAX;
     s->copy = malloc(s->cap);
@@ -528,205 +522,6 @@ static int run_hil(const char *bin_dir, const char *scen, const char *run_dir, c
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-//---------------------------------------------------------------- the estimate
-
-typedef struct {
-    int rc_lin, rc_ref;
-    lindy_calib_linear_t lin;
-    lindy_camera_params_t cam; /* the refined camera */
-    lindy_calib_refine_t *ref;
-    const char *start;         /* which start the refinement kept */
-    unsigned free_intr;        /* the intrinsics the kept refinement estimated */
-    double intr_z;             /* intrinsics = auto: largest |refined - believed| / sigma of the intrinsics, else NAN */
-} estimate_t;
-
-static double rot_err_deg(const lindy_real_t a[9], const lindy_real_t b[9]) { return (double)lindy_calib_rot_angle(a, b) / DEG; }
-static double pos_err_m(const lindy_real_t a[3], const lindy_real_t b[3])
-{
-    lindy_real_t d[3];
-    lindy_v3_sub(d, a, b);
-    return (double)lindy_v3_norm(d);
-}
-
-/* The largest of |fx - fx*|, |fy - fy*|, and the principal point's distance to the truth's, px. */
-static double focal_err_px(const lindy_camera_params_t *a, const lindy_camera_params_t *b)
-{
-    return fmax(fabs((double)(a->fx - b->fx)), fabs((double)(a->fy - b->fy)));
-}
-static double center_err_px(const lindy_camera_params_t *a, const lindy_camera_params_t *b)
-{
-    return hypot((double)(a->cx - b->cx), (double)(a->cy - b->cy));
-}
-
-/* [calibration] intrinsics as written. */
-static const char *intr_name(unsigned bits)
-{
-    static const char *names[8] = { "none", "focal", "center", "focal,center", "k1", "focal,k1", "center,k1", "all" };
-    return names[bits & 7u];
-}
-
-/* The linear solution, then the refinement from it and from `prior`; the one of lower rms is kept. */
-static void estimate(const lindy_calib_set_t *s, const lindy_camera_params_t *prior, unsigned free_intr, lindy_calib_refine_t *buf,
-                     estimate_t *e)
-{
-    lindy_calib_linear_opts_t lo;
-    lindy_calib_linear_defaults(&lo);
-    e->rc_lin = lindy_calib_linear(s, &lo, &e->lin);
-    lindy_calib_refine_opts_t ro;
-    lindy_calib_refine_defaults(&ro);
-    ro.free_intr = free_intr;
-    e->ref = buf;
-    e->rc_ref = lindy_calib_refine(s, prior, &ro, &g_work, buf);
-    e->start = "prior";
-    if (e->rc_lin == LINDY_OK) {
-        lindy_camera_params_t ls = *prior;
-        memcpy(ls.rot, e->lin.rot, sizeof ls.rot);
-        memcpy(ls.pos_m, e->lin.pos_m, sizeof ls.pos_m);
-        const int rc = lindy_calib_refine(s, &ls, &ro, &g_work, &g_ref2);
-        if ((rc == LINDY_OK || rc == LINDY_ERR_NOT_CONVERGED) &&
-            (!(e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) || g_ref2.rms < buf->rms)) {
-            *buf = g_ref2;
-            e->rc_ref = rc;
-            e->start = "linear";
-        }
-    }
-    if (e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED) e->cam = buf->cam;
-    e->free_intr = free_intr;
-    e->intr_z = NAN;
-}
-
-static int estimate_ok(const estimate_t *e) { return e->rc_ref == LINDY_OK || e->rc_ref == LINDY_ERR_NOT_CONVERGED; }
-
-/* Largest distance of the refined intrinsics from the believed ones in their standard deviations. */
-static double intr_z(const lindy_calib_refine_t *r, const lindy_camera_params_t *believed)
-{
-    const struct { int idx; lindy_real_t est, was; } v[] = {
-        { LINDY_CALIB_P_FX, r->cam.fx, believed->fx }, { LINDY_CALIB_P_FY, r->cam.fy, believed->fy },
-        { LINDY_CALIB_P_CX, r->cam.cx, believed->cx }, { LINDY_CALIB_P_CY, r->cam.cy, believed->cy },
-        { LINDY_CALIB_P_K1, r->cam.k1, believed->k1 },
-    };
-    double z = 0;
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (r->sigma[v[i].idx] > 0) z = fmax(z, fabs((double)(v[i].est - v[i].was)) / (double)r->sigma[v[i].idx]);
-    return z;
-}
-
-/* estimate() with the scenario's [calibration] intrinsics; auto: all refined, then the extrinsics alone when no
- * intrinsic moved INTR_AUTO_SIGMAS from the believed camera. */
-static void estimate_intr(const scen_t *sc, const lindy_calib_set_t *s, const lindy_camera_params_t *prior,
-                          const lindy_camera_params_t *believed, lindy_calib_refine_t *buf, estimate_t *e)
-{
-    estimate(s, prior, sc->free_intr, buf, e);
-    if (!sc->intr_auto || !estimate_ok(e)) return;
-    const double z = intr_z(buf, believed);
-    if (z < INTR_AUTO_SIGMAS) {
-        lindy_camera_params_t ext = *prior; /* the believed intrinsics, the prior's mounting */
-        ext.fx = believed->fx, ext.fy = believed->fy, ext.cx = believed->cx, ext.cy = believed->cy, ext.k1 = believed->k1;
-        estimate(s, &ext, 0, buf, e);
-    }
-    e->intr_z = z;
-}
-
-/* The image residuals of one hold's edges for the robot at pose x seen through cam: per contour point, its pixel
- * distance (fx times the normalized one) to the contour the rods at x would give. The points' undistorted
- * coordinates are xy (precomputed). Returns the residuals written. */
-#define HOLD_RESID_MAX (2 * LINDY_CALIB_MAX_EDGES * LINDY_CALIB_MAX_POINTS)
-static int hold_residuals(const lindy_calib_set_t *s, const lindy_calib_hold_t *h, const lindy_camera_t *cam,
-                          const lindy_real_t x[LINDY_NPOSE], const lindy_real_t (*xy)[2], double *res)
-{
-    lindy_calib_pose_t geo;
-    if (lindy_calib_pose_geometry(&g_model, x, &geo) != LINDY_OK) return -1;
-    int n = 0;
-    for (int k = 0; k < 2; k++) {
-        if (h->entry[k] < 0) continue;
-        const lindy_calib_pose_t *ps = &s->pose[h->entry[k]];
-        for (int j = 0; j < ps->nedge; j++) {
-            const lindy_calib_edge_t *e = &ps->edge[j];
-            if (!e->found) continue;
-            lindy_real_t xc[3], bc[3], nn[2][3];
-            lindy_camera_dir_to_camera(cam, geo.edge[j].x_o, xc);
-            lindy_camera_to_camera(cam, geo.edge[j].b_o, bc);
-            if (lindy_edge_normals(xc, bc, geo.edge[j].radius_m, nn) != LINDY_OK) return -1;
-            const lindy_real_t *q = nn[e->side];
-            const double sc = cam->p.fx / hypot(q[0], q[1]);
-            for (int i = 0; i < e->npoints; i++, n++)
-                res[n] = e->w[i] > 0 ? sqrt(e->w[i]) * sc * (q[0] * xy[n][0] + q[1] * xy[n][1] + q[2]) : 0.0;
-        }
-    }
-    return n;
-}
-
-/* The position E that best explains one hold's edges through cam, Gauss-Newton from x0 (the robot's position as
- * a vision-only observer believing in cam would estimate it). theta stays the encoders': with it free, the fit
- * through a camera 1 deg off turned the nacelle by 0.42-0.75 rad to absorb the camera's error, which (4.9)'s
- * rigid offset cannot describe. 0, or -1 when it fails. */
-#define NFIT 3
-static int vision_pose(const lindy_calib_set_t *s, const lindy_calib_hold_t *h, const lindy_camera_t *cam,
-                       const lindy_real_t x0[LINDY_NPOSE], lindy_real_t x[LINDY_NPOSE])
-{
-    static lindy_real_t xy[HOLD_RESID_MAX][2];
-    static double r0[HOLD_RESID_MAX], r1[HOLD_RESID_MAX], jac[LINDY_NPOSE][HOLD_RESID_MAX];
-    int n = 0;
-    for (int k = 0; k < 2; k++) {
-        if (h->entry[k] < 0) continue;
-        const lindy_calib_pose_t *ps = &s->pose[h->entry[k]];
-        for (int j = 0; j < ps->nedge; j++)
-            for (int i = 0; ps->edge[j].found && i < ps->edge[j].npoints; i++, n++)
-                lindy_camera_pixel_to_norm(cam, ps->edge[j].uv[i][0], ps->edge[j].uv[i][1], xy[n]);
-    }
-    if (n < 8) return -1;
-    memcpy(x, x0, sizeof(lindy_real_t) * LINDY_NPOSE);
-    for (int it = 0; it < 20; it++) {
-        if (hold_residuals(s, h, cam, x, (const lindy_real_t(*)[2])xy, r0) != n) return -1;
-        for (int c = 0; c < NFIT; c++) {
-            lindy_real_t xp[LINDY_NPOSE];
-            memcpy(xp, x, sizeof xp);
-            xp[c] += (lindy_real_t)1e-6;
-            if (hold_residuals(s, h, cam, xp, (const lindy_real_t(*)[2])xy, r1) != n) return -1;
-            for (int i = 0; i < n; i++) jac[c][i] = (r1[i] - r0[i]) / 1e-6;
-        }
-        lindy_real_t hm[NFIT * NFIT] = { 0 }, g[NFIT] = { 0 }, dx[NFIT];
-        for (int a = 0; a < NFIT; a++) {
-            for (int i = 0; i < n; i++) g[a] -= (lindy_real_t)(jac[a][i] * r0[i]);
-            for (int b = 0; b < NFIT; b++)
-                for (int i = 0; i < n; i++) hm[a * NFIT + b] += (lindy_real_t)(jac[a][i] * jac[b][i]);
-        }
-        if (lindy_calib_chol_solve(hm, g, NFIT, dx) != LINDY_OK) return -1;
-        double step = 0;
-        for (int c = 0; c < NFIT; c++) {
-            x[c] += dx[c];
-            step = fmax(step, fabs((double)dx[c]));
-        }
-        if (step < 1e-10) break;
-    }
-    return 0;
-}
-
-/* The coarse-to-fine correction (4.9)-(4.11) of the believed camera: per hold, the pose the edges give through
- * the believed camera (what a vision-only observer believing in it would estimate) against the encoders' forward
- * kinematics (the performed pose), the offset between the two point sets (4.10), the camera corrected (4.11). */
-static int coarse_to_fine(const lindy_calib_set_t *s, const lindy_calib_collect_t *col, const lindy_camera_params_t *believed,
-                          lindy_calib_c2f_t *off, lindy_camera_params_t *fine)
-{
-    double est[3 * LINDY_CALIB_PLAN_MAX_POSES], done[3 * LINDY_CALIB_PLAN_MAX_POSES];
-    lindy_camera_t cam;
-    if (lindy_camera_init(&cam, believed) != LINDY_OK) return LINDY_ERR_ARG;
-    int m = 0;
-    for (int i = 0; i < col->nplanned; i++) {
-        const lindy_calib_hold_t *h = &col->hold[i];
-        lindy_real_t x[LINDY_NPOSE];
-        if (!h->reached || vision_pose(s, h, &cam, h->pose, x)) continue;
-        for (int c = 0; c < 3; c++) {
-            est[3 * m + c] = x[c];
-            done[3 * m + c] = h->pose[c];
-        }
-        m++;
-    }
-    const int rc = lindy_calib_c2f_offset(est, done, m, off);
-    if (rc == LINDY_OK) lindy_calib_c2f_update(believed, off, fine);
-    return rc;
-}
-
 //---------------------------------------------------------------- the report
 
 static void hold_resid(const lindy_calib_refine_t *r, const lindy_calib_hold_t *h, double *rms, int *n, int *in)
@@ -744,7 +539,7 @@ static void hold_resid(const lindy_calib_refine_t *r, const lindy_calib_hold_t *
 }
 
 static int write_json(const char *path, const options_t *o, const scen_t *sc, const lindy_calib_plan_t *plan,
-                      const lindy_calib_collect_t *c1, const lindy_calib_collect_t *col, const estimate_t *e1, const estimate_t *e,
+                      const lindy_calib_collect_t *c1, const lindy_calib_collect_t *col, const lindy_calib_est_t *e1, const lindy_calib_est_t *e,
                       const lindy_camera_params_t *truth, const lindy_camera_params_t *believed, int rc_c2f,
                       const lindy_calib_c2f_t *off, const lindy_camera_params_t *fine, double wall_s)
 {
@@ -758,8 +553,8 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
     fprintf(f, ",\n  \"name\": ");
     lindy_json_string(f, sc->name);
     fprintf(f, ",\n  ");
-    lindy_json_field(f, &nf, 1, "extrinsic_err_rot_deg", "%.6g", rot_err_deg(e->cam.rot, truth->rot));
-    lindy_json_field(f, &nf, 0, "extrinsic_err_pos_m", "%.6g", pos_err_m(e->cam.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 1, "extrinsic_err_rot_deg", "%.6g", lindy_calib_rot_err_deg(e->cam.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "extrinsic_err_pos_m", "%.6g", lindy_calib_pos_err_m(e->cam.pos_m, truth->pos_m));
     lindy_json_field(f, &nf, 0, "residual_px_rms", "%.6g", (double)r->rms);
     lindy_json_field(f, &nf, 0, "condition_number", "%.6g", (double)e->lin.cond);
     lindy_json_field(f, &nf, 0, "condition_number_planned", "%.6g", (double)plan->cond);
@@ -776,17 +571,17 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
             r->nresid, r->iterations);
     lindy_json_string(f, e->start);
     fprintf(f, ",\n  \"believed\": {");
-    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(believed->rot, truth->rot));
-    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(believed->pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", lindy_calib_rot_err_deg(believed->rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", lindy_calib_pos_err_m(believed->pos_m, truth->pos_m));
     fprintf(f, "},\n  \"linear\": {");
-    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(e->lin.rot, truth->rot));
-    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(e->lin.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", lindy_calib_rot_err_deg(e->lin.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", lindy_calib_pos_err_m(e->lin.pos_m, truth->pos_m));
     lindy_json_field(f, &nf, 0, "rmse_4_1_m", "%.6g", (double)e->lin.rmse_m);
     fprintf(f, ", \"status\": ");
     lindy_json_string(f, lindy_calib_status_name(e->rc_lin));
     fprintf(f, "},\n  \"first_pass\": {");
-    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", rot_err_deg(e1->cam.rot, truth->rot));
-    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(e1->cam.pos_m, truth->pos_m));
+    lindy_json_field(f, &nf, 1, "err_rot_deg", "%.6g", lindy_calib_rot_err_deg(e1->cam.rot, truth->rot));
+    lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", lindy_calib_pos_err_m(e1->cam.pos_m, truth->pos_m));
     lindy_json_field(f, &nf, 0, "residual_px_rms", "%.6g", (double)e1->ref->rms);
     fprintf(f, ", \"edges\": %d, \"rods_without_both_edges\": %d},\n", c1->edges, c1->rods_missed);
     fprintf(f, "  \"coarse_to_fine\": {\"status\": ");
@@ -795,20 +590,20 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
         fprintf(f, ", ");
         lindy_json_field(f, &nf, 1, "offset_deg", "%.6g", (double)off->angle_rad / DEG);
         lindy_json_field(f, &nf, 0, "rms_m", "%.6g", (double)off->rms_m);
-        lindy_json_field(f, &nf, 0, "err_rot_deg", "%.6g", rot_err_deg(fine->rot, truth->rot));
-        lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", pos_err_m(fine->pos_m, truth->pos_m));
+        lindy_json_field(f, &nf, 0, "err_rot_deg", "%.6g", lindy_calib_rot_err_deg(fine->rot, truth->rot));
+        lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", lindy_calib_pos_err_m(fine->pos_m, truth->pos_m));
     }
     fprintf(f, "},\n  \"intrinsics\": {\"mode\": ");
-    lindy_json_string(f, sc->intr_auto ? "auto" : intr_name(sc->free_intr));
+    lindy_json_string(f, sc->intr_auto ? "auto" : lindy_calib_intr_name(sc->free_intr));
     fprintf(f, ", \"refined\": ");
-    lindy_json_string(f, intr_name(e->free_intr));
+    lindy_json_string(f, lindy_calib_intr_name(e->free_intr));
     fprintf(f, ", ");
     lindy_json_field(f, &nf, 1, "auto_sigmas", "%.4g", e->intr_z);
-    lindy_json_field(f, &nf, 0, "err_focal_px", "%.6g", focal_err_px(&e->cam, truth));
-    lindy_json_field(f, &nf, 0, "err_center_px", "%.6g", center_err_px(&e->cam, truth));
+    lindy_json_field(f, &nf, 0, "err_focal_px", "%.6g", lindy_calib_focal_err_px(&e->cam, truth));
+    lindy_json_field(f, &nf, 0, "err_center_px", "%.6g", lindy_calib_center_err_px(&e->cam, truth));
     lindy_json_field(f, &nf, 0, "err_k1", "%.6g", fabs((double)(e->cam.k1 - truth->k1)));
-    lindy_json_field(f, &nf, 0, "believed_err_focal_px", "%.6g", focal_err_px(believed, truth));
-    lindy_json_field(f, &nf, 0, "believed_err_center_px", "%.6g", center_err_px(believed, truth));
+    lindy_json_field(f, &nf, 0, "believed_err_focal_px", "%.6g", lindy_calib_focal_err_px(believed, truth));
+    lindy_json_field(f, &nf, 0, "believed_err_center_px", "%.6g", lindy_calib_center_err_px(believed, truth));
     lindy_json_field(f, &nf, 0, "believed_err_k1", "%.6g", fabs((double)(believed->k1 - truth->k1)));
     const lindy_camera_params_t *cams[] = { believed, &e->cam, truth };
     const char *names[] = { "believed", "estimated", "truth" };
@@ -851,7 +646,7 @@ static int write_json(const char *path, const options_t *o, const scen_t *sc, co
     return fclose(f) ? -1 : 0;
 }
 
-static void print_summary(const lindy_calib_collect_t *col, const estimate_t *e, const lindy_camera_params_t *truth,
+static void print_summary(const lindy_calib_collect_t *col, const lindy_calib_est_t *e, const lindy_camera_params_t *truth,
                           const lindy_camera_params_t *believed, int intr_auto, const char *out)
 {
     char intr_mode[64] = "";
@@ -861,15 +656,15 @@ static void print_summary(const lindy_calib_collect_t *col, const estimate_t *e,
            "both edges), %d outliers of %d residuals\n",
            col->reached, col->nplanned, col->unreached, col->edges, col->frames, col->windows_empty, col->rods_missed,
            r->nresid - r->ninliers, r->nresid);
-    printf("  believed camera  %.4f deg  %.3f mm off\n", rot_err_deg(believed->rot, truth->rot), 1e3 * pos_err_m(believed->pos_m, truth->pos_m));
-    printf("  linear (4.1-4.8) %.4f deg  %.3f mm off, condition number %.4g\n", rot_err_deg(e->lin.rot, truth->rot),
-           1e3 * pos_err_m(e->lin.pos_m, truth->pos_m), (double)e->lin.cond);
-    printf("  refined          %.4f deg  %.3f mm off, residual %.3f px rms (%d iterations)\n", rot_err_deg(e->cam.rot, truth->rot),
-           1e3 * pos_err_m(e->cam.pos_m, truth->pos_m), (double)r->rms, r->iterations);
+    printf("  believed camera  %.4f deg  %.3f mm off\n", lindy_calib_rot_err_deg(believed->rot, truth->rot), 1e3 * lindy_calib_pos_err_m(believed->pos_m, truth->pos_m));
+    printf("  linear (4.1-4.8) %.4f deg  %.3f mm off, condition number %.4g\n", lindy_calib_rot_err_deg(e->lin.rot, truth->rot),
+           1e3 * lindy_calib_pos_err_m(e->lin.pos_m, truth->pos_m), (double)e->lin.cond);
+    printf("  refined          %.4f deg  %.3f mm off, residual %.3f px rms (%d iterations)\n", lindy_calib_rot_err_deg(e->cam.rot, truth->rot),
+           1e3 * lindy_calib_pos_err_m(e->cam.pos_m, truth->pos_m), (double)r->rms, r->iterations);
     printf("  intrinsics (%s refined%s): focal %.3f px off (believed %.3f), principal point %.3f px (believed %.3f), k1 %.2e (believed "
            "%.2e)\n",
-           intr_name(e->free_intr), intr_mode, focal_err_px(&e->cam, truth), focal_err_px(believed, truth), center_err_px(&e->cam, truth),
-           center_err_px(believed, truth), fabs((double)(e->cam.k1 - truth->k1)), fabs((double)(believed->k1 - truth->k1)));
+           lindy_calib_intr_name(e->free_intr), intr_mode, lindy_calib_focal_err_px(&e->cam, truth), lindy_calib_focal_err_px(believed, truth), lindy_calib_center_err_px(&e->cam, truth),
+           lindy_calib_center_err_px(believed, truth), fabs((double)(e->cam.k1 - truth->k1)), fabs((double)(believed->k1 - truth->k1)));
     printf("  %s/calibration.ini  %s/calibration.json  %s/residuals.png\n", out, out, out);
 }
 
@@ -892,7 +687,7 @@ typedef struct {
     lindy_calib_plan_t plan;
     char run_dir[PATH_MAX_OUT + 64], bpath[PATH_MAX_OUT + 64], spath[PATH_MAX_OUT + 64];
     lindy_calib_collect_t col1, col; /* the first and the second search */
-    estimate_t e1, e;
+    lindy_calib_est_t e1, e;
     lindy_calib_refine_t ref1;
     lindy_calib_c2f_t off;
     lindy_camera_params_t fine;
@@ -1011,8 +806,8 @@ static int stage_estimate(calib_t *c)
         return 2;
     }
     print_holds(c, &co);
-    estimate_intr(&c->sc, &g_set, &c->believed, &c->believed, &g_ref, &c->e1);
-    if (!estimate_ok(&c->e1)) {
+    lindy_calib_estimate(&g_set, &c->believed, &c->believed, c->sc.free_intr, c->sc.intr_auto, &g_ref, &c->e1);
+    if (!lindy_calib_est_ok(&c->e1)) {
         fprintf(stderr, "lindy-calibrate: the estimate failed on %d poses with %d edges: %s\n", c->col1.reached, c->col1.edges,
                 lindy_calib_status_name(c->e1.rc_ref));
         return 2;
@@ -1031,13 +826,13 @@ static int stage_estimate(calib_t *c)
         fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
         return 2;
     }
-    estimate_intr(&c->sc, &g_set, &c->e1.cam, &c->believed, &g_ref, &c->e);
-    if (!estimate_ok(&c->e)) {
+    lindy_calib_estimate(&g_set, &c->e1.cam, &c->believed, c->sc.free_intr, c->sc.intr_auto, &g_ref, &c->e);
+    if (!lindy_calib_est_ok(&c->e)) {
         fprintf(stderr, "lindy-calibrate: the second estimate failed: %s\n", lindy_calib_status_name(c->e.rc_ref));
         return 2;
     }
     memset(&c->off, 0, sizeof c->off);
-    c->rc_c2f = coarse_to_fine(&g_set, &c->col, &c->believed, &c->off, &c->fine);
+    c->rc_c2f = lindy_calib_coarse_to_fine(&g_model, &g_set, &c->col, &c->believed, &c->off, &c->fine);
     return 0;
 }
 
