@@ -35,7 +35,6 @@
 #include <getopt.h>
 #include <math.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,6 +52,7 @@
 #include "calibrate/calib_linear.h"
 #include "calibrate/calib_poses.h"
 #include "calibrate/calib_refine.h"
+#include "calibrate/calib_scenario.h"
 #include "camera/camera_model.h"
 #include "cli.h"
 #include "conf/conf_camera.h"
@@ -69,7 +69,6 @@
 
 #define DEG (M_PI / 180.0)
 #define PATH_MAX_OUT 900
-#define TEXT_MAX (LINDY_CFG_FILE_MAX + 8192)
 /* The run's windows: the largest the controller ran the calibration motion with. With 112 or 128 px the runs
  * stopped SAFE 0.2 s in (observer, workspace), with or without a calibration error; 96 px ran to READY with
  * 3 deg / 10 mm. Near the home pose the four legs' rods image within some 100 px of each other, so such windows
@@ -85,26 +84,10 @@ typedef struct {
     int nsets;
 } options_t;
 
-/* The user's scenario as read: the sections copied into the run's, the keys lindy-calibrate takes. */
-typedef struct {
-    char *copy;       /* the sections handed on, as INI text */
-    size_t cap;
-    char name[LINDY_CFG_NAME_MAX + 1], robot[32];
-    uint64_t seed;
-    lindy_cam_calib_err_t calib; /* [noise] calib_*: the camera believed before calibrating */
-    unsigned free_intr;          /* [calibration] intrinsics: LINDY_CALIB_FREE_* refined beside the pose */
-    int intr_auto;               /* intrinsics = auto: all refined, kept only when the poses say the believed are off */
-    lindy_calib_plan_opts_t plan;
-    char ctl[8192], obs[8192]; /* the user's [controller] and [observer] keys, after the calibration's own */
-    int in_copy;      /* the current section is copied */
-    char section[LINDY_INI_NAME_MAX + 1];
-} scen_t;
-
 static lindy_model_t g_model;
 static lindy_calib_set_t g_cand, g_set;
 static lindy_calib_refine_t g_ref;
 static lindy_replay_log_t g_log;
-static char g_text[LINDY_CFG_FILE_MAX + 2];
 
 static void usage(FILE *f)
 {
@@ -177,142 +160,7 @@ static int parse_args(int argc, char **argv, options_t *o)
     return 0;
 }
 
-//---------------------------------------------------------------- the scenario
-
-/* The [noise] keys of the believed camera's error, with sim/plant_config.c's ranges. */
-typedef struct {
-    const char *key;
-    double max;
-    size_t off;
-} calib_key_t;
-static const calib_key_t k_calib_keys[] = {
-    { "calib_rot_deg", 180, offsetof(lindy_cam_calib_err_t, rot_deg) },
-    { "calib_pos_m", 10, offsetof(lindy_cam_calib_err_t, pos_m) },
-    { "calib_focal_frac", 0.5, offsetof(lindy_cam_calib_err_t, focal_frac) },
-    { "calib_center_px", 1000, offsetof(lindy_cam_calib_err_t, center_px) },
-    { "calib_k1", 1, offsetof(lindy_cam_calib_err_t, k1) },
-};
-
-/* [calibration] intrinsics: auto, none, all, or a comma list of focal (fx, fy), center (cx, cy), k1. */
-static int parse_intrinsics(const char *value, unsigned *bits, int *autom, char *err, size_t errsz)
-{
-    static const struct { const char *name; unsigned bits; } names[] = {
-        { "focal", LINDY_CALIB_FREE_FOCAL }, { "center", LINDY_CALIB_FREE_PP }, { "k1", LINDY_CALIB_FREE_K1 },
-    };
-    *autom = !strcmp(value, "auto");
-    if (!strcmp(value, "none") || !strcmp(value, "all") || *autom) {
-        *bits = value[0] == 'n' ? 0u : LINDY_CALIB_INTR_ALL;
-        return 0;
-    }
-    char buf[LINDY_INI_VALUE_MAX + 1];
-    snprintf(buf, sizeof buf, "%s", value);
-    unsigned out = 0;
-    for (char *save = NULL, *t = strtok_r(buf, ", ", &save); t; t = strtok_r(NULL, ", ", &save)) {
-        size_t i = 0;
-        while (i < sizeof names / sizeof names[0] && strcmp(t, names[i].name)) i++;
-        if (i == sizeof names / sizeof names[0]) {
-            out = 0; /* an unknown name: refused below */
-            break;
-        }
-        out |= names[i].bits;
-    }
-    if (!out)
-        return lindy_cfg_fail(err, errsz, "[calibration] intrinsics = '%s': expected auto, none, all, or a list of focal, center, k1", value);
-    *bits = out;
-    return 0;
-}
-
-static int on_section(void *user, const char *section, int line, char *err, size_t errsz)
-{
-    scen_t *s = user;
-    (void)line;
-    snprintf(s->section, sizeof s->section, "%s", section);
-    if (!strcmp(section, "calibration") || !strcmp(section, "scenario") || !strcmp(section, "trajectory") ||
-        !strcmp(section, "controller") || !strcmp(section, "observer")) {
-        s->in_copy = 0;
-        return 0;
-    }
-    if (!lindy_cfg_section_owner(section))
-        return lindy_cfg_fail(err, errsz, "unknown section [%s] (known: calibration, %s)", section, LINDY_CFG_SECTIONS);
-    s->in_copy = 1;
-    return lindy_cfg_text_add_section(s->copy, s->cap, section) ? lindy_cfg_fail(err, errsz, "too long") : 0;
-}
-
-static int on_key(void *user, const char *section, const char *key, const char *value, int line, char *err, size_t errsz)
-{
-    scen_t *s = user;
-    (void)line;
-    double v;
-    if (!strcmp(section, "calibration"))
-        return !strcmp(key, "intrinsics") ? parse_intrinsics(value, &s->free_intr, &s->intr_auto, err, errsz)
-                                          : lindy_calib_plan_set(&s->plan, key, value, err, errsz);
-    if (!strcmp(section, "scenario")) {
-        if (!strcmp(key, "name")) snprintf(s->name, sizeof s->name, "%s", value);
-        else if (!strcmp(key, "robot")) snprintf(s->robot, sizeof s->robot, "%s", value);
-        else if (!strcmp(key, "seed")) {
-            if (lindy_cfg_number(value, &v) || v < 0 || v != floor(v) || v > 9.007199254740992e15)
-                return lindy_cfg_fail(err, errsz, "[scenario] seed = '%s': expected an integer >= 0", value);
-            s->seed = (uint64_t)v;
-        }
-        return 0; /* duration_s: the calibration's motion sets its own */
-    }
-    /* the keys the calibration's run needs are its own: joint space on the encoders, the largest windows, and no
-     * divergence stop on windows without contours: the controller's edge fit searches +-5 px about contours
-     * predicted through the uncalibrated camera, which misses most rods (2875 of 3203 cycles without a contour at
-     * 1 deg / 5 mm, seed 2, whose run stopped on 10 in a row 0.2 s in), nor a camera stop after 0.2 s without a
-     * usable frame (3 deg / 10 mm, seed 2, stopped 0.42 s in): the joint law runs on the encoders, and the
-     * calibration's own search finds the rods in the frames */
-    if (!strcmp(section, "controller"))
-        return strcmp(key, "space") && strcmp(key, "degraded_max_s") && lindy_cfg_text_add_key(s->ctl, sizeof s->ctl, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
-    if (!strcmp(section, "observer"))
-        return strcmp(key, "roi_px") && strcmp(key, "fusion") && strcmp(key, "div_count") && lindy_cfg_text_add_key(s->obs, sizeof s->obs, key, value)
-                   ? lindy_cfg_fail(err, errsz, "too long")
-                   : 0;
-    if (!s->in_copy) return 0; /* [trajectory]: the calibration's motion replaces it */
-    if (!strcmp(section, "noise"))
-        for (size_t i = 0; i < sizeof k_calib_keys / sizeof k_calib_keys[0]; i++) {
-            const calib_key_t *k = &k_calib_keys[i];
-            if (strcmp(key, k->key)) continue;
-            if (lindy_cfg_number(value, &v) || !(v >= 0 && v <= k->max))
-                return lindy_cfg_fail(err, errsz, "[noise] %s = '%s': expected a number in [0, %g]", key, value, k->max);
-            *(double *)((char *)&s->calib + k->off) = v;
-        }
-    return lindy_cfg_text_add_key(s->copy, s->cap, key, value) ? lindy_cfg_fail(err, errsz, "too long") : 0;
-}
-
-static int read_scenario(const char *path, const options_t *o, scen_t *s)
-{
-    char err[1024];
-    memset(s, 0, sizeof *s);
-    snprintf(s->name, sizeof s->name, "calibration");
-    snprintf(s->robot, sizeof s->robot, "quattro");
-    s->seed = 1;
-    lindy_calib_plan_defaults(&s->plan);
-    s->free_intr = LINDY_CALIB_INTR_ALL;
-    s->intr_auto = 1;
-    s->cap = TEXT_MAX;
-    s->copy = malloc(s->cap);
-    if (!s->copy) {
-        fprintf(stderr, "lindy-calibrate: out of memory\n");
-        return 1;
-    }
-    s->copy[0] = 0;
-    char name[PATH_MAX_OUT + 32];
-    if (lindy_cfg_read_with_sets(path, o->sets, o->nsets, g_text, name, sizeof name, err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s\n", err);
-        return 1;
-    }
-    const lindy_ini_handler_t h = { on_section, on_key };
-    if (lindy_ini_parse(g_text, name, &h, s, err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s\n", err);
-        return 1;
-    }
-    if (lindy_calib_plan_check(&s->plan, err, sizeof err)) {
-        fprintf(stderr, "lindy-calibrate: %s: %s\n", path, err);
-        return 1;
-    }
-    return 0;
-}
+//---------------------------------------------------------------- the motion
 
 /* The segments between the planned poses, sampled: a pose whose path from the one before leaves the reach of the
  * IKM is dropped, with a message. Returns the poses kept. */
@@ -538,7 +386,7 @@ static void hold_resid(const lindy_calib_refine_t *r, const lindy_calib_hold_t *
     *rms = *in ? sqrt(s2 / *in) : NAN;
 }
 
-static int write_json(const char *path, const options_t *o, const scen_t *sc, const lindy_calib_plan_t *plan,
+static int write_json(const char *path, const options_t *o, const lindy_calib_scen_t *sc, const lindy_calib_plan_t *plan,
                       const lindy_calib_collect_t *c1, const lindy_calib_collect_t *col, const lindy_calib_est_t *e1, const lindy_calib_est_t *e,
                       const lindy_camera_params_t *truth, const lindy_camera_params_t *believed, int rc_c2f,
                       const lindy_calib_c2f_t *off, const lindy_camera_params_t *fine, double wall_s)
@@ -680,7 +528,7 @@ static int make_dir(const char *d)
 /* One calibration: what the stages below hand on. */
 typedef struct {
     options_t o;
-    scen_t sc;
+    lindy_calib_scen_t sc;
     const lindy_robot_params_t *p;
     lindy_camera_params_t believed;
     lindy_camera_t bcam;
@@ -723,7 +571,7 @@ static int stage_poses(calib_t *c)
 /* DIR/scenario.ini (the motion visiting the poses) and DIR/believed.ini. An exit status. */
 static int stage_scenario(calib_t *c)
 {
-    static char traj[LINDY_INI_VALUE_MAX + 1024], scen[TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
+    static char traj[LINDY_INI_VALUE_MAX + 1024], scen[LINDY_CALIB_SCEN_TEXT_MAX + LINDY_INI_VALUE_MAX + 2048];
     double traj_s = 0;
     if (lindy_calib_plan_trajectory(&c->plan, c->p, &c->sc.plan, traj, sizeof traj) || plan_duration(traj, &c->plan, c->p, &traj_s)) {
         fprintf(stderr, "lindy-calibrate: the calibration motion cannot be written\n");
@@ -732,7 +580,7 @@ static int stage_scenario(calib_t *c)
     /* the controller's settle before the motion and hold after it (tools/ctl/ctl_config.h defaults) */
     const double settle_s = 0.2, hold_s = 0.2;
     const double duration = lindy_ctl_plan_max_s(0, settle_s, hold_s, traj_s, c->p) + 0.1;
-    const scen_t *sc = &c->sc;
+    const lindy_calib_scen_t *sc = &c->sc;
     snprintf(scen, sizeof scen,
              "; written by lindy-calibrate from %s: the calibration poses with a hold at each\n"
              "[scenario]\nname = %s-calibration\nrobot = %s\nduration_s = %.3f\nseed = %llu\n\n%s\n"
@@ -877,7 +725,12 @@ int main(int argc, char **argv)
 {
     static calib_t c;
     if (parse_args(argc, argv, &c.o)) return 1;
-    if (read_scenario(c.o.scenario, &c.o, &c.sc)) return 1;
+    char err[1024];
+    if (lindy_calib_scen_read(c.o.scenario, c.o.sets, c.o.nsets, &c.sc, err, sizeof err)) {
+        fprintf(stderr, "lindy-calibrate: %s\n", err);
+        lindy_calib_scen_free(&c.sc);
+        return 1;
+    }
     if (c.o.seed >= 0) c.sc.seed = (uint64_t)c.o.seed;
     c.p = lindy_params_find(c.sc.robot);
     if (!c.p || lindy_model_init(&g_model, c.p, NULL) != LINDY_OK) {
@@ -895,6 +748,6 @@ int main(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &w1);
     if (!rc) rc = stage_outputs(&c, (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec));
     lindy_replay_log_free(&g_log);
-    free(c.sc.copy);
+    lindy_calib_scen_free(&c.sc);
     return rc;
 }
