@@ -7,13 +7,11 @@
 #include "lindy_vec.h"
 #include "vision/edge_kin.h"
 
-#define DEG (3.14159265358979323846 / 180.0)
-
 static lindy_calib_work_t g_work;     /* the refinement's scratch */
 static lindy_calib_refine_t g_ref2;   /* the second start's refinement */
 
 
-double lindy_calib_rot_err_deg(const lindy_real_t a[9], const lindy_real_t b[9]) { return (double)lindy_calib_rot_angle(a, b) / DEG; }
+double lindy_calib_rot_err_deg(const lindy_real_t a[9], const lindy_real_t b[9]) { return (double)lindy_calib_rot_angle(a, b) / LINDY_CALIB_RAD_PER_DEG; }
 double lindy_calib_pos_err_m(const lindy_real_t a[3], const lindy_real_t b[3])
 {
     lindy_real_t d[3];

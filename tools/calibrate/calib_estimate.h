@@ -22,6 +22,7 @@
 #include "calib_linear.h"
 #include "calib_refine.h"
 
+#define LINDY_CALIB_RAD_PER_DEG (3.14159265358979323846 / 180.0)
 #define LINDY_CALIB_INTR_ALL (LINDY_CALIB_FREE_FOCAL | LINDY_CALIB_FREE_PP | LINDY_CALIB_FREE_K1)
 
 /** [calibration] intrinsics = auto keeps the refined intrinsics when one of them is this many of its standard deviations from

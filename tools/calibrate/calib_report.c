@@ -7,8 +7,6 @@
 
 #include "../run/run_json.h"
 
-#define DEG (3.14159265358979323846 / 180.0)
-
 static void hold_resid(const lindy_calib_refine_t *r, const lindy_calib_hold_t *h, double *rms, int *n, int *in)
 {
     double s2 = 0;
@@ -74,7 +72,7 @@ int lindy_calib_write_json(const char *path, const char *scenario_file, const li
     lindy_json_string(f, lindy_calib_status_name(rc_c2f));
     if (rc_c2f == LINDY_OK) {
         fprintf(f, ", ");
-        lindy_json_field(f, &nf, 1, "offset_deg", "%.6g", (double)off->angle_rad / DEG);
+        lindy_json_field(f, &nf, 1, "offset_deg", "%.6g", (double)off->angle_rad / LINDY_CALIB_RAD_PER_DEG);
         lindy_json_field(f, &nf, 0, "rms_m", "%.6g", (double)off->rms_m);
         lindy_json_field(f, &nf, 0, "err_rot_deg", "%.6g", lindy_calib_rot_err_deg(fine->rot, truth->rot));
         lindy_json_field(f, &nf, 0, "err_pos_m", "%.6g", lindy_calib_pos_err_m(fine->pos_m, truth->pos_m));
