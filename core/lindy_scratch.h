@@ -14,6 +14,7 @@
 #define LINDY_SCRATCH_H
 
 #include "ctrl/ctc_work.h"
+#include "dyn/regressor.h"
 #include "kin/kin.h"
 #include "la/la.h"
 #include "vision/edge_fit.h"
@@ -29,6 +30,8 @@ typedef struct {
         lindy_edge_result_t fit; /**< the cycle's edge fit, read by the observer's push before its update */
         lindy_obs_work_t obs;
         lindy_ctc_work_t ctc;
+        lindy_regr_t regr; /**< the payload estimate's regressor: the cycle's estimate stage, and the
+                                CTC's payload torque once its IDM's torques are out */
     } stage;
 } lindy_scratch_t;
 

@@ -13,14 +13,15 @@
 static const char *const g_kinds[LINDY_FAULT_NKINDS] = {
     "drive_fault",    "can_drop",          "bus_silence",         "camera_blackout", "occlusion", "frame_corrupt",
     "nan_torque",     "encoder_glitch",    "torque_saturation",   "tracking_divergence", "occluder",
+    "payload_change",
 };
 static const char *const g_keys[LINDY_FAULT_NKEYS] = { "kind",      "at_s",       "duration_s", "target",
                                                        "rate",      "magnitude",  "limit_frac", "force_n",
-                                                       "direction" };
+                                                       "direction", "mass_kg",   "izz_kgm2" };
 #define KINDS_TEXT                                                                                                     \
     "drive_fault | can_drop | bus_silence | camera_blackout | occlusion | frame_corrupt | nan_torque | "              \
-    "encoder_glitch | torque_saturation | tracking_divergence | occluder"
-#define KEYS_TEXT "kind, at_s, duration_s, target, rate, magnitude, limit_frac, force_n, direction"
+    "encoder_glitch | torque_saturation | tracking_divergence | occluder | payload_change"
+#define KEYS_TEXT "kind, at_s, duration_s, target, rate, magnitude, limit_frac, force_n, direction, mass_kg, izz_kgm2"
 #define DIRECTIONS_TEXT "+x, -x, +y, -y, +z, -z"
 
 /* The keys only some kinds take, with the kinds that take them (bits of lindy_fault_kind_t)
@@ -37,6 +38,8 @@ static const struct {
     { LINDY_FAULT_KEY_LIMIT_FRAC, KIND_BIT(LINDY_FAULT_TORQUE_SATURATION), "torque_saturation only" },
     { LINDY_FAULT_KEY_FORCE, KIND_BIT(LINDY_FAULT_TRACKING_DIVERGENCE), "tracking_divergence only" },
     { LINDY_FAULT_KEY_DIRECTION, KIND_BIT(LINDY_FAULT_TRACKING_DIVERGENCE), "tracking_divergence only" },
+    { LINDY_FAULT_KEY_MASS, KIND_BIT(LINDY_FAULT_PAYLOAD_CHANGE), "payload_change only" },
+    { LINDY_FAULT_KEY_IZZ, KIND_BIT(LINDY_FAULT_PAYLOAD_CHANGE), "payload_change only" },
 };
 
 /* The keys a kind cannot do without: no default would say what the scenario means. */
@@ -46,6 +49,7 @@ static const struct {
     { LINDY_FAULT_ENCODER_GLITCH, LINDY_FAULT_KEY_MAGNITUDE },
     { LINDY_FAULT_TORQUE_SATURATION, LINDY_FAULT_KEY_LIMIT_FRAC },
     { LINDY_FAULT_TRACKING_DIVERGENCE, LINDY_FAULT_KEY_FORCE },
+    { LINDY_FAULT_PAYLOAD_CHANGE, LINDY_FAULT_KEY_MASS },
 };
 
 /* Decimal digits only, 1..max_digits of them, no leading zero unless the value is 0. */
@@ -144,6 +148,18 @@ static int set_value(lindy_fault_spec_t *f, int k, const char *v, char *err, siz
                                   LINDY_FAULT_FORCE_MAX_N);
         f->force_n = x;
         return 0;
+    case LINDY_FAULT_KEY_MASS:
+        if (lindy_cfg_number(v, &x) != 0 || x < 0 || x > LINDY_FAULT_PAYLOAD_MAX_KG)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] mass_kg = '%s': expected the payload's mass in [0, %g] kg", n, v,
+                                  LINDY_FAULT_PAYLOAD_MAX_KG);
+        f->mass_kg = x;
+        return 0;
+    case LINDY_FAULT_KEY_IZZ:
+        if (lindy_cfg_number(v, &x) != 0 || x < 0 || x > LINDY_FAULT_PAYLOAD_IZZ_MAX)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] izz_kgm2 = '%s': expected the payload's inertia about z_e in [0, %g] kg m^2",
+                                  n, v, LINDY_FAULT_PAYLOAD_IZZ_MAX);
+        f->izz_kgm2 = x;
+        return 0;
     case LINDY_FAULT_KEY_DIRECTION:
         if (strlen(v) != 2 || (v[0] != '+' && v[0] != '-') || v[1] < 'x' || v[1] > 'z')
             return lindy_cfg_fail(err, errsz, "[fault.%d] direction = '%s': expected one of " DIRECTIONS_TEXT " (base frame)",
@@ -187,6 +203,7 @@ static const char *whole_of(int kind)
     case LINDY_FAULT_BUS_SILENCE: return "bus";
     case LINDY_FAULT_TRACKING_DIVERGENCE: return "platform";
     case LINDY_FAULT_OCCLUDER: return "image";
+    case LINDY_FAULT_PAYLOAD_CHANGE: return "tool";
     default: return "camera link";
     }
 }
@@ -200,6 +217,13 @@ int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t e
     const int n = f->number, kind = f->kind;
     if (!(f->given & (1u << LINDY_FAULT_KEY_KIND)) || kind < 0 || kind >= LINDY_FAULT_NKINDS)
         return lindy_cfg_fail(err, errsz, "[fault.%d]: kind missing (expected one of " KINDS_TEXT ")", n);
+    if (kind == LINDY_FAULT_PAYLOAD_CHANGE && f->duration_s != 0) {
+        *key = LINDY_FAULT_KEY_DURATION;
+        return lindy_cfg_fail(err, errsz,
+                              "[fault.%d] duration_s = %g: payload_change is a step that stays (a later payload_change "
+                              "sets the next payload); only 0 is accepted",
+                              n, f->duration_s);
+    }
     if (kind == LINDY_FAULT_DRIVE_FAULT && f->duration_s != 0) {
         *key = LINDY_FAULT_KEY_DURATION;
         return lindy_cfg_fail(err, errsz,
@@ -208,7 +232,7 @@ int lindy_fault_check(const lindy_fault_spec_t *f, int *key, char *err, size_t e
     }
     const int whole = kind == LINDY_FAULT_BUS_SILENCE || kind == LINDY_FAULT_CAMERA_BLACKOUT ||
                       kind == LINDY_FAULT_FRAME_CORRUPT || kind == LINDY_FAULT_TRACKING_DIVERGENCE ||
-                      kind == LINDY_FAULT_OCCLUDER;
+                      kind == LINDY_FAULT_OCCLUDER || kind == LINDY_FAULT_PAYLOAD_CHANGE;
     if (whole && (f->given & (1u << LINDY_FAULT_KEY_TARGET))) {
         *key = LINDY_FAULT_KEY_TARGET;
         return lindy_cfg_fail(err, errsz, "[fault.%d] target: does not apply to %s (it acts on the whole %s)", n,

@@ -7,19 +7,21 @@
  * Keys (defaults in parentheses; a key given twice in one section is an error):
  *   kind        required: drive_fault | can_drop | bus_silence | camera_blackout
  *               | occlusion | frame_corrupt | nan_torque | encoder_glitch
- *               | torque_saturation | tracking_divergence | occluder
+ *               | torque_saturation | tracking_divergence | occluder | payload_change
  *   at_s        (0) [0, 86400] plant (simulated) seconds from the plant's start
  *   duration_s  (0) [0, 86400]; 0 = from at_s to the end of the run, except:
  *               drive_fault is an event that latches (the drive stays in Fault
  *               until the master resets it): only 0 is accepted for it;
  *               nan_torque and encoder_glitch: 0 = one period (one SYNC);
- *               occluder: the time its body takes to cross the image, > 0
+ *               occluder: the time its body takes to cross the image, > 0;
+ *               payload_change is a step that stays: only 0 is accepted
  *   target      (0) integer in [0, 4]: the drive node (drive_fault, can_drop,
  *               nan_torque, encoder_glitch, torque_saturation) or the leg
  *               (occlusion) where it applies, 0 = all. Refused for
  *               bus_silence, camera_blackout and frame_corrupt, which act on
- *               the whole bus or camera link, and for tracking_divergence and
- *               occluder, which act on the platform and the whole image
+ *               the whole bus or camera link, and for tracking_divergence,
+ *               occluder and payload_change, which act on the platform and
+ *               the whole image
  *   rate        (1) [0, 1] probability per frame; can_drop and frame_corrupt
  *               only, refused for the other kinds
  *   magnitude   encoder_glitch only, required: the step added to the position
@@ -31,6 +33,10 @@
  *               the platform, N, (0, 1000]
  *   direction   tracking_divergence only (+x): the force's direction, one of
  *               +x -x +y -y +z -z (base frame; z up, so -z pushes down)
+ *   mass_kg     payload_change only, required: the payload's mass from at_s
+ *               on, kg, [0, 20] (as [noise] payload_kg)
+ *   izz_kgm2    payload_change only (0): its inertia about the tool axis
+ *               z_e, kg m^2, [0, 1] (as [noise] payload_izz_kgm2)
  * Refusing keys that do not apply keeps a scenario from promising what it
  * does not do (a duration on a latching fault, a target on the whole bus).
  * What each kind does: sim/faults.h.
@@ -45,6 +51,8 @@
 #define LINDY_FAULT_NUMBER_MAX 999999
 #define LINDY_FAULT_MAGNITUDE_MAX_DEG 180.0 /**< encoder_glitch: half a turn, beyond which a step is no smaller the other way */
 #define LINDY_FAULT_FORCE_MAX_N 1000.0      /**< tracking_divergence: far beyond what the drives can resist */
+#define LINDY_FAULT_PAYLOAD_MAX_KG 20.0     /**< payload_change: the plant's payload_kg range */
+#define LINDY_FAULT_PAYLOAD_IZZ_MAX 1.0     /**< payload_change: the plant's payload_izz_kgm2 range */
 
 /** How a message names a bad section name. */
 #define LINDY_FAULT_SECTION_HELP \
@@ -62,6 +70,7 @@ typedef enum {
     LINDY_FAULT_TORQUE_SATURATION,
     LINDY_FAULT_TRACKING_DIVERGENCE,
     LINDY_FAULT_OCCLUDER,
+    LINDY_FAULT_PAYLOAD_CHANGE,
     LINDY_FAULT_NKINDS
 } lindy_fault_kind_t;
 
@@ -76,6 +85,8 @@ typedef enum {
     LINDY_FAULT_KEY_LIMIT_FRAC,
     LINDY_FAULT_KEY_FORCE,
     LINDY_FAULT_KEY_DIRECTION,
+    LINDY_FAULT_KEY_MASS,
+    LINDY_FAULT_KEY_IZZ,
     LINDY_FAULT_NKEYS
 } lindy_fault_key_t;
 
@@ -92,6 +103,8 @@ typedef struct {
     double force_n;      /**< tracking_divergence: N */
     int axis;            /**< tracking_divergence: 0, 1, 2 for x, y, z */
     int sign;            /**< tracking_divergence: +1 or -1 */
+    double mass_kg;      /**< payload_change: the payload's mass from at_s on */
+    double izz_kgm2;     /**< payload_change: its inertia about z_e */
     unsigned given;      /**< bit k: key k (lindy_fault_key_t) was set */
     int line;            /**< of the section's header in its file; 0 when not read from one */
 } lindy_fault_spec_t;

@@ -311,6 +311,11 @@ void lindy_faults_print(const lindy_faults_t *f, FILE *out)
         case LINDY_FAULT_OCCLUDER:
             fprintf(out, ": frames showing the rod %llu\n", (unsigned long long)c->crossed);
             break;
+        case LINDY_FAULT_PAYLOAD_CHANGE:
+            fprintf(out, ": payload %g kg, %g kg m^2, set %llu", s->mass_kg, s->izz_kgm2, (unsigned long long)c->fired);
+            if (c->fired) fprintf(out, " at %.6f s", 1e-6 * (double)f->fired_us[i]);
+            fprintf(out, "\n");
+            break;
         default: fprintf(out, ": applied by the controller\n"); break;
         }
     }

@@ -108,6 +108,15 @@
  *                    wide at the image centre and crosses at about
  *                    1300 / duration_s px/s there. Counted: image frames
  *                    whose window shows it.
+ *   payload_change   at the first physics step at or after at_s the payload on
+ *                    the tool becomes mass_kg (on its axis, at the plant's
+ *                    payload_com_z_m) with izz_kgm2 about z_e, in place of
+ *                    the one it carried ([noise] payload_kg or an earlier
+ *                    payload_change): the tool body's mass and inertia in the
+ *                    mjModel (lindy_plant_set_payload(), which keeps the
+ *                    plant's reference torques consistent). It is a change of
+ *                    the mechanism: nothing reports it to the controller.
+ *                    Counted: set (1 once applied).
  * When several faults act on one frame, the first in file order that drops
  * or withholds it is the one that counts it.
  *
@@ -137,7 +146,7 @@ typedef enum {
 
 /** Counters of one fault; which ones a kind uses is listed above. */
 typedef struct {
-    uint64_t fired;       /**< drive_fault: drives put into Fault */
+    uint64_t fired;       /**< drive_fault: drives put into Fault; payload_change: 1 once set */
     uint64_t refused;     /**< drive_fault: drives already in Fault */
     uint64_t seen;        /**< can_drop: PDOs in the window; frame_corrupt: frames in the window */
     uint64_t rx_dropped;  /**< can_drop, bus_silence */
@@ -166,8 +175,8 @@ typedef struct {
     int n;
     lindy_fault_spec_t spec[LINDY_FAULT_MAX];
     int64_t at_us[LINDY_FAULT_MAX], end_us[LINDY_FAULT_MAX]; /**< window; end INT64_MAX when open */
-    int done[LINDY_FAULT_MAX];                                /**< drive_fault: applied */
-    int64_t fired_us[LINDY_FAULT_MAX];                        /**< drive_fault: when, -1 before */
+    int done[LINDY_FAULT_MAX];                                /**< drive_fault, payload_change: applied */
+    int64_t fired_us[LINDY_FAULT_MAX];                        /**< drive_fault, payload_change: when, -1 before */
     lindy_fault_counters_t cnt[LINDY_FAULT_MAX];
     uint64_t seed;
     int64_t period_us;
@@ -229,7 +238,8 @@ int lindy_faults_ee_force(lindy_faults_t *f, int64_t t_us, double force[3]);
 
 /** Sets that force on the plant for the physics step starting at t_us
  *  (lindy_plant_set_ee_force()); nothing when no tracking_divergence is
- *  in the table, so that a run without one steps as it always did. */
+ *  in the table, so that a run without one steps as it always did. Sets
+ *  the payload of the payload_changes due (lindy_plant_set_payload()). */
 void lindy_faults_plant(lindy_faults_t *f, lindy_plant_t *pl, int64_t t_us);
 
 //---------------------------------------------------------------- camera

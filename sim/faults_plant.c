@@ -95,6 +95,16 @@ int lindy_faults_ee_force(lindy_faults_t *f, int64_t t_us, double force[3])
 void lindy_faults_plant(lindy_faults_t *f, lindy_plant_t *pl, int64_t t_us)
 {
     if (!f || !pl) return;
+    /* payload_change: once, at the first physics step at or after at_s, in file order */
+    for (int i = 0; i < f->n; i++) {
+        const lindy_fault_spec_t *s = &f->spec[i];
+        if (s->kind != LINDY_FAULT_PAYLOAD_CHANGE || f->done[i] || t_us < f->at_us[i]) continue;
+        f->done[i] = 1;
+        if (lindy_plant_set_payload(pl, s->mass_kg, s->izz_kgm2, NULL, 0) == 0) {
+            f->fired_us[i] = t_us;
+            f->cnt[i].fired++;
+        }
+    }
     int any = 0;
     for (int i = 0; i < f->n && !any; i++) any = f->spec[i].kind == LINDY_FAULT_TRACKING_DIVERGENCE;
     if (!any) return;

@@ -26,6 +26,8 @@ struct lindy_plant {
     double tau[NLEG];
     double ee_force[3]; /* external force at the TCP, N */
     int ee_force_set;   /* ever set: until then xfrc_applied is left as mj_makeData zeroed it */
+    int tool_body;
+    double payload_kg, payload_izz, payload_com_z; /* the payload folded into the tool body now */
     /* reference least squares, sized at creation */
     double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
     double *wrist_viscous; /* generalized force of the viscous part of the wrist friction */
@@ -126,6 +128,7 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     }
     if ((pl->cen23 = find(m, mjOBJ_BODY, "cen23", err, errsz)) < 0) return -1;
     if ((pl->tcp = find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
+    if ((pl->tool_body = find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
     return 0;
 }
 
@@ -370,6 +373,11 @@ lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_pla
     install_hooks();
     if (lindy_plant_geom_build(&pl->g, p, noise, err, errsz) != 0) goto fail;
     pl->theta_home = p->home[3];
+    if (noise) {
+        pl->payload_kg = noise->payload_kg;
+        pl->payload_izz = noise->payload_izz;
+        pl->payload_com_z = noise->payload_com_z;
+    }
     pl->mjcf = lindy_plant_mjcf(&pl->g, &o);
     if (!pl->mjcf) {
         set_err(err, errsz, "%s", "out of memory writing the MJCF");
@@ -431,6 +439,53 @@ void lindy_plant_set_ee_force(lindy_plant_t *pl, const double force_n[3])
     if (!pl || !force_n) return;
     for (int k = 0; k < 3; k++) pl->ee_force[k] = isfinite(force_n[k]) ? force_n[k] : 0.0;
     pl->ee_force_set = 1;
+}
+
+int lindy_plant_set_payload(lindy_plant_t *pl, double mass_kg, double izz_kgm2, char *err, int errsz)
+{
+    if (!pl) return -1;
+    if (!(isfinite(mass_kg) && mass_kg >= 0 && isfinite(izz_kgm2) && izz_kgm2 >= 0)) {
+        set_err(err, errsz, "%s", "payload: need a finite mass >= 0 and inertia >= 0");
+        return -1;
+    }
+    mjModel *m = pl->m;
+    const int b = pl->tool_body;
+    /* The fold of plant_geom.c, redone: the tool's own mass, the payload's mass centre at
+     * payload_com_z along z_e (the tool body's z: the tool turns about it), its inertia added
+     * about z_e. The tool's full inertia back from MuJoCo's principal axes, the change added
+     * and diagonalised again, so the principal frame may turn. */
+    const double mt = m->body_mass[b] - pl->payload_kg, cz = pl->payload_com_z;
+    if (!(mt + mass_kg > 0)) {
+        set_err(err, errsz, "%s", "payload: the tool and its payload would have no mass");
+        return -1;
+    }
+    const double z_old = mt + pl->payload_kg > 0 ? pl->payload_kg * cz / (mt + pl->payload_kg) : 0.0;
+    const double z_new = mass_kg * cz / (mt + mass_kg);
+    double r[9], full[9], eigval[3], eigvec[9], quat[4];
+    mju_quat2Mat(r, m->body_iquat + 4 * b);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            full[3 * i + j] = 0;
+            for (int k = 0; k < 3; k++) full[3 * i + j] += r[3 * i + k] * m->body_inertia[3 * b + k] * r[3 * j + k];
+        }
+    full[8] += izz_kgm2 - pl->payload_izz;
+    mju_eig3(eigval, eigvec, quat, full);
+    for (int k = 0; k < 3; k++) m->body_inertia[3 * b + k] = eigval[k];
+    mju_copy4(m->body_iquat + 4 * b, quat);
+    m->body_mass[b] = mt + mass_kg;
+    m->body_ipos[3 * b + 2] += z_new - z_old;
+    /* the model's derived constants (subtree masses, the constraints' inverse weights) for
+     * the new body, computed on the kinematics scratch: mj_setConst moves its data to qpos0 */
+    mj_setConst(m, pl->dk);
+    pl->payload_kg = mass_kg;
+    pl->payload_izz = izz_kgm2;
+    return 0;
+}
+
+void lindy_plant_payload(const lindy_plant_t *pl, double *mass_kg, double *izz_kgm2)
+{
+    if (mass_kg) *mass_kg = pl ? pl->payload_kg : 0.0;
+    if (izz_kgm2) *izz_kgm2 = pl ? pl->payload_izz : 0.0;
 }
 
 static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)

@@ -54,6 +54,21 @@ int lindy_plant_step(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], char *
  */
 void lindy_plant_set_ee_force(lindy_plant_t *pl, const double force_n[3]);
 
+/**
+ * Sets the payload on the tool (fault injection, payload_change): mass_kg on
+ * its axis at the mass centre offset the plant was built with ([noise]
+ * payload_com_z_m), izz_kgm2 about z_e, in place of the one it had, from the
+ * next step on. The tool body's mass, mass centre and inertia in the mjModel
+ * change and mj_setConst() recomputes the constants derived from them, so
+ * the reference torques (lindy_plant_reference_torque(), from MuJoCo's own
+ * M and bias) follow the new payload. Returns 0, or -1 with a message for a
+ * non-finite or negative value.
+ */
+int lindy_plant_set_payload(lindy_plant_t *pl, double mass_kg, double izz_kgm2, char *err, int errsz);
+
+/** The payload folded into the tool now. */
+void lindy_plant_payload(const lindy_plant_t *pl, double *mass_kg, double *izz_kgm2);
+
 /** Evaluates the current state with tau as the acting torques and reads the ground truth. */
 int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lindy_plant_state_t *out);
 

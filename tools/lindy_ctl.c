@@ -222,6 +222,17 @@ static int setup(app_t *a)
     cm->hold_s = (lindy_real_t)a->cfg.hold_s;
     cm->approach_min_s = (lindy_real_t)LINDY_CTL_APPROACH_MIN_S;
     cm->approach_accel = (lindy_real_t)LINDY_CTL_APPROACH_ACCEL;
+    lindy_cycle_pest_defaults(&cm->pest);
+    cm->pest.on = a->cfg.payload_est != 0;
+    cm->pest.use = a->cfg.payload_est == 1;
+    cm->pest.est.lambda = (lindy_real_t)a->cfg.payload_lambda;
+    cm->pest.est.sigma_nm = (lindy_real_t)a->cfg.payload_sigma_nm;
+    cm->pest.est.p0 = (lindy_real_t)a->cfg.payload_p0;
+    cm->pest.est.p0_izz = (lindy_real_t)a->cfg.payload_p0_izz;
+    cm->pest.est.p_max = 2 * cm->pest.est.p0;
+    cm->pest.est.gate_k = (lindy_real_t)a->cfg.payload_gate_k;
+    cm->pest.est.reset_after = (int)a->cfg.payload_reset_after;
+    cm->pest.delay_periods = (lindy_real_t)a->cfg.payload_delay;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (a->o.pil && cm->acquisition != LINDY_CYCLE_SEQUENTIAL) {
@@ -324,6 +335,30 @@ static void report_faults(const app_t *a, FILE *f)
     fputc(']', f);
 }
 
+/* ctl.json's payload_est: the final estimate, the estimator's counters, when the mass last
+ * left the band of 10 % (at least 20 g) about its final value (settled_s: from then on it
+ * stays in it) and when the estimator last detected a change; and the mass every 10 ms. */
+static void report_payload(const app_t *a, FILE *f)
+{
+    const lindy_pest_t *e = &a->cy.pest.est;
+    fprintf(f, "   \"payload_est\": {\"on\": %s", a->cm.pest.on ? "true" : "false");
+    if (!a->cm.pest.on) {
+        fputs("},\n", f);
+        return;
+    }
+    const double m = (double)e->theta[0], band = fmax(0.1 * fabs(m), 0.02);
+    double settled = a->pest_n > 0 ? (double)a->pest_t[0] : -1;
+    for (long i = 0; i < a->pest_n; i++)
+        if (fabs((double)a->pest_mass[i] - m) > band) settled = i + 1 < a->pest_n ? (double)a->pest_t[i + 1] : -1;
+    fprintf(f, ", \"mass_kg\": %.6f, \"izz_kgm2\": %.6g, \"settled_s\": %.4f, \"updates\": %ld, \"rows_taken\": %ld, "
+               "\"rows_gated\": %ld, \"rejected\": %ld, \"resets\": %ld, \"skipped\": %ld, \"fkm_errors\": %ld, \"trace\": [",
+            m, (double)e->theta[1], settled, e->updates, e->rows_taken, e->rows_gated, e->rejected, e->resets,
+            a->cy.pest.skipped, a->cy.pest.fkm_errors);
+    for (long i = 0; i < a->pest_n; i += 5)
+        fprintf(f, "%s[%.3f, %.4f]", i ? ", " : "", (double)a->pest_t[i], (double)a->pest_mass[i]);
+    fputs("]},\n", f);
+}
+
 /* DIR/ctl.json: the controller's own record, the one lindy-run's verdict is taken from. */
 static int write_report(const app_t *a)
 {
@@ -374,6 +409,7 @@ static int write_report(const app_t *a)
     json_num(f, "%.1f", a->answer_us_max);
     fprintf(f, ", \"stale_events_init\": %ld},\n", a->stale_idle);
     if (a->pil.active) fputs("   ", f), lindy_pil_json(&a->pil, f), fputs(",\n", f);
+    report_payload(a, f);
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": ", a->ctc_errors,
             a->obs_errors, a->deadline_misses);
     json_str(f, a->rt_msg);

@@ -68,6 +68,19 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     return LINDY_OK;
 }
 
+int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout)
+{
+    if (c == NULL) return LINDY_ERR_ARG;
+    c->pest = NULL;
+    c->pest_layout = NULL;
+    if (est == NULL) return LINDY_OK;
+    if (layout == NULL || layout->nq != c->model->nleg || lindy_pest_columns(layout, c->pest_col) != LINDY_OK)
+        return LINDY_ERR_ARG;
+    c->pest = est;
+    c->pest_layout = layout;
+    return LINDY_OK;
+}
+
 const char *lindy_ctc_space_name(int space)
 {
     /* a switch, not a table of pointers: that would need a relocated, writable-at-load section */
@@ -321,6 +334,17 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
     lindy_copy(out->tau_idm, idm->tau, c->model->nleg);
+    if (c->pest) {
+        /* the estimated payload's torques at the state the IDM took (the kin still holds it,
+         * order 2): Gamma = Y pi is linear in pi (regressor.h, (2.175)), so the payload adds
+         * Y_p theta_hat; the regressor overlays the IDM's work, done with */
+        lindy_regr_t *rg = &c->scratch->stage.regr;
+        rc = lindy_regressor(c->model, &c->scratch->kin, c->pest_layout, rg);
+        if (rc != LINDY_OK) return rc;
+        real_t tp[LINDY_NQ_MAX];
+        lindy_pest_torque(c->pest, rg->y, c->pest_layout->np, c->pest_col, c->model->nleg, tp);
+        for (int i = 0; i < c->model->nleg; i++) out->tau_idm[i] += tp[i];
+    }
     saturate(c, out);
     return LINDY_OK;
 }

@@ -70,6 +70,7 @@
 #ifndef LINDY_CTC_H
 #define LINDY_CTC_H
 
+#include "../dyn/payload_est.h"
 #include "../la/la.h"
 #include "../lindy_scratch.h"
 #include "../vision/camera.h"
@@ -149,6 +150,10 @@ typedef struct {
     long saturated_steps;               /**< steps with at least one motor clamped */
     lindy_scratch_t *scratch;           /**< kin (reference, then current state), LA work, stage.ctc;
                                              set by lindy_ctc_init() */
+    /* the on-line payload estimate, NULL without (lindy_ctc_set_payload) */
+    const lindy_pest_t *pest;
+    const lindy_regr_layout_t *pest_layout;
+    int pest_col[LINDY_PEST_NP];
 } lindy_ctc_t;
 
 /** The documented defaults. */
@@ -168,6 +173,14 @@ int lindy_ctc_check_opts(const lindy_ctc_opts_t *o);
  */
 int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o,
                    lindy_scratch_t *scratch);
+
+/**
+ * The payload estimate the law adds: after the IDM's torques at the commanded state, the
+ * payload's, Y_p theta_hat, with Y_p the payload's columns of the regressor (regressor.h) at
+ * the same state and theta_hat est's current estimate (read at every step; est and layout
+ * kept by pointer). NULL est: none. LINDY_ERR_ARG for a layout without the payload's columns.
+ */
+int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout);
 
 /**
  * One control cycle. out is always written when not NULL: on error with

@@ -10,6 +10,9 @@
  *   3. reference      the state and the trajectory at t + lead (the torque
  *                     of this cycle acts over the next period)
  *   4. supervision    the safety state machine (core/ctrl/safety.h)
+ *   4b. payload       with pest.on, one update of the on-line payload estimate
+ *                     from the encoders and the commands sent
+ *                     (cycle_payload.h), which the law then adds
  *   5. control law    computed-torque control in the configured space (3.3);
  *                     ES on the edges the frames measured (below)
  *   6. NaN guard      a non-finite torque is never output: zero torque and
@@ -91,6 +94,7 @@
 
 #include "ctrl/ctc.h"
 #include "ctrl/safety.h"
+#include "cycle/cycle_payload.h"
 #include "cycle/ee_rate.h"
 #include "kin/kin.h"
 #include "lindy_scratch.h"
@@ -163,6 +167,8 @@ typedef struct {
     lindy_real_t settle_s, hold_s;   /**< before and after the trajectory, >= 0 */
     lindy_real_t approach_min_s;     /**< the blend to the start pose lasts at least this, > 0 */
     lindy_real_t approach_accel;     /**< ... and accelerates at most this, m/s^2, > 0 */
+    lindy_cycle_pest_opts_t pest;    /**< the on-line payload estimate (cycle_payload.h); pest.on 0: none,
+                                          and the cycle is as without it */
     lindy_cycle_timer_fn timer;      /**< NULL: no stage times */
     void *timer_user;
 } lindy_cycle_model_t;
@@ -229,6 +235,7 @@ typedef struct {
                                                 (for the linear edge observer, vision/edge_linear.h) */
     lindy_real_t frame_pred_err_px;        /**< the largest prediction error of the fitted frames, -1 without a contour */
     lindy_real_t stage_us[3];              /**< edge fit, observer, law (0 without a timer) */
+    int pest_updated;                      /**< 1: the payload estimate took an update this cycle */
 } lindy_cycle_out_t;
 
 /** The state: everything the cycle remembers. */
@@ -269,6 +276,7 @@ typedef struct {
     unsigned regrab_mask;                  /**< bit i: leg i's last window was lost, to be asked again */
     int regrab_rod[LINDY_CYCLE_LEGS];      /**< ... on this rod */
     long frames, losses, fit_errors, unplaced, gated, regrabs;
+    lindy_cycle_pest_t pest;               /**< the payload estimate (m->pest.on) */
     /* run plan */
     int64_t t_ready_us, t_run_us, t_end_us;
     int finished;

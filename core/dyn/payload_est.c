@@ -4,13 +4,15 @@
 #include "lindy_vec.h"
 
 #define NP LINDY_PEST_NP
+_Static_assert(NP == 2, "the prior and the trace bound name M and IZZ");
 
 void lindy_pest_defaults(lindy_pest_opts_t *o)
 {
     if (o == NULL) return;
     o->lambda = LINDY_R(0.995);
-    o->sigma_nm = LINDY_R(0.05);
+    o->sigma_nm = LINDY_R(0.4);
     o->p0 = LINDY_R(4.0);
+    o->p0_izz = LINDY_R(1e-4);
     o->p_max = LINDY_R(8.0);
     o->gate_k = LINDY_R(6.0);
     o->reset_after = 5;
@@ -22,10 +24,19 @@ int lindy_pest_check_opts(const lindy_pest_opts_t *o)
     if (!lindy_isfinite(o->lambda) || !(o->lambda > LINDY_R(0.9) && o->lambda <= LINDY_R(1.0))) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->sigma_nm) || !(o->sigma_nm > 0)) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->p0) || !(o->p0 > 0)) return LINDY_ERR_ARG;
+    if (!lindy_isfinite(o->p0_izz) || !(o->p0_izz > 0)) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->p_max) || !(o->p_max >= LINDY_R(2.0) * o->p0)) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->gate_k) || o->gate_k < 0) return LINDY_ERR_ARG;
     if (o->reset_after < 1 || o->reset_after > 100000) return LINDY_ERR_ARG;
     return LINDY_OK;
+}
+
+/* the initial covariance diag(p0, p0_izz) */
+static void p_reset(lindy_pest_t *e)
+{
+    const lindy_real_t d[NP] = { e->o.p0, e->o.p0_izz };
+    for (int i = 0; i < NP; i++)
+        for (int j = 0; j < NP; j++) e->p[NP * i + j] = i == j ? d[i] : LINDY_R(0.0);
 }
 
 int lindy_pest_init(lindy_pest_t *e, const lindy_pest_opts_t *o, const lindy_real_t *theta0)
@@ -33,10 +44,8 @@ int lindy_pest_init(lindy_pest_t *e, const lindy_pest_opts_t *o, const lindy_rea
     if (e == NULL || lindy_pest_check_opts(o) != LINDY_OK) return LINDY_ERR_ARG;
     if (theta0 != NULL && !lindy_allfinite(theta0, NP)) return LINDY_ERR_ARG;
     e->o = *o;
-    for (int i = 0; i < NP; i++) {
-        e->theta[i] = theta0 ? theta0[i] : LINDY_R(0.0);
-        for (int j = 0; j < NP; j++) e->p[NP * i + j] = i == j ? o->p0 : LINDY_R(0.0);
-    }
+    for (int i = 0; i < NP; i++) e->theta[i] = theta0 ? theta0[i] : LINDY_R(0.0);
+    p_reset(e);
     e->updates = e->rows_taken = e->rows_gated = e->rejected = e->resets = 0;
     e->gated_run = 0;
     return LINDY_OK;
@@ -72,14 +81,12 @@ int lindy_pest_update(lindy_pest_t *e, const lindy_real_t *y, int np, const int 
             if (!lindy_isfinite(y[np * i + col[k]])) goto nonfinite;
     }
     /* forgetting, bounded: the covariance grows back only while its trace is below p_max */
-    lindy_real_t tr = 0;
-    for (int a = 0; a < NP; a++) tr += e->p[NP * a + a];
+    const lindy_real_t tr = e->p[0] + e->p[NP * 1 + 1] * (e->o.p0 / e->o.p0_izz);
     if (e->o.lambda < LINDY_R(1.0) && tr / e->o.lambda <= e->o.p_max)
         for (int j = 0; j < NP * NP; j++) e->p[j] /= e->o.lambda;
-    /* gated rows in reset_after updates in a row: the payload changed; start over from p0 I */
+    /* gated rows in reset_after updates in a row: the payload changed; start over from the prior */
     if (e->gated_run >= e->o.reset_after) {
-        for (int a = 0; a < NP; a++)
-            for (int b = 0; b < NP; b++) e->p[NP * a + b] = a == b ? e->o.p0 : LINDY_R(0.0);
+        p_reset(e);
         e->gated_run = 0;
         e->resets++;
     }

@@ -19,13 +19,15 @@
  *
  * Bounded in time and memory: 3 parameters, a 3 x 3 covariance, O(nq) per
  * update, no allocation. Guards, as a controller needs them:
- *  - the covariance is divided by lambda only while its trace is below
- *    p_max, so that it cannot wind up while the motion does not excite the
- *    payload (a hold: Y_p then spans the gravity direction only);
+ *  - the covariance is divided by lambda only while its trace, each
+ *    variance relative to its initial one (p0, p0_izz), is below
+ *    p_max / p0, so that it cannot wind up while the motion does not excite
+ *    the payload (a hold: Y_p then spans the gravity direction only);
  *  - a row whose innovation exceeds gate_k standard deviations is not taken
  *    (a torque spike, a drive's fault, a collision) and is counted; when
  *    rows were gated in reset_after updates in a row, the residual is no
- *    spike but a change of the payload: the covariance is reset to p0 I and
+ *    spike but a change of the payload: the covariance is reset to
+ *    diag(p0, p0_izz) and
  *    the estimate follows the change (a change detector, counted in resets);
  *  - non-finite inputs are refused whole and counted; the estimate is kept.
  */
@@ -39,9 +41,12 @@
 
 typedef struct {
     lindy_real_t lambda;      /**< forgetting per update, (0.9, 1] (0.995: about 0.4 s at 500 Hz) */
-    lindy_real_t sigma_nm;    /**< torque noise of one row, Nm, > 0 (0.05) */
-    lindy_real_t p0;          /**< initial variance of each parameter, > 0 (4: +-2 kg, kg m^2) */
-    lindy_real_t p_max;       /**< trace bound on the covariance, >= 2 p0 (2 p0) */
+    lindy_real_t sigma_nm;    /**< torque noise of one row, Nm, > 0 (0.4: the residual measured in the HIL, README) */
+    lindy_real_t p0;          /**< initial variance of the mass, kg^2, > 0 (4: +-2 kg) */
+    lindy_real_t p0_izz;      /**< ... of the inertia, (kg m^2)^2, > 0 (1e-4: +-0.01 kg m^2, a 1 kg disc of
+                                   0.28 m diameter; a prior as wide as the mass's would let the
+                                   acceleration's noise in Y_p, which r shares, pull it far negative) */
+    lindy_real_t p_max;       /**< trace bound on the covariance scaled to p0 (P_MM + P_II p0 / p0_izz), >= 2 p0 (2 p0) */
     lindy_real_t gate_k;      /**< innovation gate in standard deviations, 0 for none (6) */
     int reset_after;          /**< updates in a row with gated rows that reset the covariance, >= 1 (5: 10 ms) */
 } lindy_pest_opts_t;
@@ -62,7 +67,7 @@ void lindy_pest_defaults(lindy_pest_opts_t *o);
 /** LINDY_OK, or LINDY_ERR_ARG (NULL, an option out of range). */
 int lindy_pest_check_opts(const lindy_pest_opts_t *o);
 
-/** Starts at theta0 (NULL: no payload) with the covariance p0 I. LINDY_OK or LINDY_ERR_ARG. */
+/** Starts at theta0 (NULL: no payload) with the covariance diag(p0, p0_izz). LINDY_OK or LINDY_ERR_ARG. */
 int lindy_pest_init(lindy_pest_t *e, const lindy_pest_opts_t *o, const lindy_real_t *theta0);
 
 /**

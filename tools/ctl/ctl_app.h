@@ -60,6 +60,9 @@ typedef struct {
     int nsets;
 } options_t;
 
+/** The payload estimate's mass kept per READY or RUN cycle for ctl.json's summary (131 s). */
+#define LINDY_CTL_PEST_LOG 65536
+
 typedef struct {
     char kind[32], cause[96];
     double t_s, reaction_ms;
@@ -110,6 +113,8 @@ typedef struct {
     lindy_ctl_events_t ev;            /* what the run rode through */
     long refused_seen[3];             /* lindy_ctl_rx_refused() per channel at the last cycle */
     long camera_errors_seen;
+    float pest_t[LINDY_CTL_PEST_LOG], pest_mass[LINDY_CTL_PEST_LOG]; /* [controller] payload_est: s, kg */
+    long pest_n;
     char err[512];
 } app_t;
 

@@ -81,6 +81,17 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->degraded_max_s = 0.2; /* lindy_sm_defaults()'s */
     c->lateness_allow_s = 0.001;
     c->lateness_budget_s = 0.025;
+    /* the on-line payload estimate (core/cycle/cycle_payload.h): its defaults */
+    lindy_cycle_pest_opts_t po;
+    lindy_cycle_pest_defaults(&po);
+    c->payload_est = po.on;
+    c->payload_lambda = (double)po.est.lambda;
+    c->payload_sigma_nm = (double)po.est.sigma_nm;
+    c->payload_p0 = (double)po.est.p0;
+    c->payload_p0_izz = (double)po.est.p0_izz;
+    c->payload_gate_k = (double)po.est.gate_k;
+    c->payload_reset_after = po.est.reset_after;
+    c->payload_delay = (double)po.delay_periods;
 }
 
 typedef struct {
@@ -96,6 +107,10 @@ static const num_key_t g_num[] = {
     NUM(settle_s, 0, 10, 0),          NUM(hold_s, 0, 10, 0),    NUM(lead_s, 0, 0.01, 0),    NUM(track_err_max_m, 0, 1, 1),
     NUM(track_err_max_rad, 0, 10, 1), NUM(degraded_max_s, 0, 3600, 1),
     NUM(lateness_allow_s, 0, 0.002, 0), NUM(lateness_budget_s, 0, 1, 1),
+    /* the payload estimate's, as lindy_pest_check_opts() and lindy_cycle_pest_check() take them */
+    NUM(payload_lambda, 0.9, 1, 1),   NUM(payload_sigma_nm, 0, 100, 1), NUM(payload_p0, 0, 1e4, 1),
+    NUM(payload_p0_izz, 0, 1, 1),
+    NUM(payload_gate_k, 0, 1000, 0),  NUM(payload_delay, 0, LINDY_CYCLE_PEST_DELAY_MAX, 0),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
 
@@ -128,6 +143,21 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         c->ee_window = (int)d;
         return 0;
     }
+    if (!strcmp(key, "payload_est")) {
+        /* observe: estimated and reported, not used by the law (a diagnostic) */
+        if (!strcmp(v, "off") || !strcmp(v, "on") || !strcmp(v, "observe")) {
+            c->payload_est = !strcmp(v, "on") ? 1 : !strcmp(v, "observe") ? 2 : 0;
+            return 0;
+        }
+        return lindy_cfg_fail(err, errsz, "[controller] payload_est = '%s': expected off, on or observe", v);
+    }
+    if (!strcmp(key, "payload_reset_after")) {
+        double d = 0;
+        if (lindy_cfg_number(v, &d) != 0 || d != floor(d) || d < 1 || d > 100000)
+            return lindy_cfg_fail(err, errsz, "[controller] payload_reset_after = '%s': expected an integer in [1, 100000] (cycles)", v);
+        c->payload_reset_after = d;
+        return 0;
+    }
     if (!strcmp(key, "es_edges")) {
         if (!strcmp(v, "measured") || !strcmp(v, "estimate")) {
             c->es_edges = !strcmp(v, "estimate");
@@ -139,7 +169,8 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         return lindy_cfg_fail(err, errsz, "[controller] %s: the end-effector sensor is the plant's: set [noise] %s", key, key);
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, es_edges, ee_window, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
-                          "track_err_max_m, track_err_max_rad, degraded_max_s, lateness_allow_s, lateness_budget_s)",
+                          "track_err_max_m, track_err_max_rad, degraded_max_s, lateness_allow_s, lateness_budget_s, "
+                          "payload_est, payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay)",
                           key);
 }
 

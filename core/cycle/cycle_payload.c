@@ -1,0 +1,117 @@
+/* The cycle's on-line payload estimate; see cycle_payload.h. */
+#include "cycle_payload.h"
+
+#include <string.h>
+
+#include "kin/fkm.h"
+#include "lindy_vec.h"
+
+void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o)
+{
+    if (o == NULL) return;
+    memset(o, 0, sizeof *o);
+    o->use = 1;
+    lindy_pest_defaults(&o->est);
+    o->delay_periods = LINDY_R(1.1);
+}
+
+int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o)
+{
+    if (o == NULL || (o->on & ~1) || (o->use & ~1)) return LINDY_ERR_ARG;
+    if (!o->on) return LINDY_OK;
+    if (!lindy_isfinite(o->delay_periods) || o->delay_periods < 0 || o->delay_periods > LINDY_CYCLE_PEST_DELAY_MAX)
+        return LINDY_ERR_ARG;
+    return lindy_pest_check_opts(&o->est);
+}
+
+/* The tent 1 - |s| over [-1, 1] integrated from -1 to s (s in periods from t_k-1). */
+static lindy_real_t tent_cdf(lindy_real_t s)
+{
+    if (s <= -1) return 0;
+    if (s >= 1) return 1;
+    return s <= 0 ? LINDY_R(0.5) * (s + 1) * (s + 1) : 1 - LINDY_R(0.5) * (1 - s) * (1 - s);
+}
+
+int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m)
+{
+    if (p == NULL || m == NULL || lindy_cycle_pest_check(o) != LINDY_OK) return LINDY_ERR_ARG;
+    memset(p, 0, sizeof *p);
+    if (lindy_pest_init(&p->est, &o->est, NULL) != LINDY_OK) return LINDY_ERR_ARG;
+    if (lindy_regr_layout(m, &p->layout) != LINDY_OK || lindy_pest_columns(&p->layout, p->col) != LINDY_OK ||
+        lindy_regr_pack(m, &p->layout, p->pi_nom) != LINDY_OK)
+        return LINDY_ERR_ARG;
+    /* command k - 1 - m acts over [D - m, D - m + 1) periods from t_k-1 */
+    for (int j = 0; j < LINDY_CYCLE_PEST_CMDS; j++) {
+        const lindy_real_t lo = o->delay_periods - (lindy_real_t)j;
+        p->w[j] = tent_cdf(lo + 1) - tent_cdf(lo);
+    }
+    return LINDY_OK;
+}
+
+void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LINDY_NQ_MAX], int ok)
+{
+    memmove(p->cmd[1], p->cmd[0], sizeof p->cmd[0] * (LINDY_CYCLE_PEST_CMDS - 1));
+    memmove(p->cmd_ok + 1, p->cmd_ok, sizeof p->cmd_ok[0] * (LINDY_CYCLE_PEST_CMDS - 1));
+    memcpy(p->cmd[0], tau, sizeof p->cmd[0]);
+    p->cmd_ok[0] = ok && lindy_allfinite(tau, LINDY_NQ_MAX);
+}
+
+int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_model_t *m, lindy_scratch_t *s, const lindy_real_t q[LINDY_NQ_MAX],
+                          int stale, const lindy_real_t guess[4], lindy_real_t period_s, int update)
+{
+    /* the poses: a stale encoder breaks the differences, so the history starts again */
+    if (stale) {
+        p->nx = 0;
+        return 0;
+    }
+    lindy_real_t x[4];
+    lindy_fkm_info_t info;
+    const lindy_real_t *g = p->nx > 0 ? p->x[0] : guess;
+    if (lindy_fkm(m, q, g, NULL, &s->kin, &s->work, x, &info) != LINDY_OK) {
+        p->fkm_errors++;
+        p->nx = 0;
+        return 0;
+    }
+    memmove(p->x[1], p->x[0], sizeof p->x[0] * 2);
+    memcpy(p->x[0], x, sizeof x);
+    if (p->nx < 3) p->nx++;
+    if (!update || p->nx < 3) return 0;
+    /* the torque under the tent: every command it covers must have acted as sent */
+    lindy_real_t tau[LINDY_NQ_MAX] = { 0 };
+    for (int j = 0; j < LINDY_CYCLE_PEST_CMDS; j++) {
+        if (!(p->w[j] > 0)) continue;
+        if (!p->cmd_ok[j]) {
+            p->skipped++;
+            return 0;
+        }
+        for (int i = 0; i < m->nleg; i++) tau[i] += p->w[j] * p->cmd[j][i];
+    }
+    /* the state at t_k-1 (cycle_payload.h) */
+    const lindy_real_t T = period_s;
+    lindy_real_t xd[4], xdd[4];
+    for (int i = 0; i < 4; i++) {
+        xd[i] = (p->x[0][i] - p->x[2][i]) / (2 * T);
+        xdd[i] = (p->x[0][i] - 2 * p->x[1][i] + p->x[2][i]) / (T * T);
+    }
+    lindy_regr_t *rg = &s->stage.regr;
+    if (lindy_kin_state(m, p->x[1], xd, xdd, &s->kin) != LINDY_OK ||
+        lindy_regressor(m, &s->kin, &p->layout, rg) != LINDY_OK) {
+        p->skipped++;
+        return 0;
+    }
+    /* r = Gamma - Y pi_nom = Y_p theta (payload_est.h) */
+    const int np = p->layout.np;
+    lindy_real_t r[LINDY_NQ_MAX];
+    for (int i = 0; i < m->nleg; i++) {
+        lindy_real_t g_nom = 0;
+        for (int j = 0; j < np; j++) g_nom += rg->y[np * i + j] * p->pi_nom[j];
+        r[i] = tau[i] - g_nom;
+        p->r[i] = r[i];
+        for (int k = 0; k < LINDY_PEST_NP; k++) p->yp[i][k] = rg->y[np * i + p->col[k]];
+    }
+    if (lindy_pest_update(&p->est, rg->y, np, p->col, r, m->nleg) != LINDY_OK) {
+        p->skipped++;
+        return 0;
+    }
+    return 1;
+}

@@ -1,0 +1,85 @@
+/* The cycle's on-line payload estimate (cycle.h stage 4b; the estimator is
+ * dyn/payload_est.h): what it takes from the cycle, and its state.
+ *
+ * The relation it fits is the IDM's residual at a measured state,
+ *   r = Gamma - Y pi_nom = Y_p theta   (Gamma = Y pi, regressor.h, (2.175)),
+ * and on line it must be causal. Its two sides, both from what the cycle
+ * itself has:
+ *  - the state: the encoders' forward kinematics (fkm.h) at the last three
+ *    SYNCs, x_k, x_k-1, x_k-2; at t_k-1 the pose x_k-1, its velocity
+ *    (x_k - x_k-2) / 2T and acceleration (x_k - 2 x_k-1 + x_k-2) / T^2. The
+ *    second difference is exactly the acceleration averaged over
+ *    [t_k-2, t_k] with the tent weight 1 - |t - t_k-1| / T.
+ *  - the torque: the commanded torques the cycle sent, averaged with the
+ *    same tent, so that both sides are the same average of the motion (the
+ *    dynamics are linear in the acceleration; the tent spans 4 ms, over
+ *    which the state-dependent terms barely change). Cycle j's torque acts
+ *    from t_j + D T to t_j+1 + D T: its RPDO latches at SYNC j + 1 and the
+ *    drive's current loop lags it by its time constant (sim/drive/, 0.2 ms),
+ *    so D = 1.1 (delay_periods). The drives' torque actual (0x6077) is not
+ *    used: it refreshes only every 4th SYNC per drive (staggered), and the
+ *    command is known every cycle.
+ * An update needs three fresh encoder samples in a row (a stale TPDO1 breaks
+ * the differences) and every command the tent covers to have acted as sent:
+ * a law output, not clamped by the law's saturation, not replaced by the NaN
+ * guard, the drives enabled; it runs in READY and RUN only.
+ *
+ * Fixed memory: the layout, the nominal pi, six commands, three poses.
+ */
+#ifndef LINDY_CYCLE_PAYLOAD_H
+#define LINDY_CYCLE_PAYLOAD_H
+
+#include "dyn/payload_est.h"
+#include "lindy_scratch.h"
+
+/** Commands kept: the tent of [t_k-2, t_k] reaches cycle k - 1 - m's for D < m + 1. */
+#define LINDY_CYCLE_PEST_CMDS 6
+/** The command's delay in periods is taken in [0, LINDY_CYCLE_PEST_CMDS - 2]. */
+#define LINDY_CYCLE_PEST_DELAY_MAX (LINDY_CYCLE_PEST_CMDS - 2)
+
+/** What the cycle model says of the estimate (lindy_cycle_model_t.pest). */
+typedef struct {
+    int on;                      /**< 1: estimate */
+    int use;                     /**< 1: ... and the law adds it (0: estimated only, as a diagnostic) */
+    lindy_pest_opts_t est;       /**< the estimator's (lindy_pest_defaults) */
+    lindy_real_t delay_periods;  /**< D above, [0, LINDY_CYCLE_PEST_DELAY_MAX] (1.1) */
+} lindy_cycle_pest_opts_t;
+
+/** The estimate's state in lindy_cycle_t. */
+typedef struct {
+    lindy_pest_t est;
+    lindy_regr_layout_t layout;
+    int col[LINDY_PEST_NP];
+    lindy_real_t pi_nom[LINDY_REGR_MAX_NP];           /**< the model's own parameters (lindy_regr_pack) */
+    lindy_real_t w[LINDY_CYCLE_PEST_CMDS];            /**< tent weight of command k - 1 - m (from D) */
+    lindy_real_t cmd[LINDY_CYCLE_PEST_CMDS][LINDY_NQ_MAX]; /**< commands sent, newest (k - 1) first */
+    int cmd_ok[LINDY_CYCLE_PEST_CMDS];                /**< 1: ... and acted as sent */
+    lindy_real_t x[3][4];                             /**< FKM of the encoders at k, k - 1, k - 2 */
+    int nx;                                           /**< how many of them are set (0..3) */
+    lindy_real_t r[LINDY_NQ_MAX];                     /**< the last update's residual, Nm */
+    lindy_real_t yp[LINDY_NQ_MAX][LINDY_PEST_NP];     /**< ... and its payload columns */
+    long fkm_errors, skipped;                         /**< FKM failures; cycles that could not update */
+} lindy_cycle_pest_t;
+
+/** The defaults: off (use 1), lindy_pest_defaults(), D = 1.1. */
+void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
+
+/** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only). */
+int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o);
+
+/** Sets the state up for model m (the layout, pi_nom, the weights). LINDY_ERR_ARG. */
+int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m);
+
+/**
+ * One cycle's update from this cycle's encoders q (fresh: stale 0) with the
+ * observer's pose as the FKM's first guess; update 0 takes nothing (not READY
+ * or RUN, drives not enabled) but keeps the history going. The scratch's kin,
+ * work and stage.regr are used. Returns 1 when the estimator took an update.
+ */
+int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_model_t *m, lindy_scratch_t *s, const lindy_real_t q[LINDY_NQ_MAX],
+                          int stale, const lindy_real_t guess[4], lindy_real_t period_s, int update);
+
+/** After the cycle's output: the command sent (ok 0: it does not act as sent). */
+void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LINDY_NQ_MAX], int ok);
+
+#endif
