@@ -312,7 +312,8 @@ void lindy_faults_print(const lindy_faults_t *f, FILE *out)
             fprintf(out, ": frames showing the rod %llu\n", (unsigned long long)c->crossed);
             break;
         case LINDY_FAULT_PAYLOAD_CHANGE:
-            fprintf(out, ": payload %g kg, %g kg m^2, set %llu", s->mass_kg, s->izz_kgm2, (unsigned long long)c->fired);
+            fprintf(out, ": payload %g kg, %g kg m^2, set %llu, refused %llu (an inertia the tool cannot have)", s->mass_kg,
+                    s->izz_kgm2, (unsigned long long)c->fired, (unsigned long long)c->refused);
             if (c->fired) fprintf(out, " at %.6f s", 1e-6 * (double)f->fired_us[i]);
             fprintf(out, "\n");
             break;

@@ -116,7 +116,9 @@
  *                    mjModel (lindy_plant_set_payload(), which keeps the
  *                    plant's reference torques consistent). It is a change of
  *                    the mechanism: nothing reports it to the controller.
- *                    Counted: set (1 once applied).
+ *                    Counted: set (1 once applied), refused (an inertia the
+ *                    tool with it could not have, A + B >= C: the payload
+ *                    is kept).
  * When several faults act on one frame, the first in file order that drops
  * or withholds it is the one that counts it.
  *
@@ -147,7 +149,7 @@ typedef enum {
 /** Counters of one fault; which ones a kind uses is listed above. */
 typedef struct {
     uint64_t fired;       /**< drive_fault: drives put into Fault; payload_change: 1 once set */
-    uint64_t refused;     /**< drive_fault: drives already in Fault */
+    uint64_t refused;     /**< drive_fault: drives already in Fault; payload_change: refused by the plant */
     uint64_t seen;        /**< can_drop: PDOs in the window; frame_corrupt: frames in the window */
     uint64_t rx_dropped;  /**< can_drop, bus_silence */
     uint64_t tx_dropped;  /**< can_drop, bus_silence */

@@ -103,6 +103,8 @@ void lindy_faults_plant(lindy_faults_t *f, lindy_plant_t *pl, int64_t t_us)
         if (lindy_plant_set_payload(pl, s->mass_kg, s->izz_kgm2, NULL, 0) == 0) {
             f->fired_us[i] = t_us;
             f->cnt[i].fired++;
+        } else {
+            f->cnt[i].refused++;
         }
     }
     int any = 0;

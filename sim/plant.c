@@ -470,6 +470,13 @@ int lindy_plant_set_payload(lindy_plant_t *pl, double mass_kg, double izz_kgm2, 
         }
     full[8] += izz_kgm2 - pl->payload_izz;
     mju_eig3(eigval, eigvec, quat, full);
+    /* what MuJoCo's compiler refuses in a body (A + B >= C), refused here too: the tool's own
+     * transverse moments bound the inertia a payload can add about its axis */
+    for (int k = 0; k < 3; k++)
+        if (!(eigval[k] > 0) || eigval[(k + 1) % 3] + eigval[(k + 2) % 3] < eigval[k] * (1 - 1e-9)) {
+            set_err(err, errsz, "%s", "payload: the tool's inertia with it would not be a body's (A + B >= C)");
+            return -1;
+        }
     for (int k = 0; k < 3; k++) m->body_inertia[3 * b + k] = eigval[k];
     mju_copy4(m->body_iquat + 4 * b, quat);
     m->body_mass[b] = mt + mass_kg;

@@ -62,7 +62,8 @@ void lindy_plant_set_ee_force(lindy_plant_t *pl, const double force_n[3]);
  * change and mj_setConst() recomputes the constants derived from them, so
  * the reference torques (lindy_plant_reference_torque(), from MuJoCo's own
  * M and bias) follow the new payload. Returns 0, or -1 with a message for a
- * non-finite or negative value.
+ * non-finite or negative value, or an inertia the tool with it could not
+ * have (A + B >= C, as MuJoCo's compiler checks); the payload is then kept.
  */
 int lindy_plant_set_payload(lindy_plant_t *pl, double mass_kg, double izz_kgm2, char *err, int errsz);
 

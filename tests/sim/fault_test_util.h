@@ -34,6 +34,10 @@ static inline lindy_fault_spec_t spec(int number, int kind, double at_s, double 
         f.force_n = 1;
         f.given |= 1u << LINDY_FAULT_KEY_FORCE;
     }
+    if (kind == LINDY_FAULT_PAYLOAD_CHANGE) {
+        f.mass_kg = 1;
+        f.given |= 1u << LINDY_FAULT_KEY_MASS;
+    }
     return f;
 }
 

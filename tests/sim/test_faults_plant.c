@@ -17,7 +17,10 @@
  *     (joint side), inside the window and on the target only;
  *   - tracking_divergence: the force of the window along its direction,
  *     and on the plant: the platform pushed that way, and a plant whose
- *     table has no such fault stepping bit for bit as one without faults.
+ *     table has no such fault stepping bit for bit as one without faults;
+ *   - payload_change: its keys; on the plant, once at at_s, a plant whose
+ *     payload changed to 1 kg stepping and giving reference torques as one
+ *     built with that payload, and unlike one without.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
@@ -95,6 +98,39 @@ static void test_sections(void **state)
     /* the occluder needs a crossing time */
     expect_load_error("[fault.1]\nkind = occluder\nduration_s = 0\n", "t.ini:3", "duration_s = 0", "> 0");
     expect_load_error("[fault.1]\nkind = occluder\n", "t.ini:2", "crosses the image", NULL);
+}
+
+static void test_payload_sections(void **state)
+{
+    (void)state;
+    lindy_plant_config_t c;
+    char err[512] = "";
+    lindy_plant_config_defaults(&c);
+    if (lindy_plant_config_load_string(&c, "[fault.1]\nkind = payload_change\nat_s = 1.5\nmass_kg = 1.25\nizz_kgm2 = 0.002\n"
+                                           "[fault.2]\nkind = payload_change\nat_s = 2\nmass_kg = 0\n",
+                                       "t.ini", err, sizeof err))
+        fail_msg("%s", err);
+    assert_int_equal(c.nfaults, 2);
+    assert_int_equal(c.faults[0].kind, LINDY_FAULT_PAYLOAD_CHANGE);
+    assert_true(c.faults[0].at_s == 1.5 && c.faults[0].mass_kg == 1.25 && c.faults[0].izz_kgm2 == 0.002);
+    assert_true(c.faults[1].mass_kg == 0 && c.faults[1].izz_kgm2 == 0);
+    assert_string_equal(lindy_fault_kind_name(LINDY_FAULT_PAYLOAD_CHANGE), "payload_change");
+    assert_string_equal(lindy_fault_key_name(LINDY_FAULT_KEY_MASS), "mass_kg");
+    assert_string_equal(lindy_fault_key_name(LINDY_FAULT_KEY_IZZ), "izz_kgm2");
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = -0.1\n", "t.ini:3", "mass_kg = '-0.1'", "[0, 20]");
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 20.5\n", "t.ini:3", "mass_kg", NULL);
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = nan\n", "t.ini:3", "mass_kg", NULL);
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 1\nizz_kgm2 = 1.5\n", "t.ini:4", "izz_kgm2 = '1.5'", "[0, 1]");
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 1\nizz_kgm2 = -1\n", "t.ini:4", "izz_kgm2", NULL);
+    expect_load_error("[fault.1]\nkind = payload_change\nat_s = 1\n", "t.ini:2", "payload_change: mass_kg missing", NULL);
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 1\nduration_s = 0.5\n", "t.ini:4", "duration_s = 0.5",
+                      "a step that stays");
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 1\ntarget = 2\n", "t.ini:4", "target", "whole tool");
+    expect_load_error("[fault.1]\nkind = payload_change\nmass_kg = 1\nforce_n = 3\n", "t.ini:4", "force_n",
+                      "not to payload_change");
+    expect_load_error("[fault.1]\nkind = tracking_divergence\nforce_n = 3\nmass_kg = 1\n", "t.ini:4", "mass_kg",
+                      "payload_change only");
+    expect_load_error("[fault.1]\nkind = encoder_glitch\nmagnitude = 3\nizz_kgm2 = 0.1\n", "t.ini:4", "izz_kgm2", NULL);
 }
 
 //---------------------------------------------------------------- encoder_glitch: the frames
@@ -374,6 +410,102 @@ static void test_force_on_the_plant(void **state)
     for (int i = 0; i < 4; i++) lindy_plant_destroy(p[i]);
 }
 
+//---------------------------------------------------------------- payload_change
+
+/* Steps pl n steps with the torques tau, the faults of f (may be NULL) applied as lindy-plant does. */
+static void torque_steps(lindy_plant_t *pl, lindy_faults_t *f, const double tau[LINDY_MAX_LEGS], int n)
+{
+    char err[256] = "";
+    for (int k = 0; k < n; k++) {
+        if (f) lindy_faults_plant(f, pl, (int64_t)llround(lindy_plant_time(pl) * 1e6));
+        if (lindy_plant_step(pl, tau, err, sizeof err)) fail_msg("%s", err);
+    }
+}
+
+static void test_payload_on_the_plant(void **state)
+{
+    (void)state;
+    static const double tau[LINDY_MAX_LEGS] = { 3.0, -1.0, 2.0, 0.5 };
+    char err[256] = "";
+    lindy_plant_noise_t n1 = { 0 };
+    n1.payload_kg = 1.0;
+    n1.payload_izz = 1e-5;
+    n1.payload_com_z = 0.03;
+    lindy_plant_noise_t n0 = n1;
+    n0.payload_kg = 0;
+    n0.payload_izz = 0;
+    lindy_plant_t *changed = lindy_plant_create(&lindy_params_quattro, &n0, NULL, err, sizeof err);
+    lindy_plant_t *none = lindy_plant_create(&lindy_params_quattro, &n0, NULL, err, sizeof err);
+    if (!changed || !none) fail_msg("%s", err);
+    lindy_fault_spec_t s = spec(1, LINDY_FAULT_PAYLOAD_CHANGE, 0.005, 0, 0, 1);
+    s.mass_kg = 1.0;
+    s.izz_kgm2 = 1e-5;
+    lindy_faults_t f;
+    faults_one(&f, s, 1);
+    /* before at_s the changed plant is the one without payload, bit for bit */
+    torque_steps(changed, &f, tau, 20);
+    torque_steps(none, NULL, tau, 20);
+    lindy_plant_state_t a, c;
+    assert_int_equal(lindy_plant_sample(changed, tau, &a), 0);
+    assert_int_equal(lindy_plant_sample(none, tau, &c), 0);
+    assert_memory_equal(a.q, c.q, sizeof a.q);
+    assert_int_equal(f.cnt[0].fired, 0);
+    double mk, izz;
+    lindy_plant_payload(changed, &mk, &izz);
+    assert_true(mk == 0 && izz == 0);
+    /* from at_s (the 21st step) on it carries 1 kg: from one state, it moves as the plant built with it */
+    torque_steps(changed, &f, tau, 1);
+    assert_int_equal(f.cnt[0].fired, 1);
+    assert_true(f.done[0] && f.fired_us[0] == 5000);
+    lindy_plant_payload(changed, &mk, &izz);
+    assert_true(mk == 1.0 && izz == 1e-5);
+    /* set at run time on a plant built without it, it steps and gives reference torques as the
+     * plant built with it: the mass, mass centre and inertia folded as plant_geom.c does */
+    lindy_plant_t *twin = lindy_plant_create(&lindy_params_quattro, &n0, NULL, err, sizeof err);
+    if (!twin) fail_msg("%s", err);
+    assert_int_equal(lindy_plant_set_payload(twin, 1.0, 1e-5, err, sizeof err), 0);
+    lindy_plant_t *twin_built = lindy_plant_create(&lindy_params_quattro, &n1, NULL, err, sizeof err);
+    if (!twin_built) fail_msg("%s", err);
+    double dq = 0, dt = 0, resid;
+    torque_steps(twin, NULL, tau, 200);
+    torque_steps(twin_built, NULL, tau, 200);
+    lindy_plant_state_t ta, tb;
+    assert_int_equal(lindy_plant_sample(twin, tau, &ta), 0);
+    assert_int_equal(lindy_plant_sample(twin_built, tau, &tb), 0);
+    double ra[LINDY_MAX_LEGS], rb[LINDY_MAX_LEGS];
+    assert_int_equal(lindy_plant_reference_torque(twin, ra, &resid), 0);
+    assert_int_equal(lindy_plant_reference_torque(twin_built, rb, &resid), 0);
+    for (int i = 0; i < LINDY_MAX_LEGS; i++) {
+        dq = fmax(dq, fabs(ta.q[i] - tb.q[i]));
+        dt = fmax(dt, fabs(ra[i] - rb[i]));
+    }
+    /* and one without payload, the same 50 ms: far from both */
+    lindy_plant_t *bare = lindy_plant_create(&lindy_params_quattro, &n0, NULL, err, sizeof err);
+    if (!bare) fail_msg("%s", err);
+    torque_steps(bare, NULL, tau, 200);
+    lindy_plant_state_t tc;
+    assert_int_equal(lindy_plant_sample(bare, tau, &tc), 0);
+    double dbare = 0;
+    for (int i = 0; i < LINDY_MAX_LEGS; i++) dbare = fmax(dbare, fabs(tc.q[i] - tb.q[i]));
+    print_message("payload set at run time vs built with it, 50 ms: joints %.3g rad apart, reference torques %.3g Nm; "
+                  "without payload %.3g rad\n", dq, dt, dbare);
+    assert_true(dq < 1e-9 && dt < 1e-6);
+    assert_true(dbare > 1e-4);
+    /* refused: negative or non-finite values, an inertia about the axis beyond the tool's
+     * transverse moments (1e-4 kg m^2 each); the payload kept */
+    assert_int_equal(lindy_plant_set_payload(twin, -1.0, 0, err, sizeof err), -1);
+    assert_int_equal(lindy_plant_set_payload(twin, NAN, 0, err, sizeof err), -1);
+    assert_int_equal(lindy_plant_set_payload(twin, 1.0, 0.002, err, sizeof err), -1);
+    assert_non_null(strstr(err, "A + B >= C"));
+    lindy_plant_payload(twin, &mk, &izz);
+    assert_true(mk == 1.0 && izz == 1e-5);
+    lindy_plant_destroy(twin_built);
+    lindy_plant_destroy(changed);
+    lindy_plant_destroy(none);
+    lindy_plant_destroy(twin);
+    lindy_plant_destroy(bare);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -383,6 +515,8 @@ int main(void)
         cmocka_unit_test(test_torque_saturation),
         cmocka_unit_test(test_force_window),
         cmocka_unit_test(test_force_on_the_plant),
+        cmocka_unit_test(test_payload_sections),
+        cmocka_unit_test(test_payload_on_the_plant),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
