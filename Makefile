@@ -320,6 +320,7 @@ test: build
 	@bash tests/tools/video_test.sh
 	@bash tests/tools/syslog_test.sh
 	@bash tests/tools/ctl_test.sh
+	@bash tests/tools/payload_test.sh
 	@bash tests/tools/run_supervise_test.sh
 	@bash tests/tools/realtime_test.sh
 	@bash tests/tools/pycan_test.sh

@@ -341,13 +341,6 @@ int lindy_ctl_cycle(app_t *a)
     if (a->cm.pest.on && (cy->sm.state == LINDY_SM_READY || cy->sm.state == LINDY_SM_RUN) && a->pest_n < LINDY_CTL_PEST_LOG) {
         a->pest_t[a->pest_n] = (float)(1e-6 * (double)t_sim);
         a->pest_mass[a->pest_n++] = (float)cy->pest.est.theta[0];
-        static FILE *dump;
-        if (!dump && getenv("LINDY_PEST_DUMP")) dump = fopen(getenv("LINDY_PEST_DUMP"), "w");
-        if (dump && o.pest_updated) {
-            fprintf(dump, "%.4f %d", 1e-6 * (double)t_sim, cy->sm.state);
-            for (int i = 0; i < 4; i++) fprintf(dump, " %.5f %.5f %.5f", cy->pest.r[i], cy->pest.yp[i][0], cy->pest.yp[i][1]);
-            fprintf(dump, "\n");
-        }
     }
     if (o.obs_rc != LINDY_OK) a->obs_errors++;
     if (cy->sm.late_cycles > late_before) {
