@@ -233,6 +233,8 @@ static int setup(app_t *a)
     cm->pest.est.gate_k = (lindy_real_t)a->cfg.payload_gate_k;
     cm->pest.est.reset_after = (int)a->cfg.payload_reset_after;
     cm->pest.delay_periods = (lindy_real_t)a->cfg.payload_delay;
+    cm->pest.instrument = a->cfg.payload_instrument;
+    cm->pest.use_izz = a->cfg.payload_izz;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (a->o.pil && cm->acquisition != LINDY_CYCLE_SEQUENTIAL) {

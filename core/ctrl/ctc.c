@@ -68,9 +68,9 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     return LINDY_OK;
 }
 
-int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout)
+int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout, int izz)
 {
-    if (c == NULL) return LINDY_ERR_ARG;
+    if (c == NULL || (izz & ~1)) return LINDY_ERR_ARG;
     c->pest = NULL;
     c->pest_layout = NULL;
     if (est == NULL) return LINDY_OK;
@@ -78,6 +78,7 @@ int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_r
         return LINDY_ERR_ARG;
     c->pest = est;
     c->pest_layout = layout;
+    c->pest_izz = izz;
     return LINDY_OK;
 }
 
@@ -341,9 +342,11 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
         lindy_regr_t *rg = &c->scratch->stage.regr;
         rc = lindy_regressor(c->model, &c->scratch->kin, c->pest_layout, rg);
         if (rc != LINDY_OK) return rc;
-        real_t tp[LINDY_NQ_MAX];
-        lindy_pest_torque(c->pest, rg->y, c->pest_layout->np, c->pest_col, c->model->nleg, tp);
-        for (int i = 0; i < c->model->nleg; i++) out->tau_idm[i] += tp[i];
+        const int np = c->pest_layout->np;
+        for (int i = 0; i < c->model->nleg; i++) {
+            out->tau_idm[i] += rg->y[np * i + c->pest_col[0]] * c->pest->theta[0];
+            if (c->pest_izz) out->tau_idm[i] += rg->y[np * i + c->pest_col[1]] * c->pest->theta[1];
+        }
     }
     saturate(c, out);
     return LINDY_OK;

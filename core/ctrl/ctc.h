@@ -154,6 +154,7 @@ typedef struct {
     const lindy_pest_t *pest;
     const lindy_regr_layout_t *pest_layout;
     int pest_col[LINDY_PEST_NP];
+    int pest_izz;                       /**< 1: the inertia's torque too, 0: the mass's only */
 } lindy_ctc_t;
 
 /** The documented defaults. */
@@ -178,9 +179,10 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
  * The payload estimate the law adds: after the IDM's torques at the commanded state, the
  * payload's, Y_p theta_hat, with Y_p the payload's columns of the regressor (regressor.h) at
  * the same state and theta_hat est's current estimate (read at every step; est and layout
- * kept by pointer). NULL est: none. LINDY_ERR_ARG for a layout without the payload's columns.
+ * kept by pointer); with izz 0 the mass's column only. NULL est: none. LINDY_ERR_ARG for a
+ * layout without the payload's columns or izz not 0 or 1.
  */
-int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout);
+int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout, int izz);
 
 /**
  * One control cycle. out is always written when not NULL: on error with

@@ -26,7 +26,7 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     if (lindy_ctc_init(&c->ctc, m->model, m->cam, &m->ctc, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_cycle_pest_check(&m->pest) != LINDY_OK) return LINDY_ERR_ARG;
     if (m->pest.on && (lindy_cycle_pest_init(&c->pest, &m->pest, m->model) != LINDY_OK ||
-                       lindy_ctc_set_payload(&c->ctc, m->pest.use ? &c->pest.est : NULL, &c->pest.layout) != LINDY_OK))
+                       lindy_ctc_set_payload(&c->ctc, m->pest.use ? &c->pest.est : NULL, &c->pest.layout, m->pest.use_izz) != LINDY_OK))
         return LINDY_ERR_ARG;
     /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
     lindy_sm_opts_t so = m->sm;
@@ -485,8 +485,10 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
      * drives enabled (cycle_payload.h) */
     if (m->pest.on) {
         const int upd = in->drives_enabled && (c->sm.state == LINDY_SM_READY || c->sm.state == LINDY_SM_RUN);
-        out->pest_updated = lindy_cycle_pest_step(&c->pest, m->model, &c->scratch, in->q, in->stale_mask != 0, c->started ? c->obs.x : c->start_pose,
-                                                  US_TO_S(m->period_us), upd);
+        lindy_ctc_ref_t prev; /* the reference of t_k-1, the instant the update fits */
+        lindy_cycle_reference(m, c, act, in->t_us - m->period_us, &prev);
+        out->pest_updated = lindy_cycle_pest_step(&c->pest, &m->pest, m->model, &c->scratch, in->q, in->stale_mask != 0,
+                                                  c->started ? c->obs.x : c->start_pose, &prev, US_TO_S(m->period_us), upd);
     }
     /* 5. control law */
     lindy_ctc_ref_t ref;

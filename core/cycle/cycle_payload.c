@@ -13,11 +13,12 @@ void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o)
     o->use = 1;
     lindy_pest_defaults(&o->est);
     o->delay_periods = LINDY_R(1.1);
+    o->instrument = 0;
 }
 
 int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o)
 {
-    if (o == NULL || (o->on & ~1) || (o->use & ~1)) return LINDY_ERR_ARG;
+    if (o == NULL || (o->on & ~1) || (o->use & ~1) || (o->instrument & ~1) || (o->use_izz & ~1)) return LINDY_ERR_ARG;
     if (!o->on) return LINDY_OK;
     if (!lindy_isfinite(o->delay_periods) || o->delay_periods < 0 || o->delay_periods > LINDY_CYCLE_PEST_DELAY_MAX)
         return LINDY_ERR_ARG;
@@ -56,8 +57,9 @@ void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LIND
     p->cmd_ok[0] = ok && lindy_allfinite(tau, LINDY_NQ_MAX);
 }
 
-int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_model_t *m, lindy_scratch_t *s, const lindy_real_t q[LINDY_NQ_MAX],
-                          int stale, const lindy_real_t guess[4], lindy_real_t period_s, int update)
+int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m, lindy_scratch_t *s,
+                          const lindy_real_t q[LINDY_NQ_MAX], int stale, const lindy_real_t guess[4], const lindy_ctc_ref_t *ref,
+                          lindy_real_t period_s, int update)
 {
     /* the poses: a stale encoder breaks the differences, so the history starts again */
     if (stale) {
@@ -107,8 +109,15 @@ int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_model_t *m, lindy_s
         for (int j = 0; j < np; j++) g_nom += rg->y[np * i + j] * p->pi_nom[j];
         r[i] = tau[i] - g_nom;
         p->r[i] = r[i];
-        for (int k = 0; k < LINDY_PEST_NP; k++) p->yp[i][k] = rg->y[np * i + p->col[k]];
     }
+    /* the instrument: Y_p at the reference state of t_k-1 (cycle_payload.h) */
+    if (o->instrument && (ref == NULL || lindy_kin_state(m, ref->x, ref->xd, ref->xdd, &s->kin) != LINDY_OK ||
+                          lindy_regressor(m, &s->kin, &p->layout, rg) != LINDY_OK)) {
+        p->skipped++;
+        return 0;
+    }
+    for (int i = 0; i < m->nleg; i++)
+        for (int k = 0; k < LINDY_PEST_NP; k++) p->yp[i][k] = rg->y[np * i + p->col[k]];
     if (lindy_pest_update(&p->est, rg->y, np, p->col, r, m->nleg) != LINDY_OK) {
         p->skipped++;
         return 0;

@@ -19,6 +19,21 @@
  *    so D = 1.1 (delay_periods). The drives' torque actual (0x6077) is not
  *    used: it refreshes only every 4th SYNC per drive (staggered), and the
  *    command is known every cycle.
+ * The payload's columns Y_p are taken at that measured state. Its
+ * acceleration's noise (the encoders' quantization over T^2) is then in both
+ * Y_p and r (r holds it times the robot's own inertia), and least squares is
+ * biased (errors in variables), which matters for IZZ only, whose column is
+ * all noise while the tool does not turn: on the thesis circle IZZ comes out
+ * at -2.7e-4 kg m^2 (the tool's own is 1.5e-4), and a law adding it tracks
+ * the rotation 4 times worse. Two remedies, both measured (README):
+ *  - use_izz 0 (the default): the law adds the mass's torque only; IZZ is
+ *    estimated and reported. The plant's payloads carry little inertia about
+ *    the axis (a tool body must keep A + B >= C: 5e-5 kg m^2 at most here).
+ *  - instrument 1: Y_p at the reference state of t_k-1 (the instrumental
+ *    variable of IDIM-IV identification: noise-free, and near the motion
+ *    while it tracks), r at the measured state; IZZ's error on the circle
+ *    halves (+1.2e-4), but the mass settles 2-4 times slower (34-54 ms) and,
+ *    with use_izz 0, tracks no better.
  * An update needs three fresh encoder samples in a row (a stale TPDO1 breaks
  * the differences) and every command the tent covers to have acted as sent:
  * a law output, not clamped by the law's saturation, not replaced by the NaN
@@ -29,6 +44,7 @@
 #ifndef LINDY_CYCLE_PAYLOAD_H
 #define LINDY_CYCLE_PAYLOAD_H
 
+#include "ctrl/ctc.h"
 #include "dyn/payload_est.h"
 #include "lindy_scratch.h"
 
@@ -41,8 +57,10 @@
 typedef struct {
     int on;                      /**< 1: estimate */
     int use;                     /**< 1: ... and the law adds it (0: estimated only, as a diagnostic) */
+    int use_izz;                 /**< 1: the law adds the inertia's torque too; 0: the mass's only (0) */
     lindy_pest_opts_t est;       /**< the estimator's (lindy_pest_defaults) */
     lindy_real_t delay_periods;  /**< D above, [0, LINDY_CYCLE_PEST_DELAY_MAX] (1.1) */
+    int instrument;              /**< Y_p at the reference (1) or at the measured state (0) (0) */
 } lindy_cycle_pest_opts_t;
 
 /** The estimate's state in lindy_cycle_t. */
@@ -61,7 +79,7 @@ typedef struct {
     long fkm_errors, skipped;                         /**< FKM failures; cycles that could not update */
 } lindy_cycle_pest_t;
 
-/** The defaults: off (use 1), lindy_pest_defaults(), D = 1.1. */
+/** The defaults: off (use 1, use_izz 0), lindy_pest_defaults(), D = 1.1, Y_p at the measured state. */
 void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
 
 /** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only). */
@@ -72,12 +90,14 @@ int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
 
 /**
  * One cycle's update from this cycle's encoders q (fresh: stale 0) with the
- * observer's pose as the FKM's first guess; update 0 takes nothing (not READY
- * or RUN, drives not enabled) but keeps the history going. The scratch's kin,
- * work and stage.regr are used. Returns 1 when the estimator took an update.
+ * observer's pose as the FKM's first guess and ref the reference at t_k-1
+ * (used with o->instrument); update 0 takes nothing (not READY or RUN,
+ * drives not enabled) but keeps the history going. The scratch's kin, work
+ * and stage.regr are used. Returns 1 when the estimator took an update.
  */
-int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_model_t *m, lindy_scratch_t *s, const lindy_real_t q[LINDY_NQ_MAX],
-                          int stale, const lindy_real_t guess[4], lindy_real_t period_s, int update);
+int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m, lindy_scratch_t *s,
+                          const lindy_real_t q[LINDY_NQ_MAX], int stale, const lindy_real_t guess[4], const lindy_ctc_ref_t *ref,
+                          lindy_real_t period_s, int update);
 
 /** After the cycle's output: the command sent (ok 0: it does not act as sent). */
 void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LINDY_NQ_MAX], int ok);

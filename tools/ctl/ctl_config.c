@@ -92,6 +92,8 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->payload_gate_k = (double)po.est.gate_k;
     c->payload_reset_after = po.est.reset_after;
     c->payload_delay = (double)po.delay_periods;
+    c->payload_instrument = po.instrument;
+    c->payload_izz = po.use_izz;
 }
 
 typedef struct {
@@ -151,6 +153,20 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
         }
         return lindy_cfg_fail(err, errsz, "[controller] payload_est = '%s': expected off, on or observe", v);
     }
+    if (!strcmp(key, "payload_izz")) {
+        if (!strcmp(v, "off") || !strcmp(v, "on")) {
+            c->payload_izz = !strcmp(v, "on");
+            return 0;
+        }
+        return lindy_cfg_fail(err, errsz, "[controller] payload_izz = '%s': expected off or on (the law adds the estimated inertia's torque)", v);
+    }
+    if (!strcmp(key, "payload_columns")) {
+        if (!strcmp(v, "reference") || !strcmp(v, "measured")) {
+            c->payload_instrument = !strcmp(v, "reference");
+            return 0;
+        }
+        return lindy_cfg_fail(err, errsz, "[controller] payload_columns = '%s': expected reference or measured", v);
+    }
     if (!strcmp(key, "payload_reset_after")) {
         double d = 0;
         if (lindy_cfg_number(v, &d) != 0 || d != floor(d) || d < 1 || d > 100000)
@@ -170,7 +186,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, es_edges, ee_window, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
                           "track_err_max_m, track_err_max_rad, degraded_max_s, lateness_allow_s, lateness_budget_s, "
-                          "payload_est, payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay)",
+                          "payload_est, payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay, payload_columns, payload_izz)",
                           key);
 }
 

@@ -86,7 +86,7 @@ typedef struct {
     double track_err_max_m, track_err_max_rad;
     double degraded_max_s;         /**< safety: encoder-only limit, s */
     double lateness_allow_s, lateness_budget_s;
-    int payload_est;               /**< [controller] payload_est: off (0), on (1), observe (2: not used by the law) */
+    int payload_est, payload_instrument, payload_izz;               /**< [controller] payload_est: off (0), on (1), observe (2: not used by the law) */
     double payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay;
     int have_camera;               /**< 1: camera holds a calibration file's camera */
     lindy_camera_params_t camera;
