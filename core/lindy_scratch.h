@@ -30,8 +30,11 @@ typedef struct {
         lindy_edge_result_t fit; /**< the cycle's edge fit, read by the observer's push before its update */
         lindy_obs_work_t obs;
         lindy_ctc_work_t ctc;
-        lindy_regr_t regr; /**< the payload estimate's regressor: the cycle's estimate stage, and the
-                                CTC's payload torque once its IDM's torques are out */
+        lindy_regr_t regr; /**< the CTC's payload torque, once its IDM's torques are out */
+        struct {
+            lindy_idm_t idm;   /**< the nominal IDM at the measured state */
+            lindy_regr_t regr; /**< the payload's columns there */
+        } pest;                /**< the cycle's payload estimate stage (cycle/cycle_payload.h) */
     } stage;
 } lindy_scratch_t;
 

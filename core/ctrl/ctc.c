@@ -340,7 +340,7 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
          * order 2): Gamma = Y pi is linear in pi (regressor.h, (2.175)), so the payload adds
          * Y_p theta_hat; the regressor overlays the IDM's work, done with */
         lindy_regr_t *rg = &c->scratch->stage.regr;
-        rc = lindy_regressor(c->model, &c->scratch->kin, c->pest_layout, rg);
+        rc = lindy_regressor_columns(c->model, &c->scratch->kin, c->pest_layout, c->pest_col, c->pest_izz ? 2 : 1, rg);
         if (rc != LINDY_OK) return rc;
         const int np = c->pest_layout->np;
         for (int i = 0; i < c->model->nleg; i++) {

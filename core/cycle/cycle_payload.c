@@ -3,6 +3,7 @@
 
 #include <string.h>
 
+#include "dyn/idm.h"
 #include "kin/fkm.h"
 #include "lindy_vec.h"
 
@@ -38,8 +39,7 @@ int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
     if (p == NULL || m == NULL || lindy_cycle_pest_check(o) != LINDY_OK) return LINDY_ERR_ARG;
     memset(p, 0, sizeof *p);
     if (lindy_pest_init(&p->est, &o->est, NULL) != LINDY_OK) return LINDY_ERR_ARG;
-    if (lindy_regr_layout(m, &p->layout) != LINDY_OK || lindy_pest_columns(&p->layout, p->col) != LINDY_OK ||
-        lindy_regr_pack(m, &p->layout, p->pi_nom) != LINDY_OK)
+    if (lindy_regr_layout(m, &p->layout) != LINDY_OK || lindy_pest_columns(&p->layout, p->col) != LINDY_OK)
         return LINDY_ERR_ARG;
     /* command k - 1 - m acts over [D - m, D - m + 1) periods from t_k-1 */
     for (int j = 0; j < LINDY_CYCLE_PEST_CMDS; j++) {
@@ -95,27 +95,27 @@ int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
         xd[i] = (p->x[0][i] - p->x[2][i]) / (2 * T);
         xdd[i] = (p->x[0][i] - 2 * p->x[1][i] + p->x[2][i]) / (T * T);
     }
-    lindy_regr_t *rg = &s->stage.regr;
-    if (lindy_kin_state(m, p->x[1], xd, xdd, &s->kin) != LINDY_OK ||
-        lindy_regressor(m, &s->kin, &p->layout, rg) != LINDY_OK) {
+    /* r = Gamma - Gamma_IDM(nominal) = Y_p theta (payload_est.h): lindy_idm (2.175) is Y pi_nom to
+     * rounding (regressor.h), and cheaper than the whole of Y, of which only the payload's columns
+     * are needed */
+    lindy_idm_t *idm = &s->stage.pest.idm;
+    lindy_regr_t *rg = &s->stage.pest.regr;
+    if (lindy_kin_state(m, p->x[1], xd, xdd, &s->kin) != LINDY_OK || lindy_idm(m, &s->kin, idm, &s->work) != LINDY_OK) {
         p->skipped++;
         return 0;
     }
-    /* r = Gamma - Y pi_nom = Y_p theta (payload_est.h) */
-    const int np = p->layout.np;
     lindy_real_t r[LINDY_NQ_MAX];
-    for (int i = 0; i < m->nleg; i++) {
-        lindy_real_t g_nom = 0;
-        for (int j = 0; j < np; j++) g_nom += rg->y[np * i + j] * p->pi_nom[j];
-        r[i] = tau[i] - g_nom;
-        p->r[i] = r[i];
-    }
-    /* the instrument: Y_p at the reference state of t_k-1 (cycle_payload.h) */
-    if (o->instrument && (ref == NULL || lindy_kin_state(m, ref->x, ref->xd, ref->xdd, &s->kin) != LINDY_OK ||
-                          lindy_regressor(m, &s->kin, &p->layout, rg) != LINDY_OK)) {
+    for (int i = 0; i < m->nleg; i++) p->r[i] = r[i] = tau[i] - idm->tau[i];
+    /* the payload's columns: at the measured state, or the instrument's at the reference (cycle_payload.h) */
+    if (o->instrument && (ref == NULL || lindy_kin_state(m, ref->x, ref->xd, ref->xdd, &s->kin) != LINDY_OK)) {
         p->skipped++;
         return 0;
     }
+    if (lindy_regressor_columns(m, &s->kin, &p->layout, p->col, LINDY_PEST_NP, rg) != LINDY_OK) {
+        p->skipped++;
+        return 0;
+    }
+    const int np = p->layout.np;
     for (int i = 0; i < m->nleg; i++)
         for (int k = 0; k < LINDY_PEST_NP; k++) p->yp[i][k] = rg->y[np * i + p->col[k]];
     if (lindy_pest_update(&p->est, rg->y, np, p->col, r, m->nleg) != LINDY_OK) {

@@ -2,7 +2,7 @@
  * dyn/payload_est.h): what it takes from the cycle, and its state.
  *
  * The relation it fits is the IDM's residual at a measured state,
- *   r = Gamma - Y pi_nom = Y_p theta   (Gamma = Y pi, regressor.h, (2.175)),
+ *   r = Gamma - Gamma_IDM(nominal) = Y_p theta   (Gamma = Y pi, regressor.h, (2.175)),
  * and on line it must be causal. Its two sides, both from what the cycle
  * itself has:
  *  - the state: the encoders' forward kinematics (fkm.h) at the last three
@@ -39,7 +39,10 @@
  * a law output, not clamped by the law's saturation, not replaced by the NaN
  * guard, the drives enabled; it runs in READY and RUN only.
  *
- * Fixed memory: the layout, the nominal pi, six commands, three poses.
+ * Fixed memory: the layout, six commands, three poses. Per update: one FKM
+ * (from the last pose, a Newton step or two), one IDM and the payload's two
+ * columns of the regressor (lindy_regressor_columns); the law adds one
+ * column (two with use_izz).
  */
 #ifndef LINDY_CYCLE_PAYLOAD_H
 #define LINDY_CYCLE_PAYLOAD_H
@@ -68,7 +71,6 @@ typedef struct {
     lindy_pest_t est;
     lindy_regr_layout_t layout;
     int col[LINDY_PEST_NP];
-    lindy_real_t pi_nom[LINDY_REGR_MAX_NP];           /**< the model's own parameters (lindy_regr_pack) */
     lindy_real_t w[LINDY_CYCLE_PEST_CMDS];            /**< tent weight of command k - 1 - m (from D) */
     lindy_real_t cmd[LINDY_CYCLE_PEST_CMDS][LINDY_NQ_MAX]; /**< commands sent, newest (k - 1) first */
     int cmd_ok[LINDY_CYCLE_PEST_CMDS];                /**< 1: ... and acted as sent */
@@ -85,7 +87,7 @@ void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
 /** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only). */
 int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o);
 
-/** Sets the state up for model m (the layout, pi_nom, the weights). LINDY_ERR_ARG. */
+/** Sets the state up for model m (the layout, the payload's columns, the weights). LINDY_ERR_ARG. */
 int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m);
 
 /**

@@ -542,26 +542,28 @@ static void a_matrix(const lindy_model_t *m, const lindy_kin_t *k, lindy_regr_t 
     }
 }
 
-int lindy_regressor(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, lindy_regr_t *out)
+/* Columns cols[0..n) of Y (all np of them for cols NULL): A Y = -B (2.173), one factorisation
+ * of A for all the columns. */
+static int regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, const int *cols,
+                             int n, lindy_regr_t *out)
 {
-    if (m == NULL || k == NULL || l == NULL || out == NULL || k->order < 2 || !layout_matches(m, l))
-        return LINDY_ERR_ARG;
     const int np = l->np, nq = m->nleg;
     for (int i = 0; i < m->nke; i++) lindy_ke_coordinates(m, k, i, &out->kc[i]);
-    for (int j = 0; j < np; j++) {
+    for (int c = 0; c < n; c++) {
+        const int j = cols ? cols[c] : c;
         real_t col[LINDY_NPOSE];
         b_column(m, k, out, &l->par[j], col);
         for (int r = 0; r < LINDY_NPOSE; r++) out->b[r * np + j] = col[r];
     }
     a_matrix(m, k, out);
-    /* A Y = -B (2.173), one factorisation of A for all the columns */
     lindy_copy(out->qr, out->a, LINDY_NPOSE * nq);
     int rank = 0;
     int rc = lindy_qrp_factor(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
     if (rc == LINDY_OK && rank < nq) rc = LINDY_ERR_SINGULAR;
     if (rc == LINDY_OK) {
         out->rdiag_min = LINDY_FABS(out->qr[(nq - 1) * nq + nq - 1] / out->qr[0]);
-        for (int j = 0; j < np && rc == LINDY_OK; j++) {
+        for (int c = 0; c < n && rc == LINDY_OK; c++) {
+            const int j = cols ? cols[c] : c;
             real_t x[LINDY_NQ_MAX];
             for (int r = 0; r < LINDY_NPOSE; r++) out->rhs[r] = -out->b[r * np + j];
             lindy_qrp_solve(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, nq, out->rhs, x);
@@ -571,6 +573,24 @@ int lindy_regressor(const lindy_model_t *m, const lindy_kin_t *k, const lindy_re
     }
     if (rc != LINDY_OK) lindy_zero(out->y, LINDY_NQ_MAX * LINDY_REGR_MAX_NP);
     return rc;
+}
+
+int lindy_regressor(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, lindy_regr_t *out)
+{
+    if (m == NULL || k == NULL || l == NULL || out == NULL || k->order < 2 || !layout_matches(m, l))
+        return LINDY_ERR_ARG;
+    return regressor_columns(m, k, l, NULL, l->np, out);
+}
+
+int lindy_regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, const int *cols,
+                            int ncols, lindy_regr_t *out)
+{
+    if (m == NULL || k == NULL || l == NULL || out == NULL || cols == NULL || k->order < 2 || !layout_matches(m, l) ||
+        ncols < 1 || ncols > l->np)
+        return LINDY_ERR_ARG;
+    for (int c = 0; c < ncols; c++)
+        if (cols[c] < 0 || cols[c] >= l->np) return LINDY_ERR_ARG;
+    return regressor_columns(m, k, l, cols, ncols, out);
 }
 
 //---------------------------------------------------------------- base parameters

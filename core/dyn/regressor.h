@@ -172,6 +172,16 @@ int lindy_regr_unpack(const lindy_model_t *m, const lindy_regr_layout_t *l, cons
 int lindy_regressor(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, lindy_regr_t *out);
 
 /**
+ * Columns cols[0..ncols) of Y only, as lindy_regressor() computes them (to the bit), for a
+ * caller that needs a few (the payload's, payload_est.h): out->y's other columns are not
+ * written (on an error all of out->y is zeroed).
+ * @retval as lindy_regressor(), and LINDY_ERR_ARG for cols NULL, ncols outside 1 .. np or a
+ *         column outside 0 .. np - 1
+ */
+int lindy_regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const lindy_regr_layout_t *l, const int *cols,
+                            int ncols, lindy_regr_t *out);
+
+/**
  * Base parameters of the stacked regressor w (rows x np, row stride np, rows >= np,
  * destroyed: it holds the factorisation afterwards) by column-pivoted QR.
  * @param rcond relative pivot below which a column counts as dependent

@@ -238,6 +238,36 @@ static void test_regressor_perturbed_parameters(void **state)
     }
 }
 
+/* lindy_regressor_columns: the columns asked for, bit for bit those of the whole Y, on both
+ * robots at random states; bad columns refused. */
+static void test_regressor_columns(void **state)
+{
+    (void)state;
+    static lindy_regr_t some;
+    for (int r = 0; r < 2; r++) {
+        load(&g_model, r ? &lindy_params_delta : &lindy_params_quattro, 1);
+        assert_int_equal(lindy_regr_layout(&g_model, &g_lay), LINDY_OK);
+        const int np = g_lay.np, cols[3] = { np - 1, 0, np / 2 };
+        test_rng_t rng;
+        test_rng_seed(&rng, 77 + (uint64_t)r);
+        for (int n = 0; n < 20; n++) {
+            lindy_real_t x[4], xd[4], xdd[4];
+            random_state(&rng, &g_model, x, xd, xdd);
+            kin_at(&g_model, x, xd, xdd, &g_k);
+            regressor_at(&g_model, &g_k);
+            int rc;
+            LINDY_ASSERT_NO_ALLOC(rc = lindy_regressor_columns(&g_model, &g_k, &g_lay, cols, 3, &some));
+            assert_int_equal(rc, LINDY_OK);
+            for (int i = 0; i < g_model.nleg; i++)
+                for (int c = 0; c < 3; c++) assert_memory_equal(&some.y[i * np + cols[c]], &g_reg.y[i * np + cols[c]], sizeof some.y[0]);
+        }
+        const int bad[2] = { 0, np };
+        assert_int_equal(lindy_regressor_columns(&g_model, &g_k, &g_lay, bad, 2, &some), LINDY_ERR_ARG);
+        assert_int_equal(lindy_regressor_columns(&g_model, &g_k, &g_lay, cols, 0, &some), LINDY_ERR_ARG);
+        assert_int_equal(lindy_regressor_columns(&g_model, &g_k, &g_lay, NULL, 1, &some), LINDY_ERR_ARG);
+    }
+}
+
 static void test_regressor_errors(void **state)
 {
     (void)state;
@@ -543,6 +573,7 @@ int main(void)
         cmocka_unit_test(test_regressor_matches_idm),
         cmocka_unit_test(test_regressor_detects_a_wrong_pi),
         cmocka_unit_test(test_regressor_perturbed_parameters),
+        cmocka_unit_test(test_regressor_columns),
         cmocka_unit_test(test_regressor_errors),
         cmocka_unit_test(test_qr_pivot_known_rank),
         cmocka_unit_test(test_base_parameters),

@@ -1,4 +1,4 @@
-/* ctl.cycle and ctl.cycle_simultaneous: lindy_cycle_step, the whole cycle, on ROIs the plant's
+/* ctl.cycle, ctl.cycle_simultaneous and ctl.cycle_payload: lindy_cycle_step, the whole cycle, on ROIs the plant's
  * camera renders (see bench_edge_fit.c) in the windows the cycle asks for (one, or one per leg),
  * with the robot holding home. */
 #define _GNU_SOURCE
@@ -26,7 +26,7 @@ static struct {
     lindy_roipred_t roi[LINDY_CYCLE_WINDOWS];
 } g_req[LINDY_CYCLE_REQ_RING];
 
-static int setup(const lindy_camera_t *cam, int calls, int simultaneous)
+static int setup(const lindy_camera_t *cam, int calls, int simultaneous, int payload)
 {
     if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
     if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_k) != LINDY_OK) return -1;
@@ -40,16 +40,18 @@ static int setup(const lindy_camera_t *cam, int calls, int simultaneous)
         cm->obs.rois_per_update = LINDY_CYCLE_WINDOWS;
         cm->obs.window = 2 * LINDY_CYCLE_WINDOWS;
     }
+    lindy_cycle_pest_defaults(&cm->pest);
+    cm->pest.on = payload;
     memset(g_req, 0, sizeof g_req);
     if (lindy_cycle_init(cm, &g_cy) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
     return 0;
 }
 
 int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, void *user, double *ns, int calls,
-                      int simultaneous)
+                      int simultaneous, int payload)
 {
-    if (setup(cam, calls, simultaneous)) return -1;
-    long fails = 0, fitted = 0;
+    if (setup(cam, calls, simultaneous, payload)) return -1;
+    long fails = 0, fitted = 0, updates = 0;
     const int per = simultaneous ? LINDY_CYCLE_WINDOWS : 1;
     for (int k = 0; k < calls; k++) {
         lindy_cycle_in_t in;
@@ -83,22 +85,23 @@ int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, v
         const int rc = lindy_cycle_step(&g_cm, &g_cy, &in, &out);
         ns[k] = bench_now_ns() - t0;
         fails += rc != LINDY_OK || out.law_rc != LINDY_OK || out.obs_rc != LINDY_OK;
+        updates += out.pest_updated;
         fitted += out.frame_fitted;
         const int next = (k + 2) % LINDY_CYCLE_REQ_RING;
         g_req[next].nwin = out.roi_request;
         for (int w = 0; w < out.roi_request; w++) g_req[next].roi[w] = out.roi[w]; /* a placeholder has leg -1 */
     }
-    const char *name = simultaneous ? "ctl.cycle_simultaneous" : "ctl.cycle";
-    if (fails || g_cy.sm.state != LINDY_SM_READY || fitted < (long)per * (calls - 10)) {
-        fprintf(stderr, "%s: %ld of %d cycles failed, %ld frames fitted, final state %s\n", name, fails, calls, fitted,
-                lindy_sm_state_name(g_cy.sm.state));
+    const char *name = simultaneous ? "ctl.cycle_simultaneous" : payload ? "ctl.cycle_payload" : "ctl.cycle";
+    if (fails || g_cy.sm.state != LINDY_SM_READY || fitted < (long)per * (calls - 10) || (payload && updates < calls - 100)) {
+        fprintf(stderr, "%s: %ld of %d cycles failed, %ld frames fitted, %ld payload updates, final state %s\n", name, fails,
+                calls, fitted, updates, lindy_sm_state_name(g_cy.sm.state));
         return -1;
     }
     qsort(ns, (size_t)calls, sizeof *ns, bench_cmp_double);
     printf("{\"name\": \"%s\", \"backend\": \"ref\", \"ns_p50\": %.1f, \"ns_p99\": %.1f, \"ns_p999\": %.1f, "
            "\"calls\": %d, \"frames_fitted\": %ld, \"stages\": \"lindy_cycle_step: edgefit48 x %d, observer (filter, K %d, "
-           "fused), reference, supervision, lcs-ctc, NaN guard, ROI prediction\"}\n",
+           "fused), reference, supervision, %slcs-ctc, NaN guard, ROI prediction\"}\n",
            name, ns[calls / 2], ns[(int)(0.99 * (calls - 1))], ns[(int)(0.999 * (calls - 1))], calls, fitted, per,
-           g_cm.obs.window);
+           g_cm.obs.window, payload ? "payload estimate, " : "");
     return 0;
 }

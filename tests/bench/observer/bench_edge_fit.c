@@ -205,8 +205,9 @@ int main(void)
         return 1;
     }
     const int rc = bench_core(&cam) != 0 || bench_opencv() != 0 || lindy_bench_vvs(&cam, g_ns, CALLS) != 0 ||
-                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS, 0) != 0 ||
-                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS, 1) != 0;
+                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS, 0, 0) != 0 ||
+                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS, 1, 0) != 0 ||
+                   lindy_bench_cycle(&cam, render_window, r, g_ns, CALLS, 0, 1) != 0;
     lindy_cam_renderer_destroy(r);
     if (rc) {
         fprintf(stderr, "bench_edge_fit: a fit failed\n");
