@@ -14,7 +14,8 @@
 #define LINDY_SCRATCH_H
 
 #include "ctrl/ctc_work.h"
-#include "dyn/regressor.h"
+#include "dyn/idm.h"
+#include "dyn/payload_est.h"
 #include "kin/kin.h"
 #include "la/la.h"
 #include "vision/edge_fit.h"
@@ -30,11 +31,13 @@ typedef struct {
         lindy_edge_result_t fit; /**< the cycle's edge fit, read by the observer's push before its update */
         lindy_obs_work_t obs;
         lindy_ctc_work_t ctc;
+#if LINDY_PAYLOAD_EST
         lindy_regr_t regr; /**< the CTC's payload torque, once its IDM's torques are out */
         struct {
             lindy_idm_t idm;   /**< the nominal IDM at the measured state */
             lindy_regr_t regr; /**< the payload's columns there */
         } pest;                /**< the cycle's payload estimate stage (cycle/cycle_payload.h) */
+#endif
     } stage;
 } lindy_scratch_t;
 

@@ -74,6 +74,7 @@ int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_r
     c->pest = NULL;
     c->pest_layout = NULL;
     if (est == NULL) return LINDY_OK;
+    if (!LINDY_PAYLOAD_EST) return LINDY_ERR_ARG; /* built without it: no scratch for its regressor */
     if (layout == NULL || layout->nq != c->model->nleg || lindy_pest_columns(layout, c->pest_col) != LINDY_OK)
         return LINDY_ERR_ARG;
     c->pest = est;
@@ -335,6 +336,7 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
     lindy_copy(out->tau_idm, idm->tau, c->model->nleg);
+#if LINDY_PAYLOAD_EST
     if (c->pest) {
         /* the estimated payload's torques at the state the IDM took (the kin still holds it,
          * order 2): Gamma = Y pi is linear in pi (regressor.h, (2.175)), so the payload adds
@@ -348,6 +350,7 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
             if (c->pest_izz) out->tau_idm[i] += rg->y[np * i + c->pest_col[1]] * c->pest->theta[1];
         }
     }
+#endif
     saturate(c, out);
     return LINDY_OK;
 }

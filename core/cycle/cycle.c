@@ -24,10 +24,14 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     memset(c, 0, sizeof *c);
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_ctc_init(&c->ctc, m->model, m->cam, &m->ctc, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
+#if LINDY_PAYLOAD_EST
     if (lindy_cycle_pest_check(&m->pest) != LINDY_OK) return LINDY_ERR_ARG;
     if (m->pest.on && (lindy_cycle_pest_init(&c->pest, &m->pest, m->model) != LINDY_OK ||
                        lindy_ctc_set_payload(&c->ctc, m->pest.use ? &c->pest.est : NULL, &c->pest.layout, m->pest.use_izz) != LINDY_OK))
         return LINDY_ERR_ARG;
+#else
+    if (m->pest.on) return LINDY_ERR_ARG; /* built without it (payload_est.h) */
+#endif
     /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
     lindy_sm_opts_t so = m->sm;
     for (int i = 0; i < LINDY_NQ_MAX; i++)
@@ -481,6 +485,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     out->state_before = c->sm.state;
     const lindy_sm_action_t act = supervise(c, in, out->q, camera_ok, &out->meas, tracking, &track);
     out->state_supervised = c->sm.state;
+#if LINDY_PAYLOAD_EST
     /* 4b. payload estimate: before the law, which adds it; updates in READY and RUN with the
      * drives enabled (cycle_payload.h) */
     if (m->pest.on) {
@@ -490,6 +495,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
         out->pest_updated = lindy_cycle_pest_step(&c->pest, &m->pest, m->model, &c->scratch, in->q, in->stale_mask != 0,
                                                   c->started ? c->obs.x : c->start_pose, &prev, US_TO_S(m->period_us), upd);
     }
+#endif
     /* 5. control law */
     lindy_ctc_ref_t ref;
     if (act == LINDY_ACT_TRACK && tracking) ref = track;
@@ -525,11 +531,13 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     if (act == LINDY_ACT_TORQUE_OFF)
         for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
     out->act = act;
+#if LINDY_PAYLOAD_EST
     if (m->pest.on) {
         const int acts = (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) && out->law_rc == LINDY_OK &&
                          law->nsaturated == 0 && !out->nan_guarded && in->drives_enabled;
         lindy_cycle_pest_command(&c->pest, out->tau, acts);
     }
+#endif
     /* 7. ROI prediction */
     lindy_cycle_roi_prediction(m, c, in, out);
     plan(m, c, in->t_us);

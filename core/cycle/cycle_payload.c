@@ -21,11 +21,13 @@ int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o)
 {
     if (o == NULL || (o->on & ~1) || (o->use & ~1) || (o->instrument & ~1) || (o->use_izz & ~1)) return LINDY_ERR_ARG;
     if (!o->on) return LINDY_OK;
+    if (!LINDY_PAYLOAD_EST) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->delay_periods) || o->delay_periods < 0 || o->delay_periods > LINDY_CYCLE_PEST_DELAY_MAX)
         return LINDY_ERR_ARG;
     return lindy_pest_check_opts(&o->est);
 }
 
+#if LINDY_PAYLOAD_EST
 /* The tent 1 - |s| over [-1, 1] integrated from -1 to s (s in periods from t_k-1). */
 static lindy_real_t tent_cdf(lindy_real_t s)
 {
@@ -124,3 +126,20 @@ int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
     }
     return 1;
 }
+#else
+int lindy_cycle_pest_init(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m)
+{
+    (void)p, (void)o, (void)m;
+    return LINDY_ERR_ARG;
+}
+
+void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LINDY_NQ_MAX], int ok) { (void)p, (void)tau, (void)ok; }
+
+int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m, lindy_scratch_t *s,
+                          const lindy_real_t q[LINDY_NQ_MAX], int stale, const lindy_real_t guess[4], const lindy_ctc_ref_t *ref,
+                          lindy_real_t period_s, int update)
+{
+    (void)p, (void)o, (void)m, (void)s, (void)q, (void)stale, (void)guess, (void)ref, (void)period_s, (void)update;
+    return 0;
+}
+#endif

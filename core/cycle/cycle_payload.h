@@ -66,8 +66,9 @@ typedef struct {
     int instrument;              /**< Y_p at the reference (1) or at the measured state (0) (0) */
 } lindy_cycle_pest_opts_t;
 
-/** The estimate's state in lindy_cycle_t. */
+/** The estimate's state in lindy_cycle_t (with LINDY_PAYLOAD_EST 0 a placeholder). */
 typedef struct {
+#if LINDY_PAYLOAD_EST
     lindy_pest_t est;
     lindy_regr_layout_t layout;
     int col[LINDY_PEST_NP];
@@ -78,13 +79,15 @@ typedef struct {
     int nx;                                           /**< how many of them are set (0..3) */
     lindy_real_t r[LINDY_NQ_MAX];                     /**< the last update's residual, Nm */
     lindy_real_t yp[LINDY_NQ_MAX][LINDY_PEST_NP];     /**< ... and its payload columns */
+#endif
     long fkm_errors, skipped;                         /**< FKM failures; cycles that could not update */
 } lindy_cycle_pest_t;
 
 /** The defaults: off (use 1, use_izz 0), lindy_pest_defaults(), D = 1.1, Y_p at the measured state. */
 void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
 
-/** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only). */
+/** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only), or on with
+ *  LINDY_PAYLOAD_EST 0. */
 int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o);
 
 /** Sets the state up for model m (the layout, the payload's columns, the weights). LINDY_ERR_ARG. */

@@ -39,6 +39,13 @@
 
 #define LINDY_PEST_NP 2 /**< M, IZZ */
 
+#ifndef LINDY_PAYLOAD_EST
+/** 1: the cycle can estimate the payload on line (cycle/cycle_payload.h) and the CTC add it.
+ *  0 leaves the cycle's estimate, its state and its scratch out (12.8 KB of RAM and 9 KB of
+ *  flash on the M7): the port images (PORT_CAPS), whose cycle never turns it on. */
+#define LINDY_PAYLOAD_EST 1
+#endif
+
 typedef struct {
     lindy_real_t lambda;      /**< forgetting per update, (0.9, 1] (0.995: about 0.4 s at 500 Hz) */
     lindy_real_t sigma_nm;    /**< torque noise of one row, Nm, > 0 (0.4: the residual measured in the HIL, README) */
