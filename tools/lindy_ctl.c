@@ -242,6 +242,11 @@ static int setup(app_t *a)
                         "(tools/pil/pil_wire.h); run --pil with acquisition = sequential\n", a->o.scenario);
         return 1;
     }
+    if (a->o.pil && cm->pest.on) {
+        fprintf(stderr, "lindy-ctl: %s: [controller] payload_est: the PIL target is built without the payload "
+                        "estimate (LINDY_PAYLOAD_EST=0, the port's capacities); run --pil with payload_est = off\n", a->o.scenario);
+        return 1;
+    }
     if (a->o.pil && lindy_pil_open(&a->pil, a->o.pil, a->o.out, a->p, cm, &a->cfg.traj, err, sizeof err))
         return lindy_ctl_fail(a, "pil", err), 2;
     if (lindy_ctl_drives_open(&a->drv, a->o.bus, a->p, err, sizeof err)) return lindy_ctl_fail(a, "drives", err), 2;

@@ -10,8 +10,9 @@
 #    in the first 0.5 s at most a twelfth of off's (measured a 23rd); before
 #    the change within 1.1 times off's (measured 0.92);
 #  - ctl.json and metrics.json (its controller) carry payload_est;
-#  - lindy-ctl refuses a bad payload_est, payload_lambda and
-#    payload_reset_after with exit 1 and the reason;
+#  - lindy-ctl refuses a bad payload_est, payload_lambda, payload_reset_after
+#    and payload_delay, and --pil with payload_est = on (the target is built
+#    without it), with exit 1 and the reason;
 #  - payload_est = off leaves the thesis circle's telemetry hash as it was.
 set -u
 RUN=build/bin/lindy-run
@@ -79,6 +80,8 @@ refuse "payload_est = maybe" "payload_est = 'maybe': expected off, on or observe
 refuse "payload_lambda = 0.5" "payload_lambda = '0.5'"
 refuse "payload_reset_after = 1.5" "payload_reset_after = '1.5'"
 refuse "payload_delay = 9" "payload_delay = '9'"
+msg=$(timeout 20 "$CTL" "$SCEN" --bus loopback --quiet --pil cortex-m7 2>&1); rc=$?
+if [ $rc -eq 1 ] && echo "$msg" | grep -q "run --pil with payload_est = off"; then ok "refuses --pil with payload_est = on"; else ko "--pil with payload_est = on: exit $rc: $msg"; fi
 
 # off: the thesis circle as it was
 if "$RUN" scenarios/circle-2mps.ini --lockstep --bus loopback --out "$OUT/circle" --quiet --no-plots >"$OUT/circle.log" 2>&1 &&
