@@ -235,6 +235,7 @@ static int setup(app_t *a)
     cm->pest.delay_periods = (lindy_real_t)a->cfg.payload_delay;
     cm->pest.instrument = a->cfg.payload_instrument;
     cm->pest.use_izz = a->cfg.payload_izz;
+    cm->pest.qd_min = (lindy_real_t)a->cfg.payload_qd_min;
     cm->timer = cycle_timer;
     if (lindy_cycle_init(cm, &a->cy) != LINDY_OK) return lindy_ctl_fail(a, "cycle", "options rejected"), 2;
     if (a->o.pil && cm->acquisition != LINDY_CYCLE_SEQUENTIAL) {
@@ -358,9 +359,9 @@ static void report_payload(const app_t *a, FILE *f)
     for (long i = 0; i < a->pest_n; i++)
         if (fabs((double)a->pest_mass[i] - m) > band) settled = i + 1 < a->pest_n ? (double)a->pest_t[i + 1] : -1;
     fprintf(f, ", \"mass_kg\": %.6f, \"izz_kgm2\": %.6g, \"settled_s\": %.4f, \"updates\": %ld, \"rows_taken\": %ld, "
-               "\"rows_gated\": %ld, \"rejected\": %ld, \"resets\": %ld, \"skipped\": %ld, \"fkm_errors\": %ld, \"trace\": [",
+               "\"rows_gated\": %ld, \"rejected\": %ld, \"resets\": %ld, \"skipped\": %ld, \"slow\": %ld, \"fkm_errors\": %ld, \"trace\": [",
             m, (double)e->theta[1], settled, e->updates, e->rows_taken, e->rows_gated, e->rejected, e->resets,
-            a->cy.pest.skipped, a->cy.pest.fkm_errors);
+            a->cy.pest.skipped, a->cy.pest.slow, a->cy.pest.fkm_errors);
     for (long i = 0; i < a->pest_n; i += 5)
         fprintf(f, "%s[%.3f, %.4f]", i ? ", " : "", (double)a->pest_t[i], (double)a->pest_mass[i]);
     fputs("]},\n", f);

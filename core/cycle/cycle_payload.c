@@ -15,6 +15,7 @@ void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o)
     lindy_pest_defaults(&o->est);
     o->delay_periods = LINDY_R(1.1);
     o->instrument = 0;
+    o->qd_min = LINDY_R(0.3);
 }
 
 int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o)
@@ -24,6 +25,7 @@ int lindy_cycle_pest_check(const lindy_cycle_pest_opts_t *o)
     if (!LINDY_PAYLOAD_EST) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->delay_periods) || o->delay_periods < 0 || o->delay_periods > LINDY_CYCLE_PEST_DELAY_MAX)
         return LINDY_ERR_ARG;
+    if (!lindy_isfinite(o->qd_min) || o->qd_min < 0 || o->qd_min > LINDY_CYCLE_PEST_QD_MAX) return LINDY_ERR_ARG;
     return lindy_pest_check_opts(&o->est);
 }
 
@@ -106,8 +108,11 @@ int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
         p->skipped++;
         return 0;
     }
-    lindy_real_t r[LINDY_NQ_MAX];
-    for (int i = 0; i < m->nleg; i++) p->r[i] = r[i] = tau[i] - idm->tau[i];
+    lindy_real_t r[LINDY_NQ_MAX], qd[LINDY_NQ_MAX];
+    for (int i = 0; i < m->nleg; i++) {
+        p->r[i] = r[i] = tau[i] - idm->tau[i];
+        qd[i] = s->kin.qd[i];
+    }
     /* the payload's columns: at the measured state, or the instrument's at the reference (cycle_payload.h) */
     if (o->instrument && (ref == NULL || lindy_kin_state(m, ref->x, ref->xd, ref->xdd, &s->kin) != LINDY_OK)) {
         p->skipped++;
@@ -117,10 +122,23 @@ int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *
         p->skipped++;
         return 0;
     }
+    /* the rows of the motors turning at least qd_min: about rest the plant's dry friction and
+     * the IDM's smoothed Coulomb law differ by up to their whole Coulomb torque (0.8 Nm measured
+     * as the drives catch the robot at READY, a 0.45 kg estimate from nothing); the rows kept
+     * move up, in place, so that the estimator takes n of them */
     const int np = p->layout.np;
-    for (int i = 0; i < m->nleg; i++)
+    int n = 0;
+    for (int i = 0; i < m->nleg; i++) {
         for (int k = 0; k < LINDY_PEST_NP; k++) p->yp[i][k] = rg->y[np * i + p->col[k]];
-    if (lindy_pest_update(&p->est, rg->y, np, p->col, r, m->nleg) != LINDY_OK) {
+        if (!(LINDY_FABS(qd[i]) >= o->qd_min)) continue;
+        for (int k = 0; k < LINDY_PEST_NP; k++) rg->y[np * n + p->col[k]] = rg->y[np * i + p->col[k]];
+        r[n++] = r[i];
+    }
+    if (n == 0) {
+        p->slow++;
+        return 0;
+    }
+    if (lindy_pest_update(&p->est, rg->y, np, p->col, r, n) != LINDY_OK) {
         p->skipped++;
         return 0;
     }

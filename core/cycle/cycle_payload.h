@@ -34,6 +34,11 @@
  *    while it tracks), r at the measured state; IZZ's error on the circle
  *    halves (+1.2e-4), but the mass settles 2-4 times slower (34-54 ms) and,
  *    with use_izz 0, tracks no better.
+ * Rows of a motor turning slower than qd_min are left out, as lindy-identify
+ * leaves them out (README): about rest the plant's dry friction and the IDM's
+ * smoothed Coulomb law differ by up to the whole Coulomb torque. So the
+ * estimate does not move at a hold; a payload picked up at rest is found
+ * when the motion starts.
  * An update needs three fresh encoder samples in a row (a stale TPDO1 breaks
  * the differences) and every command the tent covers to have acted as sent:
  * a law output, not clamped by the law's saturation, not replaced by the NaN
@@ -55,6 +60,8 @@
 #define LINDY_CYCLE_PEST_CMDS 6
 /** The command's delay in periods is taken in [0, LINDY_CYCLE_PEST_CMDS - 2]. */
 #define LINDY_CYCLE_PEST_DELAY_MAX (LINDY_CYCLE_PEST_CMDS - 2)
+/** qd_min is taken in [0, LINDY_CYCLE_PEST_QD_MAX] rad/s. */
+#define LINDY_CYCLE_PEST_QD_MAX 100.0
 
 /** What the cycle model says of the estimate (lindy_cycle_model_t.pest). */
 typedef struct {
@@ -64,6 +71,7 @@ typedef struct {
     lindy_pest_opts_t est;       /**< the estimator's (lindy_pest_defaults) */
     lindy_real_t delay_periods;  /**< D above, [0, LINDY_CYCLE_PEST_DELAY_MAX] (1.1) */
     int instrument;              /**< Y_p at the reference (1) or at the measured state (0) (0) */
+    lindy_real_t qd_min;         /**< rows of motors slower than this, rad/s, are left out (0.3) */
 } lindy_cycle_pest_opts_t;
 
 /** The estimate's state in lindy_cycle_t (with LINDY_PAYLOAD_EST 0 a placeholder). */
@@ -81,9 +89,11 @@ typedef struct {
     lindy_real_t yp[LINDY_NQ_MAX][LINDY_PEST_NP];     /**< ... and its payload columns */
 #endif
     long fkm_errors, skipped;                         /**< FKM failures; cycles that could not update */
+    long slow;                                        /**< cycles with every motor under qd_min */
 } lindy_cycle_pest_t;
 
-/** The defaults: off (use 1, use_izz 0), lindy_pest_defaults(), D = 1.1, Y_p at the measured state. */
+/** The defaults: off (use 1, use_izz 0), lindy_pest_defaults(), D = 1.1, Y_p at the measured state,
+ *  qd_min 0.3 rad/s. */
 void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
 
 /** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only), or on with

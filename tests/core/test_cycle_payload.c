@@ -4,7 +4,8 @@
  * payload (lindy_idm of a model with it) at the middle of the period each
  * acts over, D = 1.1 periods after its cycle:
  *   - the tent weights of D (they sum to 1; D = 1.1: 0.405, 0.59, 0.005);
- *   - at a hold the mass back from gravity alone;
+ *   - at a hold the mass back from gravity alone with every row taken, and
+ *     nothing taken with the default qd_min;
  *   - on a 4 Hz, 10 mm motion (2.5 m/s^2 along x and z) the mass within
  *     1 % (measured 0.07 %), where a delay taken 1.5 periods wrong is 5
  *     times worse at least (measured 29: 1.9 %);
@@ -90,6 +91,7 @@ static void opts(lindy_cycle_pest_opts_t *o, double delay)
     o->delay_periods = (lindy_real_t)delay;
     o->est.sigma_nm = LINDY_R(0.01);
     o->est.gate_k = 0; /* no gate: the wrong delay's residual is to be fitted, not refused */
+    o->qd_min = 0;     /* every row, the hold's too (the model has no dry friction) */
 }
 
 static void test_weights(void **state)
@@ -123,6 +125,9 @@ static void test_weights(void **state)
     opts(&o, 1.1);
     o.est.lambda = LINDY_R(0.5);
     assert_int_equal(lindy_cycle_pest_check(&o), LINDY_ERR_ARG);
+    opts(&o, 1.1);
+    o.qd_min = -1;
+    assert_int_equal(lindy_cycle_pest_check(&o), LINDY_ERR_ARG);
     o.on = 0; /* options of an estimate that is off are not looked at */
     assert_int_equal(lindy_cycle_pest_check(&o), LINDY_OK);
 }
@@ -139,6 +144,15 @@ static void test_hold(void **state)
     /* the first three cycles fill the poses, the first four the commands under the tent */
     assert_int_equal(up, 200 - 4);
     assert_true(fabs((double)g_p.est.theta[0] - 0.8) < 1e-6);
+    /* with the default qd_min every motor is too slow at a hold: no row taken, counted */
+    lindy_cycle_pest_opts_t d;
+    lindy_cycle_pest_defaults(&d);
+    d.on = 1;
+    assert_true(d.qd_min > 0);
+    assert_int_equal(lindy_cycle_pest_init(&g_p, &d, &g_nom), LINDY_OK);
+    assert_int_equal(run_cycles(0, 50, 0, 1, 1.1, &d), 0);
+    assert_int_equal(g_p.slow, 50 - 4);
+    assert_true(g_p.est.theta[0] == 0);
 }
 
 static void test_motion(void **state)

@@ -94,6 +94,7 @@ void lindy_ctl_config_defaults(lindy_ctl_config_t *c)
     c->payload_delay = (double)po.delay_periods;
     c->payload_instrument = po.instrument;
     c->payload_izz = po.use_izz;
+    c->payload_qd_min = (double)po.qd_min;
 }
 
 typedef struct {
@@ -113,6 +114,7 @@ static const num_key_t g_num[] = {
     NUM(payload_lambda, 0.9, 1, 1),   NUM(payload_sigma_nm, 0, 100, 1), NUM(payload_p0, 0, 1e4, 1),
     NUM(payload_p0_izz, 0, 1, 1),
     NUM(payload_gate_k, 0, 1000, 0),  NUM(payload_delay, 0, LINDY_CYCLE_PEST_DELAY_MAX, 0),
+    NUM(payload_qd_min, 0, LINDY_CYCLE_PEST_QD_MAX, 0),
 };
 #define NNUM (int)(sizeof g_num / sizeof g_num[0])
 
@@ -186,7 +188,7 @@ static int controller_key(lindy_ctl_config_t *c, const char *key, const char *v,
     return lindy_cfg_fail(err, errsz,
                           "[controller] %s: unknown key (known: space, es_edges, ee_window, omega_radps, zeta, torque_frac, settle_s, hold_s, lead_s, "
                           "track_err_max_m, track_err_max_rad, degraded_max_s, lateness_allow_s, lateness_budget_s, "
-                          "payload_est, payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay, payload_columns, payload_izz)",
+                          "payload_est, payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay, payload_qd_min, payload_columns, payload_izz)",
                           key);
 }
 

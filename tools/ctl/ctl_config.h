@@ -87,7 +87,7 @@ typedef struct {
     double degraded_max_s;         /**< safety: encoder-only limit, s */
     double lateness_allow_s, lateness_budget_s;
     int payload_est, payload_instrument, payload_izz;               /**< [controller] payload_est: off (0), on (1), observe (2: not used by the law) */
-    double payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay;
+    double payload_lambda, payload_sigma_nm, payload_p0, payload_p0_izz, payload_gate_k, payload_reset_after, payload_delay, payload_qd_min;
     int have_camera;               /**< 1: camera holds a calibration file's camera */
     lindy_camera_params_t camera;
     char path[512];
