@@ -13,6 +13,11 @@ void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o)
     memset(o, 0, sizeof *o);
     o->use = 1;
     lindy_pest_defaults(&o->est);
+    /* a prior of +-1 kg, not the estimator's +-2: the first rows after a hold (none is taken at
+     * rest, qd_min) moved a +-2 kg prior by 0.3 kg on one Lissajous start, +-1 kg by 0.12 kg;
+     * the settling after a change is the same (14 ms) */
+    o->est.p0 = LINDY_R(1.0);
+    o->est.p_max = 2 * o->est.p0;
     o->delay_periods = LINDY_R(1.1);
     o->instrument = 0;
     o->qd_min = LINDY_R(0.3);

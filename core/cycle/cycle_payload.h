@@ -92,8 +92,8 @@ typedef struct {
     long slow;                                        /**< cycles with every motor under qd_min */
 } lindy_cycle_pest_t;
 
-/** The defaults: off (use 1, use_izz 0), lindy_pest_defaults(), D = 1.1, Y_p at the measured state,
- *  qd_min 0.3 rad/s. */
+/** The defaults: off (use 1, use_izz 0), lindy_pest_defaults() but p0 = 1 kg^2 (p_max 2), D = 1.1,
+ *  Y_p at the measured state, qd_min 0.3 rad/s. */
 void lindy_cycle_pest_defaults(lindy_cycle_pest_opts_t *o);
 
 /** LINDY_OK, or LINDY_ERR_ARG for options out of range (checked when on only), or on with

@@ -55,6 +55,22 @@
  *                            latest fitted lines carried by the model, the thesis's ES-CTC
  *                            on measured edges, which the supervisor stops in every case
  *                            measured (README, Table 3.5), hence not the default
+ *     payload_est = off      off | on | observe: the on-line payload estimate
+ *                            (core/cycle/cycle_payload.h, README "On-line payload estimate"):
+ *                            on, the law adds it; observe, estimated and reported only. Off by
+ *                            default: without a payload change on tracks as off does, costs
+ *                            3.5 us of the cycle and changes the telemetry
+ *     payload_lambda = 0.995 (0.9, 1]: forgetting per update (core/dyn/payload_est.h)
+ *     payload_sigma_nm = 0.4 (0, 100]: a row's torque noise, Nm (the residual measured here)
+ *     payload_p0 = 1         (0, 1e4]: the mass's prior variance, kg^2 (the trace bound 2 p0)
+ *     payload_p0_izz = 1e-4  (0, 1]: the inertia's, (kg m^2)^2
+ *     payload_gate_k = 6     [0, 1000]: innovation gate, standard deviations; 0 none
+ *     payload_reset_after = 5 [1, 100000]: gated updates in a row that reset the covariance
+ *     payload_delay = 1.1    [0, 4]: periods from a cycle until its torque acts
+ *     payload_qd_min = 0.3   [0, 100]: rows of motors slower than this, rad/s, left out
+ *     payload_columns = measured  measured | reference: the payload's regressor columns at the
+ *                            encoders' state or at the reference (an instrumental variable)
+ *     payload_izz = off      off | on: the law adds the estimated inertia's torque too
  * The file's syntax is hal/conf/conf_ini.h's. Any other section or key, or a
  * bad value, is an error naming file:line.
  */
