@@ -470,7 +470,7 @@ PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 # beyond them is refused by lindy_traj_init. The cycle keeps the ROI
 # predictions of three cycles, enough for a frame one cycle late (the host's
 # four allow two). The port's cycle leaves the on-line payload estimate out
-# (LINDY_PAYLOAD_EST=0, core/cycle/cycle_payload.h: 12.8 KB of RAM and 9 KB
+# (LINDY_PAYLOAD_EST=0, core/cycle/cycle_payload.h: 12.8 KB of RAM and 9.5 KB
 # of flash on the M7); lindy_cycle_init refuses it on.
 PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28 \
                  -DLINDY_TRAJ_CIRCLE_MAX_PLANES=3 -DLINDY_TRAJ_SQUARE_MAX_PLANES=1 -DLINDY_TRAJ_MAX_CORNERS=6 \

@@ -41,7 +41,7 @@
 
 #ifndef LINDY_PAYLOAD_EST
 /** 1: the cycle can estimate the payload on line (cycle/cycle_payload.h) and the CTC add it.
- *  0 leaves the cycle's estimate, its state and its scratch out (12.8 KB of RAM and 9 KB of
+ *  0 leaves the cycle's estimate, its state and its scratch out (12.8 KB of RAM and 9.5 KB of
  *  flash on the M7): the port images (PORT_CAPS), whose cycle never turns it on. */
 #define LINDY_PAYLOAD_EST 1
 #endif

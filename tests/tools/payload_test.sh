@@ -4,11 +4,12 @@
 # 0 -> 1 kg at 2.5 s in RUN), lockstep, seed 1:
 #  - payload_est = on: the mass estimate within 10 % of 1 kg from at most
 #    0.5 s after the change on (measured 14 ms) and stays there, its final
-#    value within 3 % (measured 0.6 %);
+#    value within 3 % (measured 0.2 %);
 #  - tracking: from 0.5 s after the change to the end, the mean error at most
-#    150 um with payload_est = on (measured 100 um; payload_est = off 5330 um),
-#    in the first 0.5 s at most a twelfth of off's (measured a 23rd); before
-#    the change within 1.1 times off's (measured 0.92);
+#    150 um with payload_est = on (measured 105 um; payload_est = off 5330 um),
+#    in the first 0.5 s at most a twelfth of off's (measured a 23rd: 165
+#    against 3811 um); before the change within 1.1 times off's (measured
+#    0.97);
 #  - ctl.json and metrics.json (its controller) carry payload_est;
 #  - lindy-ctl refuses a bad payload_est, payload_lambda, payload_reset_after
 #    and payload_delay, and --pil with payload_est = on (the target is built

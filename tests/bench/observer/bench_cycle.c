@@ -42,6 +42,7 @@ static int setup(const lindy_camera_t *cam, int calls, int simultaneous, int pay
     }
     lindy_cycle_pest_defaults(&cm->pest);
     cm->pest.on = payload;
+    cm->pest.qd_min = 0; /* the robot holds: every row taken, the update's whole cost */
     memset(g_req, 0, sizeof g_req);
     if (lindy_cycle_init(cm, &g_cy) != LINDY_OK || lindy_cycle_booted(&g_cy, 0) != LINDY_OK) return -1;
     return 0;
