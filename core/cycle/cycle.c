@@ -490,10 +490,11 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
      * drives enabled (cycle_payload.h) */
     if (m->pest.on) {
         const int upd = in->drives_enabled && (c->sm.state == LINDY_SM_READY || c->sm.state == LINDY_SM_RUN);
-        lindy_ctc_ref_t prev; /* the reference of t_k-1, the instant the update fits */
-        lindy_cycle_reference(m, c, act, in->t_us - m->period_us, &prev);
+        lindy_ctc_ref_t prev; /* the reference of t_k-1, the instant the update fits (its instrument) */
+        if (m->pest.instrument) lindy_cycle_reference(m, c, act, in->t_us - m->period_us, &prev);
         out->pest_updated = lindy_cycle_pest_step(&c->pest, &m->pest, m->model, &c->scratch, in->q, in->stale_mask != 0,
-                                                  c->started ? c->obs.x : c->start_pose, &prev, US_TO_S(m->period_us), upd);
+                                                  c->started ? c->obs.x : c->start_pose,
+                                                  m->pest.instrument ? &prev : NULL, US_TO_S(m->period_us), upd);
     }
 #endif
     /* 5. control law */

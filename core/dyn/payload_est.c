@@ -80,7 +80,8 @@ int lindy_pest_update(lindy_pest_t *e, const lindy_real_t *y, int np, const int 
         for (int k = 0; k < NP; k++)
             if (!lindy_isfinite(y[np * i + col[k]])) goto nonfinite;
     }
-    /* forgetting, bounded: the covariance grows back only while its trace is below p_max */
+    /* forgetting, bounded: the covariance grows back only while its trace, the inertia's variance
+     * scaled to the mass's prior, is below p_max */
     const lindy_real_t tr = e->p[0] + e->p[NP * 1 + 1] * (e->o.p0 / e->o.p0_izz);
     if (e->o.lambda < LINDY_R(1.0) && tr / e->o.lambda <= e->o.p_max)
         for (int j = 0; j < NP * NP; j++) e->p[j] /= e->o.lambda;
