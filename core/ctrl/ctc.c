@@ -68,6 +68,21 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     return LINDY_OK;
 }
 
+int lindy_ctc_set_payload(lindy_ctc_t *c, const lindy_pest_t *est, const lindy_regr_layout_t *layout, int izz)
+{
+    if (c == NULL || (izz & ~1)) return LINDY_ERR_ARG;
+    c->pest = NULL;
+    c->pest_layout = NULL;
+    if (est == NULL) return LINDY_OK;
+    if (!LINDY_PAYLOAD_EST) return LINDY_ERR_ARG; /* built without it: no scratch for its regressor */
+    if (layout == NULL || layout->nq != c->model->nleg || lindy_pest_columns(layout, c->pest_col) != LINDY_OK)
+        return LINDY_ERR_ARG;
+    c->pest = est;
+    c->pest_layout = layout;
+    c->pest_izz = izz;
+    return LINDY_OK;
+}
+
 const char *lindy_ctc_space_name(int space)
 {
     /* a switch, not a table of pointers: that would need a relocated, writable-at-load section */
@@ -321,6 +336,21 @@ static int step(lindy_ctc_t *c, const lindy_ctc_ref_t *ref, const lindy_ctc_meas
     if (rc == LINDY_OK) rc = lindy_idm(c->model, &c->scratch->kin, idm, &c->scratch->work); /* (3.71) */
     if (rc != LINDY_OK) return rc;
     lindy_copy(out->tau_idm, idm->tau, c->model->nleg);
+#if LINDY_PAYLOAD_EST
+    if (c->pest) {
+        /* the estimated payload's torques at the state the IDM took (the kin still holds it,
+         * order 2): Gamma = Y pi is linear in pi (regressor.h, (2.175)), so the payload adds
+         * Y_p theta_hat; the regressor overlays the IDM's work, done with */
+        lindy_regr_t *rg = &c->scratch->stage.regr;
+        rc = lindy_regressor_columns(c->model, &c->scratch->kin, c->pest_layout, c->pest_col, c->pest_izz ? 2 : 1, rg);
+        if (rc != LINDY_OK) return rc;
+        const int np = c->pest_layout->np;
+        for (int i = 0; i < c->model->nleg; i++) {
+            out->tau_idm[i] += rg->y[np * i + c->pest_col[0]] * c->pest->theta[0];
+            if (c->pest_izz) out->tau_idm[i] += rg->y[np * i + c->pest_col[1]] * c->pest->theta[1];
+        }
+    }
+#endif
     saturate(c, out);
     return LINDY_OK;
 }

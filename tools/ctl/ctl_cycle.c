@@ -338,6 +338,10 @@ int lindy_ctl_cycle(app_t *a)
         lindy_cycle_step(&a->cm, cy, &in, &o);
     }
     if (o.law_rc != LINDY_OK) a->ctc_errors++;
+    if (a->cm.pest.on && (cy->sm.state == LINDY_SM_READY || cy->sm.state == LINDY_SM_RUN) && a->pest_n < LINDY_CTL_PEST_LOG) {
+        a->pest_t[a->pest_n] = (float)(1e-6 * (double)t_sim);
+        a->pest_mass[a->pest_n++] = (float)cy->pest.est.theta[0];
+    }
     if (o.obs_rc != LINDY_OK) a->obs_errors++;
     if (cy->sm.late_cycles > late_before) {
         /* a late cycle is reported in every state; it can stop the robot only while the drives
