@@ -8,6 +8,7 @@
 #  - an unknown option exits 1, the usage code every --help documents, naming the option
 #    on stderr and printing nothing on stdout;
 #  - the README's exit-code table has a row for it.
+# lindy-candump -s LEVEL (silent) and -T, lindy-cansend: one frame sent and counted silently.
 # lindy-run: --bus loopback:GROUP:PORT and --lcm-url URL: a short lockstep run of the thesis
 # circle on both succeeds, its summary's first line names them, and lindy-ctl's record
 # says it ran on that bus; a bad URL and bad loopback specs are refused with exit 1 and
@@ -137,6 +138,21 @@ setrefused "lindy-observe --set out of range" "\[observer\] window" "$BIN/lindy-
     --out "$OUT/obs" --set observer.window=0
 setrefused "lindy-calibrate --set out of range" "\[calibration\] poses = 2" "$BIN/lindy-calibrate" scenarios/calibrate-short.ini \
     --out "$OUT/cal" --set calibration.poses=2
+
+#---------------------------------------------------------------- can-utils' meanings
+# lindy-candump -s is candump's silent level, -T its timeout; sending is lindy-cansend's: a frame sent
+# on a private loopback group is counted by a silent dump, which prints nothing and ends on -T
+CBUS="loopback:239.255.1.4:$((25456 + $$ % 2000))"
+timeout 10 "$BIN/lindy-candump" -s 2 -v -T 1500 "$CBUS" >"$OUT/dump.out" 2>"$OUT/dump.err" &
+dpid=$!
+for _ in $(seq 50); do grep -q "lindy-candump: " "$OUT/dump.err" 2>/dev/null && break; sleep 0.05; done
+"$BIN/lindy-cansend" "$CBUS" 123#DEADBEEF; src=$?
+wait $dpid; drc=$?
+if [ $src -eq 0 ] && [ $drc -eq 0 ] && [ ! -s "$OUT/dump.out" ] && grep -q '^lindy-candump: 1 frames$' "$OUT/dump.err"; then
+    ok "lindy-cansend sends, lindy-candump -s 2 counts it silently and ends on -T"
+else ko "cansend rc $src, candump rc $drc, stdout $(wc -c <"$OUT/dump.out") bytes, stderr: $(tr '\n' ' ' <"$OUT/dump.err")"; fi
+setrefused "lindy-candump -s with a frame" "to send a frame: lindy-cansend BUS ID#DATA" "$BIN/lindy-candump" -s 123#00 "$CBUS"
+setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 123#XYZ
 
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]
