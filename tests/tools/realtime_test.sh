@@ -10,7 +10,9 @@
 #    lindy-run names the cause, time and cycle on the terminal and exits 2
 #    (a host stall over the limit before the SIGSTOP is the same case);
 #  - restart: lindy-ctl killed (kill -9) during the motion with lindy-run
-#    --restart-ctl: every drive's RPDO timer stops it, lindy-run starts the
+#    --restart-ctl: every drive stops itself (its RPDO timer, 0x8250; or,
+#    when the new controller's NMT reset comes first, leaving operational with
+#    its power stage on, 0x8100, seen in can.log), lindy-run starts the
 #    controller again, which brings the drives back and ends READY, exit 0,
 #    the crash in metrics.json "restarts", no telemetry lost in either
 #    controller's segment, the camera's second client counted by the plant,
@@ -85,9 +87,20 @@ d, rc = sys.argv[1], sys.argv[2]
 m = json.load(open(d + "/metrics.json"))
 plant = open(d + "/plant.log").read()
 f = m["controller"]["faults"] if m.get("controller") else []
-timeouts = len(re.findall(r"drive [1-4]: .*RPDO timeouts [1-9]", plant))
+# every drive stopped itself: by its RPDO timer (0x8250, counted in plant.log), or, when the new controller's
+# NMT reset comes before that timer (a fast restart), by leaving operational with its power stage on (0x8100,
+# its EMCY in can.log)
+stopped = {int(n) for n in re.findall(r"drive ([1-4]): .*RPDO timeouts [1-9]", plant)}
+try:
+    for ln in open(d + "/can.log"):
+        fr = re.search(r" 08([1-4])#(\w{4})", ln)
+        if fr and fr.group(2).upper() in ("5082", "0081"):
+            stopped.add(int(fr.group(1)))
+except OSError:
+    pass
+timeouts = len(stopped)
 clients = re.search(r"clients started again (\d+)", plant)
-print("    restart: %s (exit %s), restarts %s, drives stopped by their RPDO timer %d of 4, camera clients started again %s, "
+print("    restart: %s (exit %s), restarts %s, drives that stopped themselves %d of 4, camera clients started again %s, "
       "lost telemetry %d, tracking %.1f um" % (m["final_state"], rc, m["restarts"], timeouts, clients.group(1) if clients else "?",
       m["lost_messages"]["telemetry"], 1e6 * (m["tracking"]["pos_err_mean_m"] or 0)))
 if f and (f[0]["kind"] in ("deadline", "lateness") or "stale_tpdo" in f[0]["cause"]):
