@@ -49,7 +49,9 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     for (int i = 0; i < LINDY_CYCLE_LEGS; i++) {
         c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
         c->edge_seen[i].cycle = -1;
+        if (lindy_rod_count(m->model, i) > 0) c->seen_leg[c->nseen++] = i;
     }
+    if (c->nseen == 0) return LINDY_ERR_ARG;
     for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) c->req[i].cycle = -1;
     c->t_ready_us = c->t_run_us = -1;
     return LINDY_OK;
@@ -388,7 +390,7 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
     lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
     const int nwin = m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1;
     for (int w = 0; w < nwin; w++) {
-        int leg = nwin > 1 ? w : (int)((c->k + 2) % LINDY_CYCLE_LEGS);
+        int leg = nwin > 1 ? w : c->seen_leg[(c->k + 2) % c->nseen];
         /* a lost window's leg is asked again (sequentially in place of this turn's) */
         if (nwin == 1 && c->regrab_mask)
             for (leg = 0; !(c->regrab_mask & (1u << leg)); leg++) {}
@@ -404,12 +406,15 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
         out->roi_regrab[w] = (int)again;
         c->req[slot].regrab[w] = (int)again;
         lindy_roipred_t *pr = &out->roi[w];
-        const int rc = lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr); /* (3.49) */
+        /* a leg without rods gets the placeholder below (simultaneous acquisition keeps a window per leg) */
+        const int rods = lindy_rod_count(m->model, leg);
+        const int rc = rods ? lindy_roi_predict(m->model, m->cam, &m->roi, xp, leg, rod, frac, &c->scratch.kin, pr) /* (3.49) */
+                            : LINDY_ERR_UNREACHABLE;
         out->roi_placed[w] = rc == LINDY_OK;
         if (!out->roi_placed[w]) {
             /* No window is inside the sensor and free: the request still goes out (a window at the
              * sensor's centre, not fitted), so that the camera sees the same requests every cycle. */
-            c->unplaced++;
+            if (rods) c->unplaced++;
             memset(pr, 0, sizeof *pr);
             pr->leg = -1;
             pr->w = m->roi.roi_w;

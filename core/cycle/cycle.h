@@ -271,6 +271,8 @@ typedef struct {
         int rod;
         lindy_real_t off[6];               /**< its lines minus the virtual robot's then (lindy_ctc_edge_offset) */
     } edge_seen[LINDY_CYCLE_LEGS];         /**< ES only: the measured edges of each leg (above) */
+    int seen_leg[LINDY_CYCLE_LEGS];        /**< the legs with rods (vision/rod.h), visited in turn */
+    int nseen;
     int last_rod[LINDY_CYCLE_LEGS];
     long visits[LINDY_CYCLE_LEGS];
     unsigned regrab_mask;                  /**< bit i: leg i's last window was lost, to be asked again */

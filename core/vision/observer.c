@@ -136,7 +136,7 @@ static int compress_side(const lindy_edge_side_t *sd, lindy_real_t u[3][3])
 
 int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_edge_result_t *fit)
 {
-    if (!ob || !ob->model || !fit || leg < 0 || leg >= ob->model->nleg || (rod != 0 && rod != 1)) return LINDY_ERR_ARG;
+    if (!ob || !ob->model || !fit || lindy_rod_count(ob->model, leg) == 0 || (rod != 0 && rod != 1)) return LINDY_ERR_ARG;
     lindy_obs_roi_t r;
     memset(&r, 0, sizeof r);
     r.leg = leg;

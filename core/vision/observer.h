@@ -162,8 +162,9 @@ int lindy_obs_start(lindy_obs_t *ob, int64_t t_us, const lindy_real_t q[LINDY_NQ
 /**
  * Adds the contour of one ROI of rod `rod` of leg `leg`, exposed around
  * t_us (the mid-time; with exposure_time = 0 the observer replaces it with
- * the next nominal instant). LINDY_ERR_ARG for a bad leg or rod,
- * LINDY_ERR_NONFINITE for non-finite points.
+ * the next nominal instant). LINDY_ERR_ARG for a bad leg or rod (a leg
+ * without rods, vision/rod.h, among them), LINDY_ERR_NONFINITE for
+ * non-finite points.
  */
 int lindy_obs_push(lindy_obs_t *ob, int leg, int rod, int64_t t_us, const lindy_edge_result_t *fit);
 

@@ -5,6 +5,12 @@
 
 #define NP LINDY_NPOSE
 
+int lindy_rod_count(const lindy_model_t *m, int leg)
+{
+    if (!m || leg < 0 || leg >= m->nleg) return 0;
+    return m->p.leg[leg].type == LINDY_LEG_RSS && m->leg_nchain[leg] == LINDY_MAX_CHAIN ? 2 : 0;
+}
+
 void lindy_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t b[3])
 {
     /* The parallelogram's two rods lie either side of the A-B line, along z_pi. */

@@ -7,6 +7,14 @@
  * A-B line, along the leg's axis z_pi, rod_spacing_m apart; rod 0 lies on the
  * -z_pi side. Every function takes the kinematics of the pose in k (after
  * lindy_kin_ikm; lindy_rod_edges also after lindy_kin_dkm1).
+ *
+ * Only the parallelogram legs show rods. The Delta's screw leg [P4 E] (A.2)
+ * shows none: its shaft's edges depend on E alone, which the three
+ * parallelograms already give, never on the tool angle it drives, and a
+ * camera on the tool axis (the Delta's, params_delta.c) sees it end-on. The
+ * observer takes that angle from the screw motor's encoder instead (encoder
+ * fusion, thesis 5.2.2). The functions below other than lindy_rod_count need
+ * a leg with rods.
  */
 #ifndef LINDY_VISION_ROD_H
 #define LINDY_VISION_ROD_H
@@ -15,6 +23,9 @@
 #include "robot/model.h"
 #include "vision/camera.h"
 #include "vision/edge_kin.h"
+
+/** Rods leg `leg` shows the camera: 2 for an R-(S-S)2 leg, 0 for any other or a bad index. */
+int lindy_rod_count(const lindy_model_t *m, int leg);
 
 /** Base-frame point on the axis of rod `rod` of leg `leg` at its leg end B. */
 void lindy_rod_end(const lindy_model_t *m, const lindy_kin_t *k, int leg, int rod, lindy_real_t b[3]);

@@ -114,6 +114,11 @@ static int occluded(const lindy_model_t *m, const lindy_camera_t *cam, const lin
                     const lindy_kin_t *k, int leg, int rod, const rect_t *win)
 {
     for (int l = 0; l < m->nleg; l++) {
+        if (lindy_rod_count(m, l) == 0) {
+            /* a leg without rods (the screw leg) is one shaft of its rod radius from its base to B */
+            if (capsule_near(cam, k->ke[m->leg_ke[l][0]].a, k->b[l], m->p.leg[l].rod_radius_m, win, o->clear_px)) return 1;
+            continue;
+        }
         for (int r = 0; r < 2; r++) {
             if (l == leg && r == rod) continue;
             lindy_real_t a[3], b[3];
@@ -190,7 +195,7 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
                       const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_real_t pref_frac,
                       lindy_kin_t *k, lindy_roipred_t *out)
 {
-    if (!m || !cam || !o || !pose || !k || !out || leg < 0 || leg >= m->nleg || (pref_rod != 0 && pref_rod != 1) ||
+    if (!m || !cam || !o || !pose || !k || !out || lindy_rod_count(m, leg) == 0 || (pref_rod != 0 && pref_rod != 1) ||
         !(pref_frac >= 0 && pref_frac <= 1))
         return LINDY_ERR_ARG;
     memset(out, 0, sizeof *out);

@@ -77,7 +77,7 @@ int lindy_roipred_check_opts(const lindy_roipred_opts_t *o, const lindy_camera_t
  * lindy_obs_predict()), trying rod pref_rod first and, on each rod, the
  * point pref_frac of its free span first (see lindy_roipred_schedule). k is
  * scratch for the IKM. Returns LINDY_OK,
- * LINDY_ERR_ARG, an IKM code, or LINDY_ERR_UNREACHABLE when no candidate is
+ * LINDY_ERR_ARG (also for a leg without rods, vision/rod.h), an IKM code, or LINDY_ERR_UNREACHABLE when no candidate is
  * inside the sensor and free (out->tried says how many were tried).
  */
 int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,

@@ -20,6 +20,7 @@
 
 #define ROI 48
 
+static const lindy_robot_params_t *g_p = &lindy_params_quattro; /* the robot the cycle runs */
 static lindy_model_t g_m;
 static lindy_camera_t g_cam;
 static lindy_traj_t g_traj;
@@ -36,15 +37,27 @@ static struct {
     lindy_roipred_t roi[LINDY_CYCLE_WINDOWS];
 } g_req[LINDY_CYCLE_REQ_RING];
 
+/* Model, camera, a hold at home and the encoders at home of robot p. */
+static int use_robot(const lindy_robot_params_t *p)
+{
+    g_p = p;
+    if (lindy_model_init(&g_m, p, NULL) != LINDY_OK) return -1;
+    if (lindy_camera_init(&g_cam, &p->camera) != LINDY_OK) return -1;
+    lindy_traj_spec_t spec;
+    lindy_traj_spec_defaults(&spec);
+    spec.type = LINDY_TRAJ_TYPE_HOLD;
+    spec.hold_s = (lindy_real_t)0.1;
+    const char *why = NULL;
+    if (lindy_traj_init(&g_traj, &spec, p->home, &why) != LINDY_OK) return -1;
+    if (lindy_kin_ikm(&g_m, p->home, &g_kin) != LINDY_OK) return -1;
+    for (int i = 0; i < 4; i++) g_q_home[i] = g_kin.q[i];
+    return 0;
+}
+
 static int setup(void **state)
 {
     (void)state;
-    if (lindy_model_init(&g_m, &lindy_params_quattro, NULL) != LINDY_OK) return -1;
-    if (lindy_camera_init(&g_cam, &lindy_params_quattro.camera) != LINDY_OK) return -1;
-    if (test_hold_traj(&g_traj) != LINDY_OK) return -1;
-    if (lindy_kin_ikm(&g_m, lindy_params_quattro.home, &g_kin) != LINDY_OK) return -1;
-    for (int i = 0; i < 4; i++) g_q_home[i] = g_kin.q[i];
-    return 0;
+    return use_robot(&lindy_params_quattro);
 }
 
 static void model_defaults(lindy_cycle_model_t *cm) { test_cycle_model(cm, &g_m, &g_cam, &g_traj); }
@@ -62,7 +75,7 @@ static void start(void)
 static void render_widened(const lindy_roipred_t *asked, uint8_t *pix, double widen_px)
 {
     lindy_roipred_t truth;
-    assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &g_cm.roi, lindy_params_quattro.home, asked->leg, asked->rod,
+    assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &g_cm.roi, g_p->home, asked->leg, asked->rod,
                                        (lindy_real_t)0.5, &g_kin, &truth),
                      LINDY_OK);
     /* the true contours' interpretation planes (1.97-1.98), imaged as lines near this window */
@@ -636,6 +649,65 @@ static void test_gate_and_regrab(void **state)
     }
 }
 
+/* The Delta (vision/rod.h): the sequential windows go round its three parallelogram legs only,
+ * never to the screw leg; simultaneous acquisition gives that leg the unfitted placeholder. The
+ * tool angle, which no rod shows, comes from the screw motor's encoder (fusion), so the estimate
+ * at rest is home in all four coordinates. */
+static void test_delta_sees_its_parallelograms(void **state)
+{
+    (void)state;
+    assert_int_equal(use_robot(&lindy_params_delta), 0);
+    for (int simultaneous = 0; simultaneous < 2; simultaneous++) {
+        model_defaults(&g_cm);
+        if (simultaneous) {
+            g_cm.acquisition = LINDY_CYCLE_SIMULTANEOUS;
+            g_cm.obs.rois_per_update = LINDY_CYCLE_WINDOWS;
+            g_cm.obs.window = 2 * LINDY_CYCLE_WINDOWS;
+        }
+        ready(&g_cm);
+        assert_int_equal(g_cy.sm.state, LINDY_SM_READY);
+        assert_int_equal(g_cy.nseen, 3);
+        lindy_cycle_in_t in;
+        lindy_cycle_out_t o;
+        int visits[4] = { 0, 0, 0, 0 };
+        const long unplaced = g_cy.unplaced;
+        double worst = 0, worst_th = 0;
+        for (int n = 0; n < 24; n++) {
+            inputs(g_cy.k, 1, 1, &in);
+            step(&in, &o);
+            assert_int_equal(o.roi_request, simultaneous ? LINDY_CYCLE_WINDOWS : 1);
+            for (int w = 0; w < o.roi_request; w++) {
+                if (simultaneous && w == 3) {
+                    assert_false(o.roi_placed[w]);
+                    continue;
+                }
+                assert_true(o.roi_placed[w]);
+                assert_true(o.roi[w].leg >= 0 && o.roi[w].leg < 3);
+                visits[o.roi[w].leg]++;
+            }
+            for (int j = 0; j < 3; j++) worst = fmax(worst, fabs((double)(g_cy.obs.x[j] - g_p->home[j])));
+            worst_th = fmax(worst_th, fabs((double)(g_cy.obs.x[3] - g_p->home[3])));
+        }
+        assert_int_equal(g_cy.unplaced, unplaced); /* the screw leg's placeholder is not a window lost */
+        assert_int_equal(visits[3], 0);
+        for (int l = 0; l < 3; l++) assert_int_equal(visits[l], simultaneous ? 24 : 8);
+        print_message("delta %s at rest: worst position error %.1f um, angle %.2g rad\n",
+                      simultaneous ? "simultaneous" : "sequential", 1e6 * worst, worst_th);
+        assert_true(worst < (simultaneous ? 1.4e-3 : 6e-4)); /* measured 665 and 298 um */
+        assert_true(worst_th < 1e-3);
+    }
+    /* neither a window nor a push for the screw leg */
+    lindy_edge_result_t fit;
+    lindy_roipred_t pr;
+    memset(&fit, 0, sizeof fit);
+    assert_int_equal(lindy_obs_push(&g_cy.obs, 3, 0, 0, &fit), LINDY_ERR_ARG);
+    assert_int_equal(lindy_roi_predict(&g_m, &g_cam, &g_cm.roi, g_p->home, 3, 0, (lindy_real_t)0.5, &g_kin, &pr), LINDY_ERR_ARG);
+    assert_int_equal(lindy_rod_count(&g_m, 3), 0);
+    assert_int_equal(lindy_rod_count(&g_m, 2), 2);
+    assert_int_equal(lindy_rod_count(&g_m, 4), 0);
+    assert_int_equal(use_robot(&lindy_params_quattro), 0);
+}
+
 static void test_bad_arguments(void **state)
 {
     (void)state;
@@ -691,6 +763,7 @@ int main(void)
         cmocka_unit_test(test_ee_velocity_from_the_samples),
         cmocka_unit_test(test_simultaneous_windows),
         cmocka_unit_test(test_gate_and_regrab),
+        cmocka_unit_test(test_delta_sees_its_parallelograms),
         cmocka_unit_test(test_bad_arguments),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -12,6 +12,7 @@
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
 #include "cycle/cycle.h"
+#include "vision/rod.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
 
@@ -303,6 +304,19 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
         snprintf(msg, sizeof msg, "the run plan takes up to %.4g s (the motion %.4g s, with the approach, settle_s and hold_s), "
                  "longer than the longest run, %g s", plan_s, traj_s, LINDY_CFG_RUN_MAX_S);
         return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, "repeat:"), msg, err, errsz);
+    }
+    int rodless = -1;
+    for (int i = 0; i < m.nleg && rodless < 0; i++)
+        if (lindy_rod_count(&m, i) == 0) rodless = i;
+    if (rodless >= 0) {
+        /* what the camera cannot see: the legs without rods (vision/rod.h) move the tool angle only */
+        if (c->space == LINDY_SPACE_BS || c->space == LINDY_SPACE_ES)
+            return lindy_cfg_fail(err, errsz, "[controller] space = %s: not defined for the %s (leg %d has no rods to see, "
+                                  "so the directions and edges miss the tool angle): use lcs, ee or joint",
+                                  lindy_space_name(c->space), c->robot, rodless + 1);
+        if (!c->ob.obs.fusion)
+            return lindy_cfg_fail(err, errsz, "[observer] fusion = none: the %s's tool angle is seen only by the encoder of "
+                                  "leg %d (it has no rods to see): use fusion = encoders", c->robot, rodless + 1);
     }
     return lindy_conf_observer_check(&c->ob, err, errsz);
 }
