@@ -47,6 +47,7 @@ int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t 
     else lindy_ctc_defaults(&opts);
     if (c == NULL || m == NULL || scratch == NULL || lindy_ctc_check_opts(&opts) != LINDY_OK) return LINDY_ERR_ARG;
     if (m->nleg < 1 || m->nleg > LINDY_NQ_MAX) return LINDY_ERR_ARG;
+    if (m->npose != LINDY_NPOSE) return LINDY_ERR_ARG; /* its errors and gains are in all of X4 */
     const int dirs = opts.space == LINDY_CTC_BS || opts.space == LINDY_CTC_ES;
     if (dirs && !lindy_ctc_dirs_supported(m)) return LINDY_ERR_ARG;
     if (opts.space == LINDY_CTC_ES && cam == NULL) return LINDY_ERR_ARG;

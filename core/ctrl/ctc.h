@@ -170,7 +170,8 @@ int lindy_ctc_check_opts(const lindy_ctc_opts_t *o);
  * (lindy_scratch.h). cam may be NULL unless the space is ES. LINDY_ERR_ARG
  * for NULL (scratch included), bad options, an explicit torque limit above
  * the parameter set's peak, BS or ES on a robot without the direction
- * vector (ctc_dirs.h), or ES without a camera.
+ * vector (ctc_dirs.h), ES without a camera, or a robot that does not move
+ * in all four coordinates of X4 (robot_params.h, pose_mask).
  */
 int lindy_ctc_init(lindy_ctc_t *c, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_ctc_opts_t *o,
                    lindy_scratch_t *scratch);

@@ -556,17 +556,19 @@ static int regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const
         for (int r = 0; r < LINDY_NPOSE; r++) out->b[r * np + j] = col[r];
     }
     a_matrix(m, k, out);
-    lindy_copy(out->qr, out->a, LINDY_NPOSE * nq);
+    /* the rows of the robot's degrees of freedom, as the IDM takes them */
+    const int nr = m->npose;
+    for (int r = 0; r < nr; r++) lindy_copy(&out->qr[r * nq], &out->a[m->pose_idx[r] * nq], nq);
     int rank = 0;
-    int rc = lindy_qrp_factor(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
+    int rc = lindy_qrp_factor(out->qr, nr, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
     if (rc == LINDY_OK && rank < nq) rc = LINDY_ERR_SINGULAR;
     if (rc == LINDY_OK) {
         out->rdiag_min = LINDY_FABS(out->qr[(nq - 1) * nq + nq - 1] / out->qr[0]);
         for (int c = 0; c < n && rc == LINDY_OK; c++) {
             const int j = cols ? cols[c] : c;
             real_t x[LINDY_NQ_MAX];
-            for (int r = 0; r < LINDY_NPOSE; r++) out->rhs[r] = -out->b[r * np + j];
-            lindy_qrp_solve(out->qr, LINDY_NPOSE, nq, nq, out->tau, out->perm, nq, out->rhs, x);
+            for (int r = 0; r < nr; r++) out->rhs[r] = -out->b[m->pose_idx[r] * np + j];
+            lindy_qrp_solve(out->qr, nr, nq, nq, out->tau, out->perm, nq, out->rhs, x);
             if (!lindy_allfinite(x, nq)) rc = LINDY_ERR_NONFINITE;
             for (int i = 0; i < nq; i++) out->y[i * np + j] = x[i];
         }

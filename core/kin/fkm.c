@@ -5,7 +5,7 @@
 
 #define FKM_MAX_BACKTRACK 12
 
-/* Each Newton step solves M_q (nq x 4, square) for the pose step. */
+/* Each Newton step solves M_q (nq x npose, square) for the pose step. */
 _Static_assert(LINDY_NQ_MAX <= LINDY_LA_MAX_COLS && LINDY_NPOSE <= LINDY_LA_MAX_COLS, "FKM exceeds the LA capacity");
 
 lindy_fkm_opts_t lindy_fkm_defaults(void)
@@ -38,8 +38,14 @@ static int newton_step(const lindy_model_t *m, lindy_kin_t *k, lindy_la_work_t *
     static const real_t zero[LINDY_NPOSE] = { 0, 0, 0, 0 };
     int rc = lindy_kin_dkm1(m, zero, k);
     if (rc != LINDY_OK) return rc;
-    rc = lindy_la_solve(dx, k->mq, dq, m->nleg, LINDY_R(1e-10), w, NULL);
+    /* the columns of the robot's degrees of freedom: the others stay where the guess has them */
+    real_t mqs[LINDY_NQ_MAX * LINDY_NPOSE], dxs[LINDY_NPOSE];
+    for (int r = 0; r < m->nleg; r++)
+        for (int c = 0; c < m->npose; c++) mqs[r * m->npose + c] = k->mq[r * LINDY_NPOSE + m->pose_idx[c]];
+    rc = lindy_la_solve(dxs, mqs, dq, m->nleg, LINDY_R(1e-10), w, NULL);
     if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
+    lindy_zero(dx, LINDY_NPOSE);
+    for (int c = 0; c < m->npose; c++) dx[m->pose_idx[c]] = dxs[c];
     real_t n = lindy_v3_norm(dx);
     if (n > max_step) for (int j = 0; j < LINDY_NPOSE; j++) dx[j] *= max_step / n;
     return LINDY_OK;

@@ -82,7 +82,11 @@ static int check_camera(const lindy_camera_params_t *c, lindy_model_err_t *err)
 static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     if (p->nleg < 1 || p->nleg > LINDY_MAX_LEGS) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "leg count");
-    if (p->nleg != LINDY_NPOSE) return fail(err, LINDY_ERR_ARG, -1, -1, "one actuator per pose dof required");
+    if (p->pose_mask == 0 || (p->pose_mask & ~LINDY_POSE_MASK_ALL) != 0)
+        return fail(err, LINDY_ERR_ARG, -1, -1, "pose_mask: a non-empty subset of the four coordinates");
+    int ndof = 0;
+    for (int j = 0; j < LINDY_NPOSE; j++) ndof += (int)((p->pose_mask >> j) & 1u);
+    if (p->nleg != ndof) return fail(err, LINDY_ERR_ARG, -1, -1, "one actuator per pose dof required");
     if (p->nnacelle < 0 || p->nnacelle > LINDY_MAX_NACELLE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "nacelle count");
     for (int i = 0; i < p->nleg; i++) {
         int rc = check_leg(&p->leg[i], i, err);
@@ -108,6 +112,9 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
     if (!lindy_allfinite(p->home, LINDY_NPOSE) || !lindy_allfinite(p->work_min, LINDY_NPOSE) ||
         !lindy_allfinite(p->work_max, LINDY_NPOSE))
         return fail(err, LINDY_ERR_NONFINITE, -1, -1, "home / workspace");
+    for (int j = 0; j < LINDY_NPOSE; j++)
+        if (!((p->pose_mask >> j) & 1u) && !(p->work_min[j] == p->home[j] && p->work_max[j] == p->home[j]))
+            return fail(err, LINDY_ERR_ARG, -1, -1, "a coordinate outside pose_mask needs work_min = work_max = home");
     return check_camera(&p->camera, err);
 }
 
@@ -246,6 +253,8 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
     memset(m, 0, sizeof *m);
     m->p = *p;
     m->nleg = p->nleg;
+    for (int j = 0; j < LINDY_NPOSE; j++)
+        if ((p->pose_mask >> j) & 1u) m->pose_idx[m->npose++] = j;
     for (int i = 0; i < p->nleg; i++) {
         m->leg_ke[i][0] = m->leg_ke[i][1] = -1;
         const lindy_actuator_params_t *a = &p->leg[i].act;

@@ -73,6 +73,8 @@ typedef struct {
 typedef struct {
     lindy_robot_params_t p; /**< validated copy; the payload is folded into p.tool */
     int nleg;               /**< legs = actuators */
+    int npose;              /**< degrees of freedom: the coordinates of p.pose_mask, = nleg */
+    int pose_idx[LINDY_NPOSE]; /**< X4 index of each of them, in order */
     int nke;
     int ncomp;
     lindy_ke_desc_t ke[LINDY_MAX_KE];

@@ -57,6 +57,7 @@ const lindy_robot_params_t lindy_params_delta = {
     .tool_com_m = { 0.0, 0.0, -0.02 },
     .gravity = { 0.0, 0.0, -9.81 },
     .coulomb_band_radps = 0.02,
+    .pose_mask = LINDY_POSE_MASK_ALL,
     .home = { 0.0, 0.0, -0.834, 0.0 },
     .work_min = { -0.15, -0.15, -0.95, -1.5 },
     .work_max = { 0.15, 0.15, -0.72, 1.5 },

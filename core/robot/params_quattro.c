@@ -90,6 +90,7 @@ const lindy_robot_params_t lindy_params_quattro = {
     .gravity = { 0.0, 0.0, -9.81 },
     .coulomb_band_radps = 0.02,
     /* home: arms 30 deg below horizontal (see the layout note) */
+    .pose_mask = LINDY_POSE_MASK_ALL,
     .home = { 0.0, 0.0, -0.8903, 0.0 },
     .work_min = { -0.15, -0.15, -1.02, -0.5 },
     .work_max = { 0.15, 0.15, -0.76, 0.5 },

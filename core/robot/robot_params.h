@@ -29,6 +29,16 @@
 #define LINDY_MAX_NACELLE 4
 #endif
 #define LINDY_NPOSE 4  /**< minimal pose [E, theta] */
+/* The coordinates of X4 a robot moves in, bit j for X4[j]: all four for
+ * the Quattro and the Delta, [x, y, theta] for a planar robot with a turning
+ * platform (the 3-RRR, A.3), [x, y] for the five-bar (2BB, Fig. 2.6), [x, y, z]
+ * for a translating robot. A coordinate outside the mask is not a degree of
+ * freedom: the mechanism holds it at its home value (work_min = work_max =
+ * home for it), and the IDM and the FKM drop its row of (2.174) and its
+ * column of M_q, so that their solves stay square. The structure carries
+ * the effort along it (a planar robot's weight); on the robots above the
+ * actuators have no part in that row (its entries of A are zero). */
+#define LINDY_POSE_MASK_ALL 0xFu
 #define LINDY_NPOSE6 6 /**< redundant pose [E, x_e] */
 #define LINDY_NAME_LEN 16
 
@@ -130,6 +140,7 @@ typedef struct {
     lindy_real_t tool_com_m[3];      /**< its mass centre minus E, constant */
     lindy_real_t gravity[3];         /**< g, m/s^2 */
     lindy_real_t coulomb_band_radps; /**< Coulomb sign smoothing: s / sqrt(s^2 + band^2) */
+    unsigned pose_mask;              /**< coordinates of X4 the robot moves in (LINDY_POSE_MASK_ALL: all) */
     lindy_real_t home[LINDY_NPOSE];  /**< documented home pose */
     lindy_real_t work_min[LINDY_NPOSE]; /**< workspace box (pose coordinates) */
     lindy_real_t work_max[LINDY_NPOSE];
@@ -138,8 +149,10 @@ typedef struct {
 
 extern const lindy_robot_params_t lindy_params_quattro;
 extern const lindy_robot_params_t lindy_params_delta;
+extern const lindy_robot_params_t lindy_params_five_bar;
+extern const lindy_robot_params_t lindy_params_three_rrr;
 
-/** Parameter set by name ("quattro", "delta"); NULL when unknown. */
+/** Parameter set by name ("quattro", "delta", "five_bar", "three_rrr"); NULL when unknown. */
 const lindy_robot_params_t *lindy_params_find(const char *name);
 
 #endif /* LINDY_ROBOT_PARAMS_H */

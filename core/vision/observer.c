@@ -63,7 +63,7 @@ int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t
                    lindy_scratch_t *scratch)
 {
     if (!ob || !m || !cam || !scratch || lindy_obs_check_opts(o) != LINDY_OK) return LINDY_ERR_ARG;
-    if (m->nleg != LINDY_NPOSE) return LINDY_ERR_ARG;
+    if (m->nleg != LINDY_NPOSE || m->npose != LINDY_NPOSE) return LINDY_ERR_ARG; /* its states are all of X4 */
     memset(ob, 0, sizeof *ob);
     ob->model = m;
     ob->cam = cam;

@@ -146,7 +146,8 @@ int lindy_obs_check_opts(const lindy_obs_opts_t *o);
 /**
  * Binds model, camera and scratch (kept by pointer, must outlive the observer)
  * and options; not started. The scratch holds nothing between calls, so the
- * CTC may use the same one (lindy_scratch.h). LINDY_ERR_ARG for NULL or bad options.
+ * CTC may use the same one (lindy_scratch.h). LINDY_ERR_ARG for NULL, bad options, or a
+ * robot that does not move in all four coordinates of X4 (robot_params.h, pose_mask).
  */
 int lindy_obs_init(lindy_obs_t *ob, const lindy_model_t *m, const lindy_camera_t *cam, const lindy_obs_opts_t *o,
                    lindy_scratch_t *scratch);

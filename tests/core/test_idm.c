@@ -13,6 +13,7 @@
 
 #include "../../core/dyn/idm.h"
 #include "../../core/kin/fkm.h"
+#include "../../core/kin/ke_coords.h"
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
 
@@ -221,13 +222,15 @@ static double power_residual(const lindy_model_t *m, const lindy_model_t *idm_mo
     return worst;
 }
 
-static void random_wave(test_rng_t *rng, wave_t *w)
+/* A wave in the coordinates the robot moves in (robot_params.h, pose_mask). */
+static void random_wave(test_rng_t *rng, const lindy_model_t *m, wave_t *w)
 {
     for (int j = 0; j < 4; j++) {
         w->amp[j] = test_rng_uniform(rng, 0.02, j == 3 ? 0.3 : 0.06);
         w->freq[j] = test_rng_uniform(rng, 0.8, 3.0);
         w->phase[j] = test_rng_uniform(rng, 0, 6.28);
     }
+    test_dof_only(m, w->amp);
 }
 
 /* Central differences in time with step 1e-4 s leave a truncation error of
@@ -244,11 +247,11 @@ static void test_power_balance(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 7);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(&g_model, test_robots[r]);
         for (int wv = 0; wv < 3; wv++) {
             wave_t w;
-            random_wave(&rng, &w);
+            random_wave(&rng, &g_model, &w);
             double scale, res = power_residual(&g_model, &g_model, &w, 25, &scale);
             print_message("%s wave %d: power balance residual max %.3g W of peak %.3g W (rel %.2g)\n", g_model.p.name,
                           wv, res, scale, res / scale);
@@ -263,17 +266,17 @@ static void test_power_balance_detects_errors(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 99);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(&g_model, test_robots[r]);
         wave_t w;
-        random_wave(&rng, &w);
+        random_wave(&rng, &g_model, &w);
         for (int mut = 0; mut < 4; mut++) {
             g_mutant = g_model;
             const char *what = "";
             switch (mut) {
-            case 0: /* a nacelle or platform element loses its mass */
+            case 0: /* the element before the tool loses its mass: a nacelle or platform element, or a lower bar */
                 g_mutant.ke[g_mutant.nke - 2].mass = 0;
-                what = "nacelle element mass";
+                what = "the mass of the element before the tool";
                 break;
             case 1:
                 g_mutant.ke[g_mutant.tool_ke].mass = 0;
@@ -298,6 +301,50 @@ static void test_power_balance_detects_errors(void **state)
     }
 }
 #endif
+
+/* Table 2.1: the five-bar's kinematic coordinates, the blocks of d S-dot / d u and d omega / d u
+ * of each element (the table lists them transposed): upper bar [P_i A_i] on x_pi-dot l_p/2 I and
+ * [x_pi]x; lower bar [A_i E] on x_pi-dot l_p I and 0, on x_ai-dot l_a/2 I and [x_ai]x. */
+static void test_five_bar_table_2_1(void **state)
+{
+    (void)state;
+    load(&g_model, &lindy_params_five_bar);
+    const lindy_model_t *m = &g_model;
+    assert_int_equal(m->npose, 2);
+    test_rng_t rng;
+    test_rng_seed(&rng, 21);
+    for (int n = 0; n < 20; n++) {
+        lindy_real_t x[4];
+        test_random_pose(&rng, m, 0.05, x);
+        assert_int_equal(lindy_kin_ikm(m, x, &g_k), LINDY_OK);
+        for (int i = 0; i < 2; i++) {
+            const int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
+            const double lp = m->p.leg[i].upper_len_m, la = m->p.leg[i].lower_len_m;
+            const lindy_real_t *xp = g_k.ke[ep].x, *xa = g_k.ke[ea].x;
+            /* the table lists the transposes; the blocks are d omega / d x-dot = [x]x, row-major */
+            const double cp[9] = { 0, -xp[2], xp[1], xp[2], 0, -xp[0], -xp[1], xp[0], 0 };
+            const double ca[9] = { 0, -xa[2], xa[1], xa[2], 0, -xa[0], -xa[1], xa[0], 0 };
+            lindy_ke_coords_t kc;
+            lindy_ke_coordinates(m, &g_k, ep, &kc);
+            assert_int_equal(kc.n, 1);
+            assert_int_equal(kc.comp[0], m->ke[ep].comp_x);
+            for (int e = 0; e < 9; e++) {
+                assert_true(fabs(kc.kv[0][e] - (e % 4 == 0 ? lp / 2 : 0)) < 1e-15);
+                assert_true(fabs(kc.kw[0][e] - cp[e]) < 1e-15);
+            }
+            lindy_ke_coordinates(m, &g_k, ea, &kc);
+            assert_int_equal(kc.n, 2);
+            for (int b = 0; b < 2; b++) {
+                const int own = kc.comp[b] == m->ke[ea].comp_x;
+                assert_true(own || kc.comp[b] == m->ke[ep].comp_x);
+                for (int e = 0; e < 9; e++) {
+                    assert_true(fabs(kc.kv[b][e] - (e % 4 == 0 ? (own ? la / 2 : lp) : 0)) < 1e-15);
+                    assert_true(fabs(kc.kw[b][e] - (own ? ca[e] : 0)) < 1e-15);
+                }
+            }
+        }
+    }
+}
 
 static void test_idm_errors(void **state)
 {
@@ -375,6 +422,7 @@ int main(void)
         cmocka_unit_test(test_power_balance),
         cmocka_unit_test(test_power_balance_detects_errors),
 #endif
+        cmocka_unit_test(test_five_bar_table_2_1),
         cmocka_unit_test(test_idm_errors),
         cmocka_unit_test(test_coulomb_sign),
         cmocka_unit_test(test_reference_states),

@@ -60,7 +60,7 @@ static double mat_rel(const double *a, const double *b, int n, double floor)
 static void test_roundtrip_grid(void **state)
 {
     (void)state;
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(test_robots[r]);
         const lindy_model_t *m = &g_model;
         const int n = 5;
@@ -156,7 +156,7 @@ static void test_first_order_fd(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 11);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(test_robots[r]);
         double worst[4] = { 0, 0, 0, 0 };
         for (int s = 0; s < 40; s++) {
@@ -259,7 +259,9 @@ static void test_second_order_fd(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 23);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    /* in float the differences of the planar robots' shorter bars cancel to a few 1e-2 (in double
+     * 1e-8): there the double build checks them */
+    for (int r = 0; r < TOL(TEST_NROBOTS_ALL, TEST_NROBOTS); r++) {
         load(test_robots[r]);
         double worst[6] = { 0, 0, 0, 0, 0, 0 };
         for (int s = 0; s < 40; s++) {
@@ -285,7 +287,7 @@ static void test_coordinates_are_partial_velocities(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 31);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(test_robots[r]);
         double worst = 0;
         int blocks = 0;
@@ -329,7 +331,7 @@ static void test_pose_forms(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 5);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(test_robots[r]);
         for (int s = 0; s < 20; s++) {
             lindy_real_t pose[4], pose6[6], back[4];

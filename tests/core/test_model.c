@@ -127,6 +127,36 @@ static void test_rejects_bad_parameters(void **state)
     g_p = lindy_params_quattro;
     g_p.camera.fx = 0;
     expect_reject(LINDY_ERR_ARG, -1, -1);
+    /* pose_mask: empty, beyond the four coordinates, not one actuator per coordinate, and a held
+     * coordinate whose workspace is not the home value */
+    g_p = lindy_params_quattro;
+    g_p.pose_mask = 0;
+    expect_reject(LINDY_ERR_ARG, -1, -1);
+    g_p.pose_mask = 0x1Fu;
+    expect_reject(LINDY_ERR_ARG, -1, -1);
+    g_p = lindy_params_three_rrr;
+    g_p.pose_mask = LINDY_POSE_MASK_ALL;
+    expect_reject(LINDY_ERR_ARG, -1, -1);
+    g_p = lindy_params_three_rrr;
+    g_p.work_max[2] = (lindy_real_t)0.01;
+    expect_reject(LINDY_ERR_ARG, -1, -1);
+}
+
+/* The planar robots: their degrees of freedom in X4 order. */
+static void test_pose_masks(void **state)
+{
+    (void)state;
+    assert_int_equal(init(&lindy_params_five_bar, NULL), LINDY_OK);
+    assert_int_equal(g_model.npose, 2);
+    assert_int_equal(g_model.pose_idx[0], 0);
+    assert_int_equal(g_model.pose_idx[1], 1);
+    assert_int_equal(init(&lindy_params_three_rrr, NULL), LINDY_OK);
+    assert_int_equal(g_model.npose, 3);
+    assert_int_equal(g_model.pose_idx[2], 3);
+    assert_int_equal(init(&lindy_params_quattro, NULL), LINDY_OK);
+    assert_int_equal(g_model.npose, 4);
+    assert_ptr_equal(lindy_params_find("five_bar"), &lindy_params_five_bar);
+    assert_ptr_equal(lindy_params_find("three_rrr"), &lindy_params_three_rrr);
 }
 
 static void test_payload(void **state)
@@ -207,7 +237,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_quattro_decomposition),  cmocka_unit_test(test_delta_decomposition),
-        cmocka_unit_test(test_rejects_bad_parameters), cmocka_unit_test(test_payload),
+        cmocka_unit_test(test_rejects_bad_parameters), cmocka_unit_test(test_payload), cmocka_unit_test(test_pose_masks),
         cmocka_unit_test(test_lookup_and_names),      cmocka_unit_test(test_alloc_counter_counts),
         cmocka_unit_test(test_coordinate_blocks_within_capacity),
     };

@@ -129,7 +129,7 @@ static void test_regressor_matches_idm(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 11);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         for (int payload = 0; payload < 2; payload++) {
             load(&g_model, test_robots[r], payload);
             LINDY_ASSERT_NO_ALLOC(assert_int_equal(lindy_regr_layout(&g_model, &g_lay), LINDY_OK));

@@ -13,8 +13,19 @@
 #define TOL(dbl, flt) (dbl)
 #endif
 
-static const lindy_robot_params_t *const test_robots[] = { &lindy_params_quattro, &lindy_params_delta };
+/* The robots that move in all of X4 (the observer and the control laws take them), and after them
+ * the ones that move in part of it (robot_params.h, pose_mask): kinematics and IDM only. */
+static const lindy_robot_params_t *const test_robots[] = { &lindy_params_quattro, &lindy_params_delta,
+                                                           &lindy_params_five_bar, &lindy_params_three_rrr };
 #define TEST_NROBOTS 2
+#define TEST_NROBOTS_ALL 4
+
+/** Zeroes the rates of the coordinates the robot does not move in. */
+static inline void test_dof_only(const lindy_model_t *m, lindy_real_t v[4])
+{
+    for (int j = 0; j < 4; j++)
+        if (!((m->p.pose_mask >> j) & 1u)) v[j] = 0;
+}
 
 /** Uniform random pose inside the workspace box, shrunk by `margin` of its size on each side. */
 static inline void test_random_pose(test_rng_t *r, const lindy_model_t *m, double margin, lindy_real_t pose[4])

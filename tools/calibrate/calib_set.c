@@ -29,7 +29,7 @@ int lindy_calib_pose_geometry(const lindy_model_t *m, const lindy_real_t pose[LI
     memset(out, 0, sizeof *out);
     memcpy(out->pose, pose, sizeof out->pose);
     for (int leg = 0; leg < m->nleg; leg++)
-        for (int rod = 0; rod < 2; rod++) {
+        for (int rod = 0; rod < lindy_rod_count(m, leg); rod++) {
             lindy_real_t a[3], b[3];
             lindy_rod_points(m, &k, leg, rod, a, b);
             for (int side = 0; side < 2; side++) {

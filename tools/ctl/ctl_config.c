@@ -204,7 +204,7 @@ static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, c
     }
     if (!strcmp(key, "robot")) {
         if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
-            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro or delta", v);
+            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro, delta, five_bar or three_rrr", v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     }
@@ -293,6 +293,9 @@ int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
     if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK)
         return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, why), why ? why : "cannot be planned", err, errsz);
     if (lindy_model_init(&m, p, NULL) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': no model", c->robot);
+    if (m.npose != LINDY_NPOSE)
+        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': it moves in %d of the pose's 4 coordinates, and the observer "
+                              "and the control laws need all four (its models: lindy-model-demo)", c->robot, m.npose);
     char msg[448];
     /* where the motion goes: refused here, before the drives are enabled, rather than by the
      * safety monitor's workspace stop in the middle of the run */

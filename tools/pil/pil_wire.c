@@ -327,6 +327,7 @@ static void io_params(pil_io_t *io, lindy_robot_params_t *p)
     io_reals(io, p->tool_com_m, 3);
     io_reals(io, p->gravity, 3);
     io_real(io, &p->coulomb_band_radps);
+    io_int(io, (int *)&p->pose_mask, 1, (int)LINDY_POSE_MASK_ALL);
     io_reals(io, p->home, LINDY_NPOSE);
     io_reals(io, p->work_min, LINDY_NPOSE);
     io_reals(io, p->work_max, LINDY_NPOSE);

@@ -51,12 +51,17 @@ int lindy_video_scene(const lindy_model_t *m, const double pose[4], double t_s, 
     memset(s, 0, sizeof *s);
     s->t_s = t_s;
     for (int l = 0; l < m->nleg; l++)
-        for (int r = 0; r < 2; r++) {
+        for (int r = 0; r < lindy_rod_count(m, l); r++) {
             lindy_real_t a[3], b[3];
             lindy_rod_points(m, k, l, r, a, b);
             capsule(s, a, b, (double)m->p.leg[l].rod_radius_m);
         }
-    for (int l = 0; l < m->nleg; l++) capsule(s, k->ke[m->leg_ke[l][0]].a, k->ke[m->leg_ke[l][1]].a, LINDY_VIDEO_ARM_RADIUS_M);
+    for (int l = 0; l < m->nleg; l++) {
+        if (lindy_rod_count(m, l) > 0)
+            capsule(s, k->ke[m->leg_ke[l][0]].a, k->ke[m->leg_ke[l][1]].a, LINDY_VIDEO_ARM_RADIUS_M);
+        else /* the screw leg's shaft, base to B */
+            capsule(s, k->ke[m->leg_ke[l][0]].a, k->b[l], (double)m->p.leg[l].rod_radius_m);
+    }
     /* the nacelle: its two central bars (the rotating elements, from their input point along x by their
      * length) and the lateral bars joining their ends, the pairing that closes the shorter outline */
     lindy_real_t end[2][2][3];
