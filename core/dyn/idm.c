@@ -57,7 +57,7 @@ static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy
 {
     real_t band = m->p.coulomb_band_radps, t[3], dw[3];
     for (int i = 0; i < m->nleg; i++) {
-        if (m->p.leg[i].type != LINDY_LEG_RSS) continue;
+        if (m->p.leg[i].type == LINDY_LEG_SCREW) continue; /* the parallelogram legs: RSS, PRISM */
         int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
         lindy_v3_sub(dw, k->ke[ea].w, k->ke[ep].w);
         joint_friction(t, dw, &m->p.leg[i].elbow, band);
@@ -74,21 +74,16 @@ static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy
     }
 }
 
-/* Axis along which actuator i applies its torque to its element: z_pi for
- * the motorised arms (2.155), x_4 for the screw leg (A.81). */
-static const real_t *actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int i)
-{
-    return m->p.leg[i].type == LINDY_LEG_RSS ? m->p.leg[i].axis : k->ke[m->act_ke[i]].x;
-}
-
-/* Rotor inertia (2.157), (2.52) and actuator friction (2.161), (2.56). */
+/* Rotor inertia (2.157), (2.52) and actuator friction (2.161), (2.56): a torque on the element,
+ * or for a slide a force at its mass centre, which moves with the slide. */
 static void actuator_efforts(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
 {
     for (int i = 0; i < m->nleg; i++) {
         const lindy_friction_params_t *f = &m->p.leg[i].act.friction;
         o->tau_act_inertia[i] = m->act_inertia[i] * k->qdd[i];
         o->tau_act_friction[i] = f->viscous * k->qd[i] + f->coulomb * lindy_coulomb_sign(k->qd[i], m->p.coulomb_band_radps);
-        lindy_v3_addscl(o->torque[m->act_ke[i]], actuator_axis(m, k, i), -(o->tau_act_inertia[i] + o->tau_act_friction[i]));
+        real_t *effort = m->act_force[i] ? o->force[m->act_ke[i]] : o->torque[m->act_ke[i]];
+        lindy_v3_addscl(effort, lindy_actuator_axis(m, k, i), -(o->tau_act_inertia[i] + o->tau_act_friction[i]));
     }
 }
 
@@ -104,12 +99,13 @@ static void add_block_t(real_t *r, const real_t *blk, const real_t v[3], int dim
 static void actuator_column(const lindy_model_t *m, const lindy_kin_t *k, int a, const lindy_ke_coords_t *kc,
                             lindy_idm_t *o)
 {
-    const real_t *u = actuator_axis(m, k, a);
+    const real_t *u = lindy_actuator_axis(m, k, a);
     real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
     for (int b = 0; b < kc->n; b++) {
         int c = kc->comp[b], dim = m->comp[c].dim;
         real_t g[3] = { 0, 0, 0 };
-        add_block_t(g, kc->kw[b], u, dim); /* e.g. [x_p]x^T z_p = y_p (2.169) */
+        /* e.g. [x_p]x^T z_p = y_p (2.169); a slide's force through the linear coordinates */
+        add_block_t(g, m->act_force[a] ? kc->kv[b] : kc->kw[b], u, dim);
         lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
     }
     for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * m->nleg + a] = col[r];

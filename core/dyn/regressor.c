@@ -67,6 +67,11 @@ static int layout_element(const lindy_model_t *m, int i, int part, lindy_regr_la
         if (rc == LINDY_OK) rc = add_pars(l, fric, 2, LINDY_PAR_ELBOW, i, leg, -1);
         if (rc == LINDY_OK) rc = add_pars(l, fric, 2, LINDY_PAR_WRIST, i, leg, -1);
         break;
+    case LINDY_ROLE_SLIDER:
+        /* it only translates: its inertias have no column (the base set drops them) */
+        rc = add_pars(l, fixed, 4, LINDY_PAR_BODY, i, leg, -1);
+        if (rc == LINDY_OK) rc = add_pars(l, act, 3, LINDY_PAR_ACT, i, leg, -1);
+        break;
     case LINDY_ROLE_SCREW:
         rc = add_pars(l, screw, 3, LINDY_PAR_BODY, i, leg, -1);
         if (rc == LINDY_OK) rc = add_pars(l, fric, 2, LINDY_PAR_SLIDE, i, leg, -1);
@@ -153,6 +158,7 @@ static const char *role_name(lindy_role_t r)
     case LINDY_ROLE_UPPER: return "upper.";
     case LINDY_ROLE_LOWER: return "lower.";
     case LINDY_ROLE_SCREW: return "screw.";
+    case LINDY_ROLE_SLIDER: return "slider.";
     case LINDY_ROLE_NACELLE:
     case LINDY_ROLE_TOOL: break;
     }
@@ -210,7 +216,8 @@ static real_t com_offset(const lindy_model_t *m, int i)
     case LINDY_ROLE_LOWER: return kd->com_frac * kd->length;
     case LINDY_ROLE_NACELLE: return kd->dir_sign != 0 ? kd->com_frac * kd->length : 0;
     case LINDY_ROLE_TOOL: return lindy_v3_dot(m->tool_com0, m->p.ze);
-    case LINDY_ROLE_SCREW: break;
+    case LINDY_ROLE_SCREW:
+    case LINDY_ROLE_SLIDER: break;
     }
     return 0;
 }
@@ -298,7 +305,8 @@ static lindy_body_params_t *body_of(const lindy_model_t *m, int i, lindy_robot_p
     const lindy_ke_desc_t *kd = &m->ke[i];
     switch (kd->role) {
     case LINDY_ROLE_UPPER:
-    case LINDY_ROLE_SCREW: return &p->leg[kd->leg].upper;
+    case LINDY_ROLE_SCREW:
+    case LINDY_ROLE_SLIDER: return &p->leg[kd->leg].upper;
     case LINDY_ROLE_LOWER: return &p->leg[kd->leg].lower;
     case LINDY_ROLE_NACELLE: return &p->nacelle[part].body;
     case LINDY_ROLE_TOOL: return &p->tool;
@@ -400,12 +408,12 @@ static void project(const lindy_model_t *m, const lindy_kin_t *k, const lindy_ke
 
 /* Reference point O and its acceleration, as offset r = S - O and
  * g - O-ddot. O-ddot = S-ddot - omega-dot x r - omega x (omega x r) for the
- * rigid elements; r = 0 where O = S (screw, translating nacelle bars). */
+ * rigid elements; r = 0 where O = S (screw, slider, translating nacelle bars). */
 static void ref_motion(const lindy_model_t *m, const lindy_kin_t *k, int i, real_t r[3], real_t ga[3])
 {
     const lindy_ke_state_t *e = &k->ke[i];
     real_t wr[3];
-    if (m->ke[i].role == LINDY_ROLE_SCREW) lindy_zero(r, 3);
+    if (m->ke[i].role == LINDY_ROLE_SCREW || m->ke[i].role == LINDY_ROLE_SLIDER) lindy_zero(r, 3);
     else lindy_v3_sub(r, e->s, e->a);
     lindy_v3_sub(ga, m->p.gravity, e->sdd);
     lindy_v3_cross(wr, e->w, r);
@@ -465,13 +473,6 @@ static void body_effort(const lindy_model_t *m, const lindy_kin_t *k, int i, lin
     lindy_v3_sub(t, t, rf);
 }
 
-/* Axis of actuator a's torque on its element, as the IDM takes it: z_pi
- * (2.155) or x_4 of the screw leg (A.81). */
-static const real_t *actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int a)
-{
-    return m->p.leg[a].type == LINDY_LEG_RSS ? m->p.leg[a].axis : k->ke[m->act_ke[a]].x;
-}
-
 /* -(v + c v / sqrt(|v|^2 + band^2)) for one unit coefficient: the vector
  * friction law of (2.161)-(2.163) as idm.c writes it. */
 static void friction_torque(real_t t[3], const real_t dw[3], lindy_par_kind_t kind, real_t band)
@@ -500,8 +501,9 @@ static void b_column(const lindy_model_t *m, const lindy_kin_t *k, const lindy_r
         real_t s = q->kind == LINDY_PAR_IA ? k->qdd[a]
                  : q->kind == LINDY_PAR_FV ? k->qd[a]
                                            : lindy_coulomb_sign(k->qd[a], band);
-        lindy_v3_scl(t, actuator_axis(m, k, a), -s);
-        project(m, k, &o->kc[m->act_ke[a]], zero, t, col);
+        lindy_v3_scl(t, lindy_actuator_axis(m, k, a), -s);
+        if (m->act_force[a]) project(m, k, &o->kc[m->act_ke[a]], t, zero, col);
+        else project(m, k, &o->kc[m->act_ke[a]], zero, t, col);
         break;
     }
     case LINDY_PAR_ELBOW: {
@@ -531,13 +533,15 @@ static void b_column(const lindy_model_t *m, const lindy_kin_t *k, const lindy_r
     }
 }
 
-/* A (2.174): column a is a unit torque of actuator a projected like any other effort. */
+/* A (2.174): column a is a unit torque (a slide's: force) of actuator a projected like any other effort. */
 static void a_matrix(const lindy_model_t *m, const lindy_kin_t *k, lindy_regr_t *o)
 {
     static const real_t zero[3] = { 0, 0, 0 };
     for (int a = 0; a < m->nleg; a++) {
         real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
-        project(m, k, &o->kc[m->act_ke[a]], zero, actuator_axis(m, k, a), col);
+        const real_t *u = lindy_actuator_axis(m, k, a);
+        if (m->act_force[a]) project(m, k, &o->kc[m->act_ke[a]], u, zero, col);
+        else project(m, k, &o->kc[m->act_ke[a]], zero, u, col);
         for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * m->nleg + a] = col[r];
     }
 }

@@ -57,6 +57,7 @@ void lindy_ke_positions(const lindy_model_t *m, lindy_kin_t *k)
         case LINDY_ROLE_UPPER:
         case LINDY_ROLE_LOWER:
         case LINDY_ROLE_SCREW:
+        case LINDY_ROLE_SLIDER:
             if (kd->ref_axis) fixed_axis_frame(e->y, e->z, e->x, kd->ref);
             else perp_frame(e->y, e->z, e->x);
             lindy_copy(e->s, e->a, 3); /* (2.27) with e = 0 */
@@ -149,6 +150,11 @@ void lindy_ke_coordinates(const lindy_model_t *m, const lindy_kin_t *k, int i, l
         add_preceding(&m->ke[j], &k->ke[j], kc);
     }
     add_own(kd, e, kd->com_frac * e->d, kc);
+}
+
+const lindy_real_t *lindy_actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int i)
+{
+    return m->p.leg[i].type == LINDY_LEG_RSS ? m->p.leg[i].axis : k->ke[m->act_ke[i]].x;
 }
 
 static void set_rates(const lindy_model_t *m, lindy_kin_t *k, int order)

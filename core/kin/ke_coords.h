@@ -24,4 +24,11 @@ typedef struct {
  */
 void lindy_ke_coordinates(const lindy_model_t *m, const lindy_kin_t *k, int i, lindy_ke_coords_t *kc);
 
+/**
+ * Axis of actuator i's effort on the element it drives (m->act_ke[i]), in state k: a torque
+ * about z_pi for a motorised arm (2.155), about x_4 for the screw leg (A.81); a force along the
+ * slide x_pi for a prismatic leg (A.4.6, m->act_force[i]).
+ */
+const lindy_real_t *lindy_actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int i);
+
 #endif /* LINDY_KE_COORDS_H */

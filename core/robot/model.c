@@ -54,6 +54,13 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
         if (!(l->upper_len_m > 0) || !(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
         if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
             return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
+    } else if (l->type == LINDY_LEG_PRISM) {
+        if (!is_unit(l->axis)) return fail(err, LINDY_ERR_ARG, i, -1, "slide axis not unit");
+        if (!(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
+        if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
+            return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
+        if (l->upper.mass_kg > 0 && l->upper.com_frac != 1)
+            return fail(err, LINDY_ERR_ARG, i, -1, "slider: its mass moves with the slide (com_frac = 1)");
     } else if (l->type == LINDY_LEG_SCREW) {
         if (l->upper.inertia_kgm2[1] != l->upper.inertia_kgm2[2])
             return fail(err, LINDY_ERR_ARG, i, -1, "screw element must be axisymmetric (Iy = Iz)");
@@ -94,8 +101,8 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
     }
     for (int k = 0; k < p->nnacelle; k++) {
         const lindy_nacelle_params_t *n = &p->nacelle[k];
-        if (n->leg < 0 || n->leg >= p->nleg || p->leg[n->leg].type != LINDY_LEG_RSS)
-            return fail(err, LINDY_ERR_ARG, -1, k, "nacelle element must sit on an RSS leg");
+        if (n->leg < 0 || n->leg >= p->nleg || p->leg[n->leg].type == LINDY_LEG_SCREW)
+            return fail(err, LINDY_ERR_ARG, -1, k, "nacelle element must sit on a parallelogram leg");
         if (n->dir_sign < -1 || n->dir_sign > 1) return fail(err, LINDY_ERR_ARG, -1, k, "dir_sign not in {-1,0,1}");
         if (!lindy_allfinite(n->start_m, 3) || !lindy_isfinite(n->length_m) || !body_ok(&n->body) ||
             !friction_ok(&n->joint))
@@ -125,9 +132,9 @@ static int check_capacity(const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     int nke = 1 + p->nnacelle, ncomp = 2; /* the tool: E-dot and x_e-dot */
     for (int i = 0; i < p->nleg; i++) {
-        const int rss = p->leg[i].type == LINDY_LEG_RSS;
-        nke += rss ? 2 : 1;
-        ncomp += rss ? 2 : 3;
+        const int chain2 = p->leg[i].type != LINDY_LEG_SCREW; /* RSS, PRISM: two elements, two components */
+        nke += chain2 ? 2 : 1;
+        ncomp += chain2 ? 2 : 3;
     }
     for (int k = 0; k < p->nnacelle; k++) ncomp += p->nacelle[k].dir_sign != 0;
     if (nke > LINDY_MAX_KE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "element count");
@@ -179,6 +186,28 @@ static void build_rss_leg(lindy_model_t *m, int i)
     m->leg_ke[i][1] = e_lo;
     m->leg_nchain[i] = 2;
     m->act_ke[i] = e_up;
+}
+
+/* Orthoglide leg (A.4.2): the slider, a telescopic element whose x is the fixed slide axis and
+ * whose d is the actuated slide q (only d varies, so only d-dot is a component), and the
+ * parallelogram bar [B_i C_i] from its end. The constant parts [A_i B_i] and [C_i E] of (A.129)
+ * are folded into P_i and c_i. */
+static void build_prism_leg(lindy_model_t *m, int i)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    lindy_ke_desc_t *sl = add_ke(m, LINDY_KE_TELESCOPIC, LINDY_ROLE_SLIDER, i, 0, &l->upper);
+    int e_sl = m->nke - 1;
+    sl->com_frac = 1;
+    sl->comp_d = add_comp(m, LINDY_COMP_LEN, e_sl);
+    lindy_ke_desc_t *lo = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_LOWER, i, 1, &l->lower);
+    int e_lo = m->nke - 1;
+    lo->length = l->lower_len_m;
+    lo->comp_x = add_comp(m, LINDY_COMP_DIR, e_lo);
+    m->leg_ke[i][0] = e_sl;
+    m->leg_ke[i][1] = e_lo;
+    m->leg_nchain[i] = 2;
+    m->act_ke[i] = e_sl;
+    m->act_force[i] = 1;
 }
 
 /* The fourth Delta leg: a screw element, x, d and theta all vary (2.23, A.2.2). */
@@ -260,6 +289,7 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
         const lindy_actuator_params_t *a = &p->leg[i].act;
         m->act_inertia[i] = a->rotor_inertia_kgm2 * a->gear_ratio * a->gear_ratio;
         if (p->leg[i].type == LINDY_LEG_RSS) build_rss_leg(m, i);
+        else if (p->leg[i].type == LINDY_LEG_PRISM) build_prism_leg(m, i);
         else build_screw_leg(m, i);
     }
     for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);

@@ -33,7 +33,8 @@ typedef enum {
     LINDY_ROLE_LOWER,     /**< parallelogram lower leg [A_i B_i] */
     LINDY_ROLE_SCREW,     /**< screw leg [P_i B_i] */
     LINDY_ROLE_NACELLE,   /**< nacelle or virtual platform element */
-    LINDY_ROLE_TOOL       /**< tool flange, spinning at kappa theta-dot */
+    LINDY_ROLE_TOOL,      /**< tool flange, spinning at kappa theta-dot */
+    LINDY_ROLE_SLIDER     /**< motorised slider [P_i A_i] of a prismatic leg: d varies, x fixed (A.4.2) */
 } lindy_role_t;
 
 /** What a motion-basis component is the velocity of. */
@@ -82,6 +83,7 @@ typedef struct {
     int leg_ke[LINDY_MAX_LEGS][LINDY_MAX_CHAIN]; /**< chain elements of each leg, -1 unused */
     int leg_nchain[LINDY_MAX_LEGS];
     int act_ke[LINDY_MAX_LEGS];          /**< element each actuator drives */
+    int act_force[LINDY_MAX_LEGS];       /**< 1: a force along the element's x (a slide), 0: a torque */
     lindy_real_t act_inertia[LINDY_MAX_LEGS]; /**< joint-side I_m N^2 of (2.51)-(2.52) */
     int tool_ke;
     int comp_pos;            /**< E-dot component */

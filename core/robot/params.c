@@ -18,5 +18,6 @@ const lindy_robot_params_t *lindy_params_find(const char *name)
     if (same_name(name, lindy_params_delta.name)) return &lindy_params_delta;
     if (same_name(name, lindy_params_five_bar.name)) return &lindy_params_five_bar;
     if (same_name(name, lindy_params_three_rrr.name)) return &lindy_params_three_rrr;
+    if (same_name(name, lindy_params_orthoglide.name)) return &lindy_params_orthoglide;
     return NULL;
 }

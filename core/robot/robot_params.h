@@ -13,6 +13,11 @@
  *                    radial outward and z_pi tangential (counter-clockwise),
  *                    z_pi x u_i = -z_o, so q is the arm angle below the
  *                    horizontal.
+ *   prismatic leg i  slider along the fixed unit axis x_pi = axis from P_i,
+ *                    the parallelogram's upper joint at P_i + q x_pi (q the
+ *                    slide, m; P_i folds in the constant offset l_a x_a of
+ *                    (A.129)), its bar of length l_b to B_i; the elbow branch
+ *                    with the slider behind B_i (the smaller q).
  *   leg end B_i      B_i = E + r_x x_e + r_y y_e + c_i: the part r that
  *                    turns with the nacelle and the constant part c, the
  *                    general form of the closure (2.135) and (A.53).
@@ -53,7 +58,8 @@ typedef enum {
 /** Leg architectures the kinematic models know. */
 typedef enum {
     LINDY_LEG_RSS = 0,  /**< motorised revolute bar + parallelogram bar, R-(S-S)2 (2.18, A.2) */
-    LINDY_LEG_SCREW = 1 /**< one screw element from P_i to B_i, driven in theta (A.2, 4th leg) */
+    LINDY_LEG_SCREW = 1, /**< one screw element from P_i to B_i, driven in theta (A.2, 4th leg) */
+    LINDY_LEG_PRISM = 2  /**< motorised slider + parallelogram bar, P-R-Pa-R of the Orthoglide (A.4) */
 } lindy_leg_type_t;
 
 /** Mass properties of one element (thesis (2.24), (2.27)). */
@@ -70,9 +76,11 @@ typedef struct {
     lindy_real_t coulomb;
 } lindy_friction_params_t;
 
-/** Motor and gearbox of one actuated joint. */
+/** Motor and gearbox of one actuated joint. A prismatic joint's figures are
+ *  per metre: gear_ratio in motor radians per metre of slide (2 pi / lead of
+ *  its ball screw), joint-side efforts in N. */
 typedef struct {
-    lindy_real_t gear_ratio;          /**< motor turns per joint turn */
+    lindy_real_t gear_ratio;          /**< motor turns per joint turn (rad per m for a slide) */
     lindy_real_t rotor_inertia_kgm2;  /**< rotor + gearbox input, motor side */
     lindy_real_t rated_torque_nm;     /**< motor side; CiA 402 object 0x6076 */
     lindy_real_t peak_torque_nm;      /**< motor side; limit of the drive */
@@ -84,21 +92,21 @@ typedef struct {
 typedef struct {
     lindy_leg_type_t type;
     lindy_real_t base_m[3];        /**< P_i */
-    lindy_real_t axis[3];          /**< z_pi, motor axis (RSS) */
+    lindy_real_t axis[3];          /**< z_pi, motor axis (RSS); x_pi, the slide (PRISM) */
     lindy_real_t zero_dir[3];      /**< u_i = x_pi at q = 0, unit and normal to axis (RSS) */
     lindy_real_t upper_len_m;      /**< l_pi (RSS) */
-    lindy_real_t lower_len_m;      /**< l_ai (RSS) */
+    lindy_real_t lower_len_m;      /**< l_ai (RSS), l_bi (PRISM) */
     lindy_real_t rod_spacing_m;    /**< distance of the two parallelogram rods, along z_pi (RSS) */
     lindy_real_t rod_radius_m;     /**< radius of the lower-leg rods (RSS) */
-    lindy_body_params_t upper;     /**< upper arm (RSS) or the screw element (SCREW) */
-    lindy_body_params_t lower;     /**< both rods of the parallelogram together (RSS) */
-    lindy_friction_params_t elbow; /**< ball joints at A_i, on omega_a - omega_p (RSS) */
-    lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS) */
+    lindy_body_params_t upper;     /**< upper arm (RSS), the screw element (SCREW), the slider (PRISM: com_frac 1) */
+    lindy_body_params_t lower;     /**< both rods of the parallelogram together (RSS, PRISM) */
+    lindy_friction_params_t elbow; /**< ball joints at A_i, on omega_a - omega_p (RSS, PRISM) */
+    lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS, PRISM) */
     lindy_friction_params_t slide; /**< prismatic joint, on d-dot (SCREW) */
     lindy_real_t attach_rot_m[2];  /**< r: part of B_i - E along x_e and y_e */
     lindy_real_t attach_fix_m[3];  /**< c: constant part of B_i - E */
     lindy_actuator_params_t act;
-    lindy_real_t q_min_rad;        /**< mechanical joint range */
+    lindy_real_t q_min_rad;        /**< mechanical joint range (m for a slide) */
     lindy_real_t q_max_rad;
 } lindy_leg_params_t;
 
@@ -151,8 +159,9 @@ extern const lindy_robot_params_t lindy_params_quattro;
 extern const lindy_robot_params_t lindy_params_delta;
 extern const lindy_robot_params_t lindy_params_five_bar;
 extern const lindy_robot_params_t lindy_params_three_rrr;
+extern const lindy_robot_params_t lindy_params_orthoglide;
 
-/** Parameter set by name ("quattro", "delta", "five_bar", "three_rrr"); NULL when unknown. */
+/** Parameter set by name ("quattro", "delta", "five_bar", "three_rrr", "orthoglide"); NULL when unknown. */
 const lindy_robot_params_t *lindy_params_find(const char *name);
 
 #endif /* LINDY_ROBOT_PARAMS_H */

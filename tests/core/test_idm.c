@@ -96,7 +96,7 @@ static void test_statics(void **state)
     (void)state;
     test_rng_t rng;
     test_rng_seed(&rng, 3);
-    for (int r = 0; r < TEST_NROBOTS; r++) {
+    for (int r = 0; r < TEST_NROBOTS_ALL; r++) {
         load(&g_model, test_robots[r]);
         double scale, err = statics_error(&g_model, &rng, 25, &scale);
         print_message("%s: statics |Gamma - dV/dq| max %.3g Nm (largest static torque %.3g Nm)\n", g_model.p.name, err,
@@ -182,7 +182,7 @@ static double energy(const lindy_model_t *m, const wave_t *w, double t, double *
         double qd = (g_kp.q[i] - g_km.q[i]) / (2 * hv);
         e += 0.5 * m->act_inertia[i] * qd * qd;
         loss += joint_loss(&l->act.friction, qd * qd, band);
-        if (l->type == LINDY_LEG_RSS) {
+        if (l->type != LINDY_LEG_SCREW) { /* a parallelogram leg: RSS, PRISM */
             int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
             double dw[3] = { om[ea][0] - om[ep][0], om[ea][1] - om[ep][1], om[ea][2] - om[ep][2] };
             loss += joint_loss(&l->elbow, dot3(dw, dw), band);

@@ -155,6 +155,26 @@ static void test_pose_masks(void **state)
     assert_int_equal(g_model.pose_idx[2], 3);
     assert_int_equal(init(&lindy_params_quattro, NULL), LINDY_OK);
     assert_int_equal(g_model.npose, 4);
+    /* the Orthoglide's prismatic legs: a slider (d only) driven by a force, and the parallelogram bar */
+    assert_int_equal(init(&lindy_params_orthoglide, NULL), LINDY_OK);
+    assert_int_equal(g_model.npose, 3);
+    assert_int_equal(count_role(LINDY_ROLE_SLIDER), 3);
+    assert_int_equal(count_role(LINDY_ROLE_LOWER), 3);
+    for (int i = 0; i < 3; i++) {
+        const lindy_ke_desc_t *sl = &g_model.ke[g_model.act_ke[i]];
+        assert_int_equal(sl->role, LINDY_ROLE_SLIDER);
+        assert_true(sl->comp_d >= 0 && sl->comp_x < 0 && sl->comp_th < 0);
+        assert_int_equal(g_model.act_force[i], 1);
+    }
+    assert_int_equal(init(&lindy_params_quattro, NULL), LINDY_OK);
+    for (int i = 0; i < 4; i++) assert_int_equal(g_model.act_force[i], 0);
+    g_p = lindy_params_orthoglide;
+    g_p.leg[1].upper.com_frac = (lindy_real_t)0.5; /* a slider's mass moves with the slide */
+    expect_reject(LINDY_ERR_ARG, 1, -1);
+    g_p = lindy_params_orthoglide;
+    g_p.leg[2].axis[0] = 1; /* not unit */
+    expect_reject(LINDY_ERR_ARG, 2, -1);
+    assert_ptr_equal(lindy_params_find("orthoglide"), &lindy_params_orthoglide);
     assert_ptr_equal(lindy_params_find("five_bar"), &lindy_params_five_bar);
     assert_ptr_equal(lindy_params_find("three_rrr"), &lindy_params_three_rrr);
 }

@@ -16,9 +16,10 @@
 /* The robots that move in all of X4 (the observer and the control laws take them), and after them
  * the ones that move in part of it (robot_params.h, pose_mask): kinematics and IDM only. */
 static const lindy_robot_params_t *const test_robots[] = { &lindy_params_quattro, &lindy_params_delta,
-                                                           &lindy_params_five_bar, &lindy_params_three_rrr };
+                                                           &lindy_params_five_bar, &lindy_params_three_rrr,
+                                                           &lindy_params_orthoglide };
 #define TEST_NROBOTS 2
-#define TEST_NROBOTS_ALL 4
+#define TEST_NROBOTS_ALL 5
 
 /** Zeroes the rates of the coordinates the robot does not move in. */
 static inline void test_dof_only(const lindy_model_t *m, lindy_real_t v[4])

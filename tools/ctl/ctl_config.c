@@ -204,7 +204,7 @@ static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, c
     }
     if (!strcmp(key, "robot")) {
         if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
-            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro, delta, five_bar or three_rrr", v);
+            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro, delta, five_bar, three_rrr or orthoglide", v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     }

@@ -280,7 +280,7 @@ static void io_camera(pil_io_t *io, lindy_camera_params_t *c)
 
 static void io_leg(pil_io_t *io, lindy_leg_params_t *l)
 {
-    IO_ENUM(io, l->type, LINDY_LEG_RSS, LINDY_LEG_SCREW);
+    IO_ENUM(io, l->type, LINDY_LEG_RSS, LINDY_LEG_PRISM);
     io_reals(io, l->base_m, 3);
     io_reals(io, l->axis, 3);
     io_reals(io, l->zero_dir, 3);
