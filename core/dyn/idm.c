@@ -108,7 +108,8 @@ static void actuator_column(const lindy_model_t *m, const lindy_kin_t *k, int a,
         add_block_t(g, m->act_force[a] ? kc->kv[b] : kc->kw[b], u, dim);
         lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
     }
-    for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * m->nleg + a] = col[r];
+    /* the rows of the robot's degrees of freedom; the structure carries the others (robot_params.h) */
+    for (int r = 0; r < m->npose; r++) o->a[r * m->nleg + a] = col[m->pose_idx[r]];
 }
 
 /* Everything element i contributes through its kinematic coordinates, which
@@ -157,15 +158,10 @@ int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, li
     passive_friction(m, k, out);
     actuator_efforts(m, k, out);
     constraint_system(m, k, out);
-    /* the rows of the robot's degrees of freedom; the structure carries the others (robot_params.h) */
-    real_t as[LINDY_NPOSE * LINDY_NQ_MAX], rhs[LINDY_NPOSE];
-    for (int r = 0; r < m->npose; r++) {
-        const int j = m->pose_idx[r];
-        rhs[r] = -out->b[j];
-        for (int c = 0; c < m->nleg; c++) as[r * m->nleg + c] = out->a[j * m->nleg + c];
-    }
+    real_t rhs[LINDY_NPOSE];
+    for (int r = 0; r < m->npose; r++) rhs[r] = -out->b[m->pose_idx[r]];
     /* Gamma = -A^+ b by QR, never by the normal equations (2.114), (2.175) */
-    int rc = lindy_la_lstsq(out->tau, as, rhs, m->npose, m->nleg, LINDY_IDM_RCOND, w, &out->info);
+    int rc = lindy_la_lstsq(out->tau, out->a, rhs, m->npose, m->nleg, LINDY_IDM_RCOND, w, &out->info);
     if (rc == LINDY_OK && !lindy_allfinite(out->tau, m->nleg)) rc = LINDY_ERR_NONFINITE;
     if (rc == LINDY_ERR_RANK) rc = LINDY_ERR_SINGULAR;
     if (rc != LINDY_OK) lindy_zero(out->tau, LINDY_NQ_MAX);

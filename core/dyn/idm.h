@@ -24,8 +24,9 @@ typedef struct {
     lindy_real_t force[LINDY_MAX_KE][3];  /**< sum of gravity and inertial force at each mass centre */
     lindy_real_t torque[LINDY_MAX_KE][3]; /**< sum of inertial, friction and actuator-reaction torques */
     lindy_real_t dyn[LINDY_MAX_COMP][3];  /**< dynamic coordinates without the actuator efforts (2.170) */
-    lindy_real_t a[LINDY_NPOSE * LINDY_NQ_MAX]; /**< A, 4 x nq row-major (2.174) */
-    lindy_real_t b[LINDY_NPOSE];          /**< b (2.174) */
+    lindy_real_t a[LINDY_NPOSE * LINDY_NQ_MAX]; /**< A, npose x nq row-major (2.174): the rows of the model's
+                                                     degrees of freedom (pose_idx), all four for the Quattro */
+    lindy_real_t b[LINDY_NPOSE];          /**< b (2.174), all four rows */
     lindy_real_t tau[LINDY_NQ_MAX];       /**< Gamma, joint-side actuator torques (or forces) */
     lindy_real_t tau_act_inertia[LINDY_NQ_MAX]; /**< part of Gamma that drives the rotor inertia */
     lindy_real_t tau_act_friction[LINDY_NQ_MAX];/**< part of Gamma lost in actuator friction */

@@ -542,7 +542,8 @@ static void a_matrix(const lindy_model_t *m, const lindy_kin_t *k, lindy_regr_t 
         const real_t *u = lindy_actuator_axis(m, k, a);
         if (m->act_force[a]) project(m, k, &o->kc[m->act_ke[a]], u, zero, col);
         else project(m, k, &o->kc[m->act_ke[a]], zero, u, col);
-        for (int r = 0; r < LINDY_NPOSE; r++) o->a[r * m->nleg + a] = col[r];
+        /* the rows of the robot's degrees of freedom, as the IDM takes them */
+        for (int r = 0; r < m->npose; r++) o->a[r * m->nleg + a] = col[m->pose_idx[r]];
     }
 }
 
@@ -557,12 +558,11 @@ static int regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const
         const int j = cols ? cols[c] : c;
         real_t col[LINDY_NPOSE];
         b_column(m, k, out, &l->par[j], col);
-        for (int r = 0; r < LINDY_NPOSE; r++) out->b[r * np + j] = col[r];
+        for (int r = 0; r < m->npose; r++) out->b[r * np + j] = col[m->pose_idx[r]];
     }
     a_matrix(m, k, out);
-    /* the rows of the robot's degrees of freedom, as the IDM takes them */
     const int nr = m->npose;
-    for (int r = 0; r < nr; r++) lindy_copy(&out->qr[r * nq], &out->a[m->pose_idx[r] * nq], nq);
+    lindy_copy(out->qr, out->a, nr * nq);
     int rank = 0;
     int rc = lindy_qrp_factor(out->qr, nr, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);
     if (rc == LINDY_OK && rank < nq) rc = LINDY_ERR_SINGULAR;
@@ -571,7 +571,7 @@ static int regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const
         for (int c = 0; c < n && rc == LINDY_OK; c++) {
             const int j = cols ? cols[c] : c;
             real_t x[LINDY_NQ_MAX];
-            for (int r = 0; r < nr; r++) out->rhs[r] = -out->b[m->pose_idx[r] * np + j];
+            for (int r = 0; r < nr; r++) out->rhs[r] = -out->b[r * np + j];
             lindy_qrp_solve(out->qr, nr, nq, nq, out->tau, out->perm, nq, out->rhs, x);
             if (!lindy_allfinite(x, nq)) rc = LINDY_ERR_NONFINITE;
             for (int i = 0; i < nq; i++) out->y[i * np + j] = x[i];

@@ -106,8 +106,9 @@ typedef struct {
 /** Output and scratch of lindy_regressor. */
 typedef struct {
     lindy_real_t y[LINDY_NQ_MAX * LINDY_REGR_MAX_NP]; /**< Y, nq x np row-major, row stride np */
-    lindy_real_t b[LINDY_NPOSE * LINDY_REGR_MAX_NP];  /**< B (b = B pi of (2.174)), 4 x np, row stride np */
-    lindy_real_t a[LINDY_NPOSE * LINDY_NQ_MAX];       /**< A (2.174), 4 x nq, row stride nq */
+    lindy_real_t b[LINDY_NPOSE * LINDY_REGR_MAX_NP];  /**< B (b = B pi of (2.174)), npose x np, row stride np */
+    lindy_real_t a[LINDY_NPOSE * LINDY_NQ_MAX];       /**< A (2.174), npose x nq, row stride nq: the rows of
+                                                           the degrees of freedom, as lindy_idm_t's */
     lindy_real_t rdiag_min;                           /**< smallest |R_kk| / |R_00| of A's pivoted QR */
     /* scratch */
     lindy_ke_coords_t kc[LINDY_MAX_KE];

@@ -57,9 +57,12 @@ int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], 
         lindy_v3_add(k->b[i], pose, l->attach_fix_m);
         lindy_v3_addscl(k->b[i], k->xe, l->attach_rot_m[0]);
         lindy_v3_addscl(k->b[i], k->ye, l->attach_rot_m[1]);
-        int rc = l->type == LINDY_LEG_RSS     ? lindy_leg_rss_ikm(m, i, k)
-                 : l->type == LINDY_LEG_PRISM ? lindy_leg_prism_ikm(m, i, k)
-                                              : lindy_leg_screw_ikm(m, i, k);
+        int rc;
+        if (l->type == LINDY_LEG_RSS) rc = lindy_leg_rss_ikm(m, i, k);
+#if LINDY_WITH_LEG_PRISM
+        else if (l->type == LINDY_LEG_PRISM) rc = lindy_leg_prism_ikm(m, i, k);
+#endif
+        else rc = lindy_leg_screw_ikm(m, i, k);
         if (rc != LINDY_OK) return rc;
         leg_end_jacobian(m, i, k);
     }
@@ -148,7 +151,9 @@ int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE
     lindy_mat_mulv(k->pose6_d, k->t64, pose_d, 6, 4);
     for (int i = 0; i < m->nleg; i++) {
         if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm1(m, i, k);
+#if LINDY_WITH_LEG_PRISM
         else if (m->p.leg[i].type == LINDY_LEG_PRISM) lindy_leg_prism_dkm1(m, i, k);
+#endif
         else lindy_leg_screw_dkm1(m, i, k);
         lindy_mat_mulv(k->bd[i], k->lb6[i], k->pose6_d, 3, 6);
     }
@@ -181,7 +186,9 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
         real_t lbd[18], a[3], b[3];
         leg_end_jacobian_dot(lbd);
         if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm2(m, i, lbd, k);
+#if LINDY_WITH_LEG_PRISM
         else if (m->p.leg[i].type == LINDY_LEG_PRISM) lindy_leg_prism_dkm2(m, i, lbd, k);
+#endif
         else lindy_leg_screw_dkm2(m, i, lbd, k);
         /* B_i-ddot = L_Bi X6-ddot + L_Bi-dot X6-dot, the derivative of (2.141) */
         lindy_mat_mulv(a, k->lb6[i], k->pose6_dd, 3, 6);

@@ -55,6 +55,7 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
         if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
             return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
     } else if (l->type == LINDY_LEG_PRISM) {
+        if (!LINDY_WITH_LEG_PRISM) return fail(err, LINDY_ERR_CAPACITY, i, -1, "prismatic legs not built in");
         if (!is_unit(l->axis)) return fail(err, LINDY_ERR_ARG, i, -1, "slide axis not unit");
         if (!(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
         if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])

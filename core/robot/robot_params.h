@@ -33,6 +33,11 @@
 #ifndef LINDY_MAX_NACELLE
 #define LINDY_MAX_NACELLE 4
 #endif
+/* Prismatic legs (LINDY_LEG_PRISM) built in: a firmware for a robot without them
+ * leaves their kinematics out (the Cortex-M port, 1.4 KB of flash). */
+#ifndef LINDY_WITH_LEG_PRISM
+#define LINDY_WITH_LEG_PRISM 1
+#endif
 #define LINDY_NPOSE 4  /**< minimal pose [E, theta] */
 /* The coordinates of X4 a robot moves in, bit j for X4[j]: all four for
  * the Quattro and the Delta, [x, y, theta] for a planar robot with a turning

@@ -114,7 +114,7 @@ static double regressor_vs_idm(const lindy_model_t *m, test_rng_t *rng, int n, d
         const double scale = vmaxabs(tau, m->nleg);
         assert_true(scale > 0);
         /* the regressor's A is the IDM's (2.174), built from the same projection */
-        for (int r = 0; r < LINDY_NPOSE * m->nleg; r++)
+        for (int r = 0; r < m->npose * m->nleg; r++)
             assert_true(fabs(g_reg.a[r] - g_idm.a[r]) <= 1e-14 * (1 + fabs(g_idm.a[r])));
         double e = test_maxabs_diff(yp, tau, m->nleg);
         worst_abs = fmax(worst_abs, e);
