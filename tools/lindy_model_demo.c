@@ -37,7 +37,7 @@
 
 #define NCODES 8 /* status codes 0 .. -7 */
 
-static const char *const k_robots[] = { "quattro", "delta" };
+static const char *const k_robots[] = { "quattro", "delta", "five_bar", "three_rrr", "orthoglide" };
 static const char *const k_trajs[] = { "square" };
 
 typedef struct {
@@ -74,7 +74,7 @@ static void print_usage(FILE *f, const char *prg)
     fprintf(f,
             "Usage: %s --robot NAME --traj NAME [options]\n"
             "Plays a reference trajectory through the ideal robot model (IKM, DKM, IDM, FKM).\n\n"
-            "  -r, --robot NAME    robot parameter set: quattro | delta\n"
+            "  -r, --robot NAME    robot parameter set: quattro | delta | five_bar | three_rrr | orthoglide\n"
             "  -t, --traj NAME     trajectory: square (thesis 4.1.4), centred on home\n"
             "  -d, --dt SECONDS    sample period (default 0.002)\n"
             "  -n, --every N       print every N-th step in the table (default 25)\n"
@@ -179,6 +179,12 @@ static int parse_args(int argc, char **argv, options_t *o)
         fprintf(stderr, ")\n");
         return 1;
     }
+    /* a planar robot holds z (robot_params.h, pose_mask): its square must lie in the x-y plane */
+    if (!((lindy_params_find(o->robot)->pose_mask >> 2) & 1u) && fmod(o->rot_x_deg, 180.0) != 0.0) {
+        fprintf(stderr, "error: the %s moves in the x-y plane only: the square needs --rot-x 0 (got %g)\n", o->robot,
+                o->rot_x_deg);
+        return 1;
+    }
     if (!known(o->traj, k_trajs, sizeof k_trajs / sizeof k_trajs[0])) {
         fprintf(stderr, "error: unknown trajectory '%s' (known: ", o->traj);
         list_names(stderr, k_trajs, sizeof k_trajs / sizeof k_trajs[0]);
@@ -257,13 +263,18 @@ static int step(double t, lindy_real_t pose[4], const lindy_real_t guess[4], dou
     return fkm_roundtrip(pose, guess, t, fkm_err_m);
 }
 
+/* A slide's q is a length (shown in mm, m in CSV) and its effort a force; the others turn. */
+static double q_shown(int i, int csv) { return g_model.act_force[i] ? (csv ? 1.0 : 1000.0) : 180.0 / 3.14159265358979323846; }
+static const char *q_unit(int i, int csv) { return g_model.act_force[i] ? (csv ? "m" : "mm") : "deg"; }
+static const char *tau_unit(int i, int csv) { return g_model.act_force[i] ? "N" : (csv ? "nm" : "Nm"); }
+
 static void print_header(const options_t *o)
 {
     int nq = g_model.nleg;
     if (o->csv) {
         printf("t_s,x_m,y_m,z_m,theta_rad");
-        for (int i = 1; i <= nq; i++) printf(",q%d_deg", i);
-        for (int i = 1; i <= nq; i++) printf(",tau%d_nm", i);
+        for (int i = 0; i < nq; i++) printf(",q%d_%s", i + 1, q_unit(i, 1));
+        for (int i = 0; i < nq; i++) printf(",tau%d_%s", i + 1, tau_unit(i, 1));
         printf(",fkm_err_m,status\n");
         return;
     }
@@ -271,18 +282,24 @@ static void print_header(const options_t *o)
            "rot_x %.4g deg, dt %.4g s\n",
            g_model.p.name, o->traj, o->side_m, o->vmax, o->amax, o->rot_x_deg, o->dt_s);
     printf("%7s %9s %9s %9s", "t[s]", "x[m]", "y[m]", "z[m]");
-    for (int i = 1; i <= nq; i++) printf("   q%d[deg]", i);
-    for (int i = 1; i <= nq; i++) printf("  tau%d[Nm]", i);
+    char col[24];
+    for (int i = 0; i < nq; i++) {
+        snprintf(col, sizeof col, "q%d[%s]", i + 1, q_unit(i, 0));
+        printf(" %9s", col);
+    }
+    for (int i = 0; i < nq; i++) {
+        snprintf(col, sizeof col, "tau%d[%s]", i + 1, tau_unit(i, 0));
+        printf(" %9s", col);
+    }
     printf("\n");
 }
 
 static void print_row(const options_t *o, double t, const lindy_real_t pose[4], double fkm_err_m, int rc)
 {
     int nq = g_model.nleg;
-    const double r2d = 180.0 / 3.14159265358979323846;
     if (o->csv) {
         printf("%.6f,%.9f,%.9f,%.9f,%.9f", t, pose[0], pose[1], pose[2], pose[3]);
-        for (int i = 0; i < nq; i++) printf(",%.9f", rc ? NAN : g_kin.q[i] * r2d);
+        for (int i = 0; i < nq; i++) printf(",%.9f", rc ? NAN : g_kin.q[i] * q_shown(i, 1));
         for (int i = 0; i < nq; i++) printf(",%.9f", rc ? NAN : g_idm.tau[i]);
         printf(",%.3e,%s\n", fkm_err_m, lindy_status_name(rc));
         return;
@@ -292,7 +309,7 @@ static void print_row(const options_t *o, double t, const lindy_real_t pose[4], 
         printf("   failed: %s\n", lindy_status_name(rc));
         return;
     }
-    for (int i = 0; i < nq; i++) printf(" %9.4f", g_kin.q[i] * r2d);
+    for (int i = 0; i < nq; i++) printf(" %9.4f", g_kin.q[i] * q_shown(i, 0));
     for (int i = 0; i < nq; i++) printf(" %9.4f", g_idm.tau[i]);
     printf("\n");
 }
@@ -317,9 +334,9 @@ static long print_summary(FILE *f, const options_t *o)
     fprintf(f, "summary: robot %s, trajectory %s, duration %.4f s, %ld steps of %.4g s, %ld fully evaluated\n",
             g_model.p.name, o->traj, T, g_stats.steps, o->dt_s, g_stats.ok_steps);
     double n = g_stats.ok_steps > 0 ? (double)g_stats.ok_steps : 1.0;
-    fprintf(f, "  %-22s", "max |tau| [Nm]");
+    fprintf(f, "  %-22s", g_model.act_force[0] ? "max |tau| [N]" : "max |tau| [Nm]");
     for (int i = 0; i < nq; i++) fprintf(f, " %9.4f", g_stats.tau_max[i]);
-    fprintf(f, "\n  %-22s", "rms tau [Nm]");
+    fprintf(f, "\n  %-22s", g_model.act_force[0] ? "rms tau [N]" : "rms tau [Nm]");
     for (int i = 0; i < nq; i++) fprintf(f, " %9.4f", sqrt(g_stats.tau_sq[i] / n));
     fprintf(f, "\n  fkm round trip: max position error %.3e m, max theta error %.3e rad, "
                "iterations mean %.2f max %ld over %ld solves\n",
