@@ -11,35 +11,7 @@
 #include <mujoco/mujoco.h>
 
 #include "dense_lsq.h"
-
-#define NLEG LINDY_MAX_LEGS
-
-struct lindy_plant {
-    mjModel *m;
-    mjData *d;
-    char *mjcf;
-    lindy_plant_geom_t g;
-    int qadr[NLEG], vadr[NLEG];
-    int rod_body[NLEG][LINDY_PLANT_RODS], lat_body[NLEG], arm_body[NLEG], cen23, tcp;
-    double xp_home[NLEG][3], rod_dir_home[NLEG][LINDY_PLANT_RODS][3];
-    double theta_home;
-    double tau[NLEG];
-    double ee_force[3]; /* external force at the TCP, N */
-    int ee_force_set;   /* ever set: until then xfrc_applied is left as mj_makeData zeroed it */
-    int tool_body;
-    double payload_kg, payload_izz, payload_com_z; /* the payload folded into the tool body now */
-    /* reference least squares, sized at creation */
-    double *lsq_a, *lsq_b, *lsq_x, *lsq_w, *rhs;
-    double *wrist_viscous; /* generalized force of the viscous part of the wrist friction */
-    double *jac_rod, *jac_bar[2]; /* rotational Jacobians, 3 x nv */
-    double *dof_coulomb;          /* smooth Coulomb coefficient of each passive hinge dof */
-    int *lsq_perm;
-    int lsq_cap_cols;
-    /* capsules in their body's frame at qpos0, and the kinematics scratch */
-    mjData *dk;
-    int ncap, cap_body[LINDY_PLANT_MAX_CAPSULES];
-    double cap_local[LINDY_PLANT_MAX_CAPSULES][2][3], cap_radius[LINDY_PLANT_MAX_CAPSULES];
-};
+#include "plant_int.h"
 
 /* MuJoCo reports fatal errors through a process-wide hook; the plant turns
  * them into a return code instead of letting MuJoCo exit the process. */
@@ -93,7 +65,7 @@ static mjModel *load_text(const char *text, char *err, int errsz)
     return m;
 }
 
-static int find(const mjModel *m, int type, const char *name, char *err, int errsz)
+int lindy_plant_find(const mjModel *m, int type, const char *name, char *err, int errsz)
 {
     int id = mj_name2id(m, type, name);
     if (id < 0) set_err(err, errsz, "plant model lacks '%s'", name);
@@ -106,19 +78,21 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     char name[32];
     for (int i = 0; i < pl->g.nleg; i++) {
         snprintf(name, sizeof name, "q%d", i);
-        int j = find(m, mjOBJ_JOINT, name, err, errsz);
+        int j = lindy_plant_find(m, mjOBJ_JOINT, name, err, errsz);
         if (j < 0) return -1;
         pl->qadr[i] = m->jnt_qposadr[j];
         pl->vadr[i] = m->jnt_dofadr[j];
+    }
+    for (int i = 0; i < pl->g.nrss; i++) {
         snprintf(name, sizeof name, "arm%d", i);
-        if ((pl->arm_body[i] = find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
+        if ((pl->arm_body[i] = lindy_plant_find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
         for (int r = 0; r < LINDY_PLANT_RODS; r++) {
             snprintf(name, sizeof name, "rod%d_%d", i, r);
-            if ((pl->rod_body[i][r] = find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
+            if ((pl->rod_body[i][r] = lindy_plant_find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
             const lindy_plant_rod_t *rod = &pl->g.rod[i][r];
             for (int k = 0; k < 3; k++) pl->rod_dir_home[i][r][k] = (rod->lower[k] - rod->upper[k]) / rod->length;
         }
-        if ((pl->lat_body[i] = find(m, mjOBJ_BODY, i < 2 ? "lat1" : "lat2", err, errsz)) < 0) return -1;
+        pl->leg_bar[i] = i < 2 ? 0 : 1;
         double v[3], n = 0;
         for (int k = 0; k < 3; k++) {
             v[k] = 0.5 * (pl->g.rod[i][0].upper[k] + pl->g.rod[i][1].upper[k]) - pl->g.base[i][k];
@@ -126,9 +100,14 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
         }
         for (int k = 0; k < 3; k++) pl->xp_home[i][k] = v[k] / sqrt(n);
     }
-    if ((pl->cen23 = find(m, mjOBJ_BODY, "cen23", err, errsz)) < 0) return -1;
-    if ((pl->tcp = find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
-    if ((pl->tool_body = find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
+    if ((pl->tcp = lindy_plant_find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
+    if ((pl->tool_body = lindy_plant_find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
+    if (pl->g.layout == LINDY_PLANT_DELTA) return lindy_plant_delta_index(pl, err, errsz);
+    /* legs 1, 2 end on the first lateral bar, legs 3, 4 on the second */
+    pl->nbar = 2;
+    if ((pl->bar_body[0] = lindy_plant_find(m, mjOBJ_BODY, "lat1", err, errsz)) < 0) return -1;
+    if ((pl->bar_body[1] = lindy_plant_find(m, mjOBJ_BODY, "lat2", err, errsz)) < 0) return -1;
+    if ((pl->theta_body = lindy_plant_find(m, mjOBJ_BODY, "cen23", err, errsz)) < 0) return -1;
     return 0;
 }
 
@@ -144,28 +123,29 @@ static void cross3(double r[3], const double a[3], const double b[3])
     r[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static int set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc, char *err, int errsz)
+int lindy_plant_set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc, char *err, int errsz)
 {
-    int j = find(pl->m, mjOBJ_JOINT, joint, err, errsz);
+    int j = lindy_plant_find(pl->m, mjOBJ_JOINT, joint, err, errsz);
     if (j < 0) return -1;
     pl->dof_coulomb[pl->m->jnt_dofadr[j]] = fc;
     return 0;
 }
 
 /* Coulomb coefficients of the passive hinges: both axes of every rod's
- * universal joint, and the nacelle pivots ([C4 C1] carries both of its
- * pivots on one hinge). */
+ * universal joint, and the Quattro's nacelle pivots ([C4 C1] carries both of
+ * its pivots on one hinge). The Delta's platform has no pivots. */
 static int passive_coulomb(lindy_plant_t *pl, char *err, int errsz)
 {
     char name[32];
-    for (int i = 0; i < pl->g.nleg; i++)
+    for (int i = 0; i < pl->g.nrss; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++)
             for (int h = 0; h < 2; h++) {
                 snprintf(name, sizeof name, "elbow%d_%d_%c", i, r, h ? 'b' : 'a');
-                if (set_dof_coulomb(pl, name, pl->g.elbow_fc[i], err, errsz)) return -1;
+                if (lindy_plant_set_dof_coulomb(pl, name, pl->g.elbow_fc[i], err, errsz)) return -1;
             }
-    if (set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) || set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
-        set_dof_coulomb(pl, "c1", 2 * pl->g.pivot_fc, err, errsz))
+    if (pl->g.layout == LINDY_PLANT_DELTA) return 0;
+    if (lindy_plant_set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) || lindy_plant_set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
+        lindy_plant_set_dof_coulomb(pl, "c1", 2 * pl->g.pivot_fc, err, errsz))
         return -1;
     return 0;
 }
@@ -192,12 +172,13 @@ static double loop_violation(const lindy_plant_t *pl)
 }
 
 /* Passive-joint friction the constraint solver does not see: the smooth
- * Coulomb law of the core on the passive hinges, and at the wrists.
+ * Coulomb law of the core on the passive hinges, at the wrists and, on the
+ * Delta, on the telescoping of the screw leg.
  * Wrist friction: the rods' lower ball joints are loop closures, so their
- * friction is applied as a torque pair on the rod and its lateral bar, the
- * vector law of the core (viscous + smoothed Coulomb on the relative omega).
- * With J = J_rot(rod) - J_rot(bar), omega_rel = J qvel and the pair's
- * generalized force is J^T t. */
+ * friction is applied as a torque pair on the rod and the body it ends on
+ * (lateral bar, platform), the vector law of the core (viscous + smoothed
+ * Coulomb on the relative omega). With J = J_rot(rod) - J_rot(bar),
+ * omega_rel = J qvel and the pair's generalized force is J^T t. */
 static void wrist_friction(lindy_plant_t *pl)
 {
     const mjModel *m = pl->m;
@@ -206,11 +187,10 @@ static void wrist_friction(lindy_plant_t *pl)
     mju_zero(d->qfrc_applied, nv);
     mju_zero(pl->wrist_viscous, nv);
     const double band = pl->g.coulomb_band;
-    mj_jacBody(m, d, NULL, pl->jac_bar[0], pl->lat_body[0]);
-    mj_jacBody(m, d, NULL, pl->jac_bar[1], pl->lat_body[2]);
-    for (int i = 0; i < pl->g.nleg; i++)
+    for (int b = 0; b < pl->nbar; b++) mj_jacBody(m, d, NULL, pl->jac_bar[b], pl->bar_body[b]);
+    for (int i = 0; i < pl->g.nrss; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++) {
-            double *jr = pl->jac_rod, *jb = pl->jac_bar[i < 2 ? 0 : 1], dw[3];
+            double *jr = pl->jac_rod, *jb = pl->jac_bar[pl->leg_bar[i]], dw[3];
             mj_jacBody(m, d, NULL, jr, pl->rod_body[i][r]);
             for (int k = 0; k < 3 * nv; k++) jr[k] -= jb[k];
             mju_mulMatVec(dw, jr, d->qvel, 3, nv);
@@ -223,6 +203,7 @@ static void wrist_friction(lindy_plant_t *pl)
                     d->qfrc_applied[j] += jr[k * nv + j] * tc[k];
                 }
         }
+    if (pl->g.layout == LINDY_PLANT_DELTA) lindy_plant_delta_slide_friction(pl);
     for (int j = 0; j < nv; j++) {
         double v = d->qvel[j];
         d->qfrc_applied[j] += pl->wrist_viscous[j] - pl->dof_coulomb[j] * v / sqrt(v * v + band * band);
@@ -281,18 +262,24 @@ static int guarded_evaluate(lindy_plant_t *pl, int integrate, char *err, int err
     return 0;
 }
 
-static void add_capsule(lindy_plant_t *pl, int body, const double a[3], const double b[3], double radius)
+void lindy_plant_add_capsule(lindy_plant_t *pl, int ba, const double a[3], int bb, const double b[3], double radius)
 {
     const mjData *d = pl->d;
-    const mjtNum *x = d->xpos + 3 * body, *R = d->xmat + 9 * body;
     int n = pl->ncap++;
     for (int e = 0; e < 2; e++) {
+        const int body = e ? bb : ba;
+        const mjtNum *x = d->xpos + 3 * body, *R = d->xmat + 9 * body;
         const double *p = e ? b : a;
         double v[3] = { p[0] - x[0], p[1] - x[1], p[2] - x[2] };
         for (int i = 0; i < 3; i++) pl->cap_local[n][e][i] = R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2];
+        pl->cap_body[n][e] = body;
     }
-    pl->cap_body[n] = body;
     pl->cap_radius[n] = radius;
+}
+
+static void add_capsule(lindy_plant_t *pl, int body, const double a[3], const double b[3], double radius)
+{
+    lindy_plant_add_capsule(pl, body, a, body, b, radius);
 }
 
 /* The geometry is known in world coordinates at qpos0 (plant_geom.h), where
@@ -302,20 +289,25 @@ static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
 {
     const lindy_plant_geom_t *g = &pl->g;
     int lat2 = mj_name2id(pl->m, mjOBJ_BODY, "lat2"), cen41 = mj_name2id(pl->m, mjOBJ_BODY, "cen41");
-    if (lat2 < 0 || cen41 < 0) return set_err(err, errsz, "%s", "plant model lacks the nacelle bars");
+    if (g->layout == LINDY_PLANT_QUATTRO && (lat2 < 0 || cen41 < 0))
+        return set_err(err, errsz, "%s", "plant model lacks the nacelle bars");
     pl->ncap = 0;
-    for (int i = 0; i < g->nleg; i++)
+    for (int i = 0; i < g->nrss; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++)
             add_capsule(pl, pl->rod_body[i][r], g->rod[i][r].upper, g->rod[i][r].lower, g->rod[i][r].radius);
-    for (int i = 0; i < g->nleg; i++) {
+    for (int i = 0; i < g->nrss; i++) {
         double elbow[3];
         for (int k = 0; k < 3; k++) elbow[k] = 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
         add_capsule(pl, pl->arm_body[i], g->base[i], elbow, 0.02);
     }
-    add_capsule(pl, pl->lat_body[0], g->c[0], g->c[1], 0.01);
-    add_capsule(pl, pl->cen23, g->c[1], g->c[2], 0.01);
-    add_capsule(pl, lat2, g->c[2], g->c[3], 0.01);
-    add_capsule(pl, cen41, g->c[0], g->c[3], 0.01);
+    if (g->layout == LINDY_PLANT_DELTA) {
+        lindy_plant_delta_capsules(pl);
+    } else {
+        add_capsule(pl, pl->bar_body[0], g->c[0], g->c[1], 0.01);
+        add_capsule(pl, pl->theta_body, g->c[1], g->c[2], 0.01);
+        add_capsule(pl, lat2, g->c[2], g->c[3], 0.01);
+        add_capsule(pl, cen41, g->c[0], g->c[3], 0.01);
+    }
     pl->dk = mj_makeData(pl->m);
     return pl->dk ? 0 : set_err(err, errsz, "%s", "out of memory");
 }
@@ -327,9 +319,9 @@ int lindy_plant_capsules(lindy_plant_t *pl, lindy_plant_capsule_t *out, int cap)
     mju_copy(k->qpos, pl->d->qpos, pl->m->nq);
     mj_kinematics(pl->m, k);
     for (int n = 0; n < pl->ncap; n++) {
-        const mjtNum *x = k->xpos + 3 * pl->cap_body[n], *R = k->xmat + 9 * pl->cap_body[n];
         double *dst[2] = { out[n].p0, out[n].p1 };
         for (int e = 0; e < 2; e++) {
+            const mjtNum *x = k->xpos + 3 * pl->cap_body[n][e], *R = k->xmat + 9 * pl->cap_body[n][e];
             rotate(dst[e], R, pl->cap_local[n][e]);
             for (int i = 0; i < 3; i++) dst[e][i] += x[i];
         }
@@ -500,9 +492,9 @@ static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
     const mjModel *m = pl->m;
     mjData *d = pl->d;
     mjtNum v[6], a[6];
-    const mjtNum *R = d->xmat + 9 * pl->cen23;
+    const mjtNum *R = d->xmat + 9 * pl->theta_body;
     for (int k = 0; k < 3; k++) s->pose[k] = d->site_xpos[3 * pl->tcp + k];
-    s->pose[3] = pl->theta_home + atan2(R[3], R[0]); /* rotation of the central bar about z_e */
+    s->pose[3] = pl->theta_home + atan2(R[3], R[0]); /* [C2 C3] or the tool about z_e */
     rotate(s->xe, R, pl->g.xe);
     mj_objectVelocity(m, d, mjOBJ_SITE, pl->tcp, v, 0);
     mj_rnePostConstraint(m, d);
@@ -511,6 +503,11 @@ static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
         s->pose_d[k] = v[3 + k];
         /* MuJoCo's body accelerations carry -g from the world's cacc */
         s->pose_dd[k] = a[3 + k] + m->opt.gravity[k];
+    }
+    if (pl->g.layout == LINDY_PLANT_DELTA) {
+        /* theta is the tool's own angle (A.71); the TCP sits on the platform */
+        mj_objectVelocity(m, d, mjOBJ_BODY, pl->theta_body, v, 0);
+        mj_objectAcceleration(m, d, mjOBJ_BODY, pl->theta_body, a, 0);
     }
     s->pose_d[3] = v[2];
     s->pose_dd[3] = a[2];
@@ -540,6 +537,9 @@ int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lind
         s->qd[i] = d->qvel[pl->vadr[i]];
         s->qdd[i] = d->qacc[pl->vadr[i]];
         s->tau_applied[i] = d->actuator_force[i];
+    }
+    if (pl->g.layout == LINDY_PLANT_DELTA) rotate(s->xp[pl->g.nrss], d->xmat + 9 * pl->shaft_body, pl->g.screw.dir);
+    for (int i = 0; i < pl->g.nrss; i++) {
         rotate(s->xp[i], d->xmat + 9 * pl->arm_body[i], pl->xp_home[i]);
         double n = 0;
         for (int r = 0; r < LINDY_PLANT_RODS; r++) {

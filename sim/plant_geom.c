@@ -1,5 +1,6 @@
 /* Resolution of the simulated mechanism from a parameter set and seeded
- * perturbations (see plant_geom.h). */
+ * perturbations (see plant_geom.h): the legs and the Quattro's nacelle here,
+ * the Delta's platform and screw leg in plant_geom_delta.c. */
 #include "plant_geom.h"
 
 #include <math.h>
@@ -8,14 +9,11 @@
 #include <string.h>
 
 #include "kin/kin.h"
+#include "plant_geom_int.h"
 #include "robot/model.h"
 
-typedef struct {
-    uint64_t s;
-} rng_t;
-
 /* xorshift64*: the same seed gives the same mechanism on every machine */
-static double rng_unit(rng_t *r)
+double lindy_pg_rng_unit(lindy_pg_rng_t *r)
 {
     r->s ^= r->s >> 12;
     r->s ^= r->s << 25;
@@ -42,8 +40,7 @@ static void frame_inertia(double out[6], const double ik[3], const double x[3], 
     out[3] = m[0][1], out[4] = m[0][2], out[5] = m[1][2];
 }
 
-/* Any frame completing a unit x (the inertia of an axisymmetric body does not depend on it). */
-static void complete_frame(const double x[3], double y[3], double z[3])
+void lindy_pg_complete_frame(const double x[3], double y[3], double z[3])
 {
     double e[3] = { 0, 0, 0 };
     int i = 0;
@@ -58,9 +55,9 @@ static void complete_frame(const double x[3], double y[3], double z[3])
     z[2] = x[0] * y[1] - x[1] * y[0];
 }
 
-static double scale(rng_t *r, double frac) { return 1.0 + frac * rng_unit(r); }
+double lindy_pg_scale(lindy_pg_rng_t *r, double frac) { return 1.0 + frac * lindy_pg_rng_unit(r); }
 
-static void body_from(lindy_plant_body_t *b, double mass, const double com[3], const double ik[3], const double x[3],
+void lindy_pg_body_from(lindy_plant_body_t *b, double mass, const double com[3], const double ik[3], const double x[3],
                       const double y[3], const double z[3], double s)
 {
     double sk[3] = { ik[0] * s, ik[1] * s, ik[2] * s };
@@ -69,6 +66,7 @@ static void body_from(lindy_plant_body_t *b, double mass, const double com[3], c
     frame_inertia(b->inertia, sk, x, y, z);
 }
 
+
 /* Thin-walled tube of mass m, radius r, length l along x: axial m r^2, transverse m (r^2/2 + l^2/12). */
 static void rod_body(lindy_plant_rod_t *rod, double mass, double s)
 {
@@ -76,24 +74,24 @@ static void rod_body(lindy_plant_rod_t *rod, double mass, double s)
     sub3(x, rod->lower, rod->upper);
     rod->length = norm3(x);
     for (int k = 0; k < 3; k++) x[k] /= rod->length;
-    complete_frame(x, y, z);
+    lindy_pg_complete_frame(x, y, z);
     double r = rod->radius, l = rod->length;
     double ik[3] = { mass * r * r, mass * (r * r / 2 + l * l / 12), mass * (r * r / 2 + l * l / 12) };
     memcpy(com, rod->upper, sizeof com);
     addscl3(com, x, l / 2);
-    body_from(&rod->body, mass, com, ik, x, y, z, s);
+    lindy_pg_body_from(&rod->body, mass, com, ik, x, y, z, s);
 }
 
-static int fail(char *err, int errsz, const char *msg)
+int lindy_pg_fail(char *err, int errsz, const char *msg)
 {
     if (err && errsz > 0) snprintf(err, (size_t)errsz, "%s", msg);
     return -1;
 }
 
 static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
-                 rng_t *rng)
+                 lindy_pg_rng_t *rng)
 {
-    for (int i = 0; i < m->nleg; i++) {
+    for (int i = 0; i < g->nrss; i++) {
         const lindy_leg_params_t *l = &m->p.leg[i];
         const lindy_ke_state_t *up = &k->ke[m->leg_ke[i][0]];
         double xp[3], yp[3], zp[3], com[3], elbow[3], bpt[3];
@@ -102,19 +100,20 @@ static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_
         cpy3(g->axis[i], l->axis);
         g->q_home[i] = k->q[i];
         g->armature[i] = m->act_inertia[i];
-        g->motor_fv[i] = l->act.friction.viscous * scale(rng, n->friction_frac);
-        g->motor_fc[i] = l->act.friction.coulomb * scale(rng, n->friction_frac);
+        g->motor_fv[i] = l->act.friction.viscous * lindy_pg_scale(rng, n->friction_frac);
+        g->motor_fc[i] = l->act.friction.coulomb * lindy_pg_scale(rng, n->friction_frac);
         /* each rod carries half of the parallelogram's joint friction */
-        g->elbow_fv[i] = 0.5 * l->elbow.viscous * scale(rng, n->friction_frac);
-        g->elbow_fc[i] = 0.5 * l->elbow.coulomb * scale(rng, n->friction_frac);
-        g->wrist_fv[i] = 0.5 * l->wrist.viscous * scale(rng, n->friction_frac);
-        g->wrist_fc[i] = 0.5 * l->wrist.coulomb * scale(rng, n->friction_frac);
+        g->elbow_fv[i] = 0.5 * l->elbow.viscous * lindy_pg_scale(rng, n->friction_frac);
+        g->elbow_fc[i] = 0.5 * l->elbow.coulomb * lindy_pg_scale(rng, n->friction_frac);
+        g->wrist_fv[i] = 0.5 * l->wrist.viscous * lindy_pg_scale(rng, n->friction_frac);
+        g->wrist_fc[i] = 0.5 * l->wrist.coulomb * lindy_pg_scale(rng, n->friction_frac);
         memcpy(com, g->base[i], sizeof com);
         addscl3(com, xp, l->upper.com_frac * l->upper_len_m);
         double ik[3] = { l->upper.inertia_kgm2[0], l->upper.inertia_kgm2[1], l->upper.inertia_kgm2[2] };
-        body_from(&g->arm[i], l->upper.mass_kg, com, ik, xp, yp, zp, scale(rng, n->mass_frac));
+        lindy_pg_body_from(&g->arm[i], l->upper.mass_kg, com, ik, xp, yp, zp, lindy_pg_scale(rng, n->mass_frac));
         cpy3(elbow, k->ke[m->leg_ke[i][1]].a);
         cpy3(bpt, k->b[i]);
+        memcpy(g->b[i], bpt, sizeof g->b[i]);
         for (int s = 0; s < LINDY_PLANT_RODS; s++) {
             lindy_plant_rod_t *rod = &g->rod[i][s];
             double off = (s == 0 ? 0.5 : -0.5) * l->rod_spacing_m;
@@ -123,25 +122,42 @@ static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_
             addscl3(rod->upper, g->axis[i], off);
             addscl3(rod->lower, g->axis[i], off);
             for (int c = 0; c < 3; c++) {
-                rod->upper[c] += n->geometry_m * rng_unit(rng);
-                rod->lower[c] += n->geometry_m * rng_unit(rng);
+                rod->upper[c] += n->geometry_m * lindy_pg_rng_unit(rng);
+                rod->lower[c] += n->geometry_m * lindy_pg_rng_unit(rng);
             }
-            rod->radius = l->rod_radius_m + n->rod_radius_m * rng_unit(rng);
-            rod_body(rod, 0.5 * l->lower.mass_kg, scale(rng, n->mass_frac));
+            rod->radius = l->rod_radius_m + n->rod_radius_m * lindy_pg_rng_unit(rng);
+            rod_body(rod, 0.5 * l->lower.mass_kg, lindy_pg_scale(rng, n->mass_frac));
         }
     }
+}
+
+/* The tool with its payload on its axis: masses add, the mass centre moves
+ * along z_e. Needs g->e and g->xe. */
+void lindy_pg_tool(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const lindy_plant_noise_t *n,
+                   lindy_pg_rng_t *rng)
+{
+    double z0[3] = { 0, 0, 1 }, ye[3], com[3], ik[3];
+    ye[0] = -g->xe[1], ye[1] = g->xe[0], ye[2] = 0;
+    double st = lindy_pg_scale(rng, n->mass_frac), mt = p->tool.mass_kg * st, mp = n->payload_kg, tc[3];
+    cpy3(tc, p->tool_com_m);
+    add3(com, g->e, tc);
+    if (mt + mp > 0) com[2] += mp * n->payload_com_z / (mt + mp);
+    for (int c = 0; c < 3; c++) ik[c] = p->tool.inertia_kgm2[c];
+    lindy_pg_body_from(&g->tool, p->tool.mass_kg, com, ik, g->xe, ye, z0, st);
+    g->tool.mass += mp;
+    g->tool.inertia[2] += n->payload_izz;
 }
 
 /* Nacelle of thesis Fig. 2.8 as laid out in params_quattro.c: nacelle
  * elements 0 and 2 are the lateral bars (translating), 1 is [C2 C3] with
  * x_b = -x_e, 3 is [C4 C1] with x_b = +x_e. */
 static int nacelle(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
-                   rng_t *rng, char *err, int errsz)
+                   lindy_pg_rng_t *rng, char *err, int errsz)
 {
     const lindy_robot_params_t *p = &m->p;
     if (p->nnacelle != 4 || p->nacelle[0].dir_sign != 0 || p->nacelle[2].dir_sign != 0 || p->nacelle[1].dir_sign != -1 ||
         p->nacelle[3].dir_sign != 1)
-        return fail(err, errsz, "the plant models the Quattro nacelle only (two lateral, two central bars)");
+        return lindy_pg_fail(err, errsz, "the plant models the Quattro nacelle only (two lateral, two central bars)");
     int base = m->nke - 1 - p->nnacelle; /* nacelle elements follow the legs, the tool is last */
     const lindy_ke_state_t *b1 = &k->ke[base + 0], *b2 = &k->ke[base + 1], *b3 = &k->ke[base + 2], *b4 = &k->ke[base + 3];
     cpy3(g->xe, k->xe);
@@ -157,27 +173,19 @@ static int nacelle(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_ki
     const lindy_nacelle_params_t *nl = &p->nacelle[0];
     for (int c = 0; c < 3; c++) ik[c] = nl->body.inertia_kgm2[c];
     cpy3(com, b1->s);
-    body_from(&g->lat1, nl->body.mass_kg, com, ik, x0, y0, z0, scale(rng, n->mass_frac));
+    lindy_pg_body_from(&g->lat1, nl->body.mass_kg, com, ik, x0, y0, z0, lindy_pg_scale(rng, n->mass_frac));
     cpy3(com, b3->s);
-    body_from(&g->lat2, p->nacelle[2].body.mass_kg, com, ik, x0, y0, z0, scale(rng, n->mass_frac));
+    lindy_pg_body_from(&g->lat2, p->nacelle[2].body.mass_kg, com, ik, x0, y0, z0, lindy_pg_scale(rng, n->mass_frac));
     const lindy_nacelle_params_t *nc = &p->nacelle[1];
     for (int c = 0; c < 3; c++) ik[c] = nc->body.inertia_kgm2[c];
     cpy3(com, b2->s);
-    body_from(&g->cen23, nc->body.mass_kg, com, ik, g->xe, ye, z0, scale(rng, n->mass_frac));
+    lindy_pg_body_from(&g->cen23, nc->body.mass_kg, com, ik, g->xe, ye, z0, lindy_pg_scale(rng, n->mass_frac));
     cpy3(com, b4->s);
-    body_from(&g->cen41, p->nacelle[3].body.mass_kg, com, ik, g->xe, ye, z0, scale(rng, n->mass_frac));
-    /* tool with payload on its axis: masses add, the mass centre moves along z_e */
-    double st = scale(rng, n->mass_frac), mt = p->tool.mass_kg * st, mp = n->payload_kg, tc[3];
-    cpy3(tc, p->tool_com_m);
-    add3(com, g->e, tc);
-    if (mt + mp > 0) com[2] += mp * n->payload_com_z / (mt + mp);
-    for (int c = 0; c < 3; c++) ik[c] = p->tool.inertia_kgm2[c];
-    body_from(&g->tool, p->tool.mass_kg, com, ik, g->xe, ye, z0, st);
-    g->tool.mass += mp;
-    g->tool.inertia[2] += n->payload_izz;
+    lindy_pg_body_from(&g->cen41, p->nacelle[3].body.mass_kg, com, ik, g->xe, ye, z0, lindy_pg_scale(rng, n->mass_frac));
+    lindy_pg_tool(g, p, n, rng);
     g->kappa = p->amplification;
-    g->pivot_fv = 0.5 * nc->joint.viscous * scale(rng, n->friction_frac);
-    g->pivot_fc = 0.5 * nc->joint.coulomb * scale(rng, n->friction_frac);
+    g->pivot_fv = 0.5 * nc->joint.viscous * lindy_pg_scale(rng, n->friction_frac);
+    g->pivot_fc = 0.5 * nc->joint.coulomb * lindy_pg_scale(rng, n->friction_frac);
     return 0;
 }
 
@@ -189,12 +197,12 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
     if (!(n->geometry_m >= 0 && n->mass_frac >= 0 && n->mass_frac < 1 && n->friction_frac >= 0 &&
           n->friction_frac < 1 && n->rod_radius_m >= 0 && n->payload_kg >= 0 && n->payload_izz >= 0 &&
           isfinite(n->payload_com_z)))
-        return fail(err, errsz, "noise: amplitudes must be >= 0 (fractions < 1) and finite");
+        return lindy_pg_fail(err, errsz, "noise: amplitudes must be >= 0 (fractions < 1) and finite");
     lindy_model_t *m = malloc(sizeof *m);
     lindy_kin_t *k = malloc(sizeof *k);
     int rc = -1;
     if (!m || !k) {
-        fail(err, errsz, "out of memory");
+        lindy_pg_fail(err, errsz, "out of memory");
         goto out;
     }
     lindy_model_err_t me;
@@ -202,23 +210,32 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
         if (err) snprintf(err, (size_t)errsz, "parameter set rejected: %s", me.what);
         goto out;
     }
-    for (int i = 0; i < m->nleg; i++)
-        if (p->leg[i].type != LINDY_LEG_RSS) {
-            fail(err, errsz, "the plant models R-(S-S)2 legs only");
-            goto out;
-        }
+    int nrss = 0;
+    while (nrss < m->nleg && p->leg[nrss].type == LINDY_LEG_RSS) nrss++;
+    const int delta = nrss == m->nleg - 1 && p->leg[nrss].type == LINDY_LEG_SCREW;
+    if (nrss != m->nleg && !delta) {
+        lindy_pg_fail(err, errsz, "the plant models R-(S-S)2 legs, optionally followed by one screw leg (Delta) only");
+        goto out;
+    }
+    if ((delta && nrss < 3) || (!delta && nrss != 4)) {
+        lindy_pg_fail(err, errsz, delta ? "the Delta plant needs at least three R-(S-S)2 legs"
+                               : "the Quattro plant needs four R-(S-S)2 legs");
+        goto out;
+    }
     int krc = lindy_kin_ikm(m, p->home, k);
     if (krc != LINDY_OK) {
         if (err) snprintf(err, (size_t)errsz, "home pose: IKM failed (%s)", lindy_status_name(krc));
         goto out;
     }
     memset(g, 0, sizeof *g);
+    g->layout = delta ? LINDY_PLANT_DELTA : LINDY_PLANT_QUATTRO;
     g->nleg = m->nleg;
+    g->nrss = nrss;
     cpy3(g->gravity, p->gravity);
     g->coulomb_band = p->coulomb_band_radps;
-    rng_t rng = { n->seed ? n->seed : 0x9E3779B97F4A7C15ull };
+    lindy_pg_rng_t rng = { n->seed ? n->seed : 0x9E3779B97F4A7C15ull };
     legs(g, m, k, n, &rng);
-    rc = nacelle(g, m, k, n, &rng, err, errsz);
+    rc = delta ? lindy_pg_delta(g, m, k, n, &rng, err, errsz) : nacelle(g, m, k, n, &rng, err, errsz);
 out:
     free(m);
     free(k);

@@ -2,6 +2,13 @@
  * seeded perturbations, resolved into joint centres, rod lengths and body
  * mass properties at the home configuration.
  *
+ * Two layouts, told apart by the parameter set's structure:
+ *   Quattro  four R-(S-S)2 legs and the articulated nacelle of thesis
+ *            Fig. 2.8 (two lateral bars, two central bars, kappa theta)
+ *   Delta    R-(S-S)2 legs on a translating platform split in translating
+ *            nacelle elements, plus one screw leg [P4 E] that turns the
+ *            tool, theta4 = theta (thesis A.2, (A.71), kappa = 1)
+ *
  * Perturbations follow the scenario [noise] section (DESIGN §5):
  *   geometry_m     each ball-joint centre of every lower-leg rod moves by a
  *                  uniform offset in [-g, g] per coordinate (thesis 3.3.4.2
@@ -10,6 +17,12 @@
  *   mass_frac      every body's mass and inertia scale by (1 + f u), u in [-1, 1]
  *   friction_frac  every joint friction coefficient scales by (1 + f u)
  *   rod_radius_m   every rod radius changes by r u (its inertia follows)
+ * On the Delta these apply to the RSS legs as on the Quattro; mass_frac and
+ * friction_frac also scale the platform, the tool, the screw element and the
+ * slide. rod_radius_m leaves the screw shaft alone (its inertia is a
+ * parameter of its own, not a tube's) and geometry_m leaves P4 alone (the
+ * shaft's length follows E, so an offset of its joints changes nothing but
+ * where it starts).
  * The home configuration stays the nominal one: arms at the IKM angles of the
  * home pose, nacelle at the home pose, rods from their (perturbed) upper to
  * their (perturbed) lower joint centre, so every loop is closed at qpos0.
@@ -49,8 +62,28 @@ typedef struct {
     lindy_plant_body_t body;
 } lindy_plant_rod_t;
 
+/** Which mechanism the parameter set describes. */
+typedef enum {
+    LINDY_PLANT_QUATTRO = 0, /**< 4 RSS legs, nacelle of two lateral and two central bars */
+    LINDY_PLANT_DELTA = 1    /**< RSS legs on a translating platform, one screw leg last */
+} lindy_plant_layout_t;
+
+/** The Delta's screw leg [P4 E] (thesis A.2.2): a telescopic shaft turned about its axis. */
 typedef struct {
+    double base[3];           /**< P4, the upper universal joint */
+    double dir[3];            /**< x4 at home, from P4 to E */
+    double length;            /**< d4 at home */
+    double com_frac;          /**< mass centre at com_frac d4 from P4 (A.44) */
+    double radius;            /**< shaft radius (the camera's capsule) */
+    double slide_fv, slide_fc; /**< telescoping friction on d4-dot, N s/m and N */
+    lindy_plant_body_t body;  /**< the element at home */
+    double end_mass;          /**< share of the platform's mass carried at E by the shaft's lower end */
+} lindy_plant_screw_t;
+
+typedef struct {
+    lindy_plant_layout_t layout;
     int nleg;
+    int nrss;                  /**< RSS legs: legs 0 .. nrss-1 */
     double gravity[3];
     double q_home[LINDY_MAX_LEGS];
     double base[LINDY_MAX_LEGS][3];     /**< P_i */
@@ -69,13 +102,19 @@ typedef struct {
     double kappa;
     double pivot_fv, pivot_fc;        /**< central-bar revolute joints */
     lindy_plant_body_t lat1, lat2, cen23, cen41, tool;
+    /* Delta (thesis A.2): one translating platform carrying E and the tool */
+    double b[LINDY_MAX_LEGS][3];      /**< B_i at home, the parallelograms' platform ends */
+    lindy_plant_body_t platform;      /**< the nacelle elements together, less screw.end_mass at E */
+    lindy_plant_screw_t screw;        /**< leg nleg-1 */
     double coulomb_band;
 } lindy_plant_geom_t;
 
 /**
- * Resolves the mechanism. Only the Quattro layout (two lateral bars, two
- * central bars) is supported: returns -1 with a message otherwise, or when
- * the home pose is not reachable.
+ * Resolves the mechanism: the Quattro layout (4 RSS legs, nacelle elements
+ * lateral, central -x_e, lateral, central +x_e) or the Delta layout (at
+ * least three RSS legs, then one screw leg whose motor axis is z_e, only
+ * translating nacelle elements, kappa = 1). Returns -1 with a message for
+ * any other structure, or when the home pose is not reachable.
  */
 int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
                            char *err, int errsz);

@@ -13,10 +13,12 @@ typedef struct {
     lindy_idm_t idm;
     lindy_la_work_t work;
     double kp, kd; /**< joint PD gains, Nm/rad and Nm s/rad */
+    double kp_joint[LINDY_MAX_LEGS], kd_joint[LINDY_MAX_LEGS]; /**< per joint: kp, kd, scaled for a screw leg */
     double q_ref[LINDY_MAX_LEGS], qd_ref[LINDY_MAX_LEGS];
 } lindy_playback_t;
 
-/** Default gains: kp = 4000 Nm/rad, kd = 60 Nm s/rad (~140 rad/s on the arm inertia). */
+/** Default gains: kp = 4000 Nm/rad, kd = 60 Nm s/rad (~140 rad/s on the arm inertia);
+ *  a screw leg's joint gets them scaled by its inertia / 0.2 kg m^2. */
 int lindy_playback_init(lindy_playback_t *pb, const lindy_robot_params_t *p, double kp, double kd);
 
 /**
