@@ -288,8 +288,8 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
 
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
 {
-    if (strcmp(c->robot, "quattro") != 0)
-        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro", c->robot);
+    if (!lindy_params_find(c->robot))
+        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro | delta", c->robot);
     const char *why = traj_refused(c);
     if (why) return lindy_cfg_fail(err, errsz, "[trajectory]: %s", why);
     double n = round(LINDY_PERIOD_S / c->dt_s);
@@ -512,11 +512,11 @@ void lindy_plant_config_usage(FILE *f, const char *prg)
 {
     fprintf(f,
             "Usage: %s [options]\n"
-            "The MuJoCo plant of the Quattro: steps the mechanism per 2 ms control period and publishes\n"
+            "The MuJoCo plant of the Quattro or the Delta: steps the mechanism per 2 ms control period and publishes\n"
             "the ground truth on LCM.\n\n"
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
             "      --set SECTION.KEY=VALUE  a key of the scenario changed (or added) before it is read; repeatable\n"
-            "      --robot NAME         quattro\n"
+            "      --robot NAME         quattro | delta\n"
             "      --mode MODE          lockstep (as fast as possible, every input awaited) | sync (source can: each\n"
             "                           period starts at the master's SYNC, nothing else is awaited) | realtime\n"
             "                           (paced to the plant's own wall clock)\n"

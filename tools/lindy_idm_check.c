@@ -1,9 +1,21 @@
 /* lindy-idm-check: the core's linear IDM against the plant's exact reference.
  *
- *   lindy-idm-check --robot quattro --traj square|halfcircle|circle
+ *   lindy-idm-check --robot quattro|delta --traj square|halfcircle|circle
  *                   [--mass-frac F] [--geometry-m G] [--seed N] [--json]
  *
  * See sim/idm_check.h for what is compared and how.
+ *
+ * The motions are the thesis's, about the robot's home pose, for both
+ * robots. The thesis circle (3.3.4: 0.2 m across, 2 m/s, 4 g) fits the
+ * Delta's workspace as it is (x, y within +-0.1 m of home, z within
+ * -0.934 .. -0.734 m, inside params_delta.c's box), so it is not scaled.
+ * The thesis motions keep theta at 0, which leaves the Delta's fourth motor
+ * (the tool axis, theta4 = theta, A.71) with nothing but rounding to drive
+ * and its NRMSE (4.18), a ratio to the torque's range, undefined. On the
+ * Delta the tool therefore turns with the motion as a pick-and-place
+ * Delta's does, theta = DELTA_THETA_AMP sin(phi) along every arc: 0.5 rad is
+ * the largest amplitude within the thesis's tool limits on the circle
+ * (10 rad/s, 200 rad/s^2, traj.h).
  *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
@@ -18,6 +30,8 @@
 #include "cli.h"
 #include "idm_check.h"
 
+#define DELTA_THETA_AMP 0.5 /* rad */
+
 typedef struct {
     const char *robot, *traj;
     lindy_plant_noise_t noise;
@@ -27,10 +41,11 @@ typedef struct {
 static void usage(FILE *f, const char *prg)
 {
     fprintf(f,
-            "Usage: %s --robot quattro --traj square|halfcircle|circle [options]\n"
+            "Usage: %s --robot quattro|delta --traj square|halfcircle|circle [options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
-            "  -r, --robot NAME      parameter set (the plant models the Quattro)\n"
-            "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4)\n"
+            "  -r, --robot NAME      parameter set: quattro, delta\n"
+            "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4);\n"
+            "                        on the delta the tool also turns, 0.5 rad along the arcs\n"
             "  -m, --mass-frac F     plant masses and inertias off by up to F (0 <= F < 1)\n"
             "  -g, --geometry-m G    plant rod joint centres off by up to G metres\n"
             "  -s, --seed N          seed of the perturbations (default 1)\n"
@@ -143,6 +158,7 @@ int main(int argc, char **argv)
     char err[512] = "";
     lindy_traj_spec_t spec;
     lindy_traj_thesis_spec(o.traj, &spec); /* a thesis motion: parse_args() checked the name */
+    if (!strcmp(o.robot, "delta")) spec.theta_amp_rad = DELTA_THETA_AMP;
     if (lindy_idm_check_run(lindy_params_find(o.robot), &spec, &o.noise, &r, err, sizeof err) != 0) {
         fprintf(stderr, "error: %s\n", err);
         return 2;

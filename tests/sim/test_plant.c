@@ -74,7 +74,12 @@ static void expect_rejected(const lindy_robot_params_t *p, const lindy_plant_noi
 static void test_rejects_bad_config(void **state)
 {
     (void)state;
-    expect_rejected(&lindy_params_delta, NULL, NULL, "R-(S-S)2");
+    /* the Delta with its screw leg before an RSS leg: neither layout (test_plant_delta.c checks the Delta) */
+    lindy_robot_params_t odd = lindy_params_delta;
+    odd.leg[2] = lindy_params_delta.leg[3];
+    odd.leg[3] = lindy_params_delta.leg[2];
+    odd.nacelle[2].leg = 3;
+    expect_rejected(&odd, NULL, NULL, "R-(S-S)2");
     lindy_plant_noise_t n;
     memset(&n, 0, sizeof n);
     n.mass_frac = 1.5;

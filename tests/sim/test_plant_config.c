@@ -331,8 +331,10 @@ static void test_check(void **state)
     assert_non_null(strstr(err, "[plant] dt_s"));
     lindy_plant_config_defaults(&c);
     snprintf(c.robot, sizeof c.robot, "delta");
+    if (lindy_plant_config_check(&c, err, sizeof err)) fail_msg("delta: %s", err);
+    snprintf(c.robot, sizeof c.robot, "scara");
     assert_int_equal(lindy_plant_config_check(&c, err, sizeof err), -1);
-    assert_non_null(strstr(err, "quattro"));
+    assert_non_null(strstr(err, "quattro | delta"));
 }
 
 //---------------------------------------------------------------- [fault.N]

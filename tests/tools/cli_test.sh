@@ -154,5 +154,28 @@ else ko "cansend rc $src, candump rc $drc, stdout $(wc -c <"$OUT/dump.out") byte
 setrefused "lindy-candump -s with a frame" "to send a frame: lindy-cansend BUS ID#DATA" "$BIN/lindy-candump" -s 123#00 "$CBUS"
 setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 123#XYZ
 
+#---------------------------------------------------------------- lindy-idm-check, both robots
+# The exact IDM check of each plant on the thesis circle (the Delta's tool turning, tools/lindy_idm_check.c):
+# NRMSE per motor within 0.5 %, loops closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um).
+for robot in quattro delta; do
+    "$BIN/lindy-idm-check" --robot $robot --traj circle --json >"$OUT/idm-$robot.json" 2>"$OUT/idm-$robot.err"; rc=$?
+    verdict=$(/usr/bin/python3 - "$OUT/idm-$robot.json" <<'PY' 2>&1
+import json, sys
+r = json.load(open(sys.argv[1]))
+bad = [f"motor {i + 1} NRMSE {v:.4%}" for i, v in enumerate(r["nrmse"]) if not v <= 0.005]
+if len(r["nrmse"]) != 4: bad.append(f'{len(r["nrmse"])} motors')
+if not r["loop_violation_max_m"] <= 10e-6: bad.append(f'loop violation {r["loop_violation_max_m"]:.3g} m')
+if not r["samples"] > 700: bad.append(f'{r["samples"]} samples')
+print("; ".join(bad) if bad else f'NRMSE max {r["nrmse_max"]:.4%}, loop violation {r["loop_violation_max_m"]:.3g} m')
+sys.exit(1 if bad else 0)
+PY
+    ); prc=$?
+    if [ $rc -ne 0 ]; then ko "lindy-idm-check --robot $robot: exit $rc: $(head -1 "$OUT/idm-$robot.err")"
+    elif [ $prc -ne 0 ]; then ko "lindy-idm-check --robot $robot --traj circle: $verdict"
+    else ok "lindy-idm-check --robot $robot --traj circle: $verdict"; fi
+done
+if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta"; then ok "lindy-idm-check --help lists quattro, delta"
+else ko "lindy-idm-check --help does not list quattro|delta"; fi
+
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]
