@@ -1,4 +1,5 @@
-/* lindy plant: the MuJoCo 2.2 simulation of the real mechanism.
+/* lindy plant: the MuJoCo 2.2 simulation of the real mechanism, the Quattro
+ * (plant_mjcf.c) or the Delta (plant_mjcf_delta.c).
  *
  * One lindy_plant_t owns an mjModel/mjData pair built from a parameter set
  * and seeded perturbations (plant_geom.h). Time advances only through
@@ -19,10 +20,11 @@ lindy_plant_mjcf_opts_t lindy_plant_default_opts(void);
 /** Ground truth of the current state (base frame, SI units). */
 typedef struct {
     double t_s;
-    double pose[4], pose_d[4], pose_dd[4]; /**< [E, theta] and derivatives, theta = nacelle angle */
+    double pose[4], pose_d[4], pose_dd[4]; /**< [E, theta] and derivatives, theta = nacelle angle (Quattro),
+                                                the tool's angle about z_e (Delta) */
     double q[LINDY_MAX_LEGS], qd[LINDY_MAX_LEGS], qdd[LINDY_MAX_LEGS];
-    double xp[LINDY_MAX_LEGS][3];          /**< upper-arm directions */
-    double xa[LINDY_MAX_LEGS][3];          /**< lower-leg directions (mean of the two rods) */
+    double xp[LINDY_MAX_LEGS][3];          /**< upper-arm directions; the Delta's screw leg: x4, P4 to E */
+    double xa[LINDY_MAX_LEGS][3];          /**< lower-leg directions (mean of the two rods); 0 for a screw leg */
     double xe[3];                          /**< nacelle direction x_e */
     double tau_applied[LINDY_MAX_LEGS];    /**< motor torques acting now, Nm */
     double loop_violation_m;               /**< largest loop-closure error */
@@ -95,15 +97,18 @@ typedef struct {
     double radius;
 } lindy_plant_capsule_t;
 
-/** Capsules lindy_plant_capsules() gives: 8 rods, 4 arms, 4 nacelle bars. */
+/** Capsules lindy_plant_capsules() gives at most: the Quattro's 8 rods, 4 arms, 4 nacelle bars
+ *  (the Delta's 6 rods, 3 arms, shaft and 3 platform edges are fewer). */
 #define LINDY_PLANT_MAX_CAPSULES (LINDY_MAX_LEGS * (LINDY_PLANT_RODS + 1) + 4)
 
 /**
  * The bodies the camera sees at the current simulated time, as capsules:
- * rod i_r (joint centre to joint centre, its own radius) for i = 0..3,
- * r = 0..1, then arm i (P_i to the elbow, radius 0.02), then the nacelle bars
- * L1, [C2 C3], L2, [C4 C1] (radius 0.01), the same bodies and radii as the
- * MJCF. Positions come from qpos through a private copy of the kinematics, so
+ * rod i_r (joint centre to joint centre, its own radius) for every RSS leg
+ * i, r = 0..1, then arm i (P_i to the elbow, radius 0.02), then on the
+ * Quattro the nacelle bars L1, [C2 C3], L2, [C4 C1] (radius 0.01), on the
+ * Delta the screw shaft P4 to E (the screw leg's rod_radius_m) and the
+ * platform's edges B_i B_i+1 (radius 0.01): the same bodies and radii as the
+ * MJCF (whose shaft geom, on the element, does not telescope). Positions come from qpos through a private copy of the kinematics, so
  * the state, the last sample and the reference torques are untouched.
  * Allocation-free. Returns the number written, or -1 when cap is too small.
  */

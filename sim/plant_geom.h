@@ -56,7 +56,7 @@ typedef struct {
 
 typedef struct {
     double upper[3];  /**< ball-joint centre on the arm, world at home */
-    double lower[3];  /**< ball-joint centre on the lateral bar, world at home */
+    double lower[3];  /**< ball-joint centre on the lateral bar or platform, world at home */
     double length;
     double radius;
     lindy_plant_body_t body;
