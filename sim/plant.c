@@ -144,7 +144,8 @@ static int passive_coulomb(lindy_plant_t *pl, char *err, int errsz)
                 if (lindy_plant_set_dof_coulomb(pl, name, pl->g.elbow_fc[i], err, errsz)) return -1;
             }
     if (pl->g.layout == LINDY_PLANT_DELTA) return 0;
-    if (lindy_plant_set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) || lindy_plant_set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
+    if (lindy_plant_set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) ||
+        lindy_plant_set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
         lindy_plant_set_dof_coulomb(pl, "c1", 2 * pl->g.pivot_fc, err, errsz))
         return -1;
     return 0;

@@ -34,7 +34,8 @@ static int check_layout(const lindy_model_t *m, int sl, char *err, int errsz)
     if (!(dot3(ax, ze) > 1 - 1e-9))
         return lindy_pg_fail(err, errsz, "the Delta plant needs the screw motor axis equal to z_e");
     if (!(l->upper.com_frac > 0 && l->upper.com_frac < 1))
-        return lindy_pg_fail(err, errsz, "the Delta plant needs the screw element's mass centre inside it (0 < com_frac < 1)");
+        return lindy_pg_fail(err, errsz,
+                             "the Delta plant needs the screw element's mass centre inside it (0 < com_frac < 1)");
     return 0;
 }
 

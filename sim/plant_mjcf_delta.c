@@ -107,8 +107,8 @@ static void screw_leg(lindy_mjcf_buf_t *s, const lindy_plant_geom_t *g)
     lindy_mjcf_printf(s, "<joint name=\"telescope_a\" type=\"slide\" axis=\"" V3 "\"/>\n", A3(x));
     lindy_mjcf_inertial(s, &sc->body, sc->body.com);
     lindy_mjcf_capsule(s, sc->base, end, sc->body.com, sc->radius);
-    lindy_mjcf_printf(s, "<body name=\"shaft_end\" pos=\"%.17g %.17g %.17g\">\n", (1 - c) * d * x[0], (1 - c) * d * x[1],
-                      (1 - c) * d * x[2]);
+    const double e = (1 - c) * d;
+    lindy_mjcf_printf(s, "<body name=\"shaft_end\" pos=\"%.17g %.17g %.17g\">\n", e * x[0], e * x[1], e * x[2]);
     lindy_mjcf_printf(s, "<joint name=\"telescope_b\" type=\"slide\" axis=\"" V3 "\"/>\n", A3(x));
     lindy_mjcf_printf(s, "<inertial pos=\"0 0 0\" mass=\"%.17g\" diaginertia=\"1e-12 1e-12 1e-12\"/>\n", sc->end_mass);
     lindy_mjcf_printf(s, "</body>\n</body>\n</body>\n");
@@ -122,14 +122,15 @@ static void equalities(lindy_mjcf_buf_t *s, const lindy_plant_geom_t *g, const l
     lindy_mjcf_printf(s, "<equality>\n");
     for (int i = 0; i < g->nrss; i++)
         for (int r = 0; r < LINDY_PLANT_RODS; r++) lindy_mjcf_wrist(s, g, i, r, "platform", soft);
-    lindy_mjcf_printf(s, "<connect name=\"screw_end\" body1=\"shaft_end\" body2=\"platform\" anchor=\"0 0 0\" %s/>\n", soft);
+    lindy_mjcf_printf(s, "<connect name=\"screw_end\" body1=\"shaft_end\" body2=\"platform\" anchor=\"0 0 0\" %s/>\n",
+                      soft);
     /* the element stays at com_frac d4: telescope_b = (1 - c) / c telescope_a */
     lindy_mjcf_printf(s,
-                      "<joint name=\"telescope\" joint1=\"telescope_b\" joint2=\"telescope_a\" polycoef=\"0 %.17g 0 0 0\" "
-                      "%s/>\n",
+                      "<joint name=\"telescope\" joint1=\"telescope_b\" joint2=\"telescope_a\" "
+                      "polycoef=\"0 %.17g 0 0 0\" %s/>\n",
                       (1 - c) / c, soft);
-    lindy_mjcf_printf(s, "<joint name=\"tool_drive\" joint1=\"tool\" joint2=\"q%d\" polycoef=\"0 1 0 0 0\" %s/>\n", g->nrss,
-                      soft);
+    lindy_mjcf_printf(s, "<joint name=\"tool_drive\" joint1=\"tool\" joint2=\"q%d\" polycoef=\"0 1 0 0 0\" %s/>\n",
+                      g->nrss, soft);
     lindy_mjcf_printf(s, "</equality>\n");
 }
 

@@ -74,7 +74,8 @@ static void test_delta_loads_at_home(void **state)
     assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
     assert_int_equal(lindy_kin_ikm(&g_model, P->home, &g_kin), LINDY_OK);
     for (int i = 0; i < 4; i++) {
-        if (fabs(s.q[i] - g_kin.q[i]) > 1e-12) fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_kin.q[i]);
+        if (fabs(s.q[i] - g_kin.q[i]) > 1e-12)
+            fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_kin.q[i]);
         assert_true(fabs(s.qd[i]) < 1e-12);
     }
     const lindy_ke_state_t *e4 = &g_kin.ke[g_model.leg_ke[SCREW][0]];
@@ -187,7 +188,8 @@ static void test_delta_reference_vs_core_idm(void **state)
     for (int i = 0; i < 4; i++) rel[i] = emax[i] / (hi[i] - lo[i]);
     print_message("delta: reference vs core IDM over 0.4 s: max |error| / range %.3g %.3g %.3g %.3g (ranges %.3g %.3g "
                   "%.3g %.3g Nm), fit residual %.3g\n",
-                  rel[0], rel[1], rel[2], rel[3], hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3], resid_max);
+                  rel[0], rel[1], rel[2], rel[3], hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3],
+                  resid_max);
     /* measured 0.0033 0.0030 0.0030 0.0019 (the start, as the soft loops settle, dominates): bounds below twice that */
     for (int i = 0; i < NRSS; i++) assert_true(rel[i] < 0.006);
     assert_true(rel[SCREW] < 0.0035);
@@ -224,7 +226,7 @@ static void test_delta_idm_check_circle(void **state)
     n.seed = 3;
     n.payload_izz = 4e-5;
     if (lindy_idm_check_run(P, &spec, &n, &w, err, sizeof err) != 0) fail_msg("%s", err);
-    print_message("delta IDM check circle with 10 %% mass error, 4e-5 kg m^2 on the tool: NRMSE %.3f %.3f %.3f %.3f %%\n",
+    print_message("delta IDM check circle, 10 %% mass error, 4e-5 kg m^2 on the tool: NRMSE %.3f %.3f %.3f %.3f %%\n",
                   100 * w.nrmse[0], 100 * w.nrmse[1], 100 * w.nrmse[2], 100 * w.nrmse[3]);
     for (int i = 0; i < 4; i++) assert_true(w.nrmse[i] > 3 * r.nrmse[i]);
 }
@@ -249,8 +251,8 @@ static void test_delta_payload(void **state)
     lindy_plant_payload(pl, &m, &izz);
     assert_true(m == 0.5 && izz == 4e-5);
     assert_int_equal(lindy_plant_sample(pl, tau, &s1), 0);
-    print_message("delta: 0.5 kg, 4e-5 kg m^2 payload on the static torques: z-ddot %.3g -> %.3g m/s^2, theta-ddot %.4g "
-                  "-> %.4g rad/s^2\n",
+    print_message("delta: 0.5 kg, 4e-5 kg m^2 payload on the static torques: z-ddot %.3g -> %.3g m/s^2, "
+                  "theta-ddot %.4g -> %.4g rad/s^2\n",
                   s0.pose_dd[2], s1.pose_dd[2], s0.pose_dd[3], s1.pose_dd[3]);
     /* 0.5 kg more on about 1.35 kg that the arms' torques no longer carry: some 0.3 g down */
     assert_true(s1.pose_dd[2] < s0.pose_dd[2] - 0.2);
