@@ -15,7 +15,8 @@
  * Delta the tool therefore turns with the motion as a pick-and-place
  * Delta's does, theta = DELTA_THETA_AMP sin(phi) along every arc: 0.5 rad is
  * the largest amplitude within the thesis's tool limits on the circle
- * (10 rad/s, 200 rad/s^2, traj.h).
+ * (10 rad/s, 200 rad/s^2, traj.h). The square has no arcs, so on it the
+ * Delta's fourth NRMSE stays a ratio of rounding to rounding.
  *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
