@@ -65,7 +65,11 @@ const lindy_robot_params_t lindy_params_delta = {
      * sensor, f = 512 px (a +-45 deg field: the lower legs from about 40 % of
      * their length down to the nacelle), mild barrel distortion of a short
      * lens; optical axis -z_o, image x along x_o, image y along -y_o. A rod
-     * of radius 7.8 mm at 0.4 m is about 20 px wide. */
-    .camera = { 1024, 1024, 512.0, 512.0, 511.5, 511.5, -0.05, 0.01, { 0.0, 0.0, -0.02 },
+     * of radius 7 mm at 0.4 m is about 18 px wide. It sits 0.1 m off the
+     * tool axis toward leg 1, 3 cm below the motor plane: the screw leg's
+     * shaft takes the axis itself (P4 is on it), and seen from there the
+     * shaft's image runs from the centre away from leg 1, between the rods
+     * of legs 2 and 3, instead of over one of them. */
+    .camera = { 1024, 1024, 512.0, 512.0, 511.5, 511.5, -0.05, 0.01, { 0.0, 0.1, -0.03 },
                 { 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0 } },
 };
