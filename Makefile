@@ -328,6 +328,7 @@ test: build
 	@bash tests/tools/install_test.sh
 	@bash tests/tools/calibrate_test.sh
 	@bash tests/tools/identify_test.sh
+	@bash tests/tools/robots_test.sh
 	@/usr/bin/python3 tools/faults/campaign.py --plant-kinds --runs 11 --out $(B)/faults-smoke
 	@$(MAKE) --no-print-directory test-port
 	@$(MAKE) --no-print-directory test-pil
