@@ -19,6 +19,10 @@
  *   (67.75 %), the 4-cycle mean staying 50.5 %. Thirteen 8-byte-payload
  *   frames would take 55 + 12 x 135 = 1675 us, the "about 1.7 ms" figure:
  *   the mapped PDOs are shorter than 8 bytes, which is what leaves margin.
+ * Six drives (a Gough-Stewart's, A.1): 55 + 6 x 95 + 6 x 115 = 1315 us a
+ *   SYNC; staggered, one or two TPDO2s a cycle (nodes 1 and 5, 2 and 6
+ *   share their SYNCs): 1430 or 1545 us, 77 % at most. Unstaggered, the
+ *   cycle with all six takes 2005 us, more than the 2 ms period.
  *
  * Time: inputs in us as elsewhere; the model keeps ns internally so that bit
  * rates whose bit time is not a whole us (800 kbit/s) stay exact.

@@ -198,6 +198,26 @@ static void test_bus_load_default_layout(void **state)
     }
     assert_int_equal(peak, 1355000);
     assert_int_equal(sum / 4, 1010000);
+    /* six drives (a Gough-Stewart's): SYNC 55 + 6 x 95 + 6 x 115 = 1315 us a cycle plus the TPDO2s.
+     * Staggered by node id every 4th SYNC, two of them meet on one SYNC in two cycles of four
+     * (nodes 1 and 5, 2 and 6): 1545 us, 77 %. Unstaggered, all six on one SYNC take 2005 us,
+     * more than the 2 ms period: six nodes at 1 Mbit/s need the staggering. */
+    int64_t six_peak = 0, six_min = INT64_MAX;
+    for (int cyc = 1; cyc <= 4; cyc++) {
+        const int64_t t = lindy_bus_default_cycle_ns(6, cyc, 1, 1000000);
+        if (t > six_peak) six_peak = t;
+        if (t < six_min) six_min = t;
+    }
+    assert_int_equal(six_peak, 1545000);
+    assert_int_equal(six_min, 1430000);
+    assert_true(six_peak < period_ns * 8 / 10);
+    int64_t six_unstaggered = 0;
+    for (int cyc = 1; cyc <= 4; cyc++) {
+        const int64_t t = lindy_bus_default_cycle_ns(6, cyc, 0, 1000000);
+        if (t > six_unstaggered) six_unstaggered = t;
+    }
+    assert_int_equal(six_unstaggered, 2005000);
+    assert_true(six_unstaggered > period_ns);
     /* thirteen 8-byte frames: the "about 1.7 ms" */
     int64_t thirteen = lindy_bus_bits_ns(lindy_bus_frame_bits_worst(0) + 3 + 12 * (lindy_bus_frame_bits_worst(8) + 3),
                                          1000000);
