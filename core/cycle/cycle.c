@@ -49,12 +49,19 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
     for (int i = 0; i < LINDY_CYCLE_LEGS; i++) {
         c->last_rod[i] = 1; /* the first visit of a leg takes rod 0 */
         c->edge_seen[i].cycle = -1;
-        if (lindy_rod_count(m->model, i) > 0) c->seen_leg[c->nseen++] = i;
     }
-    if (c->nseen == 0) return LINDY_ERR_ARG;
+    if ((c->nseen = lindy_cycle_seen_legs(m->model, c->seen_leg)) == 0) return LINDY_ERR_ARG;
     for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) c->req[i].cycle = -1;
     c->t_ready_us = c->t_run_us = -1;
     return LINDY_OK;
+}
+
+int lindy_cycle_seen_legs(const lindy_model_t *m, int seen[LINDY_CYCLE_LEGS])
+{
+    int n = 0;
+    for (int i = 0; i < LINDY_CYCLE_LEGS; i++)
+        if (lindy_rod_count(m, i) > 0) seen[n++] = i;
+    return n;
 }
 
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us) { return c ? lindy_sm_booted(&c->sm, t_us) : LINDY_ERR_ARG; }

@@ -291,6 +291,13 @@ typedef struct {
  *  takes the same model. */
 int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c);
 
+/**
+ * The legs the windows visit in turn, in leg order: those with rods to see
+ * (vision/rod.h; the Delta's screw leg has none). Returns how many (0 for a
+ * NULL model); lindy_cycle_init keeps them in seen_leg and nseen.
+ */
+int lindy_cycle_seen_legs(const lindy_model_t *m, int seen[LINDY_CYCLE_LEGS]);
+
 /** BOOT -> INIT when the drives are booted and configured (lindy_sm_booted()). */
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us);
 

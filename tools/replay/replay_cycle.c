@@ -79,6 +79,10 @@ int lindy_replay_configure(lindy_replay_run_t *r, const char *tool, const char *
         return 1;
     }
     for (int i = 0; i < LINDY_CYCLE_LEGS; i++) c->last_rod[i] = 1; /* as lindy_cycle_init(): the first visit takes rod 0 */
+    if ((c->nseen = lindy_cycle_seen_legs(cm->model, c->seen_leg)) == 0) {
+        fprintf(stderr, "%s: the robot of %s has no leg the camera sees\n", tool, r->scenario);
+        return 1;
+    }
     for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) c->req[i].cycle = -1;
     return 0;
 }
