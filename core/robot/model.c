@@ -169,6 +169,20 @@ static lindy_ke_desc_t *add_ke(lindy_model_t *m, lindy_ke_type_t type, lindy_rol
     return k;
 }
 
+/* The parallelogram bar (2.18.1) after the leg's driven element e_first, which the motor drives. */
+static void add_parallelogram(lindy_model_t *m, int i, int e_first)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    lindy_ke_desc_t *lo = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_LOWER, i, 1, &l->lower);
+    int e_lo = m->nke - 1;
+    lo->length = l->lower_len_m;
+    lo->comp_x = add_comp(m, LINDY_COMP_DIR, e_lo);
+    m->leg_ke[i][0] = e_first;
+    m->leg_ke[i][1] = e_lo;
+    m->leg_nchain[i] = 2;
+    m->act_ke[i] = e_first;
+}
+
 /* Upper arm: bar (2.20) turned by the motor; lower leg: bar of a parallelogram (2.18.1). */
 static void build_rss_leg(lindy_model_t *m, int i)
 {
@@ -179,35 +193,20 @@ static void build_rss_leg(lindy_model_t *m, int i)
     up->ref_axis = 1;
     lindy_copy(up->ref, l->axis, 3);
     up->comp_x = add_comp(m, LINDY_COMP_DIR, e_up);
-    lindy_ke_desc_t *lo = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_LOWER, i, 1, &l->lower);
-    int e_lo = m->nke - 1;
-    lo->length = l->lower_len_m;
-    lo->comp_x = add_comp(m, LINDY_COMP_DIR, e_lo);
-    m->leg_ke[i][0] = e_up;
-    m->leg_ke[i][1] = e_lo;
-    m->leg_nchain[i] = 2;
-    m->act_ke[i] = e_up;
+    add_parallelogram(m, i, e_up);
 }
 
 /* Orthoglide leg (A.4.2): the slider, a telescopic element whose x is the fixed slide axis and
- * whose d is the actuated slide q (only d varies, so only d-dot is a component), and the
- * parallelogram bar [B_i C_i] from its end. The constant parts [A_i B_i] and [C_i E] of (A.129)
- * are folded into P_i and c_i. */
+ * whose d is the actuated slide q (only d varies, so only d-dot is a component), driven by a
+ * force, and the parallelogram bar [B_i C_i] from its end. The constant parts [A_i B_i] and
+ * [C_i E] of (A.129) are folded into P_i and c_i. */
 static void build_prism_leg(lindy_model_t *m, int i)
 {
-    const lindy_leg_params_t *l = &m->p.leg[i];
-    lindy_ke_desc_t *sl = add_ke(m, LINDY_KE_TELESCOPIC, LINDY_ROLE_SLIDER, i, 0, &l->upper);
+    lindy_ke_desc_t *sl = add_ke(m, LINDY_KE_TELESCOPIC, LINDY_ROLE_SLIDER, i, 0, &m->p.leg[i].upper);
     int e_sl = m->nke - 1;
     sl->com_frac = 1;
     sl->comp_d = add_comp(m, LINDY_COMP_LEN, e_sl);
-    lindy_ke_desc_t *lo = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_LOWER, i, 1, &l->lower);
-    int e_lo = m->nke - 1;
-    lo->length = l->lower_len_m;
-    lo->comp_x = add_comp(m, LINDY_COMP_DIR, e_lo);
-    m->leg_ke[i][0] = e_sl;
-    m->leg_ke[i][1] = e_lo;
-    m->leg_nchain[i] = 2;
-    m->act_ke[i] = e_sl;
+    add_parallelogram(m, i, e_sl);
     m->act_force[i] = 1;
 }
 
