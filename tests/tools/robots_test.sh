@@ -9,7 +9,8 @@
 #    lissajous with the tool turning +-0.5 rad and +-2 px contours
 #    (scenarios/delta-lissajous.ini) READY at most 200 um (98 um), observer at
 #    most 45 um (22 um), the tool angle's mean error at most 0.03 deg
-#    (0.009 deg), no window lost;
+#    (0.009 deg), no window lost; the camera blackout and the drive fault of
+#    the Quattro's fault scenarios end SAFE on it too;
 #  - what the Delta's camera cannot see: lindy-ctl refuses space = es and bs
 #    and fusion = none for it, with exit 1 and the reason;
 #  - a robot that moves in part of X4 (the 3-RRR, the five-bar, the
@@ -65,6 +66,17 @@ check lissajous 't["pos_err_mean_m"] <= 200e-6' "mean tracking <= 200 um"
 check lissajous 'o["pos_rmse_m"] <= 45e-6' "observer position RMSE <= 45 um"
 check lissajous 't["rot_err_mean_deg"] <= 0.03' "tool angle mean error <= 0.03 deg"
 check lissajous 'm["controller"]["camera"]["losses"] == 0' "no window lost"
+
+# the supervision is the robot's too: the Quattro's fault scenarios on the Delta (tool angle by encoder)
+for f in camera_blackout drive_fault; do
+    if "$RUN" scenarios/fault-$f.ini --lockstep --bus loopback --out "$OUT/$f" --quiet --no-plots \
+        --set scenario.robot=delta --set observer.fusion=encoders >"$OUT/$f.log" 2>&1 &&
+        grep -q '"final_state": "SAFE"' "$OUT/$f/metrics.json" && grep -q "SAFE after an injected fault" "$OUT/$f/metrics.json"; then
+        ok "fault-$f on the Delta: SAFE after the injected fault"
+    else
+        ko "fault-$f on the Delta: $(tail -2 "$OUT/$f.log")"
+    fi
+done
 
 # refuse NAME TEXT EXPECTED: lindy-ctl on a scenario of TEXT exits 1 with EXPECTED
 refuse() {
