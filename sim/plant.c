@@ -86,7 +86,7 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     for (int i = 0; i < pl->g.nrss; i++) {
         snprintf(name, sizeof name, "arm%d", i);
         if ((pl->arm_body[i] = lindy_plant_find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
-        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+        for (int r = 0; r < pl->g.rods; r++) {
             snprintf(name, sizeof name, "rod%d_%d", i, r);
             if ((pl->rod_body[i][r] = lindy_plant_find(m, mjOBJ_BODY, name, err, errsz)) < 0) return -1;
             const lindy_plant_rod_t *rod = &pl->g.rod[i][r];
@@ -94,8 +94,9 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
         }
         pl->leg_bar[i] = i < 2 ? 0 : 1;
         double v[3], n = 0;
+        lindy_plant_elbow(&pl->g, i, v);
         for (int k = 0; k < 3; k++) {
-            v[k] = 0.5 * (pl->g.rod[i][0].upper[k] + pl->g.rod[i][1].upper[k]) - pl->g.base[i][k];
+            v[k] -= pl->g.base[i][k];
             n += v[k] * v[k];
         }
         for (int k = 0; k < 3; k++) pl->xp_home[i][k] = v[k] / sqrt(n);
@@ -103,6 +104,7 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     if ((pl->tcp = lindy_plant_find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
     if ((pl->tool_body = lindy_plant_find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
     if (pl->g.layout == LINDY_PLANT_DELTA) return lindy_plant_delta_index(pl, err, errsz);
+    if (pl->g.layout == LINDY_PLANT_PLANAR) return lindy_plant_planar_index(pl);
     /* legs 1, 2 end on the first lateral bar, legs 3, 4 on the second */
     pl->nbar = 2;
     if ((pl->bar_body[0] = lindy_plant_find(m, mjOBJ_BODY, "lat1", err, errsz)) < 0) return -1;
@@ -137,13 +139,14 @@ int lindy_plant_set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc,
 static int passive_coulomb(lindy_plant_t *pl, char *err, int errsz)
 {
     char name[32];
+    const int hinges = pl->g.layout == LINDY_PLANT_PLANAR ? 1 : 2; /* a pin, or a universal joint */
     for (int i = 0; i < pl->g.nrss; i++)
-        for (int r = 0; r < LINDY_PLANT_RODS; r++)
-            for (int h = 0; h < 2; h++) {
+        for (int r = 0; r < pl->g.rods; r++)
+            for (int h = 0; h < hinges; h++) {
                 snprintf(name, sizeof name, "elbow%d_%d_%c", i, r, h ? 'b' : 'a');
                 if (lindy_plant_set_dof_coulomb(pl, name, pl->g.elbow_fc[i], err, errsz)) return -1;
             }
-    if (pl->g.layout == LINDY_PLANT_DELTA) return 0;
+    if (pl->g.layout != LINDY_PLANT_QUATTRO) return 0;
     if (lindy_plant_set_dof_coulomb(pl, "theta", pl->g.pivot_fc, err, errsz) ||
         lindy_plant_set_dof_coulomb(pl, "c3", pl->g.pivot_fc, err, errsz) ||
         lindy_plant_set_dof_coulomb(pl, "c1", 2 * pl->g.pivot_fc, err, errsz))
@@ -190,7 +193,7 @@ static void wrist_friction(lindy_plant_t *pl)
     const double band = pl->g.coulomb_band;
     for (int b = 0; b < pl->nbar; b++) mj_jacBody(m, d, NULL, pl->jac_bar[b], pl->bar_body[b]);
     for (int i = 0; i < pl->g.nrss; i++)
-        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+        for (int r = 0; r < pl->g.rods; r++) {
             double *jr = pl->jac_rod, *jb = pl->jac_bar[pl->leg_bar[i]], dw[3];
             mj_jacBody(m, d, NULL, jr, pl->rod_body[i][r]);
             for (int k = 0; k < 3 * nv; k++) jr[k] -= jb[k];
@@ -294,15 +297,17 @@ static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
         return set_err(err, errsz, "%s", "plant model lacks the nacelle bars");
     pl->ncap = 0;
     for (int i = 0; i < g->nrss; i++)
-        for (int r = 0; r < LINDY_PLANT_RODS; r++)
+        for (int r = 0; r < g->rods; r++)
             add_capsule(pl, pl->rod_body[i][r], g->rod[i][r].upper, g->rod[i][r].lower, g->rod[i][r].radius);
     for (int i = 0; i < g->nrss; i++) {
         double elbow[3];
-        for (int k = 0; k < 3; k++) elbow[k] = 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
+        lindy_plant_elbow(g, i, elbow);
         add_capsule(pl, pl->arm_body[i], g->base[i], elbow, 0.02);
     }
     if (g->layout == LINDY_PLANT_DELTA) {
         lindy_plant_delta_capsules(pl);
+    } else if (g->layout == LINDY_PLANT_PLANAR) {
+        lindy_plant_planar_capsules(pl);
     } else {
         add_capsule(pl, pl->bar_body[0], g->c[0], g->c[1], 0.01);
         add_capsule(pl, pl->theta_body, g->c[1], g->c[2], 0.01);
@@ -543,10 +548,10 @@ int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lind
     for (int i = 0; i < pl->g.nrss; i++) {
         rotate(s->xp[i], d->xmat + 9 * pl->arm_body[i], pl->xp_home[i]);
         double n = 0;
-        for (int r = 0; r < LINDY_PLANT_RODS; r++) {
+        for (int r = 0; r < pl->g.rods; r++) {
             double u[3];
             rotate(u, d->xmat + 9 * pl->rod_body[i][r], pl->rod_dir_home[i][r]);
-            for (int k = 0; k < 3; k++) s->xa[i][k] += u[k] / LINDY_PLANT_RODS;
+            for (int k = 0; k < 3; k++) s->xa[i][k] += u[k] / pl->g.rods;
         }
         for (int k = 0; k < 3; k++) n += s->xa[i][k] * s->xa[i][k];
         for (int k = 0; k < 3; k++) s->xa[i][k] /= sqrt(n);

@@ -40,6 +40,18 @@ typedef struct {
                  * number that is only checked (offset 0 is robot, a string) */
 } key_def_t;
 
+/* The parameter sets the plant simulates: a robot joins the list once its
+ * plant meets the exact IDM check (lindy-idm-check). */
+#define PLANT_ROBOTS "quattro | delta | three_rrr"
+
+static int plant_models(const char *name)
+{
+    static const char *const known[] = { "quattro", "delta", "three_rrr" };
+    for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
+        if (!strcmp(name, known[i])) return lindy_params_find(name) != NULL;
+    return 0;
+}
+
 #define CFG(f) offsetof(lindy_plant_config_t, f)
 
 static const key_def_t g_keys[] = {
@@ -195,8 +207,8 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
                                   k->section, k->key, v);
         return 0;
     case K_ROBOT:
-        if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
-            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of quattro | delta", k->section, k->key, v);
+        if (!plant_models(v) || strlen(v) >= sizeof c->robot)
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of " PLANT_ROBOTS, k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     case K_NAME:
@@ -288,8 +300,8 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
 
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
 {
-    if (!lindy_params_find(c->robot))
-        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: quattro | delta", c->robot);
+    if (!plant_models(c->robot))
+        return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': the plant models only: " PLANT_ROBOTS, c->robot);
     const char *why = traj_refused(c);
     if (why) return lindy_cfg_fail(err, errsz, "[trajectory]: %s", why);
     double n = round(LINDY_PERIOD_S / c->dt_s);
@@ -512,11 +524,11 @@ void lindy_plant_config_usage(FILE *f, const char *prg)
 {
     fprintf(f,
             "Usage: %s [options]\n"
-            "The MuJoCo plant of the Quattro or the Delta: steps the mechanism per 2 ms control period and publishes\n"
+            "The MuJoCo plant of the Quattro, the Delta or the 3-RRR: steps the mechanism per 2 ms control period and publishes\n"
             "the ground truth on LCM.\n\n"
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
             "      --set SECTION.KEY=VALUE  a key of the scenario changed (or added) before it is read; repeatable\n"
-            "      --robot NAME         quattro | delta\n"
+            "      --robot NAME         " PLANT_ROBOTS "\n"
             "      --mode MODE          lockstep (as fast as possible, every input awaited) | sync (source can: each\n"
             "                           period starts at the master's SYNC, nothing else is awaited) | realtime\n"
             "                           (paced to the plant's own wall clock)\n"

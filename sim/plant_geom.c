@@ -1,6 +1,7 @@
 /* Resolution of the simulated mechanism from a parameter set and seeded
  * perturbations (see plant_geom.h): the legs and the Quattro's nacelle here,
- * the Delta's platform and screw leg in plant_geom_delta.c. */
+ * the Delta's platform and screw leg in plant_geom_delta.c, the planar
+ * platform in plant_geom_planar.c. */
 #include "plant_geom.h"
 
 #include <math.h>
@@ -82,6 +83,22 @@ static void rod_body(lindy_plant_rod_t *rod, double mass, double s)
     lindy_pg_body_from(&rod->body, mass, com, ik, x, y, z, s);
 }
 
+/* A bar element (thesis (2.20)) from upper to lower: its mass centre at
+ * com_frac of its length, its central moments about (x along the bar, y,
+ * z) from the parameter set (Iy = Iz, so y and z may be any normals). */
+void lindy_pg_bar_body(lindy_plant_rod_t *rod, const lindy_body_params_t *b, double s)
+{
+    double x[3], y[3], z[3], com[3], ik[3];
+    sub3(x, rod->lower, rod->upper);
+    rod->length = norm3(x);
+    for (int k = 0; k < 3; k++) x[k] /= rod->length;
+    lindy_pg_complete_frame(x, y, z);
+    memcpy(com, rod->upper, sizeof com);
+    addscl3(com, x, (double)b->com_frac * rod->length);
+    cpy3(ik, b->inertia_kgm2);
+    lindy_pg_body_from(&rod->body, (double)b->mass_kg, com, ik, x, y, z, s);
+}
+
 int lindy_pg_fail(char *err, int errsz, const char *msg)
 {
     if (err && errsz > 0) snprintf(err, (size_t)errsz, "%s", msg);
@@ -102,11 +119,12 @@ static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_
         g->armature[i] = m->act_inertia[i];
         g->motor_fv[i] = l->act.friction.viscous * lindy_pg_scale(rng, n->friction_frac);
         g->motor_fc[i] = l->act.friction.coulomb * lindy_pg_scale(rng, n->friction_frac);
-        /* each rod carries half of the parallelogram's joint friction */
-        g->elbow_fv[i] = 0.5 * l->elbow.viscous * lindy_pg_scale(rng, n->friction_frac);
-        g->elbow_fc[i] = 0.5 * l->elbow.coulomb * lindy_pg_scale(rng, n->friction_frac);
-        g->wrist_fv[i] = 0.5 * l->wrist.viscous * lindy_pg_scale(rng, n->friction_frac);
-        g->wrist_fc[i] = 0.5 * l->wrist.coulomb * lindy_pg_scale(rng, n->friction_frac);
+        /* each rod carries its share of the leg's joint friction: half of a parallelogram's */
+        const double share = 1.0 / g->rods;
+        g->elbow_fv[i] = share * l->elbow.viscous * lindy_pg_scale(rng, n->friction_frac);
+        g->elbow_fc[i] = share * l->elbow.coulomb * lindy_pg_scale(rng, n->friction_frac);
+        g->wrist_fv[i] = share * l->wrist.viscous * lindy_pg_scale(rng, n->friction_frac);
+        g->wrist_fc[i] = share * l->wrist.coulomb * lindy_pg_scale(rng, n->friction_frac);
         memcpy(com, g->base[i], sizeof com);
         addscl3(com, xp, l->upper.com_frac * l->upper_len_m);
         double ik[3] = { l->upper.inertia_kgm2[0], l->upper.inertia_kgm2[1], l->upper.inertia_kgm2[2] };
@@ -114,19 +132,24 @@ static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_
         cpy3(elbow, k->ke[m->leg_ke[i][1]].a);
         cpy3(bpt, k->b[i]);
         memcpy(g->b[i], bpt, sizeof g->b[i]);
-        for (int s = 0; s < LINDY_PLANT_RODS; s++) {
+        /* a planar leg's joint centres move in its plane only */
+        const int ndim = g->layout == LINDY_PLANT_PLANAR ? 2 : 3;
+        for (int s = 0; s < g->rods; s++) {
             lindy_plant_rod_t *rod = &g->rod[i][s];
-            double off = (s == 0 ? 0.5 : -0.5) * l->rod_spacing_m;
+            double off = g->rods == 1 ? 0.0 : (s == 0 ? 0.5 : -0.5) * l->rod_spacing_m;
             memcpy(rod->upper, elbow, sizeof rod->upper);
             memcpy(rod->lower, bpt, sizeof rod->lower);
             addscl3(rod->upper, g->axis[i], off);
             addscl3(rod->lower, g->axis[i], off);
-            for (int c = 0; c < 3; c++) {
+            for (int c = 0; c < ndim; c++) {
                 rod->upper[c] += n->geometry_m * lindy_pg_rng_unit(rng);
                 rod->lower[c] += n->geometry_m * lindy_pg_rng_unit(rng);
             }
             rod->radius = l->rod_radius_m + n->rod_radius_m * lindy_pg_rng_unit(rng);
-            rod_body(rod, 0.5 * l->lower.mass_kg, lindy_pg_scale(rng, n->mass_frac));
+            if (g->rods == 1)
+                lindy_pg_bar_body(rod, &l->lower, lindy_pg_scale(rng, n->mass_frac));
+            else
+                rod_body(rod, 0.5 * l->lower.mass_kg, lindy_pg_scale(rng, n->mass_frac));
         }
     }
 }
@@ -213,11 +236,13 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
     int nrss = 0;
     while (nrss < m->nleg && p->leg[nrss].type == LINDY_LEG_RSS) nrss++;
     const int delta = nrss == m->nleg - 1 && p->leg[nrss].type == LINDY_LEG_SCREW;
+    /* a robot that moves in the x-y plane only (pose_mask without z): the planar layout */
+    const int planar = !delta && nrss == m->nleg && !(p->pose_mask & 0x4u);
     if (nrss != m->nleg && !delta) {
         lindy_pg_fail(err, errsz, "the plant models R-(S-S)2 legs, optionally followed by one screw leg (Delta) only");
         goto out;
     }
-    if ((delta && nrss < 3) || (!delta && nrss != 4)) {
+    if ((delta && nrss < 3) || (!delta && !planar && nrss != 4)) {
         lindy_pg_fail(err, errsz, delta ? "the Delta plant needs at least three R-(S-S)2 legs"
                                : "the Quattro plant needs four R-(S-S)2 legs");
         goto out;
@@ -228,14 +253,18 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
         goto out;
     }
     memset(g, 0, sizeof *g);
-    g->layout = delta ? LINDY_PLANT_DELTA : LINDY_PLANT_QUATTRO;
+    g->layout = delta ? LINDY_PLANT_DELTA : planar ? LINDY_PLANT_PLANAR : LINDY_PLANT_QUATTRO;
     g->nleg = m->nleg;
     g->nrss = nrss;
+    g->rods = planar ? 1 : LINDY_PLANT_RODS;
+    if (planar && lindy_pg_planar_check(m, err, errsz) != 0) goto out;
     cpy3(g->gravity, p->gravity);
     g->coulomb_band = p->coulomb_band_radps;
     lindy_pg_rng_t rng = { n->seed ? n->seed : 0x9E3779B97F4A7C15ull };
     legs(g, m, k, n, &rng);
-    rc = delta ? lindy_pg_delta(g, m, k, n, &rng, err, errsz) : nacelle(g, m, k, n, &rng, err, errsz);
+    rc = delta    ? lindy_pg_delta(g, m, k, n, &rng, err, errsz)
+         : planar ? lindy_pg_planar(g, m, k, n, &rng)
+                  : nacelle(g, m, k, n, &rng, err, errsz);
 out:
     free(m);
     free(k);

@@ -2,12 +2,17 @@
  * seeded perturbations, resolved into joint centres, rod lengths and body
  * mass properties at the home configuration.
  *
- * Two layouts, told apart by the parameter set's structure:
+ * Three layouts, told apart by the parameter set's structure:
  *   Quattro  four R-(S-S)2 legs and the articulated nacelle of thesis
  *            Fig. 2.8 (two lateral bars, two central bars, kappa theta)
  *   Delta    R-(S-S)2 legs on a translating platform split in translating
  *            nacelle elements, plus one screw leg [P4 E] that turns the
  *            tool, theta4 = theta (thesis A.2, (A.71), kappa = 1)
+ *   planar   RSS legs with one rod (rod_spacing 0), motor axes along z_e =
+ *            z_o, on a platform that moves in the x-y plane: the 3-RRR
+ *            (thesis A.3, the platform turns, pose_mask x, y, theta) and
+ *            the five-bar (2BB, Fig. 2.6, both bars end at E, pose_mask
+ *            x, y); plant_geom_planar.c
  *
  * Perturbations follow the scenario [noise] section (DESIGN §5):
  *   geometry_m     each ball-joint centre of every lower-leg rod moves by a
@@ -23,6 +28,11 @@
  * parameter of its own, not a tube's) and geometry_m leaves P4 alone (the
  * shaft's length follows E, so an offset of its joints changes nothing but
  * where it starts).
+ * On the planar layout geometry_m moves the joint centres in x and y only
+ * (the mechanism stays in its plane), each leg's one bar takes the whole
+ * lower-leg mass, inertia and joint friction of the parameter set, and
+ * rod_radius_m changes only the bars' capsules: their inertia is the
+ * element's own (A.3.2), not a tube's.
  * The home configuration stays the nominal one: arms at the IKM angles of the
  * home pose, nacelle at the home pose, rods from their (perturbed) upper to
  * their (perturbed) lower joint centre, so every loop is closed at qpos0.
@@ -65,7 +75,8 @@ typedef struct {
 /** Which mechanism the parameter set describes. */
 typedef enum {
     LINDY_PLANT_QUATTRO = 0, /**< 4 RSS legs, nacelle of two lateral and two central bars */
-    LINDY_PLANT_DELTA = 1    /**< RSS legs on a translating platform, one screw leg last */
+    LINDY_PLANT_DELTA = 1,   /**< RSS legs on a translating platform, one screw leg last */
+    LINDY_PLANT_PLANAR = 2   /**< one-rod RSS legs in the x-y plane on a planar platform (3-RRR, five-bar) */
 } lindy_plant_layout_t;
 
 /** The Delta's screw leg [P4 E] (thesis A.2.2): a telescopic shaft turned about its axis. */
@@ -84,6 +95,8 @@ typedef struct {
     lindy_plant_layout_t layout;
     int nleg;
     int nrss;                  /**< RSS legs: legs 0 .. nrss-1 */
+    int rods;                  /**< rods per RSS leg: 2 (parallelogram) or 1 (planar bar) */
+    int turns;                 /**< planar layout: the platform turns about z_e (theta in pose_mask) */
     double gravity[3];
     double q_home[LINDY_MAX_LEGS];
     double base[LINDY_MAX_LEGS][3];     /**< P_i */

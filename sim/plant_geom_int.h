@@ -28,4 +28,12 @@ void lindy_pg_tool(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const l
 int lindy_pg_delta(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
                    lindy_pg_rng_t *rng, char *err, int errsz);
 
+/** A bar element of the parameter set's mass properties b, scaled by s, from rod->upper to rod->lower. */
+void lindy_pg_bar_body(lindy_plant_rod_t *rod, const lindy_body_params_t *b, double s);
+/** What the planar layout relies on (one-rod legs, motor axes along z_e = z_o, ...), or -1 with a message. */
+int lindy_pg_planar_check(const lindy_model_t *m, char *err, int errsz);
+/** The planar platform (the tool at E) after the legs (plant_geom_planar.c). */
+int lindy_pg_planar(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
+                    lindy_pg_rng_t *rng);
+
 #endif

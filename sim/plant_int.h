@@ -1,5 +1,5 @@
-/* The plant's private state, shared by plant.c and the Delta's parts in
- * plant_delta.c. */
+/* The plant's private state, shared by plant.c, the Delta's parts in
+ * plant_delta.c and the planar robots' in plant_planar.c. */
 #ifndef LINDY_SIM_PLANT_INT_H
 #define LINDY_SIM_PLANT_INT_H
 
@@ -54,5 +54,12 @@ int lindy_plant_delta_index(lindy_plant_t *pl, char *err, int errsz);
 void lindy_plant_delta_capsules(lindy_plant_t *pl);
 /** The telescoping friction of the screw leg, on d4-dot, added to qfrc_applied and wrist_viscous. */
 void lindy_plant_delta_slide_friction(lindy_plant_t *pl);
+
+/** The elbow of RSS leg i at home: its one rod's upper joint centre, or the middle of its parallelogram's. */
+void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3]);
+/** The planar robots' bodies beyond the legs: the platform is the tool (plant_planar.c). */
+int lindy_plant_planar_index(lindy_plant_t *pl);
+/** The planar robots' capsules after the bars and arms: the 3-RRR's platform edges. */
+void lindy_plant_planar_capsules(lindy_plant_t *pl);
 
 #endif

@@ -1,5 +1,6 @@
 /* MJCF writer for the simulated Quattro mechanism, and the parts both
- * layouts share (plant_mjcf_int.h); the Delta's is plant_mjcf_delta.c.
+ * layouts share (plant_mjcf_int.h); the Delta's is plant_mjcf_delta.c, the
+ * planar robots' plant_mjcf_planar.c.
  *
  * Tree: each motor hinge carries its upper arm, each arm the two rods of its
  * parallelogram on universal joints. The first lateral bar is a free body (its
@@ -211,6 +212,7 @@ char *lindy_mjcf_close(lindy_mjcf_buf_t *s, const lindy_plant_geom_t *g)
 char *lindy_plant_mjcf(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o)
 {
     if (g->layout == LINDY_PLANT_DELTA) return lindy_mjcf_delta(g, o);
+    if (g->layout == LINDY_PLANT_PLANAR) return lindy_mjcf_planar(g, o);
     lindy_mjcf_buf_t s;
     if (lindy_mjcf_open(&s, "lindy-quattro", g, o) != 0) return NULL;
     for (int i = 0; i < g->nleg; i++) lindy_mjcf_leg(&s, g, i);

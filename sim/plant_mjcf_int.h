@@ -38,5 +38,7 @@ int lindy_mjcf_open(lindy_mjcf_buf_t *s, const char *model, const lindy_plant_ge
 char *lindy_mjcf_close(lindy_mjcf_buf_t *s, const lindy_plant_geom_t *g);
 /** The Delta's MJCF (plant_mjcf_delta.c). */
 char *lindy_mjcf_delta(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
+/** The planar layout's MJCF: 3-RRR, five-bar (plant_mjcf_planar.c). */
+char *lindy_mjcf_planar(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
 
 #endif

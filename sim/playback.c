@@ -6,6 +6,21 @@
 /* Joint-side inertia the gains are tuned for: about the Quattro's arm. */
 #define GAIN_INERTIA_KGM2 0.2
 
+/* The joint-side inertia of a leg of the smaller robots (3-RRR, five-bar,
+ * Orthoglide), a rough figure for the gains: the rotor, and for an RSS leg
+ * the arm about its axis with the lower bar's mass at the elbow; for a
+ * slide (kg) the slider and the bar. The Quattro's and the Delta's arms,
+ * the robots the gains were tuned on (all four pose coordinates), keep
+ * them as they are. The platform's share is left out: it only adds. */
+static double leg_inertia(const lindy_model_t *m, int i)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    double j = (double)m->act_inertia[i];
+    if (l->type == LINDY_LEG_PRISM) return j + (double)l->upper.mass_kg + (double)l->lower.mass_kg;
+    const double c = (double)(l->upper.com_frac * l->upper_len_m), a = (double)l->upper_len_m;
+    return j + (double)l->upper.inertia_kgm2[2] + (double)l->upper.mass_kg * c * c + (double)l->lower.mass_kg * a * a;
+}
+
 int lindy_playback_init(lindy_playback_t *pb, const lindy_robot_params_t *p, double kp, double kd)
 {
     memset(pb, 0, sizeof *pb);
@@ -24,6 +39,8 @@ int lindy_playback_init(lindy_playback_t *pb, const lindy_robot_params_t *p, dou
             s = ((double)pb->model.act_inertia[i] + (double)p->leg[i].upper.inertia_kgm2[0] +
                  (double)p->tool.inertia_kgm2[2]) /
                 GAIN_INERTIA_KGM2;
+        else if (p->pose_mask != LINDY_POSE_MASK_ALL)
+            s = leg_inertia(&pb->model, i) / GAIN_INERTIA_KGM2;
         pb->kp_joint[i] = s == 1.0 ? pb->kp : s * pb->kp;
         pb->kd_joint[i] = s == 1.0 ? pb->kd : s * pb->kd;
     }

@@ -18,7 +18,9 @@ typedef struct {
 } lindy_playback_t;
 
 /** Default gains: kp = 4000 Nm/rad, kd = 60 Nm s/rad (~140 rad/s on the arm inertia);
- *  a screw leg's joint gets them scaled by its inertia / 0.2 kg m^2. */
+ *  a screw leg's joint gets them scaled by its inertia / 0.2 kg m^2, and so do
+ *  the legs of a robot with fewer than four pose coordinates (3-RRR, five-bar,
+ *  Orthoglide: a slide's gains in N/m and N s/m, scaled by its mass in kg). */
 int lindy_playback_init(lindy_playback_t *pb, const lindy_robot_params_t *p, double kp, double kd);
 
 /**

@@ -1,6 +1,7 @@
 /* lindy-idm-check: the core's linear IDM against the plant's exact reference.
  *
- *   lindy-idm-check --robot quattro|delta --traj square|halfcircle|circle
+ *   lindy-idm-check --robot quattro|delta|three_rrr|five_bar
+ *                   --traj square|halfcircle|circle
  *                   [--mass-frac F] [--geometry-m G] [--seed N] [--json]
  *
  * See sim/idm_check.h for what is compared and how.
@@ -18,6 +19,26 @@
  * (10 rad/s, 200 rad/s^2, traj.h). The square has no arcs, so on it the
  * Delta's fourth NRMSE stays a ratio of rounding to rounding.
  *
+ * The other robots (robot_motion()):
+ *   three_rrr   a planar robot (A.3) cannot leave its plane, so every
+ *               motion lies in xy (the square unturned by rotate_x) and the
+ *               circle's three planes become three passes of its xy circle,
+ *               a motion as long as the thesis's. Its workspace (x, y
+ *               within +-0.05 m, params_three_rrr.c) is half the thesis
+ *               circle, so circles and half-circles are 0.1 m across: with
+ *               the thesis's 4 g that caps the speed at sqrt(39.24 0.05) =
+ *               1.40 m/s (circle.h), the thesis's acceleration kept. Its
+ *               platform turns with the motion as the Delta's tool does,
+ *               THREE_RRR_THETA_AMP = 0.25 rad: the largest multiple of
+ *               0.01 rad within theta-ddot <= 200 rad/s^2 (amp 4 g / r,
+ *               circle.h: 0.255 rad) and the workspace's +-0.3 rad.
+ *   five_bar    planar as well, xy only and three passes; its workspace
+ *               (y within +-0.1 m of home, x within +-0.12 m) holds the
+ *               thesis circle as it is. theta is not one of its dofs.
+ *   orthoglide  translates in x, y, z within +-0.1 m of home
+ *               (params_orthoglide.c): the thesis motions as they are; theta
+ *               is not one of its dofs.
+ *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
 #define _GNU_SOURCE
@@ -31,7 +52,10 @@
 #include "cli.h"
 #include "idm_check.h"
 
-#define DELTA_THETA_AMP 0.5 /* rad */
+#define DELTA_THETA_AMP 0.5      /* rad */
+#define THREE_RRR_THETA_AMP 0.25 /* rad */
+#define THREE_RRR_SIZE_M 0.1     /* the circles' diameter within the 3-RRR's workspace */
+#define PLANAR_PASSES 3          /* one xy circle per thesis plane */
 
 typedef struct {
     const char *robot, *traj;
@@ -42,11 +66,14 @@ typedef struct {
 static void usage(FILE *f, const char *prg)
 {
     fprintf(f,
-            "Usage: %s --robot quattro|delta --traj square|halfcircle|circle [options]\n"
+            "Usage: %s --robot quattro|delta|three_rrr|five_bar --traj square|halfcircle|circle [options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
-            "  -r, --robot NAME      parameter set: quattro, delta\n"
+            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, five_bar\n"
             "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4);\n"
-            "                        on the delta the tool also turns, 0.5 rad along the arcs\n"
+            "                        on the delta the tool also turns, 0.5 rad along the arcs;\n"
+            "                        the planar three_rrr and five_bar move in xy only, three\n"
+            "                        passes of the circle, the three_rrr's 0.1 m across and\n"
+            "                        turning 0.25 rad along the arcs\n"
             "  -m, --mass-frac F     plant masses and inertias off by up to F (0 <= F < 1)\n"
             "  -g, --geometry-m G    plant rod joint centres off by up to G metres\n"
             "  -s, --seed N          seed of the perturbations (default 1)\n"
@@ -118,7 +145,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         return -1;
     }
     if (!lindy_params_find(o->robot)) {
-        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta)\n", o->robot);
+        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta, three_rrr, five_bar)\n",
+                o->robot);
         return -1;
     }
     lindy_traj_spec_t spec;
@@ -151,6 +179,22 @@ static void report(const options_t *o, const lindy_idm_check_t *r)
            r->loop_violation_max_m, r->tracking_err_max_m);
 }
 
+/* The motion on robots other than the Quattro (see the top of this file). */
+static void robot_motion(const char *robot, lindy_traj_spec_t *spec)
+{
+    if (!strcmp(robot, "delta")) spec->theta_amp_rad = DELTA_THETA_AMP;
+    const int three_rrr = !strcmp(robot, "three_rrr");
+    if (!three_rrr && strcmp(robot, "five_bar")) return;
+    spec->nplane = 1;
+    spec->plane[0] = LINDY_TRAJ_PLANE_XY;
+    spec->rotate_x_deg = 0;
+    if (spec->type == LINDY_TRAJ_TYPE_SQUARE) return;
+    spec->repeat = PLANAR_PASSES;
+    if (!three_rrr) return;
+    spec->size_m = LINDY_R(THREE_RRR_SIZE_M);
+    spec->theta_amp_rad = LINDY_R(THREE_RRR_THETA_AMP);
+}
+
 int main(int argc, char **argv)
 {
     options_t o;
@@ -159,7 +203,7 @@ int main(int argc, char **argv)
     char err[512] = "";
     lindy_traj_spec_t spec;
     lindy_traj_thesis_spec(o.traj, &spec); /* a thesis motion: parse_args() checked the name */
-    if (!strcmp(o.robot, "delta")) spec.theta_amp_rad = DELTA_THETA_AMP;
+    robot_motion(o.robot, &spec);
     if (lindy_idm_check_run(lindy_params_find(o.robot), &spec, &o.noise, &r, err, sizeof err) != 0) {
         fprintf(stderr, "error: %s\n", err);
         return 2;

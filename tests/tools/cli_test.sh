@@ -154,18 +154,21 @@ else ko "cansend rc $src, candump rc $drc, stdout $(wc -c <"$OUT/dump.out") byte
 setrefused "lindy-candump -s with a frame" "to send a frame: lindy-cansend BUS ID#DATA" "$BIN/lindy-candump" -s 123#00 "$CBUS"
 setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 123#XYZ
 
-#---------------------------------------------------------------- lindy-idm-check, both robots
-# The exact IDM check of each plant on the thesis circle (the Delta's tool turning, tools/lindy_idm_check.c):
-# NRMSE per motor within 0.5 %, loops closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um).
-for robot in quattro delta; do
+#---------------------------------------------------------------- lindy-idm-check, every plant
+# The exact IDM check of each plant on the thesis circle (the Delta's tool turning; the 3-RRR's circle within its
+# workspace, three passes in xy, its platform turning, tools/lindy_idm_check.c): NRMSE per motor within 0.5 %, loops
+# closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.17 %, 2.3 um, 515 samples).
+for spec in quattro:4:700 delta:4:700 three_rrr:3:500; do
+    robot=${spec%%:*}; nmot=${spec#*:}; nmot=${nmot%%:*}; nmin=${spec##*:}
     "$BIN/lindy-idm-check" --robot $robot --traj circle --json >"$OUT/idm-$robot.json" 2>"$OUT/idm-$robot.err"; rc=$?
-    verdict=$(/usr/bin/python3 - "$OUT/idm-$robot.json" <<'PY' 2>&1
+    verdict=$(/usr/bin/python3 - "$OUT/idm-$robot.json" $nmot $nmin <<'PY' 2>&1
 import json, sys
 r = json.load(open(sys.argv[1]))
+nmot, nmin = int(sys.argv[2]), int(sys.argv[3])
 bad = [f"motor {i + 1} NRMSE {v:.4%}" for i, v in enumerate(r["nrmse"]) if not v <= 0.005]
-if len(r["nrmse"]) != 4: bad.append(f'{len(r["nrmse"])} motors')
+if len(r["nrmse"]) != nmot: bad.append(f'{len(r["nrmse"])} motors')
 if not r["loop_violation_max_m"] <= 10e-6: bad.append(f'loop violation {r["loop_violation_max_m"]:.3g} m')
-if not r["samples"] > 700: bad.append(f'{r["samples"]} samples')
+if not r["samples"] > nmin: bad.append(f'{r["samples"]} samples')
 print("; ".join(bad) if bad else f'NRMSE max {r["nrmse_max"]:.4%}, loop violation {r["loop_violation_max_m"]:.3g} m')
 sys.exit(1 if bad else 0)
 PY
@@ -174,8 +177,8 @@ PY
     elif [ $prc -ne 0 ]; then ko "lindy-idm-check --robot $robot --traj circle: $verdict"
     else ok "lindy-idm-check --robot $robot --traj circle: $verdict"; fi
 done
-if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta"; then ok "lindy-idm-check --help lists quattro, delta"
-else ko "lindy-idm-check --help does not list quattro|delta"; fi
+if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta|three_rrr"; then ok "lindy-idm-check --help lists quattro, delta, three_rrr"
+else ko "lindy-idm-check --help does not list quattro|delta|three_rrr"; fi
 
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -1,0 +1,31 @@
+/* The planar robots' parts of the plant (plant_int.h): the 3-RRR (thesis
+ * A.3) and the five-bar (2BB), whose one-bar legs end on the platform, the
+ * tool body (plant_mjcf_planar.c writes the model); and the elbow point all
+ * layouts share. */
+#include "plant_int.h"
+
+void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3])
+{
+    for (int k = 0; k < 3; k++)
+        elbow[k] = g->rods == 1 ? g->rod[i][0].upper[k] : 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
+}
+
+int lindy_plant_planar_index(lindy_plant_t *pl)
+{
+    /* every bar ends on the platform, which carries E and turns by theta (3-RRR) */
+    pl->nbar = 1;
+    pl->bar_body[0] = pl->bar_body[1] = pl->tool_body;
+    for (int i = 0; i < pl->g.nrss; i++) pl->leg_bar[i] = 0;
+    pl->theta_body = pl->tool_body;
+    return 0;
+}
+
+/* After the bars and arms: the 3-RRR platform's edges B_i B_i+1 (radius
+ * 0.01, as in the MJCF); the five-bar's bars meet at E, which has none. */
+void lindy_plant_planar_capsules(lindy_plant_t *pl)
+{
+    const lindy_plant_geom_t *g = &pl->g;
+    if (g->nrss < 3) return;
+    for (int i = 0; i < g->nrss; i++)
+        lindy_plant_add_capsule(pl, pl->tool_body, g->b[i], pl->tool_body, g->b[(i + 1) % g->nrss], 0.01);
+}
