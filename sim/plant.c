@@ -104,7 +104,8 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     if ((pl->tcp = lindy_plant_find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
     if ((pl->tool_body = lindy_plant_find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
     if (pl->g.layout == LINDY_PLANT_DELTA) return lindy_plant_delta_index(pl, err, errsz);
-    if (pl->g.layout == LINDY_PLANT_PLANAR) return lindy_plant_planar_index(pl);
+    if (pl->g.layout == LINDY_PLANT_PLANAR || pl->g.layout == LINDY_PLANT_ORTHOGLIDE)
+        return lindy_plant_platform_index(pl);
     /* legs 1, 2 end on the first lateral bar, legs 3, 4 on the second */
     pl->nbar = 2;
     if ((pl->bar_body[0] = lindy_plant_find(m, mjOBJ_BODY, "lat1", err, errsz)) < 0) return -1;
@@ -306,8 +307,8 @@ static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
     }
     if (g->layout == LINDY_PLANT_DELTA) {
         lindy_plant_delta_capsules(pl);
-    } else if (g->layout == LINDY_PLANT_PLANAR) {
-        lindy_plant_planar_capsules(pl);
+    } else if (g->layout == LINDY_PLANT_PLANAR || g->layout == LINDY_PLANT_ORTHOGLIDE) {
+        lindy_plant_platform_capsules(pl);
     } else {
         add_capsule(pl, pl->bar_body[0], g->c[0], g->c[1], 0.01);
         add_capsule(pl, pl->theta_body, g->c[1], g->c[2], 0.01);

@@ -69,7 +69,7 @@ void lindy_pg_body_from(lindy_plant_body_t *b, double mass, const double com[3],
 
 
 /* Thin-walled tube of mass m, radius r, length l along x: axial m r^2, transverse m (r^2/2 + l^2/12). */
-static void rod_body(lindy_plant_rod_t *rod, double mass, double s)
+void lindy_pg_rod_body(lindy_plant_rod_t *rod, double mass, double s)
 {
     double x[3], y[3], z[3], com[3];
     sub3(x, rod->lower, rod->upper);
@@ -149,7 +149,7 @@ static void legs(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_
             if (g->rods == 1)
                 lindy_pg_bar_body(rod, &l->lower, lindy_pg_scale(rng, n->mass_frac));
             else
-                rod_body(rod, 0.5 * l->lower.mass_kg, lindy_pg_scale(rng, n->mass_frac));
+                lindy_pg_rod_body(rod, 0.5 * l->lower.mass_kg, lindy_pg_scale(rng, n->mass_frac));
         }
     }
 }
@@ -236,13 +236,22 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
     int nrss = 0;
     while (nrss < m->nleg && p->leg[nrss].type == LINDY_LEG_RSS) nrss++;
     const int delta = nrss == m->nleg - 1 && p->leg[nrss].type == LINDY_LEG_SCREW;
+    int nprism = 0;
+    while (nprism < m->nleg && p->leg[nprism].type == LINDY_LEG_PRISM) nprism++;
+    const int ortho = nprism == m->nleg;
     /* a robot that moves in the x-y plane only (pose_mask without z): the planar layout */
     const int planar = !delta && nrss == m->nleg && !(p->pose_mask & 0x4u);
-    if (nrss != m->nleg && !delta) {
-        lindy_pg_fail(err, errsz, "the plant models R-(S-S)2 legs, optionally followed by one screw leg (Delta) only");
+    if (nrss != m->nleg && !delta && !ortho) {
+        lindy_pg_fail(err, errsz,
+                      "the plant models R-(S-S)2 legs, optionally followed by one screw leg (Delta), or prismatic "
+                      "legs (Orthoglide) only");
         goto out;
     }
-    if ((delta && nrss < 3) || (!delta && !planar && nrss != 4)) {
+    if (ortho && m->nleg != 3) {
+        lindy_pg_fail(err, errsz, "the Orthoglide plant needs three prismatic legs");
+        goto out;
+    }
+    if ((delta && nrss < 3) || (!delta && !planar && !ortho && nrss != 4)) {
         lindy_pg_fail(err, errsz, delta ? "the Delta plant needs at least three R-(S-S)2 legs"
                                : "the Quattro plant needs four R-(S-S)2 legs");
         goto out;
@@ -253,14 +262,21 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
         goto out;
     }
     memset(g, 0, sizeof *g);
-    g->layout = delta ? LINDY_PLANT_DELTA : planar ? LINDY_PLANT_PLANAR : LINDY_PLANT_QUATTRO;
+    g->layout = delta    ? LINDY_PLANT_DELTA
+                : planar ? LINDY_PLANT_PLANAR
+                : ortho  ? LINDY_PLANT_ORTHOGLIDE
+                         : LINDY_PLANT_QUATTRO;
     g->nleg = m->nleg;
-    g->nrss = nrss;
+    g->nrss = ortho ? m->nleg : nrss;
     g->rods = planar ? 1 : LINDY_PLANT_RODS;
     if (planar && lindy_pg_planar_check(m, err, errsz) != 0) goto out;
     cpy3(g->gravity, p->gravity);
     g->coulomb_band = p->coulomb_band_radps;
     lindy_pg_rng_t rng = { n->seed ? n->seed : 0x9E3779B97F4A7C15ull };
+    if (ortho) {
+        rc = lindy_pg_orthoglide(g, m, k, n, &rng, err, errsz);
+        goto out;
+    }
     legs(g, m, k, n, &rng);
     rc = delta    ? lindy_pg_delta(g, m, k, n, &rng, err, errsz)
          : planar ? lindy_pg_planar(g, m, k, n, &rng)

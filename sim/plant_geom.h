@@ -13,6 +13,9 @@
  *            (thesis A.3, the platform turns, pose_mask x, y, theta) and
  *            the five-bar (2BB, Fig. 2.6, both bars end at E, pose_mask
  *            x, y); plant_geom_planar.c
+ *   Orthoglide three prismatic legs, each a slider along a fixed axis and
+ *            a parallelogram of two rods to a translating platform, the
+ *            tool (thesis A.4); plant_geom_orthoglide.c
  *
  * Perturbations follow the scenario [noise] section (DESIGN §5):
  *   geometry_m     each ball-joint centre of every lower-leg rod moves by a
@@ -33,6 +36,10 @@
  * lower-leg mass, inertia and joint friction of the parameter set, and
  * rod_radius_m changes only the bars' capsules: their inertia is the
  * element's own (A.3.2), not a tube's.
+ * On the Orthoglide the perturbations apply to the parallelograms as on the
+ * Quattro; mass_frac and friction_frac also scale the sliders and the slide
+ * friction. Its slides' axes and P_i stay nominal: geometry_m moves the
+ * rods' joint centres, which is where a parallelogram's error lies.
  * The home configuration stays the nominal one: arms at the IKM angles of the
  * home pose, nacelle at the home pose, rods from their (perturbed) upper to
  * their (perturbed) lower joint centre, so every loop is closed at qpos0.
@@ -76,7 +83,8 @@ typedef struct {
 typedef enum {
     LINDY_PLANT_QUATTRO = 0, /**< 4 RSS legs, nacelle of two lateral and two central bars */
     LINDY_PLANT_DELTA = 1,   /**< RSS legs on a translating platform, one screw leg last */
-    LINDY_PLANT_PLANAR = 2   /**< one-rod RSS legs in the x-y plane on a planar platform (3-RRR, five-bar) */
+    LINDY_PLANT_PLANAR = 2,  /**< one-rod RSS legs in the x-y plane on a planar platform (3-RRR, five-bar) */
+    LINDY_PLANT_ORTHOGLIDE = 3 /**< prismatic legs with parallelograms on a translating platform (A.4) */
 } lindy_plant_layout_t;
 
 /** The Delta's screw leg [P4 E] (thesis A.2.2): a telescopic shaft turned about its axis. */
@@ -94,18 +102,19 @@ typedef struct {
 typedef struct {
     lindy_plant_layout_t layout;
     int nleg;
-    int nrss;                  /**< RSS legs: legs 0 .. nrss-1 */
+    int nrss;                  /**< legs with rods, 0 .. nrss-1: the RSS legs, or the Orthoglide's */
     int rods;                  /**< rods per RSS leg: 2 (parallelogram) or 1 (planar bar) */
     int turns;                 /**< planar layout: the platform turns about z_e (theta in pose_mask) */
     double gravity[3];
     double q_home[LINDY_MAX_LEGS];
     double base[LINDY_MAX_LEGS][3];     /**< P_i */
-    double axis[LINDY_MAX_LEGS][3];     /**< z_pi */
+    double axis[LINDY_MAX_LEGS][3];     /**< z_pi; the Orthoglide: x_pi, the slide */
+    double spacing[LINDY_MAX_LEGS][3];  /**< the Orthoglide: the direction its parallelogram's rods are apart */
     double armature[LINDY_MAX_LEGS];    /**< I_m N^2 */
     double motor_fv[LINDY_MAX_LEGS], motor_fc[LINDY_MAX_LEGS];
     double elbow_fv[LINDY_MAX_LEGS], elbow_fc[LINDY_MAX_LEGS]; /**< per rod ball joint */
     double wrist_fv[LINDY_MAX_LEGS], wrist_fc[LINDY_MAX_LEGS]; /**< per rod lower ball joint */
-    lindy_plant_body_t arm[LINDY_MAX_LEGS];
+    lindy_plant_body_t arm[LINDY_MAX_LEGS]; /**< upper arm; the Orthoglide: its slider */
     lindy_plant_rod_t rod[LINDY_MAX_LEGS][LINDY_PLANT_RODS];
     /* nacelle (thesis Fig. 2.8): lateral bars L1 (legs 1, 2) and L2 (legs 3, 4),
      * central bars [C2 C3] (carries E and the tool) and [C4 C1] */

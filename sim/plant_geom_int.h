@@ -28,6 +28,11 @@ void lindy_pg_tool(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const l
 int lindy_pg_delta(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
                    lindy_pg_rng_t *rng, char *err, int errsz);
 
+/** The rod as a thin-walled tube of mass `mass` scaled by s, from rod->upper to rod->lower (sets its length). */
+void lindy_pg_rod_body(lindy_plant_rod_t *rod, double mass, double s);
+/** The Orthoglide's legs and platform (plant_geom_orthoglide.c). */
+int lindy_pg_orthoglide(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k,
+                        const lindy_plant_noise_t *n, lindy_pg_rng_t *rng, char *err, int errsz);
 /** A bar element of the parameter set's mass properties b, scaled by s, from rod->upper to rod->lower. */
 void lindy_pg_bar_body(lindy_plant_rod_t *rod, const lindy_body_params_t *b, double s);
 /** What the planar layout relies on (one-rod legs, motor axes along z_e = z_o, ...), or -1 with a message. */

@@ -27,7 +27,8 @@ int lindy_pg_planar_check(const lindy_model_t *m, char *err, int errsz)
     const unsigned mask = p->pose_mask;
     if (mask != 0x3u && mask != 0xBu)
         return lindy_pg_fail(err, errsz, "the planar plant needs pose_mask x, y (five-bar) or x, y, theta (3-RRR)");
-    if (p->nnacelle != 0) return lindy_pg_fail(err, errsz, "the planar plant models a platform without nacelle elements");
+    if (p->nnacelle != 0)
+        return lindy_pg_fail(err, errsz, "the planar plant models a platform without nacelle elements");
     if (!(dot3(p->ze, z0) > 1 - 1e-9)) return lindy_pg_fail(err, errsz, "the planar plant needs z_e = z_o");
     if (p->amplification != 1)
         return lindy_pg_fail(err, errsz, "the planar plant needs kappa = 1 (the platform is the tool)");
@@ -43,7 +44,8 @@ int lindy_pg_planar_check(const lindy_model_t *m, char *err, int errsz)
         if (l->base_m[2] != p->leg[0].base_m[2] || l->attach_fix_m[2] != 0)
             return lindy_pg_fail(err, errsz, "the planar plant needs the legs' joints in one plane");
         if (!(mask & 0x8u) && (l->attach_rot_m[0] != 0 || l->attach_rot_m[1] != 0))
-            return lindy_pg_fail(err, errsz, "the planar plant: a platform that does not turn carries no turning joints");
+            return lindy_pg_fail(err, errsz,
+                                 "the planar plant: a platform that does not turn carries no turning joints");
     }
     return 0;
 }

@@ -1,5 +1,5 @@
 /* The plant's private state, shared by plant.c, the Delta's parts in
- * plant_delta.c and the planar robots' in plant_planar.c. */
+ * plant_delta.c and the platform robots' in plant_platform.c. */
 #ifndef LINDY_SIM_PLANT_INT_H
 #define LINDY_SIM_PLANT_INT_H
 
@@ -57,9 +57,9 @@ void lindy_plant_delta_slide_friction(lindy_plant_t *pl);
 
 /** The elbow of RSS leg i at home: its one rod's upper joint centre, or the middle of its parallelogram's. */
 void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3]);
-/** The planar robots' bodies beyond the legs: the platform is the tool (plant_planar.c). */
-int lindy_plant_planar_index(lindy_plant_t *pl);
-/** The planar robots' capsules after the bars and arms: the 3-RRR's platform edges. */
-void lindy_plant_planar_capsules(lindy_plant_t *pl);
+/** The bodies beyond the legs when the platform is the tool: 3-RRR, five-bar, Orthoglide (plant_platform.c). */
+int lindy_plant_platform_index(lindy_plant_t *pl);
+/** Their capsules after the rods and arms: the platform's edges (3-RRR, Orthoglide). */
+void lindy_plant_platform_capsules(lindy_plant_t *pl);
 
 #endif

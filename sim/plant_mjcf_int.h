@@ -40,5 +40,7 @@ char *lindy_mjcf_close(lindy_mjcf_buf_t *s, const lindy_plant_geom_t *g);
 char *lindy_mjcf_delta(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
 /** The planar layout's MJCF: 3-RRR, five-bar (plant_mjcf_planar.c). */
 char *lindy_mjcf_planar(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
+/** The Orthoglide's MJCF (plant_mjcf_orthoglide.c). */
+char *lindy_mjcf_orthoglide(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
 
 #endif

@@ -1,6 +1,6 @@
 /* lindy-idm-check: the core's linear IDM against the plant's exact reference.
  *
- *   lindy-idm-check --robot quattro|delta|three_rrr|five_bar
+ *   lindy-idm-check --robot quattro|delta|three_rrr|orthoglide|five_bar
  *                   --traj square|halfcircle|circle
  *                   [--mass-frac F] [--geometry-m G] [--seed N] [--json]
  *
@@ -36,8 +36,9 @@
  *               (y within +-0.1 m of home, x within +-0.12 m) holds the
  *               thesis circle as it is. theta is not one of its dofs.
  *   orthoglide  translates in x, y, z within +-0.1 m of home
- *               (params_orthoglide.c): the thesis motions as they are; theta
- *               is not one of its dofs.
+ *               (params_orthoglide.c): the thesis motions as they are (its
+ *               slides' peak force, 600 N, covers the circle's 240 N); theta
+ *               is not one of its dofs. Its efforts are forces, in N.
  *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
@@ -66,9 +67,9 @@ typedef struct {
 static void usage(FILE *f, const char *prg)
 {
     fprintf(f,
-            "Usage: %s --robot quattro|delta|three_rrr|five_bar --traj square|halfcircle|circle [options]\n"
+            "Usage: %s --robot quattro|delta|three_rrr|orthoglide|five_bar --traj square|halfcircle|circle [options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
-            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, five_bar\n"
+            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, orthoglide, five_bar\n"
             "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4);\n"
             "                        on the delta the tool also turns, 0.5 rad along the arcs;\n"
             "                        the planar three_rrr and five_bar move in xy only, three\n"
@@ -145,7 +146,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         return -1;
     }
     if (!lindy_params_find(o->robot)) {
-        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta, three_rrr, five_bar)\n",
+        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta, three_rrr, orthoglide, five_bar)\n",
                 o->robot);
         return -1;
     }
@@ -172,9 +173,11 @@ static void report(const options_t *o, const lindy_idm_check_t *r)
     }
     printf("IDM check: robot %s, trajectory %s, mass_frac %g, geometry_m %g, %ld samples\n", o->robot, o->traj,
            o->noise.mass_frac, o->noise.geometry_m, r->samples);
-    for (int i = 0; i < r->nleg; i++)
-        printf("  motor %d: NRMSE vs reference %.4f %%, vs applied %.4f %%, torque range %.3f .. %.3f Nm\n", i + 1,
-               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], r->tau_min[i], r->tau_max[i]);
+    const lindy_robot_params_t *p = lindy_params_find(o->robot);
+    for (int i = 0; i < r->nleg; i++) /* a slide's effort is a force */
+        printf("  motor %d: NRMSE vs reference %.4f %%, vs applied %.4f %%, %s range %.3f .. %.3f %s\n", i + 1,
+               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], p->leg[i].type == LINDY_LEG_PRISM ? "force" : "torque",
+               r->tau_min[i], r->tau_max[i], p->leg[i].type == LINDY_LEG_PRISM ? "N" : "Nm");
     printf("  max NRMSE %.4f %%, loop violation max %.3g m, tracking error max %.3g m\n", 100 * r->nrmse_max,
            r->loop_violation_max_m, r->tracking_err_max_m);
 }

@@ -1,5 +1,5 @@
 /* Tests of the 3-RRR plant (thesis A.3; sim/plant_geom_planar.c,
- * plant_mjcf_planar.c, plant_planar.c): the mechanism is planar in MuJoCo
+ * plant_mjcf_planar.c, plant_platform.c): the mechanism is planar in MuJoCo
  * and closes at home where the core puts it, gravity does no work on it,
  * its exact reference torques agree with the core's IDM along a short
  * motion and along lindy-idm-check's circle, the payload lands on its

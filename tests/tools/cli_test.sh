@@ -157,8 +157,9 @@ setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 
 #---------------------------------------------------------------- lindy-idm-check, every plant
 # The exact IDM check of each plant on the thesis circle (the Delta's tool turning; the 3-RRR's circle within its
 # workspace, three passes in xy, its platform turning, tools/lindy_idm_check.c): NRMSE per motor within 0.5 %, loops
-# closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.17 %, 2.3 um, 515 samples).
-for spec in quattro:4:700 delta:4:700 three_rrr:3:500; do
+# closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.17 %, 2.3 um, 515 samples;
+# Orthoglide, the thesis circle as it is, 0.051 %, 1.8 um).
+for spec in quattro:4:700 delta:4:700 three_rrr:3:500 orthoglide:3:700; do
     robot=${spec%%:*}; nmot=${spec#*:}; nmot=${nmot%%:*}; nmin=${spec##*:}
     "$BIN/lindy-idm-check" --robot $robot --traj circle --json >"$OUT/idm-$robot.json" 2>"$OUT/idm-$robot.err"; rc=$?
     verdict=$(/usr/bin/python3 - "$OUT/idm-$robot.json" $nmot $nmin <<'PY' 2>&1
@@ -177,8 +178,9 @@ PY
     elif [ $prc -ne 0 ]; then ko "lindy-idm-check --robot $robot --traj circle: $verdict"
     else ok "lindy-idm-check --robot $robot --traj circle: $verdict"; fi
 done
-if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta|three_rrr"; then ok "lindy-idm-check --help lists quattro, delta, three_rrr"
-else ko "lindy-idm-check --help does not list quattro|delta|three_rrr"; fi
+if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta|three_rrr|orthoglide"; then
+    ok "lindy-idm-check --help lists quattro, delta, three_rrr, orthoglide"
+else ko "lindy-idm-check --help does not list quattro|delta|three_rrr|orthoglide"; fi
 
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -1,7 +1,7 @@
-/* The planar robots' parts of the plant (plant_int.h): the 3-RRR (thesis
- * A.3) and the five-bar (2BB), whose one-bar legs end on the platform, the
- * tool body (plant_mjcf_planar.c writes the model); and the elbow point all
- * layouts share. */
+/* The parts of the plant (plant_int.h) of the robots whose legs all end on
+ * the platform, the tool body: the 3-RRR (thesis A.3) and the five-bar
+ * (2BB), planar (plant_mjcf_planar.c writes them), and the Orthoglide (A.4,
+ * plant_mjcf_orthoglide.c); and the elbow point all layouts share. */
 #include "plant_int.h"
 
 void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3])
@@ -10,7 +10,7 @@ void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3])
         elbow[k] = g->rods == 1 ? g->rod[i][0].upper[k] : 0.5 * (g->rod[i][0].upper[k] + g->rod[i][1].upper[k]);
 }
 
-int lindy_plant_planar_index(lindy_plant_t *pl)
+int lindy_plant_platform_index(lindy_plant_t *pl)
 {
     /* every bar ends on the platform, which carries E and turns by theta (3-RRR) */
     pl->nbar = 1;
@@ -20,9 +20,10 @@ int lindy_plant_planar_index(lindy_plant_t *pl)
     return 0;
 }
 
-/* After the bars and arms: the 3-RRR platform's edges B_i B_i+1 (radius
- * 0.01, as in the MJCF); the five-bar's bars meet at E, which has none. */
-void lindy_plant_planar_capsules(lindy_plant_t *pl)
+/* After the bars and arms: the platform's edges B_i B_i+1 (radius 0.01, as
+ * in the MJCF) of the 3-RRR and the Orthoglide; the five-bar's bars meet at
+ * E, which has none. */
+void lindy_plant_platform_capsules(lindy_plant_t *pl)
 {
     const lindy_plant_geom_t *g = &pl->g;
     if (g->nrss < 3) return;
