@@ -1,5 +1,6 @@
 /* lindy plant: the MuJoCo 2.2 simulation of the real mechanism, the Quattro
- * (plant_mjcf.c) or the Delta (plant_mjcf_delta.c).
+ * (plant_mjcf.c), the Delta (plant_mjcf_delta.c), the 3-RRR and the
+ * five-bar (plant_mjcf_planar.c) or the Orthoglide (plant_mjcf_orthoglide.c).
  *
  * One lindy_plant_t owns an mjModel/mjData pair built from a parameter set
  * and seeded perturbations (plant_geom.h). Time advances only through
@@ -21,12 +22,14 @@ lindy_plant_mjcf_opts_t lindy_plant_default_opts(void);
 typedef struct {
     double t_s;
     double pose[4], pose_d[4], pose_dd[4]; /**< [E, theta] and derivatives, theta = nacelle angle (Quattro),
-                                                the tool's angle about z_e (Delta) */
-    double q[LINDY_MAX_LEGS], qd[LINDY_MAX_LEGS], qdd[LINDY_MAX_LEGS];
-    double xp[LINDY_MAX_LEGS][3];          /**< upper-arm directions; the Delta's screw leg: x4, P4 to E */
+                                                the tool's angle about z_e (Delta), the platform's (3-RRR;
+                                                held at home by the others' mechanisms) */
+    double q[LINDY_MAX_LEGS], qd[LINDY_MAX_LEGS], qdd[LINDY_MAX_LEGS]; /**< rad; a slide's in m (Orthoglide) */
+    double xp[LINDY_MAX_LEGS][3];          /**< upper-arm directions; the Delta's screw leg: x4, P4 to E;
+                                                a slider's: its slide axis */
     double xa[LINDY_MAX_LEGS][3];          /**< lower-leg directions (mean of the two rods); 0 for a screw leg */
     double xe[3];                          /**< nacelle direction x_e */
-    double tau_applied[LINDY_MAX_LEGS];    /**< motor torques acting now, Nm */
+    double tau_applied[LINDY_MAX_LEGS];    /**< motor torques acting now, Nm; a slide's force, N */
     double loop_violation_m;               /**< largest loop-closure error */
 } lindy_plant_state_t;
 
@@ -108,7 +111,11 @@ typedef struct {
  * Quattro the nacelle bars L1, [C2 C3], L2, [C4 C1] (radius 0.01), on the
  * Delta the screw shaft P4 to E (the screw leg's rod_radius_m) and the
  * platform's edges B_i B_i+1 (radius 0.01): the same bodies and radii as the
- * MJCF (whose shaft geom, on the element, does not telescope). Positions come from qpos through a private copy of the kinematics, so
+ * MJCF (whose shaft geom, on the element, does not telescope). The planar
+ * robots have one rod per leg (rod i, then arm i), the 3-RRR then its
+ * platform's edges; the Orthoglide has rods i_0, i_1, then its sliders
+ * (arm i: from the rail's end P_i to the carriage A_i at home, moving with
+ * it), then its platform's edges. Positions come from qpos through a private copy of the kinematics, so
  * the state, the last sample and the reference torques are untouched.
  * Allocation-free. Returns the number written, or -1 when cap is too small.
  */

@@ -42,11 +42,11 @@ typedef struct {
 
 /* The parameter sets the plant simulates: a robot joins the list once its
  * plant meets the exact IDM check (lindy-idm-check). */
-#define PLANT_ROBOTS "quattro | delta | three_rrr | orthoglide"
+#define PLANT_ROBOTS "quattro | delta | three_rrr | orthoglide | five_bar"
 
 static int plant_models(const char *name)
 {
-    static const char *const known[] = { "quattro", "delta", "three_rrr", "orthoglide" };
+    static const char *const known[] = { "quattro", "delta", "three_rrr", "orthoglide", "five_bar" };
     for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
         if (!strcmp(name, known[i])) return lindy_params_find(name) != NULL;
     return 0;
@@ -524,8 +524,8 @@ void lindy_plant_config_usage(FILE *f, const char *prg)
 {
     fprintf(f,
             "Usage: %s [options]\n"
-            "The MuJoCo plant of the Quattro, the Delta, the 3-RRR or the Orthoglide: steps the mechanism per 2 ms\n"
-            "control period and publishes the ground truth on LCM.\n\n"
+            "The MuJoCo plant of the Quattro, the Delta, the 3-RRR, the Orthoglide or the five-bar: steps the\n"
+            "mechanism per 2 ms control period and publishes the ground truth on LCM.\n\n"
             "  -c, --config FILE        scenario INI file (DESIGN 5; [plant] section: see sim/plant_config.h)\n"
             "      --set SECTION.KEY=VALUE  a key of the scenario changed (or added) before it is read; repeatable\n"
             "      --robot NAME         " PLANT_ROBOTS "\n"
