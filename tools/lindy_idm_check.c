@@ -29,9 +29,12 @@
  *               the thesis's 4 g that caps the speed at sqrt(39.24 0.05) =
  *               1.40 m/s (circle.h), the thesis's acceleration kept. Its
  *               platform turns with the motion as the Delta's tool does,
- *               THREE_RRR_THETA_AMP = 0.25 rad: the largest multiple of
- *               0.01 rad within theta-ddot <= 200 rad/s^2 (amp 4 g / r,
- *               circle.h: 0.255 rad) and the workspace's +-0.3 rad.
+ *               THREE_RRR_THETA_AMP = 0.15 rad: the tool limits (theta-ddot
+ *               <= 200 rad/s^2, amp 4 g / r, circle.h) would allow 0.25
+ *               rad, but its motors (0.95 Nm peak through a gear of 10,
+ *               params_three_rrr.c) cannot follow that: 9.9 Nm of the 9.5
+ *               Nm they have. 0.15 rad asks 9.3 Nm, which leaves the
+ *               friction and the joint PD their share.
  *   five_bar    planar as well, xy only and three passes; its workspace
  *               (y within +-0.1 m of home, x within +-0.12 m) holds the
  *               thesis circle as it is. theta is not one of its dofs.
@@ -54,7 +57,7 @@
 #include "idm_check.h"
 
 #define DELTA_THETA_AMP 0.5      /* rad */
-#define THREE_RRR_THETA_AMP 0.25 /* rad */
+#define THREE_RRR_THETA_AMP 0.15 /* rad */
 #define THREE_RRR_SIZE_M 0.1     /* the circles' diameter within the 3-RRR's workspace */
 #define PLANAR_PASSES 3          /* one xy circle per thesis plane */
 
@@ -74,7 +77,7 @@ static void usage(FILE *f, const char *prg)
             "                        on the delta the tool also turns, 0.5 rad along the arcs;\n"
             "                        the planar three_rrr and five_bar move in xy only, three\n"
             "                        passes of the circle, the three_rrr's 0.1 m across and\n"
-            "                        turning 0.25 rad along the arcs\n"
+            "                        turning 0.15 rad along the arcs\n"
             "  -m, --mass-frac F     plant masses and inertias off by up to F (0 <= F < 1)\n"
             "  -g, --geometry-m G    plant rod joint centres off by up to G metres\n"
             "  -s, --seed N          seed of the perturbations (default 1)\n"

@@ -44,7 +44,7 @@ static int count(const char *text, const char *what)
 }
 
 /* lindy-idm-check's 3-RRR motion: the xy circle 0.1 m across, three
- * passes, the platform turning 0.25 rad along the arcs. */
+ * passes, the platform turning 0.15 rad along the arcs. */
 static void circle_spec(lindy_traj_spec_t *spec)
 {
     assert_int_equal(lindy_traj_thesis_spec("circle", spec), 0);
@@ -52,7 +52,7 @@ static void circle_spec(lindy_traj_spec_t *spec)
     spec->plane[0] = LINDY_TRAJ_PLANE_XY;
     spec->size_m = LINDY_R(0.1);
     spec->repeat = 3;
-    spec->theta_amp_rad = LINDY_R(0.25);
+    spec->theta_amp_rad = LINDY_R(0.15);
 }
 
 /* Loops closed at qpos0, the pose there the parameter set's home, the
@@ -200,11 +200,11 @@ static void test_three_rrr_reference_vs_core_idm(void **state)
     print_message("three_rrr: reference vs core IDM over 0.4 s: max |error| / range %.3g %.3g %.3g (ranges %.3g %.3g "
                   "%.3g Nm), fit residual %.3g, loop violation %.3g m\n",
                   rel[0], rel[1], rel[2], hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], resid_max, viol);
-    /* measured 0.0027 0.0031 0.0029: bounds below twice that */
-    for (int i = 0; i < NLEG; i++) assert_true(rel[i] < 0.006);
+    /* measured 0.0016 0.0020 0.0018: bounds at twice the largest */
+    for (int i = 0; i < NLEG; i++) assert_true(rel[i] < 0.004);
     for (int i = 0; i < NLEG; i++) assert_true(hi[i] - lo[i] > 10); /* the motion drives every motor */
     assert_true(resid_max < 1e-9);
-    assert_true(viol < 5e-6);
+    assert_true(viol < 4e-6); /* measured 1.9 um */
     lindy_plant_destroy(pl);
 }
 
@@ -227,10 +227,14 @@ static void test_three_rrr_idm_check_circle(void **state)
                   100 * r.nrmse[0], 100 * r.nrmse[1], 100 * r.nrmse[2], 100 * r.nrmse_max, r.loop_violation_max_m,
                   r.samples);
     assert_true(r.samples > 500);
-    /* measured 0.12 0.17 0.12 %, 2.3 um: bounds at twice that */
-    for (int i = 0; i < NLEG; i++) assert_true(r.nrmse[i] <= 0.0035);
-    assert_true(r.loop_violation_max_m <= 5e-6);
-    /* without the wrist friction the two models agree to a fifth of that */
+    /* measured 0.075 0.103 0.071 %, 1.9 um: bounds at twice that */
+    const double bound[NLEG] = { 0.0015, 0.0021, 0.0014 };
+    for (int i = 0; i < NLEG; i++) assert_true(r.nrmse[i] <= bound[i]);
+    assert_true(r.loop_violation_max_m <= 4e-6);
+    /* within the motors' peak torque, 0.95 Nm through a gear of 10 (measured 9.27 Nm) */
+    const double peak = P->leg[0].act.peak_torque_nm * P->leg[0].act.gear_ratio;
+    for (int i = 0; i < NLEG; i++) assert_true(r.tau_max[i] < peak && r.tau_min[i] > -peak);
+    /* without the wrist friction the two models agree better than half of that (measured 0.022 0.027 0.028 %) */
     lindy_robot_params_t nowrist = *P;
     for (int i = 0; i < NLEG; i++) nowrist.leg[i].wrist.viscous = 0;
     if (lindy_idm_check_run(&nowrist, &spec, &n, &f, err, sizeof err) != 0) fail_msg("%s", err);

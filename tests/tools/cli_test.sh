@@ -157,7 +157,7 @@ setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 
 #---------------------------------------------------------------- lindy-idm-check, every plant
 # The exact IDM check of each plant on the thesis circle (the Delta's tool turning; the 3-RRR's circle within its
 # workspace, three passes in xy, its platform turning, tools/lindy_idm_check.c): NRMSE per motor within 0.5 %, loops
-# closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.17 %, 2.3 um, 515 samples;
+# closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.10 %, 1.9 um, 515 samples;
 # Orthoglide, the thesis circle as it is, 0.051 %, 1.8 um; five-bar, three passes of the xy circle, 0.058 %, 3.6 um).
 for spec in quattro:4:700 delta:4:700 three_rrr:3:500 orthoglide:3:700 five_bar:2:700; do
     robot=${spec%%:*}; nmot=${spec#*:}; nmot=${nmot%%:*}; nmin=${spec##*:}
