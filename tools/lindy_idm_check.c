@@ -1,6 +1,7 @@
 /* lindy-idm-check: the core's linear IDM against the plant's exact reference.
  *
- *   lindy-idm-check --robot quattro|delta --traj square|halfcircle|circle
+ *   lindy-idm-check --robot quattro|delta|three_rrr|orthoglide|five_bar
+ *                   --traj square|halfcircle|circle
  *                   [--mass-frac F] [--geometry-m G] [--seed N] [--json]
  *
  * See sim/idm_check.h for what is compared and how.
@@ -18,6 +19,30 @@
  * (10 rad/s, 200 rad/s^2, traj.h). The square has no arcs, so on it the
  * Delta's fourth NRMSE stays a ratio of rounding to rounding.
  *
+ * The other robots (robot_motion()):
+ *   three_rrr   a planar robot (A.3) cannot leave its plane, so every
+ *               motion lies in xy (the square unturned by rotate_x) and the
+ *               circle's three planes become three passes of its xy circle,
+ *               a motion as long as the thesis's. Its workspace (x, y
+ *               within +-0.05 m, params_three_rrr.c) is half the thesis
+ *               circle, so circles and half-circles are 0.1 m across: with
+ *               the thesis's 4 g that caps the speed at sqrt(39.24 0.05) =
+ *               1.40 m/s (circle.h), the thesis's acceleration kept. Its
+ *               platform turns with the motion as the Delta's tool does,
+ *               THREE_RRR_THETA_AMP = 0.15 rad: the tool limits (theta-ddot
+ *               <= 200 rad/s^2, amp 4 g / r, circle.h) would allow 0.25
+ *               rad, but its motors (0.95 Nm peak through a gear of 10,
+ *               params_three_rrr.c) cannot follow that: 9.9 Nm of the 9.5
+ *               Nm they have. 0.15 rad asks 9.3 Nm, which leaves the
+ *               friction and the joint PD their share.
+ *   five_bar    planar as well, xy only and three passes; its workspace
+ *               (y within +-0.1 m of home, x within +-0.12 m) holds the
+ *               thesis circle as it is. theta is not one of its dofs.
+ *   orthoglide  translates in x, y, z within +-0.1 m of home
+ *               (params_orthoglide.c): the thesis motions as they are (its
+ *               slides' peak force, 600 N, covers the circle's 240 N); theta
+ *               is not one of its dofs. Its efforts are forces, in N.
+ *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
 #define _GNU_SOURCE
@@ -31,7 +56,10 @@
 #include "cli.h"
 #include "idm_check.h"
 
-#define DELTA_THETA_AMP 0.5 /* rad */
+#define DELTA_THETA_AMP 0.5      /* rad */
+#define THREE_RRR_THETA_AMP 0.15 /* rad */
+#define THREE_RRR_SIZE_M 0.1     /* the circles' diameter within the 3-RRR's workspace */
+#define PLANAR_PASSES 3          /* one xy circle per thesis plane */
 
 typedef struct {
     const char *robot, *traj;
@@ -42,11 +70,14 @@ typedef struct {
 static void usage(FILE *f, const char *prg)
 {
     fprintf(f,
-            "Usage: %s --robot quattro|delta --traj square|halfcircle|circle [options]\n"
+            "Usage: %s --robot quattro|delta|three_rrr|orthoglide|five_bar --traj square|halfcircle|circle [options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
-            "  -r, --robot NAME      parameter set: quattro, delta\n"
+            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, orthoglide, five_bar\n"
             "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4);\n"
-            "                        on the delta the tool also turns, 0.5 rad along the arcs\n"
+            "                        on the delta the tool also turns, 0.5 rad along the arcs;\n"
+            "                        the planar three_rrr and five_bar move in xy only, three\n"
+            "                        passes of the circle, the three_rrr's 0.1 m across and\n"
+            "                        turning 0.15 rad along the arcs\n"
             "  -m, --mass-frac F     plant masses and inertias off by up to F (0 <= F < 1)\n"
             "  -g, --geometry-m G    plant rod joint centres off by up to G metres\n"
             "  -s, --seed N          seed of the perturbations (default 1)\n"
@@ -118,7 +149,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         return -1;
     }
     if (!lindy_params_find(o->robot)) {
-        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta)\n", o->robot);
+        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta, three_rrr, orthoglide, five_bar)\n",
+                o->robot);
         return -1;
     }
     lindy_traj_spec_t spec;
@@ -144,11 +176,29 @@ static void report(const options_t *o, const lindy_idm_check_t *r)
     }
     printf("IDM check: robot %s, trajectory %s, mass_frac %g, geometry_m %g, %ld samples\n", o->robot, o->traj,
            o->noise.mass_frac, o->noise.geometry_m, r->samples);
-    for (int i = 0; i < r->nleg; i++)
-        printf("  motor %d: NRMSE vs reference %.4f %%, vs applied %.4f %%, torque range %.3f .. %.3f Nm\n", i + 1,
-               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], r->tau_min[i], r->tau_max[i]);
+    const lindy_robot_params_t *p = lindy_params_find(o->robot);
+    for (int i = 0; i < r->nleg; i++) /* a slide's effort is a force */
+        printf("  motor %d: NRMSE vs reference %.4f %%, vs applied %.4f %%, %s range %.3f .. %.3f %s\n", i + 1,
+               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], p->leg[i].type == LINDY_LEG_PRISM ? "force" : "torque",
+               r->tau_min[i], r->tau_max[i], p->leg[i].type == LINDY_LEG_PRISM ? "N" : "Nm");
     printf("  max NRMSE %.4f %%, loop violation max %.3g m, tracking error max %.3g m\n", 100 * r->nrmse_max,
            r->loop_violation_max_m, r->tracking_err_max_m);
+}
+
+/* The motion on robots other than the Quattro (see the top of this file). */
+static void robot_motion(const char *robot, lindy_traj_spec_t *spec)
+{
+    if (!strcmp(robot, "delta")) spec->theta_amp_rad = DELTA_THETA_AMP;
+    const int three_rrr = !strcmp(robot, "three_rrr");
+    if (!three_rrr && strcmp(robot, "five_bar")) return;
+    spec->nplane = 1;
+    spec->plane[0] = LINDY_TRAJ_PLANE_XY;
+    spec->rotate_x_deg = 0;
+    if (spec->type == LINDY_TRAJ_TYPE_SQUARE) return;
+    spec->repeat = PLANAR_PASSES;
+    if (!three_rrr) return;
+    spec->size_m = LINDY_R(THREE_RRR_SIZE_M);
+    spec->theta_amp_rad = LINDY_R(THREE_RRR_THETA_AMP);
 }
 
 int main(int argc, char **argv)
@@ -159,7 +209,7 @@ int main(int argc, char **argv)
     char err[512] = "";
     lindy_traj_spec_t spec;
     lindy_traj_thesis_spec(o.traj, &spec); /* a thesis motion: parse_args() checked the name */
-    if (!strcmp(o.robot, "delta")) spec.theta_amp_rad = DELTA_THETA_AMP;
+    robot_motion(o.robot, &spec);
     if (lindy_idm_check_run(lindy_params_find(o.robot), &spec, &o.noise, &r, err, sizeof err) != 0) {
         fprintf(stderr, "error: %s\n", err);
         return 2;
