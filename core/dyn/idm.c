@@ -50,9 +50,11 @@ static void body_efforts(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm
 
 /* Passive-joint friction (2.162)-(2.163). Each joint torque acts on both
  * bodies it links, with opposite signs; the reaction on the parent is what
- * makes the dissipated power depend on the relative velocity only. The body
- * at B_i (lateral bar, platform) and the lateral bars carrying the central
- * bars only translate, so the reactions there do no work. */
+ * makes the dissipated power depend on the relative velocity only. Where
+ * the body at B_i only translates (a lateral bar, the Delta's platform
+ * parts) and on the lateral bars carrying the central bars, the reaction
+ * does no work and is left out; a leg ending on the turning tool (the
+ * 3-RRR's platform, m->end_ke) has its wrist on the rate relative to it. */
 static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
 {
     real_t band = m->p.coulomb_band_radps, t[3], dw[3];
@@ -63,7 +65,14 @@ static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy
         joint_friction(t, dw, &m->p.leg[i].elbow, band);
         lindy_v3_add(o->torque[ea], o->torque[ea], t);
         lindy_v3_sub(o->torque[ep], o->torque[ep], t);
-        joint_friction(t, k->ke[ea].w, &m->p.leg[i].wrist, band);
+        const int eb = m->end_ke[i];
+        if (eb < 0) {
+            joint_friction(t, k->ke[ea].w, &m->p.leg[i].wrist, band);
+        } else {
+            lindy_v3_sub(dw, k->ke[ea].w, k->ke[eb].w);
+            joint_friction(t, dw, &m->p.leg[i].wrist, band);
+            lindy_v3_sub(o->torque[eb], o->torque[eb], t);
+        }
         lindy_v3_add(o->torque[ea], o->torque[ea], t);
     }
     for (int i = 0; i < m->nke; i++) {

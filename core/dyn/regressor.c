@@ -518,6 +518,16 @@ static void b_column(const lindy_model_t *m, const lindy_kin_t *k, const lindy_r
     }
     case LINDY_PAR_WRIST:
     case LINDY_PAR_JOINT:
+        if (q->owner == LINDY_PAR_WRIST && m->end_ke[q->leg] >= 0) {
+            /* (2.163) on the rate relative to the turning tool the leg ends on, reacted there, as idm.c */
+            const int eb = m->end_ke[q->leg];
+            lindy_v3_sub(dw, k->ke[q->elem].w, k->ke[eb].w);
+            friction_torque(t, dw, q->kind, band);
+            project(m, k, &o->kc[q->elem], zero, t, col);
+            lindy_v3_scl(t, t, -1);
+            project(m, k, &o->kc[eb], zero, t, col);
+            break;
+        }
         /* (2.163): the body at the far end only translates */
         friction_torque(t, k->ke[q->elem].w, q->kind, band);
         project(m, k, &o->kc[q->elem], zero, t, col);

@@ -294,6 +294,11 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
     }
     for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);
     build_tool(m);
+    for (int i = 0; i < p->nleg; i++) {
+        m->end_ke[i] = m->tool_ke;
+        for (int k = 0; k < p->nnacelle; k++)
+            if (p->nacelle[k].leg == i) m->end_ke[i] = -1;
+    }
     for (int i = 0; i < m->nke; i++)
         if (ke_blocks(m, i) > LINDY_MAX_KC) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "coordinate blocks");
     m->tool0 = p->tool;

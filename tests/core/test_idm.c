@@ -186,7 +186,12 @@ static double energy(const lindy_model_t *m, const wave_t *w, double t, double *
             int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
             double dw[3] = { om[ea][0] - om[ep][0], om[ea][1] - om[ep][1], om[ea][2] - om[ep][2] };
             loss += joint_loss(&l->elbow, dot3(dw, dw), band);
-            loss += joint_loss(&l->wrist, dot3(om[ea], om[ea]), band);
+            /* the wrist turns relative to the tool when the leg ends on it (the 3-RRR's platform) */
+            const int eb = m->end_ke[i];
+            double dwb[3] = { om[ea][0], om[ea][1], om[ea][2] };
+            if (eb >= 0)
+                for (int r = 0; r < 3; r++) dwb[r] -= om[eb][r];
+            loss += joint_loss(&l->wrist, dot3(dwb, dwb), band);
         } else {
             int es = m->leg_ke[i][0];
             double dd = (g_kp.ke[es].d - g_km.ke[es].d) / (2 * hv);

@@ -208,10 +208,9 @@ static void test_three_rrr_reference_vs_core_idm(void **state)
     lindy_plant_destroy(pl);
 }
 
-/* lindy-idm-check's 3-RRR motion; and the share of its error the core's
- * wrist friction takes (see the report of this plant: the core applies
- * the platform joints' friction on the bar's absolute rate, the plant on
- * the rate relative to the turning platform). */
+/* lindy-idm-check's 3-RRR motion; and the platform joints' friction, which
+ * both models apply on the bar's rate relative to the turning platform
+ * (core/dyn/idm.c, m->end_ke): the agreement is the same with it as without. */
 static void test_three_rrr_idm_check_circle(void **state)
 {
     (void)state;
@@ -227,20 +226,21 @@ static void test_three_rrr_idm_check_circle(void **state)
                   100 * r.nrmse[0], 100 * r.nrmse[1], 100 * r.nrmse[2], 100 * r.nrmse_max, r.loop_violation_max_m,
                   r.samples);
     assert_true(r.samples > 500);
-    /* measured 0.075 0.103 0.071 %, 1.9 um: bounds at twice that */
-    const double bound[NLEG] = { 0.0015, 0.0021, 0.0014 };
+    /* measured 0.022 0.027 0.028 %, 1.9 um: bounds at twice that */
+    const double bound[NLEG] = { 0.00045, 0.00055, 0.00057 };
     for (int i = 0; i < NLEG; i++) assert_true(r.nrmse[i] <= bound[i]);
     assert_true(r.loop_violation_max_m <= 4e-6);
     /* within the motors' peak torque, 0.95 Nm through a gear of 10 (measured 9.27 Nm) */
     const double peak = P->leg[0].act.peak_torque_nm * P->leg[0].act.gear_ratio;
     for (int i = 0; i < NLEG; i++) assert_true(r.tau_max[i] < peak && r.tau_min[i] > -peak);
-    /* without the wrist friction the two models agree better than half of that (measured 0.022 0.027 0.028 %) */
+    /* without the wrist friction the two models agree no better (measured the same to 1e-6 %; with the
+     * friction on the bar's absolute rate, as the core had it, 0.075 0.103 0.071 % against these) */
     lindy_robot_params_t nowrist = *P;
     for (int i = 0; i < NLEG; i++) nowrist.leg[i].wrist.viscous = 0;
     if (lindy_idm_check_run(&nowrist, &spec, &n, &f, err, sizeof err) != 0) fail_msg("%s", err);
     print_message("three_rrr IDM check circle without wrist friction: NRMSE %.4f %.4f %.4f %%\n", 100 * f.nrmse[0],
                   100 * f.nrmse[1], 100 * f.nrmse[2]);
-    for (int i = 0; i < NLEG; i++) assert_true(f.nrmse[i] <= 0.5 * r.nrmse[i]);
+    for (int i = 0; i < NLEG; i++) assert_true(r.nrmse[i] <= 1.2 * f.nrmse[i]);
     /* a 10 % mass error in the plant must show */
     n.mass_frac = 0.1;
     n.seed = 3;
