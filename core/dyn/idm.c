@@ -65,15 +65,12 @@ static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy
         joint_friction(t, dw, &m->p.leg[i].elbow, band);
         lindy_v3_add(o->torque[ea], o->torque[ea], t);
         lindy_v3_sub(o->torque[ep], o->torque[ep], t);
-        const int eb = m->end_ke[i];
-        if (eb < 0) {
-            joint_friction(t, k->ke[ea].w, &m->p.leg[i].wrist, band);
-        } else {
-            lindy_v3_sub(dw, k->ke[ea].w, k->ke[eb].w);
-            joint_friction(t, dw, &m->p.leg[i].wrist, band);
-            lindy_v3_sub(o->torque[eb], o->torque[eb], t);
-        }
+        const int eb = LINDY_WITH_PARTIAL_POSE ? m->end_ke[i] : -1;
+        lindy_copy(dw, k->ke[ea].w, 3);
+        if (eb >= 0) lindy_v3_sub(dw, dw, k->ke[eb].w);
+        joint_friction(t, dw, &m->p.leg[i].wrist, band);
         lindy_v3_add(o->torque[ea], o->torque[ea], t);
+        if (eb >= 0) lindy_v3_sub(o->torque[eb], o->torque[eb], t);
     }
     for (int i = 0; i < m->nke; i++) {
         const lindy_ke_desc_t *kd = &m->ke[i];
@@ -118,7 +115,7 @@ static void actuator_column(const lindy_model_t *m, const lindy_kin_t *k, int a,
         lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
     }
     /* the rows of the robot's degrees of freedom; the structure carries the others (robot_params.h) */
-    for (int r = 0; r < m->npose; r++) o->a[r * m->nleg + a] = col[m->pose_idx[r]];
+    for (int r = 0; r < LINDY_NDOF(m); r++) o->a[r * m->nleg + a] = col[LINDY_DOF_IDX(m, r)];
 }
 
 /* Everything element i contributes through its kinematic coordinates, which
@@ -168,9 +165,9 @@ int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, li
     actuator_efforts(m, k, out);
     constraint_system(m, k, out);
     real_t rhs[LINDY_NPOSE];
-    for (int r = 0; r < m->npose; r++) rhs[r] = -out->b[m->pose_idx[r]];
+    for (int r = 0; r < LINDY_NDOF(m); r++) rhs[r] = -out->b[LINDY_DOF_IDX(m, r)];
     /* Gamma = -A^+ b by QR, never by the normal equations (2.114), (2.175) */
-    int rc = lindy_la_lstsq(out->tau, out->a, rhs, m->npose, m->nleg, LINDY_IDM_RCOND, w, &out->info);
+    int rc = lindy_la_lstsq(out->tau, out->a, rhs, LINDY_NDOF(m), m->nleg, LINDY_IDM_RCOND, w, &out->info);
     if (rc == LINDY_OK && !lindy_allfinite(out->tau, m->nleg)) rc = LINDY_ERR_NONFINITE;
     if (rc == LINDY_ERR_RANK) rc = LINDY_ERR_SINGULAR;
     if (rc != LINDY_OK) lindy_zero(out->tau, LINDY_NQ_MAX);

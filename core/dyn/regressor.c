@@ -339,7 +339,7 @@ static void b_column(const lindy_model_t *m, const lindy_kin_t *k, const lindy_r
     }
     case LINDY_PAR_WRIST:
     case LINDY_PAR_JOINT:
-        if (q->owner == LINDY_PAR_WRIST && m->end_ke[q->leg] >= 0) {
+        if (LINDY_WITH_PARTIAL_POSE && q->owner == LINDY_PAR_WRIST && m->end_ke[q->leg] >= 0) {
             /* (2.163) on the rate relative to the turning tool the leg ends on, reacted there, as idm.c */
             const int eb = m->end_ke[q->leg];
             lindy_v3_sub(dw, k->ke[q->elem].w, k->ke[eb].w);
@@ -374,7 +374,7 @@ static void a_matrix(const lindy_model_t *m, const lindy_kin_t *k, lindy_regr_t 
         if (m->act_force[a]) project(m, k, &o->kc[m->act_ke[a]], u, zero, col);
         else project(m, k, &o->kc[m->act_ke[a]], zero, u, col);
         /* the rows of the robot's degrees of freedom, as the IDM takes them */
-        for (int r = 0; r < m->npose; r++) o->a[r * m->nleg + a] = col[m->pose_idx[r]];
+        for (int r = 0; r < LINDY_NDOF(m); r++) o->a[r * m->nleg + a] = col[LINDY_DOF_IDX(m, r)];
     }
 }
 
@@ -389,10 +389,10 @@ static int regressor_columns(const lindy_model_t *m, const lindy_kin_t *k, const
         const int j = cols ? cols[c] : c;
         real_t col[LINDY_NPOSE];
         b_column(m, k, out, &l->par[j], col);
-        for (int r = 0; r < m->npose; r++) out->b[r * np + j] = col[m->pose_idx[r]];
+        for (int r = 0; r < LINDY_NDOF(m); r++) out->b[r * np + j] = col[LINDY_DOF_IDX(m, r)];
     }
     a_matrix(m, k, out);
-    const int nr = m->npose;
+    const int nr = LINDY_NDOF(m);
     lindy_copy(out->qr, out->a, nr * nq);
     int rank = 0;
     int rc = lindy_qrp_factor(out->qr, nr, nq, nq, out->tau, out->perm, out->work, LINDY_IDM_RCOND, &rank);

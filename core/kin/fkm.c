@@ -38,6 +38,7 @@ static int newton_step(const lindy_model_t *m, lindy_kin_t *k, lindy_la_work_t *
     static const real_t zero[LINDY_NPOSE] = { 0, 0, 0, 0 };
     int rc = lindy_kin_dkm1(m, zero, k);
     if (rc != LINDY_OK) return rc;
+#if LINDY_WITH_PARTIAL_POSE
     /* the columns of the robot's degrees of freedom: the others stay where the guess has them */
     real_t mqs[LINDY_NQ_MAX * LINDY_NPOSE], dxs[LINDY_NPOSE];
     for (int r = 0; r < m->nleg; r++)
@@ -46,6 +47,10 @@ static int newton_step(const lindy_model_t *m, lindy_kin_t *k, lindy_la_work_t *
     if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
     lindy_zero(dx, LINDY_NPOSE);
     for (int c = 0; c < m->npose; c++) dx[m->pose_idx[c]] = dxs[c];
+#else
+    rc = lindy_la_solve(dx, k->mq, dq, m->nleg, LINDY_R(1e-10), w, NULL);
+    if (rc != LINDY_OK) return rc == LINDY_ERR_NONFINITE ? rc : LINDY_ERR_SINGULAR;
+#endif
     real_t n = lindy_v3_norm(dx);
     if (n > max_step) for (int j = 0; j < LINDY_NPOSE; j++) dx[j] *= max_step / n;
     return LINDY_OK;

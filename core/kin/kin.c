@@ -59,7 +59,7 @@ int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], 
         lindy_v3_addscl(k->b[i], k->ye, l->attach_rot_m[1]);
         int rc;
         if (l->type == LINDY_LEG_RSS) rc = lindy_leg_rss_ikm(m, i, k);
-#if LINDY_WITH_LEG_PRISM
+#if LINDY_WITH_PARTIAL_POSE
         else if (l->type == LINDY_LEG_PRISM) rc = lindy_leg_prism_ikm(m, i, k);
 #endif
         else rc = lindy_leg_screw_ikm(m, i, k);
@@ -151,7 +151,7 @@ int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE
     lindy_mat_mulv(k->pose6_d, k->t64, pose_d, 6, 4);
     for (int i = 0; i < m->nleg; i++) {
         if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm1(m, i, k);
-#if LINDY_WITH_LEG_PRISM
+#if LINDY_WITH_PARTIAL_POSE
         else if (m->p.leg[i].type == LINDY_LEG_PRISM) lindy_leg_prism_dkm1(m, i, k);
 #endif
         else lindy_leg_screw_dkm1(m, i, k);
@@ -186,7 +186,7 @@ int lindy_kin_dkm2(const lindy_model_t *m, const lindy_real_t pose_dd[LINDY_NPOS
         real_t lbd[18], a[3], b[3];
         leg_end_jacobian_dot(lbd);
         if (m->p.leg[i].type == LINDY_LEG_RSS) lindy_leg_rss_dkm2(m, i, lbd, k);
-#if LINDY_WITH_LEG_PRISM
+#if LINDY_WITH_PARTIAL_POSE
         else if (m->p.leg[i].type == LINDY_LEG_PRISM) lindy_leg_prism_dkm2(m, i, lbd, k);
 #endif
         else lindy_leg_screw_dkm2(m, i, lbd, k);

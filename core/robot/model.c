@@ -47,6 +47,11 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
         !(l->act.peak_torque_nm >= l->act.rated_torque_nm) || !(l->act.encoder_counts > 0))
         return fail(err, LINDY_ERR_ARG, i, -1, "actuator parameters");
     if (!(l->q_min_rad < l->q_max_rad)) return fail(err, LINDY_ERR_ARG, i, -1, "joint range");
+    if (l->end_on_tool & ~1) return fail(err, LINDY_ERR_ARG, i, -1, "end_on_tool not 0 or 1");
+    if (l->end_on_tool && l->type == LINDY_LEG_SCREW)
+        return fail(err, LINDY_ERR_ARG, i, -1, "a screw leg ends at E, not on the tool's joints");
+    if (l->end_on_tool && !LINDY_WITH_PARTIAL_POSE)
+        return fail(err, LINDY_ERR_CAPACITY, i, -1, "legs ending on the tool not built in");
     if (l->type == LINDY_LEG_RSS) {
         if (!is_unit(l->axis) || !is_unit(l->zero_dir)) return fail(err, LINDY_ERR_ARG, i, -1, "axis/zero_dir not unit");
         if (LINDY_FABS(lindy_v3_dot(l->axis, l->zero_dir)) > UNIT_TOL)
@@ -55,7 +60,7 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
         if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
             return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
     } else if (l->type == LINDY_LEG_PRISM) {
-        if (!LINDY_WITH_LEG_PRISM) return fail(err, LINDY_ERR_CAPACITY, i, -1, "prismatic legs not built in");
+        if (!LINDY_WITH_PARTIAL_POSE) return fail(err, LINDY_ERR_CAPACITY, i, -1, "prismatic legs not built in");
         if (!is_unit(l->axis)) return fail(err, LINDY_ERR_ARG, i, -1, "slide axis not unit");
         if (!(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
         if (l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
@@ -92,6 +97,8 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
     if (p->nleg < 1 || p->nleg > LINDY_MAX_LEGS) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "leg count");
     if (p->pose_mask == 0 || (p->pose_mask & ~LINDY_POSE_MASK_ALL) != 0)
         return fail(err, LINDY_ERR_ARG, -1, -1, "pose_mask: a non-empty subset of the four coordinates");
+    if (!LINDY_WITH_PARTIAL_POSE && p->pose_mask != LINDY_POSE_MASK_ALL)
+        return fail(err, LINDY_ERR_CAPACITY, -1, -1, "partial poses not built in");
     int ndof = 0;
     for (int j = 0; j < LINDY_NPOSE; j++) ndof += (int)((p->pose_mask >> j) & 1u);
     if (p->nleg != ndof) return fail(err, LINDY_ERR_ARG, -1, -1, "one actuator per pose dof required");
@@ -294,11 +301,7 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
     }
     for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);
     build_tool(m);
-    for (int i = 0; i < p->nleg; i++) {
-        m->end_ke[i] = m->tool_ke;
-        for (int k = 0; k < p->nnacelle; k++)
-            if (p->nacelle[k].leg == i) m->end_ke[i] = -1;
-    }
+    for (int i = 0; i < p->nleg; i++) m->end_ke[i] = p->leg[i].end_on_tool ? m->tool_ke : -1;
     for (int i = 0; i < m->nke; i++)
         if (ke_blocks(m, i) > LINDY_MAX_KC) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "coordinate blocks");
     m->tool0 = p->tool;

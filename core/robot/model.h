@@ -85,8 +85,8 @@ typedef struct {
     int act_ke[LINDY_MAX_LEGS];          /**< element each actuator drives */
     int act_force[LINDY_MAX_LEGS];       /**< 1: a force along the element's x (a slide), 0: a torque */
     int end_ke[LINDY_MAX_LEGS];          /**< element the leg's end joint B_i turns with: the tool for a leg
-                                              that carries no nacelle element (the 3-RRR's platform), else -1:
-                                              a translating nacelle element (the Quattro's lateral bars) */
+                                              with end_on_tool (the 3-RRR's platform), else -1: a body that
+                                              only translates (the Quattro's lateral bars) */
     lindy_real_t act_inertia[LINDY_MAX_LEGS]; /**< joint-side I_m N^2 of (2.51)-(2.52) */
     int tool_ke;
     int comp_pos;            /**< E-dot component */

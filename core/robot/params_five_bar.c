@@ -29,7 +29,7 @@
     .type = LINDY_LEG_RSS, .base_m = { px, 0.0, 0.0 }, .axis = { 0.0, 0.0, az }, .zero_dir = { ux, 0.0, 0.0 }, \
     .upper_len_m = 0.2, .lower_len_m = 0.3, .rod_spacing_m = 0.0, .rod_radius_m = 0.008, \
     .upper = UPPER_BODY, .lower = LOWER_BODY, .elbow = PIN_FRICTION, .wrist = PIN_FRICTION, \
-    .slide = { 0.0, 0.0 }, .attach_rot_m = { 0.0, 0.0 }, .attach_fix_m = { 0.0, 0.0, 0.0 }, \
+    .slide = { 0.0, 0.0 }, .end_on_tool = 1, .attach_rot_m = { 0.0, 0.0 }, .attach_fix_m = { 0.0, 0.0, 0.0 }, \
     .act = ACTUATOR, .q_min_rad = -3.2, .q_max_rad = 3.2 }
 
 const lindy_robot_params_t lindy_params_five_bar = {

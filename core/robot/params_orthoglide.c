@@ -32,7 +32,8 @@
     .type = LINDY_LEG_PRISM, .base_m = { -RAIL * (ux), -RAIL * (uy), -RAIL * (uz) }, .axis = { ux, uy, uz }, \
     .zero_dir = { 0.0, 0.0, 0.0 }, .upper_len_m = 0.0, .lower_len_m = BAR, .rod_spacing_m = 0.06, \
     .rod_radius_m = 0.006, .upper = SLIDER_BODY, .lower = BAR_BODY, .elbow = BALL_FRICTION, .wrist = BALL_FRICTION, \
-    .slide = { 0.0, 0.0 }, .attach_rot_m = { 0.0, 0.0 }, .attach_fix_m = { -PLAT * (ux), -PLAT * (uy), -PLAT * (uz) }, \
+    .slide = { 0.0, 0.0 }, .end_on_tool = 1, .attach_rot_m = { 0.0, 0.0 }, \
+    .attach_fix_m = { -PLAT * (ux), -PLAT * (uy), -PLAT * (uz) }, \
     .act = ACTUATOR, .q_min_rad = 0.0, .q_max_rad = 0.5 }
 
 const lindy_robot_params_t lindy_params_orthoglide = {

@@ -32,7 +32,8 @@
     .type = LINDY_LEG_RSS, .base_m = { RB * (ux), RB * (uy), 0.0 }, .axis = { 0.0, 0.0, 1.0 }, \
     .zero_dir = { -(ux), -(uy), 0.0 }, .upper_len_m = 0.2, .lower_len_m = 0.2, .rod_spacing_m = 0.0, \
     .rod_radius_m = 0.008, .upper = BAR_BODY, .lower = BAR_BODY, .elbow = PIN_FRICTION, .wrist = PIN_FRICTION, \
-    .slide = { 0.0, 0.0 }, .attach_rot_m = { RP * (ux), RP * (uy) }, .attach_fix_m = { 0.0, 0.0, 0.0 }, \
+    .slide = { 0.0, 0.0 }, .end_on_tool = 1, .attach_rot_m = { RP * (ux), RP * (uy) }, \
+    .attach_fix_m = { 0.0, 0.0, 0.0 }, \
     .act = ACTUATOR, .q_min_rad = -3.2, .q_max_rad = 3.2 }
 
 const lindy_robot_params_t lindy_params_three_rrr = {

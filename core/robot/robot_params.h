@@ -33,10 +33,13 @@
 #ifndef LINDY_MAX_NACELLE
 #define LINDY_MAX_NACELLE 4
 #endif
-/* Prismatic legs (LINDY_LEG_PRISM) built in: a firmware for a robot without them
- * leaves their kinematics out (the Cortex-M port, 1.4 KB of flash). */
-#ifndef LINDY_WITH_LEG_PRISM
-#define LINDY_WITH_LEG_PRISM 1
+/* Robots that move in part of X4 (pose_mask below) and what only they have
+ * built in: prismatic legs (LINDY_LEG_PRISM) and legs ending on the turning
+ * tool (model.h, end_ke). A firmware for the Quattro or the Delta leaves them
+ * out (the Cortex-M port: about 2 KB of flash); lindy_model_init then
+ * refuses such a robot, and a leg with end_on_tool. */
+#ifndef LINDY_WITH_PARTIAL_POSE
+#define LINDY_WITH_PARTIAL_POSE 1
 #endif
 #define LINDY_NPOSE 4  /**< minimal pose [E, theta] */
 /* The coordinates of X4 a robot moves in, bit j for X4[j]: all four for
@@ -49,6 +52,10 @@
  * the effort along it (a planar robot's weight); on the robots above the
  * actuators have no part in that row (its entries of A are zero). */
 #define LINDY_POSE_MASK_ALL 0xFu
+/* The degrees of freedom of model m and the X4 index of the r-th: constants
+ * where partial poses are not built in, so the loops over them fold. */
+#define LINDY_NDOF(m) (LINDY_WITH_PARTIAL_POSE ? (m)->npose : LINDY_NPOSE)
+#define LINDY_DOF_IDX(m, r) (LINDY_WITH_PARTIAL_POSE ? (m)->pose_idx[r] : (r))
 #define LINDY_NPOSE6 6 /**< redundant pose [E, x_e] */
 #define LINDY_NAME_LEN 16
 
@@ -109,6 +116,9 @@ typedef struct {
     lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS, PRISM) */
     lindy_friction_params_t slide; /**< prismatic joint, on d-dot (SCREW) */
     lindy_real_t attach_rot_m[2];  /**< r: part of B_i - E along x_e and y_e */
+    int end_on_tool;               /**< 1: B_i's joints sit on the tool element, which turns with theta (the
+                                        3-RRR's platform); 0: on a body that only translates (a lateral bar,
+                                        the Delta's platform parts) */
     lindy_real_t attach_fix_m[3];  /**< c: constant part of B_i - E */
     lindy_actuator_params_t act;
     lindy_real_t q_min_rad;        /**< mechanical joint range (m for a slide) */

@@ -174,6 +174,17 @@ static void test_pose_masks(void **state)
     g_p = lindy_params_orthoglide;
     g_p.leg[2].axis[0] = 1; /* not unit */
     expect_reject(LINDY_ERR_ARG, 2, -1);
+    /* end_on_tool: 0 or 1, never on the screw leg (it ends at E); the 3-RRR's legs end on its platform */
+    g_p = lindy_params_three_rrr;
+    g_p.leg[0].end_on_tool = 2;
+    expect_reject(LINDY_ERR_ARG, 0, -1);
+    g_p = lindy_params_delta;
+    g_p.leg[3].end_on_tool = 1;
+    expect_reject(LINDY_ERR_ARG, 3, -1);
+    assert_int_equal(init(&lindy_params_three_rrr, NULL), LINDY_OK);
+    for (int i = 0; i < 3; i++) assert_int_equal(g_model.end_ke[i], g_model.tool_ke);
+    assert_int_equal(init(&lindy_params_quattro, NULL), LINDY_OK);
+    for (int i = 0; i < 4; i++) assert_int_equal(g_model.end_ke[i], -1);
     assert_ptr_equal(lindy_params_find("orthoglide"), &lindy_params_orthoglide);
     assert_ptr_equal(lindy_params_find("five_bar"), &lindy_params_five_bar);
     assert_ptr_equal(lindy_params_find("three_rrr"), &lindy_params_three_rrr);

@@ -303,6 +303,7 @@ static void io_leg(pil_io_t *io, lindy_leg_params_t *l)
     io_friction(io, &l->act.friction);
     io_real(io, &l->q_min_rad);
     io_real(io, &l->q_max_rad);
+    io_int(io, &l->end_on_tool, 0, 1);
 }
 
 static void io_params(pil_io_t *io, lindy_robot_params_t *p)

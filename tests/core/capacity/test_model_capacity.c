@@ -2,7 +2,9 @@
  * the shipped robots' needs. The default capacities hold the worst case
  * init can accept, so this test has a build of its own (Makefile): the
  * robot module alone, with LINDY_MAX_KE = 12 and LINDY_MAX_COMP = 11, one
- * below the Quattro's 13 and 12 and exactly the Delta's 11 and 11. */
+ * below the Quattro's 13 and 12 and exactly the Delta's 11 and 11, and
+ * without the robots that move in part of X4 (LINDY_WITH_PARTIAL_POSE = 0,
+ * as the firmware is built). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -11,8 +13,8 @@
 #include "../../../core/robot/model.h"
 #include "../../harness/alloc_count.h"
 
-#if LINDY_MAX_KE != 12 || LINDY_MAX_COMP != 11
-#error "build with -DLINDY_MAX_KE=12 -DLINDY_MAX_COMP=11, as the Makefile does"
+#if LINDY_MAX_KE != 12 || LINDY_MAX_COMP != 11 || LINDY_WITH_PARTIAL_POSE != 0
+#error "build with -DLINDY_MAX_KE=12 -DLINDY_MAX_COMP=11 -DLINDY_WITH_PARTIAL_POSE=0, as the Makefile does"
 #endif
 
 static lindy_model_t g_model;
@@ -76,9 +78,33 @@ static void test_too_many_components(void **state)
     expect_ok(12, 11);
 }
 
+/* Built without partial poses: the five-bar, the 3-RRR and the Orthoglide are refused, and so are a
+ * prismatic leg and a leg ending on the tool in a robot that moves in all four coordinates. */
+static void test_partial_poses_not_built_in(void **state)
+{
+    (void)state;
+    const lindy_robot_params_t *partial[] = { &lindy_params_five_bar, &lindy_params_three_rrr, &lindy_params_orthoglide };
+    for (int r = 0; r < 3; r++) {
+        g_p = *partial[r];
+        expect_capacity("partial poses not built in");
+    }
+    lindy_model_err_t err = { -9, -9, NULL };
+    g_p = lindy_params_delta;
+    g_p.leg[1].type = LINDY_LEG_PRISM;
+    assert_int_equal(lindy_model_init(&g_model, &g_p, &err), LINDY_ERR_CAPACITY);
+    assert_int_equal(err.leg, 1);
+    assert_string_equal(err.what, "prismatic legs not built in");
+    g_p = lindy_params_delta;
+    g_p.leg[2].end_on_tool = 1;
+    assert_int_equal(lindy_model_init(&g_model, &g_p, &err), LINDY_ERR_CAPACITY);
+    assert_int_equal(err.leg, 2);
+    assert_string_equal(err.what, "legs ending on the tool not built in");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_partial_poses_not_built_in),
         cmocka_unit_test(test_delta_fits_exactly),
         cmocka_unit_test(test_too_many_elements),
         cmocka_unit_test(test_too_many_components),
