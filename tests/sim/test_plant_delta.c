@@ -17,44 +17,23 @@
 #include "plant.h"
 #include "playback.h"
 #include "traj_source.h"
+#include "../harness/plant_test_util.h"
 
 #define P (&lindy_params_delta)
 #define NRSS 3
 #define SCREW 3 /* the screw leg's index */
 
-static lindy_model_t g_model;
-static lindy_kin_t g_kin;
-static lindy_idm_t g_idm;
-static lindy_la_work_t g_work;
-static lindy_playback_t g_pb;
-static lindy_traj_source_t g_src;
+static test_plant_core_t g_core;
 
-static lindy_plant_t *make_plant(const lindy_plant_noise_t *noise)
-{
-    char err[256] = "";
-    lindy_plant_t *pl = lindy_plant_create(P, noise, NULL, err, sizeof err);
-    if (!pl) fail_msg("plant: %s", err);
-    return pl;
-}
 
-static int count(const char *text, const char *what)
-{
-    int n = 0;
-    for (const char *p = strstr(text, what); p; p = strstr(p + 1, what)) n++;
-    return n;
-}
 
-static double dist3(const double a[3], const double b[3])
-{
-    return sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
-}
 
 /* Loops closed at qpos0, the pose there the parameter set's home, the
  * joints the core's IKM of it, the model's structure as documented. */
 static void test_delta_loads_at_home(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
+    lindy_plant_t *pl = test_plant_make(P, NULL);
     int nq, nv, ne;
     lindy_plant_sizes(pl, &nq, &nv, &ne);
     /* 3 RSS legs of 1 + 2 x 2 dofs, the free platform, the tool, the screw leg's motor, universal joint, 2 slides */
@@ -62,41 +41,34 @@ static void test_delta_loads_at_home(void **state)
     /* 6 rod closures and the shaft's end (3 rows each), the telescope ratio, tool = q4 */
     assert_int_equal(ne, 7 * 3 + 2);
     const char *x = lindy_plant_mjcf_text(pl);
-    assert_int_equal(count(x, "<connect "), 7);
-    assert_int_equal(count(x, "type=\"slide\""), 2);
-    assert_int_equal(count(x, "frictionloss="), 4);
-    assert_int_equal(count(x, "joint1=\"tool\" joint2=\"q3\" polycoef=\"0 1 0 0 0\""), 1); /* theta = q4 (A.71) */
+    assert_int_equal(test_plant_count(x, "<connect "), 7);
+    assert_int_equal(test_plant_count(x, "type=\"slide\""), 2);
+    assert_int_equal(test_plant_count(x, "frictionloss="), 4);
+    assert_int_equal(test_plant_count(x, "joint1=\"tool\" joint2=\"q3\" polycoef=\"0 1 0 0 0\""), 1); /* theta = q4 (A.71) */
     lindy_plant_state_t s;
     double tau[4] = { 0, 0, 0, 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12);
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - P->home[j]) < 1e-12);
-    assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
-    assert_int_equal(lindy_kin_ikm(&g_model, P->home, &g_kin), LINDY_OK);
+    assert_int_equal(lindy_model_init(&g_core.model, P, NULL), LINDY_OK);
+    assert_int_equal(lindy_kin_ikm(&g_core.model, P->home, &g_core.kin), LINDY_OK);
     for (int i = 0; i < 4; i++) {
-        if (fabs(s.q[i] - g_kin.q[i]) > 1e-12)
-            fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_kin.q[i]);
+        if (fabs(s.q[i] - g_core.kin.q[i]) > 1e-12)
+            fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_core.kin.q[i]);
         assert_true(fabs(s.qd[i]) < 1e-12);
     }
-    const lindy_ke_state_t *e4 = &g_kin.ke[g_model.leg_ke[SCREW][0]];
+    const lindy_ke_state_t *e4 = &g_core.kin.ke[g_core.model.leg_ke[SCREW][0]];
     for (int k = 0; k < 3; k++) assert_true(fabs(s.xp[SCREW][k] - e4->x[k]) < 1e-12); /* x4 from P4 to E */
     /* camera bodies: 6 rods, 3 arms, the shaft from P4 to E, 3 platform edges */
     lindy_plant_capsule_t c[LINDY_PLANT_MAX_CAPSULES];
     assert_int_equal(lindy_plant_capsules(pl, c, LINDY_PLANT_MAX_CAPSULES), 13);
     double p4[3] = { P->leg[SCREW].base_m[0], P->leg[SCREW].base_m[1], P->leg[SCREW].base_m[2] };
-    assert_true(dist3(c[9].p0, p4) < 1e-12);
-    assert_true(dist3(c[9].p1, s.pose) < 1e-12);
+    assert_true(test_plant_dist3(c[9].p0, p4) < 1e-12);
+    assert_true(test_plant_dist3(c[9].p1, s.pose) < 1e-12);
     assert_true(fabs(c[9].radius - P->leg[SCREW].rod_radius_m) < 1e-15);
     lindy_plant_destroy(pl);
 }
 
-static void expect_rejected(const lindy_robot_params_t *p, const char *word)
-{
-    char err[256] = "";
-    lindy_plant_t *pl = lindy_plant_create(p, NULL, NULL, err, sizeof err);
-    assert_null(pl);
-    if (!strstr(err, word)) fail_msg("error '%s' does not mention '%s'", err, word);
-}
 
 /* What the Delta's closures rely on is checked, with a message. */
 static void test_delta_rejects_other_structures(void **state)
@@ -104,45 +76,26 @@ static void test_delta_rejects_other_structures(void **state)
     (void)state;
     lindy_robot_params_t bad = *P;
     bad.amplification = 2;
-    expect_rejected(&bad, "kappa = 1");
+    test_plant_expect_rejected(&bad, "kappa = 1");
     bad = *P;
     bad.leg[SCREW].axis[0] = 1, bad.leg[SCREW].axis[2] = 0;
     bad.leg[SCREW].zero_dir[0] = 0, bad.leg[SCREW].zero_dir[2] = 1;
-    expect_rejected(&bad, "axis equal to z_e");
+    test_plant_expect_rejected(&bad, "axis equal to z_e");
     bad = *P;
     bad.nacelle[0].dir_sign = 1; /* a rotating nacelle element: the platform would not be one body */
-    expect_rejected(&bad, "translating nacelle elements");
+    test_plant_expect_rejected(&bad, "translating nacelle elements");
 }
 
-static void core_idm(const lindy_model_t *m, const lindy_plant_state_t *s, double tau[4])
-{
-    lindy_real_t x[4], v[4], a[4];
-    for (int j = 0; j < 4; j++) x[j] = s->pose[j], v[j] = s->pose_d[j], a[j] = s->pose_dd[j];
-    assert_int_equal(lindy_kin_state(m, x, v, a, &g_kin), LINDY_OK);
-    assert_int_equal(lindy_idm(m, &g_kin, &g_idm, &g_work), LINDY_OK);
-    for (int i = 0; i < 4; i++) tau[i] = g_idm.tau[i];
-}
 
 /* The core's static torques keep the plant at home. */
 static void test_delta_holds_on_core_statics(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
-    assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
-    lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
-    memset(&s, 0, sizeof s);
-    for (int j = 0; j < 4; j++) s.pose[j] = P->home[j];
-    core_idm(&g_model, &s, tau);
-    char err[128];
-    for (int k = 0; k < 2000; k++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-    assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-    double drift = dist3(s.pose, (double[3]){ P->home[0], P->home[1], P->home[2] });
-    print_message("delta: hold on the core's static torques for 0.5 s: drift %.3g m, theta %.3g rad\n", drift,
-                  s.pose[3]);
+    double tau[LINDY_MAX_LEGS], drift, dth;
+    test_plant_hold_home(&g_core, P, tau, &drift, &dth);
+    print_message("delta: hold on the core's static torques for 0.5 s: drift %.3g m, theta %.3g rad\n", drift, dth);
     assert_true(drift < 1e-6);
-    assert_true(fabs(s.pose[3] - P->home[3]) < 1e-6);
-    lindy_plant_destroy(pl);
+    assert_true(dth < 1e-6);
 }
 
 /* The plant's exact reference torques against the core's IDM (no dry
@@ -152,50 +105,19 @@ static void test_delta_holds_on_core_statics(void **state)
 static void test_delta_reference_vs_core_idm(void **state)
 {
     (void)state;
-    lindy_robot_params_t ideal = *P;
-    for (int i = 0; i < ideal.nleg; i++) {
-        ideal.leg[i].act.friction.coulomb = 0;
-        ideal.leg[i].elbow.coulomb = ideal.leg[i].wrist.coulomb = ideal.leg[i].slide.coulomb = 0;
-    }
-    assert_int_equal(lindy_model_init(&g_model, &ideal, NULL), LINDY_OK);
-    assert_int_equal(lindy_playback_init(&g_pb, P, 0, 0), LINDY_OK);
     lindy_traj_spec_t spec;
     assert_int_equal(lindy_traj_thesis_spec("circle", &spec), 0);
     spec.theta_amp_rad = 0.5;
-    double home[4] = { P->home[0], P->home[1], P->home[2], P->home[3] };
-    assert_int_equal(lindy_traj_source_init(&g_src, &spec, home, NULL), LINDY_OK);
-    lindy_plant_t *pl = make_plant(NULL);
-    double tau[4] = { 0, 0, 0, 0 }, emax[4] = { 0 }, lo[4], hi[4], resid_max = 0;
-    char err[128];
-    for (int k = 0; k <= 200; k++) {
-        lindy_plant_state_t s;
-        double x[4], xd[4], xdd[4], ref[4], core[4], resid;
-        assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        lindy_traj_source_eval(&g_src, k * 0.002, x, xd, xdd);
-        assert_int_equal(lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau), LINDY_OK);
-        assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        assert_int_equal(lindy_plant_reference_torque(pl, ref, &resid), 0);
-        core_idm(&g_model, &s, core);
-        if (resid > resid_max) resid_max = resid;
-        for (int i = 0; i < 4; i++) {
-            if (fabs(ref[i] - core[i]) > emax[i]) emax[i] = fabs(ref[i] - core[i]);
-            if (k == 0 || core[i] < lo[i]) lo[i] = core[i];
-            if (k == 0 || core[i] > hi[i]) hi[i] = core[i];
-        }
-        for (int j = 0; j < 8; j++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-    }
-    double rel[4];
-    for (int i = 0; i < 4; i++) rel[i] = emax[i] / (hi[i] - lo[i]);
+    test_plant_ref_t r;
+    test_plant_reference_vs_idm(&g_core, P, &spec, &r);
     print_message("delta: reference vs core IDM over 0.4 s: max |error| / range %.3g %.3g %.3g %.3g (ranges %.3g %.3g "
                   "%.3g %.3g Nm), fit residual %.3g\n",
-                  rel[0], rel[1], rel[2], rel[3], hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3],
-                  resid_max);
+                  r.rel[0], r.rel[1], r.rel[2], r.rel[3], r.range[0], r.range[1], r.range[2], r.range[3], r.resid_max);
     /* measured 0.0033 0.0030 0.0030 0.0019 (the start, as the soft loops settle, dominates): bounds below twice that */
-    for (int i = 0; i < NRSS; i++) assert_true(rel[i] < 0.006);
-    assert_true(rel[SCREW] < 0.0035);
-    assert_true(hi[SCREW] - lo[SCREW] > 0.3); /* the tool axis is driven, not idle */
-    assert_true(resid_max < 1e-9);
-    lindy_plant_destroy(pl);
+    for (int i = 0; i < NRSS; i++) assert_true(r.rel[i] < 0.006);
+    assert_true(r.rel[SCREW] < 0.0035);
+    assert_true(r.range[SCREW] > 0.3); /* the tool axis is driven, not idle */
+    assert_true(r.resid_max < 1e-9);
 }
 
 /* lindy-idm-check's Delta motion: the thesis circle, the tool turning. */
@@ -237,14 +159,14 @@ static void test_delta_idm_check_circle(void **state)
 static void test_delta_payload(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
-    assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
+    lindy_plant_t *pl = test_plant_make(P, NULL);
+    assert_int_equal(lindy_model_init(&g_core.model, P, NULL), LINDY_OK);
     char err[128] = "";
     lindy_plant_state_t s0, s1;
     double tau[4], m, izz;
     memset(&s0, 0, sizeof s0);
     for (int j = 0; j < 4; j++) s0.pose[j] = P->home[j];
-    core_idm(&g_model, &s0, tau);
+    test_plant_core_idm(&g_core, &g_core.model, &s0, tau);
     tau[SCREW] += 0.1;
     assert_int_equal(lindy_plant_sample(pl, tau, &s0), 0);
     if (lindy_plant_set_payload(pl, 0.5, 4e-5, err, sizeof err) != 0) fail_msg("%s", err);
@@ -266,14 +188,7 @@ static void test_delta_payload(void **state)
 static void test_delta_noise(void **state)
 {
     (void)state;
-    lindy_plant_noise_t n;
-    memset(&n, 0, sizeof n);
-    n.mass_frac = 0.05;
-    n.friction_frac = 0.1;
-    n.geometry_m = 1e-4;
-    n.seed = 42;
-    lindy_plant_t *a = make_plant(&n), *b = make_plant(&n), *nom = make_plant(NULL);
-    assert_string_equal(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(b));
+    lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
     /* the screw element's inertial line differs from the nominal one */
     const char *sa = strstr(lindy_plant_mjcf_text(a), "name=\"telescope_a\""),
                *sn = strstr(lindy_plant_mjcf_text(nom), "name=\"telescope_a\"");
@@ -281,16 +196,7 @@ static void test_delta_noise(void **state)
     assert_non_null(sn);
     sa = strstr(sa, "mass=\""), sn = strstr(sn, "mass=\"");
     assert_true(strncmp(sa, sn, 30) != 0);
-    lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
-    assert_int_equal(lindy_plant_sample(a, tau, &s), 0);
-    assert_true(s.loop_violation_m < 1e-12); /* perturbed rods still close at qpos0 */
-    n.seed = 43;
-    lindy_plant_t *c = make_plant(&n);
-    assert_true(strcmp(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(c)) != 0);
     lindy_plant_destroy(a);
-    lindy_plant_destroy(b);
-    lindy_plant_destroy(c);
     lindy_plant_destroy(nom);
 }
 

@@ -18,31 +18,14 @@
 #include "plant.h"
 #include "playback.h"
 #include "traj_source.h"
+#include "../harness/plant_test_util.h"
 
 #define P (&lindy_params_five_bar)
 #define NLEG 2
 
-static lindy_model_t g_model;
-static lindy_kin_t g_kin;
-static lindy_idm_t g_idm;
-static lindy_la_work_t g_work;
-static lindy_playback_t g_pb;
-static lindy_traj_source_t g_src;
+static test_plant_core_t g_core;
 
-static lindy_plant_t *make_plant(const lindy_plant_noise_t *noise)
-{
-    char err[256] = "";
-    lindy_plant_t *pl = lindy_plant_create(P, noise, NULL, err, sizeof err);
-    if (!pl) fail_msg("plant: %s", err);
-    return pl;
-}
 
-static int count(const char *text, const char *what)
-{
-    int n = 0;
-    for (const char *p = strstr(text, what); p; p = strstr(p + 1, what)) n++;
-    return n;
-}
 
 /* lindy-idm-check's five-bar motion: the thesis circle in xy, three passes. */
 static void circle_spec(lindy_traj_spec_t *spec)
@@ -58,7 +41,7 @@ static void circle_spec(lindy_traj_spec_t *spec)
 static void test_five_bar_loads_at_home(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
+    lindy_plant_t *pl = test_plant_make(P, NULL);
     int nq, nv, ne;
     lindy_plant_sizes(pl, &nq, &nv, &ne);
     /* 2 legs of a motor and an elbow hinge, the holder's two slides (theta is not a dof) */
@@ -66,29 +49,29 @@ static void test_five_bar_loads_at_home(void **state)
     assert_int_equal(nq, nv);
     assert_int_equal(ne, 2 * 3); /* both bars closed at E; the z rows are empty */
     const char *x = lindy_plant_mjcf_text(pl);
-    assert_int_equal(count(x, "<connect "), 2);
-    assert_int_equal(count(x, "type=\"slide\""), 2);
-    assert_int_equal(count(x, "type=\"hinge\""), 2 * 2);
+    assert_int_equal(test_plant_count(x, "<connect "), 2);
+    assert_int_equal(test_plant_count(x, "type=\"slide\""), 2);
+    assert_int_equal(test_plant_count(x, "type=\"hinge\""), 2 * 2);
     /* every hinge about z (leg 1's along -z_o, params_five_bar.c): the mechanism is planar */
-    assert_int_equal(count(x, "axis=\"0 0 1\"") + count(x, "axis=\"0 0 -1\""), 2 * 2);
-    assert_int_equal(count(x, "frictionloss="), 2);
+    assert_int_equal(test_plant_count(x, "axis=\"0 0 1\"") + test_plant_count(x, "axis=\"0 0 -1\""), 2 * 2);
+    assert_int_equal(test_plant_count(x, "frictionloss="), 2);
     lindy_plant_state_t s;
     double tau[4] = { 0, 0, 0, 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12);
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - P->home[j]) < 1e-12);
-    assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
-    assert_int_equal(lindy_kin_ikm(&g_model, P->home, &g_kin), LINDY_OK);
+    assert_int_equal(lindy_model_init(&g_core.model, P, NULL), LINDY_OK);
+    assert_int_equal(lindy_kin_ikm(&g_core.model, P->home, &g_core.kin), LINDY_OK);
     for (int i = 0; i < NLEG; i++) {
-        if (fabs(s.q[i] - g_kin.q[i]) > 1e-12)
-            fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_kin.q[i]);
+        if (fabs(s.q[i] - g_core.kin.q[i]) > 1e-12)
+            fail_msg("q%d: plant %.17g, core IKM %.17g", i, s.q[i], (double)g_core.kin.q[i]);
         assert_true(fabs(s.qd[i]) < 1e-12);
     }
     /* camera bodies: 2 lower bars, 2 upper bars */
     lindy_plant_capsule_t c[LINDY_PLANT_MAX_CAPSULES];
     assert_int_equal(lindy_plant_capsules(pl, c, LINDY_PLANT_MAX_CAPSULES), 4);
     for (int i = 0; i < NLEG; i++) {
-        double b[3] = { g_kin.b[i][0], g_kin.b[i][1], g_kin.b[i][2] }, d = 0;
+        double b[3] = { g_core.kin.b[i][0], g_core.kin.b[i][1], g_core.kin.b[i][2] }, d = 0;
         for (int k = 0; k < 3; k++) d += pow(c[i].p1[k] - b[k], 2);
         assert_true(sqrt(d) < 1e-12);                   /* bar i ends at B_i = E */
         assert_true(fabs(c[i].radius - P->leg[i].rod_radius_m) < 1e-15);
@@ -96,13 +79,6 @@ static void test_five_bar_loads_at_home(void **state)
     lindy_plant_destroy(pl);
 }
 
-static void expect_rejected(const lindy_robot_params_t *p, const char *word)
-{
-    char err[256] = "";
-    lindy_plant_t *pl = lindy_plant_create(p, NULL, NULL, err, sizeof err);
-    assert_null(pl);
-    if (!strstr(err, word)) fail_msg("error '%s' does not mention '%s'", err, word);
-}
 
 /* What the planar closures rely on is checked, with a message. */
 static void test_five_bar_rejects_other_structures(void **state)
@@ -110,51 +86,33 @@ static void test_five_bar_rejects_other_structures(void **state)
     (void)state;
     lindy_robot_params_t bad = *P;
     bad.leg[1].rod_spacing_m = 0.02;
-    expect_rejected(&bad, "one rod");
+    test_plant_expect_rejected(&bad, "one rod");
     bad = *P;
     bad.leg[1].axis[1] = 0.6, bad.leg[1].axis[2] = 0.8; /* still normal to its zero direction +x */
-    expect_rejected(&bad, "along z_o");
+    test_plant_expect_rejected(&bad, "along z_o");
     bad = *P;
     bad.leg[1].attach_rot_m[0] = 0.01;
-    expect_rejected(&bad, "does not turn");
+    test_plant_expect_rejected(&bad, "does not turn");
     bad = *P;
     bad.gravity[0] = 1;
-    expect_rejected(&bad, "gravity");
+    test_plant_expect_rejected(&bad, "gravity");
     bad = *P;
     bad.amplification = 2;
-    expect_rejected(&bad, "kappa = 1");
+    test_plant_expect_rejected(&bad, "kappa = 1");
 }
 
-static void core_idm(const lindy_model_t *m, const lindy_plant_state_t *s, double tau[4])
-{
-    lindy_real_t x[4], v[4], a[4];
-    for (int j = 0; j < 4; j++) x[j] = s->pose[j], v[j] = s->pose_d[j], a[j] = s->pose_dd[j];
-    assert_int_equal(lindy_kin_state(m, x, v, a, &g_kin), LINDY_OK);
-    assert_int_equal(lindy_idm(m, &g_kin, &g_idm, &g_work), LINDY_OK);
-    for (int i = 0; i < NLEG; i++) tau[i] = g_idm.tau[i];
-}
 
 /* Gravity along -z does no work on a planar mechanism: without torques the
  * plant stays at home, as the core's static torques (zero) say. */
 static void test_five_bar_gravity_does_no_work(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
-    assert_int_equal(lindy_model_init(&g_model, P, NULL), LINDY_OK);
-    lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
-    memset(&s, 0, sizeof s);
-    for (int j = 0; j < 4; j++) s.pose[j] = P->home[j];
-    core_idm(&g_model, &s, tau);
+    double tau[LINDY_MAX_LEGS], drift, dth;
+    test_plant_hold_home(&g_core, P, tau, &drift, &dth);
     for (int i = 0; i < NLEG; i++) assert_true(fabs(tau[i]) < 1e-12);
-    char err[128];
-    for (int k = 0; k < 2000; k++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-    assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-    double drift = sqrt(pow(s.pose[0] - P->home[0], 2) + pow(s.pose[1] - P->home[1], 2) + s.pose[2] * s.pose[2]);
-    print_message("five_bar: 0.5 s without torques: drift %.3g m, theta %.3g rad\n", drift, s.pose[3]);
+    print_message("five_bar: 0.5 s without torques: drift %.3g m, theta %.3g rad\n", drift, dth);
     assert_true(drift < 1e-9);
-    assert_true(fabs(s.pose[3]) < 1e-9);
-    lindy_plant_destroy(pl);
+    assert_true(dth < 1e-9);
 }
 
 /* The plant's exact reference torques against the core's IDM (no dry
@@ -164,50 +122,19 @@ static void test_five_bar_gravity_does_no_work(void **state)
 static void test_five_bar_reference_vs_core_idm(void **state)
 {
     (void)state;
-    lindy_robot_params_t ideal = *P;
-    for (int i = 0; i < ideal.nleg; i++) {
-        ideal.leg[i].act.friction.coulomb = 0;
-        ideal.leg[i].elbow.coulomb = ideal.leg[i].wrist.coulomb = ideal.leg[i].slide.coulomb = 0;
-    }
-    assert_int_equal(lindy_model_init(&g_model, &ideal, NULL), LINDY_OK);
-    assert_int_equal(lindy_playback_init(&g_pb, P, 0, 0), LINDY_OK);
     lindy_traj_spec_t spec;
     circle_spec(&spec);
-    double home[4] = { P->home[0], P->home[1], P->home[2], P->home[3] };
-    assert_int_equal(lindy_traj_source_init(&g_src, &spec, home, NULL), LINDY_OK);
-    lindy_plant_t *pl = make_plant(NULL);
-    double tau[4] = { 0, 0, 0, 0 }, emax[NLEG] = { 0 }, lo[NLEG], hi[NLEG], resid_max = 0, viol = 0;
-    char err[128];
-    for (int k = 0; k <= 200; k++) {
-        lindy_plant_state_t s;
-        double x[4], xd[4], xdd[4], ref[4], core[4], resid;
-        assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        lindy_traj_source_eval(&g_src, k * 0.002, x, xd, xdd);
-        assert_int_equal(lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau), LINDY_OK);
-        assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        assert_int_equal(lindy_plant_reference_torque(pl, ref, &resid), 0);
-        assert_true(fabs(s.pose[2]) < 1e-12); /* z held by the structure */
-        core_idm(&g_model, &s, core);
-        if (resid > resid_max) resid_max = resid;
-        if (s.loop_violation_m > viol) viol = s.loop_violation_m;
-        for (int i = 0; i < NLEG; i++) {
-            if (fabs(ref[i] - core[i]) > emax[i]) emax[i] = fabs(ref[i] - core[i]);
-            if (k == 0 || core[i] < lo[i]) lo[i] = core[i];
-            if (k == 0 || core[i] > hi[i]) hi[i] = core[i];
-        }
-        for (int j = 0; j < 8; j++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-    }
-    double rel[NLEG];
-    for (int i = 0; i < NLEG; i++) rel[i] = emax[i] / (hi[i] - lo[i]);
+    test_plant_ref_t r;
+    test_plant_reference_vs_idm(&g_core, P, &spec, &r);
     print_message("five_bar: reference vs core IDM over 0.4 s: max |error| / range %.3g %.3g (ranges %.3g %.3g Nm), "
                   "fit residual %.3g, loop violation %.3g m\n",
-                  rel[0], rel[1], hi[0] - lo[0], hi[1] - lo[1], resid_max, viol);
+                  r.rel[0], r.rel[1], r.range[0], r.range[1], r.resid_max, r.viol_max);
     /* measured 0.0015 0.0011: bounds below twice that */
-    for (int i = 0; i < NLEG; i++) assert_true(rel[i] < 0.003);
-    for (int i = 0; i < NLEG; i++) assert_true(hi[i] - lo[i] > 5); /* the motion drives every motor */
-    assert_true(resid_max < 1e-9);
-    assert_true(viol < 7.5e-6); /* measured 3.6 um */
-    lindy_plant_destroy(pl);
+    for (int i = 0; i < NLEG; i++) assert_true(r.rel[i] < 0.003);
+    for (int i = 0; i < NLEG; i++) assert_true(r.range[i] > 5); /* the motion drives every motor */
+    assert_true(r.resid_max < 1e-9);
+    assert_true(r.viol_max < 7.5e-6); /* measured 3.6 um */
+    assert_true(r.z_dev_max < 1e-12);  /* z held by the structure */
 }
 
 /* lindy-idm-check's five-bar motion. */
@@ -248,7 +175,7 @@ static void test_five_bar_idm_check_circle(void **state)
 static void test_five_bar_payload(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = make_plant(NULL);
+    lindy_plant_t *pl = test_plant_make(P, NULL);
     char err[128] = "";
     lindy_plant_state_t s0, s1;
     double tau[4] = { 0.5, 0, 0, 0 }, m, izz;
@@ -271,29 +198,15 @@ static void test_five_bar_payload(void **state)
 static void test_five_bar_noise(void **state)
 {
     (void)state;
-    lindy_plant_noise_t n;
-    memset(&n, 0, sizeof n);
-    n.mass_frac = 0.05;
-    n.friction_frac = 0.1;
-    n.geometry_m = 1e-4;
-    n.seed = 42;
-    lindy_plant_t *a = make_plant(&n), *b = make_plant(&n), *nom = make_plant(NULL);
-    assert_string_equal(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(b));
-    assert_true(strcmp(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(nom)) != 0);
+    lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
+    /* without torques the perturbed mechanism stays at home, in its plane */
     lindy_plant_state_t s;
     double tau[4] = { 0, 0, 0, 0 };
-    assert_int_equal(lindy_plant_sample(a, tau, &s), 0);
-    assert_true(s.loop_violation_m < 1e-12);
     char err[128];
     for (int k = 0; k < 400; k++) assert_int_equal(lindy_plant_step(a, tau, err, sizeof err), 0);
     assert_int_equal(lindy_plant_sample(a, tau, &s), 0);
     assert_true(fabs(s.pose[0] - P->home[0]) + fabs(s.pose[1] - P->home[1]) + fabs(s.pose[2]) < 1e-9);
-    n.seed = 43;
-    lindy_plant_t *c = make_plant(&n);
-    assert_true(strcmp(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(c)) != 0);
     lindy_plant_destroy(a);
-    lindy_plant_destroy(b);
-    lindy_plant_destroy(c);
     lindy_plant_destroy(nom);
 }
 
