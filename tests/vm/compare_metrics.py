@@ -3,16 +3,22 @@
 Usage: compare_metrics.py A/metrics.json B/metrics.json
 
 In lockstep the files must be equal except the measured times (the "timing"
-block), the bus names and the whole-system log's record ("log": the run's
+block), the bus names, the whole-system log's record ("log": the run's
 start on the wall clock, the CAN tap's counts, which include the frames a
-process sent after the other had stopped listening). Exits 0
+process sent after the other had stopped listening) and the master's count
+of received frames ("rx_frames": the drives' heartbeats while it waits for
+them come on the wall clock). Exits 0
 when they are, 1 with the differences otherwise.
 """
 import json
 import sys
 
 # Keys whose values depend on the machine's speed, the wall clock or on the transport's name.
-IGNORED = {"timing", "bus", "log"}
+# rx_frames, the frames lindy-ctl's master received, counts the drives' heartbeats too, and
+# those come on the wall clock while the controller waits for the drives before the first
+# SYNC: two runs differ by a heartbeat per drive when one waited longer (seen: 5789 against
+# 5793 frames, the can.log of each run holding 100 and 104 heartbeats of the four drives).
+IGNORED = {"timing", "bus", "log", "rx_frames"}
 
 
 def diff(a, b, path, out):
