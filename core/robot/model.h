@@ -96,6 +96,12 @@ typedef struct {
     lindy_real_t tool_com0[3];
 } lindy_model_t;
 
+/* The degrees of freedom of model m and the X4 index of the r-th: constants
+ * where partial poses are not built in (robot_params.h), so the loops over
+ * them fold. */
+#define LINDY_NDOF(m) (LINDY_WITH_PARTIAL_POSE ? (m)->npose : LINDY_NPOSE)
+#define LINDY_DOF_IDX(m, r) (LINDY_WITH_PARTIAL_POSE ? (m)->pose_idx[r] : (r))
+
 /** Error detail of lindy_model_init: which part was rejected. */
 typedef struct {
     int leg;         /**< leg index, or -1 */

@@ -52,10 +52,6 @@
  * the effort along it (a planar robot's weight); on the robots above the
  * actuators have no part in that row (its entries of A are zero). */
 #define LINDY_POSE_MASK_ALL 0xFu
-/* The degrees of freedom of model m and the X4 index of the r-th: constants
- * where partial poses are not built in, so the loops over them fold. */
-#define LINDY_NDOF(m) (LINDY_WITH_PARTIAL_POSE ? (m)->npose : LINDY_NPOSE)
-#define LINDY_DOF_IDX(m, r) (LINDY_WITH_PARTIAL_POSE ? (m)->pose_idx[r] : (r))
 #define LINDY_NPOSE6 6 /**< redundant pose [E, x_e] */
 #define LINDY_NAME_LEN 16
 
