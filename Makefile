@@ -253,8 +253,9 @@ $(foreach v,rel asan,$(foreach t,$(patsubst tests/tools/%.c,%,$(TOOLTEST_SRCS)),
 
 # lindy_model_init against capacities below the robots' needs (the defaults
 # hold the worst case, which init never exceeds): the robot module alone,
-# compiled with the test's capacities, and without the partial-pose robots, as the firmware.
-CAP_FLAGS := -DLINDY_MAX_KE=12 -DLINDY_MAX_COMP=11 -DLINDY_WITH_PARTIAL_POSE=0
+# compiled with the test's capacities, and without the partial-pose and free-rotation robots, as
+# the firmware.
+CAP_FLAGS := -DLINDY_MAX_KE=12 -DLINDY_MAX_COMP=11 -DLINDY_WITH_PARTIAL_POSE=0 -DLINDY_WITH_FREE_ROTATION=0
 CAP_SRCS  := tests/core/capacity/test_model_capacity.c $(HARNESS_SRCS) $(sort $(wildcard core/robot/*.c)) core/lindy_status.c
 CAP_HDRS  := $(wildcard core/*.h core/robot/*.h tests/harness/*.h)
 define cap_test_rules
@@ -474,10 +475,12 @@ PORT_HOST_OPT := -O2 -fno-tree-vectorize -fno-tree-slp-vectorize
 # (LINDY_PAYLOAD_EST=0, core/cycle/cycle_payload.h: 12.8 KB of RAM and 9.5 KB
 # of flash on the M7); lindy_cycle_init refuses it on. It leaves the robots with a partial pose
 # out (LINDY_WITH_PARTIAL_POSE=0: the five-bar, 3-RRR and Orthoglide, their prismatic legs and
-# legs ending on the tool); lindy_model_init refuses them.
+# legs ending on the tool); lindy_model_init refuses them. It leaves the free rotation out too
+# (LINDY_WITH_FREE_ROTATION=0: the Gough-Stewart; four legs and four degrees of freedom at most).
 PORT_CAPS     := -DLINDY_MAX_COMP=12 -DLINDY_OBS_MAX_WINDOW=4 -DLINDY_LA_MAX_ROWS=28 \
                  -DLINDY_TRAJ_CIRCLE_MAX_PLANES=3 -DLINDY_TRAJ_SQUARE_MAX_PLANES=1 -DLINDY_TRAJ_MAX_CORNERS=6 \
-                 -DLINDY_TRAJ_MAX_WAYPOINTS=6 -DLINDY_CYCLE_REQ_RING=3 -DLINDY_PAYLOAD_EST=0 -DLINDY_WITH_PARTIAL_POSE=0
+                 -DLINDY_TRAJ_MAX_WAYPOINTS=6 -DLINDY_CYCLE_REQ_RING=3 -DLINDY_PAYLOAD_EST=0 -DLINDY_WITH_PARTIAL_POSE=0 \
+                 -DLINDY_WITH_FREE_ROTATION=0
 # The objects depend on the flags that size the core's structs: $(PB)/caps.txt
 # holds them and changes when they do, so that no object keeps an old layout.
 PORT_CAPS_FILE := $(PB)/caps.txt

@@ -51,7 +51,7 @@ const char *lindy_status_name(int status);
 
 /* Sized by the largest core caller, each of which checks its own bound with a
  * _Static_assert: rows by the VVS observer's stacked system (LINDY_OBS_MAX_ROWS:
- * 6 rows per ROI for K = 8 plus 4 encoder rows; the CTC's direction fit has 27),
+ * 6 rows per ROI for K = 8 plus an encoder row per leg, six at most; the CTC's direction fit has 27),
  * columns by the observer filter's 12 states (spd.h; QR problems have at most 8). */
 /* Keeps a helper's locals out of its caller's frame where the two frames never
  * need to coexist, so that the worst-case stack is not their sum (README
@@ -63,7 +63,7 @@ const char *lindy_status_name(int status);
 #endif
 
 #ifndef LINDY_LA_MAX_ROWS
-#define LINDY_LA_MAX_ROWS 52 /**< rows of any dense matrix handed to core/la */
+#define LINDY_LA_MAX_ROWS 54 /**< rows of any dense matrix handed to core/la: the observer's 8 x 6 and six legs */
 #endif
 #ifndef LINDY_LA_MAX_COLS
 #define LINDY_LA_MAX_COLS 12 /**< columns of any dense matrix handed to core/la */

@@ -104,7 +104,7 @@ static int parse_args(int argc, char **argv, options_t *o)
 }
 
 /* One playback period: torques from the state at t, then 2 ms of physics. */
-static int advance(lindy_plant_t *pl, double t, double tau[4], char *err, int errsz)
+static int advance(lindy_plant_t *pl, double t, double tau[LINDY_MAX_LEGS], char *err, int errsz)
 {
     lindy_plant_state_t s;
     double x[4], xd[4], xdd[4];
@@ -147,7 +147,7 @@ static int run(const options_t *o, char *err, int errsz)
     int rc = -1;
     uint8_t *img = NULL;
     lindy_cam_renderer_t *cam = NULL;
-    double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] }, tau[4] = { 0, 0, 0, 0 };
+    double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] }, tau[LINDY_MAX_LEGS] = { 0 };
     lindy_traj_spec_t spec;
     lindy_traj_thesis_spec(o->traj, &spec); /* parse_args() checked the name */
     if (lindy_playback_init(&g_pb, p, 0, 0) != LINDY_OK || lindy_traj_source_init(&g_src, &spec, home, NULL) != LINDY_OK) {

@@ -322,7 +322,7 @@ static int setup(run_t *r)
     const lindy_observe_config_t *c = &r->cfg;
     r->p = lindy_params_find(c->plant.robot);
     if (!r->p) return failf(r, "[scenario] robot", "unknown");
-    if (r->p->nleg != LINDY_NQ_MAX) return failf(r, "[scenario] robot", "lindy-observe handles 4-leg robots");
+    if (r->p->nleg != LINDY_CTL_NQ) return failf(r, "[scenario] robot", "lindy-observe handles 4-leg robots");
     lindy_plant_mjcf_opts_t po = lindy_plant_default_opts();
     po.dt_s = c->plant.dt_s;
     if (po.loop_tc_s < 2 * po.dt_s) po.loop_tc_s = 2 * po.dt_s;

@@ -32,7 +32,7 @@
 #include "robot/robot_params.h"
 #include "stub_ctl.h"
 
-#define NLEG LINDY_MAX_LEGS
+#define NLEG LINDY_CTL_NQ /* motors in the lindy_sim and ground-truth messages */
 #define POLL_MS 100 /* longest wait before the stop flag is looked at again */
 
 typedef struct {
@@ -124,13 +124,16 @@ static int answer(ctl_t *c)
     if (!c->tick_pending || (c->limit > 0 && (long)c->acks >= c->limit)) return 0;
     int64_t k = c->tick.seq;
     if (k > 0 && !(c->have_gt && c->gt.seq >= k - 1)) return 0;
-    static const double rest[NLEG] = { 0, 0, 0, 0 };
+    static const double rest[LINDY_MAX_LEGS] = { 0 };
+    double q[LINDY_MAX_LEGS] = { 0 }, qd[LINDY_MAX_LEGS] = { 0 }, tau[LINDY_MAX_LEGS] = { 0 };
+    for (int i = 0; i < NLEG; i++) q[i] = c->gt.q[i], qd[i] = c->gt.qd[i];
     lindy_sim_ack_t a;
     memset(&a, 0, sizeof a);
     a.seq = k;
     a.timestamp_us = c->tick.timestamp_us;
-    int rc = k == 0 ? lindy_stub_ctl_torque(&c->law, c->law.home, c->law.q_home, rest, a.tau_cmd)
-                    : lindy_stub_ctl_torque(&c->law, c->gt.pose, c->gt.q, c->gt.qd, a.tau_cmd);
+    int rc = k == 0 ? lindy_stub_ctl_torque(&c->law, c->law.home, c->law.q_home, rest, tau)
+                    : lindy_stub_ctl_torque(&c->law, c->gt.pose, q, qd, tau);
+    for (int i = 0; i < NLEG; i++) a.tau_cmd[i] = tau[i];
     if (rc != LINDY_OK) {
         fprintf(stderr, "lindy-stub-ctl: error: core IDM at tick %lld: %s\n", (long long)k, lindy_status_name(rc));
         return -1;

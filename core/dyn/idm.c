@@ -4,8 +4,8 @@
 #include "../kin/ke_coords.h"
 #include "../lindy_vec.h"
 
-/* A is 4 x nq (2.174). */
-_Static_assert(LINDY_NPOSE <= LINDY_LA_MAX_ROWS && LINDY_NQ_MAX <= LINDY_LA_MAX_COLS, "IDM exceeds the LA capacity");
+/* A is ndof x nq (2.174). */
+_Static_assert(LINDY_NDOF_MAX <= LINDY_LA_MAX_ROWS && LINDY_NQ_MAX <= LINDY_LA_MAX_COLS, "IDM exceeds the LA capacity");
 
 lindy_real_t lindy_coulomb_sign(lindy_real_t s, lindy_real_t band)
 {
@@ -59,12 +59,18 @@ static void passive_friction(const lindy_model_t *m, const lindy_kin_t *k, lindy
 {
     real_t band = m->p.coulomb_band_radps, t[3], dw[3];
     for (int i = 0; i < m->nleg; i++) {
-        if (m->p.leg[i].type == LINDY_LEG_SCREW) continue; /* the parallelogram legs: RSS, PRISM */
+        if (m->p.leg[i].type == LINDY_LEG_SCREW) continue; /* the parallelogram legs: RSS, PRISM; and SPS */
         int ep = m->leg_ke[i][0], ea = m->leg_ke[i][1];
-        lindy_v3_sub(dw, k->ke[ea].w, k->ke[ep].w);
-        joint_friction(t, dw, &m->p.leg[i].elbow, band);
-        lindy_v3_add(o->torque[ea], o->torque[ea], t);
-        lindy_v3_sub(o->torque[ep], o->torque[ep], t);
+        if (m->p.leg[i].type == LINDY_LEG_SPS) {
+            /* the base ball joint on the leg's rate (A.34); cylinder and piston turn together */
+            joint_friction(t, k->ke[ep].w, &m->p.leg[i].elbow, band);
+            lindy_v3_add(o->torque[ep], o->torque[ep], t);
+        } else {
+            lindy_v3_sub(dw, k->ke[ea].w, k->ke[ep].w);
+            joint_friction(t, dw, &m->p.leg[i].elbow, band);
+            lindy_v3_add(o->torque[ea], o->torque[ea], t);
+            lindy_v3_sub(o->torque[ep], o->torque[ep], t);
+        }
         const int eb = LINDY_WITH_PARTIAL_POSE ? m->end_ke[i] : -1;
         lindy_copy(dw, k->ke[ea].w, 3);
         if (eb >= 0) lindy_v3_sub(dw, dw, k->ke[eb].w);
@@ -106,13 +112,15 @@ static void actuator_column(const lindy_model_t *m, const lindy_kin_t *k, int a,
                             lindy_idm_t *o)
 {
     const real_t *u = lindy_actuator_axis(m, k, a);
-    real_t col[LINDY_NPOSE] = { 0, 0, 0, 0 };
+    const int nmin = LINDY_NMIN(m);
+    real_t col[LINDY_NDOF_MAX];
+    lindy_zero(col, LINDY_NDOF_MAX);
     for (int b = 0; b < kc->n; b++) {
         int c = kc->comp[b], dim = m->comp[c].dim;
         real_t g[3] = { 0, 0, 0 };
         /* e.g. [x_p]x^T z_p = y_p (2.169); a slide's force through the linear coordinates */
         add_block_t(g, m->act_force[a] ? kc->kv[b] : kc->kw[b], u, dim);
-        lindy_mat_addtmulv(col, k->comp[c].m4, g, dim, LINDY_NPOSE);
+        lindy_mat_addtmulv(col, lindy_kin_m_min(m, k, c), g, dim, nmin);
     }
     /* the rows of the robot's degrees of freedom; the structure carries the others (robot_params.h) */
     for (int r = 0; r < LINDY_NDOF(m); r++) o->a[r * m->nleg + a] = col[LINDY_DOF_IDX(m, r)];
@@ -145,16 +153,18 @@ static void project_element(const lindy_model_t *m, const lindy_kin_t *k, int i,
 }
 
 /* A = sum_c M_c^T dF_c/dGamma, b = sum_c M_c^T F_c (2.167), (2.171)-(2.174),
- * with M taken in the minimal pose, M 6T4 (3.78). The dynamic coordinates
- * F_c are summed per basis component over the elements, so b follows once
- * they are complete. */
+ * with M taken in the minimal pose, M 6T4 (3.78), or on the twist of a free
+ * rotation ((A.39) with zeta in place of [E-dot, x_e-dot, theta_e-dot]).
+ * The dynamic coordinates F_c are summed per basis component over the
+ * elements, so b follows once they are complete. */
 static void constraint_system(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *o)
 {
     for (int c = 0; c < m->ncomp; c++) lindy_zero(o->dyn[c], 3);
-    lindy_zero(o->a, LINDY_NPOSE * LINDY_NQ_MAX);
+    lindy_zero(o->a, LINDY_NDOF_MAX * LINDY_NQ_MAX);
     for (int i = 0; i < m->nke; i++) project_element(m, k, i, o);
-    lindy_zero(o->b, LINDY_NPOSE);
-    for (int c = 0; c < m->ncomp; c++) lindy_mat_addtmulv(o->b, k->comp[c].m4, o->dyn[c], m->comp[c].dim, LINDY_NPOSE);
+    lindy_zero(o->b, LINDY_NDOF_MAX);
+    for (int c = 0; c < m->ncomp; c++)
+        lindy_mat_addtmulv(o->b, lindy_kin_m_min(m, k, c), o->dyn[c], m->comp[c].dim, LINDY_NMIN(m));
 }
 
 int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, lindy_la_work_t *w)
@@ -164,7 +174,7 @@ int lindy_idm(const lindy_model_t *m, const lindy_kin_t *k, lindy_idm_t *out, li
     passive_friction(m, k, out);
     actuator_efforts(m, k, out);
     constraint_system(m, k, out);
-    real_t rhs[LINDY_NPOSE];
+    real_t rhs[LINDY_NDOF_MAX];
     for (int r = 0; r < LINDY_NDOF(m); r++) rhs[r] = -out->b[LINDY_DOF_IDX(m, r)];
     /* Gamma = -A^+ b by QR, never by the normal equations (2.114), (2.175) */
     int rc = lindy_la_lstsq(out->tau, out->a, rhs, LINDY_NDOF(m), m->nleg, LINDY_IDM_RCOND, w, &out->info);

@@ -8,7 +8,8 @@
  * 6T4, (3.78)-(3.79)): in the redundant basis X6 the components of x_e-dot
  * along x_e and z_e are not motions of the robot, so the virtual work of the
  * dynamic coordinates need not vanish on them and those two rows would bias
- * the least-squares solution.
+ * the least-squares solution. A free rotation takes them on the twist
+ * [E-dot, omega], its minimal velocity.
  */
 #ifndef LINDY_IDM_H
 #define LINDY_IDM_H
@@ -24,9 +25,9 @@ typedef struct {
     lindy_real_t force[LINDY_MAX_KE][3];  /**< sum of gravity and inertial force at each mass centre */
     lindy_real_t torque[LINDY_MAX_KE][3]; /**< sum of inertial, friction and actuator-reaction torques */
     lindy_real_t dyn[LINDY_MAX_COMP][3];  /**< dynamic coordinates without the actuator efforts (2.170) */
-    lindy_real_t a[LINDY_NPOSE * LINDY_NQ_MAX]; /**< A, npose x nq row-major (2.174): the rows of the model's
-                                                     degrees of freedom (pose_idx), all four for the Quattro */
-    lindy_real_t b[LINDY_NPOSE];          /**< b (2.174), all four rows */
+    lindy_real_t a[LINDY_NDOF_MAX * LINDY_NQ_MAX]; /**< A, npose x nq row-major (2.174): the rows of the model's
+                                                        degrees of freedom (pose_idx), all four for the Quattro */
+    lindy_real_t b[LINDY_NDOF_MAX];       /**< b (2.174), every row of the minimal velocity (LINDY_NMIN) */
     lindy_real_t tau[LINDY_NQ_MAX];       /**< Gamma, joint-side actuator torques (or forces) */
     lindy_real_t tau_act_inertia[LINDY_NQ_MAX]; /**< part of Gamma that drives the rotor inertia */
     lindy_real_t tau_act_friction[LINDY_NQ_MAX];/**< part of Gamma lost in actuator friction */

@@ -73,6 +73,8 @@ static int layout_element(const lindy_model_t *m, int i, int part, lindy_regr_la
         rc = add_pars(l, fixed, 4, LINDY_PAR_BODY, i, leg, -1);
         if (rc == LINDY_OK) rc = add_pars(l, act, 3, LINDY_PAR_ACT, i, leg, -1);
         break;
+    case LINDY_ROLE_CYLINDER:
+    case LINDY_ROLE_PISTON: rc = LINDY_ERR_ARG; break; /* S-P-S legs come with the free rotation */
     case LINDY_ROLE_SCREW:
         rc = add_pars(l, screw, 3, LINDY_PAR_BODY, i, leg, -1);
         if (rc == LINDY_OK) rc = add_pars(l, fric, 2, LINDY_PAR_SLIDE, i, leg, -1);
@@ -97,6 +99,9 @@ static int layout_element(const lindy_model_t *m, int i, int part, lindy_regr_la
 int lindy_regr_layout(const lindy_model_t *m, lindy_regr_layout_t *l)
 {
     if (m == NULL || l == NULL) return LINDY_ERR_ARG;
+    /* the regressor's columns are taken in X4 and its first moments along fixed axes: a platform
+     * that turns freely (the Gough-Stewart) has neither */
+    if (LINDY_FREE_ROT(m)) return LINDY_ERR_ARG;
     /* the tool element's mass centre moves with E only (ke_coords: S-dot = E-dot),
      * which is right for a mass on the spin axis and nowhere else */
     if (tool_off_axis(m) > TOOL_AXIS_TOL) return LINDY_ERR_ARG;
@@ -160,6 +165,8 @@ static const char *role_name(lindy_role_t r)
     case LINDY_ROLE_LOWER: return "lower.";
     case LINDY_ROLE_SCREW: return "screw.";
     case LINDY_ROLE_SLIDER: return "slider.";
+    case LINDY_ROLE_CYLINDER: return "cylinder.";
+    case LINDY_ROLE_PISTON: return "piston.";
     case LINDY_ROLE_NACELLE:
     case LINDY_ROLE_TOOL: break;
     }

@@ -18,7 +18,9 @@ static real_t com_offset(const lindy_model_t *m, int i)
     case LINDY_ROLE_NACELLE: return kd->dir_sign != 0 ? kd->com_frac * kd->length : 0;
     case LINDY_ROLE_TOOL: return lindy_v3_dot(m->tool_com0, m->p.ze);
     case LINDY_ROLE_SCREW:
-    case LINDY_ROLE_SLIDER: break;
+    case LINDY_ROLE_SLIDER:
+    case LINDY_ROLE_CYLINDER:
+    case LINDY_ROLE_PISTON: break;
     }
     return 0;
 }
@@ -103,8 +105,10 @@ static lindy_body_params_t *body_of(const lindy_model_t *m, int i, lindy_robot_p
     switch (kd->role) {
     case LINDY_ROLE_UPPER:
     case LINDY_ROLE_SCREW:
-    case LINDY_ROLE_SLIDER: return &p->leg[kd->leg].upper;
-    case LINDY_ROLE_LOWER: return &p->leg[kd->leg].lower;
+    case LINDY_ROLE_SLIDER:
+    case LINDY_ROLE_CYLINDER: return &p->leg[kd->leg].upper;
+    case LINDY_ROLE_LOWER:
+    case LINDY_ROLE_PISTON: return &p->leg[kd->leg].lower;
     case LINDY_ROLE_NACELLE: return &p->nacelle[part].body;
     case LINDY_ROLE_TOOL: return &p->tool;
     }

@@ -58,10 +58,12 @@ void lindy_ke_positions(const lindy_model_t *m, lindy_kin_t *k)
         case LINDY_ROLE_LOWER:
         case LINDY_ROLE_SCREW:
         case LINDY_ROLE_SLIDER:
+        case LINDY_ROLE_CYLINDER:
+        case LINDY_ROLE_PISTON:
             if (kd->ref_axis) fixed_axis_frame(e->y, e->z, e->x, kd->ref);
             else perp_frame(e->y, e->z, e->x);
             lindy_copy(e->s, e->a, 3); /* (2.27) with e = 0 */
-            lindy_v3_addscl(e->s, e->x, kd->com_frac * e->d);
+            lindy_v3_addscl(e->s, e->x, kd->com_frac * e->d + kd->com_off);
             break;
         case LINDY_ROLE_NACELLE:
             /* (2.127)-(2.128): the leg end plus a constant offset, plus the
@@ -80,6 +82,15 @@ void lindy_ke_positions(const lindy_model_t *m, lindy_kin_t *k)
             lindy_copy(e->y, k->ye, 3);
             lindy_copy(e->z, k->ze, 3);
             lindy_copy(e->a, k->pose, 3);
+            if (LINDY_FREE_ROT(m)) {
+                /* a freely turning platform carries its mass centre with it: start is in its frame */
+                lindy_copy(e->s, k->pose, 3);
+                lindy_v3_addscl(e->s, k->xe, kd->start[0]);
+                lindy_v3_addscl(e->s, k->ye, kd->start[1]);
+                lindy_v3_addscl(e->s, k->ze, kd->start[2]);
+                e->th = 0;
+                break;
+            }
             lindy_v3_add(e->s, k->pose, kd->start);
             e->th = m->p.amplification * k->pose[3];
             break;
@@ -134,6 +145,18 @@ void lindy_ke_coordinates(const lindy_model_t *m, const lindy_kin_t *k, int i, l
     const lindy_ke_desc_t *kd = &m->ke[i];
     const lindy_ke_state_t *e = &k->ke[i];
     kc->n = 0;
+    if (kd->role == LINDY_ROLE_TOOL && LINDY_FREE_ROT(m)) {
+        /* S-dot = E-dot + omega x (S - E), and omega itself: the twist's component (3.36) */
+        int b = add_block(kc, m->comp_pos);
+        lindy_m3_eye(kc->kv[b], 1);
+        b = add_block(kc, m->comp_xe);
+        real_t r[3];
+        lindy_v3_sub(r, e->s, k->pose);
+        lindy_m3_skew(kc->kv[b], r);
+        for (int j = 0; j < 9; j++) kc->kv[b][j] = -kc->kv[b][j];
+        lindy_m3_eye(kc->kw[b], 1);
+        return;
+    }
     if (kd->role == LINDY_ROLE_TOOL) {
         /* S-dot = E-dot; omega = kappa x_e x x_e-dot = kappa theta-dot z_e */
         int b = add_block(kc, m->comp_pos);
@@ -149,7 +172,7 @@ void lindy_ke_coordinates(const lindy_model_t *m, const lindy_kin_t *k, int i, l
         int j = m->leg_ke[leg][c];
         add_preceding(&m->ke[j], &k->ke[j], kc);
     }
-    add_own(kd, e, kd->com_frac * e->d, kc);
+    add_own(kd, e, kd->com_frac * e->d + kd->com_off, kc);
 }
 
 const lindy_real_t *lindy_actuator_axis(const lindy_model_t *m, const lindy_kin_t *k, int i)
@@ -165,6 +188,17 @@ static void set_rates(const lindy_model_t *m, lindy_kin_t *k, int order)
         real_t *xv = order == 1 ? e->xd : e->xdd;
         real_t *dv = order == 1 ? &e->dd : &e->ddd;
         real_t *tv = order == 1 ? &e->thd : &e->thdd;
+        if (kd->role == LINDY_ROLE_TOOL && LINDY_FREE_ROT(m)) {
+            /* x_e-dot = omega x x_e, x_e-ddot = omega-dot x x_e + omega x x_e-dot; no spin of its own */
+            lindy_v3_cross(xv, k->pose6_d + 3, e->x);
+            if (order == 2) {
+                lindy_v3_cross(xv, k->pose6_dd + 3, e->x);
+                lindy_v3_addcross(xv, k->pose6_d + 3, e->xd);
+            }
+            *tv = 0;
+            *dv = 0;
+            continue;
+        }
         if (kd->role == LINDY_ROLE_TOOL) {
             lindy_copy(xv, (order == 1 ? k->pose6_d : k->pose6_dd) + 3, 3);
             *tv = m->p.amplification * (order == 1 ? k->pose_d[3] : k->pose_dd[3]);
@@ -198,12 +232,19 @@ void lindy_ke_velocities(const lindy_model_t *m, lindy_kin_t *k)
         const lindy_ke_desc_t *kd = &m->ke[i];
         lindy_ke_state_t *e = &k->ke[i];
         input_rate(m, k, i, 1, e->sd);
+        if (kd->role == LINDY_ROLE_TOOL && LINDY_FREE_ROT(m)) {
+            real_t r[3];
+            lindy_copy(e->w, k->pose6_d + 3, 3);
+            lindy_v3_sub(r, e->s, k->pose);
+            lindy_v3_addcross(e->sd, e->w, r);
+            continue;
+        }
         if (kd->role == LINDY_ROLE_TOOL) {
             lindy_v3_cross(e->w, e->x, e->xd);
             lindy_v3_scl(e->w, e->w, m->p.amplification);
             continue;
         }
-        real_t arm = kd->role == LINDY_ROLE_NACELLE ? kd->com_frac * kd->length : kd->com_frac * e->d;
+        real_t arm = kd->role == LINDY_ROLE_NACELLE ? kd->com_frac * kd->length : kd->com_frac * e->d + kd->com_off;
         lindy_v3_addscl(e->sd, e->xd, arm); /* (2.30) */
         lindy_v3_addscl(e->sd, e->x, kd->com_frac * e->dd);
         lindy_v3_cross(e->w, e->x, e->xd); /* (2.37) */
@@ -218,12 +259,22 @@ void lindy_ke_accelerations(const lindy_model_t *m, lindy_kin_t *k)
         const lindy_ke_desc_t *kd = &m->ke[i];
         lindy_ke_state_t *e = &k->ke[i];
         input_rate(m, k, i, 2, e->sdd);
+        if (kd->role == LINDY_ROLE_TOOL && LINDY_FREE_ROT(m)) {
+            /* S-ddot = E-ddot + omega-dot x r + omega x (omega x r) */
+            real_t r[3], wr[3];
+            lindy_copy(e->wd, k->pose6_dd + 3, 3);
+            lindy_v3_sub(r, e->s, k->pose);
+            lindy_v3_addcross(e->sdd, e->wd, r);
+            lindy_v3_cross(wr, e->w, r);
+            lindy_v3_addcross(e->sdd, e->w, wr);
+            continue;
+        }
         if (kd->role == LINDY_ROLE_TOOL) {
             lindy_v3_cross(e->wd, e->x, e->xdd);
             lindy_v3_scl(e->wd, e->wd, m->p.amplification);
             continue;
         }
-        real_t arm = kd->role == LINDY_ROLE_NACELLE ? kd->com_frac * kd->length : kd->com_frac * e->d;
+        real_t arm = kd->role == LINDY_ROLE_NACELLE ? kd->com_frac * kd->length : kd->com_frac * e->d + kd->com_off;
         /* (2.33) with the product rule of the errata: d-ddot x + 2 d-dot x-dot + d x-ddot */
         lindy_v3_addscl(e->sdd, e->xdd, arm);
         lindy_v3_addscl(e->sdd, e->xd, 2 * kd->com_frac * e->dd);

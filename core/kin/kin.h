@@ -12,6 +12,12 @@
  * and 4 columns for X4 = [E, theta], related by 6T4 of (3.79). The
  * accelerations need only the X6 form of M-dot, so the X4 form of a
  * component's M-dot is not kept: lindy_kin_m4_dot computes it on request.
+ *
+ * A robot whose platform turns freely (the Gough-Stewart, free_rotation in
+ * robot_params.h) enters through lindy_kin_ikm_se3 and the twist stages
+ * instead: its 6 columns are those of the twist zeta = [E-dot, omega]
+ * (3.36), which is its minimal velocity, and the X4 forms (m4, mq, t64)
+ * are not filled.
  */
 #ifndef LINDY_KIN_H
 #define LINDY_KIN_H
@@ -40,8 +46,9 @@ typedef struct {
 typedef struct {
     int order;                              /**< -1 empty, 0 after ikm, 1 after dkm1, 2 after dkm2 */
     lindy_real_t pose[LINDY_NPOSE], pose_d[LINDY_NPOSE], pose_dd[LINDY_NPOSE];
-    lindy_real_t pose6[LINDY_NPOSE6], pose6_d[LINDY_NPOSE6], pose6_dd[LINDY_NPOSE6];
-    lindy_real_t xe[3], ye[3], ze[3];       /**< nacelle frame (3.104)-(3.105) */
+    lindy_real_t pose6[LINDY_NPOSE6], pose6_d[LINDY_NPOSE6], pose6_dd[LINDY_NPOSE6]; /**< a free rotation: [E, x_e],
+                                               the twist and its derivative; pose, pose_d, pose_dd then hold E only */
+    lindy_real_t xe[3], ye[3], ze[3];       /**< nacelle frame (3.104)-(3.105); the platform's R for a free rotation */
     lindy_real_t t64[LINDY_NPOSE6 * LINDY_NPOSE];  /**< 6T4 (3.79) */
     lindy_real_t t64d[LINDY_NPOSE6 * LINDY_NPOSE]; /**< its time derivative */
     lindy_real_t q[LINDY_NQ_MAX], qd[LINDY_NQ_MAX], qdd[LINDY_NQ_MAX]; /**< active joints */
@@ -78,6 +85,26 @@ int lindy_kin_ikm(const lindy_model_t *m, const lindy_real_t pose[LINDY_NPOSE], 
  * normal to z_e (LINDY_ERR_ARG otherwise).
  */
 int lindy_kin_ikm6(const lindy_model_t *m, const lindy_real_t pose6[LINDY_NPOSE6], lindy_kin_t *k);
+
+/**
+ * Inverse kinematic model of a free rotation from the pose [E, R]: R the
+ * platform's frame [x_e y_e z_e] in F_o, row-major (its columns are x_e, y_e, z_e).
+ * @retval LINDY_ERR_ARG  the model has no free rotation, or R not a rotation (tolerance 1e-6)
+ * Otherwise as lindy_kin_ikm. lindy_kin_ikm refuses a free-rotation model.
+ */
+int lindy_kin_ikm_se3(const lindy_model_t *m, const lindy_real_t e[3], const lindy_real_t rot[9], lindy_kin_t *k);
+
+/** First-order models and velocities of a free rotation from the twist [E-dot, omega] (3.36). Requires order >= 0. */
+int lindy_kin_dkm1_twist(const lindy_model_t *m, const lindy_real_t twist[LINDY_NPOSE6], lindy_kin_t *k);
+
+/** Second-order models and accelerations from the twist's derivative [E-ddot, omega-dot] (3.40). Requires order >= 1. */
+int lindy_kin_dkm2_twist(const lindy_model_t *m, const lindy_real_t twist_d[LINDY_NPOSE6], lindy_kin_t *k);
+
+/** M of component c in the minimal velocity, dim x LINDY_NMIN(m) row-major: M 6T4 (3.78), or the twist's M. */
+static inline const lindy_real_t *lindy_kin_m_min(const lindy_model_t *m, const lindy_kin_t *k, int c)
+{
+    return LINDY_FREE_ROT(m) ? k->comp[c].m6 : k->comp[c].m4;
+}
 
 /** First-order models and velocities from X4-dot. Requires order >= 0. */
 int lindy_kin_dkm1(const lindy_model_t *m, const lindy_real_t pose_d[LINDY_NPOSE], lindy_kin_t *k);

@@ -38,7 +38,7 @@ static int friction_ok(const lindy_friction_params_t *f)
 
 static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
 {
-    if (!lindy_allfinite(l->base_m, 3) || !lindy_allfinite(l->attach_fix_m, 3) || !lindy_allfinite(l->attach_rot_m, 2))
+    if (!lindy_allfinite(l->base_m, 3) || !lindy_allfinite(l->attach_fix_m, 3) || !lindy_allfinite(l->attach_rot_m, 3))
         return fail(err, LINDY_ERR_NONFINITE, i, -1, "leg geometry not finite");
     if (!body_ok(&l->upper) || !body_ok(&l->lower)) return fail(err, LINDY_ERR_ARG, i, -1, "leg body mass/inertia");
     if (!friction_ok(&l->elbow) || !friction_ok(&l->wrist) || !friction_ok(&l->slide) || !friction_ok(&l->act.friction))
@@ -67,6 +67,13 @@ static int check_leg(const lindy_leg_params_t *l, int i, lindy_model_err_t *err)
             return fail(err, LINDY_ERR_ARG, i, -1, "lower leg must be axisymmetric (Iy = Iz)");
         if (l->upper.mass_kg > 0 && l->upper.com_frac != 1)
             return fail(err, LINDY_ERR_ARG, i, -1, "slider: its mass moves with the slide (com_frac = 1)");
+    } else if (l->type == LINDY_LEG_SPS) {
+        if (!(l->upper_len_m > 0) || !(l->lower_len_m > 0)) return fail(err, LINDY_ERR_ARG, i, -1, "leg lengths");
+        if (!(l->q_min_rad > l->upper_len_m) || !(l->q_max_rad <= l->upper_len_m + l->lower_len_m))
+            return fail(err, LINDY_ERR_ARG, i, -1, "leg length range: the piston must stay in the cylinder");
+        if (l->upper.inertia_kgm2[1] != l->upper.inertia_kgm2[2] || l->lower.inertia_kgm2[1] != l->lower.inertia_kgm2[2])
+            return fail(err, LINDY_ERR_ARG, i, -1, "cylinder and piston must be axisymmetric (Iy = Iz)");
+        if (!l->end_on_tool) return fail(err, LINDY_ERR_ARG, i, -1, "an S-P-S leg ends on the platform (end_on_tool)");
     } else if (l->type == LINDY_LEG_SCREW) {
         if (l->upper.inertia_kgm2[1] != l->upper.inertia_kgm2[2])
             return fail(err, LINDY_ERR_ARG, i, -1, "screw element must be axisymmetric (Iy = Iz)");
@@ -92,19 +99,48 @@ static int check_camera(const lindy_camera_params_t *c, lindy_model_err_t *err)
     return LINDY_OK;
 }
 
+/* A platform that turns freely (A.1): every leg an S-P-S ending on it, no
+ * nacelle (the platform is the tool element), six degrees of freedom, and
+ * R = I at home. */
+static int check_free_rotation(const lindy_robot_params_t *p, lindy_model_err_t *err)
+{
+    if (p->free_rotation & ~1) return fail(err, LINDY_ERR_ARG, -1, -1, "free_rotation not 0 or 1");
+    if (!p->free_rotation) {
+        for (int i = 0; i < p->nleg; i++)
+            if (p->leg[i].attach_rot_m[2] != 0 || p->leg[i].type == LINDY_LEG_SPS)
+                return fail(err, LINDY_ERR_ARG, i, -1, "a part of B_i - E along z_e and S-P-S legs need a free rotation");
+        return LINDY_OK;
+    }
+    if (!LINDY_WITH_FREE_ROTATION) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "free rotation not built in");
+    if (p->pose_mask != LINDY_POSE_MASK_ALL) return fail(err, LINDY_ERR_ARG, -1, -1, "free rotation: pose_mask must be all");
+    if (p->nleg != LINDY_NPOSE6) return fail(err, LINDY_ERR_ARG, -1, -1, "free rotation: six legs required");
+    if (p->nnacelle != 0) return fail(err, LINDY_ERR_ARG, -1, -1, "free rotation: the platform is the tool, no nacelle");
+    for (int i = 0; i < p->nleg; i++)
+        if (p->leg[i].type != LINDY_LEG_SPS) return fail(err, LINDY_ERR_ARG, i, -1, "free rotation: S-P-S legs only");
+    const real_t xo[3] = { 1, 0, 0 }, zo[3] = { 0, 0, 1 };
+    if (lindy_v3_dot(p->xe0, xo) < 1 - UNIT_TOL || lindy_v3_dot(p->ze, zo) < 1 - UNIT_TOL)
+        return fail(err, LINDY_ERR_ARG, -1, -1, "free rotation: xe0 = x_o and ze = z_o (R = I at home)");
+    if (!(p->work_max[3] > 0) || p->work_min[3] != -p->work_max[3])
+        return fail(err, LINDY_ERR_ARG, -1, -1, "free rotation: work_min[3] = -work_max[3] < 0, the rotation bound");
+    return LINDY_OK;
+}
+
 static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     if (p->nleg < 1 || p->nleg > LINDY_MAX_LEGS) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "leg count");
+    int rc = check_free_rotation(p, err);
+    if (rc != LINDY_OK) return rc;
     if (p->pose_mask == 0 || (p->pose_mask & ~LINDY_POSE_MASK_ALL) != 0)
         return fail(err, LINDY_ERR_ARG, -1, -1, "pose_mask: a non-empty subset of the four coordinates");
     if (!LINDY_WITH_PARTIAL_POSE && p->pose_mask != LINDY_POSE_MASK_ALL)
         return fail(err, LINDY_ERR_CAPACITY, -1, -1, "partial poses not built in");
     int ndof = 0;
     for (int j = 0; j < LINDY_NPOSE; j++) ndof += (int)((p->pose_mask >> j) & 1u);
+    if (p->free_rotation) ndof = LINDY_NPOSE6;
     if (p->nleg != ndof) return fail(err, LINDY_ERR_ARG, -1, -1, "one actuator per pose dof required");
     if (p->nnacelle < 0 || p->nnacelle > LINDY_MAX_NACELLE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "nacelle count");
     for (int i = 0; i < p->nleg; i++) {
-        int rc = check_leg(&p->leg[i], i, err);
+        rc = check_leg(&p->leg[i], i, err);
         if (rc != LINDY_OK) return rc;
     }
     for (int k = 0; k < p->nnacelle; k++) {
@@ -120,7 +156,7 @@ static int check_params(const lindy_robot_params_t *p, lindy_model_err_t *err)
         return fail(err, LINDY_ERR_ARG, -1, -1, "xe0 and ze must be orthonormal");
     if (!lindy_isfinite(p->amplification) || !body_ok(&p->tool) || !lindy_allfinite(p->tool_com_m, 3))
         return fail(err, LINDY_ERR_ARG, -1, -1, "tool parameters");
-    if (p->tool.inertia_kgm2[0] != p->tool.inertia_kgm2[1])
+    if (!p->free_rotation && p->tool.inertia_kgm2[0] != p->tool.inertia_kgm2[1])
         return fail(err, LINDY_ERR_ARG, -1, -1, "tool must be axisymmetric about z_e (Ix = Iy)");
     if (!lindy_allfinite(p->gravity, 3) || !(p->coulomb_band_radps > 0))
         return fail(err, LINDY_ERR_ARG, -1, -1, "gravity / coulomb band");
@@ -140,9 +176,9 @@ static int check_capacity(const lindy_robot_params_t *p, lindy_model_err_t *err)
 {
     int nke = 1 + p->nnacelle, ncomp = 2; /* the tool: E-dot and x_e-dot */
     for (int i = 0; i < p->nleg; i++) {
-        const int chain2 = p->leg[i].type != LINDY_LEG_SCREW; /* RSS, PRISM: two elements, two components */
+        const int chain2 = p->leg[i].type != LINDY_LEG_SCREW; /* RSS, PRISM, SPS: two elements */
         nke += chain2 ? 2 : 1;
-        ncomp += chain2 ? 2 : 3;
+        ncomp += p->leg[i].type == LINDY_LEG_SPS ? 2 : chain2 ? 2 : 3; /* SPS: x and the piston's d */
     }
     for (int k = 0; k < p->nnacelle; k++) ncomp += p->nacelle[k].dir_sign != 0;
     if (nke > LINDY_MAX_KE) return fail(err, LINDY_ERR_CAPACITY, -1, -1, "element count");
@@ -214,6 +250,31 @@ static void build_prism_leg(lindy_model_t *m, int i)
     sl->com_frac = 1;
     sl->comp_d = add_comp(m, LINDY_COMP_LEN, e_sl);
     add_parallelogram(m, i, e_sl);
+    m->act_force[i] = 1;
+}
+
+/* Gough-Stewart leg (A.1.2): the telescopic element [A_i B_i] with {x_a, d_a}, made of its two
+ * bodies: the cylinder, of constant length from A_i, and the piston, from the cylinder's end to
+ * B_i, whose length d varies (d_a = l_c + d). Both turn with x_a, so the piston shares the
+ * cylinder's x component; its mass centre sits at a fixed distance from B_i. The actuator
+ * pushes the piston along x_a: that force projects on d-dot alone, as f_da x_a does in (A.37). */
+static void build_sps_leg(lindy_model_t *m, int i)
+{
+    const lindy_leg_params_t *l = &m->p.leg[i];
+    lindy_ke_desc_t *cy = add_ke(m, LINDY_KE_BAR, LINDY_ROLE_CYLINDER, i, 0, &l->upper);
+    int e_cy = m->nke - 1;
+    cy->length = l->upper_len_m;
+    cy->comp_x = add_comp(m, LINDY_COMP_DIR, e_cy);
+    lindy_ke_desc_t *pi = add_ke(m, LINDY_KE_TELESCOPIC, LINDY_ROLE_PISTON, i, 1, &l->lower);
+    int e_pi = m->nke - 1;
+    pi->com_frac = 1;
+    pi->com_off = -(1 - (l->lower.mass_kg > 0 ? l->lower.com_frac : LINDY_R(0.5))) * l->lower_len_m;
+    pi->comp_x = cy->comp_x;
+    pi->comp_d = add_comp(m, LINDY_COMP_LEN, e_pi);
+    m->leg_ke[i][0] = e_cy;
+    m->leg_ke[i][1] = e_pi;
+    m->leg_nchain[i] = 2;
+    m->act_ke[i] = e_pi;
     m->act_force[i] = 1;
 }
 
@@ -289,14 +350,20 @@ int lindy_model_init(lindy_model_t *m, const lindy_robot_params_t *p, lindy_mode
     memset(m, 0, sizeof *m);
     m->p = *p;
     m->nleg = p->nleg;
-    for (int j = 0; j < LINDY_NPOSE; j++)
-        if ((p->pose_mask >> j) & 1u) m->pose_idx[m->npose++] = j;
+#if LINDY_WITH_FREE_ROTATION
+    if (p->free_rotation)
+        for (int j = 0; j < LINDY_NPOSE6; j++) m->pose_idx[m->npose++] = j;
+    else
+#endif
+        for (int j = 0; j < LINDY_NPOSE; j++)
+            if ((p->pose_mask >> j) & 1u) m->pose_idx[m->npose++] = j;
     for (int i = 0; i < p->nleg; i++) {
         m->leg_ke[i][0] = m->leg_ke[i][1] = -1;
         const lindy_actuator_params_t *a = &p->leg[i].act;
         m->act_inertia[i] = a->rotor_inertia_kgm2 * a->gear_ratio * a->gear_ratio;
         if (p->leg[i].type == LINDY_LEG_RSS) build_rss_leg(m, i);
         else if (p->leg[i].type == LINDY_LEG_PRISM) build_prism_leg(m, i);
+        else if (p->leg[i].type == LINDY_LEG_SPS) build_sps_leg(m, i);
         else build_screw_leg(m, i);
     }
     for (int k = 0; k < p->nnacelle; k++) build_nacelle(m, k);

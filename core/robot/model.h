@@ -34,7 +34,9 @@ typedef enum {
     LINDY_ROLE_SCREW,     /**< screw leg [P_i B_i] */
     LINDY_ROLE_NACELLE,   /**< nacelle or virtual platform element */
     LINDY_ROLE_TOOL,      /**< tool flange, spinning at kappa theta-dot */
-    LINDY_ROLE_SLIDER     /**< motorised slider [P_i A_i] of a prismatic leg: d varies, x fixed (A.4.2) */
+    LINDY_ROLE_SLIDER,    /**< motorised slider [P_i A_i] of a prismatic leg: d varies, x fixed (A.4.2) */
+    LINDY_ROLE_CYLINDER,  /**< cylinder of an S-P-S leg from A_i, constant length, along the leg's x (A.1.2) */
+    LINDY_ROLE_PISTON     /**< its piston to B_i, driven in d; it shares the cylinder's x component */
 } lindy_role_t;
 
 /** What a motion-basis component is the velocity of. */
@@ -66,6 +68,8 @@ typedef struct {
     lindy_real_t length;   /**< constant length d (0 when d varies) */
     lindy_real_t start[3]; /**< nacelle: input point minus B; tool: mass centre minus E */
     lindy_real_t com_frac;
+    lindy_real_t com_off;  /**< mass centre at A + (com_frac d + com_off) x: a body at a fixed distance from the
+                                element's end (a piston: com_frac 1, com_off < 0); 0 for the others (2.27) */
     lindy_real_t mass;
     lindy_real_t inertia[3];
     lindy_friction_params_t joint; /**< friction of the joint to its parent (nacelle) */
@@ -74,8 +78,9 @@ typedef struct {
 typedef struct {
     lindy_robot_params_t p; /**< validated copy; the payload is folded into p.tool */
     int nleg;               /**< legs = actuators */
-    int npose;              /**< degrees of freedom: the coordinates of p.pose_mask, = nleg */
-    int pose_idx[LINDY_NPOSE]; /**< X4 index of each of them, in order */
+    int npose;              /**< degrees of freedom: the coordinates of p.pose_mask, or the six of a free
+                                 rotation's twist; = nleg */
+    int pose_idx[LINDY_NDOF_MAX]; /**< index of each of them in the minimal velocity (X4-dot, or the twist), in order */
     int nke;
     int ncomp;
     lindy_ke_desc_t ke[LINDY_MAX_KE];
@@ -96,11 +101,16 @@ typedef struct {
     lindy_real_t tool_com0[3];
 } lindy_model_t;
 
-/* The degrees of freedom of model m and the X4 index of the r-th: constants
- * where partial poses are not built in (robot_params.h), so the loops over
- * them fold. */
-#define LINDY_NDOF(m) (LINDY_WITH_PARTIAL_POSE ? (m)->npose : LINDY_NPOSE)
-#define LINDY_DOF_IDX(m, r) (LINDY_WITH_PARTIAL_POSE ? (m)->pose_idx[r] : (r))
+/* The degrees of freedom of model m and the index of the r-th in its
+ * minimal velocity: constants where partial poses and the free rotation are
+ * not built in (robot_params.h), so the loops over them fold. */
+#define LINDY_NDOF(m) (LINDY_WITH_PARTIAL_POSE || LINDY_WITH_FREE_ROTATION ? (m)->npose : LINDY_NPOSE)
+#define LINDY_DOF_IDX(m, r) (LINDY_WITH_PARTIAL_POSE || LINDY_WITH_FREE_ROTATION ? (m)->pose_idx[r] : (r))
+/* Whether model m's platform turns freely (pose [E, R], twist velocity). */
+#define LINDY_FREE_ROT(m) (LINDY_WITH_FREE_ROTATION && (m)->p.free_rotation)
+/* Columns of model m's minimal velocity: the twist's six for a free
+ * rotation, X4-dot's four otherwise. */
+#define LINDY_NMIN(m) (LINDY_FREE_ROT(m) ? LINDY_NPOSE6 : LINDY_NPOSE)
 
 /** Error detail of lindy_model_init: which part was rejected. */
 typedef struct {

@@ -19,5 +19,8 @@ const lindy_robot_params_t *lindy_params_find(const char *name)
     if (same_name(name, lindy_params_five_bar.name)) return &lindy_params_five_bar;
     if (same_name(name, lindy_params_three_rrr.name)) return &lindy_params_three_rrr;
     if (same_name(name, lindy_params_orthoglide.name)) return &lindy_params_orthoglide;
+#if LINDY_WITH_FREE_ROTATION
+    if (same_name(name, lindy_params_gough_stewart.name)) return &lindy_params_gough_stewart;
+#endif
     return NULL;
 }

@@ -18,17 +18,31 @@
  *                    slide, m; P_i folds in the constant offset l_a x_a of
  *                    (A.129)), its bar of length l_b to B_i; the elbow branch
  *                    with the slider behind B_i (the smaller q).
- *   leg end B_i      B_i = E + r_x x_e + r_y y_e + c_i: the part r that
- *                    turns with the nacelle and the constant part c, the
- *                    general form of the closure (2.135) and (A.53).
+ *   SPS leg i        a cylinder of length l_c on a ball joint at A_i = P_i
+ *                    and a piston sliding in it on a ball joint at B_i
+ *                    (A.1.1); q = |B_i - A_i|, the leg's length (m).
+ *   leg end B_i      B_i = E + r_x x_e + r_y y_e + r_z z_e + c_i: the part r
+ *                    that turns with the nacelle and the constant part c, the
+ *                    general form of the closure (2.135), (A.10) and (A.53).
+ *   free rotation    a robot whose platform turns freely (the Gough-Stewart,
+ *                    A.1) has the pose [E, R], R = [x_e y_e z_e] the
+ *                    platform's frame in F_o (identity at home), and the
+ *                    velocity twist zeta = [E-dot, omega] (3.36); its
+ *                    kinematics take them in place of X4.
  */
 #ifndef LINDY_ROBOT_PARAMS_H
 #define LINDY_ROBOT_PARAMS_H
 
 #include "../lindy_types.h"
 
+/* Robots whose platform turns freely (free_rotation below, the Gough-Stewart):
+ * six legs, six degrees of freedom. A firmware for the four-axis robots
+ * leaves them out; the legs and the pose capacities then drop to four. */
+#ifndef LINDY_WITH_FREE_ROTATION
+#define LINDY_WITH_FREE_ROTATION 1
+#endif
 #ifndef LINDY_MAX_LEGS
-#define LINDY_MAX_LEGS 4
+#define LINDY_MAX_LEGS (LINDY_WITH_FREE_ROTATION ? 6 : 4)
 #endif
 #ifndef LINDY_MAX_NACELLE
 #define LINDY_MAX_NACELLE 4
@@ -42,6 +56,9 @@
 #define LINDY_WITH_PARTIAL_POSE 1
 #endif
 #define LINDY_NPOSE 4  /**< minimal pose [E, theta] */
+/** Motors of the robots that run through lindy-ctl and the messages around it (LCM telemetry
+ *  and ground truth, the PIL wire): the four-axis robots, whose pose is X4. */
+#define LINDY_CTL_NQ 4
 /* The coordinates of X4 a robot moves in, bit j for X4[j]: all four for
  * the Quattro and the Delta, [x, y, theta] for a planar robot with a turning
  * platform (the 3-RRR, A.3), [x, y] for the five-bar (2BB, Fig. 2.6), [x, y, z]
@@ -52,7 +69,10 @@
  * the effort along it (a planar robot's weight); on the robots above the
  * actuators have no part in that row (its entries of A are zero). */
 #define LINDY_POSE_MASK_ALL 0xFu
-#define LINDY_NPOSE6 6 /**< redundant pose [E, x_e] */
+#define LINDY_NPOSE6 6 /**< redundant pose [E, x_e]; the twist [E-dot, omega] of a free rotation */
+/** Degrees of freedom a robot may have: the columns of its minimal velocity
+ *  and the rows of its dynamic constraints (2.174). */
+#define LINDY_NDOF_MAX (LINDY_WITH_FREE_ROTATION ? 6 : LINDY_NPOSE)
 #define LINDY_NAME_LEN 16
 
 /** Kinematic element types of thesis 2.5.2: which of {x, d, theta} vary. */
@@ -67,7 +87,8 @@ typedef enum {
 typedef enum {
     LINDY_LEG_RSS = 0,  /**< motorised revolute bar + parallelogram bar, R-(S-S)2 (2.18, A.2) */
     LINDY_LEG_SCREW = 1, /**< one screw element from P_i to B_i, driven in theta (A.2, 4th leg) */
-    LINDY_LEG_PRISM = 2  /**< motorised slider + parallelogram bar, P-R-Pa-R of the Orthoglide (A.4) */
+    LINDY_LEG_PRISM = 2, /**< motorised slider + parallelogram bar, P-R-Pa-R of the Orthoglide (A.4) */
+    LINDY_LEG_SPS = 3    /**< telescopic cylinder and piston driven in length, S-P-S of the Gough-Stewart (A.1) */
 } lindy_leg_type_t;
 
 /** Mass properties of one element (thesis (2.24), (2.27)). */
@@ -102,16 +123,19 @@ typedef struct {
     lindy_real_t base_m[3];        /**< P_i */
     lindy_real_t axis[3];          /**< z_pi, motor axis (RSS); x_pi, the slide (PRISM) */
     lindy_real_t zero_dir[3];      /**< u_i = x_pi at q = 0, unit and normal to axis (RSS) */
-    lindy_real_t upper_len_m;      /**< l_pi (RSS) */
-    lindy_real_t lower_len_m;      /**< l_ai (RSS), l_bi (PRISM) */
+    lindy_real_t upper_len_m;      /**< l_pi (RSS); l_c, the cylinder (SPS) */
+    lindy_real_t lower_len_m;      /**< l_ai (RSS), l_bi (PRISM); l_p, the piston (SPS) */
     lindy_real_t rod_spacing_m;    /**< distance of the two parallelogram rods, along z_pi (RSS) */
-    lindy_real_t rod_radius_m;     /**< radius of the lower-leg rods (RSS) */
-    lindy_body_params_t upper;     /**< upper arm (RSS), the screw element (SCREW), the slider (PRISM: com_frac 1) */
-    lindy_body_params_t lower;     /**< both rods of the parallelogram together (RSS, PRISM) */
-    lindy_friction_params_t elbow; /**< ball joints at A_i, on omega_a - omega_p (RSS, PRISM) */
-    lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS, PRISM) */
+    lindy_real_t rod_radius_m;     /**< radius of the lower-leg rods (RSS); of the piston (SPS) */
+    lindy_body_params_t upper;     /**< upper arm (RSS), the screw element (SCREW), the slider (PRISM: com_frac 1),
+                                        the cylinder from A_i (SPS) */
+    lindy_body_params_t lower;     /**< both rods of the parallelogram together (RSS, PRISM); the piston (SPS:
+                                        com_frac along it from its inner end, which ends at B_i) */
+    lindy_friction_params_t elbow; /**< ball joints at A_i, on omega_a - omega_p (RSS, PRISM); the base ball
+                                        joint, on omega_a (SPS, (A.34)) */
+    lindy_friction_params_t wrist; /**< ball joints at B_i, on omega_a - omega_nacelle (RSS, PRISM, SPS (A.35)) */
     lindy_friction_params_t slide; /**< prismatic joint, on d-dot (SCREW) */
-    lindy_real_t attach_rot_m[2];  /**< r: part of B_i - E along x_e and y_e */
+    lindy_real_t attach_rot_m[3];  /**< r: part of B_i - E along x_e, y_e and z_e (z_e: free rotation only) */
     int end_on_tool;               /**< 1: B_i's joints sit on the tool element, which turns with theta (the
                                         3-RRR's platform); 0: on a body that only translates (a lateral bar,
                                         the Delta's platform parts) */
@@ -152,8 +176,10 @@ typedef struct {
     lindy_leg_params_t leg[LINDY_MAX_LEGS];
     int nnacelle;
     lindy_nacelle_params_t nacelle[LINDY_MAX_NACELLE];
-    lindy_real_t xe0[3];             /**< x_e at theta = 0 */
-    lindy_real_t ze[3];              /**< fixed rotation axis of the nacelle and tool */
+    int free_rotation;               /**< 1: the platform turns freely, pose [E, R] and twist (the Gough-Stewart);
+                                          0: about z_e only, X4 */
+    lindy_real_t xe0[3];             /**< x_e at theta = 0 (free rotation: x_o) */
+    lindy_real_t ze[3];              /**< fixed rotation axis of the nacelle and tool (free rotation: z_e at home, z_o) */
     lindy_real_t amplification;      /**< kappa: tool angle beta = kappa theta */
     lindy_body_params_t tool;        /**< tool flange and amplifier output, spins at kappa theta-dot */
     lindy_real_t tool_com_m[3];      /**< its mass centre minus E, constant */
@@ -161,7 +187,8 @@ typedef struct {
     lindy_real_t coulomb_band_radps; /**< Coulomb sign smoothing: s / sqrt(s^2 + band^2) */
     unsigned pose_mask;              /**< coordinates of X4 the robot moves in (LINDY_POSE_MASK_ALL: all) */
     lindy_real_t home[LINDY_NPOSE];  /**< documented home pose */
-    lindy_real_t work_min[LINDY_NPOSE]; /**< workspace box (pose coordinates) */
+    lindy_real_t work_min[LINDY_NPOSE]; /**< workspace box (pose coordinates); free rotation: E, and in [3] minus
+                                             the largest rotation angle from home */
     lindy_real_t work_max[LINDY_NPOSE];
     lindy_camera_params_t camera;       /**< the camera watching the legs */
 } lindy_robot_params_t;
@@ -171,8 +198,10 @@ extern const lindy_robot_params_t lindy_params_delta;
 extern const lindy_robot_params_t lindy_params_five_bar;
 extern const lindy_robot_params_t lindy_params_three_rrr;
 extern const lindy_robot_params_t lindy_params_orthoglide;
+extern const lindy_robot_params_t lindy_params_gough_stewart;
 
-/** Parameter set by name ("quattro", "delta", "five_bar", "three_rrr", "orthoglide"); NULL when unknown. */
+/** Parameter set by name ("quattro", "delta", "five_bar", "three_rrr", "orthoglide", "gough_stewart");
+ *  NULL when unknown. */
 const lindy_robot_params_t *lindy_params_find(const char *name);
 
 #endif /* LINDY_ROBOT_PARAMS_H */

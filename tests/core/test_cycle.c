@@ -28,7 +28,7 @@ static lindy_cycle_model_t g_cm;
 static lindy_cycle_t g_cy;
 static lindy_kin_t g_kin;
 static uint8_t g_pix[LINDY_CYCLE_WINDOWS][ROI * ROI];
-static lindy_real_t g_q_home[4];
+static lindy_real_t g_q_home[LINDY_NQ_MAX];
 
 /* The windows the cycle asked for, by the cycle they are for. */
 static struct {

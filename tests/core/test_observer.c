@@ -92,7 +92,7 @@ static void encoders(const real x[4], real q[4])
 static void start_off_truth(const lindy_obs_opts_t *o, const real v[4], const real a[4], const real start_off[4], real x[4],
                             real xd[4])
 {
-    real q[4], xs[4];
+    real q[LINDY_NQ_MAX] = { 0 }, xs[4];
     truth_at(0, v, a, x, xd);
     for (int j = 0; j < 4; j++) xs[j] = x[j] + start_off[j];
     encoders(xs, q);
@@ -233,7 +233,7 @@ static void test_thesis_rows_are_the_interaction_matrix(void **state)
     o.evolution = LINDY_OBS_CONST_ACCEL;
     const real off[4] = { (real)1e-3, (real)-5e-4, (real)8e-4, (real)4e-3 };
     const real vv[4] = { (real)0.3, (real)-0.2, (real)0.1, (real)0.4 };
-    real xs[4], q[4];
+    real xs[4], q[LINDY_NQ_MAX] = { 0 };
     for (int j = 0; j < 4; j++) xs[j] = k_x0[j] + off[j];
     encoders(xs, q);
     assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
@@ -328,7 +328,7 @@ static void test_compressed_residual_equals_point_residual(void **state)
     o.velocity = LINDY_OBS_VEL_THESIS;
     o.evolution = LINDY_OBS_CONST_ACCEL;
     o.window = 1; /* the newest ROI only: no evolution of the edges */
-    real q[4], xv[4];
+    real q[LINDY_NQ_MAX] = { 0 }, xv[4];
     const real off[4] = { (real)0.001, 0, (real)0.001, (real)0.003 };
     for (int j = 0; j < 4; j++) xv[j] = k_x0[j] + off[j];
     encoders(xv, q);
@@ -358,7 +358,7 @@ static void test_encoder_fusion_without_edges(void **state)
     lindy_obs_opts_t o;
     lindy_obs_defaults(&o);
     o.fusion = 1;
-    real q[4], xs[4], qt[4];
+    real q[LINDY_NQ_MAX] = { 0 }, xs[4], qt[4];
     for (int j = 0; j < 4; j++) xs[j] = k_x0[j] + (real)(j == 3 ? 0.01 : 0.002);
     encoders(xs, q);
     encoders(k_x0, qt);
@@ -389,7 +389,7 @@ static void test_divergence_flag_on_large_residuals(void **state)
     lindy_obs_defaults(&o);
     o.div_count = 2;
     o.div_resid_px = 1;
-    real q[4];
+    real q[LINDY_NQ_MAX] = { 0 };
     encoders(k_x0, q);
     assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, k_x0), LINDY_OK);
@@ -434,7 +434,7 @@ static void test_bad_arguments(void **state)
     }
     assert_int_equal(lindy_obs_init(&g_ob, &g_m, &g_cam, &o, &g_scratch), LINDY_OK);
     assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* not started */
-    real q[4];
+    real q[LINDY_NQ_MAX] = { 0 };
     encoders(k_x0, q);
     assert_int_equal(lindy_obs_start(&g_ob, 0, q, NULL, NULL), LINDY_OK);
     assert_int_equal(lindy_obs_update(&g_ob, NULL), LINDY_ERR_ARG); /* no ROI */
@@ -471,7 +471,7 @@ static void test_shared_scratch_with_ctc(void **state)
     lindy_obs_defaults(&o);
     o.fusion = 1;
     const real v[4] = { (real)0.05, (real)-0.03, (real)0.02, (real)0.2 }, a[4] = { 0, 0, 0, 0 };
-    real q[4];
+    real q[LINDY_NQ_MAX] = { 0 };
     encoders(k_x0, q);
     assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, NULL), LINDY_ERR_ARG);
     assert_int_equal(lindy_obs_init(&ob[0], &g_m, &g_cam, &o, &sh), LINDY_OK);

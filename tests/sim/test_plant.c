@@ -55,7 +55,7 @@ static void test_mechanism_loads(void **state)
     assert_int_equal(count(x, "frictionloss="), 4); /* dry friction with stiction on the motors */
     assert_int_equal(count(x, "polycoef=\"0 3 0 0 0\""), 1); /* beta = kappa theta, kappa = 4 */
     lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
+    double tau[LINDY_MAX_LEGS] = { 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12); /* closed at qpos0 */
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - lindy_params_quattro.home[j]) < 1e-12);
@@ -100,14 +100,14 @@ static void test_rejects_bad_config(void **state)
     bad.leg[0].lower.mass_kg = -1;
     expect_rejected(&bad, NULL, NULL, "parameter set rejected");
     lindy_plant_t *pl = make_plant(NULL);
-    double nan4[4] = { 0, NAN, 0, 0 };
+    double nan4[LINDY_MAX_LEGS] = { 0, NAN, 0, 0 };
     char err[128] = "";
     assert_int_equal(lindy_plant_step(pl, nan4, err, sizeof err), -1);
     assert_non_null(strstr(err, "non-finite"));
     lindy_plant_destroy(pl);
 }
 
-static void static_torques(double tau[4])
+static void static_torques(double tau[LINDY_MAX_LEGS])
 {
     const lindy_real_t zero[4] = { 0, 0, 0, 0 };
     assert_int_equal(lindy_model_init(&g_model, &lindy_params_quattro, NULL), LINDY_OK);
@@ -121,7 +121,7 @@ static void test_holds_on_core_statics(void **state)
 {
     (void)state;
     lindy_plant_t *pl = make_plant(NULL);
-    double tau[4];
+    double tau[LINDY_MAX_LEGS];
     static_torques(tau);
     char err[128];
     for (int k = 0; k < 2000; k++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
@@ -147,7 +147,7 @@ static void test_ground_truth_on_circle(void **state)
     lindy_traj_spec_t spec;
     assert_int_equal(lindy_traj_thesis_spec("circle", &spec), 0);
     assert_int_equal(lindy_traj_source_init(&g_src, &spec, home, NULL), LINDY_OK);
-    double tau[4] = { 0, 0, 0, 0 }, worst_fkm = 0, worst_viol = 0, worst_acc = 0;
+    double tau[LINDY_MAX_LEGS] = { 0 }, worst_fkm = 0, worst_viol = 0, worst_acc = 0;
     char err[128];
     double dt = lindy_plant_dt(pl);
     lindy_plant_state_t s, s1;
@@ -157,7 +157,7 @@ static void test_ground_truth_on_circle(void **state)
         lindy_traj_source_eval(&g_src, k * 0.002, x, xd, xdd);
         assert_int_equal(lindy_playback_torque(&g_pb, x, xd, xdd, s.q, s.qd, tau), LINDY_OK);
         assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        lindy_real_t q[4], guess[4], got[4];
+        lindy_real_t q[LINDY_NQ_MAX] = { 0 }, guess[4], got[4];
         for (int i = 0; i < 4; i++) q[i] = s.q[i], guess[i] = s.pose[i];
         assert_int_equal(lindy_fkm(&g_model, q, guess, NULL, &g_kin, &g_work, got, NULL), LINDY_OK);
         double e = sqrt(pow(got[0] - s.pose[0], 2) + pow(got[1] - s.pose[1], 2) + pow(got[2] - s.pose[2], 2));
@@ -234,12 +234,12 @@ static void test_lockstep_determinism(void **state)
     n.seed = 42;
     lindy_plant_t *a = make_plant(&n), *b = make_plant(&n);
     assert_string_equal(lindy_plant_mjcf_text(a), lindy_plant_mjcf_text(b));
-    double tau[4];
+    double tau[LINDY_MAX_LEGS];
     static_torques(tau);
     char err[128];
     lindy_plant_state_t sa, sb;
     for (int k = 0; k < 400; k++) {
-        double t[4];
+        double t[LINDY_MAX_LEGS] = { 0 };
         for (int i = 0; i < 4; i++) t[i] = tau[i] + 2.0 * sin(0.05 * k + i);
         assert_int_equal(lindy_plant_step(a, t, err, sizeof err), 0);
         assert_int_equal(lindy_plant_step(b, t, err, sizeof err), 0);

@@ -46,7 +46,7 @@ static void test_delta_loads_at_home(void **state)
     assert_int_equal(test_plant_count(x, "frictionloss="), 4);
     assert_int_equal(test_plant_count(x, "joint1=\"tool\" joint2=\"q3\" polycoef=\"0 1 0 0 0\""), 1); /* theta = q4 (A.71) */
     lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
+    double tau[LINDY_MAX_LEGS] = { 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12);
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - P->home[j]) < 1e-12);
@@ -163,7 +163,7 @@ static void test_delta_payload(void **state)
     assert_int_equal(lindy_model_init(&g_core.model, P, NULL), LINDY_OK);
     char err[128] = "";
     lindy_plant_state_t s0, s1;
-    double tau[4], m, izz;
+    double tau[LINDY_MAX_LEGS], m, izz;
     memset(&s0, 0, sizeof s0);
     for (int j = 0; j < 4; j++) s0.pose[j] = P->home[j];
     test_plant_core_idm(&g_core, &g_core.model, &s0, tau);

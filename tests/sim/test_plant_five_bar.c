@@ -56,7 +56,7 @@ static void test_five_bar_loads_at_home(void **state)
     assert_int_equal(test_plant_count(x, "axis=\"0 0 1\"") + test_plant_count(x, "axis=\"0 0 -1\""), 2 * 2);
     assert_int_equal(test_plant_count(x, "frictionloss="), 2);
     lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
+    double tau[LINDY_MAX_LEGS] = { 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12);
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - P->home[j]) < 1e-12);
@@ -178,7 +178,7 @@ static void test_five_bar_payload(void **state)
     lindy_plant_t *pl = test_plant_make(P, NULL);
     char err[128] = "";
     lindy_plant_state_t s0, s1;
-    double tau[4] = { 0.5, 0, 0, 0 }, m, izz;
+    double tau[LINDY_MAX_LEGS] = { 0.5, 0, 0, 0 }, m, izz;
     assert_int_equal(lindy_plant_sample(pl, tau, &s0), 0);
     if (lindy_plant_set_payload(pl, 0.5, 0, err, sizeof err) != 0) fail_msg("%s", err);
     lindy_plant_payload(pl, &m, &izz);
@@ -201,7 +201,7 @@ static void test_five_bar_noise(void **state)
     lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
     /* without torques the perturbed mechanism stays at home, in its plane */
     lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
+    double tau[LINDY_MAX_LEGS] = { 0 };
     char err[128];
     for (int k = 0; k < 400; k++) assert_int_equal(lindy_plant_step(a, tau, err, sizeof err), 0);
     assert_int_equal(lindy_plant_sample(a, tau, &s), 0);

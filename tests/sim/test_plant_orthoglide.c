@@ -46,7 +46,7 @@ static void test_orthoglide_loads_at_home(void **state)
     assert_int_equal(test_plant_count(x, "<freejoint "), 1);
     assert_int_equal(test_plant_count(x, "frictionloss="), 3);
     lindy_plant_state_t s;
-    double tau[4] = { 0, 0, 0, 0 };
+    double tau[LINDY_MAX_LEGS] = { 0 };
     assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
     assert_true(s.loop_violation_m < 1e-12);
     for (int j = 0; j < 4; j++) assert_true(fabs(s.pose[j] - P->home[j]) < 1e-12);
@@ -173,7 +173,7 @@ static void test_orthoglide_payload(void **state)
     assert_int_equal(lindy_model_init(&g_core.model, P, NULL), LINDY_OK);
     char err[128] = "";
     lindy_plant_state_t sa, sb;
-    double tau[4] = { 0, 0, 0, 0 }, m, izz;
+    double tau[LINDY_MAX_LEGS] = { 0 }, m, izz;
     memset(&sa, 0, sizeof sa);
     for (int j = 0; j < 4; j++) sa.pose[j] = P->home[j];
     test_plant_core_idm(&g_core, &g_core.model, &sa, tau);

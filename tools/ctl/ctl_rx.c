@@ -79,7 +79,7 @@ static lindy_lcm_reject_t truth_check(const lindy_lcm_sub_t *sub, const void *ms
         !all_finite(g->qd, 4) || !all_finite(g->x_p, 12) || !all_finite(g->x_a, 12) || !all_finite(g->x_e, 3) ||
         !all_finite(g->tau_applied, 4) || !isfinite(g->loop_violation_m) || !isfinite(g->bus_load))
         return LINDY_LCM_REJ_NONFINITE;
-    if (g->n_legs != LINDY_NQ_MAX || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
+    if (g->n_legs != LINDY_CTL_NQ || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
         return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }

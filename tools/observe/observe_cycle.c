@@ -13,7 +13,7 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
                               const lindy_model_t *model, const lindy_camera_t *cam, const lindy_traj_t *traj,
                               lindy_cycle_model_t *cm)
 {
-    if (!c || !p || !model || !cam || !traj || !cm || p->nleg != LINDY_NQ_MAX) return LINDY_ERR_ARG;
+    if (!c || !p || !model || !cam || !traj || !cm || p->nleg != LINDY_CTL_NQ) return LINDY_ERR_ARG;
     lindy_ctl_config_t ctl;
     lindy_ctl_config_defaults(&ctl);
     memset(cm, 0, sizeof *cm);

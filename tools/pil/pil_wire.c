@@ -3,10 +3,16 @@
 
 #include <string.h>
 
-/* The wire has fixed array lengths: a build whose capacities change them must not talk. */
-_Static_assert(LINDY_CTC_MAX_CV == 27, "PIL wire: 27 pseudo-controls");
-_Static_assert(LINDY_CTC_NN == 24, "PIL wire: 24 edge coefficients");
-_Static_assert(LINDY_NQ_MAX == 4, "PIL wire: four motors");
+/* The wire has fixed array lengths, those of the firmware (four legs): a host
+ * built with more room (six legs, for the Gough-Stewart) sends the first
+ * ones and zeroes the rest on receipt, and a robot with more legs is refused
+ * as a field out of range. */
+#define WIRE_NQ LINDY_CTL_NQ /* motors and legs */
+#define WIRE_NCV 27 /* pseudo-controls, 3 (2 WIRE_NQ + 1) */
+#define WIRE_NN 24  /* edge coefficients, 3 x 2 WIRE_NQ */
+_Static_assert(LINDY_CTC_MAX_CV >= WIRE_NCV, "PIL wire: 27 pseudo-controls");
+_Static_assert(LINDY_CTC_NN >= WIRE_NN, "PIL wire: 24 edge coefficients");
+_Static_assert(LINDY_NQ_MAX >= WIRE_NQ && LINDY_MAX_LEGS >= WIRE_NQ, "PIL wire: four motors");
 
 #define I32_MAX 2147483647L
 #define T_MAX (INT64_C(1) << 53) /* times and durations, us: ~285 years either way */
@@ -165,6 +171,14 @@ static void io_reals(pil_io_t *io, lindy_real_t *v, int n)
     for (int i = 0; i < n; i++) io_real(io, &v[i]);
 }
 
+/* The n values the wire carries of an array of cap; received, the rest are zero. */
+static void io_reals_cap(pil_io_t *io, lindy_real_t *v, int n, int cap)
+{
+    io_reals(io, v, n);
+    if (io->r)
+        for (int i = n; i < cap; i++) v[i] = 0;
+}
+
 /* A NUL-terminated name in a fixed field of LINDY_NAME_LEN bytes. */
 static void io_name(pil_io_t *io, char *s)
 {
@@ -293,7 +307,7 @@ static void io_leg(pil_io_t *io, lindy_leg_params_t *l)
     io_friction(io, &l->elbow);
     io_friction(io, &l->wrist);
     io_friction(io, &l->slide);
-    io_reals(io, l->attach_rot_m, 2);
+    io_reals(io, l->attach_rot_m, 3);
     io_reals(io, l->attach_fix_m, 3);
     io_real(io, &l->act.gear_ratio);
     io_real(io, &l->act.rotor_inertia_kgm2);
@@ -309,12 +323,12 @@ static void io_leg(pil_io_t *io, lindy_leg_params_t *l)
 static void io_params(pil_io_t *io, lindy_robot_params_t *p)
 {
     io_name(io, p->name);
-    io_int(io, &p->nleg, 0, LINDY_MAX_LEGS);
-    for (int i = 0; i < p->nleg && i < LINDY_MAX_LEGS; i++) io_leg(io, &p->leg[i]);
+    io_int(io, &p->nleg, 0, WIRE_NQ);
+    for (int i = 0; i < p->nleg && i < WIRE_NQ; i++) io_leg(io, &p->leg[i]);
     io_int(io, &p->nnacelle, 0, LINDY_MAX_NACELLE);
     for (int i = 0; i < p->nnacelle && i < LINDY_MAX_NACELLE; i++) {
         lindy_nacelle_params_t *n = &p->nacelle[i];
-        io_int(io, &n->leg, 0, LINDY_MAX_LEGS - 1);
+        io_int(io, &n->leg, 0, WIRE_NQ - 1);
         io_int(io, &n->dir_sign, -1, 1);
         io_reals(io, n->start_m, 3);
         io_real(io, &n->length_m);
@@ -416,7 +430,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_real(io, &c->omega_radps);
     io_real(io, &c->zeta);
     io_real(io, &c->torque_scale);
-    io_reals(io, c->torque_limit_nm, LINDY_NQ_MAX);
+    io_reals_cap(io, c->torque_limit_nm, WIRE_NQ, LINDY_NQ_MAX);
     io_real(io, &c->min_joint_cond);
     IO_ENUM(io, m->es_edges, LINDY_CYCLE_ES_MEASURED, LINDY_CYCLE_ES_ESTIMATE);
     /* the wire carries one frame a cycle: sequential acquisition only */
@@ -425,7 +439,7 @@ static void io_opts(pil_io_t *io, pil_wire_model_t *m)
     io_flag(io, &m->regrab);
     io_int(io, &m->ee_window, 0, LINDY_EE_RATE_MAX);
     lindy_sm_opts_t *s = &m->sm;
-    io_reals(io, s->torque_limit_nm, LINDY_NQ_MAX);
+    io_reals_cap(io, s->torque_limit_nm, WIRE_NQ, LINDY_NQ_MAX);
     io_real(io, &s->torque_margin);
     io_reals(io, s->work_min, 4);
     io_reals(io, s->work_max, 4);
@@ -488,10 +502,10 @@ void pil_wire_io_step(pil_io_t *io, pil_wire_step_t *s)
     io_i64(io, &s->raise_t_us, -T_MAX, T_MAX);
     lindy_cycle_in_t *in = &s->in;
     io_i64(io, &in->t_us, -T_MAX, T_MAX);
-    io_reals(io, in->q, LINDY_NQ_MAX);
-    io_reals(io, in->qd, LINDY_NQ_MAX);
-    io_reals(io, in->tau_nm, LINDY_NQ_MAX);
-    io_int(io, &in->stale_mask, 0, (1 << LINDY_NQ_MAX) - 1);
+    io_reals_cap(io, in->q, WIRE_NQ, LINDY_NQ_MAX);
+    io_reals_cap(io, in->qd, WIRE_NQ, LINDY_NQ_MAX);
+    io_reals_cap(io, in->tau_nm, WIRE_NQ, LINDY_NQ_MAX);
+    io_int(io, &in->stale_mask, 0, (1 << WIRE_NQ) - 1);
     io_flag(io, &in->all_seen);
     io_flag(io, &in->drives_enabled);
     io_flag(io, &in->drives_off);
@@ -518,7 +532,7 @@ void pil_wire_io_step(pil_io_t *io, pil_wire_step_t *s)
     io_flag(io, &in->ee_valid);
     io_i64(io, &in->ee_t_us, -T_MAX, T_MAX);
     io_reals(io, in->ee_pose, 4);
-    io_int(io, &in->nan_mask, 0, (1 << LINDY_NQ_MAX) - 1);
+    io_int(io, &in->nan_mask, 0, (1 << WIRE_NQ) - 1);
 }
 
 static void io_rc(pil_io_t *io, int *rc) { io_int(io, rc, LINDY_ERR_CAPACITY, LINDY_OK); }
@@ -527,13 +541,16 @@ static void io_law(pil_io_t *io, lindy_ctc_out_t *l)
 {
     io_rc(io, &l->status);
     IO_ENUM(io, l->space, LINDY_CTC_LCS, LINDY_CTC_JOINT);
-    io_reals(io, l->tau, LINDY_NQ_MAX);
-    io_reals(io, l->tau_idm, LINDY_NQ_MAX);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) io_flag(io, &l->saturated[i]);
-    io_int(io, &l->nsaturated, 0, LINDY_NQ_MAX);
+    io_reals_cap(io, l->tau, WIRE_NQ, LINDY_NQ_MAX);
+    io_reals_cap(io, l->tau_idm, WIRE_NQ, LINDY_NQ_MAX);
+    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+        if (i < WIRE_NQ) io_flag(io, &l->saturated[i]);
+        else if (io->r) l->saturated[i] = 0;
+    }
+    io_int(io, &l->nsaturated, 0, WIRE_NQ);
     io_reals(io, l->pose_acc, LINDY_NPOSE);
-    io_int(io, &l->ncv, 0, LINDY_CTC_MAX_CV);
-    io_reals(io, l->omega, LINDY_CTC_MAX_CV);
+    io_int(io, &l->ncv, 0, WIRE_NCV);
+    io_reals_cap(io, l->omega, WIRE_NCV, LINDY_CTC_MAX_CV);
     io_real(io, &l->err_norm);
     io_real(io, &l->pos_err_m);
     io_real(io, &l->theta_err_rad);
@@ -543,14 +560,17 @@ static void io_meas(pil_io_t *io, lindy_ctc_meas_t *m)
 {
     io_reals(io, m->x, LINDY_NPOSE);
     io_reals(io, m->xd, LINDY_NPOSE);
-    io_reals(io, m->q, LINDY_NQ_MAX);
-    io_reals(io, m->qd, LINDY_NQ_MAX);
+    io_reals_cap(io, m->q, WIRE_NQ, LINDY_NQ_MAX);
+    io_reals_cap(io, m->qd, WIRE_NQ, LINDY_NQ_MAX);
     io_flag(io, &m->have_edges);
-    io_reals(io, m->edges, LINDY_CTC_NN);
-    io_reals(io, m->edges_d, LINDY_CTC_NN);
-    io_int(io, &m->edge_legs, 0, (1 << LINDY_MAX_LEGS) - 1);
-    for (int i = 0; i < LINDY_MAX_LEGS; i++) io_int(io, &m->edge_rod[i], 0, 1);
-    io_reals(io, m->edge_off, LINDY_CTC_NN);
+    io_reals_cap(io, m->edges, WIRE_NN, LINDY_CTC_NN);
+    io_reals_cap(io, m->edges_d, WIRE_NN, LINDY_CTC_NN);
+    io_int(io, &m->edge_legs, 0, (1 << WIRE_NQ) - 1);
+    for (int i = 0; i < LINDY_MAX_LEGS; i++) {
+        if (i < WIRE_NQ) io_int(io, &m->edge_rod[i], 0, 1);
+        else if (io->r) m->edge_rod[i] = 0;
+    }
+    io_reals_cap(io, m->edge_off, WIRE_NN, LINDY_CTC_NN);
 }
 
 static void io_roi(pil_io_t *io, lindy_roipred_t *p)
@@ -578,12 +598,12 @@ void pil_wire_io_out(pil_io_t *io, pil_wire_out_t *w)
     IO_ENUM(io, o->state, LINDY_SM_BOOT, LINDY_SM_FAULT);
     io_flag(io, &o->nan_guarded);
     io_flag(io, &o->nan_first);
-    io_reals(io, o->tau, LINDY_NQ_MAX);
+    io_reals_cap(io, o->tau, WIRE_NQ, LINDY_NQ_MAX);
     io_law(io, &o->law);
     io_rc(io, &o->law_rc);
     io_rc(io, &o->obs_rc);
     io_meas(io, &o->meas);
-    io_reals(io, o->q, LINDY_NQ_MAX);
+    io_reals_cap(io, o->q, WIRE_NQ, LINDY_NQ_MAX);
     io_flag(io, &o->roi_request);
     io_flag(io, &o->roi_placed[0]);
     io_roi(io, &o->roi[0]);

@@ -127,7 +127,10 @@ int lindy_replay_inputs(const lindy_replay_run_t *r, long k, lindy_cycle_in_t *i
     const lindy_ctl_telemetry_t *t = &r->log.tel[k];
     memset(in, 0, sizeof *in);
     in->t_us = t->timestamp_us;
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    /* the telemetry carries the four motors of the robots that run through lindy-ctl */
+    const int ntel = (int)(sizeof t->q / sizeof t->q[0]);
+    for (int i = 0; i < LINDY_NQ_MAX; i++) q[i] = 0;
+    for (int i = 0; i < LINDY_NQ_MAX && i < ntel; i++) {
         q[i] = (lindy_real_t)t->q[i];
         in->q[i] = q[i];
         in->qd[i] = (lindy_real_t)t->qd[i];

@@ -52,7 +52,7 @@ int lindy_bench_vvs(const lindy_camera_t *cam, double *ns, int calls)
     lindy_obs_defaults(&o);
     if (lindy_obs_init(&g_ob, &g_m, cam, &o, &g_scratch) != LINDY_OK) return -1;
     if (lindy_kin_ikm(&g_m, x, &g_k) != LINDY_OK) return -1;
-    lindy_real_t q[4];
+    lindy_real_t q[LINDY_NQ_MAX] = { 0 };
     for (int i = 0; i < 4; i++) q[i] = g_k.q[i];
     if (lindy_obs_start(&g_ob, 0, q, NULL, x) != LINDY_OK) return -1;
     const lindy_real_t acc[4] = { 0, 0, 0, 0 };

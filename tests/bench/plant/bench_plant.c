@@ -60,7 +60,7 @@ static double rtf_with_camera(long periods, double *cam_ns_p50, double *cam_ns_p
     lindy_camlink_t *cl = pl ? lindy_camlink_create(pl, &lindy_params_quattro.camera, NULL, encode_frame, NULL, err,
                                                     sizeof err)
                              : NULL;
-    double *cam_ns = malloc(sizeof(double) * (size_t)periods), tau[4] = { 0, 0, 0, 0 };
+    double *cam_ns = malloc(sizeof(double) * (size_t)periods), tau[LINDY_MAX_LEGS] = { 0 };
     if (!pl || !cl || !cam_ns) {
         fprintf(stderr, "bench_plant: camera: %s\n", err);
         exit(1);
@@ -119,7 +119,7 @@ int main(void)
     }
     int sub = (int)lround(LINDY_PERIOD_S / lindy_plant_dt(pl));
     long periods = (long)(3 * g_src.duration_s / LINDY_PERIOD_S), nstep = periods * sub, k = 0;
-    double *step_ns = malloc(sizeof(double) * (size_t)nstep), tau[4] = { 0, 0, 0, 0 };
+    double *step_ns = malloc(sizeof(double) * (size_t)nstep), tau[LINDY_MAX_LEGS] = { 0 };
     if (!step_ns) return 1;
     lindy_plant_state_t s;
     double t0 = bench_now_ns();
