@@ -201,7 +201,7 @@ static int setup(app_t *a)
     cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;
     lindy_sm_opts_t *so = &cm->sm;
     lindy_sm_defaults(so);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
+    for (int i = 0; i < LINDY_CTL_NQ; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
     for (int i = 0; i < 4; i++) {
         so->work_min[i] = a->p->work_min[i];
         so->work_max[i] = a->p->work_max[i];

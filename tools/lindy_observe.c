@@ -282,7 +282,7 @@ static int run_cycle(run_t *r, int sub_steps)
     lindy_cycle_in_t in;
     memset(&in, 0, sizeof in);
     in.t_us = t_us;
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    for (int i = 0; i < LINDY_CTL_NQ; i++) {
         in.q[i] = (lindy_real_t)(r->q_res[i] * floor(s.q[i] / r->q_res[i] + 0.5)); /* the encoders' increments */
         in.qd[i] = (lindy_real_t)s.qd[i];
         in.tau_nm[i] = (lindy_real_t)s.tau_applied[i];
@@ -360,7 +360,7 @@ static int setup(run_t *r)
     r->cm.timer = cycle_timer;
     /* no drives to boot: the cycle starts enabling them at once */
     lindy_cycle_booted(&r->cy, 0);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    for (int i = 0; i < LINDY_CTL_NQ; i++) {
         const double counts = (double)r->p->leg[i].act.encoder_counts * (double)r->p->leg[i].act.gear_ratio;
         r->q_res[i] = 2 * M_PI / counts;
     }

@@ -33,7 +33,7 @@ int lindy_ctc_check_opts(const lindy_ctc_opts_t *o)
     if ((int)o->space < 0 || (int)o->space >= LINDY_CTC_NSPACES) return LINDY_ERR_ARG;
     if (!in_range(o->omega_radps, 0, OMEGA_MAX) || !in_range(o->zeta, 0, ZETA_MAX)) return LINDY_ERR_ARG;
     if (!in_range(o->torque_scale, 0, 1)) return LINDY_ERR_ARG;
-    for (int i = 0; i < LINDY_NQ_MAX; i++)
+    for (int i = 0; i < LINDY_CTL_NQ; i++)
         if (!lindy_isfinite(o->torque_limit_nm[i]) || o->torque_limit_nm[i] < 0) return LINDY_ERR_ARG;
     if (!lindy_isfinite(o->min_joint_cond) || o->min_joint_cond < 0 || o->min_joint_cond >= 1) return LINDY_ERR_ARG;
     return LINDY_OK;

@@ -10,7 +10,7 @@
 void lindy_sm_defaults(lindy_sm_opts_t *o)
 {
     memset(o, 0, sizeof *o);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) o->torque_limit_nm[i] = LINDY_R(78.0);
+    for (int i = 0; i < LINDY_CTL_NQ; i++) o->torque_limit_nm[i] = LINDY_R(78.0);
     o->torque_margin = LINDY_R(0.05);
     o->work_min[0] = o->work_min[1] = LINDY_R(-0.15);
     o->work_max[0] = o->work_max[1] = LINDY_R(0.15);
@@ -37,7 +37,7 @@ static int positive(lindy_real_t v) { return isfinite(v) && v > 0; }
 int lindy_sm_check_opts(const lindy_sm_opts_t *o)
 {
     if (!o) return LINDY_ERR_ARG;
-    for (int i = 0; i < LINDY_NQ_MAX; i++)
+    for (int i = 0; i < LINDY_CTL_NQ; i++)
         if (!positive(o->torque_limit_nm[i])) return LINDY_ERR_ARG;
     for (int i = 0; i < 4; i++)
         if (!isfinite(o->work_min[i]) || !isfinite(o->work_max[i]) || !(o->work_min[i] < o->work_max[i]))
@@ -189,7 +189,7 @@ static lindy_sm_cause_t check(lindy_sm_t *sm, const lindy_sm_input_t *in, int *d
     }
     if (sm->degraded && (lindy_real_t)(in->t_us - sm->degraded_since_us) > sm->o.degraded_max_s * US_PER_S)
         FOUND(LINDY_CAUSE_CAMERA, sm->camera_misses);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    for (int i = 0; i < LINDY_CTL_NQ; i++) {
         const lindy_real_t lim = sm->o.torque_limit_nm[i] * (LINDY_R(1.0) + sm->o.torque_margin);
         if (!(fabs(in->tau_meas_nm[i]) <= lim) && isfinite(in->tau_meas_nm[i])) FOUND(LINDY_CAUSE_TORQUE, i + 1);
     }

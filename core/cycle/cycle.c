@@ -15,7 +15,7 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 {
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
-        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_NQ_MAX ||
+        !(m->approach_accel > 0) || m->model->p.nleg != LINDY_CTL_NQ ||
         (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE) ||
         (m->acquisition != LINDY_CYCLE_SEQUENTIAL && m->acquisition != LINDY_CYCLE_SIMULTANEOUS) ||
         !(m->gate_px >= 0) || (m->regrab & ~1) ||
@@ -34,7 +34,7 @@ int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 #endif
     /* a torque limit of 0 is the law's (the parameter set's peak at the law's scale) */
     lindy_sm_opts_t so = m->sm;
-    for (int i = 0; i < LINDY_NQ_MAX; i++)
+    for (int i = 0; i < LINDY_CTL_NQ; i++)
         if (!(so.torque_limit_nm[i] > 0)) so.torque_limit_nm[i] = c->ctc.tau_max[i];
     if (lindy_sm_init(&c->sm, &so) != LINDY_OK) return LINDY_ERR_ARG;
     if (lindy_edge_check_opts(&m->edge) != LINDY_OK || lindy_roipred_check_opts(&m->roi, m->cam) != LINDY_OK)
@@ -342,7 +342,7 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
      * extrapolation to t_apply is worth millimetres. */
     const lindy_real_t T = US_TO_S(m->period_us);
     const lindy_real_t dt = US_TO_S(t_apply - in->t_us);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    for (int i = 0; i < LINDY_CTL_NQ; i++) {
         lindy_real_t qd = in->qd[i], qdd = 0;
         if (c->have_q_prev >= 1) qd = (q[i] - c->q_prev[i]) / T;
         if (c->have_q_prev >= 2) {
@@ -373,7 +373,7 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
     si.sync_gap_us = in->sync_gap_us;
     si.setpoint_age_us = in->setpoint_age_us;
     si.nonfinite = nonfinite4(meas->x) || nonfinite4(meas->xd) || nonfinite4(q);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) si.tau_meas_nm[i] = in->tau_nm[i];
+    for (int i = 0; i < LINDY_CTL_NQ; i++) si.tau_meas_nm[i] = in->tau_nm[i];
     memcpy(si.pose, meas->x, sizeof si.pose);
     si.have_pose = c->started;
     if (tracking) {
@@ -478,7 +478,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
      * rate (at 4 G about 80 um of pose, where the held value would be millimetres); the
      * observer does not fuse it. */
     memcpy(out->q, in->q, sizeof out->q);
-    for (int i = 0; i < LINDY_NQ_MAX && c->have_q_prev >= 2; i++)
+    for (int i = 0; i < LINDY_CTL_NQ && c->have_q_prev >= 2; i++)
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
     /* 1. edge fit and 2. observer; each fit goes into the scratch, dead once the observer has
      * pushed it, before the update reuses the space (a 2.6 KB result on the stack was half the
@@ -532,17 +532,17 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     c->acc_next = (c->acc_next + 1) % LINDY_CYCLE_ACC_HIST;
     if (c->acc_count < LINDY_CYCLE_ACC_HIST) c->acc_count++;
     memcpy(out->tau, law->tau, sizeof out->tau);
-    for (int i = 0; i < LINDY_NQ_MAX; i++)
+    for (int i = 0; i < LINDY_CTL_NQ; i++)
         if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
     /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
     if (nonfinite4(out->tau) && act != LINDY_ACT_TORQUE_OFF) {
-        for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
+        for (int i = 0; i < LINDY_CTL_NQ; i++) out->tau[i] = 0;
         out->nan_guarded = 1;
         out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;
         lindy_sm_raise(&c->sm, LINDY_CAUSE_NONFINITE, 0, in->t_us);
     }
     if (act == LINDY_ACT_TORQUE_OFF)
-        for (int i = 0; i < LINDY_NQ_MAX; i++) out->tau[i] = 0;
+        for (int i = 0; i < LINDY_CTL_NQ; i++) out->tau[i] = 0;
     out->act = act;
 #if LINDY_PAYLOAD_EST
     if (m->pest.on) {

@@ -63,7 +63,7 @@ void lindy_cycle_pest_command(lindy_cycle_pest_t *p, const lindy_real_t tau[LIND
     memmove(p->cmd[1], p->cmd[0], sizeof p->cmd[0] * (LINDY_CYCLE_PEST_CMDS - 1));
     memmove(p->cmd_ok + 1, p->cmd_ok, sizeof p->cmd_ok[0] * (LINDY_CYCLE_PEST_CMDS - 1));
     memcpy(p->cmd[0], tau, sizeof p->cmd[0]);
-    p->cmd_ok[0] = ok && lindy_allfinite(tau, LINDY_NQ_MAX);
+    p->cmd_ok[0] = ok && lindy_allfinite(tau, LINDY_CTL_NQ);
 }
 
 int lindy_cycle_pest_step(lindy_cycle_pest_t *p, const lindy_cycle_pest_opts_t *o, const lindy_model_t *m, lindy_scratch_t *s,

@@ -85,7 +85,7 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
 {
     memset(r, 0, sizeof *r);
     r->all_seen = r->enabled = r->off = 1;
-    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+    for (int i = 0; i < LINDY_CTL_NQ; i++) {
         const lindy_co_node_t *n = lindy_co_master_node(&a->drv.m, i);
         r->q[i] = (lindy_real_t)n->q_rad;
         r->qd[i] = (lindy_real_t)n->qd_radps;
@@ -226,7 +226,7 @@ static int lockstep_receive(app_t *a, int64_t t_m, long k)
  * end of the run when it has not for PLANT_SILENT_CYCLES in a row. */
 static void plant_answered(app_t *a, long k, const drive_read_t *d, int64_t t_us)
 {
-    const int answered = a->gt_seq >= k || d->stale_mask != (1 << LINDY_NQ_MAX) - 1;
+    const int answered = a->gt_seq >= k || d->stale_mask != (1 << LINDY_CTL_NQ) - 1;
     a->plant_silent = answered ? 0 : a->plant_silent + 1;
     if (a->plant_silent < PLANT_SILENT_CYCLES || a->plant_gone) return;
     a->plant_gone = 1;
@@ -362,7 +362,7 @@ int lindy_ctl_cycle(app_t *a)
         lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_DISABLE);
         a->shutdown_sent = 1;
     }
-    for (int i = 0; i < LINDY_NQ_MAX; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
+    for (int i = 0; i < LINDY_CTL_NQ; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
     lindy_co_master_cycle_send(m, t_m);
     lindy_ctl_drives_flush(&a->drv);
     a->t_rpdo_ns = lindy_clock_mono_ns();

@@ -40,7 +40,7 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     const lindy_rig_io_t *m = msg;
     const lindy_lcm_reject_t w = seq_window(m->seq, m->timestamp_us, a->rig_seq, a->cy.k);
     if (w != LINDY_LCM_REJ_NONE) return w;
-    if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_NQ_MAX))
+    if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_CTL_NQ))
         return LINDY_LCM_REJ_RANGE;
     if (!all_finite(m->ee_pose, 4)) return LINDY_LCM_REJ_NONFINITE;
     if (!m->ee_valid) {

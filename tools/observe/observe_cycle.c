@@ -24,7 +24,7 @@ int lindy_observe_cycle_model(const lindy_observe_config_t *c, const lindy_robot
     lindy_ctc_defaults(&cm->ctc);
     lindy_sm_opts_t *so = &cm->sm;
     lindy_sm_defaults(so);
-    for (int i = 0; i < LINDY_NQ_MAX; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
+    for (int i = 0; i < LINDY_CTL_NQ; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
     for (int i = 0; i < 4; i++) {
         so->work_min[i] = p->work_min[i];
         so->work_max[i] = p->work_max[i];
