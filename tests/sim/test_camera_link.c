@@ -19,6 +19,9 @@
 #include "camera_link.h"
 #include "plant.h"
 
+/* The Quattro's capsules: an arm and the rods of each of its four legs, and the four nacelle bars. */
+#define QUATTRO_CAPSULES (4 * (LINDY_PLANT_RODS + 1) + 4)
+
 #define MAX_FRAMES 16
 #define ROI 48
 
@@ -90,7 +93,7 @@ static lindy_roi_request_t request(int64_t seq, int64_t start_us, int x, int y, 
 static lindy_roi_request_t request_on_rod(rig_t *r, int64_t seq, int64_t start_us)
 {
     lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
-    assert_true(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES) == LINDY_PLANT_MAX_CAPSULES);
+    assert_true(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES) == QUATTRO_CAPSULES);
     double mid[3], uv[2];
     for (int k = 0; k < 3; k++) mid[k] = 0.5 * (caps[0].p0[k] + caps[0].p1[k]);
     assert_int_equal(lindy_cam_project(&lindy_params_quattro.camera, mid, uv), 0);

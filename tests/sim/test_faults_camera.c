@@ -34,6 +34,9 @@
 #include "vision/edge_fit.h"
 #include "vision/edge_kin.h"
 
+/* The Quattro's capsules: an arm and the rods of each of its four legs, and the four nacelle bars. */
+#define QUATTRO_CAPSULES (4 * (LINDY_PLANT_RODS + 1) + 4)
+
 #define ROI 48
 
 //---------------------------------------------------------------- frames on the wire
@@ -211,7 +214,7 @@ static void cam_steps(cam_rig_t *r, int n)
 static void shoot_rod0(cam_rig_t *r, int64_t seq)
 {
     lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
-    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), LINDY_PLANT_MAX_CAPSULES);
+    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), QUATTRO_CAPSULES);
     double mid[3], uv[2];
     for (int k = 0; k < 3; k++) mid[k] = 0.5 * (caps[0].p0[k] + caps[0].p1[k]);
     assert_int_equal(lindy_cam_project(&lindy_params_quattro.camera, mid, uv), 0);
@@ -246,7 +249,7 @@ static int fit_sides(cam_rig_t *r, const lindy_roi_frame_t *fr)
     static lindy_camera_t cam;
     assert_int_equal(lindy_camera_init(&cam, &lindy_params_quattro.camera), LINDY_OK);
     lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
-    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), LINDY_PLANT_MAX_CAPSULES);
+    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), QUATTRO_CAPSULES);
     lindy_real_t a[3], x[3];
     double len = 0;
     for (int c = 0; c < 3; c++) {
@@ -529,7 +532,7 @@ static void test_occluder_hides_rod(void **state)
     cam_open(r, NULL);
     cam_steps(r, 40);
     lindy_plant_capsule_t caps[LINDY_PLANT_MAX_CAPSULES];
-    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), LINDY_PLANT_MAX_CAPSULES);
+    assert_int_equal(lindy_plant_capsules(r->pl, caps, LINDY_PLANT_MAX_CAPSULES), QUATTRO_CAPSULES);
     double mid[3], uv[2];
     for (int k = 0; k < 3; k++) mid[k] = 0.5 * (caps[0].p0[k] + caps[0].p1[k]);
     assert_int_equal(lindy_cam_project(&lindy_params_quattro.camera, mid, uv), 0);
