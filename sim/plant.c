@@ -104,7 +104,8 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     if ((pl->tcp = lindy_plant_find(m, mjOBJ_SITE, "tcp", err, errsz)) < 0) return -1;
     if ((pl->tool_body = lindy_plant_find(m, mjOBJ_BODY, "tool", err, errsz)) < 0) return -1;
     if (pl->g.layout == LINDY_PLANT_DELTA) return lindy_plant_delta_index(pl, err, errsz);
-    if (pl->g.layout == LINDY_PLANT_PLANAR || pl->g.layout == LINDY_PLANT_ORTHOGLIDE)
+    if (pl->g.layout == LINDY_PLANT_PLANAR || pl->g.layout == LINDY_PLANT_ORTHOGLIDE ||
+        pl->g.layout == LINDY_PLANT_GOUGH)
         return lindy_plant_platform_index(pl);
     /* legs 1, 2 end on the first lateral bar, legs 3, 4 on the second */
     pl->nbar = 2;
@@ -140,6 +141,7 @@ int lindy_plant_set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc,
 static int passive_coulomb(lindy_plant_t *pl, char *err, int errsz)
 {
     char name[32];
+    if (pl->g.layout == LINDY_PLANT_GOUGH) return 0; /* ball joints, frictionless (plant_geom_gough.c) */
     const int hinges = pl->g.layout == LINDY_PLANT_PLANAR ? 1 : 2; /* a pin, or a universal joint */
     for (int i = 0; i < pl->g.nrss; i++)
         for (int r = 0; r < pl->g.rods; r++)
@@ -307,7 +309,7 @@ static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
     }
     if (g->layout == LINDY_PLANT_DELTA) {
         lindy_plant_delta_capsules(pl);
-    } else if (g->layout == LINDY_PLANT_PLANAR || g->layout == LINDY_PLANT_ORTHOGLIDE) {
+    } else if (g->layout == LINDY_PLANT_PLANAR || g->layout == LINDY_PLANT_ORTHOGLIDE || g->layout == LINDY_PLANT_GOUGH) {
         lindy_plant_platform_capsules(pl);
     } else {
         add_capsule(pl, pl->bar_body[0], g->c[0], g->c[1], 0.01);
@@ -518,6 +520,7 @@ static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
     }
     s->pose_d[3] = v[2];
     s->pose_dd[3] = a[2];
+    if (pl->g.layout == LINDY_PLANT_GOUGH) lindy_plant_free_pose(pl, s, v, a);
 }
 
 void lindy_plant_joints(const lindy_plant_t *pl, double q[LINDY_MAX_LEGS], double qd[LINDY_MAX_LEGS])

@@ -1,6 +1,7 @@
 /* lindy plant: the MuJoCo 2.2 simulation of the real mechanism, the Quattro
  * (plant_mjcf.c), the Delta (plant_mjcf_delta.c), the 3-RRR and the
- * five-bar (plant_mjcf_planar.c) or the Orthoglide (plant_mjcf_orthoglide.c).
+ * five-bar (plant_mjcf_planar.c), the Orthoglide (plant_mjcf_orthoglide.c)
+ * or the Gough-Stewart (plant_mjcf_gough.c).
  *
  * One lindy_plant_t owns an mjModel/mjData pair built from a parameter set
  * and seeded perturbations (plant_geom.h). Time advances only through
@@ -31,6 +32,9 @@ typedef struct {
     double xe[3];                          /**< nacelle direction x_e */
     double tau_applied[LINDY_MAX_LEGS];    /**< motor torques acting now, Nm; a slide's force, N */
     double loop_violation_m;               /**< largest loop-closure error */
+    /* a free rotation (Gough-Stewart) only, zero otherwise: */
+    double rot[9];                         /**< the platform's R, row-major, columns x_e, y_e, z_e */
+    double twist[6], twist_d[6];           /**< [E-dot, omega] and [E-ddot, omega-dot], omega in the base frame */
 } lindy_plant_state_t;
 
 /**
@@ -115,7 +119,9 @@ typedef struct {
  * robots have one rod per leg (rod i, then arm i), the 3-RRR then its
  * platform's edges; the Orthoglide has rods i_0, i_1, then its sliders
  * (arm i: from the rail's end P_i to the carriage A_i at home, moving with
- * it), then its platform's edges. Positions come from qpos through a private copy of the kinematics, so
+ * it), then its platform's edges; the Gough-Stewart has its pistons as rods
+ * i_0 (inner end to B_i), its cylinders as arms i (A_i to the cylinder's
+ * end, radius 0.02), then its platform's edges. Positions come from qpos through a private copy of the kinematics, so
  * the state, the last sample and the reference torques are untouched.
  * Allocation-free. Returns the number written, or -1 when cap is too small.
  */

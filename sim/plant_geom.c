@@ -1,7 +1,7 @@
 /* Resolution of the simulated mechanism from a parameter set and seeded
  * perturbations (see plant_geom.h): the legs and the Quattro's nacelle here,
  * the Delta's platform and screw leg in plant_geom_delta.c, the planar
- * platform in plant_geom_planar.c. */
+ * platform in plant_geom_planar.c, the Gough-Stewart in plant_geom_gough.c. */
 #include "plant_geom.h"
 
 #include <math.h>
@@ -212,6 +212,28 @@ static int nacelle(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_ki
     return 0;
 }
 
+/* The Gough-Stewart: a free rotation, so its home is [E, R = I] (the model
+ * requires R = I at home) through the se3 IKM, which lindy_kin_ikm refuses. */
+static int gough(lindy_plant_geom_t *g, const lindy_model_t *m, lindy_kin_t *k, const lindy_plant_noise_t *n,
+                 char *err, int errsz)
+{
+    const lindy_robot_params_t *p = &m->p;
+    const lindy_real_t e[3] = { p->home[0], p->home[1], p->home[2] }, rot[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    int krc = lindy_kin_ikm_se3(m, e, rot, k);
+    if (krc != LINDY_OK) {
+        if (err) snprintf(err, (size_t)errsz, "home pose: IKM failed (%s)", lindy_status_name(krc));
+        return -1;
+    }
+    memset(g, 0, sizeof *g);
+    g->layout = LINDY_PLANT_GOUGH;
+    g->nleg = g->nrss = m->nleg;
+    g->rods = 1;
+    cpy3(g->gravity, p->gravity);
+    g->coulomb_band = p->coulomb_band_radps;
+    lindy_pg_rng_t rng = { n->seed ? n->seed : 0x9E3779B97F4A7C15ull };
+    return lindy_pg_gough(g, m, k, n, &rng, err, errsz);
+}
+
 int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,
                            char *err, int errsz)
 {
@@ -231,6 +253,10 @@ int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p,
     lindy_model_err_t me;
     if (lindy_model_init(m, p, &me) != LINDY_OK) {
         if (err) snprintf(err, (size_t)errsz, "parameter set rejected: %s", me.what);
+        goto out;
+    }
+    if (LINDY_FREE_ROT(m)) {
+        rc = gough(g, m, k, n, err, errsz);
         goto out;
     }
     int nrss = 0;

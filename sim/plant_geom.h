@@ -16,6 +16,10 @@
  *   Orthoglide three prismatic legs, each a slider along a fixed axis and
  *            a parallelogram of two rods to a translating platform, the
  *            tool (thesis A.4); plant_geom_orthoglide.c
+ *   Gough-Stewart six S-P-S legs, each a cylinder on a ball joint at A_i
+ *            and a piston sliding in it to a ball joint at B_i on a
+ *            platform that turns freely, the tool (thesis A.1);
+ *            plant_geom_gough.c
  *
  * Perturbations follow the scenario [noise] section (DESIGN §5):
  *   geometry_m     each ball-joint centre of every lower-leg rod moves by a
@@ -40,6 +44,11 @@
  * Quattro; mass_frac and friction_frac also scale the sliders and the slide
  * friction. Its slides' axes and P_i stay nominal: geometry_m moves the
  * rods' joint centres, which is where a parallelogram's error lies.
+ * On the Gough-Stewart geometry_m moves every A_i and B_i (the leg takes
+ * the length between them, and its slide reads that length), mass_frac and
+ * friction_frac scale the cylinders, the pistons, the platform and the
+ * actuators' friction, rod_radius_m the pistons' capsules only (their
+ * inertia is the parameter set's).
  * The home configuration stays the nominal one: arms at the IKM angles of the
  * home pose, nacelle at the home pose, rods from their (perturbed) upper to
  * their (perturbed) lower joint centre, so every loop is closed at qpos0.
@@ -84,7 +93,8 @@ typedef enum {
     LINDY_PLANT_QUATTRO = 0, /**< 4 RSS legs, nacelle of two lateral and two central bars */
     LINDY_PLANT_DELTA = 1,   /**< RSS legs on a translating platform, one screw leg last */
     LINDY_PLANT_PLANAR = 2,  /**< one-rod RSS legs in the x-y plane on a planar platform (3-RRR, five-bar) */
-    LINDY_PLANT_ORTHOGLIDE = 3 /**< prismatic legs with parallelograms on a translating platform (A.4) */
+    LINDY_PLANT_ORTHOGLIDE = 3, /**< prismatic legs with parallelograms on a translating platform (A.4) */
+    LINDY_PLANT_GOUGH = 4       /**< six S-P-S legs on a platform that turns freely (A.1) */
 } lindy_plant_layout_t;
 
 /** The Delta's screw leg [P4 E] (thesis A.2.2): a telescopic shaft turned about its axis. */
@@ -110,11 +120,12 @@ typedef struct {
     double base[LINDY_MAX_LEGS][3];     /**< P_i */
     double axis[LINDY_MAX_LEGS][3];     /**< z_pi; the Orthoglide: x_pi, the slide */
     double spacing[LINDY_MAX_LEGS][3];  /**< the Orthoglide: the direction its parallelogram's rods are apart */
+    double tube_end[LINDY_MAX_LEGS][3]; /**< the Gough-Stewart: the cylinder's far end, A_i + l_c x_a at home */
     double armature[LINDY_MAX_LEGS];    /**< I_m N^2 */
     double motor_fv[LINDY_MAX_LEGS], motor_fc[LINDY_MAX_LEGS];
     double elbow_fv[LINDY_MAX_LEGS], elbow_fc[LINDY_MAX_LEGS]; /**< per rod ball joint */
     double wrist_fv[LINDY_MAX_LEGS], wrist_fc[LINDY_MAX_LEGS]; /**< per rod lower ball joint */
-    lindy_plant_body_t arm[LINDY_MAX_LEGS]; /**< upper arm; the Orthoglide: its slider */
+    lindy_plant_body_t arm[LINDY_MAX_LEGS]; /**< upper arm; the Orthoglide: its slider; the Gough-Stewart: its cylinder */
     lindy_plant_rod_t rod[LINDY_MAX_LEGS][LINDY_PLANT_RODS];
     /* nacelle (thesis Fig. 2.8): lateral bars L1 (legs 1, 2) and L2 (legs 3, 4),
      * central bars [C2 C3] (carries E and the tool) and [C4 C1] */
@@ -135,7 +146,8 @@ typedef struct {
  * Resolves the mechanism: the Quattro layout (4 RSS legs, nacelle elements
  * lateral, central -x_e, lateral, central +x_e) or the Delta layout (at
  * least three RSS legs, then one screw leg whose motor axis is z_e, only
- * translating nacelle elements, kappa = 1). Returns -1 with a message for
+ * translating nacelle elements, kappa = 1), the planar, Orthoglide or
+ * Gough-Stewart layout (a free rotation). Returns -1 with a message for
  * any other structure, or when the home pose is not reachable.
  */
 int lindy_plant_geom_build(lindy_plant_geom_t *g, const lindy_robot_params_t *p, const lindy_plant_noise_t *noise,

@@ -41,4 +41,8 @@ int lindy_pg_planar_check(const lindy_model_t *m, char *err, int errsz);
 int lindy_pg_planar(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
                     lindy_pg_rng_t *rng);
 
+/** The Gough-Stewart's legs and platform (plant_geom_gough.c); k from lindy_kin_ikm_se3 at home. */
+int lindy_pg_gough(lindy_plant_geom_t *g, const lindy_model_t *m, const lindy_kin_t *k, const lindy_plant_noise_t *n,
+                   lindy_pg_rng_t *rng, char *err, int errsz);
+
 #endif

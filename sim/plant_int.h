@@ -59,7 +59,11 @@ void lindy_plant_delta_slide_friction(lindy_plant_t *pl);
 void lindy_plant_elbow(const lindy_plant_geom_t *g, int i, double elbow[3]);
 /** The bodies beyond the legs when the platform is the tool: 3-RRR, five-bar, Orthoglide (plant_platform.c). */
 int lindy_plant_platform_index(lindy_plant_t *pl);
-/** Their capsules after the rods and arms: the platform's edges (3-RRR, Orthoglide). */
+/** Their capsules after the rods and arms: the platform's edges (3-RRR, Orthoglide, Gough-Stewart). */
 void lindy_plant_platform_capsules(lindy_plant_t *pl);
+/** A free rotation's pose (Gough-Stewart): s->rot, s->twist, s->twist_d from the platform's frame and the TCP's
+ *  velocity v and acceleration a of mj_objectVelocity / mj_objectAcceleration (world axes, [angular, linear]),
+ *  after read_pose of plant.c filled E and its derivatives. */
+void lindy_plant_free_pose(const lindy_plant_t *pl, lindy_plant_state_t *s, const double v[6], const double a[6]);
 
 #endif

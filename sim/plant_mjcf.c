@@ -1,6 +1,7 @@
 /* MJCF writer for the simulated Quattro mechanism, and the parts both
  * layouts share (plant_mjcf_int.h); the Delta's is plant_mjcf_delta.c, the
- * planar robots' plant_mjcf_planar.c, the Orthoglide's plant_mjcf_orthoglide.c.
+ * planar robots' plant_mjcf_planar.c, the Orthoglide's plant_mjcf_orthoglide.c,
+ * the Gough-Stewart's plant_mjcf_gough.c.
  *
  * Tree: each motor hinge carries its upper arm, each arm the two rods of its
  * parallelogram on universal joints. The first lateral bar is a free body (its
@@ -214,6 +215,7 @@ char *lindy_plant_mjcf(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_
     if (g->layout == LINDY_PLANT_DELTA) return lindy_mjcf_delta(g, o);
     if (g->layout == LINDY_PLANT_PLANAR) return lindy_mjcf_planar(g, o);
     if (g->layout == LINDY_PLANT_ORTHOGLIDE) return lindy_mjcf_orthoglide(g, o);
+    if (g->layout == LINDY_PLANT_GOUGH) return lindy_mjcf_gough(g, o);
     lindy_mjcf_buf_t s;
     if (lindy_mjcf_open(&s, "lindy-quattro", g, o) != 0) return NULL;
     for (int i = 0; i < g->nleg; i++) lindy_mjcf_leg(&s, g, i);

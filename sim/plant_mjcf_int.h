@@ -43,4 +43,7 @@ char *lindy_mjcf_planar(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts
 /** The Orthoglide's MJCF (plant_mjcf_orthoglide.c). */
 char *lindy_mjcf_orthoglide(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
 
+/** The Gough-Stewart's MJCF (plant_mjcf_gough.c). */
+char *lindy_mjcf_gough(const lindy_plant_geom_t *g, const lindy_plant_mjcf_opts_t *o);
+
 #endif

@@ -1,6 +1,6 @@
 /* lindy-idm-check: the core's linear IDM against the plant's exact reference.
  *
- *   lindy-idm-check --robot quattro|delta|three_rrr|orthoglide|five_bar
+ *   lindy-idm-check --robot quattro|delta|three_rrr|orthoglide|five_bar|gough_stewart
  *                   --traj square|halfcircle|circle
  *                   [--mass-frac F] [--geometry-m G] [--seed N] [--json]
  *
@@ -42,6 +42,18 @@
  *               (params_orthoglide.c): the thesis motions as they are (its
  *               slides' peak force, 600 N, covers the circle's 240 N); theta
  *               is not one of its dofs. Its efforts are forces, in N.
+ *   gough_stewart  its platform turns freely (A.1): the circle only, as
+ *               sim/traj_se3.h plays it, E on a horizontal circle through
+ *               home and the platform turning about x, y and z with it. Its
+ *               workspace is a 0.2 m box about home (params_gough_stewart.c)
+ *               and it carries its 11.8 kg of rotor on every leg, so the
+ *               circle is half the thesis's, GOUGH_SIZE_M across, at
+ *               GOUGH_SPEED_MPS (2 g on the circle, the thesis's 4 g being
+ *               for a Quattro of a few kilograms), GOUGH_LAPS laps (the
+ *               ramps up and down together one of them), each rotation of
+ *               GOUGH_ROT_AMP (x, y, z at 1, 2, 3 times the lap frequency).
+ *               Its legs then stay within 0.42 .. 0.68 m and their forces
+ *               within the actuators' 2400 N peak. Efforts in N.
  *
  * Exit status: 0 success, 1 bad usage, 2 simulation or model failure.
  */
@@ -60,6 +72,10 @@
 #define THREE_RRR_THETA_AMP 0.15 /* rad */
 #define THREE_RRR_SIZE_M 0.1     /* the circles' diameter within the 3-RRR's workspace */
 #define PLANAR_PASSES 3          /* one xy circle per thesis plane */
+#define GOUGH_SIZE_M 0.1         /* m, the circle's diameter */
+#define GOUGH_SPEED_MPS 1.0
+#define GOUGH_LAPS 4
+#define GOUGH_ROT_AMP 0.1        /* rad */
 
 typedef struct {
     const char *robot, *traj;
@@ -70,9 +86,11 @@ typedef struct {
 static void usage(FILE *f, const char *prg)
 {
     fprintf(f,
-            "Usage: %s --robot quattro|delta|three_rrr|orthoglide|five_bar --traj square|halfcircle|circle [options]\n"
+            "Usage: %s --robot quattro|delta|three_rrr|orthoglide|five_bar|gough_stewart --traj square|halfcircle|circle "
+            "[options]\n"
             "Compares the core's linear IDM with the plant's exact reference torques.\n\n"
-            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, orthoglide, five_bar\n"
+            "  -r, --robot NAME      parameter set: quattro, delta, three_rrr, orthoglide, five_bar,\n"
+            "                        gough_stewart (the circle only, its platform turning)\n"
             "  -t, --traj NAME       square (thesis 4.1.4), halfcircle (3.2.3.3), circle (3.3.4);\n"
             "                        on the delta the tool also turns, 0.5 rad along the arcs;\n"
             "                        the planar three_rrr and five_bar move in xy only, three\n"
@@ -149,7 +167,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         return -1;
     }
     if (!lindy_params_find(o->robot)) {
-        fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta, three_rrr, orthoglide, five_bar)\n",
+        fprintf(stderr,
+                "error: unknown robot '%s' (known: quattro, delta, three_rrr, orthoglide, five_bar, gough_stewart)\n",
                 o->robot);
         return -1;
     }
@@ -158,7 +177,17 @@ static int parse_args(int argc, char **argv, options_t *o)
         fprintf(stderr, "error: unknown trajectory '%s' (known: square, halfcircle, circle)\n", o->traj);
         return -1;
     }
+    if (lindy_params_find(o->robot)->free_rotation && spec.type != LINDY_TRAJ_TYPE_CIRCLE) {
+        fprintf(stderr, "error: robot '%s' (a free rotation) plays the circle only\n", o->robot);
+        return -1;
+    }
     return 0;
+}
+
+/* Whether leg i's effort is a force: a slide's, a telescopic leg's. */
+static int force(const lindy_robot_params_t *p, int i)
+{
+    return p->leg[i].type == LINDY_LEG_PRISM || p->leg[i].type == LINDY_LEG_SPS;
 }
 
 static void report(const options_t *o, const lindy_idm_check_t *r)
@@ -179,8 +208,8 @@ static void report(const options_t *o, const lindy_idm_check_t *r)
     const lindy_robot_params_t *p = lindy_params_find(o->robot);
     for (int i = 0; i < r->nleg; i++) /* a slide's effort is a force */
         printf("  motor %d: NRMSE vs reference %.4f %%, vs applied %.4f %%, %s range %.3f .. %.3f %s\n", i + 1,
-               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], p->leg[i].type == LINDY_LEG_PRISM ? "force" : "torque",
-               r->tau_min[i], r->tau_max[i], p->leg[i].type == LINDY_LEG_PRISM ? "N" : "Nm");
+               100 * r->nrmse[i], 100 * r->nrmse_vs_applied[i], force(p, i) ? "force" : "torque",
+               r->tau_min[i], r->tau_max[i], force(p, i) ? "N" : "Nm");
     printf("  max NRMSE %.4f %%, loop violation max %.3g m, tracking error max %.3g m\n", 100 * r->nrmse_max,
            r->loop_violation_max_m, r->tracking_err_max_m);
 }
@@ -189,6 +218,13 @@ static void report(const options_t *o, const lindy_idm_check_t *r)
 static void robot_motion(const char *robot, lindy_traj_spec_t *spec)
 {
     if (!strcmp(robot, "delta")) spec->theta_amp_rad = DELTA_THETA_AMP;
+    if (!strcmp(robot, "gough_stewart")) {
+        spec->size_m = LINDY_R(GOUGH_SIZE_M);
+        spec->peak_speed_mps = LINDY_R(GOUGH_SPEED_MPS);
+        spec->repeat = GOUGH_LAPS;
+        spec->theta_amp_rad = LINDY_R(GOUGH_ROT_AMP);
+        return;
+    }
     const int three_rrr = !strcmp(robot, "three_rrr");
     if (!three_rrr && strcmp(robot, "five_bar")) return;
     spec->nplane = 1;
