@@ -158,8 +158,9 @@ setrefused "lindy-cansend a bad frame" "'123#XYZ'" "$BIN/lindy-cansend" "$CBUS" 
 # The exact IDM check of each plant on the thesis circle (the Delta's tool turning; the 3-RRR's circle within its
 # workspace, three passes in xy, its platform turning, tools/lindy_idm_check.c): NRMSE per motor within 0.5 %, loops
 # closed within 10 um (measured: Quattro 0.17 %, 1.7 um; Delta 0.10 %, 6.5 um; 3-RRR 0.10 %, 1.9 um, 515 samples;
-# Orthoglide, the thesis circle as it is, 0.051 %, 1.8 um; five-bar, three passes of the xy circle, 0.058 %, 3.6 um).
-for spec in quattro:4:700 delta:4:700 three_rrr:3:500 orthoglide:3:700 five_bar:2:700; do
+# Orthoglide, the thesis circle as it is, 0.051 %, 1.8 um; five-bar, three passes of the xy circle, 0.058 %, 3.6 um;
+# Gough-Stewart, a 0.1 m horizontal circle at 1 m/s, its platform turning 0.1 rad about x, y, z, 0.11 %, 2.4 um).
+for spec in quattro:4:700 delta:4:700 three_rrr:3:500 orthoglide:3:700 five_bar:2:700 gough_stewart:6:700; do
     robot=${spec%%:*}; nmot=${spec#*:}; nmot=${nmot%%:*}; nmin=${spec##*:}
     "$BIN/lindy-idm-check" --robot $robot --traj circle --json >"$OUT/idm-$robot.json" 2>"$OUT/idm-$robot.err"; rc=$?
     verdict=$(/usr/bin/python3 - "$OUT/idm-$robot.json" $nmot $nmin <<'PY' 2>&1
@@ -178,9 +179,11 @@ PY
     elif [ $prc -ne 0 ]; then ko "lindy-idm-check --robot $robot --traj circle: $verdict"
     else ok "lindy-idm-check --robot $robot --traj circle: $verdict"; fi
 done
-if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta|three_rrr|orthoglide"; then
-    ok "lindy-idm-check --help lists quattro, delta, three_rrr, orthoglide"
-else ko "lindy-idm-check --help does not list quattro|delta|three_rrr|orthoglide"; fi
+if "$BIN/lindy-idm-check" --help | grep -q -- "--robot quattro|delta|three_rrr|orthoglide|five_bar|gough_stewart"; then
+    ok "lindy-idm-check --help lists quattro, delta, three_rrr, orthoglide, five_bar, gough_stewart"
+else ko "lindy-idm-check --help does not list quattro|delta|three_rrr|orthoglide|five_bar|gough_stewart"; fi
+setrefused "lindy-idm-check --robot gough_stewart --traj square" "plays the circle only" \
+    "$BIN/lindy-idm-check" --robot gough_stewart --traj square
 
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]
