@@ -52,6 +52,19 @@ static int plant_models(const char *name)
     return 0;
 }
 
+/* A parameter set the plant simulates (lindy-idm-check) but whose motors
+ * outnumber what the ground truth and the controller's messages carry: the
+ * Gough-Stewart's six. */
+static int too_many_motors(const char *name)
+{
+    const lindy_robot_params_t *p = lindy_params_find(name);
+    return p && p->nleg > LINDY_CTL_NQ;
+}
+
+#define MOTORS_REFUSED                                                                                                  \
+    "its %d motors are more than the %d the plant's LCM messages and the controller carry (lindy-idm-check "           \
+    "simulates it)"
+
 #define CFG(f) offsetof(lindy_plant_config_t, f)
 
 static const key_def_t g_keys[] = {
@@ -207,6 +220,9 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
                                   k->section, k->key, v);
         return 0;
     case K_ROBOT:
+        if (too_many_motors(v))
+            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': " MOTORS_REFUSED, k->section, k->key, v,
+                                  lindy_params_find(v)->nleg, LINDY_CTL_NQ);
         if (!plant_models(v) || strlen(v) >= sizeof c->robot)
             return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of " PLANT_ROBOTS, k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
