@@ -100,6 +100,11 @@ static int parse_args(int argc, char **argv, options_t *o)
     lindy_traj_spec_t spec;
     if (lindy_traj_thesis_spec(o->traj, &spec) != 0)
         return fprintf(stderr, "error: unknown trajectory '%s' (hold, square, circle, halfcircle)\n", o->traj), -1;
+    /* the playback here plays X4 motions, which a free rotation's core model refuses */
+    if (lindy_params_find(o->robot)->free_rotation && (spec.type != LINDY_TRAJ_TYPE_HOLD || o->at_s > 0))
+        return fprintf(stderr, "error: robot '%s' (a free rotation): a picture at home only (--traj hold, --at 0)\n",
+                       o->robot),
+               -1;
     return 0;
 }
 
