@@ -12,6 +12,10 @@
  *     not the motion, so no IDM of the motion can reproduce it);
  *   - nrmse_vs_applied: the torques the plant's motors applied, dry friction
  *     included, with the core IDM of the full model (smoothed Coulomb).
+ * A robot whose platform turns freely (the Gough-Stewart) plays the circle
+ * of traj_se3.h instead (the spec's size, speed, theta_amp_rad as each
+ * rotation's amplitude, repeat as its laps) and feeds the core [E, R], the
+ * twist and its derivative (lindy_kin_ikm_se3 and the twist stages).
  * NRMSE per motor as in thesis (4.18): RMSE / (max - min) of the core's
  * torques. The first 0.2 s at rest let the soft loop closures settle and are
  * not scored.
