@@ -159,7 +159,7 @@ static int gen_cycles(FILE *f, lindy_cam_renderer_t *r)
     for (int i = 0; i < LINDY_CYCLE_REQ_RING; i++) req[i].cycle = -1;
     static uint8_t pix[PORT_ROI * PORT_ROI];
     static lindy_kin_t k;
-    double tau_prev[4] = { 0 };
+    double tau_prev[LINDY_NQ_MAX] = { 0 };
     int nstate[LINDY_SM_FAULT + 1] = { 0 }, fitted = 0;
     fprintf(f, "const port_in_cycle_t port_in_cycles[PORT_NCYCLE] = {\n");
     for (long n = 0; n < PORT_NCYCLE; n++) {
