@@ -86,6 +86,12 @@ static inline void lindy_m3_mulv(real_t r[3], const real_t m[9], const real_t v[
     r[1] = m[3] * v[0] + m[4] * v[1] + m[5] * v[2];
     r[2] = m[6] * v[0] + m[7] * v[1] + m[8] * v[2];
 }
+/** r = A B (3x3); r must not alias A or B */
+static inline void lindy_m3_mul(real_t r[9], const real_t a[9], const real_t b[9])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+}
 /** r = M^T v (3x3) */
 static inline void lindy_m3_tmulv(real_t r[3], const real_t m[9], const real_t v[3])
 {

@@ -35,4 +35,15 @@ int lindy_fkm(const lindy_model_t *m, const lindy_real_t q_m[LINDY_NQ_MAX], cons
               const lindy_fkm_opts_t *opts, lindy_kin_t *k, lindy_la_work_t *w, lindy_real_t pose[LINDY_NPOSE],
               lindy_fkm_info_t *info);
 
+/**
+ * The same for a platform that turns freely (the Gough-Stewart): the pose [E, R] (R row-major,
+ * its columns x_e, y_e, z_e) with IKM = q_m, by Newton steps on the twist, zeta = Mq^-1 (q_m -
+ * IKM), each applied through the exponential map (lindy_se3_advance, (3.44)); max_step bounds
+ * the position step (m) and, in radians, the rotation step. Returns as lindy_fkm; LINDY_ERR_ARG
+ * also for a model without a free rotation or a guess R that is not a rotation.
+ */
+int lindy_fkm_se3(const lindy_model_t *m, const lindy_real_t q_m[LINDY_NQ_MAX], const lindy_real_t guess_e[3],
+                  const lindy_real_t guess_rot[9], const lindy_fkm_opts_t *opts, lindy_kin_t *k, lindy_la_work_t *w,
+                  lindy_real_t e[3], lindy_real_t rot[9], lindy_fkm_info_t *info);
+
 #endif

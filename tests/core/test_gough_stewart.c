@@ -15,6 +15,8 @@
 
 #include "../../core/dyn/idm.h"
 #include "../../core/dyn/regressor.h"
+#include "../../core/kin/fkm.h"
+#include "../../core/kin/pose_se3.h"
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
 
@@ -481,6 +483,100 @@ static void test_power_balance_detects_errors(void **state)
     }
 }
 
+/* The exponential map: a turn by |phi| about phi, its inverse, the two branches of the series
+ * meeting, and the distance of two orientations. */
+static void test_se3_exp(void **state)
+{
+    (void)state;
+    test_rng_t rng;
+    test_rng_seed(&rng, 29);
+    double worst = 0;
+    for (int s = 0; s < 100; s++) {
+        lindy_real_t phi[3], r0[9], e0[3] = { 0.1, -0.2, 0.5 }, tw[6], e1[3], r1[9], e2[3], r2[9];
+        for (int j = 0; j < 3; j++) phi[j] = test_rng_uniform(&rng, -1, 1);
+        lindy_se3_rot_exp(phi, r0);
+        for (int j = 0; j < 6; j++) tw[j] = test_rng_uniform(&rng, -2, 2);
+        const double t = 0.3, wn = sqrt(tw[3] * tw[3] + tw[4] * tw[4] + tw[5] * tw[5]);
+        lindy_se3_advance(e0, r0, tw, NULL, t, e1, r1);
+        /* the turn is |omega| t, E moves with E-dot alone (about itself, not about O) */
+        worst = fmax(worst, fabs(lindy_se3_rot_dist(r1, r0) - wn * t));
+        for (int j = 0; j < 3; j++) worst = fmax(worst, fabs(e1[j] - e0[j] - t * tw[j]));
+        /* R stays a rotation, and back along the same twist is where it started */
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double d = 0;
+                for (int k = 0; k < 3; k++) d += r1[k * 3 + i] * r1[k * 3 + j];
+                worst = fmax(worst, fabs(d - (i == j)));
+            }
+        lindy_se3_advance(e1, r1, tw, NULL, -t, e2, r2);
+        worst = fmax(worst, lindy_se3_rot_dist(r2, r0));
+        /* the constant-acceleration form (3.45): T omega + T^2/2 omega-dot */
+        lindy_real_t twd[6], tw2[6];
+        for (int j = 0; j < 6; j++) twd[j] = test_rng_uniform(&rng, -5, 5);
+        for (int j = 0; j < 6; j++) tw2[j] = tw[j] + 0.5 * t * twd[j];
+        lindy_se3_advance(e0, r0, tw, twd, t, e1, r1);
+        lindy_se3_advance(e0, r0, tw2, NULL, t, e2, r2);
+        worst = fmax(worst, lindy_se3_rot_dist(r1, r2));
+        for (int j = 0; j < 3; j++) worst = fmax(worst, fabs(e1[j] - e2[j]));
+    }
+    /* the series below 1e-4 rad and the closed form above agree */
+    lindy_real_t pa[3] = { 0.99e-4, 0, 0 }, pb[3] = { 1.01e-4, 0, 0 }, ra[9], rb[9];
+    lindy_se3_rot_exp(pa, ra);
+    lindy_se3_rot_exp(pb, rb);
+    assert_true(fabs(lindy_se3_rot_dist(ra, rb) - 0.02e-4) < 1e-15);
+    assert_true(fabs(ra[8 - 1] - sin(0.99e-4)) < 1e-16); /* R[2][1] = sin of the turn about x */
+    print_message("gough_stewart: exponential map worst error %.3g\n", worst);
+    assert_true(worst < 1e-13);
+}
+
+/* The FKM from home finds the poses the IKM was given, about all three axes. */
+static void test_fkm_round_trip(void **state)
+{
+    (void)state;
+    load(&g_m, &lindy_params_gough_stewart);
+    test_rng_t rng;
+    test_rng_seed(&rng, 31);
+    const lindy_real_t home_e[3] = { 0, 0, 0.5 }, id[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    double worst_e = 0, worst_r = 0;
+    int worst_it = 0;
+    for (int s = 0; s < 625; s++) {
+        double e[3], r[9], phi[3];
+        for (int j = 0; j < 3; j++) {
+            e[j] = g_m.p.home[j] + test_rng_uniform(&rng, -0.08, 0.08);
+            phi[j] = test_rng_uniform(&rng, -0.25, 0.25);
+        }
+        rot_exp(phi, r);
+        assert_int_equal(ikm(&g_m, e, r, &g_kp), LINDY_OK);
+        lindy_real_t q[LINDY_NQ_MAX], eo[3], ro[9], rl[9];
+        for (int i = 0; i < 6; i++) q[i] = g_kp.q[i];
+        lindy_fkm_info_t info;
+        int rc;
+        LINDY_ASSERT_NO_ALLOC(rc = lindy_fkm_se3(&g_m, q, home_e, id, NULL, &g_k, &g_work, eo, ro, &info));
+        assert_int_equal(rc, LINDY_OK);
+        for (int i = 0; i < 9; i++) rl[i] = r[i];
+        for (int j = 0; j < 3; j++) worst_e = fmax(worst_e, fabs(eo[j] - e[j]));
+        worst_r = fmax(worst_r, lindy_se3_rot_dist(ro, rl));
+        if (info.iterations > worst_it) worst_it = info.iterations;
+    }
+    print_message("gough_stewart: FKM round trip over 625 poses: E %.3g m, R %.3g rad, at most %d iterations\n",
+                  worst_e, worst_r, worst_it);
+    assert_true(worst_e < 1e-10);
+    assert_true(worst_r < 1e-10);
+    /* up to 0.43 rad from home in steps clipped at 0.05 rad, then quadratic: 11 measured */
+    assert_true(worst_it <= 14);
+    /* refusals: a model without the free rotation, a non-finite length, lengths no pose has */
+    lindy_real_t q[LINDY_NQ_MAX] = { 0.57, 0.57, 0.57, 0.57, 0.57, 0.57 }, eo[3], ro[9];
+    lindy_model_t qm;
+    load(&qm, &lindy_params_quattro);
+    assert_int_equal(lindy_fkm_se3(&qm, q, home_e, id, NULL, &g_k, &g_work, eo, ro, NULL), LINDY_ERR_ARG);
+    q[2] = NAN;
+    assert_int_equal(lindy_fkm_se3(&g_m, q, home_e, id, NULL, &g_k, &g_work, eo, ro, NULL), LINDY_ERR_NONFINITE);
+    q[2] = 5.0;
+    int rc = lindy_fkm_se3(&g_m, q, home_e, id, NULL, &g_k, &g_work, eo, ro, NULL);
+    assert_true(rc != LINDY_OK);
+    assert_int_equal(g_k.order == -1 || rc == LINDY_ERR_NOT_CONVERGED, 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -490,6 +586,8 @@ int main(void)
         cmocka_unit_test(test_statics),
         cmocka_unit_test(test_power_balance),
         cmocka_unit_test(test_power_balance_detects_errors),
+        cmocka_unit_test(test_se3_exp),
+        cmocka_unit_test(test_fkm_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
