@@ -10,6 +10,7 @@
 #include "lindy_vec.h"
 #include "vision/edge_kin.h"
 #include "vision/rod.h"
+#include "vision/vvs_rows.h"
 
 #define NP LINDY_NPOSE
 
@@ -299,16 +300,6 @@ static void encoder_rows(lindy_obs_t *ob, system_t *sy, const lindy_obs_input_t 
     }
 }
 
-static lindy_real_t max_col_norm(const lindy_real_t *a, int rows, int ncol)
-{
-    lindy_real_t best = 0;
-    for (int j = 0; j < ncol; j++) {
-        lindy_real_t s = 0;
-        for (int i = 0; i < rows; i++) s += a[i * ncol + j] * a[i * ncol + j];
-        if (s > best) best = s;
-    }
-    return LINDY_SQRT(best);
-}
 
 /* The solver's unknowns are u = D ds with D = diag(1, T_w, T_w^2) by block, so cov(u) = D P D. */
 static lindy_real_t state_scale(const system_t *sy, int i)
@@ -437,7 +428,7 @@ static int solve(lindy_obs_t *ob, const system_t *sy, lindy_real_t *u)
         rc = filter_solve(w, sy, u);
     } else {
         if (sy->rows == 0) return LINDY_OK;
-        const lindy_real_t mu = ob->o.damping * max_col_norm(w->a, sy->rows, sy->ncol);
+        const lindy_real_t mu = ob->o.damping * lindy_vvs_max_col_norm(w->a, sy->rows, sy->ncol);
         rc = lindy_la_dls(u, w->a, w->b, sy->rows, sy->ncol, mu, &ob->scratch->work, NULL); /* thesis (3.31)-(3.32) */
         if (rc == LINDY_ERR_RANK) rc = LINDY_OK;
     }

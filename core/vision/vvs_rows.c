@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "lindy_vec.h"
+
 static int rows_of(const lindy_edge_result_t *fit)
 {
     int m = 0;
@@ -41,4 +43,15 @@ int lindy_vvs_rows(const lindy_edge_result_t *fit, const lindy_real_t n[2][3], c
     }
     *nrows = r;
     return LINDY_OK;
+}
+
+lindy_real_t lindy_vvs_max_col_norm(const lindy_real_t *a, int rows, int ncol)
+{
+    lindy_real_t best = 0;
+    for (int j = 0; j < ncol; j++) {
+        lindy_real_t s = 0;
+        for (int i = 0; i < rows; i++) s += a[i * ncol + j] * a[i * ncol + j];
+        if (s > best) best = s;
+    }
+    return LINDY_SQRT(best);
 }

@@ -29,4 +29,7 @@
 int lindy_vvs_rows(const lindy_edge_result_t *fit, const lindy_real_t n[2][3], const lindy_edge_kin_t *ek,
                    lindy_real_t dt, int ncols, lindy_real_t *e, lindy_real_t *L, int max_rows, int *nrows);
 
+/** The largest column norm of the rows x ncol row-major A: the scale s of the damping mu s of (3.32). */
+lindy_real_t lindy_vvs_max_col_norm(const lindy_real_t *a, int rows, int ncol);
+
 #endif /* LINDY_VVS_ROWS_H */

@@ -17,6 +17,8 @@
 #include "../../core/dyn/regressor.h"
 #include "../../core/kin/fkm.h"
 #include "../../core/kin/pose_se3.h"
+#include "../../core/vision/edge_kin.h"
+#include "../../core/vision/vvs_se3.h"
 #include "../harness/alloc_count.h"
 #include "../harness/robot_util.h"
 
@@ -577,6 +579,114 @@ static void test_fkm_round_trip(void **state)
     assert_int_equal(g_k.order == -1 || rc == LINDY_ERR_NOT_CONVERGED, 1);
 }
 
+/* Contour points a camera would find on the pistons of the pose [e, r]: 24 per side, spread over
+ * the image of the piston and moved onto its true edge line, plus Gaussian noise of sigma_px. */
+static lindy_camera_t g_cam;
+static lindy_edge_result_t g_fits[LINDY_MAX_LEGS];
+
+static void synthetic_fits(const lindy_model_t *m, const double e[3], const double r[9], double sigma_px, test_rng_t *rng)
+{
+    assert_int_equal(ikm(m, e, r, &g_kp), LINDY_OK);
+    memset(g_fits, 0, sizeof g_fits);
+    for (int i = 0; i < m->nleg; i++) {
+        const lindy_ke_state_t *pi = &g_kp.ke[m->leg_ke[i][1]];
+        lindy_real_t xc[3], bc[3], n[2][3];
+        lindy_camera_dir_to_camera(&g_cam, pi->x, xc);
+        lindy_camera_to_camera(&g_cam, g_kp.b[i], bc);
+        assert_int_equal(lindy_edge_normals(xc, bc, m->p.leg[i].rod_radius_m, n), LINDY_OK);
+        for (int sd = 0; sd < 2; sd++) {
+            lindy_edge_side_t *side = &g_fits[i].side[sd];
+            side->found = 1;
+            side->npoints = 24;
+            for (int j = 0; j < 24; j++) {
+                /* a point of the axis between B_i and the piston's inner end, onto the edge line */
+                const double f = (j + 0.5) / 24 * m->p.leg[i].lower_len_m;
+                double c[3], q[3];
+                for (int a = 0; a < 3; a++) c[a] = bc[a] - f * xc[a];
+                q[0] = c[0] / c[2], q[1] = c[1] / c[2], q[2] = 1;
+                const double d = (n[sd][0] * q[0] + n[sd][1] * q[1] + n[sd][2]) / (n[sd][0] * n[sd][0] + n[sd][1] * n[sd][1]);
+                side->xy[j][0] = q[0] - d * n[sd][0] + sigma_px / g_cam.p.fx * test_rng_gauss(rng);
+                side->xy[j][1] = q[1] - d * n[sd][1] + sigma_px / g_cam.p.fy * test_rng_gauss(rng);
+                side->weight[j] = 1;
+            }
+            side->ninliers = 24;
+        }
+    }
+}
+
+/* From 1 cm and 0.05 rad off, the steps converge on the pose the edges show; with 0.2 px of
+ * noise on every point they stop near it. */
+static void test_vvs_se3(void **state)
+{
+    (void)state;
+    load(&g_m, &lindy_params_gough_stewart);
+    assert_int_equal(lindy_camera_init(&g_cam, &g_m.p.camera), LINDY_OK);
+    test_rng_t rng;
+    test_rng_seed(&rng, 37);
+    static lindy_vvs_se3_work_t w;
+    const lindy_vvs_se3_opts_t o = { 1, 1e-6 };
+    double worst_e = 0, worst_r = 0, noisy_e = 0, noisy_r = 0, first_resid = 0, last_resid = 0;
+    for (int s = 0; s < 20; s++) {
+        double et[3], rt[9], phi[3];
+        for (int j = 0; j < 3; j++) {
+            et[j] = g_m.p.home[j] + test_rng_uniform(&rng, -0.05, 0.05);
+            phi[j] = test_rng_uniform(&rng, -0.15, 0.15);
+        }
+        rot_exp(phi, rt);
+        lindy_real_t rtl[9];
+        for (int i = 0; i < 9; i++) rtl[i] = rt[i];
+        for (int noisy = 0; noisy < 2; noisy++) {
+            synthetic_fits(&g_m, et, rt, noisy ? 0.2 : 0, &rng);
+            lindy_real_t e[3], r[9], dphi[3], dr[9];
+            for (int j = 0; j < 3; j++) {
+                e[j] = et[j] + (j == 0 ? 0.01 : -0.005);
+                dphi[j] = j == 2 ? 0.05 : 0.02;
+            }
+            lindy_se3_rot_exp(dphi, dr);
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < 3; b++) {
+                    r[a * 3 + b] = 0;
+                    for (int c = 0; c < 3; c++) r[a * 3 + b] += dr[a * 3 + c] * rtl[c * 3 + b];
+                }
+            lindy_vvs_se3_info_t info;
+            for (int it = 0; it < 8; it++) {
+                int rc;
+                LINDY_ASSERT_NO_ALLOC(rc = lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &o, &g_k, &w, e, r, &info));
+                assert_int_equal(rc, LINDY_OK);
+                assert_int_equal(info.nrows, 36);
+                if (!noisy && s == 0 && it == 0) first_resid = info.resid;
+                if (!noisy && s == 0) last_resid = info.resid;
+            }
+            double de = 0;
+            for (int j = 0; j < 3; j++) de = fmax(de, fabs(e[j] - et[j]));
+            const double dra = lindy_se3_rot_dist(r, rtl);
+            if (noisy) noisy_e = fmax(noisy_e, de), noisy_r = fmax(noisy_r, dra);
+            else worst_e = fmax(worst_e, de), worst_r = fmax(worst_r, dra);
+        }
+    }
+    print_message("gough_stewart VVS on SE(3), 8 steps from 1.1 cm / 0.06 rad: E %.3g m, R %.3g rad (residual %.3g -> "
+                  "%.3g); with 0.2 px noise: E %.3g m, R %.3g rad\n",
+                  worst_e, worst_r, first_resid, last_resid, noisy_e, noisy_r);
+    assert_true(worst_e < 1e-9);
+    assert_true(worst_r < 1e-9);
+    assert_true(first_resid > 1e3 * last_resid);
+    /* one image of 24 points per side from above: the legs' tilt toward the camera shows only in
+     * the edges' spread, so 0.2 px per point leaves 0.9 mm and 0.014 rad (measured) */
+    assert_true(noisy_e < 2e-3);
+    assert_true(noisy_r < 3e-2);
+    /* refusals: a four-axis robot, too few rows, bad options */
+    lindy_real_t e[3] = { 0, 0, 0.5 }, r[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    lindy_model_t qm;
+    load(&qm, &lindy_params_quattro);
+    assert_int_equal(lindy_vvs_se3_step(&qm, &g_cam, g_fits, &o, &g_k, &w, e, r, NULL), LINDY_ERR_ARG);
+    const lindy_vvs_se3_opts_t bad = { 0, 1e-6 };
+    assert_int_equal(lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &bad, &g_k, &w, e, r, NULL), LINDY_ERR_ARG);
+    for (int i = 0; i < 6; i++) g_fits[i].side[0].found = g_fits[i].side[1].found = i == 3;
+    g_fits[3].side[1].found = 0;
+    assert_int_equal(lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &o, &g_k, &w, e, r, NULL), LINDY_ERR_RANK);
+    assert_true(e[2] == 0.5 && r[0] == 1); /* the pose is left where it was */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -588,6 +698,7 @@ int main(void)
         cmocka_unit_test(test_power_balance_detects_errors),
         cmocka_unit_test(test_se3_exp),
         cmocka_unit_test(test_fkm_round_trip),
+        cmocka_unit_test(test_vvs_se3),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -20,6 +20,13 @@ static inline double test_rng_uniform(test_rng_t *r, double lo, double hi)
     return lo + (hi - lo) * (double)(test_rng_u64(r) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/** Standard normal, by Box-Muller. */
+static inline double test_rng_gauss(test_rng_t *r)
+{
+    const double u = test_rng_uniform(r, 1e-300, 1.0), v = test_rng_uniform(r, 0.0, 1.0);
+    return sqrt(-2.0 * log(u)) * cos(6.283185307179586 * v);
+}
+
 /** max_i |a_i - b_i| */
 static inline double test_maxabs_diff(const double *a, const double *b, int n)
 {
