@@ -71,9 +71,12 @@ const lindy_robot_params_t lindy_params_gough_stewart = {
     /* E in a box of 0.2 m about home; the platform turns at most 0.3 rad from home */
     .work_min = { -0.1, -0.1, 0.42, -0.3 },
     .work_max = { 0.1, 0.1, 0.58, 0.3 },
-    /* A camera 1.3 m above the base, looking down on the legs around the platform [chosen]. */
-    .camera = { 1024, 1024, 600.0, 600.0, 511.5, 511.5, 0.0, 0.0, { 0.0, 0.0, 1.3 },
-                { 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0 } },
+    /* A camera 0.1 m below the base's centre, looking up through it [chosen]: the pistons point
+     * across its rays (a camera above the platform sees them almost end-on, and from one image
+     * of their edges finds the pose ten times worse, tests/core/test_gough_stewart.c). They span
+     * 18-33 deg off its axis, inside its 40 deg half field; the cylinders lie outside it. */
+    .camera = { 1024, 1024, 600.0, 600.0, 511.5, 511.5, 0.0, 0.0, { 0.0, 0.0, -0.1 },
+                { 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0 } },
 };
 
 #endif /* LINDY_WITH_FREE_ROTATION */

@@ -670,10 +670,11 @@ static void test_vvs_se3(void **state)
     assert_true(worst_e < 1e-9);
     assert_true(worst_r < 1e-9);
     assert_true(first_resid > 1e3 * last_resid);
-    /* one image of 24 points per side from above: the legs' tilt toward the camera shows only in
-     * the edges' spread, so 0.2 px per point leaves 0.9 mm and 0.014 rad (measured) */
-    assert_true(noisy_e < 2e-3);
-    assert_true(noisy_r < 3e-2);
+    /* one image of 24 points per side, 0.2 px on each: 0.15 mm and 2.2e-3 rad measured with the
+     * camera below the base; from above the platform, where the pistons lie almost along the
+     * camera's rays, it was 0.9 mm and 0.014 rad */
+    assert_true(noisy_e < 3e-4);
+    assert_true(noisy_r < 4.5e-3);
     /* refusals: a four-axis robot, too few rows, bad options */
     lindy_real_t e[3] = { 0, 0, 0.5 }, r[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
     lindy_model_t qm;
