@@ -22,6 +22,12 @@ void lindy_se3_rot_exp(const lindy_real_t phi[3], lindy_real_t rot[9]);
 void lindy_se3_advance(const lindy_real_t e[3], const lindy_real_t rot[9], const lindy_real_t twist[6],
                        const lindy_real_t *twist_d, lindy_real_t t, lindy_real_t e_out[3], lindy_real_t rot_out[9]);
 
+/**
+ * phi with exp([phi]x) = R_a R_b^T, |phi| in [0, pi]: the turn from R_b to R_a, the orientation
+ * error of a control law on SO(3) (the last three of (3.75) for a free rotation).
+ */
+void lindy_se3_rot_log(const lindy_real_t ra[9], const lindy_real_t rb[9], lindy_real_t phi[3]);
+
 /** The angle of the rotation R_a R_b^T, rad: how far two orientations are apart. */
 lindy_real_t lindy_se3_rot_dist(const lindy_real_t ra[9], const lindy_real_t rb[9]);
 
