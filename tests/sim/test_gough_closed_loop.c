@@ -33,8 +33,8 @@
 #define ROI 48
 #define PERIOD_S 0.002
 #define SETTLE_S 0.2
-#define BOUND_FAST_MEAN 230e-6
-#define BOUND_PERT_MEAN 270e-6
+#define BOUND_FAST_MEAN 130e-6
+#define BOUND_PERT_MEAN 255e-6
 
 static lindy_model_t g_m;
 static lindy_kin_t g_k, g_kc;
@@ -152,7 +152,13 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
         lindy_traj_se3_eval(&tr, t, e, rot, rtw, rtwd);
         for (int j = 0; j < 3; j++) ref.e[j] = e[j];
         for (int j = 0; j < 9; j++) ref.rot[j] = rot[j];
-        for (int j = 0; j < 6; j++) ref.twist[j] = rtw[j], ref.twist_d[j] = rtwd[j];
+        for (int j = 0; j < 6; j++) ref.twist[j] = rtw[j];
+        /* the feed-forward at the middle of the period the forces are then held over (zero-order
+         * hold): it halved the tracking on both circles (89.7 -> 48.5 um, 115.8 -> 65.2 um), where a
+         * whole period overshoots (96.7 um) */
+        double ef[3], rf[9], twf[6];
+        lindy_traj_se3_eval(&tr, t + 0.5 * PERIOD_S, ef, rf, twf, rtwd);
+        for (int j = 0; j < 6; j++) ref.twist_d[j] = rtwd[j];
         lindy_ctc_se3_out_t out;
         assert_int_equal(lindy_ctc_se3_step(&g_m, co, &ref, &est, &g_kc, &g_idm, &g_work, &out), LINDY_OK);
         for (int j = 0; j < 6; j++) om_prev[j] = g_kc.pose6_dd[j];
@@ -196,8 +202,8 @@ static void report(const char *what, const loop_result_t *r)
 static const lindy_ctc_se3_opts_t k_gains = { 60, 1, 1 };
 
 /* lindy-idm-check's circle, three seeds of the renderer's noise. Bounds about twice the worst
- * measured: tracking mean 89.7 um, max 138.5 um, 2.88e-3 rad; observer mean 9.0-9.3 um, max
- * 38-76 um, 9.8e-4 rad. */
+ * measured: tracking mean 48.4-48.7 um, max 85.2 um, 7.3e-4 rad; observer mean 8.8-9.3 um, max
+ * 42-69 um, 8.8e-4 rad. */
 static void test_circle_seeds(void **state)
 {
     (void)state;
@@ -209,16 +215,16 @@ static void test_circle_seeds(void **state)
         snprintf(what, sizeof what, "the circle 0.1 m at 1 m/s turning 0.1 rad, seed %d", (int)seed);
         report(what, &r);
         assert_true(r.cycles > 700);
-        assert_true(r.track_mean_m < 180e-6 && r.track_max_m < 280e-6 && r.track_max_rad < 6e-3);
-        assert_true(r.obs_mean_m < 20e-6 && r.obs_max_m < 150e-6 && r.obs_max_rad < 2e-3);
+        assert_true(r.track_mean_m < 100e-6 && r.track_max_m < 170e-6 && r.track_max_rad < 1.5e-3);
+        assert_true(r.obs_mean_m < 20e-6 && r.obs_max_m < 140e-6 && r.obs_max_rad < 1.8e-3);
         assert_true(r.fitted > 0.99 * r.sides);
         assert_int_equal(r.nsat, 0);
     }
 }
 
 /* Two cases nobody looked at while the loop was written: a larger and faster circle with other
- * turns (measured: tracking mean 115.8 um, max 180 um), and the first circle on a plant 10 % off
- * in its masses and 0.1 mm in its geometry (133.4 um, max 311 um: the geometry error biases the
+ * turns (measured: tracking mean 65.2 um, max 113 um), and the first circle on a plant 10 % off
+ * in its masses and 0.1 mm in its geometry (127.3 um, max 219 um: the geometry error biases the
  * observer, 123 um on average, as the thesis's mechanical noise does). Bounds about twice those. */
 static void test_other_cases(void **state)
 {
@@ -240,7 +246,7 @@ static void test_other_cases(void **state)
 }
 
 /* The edges do the work: without the VVS step the estimate drifts on the encoders' twist alone
- * (measured: observer mean 99.1 um against 9.3 um with it, tracking 170 um against 90 um). */
+ * (measured: observer mean 99.2 um against 9.3 um with it, tracking 102.7 um against 48.5 um). */
 static void test_without_vision_drifts(void **state)
 {
     (void)state;
