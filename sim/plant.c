@@ -115,10 +115,6 @@ static int index_model(lindy_plant_t *pl, char *err, int errsz)
     return 0;
 }
 
-static void rotate(double r[3], const mjtNum *xmat, const double v[3])
-{
-    for (int i = 0; i < 3; i++) r[i] = xmat[3 * i] * v[0] + xmat[3 * i + 1] * v[1] + xmat[3 * i + 2] * v[2];
-}
 
 static void cross3(double r[3], const double a[3], const double b[3])
 {
@@ -167,8 +163,8 @@ static double loop_violation(const lindy_plant_t *pl)
         int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
         double a1[3], a2[3], p1[3], p2[3], s = 0;
         for (int k = 0; k < 3; k++) p1[k] = m->eq_data[e * mjNEQDATA + k], p2[k] = m->eq_data[e * mjNEQDATA + 3 + k];
-        rotate(a1, d->xmat + 9 * b1, p1);
-        rotate(a2, d->xmat + 9 * b2, p2);
+        lindy_plant_rotate(a1, d->xmat + 9 * b1, p1);
+        lindy_plant_rotate(a2, d->xmat + 9 * b2, p2);
         for (int k = 0; k < 3; k++) {
             double dk = (d->xpos[3 * b1 + k] + a1[k]) - (d->xpos[3 * b2 + k] + a2[k]);
             s += dk * dk;
@@ -269,76 +265,6 @@ static int guarded_evaluate(lindy_plant_t *pl, int integrate, char *err, int err
     return 0;
 }
 
-void lindy_plant_add_capsule(lindy_plant_t *pl, int ba, const double a[3], int bb, const double b[3], double radius)
-{
-    const mjData *d = pl->d;
-    int n = pl->ncap++;
-    for (int e = 0; e < 2; e++) {
-        const int body = e ? bb : ba;
-        const mjtNum *x = d->xpos + 3 * body, *R = d->xmat + 9 * body;
-        const double *p = e ? b : a;
-        double v[3] = { p[0] - x[0], p[1] - x[1], p[2] - x[2] };
-        for (int i = 0; i < 3; i++) pl->cap_local[n][e][i] = R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2];
-        pl->cap_body[n][e] = body;
-    }
-    pl->cap_radius[n] = radius;
-}
-
-static void add_capsule(lindy_plant_t *pl, int body, const double a[3], const double b[3], double radius)
-{
-    lindy_plant_add_capsule(pl, body, a, body, b, radius);
-}
-
-/* The geometry is known in world coordinates at qpos0 (plant_geom.h), where
- * the kinematics of the creation-time evaluation hold: each capsule is
- * stored in its body's frame once, so exporting is a rigid transform. */
-static int index_capsules(lindy_plant_t *pl, char *err, int errsz)
-{
-    const lindy_plant_geom_t *g = &pl->g;
-    int lat2 = mj_name2id(pl->m, mjOBJ_BODY, "lat2"), cen41 = mj_name2id(pl->m, mjOBJ_BODY, "cen41");
-    if (g->layout == LINDY_PLANT_QUATTRO && (lat2 < 0 || cen41 < 0))
-        return set_err(err, errsz, "%s", "plant model lacks the nacelle bars");
-    pl->ncap = 0;
-    for (int i = 0; i < g->nrss; i++)
-        for (int r = 0; r < g->rods; r++)
-            add_capsule(pl, pl->rod_body[i][r], g->rod[i][r].upper, g->rod[i][r].lower, g->rod[i][r].radius);
-    for (int i = 0; i < g->nrss; i++) {
-        double elbow[3];
-        lindy_plant_elbow(g, i, elbow);
-        add_capsule(pl, pl->arm_body[i], g->base[i], elbow, 0.02);
-    }
-    if (g->layout == LINDY_PLANT_DELTA) {
-        lindy_plant_delta_capsules(pl);
-    } else if (g->layout == LINDY_PLANT_PLANAR || g->layout == LINDY_PLANT_ORTHOGLIDE || g->layout == LINDY_PLANT_GOUGH) {
-        lindy_plant_platform_capsules(pl);
-    } else {
-        add_capsule(pl, pl->bar_body[0], g->c[0], g->c[1], 0.01);
-        add_capsule(pl, pl->theta_body, g->c[1], g->c[2], 0.01);
-        add_capsule(pl, lat2, g->c[2], g->c[3], 0.01);
-        add_capsule(pl, cen41, g->c[0], g->c[3], 0.01);
-    }
-    pl->dk = mj_makeData(pl->m);
-    return pl->dk ? 0 : set_err(err, errsz, "%s", "out of memory");
-}
-
-int lindy_plant_capsules(lindy_plant_t *pl, lindy_plant_capsule_t *out, int cap)
-{
-    if (!pl || !out || cap < pl->ncap) return -1;
-    mjData *k = pl->dk;
-    mju_copy(k->qpos, pl->d->qpos, pl->m->nq);
-    mj_kinematics(pl->m, k);
-    for (int n = 0; n < pl->ncap; n++) {
-        double *dst[2] = { out[n].p0, out[n].p1 };
-        for (int e = 0; e < 2; e++) {
-            const mjtNum *x = k->xpos + 3 * pl->cap_body[n][e], *R = k->xmat + 9 * pl->cap_body[n][e];
-            rotate(dst[e], R, pl->cap_local[n][e]);
-            for (int i = 0; i < 3; i++) dst[e][i] += x[i];
-        }
-        out[n].radius = pl->cap_radius[n];
-    }
-    return pl->ncap;
-}
-
 static int alloc_lsq(lindy_plant_t *pl)
 {
     int nv = pl->m->nv, cols = pl->m->nu + pl->m->njmax;
@@ -389,7 +315,7 @@ lindy_plant_t *lindy_plant_create(const lindy_robot_params_t *p, const lindy_pla
     pl->d = mj_makeData(pl->m);
     if (!pl->d || index_model(pl, err, errsz) != 0 || alloc_lsq(pl) != 0 || passive_coulomb(pl, err, errsz) != 0)
         goto fail;
-    if (guarded_evaluate(pl, 0, err, errsz) != 0 || index_capsules(pl, err, errsz) != 0) goto fail;
+    if (guarded_evaluate(pl, 0, err, errsz) != 0 || lindy_plant_index_capsules(pl, err, errsz) != 0) goto fail;
     double v = loop_violation(pl);
     if (v > 1e-9) {
         char msg[64];
@@ -504,7 +430,7 @@ static void read_pose(const lindy_plant_t *pl, lindy_plant_state_t *s)
     const mjtNum *R = d->xmat + 9 * pl->theta_body;
     for (int k = 0; k < 3; k++) s->pose[k] = d->site_xpos[3 * pl->tcp + k];
     s->pose[3] = pl->theta_home + atan2(R[3], R[0]); /* [C2 C3] or the tool about z_e */
-    rotate(s->xe, R, pl->g.xe);
+    lindy_plant_rotate(s->xe, R, pl->g.xe);
     mj_objectVelocity(m, d, mjOBJ_SITE, pl->tcp, v, 0);
     mj_rnePostConstraint(m, d);
     mj_objectAcceleration(m, d, mjOBJ_SITE, pl->tcp, a, 0);
@@ -548,13 +474,13 @@ int lindy_plant_sample(lindy_plant_t *pl, const double tau[LINDY_MAX_LEGS], lind
         s->qdd[i] = d->qacc[pl->vadr[i]];
         s->tau_applied[i] = d->actuator_force[i];
     }
-    if (pl->g.layout == LINDY_PLANT_DELTA) rotate(s->xp[pl->g.nrss], d->xmat + 9 * pl->shaft_body, pl->g.screw.dir);
+    if (pl->g.layout == LINDY_PLANT_DELTA) lindy_plant_rotate(s->xp[pl->g.nrss], d->xmat + 9 * pl->shaft_body, pl->g.screw.dir);
     for (int i = 0; i < pl->g.nrss; i++) {
-        rotate(s->xp[i], d->xmat + 9 * pl->arm_body[i], pl->xp_home[i]);
+        lindy_plant_rotate(s->xp[i], d->xmat + 9 * pl->arm_body[i], pl->xp_home[i]);
         double n = 0;
         for (int r = 0; r < pl->g.rods; r++) {
             double u[3];
-            rotate(u, d->xmat + 9 * pl->rod_body[i][r], pl->rod_dir_home[i][r]);
+            lindy_plant_rotate(u, d->xmat + 9 * pl->rod_body[i][r], pl->rod_dir_home[i][r]);
             for (int k = 0; k < 3; k++) s->xa[i][k] += u[k] / pl->g.rods;
         }
         for (int k = 0; k < 3; k++) n += s->xa[i][k] * s->xa[i][k];

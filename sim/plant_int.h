@@ -45,6 +45,13 @@ struct lindy_plant {
 int lindy_plant_find(const mjModel *m, int type, const char *name, char *err, int errsz);
 /** Sets the smooth Coulomb coefficient of a joint's dof. */
 int lindy_plant_set_dof_coulomb(lindy_plant_t *pl, const char *joint, double fc, char *err, int errsz);
+/** r = R v for MuJoCo's row-major xmat R. */
+static inline void lindy_plant_rotate(double r[3], const mjtNum *xmat, const double v[3])
+{
+    for (int i = 0; i < 3; i++) r[i] = xmat[3 * i] * v[0] + xmat[3 * i + 1] * v[1] + xmat[3 * i + 2] * v[2];
+}
+/** The capsules of every robot's bodies at qpos0 (plant_capsules.c); 0, or -1 with a message in err. */
+int lindy_plant_index_capsules(lindy_plant_t *pl, char *err, int errsz);
 /** Stores a capsule from a (on body ba) to b (on body bb), world points at qpos0. */
 void lindy_plant_add_capsule(lindy_plant_t *pl, int ba, const double a[3], int bb, const double b[3], double radius);
 
