@@ -6,11 +6,13 @@
  * core/ctrl/ctc_se3 turns the circle of lindy-idm-check (0.1 m across at
  * 1 m/s, turning about all three axes) into leg forces for MuJoCo.
  *
- * This is the loop of the HIL run without its transports: no CAN, no LCM,
- * no latency; the ROIs are exposed at the cycle's instant on a still scene
- * (no motion blur), with the renderer's noise. Tracking is the true pose
- * against the reference; the observer's error the estimate against the
- * true pose. */
+ * The camera's timing is the HIL run's: the ROIs are exposed over the
+ * first 0.5 ms of a period on the moving scene (two snapshots, motion blur),
+ * and their images are fitted one period later, on the pose predicted for
+ * the middle of the exposure, which is then carried to the present with the
+ * encoders' twist and the command. What is missing of the HIL run is its
+ * transports: no CAN, no LCM. Tracking is the true pose against the
+ * reference; the observer's error the estimate against the true pose. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -32,6 +34,7 @@
 #define P (&lindy_params_gough_stewart)
 #define ROI 48
 #define PERIOD_S 0.002
+#define EXPOSURE_S 0.0005
 #define SETTLE_S 0.2
 #define BOUND_FAST_MEAN 130e-6
 #define BOUND_PERT_MEAN 255e-6
@@ -43,9 +46,18 @@ static lindy_la_work_t g_work;
 static lindy_camera_t g_cam;
 static lindy_vvs_se3_work_t g_vw;
 static lindy_edge_result_t g_fits[LINDY_MAX_LEGS];
-static lindy_cam_snapshot_t g_snap;
+static lindy_cam_snapshot_t g_snaps[2];
 static lindy_plant_capsule_t g_caps[LINDY_PLANT_MAX_CAPSULES];
-static uint8_t g_pix[ROI * ROI];
+
+/* The ROI placed on each piston for one exposure: its window, the predicted edges as pixel
+ * lines, and its image once rendered. */
+typedef struct {
+    int ok;
+    lindy_cam_window_t w;
+    lindy_real_t pred[2][3];
+    uint8_t pix[ROI * ROI];
+} roi_plan_t;
+static roi_plan_t g_plan[LINDY_MAX_LEGS];
 
 /* A case: the circle (diameter, speed, laps, the three rotation amplitudes), the renderer's
  * noise seed, the plant's perturbation (NULL: nominal), and whether the VVS corrects the pose
@@ -64,14 +76,14 @@ typedef struct {
     int nsat, fitted, sides, cycles;
 } loop_result_t;
 
-/* One ROI per piston at the middle of its part out of the cylinder, as the estimate k puts it,
- * fitted on the image of the plant's bodies now. */
-static void measure(lindy_cam_renderer_t *r, const lindy_edge_opts_t *eo, const lindy_kin_t *k, uint64_t key,
-                    int *fitted)
+/* One ROI per piston at the middle of its part out of the cylinder, as the predicted state k
+ * puts it. */
+static void plan_rois(const lindy_kin_t *k)
 {
     const lindy_camera_params_t *cp = &P->camera;
-    memset(g_fits, 0, sizeof g_fits);
     for (int i = 0; i < g_m.nleg; i++) {
+        roi_plan_t *pl = &g_plan[i];
+        pl->ok = 0;
         const lindy_real_t *x = k->ke[g_m.leg_ke[i][1]].x;
         const lindy_real_t mid = (lindy_real_t)0.5 * (g_m.p.leg[i].upper_len_m + k->q[i]);
         lindy_real_t p[3], uv[2];
@@ -80,18 +92,59 @@ static void measure(lindy_cam_renderer_t *r, const lindy_edge_opts_t *eo, const 
         const lindy_cam_window_t w = { (int)lround((double)uv[0]) - ROI / 2, (int)lround((double)uv[1]) - ROI / 2, ROI,
                                        ROI };
         if (w.x < 0 || w.y < 0 || w.x + ROI > cp->width_px || w.y + ROI > cp->height_px) continue;
-        assert_int_equal(lindy_cam_render_roi(r, &w, 0.0, 5e-4, &g_snap, 1, key * 8 + (uint64_t)i, g_pix), LINDY_CAM_OK);
         lindy_edge_kin_t ek;
         const lindy_real_t m0[12] = { 0 };
         if (lindy_edge_kin(&g_cam, x, k->b[i], g_m.p.leg[i].rod_radius_m, m0, m0, &ek) != LINDY_OK) continue;
-        lindy_real_t pred[2][3];
         const lindy_real_t cu = (lindy_real_t)(w.x + 0.5 * (ROI - 1)), cv = (lindy_real_t)(w.y + 0.5 * (ROI - 1));
         for (int s = 0; s < 2; s++)
-            assert_int_equal(lindy_camera_plane_to_pixel_line(&g_cam, ek.n[s], cu, cv, 20, pred[s]), LINDY_OK);
-        const lindy_roi_t roi = { g_pix, w.x, w.y, ROI, ROI };
-        assert_int_equal(lindy_edge_fit(&g_cam, &roi, (const lindy_real_t(*)[3])pred, eo, &g_fits[i]), LINDY_OK);
+            assert_int_equal(lindy_camera_plane_to_pixel_line(&g_cam, ek.n[s], cu, cv, 20, pl->pred[s]), LINDY_OK);
+        pl->w = w;
+        pl->ok = 1;
+    }
+}
+
+/* The plant's bodies now, as snapshot `which` at t_s into the exposure. */
+static void snapshot(lindy_plant_t *pl, int which, double t_s)
+{
+    const int ncap = lindy_plant_capsules(pl, g_caps, LINDY_PLANT_MAX_CAPSULES);
+    assert_true(ncap > 0 && ncap <= LINDY_CAM_MAX_BODIES);
+    lindy_cam_snapshot_t *sn = &g_snaps[which];
+    sn->t_s = t_s;
+    sn->nbody = ncap;
+    for (int b = 0; b < ncap; b++) {
+        memcpy(sn->body[b].p0, g_caps[b].p0, sizeof g_caps[b].p0);
+        memcpy(sn->body[b].p1, g_caps[b].p1, sizeof g_caps[b].p1);
+        sn->body[b].radius = g_caps[b].radius;
+    }
+}
+
+static void render_rois(lindy_cam_renderer_t *r, uint64_t key)
+{
+    for (int i = 0; i < g_m.nleg; i++)
+        if (g_plan[i].ok)
+            assert_int_equal(lindy_cam_render_roi(r, &g_plan[i].w, 0.0, EXPOSURE_S, g_snaps, 2, key * 8 + (uint64_t)i,
+                                                  g_plan[i].pix),
+                             LINDY_CAM_OK);
+}
+
+static void fit_rois(const lindy_edge_opts_t *eo, int *fitted)
+{
+    memset(g_fits, 0, sizeof g_fits);
+    for (int i = 0; i < g_m.nleg; i++) {
+        const roi_plan_t *pl = &g_plan[i];
+        if (!pl->ok) continue;
+        const lindy_roi_t roi = { pl->pix, pl->w.x, pl->w.y, ROI, ROI };
+        assert_int_equal(lindy_edge_fit(&g_cam, &roi, (const lindy_real_t(*)[3])pl->pred, eo, &g_fits[i]), LINDY_OK);
         *fitted += g_fits[i].side[0].found + g_fits[i].side[1].found;
     }
+}
+
+/* [e, rot] moved by (3.45) over t with the twist tw and its derivative twd. */
+static void advance(lindy_se3_motion_t *x, const double tw[6], const double twd[6], double t)
+{
+    lindy_real_t a[6], b[6];
+    for (int j = 0; j < 6; j++) a[j] = (lindy_real_t)tw[j], b[j] = (lindy_real_t)twd[j];
+    lindy_se3_advance(x->e, x->rot, a, b, (lindy_real_t)t, x->e, x->rot);
 }
 
 static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop_result_t *res)
@@ -116,31 +169,30 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
     memset(&est, 0, sizeof est);
     for (int j = 0; j < 3; j++) est.e[j] = P->home[j];
     for (int j = 0; j < 9; j++) est.rot[j] = j % 4 == 0;
-    double tau[LINDY_MAX_LEGS] = { 0 }, om_prev[6] = { 0, 0, 0, 0, 0, 0 }, sum_track = 0, sum_obs = 0;
+    double tau[LINDY_MAX_LEGS] = { 0 }, om_prev[6] = { 0, 0, 0, 0, 0, 0 }, tw_prev[6] = { 0, 0, 0, 0, 0, 0 };
+    double sum_track = 0, sum_obs = 0;
     const long n = (long)lround((SETTLE_S + tr.duration_s + 0.1) / PERIOD_S);
+    const int sub_exp = (int)lround(EXPOSURE_S / lindy_plant_dt(pl));
+    int have_image = 0;
     char err[256] = "";
     for (long c = 0; c < n; c++) {
         const double t = c * PERIOD_S - SETTLE_S;
         lindy_plant_state_t s;
         assert_int_equal(lindy_plant_sample(pl, tau, &s), 0);
-        /* predict over the period with the last command (3.45), then one VVS step on the image */
-        lindy_real_t tw[6], twd[6];
-        for (int j = 0; j < 6; j++) tw[j] = est.twist[j], twd[j] = (lindy_real_t)om_prev[j];
-        if (c > 0) lindy_se3_advance(est.e, est.rot, tw, twd, (lindy_real_t)PERIOD_S, est.e, est.rot);
-        assert_int_equal(lindy_kin_ikm_se3(&g_m, est.e, est.rot, &g_k), LINDY_OK);
-        const int ncap = lindy_plant_capsules(pl, g_caps, LINDY_PLANT_MAX_CAPSULES);
-        assert_true(ncap > 0 && ncap <= LINDY_CAM_MAX_BODIES);
-        g_snap.t_s = 0;
-        g_snap.nbody = ncap;
-        for (int b = 0; b < ncap; b++) {
-            memcpy(g_snap.body[b].p0, g_caps[b].p0, sizeof g_caps[b].p0);
-            memcpy(g_snap.body[b].p1, g_caps[b].p1, sizeof g_caps[b].p1);
-            g_snap.body[b].radius = g_caps[b].radius;
+        if (have_image) {
+            /* the image exposed over the last period's first EXPOSURE_S: one VVS step on the pose
+             * predicted for its middle (3.45), then carried to now with the rates of then */
+            double tw_m[6];
+            advance(&est, tw_prev, om_prev, 0.5 * EXPOSURE_S);
+            for (int j = 0; j < 6; j++) tw_m[j] = tw_prev[j] + 0.5 * EXPOSURE_S * om_prev[j];
+            fit_rois(&eo, &res->fitted);
+            assert_int_equal(lindy_kin_ikm_se3(&g_m, est.e, est.rot, &g_k), LINDY_OK);
+            if (lc->vision)
+                assert_int_equal(lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &vo, &g_k, &g_vw, est.e, est.rot, NULL),
+                                 LINDY_OK);
+            advance(&est, tw_m, om_prev, PERIOD_S - 0.5 * EXPOSURE_S);
         }
-        measure(r, &eo, &g_k, lc->seed * 1000003u + (uint64_t)c, &res->fitted);
-        if (lc->vision)
-            assert_int_equal(lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &vo, &g_k, &g_vw, est.e, est.rot, NULL), LINDY_OK);
-        /* the twist from the encoders' rates: q-dot = M_q zeta (3.115) at the corrected pose */
+        /* the twist from the encoders' rates: q-dot = M_q zeta (3.115) at the estimated pose */
         static const lindy_real_t zero6[6] = { 0, 0, 0, 0, 0, 0 };
         lindy_real_t qd[LINDY_NQ_MAX];
         for (int i = 0; i < g_m.nleg; i++) qd[i] = (lindy_real_t)s.qd[i];
@@ -154,14 +206,14 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
         for (int j = 0; j < 9; j++) ref.rot[j] = rot[j];
         for (int j = 0; j < 6; j++) ref.twist[j] = rtw[j];
         /* the feed-forward at the middle of the period the forces are then held over (zero-order
-         * hold): it halved the tracking on both circles (89.7 -> 48.5 um, 115.8 -> 65.2 um), where a
-         * whole period overshoots (96.7 um) */
+         * hold): it halved the tracking on both circles (89.7 -> 48.5 um, 115.8 -> 65.2 um, measured
+         * with images at the cycle's instant), where a whole period overshoots (96.7 um) */
         double ef[3], rf[9], twf[6];
         lindy_traj_se3_eval(&tr, t + 0.5 * PERIOD_S, ef, rf, twf, rtwd);
         for (int j = 0; j < 6; j++) ref.twist_d[j] = rtwd[j];
         lindy_ctc_se3_out_t out;
         assert_int_equal(lindy_ctc_se3_step(&g_m, co, &ref, &est, &g_kc, &g_idm, &g_work, &out), LINDY_OK);
-        for (int j = 0; j < 6; j++) om_prev[j] = g_kc.pose6_dd[j];
+        for (int j = 0; j < 6; j++) om_prev[j] = g_kc.pose6_dd[j], tw_prev[j] = est.twist[j];
         for (int i = 0; i < g_m.nleg; i++) tau[i] = out.tau[i];
         res->nsat += out.nsaturated;
         /* scores, over the motion: the truth against the reference and against the estimate */
@@ -181,9 +233,21 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
             sum_obs += sqrt(do2);
             res->cycles++;
         }
-        for (int k = 0; k < sub; k++) assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
+        /* this period's exposure: ROIs where the pose predicted for its middle puts the pistons,
+         * the scene at its start and at its end */
+        lindy_se3_motion_t pred = est;
+        advance(&pred, tw_prev, om_prev, 0.5 * EXPOSURE_S);
+        assert_int_equal(lindy_kin_ikm_se3(&g_m, pred.e, pred.rot, &g_k), LINDY_OK);
+        plan_rois(&g_k);
+        snapshot(pl, 0, 0.0);
+        for (int k = 0; k < sub; k++) {
+            assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
+            if (k + 1 == sub_exp) snapshot(pl, 1, EXPOSURE_S);
+        }
+        render_rois(r, lc->seed * 1000003u + (uint64_t)c);
+        have_image = 1;
     }
-    res->sides = 12 * (int)n;
+    res->sides = 12 * (int)(n - 1);
     res->track_mean_m = sum_track / res->cycles;
     res->obs_mean_m = sum_obs / res->cycles;
     lindy_plant_destroy(pl);
@@ -202,8 +266,8 @@ static void report(const char *what, const loop_result_t *r)
 static const lindy_ctc_se3_opts_t k_gains = { 60, 1, 1 };
 
 /* lindy-idm-check's circle, three seeds of the renderer's noise. Bounds about twice the worst
- * measured: tracking mean 48.4-48.7 um, max 85.2 um, 7.3e-4 rad; observer mean 8.8-9.3 um, max
- * 42-69 um, 8.8e-4 rad. */
+ * measured: tracking mean 50.5-50.9 um, max 88.9 um, 7.3e-4 rad; observer mean 9.6-10.1 um, max
+ * 41-74 um, 9.7e-4 rad. */
 static void test_circle_seeds(void **state)
 {
     (void)state;
@@ -223,8 +287,8 @@ static void test_circle_seeds(void **state)
 }
 
 /* Two cases nobody looked at while the loop was written: a larger and faster circle with other
- * turns (measured: tracking mean 65.2 um, max 113 um), and the first circle on a plant 10 % off
- * in its masses and 0.1 mm in its geometry (127.3 um, max 219 um: the geometry error biases the
+ * turns (measured: tracking mean 68.3 um, max 118 um), and the first circle on a plant 10 % off
+ * in its masses and 0.1 mm in its geometry (127.4 um, max 223 um: the geometry error biases the
  * observer, 123 um on average, as the thesis's mechanical noise does). Bounds about twice those. */
 static void test_other_cases(void **state)
 {
@@ -246,7 +310,7 @@ static void test_other_cases(void **state)
 }
 
 /* The edges do the work: without the VVS step the estimate drifts on the encoders' twist alone
- * (measured: observer mean 99.2 um against 9.3 um with it, tracking 102.7 um against 48.5 um). */
+ * (measured: observer mean 99.0 um against 10.1 um with it, tracking 102.5 um against 50.8 um). */
 static void test_without_vision_drifts(void **state)
 {
     (void)state;
