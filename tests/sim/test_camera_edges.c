@@ -43,20 +43,27 @@ static lindy_cam_snapshot_t g_snap[2];
 static lindy_camera_t g_cam;
 static uint8_t g_pix[ROI * ROI];
 
+/* The robot's model, its camera, a renderer with the default blur and noise, and the fit's defaults. */
+static lindy_cam_renderer_t *setup(const lindy_robot_params_t *p, lindy_edge_opts_t *eo)
+{
+    assert_int_equal(lindy_model_init(&g_m, p, NULL), LINDY_OK);
+    assert_int_equal(lindy_camera_init(&g_cam, &p->camera), LINDY_OK);
+    lindy_cam_render_opts_t ro;
+    lindy_cam_render_defaults(&ro);
+    lindy_cam_renderer_t *r = lindy_cam_renderer_create(&p->camera, &ro);
+    assert_non_null(r);
+    lindy_edge_defaults(eo);
+    return r;
+}
+
 static void test_fit_on_rendered_rods(void **state)
 {
     (void)state;
     const lindy_camera_params_t *cp = &lindy_params_quattro.camera;
     char err[256] = "";
-    assert_int_equal(lindy_model_init(&g_m, &lindy_params_quattro, NULL), LINDY_OK);
     assert_int_equal(lindy_plant_geom_build(&g_geom, &lindy_params_quattro, NULL, err, sizeof err), 0);
-    assert_int_equal(lindy_camera_init(&g_cam, cp), LINDY_OK);
-    lindy_cam_render_opts_t ro;
-    lindy_cam_render_defaults(&ro);
-    lindy_cam_renderer_t *r = lindy_cam_renderer_create(cp, &ro);
-    assert_non_null(r);
     lindy_edge_opts_t eo;
-    lindy_edge_defaults(&eo);
+    lindy_cam_renderer_t *r = setup(&lindy_params_quattro, &eo);
     test_rng_t rng;
     test_rng_seed(&rng, 5);
     double worst_px = 0, worst_ang = 0, sum_px = 0;
@@ -179,14 +186,8 @@ static void test_gough_pose_from_rendered_legs(void **state)
 {
     (void)state;
     const lindy_camera_params_t *cp = &lindy_params_gough_stewart.camera;
-    assert_int_equal(lindy_model_init(&g_m, &lindy_params_gough_stewart, NULL), LINDY_OK);
-    assert_int_equal(lindy_camera_init(&g_cam, cp), LINDY_OK);
-    lindy_cam_render_opts_t ro;
-    lindy_cam_render_defaults(&ro);
-    lindy_cam_renderer_t *r = lindy_cam_renderer_create(cp, &ro);
-    assert_non_null(r);
     lindy_edge_opts_t eo;
-    lindy_edge_defaults(&eo);
+    lindy_cam_renderer_t *r = setup(&lindy_params_gough_stewart, &eo);
     static lindy_edge_result_t fits[LINDY_MAX_LEGS];
     static lindy_vvs_se3_work_t w;
     const lindy_vvs_se3_opts_t vo = { 1, 1e-6 };
