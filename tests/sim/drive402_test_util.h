@@ -3,7 +3,8 @@
  * controller, sends NMT, SYNC, RPDO1 and SDO frames in the order the firmware
  * does (SYNC first, then the RPDOs of the cycle) and reads what the drive
  * transmits. The actuator is the quattro's: gear 20, rated 1.3 Nm, peak
- * 3.9 Nm, 2^20 counts per motor turn. One drive per test program (g_m);
+ * 3.9 Nm, 2^20 counts per motor turn, unless a test sets g_act (the
+ * Gough-Stewart's ball-screw slide). One drive per test program (g_m);
  * included after cmocka.h, whose assertions it uses. */
 #ifndef LINDY_TEST_DRIVE402_UTIL_H
 #define LINDY_TEST_DRIVE402_UTIL_H
@@ -33,7 +34,9 @@ typedef struct {
 
 static master_t g_m;
 
-static inline const lindy_actuator_params_t *act(void) { return &lindy_params_quattro.leg[0].act; }
+static const lindy_actuator_params_t *g_act;
+
+static inline const lindy_actuator_params_t *act(void) { return g_act ? g_act : &lindy_params_quattro.leg[0].act; }
 
 static inline void run(void)
 {

@@ -325,6 +325,36 @@ static void test_encoder_quantization(void **state)
     assert_int_equal((int32_t)sdo_read_v(LINDY_CO_OD_606C_VELOCITY_ACTUAL, 0), -2);
 }
 
+/* A linear actuator in CST (issue: CiA 402 for rotary and linear actuators): the Gough-Stewart's
+ * leg, a 400 W servo on a ball screw of 10 mm lead, gear 2 pi / 0.01 rad per metre. The joint-side
+ * effort is a force in N, the position actual counts the slide's metres, and the same limits hold. */
+static void test_linear_actuator(void **state)
+{
+    (void)state;
+    g_act = &lindy_params_gough_stewart.leg[0].act;
+    master_start(NULL, 1);
+    const double g = gear(), cpr = act()->encoder_counts;
+    assert_true(fabs(g - TWO_PI / 0.01) < 1e-9);
+    /* 500 per mille of the 1.27 Nm rated: 0.635 Nm at the motor, 399 N on the leg */
+    hold_torque(500);
+    const double f = lindy_drive402_torque_nm(&g_m.d, g_m.last_sync_us + 1999);
+    assert_true(fabs(f - 0.5 * rated_nm() * g) < 1e-3);
+    assert_true(fabs(f - 399.0) < 0.1);
+    /* the peak, 3.8 Nm: 2388 N, whatever is asked */
+    hold_torque(5000);
+    assert_true(tpdo1_sw() & LINDY_CO_SW_INTERNAL_LIMIT);
+    assert_true(fabs(lindy_drive402_torque_nm(&g_m.d, g_m.last_sync_us + 1999) - act()->peak_torque_nm * g) < 1.0);
+    /* the leg at its home length, 0.566 m: floor(q N counts / 2 pi) = 0.566 m in 1e-8 m steps */
+    g_m.q = 0.566;
+    g_m.qd = 0.5;
+    cycle(LINDY_CO_CW_CMD_ENABLE_OPERATION, 0);
+    const int32_t want = (int32_t)floor(0.566 * g * cpr / TWO_PI);
+    assert_int_equal(tpdo1_pos(), want);
+    assert_true(fabs(want / (g * cpr / TWO_PI) - 0.566) < 1e-8);
+    assert_int_equal((int32_t)sdo_read_v(LINDY_CO_OD_606C_VELOCITY_ACTUAL, 0), (int32_t)lround(0.5 * g * cpr / TWO_PI));
+    g_act = NULL;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -333,6 +363,7 @@ int main(void)
         cmocka_unit_test(test_no_lag_config),
         cmocka_unit_test(test_quick_stop),
         cmocka_unit_test(test_encoder_quantization),
+        cmocka_unit_test(test_linear_actuator),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
