@@ -6,12 +6,12 @@
  * core/ctrl/ctc_se3 turns the circle of lindy-idm-check (0.1 m across at
  * 1 m/s, turning about all three axes) into leg forces for MuJoCo.
  *
- * The camera's timing is the HIL run's: the ROIs are exposed over the
- * first 0.5 ms of a period on the moving scene (two snapshots, motion blur),
- * and their images are fitted one period later, on the pose predicted for
- * the middle of the exposure, which is then carried to the present with the
- * encoders' twist and the command. What is missing of the HIL run is its
- * transports: no CAN, no LCM. Tracking is the true pose against the
+ * The camera's timing is the HIL run's: the ROIs are placed two cycles
+ * before their exposure, exposed over the first 0.5 ms of a period on the
+ * moving scene (two snapshots, motion blur), and their images fitted one
+ * period later, on the pose predicted for the middle of the exposure, which
+ * is then carried to the present with the encoders' twist and the command.
+ * What is missing of the HIL run is its transports: no CAN, no LCM. Tracking is the true pose against the
  * reference; the observer's error the estimate against the true pose. */
 #include <math.h>
 #include <setjmp.h>
@@ -57,7 +57,10 @@ typedef struct {
     lindy_real_t pred[2][3];
     uint8_t pix[ROI * ROI];
 } roi_plan_t;
-static roi_plan_t g_plan[LINDY_MAX_LEGS];
+/* As lindy-ctl does, the ROIs of an exposure are requested two cycles before it (README,
+ * "ROI requests go out two cycles ahead of their exposure"): a ring of three cycles' plans. */
+#define PLAN_AHEAD 2
+static roi_plan_t g_plan[PLAN_AHEAD + 1][LINDY_MAX_LEGS];
 
 /* A case: the circle (diameter, speed, laps, the three rotation amplitudes), the renderer's
  * noise seed, the plant's perturbation (NULL: nominal), and whether the VVS corrects the pose
@@ -78,11 +81,11 @@ typedef struct {
 
 /* One ROI per piston at the middle of its part out of the cylinder, as the predicted state k
  * puts it. */
-static void plan_rois(const lindy_kin_t *k)
+static void plan_rois(const lindy_kin_t *k, roi_plan_t *plan)
 {
     const lindy_camera_params_t *cp = &P->camera;
     for (int i = 0; i < g_m.nleg; i++) {
-        roi_plan_t *pl = &g_plan[i];
+        roi_plan_t *pl = &plan[i];
         pl->ok = 0;
         const lindy_real_t *x = k->ke[g_m.leg_ke[i][1]].x;
         const lindy_real_t mid = (lindy_real_t)0.5 * (g_m.p.leg[i].upper_len_m + k->q[i]);
@@ -118,20 +121,20 @@ static void snapshot(lindy_plant_t *pl, int which, double t_s)
     }
 }
 
-static void render_rois(lindy_cam_renderer_t *r, uint64_t key)
+static void render_rois(lindy_cam_renderer_t *r, roi_plan_t *plan, uint64_t key)
 {
     for (int i = 0; i < g_m.nleg; i++)
-        if (g_plan[i].ok)
-            assert_int_equal(lindy_cam_render_roi(r, &g_plan[i].w, 0.0, EXPOSURE_S, g_snaps, 2, key * 8 + (uint64_t)i,
-                                                  g_plan[i].pix),
+        if (plan[i].ok)
+            assert_int_equal(lindy_cam_render_roi(r, &plan[i].w, 0.0, EXPOSURE_S, g_snaps, 2, key * 8 + (uint64_t)i,
+                                                  plan[i].pix),
                              LINDY_CAM_OK);
 }
 
-static void fit_rois(const lindy_edge_opts_t *eo, int *fitted)
+static void fit_rois(const lindy_edge_opts_t *eo, const roi_plan_t *plan, int *fitted)
 {
     memset(g_fits, 0, sizeof g_fits);
     for (int i = 0; i < g_m.nleg; i++) {
-        const roi_plan_t *pl = &g_plan[i];
+        const roi_plan_t *pl = &plan[i];
         if (!pl->ok) continue;
         const lindy_roi_t roi = { pl->pix, pl->w.x, pl->w.y, ROI, ROI };
         assert_int_equal(lindy_edge_fit(&g_cam, &roi, (const lindy_real_t(*)[3])pl->pred, eo, &g_fits[i]), LINDY_OK);
@@ -185,7 +188,7 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
             double tw_m[6];
             advance(&est, tw_prev, om_prev, 0.5 * EXPOSURE_S);
             for (int j = 0; j < 6; j++) tw_m[j] = tw_prev[j] + 0.5 * EXPOSURE_S * om_prev[j];
-            fit_rois(&eo, &res->fitted);
+            fit_rois(&eo, g_plan[(c - 1) % (PLAN_AHEAD + 1)], &res->fitted);
             assert_int_equal(lindy_kin_ikm_se3(&g_m, est.e, est.rot, &g_k), LINDY_OK);
             if (lc->vision)
                 assert_int_equal(lindy_vvs_se3_step(&g_m, &g_cam, g_fits, &vo, &g_k, &g_vw, est.e, est.rot, NULL),
@@ -233,18 +236,20 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
             sum_obs += sqrt(do2);
             res->cycles++;
         }
-        /* this period's exposure: ROIs where the pose predicted for its middle puts the pistons,
-         * the scene at its start and at its end */
-        lindy_se3_motion_t pred = est;
-        advance(&pred, tw_prev, om_prev, 0.5 * EXPOSURE_S);
-        assert_int_equal(lindy_kin_ikm_se3(&g_m, pred.e, pred.rot, &g_k), LINDY_OK);
-        plan_rois(&g_k);
+        /* the ROIs for the exposure two cycles on, where the pose predicted for its middle puts the
+         * pistons; at the start also those of the first two exposures, which nothing requested */
+        for (long ahead = c == 0 ? 0 : PLAN_AHEAD; ahead <= PLAN_AHEAD; ahead++) {
+            lindy_se3_motion_t pred = est;
+            advance(&pred, tw_prev, om_prev, ahead * PERIOD_S + 0.5 * EXPOSURE_S);
+            assert_int_equal(lindy_kin_ikm_se3(&g_m, pred.e, pred.rot, &g_k), LINDY_OK);
+            plan_rois(&g_k, g_plan[(c + ahead) % (PLAN_AHEAD + 1)]);
+        }
         snapshot(pl, 0, 0.0);
         for (int k = 0; k < sub; k++) {
             assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
             if (k + 1 == sub_exp) snapshot(pl, 1, EXPOSURE_S);
         }
-        render_rois(r, lc->seed * 1000003u + (uint64_t)c);
+        render_rois(r, g_plan[c % (PLAN_AHEAD + 1)], lc->seed * 1000003u + (uint64_t)c);
         have_image = 1;
     }
     res->sides = 12 * (int)(n - 1);
@@ -267,7 +272,7 @@ static const lindy_ctc_se3_opts_t k_gains = { 60, 1, 1 };
 
 /* lindy-idm-check's circle, three seeds of the renderer's noise. Bounds about twice the worst
  * measured: tracking mean 50.5-50.9 um, max 88.9 um, 7.3e-4 rad; observer mean 9.6-10.1 um, max
- * 41-74 um, 9.7e-4 rad. */
+ * 41-75 um, 9.8e-4 rad. */
 static void test_circle_seeds(void **state)
 {
     (void)state;
