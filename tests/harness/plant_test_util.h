@@ -1,7 +1,8 @@
 /* What the per-robot plant tests (tests/sim/test_plant_*.c) share: making a
  * plant or expecting its refusal, counting MJCF elements, the core's IDM of
- * a plant state, and the plant's exact reference torques against the core's
- * IDM along the first 0.4 s of a motion. */
+ * a plant state, the plant's exact reference torques against the core's
+ * IDM along the first 0.4 s of a motion, and the checks the planar robots
+ * and the slide-driven ones have in common. */
 #ifndef LINDY_TEST_PLANT_TEST_UTIL_H
 #define LINDY_TEST_PLANT_TEST_UTIL_H
 
@@ -181,6 +182,59 @@ static inline void test_plant_reference_vs_idm(test_plant_core_t *c, const lindy
         out->rel[i] = emax[i] / out->range[i];
     }
     lindy_plant_destroy(pl);
+}
+
+/* A payload lands on a planar robot's platform at E: a torque on motor 1 accelerates it less once
+ * the payload is set, and the motion stays in the plane. The platform's moments about x_e and y_e
+ * sum to the one about z_e (a plate, or the five-bar's holder with equal moments), so the payload
+ * is a mass on its axis: any inertia about z_e on top would not be a body's (A + B >= C). */
+static inline void test_plant_planar_payload(const lindy_robot_params_t *p)
+{
+    lindy_plant_t *pl = test_plant_make(p, NULL);
+    char err[128] = "";
+    lindy_plant_state_t s0, s1;
+    double tau[LINDY_MAX_LEGS] = { 0.5, 0, 0, 0 }, m, izz;
+    assert_int_equal(lindy_plant_sample(pl, tau, &s0), 0);
+    if (lindy_plant_set_payload(pl, 0.5, 0, err, sizeof err) != 0) fail_msg("%s", err);
+    lindy_plant_payload(pl, &m, &izz);
+    assert_true(m == 0.5 && izz == 0);
+    assert_int_equal(lindy_plant_sample(pl, tau, &s1), 0);
+    double a0 = hypot(s0.pose_dd[0], s0.pose_dd[1]), a1 = hypot(s1.pose_dd[0], s1.pose_dd[1]);
+    print_message("%s: 0.5 kg payload, 0.5 Nm on motor 1: |E-ddot| %.4g -> %.4g m/s^2\n", p->name, a0, a1);
+    assert_true(a1 < 0.99 * a0);
+    assert_true(fabs(s1.pose_dd[2]) < 1e-12);
+    assert_int_equal(lindy_plant_set_payload(pl, 0.5, 1e-3, err, sizeof err), -1);
+    assert_non_null(strstr(err, "A + B >= C"));
+    lindy_plant_destroy(pl);
+}
+
+/* The perturbations of test_plant_noise keep a planar robot's loops closed at qpos0 and its
+ * mechanism in its plane: without torques the perturbed plant stays at home for 0.1 s. */
+static inline void test_plant_planar_stays_home(const lindy_robot_params_t *p)
+{
+    lindy_plant_t *nom, *a = test_plant_noise_pair(p, test_plant_noise(), &nom);
+    lindy_plant_state_t s;
+    double tau[LINDY_MAX_LEGS] = { 0 };
+    char err[128];
+    for (int k = 0; k < 400; k++) assert_int_equal(lindy_plant_step(a, tau, err, sizeof err), 0);
+    assert_int_equal(lindy_plant_sample(a, tau, &s), 0);
+    assert_true(fabs(s.pose[0] - p->home[0]) + fabs(s.pose[1] - p->home[1]) + fabs(s.pose[2]) < 1e-9);
+    lindy_plant_destroy(a);
+    lindy_plant_destroy(nom);
+}
+
+/* The perturbations reach a slide-driven robot's actuators: the first slide's joint (q0) has
+ * another damping line in the perturbed plant's MJCF than in the nominal one. */
+static inline void test_plant_slide_perturbed(const lindy_plant_t *a, const lindy_plant_t *nom)
+{
+    const char *sa = strstr(lindy_plant_mjcf_text(a), "name=\"q0\""),
+               *sn = strstr(lindy_plant_mjcf_text(nom), "name=\"q0\"");
+    assert_non_null(sa);
+    assert_non_null(sn);
+    sa = strstr(sa, "damping=\""), sn = strstr(sn, "damping=\"");
+    assert_non_null(sa);
+    assert_non_null(sn);
+    assert_true(strncmp(sa, sn, 20) != 0);
 }
 
 #endif

@@ -309,12 +309,7 @@ static void test_gough_noise(void **state)
 {
     (void)state;
     lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
-    const char *sa = strstr(lindy_plant_mjcf_text(a), "name=\"q0\""),
-               *sn = strstr(lindy_plant_mjcf_text(nom), "name=\"q0\"");
-    assert_non_null(sa);
-    assert_non_null(sn);
-    sa = strstr(sa, "damping=\""), sn = strstr(sn, "damping=\"");
-    assert_true(strncmp(sa, sn, 20) != 0);
+    test_plant_slide_perturbed(a, nom);
     /* geometry_m moves A_i and B_i: the slide reads the perturbed leg's length */
     lindy_plant_state_t s, t;
     double tau[LINDY_MAX_LEGS] = { 0 };

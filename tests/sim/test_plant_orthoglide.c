@@ -202,12 +202,7 @@ static void test_orthoglide_noise(void **state)
     (void)state;
     lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
     /* the slider's friction and inertial lines differ from the nominal ones */
-    const char *sa = strstr(lindy_plant_mjcf_text(a), "name=\"q0\""),
-               *sn = strstr(lindy_plant_mjcf_text(nom), "name=\"q0\"");
-    assert_non_null(sa);
-    assert_non_null(sn);
-    sa = strstr(sa, "damping=\""), sn = strstr(sn, "damping=\"");
-    assert_true(strncmp(sa, sn, 20) != 0);
+    test_plant_slide_perturbed(a, nom);
     lindy_plant_destroy(a);
     lindy_plant_destroy(nom);
 }

@@ -178,46 +178,19 @@ static void test_three_rrr_idm_check_circle(void **state)
     for (int i = 0; i < NLEG; i++) assert_true(w.nrmse[i] > 3 * r.nrmse[i]);
 }
 
-/* A payload lands on the platform: a torque on motor 1 accelerates it less
- * once the payload is set. The platform is a plate (its moments about x_e
- * and y_e sum to the one about z_e), so the payload is a mass on its axis:
- * any inertia about z_e on top would not be a body's (A + B >= C). */
+/* A payload lands on the platform (test_plant_planar_payload). */
 static void test_three_rrr_payload(void **state)
 {
     (void)state;
-    lindy_plant_t *pl = test_plant_make(P, NULL);
-    char err[128] = "";
-    lindy_plant_state_t s0, s1;
-    double tau[LINDY_MAX_LEGS] = { 0.5, 0, 0, 0 }, m, izz;
-    assert_int_equal(lindy_plant_sample(pl, tau, &s0), 0);
-    if (lindy_plant_set_payload(pl, 0.5, 0, err, sizeof err) != 0) fail_msg("%s", err);
-    lindy_plant_payload(pl, &m, &izz);
-    assert_true(m == 0.5 && izz == 0);
-    assert_int_equal(lindy_plant_sample(pl, tau, &s1), 0);
-    double a0 = hypot(s0.pose_dd[0], s0.pose_dd[1]), a1 = hypot(s1.pose_dd[0], s1.pose_dd[1]);
-    print_message("three_rrr: 0.5 kg payload, 0.5 Nm on motor 1: |E-ddot| %.4g -> %.4g m/s^2\n", a0, a1);
-    assert_true(a1 < 0.99 * a0);
-    assert_true(fabs(s1.pose_dd[2]) < 1e-12);
-    assert_int_equal(lindy_plant_set_payload(pl, 0.5, 1e-3, err, sizeof err), -1);
-    assert_non_null(strstr(err, "A + B >= C"));
-    lindy_plant_destroy(pl);
+    test_plant_planar_payload(P);
 }
 
 /* The perturbations follow the seed, keep the loops closed at qpos0 and the
- * mechanism in its plane: without torques it still stays at home. */
+ * mechanism in its plane (test_plant_planar_stays_home). */
 static void test_three_rrr_noise(void **state)
 {
     (void)state;
-    lindy_plant_t *nom, *a = test_plant_noise_pair(P, test_plant_noise(), &nom);
-    /* without torques the perturbed mechanism stays at home, in its plane */
-    lindy_plant_state_t s;
-    double tau[LINDY_MAX_LEGS] = { 0 };
-    char err[128];
-    for (int k = 0; k < 400; k++) assert_int_equal(lindy_plant_step(a, tau, err, sizeof err), 0);
-    assert_int_equal(lindy_plant_sample(a, tau, &s), 0);
-    assert_true(fabs(s.pose[0]) + fabs(s.pose[1]) + fabs(s.pose[2]) < 1e-9);
-    lindy_plant_destroy(a);
-    lindy_plant_destroy(nom);
+    test_plant_planar_stays_home(P);
 }
 
 int main(void)
