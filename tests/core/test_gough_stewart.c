@@ -521,6 +521,33 @@ static void test_se3_exp(void **state)
         worst = fmax(worst, lindy_se3_rot_dist(r1, r2));
         for (int j = 0; j < 3; j++) worst = fmax(worst, fabs(e1[j] - e2[j]));
     }
+    /* the log is the exp's inverse, for turns up to pi and on the near-pi branch, where the
+     * skew part vanishes and the axis comes from the symmetric one */
+    double worst_log = 0, worst_pi = 0;
+    for (int s = 0; s < 200; s++) {
+        lindy_real_t phi[3], r0[9], d[9], r1[9], back[3];
+        for (int j = 0; j < 3; j++) phi[j] = test_rng_uniform(&rng, -1, 1);
+        lindy_se3_rot_exp(phi, r0);
+        for (int j = 0; j < 3; j++) phi[j] = test_rng_uniform(&rng, -1, 1);
+        const double n = sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]);
+        const double ang = s < 20 ? 3.14159265358979 - 1e-9 * s : s < 40 ? 1e-9 * s : 3.1 * (s - 40) / 160.0;
+        for (int j = 0; j < 3; j++) phi[j] *= ang / n;
+        lindy_se3_rot_exp(phi, d);
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) {
+                r1[a * 3 + b] = 0;
+                for (int c = 0; c < 3; c++) r1[a * 3 + b] += d[a * 3 + c] * r0[c * 3 + b];
+            }
+        lindy_se3_rot_log(r1, r0, back);
+        for (int j = 0; j < 3; j++) {
+            if (s < 20) worst_pi = fmax(worst_pi, fabs(back[j] - phi[j]));
+            else worst_log = fmax(worst_log, fabs(back[j] - phi[j]));
+        }
+    }
+    print_message("gough_stewart: log of exp worst error %.3g rad, within 2e-8 of pi %.3g rad\n", worst_log, worst_pi);
+    assert_true(worst_log < 1.5e-14); /* 6.7e-15 measured */
+    assert_true(worst_pi < 5e-8); /* near pi the axis comes from M + I, as good as sqrt(eps): 2.1e-8 measured */
+
     /* the series below 1e-4 rad and the closed form above agree */
     lindy_real_t pa[3] = { 0.99e-4, 0, 0 }, pb[3] = { 1.01e-4, 0, 0 }, ra[9], rb[9];
     lindy_se3_rot_exp(pa, ra);
