@@ -36,6 +36,7 @@
 #include "lindy_roi_request_t.h"
 #include "lindy_sim_ack_t.h"
 #include "lindy_sim_tick_t.h"
+#include "wire_pose.h"
 
 //---------------------------------------------------------------- constants
 
@@ -61,14 +62,14 @@
 /** Encoded sizes on the wire, 8-byte fingerprint included (bytes). The types
  *  have fixed-size arrays only, so these hold for every message;
  *  lindy_lcm_open() refuses to run if the generated code disagrees. */
-#define LINDY_LCM_SIZE_GROUND_TRUTH 456
+#define LINDY_LCM_SIZE_GROUND_TRUTH 648
 #define LINDY_LCM_SIZE_SIM_TICK     28
-#define LINDY_LCM_SIZE_SIM_ACK      57
+#define LINDY_LCM_SIZE_SIM_ACK      73
 #define LINDY_LCM_SIZE_ROI_REQUEST  44
 /** One datagram on udpm (below its 65499-byte limit), so never fragmented. */
 #define LINDY_LCM_SIZE_ROI_FRAME    16440
-#define LINDY_LCM_SIZE_CTL_TELEMETRY 385
-#define LINDY_LCM_SIZE_RIG_IO       69
+#define LINDY_LCM_SIZE_CTL_TELEMETRY 529
+#define LINDY_LCM_SIZE_RIG_IO       85
 #define LINDY_LCM_SIZE_CAN_FRAME    47
 /** Encode buffer of a link: the largest type above. */
 #define LINDY_LCM_TX_MAX LINDY_LCM_SIZE_ROI_FRAME

@@ -2,8 +2,9 @@
  * the end-effector pose "corrupted with a {100 um, 0.01 deg} noise which
  * corresponds to state-of-the-art accuracy of high-speed vision").
  *
- * What it is: a tracker of the nacelle's pose X4 = [E, theta_z] (an optical
- * tracker of markers on the nacelle, or a laser tracker with a 6-D probe),
+ * What it is: a tracker of the nacelle's pose X4 = [E, theta_z], or of the
+ * Gough-Stewart platform's [E, R] (an optical tracker of markers on the
+ * nacelle, or a laser tracker with a 6-D probe),
  * sampling at the control rate (500 Hz, one sample at each period's start),
  * with a fixed latency from a sample's instant to its delivery. It measures
  * the pose and nothing else: no velocity, which a controller has to get from
@@ -20,7 +21,10 @@
  *
  * Noise ([noise] ee_noise_m, ee_noise_deg): uniform in +-ee_noise_m on each
  * position axis and +-ee_noise_deg on theta, independent per sample and axis
- * (standard deviation a / sqrt 3). The draws are counter-based (sim/faults.h),
+ * (standard deviation a / sqrt 3). On [E, R] the orientation's noise is a
+ * turn exp([n]x) R with each component of n uniform in +-ee_noise_deg (draws
+ * 3, 4, 5; X4's theta takes draw 3, so a four-axis run keeps its numbers).
+ * The draws are counter-based (sim/faults.h),
  * keyed on the seed and the sample's own period, so a sample's noise does not
  * depend on the latency, and a run is reproduced by its seed.
  *
@@ -37,7 +41,8 @@
 typedef struct {
     int64_t seq;     /**< the period it was taken in */
     int64_t t_us;    /**< its instant */
-    double pose[4];  /**< [E (m), theta_z (rad)], noisy */
+    double pose[6];  /**< the wire's pose (hal/wire_pose.h), noisy: [E (m), r (rad)], r = log R;
+                          X4's [E, 0, 0, theta_z] */
 } lindy_ee_sample_t;
 
 typedef struct {
@@ -57,5 +62,9 @@ int lindy_ee_sensor_init(lindy_ee_sensor_t *s, double noise_m, double noise_deg,
  * old yet (the first periods), -1 for NULL or a period not after the last one.
  */
 int lindy_ee_sensor_step(lindy_ee_sensor_t *s, int64_t seq, int64_t t_us, const double pose[4], lindy_ee_sample_t *out);
+
+/** The same for a platform that turns freely: the true pose is E and R (row-major, columns x_e, y_e, z_e). */
+int lindy_ee_sensor_step_se3(lindy_ee_sensor_t *s, int64_t seq, int64_t t_us, const double e[3], const double rot[9],
+                             lindy_ee_sample_t *out);
 
 #endif /* LINDY_SIM_EE_SENSOR_H */

@@ -53,6 +53,7 @@
 #include "plant.h"
 #include "plant_config.h"
 #include "plant_rx.h"
+#include "plant_truth.h"
 #include "playback.h"
 #include "rt_sched.h"
 #include "stub_ctl.h"
@@ -63,7 +64,6 @@
 static lindy_plant_run_t g_run;
 static lindy_drive_bus_t g_bus;
 static lindy_faults_t g_faults;          /* the scenario's [fault.N]; none until setup() */
-static uint8_t g_log_buf[LINDY_LCM_SIZE_GROUND_TRUTH + 4];
 static char g_log_stdio[1 << 16];
 static volatile sig_atomic_t g_stop;
 
@@ -173,13 +173,21 @@ static int sample_now(lindy_plant_run_t *r, lindy_plant_state_t *s)
     return lindy_plant_sample(r->pl, r->tau, s) ? failf(r, "plant", "evaluation failed") : 0;
 }
 
+/* A free rotation (the Gough-Stewart) plays the SE(3) circle (sim/traj_se3.h), the others their X4 motion. */
 static int playback_torque(lindy_plant_run_t *r, double t)
 {
     lindy_plant_state_t s;
     double x[4], xd[4], xdd[4];
     if (sample_now(r, &s)) return -1;
-    lindy_traj_source_eval(&r->src, t, x, xd, xdd);
-    int rc = lindy_playback_torque(&r->pb, x, xd, xdd, s.q, s.qd, r->tau);
+    int rc;
+    if (r->free_rot) {
+        double rot[9], tw[6], twd[6];
+        lindy_traj_se3_eval(&r->se3, t, x, rot, tw, twd);
+        rc = lindy_playback_torque_se3(&r->pb, x, rot, tw, twd, s.q, s.qd, r->tau);
+    } else {
+        lindy_traj_source_eval(&r->src, t, x, xd, xdd);
+        rc = lindy_playback_torque(&r->pb, x, xd, xdd, s.q, s.qd, r->tau);
+    }
     return rc == LINDY_OK ? 0 : failf(r, "playback", lindy_status_name(rc));
 }
 
@@ -190,7 +198,7 @@ static int playback_torque(lindy_plant_run_t *r, double t)
  * is the LCM run without the LCM round trips. */
 static int stub_torque(lindy_plant_run_t *r, long k)
 {
-    static const double rest[NLEG] = { 0, 0, 0, 0 };
+    static const double rest[NLEG] = { 0 };
     const double *pose = k > 0 ? r->last.pose : r->stub.home, *q = k > 0 ? r->last.q : r->stub.q_home;
     const double *qd = k > 0 ? r->last.qd : rest;
     int rc = lindy_stub_ctl_torque(&r->stub, pose, q, qd, r->tau);
@@ -430,94 +438,13 @@ static int setup_camera(lindy_plant_run_t *r, const lindy_robot_params_t *p)
     return rc ? failf(r, "LCM subscribe", lindy_lcm_strerror(rc)) : 0;
 }
 
-//---------------------------------------------------------------- ground truth
-
-static void fill_truth(const lindy_plant_run_t *r, const lindy_plant_state_t *s, long k, lindy_ground_truth_t *m)
-{
-    memset(m, 0, sizeof *m);
-    m->timestamp_us = (int64_t)k * LINDY_PERIOD_US;
-    m->seq = k;
-    m->n_legs = r->nleg;
-    for (int j = 0; j < 4; j++) {
-        m->pose[j] = s->pose[j];
-        m->pose_vel[j] = s->pose_d[j];
-        m->pose_acc[j] = s->pose_dd[j];
-    }
-    for (int i = 0; i < r->nleg; i++) {
-        m->q[i] = s->q[i];
-        m->qd[i] = s->qd[i];
-        m->tau_applied[i] = s->tau_applied[i];
-        memcpy(&m->x_p[3 * i], s->xp[i], sizeof s->xp[i]);
-        memcpy(&m->x_a[3 * i], s->xa[i], sizeof s->xa[i]);
-    }
-    memcpy(m->x_e, s->xe, sizeof m->x_e);
-    m->loop_violation_m = s->loop_violation_m;
-    m->rejected_inputs = (int64_t)lindy_plant_rejected_inputs(r);
-    m->bus_load = r->bus ? (float)lindy_drive_bus_load(r->bus) : 0.0f;
-}
-
-static int log_truth(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
-{
-    int n = lindy_ground_truth_t_encode(g_log_buf + 4, 0, LINDY_LCM_SIZE_GROUND_TRUTH, m);
-    if (n <= 0) return failf(r, "log", "encode failed");
-    for (int b = 0; b < 4; b++) g_log_buf[b] = (uint8_t)((uint32_t)n >> (8 * b));
-    if (fwrite(g_log_buf, 1, (size_t)n + 4, r->log) != (size_t)n + 4) return failf(r, "log", strerror(errno));
-    return 0;
-}
-
-/* The rig's signals of period k (rig_io_t): the end-effector sensor's sample (sim/ee_sensor.h:
- * a pose with its latency, [noise] ee_latency_s, and its uniform noise, ee_noise_m,
- * ee_noise_deg; no velocity: the sensor measures none), and the fault-injection line of the
- * nan_torque faults. Published before the period's truth, which a lockstep controller takes as
- * the mark that the period is answered. The sensor starts with the first period published. */
-static lindy_ee_sensor_t g_ee;
-static int g_ee_ready;
-
-static int publish_rig(lindy_plant_run_t *r, const lindy_ground_truth_t *m)
-{
-    lindy_rig_io_t io;
-    memset(&io, 0, sizeof io);
-    io.timestamp_us = m->timestamp_us;
-    io.seq = m->seq;
-    if (!g_ee_ready) {
-        if (lindy_ee_sensor_init(&g_ee, r->cfg.ee_noise_m, r->cfg.ee_noise_deg, r->cfg.ee_latency_s, r->cfg.noise.seed))
-            return failf(r, "end-effector sensor", "refused its configuration");
-        g_ee_ready = 1;
-    }
-    lindy_ee_sample_t ee;
-    const int got = lindy_ee_sensor_step(&g_ee, m->seq, m->timestamp_us, m->pose, &ee);
-    if (got < 0) return failf(r, "end-effector sensor", "periods out of order");
-    if (got) {
-        io.ee_valid = 1;
-        io.ee_t_us = ee.t_us;
-        memcpy(io.ee_pose, ee.pose, sizeof io.ee_pose);
-    }
-    io.nan_mask = lindy_faults_nan_mask(&g_faults, m->timestamp_us, r->nleg);
-    const int rc = lindy_lcm_publish_rig_io(&r->link, NULL, &io);
-    return rc ? failf(r, "publish rig I/O", lindy_lcm_strerror(rc)) : 0;
-}
-
-static int publish_truth(lindy_plant_run_t *r, long k)
-{
-    lindy_plant_state_t s;
-    lindy_ground_truth_t m;
-    if (sample_now(r, &s)) return -1;
-    r->last = s;
-    if (s.loop_violation_m > r->st.viol_max_m) r->st.viol_max_m = s.loop_violation_m;
-    fill_truth(r, &s, k, &m);
-    if (publish_rig(r, &m)) return -1;
-    int rc = lindy_lcm_publish_ground_truth(&r->link, NULL, &m);
-    if (rc) return failf(r, "publish ground truth", lindy_lcm_strerror(rc));
-    return r->log ? log_truth(r, &m) : 0;
-}
-
 //---------------------------------------------------------------- loop
 
 static int run_period(lindy_plant_run_t *r, long k)
 {
     if (source_torque(r, k) || cam_receive(r, k)) return -1;
     if (g_stop) return 0;
-    if (r->cam_rc || publish_truth(r, k) || cam_tick(r)) return -1;
+    if (r->cam_rc || lindy_plant_publish_truth(r, &g_faults, k) || cam_tick(r)) return -1;
     int64_t dt_us = (int64_t)llround(lindy_plant_dt(r->pl) * 1e6);
     for (int j = 0; j < r->sub_steps; j++) {
         /* mid-step: the torque lag is about one step long, so the start value would lag it by half a step */
@@ -566,10 +493,33 @@ static int run_loop(lindy_plant_run_t *r)
 
 //---------------------------------------------------------------- set-up
 
+/* A free rotation's playback: the circle of traj_se3.h from the [trajectory] spec, as
+ * lindy-idm-check plays it (its diameter and speed, theta_amp_rad as each rotation's
+ * amplitude, repeat as its laps); the X4 motions have no SE(3) counterpart. */
+static int setup_se3_motion(lindy_plant_run_t *r, const double home[4])
+{
+    const lindy_traj_spec_t *t = &r->cfg.traj;
+    if (t->type != LINDY_TRAJ_TYPE_CIRCLE)
+        return failf(r, "[trajectory]", "a free rotation (gough_stewart) plays type = circle only (sim/traj_se3.h)");
+    const double amp[3] = { t->theta_amp_rad, t->theta_amp_rad, t->theta_amp_rad };
+    const int laps = t->repeat > 1 ? (int)t->repeat : 1;
+    if (lindy_traj_se3_circle(&r->se3, home, (double)t->size_m, (double)t->peak_speed_mps, laps, amp) != 0)
+        return failf(r, "[trajectory]", "SE(3) circle planning failed");
+    return 0;
+}
+
 static int setup_sources(lindy_plant_run_t *r, const lindy_robot_params_t *p)
 {
     double home[4] = { p->home[0], p->home[1], p->home[2], p->home[3] };
     if (lindy_playback_init(&r->pb, p, 0, 0) != LINDY_OK) return failf(r, "core model", "parameter set rejected");
+    r->free_rot = LINDY_FREE_ROT(&r->pb.model);
+    if (r->free_rot) {
+        /* the stub's law (sim/stub_ctl.h) is an IDM at an X4 pose: a turning platform has none */
+        if (r->cfg.source == LINDY_PLANT_SRC_STUB)
+            return failf(r, "source stub", "a free rotation (gough_stewart) has no X4 pose for the stub's law; "
+                                           "use source = can, lcm or playback");
+        return r->cfg.source == LINDY_PLANT_SRC_PLAYBACK ? setup_se3_motion(r, home) : 0;
+    }
     if (lindy_stub_ctl_init(&r->stub, p) != LINDY_OK) return failf(r, "core IKM", "home pose unreachable");
     const char *why = NULL;
     if (r->cfg.source == LINDY_PLANT_SRC_PLAYBACK && lindy_traj_source_init(&r->src, &r->cfg.traj, home, &why) != LINDY_OK)

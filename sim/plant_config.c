@@ -42,28 +42,15 @@ typedef struct {
 
 /* The parameter sets the plant simulates: a robot joins the list once its
  * plant meets the exact IDM check (lindy-idm-check). */
-#define PLANT_ROBOTS "quattro | delta | three_rrr | orthoglide | five_bar"
+#define PLANT_ROBOTS "quattro | delta | three_rrr | orthoglide | five_bar | gough_stewart"
 
 static int plant_models(const char *name)
 {
-    static const char *const known[] = { "quattro", "delta", "three_rrr", "orthoglide", "five_bar" };
+    static const char *const known[] = { "quattro", "delta", "three_rrr", "orthoglide", "five_bar", "gough_stewart" };
     for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
         if (!strcmp(name, known[i])) return lindy_params_find(name) != NULL;
     return 0;
 }
-
-/* A parameter set the plant simulates (lindy-idm-check) but whose motors
- * outnumber what the ground truth and the controller's messages carry: the
- * Gough-Stewart's six. */
-static int too_many_motors(const char *name)
-{
-    const lindy_robot_params_t *p = lindy_params_find(name);
-    return p && p->nleg > LINDY_CTL_NQ;
-}
-
-#define MOTORS_REFUSED                                                                                                  \
-    "its %d motors are more than the %d the plant's LCM messages and the controller carry (lindy-idm-check "           \
-    "simulates it)"
 
 #define CFG(f) offsetof(lindy_plant_config_t, f)
 
@@ -220,9 +207,6 @@ static int set_value(lindy_plant_config_t *c, const key_def_t *k, const char *v,
                                   k->section, k->key, v);
         return 0;
     case K_ROBOT:
-        if (too_many_motors(v))
-            return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': " MOTORS_REFUSED, k->section, k->key, v,
-                                  lindy_params_find(v)->nleg, LINDY_CTL_NQ);
         if (!plant_models(v) || strlen(v) >= sizeof c->robot)
             return lindy_cfg_fail(err, errsz, "[%s] %s = '%s': expected one of " PLANT_ROBOTS, k->section, k->key, v);
         snprintf(c->robot, sizeof c->robot, "%s", v);

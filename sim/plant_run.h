@@ -14,6 +14,7 @@
 #include "plant_config.h"
 #include "playback.h"
 #include "stub_ctl.h"
+#include "traj_se3.h"
 #include "traj_source.h"
 
 #define NLEG LINDY_MAX_LEGS
@@ -49,6 +50,8 @@ typedef struct {
     lindy_playback_t pb;            /* playback source */
     lindy_stub_ctl_t stub;          /* in-process stub controller */
     lindy_traj_source_t src;
+    lindy_traj_se3_t se3;           /* playback of a free rotation (free_rot) */
+    int free_rot;                   /* 1: the platform turns freely (Gough-Stewart), the wire's pose [E, log R] */
     lindy_plant_state_t last;       /* ground truth of the last period */
     lindy_drive_bus_t *bus;         /* source can; NULL otherwise */
     lindy_camlink_t *cam;           /* NULL when the camera is off */

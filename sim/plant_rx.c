@@ -11,7 +11,7 @@ lindy_lcm_reject_t lindy_plant_rx_check_ack(const lindy_sim_ack_t *a, int64_t ex
     if (got) return LINDY_LCM_REJ_DUPLICATE;
     if (a->timestamp_us != a->seq * LINDY_PERIOD_US) return LINDY_LCM_REJ_TIMESTAMP;
     if (a->tau_valid != 0 && a->tau_valid != 1) return LINDY_LCM_REJ_RANGE;
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < LINDY_WIRE_NUM_MOTORS; i++) {
         if (!isfinite(a->tau_cmd[i])) return LINDY_LCM_REJ_NONFINITE;
         /* beyond the robot's motors, or without tau_valid, a torque is the sender's zero */
         const int unused = i >= nleg || !a->tau_valid;

@@ -20,8 +20,10 @@ and the views Foxglove's panels draw, with the Foxglove schemas:
     /pose/estimate        foxglove.PoseInFrame, the observer's (telemetry pose_est)
     /pose/reference       foxglove.PoseInFrame, the reference (telemetry pose_ref)
 
-A pose [E_x, E_y, E_z, theta_z] is the position E and the rotation theta_z
-about the base z axis (the nacelle's, README "Conventions"). Message times
+A pose on the wire [E_x, E_y, E_z, r_x, r_y, r_z] is the position E and the
+rotation vector r (axis times angle, base frame) of the platform's
+orientation; a four-axis robot's theta_z about the base z axis (the
+nacelle's, README "Conventions") is r = (0, 0, theta_z). Message times
 (log and publish time) are the log's event times: lindy-run writes them as
 the run's start on the wall clock plus the sim time. The Foxglove timestamp
 of an image is its exposure's middle on the same clock.
@@ -124,10 +126,14 @@ def stamp(us):
 
 
 def pose_msg(t_us, pose):
-    x, y, z, th = (float(v) if math.isfinite(v) else 0.0 for v in pose[:4])
+    x, y, z, rx, ry, rz = (float(v) if math.isfinite(v) else 0.0 for v in pose[:6])
+    # the unit quaternion of the rotation vector r: axis r / |r|, angle |r|
+    # (for r = (0, 0, theta): z = sin(theta / 2), w = cos(theta / 2))
+    ang = math.sqrt(rx * rx + ry * ry + rz * rz)
+    s = math.sin(ang / 2) / ang if ang > 1e-12 else 0.5
     return {"timestamp": stamp(t_us), "frame_id": "base",
             "pose": {"position": {"x": x, "y": y, "z": z},
-                     "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(th / 2), "w": math.cos(th / 2)}}}
+                     "orientation": {"x": s * rx, "y": s * ry, "z": s * rz, "w": math.cos(ang / 2)}}}
 
 
 def can_text(m):

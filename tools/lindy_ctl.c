@@ -172,7 +172,14 @@ static int setup(app_t *a)
         return 1;
     }
     a->p = lindy_params_find(a->cfg.robot);
-    if (!a->p || a->p->nleg != LINDY_CTL_NQ) { fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot); return 1; }
+    if (!a->p || a->p->nleg != LINDY_CTL_NQ) {
+        if (a->p)
+            fprintf(stderr, "lindy-ctl: robot '%s' is not supported: its %d motors are not the %d its cycle drives\n",
+                    a->cfg.robot, a->p->nleg, LINDY_CTL_NQ);
+        else
+            fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot);
+        return 1;
+    }
     if (a->o.params) {
         if (lindy_ctl_model_init(&a->model, a->p, a->o.params, err, sizeof err)) {
             fprintf(stderr, "lindy-ctl: --params: %s\n", err);

@@ -44,6 +44,7 @@
 #include "replay/replay_cycle.h"
 #include "run/run_json.h"
 #include "run/run_metrics.h"
+#include "wire_pose.h"
 
 #define SETS_MAX 64
 
@@ -73,10 +74,11 @@ static int make_dir(const char *d)
     return mkdir(d, 0777);
 }
 
-static double absdiff4(const double *a, const double *b)
+/* Largest difference between two of the wire's poses (or velocities). */
+static double absdiff(const double *a, const double *b)
 {
     double d = 0;
-    for (int i = 0; i < 4; i++) d = fmax(d, fabs(a[i] - b[i]));
+    for (int i = 0; i < LINDY_WIRE_POSE_DIM; i++) d = fmax(d, fabs(a[i] - b[i]));
     return d;
 }
 
@@ -98,15 +100,18 @@ static int replay_cycle(replay_t *r, long k, long *next_req)
     if (c->started) {
         lindy_real_t x[4], xd[4];
         lindy_obs_predict(&c->obs, in.t_us, c->pose_acc, x, xd);
+        double dx[4], dxd[4];
         for (int i = 0; i < 4; i++) {
-            e->pose_est[i] = x[i];
-            e->vel_est[i] = xd[i];
+            dx[i] = (double)x[i];
+            dxd[i] = (double)xd[i];
         }
+        lindy_wire_from_x4(dx, e->pose_est);
+        lindy_wire_from_x4(dxd, e->vel_est);
         r->compared++;
         if (memcmp(e->pose_est, t->pose_est, sizeof e->pose_est) || memcmp(e->vel_est, t->vel_est, sizeof e->vel_est))
             r->differing++;
-        r->max_diff = fmax(r->max_diff, absdiff4(e->pose_est, t->pose_est));
-        r->max_vel_diff = fmax(r->max_vel_diff, absdiff4(e->vel_est, t->vel_est));
+        r->max_diff = fmax(r->max_diff, absdiff(e->pose_est, t->pose_est));
+        r->max_vel_diff = fmax(r->max_vel_diff, absdiff(e->vel_est, t->vel_est));
     }
     r->fitted += out.frame_fitted;
     if ((out.frame_fitted > 0) != (t->roi_leg >= 0) ||

@@ -304,6 +304,13 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     /* the plant runs as long as the controller's plan can take (it never cuts the path) */
     static lindy_traj_t traj;
     const lindy_robot_params_t *rp = lindy_params_find(ctl.robot);
+    if (rp && rp->nleg > LINDY_CTL_NQ) {
+        fprintf(stderr,
+                "lindy-run: %s: robot '%s': its %d motors are more than the %d lindy-ctl drives (lindy-plant runs it "
+                "with its own sources, or with a CiA 402 master over CAN)\n",
+                r->o.scenario, ctl.robot, rp->nleg, LINDY_CTL_NQ);
+        return 1;
+    }
     if (!rp || lindy_traj_init(&traj, &ctl.traj, rp->home, NULL) != LINDY_OK) {
         fprintf(stderr, "lindy-run: %s: [trajectory] cannot be planned\n", r->o.scenario);
         return 1;

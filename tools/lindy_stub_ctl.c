@@ -110,8 +110,14 @@ static int parse_args(int argc, char **argv, options_t *o)
         fprintf(stderr, "error: unexpected argument '%s'\n", argv[optind]);
         return -1;
     }
-    if (!lindy_params_find(o->robot)) {
+    const lindy_robot_params_t *p = lindy_params_find(o->robot);
+    if (!p) {
         fprintf(stderr, "error: unknown robot '%s' (known: quattro, delta)\n", o->robot);
+        return -1;
+    }
+    if (p->nleg > NLEG) {
+        fprintf(stderr, "error: robot '%s': the stub's law is an IDM at an X4 pose, for up to %d motors; it has %d\n",
+                o->robot, NLEG, p->nleg);
         return -1;
     }
     return 0;
@@ -131,8 +137,10 @@ static int answer(ctl_t *c)
     memset(&a, 0, sizeof a);
     a.seq = k;
     a.timestamp_us = c->tick.timestamp_us;
+    double pose[LINDY_WIRE_X4_DIM];
+    (void)lindy_wire_to_x4(c->gt.pose, pose); /* truth_check() refused a pose it fails on */
     int rc = k == 0 ? lindy_stub_ctl_torque(&c->law, c->law.home, c->law.q_home, rest, tau)
-                    : lindy_stub_ctl_torque(&c->law, c->gt.pose, q, qd, tau);
+                    : lindy_stub_ctl_torque(&c->law, pose, q, qd, tau);
     for (int i = 0; i < NLEG; i++) a.tau_cmd[i] = tau[i];
     if (rc != LINDY_OK) {
         fprintf(stderr, "lindy-stub-ctl: error: core IDM at tick %lld: %s\n", (long long)k, lindy_status_name(rc));
@@ -169,6 +177,21 @@ static void on_tick(const lindy_lcm_sub_t *sub, void *user)
     if (answer(c) < 0) c->failed = 1;
 }
 
+/* What the law reads of the truth, checked before it is used: a four-axis robot's pose
+ * (r_x = r_y = 0, hal/wire_pose.h), finite, and finite joints. */
+static lindy_lcm_reject_t truth_check(const lindy_lcm_sub_t *sub, const void *msg, void *user)
+{
+    (void)sub;
+    (void)user;
+    const lindy_ground_truth_t *g = msg;
+    for (int i = 0; i < LINDY_WIRE_POSE_DIM; i++)
+        if (!isfinite(g->pose[i])) return LINDY_LCM_REJ_NONFINITE;
+    for (int i = 0; i < LINDY_WIRE_NUM_MOTORS; i++)
+        if (!isfinite(g->q[i]) || !isfinite(g->qd[i])) return LINDY_LCM_REJ_NONFINITE;
+    double x[LINDY_WIRE_X4_DIM];
+    return lindy_wire_to_x4(g->pose, x) ? LINDY_LCM_REJ_RANGE : LINDY_LCM_REJ_NONE;
+}
+
 static void on_truth(const lindy_lcm_sub_t *sub, void *user)
 {
     ctl_t *c = user;
@@ -192,6 +215,7 @@ static int setup(ctl_t *c, const options_t *o)
     int rc = lindy_lcm_open(&c->link, o->url, err, sizeof err);
     if (rc == 0) rc = lindy_lcm_subscribe_sim_tick(&c->link, &c->tick_sub, NULL, &c->tick, on_tick, c);
     if (rc == 0) rc = lindy_lcm_subscribe_ground_truth(&c->link, &c->gt_sub, NULL, &c->gt, on_truth, c);
+    if (rc == 0) rc = lindy_lcm_set_check(&c->gt_sub, truth_check);
     if (rc) {
         fprintf(stderr, "lindy-stub-ctl: error: LCM: %s\n", err[0] ? err : lindy_lcm_strerror(rc));
         return -1;

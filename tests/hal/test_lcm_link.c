@@ -19,6 +19,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -291,12 +292,49 @@ static void test_encoded_sizes_constant(void **state)
         fill_ack(&ack, &r);
     }
     assert_true(LINDY_LCM_TX_MAX >= LINDY_LCM_SIZE_SIM_TICK && LINDY_LCM_TX_MAX >= LINDY_LCM_SIZE_SIM_ACK);
-    assert_int_equal(LINDY_GROUND_TRUTH_T_NUM_LEGS, 4);
-    assert_int_equal(sizeof gt.q / sizeof gt.q[0], LINDY_GROUND_TRUTH_T_NUM_LEGS);
+    assert_int_equal(LINDY_GROUND_TRUTH_T_NUM_MOTORS, LINDY_WIRE_NUM_MOTORS);
+    assert_int_equal(LINDY_GROUND_TRUTH_T_POSE_DIM, LINDY_WIRE_POSE_DIM);
+    assert_int_equal(sizeof gt.q / sizeof gt.q[0], LINDY_GROUND_TRUTH_T_NUM_MOTORS);
+    assert_int_equal(sizeof gt.tau_applied / sizeof gt.tau_applied[0], LINDY_GROUND_TRUTH_T_NUM_MOTORS);
     assert_int_equal(sizeof gt.pose / sizeof gt.pose[0], LINDY_GROUND_TRUTH_T_POSE_DIM);
+    assert_int_equal(sizeof gt.pose_acc / sizeof gt.pose_acc[0], LINDY_GROUND_TRUTH_T_POSE_DIM);
     assert_int_equal(sizeof gt.x_p / sizeof gt.x_p[0], LINDY_GROUND_TRUTH_T_DIR_LEN);
-    assert_int_equal(sizeof gt.x_a / sizeof gt.x_a[0], 3 * LINDY_GROUND_TRUTH_T_NUM_LEGS);
-    assert_int_equal(sizeof ack.tau_cmd / sizeof ack.tau_cmd[0], LINDY_SIM_ACK_T_NUM_LEGS);
+    assert_int_equal(sizeof gt.x_a / sizeof gt.x_a[0], 3 * LINDY_GROUND_TRUTH_T_NUM_MOTORS);
+    assert_int_equal(sizeof ack.tau_cmd / sizeof ack.tau_cmd[0], LINDY_SIM_ACK_T_NUM_MOTORS);
+    lindy_ctl_telemetry_t tel;
+    lindy_rig_io_t rig;
+    assert_int_equal(LINDY_CTL_TELEMETRY_T_NUM_MOTORS, LINDY_WIRE_NUM_MOTORS);
+    assert_int_equal(LINDY_CTL_TELEMETRY_T_POSE_DIM, LINDY_WIRE_POSE_DIM);
+    assert_int_equal(sizeof tel.tau_cmd / sizeof tel.tau_cmd[0], LINDY_WIRE_NUM_MOTORS);
+    assert_int_equal(sizeof tel.pose_est / sizeof tel.pose_est[0], LINDY_WIRE_POSE_DIM);
+    assert_int_equal(sizeof tel.pose_acc / sizeof tel.pose_acc[0], LINDY_WIRE_POSE_DIM);
+    assert_int_equal(sizeof rig.ee_pose / sizeof rig.ee_pose[0], LINDY_WIRE_POSE_DIM);
+    /* the masks hold a bit per motor */
+    assert_true((1 << LINDY_WIRE_NUM_MOTORS) - 1 <= INT8_MAX);
+}
+
+/* X4 to the wire and back: theta_z at index 5, r_x = r_y = 0 exactly, the way back the identity
+ * for every X4 (a copy, no wrap of theta into [-pi, pi]); a pose with r_x or r_y not 0 refused
+ * and the output left as it was. */
+static void test_wire_pose(void **state)
+{
+    (void)state;
+    const double x[4] = { 0.1, -0.2, -0.85, 7.5 };
+    double w[LINDY_WIRE_POSE_DIM], back[4] = { 0 };
+    lindy_wire_from_x4(x, w);
+    assert_true(w[0] == 0.1 && w[1] == -0.2 && w[2] == -0.85 && w[3] == 0 && w[4] == 0 && w[5] == 7.5);
+    assert_int_equal(lindy_wire_to_x4(w, back), 0);
+    assert_memory_equal(back, x, sizeof x);
+    const double keep[4] = { 9, 9, 9, 9 };
+    for (int j = 3; j <= 4; j++) {
+        double bad[LINDY_WIRE_POSE_DIM], out[4] = { 9, 9, 9, 9 };
+        memcpy(bad, w, sizeof bad);
+        bad[j] = 1e-300;
+        assert_int_equal(lindy_wire_to_x4(bad, out), -1);
+        assert_memory_equal(out, keep, sizeof keep);
+        bad[j] = NAN;
+        assert_int_equal(lindy_wire_to_x4(bad, out), -1);
+    }
 }
 
 //---------------------------------------------------------------- URL and errors
@@ -626,6 +664,7 @@ int main(void)
         cmocka_unit_test(test_encoded_sizes_constant),
         cmocka_unit_test(test_roundtrip_roi),
         cmocka_unit_test(test_roi_over_link),
+        cmocka_unit_test(test_wire_pose),
         cmocka_unit_test(test_url_build),
         cmocka_unit_test(test_invalid_url),
         cmocka_unit_test(test_udpm_roundtrip),

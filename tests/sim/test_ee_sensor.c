@@ -18,6 +18,8 @@
 #include <string.h>
 
 #include "ee_sensor.h"
+#include "kin/pose_se3.h"
+#include "wire_pose.h"
 
 #define T_US 2000
 
@@ -28,6 +30,9 @@ static void truth(int64_t k, double p[4])
 {
     for (int i = 0; i < 4; i++) p[i] = k_home[i] + 1e-3 * (double)k * (i + 1);
 }
+
+/* A sample's pose as X4: a four-axis sample carries r_x = r_y = 0 exactly. */
+static void x4(const lindy_ee_sample_t *e, double out[4]) { assert_int_equal(lindy_wire_to_x4(e->pose, out), 0); }
 
 static void test_latency(void **state)
 {
@@ -53,7 +58,9 @@ static void test_latency(void **state)
             assert_int_equal(e.seq * T_US, e.t_us);
             double want[4];
             truth(e.seq, want);
-            for (int i = 0; i < 4; i++) assert_true(e.pose[i] == want[i]); /* no noise: the pose of its instant */
+            double got_x[4];
+            x4(&e, got_x);
+            for (int i = 0; i < 4; i++) assert_true(got_x[i] == want[i]); /* no noise: the pose of its instant */
         }
         assert_int_equal(first, age_us[c] / T_US);
     }
@@ -79,17 +86,21 @@ static void test_noise(void **state)
         assert_int_equal(lindy_ee_sensor_step(&s0, k, k * T_US, p, &e0), 1);
         const int got4 = lindy_ee_sensor_step(&s4, k, k * T_US, p, &e4);
         assert_int_equal(lindy_ee_sensor_step(&s9, k, k * T_US, p, &e9), 1);
+        double x0[4], x4s[4], x9[4];
+        x4(&e0, x0);
+        x4(&e9, x9);
+        if (got4) x4(&e4, x4s);
         for (int i = 0; i < 4; i++) {
-            n0[k][i] = e0.pose[i] - p[i];
+            n0[k][i] = x0[i] - p[i];
             s2[i] += n0[k][i] * n0[k][i];
             mx[i] = fmax(mx[i], fabs(n0[k][i]));
-            same_seed_other += e9.pose[i] == e0.pose[i];
+            same_seed_other += x9[i] == x0[i];
         }
         if (got4)
             for (int i = 0; i < 4; i++) {
                 double pj[4];
                 truth(e4.seq, pj);
-                assert_true(fabs((e4.pose[i] - pj[i]) - n0[e4.seq][i]) < 1e-15);
+                assert_true(fabs((x4s[i] - pj[i]) - n0[e4.seq][i]) < 1e-15);
             }
     }
     for (int i = 0; i < 4; i++) {
@@ -108,8 +119,52 @@ static void test_noise(void **state)
         truth(k, p);
         lindy_ee_sample_t e;
         assert_int_equal(lindy_ee_sensor_step(&s0, k, k * T_US, p, &e), 1);
-        for (int i = 0; i < 4; i++) assert_true(e.pose[i] - p[i] == n0[k][i]);
+        double xe[4];
+        x4(&e, xe);
+        for (int i = 0; i < 4; i++) assert_true(xe[i] - p[i] == n0[k][i]);
     }
+}
+
+/* [E, R]: without noise the sample's r is log R, with it the turn from the true R is within the
+ * half-width on each axis and spread as a uniform draw. */
+static void test_se3(void **state)
+{
+    (void)state;
+    const double a_m = 1e-4, a_deg = 0.01, a_rad = a_deg * M_PI / 180.0;
+    lindy_ee_sensor_t clean, noisy;
+    assert_int_equal(lindy_ee_sensor_init(&clean, 0, 0, 0.0, 3), 0);
+    assert_int_equal(lindy_ee_sensor_init(&noisy, a_m, a_deg, 0.0, 3), 0);
+    const int n = 5000;
+    double s2 = 0, mx = 0, worst_clean = 0;
+    for (int64_t k = 0; k < n; k++) {
+        const lindy_real_t phi[3] = { 0.1 + 1e-4 * k, -0.2, 0.3 - 5e-5 * k };
+        lindy_real_t R[9];
+        lindy_se3_rot_exp(phi, R);
+        double rd[9], e[3] = { 0.01, -0.02, -0.9 };
+        for (int j = 0; j < 9; j++) rd[j] = (double)R[j];
+        lindy_ee_sample_t c, m;
+        assert_int_equal(lindy_ee_sensor_step_se3(&clean, k, k * T_US, e, rd, &c), 1);
+        assert_int_equal(lindy_ee_sensor_step_se3(&noisy, k, k * T_US, e, rd, &m), 1);
+        for (int j = 0; j < 3; j++) worst_clean = fmax(worst_clean, fabs(c.pose[3 + j] - (double)phi[j]));
+        for (int j = 0; j < 3; j++) assert_true(c.pose[j] == e[j]);
+        lindy_real_t rm[3] = { (lindy_real_t)m.pose[3], (lindy_real_t)m.pose[4], (lindy_real_t)m.pose[5] }, Rm[9];
+        lindy_se3_rot_exp(rm, Rm);
+        const double d = (double)lindy_se3_rot_dist(Rm, R);
+        s2 += d * d;
+        mx = fmax(mx, d);
+    }
+    /* the turn's angle |n|: at most a sqrt 3, rms a (three uniform components of variance a^2 / 3) */
+    const double rms = sqrt(s2 / n);
+    print_message("end-effector SE(3): clean |r - log R| max %.2e rad; noise turn rms %.5f deg (uniform +-%.2f deg "
+                  "per axis: %.5f), max %.5f deg\n",
+                  worst_clean, rms * 180 / M_PI, a_deg, a_deg, mx * 180 / M_PI);
+    assert_true(worst_clean < 1e-12);
+    assert_true(mx <= sqrt(3.0) * a_rad * (1 + 1e-9));
+    assert_true(fabs(rms / a_rad - 1) < 0.05);
+    double e[3] = { 0, 0, 0 }, rd[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    lindy_ee_sample_t c;
+    assert_int_equal(lindy_ee_sensor_step_se3(&clean, n - 1, (n - 1) * T_US, e, rd, &c), -1); /* not after the last */
+    assert_int_equal(lindy_ee_sensor_step_se3(&clean, n, n * T_US, e, NULL, &c), -1);
 }
 
 static void test_bad_configuration(void **state)
@@ -136,6 +191,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_latency),
         cmocka_unit_test(test_noise),
+        cmocka_unit_test(test_se3),
         cmocka_unit_test(test_bad_configuration),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

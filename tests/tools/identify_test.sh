@@ -119,8 +119,8 @@ refused "--set out of range" "(with --set):.*\[identification\] cutoff_hz = '500
     --set identification.cutoff_hz=500
 
 "$RUN" scenarios/circle-2mps.ini --lockstep --bus loopback --out "$OUT/circle" --quiet --no-plots >/dev/null 2>&1
-if grep -q '"telemetry_hash": "087014c42d313387"' "$OUT/circle/metrics.json" 2>/dev/null; then
-    ok "circle-2mps without --params: telemetry hash 087014c42d313387"
+if grep -q '"telemetry_hash": "83a927df9a98ba2a"' "$OUT/circle/metrics.json" 2>/dev/null; then
+    ok "circle-2mps without --params: telemetry hash 83a927df9a98ba2a"
 else
     ko "circle-2mps without --params: hash $(grep -o '"telemetry_hash": "[0-9a-f]*"' "$OUT/circle/metrics.json" 2>/dev/null)"
 fi

@@ -178,6 +178,16 @@ static void test_truth_pose(void **state)
     assert_int_equal(lindy_video_truth_pose(gt, 0, 0, p), -1);
     gt[1].pose_vel[2] = NAN;
     assert_int_equal(lindy_video_truth_pose(gt, 2, 4000, p), -1);
+    /* theta_z is the wire's r_z; a pose that turns about x or y is not a four-axis robot's */
+    gt[1].pose_vel[2] = 0;
+    gt[1].pose[5] = 0.25;
+    assert_int_equal(lindy_video_truth_pose(gt, 2, 3000, p), 0);
+    assert_true(p[3] == 0.25);
+    gt[1].pose[3] = 1e-3;
+    assert_int_equal(lindy_video_truth_pose(gt, 2, 3000, p), -1);
+    gt[1].pose[3] = 0;
+    gt[1].pose_acc[4] = 1e-3;
+    assert_int_equal(lindy_video_truth_pose(gt, 2, 3000, p), -1);
 }
 
 static void test_scene_home(void **state)

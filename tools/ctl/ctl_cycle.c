@@ -108,6 +108,14 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
     r->fault = lindy_ctl_drive_events(a, t_us - a->t_nmt_us, &r->node);
 }
 
+/* An X4 of the cycle on the wire (hal/wire_pose.h). */
+static void wire_x4(const lindy_real_t x[4], double w[LINDY_WIRE_POSE_DIM])
+{
+    double d[LINDY_WIRE_X4_DIM];
+    for (int i = 0; i < LINDY_WIRE_X4_DIM; i++) d[i] = (double)x[i];
+    lindy_wire_from_x4(d, w);
+}
+
 /* The rig's signals for this cycle: the end-effector sample (space = ee) and the fault-injection
  * line, whose mask acts on one cycle per message (in lockstep the message of this period). */
 static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
@@ -116,7 +124,9 @@ static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
     if (a->cfg.space == LINDY_SPACE_EE && a->rig.ee_valid) {
         in->ee_valid = 1;
         in->ee_t_us = a->rig.ee_t_us;
-        for (int i = 0; i < 4; i++) in->ee_pose[i] = (lindy_real_t)a->rig.ee_pose[i];
+        double x[LINDY_WIRE_X4_DIM];
+        (void)lindy_wire_to_x4(a->rig.ee_pose, x); /* rig_check() refused a pose it fails on */
+        for (int i = 0; i < 4; i++) in->ee_pose[i] = (lindy_real_t)x[i];
     }
     if (a->rig_fresh) in->nan_mask = a->rig.nan_mask;
     a->rig_fresh = 0;
@@ -141,11 +151,11 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
     t->fault_cause = (int8_t)cy->sm.fault.cause;
     t->degraded = (int8_t)cy->sm.degraded;
     t->space = (int8_t)a->cfg.space;
+    wire_x4(ref.x, t->pose_ref);
+    wire_x4(ref.xd, t->vel_ref);
+    wire_x4(now.x, t->pose_est);
+    wire_x4(now.xd, t->vel_est);
     for (int i = 0; i < 4; i++) {
-        t->pose_ref[i] = ref.x[i];
-        t->vel_ref[i] = ref.xd[i];
-        t->pose_est[i] = now.x[i];
-        t->vel_est[i] = now.xd[i];
         t->q[i] = o->q[i];
         t->tau_cmd[i] = o->tau[i];
         t->tau_meas[i] = d->tau[i];
@@ -164,10 +174,8 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
     t->ctc_us = (float)o->stage_us[2];
     t->core_us = t->edgefit_us + t->vvs_us + t->ctc_us;
     t->deadline_missed = (int8_t)missed;
-    for (int i = 0; i < 4; i++) {
-        t->qd[i] = d->qd[i];
-        t->pose_acc[i] = cy->pose_acc[i];
-    }
+    for (int i = 0; i < 4; i++) t->qd[i] = d->qd[i];
+    wire_x4(cy->pose_acc, t->pose_acc);
     t->roi_frame_seq = frame_seq;
     t->roi_frame_cycle = frame_seq > 0 ? frame_cycle : -1;
     t->all_seen = (int8_t)d->all_seen;

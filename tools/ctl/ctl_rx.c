@@ -42,10 +42,10 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     if (w != LINDY_LCM_REJ_NONE) return w;
     if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_CTL_NQ))
         return LINDY_LCM_REJ_RANGE;
-    if (!all_finite(m->ee_pose, 4)) return LINDY_LCM_REJ_NONFINITE;
+    if (!all_finite(m->ee_pose, LINDY_WIRE_POSE_DIM)) return LINDY_LCM_REJ_NONFINITE;
     if (!m->ee_valid) {
         /* no sample: its fields are the sender's zeros */
-        for (int i = 0; i < 4; i++)
+        for (int i = 0; i < LINDY_WIRE_POSE_DIM; i++)
             if (m->ee_pose[i] != 0) return LINDY_LCM_REJ_RANGE;
         return m->ee_t_us == 0 ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_TIMESTAMP;
     }
@@ -54,8 +54,11 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us || m->timestamp_us - m->ee_t_us > RIG_SAMPLE_AGE_MAX_US)
         return LINDY_LCM_REJ_TIMESTAMP;
     if (a->rig_seq >= 0 && a->rig.ee_valid && m->ee_t_us < a->rig.ee_t_us) return LINDY_LCM_REJ_TIMESTAMP;
-    for (int i = 0; i < 4; i++)
-        if (fabs(m->ee_pose[i]) > (i < 3 ? RIG_POSE_MAX : RIG_ANGLE_MAX)) return LINDY_LCM_REJ_RANGE;
+    /* the robots lindy-ctl drives turn about z_0 only: a pose with r_x or r_y is not theirs */
+    double x[LINDY_WIRE_X4_DIM];
+    if (lindy_wire_to_x4(m->ee_pose, x)) return LINDY_LCM_REJ_RANGE;
+    for (int i = 0; i < LINDY_WIRE_X4_DIM; i++)
+        if (fabs(x[i]) > (i < 3 ? RIG_POSE_MAX : RIG_ANGLE_MAX)) return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }
 
@@ -75,11 +78,16 @@ static lindy_lcm_reject_t truth_check(const lindy_lcm_sub_t *sub, const void *ms
     const lindy_ground_truth_t *g = msg;
     const lindy_lcm_reject_t w = seq_window(g->seq, g->timestamp_us, a->gt_seq, a->cy.k);
     if (w != LINDY_LCM_REJ_NONE) return w;
-    if (!all_finite(g->pose, 4) || !all_finite(g->pose_vel, 4) || !all_finite(g->pose_acc, 4) || !all_finite(g->q, 4) ||
-        !all_finite(g->qd, 4) || !all_finite(g->x_p, 12) || !all_finite(g->x_a, 12) || !all_finite(g->x_e, 3) ||
-        !all_finite(g->tau_applied, 4) || !isfinite(g->loop_violation_m) || !isfinite(g->bus_load))
+    const int np = LINDY_WIRE_POSE_DIM, nm = LINDY_WIRE_NUM_MOTORS;
+    if (!all_finite(g->pose, np) || !all_finite(g->pose_vel, np) || !all_finite(g->pose_acc, np) || !all_finite(g->q, nm) ||
+        !all_finite(g->qd, nm) || !all_finite(g->x_p, 3 * nm) || !all_finite(g->x_a, 3 * nm) || !all_finite(g->x_e, 3) ||
+        !all_finite(g->tau_applied, nm) || !isfinite(g->loop_violation_m) || !isfinite(g->bus_load))
         return LINDY_LCM_REJ_NONFINITE;
     if (g->n_legs != LINDY_CTL_NQ || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
+        return LINDY_LCM_REJ_RANGE;
+    /* a four-axis robot's pose and its derivatives: r_x = r_y = 0 (hal/wire_pose.h) */
+    double x[LINDY_WIRE_X4_DIM];
+    if (lindy_wire_to_x4(g->pose, x) || lindy_wire_to_x4(g->pose_vel, x) || lindy_wire_to_x4(g->pose_acc, x))
         return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }

@@ -12,6 +12,7 @@
 #include "ident_signal.h"
 #include "kin/fkm.h"
 #include "kin/kin.h"
+#include "wire_pose.h"
 
 void ident_data_free(ident_data_t *d)
 {
@@ -78,20 +79,28 @@ int ident_data_read(const lindy_replay_log_t *log, const lindy_model_t *m, doubl
             return lindy_cfg_fail(err, (size_t)errsz, "the forward kinematics of the encoders failed at cycle %lld", (long long)t->seq);
         }
         memcpy(guess, pose, sizeof guess);
+        /* the log's poses as X4 (its checks refused the others, tools/run/run_record.h) */
+        double est[4], gx[4], gxd[4], gxdd[4];
+        if (lindy_wire_to_x4(t->pose_est, est) || lindy_wire_to_x4(g->pose, gx) || lindy_wire_to_x4(g->pose_vel, gxd) ||
+            lindy_wire_to_x4(g->pose_acc, gxdd)) {
+            free(gt_at);
+            ident_data_free(d);
+            return lindy_cfg_fail(err, (size_t)errsz, "cycle %lld: not a four-axis robot's pose", (long long)t->seq);
+        }
         for (int j = 0; j < 4; j++) {
             d->x[n * 4 + j] = pose[j];
             d->tau[n * 4 + j] = d->tau_raw[n * 4 + j] = t->tau_meas[j];
-            d->obs[n * 4 + j] = t->pose_est[j];
-            d->gx[n * 4 + j] = g->pose[j];
-            d->gxd[n * 4 + j] = g->pose_vel[j];
-            d->gxdd[n * 4 + j] = g->pose_acc[j];
+            d->obs[n * 4 + j] = est[j];
+            d->gx[n * 4 + j] = gx[j];
+            d->gxd[n * 4 + j] = gxd[j];
+            d->gxdd[n * 4 + j] = gxdd[j];
             d->gtau[n * 4 + j] = g->tau_applied[j];
         }
         for (int j = 0; j < 3; j++) {
-            so += (t->pose_est[j] - pose[j]) * (t->pose_est[j] - pose[j]);
-            sf += (g->pose[j] - pose[j]) * (g->pose[j] - pose[j]);
+            so += (est[j] - pose[j]) * (est[j] - pose[j]);
+            sf += (gx[j] - pose[j]) * (gx[j] - pose[j]);
         }
-        sor += (t->pose_est[3] - pose[3]) * (t->pose_est[3] - pose[3]);
+        sor += (est[3] - pose[3]) * (est[3] - pose[3]);
         n++;
         first = 0;
         last_seq = t->seq;

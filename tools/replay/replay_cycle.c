@@ -6,6 +6,7 @@
 
 #include "../run/run_ctl_json.h"
 #include "../run/run_json.h"
+#include "wire_pose.h"
 
 int lindy_replay_configure(lindy_replay_run_t *r, const char *tool, const char *dir, const char **sets, int nsets)
 {
@@ -127,7 +128,7 @@ int lindy_replay_inputs(const lindy_replay_run_t *r, long k, lindy_cycle_in_t *i
     const lindy_ctl_telemetry_t *t = &r->log.tel[k];
     memset(in, 0, sizeof *in);
     in->t_us = t->timestamp_us;
-    /* the telemetry carries the four motors of the robots that run through lindy-ctl */
+    /* the telemetry's motors, 0 past the robot's (ctl_telemetry_t.lcm) */
     const int ntel = (int)(sizeof t->q / sizeof t->q[0]);
     for (int i = 0; i < LINDY_NQ_MAX; i++) q[i] = 0;
     for (int i = 0; i < LINDY_NQ_MAX && i < ntel; i++) {
@@ -173,6 +174,12 @@ int lindy_replay_inputs(const lindy_replay_run_t *r, long k, lindy_cycle_in_t *i
     return 0;
 }
 
+/* A recorded X4 (the log's checks refused the others, run_record.h). */
+static void wire_x4(const double w[LINDY_WIRE_POSE_DIM], double x[4])
+{
+    if (lindy_wire_to_x4(w, x)) memset(x, 0, 4 * sizeof x[0]);
+}
+
 void lindy_replay_step(lindy_replay_run_t *r, long k, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
                        lindy_cycle_out_t *out)
 {
@@ -181,11 +188,14 @@ void lindy_replay_step(lindy_replay_run_t *r, long k, const lindy_cycle_in_t *in
     /* the supervisor's flag as the observer saw it: the last cycle's, its step comes after */
     c->sm.degraded = k > 0 && r->log.tel[k - 1].degraded;
     /* the command acting over this update: the one two cycles back (cycle.c, stage 5) */
-    for (int i = 0; i < 4; i++) c->pose_acc_acting[i] = k > 1 ? (lindy_real_t)r->log.tel[k - 2].pose_acc[i] : 0;
+    double acc[4] = { 0, 0, 0, 0 };
+    if (k > 1) wire_x4(r->log.tel[k - 2].pose_acc, acc);
+    for (int i = 0; i < 4; i++) c->pose_acc_acting[i] = (lindy_real_t)acc[i];
     memset(out, 0, sizeof *out);
     lindy_cycle_vision(&r->cm, c, in, q, out);
     c->stale_prev = in->stale_mask;
-    for (int i = 0; i < 4; i++) c->pose_acc[i] = (lindy_real_t)t->pose_acc[i];
+    wire_x4(t->pose_acc, acc);
+    for (int i = 0; i < 4; i++) c->pose_acc[i] = (lindy_real_t)acc[i];
     lindy_cycle_roi_prediction(&r->cm, c, in, out);
     c->k++;
 }

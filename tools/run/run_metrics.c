@@ -9,6 +9,7 @@
 #include "dyn/idm.h"
 #include "kin/kin.h"
 #include "../observe/observe_metrics.h"
+#include "wire_pose.h"
 
 #define MAX_OFFSET 50
 #define RAD2DEG 57.29577951308232
@@ -24,6 +25,12 @@ static const lindy_ground_truth_t *find_gt(const lindy_ground_truth_t *gt, long 
         else hi = mid - 1;
     }
     return NULL;
+}
+
+/* A recorded pose as X4: the record's checks (run_record.h) refused the ones that are not. */
+static void x4(const double wire[LINDY_WIRE_POSE_DIM], double out[4])
+{
+    if (lindy_wire_to_x4(wire, out)) memset(out, 0, 4 * sizeof out[0]);
 }
 
 static double q_mismatch(const lindy_ctl_telemetry_t *tel, long ntel, const lindy_ground_truth_t *gt, long ngt,
@@ -117,10 +124,10 @@ static void observer_block(const lindy_run_joined_t *j, long n, lindy_run_metric
         lindy_observe_sample_t *x = &s[c++];
         x->t_s = 1e-6 * (double)j[k].tel->timestamp_us;
         x->leg = j[k].tel->roi_leg;
-        memcpy(x->est, j[k].tel->pose_est, sizeof x->est);
-        memcpy(x->est_d, j[k].tel->vel_est, sizeof x->est_d);
-        memcpy(x->tru, j[k].gt->pose, sizeof x->tru);
-        memcpy(x->tru_d, j[k].gt->pose_vel, sizeof x->tru_d);
+        x4(j[k].tel->pose_est, x->est);
+        x4(j[k].tel->vel_est, x->est_d);
+        x4(j[k].gt->pose, x->tru);
+        x4(j[k].gt->pose_vel, x->tru_d);
         x->pred_err_px = j[k].tel->roi_pred_err_px;
         x->sides = j[k].tel->roi_sides;
     }
@@ -150,10 +157,14 @@ static void idm_block(const lindy_run_joined_t *j, long n, const lindy_model_t *
         const lindy_ground_truth_t *g = j[t].gt;
         if (!g || j[t].tel->state != LINDY_SM_RUN) continue;
         lindy_real_t x[4], xd[4], xdd[4];
+        double gx[4], gxd[4], gxdd[4];
+        x4(g->pose, gx);
+        x4(g->pose_vel, gxd);
+        x4(g->pose_acc, gxdd);
         for (int i = 0; i < 4; i++) {
-            x[i] = (lindy_real_t)g->pose[i];
-            xd[i] = (lindy_real_t)g->pose_vel[i];
-            xdd[i] = (lindy_real_t)g->pose_acc[i];
+            x[i] = (lindy_real_t)gx[i];
+            xd[i] = (lindy_real_t)gxd[i];
+            xdd[i] = (lindy_real_t)gxdd[i];
         }
         if (lindy_kin_state(model, x, xd, xdd, &k) != LINDY_OK || lindy_idm(model, &k, &idm, &w) != LINDY_OK) continue;
         for (int i = 0; i < 4; i++) {
@@ -196,9 +207,11 @@ void lindy_run_metrics(const lindy_run_joined_t *j, long n, const lindy_model_t 
         }
         if (t->state != LINDY_SM_RUN) continue;
         m->run_cycles++;
-        const double *g = j[k].gt->pose;
-        const double dx = g[0] - t->pose_ref[0], dy = g[1] - t->pose_ref[1], dz = g[2] - t->pose_ref[2];
-        const double ep = sqrt(dx * dx + dy * dy + dz * dz), er = fabs(g[3] - t->pose_ref[3]) * RAD2DEG;
+        double g[4], ref[4];
+        x4(j[k].gt->pose, g);
+        x4(t->pose_ref, ref);
+        const double dx = g[0] - ref[0], dy = g[1] - ref[1], dz = g[2] - ref[2];
+        const double ep = sqrt(dx * dx + dy * dy + dz * dz), er = fabs(g[3] - ref[3]) * RAD2DEG;
         sp += ep; sp2 += ep * ep; sr += er; sr2 += er * er;
         if (ep > m->pos_err_max_m) m->pos_err_max_m = ep;
         if (er > m->rot_err_max_deg) m->rot_err_max_deg = er;
@@ -223,13 +236,16 @@ int lindy_run_write_csv(FILE *f, const lindy_run_joined_t *j, long n)
         return -1;
     for (long k = 0; k < n; k++) {
         const lindy_ctl_telemetry_t *t = j[k].tel;
-        const double *g = j[k].gt ? j[k].gt->pose : t->pose_est;
+        double g[4], ref[4], est[4];
+        x4(j[k].gt ? j[k].gt->pose : t->pose_est, g);
+        x4(t->pose_ref, ref);
+        x4(t->pose_est, est);
         if (fprintf(f,
                     "%.6f,%d,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.3f,%.3f,"
                     "%.3f,%.3f,%.3f,%.4f,%d\n",
                     1e-6 * (double)t->timestamp_us, t->state, lindy_sm_state_name((lindy_sm_state_t)t->state),
-                    t->pose_ref[0], t->pose_ref[1], t->pose_ref[2], t->pose_ref[3], g[0], g[1], g[2], g[3],
-                    t->pose_est[0], t->pose_est[1], t->pose_est[2], t->pose_est[3], t->tau_cmd[0], t->tau_cmd[1],
+                    ref[0], ref[1], ref[2], ref[3], g[0], g[1], g[2], g[3],
+                    est[0], est[1], est[2], est[3], t->tau_cmd[0], t->tau_cmd[1],
                     t->tau_cmd[2], t->tau_cmd[3], t->core_us, t->edgefit_us, t->vvs_us, t->ctc_us, t->wake_late_us,
                     t->roi_pred_err_px, t->roi_sides) < 0)
             return -1;

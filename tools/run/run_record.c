@@ -44,6 +44,18 @@ static lindy_lcm_reject_t bounded(const double *v, int n, double max)
         if (why_ != LINDY_LCM_REJ_NONE) return why_;                                                                   \
     } while (0)
 
+#define NP LINDY_WIRE_POSE_DIM
+#define NM LINDY_WIRE_NUM_MOTORS
+
+/* lindy-run records the four-axis robots (it refuses the others): poses and their derivatives
+ * with r_x = r_y = 0 (hal/wire_pose.h), or the message is not theirs. */
+static lindy_lcm_reject_t four_axis(const double *x, const double *xd, const double *xdd)
+{
+    double x4[LINDY_WIRE_X4_DIM];
+    return lindy_wire_to_x4(x, x4) || lindy_wire_to_x4(xd, x4) || lindy_wire_to_x4(xdd, x4) ? LINDY_LCM_REJ_RANGE
+                                                                                          : LINDY_LCM_REJ_NONE;
+}
+
 static lindy_lcm_reject_t seq_time(int64_t seq, int64_t ts_us, int64_t seq_max)
 {
     if (seq < 0 || seq > seq_max) return LINDY_LCM_REJ_SEQ;
@@ -53,15 +65,16 @@ static lindy_lcm_reject_t seq_time(int64_t seq, int64_t ts_us, int64_t seq_max)
 lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t seq_max)
 {
     CHECK(seq_time(g->seq, g->timestamp_us, seq_max));
-    CHECK(bounded(g->pose, 4, POS_MAX));
-    CHECK(bounded(g->pose_vel, 4, BIG_MAX));
-    CHECK(bounded(g->pose_acc, 4, BIG_MAX));
-    CHECK(bounded(g->q, 4, POS_MAX));
-    CHECK(bounded(g->qd, 4, BIG_MAX));
-    CHECK(bounded(g->tau_applied, 4, BIG_MAX));
+    CHECK(bounded(g->pose, NP, POS_MAX));
+    CHECK(bounded(g->pose_vel, NP, BIG_MAX));
+    CHECK(bounded(g->pose_acc, NP, BIG_MAX));
+    CHECK(four_axis(g->pose, g->pose_vel, g->pose_acc));
+    CHECK(bounded(g->q, NM, POS_MAX));
+    CHECK(bounded(g->qd, NM, BIG_MAX));
+    CHECK(bounded(g->tau_applied, NM, BIG_MAX));
     /* unit directions, or zeros for the legs a robot does not have */
-    CHECK(bounded(g->x_p, 12, 1.0 + 1e-6));
-    CHECK(bounded(g->x_a, 12, 1.0 + 1e-6));
+    CHECK(bounded(g->x_p, 3 * NM, 1.0 + 1e-6));
+    CHECK(bounded(g->x_a, 3 * NM, 1.0 + 1e-6));
     CHECK(bounded(g->x_e, 3, 1.0 + 1e-6));
     CHECK(bounded(&g->loop_violation_m, 1, POS_MAX));
     const double load = g->bus_load;
@@ -76,15 +89,17 @@ static int in(int v, int lo, int hi) { return v >= lo && v <= hi; }
 lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max)
 {
     CHECK(seq_time(t->seq, t->timestamp_us, seq_max));
-    CHECK(bounded(t->pose_ref, 4, POS_MAX));
-    CHECK(bounded(t->pose_est, 4, POS_MAX));
-    CHECK(bounded(t->vel_ref, 4, BIG_MAX));
-    CHECK(bounded(t->vel_est, 4, BIG_MAX));
-    CHECK(bounded(t->q, 4, POS_MAX));
-    CHECK(bounded(t->tau_cmd, 4, BIG_MAX));
-    CHECK(bounded(t->tau_meas, 4, BIG_MAX));
-    CHECK(bounded(t->qd, 4, BIG_MAX));
-    CHECK(bounded(t->pose_acc, 4, BIG_MAX));
+    CHECK(bounded(t->pose_ref, NP, POS_MAX));
+    CHECK(bounded(t->pose_est, NP, POS_MAX));
+    CHECK(bounded(t->vel_ref, NP, BIG_MAX));
+    CHECK(bounded(t->vel_est, NP, BIG_MAX));
+    CHECK(bounded(t->pose_acc, NP, BIG_MAX));
+    CHECK(four_axis(t->pose_ref, t->vel_ref, t->pose_acc));
+    CHECK(four_axis(t->pose_est, t->vel_est, t->pose_est));
+    CHECK(bounded(t->q, NM, POS_MAX));
+    CHECK(bounded(t->tau_cmd, NM, BIG_MAX));
+    CHECK(bounded(t->tau_meas, NM, BIG_MAX));
+    CHECK(bounded(t->qd, NM, BIG_MAX));
     CHECK(bounded(&t->track_err_m, 1, POS_MAX));
     CHECK(bounded(&t->track_err_rad, 1, BIG_MAX));
     const double f[7] = { t->roi_pred_err_px, t->roi_resid_px, t->wake_late_us, t->core_us,

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "vision/rod.h"
+#include "wire_pose.h"
 
 int lindy_video_truth_pose(const lindy_ground_truth_t *gt, long ngt, int64_t t_us, double pose[4])
 {
@@ -18,8 +19,11 @@ int lindy_video_truth_pose(const lindy_ground_truth_t *gt, long ngt, int64_t t_u
     }
     const lindy_ground_truth_t *g = &gt[lo];
     const double dt = g->timestamp_us <= t_us ? 1e-6 * (double)(t_us - g->timestamp_us) : 0;
+    /* a four-axis robot's X4 (hal/wire_pose.h); another robot's pose is refused */
+    double x[4], xd[4], xdd[4];
+    if (lindy_wire_to_x4(g->pose, x) || lindy_wire_to_x4(g->pose_vel, xd) || lindy_wire_to_x4(g->pose_acc, xdd)) return -1;
     for (int i = 0; i < 4; i++) {
-        pose[i] = g->pose[i] + dt * g->pose_vel[i] + 0.5 * dt * dt * g->pose_acc[i];
+        pose[i] = x[i] + dt * xd[i] + 0.5 * dt * dt * xdd[i];
         if (!isfinite(pose[i])) return -1;
     }
     return 0;
