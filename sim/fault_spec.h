@@ -47,7 +47,8 @@
 #include <stddef.h>
 
 #define LINDY_FAULT_MAX 16         /**< [fault.N] sections per scenario */
-#define LINDY_FAULT_TARGET_MAX 4   /**< highest drive node / leg index (the Quattro's) */
+#define LINDY_FAULT_TARGET_MAX 6   /**< highest drive node / leg index (the Gough-Stewart's); the robot's own
+                                       count is checked with the robot (lindy_plant_config_check()) */
 #define LINDY_FAULT_NUMBER_MAX 999999
 #define LINDY_FAULT_MAGNITUDE_MAX_DEG 180.0 /**< encoder_glitch: half a turn, beyond which a step is no smaller the other way */
 #define LINDY_FAULT_FORCE_MAX_N 1000.0      /**< tracking_divergence: far beyond what the drives can resist */

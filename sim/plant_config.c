@@ -16,6 +16,7 @@
 #include "ee_sensor.h"
 #include "conf/conf_traj.h"
 #include "lcm_link.h"
+#include "traj_se3.h"
 #include "traj_source.h"
 
 //---------------------------------------------------------------- key table
@@ -250,6 +251,22 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
  * planned motion leaves the robot's workspace. Planned here, for every source, so that the
  * plant refuses the files the controller refuses (tools/ctl/ctl_config.h) and never plays a
  * motion the robot cannot make. */
+/* A platform that turns freely (the Gough-Stewart) has no X4 motion: its playback is the
+ * SE(3) circle of traj_se3.h (sim/lindy_plant.c plays the spec's diameter, speed,
+ * theta_amp_rad and repeat), planned here; whether the legs reach every pose of it shows
+ * at run time, as the core's IKM status of the playback. */
+static const char *se3_refused(const lindy_plant_config_t *c, const lindy_robot_params_t *p)
+{
+    if (c->traj.type != LINDY_TRAJ_TYPE_CIRCLE) return "a free rotation (gough_stewart) plays type = circle only (sim/traj_se3.h)";
+    lindy_traj_se3_t s;
+    const double home[3] = { p->home[0], p->home[1], p->home[2] };
+    const double a = c->traj.theta_amp_rad, amp[3] = { a, a, a };
+    const int laps = c->traj.repeat > 1 ? (int)c->traj.repeat : 1;
+    return lindy_traj_se3_circle(&s, home, (double)c->traj.size_m, (double)c->traj.peak_speed_mps, laps, amp)
+               ? "the SE(3) circle cannot be planned (size_m, peak_speed_mps)"
+               : NULL;
+}
+
 static const char *traj_refused(const lindy_plant_config_t *c)
 {
     /* large; the configuration is read before any thread starts */
@@ -266,6 +283,7 @@ static const char *traj_refused(const lindy_plant_config_t *c)
     const lindy_robot_params_t *p = lindy_params_find(c->robot);
     const char *why = NULL;
     if (!p) why = "the robot is unknown";
+    else if (LINDY_WITH_FREE_ROTATION && p->free_rotation) why = se3_refused(c, p);
     else if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK) why = why ? why : "cannot be planned";
     else if (lindy_model_init(&m, p, NULL) != LINDY_OK) why = "the robot has no model";
     else if (lindy_traj_config_check_motion(&t, &m, why_motion, sizeof why_motion)) why = why_motion;
@@ -298,6 +316,22 @@ void lindy_plant_config_defaults(lindy_plant_config_t *c)
     c->ee_latency_s = 0.004; /* two frames at 500 Hz: sim/ee_sensor.h */
 }
 
+/* What a platform that turns freely (the Gough-Stewart) cannot have: the stub's law, an IDM
+ * at an X4 pose (sim/stub_ctl.h); an occlusion of one leg, whose camera bodies the fault
+ * takes as the two rods of an RSS leg (sim/faults.c), where an S-P-S leg has one piston. */
+static int free_rotation_refused(const lindy_plant_config_t *c, char *err, size_t errsz)
+{
+    if (c->source == LINDY_PLANT_SRC_STUB)
+        return lindy_cfg_fail(err, errsz, "[plant] source = stub: robot '%s' turns freely and the stub's law takes an "
+                                          "X4 pose; use source = can (a CiA 402 master), lcm or playback", c->robot);
+    for (int i = 0; i < c->nfaults; i++)
+        if (c->faults[i].kind == LINDY_FAULT_OCCLUSION && c->faults[i].target != 0)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] occlusion of leg %d: robot '%s' has one piston per leg, "
+                                              "the fault covers the two rods of an RSS leg (target = 0 covers all)",
+                                  c->faults[i].number, c->faults[i].target, c->robot);
+    return 0;
+}
+
 int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t errsz)
 {
     if (!plant_models(c->robot))
@@ -311,10 +345,16 @@ int lindy_plant_config_check(const lindy_plant_config_t *c, char *err, size_t er
         return lindy_cfg_fail(err, errsz, "[plant] mode = sync: the master's SYNC paces the plant, so source = can only "
                                           "(source is %s)", lindy_plant_src_name(c->source));
     if (c->nfaults < 0 || c->nfaults > LINDY_FAULT_MAX) return lindy_cfg_fail(err, errsz, "[fault.N]: bad fault count");
+    const lindy_robot_params_t *p = lindy_params_find(c->robot);
     for (int i = 0; i < c->nfaults; i++) {
         int key;
-        if (lindy_fault_check(&c->faults[i], &key, err, errsz) != 0) return -1;
+        const lindy_fault_spec_t *f = &c->faults[i];
+        if (lindy_fault_check(f, &key, err, errsz) != 0) return -1;
+        if (f->target > p->nleg)
+            return lindy_cfg_fail(err, errsz, "[fault.%d] target = %d: robot '%s' has %d drives and legs", f->number,
+                                  f->target, c->robot, p->nleg);
     }
+    if (LINDY_WITH_FREE_ROTATION && p->free_rotation) return free_rotation_refused(c, err, errsz);
     return 0;
 }
 

@@ -19,7 +19,10 @@
  * on a fault), the target torque being the core IDM at the home pose with
  * zero velocity (gravity compensation) plus joint PD toward the home angles
  * (sim/stub_ctl.h) on the reported encoder angles, in per mille of the rated
- * torque. The RPDOs after the last cycle's TPDOs say shutdown (the module's
+ * torque; for a platform that turns freely (the Gough-Stewart, whose drives
+ * move ball-screw legs: positions in m, forces in N) the same at the home
+ * pose [E, I] through the playback law's SE(3) path (sim/playback.h), as
+ * the stub's law takes an X4 pose. The RPDOs after the last cycle's TPDOs say shutdown (the module's
  * shutdown, mode disable); one more SYNC latches them and its TPDO1s give
  * the final statuswords; then NMT stop. The run thus sends N + 1 SYNCs:
  * against a lockstep plant, N = periods - 1.
@@ -53,6 +56,7 @@
 #include "canopen/co_master.h"
 #include "cli.h"
 #include "robot/robot_params.h"
+#include "playback.h"
 #include "stub_ctl.h"
 
 #define NLEG LINDY_MAX_LEGS
@@ -75,6 +79,8 @@ typedef struct {
     lindy_can_t *can;
     lindy_co_master_t co;
     lindy_stub_ctl_t law;
+    lindy_playback_t pb;          /* the law of a free rotation (free_rot) */
+    int free_rot;
     const lindy_robot_params_t *p;
     int n;
     double q_prev[NLEG];
@@ -273,7 +279,11 @@ static int set_torques(master_t *m)
         q[i] = lindy_co_master_node(&m->co, i)->q_rad;
         qd[i] = m->have_q ? (q[i] - m->q_prev[i]) / (1e-9 * (double)PERIOD_NS) : 0.0;
     }
-    if (lindy_stub_ctl_torque(&m->law, m->law.home, q, qd, tau) != LINDY_OK) {
+    static const double eye[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }, rest[6] = { 0 };
+    const double home[3] = { (double)m->p->home[0], (double)m->p->home[1], (double)m->p->home[2] };
+    const int rc = m->free_rot ? lindy_playback_torque_se3(&m->pb, home, eye, rest, rest, q, qd, tau)
+                               : lindy_stub_ctl_torque(&m->law, m->law.home, q, qd, tau);
+    if (rc != LINDY_OK) {
         fprintf(stderr, "lindy-cia402-master: control law failed\n");
         return -1;
     }
@@ -405,7 +415,8 @@ int main(int argc, char **argv)
     m->p = lindy_params_find(o.robot);
     m->n = m->p->nleg;
     m->timeout_s = o.timeout_s;
-    if (lindy_stub_ctl_init(&m->law, m->p) != LINDY_OK) {
+    m->free_rot = LINDY_WITH_FREE_ROTATION && m->p->free_rotation;
+    if (m->free_rot ? lindy_playback_init(&m->pb, m->p, 0, 0) != LINDY_OK : lindy_stub_ctl_init(&m->law, m->p) != LINDY_OK) {
         fprintf(stderr, "lindy-cia402-master: core model rejected '%s'\n", o.robot);
         return 2;
     }

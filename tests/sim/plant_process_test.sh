@@ -64,7 +64,7 @@ if playback 8 "$DIR/C" --mass-frac 0.05 && ! cmp -s "$DIR/A" "$DIR/C"; then
 else
     ko "playback: seed 8 with mass error gives a different log" "$DIR/C.out"
 fi
-if [ "$(stat -c %s "$DIR/A" 2>/dev/null)" = $((250 * (4 + 456))) ]; then
+if [ "$(stat -c %s "$DIR/A" 2>/dev/null)" = $((250 * (4 + 648))) ]; then
     ok "playback: 250 framed ground-truth messages in the log"
 else
     ko "playback: 250 framed ground-truth messages in the log"

@@ -422,7 +422,7 @@ static void test_fault_bad_values(void **state)
     expect_load_error("[fault.1]\nkind = can_drop\nat_s = inf\n", "t.ini:3", "[fault.1] at_s", NULL);
     expect_load_error("[fault.2]\nkind = can_drop\nduration_s = -0.1\n", "t.ini:3", "[fault.2] duration_s", "[0, 86400]");
     expect_load_error("[fault.2]\nkind = can_drop\nduration_s = 1e6\n", "t.ini:3", "[fault.2] duration_s", NULL);
-    expect_load_error("[fault.1]\nkind = can_drop\ntarget = 5\n", "t.ini:3", "[fault.1] target = '5'", "[0, 4]");
+    expect_load_error("[fault.1]\nkind = can_drop\ntarget = 7\n", "t.ini:3", "[fault.1] target = '7'", "[0, 6]");
     expect_load_error("[fault.1]\nkind = can_drop\ntarget = 1.5\n", "t.ini:3", "[fault.1] target", "integer");
     expect_load_error("[fault.1]\nkind = can_drop\ntarget = -1\n", "t.ini:3", "[fault.1] target", NULL);
     expect_load_error("[fault.1]\nkind = can_drop\ntarget = 02\n", "t.ini:3", "[fault.1] target", NULL);
