@@ -316,6 +316,7 @@ test: build
 	@bash tests/run_tests.sh $(TEST_BINS)
 	@bash tests/compare_backends.sh
 	@bash tests/sim/plant_process_test.sh
+	@bash tests/sim/plant_gough_test.sh
 	@bash tests/tools/observe_test.sh
 	@bash tests/tools/replay_test.sh
 	@bash tests/tools/video_test.sh
