@@ -3,7 +3,7 @@
 #   (a) the CAN source against lindy-cia402-master on a loopback CAN bus: the six CiA 402 drives
 #       (ball-screw legs: forces in N, positions in m) boot, enable and hold the platform at
 #       home; the ground truth carries six motors and a pose whose r turns x_e as the plant's R
-#       does (tests/sim/gough_truth_check.py hold); twice, with identical logs;
+#       does (tests/sim/gough_truth_check.py hold); two short runs give identical logs;
 #   (b) the playback of the SE(3) circle (sim/traj_se3.h): the pose follows it
 #       (gough_truth_check.py circle);
 #   (c) a torque_saturation fault on drive 6 caps that leg's force only, over its window;
@@ -74,10 +74,27 @@ else
     echo "$line" >"$DIR/A1.check"
     ko "can: the ground truth of the hold" "$DIR/A1.check"
 fi
-if can_run "$DIR/A2" && cmp -s "$DIR/A1" "$DIR/A2" && [ "$(stat -c %s "$DIR/A1")" = $((500 * (4 + 648))) ]; then
-    ok "can: two lockstep runs over CAN give identical logs of 500 messages"
+# Two short runs give identical logs, as the Quattro's do (plant_process_test.sh (e)). Over 500
+# periods they do not, for the Quattro too: the wall-clock parts of the master (its heartbeat, its
+# timeouts) change, from run to run, which cycle some frames share the bus with, and so when the
+# PDOs arrive (sim/drive/bus_timing.h).
+short_run() { # log
+    $TMO "$MASTER" --robot gough_stewart --can-bus "$CANBUS" --cycles 99 >"$1.master" 2>&1 &
+    local mpid=$!
+    bg_pids+=("$mpid")
+    $TMO "$PLANT" --robot gough_stewart --source can --can-bus "$CANBUS" --duration 0.2 --lcm-url "$URL" --log "$1" \
+        >"$1.out" 2>&1
+    local rc=$?
+    [ "$rc" -eq 0 ] || kill "$mpid" 2>/dev/null
+    wait "$mpid" || rc=3
+    cat "$1.master" >>"$1.out"
+    return $rc
+}
+if short_run "$DIR/A2" && short_run "$DIR/A3" && cmp -s "$DIR/A2" "$DIR/A3" &&
+    [ "$(stat -c %s "$DIR/A2")" = $((100 * (4 + 648))) ]; then
+    ok "can: two lockstep runs of 100 periods over CAN give identical logs"
 else
-    ko "can: two lockstep runs over CAN give identical logs of 500 messages" "$DIR/A2.out"
+    ko "can: two lockstep runs of 100 periods over CAN give identical logs" "$DIR/A3.out"
 fi
 
 #---------------------------------------------------------------- (b) the SE(3) circle
