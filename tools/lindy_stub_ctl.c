@@ -244,13 +244,13 @@ static void summary(const ctl_t *c)
             "lindy-stub-ctl summary\n"
             "  acks sent %llu, ticks received %llu (repeated %llu), plant restarts %llu\n"
             "  tick rx: gaps %llu (lost %llu), duplicates %llu, decode errors %llu\n"
-            "  ground truth rx: received %llu, gaps %llu (lost %llu), decode errors %llu\n"
+            "  ground truth rx: received %llu, gaps %llu (lost %llu), decode errors %llu, refused %llu\n"
             "  gaps before the last restart %llu (lost %llu)\n",
             (unsigned long long)c->acks, (unsigned long long)c->ticks, (unsigned long long)c->repeats,
             (unsigned long long)c->restarts, (unsigned long long)t->gaps, (unsigned long long)t->lost,
             (unsigned long long)t->duplicates, (unsigned long long)t->decode_errors, (unsigned long long)g->received,
             (unsigned long long)g->gaps, (unsigned long long)g->lost, (unsigned long long)g->decode_errors,
-            (unsigned long long)c->gaps_before_restart, (unsigned long long)c->lost_before_restart);
+            (unsigned long long)lindy_lcm_rejected_total(g), (unsigned long long)c->gaps_before_restart, (unsigned long long)c->lost_before_restart);
 }
 
 int main(int argc, char **argv)

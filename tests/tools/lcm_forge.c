@@ -13,7 +13,10 @@
  *   telemetry-nan a ctl_telemetry_t of cycle SEQ with NaN poses
  *   truth         a ground_truth_t of period SEQ, consistent otherwise
  *   truth-nan     a ground_truth_t of period SEQ with a NaN pose
+ *   truth-rot     a ground_truth_t of period SEQ whose pose turns about x (r_x = 0.1): not a
+ *                 four-axis robot's (hal/wire_pose.h)
  *   rig           a rig_io_t of period SEQ asking for NaN torque on every motor
+ *   rig-rot       a rig_io_t of period SEQ with a sample turned about y (r_y = 0.1)
  *   request       a roi_request_t with seq SEQ
  *   alien:CHANNEL a sim_tick_t on CHANNEL: another type's fingerprint
  * Exit status 0, or 1 on bad usage or a failed publish.
@@ -78,21 +81,29 @@ static int forge(lindy_lcm_link_t *l, const char *kind, int64_t seq, unsigned n)
         if (kind[9]) t.pose_est[0] = t.pose_ref[2] = NAN;
         return lindy_lcm_publish_ctl_telemetry(l, NULL, &t);
     }
-    if (!strcmp(kind, "truth") || !strcmp(kind, "truth-nan")) {
+    if (!strcmp(kind, "truth") || !strcmp(kind, "truth-nan") || !strcmp(kind, "truth-rot")) {
         lindy_ground_truth_t g;
         memset(&g, 0, sizeof g);
         g.seq = seq;
         g.timestamp_us = period_time(seq);
         g.n_legs = 4;
-        g.pose[2] = kind[5] ? NAN : -0.8;
+        g.pose[2] = !strcmp(kind, "truth-nan") ? NAN : -0.8;
+        if (!strcmp(kind, "truth-rot")) g.pose[3] = 0.1;
         return lindy_lcm_publish_ground_truth(l, NULL, &g);
     }
-    if (!strcmp(kind, "rig")) {
+    if (!strcmp(kind, "rig") || !strcmp(kind, "rig-rot")) {
         lindy_rig_io_t r;
         memset(&r, 0, sizeof r);
         r.seq = seq;
         r.timestamp_us = period_time(seq);
         r.nan_mask = 15;
+        if (!strcmp(kind, "rig-rot")) {
+            r.nan_mask = 0;
+            r.ee_valid = 1;
+            r.ee_t_us = r.timestamp_us;
+            r.ee_pose[2] = -0.8;
+            r.ee_pose[4] = 0.1;
+        }
         return lindy_lcm_publish_rig_io(l, NULL, &r);
     }
     if (!strcmp(kind, "request")) {

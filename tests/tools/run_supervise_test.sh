@@ -115,6 +115,7 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
     "$FORGE" "$URL" telemetry-nan 1400 --count 3 & f+=($!)
     "$FORGE" "$URL" truth $((1 << 62)) --count 3 & f+=($!)
     "$FORGE" "$URL" truth-nan 1350 --count 3 & f+=($!)
+    "$FORGE" "$URL" truth-rot 1300 --count 3 & f+=($!)
     "$FORGE" "$URL" rig $((1 << 62)) --count 3 & f+=($!)
     "$FORGE" "$URL" request $((1 << 62)) --count 3 & f+=($!)
     for ch in LINDY_ROI_FRAME LINDY_CTL_TELEMETRY LINDY_GROUND_TRUTH LINDY_ROI_REQUEST; do
@@ -131,6 +132,7 @@ if [ -z "$URL" ]; then ko "forge: the run's LCM URL not found"; else
         and rej("lindy-ctl", "LINDY_RIG_IO") >= 3 and rej("lindy-ctl", "LINDY_GROUND_TRUTH") >= 3
         and m["rejected_by"]["lindy-run"]["LINDY_GROUND_TRUTH"].get("seq", 0) >= 3
         and m["rejected_by"]["lindy-run"]["LINDY_GROUND_TRUTH"].get("nonfinite", 0) >= 1
+        and m["rejected_by"]["lindy-run"]["LINDY_GROUND_TRUTH"].get("range", 0) >= 1
         and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("seq", 0) >= 6
         and m["rejected_by"]["lindy-run"]["LINDY_CTL_TELEMETRY"].get("conflict", 0) >= 2
         and rej("lindy-run", "LINDY_CTL_TELEMETRY") >= 12
