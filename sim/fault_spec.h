@@ -97,7 +97,7 @@ typedef struct {
     int kind;            /**< lindy_fault_kind_t; -1 until kind is set */
     double at_s;         /**< plant seconds from the plant's start */
     double duration_s;   /**< 0: from at_s on */
-    int target;          /**< drive node / leg 1..4, 0 = all */
+    int target;          /**< drive node / leg 1..LINDY_FAULT_TARGET_MAX (the robot's count), 0 = all */
     double rate;         /**< per-frame probability */
     double magnitude_deg; /**< encoder_glitch: joint degrees */
     double limit_frac;   /**< torque_saturation: fraction of the peak torque */
