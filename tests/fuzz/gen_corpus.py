@@ -141,6 +141,7 @@ def plant_cli_seeds(out):
         "--rt-prio\n0\n--cpu\n1\n--log\n/tmp/lindy-fuzz-plant.log",
         "--help",
         "-c\nscenarios/fault-can_drop.ini",
+        "--robot\ngough_stewart\n--source\nplayback\n--traj\ncircle\n--duration\n0.5\n--camera\non",
     ]
     for k, s in enumerate(lines):
         write(d, "argv-%d" % k, s.encode())

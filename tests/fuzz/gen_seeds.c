@@ -130,6 +130,45 @@ static void lcm_seeds(void)
         lcm_msg(T_REQ, b, n);
     }
     flush("lcm", "every-type-3");
+
+    /* a Gough-Stewart period: the truth of six motors and a turned platform [E, log R], an ack of
+     * six forces; then rig samples lindy-ctl refuses, a pose turned about y (not a four-axis
+     * robot's, hal/wire_pose.h) and a NaN line for motor 6 (beyond its four motors) */
+    memset(&gt, 0, sizeof gt);
+    gt.timestamp_us = 2000;
+    gt.seq = 1;
+    gt.n_legs = 6;
+    gt.pose[2] = 0.5;
+    gt.pose[3] = 0.05, gt.pose[4] = -0.03, gt.pose[5] = 0.02;
+    gt.pose_vel[3] = 0.5;
+    for (int i = 0; i < 6; i++) {
+        gt.q[i] = 0.566;
+        gt.tau_applied[i] = 18.35;
+        gt.x_p[3 * i + 2] = gt.x_a[3 * i + 2] = 1;
+    }
+    gt.x_e[0] = 1;
+    n = lindy_ground_truth_t_encode(b, 0, sizeof b, &gt);
+    lcm_msg(T_GT, b, n);
+    memset(&ack, 0, sizeof ack);
+    ack.timestamp_us = 2000;
+    ack.seq = 1;
+    ack.tau_valid = 1;
+    for (int i = 0; i < 6; i++) ack.tau_cmd[i] = 18.35;
+    n = lindy_sim_ack_t_encode(b, 0, sizeof b, &ack);
+    lcm_msg(T_ACK, b, n);
+    memset(&rig, 0, sizeof rig);
+    for (int k = 0; k < 2; k++) {
+        rig.timestamp_us = 2000 * k;
+        rig.seq = k;
+        rig.ee_valid = 1;
+        rig.ee_t_us = rig.timestamp_us;
+        rig.ee_pose[2] = -0.89;
+        rig.ee_pose[4] = k == 0 ? 0.1 : 0;
+        rig.nan_mask = k == 1 ? 32 : 0;
+        n = lindy_rig_io_t_encode(b, 0, sizeof b, &rig);
+        lcm_msg(T_RIG, b, n);
+    }
+    flush("lcm", "six-motors-turned");
 }
 
 /* One frame of fuzz_pil_wire.c's input: a flag byte (0: the CRC as encoded) and the frame. */
