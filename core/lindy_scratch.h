@@ -20,6 +20,7 @@
 #include "la/la.h"
 #include "vision/edge_fit.h"
 #include "vision/observer_work.h"
+#include "vision/vvs_se3.h"
 
 typedef struct {
     lindy_kin_t kin;       /**< kinematic state of the running call; undefined between calls */
@@ -31,6 +32,14 @@ typedef struct {
         lindy_edge_result_t fit; /**< the cycle's edge fit, read by the observer's push before its update */
         lindy_obs_work_t obs;
         lindy_ctc_work_t ctc;
+#if LINDY_WITH_FREE_ROTATION
+        struct {
+            lindy_edge_result_t fit;                    /**< the frame being fitted */
+            lindy_edge_result_t fits[LINDY_MAX_LEGS];   /**< the cycle's fits by leg, for the VVS step */
+            lindy_vvs_se3_work_t vvs;
+        } se3;                                          /**< a free rotation's observer (cycle_se3.h) */
+        lindy_idm_t se3_idm;                            /**< a free rotation's law, after the observer */
+#endif
 #if LINDY_PAYLOAD_EST
         lindy_regr_t regr; /**< the CTC's payload torque, once its IDM's torques are out */
         struct {

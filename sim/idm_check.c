@@ -9,7 +9,7 @@
 #include "dyn/idm.h"
 #include "plant.h"
 #include "playback.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 
 #define SETTLE_S 0.2
 

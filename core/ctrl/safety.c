@@ -37,8 +37,11 @@ static int positive(lindy_real_t v) { return isfinite(v) && v > 0; }
 int lindy_sm_check_opts(const lindy_sm_opts_t *o)
 {
     if (!o) return LINDY_ERR_ARG;
-    for (int i = 0; i < LINDY_CTL_NQ; i++)
-        if (!positive(o->torque_limit_nm[i])) return LINDY_ERR_ARG;
+    /* a four-axis robot's four motors need a limit; past them (a six-legged robot's) 0 is no
+     * motor, which the cycle of such a robot replaces by its law's limit (cycle_se3.c) */
+    for (int i = 0; i < LINDY_NQ_MAX; i++)
+        if (!(i < LINDY_CTL_NQ ? positive(o->torque_limit_nm[i]) : isfinite(o->torque_limit_nm[i]) && o->torque_limit_nm[i] >= 0))
+            return LINDY_ERR_ARG;
     for (int i = 0; i < 4; i++)
         if (!isfinite(o->work_min[i]) || !isfinite(o->work_max[i]) || !(o->work_min[i] < o->work_max[i]))
             return LINDY_ERR_ARG;
@@ -189,7 +192,8 @@ static lindy_sm_cause_t check(lindy_sm_t *sm, const lindy_sm_input_t *in, int *d
     }
     if (sm->degraded && (lindy_real_t)(in->t_us - sm->degraded_since_us) > sm->o.degraded_max_s * US_PER_S)
         FOUND(LINDY_CAUSE_CAMERA, sm->camera_misses);
-    for (int i = 0; i < LINDY_CTL_NQ; i++) {
+    for (int i = 0; i < LINDY_NQ_MAX; i++) {
+        if (!(sm->o.torque_limit_nm[i] > 0)) continue; /* no motor i (lindy_sm_check_opts) */
         const lindy_real_t lim = sm->o.torque_limit_nm[i] * (LINDY_R(1.0) + sm->o.torque_margin);
         if (!(fabs(in->tau_meas_nm[i]) <= lim) && isfinite(in->tau_meas_nm[i])) FOUND(LINDY_CAUSE_TORQUE, i + 1);
     }

@@ -106,7 +106,7 @@ typedef enum {
 } lindy_sm_action_t;
 
 typedef struct {
-    lindy_real_t torque_limit_nm[LINDY_NQ_MAX]; /**< joint side, > 0 */
+    lindy_real_t torque_limit_nm[LINDY_NQ_MAX]; /**< joint side, > 0; past the four-axis robots' four, 0: no motor */
     lindy_real_t torque_margin;       /**< relative, >= 0 (0.05) */
     lindy_real_t work_min[4], work_max[4]; /**< pose box [E, theta] */
     lindy_real_t workspace_margin_m;  /**< >= 0 (0.02); theta gets margin / 0.1 m rad */

@@ -1,5 +1,6 @@
 /* The 2 ms cycle in stages; see cycle.h. */
 #include "cycle.h"
+#include "cycle_int.h"
 
 #include <math.h>
 #include <string.h>
@@ -13,13 +14,16 @@ static double timer_now(const lindy_cycle_model_t *m) { return m->timer ? m->tim
 
 int lindy_cycle_init(const lindy_cycle_model_t *m, lindy_cycle_t *c)
 {
+#if LINDY_WITH_FREE_ROTATION
+    if (c && m && m->model && m->model->p.free_rotation) return lindy_cycle_se3_init(m, c);
+#endif
     if (!c || !m || !m->model || !m->cam || !m->traj || m->period_us <= 0 || m->lead_us < 0 || m->exposure_us <= 0 ||
         m->duration_us <= 0 || !(m->settle_s >= 0) || !(m->hold_s >= 0) || !(m->approach_min_s > 0) ||
         !(m->approach_accel > 0) || m->model->p.nleg != LINDY_CTL_NQ ||
         (m->es_edges != LINDY_CYCLE_ES_MEASURED && m->es_edges != LINDY_CYCLE_ES_ESTIMATE) ||
         (m->acquisition != LINDY_CYCLE_SEQUENTIAL && m->acquisition != LINDY_CYCLE_SIMULTANEOUS) ||
         !(m->gate_px >= 0) || (m->regrab & ~1) ||
-        m->obs.rois_per_update != (m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1))
+        m->obs.rois_per_update != (m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CTL_NQ : 1))
         return LINDY_ERR_ARG;
     memset(c, 0, sizeof *c);
     if (lindy_obs_init(&c->obs, m->model, m->cam, &m->obs, &c->scratch) != LINDY_OK) return LINDY_ERR_ARG;
@@ -102,17 +106,19 @@ int lindy_cycle_done(const lindy_cycle_t *c, int64_t t_us)
     return c->sm.state == LINDY_SM_READY && c->t_ready_us >= 0 && t_us >= c->t_end_us;
 }
 
-static int nonfinite4(const lindy_real_t *v)
+static int nonfinite_n(const lindy_real_t *v, int n)
 {
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < n; i++)
         if (!isfinite(v[i])) return 1;
     return 0;
 }
 
-/* Stage 1 for frame f: its contours against the prediction its request was made with; the
- * prediction, or NULL when there is nothing to fit. */
-static const lindy_roipred_t *fit_frame(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, int f,
-                                        lindy_cycle_out_t *out, lindy_edge_result_t *fit)
+static int nonfinite4(const lindy_real_t *v) { return nonfinite_n(v, 4); }
+
+static void stages_x4(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
+
+const lindy_roipred_t *lindy_cycle_fit_frame(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                                             int f, lindy_cycle_out_t *out, lindy_edge_result_t *fit)
 {
     const long fc = in->frame[f].cycle;
     const int win = in->frame[f].window;
@@ -214,7 +220,7 @@ void lindy_cycle_vision(const lindy_cycle_model_t *m, lindy_cycle_t *c, const li
     } es[LINDY_CYCLE_WINDOWS];
     int nes = 0, pushed = 0;
     for (int f = 0; f < LINDY_CYCLE_WINDOWS; f++) {
-        const lindy_roipred_t *pr = fit_frame(m, c, in, f, out, fit);
+        const lindy_roipred_t *pr = lindy_cycle_fit_frame(m, c, in, f, out, fit);
         if (!pr) continue;
         const int64_t t_mid = (in->frame[f].exposure_start_us + in->frame[f].exposure_end_us) / 2;
         if (m->ctc.space == LINDY_CTC_ES && m->es_edges == LINDY_CYCLE_ES_MEASURED && fit->side[0].found &&
@@ -357,9 +363,9 @@ static void measure(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_
     if (c->have_q_prev < 2) c->have_q_prev++;
 }
 
-/* Stage 4: the supervisor's inputs and step. */
-static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
-                                   int camera_ok, const lindy_ctc_meas_t *meas, int tracking, const lindy_ctc_ref_t *track)
+lindy_sm_action_t lindy_cycle_supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, int camera_ok,
+                                        const lindy_real_t pose[4], int nonfinite, int tracking, lindy_real_t err_m,
+                                        lindy_real_t err_rad)
 {
     lindy_sm_input_t si;
     memset(&si, 0, sizeof si);
@@ -372,16 +378,39 @@ static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in,
     si.observer_diverged = c->obs.diverged;
     si.sync_gap_us = in->sync_gap_us;
     si.setpoint_age_us = in->setpoint_age_us;
-    si.nonfinite = nonfinite4(meas->x) || nonfinite4(meas->xd) || nonfinite4(q);
-    for (int i = 0; i < LINDY_CTL_NQ; i++) si.tau_meas_nm[i] = in->tau_nm[i];
-    memcpy(si.pose, meas->x, sizeof si.pose);
+    si.nonfinite = nonfinite;
+    for (int i = 0; i < LINDY_NQ_MAX; i++) si.tau_meas_nm[i] = in->tau_nm[i];
+    memcpy(si.pose, pose, sizeof si.pose);
     si.have_pose = c->started;
     if (tracking) {
-        const double dx = track->x[0] - meas->x[0], dy = track->x[1] - meas->x[1], dz = track->x[2] - meas->x[2];
-        si.track_err_m = (lindy_real_t)sqrt(dx * dx + dy * dy + dz * dz);
-        si.track_err_rad = (lindy_real_t)fabs((double)(track->x[3] - meas->x[3]));
+        si.track_err_m = err_m;
+        si.track_err_rad = err_rad;
     }
     return lindy_sm_step(&c->sm, &si);
+}
+
+/* Stage 4 on the four-axis state. */
+static lindy_sm_action_t supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, const lindy_real_t q[LINDY_NQ_MAX],
+                                   int camera_ok, const lindy_ctc_meas_t *meas, int tracking, const lindy_ctc_ref_t *track)
+{
+    lindy_real_t err_m = 0, err_rad = 0;
+    if (tracking) {
+        const double dx = track->x[0] - meas->x[0], dy = track->x[1] - meas->x[1], dz = track->x[2] - meas->x[2];
+        err_m = (lindy_real_t)sqrt(dx * dx + dy * dy + dz * dz);
+        err_rad = (lindy_real_t)fabs((double)(track->x[3] - meas->x[3]));
+    }
+    return lindy_cycle_supervise(c, in, camera_ok, meas->x, nonfinite4(meas->x) || nonfinite4(meas->xd) || nonfinite4(q),
+                                 tracking, err_m, err_rad);
+}
+
+void lindy_cycle_placeholder(const lindy_cycle_model_t *m, lindy_roipred_t *pr)
+{
+    memset(pr, 0, sizeof *pr);
+    pr->leg = -1;
+    pr->w = m->roi.roi_w;
+    pr->h = m->roi.roi_h;
+    pr->x = (m->cam->p.width_px - pr->w) / 2;
+    pr->y = (m->cam->p.height_px - pr->h) / 2;
 }
 
 /* Stage 7: the windows of cycle k + 2, exposed from that period's start (3.48-3.49): the leg
@@ -395,7 +424,7 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
     const int64_t t_exp = in->t_us + 2 * m->period_us;
     lindy_real_t xp[4], xdp[4];
     lindy_obs_predict(&c->obs, t_exp + m->exposure_us / 2, c->pose_acc, xp, xdp);
-    const int nwin = m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CYCLE_WINDOWS : 1;
+    const int nwin = m->acquisition == LINDY_CYCLE_SIMULTANEOUS ? LINDY_CTL_NQ : 1;
     for (int w = 0; w < nwin; w++) {
         int leg = nwin > 1 ? w : c->seen_leg[(c->k + 2) % c->nseen];
         /* a lost window's leg is asked again (sequentially in place of this turn's) */
@@ -422,12 +451,7 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
             /* No window is inside the sensor and free: the request still goes out (a window at the
              * sensor's centre, not fitted), so that the camera sees the same requests every cycle. */
             if (rods) c->unplaced++;
-            memset(pr, 0, sizeof *pr);
-            pr->leg = -1;
-            pr->w = m->roi.roi_w;
-            pr->h = m->roi.roi_h;
-            pr->x = (m->cam->p.width_px - pr->w) / 2;
-            pr->y = (m->cam->p.height_px - pr->h) / 2;
+            lindy_cycle_placeholder(m, pr);
         }
         c->req[slot].placed[w] = out->roi_placed[w];
         c->req[slot].pred[w] = *pr;
@@ -436,6 +460,15 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
     out->roi_start_us = t_exp;
     c->req[slot].cycle = c->k + 2;
     c->req[slot].nwin = nwin;
+}
+
+/* The trajectory's length, s. */
+static double motion_s(const lindy_cycle_model_t *m)
+{
+#if LINDY_WITH_FREE_ROTATION
+    if (m->model->p.free_rotation) return m->traj_se3->duration_s;
+#endif
+    return (double)lindy_traj_duration(m->traj);
 }
 
 /* The run plan after the supervisor's step: settle, run, hold. */
@@ -453,7 +486,7 @@ static void plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t)
         /* The motion is never cut: a path stopped before its end would make the reference jump to
          * the end pose (tens of mm at speed). duration_us is the least time from READY to the end;
          * the plan takes as long as the approach, the settle, the whole path and the hold need. */
-        const double plan_s = (double)c->approach_s + (double)m->settle_s + (double)lindy_traj_duration(m->traj) + (double)m->hold_s;
+        const double plan_s = (double)c->approach_s + (double)m->settle_s + motion_s(m) + (double)m->hold_s;
         const int64_t plan_end = t + (int64_t)ceil(plan_s * 1e6);
         if (plan_end > c->t_end_us) c->t_end_us = plan_end;
     }
@@ -462,7 +495,7 @@ static void plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t)
         if (lindy_sm_start(&c->sm, t) == LINDY_OK) c->t_run_us = t;
     }
     if (c->sm.state == LINDY_SM_RUN) {
-        const int64_t traj_end = c->t_run_us + (int64_t)llround((double)lindy_traj_duration(m->traj) * 1e6);
+        const int64_t traj_end = c->t_run_us + (int64_t)llround(motion_s(m) * 1e6);
         if (t >= traj_end) {
             lindy_sm_finish(&c->sm, t);
             c->finished = 1;
@@ -478,8 +511,53 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
      * rate (at 4 G about 80 um of pose, where the held value would be millimetres); the
      * observer does not fuse it. */
     memcpy(out->q, in->q, sizeof out->q);
-    for (int i = 0; i < LINDY_CTL_NQ && c->have_q_prev >= 2; i++)
+    for (int i = 0; i < m->model->nleg && c->have_q_prev >= 2; i++)
         if (in->stale_mask & (1 << i)) out->q[i] = 2 * c->q_prev[i] - c->q_prev2[i];
+#if LINDY_WITH_FREE_ROTATION
+    if (m->model->p.free_rotation) lindy_cycle_se3_stages(m, c, in, out);
+    else
+#endif
+        stages_x4(m, c, in, out);
+    lindy_sm_action_t act = out->act;
+    lindy_ctc_out_t *law = &out->law;
+    for (int i = 0; i < m->model->nleg; i++)
+        if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
+    /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
+    if (nonfinite_n(out->tau, m->model->nleg) && act != LINDY_ACT_TORQUE_OFF) {
+        for (int i = 0; i < m->model->nleg; i++) out->tau[i] = 0;
+        out->nan_guarded = 1;
+        out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;
+        lindy_sm_raise(&c->sm, LINDY_CAUSE_NONFINITE, 0, in->t_us);
+    }
+    if (act == LINDY_ACT_TORQUE_OFF)
+        for (int i = 0; i < m->model->nleg; i++) out->tau[i] = 0;
+#if LINDY_PAYLOAD_EST
+    if (m->pest.on) {
+        const int acts = (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) && out->law_rc == LINDY_OK &&
+                         law->nsaturated == 0 && !out->nan_guarded && in->drives_enabled;
+        lindy_cycle_pest_command(&c->pest, out->tau, acts);
+    }
+#else
+    (void)law;
+#endif
+    /* 7. ROI prediction */
+#if LINDY_WITH_FREE_ROTATION
+    if (m->model->p.free_rotation) lindy_cycle_se3_roi(m, c, in, out);
+    else
+#endif
+        lindy_cycle_roi_prediction(m, c, in, out);
+    plan(m, c, in->t_us);
+#if LINDY_WITH_FREE_ROTATION
+    if (m->model->p.free_rotation) lindy_cycle_se3_planned(c, in->t_us);
+#endif
+    out->state = c->sm.state;
+    c->k++;
+    return LINDY_OK;
+}
+
+/* Stages 1 to 5 of a four-axis robot; out->act and out->tau the law's, before the NaN guard. */
+static void stages_x4(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out)
+{
     /* 1. edge fit and 2. observer; each fit goes into the scratch, dead once the observer has
      * pushed it, before the update reuses the space (a 2.6 KB result on the stack was half the
      * firmware's stack) */
@@ -532,29 +610,5 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     c->acc_next = (c->acc_next + 1) % LINDY_CYCLE_ACC_HIST;
     if (c->acc_count < LINDY_CYCLE_ACC_HIST) c->acc_count++;
     memcpy(out->tau, law->tau, sizeof out->tau);
-    for (int i = 0; i < LINDY_CTL_NQ; i++)
-        if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
-    /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
-    if (nonfinite4(out->tau) && act != LINDY_ACT_TORQUE_OFF) {
-        for (int i = 0; i < LINDY_CTL_NQ; i++) out->tau[i] = 0;
-        out->nan_guarded = 1;
-        out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;
-        lindy_sm_raise(&c->sm, LINDY_CAUSE_NONFINITE, 0, in->t_us);
-    }
-    if (act == LINDY_ACT_TORQUE_OFF)
-        for (int i = 0; i < LINDY_CTL_NQ; i++) out->tau[i] = 0;
     out->act = act;
-#if LINDY_PAYLOAD_EST
-    if (m->pest.on) {
-        const int acts = (act == LINDY_ACT_HOLD || act == LINDY_ACT_TRACK || act == LINDY_ACT_BRAKE) && out->law_rc == LINDY_OK &&
-                         law->nsaturated == 0 && !out->nan_guarded && in->drives_enabled;
-        lindy_cycle_pest_command(&c->pest, out->tau, acts);
-    }
-#endif
-    /* 7. ROI prediction */
-    lindy_cycle_roi_prediction(m, c, in, out);
-    plan(m, c, in->t_us);
-    out->state = c->sm.state;
-    c->k++;
-    return LINDY_OK;
 }

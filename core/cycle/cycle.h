@@ -95,20 +95,23 @@
 #include "ctrl/ctc.h"
 #include "ctrl/safety.h"
 #include "cycle/cycle_payload.h"
+#include "cycle/cycle_se3.h"
 #include "cycle/ee_rate.h"
 #include "kin/kin.h"
 #include "lindy_scratch.h"
 #include "traj/traj.h"
+#include "traj/traj_se3.h"
 #include "vision/edge_fit.h"
 #include "vision/observer.h"
 #include "vision/roi_predict.h"
 
-#define LINDY_CYCLE_LEGS 4     /**< legs visited round-robin by the ROIs */
-/** Windows of one exposure at most: one per leg (simultaneous acquisition). */
+#define LINDY_CYCLE_LEGS LINDY_MAX_LEGS /**< legs the ROIs visit, at most */
+/** Windows of one exposure at most: one per leg (simultaneous acquisition, which takes the
+ *  robot's leg count: four for the four-axis robots, six for the Gough-Stewart). */
 #define LINDY_CYCLE_WINDOWS LINDY_CYCLE_LEGS
 /** ES: a leg's measured edges stand in the law for at most this many cycles after their frame
- *  (two visits of the leg: one ROI may miss, as an occluded or lost one does). */
-#define LINDY_CYCLE_EDGE_AGE_MAX (2 * LINDY_CYCLE_LEGS)
+ *  (two visits of each of a four-axis robot's legs: one ROI may miss, as an occluded or lost one does). */
+#define LINDY_CYCLE_EDGE_AGE_MAX (2 * LINDY_CTL_NQ)
 /** EE: the velocity filter's default window (ee_rate.h: 5 ms of delay, 0.24 sigma / T of noise at 500 Hz).
  *  Measured on the thesis circle (README, EE sensor): 4 samples track to 103 um with torque steps of
  *  4.2 Nm rms, 6 to 132 um with 2.5 Nm, 8 to 200 um (LCS: 1.6 Nm); 6 keeps the torque's noise near
@@ -143,14 +146,19 @@ typedef double (*lindy_cycle_timer_fn)(void *user);
 typedef struct {
     const lindy_model_t *model;
     const lindy_camera_t *cam;       /**< the camera the controller believes in */
-    const lindy_traj_t *traj;        /**< planned before the drives are touched */
+    const lindy_traj_t *traj;        /**< planned before the drives are touched (a four-axis robot) */
+#if LINDY_WITH_FREE_ROTATION
+    const lindy_traj_se3_t *traj_se3; /**< the same for a free rotation (cycle_se3.h), which ignores traj */
+    lindy_ctc_se3_opts_t ctc_se3;    /**< a free rotation's law; ctc.space must be LCS */
+    lindy_vvs_se3_opts_t vvs_se3;    /**< a free rotation's observer step */
+#endif
     lindy_edge_opts_t edge;
     lindy_roipred_opts_t roi;
     lindy_obs_opts_t obs;
     lindy_ctc_opts_t ctc;
     lindy_cycle_es_edges_t es_edges; /**< ES only (MEASURED) */
     lindy_cycle_acquisition_t acquisition; /**< (SEQUENTIAL); SIMULTANEOUS needs obs.rois_per_update =
-                                          LINDY_CYCLE_WINDOWS, SEQUENTIAL 1 */
+                                          the robot's legs, SEQUENTIAL 1; a free rotation SIMULTANEOUS */
     lindy_real_t gate_px;            /**< a pair's width off, or a lone side off its prediction, by more
                                           than this: the side is not the rod's edge (an occluder's
                                           border) and is dropped; 0: no gate (above) */
@@ -215,7 +223,7 @@ typedef struct {
     lindy_real_t q[LINDY_NQ_MAX];        /**< the encoders used (a stale one carried forward) */
     /* the ROI request for cycle k + 2: roi_request windows of one exposure */
     int roi_request;                       /**< windows to send (each placed, or a placeholder at the
-                                                sensor's centre): 1 sequential, LINDY_CYCLE_WINDOWS
+                                                sensor's centre): 1 sequential, one per leg
                                                 simultaneous, 0 before the observer starts */
     int roi_placed[LINDY_CYCLE_WINDOWS];   /**< 1: a window on a rod; 0: the placeholder (its frame is not fitted) */
     lindy_roipred_t roi[LINDY_CYCLE_WINDOWS];
@@ -284,6 +292,10 @@ typedef struct {
     int finished;
     lindy_real_t start_pose[4], end_pose[4], ready_pose[4];
     lindy_real_t approach_s;
+#if LINDY_WITH_FREE_ROTATION
+    lindy_cycle_se3_t se3;                 /**< a free rotation's observer and poses (cycle_se3.h); obs and
+                                                ctc are then unused */
+#endif
 } lindy_cycle_t;
 
 /** Checks the model and sets the state up for it (the observer and the law keep the model's
@@ -320,6 +332,15 @@ void lindy_cycle_roi_prediction(const lindy_cycle_model_t *m, lindy_cycle_t *c, 
 /** The reference for action act at t_us (the telemetry's, at the cycle instant). */
 void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
                            lindy_ctc_ref_t *ref);
+
+#if LINDY_WITH_FREE_ROTATION
+/** A free rotation's reference for action act at t_us (as lindy_cycle_reference). */
+void lindy_cycle_se3_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
+                               lindy_se3_motion_t *ref);
+
+/** A free rotation's estimate predicted to t_us with the last command (the telemetry's). */
+void lindy_cycle_se3_estimate(const lindy_cycle_t *c, int64_t t_us, lindy_se3_motion_t *est);
+#endif
 
 /** 1 when the run is over: READY at the plan's end (duration_us from READY, longer when the
  *  approach, the settle, the whole trajectory and the hold need longer). */

@@ -115,7 +115,9 @@ static int occluded(const lindy_model_t *m, const lindy_camera_t *cam, const lin
 {
     for (int l = 0; l < m->nleg; l++) {
         if (lindy_rod_count(m, l) == 0) {
-            /* a leg without rods (the screw leg) is one shaft of its rod radius from its base to B */
+            /* a leg without rods (the screw leg, an S-P-S leg) is one shaft of its rod radius from
+             * its base to B; a piston's own shaft is what its window looks at */
+            if (l == leg && m->p.leg[l].type == LINDY_LEG_SPS) continue;
             if (capsule_near(cam, k->ke[m->leg_ke[l][0]].a, k->b[l], m->p.leg[l].rod_radius_m, win, o->clear_px)) return 1;
             continue;
         }
@@ -226,6 +228,34 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
     }
     return LINDY_ERR_UNREACHABLE;
 }
+
+#if LINDY_WITH_FREE_ROTATION
+int lindy_roi_predict_piston(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
+                             const lindy_kin_t *k, int leg, lindy_roipred_t *out)
+{
+    if (!m || !cam || !o || !k || !out || leg < 0 || leg >= m->nleg || m->p.leg[leg].type != LINDY_LEG_SPS)
+        return LINDY_ERR_ARG;
+    memset(out, 0, sizeof *out);
+    const lindy_ke_state_t *pi = &k->ke[m->leg_ke[leg][1]];
+    lindy_real_t a[3];
+    /* the piston's part out of the cylinder: from the cylinder's end to B, along x_a */
+    for (int i = 0; i < 3; i++) a[i] = k->b[leg][i] - pi->d * pi->x[i];
+    lindy_real_t lo, hi;
+    if (slide_span(cam, o, a, k->b[leg], pi->x, pi->d, &lo, &hi) != LINDY_OK) return LINDY_ERR_UNREACHABLE;
+    const lindy_real_t pref = LINDY_R(0.5) * (lo + hi);
+    const lindy_real_t step = o->nslide > 1 ? (hi - lo) / (lindy_real_t)(o->nslide - 1) : 0;
+    for (int i = 0; i < 2 * o->nslide - 1; i++) {
+        /* from the middle of the free span outward, as lindy_roi_predict does on a rod */
+        const int j = (i + 1) / 2;
+        const lindy_real_t d = pref + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
+        if (d < lo - LINDY_R(1e-9) || d > hi + LINDY_R(1e-9)) continue;
+        out->tried++;
+        const int rc = try_candidate(m, cam, o, k, leg, 0, k->b[leg], pi->x, d, out);
+        if (rc != LINDY_ERR_UNREACHABLE) return rc;
+    }
+    return LINDY_ERR_UNREACHABLE;
+}
+#endif
 
 lindy_real_t lindy_roipred_side_error_px(const lindy_camera_t *cam, const lindy_roipred_t *pr,
                                          const lindy_edge_result_t *fit, int s)

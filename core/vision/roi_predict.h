@@ -85,6 +85,16 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
                       lindy_kin_t *k, lindy_roipred_t *out);
 
 /**
+ * The window on the piston of S-P-S leg `leg` (the Gough-Stewart, A.1) at the pose whose
+ * kinematics k holds (lindy_kin_ikm_se3): centred on B - d x_a (3.49) with d from the middle
+ * of the piston's part out of the cylinder outward, nslide candidates, inside the sensor and
+ * clear of the other legs' shafts, as lindy_roi_predict places one on a rod (rod 0). Returns
+ * LINDY_OK, LINDY_ERR_ARG (not an S-P-S leg), or LINDY_ERR_UNREACHABLE (no candidate fits).
+ */
+int lindy_roi_predict_piston(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
+                             const lindy_kin_t *k, int leg, lindy_roipred_t *out);
+
+/**
  * How much wider the fitted contour pair is than the predicted one, px: the two sides' offsets
  * from their predicted lines, each measured outward (away from the other line), summed at the
  * window's centre. A shift or a turn of the whole rod's image (a prediction that lags) moves

@@ -115,12 +115,13 @@ int lindy_conf_observer_set(lindy_conf_observer_t *o, const char *key, const cha
         if (parse_choice(v, "sequential", "simultaneous", &ch))
             return lindy_cfg_fail(err, errsz, "[observer] acquisition = '%s': expected sequential or simultaneous", v);
         o->simultaneous = ch;
-        /* one update per exposure, on its windows; the window of ROIs then spans two exposures
-         * (README, "Simultaneous acquisition") unless given */
-        o->obs.rois_per_update = ch ? LINDY_CYCLE_WINDOWS : 1;
+        /* one update per exposure, on its windows (one per leg of a four-axis robot: the
+         * observer's robots); the window of ROIs then spans two exposures (README,
+         * "Simultaneous acquisition") unless given */
+        o->obs.rois_per_update = ch ? LINDY_CTL_NQ : 1;
         lindy_obs_opts_t d;
         lindy_obs_defaults(&d);
-        if (!o->window_set) o->obs.window = ch ? 2 * LINDY_CYCLE_WINDOWS : d.window;
+        if (!o->window_set) o->obs.window = ch ? 2 * LINDY_CTL_NQ : d.window;
         return 0;
     }
     if (!strcmp(key, "roi_schedule")) {

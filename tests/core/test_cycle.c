@@ -413,7 +413,7 @@ static void test_es_takes_the_measured_edges(void **state)
                 assert_int_equal(g_cy.edge_seen[roi.leg].cycle, -1);
                 continue;
             }
-            if (n >= LINDY_CYCLE_LEGS) assert_int_equal(o.meas.edge_legs, 0xF);
+            if (n >= LINDY_CTL_NQ) assert_int_equal(o.meas.edge_legs, 0xF);
             assert_true(o.meas.edge_legs & (1 << roi.leg));
             assert_int_equal(o.meas.edge_rod[roi.leg], roi.rod);
             assert_int_equal(g_cy.edge_seen[roi.leg].cycle, g_cy.k - 1);
@@ -559,8 +559,8 @@ static void test_simultaneous_windows(void **state)
     (void)state;
     model_defaults(&g_cm);
     g_cm.acquisition = LINDY_CYCLE_SIMULTANEOUS;
-    g_cm.obs.rois_per_update = LINDY_CYCLE_WINDOWS;
-    g_cm.obs.window = 2 * LINDY_CYCLE_WINDOWS;
+    g_cm.obs.rois_per_update = LINDY_CTL_NQ;
+    g_cm.obs.window = 2 * LINDY_CTL_NQ;
     ready(&g_cm);
     assert_int_equal(g_cy.sm.state, LINDY_SM_READY);
     lindy_cycle_in_t in;
@@ -570,8 +570,8 @@ static void test_simultaneous_windows(void **state)
         inputs(g_cy.k, 1, n != 10, &in);
         const long updates = g_cy.obs.stats.updates, rois = g_cy.obs.stats.rois;
         step(&in, &o);
-        assert_int_equal(o.roi_request, LINDY_CYCLE_WINDOWS);
-        for (int w = 0; w < LINDY_CYCLE_WINDOWS; w++) {
+        assert_int_equal(o.roi_request, LINDY_CTL_NQ);
+        for (int w = 0; w < LINDY_CTL_NQ; w++) {
             assert_true(o.roi_placed[w]);
             assert_int_equal(o.roi[w].leg, w);
         }
@@ -581,10 +581,10 @@ static void test_simultaneous_windows(void **state)
             assert_int_equal(g_cy.obs.stats.updates, updates);
             continue;
         }
-        assert_int_equal(o.frame_fitted, LINDY_CYCLE_WINDOWS);
-        assert_int_equal(o.frame_sides, 2 * LINDY_CYCLE_WINDOWS);
+        assert_int_equal(o.frame_fitted, LINDY_CTL_NQ);
+        assert_int_equal(o.frame_sides, 2 * LINDY_CTL_NQ);
         assert_int_equal(o.frame_lost, 0);
-        assert_int_equal(g_cy.obs.stats.rois, rois + LINDY_CYCLE_WINDOWS);
+        assert_int_equal(g_cy.obs.stats.rois, rois + LINDY_CTL_NQ);
         assert_int_equal(g_cy.obs.stats.updates, updates + 1);
         for (int j = 0; j < 3; j++) worst = fmax(worst, fabs((double)(g_cy.obs.x[j] - lindy_params_quattro.home[j])));
     }
@@ -638,7 +638,7 @@ static void test_gate_and_regrab(void **state)
         inputs(g_cy.k, 1, 1, &in);
         step(&in, &o);
         assert_int_equal(o.roi_regrab[0], 0);
-        assert_int_equal(o.roi[0].leg, (int)((g_cy.k + 1) % LINDY_CYCLE_LEGS));
+        assert_int_equal(o.roi[0].leg, (int)((g_cy.k + 1) % LINDY_CTL_NQ));
         /* the re-grab's own frame, lost too, is not asked again */
         inputs(g_cy.k, 1, 1, &in);
         memset(g_pix[0], 220, sizeof g_pix[0]);
@@ -661,8 +661,8 @@ static void test_delta_sees_its_parallelograms(void **state)
         model_defaults(&g_cm);
         if (simultaneous) {
             g_cm.acquisition = LINDY_CYCLE_SIMULTANEOUS;
-            g_cm.obs.rois_per_update = LINDY_CYCLE_WINDOWS;
-            g_cm.obs.window = 2 * LINDY_CYCLE_WINDOWS;
+            g_cm.obs.rois_per_update = LINDY_CTL_NQ;
+            g_cm.obs.window = 2 * LINDY_CTL_NQ;
         }
         ready(&g_cm);
         assert_int_equal(g_cy.sm.state, LINDY_SM_READY);
@@ -675,7 +675,7 @@ static void test_delta_sees_its_parallelograms(void **state)
         for (int n = 0; n < 24; n++) {
             inputs(g_cy.k, 1, 1, &in);
             step(&in, &o);
-            assert_int_equal(o.roi_request, simultaneous ? LINDY_CYCLE_WINDOWS : 1);
+            assert_int_equal(o.roi_request, simultaneous ? LINDY_CTL_NQ : 1);
             for (int w = 0; w < o.roi_request; w++) {
                 if (simultaneous && w == 3) {
                     assert_false(o.roi_placed[w]);
@@ -732,7 +732,7 @@ static void test_bad_arguments(void **state)
     cm.acquisition = LINDY_CYCLE_SIMULTANEOUS;
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
-    cm.obs.rois_per_update = LINDY_CYCLE_WINDOWS;
+    cm.obs.rois_per_update = LINDY_CTL_NQ;
     assert_int_equal(lindy_cycle_init(&cm, &g_cy), LINDY_ERR_ARG);
     model_defaults(&cm);
     cm.acquisition = (lindy_cycle_acquisition_t)2;

@@ -25,7 +25,7 @@
 #include "ctrl/ctc_se3.h"
 #include "kin/pose_se3.h"
 #include "plant.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 #include "vision/edge_fit.h"
 #include "vision/edge_kin.h"
 #include "vision/vvs_se3.h"

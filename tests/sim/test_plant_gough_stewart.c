@@ -18,7 +18,7 @@
 #include "idm_check.h"
 #include "plant.h"
 #include "playback.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 #include "../harness/plant_test_util.h"
 
 #define P (&lindy_params_gough_stewart)

@@ -37,8 +37,8 @@ static int setup(const lindy_camera_t *cam, int calls, int simultaneous, int pay
     cm->duration_us = (int64_t)(calls + 10) * 2000;
     if (simultaneous) {
         cm->acquisition = LINDY_CYCLE_SIMULTANEOUS;
-        cm->obs.rois_per_update = LINDY_CYCLE_WINDOWS;
-        cm->obs.window = 2 * LINDY_CYCLE_WINDOWS;
+        cm->obs.rois_per_update = LINDY_CTL_NQ;
+        cm->obs.window = 2 * LINDY_CTL_NQ;
     }
     lindy_cycle_pest_defaults(&cm->pest);
     cm->pest.on = payload;
@@ -53,7 +53,7 @@ int lindy_bench_cycle(const lindy_camera_t *cam, lindy_bench_render_fn render, v
 {
     if (setup(cam, calls, simultaneous, payload)) return -1;
     long fails = 0, fitted = 0, updates = 0;
-    const int per = simultaneous ? LINDY_CYCLE_WINDOWS : 1;
+    const int per = simultaneous ? LINDY_CTL_NQ : 1;
     for (int k = 0; k < calls; k++) {
         lindy_cycle_in_t in;
         memset(&in, 0, sizeof in);

@@ -4,6 +4,10 @@
 #include <math.h>
 #include <string.h>
 
+#include "robot/robot_params.h"
+
+#if LINDY_WITH_FREE_ROTATION
+
 #define PI 3.14159265358979323846
 
 int lindy_traj_se3_circle(lindy_traj_se3_t *s, const double home[3], double diameter_m, double speed_mps, int laps,
@@ -97,3 +101,5 @@ void lindy_traj_se3_eval(const lindy_traj_se3_t *s, double t, double e[3], doubl
                          angd[0] * x3[k];
     }
 }
+
+#endif /* LINDY_WITH_FREE_ROTATION */

@@ -14,8 +14,8 @@
  *   omega = a' z + b' Rz y + c' Rz Ry x,
  * and its derivative [E-ddot, omega-dot], analytic (thesis (3.36), (3.40)).
  */
-#ifndef LINDY_SIM_TRAJ_SE3_H
-#define LINDY_SIM_TRAJ_SE3_H
+#ifndef LINDY_TRAJ_SE3_H
+#define LINDY_TRAJ_SE3_H
 
 typedef struct {
     double home[3];

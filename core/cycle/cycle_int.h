@@ -1,0 +1,37 @@
+/* What the stages of cycle.c share with those of a free rotation
+ * (cycle_se3.c): the frame fit with its gate, the supervisor's step and the
+ * placeholder window, so that both kinds of robot see the same camera and
+ * the same supervision. */
+#ifndef LINDY_CYCLE_INT_H
+#define LINDY_CYCLE_INT_H
+
+#include "cycle.h"
+
+/** Stage 1 for frame f: its contours against the prediction its request was made with, gated
+ *  (cycle.h), counted in c and out; the prediction, or NULL when there is nothing to fit. */
+const lindy_roipred_t *lindy_cycle_fit_frame(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                                             int f, lindy_cycle_out_t *out, lindy_edge_result_t *fit);
+
+/** Stage 4: the supervisor's step on the state the law takes (pose [E, angle]), whether any of it
+ *  is not finite, and, while tracking, its errors. */
+lindy_sm_action_t lindy_cycle_supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, int camera_ok,
+                                        const lindy_real_t pose[4], int nonfinite, int tracking, lindy_real_t err_m,
+                                        lindy_real_t err_rad);
+
+/** The window sent when none is inside the sensor and free: at the sensor's centre, not fitted. */
+void lindy_cycle_placeholder(const lindy_cycle_model_t *m, lindy_roipred_t *pr);
+
+#if LINDY_WITH_FREE_ROTATION
+/** lindy_cycle_init for a free rotation; LINDY_ERR_ARG for what cycle_se3.h leaves out. */
+int lindy_cycle_se3_init(const lindy_cycle_model_t *m, lindy_cycle_t *c);
+/** Stages 1 to 5 (cycle_se3.h); out->tau the law's, before the NaN guard. */
+void lindy_cycle_se3_stages(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                            lindy_cycle_out_t *out);
+/** Stage 7: the pistons' windows of cycle k + 2. */
+void lindy_cycle_se3_roi(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in,
+                         lindy_cycle_out_t *out);
+/** After the run plan: the approach's start once READY has begun. */
+void lindy_cycle_se3_planned(lindy_cycle_t *c, int64_t t_us);
+#endif
+
+#endif /* LINDY_CYCLE_INT_H */
