@@ -31,6 +31,22 @@ int lindy_traj_se3_circle(lindy_traj_se3_t *s, const double home[3], double diam
     return 0;
 }
 
+int lindy_traj_se3_from_spec(lindy_traj_se3_t *s, const lindy_traj_spec_t *spec, const double home[3], const char **why)
+{
+    *why = NULL;
+    if (spec->type != LINDY_TRAJ_TYPE_CIRCLE) {
+        *why = "a platform that turns freely follows type = circle only (traj_se3.h)";
+        return -1;
+    }
+    const double a = (double)spec->theta_amp_rad, amp[3] = { a, a, a };
+    if (lindy_traj_se3_circle(s, home, (double)spec->size_m, (double)spec->peak_speed_mps, spec->repeat > 1 ? spec->repeat : 1,
+                              amp) != 0) {
+        *why = "the SE(3) circle cannot be planned (size_m, peak_speed_mps, theta_amp_rad)";
+        return -1;
+    }
+    return 0;
+}
+
 /* phi and its derivatives at t along the ramp up, hold and ramp down. */
 static void phase(const lindy_traj_se3_t *s, double t, double p[3])
 {

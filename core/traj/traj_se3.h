@@ -17,6 +17,8 @@
 #ifndef LINDY_TRAJ_SE3_H
 #define LINDY_TRAJ_SE3_H
 
+#include "traj.h"
+
 typedef struct {
     double home[3];
     double radius_m, speed_mps, amp[3];
@@ -27,6 +29,15 @@ typedef struct {
 /** Plans the circle; 0, or -1 when the radius, the speed or the laps are not positive or an amplitude not finite. */
 int lindy_traj_se3_circle(lindy_traj_se3_t *s, const double home[3], double diameter_m, double speed_mps, int laps,
                           const double amp[3]);
+
+/**
+ * The circle a trajectory spec (traj.h) asks of such a robot, the one both lindy-plant's playback
+ * and lindy-ctl plan from a scenario's [trajectory]: type circle only; size_m its diameter,
+ * peak_speed_mps its speed, repeat its laps, and theta_amp_rad the amplitude of each of the three
+ * turns. 0, or -1 with *why (a static string) when the spec is not that or cannot be planned.
+ */
+int lindy_traj_se3_from_spec(lindy_traj_se3_t *s, const lindy_traj_spec_t *spec, const double home[3],
+                             const char **why);
 
 /** E, R (row-major, columns x_e y_e z_e), the twist and its derivative at t (at rest at home outside [0, duration]). */
 void lindy_traj_se3_eval(const lindy_traj_se3_t *s, double t, double e[3], double rot[9], double twist[6],

@@ -12,6 +12,7 @@
 #include "conf/conf_text.h"
 #include "conf/conf_traj.h"
 #include "cycle/cycle.h"
+#include "kin/pose_se3.h"
 #include "vision/rod.h"
 
 static const char *const k_space[] = { "lcs", "bs", "es", "ee", "joint" };
@@ -204,7 +205,7 @@ static int scenario_key(lindy_ctl_config_t *c, const char *key, const char *v, c
     }
     if (!strcmp(key, "robot")) {
         if (!lindy_params_find(v) || strlen(v) >= sizeof c->robot)
-            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro, delta, five_bar, three_rrr or orthoglide", v);
+            return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': expected quattro, delta, five_bar, three_rrr, orthoglide or gough_stewart", v);
         snprintf(c->robot, sizeof c->robot, "%s", v);
         return 0;
     }
@@ -283,12 +284,69 @@ static int traj_fail(const lindy_ctl_config_t *c, int line, const char *why, cha
     return lindy_cfg_fail(err, errsz, "%s: [trajectory] (defaults): %s", c->path, why);
 }
 
+#if LINDY_WITH_FREE_ROTATION
+/* A platform that turns freely (the Gough-Stewart): what its cycle runs (core/cycle/cycle_se3.h),
+ * and its SE(3) circle inside the workspace box (the angle turned from home against the box's
+ * theta) and the legs' reach at every 2 ms of it, before the drives are enabled. */
+static int check_free_rotation(const lindy_ctl_config_t *c, const lindy_robot_params_t *p, lindy_model_t *m, char *err,
+                               size_t errsz)
+{
+    if (c->space != LINDY_SPACE_LCS)
+        return lindy_cfg_fail(err, errsz, "[controller] space = %s: the %s (a platform that turns freely) runs lcs only",
+                              lindy_space_name(c->space), c->robot);
+    if (!c->ob.simultaneous)
+        return lindy_cfg_fail(err, errsz, "[observer] acquisition = sequential: the %s's observer takes one window on every "
+                              "piston each cycle; use acquisition = simultaneous", c->robot);
+    if (c->payload_est)
+        return lindy_cfg_fail(err, errsz, "[controller] payload_est: the regressor does not take the %s's free rotation; "
+                              "use payload_est = off", c->robot);
+    if (lindy_model_init(m, p, NULL) != LINDY_OK) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': no model", c->robot);
+    lindy_traj_se3_t tr;
+    const double home[3] = { p->home[0], p->home[1], p->home[2] };
+    const char *why = NULL;
+    if (lindy_traj_se3_from_spec(&tr, &c->traj, home, &why) != 0) return traj_fail(c, c->traj_lines.header, why, err, errsz);
+    static lindy_kin_t k;
+    static const lindy_real_t eye[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    for (double t = 0; t <= tr.duration_s; t += 1e-6 * LINDY_PERIOD_US) {
+        double e[3], rot[9], tw[6], twd[6];
+        lindy_traj_se3_eval(&tr, t, e, rot, tw, twd);
+        lindy_real_t er[3], rr[9];
+        for (int j = 0; j < 3; j++) er[j] = (lindy_real_t)e[j];
+        for (int j = 0; j < 9; j++) rr[j] = (lindy_real_t)rot[j];
+        const double ang = (double)lindy_se3_rot_dist(rr, eye);
+        int out = !(ang >= (double)p->work_min[3] && ang <= (double)p->work_max[3]);
+        for (int j = 0; j < 3; j++) out |= !(e[j] >= (double)p->work_min[j] && e[j] <= (double)p->work_max[j]);
+        char msg[256];
+        if (out) {
+            snprintf(msg, sizeof msg, "at t = %.3f s the circle is at E (%.4f, %.4f, %.4f) m turned %.4f rad, outside the "
+                     "%s's workspace box", t, e[0], e[1], e[2], ang, c->robot);
+            return traj_fail(c, c->traj_lines.header, msg, err, errsz);
+        }
+        if (lindy_kin_ikm_se3(m, er, rr, &k) != LINDY_OK) {
+            snprintf(msg, sizeof msg, "at t = %.3f s the circle leaves the legs' reach", t);
+            return traj_fail(c, c->traj_lines.header, msg, err, errsz);
+        }
+    }
+    const double plan_s = lindy_ctl_plan_max_s(c->duration_s, c->settle_s, c->hold_s, tr.duration_s, p);
+    if (!(plan_s <= LINDY_CFG_RUN_MAX_S)) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "the run plan takes up to %.4g s, longer than the longest run, %g s", plan_s,
+                 LINDY_CFG_RUN_MAX_S);
+        return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, "repeat:"), msg, err, errsz);
+    }
+    return lindy_conf_observer_check(&c->ob, err, errsz);
+}
+#endif
+
 int lindy_ctl_config_check(const lindy_ctl_config_t *c, char *err, size_t errsz)
 {
     static lindy_traj_t t;     /* large; the configuration is read before the cycle starts */
     static lindy_model_t m;
     const lindy_robot_params_t *p = lindy_params_find(c->robot);
     if (!p) return lindy_cfg_fail(err, errsz, "[scenario] robot = '%s': unknown", c->robot);
+#if LINDY_WITH_FREE_ROTATION
+    if (p->free_rotation) return check_free_rotation(c, p, &m, err, errsz);
+#endif
     const char *why = NULL;
     if (lindy_traj_init(&t, &c->traj, p->home, &why) != LINDY_OK)
         return traj_fail(c, lindy_traj_lines_find(&c->traj_lines, why), why ? why : "cannot be planned", err, errsz);
