@@ -493,18 +493,13 @@ static int run_loop(lindy_plant_run_t *r)
 
 //---------------------------------------------------------------- set-up
 
-/* A free rotation's playback: the circle of traj_se3.h from the [trajectory] spec, as
- * lindy-idm-check plays it (its diameter and speed, theta_amp_rad as each rotation's
- * amplitude, repeat as its laps); the X4 motions have no SE(3) counterpart. */
+/* A free rotation's playback: the circle of traj_se3.h from the [trajectory] spec
+ * (lindy_traj_se3_from_spec, the one lindy-ctl plans); the X4 motions have no SE(3)
+ * counterpart. */
 static int setup_se3_motion(lindy_plant_run_t *r, const double home[4])
 {
-    const lindy_traj_spec_t *t = &r->cfg.traj;
-    if (t->type != LINDY_TRAJ_TYPE_CIRCLE)
-        return failf(r, "[trajectory]", "a free rotation (gough_stewart) plays type = circle only (sim/traj_se3.h)");
-    const double amp[3] = { t->theta_amp_rad, t->theta_amp_rad, t->theta_amp_rad };
-    const int laps = t->repeat > 1 ? (int)t->repeat : 1;
-    if (lindy_traj_se3_circle(&r->se3, home, (double)t->size_m, (double)t->peak_speed_mps, laps, amp) != 0)
-        return failf(r, "[trajectory]", "SE(3) circle planning failed");
+    const char *why = NULL;
+    if (lindy_traj_se3_from_spec(&r->se3, &r->cfg.traj, home, &why) != 0) return failf(r, "[trajectory]", why);
     return 0;
 }
 

@@ -16,7 +16,7 @@
 #include "ee_sensor.h"
 #include "conf/conf_traj.h"
 #include "lcm_link.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 #include "traj_source.h"
 
 //---------------------------------------------------------------- key table
@@ -252,19 +252,14 @@ int lindy_plant_config_set(lindy_plant_config_t *c, const char *section, const c
  * plant refuses the files the controller refuses (tools/ctl/ctl_config.h) and never plays a
  * motion the robot cannot make. */
 /* A platform that turns freely (the Gough-Stewart) has no X4 motion: its playback is the
- * SE(3) circle of traj_se3.h (sim/lindy_plant.c plays the spec's diameter, speed,
- * theta_amp_rad and repeat), planned here; whether the legs reach every pose of it shows
- * at run time, as the core's IKM status of the playback. */
+ * SE(3) circle of the spec (lindy_traj_se3_from_spec), planned here; whether the legs reach
+ * every pose of it shows at run time, as the core's IKM status of the playback. */
 static const char *se3_refused(const lindy_plant_config_t *c, const lindy_robot_params_t *p)
 {
-    if (c->traj.type != LINDY_TRAJ_TYPE_CIRCLE) return "a free rotation (gough_stewart) plays type = circle only (sim/traj_se3.h)";
     lindy_traj_se3_t s;
     const double home[3] = { p->home[0], p->home[1], p->home[2] };
-    const double a = c->traj.theta_amp_rad, amp[3] = { a, a, a };
-    const int laps = c->traj.repeat > 1 ? (int)c->traj.repeat : 1;
-    return lindy_traj_se3_circle(&s, home, (double)c->traj.size_m, (double)c->traj.peak_speed_mps, laps, amp)
-               ? "the SE(3) circle cannot be planned (size_m, peak_speed_mps)"
-               : NULL;
+    const char *why = NULL;
+    return lindy_traj_se3_from_spec(&s, &c->traj, home, &why) ? why : NULL;
 }
 
 static const char *traj_refused(const lindy_plant_config_t *c)

@@ -14,7 +14,7 @@
 #include "plant_config.h"
 #include "playback.h"
 #include "stub_ctl.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 #include "traj_source.h"
 
 #define NLEG LINDY_MAX_LEGS

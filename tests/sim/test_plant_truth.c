@@ -16,7 +16,7 @@
 #include "kin/pose_se3.h"
 #include "plant_truth.h"
 #include "playback.h"
-#include "traj_se3.h"
+#include "traj/traj_se3.h"
 #include "../harness/plant_test_util.h"
 
 static lindy_plant_run_t g_run;
