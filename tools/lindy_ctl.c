@@ -172,12 +172,18 @@ static int setup(app_t *a)
         return 1;
     }
     a->p = lindy_params_find(a->cfg.robot);
-    if (!a->p || a->p->nleg != LINDY_CTL_NQ) {
+    /* the four-axis robots' cycle drives four motors; a free rotation's (cycle_se3.h) one per leg */
+    if (!a->p || a->p->nleg != (a->p->free_rotation ? a->p->nleg : LINDY_CTL_NQ) || a->p->nleg > LINDY_NQ_MAX) {
         if (a->p)
             fprintf(stderr, "lindy-ctl: robot '%s' is not supported: its %d motors are not the %d its cycle drives\n",
                     a->cfg.robot, a->p->nleg, LINDY_CTL_NQ);
         else
             fprintf(stderr, "lindy-ctl: robot '%s' is not supported\n", a->cfg.robot);
+        return 1;
+    }
+    if (a->o.pil && a->p->free_rotation) {
+        fprintf(stderr, "lindy-ctl: %s: robot '%s' turns freely, and the PIL target is built without the free rotation "
+                        "(LINDY_WITH_FREE_ROTATION=0, the port's capacities); run it without --pil\n", a->o.scenario, a->cfg.robot);
         return 1;
     }
     if (a->o.params) {
@@ -192,12 +198,26 @@ static int setup(app_t *a)
         return 1;
     }
     const char *why = NULL;
-    if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
-        return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
     lindy_cycle_model_t *cm = &a->cm;
     cm->model = &a->model;
     cm->cam = &a->cam;
-    cm->traj = &a->traj;
+    if (a->p->free_rotation) {
+        const double home[3] = { a->p->home[0], a->p->home[1], a->p->home[2] };
+        if (lindy_traj_se3_from_spec(&a->traj_se3, &a->cfg.traj, home, &why) != 0)
+            return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why), 1;
+        cm->traj_se3 = &a->traj_se3;
+        cm->ctc_se3.omega_radps = (lindy_real_t)a->cfg.omega_radps;
+        cm->ctc_se3.zeta = (lindy_real_t)a->cfg.zeta;
+        cm->ctc_se3.torque_scale = (lindy_real_t)a->cfg.torque_frac;
+        /* one full Gauss-Newton step per exposure, damped at 1e-6 of the largest column: the loop
+         * of tests/sim/test_gough_closed_loop.c */
+        cm->vvs_se3.gain = 1;
+        cm->vvs_se3.damping = (lindy_real_t)1e-6;
+    } else {
+        if (lindy_traj_init(&a->traj, &a->cfg.traj, a->p->home, &why) != LINDY_OK)
+            return fprintf(stderr, "lindy-ctl: %s: [trajectory]: %s\n", a->o.scenario, why ? why : "cannot be planned"), 1;
+        cm->traj = &a->traj;
+    }
     lindy_conf_observer_to_cycle(&a->cfg.ob, a->p, cm);
     lindy_ctc_defaults(&cm->ctc);
     cm->ctc.space = (lindy_ctc_space_t)a->cfg.space;
@@ -208,7 +228,7 @@ static int setup(app_t *a)
     cm->ctc.torque_scale = (lindy_real_t)a->cfg.torque_frac;
     lindy_sm_opts_t *so = &cm->sm;
     lindy_sm_defaults(so);
-    for (int i = 0; i < LINDY_CTL_NQ; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
+    for (int i = 0; i < LINDY_NQ_MAX; i++) so->torque_limit_nm[i] = 0; /* the law's limits (lindy_cycle_init) */
     for (int i = 0; i < 4; i++) {
         so->work_min[i] = a->p->work_min[i];
         so->work_max[i] = a->p->work_max[i];
@@ -448,8 +468,8 @@ static int run(app_t *a)
     if (boot(a)) return -1;
     if (a->o.realtime) lindy_clock_start(&a->clk, (int64_t)LINDY_PERIOD_US * 1000);
     long safe_cycles = 0, shutdown_cycles = 0;
-    const double plan_s = lindy_ctl_plan_max_s(a->cfg.duration_s, a->cfg.settle_s, a->cfg.hold_s,
-                                                (double)lindy_traj_duration(&a->traj), a->p);
+    const double traj_s = a->p->free_rotation ? a->traj_se3.duration_s : (double)lindy_traj_duration(&a->traj);
+    const double plan_s = lindy_ctl_plan_max_s(a->cfg.duration_s, a->cfg.settle_s, a->cfg.hold_s, traj_s, a->p);
     const long max_cycles = (long)((plan_s + 10.0) / LINDY_PERIOD_S);
     long stop_cycles = 0;
     while (g_stop < 2 && a->cy.k < max_cycles) {

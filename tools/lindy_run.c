@@ -304,18 +304,19 @@ static int setup(runner_t *r, char *dir, size_t dirsz)
     /* the plant runs as long as the controller's plan can take (it never cuts the path) */
     static lindy_traj_t traj;
     const lindy_robot_params_t *rp = lindy_params_find(ctl.robot);
-    if (rp && rp->nleg > LINDY_CTL_NQ) {
-        fprintf(stderr,
-                "lindy-run: %s: robot '%s': its %d motors are more than the %d lindy-ctl drives (lindy-plant runs it "
-                "with its own sources, or with a CiA 402 master over CAN)\n",
-                r->o.scenario, ctl.robot, rp->nleg, LINDY_CTL_NQ);
+    double traj_s = 0;
+    const char *why = NULL;
+    if (rp && rp->free_rotation) {
+        lindy_traj_se3_t se3;
+        const double home[3] = { rp->home[0], rp->home[1], rp->home[2] };
+        if (lindy_traj_se3_from_spec(&se3, &ctl.traj, home, &why) == 0) traj_s = se3.duration_s;
+    } else if (rp && lindy_traj_init(&traj, &ctl.traj, rp->home, NULL) == LINDY_OK) {
+        traj_s = (double)lindy_traj_duration(&traj);
+    }
+    if (!rp || !(traj_s > 0)) {
+        fprintf(stderr, "lindy-run: %s: [trajectory] cannot be planned%s%s\n", r->o.scenario, why ? ": " : "", why ? why : "");
         return 1;
     }
-    if (!rp || lindy_traj_init(&traj, &ctl.traj, rp->home, NULL) != LINDY_OK) {
-        fprintf(stderr, "lindy-run: %s: [trajectory] cannot be planned\n", r->o.scenario);
-        return 1;
-    }
-    const double traj_s = (double)lindy_traj_duration(&traj);
     r->plan_s = lindy_ctl_plan_max_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s, rp);
     /* every fault starts while the run is on, however short the plan turns out (a later one might never fire) */
     const double run_min_s = lindy_ctl_plan_min_s(ctl.duration_s, ctl.settle_s, ctl.hold_s, traj_s);
@@ -392,7 +393,8 @@ static int open_recording(runner_t *r)
     const int64_t tel_max = (int64_t)ceil((r->plan_s + 20.0) / LINDY_PERIOD_S) + LINDY_CTL_INIT_MAX_CYCLES +
                             (r->o.restart_ctl ? gt_max : 0);
     const lindy_robot_params_t *p = lindy_params_find(r->cfg.robot);
-    if (lindy_run_rec_open(&r->rec, &r->link, gt_max, tel_max) ||
+    const lindy_run_robot_t robot = p && p->free_rotation ? (lindy_run_robot_t){ p->nleg, 1 } : lindy_run_four_axis;
+    if (lindy_run_rec_open(&r->rec, &r->link, &robot, gt_max, tel_max) ||
         lindy_run_rec_open_roi(&r->rec, &r->link, p ? p->camera.width_px : 0, p ? p->camera.height_px : 0)) {
         fprintf(stderr, "lindy-run: cannot set up the recording (LCM subscribe, memory)\n");
         return -1;

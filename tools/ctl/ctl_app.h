@@ -76,6 +76,7 @@ typedef struct {
     lindy_model_t model;
     lindy_camera_t cam;
     lindy_traj_t traj;
+    lindy_traj_se3_t traj_se3;  /* a free rotation's (cycle_se3.h), in place of traj */
     lindy_cycle_model_t cm;           /* the cycle, constant after set-up */
     lindy_cycle_t cy;                 /* and its state: observer, law, supervisor, plan */
     lindy_pil_t pil;                  /* --pil: the cycle on the target, cy its shadow */

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kin/pose_se3.h"
+
 int lindy_ctl_fail(app_t *a, const char *what, const char *why)
 {
     snprintf(a->err, sizeof a->err, "%.200s: %.300s", what, why);
@@ -85,7 +87,7 @@ static void read_drives(app_t *a, int64_t t_us, drive_read_t *r)
 {
     memset(r, 0, sizeof *r);
     r->all_seen = r->enabled = r->off = 1;
-    for (int i = 0; i < LINDY_CTL_NQ; i++) {
+    for (int i = 0; i < a->model.nleg; i++) {
         const lindy_co_node_t *n = lindy_co_master_node(&a->drv.m, i);
         r->q[i] = (lindy_real_t)n->q_rad;
         r->qd[i] = (lindy_real_t)n->qd_radps;
@@ -116,6 +118,38 @@ static void wire_x4(const lindy_real_t x[4], double w[LINDY_WIRE_POSE_DIM])
     lindy_wire_from_x4(d, w);
 }
 
+#if LINDY_WITH_FREE_ROTATION
+/* A free rotation's pose [E, R] on the wire as [E, log R] (hal/wire_pose.h). */
+static void wire_se3(const lindy_real_t e[3], const lindy_real_t rot[9], double w[LINDY_WIRE_POSE_DIM])
+{
+    static const lindy_real_t eye[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    lindy_real_t r[3];
+    lindy_se3_rot_log(rot, eye, r);
+    for (int i = 0; i < 3; i++) w[i] = (double)e[i], w[3 + i] = (double)r[i];
+}
+
+/* The telemetry's poses of a free rotation: reference and estimate at t_us, on the wire. */
+static void publish_se3(const app_t *a, int64_t t_us, lindy_sm_action_t act, lindy_ctl_telemetry_t *t)
+{
+    lindy_se3_motion_t ref, est;
+    lindy_cycle_se3_reference(&a->cm, &a->cy, act, t_us, &ref);
+    lindy_cycle_se3_estimate(&a->cy, t_us, &est);
+    wire_se3(ref.e, ref.rot, t->pose_ref);
+    wire_se3(est.e, est.rot, t->pose_est);
+    for (int i = 0; i < 6; i++) {
+        t->vel_ref[i] = (double)ref.twist[i];
+        t->vel_est[i] = (double)est.twist[i];
+        t->pose_acc[i] = (double)a->cy.se3.acc[i];
+    }
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) d2 += (double)((ref.e[i] - est.e[i]) * (ref.e[i] - est.e[i]));
+    t->track_err_m = sqrt(d2);
+    t->track_err_rad = (double)lindy_se3_rot_dist(ref.rot, est.rot);
+    /* the VVS step's residual, normalized image units, in pixels of the focal length */
+    t->roi_resid_px = (float)((double)a->cy.se3.vvs.resid * (double)a->cam.p.fx);
+}
+#endif
+
 /* The rig's signals for this cycle: the end-effector sample (space = ee) and the fault-injection
  * line, whose mask acts on one cycle per message (in lockstep the message of this period). */
 static void rig_inputs(app_t *a, lindy_cycle_in_t *in)
@@ -139,9 +173,11 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
 {
     const lindy_cycle_t *cy = &a->cy;
     lindy_ctc_ref_t ref;
-    lindy_cycle_reference(&a->cm, cy, o->act, t_us, &ref);
     lindy_ctc_meas_t now = o->meas;
-    if (cy->started) lindy_obs_predict(&cy->obs, t_us, cy->pose_acc, now.x, now.xd);
+    if (!a->p->free_rotation) {
+        lindy_cycle_reference(&a->cm, cy, o->act, t_us, &ref);
+        if (cy->started) lindy_obs_predict(&cy->obs, t_us, cy->pose_acc, now.x, now.xd);
+    }
     lindy_ctl_telemetry_t *t = &a->tel;
     memset(t, 0, sizeof *t);
     t->timestamp_us = t_us;
@@ -151,31 +187,38 @@ static void publish(app_t *a, long k, int64_t t_us, const lindy_cycle_out_t *o, 
     t->fault_cause = (int8_t)cy->sm.fault.cause;
     t->degraded = (int8_t)cy->sm.degraded;
     t->space = (int8_t)a->cfg.space;
-    wire_x4(ref.x, t->pose_ref);
-    wire_x4(ref.xd, t->vel_ref);
-    wire_x4(now.x, t->pose_est);
-    wire_x4(now.xd, t->vel_est);
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < a->model.nleg; i++) {
         t->q[i] = o->q[i];
         t->tau_cmd[i] = o->tau[i];
         t->tau_meas[i] = d->tau[i];
         if (o->law.saturated[i]) t->saturated |= (int8_t)(1 << i);
     }
     t->stale = (int8_t)d->stale_mask;
-    const double dx = ref.x[0] - now.x[0], dy = ref.x[1] - now.x[1], dz = ref.x[2] - now.x[2];
-    t->track_err_m = sqrt(dx * dx + dy * dy + dz * dz);
-    t->track_err_rad = fabs((double)(ref.x[3] - now.x[3]));
+#if LINDY_WITH_FREE_ROTATION
+    if (a->p->free_rotation) {
+        publish_se3(a, t_us, o->act, t);
+    } else
+#endif
+    {
+        wire_x4(ref.x, t->pose_ref);
+        wire_x4(ref.xd, t->vel_ref);
+        wire_x4(now.x, t->pose_est);
+        wire_x4(now.xd, t->vel_est);
+        wire_x4(cy->pose_acc, t->pose_acc);
+        const double dx = ref.x[0] - now.x[0], dy = ref.x[1] - now.x[1], dz = ref.x[2] - now.x[2];
+        t->track_err_m = sqrt(dx * dx + dy * dy + dz * dz);
+        t->track_err_rad = fabs((double)(ref.x[3] - now.x[3]));
+        t->roi_resid_px = (float)cy->obs.stats.resid_px;
+    }
     t->roi_leg = -1;
     t->roi_pred_err_px = -1;
-    t->roi_resid_px = (float)cy->obs.stats.resid_px;
     t->wake_late_us = wake_us;
     t->edgefit_us = (float)o->stage_us[0];
     t->vvs_us = (float)o->stage_us[1];
     t->ctc_us = (float)o->stage_us[2];
     t->core_us = t->edgefit_us + t->vvs_us + t->ctc_us;
     t->deadline_missed = (int8_t)missed;
-    for (int i = 0; i < 4; i++) t->qd[i] = d->qd[i];
-    wire_x4(cy->pose_acc, t->pose_acc);
+    for (int i = 0; i < a->model.nleg; i++) t->qd[i] = d->qd[i];
     t->roi_frame_seq = frame_seq;
     t->roi_frame_cycle = frame_seq > 0 ? frame_cycle : -1;
     t->all_seen = (int8_t)d->all_seen;
@@ -234,7 +277,7 @@ static int lockstep_receive(app_t *a, int64_t t_m, long k)
  * end of the run when it has not for PLANT_SILENT_CYCLES in a row. */
 static void plant_answered(app_t *a, long k, const drive_read_t *d, int64_t t_us)
 {
-    const int answered = a->gt_seq >= k || d->stale_mask != (1 << LINDY_CTL_NQ) - 1;
+    const int answered = a->gt_seq >= k || d->stale_mask != (1 << a->model.nleg) - 1;
     a->plant_silent = answered ? 0 : a->plant_silent + 1;
     if (a->plant_silent < PLANT_SILENT_CYCLES || a->plant_gone) return;
     a->plant_gone = 1;
@@ -370,7 +413,7 @@ int lindy_ctl_cycle(app_t *a)
         lindy_co_master_shutdown(m, t_m, LINDY_CO_SHUTDOWN_DISABLE);
         a->shutdown_sent = 1;
     }
-    for (int i = 0; i < LINDY_CTL_NQ; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
+    for (int i = 0; i < a->model.nleg; i++) lindy_co_master_set_torque(m, i, (double)o.tau[i]);
     lindy_co_master_cycle_send(m, t_m);
     lindy_ctl_drives_flush(&a->drv);
     a->t_rpdo_ns = lindy_clock_mono_ns();

@@ -40,7 +40,7 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     const lindy_rig_io_t *m = msg;
     const lindy_lcm_reject_t w = seq_window(m->seq, m->timestamp_us, a->rig_seq, a->cy.k);
     if (w != LINDY_LCM_REJ_NONE) return w;
-    if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << LINDY_CTL_NQ))
+    if ((m->ee_valid != 0 && m->ee_valid != 1) || m->nan_mask < 0 || m->nan_mask >= (1 << a->model.nleg))
         return LINDY_LCM_REJ_RANGE;
     if (!all_finite(m->ee_pose, LINDY_WIRE_POSE_DIM)) return LINDY_LCM_REJ_NONFINITE;
     if (!m->ee_valid) {
@@ -54,9 +54,16 @@ static lindy_lcm_reject_t rig_check(const lindy_lcm_sub_t *sub, const void *msg,
     if (m->ee_t_us < 0 || m->ee_t_us > m->timestamp_us || m->timestamp_us - m->ee_t_us > RIG_SAMPLE_AGE_MAX_US)
         return LINDY_LCM_REJ_TIMESTAMP;
     if (a->rig_seq >= 0 && a->rig.ee_valid && m->ee_t_us < a->rig.ee_t_us) return LINDY_LCM_REJ_TIMESTAMP;
-    /* the robots lindy-ctl drives turn about z_0 only: a pose with r_x or r_y is not theirs */
+    /* a four-axis robot turns about z_0 only: a pose with r_x or r_y is not its; a free
+     * rotation's angle |r| is bounded as theta is */
     double x[LINDY_WIRE_X4_DIM];
-    if (lindy_wire_to_x4(m->ee_pose, x)) return LINDY_LCM_REJ_RANGE;
+    if (a->p->free_rotation) {
+        const double *r = m->ee_pose + 3;
+        memcpy(x, m->ee_pose, 3 * sizeof *x);
+        x[3] = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    } else if (lindy_wire_to_x4(m->ee_pose, x)) {
+        return LINDY_LCM_REJ_RANGE;
+    }
     for (int i = 0; i < LINDY_WIRE_X4_DIM; i++)
         if (fabs(x[i]) > (i < 3 ? RIG_POSE_MAX : RIG_ANGLE_MAX)) return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
@@ -83,12 +90,17 @@ static lindy_lcm_reject_t truth_check(const lindy_lcm_sub_t *sub, const void *ms
         !all_finite(g->qd, nm) || !all_finite(g->x_p, 3 * nm) || !all_finite(g->x_a, 3 * nm) || !all_finite(g->x_e, 3) ||
         !all_finite(g->tau_applied, nm) || !isfinite(g->loop_violation_m) || !isfinite(g->bus_load))
         return LINDY_LCM_REJ_NONFINITE;
-    if (g->n_legs != LINDY_CTL_NQ || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
+    if (g->n_legs != a->model.nleg || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
         return LINDY_LCM_REJ_RANGE;
-    /* a four-axis robot's pose and its derivatives: r_x = r_y = 0 (hal/wire_pose.h) */
+    /* a four-axis robot's pose and its derivatives: r_x = r_y = 0 (hal/wire_pose.h); a free
+     * rotation's rotation vector is at most pi long */
     double x[LINDY_WIRE_X4_DIM];
-    if (lindy_wire_to_x4(g->pose, x) || lindy_wire_to_x4(g->pose_vel, x) || lindy_wire_to_x4(g->pose_acc, x))
+    if (a->p->free_rotation) {
+        const double *r = g->pose + 3;
+        if (!(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= 9.8696044010893586 + 1e-9)) return LINDY_LCM_REJ_RANGE; /* pi^2 */
+    } else if (lindy_wire_to_x4(g->pose, x) || lindy_wire_to_x4(g->pose_vel, x) || lindy_wire_to_x4(g->pose_acc, x)) {
         return LINDY_LCM_REJ_RANGE;
+    }
     return LINDY_LCM_REJ_NONE;
 }
 

@@ -42,14 +42,14 @@ static int take(lindy_replay_log_t *l, caps_t *c, const lcm_eventlog_event_t *e,
         if (e->datalen != LINDY_LCM_SIZE_GROUND_TRUTH) return fail(why, whysz, "%s of %d bytes, not %d", ch, e->datalen, LINDY_LCM_SIZE_GROUND_TRUTH);
         if (lindy_run_grow((void **)&l->gt, &c->gt_cap, l->ngt + 1, sizeof *l->gt)) return fail(why, whysz, "no memory");
         n = lindy_ground_truth_t_decode(e->data, 0, e->datalen, &l->gt[l->ngt]);
-        rej = n == e->datalen ? lindy_run_check_truth(&l->gt[l->ngt], SEQ_MAX) : LINDY_LCM_REJ_DECODE;
+        rej = n == e->datalen ? lindy_run_check_truth(&l->gt[l->ngt], &lindy_run_four_axis, SEQ_MAX) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) l->ngt++;
     } else if (!strcmp(ch, LINDY_LCM_CH_CTL_TELEMETRY)) {
         if (e->datalen != LINDY_LCM_SIZE_CTL_TELEMETRY)
             return fail(why, whysz, "%s of %d bytes, not %d (a log of another telemetry version?)", ch, e->datalen, LINDY_LCM_SIZE_CTL_TELEMETRY);
         if (lindy_run_grow((void **)&l->tel, &c->tel_cap, l->ntel + 1, sizeof *l->tel)) return fail(why, whysz, "no memory");
         n = lindy_ctl_telemetry_t_decode(e->data, 0, e->datalen, &l->tel[l->ntel]);
-        rej = n == e->datalen ? lindy_run_check_telemetry(&l->tel[l->ntel], SEQ_MAX) : LINDY_LCM_REJ_DECODE;
+        rej = n == e->datalen ? lindy_run_check_telemetry(&l->tel[l->ntel], &lindy_run_four_axis, SEQ_MAX) : LINDY_LCM_REJ_DECODE;
         if (rej == LINDY_LCM_REJ_NONE) l->ntel++;
     } else if (!strcmp(ch, LINDY_LCM_CH_ROI_REQUEST)) {
         if (e->datalen != LINDY_LCM_SIZE_ROI_REQUEST) return fail(why, whysz, "%s of %d bytes, not %d", ch, e->datalen, LINDY_LCM_SIZE_ROI_REQUEST);

@@ -17,6 +17,7 @@ typedef struct {
 } lindy_run_joined_t;
 
 typedef struct {
+    int motors;                      /**< per-motor entries below: 4, or a free rotation's legs (6) */
     long cycles, run_cycles, deadline_misses, joined, missing_truth, saturated_cycles;
     int final_state;                 /**< lindy_sm_state_t of the last telemetry */
     int offset;                      /**< plant period minus controller cycle, as matched on the encoders */
@@ -28,8 +29,8 @@ typedef struct {
     /* tracking: truth against reference over RUN cycles */
     double pos_err_mean_m, pos_err_std_m, pos_err_max_m, rot_err_mean_deg, rot_err_std_deg, rot_err_max_deg;
     /* IDM (4.18) on the truth, against the torque the plant applied */
-    double idm_nrmse[4], idm_nrmse_max;
-    double tau_max_abs_nm[4];
+    double idm_nrmse[6], idm_nrmse_max;
+    double tau_max_abs_nm[6];
     double core_us_p50, core_us_p99, core_us_max;
     double wake_us_p50, wake_us_p99, wake_us_max;
     double edgefit_us_p50, vvs_us_p50, ctc_us_p50;
@@ -47,7 +48,9 @@ typedef struct {
 int lindy_run_join(const lindy_ctl_telemetry_t *tel, long ntel, const lindy_ground_truth_t *gt, long ngt,
                    lindy_run_joined_t *out, double *q_match_rad);
 
-/** Every metric over the joined record; the IDM NRMSE needs the model (NULL: zeros). */
+/** Every metric over the joined record; the IDM NRMSE needs the model (NULL: zeros, and the
+ *  messages taken as a four-axis robot's). A free rotation's rotation errors are the angles
+ *  between the orientations exp(r) (hal/wire_pose.h), its angular velocity error |omega - omega_true|. */
 void lindy_run_metrics(const lindy_run_joined_t *j, long n, const lindy_model_t *model, lindy_run_metrics_t *m);
 
 /** One CSV row per joined cycle, with a header line (the input of tools/plot_run.py). */

@@ -47,10 +47,17 @@ static lindy_lcm_reject_t bounded(const double *v, int n, double max)
 #define NP LINDY_WIRE_POSE_DIM
 #define NM LINDY_WIRE_NUM_MOTORS
 
-/* lindy-run records the four-axis robots (it refuses the others): poses and their derivatives
- * with r_x = r_y = 0 (hal/wire_pose.h), or the message is not theirs. */
-static lindy_lcm_reject_t four_axis(const double *x, const double *xd, const double *xdd)
+const lindy_run_robot_t lindy_run_four_axis = { 4, 0 };
+
+/* A four-axis robot's poses and their derivatives have r_x = r_y = 0 (hal/wire_pose.h), or the
+ * message is not its; a free rotation's rotation vector is at most pi long. */
+static lindy_lcm_reject_t pose_kind(const lindy_run_robot_t *rb, const double *x, const double *xd, const double *xdd)
 {
+    if (rb->free_rotation) {
+        const double *r = x + 3;
+        return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= 9.8696044010893586 + 1e-9 ? LINDY_LCM_REJ_NONE /* pi^2 */
+                                                                                      : LINDY_LCM_REJ_RANGE;
+    }
     double x4[LINDY_WIRE_X4_DIM];
     return lindy_wire_to_x4(x, x4) || lindy_wire_to_x4(xd, x4) || lindy_wire_to_x4(xdd, x4) ? LINDY_LCM_REJ_RANGE
                                                                                           : LINDY_LCM_REJ_NONE;
@@ -62,13 +69,13 @@ static lindy_lcm_reject_t seq_time(int64_t seq, int64_t ts_us, int64_t seq_max)
     return ts_us == seq * LINDY_PERIOD_US ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_TIMESTAMP;
 }
 
-lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t seq_max)
+lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, const lindy_run_robot_t *rb, int64_t seq_max)
 {
     CHECK(seq_time(g->seq, g->timestamp_us, seq_max));
     CHECK(bounded(g->pose, NP, POS_MAX));
     CHECK(bounded(g->pose_vel, NP, BIG_MAX));
     CHECK(bounded(g->pose_acc, NP, BIG_MAX));
-    CHECK(four_axis(g->pose, g->pose_vel, g->pose_acc));
+    CHECK(pose_kind(rb, g->pose, g->pose_vel, g->pose_acc));
     CHECK(bounded(g->q, NM, POS_MAX));
     CHECK(bounded(g->qd, NM, BIG_MAX));
     CHECK(bounded(g->tau_applied, NM, BIG_MAX));
@@ -79,14 +86,15 @@ lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t 
     CHECK(bounded(&g->loop_violation_m, 1, POS_MAX));
     const double load = g->bus_load;
     CHECK(bounded(&load, 1, BIG_MAX));
-    if (g->n_legs < 3 || g->n_legs > 4 || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
+    /* a four-axis robot's legs in use: 4, 3 for the Delta; a free rotation's, one per motor */
+    if ((rb->free_rotation ? g->n_legs != rb->motors : g->n_legs < 3 || g->n_legs > 4) || g->loop_violation_m < 0 || g->rejected_inputs < 0 || g->bus_load < 0)
         return LINDY_LCM_REJ_RANGE;
     return LINDY_LCM_REJ_NONE;
 }
 
 static int in(int v, int lo, int hi) { return v >= lo && v <= hi; }
 
-lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max)
+lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, const lindy_run_robot_t *rb, int64_t seq_max)
 {
     CHECK(seq_time(t->seq, t->timestamp_us, seq_max));
     CHECK(bounded(t->pose_ref, NP, POS_MAX));
@@ -94,8 +102,8 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     CHECK(bounded(t->vel_ref, NP, BIG_MAX));
     CHECK(bounded(t->vel_est, NP, BIG_MAX));
     CHECK(bounded(t->pose_acc, NP, BIG_MAX));
-    CHECK(four_axis(t->pose_ref, t->vel_ref, t->pose_acc));
-    CHECK(four_axis(t->pose_est, t->vel_est, t->pose_est));
+    CHECK(pose_kind(rb, t->pose_ref, t->vel_ref, t->pose_acc));
+    CHECK(pose_kind(rb, t->pose_est, t->vel_est, t->pose_est));
     CHECK(bounded(t->q, NM, POS_MAX));
     CHECK(bounded(t->tau_cmd, NM, BIG_MAX));
     CHECK(bounded(t->tau_meas, NM, BIG_MAX));
@@ -107,8 +115,9 @@ lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int
     CHECK(bounded(f, 7, 1e9));
     if (!in(t->state, LINDY_SM_BOOT, LINDY_SM_FAULT) || !in(t->action, LINDY_ACT_NONE, LINDY_ACT_TORQUE_OFF) ||
         !in(t->fault_cause, 0, LINDY_CAUSE_COUNT - 1) || !in(t->degraded, 0, 1) || !in(t->space, 0, NSPACE - 1) ||
-        !in(t->saturated, 0, 15) || !in(t->stale, 0, 15) || !in(t->roi_leg, -1, 3) || !in(t->roi_sides, 0, 8) ||
-        !in(t->roi_frames, 0, 4) || !in(t->roi_lost, 0, t->roi_frames) || 2 * t->roi_frames < t->roi_sides ||
+        !in(t->saturated, 0, (1 << rb->motors) - 1) || !in(t->stale, 0, (1 << rb->motors) - 1) ||
+        !in(t->roi_leg, -1, rb->motors - 1) || !in(t->roi_sides, 0, 2 * rb->motors) ||
+        !in(t->roi_frames, 0, rb->motors) || !in(t->roi_lost, 0, t->roi_frames) || 2 * t->roi_frames < t->roi_sides ||
         !in(t->deadline_missed, 0, 1) || !in(t->all_seen, 0, 1))
         return LINDY_LCM_REJ_RANGE;
     if (t->track_err_m < 0 || t->track_err_rad < 0 || t->roi_resid_px < 0 || t->core_us < 0 || t->edgefit_us < 0 ||
@@ -138,7 +147,7 @@ static lindy_lcm_reject_t gt_check(const lindy_lcm_sub_t *sub, const void *msg, 
     (void)sub;
     lindy_run_rec_t *r = user;
     const lindy_ground_truth_t *g = msg;
-    CHECK(lindy_run_check_truth(g, r->gt_seq_max));
+    CHECK(lindy_run_check_truth(g, &r->robot, r->gt_seq_max));
     const int32_t i = r->gt_at[g->seq];
     return taken(r->gt_at, r->gt_conflict, g->seq, i >= 0 ? &r->gt[i] : NULL, g, sizeof *g);
 }
@@ -169,7 +178,7 @@ static lindy_lcm_reject_t tel_check(const lindy_lcm_sub_t *sub, const void *msg,
     (void)sub;
     lindy_run_rec_t *r = user;
     const lindy_ctl_telemetry_t *t = msg;
-    CHECK(lindy_run_check_telemetry(t, r->tel_seq_max));
+    CHECK(lindy_run_check_telemetry(t, &r->robot, r->tel_seq_max));
     const lindy_ctl_telemetry_t m = tel_recorded(r, t);
     if (m.seq > r->tel_seq_max) return LINDY_LCM_REJ_SEQ;
     const int32_t i = r->tel_at[m.seq];
@@ -208,9 +217,11 @@ static void on_tel(const lindy_lcm_sub_t *sub, void *user)
     r->progress_s = mono_s();
 }
 
-int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max)
+int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, const lindy_run_robot_t *robot, int64_t gt_seq_max,
+                       int64_t tel_seq_max)
 {
     memset(r, 0, sizeof *r);
+    r->robot = *robot;
     r->gt_seq_max = gt_seq_max;
     r->tel_seq_max = tel_seq_max;
     r->gt_newest = r->tel_newest = -1;

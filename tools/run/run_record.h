@@ -28,7 +28,18 @@
 #include "run_json.h"
 #include "run_roi.h"
 
+/** What a robot's messages hold (hal/wire_pose.h): the four-axis robots' four motors and X4
+ *  poses, r_x = r_y = 0; or a free rotation's motor per leg and poses [E, log R]. */
 typedef struct {
+    int motors;        /**< per-motor entries and mask bits in use */
+    int free_rotation; /**< 1: the rotation vector is any of length at most pi */
+} lindy_run_robot_t;
+
+/** The four-axis robots' messages (the Quattro, the Delta). */
+extern const lindy_run_robot_t lindy_run_four_axis;
+
+typedef struct {
+    lindy_run_robot_t robot;           /**< whose messages these are */
     lindy_ground_truth_t *gt;          /**< accepted, sorted by seq after lindy_run_rec_finish() */
     long ngt, gt_cap;
     lindy_ctl_telemetry_t *tel;
@@ -50,8 +61,9 @@ typedef struct {
     lindy_run_roi_t roi;               /**< the ROI requests and frames (run_roi.h) */
 } lindy_run_rec_t;
 
-/** Subscribes both channels of link with their checks. 0, or -1 (no memory, LCM). */
-int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, int64_t gt_seq_max, int64_t tel_seq_max);
+/** Subscribes both channels of link with their checks, for robot's messages. 0, or -1 (no memory, LCM). */
+int lindy_run_rec_open(lindy_run_rec_t *r, lindy_lcm_link_t *link, const lindy_run_robot_t *robot, int64_t gt_seq_max,
+                       int64_t tel_seq_max);
 
 /** Subscribes the ROI channels too (run_roi.h), after lindy_run_rec_open(): requests and frames
  *  up to one per controller cycle of the window, on a sensor of sensor_w x sensor_h. 0 or -1. */
@@ -76,8 +88,9 @@ long lindy_run_rec_lost_gt(const lindy_run_rec_t *r);
 long lindy_run_rec_lost_tel(const lindy_run_rec_t *r);
 
 /** The checks, exposed for tests: a reason, or LINDY_LCM_REJ_NONE. */
-lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, int64_t seq_max);
-lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, int64_t seq_max);
+lindy_lcm_reject_t lindy_run_check_truth(const lindy_ground_truth_t *g, const lindy_run_robot_t *robot, int64_t seq_max);
+lindy_lcm_reject_t lindy_run_check_telemetry(const lindy_ctl_telemetry_t *t, const lindy_run_robot_t *robot,
+                                             int64_t seq_max);
 
 /**
  * DIR/run.lcmlog: every recorded message in LCM log format, in (time, channel) order: at one

@@ -75,7 +75,7 @@ static void blocks(FILE *f, const lindy_run_report_t *rp, lindy_json_nonfinite_t
     lindy_json_field(f, nf, 0, "tracking.rot_err_std_deg", "%.6g", m->rot_err_std_deg);
     lindy_json_field(f, nf, 0, "tracking.rot_err_max_deg", "%.6g", m->rot_err_max_deg);
     fputs("},\n  \"idm\": {\"nrmse\": [", f);
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < m->motors; i++) {
         char name[32];
         snprintf(name, sizeof name, "idm.nrmse[%d]", i);
         if (i) fputs(", ", f);
@@ -84,7 +84,7 @@ static void blocks(FILE *f, const lindy_run_report_t *rp, lindy_json_nonfinite_t
     fputs("]", f);
     lindy_json_field(f, nf, 0, "idm.nrmse_max", "%.6g", m->idm_nrmse_max);
     fputs("},\n  \"torque\": {\"max_abs_nm\": [", f);
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < m->motors; i++) {
         char name[32];
         snprintf(name, sizeof name, "torque.max_abs_nm[%d]", i);
         if (i) fputs(", ", f);
