@@ -4,6 +4,10 @@
 #include <math.h>
 #include <string.h>
 
+#include "robot/robot_params.h"
+
+#if LINDY_WITH_FREE_ROTATION
+
 #define PI 3.14159265358979323846
 
 int lindy_traj_se3_circle(lindy_traj_se3_t *s, const double home[3], double diameter_m, double speed_mps, int laps,
@@ -24,6 +28,22 @@ int lindy_traj_se3_circle(lindy_traj_se3_t *s, const double home[3], double diam
     s->ramp_s = lap;
     s->cruise_s = (laps - 1) * lap;
     s->duration_s = 2 * s->ramp_s + s->cruise_s;
+    return 0;
+}
+
+int lindy_traj_se3_from_spec(lindy_traj_se3_t *s, const lindy_traj_spec_t *spec, const double home[3], const char **why)
+{
+    *why = NULL;
+    if (spec->type != LINDY_TRAJ_TYPE_CIRCLE) {
+        *why = "a platform that turns freely follows type = circle only (traj_se3.h)";
+        return -1;
+    }
+    const double a = (double)spec->theta_amp_rad, amp[3] = { a, a, a };
+    if (lindy_traj_se3_circle(s, home, (double)spec->size_m, (double)spec->peak_speed_mps, spec->repeat > 1 ? spec->repeat : 1,
+                              amp) != 0) {
+        *why = "the SE(3) circle cannot be planned (size_m, peak_speed_mps, theta_amp_rad)";
+        return -1;
+    }
     return 0;
 }
 
@@ -97,3 +117,5 @@ void lindy_traj_se3_eval(const lindy_traj_se3_t *s, double t, double e[3], doubl
                          angd[0] * x3[k];
     }
 }
+
+#endif /* LINDY_WITH_FREE_ROTATION */
