@@ -84,7 +84,10 @@ static void open_link(void)
     rc |= lindy_lcm_subscribe_ctl_telemetry(&g_link, &g_sub[T_TEL], NULL, &g_tel, NULL, NULL);
     rc |= lindy_lcm_subscribe_rig_io(&g_link, &g_sub[T_RIG], NULL, &g_rig, NULL, NULL);
     if (rc != 0) abort();
-    /* the controller's own receivers, with their checks, on a link of its own on the same bus */
+    /* the controller's own receivers, with their checks, on a link of its own on the same bus; the
+     * checks judge a message against the robot lindy-ctl drives (the quattro's, its default) */
+    g_app.p = &lindy_params_quattro;
+    if (lindy_model_init(&g_app.model, g_app.p, NULL) != LINDY_OK) abort();
     if (lindy_lcm_open(&g_app.link, "memq://", err, sizeof err) != LINDY_LCM_OK || lindy_ctl_rx_subscribe(&g_app) != 0)
         abort();
     g_hash[T_GT] = __lindy_ground_truth_t_get_hash();
