@@ -393,10 +393,11 @@ static void summary(const master_t *m, int rc)
     fprintf(stderr,
             "lindy-cia402-master summary (%s)\n"
             "  SYNCs %lu, cycles with every drive enabled %ld, timeouts %ld, faults seen %ld, EMCY %ld\n"
-            "  max joint torque %.3f Nm, wall time %.3f s (%.1f us per SYNC)\n"
+            "  max joint %s %.3f %s, wall time %.3f s (%.1f us per SYNC)\n"
             "  final statuswords",
             g_stop ? "stopped by signal" : rc ? "failed" : "completed", syncs, m->enabled_cycles, timeouts, faults,
-            emcy, m->tau_max_nm, wall, syncs ? 1e6 * wall / (double)syncs : 0.0);
+            emcy, m->free_rot ? "force" : "torque", m->tau_max_nm, m->free_rot ? "N" : "Nm", wall,
+            syncs ? 1e6 * wall / (double)syncs : 0.0);
     for (int i = 0; i < m->n; i++) fprintf(stderr, " 0x%04x", m->co.node[i].statusword);
     fprintf(stderr, "\n");
 }
