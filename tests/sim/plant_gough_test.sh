@@ -9,7 +9,9 @@
 #   (c) a torque_saturation fault on drive 6 caps that leg's force only, over its window;
 #   (d) what the plant refuses for it, with exit 1 and a message: the stub source, a motion
 #       other than the circle, an occlusion of one leg, a fault target past its six drives;
-#   (e) the camera on: the run completes.
+#   (e) the camera on: the run completes;
+#   (f) scenarios/gough-circle.ini through lindy-run (lindy-ctl over CAN, the camera over LCM):
+#       READY, the pistons' ROIs fitted, the tracking and the six motors' IDM within bounds.
 # Every process runs under `timeout`; background processes die with the script.
 # Usage: bash tests/sim/plant_gough_test.sh   (from the repository root, after make build)
 set -u
@@ -158,6 +160,34 @@ if $TMO "$PLANT" --config "$DIR/circle.ini" --source playback --camera on --dura
     ok "camera: the playback with the camera on completes"
 else
     ko "camera: the playback with the camera on completes" "$DIR/E.out"
+fi
+
+#---------------------------------------------------------------- (f) through lindy-run
+# The whole wire for six motors: lindy-ctl drives the six legs over CAN, lindy-plant renders the
+# pistons' ROIs over LCM and publishes the truth [E, log R] with six motors, lindy-run records and
+# scores it. Measured: READY after 786 RUN cycles, 6684 ROIs none lost, tracking 54.3 um mean,
+# 116 um max, 0.078 deg, the observer 11.4 um rms, the IDM against the applied forces 0.50 % at
+# most, nothing refused or lost.
+if [ -x build/bin/lindy-run ] && [ -f scenarios/gough-circle.ini ]; then
+    if $TMO build/bin/lindy-run scenarios/gough-circle.ini --lockstep --bus loopback --out "$DIR/F" --quiet --no-plots \
+        >"$DIR/F.out" 2>&1 && python3 - "$DIR/F/metrics.json" <<'PY' >>"$DIR/F.out" 2>&1
+import json, sys
+m = json.load(open(sys.argv[1]))
+t, o, i = m["tracking"], m["observer"], m["idm"]
+print("gough-circle: %s, %d ROIs, tracking %.1f um mean, observer %.1f um, IDM %.4f" % (
+    m["final_state"], m["rois"], 1e6 * t["pos_err_mean_m"], 1e6 * o["pos_rmse_m"], i["nrmse_max"]))
+assert m["final_state"] == "READY" and m["run_cycles"] >= 700, m["verdict"]
+assert m["rois"] >= 6000 and m["tracking_losses"] == 0
+assert t["pos_err_mean_m"] < 1.1e-4 and t["pos_err_max_m"] < 2.4e-4 and t["rot_err_max_deg"] < 0.16
+assert o["pos_rmse_m"] < 2.3e-5 and len(i["nrmse"]) == 6 and i["nrmse_max"] < 0.01
+assert m["lost_messages"] == {"ground_truth": 0, "telemetry": 0} and m["nonfinite"] == []
+assert all(not v for who in m["rejected_by"].values() for v in who.values())
+PY
+    then
+        ok "lindy-run: $(grep '^gough-circle:' "$DIR/F.out")"
+    else
+        ko "lindy-run: scenarios/gough-circle.ini over CAN and LCM" "$DIR/F.out"
+    fi
 fi
 
 echo "plant-gough: $pass passed, $fail failed"
