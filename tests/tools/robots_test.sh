@@ -11,6 +11,18 @@
 #    most 45 um (22 um), the tool angle's mean error at most 0.03 deg
 #    (0.009 deg), no window lost; the camera blackout and the drive fault of
 #    the Quattro's fault scenarios end SAFE on it too;
+#  - the Gough-Stewart (thesis A.1) through the whole HIL stack, lockstep:
+#    its circle (scenarios/gough-circle.ini: 0.1 m at 1 m/s turning 0.1 rad)
+#    READY with mean tracking at most 110 um (measured 54.3 um), the rotation's
+#    mean error at most 0.083 deg (0.041), the observer's position RMSE at
+#    most 23 um (11.4 um), the IDM NRMSE at most 1 % on each of the six legs
+#    (0.31-0.50 %), no window lost; cases the scenario was not written on:
+#    renderer seed 2 at most 110 um (54.5 um), the circle at 1.4 m/s turning
+#    0.06 rad at most 205 um (102.4 um), the plant 10 % off in mass and 0.1 mm
+#    in geometry at most 300 um, the issue's goal (187.5 um: the observer is
+#    biased by 198 um); the camera blackout and the drive fault end SAFE; a
+#    circle outside its workspace box, sequential windows, space = es and the
+#    payload estimate are refused with the reason;
 #  - what the Delta's camera cannot see: lindy-ctl refuses space = es and bs
 #    and fusion = none for it, with exit 1 and the reason;
 #  - a robot that moves in part of X4 (the 3-RRR, the five-bar, the
@@ -67,6 +79,38 @@ check lissajous 'o["pos_rmse_m"] <= 45e-6' "observer position RMSE <= 45 um"
 check lissajous 't["rot_err_mean_deg"] <= 0.03' "tool angle mean error <= 0.03 deg"
 check lissajous 'm["controller"]["camera"]["losses"] == 0' "no window lost"
 
+run gough scenarios/gough-circle.ini
+check gough 'm["final_state"] == "READY"' "Gough-Stewart READY"
+check gough 't["pos_err_mean_m"] <= 110e-6 and t["rot_err_mean_deg"] <= 0.083' "Gough-Stewart mean tracking <= 110 um, 0.083 deg"
+check gough 'o["pos_rmse_m"] <= 23e-6' "Gough-Stewart observer position RMSE <= 23 um"
+check gough 'len(i) == 6 and max(i) <= 0.01' "Gough-Stewart IDM NRMSE <= 1 % on all six legs"
+check gough 'm["controller"]["camera"]["losses"] == 0' "Gough-Stewart: no window lost"
+# run_set NAME SCENARIO ARGS...: run with --seed / --set overrides
+run_set() {
+    local n=$1 sc=$2; shift 2
+    if "$RUN" "$sc" --lockstep --bus loopback --out "$OUT/$n" --quiet --no-plots "$@" >"$OUT/$n.log" 2>&1; then
+        ok "$n: lindy-run exit 0"
+    else
+        ko "$n: lindy-run failed"; tail -5 "$OUT/$n.log"
+    fi
+}
+run_set gough-seed2 scenarios/gough-circle.ini --seed 2
+check gough-seed2 't["pos_err_mean_m"] <= 110e-6' "Gough-Stewart, renderer seed 2: mean tracking <= 110 um"
+run_set gough-fast scenarios/gough-circle.ini --set trajectory.peak_speed_mps=1.4 --set trajectory.theta_amp_rad=0.06
+check gough-fast 'm["final_state"] == "READY" and t["pos_err_mean_m"] <= 205e-6' "Gough-Stewart at 1.4 m/s: READY, mean tracking <= 205 um"
+run_set gough-pert scenarios/gough-circle.ini --set noise.mass_frac=0.1 --set noise.geometry_m=1e-4
+check gough-pert 'm["final_state"] == "READY" and t["pos_err_mean_m"] <= 300e-6' "Gough-Stewart on a perturbed plant: READY, mean tracking <= 300 um"
+GS="--set scenario.robot=gough_stewart --set trajectory.size_m=0.1 --set trajectory.peak_speed_mps=1.0 --set trajectory.theta_amp_rad=0.1 --set trajectory.repeat=4 --set observer.acquisition=simultaneous"
+for f in camera_blackout drive_fault; do
+    # shellcheck disable=SC2086
+    if "$RUN" scenarios/fault-$f.ini --lockstep --bus loopback --out "$OUT/gs-$f" --quiet --no-plots $GS >"$OUT/gs-$f.log" 2>&1 &&
+        grep -q '"final_state": "SAFE"' "$OUT/gs-$f/metrics.json" && grep -q "SAFE after an injected fault" "$OUT/gs-$f/metrics.json"; then
+        ok "fault-$f on the Gough-Stewart: SAFE after the injected fault"
+    else
+        ko "fault-$f on the Gough-Stewart: $(tail -2 "$OUT/gs-$f.log")"
+    fi
+done
+
 # the supervision is the robot's too: the Quattro's fault scenarios on the Delta (tool angle by encoder)
 for f in camera_blackout drive_fault; do
     if "$RUN" scenarios/fault-$f.ini --lockstep --bus loopback --out "$OUT/$f" --quiet --no-plots \
@@ -88,6 +132,11 @@ refuse() {
 refuse "ES on the Delta" '[scenario]\nrobot = delta\n[controller]\nspace = es\n' "space = es: not defined for the delta"
 refuse "BS on the Delta" '[scenario]\nrobot = delta\n[controller]\nspace = bs\n' "space = bs: not defined for the delta"
 refuse "the Delta without encoders" '[scenario]\nrobot = delta\n[observer]\nfusion = none\n' "seen only by the encoder of leg 4"
+GSI='[scenario]\nrobot = gough_stewart\n[trajectory]\ntype = circle\nsize_m = 0.1\npeak_speed_mps = 1.0\ntheta_amp_rad = 0.1\nrepeat = 4\n'
+refuse "the Gough-Stewart's sequential windows" "${GSI}" "acquisition = sequential: the gough_stewart's observer takes one window on every piston"
+refuse "ES on the Gough-Stewart" "${GSI}[observer]\nacquisition = simultaneous\n[controller]\nspace = es\n" "space = es: the gough_stewart (a platform that turns freely) runs lcs only"
+refuse "the Gough-Stewart's payload estimate" "${GSI}[observer]\nacquisition = simultaneous\n[controller]\npayload_est = on\n" "payload_est: the regressor does not take the gough_stewart's free rotation"
+refuse "a Gough-Stewart circle outside its box" '[scenario]\nrobot = gough_stewart\n[trajectory]\ntype = circle\nsize_m = 0.14\npeak_speed_mps = 1.0\n[observer]\nacquisition = simultaneous\n' "outside the gough_stewart's workspace box"
 for r in three_rrr five_bar orthoglide; do
     refuse "the $r" "[scenario]\nrobot = $r\n" "robot = '$r': it moves in [23] of the pose's 4 coordinates"
 done
