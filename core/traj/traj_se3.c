@@ -35,7 +35,7 @@ int lindy_traj_se3_from_spec(lindy_traj_se3_t *s, const lindy_traj_spec_t *spec,
 {
     *why = NULL;
     if (spec->type != LINDY_TRAJ_TYPE_CIRCLE) {
-        *why = "a platform that turns freely follows type = circle only (traj_se3.h)";
+        *why = "a platform that turns freely plays type = circle only (core/traj/traj_se3.h)";
         return -1;
     }
     const double a = (double)spec->theta_amp_rad, amp[3] = { a, a, a };

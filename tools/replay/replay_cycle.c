@@ -56,6 +56,13 @@ int lindy_replay_configure(lindy_replay_run_t *r, const char *tool, const char *
         return 1;
     }
     r->p = lindy_params_find(r->cfg.robot);
+    if (r->p && r->p->free_rotation) {
+        /* what is replayed is the four-axis observer (vision/observer.h); a free rotation's VVS on
+         * SE(3) (cycle_se3.h) is not */
+        fprintf(stderr, "%s: %s: robot '%s' turns freely; the off-line cycle re-runs the four-axis robots' observer only\n", tool,
+                r->scenario, r->cfg.robot);
+        return 1;
+    }
     const char *why = NULL;
     if (!r->p || lindy_model_init(&r->model, r->p, NULL) != LINDY_OK || lindy_camera_init(&r->cam, &r->cfg.camera) != LINDY_OK ||
         lindy_traj_init(&r->traj, &r->cfg.traj, r->p->home, &why) != LINDY_OK) {
