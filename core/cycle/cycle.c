@@ -70,6 +70,15 @@ int lindy_cycle_seen_legs(const lindy_model_t *m, int seen[LINDY_CYCLE_LEGS])
 
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us) { return c ? lindy_sm_booted(&c->sm, t_us) : LINDY_ERR_ARG; }
 
+void lindy_cycle_blend(const lindy_cycle_t *c, int64_t t_us, double *cb, double *cd, double *cdd)
+{
+    const double tau = 1e-6 * (double)(t_us - c->t_ready_us) / (double)c->approach_s;
+    const double w = (double)PI_R / (double)c->approach_s;
+    *cb = tau >= 1 ? 1.0 : tau <= 0 ? 0.0 : 0.5 * (1.0 - cos((double)PI_R * tau));
+    *cd = tau > 0 && tau < 1 ? 0.5 * w * sin((double)PI_R * tau) : 0.0;
+    *cdd = tau > 0 && tau < 1 ? 0.5 * w * w * cos((double)PI_R * tau) : 0.0;
+}
+
 void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c, lindy_sm_action_t act, int64_t t_us,
                            lindy_ctc_ref_t *ref)
 {
@@ -88,11 +97,8 @@ void lindy_cycle_reference(const lindy_cycle_model_t *m, const lindy_cycle_t *c,
     }
     /* READY before the run: from where the robot was enabled to the trajectory's start, a
      * cosine blend over approach_s (3.48's reference must start where the robot is) */
-    const double tau = 1e-6 * (double)(t_us - c->t_ready_us) / (double)c->approach_s;
-    const double cb = tau >= 1 ? 1.0 : tau <= 0 ? 0.0 : 0.5 * (1.0 - cos((double)PI_R * tau));
-    const double w = (double)PI_R / (double)c->approach_s;
-    const double cd = tau > 0 && tau < 1 ? 0.5 * w * sin((double)PI_R * tau) : 0.0;
-    const double cdd = tau > 0 && tau < 1 ? 0.5 * w * w * cos((double)PI_R * tau) : 0.0;
+    double cb, cd, cdd;
+    lindy_cycle_blend(c, t_us, &cb, &cd, &cdd);
     for (int i = 0; i < 4; i++) {
         const double dp = (double)(c->start_pose[i] - c->ready_pose[i]);
         ref->x[i] = (lindy_real_t)((double)c->ready_pose[i] + cb * dp);

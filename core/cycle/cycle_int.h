@@ -18,6 +18,10 @@ lindy_sm_action_t lindy_cycle_supervise(lindy_cycle_t *c, const lindy_cycle_in_t
                                         const lindy_real_t pose[4], int nonfinite, int tracking, lindy_real_t err_m,
                                         lindy_real_t err_rad);
 
+/** The approach's cosine blend at t_us of READY (cycle.c): its fraction cb from the READY pose to
+ *  the start, and cb's first and second time derivatives. */
+void lindy_cycle_blend(const lindy_cycle_t *c, int64_t t_us, double *cb, double *cd, double *cdd);
+
 /** The window sent when none is inside the sensor and free: at the sensor's centre, not fitted. */
 void lindy_cycle_placeholder(const lindy_cycle_model_t *m, lindy_roipred_t *pr);
 

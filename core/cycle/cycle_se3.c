@@ -11,7 +11,6 @@
 #include "lindy_vec.h"
 
 #define US_TO_S(t) ((lindy_real_t)(1e-6 * (double)(t)))
-#define PI_R LINDY_R(3.14159265358979323846)
 
 static const lindy_real_t k_zero6[6] = { 0, 0, 0, 0, 0, 0 };
 
@@ -118,11 +117,8 @@ void lindy_cycle_se3_reference(const lindy_cycle_model_t *m, const lindy_cycle_t
     /* READY before the run: the cosine blend of cycle.c from where the robot was enabled to the
      * trajectory's start, the rotation along the one turn phi from the one to the other,
      * R = exp([cb phi]x) R_ready, so omega = cb-dot phi in the base frame */
-    const double tau = 1e-6 * (double)(t_us - c->t_ready_us) / (double)c->approach_s;
-    const double cb = tau >= 1 ? 1.0 : tau <= 0 ? 0.0 : 0.5 * (1.0 - cos((double)PI_R * tau));
-    const double w = (double)PI_R / (double)c->approach_s;
-    const double cd = tau > 0 && tau < 1 ? 0.5 * w * sin((double)PI_R * tau) : 0.0;
-    const double cdd = tau > 0 && tau < 1 ? 0.5 * w * w * cos((double)PI_R * tau) : 0.0;
+    double cb, cd, cdd;
+    lindy_cycle_blend(c, t_us, &cb, &cd, &cdd);
     lindy_real_t phi[3], turn[3], dr[9];
     lindy_se3_rot_log(s->start_rot, s->ready_rot, phi);
     for (int i = 0; i < 3; i++) {

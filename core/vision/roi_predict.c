@@ -193,6 +193,29 @@ static int slide_span(const lindy_camera_t *cam, const lindy_roipred_opts_t *o, 
     return *hi >= *lo ? LINDY_OK : LINDY_ERR_UNREACHABLE;
 }
 
+/* The candidates along the free span of the segment a b (unit x, length len) of leg `leg`, the
+ * point pref_frac of it first and then the nslide grid points nearest to it; LINDY_OK at the
+ * first inside the sensor and free, LINDY_ERR_UNREACHABLE when none is, or another error. */
+static int try_span(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o, const lindy_kin_t *k,
+                    int leg, int rod, const lindy_real_t a[3], const lindy_real_t b[3], const lindy_real_t x[3],
+                    lindy_real_t len, lindy_real_t pref_frac, lindy_roipred_t *out)
+{
+    lindy_real_t lo, hi;
+    if (slide_span(cam, o, a, b, x, len, &lo, &hi) != LINDY_OK) return LINDY_ERR_UNREACHABLE;
+    const lindy_real_t pref = lo + pref_frac * (hi - lo);
+    const lindy_real_t step = o->nslide > 1 ? (hi - lo) / (lindy_real_t)(o->nslide - 1) : 0;
+    for (int i = 0; i < 2 * o->nslide - 1; i++) {
+        /* pref, pref + step, pref - step, ...: the nslide grid points nearest first */
+        const int j = (i + 1) / 2;
+        const lindy_real_t d = pref + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
+        if (d < lo - LINDY_R(1e-9) || d > hi + LINDY_R(1e-9)) continue;
+        out->tried++;
+        const int rc = try_candidate(m, cam, o, k, leg, rod, b, x, d, out);
+        if (rc != LINDY_ERR_UNREACHABLE) return rc;
+    }
+    return LINDY_ERR_UNREACHABLE;
+}
+
 int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const lindy_roipred_opts_t *o,
                       const lindy_real_t pose[LINDY_NPOSE], int leg, int pref_rod, lindy_real_t pref_frac,
                       lindy_kin_t *k, lindy_roipred_t *out)
@@ -211,20 +234,8 @@ int lindy_roi_predict(const lindy_model_t *m, const lindy_camera_t *cam, const l
         const lindy_real_t len = lindy_v3_norm(x);
         if (!(len > 0)) return LINDY_ERR_SINGULAR;
         for (int i = 0; i < 3; i++) x[i] /= len;
-        lindy_real_t lo, hi;
-        if (slide_span(cam, o, a, b, x, len, &lo, &hi) != LINDY_OK) continue;
-        const lindy_real_t pref = lo + pref_frac * (hi - lo);
-        const lindy_real_t step = o->nslide > 1 ? (hi - lo) / (lindy_real_t)(o->nslide - 1) : 0;
-        for (int i = 0; i < 2 * o->nslide - 1; i++) {
-            /* pref, pref + step, pref - step, ...: the nslide grid points nearest first */
-            const int j = (i + 1) / 2;
-            const lindy_real_t d = pref + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
-            if (d < lo - LINDY_R(1e-9) || d > hi + LINDY_R(1e-9)) continue;
-            out->tried++;
-            rc = try_candidate(m, cam, o, k, leg, rod, b, x, d, out);
-            if (rc == LINDY_OK) return LINDY_OK;
-            if (rc != LINDY_ERR_UNREACHABLE) return rc;
-        }
+        rc = try_span(m, cam, o, k, leg, rod, a, b, x, len, pref_frac, out);
+        if (rc != LINDY_ERR_UNREACHABLE) return rc;
     }
     return LINDY_ERR_UNREACHABLE;
 }
@@ -240,20 +251,8 @@ int lindy_roi_predict_piston(const lindy_model_t *m, const lindy_camera_t *cam, 
     lindy_real_t a[3];
     /* the piston's part out of the cylinder: from the cylinder's end to B, along x_a */
     for (int i = 0; i < 3; i++) a[i] = k->b[leg][i] - pi->d * pi->x[i];
-    lindy_real_t lo, hi;
-    if (slide_span(cam, o, a, k->b[leg], pi->x, pi->d, &lo, &hi) != LINDY_OK) return LINDY_ERR_UNREACHABLE;
-    const lindy_real_t pref = LINDY_R(0.5) * (lo + hi);
-    const lindy_real_t step = o->nslide > 1 ? (hi - lo) / (lindy_real_t)(o->nslide - 1) : 0;
-    for (int i = 0; i < 2 * o->nslide - 1; i++) {
-        /* from the middle of the free span outward, as lindy_roi_predict does on a rod */
-        const int j = (i + 1) / 2;
-        const lindy_real_t d = pref + (i % 2 ? 1 : -1) * (lindy_real_t)j * step;
-        if (d < lo - LINDY_R(1e-9) || d > hi + LINDY_R(1e-9)) continue;
-        out->tried++;
-        const int rc = try_candidate(m, cam, o, k, leg, 0, k->b[leg], pi->x, d, out);
-        if (rc != LINDY_ERR_UNREACHABLE) return rc;
-    }
-    return LINDY_ERR_UNREACHABLE;
+    /* from the middle of the free span outward, as on a rod */
+    return try_span(m, cam, o, k, leg, 0, a, k->b[leg], pi->x, pi->d, LINDY_R(0.5), out);
 }
 #endif
 

@@ -1,7 +1,7 @@
 /* What the per-robot plant tests (tests/sim/test_plant_*.c) share: making a
  * plant or expecting its refusal, counting MJCF elements, the core's IDM of
  * a plant state, the plant's exact reference torques against the core's
- * IDM along the first 0.4 s of a motion, and the checks the planar robots
+ * IDM along the first 0.4 s of a motion, the camera's snapshot of its bodies, and the checks the planar robots
  * and the slide-driven ones have in common. */
 #ifndef LINDY_TEST_PLANT_TEST_UTIL_H
 #define LINDY_TEST_PLANT_TEST_UTIL_H
@@ -9,6 +9,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "camera/render.h"
 #include "dyn/idm.h"
 #include "plant.h"
 #include "playback.h"
@@ -30,6 +31,21 @@ static inline lindy_plant_t *test_plant_make(const lindy_robot_params_t *p, cons
     lindy_plant_t *pl = lindy_plant_create(p, noise, NULL, err, sizeof err);
     if (!pl) fail_msg("plant: %s", err);
     return pl;
+}
+
+/** The plant's bodies now, as the camera's snapshot sn at t_s into an exposure (caps: room for
+ *  LINDY_PLANT_MAX_CAPSULES). */
+static inline void test_plant_snapshot(lindy_plant_t *pl, lindy_plant_capsule_t *caps, lindy_cam_snapshot_t *sn, double t_s)
+{
+    const int ncap = lindy_plant_capsules(pl, caps, LINDY_PLANT_MAX_CAPSULES);
+    assert_true(ncap > 0 && ncap <= LINDY_CAM_MAX_BODIES);
+    sn->t_s = t_s;
+    sn->nbody = ncap;
+    for (int b = 0; b < ncap; b++) {
+        memcpy(sn->body[b].p0, caps[b].p0, sizeof caps[b].p0);
+        memcpy(sn->body[b].p1, caps[b].p1, sizeof caps[b].p1);
+        sn->body[b].radius = caps[b].radius;
+    }
 }
 
 /** The plant refuses p with a message that mentions word. */

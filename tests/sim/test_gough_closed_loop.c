@@ -106,21 +106,6 @@ static void plan_rois(const lindy_kin_t *k, roi_plan_t *plan)
     }
 }
 
-/* The plant's bodies now, as snapshot `which` at t_s into the exposure. */
-static void snapshot(lindy_plant_t *pl, int which, double t_s)
-{
-    const int ncap = lindy_plant_capsules(pl, g_caps, LINDY_PLANT_MAX_CAPSULES);
-    assert_true(ncap > 0 && ncap <= LINDY_CAM_MAX_BODIES);
-    lindy_cam_snapshot_t *sn = &g_snaps[which];
-    sn->t_s = t_s;
-    sn->nbody = ncap;
-    for (int b = 0; b < ncap; b++) {
-        memcpy(sn->body[b].p0, g_caps[b].p0, sizeof g_caps[b].p0);
-        memcpy(sn->body[b].p1, g_caps[b].p1, sizeof g_caps[b].p1);
-        sn->body[b].radius = g_caps[b].radius;
-    }
-}
-
 static void render_rois(lindy_cam_renderer_t *r, roi_plan_t *plan, uint64_t key)
 {
     for (int i = 0; i < g_m.nleg; i++)
@@ -244,10 +229,10 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
             assert_int_equal(lindy_kin_ikm_se3(&g_m, pred.e, pred.rot, &g_k), LINDY_OK);
             plan_rois(&g_k, g_plan[(c + ahead) % (PLAN_AHEAD + 1)]);
         }
-        snapshot(pl, 0, 0.0);
+        test_plant_snapshot(pl, g_caps, &g_snaps[0], 0.0);
         for (int k = 0; k < sub; k++) {
             assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-            if (k + 1 == sub_exp) snapshot(pl, 1, EXPOSURE_S);
+            if (k + 1 == sub_exp) test_plant_snapshot(pl, g_caps, &g_snaps[1], EXPOSURE_S);
         }
         render_rois(r, g_plan[c % (PLAN_AHEAD + 1)], lc->seed * 1000003u + (uint64_t)c);
         have_image = 1;

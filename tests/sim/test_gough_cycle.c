@@ -58,20 +58,6 @@ typedef struct {
     lindy_sm_cause_t cause;
 } result_t;
 
-static void snapshot(lindy_plant_t *pl, int which, double t_s)
-{
-    const int ncap = lindy_plant_capsules(pl, g_caps, LINDY_PLANT_MAX_CAPSULES);
-    assert_true(ncap > 0 && ncap <= LINDY_CAM_MAX_BODIES);
-    lindy_cam_snapshot_t *sn = &g_snaps[which];
-    sn->t_s = t_s;
-    sn->nbody = ncap;
-    for (int b = 0; b < ncap; b++) {
-        memcpy(sn->body[b].p0, g_caps[b].p0, sizeof g_caps[b].p0);
-        memcpy(sn->body[b].p1, g_caps[b].p1, sizeof g_caps[b].p1);
-        sn->body[b].radius = g_caps[b].radius;
-    }
-}
-
 static void setup_model(double size_m, double speed_mps, const double amp[3])
 {
     assert_int_equal(lindy_model_init(&g_m, P, NULL), LINDY_OK);
@@ -137,10 +123,10 @@ static void run(const case_t *cs, result_t *res)
         in.drives_off = off;
         in.sync_gap_us = in.setpoint_age_us = PERIOD_US;
         /* period k: the forces of cycle k - 1, and the exposure of the windows asked for cycle k */
-        snapshot(pl, 0, 0.0);
+        test_plant_snapshot(pl, g_caps, &g_snaps[0], 0.0);
         for (int j = 0; j < sub; j++) {
             assert_int_equal(lindy_plant_step(pl, tau, err, sizeof err), 0);
-            if (j + 1 == sub_exp) snapshot(pl, 1, 1e-6 * EXPOSURE_US);
+            if (j + 1 == sub_exp) test_plant_snapshot(pl, g_caps, &g_snaps[1], 1e-6 * EXPOSURE_US);
         }
         const int slot = (int)(k % RING);
         const int dark = k >= cs->blackout_from && k < cs->blackout_to;
