@@ -445,6 +445,11 @@ static int write_report(const app_t *a)
     fprintf(f, ", \"stale_events_init\": %ld},\n", a->stale_idle);
     if (a->pil.active) fputs("   ", f), lindy_pil_json(&a->pil, f), fputs(",\n", f);
     report_payload(a, f);
+#if LINDY_WITH_FREE_ROTATION
+    if (a->p->free_rotation)
+        fprintf(f, "   \"se3_observer\": {\"vvs_steps\": %ld, \"vvs_refused\": %ld, \"twist_errors\": %ld},\n",
+                a->cy.se3.vvs_steps, a->cy.se3.vvs_errors, a->cy.se3.twist_errors);
+#endif
     fprintf(f, "   \"errors\": {\"ctc\": %ld, \"observer\": %ld}, \"deadline_misses\": %ld, \"clock\": ", a->ctc_errors,
             a->obs_errors, a->deadline_misses);
     json_str(f, a->rt_msg);
