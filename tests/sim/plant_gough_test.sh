@@ -146,7 +146,7 @@ refused() { # what, expected text, args...
     fi
 }
 refused "the stub source" "the stub's law takes an X4 pose" --robot gough_stewart --source stub --duration 0.1
-refused "the square" "follows type = circle only" --robot gough_stewart --source playback --traj square --duration 0.1
+refused "the square" "type = circle only" --robot gough_stewart --source playback --traj square --duration 0.1
 printf '[scenario]\nrobot = gough_stewart\n[fault.1]\nkind = occlusion\ntarget = 2\n' >"$DIR/occ.ini"
 refused "an occlusion of one leg" "one piston per leg" --config "$DIR/occ.ini" --source playback --duration 0.1
 printf '[scenario]\nrobot = gough_stewart\n[fault.1]\nkind = can_drop\ntarget = 7\n' >"$DIR/t7.ini"
