@@ -1,7 +1,7 @@
 /* What the stages of cycle.c share with those of a free rotation
- * (cycle_se3.c): the frame fit with its gate, the supervisor's step and the
- * placeholder window, so that both kinds of robot see the same camera and
- * the same supervision. */
+ * (cycle_se3.c): the frame fit with its gate, the supervisor's step, the
+ * placeholder window and the run plan (cycle_plan.c), so that both kinds of
+ * robot see the same camera, the same supervision and the same plan. */
 #ifndef LINDY_CYCLE_INT_H
 #define LINDY_CYCLE_INT_H
 
@@ -17,6 +17,11 @@ const lindy_roipred_t *lindy_cycle_fit_frame(const lindy_cycle_model_t *m, lindy
 lindy_sm_action_t lindy_cycle_supervise(lindy_cycle_t *c, const lindy_cycle_in_t *in, int camera_ok,
                                         const lindy_real_t pose[4], int nonfinite, int tracking, lindy_real_t err_m,
                                         lindy_real_t err_rad);
+
+/** The run plan after the supervisor's step (cycle_plan.c): READY starts the approach, whose length
+ *  follows from the distance to the start pose; the settle, the trajectory (never cut) and the hold
+ *  follow. */
+void lindy_cycle_plan(const lindy_cycle_model_t *m, lindy_cycle_t *c, int64_t t);
 
 /** The approach's cosine blend at t_us of READY (cycle.c): its fraction cb from the READY pose to
  *  the start, and cb's first and second time derivatives. */
