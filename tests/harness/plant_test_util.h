@@ -10,6 +10,8 @@
 #include <string.h>
 
 #include "camera/render.h"
+#include "ctrl/ctc_se3.h"
+#include "kin/pose_se3.h"
 #include "dyn/idm.h"
 #include "plant.h"
 #include "playback.h"
@@ -46,6 +48,32 @@ static inline void test_plant_snapshot(lindy_plant_t *pl, lindy_plant_capsule_t 
         memcpy(sn->body[b].p1, caps[b].p1, sizeof caps[b].p1);
         sn->body[b].radius = caps[b].radius;
     }
+}
+
+/** The scores of a run of a platform that turns freely: the plant's pose against the reference
+ *  (tracking) and against the estimate (observer), sums and largest values over n samples. */
+typedef struct {
+    double sum_track_m, sum_obs_m, track_max_m, obs_max_m, track_max_rad, obs_max_rad;
+    long n;
+} test_se3_score_t;
+
+static inline void test_se3_score(test_se3_score_t *sc, const lindy_plant_state_t *s, const lindy_se3_motion_t *ref,
+                                  const lindy_se3_motion_t *est)
+{
+    lindy_real_t srot[9];
+    for (int j = 0; j < 9; j++) srot[j] = (lindy_real_t)s->rot[j];
+    double dt2 = 0, do2 = 0;
+    for (int j = 0; j < 3; j++) {
+        dt2 += ((double)ref->e[j] - s->pose[j]) * ((double)ref->e[j] - s->pose[j]);
+        do2 += ((double)est->e[j] - s->pose[j]) * ((double)est->e[j] - s->pose[j]);
+    }
+    sc->track_max_m = fmax(sc->track_max_m, sqrt(dt2));
+    sc->obs_max_m = fmax(sc->obs_max_m, sqrt(do2));
+    sc->track_max_rad = fmax(sc->track_max_rad, (double)lindy_se3_rot_dist(ref->rot, srot));
+    sc->obs_max_rad = fmax(sc->obs_max_rad, (double)lindy_se3_rot_dist(est->rot, srot));
+    sc->sum_track_m += sqrt(dt2);
+    sc->sum_obs_m += sqrt(do2);
+    sc->n++;
 }
 
 /** The plant refuses p with a message that mentions word. */

@@ -158,7 +158,8 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
     for (int j = 0; j < 3; j++) est.e[j] = P->home[j];
     for (int j = 0; j < 9; j++) est.rot[j] = j % 4 == 0;
     double tau[LINDY_MAX_LEGS] = { 0 }, om_prev[6] = { 0, 0, 0, 0, 0, 0 }, tw_prev[6] = { 0, 0, 0, 0, 0, 0 };
-    double sum_track = 0, sum_obs = 0;
+    test_se3_score_t sc;
+    memset(&sc, 0, sizeof sc);
     const long n = (long)lround((SETTLE_S + tr.duration_s + 0.1) / PERIOD_S);
     const int sub_exp = (int)lround(EXPOSURE_S / lindy_plant_dt(pl));
     int have_image = 0;
@@ -206,19 +207,7 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
         res->nsat += out.nsaturated;
         /* scores, over the motion: the truth against the reference and against the estimate */
         if (t >= 0 && t <= tr.duration_s) {
-            lindy_real_t srot[9];
-            for (int j = 0; j < 9; j++) srot[j] = (lindy_real_t)s.rot[j];
-            double dt2 = 0, do2 = 0;
-            for (int j = 0; j < 3; j++) {
-                dt2 += (e[j] - s.pose[j]) * (e[j] - s.pose[j]);
-                do2 += (est.e[j] - s.pose[j]) * (est.e[j] - s.pose[j]);
-            }
-            res->track_max_m = fmax(res->track_max_m, sqrt(dt2));
-            res->obs_max_m = fmax(res->obs_max_m, sqrt(do2));
-            res->track_max_rad = fmax(res->track_max_rad, (double)lindy_se3_rot_dist(ref.rot, srot));
-            res->obs_max_rad = fmax(res->obs_max_rad, (double)lindy_se3_rot_dist(est.rot, srot));
-            sum_track += sqrt(dt2);
-            sum_obs += sqrt(do2);
+            test_se3_score(&sc, &s, &ref, &est);
             res->cycles++;
         }
         /* the ROIs for the exposure two cycles on, where the pose predicted for its middle puts the
@@ -238,8 +227,10 @@ static void run_loop(const lindy_ctc_se3_opts_t *co, const loop_case_t *lc, loop
         have_image = 1;
     }
     res->sides = 12 * (int)(n - 1);
-    res->track_mean_m = sum_track / res->cycles;
-    res->obs_mean_m = sum_obs / res->cycles;
+    res->track_max_m = sc.track_max_m, res->obs_max_m = sc.obs_max_m;
+    res->track_max_rad = sc.track_max_rad, res->obs_max_rad = sc.obs_max_rad;
+    res->track_mean_m = sc.sum_track_m / res->cycles;
+    res->obs_mean_m = sc.sum_obs_m / res->cycles;
     lindy_plant_destroy(pl);
     lindy_cam_renderer_destroy(r);
 }

@@ -106,7 +106,8 @@ static void run(const case_t *cs, result_t *res)
     const int sub_exp = (int)lround(1e-6 * EXPOSURE_US / lindy_plant_dt(pl));
     for (int i = 0; i < RING; i++) g_req[i].cycle = -1;
     double tau[LINDY_MAX_LEGS] = { 0 };
-    double sum_track = 0, sum_obs = 0;
+    test_se3_score_t sc;
+    memset(&sc, 0, sizeof sc);
     char err[256] = "";
     int off = 0; /* the drives have been told to stop producing torque, and have */
     assert_int_equal(lindy_cycle_booted(&g_cy, 0), LINDY_OK);
@@ -165,19 +166,7 @@ static void run(const case_t *cs, result_t *res)
             lindy_se3_motion_t ref, est;
             lindy_cycle_se3_reference(&g_cm, &g_cy, LINDY_ACT_TRACK, t_us, &ref);
             lindy_cycle_se3_estimate(&g_cy, t_us, &est);
-            lindy_real_t srot[9];
-            for (int j = 0; j < 9; j++) srot[j] = (lindy_real_t)s.rot[j];
-            double dt2 = 0, do2 = 0;
-            for (int j = 0; j < 3; j++) {
-                dt2 += ((double)ref.e[j] - s.pose[j]) * ((double)ref.e[j] - s.pose[j]);
-                do2 += ((double)est.e[j] - s.pose[j]) * ((double)est.e[j] - s.pose[j]);
-            }
-            res->track_max_m = fmax(res->track_max_m, sqrt(dt2));
-            res->obs_max_m = fmax(res->obs_max_m, sqrt(do2));
-            res->track_max_rad = fmax(res->track_max_rad, (double)lindy_se3_rot_dist(ref.rot, srot));
-            res->obs_max_rad = fmax(res->obs_max_rad, (double)lindy_se3_rot_dist(est.rot, srot));
-            sum_track += sqrt(dt2);
-            sum_obs += sqrt(do2);
+            test_se3_score(&sc, &s, &ref, &est);
             res->run_cycles++;
             res->nsat += o.law.nsaturated;
         }
@@ -185,9 +174,11 @@ static void run(const case_t *cs, result_t *res)
     res->finished = lindy_cycle_done(&g_cy, (int64_t)g_cy.k * PERIOD_US);
     res->final_state = g_cy.sm.state;
     res->cause = g_cy.sm.fault.cause;
+    res->track_max_m = sc.track_max_m, res->obs_max_m = sc.obs_max_m;
+    res->track_max_rad = sc.track_max_rad, res->obs_max_rad = sc.obs_max_rad;
     if (res->run_cycles) {
-        res->track_mean_m = sum_track / (double)res->run_cycles;
-        res->obs_mean_m = sum_obs / (double)res->run_cycles;
+        res->track_mean_m = sc.sum_track_m / (double)res->run_cycles;
+        res->obs_mean_m = sc.sum_obs_m / (double)res->run_cycles;
     }
     print_message("gough_stewart cycle: %s after %ld cycles (%ld tracking), cause %s; tracking mean %.1f um, max %.1f um, "
                   "%.2e rad; observer mean %.1f um, max %.1f um, %.2e rad; %ld of %ld windows fitted, %ld unplaced; "
