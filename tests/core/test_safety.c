@@ -251,9 +251,43 @@ static void test_boot_fault_and_bad_options(void **state)
     assert_string_equal(lindy_sm_cause_name(LINDY_CAUSE_CAMERA), "camera");
 }
 
+#if LINDY_NQ_MAX > 4
+static void big_torque_6(lindy_sm_input_t *in, int k) { if (k == 5) in->tau_meas_nm[5] = (lindy_real_t)2600; }
+
+/* Past the four-axis robots' four motors: a limit of 0 is no motor (its torque never checked), a
+ * positive one is checked as the first four are (a six-legged robot's legs, cycle_se3.c), a
+ * negative or non-finite one refused. */
+static void test_motors_past_four(void **state)
+{
+    (void)state;
+    lindy_sm_opts_t o;
+    lindy_sm_defaults(&o);
+    assert_true(o.torque_limit_nm[5] == 0);
+    int64_t t = to_run(&o);
+    run_until_off(t, big_torque_6, 20, 1);
+    assert_int_equal(g_sm.state, LINDY_SM_RUN); /* no motor 6: its reading is not a fault */
+    for (int i = 0; i < LINDY_NQ_MAX; i++) o.torque_limit_nm[i] = (lindy_real_t)2400;
+    t = to_run(&o);
+    run_until_off(t, big_torque_6, 40, 1);
+    assert_int_equal(g_sm.fault.cause, LINDY_CAUSE_TORQUE);
+    assert_int_equal(g_sm.fault.detail, 6);
+    assert_int_equal(g_sm.state, LINDY_SM_SAFE);
+    o.torque_limit_nm[4] = (lindy_real_t)-1;
+    assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
+    o.torque_limit_nm[4] = (lindy_real_t)INFINITY;
+    assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
+    lindy_sm_defaults(&o);
+    o.torque_limit_nm[3] = 0; /* one of the four: a limit is needed */
+    assert_int_equal(lindy_sm_check_opts(&o), LINDY_ERR_ARG);
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+#if LINDY_NQ_MAX > 4
+        cmocka_unit_test(test_motors_past_four),
+#endif
         cmocka_unit_test(test_normal_run_and_finish),
         cmocka_unit_test(test_controlled_stops_are_bounded),
         cmocka_unit_test(test_drive_fault_and_stall_cut_torque_at_once),
