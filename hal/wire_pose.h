@@ -31,4 +31,10 @@ void lindy_wire_from_x4(const double x4[LINDY_WIRE_X4_DIM], double wire[LINDY_WI
  */
 int lindy_wire_to_x4(const double wire[LINDY_WIRE_POSE_DIM], double x4[LINDY_WIRE_X4_DIM]);
 
+/**
+ * The rotation vector r of a wire pose as log R gives it: at most pi long (a free rotation's pose;
+ * a longer one is not a sender's log, and the caller refuses it). 1 when so, 0 otherwise (NaN too).
+ */
+int lindy_wire_rot_ok(const double wire[LINDY_WIRE_POSE_DIM]);
+
 #endif /* LINDY_HAL_WIRE_POSE_H */

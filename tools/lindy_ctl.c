@@ -173,7 +173,7 @@ static int setup(app_t *a)
     }
     a->p = lindy_params_find(a->cfg.robot);
     /* the four-axis robots' cycle drives four motors; a free rotation's (cycle_se3.h) one per leg */
-    if (!a->p || a->p->nleg != (a->p->free_rotation ? a->p->nleg : LINDY_CTL_NQ) || a->p->nleg > LINDY_NQ_MAX) {
+    if (!a->p || (!a->p->free_rotation && a->p->nleg != LINDY_CTL_NQ) || a->p->nleg > LINDY_NQ_MAX) {
         if (a->p)
             fprintf(stderr, "lindy-ctl: robot '%s' is not supported: its %d motors are not the %d its cycle drives\n",
                     a->cfg.robot, a->p->nleg, LINDY_CTL_NQ);

@@ -69,14 +69,7 @@ int lindy_cycle_seen_legs(const lindy_model_t *m, int seen[LINDY_CYCLE_LEGS])
 
 int lindy_cycle_booted(lindy_cycle_t *c, int64_t t_us) { return c ? lindy_sm_booted(&c->sm, t_us) : LINDY_ERR_ARG; }
 
-static int nonfinite_n(const lindy_real_t *v, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i])) return 1;
-    return 0;
-}
-
-static int nonfinite4(const lindy_real_t *v) { return nonfinite_n(v, 4); }
+static int nonfinite4(const lindy_real_t *v) { return lindy_cycle_nonfinite(v, 4); }
 
 static void stages_x4(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_cycle_in_t *in, lindy_cycle_out_t *out);
 
@@ -445,7 +438,7 @@ int lindy_cycle_step(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy
     for (int i = 0; i < m->model->nleg; i++)
         if (in->nan_mask & (1 << i)) out->tau[i] = (lindy_real_t)NAN;
     /* 6. NaN guard: a NaN must never reach the drives; zero torque this cycle, and the stop */
-    if (nonfinite_n(out->tau, m->model->nleg) && act != LINDY_ACT_TORQUE_OFF) {
+    if (lindy_cycle_nonfinite(out->tau, m->model->nleg) && act != LINDY_ACT_TORQUE_OFF) {
         for (int i = 0; i < m->model->nleg; i++) out->tau[i] = 0;
         out->nan_guarded = 1;
         out->nan_first = c->sm.fault.cause == LINDY_CAUSE_NONE;

@@ -5,7 +5,17 @@
 #ifndef LINDY_CYCLE_INT_H
 #define LINDY_CYCLE_INT_H
 
+#include <math.h>
+
 #include "cycle.h"
+
+/** 1 when any of v[0..n) is not finite. */
+static inline int lindy_cycle_nonfinite(const lindy_real_t *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i])) return 1;
+    return 0;
+}
 
 /** Stage 1 for frame f: its contours against the prediction its request was made with, gated
  *  (cycle.h), counted in c and out; the prediction, or NULL when there is nothing to fit. */

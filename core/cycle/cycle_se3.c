@@ -37,13 +37,6 @@ static void carry(lindy_se3_motion_t *x, const lindy_real_t acc[6], lindy_real_t
     for (int j = 0; j < 6; j++) x->twist[j] += dt * acc[j];
 }
 
-static int nonfinite(const lindy_real_t *v, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i])) return 1;
-    return 0;
-}
-
 static void set_pose(lindy_real_t e[3], lindy_real_t rot[9], const lindy_real_t es[3], const lindy_real_t rs[9])
 {
     memcpy(e, es, 3 * sizeof *e);
@@ -161,7 +154,7 @@ static int encoder_twist(const lindy_cycle_model_t *m, lindy_cycle_t *c, const l
     int rc = lindy_kin_ikm_se3(mo, c->se3.est.e, c->se3.est.rot, k);
     if (rc == LINDY_OK) rc = lindy_kin_dkm1_twist(mo, k_zero6, k);
     if (rc == LINDY_OK) rc = lindy_la_solve(tw, k->mq6, qd, mo->nleg, LINDY_R(1e-10), &c->scratch.work, NULL);
-    if (rc != LINDY_OK || nonfinite(tw, 6)) {
+    if (rc != LINDY_OK || lindy_cycle_nonfinite(tw, 6)) {
         c->se3.twist_errors++;
         return rc != LINDY_OK ? rc : LINDY_ERR_NONFINITE;
     }
@@ -216,7 +209,7 @@ static void vision(const lindy_cycle_model_t *m, lindy_cycle_t *c, const lindy_c
         set_pose(e, rot, s->est.e, s->est.rot);
         const int rc = lindy_vvs_se3_step(m->model, m->cam, fits, &m->vvs_se3, &c->scratch.kin,
                                           &c->scratch.stage.se3.vvs, e, rot, &s->vvs); /* (3.28)-(3.32), (3.44) */
-        if (rc == LINDY_OK && !nonfinite(e, 3) && !nonfinite(rot, 9)) {
+        if (rc == LINDY_OK && !lindy_cycle_nonfinite(e, 3) && !lindy_cycle_nonfinite(rot, 9)) {
             set_pose(s->est.e, s->est.rot, e, rot);
             s->vvs_steps++;
         } else {
@@ -265,8 +258,8 @@ void lindy_cycle_se3_stages(const lindy_cycle_model_t *m, lindy_cycle_t *c, cons
      * base's orientation */
     static const lindy_real_t eye[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
     const lindy_real_t pose4[4] = { meas.e[0], meas.e[1], meas.e[2], lindy_se3_rot_dist(meas.rot, eye) };
-    const int bad = nonfinite(meas.e, 3) || nonfinite(meas.rot, 9) || nonfinite(meas.twist, 6) ||
-                    nonfinite(out->q, mo->nleg);
+    const int bad = lindy_cycle_nonfinite(meas.e, 3) || lindy_cycle_nonfinite(meas.rot, 9) || lindy_cycle_nonfinite(meas.twist, 6) ||
+                    lindy_cycle_nonfinite(out->q, mo->nleg);
     out->state_before = c->sm.state;
     const lindy_sm_action_t act = lindy_cycle_supervise(c, in, camera_ok, pose4, bad, tracking, err_m, err_rad);
     out->state_supervised = c->sm.state;
@@ -325,10 +318,10 @@ void lindy_cycle_se3_roi(const lindy_cycle_model_t *m, lindy_cycle_t *c, const l
             lindy_cycle_placeholder(m, pr);
         }
         c->req[slot].placed[w] = out->roi_placed[w];
-        c->req[slot].regrab[w] = 1; /* a lost piston's window is not asked again: the next comes a cycle later */
+        c->req[slot].regrab[w] = 0;
         c->req[slot].pred[w] = *pr;
     }
-    c->regrab_mask = 0;
+    c->regrab_mask = 0; /* a lost piston's window is not asked again: every piston's comes the next cycle */
     out->roi_request = nwin;
     out->roi_start_us = t_exp;
     c->req[slot].cycle = c->k + 2;

@@ -335,6 +335,15 @@ static void test_wire_pose(void **state)
         bad[j] = NAN;
         assert_int_equal(lindy_wire_to_x4(bad, out), -1);
     }
+    /* a free rotation's r is log R: pi long at most, along any axis */
+    double r[LINDY_WIRE_POSE_DIM] = { 0.1, 0.2, 0.5, 0, 0, 0 };
+    const double pi = 3.14159265358979323846;
+    r[3] = pi * 0.6, r[4] = -pi * 0.8;
+    assert_int_equal(lindy_wire_rot_ok(r), 1);
+    r[4] = -pi * 0.81;
+    assert_int_equal(lindy_wire_rot_ok(r), 0);
+    r[4] = NAN;
+    assert_int_equal(lindy_wire_rot_ok(r), 0);
 }
 
 //---------------------------------------------------------------- URL and errors

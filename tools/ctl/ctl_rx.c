@@ -96,8 +96,7 @@ static lindy_lcm_reject_t truth_check(const lindy_lcm_sub_t *sub, const void *ms
      * rotation's rotation vector is at most pi long */
     double x[LINDY_WIRE_X4_DIM];
     if (a->p->free_rotation) {
-        const double *r = g->pose + 3;
-        if (!(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= 9.8696044010893586 + 1e-9)) return LINDY_LCM_REJ_RANGE; /* pi^2 */
+        if (!lindy_wire_rot_ok(g->pose)) return LINDY_LCM_REJ_RANGE;
     } else if (lindy_wire_to_x4(g->pose, x) || lindy_wire_to_x4(g->pose_vel, x) || lindy_wire_to_x4(g->pose_acc, x)) {
         return LINDY_LCM_REJ_RANGE;
     }

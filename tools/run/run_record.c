@@ -53,11 +53,7 @@ const lindy_run_robot_t lindy_run_four_axis = { 4, 0 };
  * message is not its; a free rotation's rotation vector is at most pi long. */
 static lindy_lcm_reject_t pose_kind(const lindy_run_robot_t *rb, const double *x, const double *xd, const double *xdd)
 {
-    if (rb->free_rotation) {
-        const double *r = x + 3;
-        return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] <= 9.8696044010893586 + 1e-9 ? LINDY_LCM_REJ_NONE /* pi^2 */
-                                                                                      : LINDY_LCM_REJ_RANGE;
-    }
+    if (rb->free_rotation) return lindy_wire_rot_ok(x) ? LINDY_LCM_REJ_NONE : LINDY_LCM_REJ_RANGE;
     double x4[LINDY_WIRE_X4_DIM];
     return lindy_wire_to_x4(x, x4) || lindy_wire_to_x4(xd, x4) || lindy_wire_to_x4(xdd, x4) ? LINDY_LCM_REJ_RANGE
                                                                                           : LINDY_LCM_REJ_NONE;
